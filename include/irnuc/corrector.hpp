@@ -39,8 +39,9 @@ class Corrector {
  public:
   virtual ~Corrector() = default;
   /// Corrects one frame. `in` is u8, u16 or f32 with the corrector's shape; `out` has the same
-  /// shape and may not alias `in`. Throws irnuc::InvalidArgument on a shape mismatch.
-  virtual void process(AnyConstView in, FrameView<float> out) = 0;
+  /// shape and may not alias `in`. Throws irnuc::InvalidArgument on a shape mismatch (before
+  /// anything changes). Cost: the method's step, O(W·H) for every method here.
+  void process(AnyConstView in, FrameView<float> out);
   /// Diagnostics of the last processed frame.
   virtual Diagnostics diagnostics() const;
   /// The current state.
@@ -56,9 +57,13 @@ class Corrector {
   long long frames() const noexcept { return frames_; }
 
  protected:
+  /// Throws InvalidArgument for an empty shape.
   Corrector(int width, int height);
-  void check_shape(const AnyConstView& in, const FrameView<float>& out) const;
+  /// One frame of the method, shapes already checked; frames() counts the frames before it.
+  virtual void step(AnyConstView in, FrameView<float> out) = 0;
   int width_, height_;
+
+ private:
   long long frames_ = 0;
 };
 
@@ -70,13 +75,26 @@ struct MethodContext {
   int probe_x = -1, probe_y = -1;            ///< probe pixel for Diagnostics (-1: none)
 };
 
-/// A registered method: name, one-line summary, citation, parameter table and factory.
+/// A registered method: name, one-line summary, citation, parameter table and factory. Each
+/// method declares its own in its source file; methods() lists them.
 struct MethodInfo {
   std::string name;
   std::string summary;
   std::string citation;
   std::vector<ParamSpec> params;
-  std::function<std::unique_ptr<Corrector>(int width, int height, const ParamMap& resolved,
+  /// The method reports probe-pixel diagnostics (MethodContext::probe_x/y); others refuse a
+  /// probe.
+  bool probe = false;
+  /// The method needs MethodContext::calibration (two-point); lists of methods to try on a
+  /// sequence (compare's default) leave it out unless a calibration is given.
+  bool needs_calibration = false;
+  /// Validates the parameters a caller gave (unknown, out of range, or without effect in the
+  /// configuration they make: InvalidArgument) and returns them with the defaults filled in
+  /// ("auto" ones left absent).
+  std::function<ParamMap(const ParamMap& given)> resolve;
+  /// Builds the method for width×height from the parameters a caller gave (validated as by
+  /// resolve).
+  std::function<std::unique_ptr<Corrector>(int width, int height, const ParamMap& given,
                                            const MethodContext& ctx)>
       make;
 };
@@ -85,7 +103,8 @@ struct MethodInfo {
 const std::vector<MethodInfo>& methods();
 /// The method called `name`; throws irnuc::InvalidArgument listing the known names otherwise.
 const MethodInfo& method(const std::string& name);
-/// Validates `params` against the method's table and builds it for width×height.
+/// Validates `params` against the method's table and builds it for width×height. A probe in
+/// `ctx` for a method without probe diagnostics is refused (InvalidArgument).
 std::unique_ptr<Corrector> make_corrector(const std::string& name, int width, int height,
                                           const ParamMap& params = {},
                                           const MethodContext& ctx = {});

@@ -22,14 +22,8 @@ struct KalmanParams {
   int threads = 0;                   ///< worker threads, 0 = all hardware threads
   int probe_x = -1, probe_y = -1;    ///< probe pixel for diagnostics, -1 = none
 
-  /// The parameter table of the `kalman` method (shared with the registry, CLI and Python).
-  static const std::vector<ParamSpec>& specs();
-  /// Builds from a resolved map (see resolve_params). Throws InvalidArgument on bad values.
-  static KalmanParams from_map(const ParamMap& m);
-  /// Throws irnuc::InvalidArgument if any value is out of range.
-  void validate() const;
-  /// The values as a parameter map (unset optionals left out).
-  ParamMap to_map() const;
+  /// The parameter table of the `kalman` method (drives the registry, CLI and Python).
+  static const ParamTable<KalmanParams>& table();
 };
 
 /// The values an "auto" rule derives from a frame (exposed for tests and reports).
@@ -47,7 +41,6 @@ class KalmanCorrector final : public Corrector {
  public:
   KalmanCorrector(int width, int height, const KalmanParams& params);
   ~KalmanCorrector() override;
-  void process(AnyConstView in, FrameView<float> out) override;
   Diagnostics diagnostics() const override { return diag_; }
   CorrectorState state() const override;
   std::string name() const override { return "kalman"; }
@@ -55,6 +48,7 @@ class KalmanCorrector final : public Corrector {
   const KalmanParams& params() const noexcept { return p_; }
 
  private:
+  void step(AnyConstView in, FrameView<float> out) override;
   struct Impl;
   KalmanParams p_;
   std::unique_ptr<Impl> impl_;

@@ -44,12 +44,8 @@ struct KalmanDgParams {
   bool destripe_rows = false;
   int probe_x = -1, probe_y = -1;  ///< probe pixel for diagnostics, -1 = none
 
-  static const std::vector<ParamSpec>& specs();
-  /// Builds from a resolved map. Throws InvalidArgument on bad values.
-  static KalmanDgParams from_map(const ParamMap& m);
-  void validate() const;
-  /// The values as a parameter map (unset optionals left out).
-  ParamMap to_map() const;
+  /// The parameter table of `kalman-dg` (kalman's parameters but threads, then its own).
+  static const ParamTable<KalmanDgParams>& table();
 };
 
 /// The `kalman-dg` corrector. Memory: 7 float planes (A, B, P_AA, P_AB, P_BB, Y_ref, T_ref), two
@@ -60,7 +56,6 @@ class KalmanDgCorrector final : public Corrector {
  public:
   KalmanDgCorrector(int width, int height, const KalmanDgParams& params);
   ~KalmanDgCorrector() override;
-  void process(AnyConstView in, FrameView<float> out) override;
   Diagnostics diagnostics() const override { return diag_; }
   CorrectorState state() const override;
   std::string name() const override { return "kalman-dg"; }
@@ -70,6 +65,7 @@ class KalmanDgCorrector final : public Corrector {
   double updated_fraction() const noexcept { return updated_fraction_; }
 
  private:
+  void step(AnyConstView in, FrameView<float> out) override;
   struct Impl;
   void destripe(FrameView<float> out) noexcept;
   KalmanDgParams p_;

@@ -2,9 +2,13 @@
 // registry, the CLI's flags and help, the Python keyword arguments and report metadata.
 #pragma once
 
+#include <cstdint>
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
+#include <type_traits>
+#include <variant>
 #include <vector>
 
 namespace irnuc {
@@ -24,6 +28,9 @@ struct ParamSpec {
   bool odd = false;
   /// Documents the "auto" rule when default_value is empty.
   std::string auto_rule;
+  /// The parameter means the same for every method that has it (threads), so one flag may
+  /// set it for several methods at once (compare).
+  bool shared = false;
 };
 
 /// Parameter values given by name (kebab-case); absent names take their defaults.
@@ -41,6 +48,130 @@ inline std::optional<double> find_param(const ParamMap& m, const std::string& na
 /// Returns the complete map (defaults filled in; "auto" parameters left absent). O(#params).
 ParamMap resolve_params(const std::string& method, const std::vector<ParamSpec>& specs,
                         const ParamMap& given);
+
+/// Throws irnuc::InvalidArgument with `message` (kept out of line so this header needs no
+/// error.hpp).
+[[noreturn]] void throw_param_error(const std::string& message);
+
+/// A parameter struct's table: each parameter declared once, bound to its field by member
+/// pointer, with its range and help. Reading, writing, validation and the public ParamSpec list
+/// (CLI flags, Python keywords, `--meta`, `irnuc methods`) are generic code over it. The
+/// default of every parameter is the field's value in a default-constructed P (an unset
+/// optional means "derived from the data", documented by its auto rule), so it too is stated
+/// once, in the struct. Kinds follow the field types: int → integer, bool → boolean (0 or 1),
+/// double and std::optional<double> → real, long long and std::uint64_t → integer.
+template <class P> class ParamTable {
+ public:
+  using Field = std::variant<int P::*, bool P::*, double P::*, std::optional<double> P::*,
+                             long long P::*, std::uint64_t P::*>;
+
+  /// Adds a parameter bound to `field`, valid in [min, max]. Returns *this for chaining.
+  ParamTable& add(std::string name, Field field, double min, double max, std::string help,
+                  std::string auto_rule = {}) {
+    Entry e;
+    e.field = field;
+    e.spec.name = std::move(name);
+    e.spec.min = min;
+    e.spec.max = max;
+    e.spec.help = std::move(help);
+    e.spec.auto_rule = std::move(auto_rule);
+    const P defaults{};
+    std::visit(
+        [&](auto f) {
+          using T = std::remove_cvref_t<decltype(defaults.*f)>;
+          if constexpr (std::is_same_v<T, bool>) {
+            e.spec.kind = ParamSpec::Kind::boolean;
+            e.spec.default_value = (defaults.*f) ? 1.0 : 0.0;
+          } else if constexpr (std::is_same_v<T, std::optional<double>>) {
+            e.spec.kind = ParamSpec::Kind::real;
+            e.spec.default_value = defaults.*f;
+          } else {
+            e.spec.kind = std::is_floating_point_v<T> ? ParamSpec::Kind::real
+                                                      : ParamSpec::Kind::integer;
+            e.spec.default_value = static_cast<double>(defaults.*f);
+          }
+        },
+        field);
+    entries_.push_back(std::move(e));
+    specs_.push_back(entries_.back().spec);
+    return *this;
+  }
+  /// Adds a boolean parameter (range 0..1).
+  ParamTable& flag(std::string name, bool P::*field, std::string help) {
+    return add(std::move(name), field, 0, 1, std::move(help));
+  }
+  /// The last added parameter must be odd (window sides).
+  ParamTable& odd() {
+    entries_.back().spec.odd = specs_.back().odd = true;
+    return *this;
+  }
+  /// The last added parameter means the same in every method that has it (ParamSpec::shared).
+  ParamTable& shared() {
+    entries_.back().spec.shared = specs_.back().shared = true;
+    return *this;
+  }
+  /// The last added parameter only has an effect when `used(p)` holds; giving it otherwise is
+  /// refused, with "NAME has no effect WHY" (e.g. WHY = "unless four-neighbor = 0").
+  ParamTable& used_if(std::function<bool(const P&)> used, std::string why) {
+    entries_.back().used = std::move(used);
+    entries_.back().unused_why = std::move(why);
+    return *this;
+  }
+  /// The public descriptors, in declaration order.
+  const std::vector<ParamSpec>& specs() const noexcept { return specs_; }
+
+  /// Builds P from the parameters a caller gave (absent ones keep their defaults): unknown
+  /// names, out-of-range, non-integer and even-for-odd values, and parameters that the
+  /// resulting configuration does not use, throw irnuc::InvalidArgument naming `method`.
+  P read(const std::string& method, const ParamMap& given) const {
+    resolve_params(method, specs_, given);
+    P p{};
+    for (const auto& e : entries_)
+      if (auto v = find_param(given, e.spec.name)) set(p, e.field, *v);
+    for (const auto& e : entries_)
+      if (e.used && given.count(e.spec.name) && !e.used(p))
+        throw_param_error(method + ": " + e.spec.name + " has no effect " + e.unused_why);
+    return p;
+  }
+
+  /// The values of `p` by name (unset optionals left out).
+  ParamMap write(const P& p) const {
+    ParamMap m;
+    for (const auto& e : entries_) std::visit([&](auto f) { put(m, e.spec.name, p.*f); }, e.field);
+    return m;
+  }
+
+  /// Throws irnuc::InvalidArgument naming `method` if a value of `p` is out of its range.
+  void validate(const std::string& method, const P& p) const {
+    resolve_params(method, specs_, write(p));
+  }
+
+ private:
+  struct Entry {
+    ParamSpec spec;
+    Field field;
+    std::function<bool(const P&)> used;
+    std::string unused_why;
+  };
+  static void set(P& p, const Field& field, double v) {
+    std::visit(
+        [&](auto f) {
+          using T = std::remove_cvref_t<decltype(p.*f)>;
+          if constexpr (std::is_same_v<T, bool>) p.*f = v != 0;
+          else if constexpr (std::is_same_v<T, std::optional<double>>) p.*f = v;
+          else p.*f = static_cast<T>(v);
+        },
+        field);
+  }
+  template <class T> static void put(ParamMap& m, const std::string& name, const T& v) {
+    if constexpr (std::is_same_v<T, bool>) m[name] = v ? 1.0 : 0.0;
+    else if constexpr (std::is_same_v<T, std::optional<double>>) {
+      if (v) m[name] = *v;
+    } else m[name] = static_cast<double>(v);
+  }
+  std::vector<Entry> entries_;
+  std::vector<ParamSpec> specs_;
+};
 
 /// Converts "gain-sigma" to "gain_sigma" and back.
 std::string to_snake(const std::string& kebab);

@@ -26,11 +26,8 @@ struct CsParams {
   /// exponential window. 1 ≤ N ≤ 1e9.
   double window = 1000;
 
-  static const std::vector<ParamSpec>& specs();
-  /// Builds from a resolved map; throws InvalidArgument on bad values.
-  static CsParams from_map(const ParamMap& m);
-  /// Throws irnuc::InvalidArgument if a value is out of range.
-  void validate() const;
+  /// The parameter table (drives the registry, CLI and Python).
+  static const ParamTable<CsParams>& table();
 };
 
 /// The `cs` corrector. Memory: 2 double + 2 float planes. process() is two O(W·H) passes,
@@ -39,12 +36,12 @@ class CsCorrector final : public Corrector {
  public:
   CsCorrector(int width, int height, const CsParams& params);
   ~CsCorrector() override;
-  void process(AnyConstView in, FrameView<float> out) override;
   CorrectorState state() const override;
   std::string name() const override { return "cs"; }
   ParamMap effective_params() const override;
 
  private:
+  void step(AnyConstView in, FrameView<float> out) override;
   struct Impl;
   CsParams p_;
   std::unique_ptr<Impl> impl_;
@@ -63,9 +60,8 @@ struct LmsParams {
   std::optional<double> var_ref;  ///< V (DN²), the variance that halves the rate; > 0
   std::optional<double> scale;    ///< S (DN), the data scale Y is divided by; > 0
 
-  static const std::vector<ParamSpec>& specs();
-  static LmsParams from_map(const ParamMap& m);
-  void validate() const;
+  /// The parameter table (drives the registry, CLI and Python).
+  static const ParamTable<LmsParams>& table();
 };
 
 /// Parameters of `gated-lms`. Optionals left unset are derived from the first frame.
@@ -81,9 +77,8 @@ struct GatedLmsParams {
   std::optional<double> var_ref;  ///< V (DN²); > 0
   std::optional<double> scale;    ///< S (DN); > 0
 
-  static const std::vector<ParamSpec>& specs();
-  static GatedLmsParams from_map(const ParamMap& m);
-  void validate() const;
+  /// The parameter table (drives the registry, CLI and Python).
+  static const ParamTable<GatedLmsParams>& table();
 };
 
 namespace detail {
@@ -98,12 +93,12 @@ class LmsCorrector final : public Corrector {
  public:
   LmsCorrector(int width, int height, const LmsParams& params);
   ~LmsCorrector() override;
-  void process(AnyConstView in, FrameView<float> out) override;
   CorrectorState state() const override;
   std::string name() const override { return "lms"; }
   ParamMap effective_params() const override;
 
  private:
+  void step(AnyConstView in, FrameView<float> out) override;
   LmsParams p_;
   std::unique_ptr<detail::LmsEngine> e_;
 };
@@ -115,7 +110,6 @@ class GatedLmsCorrector final : public Corrector {
  public:
   GatedLmsCorrector(int width, int height, const GatedLmsParams& params);
   ~GatedLmsCorrector() override;
-  void process(AnyConstView in, FrameView<float> out) override;
   CorrectorState state() const override;
   std::string name() const override { return "gated-lms"; }
   ParamMap effective_params() const override;
@@ -123,6 +117,7 @@ class GatedLmsCorrector final : public Corrector {
   double updated_fraction() const noexcept;
 
  private:
+  void step(AnyConstView in, FrameView<float> out) override;
   GatedLmsParams p_;
   std::unique_ptr<detail::LmsEngine> e_;
 };
@@ -136,9 +131,8 @@ struct HighpassParams {
   /// k < M). 1 ≤ M ≤ 1e9.
   double frames = 300;
 
-  static const std::vector<ParamSpec>& specs();
-  static HighpassParams from_map(const ParamMap& m);
-  void validate() const;
+  /// The parameter table (drives the registry, CLI and Python).
+  static const ParamTable<HighpassParams>& table();
 };
 
 /// The `highpass` corrector. Memory: 1 double + 2 float planes. process() is two O(W·H)
@@ -147,12 +141,12 @@ class HighpassCorrector final : public Corrector {
  public:
   HighpassCorrector(int width, int height, const HighpassParams& params);
   ~HighpassCorrector() override;
-  void process(AnyConstView in, FrameView<float> out) override;
   CorrectorState state() const override;
   std::string name() const override { return "highpass"; }
   ParamMap effective_params() const override;
 
  private:
+  void step(AnyConstView in, FrameView<float> out) override;
   struct Impl;
   HighpassParams p_;
   std::unique_ptr<Impl> impl_;

@@ -38,12 +38,12 @@ Calibration two_point_calibration(const Frame<double>& cold_mean, const Frame<do
 class TwoPointCorrector final : public Corrector {
  public:
   TwoPointCorrector(int width, int height, const Calibration& cal);
-  void process(AnyConstView in, FrameView<float> out) override;
   CorrectorState state() const override;
   std::string name() const override { return "two-point"; }
   ParamMap effective_params() const override { return {}; }
 
  private:
+  void step(AnyConstView in, FrameView<float> out) override;
   Frame<float> gain_, offset_;
 };
 

@@ -105,7 +105,10 @@ PyCorrector::PyCorrector(const std::string& method_name, const py::kwargs& kw)
   }
   ctx_.calibration = cal_ ? &*cal_ : nullptr;
   try {
-    resolved_ = resolve_params(info_->name, info_->params, given_);
+    resolved_ = info_->resolve(given_);
+    if (ctx_.probe_x >= 0 && !info_->probe)
+      throw InvalidArgument(info_->name + ": has no probe diagnostics (a probe pixel is for the "
+                            "Kalman methods)");
   } catch (const InvalidArgument& e) {
     // The C++ message names the kebab-case parameter; add the keyword it came from.
     std::string msg = e.what();

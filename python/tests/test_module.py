@@ -147,6 +147,11 @@ def test_unknown_method_and_probe_errors():
         irnuc.Corrector(probe=(100, 100)).process(np.zeros((8, 8), np.uint16))
     with pytest.raises(ValueError, match="cs: unknown parameter 'mask'"):
         irnuc.Corrector("cs", mask=3)
+    with pytest.raises(ValueError, match="lms: mask has no effect unless four-neighbor = 0"):
+        irnuc.Corrector("lms", mask=9)
+    irnuc.Corrector("lms", mask=9, four_neighbor=False)
+    with pytest.raises(ValueError, match="cs: has no probe"):
+        irnuc.Corrector("cs", probe=(1, 1))
 
 
 def test_none_means_default():

@@ -7,7 +7,6 @@ add_library(irnuc_core
   kalman_kernel.cpp
   kalman_dg.cpp
   two_point.cpp
-  rivals.cpp
   rival_filters.cpp
   rival_cs.cpp
   rival_lms.cpp

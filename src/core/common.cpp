@@ -63,6 +63,8 @@ std::string to_kebab(const std::string& snake) {
   return s;
 }
 
+void throw_param_error(const std::string& message) { throw InvalidArgument(message); }
+
 static std::string fmt_num(double v) {
   std::ostringstream o;
   o << v;

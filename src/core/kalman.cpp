@@ -10,55 +10,31 @@
 #include "irnuc/error.hpp"
 #include "kalman_kernel.hpp"
 #include "kalman_params_common.hpp"
+#include "method_def.hpp"
 #include "thread_pool.hpp"
 
 namespace irnuc {
 
-const std::vector<ParamSpec>& KalmanParams::specs() {
-  using K = ParamSpec::Kind;
-  static const std::vector<ParamSpec> s = {
-      {"mask", K::integer, 21, 1, 127,
-       "local-mean window side 2r+1 in pixels (eq. 4); larger suits stronger nonuniformity and "
-       "finer scenes, smaller follows the scene better",
-       true, ""},
-      {"alpha", K::real, 0.9999, 0.9, 1.0,
-       "gain drift parameter of the Gauss-Markov model (Phi diagonal); close to but below 1",
-       false, ""},
-      {"beta", K::real, 0.9999, 0.9, 1.0, "bias drift parameter (Phi diagonal); close to but below 1",
-       false, ""},
-      {"gain-sigma", K::real, std::nullopt, 1e-6, 10.0,
-       "prior standard deviation of the gain, sigma_A (unitless); P0 = diag(sigma_A^2, sigma_B^2)",
-       false, "s / abs(mean T) of the first frame, clamped to [0.001, 1] (s: robust std of Y - T)"},
-      {"bias-sigma", K::real, std::nullopt, 1e-6, 1e7, "prior standard deviation of the bias, sigma_B (DN)",
-       false, "s = 1.4826 * MAD(Y - T) of the first frame"},
-      {"noise-var", K::real, std::nullopt, 1e-6, 1e14,
-       "observation noise variance R (DN^2): readout noise plus the error of the local mean as "
-       "irradiance estimate",
-       false, "s^2 of the first frame"},
-      {"q-gain", K::real, std::nullopt, 0.0, 1e3, "process noise variance of the gain, Q_AA",
-       false, "(1 - alpha^2) * sigma_A^2"},
-      {"q-bias", K::real, std::nullopt, 0.0, 1e14, "process noise variance of the bias, Q_BB (DN^2)",
-       false, "(1 - beta^2) * sigma_B^2"},
-      {"threads", K::integer, 0, 0, 256, "worker threads; 0 uses every hardware thread", false, ""},
-  };
-  return s;
+const ParamTable<KalmanParams>& KalmanParams::table() {
+  static const ParamTable<KalmanParams> t = [] {
+    ParamTable<KalmanParams> t;
+    detail::add_kalman_common(t);
+    t.add("threads", &KalmanParams::threads, 0, 256, "worker threads; 0 uses every hardware thread")
+        .shared();
+    return t;
+  }();
+  return t;
 }
 
-KalmanParams KalmanParams::from_map(const ParamMap& m) {
-  KalmanParams p;
-  detail::read_kalman_common(m, p);
-  if (auto v = detail::find_param(m, "threads")) p.threads = static_cast<int>(*v);
-  p.validate();
-  return p;
+namespace detail {
+MethodInfo kalman_method() {
+  return define_method<KalmanParams, KalmanCorrector>(
+      "kalman",
+      "per-pixel Kalman filter of gain and bias with a local-mean irradiance (the paper)",
+      "S. K. Sobarzo, S. N. Torres, Real-Time Kalman Filtering for Nonuniformity Correction on "
+      "Infrared Image Sequences: Performance and Analysis, CIARP 2005, LNCS 3773, eqs 1-7");
 }
-
-ParamMap KalmanParams::to_map() const {
-  ParamMap m = {{"threads", threads}};
-  detail::write_kalman_common(*this, m);
-  return m;
-}
-
-void KalmanParams::validate() const { resolve_params("kalman", specs(), to_map()); }
+}  // namespace detail
 
 KalmanAuto kalman_auto_params(AnyConstView frame, int mask) {
   const int w = frame.width, h = frame.height;
@@ -102,7 +78,7 @@ struct KalmanCorrector::Impl {
 
 KalmanCorrector::KalmanCorrector(int width, int height, const KalmanParams& params)
     : Corrector(width, height), p_(params), impl_(std::make_unique<Impl>()) {
-  p_.validate();
+  KalmanParams::table().validate("kalman", p_);
   auto& m = *impl_;
   m.a = Frame<float>(width, height);
   m.b = Frame<float>(width, height);
@@ -132,8 +108,7 @@ KalmanCorrector::KalmanCorrector(int width, int height, const KalmanParams& para
 
 KalmanCorrector::~KalmanCorrector() = default;
 
-void KalmanCorrector::process(AnyConstView in, FrameView<float> out) {
-  check_shape(in, out);
+void KalmanCorrector::step(AnyConstView in, FrameView<float> out) {
   auto& m = *impl_;
   if (!m.initialised) {
     // Derived defaults come from the first frame; the filter starts at x0 = [1, 0].
@@ -210,7 +185,6 @@ void KalmanCorrector::process(AnyConstView in, FrameView<float> out) {
     diag_.probe_k_gain = probe_ka;
     diag_.probe_k_bias = probe_kb;
   }
-  ++frames_;
 }
 
 CorrectorState KalmanCorrector::state() const {
@@ -218,6 +192,6 @@ CorrectorState KalmanCorrector::state() const {
   return {m.a.view(), m.b.view(), m.paa.view(), m.pab.view(), m.pbb.view()};
 }
 
-ParamMap KalmanCorrector::effective_params() const { return p_.to_map(); }
+ParamMap KalmanCorrector::effective_params() const { return KalmanParams::table().write(p_); }
 
 }  // namespace irnuc

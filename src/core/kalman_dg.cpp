@@ -12,86 +12,59 @@
 #include "irnuc/kalman.hpp"
 #include "kalman_kernel.hpp"
 #include "kalman_params_common.hpp"
+#include "method_def.hpp"
 
 namespace irnuc {
 
-const std::vector<ParamSpec>& KalmanDgParams::specs() {
-  using K = ParamSpec::Kind;
-  static const std::vector<ParamSpec> s = [] {
-    // The parameters kalman-dg shares with kalman keep kalman's names, ranges and auto rules
-    // (all but `threads`: this method is single-threaded).
-    std::vector<ParamSpec> v;
-    for (const auto& p : KalmanParams::specs())
-      if (p.name != "threads") v.push_back(p);
-    v.push_back({"gate", K::real, std::nullopt, 0.0, 1e7,
-                 "temporal gate g (DN of pixel noise): a pixel updates only when its watched value "
-                 "moved since its last update by more than g (Y) or g/sqrt(window pixels) (T), so "
-                 "a still scene stops teaching the filter (no ghost); 0 disables",
-                 false, "4 * sigma_t, sigma_t = max(0.5, 1.4826 * MAD(horizontal differences of Y_1 - Y_0) / 2)"});
-    v.push_back({"gate-source", K::integer, 1.0, 0.0, 1.0,
-                 "what the gate watches: 1 the local mean T (scene motion; per-pixel noise and "
-                 "drift average out), 0 the pixel Y itself",
-                 false, ""});
-    v.push_back({"gate-predict", K::boolean, 0.0, 0.0, 1.0,
-                 "1: gated pixels still run the prediction (state reverts, P grows by Q); 0: they "
-                 "are frozen",
-                 false, ""});
-    v.push_back({"mean-revert", K::boolean, 1.0, 0.0, 1.0,
-                 "1: the Gauss-Markov gain reverts to 1 (A <- 1 + alpha (A - 1)); 0: to 0 as in "
-                 "the paper",
-                 false, ""});
-    v.push_back({"edge-weight", K::real, 1.0, 0.0, 1e3,
-                 "c in R_eff = R + c * max(0, var_w(Y) - s^2): less trust in the local mean where "
-                 "the window holds scene structure; 0 disables",
-                 false, ""});
-    v.push_back({"border-radius", K::integer, 2.0, 0.0, 63.0,
-                 "near the image border the window shrinks symmetrically down to this half-width, "
-                 "then is clipped; >= mask/2 is the paper's clipped window",
-                 false, ""});
-    v.push_back({"destripe", K::real, 0.005, 0.0, 1.0,
-                 "rate lambda of the destriping stage: a recursive average of the output's "
-                 "column (and row) means minus their 9-tap moving average, updated with weight "
-                 "lambda * (updated fraction) so only a moving scene teaches it; 0 disables",
-                 false, ""});
-    v.push_back({"destripe-rows", K::boolean, 0.0, 0.0, 1.0,
-                 "1: the destriping stage also removes row stripes; 0: columns only", false, ""});
-    return v;
+const ParamTable<KalmanDgParams>& KalmanDgParams::table() {
+  using P = KalmanDgParams;
+  static const ParamTable<P> t = [] {
+    const auto gated = [](const P& p) { return !p.gate || *p.gate > 0; };
+    ParamTable<P> t;
+    detail::add_kalman_common(t);  // all of kalman's but `threads`: this method is single-threaded
+    t.add("gate", &P::gate, 0.0, 1e7,
+          "temporal gate g (DN of pixel noise): a pixel updates only when its watched value "
+          "moved since its last update by more than g (Y) or g/sqrt(window pixels) (T), so "
+          "a still scene stops teaching the filter (no ghost); 0 disables",
+          "4 * sigma_t, sigma_t = max(0.5, 1.4826 * MAD(horizontal differences of Y_1 - Y_0) / 2)");
+    t.flag("gate-source", &P::gate_on_mean,
+           "what the gate watches: 1 the local mean T (scene motion; per-pixel noise and "
+           "drift average out), 0 the pixel Y itself")
+        .used_if(gated, "when gate = 0");
+    t.flag("gate-predict", &P::gate_predict,
+           "1: gated pixels still run the prediction (state reverts, P grows by Q); 0: they "
+           "are frozen")
+        .used_if(gated, "when gate = 0");
+    t.flag("mean-revert", &P::mean_revert,
+           "1: the Gauss-Markov gain reverts to 1 (A <- 1 + alpha (A - 1)); 0: to 0 as in "
+           "the paper");
+    t.add("edge-weight", &P::edge_weight, 0.0, 1e3,
+          "c in R_eff = R + c * max(0, var_w(Y) - s^2): less trust in the local mean where "
+          "the window holds scene structure; 0 disables");
+    t.add("border-radius", &P::border_radius, 0.0, 63.0,
+          "near the image border the window shrinks symmetrically down to this half-width, "
+          "then is clipped; >= mask/2 is the paper's clipped window");
+    t.add("destripe", &P::destripe, 0.0, 1.0,
+          "rate lambda of the destriping stage: a recursive average of the output's "
+          "column (and row) means minus their 9-tap moving average, updated with weight "
+          "lambda * (updated fraction) so only a moving scene teaches it; 0 disables");
+    t.flag("destripe-rows", &P::destripe_rows,
+           "1: the destriping stage also removes row stripes; 0: columns only")
+        .used_if([](const P& p) { return p.destripe > 0; }, "when destripe = 0");
+    return t;
   }();
-  return s;
+  return t;
 }
 
-KalmanDgParams KalmanDgParams::from_map(const ParamMap& m) {
-  KalmanDgParams p;
-  detail::read_kalman_common(m, p);
-  p.gate = detail::find_param(m, "gate");
-  auto flag = [&](const char* k, bool& f) {
-    if (auto v = detail::find_param(m, k)) f = *v != 0;
-  };
-  flag("gate-source", p.gate_on_mean);
-  flag("gate-predict", p.gate_predict);
-  flag("mean-revert", p.mean_revert);
-  flag("destripe-rows", p.destripe_rows);
-  if (auto v = detail::find_param(m, "edge-weight")) p.edge_weight = *v;
-  if (auto v = detail::find_param(m, "border-radius")) p.border_radius = static_cast<int>(*v);
-  if (auto v = detail::find_param(m, "destripe")) p.destripe = *v;
-  p.validate();
-  return p;
+namespace detail {
+MethodInfo kalman_dg_method() {
+  return define_method<KalmanDgParams, KalmanDgCorrector>(
+      "kalman-dg",
+      "the paper's Kalman filter with de-ghosting: temporal update gate, gain reverting to 1, "
+      "edge-aware noise, border-symmetric local mean",
+      "Sobarzo & Torres, CIARP 2005 (eqs 1-7), extended as in docs/methods.md, kalman-dg");
 }
-
-ParamMap KalmanDgParams::to_map() const {
-  ParamMap m = {{"gate-source", gate_on_mean ? 1.0 : 0.0},
-                {"gate-predict", gate_predict ? 1.0 : 0.0},
-                {"mean-revert", mean_revert ? 1.0 : 0.0},
-                {"edge-weight", edge_weight},
-                {"border-radius", border_radius},
-                {"destripe", destripe},
-                {"destripe-rows", destripe_rows ? 1.0 : 0.0}};
-  detail::write_kalman_common(*this, m);
-  if (gate) m["gate"] = *gate;
-  return m;
-}
-
-void KalmanDgParams::validate() const { resolve_params("kalman-dg", specs(), to_map()); }
+}  // namespace detail
 
 struct KalmanDgCorrector::Impl {
   Frame<float> a, b, paa, pab, pbb, yref, tref;  // yref/tref: Y and T at the last update
@@ -170,7 +143,7 @@ float median(float* v, std::size_t n) noexcept {
 
 KalmanDgCorrector::KalmanDgCorrector(int width, int height, const KalmanDgParams& params)
     : Corrector(width, height), p_(params), impl_(std::make_unique<Impl>()) {
-  p_.validate();
+  KalmanDgParams::table().validate("kalman-dg", p_);
   auto& m = *impl_;
   for (Frame<float>* f : {&m.a, &m.b, &m.paa, &m.pab, &m.pbb, &m.yref, &m.tref, &m.y, &m.tmp})
     *f = Frame<float>(width, height);
@@ -203,8 +176,7 @@ KalmanDgCorrector::KalmanDgCorrector(int width, int height, const KalmanDgParams
 
 KalmanDgCorrector::~KalmanDgCorrector() = default;
 
-void KalmanDgCorrector::process(AnyConstView in, FrameView<float> out) {
-  check_shape(in, out);
+void KalmanDgCorrector::step(AnyConstView in, FrameView<float> out) {
   auto& m = *impl_;
   const int w = width_, h = height_;
   const std::size_t npx = m.a.pixels();
@@ -281,7 +253,7 @@ void KalmanDgCorrector::process(AnyConstView in, FrameView<float> out) {
     m.edge = static_cast<float>(p_.edge_weight);
     m.s2 = static_cast<float>(s * s);
     m.initialised = true;
-  } else if (frames_ == 1 && !p_.gate) {
+  } else if (frames() == 1 && !p_.gate) {
     // Temporal noise σ_t from the first frame pair, as 1.4826·MAD/2 of the horizontal
     // differences of ΔY = Y_1 − Y_0: the static nonuniformity cancels in ΔY, a global offset
     // change and smooth scene motion cancel in its differences, and the MAD ignores the edges
@@ -299,7 +271,7 @@ void KalmanDgCorrector::process(AnyConstView in, FrameView<float> out) {
     p_.gate = 4.0 * sig;  // noise alone opens a 4σ gate on 0.5% of pixel-frames
   }
   // Frame 0 always updates (the gate has no reference yet); frame 1 needs the derived gate.
-  const bool gating = frames_ > 0 && p_.gate.value_or(0.0) > 0;
+  const bool gating = frames() > 0 && p_.gate.value_or(0.0) > 0;
   const float g = static_cast<float>(p_.gate.value_or(0.0));
   m.gate = g;
 
@@ -402,7 +374,6 @@ void KalmanDgCorrector::process(AnyConstView in, FrameView<float> out) {
   }
   updated_fraction_ = static_cast<double>(updated) / n;
   if (p_.destripe > 0) destripe(out);
-  ++frames_;
 }
 
 void KalmanDgCorrector::destripe(FrameView<float> out) noexcept {
@@ -412,7 +383,7 @@ void KalmanDgCorrector::destripe(FrameView<float> out) noexcept {
   auto& m = *impl_;
   const int w = width_, h = height_;
   const bool rows = p_.destripe_rows;
-  const double f = frames_ > 0 ? updated_fraction_ : 0.0;
+  const double f = frames() > 0 ? updated_fraction_ : 0.0;
   if (f > 0.05) {
     std::fill(m.mcol.begin(), m.mcol.end(), 0.0);
     for (int yy = 0; yy < h; ++yy) {
@@ -445,6 +416,6 @@ CorrectorState KalmanDgCorrector::state() const {
   return {m.a.view(), m.b.view(), m.paa.view(), m.pab.view(), m.pbb.view()};
 }
 
-ParamMap KalmanDgCorrector::effective_params() const { return p_.to_map(); }
+ParamMap KalmanDgCorrector::effective_params() const { return KalmanDgParams::table().write(p_); }
 
 }  // namespace irnuc

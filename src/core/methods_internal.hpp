@@ -1,13 +1,16 @@
-// Internal: registration hook for the rival scene-based methods (cs, lms, gated-lms, highpass).
+// Internal: each method's registry entry, defined in the method's own source file.
 #pragma once
-
-#include <vector>
 
 #include "irnuc/corrector.hpp"
 
 namespace irnuc::detail {
 
-/// Appends the rival methods' MethodInfo entries to the registry, in display order.
-void add_rival_methods(std::vector<MethodInfo>& out);
+MethodInfo kalman_method();     // kalman.cpp
+MethodInfo kalman_dg_method();  // kalman_dg.cpp
+MethodInfo two_point_method();  // two_point.cpp
+MethodInfo cs_method();         // rival_cs.cpp
+MethodInfo lms_method();        // rival_lms.cpp
+MethodInfo gated_lms_method();  // rival_lms.cpp
+MethodInfo highpass_method();   // rival_highpass.cpp
 
 }  // namespace irnuc::detail

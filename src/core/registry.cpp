@@ -1,12 +1,9 @@
-// The method registry: every corrector by name with its parameter table, and the base class.
+// The method registry (the list of every method's entry) and the Corrector base class.
 #include <cmath>
 #include <limits>
 
 #include "irnuc/corrector.hpp"
 #include "irnuc/error.hpp"
-#include "irnuc/kalman.hpp"
-#include "irnuc/kalman_dg.hpp"
-#include "irnuc/two_point.hpp"
 #include "methods_internal.hpp"
 
 namespace irnuc {
@@ -22,7 +19,7 @@ Diagnostics Corrector::diagnostics() const {
   return {nan, nan, nan, nan, nan, nan, nan, nan};
 }
 
-void Corrector::check_shape(const AnyConstView& in, const FrameView<float>& out) const {
+void Corrector::process(AnyConstView in, FrameView<float> out) {
   if (in.width != width_ || in.height != height_)
     throw InvalidArgument(name() + ": frame is " + std::to_string(in.width) + "x" +
                               std::to_string(in.height) + ", the corrector was built for " +
@@ -31,65 +28,17 @@ void Corrector::check_shape(const AnyConstView& in, const FrameView<float>& out)
   if (out.width != width_ || out.height != height_)
     throw InvalidArgument(name() + ": output frame shape differs from the input's", {"", frames_});
   if (!in.data || !out.data) throw InvalidArgument(name() + ": null frame data", {"", frames_});
-}
-
-static MethodInfo kalman_info() {
-  MethodInfo m;
-  m.name = "kalman";
-  m.summary = "per-pixel Kalman filter of gain and bias with a local-mean irradiance (the paper)";
-  m.citation =
-      "S. K. Sobarzo, S. N. Torres, Real-Time Kalman Filtering for Nonuniformity Correction on "
-      "Infrared Image Sequences: Performance and Analysis, CIARP 2005, LNCS 3773, eqs 1-7";
-  m.params = KalmanParams::specs();
-  m.make = [](int w, int h, const ParamMap& p, const MethodContext& ctx) -> std::unique_ptr<Corrector> {
-    KalmanParams kp = KalmanParams::from_map(p);
-    kp.probe_x = ctx.probe_x;
-    kp.probe_y = ctx.probe_y;
-    return std::make_unique<KalmanCorrector>(w, h, kp);
-  };
-  return m;
-}
-
-static MethodInfo kalman_dg_info() {
-  MethodInfo m;
-  m.name = "kalman-dg";
-  m.summary = "the paper's Kalman filter with de-ghosting: temporal update gate, gain reverting "
-              "to 1, edge-aware noise, border-symmetric local mean";
-  m.citation = "Sobarzo & Torres, CIARP 2005 (eqs 1-7), extended as in docs/methods.md, kalman-dg";
-  m.params = KalmanDgParams::specs();
-  m.make = [](int w, int h, const ParamMap& p, const MethodContext& ctx) -> std::unique_ptr<Corrector> {
-    KalmanDgParams kp = KalmanDgParams::from_map(p);
-    kp.probe_x = ctx.probe_x;
-    kp.probe_y = ctx.probe_y;
-    return std::make_unique<KalmanDgCorrector>(w, h, kp);
-  };
-  return m;
-}
-
-static MethodInfo two_point_info() {
-  MethodInfo m;
-  m.name = "two-point";
-  m.summary = "two-point blackbody calibration: per-pixel gain and offset from cold and hot "
-              "uniform sequences (needs a calibration file)";
-  m.citation = "G. Holst, CCD Arrays, Cameras and Displays, SPIE Press 1996 (two-point correction)";
-  m.make = [](int w, int h, const ParamMap&, const MethodContext& ctx) -> std::unique_ptr<Corrector> {
-    if (!ctx.calibration)
-      throw InvalidArgument("two-point: a calibration is required (irnuc calibrate, then "
-                            "--calibration FILE)");
-    return std::make_unique<TwoPointCorrector>(w, h, *ctx.calibration);
-  };
-  return m;
+  step(in, out);
+  ++frames_;
 }
 
 const std::vector<MethodInfo>& methods() {
-  static const std::vector<MethodInfo> all = [] {
-    std::vector<MethodInfo> v;
-    v.push_back(kalman_info());
-    v.push_back(kalman_dg_info());
-    v.push_back(two_point_info());
-    detail::add_rival_methods(v);
-    return v;
-  }();
+  // Display order: the paper's filter and its variants, calibration, then the rivals.
+  static const std::vector<MethodInfo> all = {
+      detail::kalman_method(), detail::kalman_dg_method(), detail::two_point_method(),
+      detail::cs_method(),     detail::lms_method(),       detail::gated_lms_method(),
+      detail::highpass_method(),
+  };
   return all;
 }
 
@@ -105,7 +54,10 @@ const MethodInfo& method(const std::string& name) {
 std::unique_ptr<Corrector> make_corrector(const std::string& name, int width, int height,
                                           const ParamMap& params, const MethodContext& ctx) {
   const MethodInfo& m = method(name);
-  return m.make(width, height, resolve_params(m.name, m.params, params), ctx);
+  if (!m.probe && (ctx.probe_x >= 0 || ctx.probe_y >= 0))
+    throw InvalidArgument(m.name + ": has no probe diagnostics (a probe pixel is for the Kalman "
+                          "methods)");
+  return m.make(width, height, params, ctx);
 }
 
 }  // namespace irnuc

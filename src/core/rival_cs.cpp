@@ -6,31 +6,34 @@
 
 #include "irnuc/error.hpp"
 #include "irnuc/rivals.hpp"
+#include "method_def.hpp"
 #include "rival_filters.hpp"
 
 namespace irnuc {
 
-const std::vector<ParamSpec>& CsParams::specs() {
-  using K = ParamSpec::Kind;
-  static const std::vector<ParamSpec> s = {
-      {"window", K::real, 1000.0, 1.0, 1e9,
-       "time constant N in frames of the recursive temporal mean m and mean absolute deviation "
-       "s: frame k has weight 1/min(k, N) (running mean for k <= N, exponential window after); "
-       "longer windows make the constant-statistics assumption hold better but follow drift "
-       "more slowly",
-       false, ""},
-  };
-  return s;
+const ParamTable<CsParams>& CsParams::table() {
+  static const ParamTable<CsParams> t = [] {
+    ParamTable<CsParams> t;
+    t.add("window", &CsParams::window, 1.0, 1e9,
+          "time constant N in frames of the recursive temporal mean m and mean absolute deviation "
+          "s: frame k has weight 1/min(k, N) (running mean for k <= N, exponential window after); "
+          "longer windows make the constant-statistics assumption hold better but follow drift "
+          "more slowly");
+    return t;
+  }();
+  return t;
 }
 
-CsParams CsParams::from_map(const ParamMap& m) {
-  CsParams p;
-  if (auto it = m.find("window"); it != m.end()) p.window = it->second;
-  p.validate();
-  return p;
+namespace detail {
+MethodInfo cs_method() {
+  return define_method<CsParams, CsCorrector>(
+      "cs",
+      "constant statistics: per-pixel recursive temporal mean and mean absolute deviation, "
+      "out = mean(m) + (Y - m) mean(s)/s",
+      "J. G. Harris, Y.-M. Chiang, Nonuniformity Correction Using the Constant-Statistics "
+      "Constraint: Analog and Digital Implementations, Proc. SPIE 3061, pp. 895-905, 1997");
 }
-
-void CsParams::validate() const { resolve_params("cs", specs(), {{"window", window}}); }
+}  // namespace detail
 
 struct CsCorrector::Impl {
   std::vector<double> m, s;  // per-pixel temporal mean and mean absolute deviation (DN)
@@ -85,7 +88,7 @@ void cs_output(ConstView<T> in, const double* m, const double* s, double mbar, d
 
 CsCorrector::CsCorrector(int width, int height, const CsParams& params)
     : Corrector(width, height), p_(params), impl_(std::make_unique<Impl>()) {
-  p_.validate();
+  CsParams::table().validate("cs", p_);
   const std::size_t n = static_cast<std::size_t>(width) * height;
   impl_->m.assign(n, 0.0);
   impl_->s.assign(n, 0.0);
@@ -95,10 +98,9 @@ CsCorrector::CsCorrector(int width, int height, const CsParams& params)
 
 CsCorrector::~CsCorrector() = default;
 
-void CsCorrector::process(AnyConstView in, FrameView<float> out) {
-  check_shape(in, out);
+void CsCorrector::step(AnyConstView in, FrameView<float> out) {
   auto& im = *impl_;
-  const double k = static_cast<double>(frames_ + 1);
+  const double k = static_cast<double>(frames() + 1);
   const double a = 1.0 / std::min(k, p_.window);
   double sum_m = 0, sum_s = 0;
   detail::with_input(in, [&](auto v) { cs_update(v, a, im.m.data(), im.s.data(), sum_m, sum_s); });
@@ -110,13 +112,12 @@ void CsCorrector::process(AnyConstView in, FrameView<float> out) {
   detail::with_input(in, [&](auto v) {
     cs_output(v, im.m.data(), im.s.data(), mbar, sbar, s_min, out, im.gain.data(), im.bias.data());
   });
-  ++frames_;
 }
 
 CorrectorState CsCorrector::state() const {
   return {impl_->gain.view(), impl_->bias.view(), {}, {}, {}};
 }
 
-ParamMap CsCorrector::effective_params() const { return {{"window", p_.window}}; }
+ParamMap CsCorrector::effective_params() const { return CsParams::table().write(p_); }
 
 }  // namespace irnuc

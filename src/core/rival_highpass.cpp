@@ -5,32 +5,33 @@
 
 #include "irnuc/error.hpp"
 #include "irnuc/rivals.hpp"
+#include "method_def.hpp"
 #include "rival_filters.hpp"
 
 namespace irnuc {
 
-const std::vector<ParamSpec>& HighpassParams::specs() {
-  using K = ParamSpec::Kind;
-  static const std::vector<ParamSpec> s = {
-      {"frames", K::real, 300.0, 1.0, 1e9,
-       "low-pass time constant M in frames: f_k = Y_k/M + (1 - 1/M) f_(k-1) (weight 1/k while "
-       "k < M); scene content that stays on a pixel for about M frames is removed with the "
-       "nonuniformity",
-       false, ""},
-  };
-  return s;
+const ParamTable<HighpassParams>& HighpassParams::table() {
+  static const ParamTable<HighpassParams> t = [] {
+    ParamTable<HighpassParams> t;
+    t.add("frames", &HighpassParams::frames, 1.0, 1e9,
+          "low-pass time constant M in frames: f_k = Y_k/M + (1 - 1/M) f_(k-1) (weight 1/k while "
+          "k < M); scene content that stays on a pixel for about M frames is removed with the "
+          "nonuniformity");
+    return t;
+  }();
+  return t;
 }
 
-HighpassParams HighpassParams::from_map(const ParamMap& m) {
-  HighpassParams p;
-  if (auto it = m.find("frames"); it != m.end()) p.frames = it->second;
-  p.validate();
-  return p;
+namespace detail {
+MethodInfo highpass_method() {
+  return define_method<HighpassParams, HighpassCorrector>(
+      "highpass",
+      "temporal high-pass: per-pixel recursive low-pass f subtracted, out = Y - f + mean(f)",
+      "D. A. Scribner, K. A. Sarkady, J. T. Caulfield, M. R. Kruer, G. Katz, C. J. Gridley, "
+      "Nonuniformity correction for staring IR focal plane arrays using scene-based "
+      "techniques, Proc. SPIE 1308, pp. 224-233, 1990");
 }
-
-void HighpassParams::validate() const {
-  resolve_params("highpass", specs(), {{"frames", frames}});
-}
+}  // namespace detail
 
 struct HighpassCorrector::Impl {
   std::vector<double> f;    // per-pixel temporal low-pass (DN); double: 1/M increments of
@@ -72,7 +73,7 @@ void hp_output(ConstView<T> in, const double* f, double fbar, FrameView<float> o
 
 HighpassCorrector::HighpassCorrector(int width, int height, const HighpassParams& params)
     : Corrector(width, height), p_(params), impl_(std::make_unique<Impl>()) {
-  p_.validate();
+  HighpassParams::table().validate("highpass", p_);
   impl_->f.assign(static_cast<std::size_t>(width) * height, 0.0);
   impl_->gain = Frame<float>(width, height);
   impl_->bias = Frame<float>(width, height);
@@ -81,21 +82,19 @@ HighpassCorrector::HighpassCorrector(int width, int height, const HighpassParams
 
 HighpassCorrector::~HighpassCorrector() = default;
 
-void HighpassCorrector::process(AnyConstView in, FrameView<float> out) {
-  check_shape(in, out);
+void HighpassCorrector::step(AnyConstView in, FrameView<float> out) {
   auto& im = *impl_;
-  const double a = 1.0 / std::min(static_cast<double>(frames_ + 1), p_.frames);
+  const double a = 1.0 / std::min(static_cast<double>(frames() + 1), p_.frames);
   double sum = 0;
   detail::with_input(in, [&](auto v) { sum = hp_update(v, a, im.f.data()); });
   const double fbar = sum / static_cast<double>(im.f.size());
   detail::with_input(in, [&](auto v) { hp_output(v, im.f.data(), fbar, out, im.bias.data()); });
-  ++frames_;
 }
 
 CorrectorState HighpassCorrector::state() const {
   return {impl_->gain.view(), impl_->bias.view(), {}, {}, {}};
 }
 
-ParamMap HighpassCorrector::effective_params() const { return {{"frames", p_.frames}}; }
+ParamMap HighpassCorrector::effective_params() const { return HighpassParams::table().write(p_); }
 
 }  // namespace irnuc

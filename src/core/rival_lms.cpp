@@ -7,6 +7,7 @@
 
 #include "irnuc/error.hpp"
 #include "irnuc/rivals.hpp"
+#include "method_def.hpp"
 #include "rival_filters.hpp"
 
 namespace irnuc {
@@ -14,136 +15,105 @@ namespace irnuc {
 // ----------------------------------------------------------------------------- parameter tables
 
 namespace {
-using K = ParamSpec::Kind;
 
-ParamSpec adaptive_spec(double def) {
-  return {"adaptive", K::boolean, def, 0, 1,
-          "Torres et al. (2003) adaptive learning rate: the rate at each pixel is divided by "
-          "1 + sigma^2/V, sigma^2 the local spatial variance of the raw frame, so edges (where the "
-          "desired image is least trustworthy) learn slowly",
-          false, ""};
-}
-ParamSpec var_mask_spec() {
-  return {"var-mask", K::integer, 3.0, 3, 127,
-          "window side in pixels of the local variance sigma^2 of the adaptive rate", true, ""};
-}
-ParamSpec var_ref_spec() {
-  return {"var-ref", K::real, std::nullopt, 1e-12, 1e14,
-          "V (DN^2): the local variance at which the adaptive rate is halved; V = 1 is the "
-          "published form rate/(1 + sigma^2) with sigma in DN",
-          false, "median over pixels of the first frame's local variance, at least (0.001 S)^2"};
-}
-ParamSpec scale_spec() {
-  return {"scale", K::real, std::nullopt, 1e-12, 1e12,
-          "S (DN): data scale; the LMS runs on Y/S and X/S, which makes the rate independent of "
-          "the bit depth",
-          false, "mean |Y| of the first frame (1 if that is 0)"};
+// The adaptive-rate and data-scale parameters both LMS variants take.
+template <class P> void add_adaptive(ParamTable<P>& t) {
+  const auto adaptive = [](const P& p) { return p.adaptive; };
+  t.flag("adaptive", &P::adaptive,
+         "Torres et al. (2003) adaptive learning rate: the rate at each pixel is divided by "
+         "1 + sigma^2/V, sigma^2 the local spatial variance of the raw frame, so edges (where the "
+         "desired image is least trustworthy) learn slowly");
+  t.add("var-mask", &P::var_mask, 3, 127,
+        "window side in pixels of the local variance sigma^2 of the adaptive rate")
+      .odd()
+      .used_if(adaptive, "unless adaptive = 1");
+  t.add("var-ref", &P::var_ref, 1e-12, 1e14,
+        "V (DN^2): the local variance at which the adaptive rate is halved; V = 1 is the "
+        "published form rate/(1 + sigma^2) with sigma in DN",
+        "median over pixels of the first frame's local variance, at least (0.001 S)^2")
+      .used_if(adaptive, "unless adaptive = 1");
+  t.add("scale", &P::scale, 1e-12, 1e12,
+        "S (DN): data scale; the LMS runs on Y/S and X/S, which makes the rate independent of "
+        "the bit depth",
+        "mean |Y| of the first frame (1 if that is 0)");
 }
 
 }  // namespace
 
-const std::vector<ParamSpec>& LmsParams::specs() {
-  static const std::vector<ParamSpec> s = {
-      {"rate", K::real, 0.01, 1e-9, 0.5,
-       "learning rate eta of G <- G - 2 eta e Y/S, O <- O - 2 eta e (dimensionless, on "
-       "normalised data); larger converges faster but ghosts and burns in more",
-       false, ""},
-      {"four-neighbor", K::boolean, 1.0, 0, 1,
-       "desired image = mean of the 4 nearest neighbours of the corrected frame (Scribner); "
-       "0 uses the box mean over 'mask'",
-       false, ""},
-      {"mask", K::integer, 3.0, 3, 127,
-       "box-mean window side in pixels of the desired image when four-neighbor = 0 (the "
-       "window includes the pixel itself)",
-       true, ""},
-      adaptive_spec(0.0),
-      var_mask_spec(),
-      var_ref_spec(),
-      scale_spec(),
-  };
-  return s;
+const ParamTable<LmsParams>& LmsParams::table() {
+  using P = LmsParams;
+  static const ParamTable<P> t = [] {
+    ParamTable<P> t;
+    t.add("rate", &P::rate, 1e-9, 0.5,
+          "learning rate eta of G <- G - 2 eta e Y/S, O <- O - 2 eta e (dimensionless, on "
+          "normalised data); larger converges faster but ghosts and burns in more");
+    t.flag("four-neighbor", &P::four_neighbor,
+           "desired image = mean of the 4 nearest neighbours of the corrected frame (Scribner); "
+           "0 uses the box mean over 'mask'");
+    t.add("mask", &P::mask, 3, 127,
+          "box-mean window side in pixels of the desired image when four-neighbor = 0 (the "
+          "window includes the pixel itself)")
+        .odd()
+        .used_if([](const P& p) { return !p.four_neighbor; }, "unless four-neighbor = 0");
+    add_adaptive(t);
+    return t;
+  }();
+  return t;
 }
 
-LmsParams LmsParams::from_map(const ParamMap& m) {
-  LmsParams p;
-  if (auto v = find_param(m, "rate")) p.rate = *v;
-  if (auto v = find_param(m, "four-neighbor")) p.four_neighbor = *v != 0;
-  if (auto v = find_param(m, "mask")) p.mask = static_cast<int>(*v);
-  if (auto v = find_param(m, "adaptive")) p.adaptive = *v != 0;
-  if (auto v = find_param(m, "var-mask")) p.var_mask = static_cast<int>(*v);
-  p.var_ref = find_param(m, "var-ref");
-  p.scale = find_param(m, "scale");
-  p.validate();
-  return p;
+const ParamTable<GatedLmsParams>& GatedLmsParams::table() {
+  using P = GatedLmsParams;
+  static const ParamTable<P> t = [] {
+    ParamTable<P> t;
+    t.add("rate", &P::rate, 1e-9, 0.5,
+          "step K of the gated LMS updates G <- G - 2 K e Y/S, O <- O - 2 K e (dimensionless, on "
+          "normalised data; Hardie et al.'s 0.05)");
+    t.add("sigma", &P::sigma, 0.1, 50.0,
+          "standard deviation in pixels of the Gaussian low-pass that forms the desired image "
+          "(Hardie et al.: 5)");
+    t.add("mask", &P::mask, 3, 127, "support side in pixels of the Gaussian filter (Hardie et al.: 21)")
+        .odd();
+    t.add("threshold", &P::threshold, 0.0, 1e12,
+          "gate T (DN): a pixel is updated only when its desired-image value has changed by more "
+          "than T since the reference (the last update, or the previous frame); halts learning "
+          "where the scene does not move, which is what suppresses ghosting",
+          "0.5 * 1.4826 * MAD over pixels of the first frame's desired image (DN): half its robust "
+          "spatial spread");
+    t.flag("gate-since-update", &P::gate_since_update,
+           "1: the gate compares with the desired value at the pixel's last update (Hardie et al.); "
+           "0: with the previous frame's desired value");
+    add_adaptive(t);
+    return t;
+  }();
+  return t;
 }
 
-void LmsParams::validate() const {
-  ParamMap m = {{"rate", rate},
-                {"four-neighbor", four_neighbor ? 1.0 : 0.0},
-                {"mask", mask},
-                {"adaptive", adaptive ? 1.0 : 0.0},
-                {"var-mask", var_mask}};
-  if (var_ref) m["var-ref"] = *var_ref;
-  if (scale) m["scale"] = *scale;
-  resolve_params("lms", specs(), m);
+namespace detail {
+
+MethodInfo lms_method() {
+  return define_method<LmsParams, LmsCorrector>(
+      "lms",
+      "Scribner's neural-network LMS: per-pixel gain and offset learned towards the local "
+      "spatial mean of the corrected frame (optional Torres adaptive rate)",
+      "D. A. Scribner, K. A. Sarkady, M. R. Kruer, J. T. Caulfield, J. D. Hunt, C. Herman, "
+      "Adaptive nonuniformity correction for IR focal-plane arrays using neural networks, Proc. "
+      "SPIE 1541, pp. 100-109, 1991; D. A. Scribner et al., Adaptive retina-like preprocessing "
+      "for imaging detector arrays, IEEE ICNN 1993, vol. 3, pp. 1955-1960; adaptive rate: S. N. "
+      "Torres, E. M. Vera, R. A. Reeves, S. K. Sobarzo, Adaptive scene-based nonuniformity "
+      "correction method for infrared focal plane arrays, Proc. SPIE 5076, 2003");
 }
 
-const std::vector<ParamSpec>& GatedLmsParams::specs() {
-  static const std::vector<ParamSpec> s = {
-      {"rate", K::real, 0.05, 1e-9, 0.5,
-       "step K of the gated LMS updates G <- G - 2 K e Y/S, O <- O - 2 K e (dimensionless, on "
-       "normalised data; Hardie et al.'s 0.05)",
-       false, ""},
-      {"sigma", K::real, 5.0, 0.1, 50.0,
-       "standard deviation in pixels of the Gaussian low-pass that forms the desired image "
-       "(Hardie et al.: 5)",
-       false, ""},
-      {"mask", K::integer, 21.0, 3, 127,
-       "support side in pixels of the Gaussian filter (Hardie et al.: 21)", true, ""},
-      {"threshold", K::real, std::nullopt, 0.0, 1e12,
-       "gate T (DN): a pixel is updated only when its desired-image value has changed by more "
-       "than T since the reference (the last update, or the previous frame); halts learning "
-       "where the scene does not move, which is what suppresses ghosting",
-       false, "0.5 * 1.4826 * MAD over pixels of the first frame's desired image (DN): half its robust spatial spread"},
-      {"gate-since-update", K::boolean, 1.0, 0, 1,
-       "1: the gate compares with the desired value at the pixel's last update (Hardie et al.); "
-       "0: with the previous frame's desired value",
-       false, ""},
-      adaptive_spec(1.0),
-      var_mask_spec(),
-      var_ref_spec(),
-      scale_spec(),
-  };
-  return s;
+MethodInfo gated_lms_method() {
+  return define_method<GatedLmsParams, GatedLmsCorrector>(
+      "gated-lms",
+      "Hardie's gated LMS: LMS towards a Gaussian-filtered desired image, updates halted where "
+      "the desired image has not changed by more than a threshold (reduced ghosting)",
+      "R. C. Hardie, F. Baxley, B. Brys, P. Hytla, Scene-based nonuniformity correction with "
+      "reduced ghosting using a gated LMS algorithm, Optics Express 17(17), pp. 14918-14933, "
+      "2009");
 }
 
-GatedLmsParams GatedLmsParams::from_map(const ParamMap& m) {
-  GatedLmsParams p;
-  if (auto v = find_param(m, "rate")) p.rate = *v;
-  if (auto v = find_param(m, "sigma")) p.sigma = *v;
-  if (auto v = find_param(m, "mask")) p.mask = static_cast<int>(*v);
-  p.threshold = find_param(m, "threshold");
-  if (auto v = find_param(m, "gate-since-update")) p.gate_since_update = *v != 0;
-  if (auto v = find_param(m, "adaptive")) p.adaptive = *v != 0;
-  if (auto v = find_param(m, "var-mask")) p.var_mask = static_cast<int>(*v);
-  p.var_ref = find_param(m, "var-ref");
-  p.scale = find_param(m, "scale");
-  p.validate();
-  return p;
-}
-
-void GatedLmsParams::validate() const {
-  ParamMap m = {{"rate", rate},
-                {"sigma", sigma},
-                {"mask", mask},
-                {"gate-since-update", gate_since_update ? 1.0 : 0.0},
-                {"adaptive", adaptive ? 1.0 : 0.0},
-                {"var-mask", var_mask}};
-  if (threshold) m["threshold"] = *threshold;
-  if (var_ref) m["var-ref"] = *var_ref;
-  if (scale) m["scale"] = *scale;
-  resolve_params("gated-lms", specs(), m);
-}
+}  // namespace detail
 
 // ----------------------------------------------------------------------------- the engine
 
@@ -373,7 +343,7 @@ void common_effective(const detail::LmsEngine& e, ParamMap& m) {
 
 LmsCorrector::LmsCorrector(int width, int height, const LmsParams& params)
     : Corrector(width, height), p_(params) {
-  p_.validate();
+  LmsParams::table().validate("lms", p_);
   detail::LmsConfig c;
   c.rate = p_.rate;
   c.desired = p_.four_neighbor ? detail::Desired::four_neighbor : detail::Desired::box;
@@ -387,20 +357,12 @@ LmsCorrector::LmsCorrector(int width, int height, const LmsParams& params)
 
 LmsCorrector::~LmsCorrector() = default;
 
-void LmsCorrector::process(AnyConstView in, FrameView<float> out) {
-  check_shape(in, out);
-  e_->process(in, out);
-  ++frames_;
-}
+void LmsCorrector::step(AnyConstView in, FrameView<float> out) { e_->process(in, out); }
 
 CorrectorState LmsCorrector::state() const { return {e_->gain.view(), e_->bias.view(), {}, {}, {}}; }
 
 ParamMap LmsCorrector::effective_params() const {
-  ParamMap m = {{"rate", p_.rate},
-                {"four-neighbor", p_.four_neighbor ? 1.0 : 0.0},
-                {"mask", p_.mask},
-                {"adaptive", p_.adaptive ? 1.0 : 0.0},
-                {"var-mask", p_.var_mask}};
+  ParamMap m = LmsParams::table().write(p_);
   common_effective(*e_, m);
   // V is only meaningful (and only derived) when the adaptive rate is on.
   if (!p_.adaptive && !p_.var_ref) m.erase("var-ref");
@@ -409,7 +371,7 @@ ParamMap LmsCorrector::effective_params() const {
 
 GatedLmsCorrector::GatedLmsCorrector(int width, int height, const GatedLmsParams& params)
     : Corrector(width, height), p_(params) {
-  p_.validate();
+  GatedLmsParams::table().validate("gated-lms", p_);
   detail::LmsConfig c;
   c.rate = p_.rate;
   c.desired = detail::Desired::gaussian;
@@ -427,11 +389,7 @@ GatedLmsCorrector::GatedLmsCorrector(int width, int height, const GatedLmsParams
 
 GatedLmsCorrector::~GatedLmsCorrector() = default;
 
-void GatedLmsCorrector::process(AnyConstView in, FrameView<float> out) {
-  check_shape(in, out);
-  e_->process(in, out);
-  ++frames_;
-}
+void GatedLmsCorrector::step(AnyConstView in, FrameView<float> out) { e_->process(in, out); }
 
 CorrectorState GatedLmsCorrector::state() const {
   return {e_->gain.view(), e_->bias.view(), {}, {}, {}};
@@ -440,12 +398,7 @@ CorrectorState GatedLmsCorrector::state() const {
 double GatedLmsCorrector::updated_fraction() const noexcept { return e_->updated_fraction; }
 
 ParamMap GatedLmsCorrector::effective_params() const {
-  ParamMap m = {{"rate", p_.rate},
-                {"sigma", p_.sigma},
-                {"mask", p_.mask},
-                {"gate-since-update", p_.gate_since_update ? 1.0 : 0.0},
-                {"adaptive", p_.adaptive ? 1.0 : 0.0},
-                {"var-mask", p_.var_mask}};
+  ParamMap m = GatedLmsParams::table().write(p_);
   if (e_->c.threshold) m["threshold"] = *e_->c.threshold;
   common_effective(*e_, m);
   if (!p_.adaptive && !p_.var_ref) m.erase("var-ref");

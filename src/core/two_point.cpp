@@ -2,8 +2,30 @@
 #include "irnuc/two_point.hpp"
 
 #include "irnuc/error.hpp"
+#include "methods_internal.hpp"
 
 namespace irnuc {
+
+namespace detail {
+MethodInfo two_point_method() {
+  MethodInfo m;
+  m.name = "two-point";
+  m.summary = "two-point blackbody calibration: per-pixel gain and offset from cold and hot "
+              "uniform sequences (needs a calibration file)";
+  m.citation = "G. Holst, CCD Arrays, Cameras and Displays, SPIE Press 1996 (two-point correction)";
+  m.needs_calibration = true;
+  m.resolve = [](const ParamMap& given) { return resolve_params("two-point", {}, given); };
+  m.make = [](int w, int h, const ParamMap& given,
+              const MethodContext& ctx) -> std::unique_ptr<Corrector> {
+    resolve_params("two-point", {}, given);
+    if (!ctx.calibration)
+      throw InvalidArgument("two-point: a calibration is required (irnuc calibrate, then "
+                            "--calibration FILE)");
+    return std::make_unique<TwoPointCorrector>(w, h, *ctx.calibration);
+  };
+  return m;
+}
+}  // namespace detail
 
 TemporalMean::TemporalMean(int width, int height)
     : w_(width), h_(height), sum_(static_cast<std::size_t>(width) * height, 0.0) {
@@ -86,14 +108,12 @@ static void apply(ConstView<In> in, FrameView<float> out, const float* g, const 
   }
 }
 
-void TwoPointCorrector::process(AnyConstView in, FrameView<float> out) {
-  check_shape(in, out);
+void TwoPointCorrector::step(AnyConstView in, FrameView<float> out) {
   switch (in.type) {
     case PixelType::u8: apply(in.as<std::uint8_t>(), out, gain_.data(), offset_.data()); break;
     case PixelType::u16: apply(in.as<std::uint16_t>(), out, gain_.data(), offset_.data()); break;
     case PixelType::f32: apply(in.as<float>(), out, gain_.data(), offset_.data()); break;
   }
-  ++frames_;
 }
 
 CorrectorState TwoPointCorrector::state() const {

@@ -90,6 +90,15 @@ TEST_F(Cli, BadParametersLeaveNoOutput) {
   EXPECT_NE(r.err.find("calibration"), std::string::npos);
   r = run("correct raw.npy -o out.npy --method no-such");
   EXPECT_EQ(r.status, 1);
+  // A flag the method's mode ignores, and a probe for a method without probe diagnostics.
+  r = run("correct raw.npy -o out.npy --method lms --mask 9");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("mask has no effect unless four-neighbor = 0"), std::string::npos) << r.err;
+  EXPECT_EQ(run("correct raw.npy -o out.npy --method lms --mask 9 --four-neighbor 0").status, 0);
+  fs::remove(dir / "out.npy");
+  r = run("correct raw.npy -o out.npy --method cs --probe 1,1");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("probe"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "out.npy"));
   EXPECT_TRUE(leftovers().empty());
 }

@@ -6,6 +6,7 @@
 
 
 #include "cli_fixture.hpp"
+#include "irnuc/corrector.hpp"
 
 using irnuc::test::CliRun;
 using irnuc::test::slurp;
@@ -38,8 +39,8 @@ TEST_F(Compare, GhostSequenceTableCsvAndReport) {
               "--ghost-leave 250 --ghost-resume 300 -o raw.npy --truth truth.npy");
   ASSERT_EQ(s.status, 0) << s.err;
   ASSERT_TRUE(fs::exists(dir / "truth.npy.ghost.npy"));
-  CliRun c = run("compare raw.npy --truth truth.npy --methods kalman,kalman-dg,cs --threads 1 "
-              "--mask 15 --csv all.csv --report rep");
+  CliRun c = run("compare raw.npy --truth truth.npy --methods kalman:mask=15,kalman-dg:mask=15,cs "
+              "--threads 1 --csv all.csv --report rep");
   ASSERT_EQ(c.status, 0) << c.err;
   for (const char* m : {"raw", "kalman", "kalman-dg", "cs"}) {
     const auto cells = row(c.out, m);
@@ -67,7 +68,7 @@ TEST_F(Compare, GhostSequenceTableCsvAndReport) {
   EXPECT_TRUE(fs::exists(dir / "rep" / "metrics.csv"));
   const std::string js = slurp(dir / "rep" / "summary.json");
   EXPECT_NE(js.find("\"ghost_excess\""), std::string::npos);
-  EXPECT_NE(js.find("\"mask\": 15.0"), std::string::npos) << js;  // --mask reached the methods
+  EXPECT_NE(js.find("\"mask\": 15.0"), std::string::npos) << js;  // kalman:mask=15 reached it
 }
 
 TEST_F(Compare, WithoutTruthAndUsageErrors) {
@@ -81,4 +82,29 @@ TEST_F(Compare, WithoutTruthAndUsageErrors) {
   EXPECT_EQ(run("compare raw.npy --summary-frames 50:60").status, 1);
   EXPECT_EQ(run("compare raw.npy --methods kalman-dg --gate -3").status, 1);
   EXPECT_EQ(run("compare - --methods kalman").status, 1);
+}
+
+TEST_F(Compare, MethodParametersAreScopedPerMethod) {
+  ASSERT_EQ(run("simulate --size 32x24 --frames 30 -o raw.npy --truth truth.npy").status, 0);
+  // --mask means a different window to kalman and lms: refused, with the scoped form suggested.
+  CliRun amb = run("compare raw.npy --methods kalman,lms:four-neighbor=0 --mask 7");
+  EXPECT_EQ(amb.status, 1);
+  EXPECT_NE(amb.err.find("kalman:mask=7"), std::string::npos) << amb.err;
+  EXPECT_EQ(run("compare raw.npy --methods cs,highpass --mask 7").status, 1);  // nobody's
+  EXPECT_EQ(run("compare raw.npy --methods kalman:mask=8").status, 1);         // even
+  EXPECT_EQ(run("compare raw.npy --methods kalman:speed=1").status, 1);        // unknown
+  EXPECT_EQ(run("compare raw.npy --methods kalman:mask").status, 1);           // no value
+  EXPECT_EQ(run("compare raw.npy --methods lms:mask=9").status, 1);            // ignored by mode
+  EXPECT_EQ(run("compare raw.npy --methods kalman,kalman").status, 1);
+  CliRun ok = run("compare raw.npy --methods kalman:mask=7:alpha=0.999,lms:rate=0.05 --threads 1 "
+                  "--report rep");
+  ASSERT_EQ(ok.status, 0) << ok.err;
+  const std::string js = slurp(dir / "rep" / "summary.json");
+  EXPECT_NE(js.find("\"mask\": 7.0"), std::string::npos) << js;
+  EXPECT_NE(js.find("\"rate\": 0.05"), std::string::npos) << js;
+  // The default list is the registry's, without the calibration-only method.
+  CliRun all = run("compare raw.npy");
+  ASSERT_EQ(all.status, 0) << all.err;
+  for (const auto& m : irnuc::methods())
+    EXPECT_EQ(row(all.out, m.name).empty(), m.needs_calibration) << m.name << "\n" << all.out;
 }

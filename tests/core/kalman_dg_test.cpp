@@ -140,10 +140,13 @@ double col_noise(const std::vector<double>& img, int w, int h) {
   return std::sqrt(v / (w - 1));
 }
 
-// The filter itself held still (B cannot move), so only the destriping stage acts.
+// The filter itself held still (B cannot move), so only the destriping stage acts (rows too,
+// when it is on: destripe-rows is refused without a stage to configure).
 ParamMap stage_only(double rate) {
-  return {{"gain-sigma", 1e-6}, {"bias-sigma", 1e-3}, {"q-gain", 0}, {"q-bias", 0},
-          {"destripe", rate}, {"destripe-rows", 1}};
+  ParamMap m = {{"gain-sigma", 1e-6}, {"bias-sigma", 1e-3}, {"q-gain", 0}, {"q-bias", 0},
+                {"destripe", rate}};
+  if (rate > 0) m["destripe-rows"] = 1;
+  return m;
 }
 
 }  // namespace

@@ -84,17 +84,71 @@ ParamMap MethodOptions::params(const std::string& method_name) const {
                             owners_.at(name) + " parameter)");
     out[name] = *v;
   }
+  m.resolve(out);
   return out;
 }
 
-ParamMap MethodOptions::params_for(const std::string& method_name) const {
-  const MethodInfo& m = method(method_name);
+ParamMap MethodOptions::params_among(const std::string& method_name,
+                                     const std::vector<std::string>& all) const {
   ParamMap out;
-  for (const auto& [name, v] : values_)
-    if (v && std::any_of(m.params.begin(), m.params.end(),
-                         [&](const ParamSpec& p) { return p.name == name; }))
-      out[name] = *v;
+  for (const auto& [name, v] : values_) {
+    if (!v) continue;
+    std::vector<std::string> takers;
+    bool shared = false;
+    for (const auto& other : all)
+      for (const auto& p : method(other).params)
+        if (p.name == name) {
+          takers.push_back(other);
+          shared = p.shared;
+        }
+    if (takers.empty())
+      throw InvalidArgument("--" + name + " does not apply to any of the methods compared (it is a " +
+                            owners_.at(name) + " parameter)");
+    if (takers.size() > 1 && !shared)
+      throw InvalidArgument("--" + name + " would apply to " + std::to_string(takers.size()) +
+                            " methods with a different meaning for each: give it per method, "
+                            "e.g. --methods " + takers[0] + ":" + name + "=" + num(*v) + "," +
+                            takers[1]);
+    if (std::find(takers.begin(), takers.end(), method_name) != takers.end()) out[name] = *v;
+  }
   return out;
+}
+
+ScopedMethod parse_scoped_method(const std::string& item) {
+  ScopedMethod s;
+  std::size_t colon = item.find(':');
+  s.name = item.substr(0, colon);
+  const MethodInfo& m = method(s.name);
+  while (colon != std::string::npos) {
+    const std::size_t next = item.find(':', colon + 1);
+    const std::string kv = item.substr(colon + 1, next == std::string::npos ? next : next - colon - 1);
+    const std::size_t eq = kv.find('=');
+    double v = 0;
+    std::size_t used = 0;
+    bool ok = eq != std::string::npos && eq > 0 && eq + 1 < kv.size();
+    if (ok) {
+      try {
+        v = std::stod(kv.substr(eq + 1), &used);
+      } catch (const std::exception&) {
+        ok = false;
+      }
+      ok = ok && used == kv.size() - eq - 1;
+    }
+    if (!ok)
+      throw InvalidArgument("'" + item + "': expected METHOD:PARAM=VALUE[:PARAM=VALUE...], got '" +
+                            kv + "'");
+    s.params[kv.substr(0, eq)] = v;
+    colon = next;
+  }
+  m.resolve(s.params);
+  return s;
+}
+
+std::string default_method_list(bool with_calibration) {
+  std::string list;
+  for (const auto& m : methods())
+    if (with_calibration || !m.needs_calibration) list += (list.empty() ? "" : ",") + m.name;
+  return list;
 }
 
 std::string methods_help() {

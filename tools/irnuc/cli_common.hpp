@@ -30,11 +30,14 @@ struct RawOptions {
 class MethodOptions {
  public:
   void add(CLI::App* cmd);
-  /// The flags given on the command line that belong to `method`; a flag given that the method
-  /// does not take is a usage error (InvalidArgument).
+  /// The flags given on the command line, validated for `method`: a flag the method does not
+  /// take, or that its configuration ignores, is a usage error (InvalidArgument).
   ParamMap params(const std::string& method) const;
-  /// Every flag given, for methods lists (compare): keeps only each method's own flags.
-  ParamMap params_for(const std::string& method) const;
+  /// For one of several methods run on the same sequence (compare): the flags given that
+  /// `method` takes. A flag that no method of `all` takes, or (unless it is a shared parameter
+  /// such as threads) that more than one of them takes, is a usage error: it would mean
+  /// different things to each.
+  ParamMap params_among(const std::string& method, const std::vector<std::string>& all) const;
 
  private:
   std::map<std::string, std::optional<double>> values_;
@@ -43,6 +46,18 @@ class MethodOptions {
 
 /// Help text for `--method`: each method with its summary.
 std::string methods_help();
+
+/// One entry of a methods list: "NAME" or "NAME:PARAM=VALUE[:PARAM=VALUE...]" (compare's
+/// --methods), parameters validated for the method. InvalidArgument otherwise.
+struct ScopedMethod {
+  std::string name;
+  ParamMap params;
+};
+ScopedMethod parse_scoped_method(const std::string& item);
+
+/// Every registered method that can run on a sequence alone (no calibration), or all of them
+/// when a calibration is given, comma-separated in registry order.
+std::string default_method_list(bool with_calibration);
 
 /// "WxH" → (w, h); InvalidArgument otherwise.
 std::pair<int, int> parse_size(const std::string& s);

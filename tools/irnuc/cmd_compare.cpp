@@ -1,4 +1,5 @@
 // `irnuc compare`: several NUC methods on one sequence, one summary table, per-frame CSV.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -14,8 +15,7 @@ namespace irnuc::cli {
 namespace {
 
 struct CompareArgs {
-  std::string in, truth, methods = "kalman,kalman-dg,cs,lms,gated-lms,highpass", csv, report,
-                         frames, calibration;
+  std::string in, truth, methods, csv, report, frames, calibration;
   std::optional<double> peak;
   RawOptions raw;
   MethodOptions params;
@@ -41,8 +41,24 @@ void run(const CompareArgs& a) {
   CompareJob job;
   job.input = a.in;
   job.truth = a.truth;
-  job.methods = split(a.methods);
-  for (const auto& m : job.methods) job.params[m] = a.params.params_for(m);
+  const auto items = split(a.methods.empty() ? default_method_list(!a.calibration.empty()) : a.methods);
+  std::vector<ScopedMethod> scoped;
+  std::vector<std::string> names;
+  for (const auto& item : items) {
+    scoped.push_back(parse_scoped_method(item));
+    if (std::find(names.begin(), names.end(), scoped.back().name) != names.end())
+      throw InvalidArgument("--methods lists " + scoped.back().name + " twice");
+    names.push_back(scoped.back().name);
+  }
+  for (auto& s : scoped) {
+    for (const auto& [k, v] : a.params.params_among(s.name, names)) {
+      if (s.params.count(k)) throw InvalidArgument(k + " is given twice for " + s.name);
+      s.params[k] = v;
+    }
+    method(s.name).resolve(s.params);
+    job.methods.push_back(s.name);
+    job.params[s.name] = s.params;
+  }
   job.hints = a.raw.hints();
   job.calibration_path = a.calibration;
   job.peak = a.peak;
@@ -94,7 +110,10 @@ void add(CLI::App& app) {
   c->add_option("--truth", a->truth,
                 "truth sequence; a TRUTH.json/TRUTH.ghost.npy sidecar from `irnuc simulate "
                 "--scenario ghost` adds the ghost excess");
-  c->add_option("--methods", a->methods, "comma-separated method names")->capture_default_str();
+  c->add_option("--methods", a->methods,
+                "comma-separated methods, each NAME or NAME:PARAM=VALUE[:PARAM=VALUE...] (e.g. "
+                "kalman:mask=15,lms:rate=0.05); default: every method that needs no calibration ("
+                + default_method_list(false) + ")");
   c->add_option("--csv", a->csv,
                 "per-frame long CSV: method, frame, rmse, q, uqi, psnr, roughness, colnoise, "
                 "rownoise, ghost_region_error (raw rows included)");
