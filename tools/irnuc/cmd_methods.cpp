@@ -13,6 +13,18 @@ struct MethodsArgs {
   bool markdown = false;
 };
 
+// "0 or 1" for switches, "MIN .. MAX" (", odd" for window sides) otherwise.
+std::string range_of(const ParamSpec& p) {
+  if (p.kind == ParamSpec::Kind::boolean) return "0 or 1";
+  return num(p.min) + " .. " + num(p.max) + (p.odd ? ", odd" : "");
+}
+
+// A Markdown table cell: pipes escaped.
+std::string cell(std::string s) {
+  for (std::size_t i = 0; (i = s.find('|', i)) != std::string::npos; i += 2) s.insert(i, "\\");
+  return s;
+}
+
 void run(const MethodsArgs& a) {
   for (const auto& m : methods()) {
     if (!a.name.empty() && m.name != a.name) continue;
@@ -24,10 +36,9 @@ void run(const MethodsArgs& a) {
       }
       std::printf("| flag | default | range | meaning |\n|---|---|---|---|\n");
       for (const auto& p : m.params)
-        std::printf("| `--%s` | %s | %s .. %s%s | %s |\n", p.name.c_str(),
-                    p.default_value ? num(*p.default_value).c_str()
-                                    : ("auto: " + p.auto_rule).c_str(),
-                    num(p.min).c_str(), num(p.max).c_str(), p.odd ? ", odd" : "", p.help.c_str());
+        std::printf("| `--%s` | %s | %s | %s |\n", p.name.c_str(),
+                    cell(p.default_value ? num(*p.default_value) : "auto: " + p.auto_rule).c_str(),
+                    range_of(p).c_str(), cell(p.help).c_str());
       std::printf("\n");
     } else {
       std::printf("%s: %s\n  %s\n", m.name.c_str(), m.summary.c_str(), m.citation.c_str());

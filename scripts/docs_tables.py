@@ -1,0 +1,62 @@
+#!/usr/bin/env python3
+"""Keeps the parameter tables in README.md and docs/*.md equal to `irnuc methods NAME --markdown`.
+
+A table is the block between `<!-- irnuc methods NAME -->` and `<!-- end irnuc methods -->`.
+Usage: docs_tables.py [--check] [--cli PATH]  (default: rewrite the blocks; --check: exit 1 and
+list the blocks that differ).
+"""
+import argparse
+import os
+import re
+import subprocess
+import sys
+import tempfile
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+FILES = ["README.md", "docs/methods.md"]
+BLOCK = re.compile(r"(<!-- irnuc methods ([a-z0-9-]+) -->\n)(.*?)(<!-- end irnuc methods -->)", re.S)
+
+
+def table(cli, name):
+    out = subprocess.run([cli, "methods", name, "--markdown"], check=True, capture_output=True,
+                         text=True).stdout
+    rows = [l for l in out.splitlines() if l.startswith("|")]
+    return "\n".join(rows) + "\n" if rows else "No parameters.\n"
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--check", action="store_true", help="report differences, change nothing")
+    ap.add_argument("--cli", default=os.environ.get("IRNUC_CLI",
+                                                    os.path.join(ROOT, "build/tools/irnuc/irnuc")))
+    a = ap.parse_args()
+    stale, blocks = [], 0
+    for rel in FILES:
+        path = os.path.join(ROOT, rel)
+        with open(path, encoding="utf-8") as f:
+            text = f.read()
+
+        def fill(m):
+            nonlocal blocks
+            blocks += 1
+            want = table(a.cli, m.group(2))
+            if m.group(3) != want:
+                stale.append(f"{rel}: {m.group(2)}")
+            return m.group(1) + want + m.group(4)
+
+        new = BLOCK.sub(fill, text)
+        if not a.check and new != text:
+            fd, tmp = tempfile.mkstemp(dir=os.path.dirname(path), prefix=".docs_tables.")
+            with os.fdopen(fd, "w", encoding="utf-8") as f:
+                f.write(new)
+            os.replace(tmp, path)
+    if a.check and stale:
+        print("parameter tables differ from `irnuc methods NAME --markdown` (run "
+              "scripts/docs_tables.py):\n  " + "\n  ".join(stale), file=sys.stderr)
+        return 1
+    print(f"{blocks} tables {'checked' if a.check else 'written'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
