@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <sstream>
+#include <fmt/core.h>
 
 #include "irnuc/error.hpp"
 
@@ -177,16 +178,16 @@ void Progress::update(std::int64_t done) {
   last_ = now;
   const double s = std::chrono::duration<double>(now - start_).count();
   if (total_ > 0)
-    std::fprintf(stderr, "\r%s: %lld/%lld frames, %.0f fps   ", label_.c_str(),
-                 static_cast<long long>(done), static_cast<long long>(total_), static_cast<double>(done) / std::max(s, 1e-9));
+    fmt::print(stderr, "\r{}: {}/{} frames, {:.0f} fps   ", label_, done, total_,
+               static_cast<double>(done) / std::max(s, 1e-9));
   else
-    std::fprintf(stderr, "\r%s: %lld frames, %.0f fps   ", label_.c_str(),
-                 static_cast<long long>(done), static_cast<double>(done) / std::max(s, 1e-9));
+    fmt::print(stderr, "\r{}: {} frames, {:.0f} fps   ", label_, done,
+               static_cast<double>(done) / std::max(s, 1e-9));
   printed_ = true;
 }
 
 void Progress::finish() {
-  if (tty_ && printed_) std::fprintf(stderr, "\n");
+  if (tty_ && printed_) fmt::print(stderr, "\n");
   printed_ = false;
 }
 
@@ -217,9 +218,7 @@ void AtomicTextFile::commit() {
 std::string num(double v) {
   if (std::isnan(v)) return "nan";
   if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  return buf;
+  return fmt::format("{:.9g}", v);
 }
 
 std::string extension(const std::string& path) {

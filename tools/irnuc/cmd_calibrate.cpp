@@ -1,6 +1,7 @@
 // `irnuc calibrate`: two-point (blackbody) calibration from a cold and a hot uniform sequence.
-#include <cstdio>
 #include <memory>
+
+#include <fmt/core.h>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
@@ -40,8 +41,8 @@ void run(const CalibrateArgs& a) {
     throw DataError(e.message(), {a.hot, -1});
   }
   save_calibration(a.out, cal);
-  std::fprintf(stderr, "irnuc calibrate: %dx%d calibration -> %s\n", cold.width(), cold.height(),
-               a.out.c_str());
+  fmt::print(stderr, "irnuc calibrate: {}x{} calibration -> {}\n", cold.width(), cold.height(),
+             a.out);
 }
 
 void add(CLI::App& app) {

@@ -1,9 +1,9 @@
 // `irnuc compare`: several NUC methods on one sequence, one summary table, per-frame CSV.
 #include <algorithm>
-#include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <sstream>
+#include <fmt/core.h>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
@@ -30,11 +30,10 @@ std::vector<std::string> split(const std::string& s) {
   return v;
 }
 
-std::string cell(double v, const char* fmt) {
+// A number with `decimals` places, "-" when it is not finite (no truth, never converged).
+std::string cell(double v, int decimals) {
   if (!std::isfinite(v)) return "-";
-  char b[32];
-  std::snprintf(b, sizeof b, fmt, v);
-  return b;
+  return fmt::format("{:.{}f}", v, decimals);
 }
 
 void run(const CompareArgs& a) {
@@ -73,20 +72,18 @@ void run(const CompareArgs& a) {
   }
   const CompareResult r = run_compare_job(job, /*progress=*/true);
 
-  std::printf("irnuc compare: %s, %lld frames %dx%d; summary over frames %lld..%lld%s\n",
-              a.in.c_str(), static_cast<long long>(r.frames), r.width, r.height,
-              static_cast<long long>(r.first), static_cast<long long>(r.last - 1),
-              r.with_truth ? "" : " (no truth: RMSE, Q, convergence n/a)");
-  std::printf("%-12s %10s %8s %10s %9s %9s %10s %9s\n", "method", "rmse", "q", "roughness",
-              "colnoise", "converge", "ghost", "Mpix/s");
+  fmt::print("irnuc compare: {}, {} frames {}x{}; summary over frames {}..{}{}\n", a.in, r.frames,
+             r.width, r.height, r.first, r.last - 1,
+             r.with_truth ? "" : " (no truth: RMSE, Q, convergence n/a)");
+  fmt::print("{:<12} {:>10} {:>8} {:>10} {:>9} {:>9} {:>10} {:>9}\n", "method", "rmse", "q",
+             "roughness", "colnoise", "converge", "ghost", "Mpix/s");
   for (const auto& row : r.rows) {
     std::string conv = "-";
     if (row.converged) conv = *row.converged < 0 ? "never" : std::to_string(*row.converged);
-    std::printf("%-12s %10s %8s %10s %9s %9s %10s %9s\n", row.method.c_str(),
-                cell(row.summary.rmse, "%.2f").c_str(), cell(row.summary.q, "%.4f").c_str(),
-                cell(row.summary.roughness, "%.5f").c_str(),
-                cell(row.summary.colnoise, "%.2f").c_str(), conv.c_str(),
-                cell(row.ghost_excess, "%.2f").c_str(), cell(row.mpix_per_s, "%.1f").c_str());
+    fmt::print("{:<12} {:>10} {:>8} {:>10} {:>9} {:>9} {:>10} {:>9}\n", row.method,
+               cell(row.summary.rmse, 2), cell(row.summary.q, 4), cell(row.summary.roughness, 5),
+               cell(row.summary.colnoise, 2), conv, cell(row.ghost_excess, 2),
+               cell(row.mpix_per_s, 1));
   }
   if (!a.csv.empty()) write_compare_csv(r, a.csv);
   if (!a.report.empty()) {
@@ -95,9 +92,9 @@ void run(const CompareArgs& a) {
     write_compare_csv(r, (fs::path(a.report) / "metrics.csv").string());
     write_compare_json(r, job, (fs::path(a.report) / "summary.json").string());
     if (run_python_module("irnuc.compare_report", {a.report}, a.report, /*quiet=*/true))
-      std::printf("report: %s/index.html\n", a.report.c_str());
+      fmt::print("report: {}/index.html\n", a.report);
     else
-      std::printf("report data: %s/{metrics.csv,summary.json}\n", a.report.c_str());
+      fmt::print("report data: {}/{{metrics.csv,summary.json}}\n", a.report);
   }
 }
 

@@ -1,7 +1,7 @@
 // `irnuc convert`: copy a sequence (or a range of its frames) into another format or sample type.
-#include <cstdio>
 #include <memory>
 #include <sstream>
+#include <fmt/core.h>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
@@ -43,8 +43,7 @@ void run(const ConvertArgs& a) {
   prog.finish();
   if (written == 0) throw DataError("no frames in the requested range", {a.in, first});
   writer->commit();
-  std::fprintf(stderr, "irnuc convert: %lld frames -> %s (%s)\n", written, a.out.c_str(),
-               pixel_type_name(t));
+  fmt::print(stderr, "irnuc convert: {} frames -> {} ({})\n", written, a.out, pixel_type_name(t));
 }
 
 void add(CLI::App& app) {

@@ -1,7 +1,8 @@
 // `irnuc evaluate`: per-frame RMSE, Q, UQI, PSNR, roughness and row/column noise of a sequence.
-#include <cstdio>
 #include <memory>
 #include <optional>
+
+#include <fmt/core.h>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
@@ -16,26 +17,26 @@ struct EvaluateArgs {
   RawOptions raw;
 };
 
-void print_row(const char* label, const FrameMetrics& m, bool with_truth) {
+void print_row(const std::string& label, const FrameMetrics& m, bool with_truth) {
   if (with_truth)
-    std::printf("%-22s %10.3f %10.5f %8.5f %8.5f %8.2f %10.5f %9.3f %9.3f\n", label, m.rmse,
-                m.rmse_paper, m.q, m.uqi, m.psnr, m.roughness, m.colnoise, m.rownoise);
+    fmt::print("{:<22} {:>10.3f} {:>10.5f} {:>8.5f} {:>8.5f} {:>8.2f} {:>10.5f} {:>9.3f} {:>9.3f}\n",
+               label, m.rmse, m.rmse_paper, m.q, m.uqi, m.psnr, m.roughness, m.colnoise, m.rownoise);
   else
-    std::printf("%-22s %10.5f %9.3f %9.3f\n", label, m.roughness, m.colnoise, m.rownoise);
+    fmt::print("{:<22} {:>10.5f} {:>9.3f} {:>9.3f}\n", label, m.roughness, m.colnoise, m.rownoise);
 }
 
 void run(const EvaluateArgs& a) {
   const MetricsTable t = evaluate_sequences(a.truth, a.test, a.raw.hints(), a.peak);
   const bool wt = !a.truth.empty();
   if (wt)
-    std::printf("%-22s %10s %10s %8s %8s %8s %10s %9s %9s\n", "frames", "rmse", "rmse_paper", "q",
-                "uqi", "psnr", "roughness", "colnoise", "rownoise");
+    fmt::print("{:<22} {:>10} {:>10} {:>8} {:>8} {:>8} {:>10} {:>9} {:>9}\n", "frames", "rmse",
+               "rmse_paper", "q", "uqi", "psnr", "roughness", "colnoise", "rownoise");
   else
-    std::printf("%-22s %10s %9s %9s\n", "frames", "roughness", "colnoise", "rownoise");
+    fmt::print("{:<22} {:>10} {:>9} {:>9}\n", "frames", "roughness", "colnoise", "rownoise");
   print_row("first", t.first(), wt);
   const std::size_t k = std::max<std::size_t>(1, t.rows.size() / 10);
   const std::string label = "last 10% (" + std::to_string(k) + ")";
-  print_row(label.c_str(), t.last_tenth(), wt);
+  print_row(label, t.last_tenth(), wt);
   if (!a.csv.empty()) t.write_csv(a.csv);
 }
 

@@ -1,9 +1,9 @@
 // `irnuc info`: shape, sample type, frame count and value range of a sequence.
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <memory>
+#include <fmt/core.h>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
@@ -45,15 +45,14 @@ void run(const InfoArgs& a) {
     prog.update(++n);
   }
   prog.finish();
-  std::printf("file:    %s\n", a.in.c_str());
-  std::printf("format:  %s\n", info.format.c_str());
-  std::printf("shape:   %d x %d (width x height)\n", info.width, info.height);
-  std::printf("dtype:   %s\n", pixel_type_name(info.type));
-  std::printf("frames:  %lld\n", static_cast<long long>(n));
+  fmt::print("file:    {}\n", a.in);
+  fmt::print("format:  {}\n", info.format);
+  fmt::print("shape:   {} x {} (width x height)\n", info.width, info.height);
+  fmt::print("dtype:   {}\n", pixel_type_name(info.type));
+  fmt::print("frames:  {}\n", n);
   if (n > 0) {
-    std::printf("range:   %s .. %s\n", num(lo).c_str(), num(hi).c_str());
-    std::printf("mean:    %s\n",
-                num(sum / (static_cast<double>(n) * info.width * info.height)).c_str());
+    fmt::print("range:   {} .. {}\n", num(lo), num(hi));
+    fmt::print("mean:    {}\n", num(sum / (static_cast<double>(n) * info.width * info.height)));
   }
 }
 

@@ -1,6 +1,7 @@
 // `irnuc methods`: the registered NUC methods with their parameter tables (name, default, range).
-#include <cstdio>
 #include <memory>
+
+#include <fmt/core.h>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
@@ -29,24 +30,24 @@ void run(const MethodsArgs& a) {
   for (const auto& m : methods()) {
     if (!a.name.empty() && m.name != a.name) continue;
     if (a.markdown) {
-      std::printf("### `%s`\n\n%s.\n\n*%s*\n\n", m.name.c_str(), m.summary.c_str(), m.citation.c_str());
+      fmt::print("### `{}`\n\n{}.\n\n*{}*\n\n", m.name, m.summary, m.citation);
       if (m.params.empty()) {
-        std::printf("No parameters.\n\n");
+        fmt::print("No parameters.\n\n");
         continue;
       }
-      std::printf("| flag | default | range | meaning |\n|---|---|---|---|\n");
+      fmt::print("| flag | default | range | meaning |\n|---|---|---|---|\n");
       for (const auto& p : m.params)
-        std::printf("| `--%s` | %s | %s | %s |\n", p.name.c_str(),
-                    cell(p.default_value ? num(*p.default_value) : "auto: " + p.auto_rule).c_str(),
-                    range_of(p).c_str(), cell(p.help).c_str());
-      std::printf("\n");
+        fmt::print("| `--{}` | {} | {} | {} |\n", p.name,
+                   cell(p.default_value ? num(*p.default_value) : "auto: " + p.auto_rule),
+                   range_of(p), cell(p.help));
+      fmt::print("\n");
     } else {
-      std::printf("%s: %s\n  %s\n", m.name.c_str(), m.summary.c_str(), m.citation.c_str());
+      fmt::print("{}: {}\n  {}\n", m.name, m.summary, m.citation);
       for (const auto& p : m.params)
-        std::printf("  --%-20s %-10s [%s, %s]%s  %s\n", p.name.c_str(),
-                    p.default_value ? num(*p.default_value).c_str() : "auto", num(p.min).c_str(),
-                    num(p.max).c_str(), p.odd ? " odd" : "", p.help.c_str());
-      std::printf("\n");
+        fmt::print("  --{:<20} {:<10} [{}, {}]{}  {}\n", p.name,
+                   p.default_value ? num(*p.default_value) : "auto", num(p.min), num(p.max),
+                   p.odd ? " odd" : "", p.help);
+      fmt::print("\n");
     }
   }
 }

@@ -1,6 +1,6 @@
 // `irnuc report`: the paper's figures and an HTML page for a correction run (Python, matplotlib).
-#include <cstdio>
 #include <memory>
+#include <fmt/core.h>
 
 #include "commands.hpp"
 #include "report_runner.hpp"
@@ -25,7 +25,7 @@ void add(CLI::App& app) {
   c->callback([a] {
     const std::string page =
         run_report(a->raw, a->corrected, a->stats, a->truth, a->out, a->meta, /*quiet=*/false);
-    std::printf("report: %s\n", page.c_str());
+    fmt::print("report: {}\n", page);
   });
 }
 

@@ -1,9 +1,9 @@
 // irnuc command-line entry point: subcommands, and exceptions mapped to exit statuses.
 #include <algorithm>
-#include <cstdio>
 #include <exception>
 #include <utility>
 #include <vector>
+#include <fmt/core.h>
 
 #include "commands.hpp"
 #include "irnuc/error.hpp"
@@ -35,16 +35,16 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? kExitOk : kExitUsage;
   } catch (const irnuc::InvalidArgument& e) {
-    std::fprintf(stderr, "irnuc: error: %s\n", e.what());
+    fmt::print(stderr, "irnuc: error: {}\n", e.what());
     return kExitUsage;
   } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "irnuc: error: %s\n", e.what());
+    fmt::print(stderr, "irnuc: error: {}\n", e.what());
     return kExitUsage;
   } catch (const irnuc::DataError& e) {
-    std::fprintf(stderr, "irnuc: error: %s\n", e.what());
+    fmt::print(stderr, "irnuc: error: {}\n", e.what());
     return kExitData;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "irnuc: error: %s\n", e.what());
+    fmt::print(stderr, "irnuc: error: {}\n", e.what());
     return kExitData;
   }
   return kExitOk;

@@ -5,12 +5,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <string>
 #include <vector>
+#include <fmt/core.h>
 
 #include "irnuc/error.hpp"
 
@@ -33,7 +33,7 @@ bool run_python_module(const std::string& module, const std::vector<std::string>
   const char* py = "/usr/bin/python3";
   if (access(py, X_OK) != 0) {
     if (quiet) {
-      std::fprintf(stderr, "irnuc: note: %s not found, no figures written\n", py);
+      fmt::print(stderr, "irnuc: note: {} not found, no figures written\n", py);
       return false;
     }
     throw IoError("cannot run the report: /usr/bin/python3 is not installed");
@@ -63,7 +63,7 @@ bool run_python_module(const std::string& module, const std::vector<std::string>
   waitpid(pid, &status, 0);
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     if (quiet && dir.empty()) {
-      std::fprintf(stderr, "irnuc: note: the irnuc Python package is not available, no figures\n");
+      fmt::print(stderr, "irnuc: note: the irnuc Python package is not available, no figures\n");
       return false;
     }
     throw DataError(module + " failed (exit status " +
