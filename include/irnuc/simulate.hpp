@@ -26,6 +26,25 @@ const char* scenario_name(Scenario s) noexcept;
 /// Parses a scenario name; throws irnuc::InvalidArgument listing the names otherwise.
 Scenario parse_scenario(const std::string& s);
 
+/// How the camera moves over the scene (synthetic or image sources; applies to the pan, drift
+/// and stripes scenarios, the ghost scenario has its own pan-stare-pan path and needs `pan`).
+///  * pan: a smooth random walk (cubic B-spline, see pan_speed), ≤ pan_speed px/frame per axis.
+///  * slow: the same kind of path, ≤ 0.25·pan_speed px/frame (Euclidean) at any time.
+///  * stopgo: traffic: the pan path, but each cycle holds the camera exactly still for
+///    stop_frames frames, then moves for go_frames frames (speeding up and slowing down
+///    linearly over a quarter of them each).
+///  * jitter: a hovering camera: smooth random sub-pixel shake within jitter_amplitude px of
+///    a fixed point (a fast and a slow component).
+///  * zoom: forward motion: the scene is magnified about the frame centre by
+///    1 + zoom_rate·k at frame k (bilinear resampling), the camera otherwise fixed.
+///  * still: a fixed camera; `objects` warm and cold objects (people, vehicles) cross it.
+enum class Motion { pan, slow, stopgo, jitter, zoom, still };
+
+/// "pan", "slow", "stopgo", "jitter", "zoom" or "still".
+const char* motion_name(Motion m) noexcept;
+/// Parses a motion name; throws irnuc::InvalidArgument listing the names otherwise.
+Motion parse_motion(const std::string& s);
+
 /// Where the truth T_k comes from.
 ///  * synthetic: a procedural thermal world generated from the seed, seen through a window
 ///    moving on a smooth path (sub-pixel, bilinear).
@@ -80,6 +99,24 @@ struct SimulationParams {
   long long ghost_resume = 800;
   std::uint64_t seed = 1;     ///< all randomness derives from it (std::mt19937_64 streams)
   Scenario scenario = Scenario::pan;
+  /// Camera motion profile (see Motion). Anything but pan needs a synthetic or image source
+  /// and a scenario other than ghost.
+  Motion motion = Motion::pan;
+  /// stopgo: frames the camera stands exactly still in each cycle, [1, 10^9].
+  long long stop_frames = 120;
+  /// stopgo: frames the camera moves in each cycle, [4, 10^9].
+  long long go_frames = 80;
+  /// jitter: the largest distance of the camera from its fixed point, pixels, [0, 32].
+  double jitter_amplitude = 1.5;
+  /// zoom: magnification growth per frame, [0, 0.05], with 1 + zoom_rate·(frames − 1) ≤ 16.
+  /// At 0.002 the frame edges of a 320-pixel-wide frame move ≈ 0.3 px/frame at the start.
+  double zoom_rate = 0.002;
+  /// still: number of moving objects crossing the fixed view, [0, 64]; only with
+  /// motion = still. Default 4 for still, else 0. Each is a warm person (upright ellipse,
+  /// 12–25 % of the frame height, 0.3–1 px/frame) or a warm or cold vehicle (rectangle with a
+  /// hot lower band, 15–30 % of the frame width, 0.8–2.5 px/frame), opaque, anti-aliased,
+  /// crossing horizontally and re-entering periodically.
+  std::optional<int> objects;
 
   /// A copy with every unset field replaced by its default for `bits` and `scenario`.
   SimulationParams resolved() const;
@@ -103,21 +140,24 @@ struct GhostInfo {
   ConstView<std::uint8_t> mask;  ///< frame-sized, 1 on the object's pixels, 0 elsewhere
 };
 
-/// Generates a simulated sequence frame by frame. Construction validates the parameters and
+/// Generates a simulated sequence frame by frame (each frame O(width·height); the objects of
+/// `still` add O(their bounding boxes)). Construction validates the parameters and
 /// draws the initial gain/bias in O(width·height); for `synthetic` it also builds the world,
 /// the frame plus a camera excursion of 2× the frame size (clamped to [64, 512] pixels) in
 /// each direction (128×128 frames: a 384×384 world, a few ms). Afterwards each frame costs
 /// O(width·height) and allocates nothing.
 /// Reproducible: the same parameters and inputs give bit-identical frames on every run. The
 /// random streams are std::mt19937_64 (whose output the standard fixes) seeded from `seed`;
-/// the normal sampler (Marsaglia polar with an own logarithm), the scene and the camera path
-/// use only IEEE basic arithmetic and sqrt, so the frames do not depend on the standard
-/// library or libm either (they assume no fused multiply-add contraction, as in the default
-/// x86-64 build).
+/// the normal sampler (Marsaglia polar with an own logarithm), the scene, the camera paths
+/// of every motion profile, the zoom and the objects use only IEEE basic arithmetic, sqrt and
+/// the exact floor/frexp, so the frames do not depend on the standard library or libm either
+/// (they assume no fused multiply-add contraction, as in the default x86-64 build). The world
+/// and the fixed pattern do not depend on `motion`: the same seed gives the same scene and
+/// detector under every profile.
 class Simulator {
  public:
-  /// `image` is required for SceneSource::image (at least width×height, larger in one
-  /// dimension at least; copied) and must be empty otherwise. `fpn_template`, if not empty,
+  /// `image` is required for SceneSource::image (at least width×height, and larger in one
+  /// dimension unless the motion is zoom or still; copied) and must be empty otherwise. `fpn_template`, if not empty,
   /// must be width×height; its mean is removed and it is added to every frame's bias times
   /// fpn_template_scale (it does not drift). `ghost` needs a synthetic or image source.
   explicit Simulator(const SimulationParams& params, SceneSource source = SceneSource::synthetic,
@@ -155,8 +195,16 @@ class Simulator {
   /// Top-left corner of the camera window in scene pixels for the last produced frame
   /// (before the first: frame 0's). Always 0 for an external source. Frame 0 is at an integer
   /// position, so its truth is an exact copy of the (rescaled) scene there.
+  /// For zoom this is the corner of the magnified (smaller) window.
   double camera_x() const noexcept;
   double camera_y() const noexcept;
+  /// Magnification of the last produced frame (before the first: frame 0's): 1 + zoom_rate·k
+  /// for zoom, else 1.
+  double camera_scale() const noexcept;
+  /// Frame-sized, 1 on the pixels any `still` object touches in the last produced frame
+  /// (before the first: all 0), 0 elsewhere; empty (0×0) when there are no objects. Valid
+  /// while the simulator lives; overwritten by next().
+  ConstView<std::uint8_t> object_mask() const noexcept;
   /// The ghost object's region and timing (valid while the simulator lives); null unless the
   /// scenario is ghost.
   const GhostInfo* ghost() const noexcept;

@@ -60,7 +60,9 @@ py::tuple simulate(py::handle frames, py::handle size, py::handle width, py::han
                    py::handle row_stripe_sigma, py::handle drift_alpha, py::handle drift_beta,
                    py::handle bias_ramp, double pan_speed, py::handle scene,
                    py::handle fpn_template, double fpn_template_scale, py::handle ghost_stare_start,
-                   py::handle ghost_leave, py::handle ghost_resume) {
+                   py::handle ghost_leave, py::handle ghost_resume, const std::string& motion,
+                   py::handle objects, py::handle stop_frames, py::handle go_frames,
+                   py::handle jitter_amplitude, py::handle zoom_rate) {
   SimulationParams p;
   if (!size.is_none()) {
     if (!width.is_none() || !height.is_none())
@@ -90,6 +92,12 @@ py::tuple simulate(py::handle frames, py::handle size, py::handle width, py::han
   if (!ghost_stare_start.is_none()) p.ghost_stare_start = ghost_stare_start.cast<long long>();
   if (!ghost_leave.is_none()) p.ghost_leave = ghost_leave.cast<long long>();
   if (!ghost_resume.is_none()) p.ghost_resume = ghost_resume.cast<long long>();
+  p.motion = parse_motion(motion);
+  p.objects = opt<int>(objects);
+  if (!stop_frames.is_none()) p.stop_frames = stop_frames.cast<long long>();
+  if (!go_frames.is_none()) p.go_frames = go_frames.cast<long long>();
+  if (!jitter_amplitude.is_none()) p.jitter_amplitude = jitter_amplitude.cast<double>();
+  if (!zoom_rate.is_none()) p.zoom_rate = zoom_rate.cast<double>();
   if (!frames.is_none()) {
     p.frames = frames.cast<long long>();
     if (p.frames < 1)
@@ -194,7 +202,10 @@ void bind_simulate(py::module_& m) {
         py::arg("pan_speed") = 1.0, py::arg("scene") = py::none(),
         py::arg("fpn_template") = py::none(), py::arg("fpn_template_scale") = 1.0,
         py::arg("ghost_stare_start") = py::none(), py::arg("ghost_leave") = py::none(),
-        py::arg("ghost_resume") = py::none(), R"doc(
+        py::arg("ghost_resume") = py::none(), py::arg("motion") = "pan",
+        py::arg("objects") = py::none(), py::arg("stop_frames") = py::none(),
+        py::arg("go_frames") = py::none(), py::arg("jitter_amplitude") = py::none(),
+        py::arg("zoom_rate") = py::none(), R"doc(
 Simulates a raw sequence with a known truth, as `irnuc simulate` (same seed and parameters
 give the same frames). Returns (raw uint16 (n, h, w), truth float32 (n, h, w)); with
 scenario="ghost" a third value, a dict {stare_start, leave, resume, x, y, width, height,
@@ -202,7 +213,11 @@ value, mask (uint8 (h, w))} describing the hot object.
 
 frames: default 1500 (or the scene's length). size=(width, height) or width=/height=,
 default 128x128. bits: raw bit depth 8..16. scenario: "pan", "ghost", "drift" or
-"stripes". None for a sigma/drift keeps the scenario's default. scene: None (synthetic
+"stripes". motion (synthetic or image scenes): "pan" (smooth random walk), "slow"
+(<= 0.25 px/frame), "stopgo" (still stop_frames=120, then moving go_frames=80, repeated),
+"jitter" (shake within jitter_amplitude=1.5 px of a point), "zoom" (magnification
+1 + zoom_rate*k, zoom_rate=0.002) or "still" (fixed camera, objects=4 people/vehicles
+crossing). None for a sigma/drift keeps the scenario's default. scene: None (synthetic
 world), a 2-D image array or PNG/PGM path (panned), or a clean (n, h, w) array or sequence
 path used as the truth. fpn_template: an (h, w) array or image added to the bias.)doc");
 }

@@ -78,3 +78,30 @@ def test_scene_from_a_file(tmp_path, rng):
 def test_validation(kw, word):
     with pytest.raises(ValueError, match=word):
         irnuc.simulate(**{"frames": 3, "size": (16, 16), **kw})
+
+
+def _still_frames(truth):
+    """Boolean per frame k >= 1: truth k is bit-identical to truth k-1."""
+    return np.array([np.array_equal(truth[k], truth[k - 1]) for k in range(1, len(truth))])
+
+
+def test_motion_profiles():
+    pan, tp = irnuc.simulate(frames=20, size=(32, 24), seed=5)
+    pan2, tp2 = irnuc.simulate(frames=20, size=(32, 24), seed=5, motion="pan")
+    assert np.array_equal(pan, pan2) and np.array_equal(tp, tp2)  # pan is the default
+    _, t = irnuc.simulate(frames=30, size=(32, 24), motion="stopgo", stop_frames=10, go_frames=5)
+    still = _still_frames(t)
+    assert still[:9].all() and not still[10:14].any() and still[15:24].all()
+    _, t = irnuc.simulate(frames=30, size=(32, 24), motion="still", objects=0)
+    assert _still_frames(t).all()
+    _, t = irnuc.simulate(frames=60, size=(64, 48), motion="still", objects=3, seed=2)
+    assert not _still_frames(t).all()
+    for m in ("slow", "jitter", "zoom"):
+        raw, t = irnuc.simulate(frames=10, size=(32, 24), motion=m)
+        assert raw.shape == (10, 24, 32) and not _still_frames(t).all(), m
+    with pytest.raises(ValueError, match="motion = still"):
+        irnuc.simulate(frames=3, size=(16, 16), objects=2)
+    with pytest.raises(ValueError, match="orbit"):
+        irnuc.simulate(frames=3, size=(16, 16), motion="orbit")
+    with pytest.raises(ValueError, match="zoom_rate"):
+        irnuc.simulate(frames=3, size=(16, 16), motion="zoom", zoom_rate=1.0)

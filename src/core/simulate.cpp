@@ -1,5 +1,6 @@
-// Simulated sequences with a known truth: procedural or caller-supplied scenes, a smooth camera
-// path, Gauss–Markov gain/bias nonuniformity, temporal noise and quantisation.
+// Simulated sequences with a known truth: procedural or caller-supplied scenes, camera motion
+// profiles and moving objects, Gauss–Markov gain/bias nonuniformity, temporal noise and
+// quantisation.
 #include "irnuc/simulate.hpp"
 
 #include <algorithm>
@@ -14,10 +15,17 @@ namespace irnuc {
 namespace {
 
 constexpr long long kPathPeriod = 50;  // frames between camera-path control points
+// slow: per-axis speed scale, so that the Euclidean speed stays ≤ 0.25·pan_speed.
+constexpr double kSlowScale = 0.25 * 0.70710678118654752440;
+// jitter: periods (frames) and shares of the amplitude of the fast and the slow shake.
+constexpr long long kShakeFastPeriod = 4, kShakeSlowPeriod = 32;
+constexpr double kShakeFastShare = 0.4, kShakeSlowShare = 0.6;
 
 // Independent random streams, so that e.g. changing the noise level keeps the same scene and
 // the same fixed pattern.
-enum Stream : std::uint64_t { kWorld = 1, kPath = 2, kFpn = 3, kDrift = 4, kNoise = 5 };
+enum Stream : std::uint64_t {
+  kWorld = 1, kPath = 2, kFpn = 3, kDrift = 4, kNoise = 5, kObjects = 6, kShake = 7
+};
 
 std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t stream) {
   // SplitMix64 finaliser: decorrelates nearby seeds before they reach the Mersenne Twister.
@@ -91,6 +99,70 @@ void check_range_ll(const char* name, long long v, long long lo, long long hi) {
   if (v < lo || v > hi)
     throw InvalidArgument(std::string("simulation parameter ") + name + " = " + std::to_string(v) +
                           " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+}
+
+// Uniform cubic B-spline of four control points at u in [0, 1].
+double bspline(const double c[4], double u) {
+  const double b0 = (1 - u) * (1 - u) * (1 - u);
+  const double b1 = 3 * u * u * u - 6 * u * u + 4;
+  const double b2 = -3 * u * u * u + 3 * u * u + 3 * u + 1;
+  const double b3 = u * u * u;
+  return (b0 * c[0] + b1 * c[1] + b2 * c[2] + b3 * c[3]) / 6;
+}
+
+// A smooth random shake: a B-spline through independent control points uniform in a disc of
+// radius r (so the curve stays in the disc), `period` frames apart, starting at the centre.
+struct Shake {
+  double cx[4] = {}, cy[4] = {};
+  long long segment = 0, period = 1;
+  double radius = 0;
+
+  void draw(Rng& rng, double& x, double& y) const {
+    double u, v;
+    do {
+      u = rng.uniform(-1, 1);
+      v = rng.uniform(-1, 1);
+    } while (u * u + v * v > 1);
+    x = radius * u;
+    y = radius * v;
+  }
+  void start(Rng& rng, long long per, double r) {
+    period = per;
+    radius = r;
+    draw(rng, cx[3], cy[3]);
+  }
+  // Offset at frame f; f never decreases between calls.
+  void at(long long f, Rng& rng, double& ox, double& oy) {
+    const long long seg = f / period;
+    while (segment < seg) {
+      for (int i = 0; i < 3; ++i) {
+        cx[i] = cx[i + 1];
+        cy[i] = cy[i + 1];
+      }
+      draw(rng, cx[3], cy[3]);
+      ++segment;
+    }
+    const double u = static_cast<double>(f - seg * period) / static_cast<double>(period);
+    ox = bspline(cx, u);
+    oy = bspline(cy, u);
+  }
+};
+
+// A moving object of the `still` motion, in frame pixels.
+struct MovingObject {
+  bool person = false;
+  double ow = 0, oh = 0, top = 0;  // size and top edge
+  double speed = 0, cycle = 0, phase = 0;
+  bool rightward = true;
+  double value = 0, band = 0;  // body and (vehicles) lower-band truth, DN
+};
+
+double clamp01(double v) { return v < 0 ? 0 : (v > 1 ? 1 : v); }
+
+// Length of [a0, a1] ∩ [b0, b1], ≥ 0.
+double overlap(double a0, double a1, double b0, double b1) {
+  const double d = std::min(a1, b1) - std::max(a0, b0);
+  return d > 0 ? d : 0;
 }
 
 double fade(double t) { return t * t * t * (t * (t * 6 - 15) + 10); }
@@ -195,6 +267,26 @@ std::vector<double> procedural_world(int W, int H, Rng& rng) {
 
 }  // namespace
 
+const char* motion_name(Motion m) noexcept {
+  switch (m) {
+    case Motion::pan: return "pan";
+    case Motion::slow: return "slow";
+    case Motion::stopgo: return "stopgo";
+    case Motion::jitter: return "jitter";
+    case Motion::zoom: return "zoom";
+    case Motion::still: return "still";
+  }
+  return "?";
+}
+
+Motion parse_motion(const std::string& s) {
+  for (Motion v : {Motion::pan, Motion::slow, Motion::stopgo, Motion::jitter, Motion::zoom,
+                   Motion::still})
+    if (s == motion_name(v)) return v;
+  throw InvalidArgument("unknown motion '" + s +
+                        "' (expected pan, slow, stopgo, jitter, zoom or still)");
+}
+
 const char* scenario_name(Scenario s) noexcept {
   switch (s) {
     case Scenario::pan: return "pan";
@@ -225,6 +317,7 @@ SimulationParams SimulationParams::resolved() const {
   if (!r.drift_alpha) r.drift_alpha = drift ? 0.998 : 1.0;
   if (!r.drift_beta) r.drift_beta = drift ? 0.998 : 1.0;
   if (!r.bias_ramp) r.bias_ramp = drift ? 0.5 * s : 0.0;
+  if (!r.objects) r.objects = motion == Motion::still ? 4 : 0;
   return r;
 }
 
@@ -245,6 +338,24 @@ void SimulationParams::validate() const {
   check_range("bias_ramp", *r.bias_ramp, -full, full);
   check_range("fpn_template_scale", fpn_template_scale, -1e9, 1e9);
   check_range("pan_speed", pan_speed, 0, 64);
+  check_range_ll("stop_frames", stop_frames, 1, 1000000000);
+  check_range_ll("go_frames", go_frames, 4, 1000000000);
+  check_range("jitter_amplitude", jitter_amplitude, 0, 32);
+  check_range("zoom_rate", zoom_rate, 0, 0.05);
+  check_range_ll("objects", *r.objects, 0, 64);
+  if (*r.objects > 0 && motion != Motion::still)
+    throw InvalidArgument("simulation parameter objects = " + std::to_string(*r.objects) +
+                          " needs motion = still (objects cross a fixed view), not motion = " +
+                          motion_name(motion));
+  if (motion == Motion::zoom && zoom_rate * static_cast<double>(frames - 1) > 15)
+    throw InvalidArgument("simulation parameter zoom_rate = " + num(zoom_rate) +
+                          " magnifies the last of " + std::to_string(frames) + " frames " +
+                          num(1 + zoom_rate * static_cast<double>(frames - 1)) +
+                          " times; it must stay <= 16 (zoom_rate * (frames - 1) <= 15)");
+  if (scenario == Scenario::ghost && motion != Motion::pan)
+    throw InvalidArgument(std::string("simulation parameter motion = ") + motion_name(motion) +
+                          " does not apply to the ghost scenario (it has its own pan, stare, "
+                          "pan path); use motion = pan");
   if (scenario == Scenario::ghost) {
     check_range_ll("ghost_stare_start", ghost_stare_start, 1, std::numeric_limits<long long>::max());
     check_range_ll("ghost_leave", ghost_leave, ghost_stare_start + 1, frames - 1);
@@ -271,6 +382,17 @@ struct Simulator::Impl {
   Rng path_rng;
   double cx[4] = {}, cy[4] = {};
   long long segment = 0;
+  double speed_scale = 0;  // control-point step per frame of path time, per axis
+  // The fixed point of jitter, zoom and still (the path's start), and the zoom's magnification.
+  double home_x = 0, home_y = 0, zoom_scale = 1;
+  Rng shake_rng;
+  Shake shake_fast, shake_slow;
+  // zoom: per-column and per-row source index and fraction of the current frame.
+  std::vector<int> zix, ziy;
+  std::vector<double> zfx, zfy;
+  // still: the moving objects and the mask of the pixels they touch in the current frame.
+  std::vector<MovingObject> objects;
+  Frame<std::uint8_t> obj_mask;
 
   // Nonuniformity: gain A and total bias B (exposed), per-pixel Gauss–Markov bias part,
   // column and row stripes, template.
@@ -285,15 +407,32 @@ struct Simulator::Impl {
 
   double walk(double c, double range) {
     if (range <= 0) return 0;
-    const double step = kPathPeriod * p.pan_speed;
+    const double step = kPathPeriod * speed_scale;
     double v = c + path_rng.uniform(-step, step);
     if (v < 0) v = -v;
     if (v > range) v = 2 * range - v;
     return std::clamp(v, 0.0, range);
   }
 
+  // stopgo's path time: in each cycle of stop_frames + go_frames frames the first stop_frames
+  // repeat the previous position; over the go_frames the path-time rate ramps linearly from 0
+  // to 1 over a quarter of them, holds 1 and ramps back to 0 (continuous speed).
+  double stopgo_time(long long f) const {
+    const long long cyc = p.stop_frames + p.go_frames;
+    const long long n = f / cyc, r = f % cyc;
+    const double m_len = static_cast<double>(p.go_frames), ramp = m_len / 4;
+    const double dist = m_len - ramp;  // path time travelled per cycle
+    const double base = static_cast<double>(n) * dist;
+    if (r < p.stop_frames) return base;
+    const double m = static_cast<double>(r - p.stop_frames + 1);  // 1..go_frames
+    if (m <= ramp) return base + m * m / (2 * ramp);
+    if (m <= m_len - ramp) return base + ramp / 2 + (m - ramp);
+    return base + dist - (m_len - m) * (m_len - m) / (2 * ramp);
+  }
+
   // Path time: the ghost scenario freezes the camera over [stare_start, resume).
   double path_time(long long f) const {
+    if (p.motion == Motion::stopgo) return stopgo_time(f);
     if (p.scenario != Scenario::ghost || f < p.ghost_stare_start) return static_cast<double>(f);
     if (f < p.ghost_resume) return static_cast<double>(p.ghost_stare_start);
     return static_cast<double>(f - (p.ghost_resume - p.ghost_stare_start));
@@ -302,6 +441,42 @@ struct Simulator::Impl {
   // Camera position of frame f; f never decreases between calls.
   void camera(long long f) {
     if (source == SceneSource::external) return;
+    switch (p.motion) {
+      case Motion::pan:
+      case Motion::slow:
+      case Motion::stopgo: break;
+      case Motion::jitter: {
+        double fx = 0, fy = 0, sx = 0, sy = 0;
+        shake_fast.at(f, shake_rng, fx, fy);
+        shake_slow.at(f, shake_rng, sx, sy);
+        cam_x = std::clamp(home_x + (fx + sx), 0.0, range_x);
+        cam_y = std::clamp(home_y + (fy + sy), 0.0, range_y);
+        return;
+      }
+      case Motion::zoom: {
+        zoom_scale = 1 + p.zoom_rate * static_cast<double>(f);
+        const double hw = 0.5 * p.width, hh = 0.5 * p.height;
+        cam_x = home_x + hw - hw / zoom_scale;
+        cam_y = home_y + hh - hh / zoom_scale;
+        for (int x = 0; x < p.width; ++x) {
+          const double sxp = (home_x + hw) + (x + 0.5 - hw) / zoom_scale - 0.5;
+          const int i = std::clamp(static_cast<int>(std::floor(sxp)), 0, sw - 1);
+          zix[static_cast<std::size_t>(x)] = i;
+          zfx[static_cast<std::size_t>(x)] = std::clamp(sxp - i, 0.0, 1.0);
+        }
+        for (int y = 0; y < p.height; ++y) {
+          const double syp = (home_y + hh) + (y + 0.5 - hh) / zoom_scale - 0.5;
+          const int i = std::clamp(static_cast<int>(std::floor(syp)), 0, sh - 1);
+          ziy[static_cast<std::size_t>(y)] = i;
+          zfy[static_cast<std::size_t>(y)] = std::clamp(syp - i, 0.0, 1.0);
+        }
+        return;
+      }
+      case Motion::still:
+        cam_x = home_x;
+        cam_y = home_y;
+        return;
+    }
     const double t = path_time(f);
     const long long seg = static_cast<long long>(t) / kPathPeriod;
     while (segment < seg) {
@@ -340,7 +515,11 @@ struct Simulator::Impl {
     range_y = sh - p.height;
   }
 
-  void render(FrameView<float> truth) const {
+  void render(FrameView<float> truth) {
+    if (p.motion == Motion::zoom) {
+      render_zoom(truth);
+      return;
+    }
     const int ix = static_cast<int>(std::floor(cam_x)), iy = static_cast<int>(std::floor(cam_y));
     const double fx = cam_x - ix, fy = cam_y - iy;
     for (int y = 0; y < p.height; ++y) {
@@ -358,6 +537,61 @@ struct Simulator::Impl {
       for (int y = ghost.y; y < ghost.y + ghost.height; ++y)
         for (int x = ghost.x; x < ghost.x + ghost.width; ++x)
           if (mask(x, y)) truth(x, y) = v;
+    }
+    if (!objects.empty()) render_objects(truth);
+  }
+
+  void render_zoom(FrameView<float> truth) const {
+    for (int y = 0; y < p.height; ++y) {
+      const float* r0 = &scene[static_cast<std::size_t>(ziy[static_cast<std::size_t>(y)]) * sstride];
+      const float* r1 = r0 + sstride;
+      const double fy = zfy[static_cast<std::size_t>(y)];
+      float* o = truth.row(y);
+      for (int x = 0; x < p.width; ++x) {
+        const int i = zix[static_cast<std::size_t>(x)];
+        const double fx = zfx[static_cast<std::size_t>(x)];
+        const double top = r0[i] + fx * (static_cast<double>(r0[i + 1]) - r0[i]);
+        const double bot = r1[i] + fx * (static_cast<double>(r1[i + 1]) - r1[i]);
+        o[x] = static_cast<float>(top + fy * (bot - top));
+      }
+    }
+  }
+
+  // Paints the objects of frame k over the background (area coverage, so sub-pixel motion is
+  // smooth) and records the pixels they touch in obj_mask.
+  void render_objects(FrameView<float> truth) {
+    std::fill(obj_mask.data(), obj_mask.data() + obj_mask.pixels(), std::uint8_t{0});
+    const double kd = static_cast<double>(k);
+    for (const MovingObject& o : objects) {
+      const double q = o.phase + o.speed * kd;
+      const double along = q - o.cycle * std::floor(q / o.cycle);  // in [0, cycle)
+      const double left = o.rightward ? along - o.ow : p.width - along;
+      const int x0 = std::max(0, static_cast<int>(std::floor(left)));
+      const int x1 = std::min(p.width - 1, static_cast<int>(std::floor(left + o.ow)));
+      const int y0 = std::max(0, static_cast<int>(std::floor(o.top)));
+      const int y1 = std::min(p.height - 1, static_cast<int>(std::floor(o.top + o.oh)));
+      const double ecx = left + 0.5 * o.ow, ecy = o.top + 0.5 * o.oh;
+      const double ax = 0.5 * o.ow, ay = 0.5 * o.oh;
+      const double band_top = o.top + 0.75 * o.oh;
+      for (int y = y0; y <= y1; ++y)
+        for (int x = x0; x <= x1; ++x) {
+          double c_body = 0, c_band = 0;
+          if (o.person) {
+            // Signed distance to the ellipse ≈ (F − 1)/|∇F|, F = u² + v².
+            const double u = (x + 0.5 - ecx) / ax, v = (y + 0.5 - ecy) / ay;
+            const double F = u * u + v * v;
+            const double g2 = u * u / (ax * ax) + v * v / (ay * ay);
+            c_body = g2 > 0 ? clamp01(0.5 - (F - 1) / (2 * std::sqrt(g2))) : 1.0;
+          } else {
+            const double cxv = overlap(x, x + 1.0, left, left + o.ow);
+            c_body = cxv * overlap(y, y + 1.0, o.top, band_top);
+            c_band = cxv * overlap(y, y + 1.0, band_top, o.top + o.oh);
+          }
+          if (c_body + c_band <= 0) continue;
+          float& t = truth(x, y);
+          t = static_cast<float>(t * (1 - c_body - c_band) + o.value * c_body + o.band * c_band);
+          obj_mask(x, y) = 1;
+        }
     }
   }
 
@@ -431,6 +665,10 @@ Simulator::Simulator(const SimulationParams& params, SceneSource source, ConstVi
     throw InvalidArgument("Simulator: an image is only used with SceneSource::image");
   if (p.scenario == Scenario::ghost && source == SceneSource::external)
     throw InvalidArgument("Simulator: the ghost scenario needs a synthetic or image scene source");
+  if (p.motion != Motion::pan && source == SceneSource::external)
+    throw InvalidArgument(std::string("Simulator: motion = ") + motion_name(p.motion) +
+                          " needs a synthetic or image scene source (an external truth sequence "
+                          "brings its own motion)");
   if (!fpn_template.empty() && (fpn_template.width != w || fpn_template.height != h))
     throw InvalidArgument("Simulator: fpn template is " + std::to_string(fpn_template.width) + "x" +
                           std::to_string(fpn_template.height) + " but frames are " +
@@ -445,11 +683,16 @@ Simulator::Simulator(const SimulationParams& params, SceneSource source, ConstVi
     m.set_scene(f, W, H, *mn, *mx);
   } else if (source == SceneSource::image) {
     if (image.empty()) throw InvalidArgument("Simulator: SceneSource::image needs an image");
-    if (image.width < w || image.height < h || (image.width == w && image.height == h))
+    const bool fixed_view = p.motion == Motion::zoom || p.motion == Motion::still;
+    if (image.width < w || image.height < h ||
+        (!fixed_view && image.width == w && image.height == h))
       throw InvalidArgument("Simulator: the image (" + std::to_string(image.width) + "x" +
                             std::to_string(image.height) + ") must be at least the frame size (" +
-                            std::to_string(w) + "x" + std::to_string(h) +
-                            ") and larger in one dimension, to pan over it");
+                            std::to_string(w) + "x" + std::to_string(h) + ")" +
+                            (fixed_view ? std::string() :
+                                          std::string(" and larger in one dimension, to move "
+                                                      "over it (motion = ") +
+                                              motion_name(p.motion) + ")"));
     std::vector<double> v(image.pixels());
     double mn = std::numeric_limits<double>::infinity(), mx = -mn;
     for (int y = 0; y < image.height; ++y)
@@ -467,7 +710,49 @@ Simulator::Simulator(const SimulationParams& params, SceneSource source, ConstVi
 
   // Camera path: start at rest on an integer position in the middle of the excursion.
   m.path_rng = Rng(stream_seed(p.seed, kPath));
+  m.speed_scale = p.motion == Motion::slow ? p.pan_speed * kSlowScale : p.pan_speed;
   const double sx = std::floor(m.range_x / 2), sy = std::floor(m.range_y / 2);
+  m.home_x = sx;
+  m.home_y = sy;
+  if (p.motion == Motion::jitter) {
+    m.shake_rng = Rng(stream_seed(p.seed, kShake));
+    m.shake_fast.start(m.shake_rng, kShakeFastPeriod, kShakeFastShare * p.jitter_amplitude);
+    m.shake_slow.start(m.shake_rng, kShakeSlowPeriod, kShakeSlowShare * p.jitter_amplitude);
+  }
+  if (p.motion == Motion::zoom) {
+    m.zix.resize(static_cast<std::size_t>(w));
+    m.zfx.resize(static_cast<std::size_t>(w));
+    m.ziy.resize(static_cast<std::size_t>(h));
+    m.zfy.resize(static_cast<std::size_t>(h));
+  }
+  if (*p.objects > 0) {
+    Rng orng(stream_seed(p.seed, kObjects));
+    const double span = m.hi - m.lo;
+    for (int i = 0; i < *p.objects; ++i) {
+      MovingObject o;
+      o.person = orng.uniform() < 0.5;
+      if (o.person) {
+        o.oh = std::max(3.0, orng.uniform(0.12, 0.25) * h);
+        o.ow = std::max(2.0, o.oh * orng.uniform(0.3, 0.4));
+        o.speed = orng.uniform(0.3, 1.0);
+        o.value = m.lo + orng.uniform(0.80, 0.95) * span;
+        o.band = o.value;
+      } else {
+        o.ow = std::max(4.0, orng.uniform(0.15, 0.30) * w);
+        o.oh = std::max(2.0, o.ow * orng.uniform(0.35, 0.5));
+        o.speed = orng.uniform(0.8, 2.5);
+        const bool warm = orng.uniform() < 0.65;
+        o.value = m.lo + (warm ? orng.uniform(0.55, 0.75) : orng.uniform(0.0, 0.15)) * span;
+        o.band = m.lo + (warm ? orng.uniform(0.85, 1.0) : orng.uniform(0.5, 0.7)) * span;
+      }
+      o.rightward = orng.uniform() < 0.5;
+      o.top = orng.uniform(0.35, 0.85) * h - 0.5 * o.oh;
+      o.cycle = w + o.ow + orng.uniform(0.2, 1.5) * w;
+      o.phase = orng.uniform(0, o.cycle);
+      m.objects.push_back(o);
+    }
+    m.obj_mask = Frame<std::uint8_t>(w, h);
+  }
   for (int i = 0; i < 3; ++i) {
     m.cx[i] = sx;
     m.cy[i] = sy;
@@ -554,6 +839,10 @@ ConstView<float> Simulator::gain() const noexcept { return impl_->gain.view(); }
 ConstView<float> Simulator::bias() const noexcept { return impl_->bias.view(); }
 double Simulator::camera_x() const noexcept { return impl_->cam_x; }
 double Simulator::camera_y() const noexcept { return impl_->cam_y; }
+double Simulator::camera_scale() const noexcept { return impl_->zoom_scale; }
+ConstView<std::uint8_t> Simulator::object_mask() const noexcept {
+  return impl_->obj_mask.view();
+}
 const GhostInfo* Simulator::ghost() const noexcept {
   return impl_->has_ghost ? &impl_->ghost : nullptr;
 }

@@ -269,3 +269,41 @@ TEST_F(Cli, LynredVideoThroughFfmpegPipe) {
   EXPECT_LT(col_cor, col_raw / 4) << "column noise " << col_raw << " -> " << col_cor;
   EXPECT_LT(rough_cor, rough_raw / 1.5) << "roughness " << rough_raw << " -> " << rough_cor;
 }
+
+// --motion: stopgo really stops (bit-identical truth frames), the sidecar records the motion,
+// still + --objects runs, and nonsensical combinations are refused naming the parameter.
+TEST_F(Cli, SimulateMotionProfiles) {
+  CliRun r = run("simulate --size 32x24 --frames 12 --motion stopgo --stop-frames 5 "
+                 "--go-frames 4 -o raw.npy --truth truth.npy");
+  ASSERT_EQ(r.status, 0) << r.err;
+  auto seq = open_sequence((dir / "truth.npy").string());
+  std::vector<std::vector<float>> frames;
+  AnyConstView v;
+  while (seq->next(v)) {
+    const auto f = v.as<float>();
+    std::vector<float> copy;
+    for (int y = 0; y < f.height; ++y)
+      for (int x = 0; x < f.width; ++x) copy.push_back(f(x, y));
+    frames.push_back(std::move(copy));
+  }
+  ASSERT_EQ(frames.size(), 12u);
+  for (int k = 1; k < 5; ++k) EXPECT_EQ(frames[k], frames[0]) << "frame " << k;
+  EXPECT_NE(frames[8], frames[5]);  // moving over frames 5..8
+  for (int k = 10; k < 12; ++k) EXPECT_EQ(frames[k], frames[9]) << "frame " << k;
+  const std::string meta = slurp(dir / "truth.npy.json");
+  EXPECT_NE(meta.find("\"motion\": \"stopgo\""), std::string::npos) << meta;
+
+  r = run("simulate --size 32x24 --frames 6 --motion still --objects 2 -o r2.npy --truth t2.npy");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(slurp(dir / "t2.npy.json").find("\"objects\": 2"), std::string::npos);
+  r = run("simulate --size 32x24 --frames 6 --motion pan --objects 2 -o r3.npy --truth t3.npy");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.err.find("objects"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "r3.npy"));
+  r = run("simulate --size 32x24 --frames 6 --motion orbit -o r4.npy --truth t4.npy");
+  EXPECT_NE(r.status, 0);
+  r = run("simulate --size 32x24 --frames 900 --scenario ghost --motion zoom -o r5.npy "
+          "--truth t5.npy");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.err.find("ghost"), std::string::npos) << r.err;
+}

@@ -532,3 +532,294 @@ TEST(Simulate, RegionErrorAndGhostExcess) {
   EXPECT_THROW(ghost_excess(std::vector<double>(650, 1.0), g), InvalidArgument);
   EXPECT_THROW(ghost_excess(err, g, 0), InvalidArgument);
 }
+
+// ---- Motion profiles ----
+
+namespace {
+
+struct Track {
+  std::vector<double> x, y, scale;
+  std::vector<Frame<float>> truth;
+  std::vector<Frame<std::uint8_t>> objects;
+};
+
+Track track(const SimulationParams& p, bool keep_frames = false) {
+  Simulator sim(p);
+  Frame<float> t(p.width, p.height);
+  Frame<std::uint16_t> r(p.width, p.height);
+  Track tr;
+  while (sim.next(t.view(), r.view())) {
+    tr.x.push_back(sim.camera_x());
+    tr.y.push_back(sim.camera_y());
+    tr.scale.push_back(sim.camera_scale());
+    if (keep_frames) {
+      tr.truth.push_back(t.clone());
+      Frame<std::uint8_t> m(p.width, p.height);
+      const ConstView<std::uint8_t> om = sim.object_mask();
+      if (!om.empty())
+        for (int yy = 0; yy < p.height; ++yy)
+          for (int xx = 0; xx < p.width; ++xx) m(xx, yy) = om(xx, yy);
+      tr.objects.push_back(std::move(m));
+    }
+  }
+  return tr;
+}
+
+SimulationParams moving(Motion m, long long frames, int w = 32, int h = 24) {
+  SimulationParams p = small(w, h, frames);
+  p.motion = m;
+  return p;
+}
+
+}  // namespace
+
+TEST(SimulateMotion, NamesParseAndPanIsTheDefault) {
+  EXPECT_EQ(SimulationParams{}.motion, Motion::pan);
+  for (const char* n : {"pan", "slow", "stopgo", "jitter", "zoom", "still"})
+    EXPECT_STREQ(motion_name(parse_motion(n)), n);
+  try {
+    parse_motion("orbit");
+    ADD_FAILURE() << "orbit accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("stopgo"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(*SimulationParams{}.resolved().objects, 0);
+  SimulationParams s;
+  s.motion = Motion::still;
+  EXPECT_EQ(*s.resolved().objects, 4);
+}
+
+TEST(SimulateMotion, ValidationNamesTheParameterAndRefusesNonsense) {
+  auto expect_bad = [](SimulationParams p, const std::string& name,
+                       SceneSource src = SceneSource::synthetic) {
+    try {
+      Simulator sim(p, src);
+      ADD_FAILURE() << name << " accepted";
+    } catch (const InvalidArgument& e) {
+      EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+    }
+  };
+  SimulationParams p = moving(Motion::stopgo, 50);
+  p.stop_frames = 0;
+  expect_bad(p, "stop_frames");
+  p = moving(Motion::stopgo, 50);
+  p.go_frames = 2;
+  expect_bad(p, "go_frames");
+  p = moving(Motion::jitter, 50);
+  p.jitter_amplitude = -1;
+  expect_bad(p, "jitter_amplitude");
+  p = moving(Motion::zoom, 50);
+  p.zoom_rate = 0.2;
+  expect_bad(p, "zoom_rate");
+  p = moving(Motion::zoom, 1500);
+  p.zoom_rate = 0.02;  // 31× at the end
+  expect_bad(p, "zoom_rate");
+  p = moving(Motion::still, 50);
+  p.objects = 65;
+  expect_bad(p, "objects");
+  p = moving(Motion::pan, 50);
+  p.objects = 2;  // objects need a fixed camera
+  expect_bad(p, "motion = still");
+  p = moving(Motion::slow, 60);
+  p.scenario = Scenario::ghost;
+  p.ghost_stare_start = 10;
+  p.ghost_leave = 20;
+  p.ghost_resume = 30;
+  expect_bad(p, "ghost");
+  expect_bad(moving(Motion::jitter, 5), "external", SceneSource::external);
+  // An image the size of the frame is fine for a fixed view, not for a moving one.
+  Frame<float> img(32, 24);
+  for (std::size_t i = 0; i < img.pixels(); ++i) img.data()[i] = static_cast<float>(i % 37);
+  EXPECT_NO_THROW(Simulator(moving(Motion::zoom, 5), SceneSource::image, img.view()));
+  EXPECT_NO_THROW(Simulator(moving(Motion::still, 5), SceneSource::image, img.view()));
+  EXPECT_THROW(Simulator(moving(Motion::slow, 5), SceneSource::image, img.view()), InvalidArgument);
+}
+
+// The default must stay today's pan; the other profiles share the world and the detector.
+TEST(SimulateMotion, ProfilesShareWorldAndDetector) {
+  SimulationParams a = small(16, 16, 5);
+  a.scenario = Scenario::drift;
+  SimulationParams b = a;
+  b.motion = Motion::pan;
+  EXPECT_EQ(run_hash(a), run_hash(b));
+  for (Motion m : {Motion::slow, Motion::stopgo, Motion::jitter, Motion::zoom, Motion::still}) {
+    SimulationParams q = small(24, 24, 1);
+    q.motion = m;
+    q.objects = 0;
+    Simulator s0(small(24, 24, 1)), s1(q);
+    Frame<float> t0(24, 24), t1(24, 24);
+    Frame<std::uint16_t> r0(24, 24), r1(24, 24);
+    ASSERT_TRUE(s0.next(t0.view(), r0.view()));
+    ASSERT_TRUE(s1.next(t1.view(), r1.view()));
+    // Frame 0 is at the same integer start under every profile.
+    for (std::size_t i = 0; i < t0.pixels(); ++i) {
+      ASSERT_EQ(t0.data()[i], t1.data()[i]) << motion_name(m) << " pixel " << i;
+      ASSERT_EQ(r0.data()[i], r1.data()[i]) << motion_name(m) << " pixel " << i;
+    }
+  }
+}
+
+TEST(SimulateMotion, SlowNeverExceedsAQuarterPixelPerFrame) {
+  for (std::uint64_t seed : {1, 2, 3}) {
+    SimulationParams p = moving(Motion::slow, 600);
+    p.seed = seed;
+    const Track t = track(p);
+    double vmax = 0, travelled = 0;
+    for (std::size_t k = 1; k < t.x.size(); ++k) {
+      const double v = std::hypot(t.x[k] - t.x[k - 1], t.y[k] - t.y[k - 1]);
+      vmax = std::max(vmax, v);
+      travelled += v;
+    }
+    EXPECT_LE(vmax, 0.25) << "seed " << seed;
+    EXPECT_GT(vmax, 0.05) << "seed " << seed;  // it does move
+    EXPECT_GT(travelled, 10) << "seed " << seed;
+  }
+  // pan is faster than slow on the same seed
+  const Track fast = track(moving(Motion::pan, 600));
+  double vmax = 0;
+  for (std::size_t k = 1; k < fast.x.size(); ++k)
+    vmax = std::max(vmax, std::hypot(fast.x[k] - fast.x[k - 1], fast.y[k] - fast.y[k - 1]));
+  EXPECT_GT(vmax, 0.25);
+}
+
+TEST(SimulateMotion, StopGoHasExactlyStillRunsAndMovingRuns) {
+  SimulationParams p = moving(Motion::stopgo, 600);
+  p.stop_frames = 60;
+  p.go_frames = 40;
+  const Track t = track(p, true);
+  for (long long k = 1; k < 600; ++k) {
+    const long long r = k % 100;
+    const bool same = t.x[k] == t.x[k - 1] && t.y[k] == t.y[k - 1];
+    if (r < 60) {
+      ASSERT_TRUE(same) << "frame " << k << " should be still";
+      // the truth of a still frame is bit-identical to the previous one
+      ASSERT_EQ(0, std::memcmp(t.truth[k].data(), t.truth[k - 1].data(),
+                               t.truth[k].pixels() * sizeof(float)))
+          << "frame " << k;
+    }
+  }
+  // Every moving run really moves: most of its 40 frames change position, by a few pixels in all.
+  for (long long c = 0; c < 6; ++c) {
+    int changed = 0;
+    double dist = 0;
+    for (long long k = c * 100 + 60; k < c * 100 + 100; ++k) {
+      const double d = std::hypot(t.x[k] - t.x[k - 1], t.y[k] - t.y[k - 1]);
+      changed += d > 0;
+      dist += d;
+      EXPECT_LE(d, 1.5) << "frame " << k;  // speed ≤ pan_speed per axis
+    }
+    EXPECT_GE(changed, 36) << "cycle " << c;
+    EXPECT_GT(dist, 1.0) << "cycle " << c;
+  }
+}
+
+TEST(SimulateMotion, JitterStaysWithinItsAmplitudeOfTheCentre) {
+  SimulationParams p = moving(Motion::jitter, 400);
+  const Track t = track(p);
+  const double x0 = t.x[0], y0 = t.y[0];
+  EXPECT_EQ(x0, std::floor(x0));
+  double rmax = 0, steps = 0;
+  int moved = 0;
+  for (std::size_t k = 1; k < t.x.size(); ++k) {
+    rmax = std::max(rmax, std::hypot(t.x[k] - x0, t.y[k] - y0));
+    const double d = std::hypot(t.x[k] - t.x[k - 1], t.y[k] - t.y[k - 1]);
+    steps += d;
+    moved += d > 0;
+  }
+  EXPECT_LE(rmax, 1.5 + 1e-9);
+  EXPECT_GT(rmax, 0.5);  // it does shake, by around a pixel
+  EXPECT_GT(moved, 390);
+  EXPECT_LT(steps / 399, 1.0);  // sub-pixel per frame on average
+  p.jitter_amplitude = 0;
+  const Track z = track(p);
+  for (std::size_t k = 0; k < z.x.size(); ++k) ASSERT_EQ(z.x[k], x0);
+}
+
+TEST(SimulateMotion, ZoomScaleGrowsMonotonicallyAboutTheCentre) {
+  SimulationParams p = clean(moving(Motion::zoom, 200, 40, 30));
+  p.zoom_rate = 0.005;
+  const Track t = track(p, true);
+  EXPECT_EQ(t.scale[0], 1.0);
+  for (std::size_t k = 1; k < t.scale.size(); ++k) {
+    ASSERT_GT(t.scale[k], t.scale[k - 1]) << "frame " << k;
+    // The magnified window shrinks about the frame centre.
+    ASSERT_GT(t.x[k], t.x[k - 1]);
+    ASSERT_NEAR(t.x[k] + 20 / t.scale[k], t.x[0] + 20, 1e-9);
+    ASSERT_NEAR(t.y[k] + 15 / t.scale[k], t.y[0] + 15, 1e-9);
+  }
+  EXPECT_NEAR(t.scale.back(), 1 + 0.005 * 199, 1e-12);
+  // Magnified: neighbouring truth pixels get more alike (the scene spreads out).
+  auto grad = [](const Frame<float>& f) {
+    double g = 0;
+    for (int y = 0; y < f.height(); ++y)
+      for (int x = 1; x < f.width(); ++x) g += std::fabs(f(x, y) - f(x - 1, y));
+    return g;
+  };
+  EXPECT_LT(grad(t.truth.back()), 0.75 * grad(t.truth.front()));
+  // The centre pixel stays (nearly) the same scene point.
+  EXPECT_NEAR(t.truth.back()(20, 15), t.truth.front()(20, 15),
+              0.05 * (working_high(16) - working_low(16)));
+}
+
+TEST(SimulateMotion, StillObjectsCrossAFixedBackground) {
+  SimulationParams p = clean(moving(Motion::still, 300, 64, 48));
+  p.objects = 3;
+  const Track t = track(p, true);
+  long long touched = 0, crossing_frames = 0;
+  std::vector<int> ever(64 * 48, 0);
+  for (std::size_t k = 0; k < t.x.size(); ++k) {
+    ASSERT_EQ(t.x[k], t.x[0]);
+    ASSERT_EQ(t.y[k], t.y[0]);
+    int on = 0;
+    for (std::size_t i = 0; i < t.truth[k].pixels(); ++i) {
+      on += t.objects[k].data()[i];
+      ever[i] |= t.objects[k].data()[i];
+      if (k > 0 && !t.objects[k].data()[i] && !t.objects[k - 1].data()[i]) {
+        ASSERT_EQ(t.truth[k].data()[i], t.truth[k - 1].data()[i])
+            << "frame " << k << " pixel " << i << " changed outside the objects";
+      }
+    }
+    touched += on;
+    crossing_frames += on > 0;
+    if (k > 0 && on > 0) {
+      bool differs = false;
+      for (std::size_t i = 0; i < t.truth[k].pixels() && !differs; ++i)
+        differs = t.truth[k].data()[i] != t.truth[k - 1].data()[i];
+      EXPECT_TRUE(differs) << "frame " << k;
+    }
+  }
+  EXPECT_GT(crossing_frames, 100);  // objects are in view much of the time
+  long long swept = 0;
+  for (int v : ever) swept += v;
+  EXPECT_GT(swept, 64 * 48 / 10);  // and they cross: they sweep a good part of the frame
+  EXPECT_LT(swept, 64 * 48);       // leaving some background never covered
+  // Warm and cold objects of plausible contrast: some pixel reaches far above or below the
+  // background's local value.
+  double maxdev = 0;
+  for (std::size_t k = 1; k < t.x.size(); ++k)
+    for (std::size_t i = 0; i < t.truth[k].pixels(); ++i)
+      if (t.objects[k].data()[i])
+        maxdev = std::max(maxdev, std::fabs(static_cast<double>(t.truth[k].data()[i]) -
+                                            t.truth[0].data()[i]));
+  EXPECT_GT(maxdev, 0.2 * (working_high(16) - working_low(16)));
+
+  // Without objects the still camera gives the same truth every frame.
+  p.objects = 0;
+  const Track s = track(p, true);
+  for (std::size_t k = 1; k < s.truth.size(); ++k)
+    ASSERT_EQ(0, std::memcmp(s.truth[k].data(), s.truth[0].data(),
+                             s.truth[0].pixels() * sizeof(float)));
+}
+
+TEST(SimulateMotion, EveryProfileIsReproducibleBySeed) {
+  for (Motion m : {Motion::slow, Motion::stopgo, Motion::jitter, Motion::zoom, Motion::still}) {
+    SimulationParams p = small(24, 20, 40);
+    p.motion = m;
+    p.stop_frames = 10;
+    p.go_frames = 10;
+    const std::uint64_t a = run_hash(p), b = run_hash(p);
+    EXPECT_EQ(a, b) << motion_name(m);
+    p.seed = 9;
+    EXPECT_NE(run_hash(p), a) << motion_name(m);
+  }
+}

@@ -42,6 +42,24 @@ void add(CLI::App& app) {
   c->add_option("--drift-alpha", a->p.drift_alpha, "Gauss-Markov gain drift parameter (1 = none)");
   c->add_option("--drift-beta", a->p.drift_beta, "Gauss-Markov bias drift parameter (1 = none)");
   c->add_option("--pan-speed", a->p.pan_speed, "camera speed, pixels/frame")->capture_default_str();
+  c->add_option("--motion", a->motion,
+                "camera motion over a synthetic or IMAGE scene: pan (smooth random walk) | slow "
+                "(<= 0.25 px/frame) | stopgo (still, then moving, repeated) | jitter (hovering "
+                "shake) | zoom (forward motion) | still (fixed camera, moving --objects)")
+      ->check(CLI::IsMember({"pan", "slow", "stopgo", "jitter", "zoom", "still"}))
+      ->capture_default_str();
+  c->add_option("--objects", a->p.objects,
+                "motion still: number of people/vehicles crossing the view, 0..64 (default 4)");
+  c->add_option("--stop-frames", a->p.stop_frames, "motion stopgo: frames still per cycle")
+      ->capture_default_str();
+  c->add_option("--go-frames", a->p.go_frames, "motion stopgo: frames moving per cycle")
+      ->capture_default_str();
+  c->add_option("--jitter-amplitude", a->p.jitter_amplitude,
+                "motion jitter: largest shake about the fixed point, pixels")
+      ->capture_default_str();
+  c->add_option("--zoom-rate", a->p.zoom_rate,
+                "motion zoom: magnification growth per frame (scale 1 + rate*k)")
+      ->capture_default_str();
   c->add_option("--ghost-stare", a->p.ghost_stare_start,
                 "ghost scenario: first frame of the stare at the hot object")
       ->capture_default_str();

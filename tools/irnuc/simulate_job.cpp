@@ -25,6 +25,7 @@ SimulateSummary run_simulate_job(const SimulateJob& job, bool progress) {
   SimulationParams p = job.p;
   const auto [w, h] = parse_size(job.size);
   p.scenario = parse_scenario(job.scenario);
+  p.motion = parse_motion(job.motion);
   SceneSource source = SceneSource::synthetic;
   Frame<float> image, tmpl;
   std::unique_ptr<SequenceReader> clean;
@@ -109,6 +110,14 @@ SimulateSummary run_simulate_job(const SimulateJob& job, bool progress) {
   j["drift_beta"] = rp.drift_beta.value_or(1);
   j["bias_ramp"] = rp.bias_ramp.value_or(0);
   j["pan_speed"] = rp.pan_speed;
+  j["motion"] = motion_name(rp.motion);
+  if (rp.motion == Motion::stopgo) {
+    j["stop_frames"] = rp.stop_frames;
+    j["go_frames"] = rp.go_frames;
+  }
+  if (rp.motion == Motion::jitter) j["jitter_amplitude"] = rp.jitter_amplitude;
+  if (rp.motion == Motion::zoom) j["zoom_rate"] = rp.zoom_rate;
+  if (rp.motion == Motion::still) j["objects"] = rp.objects.value_or(0);
   j["seed"] = rp.seed;
   j["raw"] = job.raw_out;
   std::unique_ptr<SequenceWriter> mask_w;

@@ -10,7 +10,7 @@ namespace irnuc::cli {
 
 struct SimulateJob {
   SimulationParams p;
-  std::string scene = "synthetic", scenario = "pan", size = "128x128";
+  std::string scene = "synthetic", scenario = "pan", motion = "pan", size = "128x128";
   std::string fpn_template;
   std::string raw_out, truth_out;
   RawOptions raw;  ///< hints for a raw clean SEQUENCE scene
