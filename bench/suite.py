@@ -1,0 +1,462 @@
+#!/usr/bin/python3
+"""The quality suite: every correction method on a fixed, seeded set of simulated sequences
+(real clean images under every camera motion profile, and a ghost case) and on two real Lynred
+videos without truth; per-sequence tables, a CSV, a Markdown summary and an HTML page.
+
+    PYTHONPATH=build/python /usr/bin/python3 bench/suite.py [--out DIR] [--methods a,b,c]
+        [--quick] [--data DIR]
+
+Simulated sequences: 320x240 windows of infrared100 images 101, 104 and 108 (the built-in
+synthetic scene when the data folder is absent), 14-bit, sigma_A 0.08, sigma_B 250 DN, sigma_V
+8 DN, 600 frames, motions pan, slow, stopgo, jitter, zoom and still (4 objects), seed fixed per
+sequence; plus image 101 in the ghost scenario (stare 200, object leaves 400, pan from 450).
+Metrics against the truth: RMSE (mean of the last 10 % of frames, DN), Q (paper eq. 9, same
+frames), ghost excess (DN, ghost scenario only), the fraction of pixels with |error| > 2000 DN
+and the max |error| over the last 10 %, frames to settle (first frame after which the per-frame
+RMSE stays within 1.25x its final value) and throughput (Mpix/s of irnuc.correct).
+Real sequences (no truth): roughness, column noise and row noise, means over frames 100-599
+(car_origin_1) and 100-399 (scene1), decoded with ffmpeg to gray16le.
+--quick: a small set (one image or the synthetic scene, 96x72, 160 frames; 60 frames of each
+Lynred video, metrics over frames 30-59) for tests.
+Outputs in DIR: suite.csv, summary.md, index.html and img/*.png, each written to a temporary
+name and renamed.
+"""
+
+import argparse
+import csv
+import datetime
+import html
+import math
+import os
+import pathlib
+import shutil
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+import irnuc
+import irnuc.metrics as M
+
+REPO = pathlib.Path(__file__).resolve().parents[1]
+DEFAULT_DATA = REPO.parent / "shared" / "data"
+MOTIONS = ("pan", "slow", "stopgo", "jitter", "zoom", "still")
+BIG_ERROR = 2000.0  # DN: "blunder" threshold of the error fraction
+SETTLE = 1.25       # frames to settle: RMSE stays within SETTLE x its final value
+
+
+def log(*a):
+    print(*a, file=sys.stderr, flush=True)
+
+
+def atomic_write_text(path, text):
+    tmp = str(path) + ".tmp"
+    with open(tmp, "w", encoding="utf-8") as f:
+        f.write(text)
+    os.replace(tmp, path)
+
+
+# ---------------------------------------------------------------------------------------------
+# The fixed set
+
+def sim_specs(quick, data):
+    """The simulated sequences: dicts of name, scene (path or None), simulate() keywords."""
+    img_dir = data / "infrared100" if data else None
+    have_images = img_dir is not None and img_dir.is_dir()
+    if not have_images:
+        log(f"suite: {img_dir or 'the data folder'} is absent: simulated sequences use the "
+            "built-in synthetic scene instead of the infrared100 images")
+    images = ["101", "104", "108"] if not quick else ["101"]
+    size = (96, 72) if quick else (320, 240)
+    frames = 160 if quick else 600
+    common = dict(size=size, frames=frames, bits=14, gain_sigma=0.08, bias_sigma=250.0,
+                  noise_sigma=8.0)
+    specs = []
+    seed = 1
+    for im in images:
+        scene = (img_dir / f"{im}.png") if have_images else None
+        label = im if have_images else f"synthetic{seed}"
+        for motion in MOTIONS:
+            kw = dict(common, motion=motion, seed=seed)
+            if motion == "stopgo" and quick:
+                kw.update(stop_frames=50, go_frames=30)
+            if motion == "zoom" and quick:
+                kw.update(zoom_rate=0.004)
+            specs.append(dict(name=f"{label}-{motion}", image=label, motion=motion, scene=scene,
+                              kw=kw))
+            seed += 1
+    im = images[0]
+    scene = (img_dir / f"{im}.png") if have_images else None
+    label = im if have_images else "synthetic1"
+    g = (dict(ghost_stare_start=50, ghost_leave=100, ghost_resume=115) if quick else
+         dict(ghost_stare_start=200, ghost_leave=400, ghost_resume=450))
+    specs.append(dict(name=f"{label}-ghost", image=label, motion="ghost", scene=scene,
+                      kw=dict(common, scenario="ghost", seed=seed, **g)))
+    return specs
+
+
+def real_specs(quick, data):
+    lyn = data / "lynred" if data else None
+    if lyn is None or not lyn.is_dir():
+        log(f"suite: {lyn or 'the data folder'} is absent: skipping the Lynred videos")
+        return []
+    if shutil.which("ffmpeg") is None:
+        log("suite: ffmpeg not found: skipping the Lynred videos")
+        return []
+    out = []
+    for name, frames, rng in (("car_origin_1", 600, (100, 600)), ("scene1", 400, (100, 400))):
+        p = lyn / f"{name}.avi"
+        if not p.exists():
+            log(f"suite: {p} is absent: skipped")
+            continue
+        if quick:
+            frames, rng = 60, (30, 60)
+        out.append(dict(name=name, path=p, frames=frames, range=rng))
+    return out
+
+
+def decode(path, frames, w=640, h=480):
+    """The first `frames` frames of a video as uint16 (n, h, w) via ffmpeg gray16le."""
+    cmd = ["ffmpeg", "-v", "error", "-i", str(path), "-frames:v", str(frames), "-f", "rawvideo",
+           "-pix_fmt", "gray16le", "-"]
+    data = subprocess.run(cmd, check=True, stdout=subprocess.PIPE).stdout
+    n = len(data) // (w * h * 2)
+    return np.frombuffer(data[: n * w * h * 2], dtype="<u2").reshape(n, h, w).astype(np.uint16)
+
+
+# ---------------------------------------------------------------------------------------------
+# Metrics
+
+def settle_frames(rmse, final):
+    """First frame k after which rmse[j] <= SETTLE * final for every j >= k (len if never)."""
+    bad = np.nonzero(~(rmse <= SETTLE * final))[0]
+    return int(bad[-1] + 1) if bad.size else 0
+
+
+def last10(n):
+    return max(1, n // 10)
+
+
+def sim_row(truth, test, ghost, seconds):
+    n = truth.shape[0]
+    k = last10(n)
+    rm = M.rmse(truth, test)
+    final = float(np.mean(rm[-k:]))
+    err = np.abs(test[-k:].astype(np.float32) - truth[-k:])
+    row = dict(rmse=final, q=float(np.mean(M.q(truth[-k:], test[-k:]))),
+               ghost_excess=float("nan"), frac_gt_2000=float(np.mean(err > BIG_ERROR)),
+               max_abs_error=float(err.max()), settle_frames=settle_frames(rm, final),
+               mpix_s=(truth.size / seconds / 1e6) if seconds else float("nan"))
+    if ghost is not None:
+        m = ghost["mask"].astype(bool)
+        reg = np.array([np.mean(np.abs(test[i][m].astype(np.float64) - truth[i][m]))
+                        for i in range(n)])
+        win = 50
+        after = reg[ghost["leave"]:min(n, ghost["leave"] + win)]
+        before = reg[max(0, ghost["stare_start"] - win):ghost["stare_start"]]
+        row["ghost_excess"] = float(np.mean(after) - np.mean(before))
+    return row
+
+
+def real_row(frames, rng, seconds, nframes):
+    a, b = rng
+    f = frames[a:b]
+    return dict(roughness=float(np.mean(M.roughness(f))), colnoise=float(np.mean(M.colnoise(f))),
+                rownoise=float(np.mean(M.rownoise(f))),
+                mpix_s=(nframes * f.shape[1] * f.shape[2] / seconds / 1e6) if seconds
+                else float("nan"))
+
+
+# ---------------------------------------------------------------------------------------------
+# Tables
+
+SIM_COLS = [("rmse", "RMSE", "{:.1f}"), ("q", "Q", "{:.4f}"), ("ghost_excess", "ghost", "{:.1f}"),
+            ("frac_gt_2000", ">2000", "{:.5f}"), ("max_abs_error", "max|e|", "{:.0f}"),
+            ("settle_frames", "settle", "{:d}"), ("mpix_s", "Mpix/s", "{:.1f}")]
+REAL_COLS = [("roughness", "roughness", "{:.5f}"), ("colnoise", "col noise", "{:.2f}"),
+             ("rownoise", "row noise", "{:.2f}"), ("mpix_s", "Mpix/s", "{:.1f}")]
+
+
+def fmt(v, f):
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "-"
+    return f.format(v)
+
+
+def text_table(title, rows, cols):
+    head = f"{'method':<12}" + "".join(f"{c[1]:>11}" for c in cols)
+    lines = [title, head]
+    for r in rows:
+        lines.append(f"{r['method']:<12}" + "".join(f"{fmt(r[c[0]], c[2]):>11}" for c in cols))
+    return "\n".join(lines)
+
+
+def md_table(rows, cols):
+    out = ["| method | " + " | ".join(c[1] for c in cols) + " |",
+           "|---" * (len(cols) + 1) + "|"]
+    for r in rows:
+        out.append(f"| {r['method']} | " + " | ".join(fmt(r[c[0]], c[2]) for c in cols) + " |")
+    return "\n".join(out)
+
+
+def summary_rows(results, methods):
+    """Per method: mean final RMSE per motion over the images, ghost excess, Lynred column
+    noise, worst error fraction, median throughput."""
+    cols = [m for m in MOTIONS if any(r["motion"] == m for r in results)]
+    has_ghost = any(r["motion"] == "ghost" for r in results)
+    reals = sorted({r["sequence"] for r in results if r["kind"] == "real"})
+    out = []
+    for meth in ["raw"] + methods:
+        row = {"method": meth}
+        for m in cols:
+            v = [r["rmse"] for r in results if r["method"] == meth and r["motion"] == m]
+            row[m] = float(np.mean(v)) if v else float("nan")
+        if has_ghost:
+            v = [r["ghost_excess"] for r in results if r["method"] == meth and r["motion"] == "ghost"]
+            row["ghost"] = float(np.mean(v)) if v else float("nan")
+        sims = [r for r in results if r["method"] == meth and r["kind"] == "sim"]
+        row["frac"] = float(max(r["frac_gt_2000"] for r in sims)) if sims else float("nan")
+        for s in reals:
+            v = [r["colnoise"] for r in results if r["method"] == meth and r["sequence"] == s]
+            row[s] = v[0] if v else float("nan")
+        sp = [r["mpix_s"] for r in results if r["method"] == meth and math.isfinite(r["mpix_s"])]
+        row["mpix_s"] = float(np.median(sp)) if sp else float("nan")
+        out.append(row)
+    spec = [(m, f"RMSE {m}", "{:.1f}") for m in cols]
+    if has_ghost:
+        spec.append(("ghost", "ghost excess", "{:.1f}"))
+    spec.append(("frac", "max >2000 frac", "{:.5f}"))
+    spec += [(s, f"{s} col noise", "{:.2f}") for s in reals]
+    spec.append(("mpix_s", "Mpix/s", "{:.1f}"))
+    return out, spec
+
+
+# ---------------------------------------------------------------------------------------------
+# Pictures
+
+def show_frames(truth, ghost):
+    """[(label, k)]: a still frame (the end of the last long stretch of identical truth frames
+    in the second half, else the middle frame) and a moving frame (the last frame whose truth
+    differs from the previous one)."""
+    n = truth.shape[0]
+    same = np.array([False] + [np.array_equal(truth[k], truth[k - 1]) for k in range(1, n)])
+    still = None
+    run = 0
+    for k in range(n):
+        run = run + 1 if same[k] else 0
+        if run >= 20 and k >= n // 2:
+            still = k
+    if ghost is not None:
+        still = min(n - 1, ghost["leave"] + 25)
+    moving = [k for k in range(1, n) if not same[k]]
+    out = [("still", still) if still is not None else ("middle", n // 2)]
+    out.append(("moving", moving[-1] if moving else n - 1))
+    return out
+
+
+def bin2(f):
+    h, w = f.shape[0] // 2 * 2, f.shape[1] // 2 * 2
+    f = f[:h, :w].astype(np.float32)
+    return 0.25 * (f[0::2, 0::2] + f[1::2, 0::2] + f[0::2, 1::2] + f[1::2, 1::2])
+
+
+def strip_png(path, panels, title):
+    """One row of panels [(label, 2-D array)] with the same display stretch (the 1st-99th
+    percentile of the first panel with a truth, else the first)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    ref = dict(panels).get("truth", panels[0][1])
+    lo, hi = np.percentile(ref, [1, 99])
+    if hi <= lo:
+        hi = lo + 1
+    h, w = panels[0][1].shape
+    pw = 3.2
+    ph = pw * h / w
+    fig, axes = plt.subplots(1, len(panels), figsize=(pw * len(panels), ph + 0.45), dpi=100,
+                             squeeze=False)
+    for ax, (label, img) in zip(axes[0], panels):
+        ax.imshow(img, cmap="gray", vmin=lo, vmax=hi, interpolation="nearest")
+        ax.set_title(label, fontsize=10)
+        ax.set_xticks([])
+        ax.set_yticks([])
+    fig.suptitle(title, fontsize=10, x=0.005, ha="left")
+    fig.subplots_adjust(left=0.002, right=0.998, bottom=0.01, top=1 - 0.45 / (ph + 0.45) - 0.02,
+                        wspace=0.02)
+    tmp = str(path) + ".tmp"
+    fig.savefig(tmp, format="png")
+    plt.close(fig)
+    os.replace(tmp, path)
+
+
+# ---------------------------------------------------------------------------------------------
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--out", default="suite-out", help="output folder (default suite-out)")
+    ap.add_argument("--methods", default=None,
+                    help="comma-separated methods (default: every method but two-point)")
+    ap.add_argument("--quick", action="store_true", help="a reduced set, for tests")
+    ap.add_argument("--data", default=os.environ.get("IRNUC_DATA", str(DEFAULT_DATA)),
+                    help="the shared data folder (default ../shared/data beside the repository)")
+    ap.add_argument("--no-images", action="store_true", help="skip the PNGs and the HTML page")
+    args = ap.parse_args(argv)
+
+    known = [m["name"] for m in irnuc.methods()]
+    if args.methods:
+        methods = [m.strip() for m in args.methods.split(",") if m.strip()]
+        bad = [m for m in methods if m not in known]
+        if bad:
+            ap.error(f"unknown method(s) {', '.join(bad)}; known: {', '.join(known)}")
+    else:
+        methods = [m for m in known if m != "two-point"]
+    data = pathlib.Path(args.data) if args.data else None
+    if data is not None and not data.is_dir():
+        log(f"suite: data folder {data} is absent")
+    out = pathlib.Path(args.out)
+    (out / "img").mkdir(parents=True, exist_ok=True)
+    started = time.time()
+
+    results = []          # one dict per (sequence, method), raw included
+    tables_txt, tables_md, pictures = [], [], []
+
+    for spec in sim_specs(args.quick, data):
+        t0 = time.time()
+        kw = dict(spec["kw"])
+        if spec["scene"] is not None:
+            kw["scene"] = irnuc.read_image(spec["scene"])
+        res = irnuc.simulate(**kw)
+        raw, truth = res[0], res[1]
+        ghost = res[2] if len(res) > 2 else None
+        frames_shown = show_frames(truth, ghost)
+        shown = {k: [("raw", raw[k]), ("truth", truth[k])] for _, k in frames_shown}
+        rows = [dict(method="raw", **sim_row(truth, raw, ghost, None))]
+        for meth in methods:
+            c0 = time.perf_counter()
+            corrected, _ = irnuc.correct(raw, meth)
+            dt = time.perf_counter() - c0
+            rows.append(dict(method=meth, **sim_row(truth, corrected, ghost, dt)))
+            for _, k in frames_shown:
+                shown[k].append((meth, corrected[k].copy()))
+            del corrected
+        n, h, w = raw.shape
+        title = (f"{spec['name']}: {spec['motion']} over {spec['image']}, {n} frames {w}x{h}, "
+                 f"14-bit, seed {kw['seed']}")
+        for r in rows:
+            results.append(dict(sequence=spec["name"], kind="sim", image=spec["image"],
+                                motion=spec["motion"], frames=n, width=w, height=h, **r,
+                                roughness=float("nan"), colnoise=float("nan"),
+                                rownoise=float("nan")))
+        tables_txt.append(text_table(title, rows, SIM_COLS))
+        tables_md.append(f"**{title}**\n\n" + md_table(rows, SIM_COLS))
+        print(tables_txt[-1] + "\n", flush=True)
+        pics = []
+        if not args.no_images:
+            for label, k in frames_shown:
+                p = out / "img" / f"{spec['name']}_{label}_{k:05d}.png"
+                strip_png(p, shown[k], f"{spec['name']}, {label} frame {k} (same stretch)")
+                pics.append(p.name)
+        pictures.append((title, pics))
+        log(f"suite: {spec['name']} done in {time.time() - t0:.1f} s")
+
+    for spec in real_specs(args.quick, data):
+        t0 = time.time()
+        raw = decode(spec["path"], spec["frames"])
+        n, h, w = raw.shape
+        a, b = spec["range"]
+        b = min(b, n)
+        rng = (a, b)
+        ks = [a + (b - a) // 2, b - 1]
+        shown = {k: [("raw", bin2(raw[k]))] for k in ks}
+        rows = [dict(method="raw", **real_row(raw, rng, None, n))]
+        for meth in methods:
+            c0 = time.perf_counter()
+            corrected, _ = irnuc.correct(raw, meth)
+            dt = time.perf_counter() - c0
+            rows.append(dict(method=meth, **real_row(corrected, rng, dt, n)))
+            for k in ks:
+                shown[k].append((meth, bin2(corrected[k])))
+            del corrected
+        title = (f"{spec['name']} (Lynred, no truth): {n} frames {w}x{h}, metrics over frames "
+                 f"{a}-{b - 1}")
+        for r in rows:
+            results.append(dict(sequence=spec["name"], kind="real", image=spec["name"],
+                                motion="real", frames=n, width=w, height=h, rmse=float("nan"),
+                                q=float("nan"), ghost_excess=float("nan"),
+                                frac_gt_2000=float("nan"), max_abs_error=float("nan"),
+                                settle_frames=float("nan"), **r))
+        tables_txt.append(text_table(title, rows, REAL_COLS))
+        tables_md.append(f"**{title}**\n\n" + md_table(rows, REAL_COLS))
+        print(tables_txt[-1] + "\n", flush=True)
+        pics = []
+        if not args.no_images:
+            for k in ks:
+                p = out / "img" / f"{spec['name']}_frame_{k:05d}.png"
+                strip_png(p, shown[k], f"{spec['name']}, frame {k} (2x2 binned, same stretch)")
+                pics.append(p.name)
+        pictures.append((title, pics))
+        log(f"suite: {spec['name']} done in {time.time() - t0:.1f} s")
+
+    # CSV of every row
+    fields = ["sequence", "kind", "image", "motion", "frames", "width", "height", "method",
+              "rmse", "q", "ghost_excess", "frac_gt_2000", "max_abs_error", "settle_frames",
+              "mpix_s", "roughness", "colnoise", "rownoise"]
+    tmp = out / "suite.csv.tmp"
+    with open(tmp, "w", newline="") as f:
+        wr = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
+        wr.writeheader()
+        for r in results:
+            wr.writerow({k: ("" if isinstance(r[k], float) and not math.isfinite(r[k]) else r[k])
+                         for k in fields})
+    os.replace(tmp, out / "suite.csv")
+
+    cmd = "/usr/bin/python3 bench/suite.py " + " ".join(argv if argv is not None else sys.argv[1:])
+    date = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    srows, sspec = summary_rows(results, methods)
+    summary = md_table(srows, sspec)
+    md = (f"# irnuc quality suite\n\n`{cmd.strip()}`, {date}, {time.time() - started:.0f} s.\n\n"
+          "RMSE: DN against the truth, mean of the last 10 % of frames, averaged over the "
+          "images for each motion profile; ghost excess in DN; '>2000 frac': the largest "
+          "fraction over the simulated sequences of last-10 % pixels with |error| > 2000 DN; "
+          "col noise: DN, Lynred videos; Mpix/s: median.\n\n" + summary + "\n\n## Sequences\n\n"
+          + "\n\n".join(tables_md) + "\n")
+    atomic_write_text(out / "summary.md", md)
+    print("Summary\n" + summary, flush=True)
+
+    if not args.no_images:
+        parts = [f"<!doctype html><meta charset='utf-8'><title>irnuc quality suite</title>"
+                 "<style>body{font-family:sans-serif;margin:1em}table{border-collapse:collapse;"
+                 "font-size:13px}td,th{border:1px solid #bbb;padding:2px 6px;text-align:right}"
+                 "img{max-width:100%;display:block;margin:4px 0}</style>",
+                 f"<h1>irnuc quality suite</h1><p><code>{html.escape(cmd.strip())}</code>, "
+                 f"{date}</p><h2>Summary</h2>", html_table(srows, sspec)]
+        row_by_seq = {}
+        for r in results:
+            row_by_seq.setdefault(r["sequence"], []).append(r)
+        for (title, pics), spec_name in zip(pictures, list(dict.fromkeys(
+                r["sequence"] for r in results))):
+            cols = SIM_COLS if row_by_seq[spec_name][0]["kind"] == "sim" else REAL_COLS
+            parts.append(f"<h2>{html.escape(title)}</h2>")
+            parts.append(html_table(row_by_seq[spec_name], cols))
+            for p in pics:
+                parts.append(f"<img src='img/{html.escape(p)}' alt='{html.escape(p)}'>")
+        atomic_write_text(out / "index.html", "\n".join(parts) + "\n")
+        log(f"suite: wrote {out / 'index.html'}")
+    log(f"suite: {len(results)} rows, {time.time() - started:.0f} s, outputs in {out}")
+    return 0
+
+
+def html_table(rows, cols):
+    out = ["<table><tr><th>method</th>" + "".join(f"<th>{html.escape(c[1])}</th>" for c in cols)
+           + "</tr>"]
+    for r in rows:
+        out.append(f"<tr><th>{html.escape(r['method'])}</th>" +
+                   "".join(f"<td>{fmt(r[c[0]], c[2])}</td>" for c in cols) + "</tr>")
+    out.append("</table>")
+    return "".join(out)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
