@@ -420,7 +420,9 @@ def main(argv=None):
           "RMSE: DN against the truth, mean of the last 10 % of frames, averaged over the "
           "images for each motion profile; ghost excess in DN; '>2000 frac': the largest "
           "fraction over the simulated sequences of last-10 % pixels with |error| > 2000 DN; "
-          "col noise: DN, Lynred videos; Mpix/s: median.\n\n" + summary + "\n\n## Sequences\n\n"
+          "col noise: DN, Lynred videos; Mpix/s: median. In the sequence tables 'settle' is the "
+          "first frame after which the RMSE stays within 1.25x its final value (0 also when the "
+          "error only grows).\n\n" + summary + "\n\n## Sequences\n\n"
           + "\n\n".join(tables_md) + "\n")
     atomic_write_text(out / "summary.md", md)
     print("Summary\n" + summary, flush=True)
@@ -441,7 +443,8 @@ def main(argv=None):
             parts.append(f"<h2>{html.escape(title)}</h2>")
             parts.append(html_table(row_by_seq[spec_name], cols))
             for p in pics:
-                parts.append(f"<img src='img/{html.escape(p)}' alt='{html.escape(p)}'>")
+                parts.append(f"<a href='img/{html.escape(p)}'><img src='img/{html.escape(p)}' "
+                             f"alt='{html.escape(p)}'></a>")
         atomic_write_text(out / "index.html", "\n".join(parts) + "\n")
         log(f"suite: wrote {out / 'index.html'}")
     log(f"suite: {len(results)} rows, {time.time() - started:.0f} s, outputs in {out}")

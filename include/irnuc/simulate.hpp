@@ -88,7 +88,8 @@ struct SimulationParams {
   /// a random walk of control points 50 frames apart, each step uniform in ±50·pan_speed per
   /// axis (reflected at the scene edges), starting at rest. The speed per axis never exceeds
   /// pan_speed; at 1 the camera travels ≈ 0.5 pixel/frame on average (sub-pixel, so every
-  /// pixel sees smoothly varying irradiance). 0 keeps the camera still.
+  /// pixel sees smoothly varying irradiance). 0 keeps the camera still. It scales the slow and
+  /// stopgo paths too; jitter, zoom and still do not use it.
   double pan_speed = 1.0;
   /// ghost scenario: first frame of the stare (camera still, hot object in view), ≥ 1.
   long long ghost_stare_start = 300;
