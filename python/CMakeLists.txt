@@ -25,6 +25,7 @@ pybind11_add_module(_irnuc MODULE NO_EXTRAS  # no LTO: the core is linked as pla
   src/corrector.cpp
   src/io.cpp
   src/simulate.cpp
+  src/params.cpp
   src/metrics.cpp)
 target_link_libraries(_irnuc PRIVATE irnuc::io irnuc::core irnuc_warnings)
 target_compile_definitions(_irnuc PRIVATE IRNUC_VERSION="${PROJECT_VERSION}")

@@ -8,7 +8,6 @@
 #include <optional>
 #include <string>
 #include <type_traits>
-#include <variant>
 #include <vector>
 
 namespace irnuc {
@@ -58,40 +57,39 @@ ParamMap resolve_params(const std::string& method, const std::vector<ParamSpec>&
 /// (CLI flags, Python keywords, `--meta`, `irnuc methods`) are generic code over it. The
 /// default of every parameter is the field's value in a default-constructed P (an unset
 /// optional means "derived from the data", documented by its auto rule), so it too is stated
-/// once, in the struct. Kinds follow the field types: int → integer, bool → boolean (0 or 1),
-/// double and std::optional<double> → real, long long and std::uint64_t → integer.
+/// once, in the struct. Kinds follow the field types: int, std::optional<int>, long long and
+/// std::uint64_t → integer, bool → boolean (0 or 1), double and std::optional<double> → real.
 template <class P> class ParamTable {
  public:
-  using Field = std::variant<int P::*, bool P::*, double P::*, std::optional<double> P::*,
-                             long long P::*, std::uint64_t P::*>;
-
-  /// Adds a parameter bound to `field`, valid in [min, max]. Returns *this for chaining.
-  ParamTable& add(std::string name, Field field, double min, double max, std::string help,
+  /// Adds a parameter bound to `field` (of a type listed above), valid in [min, max]. Returns
+  /// *this for chaining. Cost: one default-constructed P.
+  template <class T>
+  ParamTable& add(std::string name, T P::*field, double min, double max, std::string help,
                   std::string auto_rule = {}) {
+    static_assert(std::is_same_v<T, int> || std::is_same_v<T, bool> ||
+                      std::is_same_v<T, double> || std::is_same_v<T, std::optional<double>> ||
+                      std::is_same_v<T, std::optional<int>> || std::is_same_v<T, long long> ||
+                      std::is_same_v<T, std::uint64_t>,
+                  "ParamTable: unsupported field type");
     Entry e;
-    e.field = field;
     e.spec.name = std::move(name);
     e.spec.min = min;
     e.spec.max = max;
     e.spec.help = std::move(help);
     e.spec.auto_rule = std::move(auto_rule);
-    const P defaults{};
-    std::visit(
-        [&](auto f) {
-          using T = std::remove_cvref_t<decltype(defaults.*f)>;
-          if constexpr (std::is_same_v<T, bool>) {
-            e.spec.kind = ParamSpec::Kind::boolean;
-            e.spec.default_value = (defaults.*f) ? 1.0 : 0.0;
-          } else if constexpr (std::is_same_v<T, std::optional<double>>) {
-            e.spec.kind = ParamSpec::Kind::real;
-            e.spec.default_value = defaults.*f;
-          } else {
-            e.spec.kind = std::is_floating_point_v<T> ? ParamSpec::Kind::real
-                                                      : ParamSpec::Kind::integer;
-            e.spec.default_value = static_cast<double>(defaults.*f);
-          }
-        },
-        field);
+    if constexpr (std::is_same_v<T, bool>) e.spec.kind = ParamSpec::Kind::boolean;
+    else if constexpr (std::is_same_v<T, double> || std::is_same_v<T, std::optional<double>>)
+      e.spec.kind = ParamSpec::Kind::real;
+    else e.spec.kind = ParamSpec::Kind::integer;
+    e.get = [field](const P& p) { return number(p.*field); };
+    e.set = [field](P& p, double v) {
+      if constexpr (std::is_same_v<T, bool>) p.*field = v != 0;
+      else if constexpr (std::is_same_v<T, std::optional<int>>) p.*field = static_cast<int>(v);
+      else if constexpr (std::is_same_v<T, std::optional<double>>) p.*field = v;
+      else p.*field = static_cast<T>(v);
+    };
+    const P defaults = P();
+    e.spec.default_value = e.get(defaults);
     entries_.push_back(std::move(e));
     specs_.push_back(entries_.back().spec);
     return *this;
@@ -123,11 +121,12 @@ template <class P> class ParamTable {
   /// Builds P from the parameters a caller gave (absent ones keep their defaults): unknown
   /// names, out-of-range, non-integer and even-for-odd values, and parameters that the
   /// resulting configuration does not use, throw irnuc::InvalidArgument naming `method`.
-  P read(const std::string& method, const ParamMap& given) const {
+  /// `base` holds the fields that are not in the table (and the starting values).
+  P read(const std::string& method, const ParamMap& given, P base = P()) const {
     resolve_params(method, specs_, given);
-    P p{};
+    P p = std::move(base);
     for (const auto& e : entries_)
-      if (auto v = find_param(given, e.spec.name)) set(p, e.field, *v);
+      if (auto v = find_param(given, e.spec.name)) e.set(p, *v);
     for (const auto& e : entries_)
       if (e.used && given.count(e.spec.name) && !e.used(p))
         throw_param_error(method + ": " + e.spec.name + " has no effect " + e.unused_why);
@@ -137,7 +136,8 @@ template <class P> class ParamTable {
   /// The values of `p` by name (unset optionals left out).
   ParamMap write(const P& p) const {
     ParamMap m;
-    for (const auto& e : entries_) std::visit([&](auto f) { put(m, e.spec.name, p.*f); }, e.field);
+    for (const auto& e : entries_)
+      if (auto v = e.get(p)) m[e.spec.name] = *v;
     return m;
   }
 
@@ -149,25 +149,18 @@ template <class P> class ParamTable {
  private:
   struct Entry {
     ParamSpec spec;
-    Field field;
+    std::function<std::optional<double>(const P&)> get;
+    std::function<void(P&, double)> set;
     std::function<bool(const P&)> used;
     std::string unused_why;
   };
-  static void set(P& p, const Field& field, double v) {
-    std::visit(
-        [&](auto f) {
-          using T = std::remove_cvref_t<decltype(p.*f)>;
-          if constexpr (std::is_same_v<T, bool>) p.*f = v != 0;
-          else if constexpr (std::is_same_v<T, std::optional<double>>) p.*f = v;
-          else p.*f = static_cast<T>(v);
-        },
-        field);
-  }
-  template <class T> static void put(ParamMap& m, const std::string& name, const T& v) {
-    if constexpr (std::is_same_v<T, bool>) m[name] = v ? 1.0 : 0.0;
-    else if constexpr (std::is_same_v<T, std::optional<double>>) {
-      if (v) m[name] = *v;
-    } else m[name] = static_cast<double>(v);
+  template <class T> static std::optional<double> number(const T& v) {
+    if constexpr (std::is_same_v<T, bool>) return v ? 1.0 : 0.0;
+    else if constexpr (std::is_same_v<T, std::optional<double>> ||
+                       std::is_same_v<T, std::optional<int>>) {
+      if (!v) return std::nullopt;
+      return static_cast<double>(*v);
+    } else return static_cast<double>(v);
   }
   std::vector<Entry> entries_;
   std::vector<ParamSpec> specs_;

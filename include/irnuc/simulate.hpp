@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "irnuc/frame.hpp"
+#include "irnuc/params.hpp"
 
 namespace irnuc {
 
@@ -25,6 +26,8 @@ enum class Scenario { pan, ghost, drift, stripes };
 const char* scenario_name(Scenario s) noexcept;
 /// Parses a scenario name; throws irnuc::InvalidArgument listing the names otherwise.
 Scenario parse_scenario(const std::string& s);
+/// Every scenario's name, in declaration order.
+std::vector<std::string> scenario_names();
 
 /// How the camera moves over the scene (synthetic or image sources; applies to the pan, drift
 /// and stripes scenarios, the ghost scenario has its own pan-stare-pan path and needs `pan`).
@@ -44,6 +47,8 @@ enum class Motion { pan, slow, stopgo, jitter, zoom, still };
 const char* motion_name(Motion m) noexcept;
 /// Parses a motion name; throws irnuc::InvalidArgument listing the names otherwise.
 Motion parse_motion(const std::string& s);
+/// Every motion profile's name, in declaration order.
+std::vector<std::string> motion_names();
 
 /// Where the truth T_k comes from.
 ///  * synthetic: a procedural thermal world generated from the seed, seen through a window
@@ -119,6 +124,11 @@ struct SimulationParams {
   /// crossing horizontally and re-entering periodically.
   std::optional<int> objects;
 
+  /// The numeric parameters by name (kebab-case, as `irnuc simulate --NAME` and the keywords of
+  /// `irnuc.simulate`): each bound to its field with its per-field range; width, height,
+  /// scenario and motion are set apart (size and names, not numbers). validate() adds the
+  /// limits that depend on several fields.
+  static const ParamTable<SimulationParams>& table();
   /// A copy with every unset field replaced by its default for `bits` and `scenario`.
   SimulationParams resolved() const;
   /// Checks the resolved values; throws irnuc::InvalidArgument naming the parameter, its

@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "irnuc/corrector.hpp"
 #include "irnuc/two_point.hpp"
@@ -15,6 +16,18 @@
 namespace irnuc::python {
 
 namespace py = pybind11;
+
+/// The spec called `kebab` in `specs`, or null.
+const ParamSpec* find_spec(const std::vector<ParamSpec>& specs, const std::string& kebab);
+/// A parameter value as Python shows it: int for integers, bool for booleans, else float.
+py::object param_value(const ParamSpec* s, double v);
+/// A keyword's number (bool, int, float, NumPy scalar; strings refused with ValueError naming
+/// `owner` and `key`).
+double param_number(const std::string& owner, const std::string& key, py::handle v);
+/// "a_b, c_d, ...": the snake_case keywords of `specs` ("none" when empty).
+std::string known_keywords(const std::vector<ParamSpec>& specs);
+/// `msg` (a C++ message naming kebab-case parameters) with the keywords they came from added.
+std::string with_keywords(std::string msg, const ParamMap& given);
 
 /// irnuc.Corrector: a registry method plus the Python-side options. Parameters are validated
 /// at construction; the C++ corrector is built when the frame shape becomes known. A mutex

@@ -16,36 +16,6 @@ namespace irnuc::python {
 
 namespace {
 
-const ParamSpec* find_spec(const MethodInfo& m, const std::string& kebab) {
-  for (const auto& s : m.params)
-    if (s.name == kebab) return &s;
-  return nullptr;
-}
-
-// A parameter value as Python shows it: int for integers, bool for booleans, else float.
-py::object param_value(const ParamSpec* s, double v) {
-  if (s && s->kind == ParamSpec::Kind::boolean) return py::bool_(v != 0);
-  if (s && s->kind == ParamSpec::Kind::integer && std::isfinite(v))
-    return py::int_(static_cast<long long>(v));
-  return py::float_(v);
-}
-
-double param_number(const MethodInfo& m, const std::string& key, py::handle v) {
-  if (py::isinstance<py::bool_>(v)) return v.cast<bool>() ? 1.0 : 0.0;
-  // Accepts int, float and NumPy scalars; strings are rejected rather than parsed, so that
-  // Corrector(mask="7") is an error and not a silent conversion.
-  if (py::isinstance<py::str>(v) || py::isinstance<py::bytes>(v) || !py::hasattr(v, "__float__"))
-    throw py::value_error(m.name + ": " + key + " must be a number, got " +
-                          py::repr(v).cast<std::string>());
-  return v.cast<double>();
-}
-
-std::string known_keywords(const MethodInfo& m) {
-  std::string s;
-  for (const auto& p : m.params) s += (s.empty() ? "" : ", ") + to_snake(p.name);
-  return s.empty() ? "none" : s;
-}
-
 Calibration calibration_from(py::handle obj) {
   if (is_path(obj)) return load_calibration(path_str(obj));
   py::sequence seq;
@@ -95,12 +65,12 @@ PyCorrector::PyCorrector(const std::string& method_name, const py::kwargs& kw)
                               py::repr(v).cast<std::string>());
     } else {
       const std::string kebab = to_kebab(key);
-      if (!find_spec(*info_, kebab))
+      if (!find_spec(info_->params, kebab))
         throw py::value_error(info_->name + ": unknown parameter '" + key +
-                              "' (keywords: " + known_keywords(*info_) + ", probe, shape" +
+                              "' (keywords: " + known_keywords(info_->params) + ", probe, shape" +
                               (info_->name == "two-point" ? ", calibration" : "") + ")");
       if (v.is_none()) continue;  // None asks for the default / the data-derived value
-      given_[kebab] = param_number(*info_, key, v);
+      given_[kebab] = param_number(info_->name, key, v);
     }
   }
   ctx_.calibration = cal_ ? &*cal_ : nullptr;
@@ -111,11 +81,7 @@ PyCorrector::PyCorrector(const std::string& method_name, const py::kwargs& kw)
                             "Kalman methods)");
   } catch (const InvalidArgument& e) {
     // The C++ message names the kebab-case parameter; add the keyword it came from.
-    std::string msg = e.what();
-    for (const auto& [kebab, v] : given_)
-      if (kebab != to_snake(kebab) && msg.find(kebab) != std::string::npos)
-        msg += " (keyword " + to_snake(kebab) + ")";
-    throw py::value_error(msg);
+    throw py::value_error(with_keywords(e.what(), given_));
   }
   if (!shape_ && cal_) shape_ = {cal_->gain.height(), cal_->gain.width()};
   if (shape_) build(shape_->second, shape_->first);
@@ -196,7 +162,7 @@ py::dict PyCorrector::params() const {
     d[py::str(to_snake(s.name))] = it == eff.end() ? py::none() : param_value(&s, it->second);
   }
   for (const auto& [k, v] : eff)  // values a method reports beyond its table
-    if (!find_spec(*info_, k)) d[py::str(to_snake(k))] = py::float_(v);
+    if (!find_spec(info_->params, k)) d[py::str(to_snake(k))] = py::float_(v);
   return d;
 }
 

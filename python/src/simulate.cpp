@@ -15,12 +15,6 @@ namespace irnuc::python {
 
 namespace {
 
-template <class T>
-std::optional<T> opt(py::handle v) {
-  if (v.is_none()) return std::nullopt;
-  return v.cast<T>();
-}
-
 std::string lower_ext(const std::string& p) {
   std::string e = std::filesystem::path(p).extension().string();
   std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return std::tolower(c); });
@@ -54,16 +48,40 @@ py::object ghost_dict(const GhostInfo& g) {
   return d;
 }
 
-py::tuple simulate(py::handle frames, py::handle size, py::handle width, py::handle height,
-                   int bits, const std::string& scenario, std::uint64_t seed, double gain_sigma,
-                   py::handle bias_sigma, py::handle noise_sigma, py::handle stripe_sigma,
-                   py::handle row_stripe_sigma, py::handle drift_alpha, py::handle drift_beta,
-                   py::handle bias_ramp, double pan_speed, py::handle scene,
-                   py::handle fpn_template, double fpn_template_scale, py::handle ghost_stare_start,
-                   py::handle ghost_leave, py::handle ghost_resume, const std::string& motion,
-                   py::handle objects, py::handle stop_frames, py::handle go_frames,
-                   py::handle jitter_amplitude, py::handle zoom_rate) {
+// Keywords that are not numbers of SimulationParams::table().
+constexpr const char* kSpecialKeywords = "size, width, height, scenario, motion, scene, fpn_template";
+
+py::tuple simulate(const py::kwargs& kw) {
+  SimulationParams base;
+  ParamMap given;
+  py::handle size = py::none(), width = py::none(), height = py::none(), frames = py::none();
+  py::handle scene = py::none(), fpn_template = py::none();
+  const auto& specs = SimulationParams::table().specs();
+  for (auto [k, v] : kw) {
+    const std::string key = k.cast<std::string>();
+    if (key == "size") size = v;
+    else if (key == "width") width = v;
+    else if (key == "height") height = v;
+    else if (key == "scene") scene = v;
+    else if (key == "fpn_template") fpn_template = v;
+    else if (key == "scenario") base.scenario = parse_scenario(v.cast<std::string>());
+    else if (key == "motion") base.motion = parse_motion(v.cast<std::string>());
+    else {
+      const std::string kebab = to_kebab(key);
+      if (!find_spec(specs, kebab))
+        throw py::value_error("simulate: unknown keyword '" + key + "' (keywords: " +
+                              known_keywords(specs) + ", " + kSpecialKeywords + ")");
+      if (v.is_none()) continue;  // None asks for the default
+      if (key == "frames") frames = v;
+      given[kebab] = param_number("simulate", key, v);
+    }
+  }
   SimulationParams p;
+  try {
+    p = SimulationParams::table().read("simulate", given, base);
+  } catch (const InvalidArgument& e) {
+    throw py::value_error(with_keywords(e.what(), given));
+  }
   if (!size.is_none()) {
     if (!width.is_none() || !height.is_none())
       throw py::value_error("simulate: give size=(width, height) or width/height, not both");
@@ -76,33 +94,6 @@ py::tuple simulate(py::handle frames, py::handle size, py::handle width, py::han
   }
   if (!width.is_none()) p.width = width.cast<int>();
   if (!height.is_none()) p.height = height.cast<int>();
-  p.bits = bits;
-  p.scenario = parse_scenario(scenario);
-  p.seed = seed;
-  p.gain_sigma = gain_sigma;
-  p.bias_sigma = opt<double>(bias_sigma);
-  p.noise_sigma = opt<double>(noise_sigma);
-  p.col_stripe_sigma = opt<double>(stripe_sigma);
-  p.row_stripe_sigma = opt<double>(row_stripe_sigma);
-  p.drift_alpha = opt<double>(drift_alpha);
-  p.drift_beta = opt<double>(drift_beta);
-  p.bias_ramp = opt<double>(bias_ramp);
-  p.pan_speed = pan_speed;
-  p.fpn_template_scale = fpn_template_scale;
-  if (!ghost_stare_start.is_none()) p.ghost_stare_start = ghost_stare_start.cast<long long>();
-  if (!ghost_leave.is_none()) p.ghost_leave = ghost_leave.cast<long long>();
-  if (!ghost_resume.is_none()) p.ghost_resume = ghost_resume.cast<long long>();
-  p.motion = parse_motion(motion);
-  p.objects = opt<int>(objects);
-  if (!stop_frames.is_none()) p.stop_frames = stop_frames.cast<long long>();
-  if (!go_frames.is_none()) p.go_frames = go_frames.cast<long long>();
-  if (!jitter_amplitude.is_none()) p.jitter_amplitude = jitter_amplitude.cast<double>();
-  if (!zoom_rate.is_none()) p.zoom_rate = zoom_rate.cast<double>();
-  if (!frames.is_none()) {
-    p.frames = frames.cast<long long>();
-    if (p.frames < 1)
-      throw py::value_error("simulate: frames must be >= 1, got " + std::to_string(p.frames));
-  }
 
   // Scene: synthetic, a still image (panned), or a clean sequence used as the truth (the same
   // choice `irnuc simulate --scene` makes).
@@ -151,8 +142,14 @@ py::tuple simulate(py::handle frames, py::handle size, py::handle width, py::han
                             std::to_string(tmpl.height()) + ", the frames are " +
                             std::to_string(p.width) + "x" + std::to_string(p.height));
   }
-  Simulator sim(p, source, image.pixels() ? ConstView<float>(image.view()) : ConstView<float>{},
-                tmpl.pixels() ? ConstView<float>(tmpl.view()) : ConstView<float>{});
+  std::optional<Simulator> made;
+  try {
+    made.emplace(p, source, image.pixels() ? ConstView<float>(image.view()) : ConstView<float>{},
+                 tmpl.pixels() ? ConstView<float>(tmpl.view()) : ConstView<float>{});
+  } catch (const InvalidArgument& e) {
+    throw py::value_error(with_keywords(e.what(), given));
+  }
+  Simulator& sim = *made;
   const SimulationParams& rp = sim.params();
   const auto n = static_cast<py::ssize_t>(rp.frames);
   py::array_t<std::uint16_t> raw(
@@ -192,34 +189,29 @@ py::tuple simulate(py::handle frames, py::handle size, py::handle width, py::han
 }  // namespace
 
 void bind_simulate(py::module_& m) {
-  m.def("simulate", &simulate, py::kw_only(), py::arg("frames") = py::none(),
-        py::arg("size") = py::none(), py::arg("width") = py::none(), py::arg("height") = py::none(),
-        py::arg("bits") = 16, py::arg("scenario") = "pan", py::arg("seed") = 1,
-        py::arg("gain_sigma") = 0.08, py::arg("bias_sigma") = py::none(),
-        py::arg("noise_sigma") = py::none(), py::arg("stripe_sigma") = py::none(),
-        py::arg("row_stripe_sigma") = py::none(), py::arg("drift_alpha") = py::none(),
-        py::arg("drift_beta") = py::none(), py::arg("bias_ramp") = py::none(),
-        py::arg("pan_speed") = 1.0, py::arg("scene") = py::none(),
-        py::arg("fpn_template") = py::none(), py::arg("fpn_template_scale") = 1.0,
-        py::arg("ghost_stare_start") = py::none(), py::arg("ghost_leave") = py::none(),
-        py::arg("ghost_resume") = py::none(), py::arg("motion") = "pan",
-        py::arg("objects") = py::none(), py::arg("stop_frames") = py::none(),
-        py::arg("go_frames") = py::none(), py::arg("jitter_amplitude") = py::none(),
-        py::arg("zoom_rate") = py::none(), R"doc(
+  // The keyword list of the docstring is the table's, so Python and the CLI agree.
+  std::string doc = R"doc(
 Simulates a raw sequence with a known truth, as `irnuc simulate` (same seed and parameters
-give the same frames). Returns (raw uint16 (n, h, w), truth float32 (n, h, w)); with
-scenario="ghost" a third value, a dict {stare_start, leave, resume, x, y, width, height,
-value, mask (uint8 (h, w))} describing the hot object.
+give the same frames). Keyword arguments only. Returns (raw uint16 (n, h, w), truth float32
+(n, h, w)); with scenario="ghost" a third value, a dict {stare_start, leave, resume, x, y,
+width, height, value, mask (uint8 (h, w))} describing the hot object.
 
-frames: default 1500 (or the scene's length). size=(width, height) or width=/height=,
-default 128x128. bits: raw bit depth 8..16. scenario: "pan", "ghost", "drift" or
-"stripes". motion (synthetic or image scenes): "pan" (smooth random walk), "slow"
-(<= 0.25 px/frame), "stopgo" (still stop_frames=120, then moving go_frames=80, repeated),
-"jitter" (shake within jitter_amplitude=1.5 px of a point), "zoom" (magnification
-1 + zoom_rate*k, zoom_rate=0.002) or "still" (fixed camera, objects=4 people/vehicles
-crossing). None for a sigma/drift keeps the scenario's default. scene: None (synthetic
-world), a 2-D image array or PNG/PGM path (panned), or a clean (n, h, w) array or sequence
-path used as the truth. fpn_template: an (h, w) array or image added to the bias.)doc");
+size=(width, height) or width=/height=, default 128x128. scenario: one of )doc";
+  for (const auto& n : scenario_names()) doc += "\"" + n + "\" ";
+  doc += "(default \"pan\"). motion (synthetic or image scenes): one of ";
+  for (const auto& n : motion_names()) doc += "\"" + n + "\" ";
+  doc += R"doc((default "pan"). scene: None (synthetic world), a 2-D image array or PNG/PGM path
+(panned), or a clean (n, h, w) array or sequence path used as the truth. fpn_template: an
+(h, w) array or image added to the bias. frames defaults to 1500, or the scene's length.
+
+Numeric keywords (None keeps the default; the same names as the CLI flags, in snake_case):
+)doc";
+  for (const auto& s : SimulationParams::table().specs())
+    doc += "  " + to_snake(s.name) + ": " + s.help + " [" +
+           (s.default_value ? "default " + py::repr(param_value(&s, *s.default_value)).cast<std::string>()
+                            : "auto: " + s.auto_rule) +
+           "]\n";
+  m.def("simulate", &simulate, doc.c_str());
 }
 
 }  // namespace irnuc::python

@@ -14,7 +14,7 @@ from test_report import png_size  # noqa: E402
 def test_compare_report_on_a_tiny_ghost_run(cli, tmp_path):
     run = lambda *a: subprocess.run([cli, *a], cwd=tmp_path, capture_output=True, text=True)
     r = run("simulate", "--scenario", "ghost", "--size", "48x48", "--frames", "300",
-            "--ghost-stare", "80", "--ghost-leave", "180", "--ghost-resume", "220",
+            "--ghost-stare-start", "80", "--ghost-leave", "180", "--ghost-resume", "220",
             "-o", "raw.npy", "--truth", "truth.npy")
     assert r.returncode == 0, r.stderr
     r = run("compare", "raw.npy", "--truth", "truth.npy", "--methods", "kalman,kalman-dg",

@@ -1,5 +1,7 @@
 """irnuc.simulate: shapes, reproducibility by seed, scenarios, scene sources, validation."""
 
+import os
+
 import numpy as np
 import pytest
 
@@ -105,3 +107,23 @@ def test_motion_profiles():
         irnuc.simulate(frames=3, size=(16, 16), motion="orbit")
     with pytest.raises(ValueError, match="zoom_rate"):
         irnuc.simulate(frames=3, size=(16, 16), motion="zoom", zoom_rate=1.0)
+
+
+def test_cli_flags_and_keywords_are_one_table():
+    """Every numeric `irnuc simulate` flag is a keyword of irnuc.simulate and vice versa."""
+    import re
+    import subprocess
+    cli = os.environ.get("IRNUC_CLI")
+    if not cli:
+        pytest.skip("IRNUC_CLI is not set")
+    help_text = subprocess.run([cli, "simulate", "--help"], capture_output=True, text=True).stdout
+    section = re.split(r"^\S.*:$", help_text.split("Simulation parameters:")[1], flags=re.M)[0]
+    flags = re.findall(r"^\s+--([a-z0-9-]+)", section, re.M)
+    assert "ghost-stare-start" in flags and "col-stripe-sigma" in flags and "zoom-rate" in flags
+    doc = irnuc.simulate.__doc__
+    keywords = re.findall(r"^  ([a-z0-9_]+): ", doc.split("Numeric keywords")[1], re.M)
+    assert sorted(f.replace("-", "_") for f in flags) == sorted(keywords)
+    for k in keywords:  # None keeps the default: every listed keyword is accepted
+        irnuc.simulate(**{"frames": 2, "size": (8, 8), k: None})
+    with pytest.raises(ValueError, match="unknown keyword 'stripe_sigma'"):
+        irnuc.simulate(frames=2, size=(8, 8), stripe_sigma=3.0)

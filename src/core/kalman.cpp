@@ -17,11 +17,11 @@ namespace irnuc {
 
 const ParamTable<KalmanParams>& KalmanParams::table() {
   static const ParamTable<KalmanParams> t = [] {
-    ParamTable<KalmanParams> t;
-    detail::add_kalman_common(t);
-    t.add("threads", &KalmanParams::threads, 0, 256, "worker threads; 0 uses every hardware thread")
+    ParamTable<KalmanParams> tab;
+    detail::add_kalman_common(tab);
+    tab.add("threads", &KalmanParams::threads, 0, 256, "worker threads; 0 uses every hardware thread")
         .shared();
-    return t;
+    return tab;
   }();
   return t;
 }

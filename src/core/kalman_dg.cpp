@@ -20,38 +20,38 @@ const ParamTable<KalmanDgParams>& KalmanDgParams::table() {
   using P = KalmanDgParams;
   static const ParamTable<P> t = [] {
     const auto gated = [](const P& p) { return !p.gate || *p.gate > 0; };
-    ParamTable<P> t;
-    detail::add_kalman_common(t);  // all of kalman's but `threads`: this method is single-threaded
-    t.add("gate", &P::gate, 0.0, 1e7,
+    ParamTable<P> tab;
+    detail::add_kalman_common(tab);  // all of kalman's but `threads`: this method is single-threaded
+    tab.add("gate", &P::gate, 0.0, 1e7,
           "temporal gate g (DN of pixel noise): a pixel updates only when its watched value "
           "moved since its last update by more than g (Y) or g/sqrt(window pixels) (T), so "
           "a still scene stops teaching the filter (no ghost); 0 disables",
           "4 * sigma_t, sigma_t = max(0.5, 1.4826 * MAD(horizontal differences of Y_1 - Y_0) / 2)");
-    t.flag("gate-source", &P::gate_on_mean,
+    tab.flag("gate-source", &P::gate_on_mean,
            "what the gate watches: 1 the local mean T (scene motion; per-pixel noise and "
            "drift average out), 0 the pixel Y itself")
         .used_if(gated, "when gate = 0");
-    t.flag("gate-predict", &P::gate_predict,
+    tab.flag("gate-predict", &P::gate_predict,
            "1: gated pixels still run the prediction (state reverts, P grows by Q); 0: they "
            "are frozen")
         .used_if(gated, "when gate = 0");
-    t.flag("mean-revert", &P::mean_revert,
+    tab.flag("mean-revert", &P::mean_revert,
            "1: the Gauss-Markov gain reverts to 1 (A <- 1 + alpha (A - 1)); 0: to 0 as in "
            "the paper");
-    t.add("edge-weight", &P::edge_weight, 0.0, 1e3,
+    tab.add("edge-weight", &P::edge_weight, 0.0, 1e3,
           "c in R_eff = R + c * max(0, var_w(Y) - s^2): less trust in the local mean where "
           "the window holds scene structure; 0 disables");
-    t.add("border-radius", &P::border_radius, 0.0, 63.0,
+    tab.add("border-radius", &P::border_radius, 0.0, 63.0,
           "near the image border the window shrinks symmetrically down to this half-width, "
           "then is clipped; >= mask/2 is the paper's clipped window");
-    t.add("destripe", &P::destripe, 0.0, 1.0,
+    tab.add("destripe", &P::destripe, 0.0, 1.0,
           "rate lambda of the destriping stage: a recursive average of the output's "
           "column (and row) means minus their 9-tap moving average, updated with weight "
           "lambda * (updated fraction) so only a moving scene teaches it; 0 disables");
-    t.flag("destripe-rows", &P::destripe_rows,
+    tab.flag("destripe-rows", &P::destripe_rows,
            "1: the destriping stage also removes row stripes; 0: columns only")
         .used_if([](const P& p) { return p.destripe > 0; }, "when destripe = 0");
-    return t;
+    return tab;
   }();
   return t;
 }

@@ -12,12 +12,12 @@ namespace irnuc {
 
 const ParamTable<HighpassParams>& HighpassParams::table() {
   static const ParamTable<HighpassParams> t = [] {
-    ParamTable<HighpassParams> t;
-    t.add("frames", &HighpassParams::frames, 1.0, 1e9,
+    ParamTable<HighpassParams> tab;
+    tab.add("frames", &HighpassParams::frames, 1.0, 1e9,
           "low-pass time constant M in frames: f_k = Y_k/M + (1 - 1/M) f_(k-1) (weight 1/k while "
           "k < M); scene content that stays on a pixel for about M frames is removed with the "
           "nonuniformity");
-    return t;
+    return tab;
   }();
   return t;
 }

@@ -43,20 +43,20 @@ template <class P> void add_adaptive(ParamTable<P>& t) {
 const ParamTable<LmsParams>& LmsParams::table() {
   using P = LmsParams;
   static const ParamTable<P> t = [] {
-    ParamTable<P> t;
-    t.add("rate", &P::rate, 1e-9, 0.5,
+    ParamTable<P> tab;
+    tab.add("rate", &P::rate, 1e-9, 0.5,
           "learning rate eta of G <- G - 2 eta e Y/S, O <- O - 2 eta e (dimensionless, on "
           "normalised data); larger converges faster but ghosts and burns in more");
-    t.flag("four-neighbor", &P::four_neighbor,
+    tab.flag("four-neighbor", &P::four_neighbor,
            "desired image = mean of the 4 nearest neighbours of the corrected frame (Scribner); "
            "0 uses the box mean over 'mask'");
-    t.add("mask", &P::mask, 3, 127,
+    tab.add("mask", &P::mask, 3, 127,
           "box-mean window side in pixels of the desired image when four-neighbor = 0 (the "
           "window includes the pixel itself)")
         .odd()
         .used_if([](const P& p) { return !p.four_neighbor; }, "unless four-neighbor = 0");
-    add_adaptive(t);
-    return t;
+    add_adaptive(tab);
+    return tab;
   }();
   return t;
 }
@@ -64,26 +64,26 @@ const ParamTable<LmsParams>& LmsParams::table() {
 const ParamTable<GatedLmsParams>& GatedLmsParams::table() {
   using P = GatedLmsParams;
   static const ParamTable<P> t = [] {
-    ParamTable<P> t;
-    t.add("rate", &P::rate, 1e-9, 0.5,
+    ParamTable<P> tab;
+    tab.add("rate", &P::rate, 1e-9, 0.5,
           "step K of the gated LMS updates G <- G - 2 K e Y/S, O <- O - 2 K e (dimensionless, on "
           "normalised data; Hardie et al.'s 0.05)");
-    t.add("sigma", &P::sigma, 0.1, 50.0,
+    tab.add("sigma", &P::sigma, 0.1, 50.0,
           "standard deviation in pixels of the Gaussian low-pass that forms the desired image "
           "(Hardie et al.: 5)");
-    t.add("mask", &P::mask, 3, 127, "support side in pixels of the Gaussian filter (Hardie et al.: 21)")
+    tab.add("mask", &P::mask, 3, 127, "support side in pixels of the Gaussian filter (Hardie et al.: 21)")
         .odd();
-    t.add("threshold", &P::threshold, 0.0, 1e12,
+    tab.add("threshold", &P::threshold, 0.0, 1e12,
           "gate T (DN): a pixel is updated only when its desired-image value has changed by more "
           "than T since the reference (the last update, or the previous frame); halts learning "
           "where the scene does not move, which is what suppresses ghosting",
           "0.5 * 1.4826 * MAD over pixels of the first frame's desired image (DN): half its robust "
           "spatial spread");
-    t.flag("gate-since-update", &P::gate_since_update,
+    tab.flag("gate-since-update", &P::gate_since_update,
            "1: the gate compares with the desired value at the pixel's last update (Hardie et al.); "
            "0: with the previous frame's desired value");
-    add_adaptive(t);
-    return t;
+    add_adaptive(tab);
+    return tab;
   }();
   return t;
 }

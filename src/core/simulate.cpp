@@ -89,15 +89,16 @@ std::string num(double v) {
   return os.str();
 }
 
+// Limits that depend on other fields (the table holds each field's own range).
 void check_range(const char* name, double v, double lo, double hi) {
   if (!(v >= lo && v <= hi))
-    throw InvalidArgument(std::string("simulation parameter ") + name + " = " + num(v) +
-                          " is outside [" + num(lo) + ", " + num(hi) + "]");
+    throw InvalidArgument(std::string("simulate: ") + name + " = " + num(v) + " is outside [" +
+                          num(lo) + ", " + num(hi) + "]");
 }
 
 void check_range_ll(const char* name, long long v, long long lo, long long hi) {
   if (v < lo || v > hi)
-    throw InvalidArgument(std::string("simulation parameter ") + name + " = " + std::to_string(v) +
+    throw InvalidArgument(std::string("simulate: ") + name + " = " + std::to_string(v) +
                           " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
 }
 
@@ -279,6 +280,21 @@ const char* motion_name(Motion m) noexcept {
   return "?";
 }
 
+std::vector<std::string> motion_names() {
+  std::vector<std::string> v;
+  for (Motion m : {Motion::pan, Motion::slow, Motion::stopgo, Motion::jitter, Motion::zoom,
+                   Motion::still})
+    v.emplace_back(motion_name(m));
+  return v;
+}
+
+std::vector<std::string> scenario_names() {
+  std::vector<std::string> v;
+  for (Scenario s : {Scenario::pan, Scenario::ghost, Scenario::drift, Scenario::stripes})
+    v.emplace_back(scenario_name(s));
+  return v;
+}
+
 Motion parse_motion(const std::string& s) {
   for (Motion v : {Motion::pan, Motion::slow, Motion::stopgo, Motion::jitter, Motion::zoom,
                    Motion::still})
@@ -321,45 +337,94 @@ SimulationParams SimulationParams::resolved() const {
   return r;
 }
 
+const ParamTable<SimulationParams>& SimulationParams::table() {
+  using P = SimulationParams;
+  static const ParamTable<P> t = [] {
+    const auto is = [](Motion m) { return [m](const P& p) { return p.motion == m; }; };
+    const auto ghost = [](const P& p) { return p.scenario == Scenario::ghost; };
+    ParamTable<P> tab;
+    tab.add("frames", &P::frames, 1, 1e12, "sequence length, frames");
+    tab.add("bits", &P::bits, 8, 16, "raw bit depth; raw values are clipped to [0, 2^bits - 1]");
+    tab.add("gain-sigma", &P::gain_sigma, 0, 0.5, "std of the per-pixel gain around 1");
+    tab.add("bias-sigma", &P::bias_sigma, 0, 65536, "std of the per-pixel bias, DN (at most 2^bits)",
+          "1000 * s, s = 2^bits / 65536 (1000 DN at 16 bits)");
+    tab.add("col-stripe-sigma", &P::col_stripe_sigma, 0, 65536,
+          "std of a per-column bias, DN (at most 2^bits)", "250 * s for the stripes scenario, else 0");
+    tab.add("row-stripe-sigma", &P::row_stripe_sigma, 0, 65536,
+          "std of a per-row bias, DN (at most 2^bits)", "150 * s for the stripes scenario, else 0");
+    tab.add("noise-sigma", &P::noise_sigma, 0, 65536,
+          "std of the temporal (readout) noise, DN (at most 2^bits)", "4 * s");
+    tab.add("drift-alpha", &P::drift_alpha, 0, 1,
+          "Gauss-Markov gain drift parameter (1 = no drift; the stationary std stays gain-sigma)",
+          "0.998 for the drift scenario, else 1");
+    tab.add("drift-beta", &P::drift_beta, 0, 1,
+          "Gauss-Markov bias drift parameter of the per-pixel bias and the stripes (1 = none)",
+          "0.998 for the drift scenario, else 1");
+    tab.add("bias-ramp", &P::bias_ramp, -65536, 65536,
+          "global bias added per frame, DN/frame (|value| at most 2^bits)",
+          "0.5 * s for the drift scenario, else 0");
+    tab.add("fpn-template-scale", &P::fpn_template_scale, -1e9, 1e9,
+          "multiplier of the real fixed-pattern template (--fpn-template), mean removed");
+    tab.add("pan-speed", &P::pan_speed, 0, 64,
+          "camera speed scale, pixels/frame per axis, of the pan, slow and stopgo paths")
+        .used_if([](const P& p) {
+          return p.motion == Motion::pan || p.motion == Motion::slow || p.motion == Motion::stopgo;
+        }, "unless motion is pan, slow or stopgo");
+    tab.add("ghost-stare-start", &P::ghost_stare_start, 1, 1e12,
+          "ghost scenario: first frame of the stare at the hot object")
+        .used_if(ghost, "unless scenario = ghost");
+    tab.add("ghost-leave", &P::ghost_leave, 1, 1e12,
+          "ghost scenario: first frame without the object (camera still staring)")
+        .used_if(ghost, "unless scenario = ghost");
+    tab.add("ghost-resume", &P::ghost_resume, 1, 1e12, "ghost scenario: first frame of renewed panning")
+        .used_if(ghost, "unless scenario = ghost");
+    tab.add("seed", &P::seed, 0, 9007199254740992.0, "random seed (every random stream derives from it)");
+    tab.add("stop-frames", &P::stop_frames, 1, 1e9, "motion stopgo: frames the camera stands still per cycle")
+        .used_if(is(Motion::stopgo), "unless motion = stopgo");
+    tab.add("go-frames", &P::go_frames, 4, 1e9, "motion stopgo: frames the camera moves per cycle")
+        .used_if(is(Motion::stopgo), "unless motion = stopgo");
+    tab.add("jitter-amplitude", &P::jitter_amplitude, 0, 32,
+          "motion jitter: largest distance of the shaking camera from its fixed point, pixels")
+        .used_if(is(Motion::jitter), "unless motion = jitter");
+    tab.add("zoom-rate", &P::zoom_rate, 0, 0.05,
+          "motion zoom: magnification growth per frame (scale 1 + rate * k, at most 16)")
+        .used_if(is(Motion::zoom), "unless motion = zoom");
+    tab.add("objects", &P::objects, 0, 64,
+          "motion still: number of people and vehicles crossing the fixed view",
+          "4 with motion = still, else 0")
+        .used_if(is(Motion::still), "unless motion = still");
+    return tab;
+  }();
+  return t;
+}
+
 void SimulationParams::validate() const {
-  check_range_ll("bits", bits, 8, 16);
+  table().validate("simulate", *this);
   const SimulationParams r = resolved();
   const double full = std::ldexp(1.0, bits);
   check_range_ll("width", width, 8, 4096);
   check_range_ll("height", height, 8, 4096);
-  check_range_ll("frames", frames, 1, std::numeric_limits<long long>::max());
-  check_range("gain_sigma", gain_sigma, 0, 0.5);
-  check_range("bias_sigma", *r.bias_sigma, 0, full);
-  check_range("col_stripe_sigma", *r.col_stripe_sigma, 0, full);
-  check_range("row_stripe_sigma", *r.row_stripe_sigma, 0, full);
-  check_range("noise_sigma", *r.noise_sigma, 0, full);
-  check_range("drift_alpha", *r.drift_alpha, 0, 1);
-  check_range("drift_beta", *r.drift_beta, 0, 1);
-  check_range("bias_ramp", *r.bias_ramp, -full, full);
-  check_range("fpn_template_scale", fpn_template_scale, -1e9, 1e9);
-  check_range("pan_speed", pan_speed, 0, 64);
-  check_range_ll("stop_frames", stop_frames, 1, 1000000000);
-  check_range_ll("go_frames", go_frames, 4, 1000000000);
-  check_range("jitter_amplitude", jitter_amplitude, 0, 32);
-  check_range("zoom_rate", zoom_rate, 0, 0.05);
-  check_range_ll("objects", *r.objects, 0, 64);
+  check_range("bias-sigma", *r.bias_sigma, 0, full);
+  check_range("col-stripe-sigma", *r.col_stripe_sigma, 0, full);
+  check_range("row-stripe-sigma", *r.row_stripe_sigma, 0, full);
+  check_range("noise-sigma", *r.noise_sigma, 0, full);
+  check_range("bias-ramp", *r.bias_ramp, -full, full);
   if (*r.objects > 0 && motion != Motion::still)
-    throw InvalidArgument("simulation parameter objects = " + std::to_string(*r.objects) +
+    throw InvalidArgument("simulate: objects = " + std::to_string(*r.objects) +
                           " needs motion = still (objects cross a fixed view), not motion = " +
                           motion_name(motion));
   if (motion == Motion::zoom && zoom_rate * static_cast<double>(frames - 1) > 15)
-    throw InvalidArgument("simulation parameter zoom_rate = " + num(zoom_rate) +
+    throw InvalidArgument("simulate: zoom-rate = " + num(zoom_rate) +
                           " magnifies the last of " + std::to_string(frames) + " frames " +
                           num(1 + zoom_rate * static_cast<double>(frames - 1)) +
-                          " times; it must stay <= 16 (zoom_rate * (frames - 1) <= 15)");
+                          " times; it must stay <= 16 (zoom-rate * (frames - 1) <= 15)");
   if (scenario == Scenario::ghost && motion != Motion::pan)
-    throw InvalidArgument(std::string("simulation parameter motion = ") + motion_name(motion) +
+    throw InvalidArgument(std::string("simulate: motion = ") + motion_name(motion) +
                           " does not apply to the ghost scenario (it has its own pan, stare, "
                           "pan path); use motion = pan");
   if (scenario == Scenario::ghost) {
-    check_range_ll("ghost_stare_start", ghost_stare_start, 1, std::numeric_limits<long long>::max());
-    check_range_ll("ghost_leave", ghost_leave, ghost_stare_start + 1, frames - 1);
-    check_range_ll("ghost_resume", ghost_resume, ghost_leave, std::numeric_limits<long long>::max());
+    check_range_ll("ghost-leave", ghost_leave, ghost_stare_start + 1, frames - 1);
+    check_range_ll("ghost-resume", ghost_resume, ghost_leave, std::numeric_limits<long long>::max());
   }
 }
 

@@ -35,7 +35,7 @@ class Compare : public irnuc::test::CliFixture {
 }  // namespace
 
 TEST_F(Compare, GhostSequenceTableCsvAndReport) {
-  CliRun s = run("simulate --scenario ghost --size 48x48 --frames 400 --ghost-stare 100 "
+  CliRun s = run("simulate --scenario ghost --size 48x48 --frames 400 --ghost-stare-start 100 "
               "--ghost-leave 250 --ghost-resume 300 -o raw.npy --truth truth.npy");
   ASSERT_EQ(s.status, 0) << s.err;
   ASSERT_TRUE(fs::exists(dir / "truth.npy.ghost.npy"));

@@ -22,14 +22,14 @@ struct Toy {
   long long count = 7;
   static const ParamTable<Toy>& table() {
     static const ParamTable<Toy> t = [] {
-      ParamTable<Toy> t;
-      t.add("side", &Toy::side, 1, 99, "window side").odd();
-      t.add("rate", &Toy::rate, 0, 1, "a rate").used_if([](const Toy& p) { return p.on; },
+      ParamTable<Toy> tab;
+      tab.add("side", &Toy::side, 1, 99, "window side").odd();
+      tab.add("rate", &Toy::rate, 0, 1, "a rate").used_if([](const Toy& p) { return p.on; },
                                                          "unless on = 1");
-      t.flag("on", &Toy::on, "switch");
-      t.add("level", &Toy::level, -10, 10, "a level", "derived");
-      t.add("count", &Toy::count, 0, 1e12, "a count");
-      return t;
+      tab.flag("on", &Toy::on, "switch");
+      tab.add("level", &Toy::level, -10, 10, "a level", "derived");
+      tab.add("count", &Toy::count, 0, 1e12, "a count");
+      return tab;
     }();
     return t;
   }

@@ -42,9 +42,38 @@ RawHints RawOptions::hints() const {
   return h;
 }
 
-static std::string range_text(const ParamSpec& s) {
+// CLI11 shows every flag as FLOAT (they all parse into a double): name the parameter's kind.
+static const char* type_name(const ParamSpec& s) {
+  switch (s.kind) {
+    case ParamSpec::Kind::integer: return "INT";
+    case ParamSpec::Kind::boolean: return "0|1";
+    case ParamSpec::Kind::real: break;
+  }
+  return "REAL";
+}
+
+std::string range_text(const ParamSpec& s) {
   std::string d = s.default_value ? num(*s.default_value) : "auto";
   return "default " + d + ", range " + num(s.min) + ".." + num(s.max) + (s.odd ? ", odd" : "");
+}
+
+void TableOptions::add(CLI::App* cmd, const std::vector<ParamSpec>& specs,
+                       const std::string& group) {
+  for (const auto& p : specs) {
+    auto& v = values_[p.name];
+    cmd->add_option("--" + p.name, v,
+                    p.help + "\n  [" + range_text(p) +
+                        (p.auto_rule.empty() ? "" : "; auto: " + p.auto_rule) + "]")
+        ->type_name(type_name(p))
+        ->group(group);
+  }
+}
+
+ParamMap TableOptions::given() const {
+  ParamMap m;
+  for (const auto& [name, v] : values_)
+    if (v) m[name] = *v;
+  return m;
 }
 
 void MethodOptions::add(CLI::App* cmd) {
@@ -62,14 +91,18 @@ void MethodOptions::add(CLI::App* cmd) {
   // Help lists each method's own default and range, from the same tables.
   for (auto& [name, owners] : owners_) {
     std::string help;
+    const ParamSpec* first = nullptr;
     for (const auto& m : methods())
       for (const auto& p : m.params)
         if (p.name == name) {
+          if (!first) first = &p;
           if (help.empty()) help = p.help;
           help += "\n  [" + m.name + ": " + range_text(p) +
                   (p.auto_rule.empty() ? "" : "; auto: " + p.auto_rule) + "]";
         }
-    cmd->add_option("--" + name, values_[name], help)->group("Method parameters");
+    cmd->add_option("--" + name, values_[name], help)
+        ->type_name(type_name(*first))
+        ->group("Method parameters");
   }
 }
 

@@ -44,6 +44,20 @@ class MethodOptions {
   std::map<std::string, std::string> owners_;  // flag → methods taking it
 };
 
+/// One --NAME flag per parameter of a table (help, default and range from it); after parsing,
+/// given() holds the ones the user set.
+class TableOptions {
+ public:
+  void add(CLI::App* cmd, const std::vector<ParamSpec>& specs, const std::string& group);
+  ParamMap given() const;
+
+ private:
+  std::map<std::string, std::optional<double>> values_;
+};
+
+/// "default D, range LO..HI[, odd]" or "auto: RULE; range ..." for a parameter's flag help.
+std::string range_text(const ParamSpec& s);
+
 /// Help text for `--method`: each method with its summary.
 std::string methods_help();
 

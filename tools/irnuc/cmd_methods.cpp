@@ -21,9 +21,13 @@ std::string range_of(const ParamSpec& p) {
 }
 
 // A Markdown table cell: pipes escaped.
-std::string cell(std::string s) {
-  for (std::size_t i = 0; (i = s.find('|', i)) != std::string::npos; i += 2) s.insert(i, "\\");
-  return s;
+std::string cell(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '|') out += '\\';
+    out += c;
+  }
+  return out;
 }
 
 void run(const MethodsArgs& a) {

@@ -22,10 +22,11 @@ static bool is_still_image(const std::string& path) {
 }
 
 SimulateSummary run_simulate_job(const SimulateJob& job, bool progress) {
-  SimulationParams p = job.p;
+  SimulationParams base = job.p;
+  base.scenario = parse_scenario(job.scenario);
+  base.motion = parse_motion(job.motion);
+  SimulationParams p = SimulationParams::table().read("simulate", job.given, base);
   const auto [w, h] = parse_size(job.size);
-  p.scenario = parse_scenario(job.scenario);
-  p.motion = parse_motion(job.motion);
   SceneSource source = SceneSource::synthetic;
   Frame<float> image, tmpl;
   std::unique_ptr<SequenceReader> clean;

@@ -9,7 +9,8 @@
 namespace irnuc::cli {
 
 struct SimulateJob {
-  SimulationParams p;
+  SimulationParams p;  ///< the starting values (scenario and motion come from the names below)
+  ParamMap given;      ///< parameters set by name (SimulationParams::table()), validated on top
   std::string scene = "synthetic", scenario = "pan", motion = "pan", size = "128x128";
   std::string fpn_template;
   std::string raw_out, truth_out;
