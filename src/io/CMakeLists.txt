@@ -9,7 +9,9 @@ add_library(irnuc_io
   raw.cpp
   npy.cpp
   tiff.cpp
-  image.cpp
+  png.cpp
+  pgm.cpp
+  image_folder.cpp
   io.cpp
 )
 add_library(irnuc::io ALIAS irnuc_io)

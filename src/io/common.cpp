@@ -55,6 +55,12 @@ bool is_regular_file(const std::string& path) {
   return ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
 }
 
+FilePtr open_read(const std::string& path, std::int64_t frame) {
+  FilePtr f(std::fopen(path.c_str(), "rb"));
+  if (!f) throw_os(path, "cannot open", errno, frame);
+  return f;
+}
+
 bool natural_less(const std::string& a, const std::string& b) {
   std::size_t i = 0, j = 0;
   auto digit = [](char c) { return c >= '0' && c <= '9'; };

@@ -72,6 +72,13 @@ class MappedFile {
 /// True when `path` names a regular file (so it can be mapped); false for FIFOs, devices.
 bool is_regular_file(const std::string& path);
 
+struct FileCloser {
+  void operator()(std::FILE* f) const noexcept { std::fclose(f); }
+};
+using FilePtr = std::unique_ptr<std::FILE, FileCloser>;
+/// fopen(path, "rb") or IoError "PATH: [frame N: ]cannot open: strerror".
+FilePtr open_read(const std::string& path, std::int64_t frame);
+
 /// A temporary ".NAME.tmp.PID.N" beside a destination: a file (whose descriptor is handed to the
 /// caller) or a directory. Removed on destruction unless commit() renamed it into place.
 class TempPath {
@@ -147,7 +154,7 @@ class WriterBase : public SequenceWriter {
   std::vector<unsigned char> buf_;
 };
 
-// ---- still images (PNG / PGM) ----
+// ---- still images (PNG in png.cpp, PGM in pgm.cpp) ----
 
 /// A decoded image: contiguous native-order gray samples of `type` (u8 or u16).
 struct ImageBuffer {
