@@ -37,6 +37,7 @@ from ._irnuc import (  # noqa: F401  (re-exported API)
     write,
 )
 from . import metrics  # noqa: F401
+from .report_figures import report  # noqa: F401  (matplotlib is imported at the first call)
 
 __version__ = _irnuc.__version__
 # The exception classes are created in the extension; show them where users import them from.
@@ -50,16 +51,3 @@ __all__ = [
     "write",
 ]
 
-
-def report(raw, corrected, stats, truth=None, out_dir="irnuc-report", meta=None, frames=None):
-    """Writes the paper's figures (PNG) and an HTML page for one correction run.
-
-    raw, corrected, truth: (n, h, w) arrays or sequence paths; stats: the dict from
-    irnuc.correct() or the CSV of ``irnuc correct --stats``; meta: dict or ``--meta`` JSON
-    path. Returns the path of out_dir/index.html. See irnuc.report (the module) for details.
-    """
-    # Imported on first use: it pulls in matplotlib, which `import irnuc` should not pay for.
-    import importlib
-
-    mod = importlib.import_module(__name__ + ".report")
-    return mod.report(raw, corrected, stats, truth=truth, out_dir=out_dir, meta=meta, frames=frames)

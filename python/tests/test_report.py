@@ -1,7 +1,8 @@
-"""The report: valid PNGs of the sizes report.py sets, an HTML page referencing every one of
+"""The report: valid PNGs of the sizes report_figures.py sets, an HTML page referencing every one of
 them, the command line the CLI calls, and all-or-nothing output."""
 
 import importlib
+import inspect
 import json
 import os
 import re
@@ -15,7 +16,7 @@ import pytest
 irnuc = pytest.importorskip(
     "irnuc", reason="the irnuc extension is not built (build _irnuc; PYTHONPATH=build/python)")
 
-rep = importlib.import_module("irnuc.report")
+rep = importlib.import_module("irnuc.report_figures")
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
@@ -186,10 +187,14 @@ def test_existing_folders(tmp_path, run):
     assert (empty / "index.html").exists()
 
 
-def test_report_module_stays_callable(tmp_path, run):
+def test_report_is_a_function_and_the_module_only_its_command_line(tmp_path, run):
     raw, _, cor, stats = run
-    import irnuc.report  # noqa: F401  (the import replaces the package attribute by the module)
-
-    assert callable(irnuc.report)
+    assert inspect.isfunction(irnuc.report) and irnuc.report is rep.report
+    # Importing the command-line module would shadow the function: it refuses, and
+    # irnuc.report stays the function.
+    with pytest.raises(ImportError, match="irnuc.report_figures"):
+        importlib.import_module("irnuc.report")
+    assert "irnuc.report" not in sys.modules
+    assert inspect.isfunction(irnuc.report)
     irnuc.report(raw[:15], cor[:15], {k: v[:15] for k, v in stats.items()}, out_dir=tmp_path / "r")
     assert (tmp_path / "r" / "index.html").exists()
