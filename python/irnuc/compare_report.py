@@ -1,5 +1,6 @@
 """Figures and an HTML page for an `irnuc compare --report DIR` run (reads DIR/metrics.csv and
-DIR/summary.json, writes DIR/compare_*.png and DIR/index.html).
+DIR/summary.json, writes DIR/compare_*.png and DIR/index.html, each under a temporary name
+renamed into place).
 
 Usage: /usr/bin/python3 -m irnuc.compare_report DIR
 """
@@ -10,6 +11,8 @@ import sys
 
 import numpy as np
 
+from ._atomic import replacing_file, save_figure
+
 
 def _load(dir_):
     with open(os.path.join(dir_, "summary.json"), encoding="utf-8") as f:
@@ -17,13 +20,6 @@ def _load(dir_):
     table = np.genfromtxt(os.path.join(dir_, "metrics.csv"), delimiter=",", names=True,
                           dtype=None, encoding="utf-8")
     return summary, table
-
-
-def _save(fig, path):
-    # Write under a temporary name first: a failed run never leaves a half-written PNG.
-    tmp = path + ".tmp.png"
-    fig.savefig(tmp, dpi=100)
-    os.replace(tmp, path)
 
 
 def compare_report(dir_):
@@ -54,7 +50,7 @@ def compare_report(dir_):
         ax.legend(fontsize=8)
         fig.tight_layout()
         name = f"compare_{col}.png"
-        _save(fig, os.path.join(dir_, name))
+        save_figure(fig, os.path.join(dir_, name), dpi=100)
         plt.close(fig)
         figures.append((name, title))
 
@@ -86,9 +82,8 @@ td,th{{border:1px solid #bbb;padding:3px 8px;text-align:right}}figure{{display:i
 </body></html>
 """
     out = os.path.join(dir_, "index.html")
-    with open(out + ".tmp", "w", encoding="utf-8") as f:
+    with replacing_file(out, "w", encoding="utf-8") as f:
         f.write(page)
-    os.replace(out + ".tmp", out)
     return out
 
 

@@ -39,3 +39,36 @@ def test_compare_report_errors(tmp_path):
 
     assert cr.main([]) == 1
     assert cr.main([str(tmp_path / "missing")]) == 2
+
+
+def test_outputs_are_renamed_into_place(tmp_path, monkeypatch):
+    """Every file of a report is written under a temporary name: a failure leaves the earlier
+    file as it was and no temporary behind; a success gives a plain open()'s permissions."""
+    from irnuc._atomic import replacing_file, save_figure
+
+    page = tmp_path / "index.html"
+    page.write_text("earlier")
+    with pytest.raises(RuntimeError):
+        with replacing_file(str(page), "w", encoding="utf-8") as f:
+            f.write("half")
+            raise RuntimeError("interrupted")
+    assert page.read_text() == "earlier" and os.listdir(tmp_path) == ["index.html"]
+
+    from matplotlib.figure import Figure
+
+    def failing_savefig(self, f, **kw):
+        f.write(b"\x89PNG partial")
+        raise OSError("disk full")
+
+    monkeypatch.setattr(Figure, "savefig", failing_savefig)
+    with pytest.raises(OSError, match="disk full"):
+        save_figure(Figure(), str(tmp_path / "compare_q.png"), dpi=100)
+    assert os.listdir(tmp_path) == ["index.html"]
+    monkeypatch.undo()
+
+    with replacing_file(str(page), "w", encoding="utf-8") as f:
+        f.write("new")
+    plain = tmp_path / "plain"
+    plain.write_text("x")
+    assert page.read_text() == "new"
+    assert os.stat(page).st_mode & 0o777 == os.stat(plain).st_mode & 0o777
