@@ -91,10 +91,9 @@ class ImageFilesWriter final : public WriterBase {
   void put_frame(const unsigned char* bytes, std::int64_t index) override {
     std::string file;
     if (folder_) {
-      char name[64];
-      std::snprintf(name, sizeof name, "/frame_%06lld.%s", static_cast<long long>(index),
-                    pgm_ ? "pgm" : "png");
-      file = tmp_->path() + name;
+      std::string n = std::to_string(index);
+      if (n.size() < 6) n.insert(0, 6 - n.size(), '0');
+      file = tmp_->path() + "/frame_" + n + (pgm_ ? ".pgm" : ".png");
     } else {
       if (index > 0)
         throw InvalidArgument(std::string("a .") + (pgm_ ? "pgm" : "png") +

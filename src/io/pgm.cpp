@@ -121,10 +121,9 @@ void decode_pgm(const std::string& path, ImageBuffer& img, std::int64_t frame) {
 
 void encode_pgm(std::FILE* f, const std::string& path, std::int64_t frame, PixelType t,
                 const void* pixels, int w, int h) {
-  char head[64];
-  const int len =
-      std::snprintf(head, sizeof head, "P5\n%d %d\n%d\n", w, h, t == PixelType::u16 ? 65535 : 255);
-  write_all(f, head, static_cast<std::size_t>(len), path, frame);
+  const std::string head = "P5\n" + std::to_string(w) + " " + std::to_string(h) + "\n" +
+                           (t == PixelType::u16 ? "65535" : "255") + "\n";
+  write_all(f, head.data(), head.size(), path, frame);
   const std::size_t n = static_cast<std::size_t>(w) * h;
   if (t == PixelType::u8 || !kLittleHost) {
     write_all(f, pixels, n * pixel_size(t), path, frame);
