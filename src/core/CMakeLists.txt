@@ -13,6 +13,10 @@ add_library(irnuc_core
   rival_highpass.cpp
   metrics.cpp
   simulate.cpp
+  sim_random.cpp
+  sim_motion.cpp
+  sim_scene.cpp
+  ghost_metrics.cpp
 )
 add_library(irnuc::core ALIAS irnuc_core)
 set_target_properties(irnuc_core PROPERTIES OUTPUT_NAME irnuc EXPORT_NAME core)

@@ -1,87 +1,41 @@
-// Simulated sequences with a known truth: procedural or caller-supplied scenes, camera motion
-// profiles and moving objects, Gauss–Markov gain/bias nonuniformity, temporal noise and
-// quantisation.
+// Simulation parameters (defaults, table, validation) and the Simulator that renders the frames.
 #include "irnuc/simulate.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <random>
 #include <sstream>
 
 #include "irnuc/error.hpp"
+#include "sim_motion.hpp"
+#include "sim_random.hpp"
+#include "sim_scene.hpp"
 
 namespace irnuc {
+
+using detail::CameraPath;
+using detail::kDrift;
+using detail::kFpn;
+using detail::kNoise;
+using detail::kObjects;
+using detail::kPath;
+using detail::kShake;
+using detail::kShakeFastPeriod;
+using detail::kShakeFastShare;
+using detail::kShakeSlowPeriod;
+using detail::kShakeSlowShare;
+using detail::kSlowScale;
+using detail::kWorld;
+using detail::make_objects;
+using detail::MovingObject;
+using detail::paint_objects;
+using detail::procedural_world;
+using detail::Rng;
+using detail::Shake;
+using detail::stopgo_time;
+using detail::stream_seed;
+
 namespace {
-
-constexpr long long kPathPeriod = 50;  // frames between camera-path control points
-// slow: per-axis speed scale, so that the Euclidean speed stays ≤ 0.25·pan_speed.
-constexpr double kSlowScale = 0.25 * 0.70710678118654752440;
-// jitter: periods (frames) and shares of the amplitude of the fast and the slow shake.
-constexpr long long kShakeFastPeriod = 4, kShakeSlowPeriod = 32;
-constexpr double kShakeFastShare = 0.4, kShakeSlowShare = 0.6;
-
-// Independent random streams, so that e.g. changing the noise level keeps the same scene and
-// the same fixed pattern.
-enum Stream : std::uint64_t {
-  kWorld = 1, kPath = 2, kFpn = 3, kDrift = 4, kNoise = 5, kObjects = 6, kShake = 7
-};
-
-std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t stream) {
-  // SplitMix64 finaliser: decorrelates nearby seeds before they reach the Mersenne Twister.
-  std::uint64_t z = seed + stream * 0x9E3779B97F4A7C15ull;
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
-
-// Natural logarithm of a finite x > 0 from frexp (exact) and the series
-// ln m = 2·atanh(z), z = (m−1)/(m+1), |z| ≤ 0.172: only basic IEEE arithmetic, so the result
-// does not depend on the platform's libm.
-double log_pos(double x) {
-  int e = 0;
-  double m = std::frexp(x, &e);  // x = m·2^e, m in [0.5, 1)
-  if (m < 0.70710678118654752440) {
-    m *= 2;
-    --e;
-  }
-  const double z = (m - 1) / (m + 1);
-  const double z2 = z * z;
-  double s = 1.0 / 25;  // z2^12 / 25 ≈ 4e-21: below double precision of the sum
-  for (int k = 11; k >= 0; --k) s = s * z2 + 1.0 / (2 * k + 1);
-  return 2 * z * s + e * 0.69314718055994530942;
-}
-
-// Uniform and normal variates from a std::mt19937_64 (whose output sequence the standard
-// fixes); the normal is Marsaglia's polar method.
-class Rng {
- public:
-  explicit Rng(std::uint64_t seed = 0) : mt_(seed) {}
-  /// Uniform in the open interval (0, 1).
-  double uniform() { return (static_cast<double>(mt_() >> 11) + 0.5) * 0x1p-53; }
-  double uniform(double a, double b) { return a + (b - a) * uniform(); }
-  double normal() {
-    if (has_spare_) {
-      has_spare_ = false;
-      return spare_;
-    }
-    double u, v, s;
-    do {
-      u = 2 * uniform() - 1;
-      v = 2 * uniform() - 1;
-      s = u * u + v * v;
-    } while (s >= 1 || s == 0);
-    const double f = std::sqrt(-2 * log_pos(s) / s);
-    spare_ = v * f;
-    has_spare_ = true;
-    return u * f;
-  }
-
- private:
-  std::mt19937_64 mt_;
-  double spare_ = 0;
-  bool has_spare_ = false;
-};
 
 std::string num(double v) {
   std::ostringstream os;
@@ -100,170 +54,6 @@ void check_range_ll(const char* name, long long v, long long lo, long long hi) {
   if (v < lo || v > hi)
     throw InvalidArgument(std::string("simulate: ") + name + " = " + std::to_string(v) +
                           " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-}
-
-// Uniform cubic B-spline of four control points at u in [0, 1].
-double bspline(const double c[4], double u) {
-  const double b0 = (1 - u) * (1 - u) * (1 - u);
-  const double b1 = 3 * u * u * u - 6 * u * u + 4;
-  const double b2 = -3 * u * u * u + 3 * u * u + 3 * u + 1;
-  const double b3 = u * u * u;
-  return (b0 * c[0] + b1 * c[1] + b2 * c[2] + b3 * c[3]) / 6;
-}
-
-// A smooth random shake: a B-spline through independent control points uniform in a disc of
-// radius r (so the curve stays in the disc), `period` frames apart, starting at the centre.
-struct Shake {
-  double cx[4] = {}, cy[4] = {};
-  long long segment = 0, period = 1;
-  double radius = 0;
-
-  void draw(Rng& rng, double& x, double& y) const {
-    double u, v;
-    do {
-      u = rng.uniform(-1, 1);
-      v = rng.uniform(-1, 1);
-    } while (u * u + v * v > 1);
-    x = radius * u;
-    y = radius * v;
-  }
-  void start(Rng& rng, long long per, double r) {
-    period = per;
-    radius = r;
-    draw(rng, cx[3], cy[3]);
-  }
-  // Offset at frame f; f never decreases between calls.
-  void at(long long f, Rng& rng, double& ox, double& oy) {
-    const long long seg = f / period;
-    while (segment < seg) {
-      for (int i = 0; i < 3; ++i) {
-        cx[i] = cx[i + 1];
-        cy[i] = cy[i + 1];
-      }
-      draw(rng, cx[3], cy[3]);
-      ++segment;
-    }
-    const double u = static_cast<double>(f - seg * period) / static_cast<double>(period);
-    ox = bspline(cx, u);
-    oy = bspline(cy, u);
-  }
-};
-
-// A moving object of the `still` motion, in frame pixels.
-struct MovingObject {
-  bool person = false;
-  double ow = 0, oh = 0, top = 0;  // size and top edge
-  double speed = 0, cycle = 0, phase = 0;
-  bool rightward = true;
-  double value = 0, band = 0;  // body and (vehicles) lower-band truth, DN
-};
-
-double clamp01(double v) { return v < 0 ? 0 : (v > 1 ? 1 : v); }
-
-// Length of [a0, a1] ∩ [b0, b1], ≥ 0.
-double overlap(double a0, double a1, double b0, double b1) {
-  const double d = std::min(a1, b1) - std::max(a0, b0);
-  return d > 0 ? d : 0;
-}
-
-double fade(double t) { return t * t * t * (t * (t * 6 - 15) + 10); }
-
-// Adds amp × smooth value noise with lattice spacing `spacing` pixels.
-void add_value_noise(std::vector<double>& f, int W, int H, double spacing, double amp, Rng& rng) {
-  const int nx = static_cast<int>(W / spacing) + 2, ny = static_cast<int>(H / spacing) + 2;
-  std::vector<double> lat(static_cast<std::size_t>(nx) * ny);
-  for (double& v : lat) v = rng.uniform(-1, 1);
-  for (int y = 0; y < H; ++y) {
-    const double gy = y / spacing;
-    const int iy = static_cast<int>(gy);
-    const double fy = fade(gy - iy);
-    for (int x = 0; x < W; ++x) {
-      const double gx = x / spacing;
-      const int ix = static_cast<int>(gx);
-      const double fx = fade(gx - ix);
-      const double* l0 = &lat[static_cast<std::size_t>(iy) * nx + ix];
-      const double* l1 = l0 + nx;
-      const double top = l0[0] + fx * (l0[1] - l0[0]);
-      const double bot = l1[0] + fx * (l1[1] - l1[0]);
-      f[static_cast<std::size_t>(y) * W + x] += amp * (top + fy * (bot - top));
-    }
-  }
-}
-
-// The procedural thermal world in arbitrary units: a warm-ground gradient, four octaves of
-// value noise (large structures down to 2-pixel texture), warm blobs, buildings with windows,
-// people and thin oriented bars (sharp edges in every orientation).
-std::vector<double> procedural_world(int W, int H, Rng& rng) {
-  std::vector<double> f(static_cast<std::size_t>(W) * H);
-  const double gx = rng.uniform(-0.25, 0.25), gy = rng.uniform(0.1, 0.4);
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x)
-      f[static_cast<std::size_t>(y) * W + x] =
-          0.5 + gx * (static_cast<double>(x) / W - 0.5) + gy * (static_cast<double>(y) / H - 0.5);
-  add_value_noise(f, W, H, 96, 0.30, rng);
-  add_value_noise(f, W, H, 24, 0.12, rng);
-  // Fine texture stays weak: real thermal scenes are smooth next to the fixed pattern.
-  add_value_noise(f, W, H, 6, 0.02, rng);
-  add_value_noise(f, W, H, 2, 0.004, rng);
-
-  const double area = static_cast<double>(W) * H;
-  auto at = [&](int x, int y) -> double& { return f[static_cast<std::size_t>(y) * W + x]; };
-  auto clampi = [](double v, int lo, int hi) {
-    return std::clamp(static_cast<int>(std::floor(v)), lo, hi);
-  };
-
-  const int blobs = std::max(4, static_cast<int>(area / 8192));
-  for (int i = 0; i < blobs; ++i) {
-    const double cx = rng.uniform(0, W), cy = rng.uniform(0, H), r = rng.uniform(8, 40);
-    const double amp = rng.uniform(0.15, 0.5);
-    for (int y = clampi(cy - r, 0, H - 1); y <= clampi(cy + r, 0, H - 1); ++y)
-      for (int x = clampi(cx - r, 0, W - 1); x <= clampi(cx + r, 0, W - 1); ++x) {
-        const double d2 = ((x - cx) * (x - cx) + (y - cy) * (y - cy)) / (r * r);
-        if (d2 < 1) at(x, y) += amp * (1 - d2) * (1 - d2);
-      }
-  }
-
-  const int buildings = std::max(3, static_cast<int>(area / 12000));
-  for (int i = 0; i < buildings; ++i) {
-    const int bw = static_cast<int>(rng.uniform(16, 70)), bh = static_cast<int>(rng.uniform(20, 90));
-    const int x0 = static_cast<int>(rng.uniform(0, std::max(1, W - bw)));
-    const int y0 = static_cast<int>(rng.uniform(0, std::max(1, H - bh)));
-    const double off = rng.uniform(-0.25, 0.35);
-    const bool windows = rng.uniform() < 0.6;
-    const double woff = rng.uniform(0.03, 0.08);
-    for (int y = y0; y < std::min(H, y0 + bh); ++y)
-      for (int x = x0; x < std::min(W, x0 + bw); ++x) {
-        at(x, y) += off;
-        const int u = x - x0 - 3, v = y - y0 - 3;
-        if (windows && u >= 0 && v >= 0 && x < x0 + bw - 3 && y < y0 + bh - 3 && u % 8 < 3 &&
-            v % 8 < 4)
-          at(x, y) += woff;
-      }
-  }
-
-  const int people = std::max(4, static_cast<int>(area / 10000));
-  for (int i = 0; i < people; ++i) {
-    const double cx = rng.uniform(0, W), cy = rng.uniform(0, H);
-    const double ax = rng.uniform(2, 4), ay = rng.uniform(6, 10), amp = rng.uniform(0.3, 0.5);
-    for (int y = clampi(cy - ay, 0, H - 1); y <= clampi(cy + ay, 0, H - 1); ++y)
-      for (int x = clampi(cx - ax, 0, W - 1); x <= clampi(cx + ax, 0, W - 1); ++x) {
-        const double u = (x + 0.5 - cx) / ax, v = (y + 0.5 - cy) / ay;
-        if (u * u + v * v <= 1) at(x, y) += amp;
-      }
-  }
-
-  for (int i = 0; i < 3; ++i) {
-    double dx = rng.uniform(-1, 1), dy = rng.uniform(-1, 1);
-    const double len = std::sqrt(dx * dx + dy * dy) + 1e-9;
-    dx /= len;
-    dy /= len;
-    const double px = rng.uniform(0, W), py = rng.uniform(0, H);
-    const double half = rng.uniform(0.8, 2.5), off = rng.uniform(-0.08, 0.08);
-    for (int y = 0; y < H; ++y)
-      for (int x = 0; x < W; ++x)
-        if (std::fabs(-dy * (x - px) + dx * (y - py)) < half) at(x, y) += off;
-  }
-  return f;
 }
 
 }  // namespace
@@ -444,10 +234,7 @@ struct Simulator::Impl {
   double cam_x = 0, cam_y = 0;
 
   // Camera path: uniform cubic B-spline over a reflected random walk of control points.
-  Rng path_rng;
-  double cx[4] = {}, cy[4] = {};
-  long long segment = 0;
-  double speed_scale = 0;  // control-point step per frame of path time, per axis
+  CameraPath path;
   // The fixed point of jitter, zoom and still (the path's start), and the zoom's magnification.
   double home_x = 0, home_y = 0, zoom_scale = 1;
   Rng shake_rng;
@@ -470,34 +257,9 @@ struct Simulator::Impl {
   GhostInfo ghost{};
   Frame<std::uint8_t> mask;
 
-  double walk(double c, double range) {
-    if (range <= 0) return 0;
-    const double step = kPathPeriod * speed_scale;
-    double v = c + path_rng.uniform(-step, step);
-    if (v < 0) v = -v;
-    if (v > range) v = 2 * range - v;
-    return std::clamp(v, 0.0, range);
-  }
-
-  // stopgo's path time: in each cycle of stop_frames + go_frames frames the first stop_frames
-  // repeat the previous position; over the go_frames the path-time rate ramps linearly from 0
-  // to 1 over a quarter of them, holds 1 and ramps back to 0 (continuous speed).
-  double stopgo_time(long long f) const {
-    const long long cyc = p.stop_frames + p.go_frames;
-    const long long n = f / cyc, r = f % cyc;
-    const double m_len = static_cast<double>(p.go_frames), ramp = m_len / 4;
-    const double dist = m_len - ramp;  // path time travelled per cycle
-    const double base = static_cast<double>(n) * dist;
-    if (r < p.stop_frames) return base;
-    const double m = static_cast<double>(r - p.stop_frames + 1);  // 1..go_frames
-    if (m <= ramp) return base + m * m / (2 * ramp);
-    if (m <= m_len - ramp) return base + ramp / 2 + (m - ramp);
-    return base + dist - (m_len - m) * (m_len - m) / (2 * ramp);
-  }
-
   // Path time: the ghost scenario freezes the camera over [stare_start, resume).
   double path_time(long long f) const {
-    if (p.motion == Motion::stopgo) return stopgo_time(f);
+    if (p.motion == Motion::stopgo) return stopgo_time(f, p.stop_frames, p.go_frames);
     if (p.scenario != Scenario::ghost || f < p.ghost_stare_start) return static_cast<double>(f);
     if (f < p.ghost_resume) return static_cast<double>(p.ghost_stare_start);
     return static_cast<double>(f - (p.ghost_resume - p.ghost_stare_start));
@@ -542,25 +304,7 @@ struct Simulator::Impl {
         cam_y = home_y;
         return;
     }
-    const double t = path_time(f);
-    const long long seg = static_cast<long long>(t) / kPathPeriod;
-    while (segment < seg) {
-      for (int i = 0; i < 3; ++i) {
-        cx[i] = cx[i + 1];
-        cy[i] = cy[i + 1];
-      }
-      cx[3] = walk(cx[2], range_x);
-      cy[3] = walk(cy[2], range_y);
-      ++segment;
-    }
-    const double u = (t - static_cast<double>(seg * kPathPeriod)) / kPathPeriod;
-    // Basis weights times 6 (divided once at the end so an integer start is exact).
-    const double b0 = (1 - u) * (1 - u) * (1 - u);
-    const double b1 = 3 * u * u * u - 6 * u * u + 4;
-    const double b2 = -3 * u * u * u + 3 * u * u + 3 * u + 1;
-    const double b3 = u * u * u;
-    cam_x = std::clamp((b0 * cx[0] + b1 * cx[1] + b2 * cx[2] + b3 * cx[3]) / 6, 0.0, range_x);
-    cam_y = std::clamp((b0 * cy[0] + b1 * cy[1] + b2 * cy[2] + b3 * cy[3]) / 6, 0.0, range_y);
+    path.at(path_time(f), range_x, range_y, cam_x, cam_y);
   }
 
   void set_scene(const std::vector<double>& v, int w, int h, double vmin, double vmax) {
@@ -622,42 +366,9 @@ struct Simulator::Impl {
     }
   }
 
-  // Paints the objects of frame k over the background (area coverage, so sub-pixel motion is
-  // smooth) and records the pixels they touch in obj_mask.
+  // Paints the objects of frame k over the background and records the pixels they touch.
   void render_objects(FrameView<float> truth) {
-    std::fill(obj_mask.data(), obj_mask.data() + obj_mask.pixels(), std::uint8_t{0});
-    const double kd = static_cast<double>(k);
-    for (const MovingObject& o : objects) {
-      const double q = o.phase + o.speed * kd;
-      const double along = q - o.cycle * std::floor(q / o.cycle);  // in [0, cycle)
-      const double left = o.rightward ? along - o.ow : p.width - along;
-      const int x0 = std::max(0, static_cast<int>(std::floor(left)));
-      const int x1 = std::min(p.width - 1, static_cast<int>(std::floor(left + o.ow)));
-      const int y0 = std::max(0, static_cast<int>(std::floor(o.top)));
-      const int y1 = std::min(p.height - 1, static_cast<int>(std::floor(o.top + o.oh)));
-      const double ecx = left + 0.5 * o.ow, ecy = o.top + 0.5 * o.oh;
-      const double ax = 0.5 * o.ow, ay = 0.5 * o.oh;
-      const double band_top = o.top + 0.75 * o.oh;
-      for (int y = y0; y <= y1; ++y)
-        for (int x = x0; x <= x1; ++x) {
-          double c_body = 0, c_band = 0;
-          if (o.person) {
-            // Signed distance to the ellipse ≈ (F − 1)/|∇F|, F = u² + v².
-            const double u = (x + 0.5 - ecx) / ax, v = (y + 0.5 - ecy) / ay;
-            const double F = u * u + v * v;
-            const double g2 = u * u / (ax * ax) + v * v / (ay * ay);
-            c_body = g2 > 0 ? clamp01(0.5 - (F - 1) / (2 * std::sqrt(g2))) : 1.0;
-          } else {
-            const double cxv = overlap(x, x + 1.0, left, left + o.ow);
-            c_body = cxv * overlap(y, y + 1.0, o.top, band_top);
-            c_band = cxv * overlap(y, y + 1.0, band_top, o.top + o.oh);
-          }
-          if (c_body + c_band <= 0) continue;
-          float& t = truth(x, y);
-          t = static_cast<float>(t * (1 - c_body - c_band) + o.value * c_body + o.band * c_band);
-          obj_mask(x, y) = 1;
-        }
-    }
+    paint_objects(objects, k, p.width, p.height, truth, obj_mask);
   }
 
   // Total bias of frame f into `bias`.
@@ -774,8 +485,8 @@ Simulator::Simulator(const SimulationParams& params, SceneSource source, ConstVi
   }
 
   // Camera path: start at rest on an integer position in the middle of the excursion.
-  m.path_rng = Rng(stream_seed(p.seed, kPath));
-  m.speed_scale = p.motion == Motion::slow ? p.pan_speed * kSlowScale : p.pan_speed;
+  m.path.rng = Rng(stream_seed(p.seed, kPath));
+  m.path.speed_scale = p.motion == Motion::slow ? p.pan_speed * kSlowScale : p.pan_speed;
   const double sx = std::floor(m.range_x / 2), sy = std::floor(m.range_y / 2);
   m.home_x = sx;
   m.home_y = sy;
@@ -792,38 +503,10 @@ Simulator::Simulator(const SimulationParams& params, SceneSource source, ConstVi
   }
   if (*p.objects > 0) {
     Rng orng(stream_seed(p.seed, kObjects));
-    const double span = m.hi - m.lo;
-    for (int i = 0; i < *p.objects; ++i) {
-      MovingObject o;
-      o.person = orng.uniform() < 0.5;
-      if (o.person) {
-        o.oh = std::max(3.0, orng.uniform(0.12, 0.25) * h);
-        o.ow = std::max(2.0, o.oh * orng.uniform(0.3, 0.4));
-        o.speed = orng.uniform(0.3, 1.0);
-        o.value = m.lo + orng.uniform(0.80, 0.95) * span;
-        o.band = o.value;
-      } else {
-        o.ow = std::max(4.0, orng.uniform(0.15, 0.30) * w);
-        o.oh = std::max(2.0, o.ow * orng.uniform(0.35, 0.5));
-        o.speed = orng.uniform(0.8, 2.5);
-        const bool warm = orng.uniform() < 0.65;
-        o.value = m.lo + (warm ? orng.uniform(0.55, 0.75) : orng.uniform(0.0, 0.15)) * span;
-        o.band = m.lo + (warm ? orng.uniform(0.85, 1.0) : orng.uniform(0.5, 0.7)) * span;
-      }
-      o.rightward = orng.uniform() < 0.5;
-      o.top = orng.uniform(0.35, 0.85) * h - 0.5 * o.oh;
-      o.cycle = w + o.ow + orng.uniform(0.2, 1.5) * w;
-      o.phase = orng.uniform(0, o.cycle);
-      m.objects.push_back(o);
-    }
+    m.objects = make_objects(orng, *p.objects, w, h, m.lo, m.hi);
     m.obj_mask = Frame<std::uint8_t>(w, h);
   }
-  for (int i = 0; i < 3; ++i) {
-    m.cx[i] = sx;
-    m.cy[i] = sy;
-  }
-  m.cx[3] = m.walk(sx, m.range_x);
-  m.cy[3] = m.walk(sy, m.range_y);
+  m.path.start(sx, sy, m.range_x, m.range_y);
 
   // Initial fixed pattern; every draw is made whatever the sigmas, so that changing one
   // sigma does not change the other components.
@@ -952,40 +635,6 @@ bool Simulator::corrupt(ConstView<float> truth, FrameView<std::uint16_t> raw) {
   m.quantise(truth, raw);
   ++m.k;
   return true;
-}
-
-double region_abs_error(ConstView<float> truth, ConstView<float> corrected,
-                        ConstView<std::uint8_t> mask) {
-  if (truth.width != corrected.width || truth.height != corrected.height ||
-      truth.width != mask.width || truth.height != mask.height)
-    throw InvalidArgument("region_abs_error: truth, corrected and mask shapes differ");
-  double s = 0;
-  long long n = 0;
-  for (int y = 0; y < truth.height; ++y)
-    for (int x = 0; x < truth.width; ++x)
-      if (mask(x, y)) {
-        s += std::fabs(static_cast<double>(corrected(x, y)) - truth(x, y));
-        ++n;
-      }
-  return n ? s / static_cast<double>(n) : std::numeric_limits<double>::quiet_NaN();
-}
-
-double ghost_excess(std::span<const double> region_error, const GhostInfo& info, long long window) {
-  if (window < 1) throw InvalidArgument("ghost_excess: window must be >= 1");
-  const long long n = static_cast<long long>(region_error.size());
-  auto mean = [&](long long a, long long b, const char* what) {
-    a = std::max(a, 0LL);
-    b = std::min(b, n);
-    if (a >= b)
-      throw InvalidArgument(std::string("ghost_excess: no frames ") + what + " (have " +
-                            std::to_string(n) + " frames)");
-    double s = 0;
-    for (long long i = a; i < b; ++i) s += region_error[static_cast<std::size_t>(i)];
-    return s / static_cast<double>(b - a);
-  };
-  const double after = mean(info.leave, info.leave + window, "after the object left");
-  const double before = mean(info.stare_start - window, info.stare_start, "before the stare");
-  return after - before;
 }
 
 }  // namespace irnuc
