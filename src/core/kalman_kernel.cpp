@@ -3,9 +3,17 @@
 #include "kalman_kernel.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <new>
+#include <type_traits>
+
+#include <hwy/highway.h>
+
+#include "kalman_update-inl.hpp"
 
 namespace irnuc::detail {
+
+namespace kernel = HWY_NAMESPACE::kernel;
 
 namespace {
 
@@ -21,7 +29,27 @@ void KalmanWorkspace::Free::operator()(void* p) const noexcept {
   ::operator delete(p, std::align_val_t{64});
 }
 
-KalmanWorkspace::KalmanWorkspace(int width, int radius) : width_(width), radius_(radius) {
+WindowBounds::WindowBounds(int width, int height, int r, int keep) : radius(r) {
+  auto line = [r, keep](int n, std::vector<int>& lo, std::vector<int>& hi, std::vector<float>& inv) {
+    lo.resize(static_cast<std::size_t>(n));
+    hi.resize(static_cast<std::size_t>(n));
+    inv.resize(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) {
+      const int d = std::min(i, n - 1 - i);
+      const int h = std::min(r, std::max(d, keep));
+      lo[static_cast<std::size_t>(i)] = std::max(0, i - h);
+      hi[static_cast<std::size_t>(i)] = std::min(n - 1, i + h);
+      inv[static_cast<std::size_t>(i)] = 1.0f / std::sqrt(static_cast<float>(hi[i] - lo[i] + 1));
+    }
+  };
+  line(width, xlo, xhi, inv_sqrt_w);
+  line(height, ylo, yhi, inv_sqrt_h);
+  cols.resize(static_cast<std::size_t>(width));
+  for (int x = 0; x < width; ++x) cols[static_cast<std::size_t>(x)] = xhi[x] - xlo[x] + 1;
+}
+
+KalmanWorkspace::KalmanWorkspace(int width, int radius, bool squares)
+    : width_(width), radius_(radius) {
   const std::size_t w = static_cast<std::size_t>(std::max(width, 0));
   const std::size_t npre = w + 2 * static_cast<std::size_t>(radius) + 1 + kSlack;
   const std::size_t nrow = w + kSlack;
@@ -32,7 +60,9 @@ KalmanWorkspace::KalmanWorkspace(int width, int radius) : width_(width), radius_
   const std::size_t b_t = round64(nrow * sizeof(float));
   const std::size_t b_c = round64(nrow * sizeof(double));
   const std::size_t b_cf = round64(nrow * sizeof(float));
-  const std::size_t total = b_ci + b_cd + b_pi + b_pd + b_t + b_c + b_cf;
+  const std::size_t b_sq = squares ? b_cd + b_pd : 0;
+  const std::size_t b_r = b_t;
+  const std::size_t total = b_ci + b_cd + b_pi + b_pd + b_t + b_c + b_cf + b_sq + b_r;
   auto* base = static_cast<unsigned char*>(::operator new(total, std::align_val_t{64}));
   mem_.reset(base);
   std::fill(base, base + total, static_cast<unsigned char>(0));
@@ -43,6 +73,12 @@ KalmanWorkspace::KalmanWorkspace(int width, int radius) : width_(width), radius_
   t_row_ = reinterpret_cast<float*>(base + b_ci + b_cd + b_pi + b_pd);
   cols_ = reinterpret_cast<double*>(base + b_ci + b_cd + b_pi + b_pd + b_t);
   cols_f_ = reinterpret_cast<float*>(base + b_ci + b_cd + b_pi + b_pd + b_t + b_c);
+  unsigned char* more = base + b_ci + b_cd + b_pi + b_pd + b_t + b_c + b_cf;
+  r_row_ = reinterpret_cast<float*>(more);
+  if (squares) {
+    colsum_sq_ = reinterpret_cast<double*>(more + b_r);
+    prefix_sq_ = reinterpret_cast<double*>(more + b_r + b_cd);
+  }
   for (std::size_t x = 0; x < nrow; ++x) {
     const int xi = static_cast<int>(x);
     const int n = xi < width ? std::min(width - 1, xi + radius) - std::max(0, xi - radius) + 1 : 1;
@@ -65,8 +101,9 @@ void kalman_band_t(ConstView<In> in, FrameView<float> out, const KalmanPlanes& s
     const In* row = in.row(yy);
     for (int x = 0; x < w; ++x) colsum[x] += static_cast<Acc>(row[x]);
   }
-  const float alpha = c.alpha, beta = c.beta, rr = c.r;
-  const float a2 = alpha * alpha, b2 = beta * beta, ab = alpha * beta;
+  const float rr = c.r;
+  const auto k = kernel::MakeStepConsts<float>([](float v) { return v; }, c.alpha, c.beta, c.q_a,
+                                              c.q_b, false);
   for (int y = y0; y < y1; ++y) {
     if (y > y0) {
       if (y + r < h) {
@@ -98,27 +135,15 @@ void kalman_band_t(ConstView<In> in, FrameView<float> out, const KalmanPlanes& s
     float rp_a = 0, rp_b = 0, rk_a = 0, rk_b = 0;
     for (int x = 0; x < w; ++x) {
       const float yv = static_cast<float>(yrow[x]);
-      const float t = t_row[x];
-      const float paa = Paa[x], pab = Pab[x], pbb = Pbb[x];
-      const float u = paa * t + pab;  // (P Hᵀ)_A
-      const float v = pab * t + pbb;  // (P Hᵀ)_B
-      // F = H P Hᵀ + R ≥ R for any PSD P; the max guards rounding when P is nearly singular.
-      const float f = std::max(t * u + v + rr, rr);
-      const float inv_f = 1.0f / f;
-      const float e = yv - (A[x] * t + B[x]);
-      const float ka = alpha * u * inv_f;
-      const float kb = beta * v * inv_f;
-      const float an = alpha * A[x] + ka * e;
-      const float bn = beta * B[x] + kb * e;
-      // P − P Hᵀ H P / F rewritten as (R·P + det(P)·n nᵀ)/F, n = [1, −T]: no cancellation of
-      // large terms, and positive definite whenever det(P) ≥ 0, which the clamp enforces.
-      const float det = std::max(paa * pbb - pab * pab, 0.0f);
-      Paa[x] = a2 * ((det + rr * paa) * inv_f) + c.q_a;
-      Pab[x] = ab * ((rr * pab - t * det) * inv_f);
-      Pbb[x] = b2 * ((t * t * det + rr * pbb) * inv_f) + c.q_b;
-      A[x] = an;
-      B[x] = bn;
-      orow[x] = (yv - bn) / std::max(an, kMinGain);
+      kernel::StepState<float> st{A[x], B[x], Paa[x], Pab[x], Pbb[x]};
+      float ka, kb;
+      kernel::KalmanStep<false, false>(yv, t_row[x], rr, 0.0f, k, st, ka, kb);
+      Paa[x] = st.paa;
+      Pab[x] = st.pab;
+      Pbb[x] = st.pbb;
+      A[x] = st.a;
+      B[x] = st.b;
+      orow[x] = kernel::CorrectedOut(yv, st, k);
       rp_a += Paa[x];
       rp_b += Pbb[x];
       rk_a += ka;
@@ -156,6 +181,140 @@ void local_mean_t(ConstView<In> in, FrameView<float> out, int r, int y0, int y1,
   }
 }
 
+// Running column sums over the rows of a WindowBounds window: add the rows entering, subtract the
+// rows leaving (all adds first, as the clipped kernel does).
+template <class In, class Acc>
+void add_rows(ConstView<In> in, Acc* col, int from, int to, bool square, bool sub) noexcept {
+  const int w = in.width;
+  for (int yy = from; yy <= to; ++yy) {
+    const In* row = in.row(yy);
+    for (int x = 0; x < w; ++x) {
+      Acc v = static_cast<Acc>(row[x]);
+      if (square) v *= v;
+      col[x] = sub ? col[x] - v : col[x] + v;
+    }
+  }
+}
+
+template <class In, class Acc>
+void advance_window(ConstView<In> in, const WindowBounds& win, int y, int y0, Acc* col,
+                    bool square) noexcept {
+  const int w = in.width;
+  if (y == y0) {
+    std::fill(col, col + w, Acc{0});
+    add_rows(in, col, win.ylo[y0], win.yhi[y0], square, false);
+  } else {
+    add_rows(in, col, win.yhi[y - 1] + 1, win.yhi[y], square, false);
+    add_rows(in, col, win.ylo[y - 1], win.ylo[y] - 1, square, true);
+  }
+}
+
+template <class In>
+void staged_band_t(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
+                   const StagedPlanes& s, const StagedConsts& c, int y0, int y1,
+                   KalmanWorkspace& ws, StagedRowSums* row_sums) noexcept {
+  if (y0 >= y1) return;
+  constexpr bool kFloat = std::is_same_v<In, float>;
+  using Acc = std::conditional_t<kFloat, double, std::int32_t>;
+  using Pre = std::conditional_t<kFloat, double, std::uint32_t>;
+  const WindowBounds& win = *c.win;
+  const int w = in.width;
+  Acc* col;
+  Pre* pre;
+  if constexpr (kFloat) {
+    col = ws.colsum_d();
+    pre = ws.prefix_d();
+  } else {
+    col = ws.colsum_i();
+    pre = ws.prefix_i();
+  }
+  const bool edge = c.edge > 0, ext = s.t_ext != nullptr, sums = !ext || edge;
+  double* col2 = ws.colsum_sq();
+  double* pre2 = ws.prefix_sq();
+  float* t_row = ws.t_row();
+  float* r_row = ws.r_row();
+  const auto k = kernel::MakeStepConsts<float>([](float v) { return v; }, c.alpha, c.beta, c.q_a,
+                                              c.q_b, c.revert);
+  const float rr = c.r, g = c.gate, lo = c.out_lo, hi = c.out_hi;
+  const float climit = c.clamp > 0 ? c.clamp : HUGE_VALF;
+  const bool gating = g > 0, on_mean = c.gate_on_mean, predict = c.predict;
+  for (int y = y0; y < y1; ++y) {
+    const std::size_t base = static_cast<std::size_t>(y) * w;
+    if (sums) {
+      advance_window(in, win, y, y0, col, false);
+      if (edge) advance_window(in, win, y, y0, col2, true);
+      const double rows = win.yhi[y] - win.ylo[y] + 1;
+      pre[0] = 0;
+      for (int x = 0; x < w; ++x) pre[x + 1] = static_cast<Pre>(pre[x] + static_cast<Pre>(col[x]));
+      if (edge) {
+        pre2[0] = 0;
+        for (int x = 0; x < w; ++x) pre2[x + 1] = pre2[x] + col2[x];
+      }
+      for (int x = 0; x < w; ++x) {
+        const int xa = win.xlo[x], xb = win.xhi[x];
+        double sum;
+        if constexpr (kFloat) sum = pre[xb + 1] - pre[xa];
+        else sum = static_cast<std::int32_t>(pre[xb + 1] - pre[xa]);
+        const double cnt = win.cols[x] * rows;
+        t_row[x] = static_cast<float>(sum / cnt);
+        if (edge) {
+          // Scene structure inside the window is error of T as an irradiance estimate: it
+          // enters as observation noise on top of the pattern's own spread s².
+          const double mt = sum / cnt;
+          const double var = (pre2[xb + 1] - pre2[xa]) / cnt - mt * mt;
+          const double excess = var - static_cast<double>(c.s2);
+          r_row[x] = excess > 0 ? static_cast<float>(rr + c.edge * excess) : rr;
+        }
+      }
+    }
+    if (ext) std::copy_n(s.t_ext + base, w, t_row);
+    const In* yrow = in.row(y);
+    const float* orow_obs = obs.data ? obs.row(y) : nullptr;
+    float* orow = out.row(y);
+    float* A = s.k.a + base;
+    float* B = s.k.b + base;
+    float* Paa = s.k.paa + base;
+    float* Pab = s.k.pab + base;
+    float* Pbb = s.k.pbb + base;
+    float* Yr = s.yref + base;
+    float* Tr = s.tref + base;
+    const float giy = win.inv_sqrt_h[y];
+    StagedRowSums rs;
+    for (int x = 0; x < w; ++x) {
+      float yv = static_cast<float>(yrow[x]);
+      bool valid = true;
+      if (orow_obs) {
+        valid = std::isfinite(orow_obs[x]);
+        yv = valid ? orow_obs[x] : yv;
+      }
+      const float t = t_row[x];
+      const float r = edge ? r_row[x] : rr;
+      const float watched = on_mean ? t : yv, ref = on_mean ? Tr[x] : Yr[x];
+      const float thr = on_mean ? g * win.inv_sqrt_w[x] * giy : g;
+      const bool open = valid && (!gating || std::fabs(watched - ref) > thr);
+      kernel::StepState<float> st{A[x], B[x], Paa[x], Pab[x], Pbb[x]};
+      float ka, kb;
+      kernel::StagedStep(yv, t, r, climit, open, predict, k, st, ka, kb);
+      A[x] = st.a;
+      B[x] = st.b;
+      Paa[x] = st.paa;
+      Pab[x] = st.pab;
+      Pbb[x] = st.pbb;
+      if (open) {
+        Yr[x] = yv;
+        Tr[x] = t;
+      }
+      orow[x] = std::min(std::max(kernel::CorrectedOut(yv, st, k), lo), hi);
+      rs.p_a += st.paa;
+      rs.p_b += st.pbb;
+      rs.k_a += ka;
+      rs.k_b += kb;
+      rs.updated += open;
+    }
+    row_sums[y] = rs;
+  }
+}
+
 }  // namespace
 
 void kalman_local_mean_scalar(AnyConstView in, FrameView<float> out, int radius, int y0, int y1,
@@ -181,6 +340,24 @@ void kalman_band_scalar(AnyConstView in, FrameView<float> out, const KalmanPlane
     case PixelType::f32:
       kalman_band_t(in.as<float>(), out, s, c, y0, y1, ws.colsum_d(), ws.t_row(), row_sums);
       break;
+  }
+}
+
+}  // namespace irnuc::detail
+
+namespace irnuc::detail {
+
+void staged_band_scalar(AnyConstView in, ConstView<float> obs, FrameView<float> out,
+                        const StagedPlanes& s, const StagedConsts& c, int y0, int y1,
+                        KalmanWorkspace& ws, StagedRowSums* row_sums) noexcept {
+  switch (in.type) {
+    case PixelType::u8:
+      staged_band_t(in.as<std::uint8_t>(), obs, out, s, c, y0, y1, ws, row_sums);
+      break;
+    case PixelType::u16:
+      staged_band_t(in.as<std::uint16_t>(), obs, out, s, c, y0, y1, ws, row_sums);
+      break;
+    case PixelType::f32: staged_band_t(in.as<float>(), obs, out, s, c, y0, y1, ws, row_sums); break;
   }
 }
 

@@ -1,6 +1,7 @@
 // Internal: the fused per-row-band kernel of the `kalman` method (local mean + eqs 5–7 + output).
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -35,11 +36,27 @@ struct KalmanRowSums {
   double p_a = 0, p_b = 0, k_a = 0, k_b = 0;
 };
 
+/// Window of the local mean per row and per column: the inclusive range [lo, hi] of rows
+/// (columns) averaged for row y (column x). Half-width h(i) = min(r, max(min(i, n−1−i), keep)),
+/// lo = max(0, i−h), hi = min(n−1, i+h): keep ≥ r is the paper's clipped window, smaller keep
+/// shrinks it symmetrically towards the border (kalman-dg). Both bounds are monotone
+/// non-decreasing in i, so the running column sums add the rows entering and subtract the rows
+/// leaving.
+struct WindowBounds {
+  std::vector<int> xlo, xhi, ylo, yhi;
+  std::vector<float> inv_sqrt_w, inv_sqrt_h;  ///< 1/√(window width), 1/√(window height)
+  std::vector<double> cols;                   ///< window width per column
+  int radius = 0;
+  WindowBounds() = default;
+  WindowBounds(int width, int height, int radius, int keep);
+};
+
 /// Scratch of one worker, allocated once for a frame width and radius: column sums, their
-/// padded prefix sums, one row of local means and the clipped column counts.
+/// padded prefix sums, one row of local means and the clipped column counts (and, with
+/// `squares`, the same for the squared samples and one row of R, for the edge-aware stage).
 class KalmanWorkspace {
  public:
-  KalmanWorkspace(int width, int radius);
+  KalmanWorkspace(int width, int radius, bool squares = false);
   KalmanWorkspace(KalmanWorkspace&&) noexcept = default;
   KalmanWorkspace& operator=(KalmanWorkspace&&) noexcept = default;
 
@@ -59,6 +76,11 @@ class KalmanWorkspace {
   /// Pixels of the clipped window per column, min(w−1, x+r) − max(0, x−r) + 1 (1 in the slack).
   const double* cols() const noexcept { return cols_; }
   const float* cols_f() const noexcept { return cols_f_; }
+  /// Column sums and padded prefix of the squared samples (double; null without `squares`).
+  double* colsum_sq() const noexcept { return colsum_sq_; }
+  double* prefix_sq() const noexcept { return prefix_sq_; }
+  /// One row of the observation noise R (staged kernel).
+  float* r_row() const noexcept { return r_row_; }
 
  private:
   struct Free {
@@ -73,6 +95,9 @@ class KalmanWorkspace {
   float* t_row_ = nullptr;
   double* cols_ = nullptr;
   float* cols_f_ = nullptr;
+  double* colsum_sq_ = nullptr;
+  double* prefix_sq_ = nullptr;
+  float* r_row_ = nullptr;
 };
 
 /// Runs the filter for rows [y0, y1) (y0 == y1 allowed): computes T with running sums over the
@@ -99,6 +124,51 @@ void kalman_local_mean(AnyConstView in, FrameView<float> out, int radius, int y0
 /// Scalar reference of kalman_local_mean (the running sums of kalman_band_scalar).
 void kalman_local_mean_scalar(AnyConstView in, FrameView<float> out, int radius, int y0, int y1,
                               KalmanWorkspace& ws) noexcept;
+
+/// Constants of the staged kernel (kalman-dg, kalman-robust): the paper's update plus stages.
+struct StagedConsts {
+  float alpha, beta;  ///< Φ diagonal
+  float r;            ///< base observation noise variance R
+  float q_a, q_b;     ///< process noise Q diagonal
+  bool revert = true;       ///< gain reverts to 1: A ← αA + (1 − α) + K_A e
+  float gate = 0;           ///< update gate g; ≤ 0: every pixel updates
+  bool gate_on_mean = true; ///< the gate watches T (threshold g/√(window pixels)) or Y (g)
+  bool predict = false;     ///< gated pixels run the prediction (else frozen)
+  float edge = 0;           ///< edge-aware R: R + edge·max(0, var_w(Y) − s2); 0 = off
+  float s2 = 0;
+  float clamp = 0;          ///< innovation limit c: |e| ≤ c·√F; ≤ 0 = none
+  float out_lo = -HUGE_VALF, out_hi = HUGE_VALF;  ///< output bound
+  const WindowBounds* win = nullptr;
+};
+
+/// Planes of the staged kernel: the state, the gate's references (Y and T at each pixel's last
+/// update) and an optional external irradiance estimate T (null: the local mean of `in`).
+struct StagedPlanes {
+  KalmanPlanes k;
+  float* yref;
+  float* tref;
+  const float* t_ext = nullptr;
+};
+
+/// Per-row sums of the staged kernel (diagnostics and the gate's updated count).
+struct StagedRowSums {
+  double p_a = 0, p_b = 0, k_a = 0, k_b = 0;
+  long updated = 0;
+};
+
+/// The staged kernel for rows [y0, y1): T from running sums over `c.win` (or `s.t_ext`), R
+/// (edge-aware), the gate, the guarded update (kernel::StagedStep), the bounded output. `in`
+/// provides the window sums and Y; when `obs.data` is set (same shape) Y is read from it and
+/// non-finite samples there neither update nor reach the output (their `in` value is used).
+/// SIMD with runtime dispatch; noexcept, no allocation. The workspace needs `squares` when
+/// c.edge > 0.
+void staged_band(AnyConstView in, ConstView<float> obs, FrameView<float> out, const StagedPlanes& s,
+                 const StagedConsts& c, int y0, int y1, KalmanWorkspace& ws,
+                 StagedRowSums* row_sums) noexcept;
+/// Scalar reference of staged_band (bit for bit the same output and state for u8/u16).
+void staged_band_scalar(AnyConstView in, ConstView<float> obs, FrameView<float> out,
+                        const StagedPlanes& s, const StagedConsts& c, int y0, int y1,
+                        KalmanWorkspace& ws, StagedRowSums* row_sums) noexcept;
 
 /// Name of the SIMD target the dispatcher picks on this machine ("AVX3", "AVX2", "SSE4", …).
 std::string kalman_simd_target();

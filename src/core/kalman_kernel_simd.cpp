@@ -15,6 +15,8 @@
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
 #include <hwy/highway.h>
 
+#include "kalman_update-inl.hpp"
+
 HWY_BEFORE_NAMESPACE();
 namespace irnuc::detail {
 namespace HWY_NAMESPACE {
@@ -30,6 +32,11 @@ void KalmanBandSimd(AnyConstView in, FrameView<float> out, const KalmanPlanes& s
 void LocalMeanSimd(AnyConstView in, FrameView<float> out, int radius, int y0, int y1,
                    KalmanWorkspace& ws) {
   kalman_local_mean_scalar(in, out, radius, y0, y1, ws);
+}
+void StagedBandSimd(AnyConstView in, ConstView<float> obs, FrameView<float> out,
+                    const StagedPlanes& s, const StagedConsts& c, int y0, int y1,
+                    KalmanWorkspace& ws, StagedRowSums* row_sums) {
+  staged_band_scalar(in, obs, out, s, c, y0, y1, ws, row_sums);
 }
 #else
 
@@ -223,12 +230,12 @@ template <class DF, class In> HWY_INLINE hn::Vec<DF> LoadPixels(DF df, const In*
 }
 
 template <class DF> struct UpdateConsts {
-  hn::Vec<DF> alpha, beta, rr, a2, b2, ab, qa, qb, one, zero, min_gain;
+  kernel::StepConsts<hn::Vec<DF>> step;
+  hn::Vec<DF> rr;
   UpdateConsts(DF df, const KalmanConsts& c)
-      : alpha(hn::Set(df, c.alpha)), beta(hn::Set(df, c.beta)), rr(hn::Set(df, c.r)),
-        a2(hn::Set(df, c.alpha * c.alpha)), b2(hn::Set(df, c.beta * c.beta)),
-        ab(hn::Set(df, c.alpha * c.beta)), qa(hn::Set(df, c.q_a)), qb(hn::Set(df, c.q_b)),
-        one(hn::Set(df, 1.0f)), zero(hn::Zero(df)), min_gain(hn::Set(df, kMinGain)) {}
+      : step(kernel::MakeStepConsts<hn::Vec<DF>>([df](float v) { return hn::Set(df, v); }, c.alpha,
+                                                 c.beta, c.q_a, c.q_b, false)),
+        rr(hn::Set(df, c.r)) {}
 };
 
 template <class DF> struct RowAcc {
@@ -243,28 +250,18 @@ HWY_INLINE void Update(DF df, hn::Vec<DF> yv, hn::Vec<DF> t, float* HWY_RESTRICT
                        float* HWY_RESTRICT B, float* HWY_RESTRICT Paa, float* HWY_RESTRICT Pab,
                        float* HWY_RESTRICT Pbb, float* HWY_RESTRICT out, const UpdateConsts<DF>& k,
                        hn::Mask<DF> valid, RowAcc<DF>& acc) {
-  using hn::Add, hn::Sub, hn::Mul, hn::Div, hn::Max;
-  const auto paa = hn::LoadU(df, Paa), pab = hn::LoadU(df, Pab), pbb = hn::LoadU(df, Pbb);
-  const auto a = hn::LoadU(df, A), b = hn::LoadU(df, B);
-  const auto u = Add(Mul(paa, t), pab);
-  const auto v = Add(Mul(pab, t), pbb);
-  const auto f = Max(Add(Add(Mul(t, u), v), k.rr), k.rr);
-  const auto inv_f = Div(k.one, f);
-  const auto e = Sub(yv, Add(Mul(a, t), b));
-  const auto ka = Mul(Mul(k.alpha, u), inv_f);
-  const auto kb = Mul(Mul(k.beta, v), inv_f);
-  const auto an = Add(Mul(k.alpha, a), Mul(ka, e));
-  const auto bn = Add(Mul(k.beta, b), Mul(kb, e));
-  const auto det = Max(Sub(Mul(paa, pbb), Mul(pab, pab)), k.zero);
-  const auto npaa = Add(Mul(k.a2, Mul(Add(det, Mul(k.rr, paa)), inv_f)), k.qa);
-  const auto npab = Mul(k.ab, Mul(Sub(Mul(k.rr, pab), Mul(t, det)), inv_f));
-  const auto npbb = Add(Mul(k.b2, Mul(Add(Mul(Mul(t, t), det), Mul(k.rr, pbb)), inv_f)), k.qb);
-  hn::StoreU(npaa, df, Paa);
-  hn::StoreU(npab, df, Pab);
-  hn::StoreU(npbb, df, Pbb);
-  hn::StoreU(an, df, A);
-  hn::StoreU(bn, df, B);
-  hn::StoreU(Div(Sub(yv, bn), Max(an, k.min_gain)), df, out);
+  using hn::Add;
+  kernel::StepState<hn::Vec<DF>> st{hn::LoadU(df, A), hn::LoadU(df, B), hn::LoadU(df, Paa),
+                                    hn::LoadU(df, Pab), hn::LoadU(df, Pbb)};
+  hn::Vec<DF> ka, kb;
+  kernel::KalmanStep<false, false>(yv, t, k.rr, k.rr, k.step, st, ka, kb);
+  const auto npaa = st.paa, npbb = st.pbb;
+  hn::StoreU(st.paa, df, Paa);
+  hn::StoreU(st.pab, df, Pab);
+  hn::StoreU(st.pbb, df, Pbb);
+  hn::StoreU(st.a, df, A);
+  hn::StoreU(st.b, df, B);
+  hn::StoreU(kernel::CorrectedOut(yv, st, k.step), df, out);
   if constexpr (kMasked) {
     acc.p_a = Add(acc.p_a, hn::IfThenElseZero(valid, npaa));
     acc.p_b = Add(acc.p_b, hn::IfThenElseZero(valid, npbb));
@@ -419,6 +416,316 @@ void LocalMeanSimd(AnyConstView in, FrameView<float> out, int radius, int y0, in
   c.radius = radius;
   Dispatch<true>(in, out, nullptr, c, y0, y1, ws, nullptr);
 }
+// ---- The staged kernel (kalman-dg, kalman-robust) ----
+
+// Adds (or subtracts) rows [from, to] of the input to the column sums, optionally squared into
+// double sums (the edge-aware stage's window variance; exact for integer samples).
+template <class DA, class In>
+HWY_INLINE void AddRows(DA da, ConstView<In> in, int from, int to, bool sub,
+                        hn::TFromD<DA>* HWY_RESTRICT col) {
+  using TA = hn::TFromD<DA>;
+  const hn::Rebind<In, DA> din;
+  const int n = static_cast<int>(hn::Lanes(da)), w = in.width;
+  for (int yy = from; yy <= to; ++yy) {
+    const In* HWY_RESTRICT row = in.row(yy);
+    int x = 0;
+    for (; x + n <= w; x += n) {
+      const auto c = hn::LoadU(da, col + x), v = hn::PromoteTo(da, hn::LoadU(din, row + x));
+      hn::StoreU(sub ? hn::Sub(c, v) : hn::Add(c, v), da, col + x);
+    }
+    for (; x < w; ++x) col[x] = sub ? col[x] - static_cast<TA>(row[x]) : col[x] + static_cast<TA>(row[x]);
+  }
+}
+
+template <class In>
+HWY_INLINE void AddSquares(ConstView<In> in, int from, int to, bool sub, double* HWY_RESTRICT col) {
+  const int w = in.width;
+  for (int yy = from; yy <= to; ++yy) {
+    const In* HWY_RESTRICT row = in.row(yy);
+    if (sub) {
+      for (int x = 0; x < w; ++x) {
+        const double v = static_cast<double>(row[x]);
+        col[x] -= v * v;
+      }
+    } else {
+      for (int x = 0; x < w; ++x) {
+        const double v = static_cast<double>(row[x]);
+        col[x] += v * v;
+      }
+    }
+  }
+}
+
+// Moves the column sums to the window of row y (WindowBounds: several rows may enter or leave
+// near the border) and rebuilds the padded prefix, as AdvanceRow does for the clipped window.
+template <class DA, class In>
+HWY_INLINE void AdvanceWindow(DA da, ConstView<In> in, const WindowBounds& win, int y, int y0,
+                              hn::TFromD<DA>* col, hn::TFromD<DA>* prefix,
+                              const PrefixTables<DA>& tab) {
+  const int w = in.width, r = win.radius;
+  hn::TFromD<DA>* pre = prefix + r + 1;
+  if (y == y0) {
+    std::fill(col, col + w, hn::TFromD<DA>{0});
+    AddRows(da, in, win.ylo[y0], win.yhi[y0], false, col);
+    ColumnsAndPrefix<false, false>(da, static_cast<const In*>(nullptr), static_cast<const In*>(nullptr), col, pre, w, tab);
+  } else {
+    const int add_to = win.yhi[y], sub_to = win.ylo[y] - 1;
+    const bool add = add_to > win.yhi[y - 1], sub = sub_to >= win.ylo[y - 1];
+    if (add) AddRows(da, in, win.yhi[y - 1] + 1, add_to - 1, false, col);
+    if (sub) AddRows(da, in, win.ylo[y - 1], sub_to - 1, true, col);
+    const In* ar = add ? in.row(add_to) : nullptr;
+    const In* sr = sub ? in.row(sub_to) : nullptr;
+    if (add && sub) ColumnsAndPrefix<true, true>(da, ar, sr, col, pre, w, tab);
+    else if (add) ColumnsAndPrefix<true, false>(da, ar, sr, col, pre, w, tab);
+    else if (sub) ColumnsAndPrefix<false, true>(da, ar, sr, col, pre, w, tab);
+    else ColumnsAndPrefix<false, false>(da, ar, sr, col, pre, w, tab);
+  }
+}
+
+// Window sum at column x from the padded prefix (prefix[j + r] = Σ col[0 .. j−1]).
+template <class TP>
+HWY_INLINE double WindowSum(const TP* prefix, int lo, int hi, int r) {
+  if constexpr (std::is_same_v<TP, double>) return prefix[hi + 1 + r] - prefix[lo + r];
+  else return static_cast<std::int32_t>(prefix[hi + 1 + r] - prefix[lo + r]);
+}
+
+// T = float(sum / count) of every column of row y, and with `edge` R_eff from the window
+// variance. Interior columns (the full 2r+1 window) read the prefix contiguously.
+template <class TP>
+HWY_INLINE void MeanAndNoiseRow(const TP* HWY_RESTRICT prefix, const double* HWY_RESTRICT pre2,
+                                const WindowBounds& win, int y, int w, bool edge, bool mean,
+                                const StagedConsts& c, float* HWY_RESTRICT t_row,
+                                float* HWY_RESTRICT r_row) {
+  const int r = win.radius;
+  const double rows = win.yhi[y] - win.ylo[y] + 1;
+  const int xi0 = std::min(r, w), xi1 = std::max(xi0, w - r);  // interior [xi0, xi1)
+  auto one = [&](int x, int lo, int hi, double cnt) {
+    const double sum = WindowSum(prefix, lo, hi, r);
+    if (mean) t_row[x] = static_cast<float>(sum / cnt);
+    if (edge) {
+      const double mt = sum / cnt;
+      const double var = (pre2[hi + 1 + r] - pre2[lo + r]) / cnt - mt * mt;
+      const double excess = var - static_cast<double>(c.s2);
+      r_row[x] = excess > 0 ? static_cast<float>(c.r + c.edge * excess) : c.r;
+    }
+  };
+  for (int x = 0; x < xi0; ++x) one(x, win.xlo[x], win.xhi[x], win.cols[x] * rows);
+  const double cnt_i = (2.0 * r + 1) * rows;
+  if (mean && !edge) {
+    for (int x = xi0; x < xi1; ++x) {
+      double sum;
+      if constexpr (std::is_same_v<TP, double>) sum = prefix[x + 2 * r + 1] - prefix[x];
+      else sum = static_cast<std::int32_t>(prefix[x + 2 * r + 1] - prefix[x]);
+      t_row[x] = static_cast<float>(sum / cnt_i);
+    }
+  } else {
+    for (int x = xi0; x < xi1; ++x) one(x, x - r, x + r, cnt_i);
+  }
+  for (int x = xi1; x < w; ++x) one(x, win.xlo[x], win.xhi[x], win.cols[x] * rows);
+}
+
+template <class DF> struct StagedVecConsts {
+  kernel::StepConsts<hn::Vec<DF>> step;
+  hn::Vec<DF> rr, g, climit, lo, hi;
+  hn::Mask<DF> predict, gate_off;
+  bool on_mean;
+};
+
+template <class DF> struct StagedAcc {
+  hn::Vec<DF> p_a, p_b, k_a, k_b;
+  std::size_t updated = 0;
+  explicit StagedAcc(DF df) : p_a(hn::Zero(df)), p_b(p_a), k_a(p_a), k_b(p_a) {}
+};
+
+template <bool kMasked, class DF>
+HWY_INLINE void StagedVec(DF df, hn::Vec<DF> yv, hn::Mask<DF> valid, hn::Vec<DF> t,
+                          hn::Vec<DF> r, hn::Vec<DF> thr_scale, float* HWY_RESTRICT A,
+                          float* HWY_RESTRICT B, float* HWY_RESTRICT Paa, float* HWY_RESTRICT Pab,
+                          float* HWY_RESTRICT Pbb, float* HWY_RESTRICT Yr, float* HWY_RESTRICT Tr,
+                          float* HWY_RESTRICT out, const StagedVecConsts<DF>& k,
+                          hn::Mask<DF> lanes, StagedAcc<DF>& acc) {
+  const auto yr = hn::LoadU(df, Yr), tr = hn::LoadU(df, Tr);
+  const auto watched = k.on_mean ? t : yv;
+  const auto ref = k.on_mean ? tr : yr;
+  const auto thr = k.on_mean ? hn::Mul(k.g, thr_scale) : k.g;
+  auto open = hn::Or(hn::Gt(hn::Abs(hn::Sub(watched, ref)), thr), k.gate_off);
+  open = hn::And(open, valid);
+  kernel::StepState<hn::Vec<DF>> st{hn::LoadU(df, A), hn::LoadU(df, B), hn::LoadU(df, Paa),
+                                    hn::LoadU(df, Pab), hn::LoadU(df, Pbb)};
+  hn::Vec<DF> ka, kb;
+  kernel::StagedStep(yv, t, r, k.climit, open, k.predict, k.step, st, ka, kb);
+  hn::StoreU(st.a, df, A);
+  hn::StoreU(st.b, df, B);
+  hn::StoreU(st.paa, df, Paa);
+  hn::StoreU(st.pab, df, Pab);
+  hn::StoreU(st.pbb, df, Pbb);
+  hn::StoreU(hn::IfThenElse(open, yv, yr), df, Yr);
+  hn::StoreU(hn::IfThenElse(open, t, tr), df, Tr);
+  hn::StoreU(hn::Min(hn::Max(kernel::CorrectedOut(yv, st, k.step), k.lo), k.hi), df, out);
+  if constexpr (kMasked) {
+    open = hn::And(open, lanes);
+    acc.p_a = hn::Add(acc.p_a, hn::IfThenElseZero(lanes, st.paa));
+    acc.p_b = hn::Add(acc.p_b, hn::IfThenElseZero(lanes, st.pbb));
+    acc.k_a = hn::Add(acc.k_a, hn::IfThenElseZero(lanes, ka));
+    acc.k_b = hn::Add(acc.k_b, hn::IfThenElseZero(lanes, kb));
+  } else {
+    (void)lanes;
+    acc.p_a = hn::Add(acc.p_a, st.paa);
+    acc.p_b = hn::Add(acc.p_b, st.pbb);
+    acc.k_a = hn::Add(acc.k_a, ka);
+    acc.k_b = hn::Add(acc.k_b, kb);
+  }
+  acc.updated += hn::CountTrue(df, open);
+}
+
+template <class DF, class In>
+HWY_INLINE void StagedRow(DF df, const In* HWY_RESTRICT yrow, const float* HWY_RESTRICT obs,
+                          float* HWY_RESTRICT orow, const StagedPlanes& s, std::size_t base,
+                          const float* HWY_RESTRICT t_row, const float* HWY_RESTRICT r_row,
+                          const float* HWY_RESTRICT ix, float giy, int w,
+                          const StagedVecConsts<DF>& k, StagedRowSums& rs) {
+  const int n = static_cast<int>(hn::Lanes(df));
+  float* A = s.k.a + base;
+  float* B = s.k.b + base;
+  float* Paa = s.k.paa + base;
+  float* Pab = s.k.pab + base;
+  float* Pbb = s.k.pbb + base;
+  float* Yr = s.yref + base;
+  float* Tr = s.tref + base;
+  StagedAcc<DF> acc(df);
+  const auto giyv = hn::Set(df, giy);
+  const auto all = hn::FirstN(df, static_cast<std::size_t>(n));
+  auto obs_y = [&](const float* o, hn::Vec<DF>& yv, hn::Mask<DF>& valid) {
+    const auto yo = hn::LoadU(df, o);
+    valid = hn::IsFinite(yo);
+    yv = hn::IfThenElse(valid, yo, yv);
+  };
+  int x = 0;
+  for (; x + n <= w; x += n) {
+    auto yv = LoadPixels(df, yrow + x);
+    auto valid = all;
+    if (obs) obs_y(obs + x, yv, valid);
+    const auto r = r_row ? hn::LoadU(df, r_row + x) : k.rr;
+    StagedVec<false>(df, yv, valid, hn::LoadU(df, t_row + x), r,
+                     hn::Mul(hn::LoadU(df, ix + x), giyv), A + x, B + x, Paa + x, Pab + x,
+                     Pbb + x, Yr + x, Tr + x, orow + x, k, all, acc);
+  }
+  if (x < w) {
+    constexpr std::size_t kMax = HWY_MAX_BYTES / sizeof(float);
+    const std::size_t len = static_cast<std::size_t>(w - x);
+    HWY_ALIGN In yb[kMax] = {};
+    HWY_ALIGN float ob[kMax] = {}, tb[kMax] = {}, rb[kMax], ixb[kMax] = {}, outb[kMax];
+    HWY_ALIGN float ab[kMax], bb[kMax] = {}, paab[kMax], pabb[kMax] = {}, pbbb[kMax];
+    HWY_ALIGN float yrb[kMax] = {}, trb[kMax] = {};
+    std::fill(ab, ab + kMax, 1.0f);
+    std::fill(paab, paab + kMax, 1.0f);
+    std::fill(pbbb, pbbb + kMax, 1.0f);
+    std::fill(rb, rb + kMax, 1.0f);
+    std::copy_n(yrow + x, len, yb);
+    if (obs) std::copy_n(obs + x, len, ob);
+    std::copy_n(t_row + x, len, tb);
+    if (r_row) std::copy_n(r_row + x, len, rb);
+    std::copy_n(ix + x, len, ixb);
+    std::copy_n(A + x, len, ab);
+    std::copy_n(B + x, len, bb);
+    std::copy_n(Paa + x, len, paab);
+    std::copy_n(Pab + x, len, pabb);
+    std::copy_n(Pbb + x, len, pbbb);
+    std::copy_n(Yr + x, len, yrb);
+    std::copy_n(Tr + x, len, trb);
+    auto yv = LoadPixels(df, yb);
+    auto valid = all;
+    if (obs) obs_y(ob, yv, valid);
+    const auto r = r_row ? hn::Load(df, rb) : k.rr;
+    StagedVec<true>(df, yv, valid, hn::Load(df, tb), r, hn::Mul(hn::Load(df, ixb), giyv), ab, bb,
+                    paab, pabb, pbbb, yrb, trb, outb, k, hn::FirstN(df, len), acc);
+    std::copy_n(ab, len, A + x);
+    std::copy_n(bb, len, B + x);
+    std::copy_n(paab, len, Paa + x);
+    std::copy_n(pabb, len, Pab + x);
+    std::copy_n(pbbb, len, Pbb + x);
+    std::copy_n(yrb, len, Yr + x);
+    std::copy_n(trb, len, Tr + x);
+    std::copy_n(outb, len, orow + x);
+  }
+  rs.p_a = hn::GetLane(hn::SumOfLanes(df, acc.p_a));
+  rs.p_b = hn::GetLane(hn::SumOfLanes(df, acc.p_b));
+  rs.k_a = hn::GetLane(hn::SumOfLanes(df, acc.k_a));
+  rs.k_b = hn::GetLane(hn::SumOfLanes(df, acc.k_b));
+  rs.updated = static_cast<long>(acc.updated);
+}
+
+template <class In>
+void StagedBandT(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
+                 const StagedPlanes& s, const StagedConsts& c, int y0, int y1,
+                 KalmanWorkspace& ws, StagedRowSums* row_sums) noexcept {
+  if (y0 >= y1) return;
+  using TA = typename AccOf<In>::type;
+  using DF = hn::ScalableTag<float>;
+  using DA = std::conditional_t<std::is_same_v<TA, double>, hn::Repartition<double, DF>,
+                                hn::RebindToUnsigned<DF>>;
+  const DF df;
+  const DA da;
+  const PrefixTables<DA> tab(da);
+  const WindowBounds& win = *c.win;
+  const int w = in.width, r = win.radius;
+  TA* col;
+  TA* prefix;
+  if constexpr (std::is_same_v<TA, double>) {
+    col = ws.colsum_d();
+    prefix = ws.prefix_d();
+  } else {
+    col = reinterpret_cast<std::uint32_t*>(ws.colsum_i());
+    prefix = ws.prefix_i();
+  }
+  const bool edge = c.edge > 0, ext = s.t_ext != nullptr, sums = !ext || edge;
+  double* col2 = ws.colsum_sq();
+  double* pre2 = ws.prefix_sq();
+  std::fill(prefix, prefix + r + 1, TA{0});
+  if (edge) std::fill(pre2, pre2 + r + 1, 0.0);
+  StagedVecConsts<DF> k{
+      kernel::MakeStepConsts<hn::Vec<DF>>([df](float v) { return hn::Set(df, v); }, c.alpha,
+                                          c.beta, c.q_a, c.q_b, c.revert),
+      hn::Set(df, c.r), hn::Set(df, c.gate), hn::Set(df, c.clamp > 0 ? c.clamp : HUGE_VALF),
+      hn::Set(df, c.out_lo), hn::Set(df, c.out_hi),
+      hn::FirstN(df, c.predict ? hn::Lanes(df) : 0), hn::FirstN(df, c.gate > 0 ? 0 : hn::Lanes(df)),
+      c.gate_on_mean};
+  for (int y = y0; y < y1; ++y) {
+    const std::size_t base = static_cast<std::size_t>(y) * w;
+    if (sums) {
+      AdvanceWindow(da, in, win, y, y0, col, prefix, tab);
+      if (edge) {
+        if (y == y0) {
+          std::fill(col2, col2 + w, 0.0);
+          AddSquares(in, win.ylo[y0], win.yhi[y0], false, col2);
+        } else {
+          AddSquares(in, win.yhi[y - 1] + 1, win.yhi[y], false, col2);
+          AddSquares(in, win.ylo[y - 1], win.ylo[y] - 1, true, col2);
+        }
+        double run = 0;
+        for (int x = 0; x < w; ++x) {
+          run += col2[x];
+          pre2[x + r + 1] = run;
+        }
+      }
+      MeanAndNoiseRow(prefix, pre2, win, y, w, edge, !ext, c, ws.t_row(), ws.r_row());
+    }
+    if (ext) std::copy_n(s.t_ext + base, w, ws.t_row());
+    StagedRow(df, in.row(y), obs.data ? obs.row(y) : nullptr, out.row(y), s, base, ws.t_row(),
+              edge ? ws.r_row() : nullptr, win.inv_sqrt_w.data(), win.inv_sqrt_h[y], w, k,
+              row_sums[y]);
+  }
+}
+
+void StagedBandSimd(AnyConstView in, ConstView<float> obs, FrameView<float> out,
+                    const StagedPlanes& s, const StagedConsts& c, int y0, int y1,
+                    KalmanWorkspace& ws, StagedRowSums* row_sums) {
+  switch (in.type) {
+    case PixelType::u8: StagedBandT(in.as<std::uint8_t>(), obs, out, s, c, y0, y1, ws, row_sums); break;
+    case PixelType::u16: StagedBandT(in.as<std::uint16_t>(), obs, out, s, c, y0, y1, ws, row_sums); break;
+    case PixelType::f32: StagedBandT(in.as<float>(), obs, out, s, c, y0, y1, ws, row_sums); break;
+  }
+}
 #endif  // HWY_TARGET == HWY_SCALAR
 
 const char* TargetNameSimd() { return hwy::TargetName(HWY_TARGET); }
@@ -432,6 +739,7 @@ namespace irnuc::detail {
 
 HWY_EXPORT(KalmanBandSimd);
 HWY_EXPORT(LocalMeanSimd);
+HWY_EXPORT(StagedBandSimd);
 HWY_EXPORT(TargetNameSimd);
 
 void kalman_band(AnyConstView in, FrameView<float> out, const KalmanPlanes& s,
@@ -443,6 +751,12 @@ void kalman_band(AnyConstView in, FrameView<float> out, const KalmanPlanes& s,
 void kalman_local_mean(AnyConstView in, FrameView<float> out, int radius, int y0, int y1,
                        KalmanWorkspace& ws) noexcept {
   HWY_DYNAMIC_DISPATCH(LocalMeanSimd)(in, out, radius, y0, y1, ws);
+}
+
+void staged_band(AnyConstView in, ConstView<float> obs, FrameView<float> out,
+                 const StagedPlanes& s, const StagedConsts& c, int y0, int y1, KalmanWorkspace& ws,
+                 StagedRowSums* row_sums) noexcept {
+  HWY_DYNAMIC_DISPATCH(StagedBandSimd)(in, obs, out, s, c, y0, y1, ws, row_sums);
 }
 
 std::string kalman_simd_target() { return HWY_DYNAMIC_DISPATCH(TargetNameSimd)(); }
