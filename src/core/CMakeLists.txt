@@ -5,6 +5,7 @@ add_library(irnuc_core
   registry.cpp
   kalman.cpp
   kalman_kernel.cpp
+  kalman_staged.cpp
   kalman_dg.cpp
   two_point.cpp
   rivals.cpp

@@ -1,16 +1,17 @@
 // The `kalman-dg` method: the paper's filter plus a temporal gate against ghosting, a gain that
-// reverts to 1, edge-aware R, a border-symmetric local mean (all O(W·H) via integral images) and
-// a motion-gated column/row destriping stage on the output.
+// reverts to 1, edge-aware R, a border-symmetric local mean (the staged kernel, SIMD and
+// threaded) and a motion-gated column/row destriping stage on the output.
 #include "irnuc/kalman_dg.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <tuple>
 
+#include "irnuc/boxmean.hpp"
 #include "irnuc/error.hpp"
 #include "irnuc/kalman.hpp"
 #include "kalman_kernel.hpp"
+#include "kalman_staged.hpp"
 #include "kalman_params_common.hpp"
 
 namespace irnuc {
@@ -95,68 +96,31 @@ void KalmanDgParams::validate() const { resolve_params("kalman-dg", specs(), to_
 
 struct KalmanDgCorrector::Impl {
   Frame<float> a, b, paa, pab, pbb, yref, tref;  // yref/tref: Y and T at the last update
-  Frame<float> y;    // the current frame as float (non-finite samples replaced)
+  Frame<float> y;    // f32 input with non-finite samples replaced; frame 1 as float
   Frame<float> tmp;  // scratch for the medians of the first two frames
-  std::vector<double> si, sq;  // integral images of Y and Y², (W+1)×(H+1)
-  std::vector<int> x0, x1, y0, y1;      // window bounds per column / row (kalman-dg windows)
-  std::vector<float> ix, iy;            // 1/sqrt(window width), 1/sqrt(window height)
-  std::vector<int> cx0, cx1, cy0, cy1;  // the paper's clipped bounds, for the auto rules
-  float alpha = 0, beta = 0, r = 0, qa = 0, qb = 0, gate = 0, edge = 0, s2 = 0;
-  // Destriping stage: column/row offsets S, this frame's line means, a prefix-sum scratch.
-  std::vector<double> scol, srow, mcol, mrow, pre;
+  detail::WindowBounds win;  // kalman-dg's border-symmetric window
+  std::unique_ptr<detail::StagedRunner> runner;
+  std::unique_ptr<detail::Destriper> destriper;
+  detail::StagedConsts consts{};
   bool initialised = false;
-  std::size_t probe = static_cast<std::size_t>(-1);
+  int probe_x = -1, probe_y = -1;
 };
 
 namespace {
 
-// Window bounds [lo, hi] for every position of a line of n pixels: symmetric around the pixel
-// while it is at least `keep` from the border, so a linear scene gradient leaves T unbiased.
-void window_bounds(int n, int r, int keep, std::vector<int>& lo, std::vector<int>& hi) {
-  lo.resize(static_cast<std::size_t>(n));
-  hi.resize(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) {
-    const int d = std::min(i, n - 1 - i);
-    const int h = std::min(r, std::max(d, keep));
-    lo[static_cast<std::size_t>(i)] = std::max(0, i - h);
-    hi[static_cast<std::size_t>(i)] = std::min(n - 1, i + h);
-  }
-}
-
 template <class T>
-void load_t(ConstView<T> in, float* y, const float* yref, int w, int h) noexcept {
-  for (int yy = 0; yy < h; ++yy) {
+void load_t(ConstView<T> in, float* y, const float* yref, int w, int y0, int y1) noexcept {
+  for (int yy = y0; yy < y1; ++yy) {
     const T* row = in.row(yy);
     float* o = y + static_cast<std::size_t>(yy) * w;
     const float* ref = yref + static_cast<std::size_t>(yy) * w;
     for (int x = 0; x < w; ++x) {
       const float v = static_cast<float>(row[x]);
-      // A NaN/Inf sample (f32 input) would poison every window sum through the integral image:
-      // the pixel's last accepted value stands in for it.
+      // A NaN/Inf sample (f32 input) would poison every window sum: the pixel's last accepted
+      // value stands in for it.
       o[x] = std::isfinite(v) ? v : ref[x];
     }
   }
-}
-
-// One destriping step on a line profile: S ← S + rate·HP(M − S), HP(v)_i = v_i − mean of v over
-// [i−4, i+4] clipped to the line (the column-noise metric's detrending), then S is made zero-mean
-// so the stage never shifts the global level. pre has n + 1 entries.
-void destripe_step(std::vector<double>& s, std::vector<double>& mv, std::vector<double>& pre,
-                   double rate) noexcept {
-  const int n = static_cast<int>(s.size());
-  pre[0] = 0;
-  for (int i = 0; i < n; ++i) {
-    mv[i] -= s[i];
-    pre[i + 1] = pre[i] + mv[i];
-  }
-  double mean = 0;
-  for (int i = 0; i < n; ++i) {
-    const int lo = std::max(0, i - 4), hi = std::min(n - 1, i + 4);
-    s[i] += rate * (mv[i] - (pre[hi + 1] - pre[lo]) / (hi - lo + 1));
-    mean += s[i];
-  }
-  mean /= n;
-  for (int i = 0; i < n; ++i) s[i] -= mean;
 }
 
 // Median of v[0..n) (reorders v). n > 0.
@@ -174,28 +138,17 @@ KalmanDgCorrector::KalmanDgCorrector(int width, int height, const KalmanDgParams
   auto& m = *impl_;
   for (Frame<float>* f : {&m.a, &m.b, &m.paa, &m.pab, &m.pbb, &m.yref, &m.tref, &m.y, &m.tmp})
     *f = Frame<float>(width, height);
-  const std::size_t n1 = static_cast<std::size_t>(width + 1) * (height + 1);
-  m.si.assign(n1, 0.0);
-  if (p_.edge_weight > 0) m.sq.assign(n1, 0.0);
   const int r = p_.mask / 2;
-  window_bounds(width, r, p_.border_radius, m.x0, m.x1);
-  window_bounds(height, r, p_.border_radius, m.y0, m.y1);
-  for (auto [lo, hi, inv] : {std::tuple{&m.x0, &m.x1, &m.ix}, std::tuple{&m.y0, &m.y1, &m.iy}})
-    for (std::size_t i = 0; i < lo->size(); ++i)
-      inv->push_back(1.0f / std::sqrt(static_cast<float>((*hi)[i] - (*lo)[i] + 1)));
-  m.scol.assign(static_cast<std::size_t>(width), 0.0);
-  m.srow.assign(static_cast<std::size_t>(height), 0.0);
-  m.mcol.assign(static_cast<std::size_t>(width), 0.0);
-  m.mrow.assign(static_cast<std::size_t>(height), 0.0);
-  m.pre.assign(static_cast<std::size_t>(std::max(width, height)) + 1, 0.0);
-  window_bounds(width, r, r, m.cx0, m.cx1);
-  window_bounds(height, r, r, m.cy0, m.cy1);
+  m.win = detail::WindowBounds(width, height, r, p_.border_radius);
+  m.runner = std::make_unique<detail::StagedRunner>(width, height, r, p_.edge_weight > 0, 0);
+  m.destriper = std::make_unique<detail::Destriper>(width, height);
   if (p_.probe_x >= 0 || p_.probe_y >= 0) {
     if (p_.probe_x < 0 || p_.probe_x >= width || p_.probe_y < 0 || p_.probe_y >= height)
       throw InvalidArgument("kalman-dg: probe pixel (" + std::to_string(p_.probe_x) + "," +
                             std::to_string(p_.probe_y) + ") is outside the " +
                             std::to_string(width) + "x" + std::to_string(height) + " frame");
-    m.probe = static_cast<std::size_t>(p_.probe_y) * width + p_.probe_x;
+    m.probe_x = p_.probe_x;
+    m.probe_y = p_.probe_y;
   }
   const double nan = std::numeric_limits<double>::quiet_NaN();
   diag_ = {nan, nan, nan, nan, nan, nan, nan, nan};
@@ -208,53 +161,31 @@ void KalmanDgCorrector::process(AnyConstView in, FrameView<float> out) {
   auto& m = *impl_;
   const int w = width_, h = height_;
   const std::size_t npx = m.a.pixels();
-  switch (in.type) {
-    case PixelType::u8: load_t(in.as<std::uint8_t>(), m.y.data(), m.yref.data(), w, h); break;
-    case PixelType::u16: load_t(in.as<std::uint16_t>(), m.y.data(), m.yref.data(), w, h); break;
-    case PixelType::f32: load_t(in.as<float>(), m.y.data(), m.yref.data(), w, h); break;
-  }
-  // Integral images: any window sum is four look-ups, so T costs O(1) per pixel for any mask
-  // and any (border-dependent) window shape. Sums of u16 samples and squares stay below 2^53,
-  // hence exact in double.
-  const std::size_t w1 = static_cast<std::size_t>(w) + 1;
-  const bool edge = !m.sq.empty();
-  for (int yy = 0; yy < h; ++yy) {
-    const float* row = m.y.data() + static_cast<std::size_t>(yy) * w;
-    const double* up = m.si.data() + static_cast<std::size_t>(yy) * w1;
-    double* cur = m.si.data() + static_cast<std::size_t>(yy + 1) * w1;
-    double acc = 0;
-    for (int x = 0; x < w; ++x) {
-      acc += row[x];
-      cur[x + 1] = up[x + 1] + acc;
-    }
-    if (edge) {
-      const double* up2 = m.sq.data() + static_cast<std::size_t>(yy) * w1;
-      double* cur2 = m.sq.data() + static_cast<std::size_t>(yy + 1) * w1;
-      double acc2 = 0;
-      for (int x = 0; x < w; ++x) {
-        acc2 += static_cast<double>(row[x]) * row[x];
-        cur2[x + 1] = up2[x + 1] + acc2;
+  // The kernel reads the samples directly; f32 input goes through a copy whose non-finite
+  // samples are replaced by the pixel's last accepted value, so one bad sample does not spread
+  // through the window sums.
+  AnyConstView src = in;
+  if (in.type == PixelType::f32 || frames_ == 1) {
+    m.runner->for_bands([&](int y0, int y1) noexcept {
+      switch (in.type) {
+        case PixelType::u8: load_t(in.as<std::uint8_t>(), m.y.data(), m.yref.data(), w, y0, y1); break;
+        case PixelType::u16: load_t(in.as<std::uint16_t>(), m.y.data(), m.yref.data(), w, y0, y1); break;
+        case PixelType::f32: load_t(in.as<float>(), m.y.data(), m.yref.data(), w, y0, y1); break;
       }
-    }
+    });
+    if (in.type == PixelType::f32) src = m.y.view();
   }
-  auto box = [&](const std::vector<double>& s, int xa, int xb, int ya, int yb) noexcept {
-    const double* top = s.data() + static_cast<std::size_t>(ya) * w1;
-    const double* bot = s.data() + static_cast<std::size_t>(yb + 1) * w1;
-    return bot[xb + 1] - bot[xa] - top[xb + 1] + top[xa];
-  };
 
   if (!m.initialised) {
     // The kalman auto rules, on the paper's clipped window: s = 1.4826·MAD(Y − T) of frame 0.
+    box_mean(src, m.tmp.view(), p_.mask / 2);
+    if (in.type != PixelType::f32) to_float(in, m.y.view());
     double tsum = 0;
-    std::size_t i = 0;
-    for (int yy = 0; yy < h; ++yy)
-      for (int x = 0; x < w; ++x, ++i) {
-        const int xa = m.cx0[x], xb = m.cx1[x], ya = m.cy0[yy], yb = m.cy1[yy];
-        const double cnt = static_cast<double>(xb - xa + 1) * (yb - ya + 1);
-        const float t = static_cast<float>(box(m.si, xa, xb, ya, yb) / cnt);
-        m.tmp.data()[i] = m.y.data()[i] - t;
-        tsum += t;
-      }
+    for (std::size_t i = 0; i < npx; ++i) {
+      const float t = m.tmp.data()[i];
+      m.tmp.data()[i] = m.y.data()[i] - t;
+      tsum += t;
+    }
     const double mean_t = tsum / static_cast<double>(npx);
     const float med = median(m.tmp.data(), npx);
     for (std::size_t j = 0; j < npx; ++j) m.tmp.data()[j] = std::fabs(m.tmp.data()[j] - med);
@@ -273,13 +204,18 @@ void KalmanDgCorrector::process(AnyConstView in, FrameView<float> out) {
     std::fill(m.paa.data(), m.paa.data() + npx, static_cast<float>(sa * sa));
     std::fill(m.pab.data(), m.pab.data() + npx, 0.0f);
     std::fill(m.pbb.data(), m.pbb.data() + npx, static_cast<float>(sb * sb));
-    m.alpha = static_cast<float>(p_.alpha);
-    m.beta = static_cast<float>(p_.beta);
-    m.r = static_cast<float>(r);
-    m.qa = static_cast<float>(*p_.q_gain);
-    m.qb = static_cast<float>(*p_.q_bias);
-    m.edge = static_cast<float>(p_.edge_weight);
-    m.s2 = static_cast<float>(s * s);
+    auto& c = m.consts;
+    c.alpha = static_cast<float>(p_.alpha);
+    c.beta = static_cast<float>(p_.beta);
+    c.r = static_cast<float>(r);
+    c.q_a = static_cast<float>(*p_.q_gain);
+    c.q_b = static_cast<float>(*p_.q_bias);
+    c.revert = p_.mean_revert;
+    c.gate_on_mean = p_.gate_on_mean;
+    c.predict = p_.gate_predict;
+    c.edge = static_cast<float>(p_.edge_weight);
+    c.s2 = static_cast<float>(s * s);
+    c.win = &m.win;
     m.initialised = true;
   } else if (frames_ == 1 && !p_.gate) {
     // Temporal noise σ_t from the first frame pair, as 1.4826·MAD/2 of the horizontal
@@ -300,107 +236,66 @@ void KalmanDgCorrector::process(AnyConstView in, FrameView<float> out) {
   }
   // Frame 0 always updates (the gate has no reference yet); frame 1 needs the derived gate.
   const bool gating = frames_ > 0 && p_.gate.value_or(0.0) > 0;
-  const float g = static_cast<float>(p_.gate.value_or(0.0));
-  m.gate = g;
+  m.consts.gate = gating ? static_cast<float>(*p_.gate) : 0.0f;
 
-  const float alpha = m.alpha, beta = m.beta, rr = m.r, qa = m.qa, qb = m.qb;
-  const float a2 = alpha * alpha, b2 = beta * beta, ab = alpha * beta;
-  const float a_off = p_.mean_revert ? 1.0f - alpha : 0.0f;  // A ← αA + (1 − α) reverts to 1
-  const bool predict = p_.gate_predict;
-  const bool on_mean = p_.gate_on_mean;
-  double sp_a = 0, sp_b = 0, sk_a = 0, sk_b = 0;
-  std::size_t updated = 0;
+  // Probe gains need the pre-update state: computed before the kernel runs, directly from the
+  // probe's window (O(mask²)).
   double probe_ka = 0, probe_kb = 0;
-  for (int yy = 0; yy < h; ++yy) {
-    const std::size_t base = static_cast<std::size_t>(yy) * w;
-    const float* Y = m.y.data() + base;
-    float* Yr = m.yref.data() + base;
-    float* Tr = m.tref.data() + base;
-    float* A = m.a.data() + base;
-    float* B = m.b.data() + base;
-    float* Paa = m.paa.data() + base;
-    float* Pab = m.pab.data() + base;
-    float* Pbb = m.pbb.data() + base;
-    float* orow = out.row(yy);
-    const int ya = m.y0[yy], yb = m.y1[yy];
-    const float giy = m.iy[yy];
-    double rp_a = 0, rp_b = 0, rk_a = 0, rk_b = 0;
-    for (int x = 0; x < w; ++x) {
-      const float yv = Y[x];
-      const int xa = m.x0[x], xb = m.x1[x];
-      const double cnt = static_cast<double>(xb - xa + 1) * (yb - ya + 1);
-      const double sum = box(m.si, xa, xb, ya, yb);
-      const float t = static_cast<float>(sum / cnt);
-      // On T the gate is scaled to T's own noise, σ/√(window pixels), so clipped border windows
-      // (fewer pixels, noisier T) are not opened by noise more often than interior ones.
-      const bool open =
-          !gating || (on_mean ? std::fabs(t - Tr[x]) > g * m.ix[x] * giy : std::fabs(yv - Yr[x]) > g);
-      if (open) {
-        float r = rr;
-        if (edge) {
-          // Scene structure inside the window is error of T as an irradiance estimate: it
-          // enters as observation noise on top of the nonuniformity's own spread s².
-          const double mt = sum / cnt;
-          const double var = box(m.sq, xa, xb, ya, yb) / cnt - mt * mt;
-          const double excess = var - static_cast<double>(m.s2);
-          if (excess > 0) r = static_cast<float>(rr + m.edge * excess);
+  if (m.probe_x >= 0) {
+    const int px = m.probe_x, py = m.probe_y;
+    const int xa = m.win.xlo[px], xb = m.win.xhi[px], ya = m.win.ylo[py], yb = m.win.yhi[py];
+    double sum = 0, sq = 0;
+    for (int yy = ya; yy <= yb; ++yy)
+      for (int xx = xa; xx <= xb; ++xx) {
+        double v = 0;
+        switch (src.type) {
+          case PixelType::u8: v = src.as<std::uint8_t>()(xx, yy); break;
+          case PixelType::u16: v = src.as<std::uint16_t>()(xx, yy); break;
+          case PixelType::f32: v = src.as<float>()(xx, yy); break;
         }
-        const float paa = Paa[x], pab = Pab[x], pbb = Pbb[x];
-        const float u = paa * t + pab;
-        const float v = pab * t + pbb;
-        const float f = std::max(t * u + v + r, r);
-        const float inv_f = 1.0f / f;
-        const float e = yv - (A[x] * t + B[x]);
-        const float ka = alpha * u * inv_f;
-        const float kb = beta * v * inv_f;
-        const float an = alpha * A[x] + a_off + ka * e;
-        const float bn = beta * B[x] + kb * e;
-        // The stable covariance update of the kalman kernel: (R·P + det(P)·n nᵀ)/F, n = [1, −T].
-        const float det = std::max(paa * pbb - pab * pab, 0.0f);
-        Paa[x] = a2 * ((det + r * paa) * inv_f) + qa;
-        Pab[x] = ab * ((r * pab - t * det) * inv_f);
-        Pbb[x] = b2 * ((t * t * det + r * pbb) * inv_f) + qb;
-        // A gain driven through zero by a dead pixel would make the next innovation explode;
-        // the output clamps it anyway, so the state is kept finite and positive too.
-        A[x] = std::isfinite(an) ? std::max(an, detail::kMinGain) : A[x];
-        B[x] = std::isfinite(bn) ? bn : B[x];
-        Yr[x] = yv;
-        Tr[x] = t;
-        rk_a += ka;
-        rk_b += kb;
-        ++updated;
-        if (base + static_cast<std::size_t>(x) == m.probe) {
-          probe_ka = ka;
-          probe_kb = kb;
-        }
-      } else if (predict) {
-        A[x] = alpha * A[x] + a_off;
-        B[x] = beta * B[x];
-        Paa[x] = a2 * Paa[x] + qa;
-        Pab[x] = ab * Pab[x];
-        Pbb[x] = b2 * Pbb[x] + qb;
+        sum += v;
+        sq += v * v;
       }
-      orow[x] = (yv - B[x]) / std::max(A[x], detail::kMinGain);
-      rp_a += Paa[x];
-      rp_b += Pbb[x];
+    const double cnt = static_cast<double>(xb - xa + 1) * (yb - ya + 1);
+    const float t = static_cast<float>(sum / cnt);
+    const std::size_t i = static_cast<std::size_t>(py) * w + px;
+    float yv = 0;
+    switch (src.type) {
+      case PixelType::u8: yv = src.as<std::uint8_t>()(px, py); break;
+      case PixelType::u16: yv = src.as<std::uint16_t>()(px, py); break;
+      case PixelType::f32: yv = src.as<float>()(px, py); break;
     }
-    sp_a += rp_a;
-    sp_b += rp_b;
-    sk_a += rk_a;
-    sk_b += rk_b;
+    const auto& c = m.consts;
+    const float thr = c.gate_on_mean ? c.gate * m.win.inv_sqrt_w[px] * m.win.inv_sqrt_h[py] : c.gate;
+    const float watched = c.gate_on_mean ? t : yv, ref = c.gate_on_mean ? m.tref.data()[i] : m.yref.data()[i];
+    if (c.gate <= 0 || std::fabs(watched - ref) > thr) {
+      double r = c.r;
+      if (c.edge > 0) {
+        const double mt = sum / cnt, excess = sq / cnt - mt * mt - static_cast<double>(c.s2);
+        if (excess > 0) r = static_cast<float>(c.r + c.edge * excess);
+      }
+      const double paa = m.paa.data()[i], pab = m.pab.data()[i], pbb = m.pbb.data()[i];
+      const double u = paa * t + pab, v = pab * t + pbb, f = std::max(t * u + v + r, r);
+      probe_ka = c.alpha * u / f;
+      probe_kb = c.beta * v / f;
+    }
   }
+
+  detail::StagedPlanes planes{{m.a.data(), m.b.data(), m.paa.data(), m.pab.data(), m.pbb.data(), w, h},
+                              m.yref.data(), m.tref.data(), nullptr};
+  const detail::StagedTotals tot = m.runner->run(src, {}, out, planes, m.consts);
   const double n = static_cast<double>(npx);
-  diag_.mean_p_gain = sp_a / n;
-  diag_.mean_p_bias = sp_b / n;
-  diag_.mean_k_gain = sk_a / n;
-  diag_.mean_k_bias = sk_b / n;
-  if (m.probe != static_cast<std::size_t>(-1)) {
-    diag_.probe_p_gain = m.paa.data()[m.probe];
-    diag_.probe_p_bias = m.pbb.data()[m.probe];
+  diag_.mean_p_gain = tot.p_a / n;
+  diag_.mean_p_bias = tot.p_b / n;
+  diag_.mean_k_gain = tot.k_a / n;
+  diag_.mean_k_bias = tot.k_b / n;
+  if (m.probe_x >= 0) {
+    diag_.probe_p_gain = m.paa(m.probe_x, m.probe_y);
+    diag_.probe_p_bias = m.pbb(m.probe_x, m.probe_y);
     diag_.probe_k_gain = probe_ka;
     diag_.probe_k_bias = probe_kb;
   }
-  updated_fraction_ = static_cast<double>(updated) / n;
+  updated_fraction_ = static_cast<double>(tot.updated) / n;
   if (p_.destripe > 0) destripe(out);
   ++frames_;
 }
@@ -409,35 +304,7 @@ void KalmanDgCorrector::destripe(FrameView<float> out) noexcept {
   // The stage learns from frames where the gate let pixels through, i.e. the scene moved: scene
   // columns then pass over different sensor columns and average out of S, while the fixed
   // column pattern does not. Frame 0 (always "updated") teaches nothing.
-  auto& m = *impl_;
-  const int w = width_, h = height_;
-  const bool rows = p_.destripe_rows;
-  const double f = frames_ > 0 ? updated_fraction_ : 0.0;
-  if (f > 0.05) {
-    std::fill(m.mcol.begin(), m.mcol.end(), 0.0);
-    for (int yy = 0; yy < h; ++yy) {
-      const float* o = out.row(yy);
-      double rs = 0;
-      for (int x = 0; x < w; ++x) {
-        const double v = std::isfinite(o[x]) ? static_cast<double>(o[x]) : 0.0;
-        m.mcol[static_cast<std::size_t>(x)] += v;
-        rs += v;
-      }
-      m.mrow[static_cast<std::size_t>(yy)] = rs / w;
-    }
-    for (double& c : m.mcol) c /= h;
-    // A recursive mean whose step is weighted by the motion seen in this frame. Noise alone
-    // opens the gate on a few per cent of the pixels of a still scene (at most 5%, see the
-    // StillSceneStopsLearning test): that share counts as no motion.
-    const double rate = p_.destripe * std::clamp((f - 0.05) / 0.95, 0.0, 1.0);
-    destripe_step(m.scol, m.mcol, m.pre, rate);
-    if (rows) destripe_step(m.srow, m.mrow, m.pre, rate);
-  }
-  for (int yy = 0; yy < h; ++yy) {
-    float* o = out.row(yy);
-    const float sr = rows ? static_cast<float>(m.srow[static_cast<std::size_t>(yy)]) : 0.0f;
-    for (int x = 0; x < w; ++x) o[x] -= static_cast<float>(m.scol[static_cast<std::size_t>(x)]) + sr;
-  }
+  impl_->destriper->apply(out, updated_fraction_, frames_ > 0, p_.destripe, p_.destripe_rows);
 }
 
 CorrectorState KalmanDgCorrector::state() const {

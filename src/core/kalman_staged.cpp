@@ -1,0 +1,108 @@
+// The banded run of the staged Kalman kernel and the destriping post stage.
+#include "kalman_staged.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <thread>
+
+namespace irnuc::detail {
+
+StagedRunner::StagedRunner(int width, int height, int radius, bool squares, int threads)
+    : height_(height) {
+  const int n = threads > 0 ? threads
+                            : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  // As in the kalman corrector: a few bands per thread, none shorter than the window.
+  const int min_rows = std::max(16, 2 * radius + 1);
+  bands_ = n == 1 ? 1 : std::clamp(height / min_rows, std::min(n, height), 4 * n);
+  bands_ = std::max(1, std::min(bands_, height));
+  for (int i = 0; i < n; ++i) ws_.emplace_back(width, radius, squares);
+  rows_.assign(static_cast<std::size_t>(height), {});
+  if (n > 1) pool_ = std::make_unique<ThreadPool>(n);
+}
+
+StagedRunner::~StagedRunner() = default;
+
+StagedTotals StagedRunner::run(AnyConstView in, ConstView<float> obs, FrameView<float> out,
+                               const StagedPlanes& s, const StagedConsts& c) noexcept {
+  StagedRowSums* rs = rows_.data();
+  if (!pool_) {
+    staged_band(in, obs, out, s, c, 0, height_, ws_[0], rs);
+  } else {
+    auto band = [&](int b, int who) noexcept {
+      const int y0 = static_cast<int>(static_cast<long long>(b) * height_ / bands_);
+      const int y1 = static_cast<int>(static_cast<long long>(b + 1) * height_ / bands_);
+      staged_band(in, obs, out, s, c, y0, y1, ws_[static_cast<std::size_t>(who)], rs);
+    };
+    pool_->run(bands_, band);
+  }
+  StagedTotals t;
+  for (int y = 0; y < height_; ++y) {
+    t.p_a += rs[y].p_a;
+    t.p_b += rs[y].p_b;
+    t.k_a += rs[y].k_a;
+    t.k_b += rs[y].k_b;
+    t.updated += rs[y].updated;
+  }
+  return t;
+}
+
+namespace {
+
+// One destriping step on a line profile: S ← S + rate·HP(M − S), HP(v)_i = v_i − mean of v over
+// [i−4, i+4] clipped to the line (the column-noise metric's detrending), then S is made zero-mean
+// so the stage never shifts the global level. pre has n + 1 entries.
+void destripe_step(std::vector<double>& s, std::vector<double>& mv, std::vector<double>& pre,
+                   double rate) noexcept {
+  const int n = static_cast<int>(s.size());
+  pre[0] = 0;
+  for (int i = 0; i < n; ++i) {
+    mv[i] -= s[i];
+    pre[i + 1] = pre[i] + mv[i];
+  }
+  double mean = 0;
+  for (int i = 0; i < n; ++i) {
+    const int lo = std::max(0, i - 4), hi = std::min(n - 1, i + 4);
+    s[i] += rate * (mv[i] - (pre[hi + 1] - pre[lo]) / (hi - lo + 1));
+    mean += s[i];
+  }
+  mean /= n;
+  for (int i = 0; i < n; ++i) s[i] -= mean;
+}
+
+}  // namespace
+
+Destriper::Destriper(int width, int height)
+    : scol_(static_cast<std::size_t>(width), 0.0), srow_(static_cast<std::size_t>(height), 0.0),
+      mcol_(scol_.size(), 0.0), mrow_(srow_.size(), 0.0),
+      pre_(static_cast<std::size_t>(std::max(width, height)) + 1, 0.0) {}
+
+void Destriper::apply(FrameView<float> out, double f, bool learn, double rate, bool rows) noexcept {
+  const int w = out.width, h = out.height;
+  if (learn && f > 0.05) {
+    std::fill(mcol_.begin(), mcol_.end(), 0.0);
+    for (int yy = 0; yy < h; ++yy) {
+      const float* o = out.row(yy);
+      double rs = 0;
+      for (int x = 0; x < w; ++x) {
+        const double v = std::isfinite(o[x]) ? static_cast<double>(o[x]) : 0.0;
+        mcol_[static_cast<std::size_t>(x)] += v;
+        rs += v;
+      }
+      mrow_[static_cast<std::size_t>(yy)] = rs / w;
+    }
+    for (double& c : mcol_) c /= h;
+    // A recursive mean whose step is weighted by the motion seen in this frame. Noise alone
+    // opens the gate on a few per cent of the pixels of a still scene: that share counts as no
+    // motion.
+    const double step = rate * std::clamp((f - 0.05) / 0.95, 0.0, 1.0);
+    destripe_step(scol_, mcol_, pre_, step);
+    if (rows) destripe_step(srow_, mrow_, pre_, step);
+  }
+  for (int yy = 0; yy < h; ++yy) {
+    float* o = out.row(yy);
+    const float sr = rows ? static_cast<float>(srow_[static_cast<std::size_t>(yy)]) : 0.0f;
+    for (int x = 0; x < w; ++x) o[x] -= static_cast<float>(scol_[static_cast<std::size_t>(x)]) + sr;
+  }
+}
+
+}  // namespace irnuc::detail

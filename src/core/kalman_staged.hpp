@@ -1,0 +1,63 @@
+// Internal: what the staged Kalman methods (kalman-dg, kalman-robust) share around the kernel:
+// the banded, threaded run of staged_band and the destriping post stage.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "kalman_kernel.hpp"
+#include "thread_pool.hpp"
+
+namespace irnuc::detail {
+
+/// Totals of one frame of the staged kernel.
+struct StagedTotals {
+  double p_a = 0, p_b = 0, k_a = 0, k_b = 0;
+  long updated = 0;
+};
+
+/// Runs staged_band over row bands on a persistent pool (threads ≤ 0: every hardware thread).
+/// Scratch is allocated in the constructor; run() is allocation-free. Totals are reduced in row
+/// order, so they do not depend on the band split.
+class StagedRunner {
+ public:
+  StagedRunner(int width, int height, int radius, bool squares, int threads);
+  ~StagedRunner();
+  StagedTotals run(AnyConstView in, ConstView<float> obs, FrameView<float> out,
+                   const StagedPlanes& s, const StagedConsts& c) noexcept;
+  /// Calls f(y0, y1) on every band in parallel (for the methods' own per-pixel passes).
+  template <class F> void for_bands(F&& f) noexcept {
+    if (!pool_) {
+      f(0, height_);
+      return;
+    }
+    auto band = [&](int b, int) noexcept {
+      f(static_cast<int>(static_cast<long long>(b) * height_ / bands_),
+        static_cast<int>(static_cast<long long>(b + 1) * height_ / bands_));
+    };
+    pool_->run(bands_, band);
+  }
+  int bands() const noexcept { return bands_; }
+
+ private:
+  int height_, bands_ = 1;
+  std::vector<KalmanWorkspace> ws_;
+  std::vector<StagedRowSums> rows_;
+  std::unique_ptr<ThreadPool> pool_;
+};
+
+/// The destriping post stage: per-column (and optionally per-row) offsets S subtracted from the
+/// output, S ← S + λ·w·HP(M − S) with M the output's line means, HP the 9-tap centred
+/// detrending, w = clamp((f − 0.05)/0.95, 0, 1) from the share f of updated pixels, then
+/// S ← S − mean(S). Allocated in the constructor.
+class Destriper {
+ public:
+  Destriper(int width, int height);
+  /// Learns from `out` (when f > 0.05 and `learn`) and subtracts S from it.
+  void apply(FrameView<float> out, double f, bool learn, double rate, bool rows) noexcept;
+
+ private:
+  std::vector<double> scol_, srow_, mcol_, mrow_, pre_;
+};
+
+}  // namespace irnuc::detail
