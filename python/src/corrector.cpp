@@ -303,7 +303,7 @@ void bind_corrector(py::module_& m) {
   py::class_<PyCorrector>(m, "Corrector", R"doc(
 A scene-based NUC method for one frame shape, fed frame by frame.
 
-Corrector(method="kalman", *, probe=None, shape=None, calibration=None, **params)
+Corrector(method="kalman-robust", *, probe=None, shape=None, calibration=None, **params)
 
 params are the method's parameters in snake_case (see irnuc.methods()); None keeps the
 default or the value derived from the first frame. probe=(x, y) adds that pixel's P and K
@@ -313,7 +313,7 @@ required by "two-point". Unknown or out-of-range parameters raise ValueError.)do
       .def(py::init([](const std::string& method, const py::kwargs& kw) {
              return std::make_unique<PyCorrector>(method, kw);
            }),
-           py::arg("method") = "kalman")
+           py::arg("method") = "kalman-robust")
       .def("process", &PyCorrector::process, py::arg("frame"), py::arg("out") = py::none(),
            R"doc(Corrects one frame and returns it as float32 (h, w).
 
@@ -339,7 +339,7 @@ Frames must come in order; the GIL is released while correcting.)doc")
       .def_property_readonly("method", &PyCorrector::method_name, "method name")
       .def("__repr__", &PyCorrector::repr);
 
-  m.def("correct", &correct, py::arg("frames"), py::arg("method") = "kalman",
+  m.def("correct", &correct, py::arg("frames"), py::arg("method") = "kalman-robust",
         py::arg("out") = py::none(), R"doc(
 Corrects a whole (n, h, w) sequence: returns (corrected float32 (n, h, w), stats).
 

@@ -7,6 +7,7 @@ add_library(irnuc_core
   kalman_kernel.cpp
   kalman_staged.cpp
   kalman_dg.cpp
+  kalman_robust.cpp
   two_point.cpp
   rivals.cpp
   rival_filters.cpp

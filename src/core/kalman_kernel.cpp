@@ -238,6 +238,8 @@ void staged_band_t(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
   const float rr = c.r, g = c.gate, lo = c.out_lo, hi = c.out_hi;
   const float climit = c.clamp > 0 ? c.clamp : HUGE_VALF;
   const bool gating = g > 0, on_mean = c.gate_on_mean, predict = c.predict;
+  const float gs = c.edge > 0 ? c.gate_structure / std::sqrt(c.edge) : 0.0f;
+  const bool flat = c.flat_open && edge;
   for (int y = y0; y < y1; ++y) {
     const std::size_t base = static_cast<std::size_t>(y) * w;
     if (sums) {
@@ -290,8 +292,10 @@ void staged_band_t(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
       const float t = t_row[x];
       const float r = edge ? r_row[x] : rr;
       const float watched = on_mean ? t : yv, ref = on_mean ? Tr[x] : Yr[x];
-      const float thr = on_mean ? g * win.inv_sqrt_w[x] * giy : g;
-      const bool open = valid && (!gating || std::fabs(watched - ref) > thr);
+      const float thr = (on_mean ? g * win.inv_sqrt_w[x] * giy : g) +
+                        gs * std::sqrt(std::max(r - rr, 0.0f));
+      const bool moved = valid && (!gating || std::fabs(watched - ref) > thr);
+      const bool open = moved || (flat && valid && r <= c.flat_r);
       kernel::StepState<float> st{A[x], B[x], Paa[x], Pab[x], Pbb[x]};
       float ka, kb;
       kernel::StagedStep(yv, t, r, climit, open, predict, k, st, ka, kb);
@@ -309,7 +313,7 @@ void staged_band_t(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
       rs.p_b += st.pbb;
       rs.k_a += ka;
       rs.k_b += kb;
-      rs.updated += open;
+      rs.updated += moved;
     }
     row_sums[y] = rs;
   }

@@ -135,8 +135,18 @@ struct StagedConsts {
   bool gate_on_mean = true; ///< the gate watches T (threshold g/√(window pixels)) or Y (g)
   bool predict = false;     ///< gated pixels run the prediction (else frozen)
   float edge = 0;           ///< edge-aware R: R + edge·max(0, var_w(Y) − s2); 0 = off
+  /// Structure term of the gate (needs edge > 0): the threshold grows by
+  /// gate_structure·√max(0, var_w(Y) − s2), the scene's own spread in the window, so T must
+  /// move by a fixed fraction of the local contrast (about gate_structure·r pixels of scene
+  /// motion at an edge) since the last update. 0 = off.
+  float gate_structure = 0;
+  /// Flat windows of a moving frame (needs edge > 0): when `flat_open`, a pixel whose window
+  /// holds no scene structure beyond the pattern (R_eff ≤ flat_r) updates even if its own T
+  /// did not move: there T is an unbiased irradiance estimate. Not counted as a gate opening.
+  bool flat_open = false;
+  float flat_r = 0;
   float s2 = 0;
-  float clamp = 0;          ///< innovation limit c: |e| ≤ c·√F; ≤ 0 = none
+  float clamp = 0;          ///< innovation limit c (DN): |e| ≤ c; ≤ 0 = none
   float out_lo = -HUGE_VALF, out_hi = HUGE_VALF;  ///< output bound
   const WindowBounds* win = nullptr;
 };
@@ -150,7 +160,7 @@ struct StagedPlanes {
   const float* t_ext = nullptr;
 };
 
-/// Per-row sums of the staged kernel (diagnostics and the gate's updated count).
+/// Per-row sums of the staged kernel (diagnostics and the count of pixels whose gate opened).
 struct StagedRowSums {
   double p_a = 0, p_b = 0, k_a = 0, k_b = 0;
   long updated = 0;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <cmath>
 #include <cstring>
 #include <string>
 #include <type_traits>
@@ -526,8 +527,9 @@ HWY_INLINE void MeanAndNoiseRow(const TP* HWY_RESTRICT prefix, const double* HWY
 
 template <class DF> struct StagedVecConsts {
   kernel::StepConsts<hn::Vec<DF>> step;
-  hn::Vec<DF> rr, g, climit, lo, hi;
-  hn::Mask<DF> predict, gate_off;
+  hn::Vec<DF> rr, g, climit, lo, hi, gs;  // gs = gate_structure/√edge
+  hn::Vec<DF> flat_r;
+  hn::Mask<DF> predict, gate_off, flat_on;
   bool on_mean;
 };
 
@@ -539,7 +541,7 @@ template <class DF> struct StagedAcc {
 
 template <bool kMasked, class DF>
 HWY_INLINE void StagedVec(DF df, hn::Vec<DF> yv, hn::Mask<DF> valid, hn::Vec<DF> t,
-                          hn::Vec<DF> r, hn::Vec<DF> thr_scale, float* HWY_RESTRICT A,
+                          hn::Vec<DF> r, hn::Vec<DF> ix, hn::Vec<DF> giy, float* HWY_RESTRICT A,
                           float* HWY_RESTRICT B, float* HWY_RESTRICT Paa, float* HWY_RESTRICT Pab,
                           float* HWY_RESTRICT Pbb, float* HWY_RESTRICT Yr, float* HWY_RESTRICT Tr,
                           float* HWY_RESTRICT out, const StagedVecConsts<DF>& k,
@@ -547,9 +549,13 @@ HWY_INLINE void StagedVec(DF df, hn::Vec<DF> yv, hn::Mask<DF> valid, hn::Vec<DF>
   const auto yr = hn::LoadU(df, Yr), tr = hn::LoadU(df, Tr);
   const auto watched = k.on_mean ? t : yv;
   const auto ref = k.on_mean ? tr : yr;
-  const auto thr = k.on_mean ? hn::Mul(k.g, thr_scale) : k.g;
+  // (g·ix)·giy in this order, as kalman-dg always computed it.
+  auto thr = k.on_mean ? hn::Mul(hn::Mul(k.g, ix), giy) : k.g;
+  thr = hn::Add(thr, hn::Mul(k.gs, hn::Sqrt(hn::Max(hn::Sub(r, k.rr), k.step.zero))));
   auto open = hn::Or(hn::Gt(hn::Abs(hn::Sub(watched, ref)), thr), k.gate_off);
   open = hn::And(open, valid);
+  const auto moved = open;
+  open = hn::Or(open, hn::And(hn::And(k.flat_on, hn::Le(r, k.flat_r)), valid));
   kernel::StepState<hn::Vec<DF>> st{hn::LoadU(df, A), hn::LoadU(df, B), hn::LoadU(df, Paa),
                                     hn::LoadU(df, Pab), hn::LoadU(df, Pbb)};
   hn::Vec<DF> ka, kb;
@@ -563,7 +569,7 @@ HWY_INLINE void StagedVec(DF df, hn::Vec<DF> yv, hn::Mask<DF> valid, hn::Vec<DF>
   hn::StoreU(hn::IfThenElse(open, t, tr), df, Tr);
   hn::StoreU(hn::Min(hn::Max(kernel::CorrectedOut(yv, st, k.step), k.lo), k.hi), df, out);
   if constexpr (kMasked) {
-    open = hn::And(open, lanes);
+    acc.updated += hn::CountTrue(df, hn::And(moved, lanes));
     acc.p_a = hn::Add(acc.p_a, hn::IfThenElseZero(lanes, st.paa));
     acc.p_b = hn::Add(acc.p_b, hn::IfThenElseZero(lanes, st.pbb));
     acc.k_a = hn::Add(acc.k_a, hn::IfThenElseZero(lanes, ka));
@@ -574,8 +580,8 @@ HWY_INLINE void StagedVec(DF df, hn::Vec<DF> yv, hn::Mask<DF> valid, hn::Vec<DF>
     acc.p_b = hn::Add(acc.p_b, st.pbb);
     acc.k_a = hn::Add(acc.k_a, ka);
     acc.k_b = hn::Add(acc.k_b, kb);
+    acc.updated += hn::CountTrue(df, moved);
   }
-  acc.updated += hn::CountTrue(df, open);
 }
 
 template <class DF, class In>
@@ -606,8 +612,7 @@ HWY_INLINE void StagedRow(DF df, const In* HWY_RESTRICT yrow, const float* HWY_R
     auto valid = all;
     if (obs) obs_y(obs + x, yv, valid);
     const auto r = r_row ? hn::LoadU(df, r_row + x) : k.rr;
-    StagedVec<false>(df, yv, valid, hn::LoadU(df, t_row + x), r,
-                     hn::Mul(hn::LoadU(df, ix + x), giyv), A + x, B + x, Paa + x, Pab + x,
+    StagedVec<false>(df, yv, valid, hn::LoadU(df, t_row + x), r, hn::LoadU(df, ix + x), giyv, A + x, B + x, Paa + x, Pab + x,
                      Pbb + x, Yr + x, Tr + x, orow + x, k, all, acc);
   }
   if (x < w) {
@@ -637,7 +642,7 @@ HWY_INLINE void StagedRow(DF df, const In* HWY_RESTRICT yrow, const float* HWY_R
     auto valid = all;
     if (obs) obs_y(ob, yv, valid);
     const auto r = r_row ? hn::Load(df, rb) : k.rr;
-    StagedVec<true>(df, yv, valid, hn::Load(df, tb), r, hn::Mul(hn::Load(df, ixb), giyv), ab, bb,
+    StagedVec<true>(df, yv, valid, hn::Load(df, tb), r, hn::Load(df, ixb), giyv, ab, bb,
                     paab, pabb, pbbb, yrb, trb, outb, k, hn::FirstN(df, len), acc);
     std::copy_n(ab, len, A + x);
     std::copy_n(bb, len, B + x);
@@ -688,8 +693,9 @@ void StagedBandT(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
                                           c.beta, c.q_a, c.q_b, c.revert),
       hn::Set(df, c.r), hn::Set(df, c.gate), hn::Set(df, c.clamp > 0 ? c.clamp : HUGE_VALF),
       hn::Set(df, c.out_lo), hn::Set(df, c.out_hi),
+      hn::Set(df, c.edge > 0 ? c.gate_structure / std::sqrt(c.edge) : 0.0f), hn::Set(df, c.flat_r),
       hn::FirstN(df, c.predict ? hn::Lanes(df) : 0), hn::FirstN(df, c.gate > 0 ? 0 : hn::Lanes(df)),
-      c.gate_on_mean};
+      hn::FirstN(df, c.flat_open && c.edge > 0 ? hn::Lanes(df) : 0), c.gate_on_mean};
   for (int y = y0; y < y1; ++y) {
     const std::size_t base = static_cast<std::size_t>(y) * w;
     if (sums) {

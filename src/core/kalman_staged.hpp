@@ -25,16 +25,16 @@ class StagedRunner {
   ~StagedRunner();
   StagedTotals run(AnyConstView in, ConstView<float> obs, FrameView<float> out,
                    const StagedPlanes& s, const StagedConsts& c) noexcept;
-  /// Calls f(y0, y1) on every band in parallel (for the methods' own per-pixel passes).
+  /// Calls f(y0, y1, band) on every band in parallel (for the methods' own per-pixel passes).
   template <class F> void for_bands(F&& f) noexcept {
-    if (!pool_) {
-      f(0, height_);
-      return;
-    }
     auto band = [&](int b, int) noexcept {
       f(static_cast<int>(static_cast<long long>(b) * height_ / bands_),
-        static_cast<int>(static_cast<long long>(b + 1) * height_ / bands_));
+        static_cast<int>(static_cast<long long>(b + 1) * height_ / bands_), b);
     };
+    if (!pool_) {
+      for (int b = 0; b < bands_; ++b) band(b, 0);
+      return;
+    }
     pool_->run(bands_, band);
   }
   int bands() const noexcept { return bands_; }

@@ -68,8 +68,8 @@ template <class V> struct StepState {
 ///   P_AA ← α² (det + R P_AA)/F + Q_AA, P_AB ← αβ (R P_AB − t det)/F,
 ///   P_BB ← β² (t² det + R P_BB)/F + Q_BB.
 /// kRevert adds k.a_off to the gain prediction (Gauss–Markov mean 1 instead of 0). kClamp
-/// limits the innovation to ±c·√F (robust update: an outlier moves the state by at most
-/// K·c·√F; c = +inf is no limit).
+/// limits the innovation to ±c DN (robust, Huber-like update: an outlier moves the state by at
+/// most K·c; c = +inf is no limit).
 template <bool kRevert, bool kClamp, class V>
 HWY_INLINE void KalmanStep(V y, V t, V r, V c, const StepConsts<V>& k, StepState<V>& s, V& ka,
                            V& kb) {
@@ -80,8 +80,7 @@ HWY_INLINE void KalmanStep(V y, V t, V r, V c, const StepConsts<V>& k, StepState
   const V inv_f = Div(k.one, f);
   V e = Sub(y, Add(Mul(s.a, t), s.b));
   if constexpr (kClamp) {
-    const V lim = Mul(c, Sqrt(f));
-    e = Min(Max(e, Neg(lim)), lim);
+    e = Min(Max(e, Neg(c)), c);
   } else {
     (void)c;
   }
@@ -101,7 +100,7 @@ HWY_INLINE void KalmanStep(V y, V t, V r, V c, const StepConsts<V>& k, StepState
 }
 
 /// The staged update of N pixels: `open` lanes run KalmanStep with the gain reverting by
-/// k.a_off and the innovation limited to ±c·√F, then the state guard (a non-finite posterior
+/// k.a_off and the innovation limited to ±c, then the state guard (a non-finite posterior
 /// keeps the prior; A ≥ kMinGain); closed lanes keep their state, or with `predict` run only
 /// the prediction x ← Φx (+ a_off), P ← ΦPΦᵀ + Q. K is returned as 0 on closed lanes.
 template <class V, class M>

@@ -6,6 +6,7 @@
 #include "irnuc/error.hpp"
 #include "irnuc/kalman.hpp"
 #include "irnuc/kalman_dg.hpp"
+#include "irnuc/kalman_robust.hpp"
 #include "irnuc/two_point.hpp"
 #include "methods_internal.hpp"
 
@@ -66,6 +67,22 @@ static MethodInfo kalman_dg_info() {
   return m;
 }
 
+static MethodInfo kalman_robust_info() {
+  MethodInfo m;
+  m.name = "kalman-robust";
+  m.summary = "the default: the paper's Kalman filter with a motion gate, gain reverting to 1, "
+              "edge-aware noise, limited innovation, bounded output and destriping; SIMD, threaded";
+  m.citation = "Sobarzo & Torres, CIARP 2005 (eqs 1-7), extended as in docs/methods.md, kalman-robust";
+  m.params = KalmanRobustParams::specs();
+  m.make = [](int w, int h, const ParamMap& p, const MethodContext& ctx) -> std::unique_ptr<Corrector> {
+    KalmanRobustParams kp = KalmanRobustParams::from_map(p);
+    kp.probe_x = ctx.probe_x;
+    kp.probe_y = ctx.probe_y;
+    return std::make_unique<KalmanRobustCorrector>(w, h, kp);
+  };
+  return m;
+}
+
 static MethodInfo two_point_info() {
   MethodInfo m;
   m.name = "two-point";
@@ -84,6 +101,7 @@ static MethodInfo two_point_info() {
 const std::vector<MethodInfo>& methods() {
   static const std::vector<MethodInfo> all = [] {
     std::vector<MethodInfo> v;
+    v.push_back(kalman_robust_info());
     v.push_back(kalman_info());
     v.push_back(kalman_dg_info());
     v.push_back(two_point_info());

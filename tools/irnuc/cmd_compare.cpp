@@ -14,7 +14,7 @@ namespace irnuc::cli {
 namespace {
 
 struct CompareArgs {
-  std::string in, truth, methods = "kalman,kalman-dg,cs,lms,gated-lms,highpass", csv, report,
+  std::string in, truth, methods = "kalman-robust,kalman,kalman-dg,cs,lms,gated-lms,highpass", csv, report,
                          frames, calibration;
   std::optional<double> peak;
   RawOptions raw;

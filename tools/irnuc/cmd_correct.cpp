@@ -13,7 +13,7 @@ namespace irnuc::cli {
 namespace {
 
 struct CorrectArgs {
-  std::string in, out, method = "kalman", calibration, stats, meta, probe, out_dtype;
+  std::string in, out, method = "kalman-robust", calibration, stats, meta, probe, out_dtype;
   RawOptions raw;
   MethodOptions params;
 };

@@ -17,7 +17,7 @@ namespace {
 struct DemoArgs {
   std::string dir = "irnuc-demo";
   long long frames = 1500;
-  std::string method = "kalman";
+  std::string method = "kalman-robust";
   bool no_report = false;
 };
 

@@ -11,7 +11,7 @@ namespace irnuc::cli {
 
 struct CorrectJob {
   std::string input, output;  ///< output may be empty: no corrected sequence written
-  std::string method = "kalman";
+  std::string method = "kalman-robust";
   ParamMap params;
   RawHints hints;
   std::string calibration_path;

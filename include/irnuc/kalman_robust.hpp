@@ -1,0 +1,78 @@
+// `kalman-robust`: the default method. The paper's per-pixel Kalman filter on the shared staged
+// kernel with a motion gate, a gain reverting to 1, edge-aware observation noise, a limited
+// innovation, a state guard, a bounded output and the destriping stage (docs/methods.md).
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "irnuc/corrector.hpp"
+
+namespace irnuc {
+
+/// Parameters of `kalman-robust`. The first eight and `threads` mean exactly what they mean for
+/// `kalman`; unset optionals are derived from the first frames (see specs() and docs/methods.md).
+struct KalmanRobustParams {
+  int mask = 21;
+  double alpha = 0.9999;
+  double beta = 0.9999;
+  std::optional<double> gain_sigma, bias_sigma, noise_var, q_gain, q_bias;
+  /// Temporal gate g (DN of pixel noise): a pixel updates only when its local mean T moved by
+  /// more than g/√(window pixels) since its last update. 0 disables. Default 4·σ_t (kalman-dg's
+  /// rule).
+  std::optional<double> gate;
+  /// Edge weight c: R_eff = R + c·max(0, var_w(Y) − s²). 0 disables.
+  double edge_weight = 16.0;
+  /// Structure term of the gate: the threshold on T grows by gate_structure·√max(0, var_w(Y) − s²).
+  double gate_structure = 0.2;
+  /// Share of gate openings in the previous frame above which the frame counts as moving: then
+  /// pixels with a structure-free window (R_eff = R) update even if their T did not move.
+  double motion_fraction = 0.1;
+  /// A window is flat when var_w(Y) − s² ≤ flat_structure·s².
+  double flat_structure = 0.5;
+  /// R is scaled by this on the first frame.
+  double first_noise_scale = 0.25;
+  /// Innovation limit: |Y − (A T + B)| is clamped to ±limit·√R before the update. 0 disables.
+  double innovation_limit = 0.0;
+  /// Smallest half-width kept near the image border (≥ mask/2: the paper's clipped window).
+  int border_radius = 2;
+  /// Destriping stage rate λ (as kalman-dg). 0 disables.
+  double destripe = 0.005;
+  int threads = 0;                 ///< worker threads, 0 = all hardware threads
+  int probe_x = -1, probe_y = -1;  ///< probe pixel for diagnostics, -1 = none
+
+  static const std::vector<ParamSpec>& specs();
+  /// Builds from a resolved map. Throws InvalidArgument on bad values.
+  static KalmanRobustParams from_map(const ParamMap& m);
+  void validate() const;
+  /// The values as a parameter map (unset optionals left out).
+  ParamMap to_map() const;
+};
+
+/// The `kalman-robust` corrector. Memory: 7 float planes (A, B, P_AA, P_AB, P_BB, Y_ref, T_ref),
+/// two float scratch planes, per-thread row scratch and the destriping stage's line vectors,
+/// all allocated in the constructor. process() is O(W·H) per frame, independent of the mask,
+/// allocation-free, SIMD and threaded over row bands.
+class KalmanRobustCorrector final : public Corrector {
+ public:
+  KalmanRobustCorrector(int width, int height, const KalmanRobustParams& params);
+  ~KalmanRobustCorrector() override;
+  void process(AnyConstView in, FrameView<float> out) override;
+  Diagnostics diagnostics() const override { return diag_; }
+  CorrectorState state() const override;
+  std::string name() const override { return "kalman-robust"; }
+  ParamMap effective_params() const override;
+  const KalmanRobustParams& params() const noexcept { return p_; }
+  /// Fraction of pixels updated (gate open) in the last frame, in [0, 1].
+  double updated_fraction() const noexcept { return updated_fraction_; }
+
+ private:
+  struct Impl;
+  KalmanRobustParams p_;
+  std::unique_ptr<Impl> impl_;
+  Diagnostics diag_;
+  double updated_fraction_ = 0;
+};
+
+}  // namespace irnuc

@@ -1,0 +1,362 @@
+// The `kalman-robust` method (the default): the paper's filter on the staged kernel with a
+// motion gate, mean-reverting gain, edge-aware R, a limited innovation, a state guard, a bounded
+// output and the destriping stage, SIMD and threaded.
+#include "irnuc/kalman_robust.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "irnuc/boxmean.hpp"
+#include "irnuc/error.hpp"
+#include "irnuc/kalman.hpp"
+#include "kalman_kernel.hpp"
+#include "kalman_params_common.hpp"
+#include "kalman_staged.hpp"
+
+namespace irnuc {
+
+const std::vector<ParamSpec>& KalmanRobustParams::specs() {
+  using K = ParamSpec::Kind;
+  static const std::vector<ParamSpec> s = [] {
+    // The parameters shared with kalman keep kalman's names, ranges and auto rules.
+    std::vector<ParamSpec> v = KalmanParams::specs();
+    v.push_back({"gate", K::real, std::nullopt, 0.0, 1e7,
+                 "temporal gate g (DN of pixel noise): a pixel updates only when its local mean T "
+                 "moved by more than g/sqrt(window pixels) since its last update, so a still "
+                 "scene never teaches the filter; 0 disables",
+                 false, "4 * sigma_t, sigma_t = max(0.5, 1.4826 * MAD(horizontal differences of Y_1 - Y_0) / 2)"});
+    v.push_back({"edge-weight", K::real, 16.0, 0.0, 1e4,
+                 "c in R_eff = R + c * max(0, var_w(Y) - s^2): less trust in the local mean where "
+                 "the window holds scene structure; 0 disables",
+                 false, ""});
+    v.push_back({"gate-structure", K::real, 0.2, 0.0, 100.0,
+                 "the gate threshold on T grows by this times the scene's own spread in the "
+                 "window, sqrt(max(0, var_w(Y) - s^2)): at an edge T must move by that fraction of "
+                 "the local contrast (about gate-structure * mask/2 pixels of scene motion) since "
+                 "the last update, so jitter and small motion do not teach edges; 0 disables",
+                 false, ""});
+    v.push_back({"flat-structure", K::real, 0.5, 0.0, 1e3,
+                 "a window counts as flat (no scene structure) when var_w(Y) - s^2 <= this times "
+                 "s^2; flat windows of a moving frame update even when their own T did not move",
+                 false, ""});
+    v.push_back({"first-noise-scale", K::real, 0.25, 1e-3, 1.0,
+                 "R is scaled by this on the first frame, which then removes more of the pattern "
+                 "(the edge term still protects scene structure)",
+                 false, ""});
+    v.push_back({"motion-fraction", K::real, 0.1, 0.0, 1.0,
+                 "a frame counts as moving when the gate opened on at least this share of the "
+                 "pixels in the previous frame; in a moving frame, pixels whose window holds no "
+                 "scene structure (R_eff = R) update even when their own T did not move; 1 disables",
+                 false, ""});
+    v.push_back({"innovation-limit", K::real, 0.0, 0.0, 1e3,
+                 "the innovation Y - (A T + B) is clamped to +-limit * sqrt(R) before the update, "
+                 "so moving edges and outliers teach little; 0 disables",
+                 false, ""});
+    v.push_back({"border-radius", K::integer, 2.0, 0.0, 63.0,
+                 "near the image border the window shrinks symmetrically down to this half-width, "
+                 "then is clipped; >= mask/2 is the paper's clipped window",
+                 false, ""});
+    v.push_back({"destripe", K::real, 0.005, 0.0, 1.0,
+                 "rate lambda of the destriping stage (as kalman-dg): column offsets learnt from "
+                 "the output's high-passed column means while the scene moves; 0 disables",
+                 false, ""});
+    return v;
+  }();
+  return s;
+}
+
+KalmanRobustParams KalmanRobustParams::from_map(const ParamMap& m) {
+  KalmanRobustParams p;
+  detail::read_kalman_common(m, p);
+  p.gate = detail::find_param(m, "gate");
+  if (auto v = detail::find_param(m, "edge-weight")) p.edge_weight = *v;
+  if (auto v = detail::find_param(m, "innovation-limit")) p.innovation_limit = *v;
+  if (auto v = detail::find_param(m, "gate-structure")) p.gate_structure = *v;
+  if (auto v = detail::find_param(m, "motion-fraction")) p.motion_fraction = *v;
+  if (auto v = detail::find_param(m, "flat-structure")) p.flat_structure = *v;
+  if (auto v = detail::find_param(m, "first-noise-scale")) p.first_noise_scale = *v;
+  if (auto v = detail::find_param(m, "border-radius")) p.border_radius = static_cast<int>(*v);
+  if (auto v = detail::find_param(m, "destripe")) p.destripe = *v;
+  if (auto v = detail::find_param(m, "threads")) p.threads = static_cast<int>(*v);
+  p.validate();
+  return p;
+}
+
+ParamMap KalmanRobustParams::to_map() const {
+  ParamMap m = {{"edge-weight", edge_weight},
+                {"innovation-limit", innovation_limit},
+                {"gate-structure", gate_structure},
+                {"motion-fraction", motion_fraction},
+                {"flat-structure", flat_structure},
+                {"first-noise-scale", first_noise_scale},
+                {"border-radius", border_radius},
+                {"destripe", destripe},
+                {"threads", threads}};
+  detail::write_kalman_common(*this, m);
+  if (gate) m["gate"] = *gate;
+  return m;
+}
+
+void KalmanRobustParams::validate() const { resolve_params("kalman-robust", specs(), to_map()); }
+
+struct KalmanRobustCorrector::Impl {
+  Frame<float> a, b, paa, pab, pbb, yref, tref;
+  Frame<float> y;    // f32 input with non-finite samples replaced; frame 1 as float
+  Frame<float> tmp;  // scratch for the medians of the first two frames
+  detail::WindowBounds win;
+  std::unique_ptr<detail::StagedRunner> runner;
+  std::unique_ptr<detail::Destriper> destriper;
+  detail::StagedConsts consts{};
+  struct Range {
+    float lo, hi;
+    double sum;
+    long finite, bad;
+  };
+  std::vector<Range> ranges;  // per band of the pre-pass
+  bool initialised = false;
+  int probe_x = -1, probe_y = -1;
+};
+
+namespace {
+
+float median(float* v, std::size_t n) noexcept {
+  float* mid = v + n / 2;
+  std::nth_element(v, mid, v + n);
+  return *mid;
+}
+
+template <class T> void scan(ConstView<T> in, int y0, int y1, float& lo, float& hi, double& sum,
+                             long& finite, long& bad) noexcept {
+  float l = HUGE_VALF, h = -HUGE_VALF;
+  double s = 0;
+  long n = 0, b = 0;
+  for (int yy = y0; yy < y1; ++yy) {
+    const T* row = in.row(yy);
+    if constexpr (std::is_same_v<T, float>) {
+      for (int x = 0; x < in.width; ++x) {
+        const float v = row[x];
+        if (std::isfinite(v)) {
+          l = std::min(l, v);
+          h = std::max(h, v);
+          s += v;
+          ++n;
+        } else {
+          ++b;
+        }
+      }
+    } else {
+      for (int x = 0; x < in.width; ++x) {
+        const float v = static_cast<float>(row[x]);
+        l = std::min(l, v);
+        h = std::max(h, v);
+      }
+      n += in.width;
+    }
+  }
+  lo = l;
+  hi = h;
+  sum = s;
+  finite = n;
+  bad = b;
+}
+
+}  // namespace
+
+KalmanRobustCorrector::KalmanRobustCorrector(int width, int height, const KalmanRobustParams& params)
+    : Corrector(width, height), p_(params), impl_(std::make_unique<Impl>()) {
+  p_.validate();
+  auto& m = *impl_;
+  for (Frame<float>* f : {&m.a, &m.b, &m.paa, &m.pab, &m.pbb, &m.yref, &m.tref, &m.y, &m.tmp})
+    *f = Frame<float>(width, height);
+  const int r = p_.mask / 2;
+  m.win = detail::WindowBounds(width, height, r, p_.border_radius);
+  m.runner = std::make_unique<detail::StagedRunner>(width, height, r, p_.edge_weight > 0, p_.threads);
+  m.destriper = std::make_unique<detail::Destriper>(width, height);
+  m.ranges.resize(static_cast<std::size_t>(m.runner->bands()));
+  if (p_.probe_x >= 0 || p_.probe_y >= 0) {
+    if (p_.probe_x < 0 || p_.probe_x >= width || p_.probe_y < 0 || p_.probe_y >= height)
+      throw InvalidArgument("kalman-robust: probe pixel (" + std::to_string(p_.probe_x) + "," +
+                            std::to_string(p_.probe_y) + ") is outside the " +
+                            std::to_string(width) + "x" + std::to_string(height) + " frame");
+    m.probe_x = p_.probe_x;
+    m.probe_y = p_.probe_y;
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  diag_ = {nan, nan, nan, nan, nan, nan, nan, nan};
+}
+
+KalmanRobustCorrector::~KalmanRobustCorrector() = default;
+
+void KalmanRobustCorrector::process(AnyConstView in, FrameView<float> out) {
+  check_shape(in, out);
+  auto& m = *impl_;
+  const int w = width_, h = height_;
+  const std::size_t npx = m.a.pixels();
+
+  // Pre-pass: the frame's range of finite samples (the output bound) and its non-finite count.
+  m.runner->for_bands([&](int y0, int y1, int b) noexcept {
+    auto& r = m.ranges[static_cast<std::size_t>(b)];
+    switch (in.type) {
+      case PixelType::u8: scan(in.as<std::uint8_t>(), y0, y1, r.lo, r.hi, r.sum, r.finite, r.bad); break;
+      case PixelType::u16: scan(in.as<std::uint16_t>(), y0, y1, r.lo, r.hi, r.sum, r.finite, r.bad); break;
+      case PixelType::f32: scan(in.as<float>(), y0, y1, r.lo, r.hi, r.sum, r.finite, r.bad); break;
+    }
+  });
+  float lo = HUGE_VALF, hi = -HUGE_VALF;
+  double sum = 0;
+  long finite = 0, bad = 0;
+  for (const auto& r : m.ranges) {
+    lo = std::min(lo, r.lo);
+    hi = std::max(hi, r.hi);
+    sum += r.sum;
+    finite += r.finite;
+    bad += r.bad;
+  }
+  if (finite == 0) lo = hi = 0.0f;
+  const float range = hi - lo;
+
+  // Non-finite f32 samples: the window sums read a copy in which they are replaced by the
+  // model's value at the pixel's last accepted local mean (the frame's mean on frame 0); the
+  // kernel reads Y from the original and neither updates nor outputs them.
+  AnyConstView src = in;
+  ConstView<float> obs;
+  if (bad > 0) {
+    const float fill0 = finite ? static_cast<float>(sum / static_cast<double>(finite)) : 0.0f;
+    const bool first = !m.initialised;
+    const ConstView<float> fin = in.as<float>();
+    m.runner->for_bands([&](int y0, int y1, int) noexcept {
+      for (int yy = y0; yy < y1; ++yy) {
+        const float* row = fin.row(yy);
+        const std::size_t base = static_cast<std::size_t>(yy) * w;
+        float* o = m.y.data() + base;
+        for (int x = 0; x < w; ++x) {
+          const std::size_t i = base + static_cast<std::size_t>(x);
+          const float model = first ? fill0 : m.a.data()[i] * m.tref.data()[i] + m.b.data()[i];
+          o[x] = std::isfinite(row[x]) ? row[x] : (std::isfinite(model) ? model : fill0);
+        }
+      }
+    });
+    src = m.y.view();
+    obs = fin;
+  } else if (m.initialised && frames_ == 1) {
+    to_float(in, m.y.view());
+  }
+
+  if (!m.initialised) {
+    // The kalman auto rules, on the paper's clipped window: s = 1.4826·MAD(Y − T) of frame 0.
+    box_mean(src, m.tmp.view(), p_.mask / 2);
+    if (src.data == in.data) to_float(in, m.y.view());
+    double tsum = 0;
+    for (std::size_t i = 0; i < npx; ++i) {
+      const float t = m.tmp.data()[i];
+      m.tmp.data()[i] = m.y.data()[i] - t;
+      tsum += t;
+    }
+    const double mean_t = tsum / static_cast<double>(npx);
+    const float med = median(m.tmp.data(), npx);
+    for (std::size_t j = 0; j < npx; ++j) m.tmp.data()[j] = std::fabs(m.tmp.data()[j] - med);
+    double s = 1.4826 * static_cast<double>(median(m.tmp.data(), npx));
+    if (!(s > 0.5)) s = 0.5;
+    const double sa = p_.gain_sigma.value_or(std::clamp(s / std::max(std::fabs(mean_t), 1.0), 1e-3, 1.0));
+    const double sb = p_.bias_sigma.value_or(s);
+    const double r = p_.noise_var.value_or(s * s);
+    p_.gain_sigma = sa;
+    p_.bias_sigma = sb;
+    p_.noise_var = r;
+    if (!p_.q_gain) p_.q_gain = (1.0 - p_.alpha * p_.alpha) * sa * sa;
+    if (!p_.q_bias) p_.q_bias = (1.0 - p_.beta * p_.beta) * sb * sb;
+    std::fill(m.a.data(), m.a.data() + npx, 1.0f);
+    std::fill(m.b.data(), m.b.data() + npx, 0.0f);
+    std::fill(m.paa.data(), m.paa.data() + npx, static_cast<float>(sa * sa));
+    std::fill(m.pab.data(), m.pab.data() + npx, 0.0f);
+    std::fill(m.pbb.data(), m.pbb.data() + npx, static_cast<float>(sb * sb));
+    auto& c = m.consts;
+    c.alpha = static_cast<float>(p_.alpha);
+    c.beta = static_cast<float>(p_.beta);
+    c.r = static_cast<float>(r);
+    c.q_a = static_cast<float>(*p_.q_gain);
+    c.q_b = static_cast<float>(*p_.q_bias);
+    c.revert = true;
+    c.gate_on_mean = true;
+    c.predict = false;
+    c.edge = static_cast<float>(p_.edge_weight);
+    c.s2 = static_cast<float>(s * s);
+    c.clamp = static_cast<float>(p_.innovation_limit * std::sqrt(r));
+    c.gate_structure = static_cast<float>(p_.gate_structure);
+    c.win = &m.win;
+    m.initialised = true;
+  } else if (frames_ == 1 && !p_.gate) {
+    // σ_t from the first frame pair, as kalman-dg: 1.4826·MAD/2 of the horizontal differences
+    // of Y_1 − Y_0.
+    std::size_t j = 0;
+    for (int yy = 0; yy < h; ++yy)
+      for (int x = 0; x + 1 < w; ++x) {
+        const std::size_t k = static_cast<std::size_t>(yy) * w + x;
+        const float d0 = m.y.data()[k] - m.yref.data()[k];
+        const float d1 = m.y.data()[k + 1] - m.yref.data()[k + 1];
+        if (std::isfinite(d1 - d0)) m.tmp.data()[j++] = std::fabs(d1 - d0);
+      }
+    double sig = j ? 1.4826 * static_cast<double>(median(m.tmp.data(), j)) / 2.0 : 0.0;
+    sig = std::max(sig, 0.5);
+    p_.gate = 4.0 * sig;
+  }
+  const bool gating = frames_ > 0 && p_.gate.value_or(0.0) > 0;
+  m.consts.gate = gating ? static_cast<float>(*p_.gate) : 0.0f;
+  m.consts.flat_open = frames_ >= 2 && p_.motion_fraction < 1 && updated_fraction_ >= p_.motion_fraction;
+  m.consts.flat_r = m.consts.r + m.consts.edge * m.consts.s2 * static_cast<float>(p_.flat_structure);
+  m.consts.out_lo = lo - range;
+  m.consts.out_hi = hi + range;
+
+  double probe_ka = 0, probe_kb = 0;
+  if (m.probe_x >= 0) {
+    // K of the probe from the pre-update covariance (as if its gate were open).
+    const std::size_t i = static_cast<std::size_t>(m.probe_y) * w + m.probe_x;
+    const double t = m.tref.data()[i];
+    const double paa = m.paa.data()[i], pab = m.pab.data()[i], pbb = m.pbb.data()[i];
+    const double u = paa * t + pab, v = pab * t + pbb, f = t * u + v + m.consts.r;
+    probe_ka = m.consts.alpha * u / f;
+    probe_kb = m.consts.beta * v / f;
+  }
+
+  detail::StagedPlanes planes{{m.a.data(), m.b.data(), m.paa.data(), m.pab.data(), m.pbb.data(), w, h},
+                              m.yref.data(), m.tref.data(), nullptr};
+  detail::StagedConsts c = m.consts;
+  // The first frame has no motion to wait for: it teaches the pattern of flat windows with more
+  // trust (R scaled), the edge term still protecting structure.
+  if (frames_ == 0) c.r *= static_cast<float>(p_.first_noise_scale);
+  const detail::StagedTotals tot = m.runner->run(src, obs, out, planes, c);
+  const double n = static_cast<double>(npx);
+  diag_.mean_p_gain = tot.p_a / n;
+  diag_.mean_p_bias = tot.p_b / n;
+  diag_.mean_k_gain = tot.k_a / n;
+  diag_.mean_k_bias = tot.k_b / n;
+  if (m.probe_x >= 0) {
+    diag_.probe_p_gain = m.paa(m.probe_x, m.probe_y);
+    diag_.probe_p_bias = m.pbb(m.probe_x, m.probe_y);
+    diag_.probe_k_gain = probe_ka;
+    diag_.probe_k_bias = probe_kb;
+  }
+  updated_fraction_ = static_cast<double>(tot.updated) / n;
+  if (p_.destripe > 0) {
+    m.destriper->apply(out, updated_fraction_, frames_ > 0, p_.destripe, false);
+    // The stage's offsets are bounded by the output's own spread, but keep the bound exact.
+    const float olo = m.consts.out_lo, ohi = m.consts.out_hi;
+    m.runner->for_bands([&](int y0, int y1, int) noexcept {
+      for (int yy = y0; yy < y1; ++yy) {
+        float* o = out.row(yy);
+        for (int x = 0; x < w; ++x) o[x] = std::min(std::max(o[x], olo), ohi);
+      }
+    });
+  }
+  ++frames_;
+}
+
+CorrectorState KalmanRobustCorrector::state() const {
+  const auto& m = *impl_;
+  return {m.a.view(), m.b.view(), m.paa.view(), m.pab.view(), m.pbb.view()};
+}
+
+ParamMap KalmanRobustCorrector::effective_params() const { return p_.to_map(); }
+
+}  // namespace irnuc
