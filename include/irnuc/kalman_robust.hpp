@@ -39,6 +39,8 @@ struct KalmanRobustParams {
   int border_radius = 2;
   /// Destriping stage rate λ (as kalman-dg). 0 disables.
   double destripe = 0.005;
+  /// The destriping stage also removes row stripes.
+  bool destripe_rows = true;
   int threads = 0;                 ///< worker threads, 0 = all hardware threads
   int probe_x = -1, probe_y = -1;  ///< probe pixel for diagnostics, -1 = none
 

@@ -166,7 +166,7 @@ void KalmanDgCorrector::process(AnyConstView in, FrameView<float> out) {
   // through the window sums.
   AnyConstView src = in;
   if (in.type == PixelType::f32 || frames_ == 1) {
-    m.runner->for_bands([&](int y0, int y1) noexcept {
+    m.runner->for_bands([&](int y0, int y1, int) noexcept {
       switch (in.type) {
         case PixelType::u8: load_t(in.as<std::uint8_t>(), m.y.data(), m.yref.data(), w, y0, y1); break;
         case PixelType::u16: load_t(in.as<std::uint16_t>(), m.y.data(), m.yref.data(), w, y0, y1); break;
@@ -304,7 +304,8 @@ void KalmanDgCorrector::destripe(FrameView<float> out) noexcept {
   // The stage learns from frames where the gate let pixels through, i.e. the scene moved: scene
   // columns then pass over different sensor columns and average out of S, while the fixed
   // column pattern does not. Frame 0 (always "updated") teaches nothing.
-  impl_->destriper->apply(out, updated_fraction_, frames_ > 0, p_.destripe, p_.destripe_rows);
+  impl_->destriper->apply(out, updated_fraction_, frames_ > 0, p_.destripe, p_.destripe_rows,
+                          *impl_->runner);
 }
 
 CorrectorState KalmanDgCorrector::state() const {

@@ -686,6 +686,8 @@ void StagedBandT(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
   const bool edge = c.edge > 0, ext = s.t_ext != nullptr, sums = !ext || edge;
   double* col2 = ws.colsum_sq();
   double* pre2 = ws.prefix_sq();
+  const hn::Repartition<double, DF> dd;
+  const PrefixTables<hn::Repartition<double, DF>> tab_d(dd);
   std::fill(prefix, prefix + r + 1, TA{0});
   if (edge) std::fill(pre2, pre2 + r + 1, 0.0);
   StagedVecConsts<DF> k{
@@ -708,11 +710,8 @@ void StagedBandT(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
           AddSquares(in, win.yhi[y - 1] + 1, win.yhi[y], false, col2);
           AddSquares(in, win.ylo[y - 1], win.ylo[y] - 1, true, col2);
         }
-        double run = 0;
-        for (int x = 0; x < w; ++x) {
-          run += col2[x];
-          pre2[x + r + 1] = run;
-        }
+        ColumnsAndPrefix<false, false>(dd, static_cast<const In*>(nullptr), static_cast<const In*>(nullptr),
+                                       col2, pre2 + r + 1, w, tab_d);
       }
       MeanAndNoiseRow(prefix, pre2, win, y, w, edge, !ext, c, ws.t_row(), ws.r_row());
     }

@@ -25,7 +25,7 @@ const std::vector<ParamSpec>& KalmanRobustParams::specs() {
                  "temporal gate g (DN of pixel noise): a pixel updates only when its local mean T "
                  "moved by more than g/sqrt(window pixels) since its last update, so a still "
                  "scene never teaches the filter; 0 disables",
-                 false, "4 * sigma_t, sigma_t = max(0.5, 1.4826 * MAD(horizontal differences of Y_1 - Y_0) / 2)"});
+                 false, "6 * sigma_t, sigma_t = max(0.5, 1.4826 * MAD(horizontal differences of Y_1 - Y_0) / 2)"});
     v.push_back({"edge-weight", K::real, 16.0, 0.0, 1e4,
                  "c in R_eff = R + c * max(0, var_w(Y) - s^2): less trust in the local mean where "
                  "the window holds scene structure; 0 disables",
@@ -61,6 +61,8 @@ const std::vector<ParamSpec>& KalmanRobustParams::specs() {
                  "rate lambda of the destriping stage (as kalman-dg): column offsets learnt from "
                  "the output's high-passed column means while the scene moves; 0 disables",
                  false, ""});
+    v.push_back({"destripe-rows", K::boolean, 1.0, 0.0, 1.0,
+                 "1: the destriping stage also removes row stripes; 0: columns only", false, ""});
     return v;
   }();
   return s;
@@ -78,6 +80,7 @@ KalmanRobustParams KalmanRobustParams::from_map(const ParamMap& m) {
   if (auto v = detail::find_param(m, "first-noise-scale")) p.first_noise_scale = *v;
   if (auto v = detail::find_param(m, "border-radius")) p.border_radius = static_cast<int>(*v);
   if (auto v = detail::find_param(m, "destripe")) p.destripe = *v;
+  if (auto v = detail::find_param(m, "destripe-rows")) p.destripe_rows = *v != 0;
   if (auto v = detail::find_param(m, "threads")) p.threads = static_cast<int>(*v);
   p.validate();
   return p;
@@ -92,6 +95,7 @@ ParamMap KalmanRobustParams::to_map() const {
                 {"first-noise-scale", first_noise_scale},
                 {"border-radius", border_radius},
                 {"destripe", destripe},
+                {"destripe-rows", destripe_rows ? 1.0 : 0.0},
                 {"threads", threads}};
   detail::write_kalman_common(*this, m);
   if (gate) m["gate"] = *gate;
@@ -299,7 +303,7 @@ void KalmanRobustCorrector::process(AnyConstView in, FrameView<float> out) {
       }
     double sig = j ? 1.4826 * static_cast<double>(median(m.tmp.data(), j)) / 2.0 : 0.0;
     sig = std::max(sig, 0.5);
-    p_.gate = 4.0 * sig;
+    p_.gate = 6.0 * sig;  // T − T_ref holds the noise of both: 6σ/√N is a 4.2σ event of noise alone
   }
   const bool gating = frames_ > 0 && p_.gate.value_or(0.0) > 0;
   m.consts.gate = gating ? static_cast<float>(*p_.gate) : 0.0f;
@@ -339,15 +343,8 @@ void KalmanRobustCorrector::process(AnyConstView in, FrameView<float> out) {
   }
   updated_fraction_ = static_cast<double>(tot.updated) / n;
   if (p_.destripe > 0) {
-    m.destriper->apply(out, updated_fraction_, frames_ > 0, p_.destripe, false);
-    // The stage's offsets are bounded by the output's own spread, but keep the bound exact.
-    const float olo = m.consts.out_lo, ohi = m.consts.out_hi;
-    m.runner->for_bands([&](int y0, int y1, int) noexcept {
-      for (int yy = y0; yy < y1; ++yy) {
-        float* o = out.row(yy);
-        for (int x = 0; x < w; ++x) o[x] = std::min(std::max(o[x], olo), ohi);
-      }
-    });
+    m.destriper->apply(out, updated_fraction_, frames_ > 0, p_.destripe, p_.destripe_rows,
+                       *m.runner, m.consts.out_lo, m.consts.out_hi);
   }
   ++frames_;
 }

@@ -76,21 +76,30 @@ Destriper::Destriper(int width, int height)
       mcol_(scol_.size(), 0.0), mrow_(srow_.size(), 0.0),
       pre_(static_cast<std::size_t>(std::max(width, height)) + 1, 0.0) {}
 
-void Destriper::apply(FrameView<float> out, double f, bool learn, double rate, bool rows) noexcept {
+void Destriper::apply(FrameView<float> out, double f, bool learn, double rate, bool rows,
+                      StagedRunner& runner, float lo, float hi) noexcept {
   const int w = out.width, h = out.height;
   if (learn && f > 0.05) {
-    std::fill(mcol_.begin(), mcol_.end(), 0.0);
-    for (int yy = 0; yy < h; ++yy) {
-      const float* o = out.row(yy);
-      double rs = 0;
-      for (int x = 0; x < w; ++x) {
-        const double v = std::isfinite(o[x]) ? static_cast<double>(o[x]) : 0.0;
-        mcol_[static_cast<std::size_t>(x)] += v;
-        rs += v;
+    // Column sums over the rows in order, split by columns; row means split by rows.
+    runner.for_parts(w, [&](int x0, int x1) noexcept {
+      for (int x = x0; x < x1; ++x) mcol_[static_cast<std::size_t>(x)] = 0.0;
+      for (int yy = 0; yy < h; ++yy) {
+        const float* o = out.row(yy);
+        for (int x = x0; x < x1; ++x)
+          mcol_[static_cast<std::size_t>(x)] += std::isfinite(o[x]) ? static_cast<double>(o[x]) : 0.0;
       }
-      mrow_[static_cast<std::size_t>(yy)] = rs / w;
+      for (int x = x0; x < x1; ++x) mcol_[static_cast<std::size_t>(x)] /= h;
+    });
+    if (rows) {
+      runner.for_parts(h, [&](int y0, int y1) noexcept {
+        for (int yy = y0; yy < y1; ++yy) {
+          const float* o = out.row(yy);
+          double rs = 0;
+          for (int x = 0; x < w; ++x) rs += std::isfinite(o[x]) ? static_cast<double>(o[x]) : 0.0;
+          mrow_[static_cast<std::size_t>(yy)] = rs / w;
+        }
+      });
     }
-    for (double& c : mcol_) c /= h;
     // A recursive mean whose step is weighted by the motion seen in this frame. Noise alone
     // opens the gate on a few per cent of the pixels of a still scene: that share counts as no
     // motion.
@@ -98,11 +107,16 @@ void Destriper::apply(FrameView<float> out, double f, bool learn, double rate, b
     destripe_step(scol_, mcol_, pre_, step);
     if (rows) destripe_step(srow_, mrow_, pre_, step);
   }
-  for (int yy = 0; yy < h; ++yy) {
-    float* o = out.row(yy);
-    const float sr = rows ? static_cast<float>(srow_[static_cast<std::size_t>(yy)]) : 0.0f;
-    for (int x = 0; x < w; ++x) o[x] -= static_cast<float>(scol_[static_cast<std::size_t>(x)]) + sr;
-  }
+  runner.for_parts(h, [&](int y0, int y1) noexcept {
+    for (int yy = y0; yy < y1; ++yy) {
+      float* o = out.row(yy);
+      const float sr = rows ? static_cast<float>(srow_[static_cast<std::size_t>(yy)]) : 0.0f;
+      for (int x = 0; x < w; ++x) {
+        const float v = o[x] - (static_cast<float>(scol_[static_cast<std::size_t>(x)]) + sr);
+        o[x] = std::min(std::max(v, lo), hi);
+      }
+    }
+  });
 }
 
 }  // namespace irnuc::detail

@@ -2,6 +2,7 @@
 // the banded, threaded run of staged_band and the destriping post stage.
 #pragma once
 
+#include <cmath>
 #include <memory>
 #include <vector>
 
@@ -37,6 +38,19 @@ class StagedRunner {
     }
     pool_->run(bands_, band);
   }
+  /// Calls f(i0, i1) on `bands()` parts of [0, n) in parallel.
+  template <class F> void for_parts(int n, F&& f) noexcept {
+    auto part = [&](int b, int) noexcept {
+      f(static_cast<int>(static_cast<long long>(b) * n / bands_),
+        static_cast<int>(static_cast<long long>(b + 1) * n / bands_));
+    };
+    if (!pool_) {
+      part(0, 0);
+      for (int b = 1; b < bands_; ++b) part(b, 0);
+      return;
+    }
+    pool_->run(bands_, part);
+  }
   int bands() const noexcept { return bands_; }
 
  private:
@@ -53,8 +67,11 @@ class StagedRunner {
 class Destriper {
  public:
   Destriper(int width, int height);
-  /// Learns from `out` (when f > 0.05 and `learn`) and subtracts S from it.
-  void apply(FrameView<float> out, double f, bool learn, double rate, bool rows) noexcept;
+  /// Learns from `out` (when f > 0.05 and `learn`) and subtracts S from it, then clamps the
+  /// result to [lo, hi]. The passes run on `runner`'s threads; every column and row mean is
+  /// summed in the same order as on one thread, so the result does not depend on the split.
+  void apply(FrameView<float> out, double f, bool learn, double rate, bool rows,
+             StagedRunner& runner, float lo = -HUGE_VALF, float hi = HUGE_VALF) noexcept;
 
  private:
   std::vector<double> scol_, srow_, mcol_, mrow_, pre_;

@@ -1,4 +1,4 @@
-// `irnuc bench`: throughput and latency of the kalman corrector against the machine's memory roofline.
+// `irnuc bench`: throughput and latency of a corrector (default kalman) against the machine's memory roofline.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -17,6 +17,7 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "irnuc/error.hpp"
+#include "irnuc/corrector.hpp"
 #include "irnuc/kalman.hpp"
 
 namespace irnuc::detail {
@@ -37,6 +38,7 @@ struct BenchArgs {
   int frames = 200;
   int threads = 0;
   int mask = 21;
+  std::string method = "kalman";
 };
 
 using Clock = std::chrono::steady_clock;
@@ -99,10 +101,15 @@ struct KernelResult {
 KernelResult bench_kernel(const BenchArgs& a, int w, int h) {
   const int distinct = std::clamp(a.frames, 1, 16);
   const auto seq = synthetic_sequence(w, h, distinct);
-  KalmanParams p;
-  p.mask = a.mask;
-  p.threads = a.threads;
-  KalmanCorrector k(w, h, p);
+  // Any registered method: mask and threads are passed where the method has them.
+  const MethodInfo& info = method(a.method);
+  ParamMap p;
+  for (const auto& spec : info.params) {
+    if (spec.name == "mask") p["mask"] = a.mask;
+    if (spec.name == "threads") p["threads"] = a.threads;
+  }
+  const auto corrector = make_corrector(a.method, w, h, p);
+  Corrector& k = *corrector;
   Frame<float> out(w, h);
   auto frame = [&](int i) {
     return ConstView<std::uint16_t>(seq[static_cast<std::size_t>(i % distinct)].data(), w, h);
@@ -206,8 +213,8 @@ void run(const BenchArgs& a) {
   const double roof_stream = tr.gbs_stream * 1e9 / kBytesPerPixel / 1e6;
   const double pct = 100.0 * kr.mpix_median / roof;
   const double pixels = static_cast<double>(w) * h;
-  fmt::print("irnuc bench: kalman {}x{}, mask {}, u16 input, {} thread{}, SIMD target {}\n", w, h,
-             a.mask, threads, threads == 1 ? "" : "s", detail::kalman_simd_target());
+  fmt::print("irnuc bench: {} {}x{}, mask {}, u16 input, {} thread{}, SIMD target {}\n", a.method,
+             w, h, a.mask, threads, threads == 1 ? "" : "s", detail::kalman_simd_target());
   fmt::print("  {} frames x {} repeats (median; min..max over repeats); load average {:.2f} on {} CPUs\n",
              a.frames, kRepeats, load[0], std::thread::hardware_concurrency());
   fmt::print("  {:<50} {:>10.1f}   ({:.1f} .. {:.1f})\n", "kernel throughput [Mpix/s]", kr.mpix_median,
@@ -233,7 +240,7 @@ void run(const BenchArgs& a) {
   if (l3 > 0 && set_mib * (1 << 20) < static_cast<double>(l3))
     fmt::print("  note: the {:.0f} MiB working set fits the {:.0f} MiB last-level cache, which can beat DRAM\n",
                set_mib, static_cast<double>(l3) / (1 << 20));
-  fmt::print("kalman {}x{}: {:.1f} Mpix/s, {:.1f}% of roofline\n", w, h, kr.mpix_median, pct);
+  fmt::print("{} {}x{}: {:.1f} Mpix/s, {:.1f}% of roofline\n", a.method, w, h, kr.mpix_median, pct);
 }
 
 }  // namespace
@@ -241,12 +248,15 @@ void run(const BenchArgs& a) {
 static void add_bench(CLI::App& app) {
   auto a = std::make_shared<BenchArgs>();
   auto* c = app.add_subcommand(
-      "bench", "measure the kalman corrector's throughput and latency against the memory roofline");
+      "bench", "measure a corrector's throughput and latency (default kalman) against the memory roofline");
   c->add_option("--size", a->size, "frame size WxH")->capture_default_str();
   c->add_option("--frames", a->frames, "frames per timed repeat")->capture_default_str();
   c->add_option("--threads", a->threads, "worker threads, 0 = all hardware threads")
       ->capture_default_str();
   c->add_option("--mask", a->mask, "local-mean window side (odd)")->capture_default_str();
+  c->add_option("--method", a->method,
+                "the method to time (any of `irnuc methods`; the roofline counts kalman's 46 B/pixel)")
+      ->capture_default_str();
   c->callback([a] { run(*a); });
 }
 
