@@ -314,6 +314,8 @@ void staged_band_t(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
       rs.k_a += ka;
       rs.k_b += kb;
       rs.updated += moved;
+      rs.y_lo = std::min(rs.y_lo, yv);
+      rs.y_hi = std::max(rs.y_hi, yv);
     }
     row_sums[y] = rs;
   }

@@ -164,6 +164,7 @@ struct StagedPlanes {
 struct StagedRowSums {
   double p_a = 0, p_b = 0, k_a = 0, k_b = 0;
   long updated = 0;
+  float y_lo = HUGE_VALF, y_hi = -HUGE_VALF;  ///< range of the row's observations Y
 };
 
 /// The staged kernel for rows [y0, y1): T from running sums over `c.win` (or `s.t_ext`), R

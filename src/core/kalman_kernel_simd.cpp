@@ -512,16 +512,45 @@ HWY_INLINE void MeanAndNoiseRow(const TP* HWY_RESTRICT prefix, const double* HWY
   };
   for (int x = 0; x < xi0; ++x) one(x, win.xlo[x], win.xhi[x], win.cols[x] * rows);
   const double cnt_i = (2.0 * r + 1) * rows;
-  if (mean && !edge) {
-    for (int x = xi0; x < xi1; ++x) {
-      double sum;
-      if constexpr (std::is_same_v<TP, double>) sum = prefix[x + 2 * r + 1] - prefix[x];
-      else sum = static_cast<std::int32_t>(prefix[x + 2 * r + 1] - prefix[x]);
-      t_row[x] = static_cast<float>(sum / cnt_i);
+  // Interior: the same double arithmetic in vectors (two halves of double lanes per float vector).
+  using DF = hn::ScalableTag<float>;
+  const DF df;
+  const hn::Repartition<double, DF> dd;
+  const hn::Half<DF> dfh;
+  const int n = static_cast<int>(hn::Lanes(df)), half = static_cast<int>(hn::Lanes(dd));
+  const auto cnt = hn::Set(dd, cnt_i), s2 = hn::Set(dd, static_cast<double>(c.s2));
+  const auto rr_d = hn::Set(dd, static_cast<double>(c.r)), edge_d = hn::Set(dd, static_cast<double>(c.edge));
+  const auto rr_f = hn::Set(df, c.r);
+  int x = xi0;
+  for (; x + n <= xi1; x += n) {
+    hn::Vec<decltype(dd)> s_lo, s_hi;
+    if constexpr (std::is_same_v<TP, double>) {
+      s_lo = hn::Sub(hn::LoadU(dd, prefix + x + 2 * r + 1), hn::LoadU(dd, prefix + x));
+      s_hi = hn::Sub(hn::LoadU(dd, prefix + x + half + 2 * r + 1), hn::LoadU(dd, prefix + x + half));
+    } else {
+      const hn::RebindToUnsigned<DF> du;
+      const hn::RebindToSigned<DF> di;
+      const hn::Half<hn::RebindToSigned<DF>> dih;
+      const auto si = hn::BitCast(di, hn::Sub(hn::LoadU(du, prefix + x + 2 * r + 1), hn::LoadU(du, prefix + x)));
+      s_lo = hn::PromoteTo(dd, hn::LowerHalf(dih, si));
+      s_hi = hn::PromoteTo(dd, hn::UpperHalf(dih, si));
     }
-  } else {
-    for (int x = xi0; x < xi1; ++x) one(x, x - r, x + r, cnt_i);
+    const auto q_lo = hn::Div(s_lo, cnt), q_hi = hn::Div(s_hi, cnt);
+    if (mean) hn::StoreU(hn::Combine(df, hn::DemoteTo(dfh, q_hi), hn::DemoteTo(dfh, q_lo)), df, t_row + x);
+    if (edge) {
+      auto noise = [&](hn::Vec<decltype(dd)> q, int xo) {
+        const auto sq = hn::Sub(hn::LoadU(dd, pre2 + xo + 2 * r + 1), hn::LoadU(dd, pre2 + xo));
+        const auto var = hn::Sub(hn::Div(sq, cnt), hn::Mul(q, q));
+        return hn::Sub(var, s2);
+      };
+      const auto ex_lo = noise(q_lo, x), ex_hi = noise(q_hi, x + half);
+      const auto rd = hn::Combine(df, hn::DemoteTo(dfh, hn::Add(rr_d, hn::Mul(edge_d, ex_hi))),
+                                  hn::DemoteTo(dfh, hn::Add(rr_d, hn::Mul(edge_d, ex_lo))));
+      const auto pos = hn::Combine(df, hn::DemoteTo(dfh, ex_hi), hn::DemoteTo(dfh, ex_lo));
+      hn::StoreU(hn::IfThenElse(hn::Gt(pos, hn::Zero(df)), rd, rr_f), df, r_row + x);
+    }
   }
+  for (; x < xi1; ++x) one(x, x - r, x + r, cnt_i);
   for (int x = xi1; x < w; ++x) one(x, win.xlo[x], win.xhi[x], win.cols[x] * rows);
 }
 
@@ -534,9 +563,11 @@ template <class DF> struct StagedVecConsts {
 };
 
 template <class DF> struct StagedAcc {
-  hn::Vec<DF> p_a, p_b, k_a, k_b;
+  hn::Vec<DF> p_a, p_b, k_a, k_b, y_lo, y_hi;
   std::size_t updated = 0;
-  explicit StagedAcc(DF df) : p_a(hn::Zero(df)), p_b(p_a), k_a(p_a), k_b(p_a) {}
+  explicit StagedAcc(DF df)
+      : p_a(hn::Zero(df)), p_b(p_a), k_a(p_a), k_b(p_a), y_lo(hn::Set(df, HUGE_VALF)),
+        y_hi(hn::Set(df, -HUGE_VALF)) {}
 };
 
 template <bool kMasked, class DF>
@@ -570,6 +601,8 @@ HWY_INLINE void StagedVec(DF df, hn::Vec<DF> yv, hn::Mask<DF> valid, hn::Vec<DF>
   hn::StoreU(hn::Min(hn::Max(kernel::CorrectedOut(yv, st, k.step), k.lo), k.hi), df, out);
   if constexpr (kMasked) {
     acc.updated += hn::CountTrue(df, hn::And(moved, lanes));
+    acc.y_lo = hn::Min(acc.y_lo, hn::IfThenElse(lanes, yv, acc.y_lo));
+    acc.y_hi = hn::Max(acc.y_hi, hn::IfThenElse(lanes, yv, acc.y_hi));
     acc.p_a = hn::Add(acc.p_a, hn::IfThenElseZero(lanes, st.paa));
     acc.p_b = hn::Add(acc.p_b, hn::IfThenElseZero(lanes, st.pbb));
     acc.k_a = hn::Add(acc.k_a, hn::IfThenElseZero(lanes, ka));
@@ -581,6 +614,8 @@ HWY_INLINE void StagedVec(DF df, hn::Vec<DF> yv, hn::Mask<DF> valid, hn::Vec<DF>
     acc.k_a = hn::Add(acc.k_a, ka);
     acc.k_b = hn::Add(acc.k_b, kb);
     acc.updated += hn::CountTrue(df, moved);
+    acc.y_lo = hn::Min(acc.y_lo, yv);
+    acc.y_hi = hn::Max(acc.y_hi, yv);
   }
 }
 
@@ -658,6 +693,8 @@ HWY_INLINE void StagedRow(DF df, const In* HWY_RESTRICT yrow, const float* HWY_R
   rs.k_a = hn::GetLane(hn::SumOfLanes(df, acc.k_a));
   rs.k_b = hn::GetLane(hn::SumOfLanes(df, acc.k_b));
   rs.updated = static_cast<long>(acc.updated);
+  rs.y_lo = hn::GetLane(hn::MinOfLanes(df, acc.y_lo));
+  rs.y_hi = hn::GetLane(hn::MaxOfLanes(df, acc.y_hi));
 }
 
 template <class In>

@@ -130,14 +130,14 @@ float median(float* v, std::size_t n) noexcept {
   return *mid;
 }
 
-template <class T> void scan(ConstView<T> in, int y0, int y1, float& lo, float& hi, double& sum,
+void scan(ConstView<float> in, int y0, int y1, float& lo, float& hi, double& sum,
                              long& finite, long& bad) noexcept {
   float l = HUGE_VALF, h = -HUGE_VALF;
   double s = 0;
   long n = 0, b = 0;
   for (int yy = y0; yy < y1; ++yy) {
-    const T* row = in.row(yy);
-    if constexpr (std::is_same_v<T, float>) {
+    const float* row = in.row(yy);
+    {
       for (int x = 0; x < in.width; ++x) {
         const float v = row[x];
         if (std::isfinite(v)) {
@@ -149,13 +149,6 @@ template <class T> void scan(ConstView<T> in, int y0, int y1, float& lo, float& 
           ++b;
         }
       }
-    } else {
-      for (int x = 0; x < in.width; ++x) {
-        const float v = static_cast<float>(row[x]);
-        l = std::min(l, v);
-        h = std::max(h, v);
-      }
-      n += in.width;
     }
   }
   lo = l;
@@ -198,27 +191,25 @@ void KalmanRobustCorrector::process(AnyConstView in, FrameView<float> out) {
   const int w = width_, h = height_;
   const std::size_t npx = m.a.pixels();
 
-  // Pre-pass: the frame's range of finite samples (the output bound) and its non-finite count.
-  m.runner->for_bands([&](int y0, int y1, int b) noexcept {
-    auto& r = m.ranges[static_cast<std::size_t>(b)];
-    switch (in.type) {
-      case PixelType::u8: scan(in.as<std::uint8_t>(), y0, y1, r.lo, r.hi, r.sum, r.finite, r.bad); break;
-      case PixelType::u16: scan(in.as<std::uint16_t>(), y0, y1, r.lo, r.hi, r.sum, r.finite, r.bad); break;
-      case PixelType::f32: scan(in.as<float>(), y0, y1, r.lo, r.hi, r.sum, r.finite, r.bad); break;
-    }
-  });
+  // f32 input: a pre-pass finds the range of the finite samples (the output bound) and counts
+  // the non-finite ones. u8/u16 samples are all finite: the kernel reports their range.
   float lo = HUGE_VALF, hi = -HUGE_VALF;
   double sum = 0;
   long finite = 0, bad = 0;
-  for (const auto& r : m.ranges) {
-    lo = std::min(lo, r.lo);
-    hi = std::max(hi, r.hi);
-    sum += r.sum;
-    finite += r.finite;
-    bad += r.bad;
+  if (in.type == PixelType::f32) {
+    m.runner->for_bands([&](int y0, int y1, int b) noexcept {
+      auto& r = m.ranges[static_cast<std::size_t>(b)];
+      scan(in.as<float>(), y0, y1, r.lo, r.hi, r.sum, r.finite, r.bad);
+    });
+    for (const auto& r : m.ranges) {
+      lo = std::min(lo, r.lo);
+      hi = std::max(hi, r.hi);
+      sum += r.sum;
+      finite += r.finite;
+      bad += r.bad;
+    }
+    if (finite == 0) lo = hi = 0.0f;
   }
-  if (finite == 0) lo = hi = 0.0f;
-  const float range = hi - lo;
 
   // Non-finite f32 samples: the window sums read a copy in which they are replaced by the
   // model's value at the pixel's last accepted local mean (the frame's mean on frame 0); the
@@ -309,8 +300,9 @@ void KalmanRobustCorrector::process(AnyConstView in, FrameView<float> out) {
   m.consts.gate = gating ? static_cast<float>(*p_.gate) : 0.0f;
   m.consts.flat_open = frames_ >= 2 && p_.motion_fraction < 1 && updated_fraction_ >= p_.motion_fraction;
   m.consts.flat_r = m.consts.r + m.consts.edge * m.consts.s2 * static_cast<float>(p_.flat_structure);
-  m.consts.out_lo = lo - range;
-  m.consts.out_hi = hi + range;
+  const bool bounded = in.type == PixelType::f32;  // else the bound is applied after the kernel
+  m.consts.out_lo = bounded ? lo - (hi - lo) : -HUGE_VALF;
+  m.consts.out_hi = bounded ? hi + (hi - lo) : HUGE_VALF;
 
   double probe_ka = 0, probe_kb = 0;
   if (m.probe_x >= 0) {
@@ -342,9 +334,22 @@ void KalmanRobustCorrector::process(AnyConstView in, FrameView<float> out) {
     diag_.probe_k_bias = probe_kb;
   }
   updated_fraction_ = static_cast<double>(tot.updated) / n;
+  // The output bound [min − range, max + range] of the frame's (finite) samples.
+  if (!bounded) {
+    lo = tot.y_lo;
+    hi = tot.y_hi;
+  }
+  const float olo = lo - (hi - lo), ohi = hi + (hi - lo);
   if (p_.destripe > 0) {
     m.destriper->apply(out, updated_fraction_, frames_ > 0, p_.destripe, p_.destripe_rows,
-                       *m.runner, m.consts.out_lo, m.consts.out_hi);
+                       *m.runner, olo, ohi);
+  } else if (!bounded) {
+    m.runner->for_bands([&](int y0, int y1, int) noexcept {
+      for (int yy = y0; yy < y1; ++yy) {
+        float* o = out.row(yy);
+        for (int x = 0; x < w; ++x) o[x] = std::min(std::max(o[x], olo), ohi);
+      }
+    });
   }
   ++frames_;
 }

@@ -42,6 +42,8 @@ StagedTotals StagedRunner::run(AnyConstView in, ConstView<float> obs, FrameView<
     t.k_a += rs[y].k_a;
     t.k_b += rs[y].k_b;
     t.updated += rs[y].updated;
+    t.y_lo = std::min(t.y_lo, rs[y].y_lo);
+    t.y_hi = std::max(t.y_hi, rs[y].y_hi);
   }
   return t;
 }

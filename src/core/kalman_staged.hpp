@@ -15,6 +15,7 @@ namespace irnuc::detail {
 struct StagedTotals {
   double p_a = 0, p_b = 0, k_a = 0, k_b = 0;
   long updated = 0;
+  float y_lo = HUGE_VALF, y_hi = -HUGE_VALF;  ///< range of the observations
 };
 
 /// Runs staged_band over row bands on a persistent pool (threads ≤ 0: every hardware thread).
