@@ -71,6 +71,12 @@ void destripe_step(std::vector<double>& s, std::vector<double>& mv, std::vector<
   for (int i = 0; i < n; ++i) s[i] -= mean;
 }
 
+// v as double, 0 when v is not finite (v − v is 0 exactly for finite v): vectorisable.
+inline double finite_or_zero(float v) noexcept {
+  const double d = static_cast<double>(v);
+  return d - d == 0.0 ? d : 0.0;
+}
+
 }  // namespace
 
 Destriper::Destriper(int width, int height)
@@ -84,11 +90,11 @@ void Destriper::apply(FrameView<float> out, double f, bool learn, double rate, b
   if (learn && f > 0.05) {
     // Column sums over the rows in order, split by columns; row means split by rows.
     runner.for_parts(w, [&](int x0, int x1) noexcept {
-      for (int x = x0; x < x1; ++x) mcol_[static_cast<std::size_t>(x)] = 0.0;
+      double* __restrict mc = mcol_.data();
+      for (int x = x0; x < x1; ++x) mc[x] = 0.0;
       for (int yy = 0; yy < h; ++yy) {
-        const float* o = out.row(yy);
-        for (int x = x0; x < x1; ++x)
-          mcol_[static_cast<std::size_t>(x)] += std::isfinite(o[x]) ? static_cast<double>(o[x]) : 0.0;
+        const float* __restrict o = out.row(yy);
+        for (int x = x0; x < x1; ++x) mc[x] += finite_or_zero(o[x]);
       }
       for (int x = x0; x < x1; ++x) mcol_[static_cast<std::size_t>(x)] /= h;
     });
@@ -97,7 +103,7 @@ void Destriper::apply(FrameView<float> out, double f, bool learn, double rate, b
         for (int yy = y0; yy < y1; ++yy) {
           const float* o = out.row(yy);
           double rs = 0;
-          for (int x = 0; x < w; ++x) rs += std::isfinite(o[x]) ? static_cast<double>(o[x]) : 0.0;
+          for (int x = 0; x < w; ++x) rs += finite_or_zero(o[x]);
           mrow_[static_cast<std::size_t>(yy)] = rs / w;
         }
       });
