@@ -43,6 +43,15 @@ def test_simulate_same_frames(sim):
     assert np.array_equal(np.load(sim / "truth.npy"), truth)
 
 
+def test_correct_default_identical(cli, sim):
+    """Neither side names a method: both run the default, kalman-robust, with the same result."""
+    out = sim / "default.npy"
+    run(cli, "correct", "raw.npy", "-o", out, "--mask", 7, cwd=sim)
+    cor, _ = irnuc.correct(np.load(sim / "raw.npy"), mask=7)
+    assert irnuc.Corrector().method == "kalman-robust"
+    assert np.array_equal(np.load(out), cor)
+
+
 @pytest.mark.parametrize("flags, kw", [
     (["--mask", 7, "--probe", "3,4"], {"mask": 7, "probe": (3, 4)}),
     (["--mask", 5, "--alpha", 0.999, "--gain-sigma", 0.05, "--threads", 1],
@@ -51,7 +60,7 @@ def test_simulate_same_frames(sim):
 def test_correct_kalman_identical(cli, sim, flags, kw):
     out = sim / f"k{len(flags)}.npy"
     stats = sim / f"k{len(flags)}.csv"
-    run(cli, "correct", "raw.npy", "-o", out, "--stats", stats, *flags, cwd=sim)
+    run(cli, "correct", "raw.npy", "-o", out, "--stats", stats, "--method", "kalman", *flags, cwd=sim)
     cor, st = irnuc.correct(np.load(sim / "raw.npy"), "kalman", **kw)
     assert np.array_equal(np.load(out), cor)
     cli_stats = read_csv(stats)

@@ -19,7 +19,8 @@ def calibration_for(shape):
 def test_methods_table():
     ms = irnuc.methods()
     names = [m["name"] for m in ms]
-    assert names[0] == "kalman" and "two-point" in names
+    # The default method comes first; the paper's filter is still there by name.
+    assert names[0] == "kalman-robust" and "kalman" in names and "two-point" in names
     k = ms[0]
     assert "Sobarzo" in k["citation"] and k["summary"]
     by = {p["name"]: p for p in k["params"]}
