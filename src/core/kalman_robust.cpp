@@ -276,7 +276,24 @@ void KalmanRobustCorrector::process(AnyConstView in, FrameView<float> out) {
     c.gate_on_mean = true;
     c.predict = false;
     c.edge = static_cast<float>(p_.edge_weight);
-    c.s2 = static_cast<float>(s * s);
+    // The structure reference s2 of the edge term, the gate's structure term and the flat test:
+    // the median over the frame of the window variance var_w(Y_0). It holds the pattern and the
+    // typical texture, whatever their distribution (a strong column pattern has a heavy tail
+    // that 1.4826·MAD of Y − T underestimates), so only windows with more than typical
+    // structure count as edges.
+    {
+      Frame<float>& yy = m.y;  // Y_0 as float (set above)
+      Frame<float> sq(w, h), msq(w, h), mt(w, h);
+      for (std::size_t i = 0; i < npx; ++i) sq.data()[i] = yy.data()[i] * yy.data()[i];
+      box_mean(yy.view(), mt.view(), p_.mask / 2);
+      box_mean(sq.view(), msq.view(), p_.mask / 2);
+      for (std::size_t i = 0; i < npx; ++i) {
+        const double t = mt.data()[i];
+        m.tmp.data()[i] = static_cast<float>(std::max(0.0, msq.data()[i] - t * t));
+      }
+      const double v = median(m.tmp.data(), npx);
+      c.s2 = static_cast<float>(std::max(v, s * s));
+    }
     c.clamp = static_cast<float>(p_.innovation_limit * std::sqrt(r));
     c.gate_structure = static_cast<float>(p_.gate_structure);
     c.win = &m.win;
