@@ -30,7 +30,7 @@ struct KalmanRobustParams {
   /// pixels with a structure-free window (R_eff = R) update even if their T did not move.
   double motion_fraction = 0.1;
   /// A window is flat when var_w(Y) − s² ≤ flat_structure·s².
-  double flat_structure = 0.5;
+  double flat_structure = 2.0;
   /// R is scaled by this on the first frame.
   double first_noise_scale = 0.25;
   /// Innovation limit: |Y − (A T + B)| is clamped to ±limit·√R before the update. 0 disables.

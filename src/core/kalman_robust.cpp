@@ -36,7 +36,7 @@ const std::vector<ParamSpec>& KalmanRobustParams::specs() {
                  "the local contrast (about gate-structure * mask/2 pixels of scene motion) since "
                  "the last update, so jitter and small motion do not teach edges; 0 disables",
                  false, ""});
-    v.push_back({"flat-structure", K::real, 0.5, 0.0, 1e3,
+    v.push_back({"flat-structure", K::real, 2.0, 0.0, 1e3,
                  "a window counts as flat (no scene structure) when var_w(Y) - s^2 <= this times "
                  "s^2; flat windows of a moving frame update even when their own T did not move",
                  false, ""});
