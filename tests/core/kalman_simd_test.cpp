@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <limits>
 #include <memory>
 #include <new>
 #include <random>
@@ -15,6 +16,7 @@
 #include <vector>
 
 #include "irnuc/boxmean.hpp"
+#include "irnuc/corrector.hpp"
 #include "irnuc/kalman.hpp"
 #include "kalman_kernel.hpp"
 #include "naive_reference.hpp"
@@ -328,6 +330,34 @@ TEST(KalmanSimd, ProcessAllocatesNothingPerFrame) {
       k.process(ConstView<std::uint16_t>((f & 1 ? y1 : y0).data(), w, h), out.view());
     g_count_allocs = false;
     EXPECT_EQ(g_allocs.load(), 0) << "threads " << threads;
+  }
+}
+
+TEST(KalmanSimd, StagedMethodsAllocateNothingPerFrame) {
+  // kalman-dg and kalman-robust on the staged kernel: frames 0 and 1 derive their parameters,
+  // every later frame (u16, and f32 with non-finite samples for the sanitising path) allocates
+  // nothing.
+  const int w = 160, h = 96;
+  Scene<std::uint16_t> scene(w, h, 0, 65535, 9);
+  const auto y0 = scene.frame(0), y1 = scene.frame(1);
+  std::vector<float> f0(y0.begin(), y0.end()), f1(y1.begin(), y1.end());
+  f1[17] = std::numeric_limits<float>::quiet_NaN();
+  for (const char* name : {"kalman-dg", "kalman-robust"}) {
+    for (bool f32 : {false, true}) {
+      auto c = make_corrector(name, w, h, {});
+      Frame<float> out(w, h);
+      auto run = [&](int f) {
+        if (f32) c->process(ConstView<float>((f & 1 ? f1 : f0).data(), w, h), out.view());
+        else c->process(ConstView<std::uint16_t>((f & 1 ? y1 : y0).data(), w, h), out.view());
+      };
+      run(0);
+      run(1);
+      g_allocs = 0;
+      g_count_allocs = true;
+      for (int f = 2; f < 40; ++f) run(f);
+      g_count_allocs = false;
+      EXPECT_EQ(g_allocs.load(), 0) << name << (f32 ? " f32" : " u16");
+    }
   }
 }
 
