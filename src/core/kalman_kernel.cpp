@@ -62,7 +62,7 @@ KalmanWorkspace::KalmanWorkspace(int width, int radius, bool squares)
   const std::size_t b_cf = round64(nrow * sizeof(float));
   const std::size_t b_sq = squares ? b_cd + b_pd : 0;
   const std::size_t b_r = b_t;
-  const std::size_t total = b_ci + b_cd + b_pi + b_pd + b_t + b_c + b_cf + b_sq + b_r;
+  const std::size_t total = b_ci + b_cd + b_pi + b_pd + b_t + b_c + b_cf + b_sq + b_r + b_cd;
   auto* base = static_cast<unsigned char*>(::operator new(total, std::align_val_t{64}));
   mem_.reset(base);
   std::fill(base, base + total, static_cast<unsigned char>(0));
@@ -75,6 +75,7 @@ KalmanWorkspace::KalmanWorkspace(int width, int radius, bool squares)
   cols_f_ = reinterpret_cast<float*>(base + b_ci + b_cd + b_pi + b_pd + b_t + b_c);
   unsigned char* more = base + b_ci + b_cd + b_pi + b_pd + b_t + b_c + b_cf;
   r_row_ = reinterpret_cast<float*>(more);
+  col_out_ = reinterpret_cast<double*>(more + b_r + b_sq);
   if (squares) {
     colsum_sq_ = reinterpret_cast<double*>(more + b_r);
     prefix_sq_ = reinterpret_cast<double*>(more + b_r + b_cd);
@@ -309,6 +310,7 @@ void staged_band_t(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
         Tr[x] = t;
       }
       orow[x] = std::min(std::max(kernel::CorrectedOut(yv, st, k), lo), hi);
+      rs.out_sum += orow[x];
       rs.p_a += st.paa;
       rs.p_b += st.pbb;
       rs.k_a += ka;
@@ -318,6 +320,11 @@ void staged_band_t(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
       rs.y_hi = std::max(rs.y_hi, yv);
     }
     row_sums[y] = rs;
+    if (c.column_sums) {
+      double* co = ws.col_out();
+      if (y == y0) std::fill(co, co + w, 0.0);
+      for (int x = 0; x < w; ++x) co[x] += orow[x];
+    }
   }
 }
 

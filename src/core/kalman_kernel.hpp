@@ -81,6 +81,8 @@ class KalmanWorkspace {
   double* prefix_sq() const noexcept { return prefix_sq_; }
   /// One row of the observation noise R (staged kernel).
   float* r_row() const noexcept { return r_row_; }
+  /// Column sums of the output over the rows of the last band (staged kernel, column_sums).
+  double* col_out() const noexcept { return col_out_; }
 
  private:
   struct Free {
@@ -98,6 +100,7 @@ class KalmanWorkspace {
   double* colsum_sq_ = nullptr;
   double* prefix_sq_ = nullptr;
   float* r_row_ = nullptr;
+  double* col_out_ = nullptr;
 };
 
 /// Runs the filter for rows [y0, y1) (y0 == y1 allowed): computes T with running sums over the
@@ -148,6 +151,8 @@ struct StagedConsts {
   float s2 = 0;
   float clamp = 0;          ///< innovation limit c (DN): |e| ≤ c; ≤ 0 = none
   float out_lo = -HUGE_VALF, out_hi = HUGE_VALF;  ///< output bound
+  /// Sum the output of the band per column into the workspace's col_out() (destriping).
+  bool column_sums = false;
   const WindowBounds* win = nullptr;
 };
 
@@ -165,6 +170,7 @@ struct StagedRowSums {
   double p_a = 0, p_b = 0, k_a = 0, k_b = 0;
   long updated = 0;
   float y_lo = HUGE_VALF, y_hi = -HUGE_VALF;  ///< range of the row's observations Y
+  double out_sum = 0;  ///< sum of the row's output (for the destriping stage's row means)
 };
 
 /// The staged kernel for rows [y0, y1): T from running sums over `c.win` (or `s.t_ext`), R

@@ -563,10 +563,10 @@ template <class DF> struct StagedVecConsts {
 };
 
 template <class DF> struct StagedAcc {
-  hn::Vec<DF> p_a, p_b, k_a, k_b, y_lo, y_hi;
+  hn::Vec<DF> p_a, p_b, k_a, k_b, o_sum, y_lo, y_hi;
   std::size_t updated = 0;
   explicit StagedAcc(DF df)
-      : p_a(hn::Zero(df)), p_b(p_a), k_a(p_a), k_b(p_a), y_lo(hn::Set(df, HUGE_VALF)),
+      : p_a(hn::Zero(df)), p_b(p_a), k_a(p_a), k_b(p_a), o_sum(p_a), y_lo(hn::Set(df, HUGE_VALF)),
         y_hi(hn::Set(df, -HUGE_VALF)) {}
 };
 
@@ -598,9 +598,11 @@ HWY_INLINE void StagedVec(DF df, hn::Vec<DF> yv, hn::Mask<DF> valid, hn::Vec<DF>
   hn::StoreU(st.pbb, df, Pbb);
   hn::StoreU(hn::IfThenElse(open, yv, yr), df, Yr);
   hn::StoreU(hn::IfThenElse(open, t, tr), df, Tr);
-  hn::StoreU(hn::Min(hn::Max(kernel::CorrectedOut(yv, st, k.step), k.lo), k.hi), df, out);
+  const auto o = hn::Min(hn::Max(kernel::CorrectedOut(yv, st, k.step), k.lo), k.hi);
+  hn::StoreU(o, df, out);
   if constexpr (kMasked) {
     acc.updated += hn::CountTrue(df, hn::And(moved, lanes));
+    acc.o_sum = hn::Add(acc.o_sum, hn::IfThenElseZero(lanes, o));
     acc.y_lo = hn::Min(acc.y_lo, hn::IfThenElse(lanes, yv, acc.y_lo));
     acc.y_hi = hn::Max(acc.y_hi, hn::IfThenElse(lanes, yv, acc.y_hi));
     acc.p_a = hn::Add(acc.p_a, hn::IfThenElseZero(lanes, st.paa));
@@ -614,6 +616,7 @@ HWY_INLINE void StagedVec(DF df, hn::Vec<DF> yv, hn::Mask<DF> valid, hn::Vec<DF>
     acc.k_a = hn::Add(acc.k_a, ka);
     acc.k_b = hn::Add(acc.k_b, kb);
     acc.updated += hn::CountTrue(df, moved);
+    acc.o_sum = hn::Add(acc.o_sum, o);
     acc.y_lo = hn::Min(acc.y_lo, yv);
     acc.y_hi = hn::Max(acc.y_hi, yv);
   }
@@ -693,6 +696,7 @@ HWY_INLINE void StagedRow(DF df, const In* HWY_RESTRICT yrow, const float* HWY_R
   rs.k_a = hn::GetLane(hn::SumOfLanes(df, acc.k_a));
   rs.k_b = hn::GetLane(hn::SumOfLanes(df, acc.k_b));
   rs.updated = static_cast<long>(acc.updated);
+  rs.out_sum = hn::GetLane(hn::SumOfLanes(df, acc.o_sum));
   rs.y_lo = hn::GetLane(hn::MinOfLanes(df, acc.y_lo));
   rs.y_hi = hn::GetLane(hn::MaxOfLanes(df, acc.y_hi));
 }
@@ -756,6 +760,12 @@ void StagedBandT(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
     StagedRow(df, in.row(y), obs.data ? obs.row(y) : nullptr, out.row(y), s, base, ws.t_row(),
               edge ? ws.r_row() : nullptr, win.inv_sqrt_w.data(), win.inv_sqrt_h[y], w, k,
               row_sums[y]);
+    if (c.column_sums) {
+      double* HWY_RESTRICT co = ws.col_out();
+      const float* HWY_RESTRICT o = out.row(y);
+      if (y == y0) std::fill(co, co + w, 0.0);
+      for (int x = 0; x < w; ++x) co[x] += static_cast<double>(o[x]);
+    }
   }
 }
 

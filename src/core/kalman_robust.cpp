@@ -168,7 +168,8 @@ KalmanRobustCorrector::KalmanRobustCorrector(int width, int height, const Kalman
     *f = Frame<float>(width, height);
   const int r = p_.mask / 2;
   m.win = detail::WindowBounds(width, height, r, p_.border_radius);
-  m.runner = std::make_unique<detail::StagedRunner>(width, height, r, p_.edge_weight > 0, p_.threads);
+  m.runner = std::make_unique<detail::StagedRunner>(width, height, r, p_.edge_weight > 0, p_.threads,
+                                                    p_.destripe > 0);
   m.destriper = std::make_unique<detail::Destriper>(width, height);
   m.ranges.resize(static_cast<std::size_t>(m.runner->bands()));
   if (p_.probe_x >= 0 || p_.probe_y >= 0) {
@@ -359,7 +360,8 @@ void KalmanRobustCorrector::process(AnyConstView in, FrameView<float> out) {
   const float olo = lo - (hi - lo), ohi = hi + (hi - lo);
   if (p_.destripe > 0) {
     m.destriper->apply(out, updated_fraction_, frames_ > 0, p_.destripe, p_.destripe_rows,
-                       *m.runner, olo, ohi);
+                       *m.runner, olo, ohi, m.runner->rows(), m.runner->column_partials(),
+                       m.runner->bands());
   } else if (!bounded) {
     m.runner->for_bands([&](int y0, int y1, int) noexcept {
       for (int yy = y0; yy < y1; ++yy) {

@@ -7,14 +7,17 @@
 
 namespace irnuc::detail {
 
-StagedRunner::StagedRunner(int width, int height, int radius, bool squares, int threads)
-    : height_(height) {
+StagedRunner::StagedRunner(int width, int height, int radius, bool squares, int threads,
+                           bool column_sums)
+    : width_(width), height_(height) {
   const int n = threads > 0 ? threads
                             : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   // As in the kalman corrector: a few bands per thread, none shorter than the window.
   const int min_rows = std::max(16, 2 * radius + 1);
   bands_ = n == 1 ? 1 : std::clamp(height / min_rows, std::min(n, height), 4 * n);
+  if (column_sums) bands_ = std::clamp(height / min_rows, 1, 8);  // independent of the threads
   bands_ = std::max(1, std::min(bands_, height));
+  if (column_sums) cols_.assign(static_cast<std::size_t>(bands_) * width, 0.0);
   for (int i = 0; i < n; ++i) ws_.emplace_back(width, radius, squares);
   rows_.assign(static_cast<std::size_t>(height), {});
   if (n > 1) pool_ = std::make_unique<ThreadPool>(n);
@@ -25,14 +28,21 @@ StagedRunner::~StagedRunner() = default;
 StagedTotals StagedRunner::run(AnyConstView in, ConstView<float> obs, FrameView<float> out,
                                const StagedPlanes& s, const StagedConsts& c) noexcept {
   StagedRowSums* rs = rows_.data();
-  if (!pool_) {
-    staged_band(in, obs, out, s, c, 0, height_, ws_[0], rs);
+  StagedConsts cc = c;
+  cc.column_sums = !cols_.empty();
+  auto band = [&](int b, int who) noexcept {
+    const int y0 = static_cast<int>(static_cast<long long>(b) * height_ / bands_);
+    const int y1 = static_cast<int>(static_cast<long long>(b + 1) * height_ / bands_);
+    KalmanWorkspace& ws = ws_[static_cast<std::size_t>(who)];
+    staged_band(in, obs, out, s, cc, y0, y1, ws, rs);
+    if (cc.column_sums)
+      std::copy_n(ws.col_out(), width_, cols_.data() + static_cast<std::size_t>(b) * width_);
+  };
+  if (!pool_ && !cc.column_sums) {
+    staged_band(in, obs, out, s, cc, 0, height_, ws_[0], rs);
+  } else if (!pool_) {
+    for (int b = 0; b < bands_; ++b) band(b, 0);
   } else {
-    auto band = [&](int b, int who) noexcept {
-      const int y0 = static_cast<int>(static_cast<long long>(b) * height_ / bands_);
-      const int y1 = static_cast<int>(static_cast<long long>(b + 1) * height_ / bands_);
-      staged_band(in, obs, out, s, c, y0, y1, ws_[static_cast<std::size_t>(who)], rs);
-    };
     pool_->run(bands_, band);
   }
   StagedTotals t;
@@ -85,11 +95,19 @@ Destriper::Destriper(int width, int height)
       pre_(static_cast<std::size_t>(std::max(width, height)) + 1, 0.0) {}
 
 void Destriper::apply(FrameView<float> out, double f, bool learn, double rate, bool rows,
-                      StagedRunner& runner, float lo, float hi) noexcept {
+                      StagedRunner& runner, float lo, float hi,
+                      const StagedRowSums* row_sums, const double* col_partials,
+                      int parts) noexcept {
   const int w = out.width, h = out.height;
   if (learn && f > 0.05) {
     // Column sums over the rows in order, split by columns; row means split by rows.
-    runner.for_parts(w, [&](int x0, int x1) noexcept {
+    if (col_partials) {
+      for (int x = 0; x < w; ++x) {
+        double sum = 0;
+        for (int b = 0; b < parts; ++b) sum += col_partials[static_cast<std::size_t>(b) * w + x];
+        mcol_[static_cast<std::size_t>(x)] = sum / h;
+      }
+    } else runner.for_parts(w, [&](int x0, int x1) noexcept {
       double* __restrict mc = mcol_.data();
       for (int x = x0; x < x1; ++x) mc[x] = 0.0;
       for (int yy = 0; yy < h; ++yy) {
@@ -98,7 +116,9 @@ void Destriper::apply(FrameView<float> out, double f, bool learn, double rate, b
       }
       for (int x = x0; x < x1; ++x) mcol_[static_cast<std::size_t>(x)] /= h;
     });
-    if (rows) {
+    if (rows && row_sums) {
+      for (int yy = 0; yy < h; ++yy) mrow_[static_cast<std::size_t>(yy)] = row_sums[yy].out_sum / w;
+    } else if (rows) {
       runner.for_parts(h, [&](int y0, int y1) noexcept {
         for (int yy = y0; yy < y1; ++yy) {
           const float* o = out.row(yy);

@@ -23,7 +23,10 @@ struct StagedTotals {
 /// order, so they do not depend on the band split.
 class StagedRunner {
  public:
-  StagedRunner(int width, int height, int radius, bool squares, int threads);
+  /// With `column_sums`, the bands do not depend on the thread count and run() keeps each band's
+  /// per-column output sums (column_partials()), so sums over them are reproducible.
+  StagedRunner(int width, int height, int radius, bool squares, int threads,
+               bool column_sums = false);
   ~StagedRunner();
   StagedTotals run(AnyConstView in, ConstView<float> obs, FrameView<float> out,
                    const StagedPlanes& s, const StagedConsts& c) noexcept;
@@ -53,9 +56,14 @@ class StagedRunner {
     pool_->run(bands_, part);
   }
   int bands() const noexcept { return bands_; }
+  /// The per-row sums of the last run().
+  const StagedRowSums* rows() const noexcept { return rows_.data(); }
+  /// bands() × width per-column output sums of the last run() (column_sums only, else null).
+  const double* column_partials() const noexcept { return cols_.empty() ? nullptr : cols_.data(); }
 
  private:
-  int height_, bands_ = 1;
+  int width_, height_, bands_ = 1;
+  std::vector<double> cols_;
   std::vector<KalmanWorkspace> ws_;
   std::vector<StagedRowSums> rows_;
   std::unique_ptr<ThreadPool> pool_;
@@ -71,8 +79,12 @@ class Destriper {
   /// Learns from `out` (when f > 0.05 and `learn`) and subtracts S from it, then clamps the
   /// result to [lo, hi]. The passes run on `runner`'s threads; every column and row mean is
   /// summed in the same order as on one thread, so the result does not depend on the split.
+  /// With `row_sums` (the kernel's per-row output sums) and `col_partials` (`parts` × width
+  /// per-band column sums), the line means come from them instead of passes over the output.
   void apply(FrameView<float> out, double f, bool learn, double rate, bool rows,
-             StagedRunner& runner, float lo = -HUGE_VALF, float hi = HUGE_VALF) noexcept;
+             StagedRunner& runner, float lo = -HUGE_VALF, float hi = HUGE_VALF,
+             const StagedRowSums* row_sums = nullptr, const double* col_partials = nullptr,
+             int parts = 0) noexcept;
 
  private:
   std::vector<double> scol_, srow_, mcol_, mrow_, pre_;
