@@ -38,7 +38,7 @@ struct KalmanRobustParams {
   /// Smallest half-width kept near the image border (≥ mask/2: the paper's clipped window).
   int border_radius = 2;
   /// Destriping stage rate λ (as kalman-dg). 0 disables.
-  double destripe = 0.005;
+  double destripe = 0.05;
   /// The destriping stage also removes row stripes.
   bool destripe_rows = true;
   int threads = 0;                 ///< worker threads, 0 = all hardware threads

@@ -57,7 +57,7 @@ const std::vector<ParamSpec>& KalmanRobustParams::specs() {
                  "near the image border the window shrinks symmetrically down to this half-width, "
                  "then is clipped; >= mask/2 is the paper's clipped window",
                  false, ""});
-    v.push_back({"destripe", K::real, 0.005, 0.0, 1.0,
+    v.push_back({"destripe", K::real, 0.05, 0.0, 1.0,
                  "rate lambda of the destriping stage (as kalman-dg): column offsets learnt from "
                  "the output's high-passed column means while the scene moves; 0 disables",
                  false, ""});
