@@ -90,6 +90,48 @@ KalmanWorkspace::KalmanWorkspace(int width, int radius, bool squares)
 
 namespace {
 
+// Running column sums over the rows of a WindowBounds window: add the rows entering, subtract the
+// rows leaving (all adds first, as the clipped kernel does).
+template <class In, class Acc>
+void add_rows(ConstView<In> in, Acc* col, int from, int to, bool square, bool sub) noexcept {
+  const int w = in.width;
+  for (int yy = from; yy <= to; ++yy) {
+    const In* row = in.row(yy);
+    for (int x = 0; x < w; ++x) {
+      Acc v = static_cast<Acc>(row[x]);
+      if (square) v *= v;
+      col[x] = sub ? col[x] - v : col[x] + v;
+    }
+  }
+}
+
+// The rows of the window of row y: the paper's clipped window, or a WindowBounds table.
+struct ClippedRows {
+  int r, h;
+  int lo(int y) const { return std::max(0, y - r); }
+  int hi(int y) const { return std::min(h - 1, y + r); }
+};
+struct TableRows {
+  const WindowBounds* win;
+  int lo(int y) const { return win->ylo[y]; }
+  int hi(int y) const { return win->yhi[y]; }
+};
+
+// The running column sums of every Kalman variant: at the band's first row the window's rows
+// are summed; then the rows entering are added and the rows leaving subtracted.
+template <class In, class Acc, class Rows>
+void advance_window(ConstView<In> in, const Rows& rows, int y, int y0, Acc* col,
+                    bool square) noexcept {
+  const int w = in.width;
+  if (y == y0) {
+    std::fill(col, col + w, Acc{0});
+    add_rows(in, col, rows.lo(y0), rows.hi(y0), square, false);
+  } else {
+    add_rows(in, col, rows.hi(y - 1) + 1, rows.hi(y), square, false);
+    add_rows(in, col, rows.lo(y - 1), rows.lo(y) - 1, square, true);
+  }
+}
+
 // Running vertical sums make T independent of the mask size; integer sums keep it exact.
 template <class In, class Acc>
 void kalman_band_t(ConstView<In> in, FrameView<float> out, const KalmanPlanes& s,
@@ -97,25 +139,12 @@ void kalman_band_t(ConstView<In> in, FrameView<float> out, const KalmanPlanes& s
                    KalmanRowSums* row_sums) noexcept {
   if (y0 >= y1) return;
   const int w = in.width, h = in.height, r = c.radius;
-  std::fill(colsum, colsum + w, Acc{0});
-  for (int yy = std::max(0, y0 - r); yy <= std::min(h - 1, y0 + r); ++yy) {
-    const In* row = in.row(yy);
-    for (int x = 0; x < w; ++x) colsum[x] += static_cast<Acc>(row[x]);
-  }
+  const ClippedRows clipped{r, h};
   const float rr = c.r;
   const auto k = kernel::MakeStepConsts<float>([](float v) { return v; }, c.alpha, c.beta, c.q_a,
                                               c.q_b, false);
   for (int y = y0; y < y1; ++y) {
-    if (y > y0) {
-      if (y + r < h) {
-        const In* add = in.row(y + r);
-        for (int x = 0; x < w; ++x) colsum[x] += static_cast<Acc>(add[x]);
-      }
-      if (y - r - 1 >= 0) {
-        const In* sub = in.row(y - r - 1);
-        for (int x = 0; x < w; ++x) colsum[x] -= static_cast<Acc>(sub[x]);
-      }
-    }
+    advance_window(in, clipped, y, y0, colsum, false);
     const int rows = std::min(h - 1, y + r) - std::max(0, y - r) + 1;
     Acc run{0};
     for (int x = 0; x <= std::min(w - 1, r); ++x) run += colsum[x];
@@ -159,16 +188,9 @@ void local_mean_t(ConstView<In> in, FrameView<float> out, int r, int y0, int y1,
                   Acc* colsum) noexcept {
   if (y0 >= y1) return;
   const int w = in.width, h = in.height;
-  std::fill(colsum, colsum + w, Acc{0});
-  for (int yy = std::max(0, y0 - r); yy <= std::min(h - 1, y0 + r); ++yy)
-    for (int x = 0; x < w; ++x) colsum[x] += static_cast<Acc>(in(x, yy));
+  const ClippedRows clipped{r, h};
   for (int y = y0; y < y1; ++y) {
-    if (y > y0) {
-      if (y + r < h)
-        for (int x = 0; x < w; ++x) colsum[x] += static_cast<Acc>(in(x, y + r));
-      if (y - r - 1 >= 0)
-        for (int x = 0; x < w; ++x) colsum[x] -= static_cast<Acc>(in(x, y - r - 1));
-    }
+    advance_window(in, clipped, y, y0, colsum, false);
     const int rows = std::min(h - 1, y + r) - std::max(0, y - r) + 1;
     Acc run{0};
     for (int x = 0; x <= std::min(w - 1, r); ++x) run += colsum[x];
@@ -179,34 +201,6 @@ void local_mean_t(ConstView<In> in, FrameView<float> out, int r, int y0, int y1,
       if (x + r + 1 < w) run += colsum[x + r + 1];
       if (x - r >= 0) run -= colsum[x - r];
     }
-  }
-}
-
-// Running column sums over the rows of a WindowBounds window: add the rows entering, subtract the
-// rows leaving (all adds first, as the clipped kernel does).
-template <class In, class Acc>
-void add_rows(ConstView<In> in, Acc* col, int from, int to, bool square, bool sub) noexcept {
-  const int w = in.width;
-  for (int yy = from; yy <= to; ++yy) {
-    const In* row = in.row(yy);
-    for (int x = 0; x < w; ++x) {
-      Acc v = static_cast<Acc>(row[x]);
-      if (square) v *= v;
-      col[x] = sub ? col[x] - v : col[x] + v;
-    }
-  }
-}
-
-template <class In, class Acc>
-void advance_window(ConstView<In> in, const WindowBounds& win, int y, int y0, Acc* col,
-                    bool square) noexcept {
-  const int w = in.width;
-  if (y == y0) {
-    std::fill(col, col + w, Acc{0});
-    add_rows(in, col, win.ylo[y0], win.yhi[y0], square, false);
-  } else {
-    add_rows(in, col, win.yhi[y - 1] + 1, win.yhi[y], square, false);
-    add_rows(in, col, win.ylo[y - 1], win.ylo[y] - 1, square, true);
   }
 }
 
@@ -244,8 +238,8 @@ void staged_band_t(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
   for (int y = y0; y < y1; ++y) {
     const std::size_t base = static_cast<std::size_t>(y) * w;
     if (sums) {
-      advance_window(in, win, y, y0, col, false);
-      if (edge) advance_window(in, win, y, y0, col2, true);
+      advance_window(in, TableRows{&win}, y, y0, col, false);
+      if (edge) advance_window(in, TableRows{&win}, y, y0, col2, true);
       const double rows = win.yhi[y] - win.ylo[y] + 1;
       pre[0] = 0;
       for (int x = 0; x < w; ++x) pre[x + 1] = static_cast<Pre>(pre[x] + static_cast<Pre>(col[x]));

@@ -106,38 +106,66 @@ HWY_INLINE void ColumnsAndPrefix(DA da, const In* HWY_RESTRICT add, const In* HW
   }
 }
 
-// Column sums for the first row of a band: the clipped window of rows around y0 (the halo).
+// Adds (or subtracts) rows [from, to] of the input to the column sums, optionally squared into
+// double sums (the edge-aware stage's window variance; exact for integer samples).
 template <class DA, class In>
-HWY_INLINE void InitColumns(DA da, ConstView<In> in, int y0, int r, hn::TFromD<DA>* HWY_RESTRICT col) {
+HWY_INLINE void AddRows(DA da, ConstView<In> in, int from, int to, bool sub,
+                        hn::TFromD<DA>* HWY_RESTRICT col) {
   using TA = hn::TFromD<DA>;
   const hn::Rebind<In, DA> din;
   const int n = static_cast<int>(hn::Lanes(da)), w = in.width;
-  std::fill(col, col + w, TA{0});
-  for (int yy = std::max(0, y0 - r); yy <= std::min(in.height - 1, y0 + r); ++yy) {
+  for (int yy = from; yy <= to; ++yy) {
     const In* HWY_RESTRICT row = in.row(yy);
     int x = 0;
-    for (; x + n <= w; x += n)
-      hn::StoreU(hn::Add(hn::LoadU(da, col + x), hn::PromoteTo(da, hn::LoadU(din, row + x))), da,
-                 col + x);
-    for (; x < w; ++x) col[x] += static_cast<TA>(row[x]);
+    for (; x + n <= w; x += n) {
+      const auto c = hn::LoadU(da, col + x), v = hn::PromoteTo(da, hn::LoadU(din, row + x));
+      hn::StoreU(sub ? hn::Sub(c, v) : hn::Add(c, v), da, col + x);
+    }
+    for (; x < w; ++x) col[x] = sub ? col[x] - static_cast<TA>(row[x]) : col[x] + static_cast<TA>(row[x]);
   }
 }
 
-// Advances the window to row y (y > y0 of the band) and rebuilds the padded prefix row.
-template <class DA, class In>
-HWY_INLINE void AdvanceRow(DA da, ConstView<In> in, int y, int y0, int r, hn::TFromD<DA>* col,
-                           hn::TFromD<DA>* prefix, const PrefixTables<DA>& tab) {
+// The one running-sum routine of every Kalman variant: moves the column sums to the window of
+// row y (rows lo(y) .. hi(y); y == y0 starts the band from its halo) and rebuilds the padded
+// prefix. Both bounds are non-decreasing in y, so the rows entering are added and the rows
+// leaving subtracted (one each inside the image for the clipped window, several near the border
+// for kalman-dg's); the last of each is fused with the prefix pass.
+struct ClippedRows {  // the paper's clipped window
+  int r, h;
+  int lo(int y) const { return std::max(0, y - r); }
+  int hi(int y) const { return std::min(h - 1, y + r); }
+};
+struct TableRows {  // WindowBounds
+  const int* l;
+  const int* u;
+  int lo(int y) const { return l[y]; }
+  int hi(int y) const { return u[y]; }
+};
+
+template <class DA, class In, class Rows>
+HWY_INLINE void AdvanceWindow(DA da, ConstView<In> in, const Rows& rows, int r, int y, int y0,
+                              hn::TFromD<DA>* col, hn::TFromD<DA>* prefix,
+                              const PrefixTables<DA>& tab) {
   using TA = hn::TFromD<DA>;
-  const int w = in.width, h = in.height;
-  const bool add = y > y0 && y + r < h, sub = y > y0 && y - r - 1 >= 0;
-  const In* ar = add ? in.row(y + r) : nullptr;
-  const In* sr = sub ? in.row(y - r - 1) : nullptr;
+  const int w = in.width;
   TA* pre = prefix + r + 1;
-  if (add && sub) ColumnsAndPrefix<true, true>(da, ar, sr, col, pre, w, tab);
-  else if (add) ColumnsAndPrefix<true, false>(da, ar, sr, col, pre, w, tab);
-  else if (sub) ColumnsAndPrefix<false, true>(da, ar, sr, col, pre, w, tab);
-  else ColumnsAndPrefix<false, false>(da, ar, sr, col, pre, w, tab);
-  // Right of the image the window is clipped: the prefix stays at the row total.
+  if (y == y0) {
+    std::fill(col, col + w, TA{0});
+    AddRows(da, in, rows.lo(y0), rows.hi(y0), false, col);
+    ColumnsAndPrefix<false, false>(da, static_cast<const In*>(nullptr), static_cast<const In*>(nullptr), col, pre, w, tab);
+  } else {
+    const int add_to = rows.hi(y), sub_to = rows.lo(y) - 1;
+    const bool add = add_to > rows.hi(y - 1), sub = sub_to >= rows.lo(y - 1);
+    if (add) AddRows(da, in, rows.hi(y - 1) + 1, add_to - 1, false, col);
+    if (sub) AddRows(da, in, rows.lo(y - 1), sub_to - 1, true, col);
+    const In* ar = add ? in.row(add_to) : nullptr;
+    const In* sr = sub ? in.row(sub_to) : nullptr;
+    if (add && sub) ColumnsAndPrefix<true, true>(da, ar, sr, col, pre, w, tab);
+    else if (add) ColumnsAndPrefix<true, false>(da, ar, sr, col, pre, w, tab);
+    else if (sub) ColumnsAndPrefix<false, true>(da, ar, sr, col, pre, w, tab);
+    else ColumnsAndPrefix<false, false>(da, ar, sr, col, pre, w, tab);
+  }
+  // Right of the image the clipped window ends: the prefix stays at the row total.
   const TA total = pre[w - 1];
   for (int k = 0; k < r; ++k) pre[w + k] = total;
 }
@@ -373,12 +401,12 @@ void BandT(ConstView<In> in, FrameView<float> out, const KalmanPlanes* s, const 
     prefix = ws.prefix_i();
   }
   std::fill(prefix, prefix + r + 1, TA{0});  // left of the image: empty window part
-  InitColumns(da, in, y0, r, col);
+  const ClippedRows clipped{r, h};
   RowMeanCtx m{r, w, 0.0, 0.0, 0.0, 0.0f, 0.0f, 0.0f, ws.cols(), ws.cols_f()};
   const double cols_interior = 2.0 * r + 1;
   const UpdateConsts<DF> k(df, c);
   for (int y = y0; y < y1; ++y) {
-    AdvanceRow(da, in, y, y0, r, col, prefix, tab);
+    AdvanceWindow(da, in, clipped, r, y, y0, col, prefix, tab);
     const int rows = std::min(h - 1, y + r) - std::max(0, y - r) + 1;
     m.rows = rows;
     m.cnt_interior = rows * cols_interior;
@@ -419,25 +447,6 @@ void LocalMeanSimd(AnyConstView in, FrameView<float> out, int radius, int y0, in
 }
 // ---- The staged kernel (kalman-dg, kalman-robust) ----
 
-// Adds (or subtracts) rows [from, to] of the input to the column sums, optionally squared into
-// double sums (the edge-aware stage's window variance; exact for integer samples).
-template <class DA, class In>
-HWY_INLINE void AddRows(DA da, ConstView<In> in, int from, int to, bool sub,
-                        hn::TFromD<DA>* HWY_RESTRICT col) {
-  using TA = hn::TFromD<DA>;
-  const hn::Rebind<In, DA> din;
-  const int n = static_cast<int>(hn::Lanes(da)), w = in.width;
-  for (int yy = from; yy <= to; ++yy) {
-    const In* HWY_RESTRICT row = in.row(yy);
-    int x = 0;
-    for (; x + n <= w; x += n) {
-      const auto c = hn::LoadU(da, col + x), v = hn::PromoteTo(da, hn::LoadU(din, row + x));
-      hn::StoreU(sub ? hn::Sub(c, v) : hn::Add(c, v), da, col + x);
-    }
-    for (; x < w; ++x) col[x] = sub ? col[x] - static_cast<TA>(row[x]) : col[x] + static_cast<TA>(row[x]);
-  }
-}
-
 template <class In>
 HWY_INLINE void AddSquares(ConstView<In> in, int from, int to, bool sub, double* HWY_RESTRICT col) {
   const int w = in.width;
@@ -454,32 +463,6 @@ HWY_INLINE void AddSquares(ConstView<In> in, int from, int to, bool sub, double*
         col[x] += v * v;
       }
     }
-  }
-}
-
-// Moves the column sums to the window of row y (WindowBounds: several rows may enter or leave
-// near the border) and rebuilds the padded prefix, as AdvanceRow does for the clipped window.
-template <class DA, class In>
-HWY_INLINE void AdvanceWindow(DA da, ConstView<In> in, const WindowBounds& win, int y, int y0,
-                              hn::TFromD<DA>* col, hn::TFromD<DA>* prefix,
-                              const PrefixTables<DA>& tab) {
-  const int w = in.width, r = win.radius;
-  hn::TFromD<DA>* pre = prefix + r + 1;
-  if (y == y0) {
-    std::fill(col, col + w, hn::TFromD<DA>{0});
-    AddRows(da, in, win.ylo[y0], win.yhi[y0], false, col);
-    ColumnsAndPrefix<false, false>(da, static_cast<const In*>(nullptr), static_cast<const In*>(nullptr), col, pre, w, tab);
-  } else {
-    const int add_to = win.yhi[y], sub_to = win.ylo[y] - 1;
-    const bool add = add_to > win.yhi[y - 1], sub = sub_to >= win.ylo[y - 1];
-    if (add) AddRows(da, in, win.yhi[y - 1] + 1, add_to - 1, false, col);
-    if (sub) AddRows(da, in, win.ylo[y - 1], sub_to - 1, true, col);
-    const In* ar = add ? in.row(add_to) : nullptr;
-    const In* sr = sub ? in.row(sub_to) : nullptr;
-    if (add && sub) ColumnsAndPrefix<true, true>(da, ar, sr, col, pre, w, tab);
-    else if (add) ColumnsAndPrefix<true, false>(da, ar, sr, col, pre, w, tab);
-    else if (sub) ColumnsAndPrefix<false, true>(da, ar, sr, col, pre, w, tab);
-    else ColumnsAndPrefix<false, false>(da, ar, sr, col, pre, w, tab);
   }
 }
 
@@ -742,7 +725,7 @@ void StagedBandT(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
   for (int y = y0; y < y1; ++y) {
     const std::size_t base = static_cast<std::size_t>(y) * w;
     if (sums) {
-      AdvanceWindow(da, in, win, y, y0, col, prefix, tab);
+      AdvanceWindow(da, in, TableRows{win.ylo.data(), win.yhi.data()}, r, y, y0, col, prefix, tab);
       if (edge) {
         if (y == y0) {
           std::fill(col2, col2 + w, 0.0);
