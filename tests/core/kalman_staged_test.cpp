@@ -335,6 +335,32 @@ TEST(KalmanRobust, BoundedAndFiniteOnDeadStuckSaturatedAndNonFinitePixels) {
   }
 }
 
+TEST(KalmanRobust, BoundedOnU16WithDeadStuckAndSaturatedPixelsWithAndWithoutDestriping) {
+  // u16 input takes the frame range from the kernel and bounds the output afterwards (in the
+  // destriping pass, or in its own pass when the stage is off).
+  const int w = 37, h = 29;
+  for (double destripe : {0.05, 0.0}) {
+    auto seq = make_frames<std::uint16_t>(w, h, 150, 13);
+    auto c = make_corrector("kalman-robust", w, h, {{"threads", 2}, {"destripe", destripe}});
+    std::vector<float> out(static_cast<std::size_t>(w) * h);
+    for (int k = 0; k < 150; ++k) {
+      auto f = seq[static_cast<std::size_t>(k)];
+      f[0] = 0;
+      f[3] = 9000;
+      f[w + 1] = 16383;
+      if (k % 11 == 0) f[5 * w + 5] = 0;  // flickering dead pixel
+      c->process(ConstView<std::uint16_t>(f.data(), w, h), FrameView<float>(out.data(), w, h));
+      const auto [mn, mx] = std::minmax_element(f.begin(), f.end());
+      const float lo = *mn, hi = *mx, range = hi - lo;
+      for (std::size_t i = 0; i < out.size(); ++i) {
+        ASSERT_TRUE(std::isfinite(out[i])) << i << " frame " << k;
+        ASSERT_GE(out[i], lo - range) << i << " frame " << k << " destripe " << destripe;
+        ASSERT_LE(out[i], hi + range) << i << " frame " << k << " destripe " << destripe;
+      }
+    }
+  }
+}
+
 TEST(KalmanRobust, ResultDoesNotDependOnThreads) {
   const int w = 97, h = 61;
   const auto seq = make_frames<std::uint16_t>(w, h, 30, 9);
