@@ -1,6 +1,7 @@
 // `kalman-robust`: the default method. The paper's per-pixel Kalman filter on the shared staged
-// kernel with a motion gate, a gain reverting to 1, edge-aware observation noise, a limited
-// innovation, a state guard, a bounded output and the destriping stage (docs/methods.md).
+// kernel with a structure-aware motion gate, flat-window updates, a gain reverting to 1,
+// edge-aware observation noise, a state guard, a bounded output and the destriping stage
+// (docs/methods.md).
 #pragma once
 
 #include <memory>
@@ -22,14 +23,15 @@ struct KalmanRobustParams {
   /// more than g/√(window pixels) since its last update. 0 disables. Default 4·σ_t (kalman-dg's
   /// rule).
   std::optional<double> gate;
-  /// Edge weight c: R_eff = R + c·max(0, var_w(Y) − s²). 0 disables.
+  /// Edge weight c: R_eff = R + c·max(0, var_w(Y) − s2), s2 = max(s², median var_w(Y₀)).
+  /// 0 disables.
   double edge_weight = 16.0;
-  /// Structure term of the gate: the threshold on T grows by gate_structure·√max(0, var_w(Y) − s²).
+  /// Structure term of the gate: the threshold on T grows by gate_structure·√max(0, var_w(Y) − s2).
   double gate_structure = 0.2;
   /// Share of gate openings in the previous frame above which the frame counts as moving: then
-  /// pixels with a structure-free window (R_eff = R) update even if their T did not move.
+  /// pixels with a flat window update even if their T did not move.
   double motion_fraction = 0.1;
-  /// A window is flat when var_w(Y) − s² ≤ flat_structure·s².
+  /// A window is flat when var_w(Y) − s2 ≤ flat_structure·s2.
   double flat_structure = 2.0;
   /// R is scaled by this on the first frame.
   double first_noise_scale = 0.25;

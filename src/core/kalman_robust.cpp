@@ -27,18 +27,19 @@ const std::vector<ParamSpec>& KalmanRobustParams::specs() {
                  "scene never teaches the filter; 0 disables",
                  false, "6 * sigma_t, sigma_t = max(0.5, 1.4826 * MAD(horizontal differences of Y_1 - Y_0) / 2)"});
     v.push_back({"edge-weight", K::real, 16.0, 0.0, 1e4,
-                 "c in R_eff = R + c * max(0, var_w(Y) - s^2): less trust in the local mean where "
-                 "the window holds scene structure; 0 disables",
+                 "c in R_eff = R + c * max(0, var_w(Y) - s2), s2 = max(s^2, median window variance of "
+                 "the first frame): less trust in the local mean where the window holds scene "
+                 "structure; 0 disables",
                  false, ""});
     v.push_back({"gate-structure", K::real, 0.2, 0.0, 100.0,
                  "the gate threshold on T grows by this times the scene's own spread in the "
-                 "window, sqrt(max(0, var_w(Y) - s^2)): at an edge T must move by that fraction of "
+                 "window, sqrt(max(0, var_w(Y) - s2)): at an edge T must move by that fraction of "
                  "the local contrast (about gate-structure * mask/2 pixels of scene motion) since "
                  "the last update, so jitter and small motion do not teach edges; 0 disables",
                  false, ""});
     v.push_back({"flat-structure", K::real, 2.0, 0.0, 1e3,
-                 "a window counts as flat (no scene structure) when var_w(Y) - s^2 <= this times "
-                 "s^2; flat windows of a moving frame update even when their own T did not move",
+                 "a window counts as flat (no scene structure) when var_w(Y) - s2 <= this times s2; "
+                 "flat windows of a moving frame update even when their own T did not move",
                  false, ""});
     v.push_back({"first-noise-scale", K::real, 0.25, 1e-3, 1.0,
                  "R is scaled by this on the first frame, which then removes more of the pattern "
@@ -46,8 +47,8 @@ const std::vector<ParamSpec>& KalmanRobustParams::specs() {
                  false, ""});
     v.push_back({"motion-fraction", K::real, 0.1, 0.0, 1.0,
                  "a frame counts as moving when the gate opened on at least this share of the "
-                 "pixels in the previous frame; in a moving frame, pixels whose window holds no "
-                 "scene structure (R_eff = R) update even when their own T did not move; 1 disables",
+                 "pixels in the previous frame; in a moving frame, pixels with a flat window (see "
+                 "flat-structure) update even when their own T did not move; 1 disables",
                  false, ""});
     v.push_back({"innovation-limit", K::real, 0.0, 0.0, 1e3,
                  "the innovation Y - (A T + B) is clamped to +-limit * sqrt(R) before the update, "

@@ -70,8 +70,8 @@ static MethodInfo kalman_dg_info() {
 static MethodInfo kalman_robust_info() {
   MethodInfo m;
   m.name = "kalman-robust";
-  m.summary = "the default: the paper's Kalman filter with a motion gate, gain reverting to 1, "
-              "edge-aware noise, limited innovation, bounded output and destriping; SIMD, threaded";
+  m.summary = "the default: the paper's Kalman filter with a structure-aware motion gate, gain "
+              "reverting to 1, edge-aware noise, bounded output and destriping; SIMD, threaded";
   m.citation = "Sobarzo & Torres, CIARP 2005 (eqs 1-7), extended as in docs/methods.md, kalman-robust";
   m.params = KalmanRobustParams::specs();
   m.make = [](int w, int h, const ParamMap& p, const MethodContext& ctx) -> std::unique_ptr<Corrector> {
