@@ -189,23 +189,24 @@ TEST(StagedKernel, F32SimdMatchesScalarClosely) {
 namespace {
 
 // The staged update written plainly in double: window sums by direct summation over the
-// border-symmetric window, R_eff from the window variance, the gate, the update of eqs 5–7 with
-// the gain reverting to 1, the guard and the output.
+// border-symmetric window, R_eff from the window variance, the update of eqs 5–7 (gain reverting
+// to 1 or 0), the innovation limit, the guard and the bounded output.
 struct NaiveStaged {
   int w, h, r, keep;
-  double alpha, beta, R, qa, qb, gate, edge, s2, gs;
-  std::vector<double> A, B, Paa, Pab, Pbb, Tr;
+  double alpha, beta, R, qa, qb, edge, s2, a_off, clamp, lo, hi;
+  std::vector<double> A, B, Paa, Pab, Pbb;
   NaiveStaged(int w_, int h_, int mask, int keep_, const detail::StagedConsts& c)
       : w(w_), h(h_), r(mask / 2), keep(keep_), alpha(c.alpha), beta(c.beta), R(c.r), qa(c.q_a),
-        qb(c.q_b), gate(0), edge(c.edge), s2(c.s2), gs(c.gate_structure),
+        qb(c.q_b), edge(c.edge), s2(c.s2), a_off(c.revert ? 1.0 - c.alpha : 0.0),
+        clamp(c.clamp > 0 ? c.clamp : HUGE_VAL), lo(c.out_lo), hi(c.out_hi),
         A(static_cast<std::size_t>(w_) * h_, 1.0), B(A.size(), 0.0), Paa(A.size(), 0.0025),
-        Pab(A.size(), 0.0), Pbb(A.size(), 90000.0), Tr(A.size(), 0.0) {}
+        Pab(A.size(), 0.0), Pbb(A.size(), 90000.0) {}
   static void bounds(int i, int n, int r, int keep, int& lo, int& hi) {
     const int hw = std::min(r, std::max(std::min(i, n - 1 - i), keep));
     lo = std::max(0, i - hw);
     hi = std::min(n - 1, i + hw);
   }
-  template <class T> std::vector<double> step(const std::vector<T>& y, double g) {
+  template <class T> std::vector<double> step(const std::vector<T>& y, const float* t_ext) {
     std::vector<double> out(y.size());
     for (int py = 0; py < h; ++py)
       for (int px = 0; px < w; ++px) {
@@ -220,25 +221,21 @@ struct NaiveStaged {
             sq += v * v;
           }
         const double n = static_cast<double>(xb - xa + 1) * (yb - ya + 1);
-        const double t = s / n, excess = std::max(0.0, sq / n - t * t - s2);
-        const double Reff = R + edge * excess;
+        const double mean = s / n, excess = std::max(0.0, sq / n - mean * mean - s2);
         const std::size_t i = static_cast<std::size_t>(py) * w + px;
-        const double thr = g / std::sqrt(n) + gs * std::sqrt(excess);
-        const bool open = g <= 0 || std::fabs(t - Tr[i]) > thr;
-        if (open) {
-          const double u = Paa[i] * t + Pab[i], v = Pab[i] * t + Pbb[i];
-          const double F = t * u + v + Reff;
-          const double e = y[i] - (A[i] * t + B[i]);
-          const double ka = alpha * u / F, kb = beta * v / F;
-          A[i] = std::max(alpha * A[i] + (1 - alpha) + ka * e, 1e-3);
-          B[i] = beta * B[i] + kb * e;
-          const double m00 = Paa[i] - u * u / F, m01 = Pab[i] - u * v / F, m11 = Pbb[i] - v * v / F;
-          Paa[i] = alpha * alpha * m00 + qa;
-          Pab[i] = alpha * beta * m01;
-          Pbb[i] = beta * beta * m11 + qb;
-          Tr[i] = t;
-        }
-        out[i] = (y[i] - B[i]) / A[i];
+        const double t = t_ext ? t_ext[i] : mean;
+        const double Reff = R + edge * excess;
+        const double u = Paa[i] * t + Pab[i], v = Pab[i] * t + Pbb[i];
+        const double F = t * u + v + Reff;
+        const double e = std::clamp(y[i] - (A[i] * t + B[i]), -clamp, clamp);
+        const double ka = alpha * u / F, kb = beta * v / F;
+        A[i] = std::max(alpha * A[i] + a_off + ka * e, 1e-3);
+        B[i] = beta * B[i] + kb * e;
+        const double m00 = Paa[i] - u * u / F, m01 = Pab[i] - u * v / F, m11 = Pbb[i] - v * v / F;
+        Paa[i] = alpha * alpha * m00 + qa;
+        Pab[i] = alpha * beta * m01;
+        Pbb[i] = beta * beta * m11 + qb;
+        out[i] = std::clamp((y[i] - B[i]) / A[i], lo, hi);
       }
     return out;
   }
@@ -246,26 +243,50 @@ struct NaiveStaged {
 
 }  // namespace
 
-TEST(StagedKernel, MatchesNaiveDoubleReference) {
-  // Gate off (its decisions at the threshold could flip between float and double); border
-  // windows, edge-aware R, reverting gain and the guard on. 14-bit data, 40 frames.
-  const int w = 53, h = 41, mask = 15, keep = 2;
-  const auto seq = make_frames<std::uint16_t>(w, h, 40, 7);
-  const detail::WindowBounds win(w, h, mask / 2, keep);
-  Stages st{"edge", 0, true, false, true, 4, 0, 0, 0, false, false};
-  const auto c = consts_for(st, win, false);
-  NaiveStaged naive(w, h, mask, keep, c);
-  detail::KalmanWorkspace ws(w, mask / 2, true);
-  StateSet s(w, h);
-  std::vector<detail::StagedRowSums> rs(static_cast<std::size_t>(h));
+TEST(StagedKernel, MatchesNaiveDoubleReferenceOddShapesBordersStagesTargets) {
+  // Every stage but the gate (whose decisions at the threshold could flip between float and
+  // double; the gate is covered bit for bit against the scalar reference above), on odd shapes,
+  // every border window, every SIMD target. 14-bit data, 30 frames, within 0.5 DN.
+  const std::pair<int, int> shapes[] = {{1, 1}, {3, 97}, {61, 7}, {53, 41}};
+  const Stages stages[] = {
+      {"none", 0, true, false, false, 0, 0, 0, 0, false, false},
+      {"revert", 0, true, false, true, 0, 0, 0, 0, false, false},
+      {"edge", 0, true, false, true, 4, 0, 0, 0, false, false},
+      {"clamp", 0, true, false, true, 0, 0, 150, 0, false, false},
+      {"bound", 0, true, false, true, 0, 0, 0, 0.2f, false, false},
+      {"external-T", 0, true, false, true, 2, 0, 0, 0, false, true},
+      {"all", 0, true, false, true, 16, 0, 400, 0.5f, false, false},
+  };
   double worst = 0;
-  for (const auto& f : seq) {
-    detail::staged_band(ConstView<std::uint16_t>(f.data(), w, h), {}, FrameView<float>(s.out.data(), w, h),
-                        s.planes(nullptr), c, 0, h, ws, rs.data());
-    const auto ref = naive.step(f, 0.0);
-    for (std::size_t i = 0; i < ref.size(); ++i) worst = std::max(worst, std::fabs(ref[i] - s.out[i]));
+  for (const auto& target : detail::kalman_simd_targets()) {
+    ASSERT_TRUE(detail::kalman_force_simd_target(target));
+    for (auto [w, h] : shapes)
+      for (int mask : {3, 15})
+        for (int keep : {0, 2, mask / 2})
+          for (const auto& st : stages) {
+            const auto seq = make_frames<std::uint16_t>(w, h, 30, 7);
+            const detail::WindowBounds win(w, h, mask / 2, keep);
+            const auto c = consts_for(st, win, false);
+            NaiveStaged naive(w, h, mask, keep, c);
+            detail::KalmanWorkspace ws(w, mask / 2, true);
+            StateSet s(w, h);
+            std::vector<detail::StagedRowSums> rs(static_cast<std::size_t>(h));
+            std::vector<float> t_ext(static_cast<std::size_t>(w) * h);
+            double d = 0;
+            for (const auto& f : seq) {
+              for (std::size_t i = 0; i < t_ext.size(); ++i) t_ext[i] = static_cast<float>(f[i]) * 0.9f + 500.0f;
+              const float* te = st.ext ? t_ext.data() : nullptr;
+              detail::staged_band(ConstView<std::uint16_t>(f.data(), w, h), {},
+                                  FrameView<float>(s.out.data(), w, h), s.planes(te), c, 0, h, ws, rs.data());
+              const auto ref = naive.step(f, te);
+              for (std::size_t i = 0; i < ref.size(); ++i) d = std::max(d, std::fabs(ref[i] - s.out[i]));
+            }
+            EXPECT_LT(d, 0.5) << w << "x" << h << " mask " << mask << " keep " << keep << " "
+                              << st.name << " " << target;
+            worst = std::max(worst, d);
+          }
   }
-  EXPECT_LT(worst, 0.5) << "largest |kernel − naive double| in DN";
+  detail::kalman_force_simd_target("");
   ::testing::Test::RecordProperty("max_abs_diff_dn", std::to_string(worst));
 }
 
