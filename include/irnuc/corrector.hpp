@@ -99,8 +99,10 @@ struct MethodInfo {
       make;
 };
 
-/// All registered methods, in a stable order.
+/// All registered methods, in a stable order; the first is the default.
 const std::vector<MethodInfo>& methods();
+/// The method used when none is named ("kalman-robust"): the first of methods().
+const std::string& default_method_name();
 /// The method called `name`; throws irnuc::InvalidArgument listing the known names otherwise.
 const MethodInfo& method(const std::string& name);
 /// Validates `params` against the method's table and builds it for width×height. A probe in

@@ -11,7 +11,7 @@
 namespace irnuc {
 
 /// Parameters of `kalman-dg`. The first eight mean exactly what they mean for `kalman`; unset
-/// optionals are derived from the first frames (see specs() and docs/methods.md).
+/// optionals are derived from the first frames (see table() and docs/methods.md).
 struct KalmanDgParams {
   int mask = 21;
   double alpha = 0.9999;

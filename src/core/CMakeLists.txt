@@ -5,7 +5,9 @@ add_library(irnuc_core
   registry.cpp
   kalman.cpp
   kalman_kernel.cpp
+  kalman_staged.cpp
   kalman_dg.cpp
+  kalman_robust.cpp
   two_point.cpp
   rival_filters.cpp
   rival_cs.cpp

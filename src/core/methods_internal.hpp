@@ -5,6 +5,7 @@
 
 namespace irnuc::detail {
 
+MethodInfo kalman_robust_method();  // kalman_robust.cpp
 MethodInfo kalman_method();     // kalman.cpp
 MethodInfo kalman_dg_method();  // kalman_dg.cpp
 MethodInfo two_point_method();  // two_point.cpp

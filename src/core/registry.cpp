@@ -33,14 +33,18 @@ void Corrector::process(AnyConstView in, FrameView<float> out) {
 }
 
 const std::vector<MethodInfo>& methods() {
-  // Display order: the paper's filter and its variants, calibration, then the rivals.
+  // Display order: the default, the paper's filter and its other variants, calibration, then
+  // the rivals.
   static const std::vector<MethodInfo> all = {
-      detail::kalman_method(), detail::kalman_dg_method(), detail::two_point_method(),
+      detail::kalman_robust_method(), detail::kalman_method(), detail::kalman_dg_method(),
+      detail::two_point_method(),
       detail::cs_method(),     detail::lms_method(),       detail::gated_lms_method(),
       detail::highpass_method(),
   };
   return all;
 }
+
+const std::string& default_method_name() { return methods().front().name; }
 
 const MethodInfo& method(const std::string& name) {
   std::string known;

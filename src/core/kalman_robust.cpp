@@ -1,0 +1,355 @@
+// The `kalman-robust` method (the default): the paper's filter on the staged kernel with a
+// motion gate, mean-reverting gain, edge-aware R, a limited innovation, a state guard, a bounded
+// output and the destriping stage, SIMD and threaded.
+#include "irnuc/kalman_robust.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "irnuc/boxmean.hpp"
+#include "irnuc/error.hpp"
+#include "irnuc/kalman.hpp"
+#include "kalman_kernel.hpp"
+#include "kalman_params_common.hpp"
+#include "kalman_staged.hpp"
+#include "method_def.hpp"
+
+namespace irnuc {
+
+const ParamTable<KalmanRobustParams>& KalmanRobustParams::table() {
+  using P = KalmanRobustParams;
+  static const ParamTable<P> t = [] {
+    const auto gated = [](const P& p) { return !p.gate || *p.gate > 0; };
+    ParamTable<P> tab;
+    detail::add_kalman_common(tab);
+    tab.add("threads", &P::threads, 0, 256, "worker threads; 0 uses every hardware thread").shared();
+    tab.add("gate", &P::gate, 0.0, 1e7,
+            "temporal gate g (DN of pixel noise): a pixel updates only when its local mean T "
+            "moved by more than g/sqrt(window pixels) since its last update, so a still "
+            "scene never teaches the filter; 0 disables",
+            "6 * sigma_t, sigma_t = max(0.5, 1.4826 * MAD(horizontal differences of Y_1 - Y_0) / 2)");
+    tab.add("edge-weight", &P::edge_weight, 0.0, 1e4,
+            "c in R_eff = R + c * max(0, var_w(Y) - s2), s2 = max(s^2, median window variance of "
+            "the first frame): less trust in the local mean where the window holds scene "
+            "structure; 0 disables");
+    tab.add("gate-structure", &P::gate_structure, 0.0, 100.0,
+            "the gate threshold on T grows by this times the scene's own spread in the "
+            "window, sqrt(max(0, var_w(Y) - s2)): at an edge T must move by that fraction of "
+            "the local contrast (about gate-structure * mask/2 pixels of scene motion) since "
+            "the last update, so jitter and small motion do not teach edges; 0 disables")
+        .used_if(gated, "when gate = 0");
+    tab.add("flat-structure", &P::flat_structure, 0.0, 1e3,
+            "a window counts as flat (no scene structure) when var_w(Y) - s2 <= this times s2; "
+            "flat windows of a moving frame update even when their own T did not move");
+    tab.add("first-noise-scale", &P::first_noise_scale, 1e-3, 1.0,
+            "R is scaled by this on the first frame, which then removes more of the pattern "
+            "(the edge term still protects scene structure)");
+    tab.add("motion-fraction", &P::motion_fraction, 0.0, 1.0,
+            "a frame counts as moving when the gate opened on at least this share of the "
+            "pixels in the previous frame; in a moving frame, pixels with a flat window (see "
+            "flat-structure) update even when their own T did not move; 1 disables");
+    tab.add("innovation-limit", &P::innovation_limit, 0.0, 1e3,
+            "the innovation Y - (A T + B) is clamped to +-limit * sqrt(R) before the update, "
+            "so moving edges and outliers teach little; 0 disables");
+    tab.add("border-radius", &P::border_radius, 0.0, 63.0,
+            "near the image border the window shrinks symmetrically down to this half-width, "
+            "then is clipped; >= mask/2 is the paper's clipped window");
+    tab.add("destripe", &P::destripe, 0.0, 1.0,
+            "rate lambda of the destriping stage (as kalman-dg): column offsets learnt from "
+            "the output's high-passed column means while the scene moves; 0 disables");
+    tab.flag("destripe-rows", &P::destripe_rows,
+             "1: the destriping stage also removes row stripes; 0: columns only")
+        .used_if([](const P& p) { return p.destripe > 0; }, "when destripe = 0");
+    return tab;
+  }();
+  return t;
+}
+
+namespace detail {
+MethodInfo kalman_robust_method() {
+  return define_method<KalmanRobustParams, KalmanRobustCorrector>(
+      "kalman-robust",
+      "the default: the paper's Kalman filter with a structure-aware motion gate, gain "
+      "reverting to 1, edge-aware noise, bounded output and destriping; SIMD, threaded",
+      "Sobarzo & Torres, CIARP 2005 (eqs 1-7), extended as in docs/methods.md, kalman-robust");
+}
+}  // namespace detail
+
+struct KalmanRobustCorrector::Impl {
+  Frame<float> a, b, paa, pab, pbb, yref, tref;
+  Frame<float> y;    // f32 input with non-finite samples replaced; frame 1 as float
+  Frame<float> tmp;  // scratch for the medians of the first two frames
+  detail::WindowBounds win;
+  std::unique_ptr<detail::StagedRunner> runner;
+  std::unique_ptr<detail::Destriper> destriper;
+  detail::StagedConsts consts{};
+  struct Range {
+    float lo, hi;
+    double sum;
+    long finite, bad;
+  };
+  std::vector<Range> ranges;  // per band of the pre-pass
+  bool initialised = false;
+  int probe_x = -1, probe_y = -1;
+};
+
+namespace {
+
+float median(float* v, std::size_t n) noexcept {
+  float* mid = v + n / 2;
+  std::nth_element(v, mid, v + n);
+  return *mid;
+}
+
+void scan(ConstView<float> in, int y0, int y1, float& lo, float& hi, double& sum,
+                             long& finite, long& bad) noexcept {
+  float l = HUGE_VALF, h = -HUGE_VALF;
+  double s = 0;
+  long n = 0, b = 0;
+  for (int yy = y0; yy < y1; ++yy) {
+    const float* row = in.row(yy);
+    {
+      for (int x = 0; x < in.width; ++x) {
+        const float v = row[x];
+        if (std::isfinite(v)) {
+          l = std::min(l, v);
+          h = std::max(h, v);
+          s += v;
+          ++n;
+        } else {
+          ++b;
+        }
+      }
+    }
+  }
+  lo = l;
+  hi = h;
+  sum = s;
+  finite = n;
+  bad = b;
+}
+
+}  // namespace
+
+KalmanRobustCorrector::KalmanRobustCorrector(int width, int height, const KalmanRobustParams& params)
+    : Corrector(width, height), p_(params), impl_(std::make_unique<Impl>()) {
+  KalmanRobustParams::table().validate("kalman-robust", p_);
+  auto& m = *impl_;
+  for (Frame<float>* f : {&m.a, &m.b, &m.paa, &m.pab, &m.pbb, &m.yref, &m.tref, &m.y, &m.tmp})
+    *f = Frame<float>(width, height);
+  const int r = p_.mask / 2;
+  m.win = detail::WindowBounds(width, height, r, p_.border_radius);
+  m.runner = std::make_unique<detail::StagedRunner>(width, height, r, p_.edge_weight > 0, p_.threads,
+                                                    p_.destripe > 0);
+  m.destriper = std::make_unique<detail::Destriper>(width, height);
+  m.ranges.resize(static_cast<std::size_t>(m.runner->bands()));
+  if (p_.probe_x >= 0 || p_.probe_y >= 0) {
+    if (p_.probe_x < 0 || p_.probe_x >= width || p_.probe_y < 0 || p_.probe_y >= height)
+      throw InvalidArgument("kalman-robust: probe pixel (" + std::to_string(p_.probe_x) + "," +
+                            std::to_string(p_.probe_y) + ") is outside the " +
+                            std::to_string(width) + "x" + std::to_string(height) + " frame");
+    m.probe_x = p_.probe_x;
+    m.probe_y = p_.probe_y;
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  diag_ = {nan, nan, nan, nan, nan, nan, nan, nan};
+}
+
+KalmanRobustCorrector::~KalmanRobustCorrector() = default;
+
+void KalmanRobustCorrector::step(AnyConstView in, FrameView<float> out) {
+  auto& m = *impl_;
+  const int w = width_, h = height_;
+  const std::size_t npx = m.a.pixels();
+
+  // f32 input: a pre-pass finds the range of the finite samples (the output bound) and counts
+  // the non-finite ones. u8/u16 samples are all finite: the kernel reports their range.
+  float lo = HUGE_VALF, hi = -HUGE_VALF;
+  double sum = 0;
+  long finite = 0, bad = 0;
+  if (in.type == PixelType::f32) {
+    m.runner->for_bands([&](int y0, int y1, int b) noexcept {
+      auto& r = m.ranges[static_cast<std::size_t>(b)];
+      scan(in.as<float>(), y0, y1, r.lo, r.hi, r.sum, r.finite, r.bad);
+    });
+    for (const auto& r : m.ranges) {
+      lo = std::min(lo, r.lo);
+      hi = std::max(hi, r.hi);
+      sum += r.sum;
+      finite += r.finite;
+      bad += r.bad;
+    }
+    if (finite == 0) lo = hi = 0.0f;
+  }
+
+  // Non-finite f32 samples: the window sums read a copy in which they are replaced by the
+  // model's value at the pixel's last accepted local mean (the frame's mean on frame 0); the
+  // kernel reads Y from the original and neither updates nor outputs them.
+  AnyConstView src = in;
+  ConstView<float> obs;
+  if (bad > 0) {
+    const float fill0 = finite ? static_cast<float>(sum / static_cast<double>(finite)) : 0.0f;
+    const bool first = !m.initialised;
+    const ConstView<float> fin = in.as<float>();
+    m.runner->for_bands([&](int y0, int y1, int) noexcept {
+      for (int yy = y0; yy < y1; ++yy) {
+        const float* row = fin.row(yy);
+        const std::size_t base = static_cast<std::size_t>(yy) * w;
+        float* o = m.y.data() + base;
+        for (int x = 0; x < w; ++x) {
+          const std::size_t i = base + static_cast<std::size_t>(x);
+          const float model = first ? fill0 : m.a.data()[i] * m.tref.data()[i] + m.b.data()[i];
+          o[x] = std::isfinite(row[x]) ? row[x] : (std::isfinite(model) ? model : fill0);
+        }
+      }
+    });
+    src = m.y.view();
+    obs = fin;
+  } else if (m.initialised && frames() == 1) {
+    to_float(in, m.y.view());
+  }
+
+  if (!m.initialised) {
+    // The kalman auto rules, on the paper's clipped window: s = 1.4826·MAD(Y − T) of frame 0.
+    box_mean(src, m.tmp.view(), p_.mask / 2);
+    if (src.data == in.data) to_float(in, m.y.view());
+    double tsum = 0;
+    for (std::size_t i = 0; i < npx; ++i) {
+      const float t = m.tmp.data()[i];
+      m.tmp.data()[i] = m.y.data()[i] - t;
+      tsum += t;
+    }
+    const double mean_t = tsum / static_cast<double>(npx);
+    const float med = median(m.tmp.data(), npx);
+    for (std::size_t j = 0; j < npx; ++j) m.tmp.data()[j] = std::fabs(m.tmp.data()[j] - med);
+    double s = 1.4826 * static_cast<double>(median(m.tmp.data(), npx));
+    if (!(s > 0.5)) s = 0.5;
+    const double sa = p_.gain_sigma.value_or(std::clamp(s / std::max(std::fabs(mean_t), 1.0), 1e-3, 1.0));
+    const double sb = p_.bias_sigma.value_or(s);
+    const double r = p_.noise_var.value_or(s * s);
+    p_.gain_sigma = sa;
+    p_.bias_sigma = sb;
+    p_.noise_var = r;
+    if (!p_.q_gain) p_.q_gain = (1.0 - p_.alpha * p_.alpha) * sa * sa;
+    if (!p_.q_bias) p_.q_bias = (1.0 - p_.beta * p_.beta) * sb * sb;
+    std::fill(m.a.data(), m.a.data() + npx, 1.0f);
+    std::fill(m.b.data(), m.b.data() + npx, 0.0f);
+    std::fill(m.paa.data(), m.paa.data() + npx, static_cast<float>(sa * sa));
+    std::fill(m.pab.data(), m.pab.data() + npx, 0.0f);
+    std::fill(m.pbb.data(), m.pbb.data() + npx, static_cast<float>(sb * sb));
+    auto& c = m.consts;
+    c.alpha = static_cast<float>(p_.alpha);
+    c.beta = static_cast<float>(p_.beta);
+    c.r = static_cast<float>(r);
+    c.q_a = static_cast<float>(*p_.q_gain);
+    c.q_b = static_cast<float>(*p_.q_bias);
+    c.revert = true;
+    c.gate_on_mean = true;
+    c.predict = false;
+    c.edge = static_cast<float>(p_.edge_weight);
+    // The structure reference s2 of the edge term, the gate's structure term and the flat test:
+    // the median over the frame of the window variance var_w(Y_0). It holds the pattern and the
+    // typical texture, whatever their distribution (a strong column pattern has a heavy tail
+    // that 1.4826·MAD of Y − T underestimates), so only windows with more than typical
+    // structure count as edges.
+    {
+      Frame<float>& yy = m.y;  // Y_0 as float (set above)
+      Frame<float> sq(w, h), msq(w, h), mt(w, h);
+      for (std::size_t i = 0; i < npx; ++i) sq.data()[i] = yy.data()[i] * yy.data()[i];
+      box_mean(yy.view(), mt.view(), p_.mask / 2);
+      box_mean(sq.view(), msq.view(), p_.mask / 2);
+      for (std::size_t i = 0; i < npx; ++i) {
+        const double t = mt.data()[i];
+        m.tmp.data()[i] = static_cast<float>(std::max(0.0, msq.data()[i] - t * t));
+      }
+      const double v = median(m.tmp.data(), npx);
+      c.s2 = static_cast<float>(std::max(v, s * s));
+    }
+    c.clamp = static_cast<float>(p_.innovation_limit * std::sqrt(r));
+    c.gate_structure = static_cast<float>(p_.gate_structure);
+    c.win = &m.win;
+    m.initialised = true;
+  } else if (frames() == 1 && !p_.gate) {
+    // σ_t from the first frame pair, as kalman-dg: 1.4826·MAD/2 of the horizontal differences
+    // of Y_1 − Y_0.
+    std::size_t j = 0;
+    for (int yy = 0; yy < h; ++yy)
+      for (int x = 0; x + 1 < w; ++x) {
+        const std::size_t k = static_cast<std::size_t>(yy) * w + x;
+        const float d0 = m.y.data()[k] - m.yref.data()[k];
+        const float d1 = m.y.data()[k + 1] - m.yref.data()[k + 1];
+        if (std::isfinite(d1 - d0)) m.tmp.data()[j++] = std::fabs(d1 - d0);
+      }
+    double sig = j ? 1.4826 * static_cast<double>(median(m.tmp.data(), j)) / 2.0 : 0.0;
+    sig = std::max(sig, 0.5);
+    p_.gate = 6.0 * sig;  // T − T_ref holds the noise of both: 6σ/√N is a 4.2σ event of noise alone
+  }
+  const bool gating = frames() > 0 && p_.gate.value_or(0.0) > 0;
+  m.consts.gate = gating ? static_cast<float>(*p_.gate) : 0.0f;
+  m.consts.flat_open = frames() >= 2 && p_.motion_fraction < 1 && updated_fraction_ >= p_.motion_fraction;
+  m.consts.flat_r = m.consts.r + m.consts.edge * m.consts.s2 * static_cast<float>(p_.flat_structure);
+  const bool bounded = in.type == PixelType::f32;  // else the bound is applied after the kernel
+  m.consts.out_lo = bounded ? lo - (hi - lo) : -HUGE_VALF;
+  m.consts.out_hi = bounded ? hi + (hi - lo) : HUGE_VALF;
+
+  double probe_ka = 0, probe_kb = 0;
+  if (m.probe_x >= 0) {
+    // K of the probe from the pre-update covariance (as if its gate were open).
+    const std::size_t i = static_cast<std::size_t>(m.probe_y) * w + m.probe_x;
+    const double t = m.tref.data()[i];
+    const double paa = m.paa.data()[i], pab = m.pab.data()[i], pbb = m.pbb.data()[i];
+    const double u = paa * t + pab, v = pab * t + pbb, f = t * u + v + m.consts.r;
+    probe_ka = m.consts.alpha * u / f;
+    probe_kb = m.consts.beta * v / f;
+  }
+
+  detail::StagedPlanes planes{{m.a.data(), m.b.data(), m.paa.data(), m.pab.data(), m.pbb.data(), w, h},
+                              m.yref.data(), m.tref.data(), nullptr};
+  detail::StagedConsts c = m.consts;
+  // The first frame has no motion to wait for: it teaches the pattern of flat windows with more
+  // trust (R scaled), the edge term still protecting structure.
+  if (frames() == 0) c.r *= static_cast<float>(p_.first_noise_scale);
+  const detail::StagedTotals tot = m.runner->run(src, obs, out, planes, c);
+  const double n = static_cast<double>(npx);
+  diag_.mean_p_gain = tot.p_a / n;
+  diag_.mean_p_bias = tot.p_b / n;
+  diag_.mean_k_gain = tot.k_a / n;
+  diag_.mean_k_bias = tot.k_b / n;
+  if (m.probe_x >= 0) {
+    diag_.probe_p_gain = m.paa(m.probe_x, m.probe_y);
+    diag_.probe_p_bias = m.pbb(m.probe_x, m.probe_y);
+    diag_.probe_k_gain = probe_ka;
+    diag_.probe_k_bias = probe_kb;
+  }
+  updated_fraction_ = static_cast<double>(tot.updated) / n;
+  // The output bound [min − range, max + range] of the frame's (finite) samples.
+  if (!bounded) {
+    lo = tot.y_lo;
+    hi = tot.y_hi;
+  }
+  const float olo = lo - (hi - lo), ohi = hi + (hi - lo);
+  if (p_.destripe > 0) {
+    m.destriper->apply(out, updated_fraction_, frames() > 0, p_.destripe, p_.destripe_rows,
+                       *m.runner, olo, ohi, m.runner->rows(), m.runner->column_partials(),
+                       m.runner->bands());
+  } else if (!bounded) {
+    m.runner->for_bands([&](int y0, int y1, int) noexcept {
+      for (int yy = y0; yy < y1; ++yy) {
+        float* o = out.row(yy);
+        for (int x = 0; x < w; ++x) o[x] = std::min(std::max(o[x], olo), ohi);
+      }
+    });
+  }
+}
+
+CorrectorState KalmanRobustCorrector::state() const {
+  const auto& m = *impl_;
+  return {m.a.view(), m.b.view(), m.paa.view(), m.pab.view(), m.pbb.view()};
+}
+
+ParamMap KalmanRobustCorrector::effective_params() const {
+  return KalmanRobustParams::table().write(p_);
+}
+
+}  // namespace irnuc

@@ -1,0 +1,93 @@
+// Internal: what the staged Kalman methods (kalman-dg, kalman-robust) share around the kernel:
+// the banded, threaded run of staged_band and the destriping post stage.
+#pragma once
+
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include "kalman_kernel.hpp"
+#include "thread_pool.hpp"
+
+namespace irnuc::detail {
+
+/// Totals of one frame of the staged kernel.
+struct StagedTotals {
+  double p_a = 0, p_b = 0, k_a = 0, k_b = 0;
+  long updated = 0;
+  float y_lo = HUGE_VALF, y_hi = -HUGE_VALF;  ///< range of the observations
+};
+
+/// Runs staged_band over row bands on a persistent pool (threads ≤ 0: every hardware thread).
+/// Scratch is allocated in the constructor; run() is allocation-free. Totals are reduced in row
+/// order, so they do not depend on the band split.
+class StagedRunner {
+ public:
+  /// With `column_sums`, the bands do not depend on the thread count and run() keeps each band's
+  /// per-column output sums (column_partials()), so sums over them are reproducible.
+  StagedRunner(int width, int height, int radius, bool squares, int threads,
+               bool column_sums = false);
+  ~StagedRunner();
+  StagedTotals run(AnyConstView in, ConstView<float> obs, FrameView<float> out,
+                   const StagedPlanes& s, const StagedConsts& c) noexcept;
+  /// Calls f(y0, y1, band) on every band in parallel (for the methods' own per-pixel passes).
+  template <class F> void for_bands(F&& f) noexcept {
+    auto band = [&](int b, int) noexcept {
+      f(static_cast<int>(static_cast<long long>(b) * height_ / bands_),
+        static_cast<int>(static_cast<long long>(b + 1) * height_ / bands_), b);
+    };
+    if (!pool_) {
+      for (int b = 0; b < bands_; ++b) band(b, 0);
+      return;
+    }
+    pool_->run(bands_, band);
+  }
+  /// Calls f(i0, i1) on `bands()` parts of [0, n) in parallel.
+  template <class F> void for_parts(int n, F&& f) noexcept {
+    auto part = [&](int b, int) noexcept {
+      f(static_cast<int>(static_cast<long long>(b) * n / bands_),
+        static_cast<int>(static_cast<long long>(b + 1) * n / bands_));
+    };
+    if (!pool_) {
+      part(0, 0);
+      for (int b = 1; b < bands_; ++b) part(b, 0);
+      return;
+    }
+    pool_->run(bands_, part);
+  }
+  int bands() const noexcept { return bands_; }
+  /// The per-row sums of the last run().
+  const StagedRowSums* rows() const noexcept { return rows_.data(); }
+  /// bands() × width per-column output sums of the last run() (column_sums only, else null).
+  const double* column_partials() const noexcept { return cols_.empty() ? nullptr : cols_.data(); }
+
+ private:
+  int width_, height_, bands_ = 1;
+  std::vector<double> cols_;
+  std::vector<KalmanWorkspace> ws_;
+  std::vector<StagedRowSums> rows_;
+  std::unique_ptr<ThreadPool> pool_;
+};
+
+/// The destriping post stage: per-column (and optionally per-row) offsets S subtracted from the
+/// output, S ← S + λ·w·HP(M − S) with M the output's line means, HP the 9-tap centred
+/// detrending, w = clamp((f − 0.05)/0.95, 0, 1) from the share f of updated pixels, then
+/// S ← S − mean(S). Allocated in the constructor.
+class Destriper {
+ public:
+  Destriper(int width, int height);
+  /// Learns from `out` (when f > 0.05 and `learn`) and subtracts S from it, then clamps the
+  /// result to [lo, hi]. The passes run on `runner`'s threads; every column and row mean is
+  /// summed in the same order as on one thread, so the result does not depend on the split.
+  /// With `row_sums` (the kernel's per-row output sums) and `col_partials` (`parts` × width
+  /// per-band column sums), the line means come from them instead of passes over the output.
+  void apply(FrameView<float> out, double f, bool learn, double rate, bool rows,
+             StagedRunner& runner, float lo = -HUGE_VALF, float hi = HUGE_VALF,
+             const StagedRowSums* row_sums = nullptr, const double* col_partials = nullptr,
+             int parts = 0) noexcept;
+
+ private:
+  std::vector<double> scol_, srow_, mcol_, mrow_, pre_;
+};
+
+}  // namespace irnuc::detail
