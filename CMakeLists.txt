@@ -26,8 +26,26 @@ target_compile_options(irnuc_warnings INTERFACE
 
 find_package(Threads REQUIRED)
 
+# Video through FFmpeg's libraries: optional, because Debian builds them with GPL parts
+# (libx264...). ON by default when pkg-config finds them.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IRNUC_AV QUIET IMPORTED_TARGET libavformat libavcodec libswscale libavutil)
+option(IRNUC_WITH_VIDEO "Build irnuc::video (FFmpeg libraries, GPL-bound in Debian)" ${IRNUC_AV_FOUND})
+if(IRNUC_WITH_VIDEO AND NOT IRNUC_AV_FOUND)
+  message(FATAL_ERROR "irnuc: IRNUC_WITH_VIDEO=ON but libavformat/libavcodec/libswscale/libavutil "
+                      "were not found (Debian: libavformat-dev libavcodec-dev libswscale-dev libavutil-dev)")
+endif()
+if(IRNUC_WITH_VIDEO)
+  message(STATUS "irnuc: video support ON (FFmpeg ${IRNUC_AV_libavformat_VERSION}; GPL-bound through Debian's FFmpeg)")
+else()
+  message(STATUS "irnuc: video support OFF (IRNUC_WITH_VIDEO; needs libavformat-dev libavcodec-dev libswscale-dev libavutil-dev)")
+endif()
+
 add_subdirectory(src/core)
 add_subdirectory(src/io)
+if(IRNUC_WITH_VIDEO)
+  add_subdirectory(src/video)
+endif()
 
 if(IRNUC_BUILD_TOOLS)
   add_subdirectory(tools/irnuc)
@@ -47,6 +65,7 @@ endif()
 include(CMakePackageConfigHelpers)
 install(DIRECTORY include/irnuc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT irnucTargets NAMESPACE irnuc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/irnuc)
+set(IRNUC_CONFIG_WITH_VIDEO ${IRNUC_WITH_VIDEO})
 configure_package_config_file(cmake/irnucConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/irnucConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/irnuc)
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/irnucConfigVersion.cmake

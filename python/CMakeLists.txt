@@ -28,6 +28,9 @@ pybind11_add_module(_irnuc MODULE NO_EXTRAS  # no LTO: the core is linked as pla
   src/params.cpp
   src/metrics.cpp)
 target_link_libraries(_irnuc PRIVATE irnuc::io irnuc::core irnuc_warnings)
+if(TARGET irnuc_video)
+  target_link_libraries(_irnuc PRIVATE irnuc::video)
+endif()
 target_compile_definitions(_irnuc PRIVATE IRNUC_VERSION="${PROJECT_VERSION}")
 set_target_properties(_irnuc PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${IRNUC_PY_OUT})
 

@@ -1,19 +1,38 @@
 // Sequence I/O: read and write frame sequences (npy, multi-page TIFF, headerless raw, folders of
-// PNG/PGM frames, raw on stdin/stdout), still images and two-point calibration files.
+// PNG/PGM frames, raw on stdin/stdout, video through the optional irnuc::video), still images and
+// two-point calibration files.
 #pragma once
 
 #include <cstdint>
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "irnuc/frame.hpp"
 #include "irnuc/two_point.hpp"
 
 namespace irnuc {
 
-/// How to interpret headerless raw data (files with an unknown extension, and "-"). Ignored for
-/// self-describing formats (npy, TIFF, PNG, PGM).
+/// How sample values are mapped to the displayable range of an 8/16-bit output (0..255 or
+/// 0..65535) before rounding and clamping: for looking at a sequence, not for measuring it.
+struct DisplayStretch {
+  enum class Mode {
+    preset,  ///< the format's default: auto for 8-bit video (H.264, MPEG-4), none for the rest
+    none,    ///< values stored as they are (rounded, clamped to the type's range)
+    fixed,   ///< lo → 0 and hi → the type's maximum, linearly (clamped outside)
+    agc,     ///< automatic gain control: per-frame 0.5 % and 99.5 % percentiles, each
+             ///< exponentially smoothed over about 30 frames, mapped like fixed
+  };
+  Mode mode = Mode::preset;
+  double lo = 0, hi = 0;  ///< in input DN, for fixed (lo < hi)
+};
+
+/// Parses "auto", "none" or "fixed:LO:HI" (LO < HI, finite). Throws InvalidArgument otherwise.
+DisplayStretch parse_display(const std::string& text);
+
+/// How to interpret headerless raw data (raw files, and "-"), and how writers encode (codec,
+/// display). The raw fields are ignored for self-describing formats (npy, TIFF, PNG, PGM, video).
 struct RawHints {
   int width = 0;   ///< pixels per row, > 0 (required for raw input)
   int height = 0;  ///< rows per frame, > 0 (required for raw input)
@@ -21,7 +40,25 @@ struct RawHints {
   bool big_endian = false;         ///< byte order of u16/f32 samples; u8 ignores it
   std::uint64_t file_header = 0;   ///< bytes skipped once at the start of the file (written as 0s)
   std::uint64_t frame_header = 0;  ///< bytes skipped before every frame (written as 0s)
+  /// Writers of video only: "" (default: "h264", 8-bit), "h264" (libx264, or another H.264
+  /// encoder, else MPEG-4 part 2 when the FFmpeg build has none), "mpeg4", or "ffv1" (lossless,
+  /// 8/16-bit gray, .mkv only).
+  std::string codec = {};
+  /// Writers of video, PNG, PGM and TIFF (8/16-bit): the display stretch. Anything but preset
+  /// is refused by the data formats (npy, raw, float TIFF).
+  DisplayStretch display = {};
 };
+
+/// The extensions (lower-case, with the dot) open_sequence reads as video through irnuc::video.
+const std::vector<std::string>& video_read_extensions();
+/// The extensions create_sequence writes as video (".mp4", ".mkv").
+const std::vector<std::string>& video_write_extensions();
+/// The extensions create_sequence writes as headerless raw (".raw", ".bin", ".dat", ".u8",
+/// ".u16", ".f32").
+const std::vector<std::string>& raw_write_extensions();
+/// True when this build of irnuc has video support (IRNUC_WITH_VIDEO) and it is enabled in this
+/// process (irnuc::enable_video() from irnuc/video.hpp, which the CLI and Python module call).
+bool video_enabled();
 
 /// What a reader found out about its sequence when it was opened.
 struct SequenceInfo {
@@ -63,6 +100,10 @@ class SequenceReader {
 ///  - ".npy": uint8, uint16 or float32 (either byte order), shape (frames, h, w) or (h, w);
 ///  - ".tif"/".tiff": multi-page 8/16-bit unsigned or 32-bit float gray, strips or tiles;
 ///  - ".png"/".pgm": a single image as a one-frame sequence;
+///  - a video extension (video_read_extensions(): .avi .mp4 .mkv .mov ...): decoded by FFmpeg
+///    through irnuc::video, converted to gray u16 when the source has more than 8 bits per
+///    sample, else u8 (frames = the container's count, -1 when it does not store one);
+///    InvalidArgument when video support is absent or not enabled;
 ///  - anything else: headerless raw described by `hints` (width and height required).
 /// Reads only headers (for TIFF, the chain of page directories; for folders, the listing and the
 /// first image), checks the size of raw and npy files against the frame count (so a truncated
@@ -110,11 +151,15 @@ class SequenceWriter {
 ///  - ".tif"/".tiff": classic multi-page TIFF (< 4 GiB), uncompressed strips, 8/16-bit unsigned
 ///    or 32-bit IEEE float, little-endian or big-endian when hints.big_endian;
 ///  - ".png"/".pgm": a single image (exactly one frame);
-///  - anything else: headerless raw in little-endian (big-endian when hints.big_endian), with
-///    hints.file_header/frame_header zero bytes when they are non-zero.
+///  - ".mp4"/".mkv": video through irnuc::video (hints.codec, hints.display; 30 frames/s);
+///  - raw_write_extensions() (.raw .bin .dat .u8 .u16 .f32), or an existing device or FIFO:
+///    headerless raw in little-endian (big-endian when hints.big_endian), with
+///    hints.file_header/frame_header zero bytes when they are non-zero;
+///  - any other extension (or none) is refused: InvalidArgument naming it and the known ones.
+/// hints.display applies to 8/16-bit PNG, PGM, TIFF and video: O(W·H) more per frame.
 /// hints.width/height/type are ignored (the arguments rule). Throws InvalidArgument (bad shape,
-/// f32 to PNG/PGM, foreign files in the destination folder) or IoError (cannot create the
-/// temporary).
+/// unknown extension, f32 to PNG/PGM, a display stretch for npy/raw/float, foreign files in the
+/// destination folder, video not available) or IoError (cannot create the temporary).
 std::unique_ptr<SequenceWriter> create_sequence(const std::string& path, int width, int height,
                                                 PixelType type, const RawHints& hints = {});
 

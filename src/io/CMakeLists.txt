@@ -12,6 +12,7 @@ add_library(irnuc_io
   png.cpp
   pgm.cpp
   image_folder.cpp
+  display.cpp
   io.cpp
 )
 add_library(irnuc::io ALIAS irnuc_io)
@@ -21,3 +22,8 @@ target_include_directories(irnuc_io PUBLIC
 target_link_libraries(irnuc_io PUBLIC irnuc_core
   PRIVATE PkgConfig::IRNUC_TIFF PkgConfig::IRNUC_PNG $<BUILD_INTERFACE:irnuc_warnings>)
 install(TARGETS irnuc_io EXPORT irnucTargets)
+# Only a flag for the error text ("built without video support" or "not enabled"): the io
+# library never links FFmpeg.
+if(IRNUC_WITH_VIDEO)
+  target_compile_definitions(irnuc_io PRIVATE IRNUC_VIDEO_BUILT=1)
+endif()

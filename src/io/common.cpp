@@ -396,6 +396,7 @@ void WriterBase::write(AnyConstView frame) {
                               std::to_string(frame.height) + ", the sequence is " +
                               std::to_string(width_) + "x" + std::to_string(height_),
                           {path_, written_});
+  if (display_) frame = display_->apply(frame, display_buf_);
   const bool native = pixel_size(type_) == 1 || big_endian_ != kLittleHost;
   const unsigned char* bytes;
   if (frame.type == type_ && frame.stride == frame.width && native) {
@@ -413,6 +414,27 @@ void WriterBase::write(AnyConstView frame) {
     throw;
   }
   ++written_;
+}
+
+void WriterBase::set_display(const DisplayStretch& s) {
+  if (s.mode == DisplayStretch::Mode::preset || s.mode == DisplayStretch::Mode::none) {
+    display_.reset();
+    return;
+  }
+  if (type_ == PixelType::f32)
+    throw InvalidArgument("a display stretch needs 8 or 16-bit output, not float32 (give "
+                          "--out-dtype u8 or u16, or --display none)",
+                          {path_});
+  display_ = std::make_unique<DisplayMapper>(s, type_ == PixelType::u8 ? 255.0 : 65535.0);
+}
+
+void check_no_display(const RawHints& hints, const std::string& path, const char* format) {
+  if (hints.display.mode != DisplayStretch::Mode::preset &&
+      hints.display.mode != DisplayStretch::Mode::none)
+    throw InvalidArgument(std::string("a display stretch is for viewing: ") + format +
+                              " output stores the values as they are (--display applies to "
+                              "video, PNG, PGM and 8/16-bit TIFF)",
+                          {path});
 }
 
 void WriterBase::commit() {

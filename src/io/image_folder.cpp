@@ -66,7 +66,8 @@ class ImageFilesReader final : public SequenceReader {
 
 class ImageFilesWriter final : public WriterBase {
  public:
-  ImageFilesWriter(const std::string& path, int w, int h, PixelType t, bool pgm, bool folder)
+  ImageFilesWriter(const std::string& path, int w, int h, PixelType t, bool pgm, bool folder,
+                   const DisplayStretch& display)
       : WriterBase(path, w, h, t, !kLittleHost), pgm_(pgm), folder_(folder) {
     const char* kind = pgm ? "PGM" : "PNG";
     if (t == PixelType::f32)
@@ -74,6 +75,7 @@ class ImageFilesWriter final : public WriterBase {
                                 " cannot store float32 frames: write u16 "
                                 "(rounded and clamped to 0..65535) or use .npy/.tiff for float",
                             {path});
+    set_display(display);
     if (folder) {
       prepare_folder();
       tmp_.emplace(TempPath::directory(path));
@@ -187,13 +189,15 @@ std::unique_ptr<SequenceReader> open_single_image(const std::string& path) {
 }
 
 std::unique_ptr<SequenceWriter> create_image_folder(const std::string& path, int w, int h,
-                                                    PixelType t, bool pgm) {
-  return std::make_unique<ImageFilesWriter>(path, w, h, t, pgm, true);
+                                                    PixelType t, bool pgm,
+                                                    const DisplayStretch& display) {
+  return std::make_unique<ImageFilesWriter>(path, w, h, t, pgm, true, display);
 }
 
 std::unique_ptr<SequenceWriter> create_single_image(const std::string& path, int w, int h,
-                                                    PixelType t, bool pgm) {
-  return std::make_unique<ImageFilesWriter>(path, w, h, t, pgm, false);
+                                                    PixelType t, bool pgm,
+                                                    const DisplayStretch& display) {
+  return std::make_unique<ImageFilesWriter>(path, w, h, t, pgm, false, display);
 }
 
 }  // namespace irnuc::io_detail

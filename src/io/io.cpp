@@ -1,6 +1,7 @@
 // Entry points of irnuc::io: choosing the format from a path, and still images as float.
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cerrno>
 
 #include "io_internal.hpp"
@@ -8,6 +9,20 @@
 namespace irnuc {
 
 using namespace io_detail;
+
+namespace {
+
+bool listed(const std::vector<std::string>& list, const std::string& ext) {
+  return std::find(list.begin(), list.end(), ext) != list.end();
+}
+
+std::string joined(const std::vector<std::string>& list) {
+  std::string s;
+  for (const auto& e : list) s += (s.empty() ? "" : " ") + e;
+  return s;
+}
+
+}  // namespace
 
 std::unique_ptr<SequenceReader> open_sequence(const std::string& path, const RawHints& hints) {
   if (path.empty()) throw InvalidArgument("empty input path");
@@ -22,10 +37,16 @@ std::unique_ptr<SequenceReader> open_sequence(const std::string& path, const Raw
   if (ext == ".npy") return open_npy(path);
   if (ext == ".tif" || ext == ".tiff") return open_tiff(path);
   if (ext == ".png" || ext == ".pgm" || ext == ".pnm") return open_single_image(path);
+  if (listed(video_read_extensions(), ext)) {
+    const VideoBackend* v = video_backend();
+    if (!v) throw_no_video(path);
+    return v->open(path);
+  }
   if (hints.width <= 0 || hints.height <= 0)
     throw InvalidArgument(
-        "not a known format (.npy, .tif/.tiff, .png, .pgm or a folder of "
-        "them): to read it as headerless raw give its width and height",
+        "not a known format (.npy, .tif/.tiff, .png, .pgm, a folder of them, or a video: " +
+            joined(video_read_extensions()) +
+            "): to read it as headerless raw give its width and height",
         {path});
   return open_raw_file(path, hints);
 }
@@ -37,19 +58,48 @@ std::unique_ptr<SequenceWriter> create_sequence(const std::string& path, int wid
     throw InvalidArgument("invalid frame shape " + std::to_string(width) + "x" +
                               std::to_string(height) + " (each side 1..1048576)",
                           {path});
-  if (path == "-") return create_raw_stream(stdout, width, height, type, hints, "-");
+  const std::string ext = lower_ext(path);
+  const bool video = listed(video_write_extensions(), ext);
+  if (!hints.codec.empty() && !video)
+    throw InvalidArgument("a codec ('" + hints.codec + "') is for video output (" +
+                              joined(video_write_extensions()) + ")",
+                          {path});
+  if (path == "-") {
+    check_no_display(hints, path, "raw");
+    return create_raw_stream(stdout, width, height, type, hints, "-");
+  }
   if (path.back() == '/' || is_directory(path)) {
     std::string name = path;
     while (name.size() > 1 && name.back() == '/') name.pop_back();
-    return create_image_folder(path, width, height, type, lower_ext(name) == ".pgm");
+    return create_image_folder(path, width, height, type, lower_ext(name) == ".pgm",
+                               hints.display);
   }
-  const std::string ext = lower_ext(path);
-  if (ext == ".npy") return create_npy(path, width, height, type, hints.big_endian);
+  if (ext == ".npy") {
+    check_no_display(hints, path, "npy");
+    return create_npy(path, width, height, type, hints.big_endian);
+  }
   if (ext == ".tif" || ext == ".tiff")
-    return create_tiff(path, width, height, type, hints.big_endian);
+    return create_tiff(path, width, height, type, hints.big_endian, hints.display);
   if (ext == ".png" || ext == ".pgm")
-    return create_single_image(path, width, height, type, ext == ".pgm");
-  return create_raw_file(path, width, height, type, hints);
+    return create_single_image(path, width, height, type, ext == ".pgm", hints.display);
+  if (video) {
+    const VideoBackend* v = video_backend();
+    if (!v) throw_no_video(path);
+    return v->create(path, width, height, type, hints);
+  }
+  struct stat st {};
+  const bool device = ::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode);
+  if (listed(raw_write_extensions(), ext) || device) {
+    check_no_display(hints, path, "raw");
+    return create_raw_file(path, width, height, type, hints);
+  }
+  throw InvalidArgument(
+      (ext.empty() ? std::string("has no extension") : "unknown output extension '" + ext + "'") +
+          ": irnuc writes .npy, .tif/.tiff, .png/.pgm (one frame), a folder ending in '/', " +
+          (video_enabled() ? "video " + joined(video_write_extensions()) + ", "
+                           : std::string("video .mp4/.mkv (when built with IRNUC_WITH_VIDEO), ")) +
+          "headerless raw " + joined(raw_write_extensions()) + ", or - (stdout)",
+      {path});
 }
 
 Frame<float> read_image(const std::string& path) {

@@ -125,6 +125,26 @@ void write_all(std::FILE* f, const void* data, std::size_t n, const std::string&
 /// Writes n zero bytes.
 void write_zeros(std::FILE* f, std::uint64_t n, const std::string& path, std::int64_t frame);
 
+// ---- display stretch ----
+
+/// Applies a DisplayStretch (fixed or agc; none and preset are handled by not having one) to
+/// frames in order, keeping the AGC's smoothed limits between frames. O(W·H) per frame.
+class DisplayMapper {
+ public:
+  DisplayMapper(const DisplayStretch& s, double out_max);
+  /// Maps `in` to floats in about [0, out_max] (clamped later by the conversion) into `out`,
+  /// returning a contiguous f32 view of it.
+  AnyConstView apply(const AnyConstView& in, std::vector<float>& out);
+
+ private:
+  void percentiles(const AnyConstView& in, double& lo, double& hi);
+  DisplayStretch s_;
+  double out_max_;
+  bool started_ = false;
+  double lo_ = 0, hi_ = 0;
+  std::vector<float> sample_;
+};
+
 // ---- writer skeleton ----
 
 /// Common writer behaviour: shape checks, conversion into one reused buffer, the committed and
@@ -136,6 +156,10 @@ class WriterBase : public SequenceWriter {
   void commit() final;
 
  protected:
+  /// Installs the display stretch applied to every frame before conversion to type_ (u8: to
+  /// 0..255, u16: to 0..65535). none/preset install nothing. InvalidArgument for f32.
+  void set_display(const DisplayStretch& s);
+
   /// Stores one converted frame: contiguous samples of type_, byte order big_endian_.
   virtual void put_frame(const unsigned char* bytes, std::int64_t index) = 0;
   virtual void finish(std::int64_t frames) = 0;
@@ -152,6 +176,8 @@ class WriterBase : public SequenceWriter {
 
  private:
   std::vector<unsigned char> buf_;
+  std::unique_ptr<DisplayMapper> display_;
+  std::vector<float> display_buf_;
 };
 
 // ---- still images (PNG in png.cpp, PGM in pgm.cpp) ----
@@ -208,15 +234,33 @@ std::unique_ptr<SequenceReader> make_stream_reader(std::FILE* in, bool owned, co
                                                    const std::string& format);
 void check_raw_hints(const RawHints& hints, const std::string& path);
 
+/// Throws InvalidArgument when `hints` asks for a display stretch a data format cannot take.
+void check_no_display(const RawHints& hints, const std::string& path, const char* format);
+
+// ---- video (the optional irnuc::video installs these) ----
+
+struct VideoBackend {
+  std::unique_ptr<SequenceReader> (*open)(const std::string& path);
+  std::unique_ptr<SequenceWriter> (*create)(const std::string& path, int w, int h, PixelType t,
+                                            const RawHints& hints);
+};
+void set_video_backend(const VideoBackend* backend);
+const VideoBackend* video_backend();  ///< null when video is absent or not enabled
+/// InvalidArgument "PATH: is a video: irnuc was built without video support ..." (or: not
+/// enabled in this program).
+[[noreturn]] void throw_no_video(const std::string& path);
+
 std::unique_ptr<SequenceWriter> create_raw_file(const std::string& path, int w, int h, PixelType t,
                                                 const RawHints& hints);
 std::unique_ptr<SequenceWriter> create_npy(const std::string& path, int w, int h, PixelType t,
                                            bool big_endian);
 std::unique_ptr<SequenceWriter> create_tiff(const std::string& path, int w, int h, PixelType t,
-                                            bool big_endian);
+                                            bool big_endian, const DisplayStretch& display = {});
 std::unique_ptr<SequenceWriter> create_image_folder(const std::string& path, int w, int h,
-                                                    PixelType t, bool pgm);
+                                                    PixelType t, bool pgm,
+                                                    const DisplayStretch& display = {});
 std::unique_ptr<SequenceWriter> create_single_image(const std::string& path, int w, int h,
-                                                    PixelType t, bool pgm);
+                                                    PixelType t, bool pgm,
+                                                    const DisplayStretch& display = {});
 
 }  // namespace irnuc::io_detail

@@ -230,10 +230,17 @@ class TiffReader final : public SequenceReader {
 class TiffWriter final : public WriterBase {
  public:
   // libtiff wants samples in host order and swaps them itself for a big-endian file.
-  TiffWriter(const std::string& path, int w, int h, PixelType t, bool big_endian)
+  TiffWriter(const std::string& path, int w, int h, PixelType t, bool big_endian,
+             const DisplayStretch& display)
       : WriterBase(path, w, h, t, !kLittleHost),
         file_big_(big_endian),
         tmp_(TempPath::file(path, fd_)) {
+    try {
+      set_display(display);
+    } catch (...) {
+      ::close(fd_);
+      throw;
+    }
     errors_.file = tmp_.path();
     tif_ = open_with_handlers(tmp_.path(), big_endian ? "wb" : "wl", fd_, &errors_);
     if (!tif_) {
@@ -323,8 +330,8 @@ std::unique_ptr<SequenceReader> open_tiff(const std::string& path) {
 }
 
 std::unique_ptr<SequenceWriter> create_tiff(const std::string& path, int w, int h, PixelType t,
-                                            bool big_endian) {
-  return std::make_unique<TiffWriter>(path, w, h, t, big_endian);
+                                            bool big_endian, const DisplayStretch& display) {
+  return std::make_unique<TiffWriter>(path, w, h, t, big_endian, display);
 }
 
 }  // namespace irnuc::io_detail

@@ -9,4 +9,7 @@ target_link_libraries(irnuc_cli PRIVATE irnuc::io irnuc::core CLI11::CLI11 fmt::
                                         irnuc_warnings)
 target_compile_definitions(irnuc_cli PRIVATE IRNUC_VERSION="${PROJECT_VERSION}"
                            IRNUC_PYTHON_DIR="${PROJECT_BINARY_DIR}/python")
+if(TARGET irnuc_video)
+  target_link_libraries(irnuc_cli PRIVATE irnuc::video)
+endif()
 install(TARGETS irnuc_cli)

@@ -7,6 +7,9 @@
 
 #include "commands.hpp"
 #include "irnuc/error.hpp"
+#ifdef IRNUC_HAVE_VIDEO
+#include "irnuc/video.hpp"
+#endif
 
 namespace irnuc::cli {
 
@@ -21,6 +24,9 @@ CommandRegistrar::CommandRegistrar(int order, AddCommand add) { registry().empla
 
 int main(int argc, char** argv) {
   using namespace irnuc::cli;
+#ifdef IRNUC_HAVE_VIDEO
+  irnuc::enable_video();
+#endif
   CLI::App app{"irnuc: scene-based nonuniformity correction for infrared image sequences"};
   app.set_version_flag("--version", IRNUC_VERSION);
   app.require_subcommand(1);

@@ -1,0 +1,224 @@
+// Reading video through libavformat/libavcodec, frame by frame, converted to gray by libswscale.
+extern "C" {
+#include <libavcodec/avcodec.h>
+#include <libavformat/avformat.h>
+#include <libavutil/imgutils.h>
+#include <libavutil/pixdesc.h>
+#include <libswscale/swscale.h>
+}
+
+#include <cerrno>
+#include <cstring>
+#include <vector>
+
+#include "io_internal.hpp"
+#include "irnuc/video.hpp"
+#include "video_internal.hpp"
+
+namespace irnuc::video_detail {
+
+using io_detail::make_view;
+
+namespace {
+
+class VideoReader final : public SequenceReader {
+ public:
+  explicit VideoReader(const std::string& path) : path_(path) {
+    try {
+      open();
+    } catch (...) {
+      release();
+      throw;
+    }
+  }
+  ~VideoReader() override { release(); }
+  VideoReader(const VideoReader&) = delete;
+  VideoReader& operator=(const VideoReader&) = delete;
+
+  const SequenceInfo& info() const override { return info_; }
+
+  bool next(AnyConstView& frame) override {
+    if (done_) return false;
+    clear_av_log();
+    for (;;) {
+      int r = avcodec_receive_frame(dec_, frm_);
+      if (r == 0) {
+        if (frm_->decode_error_flags || (frm_->flags & AV_FRAME_FLAG_CORRUPT))
+          throw DataError("corrupt video frame (decode error)" + log_suffix(), {path_, index_});
+        convert();
+        av_frame_unref(frm_);
+        frame = make_view(info_.type, buf_.data(), info_.width, info_.height);
+        ++index_;
+        return true;
+      }
+      if (r == AVERROR_EOF) {
+        done_ = true;
+        if (info_.frames >= 0 && index_ < info_.frames)
+          throw DataError("truncated video: the stream ended after " + std::to_string(index_) +
+                              " of " + std::to_string(info_.frames) + " frames",
+                          {path_, index_});
+        return false;
+      }
+      if (r != AVERROR(EAGAIN)) throw DataError(av_message("cannot decode", r), {path_, index_});
+      feed();
+    }
+  }
+
+ private:
+  static std::string log_suffix() {
+    const std::string l = take_av_log();
+    return l.empty() ? "" : ": " + l;
+  }
+
+  void open() {
+    clear_av_log();
+    int r = avformat_open_input(&fmt_, path_.c_str(), nullptr, nullptr);
+    if (r < 0) {
+      if (r == AVERROR(ENOENT) || r == AVERROR(EACCES) || r == AVERROR(EISDIR))
+        throw IoError(av_message("cannot open", r), {path_});
+      throw DataError(av_message("not a readable video", r), {path_});
+    }
+    r = avformat_find_stream_info(fmt_, nullptr);
+    if (r < 0) throw DataError(av_message("cannot read the stream information", r), {path_});
+    r = av_find_best_stream(fmt_, AVMEDIA_TYPE_VIDEO, -1, -1, nullptr, 0);
+    if (r < 0) throw DataError("holds no video stream", {path_});
+    stream_ = r;
+    const AVStream* st = fmt_->streams[stream_];
+    const AVCodecParameters* par = st->codecpar;
+    const AVCodec* codec = avcodec_find_decoder(par->codec_id);
+    if (!codec)
+      throw DataError(std::string("no decoder for its codec '") + avcodec_get_name(par->codec_id) +
+                          "' in this FFmpeg",
+                      {path_});
+    dec_ = avcodec_alloc_context3(codec);
+    if (!dec_) throw std::bad_alloc();
+    r = avcodec_parameters_to_context(dec_, par);
+    if (r < 0) throw DataError(av_message("bad codec parameters", r), {path_});
+    dec_->thread_count = 0;  // FFmpeg's choice (the frame order stays the stream's)
+    dec_->err_recognition = AV_EF_CRCCHECK | AV_EF_BITSTREAM | AV_EF_EXPLODE;
+    r = avcodec_open2(dec_, codec, nullptr);
+    if (r < 0) throw DataError(av_message("cannot open the decoder", r), {path_});
+    if (!io_detail::shape_ok(par->width, par->height))
+      throw DataError("unsupported video size " + std::to_string(par->width) + "x" +
+                          std::to_string(par->height),
+                      {path_});
+    const AVPixFmtDescriptor* d = av_pix_fmt_desc_get(static_cast<AVPixelFormat>(par->format));
+    const bool deep = d && d->comp[0].depth > 8;
+    info_.width = par->width;
+    info_.height = par->height;
+    info_.type = deep ? PixelType::u16 : PixelType::u8;
+    info_.frames = st->nb_frames > 0 ? st->nb_frames : -1;
+    info_.format = std::string("video:") + fmt_->iformat->name;
+    gray_ = deep ? AV_PIX_FMT_GRAY16 : AV_PIX_FMT_GRAY8;
+    buf_.resize(static_cast<std::size_t>(info_.width) * info_.height * pixel_size(info_.type));
+    pkt_ = av_packet_alloc();
+    frm_ = av_frame_alloc();
+    if (!pkt_ || !frm_) throw std::bad_alloc();
+  }
+
+  // Sends the next packet of our stream to the decoder (or the flush at the end).
+  void feed() {
+    if (flushed_) {
+      // Nothing more to send yet the decoder wants input: treat as the end.
+      throw DataError("the decoder stalled at the end of the stream", {path_, index_});
+    }
+    for (;;) {
+      int r = av_read_frame(fmt_, pkt_);
+      if (r == AVERROR_EOF) {
+        flushed_ = true;
+        r = avcodec_send_packet(dec_, nullptr);
+        if (r < 0 && r != AVERROR_EOF) throw DataError(av_message("cannot flush", r), {path_, index_});
+        return;
+      }
+      if (r < 0) throw DataError(av_message("cannot read the video", r), {path_, index_});
+      if (pkt_->stream_index != stream_) {
+        av_packet_unref(pkt_);
+        continue;
+      }
+      if (pkt_->flags & AV_PKT_FLAG_CORRUPT) {
+        av_packet_unref(pkt_);
+        throw DataError("corrupt video packet" + log_suffix(), {path_, index_});
+      }
+      r = avcodec_send_packet(dec_, pkt_);
+      av_packet_unref(pkt_);
+      if (r < 0 && r != AVERROR(EAGAIN))
+        throw DataError(av_message("cannot decode", r), {path_, index_});
+      return;
+    }
+  }
+
+  void convert() {
+    if (frm_->width != info_.width || frm_->height != info_.height)
+      throw DataError("the video changes size to " + std::to_string(frm_->width) + "x" +
+                          std::to_string(frm_->height) + " (it starts " +
+                          std::to_string(info_.width) + "x" + std::to_string(info_.height) + ")",
+                      {path_, index_});
+    const auto fmt = static_cast<AVPixelFormat>(frm_->format);
+    if (luma_is_gray(fmt)) {
+      // Planar YUV or gray in native order: the luma plane is the gray image, values as stored
+      // (no range or depth rescaling, as the other formats keep stored sample values).
+      const std::size_t row = static_cast<std::size_t>(info_.width) * pixel_size(info_.type);
+      for (int y = 0; y < info_.height; ++y)
+        std::memcpy(buf_.data() + row * static_cast<std::size_t>(y),
+                    frm_->data[0] + static_cast<std::ptrdiff_t>(y) * frm_->linesize[0], row);
+      return;
+    }
+    sws_ = sws_getCachedContext(sws_, frm_->width, frm_->height,
+                                static_cast<AVPixelFormat>(frm_->format), info_.width,
+                                info_.height, gray_, SWS_POINT | SWS_ACCURATE_RND | SWS_BITEXACT,
+                                nullptr, nullptr, nullptr);
+    if (!sws_)
+      throw DataError(std::string("cannot convert pixel format '") +
+                          av_get_pix_fmt_name(static_cast<AVPixelFormat>(frm_->format)) +
+                          "' to gray",
+                      {path_, index_});
+    uint8_t* dst[4] = {buf_.data(), nullptr, nullptr, nullptr};
+    int dst_stride[4] = {info_.width * static_cast<int>(pixel_size(info_.type)), 0, 0, 0};
+    sws_scale(sws_, frm_->data, frm_->linesize, 0, frm_->height, dst, dst_stride);
+  }
+
+  // True when plane 0 holds the luma (or gray) samples alone, one native sample per pixel, of
+  // the depth the output type takes.
+  bool luma_is_gray(AVPixelFormat f) const {
+    const AVPixFmtDescriptor* d = av_pix_fmt_desc_get(f);
+    if (!d) return false;
+    constexpr auto kBad = AV_PIX_FMT_FLAG_RGB | AV_PIX_FMT_FLAG_PAL | AV_PIX_FMT_FLAG_BE |
+                          AV_PIX_FMT_FLAG_BITSTREAM | AV_PIX_FMT_FLAG_HWACCEL |
+                          AV_PIX_FMT_FLAG_FLOAT | AV_PIX_FMT_FLAG_BAYER;
+    if (d->flags & kBad) return false;
+    const AVComponentDescriptor& c = d->comp[0];
+    const int bytes = info_.type == PixelType::u16 ? 2 : 1;
+    const bool planar = d->nb_components == 1 || (d->flags & AV_PIX_FMT_FLAG_PLANAR);
+    return planar && c.plane == 0 && c.offset == 0 && c.shift == 0 && c.step == bytes &&
+           (bytes == 1 ? c.depth == 8 : c.depth > 8);
+  }
+
+  void release() noexcept {
+    sws_freeContext(sws_);
+    sws_ = nullptr;
+    av_frame_free(&frm_);
+    av_packet_free(&pkt_);
+    avcodec_free_context(&dec_);
+    avformat_close_input(&fmt_);
+  }
+
+  std::string path_;
+  SequenceInfo info_;
+  AVFormatContext* fmt_ = nullptr;
+  AVCodecContext* dec_ = nullptr;
+  SwsContext* sws_ = nullptr;
+  AVPacket* pkt_ = nullptr;
+  AVFrame* frm_ = nullptr;
+  AVPixelFormat gray_ = AV_PIX_FMT_GRAY8;
+  int stream_ = -1;
+  bool flushed_ = false, done_ = false;
+  std::vector<unsigned char> buf_;
+};
+
+}  // namespace
+
+std::unique_ptr<SequenceReader> open_video_impl(const std::string& path) {
+  return std::make_unique<VideoReader>(path);
+}
+
+}  // namespace irnuc::video_detail
