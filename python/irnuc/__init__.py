@@ -27,6 +27,7 @@ from ._irnuc import (  # noqa: F401  (re-exported API)
     Reader,
     calibrate,
     correct,
+    has_video,
     load_calibration,
     methods,
     open,
@@ -46,7 +47,7 @@ for _cls in (Corrector, DataError, IoError, Reader):
 del _cls
 
 __all__ = [
-    "Corrector", "DataError", "IoError", "Reader", "calibrate", "correct", "load_calibration",
+    "Corrector", "DataError", "IoError", "Reader", "calibrate", "correct", "has_video", "load_calibration",
     "methods", "metrics", "open", "read", "read_image", "report", "save_calibration", "simulate",
     "write",
 ]

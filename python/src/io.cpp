@@ -132,8 +132,11 @@ py::array read(py::handle path, long long start, py::object count, const py::kwa
   return read_frames(*r, count.is_none() ? -1 : count.cast<long long>());
 }
 
-void write(py::handle path, py::object frames, py::handle dtype, const py::kwargs& kw) {
-  const RawHints h = hints_from(kw, "write");
+void write(py::handle path, py::object frames, py::handle dtype, py::object codec,
+           py::object display, const py::kwargs& kw) {
+  RawHints h = hints_from(kw, "write");
+  if (!codec.is_none()) h.codec = codec.cast<std::string>();
+  if (!display.is_none()) h.display = parse_display(display.cast<std::string>());
   if (!py::isinstance<py::array>(frames))
     frames = py::module_::import("numpy").attr("asarray")(frames);
   auto arr = py::reinterpret_borrow<py::array>(frames);
@@ -144,7 +147,12 @@ void write(py::handle path, py::object frames, py::handle dtype, const py::kwarg
   if (k == 'b' || k == 'i' || (k == 'u' && size > 2) || (k == 'f' && size != 4))
     frames = py::module_::import("numpy").attr("asarray")(frames, py::dtype::of<float>());
   FrameStack s(frames, "frames", true, true);
-  const PixelType t = dtype.is_none() ? s.type() : parse_dtype(dtype);
+  const bool stretch = h.display.mode == DisplayStretch::Mode::agc ||
+                       h.display.mode == DisplayStretch::Mode::fixed;
+  // A display stretch needs integer samples: float frames then default to u16.
+  const PixelType t = !dtype.is_none() ? parse_dtype(dtype)
+                      : stretch && s.type() == PixelType::f32 ? PixelType::u16
+                                                              : s.type();
   auto w = create_sequence(path_str(path), s.width(), s.height(), t, h);
   py::gil_scoped_release nogil;
   for (std::int64_t i = 0; i < s.count(); ++i) w->write(s.frame(i));
@@ -206,12 +214,18 @@ start/count select frames [start, start+count). Raises OSError (irnuc.IoError) w
 cannot be opened or read, ValueError (irnuc.DataError) for corrupt or truncated data and for
 bad hints.)doc");
 
-  m.def("write", &write, py::arg("path"), py::arg("frames"), py::arg("dtype") = py::none(), R"doc(
+  m.def("write", &write, py::arg("path"), py::arg("frames"), py::arg("dtype") = py::none(),
+        py::arg("codec") = py::none(), py::arg("display") = py::none(), R"doc(
 Writes an (n, h, w) or (h, w) array as a sequence; the format comes from the path as for
 `irnuc correct -o`: .npy, .tif/.tiff, a folder ("dir/", PNG frames; "dir.pgm/", PGM), a
-single .png/.pgm, or raw (any other name; keywords endian, file_header, frame_header).
+single .png/.pgm, video .mp4/.mkv (when irnuc.has_video), or raw (.raw .bin .dat .u8 .u16
+.f32; keywords endian, file_header, frame_header). Any other extension raises ValueError.
 dtype (default: the array's) is "u8"/"u16"/"f32" or a NumPy dtype; integer outputs round
-and clamp. The file appears only when complete (temporary + rename).)doc");
+and clamp. codec (video only): "h264" (default, 8-bit), "mpeg4" or "ffv1" (lossless 8/16-bit
+gray, .mkv). display: "auto" (percentile AGC, 0.5 %..99.5 % smoothed over ~30 frames),
+"fixed:LO:HI" or "none" maps values to 0..255 (0..65535 for 16-bit) for video, PNG, PGM and
+TIFF; default auto for 8-bit video, none otherwise (float frames then default to u16). The
+file appears only when complete (temporary + rename).)doc");
 
   m.def(
       "read_image",

@@ -7,6 +7,7 @@ extern "C" {
 #include <libswscale/swscale.h>
 }
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <vector>
@@ -46,6 +47,8 @@ class VideoReader final : public SequenceReader {
         if (frm_->decode_error_flags || (frm_->flags & AV_FRAME_FLAG_CORRUPT))
           throw DataError("corrupt video frame (decode error)" + log_suffix(), {path_, index_});
         convert();
+        if (frm_->best_effort_timestamp != AV_NOPTS_VALUE)
+          last_pts_ = std::max(last_pts_, frm_->best_effort_timestamp);
         av_frame_unref(frm_);
         frame = make_view(info_.type, buf_.data(), info_.width, info_.height);
         ++index_;
@@ -57,6 +60,7 @@ class VideoReader final : public SequenceReader {
           throw DataError("truncated video: the stream ended after " + std::to_string(index_) +
                               " of " + std::to_string(info_.frames) + " frames",
                           {path_, index_});
+        check_duration();
         return false;
       }
       if (r != AVERROR(EAGAIN)) throw DataError(av_message("cannot decode", r), {path_, index_});
@@ -68,6 +72,29 @@ class VideoReader final : public SequenceReader {
   static std::string log_suffix() {
     const std::string l = take_av_log();
     return l.empty() ? "" : ": " + l;
+  }
+
+  // Without a frame count (Matroska), a cut file is noticed by its frames ending well before the
+  // duration the container's header states (written at the end of a complete file).
+  void check_duration() const {
+    const AVStream* st = fmt_->streams[stream_];
+    const AVRational fr = st->avg_frame_rate;
+    if (info_.frames >= 0 || fr.num <= 0 || fr.den <= 0 || last_pts_ == AV_NOPTS_VALUE) return;
+    double stated = -1;
+    if (st->duration > 0)
+      stated = static_cast<double>(st->duration) * av_q2d(st->time_base);
+    else if (fmt_->nb_streams == 1 && fmt_->duration > 0)
+      stated = static_cast<double>(fmt_->duration) / AV_TIME_BASE;
+    if (stated <= 0) return;
+    const double start = st->start_time != AV_NOPTS_VALUE
+                             ? static_cast<double>(st->start_time) * av_q2d(st->time_base)
+                             : 0.0;
+    const double frame_s = 1.0 / av_q2d(fr);
+    const double got = static_cast<double>(last_pts_) * av_q2d(st->time_base) - start + frame_s;
+    if (got < stated - 2.0 * frame_s)
+      throw DataError("truncated video: its frames end at " + std::to_string(got) +
+                          " s, the container states " + std::to_string(stated) + " s",
+                      {path_, index_});
   }
 
   void open() {
@@ -94,7 +121,9 @@ class VideoReader final : public SequenceReader {
     if (!dec_) throw std::bad_alloc();
     r = avcodec_parameters_to_context(dec_, par);
     if (r < 0) throw DataError(av_message("bad codec parameters", r), {path_});
-    dec_->thread_count = 0;  // FFmpeg's choice (the frame order stays the stream's)
+    // One decoding thread: FFmpeg 5.1 aborts in frame-threaded decoding after an AV_EF_EXPLODE
+    // error, and one thread decodes 640x480 MPEG-4 at about 1000 frames/s.
+    dec_->thread_count = 1;
     dec_->err_recognition = AV_EF_CRCCHECK | AV_EF_BITSTREAM | AV_EF_EXPLODE;
     r = avcodec_open2(dec_, codec, nullptr);
     if (r < 0) throw DataError(av_message("cannot open the decoder", r), {path_});
@@ -212,6 +241,7 @@ class VideoReader final : public SequenceReader {
   AVPixelFormat gray_ = AV_PIX_FMT_GRAY8;
   int stream_ = -1;
   bool flushed_ = false, done_ = false;
+  std::int64_t last_pts_ = AV_NOPTS_VALUE;
   std::vector<unsigned char> buf_;
 };
 

@@ -42,6 +42,27 @@ RawHints RawOptions::hints() const {
   return h;
 }
 
+void EncodeOptions::add(CLI::App* cmd, const std::string& group) {
+  cmd->add_option("--codec", codec,
+                  "video codec for .mp4/.mkv output: h264 (default; 8-bit, libx264), mpeg4, or "
+                  "ffv1 (lossless 8/16-bit gray, .mkv)")
+      ->check(CLI::IsMember({"h264", "mpeg4", "ffv1"}))
+      ->group(group);
+  cmd->add_option("--display", display,
+                  "display stretch of 8/16-bit video, PNG, PGM and TIFF output: auto (percentile "
+                  "AGC: 0.5 %..99.5 % smoothed over ~30 frames), fixed:LO:HI (DN), or none "
+                  "(default: auto for 8-bit video, none otherwise)")
+      ->type_name("auto|fixed:LO:HI|none")
+      ->group(group);
+}
+
+void EncodeOptions::apply(RawHints& hints) const {
+  hints.codec = codec;
+  if (!display.empty()) hints.display = parse_display(display);
+}
+
+bool EncodeOptions::stretches() const { return !display.empty() && display != "none"; }
+
 // CLI11 shows every flag as FLOAT (they all parse into a double): name the parameter's kind.
 static const char* type_name(const ParamSpec& s) {
   switch (s.kind) {

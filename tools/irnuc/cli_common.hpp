@@ -25,6 +25,16 @@ struct RawOptions {
   RawHints hints() const;
 };
 
+/// --codec and --display, for writing video and 8/16-bit images.
+struct EncodeOptions {
+  std::string codec, display;
+  void add(CLI::App* cmd, const std::string& group = "Output encoding");
+  /// Sets hints.codec and hints.display (InvalidArgument for a malformed --display).
+  void apply(RawHints& hints) const;
+  /// True when --display asks for a stretch (auto or fixed).
+  bool stretches() const;
+};
+
 /// One --NAME flag for every parameter of every registered method (help from the parameter
 /// tables); after parsing, `params(method)` gives the ones the user set, checked to belong.
 class MethodOptions {

@@ -14,6 +14,7 @@ namespace {
 struct ConvertArgs {
   std::string in, out, range, out_dtype;
   RawOptions raw;
+  EncodeOptions encode;
 };
 
 void run(const ConvertArgs& a) {
@@ -28,8 +29,13 @@ void run(const ConvertArgs& a) {
   }
   auto reader = open_sequence(a.in, a.raw.hints());
   const SequenceInfo& info = reader->info();
-  const PixelType t = a.out_dtype.empty() ? info.type : parse_pixel_type(a.out_dtype);
-  auto writer = create_sequence(a.out, info.width, info.height, t, a.raw.hints());
+  RawHints out_hints = a.raw.hints();
+  a.encode.apply(out_hints);
+  // A stretch needs integer output: float input then defaults to u16.
+  const PixelType t = !a.out_dtype.empty() ? parse_pixel_type(a.out_dtype)
+                      : info.type == PixelType::f32 && a.encode.stretches() ? PixelType::u16
+                                                                            : info.type;
+  auto writer = create_sequence(a.out, info.width, info.height, t, out_hints);
   AnyConstView v;
   long long i = 0, written = 0;
   Progress prog("irnuc convert", info.frames);
@@ -55,6 +61,7 @@ void add(CLI::App& app) {
   c->add_option("--out-dtype", a->out_dtype, "output sample type (default: the input's)")
       ->check(CLI::IsMember({"u8", "u16", "f32"}));
   a->raw.add(c);
+  a->encode.add(c);
   c->callback([a] { run(*a); });
 }
 

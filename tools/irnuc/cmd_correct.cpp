@@ -15,6 +15,7 @@ namespace {
 struct CorrectArgs {
   std::string in, out, method = "kalman", calibration, stats, meta, probe, out_dtype;
   RawOptions raw;
+  EncodeOptions encode;
   MethodOptions params;
 };
 
@@ -25,6 +26,7 @@ void run(const CorrectArgs& a) {
   job.method = a.method;
   job.params = a.params.params(a.method);
   job.hints = a.raw.hints();
+  a.encode.apply(job.hints);
   job.calibration_path = a.calibration;
   job.stats_path = a.stats;
   job.meta_path = a.meta;
@@ -44,9 +46,13 @@ void run(const CorrectArgs& a) {
 void add(CLI::App& app) {
   auto a = std::make_shared<CorrectArgs>();
   auto* c = app.add_subcommand("correct", "correct the nonuniformity of a sequence (scene-based)");
-  c->add_option("IN", a->in, "input sequence: .npy, .tif, raw file, PNG/PGM folder, or - (stdin)")
+  c->add_option("IN", a->in,
+                "input sequence: .npy, .tif, a video (.avi .mp4 .mkv ...), raw file, PNG/PGM "
+                "folder, or - (stdin)")
       ->required();
-  c->add_option("-o,--output", a->out, "output sequence (.npy, .tif, raw, folder/, or - for stdout)")
+  c->add_option("-o,--output", a->out,
+                "output sequence (.npy, .tif, .mp4/.mkv video, raw .raw/.bin/.dat/.u8/.u16/.f32, "
+                "folder/, or - for stdout)")
       ->required();
   c->add_option("--method", a->method, methods_help())->capture_default_str();
   c->add_option("--calibration", a->calibration, "calibration file from `irnuc calibrate` (two-point)");
@@ -60,6 +66,7 @@ void add(CLI::App& app) {
                 "types round and clamp")
       ->check(CLI::IsMember({"u8", "u16", "f32"}));
   a->raw.add(c);
+  a->encode.add(c);
   a->params.add(c);
   c->callback([a] { run(*a); });
 }

@@ -1,6 +1,7 @@
 // File-to-file correction run (see correct_job.hpp).
 #include "correct_job.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <optional>
@@ -14,10 +15,14 @@
 
 namespace irnuc::cli {
 
-PixelType default_output_type(const std::string& path) {
+PixelType default_output_type(const std::string& path, const RawHints& hints) {
   const std::string e = extension(path);
   const bool folder = !path.empty() && (path.back() == '/' || e == ".png" || e == ".pgm");
-  return folder ? PixelType::u16 : PixelType::f32;
+  const auto& v = video_write_extensions();
+  const bool video = std::find(v.begin(), v.end(), e) != v.end();
+  const bool stretch = hints.display.mode == DisplayStretch::Mode::fixed ||
+                       hints.display.mode == DisplayStretch::Mode::agc;
+  return folder || video || stretch ? PixelType::u16 : PixelType::f32;
 }
 
 CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
@@ -34,7 +39,7 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
   std::unique_ptr<SequenceWriter> writer;
   if (!job.output.empty()) {
     const PixelType t =
-        job.out_dtype.empty() ? default_output_type(job.output) : parse_pixel_type(job.out_dtype);
+        job.out_dtype.empty() ? default_output_type(job.output, job.hints) : parse_pixel_type(job.out_dtype);
     writer = create_sequence(job.output, info.width, info.height, t, job.hints);
   }
   std::unique_ptr<AtomicTextFile> stats;

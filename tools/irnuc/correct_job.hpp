@@ -30,7 +30,8 @@ struct CorrectSummary {
 /// Runs the job; every output (sequence, stats, meta) appears only when the whole run succeeded.
 CorrectSummary run_correct_job(const CorrectJob& job, bool progress);
 
-/// The sample type an output path gets by default: f32 unless the format cannot hold it.
-PixelType default_output_type(const std::string& path);
+/// The sample type an output path gets by default: f32 unless the format cannot hold it (PNG/PGM
+/// and folders of them, video) or a display stretch is asked for (then u16).
+PixelType default_output_type(const std::string& path, const RawHints& hints = {});
 
 }  // namespace irnuc::cli
