@@ -1,0 +1,127 @@
+// The CLI with video: the Lynred video read directly (info, correct to .mp4), FFV1 round trips
+// through convert, --display on PNG, and output extensions irnuc does not know (exit 1).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <string>
+
+#include "cli_fixture.hpp"
+#include "irnuc/io.hpp"
+#ifdef IRNUC_HAVE_VIDEO
+#include "irnuc/video.hpp"
+#endif
+
+namespace fs = std::filesystem;
+using namespace irnuc;
+using irnuc::test::CliRun;
+
+namespace {
+
+class VideoCli : public irnuc::test::CliFixture {
+ protected:
+  VideoCli() : CliFixture("video_cli") {}
+  void simulate() {
+    CliRun r = run("simulate --size 32x24 --frames 20 --seed 3 -o raw.npy --truth truth.npy");
+    ASSERT_EQ(r.status, 0) << r.err;
+  }
+  std::vector<std::string> files() {
+    std::vector<std::string> v;
+    for (auto& e : fs::directory_iterator(dir)) {
+      const std::string n = e.path().filename().string();
+      if (n != "stdout.txt" && n != "stderr.txt") v.push_back(n);
+    }
+    std::sort(v.begin(), v.end());
+    return v;
+  }
+};
+
+}  // namespace
+
+TEST_F(VideoCli, UnknownOutputExtensionExitsOneAndWritesNothing) {
+  simulate();
+  for (const char* out : {"out.xyz", "out.avi", "out.jpg", "out"}) {
+    CliRun r = run(std::string("correct raw.npy --mask 5 -o ") + out);
+    EXPECT_EQ(r.status, 1) << out << ": " << r.err;
+    EXPECT_NE(r.err.find(out), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(".npy"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(".raw"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / out));
+    EXPECT_EQ(run(std::string("convert raw.npy -o ") + out).status, 1);
+  }
+  EXPECT_EQ(run("correct raw.npy --mask 5 -o c.npy --display auto").status, 1);
+  EXPECT_EQ(run("correct raw.npy --mask 5 -o c.npy --codec ffv1").status, 1);
+  EXPECT_EQ(run("correct raw.npy --mask 5 -o c.png/ --display fixed:3").status, 1);
+  EXPECT_EQ(files(), (std::vector<std::string>{"raw.npy", "truth.npy", "truth.npy.json"}));
+  // The raw extensions still write raw.
+  ASSERT_EQ(run("convert raw.npy -o raw.u16").status, 0);
+  EXPECT_EQ(fs::file_size(dir / "raw.u16"), 20u * 32 * 24 * 2);
+}
+
+TEST_F(VideoCli, DisplayStretchOnPngFrames) {
+  simulate();
+  ASSERT_EQ(run("correct raw.npy --mask 5 -o plain/").status, 0);
+  ASSERT_EQ(run("correct raw.npy --mask 5 --out-dtype u8 --display auto -o agc/").status, 0);
+  auto r = open_sequence((dir / "agc").string());
+  EXPECT_EQ(r->info().type, PixelType::u8);
+  AnyConstView v;
+  int lo = 255, hi = 0;
+  while (r->next(v)) {
+    const auto* p = static_cast<const std::uint8_t*>(v.data);
+    for (int i = 0; i < v.width * v.height; ++i) {
+      lo = std::min<int>(lo, p[i]);
+      hi = std::max<int>(hi, p[i]);
+    }
+  }
+  EXPECT_EQ(lo, 0);
+  EXPECT_EQ(hi, 255);
+}
+
+#ifdef IRNUC_HAVE_VIDEO
+
+TEST_F(VideoCli, Ffv1RoundTripThroughConvert) {
+  enable_video();
+  simulate();
+  CliRun w = run("convert raw.npy --codec ffv1 -o raw.mkv");
+  ASSERT_EQ(w.status, 0) << w.err;
+  ASSERT_EQ(run("convert raw.mkv -o back.npy").status, 0);
+  auto a = open_sequence((dir / "raw.npy").string());
+  auto b = open_sequence((dir / "back.npy").string());
+  AnyConstView va, vb;
+  int n = 0;
+  while (a->next(va)) {
+    ASSERT_TRUE(b->next(vb));
+    ASSERT_EQ(vb.type, PixelType::u16);
+    ASSERT_EQ(std::memcmp(va.data, vb.data, 32 * 24 * 2), 0) << "frame " << n;
+    ++n;
+  }
+  EXPECT_EQ(n, 20);
+  EXPECT_FALSE(b->next(vb));
+  CliRun i = run("info raw.mkv");
+  EXPECT_EQ(i.status, 0);
+  EXPECT_NE(i.out.find("u16"), std::string::npos) << i.out;
+  EXPECT_EQ(run("convert raw.npy --codec ffv1 -o raw2.mp4").status, 1);
+  EXPECT_FALSE(fs::exists(dir / "raw2.mp4"));
+}
+
+TEST_F(VideoCli, LynredCarVideoDirectly) {
+  const fs::path avi = fs::path(IRNUC_SHARED_DATA) / "lynred" / "car_origin_1.avi";
+  if (!fs::exists(avi)) GTEST_SKIP() << "no real data at " << avi << " (../shared/data absent)";
+  CliRun i = run("info '" + avi.string() + "'");
+  ASSERT_EQ(i.status, 0) << i.err;
+  EXPECT_NE(i.out.find("640 x 480"), std::string::npos) << i.out;
+  EXPECT_NE(i.out.find("frames:  600"), std::string::npos) << i.out;
+  CliRun c = run("correct '" + avi.string() + "' -o car.mp4 --stats car.csv");
+  ASSERT_EQ(c.status, 0) << c.err;
+  EXPECT_EQ(lines(dir / "car.csv"), 601u);
+  CliRun o = run("info car.mp4");
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_NE(o.out.find("640 x 480"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("frames:  600"), std::string::npos) << o.out;
+  // The AGC uses the whole 8-bit range.
+  EXPECT_NE(o.out.find("range:   0 .. 255"), std::string::npos) << o.out;
+}
+
+#endif
