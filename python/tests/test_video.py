@@ -1,0 +1,127 @@
+"""Video through irnuc.write/read (FFmpeg, when the build has it): FFV1 bit-exact, H.264 close,
+a colour clip from the ffmpeg CLI, cut files, display=, codec=, refused extensions, the CLI
+on the real Lynred video."""
+
+import os
+import pathlib
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+
+import irnuc
+
+video = pytest.mark.skipif(not irnuc.has_video, reason="irnuc built without IRNUC_WITH_VIDEO")
+DATA = pathlib.Path(__file__).resolve().parents[3] / "shared" / "data"
+
+
+def smooth(n=12, h=48, w=64):
+    y, x = np.mgrid[0:h, 0:w]
+    return np.stack([128 + 60 * np.sin(x / 9 + k / 5) + 50 * np.cos(y / 7)
+                     for k in range(n)]).astype(np.uint8)
+
+
+def test_unknown_extension_is_refused(tmp_path):
+    a = np.zeros((2, 8, 8), np.uint16)
+    for name in ("o.xyz", "o.avi", "o.jpg", "noext"):
+        with pytest.raises(ValueError, match="irnuc writes .npy"):
+            irnuc.write(tmp_path / name, a)
+    with pytest.raises(ValueError, match="display"):
+        irnuc.write(tmp_path / "o.npy", a, display="auto")
+    with pytest.raises(ValueError, match="codec"):
+        irnuc.write(tmp_path / "o.tif", a, codec="ffv1")
+    with pytest.raises(ValueError, match="fixed:LO:HI"):
+        irnuc.write(tmp_path / "o.png", a[0], display="fixed:9:1")
+    assert list(tmp_path.iterdir()) == []
+    irnuc.write(tmp_path / "o.bin", a)
+    assert (tmp_path / "o.bin").stat().st_size == a.nbytes
+
+
+def test_display_on_png(tmp_path):
+    f = np.linspace(1000, 2000, 64 * 48, dtype=np.float32).reshape(1, 48, 64)
+    irnuc.write(tmp_path / "a.png", f, dtype="u8", display="fixed:1000:2000")
+    b = irnuc.read(tmp_path / "a.png")
+    assert b.dtype == np.uint8
+    assert b.min() == 0 and b.max() == 255
+    irnuc.write(f"{tmp_path}/u16/", f, display="auto")  # float frames default to u16
+    assert irnuc.read(tmp_path / "u16").dtype == np.uint16
+
+
+@video
+def test_ffv1_sixteen_bit_is_bit_exact(tmp_path):
+    a = np.random.default_rng(1).integers(0, 65536, (10, 48, 64)).astype(np.uint16)
+    irnuc.write(tmp_path / "a.mkv", a, codec="ffv1")
+    b = irnuc.read(tmp_path / "a.mkv")
+    assert b.dtype == np.uint16 and b.shape == a.shape
+    assert np.array_equal(a, b)
+    with irnuc.open(tmp_path / "a.mkv") as r:
+        assert r.format.startswith("video:matroska")
+        assert r.frames is None  # Matroska stores no frame count
+
+
+@video
+@pytest.mark.parametrize("codec", [None, "h264", "mpeg4"])
+def test_eight_bit_mp4_has_small_error(tmp_path, codec):
+    f = smooth()
+    irnuc.write(tmp_path / "s.mp4", f, codec=codec, display="none")
+    g = irnuc.read(tmp_path / "s.mp4")
+    assert g.shape == f.shape and g.dtype == np.uint8
+    err = np.abs(g.astype(int) - f)
+    assert err.mean() < 1.5 and err.max() <= 12
+
+
+@video
+def test_auto_display_default_for_mp4(tmp_path):
+    a = (3000 + np.arange(20 * 48 * 64) % 400).astype(np.uint16).reshape(20, 48, 64)
+    irnuc.write(tmp_path / "agc.mp4", a)
+    g = irnuc.read(tmp_path / "agc.mp4")
+    assert g[-1].min() <= 10 and g[-1].max() >= 245
+
+
+@video
+@pytest.mark.skipif(shutil.which("ffmpeg") is None, reason="ffmpeg is not installed")
+def test_colour_clip_becomes_gray(tmp_path):
+    p = tmp_path / "c.mp4"
+    subprocess.run(["ffmpeg", "-v", "error", "-f", "lavfi", "-i", "testsrc=size=64x48:rate=10",
+                    "-frames:v", "12", str(p)], check=True)
+    c = irnuc.read(p)
+    assert c.shape == (12, 48, 64) and c.dtype == np.uint8
+    assert int(c[0].max()) - int(c[0].min()) > 100
+
+
+@video
+def test_cut_video_is_a_data_error(tmp_path):
+    a = np.random.default_rng(2).integers(0, 65536, (20, 48, 64)).astype(np.uint16)
+    irnuc.write(tmp_path / "a.mkv", a, codec="ffv1")
+    data = (tmp_path / "a.mkv").read_bytes()
+    (tmp_path / "cut.mkv").write_bytes(data[: len(data) * 2 // 3])
+    with pytest.raises(irnuc.DataError, match="cut.mkv.*truncated"):
+        irnuc.read(tmp_path / "cut.mkv")
+    (tmp_path / "junk.mp4").write_bytes(b"\0" * 4000)
+    with pytest.raises(irnuc.DataError, match="junk.mp4"):
+        irnuc.read(tmp_path / "junk.mp4")
+
+
+@pytest.mark.skipif(irnuc.has_video, reason="video support is built in")
+def test_without_video_says_so(tmp_path):
+    with pytest.raises(ValueError, match=r"built without video support \(IRNUC_WITH_VIDEO\)"):
+        irnuc.write(tmp_path / "a.mp4", np.zeros((1, 8, 8), np.uint8))
+
+
+@video
+def test_cli_corrects_the_lynred_video(tmp_path, cli):
+    avi = DATA / "lynred" / "car_origin_1.avi"
+    if not avi.exists():
+        pytest.skip(f"no real data at {avi}")
+    info = subprocess.run([cli, "info", str(avi)], capture_output=True, text=True, check=True)
+    assert "640 x 480" in info.stdout and "frames:  600" in info.stdout
+    with irnuc.open(avi) as r:
+        assert (r.frames, r.height, r.width) == (600, 480, 640)
+    subprocess.run([cli, "convert", str(avi), "--frames", "0:40", "-o", str(tmp_path / "c.npy")],
+                   check=True)
+    subprocess.run([cli, "correct", str(tmp_path / "c.npy"), "-o", str(tmp_path / "c.mp4")],
+                   check=True, capture_output=True)
+    out = irnuc.read(tmp_path / "c.mp4")
+    assert out.shape == (40, 480, 640)
+    assert os.path.getsize(tmp_path / "c.mp4") > 0
