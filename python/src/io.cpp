@@ -208,7 +208,8 @@ Opens a sequence for reading frame by frame (see irnuc.read for the formats and 
 Reads a sequence into an (n, h, w) array of the file's dtype (uint8, uint16 or float32).
 
 Formats as `irnuc correct` reads them: .npy, multi-page .tif/.tiff, a folder of PNG or PGM
-frames, a single .png/.pgm, or headerless raw (any other name) described by the keywords
+frames, a single .png/.pgm, a video (.avi .mp4 .mkv .mov ..., when irnuc.has_video: gray
+uint8, or uint16 above 8 bits per sample), or headerless raw (any other name) described by the keywords
 width, height, dtype ("u16"), endian ("little"/"big"), file_header and frame_header (bytes).
 start/count select frames [start, start+count). Raises OSError (irnuc.IoError) when the file
 cannot be opened or read, ValueError (irnuc.DataError) for corrupt or truncated data and for

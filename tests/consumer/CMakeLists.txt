@@ -4,3 +4,6 @@ project(irnuc_consumer LANGUAGES CXX)
 find_package(irnuc 0.1 REQUIRED)
 add_executable(consumer main.cpp)
 target_link_libraries(consumer PRIVATE irnuc::core irnuc::io)
+if(irnuc_WITH_VIDEO)
+  target_link_libraries(consumer PRIVATE irnuc::video)  # FFmpeg's libraries must resolve here
+endif()

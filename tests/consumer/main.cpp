@@ -1,11 +1,19 @@
-// Downstream use of an installed irnuc: build a corrector from the registry and run one frame.
+// Downstream use of an installed irnuc: build a corrector from the registry and run one frame;
+// with video, enable irnuc::video (its FFmpeg link dependencies must resolve for a consumer).
 #include <cstdio>
 #include <vector>
 
 #include "irnuc/corrector.hpp"
 #include "irnuc/io.hpp"
+#ifdef IRNUC_HAVE_VIDEO
+#include "irnuc/video.hpp"
+#endif
 
 int main() {
+#ifdef IRNUC_HAVE_VIDEO
+  irnuc::enable_video();
+  if (!irnuc::video_enabled()) return 1;
+#endif
   auto c = irnuc::make_corrector("kalman", 8, 4, {{"mask", 3}});
   std::vector<std::uint16_t> in(32, 1000);
   std::vector<float> out(32);

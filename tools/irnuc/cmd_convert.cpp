@@ -55,8 +55,10 @@ void run(const ConvertArgs& a) {
 void add(CLI::App& app) {
   auto a = std::make_shared<ConvertArgs>();
   auto* c = app.add_subcommand("convert", "copy a sequence, or a range of its frames, to another format or type");
-  c->add_option("IN", a->in, "input sequence")->required();
-  c->add_option("-o,--output", a->out, "output sequence")->required();
+  c->add_option("IN", a->in, "input sequence (any format irnuc reads, video included)")->required();
+  c->add_option("-o,--output", a->out,
+                "output sequence (.npy, .tif, .mp4/.mkv, .png/.pgm or folder/, raw .raw/.bin/.dat/.u8/.u16/.f32, -)")
+      ->required();
   c->add_option("--frames", a->range, "frame range A:B (frames A..B-1; B empty = to the end)");
   c->add_option("--out-dtype", a->out_dtype, "output sample type (default: the input's)")
       ->check(CLI::IsMember({"u8", "u16", "f32"}));
