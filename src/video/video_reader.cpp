@@ -122,7 +122,7 @@ class VideoReader final : public SequenceReader {
     r = avcodec_parameters_to_context(dec_, par);
     if (r < 0) throw DataError(av_message("bad codec parameters", r), {path_});
     // One decoding thread: FFmpeg 5.1 aborts in frame-threaded decoding after an AV_EF_EXPLODE
-    // error, and one thread decodes 640x480 MPEG-4 at about 1000 frames/s.
+    // error, and one thread decodes 640x480 MPEG-4 at about 800 frames/s.
     dec_->thread_count = 1;
     dec_->err_recognition = AV_EF_CRCCHECK | AV_EF_BITSTREAM | AV_EF_EXPLODE;
     r = avcodec_open2(dec_, codec, nullptr);
