@@ -30,7 +30,8 @@ std::vector<std::vector<std::uint16_t>> frames(int w, int h) {
         s = s * 1664525u + 1013904223u;
         const double t = 8000 + 3000 * std::sin(0.013 * (x + 3 * k)) * std::cos(0.009 * y) +
                          static_cast<double>(s >> 24);
-        seq[k][static_cast<std::size_t>(y) * w + x] = static_cast<std::uint16_t>(std::clamp(t, 0.0, 16383.0));
+        seq[k][static_cast<std::size_t>(y) * w + x] =
+            static_cast<std::uint16_t>(std::clamp(t, 0.0, 16383.0));
       }
   }
   return seq;
@@ -74,24 +75,37 @@ struct RawState {
   std::vector<detail::KalmanRowSums> rows;
   detail::KalmanConsts c{0.9999f, 0.9999f, 100.0f, 5e-7f, 18.0f, kMask / 2};
   RawState(int w_, int h_)
-      : w(w_), h(h_), a(w_, h_), b(w_, h_), paa(w_, h_), pab(w_, h_), pbb(w_, h_), out(w_, h_),
-        ws(w_, kMask / 2), rows(static_cast<std::size_t>(h_)) {
+      : w(w_),
+        h(h_),
+        a(w_, h_),
+        b(w_, h_),
+        paa(w_, h_),
+        pab(w_, h_),
+        pbb(w_, h_),
+        out(w_, h_),
+        ws(w_, kMask / 2),
+        rows(static_cast<std::size_t>(h_)) {
     std::fill(a.data(), a.data() + a.pixels(), 1.0f);
     std::fill(paa.data(), paa.data() + a.pixels(), 0.0025f);
     std::fill(pbb.data(), pbb.data() + a.pixels(), 9e4f);
   }
-  detail::KalmanPlanes planes() { return {a.data(), b.data(), paa.data(), pab.data(), pbb.data(), w, h}; }
+  detail::KalmanPlanes planes() {
+    return {a.data(), b.data(), paa.data(), pab.data(), pbb.data(), w, h};
+  }
 };
 
-template <bool kScalar> void BM_KalmanKernel(benchmark::State& st) {
+template <bool kScalar>
+void BM_KalmanKernel(benchmark::State& st) {
   const int w = static_cast<int>(st.range(0)), h = static_cast<int>(st.range(1));
   const auto seq = frames(w, h);
   RawState s(w, h);
   int i = 0;
   for (auto _ : st) {
     const ConstView<std::uint16_t> in(seq[i++ % kDistinct].data(), w, h);
-    if constexpr (kScalar) detail::kalman_band_scalar(in, s.out.view(), s.planes(), s.c, 0, h, s.ws, s.rows.data());
-    else detail::kalman_band(in, s.out.view(), s.planes(), s.c, 0, h, s.ws, s.rows.data());
+    if constexpr (kScalar)
+      detail::kalman_band_scalar(in, s.out.view(), s.planes(), s.c, 0, h, s.ws, s.rows.data());
+    else
+      detail::kalman_band(in, s.out.view(), s.planes(), s.c, 0, h, s.ws, s.rows.data());
     benchmark::ClobberMemory();
   }
   set_pixels(st, w, h);
@@ -103,7 +117,8 @@ void BM_KalmanKernelTarget(benchmark::State& st) {
   const auto ti = static_cast<std::size_t>(st.range(2));
   if (ti >= targets.size()) {
     st.SkipWithError("target not supported here");
-    for (auto _ : st) {}
+    for (auto _ : st) {
+    }
     return;
   }
   detail::kalman_force_simd_target(targets[ti]);
@@ -129,13 +144,15 @@ void BM_KernelLocalMean(benchmark::State& st) {
   Frame<float> out(w, h);
   detail::KalmanWorkspace ws(w, kMask / 2);
   for (auto _ : st) {
-    detail::kalman_local_mean(ConstView<std::uint16_t>(seq[0].data(), w, h), out.view(), kMask / 2, 0, h, ws);
+    detail::kalman_local_mean(ConstView<std::uint16_t>(seq[0].data(), w, h), out.view(), kMask / 2,
+                              0, h, ws);
     benchmark::ClobberMemory();
   }
   set_pixels(st, w, h);
 }
 
-const std::vector<std::pair<int, int>> kSizes = {{128, 128}, {320, 240}, {640, 512}, {1280, 1024}, {2048, 2048}};
+const std::vector<std::pair<int, int>> kSizes = {
+    {128, 128}, {320, 240}, {640, 512}, {1280, 1024}, {2048, 2048}};
 
 void sizes(benchmark::internal::Benchmark* b) {
   for (auto [w, h] : kSizes) b->Args({w, h});
@@ -153,8 +170,14 @@ void targets(benchmark::internal::Benchmark* b) {
 }  // namespace
 
 BENCHMARK(BM_KalmanProcess)->Apply(sizes_threads)->UseRealTime()->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_KalmanKernel<false>)->Name("BM_KalmanKernelSimd")->Apply(sizes)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_KalmanKernel<true>)->Name("BM_KalmanKernelScalar")->Apply(sizes)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_KalmanKernel<false>)
+    ->Name("BM_KalmanKernelSimd")
+    ->Apply(sizes)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_KalmanKernel<true>)
+    ->Name("BM_KalmanKernelScalar")
+    ->Apply(sizes)
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_KalmanKernelTarget)->Apply(targets)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_BoxMean)->Apply(sizes)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_KernelLocalMean)->Apply(sizes)->Unit(benchmark::kMicrosecond);

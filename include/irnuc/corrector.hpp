@@ -25,11 +25,11 @@ struct Diagnostics {
 /// The readable state of a corrector, as views into its own memory (valid until the next
 /// process() call or destruction). Views a method does not have are empty.
 struct CorrectorState {
-  ConstView<float> gain;    ///< estimated per-pixel gain A (unitless, ≈1)
-  ConstView<float> bias;    ///< estimated per-pixel bias B (DN)
-  ConstView<float> p_gain;  ///< covariance P_AA
-  ConstView<float> p_cross; ///< covariance P_AB
-  ConstView<float> p_bias;  ///< covariance P_BB
+  ConstView<float> gain;     ///< estimated per-pixel gain A (unitless, ≈1)
+  ConstView<float> bias;     ///< estimated per-pixel bias B (DN)
+  ConstView<float> p_gain;   ///< covariance P_AA
+  ConstView<float> p_cross;  ///< covariance P_AB
+  ConstView<float> p_bias;   ///< covariance P_BB
 };
 
 /// A scene-based NUC method for a fixed frame shape. Built once (parameters validated in the

@@ -21,7 +21,9 @@ std::string format_error(const ErrorContext& ctx, const std::string& message);
 class InvalidArgument : public std::invalid_argument {
  public:
   explicit InvalidArgument(const std::string& message, ErrorContext ctx = {})
-      : std::invalid_argument(format_error(ctx, message)), ctx_(std::move(ctx)), message_(message) {}
+      : std::invalid_argument(format_error(ctx, message)),
+        ctx_(std::move(ctx)),
+        message_(message) {}
   const ErrorContext& context() const noexcept { return ctx_; }
   const std::string& message() const noexcept { return message_; }
 

@@ -22,18 +22,24 @@ const char* pixel_type_name(PixelType t) noexcept;
 /// Parses "u8"/"uint8", "u16"/"uint16", "f32"/"float32"; throws std::invalid_argument otherwise.
 PixelType parse_pixel_type(const std::string& s);
 
-template <class T> constexpr PixelType pixel_type_of() noexcept {
+template <class T>
+constexpr PixelType pixel_type_of() noexcept {
   using U = std::remove_const_t<T>;
   static_assert(std::is_same_v<U, std::uint8_t> || std::is_same_v<U, std::uint16_t> ||
-                std::is_same_v<U, float>, "irnuc pixels are uint8_t, uint16_t or float");
-  if constexpr (std::is_same_v<U, std::uint8_t>) return PixelType::u8;
-  else if constexpr (std::is_same_v<U, std::uint16_t>) return PixelType::u16;
-  else return PixelType::f32;
+                    std::is_same_v<U, float>,
+                "irnuc pixels are uint8_t, uint16_t or float");
+  if constexpr (std::is_same_v<U, std::uint8_t>)
+    return PixelType::u8;
+  else if constexpr (std::is_same_v<U, std::uint16_t>)
+    return PixelType::u16;
+  else
+    return PixelType::f32;
 }
 
 /// A non-owning view of width×height samples; `stride` is the distance between rows in
 /// elements (≥ width). Copying a view is O(1) and never copies pixels.
-template <class T> struct FrameView {
+template <class T>
+struct FrameView {
   T* data = nullptr;
   int width = 0;
   int height = 0;
@@ -54,7 +60,8 @@ template <class T> struct FrameView {
   bool contiguous() const noexcept { return stride == width; }
 };
 
-template <class T> using ConstView = FrameView<const T>;
+template <class T>
+using ConstView = FrameView<const T>;
 
 /// A type-erased read-only view: what a corrector accepts as input (u8, u16 or f32 samples).
 struct AnyConstView {
@@ -67,8 +74,13 @@ struct AnyConstView {
   AnyConstView() = default;
   template <class T>
   AnyConstView(FrameView<T> v) noexcept  // NOLINT(google-explicit-constructor)
-      : type(pixel_type_of<T>()), data(v.data), width(v.width), height(v.height), stride(v.stride) {}
-  template <class T> ConstView<T> as() const noexcept {
+      : type(pixel_type_of<T>()),
+        data(v.data),
+        width(v.width),
+        height(v.height),
+        stride(v.stride) {}
+  template <class T>
+  ConstView<T> as() const noexcept {
     return ConstView<T>(static_cast<const T*>(data), width, height, stride);
   }
 };
@@ -79,7 +91,8 @@ void to_float(AnyConstView src, FrameView<float> dst);
 
 /// An owning, contiguous, 64-byte aligned frame. Move-only: copying pixels is always explicit
 /// (`clone()`). Allocation is O(width·height); zero-initialised.
-template <class T> class Frame {
+template <class T>
+class Frame {
  public:
   Frame() = default;
   Frame(int width, int height) : width_(width), height_(height) {
@@ -87,7 +100,7 @@ template <class T> class Frame {
     const std::size_t n = static_cast<std::size_t>(width) * height;
     const std::size_t bytes = ((n * sizeof(T) + 63) / 64) * 64;
     if (bytes) {
-      data_.reset(static_cast<T*>(::operator new(bytes, std::align_val_t{64})));
+      data_.reset(static_cast<T*>(::operator new (bytes, std::align_val_t{64})));
       for (std::size_t i = 0; i < n; ++i) data_[i] = T{};
     }
   }
@@ -115,7 +128,7 @@ template <class T> class Frame {
 
  private:
   struct Free {
-    void operator()(T* p) const noexcept { ::operator delete(p, std::align_val_t{64}); }
+    void operator()(T* p) const noexcept { ::operator delete (p, std::align_val_t{64}); }
   };
   std::unique_ptr<T[], Free> data_;
   int width_ = 0;

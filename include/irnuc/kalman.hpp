@@ -11,9 +11,9 @@ namespace irnuc {
 /// Parameters of the `kalman` method. Unset optionals are derived from the first frame
 /// (see docs/methods.md, "Defaults derived from the data").
 struct KalmanParams {
-  int mask = 21;        ///< local-mean window side 2r+1, odd, 1..127 pixels
-  double alpha = 0.9999;  ///< gain drift (Gauss–Markov) parameter, 0.9 ≤ α ≤ 1
-  double beta = 0.9999;   ///< bias drift parameter, 0.9 ≤ β ≤ 1
+  int mask = 21;                     ///< local-mean window side 2r+1, odd, 1..127 pixels
+  double alpha = 0.9999;             ///< gain drift (Gauss–Markov) parameter, 0.9 ≤ α ≤ 1
+  double beta = 0.9999;              ///< bias drift parameter, 0.9 ≤ β ≤ 1
   std::optional<double> gain_sigma;  ///< σ_A: prior std of the gain (unitless), > 0
   std::optional<double> bias_sigma;  ///< σ_B: prior std of the bias (DN), > 0
   std::optional<double> noise_var;   ///< R: observation noise variance (DN²), > 0

@@ -59,15 +59,16 @@ ParamMap resolve_params(const std::string& method, const std::vector<ParamSpec>&
 /// optional means "derived from the data", documented by its auto rule), so it too is stated
 /// once, in the struct. Kinds follow the field types: int, std::optional<int>, long long and
 /// std::uint64_t → integer, bool → boolean (0 or 1), double and std::optional<double> → real.
-template <class P> class ParamTable {
+template <class P>
+class ParamTable {
  public:
   /// Adds a parameter bound to `field` (of a type listed above), valid in [min, max]. Returns
   /// *this for chaining. Cost: one default-constructed P.
   template <class T>
   ParamTable& add(std::string name, T P::*field, double min, double max, std::string help,
                   std::string auto_rule = {}) {
-    static_assert(std::is_same_v<T, int> || std::is_same_v<T, bool> ||
-                      std::is_same_v<T, double> || std::is_same_v<T, std::optional<double>> ||
+    static_assert(std::is_same_v<T, int> || std::is_same_v<T, bool> || std::is_same_v<T, double> ||
+                      std::is_same_v<T, std::optional<double>> ||
                       std::is_same_v<T, std::optional<int>> || std::is_same_v<T, long long> ||
                       std::is_same_v<T, std::uint64_t>,
                   "ParamTable: unsupported field type");
@@ -77,16 +78,22 @@ template <class P> class ParamTable {
     e.spec.max = max;
     e.spec.help = std::move(help);
     e.spec.auto_rule = std::move(auto_rule);
-    if constexpr (std::is_same_v<T, bool>) e.spec.kind = ParamSpec::Kind::boolean;
+    if constexpr (std::is_same_v<T, bool>)
+      e.spec.kind = ParamSpec::Kind::boolean;
     else if constexpr (std::is_same_v<T, double> || std::is_same_v<T, std::optional<double>>)
       e.spec.kind = ParamSpec::Kind::real;
-    else e.spec.kind = ParamSpec::Kind::integer;
+    else
+      e.spec.kind = ParamSpec::Kind::integer;
     e.get = [field](const P& p) { return number(p.*field); };
     e.set = [field](P& p, double v) {
-      if constexpr (std::is_same_v<T, bool>) p.*field = v != 0;
-      else if constexpr (std::is_same_v<T, std::optional<int>>) p.*field = static_cast<int>(v);
-      else if constexpr (std::is_same_v<T, std::optional<double>>) p.*field = v;
-      else p.*field = static_cast<T>(v);
+      if constexpr (std::is_same_v<T, bool>)
+        p.*field = v != 0;
+      else if constexpr (std::is_same_v<T, std::optional<int>>)
+        p.*field = static_cast<int>(v);
+      else if constexpr (std::is_same_v<T, std::optional<double>>)
+        p.*field = v;
+      else
+        p.*field = static_cast<T>(v);
     };
     const P defaults = P();
     e.spec.default_value = e.get(defaults);
@@ -154,13 +161,16 @@ template <class P> class ParamTable {
     std::function<bool(const P&)> used;
     std::string unused_why;
   };
-  template <class T> static std::optional<double> number(const T& v) {
-    if constexpr (std::is_same_v<T, bool>) return v ? 1.0 : 0.0;
+  template <class T>
+  static std::optional<double> number(const T& v) {
+    if constexpr (std::is_same_v<T, bool>)
+      return v ? 1.0 : 0.0;
     else if constexpr (std::is_same_v<T, std::optional<double>> ||
                        std::is_same_v<T, std::optional<int>>) {
       if (!v) return std::nullopt;
       return static_cast<double>(*v);
-    } else return static_cast<double>(v);
+    } else
+      return static_cast<double>(v);
   }
   std::vector<Entry> entries_;
   std::vector<ParamSpec> specs_;

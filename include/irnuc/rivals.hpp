@@ -52,11 +52,11 @@ class CsCorrector final : public Corrector {
 
 /// Parameters of `lms`. Optionals left unset are derived from the first frame.
 struct LmsParams {
-  double rate = 0.01;          ///< learning rate η on normalised data, 1e-9 ≤ η ≤ 0.5
-  bool four_neighbor = true;   ///< desired image = mean of the 4 nearest neighbours (Scribner)
-  int mask = 3;                ///< otherwise: box-mean window side, odd, 3..127 pixels
-  bool adaptive = false;       ///< Torres et al. 2003 rate η/(1 + σ²_local/V)
-  int var_mask = 3;            ///< window side of the local variance σ²_local, odd, 3..127
+  double rate = 0.01;             ///< learning rate η on normalised data, 1e-9 ≤ η ≤ 0.5
+  bool four_neighbor = true;      ///< desired image = mean of the 4 nearest neighbours (Scribner)
+  int mask = 3;                   ///< otherwise: box-mean window side, odd, 3..127 pixels
+  bool adaptive = false;          ///< Torres et al. 2003 rate η/(1 + σ²_local/V)
+  int var_mask = 3;               ///< window side of the local variance σ²_local, odd, 3..127
   std::optional<double> var_ref;  ///< V (DN²), the variance that halves the rate; > 0
   std::optional<double> scale;    ///< S (DN), the data scale Y is divided by; > 0
 
@@ -66,16 +66,16 @@ struct LmsParams {
 
 /// Parameters of `gated-lms`. Optionals left unset are derived from the first frame.
 struct GatedLmsParams {
-  double rate = 0.05;          ///< step K on normalised data, 1e-9 ≤ K ≤ 0.5
-  double sigma = 5.0;          ///< Gaussian σ of the desired-image filter, 0.1..50 pixels
-  int mask = 21;               ///< Gaussian support side, odd, 3..127 pixels
+  double rate = 0.05;               ///< step K on normalised data, 1e-9 ≤ K ≤ 0.5
+  double sigma = 5.0;               ///< Gaussian σ of the desired-image filter, 0.1..50 pixels
+  int mask = 21;                    ///< Gaussian support side, odd, 3..127 pixels
   std::optional<double> threshold;  ///< gate T (DN of the desired image), ≥ 0
   bool gate_since_update = true;    ///< compare with the desired value at the last update
                                     ///< (true) or at the previous frame (false)
-  bool adaptive = true;        ///< Torres rate K/(1 + σ²_local/V)
-  int var_mask = 3;            ///< window side of σ²_local, odd, 3..127
-  std::optional<double> var_ref;  ///< V (DN²); > 0
-  std::optional<double> scale;    ///< S (DN); > 0
+  bool adaptive = true;             ///< Torres rate K/(1 + σ²_local/V)
+  int var_mask = 3;                 ///< window side of σ²_local, odd, 3..127
+  std::optional<double> var_ref;    ///< V (DN²); > 0
+  std::optional<double> scale;      ///< S (DN); > 0
 
   /// The parameter table (drives the registry, CLI and Python).
   static const ParamTable<GatedLmsParams>& table();

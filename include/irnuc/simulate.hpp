@@ -62,11 +62,11 @@ enum class SceneSource { synthetic, image, external };
 /// unset (std::nullopt) get a default that depends on `bits` and `scenario` (see resolved());
 /// `s` below is the bit-depth scale 2^bits / 65536 (1 for 16 bits, 1/4 for 14 bits).
 struct SimulationParams {
-  int width = 128;            ///< frame width, pixels, [8, 4096]
-  int height = 128;           ///< frame height, pixels, [8, 4096]
-  long long frames = 1500;    ///< sequence length, ≥ 1 (next() returns false after it)
-  int bits = 16;              ///< raw bit depth, [8, 16]; raw is clipped to [0, 2^bits − 1]
-  double gain_sigma = 0.08;   ///< std of the per-pixel gain A around 1, [0, 0.5]
+  int width = 128;           ///< frame width, pixels, [8, 4096]
+  int height = 128;          ///< frame height, pixels, [8, 4096]
+  long long frames = 1500;   ///< sequence length, ≥ 1 (next() returns false after it)
+  int bits = 16;             ///< raw bit depth, [8, 16]; raw is clipped to [0, 2^bits − 1]
+  double gain_sigma = 0.08;  ///< std of the per-pixel gain A around 1, [0, 0.5]
   /// std of the per-pixel bias B, DN ≥ 0. Default 1000·s: severe, like the paper's
   /// simulated case (≈ 3 % of the truth's range).
   std::optional<double> bias_sigma;
@@ -103,7 +103,7 @@ struct SimulationParams {
   long long ghost_leave = 700;
   /// ghost scenario: first frame of renewed panning, ≥ ghost_leave.
   long long ghost_resume = 800;
-  std::uint64_t seed = 1;     ///< all randomness derives from it (std::mt19937_64 streams)
+  std::uint64_t seed = 1;  ///< all randomness derives from it (std::mt19937_64 streams)
   Scenario scenario = Scenario::pan;
   /// Camera motion profile (see Motion). Anything but pan needs a synthetic or image source
   /// and a scenario other than ghost.
@@ -143,11 +143,11 @@ double working_high(int bits) noexcept;
 
 /// Where and when the ghost scenario's hot object is, in frame coordinates.
 struct GhostInfo {
-  long long stare_start;  ///< first frame with the camera still and the object in view
-  long long leave;        ///< first frame without the object (camera still)
-  long long resume;       ///< first frame of renewed panning
-  int x, y, width, height;  ///< bounding rectangle of the object's pixels
-  double value;           ///< the object's truth, DN (the working high)
+  long long stare_start;         ///< first frame with the camera still and the object in view
+  long long leave;               ///< first frame without the object (camera still)
+  long long resume;              ///< first frame of renewed panning
+  int x, y, width, height;       ///< bounding rectangle of the object's pixels
+  double value;                  ///< the object's truth, DN (the working high)
   ConstView<std::uint8_t> mask;  ///< frame-sized, 1 on the object's pixels, 0 elsewhere
 };
 
@@ -168,9 +168,10 @@ struct GhostInfo {
 class Simulator {
  public:
   /// `image` is required for SceneSource::image (at least width×height, and larger in one
-  /// dimension unless the motion is zoom or still; copied) and must be empty otherwise. `fpn_template`, if not empty,
-  /// must be width×height; its mean is removed and it is added to every frame's bias times
-  /// fpn_template_scale (it does not drift). `ghost` needs a synthetic or image source.
+  /// dimension unless the motion is zoom or still; copied) and must be empty otherwise.
+  /// `fpn_template`, if not empty, must be width×height; its mean is removed and it is added to
+  /// every frame's bias times fpn_template_scale (it does not drift). `ghost` needs a synthetic or
+  /// image source.
   explicit Simulator(const SimulationParams& params, SceneSource source = SceneSource::synthetic,
                      ConstView<float> image = {}, ConstView<float> fpn_template = {});
   ~Simulator();

@@ -65,12 +65,9 @@ int checked_dim(py::ssize_t v, const std::string& what, const char* axis) {
 
 py::dtype dtype_of(PixelType t) {
   switch (t) {
-    case PixelType::u8:
-      return py::dtype::of<std::uint8_t>();
-    case PixelType::u16:
-      return py::dtype::of<std::uint16_t>();
-    case PixelType::f32:
-      break;
+    case PixelType::u8: return py::dtype::of<std::uint8_t>();
+    case PixelType::u16: return py::dtype::of<std::uint16_t>();
+    case PixelType::f32: break;
   }
   return py::dtype::of<float>();
 }

@@ -77,7 +77,8 @@ PyCorrector::PyCorrector(const std::string& method_name, const py::kwargs& kw)
   try {
     resolved_ = info_->resolve(given_);
     if (ctx_.probe_x >= 0 && !info_->probe)
-      throw InvalidArgument(info_->name + ": has no probe diagnostics (a probe pixel is for the "
+      throw InvalidArgument(info_->name +
+                            ": has no probe diagnostics (a probe pixel is for the "
                             "Kalman methods)");
   } catch (const InvalidArgument& e) {
     // The C++ message names the kebab-case parameter; add the keyword it came from.

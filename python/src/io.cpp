@@ -74,7 +74,6 @@ void skip(SequenceReader& r, long long n) {
   }
 }
 
-
 /// irnuc.open(): a sequence read frame by frame, memory bounded by one frame.
 class PyReader {
  public:
@@ -147,10 +146,10 @@ void write(py::handle path, py::object frames, py::handle dtype, py::object code
   if (k == 'b' || k == 'i' || (k == 'u' && size > 2) || (k == 'f' && size != 4))
     frames = py::module_::import("numpy").attr("asarray")(frames, py::dtype::of<float>());
   FrameStack s(frames, "frames", true, true);
-  const bool stretch = h.display.mode == DisplayStretch::Mode::agc ||
-                       h.display.mode == DisplayStretch::Mode::fixed;
+  const bool stretch =
+      h.display.mode == DisplayStretch::Mode::agc || h.display.mode == DisplayStretch::Mode::fixed;
   // A display stretch needs integer samples: float frames then default to u16.
-  const PixelType t = !dtype.is_none() ? parse_dtype(dtype)
+  const PixelType t = !dtype.is_none()                        ? parse_dtype(dtype)
                       : stretch && s.type() == PixelType::f32 ? PixelType::u16
                                                               : s.type();
   auto w = create_sequence(path_str(path), s.width(), s.height(), t, h);

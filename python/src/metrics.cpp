@@ -60,22 +60,14 @@ bool paired(Metric m) { return m <= Metric::psnr; }
 double one(Metric m, const ConstView<float>* truth, PixelType truth_type, ConstView<float> test,
            std::optional<double> peak, int window) {
   switch (m) {
-    case Metric::rmse:
-      return rmse(*truth, test);
-    case Metric::rmse_paper:
-      return rmse_paper(*truth, test);
-    case Metric::q:
-      return q_index(*truth, test);
-    case Metric::uqi:
-      return uqi(*truth, test, window);
-    case Metric::psnr:
-      return psnr(*truth, test, peak ? *peak : default_peak(truth_type, *truth));
-    case Metric::roughness:
-      return roughness(test);
-    case Metric::colnoise:
-      return column_noise(test);
-    case Metric::rownoise:
-      return row_noise(test);
+    case Metric::rmse: return rmse(*truth, test);
+    case Metric::rmse_paper: return rmse_paper(*truth, test);
+    case Metric::q: return q_index(*truth, test);
+    case Metric::uqi: return uqi(*truth, test, window);
+    case Metric::psnr: return psnr(*truth, test, peak ? *peak : default_peak(truth_type, *truth));
+    case Metric::roughness: return roughness(test);
+    case Metric::colnoise: return column_noise(test);
+    case Metric::rownoise: return row_noise(test);
   }
   return std::numeric_limits<double>::quiet_NaN();
 }

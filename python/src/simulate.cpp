@@ -49,7 +49,8 @@ py::object ghost_dict(const GhostInfo& g) {
 }
 
 // Keywords that are not numbers of SimulationParams::table().
-constexpr const char* kSpecialKeywords = "size, width, height, scenario, motion, scene, fpn_template";
+constexpr const char* kSpecialKeywords =
+    "size, width, height, scenario, motion, scene, fpn_template";
 
 py::tuple simulate(const py::kwargs& kw) {
   SimulationParams base;
@@ -59,13 +60,20 @@ py::tuple simulate(const py::kwargs& kw) {
   const auto& specs = SimulationParams::table().specs();
   for (auto [k, v] : kw) {
     const std::string key = k.cast<std::string>();
-    if (key == "size") size = v;
-    else if (key == "width") width = v;
-    else if (key == "height") height = v;
-    else if (key == "scene") scene = v;
-    else if (key == "fpn_template") fpn_template = v;
-    else if (key == "scenario") base.scenario = parse_scenario(v.cast<std::string>());
-    else if (key == "motion") base.motion = parse_motion(v.cast<std::string>());
+    if (key == "size")
+      size = v;
+    else if (key == "width")
+      width = v;
+    else if (key == "height")
+      height = v;
+    else if (key == "scene")
+      scene = v;
+    else if (key == "fpn_template")
+      fpn_template = v;
+    else if (key == "scenario")
+      base.scenario = parse_scenario(v.cast<std::string>());
+    else if (key == "motion")
+      base.motion = parse_motion(v.cast<std::string>());
     else {
       const std::string kebab = to_kebab(key);
       if (!find_spec(specs, kebab))
@@ -208,8 +216,9 @@ Numeric keywords (None keeps the default; the same names as the CLI flags, in sn
 )doc";
   for (const auto& s : SimulationParams::table().specs())
     doc += "  " + to_snake(s.name) + ": " + s.help + " [" +
-           (s.default_value ? "default " + py::repr(param_value(&s, *s.default_value)).cast<std::string>()
-                            : "auto: " + s.auto_rule) +
+           (s.default_value
+                ? "default " + py::repr(param_value(&s, *s.default_value)).cast<std::string>()
+                : "auto: " + s.auto_rule) +
            "]\n";
   m.def("simulate", &simulate, doc.c_str());
 }

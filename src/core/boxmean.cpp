@@ -45,8 +45,12 @@ void box_mean(AnyConstView in, FrameView<float> out, int radius) {
   if (in.type != PixelType::f32 && radius > 63)
     throw InvalidArgument("box_mean: radius above 63 would overflow integer sums");
   switch (in.type) {
-    case PixelType::u8: box_mean_t<std::uint8_t, std::int32_t>(in.as<std::uint8_t>(), out, radius); break;
-    case PixelType::u16: box_mean_t<std::uint16_t, std::int32_t>(in.as<std::uint16_t>(), out, radius); break;
+    case PixelType::u8:
+      box_mean_t<std::uint8_t, std::int32_t>(in.as<std::uint8_t>(), out, radius);
+      break;
+    case PixelType::u16:
+      box_mean_t<std::uint16_t, std::int32_t>(in.as<std::uint16_t>(), out, radius);
+      break;
     case PixelType::f32: box_mean_t<float, double>(in.as<float>(), out, radius); break;
   }
 }

@@ -24,7 +24,8 @@ PixelType parse_pixel_type(const std::string& s) {
   throw InvalidArgument("unknown pixel type '" + s + "' (expected u8, u16 or f32)");
 }
 
-template <class T> static void convert_rows(ConstView<T> s, FrameView<float> d) noexcept {
+template <class T>
+static void convert_rows(ConstView<T> s, FrameView<float> d) noexcept {
   for (int y = 0; y < s.height; ++y) {
     const T* r = s.row(y);
     float* o = d.row(y);

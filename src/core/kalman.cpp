@@ -19,7 +19,8 @@ const ParamTable<KalmanParams>& KalmanParams::table() {
   static const ParamTable<KalmanParams> t = [] {
     ParamTable<KalmanParams> tab;
     detail::add_kalman_common(tab);
-    tab.add("threads", &KalmanParams::threads, 0, 256, "worker threads; 0 uses every hardware thread")
+    tab.add("threads", &KalmanParams::threads, 0, 256,
+            "worker threads; 0 uses every hardware thread")
         .shared();
     return tab;
   }();
@@ -29,8 +30,7 @@ const ParamTable<KalmanParams>& KalmanParams::table() {
 namespace detail {
 MethodInfo kalman_method() {
   return define_method<KalmanParams, KalmanCorrector>(
-      "kalman",
-      "per-pixel Kalman filter of gain and bias with a local-mean irradiance (the paper)",
+      "kalman", "per-pixel Kalman filter of gain and bias with a local-mean irradiance (the paper)",
       "S. K. Sobarzo, S. N. Torres, Real-Time Kalman Filtering for Nonuniformity Correction on "
       "Infrared Image Sequences: Performance and Analysis, CIARP 2005, LNCS 3773, eqs 1-7");
 }
@@ -67,9 +67,9 @@ KalmanAuto kalman_auto_params(AnyConstView frame, int mask) {
 
 struct KalmanCorrector::Impl {
   Frame<float> a, b, paa, pab, pbb;
-  std::vector<detail::KalmanWorkspace> ws;   // one per participant of the pool
+  std::vector<detail::KalmanWorkspace> ws;      // one per participant of the pool
   std::vector<detail::KalmanRowSums> row_sums;  // per row: the diagnostics reduce in row order
-  std::unique_ptr<detail::ThreadPool> pool;  // null when running on the caller's thread only
+  std::unique_ptr<detail::ThreadPool> pool;     // null when running on the caller's thread only
   int bands = 1;
   detail::KalmanConsts consts{};
   bool initialised = false;
@@ -85,8 +85,9 @@ KalmanCorrector::KalmanCorrector(int width, int height, const KalmanParams& para
   m.paa = Frame<float>(width, height);
   m.pab = Frame<float>(width, height);
   m.pbb = Frame<float>(width, height);
-  const int threads = p_.threads > 0 ? p_.threads
-                                     : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int threads = p_.threads > 0
+                          ? p_.threads
+                          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   // A few bands per thread let the dynamic hand-out absorb other load on the machine; bands
   // shorter than the window would spend more on their halo (2r rows of column sums) than on work.
   const int min_rows = std::max(16, p_.mask);
@@ -128,8 +129,9 @@ void KalmanCorrector::step(AnyConstView in, FrameView<float> out) {
     std::fill(m.paa.data(), m.paa.data() + n, static_cast<float>(sa * sa));
     std::fill(m.pab.data(), m.pab.data() + n, 0.0f);
     std::fill(m.pbb.data(), m.pbb.data() + n, static_cast<float>(sb * sb));
-    m.consts = {static_cast<float>(p_.alpha), static_cast<float>(p_.beta), static_cast<float>(r),
-                static_cast<float>(*p_.q_gain), static_cast<float>(*p_.q_bias), p_.mask / 2};
+    m.consts = {static_cast<float>(p_.alpha),   static_cast<float>(p_.beta),
+                static_cast<float>(r),          static_cast<float>(*p_.q_gain),
+                static_cast<float>(*p_.q_bias), p_.mask / 2};
     m.initialised = true;
   }
   // Probe gains need the pre-update covariance: computed from it before the kernel runs.
@@ -153,8 +155,8 @@ void KalmanCorrector::step(AnyConstView in, FrameView<float> out) {
     probe_ka = m.consts.alpha * u / f;
     probe_kb = m.consts.beta * v / f;
   }
-  detail::KalmanPlanes planes{m.a.data(), m.b.data(), m.paa.data(), m.pab.data(), m.pbb.data(),
-                              width_, height_};
+  detail::KalmanPlanes planes{m.a.data(),   m.b.data(), m.paa.data(), m.pab.data(),
+                              m.pbb.data(), width_,     height_};
   detail::KalmanRowSums* rs = m.row_sums.data();
   if (!m.pool) {
     detail::kalman_band(in, out, planes, m.consts, 0, height_, m.ws[0], rs);
@@ -163,7 +165,8 @@ void KalmanCorrector::step(AnyConstView in, FrameView<float> out) {
     auto band = [&](int b, int who) noexcept {
       const int y0 = static_cast<int>(static_cast<long long>(b) * h / nb);
       const int y1 = static_cast<int>(static_cast<long long>(b + 1) * h / nb);
-      detail::kalman_band(in, out, planes, m.consts, y0, y1, m.ws[static_cast<std::size_t>(who)], rs);
+      detail::kalman_band(in, out, planes, m.consts, y0, y1, m.ws[static_cast<std::size_t>(who)],
+                          rs);
     };
     m.pool->run(nb, band);
   }

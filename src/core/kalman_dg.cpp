@@ -11,8 +11,8 @@
 #include "irnuc/error.hpp"
 #include "irnuc/kalman.hpp"
 #include "kalman_kernel.hpp"
-#include "kalman_staged.hpp"
 #include "kalman_params_common.hpp"
+#include "kalman_staged.hpp"
 #include "method_def.hpp"
 
 namespace irnuc {
@@ -22,35 +22,37 @@ const ParamTable<KalmanDgParams>& KalmanDgParams::table() {
   static const ParamTable<P> t = [] {
     const auto gated = [](const P& p) { return !p.gate || *p.gate > 0; };
     ParamTable<P> tab;
-    detail::add_kalman_common(tab);  // all of kalman's but `threads`: this method is single-threaded
-    tab.add("gate", &P::gate, 0.0, 1e7,
-          "temporal gate g (DN of pixel noise): a pixel updates only when its watched value "
-          "moved since its last update by more than g (Y) or g/sqrt(window pixels) (T), so "
-          "a still scene stops teaching the filter (no ghost); 0 disables",
-          "4 * sigma_t, sigma_t = max(0.5, 1.4826 * MAD(horizontal differences of Y_1 - Y_0) / 2)");
+    detail::add_kalman_common(
+        tab);  // all of kalman's but `threads`: this method is single-threaded
+    tab.add(
+        "gate", &P::gate, 0.0, 1e7,
+        "temporal gate g (DN of pixel noise): a pixel updates only when its watched value "
+        "moved since its last update by more than g (Y) or g/sqrt(window pixels) (T), so "
+        "a still scene stops teaching the filter (no ghost); 0 disables",
+        "4 * sigma_t, sigma_t = max(0.5, 1.4826 * MAD(horizontal differences of Y_1 - Y_0) / 2)");
     tab.flag("gate-source", &P::gate_on_mean,
-           "what the gate watches: 1 the local mean T (scene motion; per-pixel noise and "
-           "drift average out), 0 the pixel Y itself")
+             "what the gate watches: 1 the local mean T (scene motion; per-pixel noise and "
+             "drift average out), 0 the pixel Y itself")
         .used_if(gated, "when gate = 0");
     tab.flag("gate-predict", &P::gate_predict,
-           "1: gated pixels still run the prediction (state reverts, P grows by Q); 0: they "
-           "are frozen")
+             "1: gated pixels still run the prediction (state reverts, P grows by Q); 0: they "
+             "are frozen")
         .used_if(gated, "when gate = 0");
     tab.flag("mean-revert", &P::mean_revert,
-           "1: the Gauss-Markov gain reverts to 1 (A <- 1 + alpha (A - 1)); 0: to 0 as in "
-           "the paper");
+             "1: the Gauss-Markov gain reverts to 1 (A <- 1 + alpha (A - 1)); 0: to 0 as in "
+             "the paper");
     tab.add("edge-weight", &P::edge_weight, 0.0, 1e3,
-          "c in R_eff = R + c * max(0, var_w(Y) - s^2): less trust in the local mean where "
-          "the window holds scene structure; 0 disables");
+            "c in R_eff = R + c * max(0, var_w(Y) - s^2): less trust in the local mean where "
+            "the window holds scene structure; 0 disables");
     tab.add("border-radius", &P::border_radius, 0.0, 63.0,
-          "near the image border the window shrinks symmetrically down to this half-width, "
-          "then is clipped; >= mask/2 is the paper's clipped window");
+            "near the image border the window shrinks symmetrically down to this half-width, "
+            "then is clipped; >= mask/2 is the paper's clipped window");
     tab.add("destripe", &P::destripe, 0.0, 1.0,
-          "rate lambda of the destriping stage: a recursive average of the output's "
-          "column (and row) means minus their 9-tap moving average, updated with weight "
-          "lambda * (updated fraction) so only a moving scene teaches it; 0 disables");
+            "rate lambda of the destriping stage: a recursive average of the output's "
+            "column (and row) means minus their 9-tap moving average, updated with weight "
+            "lambda * (updated fraction) so only a moving scene teaches it; 0 disables");
     tab.flag("destripe-rows", &P::destripe_rows,
-           "1: the destriping stage also removes row stripes; 0: columns only")
+             "1: the destriping stage also removes row stripes; 0: columns only")
         .used_if([](const P& p) { return p.destripe > 0; }, "when destripe = 0");
     return tab;
   }();
@@ -69,8 +71,8 @@ MethodInfo kalman_dg_method() {
 
 struct KalmanDgCorrector::Impl {
   Frame<float> a, b, paa, pab, pbb, yref, tref;  // yref/tref: Y and T at the last update
-  Frame<float> y;    // f32 input with non-finite samples replaced; frame 1 as float
-  Frame<float> tmp;  // scratch for the medians of the first two frames
+  Frame<float> y;            // f32 input with non-finite samples replaced; frame 1 as float
+  Frame<float> tmp;          // scratch for the medians of the first two frames
   detail::WindowBounds win;  // kalman-dg's border-symmetric window
   std::unique_ptr<detail::StagedRunner> runner;
   std::unique_ptr<detail::Destriper> destriper;
@@ -140,8 +142,12 @@ void KalmanDgCorrector::step(AnyConstView in, FrameView<float> out) {
   if (in.type == PixelType::f32 || frames() == 1) {
     m.runner->for_bands([&](int y0, int y1, int) noexcept {
       switch (in.type) {
-        case PixelType::u8: load_t(in.as<std::uint8_t>(), m.y.data(), m.yref.data(), w, y0, y1); break;
-        case PixelType::u16: load_t(in.as<std::uint16_t>(), m.y.data(), m.yref.data(), w, y0, y1); break;
+        case PixelType::u8:
+          load_t(in.as<std::uint8_t>(), m.y.data(), m.yref.data(), w, y0, y1);
+          break;
+        case PixelType::u16:
+          load_t(in.as<std::uint16_t>(), m.y.data(), m.yref.data(), w, y0, y1);
+          break;
         case PixelType::f32: load_t(in.as<float>(), m.y.data(), m.yref.data(), w, y0, y1); break;
       }
     });
@@ -163,7 +169,8 @@ void KalmanDgCorrector::step(AnyConstView in, FrameView<float> out) {
     for (std::size_t j = 0; j < npx; ++j) m.tmp.data()[j] = std::fabs(m.tmp.data()[j] - med);
     double s = 1.4826 * static_cast<double>(median(m.tmp.data(), npx));
     if (!(s > 0.5)) s = 0.5;  // a uniform frame carries no scale: one quantisation step
-    const double sa = p_.gain_sigma.value_or(std::clamp(s / std::max(std::fabs(mean_t), 1.0), 1e-3, 1.0));
+    const double sa =
+        p_.gain_sigma.value_or(std::clamp(s / std::max(std::fabs(mean_t), 1.0), 1e-3, 1.0));
     const double sb = p_.bias_sigma.value_or(s);
     const double r = p_.noise_var.value_or(s * s);
     p_.gain_sigma = sa;
@@ -204,7 +211,7 @@ void KalmanDgCorrector::step(AnyConstView in, FrameView<float> out) {
       }
     double sig = j ? 1.4826 * static_cast<double>(median(m.tmp.data(), j)) / 2.0 : 0.0;
     sig = std::max(sig, 0.5);  // below a quantisation step the data cannot tell
-    p_.gate = 4.0 * sig;  // noise alone opens a 4σ gate on 0.5% of pixel-frames
+    p_.gate = 4.0 * sig;       // noise alone opens a 4σ gate on 0.5% of pixel-frames
   }
   // Frame 0 always updates (the gate has no reference yet); frame 1 needs the derived gate.
   const bool gating = frames() > 0 && p_.gate.value_or(0.0) > 0;
@@ -238,8 +245,10 @@ void KalmanDgCorrector::step(AnyConstView in, FrameView<float> out) {
       case PixelType::f32: yv = src.as<float>()(px, py); break;
     }
     const auto& c = m.consts;
-    const float thr = c.gate_on_mean ? c.gate * m.win.inv_sqrt_w[px] * m.win.inv_sqrt_h[py] : c.gate;
-    const float watched = c.gate_on_mean ? t : yv, ref = c.gate_on_mean ? m.tref.data()[i] : m.yref.data()[i];
+    const float thr =
+        c.gate_on_mean ? c.gate * m.win.inv_sqrt_w[px] * m.win.inv_sqrt_h[py] : c.gate;
+    const float watched = c.gate_on_mean ? t : yv,
+                ref = c.gate_on_mean ? m.tref.data()[i] : m.yref.data()[i];
     if (c.gate <= 0 || std::fabs(watched - ref) > thr) {
       double r = c.r;
       if (c.edge > 0) {
@@ -253,8 +262,11 @@ void KalmanDgCorrector::step(AnyConstView in, FrameView<float> out) {
     }
   }
 
-  detail::StagedPlanes planes{{m.a.data(), m.b.data(), m.paa.data(), m.pab.data(), m.pbb.data(), w, h},
-                              m.yref.data(), m.tref.data(), nullptr};
+  detail::StagedPlanes planes{
+      {m.a.data(), m.b.data(), m.paa.data(), m.pab.data(), m.pbb.data(), w, h},
+      m.yref.data(),
+      m.tref.data(),
+      nullptr};
   const detail::StagedTotals tot = m.runner->run(src, {}, out, planes, m.consts);
   const double n = static_cast<double>(npx);
   diag_.mean_p_gain = tot.p_a / n;

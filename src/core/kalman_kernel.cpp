@@ -26,11 +26,12 @@ std::size_t round64(std::size_t bytes) { return (bytes + 63) / 64 * 64; }
 }  // namespace
 
 void KalmanWorkspace::Free::operator()(void* p) const noexcept {
-  ::operator delete(p, std::align_val_t{64});
+  ::operator delete (p, std::align_val_t{64});
 }
 
 WindowBounds::WindowBounds(int width, int height, int r, int keep) : radius(r) {
-  auto line = [r, keep](int n, std::vector<int>& lo, std::vector<int>& hi, std::vector<float>& inv) {
+  auto line = [r, keep](int n, std::vector<int>& lo, std::vector<int>& hi,
+                        std::vector<float>& inv) {
     lo.resize(static_cast<std::size_t>(n));
     hi.resize(static_cast<std::size_t>(n));
     inv.resize(static_cast<std::size_t>(n));
@@ -63,7 +64,7 @@ KalmanWorkspace::KalmanWorkspace(int width, int radius, bool squares)
   const std::size_t b_sq = squares ? b_cd + b_pd : 0;
   const std::size_t b_r = b_t;
   const std::size_t total = b_ci + b_cd + b_pi + b_pd + b_t + b_c + b_cf + b_sq + b_r + b_cd;
-  auto* base = static_cast<unsigned char*>(::operator new(total, std::align_val_t{64}));
+  auto* base = static_cast<unsigned char*>(::operator new (total, std::align_val_t{64}));
   mem_.reset(base);
   std::fill(base, base + total, static_cast<unsigned char>(0));
   colsum_i_ = reinterpret_cast<std::int32_t*>(base);
@@ -142,7 +143,7 @@ void kalman_band_t(ConstView<In> in, FrameView<float> out, const KalmanPlanes& s
   const ClippedRows clipped{r, h};
   const float rr = c.r;
   const auto k = kernel::MakeStepConsts<float>([](float v) { return v; }, c.alpha, c.beta, c.q_a,
-                                              c.q_b, false);
+                                               c.q_b, false);
   for (int y = y0; y < y1; ++y) {
     advance_window(in, clipped, y, y0, colsum, false);
     const int rows = std::min(h - 1, y + r) - std::max(0, y - r) + 1;
@@ -229,7 +230,7 @@ void staged_band_t(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
   float* t_row = ws.t_row();
   float* r_row = ws.r_row();
   const auto k = kernel::MakeStepConsts<float>([](float v) { return v; }, c.alpha, c.beta, c.q_a,
-                                              c.q_b, c.revert);
+                                               c.q_b, c.revert);
   const float rr = c.r, g = c.gate, lo = c.out_lo, hi = c.out_hi;
   const float climit = c.clamp > 0 ? c.clamp : HUGE_VALF;
   const bool gating = g > 0, on_mean = c.gate_on_mean, predict = c.predict;
@@ -250,8 +251,10 @@ void staged_band_t(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
       for (int x = 0; x < w; ++x) {
         const int xa = win.xlo[x], xb = win.xhi[x];
         double sum;
-        if constexpr (kFloat) sum = pre[xb + 1] - pre[xa];
-        else sum = static_cast<std::int32_t>(pre[xb + 1] - pre[xa]);
+        if constexpr (kFloat)
+          sum = pre[xb + 1] - pre[xa];
+        else
+          sum = static_cast<std::int32_t>(pre[xb + 1] - pre[xa]);
         const double cnt = win.cols[x] * rows;
         t_row[x] = static_cast<float>(sum / cnt);
         if (edge) {
@@ -287,8 +290,8 @@ void staged_band_t(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
       const float t = t_row[x];
       const float r = edge ? r_row[x] : rr;
       const float watched = on_mean ? t : yv, ref = on_mean ? Tr[x] : Yr[x];
-      const float thr = (on_mean ? g * win.inv_sqrt_w[x] * giy : g) +
-                        gs * std::sqrt(std::max(r - rr, 0.0f));
+      const float thr =
+          (on_mean ? g * win.inv_sqrt_w[x] * giy : g) + gs * std::sqrt(std::max(r - rr, 0.0f));
       const bool moved = valid && (!gating || std::fabs(watched - ref) > thr);
       const bool open = moved || (flat && valid && r <= c.flat_r);
       kernel::StepState<float> st{A[x], B[x], Paa[x], Pab[x], Pbb[x]};
@@ -327,8 +330,12 @@ void staged_band_t(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
 void kalman_local_mean_scalar(AnyConstView in, FrameView<float> out, int radius, int y0, int y1,
                               KalmanWorkspace& ws) noexcept {
   switch (in.type) {
-    case PixelType::u8: local_mean_t(in.as<std::uint8_t>(), out, radius, y0, y1, ws.colsum_i()); break;
-    case PixelType::u16: local_mean_t(in.as<std::uint16_t>(), out, radius, y0, y1, ws.colsum_i()); break;
+    case PixelType::u8:
+      local_mean_t(in.as<std::uint8_t>(), out, radius, y0, y1, ws.colsum_i());
+      break;
+    case PixelType::u16:
+      local_mean_t(in.as<std::uint16_t>(), out, radius, y0, y1, ws.colsum_i());
+      break;
     case PixelType::f32: local_mean_t(in.as<float>(), out, radius, y0, y1, ws.colsum_d()); break;
   }
 }
@@ -341,8 +348,7 @@ void kalman_band_scalar(AnyConstView in, FrameView<float> out, const KalmanPlane
       kalman_band_t(in.as<std::uint8_t>(), out, s, c, y0, y1, ws.colsum_i(), ws.t_row(), row_sums);
       break;
     case PixelType::u16:
-      kalman_band_t(in.as<std::uint16_t>(), out, s, c, y0, y1, ws.colsum_i(), ws.t_row(),
-                    row_sums);
+      kalman_band_t(in.as<std::uint16_t>(), out, s, c, y0, y1, ws.colsum_i(), ws.t_row(), row_sums);
       break;
     case PixelType::f32:
       kalman_band_t(in.as<float>(), out, s, c, y0, y1, ws.colsum_d(), ws.t_row(), row_sums);

@@ -130,14 +130,14 @@ void kalman_local_mean_scalar(AnyConstView in, FrameView<float> out, int radius,
 
 /// Constants of the staged kernel (kalman-dg, kalman-robust): the paper's update plus stages.
 struct StagedConsts {
-  float alpha, beta;  ///< Φ diagonal
-  float r;            ///< base observation noise variance R
-  float q_a, q_b;     ///< process noise Q diagonal
-  bool revert = true;       ///< gain reverts to 1: A ← αA + (1 − α) + K_A e
-  float gate = 0;           ///< update gate g; ≤ 0: every pixel updates
-  bool gate_on_mean = true; ///< the gate watches T (threshold g/√(window pixels)) or Y (g)
-  bool predict = false;     ///< gated pixels run the prediction (else frozen)
-  float edge = 0;           ///< edge-aware R: R + edge·max(0, var_w(Y) − s2); 0 = off
+  float alpha, beta;         ///< Φ diagonal
+  float r;                   ///< base observation noise variance R
+  float q_a, q_b;            ///< process noise Q diagonal
+  bool revert = true;        ///< gain reverts to 1: A ← αA + (1 − α) + K_A e
+  float gate = 0;            ///< update gate g; ≤ 0: every pixel updates
+  bool gate_on_mean = true;  ///< the gate watches T (threshold g/√(window pixels)) or Y (g)
+  bool predict = false;      ///< gated pixels run the prediction (else frozen)
+  float edge = 0;            ///< edge-aware R: R + edge·max(0, var_w(Y) − s2); 0 = off
   /// Structure term of the gate (needs edge > 0): the threshold grows by
   /// gate_structure·√max(0, var_w(Y) − s2), the scene's own spread in the window, so T must
   /// move by a fixed fraction of the local contrast (about gate_structure·r pixels of scene
@@ -149,7 +149,7 @@ struct StagedConsts {
   bool flat_open = false;
   float flat_r = 0;
   float s2 = 0;
-  float clamp = 0;          ///< innovation limit c (DN): |e| ≤ c; ≤ 0 = none
+  float clamp = 0;  ///< innovation limit c (DN): |e| ≤ c; ≤ 0 = none
   float out_lo = -HUGE_VALF, out_hi = HUGE_VALF;  ///< output bound
   /// Sum the output of the band per column into the workspace's col_out() (destriping).
   bool column_sums = false;

@@ -1,9 +1,9 @@
 // Highway SIMD kernel of the `kalman` method, compiled for every x86 target and picked at run
 // time: running column sums, prefix-sum local mean, eqs 5–7 and the output in one row pass.
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <cmath>
 #include <cstring>
 #include <string>
 #include <type_traits>
@@ -44,7 +44,8 @@ void StagedBandSimd(AnyConstView in, ConstView<float> obs, FrameView<float> out,
 
 // Permutation tables of an inclusive in-register prefix sum (log2(N) shift-and-add steps) and
 // the broadcast of the last lane that carries the running total into the next vector.
-template <class D> struct PrefixTables {
+template <class D>
+struct PrefixTables {
   using T = hn::TFromD<D>;
   using TI = hwy::MakeSigned<T>;
   using Idx = decltype(hn::SetTableIndices(D(), static_cast<const TI*>(nullptr)));
@@ -122,7 +123,8 @@ HWY_INLINE void AddRows(DA da, ConstView<In> in, int from, int to, bool sub,
       const auto c = hn::LoadU(da, col + x), v = hn::PromoteTo(da, hn::LoadU(din, row + x));
       hn::StoreU(sub ? hn::Sub(c, v) : hn::Add(c, v), da, col + x);
     }
-    for (; x < w; ++x) col[x] = sub ? col[x] - static_cast<TA>(row[x]) : col[x] + static_cast<TA>(row[x]);
+    for (; x < w; ++x)
+      col[x] = sub ? col[x] - static_cast<TA>(row[x]) : col[x] + static_cast<TA>(row[x]);
   }
 }
 
@@ -153,7 +155,8 @@ HWY_INLINE void AdvanceWindow(DA da, ConstView<In> in, const Rows& rows, int r, 
   if (y == y0) {
     std::fill(col, col + w, TA{0});
     AddRows(da, in, rows.lo(y0), rows.hi(y0), false, col);
-    ColumnsAndPrefix<false, false>(da, static_cast<const In*>(nullptr), static_cast<const In*>(nullptr), col, pre, w, tab);
+    ColumnsAndPrefix<false, false>(da, static_cast<const In*>(nullptr),
+                                   static_cast<const In*>(nullptr), col, pre, w, tab);
   } else {
     const int add_to = rows.hi(y), sub_to = rows.lo(y) - 1;
     const bool add = add_to > rows.hi(y - 1), sub = sub_to >= rows.lo(y - 1);
@@ -161,10 +164,14 @@ HWY_INLINE void AdvanceWindow(DA da, ConstView<In> in, const Rows& rows, int r, 
     if (sub) AddRows(da, in, rows.lo(y - 1), sub_to - 1, true, col);
     const In* ar = add ? in.row(add_to) : nullptr;
     const In* sr = sub ? in.row(sub_to) : nullptr;
-    if (add && sub) ColumnsAndPrefix<true, true>(da, ar, sr, col, pre, w, tab);
-    else if (add) ColumnsAndPrefix<true, false>(da, ar, sr, col, pre, w, tab);
-    else if (sub) ColumnsAndPrefix<false, true>(da, ar, sr, col, pre, w, tab);
-    else ColumnsAndPrefix<false, false>(da, ar, sr, col, pre, w, tab);
+    if (add && sub)
+      ColumnsAndPrefix<true, true>(da, ar, sr, col, pre, w, tab);
+    else if (add)
+      ColumnsAndPrefix<true, false>(da, ar, sr, col, pre, w, tab);
+    else if (sub)
+      ColumnsAndPrefix<false, true>(da, ar, sr, col, pre, w, tab);
+    else
+      ColumnsAndPrefix<false, false>(da, ar, sr, col, pre, w, tab);
   }
   // Right of the image the clipped window ends: the prefix stays at the row total.
   const TA total = pre[w - 1];
@@ -198,11 +205,11 @@ HWY_INLINE hn::Vec<DF> MeanInt(DF df, const std::uint32_t* HWY_RESTRICT prefix, 
   const hn::RebindToUnsigned<DF> du;
   const hn::RebindToSigned<DF> di;
   const hn::Repartition<double, DF> dd;
-  const hn::Half<hn::RebindToSigned<DF>> dih;
+  const hn::Half<hn::RebindToSigned<DF> > dih;
   const hn::Half<DF> dfh;
   const std::size_t half = hn::Lanes(dd);
-  const auto s = hn::BitCast(
-      di, hn::Sub(hn::LoadU(du, prefix + x + 2 * m.r + 1), hn::LoadU(du, prefix + x)));
+  const auto s =
+      hn::BitCast(di, hn::Sub(hn::LoadU(du, prefix + x + 2 * m.r + 1), hn::LoadU(du, prefix + x)));
   const bool interior = x >= m.r && x + static_cast<int>(hn::Lanes(df)) + m.r <= m.w;
   if (hn::AllTrue(di, hn::Lt(s, hn::Set(di, 1 << 24)))) {
     const auto sf = hn::ConvertTo(df, s);
@@ -217,7 +224,7 @@ HWY_INLINE hn::Vec<DF> MeanInt(DF df, const std::uint32_t* HWY_RESTRICT prefix, 
   }
   const auto s_lo = hn::PromoteTo(dd, hn::LowerHalf(dih, s));
   const auto s_hi = hn::PromoteTo(dd, hn::UpperHalf(dih, s));
-  hn::Vec<hn::Repartition<double, DF>> q_lo, q_hi;
+  hn::Vec<hn::Repartition<double, DF> > q_lo, q_hi;
 #if HWY_NATIVE_FMA
   if (interior) {
     const auto rcp = hn::Set(dd, m.rcp_interior), cnt = hn::Set(dd, m.cnt_interior);
@@ -250,7 +257,8 @@ HWY_INLINE hn::Vec<DF> MeanDouble(DF df, const double* HWY_RESTRICT prefix, int 
   return hn::Combine(df, hn::DemoteTo(dfh, q_hi), hn::DemoteTo(dfh, q_lo));
 }
 
-template <class DF, class In> HWY_INLINE hn::Vec<DF> LoadPixels(DF df, const In* HWY_RESTRICT p) {
+template <class DF, class In>
+HWY_INLINE hn::Vec<DF> LoadPixels(DF df, const In* HWY_RESTRICT p) {
   if constexpr (std::is_same_v<In, float>) {
     return hn::LoadU(df, p);
   } else {
@@ -259,16 +267,18 @@ template <class DF, class In> HWY_INLINE hn::Vec<DF> LoadPixels(DF df, const In*
   }
 }
 
-template <class DF> struct UpdateConsts {
-  kernel::StepConsts<hn::Vec<DF>> step;
+template <class DF>
+struct UpdateConsts {
+  kernel::StepConsts<hn::Vec<DF> > step;
   hn::Vec<DF> rr;
   UpdateConsts(DF df, const KalmanConsts& c)
-      : step(kernel::MakeStepConsts<hn::Vec<DF>>([df](float v) { return hn::Set(df, v); }, c.alpha,
-                                                 c.beta, c.q_a, c.q_b, false)),
+      : step(kernel::MakeStepConsts<hn::Vec<DF> >([df](float v) { return hn::Set(df, v); }, c.alpha,
+                                                  c.beta, c.q_a, c.q_b, false)),
         rr(hn::Set(df, c.r)) {}
 };
 
-template <class DF> struct RowAcc {
+template <class DF>
+struct RowAcc {
   hn::Vec<DF> p_a, p_b, k_a, k_b;
   explicit RowAcc(DF df) : p_a(hn::Zero(df)), p_b(p_a), k_a(p_a), k_b(p_a) {}
 };
@@ -281,8 +291,8 @@ HWY_INLINE void Update(DF df, hn::Vec<DF> yv, hn::Vec<DF> t, float* HWY_RESTRICT
                        float* HWY_RESTRICT Pbb, float* HWY_RESTRICT out, const UpdateConsts<DF>& k,
                        hn::Mask<DF> valid, RowAcc<DF>& acc) {
   using hn::Add;
-  kernel::StepState<hn::Vec<DF>> st{hn::LoadU(df, A), hn::LoadU(df, B), hn::LoadU(df, Paa),
-                                    hn::LoadU(df, Pab), hn::LoadU(df, Pbb)};
+  kernel::StepState<hn::Vec<DF> > st{hn::LoadU(df, A), hn::LoadU(df, B), hn::LoadU(df, Paa),
+                                     hn::LoadU(df, Pab), hn::LoadU(df, Pbb)};
   hn::Vec<DF> ka, kb;
   kernel::KalmanStep<false, false>(yv, t, k.rr, k.rr, k.step, st, ka, kb);
   const auto npaa = st.paa, npbb = st.pbb;
@@ -307,8 +317,10 @@ HWY_INLINE void Update(DF df, hn::Vec<DF> yv, hn::Vec<DF> t, float* HWY_RESTRICT
 
 template <class DF, class TP>
 HWY_INLINE hn::Vec<DF> RowMean(DF df, const TP* prefix, int x, const RowMeanCtx& m) {
-  if constexpr (std::is_same_v<TP, double>) return MeanDouble(df, prefix, x, m);
-  else return MeanInt(df, prefix, x, m);
+  if constexpr (std::is_same_v<TP, double>)
+    return MeanDouble(df, prefix, x, m);
+  else
+    return MeanInt(df, prefix, x, m);
 }
 
 // One output row: T, update and output for full vectors, then the row tail through small
@@ -377,8 +389,14 @@ HWY_INLINE void MeanRow(DF df, float* HWY_RESTRICT orow, const TP* prefix, const
 }
 
 // Integer inputs accumulate in u32 lanes (as many as the float lanes), f32 inputs in f64 lanes.
-template <class In> struct AccOf { using type = std::uint32_t; };
-template <> struct AccOf<float> { using type = double; };
+template <class In>
+struct AccOf {
+  using type = std::uint32_t;
+};
+template <>
+struct AccOf<float> {
+  using type = double;
+};
 
 template <bool kMeanOnly, class In>
 void BandT(ConstView<In> in, FrameView<float> out, const KalmanPlanes* s, const KalmanConsts& c,
@@ -387,7 +405,7 @@ void BandT(ConstView<In> in, FrameView<float> out, const KalmanPlanes* s, const 
   using TA = typename AccOf<In>::type;
   using DF = hn::ScalableTag<float>;
   using DA = std::conditional_t<std::is_same_v<TA, double>, hn::Repartition<double, DF>,
-                                hn::RebindToUnsigned<DF>>;
+                                hn::RebindToUnsigned<DF> >;
   const DF df;
   const DA da;
   const PrefixTables<DA> tab(da);
@@ -470,8 +488,10 @@ HWY_INLINE void AddSquares(ConstView<In> in, int from, int to, bool sub, double*
 // Window sum at column x from the padded prefix (prefix[j + r] = Σ col[0 .. j−1]).
 template <class TP>
 HWY_INLINE double WindowSum(const TP* prefix, int lo, int hi, int r) {
-  if constexpr (std::is_same_v<TP, double>) return prefix[hi + 1 + r] - prefix[lo + r];
-  else return static_cast<std::int32_t>(prefix[hi + 1 + r] - prefix[lo + r]);
+  if constexpr (std::is_same_v<TP, double>)
+    return prefix[hi + 1 + r] - prefix[lo + r];
+  else
+    return static_cast<std::int32_t>(prefix[hi + 1 + r] - prefix[lo + r]);
 }
 
 // T = float(sum / count) of every column of row y, and with `edge` R_eff from the window
@@ -503,24 +523,28 @@ HWY_INLINE void MeanAndNoiseRow(const TP* HWY_RESTRICT prefix, const double* HWY
   const hn::Half<DF> dfh;
   const int n = static_cast<int>(hn::Lanes(df)), half = static_cast<int>(hn::Lanes(dd));
   const auto cnt = hn::Set(dd, cnt_i), s2 = hn::Set(dd, static_cast<double>(c.s2));
-  const auto rr_d = hn::Set(dd, static_cast<double>(c.r)), edge_d = hn::Set(dd, static_cast<double>(c.edge));
+  const auto rr_d = hn::Set(dd, static_cast<double>(c.r)),
+             edge_d = hn::Set(dd, static_cast<double>(c.edge));
   const auto rr_f = hn::Set(df, c.r);
   int x = xi0;
   for (; x + n <= xi1; x += n) {
     hn::Vec<decltype(dd)> s_lo, s_hi;
     if constexpr (std::is_same_v<TP, double>) {
       s_lo = hn::Sub(hn::LoadU(dd, prefix + x + 2 * r + 1), hn::LoadU(dd, prefix + x));
-      s_hi = hn::Sub(hn::LoadU(dd, prefix + x + half + 2 * r + 1), hn::LoadU(dd, prefix + x + half));
+      s_hi =
+          hn::Sub(hn::LoadU(dd, prefix + x + half + 2 * r + 1), hn::LoadU(dd, prefix + x + half));
     } else {
       const hn::RebindToUnsigned<DF> du;
       const hn::RebindToSigned<DF> di;
-      const hn::Half<hn::RebindToSigned<DF>> dih;
-      const auto si = hn::BitCast(di, hn::Sub(hn::LoadU(du, prefix + x + 2 * r + 1), hn::LoadU(du, prefix + x)));
+      const hn::Half<hn::RebindToSigned<DF> > dih;
+      const auto si = hn::BitCast(
+          di, hn::Sub(hn::LoadU(du, prefix + x + 2 * r + 1), hn::LoadU(du, prefix + x)));
       s_lo = hn::PromoteTo(dd, hn::LowerHalf(dih, si));
       s_hi = hn::PromoteTo(dd, hn::UpperHalf(dih, si));
     }
     const auto q_lo = hn::Div(s_lo, cnt), q_hi = hn::Div(s_hi, cnt);
-    if (mean) hn::StoreU(hn::Combine(df, hn::DemoteTo(dfh, q_hi), hn::DemoteTo(dfh, q_lo)), df, t_row + x);
+    if (mean)
+      hn::StoreU(hn::Combine(df, hn::DemoteTo(dfh, q_hi), hn::DemoteTo(dfh, q_lo)), df, t_row + x);
     if (edge) {
       auto noise = [&](hn::Vec<decltype(dd)> q, int xo) {
         const auto sq = hn::Sub(hn::LoadU(dd, pre2 + xo + 2 * r + 1), hn::LoadU(dd, pre2 + xo));
@@ -538,29 +562,36 @@ HWY_INLINE void MeanAndNoiseRow(const TP* HWY_RESTRICT prefix, const double* HWY
   for (int x = xi1; x < w; ++x) one(x, win.xlo[x], win.xhi[x], win.cols[x] * rows);
 }
 
-template <class DF> struct StagedVecConsts {
-  kernel::StepConsts<hn::Vec<DF>> step;
+template <class DF>
+struct StagedVecConsts {
+  kernel::StepConsts<hn::Vec<DF> > step;
   hn::Vec<DF> rr, g, climit, lo, hi, gs;  // gs = gate_structure/√edge
   hn::Vec<DF> flat_r;
   hn::Mask<DF> predict, gate_off, flat_on;
   bool on_mean;
 };
 
-template <class DF> struct StagedAcc {
+template <class DF>
+struct StagedAcc {
   hn::Vec<DF> p_a, p_b, k_a, k_b, o_sum, y_lo, y_hi;
   std::size_t updated = 0;
   explicit StagedAcc(DF df)
-      : p_a(hn::Zero(df)), p_b(p_a), k_a(p_a), k_b(p_a), o_sum(p_a), y_lo(hn::Set(df, HUGE_VALF)),
+      : p_a(hn::Zero(df)),
+        p_b(p_a),
+        k_a(p_a),
+        k_b(p_a),
+        o_sum(p_a),
+        y_lo(hn::Set(df, HUGE_VALF)),
         y_hi(hn::Set(df, -HUGE_VALF)) {}
 };
 
 template <bool kMasked, class DF>
-HWY_INLINE void StagedVec(DF df, hn::Vec<DF> yv, hn::Mask<DF> valid, hn::Vec<DF> t,
-                          hn::Vec<DF> r, hn::Vec<DF> ix, hn::Vec<DF> giy, float* HWY_RESTRICT A,
+HWY_INLINE void StagedVec(DF df, hn::Vec<DF> yv, hn::Mask<DF> valid, hn::Vec<DF> t, hn::Vec<DF> r,
+                          hn::Vec<DF> ix, hn::Vec<DF> giy, float* HWY_RESTRICT A,
                           float* HWY_RESTRICT B, float* HWY_RESTRICT Paa, float* HWY_RESTRICT Pab,
                           float* HWY_RESTRICT Pbb, float* HWY_RESTRICT Yr, float* HWY_RESTRICT Tr,
-                          float* HWY_RESTRICT out, const StagedVecConsts<DF>& k,
-                          hn::Mask<DF> lanes, StagedAcc<DF>& acc) {
+                          float* HWY_RESTRICT out, const StagedVecConsts<DF>& k, hn::Mask<DF> lanes,
+                          StagedAcc<DF>& acc) {
   const auto yr = hn::LoadU(df, Yr), tr = hn::LoadU(df, Tr);
   const auto watched = k.on_mean ? t : yv;
   const auto ref = k.on_mean ? tr : yr;
@@ -571,8 +602,8 @@ HWY_INLINE void StagedVec(DF df, hn::Vec<DF> yv, hn::Mask<DF> valid, hn::Vec<DF>
   open = hn::And(open, valid);
   const auto moved = open;
   open = hn::Or(open, hn::And(hn::And(k.flat_on, hn::Le(r, k.flat_r)), valid));
-  kernel::StepState<hn::Vec<DF>> st{hn::LoadU(df, A), hn::LoadU(df, B), hn::LoadU(df, Paa),
-                                    hn::LoadU(df, Pab), hn::LoadU(df, Pbb)};
+  kernel::StepState<hn::Vec<DF> > st{hn::LoadU(df, A), hn::LoadU(df, B), hn::LoadU(df, Paa),
+                                     hn::LoadU(df, Pab), hn::LoadU(df, Pbb)};
   hn::Vec<DF> ka, kb;
   kernel::StagedStep(yv, t, r, k.climit, open, k.predict, k.step, st, ka, kb);
   hn::StoreU(st.a, df, A);
@@ -634,8 +665,8 @@ HWY_INLINE void StagedRow(DF df, const In* HWY_RESTRICT yrow, const float* HWY_R
     auto valid = all;
     if (obs) obs_y(obs + x, yv, valid);
     const auto r = r_row ? hn::LoadU(df, r_row + x) : k.rr;
-    StagedVec<false>(df, yv, valid, hn::LoadU(df, t_row + x), r, hn::LoadU(df, ix + x), giyv, A + x, B + x, Paa + x, Pab + x,
-                     Pbb + x, Yr + x, Tr + x, orow + x, k, all, acc);
+    StagedVec<false>(df, yv, valid, hn::LoadU(df, t_row + x), r, hn::LoadU(df, ix + x), giyv, A + x,
+                     B + x, Paa + x, Pab + x, Pbb + x, Yr + x, Tr + x, orow + x, k, all, acc);
   }
   if (x < w) {
     constexpr std::size_t kMax = HWY_MAX_BYTES / sizeof(float);
@@ -664,8 +695,8 @@ HWY_INLINE void StagedRow(DF df, const In* HWY_RESTRICT yrow, const float* HWY_R
     auto valid = all;
     if (obs) obs_y(ob, yv, valid);
     const auto r = r_row ? hn::Load(df, rb) : k.rr;
-    StagedVec<true>(df, yv, valid, hn::Load(df, tb), r, hn::Load(df, ixb), giyv, ab, bb,
-                    paab, pabb, pbbb, yrb, trb, outb, k, hn::FirstN(df, len), acc);
+    StagedVec<true>(df, yv, valid, hn::Load(df, tb), r, hn::Load(df, ixb), giyv, ab, bb, paab, pabb,
+                    pbbb, yrb, trb, outb, k, hn::FirstN(df, len), acc);
     std::copy_n(ab, len, A + x);
     std::copy_n(bb, len, B + x);
     std::copy_n(paab, len, Paa + x);
@@ -687,13 +718,13 @@ HWY_INLINE void StagedRow(DF df, const In* HWY_RESTRICT yrow, const float* HWY_R
 
 template <class In>
 void StagedBandT(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
-                 const StagedPlanes& s, const StagedConsts& c, int y0, int y1,
-                 KalmanWorkspace& ws, StagedRowSums* row_sums) noexcept {
+                 const StagedPlanes& s, const StagedConsts& c, int y0, int y1, KalmanWorkspace& ws,
+                 StagedRowSums* row_sums) noexcept {
   if (y0 >= y1) return;
   using TA = typename AccOf<In>::type;
   using DF = hn::ScalableTag<float>;
   using DA = std::conditional_t<std::is_same_v<TA, double>, hn::Repartition<double, DF>,
-                                hn::RebindToUnsigned<DF>>;
+                                hn::RebindToUnsigned<DF> >;
   const DF df;
   const DA da;
   const PrefixTables<DA> tab(da);
@@ -712,17 +743,23 @@ void StagedBandT(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
   double* col2 = ws.colsum_sq();
   double* pre2 = ws.prefix_sq();
   const hn::Repartition<double, DF> dd;
-  const PrefixTables<hn::Repartition<double, DF>> tab_d(dd);
+  const PrefixTables<hn::Repartition<double, DF> > tab_d(dd);
   std::fill(prefix, prefix + r + 1, TA{0});
   if (edge) std::fill(pre2, pre2 + r + 1, 0.0);
   StagedVecConsts<DF> k{
-      kernel::MakeStepConsts<hn::Vec<DF>>([df](float v) { return hn::Set(df, v); }, c.alpha,
-                                          c.beta, c.q_a, c.q_b, c.revert),
-      hn::Set(df, c.r), hn::Set(df, c.gate), hn::Set(df, c.clamp > 0 ? c.clamp : HUGE_VALF),
-      hn::Set(df, c.out_lo), hn::Set(df, c.out_hi),
-      hn::Set(df, c.edge > 0 ? c.gate_structure / std::sqrt(c.edge) : 0.0f), hn::Set(df, c.flat_r),
-      hn::FirstN(df, c.predict ? hn::Lanes(df) : 0), hn::FirstN(df, c.gate > 0 ? 0 : hn::Lanes(df)),
-      hn::FirstN(df, c.flat_open && c.edge > 0 ? hn::Lanes(df) : 0), c.gate_on_mean};
+      kernel::MakeStepConsts<hn::Vec<DF> >([df](float v) { return hn::Set(df, v); }, c.alpha,
+                                           c.beta, c.q_a, c.q_b, c.revert),
+      hn::Set(df, c.r),
+      hn::Set(df, c.gate),
+      hn::Set(df, c.clamp > 0 ? c.clamp : HUGE_VALF),
+      hn::Set(df, c.out_lo),
+      hn::Set(df, c.out_hi),
+      hn::Set(df, c.edge > 0 ? c.gate_structure / std::sqrt(c.edge) : 0.0f),
+      hn::Set(df, c.flat_r),
+      hn::FirstN(df, c.predict ? hn::Lanes(df) : 0),
+      hn::FirstN(df, c.gate > 0 ? 0 : hn::Lanes(df)),
+      hn::FirstN(df, c.flat_open && c.edge > 0 ? hn::Lanes(df) : 0),
+      c.gate_on_mean};
   for (int y = y0; y < y1; ++y) {
     const std::size_t base = static_cast<std::size_t>(y) * w;
     if (sums) {
@@ -735,8 +772,9 @@ void StagedBandT(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
           AddSquares(in, win.yhi[y - 1] + 1, win.yhi[y], false, col2);
           AddSquares(in, win.ylo[y - 1], win.ylo[y] - 1, true, col2);
         }
-        ColumnsAndPrefix<false, false>(dd, static_cast<const In*>(nullptr), static_cast<const In*>(nullptr),
-                                       col2, pre2 + r + 1, w, tab_d);
+        ColumnsAndPrefix<false, false>(dd, static_cast<const In*>(nullptr),
+                                       static_cast<const In*>(nullptr), col2, pre2 + r + 1, w,
+                                       tab_d);
       }
       MeanAndNoiseRow(prefix, pre2, win, y, w, edge, !ext, c, ws.t_row(), ws.r_row());
     }
@@ -757,8 +795,12 @@ void StagedBandSimd(AnyConstView in, ConstView<float> obs, FrameView<float> out,
                     const StagedPlanes& s, const StagedConsts& c, int y0, int y1,
                     KalmanWorkspace& ws, StagedRowSums* row_sums) {
   switch (in.type) {
-    case PixelType::u8: StagedBandT(in.as<std::uint8_t>(), obs, out, s, c, y0, y1, ws, row_sums); break;
-    case PixelType::u16: StagedBandT(in.as<std::uint16_t>(), obs, out, s, c, y0, y1, ws, row_sums); break;
+    case PixelType::u8:
+      StagedBandT(in.as<std::uint8_t>(), obs, out, s, c, y0, y1, ws, row_sums);
+      break;
+    case PixelType::u16:
+      StagedBandT(in.as<std::uint16_t>(), obs, out, s, c, y0, y1, ws, row_sums);
+      break;
     case PixelType::f32: StagedBandT(in.as<float>(), obs, out, s, c, y0, y1, ws, row_sums); break;
   }
 }
@@ -789,8 +831,8 @@ void kalman_local_mean(AnyConstView in, FrameView<float> out, int radius, int y0
   HWY_DYNAMIC_DISPATCH(LocalMeanSimd)(in, out, radius, y0, y1, ws);
 }
 
-void staged_band(AnyConstView in, ConstView<float> obs, FrameView<float> out,
-                 const StagedPlanes& s, const StagedConsts& c, int y0, int y1, KalmanWorkspace& ws,
+void staged_band(AnyConstView in, ConstView<float> obs, FrameView<float> out, const StagedPlanes& s,
+                 const StagedConsts& c, int y0, int y1, KalmanWorkspace& ws,
                  StagedRowSums* row_sums) noexcept {
   HWY_DYNAMIC_DISPATCH(StagedBandSimd)(in, obs, out, s, c, y0, y1, ws, row_sums);
 }
@@ -808,7 +850,8 @@ namespace irnuc::detail {
 std::vector<std::string> kalman_simd_targets() {
   std::vector<std::string> names;
   // SupportedAndGeneratedTargets lists lowest bit first, which on x86 is the best target.
-  for (const std::int64_t t : hwy::SupportedAndGeneratedTargets()) names.emplace_back(hwy::TargetName(t));
+  for (const std::int64_t t : hwy::SupportedAndGeneratedTargets())
+    names.emplace_back(hwy::TargetName(t));
   return names;
 }
 

@@ -8,7 +8,8 @@ namespace irnuc::detail {
 
 /// Adds mask, alpha, beta, gain-sigma, bias-sigma, noise-var, q-gain and q-bias, bound to the
 /// fields of the same names in P.
-template <class P> void add_kalman_common(ParamTable<P>& t) {
+template <class P>
+void add_kalman_common(ParamTable<P>& t) {
   t.add("mask", &P::mask, 1, 127,
         "local-mean window side 2r+1 in pixels (eq. 4); larger suits stronger nonuniformity and "
         "finer scenes, smaller follows the scene better")

@@ -23,12 +23,14 @@ const ParamTable<KalmanRobustParams>& KalmanRobustParams::table() {
     const auto gated = [](const P& p) { return !p.gate || *p.gate > 0; };
     ParamTable<P> tab;
     detail::add_kalman_common(tab);
-    tab.add("threads", &P::threads, 0, 256, "worker threads; 0 uses every hardware thread").shared();
-    tab.add("gate", &P::gate, 0.0, 1e7,
-            "temporal gate g (DN of pixel noise): a pixel updates only when its local mean T "
-            "moved by more than g/sqrt(window pixels) since its last update, so a still "
-            "scene never teaches the filter; 0 disables",
-            "6 * sigma_t, sigma_t = max(0.5, 1.4826 * MAD(horizontal differences of Y_1 - Y_0) / 2)");
+    tab.add("threads", &P::threads, 0, 256, "worker threads; 0 uses every hardware thread")
+        .shared();
+    tab.add(
+        "gate", &P::gate, 0.0, 1e7,
+        "temporal gate g (DN of pixel noise): a pixel updates only when its local mean T "
+        "moved by more than g/sqrt(window pixels) since its last update, so a still "
+        "scene never teaches the filter; 0 disables",
+        "6 * sigma_t, sigma_t = max(0.5, 1.4826 * MAD(horizontal differences of Y_1 - Y_0) / 2)");
     tab.add("edge-weight", &P::edge_weight, 0.0, 1e4,
             "c in R_eff = R + c * max(0, var_w(Y) - s2), s2 = max(s^2, median window variance of "
             "the first frame): less trust in the local mean where the window holds scene "
@@ -102,8 +104,8 @@ float median(float* v, std::size_t n) noexcept {
   return *mid;
 }
 
-void scan(ConstView<float> in, int y0, int y1, float& lo, float& hi, double& sum,
-                             long& finite, long& bad) noexcept {
+void scan(ConstView<float> in, int y0, int y1, float& lo, float& hi, double& sum, long& finite,
+          long& bad) noexcept {
   float l = HUGE_VALF, h = -HUGE_VALF;
   double s = 0;
   long n = 0, b = 0;
@@ -132,7 +134,8 @@ void scan(ConstView<float> in, int y0, int y1, float& lo, float& hi, double& sum
 
 }  // namespace
 
-KalmanRobustCorrector::KalmanRobustCorrector(int width, int height, const KalmanRobustParams& params)
+KalmanRobustCorrector::KalmanRobustCorrector(int width, int height,
+                                             const KalmanRobustParams& params)
     : Corrector(width, height), p_(params), impl_(std::make_unique<Impl>()) {
   KalmanRobustParams::table().validate("kalman-robust", p_);
   auto& m = *impl_;
@@ -140,8 +143,8 @@ KalmanRobustCorrector::KalmanRobustCorrector(int width, int height, const Kalman
     *f = Frame<float>(width, height);
   const int r = p_.mask / 2;
   m.win = detail::WindowBounds(width, height, r, p_.border_radius);
-  m.runner = std::make_unique<detail::StagedRunner>(width, height, r, p_.edge_weight > 0, p_.threads,
-                                                    p_.destripe > 0);
+  m.runner = std::make_unique<detail::StagedRunner>(width, height, r, p_.edge_weight > 0,
+                                                    p_.threads, p_.destripe > 0);
   m.destriper = std::make_unique<detail::Destriper>(width, height);
   m.ranges.resize(static_cast<std::size_t>(m.runner->bands()));
   if (p_.probe_x >= 0 || p_.probe_y >= 0) {
@@ -225,7 +228,8 @@ void KalmanRobustCorrector::step(AnyConstView in, FrameView<float> out) {
     for (std::size_t j = 0; j < npx; ++j) m.tmp.data()[j] = std::fabs(m.tmp.data()[j] - med);
     double s = 1.4826 * static_cast<double>(median(m.tmp.data(), npx));
     if (!(s > 0.5)) s = 0.5;
-    const double sa = p_.gain_sigma.value_or(std::clamp(s / std::max(std::fabs(mean_t), 1.0), 1e-3, 1.0));
+    const double sa =
+        p_.gain_sigma.value_or(std::clamp(s / std::max(std::fabs(mean_t), 1.0), 1e-3, 1.0));
     const double sb = p_.bias_sigma.value_or(s);
     const double r = p_.noise_var.value_or(s * s);
     p_.gain_sigma = sa;
@@ -287,8 +291,10 @@ void KalmanRobustCorrector::step(AnyConstView in, FrameView<float> out) {
   }
   const bool gating = frames() > 0 && p_.gate.value_or(0.0) > 0;
   m.consts.gate = gating ? static_cast<float>(*p_.gate) : 0.0f;
-  m.consts.flat_open = frames() >= 2 && p_.motion_fraction < 1 && updated_fraction_ >= p_.motion_fraction;
-  m.consts.flat_r = m.consts.r + m.consts.edge * m.consts.s2 * static_cast<float>(p_.flat_structure);
+  m.consts.flat_open =
+      frames() >= 2 && p_.motion_fraction < 1 && updated_fraction_ >= p_.motion_fraction;
+  m.consts.flat_r =
+      m.consts.r + m.consts.edge * m.consts.s2 * static_cast<float>(p_.flat_structure);
   const bool bounded = in.type == PixelType::f32;  // else the bound is applied after the kernel
   m.consts.out_lo = bounded ? lo - (hi - lo) : -HUGE_VALF;
   m.consts.out_hi = bounded ? hi + (hi - lo) : HUGE_VALF;
@@ -304,8 +310,11 @@ void KalmanRobustCorrector::step(AnyConstView in, FrameView<float> out) {
     probe_kb = m.consts.beta * v / f;
   }
 
-  detail::StagedPlanes planes{{m.a.data(), m.b.data(), m.paa.data(), m.pab.data(), m.pbb.data(), w, h},
-                              m.yref.data(), m.tref.data(), nullptr};
+  detail::StagedPlanes planes{
+      {m.a.data(), m.b.data(), m.paa.data(), m.pab.data(), m.pbb.data(), w, h},
+      m.yref.data(),
+      m.tref.data(),
+      nullptr};
   detail::StagedConsts c = m.consts;
   // The first frame has no motion to wait for: it teaches the pattern of flat windows with more
   // trust (R scaled), the edge term still protecting structure.

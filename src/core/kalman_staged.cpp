@@ -10,8 +10,8 @@ namespace irnuc::detail {
 StagedRunner::StagedRunner(int width, int height, int radius, bool squares, int threads,
                            bool column_sums)
     : width_(width), height_(height) {
-  const int n = threads > 0 ? threads
-                            : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int n =
+      threads > 0 ? threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   // As in the kalman corrector: a few bands per thread, none shorter than the window.
   const int min_rows = std::max(16, 2 * radius + 1);
   bands_ = n == 1 ? 1 : std::clamp(height / min_rows, std::min(n, height), 4 * n);
@@ -90,14 +90,15 @@ inline double finite_or_zero(float v) noexcept {
 }  // namespace
 
 Destriper::Destriper(int width, int height)
-    : scol_(static_cast<std::size_t>(width), 0.0), srow_(static_cast<std::size_t>(height), 0.0),
-      mcol_(scol_.size(), 0.0), mrow_(srow_.size(), 0.0),
+    : scol_(static_cast<std::size_t>(width), 0.0),
+      srow_(static_cast<std::size_t>(height), 0.0),
+      mcol_(scol_.size(), 0.0),
+      mrow_(srow_.size(), 0.0),
       pre_(static_cast<std::size_t>(std::max(width, height)) + 1, 0.0) {}
 
 void Destriper::apply(FrameView<float> out, double f, bool learn, double rate, bool rows,
-                      StagedRunner& runner, float lo, float hi,
-                      const StagedRowSums* row_sums, const double* col_partials,
-                      int parts) noexcept {
+                      StagedRunner& runner, float lo, float hi, const StagedRowSums* row_sums,
+                      const double* col_partials, int parts) noexcept {
   const int w = out.width, h = out.height;
   if (learn && f > 0.05) {
     // Column sums over the rows in order, split by columns; row means split by rows.
@@ -107,15 +108,16 @@ void Destriper::apply(FrameView<float> out, double f, bool learn, double rate, b
         for (int b = 0; b < parts; ++b) sum += col_partials[static_cast<std::size_t>(b) * w + x];
         mcol_[static_cast<std::size_t>(x)] = sum / h;
       }
-    } else runner.for_parts(w, [&](int x0, int x1) noexcept {
-      double* __restrict mc = mcol_.data();
-      for (int x = x0; x < x1; ++x) mc[x] = 0.0;
-      for (int yy = 0; yy < h; ++yy) {
-        const float* __restrict o = out.row(yy);
-        for (int x = x0; x < x1; ++x) mc[x] += finite_or_zero(o[x]);
-      }
-      for (int x = x0; x < x1; ++x) mcol_[static_cast<std::size_t>(x)] /= h;
-    });
+    } else
+      runner.for_parts(w, [&](int x0, int x1) noexcept {
+        double* __restrict mc = mcol_.data();
+        for (int x = x0; x < x1; ++x) mc[x] = 0.0;
+        for (int yy = 0; yy < h; ++yy) {
+          const float* __restrict o = out.row(yy);
+          for (int x = x0; x < x1; ++x) mc[x] += finite_or_zero(o[x]);
+        }
+        for (int x = x0; x < x1; ++x) mcol_[static_cast<std::size_t>(x)] /= h;
+      });
     if (rows && row_sums) {
       for (int yy = 0; yy < h; ++yy) mrow_[static_cast<std::size_t>(yy)] = row_sums[yy].out_sum / w;
     } else if (rows) {

@@ -31,7 +31,8 @@ class StagedRunner {
   StagedTotals run(AnyConstView in, ConstView<float> obs, FrameView<float> out,
                    const StagedPlanes& s, const StagedConsts& c) noexcept;
   /// Calls f(y0, y1, band) on every band in parallel (for the methods' own per-pixel passes).
-  template <class F> void for_bands(F&& f) noexcept {
+  template <class F>
+  void for_bands(F&& f) noexcept {
     auto band = [&](int b, int) noexcept {
       f(static_cast<int>(static_cast<long long>(b) * height_ / bands_),
         static_cast<int>(static_cast<long long>(b + 1) * height_ / bands_), b);
@@ -43,7 +44,8 @@ class StagedRunner {
     pool_->run(bands_, band);
   }
   /// Calls f(i0, i1) on `bands()` parts of [0, n) in parallel.
-  template <class F> void for_parts(int n, F&& f) noexcept {
+  template <class F>
+  void for_parts(int n, F&& f) noexcept {
     auto part = [&](int b, int) noexcept {
       f(static_cast<int>(static_cast<long long>(b) * n / bands_),
         static_cast<int>(static_cast<long long>(b + 1) * n / bands_));

@@ -43,7 +43,8 @@ inline float IfThenElseZero(bool m, float a) { return m ? a : 0.0f; }
 inline constexpr float kMinGainInl = 1e-3f;
 
 /// Constants of the update, as lanes of V.
-template <class V> struct StepConsts {
+template <class V>
+struct StepConsts {
   V alpha, beta, a2, b2, ab, qa, qb, one, zero, min_gain;
   V a_off;  ///< 1 − α when the gain reverts to 1, else 0 (used by the staged update)
 };
@@ -52,12 +53,22 @@ template <class V> struct StepConsts {
 template <class V, class Set>
 HWY_INLINE StepConsts<V> MakeStepConsts(Set set, float alpha, float beta, float qa, float qb,
                                         bool revert) {
-  return {set(alpha), set(beta), set(alpha * alpha), set(beta * beta), set(alpha * beta),
-          set(qa), set(qb), set(1.0f), set(0.0f), set(kMinGainInl), set(revert ? 1.0f - alpha : 0.0f)};
+  return {set(alpha),
+          set(beta),
+          set(alpha * alpha),
+          set(beta * beta),
+          set(alpha * beta),
+          set(qa),
+          set(qb),
+          set(1.0f),
+          set(0.0f),
+          set(kMinGainInl),
+          set(revert ? 1.0f - alpha : 0.0f)};
 }
 
 /// The filter state of N pixels (in: prior, out: posterior).
-template <class V> struct StepState {
+template <class V>
+struct StepState {
   V a, b, paa, pab, pbb;
 };
 
@@ -87,8 +98,10 @@ HWY_INLINE void KalmanStep(V y, V t, V r, V c, const StepConsts<V>& k, StepState
   ka = Mul(Mul(k.alpha, u), inv_f);
   kb = Mul(Mul(k.beta, v), inv_f);
   V an;
-  if constexpr (kRevert) an = Add(Add(Mul(k.alpha, s.a), k.a_off), Mul(ka, e));
-  else an = Add(Mul(k.alpha, s.a), Mul(ka, e));
+  if constexpr (kRevert)
+    an = Add(Add(Mul(k.alpha, s.a), k.a_off), Mul(ka, e));
+  else
+    an = Add(Mul(k.alpha, s.a), Mul(ka, e));
   const V bn = Add(Mul(k.beta, s.b), Mul(kb, e));
   // P − P Hᵀ H P / F rewritten as (R·P + det(P)·n nᵀ)/F, n = [1, −T]: no cancellation of
   // large terms, and positive definite whenever det(P) ≥ 0, which the clamp enforces.

@@ -36,10 +36,9 @@ const std::vector<MethodInfo>& methods() {
   // Display order: the default, the paper's filter and its other variants, calibration, then
   // the rivals.
   static const std::vector<MethodInfo> all = {
-      detail::kalman_robust_method(), detail::kalman_method(), detail::kalman_dg_method(),
-      detail::two_point_method(),
-      detail::cs_method(),     detail::lms_method(),       detail::gated_lms_method(),
-      detail::highpass_method(),
+      detail::kalman_robust_method(), detail::kalman_method(),   detail::kalman_dg_method(),
+      detail::two_point_method(),     detail::cs_method(),       detail::lms_method(),
+      detail::gated_lms_method(),     detail::highpass_method(),
   };
   return all;
 }
@@ -59,7 +58,8 @@ std::unique_ptr<Corrector> make_corrector(const std::string& name, int width, in
                                           const ParamMap& params, const MethodContext& ctx) {
   const MethodInfo& m = method(name);
   if (!m.probe && (ctx.probe_x >= 0 || ctx.probe_y >= 0))
-    throw InvalidArgument(m.name + ": has no probe diagnostics (a probe pixel is for the Kalman "
+    throw InvalidArgument(m.name +
+                          ": has no probe diagnostics (a probe pixel is for the Kalman "
                           "methods)");
   return m.make(width, height, params, ctx);
 }

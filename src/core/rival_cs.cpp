@@ -14,11 +14,12 @@ namespace irnuc {
 const ParamTable<CsParams>& CsParams::table() {
   static const ParamTable<CsParams> t = [] {
     ParamTable<CsParams> tab;
-    tab.add("window", &CsParams::window, 1.0, 1e9,
-          "time constant N in frames of the recursive temporal mean m and mean absolute deviation "
-          "s: frame k has weight 1/min(k, N) (running mean for k <= N, exponential window after); "
-          "longer windows make the constant-statistics assumption hold better but follow drift "
-          "more slowly");
+    tab.add(
+        "window", &CsParams::window, 1.0, 1e9,
+        "time constant N in frames of the recursive temporal mean m and mean absolute deviation "
+        "s: frame k has weight 1/min(k, N) (running mean for k <= N, exponential window after); "
+        "longer windows make the constant-statistics assumption hold better but follow drift "
+        "more slowly");
     return tab;
   }();
   return t;

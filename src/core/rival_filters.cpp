@@ -15,10 +15,22 @@ void four_neighbor_mean(const float* in, float* out, int w, int h) noexcept {
     for (int x = 0; x < w; ++x) {
       float s = 0;
       int n = 0;
-      if (x > 0) { s += row[x - 1]; ++n; }
-      if (x + 1 < w) { s += row[x + 1]; ++n; }
-      if (up) { s += up[x]; ++n; }
-      if (dn) { s += dn[x]; ++n; }
+      if (x > 0) {
+        s += row[x - 1];
+        ++n;
+      }
+      if (x + 1 < w) {
+        s += row[x + 1];
+        ++n;
+      }
+      if (up) {
+        s += up[x];
+        ++n;
+      }
+      if (dn) {
+        s += dn[x];
+        ++n;
+      }
       // A 1×1 frame has no neighbour: the pixel is its own desired value (zero error).
       o[x] = n ? s / static_cast<float>(n) : row[x];
     }
@@ -129,7 +141,8 @@ void local_variance_t(ConstView<T> in, float* var, int r, double* cs, double* cq
     }
     float* o = var + static_cast<std::ptrdiff_t>(y) * w;
     for (int x = 0; x < w; ++x) {
-      const double n = static_cast<double>(rows) * (std::min(w - 1, x + r) - std::max(0, x - r) + 1);
+      const double n =
+          static_cast<double>(rows) * (std::min(w - 1, x + r) - std::max(0, x - r) + 1);
       const double mean = s / n;
       o[x] = static_cast<float>(std::max(q / n - mean * mean, 0.0));
       if (x + r + 1 < w) {

@@ -11,7 +11,8 @@
 namespace irnuc::detail {
 
 /// Calls fn(ConstView<T>) with the input viewed as its real sample type; returns fn's result.
-template <class Fn> decltype(auto) with_input(const AnyConstView& in, Fn&& fn) {
+template <class Fn>
+decltype(auto) with_input(const AnyConstView& in, Fn&& fn) {
   switch (in.type) {
     case PixelType::u8: return std::forward<Fn>(fn)(in.as<std::uint8_t>());
     case PixelType::u16: return std::forward<Fn>(fn)(in.as<std::uint16_t>());

@@ -14,9 +14,9 @@ const ParamTable<HighpassParams>& HighpassParams::table() {
   static const ParamTable<HighpassParams> t = [] {
     ParamTable<HighpassParams> tab;
     tab.add("frames", &HighpassParams::frames, 1.0, 1e9,
-          "low-pass time constant M in frames: f_k = Y_k/M + (1 - 1/M) f_(k-1) (weight 1/k while "
-          "k < M); scene content that stays on a pixel for about M frames is removed with the "
-          "nonuniformity");
+            "low-pass time constant M in frames: f_k = Y_k/M + (1 - 1/M) f_(k-1) (weight 1/k while "
+            "k < M); scene content that stays on a pixel for about M frames is removed with the "
+            "nonuniformity");
     return tab;
   }();
   return t;
@@ -41,7 +41,8 @@ struct HighpassCorrector::Impl {
 
 namespace {
 
-template <class T> double hp_update(ConstView<T> in, double a, double* f) noexcept {
+template <class T>
+double hp_update(ConstView<T> in, double a, double* f) noexcept {
   double sum = 0;
   for (int y = 0; y < in.height; ++y) {
     const T* row = in.row(y);

@@ -17,7 +17,8 @@ namespace irnuc {
 namespace {
 
 // The adaptive-rate and data-scale parameters both LMS variants take.
-template <class P> void add_adaptive(ParamTable<P>& t) {
+template <class P>
+void add_adaptive(ParamTable<P>& t) {
   const auto adaptive = [](const P& p) { return p.adaptive; };
   t.flag("adaptive", &P::adaptive,
          "Torres et al. (2003) adaptive learning rate: the rate at each pixel is divided by "
@@ -45,14 +46,14 @@ const ParamTable<LmsParams>& LmsParams::table() {
   static const ParamTable<P> t = [] {
     ParamTable<P> tab;
     tab.add("rate", &P::rate, 1e-9, 0.5,
-          "learning rate eta of G <- G - 2 eta e Y/S, O <- O - 2 eta e (dimensionless, on "
-          "normalised data); larger converges faster but ghosts and burns in more");
+            "learning rate eta of G <- G - 2 eta e Y/S, O <- O - 2 eta e (dimensionless, on "
+            "normalised data); larger converges faster but ghosts and burns in more");
     tab.flag("four-neighbor", &P::four_neighbor,
-           "desired image = mean of the 4 nearest neighbours of the corrected frame (Scribner); "
-           "0 uses the box mean over 'mask'");
+             "desired image = mean of the 4 nearest neighbours of the corrected frame (Scribner); "
+             "0 uses the box mean over 'mask'");
     tab.add("mask", &P::mask, 3, 127,
-          "box-mean window side in pixels of the desired image when four-neighbor = 0 (the "
-          "window includes the pixel itself)")
+            "box-mean window side in pixels of the desired image when four-neighbor = 0 (the "
+            "window includes the pixel itself)")
         .odd()
         .used_if([](const P& p) { return !p.four_neighbor; }, "unless four-neighbor = 0");
     add_adaptive(tab);
@@ -66,22 +67,25 @@ const ParamTable<GatedLmsParams>& GatedLmsParams::table() {
   static const ParamTable<P> t = [] {
     ParamTable<P> tab;
     tab.add("rate", &P::rate, 1e-9, 0.5,
-          "step K of the gated LMS updates G <- G - 2 K e Y/S, O <- O - 2 K e (dimensionless, on "
-          "normalised data; Hardie et al.'s 0.05)");
+            "step K of the gated LMS updates G <- G - 2 K e Y/S, O <- O - 2 K e (dimensionless, on "
+            "normalised data; Hardie et al.'s 0.05)");
     tab.add("sigma", &P::sigma, 0.1, 50.0,
-          "standard deviation in pixels of the Gaussian low-pass that forms the desired image "
-          "(Hardie et al.: 5)");
-    tab.add("mask", &P::mask, 3, 127, "support side in pixels of the Gaussian filter (Hardie et al.: 21)")
+            "standard deviation in pixels of the Gaussian low-pass that forms the desired image "
+            "(Hardie et al.: 5)");
+    tab.add("mask", &P::mask, 3, 127,
+            "support side in pixels of the Gaussian filter (Hardie et al.: 21)")
         .odd();
-    tab.add("threshold", &P::threshold, 0.0, 1e12,
-          "gate T (DN): a pixel is updated only when its desired-image value has changed by more "
-          "than T since the reference (the last update, or the previous frame); halts learning "
-          "where the scene does not move, which is what suppresses ghosting",
-          "0.5 * 1.4826 * MAD over pixels of the first frame's desired image (DN): half its robust "
-          "spatial spread");
-    tab.flag("gate-since-update", &P::gate_since_update,
-           "1: the gate compares with the desired value at the pixel's last update (Hardie et al.); "
-           "0: with the previous frame's desired value");
+    tab.add(
+        "threshold", &P::threshold, 0.0, 1e12,
+        "gate T (DN): a pixel is updated only when its desired-image value has changed by more "
+        "than T since the reference (the last update, or the previous frame); halts learning "
+        "where the scene does not move, which is what suppresses ghosting",
+        "0.5 * 1.4826 * MAD over pixels of the first frame's desired image (DN): half its robust "
+        "spatial spread");
+    tab.flag(
+        "gate-since-update", &P::gate_since_update,
+        "1: the gate compares with the desired value at the pixel's last update (Hardie et al.); "
+        "0: with the previous frame's desired value");
     add_adaptive(tab);
     return tab;
   }();
@@ -142,11 +146,11 @@ inline constexpr float kMinCorrGain = 1e-3f;
 struct LmsEngine {
   LmsConfig c;
   int w, h;
-  Frame<float> g, o;           // correction X/S = g·Y/S + o (o in units of S)
-  Frame<float> xt, d, tmp;     // corrected frame /S, desired image /S, Gaussian scratch
-  Frame<float> eta;            // per-pixel rate (adaptive), also first-frame variance scratch
-  Frame<float> z;              // gate reference: desired value /S at the reference time
-  Frame<float> gain, bias;     // sensor-model state A = 1/g, B = −S·o/g
+  Frame<float> g, o;        // correction X/S = g·Y/S + o (o in units of S)
+  Frame<float> xt, d, tmp;  // corrected frame /S, desired image /S, Gaussian scratch
+  Frame<float> eta;         // per-pixel rate (adaptive), also first-frame variance scratch
+  Frame<float> z;           // gate reference: desired value /S at the reference time
+  Frame<float> gain, bias;  // sensor-model state A = 1/g, B = −S·o/g
   std::vector<double> colsum, colsq;
   std::vector<float> taps;
   std::vector<float> scratch;  // first-frame medians (allocated only if something is "auto")
@@ -182,7 +186,8 @@ LmsEngine::LmsEngine(int width, int height, const LmsConfig& cfg) : c(cfg), w(wi
 
 namespace {
 
-template <class T> double mean_abs(ConstView<T> in) noexcept {
+template <class T>
+double mean_abs(ConstView<T> in) noexcept {
   double s = 0;
   for (int y = 0; y < in.height; ++y) {
     const T* row = in.row(y);
@@ -214,9 +219,9 @@ struct UpdateArgs {
   float rate;
   float* g;
   float* o;
-  float* z;          // gate reference, or null when ungated
-  float thr;         // gate threshold in units of S
-  bool first;        // the gate is open on the first frame (no reference yet)
+  float* z;    // gate reference, or null when ungated
+  float thr;   // gate threshold in units of S
+  bool first;  // the gate is open on the first frame (no reference yet)
   bool since_update;
   float s;
   float* gain;
@@ -226,7 +231,8 @@ struct UpdateArgs {
 // e = X/S − D/S; G ← G − 2η e Y/S, O ← O − 2η e where the gate is open; returns the count
 // of updated pixels. η is capped at 1/(2(1 + (Y/S)²)), which keeps the per-pixel error
 // contraction 1 − 2η(1 + (Y/S)²) in [0, 1): hot or saturated pixels cannot diverge.
-template <class T> long long lms_update(ConstView<T> in, const UpdateArgs& a) noexcept {
+template <class T>
+long long lms_update(ConstView<T> in, const UpdateArgs& a) noexcept {
   long long updated = 0;
   const float inv_s = 1.0f / a.s;
   for (int y = 0; y < in.height; ++y) {
@@ -359,7 +365,9 @@ LmsCorrector::~LmsCorrector() = default;
 
 void LmsCorrector::step(AnyConstView in, FrameView<float> out) { e_->process(in, out); }
 
-CorrectorState LmsCorrector::state() const { return {e_->gain.view(), e_->bias.view(), {}, {}, {}}; }
+CorrectorState LmsCorrector::state() const {
+  return {e_->gain.view(), e_->bias.view(), {}, {}, {}};
+}
 
 ParamMap LmsCorrector::effective_params() const {
   ParamMap m = LmsParams::table().write(p_);

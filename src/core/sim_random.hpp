@@ -10,7 +10,13 @@ namespace irnuc::detail {
 // Independent random streams, so that e.g. changing the noise level keeps the same scene and
 // the same fixed pattern.
 enum Stream : std::uint64_t {
-  kWorld = 1, kPath = 2, kFpn = 3, kDrift = 4, kNoise = 5, kObjects = 6, kShake = 7
+  kWorld = 1,
+  kPath = 2,
+  kFpn = 3,
+  kDrift = 4,
+  kNoise = 5,
+  kObjects = 6,
+  kShake = 7
 };
 
 // SplitMix64-finalised seed of random stream `stream` under the user's seed.

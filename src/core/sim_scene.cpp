@@ -74,7 +74,8 @@ std::vector<double> procedural_world(int W, int H, Rng& rng) {
 
   const int buildings = std::max(3, static_cast<int>(area / 12000));
   for (int i = 0; i < buildings; ++i) {
-    const int bw = static_cast<int>(rng.uniform(16, 70)), bh = static_cast<int>(rng.uniform(20, 90));
+    const int bw = static_cast<int>(rng.uniform(16, 70)),
+              bh = static_cast<int>(rng.uniform(20, 90));
     const int x0 = static_cast<int>(rng.uniform(0, std::max(1, W - bw)));
     const int y0 = static_cast<int>(rng.uniform(0, std::max(1, H - bh)));
     const double off = rng.uniform(-0.25, 0.35);

@@ -72,8 +72,8 @@ const char* motion_name(Motion m) noexcept {
 
 std::vector<std::string> motion_names() {
   std::vector<std::string> v;
-  for (Motion m : {Motion::pan, Motion::slow, Motion::stopgo, Motion::jitter, Motion::zoom,
-                   Motion::still})
+  for (Motion m :
+       {Motion::pan, Motion::slow, Motion::stopgo, Motion::jitter, Motion::zoom, Motion::still})
     v.emplace_back(motion_name(m));
   return v;
 }
@@ -86,8 +86,8 @@ std::vector<std::string> scenario_names() {
 }
 
 Motion parse_motion(const std::string& s) {
-  for (Motion v : {Motion::pan, Motion::slow, Motion::stopgo, Motion::jitter, Motion::zoom,
-                   Motion::still})
+  for (Motion v :
+       {Motion::pan, Motion::slow, Motion::stopgo, Motion::jitter, Motion::zoom, Motion::still})
     if (s == motion_name(v)) return v;
   throw InvalidArgument("unknown motion '" + s +
                         "' (expected pan, slow, stopgo, jitter, zoom or still)");
@@ -136,52 +136,61 @@ const ParamTable<SimulationParams>& SimulationParams::table() {
     tab.add("frames", &P::frames, 1, 1e12, "sequence length, frames");
     tab.add("bits", &P::bits, 8, 16, "raw bit depth; raw values are clipped to [0, 2^bits - 1]");
     tab.add("gain-sigma", &P::gain_sigma, 0, 0.5, "std of the per-pixel gain around 1");
-    tab.add("bias-sigma", &P::bias_sigma, 0, 65536, "std of the per-pixel bias, DN (at most 2^bits)",
-          "1000 * s, s = 2^bits / 65536 (1000 DN at 16 bits)");
+    tab.add("bias-sigma", &P::bias_sigma, 0, 65536,
+            "std of the per-pixel bias, DN (at most 2^bits)",
+            "1000 * s, s = 2^bits / 65536 (1000 DN at 16 bits)");
     tab.add("col-stripe-sigma", &P::col_stripe_sigma, 0, 65536,
-          "std of a per-column bias, DN (at most 2^bits)", "250 * s for the stripes scenario, else 0");
+            "std of a per-column bias, DN (at most 2^bits)",
+            "250 * s for the stripes scenario, else 0");
     tab.add("row-stripe-sigma", &P::row_stripe_sigma, 0, 65536,
-          "std of a per-row bias, DN (at most 2^bits)", "150 * s for the stripes scenario, else 0");
+            "std of a per-row bias, DN (at most 2^bits)",
+            "150 * s for the stripes scenario, else 0");
     tab.add("noise-sigma", &P::noise_sigma, 0, 65536,
-          "std of the temporal (readout) noise, DN (at most 2^bits)", "4 * s");
+            "std of the temporal (readout) noise, DN (at most 2^bits)", "4 * s");
     tab.add("drift-alpha", &P::drift_alpha, 0, 1,
-          "Gauss-Markov gain drift parameter (1 = no drift; the stationary std stays gain-sigma)",
-          "0.998 for the drift scenario, else 1");
+            "Gauss-Markov gain drift parameter (1 = no drift; the stationary std stays gain-sigma)",
+            "0.998 for the drift scenario, else 1");
     tab.add("drift-beta", &P::drift_beta, 0, 1,
-          "Gauss-Markov bias drift parameter of the per-pixel bias and the stripes (1 = none)",
-          "0.998 for the drift scenario, else 1");
+            "Gauss-Markov bias drift parameter of the per-pixel bias and the stripes (1 = none)",
+            "0.998 for the drift scenario, else 1");
     tab.add("bias-ramp", &P::bias_ramp, -65536, 65536,
-          "global bias added per frame, DN/frame (|value| at most 2^bits)",
-          "0.5 * s for the drift scenario, else 0");
+            "global bias added per frame, DN/frame (|value| at most 2^bits)",
+            "0.5 * s for the drift scenario, else 0");
     tab.add("fpn-template-scale", &P::fpn_template_scale, -1e9, 1e9,
-          "multiplier of the real fixed-pattern template (--fpn-template), mean removed");
+            "multiplier of the real fixed-pattern template (--fpn-template), mean removed");
     tab.add("pan-speed", &P::pan_speed, 0, 64,
-          "camera speed scale, pixels/frame per axis, of the pan, slow and stopgo paths")
-        .used_if([](const P& p) {
-          return p.motion == Motion::pan || p.motion == Motion::slow || p.motion == Motion::stopgo;
-        }, "unless motion is pan, slow or stopgo");
+            "camera speed scale, pixels/frame per axis, of the pan, slow and stopgo paths")
+        .used_if(
+            [](const P& p) {
+              return p.motion == Motion::pan || p.motion == Motion::slow ||
+                     p.motion == Motion::stopgo;
+            },
+            "unless motion is pan, slow or stopgo");
     tab.add("ghost-stare-start", &P::ghost_stare_start, 1, 1e12,
-          "ghost scenario: first frame of the stare at the hot object")
+            "ghost scenario: first frame of the stare at the hot object")
         .used_if(ghost, "unless scenario = ghost");
     tab.add("ghost-leave", &P::ghost_leave, 1, 1e12,
-          "ghost scenario: first frame without the object (camera still staring)")
+            "ghost scenario: first frame without the object (camera still staring)")
         .used_if(ghost, "unless scenario = ghost");
-    tab.add("ghost-resume", &P::ghost_resume, 1, 1e12, "ghost scenario: first frame of renewed panning")
+    tab.add("ghost-resume", &P::ghost_resume, 1, 1e12,
+            "ghost scenario: first frame of renewed panning")
         .used_if(ghost, "unless scenario = ghost");
-    tab.add("seed", &P::seed, 0, 9007199254740992.0, "random seed (every random stream derives from it)");
-    tab.add("stop-frames", &P::stop_frames, 1, 1e9, "motion stopgo: frames the camera stands still per cycle")
+    tab.add("seed", &P::seed, 0, 9007199254740992.0,
+            "random seed (every random stream derives from it)");
+    tab.add("stop-frames", &P::stop_frames, 1, 1e9,
+            "motion stopgo: frames the camera stands still per cycle")
         .used_if(is(Motion::stopgo), "unless motion = stopgo");
     tab.add("go-frames", &P::go_frames, 4, 1e9, "motion stopgo: frames the camera moves per cycle")
         .used_if(is(Motion::stopgo), "unless motion = stopgo");
     tab.add("jitter-amplitude", &P::jitter_amplitude, 0, 32,
-          "motion jitter: largest distance of the shaking camera from its fixed point, pixels")
+            "motion jitter: largest distance of the shaking camera from its fixed point, pixels")
         .used_if(is(Motion::jitter), "unless motion = jitter");
     tab.add("zoom-rate", &P::zoom_rate, 0, 0.05,
-          "motion zoom: magnification growth per frame (scale 1 + rate * k, at most 16)")
+            "motion zoom: magnification growth per frame (scale 1 + rate * k, at most 16)")
         .used_if(is(Motion::zoom), "unless motion = zoom");
     tab.add("objects", &P::objects, 0, 64,
-          "motion still: number of people and vehicles crossing the fixed view",
-          "4 with motion = still, else 0")
+            "motion still: number of people and vehicles crossing the fixed view",
+            "4 with motion = still, else 0")
         .used_if(is(Motion::still), "unless motion = still");
     return tab;
   }();
@@ -200,12 +209,12 @@ void SimulationParams::validate() const {
   check_range("noise-sigma", *r.noise_sigma, 0, full);
   check_range("bias-ramp", *r.bias_ramp, -full, full);
   if (*r.objects > 0 && motion != Motion::still)
-    throw InvalidArgument("simulate: objects = " + std::to_string(*r.objects) +
-                          " needs motion = still (objects cross a fixed view), not motion = " +
-                          motion_name(motion));
+    throw InvalidArgument(
+        "simulate: objects = " + std::to_string(*r.objects) +
+        " needs motion = still (objects cross a fixed view), not motion = " + motion_name(motion));
   if (motion == Motion::zoom && zoom_rate * static_cast<double>(frames - 1) > 15)
-    throw InvalidArgument("simulate: zoom-rate = " + num(zoom_rate) +
-                          " magnifies the last of " + std::to_string(frames) + " frames " +
+    throw InvalidArgument("simulate: zoom-rate = " + num(zoom_rate) + " magnifies the last of " +
+                          std::to_string(frames) + " frames " +
                           num(1 + zoom_rate * static_cast<double>(frames - 1)) +
                           " times; it must stay <= 16 (zoom-rate * (frames - 1) <= 15)");
   if (scenario == Scenario::ghost && motion != Motion::pan)
@@ -214,7 +223,8 @@ void SimulationParams::validate() const {
                           "pan path); use motion = pan");
   if (scenario == Scenario::ghost) {
     check_range_ll("ghost-leave", ghost_leave, ghost_stare_start + 1, frames - 1);
-    check_range_ll("ghost-resume", ghost_resume, ghost_leave, std::numeric_limits<long long>::max());
+    check_range_ll("ghost-resume", ghost_resume, ghost_leave,
+                   std::numeric_limits<long long>::max());
   }
 }
 
@@ -316,7 +326,8 @@ struct Simulator::Impl {
     const double base = vmax > vmin ? lo : 0.5 * (lo + hi);
     for (int y = 0; y <= h; ++y)
       for (int x = 0; x <= w; ++x) {
-        const std::size_t src = static_cast<std::size_t>(std::min(y, h - 1)) * w + std::min(x, w - 1);
+        const std::size_t src =
+            static_cast<std::size_t>(std::min(y, h - 1)) * w + std::min(x, w - 1);
         scene[static_cast<std::size_t>(y) * sstride + x] =
             static_cast<float>(base + (v[src] - vmin) * scale);
       }
@@ -352,7 +363,8 @@ struct Simulator::Impl {
 
   void render_zoom(FrameView<float> truth) const {
     for (int y = 0; y < p.height; ++y) {
-      const float* r0 = &scene[static_cast<std::size_t>(ziy[static_cast<std::size_t>(y)]) * sstride];
+      const float* r0 =
+          &scene[static_cast<std::size_t>(ziy[static_cast<std::size_t>(y)]) * sstride];
       const float* r1 = r0 + sstride;
       const double fy = zfy[static_cast<std::size_t>(y)];
       float* o = truth.row(y);
@@ -465,8 +477,8 @@ Simulator::Simulator(const SimulationParams& params, SceneSource source, ConstVi
       throw InvalidArgument("Simulator: the image (" + std::to_string(image.width) + "x" +
                             std::to_string(image.height) + ") must be at least the frame size (" +
                             std::to_string(w) + "x" + std::to_string(h) + ")" +
-                            (fixed_view ? std::string() :
-                                          std::string(" and larger in one dimension, to move "
+                            (fixed_view ? std::string()
+                                        : std::string(" and larger in one dimension, to move "
                                                       "over it (motion = ") +
                                               motion_name(p.motion) + ")"));
     std::vector<double> v(image.pixels());
@@ -566,8 +578,8 @@ Simulator::Simulator(const SimulationParams& params, SceneSource source, ConstVi
         }
       }
     m.has_ghost = true;
-    m.ghost = GhostInfo{p.ghost_stare_start, p.ghost_leave, p.ghost_resume, x0, y0,
-                        x1 - x0 + 1, y1 - y0 + 1, m.hi, m.mask.view()};
+    m.ghost = GhostInfo{p.ghost_stare_start, p.ghost_leave, p.ghost_resume, x0,           y0,
+                        x1 - x0 + 1,         y1 - y0 + 1,   m.hi,           m.mask.view()};
   }
   m.camera(0);
 }
@@ -588,9 +600,7 @@ ConstView<float> Simulator::bias() const noexcept { return impl_->bias.view(); }
 double Simulator::camera_x() const noexcept { return impl_->cam_x; }
 double Simulator::camera_y() const noexcept { return impl_->cam_y; }
 double Simulator::camera_scale() const noexcept { return impl_->zoom_scale; }
-ConstView<std::uint8_t> Simulator::object_mask() const noexcept {
-  return impl_->obj_mask.view();
-}
+ConstView<std::uint8_t> Simulator::object_mask() const noexcept { return impl_->obj_mask.view(); }
 const GhostInfo* Simulator::ghost() const noexcept {
   return impl_->has_ghost ? &impl_->ghost : nullptr;
 }

@@ -74,8 +74,10 @@ void ThreadPool::run_impl(int tasks, Fn fn, void* ctx) noexcept {
   for (int spin = 0;; ++spin) {
     const int d = done_.load(std::memory_order_acquire);
     if (d == tasks) break;
-    if (spin < kSpins) cpu_relax();
-    else done_.wait(d, std::memory_order_acquire);
+    if (spin < kSpins)
+      cpu_relax();
+    else
+      done_.wait(d, std::memory_order_acquire);
   }
 }
 

@@ -26,9 +26,11 @@ class ThreadPool {
   /// Calls f(task, participant) for every task in [0, tasks) and returns when all are done.
   /// participant is 0 for the caller and 1..size()−1 for the workers: an index for per-thread
   /// scratch. f must not throw. tasks < 65536. Not reentrant: one run() at a time.
-  template <class F> void run(int tasks, F& f) noexcept {
-    run_impl(tasks, [](void* ctx, int task, int who) noexcept { (*static_cast<F*>(ctx))(task, who); },
-             &f);
+  template <class F>
+  void run(int tasks, F& f) noexcept {
+    run_impl(
+        tasks, [](void* ctx, int task, int who) noexcept { (*static_cast<F*>(ctx))(task, who); },
+        &f);
   }
 
  private:
@@ -41,13 +43,13 @@ class ThreadPool {
   std::vector<std::thread> workers_;
   Fn fn_ = nullptr;
   void* ctx_ = nullptr;
-  std::uint32_t gen_ = 0;                 // job number, written by the caller only
+  std::uint32_t gen_ = 0;  // job number, written by the caller only
   // Job number (bits 32..63), task count (16..31) and next task (0..15) in one word: a worker
   // claims a task with a compare-exchange that also proves the job is still the current one,
   // so fn_/ctx_ stay valid until its task is counted in done_.
   std::atomic<std::uint64_t> claim_{0};
-  std::atomic<int> done_{0};               // tasks of the current job finished
-  std::atomic<std::uint32_t> wake_{0};     // bumped once per job; sleeping workers wait on it
+  std::atomic<int> done_{0};            // tasks of the current job finished
+  std::atomic<std::uint32_t> wake_{0};  // bumped once per job; sleeping workers wait on it
   std::atomic<bool> stop_{false};
 };
 

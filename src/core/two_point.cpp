@@ -10,8 +10,9 @@ namespace detail {
 MethodInfo two_point_method() {
   MethodInfo m;
   m.name = "two-point";
-  m.summary = "two-point blackbody calibration: per-pixel gain and offset from cold and hot "
-              "uniform sequences (needs a calibration file)";
+  m.summary =
+      "two-point blackbody calibration: per-pixel gain and offset from cold and hot "
+      "uniform sequences (needs a calibration file)";
   m.citation = "G. Holst, CCD Arrays, Cameras and Displays, SPIE Press 1996 (two-point correction)";
   m.needs_calibration = true;
   m.resolve = [](const ParamMap& given) { return resolve_params("two-point", {}, given); };
@@ -19,8 +20,9 @@ MethodInfo two_point_method() {
               const MethodContext& ctx) -> std::unique_ptr<Corrector> {
     resolve_params("two-point", {}, given);
     if (!ctx.calibration)
-      throw InvalidArgument("two-point: a calibration is required (irnuc calibrate, then "
-                            "--calibration FILE)");
+      throw InvalidArgument(
+          "two-point: a calibration is required (irnuc calibrate, then "
+          "--calibration FILE)");
     return std::make_unique<TwoPointCorrector>(w, h, *ctx.calibration);
   };
   return m;
@@ -72,7 +74,8 @@ Calibration two_point_calibration(const Frame<double>& cold, const Frame<double>
   if (!(H > C))
     throw InvalidArgument("two-point: the hot sequence (mean " + std::to_string(H) +
                           ") is not warmer than the cold one (mean " + std::to_string(C) + ")");
-  Calibration cal{Frame<float>(cold.width(), cold.height()), Frame<float>(cold.width(), cold.height())};
+  Calibration cal{Frame<float>(cold.width(), cold.height()),
+                  Frame<float>(cold.width(), cold.height())};
   const double min_step = 1e-6 * (H - C);
   for (std::size_t i = 0; i < n; ++i) {
     const double c = cold.data()[i], h = hot.data()[i];
@@ -103,8 +106,7 @@ static void apply(ConstView<In> in, FrameView<float> out, const float* g, const 
     const In* r = in.row(y);
     float* w = out.row(y);
     const std::size_t base = static_cast<std::size_t>(y) * in.width;
-    for (int x = 0; x < in.width; ++x)
-      w[x] = g[base + x] * static_cast<float>(r[x]) + o[base + x];
+    for (int x = 0; x < in.width; ++x) w[x] = g[base + x] * static_cast<float>(r[x]) + o[base + x];
   }
 }
 

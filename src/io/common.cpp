@@ -158,15 +158,9 @@ void convert_rows(const AnyConstView& in, D* out) {
 template <class D>
 void convert_to(const AnyConstView& in, D* out) {
   switch (in.type) {
-    case PixelType::u8:
-      convert_rows<std::uint8_t, D>(in, out);
-      break;
-    case PixelType::u16:
-      convert_rows<std::uint16_t, D>(in, out);
-      break;
-    case PixelType::f32:
-      convert_rows<float, D>(in, out);
-      break;
+    case PixelType::u8: convert_rows<std::uint8_t, D>(in, out); break;
+    case PixelType::u16: convert_rows<std::uint16_t, D>(in, out); break;
+    case PixelType::f32: convert_rows<float, D>(in, out); break;
   }
 }
 
@@ -174,15 +168,9 @@ void convert_to(const AnyConstView& in, D* out) {
 
 void convert_frame(AnyConstView in, PixelType out_type, bool big_endian, void* dst) {
   switch (out_type) {
-    case PixelType::u8:
-      convert_to(in, static_cast<std::uint8_t*>(dst));
-      break;
-    case PixelType::u16:
-      convert_to(in, static_cast<std::uint16_t*>(dst));
-      break;
-    case PixelType::f32:
-      convert_to(in, static_cast<float*>(dst));
-      break;
+    case PixelType::u8: convert_to(in, static_cast<std::uint8_t*>(dst)); break;
+    case PixelType::u16: convert_to(in, static_cast<std::uint16_t*>(dst)); break;
+    case PixelType::f32: convert_to(in, static_cast<float*>(dst)); break;
   }
   const std::size_t size = pixel_size(out_type);
   if (size > 1 && big_endian == kLittleHost)
@@ -304,7 +292,10 @@ TempPath TempPath::directory(const std::string& dest_in) {
 }
 
 TempPath::TempPath(TempPath&& o) noexcept
-    : dest_(std::move(o.dest_)), tmp_(std::move(o.tmp_)), dir_(o.dir_), direct_(o.direct_),
+    : dest_(std::move(o.dest_)),
+      tmp_(std::move(o.tmp_)),
+      dir_(o.dir_),
+      direct_(o.direct_),
       live_(o.live_) {
   o.live_ = false;
 }
@@ -422,9 +413,10 @@ void WriterBase::set_display(const DisplayStretch& s) {
     return;
   }
   if (type_ == PixelType::f32)
-    throw InvalidArgument("a display stretch needs 8 or 16-bit output, not float32 (give "
-                          "--out-dtype u8 or u16, or --display none)",
-                          {path_});
+    throw InvalidArgument(
+        "a display stretch needs 8 or 16-bit output, not float32 (give "
+        "--out-dtype u8 or u16, or --display none)",
+        {path_});
   display_ = std::make_unique<DisplayMapper>(s, type_ == PixelType::u8 ? 255.0 : 65535.0);
 }
 

@@ -33,9 +33,9 @@ DisplayStretch parse_display(const std::string& text) {
 }
 
 const std::vector<std::string>& video_read_extensions() {
-  static const std::vector<std::string> e = {".avi", ".mp4", ".mkv", ".mov", ".webm", ".mpg",
-                                             ".mpeg", ".m4v", ".ts", ".m2ts", ".wmv", ".flv",
-                                             ".ogv", ".3gp", ".mxf", ".nut", ".y4m"};
+  static const std::vector<std::string> e = {".avi",  ".mp4", ".mkv", ".mov",  ".webm", ".mpg",
+                                             ".mpeg", ".m4v", ".ts",  ".m2ts", ".wmv",  ".flv",
+                                             ".ogv",  ".3gp", ".mxf", ".nut",  ".y4m"};
   return e;
 }
 
@@ -74,8 +74,7 @@ const VideoBackend* video_backend() { return g_video.load(); }
 #endif
 }
 
-DisplayMapper::DisplayMapper(const DisplayStretch& s, double out_max)
-    : s_(s), out_max_(out_max) {}
+DisplayMapper::DisplayMapper(const DisplayStretch& s, double out_max) : s_(s), out_max_(out_max) {}
 
 void DisplayMapper::percentiles(const AnyConstView& in, double& lo, double& hi) {
   // A spread-out subsample of at most ~65536 pixels: the 0.5 % tails hold ~330 of them.
@@ -101,9 +100,11 @@ void DisplayMapper::percentiles(const AnyConstView& in, double& lo, double& hi) 
   const std::size_t m = sample_.size();
   const std::size_t ilo = static_cast<std::size_t>(0.005 * static_cast<double>(m - 1));
   const std::size_t ihi = static_cast<std::size_t>(0.995 * static_cast<double>(m - 1));
-  std::nth_element(sample_.begin(), sample_.begin() + static_cast<std::ptrdiff_t>(ilo), sample_.end());
+  std::nth_element(sample_.begin(), sample_.begin() + static_cast<std::ptrdiff_t>(ilo),
+                   sample_.end());
   lo = sample_[ilo];
-  std::nth_element(sample_.begin(), sample_.begin() + static_cast<std::ptrdiff_t>(ihi), sample_.end());
+  std::nth_element(sample_.begin(), sample_.begin() + static_cast<std::ptrdiff_t>(ihi),
+                   sample_.end());
   hi = sample_[ihi];
 }
 

@@ -71,8 +71,7 @@ std::unique_ptr<SequenceWriter> create_sequence(const std::string& path, int wid
   if (path.back() == '/' || is_directory(path)) {
     std::string name = path;
     while (name.size() > 1 && name.back() == '/') name.pop_back();
-    return create_image_folder(path, width, height, type, lower_ext(name) == ".pgm",
-                               hints.display);
+    return create_image_folder(path, width, height, type, lower_ext(name) == ".pgm", hints.display);
   }
   if (ext == ".npy") {
     check_no_display(hints, path, "npy");

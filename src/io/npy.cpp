@@ -147,12 +147,9 @@ class DictParser {
 
 std::string dtype_str(PixelType t, bool big_endian) {
   switch (t) {
-    case PixelType::u8:
-      return "|u1";
-    case PixelType::u16:
-      return big_endian ? ">u2" : "<u2";
-    case PixelType::f32:
-      return big_endian ? ">f4" : "<f4";
+    case PixelType::u8: return "|u1";
+    case PixelType::u16: return big_endian ? ">u2" : "<u2";
+    case PixelType::f32: return big_endian ? ">f4" : "<f4";
   }
   return "?";
 }

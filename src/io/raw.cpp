@@ -179,9 +179,7 @@ class RawFileWriter final : public WriterBase {
     write_all(f_, bytes, static_cast<std::size_t>(width_) * height_ * pixel_size(type_), path_,
               index);
   }
-  void finish(std::int64_t) override {
-    close_and_commit(f_, tmp_, path_);
-  }
+  void finish(std::int64_t) override { close_and_commit(f_, tmp_, path_); }
   void abandon() noexcept override { close_and_discard(f_, tmp_); }
 
  private:

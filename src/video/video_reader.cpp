@@ -156,7 +156,8 @@ class VideoReader final : public SequenceReader {
       if (r == AVERROR_EOF) {
         flushed_ = true;
         r = avcodec_send_packet(dec_, nullptr);
-        if (r < 0 && r != AVERROR_EOF) throw DataError(av_message("cannot flush", r), {path_, index_});
+        if (r < 0 && r != AVERROR_EOF)
+          throw DataError(av_message("cannot flush", r), {path_, index_});
         return;
       }
       if (r < 0) throw DataError(av_message("cannot read the video", r), {path_, index_});
@@ -193,9 +194,9 @@ class VideoReader final : public SequenceReader {
       return;
     }
     sws_ = sws_getCachedContext(sws_, frm_->width, frm_->height,
-                                static_cast<AVPixelFormat>(frm_->format), info_.width,
-                                info_.height, gray_, SWS_POINT | SWS_ACCURATE_RND | SWS_BITEXACT,
-                                nullptr, nullptr, nullptr);
+                                static_cast<AVPixelFormat>(frm_->format), info_.width, info_.height,
+                                gray_, SWS_POINT | SWS_ACCURATE_RND | SWS_BITEXACT, nullptr,
+                                nullptr, nullptr);
     if (!sws_)
       throw DataError(std::string("cannot convert pixel format '") +
                           av_get_pix_fmt_name(static_cast<AVPixelFormat>(frm_->format)) +

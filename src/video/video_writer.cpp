@@ -63,12 +63,13 @@ Choice choose(const std::string& path, const std::string& ext, const std::string
 class VideoWriter final : public WriterBase {
  public:
   VideoWriter(const std::string& path, int w, int h, const Choice& c, const DisplayStretch& display)
-      : WriterBase(path, w, h, c.eight_bit ? PixelType::u8 : PixelType::u16, !io_detail::kLittleHost),
+      : WriterBase(path, w, h, c.eight_bit ? PixelType::u8 : PixelType::u16,
+                   !io_detail::kLittleHost),
         choice_(c) {
     DisplayStretch d = display;
     if (d.mode == DisplayStretch::Mode::preset)
-      d.mode = c.codec->id == AV_CODEC_ID_FFV1 ? DisplayStretch::Mode::none
-                                               : DisplayStretch::Mode::agc;
+      d.mode =
+          c.codec->id == AV_CODEC_ID_FFV1 ? DisplayStretch::Mode::none : DisplayStretch::Mode::agc;
     set_display(d);
     int fd = -1;
     tmp_.emplace(TempPath::file(path, fd));

@@ -43,7 +43,8 @@ class CliFixture : public ::testing::Test {
                             (stdin_file.empty() ? " </dev/null" : " <'" + stdin_file + "'") +
                             " >stdout.txt 2>stderr.txt";
     const int rc = std::system(cmd.c_str());
-    return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, slurp(dir / "stdout.txt"), slurp(dir / "stderr.txt")};
+    return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, slurp(dir / "stdout.txt"),
+            slurp(dir / "stderr.txt")};
   }
   std::size_t lines(const fs::path& p) {
     std::ifstream in(p);

@@ -24,7 +24,7 @@ class Cli : public irnuc::test::CliFixture {
   Cli() : CliFixture("cli") {}
   void simulate(int frames = 60) {
     CliRun r = run("simulate --size 32x24 --frames " + std::to_string(frames) +
-                " --seed 3 -o raw.npy --truth truth.npy");
+                   " --seed 3 -o raw.npy --truth truth.npy");
     ASSERT_EQ(r.status, 0) << r.err;
   }
   std::vector<std::string> leftovers() {
@@ -56,7 +56,8 @@ TEST_F(Cli, SimulateInfoCorrectEvaluate) {
   EXPECT_NE(info.out.find("32 x 24"), std::string::npos) << info.out;
   EXPECT_NE(info.out.find("frames:  60"), std::string::npos) << info.out;
   EXPECT_NE(info.out.find("u16"), std::string::npos);
-  CliRun c = run("correct raw.npy -o corrected.npy --mask 7 --stats stats.csv --probe 5,6 --meta m.json");
+  CliRun c =
+      run("correct raw.npy -o corrected.npy --mask 7 --stats stats.csv --probe 5,6 --meta m.json");
   ASSERT_EQ(c.status, 0) << c.err;
   EXPECT_EQ(lines(dir / "stats.csv"), 61u);
   EXPECT_NE(slurp(dir / "stats.csv").find("probe_k_bias"), std::string::npos);
@@ -68,7 +69,8 @@ TEST_F(Cli, SimulateInfoCorrectEvaluate) {
   ASSERT_EQ(e.status, 0) << e.err;
   EXPECT_EQ(lines(dir / "eval.csv"), 61u);
   const std::string csv = slurp(dir / "eval.csv");
-  EXPECT_EQ(csv.substr(0, csv.find('\n')), "frame,rmse,rmse_paper,q,uqi,psnr,roughness,colnoise,rownoise");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')),
+            "frame,rmse,rmse_paper,q,uqi,psnr,roughness,colnoise,rownoise");
   CliRun nr = run("evaluate --test corrected.npy");
   ASSERT_EQ(nr.status, 0) << nr.err;
   EXPECT_NE(nr.out.find("roughness"), std::string::npos);
@@ -152,7 +154,8 @@ TEST_F(Cli, StdinToStdoutStream) {
   CliRun r = run("correct - --width 32 --height 24 --dtype u16 --mask 5 -o piped.npy", in);
   ASSERT_EQ(r.status, 0) << r.err;
   ASSERT_EQ(run("correct raw.npy --mask 5 -o direct.npy").status, 0);
-  auto a = open_sequence((dir / "piped.npy").string()), b = open_sequence((dir / "direct.npy").string());
+  auto a = open_sequence((dir / "piped.npy").string()),
+       b = open_sequence((dir / "direct.npy").string());
   AnyConstView va, vb;
   int n = 0;
   while (a->next(va)) {
@@ -175,7 +178,8 @@ TEST_F(Cli, CalibrateAndTwoPoint) {
     for (int k = 0; k < 4; ++k) {
       for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x)
-          f(x, y) = static_cast<std::uint16_t>(std::lround((1.0 + 0.01 * (x - y)) * level + 7 * x + k % 2));
+          f(x, y) = static_cast<std::uint16_t>(
+              std::lround((1.0 + 0.01 * (x - y)) * level + 7 * x + k % 2));
       wr->write(ConstView<std::uint16_t>(f.view()));
     }
     wr->commit();
@@ -231,7 +235,8 @@ TEST_F(Cli, ConvertRangeAndType) {
   for (int i = 0; i <= 10; ++i) ASSERT_TRUE(full->next(vf));
   ASSERT_TRUE(a->next(va));
   for (int i = 0; i < 32 * 24; ++i)
-    ASSERT_EQ(static_cast<const std::uint16_t*>(va.data)[i], static_cast<const std::uint16_t*>(vf.data)[i]);
+    ASSERT_EQ(static_cast<const std::uint16_t*>(va.data)[i],
+              static_cast<const std::uint16_t*>(vf.data)[i]);
   EXPECT_EQ(run("convert raw.npy --frames 50:60 -o none.npy").status, 2);
   EXPECT_FALSE(fs::exists(dir / "none.npy"));
   EXPECT_EQ(run("convert raw.npy --frames 9 -o bad.npy").status, 1);
@@ -242,17 +247,20 @@ TEST_F(Cli, ConvertRangeAndType) {
 TEST_F(Cli, LynredVideoThroughFfmpegPipe) {
   const fs::path avi = fs::path(IRNUC_SHARED_DATA) / "lynred" / "car_origin_1.avi";
   if (!fs::exists(avi)) GTEST_SKIP() << "no real data at " << avi << " (../shared/data absent)";
-  if (std::system("command -v ffmpeg >/dev/null 2>&1") != 0) GTEST_SKIP() << "ffmpeg is not installed";
+  if (std::system("command -v ffmpeg >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "ffmpeg is not installed";
   // The README's worked example: decode, stream through stdin, correct with the defaults.
-  const std::string pipe = "cd '" + dir.string() + "' && ffmpeg -v error -i '" + avi.string() +
-                           "' -f rawvideo -pix_fmt gray16le - | '" IRNUC_CLI
-                           "' correct - --width 640 --height 480 --dtype u16 -o car.npy --stats car.csv";
+  const std::string pipe =
+      "cd '" + dir.string() + "' && ffmpeg -v error -i '" + avi.string() +
+      "' -f rawvideo -pix_fmt gray16le - | '" IRNUC_CLI
+      "' correct - --width 640 --height 480 --dtype u16 -o car.npy --stats car.csv";
   ASSERT_EQ(std::system(pipe.c_str()), 0);
   EXPECT_EQ(lines(dir / "car.csv"), 601u);
   const std::string dec = "cd '" + dir.string() + "' && ffmpeg -v error -i '" + avi.string() +
                           "' -f rawvideo -pix_fmt gray16le car.u16";
   ASSERT_EQ(std::system(dec.c_str()), 0);
-  ASSERT_EQ(run("convert car.u16 --width 640 --height 480 --frames 500:600 -o raw_500.npy").status, 0);
+  ASSERT_EQ(run("convert car.u16 --width 640 --height 480 --frames 500:600 -o raw_500.npy").status,
+            0);
   ASSERT_EQ(run("convert car.npy --frames 500:600 -o cor_500.npy").status, 0);
   ASSERT_EQ(run("evaluate --test raw_500.npy --csv raw.csv").status, 0);
   ASSERT_EQ(run("evaluate --test cor_500.npy --csv cor.csv").status, 0);
@@ -282,8 +290,9 @@ TEST_F(Cli, LynredVideoThroughFfmpegPipe) {
 // --motion: stopgo really stops (bit-identical truth frames), the sidecar records the motion,
 // still + --objects runs, and nonsensical combinations are refused naming the parameter.
 TEST_F(Cli, SimulateMotionProfiles) {
-  CliRun r = run("simulate --size 32x24 --frames 12 --motion stopgo --stop-frames 5 "
-                 "--go-frames 4 -o raw.npy --truth truth.npy");
+  CliRun r =
+      run("simulate --size 32x24 --frames 12 --motion stopgo --stop-frames 5 "
+          "--go-frames 4 -o raw.npy --truth truth.npy");
   ASSERT_EQ(r.status, 0) << r.err;
   auto seq = open_sequence((dir / "truth.npy").string());
   std::vector<std::vector<float>> frames;
@@ -311,7 +320,8 @@ TEST_F(Cli, SimulateMotionProfiles) {
   EXPECT_FALSE(fs::exists(dir / "r3.npy"));
   r = run("simulate --size 32x24 --frames 6 --motion orbit -o r4.npy --truth t4.npy");
   EXPECT_NE(r.status, 0);
-  r = run("simulate --size 32x24 --frames 900 --scenario ghost --motion zoom -o r5.npy "
+  r =
+      run("simulate --size 32x24 --frames 900 --scenario ghost --motion zoom -o r5.npy "
           "--truth t5.npy");
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.err.find("ghost"), std::string::npos) << r.err;

@@ -4,7 +4,6 @@
 #include <string>
 #include <vector>
 
-
 #include "cli_fixture.hpp"
 #include "irnuc/corrector.hpp"
 
@@ -35,12 +34,14 @@ class Compare : public irnuc::test::CliFixture {
 }  // namespace
 
 TEST_F(Compare, GhostSequenceTableCsvAndReport) {
-  CliRun s = run("simulate --scenario ghost --size 48x48 --frames 400 --ghost-stare-start 100 "
-              "--ghost-leave 250 --ghost-resume 300 -o raw.npy --truth truth.npy");
+  CliRun s =
+      run("simulate --scenario ghost --size 48x48 --frames 400 --ghost-stare-start 100 "
+          "--ghost-leave 250 --ghost-resume 300 -o raw.npy --truth truth.npy");
   ASSERT_EQ(s.status, 0) << s.err;
   ASSERT_TRUE(fs::exists(dir / "truth.npy.ghost.npy"));
-  CliRun c = run("compare raw.npy --truth truth.npy --methods kalman:mask=15,kalman-dg:mask=15,cs "
-              "--threads 1 --csv all.csv --report rep");
+  CliRun c =
+      run("compare raw.npy --truth truth.npy --methods kalman:mask=15,kalman-dg:mask=15,cs "
+          "--threads 1 --csv all.csv --report rep");
   ASSERT_EQ(c.status, 0) << c.err;
   for (const char* m : {"raw", "kalman", "kalman-dg", "cs"}) {
     const auto cells = row(c.out, m);
@@ -96,8 +97,9 @@ TEST_F(Compare, MethodParametersAreScopedPerMethod) {
   EXPECT_EQ(run("compare raw.npy --methods kalman:mask").status, 1);           // no value
   EXPECT_EQ(run("compare raw.npy --methods lms:mask=9").status, 1);            // ignored by mode
   EXPECT_EQ(run("compare raw.npy --methods kalman,kalman").status, 1);
-  CliRun ok = run("compare raw.npy --methods kalman:mask=7:alpha=0.999,lms:rate=0.05 --threads 1 "
-                  "--report rep");
+  CliRun ok =
+      run("compare raw.npy --methods kalman:mask=7:alpha=0.999,lms:rate=0.05 --threads 1 "
+          "--report rep");
   ASSERT_EQ(ok.status, 0) << ok.err;
   const std::string js = slurp(dir / "rep" / "summary.json");
   EXPECT_NE(js.find("\"mask\": 7.0"), std::string::npos) << js;

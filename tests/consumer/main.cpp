@@ -17,7 +17,8 @@ int main() {
   auto c = irnuc::make_corrector("kalman", 8, 4, {{"mask", 3}});
   std::vector<std::uint16_t> in(32, 1000);
   std::vector<float> out(32);
-  c->process(irnuc::ConstView<std::uint16_t>(in.data(), 8, 4), irnuc::FrameView<float>(out.data(), 8, 4));
+  c->process(irnuc::ConstView<std::uint16_t>(in.data(), 8, 4),
+             irnuc::FrameView<float>(out.data(), 8, 4));
   std::printf("%zu methods, out[0] = %g\n", irnuc::methods().size(), out[0]);
   return out[0] > 999.0f && out[0] < 1001.0f ? 0 : 1;
 }

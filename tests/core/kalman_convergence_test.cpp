@@ -55,7 +55,9 @@ TEST(KalmanConvergence, BuiltInSceneWithin1000Frames) {
   SimulationParams sp;
   sp.frames = 1000;
   Simulator sim(sp);
-  KalmanParams kp0; kp0.threads = 1; KalmanCorrector k(sim.width(), sim.height(), kp0);
+  KalmanParams kp0;
+  kp0.threads = 1;
+  KalmanCorrector k(sim.width(), sim.height(), kp0);
   Frame<float> truth(128, 128), out(128, 128);
   Frame<std::uint16_t> raw(128, 128);
   double q_end = 0, rough_raw = 0, rough_cor = 0, q_first = 0;
@@ -76,7 +78,8 @@ TEST(KalmanConvergence, BuiltInSceneWithin1000Frames) {
   RecordProperty("roughness_ratio", std::to_string(rough_raw / rough_cor));
   EXPECT_GT(q_end, 0.95);
   EXPECT_GT(q_end, q_first);
-  EXPECT_GE(rough_raw / rough_cor, 10.0) << "raw " << rough_raw / n << " corrected " << rough_cor / n;
+  EXPECT_GE(rough_raw / rough_cor, 10.0)
+      << "raw " << rough_raw / n << " corrected " << rough_cor / n;
 }
 
 TEST(KalmanConvergence, TracksGainAndBiasDrift) {
@@ -86,7 +89,8 @@ TEST(KalmanConvergence, TracksGainAndBiasDrift) {
   sp.scenario = Scenario::drift;
   Simulator sim(sp);
   KalmanParams kp;
-  kp.alpha = kp.beta = 0.999; kp.threads = 1;
+  kp.alpha = kp.beta = 0.999;
+  kp.threads = 1;
   KalmanCorrector k(sim.width(), sim.height(), kp);
   Frame<float> truth(128, 128), out(128, 128);
   Frame<std::uint16_t> raw(128, 128);
@@ -147,7 +151,8 @@ TEST(KalmanConvergence, DeadAndSaturatedPixelsStayFiniteAndLocal) {
   sp.height = 48;
   Simulator sim(sp);
   KalmanParams kp;
-  kp.mask = 7; kp.threads = 1;
+  kp.mask = 7;
+  kp.threads = 1;
   // Explicit parameters: the derived ones would see the broken pixels in the first frame.
   kp.gain_sigma = 0.08;
   kp.bias_sigma = 1000;
@@ -164,7 +169,8 @@ TEST(KalmanConvergence, DeadAndSaturatedPixelsStayFiniteAndLocal) {
     bad(0, 0) = 0;  // a dead corner pixel too
     clean.process(ConstView<std::uint16_t>(raw.view()), out_c.view());
     broken.process(ConstView<std::uint16_t>(bad.view()), out_b.view());
-    for (std::size_t i = 0; i < out_b.pixels(); ++i) ASSERT_TRUE(std::isfinite(out_b.data()[i])) << f;
+    for (std::size_t i = 0; i < out_b.pixels(); ++i)
+      ASSERT_TRUE(std::isfinite(out_b.data()[i])) << f;
     if (f >= 500) {
       // A neighbour inside the dead pixel's window: its error grows only a little.
       near_err_c += std::fabs(out_c(dead_x + 2, dead_y + 1) - truth(dead_x + 2, dead_y + 1));
@@ -173,7 +179,8 @@ TEST(KalmanConvergence, DeadAndSaturatedPixelsStayFiniteAndLocal) {
     }
   }
   EXPECT_EQ(far_diff, 0.0) << "pixels outside the broken pixels' windows are unaffected";
-  EXPECT_LT(near_err_b, 1.5 * near_err_c + 100 * 100) << "clean " << near_err_c << " broken " << near_err_b;
+  EXPECT_LT(near_err_b, 1.5 * near_err_c + 100 * 100)
+      << "clean " << near_err_c << " broken " << near_err_b;
   const auto st = broken.state();
   EXPECT_TRUE(std::isfinite(st.gain(dead_x, dead_y)));
   EXPECT_TRUE(std::isfinite(st.p_gain(sat_x, sat_y)));

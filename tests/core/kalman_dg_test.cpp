@@ -18,8 +18,8 @@ namespace {
 
 // The settings under which kalman-dg is the paper's filter: no gate, gain reverting to 0, no
 // edge term, the clipped window everywhere.
-const ParamMap kPlain = {{"gate", 0},          {"mean-revert", 0}, {"edge-weight", 0},
-                         {"border-radius", 63}, {"destripe", 0}};
+const ParamMap kPlain = {
+    {"gate", 0}, {"mean-revert", 0}, {"edge-weight", 0}, {"border-radius", 63}, {"destripe", 0}};
 
 SimulationParams small_sim(Scenario s, long long frames) {
   SimulationParams p;
@@ -62,7 +62,9 @@ TEST(KalmanDg, StillSceneStopsLearning) {
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
       base[static_cast<std::size_t>(y) * w + x] =
-          20000.f + 3000.f * std::sin(0.3f * static_cast<float>(x)) * std::cos(0.2f * static_cast<float>(y)) + fpn(rng);
+          20000.f +
+          3000.f * std::sin(0.3f * static_cast<float>(x)) * std::cos(0.2f * static_cast<float>(y)) +
+          fpn(rng);
   auto dg = make_corrector("kalman-dg", w, h);
   auto plain = make_corrector("kalman-dg", w, h, kPlain);
   Frame<std::uint16_t> f(w, h);
@@ -85,7 +87,7 @@ TEST(KalmanDg, StillSceneStopsLearning) {
       b2_plain.assign(t.data, t.data + t.pixels());
     }
   }
-  EXPECT_LT(max_frac, 0.05);          // noise alone opens a 4-sigma gate on ~0.5% of pixels
+  EXPECT_LT(max_frac, 0.05);  // noise alone opens a 4-sigma gate on ~0.5% of pixels
   EXPECT_LT(sum_frac / 198.0, 0.02);
   double moved_dg = 0, moved_plain = 0;
   for (std::size_t i = 0; i < b2_dg.size(); ++i) {
@@ -143,8 +145,8 @@ double col_noise(const std::vector<double>& img, int w, int h) {
 // The filter itself held still (B cannot move), so only the destriping stage acts (rows too,
 // when it is on: destripe-rows is refused without a stage to configure).
 ParamMap stage_only(double rate) {
-  ParamMap m = {{"gain-sigma", 1e-6}, {"bias-sigma", 1e-3}, {"q-gain", 0}, {"q-bias", 0},
-                {"destripe", rate}};
+  ParamMap m = {
+      {"gain-sigma", 1e-6}, {"bias-sigma", 1e-3}, {"q-gain", 0}, {"q-bias", 0}, {"destripe", rate}};
   if (rate > 0) m["destripe-rows"] = 1;
   return m;
 }
@@ -209,8 +211,8 @@ TEST(KalmanDg, DestripeLeavesAStillSceneAlone) {
   for (int k = 0; k < 300; ++k) {
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x)
-        f(x, y) = static_cast<std::uint16_t>(std::lround(
-            20000 + 3000 * ((x / 3) % 2) + 500 * std::sin(0.2 * y) + noise(rng)));
+        f(x, y) = static_cast<std::uint16_t>(
+            std::lround(20000 + 3000 * ((x / 3) % 2) + 500 * std::sin(0.2 * y) + noise(rng)));
     on->process(f.view(), oa.view());
     off->process(f.view(), ob.view());
     for (std::size_t i = 0; i < f.pixels(); ++i)
@@ -231,8 +233,8 @@ TEST(KalmanDg, DeadSaturatedAndNonFinitePixelsStayFinite) {
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x)
         f(x, y) = static_cast<std::uint16_t>(30000 + 2000 * std::sin(0.4 * (x + 0.5 * k)) + n(rng));
-    f(3, 4) = 0;        // dead
-    f(10, 10) = 65535;  // saturated
+    f(3, 4) = 0;                  // dead
+    f(10, 10) = 65535;            // saturated
     f(0, 0) = k % 2 ? 0 : 65535;  // flickering, on the corner
     for (std::size_t i = 0; i < f.pixels(); ++i) ff.data()[i] = f.data()[i];
     ff(5, 5) = std::numeric_limits<float>::quiet_NaN();
@@ -285,7 +287,7 @@ TEST(KalmanDg, DiagnosticsAndProbe) {
   EXPECT_GT(d.mean_p_gain, 0);
   EXPECT_GT(d.mean_k_bias, 0);
   EXPECT_EQ(d.probe_p_bias, c.state().p_bias(3, 4));
-  EXPECT_DOUBLE_EQ(c.updated_fraction(), 1.0);  // frame 0 always updates
+  EXPECT_DOUBLE_EQ(c.updated_fraction(), 1.0);        // frame 0 always updates
   EXPECT_EQ(c.effective_params().count("gate"), 0u);  // derived from frame 1
   c.process(f.view(), out.view());
   EXPECT_GT(c.effective_params().at("gate"), 0);

@@ -30,7 +30,8 @@ std::atomic<long> g_allocs{0};
 }  // namespace
 
 void* operator new(std::size_t n) {
-  if (g_count_allocs.load(std::memory_order_relaxed)) g_allocs.fetch_add(1, std::memory_order_relaxed);
+  if (g_count_allocs.load(std::memory_order_relaxed))
+    g_allocs.fetch_add(1, std::memory_order_relaxed);
   if (void* p = std::malloc(n ? n : 1)) return p;
   throw std::bad_alloc();
 }
@@ -47,13 +48,19 @@ namespace {
 
 // A moving smooth scene with per-pixel gain and bias, rendered in any pixel type; frames differ
 // so the filter state keeps changing.
-template <class T> struct Scene {
+template <class T>
+struct Scene {
   int w, h;
   double lo, hi;  // clamp range of the samples
   std::vector<double> gain, bias;
   std::mt19937 rng;
   Scene(int w_, int h_, double lo_, double hi_, unsigned seed)
-      : w(w_), h(h_), lo(lo_), hi(hi_), gain(static_cast<std::size_t>(w_) * h_), bias(gain.size()),
+      : w(w_),
+        h(h_),
+        lo(lo_),
+        hi(hi_),
+        gain(static_cast<std::size_t>(w_) * h_),
+        bias(gain.size()),
         rng(seed) {
     std::normal_distribution<double> g(1.0, 0.08), b(0.0, 0.03 * (hi - lo));
     for (auto& v : gain) v = g(rng);
@@ -83,10 +90,14 @@ struct FilterSetup {
   double qb() const { return (1 - beta * beta) * sb * sb; }
 };
 
-template <class T> FilterSetup setup_for() {
-  if constexpr (std::is_same_v<T, std::uint8_t>) return {0.05, 8.0, 4.0};
-  else if constexpr (std::is_same_v<T, std::uint16_t>) return {0.05, 900.0, 100.0};
-  else return {0.05, 30.0, 2.0};
+template <class T>
+FilterSetup setup_for() {
+  if constexpr (std::is_same_v<T, std::uint8_t>)
+    return {0.05, 8.0, 4.0};
+  else if constexpr (std::is_same_v<T, std::uint16_t>)
+    return {0.05, 900.0, 100.0};
+  else
+    return {0.05, 30.0, 2.0};
 }
 
 // The scalar reference kernel driving its own state, initialised as KalmanCorrector does.
@@ -97,13 +108,20 @@ struct ScalarRef {
   std::vector<detail::KalmanRowSums> rows;
   detail::KalmanConsts c;
   ScalarRef(int w_, int h_, int mask, const FilterSetup& s)
-      : w(w_), h(h_), a(w_, h_), b(w_, h_), paa(w_, h_), pab(w_, h_), pbb(w_, h_), ws(w_, mask / 2),
+      : w(w_),
+        h(h_),
+        a(w_, h_),
+        b(w_, h_),
+        paa(w_, h_),
+        pab(w_, h_),
+        pbb(w_, h_),
+        ws(w_, mask / 2),
         rows(static_cast<std::size_t>(h_)) {
     std::fill(a.data(), a.data() + a.pixels(), 1.0f);
     std::fill(paa.data(), paa.data() + a.pixels(), static_cast<float>(s.sa * s.sa));
     std::fill(pbb.data(), pbb.data() + a.pixels(), static_cast<float>(s.sb * s.sb));
     c = {static_cast<float>(s.alpha), static_cast<float>(s.beta), static_cast<float>(s.r),
-         static_cast<float>(s.qa()), static_cast<float>(s.qb()), mask / 2};
+         static_cast<float>(s.qa()),  static_cast<float>(s.qb()), mask / 2};
   }
   double abs_k_a = 0, abs_k_b = 0;  // mean |K| of the last step: the scale of its sums' rounding
   void step(AnyConstView in, FrameView<float> out) {
@@ -142,11 +160,13 @@ KalmanParams params_for(int mask, int threads, const FilterSetup& s) {
 
 // Tolerances: integer input must match bit for bit; f32 input may differ by the rounding order
 // of the window sums (ulps of T), far below the 0.5 DN requirement.
-template <class T> constexpr bool kExact = !std::is_same_v<T, float>;
+template <class T>
+constexpr bool kExact = !std::is_same_v<T, float>;
 
 // The scalar reference's outputs, diagnostics and final state for one sequence: computed once,
 // then compared against every target and thread count.
-template <class T> struct RefRun {
+template <class T>
+struct RefRun {
   int w, h, mask;
   FilterSetup s;
   std::vector<std::vector<T>> frames;
@@ -155,7 +175,9 @@ template <class T> struct RefRun {
   std::unique_ptr<ScalarRef> ref;
 
   RefRun(int w_, int h_, int mask_, int nframes) : w(w_), h(h_), mask(mask_), s(setup_for<T>()) {
-    const double hi = std::is_same_v<T, std::uint8_t> ? 255 : std::is_same_v<T, std::uint16_t> ? 65535 : 4000;
+    const double hi = std::is_same_v<T, std::uint8_t>    ? 255
+                      : std::is_same_v<T, std::uint16_t> ? 65535
+                                                         : 4000;
     const double lo = std::is_same_v<T, float> ? -1000 : 0;
     Scene<T> scene(w, h, lo, hi, static_cast<unsigned>(w * 131 + h * 7 + mask));
     ref = std::make_unique<ScalarRef>(w, h, mask, s);
@@ -163,8 +185,10 @@ template <class T> struct RefRun {
       frames.push_back(scene.frame(f));
       outs.emplace_back(w, h);
       ref->step(ConstView<T>(frames.back().data(), w, h), outs.back().view());
-      const double pa = ref->mean(&detail::KalmanRowSums::p_a), pb = ref->mean(&detail::KalmanRowSums::p_b);
-      diag.push_back({pa, pb, ref->mean(&detail::KalmanRowSums::k_a), ref->mean(&detail::KalmanRowSums::k_b)});
+      const double pa = ref->mean(&detail::KalmanRowSums::p_a),
+                   pb = ref->mean(&detail::KalmanRowSums::p_b);
+      diag.push_back(
+          {pa, pb, ref->mean(&detail::KalmanRowSums::k_a), ref->mean(&detail::KalmanRowSums::k_b)});
       diag_scale.push_back({pa, pb, ref->abs_k_a, ref->abs_k_b});
     }
   }
@@ -200,13 +224,16 @@ template <class T> struct RefRun {
         }
     }
     const CorrectorState st = k.state();
-    const std::pair<ConstView<float>, const Frame<float>*> planes[] = {
-        {st.gain, &ref->a}, {st.bias, &ref->b}, {st.p_gain, &ref->paa}, {st.p_cross, &ref->pab},
-        {st.p_bias, &ref->pbb}};
+    const std::pair<ConstView<float>, const Frame<float>*> planes[] = {{st.gain, &ref->a},
+                                                                       {st.bias, &ref->b},
+                                                                       {st.p_gain, &ref->paa},
+                                                                       {st.p_cross, &ref->pab},
+                                                                       {st.p_bias, &ref->pbb}};
     for (const auto& [mine, theirs] : planes)
       for (std::size_t i = 0; i < theirs->pixels(); ++i) {
         const float m = mine.data[i], t = theirs->data()[i];
-        const double d = std::fabs(static_cast<double>(m) - t) / std::max(1.0, std::fabs(static_cast<double>(t)));
+        const double d = std::fabs(static_cast<double>(m) - t) /
+                         std::max(1.0, std::fabs(static_cast<double>(t)));
         if (kExact<T> ? m != t : !(d < 1e-4)) {
           ADD_FAILURE() << what << ": state differs at " << i << ": " << m << " vs " << t;
           return worst;
@@ -216,11 +243,13 @@ template <class T> struct RefRun {
   }
 };
 
-const std::pair<int, int> kShapes[] = {{1, 1}, {3, 1}, {1, 5}, {7, 3}, {33, 17}, {67, 45}, {129, 3}};
+const std::pair<int, int> kShapes[] = {{1, 1},   {3, 1},   {1, 5},  {7, 3},
+                                       {33, 17}, {67, 45}, {129, 3}};
 
 // Every shape × every mask 1..31 × every SIMD target this CPU supports × threads 1, 2, 3, over
 // 50 frames, against the scalar reference.
-template <class T> void all_cases(const char* type) {
+template <class T>
+void all_cases(const char* type) {
   const auto targets = detail::kalman_simd_targets();
   std::vector<double> worst(targets.size(), 0.0);
   for (const auto& [w, h] : kShapes)
@@ -231,8 +260,8 @@ template <class T> void all_cases(const char* type) {
         ASSERT_EQ(detail::kalman_simd_target(), targets[ti]);
         for (int threads : {1, 2, 3}) {
           const std::string what = std::string(type) + " " + std::to_string(w) + "x" +
-                                   std::to_string(h) + " mask " + std::to_string(mask) + " threads " +
-                                   std::to_string(threads) + " target " + targets[ti];
+                                   std::to_string(h) + " mask " + std::to_string(mask) +
+                                   " threads " + std::to_string(threads) + " target " + targets[ti];
           worst[ti] = std::max(worst[ti], run.check(threads, what));
           if (::testing::Test::HasFailure()) {
             detail::kalman_force_simd_target("");
@@ -258,9 +287,13 @@ TEST(KalmanSimd, DispatchPicksATarget) {
   detail::kalman_force_simd_target("");
 }
 
-TEST(KalmanSimd, U16MatchesScalarBitForBitEveryShapeMaskThreadsTarget) { all_cases<std::uint16_t>("u16"); }
+TEST(KalmanSimd, U16MatchesScalarBitForBitEveryShapeMaskThreadsTarget) {
+  all_cases<std::uint16_t>("u16");
+}
 
-TEST(KalmanSimd, U8MatchesScalarBitForBitEveryShapeMaskThreadsTarget) { all_cases<std::uint8_t>("u8"); }
+TEST(KalmanSimd, U8MatchesScalarBitForBitEveryShapeMaskThreadsTarget) {
+  all_cases<std::uint8_t>("u8");
+}
 
 TEST(KalmanSimd, F32MatchesScalarEveryShapeMaskThreadsTarget) { all_cases<float>("f32"); }
 
@@ -284,7 +317,8 @@ TEST(KalmanSimd, MatchesNaiveDoubleReference) {
     const auto y = scene.frame(f);
     k.process(ConstView<std::uint16_t>(y.data(), w, h), out.view());
     const auto r = ref.step(y);
-    for (std::size_t i = 0; i < y.size(); ++i) worst = std::max(worst, std::fabs(out.data()[i] - r[i]));
+    for (std::size_t i = 0; i < y.size(); ++i)
+      worst = std::max(worst, std::fabs(out.data()[i] - r[i]));
     ASSERT_LT(worst, 0.5) << "frame " << f;
   }
   RecordProperty("max_abs_diff_dn", std::to_string(worst));
@@ -295,7 +329,8 @@ TEST(KalmanSimd, DiagnosticsIndependentOfThreads) {
   const FilterSetup s = setup_for<std::uint16_t>();
   Scene<std::uint16_t> scene(w, h, 0, 65535, 5);
   std::vector<std::unique_ptr<KalmanCorrector>> ks;
-  for (int t : {1, 2, 3, 7}) ks.push_back(std::make_unique<KalmanCorrector>(w, h, params_for(9, t, s)));
+  for (int t : {1, 2, 3, 7})
+    ks.push_back(std::make_unique<KalmanCorrector>(w, h, params_for(9, t, s)));
   Frame<float> out(w, h);
   for (int f = 0; f < 20; ++f) {
     const auto y = scene.frame(f);
@@ -347,8 +382,10 @@ TEST(KalmanSimd, StagedMethodsAllocateNothingPerFrame) {
       auto c = make_corrector(name, w, h, {});
       Frame<float> out(w, h);
       auto run = [&](int f) {
-        if (f32) c->process(ConstView<float>((f & 1 ? f1 : f0).data(), w, h), out.view());
-        else c->process(ConstView<std::uint16_t>((f & 1 ? y1 : y0).data(), w, h), out.view());
+        if (f32)
+          c->process(ConstView<float>((f & 1 ? f1 : f0).data(), w, h), out.view());
+        else
+          c->process(ConstView<std::uint16_t>((f & 1 ? y1 : y0).data(), w, h), out.view());
       };
       run(0);
       run(1);
@@ -442,13 +479,15 @@ TEST(KalmanSimd, StableOver1e5FramesWithDeadAndSaturatedPixels) {
           lcg = lcg * 1664525u + 1013904223u;
           const double noise = (static_cast<double>(lcg >> 8) / 16777216.0 - 0.5) * 6.0;
           const double t = level * (1 + 0.1 * std::sin(0.4 * xx + 0.3 * yy + f * 0.01));
-          y[i] = static_cast<std::uint16_t>(std::clamp(std::round(gain[i] * t + bias[i] + noise), 0.0, 65535.0));
+          y[i] = static_cast<std::uint16_t>(
+              std::clamp(std::round(gain[i] * t + bias[i] + noise), 0.0, 65535.0));
         }
       y[dead] = 0;
       y[sat] = 65535;
       k.process(ConstView<std::uint16_t>(y.data(), w, h), out.view());
       for (int i = 0; i < n; ++i)
-        ASSERT_TRUE(std::isfinite(out.data()[i])) << "R=" << rvar << " frame " << f << " pixel " << i;
+        ASSERT_TRUE(std::isfinite(out.data()[i]))
+            << "R=" << rvar << " frame " << f << " pixel " << i;
       if (f % 97 == 0 || f == 99999) {
         const CorrectorState st = k.state();
         for (int i = 0; i < n; ++i) {
@@ -457,7 +496,8 @@ TEST(KalmanSimd, StableOver1e5FramesWithDeadAndSaturatedPixels) {
           ASSERT_GT(a, 0) << "R=" << rvar << " frame " << f << " pixel " << i;
           ASSERT_GT(bb, 0) << "R=" << rvar << " frame " << f << " pixel " << i;
           // det ≥ 0 up to float rounding of the products.
-          ASSERT_GE(a * bb - c * c, -1e-5 * a * bb) << "R=" << rvar << " frame " << f << " pixel " << i;
+          ASSERT_GE(a * bb - c * c, -1e-5 * a * bb)
+              << "R=" << rvar << " frame " << f << " pixel " << i;
         }
       }
       if (f >= 2000) {
@@ -475,6 +515,7 @@ TEST(KalmanSimd, StableOver1e5FramesWithDeadAndSaturatedPixels) {
       }
     }
     EXPECT_LT(worst_neigh, 1.25 * 65535.0 / (mask * mask)) << "R=" << rvar;
-    RecordProperty("neighbour_err_dn_R" + std::to_string(static_cast<int>(rvar)), std::to_string(worst_neigh));
+    RecordProperty("neighbour_err_dn_R" + std::to_string(static_cast<int>(rvar)),
+                   std::to_string(worst_neigh));
   }
 }

@@ -23,7 +23,8 @@ namespace {
 
 // A moving smooth scene with an edge, per-pixel gain and bias, noise, and every few frames a
 // still frame (identical to the previous one), in any pixel type.
-template <class T> std::vector<std::vector<T>> make_frames(int w, int h, int n, unsigned seed) {
+template <class T>
+std::vector<std::vector<T>> make_frames(int w, int h, int n, unsigned seed) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> g(1.0, 0.05), b(0.0, 300.0), noise(0.0, 6.0);
   const double hi = std::is_same_v<T, std::uint8_t> ? 255.0 : 16383.0;
@@ -41,7 +42,8 @@ template <class T> std::vector<std::vector<T>> make_frames(int w, int h, int n, 
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x) {
         const double sx = x + 0.7 * k, sy = y + 0.3 * k;
-        double t = 6000 + 2500 * std::sin(0.21 * sx) * std::cos(0.17 * sy) + (sx > 0.5 * w + 3 ? 3000 : 0);
+        double t =
+            6000 + 2500 * std::sin(0.21 * sx) * std::cos(0.17 * sy) + (sx > 0.5 * w + 3 ? 3000 : 0);
         t *= scale;
         const std::size_t i = static_cast<std::size_t>(y) * w + x;
         double v = std::clamp(gain[i] * t + bias[i] + noise(rng) * scale, 0.0, hi);
@@ -57,11 +59,21 @@ struct StateSet {
   int w, h;
   std::vector<float> a, b, paa, pab, pbb, yref, tref, out;
   StateSet(int w_, int h_)
-      : w(w_), h(h_), a(static_cast<std::size_t>(w_) * h_, 1.0f), b(a.size(), 0.0f),
-        paa(a.size(), 0.0025f), pab(a.size(), 0.0f), pbb(a.size(), 90000.0f), yref(a.size(), 0.0f),
-        tref(a.size(), 0.0f), out(a.size(), 0.0f) {}
+      : w(w_),
+        h(h_),
+        a(static_cast<std::size_t>(w_) * h_, 1.0f),
+        b(a.size(), 0.0f),
+        paa(a.size(), 0.0025f),
+        pab(a.size(), 0.0f),
+        pbb(a.size(), 90000.0f),
+        yref(a.size(), 0.0f),
+        tref(a.size(), 0.0f),
+        out(a.size(), 0.0f) {}
   detail::StagedPlanes planes(const float* t_ext) {
-    return {{a.data(), b.data(), paa.data(), pab.data(), pbb.data(), w, h}, yref.data(), tref.data(), t_ext};
+    return {{a.data(), b.data(), paa.data(), pab.data(), pbb.data(), w, h},
+            yref.data(),
+            tref.data(),
+            t_ext};
   }
 };
 
@@ -123,31 +135,38 @@ double max_diff(int w, int h, int mask, int keep, const Stages& st, int bands, i
   double worst = 0;
   for (int k = 0; k < frames; ++k) {
     const auto& f = seq[static_cast<std::size_t>(k)];
-    for (std::size_t i = 0; i < t_ext.size(); ++i) t_ext[i] = static_cast<float>(f[i]) * 0.9f + 500.0f;
+    for (std::size_t i = 0; i < t_ext.size(); ++i)
+      t_ext[i] = static_cast<float>(f[i]) * 0.9f + 500.0f;
     const ConstView<T> in(f.data(), w, h);
     const auto c = consts_for(st, win, k == 0);
     detail::staged_band_scalar(in, {}, FrameView<float>(ref.out.data(), w, h),
-                               ref.planes(st.ext ? t_ext.data() : nullptr), c, 0, h, ws_ref, rs_ref.data());
+                               ref.planes(st.ext ? t_ext.data() : nullptr), c, 0, h, ws_ref,
+                               rs_ref.data());
     for (int b = 0; b < bands; ++b)
       detail::staged_band(in, {}, FrameView<float>(simd.out.data(), w, h),
                           simd.planes(st.ext ? t_ext.data() : nullptr), c, b * h / bands,
                           (b + 1) * h / bands, ws, rs.data());
     for (std::size_t i = 0; i < ref.out.size(); ++i) {
-      for (auto [p, q] : {std::pair{&ref.out, &simd.out}, std::pair{&ref.a, &simd.a},
-                          std::pair{&ref.b, &simd.b}, std::pair{&ref.paa, &simd.paa},
-                          std::pair{&ref.pab, &simd.pab}, std::pair{&ref.pbb, &simd.pbb},
-                          std::pair{&ref.tref, &simd.tref}}) {
+      for (auto [p, q] :
+           {std::pair{&ref.out, &simd.out}, std::pair{&ref.a, &simd.a}, std::pair{&ref.b, &simd.b},
+            std::pair{&ref.paa, &simd.paa}, std::pair{&ref.pab, &simd.pab},
+            std::pair{&ref.pbb, &simd.pbb}, std::pair{&ref.tref, &simd.tref}}) {
         const float u = (*p)[i], v = (*q)[i];
-        if (std::memcmp(&u, &v, sizeof u) != 0) worst = std::max(worst, std::isnan(u - v) ? 1e30 : std::fabs(static_cast<double>(u) - v) + 1e-30);
+        if (std::memcmp(&u, &v, sizeof u) != 0)
+          worst = std::max(
+              worst, std::isnan(u - v) ? 1e30 : std::fabs(static_cast<double>(u) - v) + 1e-30);
       }
     }
-    for (int y = 0; y < h; ++y) EXPECT_EQ(rs_ref[y].updated, rs[y].updated) << "row " << y << " frame " << k;
+    for (int y = 0; y < h; ++y)
+      EXPECT_EQ(rs_ref[y].updated, rs[y].updated) << "row " << y << " frame " << k;
   }
   return worst;
 }
 
-template <class T> void all_cases(const char* type) {
-  const std::pair<int, int> shapes[] = {{1, 1}, {3, 97}, {97, 3}, {61, 7}, {7, 61}, {97, 61}, {33, 17}};
+template <class T>
+void all_cases(const char* type) {
+  const std::pair<int, int> shapes[] = {{1, 1},  {3, 97},  {97, 3}, {61, 7},
+                                        {7, 61}, {97, 61}, {33, 17}};
   const auto targets = detail::kalman_simd_targets();
   for (const auto& target : targets) {
     ASSERT_TRUE(detail::kalman_force_simd_target(target));
@@ -157,8 +176,8 @@ template <class T> void all_cases(const char* type) {
           for (const auto& st : kStages) {
             const int bands = std::min(h, 3);
             const double d = max_diff<T>(w, h, mask, keep, st, bands, 7);
-            EXPECT_EQ(d, 0.0) << type << " " << w << "x" << h << " mask " << mask << " keep " << keep
-                              << " stages " << st.name << " target " << target;
+            EXPECT_EQ(d, 0.0) << type << " " << w << "x" << h << " mask " << mask << " keep "
+                              << keep << " stages " << st.name << " target " << target;
             if (d != 0.0) {
               detail::kalman_force_simd_target("");
               return;
@@ -170,8 +189,12 @@ template <class T> void all_cases(const char* type) {
 
 }  // namespace
 
-TEST(StagedKernel, U16SimdMatchesScalarBitForBitEveryShapeStageTarget) { all_cases<std::uint16_t>("u16"); }
-TEST(StagedKernel, U8SimdMatchesScalarBitForBitEveryShapeStageTarget) { all_cases<std::uint8_t>("u8"); }
+TEST(StagedKernel, U16SimdMatchesScalarBitForBitEveryShapeStageTarget) {
+  all_cases<std::uint16_t>("u16");
+}
+TEST(StagedKernel, U8SimdMatchesScalarBitForBitEveryShapeStageTarget) {
+  all_cases<std::uint8_t>("u8");
+}
 
 TEST(StagedKernel, F32SimdMatchesScalarClosely) {
   // f32 window sums are added in a different order (double prefix in vectors): T may differ in
@@ -196,17 +219,33 @@ struct NaiveStaged {
   double alpha, beta, R, qa, qb, edge, s2, a_off, clamp, lo, hi;
   std::vector<double> A, B, Paa, Pab, Pbb;
   NaiveStaged(int w_, int h_, int mask, int keep_, const detail::StagedConsts& c)
-      : w(w_), h(h_), r(mask / 2), keep(keep_), alpha(c.alpha), beta(c.beta), R(c.r), qa(c.q_a),
-        qb(c.q_b), edge(c.edge), s2(c.s2), a_off(c.revert ? 1.0 - c.alpha : 0.0),
-        clamp(c.clamp > 0 ? c.clamp : HUGE_VAL), lo(c.out_lo), hi(c.out_hi),
-        A(static_cast<std::size_t>(w_) * h_, 1.0), B(A.size(), 0.0), Paa(A.size(), 0.0025),
-        Pab(A.size(), 0.0), Pbb(A.size(), 90000.0) {}
+      : w(w_),
+        h(h_),
+        r(mask / 2),
+        keep(keep_),
+        alpha(c.alpha),
+        beta(c.beta),
+        R(c.r),
+        qa(c.q_a),
+        qb(c.q_b),
+        edge(c.edge),
+        s2(c.s2),
+        a_off(c.revert ? 1.0 - c.alpha : 0.0),
+        clamp(c.clamp > 0 ? c.clamp : HUGE_VAL),
+        lo(c.out_lo),
+        hi(c.out_hi),
+        A(static_cast<std::size_t>(w_) * h_, 1.0),
+        B(A.size(), 0.0),
+        Paa(A.size(), 0.0025),
+        Pab(A.size(), 0.0),
+        Pbb(A.size(), 90000.0) {}
   static void bounds(int i, int n, int r, int keep, int& lo, int& hi) {
     const int hw = std::min(r, std::max(std::min(i, n - 1 - i), keep));
     lo = std::max(0, i - hw);
     hi = std::min(n - 1, i + hw);
   }
-  template <class T> std::vector<double> step(const std::vector<T>& y, const float* t_ext) {
+  template <class T>
+  std::vector<double> step(const std::vector<T>& y, const float* t_ext) {
     std::vector<double> out(y.size());
     for (int py = 0; py < h; ++py)
       for (int px = 0; px < w; ++px) {
@@ -274,12 +313,15 @@ TEST(StagedKernel, MatchesNaiveDoubleReferenceOddShapesBordersStagesTargets) {
             std::vector<float> t_ext(static_cast<std::size_t>(w) * h);
             double d = 0;
             for (const auto& f : seq) {
-              for (std::size_t i = 0; i < t_ext.size(); ++i) t_ext[i] = static_cast<float>(f[i]) * 0.9f + 500.0f;
+              for (std::size_t i = 0; i < t_ext.size(); ++i)
+                t_ext[i] = static_cast<float>(f[i]) * 0.9f + 500.0f;
               const float* te = st.ext ? t_ext.data() : nullptr;
               detail::staged_band(ConstView<std::uint16_t>(f.data(), w, h), {},
-                                  FrameView<float>(s.out.data(), w, h), s.planes(te), c, 0, h, ws, rs.data());
+                                  FrameView<float>(s.out.data(), w, h), s.planes(te), c, 0, h, ws,
+                                  rs.data());
               const auto ref = naive.step(f, te);
-              for (std::size_t i = 0; i < ref.size(); ++i) d = std::max(d, std::fabs(ref[i] - s.out[i]));
+              for (std::size_t i = 0; i < ref.size(); ++i)
+                d = std::max(d, std::fabs(ref[i] - s.out[i]));
             }
             EXPECT_LT(d, 0.5) << w << "x" << h << " mask " << mask << " keep " << keep << " "
                               << st.name << " " << target;
@@ -324,13 +366,14 @@ TEST(KalmanRobust, BoundedAndFiniteOnDeadStuckSaturatedAndNonFinitePixels) {
   auto seq = make_frames<float>(w, h, 200, 5);
   auto c = make_corrector("kalman-robust", w, h, {{"threads", 3}});
   std::vector<float> out(static_cast<std::size_t>(w) * h);
-  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  const float nan = std::numeric_limits<float>::quiet_NaN(),
+              inf = std::numeric_limits<float>::infinity();
   for (int k = 0; k < 200; ++k) {
     auto f = seq[static_cast<std::size_t>(k)];
-    f[0] = 0;                        // dead
-    f[5] = 12000;                    // stuck
-    f[w + 3] = 16383;                // saturated
-    f[2 * w + 7] = nan;              // always NaN
+    f[0] = 0;            // dead
+    f[5] = 12000;        // stuck
+    f[w + 3] = 16383;    // saturated
+    f[2 * w + 7] = nan;  // always NaN
     f[3 * w + 9] = (k % 3) ? inf : -inf;
     if (k % 7 == 0)
       for (int x = 0; x < w; ++x) f[static_cast<std::size_t>(10) * w + x] = nan;  // a bad row

@@ -63,7 +63,9 @@ TEST(BoxMean, FloatInputAndStride) {
   std::vector<float> buf(static_cast<std::size_t>(stride) * h, -1e9f);
   std::vector<float> dense(static_cast<std::size_t>(w) * h);
   for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) buf[y * stride + x] = dense[y * w + x] = 0.5f * static_cast<float>(x) - 1.25f * static_cast<float>(y * y);
+    for (int x = 0; x < w; ++x)
+      buf[y * stride + x] = dense[y * w + x] =
+          0.5f * static_cast<float>(x) - 1.25f * static_cast<float>(y * y);
   Frame<float> out(w, h);
   box_mean(ConstView<float>(buf.data(), w, h, stride), out.view(), 2);
   const auto ref = test::naive_box_mean(dense, w, h, 2);
@@ -90,7 +92,8 @@ TEST(Kalman, MatchesNaiveDoubleReferenceOver1500Frames) {
     const auto y = seq.frame(f);
     k.process(ConstView<std::uint16_t>(y.data(), w, h), out.view());
     const auto r = ref.step(y);
-    for (std::size_t i = 0; i < y.size(); ++i) worst = std::max(worst, std::fabs(out.data()[i] - r[i]));
+    for (std::size_t i = 0; i < y.size(); ++i)
+      worst = std::max(worst, std::fabs(out.data()[i] - r[i]));
     ASSERT_LT(worst, 0.5) << "frame " << f;
   }
   // The state is the reference's too.

@@ -210,8 +210,8 @@ TEST(Metrics, ColumnAndRowNoiseHandWorked) {
   EXPECT_EQ(row_noise(a.view()), 0.0);
   EXPECT_NEAR(row_noise(Img(1, 4, {1, 3, 2, 2}).view()), std::sqrt(2.0 / 3), 1e-15);
   std::vector<float> v(20, 0.0f);
-  v[5] = 4;   // row 0, column 5
-  v[15] = 16; // row 1, column 5: column mean 10
+  v[5] = 4;    // row 0, column 5
+  v[15] = 16;  // row 1, column 5: column mean 10
   const Img spike(10, 2, v);
   EXPECT_NEAR(column_noise(spike.view()), 3.2687190930687566, 1e-13);
   // Row means 0.4 and 1.6 (two rows, both windows cover both): residuals ∓0.6, std 0.6·√2.

@@ -35,11 +35,22 @@ struct NaiveKalman {
 
   NaiveKalman(int w_, int h_, int mask, double alpha_, double beta_, double sa, double sb,
               double R_, double qa_, double qb_)
-      : w(w_), h(h_), r(mask / 2), alpha(alpha_), beta(beta_), R(R_), qa(qa_), qb(qb_),
-        A(static_cast<std::size_t>(w_) * h_, 1.0), B(A.size(), 0.0), Paa(A.size(), sa * sa),
-        Pab(A.size(), 0.0), Pbb(A.size(), sb * sb) {}
+      : w(w_),
+        h(h_),
+        r(mask / 2),
+        alpha(alpha_),
+        beta(beta_),
+        R(R_),
+        qa(qa_),
+        qb(qb_),
+        A(static_cast<std::size_t>(w_) * h_, 1.0),
+        B(A.size(), 0.0),
+        Paa(A.size(), sa * sa),
+        Pab(A.size(), 0.0),
+        Pbb(A.size(), sb * sb) {}
 
-  template <class T> std::vector<double> step(const std::vector<T>& y) {
+  template <class T>
+  std::vector<double> step(const std::vector<T>& y) {
     const std::vector<double> t = naive_box_mean(y, w, h, r);
     std::vector<double> out(y.size());
     for (std::size_t i = 0; i < y.size(); ++i) {

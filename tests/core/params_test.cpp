@@ -24,8 +24,8 @@ struct Toy {
     static const ParamTable<Toy> t = [] {
       ParamTable<Toy> tab;
       tab.add("side", &Toy::side, 1, 99, "window side").odd();
-      tab.add("rate", &Toy::rate, 0, 1, "a rate").used_if([](const Toy& p) { return p.on; },
-                                                         "unless on = 1");
+      tab.add("rate", &Toy::rate, 0, 1, "a rate")
+          .used_if([](const Toy& p) { return p.on; }, "unless on = 1");
       tab.flag("on", &Toy::on, "switch");
       tab.add("level", &Toy::level, -10, 10, "a level", "derived");
       tab.add("count", &Toy::count, 0, 1e12, "a count");
@@ -55,7 +55,8 @@ TEST(ParamTable, DefaultsAndKindsComeFromTheStruct) {
 }
 
 TEST(ParamTable, ReadWriteRoundTrip) {
-  const Toy p = Toy::table().read("toy", {{"side", 9}, {"rate", 0.5}, {"level", -2}, {"count", 1e10}});
+  const Toy p =
+      Toy::table().read("toy", {{"side", 9}, {"rate", 0.5}, {"level", -2}, {"count", 1e10}});
   EXPECT_EQ(p.side, 9);
   EXPECT_EQ(p.rate, 0.5);
   EXPECT_TRUE(p.on);
@@ -74,16 +75,17 @@ TEST(ParamTable, ReadWriteRoundTrip) {
 
 TEST(ParamTable, RefusesBadValuesAndParametersWithoutEffect) {
   const auto& t = Toy::table();
-  EXPECT_THROW(t.read("toy", {{"side", 4}}), InvalidArgument);       // even
-  EXPECT_THROW(t.read("toy", {{"side", 3.5}}), InvalidArgument);     // not an integer
-  EXPECT_THROW(t.read("toy", {{"rate", 2}}), InvalidArgument);       // out of range
-  EXPECT_THROW(t.read("toy", {{"speed", 1}}), InvalidArgument);      // unknown
+  EXPECT_THROW(t.read("toy", {{"side", 4}}), InvalidArgument);    // even
+  EXPECT_THROW(t.read("toy", {{"side", 3.5}}), InvalidArgument);  // not an integer
+  EXPECT_THROW(t.read("toy", {{"rate", 2}}), InvalidArgument);    // out of range
+  EXPECT_THROW(t.read("toy", {{"speed", 1}}), InvalidArgument);   // unknown
   EXPECT_NO_THROW(t.read("toy", {{"on", 0}}));
   try {
     t.read("toy", {{"on", 0}, {"rate", 0.5}});
     FAIL() << "rate without effect was accepted";
   } catch (const InvalidArgument& e) {
-    EXPECT_NE(std::string(e.what()).find("toy: rate has no effect unless on = 1"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("toy: rate has no effect unless on = 1"),
+              std::string::npos)
         << e.what();
   }
   Toy bad;
@@ -142,11 +144,13 @@ TEST(Registry, ProcessChecksTheShapeForEveryMethodAndCountsFrames) {
     std::vector<std::uint16_t> in(8 * 6, 1000);
     std::vector<float> out(8 * 6);
     std::vector<float> small(4 * 6);
-    EXPECT_THROW(c->process(ConstView<std::uint16_t>(in.data(), 8, 6), FrameView<float>(small.data(), 4, 6)),
-                 InvalidArgument)
+    EXPECT_THROW(
+        c->process(ConstView<std::uint16_t>(in.data(), 8, 6), FrameView<float>(small.data(), 4, 6)),
+        InvalidArgument)
         << m.name;
-    EXPECT_THROW(c->process(ConstView<std::uint16_t>(in.data(), 4, 6), FrameView<float>(out.data(), 8, 6)),
-                 InvalidArgument)
+    EXPECT_THROW(
+        c->process(ConstView<std::uint16_t>(in.data(), 4, 6), FrameView<float>(out.data(), 8, 6)),
+        InvalidArgument)
         << m.name;
     EXPECT_EQ(c->frames(), 0) << m.name;
     c->process(ConstView<std::uint16_t>(in.data(), 8, 6), FrameView<float>(out.data(), 8, 6));

@@ -25,8 +25,13 @@ struct Seq14 {
   std::vector<double> gain, bias, truth;
   std::mt19937 rng{99};
   Seq14(int w_, int h_, double vx_ = 0.9, double vy_ = 0.55)
-      : w(w_), h(h_), vx(vx_), vy(vy_), gain(static_cast<std::size_t>(w_) * h_),
-        bias(gain.size()), truth(gain.size()) {
+      : w(w_),
+        h(h_),
+        vx(vx_),
+        vy(vy_),
+        gain(static_cast<std::size_t>(w_) * h_),
+        bias(gain.size()),
+        truth(gain.size()) {
     std::normal_distribution<double> g(1.0, 0.05), b(0.0, 300.0);
     for (auto& v : gain) v = g(rng);
     for (auto& v : bias) v = b(rng);
@@ -51,7 +56,8 @@ struct Seq14 {
 
 // RMSE between the truth and the best global linear map a·v + b of v: these methods fix only
 // the relative nonuniformity, so the global level and contrast are fitted away.
-template <class V> double fit_rmse(const V* v, const std::vector<double>& t) {
+template <class V>
+double fit_rmse(const V* v, const std::vector<double>& t) {
   const double n = static_cast<double>(t.size());
   double sv = 0, st = 0, svv = 0, svt = 0;
   for (std::size_t i = 0; i < t.size(); ++i) {
@@ -361,9 +367,8 @@ TEST(GatedLms, GateReferenceIsTheLastUpdateOrThePreviousFrame) {
       c.process(view16(f, 8, 6), out.view());
       upd.push_back(c.updated_fraction());
     }
-    const std::vector<double> want = since_update
-                                         ? std::vector<double>{1, 0, 0, 1, 0, 0, 1, 0}
-                                         : std::vector<double>{1, 0, 0, 0, 0, 0, 0, 0};
+    const std::vector<double> want = since_update ? std::vector<double>{1, 0, 0, 1, 0, 0, 1, 0}
+                                                  : std::vector<double>{1, 0, 0, 0, 0, 0, 0, 0};
     EXPECT_EQ(upd, want) << "since_update=" << since_update;
   }
 }

@@ -192,8 +192,8 @@ TEST(Simulate, GainBiasNoiseStatisticsMatchTheModel) {
   long long count = 0;
   while (sim.next(t.view(), r.view()))
     for (std::size_t i = 0; i < t.pixels(); ++i) {
-      const double e = r.data()[i] - (static_cast<double>(sim.gain().data[i]) * t.data()[i] +
-                                      sim.bias().data[i]);
+      const double e = r.data()[i] -
+                       (static_cast<double>(sim.gain().data[i]) * t.data()[i] + sim.bias().data[i]);
       s += e;
       ss += e * e;
       ++count;
@@ -344,7 +344,8 @@ TEST(Simulate, StripesAreColumnPlusRow) {
   double max_dev = 0;
   for (int y = 0; y < 128; ++y)
     for (int x = 0; x < 128; ++x)
-      max_dev = std::max(max_dev, std::fabs(static_cast<double>(b(x, y)) - b(x, 0) - b(0, y) + b(0, 0)));
+      max_dev =
+          std::max(max_dev, std::fabs(static_cast<double>(b(x, y)) - b(x, 0) - b(0, y) + b(0, 0)));
   EXPECT_LT(max_dev, 0.01);
   EXPECT_NEAR(moments(ConstView<float>(b.data, 128, 1, b.stride)).sd, 250, 250 * 0.2);
   EXPECT_NEAR(moments(ConstView<float>(b.data, 1, 128, b.stride)).sd, 150, 150 * 0.2);
@@ -482,8 +483,10 @@ TEST(Simulate, GhostScenarioRegionAndTiming) {
     int on = 0, same_outside = 1;
     for (int y = 0; y < 40; ++y)
       for (int x = 0; x < 40; ++x) {
-        if (g.mask(x, y)) on += t(x, y) == static_cast<float>(g.value);
-        else if (t(x, y) != prev(x, y)) same_outside = 0;
+        if (g.mask(x, y))
+          on += t(x, y) == static_cast<float>(g.value);
+        else if (t(x, y) != prev(x, y))
+          same_outside = 0;
       }
     if (k >= 20 && k < 40) {
       EXPECT_EQ(on, inside) << "frame " << k;
@@ -799,16 +802,16 @@ TEST(SimulateMotion, StillObjectsCrossAFixedBackground) {
   for (std::size_t k = 1; k < t.x.size(); ++k)
     for (std::size_t i = 0; i < t.truth[k].pixels(); ++i)
       if (t.objects[k].data()[i])
-        maxdev = std::max(maxdev, std::fabs(static_cast<double>(t.truth[k].data()[i]) -
-                                            t.truth[0].data()[i]));
+        maxdev = std::max(
+            maxdev, std::fabs(static_cast<double>(t.truth[k].data()[i]) - t.truth[0].data()[i]));
   EXPECT_GT(maxdev, 0.2 * (working_high(16) - working_low(16)));
 
   // Without objects the still camera gives the same truth every frame.
   p.objects = 0;
   const Track s = track(p, true);
   for (std::size_t k = 1; k < s.truth.size(); ++k)
-    ASSERT_EQ(0, std::memcmp(s.truth[k].data(), s.truth[0].data(),
-                             s.truth[0].pixels() * sizeof(float)));
+    ASSERT_EQ(
+        0, std::memcmp(s.truth[k].data(), s.truth[0].data(), s.truth[0].pixels() * sizeof(float)));
 }
 
 TEST(SimulateMotion, EveryProfileIsReproducibleBySeed) {

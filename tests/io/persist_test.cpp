@@ -14,7 +14,8 @@ void write_numbered(const std::string& path, int w, int h, int frames, const Raw
   auto wr = create_sequence(path, w, h, PixelType::u16, hints);
   Frame<std::uint16_t> f(w, h);
   for (int k = 0; k < frames; ++k) {
-    for (std::size_t i = 0; i < f.pixels(); ++i) f.data()[i] = static_cast<std::uint16_t>(k * 100 + i % 97);
+    for (std::size_t i = 0; i < f.pixels(); ++i)
+      f.data()[i] = static_cast<std::uint16_t>(k * 100 + i % 97);
     wr->write(ConstView<std::uint16_t>(f.view()));
   }
   wr->commit();
@@ -52,7 +53,8 @@ TEST(PersistentViews, ConvertingReadersDoNotPromiseIt) {
   big.height = 4;
   big.big_endian = true;
   write_numbered(dir + "/b.raw", 8, 4, 3, big);
-  EXPECT_FALSE(open_sequence(dir + "/b.raw", big)->views_persist()) << "byte-swapped frames are copies";
+  EXPECT_FALSE(open_sequence(dir + "/b.raw", big)->views_persist())
+      << "byte-swapped frames are copies";
   write_numbered(dir + "/c.tif", 8, 4, 3);
   EXPECT_FALSE(open_sequence(dir + "/c.tif")->views_persist());
 }

@@ -173,8 +173,8 @@ TEST(Video, H264EightBitRoundTripHasSmallError) {
       std::vector<std::uint8_t> f(W * H);
       for (int y = 0; y < H; ++y)
         for (int x = 0; x < W; ++x)
-          f[y * W + x] = static_cast<std::uint8_t>(
-              128 + 60 * std::sin(x / 9.0 + k / 5.0) + 50 * std::cos(y / 7.0));
+          f[y * W + x] = static_cast<std::uint8_t>(128 + 60 * std::sin(x / 9.0 + k / 5.0) +
+                                                   50 * std::cos(y / 7.0));
       in.push_back(f);
       w->write(view_of(f, W, H));
     }
@@ -210,7 +210,7 @@ TEST(Video, AutoDisplayStretchesSixteenBitToFullRange) {
   const auto out = read_all<std::uint8_t>(p);
   ASSERT_EQ(out.size(), 20u);
   const auto [lo, hi] = std::minmax_element(out.back().begin(), out.back().end());
-  EXPECT_LE(*lo, 10);   // 3000..3399 DN spread over 0..255, not clamped to 255
+  EXPECT_LE(*lo, 10);  // 3000..3399 DN spread over 0..255, not clamped to 255
   EXPECT_GE(*hi, 245);
 }
 

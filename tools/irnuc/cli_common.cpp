@@ -3,13 +3,13 @@
 
 #include <unistd.h>
 
+#include <fmt/core.h>
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <sstream>
-#include <fmt/core.h>
 
 #include "irnuc/error.hpp"
 
@@ -28,7 +28,8 @@ void RawOptions::add(CLI::App* cmd, const std::string& group) {
       ->group(group);
   cmd->add_option("--file-header", file_header, "bytes to skip at the start of a raw file")
       ->group(group);
-  cmd->add_option("--frame-header", frame_header, "bytes to skip before each raw frame")->group(group);
+  cmd->add_option("--frame-header", frame_header, "bytes to skip before each raw frame")
+      ->group(group);
 }
 
 RawHints RawOptions::hints() const {
@@ -157,13 +158,14 @@ ParamMap MethodOptions::params_among(const std::string& method_name,
           shared = p.shared;
         }
     if (takers.empty())
-      throw InvalidArgument("--" + name + " does not apply to any of the methods compared (it is a " +
+      throw InvalidArgument("--" + name +
+                            " does not apply to any of the methods compared (it is a " +
                             owners_.at(name) + " parameter)");
     if (takers.size() > 1 && !shared)
       throw InvalidArgument("--" + name + " would apply to " + std::to_string(takers.size()) +
                             " methods with a different meaning for each: give it per method, "
-                            "e.g. --methods " + takers[0] + ":" + name + "=" + num(*v) + "," +
-                            takers[1]);
+                            "e.g. --methods " +
+                            takers[0] + ":" + name + "=" + num(*v) + "," + takers[1]);
     if (std::find(takers.begin(), takers.end(), method_name) != takers.end()) out[name] = *v;
   }
   return out;
@@ -176,7 +178,8 @@ ScopedMethod parse_scoped_method(const std::string& item) {
   const MethodInfo& m = method(s.name);
   while (colon != std::string::npos) {
     const std::size_t next = item.find(':', colon + 1);
-    const std::string kv = item.substr(colon + 1, next == std::string::npos ? next : next - colon - 1);
+    const std::string kv =
+        item.substr(colon + 1, next == std::string::npos ? next : next - colon - 1);
     const std::size_t eq = kv.find('=');
     double v = 0;
     std::size_t used = 0;
@@ -222,8 +225,11 @@ std::pair<int, int> parse_size(const std::string& s) {
 }
 
 Progress::Progress(std::string label, std::int64_t total)
-    : label_(std::move(label)), total_(total), tty_(isatty(2) != 0),
-      start_(std::chrono::steady_clock::now()), last_(start_) {}
+    : label_(std::move(label)),
+      total_(total),
+      tty_(isatty(2) != 0),
+      start_(std::chrono::steady_clock::now()),
+      last_(start_) {}
 
 void Progress::update(std::int64_t done) {
   if (!tty_) return;

@@ -1,4 +1,5 @@
-// `irnuc bench`: throughput and latency of a corrector (default kalman) against the machine's memory roofline.
+// `irnuc bench`: throughput and latency of a corrector (default kalman) against the machine's
+// memory roofline.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -16,8 +17,8 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
-#include "irnuc/error.hpp"
 #include "irnuc/corrector.hpp"
+#include "irnuc/error.hpp"
 #include "irnuc/kalman.hpp"
 #include "irnuc/simd.hpp"
 
@@ -143,11 +144,11 @@ TriadResult bench_triad(int threads) {
                                                     std::size_t{128} << 20, std::size_t{1} << 30);
   const std::size_t n = bytes / sizeof(double);
   struct Free {
-    void operator()(double* p) const noexcept { ::operator delete(p, std::align_val_t{64}); }
+    void operator()(double* p) const noexcept { ::operator delete (p, std::align_val_t{64}); }
   };
   auto alloc = [&] {
     return std::unique_ptr<double, Free>(
-        static_cast<double*>(::operator new(n * sizeof(double), std::align_val_t{64})));
+        static_cast<double*>(::operator new (n * sizeof(double), std::align_val_t{64})));
   };
   auto pa = alloc(), pb = alloc(), pc = alloc();
   double* A = pa.get();
@@ -194,8 +195,9 @@ void run(const BenchArgs& a) {
   if (w <= 0 || h <= 0) throw InvalidArgument("bench: --size must be positive");
   if (a.frames < 1) throw InvalidArgument("bench: --frames must be >= 1");
   if (a.threads < 0) throw InvalidArgument("bench: --threads must be >= 0");
-  const int threads =
-      a.threads > 0 ? a.threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int threads = a.threads > 0
+                          ? a.threads
+                          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   // Other processes share the machine: the load average says how far to trust the figures.
   double load[1] = {-1.0};
   if (getloadavg(load, 1) != 1) load[0] = -1.0;
@@ -211,14 +213,15 @@ void run(const BenchArgs& a) {
   const double pixels = static_cast<double>(w) * h;
   fmt::print("irnuc bench: {} {}x{}, mask {}, u16 input, {} thread{}, SIMD target {}\n", a.method,
              w, h, a.mask, threads, threads == 1 ? "" : "s", simd_target());
-  fmt::print("  {} frames x {} repeats (median; min..max over repeats); load average {:.2f} on {} CPUs\n",
-             a.frames, kRepeats, load[0], std::thread::hardware_concurrency());
-  fmt::print("  {:<50} {:>10.1f}   ({:.1f} .. {:.1f})\n", "kernel throughput [Mpix/s]", kr.mpix_median,
-             kr.mpix_min, kr.mpix_max);
+  fmt::print(
+      "  {} frames x {} repeats (median; min..max over repeats); load average {:.2f} on {} CPUs\n",
+      a.frames, kRepeats, load[0], std::thread::hardware_concurrency());
+  fmt::print("  {:<50} {:>10.1f}   ({:.1f} .. {:.1f})\n", "kernel throughput [Mpix/s]",
+             kr.mpix_median, kr.mpix_min, kr.mpix_max);
   fmt::print("  {:<50} {:>10.1f}\n", "kernel throughput [frames/s]", kr.mpix_median * 1e6 / pixels);
   // Preemption by other processes shows as latency outliers that the repeat totals include.
-  fmt::print("  {:<50} {:>10.1f}   (pixels / median frame time)\n", "  at the median frame time [Mpix/s]",
-             pixels / (kr.lat_median_ms * 1e-3) / 1e6);
+  fmt::print("  {:<50} {:>10.1f}   (pixels / median frame time)\n",
+             "  at the median frame time [Mpix/s]", pixels / (kr.lat_median_ms * 1e-3) / 1e6);
   fmt::print("  {:<50} {:>10.3f}\n", "process() latency, median [ms]", kr.lat_median_ms);
   fmt::print("  {:<50} {:>10.3f}\n", "process() latency, p99 [ms]", kr.lat_p99_ms);
   fmt::print("  {:<50} {:>10.1f}   (3 x {:.0f} MiB arrays, {} thread{})\n",
@@ -226,16 +229,18 @@ void run(const BenchArgs& a) {
              threads == 1 ? "" : "s");
   fmt::print("  {:<50} {:>10.1f}   (bytes actually moved: used for the roofline)\n",
              "  with the write-allocate read, 32 B/elem [GB/s]", tr.gbs_with_wa);
-  fmt::print("  {:<50} {:>10.1f}   (write-allocate bandwidth / {:.0f} B/pixel)\n", "roofline [Mpix/s]",
-             roof, kBytesPerPixel);
+  fmt::print("  {:<50} {:>10.1f}   (write-allocate bandwidth / {:.0f} B/pixel)\n",
+             "roofline [Mpix/s]", roof, kBytesPerPixel);
   fmt::print("  {:<50} {:>10.1f}   ({:.1f}% of it; STREAM-count bandwidth / {:.0f} B/pixel)\n",
-             "  STREAM-convention roofline [Mpix/s]", roof_stream, 100.0 * kr.mpix_median / roof_stream,
-             kBytesPerPixel);
+             "  STREAM-convention roofline [Mpix/s]", roof_stream,
+             100.0 * kr.mpix_median / roof_stream, kBytesPerPixel);
   const long l3 = sysconf(_SC_LEVEL3_CACHE_SIZE);
   const double set_mib = kBytesPerPixel * pixels / (1 << 20);
   if (l3 > 0 && set_mib * (1 << 20) < static_cast<double>(l3))
-    fmt::print("  note: the {:.0f} MiB working set fits the {:.0f} MiB last-level cache, which can beat DRAM\n",
-               set_mib, static_cast<double>(l3) / (1 << 20));
+    fmt::print(
+        "  note: the {:.0f} MiB working set fits the {:.0f} MiB last-level cache, which can beat "
+        "DRAM\n",
+        set_mib, static_cast<double>(l3) / (1 << 20));
   fmt::print("{} {}x{}: {:.1f} Mpix/s, {:.1f}% of roofline\n", a.method, w, h, kr.mpix_median, pct);
 }
 
@@ -244,14 +249,16 @@ void run(const BenchArgs& a) {
 static void add_bench(CLI::App& app) {
   auto a = std::make_shared<BenchArgs>();
   auto* c = app.add_subcommand(
-      "bench", "measure a corrector's throughput and latency (default kalman) against the memory roofline");
+      "bench",
+      "measure a corrector's throughput and latency (default kalman) against the memory roofline");
   c->add_option("--size", a->size, "frame size WxH")->capture_default_str();
   c->add_option("--frames", a->frames, "frames per timed repeat")->capture_default_str();
   c->add_option("--threads", a->threads, "worker threads, 0 = all hardware threads")
       ->capture_default_str();
   c->add_option("--mask", a->mask, "local-mean window side (odd)")->capture_default_str();
-  c->add_option("--method", a->method,
-                "the method to time (any of `irnuc methods`; the roofline counts kalman's 46 B/pixel)")
+  c->add_option(
+       "--method", a->method,
+       "the method to time (any of `irnuc methods`; the roofline counts kalman's 46 B/pixel)")
       ->capture_default_str();
   c->callback([a] { run(*a); });
 }

@@ -48,8 +48,9 @@ void run(const CalibrateArgs& a) {
 void add(CLI::App& app) {
   auto a = std::make_shared<CalibrateArgs>();
   auto* c = app.add_subcommand(
-      "calibrate", "two-point blackbody calibration: per-pixel gain and offset from a cold and a "
-                   "hot uniform sequence");
+      "calibrate",
+      "two-point blackbody calibration: per-pixel gain and offset from a cold and a "
+      "hot uniform sequence");
   c->add_option("--cold", a->cold, "sequence of a uniform cold blackbody")->required();
   c->add_option("--hot", a->hot, "sequence of a uniform hot blackbody")->required();
   c->add_option("-o,--output", a->out, "calibration file to write (.npy, float32 (2, h, w))")

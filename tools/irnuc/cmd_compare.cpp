@@ -1,15 +1,15 @@
 // `irnuc compare`: several NUC methods on one sequence, one summary table, per-frame CSV.
+#include <fmt/core.h>
 #include <algorithm>
 #include <filesystem>
 #include <memory>
 #include <sstream>
-#include <fmt/core.h>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "compare_job.hpp"
-#include "report_runner.hpp"
 #include "irnuc/error.hpp"
+#include "report_runner.hpp"
 
 namespace irnuc::cli {
 namespace {
@@ -40,7 +40,8 @@ void run(const CompareArgs& a) {
   CompareJob job;
   job.input = a.in;
   job.truth = a.truth;
-  const auto items = split(a.methods.empty() ? default_method_list(!a.calibration.empty()) : a.methods);
+  const auto items =
+      split(a.methods.empty() ? default_method_list(!a.calibration.empty()) : a.methods);
   std::vector<ScopedMethod> scoped;
   std::vector<std::string> names;
   for (const auto& item : items) {
@@ -101,20 +102,22 @@ void run(const CompareArgs& a) {
 void add(CLI::App& app) {
   auto a = std::make_shared<CompareArgs>();
   auto* c = app.add_subcommand(
-      "compare", "run several NUC methods on one sequence and tabulate RMSE, Q, roughness, column "
-                 "noise, convergence, ghost excess and speed");
+      "compare",
+      "run several NUC methods on one sequence and tabulate RMSE, Q, roughness, column "
+      "noise, convergence, ghost excess and speed");
   c->add_option("IN", a->in, "input sequence (a file or folder; read once per method)")->required();
   c->add_option("--truth", a->truth,
                 "truth sequence; a TRUTH.json/TRUTH.ghost.npy sidecar from `irnuc simulate "
                 "--scenario ghost` adds the ghost excess");
   c->add_option("--methods", a->methods,
                 "comma-separated methods, each NAME or NAME:PARAM=VALUE[:PARAM=VALUE...] (e.g. "
-                "kalman:mask=15,lms:rate=0.05); default: every method that needs no calibration ("
-                + default_method_list(false) + ")");
+                "kalman:mask=15,lms:rate=0.05); default: every method that needs no calibration (" +
+                    default_method_list(false) + ")");
   c->add_option("--csv", a->csv,
                 "per-frame long CSV: method, frame, rmse, q, uqi, psnr, roughness, colnoise, "
                 "rownoise, ghost_region_error (raw rows included)");
-  c->add_option("--report", a->report, "folder for metrics.csv, summary.json, comparison figures and index.html");
+  c->add_option("--report", a->report,
+                "folder for metrics.csv, summary.json, comparison figures and index.html");
   c->add_option("--summary-frames", a->frames,
                 "summary frames A:B (half-open; default the last 10%)");
   c->add_option("--peak", a->peak, "PSNR peak (default: as irnuc evaluate)");

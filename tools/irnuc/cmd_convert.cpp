@@ -1,7 +1,7 @@
 // `irnuc convert`: copy a sequence (or a range of its frames) into another format or sample type.
+#include <fmt/core.h>
 #include <memory>
 #include <sstream>
-#include <fmt/core.h>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
@@ -23,7 +23,8 @@ void run(const ConvertArgs& a) {
     std::istringstream s(a.range);
     char colon = 0;
     if (!(s >> first >> colon) || colon != ':' || first < 0)
-      throw InvalidArgument("--frames expects A:B (frames A to B-1, B may be empty), got '" + a.range + "'");
+      throw InvalidArgument("--frames expects A:B (frames A to B-1, B may be empty), got '" +
+                            a.range + "'");
     if (!(s >> last)) last = -1;
     if (last >= 0 && last <= first) throw InvalidArgument("--frames A:B needs B > A");
   }
@@ -54,10 +55,12 @@ void run(const ConvertArgs& a) {
 
 void add(CLI::App& app) {
   auto a = std::make_shared<ConvertArgs>();
-  auto* c = app.add_subcommand("convert", "copy a sequence, or a range of its frames, to another format or type");
+  auto* c = app.add_subcommand(
+      "convert", "copy a sequence, or a range of its frames, to another format or type");
   c->add_option("IN", a->in, "input sequence (any format irnuc reads, video included)")->required();
   c->add_option("-o,--output", a->out,
-                "output sequence (.npy, .tif, .mp4/.mkv, .png/.pgm or folder/, raw .raw/.bin/.dat/.u8/.u16/.f32, -)")
+                "output sequence (.npy, .tif, .mp4/.mkv, .png/.pgm or folder/, raw "
+                ".raw/.bin/.dat/.u8/.u16/.f32, -)")
       ->required();
   c->add_option("--frames", a->range, "frame range A:B (frames A..B-1; B empty = to the end)");
   c->add_option("--out-dtype", a->out_dtype, "output sample type (default: the input's)")

@@ -55,7 +55,8 @@ void add(CLI::App& app) {
                 "folder/, or - for stdout)")
       ->required();
   c->add_option("--method", a->method, methods_help())->capture_default_str();
-  c->add_option("--calibration", a->calibration, "calibration file from `irnuc calibrate` (two-point)");
+  c->add_option("--calibration", a->calibration,
+                "calibration file from `irnuc calibrate` (two-point)");
   c->add_option("--stats", a->stats,
                 "per-frame CSV: frame, mean_p_gain, mean_p_bias, mean_k_gain, mean_k_bias "
                 "[, probe_p_gain, probe_p_bias, probe_k_gain, probe_k_bias]");

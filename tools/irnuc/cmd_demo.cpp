@@ -50,7 +50,8 @@ void run(const DemoArgs& a) {
   raw.write_csv(d + "metrics_raw.csv");
   cor.write_csv(d + "metrics_corrected.csv");
 
-  const FrameMetrics r0 = raw.first(), rl = raw.last_tenth(), c0 = cor.first(), cl = cor.last_tenth();
+  const FrameMetrics r0 = raw.first(), rl = raw.last_tenth(), c0 = cor.first(),
+                     cl = cor.last_tenth();
   const std::size_t k = std::max<std::size_t>(1, cor.rows.size() / 10);
   std::printf("irnuc demo: %s on %lld simulated frames (128x128, 16-bit), against the truth\n",
               a.method.c_str(), static_cast<long long>(cs.frames));
@@ -58,17 +59,19 @@ void run(const DemoArgs& a) {
               "Q final", "rough first", "rough final");
   std::printf("%-28s %12.2f %12.2f %10.4f %10.4f %11.5f %11.5f\n", "raw", r0.rmse, rl.rmse, r0.q,
               rl.q, r0.roughness, rl.roughness);
-  std::printf("%-28s %12.2f %12.2f %10.4f %10.4f %11.5f %11.5f\n", ("corrected (" + a.method + ")").c_str(),
-              c0.rmse, cl.rmse, c0.q, cl.q, c0.roughness, cl.roughness);
-  std::printf("(final = mean of the last %zu frames; truth roughness %.5f; %.1f Mpix/s correcting)\n",
-              k, [&] {
-                const MetricsTable t = evaluate_sequences("", sj.truth_out, {}, 65535.0);
-                return t.last_tenth().roughness;
-              }(),
-              cs.mpix_per_s);
+  std::printf("%-28s %12.2f %12.2f %10.4f %10.4f %11.5f %11.5f\n",
+              ("corrected (" + a.method + ")").c_str(), c0.rmse, cl.rmse, c0.q, cl.q, c0.roughness,
+              cl.roughness);
+  std::printf(
+      "(final = mean of the last %zu frames; truth roughness %.5f; %.1f Mpix/s correcting)\n", k,
+      [&] {
+        const MetricsTable t = evaluate_sequences("", sj.truth_out, {}, 65535.0);
+        return t.last_tenth().roughness;
+      }(),
+      cs.mpix_per_s);
   if (!a.no_report) {
-    const std::string rep = run_report(sj.raw_out, cj.output, cj.stats_path, sj.truth_out, d + "report",
-                                       cj.meta_path, /*quiet=*/true);
+    const std::string rep = run_report(sj.raw_out, cj.output, cj.stats_path, sj.truth_out,
+                                       d + "report", cj.meta_path, /*quiet=*/true);
     if (!rep.empty()) std::printf("report: %s\n", rep.c_str());
   }
   std::printf("files: %s{raw,truth,corrected}.npy, stats.csv, metrics_*.csv\n", d.c_str());
@@ -76,7 +79,8 @@ void run(const DemoArgs& a) {
 
 void add(CLI::App& app) {
   auto a = std::make_shared<DemoArgs>();
-  auto* c = app.add_subcommand("demo", "simulate the built-in scene, correct it, evaluate and report");
+  auto* c =
+      app.add_subcommand("demo", "simulate the built-in scene, correct it, evaluate and report");
   c->add_option("DIR", a->dir, "output folder")->capture_default_str();
   c->add_option("--frames", a->frames, "frames to simulate")->capture_default_str();
   c->add_option("--method", a->method, methods_help())->capture_default_str();

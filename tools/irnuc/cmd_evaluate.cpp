@@ -19,8 +19,9 @@ struct EvaluateArgs {
 
 void print_row(const std::string& label, const FrameMetrics& m, bool with_truth) {
   if (with_truth)
-    fmt::print("{:<22} {:>10.3f} {:>10.5f} {:>8.5f} {:>8.5f} {:>8.2f} {:>10.5f} {:>9.3f} {:>9.3f}\n",
-               label, m.rmse, m.rmse_paper, m.q, m.uqi, m.psnr, m.roughness, m.colnoise, m.rownoise);
+    fmt::print(
+        "{:<22} {:>10.3f} {:>10.5f} {:>8.5f} {:>8.5f} {:>8.2f} {:>10.5f} {:>9.3f} {:>9.3f}\n",
+        label, m.rmse, m.rmse_paper, m.q, m.uqi, m.psnr, m.roughness, m.colnoise, m.rownoise);
   else
     fmt::print("{:<22} {:>10.5f} {:>9.3f} {:>9.3f}\n", label, m.roughness, m.colnoise, m.rownoise);
 }
@@ -42,14 +43,14 @@ void run(const EvaluateArgs& a) {
 
 void add(CLI::App& app) {
   auto a = std::make_shared<EvaluateArgs>();
-  auto* c = app.add_subcommand("evaluate",
-                               "per-frame quality of a corrected sequence, against a truth when given");
+  auto* c = app.add_subcommand(
+      "evaluate", "per-frame quality of a corrected sequence, against a truth when given");
   c->add_option("--truth", a->truth, "reference sequence (blackbody-corrected or simulated truth)");
   c->add_option("--test", a->test, "sequence to evaluate (corrected or raw)")->required();
-  c->add_option("--csv", a->csv,
-                "per-frame CSV: frame, rmse, rmse_paper, q, uqi, psnr, roughness, colnoise, rownoise");
-  c->add_option("--peak", a->peak,
-                "PSNR peak (default: 2^bits - 1 of the reference's data type)");
+  c->add_option(
+      "--csv", a->csv,
+      "per-frame CSV: frame, rmse, rmse_paper, q, uqi, psnr, roughness, colnoise, rownoise");
+  c->add_option("--peak", a->peak, "PSNR peak (default: 2^bits - 1 of the reference's data type)");
   a->raw.add(c);
   c->callback([a] { run(*a); });
 }

@@ -1,9 +1,9 @@
 // `irnuc info`: shape, sample type, frame count and value range of a sequence.
+#include <fmt/core.h>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
-#include <fmt/core.h>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
@@ -17,7 +17,8 @@ struct InfoArgs {
   RawOptions raw;
 };
 
-template <class T> void scan(ConstView<T> v, double& lo, double& hi, double& sum) {
+template <class T>
+void scan(ConstView<T> v, double& lo, double& hi, double& sum) {
   for (int y = 0; y < v.height; ++y) {
     const T* r = v.row(y);
     for (int x = 0; x < v.width; ++x) {
@@ -58,7 +59,8 @@ void run(const InfoArgs& a) {
 
 void add(CLI::App& app) {
   auto a = std::make_shared<InfoArgs>();
-  auto* c = app.add_subcommand("info", "print a sequence's shape, sample type, frame count and value range");
+  auto* c = app.add_subcommand(
+      "info", "print a sequence's shape, sample type, frame count and value range");
   c->add_option("IN", a->in, "input sequence (.npy, .tif, raw, folder, or -)")->required();
   a->raw.add(c);
   c->callback([a] { run(*a); });

@@ -1,6 +1,6 @@
 // `irnuc report`: the paper's figures and an HTML page for a correction run (Python, matplotlib).
-#include <memory>
 #include <fmt/core.h>
+#include <memory>
 
 #include "commands.hpp"
 #include "report_runner.hpp"
@@ -14,11 +14,12 @@ struct ReportArgs {
 
 void add(CLI::App& app) {
   auto a = std::make_shared<ReportArgs>();
-  auto* c = app.add_subcommand("report",
-                               "PNG figures like the paper's (frames, P, K, RMSE, Q) and an HTML page");
+  auto* c = app.add_subcommand(
+      "report", "PNG figures like the paper's (frames, P, K, RMSE, Q) and an HTML page");
   c->add_option("--raw", a->raw, "raw sequence")->required();
   c->add_option("--corrected", a->corrected, "corrected sequence")->required();
-  c->add_option("--stats", a->stats, "per-frame stats CSV from `irnuc correct --stats`")->required();
+  c->add_option("--stats", a->stats, "per-frame stats CSV from `irnuc correct --stats`")
+      ->required();
   c->add_option("--truth", a->truth, "truth sequence (adds RMSE and Q figures)");
   c->add_option("--meta", a->meta, "run metadata JSON from `irnuc correct --meta`");
   c->add_option("-o,--output", a->out, "output folder")->capture_default_str();

@@ -20,8 +20,9 @@ namespace {
 void add(CLI::App& app) {
   auto a = std::make_shared<SimulateJob>();
   auto* c = app.add_subcommand(
-      "simulate", "simulate a raw sequence with a known truth: scene, per-pixel gain and bias, "
-                  "stripes, drift, noise, quantisation");
+      "simulate",
+      "simulate a raw sequence with a known truth: scene, per-pixel gain and bias, "
+      "stripes, drift, noise, quantisation");
   c->add_option("--scene", a->scene,
                 "truth source: 'synthetic' (built-in procedural scene, moving camera), a still "
                 "IMAGE file (panned), or a clean SEQUENCE (used as is)")
@@ -48,7 +49,8 @@ void add(CLI::App& app) {
   params->add(c, SimulationParams::table().specs(), "Simulation parameters");
   c->add_option("-o,--output", a->raw_out, "raw sequence to write (u16: .npy, .tif, raw, folder/)")
       ->required();
-  c->add_option("--truth", a->truth_out, "truth sequence to write (float32 where the format allows)")
+  c->add_option("--truth", a->truth_out,
+                "truth sequence to write (float32 where the format allows)")
       ->required();
   a->raw.add(c, "Raw scene input");
   c->callback([a, params] {

@@ -127,7 +127,8 @@ CompareResult run_compare_job(const CompareJob& job, bool progress) {
     res.width = reader->info().width;
     res.height = reader->info().height;
     if (gp && (ghost.mask.width() != res.width || ghost.mask.height() != res.height))
-      throw DataError("the ghost mask's shape differs from the input's", {job.truth + ".ghost.npy", -1});
+      throw DataError("the ghost mask's shape differs from the input's",
+                      {job.truth + ".ghost.npy", -1});
     Scorer sc(job, res.width, res.height, gp);
     CompareRow row;
     row.method = "raw";
@@ -172,8 +173,8 @@ CompareResult run_compare_job(const CompareJob& job, bool progress) {
       throw DataError("the input changed length between runs", {job.input, pr.frames});
     sc.finish(n);
     row.correct_seconds = pr.correct_seconds;
-    row.mpix_per_s = static_cast<double>(n) * res.width * res.height /
-                     std::max(pr.correct_seconds, 1e-12) / 1e6;
+    row.mpix_per_s =
+        static_cast<double>(n) * res.width * res.height / std::max(pr.correct_seconds, 1e-12) / 1e6;
     row.effective_params = corrector->effective_params();
     summarise(row, res, job, gp);
     res.rows.push_back(std::move(row));
@@ -222,8 +223,10 @@ void write_compare_json(const CompareResult& r, const CompareJob& job, const std
     o["roughness"] = val(m.roughness);
     o["colnoise"] = val(m.colnoise);
     o["rownoise"] = val(m.rownoise);
-    if (row.converged && *row.converged >= 0) o["frames_to_converge"] = *row.converged;
-    else o["frames_to_converge"] = nullptr;
+    if (row.converged && *row.converged >= 0)
+      o["frames_to_converge"] = *row.converged;
+    else
+      o["frames_to_converge"] = nullptr;
     o["ghost_excess"] = val(row.ghost_excess);
     o["correct_seconds"] = row.correct_seconds;
     o["mpix_per_s"] = val(row.mpix_per_s);

@@ -14,27 +14,27 @@
 namespace irnuc::cli {
 
 struct CompareJob {
-  std::string input, truth;              ///< truth may be empty (real data)
-  std::vector<std::string> methods;      ///< registry names, in table order
+  std::string input, truth;                ///< truth may be empty (real data)
+  std::vector<std::string> methods;        ///< registry names, in table order
   std::map<std::string, ParamMap> params;  ///< per method; absent = defaults
   RawHints hints;
-  std::string calibration_path;          ///< for two-point
+  std::string calibration_path;  ///< for two-point
   /// Summary frames [first, last); unset: the last 10% of the frames (at least one).
   std::optional<std::int64_t> first, last;
-  std::optional<double> peak;            ///< PSNR peak; default as `irnuc evaluate`
-  double q_converged = 0.95;             ///< Q level that defines convergence
-  long long ghost_window = 50;           ///< frames either side for the ghost excess
+  std::optional<double> peak;   ///< PSNR peak; default as `irnuc evaluate`
+  double q_converged = 0.95;    ///< Q level that defines convergence
+  long long ghost_window = 50;  ///< frames either side for the ghost excess
 };
 
 /// One method's (or the raw input's) results.
 struct CompareRow {
-  std::string method;                    ///< "raw" for the uncorrected input
-  std::vector<FrameMetrics> frames;      ///< per frame
-  std::vector<double> ghost_region;      ///< per frame |corrected − truth| in the object (or empty)
-  FrameMetrics summary{};                ///< mean over the summary frames
+  std::string method;                ///< "raw" for the uncorrected input
+  std::vector<FrameMetrics> frames;  ///< per frame
+  std::vector<double> ghost_region;  ///< per frame |corrected − truth| in the object (or empty)
+  FrameMetrics summary{};            ///< mean over the summary frames
   /// First frame after which Q stays ≥ q_converged; -1 = never; unset without a truth.
   std::optional<std::int64_t> converged;
-  double ghost_excess;                   ///< DN, NaN without a ghost sidecar
+  double ghost_excess;                     ///< DN, NaN without a ghost sidecar
   double correct_seconds = 0, mpix_per_s;  ///< NaN for the raw row
   ParamMap effective_params;
 };

@@ -38,8 +38,8 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
 
   std::unique_ptr<SequenceWriter> writer;
   if (!job.output.empty()) {
-    const PixelType t =
-        job.out_dtype.empty() ? default_output_type(job.output, job.hints) : parse_pixel_type(job.out_dtype);
+    const PixelType t = job.out_dtype.empty() ? default_output_type(job.output, job.hints)
+                                              : parse_pixel_type(job.out_dtype);
     writer = create_sequence(job.output, info.width, info.height, t, job.hints);
   }
   std::unique_ptr<AtomicTextFile> stats;
@@ -91,13 +91,18 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
       d["help"] = p.help;
       d["min"] = p.min;
       d["max"] = p.max;
-      if (p.default_value) d["default"] = *p.default_value;
-      else d["default"] = "auto: " + p.auto_rule;
+      if (p.default_value)
+        d["default"] = *p.default_value;
+      else
+        d["default"] = "auto: " + p.auto_rule;
       d["given"] = job.params.count(p.name) > 0;
       j["param_table"][p.name] = d;
     }
-    j["input"] = {{"path", job.input}, {"format", info.format}, {"width", info.width},
-                  {"height", info.height}, {"dtype", pixel_type_name(info.type)},
+    j["input"] = {{"path", job.input},
+                  {"format", info.format},
+                  {"width", info.width},
+                  {"height", info.height},
+                  {"dtype", pixel_type_name(info.type)},
                   {"frames", r.frames}};
     j["output"] = job.output;
     j["seconds"] = r.seconds;

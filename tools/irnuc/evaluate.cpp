@@ -47,9 +47,9 @@ void MetricsTable::write_csv(const std::string& path) const {
   o << "frame,rmse,rmse_paper,q,uqi,psnr,roughness,colnoise,rownoise\n";
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const FrameMetrics& r = rows[i];
-    o << i << ',' << num(r.rmse) << ',' << num(r.rmse_paper) << ',' << num(r.q) << ','
-      << num(r.uqi) << ',' << num(r.psnr) << ',' << num(r.roughness) << ',' << num(r.colnoise)
-      << ',' << num(r.rownoise) << '\n';
+    o << i << ',' << num(r.rmse) << ',' << num(r.rmse_paper) << ',' << num(r.q) << ',' << num(r.uqi)
+      << ',' << num(r.psnr) << ',' << num(r.roughness) << ',' << num(r.colnoise) << ','
+      << num(r.rownoise) << '\n';
   }
   f.commit();
 }
@@ -63,8 +63,8 @@ MetricsTable evaluate_sequences(const std::string& truth_path, const std::string
     const auto &a = truth->info(), &b = test->info();
     if (a.width != b.width || a.height != b.height)
       throw DataError("test is " + std::to_string(b.width) + "x" + std::to_string(b.height) +
-                          " but the truth " + truth_path + " is " + std::to_string(a.width) +
-                          "x" + std::to_string(a.height),
+                          " but the truth " + truth_path + " is " + std::to_string(a.width) + "x" +
+                          std::to_string(a.height),
                       {test_path, -1});
   }
   const int w = test->info().width, h = test->info().height;

@@ -1,9 +1,9 @@
 // irnuc command-line entry point: subcommands, and exceptions mapped to exit statuses.
+#include <fmt/core.h>
 #include <algorithm>
 #include <exception>
 #include <utility>
 #include <vector>
-#include <fmt/core.h>
 
 #include "commands.hpp"
 #include "irnuc/error.hpp"
@@ -18,7 +18,9 @@ static std::vector<std::pair<int, AddCommand>>& registry() {
   return r;
 }
 
-CommandRegistrar::CommandRegistrar(int order, AddCommand add) { registry().emplace_back(order, add); }
+CommandRegistrar::CommandRegistrar(int order, AddCommand add) {
+  registry().emplace_back(order, add);
+}
 
 }  // namespace irnuc::cli
 

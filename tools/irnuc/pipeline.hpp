@@ -11,9 +11,8 @@ namespace irnuc::cli {
 
 /// Called on the correcting thread after each frame: its index, the raw input, the corrected
 /// output (views valid only during the call) and the corrector (for diagnostics/state).
-using FrameCallback =
-    std::function<void(std::int64_t index, AnyConstView raw, ConstView<float> corrected,
-                       const Corrector& c)>;
+using FrameCallback = std::function<void(std::int64_t index, AnyConstView raw,
+                                         ConstView<float> corrected, const Corrector& c)>;
 
 struct PipelineResult {
   std::int64_t frames = 0;

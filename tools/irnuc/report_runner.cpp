@@ -5,12 +5,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <fmt/core.h>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <string>
 #include <vector>
-#include <fmt/core.h>
 
 #include "irnuc/error.hpp"
 
@@ -76,8 +76,8 @@ bool run_python_module(const std::string& module, const std::vector<std::string>
 std::string run_report(const std::string& raw, const std::string& corrected,
                        const std::string& stats, const std::string& truth,
                        const std::string& out_dir, const std::string& meta, bool quiet) {
-  std::vector<std::string> args = {"--raw", raw, "--corrected", corrected, "--stats", stats,
-                                   "-o", out_dir};
+  std::vector<std::string> args = {"--raw",   raw,   "--corrected", corrected,
+                                   "--stats", stats, "-o",          out_dir};
   if (!truth.empty()) args.insert(args.end(), {"--truth", truth});
   if (!meta.empty()) args.insert(args.end(), {"--meta", meta});
   if (!run_python_module("irnuc.report", args, out_dir, quiet)) return "";

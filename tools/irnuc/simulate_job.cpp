@@ -32,7 +32,8 @@ SimulateSummary run_simulate_job(const SimulateJob& job, bool progress) {
   std::unique_ptr<SequenceReader> clean;
   if (job.scene != "synthetic") {
     if (!fs::exists(job.scene) && job.scene != "-")
-      throw InvalidArgument("--scene: '" + job.scene + "' is neither 'synthetic' nor an existing file");
+      throw InvalidArgument("--scene: '" + job.scene +
+                            "' is neither 'synthetic' nor an existing file");
     if (is_still_image(job.scene)) {
       source = SceneSource::image;
       image = read_image(job.scene);
@@ -53,7 +54,8 @@ SimulateSummary run_simulate_job(const SimulateJob& job, bool progress) {
   if (source == SceneSource::external) {
     p.width = clean->info().width;
     p.height = clean->info().height;
-    if (clean->info().frames > 0 && clean->info().frames < p.frames) p.frames = clean->info().frames;
+    if (clean->info().frames > 0 && clean->info().frames < p.frames)
+      p.frames = clean->info().frames;
   } else {
     p.width = w;
     p.height = h;
@@ -71,8 +73,8 @@ SimulateSummary run_simulate_job(const SimulateJob& job, bool progress) {
                 tmpl.pixels() ? ConstView<float>(tmpl.view()) : ConstView<float>{});
   const SimulationParams& rp = sim.params();
   auto raw_w = create_sequence(job.raw_out, p.width, p.height, PixelType::u16, {});
-  auto truth_w = create_sequence(job.truth_out, p.width, p.height,
-                                 default_output_type(job.truth_out), {});
+  auto truth_w =
+      create_sequence(job.truth_out, p.width, p.height, default_output_type(job.truth_out), {});
   Frame<float> truth(p.width, p.height);
   Frame<std::uint16_t> raw(p.width, p.height);
   Progress prog("irnuc simulate", rp.frames);
@@ -90,8 +92,10 @@ SimulateSummary run_simulate_job(const SimulateJob& job, bool progress) {
     if (!ok) break;
     raw_w->write(ConstView<std::uint16_t>(raw.view()));
     truth_w->write(ConstView<float>(truth.view()));
-    if (progress) prog.update(++n);
-    else ++n;
+    if (progress)
+      prog.update(++n);
+    else
+      ++n;
   }
   prog.finish();
 
@@ -124,8 +128,13 @@ SimulateSummary run_simulate_job(const SimulateJob& job, bool progress) {
   std::unique_ptr<SequenceWriter> mask_w;
   const std::string mask_path = job.truth_out + ".ghost.npy";
   if (const GhostInfo* g = sim.ghost()) {
-    j["ghost"] = {{"stare_start", g->stare_start}, {"leave", g->leave}, {"resume", g->resume},
-                  {"x", g->x}, {"y", g->y}, {"width", g->width}, {"height", g->height},
+    j["ghost"] = {{"stare_start", g->stare_start},
+                  {"leave", g->leave},
+                  {"resume", g->resume},
+                  {"x", g->x},
+                  {"y", g->y},
+                  {"width", g->width},
+                  {"height", g->height},
                   {"mask", fs::path(mask_path).filename().string()}};
     mask_w = create_sequence(mask_path, p.width, p.height, PixelType::u8, {});
     mask_w->write(g->mask);
