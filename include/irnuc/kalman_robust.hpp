@@ -25,7 +25,7 @@ struct KalmanRobustParams {
   std::optional<double> gate;
   /// Edge weight c: R_eff = R + c·max(0, var_w(Y) − s2), s2 = max(s², median var_w(Y₀)).
   /// 0 disables.
-  double edge_weight = 16.0;
+  double edge_weight = 12.0;
   /// Structure term of the gate: the threshold on T grows by gate_structure·√max(0, var_w(Y) − s2).
   double gate_structure = 0.2;
   /// Share of gate openings in the previous frame above which the frame counts as moving: then
@@ -35,6 +35,8 @@ struct KalmanRobustParams {
   double flat_structure = 2.0;
   /// R is scaled by this on the first frame.
   double first_noise_scale = 0.25;
+  /// The edge weight is scaled by this on the first frame.
+  double first_edge_scale = 0.2;
   /// Innovation limit: |Y − (A T + B)| is clamped to ±limit·√R before the update. 0 disables.
   double innovation_limit = 0.0;
   /// Smallest half-width kept near the image border (≥ mask/2: the paper's clipped window).

@@ -47,6 +47,11 @@ const ParamTable<KalmanRobustParams>& KalmanRobustParams::table() {
     tab.add("first-noise-scale", &P::first_noise_scale, 1e-3, 1.0,
             "R is scaled by this on the first frame, which then removes more of the pattern "
             "(the edge term still protects scene structure)");
+    tab.add("first-edge-scale", &P::first_edge_scale, 1e-3, 1.0,
+            "edge-weight is scaled by this on the first frame, which then removes more of the "
+            "pattern next to scene structure (at the cost of some scene learnt there, which later "
+            "motion unlearns)")
+        .used_if([](const P& p) { return p.edge_weight > 0; }, "when edge-weight = 0");
     tab.add("motion-fraction", &P::motion_fraction, 0.0, 1.0,
             "a frame counts as moving when the gate opened on at least this share of the "
             "pixels in the previous frame; in a moving frame, pixels with a flat window (see "
@@ -318,7 +323,10 @@ void KalmanRobustCorrector::step(AnyConstView in, FrameView<float> out) {
   detail::StagedConsts c = m.consts;
   // The first frame has no motion to wait for: it teaches the pattern of flat windows with more
   // trust (R scaled), the edge term still protecting structure.
-  if (frames() == 0) c.r *= static_cast<float>(p_.first_noise_scale);
+  if (frames() == 0) {
+    c.r *= static_cast<float>(p_.first_noise_scale);
+    c.edge *= static_cast<float>(p_.first_edge_scale);
+  }
   const detail::StagedTotals tot = m.runner->run(src, obs, out, planes, c);
   const double n = static_cast<double>(npx);
   diag_.mean_p_gain = tot.p_a / n;
