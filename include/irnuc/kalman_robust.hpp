@@ -27,12 +27,12 @@ struct KalmanRobustParams {
   /// 0 disables.
   double edge_weight = 12.0;
   /// Structure term of the gate: the threshold on T grows by gate_structure·√max(0, var_w(Y) − s2).
-  double gate_structure = 0.2;
+  double gate_structure = 0.15;
   /// Share of gate openings in the previous frame above which the frame counts as moving: then
   /// pixels with a flat window update even if their T did not move.
   double motion_fraction = 0.1;
   /// A window is flat when var_w(Y) − s2 ≤ flat_structure·s2.
-  double flat_structure = 2.0;
+  double flat_structure = 1.5;
   /// R is scaled by this on the first frame.
   double first_noise_scale = 0.25;
   /// The edge weight is scaled by this on the first frame.
