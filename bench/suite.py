@@ -368,8 +368,8 @@ def main(argv=None):
         a, b = spec["range"]
         b = min(b, n)
         rng = (a, b)
-        # Frames 100 and 500 (where burn-in would show), clipped to the sequence.
-        ks = sorted({min(100, n - 1), min(500, n - 1)})
+        # Frames 100 and 500 (where burn-in would show); a short (quick) run: middle and last.
+        ks = [100, 500] if n > 500 else [a + (b - a) // 2, b - 1]
         shown = {k: [("raw", bin2(raw[k]))] for k in ks}
         rows = [dict(method="raw", **real_row(raw, rng, None, n))]
         for meth in methods:
