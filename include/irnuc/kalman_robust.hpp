@@ -15,7 +15,7 @@ namespace irnuc {
 /// Parameters of `kalman-robust`. The first eight and `threads` mean exactly what they mean for
 /// `kalman`; unset optionals are derived from the first frames (see table() and docs/methods.md).
 struct KalmanRobustParams {
-  int mask = 21;
+  int mask = 17;
   double alpha = 0.9999;
   double beta = 0.9999;
   std::optional<double> gain_sigma, bias_sigma, noise_var, q_gain, q_bias;
@@ -40,7 +40,7 @@ struct KalmanRobustParams {
   /// Innovation limit: |Y − (A T + B)| is clamped to ±limit·√R before the update. 0 disables.
   double innovation_limit = 0.0;
   /// Smallest half-width kept near the image border (≥ mask/2: the paper's clipped window).
-  int border_radius = 2;
+  int border_radius = 6;
   /// Destriping stage rate λ (as kalman-dg). 0 disables.
   double destripe = 0.05;
   /// The destriping stage also removes row stripes.

@@ -25,7 +25,7 @@ def test_methods_table():
     assert "Sobarzo" in k["citation"] and k["summary"]
     by = {p["name"]: p for p in k["params"]}
     assert by["mask"]["flag"] == "--mask" and by["mask"]["kind"] == "integer"
-    assert by["mask"]["default"] == 21 and by["mask"]["odd"] is True
+    assert by["mask"]["default"] == 17 and by["mask"]["odd"] is True
     gs = by["gain_sigma"]
     assert gs["flag"] == "--gain-sigma" and gs["default"] is None and gs["auto_rule"]
     assert gs["min"] > 0 and gs["max"] >= gs["min"]
@@ -157,7 +157,7 @@ def test_unknown_method_and_probe_errors():
 
 def test_none_means_default():
     c = irnuc.Corrector(mask=None, gain_sigma=None)
-    assert c.params["mask"] == 21
+    assert c.params["mask"] == 17
 
 
 @pytest.mark.parametrize("frame, words", [
