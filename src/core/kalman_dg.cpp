@@ -169,20 +169,10 @@ void KalmanDgCorrector::step(AnyConstView in, FrameView<float> out) {
     for (std::size_t j = 0; j < npx; ++j) m.tmp.data()[j] = std::fabs(m.tmp.data()[j] - med);
     double s = 1.4826 * static_cast<double>(median(m.tmp.data(), npx));
     if (!(s > 0.5)) s = 0.5;  // a uniform frame carries no scale: one quantisation step
-    const double sa =
-        p_.gain_sigma.value_or(std::clamp(s / std::max(std::fabs(mean_t), 1.0), 1e-3, 1.0));
-    const double sb = p_.bias_sigma.value_or(s);
-    const double r = p_.noise_var.value_or(s * s);
-    p_.gain_sigma = sa;
-    p_.bias_sigma = sb;
-    p_.noise_var = r;
-    if (!p_.q_gain) p_.q_gain = (1.0 - p_.alpha * p_.alpha) * sa * sa;
-    if (!p_.q_bias) p_.q_bias = (1.0 - p_.beta * p_.beta) * sb * sb;
-    std::fill(m.a.data(), m.a.data() + npx, 1.0f);
-    std::fill(m.b.data(), m.b.data() + npx, 0.0f);
-    std::fill(m.paa.data(), m.paa.data() + npx, static_cast<float>(sa * sa));
-    std::fill(m.pab.data(), m.pab.data() + npx, 0.0f);
-    std::fill(m.pbb.data(), m.pbb.data() + npx, static_cast<float>(sb * sb));
+    detail::resolve_kalman_auto(p_, s, mean_t);
+    const double r = *p_.noise_var;
+    detail::reset_kalman_state(m.a.data(), m.b.data(), m.paa.data(), m.pab.data(), m.pbb.data(),
+                               npx, *p_.gain_sigma, *p_.bias_sigma);
     auto& c = m.consts;
     c.alpha = static_cast<float>(p_.alpha);
     c.beta = static_cast<float>(p_.beta);

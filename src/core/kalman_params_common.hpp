@@ -2,6 +2,10 @@
 // the KalmanParams field names.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+
 #include "irnuc/params.hpp"
 
 namespace irnuc::detail {
@@ -31,6 +35,32 @@ void add_kalman_common(ParamTable<P>& t) {
         "(1 - alpha^2) * sigma_A^2");
   t.add("q-bias", &P::q_bias, 0.0, 1e14, "process noise variance of the bias, Q_BB (DN^2)",
         "(1 - beta^2) * sigma_B^2");
+}
+
+/// The kalman family's derived defaults: from s (1.4826·MAD of Y − T on frame 0, DN, already
+/// floored at 0.5) and the frame's mean local mean, fills the unset gain-sigma (s/|mean T|,
+/// clamped to [1e-3, 1]), bias-sigma (s), noise-var (s²), q-gain ((1 − α²)σ_A²) and q-bias
+/// ((1 − β²)σ_B²) of `p`.
+template <class P>
+void resolve_kalman_auto(P& p, double s, double mean_t) {
+  const double sa =
+      p.gain_sigma.value_or(std::clamp(s / std::max(std::fabs(mean_t), 1.0), 1e-3, 1.0));
+  const double sb = p.bias_sigma.value_or(s);
+  p.gain_sigma = sa;
+  p.bias_sigma = sb;
+  p.noise_var = p.noise_var.value_or(s * s);
+  if (!p.q_gain) p.q_gain = (1.0 - p.alpha * p.alpha) * sa * sa;
+  if (!p.q_bias) p.q_bias = (1.0 - p.beta * p.beta) * sb * sb;
+}
+
+/// The filter's start, x0 = [1, 0] and P0 = diag(σ_A², σ_B²), over n pixels of each plane.
+inline void reset_kalman_state(float* a, float* b, float* paa, float* pab, float* pbb,
+                               std::size_t n, double sigma_a, double sigma_b) noexcept {
+  std::fill(a, a + n, 1.0f);
+  std::fill(b, b + n, 0.0f);
+  std::fill(paa, paa + n, static_cast<float>(sigma_a * sigma_a));
+  std::fill(pab, pab + n, 0.0f);
+  std::fill(pbb, pbb + n, static_cast<float>(sigma_b * sigma_b));
 }
 
 }  // namespace irnuc::detail
