@@ -95,11 +95,7 @@ KalmanCorrector::KalmanCorrector(int width, int height, const KalmanParams& para
   for (int i = 0; i < threads; ++i) m.ws.emplace_back(width, p_.mask / 2);
   m.row_sums.assign(static_cast<std::size_t>(height), {});
   if (threads > 1) m.pool = std::make_unique<detail::ThreadPool>(threads);
-  if (p_.probe_x >= 0 || p_.probe_y >= 0) {
-    if (p_.probe_x < 0 || p_.probe_x >= width || p_.probe_y < 0 || p_.probe_y >= height)
-      throw InvalidArgument("kalman: probe pixel (" + std::to_string(p_.probe_x) + "," +
-                            std::to_string(p_.probe_y) + ") is outside the " +
-                            std::to_string(width) + "x" + std::to_string(height) + " frame");
+  if (detail::check_probe("kalman", p_.probe_x, p_.probe_y, width, height)) {
     m.probe_x = p_.probe_x;
     m.probe_y = p_.probe_y;
   }

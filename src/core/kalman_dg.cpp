@@ -44,16 +44,7 @@ const ParamTable<KalmanDgParams>& KalmanDgParams::table() {
     tab.add("edge-weight", &P::edge_weight, 0.0, 1e3,
             "c in R_eff = R + c * max(0, var_w(Y) - s^2): less trust in the local mean where "
             "the window holds scene structure; 0 disables");
-    tab.add("border-radius", &P::border_radius, 0.0, 63.0,
-            "near the image border the window shrinks symmetrically down to this half-width, "
-            "then is clipped; >= mask/2 is the paper's clipped window");
-    tab.add("destripe", &P::destripe, 0.0, 1.0,
-            "rate lambda of the destriping stage: a recursive average of the output's "
-            "column (and row) means minus their 9-tap moving average, updated with weight "
-            "lambda * (updated fraction) so only a moving scene teaches it; 0 disables");
-    tab.flag("destripe-rows", &P::destripe_rows,
-             "1: the destriping stage also removes row stripes; 0: columns only")
-        .used_if([](const P& p) { return p.destripe > 0; }, "when destripe = 0");
+    detail::add_border_and_destripe(tab);
     return tab;
   }();
   return t;
@@ -117,11 +108,7 @@ KalmanDgCorrector::KalmanDgCorrector(int width, int height, const KalmanDgParams
   m.win = detail::WindowBounds(width, height, r, p_.border_radius);
   m.runner = std::make_unique<detail::StagedRunner>(width, height, r, p_.edge_weight > 0, 0);
   m.destriper = std::make_unique<detail::Destriper>(width, height);
-  if (p_.probe_x >= 0 || p_.probe_y >= 0) {
-    if (p_.probe_x < 0 || p_.probe_x >= width || p_.probe_y < 0 || p_.probe_y >= height)
-      throw InvalidArgument("kalman-dg: probe pixel (" + std::to_string(p_.probe_x) + "," +
-                            std::to_string(p_.probe_y) + ") is outside the " +
-                            std::to_string(width) + "x" + std::to_string(height) + " frame");
+  if (detail::check_probe("kalman-dg", p_.probe_x, p_.probe_y, width, height)) {
     m.probe_x = p_.probe_x;
     m.probe_y = p_.probe_y;
   }

@@ -6,6 +6,9 @@
 #include <cmath>
 #include <cstddef>
 
+#include <string>
+
+#include "irnuc/error.hpp"
 #include "irnuc/params.hpp"
 
 namespace irnuc::detail {
@@ -35,6 +38,33 @@ void add_kalman_common(ParamTable<P>& t) {
         "(1 - alpha^2) * sigma_A^2");
   t.add("q-bias", &P::q_bias, 0.0, 1e14, "process noise variance of the bias, Q_BB (DN^2)",
         "(1 - beta^2) * sigma_B^2");
+}
+
+/// Adds kalman-dg's border-symmetric window and destriping stage parameters (border-radius,
+/// destripe, destripe-rows), bound to the fields of the same names in P.
+template <class P>
+void add_border_and_destripe(ParamTable<P>& t) {
+  t.add("border-radius", &P::border_radius, 0.0, 63.0,
+        "near the image border the window shrinks symmetrically down to this half-width, "
+        "then is clipped; >= mask/2 is the paper's clipped window");
+  t.add("destripe", &P::destripe, 0.0, 1.0,
+        "rate lambda of the destriping stage: a recursive average of the output's "
+        "column (and row) means minus their 9-tap moving average, updated with weight "
+        "lambda * (updated fraction) so only a moving scene teaches it; 0 disables");
+  t.flag("destripe-rows", &P::destripe_rows,
+         "1: the destriping stage also removes row stripes; 0: columns only")
+      .used_if([](const P& p) { return p.destripe > 0; }, "when destripe = 0");
+}
+
+/// Refuses a probe pixel outside the width×height frame (InvalidArgument naming `method`);
+/// (-1, -1) means no probe. Returns whether there is one.
+inline bool check_probe(const std::string& method, int x, int y, int width, int height) {
+  if (x < 0 && y < 0) return false;
+  if (x < 0 || x >= width || y < 0 || y >= height)
+    throw InvalidArgument(method + ": probe pixel (" + std::to_string(x) + "," + std::to_string(y) +
+                          ") is outside the " + std::to_string(width) + "x" +
+                          std::to_string(height) + " frame");
+  return true;
 }
 
 /// The kalman family's derived defaults: from s (1.4826·MAD of Y − T on frame 0, DN, already

@@ -59,15 +59,7 @@ const ParamTable<KalmanRobustParams>& KalmanRobustParams::table() {
     tab.add("innovation-limit", &P::innovation_limit, 0.0, 1e3,
             "the innovation Y - (A T + B) is clamped to +-limit * sqrt(R) before the update, "
             "so moving edges and outliers teach little; 0 disables");
-    tab.add("border-radius", &P::border_radius, 0.0, 63.0,
-            "near the image border the window shrinks symmetrically down to this half-width, "
-            "then is clipped; >= mask/2 is the paper's clipped window");
-    tab.add("destripe", &P::destripe, 0.0, 1.0,
-            "rate lambda of the destriping stage (as kalman-dg): column offsets learnt from "
-            "the output's high-passed column means while the scene moves; 0 disables");
-    tab.flag("destripe-rows", &P::destripe_rows,
-             "1: the destriping stage also removes row stripes; 0: columns only")
-        .used_if([](const P& p) { return p.destripe > 0; }, "when destripe = 0");
+    detail::add_border_and_destripe(tab);
     return tab;
   }();
   return t;
@@ -152,11 +144,7 @@ KalmanRobustCorrector::KalmanRobustCorrector(int width, int height,
                                                     p_.threads, p_.destripe > 0);
   m.destriper = std::make_unique<detail::Destriper>(width, height);
   m.ranges.resize(static_cast<std::size_t>(m.runner->bands()));
-  if (p_.probe_x >= 0 || p_.probe_y >= 0) {
-    if (p_.probe_x < 0 || p_.probe_x >= width || p_.probe_y < 0 || p_.probe_y >= height)
-      throw InvalidArgument("kalman-robust: probe pixel (" + std::to_string(p_.probe_x) + "," +
-                            std::to_string(p_.probe_y) + ") is outside the " +
-                            std::to_string(width) + "x" + std::to_string(height) + " frame");
+  if (detail::check_probe("kalman-robust", p_.probe_x, p_.probe_y, width, height)) {
     m.probe_x = p_.probe_x;
     m.probe_y = p_.probe_y;
   }
