@@ -26,8 +26,13 @@ pybind11_add_module(_irnuc MODULE NO_EXTRAS  # no LTO: the core is linked as pla
   src/io.cpp
   src/simulate.cpp
   src/params.cpp
-  src/metrics.cpp)
-target_link_libraries(_irnuc PRIVATE irnuc::io irnuc::core irnuc_warnings)
+  src/metrics.cpp
+  src/correct_file.cpp)
+# irnuc._correct_file runs the CLI's own correct job: the same library as `irnuc correct`.
+if(NOT TARGET irnuc_correct_job)
+  include(${PROJECT_SOURCE_DIR}/tools/irnuc/correct_job.cmake)
+endif()
+target_link_libraries(_irnuc PRIVATE irnuc_correct_job irnuc::io irnuc::core irnuc_warnings)
 if(TARGET irnuc_video)
   target_link_libraries(_irnuc PRIVATE irnuc::video)
 endif()

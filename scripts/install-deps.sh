@@ -5,6 +5,7 @@ pkgs=(build-essential cmake ninja-build pkg-config git clang-format
       libtiff-dev libpng-dev libcli11-dev libfmt-dev nlohmann-json3-dev
       libgtest-dev libgmock-dev libbenchmark-dev libhwy-dev
       pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
+      python3-dask python3-distributed python3-zarr
       ffmpeg libavformat-dev libavcodec-dev libswscale-dev libavutil-dev)
 missing=()
 for p in "${pkgs[@]}"; do

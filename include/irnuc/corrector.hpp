@@ -92,6 +92,15 @@ struct MethodInfo {
   /// configuration they make: InvalidArgument) and returns them with the defaults filled in
   /// ("auto" ones left absent).
   std::function<ParamMap(const ParamMap& given)> resolve;
+  /// Spatial reach, for splitting a frame into tiles: from the resolved parameters (defaults
+  /// and data-derived values filled in), the half-width in pixels of the input neighbourhood
+  /// that decides one output pixel over the whole sequence. A tile corrected with this halo
+  /// around it, and the derived ("auto") parameters of the whole first frame given explicitly,
+  /// equals the whole-frame correction. Empty when a stage needs the whole frame.
+  std::function<int(const ParamMap& resolved)> halo;
+  /// With an empty halo: the stage that needs the whole frame (one phrase, for error messages
+  /// and docs); empty otherwise.
+  std::string whole_frame_stage;
   /// Builds the method for width×height from the parameters a caller gave (validated as by
   /// resolve).
   std::function<std::unique_ptr<Corrector>(int width, int height, const ParamMap& given,

@@ -69,5 +69,6 @@ void bind_corrector(py::module_& m);
 void bind_io(py::module_& m);
 void bind_simulate(py::module_& m);
 void bind_metrics(py::module_& m);
+void bind_correct_file(py::module_& m);
 
 }  // namespace irnuc::python

@@ -264,6 +264,9 @@ py::list methods_list() {
       ps.append(p);
     }
     d["params"] = ps;
+    d["spatially_local"] = static_cast<bool>(m.halo);
+    d["whole_frame_stage"] =
+        m.whole_frame_stage.empty() ? py::object(py::none()) : py::str(m.whole_frame_stage);
     out.append(d);
   }
   return out;

@@ -24,4 +24,5 @@ PYBIND11_MODULE(_irnuc, m) {
   irnuc::python::bind_io(m);
   irnuc::python::bind_simulate(m);
   irnuc::python::bind_metrics(m);
+  irnuc::python::bind_correct_file(m);
 }

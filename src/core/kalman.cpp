@@ -29,10 +29,14 @@ const ParamTable<KalmanParams>& KalmanParams::table() {
 
 namespace detail {
 MethodInfo kalman_method() {
-  return define_method<KalmanParams, KalmanCorrector>(
+  MethodInfo m = define_method<KalmanParams, KalmanCorrector>(
       "kalman", "per-pixel Kalman filter of gain and bias with a local-mean irradiance (the paper)",
       "S. K. Sobarzo, S. N. Torres, Real-Time Kalman Filtering for Nonuniformity Correction on "
       "Infrared Image Sequences: Performance and Analysis, CIARP 2005, LNCS 3773, eqs 1-7");
+  // T is the mean of the raw input over the (clipped) window: with the derived parameters
+  // fixed, an output pixel depends on the input within mask/2 pixels only.
+  m.halo = [](const ParamMap& p) { return static_cast<int>(p.at("mask")) / 2; };
+  return m;
 }
 }  // namespace detail
 

@@ -52,11 +52,15 @@ const ParamTable<KalmanDgParams>& KalmanDgParams::table() {
 
 namespace detail {
 MethodInfo kalman_dg_method() {
-  return define_method<KalmanDgParams, KalmanDgCorrector>(
+  MethodInfo m = define_method<KalmanDgParams, KalmanDgCorrector>(
       "kalman-dg",
       "the paper's Kalman filter with de-ghosting: temporal update gate, gain reverting to 1, "
       "edge-aware noise, border-symmetric local mean",
       "Sobarzo & Torres, CIARP 2005 (eqs 1-7), extended as in docs/methods.md, kalman-dg");
+  m.whole_frame_stage =
+      "the edge-term reference s^2 (1.4826 MAD of Y - T over the whole first frame) and the "
+      "destriping stage (column means over the whole frame)";
+  return m;
 }
 }  // namespace detail
 

@@ -67,11 +67,16 @@ const ParamTable<KalmanRobustParams>& KalmanRobustParams::table() {
 
 namespace detail {
 MethodInfo kalman_robust_method() {
-  return define_method<KalmanRobustParams, KalmanRobustCorrector>(
+  MethodInfo m = define_method<KalmanRobustParams, KalmanRobustCorrector>(
       "kalman-robust",
       "the default: the paper's Kalman filter with a structure-aware motion gate, gain "
       "reverting to 1, edge-aware noise, bounded output and destriping; SIMD, threaded",
       "Sobarzo & Torres, CIARP 2005 (eqs 1-7), extended as in docs/methods.md, kalman-robust");
+  m.whole_frame_stage =
+      "per-frame whole-frame statistics: the output bound (frame range), the moving-frame test "
+      "(share of pixels updated), the structure reference s2 (median over the first frame) and the "
+      "destriping stage (column and row means)";
+  return m;
 }
 }  // namespace detail
 

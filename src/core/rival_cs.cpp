@@ -27,12 +27,14 @@ const ParamTable<CsParams>& CsParams::table() {
 
 namespace detail {
 MethodInfo cs_method() {
-  return define_method<CsParams, CsCorrector>(
+  MethodInfo m = define_method<CsParams, CsCorrector>(
       "cs",
       "constant statistics: per-pixel recursive temporal mean and mean absolute deviation, "
       "out = mean(m) + (Y - m) mean(s)/s",
       "J. G. Harris, Y.-M. Chiang, Nonuniformity Correction Using the Constant-Statistics "
       "Constraint: Analog and Digital Implementations, Proc. SPIE 3061, pp. 895-905, 1997");
+  m.whole_frame_stage = "the array averages mean(m) and mean(s) of every frame";
+  return m;
 }
 }  // namespace detail
 

@@ -24,12 +24,14 @@ const ParamTable<HighpassParams>& HighpassParams::table() {
 
 namespace detail {
 MethodInfo highpass_method() {
-  return define_method<HighpassParams, HighpassCorrector>(
+  MethodInfo m = define_method<HighpassParams, HighpassCorrector>(
       "highpass",
       "temporal high-pass: per-pixel recursive low-pass f subtracted, out = Y - f + mean(f)",
       "D. A. Scribner, K. A. Sarkady, J. T. Caulfield, M. R. Kruer, G. Katz, C. J. Gridley, "
       "Nonuniformity correction for staring IR focal plane arrays using scene-based "
       "techniques, Proc. SPIE 1308, pp. 224-233, 1990");
+  m.whole_frame_stage = "the spatial mean of the low-pass plane, mean(f), of every frame";
+  return m;
 }
 }  // namespace detail
 

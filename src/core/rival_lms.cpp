@@ -95,7 +95,7 @@ const ParamTable<GatedLmsParams>& GatedLmsParams::table() {
 namespace detail {
 
 MethodInfo lms_method() {
-  return define_method<LmsParams, LmsCorrector>(
+  MethodInfo m = define_method<LmsParams, LmsCorrector>(
       "lms",
       "Scribner's neural-network LMS: per-pixel gain and offset learned towards the local "
       "spatial mean of the corrected frame (optional Torres adaptive rate)",
@@ -105,16 +105,26 @@ MethodInfo lms_method() {
       "for imaging detector arrays, IEEE ICNN 1993, vol. 3, pp. 1955-1960; adaptive rate: S. N. "
       "Torres, E. M. Vera, R. A. Reeves, S. K. Sobarzo, Adaptive scene-based nonuniformity "
       "correction method for infrared focal plane arrays, Proc. SPIE 5076, 2003");
+  m.whole_frame_stage =
+      "the desired image is the local mean of the corrected frame, so each frame's error spreads "
+      "mask/2 (or 1) pixels further through the learnt state, and the auto data scale S is mean "
+      "|Y| of the whole first frame";
+  return m;
 }
 
 MethodInfo gated_lms_method() {
-  return define_method<GatedLmsParams, GatedLmsCorrector>(
+  MethodInfo m = define_method<GatedLmsParams, GatedLmsCorrector>(
       "gated-lms",
       "Hardie's gated LMS: LMS towards a Gaussian-filtered desired image, updates halted where "
       "the desired image has not changed by more than a threshold (reduced ghosting)",
       "R. C. Hardie, F. Baxley, B. Brys, P. Hytla, Scene-based nonuniformity correction with "
       "reduced ghosting using a gated LMS algorithm, Optics Express 17(17), pp. 14918-14933, "
       "2009");
+  m.whole_frame_stage =
+      "the desired image is a Gaussian of the corrected frame, so each frame's error spreads "
+      "further through the learnt state, and the auto data scale S is mean |Y| of the whole first "
+      "frame";
+  return m;
 }
 
 }  // namespace detail

@@ -15,6 +15,7 @@ MethodInfo two_point_method() {
       "uniform sequences (needs a calibration file)";
   m.citation = "G. Holst, CCD Arrays, Cameras and Displays, SPIE Press 1996 (two-point correction)";
   m.needs_calibration = true;
+  m.halo = [](const ParamMap&) { return 0; };  // out = (Y - offset) / gain, pixel by pixel
   m.resolve = [](const ParamMap& given) { return resolve_params("two-point", {}, given); };
   m.make = [](int w, int h, const ParamMap& given,
               const MethodContext& ctx) -> std::unique_ptr<Corrector> {

@@ -158,3 +158,18 @@ TEST(Registry, ProcessChecksTheShapeForEveryMethodAndCountsFrames) {
     EXPECT_EQ(c->frames(), 2) << m.name;
   }
 }
+
+TEST(Registry, EveryMethodDeclaresWhetherItCanBeTiled) {
+  for (const auto& m : methods()) {
+    EXPECT_NE(static_cast<bool>(m.halo), !m.whole_frame_stage.empty()) << m.name;
+    if (m.halo) {
+      EXPECT_GE(m.halo(m.resolve({})), 0) << m.name;
+    }
+  }
+  const MethodInfo& k = method("kalman");
+  ASSERT_TRUE(k.halo);
+  EXPECT_EQ(k.halo(k.resolve({{"mask", 7}})), 3);
+  EXPECT_EQ(k.halo(k.resolve({{"mask", 1}})), 0);
+  EXPECT_FALSE(method("kalman-robust").halo);
+  EXPECT_NE(method("kalman-robust").whole_frame_stage.find("destriping"), std::string::npos);
+}

@@ -21,23 +21,26 @@ namespace irnuc::cli {
 namespace fs = std::filesystem;
 
 /// Where the irnuc Python package is: $IRNUC_PYTHONPATH, else the build tree's python folder,
-/// else wherever /usr/bin/python3 finds an installed one ("" = rely on sys.path).
-static std::string python_dir() {
+/// else an install next to this executable (PREFIX/bin/irnuc with the package in
+/// PREFIX/lib/python3*/dist-packages), else wherever /usr/bin/python3 finds an installed one
+/// ("" = rely on sys.path).
+std::string python_dir() {
   if (const char* e = std::getenv("IRNUC_PYTHONPATH")) return e;
   if (fs::exists(fs::path(IRNUC_PYTHON_DIR) / "irnuc" / "report.py")) return IRNUC_PYTHON_DIR;
+  std::error_code ec;
+  const fs::path lib = fs::canonical("/proc/self/exe", ec).parent_path().parent_path() / "lib";
+  if (!ec && fs::is_directory(lib, ec))
+    for (const auto& d : fs::directory_iterator(lib, ec)) {
+      const fs::path site = d.path() / "dist-packages";
+      if (d.path().filename().string().rfind("python3", 0) == 0 &&
+          fs::exists(site / "irnuc" / "__init__.py", ec))
+        return site.string();
+    }
   return "";
 }
 
-bool run_python_module(const std::string& module, const std::vector<std::string>& module_args,
-                       const std::string& context, bool quiet) {
+int spawn_python_module(const std::string& module, const std::vector<std::string>& module_args) {
   const char* py = "/usr/bin/python3";
-  if (access(py, X_OK) != 0) {
-    if (quiet) {
-      fmt::print(stderr, "irnuc: note: {} not found, no figures written\n", py);
-      return false;
-    }
-    throw IoError("cannot run the report: /usr/bin/python3 is not installed");
-  }
   std::vector<std::string> args = {py, "-m", module};
   args.insert(args.end(), module_args.begin(), module_args.end());
   std::vector<char*> argv;
@@ -61,14 +64,25 @@ bool run_python_module(const std::string& module, const std::vector<std::string>
     throw IoError(std::string("cannot start python3: ") + std::strerror(errno));
   int status = 0;
   waitpid(pid, &status, 0);
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-    if (quiet && dir.empty()) {
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+bool run_python_module(const std::string& module, const std::vector<std::string>& module_args,
+                       const std::string& context, bool quiet) {
+  if (access("/usr/bin/python3", X_OK) != 0) {
+    if (quiet) {
+      fmt::print(stderr, "irnuc: note: /usr/bin/python3 not found, no figures written\n");
+      return false;
+    }
+    throw IoError("cannot run the report: /usr/bin/python3 is not installed");
+  }
+  const int status = spawn_python_module(module, module_args);
+  if (status != 0) {
+    if (quiet && python_dir().empty()) {
       fmt::print(stderr, "irnuc: note: the irnuc Python package is not available, no figures\n");
       return false;
     }
-    throw DataError(module + " failed (exit status " +
-                        std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")",
-                    {context, -1});
+    throw DataError(module + " failed (exit status " + std::to_string(status) + ")", {context, -1});
   }
   return true;
 }

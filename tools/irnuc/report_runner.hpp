@@ -12,6 +12,14 @@ namespace irnuc::cli {
 /// Runs `/usr/bin/python3 -m MODULE ARGS...` the same way; returns false (after a note on
 /// stderr) when Python or the package is missing and `quiet`; throws DataError naming
 /// `context` when the module fails.
+/// The folder put first on PYTHONPATH for the irnuc package: $IRNUC_PYTHONPATH, else the build
+/// tree's python/, else PREFIX/lib/python3*/dist-packages next to this executable, else "".
+std::string python_dir();
+
+/// Runs `/usr/bin/python3 -m MODULE ARGS...` with python_dir() on PYTHONPATH, stdin/stdout/
+/// stderr inherited; returns its exit status (-1 when killed by a signal).
+int spawn_python_module(const std::string& module, const std::vector<std::string>& args);
+
 bool run_python_module(const std::string& module, const std::vector<std::string>& args,
                        const std::string& context, bool quiet);
 

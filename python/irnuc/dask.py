@@ -1,0 +1,405 @@
+"""Correction at archive and giant-frame scale on Dask: many sequences, or one tiled sequence.
+
+    import irnuc.dask
+    rows = irnuc.dask.correct_files(paths, "out/", method="kalman", threads=1)
+    y = irnuc.dask.correct_array(x, method="kalman")   # x: dask array (frames, height, width)
+
+correct_files runs one task per sequence on a dask.distributed client (a LocalCluster of worker
+processes when none is given). Each task runs the C++ file-to-file job of ``irnuc correct``
+(irnuc._irnuc._correct_file: the CLI's own flag parser and streaming pipeline, GIL released),
+so its output equals ``irnuc correct`` bit for bit. The output is written under a temporary name
+and renamed into place, then a sidecar NAME.EXT.json records the method, the flags, the effective
+parameters and a fingerprint of the input; a rerun skips every sequence whose sidecar matches.
+A worker lost mid-run loses nothing: the scheduler reruns its task elsewhere, and the rename makes
+the output appear once, complete.
+
+correct_array splits the frame into spatial tiles with a halo of the method's reach (the
+registry's MethodInfo::halo, see irnuc.methods()[i]["spatially_local"]) and corrects the whole
+time axis of each tile in one task; the derived ("auto") parameters are computed once on the
+whole first frame and given to every tile, so the result equals the whole-frame correction.
+Methods with a whole-frame stage are refused. See docs/dask.md.
+
+The real dask is imported with absolute imports (this module's name does not shadow it).
+"""
+
+import csv
+import hashlib
+import json
+import os
+import time
+import uuid
+
+import numpy as np
+
+from . import _irnuc
+
+__all__ = ["correct_files", "correct_array", "COLUMNS", "flags_from_params"]
+
+#: Columns of the table correct_files returns and writes as CSV. roughness, colnoise and
+#: rownoise are the means over the last 10 % of the frames (at least one) of the output.
+COLUMNS = ("path", "output", "status", "frames", "width", "height", "seconds", "mpix_per_s",
+           "roughness", "colnoise", "rownoise")
+
+_TMP_PREFIX = ".irnuc-tmp-"
+_RAW_EXT = {".raw": None, ".bin": None, ".dat": None, ".u8": "u8", ".u16": "u16", ".f32": "f32"}
+_SIDECAR_VERSION = 1
+
+
+def _flag_value(v):
+    if isinstance(v, (bool, np.bool_)):
+        return "1" if v else "0"
+    if isinstance(v, (tuple, list)):
+        return ",".join(str(int(e)) for e in v)
+    if isinstance(v, float):
+        return repr(v)  # shortest round-trip text: the CLI parses back the same double
+    return str(v)
+
+
+def flags_from_params(method=None, **params):
+    """``irnuc correct`` flags for a method and keyword arguments (snake_case, as Corrector).
+
+    mask=21 gives ["--mask", "21"], destripe_rows=True ["--destripe-rows", "1"], probe=(3, 4)
+    ["--probe", "3,4"]; calibration, out_dtype, width, height, dtype, endian, file_header,
+    frame_header, codec and display are correct's other flags. None values are left out.
+    """
+    out = []
+    if method is not None:
+        out += ["--method", str(method)]
+    for k, v in params.items():
+        if v is None:
+            continue
+        out += ["--" + k.replace("_", "-"), _flag_value(v)]
+    return out
+
+
+def _pairs(flags):
+    """{flag: [values]} of a flat `--name value` list (every correct flag takes a value)."""
+    flags = [str(f) for f in flags]
+    if len(flags) % 2 or any(not f.startswith("--") for f in flags[::2]):
+        raise ValueError(f"correct's flags must be --NAME VALUE pairs, got {flags!r}")
+    d = {}
+    for name, value in zip(flags[::2], flags[1::2]):
+        if name in ("--output", "--stats", "--meta"):
+            raise ValueError(f"{name} names one file: correct_files writes into out_dir")
+        d.setdefault(name, []).append(value)
+    return d
+
+
+def _fingerprint(path):
+    """Size, mtime and a SHA-256 of the first and last MiB (and the size) of a file or folder."""
+    st = os.stat(path)
+    h = hashlib.sha256()
+    if os.path.isdir(path):
+        names = sorted(os.listdir(path))
+        h.update("\n".join(names).encode())
+        size = 0
+        for n in names:
+            s = os.stat(os.path.join(path, n))
+            size += s.st_size
+            h.update(f"{n}:{s.st_size}:{s.st_mtime_ns}".encode())
+    else:
+        size = st.st_size
+        with open(path, "rb") as f:
+            h.update(f.read(1 << 20))
+            if size > 2 << 20:
+                f.seek(-(1 << 20), os.SEEK_END)
+                h.update(f.read())
+        h.update(str(size).encode())
+    return {"size": size, "mtime_ns": st.st_mtime_ns, "sha256_head_tail": h.hexdigest()}
+
+
+def _read_json(path):
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except (OSError, ValueError):
+        return None
+
+
+def _write_atomic(path, text):
+    tmp = os.path.join(os.path.dirname(path) or ".",
+                       f"{_TMP_PREFIX}{uuid.uuid4().hex}-{os.path.basename(path)}")
+    try:
+        with open(tmp, "w") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+
+
+def _tail_metrics(path, frames, width, height, flags):
+    """Means of roughness, column and row noise over the last 10 % of the output's frames."""
+    from . import metrics
+
+    ext = os.path.splitext(path)[1].lower()
+    hints = {}
+    if ext in _RAW_EXT:  # headerless: the shape and sample type the job wrote
+        dtype = flags.get("--out-dtype", [None])[-1] or _RAW_EXT[ext] or "f32"
+        hints = {"width": width, "height": height, "dtype": dtype}
+    k = max(1, frames // 10)
+    tail = _irnuc.read(path, start=frames - k, count=k, **hints)
+    return {name: float(np.mean(getattr(metrics, name)(tail)))
+            for name in ("roughness", "colnoise", "rownoise")}
+
+
+def _row(job, side, status):
+    r = {"path": job["input"], "output": job["output"], "status": status}
+    for c in COLUMNS[3:]:
+        r[c] = side.get(c, side.get("metrics", {}).get(c)) if side else None
+    return r
+
+
+def _matches(side, job, fp):
+    return (side is not None and side.get("sidecar_version") == _SIDECAR_VERSION
+            and side.get("irnuc_version") == _irnuc.__version__
+            and side.get("request") == job["request"] and side.get("input", {}).get("fingerprint") == fp
+            and os.path.exists(job["output"])
+            and os.path.getsize(job["output"]) == side.get("output_size"))
+
+
+def _correct_one(job, hook=None):
+    """One sequence, on a worker: skip when done, else correct to a temporary name and rename.
+
+    Deterministic failures (bad data, bad parameters) come back as a "failed: ..." row instead
+    of an exception, so Dask does not retry them; OSError (storage) propagates and is retried.
+    """
+    src, dst = job["input"], job["output"]
+    sidecar = dst + ".json"
+    fp = _fingerprint(src)
+    side = _read_json(sidecar)
+    if _matches(side, job, fp):
+        return _row(job, side, "skipped")
+    out_dir, name = os.path.split(dst)
+    tag = f"{_TMP_PREFIX}{uuid.uuid4().hex}-"
+    tmp = os.path.join(out_dir, tag + name)  # same extension: the same output format
+    meta = os.path.join(out_dir, tag + name + ".meta.json")
+    t0 = time.perf_counter()
+    try:
+        try:
+            s = _irnuc._correct_file([src, "-o", tmp, "--meta", meta] + job["flags"])
+            m = _tail_metrics(tmp, s["frames"], s["width"], s["height"], _pairs(job["flags"]))
+        except (_irnuc.DataError, ValueError) as e:
+            if isinstance(e, _irnuc.IoError):
+                raise
+            return {**_row(job, None, f"failed: {e}")}
+        if hook is not None:
+            hook(tmp)
+        run_meta = _read_json(meta) or {}
+        os.replace(tmp, dst)
+        seconds = time.perf_counter() - t0
+        side = {
+            "sidecar_version": _SIDECAR_VERSION,
+            "irnuc_version": _irnuc.__version__,
+            "request": job["request"],
+            "method": run_meta.get("method"),
+            "params": run_meta.get("params", {}),
+            "input": {"path": src, "fingerprint": fp, **run_meta.get("input", {})},
+            "output_size": os.path.getsize(dst),
+            "frames": s["frames"], "width": s["width"], "height": s["height"],
+            "seconds": seconds, "correct_seconds": s["correct_seconds"],
+            "mpix_per_s": s["mpix_per_s"],
+            "metrics": m,
+            "metrics_note": "means over the last 10 % of the frames of the output",
+        }
+        _write_atomic(sidecar, json.dumps(side, indent=2) + "\n")
+        return _row(job, side, "done")
+    finally:
+        for p in (tmp, meta):
+            if os.path.exists(p):
+                os.remove(p)
+
+
+def _output_path(src, out_dir, fmt):
+    base = os.path.basename(os.path.normpath(src))
+    stem = base if os.path.isdir(src) else os.path.splitext(base)[0]
+    return os.path.join(out_dir, stem + fmt)
+
+
+def _jobs(paths, out_dir, fmt, flags):
+    if isinstance(paths, (str, os.PathLike)):
+        paths = [paths]
+    paths = [os.path.abspath(os.fspath(p)) for p in paths]
+    if not paths:
+        raise ValueError("correct_files: no input sequences")
+    if not fmt.startswith(".") or fmt.endswith("/"):
+        raise ValueError(f"format must be a file extension such as .npy or .tif, got {fmt!r}")
+    pairs = _pairs(flags)
+    method = pairs.get("--method", [_irnuc.methods()[0]["name"]])[-1]
+    request = {"method": method,
+               "flags": {k: v for k, v in sorted(pairs.items()) if k != "--method"},
+               "format": fmt}
+    seen, jobs = {}, []
+    for p in paths:
+        if p in seen:
+            raise ValueError(f"{p} is listed twice")
+        out = _output_path(p, out_dir, fmt)
+        if out in seen.values():
+            other = next(k for k, v in seen.items() if v == out)
+            raise ValueError(f"{p} and {other} would both be written to {out}: rename one")
+        seen[p] = out
+        jobs.append({"input": p, "output": out, "flags": [str(f) for f in flags],
+                     "request": request})
+    return jobs
+
+
+def _write_csv(rows, path):
+    tmp = os.path.join(os.path.dirname(path) or ".",
+                       f"{_TMP_PREFIX}{uuid.uuid4().hex}-{os.path.basename(path)}")
+    try:
+        with open(tmp, "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=COLUMNS)
+            w.writeheader()
+            for r in rows:
+                w.writerow({k: ("" if r.get(k) is None else r.get(k)) for k in COLUMNS})
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+
+
+def correct_files(paths, out_dir, method=None, client=None, *, format=".npy", table=None,
+                  flags=(), workers=None, retries=3, _hook=None, **params):
+    """Corrects every sequence of `paths` into `out_dir`, one Dask task per sequence.
+
+    paths: sequence files or folders any format ``irnuc correct`` reads (not "-"), on storage
+        every worker sees at the same path. Output i is out_dir/STEM + format (STEM: the
+        input's name without its extension); two inputs with the same STEM are refused.
+    method, **params: as irnuc.Corrector (snake_case; None keeps the default), plus correct's
+        other flags as keywords (calibration, probe, out_dtype, width/height/dtype... for raw).
+        flags: correct's flags as a ready list (["--mask", "21"]), e.g. from ``irnuc batch``.
+    client: a dask.distributed.Client; None starts a LocalCluster of `workers` (default: one
+        per core) single-threaded worker processes for this call.
+    format: the output extension (.npy, .tif, .f32, .mkv ...; not a folder).
+    table: the CSV written (default out_dir/batch.csv).
+    retries: reruns of a task that raised OSError (a lost worker's tasks are rerun by the
+        scheduler in any case); bad data or parameters fail that sequence only.
+
+    Returns one dict per path, in order, with COLUMNS: status "done", "skipped" (output and
+    sidecar already match: nothing is recomputed) or "failed: MESSAGE". Each output has a
+    sidecar OUTPUT.json. Raises ValueError for bad arguments before any task runs.
+    Cost: one pass of the method over each sequence plus reading its last 10 % for the metrics.
+    """
+    from dask.distributed import Client, LocalCluster  # the real dask: absolute import
+
+    flags = list(flags) + flags_from_params(method, **params)
+    out_dir = os.path.abspath(os.fspath(out_dir))
+    jobs = _jobs(paths, out_dir, format, flags)
+    # correct's own parser and checks, here and not on a worker: ValueError before any task.
+    _irnuc._correct_file(["IN", "-o", "OUT"] + jobs[0]["flags"], dry_run=True)
+    os.makedirs(out_dir, exist_ok=True)
+    own = client is None
+    cluster = None
+    if own:
+        cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
+                               processes=True, dashboard_address=":0")  # any free port
+        client = Client(cluster)
+    try:
+        futures = [client.submit(_correct_one, j, _hook, key=f"irnuc-correct-{uuid.uuid4().hex}",
+                                 retries=retries, pure=False) for j in jobs]
+        rows = client.gather(futures)
+    finally:
+        if own:
+            client.close()
+            cluster.close()
+    # Every task has ended: temporaries left by killed workers are garbage now.
+    for n in os.listdir(out_dir):
+        if n.startswith(_TMP_PREFIX):
+            p = os.path.join(out_dir, n)
+            if os.path.isfile(p):
+                os.remove(p)
+    _write_csv(rows, table or os.path.join(out_dir, "batch.csv"))
+    return rows
+
+
+def _tile_block(block, method, params, calibration=None, block_info=None):
+    """Corrects one (frames, h, w) tile, all its frames in order, with explicit parameters."""
+    kw = dict(params)
+    if calibration is not None:
+        (y0, y1), (x0, x1) = block_info[0]["array-location"][1:]
+        kw["calibration"] = (calibration[0][y0:y1, x0:x1], calibration[1][y0:y1, x0:x1])
+    out, _ = _irnuc.correct(np.ascontiguousarray(block), method, **kw)
+    return out
+
+
+def correct_array(x, method=None, *, out=None, tile=None, calibration=None, **params):
+    """Corrects a (frames, height, width) dask array in spatial tiles; returns a dask array.
+
+    x: a dask array (or a zarr path, or anything dask.array.asarray takes), u8/u16/f32. The
+        time axis is made one chunk; `tile` = (th, tw) rechunks space, else x's spatial chunks
+        are the tiles. Each tile gets a halo of the method's reach (irnuc._method_halo: mask/2
+        for kalman, 0 for two-point) on every side that has a neighbour, and all its frames are
+        corrected in one task. Memory per task: frames × (th + 2 halo) × (tw + 2 halo) × 8 bytes.
+    method, **params: as irnuc.Corrector. The data-derived parameters are computed once on the
+        whole first frame (x[0]) and given explicitly to every tile; threads defaults to 1 per
+        tile (Dask runs the tiles in parallel).
+    calibration: (gain, offset) arrays or an ``irnuc calibrate`` file, for two-point.
+    out: a zarr path: the result is written there (under a temporary name, then renamed) and
+        the returned array reads it back.
+
+    The result equals irnuc.correct(x.compute(), method, **params)[0] exactly for u8/u16
+    input (integer window sums are exact whatever the tile; f32 input sums in double, equal
+    up to that rounding). Methods with a whole-frame stage (irnuc.methods()[i]
+    ["whole_frame_stage"]: kalman-robust, kalman-dg, cs, highpass, lms, gated-lms) raise
+    ValueError naming it: none of them can be tiled, not even in full-height strips, because
+    each also uses statistics of the whole frame. A probe is refused (diagnostics are
+    whole-frame means).
+    """
+    import dask.array as da  # the real dask: absolute import
+
+    if method is None:
+        method = _irnuc.methods()[0]["name"]
+    if params.get("probe") is not None:
+        raise ValueError("correct_array: a probe needs whole-frame diagnostics; use irnuc.correct")
+    params.pop("probe", None)
+    if isinstance(x, (str, os.PathLike)):
+        x = da.from_zarr(os.fspath(x))
+    x = da.asarray(x)
+    if x.ndim != 3:
+        raise ValueError(f"correct_array: x must be (frames, height, width), got shape {x.shape}")
+    if x.dtype not in (np.uint8, np.uint16, np.float32):
+        raise ValueError(f"correct_array: x must be uint8, uint16 or float32, got {x.dtype}")
+    _irnuc._method_halo(method, {k: v for k, v in params.items()
+                                 if k not in ("threads",)})  # refuses whole-frame methods early
+    cal = None
+    if calibration is not None:
+        cal = (_irnuc.load_calibration(os.fspath(calibration))
+               if isinstance(calibration, (str, os.PathLike)) else
+               tuple(np.asarray(c, dtype=np.float32) for c in calibration))
+    # The derived parameters of the whole first frame, fixed for every tile.
+    first = np.asarray(x[0].compute())
+    c = _irnuc.Corrector(method, calibration=cal, **params)
+    c.process(first)
+    eff = {k: v for k, v in c.params.items() if v is not None}
+    if "threads" in eff and params.get("threads") is None:
+        eff["threads"] = 1
+    halo = _irnuc._method_halo(method, eff)
+    x = x.rechunk({0: -1} if tile is None else {0: -1, 1: int(tile[0]), 2: int(tile[1])})
+    small = min(min(x.chunks[1]), min(x.chunks[2]))
+    if halo > small:
+        raise ValueError(f"correct_array: tiles must be at least the halo ({halo} px for "
+                         f"{method}) on a side; the smallest is {small} px (pass tile=(th, tw))")
+    kw = dict(method=method, params=eff, dtype=np.float32, meta=np.empty((0, 0, 0), np.float32))
+    if halo == 0:
+        y = x.map_blocks(_tile_block, calibration=cal, **kw)
+    else:
+        y = x.map_overlap(_tile_block, depth={0: 0, 1: halo, 2: halo}, boundary="none",
+                          trim=True, **kw)
+    if out is None:
+        return y
+    out = os.fspath(out)
+    tmp = os.path.join(os.path.dirname(os.path.abspath(out)),
+                       f"{_TMP_PREFIX}{uuid.uuid4().hex}-{os.path.basename(out)}")
+    try:
+        y.to_zarr(tmp)
+        if os.path.isdir(out):
+            import shutil
+            shutil.rmtree(out)
+        os.replace(tmp, out)
+    finally:
+        if os.path.exists(tmp):
+            import shutil
+            shutil.rmtree(tmp, ignore_errors=True)
+    return da.from_zarr(out)

@@ -1,0 +1,235 @@
+"""irnuc.dask on a two-worker LocalCluster of processes: correct_files equals `irnuc correct` bit
+for bit, survives a worker killed mid-task, and a rerun does nothing; correct_array on 4x4 tiles
+equals the whole-frame correction; `irnuc batch` runs the same."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+irnuc = pytest.importorskip(
+    "irnuc", reason="the irnuc extension is not built (build _irnuc; PYTHONPATH=build/python)")
+pytest.importorskip("dask.distributed", reason="python3-distributed is not installed")
+import dask.array as da  # noqa: E402
+import irnuc.dask as idask  # noqa: E402
+
+SIZE = (40, 32)  # (width, height) of the small sequences
+
+
+@pytest.fixture(scope="module")
+def client():
+    from dask.distributed import Client, LocalCluster
+
+    # The workers import irnuc from the same PYTHONPATH as this process.
+    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                           dashboard_address=":0")
+    c = Client(cluster)
+    yield c
+    c.close()
+    cluster.close()
+
+
+@pytest.fixture(scope="module")
+def inputs(tmp_path_factory):
+    d = tmp_path_factory.mktemp("in")
+    paths = []
+    for i in range(4):
+        raw, _ = irnuc.simulate(frames=30 + 5 * i, size=SIZE, seed=10 + i)
+        p = d / f"seq{i}.npy"
+        np.save(p, raw)
+        paths.append(str(p))
+    return paths
+
+
+def cli_correct(cli, src, dst, flags):
+    r = subprocess.run([cli, "correct", src, "-o", str(dst), *map(str, flags)],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    return irnuc.read(dst)
+
+
+def listing(d):
+    return sorted(os.listdir(d))
+
+
+def expected_listing(inputs, fmt=".npy"):
+    stems = [os.path.splitext(os.path.basename(p))[0] for p in inputs]
+    return sorted([s + fmt for s in stems] + [s + fmt + ".json" for s in stems] + ["batch.csv"])
+
+
+@pytest.mark.parametrize("method, kw, flags", [
+    ("kalman", {"mask": 7}, ["--method", "kalman", "--mask", "7"]),
+    (None, {"threads": 1, "destripe_rows": True},
+     ["--threads", "1", "--destripe-rows", "1"]),
+])
+def test_correct_files_equal_cli(cli, client, inputs, tmp_path, method, kw, flags):
+    out = tmp_path / "out"
+    rows = idask.correct_files(inputs, out, method=method, client=client, **kw)
+    assert [r["path"] for r in rows] == inputs
+    assert all(r["status"] == "done" for r in rows), rows
+    assert listing(out) == expected_listing(inputs)
+    for r, src in zip(rows, inputs):
+        ref = cli_correct(cli, src, tmp_path / "ref.npy", flags)
+        got = np.load(r["output"])
+        assert got.dtype == ref.dtype and np.array_equal(got, ref), src
+        assert r["frames"] == ref.shape[0]
+        k = max(1, ref.shape[0] // 10)
+        assert r["roughness"] == pytest.approx(np.mean(irnuc.metrics.roughness(ref[-k:])))
+        assert r["colnoise"] == pytest.approx(np.mean(irnuc.metrics.colnoise(ref[-k:])))
+        side = json.loads(open(r["output"] + ".json").read())
+        assert side["method"] == (method or "kalman-robust")
+        assert side["input"]["fingerprint"]["size"] == os.path.getsize(src)
+    with open(out / "batch.csv") as f:
+        lines = f.read().splitlines()
+    assert lines[0].split(",") == list(idask.COLUMNS) and len(lines) == 5
+
+
+def test_rerun_does_nothing_and_changes_redo(client, inputs, tmp_path):
+    out = tmp_path / "out"
+    idask.correct_files(inputs, out, method="kalman", client=client, mask=5)
+    before = {n: os.stat(out / n).st_mtime_ns for n in listing(out) if n != "batch.csv"}
+    rows = idask.correct_files(inputs, out, method="kalman", client=client, mask=5)
+    assert [r["status"] for r in rows] == ["skipped"] * 4
+    assert {n: os.stat(out / n).st_mtime_ns for n in listing(out) if n != "batch.csv"} == before
+    assert all(r["frames"] > 0 and r["roughness"] > 0 for r in rows)  # from the sidecars
+    # Other parameters: every sequence is redone; a changed input: that one only.
+    rows = idask.correct_files(inputs, out, method="kalman", client=client, mask=7)
+    assert [r["status"] for r in rows] == ["done"] * 4
+    changed = tmp_path / "seq_changed.npy"
+    raw = np.load(inputs[0])
+    np.save(changed, raw)
+    paths = [str(changed)] + inputs[1:]
+    idask.correct_files(paths, out, method="kalman", client=client, mask=7)
+    np.save(changed, raw[::-1].copy())  # same size, other content
+    rows = idask.correct_files(paths, out, method="kalman", client=client, mask=7)
+    assert [r["status"] for r in rows] == ["done", "skipped", "skipped", "skipped"]
+
+
+class PauseOnce:
+    """Hook run after a task wrote its temporary output: the first call (over all workers, by a
+    marker file) records its pid and hangs, to be killed there."""
+
+    def __init__(self, marker):
+        self.marker = marker
+
+    def __call__(self, tmp):
+        try:
+            fd = os.open(self.marker, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+        except FileExistsError:
+            return
+        os.write(fd, f"{os.getpid()} {tmp}".encode())
+        os.close(fd)
+        time.sleep(300)
+
+
+def test_worker_killed_mid_task(cli, client, inputs, tmp_path):
+    import cloudpickle
+
+    cloudpickle.register_pickle_by_value(sys.modules[__name__])  # workers cannot import tests
+    out = tmp_path / "out"
+    marker = tmp_path / "paused"
+    import threading
+
+    result = {}
+    t = threading.Thread(target=lambda: result.setdefault("rows", idask.correct_files(
+        inputs, out, method="kalman", client=client, mask=7, _hook=PauseOnce(str(marker)))))
+    t.start()
+    deadline = time.time() + 120
+    while not marker.exists() or not marker.read_text():
+        assert time.time() < deadline, "no task reached the hook"
+        time.sleep(0.05)
+    pid, tmp = marker.read_text().split(" ", 1)
+    assert os.path.exists(tmp)  # mid-task: the temporary output is written, not yet renamed
+    os.kill(int(pid), signal.SIGKILL)
+    t.join(240)
+    assert not t.is_alive()
+    rows = result["rows"]
+    # "skipped": a finished task whose result lived on the killed worker is rerun, finds its
+    # output and sidecar complete, and leaves them.
+    assert all(r["status"] in ("done", "skipped") for r in rows), rows
+    assert listing(out) == expected_listing(inputs)  # no temporary left, one output each
+    for r, src in zip(rows, inputs):
+        ref = cli_correct(cli, src, tmp_path / "ref.npy", ["--method", "kalman", "--mask", 7])
+        assert np.array_equal(np.load(r["output"]), ref), src
+    client.wait_for_workers(2, timeout=60)  # the nanny restarted the killed worker
+
+
+def test_bad_arguments_fail_before_tasks(client, inputs, tmp_path):
+    with pytest.raises(ValueError, match="mask"):
+        idask.correct_files(inputs, tmp_path / "o", method="kalman", client=client, mask=8)
+    with pytest.raises(ValueError, match="both be written"):
+        idask.correct_files([inputs[0], os.path.join(os.path.dirname(inputs[0]), "x",
+                                                     "seq0.tif")], tmp_path / "o", client=client)
+    assert not (tmp_path / "o").exists()
+
+
+def test_bad_data_fails_that_sequence_only(client, inputs, tmp_path):
+    bad = tmp_path / "bad.npy"
+    bad.write_bytes(b"\x93NUMPY garbage")
+    rows = idask.correct_files([str(bad), inputs[0]], tmp_path / "o", method="kalman",
+                               client=client)
+    assert rows[0]["status"].startswith("failed: ") and "bad.npy" in rows[0]["status"]
+    assert rows[1]["status"] == "done"
+    assert listing(tmp_path / "o") == ["batch.csv", "seq0.npy", "seq0.npy.json"]
+
+
+@pytest.fixture(scope="module")
+def big():
+    raw, _ = irnuc.simulate(frames=25, size=(64, 64), seed=5)
+    return raw
+
+
+@pytest.mark.parametrize("kw", [{}, {"mask": 7, "alpha": 0.99}])
+def test_correct_array_tiled_equals_whole(client, big, kw):
+    x = da.from_array(big, chunks=(5, 16, 16))  # 4x4 tiles; time rechunked to one chunk
+    assert x.numblocks[1:] == (4, 4)
+    y = idask.correct_array(x, "kalman", **kw)
+    assert y.numblocks == (1, 4, 4)
+    got = y.compute()
+    ref, _ = irnuc.correct(big, "kalman", **kw)
+    assert got.dtype == np.float32 and np.array_equal(got, ref)
+
+
+def test_correct_array_zarr_and_two_point(client, big, tmp_path):
+    gain = np.linspace(0.9, 1.1, 64 * 64, dtype=np.float32).reshape(64, 64)
+    offset = np.linspace(-5, 5, 64 * 64, dtype=np.float32).reshape(64, 64)[::-1].copy()
+    x = da.from_array(big, chunks=(25, 16, 32))
+    y = idask.correct_array(x, "two-point", calibration=(gain, offset), out=tmp_path / "y.zarr")
+    ref, _ = irnuc.correct(big, "two-point", calibration=(gain, offset))
+    assert np.array_equal(y.compute(), ref)
+    assert (tmp_path / "y.zarr").is_dir()
+    assert [n for n in os.listdir(tmp_path) if n.startswith(".irnuc-tmp")] == []
+
+
+def test_correct_array_refuses(big):
+    x = da.from_array(big, chunks=(25, 16, 16))
+    for m in irnuc.methods():
+        assert m["spatially_local"] == (m["whole_frame_stage"] is None), m["name"]
+        if not m["spatially_local"]:
+            with pytest.raises(ValueError, match="cannot be split into spatial tiles"):
+                idask.correct_array(x, m["name"])
+    assert {m["name"] for m in irnuc.methods() if m["spatially_local"]} == {"kalman", "two-point"}
+    with pytest.raises(ValueError, match="at least the halo"):
+        idask.correct_array(da.from_array(big, chunks=(25, 8, 8)), "kalman", mask=21)
+
+
+def test_batch_cli(cli, inputs, tmp_path):
+    out = tmp_path / "b"
+    cmd = [cli, "batch", *inputs[:2], "-o", str(out), "--workers", "2", "--method", "kalman",
+           "--mask", "7", "--format", ".tif"]
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert listing(out) == expected_listing(inputs[:2], ".tif")
+    for src in inputs[:2]:
+        stem = os.path.splitext(os.path.basename(src))[0]
+        ref = cli_correct(cli, src, tmp_path / "ref.tif", ["--method", "kalman", "--mask", 7])
+        assert np.array_equal(irnuc.read(out / f"{stem}.tif"), ref)
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0 and "0 corrected, 2 skipped" in r.stderr, r.stderr
+    bad = subprocess.run(cmd[:-4] + ["--mask", "8"], capture_output=True, text=True, timeout=60)
+    assert bad.returncode == 1 and "mask" in bad.stderr

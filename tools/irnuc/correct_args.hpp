@@ -1,0 +1,29 @@
+// The flags of `irnuc correct`, declared once for the CLI, `irnuc batch` and the Python module.
+#pragma once
+
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "cli_common.hpp"
+#include "correct_job.hpp"
+
+namespace irnuc::cli {
+
+/// Everything `irnuc correct` reads from its command line.
+struct CorrectArgs {
+  std::string in, out, method = default_method_name(), calibration, stats, meta, probe, out_dtype;
+  RawOptions raw;
+  EncodeOptions encode;
+  MethodOptions params;
+};
+
+/// Adds correct's options to `cmd`, bound to `a`. `io`: also the IN positional and -o/--output
+/// (`irnuc batch` declares its own inputs and output folder, and leaves out --stats/--meta,
+/// which name one file).
+void add_correct_options(CLI::App* cmd, CorrectArgs& a, bool io = true);
+
+/// The job the parsed `a` describes (parameters validated for the method: InvalidArgument).
+CorrectJob make_correct_job(const CorrectArgs& a);
+
+}  // namespace irnuc::cli
