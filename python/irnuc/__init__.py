@@ -9,7 +9,8 @@ metrics and the sequence I/O) bound with pybind11; frames are NumPy arrays viewe
     print(irnuc.metrics.rmse(truth, corrected)[-1])
     irnuc.report(raw, corrected, stats, truth=truth, out_dir="report")
 
-See docs/python.md for the whole API.
+Many sequences or giant frames on a Dask cluster: ``import irnuc.dask`` (correct_files,
+correct_array; docs/dask.md). See docs/python.md for the whole API.
 """
 
 try:
