@@ -39,6 +39,7 @@ from ._irnuc import (  # noqa: F401  (re-exported API)
     write,
 )
 from . import metrics  # noqa: F401
+from .files import correct_file  # noqa: F401
 from .report_figures import report  # noqa: F401  (matplotlib is imported at the first call)
 
 __version__ = _irnuc.__version__
@@ -48,8 +49,8 @@ for _cls in (Corrector, DataError, IoError, Reader):
 del _cls
 
 __all__ = [
-    "Corrector", "DataError", "IoError", "Reader", "calibrate", "correct", "has_video", "load_calibration",
-    "methods", "metrics", "open", "read", "read_image", "report", "save_calibration", "simulate",
+    "Corrector", "DataError", "IoError", "Reader", "calibrate", "correct", "correct_file",
+    "has_video", "load_calibration", "methods", "metrics", "open", "read", "read_image", "report", "save_calibration", "simulate",
     "write",
 ]
 

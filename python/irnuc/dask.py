@@ -32,6 +32,7 @@ import uuid
 import numpy as np
 
 from . import _irnuc
+from .files import flags_from_params
 
 __all__ = ["correct_files", "correct_array", "COLUMNS", "flags_from_params"]
 
@@ -43,33 +44,6 @@ COLUMNS = ("path", "output", "status", "frames", "width", "height", "seconds", "
 _TMP_PREFIX = ".irnuc-tmp-"
 _RAW_EXT = {".raw": None, ".bin": None, ".dat": None, ".u8": "u8", ".u16": "u16", ".f32": "f32"}
 _SIDECAR_VERSION = 1
-
-
-def _flag_value(v):
-    if isinstance(v, (bool, np.bool_)):
-        return "1" if v else "0"
-    if isinstance(v, (tuple, list)):
-        return ",".join(str(int(e)) for e in v)
-    if isinstance(v, float):
-        return repr(v)  # shortest round-trip text: the CLI parses back the same double
-    return str(v)
-
-
-def flags_from_params(method=None, **params):
-    """``irnuc correct`` flags for a method and keyword arguments (snake_case, as Corrector).
-
-    mask=21 gives ["--mask", "21"], destripe_rows=True ["--destripe-rows", "1"], probe=(3, 4)
-    ["--probe", "3,4"]; calibration, out_dtype, width, height, dtype, endian, file_header,
-    frame_header, codec and display are correct's other flags. None values are left out.
-    """
-    out = []
-    if method is not None:
-        out += ["--method", str(method)]
-    for k, v in params.items():
-        if v is None:
-            continue
-        out += ["--" + k.replace("_", "-"), _flag_value(v)]
-    return out
 
 
 def _pairs(flags):
@@ -236,6 +210,9 @@ def _jobs(paths, out_dir, fmt, flags):
         if p in seen:
             raise ValueError(f"{p} is listed twice")
         out = _output_path(p, out_dir, fmt)
+        if out == p:
+            raise ValueError(f"{p} would be overwritten by its own output: choose another "
+                             "out_dir or format")
         if out in seen.values():
             other = next(k for k, v in seen.items() if v == out)
             raise ValueError(f"{p} and {other} would both be written to {out}: rename one")

@@ -109,3 +109,24 @@ def test_evaluate_identical(cli, sim):
         assert tuple(c) == irnuc.metrics.COLUMNS
         for k in ev:
             assert np.array_equal(c[k], as_cli_text(ev[k]), equal_nan=True), k
+
+
+def test_correct_file_is_the_cli_job(cli, sim, tmp_path):
+    """irnuc.correct_file runs correct's own job: output, --stats and --meta files as the CLI's."""
+    run(cli, "correct", "raw.npy", "-o", tmp_path / "c.tif", "--method", "kalman", "--mask", 5,
+        "--probe", "3,4", "--stats", tmp_path / "c.csv", "--out-dtype", "u16", cwd=sim)
+    s = irnuc.correct_file(sim / "raw.npy", tmp_path / "p.tif", "kalman", mask=5, probe=(3, 4),
+                           stats=tmp_path / "p.csv", meta=tmp_path / "p.json", out_dtype="u16")
+    a, b = irnuc.read(tmp_path / "c.tif"), irnuc.read(tmp_path / "p.tif")
+    assert a.dtype == b.dtype == np.uint16 and np.array_equal(a, b)
+    assert (tmp_path / "c.csv").read_text() == (tmp_path / "p.csv").read_text()
+    assert s["frames"] == 30 and (s["width"], s["height"]) == (32, 24)
+    assert s["params"]["mask"] == 5 and s["params"]["bias-sigma"] > 0
+    import json
+    assert json.loads((tmp_path / "p.json").read_text())["method"] == "kalman"
+    with pytest.raises(ValueError, match="mask"):
+        irnuc.correct_file(sim / "raw.npy", tmp_path / "q.npy", "kalman", mask=4)
+    (tmp_path / "bad.npy").write_bytes(b"\x93NUMPY not an array")
+    with pytest.raises(irnuc.DataError, match="bad.npy"):
+        irnuc.correct_file(tmp_path / "bad.npy", tmp_path / "q.npy", "kalman")
+    assert not (tmp_path / "q.npy").exists()
