@@ -165,6 +165,8 @@ def test_bad_arguments_fail_before_tasks(client, inputs, tmp_path):
     with pytest.raises(ValueError, match="both be written"):
         idask.correct_files([inputs[0], os.path.join(os.path.dirname(inputs[0]), "x",
                                                      "seq0.tif")], tmp_path / "o", client=client)
+    with pytest.raises(ValueError, match="overwritten by its own output"):
+        idask.correct_files(inputs[:1], os.path.dirname(inputs[0]), client=client)
     assert not (tmp_path / "o").exists()
 
 
