@@ -129,7 +129,8 @@ def _row(job, side, status):
 def _matches(side, job, fp):
     return (side is not None and side.get("sidecar_version") == _SIDECAR_VERSION
             and side.get("irnuc_version") == _irnuc.__version__
-            and side.get("request") == job["request"] and side.get("input", {}).get("fingerprint") == fp
+            and side.get("request") == job["request"]
+            and side.get("input", {}).get("fingerprint") == fp
             and os.path.exists(job["output"])
             and os.path.getsize(job["output"]) == side.get("output_size"))
 
@@ -142,7 +143,10 @@ def _correct_one(job, hook=None):
     """
     src, dst = job["input"], job["output"]
     sidecar = dst + ".json"
-    fp = _fingerprint(src)
+    try:
+        fp = _fingerprint(src)
+    except FileNotFoundError as e:
+        return _row(job, None, f"failed: {e}")
     side = _read_json(sidecar)
     if _matches(side, job, fp):
         return _row(job, side, "skipped")
@@ -158,10 +162,14 @@ def _correct_one(job, hook=None):
         except (_irnuc.DataError, ValueError) as e:
             if isinstance(e, _irnuc.IoError):
                 raise
-            return {**_row(job, None, f"failed: {e}")}
+            return _row(job, None, f"failed: {e}")
         if hook is not None:
             hook(tmp)
         run_meta = _read_json(meta) or {}
+        # The old sidecar goes first: an output never sits next to a sidecar describing
+        # another run, whatever moment the worker is lost at.
+        if os.path.exists(sidecar):
+            os.remove(sidecar)
         os.replace(tmp, dst)
         seconds = time.perf_counter() - t0
         side = {

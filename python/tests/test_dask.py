@@ -173,10 +173,11 @@ def test_bad_arguments_fail_before_tasks(client, inputs, tmp_path):
 def test_bad_data_fails_that_sequence_only(client, inputs, tmp_path):
     bad = tmp_path / "bad.npy"
     bad.write_bytes(b"\x93NUMPY garbage")
-    rows = idask.correct_files([str(bad), inputs[0]], tmp_path / "o", method="kalman",
-                               client=client)
+    rows = idask.correct_files([str(bad), inputs[0], str(tmp_path / "missing.npy")],
+                               tmp_path / "o", method="kalman", client=client)
     assert rows[0]["status"].startswith("failed: ") and "bad.npy" in rows[0]["status"]
     assert rows[1]["status"] == "done"
+    assert rows[2]["status"].startswith("failed: ") and "missing.npy" in rows[2]["status"]
     assert listing(tmp_path / "o") == ["batch.csv", "seq0.npy", "seq0.npy.json"]
 
 
