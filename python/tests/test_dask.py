@@ -221,7 +221,7 @@ def test_correct_array_refuses(big):
         idask.correct_array(da.from_array(big, chunks=(25, 8, 8)), "kalman", mask=21)
 
 
-def test_batch_cli(cli, inputs, tmp_path):
+def test_batch_cli(cli, client, inputs, tmp_path):
     out = tmp_path / "b"
     cmd = [cli, "batch", *inputs[:2], "-o", str(out), "--workers", "2", "--method", "kalman",
            "--mask", "7", "--format", ".tif"]
@@ -232,7 +232,10 @@ def test_batch_cli(cli, inputs, tmp_path):
         stem = os.path.splitext(os.path.basename(src))[0]
         ref = cli_correct(cli, src, tmp_path / "ref.tif", ["--method", "kalman", "--mask", 7])
         assert np.array_equal(irnuc.read(out / f"{stem}.tif"), ref)
-    r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    # Again, on a running scheduler (this module's cluster) instead of a local one: all done.
+    again = [c for c in cmd if c not in ("--workers", "2")]
+    again += ["--scheduler", client.scheduler.address]
+    r = subprocess.run(again, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0 and "0 corrected, 2 skipped" in r.stderr, r.stderr
     bad = subprocess.run(cmd[:-4] + ["--mask", "8"], capture_output=True, text=True, timeout=60)
     assert bad.returncode == 1 and "mask" in bad.stderr
