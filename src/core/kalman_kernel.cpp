@@ -260,9 +260,9 @@ void staged_band_t(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
         if (edge) {
           // Scene structure inside the window is error of T as an irradiance estimate: it
           // enters as observation noise on top of the pattern's own spread s².
-          const double mt = sum / cnt;
-          const double var = (pre2[xb + 1] - pre2[xa]) / cnt - mt * mt;
-          const double excess = var - static_cast<double>(c.s2);
+          // var = (cnt·Σy² − (Σy)²)/cnt²: the numerator is exact for integer samples.
+          const double num = cnt * (pre2[xb + 1] - pre2[xa]) - sum * sum;
+          const double excess = num * (1.0 / (cnt * cnt)) - static_cast<double>(c.s2);
           r_row[x] = excess > 0 ? static_cast<float>(rr + c.edge * excess) : rr;
         }
       }

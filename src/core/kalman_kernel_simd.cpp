@@ -495,7 +495,10 @@ HWY_INLINE double WindowSum(const TP* prefix, int lo, int hi, int r) {
 }
 
 // T = float(sum / count) of every column of row y, and with `edge` R_eff from the window
-// variance. Interior columns (the full 2r+1 window) read the prefix contiguously.
+// variance, var = (count·Σy² − (Σy)²)/count² (exact numerator for integer samples, so no
+// division but one multiplication by 1/count²). Interior columns (the full 2r+1 window) read the
+// prefix contiguously; for integer samples their T is the correctly rounded float quotient
+// without a double division (as MeanInt of the kalman kernel: s < 2²⁴, count = rows·(2r+1)).
 template <class TP>
 HWY_INLINE void MeanAndNoiseRow(const TP* HWY_RESTRICT prefix, const double* HWY_RESTRICT pre2,
                                 const WindowBounds& win, int y, int w, bool edge, bool mean,
@@ -508,9 +511,8 @@ HWY_INLINE void MeanAndNoiseRow(const TP* HWY_RESTRICT prefix, const double* HWY
     const double sum = WindowSum(prefix, lo, hi, r);
     if (mean) t_row[x] = static_cast<float>(sum / cnt);
     if (edge) {
-      const double mt = sum / cnt;
-      const double var = (pre2[hi + 1 + r] - pre2[lo + r]) / cnt - mt * mt;
-      const double excess = var - static_cast<double>(c.s2);
+      const double num = cnt * (pre2[hi + 1 + r] - pre2[lo + r]) - sum * sum;
+      const double excess = num * (1.0 / (cnt * cnt)) - static_cast<double>(c.s2);
       r_row[x] = excess > 0 ? static_cast<float>(c.r + c.edge * excess) : c.r;
     }
   };
@@ -523,12 +525,16 @@ HWY_INLINE void MeanAndNoiseRow(const TP* HWY_RESTRICT prefix, const double* HWY
   const hn::Half<DF> dfh;
   const int n = static_cast<int>(hn::Lanes(df)), half = static_cast<int>(hn::Lanes(dd));
   const auto cnt = hn::Set(dd, cnt_i), s2 = hn::Set(dd, static_cast<double>(c.s2));
+  const auto inv_cnt2 = hn::Set(dd, 1.0 / (cnt_i * cnt_i));
   const auto rr_d = hn::Set(dd, static_cast<double>(c.r)),
              edge_d = hn::Set(dd, static_cast<double>(c.edge));
   const auto rr_f = hn::Set(df, c.r);
+  const auto cnt_f = hn::Set(df, static_cast<float>(cnt_i)),
+             rcp_f = hn::Set(df, 1.0f / static_cast<float>(cnt_i));
   int x = xi0;
   for (; x + n <= xi1; x += n) {
     hn::Vec<decltype(dd)> s_lo, s_hi;
+    bool t_done = false;
     if constexpr (std::is_same_v<TP, double>) {
       s_lo = hn::Sub(hn::LoadU(dd, prefix + x + 2 * r + 1), hn::LoadU(dd, prefix + x));
       s_hi =
@@ -539,19 +545,31 @@ HWY_INLINE void MeanAndNoiseRow(const TP* HWY_RESTRICT prefix, const double* HWY
       const hn::Half<hn::RebindToSigned<DF> > dih;
       const auto si = hn::BitCast(
           di, hn::Sub(hn::LoadU(du, prefix + x + 2 * r + 1), hn::LoadU(du, prefix + x)));
+      if (mean && hn::AllTrue(di, hn::Lt(si, hn::Set(di, 1 << 24)))) {
+        const auto sf = hn::ConvertTo(df, si);
+#if HWY_NATIVE_FMA
+        const auto q0 = hn::Mul(sf, rcp_f);
+        hn::StoreU(hn::MulAdd(hn::NegMulAdd(cnt_f, q0, sf), rcp_f, q0), df, t_row + x);
+#else
+        hn::StoreU(hn::Div(sf, cnt_f), df, t_row + x);
+#endif
+        t_done = true;
+      }
+      if (!edge && (t_done || !mean)) continue;
       s_lo = hn::PromoteTo(dd, hn::LowerHalf(dih, si));
       s_hi = hn::PromoteTo(dd, hn::UpperHalf(dih, si));
     }
-    const auto q_lo = hn::Div(s_lo, cnt), q_hi = hn::Div(s_hi, cnt);
-    if (mean)
+    if (mean && !t_done) {
+      const auto q_lo = hn::Div(s_lo, cnt), q_hi = hn::Div(s_hi, cnt);
       hn::StoreU(hn::Combine(df, hn::DemoteTo(dfh, q_hi), hn::DemoteTo(dfh, q_lo)), df, t_row + x);
+    }
     if (edge) {
-      auto noise = [&](hn::Vec<decltype(dd)> q, int xo) {
+      auto noise = [&](hn::Vec<decltype(dd)> sv, int xo) {
         const auto sq = hn::Sub(hn::LoadU(dd, pre2 + xo + 2 * r + 1), hn::LoadU(dd, pre2 + xo));
-        const auto var = hn::Sub(hn::Div(sq, cnt), hn::Mul(q, q));
-        return hn::Sub(var, s2);
+        const auto num = hn::Sub(hn::Mul(cnt, sq), hn::Mul(sv, sv));
+        return hn::Sub(hn::Mul(num, inv_cnt2), s2);
       };
-      const auto ex_lo = noise(q_lo, x), ex_hi = noise(q_hi, x + half);
+      const auto ex_lo = noise(s_lo, x), ex_hi = noise(s_hi, x + half);
       const auto rd = hn::Combine(df, hn::DemoteTo(dfh, hn::Add(rr_d, hn::Mul(edge_d, ex_hi))),
                                   hn::DemoteTo(dfh, hn::Add(rr_d, hn::Mul(edge_d, ex_lo))));
       const auto pos = hn::Combine(df, hn::DemoteTo(dfh, ex_hi), hn::DemoteTo(dfh, ex_lo));
