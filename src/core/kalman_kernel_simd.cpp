@@ -603,7 +603,7 @@ struct StagedAcc {
         y_hi(hn::Set(df, -HUGE_VALF)) {}
 };
 
-template <bool kMasked, class DF>
+template <bool kMasked, bool kMayPredict, class DF>
 HWY_INLINE void StagedVec(DF df, hn::Vec<DF> yv, hn::Mask<DF> valid, hn::Vec<DF> t, hn::Vec<DF> r,
                           hn::Vec<DF> ix, hn::Vec<DF> giy, float* HWY_RESTRICT A,
                           float* HWY_RESTRICT B, float* HWY_RESTRICT Paa, float* HWY_RESTRICT Pab,
@@ -623,7 +623,7 @@ HWY_INLINE void StagedVec(DF df, hn::Vec<DF> yv, hn::Mask<DF> valid, hn::Vec<DF>
   kernel::StepState<hn::Vec<DF> > st{hn::LoadU(df, A), hn::LoadU(df, B), hn::LoadU(df, Paa),
                                      hn::LoadU(df, Pab), hn::LoadU(df, Pbb)};
   hn::Vec<DF> ka, kb;
-  kernel::StagedStep(yv, t, r, k.climit, open, k.predict, k.step, st, ka, kb);
+  kernel::StagedStep<kMayPredict>(yv, t, r, k.climit, open, k.predict, k.step, st, ka, kb);
   hn::StoreU(st.a, df, A);
   hn::StoreU(st.b, df, B);
   hn::StoreU(st.paa, df, Paa);
@@ -655,7 +655,7 @@ HWY_INLINE void StagedVec(DF df, hn::Vec<DF> yv, hn::Mask<DF> valid, hn::Vec<DF>
   }
 }
 
-template <class DF, class In>
+template <bool kMayPredict, class DF, class In>
 HWY_INLINE void StagedRow(DF df, const In* HWY_RESTRICT yrow, const float* HWY_RESTRICT obs,
                           float* HWY_RESTRICT orow, const StagedPlanes& s, std::size_t base,
                           const float* HWY_RESTRICT t_row, const float* HWY_RESTRICT r_row,
@@ -683,8 +683,9 @@ HWY_INLINE void StagedRow(DF df, const In* HWY_RESTRICT yrow, const float* HWY_R
     auto valid = all;
     if (obs) obs_y(obs + x, yv, valid);
     const auto r = r_row ? hn::LoadU(df, r_row + x) : k.rr;
-    StagedVec<false>(df, yv, valid, hn::LoadU(df, t_row + x), r, hn::LoadU(df, ix + x), giyv, A + x,
-                     B + x, Paa + x, Pab + x, Pbb + x, Yr + x, Tr + x, orow + x, k, all, acc);
+    StagedVec<false, kMayPredict>(df, yv, valid, hn::LoadU(df, t_row + x), r, hn::LoadU(df, ix + x),
+                                  giyv, A + x, B + x, Paa + x, Pab + x, Pbb + x, Yr + x, Tr + x,
+                                  orow + x, k, all, acc);
   }
   if (x < w) {
     constexpr std::size_t kMax = HWY_MAX_BYTES / sizeof(float);
@@ -713,8 +714,8 @@ HWY_INLINE void StagedRow(DF df, const In* HWY_RESTRICT yrow, const float* HWY_R
     auto valid = all;
     if (obs) obs_y(ob, yv, valid);
     const auto r = r_row ? hn::Load(df, rb) : k.rr;
-    StagedVec<true>(df, yv, valid, hn::Load(df, tb), r, hn::Load(df, ixb), giyv, ab, bb, paab, pabb,
-                    pbbb, yrb, trb, outb, k, hn::FirstN(df, len), acc);
+    StagedVec<true, kMayPredict>(df, yv, valid, hn::Load(df, tb), r, hn::Load(df, ixb), giyv, ab,
+                                 bb, paab, pabb, pbbb, yrb, trb, outb, k, hn::FirstN(df, len), acc);
     std::copy_n(ab, len, A + x);
     std::copy_n(bb, len, B + x);
     std::copy_n(paab, len, Paa + x);
@@ -797,9 +798,16 @@ void StagedBandT(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
       MeanAndNoiseRow(prefix, pre2, win, y, w, edge, !ext, c, ws.t_row(), ws.r_row());
     }
     if (ext) std::copy_n(s.t_ext + base, w, ws.t_row());
-    StagedRow(df, in.row(y), obs.data ? obs.row(y) : nullptr, out.row(y), s, base, ws.t_row(),
-              edge ? ws.r_row() : nullptr, win.inv_sqrt_w.data(), win.inv_sqrt_h[y], w, k,
-              row_sums[y]);
+    // Without prediction (kalman-robust) closed lanes keep their state: not computed at all.
+    const auto row = [&](auto may_predict) {
+      StagedRow<decltype(may_predict)::value>(
+          df, in.row(y), obs.data ? obs.row(y) : nullptr, out.row(y), s, base, ws.t_row(),
+          edge ? ws.r_row() : nullptr, win.inv_sqrt_w.data(), win.inv_sqrt_h[y], w, k, row_sums[y]);
+    };
+    if (c.predict)
+      row(std::true_type{});
+    else
+      row(std::false_type{});
     if (c.column_sums) {
       double* HWY_RESTRICT co = ws.col_out();
       const float* HWY_RESTRICT o = out.row(y);

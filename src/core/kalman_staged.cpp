@@ -94,7 +94,8 @@ Destriper::Destriper(int width, int height)
       srow_(static_cast<std::size_t>(height), 0.0),
       mcol_(scol_.size(), 0.0),
       mrow_(srow_.size(), 0.0),
-      pre_(static_cast<std::size_t>(std::max(width, height)) + 1, 0.0) {}
+      pre_(static_cast<std::size_t>(std::max(width, height)) + 1, 0.0),
+      scol_f_(scol_.size(), 0.0f) {}
 
 void Destriper::apply(FrameView<float> out, double f, bool learn, double rate, bool rows,
                       StagedRunner& runner, float lo, float hi, const StagedRowSums* row_sums,
@@ -137,12 +138,15 @@ void Destriper::apply(FrameView<float> out, double f, bool learn, double rate, b
     destripe_step(scol_, mcol_, pre_, step);
     if (rows) destripe_step(srow_, mrow_, pre_, step);
   }
+  for (int x = 0; x < w; ++x)
+    scol_f_[static_cast<std::size_t>(x)] = static_cast<float>(scol_[static_cast<std::size_t>(x)]);
   runner.for_parts(h, [&](int y0, int y1) noexcept {
+    const float* __restrict sc = scol_f_.data();
     for (int yy = y0; yy < y1; ++yy) {
-      float* o = out.row(yy);
+      float* __restrict o = out.row(yy);
       const float sr = rows ? static_cast<float>(srow_[static_cast<std::size_t>(yy)]) : 0.0f;
       for (int x = 0; x < w; ++x) {
-        const float v = o[x] - (static_cast<float>(scol_[static_cast<std::size_t>(x)]) + sr);
+        const float v = o[x] - (sc[x] + sr);
         o[x] = std::min(std::max(v, lo), hi);
       }
     }

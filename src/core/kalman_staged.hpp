@@ -90,6 +90,7 @@ class Destriper {
 
  private:
   std::vector<double> scol_, srow_, mcol_, mrow_, pre_;
+  std::vector<float> scol_f_;  // S of the columns as float, for the subtraction pass
 };
 
 }  // namespace irnuc::detail

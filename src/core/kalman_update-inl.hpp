@@ -116,7 +116,8 @@ HWY_INLINE void KalmanStep(V y, V t, V r, V c, const StepConsts<V>& k, StepState
 /// k.a_off and the innovation limited to ±c, then the state guard (a non-finite posterior
 /// keeps the prior; A ≥ kMinGain); closed lanes keep their state, or with `predict` run only
 /// the prediction x ← Φx (+ a_off), P ← ΦPΦᵀ + Q. K is returned as 0 on closed lanes.
-template <class V, class M>
+/// kMayPredict = false: `predict` is known to be all false (the prediction is not computed).
+template <bool kMayPredict = true, class V, class M>
 HWY_INLINE void StagedStep(V y, V t, V r, V c, M open, M predict, const StepConsts<V>& k,
                            StepState<V>& s, V& ka, V& kb) {
   StepState<V> n = s;
@@ -127,13 +128,19 @@ HWY_INLINE void StagedStep(V y, V t, V r, V c, M open, M predict, const StepCons
   const V gpaa = IfThenElse(pfin, n.paa, s.paa);
   const V gpab = IfThenElse(pfin, n.pab, s.pab);
   const V gpbb = IfThenElse(pfin, n.pbb, s.pbb);
-  const V pa = IfThenElse(predict, Add(Mul(k.alpha, s.a), k.a_off), s.a);
-  const V pb = IfThenElse(predict, Mul(k.beta, s.b), s.b);
-  const V ppaa = IfThenElse(predict, Add(Mul(k.a2, s.paa), k.qa), s.paa);
-  const V ppab = IfThenElse(predict, Mul(k.ab, s.pab), s.pab);
-  const V ppbb = IfThenElse(predict, Add(Mul(k.b2, s.pbb), k.qb), s.pbb);
-  s = {IfThenElse(open, ga, pa), IfThenElse(open, gb, pb), IfThenElse(open, gpaa, ppaa),
-       IfThenElse(open, gpab, ppab), IfThenElse(open, gpbb, ppbb)};
+  if constexpr (kMayPredict) {
+    const V pa = IfThenElse(predict, Add(Mul(k.alpha, s.a), k.a_off), s.a);
+    const V pb = IfThenElse(predict, Mul(k.beta, s.b), s.b);
+    const V ppaa = IfThenElse(predict, Add(Mul(k.a2, s.paa), k.qa), s.paa);
+    const V ppab = IfThenElse(predict, Mul(k.ab, s.pab), s.pab);
+    const V ppbb = IfThenElse(predict, Add(Mul(k.b2, s.pbb), k.qb), s.pbb);
+    s = {IfThenElse(open, ga, pa), IfThenElse(open, gb, pb), IfThenElse(open, gpaa, ppaa),
+         IfThenElse(open, gpab, ppab), IfThenElse(open, gpbb, ppbb)};
+  } else {
+    (void)predict;
+    s = {IfThenElse(open, ga, s.a), IfThenElse(open, gb, s.b), IfThenElse(open, gpaa, s.paa),
+         IfThenElse(open, gpab, s.pab), IfThenElse(open, gpbb, s.pbb)};
+  }
   ka = IfThenElseZero(open, ka);
   kb = IfThenElseZero(open, kb);
 }
