@@ -495,7 +495,10 @@ HWY_INLINE double WindowSum(const TP* prefix, int lo, int hi, int r) {
 }
 
 // T = float(sum / count) of every column of row y, and with `edge` R_eff from the window
-// variance. Interior columns (the full 2r+1 window) read the prefix contiguously.
+// variance, var = (count·Σy² − (Σy)²)/count² (exact numerator for integer samples, so no
+// division but one multiplication by 1/count²). Interior columns (the full 2r+1 window) read the
+// prefix contiguously; for integer samples their T is the correctly rounded float quotient
+// without a double division (as MeanInt of the kalman kernel: s < 2²⁴, count = rows·(2r+1)).
 template <class TP>
 HWY_INLINE void MeanAndNoiseRow(const TP* HWY_RESTRICT prefix, const double* HWY_RESTRICT pre2,
                                 const WindowBounds& win, int y, int w, bool edge, bool mean,
@@ -508,9 +511,8 @@ HWY_INLINE void MeanAndNoiseRow(const TP* HWY_RESTRICT prefix, const double* HWY
     const double sum = WindowSum(prefix, lo, hi, r);
     if (mean) t_row[x] = static_cast<float>(sum / cnt);
     if (edge) {
-      const double mt = sum / cnt;
-      const double var = (pre2[hi + 1 + r] - pre2[lo + r]) / cnt - mt * mt;
-      const double excess = var - static_cast<double>(c.s2);
+      const double num = cnt * (pre2[hi + 1 + r] - pre2[lo + r]) - sum * sum;
+      const double excess = num * (1.0 / (cnt * cnt)) - static_cast<double>(c.s2);
       r_row[x] = excess > 0 ? static_cast<float>(c.r + c.edge * excess) : c.r;
     }
   };
@@ -523,12 +525,16 @@ HWY_INLINE void MeanAndNoiseRow(const TP* HWY_RESTRICT prefix, const double* HWY
   const hn::Half<DF> dfh;
   const int n = static_cast<int>(hn::Lanes(df)), half = static_cast<int>(hn::Lanes(dd));
   const auto cnt = hn::Set(dd, cnt_i), s2 = hn::Set(dd, static_cast<double>(c.s2));
+  const auto inv_cnt2 = hn::Set(dd, 1.0 / (cnt_i * cnt_i));
   const auto rr_d = hn::Set(dd, static_cast<double>(c.r)),
              edge_d = hn::Set(dd, static_cast<double>(c.edge));
   const auto rr_f = hn::Set(df, c.r);
+  const auto cnt_f = hn::Set(df, static_cast<float>(cnt_i)),
+             rcp_f = hn::Set(df, 1.0f / static_cast<float>(cnt_i));
   int x = xi0;
   for (; x + n <= xi1; x += n) {
     hn::Vec<decltype(dd)> s_lo, s_hi;
+    bool t_done = false;
     if constexpr (std::is_same_v<TP, double>) {
       s_lo = hn::Sub(hn::LoadU(dd, prefix + x + 2 * r + 1), hn::LoadU(dd, prefix + x));
       s_hi =
@@ -539,19 +545,31 @@ HWY_INLINE void MeanAndNoiseRow(const TP* HWY_RESTRICT prefix, const double* HWY
       const hn::Half<hn::RebindToSigned<DF> > dih;
       const auto si = hn::BitCast(
           di, hn::Sub(hn::LoadU(du, prefix + x + 2 * r + 1), hn::LoadU(du, prefix + x)));
+      if (mean && hn::AllTrue(di, hn::Lt(si, hn::Set(di, 1 << 24)))) {
+        const auto sf = hn::ConvertTo(df, si);
+#if HWY_NATIVE_FMA
+        const auto q0 = hn::Mul(sf, rcp_f);
+        hn::StoreU(hn::MulAdd(hn::NegMulAdd(cnt_f, q0, sf), rcp_f, q0), df, t_row + x);
+#else
+        hn::StoreU(hn::Div(sf, cnt_f), df, t_row + x);
+#endif
+        t_done = true;
+      }
+      if (!edge && (t_done || !mean)) continue;
       s_lo = hn::PromoteTo(dd, hn::LowerHalf(dih, si));
       s_hi = hn::PromoteTo(dd, hn::UpperHalf(dih, si));
     }
-    const auto q_lo = hn::Div(s_lo, cnt), q_hi = hn::Div(s_hi, cnt);
-    if (mean)
+    if (mean && !t_done) {
+      const auto q_lo = hn::Div(s_lo, cnt), q_hi = hn::Div(s_hi, cnt);
       hn::StoreU(hn::Combine(df, hn::DemoteTo(dfh, q_hi), hn::DemoteTo(dfh, q_lo)), df, t_row + x);
+    }
     if (edge) {
-      auto noise = [&](hn::Vec<decltype(dd)> q, int xo) {
+      auto noise = [&](hn::Vec<decltype(dd)> sv, int xo) {
         const auto sq = hn::Sub(hn::LoadU(dd, pre2 + xo + 2 * r + 1), hn::LoadU(dd, pre2 + xo));
-        const auto var = hn::Sub(hn::Div(sq, cnt), hn::Mul(q, q));
-        return hn::Sub(var, s2);
+        const auto num = hn::Sub(hn::Mul(cnt, sq), hn::Mul(sv, sv));
+        return hn::Sub(hn::Mul(num, inv_cnt2), s2);
       };
-      const auto ex_lo = noise(q_lo, x), ex_hi = noise(q_hi, x + half);
+      const auto ex_lo = noise(s_lo, x), ex_hi = noise(s_hi, x + half);
       const auto rd = hn::Combine(df, hn::DemoteTo(dfh, hn::Add(rr_d, hn::Mul(edge_d, ex_hi))),
                                   hn::DemoteTo(dfh, hn::Add(rr_d, hn::Mul(edge_d, ex_lo))));
       const auto pos = hn::Combine(df, hn::DemoteTo(dfh, ex_hi), hn::DemoteTo(dfh, ex_lo));
@@ -585,7 +603,7 @@ struct StagedAcc {
         y_hi(hn::Set(df, -HUGE_VALF)) {}
 };
 
-template <bool kMasked, class DF>
+template <bool kMasked, bool kMayPredict, class DF>
 HWY_INLINE void StagedVec(DF df, hn::Vec<DF> yv, hn::Mask<DF> valid, hn::Vec<DF> t, hn::Vec<DF> r,
                           hn::Vec<DF> ix, hn::Vec<DF> giy, float* HWY_RESTRICT A,
                           float* HWY_RESTRICT B, float* HWY_RESTRICT Paa, float* HWY_RESTRICT Pab,
@@ -605,7 +623,7 @@ HWY_INLINE void StagedVec(DF df, hn::Vec<DF> yv, hn::Mask<DF> valid, hn::Vec<DF>
   kernel::StepState<hn::Vec<DF> > st{hn::LoadU(df, A), hn::LoadU(df, B), hn::LoadU(df, Paa),
                                      hn::LoadU(df, Pab), hn::LoadU(df, Pbb)};
   hn::Vec<DF> ka, kb;
-  kernel::StagedStep(yv, t, r, k.climit, open, k.predict, k.step, st, ka, kb);
+  kernel::StagedStep<kMayPredict>(yv, t, r, k.climit, open, k.predict, k.step, st, ka, kb);
   hn::StoreU(st.a, df, A);
   hn::StoreU(st.b, df, B);
   hn::StoreU(st.paa, df, Paa);
@@ -637,7 +655,7 @@ HWY_INLINE void StagedVec(DF df, hn::Vec<DF> yv, hn::Mask<DF> valid, hn::Vec<DF>
   }
 }
 
-template <class DF, class In>
+template <bool kMayPredict, class DF, class In>
 HWY_INLINE void StagedRow(DF df, const In* HWY_RESTRICT yrow, const float* HWY_RESTRICT obs,
                           float* HWY_RESTRICT orow, const StagedPlanes& s, std::size_t base,
                           const float* HWY_RESTRICT t_row, const float* HWY_RESTRICT r_row,
@@ -665,8 +683,9 @@ HWY_INLINE void StagedRow(DF df, const In* HWY_RESTRICT yrow, const float* HWY_R
     auto valid = all;
     if (obs) obs_y(obs + x, yv, valid);
     const auto r = r_row ? hn::LoadU(df, r_row + x) : k.rr;
-    StagedVec<false>(df, yv, valid, hn::LoadU(df, t_row + x), r, hn::LoadU(df, ix + x), giyv, A + x,
-                     B + x, Paa + x, Pab + x, Pbb + x, Yr + x, Tr + x, orow + x, k, all, acc);
+    StagedVec<false, kMayPredict>(df, yv, valid, hn::LoadU(df, t_row + x), r, hn::LoadU(df, ix + x),
+                                  giyv, A + x, B + x, Paa + x, Pab + x, Pbb + x, Yr + x, Tr + x,
+                                  orow + x, k, all, acc);
   }
   if (x < w) {
     constexpr std::size_t kMax = HWY_MAX_BYTES / sizeof(float);
@@ -695,8 +714,8 @@ HWY_INLINE void StagedRow(DF df, const In* HWY_RESTRICT yrow, const float* HWY_R
     auto valid = all;
     if (obs) obs_y(ob, yv, valid);
     const auto r = r_row ? hn::Load(df, rb) : k.rr;
-    StagedVec<true>(df, yv, valid, hn::Load(df, tb), r, hn::Load(df, ixb), giyv, ab, bb, paab, pabb,
-                    pbbb, yrb, trb, outb, k, hn::FirstN(df, len), acc);
+    StagedVec<true, kMayPredict>(df, yv, valid, hn::Load(df, tb), r, hn::Load(df, ixb), giyv, ab,
+                                 bb, paab, pabb, pbbb, yrb, trb, outb, k, hn::FirstN(df, len), acc);
     std::copy_n(ab, len, A + x);
     std::copy_n(bb, len, B + x);
     std::copy_n(paab, len, Paa + x);
@@ -779,9 +798,16 @@ void StagedBandT(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
       MeanAndNoiseRow(prefix, pre2, win, y, w, edge, !ext, c, ws.t_row(), ws.r_row());
     }
     if (ext) std::copy_n(s.t_ext + base, w, ws.t_row());
-    StagedRow(df, in.row(y), obs.data ? obs.row(y) : nullptr, out.row(y), s, base, ws.t_row(),
-              edge ? ws.r_row() : nullptr, win.inv_sqrt_w.data(), win.inv_sqrt_h[y], w, k,
-              row_sums[y]);
+    // Without prediction (kalman-robust) closed lanes keep their state: not computed at all.
+    const auto row = [&](auto may_predict) {
+      StagedRow<decltype(may_predict)::value>(
+          df, in.row(y), obs.data ? obs.row(y) : nullptr, out.row(y), s, base, ws.t_row(),
+          edge ? ws.r_row() : nullptr, win.inv_sqrt_w.data(), win.inv_sqrt_h[y], w, k, row_sums[y]);
+    };
+    if (c.predict)
+      row(std::true_type{});
+    else
+      row(std::false_type{});
     if (c.column_sums) {
       double* HWY_RESTRICT co = ws.col_out();
       const float* HWY_RESTRICT o = out.row(y);
