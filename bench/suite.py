@@ -38,6 +38,8 @@ import numpy as np
 
 import irnuc
 import irnuc.metrics as M
+# Side-by-side panels with one display stretch, shared with irnuc report and compare --report.
+from irnuc.frame_figures import bin2, strip_png
 
 REPO = pathlib.Path(__file__).resolve().parents[1]
 DEFAULT_DATA = REPO.parent / "shared" / "data"
@@ -253,42 +255,6 @@ def show_frames(truth, ghost):
     out = [("still", still) if still is not None else ("middle", n // 2)]
     out.append(("moving", moving[-1] if moving else n - 1))
     return out
-
-
-def bin2(f):
-    h, w = f.shape[0] // 2 * 2, f.shape[1] // 2 * 2
-    f = f[:h, :w].astype(np.float32)
-    return 0.25 * (f[0::2, 0::2] + f[1::2, 0::2] + f[0::2, 1::2] + f[1::2, 1::2])
-
-
-def strip_png(path, panels, title):
-    """One row of panels [(label, 2-D array)] with the same display stretch (the 1st-99th
-    percentile of the first panel with a truth, else the first)."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    ref = dict(panels).get("truth", panels[0][1])
-    lo, hi = np.percentile(ref, [1, 99])
-    if hi <= lo:
-        hi = lo + 1
-    h, w = panels[0][1].shape
-    pw = 3.2
-    ph = pw * h / w
-    fig, axes = plt.subplots(1, len(panels), figsize=(pw * len(panels), ph + 0.45), dpi=100,
-                             squeeze=False)
-    for ax, (label, img) in zip(axes[0], panels):
-        ax.imshow(img, cmap="gray", vmin=lo, vmax=hi, interpolation="nearest")
-        ax.set_title(label, fontsize=10)
-        ax.set_xticks([])
-        ax.set_yticks([])
-    fig.suptitle(title, fontsize=10, x=0.005, ha="left")
-    fig.subplots_adjust(left=0.002, right=0.998, bottom=0.01, top=1 - 0.45 / (ph + 0.45) - 0.02,
-                        wspace=0.02)
-    tmp = str(path) + ".tmp"
-    fig.savefig(tmp, format="png")
-    plt.close(fig)
-    os.replace(tmp, path)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -2,6 +2,8 @@
 // companions) and truth-free nonuniformity measures; all computed in double precision.
 #pragma once
 
+#include <limits>
+
 #include "irnuc/frame.hpp"
 
 namespace irnuc {
@@ -66,6 +68,47 @@ double column_noise(ConstView<float> img);
 /// The same as column_noise() over the row means (horizontal stripes), in DN.
 double row_noise(ConstView<float> img);
 
+/// Spatial band-pass radii of temporal_sharpness(): a (2·kSharpInner+1)² box mean minus a
+/// (2·kSharpOuter+1)² box mean, i.e. detail between about 3 and 17 pixels. The inner box
+/// removes single-pixel temporal noise and blinking pixels; the outer one removes global and
+/// slow changes (the camera's AGC, drifting offsets) that say nothing about scene detail.
+inline constexpr int kSharpInner = 1;
+inline constexpr int kSharpOuter = 8;
+
+/// Temporal-difference sharpness of one frame pair, in DN: the RMS over the pixels of the
+/// band-pass (see kSharpInner) of cur − prev. Fixed-pattern noise is static, so it cancels in
+/// the difference: what is left is scene change (motion) plus temporal noise. Comparing a
+/// corrected sequence's value with the raw's (sharpness_ratio() of their means) tells whether
+/// the correction kept the scene detail (≈ 1), blurred it or burned the scene into its
+/// estimate (< 1), or added flicker (> 1). The RMS is taken over the pixels at least
+/// kSharpOuter from every border (all pixels when the frame is smaller than 2·kSharpOuter+1
+/// in either direction). 0 for identical frames. Throws InvalidArgument for empty or
+/// mismatched frames. Cost O(width·height); allocates three frames: stream with
+/// TemporalSharpness instead.
+double temporal_sharpness(ConstView<float> prev, ConstView<float> cur);
+
+/// Streaming temporal_sharpness(): keeps the previous frame and every buffer, allocated once in
+/// the constructor (width, height ≥ 1, else InvalidArgument); next() allocates nothing.
+class TemporalSharpness {
+ public:
+  TemporalSharpness(int width, int height);
+  /// Feeds the next frame (same shape, else InvalidArgument) and returns the sharpness of its
+  /// difference from the previous one; NaN for the first frame after construction or reset().
+  double next(ConstView<float> frame);
+  /// Forgets the previous frame.
+  void reset() { have_prev_ = false; }
+
+ private:
+  Frame<float> prev_, diff_, inner_, outer_;
+  bool have_prev_ = false;
+};
+
+/// How much of the raw sequence's temporal detail a correction kept: the ratio of the mean
+/// temporal_sharpness() of the corrected frames to the raw's over the same frames. ≈ 1 scene
+/// detail kept, < 1 blurred or burned in, > 1 flicker added. NaN when either is not finite or
+/// the raw's is 0 (a sequence without any change).
+double sharpness_ratio(double corrected_sharpness, double raw_sharpness);
+
 /// All the metrics of one frame.
 struct FrameMetrics {
   double rmse;        ///< rmse(), DN
@@ -76,11 +119,30 @@ struct FrameMetrics {
   double roughness;   ///< roughness(test)
   double colnoise;    ///< column_noise(test), DN
   double rownoise;    ///< row_noise(test), DN
+  /// temporal_sharpness(previous test frame, test), DN; NaN for the first frame and from
+  /// frame_metrics() (which sees one frame: SequenceMetrics fills it).
+  double sharpness = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// Computes every metric of `test`. `truth` may be null (real data without a reference):
 /// then rmse, rmse_paper, q, uqi and psnr are NaN and `peak` is not used. Throws
 /// InvalidArgument on a shape mismatch, an empty frame, or (with a truth) a bad peak.
 FrameMetrics frame_metrics(const ConstView<float>* truth, ConstView<float> test, double peak);
+
+/// frame_metrics() of consecutive frames of one sequence, with FrameMetrics::sharpness filled in
+/// from the previous frame. Buffers are allocated once (width, height ≥ 1).
+class SequenceMetrics {
+ public:
+  SequenceMetrics(int width, int height) : sharp_(width, height) {}
+  /// The metrics of the sequence's next frame (arguments as frame_metrics()).
+  FrameMetrics next(const ConstView<float>* truth, ConstView<float> test, double peak) {
+    FrameMetrics m = frame_metrics(truth, test, peak);
+    m.sharpness = sharp_.next(test);
+    return m;
+  }
+
+ private:
+  TemporalSharpness sharp_;
+};
 
 }  // namespace irnuc

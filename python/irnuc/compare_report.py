@@ -1,6 +1,7 @@
-"""Figures and an HTML page for an `irnuc compare --report DIR` run (reads DIR/metrics.csv and
-DIR/summary.json, writes DIR/compare_*.png and DIR/index.html, each under a temporary name
-renamed into place).
+"""Figures and an HTML page for an `irnuc compare --report DIR` run (reads DIR/metrics.csv,
+DIR/summary.json and the captured frames DIR/frames/*.npy; writes DIR/compare_*.png,
+DIR/side_*.png (raw | each method at the shown frames), DIR/correction_maps.png and
+DIR/index.html, each under a temporary name renamed into place).
 
 Usage: /usr/bin/python3 -m irnuc.compare_report DIR
 """
@@ -12,6 +13,57 @@ import sys
 import numpy as np
 
 from ._atomic import replacing_file, save_figure
+from .frame_figures import bin2, correction_png, strip_png
+
+#: What each figure and column rewards, shown on the page (see docs/metrics.md).
+JUDGING_NOTE = (
+    "Roughness and column noise fall when the fixed pattern is removed, but they also fall when "
+    "a method blurs the scene or burns it into its estimate: a smoother picture is not always a "
+    "better one. The sharpness ratio (band-pass energy of the frame-to-frame differences, "
+    "corrected over raw; the static fixed pattern cancels there) penalises that: about 1 means "
+    "the scene detail was kept, below 1 blurred or burned in, above 1 flicker added. It cannot "
+    "see a static ghost: look at the correction maps, where a burned-in scene shows as its "
+    "outline. RMSE, Q and the convergence frame need a truth.")
+
+
+def _frames_section(dir_, summary, methods, figures_out):
+    """Side-by-side pictures and correction maps from DIR/frames; returns HTML."""
+    fdir = os.path.join(dir_, "frames")
+    shown = summary.get("shown_frames") or []
+    raw_path = os.path.join(fdir, "frames_raw.npy")
+    if not shown or not os.path.exists(raw_path):
+        return ""
+    raw = np.load(raw_path)
+    cors = {m: np.load(os.path.join(fdir, f"frames_{m}.npy")) for m in methods
+            if os.path.exists(os.path.join(fdir, f"frames_{m}.npy"))}
+    big = raw.shape[2] > 400
+    view = bin2 if big else (lambda f: f)
+    parts = ["<h2>Frames side by side</h2><p>Raw | each method, one display stretch (the raw "
+             "frame's 1st-99th percentile)" + (", 2&times;2 binned" if big else "") +
+             ". <i>still</i> and <i>moving</i>: the frames with the least and the most raw "
+             "frame-to-frame change after the first quarter of the sequence.</p>"]
+    for j, item in enumerate(shown):
+        k, label = item["frame"], item["label"]
+        panels = [("raw", view(raw[j]))] + [(m, view(c[j])) for m, c in cors.items()]
+        name = f"side_{k:05d}.png"
+        title = f"frame {k} ({label}): raw | " + " | ".join(cors)
+        strip_png(os.path.join(dir_, name), panels, title, stretch_from="raw")
+        figures_out.append(name)
+        parts.append(f'<figure><img src="{name}" alt="{html.escape(title)}"><figcaption>'
+                     f"{html.escape(title)}</figcaption></figure>")
+    maps = [(m, view(np.load(os.path.join(fdir, f"correction_{m}.npy"))[0])) for m in methods
+            if os.path.exists(os.path.join(fdir, f"correction_{m}.npy"))]
+    if maps:
+        a, b = summary.get("summary_frames", [0, 0])
+        title = f"correction maps: mean of corrected - raw over frames {a}..{b - 1}"
+        amp = correction_png(os.path.join(dir_, "correction_maps.png"), maps, title)
+        figures_out.append("correction_maps.png")
+        parts.append('<figure><img src="correction_maps.png" alt="correction maps"><figcaption>'
+                     f"{html.escape(title)}, colour scale ±{amp:.4g} DN. What each method "
+                     "learned: the fixed pattern (stripes, pixel noise) is what it should "
+                     "remove; scene outlines here mean the scene was burned into the estimate."
+                     "</figcaption></figure>")
+    return "".join(parts)
 
 
 def _load(dir_):
@@ -32,6 +84,9 @@ def compare_report(dir_):
     methods = list(dict.fromkeys(table["method"].tolist()))
     panels = [("rmse", "RMSE against the truth (DN)"), ("q", "Q (eq. 9)"),
               ("roughness", "roughness"), ("colnoise", "column noise (DN)"),
+              ("rownoise", "row noise (DN)"),
+              ("sharpness", "sharpness: band-pass RMS of frame-to-frame differences (DN); "
+                            "below the raw's = blurred or burned in"),
               ("ghost_region_error", "mean |error| in the ghost object's region (DN)")]
     figures = []
     for col, title in panels:
@@ -54,8 +109,8 @@ def compare_report(dir_):
         plt.close(fig)
         figures.append((name, title))
 
-    cols = ["method", "rmse", "q", "roughness", "colnoise", "frames_to_converge", "ghost_excess",
-            "mpix_per_s"]
+    cols = ["method", "rmse", "q", "roughness", "colnoise", "rownoise", "sharpness_ratio",
+            "frames_to_converge", "ghost_excess", "mpix_per_s"]
 
     def cell(v):
         if v is None:
@@ -66,18 +121,23 @@ def compare_report(dir_):
 
     rows_html = "".join("<tr>" + "".join(f"<td>{cell(r.get(c))}</td>" for c in cols) + "</tr>"
                         for r in summary.get("rows", []))
+    side_files = []
+    frames_html = _frames_section(dir_, summary, [m for m in methods if m != "raw"], side_files)
     figs_html = "".join(f'<figure><img src="{n}" alt="{html.escape(t)}"><figcaption>{html.escape(t)}'
                         "</figcaption></figure>" for n, t in figures)
     page = f"""<!DOCTYPE html>
 <html><head><meta charset="utf-8"><title>irnuc compare: {html.escape(str(summary.get('input', '')))}</title>
 <style>body{{font-family:sans-serif;margin:2em}}table{{border-collapse:collapse}}
-td,th{{border:1px solid #bbb;padding:3px 8px;text-align:right}}figure{{display:inline-block;margin:1em}}</style>
+td,th{{border:1px solid #bbb;padding:3px 8px;text-align:right}}figure{{display:inline-block;margin:1em}}
+figure img{{max-width:100%}}.note{{color:#555;max-width:60em}}</style>
 </head><body>
 <h1>irnuc compare</h1>
 <p>Input {html.escape(str(summary.get('input', '')))}: {summary.get('frames')} frames
 {summary.get('width')}×{summary.get('height')}. Final values are means over the summary frames;
 "converge" is the first frame after which Q stays ≥ {summary.get('q_converged', 0.95)}.</p>
 <table><tr>{''.join(f'<th>{c}</th>' for c in cols)}</tr>{rows_html}</table>
+<p class="note">{html.escape(JUDGING_NOTE)}</p>
+{frames_html}
 {figs_html}
 </body></html>
 """

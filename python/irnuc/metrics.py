@@ -16,16 +16,24 @@ No-reference metrics, (frame):
     roughness   (|h * f|_1 + |h^T * f|_1) / |f|_1, h = [1, -1]
     colnoise    std of the column means minus their 9-column moving average, DN
     rownoise    the same over rows
+Sequence measure, (frames):
+    sharpness   per frame, the RMS of the spatial band-pass (3x3 minus 17x17 box mean) of the
+                difference from the previous frame, DN (NaN for frame 0). The static fixed
+                pattern cancels in the difference, so sharpness_ratio(raw, corrected) tells
+                whether a correction kept the scene detail (about 1), blurred it or burned
+                the scene in (< 1) or added flicker (> 1). Roughness and column noise reward
+                blur; this penalises it.
 evaluate(test, truth=None, peak=None) gives all of them per frame, like ``irnuc evaluate``.
 """
 
 from . import _irnuc
 
 __all__ = ["rmse", "rmse_paper", "q", "uqi", "psnr", "roughness", "colnoise", "rownoise",
-           "COLUMNS", "evaluate", "summary"]
+           "sharpness", "sharpness_ratio", "COLUMNS", "evaluate", "summary"]
 
 #: The columns of evaluate() and of ``irnuc evaluate --csv``, in order.
-COLUMNS = ("frame", "rmse", "rmse_paper", "q", "uqi", "psnr", "roughness", "colnoise", "rownoise")
+COLUMNS = ("frame", "rmse", "rmse_paper", "q", "uqi", "psnr", "roughness", "colnoise", "rownoise",
+           "sharpness")
 
 
 def rmse(truth, test):
@@ -68,14 +76,41 @@ def rownoise(frame):
     return _irnuc._metric("rownoise", frame)
 
 
+def sharpness(frames):
+    """Temporal-difference sharpness per frame of an (n, h, w) sequence, DN; NaN for frame 0."""
+    return _irnuc._metric("sharpness", frames)
+
+
+def sharpness_ratio(raw, corrected, frames=None):
+    """How much of the raw's frame-to-frame scene detail the correction kept: the mean
+    sharpness() of `corrected` over that of `raw`, over `frames` (a slice or index array;
+    default every frame but the first). About 1: kept; < 1: blurred or burned in; > 1: flicker.
+    raw and corrected are (n, h, w) sequences, or per-frame sharpness arrays already computed.
+    """
+    import numpy as np
+
+    def values(x):
+        a = np.asarray(x)
+        return a.astype(np.float64) if a.ndim == 1 else sharpness(a)
+
+    r, c = values(raw), values(corrected)
+    if r.shape != c.shape:
+        raise ValueError(f"raw has {r.size} frames, corrected {c.size}")
+    sel = slice(1, None) if frames is None else frames
+    rm, cm = float(np.mean(r[sel])), float(np.mean(c[sel]))
+    if not (np.isfinite(rm) and np.isfinite(cm)) or rm == 0:
+        return float("nan")
+    return cm / rm
+
+
 def evaluate(test, truth=None, peak=None, **hints):
     """Every metric per frame of `test` against `truth` (optional), like ``irnuc evaluate``.
 
     test, truth: (n, h, w) or (h, w) arrays, or sequence paths (read frame by frame; raw files
     take the irnuc.read hints). Returns a dict of 1-D arrays with the COLUMNS of
     ``irnuc evaluate --csv``: frame, rmse, rmse_paper, q, uqi, psnr (NaN without a truth),
-    roughness, colnoise, rownoise. Raises ValueError (irnuc.DataError) when the shapes or
-    lengths differ.
+    roughness, colnoise, rownoise, sharpness (NaN for frame 0). Raises ValueError
+    (irnuc.DataError) when the shapes or lengths differ.
     """
     return _irnuc._evaluate(test, truth, peak, **hints)
 

@@ -115,3 +115,18 @@ class Sequence:
                 if i >= want[-1]:
                     break
         return out
+
+    def iter_frames(self, i0, i1):
+        """The float64 frames i0..i1-1 one at a time (a stream is read once, from its start)."""
+        if self.array is not None:
+            for i in range(i0, i1):
+                yield np.asarray(self.array[i], dtype=np.float64)
+            return
+        from . import _irnuc
+
+        with _irnuc.open(self.path) as r:
+            for i, f in enumerate(r):
+                if i >= i1:
+                    break
+                if i >= i0:
+                    yield f.astype(np.float64)

@@ -13,7 +13,14 @@ with arrays or paths. DIR receives (figures as in Sobarzo & Torres, CIARP 2005):
     covariance.png    mean diagonal of P_k (P_AA gain, P_BB bias) vs frame, log y: Figs 3a, 6a, 9a
     kalman_gain.png   mean Kalman gain (K_A, K_B) vs frame, log y: Figs 3b, 6b, 9b
     rmse.png, q.png   RMSE and Q of raw and corrected against the truth (with a truth): Figs 3c-d
-    roughness.png, colnoise.png   roughness and column noise of raw and corrected (no truth)
+    roughness.png, colnoise.png, rownoise.png   roughness, column and row noise of raw and
+                      corrected (no truth)
+    sharpness.png     band-pass RMS of the frame-to-frame differences, raw and corrected: the
+                      corrected below the raw = scene blurred or burned in (irnuc.metrics)
+    side_NNNNN.png    raw | corrected at the --show-frames (0-based) and at an automatically
+                      picked still and moving frame (least / most raw frame-to-frame change)
+    correction_map.png  mean of corrected - raw over the last 10 % of the frames: what the
+                      method learned (a burned-in scene shows as its outline)
     summary.json      the summary numbers and the figure list, machine-readable
     index.html        the page: run parameters, summary table, every figure
 
@@ -32,6 +39,7 @@ import sys
 import numpy as np
 
 from ._atomic import replacing_file, replacing_folder, save_figure
+from .frame_figures import bin2, correction_png, pick_frames, strip_png
 from .report_data import PROBE_COLUMNS, STATS_COLUMNS, Sequence, read_meta, read_stats
 
 # Figure geometry. Sizes are whole quarter inches at an integer DPI, so every PNG is exactly
@@ -133,22 +141,52 @@ def _frame_figures(raw, cor, truth, selected, out, figures):
               f" frame {f}, same display stretch (cf. the paper's Figs 1-2, 4-5, 7-8).", figures)
 
 
+def axis_scale(*series):
+    """("log", None) when every finite value is > 0, else ("symlog", linthresh): a log axis
+    would silently drop the zero and negative values (a Kalman bias gain K_B goes negative
+    when the local-mean model fights the scene), so the axis turns symmetric-log, linear within
+    ±linthresh (the smallest nonzero |value|, at least 1e-12 of the largest)."""
+    v = np.concatenate([np.asarray(c, dtype=np.float64).ravel() for c in series])
+    v = v[np.isfinite(v)]
+    if v.size == 0 or (v > 0).all():
+        return "log", None
+    a = np.abs(v[v != 0])
+    if a.size == 0:
+        return "symlog", 1.0
+    return "symlog", float(max(a.min(), a.max() * 1e-12))
+
+
 def _series_figure(x, stats, cols, labels, ylabels, title, name, caption, out, figures):
     fig = _new_figure(SERIES_SIZE_IN)
     axes = fig.subplots(1, 2)
+    scales, nonpositive = [], {}
     for ax, col, label, ylabel in zip(axes, cols, labels, ylabels):
-        ax.plot(x, _positive(stats[col]), color="C0", lw=1.2, label="mean over pixels")
         probe = col.replace("mean_", "probe_")
-        if probe in stats and _has_values(stats[probe]):
-            ax.plot(x, _positive(stats[probe]), color="C1", lw=1.0, ls="--", label="probe pixel")
+        has_probe = probe in stats and _has_values(stats[probe])
+        scale, lin = axis_scale(stats[col], *([stats[probe]] if has_probe else []))
+        pick = _positive if scale == "log" else (lambda v: np.asarray(v, dtype=np.float64))
+        ax.plot(x, pick(stats[col]), color="C0", lw=1.2, label="mean over pixels")
+        if has_probe:
+            ax.plot(x, pick(stats[probe]), color="C1", lw=1.0, ls="--", label="probe pixel")
             ax.legend(fontsize=8)
-        ax.set_yscale("log")
+        if scale == "log":
+            ax.set_yscale("log")
+        else:
+            ax.set_yscale("symlog", linthresh=lin)
+            ax.axhline(0, color="0.5", lw=0.6)
+            v = np.asarray(stats[col], dtype=np.float64)
+            nonpositive[label.split(" ")[0]] = int(np.sum(v <= 0))
+        scales.append(scale)
         ax.set_xlabel("frame")
         ax.set_ylabel(ylabel)
         ax.set_title(label, fontsize=10)
         ax.grid(True, which="both", alpha=0.3)
     fig.suptitle(title, fontsize=11)
+    for what, count in nonpositive.items():
+        caption += (f" {what} is zero or negative at {count} frames: that panel's axis is "
+                    "symmetric-log (linear near 0) so those frames stay visible.")
     _save(fig, out, name, title, caption, figures)
+    figures[-1]["yscale"] = scales
 
 
 def _metric_figure(x, raw_v, cor_v, ylabel, title, name, caption, out, figures, log=False):
@@ -182,7 +220,7 @@ def _summaries(ev_raw, ev_cor, stats, with_truth):
     from .metrics import summary
 
     cols = (["rmse", "rmse_paper", "q", "uqi", "psnr"] if with_truth else []) + \
-        ["roughness", "colnoise", "rownoise"]
+        ["roughness", "colnoise", "rownoise", "sharpness"]
     rows = []
     for col in cols:
         rf, rl = summary(ev_raw[col])
@@ -197,9 +235,14 @@ def _summaries(ev_raw, ev_cor, stats, with_truth):
     return rows, diag
 
 
-def _table(header, rows):
-    h = "".join(f"<th>{html.escape(c)}</th>" for c in header)
-    b = "".join("<tr>" + "".join(f"<td>{html.escape(_fmt(v))}</td>" for v in r) + "</tr>"
+def _table(header, rows, left=()):
+    """An HTML table; columns whose index is in `left` (text) are left-aligned."""
+    def cls(j):
+        return " class='l'" if j in left else ""
+
+    h = "".join(f"<th{cls(j)}>{html.escape(c)}</th>" for j, c in enumerate(header))
+    b = "".join("<tr>" + "".join(f"<td{cls(j)}>{html.escape(_fmt(v))}</td>"
+                                 for j, v in enumerate(r)) + "</tr>"
                 for r in rows)
     return f"<table><thead><tr>{h}</tr></thead><tbody>{b}</tbody></table>"
 
@@ -210,12 +253,24 @@ h1{font-size:1.5em}h2{font-size:1.15em;margin-top:1.6em;border-bottom:1px solid 
 table{border-collapse:collapse;margin:.5em 0;font-size:.9em}
 th,td{border:1px solid #ccc;padding:.25em .6em;text-align:right}
 th:first-child,td:first-child{text-align:left}
+th.l,td.l{text-align:left}
 figure{margin:1em 0}figure img{max-width:100%;border:1px solid #eee}
 figcaption{font-size:.85em;color:#555}.note{color:#666;font-size:.9em}
 """
 
 
-def _html_page(meta, sim, n, shape, rows, diag, figures, with_truth, notes, inputs):
+#: What each figure rewards (see docs/metrics.md), printed under the summary table.
+JUDGING_NOTE = (
+    "Roughness, column and row noise fall when the fixed pattern is removed, but also when the "
+    "scene is blurred or burned into the estimate: they reward blur. The sharpness ratio "
+    "(band-pass energy of the frame-to-frame differences, where the static fixed pattern "
+    "cancels) penalises it: about 1 = scene detail kept, below 1 = blurred or burned in, above "
+    "1 = flicker added. A static ghost is invisible to it: the correction map shows it. RMSE "
+    "and Q need a truth.")
+
+
+def _html_page(meta, sim, n, shape, rows, diag, figures, with_truth, notes, inputs,
+               judge=None):
     esc = html.escape
     method = (meta or {}).get("method", "unknown method")
     parts = [f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
@@ -248,14 +303,21 @@ def _html_page(meta, sim, n, shape, rows, diag, figures, with_truth, notes, inpu
                 source = "default" if given is False else ""
             prow.append([k, params.get(k), source, default, t.get("help", "")])
         if prow:
-            parts.append(_table(["parameter", "value", "source", "default", "meaning"], prow))
+            parts.append(_table(["parameter", "value", "source", "default", "meaning"], prow,
+                                left=(2, 4)))
     else:
         parts.append("<p class='note'>No run metadata (pass --meta META.json from "
                      "<code>irnuc correct --meta</code>).</p>")
     if sim:
         keep = [k for k in sim if not isinstance(sim[k], (dict, list))]
+        # The fixed pattern's provenance: a measured template file, or null for the Gaussian
+        # gain and bias of the simulation parameters.
+        def shown(k):
+            if k == "fpn_template" and sim[k] is None:
+                return "none (Gaussian gain and bias)"
+            return sim[k]
         parts.append("<h2>Simulation</h2>" +
-                     _table(["parameter", "value"], [[k, sim[k]] for k in keep]))
+                     _table(["parameter", "value"], [[k, shown(k)] for k in keep]))
     parts.append("<h2>Summary</h2>")
     ref = "against the truth" if with_truth else "no truth given: no-reference measures only"
     parts.append(f"<p>First frame and mean of the last 10 % of the frames "
@@ -267,6 +329,9 @@ def _html_page(meta, sim, n, shape, rows, diag, figures, with_truth, notes, inpu
     if diag:
         parts.append(_table(["diagnostic", "first", "last 10 %"],
                             [[d["stat"], d["first"], d["last10"]] for d in diag]))
+    if judge:
+        parts.append(f"<p>Sharpness ratio (corrected / raw, last 10 % of the frames): "
+                     f"<b>{esc(_fmt(judge['sharpness_ratio']))}</b>. {esc(JUDGING_NOTE)}</p>")
     for note in notes:
         parts.append(f"<p class='note'>{esc(note)}</p>")
     parts.append("<h2>Figures</h2>")
@@ -279,14 +344,79 @@ def _html_page(meta, sim, n, shape, rows, diag, figures, with_truth, notes, inpu
     return "\n".join(parts)
 
 
-def report(raw, corrected, stats, truth=None, out_dir="irnuc-report", meta=None, frames=None):
+def _judging_figures(rs, cs, ev_raw, ev_cor, show_frames, xm, out, figures):
+    """The no-truth judgement: the sharpness figure, raw | corrected at the chosen and the
+    automatically picked frames, and the correction map. Returns the summary entries."""
+    from .metrics import sharpness_ratio
+
+    n = len(rs)
+    k = max(1, n // 10)
+    last = np.arange(max(1, n - k), n) if n > 1 else np.arange(0)
+    ratio = sharpness_ratio(ev_raw["sharpness"], ev_cor["sharpness"], frames=last)
+    if n > 1:
+        _metric_figure(xm, ev_raw["sharpness"], ev_cor["sharpness"], "sharpness (DN)",
+                       f"Sharpness: frame-to-frame detail (ratio {ratio:.3g})", "sharpness.png",
+                       "RMS of the spatial band-pass (3x3 minus 17x17 box mean) of each frame's "
+                       "difference from the previous one. The static fixed pattern cancels "
+                       "there, so the corrected curve should lie on the raw one: below it, the "
+                       "scene was blurred or burned in; above it, flicker was added.",
+                       out, figures)
+    picks = pick_frames(ev_raw["sharpness"], show_frames or ())
+    idx = [p[0] for p in picks]
+    r, c = rs.frames_at(idx), cs.frames_at(idx)
+    big = rs.frame_shape[1] > 400
+    view = bin2 if big else (lambda f: f)
+    for f, label in picks:
+        name = f"side_{f:05d}.png"
+        title = f"frame {f} ({label}): raw | corrected" + (", 2x2 binned" if big else "")
+        strip_png(os.path.join(out, name), [("raw", view(r[f])), ("corrected", view(c[f]))],
+                  title, stretch_from="raw")
+        w, h = _png_size(os.path.join(out, name))
+        figures.append({"file": name, "title": f"Frame {f}, {label}",
+                        "caption": f"Raw and corrected frame {f} (0-based), the raw's display "
+                                   "stretch; " + {"still": "the least raw frame-to-frame change "
+                                                  "after the first quarter",
+                                                  "moving": "the most raw frame-to-frame change "
+                                                  "after the first quarter",
+                                                  "chosen": "chosen with --show-frames",
+                                                  "last": "the last frame"}[label] + ".",
+                        "width": w, "height": h, "frame": f, "label": label})
+    i0 = max(0, n - k)
+    acc = None
+    for a, b in zip(rs.iter_frames(i0, n), cs.iter_frames(i0, n)):
+        d = b - a
+        acc = d if acc is None else acc + d
+    cmap = acc / (n - i0)
+    amp = correction_png(os.path.join(out, "correction_map.png"), [("corrected - raw", view(cmap))],
+                         f"mean of corrected - raw over frames {i0}..{n - 1}")
+    w, h = _png_size(os.path.join(out, "correction_map.png"))
+    figures.append({"file": "correction_map.png", "title": "Correction map",
+                    "caption": f"Mean of corrected - raw over frames {i0}..{n - 1} (0-based), "
+                               f"colour scale ±{amp:.4g} DN: what the method learned. The fixed "
+                               "pattern (stripes, pixel offsets) belongs here; scene outlines "
+                               "mean the scene was burned into the estimate.",
+                    "width": w, "height": h})
+    return {"sharpness_ratio": ratio, "shown_frames": [{"frame": f, "label": lab}
+                                                       for f, lab in picks]}
+
+
+def _png_size(path):
+    with open(path, "rb") as f:
+        head = f.read(24)
+    return int.from_bytes(head[16:20], "big"), int.from_bytes(head[20:24], "big")
+
+
+def report(raw, corrected, stats, truth=None, out_dir="irnuc-report", meta=None, frames=None,
+           show_frames=None):
     """Writes the figures and out_dir/index.html for one run; returns the page's path.
 
     raw, corrected, truth: (n, h, w) arrays or sequence paths (npy memory-mapped, other
     formats read frame by frame). stats: dict from irnuc.correct() or the CSV path of
     ``irnuc correct --stats``. meta: dict or path of ``irnuc correct --meta`` JSON (method,
     params, citation shown on the page). frames: 1-based frame numbers to show (default:
-    the paper's 10, 100, 1000, ... within the sequence, and the last one).
+    the paper's 10, 100, 1000, ... within the sequence, and the last one). show_frames:
+    0-based frames to show raw | corrected side by side, besides the automatically picked still
+    and moving ones.
     Raises ValueError for inconsistent inputs and OSError for unreadable files; nothing is
     left in out_dir then.
     """
@@ -356,18 +486,24 @@ def report(raw, corrected, stats, truth=None, out_dir="irnuc-report", meta=None,
                            "Column noise (no truth)", "colnoise.png",
                            "Standard deviation of the column means about their 9-column moving "
                            "average: residual vertical stripes.", tmp, figures)
+            _metric_figure(xm, ev_raw["rownoise"], ev_cor["rownoise"], "row noise (DN)",
+                           "Row noise (no truth)", "rownoise.png",
+                           "Standard deviation of the row means about their 9-row moving "
+                           "average: residual horizontal stripes.", tmp, figures)
+        judge = _judging_figures(rs, cs, ev_raw, ev_cor, show_frames, xm, tmp, figures)
         rows, diag = _summaries(ev_raw, ev_cor, st, ts is not None)
         inputs = [("raw", rs.path or "array"), ("corrected", cs.path or "array"),
                   ("stats", "dict" if isinstance(stats, dict) else os.fsdecode(stats))]
         if ts is not None:
             inputs.append(("truth", ts.path or "array"))
-        page = _html_page(md, sim, n, shape, rows, diag, figures, ts is not None, notes, inputs)
+        page = _html_page(md, sim, n, shape, rows, diag, figures, ts is not None, notes, inputs,
+                          judge)
         with replacing_file(os.path.join(tmp, "index.html"), "w", encoding="utf-8") as f:
             f.write(page)
         summary = {"frames": n, "width": int(shape[1]), "height": int(shape[0]),
                    "selected_frames": selected, "with_truth": ts is not None,
                    "metrics": rows, "diagnostics": diag, "figures": figures,
-                   "method": (md or {}).get("method")}
+                   "method": (md or {}).get("method"), **judge}
         with replacing_file(os.path.join(tmp, "summary.json"), "w", encoding="utf-8") as f:
             json.dump(summary, f, indent=2, allow_nan=True)
             f.write("\n")
@@ -386,6 +522,8 @@ def main(argv=None):
     p.add_argument("--truth", help="truth sequence (adds the RMSE and Q figures)")
     p.add_argument("--meta", help="run metadata JSON from `irnuc correct --meta`")
     p.add_argument("--frames", help="comma-separated 1-based frame numbers to show")
+    p.add_argument("--show-frames", help="comma-separated 0-based frames to show raw | corrected "
+                                         "side by side (besides a still and a moving one)")
     p.add_argument("-o", "--output", default="irnuc-report", help="output folder")
     try:
         a = p.parse_args(argv)
@@ -398,8 +536,15 @@ def main(argv=None):
               file=sys.stderr)
         return 1
     try:
+        show = ([int(s) for s in a.show_frames.split(",") if s.strip()] if a.show_frames
+                else None)
+    except ValueError:
+        print(f"irnuc report: error: --show-frames expects 0-based numbers like 100,500, got "
+              f"{a.show_frames!r}", file=sys.stderr)
+        return 1
+    try:
         report(a.raw, a.corrected, a.stats, truth=a.truth, out_dir=a.output, meta=a.meta,
-               frames=frames)
+               frames=frames, show_frames=show)
     except (OSError, ValueError) as e:
         print(f"irnuc report: error: {e}", file=sys.stderr)
         return 2

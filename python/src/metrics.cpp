@@ -39,7 +39,7 @@ double default_peak(PixelType t, ConstView<float> ref) {
   return std::max(static_cast<double>(mx), 1.0);
 }
 
-enum class Metric { rmse, rmse_paper, q, uqi, psnr, roughness, colnoise, rownoise };
+enum class Metric { rmse, rmse_paper, q, uqi, psnr, roughness, colnoise, rownoise, sharpness };
 
 Metric parse_metric(const std::string& s) {
   static const std::pair<const char*, Metric> names[] = {{"rmse", Metric::rmse},
@@ -49,7 +49,8 @@ Metric parse_metric(const std::string& s) {
                                                          {"psnr", Metric::psnr},
                                                          {"roughness", Metric::roughness},
                                                          {"colnoise", Metric::colnoise},
-                                                         {"rownoise", Metric::rownoise}};
+                                                         {"rownoise", Metric::rownoise},
+                                                         {"sharpness", Metric::sharpness}};
   for (const auto& [n, m] : names)
     if (s == n) return m;
   throw py::value_error("unknown metric '" + s + "'");
@@ -68,6 +69,7 @@ double one(Metric m, const ConstView<float>* truth, PixelType truth_type, ConstV
     case Metric::roughness: return roughness(test);
     case Metric::colnoise: return column_noise(test);
     case Metric::rownoise: return row_noise(test);
+    case Metric::sharpness: break;  // needs the previous frame: computed by the caller
   }
   return std::numeric_limits<double>::quiet_NaN();
 }
@@ -89,6 +91,9 @@ py::object metric(const std::string& name, py::handle a, py::handle b, py::handl
     throw py::value_error(name + ": truth frames are " + std::to_string(truth->width()) + "x" +
                           std::to_string(truth->height()) + " but the test frames " +
                           std::to_string(test.width()) + "x" + std::to_string(test.height()));
+  if (m == Metric::sharpness && test.is_2d())
+    throw py::value_error(
+        "sharpness needs a sequence (n, h, w): it measures frame-to-frame change");
   const bool scalar = test.is_2d() && (!truth || truth->is_2d());
   std::int64_t n = test.count();
   if (truth && !truth->is_2d()) {
@@ -101,9 +106,13 @@ py::object metric(const std::string& name, py::handle a, py::handle b, py::handl
   {
     py::gil_scoped_release nogil;
     Frame<float> ts, cs;
+    std::optional<TemporalSharpness> sharp;
+    if (m == Metric::sharpness) sharp.emplace(test.width(), test.height());
     for (std::int64_t i = 0; i < n; ++i) {
       const ConstView<float> c = as_float(test.frame(test.is_2d() ? 0 : i), cs);
-      if (truth) {
+      if (sharp) {
+        out[i] = sharp->next(c);
+      } else if (truth) {
         const ConstView<float> t = as_float(truth->frame(truth->is_2d() ? 0 : i), ts);
         out[i] = one(m, &t, truth->type(), c, peak, window);
       } else {
@@ -137,6 +146,7 @@ py::dict evaluate(py::handle test_o, py::handle truth_o, py::handle peak_o, cons
   std::vector<FrameMetrics> rows;
   {
     py::gil_scoped_release nogil;
+    SequenceMetrics seq(test.width(), test.height());
     Frame<float> ts, cs;
     AnyConstView tv, cv;
     for (std::int64_t i = 0;; ++i) {
@@ -153,7 +163,7 @@ py::dict evaluate(py::handle test_o, py::handle truth_o, py::handle peak_o, cons
       const double pk = peak    ? *peak
                         : truth ? default_peak(truth->type(), t)
                                 : default_peak(test.type(), c);
-      rows.push_back(frame_metrics(truth ? &t : nullptr, c, pk));
+      rows.push_back(seq.next(truth ? &t : nullptr, c, pk));
     }
   }
   if (rows.empty()) throw DataError("the sequence holds no frames", {test.name(), -1});
@@ -175,6 +185,7 @@ py::dict evaluate(py::handle test_o, py::handle truth_o, py::handle peak_o, cons
   col("roughness", &FrameMetrics::roughness);
   col("colnoise", &FrameMetrics::colnoise);
   col("rownoise", &FrameMetrics::rownoise);
+  col("sharpness", &FrameMetrics::sharpness);
   return d;
 }
 

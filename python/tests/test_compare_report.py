@@ -27,7 +27,8 @@ def test_compare_report_on_a_tiny_ghost_run(cli, tmp_path):
     for col in ("rmse", "q", "roughness", "colnoise", "ghost_region_error"):
         assert f"compare_{col}.png" in pngs
     for name in pngs:
-        assert png_size(os.path.join(rep, name)) == (750, 400), name  # 7.5x4 in at 100 dpi
+        if name.startswith("compare_"):
+            assert png_size(os.path.join(rep, name)) == (750, 400), name  # 7.5x4 in at 100 dpi
         assert f'src="{name}"' in page
     for method in ("raw", "kalman", "kalman-dg"):
         assert re.search(rf"<td>{re.escape(method)}</td>", page), method

@@ -89,7 +89,7 @@ def test_evaluate_reads_files(tmp_path, seq):
     a = metrics.evaluate(tmp_path / "raw.tif", tmp_path / "truth.npy")
     b = metrics.evaluate(raw, truth)
     for k in a:
-        assert np.array_equal(a[k], b[k])
+        assert np.array_equal(a[k], b[k], equal_nan=True)  # sharpness[0] is NaN
 
 
 def test_summary():

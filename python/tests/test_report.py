@@ -46,7 +46,9 @@ def expected_sizes(with_truth):
     series = px(rep.SERIES_SIZE_IN)
     metric = px(rep.METRIC_SIZE_IN)
     sizes = {"covariance.png": series, "kalman_gain.png": series}
-    names = ["rmse.png", "q.png"] if with_truth else ["roughness.png", "colnoise.png"]
+    names = ["rmse.png", "q.png"] if with_truth else ["roughness.png", "colnoise.png",
+                                                      "rownoise.png"]
+    names.append("sharpness.png")
     sizes.update({n: metric for n in names})
     return frame, sizes
 
@@ -62,7 +64,10 @@ def check_report(out, n, with_truth, selected=None):
     for name, size in sizes.items():
         assert name in pngs, name
         assert png_size(os.path.join(out, name)) == size, name
-    assert set(pngs) == set(frames) | set(sizes)
+    # The no-truth judgement (sizes follow the frame shape): side by side and the correction map.
+    judge = {f for f in pngs if f.startswith("side_")} | {"correction_map.png"}
+    assert len(judge) >= 2
+    assert set(pngs) == set(frames) | set(sizes) | judge
     page = open(os.path.join(out, "index.html"), encoding="utf-8").read()
     assert page.startswith("<!DOCTYPE html>") and page.rstrip().endswith("</html>")
     refs = re.findall(r"<img src='([^']+)'", page)
@@ -112,7 +117,8 @@ def test_report_without_truth(tmp_path, run):
     raw, _, cor, stats = run
     irnuc.report(raw, cor, stats, out_dir=tmp_path / "r", frames=[1, 60])
     page, summary = check_report(tmp_path / "r", len(raw), False, selected=[1, 60])
-    assert [r["metric"] for r in summary["metrics"]] == ["roughness", "colnoise", "rownoise"]
+    assert [r["metric"] for r in summary["metrics"]] == ["roughness", "colnoise", "rownoise",
+                                                         "sharpness"]
     assert "No run metadata" in page
 
 

@@ -1,5 +1,5 @@
 // Image quality metrics: RMSE (and eq. 8), global Q (eq. 9), windowed UQI by summed-area
-// tables, PSNR, roughness and column/row stripe noise.
+// tables, PSNR, roughness, column/row stripe noise and temporal-difference sharpness.
 #include "irnuc/metrics.hpp"
 
 #include <algorithm>
@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "irnuc/boxmean.hpp"
 #include "irnuc/error.hpp"
 
 namespace irnuc {
@@ -254,6 +255,69 @@ double row_noise(ConstView<float> img) {
     means[y] = s / img.width;
   }
   return line_noise(means);
+}
+
+TemporalSharpness::TemporalSharpness(int width, int height) {
+  if (width < 1 || height < 1)
+    throw InvalidArgument("TemporalSharpness: frame size must be at least 1x1, got " +
+                          std::to_string(width) + "x" + std::to_string(height));
+  prev_ = Frame<float>(width, height);
+  diff_ = Frame<float>(width, height);
+  inner_ = Frame<float>(width, height);
+  outer_ = Frame<float>(width, height);
+}
+
+double TemporalSharpness::next(ConstView<float> frame) {
+  const int w = prev_.width(), h = prev_.height();
+  if (frame.width != w || frame.height != h)
+    throw InvalidArgument("temporal_sharpness: frames are " + std::to_string(w) + "x" +
+                          std::to_string(h) + " but this one is " + std::to_string(frame.width) +
+                          "x" + std::to_string(frame.height));
+  double result = std::numeric_limits<double>::quiet_NaN();
+  if (have_prev_) {
+    for (int y = 0; y < h; ++y) {
+      const float* c = frame.row(y);
+      const float* p = prev_.view().row(y);
+      float* d = diff_.view().row(y);
+      for (int x = 0; x < w; ++x) d[x] = c[x] - p[x];
+    }
+    box_mean(diff_.view(), inner_.view(), kSharpInner);
+    box_mean(diff_.view(), outer_.view(), kSharpOuter);
+    // Clipped windows near the border are off-centre and would pass low frequencies: leave
+    // that margin out when the frame has an interior.
+    const bool interior = w >= 2 * kSharpOuter + 1 && h >= 2 * kSharpOuter + 1;
+    const int m = interior ? kSharpOuter : 0;
+    double s = 0;
+    for (int y = m; y < h - m; ++y) {
+      const float* a = inner_.view().row(y);
+      const float* b = outer_.view().row(y);
+      for (int x = m; x < w - m; ++x) {
+        const double v = static_cast<double>(a[x]) - b[x];
+        s += v * v;
+      }
+    }
+    const double n = static_cast<double>(w - 2 * m) * (h - 2 * m);
+    result = std::sqrt(s / n);
+  }
+  for (int y = 0; y < h; ++y) {
+    const float* c = frame.row(y);
+    std::copy(c, c + w, prev_.view().row(y));
+  }
+  have_prev_ = true;
+  return result;
+}
+
+double temporal_sharpness(ConstView<float> prev, ConstView<float> cur) {
+  check_pair("temporal_sharpness", prev, cur);
+  TemporalSharpness t(prev.width, prev.height);
+  t.next(prev);
+  return t.next(cur);
+}
+
+double sharpness_ratio(double corrected_sharpness, double raw_sharpness) {
+  if (!std::isfinite(corrected_sharpness) || !std::isfinite(raw_sharpness) || raw_sharpness == 0)
+    return std::numeric_limits<double>::quiet_NaN();
+  return corrected_sharpness / raw_sharpness;
 }
 
 FrameMetrics frame_metrics(const ConstView<float>* truth, ConstView<float> test, double peak) {

@@ -70,7 +70,7 @@ TEST_F(Cli, SimulateInfoCorrectEvaluate) {
   EXPECT_EQ(lines(dir / "eval.csv"), 61u);
   const std::string csv = slurp(dir / "eval.csv");
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
-            "frame,rmse,rmse_paper,q,uqi,psnr,roughness,colnoise,rownoise");
+            "frame,rmse,rmse_paper,q,uqi,psnr,roughness,colnoise,rownoise,sharpness");
   CliRun nr = run("evaluate --test corrected.npy");
   ASSERT_EQ(nr.status, 0) << nr.err;
   EXPECT_NE(nr.out.find("roughness"), std::string::npos);

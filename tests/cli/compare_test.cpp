@@ -45,8 +45,8 @@ TEST_F(Compare, GhostSequenceTableCsvAndReport) {
   ASSERT_EQ(c.status, 0) << c.err;
   for (const char* m : {"raw", "kalman", "kalman-dg", "cs"}) {
     const auto cells = row(c.out, m);
-    ASSERT_EQ(cells.size(), 8u) << m << "\n" << c.out;
-    // method rmse q roughness colnoise converge ghost Mpix/s
+    ASSERT_EQ(cells.size(), 9u) << m << "\n" << c.out;
+    // method rmse q roughness colnoise converge ghost Mpix/s sharp
     EXPECT_NO_THROW(std::stod(cells[1])) << m;
     EXPECT_NO_THROW(std::stod(cells[6])) << "ghost excess of " << m << ": " << cells[6];
     if (std::string(m) != "raw") {
@@ -54,11 +54,15 @@ TEST_F(Compare, GhostSequenceTableCsvAndReport) {
     }
   }
   EXPECT_LT(std::stod(row(c.out, "kalman-dg")[6]), std::stod(row(c.out, "kalman")[6]));
+  EXPECT_EQ(row(c.out, "raw")[8], "1.000");  // the raw's sharpness over itself
+  EXPECT_GT(std::stod(row(c.out, "kalman")[8]), 0.5);
   // One header plus one line per frame for raw and each method.
   std::ifstream csv(dir / "all.csv");
   std::string header, l;
   std::getline(csv, header);
-  EXPECT_EQ(header, "method,frame,rmse,q,uqi,psnr,roughness,colnoise,rownoise,ghost_region_error");
+  EXPECT_EQ(
+      header,
+      "method,frame,rmse,q,uqi,psnr,roughness,colnoise,rownoise,ghost_region_error,sharpness");
   std::size_t n = 0, kalman_rows = 0;
   while (std::getline(csv, l)) {
     ++n;
@@ -77,7 +81,7 @@ TEST_F(Compare, WithoutTruthAndUsageErrors) {
   CliRun c = run("compare raw.npy --methods kalman-dg,highpass --summary-frames 20:40");
   ASSERT_EQ(c.status, 0) << c.err;
   EXPECT_NE(c.out.find("frames 20..39"), std::string::npos) << c.out;
-  EXPECT_EQ(row(c.out, "highpass").size(), 8u) << c.out;
+  EXPECT_EQ(row(c.out, "highpass").size(), 9u) << c.out;
   EXPECT_EQ(row(c.out, "highpass")[5], "-");  // no truth: no convergence
   EXPECT_EQ(run("compare raw.npy --methods kalman,no-such").status, 1);
   EXPECT_EQ(run("compare raw.npy --summary-frames 50:60").status, 1);

@@ -15,7 +15,7 @@ namespace irnuc::cli {
 namespace {
 
 struct CompareArgs {
-  std::string in, truth, methods, csv, report, frames, calibration;
+  std::string in, truth, methods, csv, report, frames, calibration, show_frames;
   std::optional<double> peak;
   RawOptions raw;
   MethodOptions params;
@@ -71,21 +71,45 @@ void run(const CompareArgs& a) {
     job.first = f0;
     job.last = f1;
   }
+  if (!a.show_frames.empty()) {
+    for (const auto& item : split(a.show_frames)) {
+      std::size_t used = 0;
+      long long k = -1;
+      try {
+        k = std::stoll(item, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used != item.size() || k < 0)
+        throw InvalidArgument("--show-frames expects 0-based frame numbers like 100,500, got '" +
+                              a.show_frames + "'");
+      job.show_frames.push_back(k);
+    }
+  }
+  if (!a.report.empty()) {
+    std::filesystem::create_directories(std::filesystem::path(a.report) / "frames");
+    job.frames_dir = (std::filesystem::path(a.report) / "frames").string();
+  }
   const CompareResult r = run_compare_job(job, /*progress=*/true);
 
   fmt::print("irnuc compare: {}, {} frames {}x{}; summary over frames {}..{}{}\n", a.in, r.frames,
              r.width, r.height, r.first, r.last - 1,
              r.with_truth ? "" : " (no truth: RMSE, Q, convergence n/a)");
-  fmt::print("{:<12} {:>10} {:>8} {:>10} {:>9} {:>9} {:>10} {:>9}\n", "method", "rmse", "q",
-             "roughness", "colnoise", "converge", "ghost", "Mpix/s");
+  fmt::print("{:<12} {:>10} {:>8} {:>10} {:>9} {:>9} {:>10} {:>9} {:>9}\n", "method", "rmse", "q",
+             "roughness", "colnoise", "converge", "ghost", "Mpix/s", "sharp");
   for (const auto& row : r.rows) {
     std::string conv = "-";
     if (row.converged) conv = *row.converged < 0 ? "never" : std::to_string(*row.converged);
-    fmt::print("{:<12} {:>10} {:>8} {:>10} {:>9} {:>9} {:>10} {:>9}\n", row.method,
+    const double sharp = sharpness_ratio(row.summary.sharpness, r.rows.front().summary.sharpness);
+    fmt::print("{:<12} {:>10} {:>8} {:>10} {:>9} {:>9} {:>10} {:>9} {:>9}\n", row.method,
                cell(row.summary.rmse, 2), cell(row.summary.q, 4), cell(row.summary.roughness, 5),
                cell(row.summary.colnoise, 2), conv, cell(row.ghost_excess, 2),
-               cell(row.mpix_per_s, 1));
+               cell(row.mpix_per_s, 1), cell(sharp, 3));
   }
+  fmt::print(
+      "sharp: band-pass energy of frame-to-frame differences relative to the raw's (static "
+      "fixed\npattern cancels): ~1 scene detail kept, < 1 blurred or burned in, > 1 flicker. "
+      "Roughness\nand colnoise also fall when the scene is blurred away.\n");
   if (!a.csv.empty()) write_compare_csv(r, a.csv);
   if (!a.report.empty()) {
     namespace fs = std::filesystem;
@@ -115,9 +139,14 @@ void add(CLI::App& app) {
                     default_method_list(false) + ")");
   c->add_option("--csv", a->csv,
                 "per-frame long CSV: method, frame, rmse, q, uqi, psnr, roughness, colnoise, "
-                "rownoise, ghost_region_error (raw rows included)");
+                "rownoise, ghost_region_error, sharpness (raw rows included)");
   c->add_option("--report", a->report,
-                "folder for metrics.csv, summary.json, comparison figures and index.html");
+                "folder for metrics.csv, summary.json, comparison figures, side-by-side frames "
+                "(raw | each method) with the correction maps, and index.html");
+  c->add_option("--show-frames", a->show_frames,
+                "with --report: comma-separated 0-based frames to show side by side (e.g. "
+                "100,500), besides a still and a moving frame picked from the raw's "
+                "frame-to-frame differences");
   c->add_option("--summary-frames", a->frames,
                 "summary frames A:B (half-open; default the last 10%)");
   c->add_option("--peak", a->peak, "PSNR peak (default: as irnuc evaluate)");

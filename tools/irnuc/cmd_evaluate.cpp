@@ -1,4 +1,6 @@
-// `irnuc evaluate`: per-frame RMSE, Q, UQI, PSNR, roughness and row/column noise of a sequence.
+// `irnuc evaluate`: per-frame RMSE, Q, UQI, PSNR, roughness, row/column noise and sharpness of a
+// sequence, beside the raw input's when given.
+#include <cmath>
 #include <memory>
 #include <optional>
 
@@ -12,33 +14,73 @@ namespace irnuc::cli {
 namespace {
 
 struct EvaluateArgs {
-  std::string truth, test, csv;
+  std::string truth, test, csv, raw_in;
   std::optional<double> peak;
   RawOptions raw;
 };
 
+// A number with `decimals` places, "-" when it is not finite (the first frame's sharpness).
+std::string cell(double v, int decimals) {
+  if (!std::isfinite(v)) return "-";
+  return fmt::format("{:.{}f}", v, decimals);
+}
+
 void print_row(const std::string& label, const FrameMetrics& m, bool with_truth) {
   if (with_truth)
     fmt::print(
-        "{:<22} {:>10.3f} {:>10.5f} {:>8.5f} {:>8.5f} {:>8.2f} {:>10.5f} {:>9.3f} {:>9.3f}\n",
-        label, m.rmse, m.rmse_paper, m.q, m.uqi, m.psnr, m.roughness, m.colnoise, m.rownoise);
+        "{:<22} {:>10.3f} {:>10.5f} {:>8.5f} {:>8.5f} {:>8.2f} {:>10.5f} {:>9.3f} {:>9.3f} "
+        "{:>9}\n",
+        label, m.rmse, m.rmse_paper, m.q, m.uqi, m.psnr, m.roughness, m.colnoise, m.rownoise,
+        cell(m.sharpness, 3));
   else
-    fmt::print("{:<22} {:>10.5f} {:>9.3f} {:>9.3f}\n", label, m.roughness, m.colnoise, m.rownoise);
+    fmt::print("{:<22} {:>10.5f} {:>9.3f} {:>9.3f} {:>9}\n", label, m.roughness, m.colnoise,
+               m.rownoise, cell(m.sharpness, 3));
+}
+
+// The no-reference measures of raw and corrected side by side, with their ratio.
+void print_raw_beside(const MetricsTable& raw, const MetricsTable& cor, const std::string& label) {
+  const FrameMetrics r0 = raw.first(), c0 = cor.first(), rl = raw.last_tenth(),
+                     cl = cor.last_tenth();
+  fmt::print(
+      "\nraw beside corrected (no-reference measures; ratio = corrected / raw over the {})\n",
+      label);
+  fmt::print("{:<12} {:>11} {:>11} {:>11} {:>11} {:>9}\n", "metric", "raw first", "corr first",
+             "raw last", "corr last", "ratio");
+  auto line = [&](const char* name, double FrameMetrics::*f, int d) {
+    const double ratio = rl.*f != 0 ? cl.*f / (rl.*f) : std::nan("");
+    fmt::print("{:<12} {:>11} {:>11} {:>11} {:>11} {:>9}\n", name, cell(r0.*f, d), cell(c0.*f, d),
+               cell(rl.*f, d), cell(cl.*f, d), cell(ratio, 3));
+  };
+  line("roughness", &FrameMetrics::roughness, 5);
+  line("colnoise", &FrameMetrics::colnoise, 3);
+  line("rownoise", &FrameMetrics::rownoise, 3);
+  line("sharpness", &FrameMetrics::sharpness, 3);
+  fmt::print(
+      "roughness and column/row noise also fall when a correction blurs the scene or burns it "
+      "in;\nthe sharpness ratio does not: about 1 = scene detail kept, below 1 = blurred or "
+      "burned in,\nabove 1 = flicker added (band-pass of frame-to-frame differences, where the "
+      "static\nfixed pattern cancels).\n");
 }
 
 void run(const EvaluateArgs& a) {
-  const MetricsTable t = evaluate_sequences(a.truth, a.test, a.raw.hints(), a.peak);
+  MetricsTable raw;
+  const MetricsTable t = evaluate_sequences(a.truth, a.test, a.raw.hints(), a.peak, a.raw_in,
+                                            a.raw_in.empty() ? nullptr : &raw);
   const bool wt = !a.truth.empty();
   if (wt)
-    fmt::print("{:<22} {:>10} {:>10} {:>8} {:>8} {:>8} {:>10} {:>9} {:>9}\n", "frames", "rmse",
-               "rmse_paper", "q", "uqi", "psnr", "roughness", "colnoise", "rownoise");
+    fmt::print("{:<22} {:>10} {:>10} {:>8} {:>8} {:>8} {:>10} {:>9} {:>9} {:>9}\n", "frames",
+               "rmse", "rmse_paper", "q", "uqi", "psnr", "roughness", "colnoise", "rownoise",
+               "sharpness");
   else
-    fmt::print("{:<22} {:>10} {:>9} {:>9}\n", "frames", "roughness", "colnoise", "rownoise");
+    fmt::print("{:<22} {:>10} {:>9} {:>9} {:>9}\n", "frames", "roughness", "colnoise", "rownoise",
+               "sharpness");
   print_row("first", t.first(), wt);
   const std::size_t k = std::max<std::size_t>(1, t.rows.size() / 10);
   const std::string label = "last 10% (" + std::to_string(k) + ")";
   print_row(label, t.last_tenth(), wt);
-  if (!a.csv.empty()) t.write_csv(a.csv);
+  if (!a.raw_in.empty())
+    print_raw_beside(raw, t, "last 10% of the frames (" + std::to_string(k) + ")");
+  if (!a.csv.empty()) t.write_csv(a.csv, a.raw_in.empty() ? nullptr : &raw);
 }
 
 void add(CLI::App& app) {
@@ -47,9 +89,13 @@ void add(CLI::App& app) {
       "evaluate", "per-frame quality of a corrected sequence, against a truth when given");
   c->add_option("--truth", a->truth, "reference sequence (blackbody-corrected or simulated truth)");
   c->add_option("--test", a->test, "sequence to evaluate (corrected or raw)")->required();
-  c->add_option(
-      "--csv", a->csv,
-      "per-frame CSV: frame, rmse, rmse_paper, q, uqi, psnr, roughness, colnoise, rownoise");
+  c->add_option("--raw", a->raw_in,
+                "the raw input the test was corrected from: prints its no-reference measures "
+                "beside the test's, with the ratios (sharpness ratio < 1: blurred or burned in)");
+  c->add_option("--csv", a->csv,
+                "per-frame CSV: frame, rmse, rmse_paper, q, uqi, psnr, roughness, colnoise, "
+                "rownoise, sharpness (+ raw_roughness, raw_colnoise, raw_rownoise, "
+                "raw_sharpness, sharpness_ratio with --raw)");
   c->add_option("--peak", a->peak, "PSNR peak (default: 2^bits - 1 of the reference's data type)");
   a->raw.add(c);
   c->callback([a] { run(*a); });

@@ -3,8 +3,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <memory>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 
@@ -26,7 +28,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 class Scorer {
  public:
   Scorer(const CompareJob& job, int w, int h, const GhostSidecar* ghost)
-      : job_(job), tf_(w, h), cf_(w, h), ghost_(ghost) {
+      : job_(job), tf_(w, h), cf_(w, h), ghost_(ghost), seq_(w, h) {
     if (!job.truth.empty()) {
       truth_ = open_sequence(job.truth, job.hints);
       const auto& ti = truth_->info();
@@ -53,7 +55,7 @@ class Scorer {
       }
     }
     const ConstView<float> tview = tf_.view();
-    row.frames.push_back(frame_metrics(truth_ ? &tview : nullptr, test, pk));
+    row.frames.push_back(seq_.next(truth_ ? &tview : nullptr, test, pk));
     if (ghost_ && truth_)
       row.ghost_region.push_back(region_abs_error(tview, test, ghost_->mask.view()));
   }
@@ -73,6 +75,73 @@ class Scorer {
   std::unique_ptr<SequenceReader> truth_;
   Frame<float> tf_, cf_;
   const GhostSidecar* ghost_;
+  SequenceMetrics seq_;
+};
+
+std::string frames_path(const std::string& dir, const std::string& what, const std::string& row) {
+  return (std::filesystem::path(dir) / (what + "_" + row + ".npy")).string();
+}
+
+// Captures the shown frames of one row and (for a method) the mean correction map.
+class Capture {
+ public:
+  Capture(const CompareJob& job, const CompareResult& res)
+      : dir_(job.frames_dir), w_(res.width), h_(res.height), first_(res.first), last_(res.last) {
+    for (const auto& s : res.shown) want_.push_back(s.first);
+  }
+  bool active() const { return !dir_.empty(); }
+  void begin(const std::string& row, bool with_map) {
+    frames_ = create_sequence(frames_path(dir_, "frames", row), w_, h_, PixelType::f32);
+    order_.clear();
+    map_.assign(with_map ? static_cast<std::size_t>(w_) * h_ : 0, 0.0);
+    if (with_map && !raw_f_.width()) raw_f_ = Frame<float>(w_, h_);
+    row_ = row;
+  }
+  // Frames arrive in index order; shown frames are written in CompareResult::shown order,
+  // so buffer them until all are in.
+  void frame(std::int64_t i, ConstView<float> img, AnyConstView raw) {
+    for (std::size_t k = 0; k < want_.size(); ++k)
+      if (want_[k] == i) {
+        order_.emplace_back(k, Frame<float>(w_, h_));
+        copy_into(img, order_.back().second.view());
+      }
+    if (!map_.empty() && i >= first_ && i < last_) {
+      to_float(raw, raw_f_.view());
+      for (int y = 0; y < h_; ++y) {
+        const float* c = img.row(y);
+        const float* r = raw_f_.view().row(y);
+        double* m = map_.data() + static_cast<std::size_t>(y) * w_;
+        for (int x = 0; x < w_; ++x) m[x] += static_cast<double>(c[x]) - r[x];
+      }
+    }
+  }
+  void end() {
+    std::sort(order_.begin(), order_.end(),
+              [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (const auto& f : order_) frames_->write(f.second.view());
+    frames_->commit();
+    if (!map_.empty()) {
+      Frame<float> m(w_, h_);
+      const double n = static_cast<double>(last_ - first_);
+      for (std::size_t k = 0; k < map_.size(); ++k) m.data()[k] = static_cast<float>(map_[k] / n);
+      auto out = create_sequence(frames_path(dir_, "correction", row_), w_, h_, PixelType::f32);
+      out->write(m.view());
+      out->commit();
+    }
+  }
+
+ private:
+  static void copy_into(ConstView<float> src, FrameView<float> dst) {
+    for (int y = 0; y < src.height; ++y) std::copy(src.row(y), src.row(y) + src.width, dst.row(y));
+  }
+  std::string dir_, row_;
+  int w_, h_;
+  std::int64_t first_, last_;
+  std::vector<std::int64_t> want_;
+  std::vector<std::pair<std::size_t, Frame<float>>> order_;
+  std::vector<double> map_;
+  Frame<float> raw_f_;
+  std::unique_ptr<SequenceWriter> frames_;
 };
 
 void summarise(CompareRow& row, const CompareResult& res, const CompareJob& job,
@@ -103,6 +172,34 @@ void summarise(CompareRow& row, const CompareResult& res, const CompareJob& job,
 }
 
 }  // namespace
+
+std::vector<std::pair<std::int64_t, std::string>> pick_shown_frames(
+    const std::vector<FrameMetrics>& raw_frames, const std::vector<std::int64_t>& given) {
+  const auto n = static_cast<std::int64_t>(raw_frames.size());
+  std::vector<std::pair<std::int64_t, std::string>> out;
+  auto add = [&](std::int64_t k, const char* why) {
+    for (const auto& o : out)
+      if (o.first == k) return;
+    out.emplace_back(k, why);
+  };
+  for (std::int64_t k : given) {
+    if (k < 0 || k >= n)
+      throw InvalidArgument("--show-frames " + std::to_string(k) + " is outside 0.." +
+                            std::to_string(n - 1) + " (frame numbers are 0-based)");
+    add(k, "chosen");
+  }
+  std::int64_t still = -1, moving = -1;
+  for (std::int64_t k = std::max<std::int64_t>(1, n / 4); k < n; ++k) {
+    const double s = raw_frames[static_cast<std::size_t>(k)].sharpness;
+    if (!std::isfinite(s)) continue;
+    if (still < 0 || s < raw_frames[static_cast<std::size_t>(still)].sharpness) still = k;
+    if (moving < 0 || s > raw_frames[static_cast<std::size_t>(moving)].sharpness) moving = k;
+  }
+  if (still >= 0) add(still, "still");
+  if (moving >= 0) add(moving, "moving");
+  if (out.empty()) add(n - 1, "last");
+  return out;
+}
 
 CompareResult run_compare_job(const CompareJob& job, bool progress) {
   if (job.input == "-")
@@ -150,6 +247,10 @@ CompareResult run_compare_job(const CompareJob& job, bool progress) {
                           std::to_string(job.last.value_or(n)) + " selects no frame of the " +
                           std::to_string(n) + " in the input");
   summarise(res.rows.front(), res, job, gp);
+  if (!job.frames_dir.empty())
+    res.shown = pick_shown_frames(res.rows.front().frames, job.show_frames);
+  Capture cap(job, res);
+  bool raw_captured = false;
 
   for (const auto& name : job.methods) {
     auto reader = open_sequence(job.input, job.hints);
@@ -161,14 +262,34 @@ CompareResult run_compare_job(const CompareJob& job, bool progress) {
     row.method = name;
     row.frames.reserve(static_cast<std::size_t>(n));
     Progress prog("irnuc compare " + name, n);
+    // The raw frames are captured along the first method's run (its callback sees them).
+    std::optional<Capture> raw_cap;
+    if (cap.active()) {
+      cap.begin(name, /*with_map=*/true);
+      if (!raw_captured) {
+        raw_cap.emplace(job, res);
+        raw_cap->begin("raw", false);
+      }
+    }
+    Frame<float> raw_f(raw_cap ? res.width : 0, raw_cap ? res.height : 0);
     const PipelineResult pr = run_pipeline(
         *reader, *corrector, nullptr,
-        [&](std::int64_t i, AnyConstView, ConstView<float> corrected, const Corrector&) {
+        [&](std::int64_t i, AnyConstView raw, ConstView<float> corrected, const Corrector&) {
           sc.score(i, corrected, row);
+          if (cap.active()) cap.frame(i, corrected, raw);
+          if (raw_cap) {
+            to_float(raw, raw_f.view());
+            raw_cap->frame(i, raw_f.view(), raw);
+          }
           if (progress) prog.update(i + 1);
         },
         job.input);
     prog.finish();
+    if (cap.active()) cap.end();
+    if (raw_cap) {
+      raw_cap->end();
+      raw_captured = true;
+    }
     if (pr.frames != n)
       throw DataError("the input changed length between runs", {job.input, pr.frames});
     sc.finish(n);
@@ -185,14 +306,14 @@ CompareResult run_compare_job(const CompareJob& job, bool progress) {
 void write_compare_csv(const CompareResult& r, const std::string& path) {
   AtomicTextFile f(path);
   auto& o = f.out();
-  o << "method,frame,rmse,q,uqi,psnr,roughness,colnoise,rownoise,ghost_region_error\n";
+  o << "method,frame,rmse,q,uqi,psnr,roughness,colnoise,rownoise,ghost_region_error,sharpness\n";
   for (const auto& row : r.rows)
     for (std::size_t i = 0; i < row.frames.size(); ++i) {
       const FrameMetrics& m = row.frames[i];
       const double g = i < row.ghost_region.size() ? row.ghost_region[i] : kNaN;
       o << row.method << ',' << i << ',' << num(m.rmse) << ',' << num(m.q) << ',' << num(m.uqi)
         << ',' << num(m.psnr) << ',' << num(m.roughness) << ',' << num(m.colnoise) << ','
-        << num(m.rownoise) << ',' << num(g) << '\n';
+        << num(m.rownoise) << ',' << num(g) << ',' << num(m.sharpness) << '\n';
     }
   f.commit();
 }
@@ -211,6 +332,8 @@ void write_compare_json(const CompareResult& r, const CompareJob& job, const std
   j["summary_frames"] = {r.first, r.last};
   j["q_converged"] = job.q_converged;
   j["ghost_window"] = job.ghost_window;
+  j["shown_frames"] = nlohmann::json::array();
+  for (const auto& [k, why] : r.shown) j["shown_frames"].push_back({{"frame", k}, {"label", why}});
   j["rows"] = nlohmann::json::array();
   for (const auto& row : r.rows) {
     nlohmann::json o;
@@ -223,6 +346,8 @@ void write_compare_json(const CompareResult& r, const CompareJob& job, const std
     o["roughness"] = val(m.roughness);
     o["colnoise"] = val(m.colnoise);
     o["rownoise"] = val(m.rownoise);
+    o["sharpness"] = val(m.sharpness);
+    o["sharpness_ratio"] = val(sharpness_ratio(m.sharpness, r.rows.front().summary.sharpness));
     if (row.converged && *row.converged >= 0)
       o["frames_to_converge"] = *row.converged;
     else

@@ -21,8 +21,15 @@ struct CompareJob {
   std::string calibration_path;  ///< for two-point
   /// Summary frames [first, last); unset: the last 10% of the frames (at least one).
   std::optional<std::int64_t> first, last;
-  std::optional<double> peak;   ///< PSNR peak; default as `irnuc evaluate`
-  double q_converged = 0.95;    ///< Q level that defines convergence
+  std::optional<double> peak;  ///< PSNR peak; default as `irnuc evaluate`
+  double q_converged = 0.95;   ///< Q level that defines convergence
+  /// Frames (0-based) to capture for side-by-side pictures, besides the automatically picked
+  /// still and moving ones; used only with frames_dir.
+  std::vector<std::int64_t> show_frames;
+  /// When set (a folder): writes there frames_raw.npy and frames_METHOD.npy (the shown frames,
+  /// float32, in CompareResult::shown order) and correction_METHOD.npy (the mean of corrected −
+  /// raw over the summary frames, one float32 frame).
+  std::string frames_dir;
   long long ghost_window = 50;  ///< frames either side for the ghost excess
 };
 
@@ -44,7 +51,17 @@ struct CompareResult {
   std::int64_t frames = 0, first = 0, last = 0;  ///< summary range [first, last)
   bool with_truth = false, with_ghost = false;
   std::vector<CompareRow> rows;  ///< raw first, then the methods in order
+  /// The captured frames (only with CompareJob::frames_dir): index and why ("chosen", "still":
+  /// least raw temporal change, "moving": most), in the order stored in the npy files.
+  std::vector<std::pair<std::int64_t, std::string>> shown;
 };
+
+/// The frames to show: the given ones, then the still and the moving frame picked from the raw
+/// row's per-frame sharpness (argmin and argmax over frames max(1, n/4)..n−1, so the methods
+/// have had time to settle). Duplicates are dropped; a given frame outside 0..n−1 throws
+/// InvalidArgument.
+std::vector<std::pair<std::int64_t, std::string>> pick_shown_frames(
+    const std::vector<FrameMetrics>& raw_frames, const std::vector<std::int64_t>& given);
 
 /// Runs every method over the input, computing the metrics frame by frame inside the pipeline
 /// callback with the truth read in lockstep: memory is a few frames plus one metrics row per
@@ -53,9 +70,10 @@ struct CompareResult {
 CompareResult run_compare_job(const CompareJob& job, bool progress);
 
 /// Long-format per-frame CSV: method, frame, rmse, q, uqi, psnr, roughness, colnoise, rownoise,
-/// ghost_region_error (one line per frame and row, raw included).
+/// ghost_region_error, sharpness (one line per frame and row, raw included).
 void write_compare_csv(const CompareResult& r, const std::string& path);
-/// JSON summary of every row (NaN and "never" as null).
+/// JSON summary of every row (NaN and "never" as null), with each row's sharpness_ratio (its
+/// summary sharpness over the raw row's) and the shown frames.
 void write_compare_json(const CompareResult& r, const CompareJob& job, const std::string& path);
 
 }  // namespace irnuc::cli

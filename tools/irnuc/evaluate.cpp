@@ -19,7 +19,7 @@ double default_peak(PixelType t, double max_value) {
 }
 
 FrameMetrics mean_metrics(const std::vector<FrameMetrics>& rows, std::size_t i0, std::size_t i1) {
-  FrameMetrics m{0, 0, 0, 0, 0, 0, 0, 0};
+  FrameMetrics m{0, 0, 0, 0, 0, 0, 0, 0, 0};
   const double n = static_cast<double>(i1 - i0);
   for (std::size_t i = i0; i < i1; ++i) {
     const FrameMetrics& r = rows[i];
@@ -31,6 +31,7 @@ FrameMetrics mean_metrics(const std::vector<FrameMetrics>& rows, std::size_t i0,
     m.roughness += r.roughness / n;
     m.colnoise += r.colnoise / n;
     m.rownoise += r.rownoise / n;
+    m.sharpness += r.sharpness / n;
   }
   return m;
 }
@@ -41,22 +42,43 @@ FrameMetrics MetricsTable::last_tenth() const {
   return mean(n - k, n);
 }
 
-void MetricsTable::write_csv(const std::string& path) const {
+void MetricsTable::write_csv(const std::string& path, const MetricsTable* raw) const {
   AtomicTextFile f(path);
   auto& o = f.out();
-  o << "frame,rmse,rmse_paper,q,uqi,psnr,roughness,colnoise,rownoise\n";
+  o << "frame,rmse,rmse_paper,q,uqi,psnr,roughness,colnoise,rownoise,sharpness";
+  if (raw) o << ",raw_roughness,raw_colnoise,raw_rownoise,raw_sharpness,sharpness_ratio";
+  o << '\n';
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const FrameMetrics& r = rows[i];
     o << i << ',' << num(r.rmse) << ',' << num(r.rmse_paper) << ',' << num(r.q) << ',' << num(r.uqi)
       << ',' << num(r.psnr) << ',' << num(r.roughness) << ',' << num(r.colnoise) << ','
-      << num(r.rownoise) << '\n';
+      << num(r.rownoise) << ',' << num(r.sharpness);
+    if (raw) {
+      const FrameMetrics& b = raw->rows[i];
+      o << ',' << num(b.roughness) << ',' << num(b.colnoise) << ',' << num(b.rownoise) << ','
+        << num(b.sharpness) << ',' << num(sharpness_ratio(r.sharpness, b.sharpness));
+    }
+    o << '\n';
   }
   f.commit();
 }
 
 MetricsTable evaluate_sequences(const std::string& truth_path, const std::string& test_path,
-                                const RawHints& hints, std::optional<double> peak) {
+                                const RawHints& hints, std::optional<double> peak,
+                                const std::string& raw_path, MetricsTable* raw_table) {
   auto test = open_sequence(test_path, hints);
+  std::unique_ptr<SequenceReader> raw;
+  if (!raw_path.empty()) {
+    if (!raw_table) throw InvalidArgument("evaluate_sequences: a raw path needs a raw table");
+    raw = open_sequence(raw_path, hints);
+    const auto &a = raw->info(), &b = test->info();
+    if (a.width != b.width || a.height != b.height)
+      throw DataError("test is " + std::to_string(b.width) + "x" + std::to_string(b.height) +
+                          " but the raw " + raw_path + " is " + std::to_string(a.width) + "x" +
+                          std::to_string(a.height),
+                      {test_path, -1});
+    raw_table->rows.clear();
+  }
   std::unique_ptr<SequenceReader> truth;
   if (!truth_path.empty()) {
     truth = open_sequence(truth_path, hints);
@@ -68,9 +90,10 @@ MetricsTable evaluate_sequences(const std::string& truth_path, const std::string
                       {test_path, -1});
   }
   const int w = test->info().width, h = test->info().height;
-  Frame<float> tf(w, h), cf(w, h);
+  Frame<float> tf(w, h), cf(w, h), rf(w, h);
   MetricsTable table;
-  AnyConstView tv, cv;
+  SequenceMetrics seq(w, h), raw_seq(w, h);
+  AnyConstView tv, cv, rv;
   Progress prog("irnuc evaluate", test->info().frames);
   for (std::int64_t i = 0;; ++i) {
     const bool have_c = test->next(cv);
@@ -79,6 +102,11 @@ MetricsTable evaluate_sequences(const std::string& truth_path, const std::string
       throw DataError("the sequences differ in length: this one ends at frame " +
                           std::to_string(i) + " while the other goes on",
                       {have_c ? truth_path : test_path, i});
+    if (raw && raw->next(rv) != have_c)
+      throw DataError("the raw sequence " + std::string(have_c ? "ends" : "goes on") +
+                          " at frame " + std::to_string(i) + " while the test " +
+                          (have_c ? "goes on" : "ends"),
+                      {raw_path, i});
     if (!have_c) break;
     to_float(cv, cf.view());
     double pk = 0;
@@ -91,7 +119,11 @@ MetricsTable evaluate_sequences(const std::string& truth_path, const std::string
       pk = default_peak(truth ? truth->info().type : test->info().type, mx);
     }
     const ConstView<float> tview = tf.view();
-    table.rows.push_back(frame_metrics(truth ? &tview : nullptr, cf.view(), pk));
+    table.rows.push_back(seq.next(truth ? &tview : nullptr, cf.view(), pk));
+    if (raw) {
+      to_float(rv, rf.view());
+      raw_table->rows.push_back(raw_seq.next(truth ? &tview : nullptr, rf.view(), pk));
+    }
     prog.update(i + 1);
   }
   prog.finish();

@@ -20,7 +20,7 @@ double default_peak(PixelType t, double max_value);
 FrameMetrics mean_metrics(const std::vector<FrameMetrics>& rows, std::size_t i0, std::size_t i1);
 
 /// Accumulates per-frame metrics and writes the CSV (frame, rmse, rmse_paper, q, uqi, psnr,
-/// roughness, colnoise, rownoise).
+/// roughness, colnoise, rownoise, sharpness).
 struct MetricsTable {
   std::vector<FrameMetrics> rows;
   /// Mean over frames [i0, i1) of each column (NaN columns stay NaN).
@@ -28,12 +28,17 @@ struct MetricsTable {
   /// The first frame's row and the mean of the last 10% of frames (at least one frame).
   FrameMetrics first() const { return rows.front(); }
   FrameMetrics last_tenth() const;
-  void write_csv(const std::string& path) const;
+  /// With `raw` (the raw input's table, same length) the CSV adds raw_roughness,
+  /// raw_colnoise, raw_rownoise, raw_sharpness and sharpness_ratio (corrected/raw per frame).
+  void write_csv(const std::string& path, const MetricsTable* raw = nullptr) const;
 };
 
 /// Evaluates `test` (and `truth`, when not empty) frame by frame, both read with `hints`.
-/// Throws DataError when shapes or frame counts differ, naming the file and frame.
+/// With `raw` not empty, the raw input is evaluated in lockstep into `*raw_table` (required
+/// then), for the raw-beside-corrected comparison. Throws DataError when shapes or frame counts
+/// differ, naming the file and frame.
 MetricsTable evaluate_sequences(const std::string& truth, const std::string& test,
-                                const RawHints& hints, std::optional<double> peak);
+                                const RawHints& hints, std::optional<double> peak,
+                                const std::string& raw = "", MetricsTable* raw_table = nullptr);
 
 }  // namespace irnuc::cli

@@ -15,8 +15,10 @@ namespace irnuc::cli {
 bool run_python_module(const std::string& module, const std::vector<std::string>& args,
                        const std::string& context, bool quiet);
 
+/// `extra` is appended to the module's arguments (e.g. {"--show-frames", "100,500"}).
 std::string run_report(const std::string& raw, const std::string& corrected,
                        const std::string& stats, const std::string& truth,
-                       const std::string& out_dir, const std::string& meta, bool quiet);
+                       const std::string& out_dir, const std::string& meta, bool quiet,
+                       const std::vector<std::string>& extra = {});
 
 }  // namespace irnuc::cli

@@ -124,6 +124,11 @@ SimulateSummary run_simulate_job(const SimulateJob& job, bool progress) {
   if (rp.motion == Motion::zoom) j["zoom_rate"] = rp.zoom_rate;
   if (rp.motion == Motion::still) j["objects"] = rp.objects.value_or(0);
   j["seed"] = rp.seed;
+  // The fixed pattern's provenance: a measured template, or null for the Gaussian gain/bias.
+  if (job.fpn_template.empty())
+    j["fpn_template"] = nullptr;
+  else
+    j["fpn_template"] = job.fpn_template;
   j["raw"] = job.raw_out;
   std::unique_ptr<SequenceWriter> mask_w;
   const std::string mask_path = job.truth_out + ".ghost.npy";
