@@ -103,6 +103,24 @@ class TemporalSharpness {
   bool have_prev_ = false;
 };
 
+/// How much of the scene's frame-to-frame change leaks into a correction: temporal_sharpness()
+/// of the correction (corrected − raw), streamed like TemporalSharpness. A correction that
+/// learned only the static fixed pattern does not change, so this is ≈ 0 (exactly 0 for the
+/// identity and for a fixed offset pattern); one that blurs the scene, or whose estimate follows
+/// it (burn-in while the scene moves), changes with the scene. Divide its mean by the raw's
+/// mean temporal_sharpness() for a dimensionless leak (sharpness_ratio() does that division).
+/// In DN; NaN for the first frame. Buffers allocated once; next() allocates nothing.
+class SceneLeak {
+ public:
+  SceneLeak(int width, int height) : sharp_(width, height), diff_(width, height) {}
+  /// Feeds the next raw frame and its correction (same shape, else InvalidArgument).
+  double next(ConstView<float> raw, ConstView<float> corrected);
+
+ private:
+  TemporalSharpness sharp_;
+  Frame<float> diff_;
+};
+
 /// How much of the raw sequence's temporal detail a correction kept: the ratio of the mean
 /// temporal_sharpness() of the corrected frames to the raw's over the same frames. ≈ 1 scene
 /// detail kept, < 1 blurred or burned in, > 1 flicker added. NaN when either is not finite or
@@ -122,6 +140,9 @@ struct FrameMetrics {
   /// temporal_sharpness(previous test frame, test), DN; NaN for the first frame and from
   /// frame_metrics() (which sees one frame: SequenceMetrics fills it).
   double sharpness = std::numeric_limits<double>::quiet_NaN();
+  /// SceneLeak of this frame's correction, DN; NaN unless the raw frame was known (evaluate
+  /// --raw, compare) and for the first frame.
+  double scene_leak = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// Computes every metric of `test`. `truth` may be null (real data without a reference):

@@ -21,8 +21,10 @@ JUDGING_NOTE = (
     "a method blurs the scene or burns it into its estimate: a smoother picture is not always a "
     "better one. The sharpness ratio (band-pass energy of the frame-to-frame differences, "
     "corrected over raw; the static fixed pattern cancels there) penalises that: about 1 means "
-    "the scene detail was kept, below 1 blurred or burned in, above 1 flicker added. It cannot "
-    "see a static ghost: look at the correction maps, where a burned-in scene shows as its "
+    "the scene detail was kept, below 1 blurred or burned in, above 1 flicker added. The scene "
+    "leak applies the same band-pass to each correction's own change (corrected - raw): about 0 "
+    "when a method learned only the static pattern, larger when it follows the scene. Neither "
+    "can see a static ghost: look at the correction maps, where a burned-in scene shows as its "
     "outline. RMSE, Q and the convergence frame need a truth.")
 
 
@@ -110,7 +112,7 @@ def compare_report(dir_):
         figures.append((name, title))
 
     cols = ["method", "rmse", "q", "roughness", "colnoise", "rownoise", "sharpness_ratio",
-            "frames_to_converge", "ghost_excess", "mpix_per_s"]
+            "scene_leak", "frames_to_converge", "ghost_excess", "mpix_per_s"]
 
     def cell(v):
         if v is None:

@@ -22,14 +22,16 @@ Sequence measure, (frames):
                 pattern cancels in the difference, so sharpness_ratio(raw, corrected) tells
                 whether a correction kept the scene detail (about 1), blurred it or burned
                 the scene in (< 1) or added flicker (> 1). Roughness and column noise reward
-                blur; this penalises it.
+                blur; this penalises it. scene_leak(raw, corrected) applies the same band-pass
+                to the correction's own change (corrected - raw): about 0 when the correction
+                learned only the static pattern, larger when it follows the scene.
 evaluate(test, truth=None, peak=None) gives all of them per frame, like ``irnuc evaluate``.
 """
 
 from . import _irnuc
 
 __all__ = ["rmse", "rmse_paper", "q", "uqi", "psnr", "roughness", "colnoise", "rownoise",
-           "sharpness", "sharpness_ratio", "COLUMNS", "evaluate", "summary"]
+           "sharpness", "sharpness_ratio", "scene_leak", "COLUMNS", "evaluate", "summary"]
 
 #: The columns of evaluate() and of ``irnuc evaluate --csv``, in order.
 COLUMNS = ("frame", "rmse", "rmse_paper", "q", "uqi", "psnr", "roughness", "colnoise", "rownoise",
@@ -101,6 +103,23 @@ def sharpness_ratio(raw, corrected, frames=None):
     if not (np.isfinite(rm) and np.isfinite(cm)) or rm == 0:
         return float("nan")
     return cm / rm
+
+
+def scene_leak(raw, corrected, frames=None):
+    """How much of the scene's frame-to-frame change leaks into the correction: the mean
+    sharpness() of corrected - raw over the mean sharpness() of raw, over `frames` (default every
+    frame but the first). 0 for the identity and for a static offset pattern (the correction
+    does not change); larger when the correction blurs the scene or its estimate follows it.
+    raw, corrected: (n, h, w) sequences of the same shape (as irnuc evaluate --raw computes it).
+    """
+    import numpy as np
+
+    r = np.asarray(raw)
+    c = np.asarray(corrected)
+    if r.shape != c.shape or r.ndim != 3:
+        raise ValueError(f"raw {r.shape} and corrected {c.shape} must be equal (n, h, w) shapes")
+    leak = sharpness(c.astype(np.float32) - r.astype(np.float32))
+    return sharpness_ratio(sharpness(r), leak, frames=frames)
 
 
 def evaluate(test, truth=None, peak=None, **hints):

@@ -265,7 +265,9 @@ JUDGING_NOTE = (
     "scene is blurred or burned into the estimate: they reward blur. The sharpness ratio "
     "(band-pass energy of the frame-to-frame differences, where the static fixed pattern "
     "cancels) penalises it: about 1 = scene detail kept, below 1 = blurred or burned in, above "
-    "1 = flicker added. A static ghost is invisible to it: the correction map shows it. RMSE "
+    "1 = flicker added. The scene leak applies the same band-pass to the correction's own "
+    "change (corrected - raw): about 0 when it learned only the static pattern, larger when it "
+    "follows the scene. A static ghost is invisible to both: the correction map shows it. RMSE "
     "and Q need a truth.")
 
 
@@ -331,7 +333,9 @@ def _html_page(meta, sim, n, shape, rows, diag, figures, with_truth, notes, inpu
                             [[d["stat"], d["first"], d["last10"]] for d in diag]))
     if judge:
         parts.append(f"<p>Sharpness ratio (corrected / raw, last 10 % of the frames): "
-                     f"<b>{esc(_fmt(judge['sharpness_ratio']))}</b>. {esc(JUDGING_NOTE)}</p>")
+                     f"<b>{esc(_fmt(judge['sharpness_ratio']))}</b>; scene leak (the "
+                     f"correction's own frame-to-frame change over the raw's, same frames): "
+                     f"<b>{esc(_fmt(judge['scene_leak']))}</b>. {esc(JUDGING_NOTE)}</p>")
     for note in notes:
         parts.append(f"<p class='note'>{esc(note)}</p>")
     parts.append("<h2>Figures</h2>")
@@ -382,11 +386,20 @@ def _judging_figures(rs, cs, ev_raw, ev_cor, show_frames, xm, out, figures):
                                                   "last": "the last frame"}[label] + ".",
                         "width": w, "height": h, "frame": f, "label": label})
     i0 = max(0, n - k)
-    acc = None
-    for a, b in zip(rs.iter_frames(i0, n), cs.iter_frames(i0, n)):
-        d = b - a
-        acc = d if acc is None else acc + d
+    acc, prev, leaks = None, None, []
+    # From the frame before i0 on, for the scene leak of frame i0 (the change of its correction).
+    for j, (a, b) in enumerate(zip(rs.iter_frames(max(0, i0 - 1), n),
+                                   cs.iter_frames(max(0, i0 - 1), n))):
+        d = (b - a).astype(np.float32)
+        if prev is not None:
+            leaks.append(float(_metric_sharpness(np.stack([prev, d]))[1]))
+        prev = d
+        if i0 == 0 or j > 0:
+            acc = d.astype(np.float64) if acc is None else acc + d
     cmap = acc / (n - i0)
+    raw_sharp = np.asarray(ev_raw["sharpness"], dtype=np.float64)[n - len(leaks):]
+    leak = (float(np.mean(leaks) / np.mean(raw_sharp))
+            if leaks and np.isfinite(raw_sharp).all() and np.mean(raw_sharp) > 0 else float("nan"))
     amp = correction_png(os.path.join(out, "correction_map.png"), [("corrected - raw", view(cmap))],
                          f"mean of corrected - raw over frames {i0}..{n - 1}")
     w, h = _png_size(os.path.join(out, "correction_map.png"))
@@ -396,8 +409,14 @@ def _judging_figures(rs, cs, ev_raw, ev_cor, show_frames, xm, out, figures):
                                "pattern (stripes, pixel offsets) belongs here; scene outlines "
                                "mean the scene was burned into the estimate.",
                     "width": w, "height": h})
-    return {"sharpness_ratio": ratio, "shown_frames": [{"frame": f, "label": lab}
-                                                       for f, lab in picks]}
+    return {"sharpness_ratio": ratio, "scene_leak": leak,
+            "shown_frames": [{"frame": f, "label": lab} for f, lab in picks]}
+
+
+def _metric_sharpness(stack):
+    from .metrics import sharpness
+
+    return sharpness(stack)
 
 
 def _png_size(path):

@@ -56,6 +56,12 @@ def test_sharpness_known_answers():
         pytest.approx(np.mean(metrics.sharpness(blurred)[3:5]) / np.mean(s[3:5]))
     with pytest.raises(ValueError, match="sequence"):
         metrics.sharpness(raw[0])
+    # The scene leak: 0 for a correction that does not change, large for a blur.
+    assert metrics.scene_leak(raw, raw) == 0.0
+    assert metrics.scene_leak(raw, raw + pattern) < 1e-5
+    assert metrics.scene_leak(raw, blurred) > 0.5
+    with pytest.raises(ValueError, match="shapes"):
+        metrics.scene_leak(raw, raw[:3])
     ev = metrics.evaluate(raw)
     assert "sharpness" in metrics.COLUMNS
     np.testing.assert_array_equal(ev["sharpness"][1:], s[1:])
@@ -87,12 +93,16 @@ def test_evaluate_raw_beside_corrected(cli, tmp_path):
     line = next(x for x in r.stdout.splitlines() if x.startswith("sharpness "))
     assert line.split()[-1] == "1.000"
     header = open(tmp_path / "s.csv").readline().strip().split(",")
-    assert header[-6:] == ["sharpness", "raw_roughness", "raw_colnoise", "raw_rownoise",
-                           "raw_sharpness", "sharpness_ratio"]
+    assert header[-7:] == ["sharpness", "raw_roughness", "raw_colnoise", "raw_rownoise",
+                           "raw_sharpness", "sharpness_ratio", "scene_leak"]
+    leak = next(x for x in r.stdout.splitlines() if x.startswith("scene leak"))
+    assert leak.split()[-1] == "0.000"
     r = run("evaluate", "--test", "blur.npy", "--raw", "raw.npy")
     assert r.returncode == 0, r.stderr
     line = next(x for x in r.stdout.splitlines() if x.startswith("sharpness "))
     assert float(line.split()[-1]) < 0.5
+    leak = next(x for x in r.stdout.splitlines() if x.startswith("scene leak"))
+    assert float(leak.split()[-1]) > 0.5
     rough = next(x for x in r.stdout.splitlines() if x.startswith("roughness "))
     assert float(rough.split()[-1]) < 1  # blur "improves" roughness: hence the note
     assert "burned in" in r.stdout
@@ -113,6 +123,10 @@ def test_report_judging_section(tmp_path):
     summary = json.load(open(out / "summary.json"))
     page = open(out / "index.html", encoding="utf-8").read()
     assert summary["sharpness_ratio"] < 0.8
+    # The report's streamed scene leak over the last 10 % equals irnuc.metrics.scene_leak's.
+    assert summary["scene_leak"] == pytest.approx(
+        metrics.scene_leak(raw, cor, frames=np.arange(36, 40)), rel=1e-9)
+    assert summary["scene_leak"] > 0.3
     labels = [(f["frame"], f["label"]) for f in summary["shown_frames"]]
     assert labels[0] == (5, "chosen") and {lab for _, lab in labels[1:]} <= {"still", "moving"}
     files = {f["file"]: f for f in summary["figures"]}
@@ -175,7 +189,8 @@ def test_compare_report_frames_and_maps(cli, tmp_path):
     r = run("compare", "raw.npy", "--methods", "kalman,cs", "--threads", "1", "--report", "rep",
             "--show-frames", "10,30", "--csv", "m.csv")
     assert r.returncode == 0, r.stderr
-    assert any(x.startswith("method") and x.split()[-1] == "sharp" for x in r.stdout.splitlines())
+    assert any(x.startswith("method") and x.split()[-2:] == ["sharp", "leak"]
+               for x in r.stdout.splitlines())
     rep = tmp_path / "rep"
     summary = json.load(open(rep / "summary.json"))
     shown = summary["shown_frames"]
@@ -196,6 +211,7 @@ def test_compare_report_frames_and_maps(cli, tmp_path):
     assert 'src="correction_maps.png"' in page and 'src="compare_sharpness.png"' in page
     assert "burned in" in page
     header = open(tmp_path / "m.csv").readline().strip().split(",")
-    assert header[-1] == "sharpness"
+    assert header[-2:] == ["sharpness", "scene_leak"]
+    assert rows["raw"]["scene_leak"] is None and rows["cs"]["scene_leak"] >= 0
     r = run("compare", "raw.npy", "--methods", "cs", "--report", "rep2", "--show-frames", "99")
     assert r.returncode == 1 and "0-based" in r.stderr

@@ -307,6 +307,22 @@ double TemporalSharpness::next(ConstView<float> frame) {
   return result;
 }
 
+double SceneLeak::next(ConstView<float> raw, ConstView<float> corrected) {
+  const int w = diff_.width(), h = diff_.height();
+  if (raw.width != w || raw.height != h || corrected.width != w || corrected.height != h)
+    throw InvalidArgument("SceneLeak: frames must be " + std::to_string(w) + "x" +
+                          std::to_string(h) + ", got raw " + std::to_string(raw.width) + "x" +
+                          std::to_string(raw.height) + " and corrected " +
+                          std::to_string(corrected.width) + "x" + std::to_string(corrected.height));
+  for (int y = 0; y < h; ++y) {
+    const float* r = raw.row(y);
+    const float* c = corrected.row(y);
+    float* d = diff_.view().row(y);
+    for (int x = 0; x < w; ++x) d[x] = c[x] - r[x];
+  }
+  return sharp_.next(diff_.view());
+}
+
 double temporal_sharpness(ConstView<float> prev, ConstView<float> cur) {
   check_pair("temporal_sharpness", prev, cur);
   TemporalSharpness t(prev.width, prev.height);

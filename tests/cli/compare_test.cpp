@@ -45,8 +45,8 @@ TEST_F(Compare, GhostSequenceTableCsvAndReport) {
   ASSERT_EQ(c.status, 0) << c.err;
   for (const char* m : {"raw", "kalman", "kalman-dg", "cs"}) {
     const auto cells = row(c.out, m);
-    ASSERT_EQ(cells.size(), 9u) << m << "\n" << c.out;
-    // method rmse q roughness colnoise converge ghost Mpix/s sharp
+    ASSERT_EQ(cells.size(), 10u) << m << "\n" << c.out;
+    // method rmse q roughness colnoise converge ghost Mpix/s sharp leak
     EXPECT_NO_THROW(std::stod(cells[1])) << m;
     EXPECT_NO_THROW(std::stod(cells[6])) << "ghost excess of " << m << ": " << cells[6];
     if (std::string(m) != "raw") {
@@ -56,13 +56,15 @@ TEST_F(Compare, GhostSequenceTableCsvAndReport) {
   EXPECT_LT(std::stod(row(c.out, "kalman-dg")[6]), std::stod(row(c.out, "kalman")[6]));
   EXPECT_EQ(row(c.out, "raw")[8], "1.000");  // the raw's sharpness over itself
   EXPECT_GT(std::stod(row(c.out, "kalman")[8]), 0.5);
+  EXPECT_EQ(row(c.out, "raw")[9], "-");  // the raw has no correction
+  EXPECT_GE(std::stod(row(c.out, "kalman")[9]), 0.0);
   // One header plus one line per frame for raw and each method.
   std::ifstream csv(dir / "all.csv");
   std::string header, l;
   std::getline(csv, header);
-  EXPECT_EQ(
-      header,
-      "method,frame,rmse,q,uqi,psnr,roughness,colnoise,rownoise,ghost_region_error,sharpness");
+  EXPECT_EQ(header,
+            "method,frame,rmse,q,uqi,psnr,roughness,colnoise,rownoise,ghost_region_error,sharpness,"
+            "scene_leak");
   std::size_t n = 0, kalman_rows = 0;
   while (std::getline(csv, l)) {
     ++n;
@@ -81,7 +83,7 @@ TEST_F(Compare, WithoutTruthAndUsageErrors) {
   CliRun c = run("compare raw.npy --methods kalman-dg,highpass --summary-frames 20:40");
   ASSERT_EQ(c.status, 0) << c.err;
   EXPECT_NE(c.out.find("frames 20..39"), std::string::npos) << c.out;
-  EXPECT_EQ(row(c.out, "highpass").size(), 9u) << c.out;
+  EXPECT_EQ(row(c.out, "highpass").size(), 10u) << c.out;
   EXPECT_EQ(row(c.out, "highpass")[5], "-");  // no truth: no convergence
   EXPECT_EQ(run("compare raw.npy --methods kalman,no-such").status, 1);
   EXPECT_EQ(run("compare raw.npy --summary-frames 50:60").status, 1);

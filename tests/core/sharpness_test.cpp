@@ -148,6 +148,38 @@ TEST(Sharpness, StreamingMatchesPairsAndReset) {
   EXPECT_TRUE(std::isnan(frame_metrics(nullptr, seq[1].view(), 0).sharpness));
 }
 
+TEST(Sharpness, SceneLeakOfIdentityPatternAndBlur) {
+  const auto raw = panned(64, 48, 12, 2, 13);
+  const double r = mean_sharpness(raw);
+  std::mt19937 rng(8);
+  std::normal_distribution<float> g(0.f, 300.f);
+  Frame<float> pattern(64, 48);
+  for (std::size_t i = 0; i < pattern.pixels(); ++i) pattern.data()[i] = g(rng);
+  SceneLeak same(64, 48), fixed(64, 48), blurred(64, 48);
+  double s_same = 0, s_fixed = 0, s_blur = 0;
+  for (std::size_t k = 0; k < raw.size(); ++k) {
+    Frame<float> p(64, 48), b(64, 48);
+    for (std::size_t i = 0; i < p.pixels(); ++i) p.data()[i] = raw[k].data()[i] - pattern.data()[i];
+    box_mean(raw[k].view(), b.view(), 1);
+    const double a = same.next(raw[k].view(), raw[k].view());
+    const double f = fixed.next(raw[k].view(), p.view());
+    const double c = blurred.next(raw[k].view(), b.view());
+    if (k == 0) {
+      EXPECT_TRUE(std::isnan(a) && std::isnan(f) && std::isnan(c));
+      continue;
+    }
+    s_same += a;
+    s_fixed += f;
+    s_blur += c;
+  }
+  const double n = static_cast<double>(raw.size() - 1);
+  EXPECT_EQ(s_same, 0.0);                          // the identity never changes its correction
+  EXPECT_LT(s_fixed / n / r, 1e-5);                // a static pattern: only float rounding
+  EXPECT_GT(sharpness_ratio(s_blur / n, r), 0.5);  // a blur's correction moves with the scene
+  Frame<float> small(8, 8);
+  EXPECT_THROW(same.next(raw[0].view(), small.view()), InvalidArgument);
+}
+
 TEST(Sharpness, BadArguments) {
   Frame<float> a = filled(8, 6, 1.f), b = filled(6, 8, 1.f);
   EXPECT_THROW(temporal_sharpness(a.view(), b.view()), InvalidArgument);

@@ -95,21 +95,24 @@ void run(const CompareArgs& a) {
   fmt::print("irnuc compare: {}, {} frames {}x{}; summary over frames {}..{}{}\n", a.in, r.frames,
              r.width, r.height, r.first, r.last - 1,
              r.with_truth ? "" : " (no truth: RMSE, Q, convergence n/a)");
-  fmt::print("{:<12} {:>10} {:>8} {:>10} {:>9} {:>9} {:>10} {:>9} {:>9}\n", "method", "rmse", "q",
-             "roughness", "colnoise", "converge", "ghost", "Mpix/s", "sharp");
+  fmt::print("{:<12} {:>10} {:>8} {:>10} {:>9} {:>9} {:>10} {:>9} {:>9} {:>9}\n", "method", "rmse",
+             "q", "roughness", "colnoise", "converge", "ghost", "Mpix/s", "sharp", "leak");
   for (const auto& row : r.rows) {
     std::string conv = "-";
     if (row.converged) conv = *row.converged < 0 ? "never" : std::to_string(*row.converged);
     const double sharp = sharpness_ratio(row.summary.sharpness, r.rows.front().summary.sharpness);
-    fmt::print("{:<12} {:>10} {:>8} {:>10} {:>9} {:>9} {:>10} {:>9} {:>9}\n", row.method,
+    const double leak = sharpness_ratio(row.summary.scene_leak, r.rows.front().summary.sharpness);
+    fmt::print("{:<12} {:>10} {:>8} {:>10} {:>9} {:>9} {:>10} {:>9} {:>9} {:>9}\n", row.method,
                cell(row.summary.rmse, 2), cell(row.summary.q, 4), cell(row.summary.roughness, 5),
                cell(row.summary.colnoise, 2), conv, cell(row.ghost_excess, 2),
-               cell(row.mpix_per_s, 1), cell(sharp, 3));
+               cell(row.mpix_per_s, 1), cell(sharp, 3), cell(leak, 3));
   }
   fmt::print(
       "sharp: band-pass energy of frame-to-frame differences relative to the raw's (static "
       "fixed\npattern cancels): ~1 scene detail kept, < 1 blurred or burned in, > 1 flicker. "
-      "Roughness\nand colnoise also fall when the scene is blurred away.\n");
+      "leak: the same\nband-pass of the correction's own frame-to-frame change over the raw's: "
+      "~0 = learned only the\nstatic pattern, larger = follows the scene. Roughness and colnoise "
+      "also fall when the scene\nis blurred away.\n");
   if (!a.csv.empty()) write_compare_csv(r, a.csv);
   if (!a.report.empty()) {
     namespace fs = std::filesystem;
@@ -139,7 +142,7 @@ void add(CLI::App& app) {
                     default_method_list(false) + ")");
   c->add_option("--csv", a->csv,
                 "per-frame long CSV: method, frame, rmse, q, uqi, psnr, roughness, colnoise, "
-                "rownoise, ghost_region_error, sharpness (raw rows included)");
+                "rownoise, ghost_region_error, sharpness, scene_leak (raw rows included)");
   c->add_option("--report", a->report,
                 "folder for metrics.csv, summary.json, comparison figures, side-by-side frames "
                 "(raw | each method) with the correction maps, and index.html");

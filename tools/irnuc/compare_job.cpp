@@ -271,16 +271,16 @@ CompareResult run_compare_job(const CompareJob& job, bool progress) {
         raw_cap->begin("raw", false);
       }
     }
-    Frame<float> raw_f(raw_cap ? res.width : 0, raw_cap ? res.height : 0);
+    Frame<float> raw_f(res.width, res.height);
+    SceneLeak leak(res.width, res.height);
     const PipelineResult pr = run_pipeline(
         *reader, *corrector, nullptr,
         [&](std::int64_t i, AnyConstView raw, ConstView<float> corrected, const Corrector&) {
           sc.score(i, corrected, row);
+          to_float(raw, raw_f.view());
+          row.frames.back().scene_leak = leak.next(raw_f.view(), corrected);
           if (cap.active()) cap.frame(i, corrected, raw);
-          if (raw_cap) {
-            to_float(raw, raw_f.view());
-            raw_cap->frame(i, raw_f.view(), raw);
-          }
+          if (raw_cap) raw_cap->frame(i, raw_f.view(), raw);
           if (progress) prog.update(i + 1);
         },
         job.input);
@@ -306,14 +306,16 @@ CompareResult run_compare_job(const CompareJob& job, bool progress) {
 void write_compare_csv(const CompareResult& r, const std::string& path) {
   AtomicTextFile f(path);
   auto& o = f.out();
-  o << "method,frame,rmse,q,uqi,psnr,roughness,colnoise,rownoise,ghost_region_error,sharpness\n";
+  o << "method,frame,rmse,q,uqi,psnr,roughness,colnoise,rownoise,ghost_region_error,sharpness,"
+       "scene_leak\n";
   for (const auto& row : r.rows)
     for (std::size_t i = 0; i < row.frames.size(); ++i) {
       const FrameMetrics& m = row.frames[i];
       const double g = i < row.ghost_region.size() ? row.ghost_region[i] : kNaN;
       o << row.method << ',' << i << ',' << num(m.rmse) << ',' << num(m.q) << ',' << num(m.uqi)
         << ',' << num(m.psnr) << ',' << num(m.roughness) << ',' << num(m.colnoise) << ','
-        << num(m.rownoise) << ',' << num(g) << ',' << num(m.sharpness) << '\n';
+        << num(m.rownoise) << ',' << num(g) << ',' << num(m.sharpness) << ',' << num(m.scene_leak)
+        << '\n';
     }
   f.commit();
 }
@@ -348,6 +350,7 @@ void write_compare_json(const CompareResult& r, const CompareJob& job, const std
     o["rownoise"] = val(m.rownoise);
     o["sharpness"] = val(m.sharpness);
     o["sharpness_ratio"] = val(sharpness_ratio(m.sharpness, r.rows.front().summary.sharpness));
+    o["scene_leak"] = val(sharpness_ratio(m.scene_leak, r.rows.front().summary.sharpness));
     if (row.converged && *row.converged >= 0)
       o["frames_to_converge"] = *row.converged;
     else

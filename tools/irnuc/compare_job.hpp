@@ -70,10 +70,11 @@ std::vector<std::pair<std::int64_t, std::string>> pick_shown_frames(
 CompareResult run_compare_job(const CompareJob& job, bool progress);
 
 /// Long-format per-frame CSV: method, frame, rmse, q, uqi, psnr, roughness, colnoise, rownoise,
-/// ghost_region_error, sharpness (one line per frame and row, raw included).
+/// ghost_region_error, sharpness, scene_leak (one line per frame and row, raw included).
 void write_compare_csv(const CompareResult& r, const std::string& path);
 /// JSON summary of every row (NaN and "never" as null), with each row's sharpness_ratio (its
-/// summary sharpness over the raw row's) and the shown frames.
+/// summary sharpness over the raw row's), scene_leak (its summary SceneLeak over the raw row's
+/// sharpness) and the shown frames.
 void write_compare_json(const CompareResult& r, const CompareJob& job, const std::string& path);
 
 }  // namespace irnuc::cli

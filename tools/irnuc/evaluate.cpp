@@ -19,7 +19,7 @@ double default_peak(PixelType t, double max_value) {
 }
 
 FrameMetrics mean_metrics(const std::vector<FrameMetrics>& rows, std::size_t i0, std::size_t i1) {
-  FrameMetrics m{0, 0, 0, 0, 0, 0, 0, 0, 0};
+  FrameMetrics m{0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
   const double n = static_cast<double>(i1 - i0);
   for (std::size_t i = i0; i < i1; ++i) {
     const FrameMetrics& r = rows[i];
@@ -32,6 +32,7 @@ FrameMetrics mean_metrics(const std::vector<FrameMetrics>& rows, std::size_t i0,
     m.colnoise += r.colnoise / n;
     m.rownoise += r.rownoise / n;
     m.sharpness += r.sharpness / n;
+    m.scene_leak += r.scene_leak / n;
   }
   return m;
 }
@@ -46,7 +47,7 @@ void MetricsTable::write_csv(const std::string& path, const MetricsTable* raw) c
   AtomicTextFile f(path);
   auto& o = f.out();
   o << "frame,rmse,rmse_paper,q,uqi,psnr,roughness,colnoise,rownoise,sharpness";
-  if (raw) o << ",raw_roughness,raw_colnoise,raw_rownoise,raw_sharpness,sharpness_ratio";
+  if (raw) o << ",raw_roughness,raw_colnoise,raw_rownoise,raw_sharpness,sharpness_ratio,scene_leak";
   o << '\n';
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const FrameMetrics& r = rows[i];
@@ -56,7 +57,8 @@ void MetricsTable::write_csv(const std::string& path, const MetricsTable* raw) c
     if (raw) {
       const FrameMetrics& b = raw->rows[i];
       o << ',' << num(b.roughness) << ',' << num(b.colnoise) << ',' << num(b.rownoise) << ','
-        << num(b.sharpness) << ',' << num(sharpness_ratio(r.sharpness, b.sharpness));
+        << num(b.sharpness) << ',' << num(sharpness_ratio(r.sharpness, b.sharpness)) << ','
+        << num(r.scene_leak);
     }
     o << '\n';
   }
@@ -93,6 +95,7 @@ MetricsTable evaluate_sequences(const std::string& truth_path, const std::string
   Frame<float> tf(w, h), cf(w, h), rf(w, h);
   MetricsTable table;
   SequenceMetrics seq(w, h), raw_seq(w, h);
+  SceneLeak leak(w, h);
   AnyConstView tv, cv, rv;
   Progress prog("irnuc evaluate", test->info().frames);
   for (std::int64_t i = 0;; ++i) {
@@ -123,6 +126,7 @@ MetricsTable evaluate_sequences(const std::string& truth_path, const std::string
     if (raw) {
       to_float(rv, rf.view());
       raw_table->rows.push_back(raw_seq.next(truth ? &tview : nullptr, rf.view(), pk));
+      table.rows.back().scene_leak = leak.next(rf.view(), cf.view());
     }
     prog.update(i + 1);
   }
