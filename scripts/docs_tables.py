@@ -1,7 +1,10 @@
 #!/usr/bin/env python3
-"""Keeps the parameter tables in README.md and docs/*.md equal to `irnuc methods NAME --markdown`.
+"""Keeps the generated tables in README.md and docs/*.md equal to what the irnuc CLI prints.
 
-A table is the block between `<!-- irnuc methods NAME -->` and `<!-- end irnuc methods -->`.
+A parameter table is the block between `<!-- irnuc methods NAME -->` and
+`<!-- end irnuc methods -->` (`irnuc methods NAME --markdown`); the command table is the block
+between `<!-- irnuc commands -->` and `<!-- end irnuc commands -->` (every subcommand of
+`irnuc --help` with its description).
 Usage: docs_tables.py [--check] [--cli PATH]  (default: rewrite the blocks; --check: exit 1 and
 list the blocks that differ).
 """
@@ -15,6 +18,7 @@ import tempfile
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 FILES = ["README.md", "docs/methods.md"]
 BLOCK = re.compile(r"(<!-- irnuc methods ([a-z0-9-]+) -->\n)(.*?)(<!-- end irnuc methods -->)", re.S)
+COMMANDS = re.compile(r"(<!-- irnuc commands -->\n)(.*?)(<!-- end irnuc commands -->)", re.S)
 
 
 def table(cli, name):
@@ -22,6 +26,24 @@ def table(cli, name):
                          text=True).stdout
     rows = [l for l in out.splitlines() if l.startswith("|")]
     return "\n".join(rows) + "\n" if rows else "No parameters.\n"
+
+
+def commands(cli):
+    """The markdown table of `irnuc --help`'s subcommands, in its order."""
+    out = subprocess.run([cli, "--help"], check=True, capture_output=True, text=True).stdout
+    rows, inside = [], False
+    for line in out.splitlines():
+        if line.strip().endswith(":") and not line.startswith(" "):
+            inside = line.strip() == "Subcommands:"
+            continue
+        m = re.match(r"^  ([a-z][a-z0-9-]*)\s+(\S.*)$", line) if inside else None
+        if m:
+            rows.append(f"| `irnuc {m.group(1)}` | {m.group(2).replace('|', chr(92) + '|')} |")
+        elif inside and line.startswith("    ") and rows:  # a wrapped description
+            rows[-1] = rows[-1][:-2] + " " + line.strip() + " |"
+    if not rows:
+        raise SystemExit(f"{cli} --help lists no subcommands")
+    return "| command | what it does |\n|---|---|\n" + "\n".join(rows) + "\n"
 
 
 def main():
@@ -44,14 +66,22 @@ def main():
                 stale.append(f"{rel}: {m.group(2)}")
             return m.group(1) + want + m.group(4)
 
-        new = BLOCK.sub(fill, text)
+        def fill_commands(m):
+            nonlocal blocks
+            blocks += 1
+            want = commands(a.cli)
+            if m.group(2) != want:
+                stale.append(f"{rel}: commands")
+            return m.group(1) + want + m.group(3)
+
+        new = COMMANDS.sub(fill_commands, BLOCK.sub(fill, text))
         if not a.check and new != text:
             fd, tmp = tempfile.mkstemp(dir=os.path.dirname(path), prefix=".docs_tables.")
             with os.fdopen(fd, "w", encoding="utf-8") as f:
                 f.write(new)
             os.replace(tmp, path)
     if a.check and stale:
-        print("parameter tables differ from `irnuc methods NAME --markdown` (run "
+        print("tables differ from `irnuc methods NAME --markdown` / `irnuc --help` (run "
               "scripts/docs_tables.py):\n  " + "\n  ".join(stale), file=sys.stderr)
         return 1
     print(f"{blocks} tables {'checked' if a.check else 'written'}")

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -39,7 +40,8 @@ struct RawHints {
   PixelType type = PixelType::u16;
   bool big_endian = false;         ///< byte order of u16/f32 samples; u8 ignores it
   std::uint64_t file_header = 0;   ///< bytes skipped once at the start of the file (written as 0s)
-  std::uint64_t frame_header = 0;  ///< bytes skipped before every frame (written as 0s)
+  std::uint64_t frame_header = 0;  ///< bytes skipped before every frame (written as 0s, or as
+                                   ///< SequenceWriter::set_frame_header gives them)
   /// Writers of video only: "" (default: "h264", 8-bit), "h264" (libx264, or another H.264
   /// encoder, else MPEG-4 part 2 when the FFmpeg build has none), "mpeg4", or "ffv1" (lossless,
   /// 8/16-bit gray, .mkv only).
@@ -89,6 +91,10 @@ class SequenceReader {
   /// memory-mapped file read without conversion): a consumer may then hold several frames at
   /// once without copying them.
   virtual bool views_persist() const { return false; }
+  /// The RawHints::frame_header bytes that preceded the frame next() returned last, in a raw
+  /// file or stream read with a frame header (valid as long as that frame's view); empty for
+  /// every other format and before the first frame.
+  virtual std::span<const unsigned char> frame_header() const { return {}; }
 
  protected:
   std::int64_t index_ = 0;
@@ -133,6 +139,12 @@ class SequenceWriter {
   /// an InvalidArgument for a second frame to a single .png/.pgm file. Also InvalidArgument
   /// after commit() or after a failure.
   virtual void write(AnyConstView frame) = 0;
+  /// Header bytes for the frame written next, e.g. a camera's per-frame metadata kept from a
+  /// raw input (SequenceReader::frame_header()). Raw writers with a RawHints::frame_header of
+  /// exactly bytes.size() write them instead of zeros, for that one frame (the bytes are copied
+  /// now); an empty span, and every other format, ignore it. A raw writer with a different
+  /// non-zero header size throws InvalidArgument.
+  virtual void set_frame_header(std::span<const unsigned char> bytes) { (void)bytes; }
   /// Finishes the file (npy: patches the frame count into the header), flushes it and renames
   /// the temporary into the final path (no fsync). A second call does nothing. For stdout it
   /// only flushes. Throws IoError, or InvalidArgument when the format needs a frame and none
@@ -154,7 +166,8 @@ class SequenceWriter {
 ///  - ".mp4"/".mkv": video through irnuc::video (hints.codec, hints.display; 30 frames/s);
 ///  - raw_write_extensions() (.raw .bin .dat .u8 .u16 .f32), or an existing device or FIFO:
 ///    headerless raw in little-endian (big-endian when hints.big_endian), with
-///    hints.file_header/frame_header zero bytes when they are non-zero;
+///    hints.file_header zero bytes and hints.frame_header bytes before each frame (zeros, or
+///    the bytes given by set_frame_header);
 ///  - any other extension (or none) is refused: InvalidArgument naming it and the known ones.
 /// hints.display applies to 8/16-bit PNG, PGM, TIFF and video: O(W·H) more per frame.
 /// hints.width/height/type are ignored (the arguments rule). Throws InvalidArgument (bad shape,

@@ -129,7 +129,7 @@ class GatedLmsCorrector final : public Corrector {
 struct HighpassParams {
   /// Low-pass time constant M (frames): f_k = Y_k/M + (1 − 1/M) f_{k−1} (weight 1/k while
   /// k < M). 1 ≤ M ≤ 1e9.
-  double frames = 300;
+  double time_constant = 300;
 
   /// The parameter table (drives the registry, CLI and Python).
   static const ParamTable<HighpassParams>& table();

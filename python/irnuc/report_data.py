@@ -50,6 +50,46 @@ def read_meta(meta):
             raise ValueError(f"{os.fspath(meta)}: not valid JSON: {e}") from None
 
 
+def parse_frame_range(frames):
+    """(first, last) for a frame range: None (everything: (0, None)), "A:B", "A:", ":B", a
+    (first, last) pair or a slice with step 1. 0-based, last excluded (None: to the end), as
+    ``--frames A:B`` on the command line."""
+    if frames is None:
+        return 0, None
+    if isinstance(frames, slice):
+        if frames.step not in (None, 1):
+            raise ValueError(f"frames: a slice with step {frames.step} is not a frame range")
+        first, last = frames.start or 0, frames.stop
+    elif isinstance(frames, str):
+        a, colon, b = frames.partition(":")
+        if not colon or not (a.strip() or "0").isdigit() or not (b.strip() or "0").isdigit():
+            raise ValueError(f"frame range {frames!r} is not A:B (0-based, B excluded, as in "
+                             "Python: 100:400, 100:, :400)")
+        first, last = int(a or 0), (int(b) if b.strip() else None)
+    else:
+        try:
+            first, last = frames
+        except (TypeError, ValueError):
+            raise ValueError(f"frames: expected 'A:B' or (A, B), got {frames!r}") from None
+        first = 0 if first is None else first
+    if int(first) < 0 or (last is not None and int(last) <= int(first)):
+        raise ValueError(f"frame range {frames!r} is empty or negative: need 0 <= A < B")
+    return int(first), (None if last is None else int(last))
+
+
+def stats_in_range(st, first, last, n):
+    """The rows of stats `st` for input frames first..first+n-1: those numbered so (stats of the
+    whole run, or of ``irnuc correct --frames``), else exactly n rows taken as they are."""
+    f = np.asarray(st["frame"])
+    keep = (f >= first) & (f < first + n)
+    if keep.sum() == n:
+        return {k: np.asarray(v)[keep] for k, v in st.items()}
+    if len(f) == n:
+        return dict(st, frame=np.arange(first, first + n, dtype=np.int64))
+    raise ValueError(f"the stats have {len(f)} rows and do not cover frames {first}.."
+                     f"{first + n - 1} (last = {last})")
+
+
 def _is_path(obj):
     return isinstance(obj, (str, bytes, os.PathLike))
 
@@ -86,6 +126,26 @@ class Sequence:
                 self._shape = (n, r.height, r.width)
             if n is None:
                 raise ValueError(f"{self.path}: the report needs a file, not a stream")
+
+    def restrict(self, first, last):
+        """This sequence cut to frames [first, last) (last None: to the end). Arrays and npy
+        files are sliced without copying; other files are read into memory, the range only."""
+        n = len(self)
+        end = n if last is None else min(last, n)
+        if first >= n:
+            raise ValueError(f"{self.path or self.what}: frames {first}:{'' if last is None else last}"
+                             f" select no frame of its {n}")
+        if first == 0 and end == n:
+            return self
+        out = Sequence.__new__(Sequence)
+        out.what, out.path = self.what, self.path
+        if self.array is not None:
+            out.array = self.array[first:end]
+        else:
+            from . import _irnuc
+
+            out.array = _irnuc.read(self.path, start=first, count=end - first)
+        return out
 
     @property
     def source(self):

@@ -3,10 +3,10 @@
 The implementation of ``irnuc.report()``; its inputs are read by irnuc.report_data.
 
     python -m irnuc.report --raw RAW --corrected COR --stats STATS.csv \\
-        [--truth TRUTH] [--meta META.json] [--frames 10,100,1000] -o DIR
+        [--truth TRUTH] [--meta META.json] [--frames A:B] [--show-frames 9,99,999] -o DIR
 
-or ``irnuc.report(raw, corrected, stats, truth=None, out_dir=DIR, meta=None, frames=None)``
-with arrays or paths. DIR receives (figures as in Sobarzo & Torres, CIARP 2005):
+or ``irnuc.report(raw, corrected, stats, truth=None, out_dir=DIR, meta=None, frames=None,
+show=None)`` with arrays or paths; the arguments are those of ``irnuc report``. DIR receives (figures as in Sobarzo & Torres, CIARP 2005):
 
     frame_NNNNN.png   frame N raw | corrected [| truth], one display stretch for all panels
                       (the raw frame's 1st-99th percentiles): Figs 1-2, 4-5, 7-8
@@ -17,7 +17,8 @@ with arrays or paths. DIR receives (figures as in Sobarzo & Torres, CIARP 2005):
     summary.json      the summary numbers and the figure list, machine-readable
     index.html        the page: run parameters, summary table, every figure
 
-Frame numbers are 1-based as in the paper ("the 10th frame" is index 9). The folder is
+Frame numbers are 0-based, as everywhere in irnuc, and numbered as in the raw input also when
+the report covers a range (the paper's "10th frame" is frame 9). The folder is
 written under a temporary name and renamed into place, so a failed report leaves nothing
 half-written; an existing DIR is replaced only if it is empty or an earlier report.
 """
@@ -32,7 +33,8 @@ import sys
 import numpy as np
 
 from ._atomic import replacing_file, replacing_folder, save_figure
-from .report_data import PROBE_COLUMNS, STATS_COLUMNS, Sequence, read_meta, read_stats
+from .report_data import (PROBE_COLUMNS, STATS_COLUMNS, Sequence, parse_frame_range, read_meta,
+                          read_stats, stats_in_range)
 
 # Figure geometry. Sizes are whole quarter inches at an integer DPI, so every PNG is exactly
 # size_in * DPI pixels (no rounding); tests check the PNG headers against these numbers.
@@ -42,9 +44,10 @@ FRAME_HEIGHT_IN = 3.5     #: height of a frame figure
 SERIES_SIZE_IN = (10.0, 4.0)  #: P and K figures: two panels (gain, bias) side by side
 METRIC_SIZE_IN = (7.5, 4.0)   #: RMSE, Q, roughness, column noise figures
 
-#: The frames the paper shows (1-based); those beyond the sequence are dropped and the last
-#: frame is added, as the paper's Fig. 7 ends at the sequence's 1500th frame.
-PAPER_FRAMES = (10, 100, 1000, 2000, 3000, 4000)
+#: The frames the paper shows (its 10th, 100th, ... frame, 0-based), counted from the start of
+#: the range; those beyond it are dropped and the last frame is added, as the paper's Fig. 7
+#: ends at the sequence's last (1500th) frame.
+PAPER_FRAMES = (9, 99, 999, 1999, 2999, 3999)
 
 __all__ = ["report", "main", "select_frames", "read_stats", "frame_figure_size_in", "DPI"]
 
@@ -54,25 +57,28 @@ def frame_figure_size_in(panels):
     return (FRAME_PANEL_IN * panels, FRAME_HEIGHT_IN)
 
 
-def select_frames(n, frames=None):
-    """The 1-based frame numbers to show for an n-frame sequence.
+def select_frames(n, show=None, first=0):
+    """The 0-based frame numbers to show for n frames numbered first .. first + n - 1.
 
-    Default: the paper's 10, 100, 1000, 2000, 3000, 4000 that exist, plus the last frame
-    (just [1, n] for sequences shorter than 10). Given numbers are checked against n.
+    Default: first + 9, 99, 999, 1999, 2999, 3999 (the paper's 10th, 100th... frames) that
+    exist, plus the last frame (just the first and the last for fewer than 10 frames). Given
+    numbers are checked against the range.
     """
     if n < 1:
         raise ValueError("the sequence holds no frames")
-    if frames is not None:
-        sel = sorted({int(f) for f in frames})
-        bad = [f for f in sel if f < 1 or f > n]
+    last = first + n - 1
+    if show is not None:
+        sel = sorted({int(f) for f in show})
+        bad = [f for f in sel if f < first or f > last]
         if bad:
-            raise ValueError(f"frames {bad} are outside 1..{n} (frame numbers are 1-based)")
+            raise ValueError(f"frames {bad} are outside {first}..{last} (frame numbers are "
+                             "0-based)")
         return sel
-    sel = [f for f in PAPER_FRAMES if f <= n]
+    sel = [first + f for f in PAPER_FRAMES if f < n]
     if not sel:
-        sel = [1]
-    if sel[-1] != n:
-        sel.append(n)
+        sel = [first]
+    if sel[-1] != last:
+        sel.append(last)
     return sel
 
 
@@ -103,8 +109,8 @@ def _has_values(*cols):
     return any(np.isfinite(np.asarray(c, dtype=np.float64)).any() for c in cols)
 
 
-def _frame_figures(raw, cor, truth, selected, out, figures):
-    idx = [f - 1 for f in selected]
+def _frame_figures(raw, cor, truth, selected, first, out, figures):
+    idx = [f - first for f in selected]
     r = raw.frames_at(idx)
     c = cor.frames_at(idx)
     t = truth.frames_at(idx) if truth is not None else None
@@ -217,7 +223,8 @@ figcaption{font-size:.85em;color:#555}.note{color:#666;font-size:.9em}
 
 def _html_page(meta, sim, n, shape, rows, diag, figures, with_truth, notes, inputs):
     esc = html.escape
-    method = (meta or {}).get("method", "unknown method")
+    # Without run metadata the page is named after the corrected sequence, not a placeholder.
+    method = (meta or {}).get("method") or os.path.basename(str(dict(inputs)["corrected"]))
     parts = [f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
              f"<title>irnuc report: {esc(str(method))}</title><style>{_CSS}</style></head><body>",
              f"<h1>irnuc report: {esc(str(method))}</h1>",
@@ -279,34 +286,46 @@ def _html_page(meta, sim, n, shape, rows, diag, figures, with_truth, notes, inpu
     return "\n".join(parts)
 
 
-def report(raw, corrected, stats, truth=None, out_dir="irnuc-report", meta=None, frames=None):
+def report(raw, corrected, stats, truth=None, out_dir="irnuc-report", meta=None, frames=None,
+           show=None):
     """Writes the figures and out_dir/index.html for one run; returns the page's path.
 
     raw, corrected, truth: (n, h, w) arrays or sequence paths (npy memory-mapped, other
     formats read frame by frame). stats: dict from irnuc.correct() or the CSV path of
     ``irnuc correct --stats``. meta: dict or path of ``irnuc correct --meta`` JSON (method,
-    params, citation shown on the page). frames: 1-based frame numbers to show (default:
-    the paper's 10, 100, 1000, ... within the sequence, and the last one).
+    params, citation shown on the page). frames: the frame range the report covers, "A:B"
+    (0-based, B excluded, as ``--frames``), (A, B) or a slice; raw and truth are cut to it, and
+    corrected and stats either cover the whole sequence (then they are cut too) or exactly the
+    range (``irnuc correct --frames A:B``). show: 0-based frame numbers to draw, numbered as in
+    the raw input (default: the range's 10th, 100th, 1000th... frame, 0-based 9, 99, 999, and
+    its last one).
     Raises ValueError for inconsistent inputs and OSError for unreadable files; nothing is
     left in out_dir then.
     """
     from . import metrics
 
     out_dir = os.path.abspath(os.fsdecode(out_dir))
+    first, last = parse_frame_range(frames)
     rs = Sequence(raw, "raw")
     cs = Sequence(corrected, "corrected")
     ts = Sequence(truth, "truth") if truth is not None else None
+    n_all = len(rs)
+    if ts is not None and len(ts) != n_all:
+        raise ValueError(f"raw has {n_all} frames but truth has {len(ts)}")
+    rs = rs.restrict(first, last)
+    ts = ts.restrict(first, last) if ts is not None else None
     n = len(rs)
-    if len(cs) != n:
-        raise ValueError(f"raw has {n} frames but corrected has {len(cs)}")
-    if ts is not None and len(ts) != n:
-        raise ValueError(f"raw has {n} frames but truth has {len(ts)}")
-    st = read_stats(stats)
+    if len(cs) == n_all:
+        cs = cs.restrict(first, last)
+    elif len(cs) != n:
+        raise ValueError(f"raw has {n_all} frames ({n} in the range {first}:"
+                         f"{'' if last is None else last}) but corrected has {len(cs)}")
+    st = stats_in_range(read_stats(stats), first, last, n)
     md = read_meta(meta)
     sim = None
     if ts is not None and ts.path and os.path.exists(ts.path + ".json"):
         sim = read_meta(ts.path + ".json")  # the sidecar `irnuc simulate` writes
-    selected = select_frames(n, frames)
+    selected = select_frames(n, show, first)
 
     # Metrics per frame, computed in C++ while streaming (bounded memory for long sequences).
     t_src = ts.source if ts is not None else None
@@ -316,8 +335,8 @@ def report(raw, corrected, stats, truth=None, out_dir="irnuc-report", meta=None,
 
     with replacing_folder(out_dir, marker="index.html") as tmp:
         figures, notes = [], []
-        _frame_figures(rs, cs, ts, selected, tmp, figures)
-        x = np.asarray(st["frame"], dtype=np.float64) + 1  # 1-based, like the frame panels
+        _frame_figures(rs, cs, ts, selected, first, tmp, figures)
+        x = np.asarray(st["frame"], dtype=np.float64)  # 0-based input numbers, as the panels
         if _has_values(st["mean_p_gain"], st["mean_p_bias"]):
             _series_figure(x, st, ["mean_p_gain", "mean_p_bias"],
                            ["P_AA (gain variance)", "P_BB (bias variance)"],
@@ -336,7 +355,7 @@ def report(raw, corrected, stats, truth=None, out_dir="irnuc-report", meta=None,
                            "paper's Figs 3b, 6b, 9b).", tmp, figures)
         else:
             notes.append("The method has no Kalman gain: no K_k figure.")
-        xm = np.asarray(ev_raw["frame"], dtype=np.float64) + 1
+        xm = np.asarray(ev_raw["frame"], dtype=np.float64) + first
         if ts is not None:
             _metric_figure(xm, ev_raw["rmse"], ev_cor["rmse"], "RMSE (DN)",
                            "RMSE against the truth", "rmse.png",
@@ -361,10 +380,13 @@ def report(raw, corrected, stats, truth=None, out_dir="irnuc-report", meta=None,
                   ("stats", "dict" if isinstance(stats, dict) else os.fsdecode(stats))]
         if ts is not None:
             inputs.append(("truth", ts.path or "array"))
+        if first > 0 or last is not None:
+            inputs.append(("frames", f"{first}..{first + n - 1} of the raw input's {n_all}"))
         page = _html_page(md, sim, n, shape, rows, diag, figures, ts is not None, notes, inputs)
         with replacing_file(os.path.join(tmp, "index.html"), "w", encoding="utf-8") as f:
             f.write(page)
-        summary = {"frames": n, "width": int(shape[1]), "height": int(shape[0]),
+        summary = {"frames": n, "first_frame": first, "width": int(shape[1]),
+                   "height": int(shape[0]),
                    "selected_frames": selected, "with_truth": ts is not None,
                    "metrics": rows, "diagnostics": diag, "figures": figures,
                    "method": (md or {}).get("method")}
@@ -385,21 +407,32 @@ def main(argv=None):
     p.add_argument("--stats", required=True, help="per-frame CSV from `irnuc correct --stats`")
     p.add_argument("--truth", help="truth sequence (adds the RMSE and Q figures)")
     p.add_argument("--meta", help="run metadata JSON from `irnuc correct --meta`")
-    p.add_argument("--frames", help="comma-separated 1-based frame numbers to show")
+    p.add_argument("--frames", metavar="A:B",
+                   help="frame range A:B of the raw input the report covers (0-based, B "
+                        "excluded; A: or :B)")
+    p.add_argument("--show-frames", metavar="LIST",
+                   help="comma-separated 0-based frame numbers to draw (default: the range's "
+                        "frames 9, 99, 999... and its last)")
     p.add_argument("-o", "--output", default="irnuc-report", help="output folder")
     try:
         a = p.parse_args(argv)
     except SystemExit as e:
         return 1 if e.code else 0
     try:
-        frames = [int(s) for s in a.frames.split(",") if s.strip()] if a.frames else None
+        show = ([int(s) for s in a.show_frames.split(",") if s.strip()] if a.show_frames
+                else None)
     except ValueError:
-        print(f"irnuc report: error: --frames expects numbers like 10,100,1000, got {a.frames!r}",
-              file=sys.stderr)
+        print(f"irnuc report: error: --show-frames expects numbers like 9,99,999, got "
+              f"{a.show_frames!r}", file=sys.stderr)
+        return 1
+    try:
+        parse_frame_range(a.frames)
+    except ValueError as e:
+        print(f"irnuc report: error: --frames: {e}", file=sys.stderr)
         return 1
     try:
         report(a.raw, a.corrected, a.stats, truth=a.truth, out_dir=a.output, meta=a.meta,
-               frames=frames)
+               frames=a.frames, show=show)
     except (OSError, ValueError) as e:
         print(f"irnuc report: error: {e}", file=sys.stderr)
         return 2

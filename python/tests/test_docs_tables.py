@@ -1,4 +1,5 @@
-"""The parameter tables in README.md and docs/methods.md are the registry's (`irnuc methods --markdown`)."""
+"""The tables in README.md and docs/methods.md are the CLI's: the parameter tables
+(`irnuc methods --markdown`) and the command table (`irnuc --help`)."""
 import os
 import subprocess
 import sys
@@ -17,3 +18,16 @@ def test_docs_parameter_tables_match_the_registry():
     assert r.returncode == 0, r.stderr
     n = int(r.stdout.split()[0])
     assert n >= 6, r.stdout  # kalman (README) and every method with parameters (docs/methods.md)
+
+
+def test_readme_command_table_lists_every_command():
+    cli = os.environ.get("IRNUC_CLI")
+    if not cli:
+        pytest.skip("IRNUC_CLI is not set (the irnuc binary to ask)")
+    help_text = subprocess.run([cli, "--help"], capture_output=True, text=True).stdout
+    names = [l.split()[0] for l in help_text.split("Subcommands:")[1].splitlines() if l.strip()]
+    readme = open(os.path.join(ROOT, "README.md"), encoding="utf-8").read()
+    block = readme.split("<!-- irnuc commands -->")[1].split("<!-- end irnuc commands -->")[0]
+    assert {"convert", "methods", "correct", "report"} <= set(names)
+    for n in names:
+        assert f"| `irnuc {n}` |" in block, n

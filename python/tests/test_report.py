@@ -82,15 +82,66 @@ def run():
 
 
 def test_select_frames():
-    assert rep.select_frames(1500) == [10, 100, 1000, 1500]
-    assert rep.select_frames(4000) == [10, 100, 1000, 2000, 3000, 4000]
-    assert rep.select_frames(5000) == [10, 100, 1000, 2000, 3000, 4000, 5000]
-    assert rep.select_frames(100) == [10, 100]
-    assert rep.select_frames(5) == [1, 5]
-    assert rep.select_frames(1) == [1]
+    # 0-based: the paper's 10th, 100th, 1000th... frames are 9, 99, 999.
+    assert rep.select_frames(1500) == [9, 99, 999, 1499]
+    assert rep.select_frames(4000) == [9, 99, 999, 1999, 2999, 3999]
+    assert rep.select_frames(5000) == [9, 99, 999, 1999, 2999, 3999, 4999]
+    assert rep.select_frames(100) == [9, 99]
+    assert rep.select_frames(5) == [0, 4]
+    assert rep.select_frames(1) == [0]
     assert rep.select_frames(50, [3, 1, 3]) == [1, 3]
-    with pytest.raises(ValueError, match="1-based"):
-        rep.select_frames(50, [0])
+    assert rep.select_frames(100, first=500) == [509, 599]  # counted from the range's start
+    for bad in ([50], [-1]):
+        with pytest.raises(ValueError, match="0-based"):
+            rep.select_frames(50, bad)
+    with pytest.raises(ValueError, match="outside 500..599"):
+        rep.select_frames(100, [10], first=500)
+
+
+def test_frame_ranges_parse_like_the_cli():
+    from irnuc.report_data import parse_frame_range
+
+    assert parse_frame_range(None) == (0, None)
+    assert parse_frame_range("100:400") == (100, 400)
+    assert parse_frame_range("100:") == (100, None)
+    assert parse_frame_range(":400") == (0, 400)
+    assert parse_frame_range((3, 9)) == (3, 9)
+    assert parse_frame_range(slice(2, None)) == (2, None)
+    for bad in ("5", "3:3", "4:2", "-1:4", "a:b", (5, 1), slice(0, 9, 2)):
+        with pytest.raises(ValueError):
+            parse_frame_range(bad)
+
+
+def test_report_over_a_range(tmp_path, run):
+    raw, truth, cor, stats = run
+    irnuc.report(raw, cor, stats, truth=truth, out_dir=tmp_path / "a", frames="20:80")
+    page, summary = check_report(tmp_path / "a", 60, True, selected=[29, 79])
+    assert summary["first_frame"] == 20
+    assert "20..79" in page
+    rows = {r["metric"]: r for r in summary["metrics"]}
+    rm = irnuc.metrics.rmse(truth, cor)
+    assert rows["rmse"]["corrected_first"] == pytest.approx(rm[20])
+    assert rows["rmse"]["corrected_last10"] == pytest.approx(rm[74:80].mean())
+    # A corrected sequence (and stats) of exactly the range, as `irnuc correct --frames 20:80`
+    # writes them, gives the same report.
+    part = {k: v[20:80] for k, v in stats.items()}
+    irnuc.report(raw, cor[20:80], part, truth=truth, out_dir=tmp_path / "b", frames=(20, 80),
+                 show=[20, 50])
+    _, s2 = check_report(tmp_path / "b", 60, True, selected=[20, 50])
+    assert s2["metrics"] == summary["metrics"]
+    with pytest.raises(ValueError, match="corrected"):
+        irnuc.report(raw, cor[:30], stats, out_dir=tmp_path / "c", frames="20:80")
+    with pytest.raises(ValueError, match="select no frame"):
+        irnuc.report(raw, cor, stats, out_dir=tmp_path / "c", frames="500:")
+    assert not (tmp_path / "c").exists()
+
+
+def test_page_title_without_metadata(tmp_path, run):
+    raw, _, cor, stats = run
+    irnuc.report(raw, cor, stats, out_dir=tmp_path / "r")
+    page = open(tmp_path / "r" / "index.html", encoding="utf-8").read()
+    assert "unknown method" not in page
+    assert "<title>irnuc report: array</title>" in page
 
 
 def test_report_from_arrays_with_truth(tmp_path, run):
@@ -110,8 +161,8 @@ def test_report_from_arrays_with_truth(tmp_path, run):
 
 def test_report_without_truth(tmp_path, run):
     raw, _, cor, stats = run
-    irnuc.report(raw, cor, stats, out_dir=tmp_path / "r", frames=[1, 60])
-    page, summary = check_report(tmp_path / "r", len(raw), False, selected=[1, 60])
+    irnuc.report(raw, cor, stats, out_dir=tmp_path / "r", show=[0, 59])
+    page, summary = check_report(tmp_path / "r", len(raw), False, selected=[0, 59])
     assert [r["metric"] for r in summary["metrics"]] == ["roughness", "colnoise", "rownoise"]
     assert "No run metadata" in page
 
@@ -144,6 +195,28 @@ def test_command_line_on_cli_outputs(cli, tmp_path):
                         "s.csv", "-o", "rep"], cwd=d, env=py_env(), capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     check_report(d / "rep", 110, False)
+    # A range, with the frames to draw, through both command lines; the page is named after
+    # the method of --meta.
+    r = subprocess.run([cli, "report", "--raw", "raw.tif", "--corrected", "cor.npy", "--stats",
+                        "s.csv", "--meta", "m.json", "--frames", "50:", "--show-frames",
+                        "50,60", "-o", "rep"], cwd=d, env=py_env(), capture_output=True,
+                       text=True)
+    assert r.returncode == 0, r.stderr
+    page, summary = check_report(d / "rep", 60, False, selected=[50, 60])
+    assert "<title>irnuc report: kalman-robust</title>" in page and summary["first_frame"] == 50
+    subprocess.run([cli, "correct", "raw.tif", "--frames", "50:", "-o", "part.npy", "--stats",
+                    "p.csv", "--mask", "7"], cwd=d, check=True, capture_output=True)
+    r = subprocess.run([sys.executable, "-m", "irnuc.report", "--raw", "raw.tif", "--corrected",
+                        "part.npy", "--stats", "p.csv", "--frames", "50:", "-o", "rep2"], cwd=d,
+                       env=py_env(), capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert json.load(open(d / "rep2" / "summary.json"))["metrics"] == summary["metrics"]
+    for bad in (["--frames", "9"], ["--show-frames", "a,b"]):
+        r = subprocess.run([sys.executable, "-m", "irnuc.report", "--raw", "raw.tif",
+                            "--corrected", "cor.npy", "--stats", "s.csv", "-o", "rep3"] + bad,
+                           cwd=d, env=py_env(), capture_output=True, text=True)
+        assert r.returncode == 1, (bad, r.stderr)
+    assert not (d / "rep3").exists()
 
 
 def test_command_line_errors(tmp_path, run):
@@ -169,7 +242,7 @@ def test_failure_leaves_nothing(tmp_path, run):
     assert sorted(os.listdir(tmp_path)) == ["bad.csv"]
     # A failure half-way (a frame beyond the sequence) leaves no temporary folder either.
     with pytest.raises(ValueError):
-        irnuc.report(raw, cor, stats, out_dir=tmp_path / "r", frames=[1000])
+        irnuc.report(raw, cor, stats, out_dir=tmp_path / "r", show=[1000])
     assert sorted(os.listdir(tmp_path)) == ["bad.csv"]
 
 

@@ -13,7 +13,7 @@ namespace irnuc {
 const ParamTable<HighpassParams>& HighpassParams::table() {
   static const ParamTable<HighpassParams> t = [] {
     ParamTable<HighpassParams> tab;
-    tab.add("frames", &HighpassParams::frames, 1.0, 1e9,
+    tab.add("time-constant", &HighpassParams::time_constant, 1.0, 1e9,
             "low-pass time constant M in frames: f_k = Y_k/M + (1 - 1/M) f_(k-1) (weight 1/k while "
             "k < M); scene content that stays on a pixel for about M frames is removed with the "
             "nonuniformity");
@@ -85,7 +85,7 @@ HighpassCorrector::~HighpassCorrector() = default;
 
 void HighpassCorrector::step(AnyConstView in, FrameView<float> out) {
   auto& im = *impl_;
-  const double a = 1.0 / std::min(static_cast<double>(frames() + 1), p_.frames);
+  const double a = 1.0 / std::min(static_cast<double>(frames() + 1), p_.time_constant);
   double sum = 0;
   detail::with_input(in, [&](auto v) { sum = hp_update(v, a, im.f.data()); });
   const double fbar = sum / static_cast<double>(im.f.size());

@@ -14,6 +14,7 @@ add_library(irnuc_io
   image_folder.cpp
   display.cpp
   io.cpp
+  frame_range.cpp
 )
 add_library(irnuc::io ALIAS irnuc_io)
 set_target_properties(irnuc_io PROPERTIES OUTPUT_NAME irnuc_io EXPORT_NAME io)

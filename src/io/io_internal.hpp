@@ -228,7 +228,8 @@ std::unique_ptr<SequenceReader> open_single_image(const std::string& path);
 /// order is native and the samples aligned, else copied (and swapped) into one buffer.
 std::unique_ptr<SequenceReader> make_mapped_reader(std::unique_ptr<MappedFile> map,
                                                    SequenceInfo info, std::uint64_t first,
-                                                   std::uint64_t step, bool big_endian);
+                                                   std::uint64_t step, bool big_endian,
+                                                   std::uint64_t frame_header = 0);
 std::unique_ptr<SequenceReader> make_stream_reader(std::FILE* in, bool owned, const RawHints& hints,
                                                    const std::string& name,
                                                    const std::string& format);

@@ -32,11 +32,12 @@ class MappedReader final : public SequenceReader {
   static constexpr std::uint64_t kKeepFrames = 8;
 
   MappedReader(std::unique_ptr<MappedFile> map, SequenceInfo info, std::uint64_t first,
-               std::uint64_t step, bool big_endian)
+               std::uint64_t step, bool big_endian, std::uint64_t frame_header)
       : map_(std::move(map)),
         info_(std::move(info)),
         first_(first),
         step_(step),
+        header_(frame_header),
         swap_(pixel_size(info_.type) > 1 && big_endian == kLittleHost) {}
 
   const SequenceInfo& info() const override { return info_; }
@@ -55,6 +56,7 @@ class MappedReader final : public SequenceReader {
     const unsigned char* p = map_->data() + off;
     // Pages are released some frames behind, so views a pipeline still holds stay resident.
     map_->release_before(off > kKeepFrames * step_ ? off - kKeepFrames * step_ : 0);
+    last_header_ = {p - header_, static_cast<std::size_t>(header_)};
     if (!swap_ && reinterpret_cast<std::uintptr_t>(p) % ps == 0) {
       frame = make_view(info_.type, p, info_.width, info_.height);
     } else {
@@ -66,12 +68,15 @@ class MappedReader final : public SequenceReader {
     return true;
   }
 
+  std::span<const unsigned char> frame_header() const override { return last_header_; }
+
  private:
   std::unique_ptr<MappedFile> map_;
   SequenceInfo info_;
-  std::uint64_t first_, step_;
+  std::uint64_t first_, step_, header_;
   bool swap_;
   std::vector<unsigned char> buf_;
+  std::span<const unsigned char> last_header_;
 };
 
 class StreamReader final : public SequenceReader {
@@ -98,7 +103,12 @@ class StreamReader final : public SequenceReader {
                             " bytes, got " + std::to_string(got),
                         {name_});
     }
-    const std::uint64_t hgot = skip(hints_.frame_header);
+    // The header is kept (frame_header()) rather than skipped; headers beyond 1 MiB are
+    // skipped and not kept, so a huge --frame-header cannot allocate without bound.
+    const bool keep = hints_.frame_header <= kKeepHeader;
+    if (keep) header_.resize(static_cast<std::size_t>(hints_.frame_header));
+    const std::uint64_t hgot =
+        keep ? read_full(header_.data(), header_.size()) : skip(hints_.frame_header);
     if (hgot == 0 && hints_.frame_header > 0) return end();
     std::size_t got = 0;
     if (hgot == hints_.frame_header) got = read_full(buf_.data(), frame_bytes_);
@@ -114,8 +124,12 @@ class StreamReader final : public SequenceReader {
     ++index_;
     return true;
   }
+  std::span<const unsigned char> frame_header() const override {
+    return index_ > 0 ? std::span<const unsigned char>(header_) : std::span<const unsigned char>();
+  }
 
  private:
+  static constexpr std::uint64_t kKeepHeader = std::uint64_t{1} << 20;
   bool end() {
     done_ = true;
     return false;
@@ -151,8 +165,35 @@ class StreamReader final : public SequenceReader {
   std::string name_;
   SequenceInfo info_;
   std::size_t frame_bytes_ = 0;
-  std::vector<unsigned char> buf_;
+  std::vector<unsigned char> buf_, header_;
   bool started_ = false, done_ = false;
+};
+
+// The header bytes given for the next frame (set_frame_header), or zeros when none were.
+class PendingHeader {
+ public:
+  void take(std::span<const unsigned char> bytes, std::uint64_t size, const std::string& path,
+            std::int64_t frame) {
+    if (bytes.empty()) return;
+    if (bytes.size() != size)
+      throw InvalidArgument("a " + std::to_string(bytes.size()) +
+                                "-byte frame header was given for a raw output with " +
+                                std::to_string(size) + "-byte frame headers",
+                            {path, frame});
+    bytes_.assign(bytes.begin(), bytes.end());
+    set_ = true;
+  }
+  void put(std::FILE* f, std::uint64_t size, const std::string& path, std::int64_t frame) {
+    if (set_)
+      write_all(f, bytes_.data(), bytes_.size(), path, frame);
+    else
+      write_zeros(f, size, path, frame);
+    set_ = false;
+  }
+
+ private:
+  std::vector<unsigned char> bytes_;  // capacity kept: no allocation per frame after the first
+  bool set_ = false;
 };
 
 class RawFileWriter final : public WriterBase {
@@ -172,10 +213,13 @@ class RawFileWriter final : public WriterBase {
   ~RawFileWriter() override {
     if (!committed_) abandon();
   }
+  void set_frame_header(std::span<const unsigned char> bytes) override {
+    header_.take(bytes, hints_.frame_header, path_, written_);
+  }
 
  protected:
   void put_frame(const unsigned char* bytes, std::int64_t index) override {
-    write_zeros(f_, hints_.frame_header, path_, index);
+    header_.put(f_, hints_.frame_header, path_, index);
     write_all(f_, bytes, static_cast<std::size_t>(width_) * height_ * pixel_size(type_), path_,
               index);
   }
@@ -184,6 +228,7 @@ class RawFileWriter final : public WriterBase {
 
  private:
   RawHints hints_;
+  PendingHeader header_;
   int fd_ = -1;
   TempPath tmp_;
   std::FILE* f_ = nullptr;
@@ -194,11 +239,14 @@ class StreamWriter final : public WriterBase {
   StreamWriter(std::FILE* f, const std::string& name, int w, int h, PixelType t,
                const RawHints& hints)
       : WriterBase(name, w, h, t, hints.big_endian), hints_(hints), f_(f) {}
+  void set_frame_header(std::span<const unsigned char> bytes) override {
+    header_.take(bytes, hints_.frame_header, path_, written_);
+  }
 
  protected:
   void put_frame(const unsigned char* bytes, std::int64_t index) override {
     if (index == 0) write_zeros(f_, hints_.file_header, path_, -1);
-    write_zeros(f_, hints_.frame_header, path_, index);
+    header_.put(f_, hints_.frame_header, path_, index);
     write_all(f_, bytes, static_cast<std::size_t>(width_) * height_ * pixel_size(type_), path_,
               index);
   }
@@ -210,6 +258,7 @@ class StreamWriter final : public WriterBase {
 
  private:
   RawHints hints_;
+  PendingHeader header_;
   std::FILE* f_;
 };
 
@@ -217,8 +266,10 @@ class StreamWriter final : public WriterBase {
 
 std::unique_ptr<SequenceReader> make_mapped_reader(std::unique_ptr<MappedFile> map,
                                                    SequenceInfo info, std::uint64_t first,
-                                                   std::uint64_t step, bool big_endian) {
-  return std::make_unique<MappedReader>(std::move(map), std::move(info), first, step, big_endian);
+                                                   std::uint64_t step, bool big_endian,
+                                                   std::uint64_t frame_header) {
+  return std::make_unique<MappedReader>(std::move(map), std::move(info), first, step, big_endian,
+                                        frame_header);
 }
 
 std::unique_ptr<SequenceReader> make_stream_reader(std::FILE* in, bool owned, const RawHints& hints,
@@ -261,7 +312,7 @@ std::unique_ptr<SequenceReader> open_raw_file(const std::string& path, const Raw
   }
   SequenceInfo info{hints.width, hints.height, hints.type, frames, "raw"};
   return make_mapped_reader(std::move(map), std::move(info), hints.file_header + hints.frame_header,
-                            step, hints.big_endian);
+                            step, hints.big_endian, hints.frame_header);
 }
 
 std::unique_ptr<SequenceWriter> create_raw_file(const std::string& path, int w, int h, PixelType t,

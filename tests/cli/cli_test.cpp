@@ -41,7 +41,7 @@ class Cli : public irnuc::test::CliFixture {
 
 TEST_F(Cli, HelpAndUsageErrors) {
   EXPECT_EQ(run("--help").status, 0);
-  CliRun r = run("correct --help");
+  CliRun r = run("correct --method kalman --help");
   EXPECT_EQ(r.status, 0);
   EXPECT_NE(r.out.find("--noise-var"), std::string::npos);
   EXPECT_NE(r.out.find("--mask"), std::string::npos);

@@ -154,7 +154,7 @@ TEST(Cs, ConvergesOnSynthetic14Bit) {
 
 TEST(Highpass, KnownAnswerThreeFrames) {
   HighpassParams p;
-  p.frames = 2;
+  p.time_constant = 2;
   HighpassCorrector c(2, 1, p);
   Frame<float> out(2, 1);
   const std::uint16_t f1[] = {100, 300}, f2[] = {140, 240}, f3[] = {100, 300};
@@ -500,8 +500,8 @@ TEST(Rivals, BadParametersThrow) {
       {"gated-lms", {{"mask", 22}}},
       {"gated-lms", {{"threshold", -1}}},
       {"gated-lms", {{"gate-since-update", 2}}},
-      {"highpass", {{"frames", 0}}},
-      {"highpass", {{"frames", std::numeric_limits<double>::infinity()}}},
+      {"highpass", {{"time-constant", 0}}},
+      {"highpass", {{"time-constant", std::numeric_limits<double>::infinity()}}},
   };
   for (const auto& [name, params] : bad)
     EXPECT_THROW(make_corrector(name, 8, 8, params), InvalidArgument)
@@ -517,7 +517,7 @@ TEST(Rivals, BadParametersThrow) {
   g.rate = -1;
   EXPECT_THROW(GatedLmsCorrector(4, 4, g), InvalidArgument);
   HighpassParams hp;
-  hp.frames = -2;
+  hp.time_constant = -2;
   EXPECT_THROW(HighpassCorrector(4, 4, hp), InvalidArgument);
   EXPECT_THROW(HighpassCorrector(0, 4, HighpassParams{}), InvalidArgument);
 }
@@ -538,7 +538,7 @@ TEST(Rivals, RegistryMakesEachByNameInOrder) {
       {"cs", {{"window", 50}}},
       {"lms", {{"rate", 0.02}, {"adaptive", 1}}},
       {"gated-lms", {{"threshold", 10}, {"sigma", 2}, {"mask", 9}}},
-      {"highpass", {{"frames", 64}}},
+      {"highpass", {{"time-constant", 64}}},
   };
   for (const auto& [name, params] : made) {
     auto c = make_corrector(name, 16, 12, params);

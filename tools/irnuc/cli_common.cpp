@@ -43,6 +43,27 @@ RawHints RawOptions::hints() const {
   return h;
 }
 
+void FramesOption::add(CLI::App* cmd, const std::string& what, bool with_start) {
+  cmd->add_option("--frames", text,
+                  "frame range A:B: frames A..B-1, 0-based, B excluded, as a Python slice (A: to "
+                  "the end, :B from the start); " +
+                      what)
+      ->type_name("A:B")
+      ->check([](const std::string& t) {
+        try {
+          parse_frame_range(t);
+        } catch (const std::exception& e) {
+          return std::string(e.what());
+        }
+        return std::string();
+      });
+  if (with_start)
+    cmd->add_flag("--start-at-range", start_at_range,
+                  "start the filter at frame A instead: frames before A are not read into it "
+                  "(default: the filter runs from frame 0 and learns from the frames before A, "
+                  "which are not output)");
+}
+
 void EncodeOptions::add(CLI::App* cmd, const std::string& group) {
   cmd->add_option("--codec", codec,
                   "video codec for .mp4/.mkv output: h264 (default; 8-bit, libx264), mpeg4, or "
@@ -68,7 +89,7 @@ bool EncodeOptions::stretches() const { return !display.empty() && display != "n
 static const char* type_name(const ParamSpec& s) {
   switch (s.kind) {
     case ParamSpec::Kind::integer: return "INT";
-    case ParamSpec::Kind::boolean: return "0|1";
+    case ParamSpec::Kind::boolean: return "BOOL";
     case ParamSpec::Kind::real: break;
   }
   return "REAL";
@@ -76,7 +97,63 @@ static const char* type_name(const ParamSpec& s) {
 
 std::string range_text(const ParamSpec& s) {
   std::string d = s.default_value ? num(*s.default_value) : "auto";
+  if (s.kind == ParamSpec::Kind::boolean) return "default " + d + "; 0 = off, 1 = on";
   return "default " + d + ", range " + num(s.min) + ".." + num(s.max) + (s.odd ? ", odd" : "");
+}
+
+static std::vector<std::pair<CLI::App*, std::function<void()>>>& help_hooks() {
+  static std::vector<std::pair<CLI::App*, std::function<void()>>> h;
+  return h;
+}
+
+void on_help(CLI::App* cmd, std::function<void()> prepare) {
+  help_hooks().emplace_back(cmd, std::move(prepare));
+}
+
+void prepare_help(CLI::App& app) {
+  for (auto& [cmd, fn] : help_hooks())
+    if (cmd->parsed()) fn();
+}
+
+// Optimal string alignment distance: insertions, deletions, substitutions and transpositions
+// of neighbours ("widht" is one step from "width").
+static std::size_t edit_distance(const std::string& a, const std::string& b) {
+  const std::size_t n = a.size(), m = b.size();
+  std::vector<std::vector<std::size_t>> d(n + 1, std::vector<std::size_t>(m + 1));
+  for (std::size_t i = 0; i <= n; ++i) d[i][0] = i;
+  for (std::size_t j = 0; j <= m; ++j) d[0][j] = j;
+  for (std::size_t i = 1; i <= n; ++i)
+    for (std::size_t j = 1; j <= m; ++j) {
+      const std::size_t cost = a[i - 1] == b[j - 1] ? 0 : 1;
+      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + cost});
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1])
+        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+    }
+  return d[n][m];
+}
+
+std::string suggest_flag(CLI::App& app) {
+  CLI::App* cmd = &app;
+  for (CLI::App* sub : app.get_subcommands()) cmd = sub;
+  for (const std::string& arg : cmd->remaining()) {
+    if (arg.size() < 3 || arg.compare(0, 2, "--") != 0) continue;
+    const std::string name = arg.substr(2, arg.find('=') - 2);
+    std::string best;
+    std::size_t best_d = std::string::npos;
+    for (const CLI::Option* o : cmd->get_options())
+      for (const std::string& l : o->get_lnames()) {
+        const std::size_t dist = edit_distance(name, l);
+        if (dist < best_d) {
+          best_d = dist;
+          best = l;
+        }
+      }
+    const std::string where = cmd == &app ? "irnuc" : "irnuc " + cmd->get_name();
+    if (!best.empty() && best_d <= std::max<std::size_t>(2, name.size() / 3))
+      return where + ": unknown option --" + name + "; did you mean --" + best + "?";
+    return where + ": unknown option --" + name + " (see " + where + " --help)";
+  }
+  return "";
 }
 
 void TableOptions::add(CLI::App* cmd, const std::vector<ParamSpec>& specs,
@@ -98,7 +175,8 @@ ParamMap TableOptions::given() const {
   return m;
 }
 
-void MethodOptions::add(CLI::App* cmd) {
+void MethodOptions::add(CLI::App* cmd, std::function<std::vector<std::string>()> selected) {
+  cmd_ = cmd;
   for (const auto& m : methods()) {
     for (const auto& p : m.params) {
       auto it = owners_.find(p.name);
@@ -122,10 +200,49 @@ void MethodOptions::add(CLI::App* cmd) {
           help += "\n  [" + m.name + ": " + range_text(p) +
                   (p.auto_rule.empty() ? "" : "; auto: " + p.auto_rule) + "]";
         }
-    cmd->add_option("--" + name, values_[name], help)
-        ->type_name(type_name(*first))
-        ->group("Method parameters");
+    flags_[name] = cmd->add_option("--" + name, values_[name], help)
+                       ->type_name(type_name(*first))
+                       ->group("Method parameters");
   }
+  on_help(cmd, [this, selected] { prepare_help(selected()); });
+}
+
+void MethodOptions::prepare_help(const std::vector<std::string>& chosen) {
+  std::vector<const MethodInfo*> ms;
+  for (const auto& n : chosen) {
+    const auto& all = methods();
+    auto it =
+        std::find_if(all.begin(), all.end(), [&](const MethodInfo& m) { return m.name == n; });
+    if (it != all.end()) ms.push_back(&*it);
+  }
+  for (auto& [name, opt] : flags_) {
+    std::string help, type;
+    for (const MethodInfo* m : ms)
+      for (const auto& p : m->params)
+        if (p.name == name) {
+          if (help.empty()) help = p.help;
+          if (type.empty()) type = type_name(p);
+          help += "\n  [" + (ms.size() > 1 ? m->name + ": " : std::string()) + range_text(p) +
+                  (p.auto_rule.empty() ? "" : "; auto: " + p.auto_rule) + "]";
+        }
+    if (help.empty()) {
+      opt->group("");  // hidden from help; still accepted (and checked after parsing)
+      continue;
+    }
+    std::string group = "Parameters of ";
+    for (std::size_t i = 0; i < ms.size(); ++i) group += (i ? ", " : "") + ms[i]->name;
+    opt->description(help)->type_name(type)->group(group);
+  }
+  const std::string cmd = "irnuc " + cmd_->get_name();
+  if (ms.empty())
+    cmd_->footer(
+        "Method parameters: `" + cmd +
+        " --method NAME --help` lists NAME's (typed, with defaults and ranges), e.g. `" + cmd +
+        " --method lms --help`; `irnuc methods` lists the methods and `irnuc methods NAME` a "
+        "method's table.");
+  else
+    cmd_->footer("Only the parameters of the method" + std::string(ms.size() > 1 ? "s" : "") +
+                 " chosen are listed; `irnuc methods` lists the others.");
 }
 
 ParamMap MethodOptions::params(const std::string& method_name) const {

@@ -5,13 +5,16 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
 #include "irnuc/corrector.hpp"
+#include "irnuc/frame_range.hpp"
 #include "irnuc/io.hpp"
 
 namespace irnuc::cli {
@@ -23,6 +26,17 @@ struct RawOptions {
   std::uint64_t file_header = 0, frame_header = 0;
   void add(CLI::App* cmd, const std::string& group = "Raw input");
   RawHints hints() const;
+};
+
+/// --frames A:B, the one frame range of every command that reads a sequence, and for the
+/// commands that run a method --start-at-range.
+struct FramesOption {
+  std::string text;
+  bool start_at_range = false;
+  /// `what` says what the range selects for this command (appended to the flag's help).
+  void add(CLI::App* cmd, const std::string& what, bool with_start = false);
+  /// The parsed range (InvalidArgument for a malformed one).
+  FrameRange range() const { return parse_frame_range(text); }
 };
 
 /// --codec and --display, for writing video and 8/16-bit images.
@@ -39,7 +53,10 @@ struct EncodeOptions {
 /// tables); after parsing, `params(method)` gives the ones the user set, checked to belong.
 class MethodOptions {
  public:
-  void add(CLI::App* cmd);
+  /// `selected` names the methods the command line chose (read when --help is asked for, after
+  /// parsing): help then lists only their parameters, typed, with their ranges; with none, it
+  /// lists no parameter and says how to see a method's.
+  void add(CLI::App* cmd, std::function<std::vector<std::string>()> selected);
   /// The flags given on the command line, validated for `method`: a flag the method does not
   /// take, or that its configuration ignores, is a usage error (InvalidArgument).
   ParamMap params(const std::string& method) const;
@@ -50,9 +67,23 @@ class MethodOptions {
   ParamMap params_among(const std::string& method, const std::vector<std::string>& all) const;
 
  private:
+  void prepare_help(const std::vector<std::string>& chosen);
+
+  CLI::App* cmd_ = nullptr;
   std::map<std::string, std::optional<double>> values_;
   std::map<std::string, std::string> owners_;  // flag → methods taking it
+  std::map<std::string, CLI::Option*> flags_;
 };
+
+/// Called before help is printed for `cmd` (e.g. to narrow the method parameters shown).
+void on_help(CLI::App* cmd, std::function<void()> prepare);
+/// Runs the on_help hooks of the subcommands that were parsed.
+void prepare_help(CLI::App& app);
+
+/// For a CLI11 "arguments were not expected" error: "unknown option --widht; did you mean
+/// --width?" (the nearest flag of the subcommand given, by edit distance), or "" when no
+/// unexpected argument is a flag.
+std::string suggest_flag(CLI::App& app);
 
 /// One --NAME flag per parameter of a table (help, default and range from it); after parsing,
 /// given() holds the ones the user set.

@@ -18,6 +18,7 @@ struct CompareArgs {
   std::string in, truth, methods, csv, report, frames, calibration;
   std::optional<double> peak;
   RawOptions raw;
+  FramesOption range;
   MethodOptions params;
 };
 
@@ -62,20 +63,21 @@ void run(const CompareArgs& a) {
   job.hints = a.raw.hints();
   job.calibration_path = a.calibration;
   job.peak = a.peak;
+  job.frames = a.range.range();
+  job.start_at_range = a.range.start_at_range;
   if (!a.frames.empty()) {
-    long long f0 = 0, f1 = 0;
-    char colon = 0, extra = 0;
-    std::istringstream fs(a.frames);
-    if (!(fs >> f0 >> colon >> f1) || colon != ':' || (fs >> extra) || f0 < 0 || f1 <= f0)
-      throw InvalidArgument("--summary-frames expects A:B with 0 <= A < B, got '" + a.frames + "'");
-    job.first = f0;
-    job.last = f1;
+    const FrameRange s = parse_frame_range(a.frames);
+    job.first = s.first;
+    if (s.last >= 0) job.last = s.last;
   }
   const CompareResult r = run_compare_job(job, /*progress=*/true);
 
-  fmt::print("irnuc compare: {}, {} frames {}x{}; summary over frames {}..{}{}\n", a.in, r.frames,
-             r.width, r.height, r.first, r.last - 1,
-             r.with_truth ? "" : " (no truth: RMSE, Q, convergence n/a)");
+  fmt::print("irnuc compare: {}, {} frames {}x{}{}; summary over frames {}..{}{}\n", a.in, r.frames,
+             r.width, r.height,
+             r.range0 > 0 || !job.frames.whole()
+                 ? fmt::format(" (frames {}..{})", r.range0, r.range0 + r.frames - 1)
+                 : std::string(),
+             r.first, r.last - 1, r.with_truth ? "" : " (no truth: RMSE, Q, convergence n/a)");
   fmt::print("{:<12} {:>10} {:>8} {:>10} {:>9} {:>9} {:>10} {:>9}\n", "method", "rmse", "q",
              "roughness", "colnoise", "converge", "ghost", "Mpix/s");
   for (const auto& row : r.rows) {
@@ -119,11 +121,22 @@ void add(CLI::App& app) {
   c->add_option("--report", a->report,
                 "folder for metrics.csv, summary.json, comparison figures and index.html");
   c->add_option("--summary-frames", a->frames,
-                "summary frames A:B (half-open; default the last 10%)");
+                "summary frames A:B (0-based, B excluded, numbered as in the input, within "
+                "--frames; default the last 10% of the frames scored)")
+      ->type_name("A:B");
   c->add_option("--peak", a->peak, "PSNR peak (default: as irnuc evaluate)");
   c->add_option("--calibration", a->calibration, "calibration file for two-point");
+  a->range.add(c,
+               "of the input and the truth: the frames scored (the CSV numbers them as in the "
+               "input)",
+               /*with_start=*/true);
   a->raw.add(c);
-  a->params.add(c);
+  a->params.add(c, [c, a] {
+    std::vector<std::string> names;
+    if (c->count("--methods") == 0) return names;
+    for (const auto& item : split(a->methods)) names.push_back(item.substr(0, item.find(':')));
+    return names;
+  });
   c->callback([a] { run(*a); });
 }
 

@@ -12,23 +12,15 @@ namespace irnuc::cli {
 namespace {
 
 struct ConvertArgs {
-  std::string in, out, range, out_dtype;
+  std::string in, out, out_dtype;
+  FramesOption frames;
   RawOptions raw;
   EncodeOptions encode;
 };
 
 void run(const ConvertArgs& a) {
-  long long first = 0, last = -1;  // [first, last), -1 = to the end
-  if (!a.range.empty()) {
-    std::istringstream s(a.range);
-    char colon = 0;
-    if (!(s >> first >> colon) || colon != ':' || first < 0)
-      throw InvalidArgument("--frames expects A:B (frames A to B-1, B may be empty), got '" +
-                            a.range + "'");
-    if (!(s >> last)) last = -1;
-    if (last >= 0 && last <= first) throw InvalidArgument("--frames A:B needs B > A");
-  }
-  auto reader = open_sequence(a.in, a.raw.hints());
+  const FrameRange fr = a.frames.range();
+  auto reader = restrict_frames(open_sequence(a.in, a.raw.hints()), fr, a.in);
   const SequenceInfo& info = reader->info();
   RawHints out_hints = a.raw.hints();
   a.encode.apply(out_hints);
@@ -38,17 +30,15 @@ void run(const ConvertArgs& a) {
                                                                             : info.type;
   auto writer = create_sequence(a.out, info.width, info.height, t, out_hints);
   AnyConstView v;
-  long long i = 0, written = 0;
+  long long written = 0;
   Progress prog("irnuc convert", info.frames);
-  while ((last < 0 || i < last) && reader->next(v)) {
-    if (i >= first) {
-      writer->write(v);
-      ++written;
-    }
-    prog.update(++i);
+  while (reader->next(v)) {
+    writer->set_frame_header(reader->frame_header());  // raw to raw keeps each frame's header
+    writer->write(v);
+    prog.update(++written);
   }
   prog.finish();
-  if (written == 0) throw DataError("no frames in the requested range", {a.in, first});
+  if (written == 0) throw DataError("no frames in the requested range", {a.in, fr.first});
   writer->commit();
   fmt::print(stderr, "irnuc convert: {} frames -> {} ({})\n", written, a.out, pixel_type_name(t));
 }
@@ -62,7 +52,7 @@ void add(CLI::App& app) {
                 "output sequence (.npy, .tif, .mp4/.mkv, .png/.pgm or folder/, raw "
                 ".raw/.bin/.dat/.u8/.u16/.f32, -)")
       ->required();
-  c->add_option("--frames", a->range, "frame range A:B (frames A..B-1; B empty = to the end)");
+  a->frames.add(c, "only these are copied");
   c->add_option("--out-dtype", a->out_dtype, "output sample type (default: the input's)")
       ->check(CLI::IsMember({"u8", "u16", "f32"}));
   a->raw.add(c);

@@ -16,6 +16,7 @@ struct CorrectArgs {
   std::string in, out, method = default_method_name(), calibration, stats, meta, probe, out_dtype;
   RawOptions raw;
   EncodeOptions encode;
+  FramesOption frames;
   MethodOptions params;
 };
 
@@ -31,6 +32,8 @@ void run(const CorrectArgs& a) {
   job.stats_path = a.stats;
   job.meta_path = a.meta;
   job.out_dtype = a.out_dtype;
+  job.frames = a.frames.range();
+  job.start_at_range = a.frames.start_at_range;
   if (!a.probe.empty()) {
     char comma = 0;
     std::istringstream ps(a.probe);
@@ -66,9 +69,14 @@ void add(CLI::App& app) {
                 "output sample type (default: f32 where the format allows, else u16); integer "
                 "types round and clamp")
       ->check(CLI::IsMember({"u8", "u16", "f32"}));
+  a->frames.add(c, "only these frames are written (and in --stats, numbered as in the input)",
+                /*with_start=*/true);
   a->raw.add(c);
   a->encode.add(c);
-  a->params.add(c);
+  a->params.add(c, [c, a]() -> std::vector<std::string> {
+    if (c->count("--method") == 0) return {};
+    return {a->method};
+  });
   c->callback([a] { run(*a); });
 }
 

@@ -15,6 +15,7 @@ struct EvaluateArgs {
   std::string truth, test, csv;
   std::optional<double> peak;
   RawOptions raw;
+  FramesOption frames;
 };
 
 void print_row(const std::string& label, const FrameMetrics& m, bool with_truth) {
@@ -27,14 +28,15 @@ void print_row(const std::string& label, const FrameMetrics& m, bool with_truth)
 }
 
 void run(const EvaluateArgs& a) {
-  const MetricsTable t = evaluate_sequences(a.truth, a.test, a.raw.hints(), a.peak);
+  const MetricsTable t =
+      evaluate_sequences(a.truth, a.test, a.raw.hints(), a.peak, a.frames.range());
   const bool wt = !a.truth.empty();
   if (wt)
     fmt::print("{:<22} {:>10} {:>10} {:>8} {:>8} {:>8} {:>10} {:>9} {:>9}\n", "frames", "rmse",
                "rmse_paper", "q", "uqi", "psnr", "roughness", "colnoise", "rownoise");
   else
     fmt::print("{:<22} {:>10} {:>9} {:>9}\n", "frames", "roughness", "colnoise", "rownoise");
-  print_row("first", t.first(), wt);
+  print_row("frame " + std::to_string(t.first_frame), t.first(), wt);
   const std::size_t k = std::max<std::size_t>(1, t.rows.size() / 10);
   const std::string label = "last 10% (" + std::to_string(k) + ")";
   print_row(label, t.last_tenth(), wt);
@@ -51,6 +53,7 @@ void add(CLI::App& app) {
       "--csv", a->csv,
       "per-frame CSV: frame, rmse, rmse_paper, q, uqi, psnr, roughness, colnoise, rownoise");
   c->add_option("--peak", a->peak, "PSNR peak (default: 2^bits - 1 of the reference's data type)");
+  a->frames.add(c, "of the test and of the truth alike (the CSV numbers them as in the input)");
   a->raw.add(c);
   c->callback([a] { run(*a); });
 }

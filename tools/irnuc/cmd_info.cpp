@@ -15,6 +15,7 @@ namespace {
 struct InfoArgs {
   std::string in;
   RawOptions raw;
+  FramesOption frames;
 };
 
 template <class T>
@@ -31,7 +32,8 @@ void scan(ConstView<T> v, double& lo, double& hi, double& sum) {
 }
 
 void run(const InfoArgs& a) {
-  auto reader = open_sequence(a.in, a.raw.hints());
+  const FrameRange fr = a.frames.range();
+  auto reader = restrict_frames(open_sequence(a.in, a.raw.hints()), fr, a.in);
   const SequenceInfo info = reader->info();
   double lo = std::numeric_limits<double>::infinity(), hi = -lo, sum = 0;
   std::int64_t n = 0;
@@ -50,7 +52,10 @@ void run(const InfoArgs& a) {
   fmt::print("format:  {}\n", info.format);
   fmt::print("shape:   {} x {} (width x height)\n", info.width, info.height);
   fmt::print("dtype:   {}\n", pixel_type_name(info.type));
-  fmt::print("frames:  {}\n", n);
+  if (fr.whole())
+    fmt::print("frames:  {}\n", n);
+  else
+    fmt::print("frames:  {} (frames {}..{})\n", n, fr.first, fr.first + n - 1);
   if (n > 0) {
     fmt::print("range:   {} .. {}\n", num(lo), num(hi));
     fmt::print("mean:    {}\n", num(sum / (static_cast<double>(n) * info.width * info.height)));
@@ -62,6 +67,7 @@ void add(CLI::App& app) {
   auto* c = app.add_subcommand(
       "info", "print a sequence's shape, sample type, frame count and value range");
   c->add_option("IN", a->in, "input sequence (.npy, .tif, raw, folder, or -)")->required();
+  a->frames.add(c, "the frame count, range and mean are over these frames");
   a->raw.add(c);
   c->callback([a] { run(*a); });
 }

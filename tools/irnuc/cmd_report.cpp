@@ -2,6 +2,7 @@
 #include <fmt/core.h>
 #include <memory>
 
+#include "cli_common.hpp"
 #include "commands.hpp"
 #include "report_runner.hpp"
 
@@ -9,7 +10,8 @@ namespace irnuc::cli {
 namespace {
 
 struct ReportArgs {
-  std::string raw, corrected, stats, truth, meta, out = "irnuc-report";
+  std::string raw, corrected, stats, truth, meta, show, out = "irnuc-report";
+  FramesOption frames;
 };
 
 void add(CLI::App& app) {
@@ -23,9 +25,20 @@ void add(CLI::App& app) {
   c->add_option("--truth", a->truth, "truth sequence (adds RMSE and Q figures)");
   c->add_option("--meta", a->meta, "run metadata JSON from `irnuc correct --meta`");
   c->add_option("-o,--output", a->out, "output folder")->capture_default_str();
+  a->frames.add(c,
+                "of the raw input (and the truth) the report covers; --corrected and --stats "
+                "hold either the whole sequence or exactly this range (from `irnuc correct "
+                "--frames A:B`)");
+  c->add_option("--show-frames", a->show,
+                "comma-separated frame numbers to draw, 0-based as in the raw input (default: "
+                "the range's frames 9, 99, 999... (the paper's 10th, 100th...) and its last)")
+      ->type_name("N,N,...");
   c->callback([a] {
-    const std::string page =
-        run_report(a->raw, a->corrected, a->stats, a->truth, a->out, a->meta, /*quiet=*/false);
+    std::vector<std::string> extra;
+    if (!a->frames.text.empty()) extra.insert(extra.end(), {"--frames", a->frames.text});
+    if (!a->show.empty()) extra.insert(extra.end(), {"--show-frames", a->show});
+    const std::string page = run_report(a->raw, a->corrected, a->stats, a->truth, a->out, a->meta,
+                                        /*quiet=*/false, extra);
     fmt::print("report: {}\n", page);
   });
 }

@@ -28,7 +28,7 @@ class Scorer {
   Scorer(const CompareJob& job, int w, int h, const GhostSidecar* ghost)
       : job_(job), tf_(w, h), cf_(w, h), ghost_(ghost) {
     if (!job.truth.empty()) {
-      truth_ = open_sequence(job.truth, job.hints);
+      truth_ = restrict_frames(open_sequence(job.truth, job.hints), job.frames, job.truth);
       const auto& ti = truth_->info();
       if (ti.width != w || ti.height != h)
         throw DataError("the truth is " + std::to_string(ti.width) + "x" +
@@ -77,7 +77,8 @@ class Scorer {
 
 void summarise(CompareRow& row, const CompareResult& res, const CompareJob& job,
                const GhostSidecar* ghost) {
-  const std::size_t a = static_cast<std::size_t>(res.first), b = static_cast<std::size_t>(res.last);
+  const std::size_t a = static_cast<std::size_t>(res.first - res.range0),
+                    b = static_cast<std::size_t>(res.last - res.range0);
   row.summary = mean_metrics(row.frames, a, b);
   if (res.with_truth) {
     // Converged at the frame after the last one below the level (NaN counts as below).
@@ -85,14 +86,15 @@ void summarise(CompareRow& row, const CompareResult& res, const CompareJob& job,
     for (std::size_t i = 0; i < row.frames.size(); ++i)
       if (!(row.frames[i].q >= job.q_converged)) last_bad = static_cast<std::int64_t>(i);
     const std::int64_t nf = static_cast<std::int64_t>(row.frames.size());
-    row.converged = last_bad + 1 >= nf ? -1 : last_bad + 1;
+    row.converged = last_bad + 1 >= nf ? -1 : res.range0 + last_bad + 1;
   }
   row.ghost_excess = kNaN;
   if (ghost && !row.ghost_region.empty()) {
     GhostInfo gi{};
-    gi.stare_start = ghost->stare_start;
-    gi.leave = ghost->leave;
-    gi.resume = ghost->resume;
+    // The ghost's frame numbers are the input's; ghost_region starts at the range.
+    gi.stare_start = ghost->stare_start - res.range0;
+    gi.leave = ghost->leave - res.range0;
+    gi.resume = ghost->resume - res.range0;
     gi.mask = ghost->mask.view();
     try {
       row.ghost_excess = ghost_excess(row.ghost_region, gi, job.ghost_window);
@@ -123,7 +125,8 @@ CompareResult run_compare_job(const CompareJob& job, bool progress) {
 
   // The raw row first: it also fixes the shape and the frame count.
   {
-    auto reader = open_sequence(job.input, job.hints);
+    auto reader = restrict_frames(open_sequence(job.input, job.hints), job.frames, job.input);
+    res.range0 = job.frames.first;
     res.width = reader->info().width;
     res.height = reader->info().height;
     if (gp && (ghost.mask.width() != res.width || ghost.mask.height() != res.height))
@@ -134,25 +137,31 @@ CompareResult run_compare_job(const CompareJob& job, bool progress) {
     row.method = "raw";
     AnyConstView v;
     std::int64_t i = 0;
-    for (; reader->next(v); ++i) sc.score_any(i, v, row);
-    if (i == 0) throw DataError("the input holds no frames", {job.input, -1});
-    sc.finish(i);
+    for (; reader->next(v); ++i) sc.score_any(res.range0 + i, v, row);
+    if (i == 0)
+      throw DataError(job.frames.whole() ? "the input holds no frames"
+                                         : "--frames " + job.frames.text() + " selects no frame",
+                      {job.input, -1});
+    sc.finish(res.range0 + i);
     res.frames = i;
     row.correct_seconds = 0;
     row.mpix_per_s = kNaN;
     res.rows.push_back(std::move(row));
   }
-  const std::int64_t n = res.frames;
-  res.last = job.last ? std::min(*job.last, n) : n;
-  res.first = job.first ? *job.first : n - std::max<std::int64_t>(1, n / 10);
-  if (res.first < 0 || res.first >= res.last)
+  const std::int64_t n = res.frames, r0 = res.range0;
+  res.last = job.last ? std::min(*job.last, r0 + n) : r0 + n;
+  res.first = job.first ? *job.first : r0 + n - std::max<std::int64_t>(1, n / 10);
+  if (res.first < r0 || res.first >= res.last)
     throw InvalidArgument("--summary-frames " + std::to_string(res.first) + ":" +
-                          std::to_string(job.last.value_or(n)) + " selects no frame of the " +
-                          std::to_string(n) + " in the input");
+                          std::to_string(job.last.value_or(r0 + n)) + " selects no frame of the " +
+                          std::to_string(n) + " scored (frames " + std::to_string(r0) + ".." +
+                          std::to_string(r0 + n - 1) + ")");
   summarise(res.rows.front(), res, job, gp);
 
   for (const auto& name : job.methods) {
-    auto reader = open_sequence(job.input, job.hints);
+    // Each method runs from frame 0 (learning before the range) unless start_at_range.
+    const FrameRange read = job.start_at_range ? job.frames : FrameRange{0, job.frames.last};
+    auto reader = restrict_frames(open_sequence(job.input, job.hints), read, job.input);
     auto pit = job.params.find(name);
     const ParamMap params = pit == job.params.end() ? ParamMap{} : pit->second;
     auto corrector = make_corrector(name, res.width, res.height, params, ctx);
@@ -165,16 +174,16 @@ CompareResult run_compare_job(const CompareJob& job, bool progress) {
         *reader, *corrector, nullptr,
         [&](std::int64_t i, AnyConstView, ConstView<float> corrected, const Corrector&) {
           sc.score(i, corrected, row);
-          if (progress) prog.update(i + 1);
+          if (progress) prog.update(i + 1 - r0);
         },
-        job.input);
+        job.input, 4, PipelineFrames{read.first, r0});
     prog.finish();
-    if (pr.frames != n)
-      throw DataError("the input changed length between runs", {job.input, pr.frames});
-    sc.finish(n);
+    if (pr.emitted != n)
+      throw DataError("the input changed length between runs", {job.input, r0 + pr.emitted});
+    sc.finish(r0 + n);
     row.correct_seconds = pr.correct_seconds;
-    row.mpix_per_s =
-        static_cast<double>(n) * res.width * res.height / std::max(pr.correct_seconds, 1e-12) / 1e6;
+    row.mpix_per_s = static_cast<double>(pr.frames) * res.width * res.height /
+                     std::max(pr.correct_seconds, 1e-12) / 1e6;
     row.effective_params = corrector->effective_params();
     summarise(row, res, job, gp);
     res.rows.push_back(std::move(row));
@@ -190,9 +199,9 @@ void write_compare_csv(const CompareResult& r, const std::string& path) {
     for (std::size_t i = 0; i < row.frames.size(); ++i) {
       const FrameMetrics& m = row.frames[i];
       const double g = i < row.ghost_region.size() ? row.ghost_region[i] : kNaN;
-      o << row.method << ',' << i << ',' << num(m.rmse) << ',' << num(m.q) << ',' << num(m.uqi)
-        << ',' << num(m.psnr) << ',' << num(m.roughness) << ',' << num(m.colnoise) << ','
-        << num(m.rownoise) << ',' << num(g) << '\n';
+      o << row.method << ',' << r.range0 + static_cast<std::int64_t>(i) << ',' << num(m.rmse) << ','
+        << num(m.q) << ',' << num(m.uqi) << ',' << num(m.psnr) << ',' << num(m.roughness) << ','
+        << num(m.colnoise) << ',' << num(m.rownoise) << ',' << num(g) << '\n';
     }
   f.commit();
 }
@@ -208,6 +217,8 @@ void write_compare_json(const CompareResult& r, const CompareJob& job, const std
   j["width"] = r.width;
   j["height"] = r.height;
   j["frames"] = r.frames;
+  j["frame_range"] = {r.range0, r.range0 + r.frames};
+  j["start_at_range"] = job.start_at_range;
   j["summary_frames"] = {r.first, r.last};
   j["q_converged"] = job.q_converged;
   j["ghost_window"] = job.ghost_window;

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "irnuc/corrector.hpp"
+#include "irnuc/frame_range.hpp"
 #include "irnuc/io.hpp"
 #include "irnuc/metrics.hpp"
 
@@ -19,7 +20,12 @@ struct CompareJob {
   std::map<std::string, ParamMap> params;  ///< per method; absent = defaults
   RawHints hints;
   std::string calibration_path;  ///< for two-point
-  /// Summary frames [first, last); unset: the last 10% of the frames (at least one).
+  /// The frames scored (input numbering), of the input and the truth alike; each method runs
+  /// from frame 0 and learns from the frames before the range unless start_at_range.
+  FrameRange frames;
+  bool start_at_range = false;
+  /// Summary frames [first, last) (input numbering, inside `frames`); unset: the last 10% of
+  /// the scored frames (at least one).
   std::optional<std::int64_t> first, last;
   std::optional<double> peak;   ///< PSNR peak; default as `irnuc evaluate`
   double q_converged = 0.95;    ///< Q level that defines convergence
@@ -29,10 +35,11 @@ struct CompareJob {
 /// One method's (or the raw input's) results.
 struct CompareRow {
   std::string method;                ///< "raw" for the uncorrected input
-  std::vector<FrameMetrics> frames;  ///< per frame
+  std::vector<FrameMetrics> frames;  ///< per scored frame: frames[k] is input frame range0 + k
   std::vector<double> ghost_region;  ///< per frame |corrected − truth| in the object (or empty)
   FrameMetrics summary{};            ///< mean over the summary frames
-  /// First frame after which Q stays ≥ q_converged; -1 = never; unset without a truth.
+  /// First frame (input numbering) after which Q stays ≥ q_converged; -1 = never; unset
+  /// without a truth.
   std::optional<std::int64_t> converged;
   double ghost_excess;                     ///< DN, NaN without a ghost sidecar
   double correct_seconds = 0, mpix_per_s;  ///< NaN for the raw row
@@ -41,7 +48,9 @@ struct CompareRow {
 
 struct CompareResult {
   int width = 0, height = 0;
-  std::int64_t frames = 0, first = 0, last = 0;  ///< summary range [first, last)
+  std::int64_t range0 = 0;                       ///< input number of the first scored frame
+  std::int64_t frames = 0, first = 0, last = 0;  ///< frames scored; summary [first, last) (input
+                                                 ///< numbering)
   bool with_truth = false, with_ghost = false;
   std::vector<CompareRow> rows;  ///< raw first, then the methods in order
 };

@@ -26,7 +26,16 @@ PixelType default_output_type(const std::string& path, const RawHints& hints) {
 }
 
 CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
-  auto reader = open_sequence(job.input, job.hints);
+  const FrameRange& fr = job.frames;
+  // From frame 0 the filter learns from the frames before the range; only the range is output.
+  const FrameRange read = job.start_at_range || fr.first == 0 ? fr : FrameRange{0, fr.last};
+  auto base = open_sequence(job.input, job.hints);
+  const std::int64_t all_frames = base->info().frames;
+  if (all_frames >= 0 && fr.first >= all_frames)
+    throw DataError("--frames " + fr.text() + " selects no frame: the sequence holds " +
+                        std::to_string(all_frames) + " frames",
+                    {job.input, -1});
+  auto reader = restrict_frames(std::move(base), read, job.input);
   const SequenceInfo info = reader->info();
   std::optional<Calibration> cal;
   if (!job.calibration_path.empty()) cal = load_calibration(job.calibration_path);
@@ -50,7 +59,7 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
     if (probe) stats->out() << ",probe_p_gain,probe_p_bias,probe_k_gain,probe_k_bias";
     stats->out() << "\n";
   }
-  Progress prog("irnuc " + job.method, info.frames);
+  Progress prog("irnuc " + job.method, info.frames < 0 ? -1 : read.first + info.frames);
   const PipelineResult r = run_pipeline(
       *reader, *corrector, writer.get(),
       [&](std::int64_t i, AnyConstView, ConstView<float>, const Corrector& c) {
@@ -66,12 +75,16 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
         }
         if (progress) prog.update(i + 1);
       },
-      job.input);
+      job.input, 4, PipelineFrames{read.first, fr.first});
   prog.finish();
   if (r.frames == 0) throw DataError("the input holds no frames", {job.input, -1});
+  if (r.emitted == 0)
+    throw DataError("--frames " + fr.text() + " selects no frame: the sequence holds " +
+                        std::to_string(r.frames) + " frames",
+                    {job.input, -1});
 
   CorrectSummary s;
-  s.frames = r.frames;
+  s.frames = r.emitted;
   s.width = info.width;
   s.height = info.height;
   s.seconds = r.seconds;
@@ -104,6 +117,11 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
                   {"height", info.height},
                   {"dtype", pixel_type_name(info.type)},
                   {"frames", r.frames}};
+    j["frames"] = {{"range", fr.text()},
+                   {"first", fr.first},
+                   {"output", r.emitted},
+                   {"corrected", r.frames},
+                   {"start_at_range", job.start_at_range}};
     j["output"] = job.output;
     j["seconds"] = r.seconds;
     j["correct_seconds"] = r.correct_seconds;

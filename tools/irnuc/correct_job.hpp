@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "irnuc/corrector.hpp"
+#include "irnuc/frame_range.hpp"
 #include "irnuc/io.hpp"
 
 namespace irnuc::cli {
@@ -18,6 +19,10 @@ struct CorrectJob {
   std::string stats_path, meta_path;
   std::string out_dtype;  ///< "" = f32 where the output format allows, else u16
   int probe_x = -1, probe_y = -1;
+  /// The frames output (and in --stats, numbered as in the input); the filter runs from frame 0
+  /// and learns from the frames before the range unless start_at_range.
+  FrameRange frames;
+  bool start_at_range = false;
 };
 
 struct CorrectSummary {

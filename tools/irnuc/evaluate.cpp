@@ -47,19 +47,20 @@ void MetricsTable::write_csv(const std::string& path) const {
   o << "frame,rmse,rmse_paper,q,uqi,psnr,roughness,colnoise,rownoise\n";
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const FrameMetrics& r = rows[i];
-    o << i << ',' << num(r.rmse) << ',' << num(r.rmse_paper) << ',' << num(r.q) << ',' << num(r.uqi)
-      << ',' << num(r.psnr) << ',' << num(r.roughness) << ',' << num(r.colnoise) << ','
-      << num(r.rownoise) << '\n';
+    o << first_frame + static_cast<std::int64_t>(i) << ',' << num(r.rmse) << ','
+      << num(r.rmse_paper) << ',' << num(r.q) << ',' << num(r.uqi) << ',' << num(r.psnr) << ','
+      << num(r.roughness) << ',' << num(r.colnoise) << ',' << num(r.rownoise) << '\n';
   }
   f.commit();
 }
 
 MetricsTable evaluate_sequences(const std::string& truth_path, const std::string& test_path,
-                                const RawHints& hints, std::optional<double> peak) {
-  auto test = open_sequence(test_path, hints);
+                                const RawHints& hints, std::optional<double> peak,
+                                FrameRange frames) {
+  auto test = restrict_frames(open_sequence(test_path, hints), frames, test_path);
   std::unique_ptr<SequenceReader> truth;
   if (!truth_path.empty()) {
-    truth = open_sequence(truth_path, hints);
+    truth = restrict_frames(open_sequence(truth_path, hints), frames, truth_path);
     const auto &a = truth->info(), &b = test->info();
     if (a.width != b.width || a.height != b.height)
       throw DataError("test is " + std::to_string(b.width) + "x" + std::to_string(b.height) +
@@ -70,9 +71,10 @@ MetricsTable evaluate_sequences(const std::string& truth_path, const std::string
   const int w = test->info().width, h = test->info().height;
   Frame<float> tf(w, h), cf(w, h);
   MetricsTable table;
+  table.first_frame = frames.first;
   AnyConstView tv, cv;
   Progress prog("irnuc evaluate", test->info().frames);
-  for (std::int64_t i = 0;; ++i) {
+  for (std::int64_t i = frames.first;; ++i) {
     const bool have_c = test->next(cv);
     const bool have_t = truth ? truth->next(tv) : have_c;
     if (have_c != have_t)
@@ -92,10 +94,13 @@ MetricsTable evaluate_sequences(const std::string& truth_path, const std::string
     }
     const ConstView<float> tview = tf.view();
     table.rows.push_back(frame_metrics(truth ? &tview : nullptr, cf.view(), pk));
-    prog.update(i + 1);
+    prog.update(i + 1 - frames.first);
   }
   prog.finish();
-  if (table.rows.empty()) throw DataError("the sequence holds no frames", {test_path, -1});
+  if (table.rows.empty())
+    throw DataError(frames.whole() ? "the sequence holds no frames"
+                                   : "--frames " + frames.text() + " selects no frame",
+                    {test_path, -1});
   return table;
 }
 

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "irnuc/frame.hpp"
+#include "irnuc/frame_range.hpp"
 #include "irnuc/io.hpp"
 #include "irnuc/metrics.hpp"
 
@@ -23,6 +24,7 @@ FrameMetrics mean_metrics(const std::vector<FrameMetrics>& rows, std::size_t i0,
 /// roughness, colnoise, rownoise).
 struct MetricsTable {
   std::vector<FrameMetrics> rows;
+  std::int64_t first_frame = 0;  ///< input frame number of rows[0] (the CSV's frame column)
   /// Mean over frames [i0, i1) of each column (NaN columns stay NaN).
   FrameMetrics mean(std::size_t i0, std::size_t i1) const { return mean_metrics(rows, i0, i1); }
   /// The first frame's row and the mean of the last 10% of frames (at least one frame).
@@ -31,9 +33,11 @@ struct MetricsTable {
   void write_csv(const std::string& path) const;
 };
 
-/// Evaluates `test` (and `truth`, when not empty) frame by frame, both read with `hints`.
-/// Throws DataError when shapes or frame counts differ, naming the file and frame.
+/// Evaluates `test` (and `truth`, when not empty) frame by frame, both read with `hints`, over
+/// `frames` of each. Throws DataError when shapes or frame counts differ, naming the file and
+/// frame, or when the range selects no frame.
 MetricsTable evaluate_sequences(const std::string& truth, const std::string& test,
-                                const RawHints& hints, std::optional<double> peak);
+                                const RawHints& hints, std::optional<double> peak,
+                                FrameRange frames = {});
 
 }  // namespace irnuc::cli

@@ -5,6 +5,7 @@
 #include <utility>
 #include <vector>
 
+#include "cli_common.hpp"
 #include "commands.hpp"
 #include "irnuc/error.hpp"
 #ifdef IRNUC_HAVE_VIDEO
@@ -39,6 +40,14 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::RuntimeError& e) {
     return e.get_exit_code();  // a subcommand's own exit status
+  } catch (const CLI::CallForHelp& e) {
+    prepare_help(app);  // e.g. only the chosen method's parameters
+    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+  } catch (const CLI::ExtrasError& e) {
+    const std::string hint = suggest_flag(app);
+    if (hint.empty()) return app.exit(e) == 0 ? kExitOk : kExitUsage;
+    fmt::print(stderr, "{}\n", hint);
+    return kExitUsage;
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
     return code == 0 ? kExitOk : kExitUsage;

@@ -52,12 +52,14 @@ class SlotQueue {
 struct InSlot {
   Frame<float> storage;  // 4 bytes per pixel holds any input type
   AnyConstView view;
+  std::vector<unsigned char> header;  // the input frame's raw header bytes (usually none)
   std::int64_t index = 0;
   bool end = false;
 };
 
 struct OutSlot {
   Frame<float> frame;
+  std::vector<unsigned char> header;
   std::int64_t index = 0;
   bool end = false;
 };
@@ -65,8 +67,8 @@ struct OutSlot {
 }  // namespace
 
 PipelineResult run_pipeline(SequenceReader& reader, Corrector& corrector, SequenceWriter* writer,
-                            const FrameCallback& on_frame, const std::string& input_path,
-                            int depth) {
+                            const FrameCallback& on_frame, const std::string& input_path, int depth,
+                            PipelineFrames frames) {
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
   const SequenceInfo& info = reader.info();
@@ -98,7 +100,7 @@ PipelineResult run_pipeline(SequenceReader& reader, Corrector& corrector, Sequen
 
   std::thread read_thread([&] {
     try {
-      for (std::int64_t i = 0;; ++i) {
+      for (std::int64_t i = frames.first_index;; ++i) {
         const int s = in_free.pop();
         if (s < 0) return;
         AnyConstView v;
@@ -107,6 +109,8 @@ PipelineResult run_pipeline(SequenceReader& reader, Corrector& corrector, Sequen
         slot.index = i;
         slot.end = !ok;
         if (ok) {
+          const auto hdr = reader.frame_header();  // copied: capacity reused from frame to frame
+          slot.header.assign(hdr.begin(), hdr.end());
           if (v.width != w || v.height != h || v.type != info.type)
             throw DataError("frame shape or type differs from the first frame's", {input_path, i});
           if (zero_copy) {
@@ -141,7 +145,10 @@ PipelineResult run_pipeline(SequenceReader& reader, Corrector& corrector, Sequen
         if (s < 0) return;
         OutSlot& slot = out[static_cast<std::size_t>(s)];
         if (slot.end) return;
-        if (writer) writer->write(ConstView<float>(slot.frame.view()));
+        if (writer) {
+          writer->set_frame_header(slot.header);
+          writer->write(ConstView<float>(slot.frame.view()));
+        }
         out_free.push(s);
       }
     } catch (...) {
@@ -171,8 +178,15 @@ PipelineResult run_pipeline(SequenceReader& reader, Corrector& corrector, Sequen
         throw DataError(e.message(), {input_path, is.index});
       }
       res.correct_seconds += std::chrono::duration<double>(clock::now() - c0).count();
-      if (on_frame) on_frame(is.index, is.view, os.frame.view(), corrector);
       ++res.frames;
+      if (is.index < frames.emit_from) {  // before the range: the filter learns, nothing out
+        in_free.push(si);
+        out_free.push(so);
+        continue;
+      }
+      if (on_frame) on_frame(is.index, is.view, os.frame.view(), corrector);
+      ++res.emitted;
+      os.header.assign(is.header.begin(), is.header.end());
       in_free.push(si);
       out_full.push(so);
     }

@@ -15,17 +15,27 @@ using FrameCallback = std::function<void(std::int64_t index, AnyConstView raw,
                                          ConstView<float> corrected, const Corrector& c)>;
 
 struct PipelineResult {
-  std::int64_t frames = 0;
+  std::int64_t frames = 0;     ///< frames corrected
+  std::int64_t emitted = 0;    ///< frames written / passed to on_frame (from frames.emit_from on)
   double seconds = 0;          ///< wall time of the whole run
   double correct_seconds = 0;  ///< time inside Corrector::process
 };
 
+/// Which of the reader's frames are emitted, for `--frames A:B`.
+struct PipelineFrames {
+  std::int64_t first_index = 0;  ///< the input frame number of the reader's first frame
+  /// Frames numbered below this are corrected (the filter learns from them) but neither written
+  /// nor passed to on_frame.
+  std::int64_t emit_from = 0;
+};
+
 /// Runs `corrector` over every frame of `reader`, writing each corrected frame to `writer` (may
-/// be null) and calling `on_frame` (may be empty). Memory is O(depth · frame), independent of the
-/// sequence length. Exceptions from any stage stop all stages and are rethrown here, with the
-/// frame index added when the stage did not give one.
+/// be null, with the input frame's raw header bytes when the reader has them) and calling
+/// `on_frame` (may be empty) with the frame's input number (frames.first_index + k). Memory is
+/// O(depth · frame), independent of the sequence length. Exceptions from any stage stop all
+/// stages and are rethrown here, with the frame number added when the stage did not give one.
 PipelineResult run_pipeline(SequenceReader& reader, Corrector& corrector, SequenceWriter* writer,
                             const FrameCallback& on_frame, const std::string& input_path,
-                            int depth = 4);
+                            int depth = 4, PipelineFrames frames = {});
 
 }  // namespace irnuc::cli

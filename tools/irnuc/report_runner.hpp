@@ -8,7 +8,8 @@ namespace irnuc::cli {
 
 /// Runs `/usr/bin/python3 -m irnuc.report ...` with the module's folder on PYTHONPATH and returns
 /// the path of the HTML page, or "" when Python or the module is not available (quiet: no
-/// error then, only a note on stderr). Throws DataError when the report itself fails.
+/// error then, only a note on stderr); `extra` are more arguments (--frames, --show-frames).
+/// Throws DataError when the report itself fails.
 /// Runs `/usr/bin/python3 -m MODULE ARGS...` the same way; returns false (after a note on
 /// stderr) when Python or the package is missing and `quiet`; throws DataError naming
 /// `context` when the module fails.
@@ -17,6 +18,7 @@ bool run_python_module(const std::string& module, const std::vector<std::string>
 
 std::string run_report(const std::string& raw, const std::string& corrected,
                        const std::string& stats, const std::string& truth,
-                       const std::string& out_dir, const std::string& meta, bool quiet);
+                       const std::string& out_dir, const std::string& meta, bool quiet,
+                       const std::vector<std::string>& extra = {});
 
 }  // namespace irnuc::cli
