@@ -2,6 +2,7 @@
 // per-method help, flag suggestions, and raw frame headers kept from input to output.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -219,4 +220,24 @@ TEST_F(Frames, RawOutputKeepsEachInputFramesHeader) {
   ASSERT_EQ(run("convert lepton.dat" + hints + " --frames 1: -o copy.raw").status, 0);
   const auto copy = read_all(dir / "copy.raw");
   EXPECT_EQ(copy, std::vector<unsigned char>(in.begin() + kHeader + LW * LH * 2, in.end()));
+}
+
+TEST_F(Frames, RealLeptonDumpKeepsItsHeaders) {
+  const fs::path data = fs::path(IRNUC_SHARED_DATA) / "lepton3";
+  if (!fs::exists(data)) GTEST_SKIP() << "no real data at " << data << " (../shared/data absent)";
+  const fs::path dat = data / "lepton3_hand_2be2555_with_headers.dat";
+  CliRun r = run("correct '" + dat.string() +
+                 "' --width 160 --height 120 --frame-header 32 --frames 90: -o c.dat "
+                 "--out-dtype u16");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto in = read_all(dat), out = read_all(dir / "c.dat");
+  const std::size_t step = 32 + 160 * 120 * 2;
+  ASSERT_EQ(out.size(), 10 * step);
+  for (std::size_t k = 0; k < 10; ++k) {
+    const auto a = in.begin() + static_cast<long>((90 + k) * step);
+    const auto b = out.begin() + static_cast<long>(k * step);
+    EXPECT_TRUE(std::equal(a, a + 32, b)) << "frame " << 90 + k;
+  }
+  // The camera's headers are not zeros (otherwise the check above proves nothing).
+  EXPECT_NE(std::count(in.begin(), in.begin() + 32, 0), 32);
 }
