@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Checks that every tracked C++ file is formatted by .clang-format (clang-format 14); exit 1 lists the others.
+# Checks that every tracked C++ file is formatted by .clang-format (clang-format 14) and every
+# source file has its SPDX line (scripts/spdx.py --check); exit 1 lists the others.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cf=$(command -v clang-format-14 || command -v clang-format || true)
@@ -14,3 +15,4 @@ if [ ${#bad[@]} -gt 0 ]; then
   exit 1
 fi
 echo "check_format: $(git ls-files '*.cpp' '*.hpp' '*.h' | wc -l) files formatted"
+/usr/bin/python3 scripts/spdx.py --check
