@@ -163,6 +163,7 @@ TEST_F(Frames, HelpShowsOnlyTheChosenMethodsParameters) {
   ASSERT_EQ(plain.status, 0);
   EXPECT_EQ(plain.out.find("--noise-var"), std::string::npos) << plain.out;
   EXPECT_NE(plain.out.find("--method NAME --help"), std::string::npos) << plain.out;
+  EXPECT_NE(run("compare --help").out.find("--methods NAME[,NAME...] --help"), std::string::npos);
   EXPECT_NE(plain.out.find("--frames"), std::string::npos);
   EXPECT_NE(plain.out.find("--start-at-range"), std::string::npos);
   CliRun lms = run("correct --method lms --help");

@@ -233,13 +233,13 @@ void MethodOptions::prepare_help(const std::vector<std::string>& chosen) {
     for (std::size_t i = 0; i < ms.size(); ++i) group += (i ? ", " : "") + ms[i]->name;
     opt->description(help)->type_name(type)->group(group);
   }
-  const std::string cmd = "irnuc " + cmd_->get_name();
+  const bool list = cmd_->get_option_no_throw("--methods") != nullptr;  // compare
+  const std::string cmd = "irnuc " + cmd_->get_name() + (list ? " --methods" : " --method");
   if (ms.empty())
-    cmd_->footer(
-        "Method parameters: `" + cmd +
-        " --method NAME --help` lists NAME's (typed, with defaults and ranges), e.g. `" + cmd +
-        " --method lms --help`; `irnuc methods` lists the methods and `irnuc methods NAME` a "
-        "method's table.");
+    cmd_->footer("Method parameters: `" + cmd + " NAME" + (list ? "[,NAME...]" : "") +
+                 " --help` lists NAME's (typed, with defaults and ranges), e.g. `" + cmd +
+                 " lms --help`; `irnuc methods` lists the methods and `irnuc methods NAME` a "
+                 "method's table.");
   else
     cmd_->footer("Only the parameters of the method" + std::string(ms.size() > 1 ? "s" : "") +
                  " chosen are listed; `irnuc methods` lists the others.");
