@@ -4,7 +4,7 @@
 C++ (.cpp .hpp .h .cc) get `// SPDX-License-Identifier: Apache-2.0`; CMake (CMakeLists.txt,
 .cmake, .cmake.in), Python (.py) and shell (.sh) get `# SPDX-License-Identifier: Apache-2.0`.
 The line goes first, after a shebang when there is one, so the purpose line follows it. A file
-that already has an SPDX-License-Identifier line in its first lines is left as it is.
+whose first (or, after a shebang, second) line is already such a line is left as it is.
 Usage: spdx.py [--check] [FILE...]   (default: every file `git ls-files` lists in the
 repository; --check: change nothing, list the files without the line and exit 1 if any).
 """
@@ -42,7 +42,7 @@ def tracked():
 def with_spdx(text, lead):
     """`text` with the SPDX line added, or None when it already has one."""
     lines = text.splitlines(keepends=True)
-    if any(TAG in l for l in lines[:5]):
+    if any(l.startswith(f"{lead} {TAG}") for l in lines[:2]):
         return None
     at = 1 if lines and lines[0].startswith("#!") else 0
     lines.insert(at, f"{lead} {TAG} {LICENSE}\n")

@@ -21,6 +21,7 @@ def test_inserts_once_in_the_right_place(tmp_path):
         "CMakeLists.txt": "# Purpose of the build.\nproject(x)\n",
         "d.cmake.in": "# Purpose of d.\n",
         "notes.md": "# not a source file\n",
+        "e.py": '"""Mentions SPDX-License-Identifier: Apache-2.0 in its purpose."""\n',
     }
     for name, text in files.items():
         (tmp_path / name).write_text(text)
@@ -28,7 +29,7 @@ def test_inserts_once_in_the_right_place(tmp_path):
     paths = [tmp_path / n for n in files]
     assert spdx("--check", *paths).returncode == 1
     r = spdx(*paths)
-    assert r.returncode == 0 and "5 files" in r.stdout, r.stdout
+    assert r.returncode == 0 and "6 files" in r.stdout, r.stdout
     read = {n: (tmp_path / n).read_text() for n in files}
     assert read["a.cpp"] == "// SPDX-License-Identifier: Apache-2.0\n" + files["a.cpp"]
     assert read["b.py"].splitlines()[:3] == [
@@ -36,6 +37,7 @@ def test_inserts_once_in_the_right_place(tmp_path):
     assert read["c.sh"].splitlines()[1] == "# SPDX-License-Identifier: Apache-2.0"
     assert read["CMakeLists.txt"].startswith("# SPDX-License-Identifier: Apache-2.0\n# Purpose")
     assert read["notes.md"] == files["notes.md"]
+    assert read["e.py"].startswith("# SPDX-License-Identifier: Apache-2.0\n\"\"\"Mentions")
     assert os.access(tmp_path / "c.sh", os.X_OK)
     # Idempotent: a second run changes nothing, and the check passes.
     assert "0 files" in spdx(*paths).stdout
