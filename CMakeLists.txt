@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # irnuc: scene-based nonuniformity correction for infrared image sequences.
 cmake_minimum_required(VERSION 3.25)
 project(irnuc VERSION 0.1.0 DESCRIPTION "Scene-based nonuniformity correction for infrared sequences"

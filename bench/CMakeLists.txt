@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Google Benchmark microbenchmarks of the kalman kernel and the local mean (items/s = pixels/s).
 find_package(benchmark REQUIRED)
 add_executable(irnuc_bench kalman_bench.cpp)

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """The paper's Kalman NUC in NumPy against `irnuc correct`, on the same generated sequence.
 
 Usage: /usr/bin/python3 bench/compare_numpy.py [--irnuc build/tools/irnuc/irnuc] [--size 640x512]

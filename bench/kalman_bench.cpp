@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Microbenchmarks: the kalman corrector (one thread, all threads), its raw SIMD and scalar
 // kernels, each SIMD target, and the local mean alone (irnuc::box_mean vs the kernel's).
 #include <benchmark/benchmark.h>

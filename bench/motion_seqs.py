@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """Realistic test sequences with a known truth: a 320x240 camera window over a real clean
 infrared image (../shared/data/infrared100) moving slowly, stop-and-go, jittering, zooming, or
 still with moving objects; corrupted by irnuc.simulate (14-bit, sigma_A 0.08, sigma_B 250 DN,

@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """The quality suite: every correction method on a fixed, seeded set of simulated sequences
 (real clean images under every camera motion profile, and a ghost case) and on two real Lynred
 videos without truth; per-sequence tables, a CSV, a Markdown summary and an HTML page.

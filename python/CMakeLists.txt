@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # The irnuc Python package: the pybind11 extension irnuc._irnuc plus the pure-Python modules,
 # assembled in ${PROJECT_BINARY_DIR}/python/irnuc so the build tree is importable as is
 # (PYTHONPATH=build/python) and the CLI's report runner finds it there.

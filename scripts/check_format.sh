@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Checks that every tracked C++ file is formatted by .clang-format (clang-format 14) and every
 # source file has its SPDX line (scripts/spdx.py --check); exit 1 lists the others.
 set -euo pipefail

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Quick start: installs what is missing, builds irnuc, installs it (as root) and runs `irnuc demo`.
 # Usage: scripts/demo.sh [DIR]  (default /tmp/irnuc-demo; IRNUC_NO_INSTALL=1: no cmake --install)
 set -euo pipefail

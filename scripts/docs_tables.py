@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """Keeps the generated tables in README.md and docs/*.md equal to what the irnuc CLI prints.
 
 A parameter table is the block between `<!-- irnuc methods NAME -->` and

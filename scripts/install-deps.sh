@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Installs the Debian 12 packages irnuc needs to build, test and run (idempotent; run as root).
 set -euo pipefail
 pkgs=(build-essential cmake ninja-build pkg-config git clang-format

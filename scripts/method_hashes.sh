@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Prints sha256 prefixes of every method's output and stats on two simulated sequences, to show a
 # refactor changes no result: run with the old and the new binary and diff. Usage: method_hashes.sh [IRNUC]
 set -euo pipefail

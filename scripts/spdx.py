@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """Puts an `SPDX-License-Identifier: Apache-2.0` line into every source file (idempotent).
 
 C++ (.cpp .hpp .h .cc) get `// SPDX-License-Identifier: Apache-2.0`; CMake (CMakeLists.txt,

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """Measures the `kalman` method over mask, alpha and R on the built-in scene and car_origin_1.
 
 Usage: /usr/bin/python3 scripts/sweep_kalman.py [--irnuc build/tools/irnuc/irnuc] [--car PATH]

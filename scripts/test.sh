@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Quick start: installs what is missing, builds irnuc and runs the whole test suite (C++ and Python).
 set -euo pipefail
 cd "$(dirname "$0")/.."

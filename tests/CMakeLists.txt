@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # irnuc tests: one GoogleTest executable per area; test files are picked up by directory.
 find_package(GTest REQUIRED)
 include(GoogleTest)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Local mean over a (2r+1)×(2r+1) window clipped to the image: the paper's eq. 4 input irradiance.
 #pragma once
 

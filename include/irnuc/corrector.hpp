@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The one streaming interface every NUC method implements, and the registry that makes methods
 // by name.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Exceptions irnuc throws: bad arguments (std::invalid_argument) and bad data (std::runtime_error),
 // each carrying the file path and frame index when they are known.
 #pragma once

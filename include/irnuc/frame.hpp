@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Frame views (non-owning, strided) and owning move-only frames: the pixel containers of irnuc.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Frame ranges "A:B" (0-based, end exclusive, as Python slices) and readers restricted to one.
 #pragma once
 

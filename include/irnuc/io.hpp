@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Sequence I/O: read and write frame sequences (npy, multi-page TIFF, headerless raw, folders of
 // PNG/PGM frames, raw on stdin/stdout, video through the optional irnuc::video), still images and
 // two-point calibration files.

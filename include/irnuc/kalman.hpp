@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The paper's method: per-pixel Kalman filter of gain and bias (Sobarzo & Torres, eqs 1–7).
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `kalman-dg`: the paper's per-pixel Kalman filter with de-ghosting (temporal gate), mean-reverting
 // drift, edge-aware observation noise and a border-symmetric local mean (docs/methods.md).
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `kalman-robust`: the default method. The paper's per-pixel Kalman filter on the shared staged
 // kernel with a structure-aware motion gate, flat-window updates, a gain reverting to 1,
 // edge-aware observation noise, a state guard, a bounded output and the destriping stage

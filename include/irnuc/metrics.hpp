@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Per-frame image quality metrics against a known truth (the paper's eqs 8 and 9 and common
 // companions) and truth-free nonuniformity measures; all computed in double precision.
 #pragma once

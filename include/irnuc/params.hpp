@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Self-describing method parameters: a table of (name, default, range, help) shared by the
 // registry, the CLI's flags and help, the Python keyword arguments and report metadata.
 #pragma once

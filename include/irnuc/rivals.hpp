@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The rival scene-based NUC methods the paper's filter is compared against: constant statistics,
 // Scribner's LMS (optionally with Torres' adaptive rate), Hardie's gated LMS and the temporal
 // high-pass. Equations, parameters and citations: docs/methods.md, "Rival methods".

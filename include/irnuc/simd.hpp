@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The SIMD instruction set the kernels dispatch to on this machine (for reports and benchmarks).
 #pragma once
 

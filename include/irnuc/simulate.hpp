@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Simulated infrared sequences with a known truth (the paper's Figs 4–6): a scene seen by a
 // moving camera through a detector with Gauss–Markov drifting per-pixel gain and bias.
 #pragma once

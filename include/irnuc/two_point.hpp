@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Two-point (blackbody) calibration: per-pixel gain and offset from a cold and a hot uniform
 // sequence, the paper's "true data" reference, and the `two-point` method that applies them.
 #pragma once

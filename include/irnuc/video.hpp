@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Video sequences through FFmpeg's libraries (the optional irnuc::video, IRNUC_WITH_VIDEO):
 // reading any container FFmpeg demuxes, writing H.264/MPEG-4 .mp4/.mkv and lossless FFV1 .mkv.
 #pragma once

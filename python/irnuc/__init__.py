@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """irnuc: scene-based nonuniformity correction of infrared image sequences, over NumPy.
 
 The C++ library (Sobarzo & Torres' per-pixel Kalman filter and its rivals, the simulator, the

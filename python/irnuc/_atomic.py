@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Output written under a temporary name beside its destination and renamed into place."""
 
 import contextlib

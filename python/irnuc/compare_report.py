@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Figures and an HTML page for an `irnuc compare --report DIR` run (reads DIR/metrics.csv and
 DIR/summary.json, writes DIR/compare_*.png and DIR/index.html, each under a temporary name
 renamed into place).

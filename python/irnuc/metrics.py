@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Per-frame image quality metrics (the paper's eqs 8 and 9 and companions), computed in C++.
 
 Every function takes frames as uint8, uint16 or float32 arrays. A 2-D frame (pair) gives a

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """The report's command line, `python -m irnuc.report` (what `irnuc report` and `irnuc demo` run).
 
 From Python the report is the function ``irnuc.report(raw, corrected, stats, ...)``, implemented

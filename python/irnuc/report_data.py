@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """The report's inputs: raw, corrected and truth sequences (arrays or paths, read lazily), the
 per-frame stats (a dict or the CSV of ``irnuc correct --stats``) and the run metadata (JSON)."""
 

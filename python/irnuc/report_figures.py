@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """The paper's figures for one correction run: PNG files and one self-contained HTML page.
 
 The implementation of ``irnuc.report()``; its inputs are read by irnuc.report_data.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // NumPy arrays as irnuc frames (see arrays.hpp).
 #include "arrays.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // NumPy arrays as irnuc frames: validated, strided, zero-copy views shared by every binding file.
 #pragma once
 

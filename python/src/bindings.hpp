@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Declarations shared by the binding sources of the irnuc._irnuc extension module.
 #pragma once
 

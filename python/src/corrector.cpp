@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // irnuc.Corrector and irnuc.correct(): the registry's methods over NumPy frames, GIL released.
 #include "irnuc/corrector.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // irnuc.read/write/open, still images and calibration files over the C++ io library.
 #include "irnuc/io.hpp"
 

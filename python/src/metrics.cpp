@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // irnuc.metrics in C++: per-frame quality measures of frames, stacks and files, GIL released.
 #include "irnuc/metrics.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The irnuc._irnuc extension module: exception mapping and the pieces bound in the other files.
 #include "irnuc/io.hpp"
 #ifdef IRNUC_HAVE_VIDEO

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Keyword arguments as parameter maps: the same tables as the CLI flags, in snake_case.
 #include <cmath>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // irnuc.simulate(): the C++ simulator (scene, gain/bias nonuniformity, drift, noise) into arrays.
 #include "irnuc/simulate.hpp"
 

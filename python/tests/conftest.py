@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Shared fixtures of the irnuc Python tests: the built extension (or a clean skip), the CLI,
 and a tiny simulated sequence."""
 

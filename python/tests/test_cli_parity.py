@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """The Python module gives exactly what the irnuc CLI gives: simulate, correct (+ stats),
 calibrate + two-point, evaluate."""
 

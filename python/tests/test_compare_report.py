@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """`irnuc compare --report DIR`: the comparison figures and page written by irnuc.compare_report."""
 
 import os

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """The tables in README.md and docs/methods.md are the CLI's: the parameter tables
 (`irnuc methods --markdown`) and the command table (`irnuc --help`)."""
 import os

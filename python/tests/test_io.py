@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """irnuc.read / write / open round trips for every format the CLI reads, and the I/O errors."""
 
 import os

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """irnuc.metrics against known answers and small NumPy reference implementations."""
 
 import math

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """irnuc.Corrector, irnuc.correct and irnuc.methods on tiny data: results, state, validation."""
 
 import math

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """The report: valid PNGs of the sizes report_figures.py sets, an HTML page referencing every one of
 them, the command line the CLI calls, and all-or-nothing output."""
 

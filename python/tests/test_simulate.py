@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """irnuc.simulate: shapes, reproducibility by seed, scenarios, scene sources, validation."""
 
 import os

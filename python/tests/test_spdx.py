@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """scripts/spdx.py: the SPDX line after a shebang and before the purpose line, once, and the
 check mode that scripts/check_format.sh runs over the repository."""
 import os

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """bench/suite.py --quick: the tables, the CSV, the summary and the page have the expected rows
 and finite numbers (the real Lynred videos only when ../shared/data is present)."""
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Video through irnuc.write/read (FFmpeg, when the build has it): FFV1 bit-exact, H.264 close,
 a colour clip from the ffmpeg CLI, cut files, display=, codec=, refused extensions, the CLI
 on the real Lynred video."""

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # irnuc::core — the NUC methods, metrics and simulation; no file I/O.
 add_library(irnuc_core
   common.cpp

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Clipped-window local mean by running sums (eq. 4).
 #include "irnuc/boxmean.hpp"
 

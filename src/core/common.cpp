@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Small shared pieces of the core: pixel type names, error formatting, parameter resolution.
 #include <cmath>
 #include <sstream>

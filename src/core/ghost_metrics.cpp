@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Ghosting metrics of simulated sequences: the masked mean error and the ghost excess.
 #include "irnuc/simulate.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The `kalman` method: parameters, data-derived defaults and the corrector around the kernel.
 #include "irnuc/kalman.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The `kalman-dg` method: the paper's filter plus a temporal gate against ghosting, a gain that
 // reverts to 1, edge-aware R, a border-symmetric local mean (the staged kernel, SIMD and
 // threaded) and a motion-gated column/row destriping stage on the output.

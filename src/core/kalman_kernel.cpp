@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Scalar reference kernel of the `kalman` method (running-sum local mean, eqs 5–7, output) and
 // the per-worker scratch shared with the SIMD kernel.
 #include "kalman_kernel.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Internal: the fused per-row-band kernel of the `kalman` method (local mean + eqs 5–7 + output).
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Highway SIMD kernel of the `kalman` method, compiled for every x86 target and picked at run
 // time: running column sums, prefix-sum local mean, eqs 5–7 and the output in one row pass.
 #include <algorithm>

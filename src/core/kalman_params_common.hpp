@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Internal: the parameters `kalman` and `kalman-dg` share, declared once for any struct with
 // the KalmanParams field names.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The `kalman-robust` method (the default): the paper's filter on the staged kernel with a
 // motion gate, mean-reverting gain, edge-aware R, a limited innovation, a state guard, a bounded
 // output and the destriping stage, SIMD and threaded.

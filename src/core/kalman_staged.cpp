@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The banded run of the staged Kalman kernel and the destriping post stage.
 #include "kalman_staged.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Internal: what the staged Kalman methods (kalman-dg, kalman-robust) share around the kernel:
 // the banded, threaded run of staged_band and the destriping post stage.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Internal: the one per-pixel Kalman update (eqs 5–7 in the stable covariance form) shared by the
 // scalar reference and every Highway SIMD target. Included once per target inside the
 // HWY_NAMESPACE of the including file (Highway's "-inl" convention). V is float or a Highway

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Internal: a MethodInfo made from a method's parameter struct (its ParamTable) and corrector.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Internal: each method's registry entry, defined in the method's own source file.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Image quality metrics: RMSE (and eq. 8), global Q (eq. 9), windowed UQI by summed-area
 // tables, PSNR, roughness and column/row stripe noise.
 #include "irnuc/metrics.hpp"

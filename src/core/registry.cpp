@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The method registry (the list of every method's entry) and the Corrector base class.
 #include <cmath>
 #include <limits>

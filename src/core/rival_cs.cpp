@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The `cs` method: constant statistics NUC (Harris & Chiang 1997) with recursive temporal
 // mean and mean absolute deviation, rescaled to the array-average detector.
 #include <algorithm>

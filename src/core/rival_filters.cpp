@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Spatial filters of the rival methods: 4-neighbour mean, box mean, Gaussian, local variance.
 #include "rival_filters.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Internal: allocation-free spatial filters and input access shared by the rival methods.
 #pragma once
 

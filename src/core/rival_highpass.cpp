@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The `highpass` method: per-pixel temporal high-pass NUC (Scribner et al. 1990), output kept
 // in DN by adding back the spatial mean of the low-pass plane.
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The `lms` and `gated-lms` methods: Scribner's LMS NUC on normalised data, with Torres'
 // adaptive learning rate and Hardie's Gaussian desired image and update gate as options.
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Camera paths of the simulator: the B-spline random walk, stop-and-go path time, the shake.
 #include "sim_motion.hpp"
 

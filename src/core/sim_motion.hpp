@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Internal: camera paths of the simulator (B-spline random walk, stop-and-go time, shake).
 #pragma once
 

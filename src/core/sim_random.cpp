@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The simulator's seeded random streams and platform-independent logarithm.
 #include "sim_random.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Internal: the simulator's random streams, a libm-free logarithm, uniform and normal variates.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The simulator's scenes: the procedural thermal world and the objects crossing a still view.
 #include "sim_scene.hpp"
 

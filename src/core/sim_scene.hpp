@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Internal: the simulator's scenes: the procedural thermal world and the moving objects.
 #pragma once
 

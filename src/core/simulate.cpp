@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Simulation parameters (defaults, table, validation) and the Simulator that renders the frames.
 #include "irnuc/simulate.hpp"
 

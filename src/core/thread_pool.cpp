@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A persistent worker pool: one job at a time, tasks claimed from an atomic counter.
 #include "thread_pool.hpp"
 

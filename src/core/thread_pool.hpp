@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Internal: a persistent pool of worker threads that runs one indexed job at a time.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Two-point blackbody calibration and the `two-point` corrector.
 #include "irnuc/two_point.hpp"
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # irnuc::io — sequence readers and writers (npy, TIFF, raw, PNG/PGM folders, stdin/stdout).
 find_package(PkgConfig REQUIRED)
 # The prefixes must match cmake/irnucConfig.cmake.in: the exported link interface names them.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Shared io helpers: error text, path tests, mapped files, temporaries, pixel conversion and the
 // writer skeleton.
 #include <dirent.h>

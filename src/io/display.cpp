@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Display stretch of 8/16-bit output (none, fixed, temporally smoothed percentile AGC), the known
 // extensions, and the hook through which the optional irnuc::video plugs into the io library.
 #include <algorithm>

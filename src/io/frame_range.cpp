@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Frame ranges and the range-restricted reader (see irnuc/frame_range.hpp).
 #include "irnuc/frame_range.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Still images as sequences: folders of PNG/PGM frames and single images, read and written.
 #include <dirent.h>
 #include <sys/stat.h>

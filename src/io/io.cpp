@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Entry points of irnuc::io: choosing the format from a path, and still images as float.
 #include <sys/stat.h>
 

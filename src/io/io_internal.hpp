@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Pieces shared by the irnuc::io format modules: errors, paths, mapped files, temporaries,
 // pixel conversion and the per-format factories.
 #pragma once

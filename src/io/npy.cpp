@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // NumPy .npy sequences (and calibration files): header parsing, memory-mapped reading, writing
 // with a reserved header whose frame count is patched at commit.
 #include <unistd.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // PGM still images: parsing P5 (binary) and P2 (ASCII) gray Netpbm files, and P5 encoding.
 #include <cctype>
 #include <cerrno>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // PNG still images through libpng: decoding (gray; RGB/palette reduced to gray) and encoding.
 #include <png.h>
 

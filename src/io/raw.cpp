@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Headerless raw frames: memory-mapped files, streams (stdin, pipes) and their writers.
 #include <unistd.h>
 

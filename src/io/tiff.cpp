@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Multi-page TIFF through libtiff: gray 8/16-bit unsigned and 32-bit float, strips or tiles.
 // libtiff reports errors through callbacks; they are collected per file and rethrown as
 // DataError after the failing call returns (exceptions must not cross the C library).

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # irnuc::video — video sequences through FFmpeg's libavformat/libavcodec/libswscale (optional).
 add_library(irnuc_video video_reader.cpp video_writer.cpp video.cpp)
 add_library(irnuc::video ALIAS irnuc_video)

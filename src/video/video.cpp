@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Enabling irnuc::video in open_sequence/create_sequence, and FFmpeg's log kept per thread for
 // error messages.
 #include <cstdarg>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Pieces shared by the FFmpeg reader and writer: error text from FFmpeg's codes and log.
 #pragma once
 

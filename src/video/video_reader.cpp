@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Reading video through libavformat/libavcodec, frame by frame, converted to gray by libswscale.
 extern "C" {
 #include <libavcodec/avcodec.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Writing .mp4/.mkv through libavcodec/libavformat: 8-bit H.264 (or MPEG-4 part 2) with a
 // display stretch, or lossless 8/16-bit gray FFV1, into a temporary renamed at commit.
 extern "C" {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Test fixture for running the irnuc CLI in a scratch folder per test and reading its output.
 #pragma once
 

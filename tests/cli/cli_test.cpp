@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // End-to-end tests of the irnuc command-line tool on tiny data: exit statuses, outputs, errors.
 #include <gtest/gtest.h>
 #include <sys/wait.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `irnuc compare` end to end on a tiny simulated ghost sequence: table rows, CSV size, ghost
 // excess, shared method flags, report files and usage errors.
 #include <sstream>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The one frame range (--frames A:B) of correct, evaluate, compare, info and convert, the
 // per-method help, flag suggestions, and raw frame headers kept from input to output.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The CLI with video: the Lynred video read directly (info, correct to .mp4), FFV1 round trips
 // through convert, --display on PNG, and output extensions irnuc does not know (exit 1).
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # A tiny downstream project: checks that an installed irnuc works through find_package.
 cmake_minimum_required(VERSION 3.25)
 project(irnuc_consumer LANGUAGES CXX)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Downstream use of an installed irnuc: build a corrector from the registry and run one frame;
 // with video, enable irnuc::video (its FFmpeg link dependencies must resolve for a consumer).
 #include <cstdio>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The `kalman` method on simulated sequences with a known truth: convergence, drift tracking,
 // dead and saturated pixels.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // kalman-dg: reduces to kalman with its extras off, stops learning on a still scene, ghosts less
 // than kalman, stays finite on dead/saturated/NaN pixels and rejects bad parameters.
 #include <gtest/gtest.h>

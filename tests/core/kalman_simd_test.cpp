@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The SIMD, multi-threaded `kalman` kernel against the scalar reference, on every compiled SIMD
 // target; the local mean; the worker pool; long-run stability with dead and saturated pixels.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The staged Kalman kernel (kalman-dg, kalman-robust): SIMD against the scalar reference on every
 // compiled target, odd shapes and borders, every stage on and off; the scalar reference against
 // a naive double-precision transcription; the kalman-robust corrector's guarantees.

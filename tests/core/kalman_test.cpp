@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The `kalman` corrector against the naive double-precision equations, plus robustness cases.
 #include <gtest/gtest.h>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Metrics against hand-worked answers on tiny images, invariances, strided views and a naive
 // windowed-UQI reference.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Test-only naive references: the clipped box mean and the paper's eqs 5–7 in double precision,
 // written as plainly as the equations, to compare the fast implementations against.
 #pragma once

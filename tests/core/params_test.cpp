@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Parameter tables bound to struct fields, and the registry built from each method's own entry.
 #include <gtest/gtest.h>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The rival methods (cs, lms, gated-lms, highpass): hand-worked known answers, convergence on a
 // synthetic 14-bit sequence, dead/saturated pixels, input types, parameter checks, registry.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The simulator against its model: reproducibility, gain/bias/noise statistics, quantisation,
 // drift, scene sources, the ghost scenario and ghost excess.
 #include <gtest/gtest.h>

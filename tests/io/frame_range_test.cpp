@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Frame ranges (parse_frame_range, restrict_frames) and raw frame headers kept from input to
 // output (SequenceReader::frame_header, SequenceWriter::set_frame_header).
 #include <cstdio>

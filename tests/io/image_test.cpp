@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // PNG and PGM: frame folders, hand-made files of every colour type, PGM dialects, rejections.
 #include "io_test_util.hpp"
 

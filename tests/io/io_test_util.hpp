@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Helpers for the io tests: scratch folders, pattern frames, byte-level files and minimal
 // independent TIFF/PNG encoders, so the readers are not only checked against our own writers.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // npy sequences and calibration files: round trips, header dialects, rejections, zero copy.
 #include "io_test_util.hpp"
 #include "irnuc/two_point.hpp"

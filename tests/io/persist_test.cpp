@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Readers that promise persistent views (memory-mapped files) keep every returned frame intact.
 #include <gtest/gtest.h>
 

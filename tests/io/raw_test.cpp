@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Headerless raw sequences: round trips, byte order, headers, truncation, streams and memory.
 #include <fcntl.h>
 #include <sys/stat.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Real camera files from ../shared/data (skipped when absent): Lepton raw dumps, Seek PNG,
 // INFRARED100 gray-as-RGB PNGs.
 #include <algorithm>

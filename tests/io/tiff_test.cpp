@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Multi-page TIFF: round trips, hand-built strip/tile files of both byte orders, rejections.
 #include "io_test_util.hpp"
 

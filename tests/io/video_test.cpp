@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Video through irnuc::video (FFmpeg): FFV1 and H.264 round trips, colour and 16-bit sources made
 // with the ffmpeg CLI, cut and corrupt files, the display stretch, refused output extensions,
 // the real Lynred video; without IRNUC_WITH_VIDEO, the error that says so.

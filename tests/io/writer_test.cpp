@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Writer behaviour common to all formats: type conversion, shape checks, all-or-nothing output.
 #include <sys/resource.h>
 #include <sys/stat.h>

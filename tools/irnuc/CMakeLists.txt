@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # The irnuc command-line tool.
 find_package(CLI11 CONFIG REQUIRED)
 find_package(fmt REQUIRED)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Shared CLI options and helpers (see cli_common.hpp).
 #include "cli_common.hpp"
 

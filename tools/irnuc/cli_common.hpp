@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Options and helpers shared by the irnuc subcommands: raw-input hints, method parameters from
 // the registry's tables, progress lines and atomically written text outputs.
 #pragma once

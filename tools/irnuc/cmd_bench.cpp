@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `irnuc bench`: throughput and latency of a corrector (default kalman) against the machine's
 // memory roofline.
 #include <algorithm>

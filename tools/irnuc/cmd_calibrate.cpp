@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `irnuc calibrate`: two-point (blackbody) calibration from a cold and a hot uniform sequence.
 #include <memory>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `irnuc compare`: several NUC methods on one sequence, one summary table, per-frame CSV.
 #include <fmt/core.h>
 #include <algorithm>

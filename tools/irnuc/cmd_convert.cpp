@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `irnuc convert`: copy a sequence (or a range of its frames) into another format or sample type.
 #include <fmt/core.h>
 #include <memory>

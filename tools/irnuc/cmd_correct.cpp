@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `irnuc correct`: run a NUC method over a sequence, file to file, with per-frame diagnostics.
 #include <cstdio>
 #include <memory>

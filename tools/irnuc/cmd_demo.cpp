@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `irnuc demo`: simulate the built-in scene, correct it with the default method, evaluate, report.
 #include <cstdio>
 #include <cstdlib>

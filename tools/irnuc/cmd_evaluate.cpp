@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `irnuc evaluate`: per-frame RMSE, Q, UQI, PSNR, roughness and row/column noise of a sequence.
 #include <memory>
 #include <optional>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `irnuc info`: shape, sample type, frame count and value range of a sequence.
 #include <fmt/core.h>
 #include <algorithm>

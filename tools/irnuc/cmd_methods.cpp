@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `irnuc methods`: the registered NUC methods with their parameter tables (name, default, range).
 #include <memory>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `irnuc report`: the paper's figures and an HTML page for a correction run (Python, matplotlib).
 #include <fmt/core.h>
 #include <memory>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `irnuc simulate`: a raw sequence with known truth (scene + gain/bias nonuniformity + drift).
 #include <filesystem>
 #include <memory>

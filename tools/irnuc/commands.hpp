@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The irnuc subcommands: each file cmd_NAME.cpp registers one with a static CommandRegistrar.
 #pragma once
 

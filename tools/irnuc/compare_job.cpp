@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Streaming multi-method comparison (see compare_job.hpp).
 #include "compare_job.hpp"
 

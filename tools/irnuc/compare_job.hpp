@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Several NUC methods run over one sequence with streaming metrics, for `irnuc compare`.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // File-to-file correction run (see correct_job.hpp).
 #include "correct_job.hpp"
 

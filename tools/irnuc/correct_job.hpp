@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A whole correction run, file to file, shared by `correct`, `demo` and `compare`.
 #pragma once
 

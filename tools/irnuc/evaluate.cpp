@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Sequence evaluation against a truth (see evaluate.hpp).
 #include "evaluate.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Per-frame quality metrics of a sequence against an optional truth, shared by `evaluate`,
 // `demo` and `compare`.
 #pragma once

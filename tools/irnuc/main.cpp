@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // irnuc command-line entry point: subcommands, and exceptions mapped to exit statuses.
 #include <fmt/core.h>
 #include <algorithm>

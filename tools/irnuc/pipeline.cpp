@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Reader → corrector → writer pipeline with bounded rings (see pipeline.hpp).
 #include "pipeline.hpp"
 

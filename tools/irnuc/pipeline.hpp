@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The streaming correction pipeline: a reader thread, the corrector on the calling thread and a
 // writer thread, overlapping I/O with computation through small rings of preallocated frames.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Launches the Python report generator as a child process (see report_runner.hpp).
 #include "report_runner.hpp"
 

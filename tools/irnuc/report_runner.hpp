@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Runs the Python report generator (python/irnuc/report.py) from the CLI.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // File-to-file simulation run and its sidecars (see simulate_job.hpp).
 #include "simulate_job.hpp"
 

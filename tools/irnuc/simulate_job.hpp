@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A whole simulation run, file to file, shared by `simulate`, `demo` and `compare`.
 #pragma once
 
