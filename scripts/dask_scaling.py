@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Measures irnuc.dask.correct_files on N simulated files with 1 and 2 local worker processes.
 
     PYTHONPATH=build/python /usr/bin/python3 scripts/dask_scaling.py [--files 8] [--frames 300]

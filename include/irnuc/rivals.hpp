@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The rival scene-based NUC methods the paper's filter is compared against: constant statistics,
 // Scribner's LMS (optionally with Torres' adaptive rate), Hardie's gated LMS and the temporal
 // high-pass. Equations, parameters and citations: docs/methods.md, "Rival methods".
@@ -129,7 +130,7 @@ class GatedLmsCorrector final : public Corrector {
 struct HighpassParams {
   /// Low-pass time constant M (frames): f_k = Y_k/M + (1 − 1/M) f_{k−1} (weight 1/k while
   /// k < M). 1 ≤ M ≤ 1e9.
-  double frames = 300;
+  double time_constant = 300;
 
   /// The parameter table (drives the registry, CLI and Python).
   static const ParamTable<HighpassParams>& table();

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """`irnuc batch` (python3 -m irnuc.batch): correct many sequences on Dask, see irnuc.dask.
 
     python3 -m irnuc.batch IN... -o DIR [--scheduler ADDRESS | --workers N] [--format .npy]

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Figures and an HTML page for an `irnuc compare --report DIR` run (reads DIR/metrics.csv,
 DIR/summary.json and the captured frames DIR/frames/*.npy; writes DIR/compare_*.png,
 DIR/side_*.png (raw | each method at the shown frames), DIR/correction_maps.png and

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Correction at archive and giant-frame scale on Dask: many sequences, or one tiled sequence.
 
     import irnuc.dask

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """irnuc.correct_file: the ``irnuc correct`` run, file to file, from Python (same flags, same code).
 
 The C++ job behind the CLI command (its flag parser, reader -> corrector -> writer pipeline and

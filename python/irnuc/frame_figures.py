@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Side-by-side frame pictures and correction maps for judging a correction by eye, shared by
 ``irnuc report``, ``irnuc compare --report`` and bench/suite.py.
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // irnuc._correct_file (the `irnuc correct` run, same flags and code) and the methods' spatial
 // reach for tiling (irnuc._method_halo).
 #include <string>

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """irnuc.dask on a two-worker LocalCluster of processes: correct_files equals `irnuc correct` bit
 for bit, survives a worker killed mid-task, and a rerun does nothing; correct_array on 4x4 tiles
 equals the whole-frame correction; `irnuc batch` runs the same."""

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Judging a correction without a truth: the sharpness measure, raw beside corrected in
 `irnuc evaluate --raw`, side-by-side frames and correction maps in `irnuc report` and
 `irnuc compare --report`, and the report fixes of issue 14 item 7 (K_B axis, row noise, the
@@ -118,7 +119,7 @@ def test_report_judging_section(tmp_path):
              "mean_k_gain": np.full(40, 1e-4)}
     meta = {"method": "kalman", "params": {"mask": 7},
             "param_table": {"mask": {"given": True, "default": 11, "help": "window side"}}}
-    irnuc.report(raw, cor, stats, out_dir=tmp_path / "r", meta=meta, show_frames=[5])
+    irnuc.report(raw, cor, stats, out_dir=tmp_path / "r", meta=meta, show=[5])
     out = tmp_path / "r"
     summary = json.load(open(out / "summary.json"))
     page = open(out / "index.html", encoding="utf-8").read()

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # irnuc::io — sequence readers and writers (npy, TIFF, raw, PNG/PGM folders, stdin/stdout).
 find_package(PkgConfig REQUIRED)
 # The prefixes must match cmake/irnucConfig.cmake.in: the exported link interface names them.
@@ -14,6 +15,7 @@ add_library(irnuc_io
   image_folder.cpp
   display.cpp
   io.cpp
+  frame_range.cpp
 )
 add_library(irnuc::io ALIAS irnuc_io)
 set_target_properties(irnuc_io PROPERTIES OUTPUT_NAME irnuc_io EXPORT_NAME io)

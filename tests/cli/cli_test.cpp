@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // End-to-end tests of the irnuc command-line tool on tiny data: exit statuses, outputs, errors.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -41,7 +42,7 @@ class Cli : public irnuc::test::CliFixture {
 
 TEST_F(Cli, HelpAndUsageErrors) {
   EXPECT_EQ(run("--help").status, 0);
-  CliRun r = run("correct --help");
+  CliRun r = run("correct --method kalman --help");
   EXPECT_EQ(r.status, 0);
   EXPECT_NE(r.out.find("--noise-var"), std::string::npos);
   EXPECT_NE(r.out.find("--mask"), std::string::npos);

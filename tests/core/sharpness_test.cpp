@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Temporal-difference sharpness: a hand-worked impulse, identity and static-pattern invariance,
 // a blurred sequence, the streaming class and SequenceMetrics.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # The irnuc command-line tool.
 include(${CMAKE_CURRENT_SOURCE_DIR}/correct_job.cmake)
 file(GLOB IRNUC_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)

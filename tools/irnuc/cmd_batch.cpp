@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `irnuc batch`: correct many sequences on a Dask cluster (runs the Python irnuc.batch module).
 #include <unistd.h>
 

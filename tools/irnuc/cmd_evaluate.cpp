@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `irnuc evaluate`: per-frame RMSE, Q, UQI, PSNR, roughness, row/column noise and sharpness of a
 // sequence, beside the raw input's when given.
 #include <cmath>
@@ -17,6 +18,7 @@ struct EvaluateArgs {
   std::string truth, test, csv, raw_in;
   std::optional<double> peak;
   RawOptions raw;
+  FramesOption frames;
 };
 
 // A number with `decimals` places, "-" when it is not finite (the first frame's sharpness).
@@ -70,8 +72,9 @@ void print_raw_beside(const MetricsTable& raw, const MetricsTable& cor, const st
 
 void run(const EvaluateArgs& a) {
   MetricsTable raw;
-  const MetricsTable t = evaluate_sequences(a.truth, a.test, a.raw.hints(), a.peak, a.raw_in,
-                                            a.raw_in.empty() ? nullptr : &raw);
+  const MetricsTable t =
+      evaluate_sequences(a.truth, a.test, a.raw.hints(), a.peak, a.frames.range(), a.raw_in,
+                         a.raw_in.empty() ? nullptr : &raw);
   const bool wt = !a.truth.empty();
   if (wt)
     fmt::print("{:<22} {:>10} {:>10} {:>8} {:>8} {:>8} {:>10} {:>9} {:>9} {:>9}\n", "frames",
@@ -80,7 +83,7 @@ void run(const EvaluateArgs& a) {
   else
     fmt::print("{:<22} {:>10} {:>9} {:>9} {:>9}\n", "frames", "roughness", "colnoise", "rownoise",
                "sharpness");
-  print_row("first", t.first(), wt);
+  print_row("frame " + std::to_string(t.first_frame), t.first(), wt);
   const std::size_t k = std::max<std::size_t>(1, t.rows.size() / 10);
   const std::string label = "last 10% (" + std::to_string(k) + ")";
   print_row(label, t.last_tenth(), wt);
@@ -103,6 +106,7 @@ void add(CLI::App& app) {
                 "rownoise, sharpness (+ raw_roughness, raw_colnoise, raw_rownoise, "
                 "raw_sharpness, sharpness_ratio with --raw)");
   c->add_option("--peak", a->peak, "PSNR peak (default: 2^bits - 1 of the reference's data type)");
+  a->frames.add(c, "of the test and of the truth alike (the CSV numbers them as in the input)");
   a->raw.add(c);
   c->callback([a] { run(*a); });
 }

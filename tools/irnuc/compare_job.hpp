@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Several NUC methods run over one sequence with streaming metrics, for `irnuc compare`.
 #pragma once
 
@@ -8,6 +9,7 @@
 #include <vector>
 
 #include "irnuc/corrector.hpp"
+#include "irnuc/frame_range.hpp"
 #include "irnuc/io.hpp"
 #include "irnuc/metrics.hpp"
 
@@ -19,7 +21,12 @@ struct CompareJob {
   std::map<std::string, ParamMap> params;  ///< per method; absent = defaults
   RawHints hints;
   std::string calibration_path;  ///< for two-point
-  /// Summary frames [first, last); unset: the last 10% of the frames (at least one).
+  /// The frames scored (input numbering), of the input and the truth alike; each method runs
+  /// from frame 0 and learns from the frames before the range unless start_at_range.
+  FrameRange frames;
+  bool start_at_range = false;
+  /// Summary frames [first, last) (input numbering, inside `frames`); unset: the last 10% of
+  /// the scored frames (at least one).
   std::optional<std::int64_t> first, last;
   std::optional<double> peak;  ///< PSNR peak; default as `irnuc evaluate`
   double q_converged = 0.95;   ///< Q level that defines convergence
@@ -36,10 +43,11 @@ struct CompareJob {
 /// One method's (or the raw input's) results.
 struct CompareRow {
   std::string method;                ///< "raw" for the uncorrected input
-  std::vector<FrameMetrics> frames;  ///< per frame
+  std::vector<FrameMetrics> frames;  ///< per scored frame: frames[k] is input frame range0 + k
   std::vector<double> ghost_region;  ///< per frame |corrected − truth| in the object (or empty)
   FrameMetrics summary{};            ///< mean over the summary frames
-  /// First frame after which Q stays ≥ q_converged; -1 = never; unset without a truth.
+  /// First frame (input numbering) after which Q stays ≥ q_converged; -1 = never; unset
+  /// without a truth.
   std::optional<std::int64_t> converged;
   double ghost_excess;                     ///< DN, NaN without a ghost sidecar
   double correct_seconds = 0, mpix_per_s;  ///< NaN for the raw row
@@ -48,7 +56,9 @@ struct CompareRow {
 
 struct CompareResult {
   int width = 0, height = 0;
-  std::int64_t frames = 0, first = 0, last = 0;  ///< summary range [first, last)
+  std::int64_t range0 = 0;                       ///< input number of the first scored frame
+  std::int64_t frames = 0, first = 0, last = 0;  ///< frames scored; summary [first, last) (input
+                                                 ///< numbering)
   bool with_truth = false, with_ghost = false;
   std::vector<CompareRow> rows;  ///< raw first, then the methods in order
   /// The captured frames (only with CompareJob::frames_dir): index and why ("chosen", "still":
@@ -56,12 +66,13 @@ struct CompareResult {
   std::vector<std::pair<std::int64_t, std::string>> shown;
 };
 
-/// The frames to show: the given ones, then the still and the moving frame picked from the raw
-/// row's per-frame sharpness (argmin and argmax over frames max(1, n/4)..n−1, so the methods
-/// have had time to settle). Duplicates are dropped; a given frame outside 0..n−1 throws
-/// InvalidArgument.
+/// The frames to show, numbered as in the input (the raw row's frames are first..first+n−1):
+/// the given ones, then the still and the moving frame picked from the raw row's per-frame
+/// sharpness (argmin and argmax over its frames max(1, n/4)..n−1, so the methods have had time
+/// to settle). Duplicates are dropped; a given frame outside the range throws InvalidArgument.
 std::vector<std::pair<std::int64_t, std::string>> pick_shown_frames(
-    const std::vector<FrameMetrics>& raw_frames, const std::vector<std::int64_t>& given);
+    const std::vector<FrameMetrics>& raw_frames, const std::vector<std::int64_t>& given,
+    std::int64_t first = 0);
 
 /// Runs every method over the input, computing the metrics frame by frame inside the pipeline
 /// callback with the truth read in lockstep: memory is a few frames plus one metrics row per

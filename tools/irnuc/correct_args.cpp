@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The flags of `irnuc correct` (see correct_args.hpp).
 #include "correct_args.hpp"
 
@@ -32,9 +33,14 @@ void add_correct_options(CLI::App* c, CorrectArgs& a, bool io) {
                 "output sample type (default: f32 where the format allows, else u16); integer "
                 "types round and clamp")
       ->check(CLI::IsMember({"u8", "u16", "f32"}));
+  a.frames.add(c, "only these frames are written (and in --stats, numbered as in the input)",
+               /*with_start=*/true);
   a.raw.add(c);
   a.encode.add(c);
-  a.params.add(c);
+  a.params.add(c, [c, &a]() -> std::vector<std::string> {
+    if (c->count("--method") == 0) return {};
+    return {a.method};
+  });
 }
 
 CorrectJob make_correct_job(const CorrectArgs& a) {
@@ -49,6 +55,8 @@ CorrectJob make_correct_job(const CorrectArgs& a) {
   job.stats_path = a.stats;
   job.meta_path = a.meta;
   job.out_dtype = a.out_dtype;
+  job.frames = a.frames.range();
+  job.start_at_range = a.frames.start_at_range;
   if (!a.probe.empty()) {
     char comma = 0;
     std::istringstream ps(a.probe);

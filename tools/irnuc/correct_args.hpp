@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The flags of `irnuc correct`, declared once for the CLI, `irnuc batch` and the Python module.
 #pragma once
 
@@ -15,6 +16,7 @@ struct CorrectArgs {
   std::string in, out, method = default_method_name(), calibration, stats, meta, probe, out_dtype;
   RawOptions raw;
   EncodeOptions encode;
+  FramesOption frames;
   MethodOptions params;
 };
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # irnuc_correct_job: the file-to-file correction run of `irnuc correct` (its flags, the job and
 # the streaming pipeline), a static library shared by the CLI and the Python module so both run
 # the same code. Included from tools/irnuc and, when the CLI is not built, from python/.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Sequence evaluation against a truth (see evaluate.hpp).
 #include "evaluate.hpp"
 
@@ -51,9 +52,10 @@ void MetricsTable::write_csv(const std::string& path, const MetricsTable* raw) c
   o << '\n';
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const FrameMetrics& r = rows[i];
-    o << i << ',' << num(r.rmse) << ',' << num(r.rmse_paper) << ',' << num(r.q) << ',' << num(r.uqi)
-      << ',' << num(r.psnr) << ',' << num(r.roughness) << ',' << num(r.colnoise) << ','
-      << num(r.rownoise) << ',' << num(r.sharpness);
+    o << first_frame + static_cast<std::int64_t>(i) << ',' << num(r.rmse) << ','
+      << num(r.rmse_paper) << ',' << num(r.q) << ',' << num(r.uqi) << ',' << num(r.psnr) << ','
+      << num(r.roughness) << ',' << num(r.colnoise) << ',' << num(r.rownoise) << ','
+      << num(r.sharpness);
     if (raw) {
       const FrameMetrics& b = raw->rows[i];
       o << ',' << num(b.roughness) << ',' << num(b.colnoise) << ',' << num(b.rownoise) << ','
@@ -67,12 +69,16 @@ void MetricsTable::write_csv(const std::string& path, const MetricsTable* raw) c
 
 MetricsTable evaluate_sequences(const std::string& truth_path, const std::string& test_path,
                                 const RawHints& hints, std::optional<double> peak,
-                                const std::string& raw_path, MetricsTable* raw_table) {
-  auto test = open_sequence(test_path, hints);
+                                FrameRange frames, const std::string& raw_path,
+                                MetricsTable* raw_table) {
+  // The frame before the range is read too (and not scored): the first frame's sharpness and
+  // scene leak need its predecessor, so a range scores as the same frames of a whole run do.
+  const FrameRange read = frames.first > 0 ? FrameRange{frames.first - 1, frames.last} : frames;
+  auto test = restrict_frames(open_sequence(test_path, hints), read, test_path);
   std::unique_ptr<SequenceReader> raw;
   if (!raw_path.empty()) {
     if (!raw_table) throw InvalidArgument("evaluate_sequences: a raw path needs a raw table");
-    raw = open_sequence(raw_path, hints);
+    raw = restrict_frames(open_sequence(raw_path, hints), read, raw_path);
     const auto &a = raw->info(), &b = test->info();
     if (a.width != b.width || a.height != b.height)
       throw DataError("test is " + std::to_string(b.width) + "x" + std::to_string(b.height) +
@@ -80,10 +86,11 @@ MetricsTable evaluate_sequences(const std::string& truth_path, const std::string
                           std::to_string(a.height),
                       {test_path, -1});
     raw_table->rows.clear();
+    raw_table->first_frame = frames.first;
   }
   std::unique_ptr<SequenceReader> truth;
   if (!truth_path.empty()) {
-    truth = open_sequence(truth_path, hints);
+    truth = restrict_frames(open_sequence(truth_path, hints), read, truth_path);
     const auto &a = truth->info(), &b = test->info();
     if (a.width != b.width || a.height != b.height)
       throw DataError("test is " + std::to_string(b.width) + "x" + std::to_string(b.height) +
@@ -96,9 +103,10 @@ MetricsTable evaluate_sequences(const std::string& truth_path, const std::string
   MetricsTable table;
   SequenceMetrics seq(w, h), raw_seq(w, h);
   SceneLeak leak(w, h);
+  table.first_frame = frames.first;
   AnyConstView tv, cv, rv;
   Progress prog("irnuc evaluate", test->info().frames);
-  for (std::int64_t i = 0;; ++i) {
+  for (std::int64_t i = read.first;; ++i) {
     const bool have_c = test->next(cv);
     const bool have_t = truth ? truth->next(tv) : have_c;
     if (have_c != have_t)
@@ -122,16 +130,25 @@ MetricsTable evaluate_sequences(const std::string& truth_path, const std::string
       pk = default_peak(truth ? truth->info().type : test->info().type, mx);
     }
     const ConstView<float> tview = tf.view();
-    table.rows.push_back(seq.next(truth ? &tview : nullptr, cf.view(), pk));
+    const FrameMetrics m = seq.next(truth ? &tview : nullptr, cf.view(), pk);
+    const bool scored = i >= frames.first;
+    if (scored) table.rows.push_back(m);
     if (raw) {
       to_float(rv, rf.view());
-      raw_table->rows.push_back(raw_seq.next(truth ? &tview : nullptr, rf.view(), pk));
-      table.rows.back().scene_leak = leak.next(rf.view(), cf.view());
+      const FrameMetrics rm = raw_seq.next(truth ? &tview : nullptr, rf.view(), pk);
+      const double sl = leak.next(rf.view(), cf.view());
+      if (scored) {
+        raw_table->rows.push_back(rm);
+        table.rows.back().scene_leak = sl;
+      }
     }
-    prog.update(i + 1);
+    prog.update(i + 1 - read.first);
   }
   prog.finish();
-  if (table.rows.empty()) throw DataError("the sequence holds no frames", {test_path, -1});
+  if (table.rows.empty())
+    throw DataError(frames.whole() ? "the sequence holds no frames"
+                                   : "--frames " + frames.text() + " selects no frame",
+                    {test_path, -1});
   return table;
 }
 

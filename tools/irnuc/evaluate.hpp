@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Per-frame quality metrics of a sequence against an optional truth, shared by `evaluate`,
 // `demo` and `compare`.
 #pragma once
@@ -7,6 +8,7 @@
 #include <vector>
 
 #include "irnuc/frame.hpp"
+#include "irnuc/frame_range.hpp"
 #include "irnuc/io.hpp"
 #include "irnuc/metrics.hpp"
 
@@ -23,6 +25,7 @@ FrameMetrics mean_metrics(const std::vector<FrameMetrics>& rows, std::size_t i0,
 /// roughness, colnoise, rownoise, sharpness).
 struct MetricsTable {
   std::vector<FrameMetrics> rows;
+  std::int64_t first_frame = 0;  ///< input frame number of rows[0] (the CSV's frame column)
   /// Mean over frames [i0, i1) of each column (NaN columns stay NaN).
   FrameMetrics mean(std::size_t i0, std::size_t i1) const { return mean_metrics(rows, i0, i1); }
   /// The first frame's row and the mean of the last 10% of frames (at least one frame).
@@ -33,12 +36,14 @@ struct MetricsTable {
   void write_csv(const std::string& path, const MetricsTable* raw = nullptr) const;
 };
 
-/// Evaluates `test` (and `truth`, when not empty) frame by frame, both read with `hints`.
-/// With `raw` not empty, the raw input is evaluated in lockstep into `*raw_table` (required
-/// then), for the raw-beside-corrected comparison. Throws DataError when shapes or frame counts
-/// differ, naming the file and frame.
+/// Evaluates `test` (and `truth`, when not empty) frame by frame, both read with `hints`, over
+/// `frames` of each. With `raw` not empty, the raw input is evaluated in lockstep (same range)
+/// into `*raw_table` (required then), for the raw-beside-corrected comparison. Throws DataError
+/// when shapes or frame counts differ, naming the file and frame, or when the range selects no
+/// frame.
 MetricsTable evaluate_sequences(const std::string& truth, const std::string& test,
                                 const RawHints& hints, std::optional<double> peak,
-                                const std::string& raw = "", MetricsTable* raw_table = nullptr);
+                                FrameRange frames = {}, const std::string& raw = "",
+                                MetricsTable* raw_table = nullptr);
 
 }  // namespace irnuc::cli

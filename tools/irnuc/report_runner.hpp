@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Runs the Python report generator (python/irnuc/report.py) from the CLI.
 #pragma once
 
@@ -8,7 +9,8 @@ namespace irnuc::cli {
 
 /// Runs `/usr/bin/python3 -m irnuc.report ...` with the module's folder on PYTHONPATH and returns
 /// the path of the HTML page, or "" when Python or the module is not available (quiet: no
-/// error then, only a note on stderr). Throws DataError when the report itself fails.
+/// error then, only a note on stderr); `extra` are more arguments (--frames, --show-frames).
+/// Throws DataError when the report itself fails.
 /// Runs `/usr/bin/python3 -m MODULE ARGS...` the same way; returns false (after a note on
 /// stderr) when Python or the package is missing and `quiet`; throws DataError naming
 /// `context` when the module fails.
