@@ -9,6 +9,7 @@
 
 #include "irnuc/frame.hpp"
 #include "irnuc/params.hpp"
+#include "irnuc/state.hpp"
 
 namespace irnuc {
 
@@ -35,6 +36,8 @@ struct CorrectorState {
 /// A scene-based NUC method for a fixed frame shape. Built once (parameters validated in the
 /// constructor, all memory allocated there); then process() per frame, in order, allocating
 /// nothing.
+struct Calibration;
+
 class Corrector {
  public:
   virtual ~Corrector() = default;
@@ -55,19 +58,36 @@ class Corrector {
   int height() const noexcept { return height_; }
   /// Frames processed so far.
   long long frames() const noexcept { return frames_; }
+  /// A copy of the complete mutable state (everything the next frames depend on), so that a
+  /// corrector given it by load_state() continues bit for bit. Cost O(W·H) copies.
+  SavedState save_state() const;
+  /// Continues from `s` (from save_state() of a corrector of the same method, shape and
+  /// parameters; data-derived parameters are taken from `s`, shared ones such as threads may
+  /// differ). Throws DataError naming what differs (method, shape, a parameter, a block's name
+  /// or size, a non-finite value) before anything changes.
+  void load_state(const SavedState& s);
+  /// Warm start from a two-point calibration (corrected = gain·Y + offset), Kalman methods
+  /// only: the filter starts at A = 1/gain, B = −offset/gain with P = kWarmStartVariance × the
+  /// prior variances (σ_A², σ_B², derived from the first frame as usual) instead of x0 = [1, 0];
+  /// pixels with gain ≤ 0 (dead) keep the cold start. Call before the first frame. Throws
+  /// InvalidArgument for another method, a started corrector or another shape.
+  virtual void warm_start(const Calibration& cal);
 
  protected:
   /// Throws InvalidArgument for an empty shape.
   Corrector(int width, int height);
   /// One frame of the method, shapes already checked; frames() counts the frames before it.
   virtual void step(AnyConstView in, FrameView<float> out) = 0;
+  /// Lists every block of the mutable state to `v`, in a fixed order (save and load share it).
+  /// The default refuses (InvalidArgument): a method without it cannot be saved.
+  virtual void visit_state(StateVisitor& v);
+  /// Called after load_state() wrote the blocks (rebuilds pointers or values derived from them).
+  virtual void state_loaded() {}
   int width_, height_;
 
  private:
   long long frames_ = 0;
 };
-
-struct Calibration;
 
 /// Extra inputs some methods need that are not numbers (the core does no file I/O).
 struct MethodContext {
@@ -105,6 +125,15 @@ const std::vector<MethodInfo>& methods();
 const std::string& default_method_name();
 /// The method called `name`; throws irnuc::InvalidArgument listing the known names otherwise.
 const MethodInfo& method(const std::string& name);
+/// A corrector built from a saved state: its method, shape and parameters (`overrides` may
+/// change the shared ones, e.g. threads), then load_state(). A two-point state carries its own
+/// calibration. Throws DataError (unknown method, inconsistent state) or InvalidArgument.
+std::unique_ptr<Corrector> restore_corrector(const SavedState& s, const ParamMap& overrides = {},
+                                             const MethodContext& ctx = {});
+
+/// The fraction of the prior variance a warm start keeps (P0 = 0.01·diag(σ_A², σ_B²)).
+inline constexpr double kWarmStartVariance = 0.01;
+
 /// Validates `params` against the method's table and builds it for width×height. A probe in
 /// `ctx` for a method without probe diagnostics is refused (InvalidArgument).
 std::unique_ptr<Corrector> make_corrector(const std::string& name, int width, int height,

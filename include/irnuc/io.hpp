@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "irnuc/frame.hpp"
+#include "irnuc/state.hpp"
 #include "irnuc/two_point.hpp"
 
 namespace irnuc {
@@ -181,5 +182,21 @@ void save_calibration(const std::string& path, const Calibration& cal);
 /// Loads a calibration written by save_calibration (float32 of either byte order, shape exactly
 /// (2, h, w)). Throws DataError (wrong dtype, shape, truncated) or IoError.
 Calibration load_calibration(const std::string& path);
+
+/// Writes a corrector state (Corrector::save_state()) as an irnuc state file, through a
+/// temporary + rename (a crash never leaves a half state). Format, version 1, little-endian:
+/// "IRNUCST\n", u32 version, u32 width, u32 height, u64 frames seen, u32 n, n bytes of JSON
+/// {"method", "params" (effective parameters), "blocks": [{"name", "type": f32|f64, "count"}]},
+/// the blocks' values in that order, then the CRC-32 (IEEE) of all preceding bytes. Throws
+/// IoError. O(state size).
+void save_state_file(const std::string& path, const SavedState& s);
+
+/// Reads a state file. Throws DataError naming the file for a bad magic, an unknown version, a
+/// truncated or over-long file, a checksum mismatch or a non-finite value; IoError when it
+/// cannot be read. O(state size).
+SavedState load_state_file(const std::string& path);
+
+/// True when `path` starts with the state file magic (never throws).
+bool is_state_file(const std::string& path);
 
 }  // namespace irnuc

@@ -46,9 +46,11 @@ class KalmanCorrector final : public Corrector {
   std::string name() const override { return "kalman"; }
   ParamMap effective_params() const override;
   const KalmanParams& params() const noexcept { return p_; }
+  void warm_start(const Calibration& cal) override;
 
  private:
   void step(AnyConstView in, FrameView<float> out) override;
+  void visit_state(StateVisitor& v) override;
   struct Impl;
   KalmanParams p_;
   std::unique_ptr<Impl> impl_;

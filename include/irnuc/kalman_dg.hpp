@@ -61,11 +61,14 @@ class KalmanDgCorrector final : public Corrector {
   std::string name() const override { return "kalman-dg"; }
   ParamMap effective_params() const override;
   const KalmanDgParams& params() const noexcept { return p_; }
+  void warm_start(const Calibration& cal) override;
   /// Fraction of pixels updated (gate open) in the last frame, in [0, 1].
   double updated_fraction() const noexcept { return updated_fraction_; }
 
  private:
   void step(AnyConstView in, FrameView<float> out) override;
+  void visit_state(StateVisitor& v) override;
+  void state_loaded() override;
   struct Impl;
   void destripe(FrameView<float> out) noexcept;
   KalmanDgParams p_;

@@ -65,11 +65,14 @@ class KalmanRobustCorrector final : public Corrector {
   std::string name() const override { return "kalman-robust"; }
   ParamMap effective_params() const override;
   const KalmanRobustParams& params() const noexcept { return p_; }
+  void warm_start(const Calibration& cal) override;
   /// Fraction of pixels updated (gate open) in the last frame, in [0, 1].
   double updated_fraction() const noexcept { return updated_fraction_; }
 
  private:
   void step(AnyConstView in, FrameView<float> out) override;
+  void visit_state(StateVisitor& v) override;
+  void state_loaded() override;
   struct Impl;
   KalmanRobustParams p_;
   std::unique_ptr<Impl> impl_;

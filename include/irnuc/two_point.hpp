@@ -44,6 +44,7 @@ class TwoPointCorrector final : public Corrector {
 
  private:
   void step(AnyConstView in, FrameView<float> out) override;
+  void visit_state(StateVisitor& v) override;
   Frame<float> gain_, offset_;
 };
 

@@ -3,6 +3,7 @@ add_library(irnuc_core
   common.cpp
   boxmean.cpp
   registry.cpp
+  state.cpp
   kalman.cpp
   kalman_kernel.cpp
   kalman_staged.cpp

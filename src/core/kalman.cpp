@@ -10,6 +10,7 @@
 #include "irnuc/error.hpp"
 #include "kalman_kernel.hpp"
 #include "kalman_params_common.hpp"
+#include "kalman_state.hpp"
 #include "method_def.hpp"
 #include "thread_pool.hpp"
 
@@ -74,6 +75,7 @@ struct KalmanCorrector::Impl {
   detail::KalmanConsts consts{};
   bool initialised = false;
   int probe_x = -1, probe_y = -1;
+  std::unique_ptr<Calibration> warm;  // applied on the first frame
 };
 
 KalmanCorrector::KalmanCorrector(int width, int height, const KalmanParams& params)
@@ -129,6 +131,8 @@ void KalmanCorrector::step(AnyConstView in, FrameView<float> out) {
                 static_cast<float>(r),          static_cast<float>(*p_.q_gain),
                 static_cast<float>(*p_.q_bias), p_.mask / 2};
     m.initialised = true;
+    if (m.warm)
+      detail::apply_warm_start(*m.warm, m.a.data(), m.b.data(), m.paa.data(), m.pbb.data(), n);
   }
   // Probe gains need the pre-update covariance: computed from it before the kernel runs.
   double probe_ka = std::numeric_limits<double>::quiet_NaN(), probe_kb = probe_ka;
@@ -192,5 +196,23 @@ CorrectorState KalmanCorrector::state() const {
 }
 
 ParamMap KalmanCorrector::effective_params() const { return KalmanParams::table().write(p_); }
+
+void KalmanCorrector::visit_state(StateVisitor& v) {
+  auto& m = *impl_;
+  v.scalar("initialised", m.initialised);
+  detail::visit_kalman_auto(v, p_);
+  detail::visit_kalman_planes(v, m.a, m.b, m.paa, m.pab, m.pbb);
+  v.scalar("c-alpha", m.consts.alpha);
+  v.scalar("c-beta", m.consts.beta);
+  v.scalar("c-r", m.consts.r);
+  v.scalar("c-q-gain", m.consts.q_a);
+  v.scalar("c-q-bias", m.consts.q_b);
+  v.scalar("c-radius", m.consts.radius);
+}
+
+void KalmanCorrector::warm_start(const Calibration& cal) {
+  detail::check_warm_start("kalman", frames(), width_, height_, cal);
+  impl_->warm = std::make_unique<Calibration>(Calibration{cal.gain.clone(), cal.offset.clone()});
+}
 
 }  // namespace irnuc

@@ -13,6 +13,7 @@
 #include "kalman_kernel.hpp"
 #include "kalman_params_common.hpp"
 #include "kalman_staged.hpp"
+#include "kalman_state.hpp"
 #include "method_def.hpp"
 
 namespace irnuc {
@@ -70,6 +71,7 @@ struct KalmanDgCorrector::Impl {
   detail::StagedConsts consts{};
   bool initialised = false;
   int probe_x = -1, probe_y = -1;
+  std::unique_ptr<Calibration> warm;  // applied on the first frame
 };
 
 namespace {
@@ -173,6 +175,8 @@ void KalmanDgCorrector::step(AnyConstView in, FrameView<float> out) {
     c.s2 = static_cast<float>(s * s);
     c.win = &m.win;
     m.initialised = true;
+    if (m.warm)
+      detail::apply_warm_start(*m.warm, m.a.data(), m.b.data(), m.paa.data(), m.pbb.data(), npx);
   } else if (frames() == 1 && !p_.gate) {
     // Temporal noise σ_t from the first frame pair, as 1.4826·MAD/2 of the horizontal
     // differences of ΔY = Y_1 − Y_0: the static nonuniformity cancels in ΔY, a global offset
@@ -274,5 +278,28 @@ CorrectorState KalmanDgCorrector::state() const {
 }
 
 ParamMap KalmanDgCorrector::effective_params() const { return KalmanDgParams::table().write(p_); }
+
+void KalmanDgCorrector::visit_state(StateVisitor& v) {
+  auto& m = *impl_;
+  v.scalar("initialised", m.initialised);
+  detail::visit_kalman_auto(v, p_);
+  v.scalar("gate", p_.gate);
+  detail::visit_kalman_planes(v, m.a, m.b, m.paa, m.pab, m.pbb);
+  v.plane("y-ref", m.yref);
+  v.plane("t-ref", m.tref);
+  detail::visit_staged_consts(v, m.consts);
+  v.scalar("updated-fraction", updated_fraction_);
+  m.destriper->visit_state(v);
+}
+
+void KalmanDgCorrector::state_loaded() {
+  // The kernel's window pointer is set with the constants on the first frame.
+  if (impl_->initialised) impl_->consts.win = &impl_->win;
+}
+
+void KalmanDgCorrector::warm_start(const Calibration& cal) {
+  detail::check_warm_start("kalman-dg", frames(), width_, height_, cal);
+  impl_->warm = std::make_unique<Calibration>(Calibration{cal.gain.clone(), cal.offset.clone()});
+}
 
 }  // namespace irnuc

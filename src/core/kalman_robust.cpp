@@ -13,6 +13,7 @@
 #include "kalman_kernel.hpp"
 #include "kalman_params_common.hpp"
 #include "kalman_staged.hpp"
+#include "kalman_state.hpp"
 #include "method_def.hpp"
 
 namespace irnuc {
@@ -91,6 +92,7 @@ struct KalmanRobustCorrector::Impl {
   std::vector<Range> ranges;  // per band of the pre-pass
   bool initialised = false;
   int probe_x = -1, probe_y = -1;
+  std::unique_ptr<Calibration> warm;  // applied on the first frame
 };
 
 namespace {
@@ -257,6 +259,8 @@ void KalmanRobustCorrector::step(AnyConstView in, FrameView<float> out) {
     c.gate_structure = static_cast<float>(p_.gate_structure);
     c.win = &m.win;
     m.initialised = true;
+    if (m.warm)
+      detail::apply_warm_start(*m.warm, m.a.data(), m.b.data(), m.paa.data(), m.pbb.data(), npx);
   } else if (frames() == 1 && !p_.gate) {
     // σ_t from the first frame pair, as kalman-dg: 1.4826·MAD/2 of the horizontal differences
     // of Y_1 − Y_0.
@@ -345,6 +349,29 @@ CorrectorState KalmanRobustCorrector::state() const {
 
 ParamMap KalmanRobustCorrector::effective_params() const {
   return KalmanRobustParams::table().write(p_);
+}
+
+void KalmanRobustCorrector::visit_state(StateVisitor& v) {
+  auto& m = *impl_;
+  v.scalar("initialised", m.initialised);
+  detail::visit_kalman_auto(v, p_);
+  v.scalar("gate", p_.gate);
+  detail::visit_kalman_planes(v, m.a, m.b, m.paa, m.pab, m.pbb);
+  v.plane("y-ref", m.yref);
+  v.plane("t-ref", m.tref);
+  detail::visit_staged_consts(v, m.consts);
+  v.scalar("updated-fraction", updated_fraction_);
+  m.destriper->visit_state(v);
+}
+
+void KalmanRobustCorrector::state_loaded() {
+  // The kernel's window pointer is set with the constants on the first frame.
+  if (impl_->initialised) impl_->consts.win = &impl_->win;
+}
+
+void KalmanRobustCorrector::warm_start(const Calibration& cal) {
+  detail::check_warm_start("kalman-robust", frames(), width_, height_, cal);
+  impl_->warm = std::make_unique<Calibration>(Calibration{cal.gain.clone(), cal.offset.clone()});
 }
 
 }  // namespace irnuc

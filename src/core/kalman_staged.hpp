@@ -6,6 +6,7 @@
 #include <memory>
 #include <vector>
 
+#include "irnuc/state.hpp"
 #include "kalman_kernel.hpp"
 #include "thread_pool.hpp"
 
@@ -87,6 +88,11 @@ class Destriper {
              StagedRunner& runner, float lo = -HUGE_VALF, float hi = HUGE_VALF,
              const StagedRowSums* row_sums = nullptr, const double* col_partials = nullptr,
              int parts = 0) noexcept;
+  /// The learnt column and row offsets S (the rest is scratch).
+  void visit_state(StateVisitor& v) {
+    v.plane("destripe-columns", scol_);
+    v.plane("destripe-rows", srow_);
+  }
 
  private:
   std::vector<double> scol_, srow_, mcol_, mrow_, pre_;

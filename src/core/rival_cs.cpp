@@ -121,4 +121,11 @@ CorrectorState CsCorrector::state() const {
 
 ParamMap CsCorrector::effective_params() const { return CsParams::table().write(p_); }
 
+void CsCorrector::visit_state(StateVisitor& v) {
+  v.plane("mean", impl_->m);
+  v.plane("deviation", impl_->s);
+  v.plane("gain", impl_->gain);
+  v.plane("offset", impl_->bias);
+}
+
 }  // namespace irnuc

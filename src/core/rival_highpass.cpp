@@ -98,4 +98,10 @@ CorrectorState HighpassCorrector::state() const {
 
 ParamMap HighpassCorrector::effective_params() const { return HighpassParams::table().write(p_); }
 
+void HighpassCorrector::visit_state(StateVisitor& v) {
+  v.plane("low-pass", impl_->f);
+  v.plane("gain", impl_->gain);
+  v.plane("offset", impl_->bias);
+}
+
 }  // namespace irnuc

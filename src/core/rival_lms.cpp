@@ -413,4 +413,26 @@ ParamMap GatedLmsCorrector::effective_params() const {
   return m;
 }
 
+namespace detail {
+// The learnt correction, the gate's reference and the values fixed on the first frame; the
+// desired image, the rate plane and the sums are rebuilt every frame.
+void visit_lms(StateVisitor& v, LmsEngine& e) {
+  v.scalar("initialised", e.initialised);
+  v.scalar("scale", e.c.scale);
+  v.scalar("var-ref", e.c.var_ref);
+  v.scalar("threshold", e.c.threshold);
+  v.scalar("s", e.S);
+  v.scalar("v", e.V);
+  v.scalar("t", e.T);
+  v.plane("correction-gain", e.g);
+  v.plane("correction-offset", e.o);
+  if (e.c.gated) v.plane("gate-reference", e.z);
+  v.plane("gain", e.gain);
+  v.plane("offset", e.bias);
+}
+}  // namespace detail
+
+void LmsCorrector::visit_state(StateVisitor& v) { detail::visit_lms(v, *e_); }
+void GatedLmsCorrector::visit_state(StateVisitor& v) { detail::visit_lms(v, *e_); }
+
 }  // namespace irnuc

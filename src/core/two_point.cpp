@@ -125,4 +125,9 @@ CorrectorState TwoPointCorrector::state() const {
   return s;
 }
 
+void TwoPointCorrector::visit_state(StateVisitor& v) {
+  v.plane("gain", gain_);
+  v.plane("offset", offset_);
+}
+
 }  // namespace irnuc

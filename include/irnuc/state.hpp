@@ -1,0 +1,70 @@
+// A corrector's complete mutable state as named planes (saved, restored, inspected), and the
+// visitor through which each method lists that state once for both directions.
+#pragma once
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "irnuc/frame.hpp"
+#include "irnuc/params.hpp"
+
+namespace irnuc {
+
+/// One named block of a saved state: float32 (per-pixel planes) or float64 (line sums, scalars,
+/// counters and flags; integers are stored exactly up to 2^53).
+struct StatePlane {
+  std::string name;
+  bool is_f64 = false;
+  std::vector<float> f32;   ///< the values when !is_f64
+  std::vector<double> f64;  ///< the values when is_f64
+  std::size_t size() const noexcept { return is_f64 ? f64.size() : f32.size(); }
+};
+
+/// Everything needed to continue a corrector exactly where it stopped: the method, its
+/// effective parameters (data-derived values included), the frame shape, the count of frames
+/// seen and the state blocks in the method's own order. Built by Corrector::save_state(), used
+/// by Corrector::load_state() and restore_corrector(); written to disk by save_state_file()
+/// (irnuc/io.hpp).
+struct SavedState {
+  std::string method;
+  ParamMap params;
+  int width = 0, height = 0;
+  long long frames = 0;
+  std::vector<StatePlane> planes;
+  /// The block called `name`, or null.
+  const StatePlane* find(const std::string& name) const noexcept;
+};
+
+/// What a method's Corrector::visit_state() calls for each part of its mutable state. The same
+/// calls serve saving (the visitor reads the memory) and loading (it writes it), so the two
+/// directions cannot drift apart.
+class StateVisitor {
+ public:
+  virtual ~StateVisitor() = default;
+  virtual void f32(const char* name, float* data, std::size_t n) = 0;
+  virtual void f64(const char* name, double* data, std::size_t n) = 0;
+  void plane(const char* name, Frame<float>& f) { f32(name, f.data(), f.pixels()); }
+  void plane(const char* name, std::vector<double>& v) { f64(name, v.data(), v.size()); }
+  void plane(const char* name, std::vector<float>& v) { f32(name, v.data(), v.size()); }
+  /// A scalar (number, counter or flag) kept as one float64.
+  template <class T>
+  void scalar(const char* name, T& v) {
+    double t = static_cast<double>(v);
+    f64(name, &t, 1);
+    v = static_cast<T>(t);
+  }
+  void scalar(const char* name, float& v) { f32(name, &v, 1); }
+  /// An optional scalar (a data-derived parameter): [present, value].
+  void scalar(const char* name, std::optional<double>& v) {
+    double t[2] = {v ? 1.0 : 0.0, v.value_or(0.0)};
+    f64(name, t, 2);
+    if (t[0] != 0)
+      v = t[1];
+    else
+      v.reset();
+  }
+};
+
+}  // namespace irnuc

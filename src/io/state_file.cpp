@@ -1,0 +1,203 @@
+// The .irnuc state file: a versioned header (magic, version, shape, frames, method and
+// parameters as JSON), the state blocks and a CRC-32, written through a temporary + rename.
+#include <unistd.h>
+
+#include <array>
+#include <bit>
+#include <climits>
+#include <cmath>
+#include <cstring>
+#include <nlohmann/json.hpp>
+
+#include "io_internal.hpp"
+#include "irnuc/error.hpp"
+#include "irnuc/io.hpp"
+
+namespace irnuc {
+
+using namespace io_detail;
+
+namespace {
+
+constexpr char kMagic[8] = {'I', 'R', 'N', 'U', 'C', 'S', 'T', '\n'};
+constexpr std::uint32_t kVersion = 1;
+// magic, version, width, height, frames, JSON length.
+constexpr std::size_t kFixed = 8 + 4 + 4 + 4 + 8 + 4;
+constexpr std::size_t kMaxJson = std::size_t{1} << 24;
+
+// CRC-32 (IEEE 802.3, reflected polynomial 0xEDB88320), the checksum of zip and PNG.
+std::uint32_t crc32(const unsigned char* p, std::size_t n, std::uint32_t crc = 0) noexcept {
+  static const std::array<std::uint32_t, 256> table = [] {
+    std::array<std::uint32_t, 256> t{};
+    for (std::uint32_t i = 0; i < 256; ++i) {
+      std::uint32_t c = i;
+      for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+      t[i] = c;
+    }
+    return t;
+  }();
+  crc = ~crc;
+  for (std::size_t i = 0; i < n; ++i) crc = table[(crc ^ p[i]) & 0xFFu] ^ (crc >> 8);
+  return ~crc;
+}
+
+// The file is little-endian; the hosts irnuc builds on are too (checked at compile time).
+static_assert(std::endian::native == std::endian::little,
+              "state files assume a little-endian host");
+
+template <class T>
+void put(std::vector<unsigned char>& b, T v) {
+  const auto* p = reinterpret_cast<const unsigned char*>(&v);
+  b.insert(b.end(), p, p + sizeof(T));
+}
+
+template <class T>
+T get(const unsigned char* p) {
+  T v;
+  std::memcpy(&v, p, sizeof(T));
+  return v;
+}
+
+}  // namespace
+
+void save_state_file(const std::string& path, const SavedState& s) {
+  nlohmann::json j;
+  j["method"] = s.method;
+  j["params"] = nlohmann::json::object();
+  for (const auto& [k, v] : s.params) j["params"][k] = v;
+  j["blocks"] = nlohmann::json::array();
+  for (const auto& p : s.planes)
+    j["blocks"].push_back(
+        {{"name", p.name}, {"type", p.is_f64 ? "f64" : "f32"}, {"count", p.size()}});
+  const std::string text = j.dump();
+  std::vector<unsigned char> head(kMagic, kMagic + 8);
+  put<std::uint32_t>(head, kVersion);
+  put<std::uint32_t>(head, static_cast<std::uint32_t>(s.width));
+  put<std::uint32_t>(head, static_cast<std::uint32_t>(s.height));
+  put<std::uint64_t>(head, static_cast<std::uint64_t>(s.frames));
+  put<std::uint32_t>(head, static_cast<std::uint32_t>(text.size()));
+  head.insert(head.end(), text.begin(), text.end());
+
+  int fd = -1;
+  TempPath tmp = TempPath::file(path, fd);
+  std::FILE* f = ::fdopen(fd, "wb");
+  if (!f) {
+    const int e = errno;
+    ::close(fd);
+    throw_os(path, "cannot open temporary file", e);
+  }
+  try {
+    std::uint32_t crc = crc32(head.data(), head.size());
+    write_all(f, head.data(), head.size(), path, -1);
+    for (const auto& p : s.planes) {
+      const auto* bytes = p.is_f64 ? reinterpret_cast<const unsigned char*>(p.f64.data())
+                                   : reinterpret_cast<const unsigned char*>(p.f32.data());
+      const std::size_t n = p.size() * (p.is_f64 ? 8 : 4);
+      crc = crc32(bytes, n, crc);
+      write_all(f, bytes, n, path, -1);
+    }
+    write_all(f, &crc, 4, path, -1);
+    close_and_commit(f, tmp, path);
+  } catch (...) {
+    close_and_discard(f, tmp);
+    throw;
+  }
+}
+
+bool is_state_file(const std::string& path) {
+  FilePtr f(std::fopen(path.c_str(), "rb"));
+  if (!f) return false;
+  char m[8];
+  return std::fread(m, 1, 8, f.get()) == 8 && std::memcmp(m, kMagic, 8) == 0;
+}
+
+SavedState load_state_file(const std::string& path) {
+  if (!is_regular_file(path)) {
+    FilePtr f = open_read(path, -1);  // IoError naming the reason when it cannot be opened
+    throw DataError("not a regular file (a state file is read whole)", {path});
+  }
+  MappedFile map(path);
+  const unsigned char* d = map.data();
+  const std::uint64_t size = map.size();
+  auto fail = [&](const std::string& what) -> DataError { return DataError(what, {path}); };
+  if (size < 8 || std::memcmp(d, kMagic, 8) != 0)
+    throw fail("not an irnuc state file (no IRNUCST magic)");
+  if (size < kFixed) throw fail("truncated state file: the header is cut short");
+  const std::uint32_t version = get<std::uint32_t>(d + 8);
+  if (version != kVersion)
+    throw fail("state file version " + std::to_string(version) +
+               " is not supported (this irnuc reads version " + std::to_string(kVersion) + ")");
+  SavedState s;
+  const std::uint32_t w = get<std::uint32_t>(d + 12), h = get<std::uint32_t>(d + 16);
+  const std::uint64_t frames = get<std::uint64_t>(d + 20);
+  const std::uint32_t jlen = get<std::uint32_t>(d + 28);
+  if (!shape_ok(w, h))
+    throw fail("state file has an invalid frame shape " + std::to_string(w) + "x" +
+               std::to_string(h));
+  if (frames > static_cast<std::uint64_t>(INT64_MAX))
+    throw fail("state file has an invalid frame count");
+  if (jlen > kMaxJson)
+    throw fail("state file header is implausibly long (" + std::to_string(jlen) + " bytes)");
+  if (size < kFixed + jlen) throw fail("truncated state file: the header is cut short");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(reinterpret_cast<const char*>(d + kFixed),
+                              reinterpret_cast<const char*>(d + kFixed + jlen));
+    s.method = j.at("method").get<std::string>();
+    for (const auto& [k, v] : j.at("params").items()) s.params[k] = v.get<double>();
+  } catch (const nlohmann::json::exception& e) {
+    throw fail(std::string("state file header is not valid: ") + e.what());
+  }
+  s.width = static_cast<int>(w);
+  s.height = static_cast<int>(h);
+  s.frames = static_cast<long long>(frames);
+  std::uint64_t need = kFixed + jlen;
+  try {
+    for (const auto& b : j.at("blocks")) {
+      StatePlane p;
+      p.name = b.at("name").get<std::string>();
+      const std::string type = b.at("type").get<std::string>();
+      if (type != "f32" && type != "f64")
+        throw fail("state block '" + p.name + "' has unknown type '" + type + "'");
+      p.is_f64 = type == "f64";
+      const std::uint64_t count = b.at("count").get<std::uint64_t>();
+      if (count > (std::uint64_t{1} << 40))
+        throw fail("state block '" + p.name + "' is implausibly large");
+      if (p.is_f64)
+        p.f64.resize(count);
+      else
+        p.f32.resize(count);
+      need += count * (p.is_f64 ? 8 : 4);
+      s.planes.push_back(std::move(p));
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw fail(std::string("state file header is not valid: ") + e.what());
+  }
+  need += 4;
+  if (size < need)
+    throw fail("truncated state file: " + std::to_string(size) + " bytes, the header describes " +
+               std::to_string(need));
+  if (size > need)
+    throw fail("state file has " + std::to_string(size - need) + " unexpected trailing bytes");
+  const std::uint32_t stored = get<std::uint32_t>(d + need - 4);
+  const std::uint32_t actual = crc32(d, need - 4);
+  if (stored != actual) throw fail("state file checksum mismatch (CRC-32): the file is corrupt");
+  std::uint64_t off = kFixed + jlen;
+  for (auto& p : s.planes) {
+    const std::size_t n = p.size() * (p.is_f64 ? 8 : 4);
+    if (p.is_f64)
+      std::memcpy(p.f64.data(), d + off, n);
+    else
+      std::memcpy(p.f32.data(), d + off, n);
+    off += n;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double v = p.is_f64 ? p.f64[i] : p.f32[i];
+      if (!std::isfinite(v))
+        throw fail("state block '" + p.name + "' holds a non-finite value at index " +
+                   std::to_string(i));
+    }
+  }
+  return s;
+}
+
+}  // namespace irnuc

@@ -1,0 +1,211 @@
+// Saved corrector state: for every registered method, frames 0–999 in one run equal frames
+// 0–499, save, restore, 500–999 bit for bit; and loads that must be refused.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <vector>
+
+#include "irnuc/corrector.hpp"
+#include "irnuc/error.hpp"
+#include "irnuc/kalman.hpp"
+#include "irnuc/simulate.hpp"
+#include "irnuc/two_point.hpp"
+
+namespace irnuc {
+namespace {
+
+constexpr int kW = 48, kH = 40;
+constexpr long long kFrames = 1000, kSplit = 500;
+
+std::vector<Frame<std::uint16_t>> sequence(long long n) {
+  SimulationParams p;
+  p.width = kW;
+  p.height = kH;
+  p.frames = n;
+  p.seed = 7;
+  Simulator sim(p);
+  std::vector<Frame<std::uint16_t>> out;
+  Frame<float> truth(kW, kH);
+  for (long long i = 0; i < n; ++i) {
+    Frame<std::uint16_t> raw(kW, kH);
+    EXPECT_TRUE(sim.next(truth.view(), raw.view()));
+    out.push_back(std::move(raw));
+  }
+  return out;
+}
+
+const std::vector<Frame<std::uint16_t>>& frames() {
+  static const auto seq = sequence(kFrames);
+  return seq;
+}
+
+Calibration test_calibration() {
+  Calibration c{Frame<float>(kW, kH), Frame<float>(kW, kH)};
+  for (std::size_t i = 0; i < c.gain.pixels(); ++i) {
+    c.gain.data()[i] = 1.0f + 0.01f * static_cast<float>(i % 7);
+    c.offset.data()[i] = -3.0f * static_cast<float>(i % 5);
+  }
+  return c;
+}
+
+bool same_bits(const Frame<float>& a, const Frame<float>& b) {
+  return std::memcmp(a.data(), b.data(), a.pixels() * sizeof(float)) == 0;
+}
+
+class StateResume : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(StateResume, SplitRunEqualsOneRunBitForBit) {
+  const std::string name = GetParam();
+  const Calibration cal = test_calibration();
+  MethodContext ctx;
+  if (method(name).needs_calibration) ctx.calibration = &cal;
+  // Two threads where the method has them: the split must not depend on it, and a restore may
+  // change the thread count.
+  ParamMap params;
+  for (const auto& s : method(name).params)
+    if (s.name == "threads") params["threads"] = 2;
+  auto whole = make_corrector(name, kW, kH, params, ctx);
+  std::vector<Frame<float>> ref;
+  Frame<float> out(kW, kH);
+  for (long long i = 0; i < kFrames; ++i) {
+    whole->process(frames()[static_cast<std::size_t>(i)].view(), out.view());
+    if (i >= kSplit) ref.push_back(out.clone());
+  }
+  auto first = make_corrector(name, kW, kH, params, ctx);
+  for (long long i = 0; i < kSplit; ++i)
+    first->process(frames()[static_cast<std::size_t>(i)].view(), out.view());
+  const SavedState saved = first->save_state();
+  EXPECT_EQ(saved.method, name);
+  EXPECT_EQ(saved.frames, kSplit);
+  first.reset();
+  ParamMap overrides;
+  if (params.count("threads")) overrides["threads"] = 1;
+  auto second = restore_corrector(saved, overrides, {});
+  EXPECT_EQ(second->frames(), kSplit);
+  EXPECT_EQ(second->effective_params().size(), whole->effective_params().size());
+  for (long long i = kSplit; i < kFrames; ++i) {
+    second->process(frames()[static_cast<std::size_t>(i)].view(), out.view());
+    ASSERT_TRUE(same_bits(out, ref[static_cast<std::size_t>(i - kSplit)]))
+        << name << ": frame " << i << " differs after the restore";
+  }
+  // The state after the restored run matches the one-run state too.
+  const SavedState a = whole->save_state(), b = second->save_state();
+  ASSERT_EQ(a.planes.size(), b.planes.size());
+  for (std::size_t k = 0; k < a.planes.size(); ++k) {
+    EXPECT_EQ(a.planes[k].f32, b.planes[k].f32) << name << ": " << a.planes[k].name;
+    EXPECT_EQ(a.planes[k].f64, b.planes[k].f64) << name << ": " << a.planes[k].name;
+  }
+}
+
+TEST_P(StateResume, LoadIntoAFreshCorrectorOfTheSameParameters) {
+  const std::string name = GetParam();
+  const Calibration cal = test_calibration();
+  MethodContext ctx;
+  if (method(name).needs_calibration) ctx.calibration = &cal;
+  auto a = make_corrector(name, kW, kH, {}, ctx);
+  Frame<float> oa(kW, kH), ob(kW, kH);
+  for (int i = 0; i < 3; ++i) a->process(frames()[static_cast<std::size_t>(i)].view(), oa.view());
+  auto b = make_corrector(name, kW, kH, {}, ctx);
+  b->load_state(a->save_state());
+  for (int i = 3; i < 20; ++i) {
+    a->process(frames()[static_cast<std::size_t>(i)].view(), oa.view());
+    b->process(frames()[static_cast<std::size_t>(i)].view(), ob.view());
+    ASSERT_TRUE(same_bits(oa, ob)) << name << ": frame " << i;
+  }
+}
+
+std::vector<std::string> all_methods() {
+  std::vector<std::string> v;
+  for (const auto& m : methods()) v.push_back(m.name);
+  return v;
+}
+
+INSTANTIATE_TEST_SUITE_P(Registry, StateResume, ::testing::ValuesIn(all_methods()),
+                         [](const auto& info) {
+                           std::string s = info.param;
+                           for (char& c : s)
+                             if (c == '-') c = '_';
+                           return s;
+                         });
+
+TEST(StateLoad, RefusesAnotherMethodShapeOrParameter) {
+  auto k = make_corrector("kalman", kW, kH);
+  Frame<float> out(kW, kH);
+  k->process(frames()[0].view(), out.view());
+  const SavedState s = k->save_state();
+  auto other = make_corrector("kalman-dg", kW, kH);
+  EXPECT_THROW(other->load_state(s), DataError);
+  auto small = make_corrector("kalman", kW - 1, kH);
+  EXPECT_THROW(small->load_state(s), DataError);
+  auto masked = make_corrector("kalman", kW, kH, {{"mask", 15}});
+  try {
+    masked->load_state(s);
+    FAIL() << "a state of mask 21 loaded into mask 15";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("mask"), std::string::npos) << e.what();
+  }
+}
+
+TEST(StateLoad, RefusesDamagedBlocksAndChangesNothing) {
+  auto k = make_corrector("kalman", kW, kH);
+  Frame<float> out(kW, kH), o2(kW, kH);
+  for (int i = 0; i < 5; ++i) k->process(frames()[static_cast<std::size_t>(i)].view(), out.view());
+  const SavedState good = k->save_state();
+  auto fresh = make_corrector("kalman", kW, kH);
+  SavedState nan = good;
+  for (auto& p : nan.planes)
+    if (p.name == "p-bias") p.f32.back() = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_THROW(fresh->load_state(nan), DataError);
+  SavedState short_plane = good;
+  for (auto& p : short_plane.planes)
+    if (p.name == "p-cross") p.f32.pop_back();
+  EXPECT_THROW(fresh->load_state(short_plane), DataError);
+  SavedState missing = good;
+  missing.planes.pop_back();
+  EXPECT_THROW(fresh->load_state(missing), DataError);
+  SavedState extra = good;
+  extra.planes.push_back(extra.planes.back());
+  EXPECT_THROW(fresh->load_state(extra), DataError);
+  // Nothing changed: the refused corrector still starts from scratch like a new one.
+  EXPECT_EQ(fresh->frames(), 0);
+  auto ref = make_corrector("kalman", kW, kH);
+  fresh->process(frames()[0].view(), out.view());
+  ref->process(frames()[0].view(), o2.view());
+  EXPECT_TRUE(same_bits(out, o2));
+}
+
+TEST(WarmStart, KalmanStartsAtTheCalibrationWithSmallP) {
+  const Calibration cal = test_calibration();
+  for (const char* name : {"kalman", "kalman-dg", "kalman-robust"}) {
+    auto cold = make_corrector(name, kW, kH);
+    auto warm = make_corrector(name, kW, kH);
+    warm->warm_start(cal);
+    Frame<float> out(kW, kH);
+    // Frame 0: the start is applied before the first update, so after it the warm gain is
+    // still close to 1/gain, and P is about kWarmStartVariance of the cold P.
+    cold->process(frames()[0].view(), out.view());
+    warm->process(frames()[0].view(), out.view());
+    const CorrectorState c = cold->state(), w = warm->state();
+    double pc = 0, pw = 0, err = 0;
+    for (int y = 0; y < kH; ++y)
+      for (int x = 0; x < kW; ++x) {
+        pc += c.p_gain(x, y);
+        pw += w.p_gain(x, y);
+        const std::size_t i = static_cast<std::size_t>(y) * kW + x;
+        err =
+            std::max(err, std::fabs(static_cast<double>(w.gain(x, y)) - 1.0 / cal.gain.data()[i]));
+      }
+    EXPECT_LT(pw, 0.05 * pc) << name;
+    EXPECT_LT(err, 0.02) << name;
+    EXPECT_THROW(warm->warm_start(cal), InvalidArgument) << name << ": after the first frame";
+  }
+  auto lms = make_corrector("lms", kW, kH);
+  EXPECT_THROW(lms->warm_start(cal), InvalidArgument);
+  auto k = make_corrector("kalman", kW + 1, kH);
+  EXPECT_THROW(k->warm_start(cal), InvalidArgument);
+}
+
+}  // namespace
+}  // namespace irnuc
