@@ -17,6 +17,8 @@ struct CorrectArgs {
   RawOptions raw;
   EncodeOptions encode;
   MethodOptions params;
+  std::string state_in, state_out;
+  bool method_given = false;
 };
 
 void run(const CorrectArgs& a) {
@@ -31,6 +33,14 @@ void run(const CorrectArgs& a) {
   job.stats_path = a.stats;
   job.meta_path = a.meta;
   job.out_dtype = a.out_dtype;
+  job.state_in = a.state_in;
+  job.state_out = a.state_out;
+  job.method_given = a.method_given;
+  // With a saved state and no --method, the state's method runs.
+  if (!a.state_in.empty() && !a.method_given && is_state_file(a.state_in)) {
+    job.method = load_state_file(a.state_in).method;
+    job.params = a.params.params(job.method);
+  }
   if (!a.probe.empty()) {
     char comma = 0;
     std::istringstream ps(a.probe);
@@ -66,10 +76,20 @@ void add(CLI::App& app) {
                 "output sample type (default: f32 where the format allows, else u16); integer "
                 "types round and clamp")
       ->check(CLI::IsMember({"u8", "u16", "f32"}));
+  c->add_option("--state-in", a->state_in,
+                "start from this filter state: a .irnuc file from --state-out (same method, "
+                "shape and parameters; its method is used when --method is not given), or a "
+                "calibration from `irnuc calibrate` as a warm start of a Kalman method");
+  c->add_option("--state-out", a->state_out,
+                "save the filter state after the last frame (.irnuc; written to a temporary "
+                "and renamed)");
   a->raw.add(c);
   a->encode.add(c);
   a->params.add(c);
-  c->callback([a] { run(*a); });
+  c->callback([a, c] {
+    a->method_given = c->count("--method") > 0;
+    run(*a);
+  });
 }
 
 CommandRegistrar reg(10, add);

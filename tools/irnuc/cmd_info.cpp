@@ -1,4 +1,5 @@
-// `irnuc info`: shape, sample type, frame count and value range of a sequence.
+// `irnuc info`: shape, sample type, frame count and value range of a sequence, or what a saved
+// filter state (.irnuc) holds.
 #include <fmt/core.h>
 #include <algorithm>
 #include <cmath>
@@ -30,7 +31,47 @@ void scan(ConstView<T> v, double& lo, double& hi, double& sum) {
   }
 }
 
+// A state file: its method, shape, frames seen, parameters and every block's range.
+void describe_state(const std::string& path) {
+  const SavedState s = load_state_file(path);
+  fmt::print("file:    {}\n", path);
+  fmt::print("format:  irnuc filter state\n");
+  fmt::print("method:  {}\n", s.method);
+  fmt::print("shape:   {} x {} (width x height)\n", s.width, s.height);
+  fmt::print("frames:  {} seen\n", s.frames);
+  fmt::print("params: ");
+  for (const auto& [k, v] : s.params) fmt::print(" {}={}", k, num(v));
+  fmt::print("\n");
+  fmt::print("blocks:\n");
+  for (const StatePlane& p : s.planes) {
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo, sum = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double v = p.is_f64 ? p.f64[i] : static_cast<double>(p.f32[i]);
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
+      sum += v;
+    }
+    if (p.size() == 0) {
+      fmt::print("  {:<18} {} x 0\n", p.name, p.is_f64 ? "f64" : "f32");
+    } else if (p.size() <= 4) {
+      // Scalars, and data-derived parameters as [present, value].
+      std::string vals;
+      for (std::size_t i = 0; i < p.size(); ++i)
+        vals += (i ? ", " : "") + num(p.is_f64 ? p.f64[i] : static_cast<double>(p.f32[i]));
+      fmt::print("  {:<18} {} = {}\n", p.name, p.is_f64 ? "f64" : "f32",
+                 p.size() == 1 ? vals : "[" + vals + "]");
+    } else {
+      fmt::print("  {:<18} {} x {:<8} range {} .. {}, mean {}\n", p.name, p.is_f64 ? "f64" : "f32",
+                 p.size(), num(lo), num(hi), num(sum / static_cast<double>(p.size())));
+    }
+  }
+}
+
 void run(const InfoArgs& a) {
+  if (is_state_file(a.in)) {
+    describe_state(a.in);
+    return;
+  }
   auto reader = open_sequence(a.in, a.raw.hints());
   const SequenceInfo info = reader->info();
   double lo = std::numeric_limits<double>::infinity(), hi = -lo, sum = 0;
@@ -60,8 +101,12 @@ void run(const InfoArgs& a) {
 void add(CLI::App& app) {
   auto a = std::make_shared<InfoArgs>();
   auto* c = app.add_subcommand(
-      "info", "print a sequence's shape, sample type, frame count and value range");
-  c->add_option("IN", a->in, "input sequence (.npy, .tif, raw, folder, or -)")->required();
+      "info",
+      "print a sequence's shape, sample type, frame count and value range, or describe a "
+      "filter state (.irnuc)");
+  c->add_option("IN", a->in,
+                "input sequence (.npy, .tif, raw, folder, or -), or a state file (.irnuc)")
+      ->required();
   a->raw.add(c);
   c->callback([a] { run(*a); });
 }

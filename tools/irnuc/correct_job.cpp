@@ -25,6 +25,37 @@ PixelType default_output_type(const std::string& path, const RawHints& hints) {
   return folder || video || stretch ? PixelType::u16 : PixelType::f32;
 }
 
+std::unique_ptr<Corrector> make_job_corrector(const CorrectJob& job, int width, int height,
+                                              const MethodContext& ctx) {
+  if (job.state_in.empty()) return make_corrector(job.method, width, height, job.params, ctx);
+  const std::string& path = job.state_in;
+  const std::string shape = std::to_string(width) + "x" + std::to_string(height);
+  if (!is_state_file(path)) {
+    // A two-point calibration: the Kalman methods' warm start.
+    Calibration cal = load_calibration(path);
+    if (cal.gain.width() != width || cal.gain.height() != height)
+      throw DataError("the calibration is " + std::to_string(cal.gain.width()) + "x" +
+                          std::to_string(cal.gain.height()) + ", the input is " + shape,
+                      {path});
+    auto c = make_corrector(job.method, width, height, job.params, ctx);
+    c->warm_start(cal);
+    return c;
+  }
+  const SavedState s = load_state_file(path);
+  if (job.method_given && s.method != job.method)
+    throw DataError("the state is of method " + s.method + ", --method asks for " + job.method,
+                    {path});
+  if (s.width != width || s.height != height)
+    throw DataError("the state is for " + std::to_string(s.width) + "x" + std::to_string(s.height) +
+                        " frames, the input is " + shape,
+                    {path});
+  try {
+    return restore_corrector(s, job.params, ctx);
+  } catch (const DataError& e) {
+    throw DataError(e.message(), {path});
+  }
+}
+
 CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
   auto reader = open_sequence(job.input, job.hints);
   const SequenceInfo info = reader->info();
@@ -34,7 +65,7 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
   ctx.calibration = cal ? &*cal : nullptr;
   ctx.probe_x = job.probe_x;
   ctx.probe_y = job.probe_y;
-  auto corrector = make_corrector(job.method, info.width, info.height, job.params, ctx);
+  auto corrector = make_job_corrector(job, info.width, info.height, ctx);
 
   std::unique_ptr<SequenceWriter> writer;
   if (!job.output.empty()) {
@@ -112,6 +143,8 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
     meta = std::make_unique<AtomicTextFile>(job.meta_path);
     meta->out() << j.dump(2) << "\n";
   }
+  // The state is renamed into place before the other outputs are committed.
+  if (!job.state_out.empty()) save_state_file(job.state_out, corrector->save_state());
   // Commit only after every stage succeeded: a failed run leaves none of its outputs behind.
   if (writer) writer->commit();
   if (stats) stats->commit();

@@ -18,6 +18,10 @@ struct CorrectJob {
   std::string stats_path, meta_path;
   std::string out_dtype;  ///< "" = f32 where the output format allows, else u16
   int probe_x = -1, probe_y = -1;
+  /// A .irnuc state to continue from, or a calibration (.npy) to warm-start a Kalman method.
+  std::string state_in;
+  std::string state_out;      ///< where to save the state after the run ("" = not saved)
+  bool method_given = false;  ///< `method` was asked for (a state of another one is refused)
 };
 
 struct CorrectSummary {
@@ -29,6 +33,12 @@ struct CorrectSummary {
 
 /// Runs the job; every output (sequence, stats, meta) appears only when the whole run succeeded.
 CorrectSummary run_correct_job(const CorrectJob& job, bool progress);
+
+/// The corrector of a job: from its --state-in (a saved state, checked against the input's
+/// shape and the job's method and parameters, or a calibration warm start) or fresh. DataError
+/// naming the state file when it does not fit.
+std::unique_ptr<Corrector> make_job_corrector(const CorrectJob& job, int width, int height,
+                                              const MethodContext& ctx);
 
 /// The sample type an output path gets by default: f32 unless the format cannot hold it (PNG/PGM
 /// and folders of them, video) or a display stretch is asked for (then u16).
