@@ -46,6 +46,10 @@ class PyCorrector {
   py::object shape() const;
   std::string method_name() const { return info_->name; }
   std::string repr() const;
+  /// Saves the complete filter state (an .irnuc file, temporary + rename).
+  void save(py::handle path) const;
+  /// A corrector continuing from a saved state; `kw` may change shared parameters (threads).
+  static std::unique_ptr<PyCorrector> load(py::handle path, const py::kwargs& kw);
 
   bool has_probe() const noexcept { return ctx_.probe_x >= 0; }
   /// Builds the corrector on first use and corrects one frame; caller holds mutex(), no GIL.

@@ -88,6 +88,39 @@ PyCorrector::PyCorrector(const std::string& method_name, const py::kwargs& kw)
   if (shape_) build(shape_->second, shape_->first);
 }
 
+void PyCorrector::save(py::handle path) const {
+  const std::string p = path_str(path);
+  std::lock_guard<std::mutex> lock(mu_);
+  if (!c_)
+    throw py::value_error(info_->name +
+                          ": nothing to save yet (no frame processed and no shape given)");
+  const SavedState s = c_->save_state();
+  py::gil_scoped_release nogil;
+  save_state_file(p, s);
+}
+
+std::unique_ptr<PyCorrector> PyCorrector::load(py::handle path, const py::kwargs& kw) {
+  const std::string p = path_str(path);
+  SavedState s;
+  {
+    py::gil_scoped_release nogil;
+    s = load_state_file(p);
+  }
+  for (auto [k, v] : kw) {
+    const std::string key = k.cast<std::string>();
+    if (key == "shape" || key == "calibration")
+      throw py::value_error("Corrector.load: " + key + " comes from the state file");
+  }
+  auto c = std::make_unique<PyCorrector>(s.method, kw);
+  c->shape_ = {s.height, s.width};
+  try {
+    c->c_ = restore_corrector(s, c->given_, c->ctx_);
+  } catch (const DataError& e) {
+    throw DataError(e.message(), {p});
+  }
+  return c;
+}
+
 void PyCorrector::build(int w, int h) { c_ = make_corrector(info_->name, w, h, given_, ctx_); }
 
 void PyCorrector::process_view(AnyConstView in, FrameView<float> out) {
@@ -307,6 +340,16 @@ Frames must come in order; the GIL is released while correcting.)doc")
       .def_property_readonly("frames", &PyCorrector::frames, "frames processed so far")
       .def_property_readonly("shape", &PyCorrector::shape, "(h, w), or None before the first frame")
       .def_property_readonly("method", &PyCorrector::method_name, "method name")
+      .def("save", &PyCorrector::save, py::arg("path"),
+           R"doc(Saves the complete filter state to `path` (an .irnuc file: method, parameters,
+shape, frames seen, every state plane and a CRC-32), written to a temporary and renamed.
+Corrector.load(path) continues bit for bit; `irnuc correct --state-in` and the GStreamer
+element's state-location read the same file.)doc")
+      .def_static("load", &PyCorrector::load, py::arg("path"),
+                  R"doc(Corrector.load(path, **params): a Corrector continuing from a state saved by
+save() or `irnuc correct --state-out`. params may only change shared ones (threads); others
+must match the state. Raises ValueError (irnuc.DataError) for a truncated or corrupt file, a
+bad checksum, non-finite values or parameters that differ from the state's.)doc")
       .def("__repr__", &PyCorrector::repr);
 
   m.def("correct", &correct, py::arg("frames"), py::arg("method") = default_method_name(),
