@@ -41,6 +41,15 @@ else()
   message(STATUS "irnuc: video support OFF (IRNUC_WITH_VIDEO; needs libavformat-dev libavcodec-dev libswscale-dev libavutil-dev)")
 endif()
 
+# The GStreamer element: ON by default when pkg-config finds GStreamer 1.x and its video library.
+pkg_check_modules(IRNUC_GST QUIET IMPORTED_TARGET gstreamer-1.0 gstreamer-base-1.0 gstreamer-video-1.0)
+option(IRNUC_WITH_GSTREAMER "Build the GStreamer element irnuc (libgstirnuc.so)" ${IRNUC_GST_FOUND})
+if(IRNUC_WITH_GSTREAMER AND NOT IRNUC_GST_FOUND)
+  message(FATAL_ERROR "irnuc: IRNUC_WITH_GSTREAMER=ON but gstreamer-1.0/gstreamer-base-1.0/gstreamer-video-1.0 "
+                      "were not found (Debian: libgstreamer1.0-dev libgstreamer-plugins-base1.0-dev)")
+endif()
+message(STATUS "irnuc: GStreamer element ${IRNUC_WITH_GSTREAMER} (IRNUC_WITH_GSTREAMER)")
+
 add_subdirectory(src/core)
 add_subdirectory(src/io)
 if(IRNUC_WITH_VIDEO)
@@ -49,6 +58,9 @@ endif()
 
 if(IRNUC_BUILD_TOOLS)
   add_subdirectory(tools/irnuc)
+endif()
+if(IRNUC_WITH_GSTREAMER)
+  add_subdirectory(gst)
 endif()
 if(IRNUC_BUILD_TESTS)
   enable_testing()

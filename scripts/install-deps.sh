@@ -5,7 +5,9 @@ pkgs=(build-essential cmake ninja-build pkg-config git clang-format
       libtiff-dev libpng-dev libcli11-dev libfmt-dev nlohmann-json3-dev
       libgtest-dev libgmock-dev libbenchmark-dev libhwy-dev
       pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
-      ffmpeg libavformat-dev libavcodec-dev libswscale-dev libavutil-dev)
+      ffmpeg libavformat-dev libavcodec-dev libswscale-dev libavutil-dev
+      libgstreamer1.0-dev libgstreamer-plugins-base1.0-dev gstreamer1.0-tools
+      gstreamer1.0-plugins-base)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")

@@ -33,6 +33,15 @@ if(IRNUC_BUILD_TOOLS)
   endif()
 endif()
 
+# The GStreamer element against the CLI (GST_PLUGIN_PATH = the build's gst folder); skipped
+# (exit 77) when gst-launch-1.0 is not installed.
+if(TARGET gstirnuc AND TARGET irnuc_cli)
+  add_test(NAME gstreamer_element
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gst/gst_test.sh $<TARGET_FILE:irnuc_cli>
+                   ${PROJECT_BINARY_DIR}/gst ${CMAKE_CURRENT_BINARY_DIR}/gst-work)
+  set_tests_properties(gstreamer_element PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
+endif()
+
 # Install + find_package, checked by a tiny downstream project.
 add_test(NAME install_and_find_package
          COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_CURRENT_SOURCE_DIR}/consumer

@@ -1,0 +1,484 @@
+// The GStreamer element `irnuc`: scene-based NUC of video/x-raw GRAY8/GRAY16_LE frames with any
+// registered method, its parameters as properties, and a filter state that survives a restart.
+#include <gst/gst.h>
+#include <gst/video/gstvideofilter.h>
+#include <gst/video/video.h>
+
+#include <cmath>
+#include <limits>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "irnuc/corrector.hpp"
+#include "irnuc/error.hpp"
+#include "irnuc/io.hpp"
+#include "irnuc/kalman_dg.hpp"
+#include "irnuc/kalman_robust.hpp"
+#include "irnuc/rivals.hpp"
+
+GST_DEBUG_CATEGORY_STATIC(irnuc_debug);
+#define GST_CAT_DEFAULT irnuc_debug
+
+namespace {
+
+// One GObject property per distinct parameter name over all methods.
+struct ParamProp {
+  std::string name;
+  irnuc::ParamSpec::Kind kind;
+  bool has_auto = false;  // some method derives it from the data: the value -1 asks for that
+};
+
+std::vector<ParamProp>& param_props() {
+  static std::vector<ParamProp> v;
+  return v;
+}
+
+enum : guint { PROP_0, PROP_METHOD, PROP_STATE_LOCATION, PROP_STATS_INTERVAL, PROP_FIRST_PARAM };
+
+// Everything the element owns; `mu` guards the properties and the corrector against the
+// streaming thread, property setters and the save-state signal.
+struct Private {
+  std::mutex mu;
+  std::string method = irnuc::default_method_name();
+  std::string state_location;
+  guint stats_interval = 0;
+  std::map<std::string, double> values;  // every parameter's current property value
+  std::set<std::string> given;           // the ones set explicitly (passed to the method)
+  std::unique_ptr<irnuc::Corrector> corrector;
+  irnuc::Frame<float> out;
+  GstVideoFormat format = GST_VIDEO_FORMAT_UNKNOWN;
+  std::unique_ptr<irnuc::SavedState> pending;  // read at start, used by the first negotiation
+};
+
+}  // namespace
+
+G_BEGIN_DECLS
+#define GST_TYPE_IRNUC (gst_irnuc_get_type())
+G_DECLARE_FINAL_TYPE(GstIrnuc, gst_irnuc, GST, IRNUC, GstVideoFilter)
+G_END_DECLS
+
+struct _GstIrnuc {
+  GstVideoFilter parent;
+  Private* p;
+};
+
+G_DEFINE_TYPE(GstIrnuc, gst_irnuc, GST_TYPE_VIDEO_FILTER)
+
+enum { SIGNAL_SAVE_STATE, N_SIGNALS };
+static guint irnuc_signals[N_SIGNALS];
+
+namespace {
+
+std::string num(double v) {
+  char b[64];
+  g_snprintf(b, sizeof b, "%.10g", v);
+  return b;
+}
+
+// The rounding and clamping of `irnuc correct --out-dtype u8/u16`: round half away from zero,
+// NaN and negatives to 0, values at or above the maximum to it.
+template <class D>
+inline D to_int(float v) noexcept {
+  constexpr float kMax = static_cast<float>(std::numeric_limits<D>::max());
+  if (!(v > 0.0f)) return 0;
+  if (v >= kMax) return std::numeric_limits<D>::max();
+  return static_cast<D>(std::round(v));
+}
+
+// The parameters given for `method`: the explicitly set properties the method takes. Another
+// method's parameter set explicitly is refused, as the CLI refuses a flag the method lacks.
+irnuc::ParamMap params_for(const Private& p, const irnuc::MethodInfo& m) {
+  irnuc::ParamMap given;
+  for (const auto& name : p.given) {
+    bool takes = false;
+    for (const auto& s : m.params) takes = takes || s.name == name;
+    if (!takes)
+      throw irnuc::InvalidArgument(m.name + ": unknown parameter '" + name +
+                                   "' (set as a property)");
+    const double v = p.values.at(name);
+    if (v == -1.0) continue;  // "auto"
+    given[name] = v;
+  }
+  return given;
+}
+
+void save_state_locked(GstIrnuc* self, Private& p) {
+  if (p.state_location.empty() || !p.corrector) return;
+  try {
+    irnuc::save_state_file(p.state_location, p.corrector->save_state());
+    GST_INFO_OBJECT(self, "saved the filter state to %s", p.state_location.c_str());
+  } catch (const std::exception& e) {
+    GST_ELEMENT_WARNING(self, RESOURCE, WRITE, ("cannot save the irnuc state"), ("%s", e.what()));
+  }
+}
+
+void post_stats(GstIrnuc* self, const irnuc::Corrector& c) {
+  const irnuc::Diagnostics d = c.diagnostics();
+  GstStructure* s = gst_structure_new(
+      "irnuc-stats", "frame", G_TYPE_INT64, static_cast<gint64>(c.frames()), "method",
+      G_TYPE_STRING, c.name().c_str(), "mean-p-gain", G_TYPE_DOUBLE, d.mean_p_gain, "mean-p-bias",
+      G_TYPE_DOUBLE, d.mean_p_bias, "mean-k-gain", G_TYPE_DOUBLE, d.mean_k_gain, "mean-k-bias",
+      G_TYPE_DOUBLE, d.mean_k_bias, nullptr);
+  // The method's own diagnostics: the share of pixels its gate let update.
+  double updated = std::numeric_limits<double>::quiet_NaN();
+  if (auto* r = dynamic_cast<const irnuc::KalmanRobustCorrector*>(&c))
+    updated = r->updated_fraction();
+  else if (auto* g = dynamic_cast<const irnuc::KalmanDgCorrector*>(&c))
+    updated = g->updated_fraction();
+  else if (auto* l = dynamic_cast<const irnuc::GatedLmsCorrector*>(&c))
+    updated = l->updated_fraction();
+  if (!std::isnan(updated))
+    gst_structure_set(s, "updated-fraction", G_TYPE_DOUBLE, updated, nullptr);
+  gst_element_post_message(GST_ELEMENT(self), gst_message_new_element(GST_OBJECT(self), s));
+}
+
+}  // namespace
+
+static void gst_irnuc_save_state(GstIrnuc* self) {
+  std::lock_guard<std::mutex> l(self->p->mu);
+  save_state_locked(self, *self->p);
+}
+
+static void gst_irnuc_set_property(GObject* obj, guint id, const GValue* value, GParamSpec* ps) {
+  GstIrnuc* self = GST_IRNUC(obj);
+  Private& p = *self->p;
+  std::lock_guard<std::mutex> l(p.mu);
+  switch (id) {
+    case PROP_METHOD: {
+      const char* s = g_value_get_string(value);
+      p.method = s ? s : irnuc::default_method_name();
+      return;
+    }
+    case PROP_STATE_LOCATION: {
+      const char* s = g_value_get_string(value);
+      p.state_location = s ? s : "";
+      return;
+    }
+    case PROP_STATS_INTERVAL: p.stats_interval = g_value_get_uint(value); return;
+    default: break;
+  }
+  if (id >= PROP_FIRST_PARAM && id - PROP_FIRST_PARAM < param_props().size()) {
+    const ParamProp& pp = param_props()[id - PROP_FIRST_PARAM];
+    double v = 0;
+    switch (pp.kind) {
+      case irnuc::ParamSpec::Kind::boolean: v = g_value_get_boolean(value) ? 1 : 0; break;
+      case irnuc::ParamSpec::Kind::integer: v = g_value_get_int(value); break;
+      case irnuc::ParamSpec::Kind::real: v = g_value_get_double(value); break;
+    }
+    p.values[pp.name] = v;
+    p.given.insert(pp.name);
+    return;
+  }
+  G_OBJECT_WARN_INVALID_PROPERTY_ID(obj, id, ps);
+}
+
+static void gst_irnuc_get_property(GObject* obj, guint id, GValue* value, GParamSpec* ps) {
+  GstIrnuc* self = GST_IRNUC(obj);
+  Private& p = *self->p;
+  std::lock_guard<std::mutex> l(p.mu);
+  switch (id) {
+    case PROP_METHOD: g_value_set_string(value, p.method.c_str()); return;
+    case PROP_STATE_LOCATION: g_value_set_string(value, p.state_location.c_str()); return;
+    case PROP_STATS_INTERVAL: g_value_set_uint(value, p.stats_interval); return;
+    default: break;
+  }
+  if (id >= PROP_FIRST_PARAM && id - PROP_FIRST_PARAM < param_props().size()) {
+    const ParamProp& pp = param_props()[id - PROP_FIRST_PARAM];
+    const double v = p.values[pp.name];
+    switch (pp.kind) {
+      case irnuc::ParamSpec::Kind::boolean: g_value_set_boolean(value, v != 0); break;
+      case irnuc::ParamSpec::Kind::integer: g_value_set_int(value, static_cast<int>(v)); break;
+      case irnuc::ParamSpec::Kind::real: g_value_set_double(value, v); break;
+    }
+    return;
+  }
+  G_OBJECT_WARN_INVALID_PROPERTY_ID(obj, id, ps);
+}
+
+// Builds (or keeps) the corrector for the negotiated shape: a resolution change restarts the
+// filter with a warning; an unknown method, a bad parameter or a refused state fails here.
+static gboolean gst_irnuc_set_info(GstVideoFilter* filter, GstCaps*, GstVideoInfo* in_info,
+                                   GstCaps*, GstVideoInfo*) {
+  GstIrnuc* self = GST_IRNUC(filter);
+  Private& p = *self->p;
+  std::lock_guard<std::mutex> l(p.mu);
+  const int w = GST_VIDEO_INFO_WIDTH(in_info), h = GST_VIDEO_INFO_HEIGHT(in_info);
+  p.format = GST_VIDEO_INFO_FORMAT(in_info);
+  if (p.corrector && p.corrector->width() == w && p.corrector->height() == h) return TRUE;
+  if (p.corrector) {
+    const std::string msg = "resolution changed from " + std::to_string(p.corrector->width()) +
+                            "x" + std::to_string(p.corrector->height()) + " to " +
+                            std::to_string(w) + "x" + std::to_string(h) +
+                            ": the irnuc filter restarts";
+    GST_ELEMENT_WARNING(self, STREAM, FORMAT, ("%s", msg.c_str()), (nullptr));
+    p.corrector.reset();
+  }
+  try {
+    const irnuc::MethodInfo& m = irnuc::method(p.method);
+    const irnuc::ParamMap given = params_for(p, m);
+    if (m.needs_calibration)
+      throw irnuc::InvalidArgument(m.name + ": needs a calibration, which the element cannot take");
+    std::unique_ptr<irnuc::Corrector> c;
+    if (p.pending) {
+      // The state read at start, on the first negotiation only (a later size change starts
+      // afresh).
+      const std::unique_ptr<irnuc::SavedState> st = std::move(p.pending);
+      const irnuc::SavedState& s = *st;
+      const std::string& path = p.state_location;
+      if (s.width != w || s.height != h)
+        throw irnuc::DataError("the state is for " + std::to_string(s.width) + "x" +
+                                   std::to_string(s.height) + " frames, the stream is " +
+                                   std::to_string(w) + "x" + std::to_string(h),
+                               {path});
+      try {
+        c = irnuc::restore_corrector(s, given);
+      } catch (const irnuc::DataError& e) {
+        throw irnuc::DataError(e.message(), {path});
+      }
+      GST_INFO_OBJECT(self, "continuing from %s (%lld frames seen)", path.c_str(), s.frames);
+    } else {
+      c = irnuc::make_corrector(m.name, w, h, given);
+    }
+    p.corrector = std::move(c);
+    p.out = irnuc::Frame<float>(w, h);
+  } catch (const irnuc::DataError& e) {
+    GST_ELEMENT_ERROR(self, RESOURCE, READ, ("irnuc: %s", e.what()), (nullptr));
+    return FALSE;
+  } catch (const std::exception& e) {
+    GST_ELEMENT_ERROR(self, LIBRARY, SETTINGS, ("irnuc: %s", e.what()), (nullptr));
+    return FALSE;
+  }
+  return TRUE;
+}
+
+template <class T>
+static void write_out(const irnuc::Frame<float>& f, GstVideoFrame* out) {
+  auto* base = static_cast<guint8*>(GST_VIDEO_FRAME_PLANE_DATA(out, 0));
+  const int stride = GST_VIDEO_FRAME_PLANE_STRIDE(out, 0);
+  for (int y = 0; y < f.height(); ++y) {
+    T* o = reinterpret_cast<T*>(base + static_cast<std::ptrdiff_t>(y) * stride);
+    const float* r = f.data() + static_cast<std::size_t>(y) * f.width();
+    for (int x = 0; x < f.width(); ++x) o[x] = to_int<T>(r[x]);
+  }
+}
+
+static GstFlowReturn gst_irnuc_transform_frame(GstVideoFilter* filter, GstVideoFrame* in,
+                                               GstVideoFrame* out) {
+  GstIrnuc* self = GST_IRNUC(filter);
+  Private& p = *self->p;
+  std::lock_guard<std::mutex> l(p.mu);
+  if (!p.corrector) return GST_FLOW_NOT_NEGOTIATED;
+  const int w = GST_VIDEO_FRAME_WIDTH(in), h = GST_VIDEO_FRAME_HEIGHT(in);
+  const int stride = GST_VIDEO_FRAME_PLANE_STRIDE(in, 0);
+  const void* data = GST_VIDEO_FRAME_PLANE_DATA(in, 0);
+  try {
+    if (p.format == GST_VIDEO_FORMAT_GRAY8) {
+      p.corrector->process(
+          irnuc::ConstView<std::uint8_t>(static_cast<const std::uint8_t*>(data), w, h, stride),
+          p.out.view());
+      write_out<std::uint8_t>(p.out, out);
+    } else {
+      if (stride % 2)
+        throw irnuc::DataError("GRAY16_LE rows at an odd stride of " + std::to_string(stride));
+      p.corrector->process(irnuc::ConstView<std::uint16_t>(static_cast<const std::uint16_t*>(data),
+                                                           w, h, stride / 2),
+                           p.out.view());
+      write_out<std::uint16_t>(p.out, out);
+    }
+  } catch (const std::exception& e) {
+    GST_ELEMENT_ERROR(self, STREAM, FAILED, ("irnuc: %s", e.what()), (nullptr));
+    return GST_FLOW_ERROR;
+  }
+  if (p.stats_interval > 0 && p.corrector->frames() % p.stats_interval == 0)
+    post_stats(self, *p.corrector);
+  return GST_FLOW_OK;
+}
+
+static gboolean gst_irnuc_sink_event(GstBaseTransform* trans, GstEvent* event) {
+  if (GST_EVENT_TYPE(event) == GST_EVENT_EOS) gst_irnuc_save_state(GST_IRNUC(trans));
+  return GST_BASE_TRANSFORM_CLASS(gst_irnuc_parent_class)->sink_event(trans, event);
+}
+
+// The method and its parameters are checked when the element starts, so a bad one fails the
+// state change at once with a message naming it (set_info checks again at negotiation).
+static gboolean gst_irnuc_start(GstBaseTransform* trans) {
+  GstIrnuc* self = GST_IRNUC(trans);
+  Private& p = *self->p;
+  std::lock_guard<std::mutex> l(p.mu);
+  try {
+    const irnuc::MethodInfo& m = irnuc::method(p.method);
+    m.resolve(params_for(p, m));
+    if (m.needs_calibration)
+      throw irnuc::InvalidArgument(m.name + ": needs a calibration, which the element cannot take");
+    p.pending.reset();
+    const std::string& path = p.state_location;
+    if (!path.empty() && g_file_test(path.c_str(), G_FILE_TEST_EXISTS)) {
+      auto st = std::make_unique<irnuc::SavedState>(irnuc::load_state_file(path));
+      if (st->method != m.name)
+        throw irnuc::DataError(
+            "the state is of method " + st->method + ", the element runs " + m.name, {path});
+      p.pending = std::move(st);
+    }
+  } catch (const irnuc::DataError& e) {
+    GST_ELEMENT_ERROR(self, RESOURCE, READ, ("irnuc: %s", e.what()), (nullptr));
+    return FALSE;
+  } catch (const std::exception& e) {
+    GST_ELEMENT_ERROR(self, LIBRARY, SETTINGS, ("irnuc: %s", e.what()), (nullptr));
+    return FALSE;
+  }
+  return TRUE;
+}
+
+static gboolean gst_irnuc_stop(GstBaseTransform* trans) {
+  GstIrnuc* self = GST_IRNUC(trans);
+  std::lock_guard<std::mutex> l(self->p->mu);
+  self->p->corrector.reset();
+  self->p->pending.reset();
+  return TRUE;
+}
+
+static void gst_irnuc_finalize(GObject* obj) {
+  delete GST_IRNUC(obj)->p;
+  G_OBJECT_CLASS(gst_irnuc_parent_class)->finalize(obj);
+}
+
+static void gst_irnuc_init(GstIrnuc* self) {
+  self->p = new Private();
+  // Every parameter property starts at its default (the first method's, in registry order).
+  for (const auto& m : irnuc::methods())
+    for (const auto& s : m.params)
+      if (!self->p->values.count(s.name)) self->p->values[s.name] = s.default_value.value_or(-1);
+}
+
+static void gst_irnuc_class_init(GstIrnucClass* klass) {
+  GObjectClass* gobject = G_OBJECT_CLASS(klass);
+  GstElementClass* element = GST_ELEMENT_CLASS(klass);
+  GstBaseTransformClass* trans = GST_BASE_TRANSFORM_CLASS(klass);
+  GstVideoFilterClass* video = GST_VIDEO_FILTER_CLASS(klass);
+  gobject->set_property = gst_irnuc_set_property;
+  gobject->get_property = gst_irnuc_get_property;
+  gobject->finalize = gst_irnuc_finalize;
+
+  std::string names;
+  for (const auto& m : irnuc::methods()) names += (names.empty() ? "" : ", ") + m.name;
+  const std::string method_help = "NUC method: " + names;
+  g_object_class_install_property(
+      gobject, PROP_METHOD,
+      g_param_spec_string("method", "Method", method_help.c_str(),
+                          irnuc::default_method_name().c_str(),
+                          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
+  g_object_class_install_property(
+      gobject, PROP_STATE_LOCATION,
+      g_param_spec_string(
+          "state-location", "State location",
+          "filter state file (.irnuc): loaded when the stream starts if it exists (same method, "
+          "shape and parameters), saved at end of stream and on the save-state signal",
+          nullptr, static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
+  g_object_class_install_property(
+      gobject, PROP_STATS_INTERVAL,
+      g_param_spec_uint("stats-interval", "Stats interval",
+                        "post an irnuc-stats element message (mean P and K, the gate's "
+                        "updated-fraction) every N frames; 0 = never",
+                        0, G_MAXUINT, 0,
+                        static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
+
+  // One property per parameter name, generated from the methods' tables: same names, ranges
+  // and help as `irnuc methods`. A name several methods share is one property; its help lists
+  // the methods and their defaults when those differ.
+  struct Merged {
+    irnuc::ParamSpec spec;
+    std::vector<std::string> methods;
+    std::string defaults;
+    bool differ = false, has_auto = false;
+  };
+  std::vector<Merged> merged;
+  for (const auto& m : irnuc::methods())
+    for (const auto& s : m.params) {
+      Merged* e = nullptr;
+      for (auto& x : merged)
+        if (x.spec.name == s.name) e = &x;
+      const std::string d = s.default_value ? num(*s.default_value) : "auto";
+      if (!e) {
+        merged.push_back({s, {}, {}, false, false});
+        e = &merged.back();
+      } else {
+        e->spec.min = std::min(e->spec.min, s.min);
+        e->spec.max = std::max(e->spec.max, s.max);
+        if (e->spec.default_value != s.default_value) e->differ = true;
+      }
+      e->methods.push_back(m.name);
+      e->defaults += (e->defaults.empty() ? "" : ", ") + m.name + " " + d;
+      e->has_auto = e->has_auto || !s.default_value;
+    }
+  guint id = PROP_FIRST_PARAM;
+  for (const auto& e : merged) {
+    const irnuc::ParamSpec& s = e.spec;
+    std::string help = s.help;
+    if (e.has_auto) help += "; -1 = auto (derived from the data)";
+    if (!s.auto_rule.empty()) help += ": " + s.auto_rule;
+    std::string ms;
+    for (const auto& n : e.methods) ms += (ms.empty() ? "" : ", ") + n;
+    help += " [" + ms + "]";
+    if (e.differ) help += " (defaults: " + e.defaults + ")";
+    const auto flags = static_cast<GParamFlags>(G_PARAM_READWRITE);
+    const double def = s.default_value.value_or(-1);
+    GParamSpec* ps = nullptr;
+    switch (s.kind) {
+      case irnuc::ParamSpec::Kind::boolean:
+        ps = g_param_spec_boolean(s.name.c_str(), s.name.c_str(), help.c_str(), def != 0, flags);
+        break;
+      case irnuc::ParamSpec::Kind::integer:
+        ps = g_param_spec_int(
+            s.name.c_str(), s.name.c_str(), help.c_str(),
+            e.has_auto ? std::min(-1, static_cast<int>(s.min)) : static_cast<int>(s.min),
+            static_cast<int>(std::min(s.max, 2147483647.0)), static_cast<int>(def), flags);
+        break;
+      case irnuc::ParamSpec::Kind::real:
+        ps = g_param_spec_double(s.name.c_str(), s.name.c_str(), help.c_str(),
+                                 e.has_auto ? std::min(-1.0, s.min) : s.min, s.max, def, flags);
+        break;
+    }
+    // GLib copies nothing without G_PARAM_STATIC_STRINGS: the strings may go.
+    g_object_class_install_property(gobject, id++, ps);
+    param_props().push_back({s.name, s.kind, e.has_auto});
+  }
+
+  irnuc_signals[SIGNAL_SAVE_STATE] = g_signal_new_class_handler(
+      "save-state", G_TYPE_FROM_CLASS(klass),
+      static_cast<GSignalFlags>(G_SIGNAL_RUN_LAST | G_SIGNAL_ACTION),
+      G_CALLBACK(gst_irnuc_save_state), nullptr, nullptr, nullptr, G_TYPE_NONE, 0);
+
+  gst_element_class_set_static_metadata(
+      element, "Infrared nonuniformity correction", "Filter/Effect/Video",
+      "Scene-based nonuniformity correction of infrared video (Kalman filter of Sobarzo & "
+      "Torres and rivals), frame by frame",
+      "irnuc project");
+  GstCaps* caps = gst_caps_from_string(
+      "video/x-raw, format=(string){ GRAY16_LE, GRAY8 }, "
+      "width=(int)[1, 1048576], height=(int)[1, 1048576], "
+      "framerate=(fraction)[0/1, 2147483647/1]");
+  gst_element_class_add_pad_template(
+      element, gst_pad_template_new("sink", GST_PAD_SINK, GST_PAD_ALWAYS, caps));
+  gst_element_class_add_pad_template(
+      element, gst_pad_template_new("src", GST_PAD_SRC, GST_PAD_ALWAYS, caps));
+  gst_caps_unref(caps);
+  trans->sink_event = gst_irnuc_sink_event;
+  trans->start = gst_irnuc_start;
+  trans->stop = gst_irnuc_stop;
+  video->set_info = gst_irnuc_set_info;
+  video->transform_frame = gst_irnuc_transform_frame;
+}
+
+static gboolean plugin_init(GstPlugin* plugin) {
+  GST_DEBUG_CATEGORY_INIT(irnuc_debug, "irnuc", 0, "irnuc nonuniformity correction");
+  return gst_element_register(plugin, "irnuc", GST_RANK_NONE, GST_TYPE_IRNUC);
+}
+
+#define PACKAGE "irnuc"
+GST_PLUGIN_DEFINE(GST_VERSION_MAJOR, GST_VERSION_MINOR, irnuc,
+                  "Scene-based nonuniformity correction for infrared video", plugin_init,
+                  IRNUC_VERSION, "unknown", "irnuc", "https://github.com/irnuc/irnuc")

@@ -1,0 +1,84 @@
+#!/usr/bin/env bash
+# The GStreamer element against the CLI: gst-inspect lists it; a pipeline over a raw file equals
+# `irnuc correct --out-dtype u16` bit for bit (kalman and the default); a state-location run in
+# two halves equals one run; a size change warns and restarts; bad properties and states fail.
+# Usage: gst_test.sh IRNUC_CLI PLUGIN_DIR WORK_DIR
+set -euo pipefail
+cli=$1
+export GST_PLUGIN_PATH=$2
+work=$3
+rm -rf "$work" && mkdir -p "$work" && cd "$work"
+# A private registry: the test neither reads nor writes the user's plugin cache.
+export GST_REGISTRY=$work/registry.bin
+if ! command -v gst-launch-1.0 >/dev/null || ! command -v gst-inspect-1.0 >/dev/null; then
+  echo "skipped: gst-launch-1.0/gst-inspect-1.0 not installed (Debian: gstreamer1.0-tools)"
+  exit 77
+fi
+fail() { echo "FAIL: $*" >&2; exit 1; }
+# No pipeline may hang the test.
+gst_launch=$(command -v gst-launch-1.0)
+gst-launch-1.0() { timeout 120 "$gst_launch" "$@"; }
+
+gst-inspect-1.0 irnuc >inspect.txt || fail "gst-inspect-1.0 irnuc"
+for p in method state-location stats-interval threads gain-sigma mask gate window save-state; do
+  grep -q "$p" inspect.txt || fail "gst-inspect lacks $p"
+done
+# Same defaults and ranges as the tables: mask is 1..127, 17 for the default method (the
+# first that has it), and the help lists each method's default.
+grep -A2 '^  mask ' inspect.txt | grep -q 'Range: 1 - 127 Default: 17' || fail "mask default"
+grep '^  mask ' inspect.txt | grep -q 'kalman 21' || fail "mask per-method defaults"
+
+W=64 H=48 N=60
+"$cli" simulate --size ${W}x${H} --frames $N -o in.u16 --truth t.npy 2>/dev/null
+raw="--width $W --height $H --dtype u16"
+src="filesrc location=in.u16 ! rawvideoparse width=$W height=$H format=gray16-le framerate=30/1"
+
+for m in kalman kalman-robust; do
+  gst-launch-1.0 -q $src ! irnuc method=$m threads=1 ! filesink location=gst-$m.u16 \
+    || fail "pipeline $m"
+  "$cli" correct in.u16 $raw --method $m --out-dtype u16 -o cli-$m.u16 2>/dev/null
+  cmp gst-$m.u16 cli-$m.u16 || fail "$m: element and CLI differ"
+done
+
+# Resume: frames 0-29 save the state at EOS, frames 30-59 load it; equal to the one run.
+fb=$((W * H * 2))
+head -c $((30 * fb)) in.u16 >a.u16
+tail -c $(((N - 30) * fb)) in.u16 >b.u16
+for half in a b; do
+  gst-launch-1.0 -q filesrc location=$half.u16 ! rawvideoparse width=$W height=$H \
+    format=gray16-le framerate=30/1 ! irnuc method=kalman state-location=s.irnuc ! \
+    filesink location=gst-$half.u16 || fail "state-location half $half"
+  [ -f s.irnuc ] || fail "no state saved at EOS"
+done
+tail -c $(((N - 30) * fb)) cli-kalman.u16 >cli-b.u16
+cmp gst-b.u16 cli-b.u16 || fail "state-location resume differs from one run"
+"$cli" info s.irnuc | grep -q "frames:  $N seen" || fail "the saved state has not seen $N frames"
+
+# A resolution change mid-stream: warning, restart, the stream goes on.
+"$cli" simulate --size 32x24 --frames 5 -o small.u16 --truth t2.npy 2>/dev/null
+gst-launch-1.0 concat name=c ! irnuc method=kalman ! fakesink \
+  $src ! c. filesrc location=small.u16 ! rawvideoparse width=32 height=24 format=gray16-le \
+  framerate=30/1 ! c. >size.txt 2>&1 || fail "size change stopped the pipeline: $(cat size.txt)"
+grep -q "resolution changed from 64x48 to 32x24" size.txt || fail "no size-change warning"
+
+# Bad properties fail at negotiation, naming what is wrong.
+if gst-launch-1.0 $src ! irnuc method=nope ! fakesink >bad.txt 2>&1; then fail "method=nope ran"; fi
+grep -q "unknown method 'nope'" bad.txt || fail "bad method message: $(cat bad.txt)"
+if gst-launch-1.0 $src ! irnuc method=kalman window=5 ! fakesink >bad2.txt 2>&1; then
+  fail "kalman window=5 ran"
+fi
+grep -q "kalman: unknown parameter 'window'" bad2.txt || fail "bad parameter: $(cat bad2.txt)"
+# A state of another method or a damaged one is refused.
+if gst-launch-1.0 $src ! irnuc method=kalman-dg state-location=s.irnuc ! fakesink >bad3.txt 2>&1
+then fail "a kalman state loaded into kalman-dg"; fi
+grep -q "s.irnuc: the state is of method kalman" bad3.txt || fail "other method: $(cat bad3.txt)"
+cp s.irnuc cut.irnuc && truncate -s -40 cut.irnuc
+if gst-launch-1.0 $src ! irnuc method=kalman state-location=cut.irnuc ! fakesink >bad4.txt 2>&1
+then fail "a truncated state loaded"; fi
+grep -q "cut.irnuc: truncated" bad4.txt || fail "truncated state: $(cat bad4.txt)"
+
+# stats-interval posts irnuc-stats element messages.
+gst-launch-1.0 -m $src ! irnuc method=kalman-robust stats-interval=10 ! fakesink >stats.txt 2>&1
+[ "$(grep -c 'irnuc-stats' stats.txt)" -eq $((N / 10)) ] || fail "stats messages: $(grep -c irnuc-stats stats.txt)"
+grep -q 'updated-fraction' stats.txt || fail "no updated-fraction in the stats"
+echo "gst tests passed"
