@@ -7,7 +7,7 @@ pkgs=(build-essential cmake ninja-build pkg-config git clang-format
       pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
       ffmpeg libavformat-dev libavcodec-dev libswscale-dev libavutil-dev
       libgstreamer1.0-dev libgstreamer-plugins-base1.0-dev gstreamer1.0-tools
-      gstreamer1.0-plugins-base)
+      gstreamer1.0-plugins-base python3-gi gir1.2-gstreamer-1.0)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
