@@ -279,14 +279,38 @@ def _html_page(meta, sim, n, shape, rows, diag, figures, with_truth, notes, inpu
     return "\n".join(parts)
 
 
-def report(raw, corrected, stats, truth=None, out_dir="irnuc-report", meta=None, frames=None):
+def _state_figure(path, out, figures):
+    # The gain and offset maps of a saved filter state (.irnuc).
+    from . import Corrector
+
+    c = Corrector.load(path)
+    gain, bias = c.gain, c.bias
+    if gain is None or bias is None:
+        raise ValueError(f"{os.fsdecode(path)}: the state holds no gain and offset maps")
+    h, w = gain.shape
+    fig = _new_figure((2 * min(6.0, 3.0 * w / max(h, 1)) + 1.5, 3.4))
+    axes = fig.subplots(1, 2)
+    for ax, img, title in ((axes[0], gain, "gain A"), (axes[1], bias, "offset B (DN)")):
+        lo, hi = np.percentile(img, [1, 99])
+        im = ax.imshow(img, cmap="gray", vmin=lo, vmax=hi if hi > lo else lo + 1)
+        ax.set_title(title)
+        ax.set_axis_off()
+        fig.colorbar(im, ax=ax, shrink=0.8)
+    _save(fig, out, "state.png", f"Saved state: {c.method} after {c.frames} frames",
+          "Per-pixel gain and offset maps of the saved filter state "
+          f"({os.path.basename(os.fsdecode(path))}), 1-99 % range.", figures)
+
+
+def report(raw, corrected, stats, truth=None, out_dir="irnuc-report", meta=None, frames=None,
+           state=None):
     """Writes the figures and out_dir/index.html for one run; returns the page's path.
 
     raw, corrected, truth: (n, h, w) arrays or sequence paths (npy memory-mapped, other
     formats read frame by frame). stats: dict from irnuc.correct() or the CSV path of
     ``irnuc correct --stats``. meta: dict or path of ``irnuc correct --meta`` JSON (method,
     params, citation shown on the page). frames: 1-based frame numbers to show (default:
-    the paper's 10, 100, 1000, ... within the sequence, and the last one).
+    the paper's 10, 100, 1000, ... within the sequence, and the last one). state: path of a
+    saved filter state (.irnuc) whose gain and offset maps are added.
     Raises ValueError for inconsistent inputs and OSError for unreadable files; nothing is
     left in out_dir then.
     """
@@ -356,6 +380,8 @@ def report(raw, corrected, stats, truth=None, out_dir="irnuc-report", meta=None,
                            "Column noise (no truth)", "colnoise.png",
                            "Standard deviation of the column means about their 9-column moving "
                            "average: residual vertical stripes.", tmp, figures)
+        if state is not None:
+            _state_figure(state, tmp, figures)
         rows, diag = _summaries(ev_raw, ev_cor, st, ts is not None)
         inputs = [("raw", rs.path or "array"), ("corrected", cs.path or "array"),
                   ("stats", "dict" if isinstance(stats, dict) else os.fsdecode(stats))]
@@ -386,6 +412,7 @@ def main(argv=None):
     p.add_argument("--truth", help="truth sequence (adds the RMSE and Q figures)")
     p.add_argument("--meta", help="run metadata JSON from `irnuc correct --meta`")
     p.add_argument("--frames", help="comma-separated 1-based frame numbers to show")
+    p.add_argument("--state", help="saved filter state (.irnuc): adds its gain and offset maps")
     p.add_argument("-o", "--output", default="irnuc-report", help="output folder")
     try:
         a = p.parse_args(argv)
@@ -399,7 +426,7 @@ def main(argv=None):
         return 1
     try:
         report(a.raw, a.corrected, a.stats, truth=a.truth, out_dir=a.output, meta=a.meta,
-               frames=frames)
+               frames=frames, state=a.state)
     except (OSError, ValueError) as e:
         print(f"irnuc report: error: {e}", file=sys.stderr)
         return 2

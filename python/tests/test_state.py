@@ -58,3 +58,34 @@ def test_load_refuses_damaged_and_mismatched(tmp_path):
     with pytest.raises(ValueError, match="nothing to save"):
         irnuc.Corrector("kalman").save(tmp_path / "x.irnuc")
     assert not (tmp_path / "x.irnuc").exists()
+
+
+def test_report_shows_the_state_maps(tmp_path, cli):
+    import json
+    import subprocess
+
+    seq = np.stack(frames(30))
+    raw = tmp_path / "raw.npy"
+    np.save(raw, seq)
+    r = subprocess.run([cli, "correct", str(raw), "-o", str(tmp_path / "cor.npy"), "--stats",
+                        str(tmp_path / "st.csv"), "--state-out", str(tmp_path / "s.irnuc")],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    r = subprocess.run([cli, "report", "--raw", str(raw), "--corrected",
+                        str(tmp_path / "cor.npy"), "--stats", str(tmp_path / "st.csv"),
+                        "--state", str(tmp_path / "s.irnuc"), "-o", str(tmp_path / "rep")],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    summary = json.loads((tmp_path / "rep" / "summary.json").read_text())
+    names = [f["file"] for f in summary["figures"]]
+    assert "state.png" in names
+    assert (tmp_path / "rep" / "state.png").stat().st_size > 1000
+    # A damaged state fails the report (exit 2) and leaves no page.
+    (tmp_path / "bad.irnuc").write_bytes((tmp_path / "s.irnuc").read_bytes()[:-8])
+    r = subprocess.run([cli, "report", "--raw", str(raw), "--corrected",
+                        str(tmp_path / "cor.npy"), "--stats", str(tmp_path / "st.csv"),
+                        "--state", str(tmp_path / "bad.irnuc"), "-o", str(tmp_path / "rep2")],
+                       capture_output=True, text=True)
+    assert r.returncode == 2, r.stderr
+    assert "bad.irnuc" in r.stderr
+    assert not (tmp_path / "rep2").exists()

@@ -9,7 +9,7 @@ namespace irnuc::cli {
 namespace {
 
 struct ReportArgs {
-  std::string raw, corrected, stats, truth, meta, out = "irnuc-report";
+  std::string raw, corrected, stats, truth, meta, state, out = "irnuc-report";
 };
 
 void add(CLI::App& app) {
@@ -22,10 +22,12 @@ void add(CLI::App& app) {
       ->required();
   c->add_option("--truth", a->truth, "truth sequence (adds RMSE and Q figures)");
   c->add_option("--meta", a->meta, "run metadata JSON from `irnuc correct --meta`");
+  c->add_option("--state", a->state,
+                "saved filter state (.irnuc from --state-out): adds its gain and offset maps");
   c->add_option("-o,--output", a->out, "output folder")->capture_default_str();
   c->callback([a] {
-    const std::string page =
-        run_report(a->raw, a->corrected, a->stats, a->truth, a->out, a->meta, /*quiet=*/false);
+    const std::string page = run_report(a->raw, a->corrected, a->stats, a->truth, a->out, a->meta,
+                                        /*quiet=*/false, a->state);
     fmt::print("report: {}\n", page);
   });
 }

@@ -75,11 +75,13 @@ bool run_python_module(const std::string& module, const std::vector<std::string>
 
 std::string run_report(const std::string& raw, const std::string& corrected,
                        const std::string& stats, const std::string& truth,
-                       const std::string& out_dir, const std::string& meta, bool quiet) {
+                       const std::string& out_dir, const std::string& meta, bool quiet,
+                       const std::string& state) {
   std::vector<std::string> args = {"--raw",   raw,   "--corrected", corrected,
                                    "--stats", stats, "-o",          out_dir};
   if (!truth.empty()) args.insert(args.end(), {"--truth", truth});
   if (!meta.empty()) args.insert(args.end(), {"--meta", meta});
+  if (!state.empty()) args.insert(args.end(), {"--state", state});
   if (!run_python_module("irnuc.report", args, out_dir, quiet)) return "";
   return (fs::path(out_dir) / "index.html").string();
 }

@@ -17,6 +17,7 @@ bool run_python_module(const std::string& module, const std::vector<std::string>
 
 std::string run_report(const std::string& raw, const std::string& corrected,
                        const std::string& stats, const std::string& truth,
-                       const std::string& out_dir, const std::string& meta, bool quiet);
+                       const std::string& out_dir, const std::string& meta, bool quiet,
+                       const std::string& state = "");
 
 }  // namespace irnuc::cli
