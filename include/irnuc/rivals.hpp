@@ -43,6 +43,7 @@ class CsCorrector final : public Corrector {
 
  private:
   void step(AnyConstView in, FrameView<float> out) override;
+  void visit_state(StateVisitor& v) override;
   struct Impl;
   CsParams p_;
   std::unique_ptr<Impl> impl_;
@@ -100,6 +101,7 @@ class LmsCorrector final : public Corrector {
 
  private:
   void step(AnyConstView in, FrameView<float> out) override;
+  void visit_state(StateVisitor& v) override;
   LmsParams p_;
   std::unique_ptr<detail::LmsEngine> e_;
 };
@@ -119,6 +121,7 @@ class GatedLmsCorrector final : public Corrector {
 
  private:
   void step(AnyConstView in, FrameView<float> out) override;
+  void visit_state(StateVisitor& v) override;
   GatedLmsParams p_;
   std::unique_ptr<detail::LmsEngine> e_;
 };
@@ -148,6 +151,7 @@ class HighpassCorrector final : public Corrector {
 
  private:
   void step(AnyConstView in, FrameView<float> out) override;
+  void visit_state(StateVisitor& v) override;
   struct Impl;
   HighpassParams p_;
   std::unique_ptr<Impl> impl_;

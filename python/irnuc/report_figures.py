@@ -437,8 +437,30 @@ def _png_size(path):
     return int.from_bytes(head[16:20], "big"), int.from_bytes(head[20:24], "big")
 
 
+def _state_figure(path, out, figures):
+    # The gain and offset maps of a saved filter state (.irnuc).
+    from . import Corrector
+
+    c = Corrector.load(path)
+    gain, bias = c.gain, c.bias
+    if gain is None or bias is None:
+        raise ValueError(f"{os.fsdecode(path)}: the state holds no gain and offset maps")
+    h, w = gain.shape
+    fig = _new_figure((2 * min(6.0, 3.0 * w / max(h, 1)) + 1.5, 3.4))
+    axes = fig.subplots(1, 2)
+    for ax, img, title in ((axes[0], gain, "gain A"), (axes[1], bias, "offset B (DN)")):
+        lo, hi = np.percentile(img, [1, 99])
+        im = ax.imshow(img, cmap="gray", vmin=lo, vmax=hi if hi > lo else lo + 1)
+        ax.set_title(title)
+        ax.set_axis_off()
+        fig.colorbar(im, ax=ax, shrink=0.8)
+    _save(fig, out, "state.png", f"Saved state: {c.method} after {c.frames} frames",
+          "Per-pixel gain and offset maps of the saved filter state "
+          f"({os.path.basename(os.fsdecode(path))}), 1-99 % range.", figures)
+
+
 def report(raw, corrected, stats, truth=None, out_dir="irnuc-report", meta=None, frames=None,
-           show=None):
+           show=None, state=None):
     """Writes the figures and out_dir/index.html for one run; returns the page's path.
 
     raw, corrected, truth: (n, h, w) arrays or sequence paths (npy memory-mapped, other
@@ -451,6 +473,7 @@ def report(raw, corrected, stats, truth=None, out_dir="irnuc-report", meta=None,
     the raw input (default: the range's 10th, 100th, 1000th... frame, 0-based 9, 99, 999, and
     its last one); the same frames are also drawn raw | corrected side by side, besides
     an automatically picked still and moving frame.
+    state: path of a saved filter state (.irnuc) whose gain and offset maps are added.
     Raises ValueError for inconsistent inputs and OSError for unreadable files; nothing is
     left in out_dir then.
     """
@@ -534,6 +557,8 @@ def report(raw, corrected, stats, truth=None, out_dir="irnuc-report", meta=None,
         judge = _judging_figures(rs, cs, ev_raw, ev_cor,
                                  [f - first for f in show] if show else (), xm, tmp,
                                  figures, first)
+        if state is not None:
+            _state_figure(state, tmp, figures)
         rows, diag = _summaries(ev_raw, ev_cor, st, ts is not None)
         inputs = [("raw", rs.path or "array"), ("corrected", cs.path or "array"),
                   ("stats", "dict" if isinstance(stats, dict) else os.fsdecode(stats))]
@@ -573,6 +598,7 @@ def main(argv=None):
     p.add_argument("--show-frames", metavar="LIST",
                    help="comma-separated 0-based frame numbers to draw (default: the range's "
                         "frames 9, 99, 999... and its last); they are also drawn raw | corrected side by side")
+    p.add_argument("--state", help="saved filter state (.irnuc): adds its gain and offset maps")
     p.add_argument("-o", "--output", default="irnuc-report", help="output folder")
     try:
         a = p.parse_args(argv)
@@ -592,7 +618,7 @@ def main(argv=None):
         return 1
     try:
         report(a.raw, a.corrected, a.stats, truth=a.truth, out_dir=a.output, meta=a.meta,
-               frames=a.frames, show=show)
+               frames=a.frames, show=show, state=a.state)
     except (OSError, ValueError) as e:
         print(f"irnuc report: error: {e}", file=sys.stderr)
         return 2

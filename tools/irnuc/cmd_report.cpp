@@ -13,7 +13,7 @@ namespace irnuc::cli {
 namespace {
 
 struct ReportArgs {
-  std::string raw, corrected, stats, truth, meta, show, out = "irnuc-report";
+  std::string raw, corrected, stats, truth, meta, show, state, out = "irnuc-report";
   FramesOption frames;
 };
 
@@ -27,6 +27,8 @@ void add(CLI::App& app) {
       ->required();
   c->add_option("--truth", a->truth, "truth sequence (adds RMSE and Q figures)");
   c->add_option("--meta", a->meta, "run metadata JSON from `irnuc correct --meta`");
+  c->add_option("--state", a->state,
+                "saved filter state (.irnuc from --state-out): adds its gain and offset maps");
   c->add_option("-o,--output", a->out, "output folder")->capture_default_str();
   a->frames.add(c,
                 "of the raw input (and the truth) the report covers; --corrected and --stats "
@@ -43,7 +45,7 @@ void add(CLI::App& app) {
     if (!a->frames.text.empty()) extra.insert(extra.end(), {"--frames", a->frames.text});
     if (!a->show.empty()) extra.insert(extra.end(), {"--show-frames", a->show});
     const std::string page = run_report(a->raw, a->corrected, a->stats, a->truth, a->out, a->meta,
-                                        /*quiet=*/false, extra);
+                                        /*quiet=*/false, extra, a->state);
     fmt::print("report: {}\n", page);
   });
 }

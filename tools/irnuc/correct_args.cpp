@@ -19,7 +19,9 @@ void add_correct_options(CLI::App* c, CorrectArgs& a, bool io) {
                   ".f32, folder/, or - for stdout)")
         ->required();
   }
-  c->add_option("--method", a.method, methods_help())->capture_default_str();
+  c->add_option("--method", a.method, methods_help())
+      ->capture_default_str()
+      ->each([&a](const std::string&) { a.method_given = true; });
   c->add_option("--calibration", a.calibration,
                 "calibration file from `irnuc calibrate` (two-point)");
   if (io) {
@@ -33,6 +35,15 @@ void add_correct_options(CLI::App* c, CorrectArgs& a, bool io) {
                 "output sample type (default: f32 where the format allows, else u16); integer "
                 "types round and clamp")
       ->check(CLI::IsMember({"u8", "u16", "f32"}));
+  if (io) {  // one state file names one sequence's filter: not for `irnuc batch`
+    c->add_option("--state-in", a.state_in,
+                  "start from this filter state: a .irnuc file from --state-out (same method, "
+                  "shape and parameters; its method is used when --method is not given), or a "
+                  "calibration from `irnuc calibrate` as a warm start of a Kalman method");
+    c->add_option("--state-out", a.state_out,
+                  "save the filter state after the last frame (.irnuc; written to a temporary "
+                  "and renamed)");
+  }
   a.frames.add(c, "only these frames are written (and in --stats, numbered as in the input)",
                /*with_start=*/true);
   a.raw.add(c);
@@ -57,6 +68,14 @@ CorrectJob make_correct_job(const CorrectArgs& a) {
   job.out_dtype = a.out_dtype;
   job.frames = a.frames.range();
   job.start_at_range = a.frames.start_at_range;
+  job.state_in = a.state_in;
+  job.state_out = a.state_out;
+  job.method_given = a.method_given;
+  // With a saved state and no --method, the state's method runs.
+  if (!a.state_in.empty() && !a.method_given && is_state_file(a.state_in)) {
+    job.method = load_state_file(a.state_in).method;
+    job.params = a.params.params(job.method);
+  }
   if (!a.probe.empty()) {
     char comma = 0;
     std::istringstream ps(a.probe);

@@ -18,6 +18,8 @@ struct CorrectArgs {
   EncodeOptions encode;
   FramesOption frames;
   MethodOptions params;
+  std::string state_in, state_out;
+  bool method_given = false;  ///< --method was on the command line
 };
 
 /// Adds correct's options to `cmd`, bound to `a`. `io`: also the IN positional and -o/--output
