@@ -19,6 +19,11 @@ endfunction()
 
 irnuc_test_exe(irnuc_core_tests core irnuc::core)
 irnuc_test_exe(irnuc_io_tests io irnuc::io irnuc::core)
+# The soak test (issue 11): every method over 10^5 frames; `ctest -L soak` runs only it.
+file(GLOB IRNUC_SOAK_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/soak/*.cpp)
+add_executable(irnuc_soak_tests ${IRNUC_SOAK_SOURCES})
+target_link_libraries(irnuc_soak_tests PRIVATE irnuc::core GTest::gtest GTest::gtest_main irnuc_warnings)
+gtest_discover_tests(irnuc_soak_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 LABELS soak)
 if(TARGET irnuc_video AND TARGET irnuc_io_tests)
   target_link_libraries(irnuc_io_tests PRIVATE irnuc::video)
 endif()

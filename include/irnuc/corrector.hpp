@@ -2,6 +2,7 @@
 // by name.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <string>
@@ -11,6 +12,10 @@
 #include "irnuc/params.hpp"
 
 namespace irnuc {
+
+namespace detail {
+class BadPixelStage;
+}
 
 /// Per-frame diagnostics of the last processed frame (the paper's Figs 3, 6, 9). Values a method
 /// does not have are NaN. Means are over all pixels.
@@ -35,13 +40,34 @@ struct CorrectorState {
 /// A scene-based NUC method for a fixed frame shape. Built once (parameters validated in the
 /// constructor, all memory allocated there); then process() per frame, in order, allocating
 /// nothing.
+///
+/// Bad pixels (docs/methods.md, "Bad pixels"): every method shares one stage in process(). A
+/// sample is bad when it is not finite (NaN, ±Inf in f32 input) or its pixel is marked in the
+/// static map (set_bad_pixels). A bad sample is replaced by the mean of the valid samples in the
+/// smallest window around it (3×3, 5×5, 9×9, … up to the frame) before the method sees the
+/// frame, so it does not pollute local means; the method's per-pixel state at bad pixels is
+/// restored after the step (they learn nothing); and their output is the mean of the valid
+/// outputs around them. Other pixels are untouched. Frames without bad samples cost one
+/// finite-check pass (f32 only); the stage's scratch (about 21 bytes per pixel plus one copy of
+/// the per-pixel state) is allocated once, by set_bad_pixels or the first frame with a bad
+/// sample.
 class Corrector {
  public:
-  virtual ~Corrector() = default;
+  virtual ~Corrector();
   /// Corrects one frame. `in` is u8, u16 or f32 with the corrector's shape; `out` has the same
   /// shape and may not alias `in`. Throws irnuc::InvalidArgument on a shape mismatch (before
-  /// anything changes). Cost: the method's step, O(W·H) for every method here.
+  /// anything changes). Non-finite samples and mapped pixels go through the bad-pixel stage;
+  /// the output is finite wherever the method's is on finite data. Cost: the method's step,
+  /// O(W·H) for every method here, plus O(W·H) for a frame with bad samples.
   void process(AnyConstView in, FrameView<float> out);
+  /// Static bad-pixel map of the corrector's shape: nonzero marks a bad pixel (dead, hot,
+  /// blinking), treated on every later frame as a non-finite sample is. An empty view clears
+  /// the map. Throws InvalidArgument on a shape mismatch. O(W·H); allocates the stage once.
+  void set_bad_pixels(ConstView<std::uint8_t> map);
+  /// Number of pixels in the static map (0 when none is set).
+  long long static_bad_pixels() const noexcept;
+  /// Bad samples (non-finite or mapped) in the last processed frame.
+  long long last_bad_samples() const noexcept { return last_bad_; }
   /// Diagnostics of the last processed frame.
   virtual Diagnostics diagnostics() const;
   /// The current state.
@@ -60,11 +86,34 @@ class Corrector {
   /// Throws InvalidArgument for an empty shape.
   Corrector(int width, int height);
   /// One frame of the method, shapes already checked; frames() counts the frames before it.
+  /// `in` holds finite samples only (the bad-pixel stage replaced the others).
   virtual void step(AnyConstView in, FrameView<float> out) = 0;
+
+  /// The per-pixel planes of what the method learns (width×height, contiguous, row-major):
+  /// the bad-pixel stage saves them at bad pixels before step() and restores them after.
+  struct LearntPlanes {
+    static constexpr int kMax = 12;
+    float* f[kMax] = {};
+    double* d[kMax] = {};
+    int nf = 0, nd = 0;
+    void add(float* p) noexcept {
+      if (p && nf < kMax) f[nf++] = p;
+    }
+    void add(double* p) noexcept {
+      if (p && nd < kMax) d[nd++] = p;
+    }
+  };
+  /// Lists the method's learnt per-pixel planes (default: none, a stateless method). Called by
+  /// the bad-pixel stage once per frame with bad samples; the pointers must stay valid for the
+  /// corrector's life.
+  virtual void learnt_planes(LearntPlanes& planes) { (void)planes; }
   int width_, height_;
 
  private:
+  friend class detail::BadPixelStage;
+  std::unique_ptr<detail::BadPixelStage> bad_;
   long long frames_ = 0;
+  long long last_bad_ = 0;
 };
 
 struct Calibration;

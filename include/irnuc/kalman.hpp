@@ -49,6 +49,7 @@ class KalmanCorrector final : public Corrector {
 
  private:
   void step(AnyConstView in, FrameView<float> out) override;
+  void learnt_planes(LearntPlanes& planes) override;
   struct Impl;
   KalmanParams p_;
   std::unique_ptr<Impl> impl_;

@@ -66,6 +66,7 @@ class KalmanDgCorrector final : public Corrector {
 
  private:
   void step(AnyConstView in, FrameView<float> out) override;
+  void learnt_planes(LearntPlanes& planes) override;
   struct Impl;
   void destripe(FrameView<float> out) noexcept;
   KalmanDgParams p_;

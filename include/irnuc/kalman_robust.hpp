@@ -70,6 +70,7 @@ class KalmanRobustCorrector final : public Corrector {
 
  private:
   void step(AnyConstView in, FrameView<float> out) override;
+  void learnt_planes(LearntPlanes& planes) override;
   struct Impl;
   KalmanRobustParams p_;
   std::unique_ptr<Impl> impl_;

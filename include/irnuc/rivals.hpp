@@ -42,6 +42,7 @@ class CsCorrector final : public Corrector {
 
  private:
   void step(AnyConstView in, FrameView<float> out) override;
+  void learnt_planes(LearntPlanes& planes) override;
   struct Impl;
   CsParams p_;
   std::unique_ptr<Impl> impl_;
@@ -99,6 +100,7 @@ class LmsCorrector final : public Corrector {
 
  private:
   void step(AnyConstView in, FrameView<float> out) override;
+  void learnt_planes(LearntPlanes& planes) override;
   LmsParams p_;
   std::unique_ptr<detail::LmsEngine> e_;
 };
@@ -118,6 +120,7 @@ class GatedLmsCorrector final : public Corrector {
 
  private:
   void step(AnyConstView in, FrameView<float> out) override;
+  void learnt_planes(LearntPlanes& planes) override;
   GatedLmsParams p_;
   std::unique_ptr<detail::LmsEngine> e_;
 };
@@ -147,6 +150,7 @@ class HighpassCorrector final : public Corrector {
 
  private:
   void step(AnyConstView in, FrameView<float> out) override;
+  void learnt_planes(LearntPlanes& planes) override;
   struct Impl;
   HighpassParams p_;
   std::unique_ptr<Impl> impl_;

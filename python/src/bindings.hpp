@@ -46,6 +46,10 @@ class PyCorrector {
   py::object shape() const;
   std::string method_name() const { return info_->name; }
   std::string repr() const;
+  /// Sets (a 2-D array or a map file; nonzero = bad) or clears (None) the static bad-pixel map.
+  void set_bad_pixels(py::handle mask);
+  /// Bad samples (non-finite or mapped) in the last frame.
+  long long bad_samples() const;
 
   bool has_probe() const noexcept { return ctx_.probe_x >= 0; }
   /// Builds the corrector on first use and corrects one frame; caller holds mutex(), no GIL.
@@ -61,6 +65,7 @@ class PyCorrector {
   MethodContext ctx_;
   std::optional<Calibration> cal_;
   std::optional<std::pair<int, int>> shape_;  // (h, w)
+  std::optional<Frame<std::uint8_t>> bad_;    // static bad-pixel map, applied at build
   std::unique_ptr<Corrector> c_;
   mutable std::mutex mu_;
 };

@@ -34,6 +34,32 @@ Calibration calibration_from(py::handle obj) {
   return c;
 }
 
+// A mask from a 2-D array (any dtype, nonzero or NaN = bad) or a map file (bad_pixel_io's
+// formats: PNG, PGM, TIFF, npy).
+Frame<std::uint8_t> mask_from(py::handle obj) {
+  py::object arr;
+  if (is_path(obj)) {
+    const Frame<float> img = read_image(path_str(obj));
+    Frame<std::uint8_t> m(img.width(), img.height());
+    for (std::size_t i = 0; i < m.pixels(); ++i)
+      m.data()[i] = img.data()[i] != 0.0f || std::isnan(img.data()[i]) ? 1 : 0;
+    return m;
+  }
+  arr = py::module_::import("numpy").attr("asarray")(obj);
+  if (arr.attr("ndim").cast<int>() != 2)
+    throw py::value_error("bad_pixels must be a 2-D (height, width) mask, got shape " +
+                          py::repr(arr.attr("shape")).cast<std::string>());
+  auto nz = py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast>::ensure(
+      arr.attr("__ne__")(0));
+  if (!nz) throw py::value_error("bad_pixels: not a numeric mask");
+  const int h = static_cast<int>(nz.shape(0)), w = static_cast<int>(nz.shape(1));
+  if (w < 1 || h < 1) throw py::value_error("bad_pixels: empty mask");
+  Frame<std::uint8_t> m(w, h);
+  const std::uint8_t* src = nz.data();
+  for (std::size_t i = 0; i < m.pixels(); ++i) m.data()[i] = src[i] ? 1 : 0;
+  return m;
+}
+
 }  // namespace
 
 PyCorrector::PyCorrector(const std::string& method_name, const py::kwargs& kw)
@@ -51,6 +77,8 @@ PyCorrector::PyCorrector(const std::string& method_name, const py::kwargs& kw)
       if (ctx_.probe_x < 0 || ctx_.probe_y < 0)
         throw py::value_error("probe (x, y) must be non-negative, got " +
                               py::repr(v).cast<std::string>());
+    } else if (key == "bad_pixels") {
+      if (!v.is_none()) bad_ = mask_from(v);
     } else if (key == "calibration") {
       if (!v.is_none()) cal_ = calibration_from(v);
     } else if (key == "shape") {
@@ -66,8 +94,8 @@ PyCorrector::PyCorrector(const std::string& method_name, const py::kwargs& kw)
     } else {
       const std::string kebab = to_kebab(key);
       if (!find_spec(info_->params, kebab))
-        throw py::value_error(info_->name + ": unknown parameter '" + key +
-                              "' (keywords: " + known_keywords(info_->params) + ", probe, shape" +
+        throw py::value_error(info_->name + ": unknown parameter '" + key + "' (keywords: " +
+                              known_keywords(info_->params) + ", probe, shape, bad_pixels" +
                               (info_->name == "two-point" ? ", calibration" : "") + ")");
       if (v.is_none()) continue;  // None asks for the default / the data-derived value
       given_[kebab] = param_number(info_->name, key, v);
@@ -85,10 +113,34 @@ PyCorrector::PyCorrector(const std::string& method_name, const py::kwargs& kw)
     throw py::value_error(with_keywords(e.what(), given_));
   }
   if (!shape_ && cal_) shape_ = {cal_->gain.height(), cal_->gain.width()};
+  if (!shape_ && bad_) shape_ = {bad_->height(), bad_->width()};
   if (shape_) build(shape_->second, shape_->first);
 }
 
-void PyCorrector::build(int w, int h) { c_ = make_corrector(info_->name, w, h, given_, ctx_); }
+void PyCorrector::build(int w, int h) {
+  auto c = make_corrector(info_->name, w, h, given_, ctx_);
+  if (bad_) c->set_bad_pixels(bad_->view());
+  c_ = std::move(c);
+}
+
+void PyCorrector::set_bad_pixels(py::handle mask) {
+  std::optional<Frame<std::uint8_t>> m;
+  if (!mask.is_none()) m = mask_from(mask);
+  std::lock_guard<std::mutex> lock(mu_);
+  if (c_) {
+    try {
+      c_->set_bad_pixels(m ? m->view() : ConstView<std::uint8_t>());
+    } catch (const InvalidArgument& e) {
+      throw py::value_error(e.what());
+    }
+  }
+  bad_ = std::move(m);
+}
+
+long long PyCorrector::bad_samples() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return c_ ? c_->last_bad_samples() : 0;
+}
 
 void PyCorrector::process_view(AnyConstView in, FrameView<float> out) {
   if (!c_) build(in.width, in.height);
@@ -273,13 +325,17 @@ void bind_corrector(py::module_& m) {
   py::class_<PyCorrector>(m, "Corrector", R"doc(
 A scene-based NUC method for one frame shape, fed frame by frame.
 
-Corrector(method="kalman-robust", *, probe=None, shape=None, calibration=None, **params)
+Corrector(method="kalman-robust", *, probe=None, shape=None, calibration=None,
+          bad_pixels=None, **params)
 
 params are the method's parameters in snake_case (see irnuc.methods()); None keeps the
 default or the value derived from the first frame. probe=(x, y) adds that pixel's P and K
 to the diagnostics. shape=(h, w) fixes the frame shape now, otherwise the first process()
 call does. calibration=(gain, offset) arrays, or the path of an `irnuc calibrate` file, is
-required by "two-point". Unknown or out-of-range parameters raise ValueError.)doc")
+required by "two-point". bad_pixels is a static bad-pixel map: a 2-D (h, w) array, nonzero
+= bad, or a map file from `irnuc badpixels` (see set_bad_pixels). NaN/Inf samples are bad
+pixels of their frame whatever the map. Unknown or out-of-range parameters raise
+ValueError.)doc")
       .def(py::init([](const std::string& method, const py::kwargs& kw) {
              return std::make_unique<PyCorrector>(method, kw);
            }),
@@ -307,6 +363,13 @@ Frames must come in order; the GIL is released while correcting.)doc")
       .def_property_readonly("frames", &PyCorrector::frames, "frames processed so far")
       .def_property_readonly("shape", &PyCorrector::shape, "(h, w), or None before the first frame")
       .def_property_readonly("method", &PyCorrector::method_name, "method name")
+      .def("set_bad_pixels", &PyCorrector::set_bad_pixels, py::arg("mask"),
+           "Sets the static bad-pixel map: a 2-D (h, w) array (nonzero = bad) or a map file "
+           "from `irnuc badpixels`; None clears it. Those pixels, like NaN/Inf samples, are "
+           "filled from valid neighbours before the method, learn nothing, and output the mean "
+           "of their valid neighbours' outputs.")
+      .def_property_readonly("bad_samples", &PyCorrector::bad_samples,
+                             "bad samples (non-finite or mapped) in the last frame")
       .def("__repr__", &PyCorrector::repr);
 
   m.def("correct", &correct, py::arg("frames"), py::arg("method") = default_method_name(),

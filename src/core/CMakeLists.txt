@@ -3,6 +3,8 @@ add_library(irnuc_core
   common.cpp
   boxmean.cpp
   registry.cpp
+  bad_pixels.cpp
+  bad_pixel_map.cpp
   kalman.cpp
   kalman_kernel.cpp
   kalman_staged.cpp

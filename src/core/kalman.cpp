@@ -79,6 +79,7 @@ struct KalmanCorrector::Impl {
 KalmanCorrector::KalmanCorrector(int width, int height, const KalmanParams& params)
     : Corrector(width, height), p_(params), impl_(std::make_unique<Impl>()) {
   KalmanParams::table().validate("kalman", p_);
+  detail::check_window("kalman", "mask", p_.mask, width, height);
   auto& m = *impl_;
   m.a = Frame<float>(width, height);
   m.b = Frame<float>(width, height);
@@ -189,6 +190,11 @@ void KalmanCorrector::step(AnyConstView in, FrameView<float> out) {
 CorrectorState KalmanCorrector::state() const {
   const auto& m = *impl_;
   return {m.a.view(), m.b.view(), m.paa.view(), m.pab.view(), m.pbb.view()};
+}
+
+void KalmanCorrector::learnt_planes(LearntPlanes& planes) {
+  auto& m = *impl_;
+  for (Frame<float>* f : {&m.a, &m.b, &m.paa, &m.pab, &m.pbb}) planes.add(f->data());
 }
 
 ParamMap KalmanCorrector::effective_params() const { return KalmanParams::table().write(p_); }

@@ -101,6 +101,7 @@ float median(float* v, std::size_t n) noexcept {
 KalmanDgCorrector::KalmanDgCorrector(int width, int height, const KalmanDgParams& params)
     : Corrector(width, height), p_(params), impl_(std::make_unique<Impl>()) {
   KalmanDgParams::table().validate("kalman-dg", p_);
+  detail::check_window("kalman-dg", "mask", p_.mask, width, height);
   auto& m = *impl_;
   for (Frame<float>* f : {&m.a, &m.b, &m.paa, &m.pab, &m.pbb, &m.yref, &m.tref, &m.y, &m.tmp})
     *f = Frame<float>(width, height);
@@ -271,6 +272,12 @@ void KalmanDgCorrector::destripe(FrameView<float> out) noexcept {
 CorrectorState KalmanDgCorrector::state() const {
   const auto& m = *impl_;
   return {m.a.view(), m.b.view(), m.paa.view(), m.pab.view(), m.pbb.view()};
+}
+
+void KalmanDgCorrector::learnt_planes(LearntPlanes& planes) {
+  auto& m = *impl_;
+  for (Frame<float>* f : {&m.a, &m.b, &m.paa, &m.pab, &m.pbb, &m.yref, &m.tref})
+    planes.add(f->data());
 }
 
 ParamMap KalmanDgCorrector::effective_params() const { return KalmanDgParams::table().write(p_); }

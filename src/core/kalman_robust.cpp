@@ -77,7 +77,7 @@ MethodInfo kalman_robust_method() {
 
 struct KalmanRobustCorrector::Impl {
   Frame<float> a, b, paa, pab, pbb, yref, tref;
-  Frame<float> y;    // f32 input with non-finite samples replaced; frame 1 as float
+  Frame<float> y;    // frame 0 and frame 1 as float
   Frame<float> tmp;  // scratch for the medians of the first two frames
   detail::WindowBounds win;
   std::unique_ptr<detail::StagedRunner> runner;
@@ -85,8 +85,6 @@ struct KalmanRobustCorrector::Impl {
   detail::StagedConsts consts{};
   struct Range {
     float lo, hi;
-    double sum;
-    long finite, bad;
   };
   std::vector<Range> ranges;  // per band of the pre-pass
   bool initialised = false;
@@ -101,32 +99,17 @@ float median(float* v, std::size_t n) noexcept {
   return *mid;
 }
 
-void scan(ConstView<float> in, int y0, int y1, float& lo, float& hi, double& sum, long& finite,
-          long& bad) noexcept {
+void scan(ConstView<float> in, int y0, int y1, float& lo, float& hi) noexcept {
   float l = HUGE_VALF, h = -HUGE_VALF;
-  double s = 0;
-  long n = 0, b = 0;
   for (int yy = y0; yy < y1; ++yy) {
     const float* row = in.row(yy);
-    {
-      for (int x = 0; x < in.width; ++x) {
-        const float v = row[x];
-        if (std::isfinite(v)) {
-          l = std::min(l, v);
-          h = std::max(h, v);
-          s += v;
-          ++n;
-        } else {
-          ++b;
-        }
-      }
+    for (int x = 0; x < in.width; ++x) {
+      l = std::min(l, row[x]);
+      h = std::max(h, row[x]);
     }
   }
   lo = l;
   hi = h;
-  sum = s;
-  finite = n;
-  bad = b;
 }
 
 }  // namespace
@@ -135,6 +118,7 @@ KalmanRobustCorrector::KalmanRobustCorrector(int width, int height,
                                              const KalmanRobustParams& params)
     : Corrector(width, height), p_(params), impl_(std::make_unique<Impl>()) {
   KalmanRobustParams::table().validate("kalman-robust", p_);
+  detail::check_window("kalman-robust", "mask", p_.mask, width, height);
   auto& m = *impl_;
   for (Frame<float>* f : {&m.a, &m.b, &m.paa, &m.pab, &m.pbb, &m.yref, &m.tref, &m.y, &m.tmp})
     *f = Frame<float>(width, height);
@@ -159,50 +143,24 @@ void KalmanRobustCorrector::step(AnyConstView in, FrameView<float> out) {
   const int w = width_, h = height_;
   const std::size_t npx = m.a.pixels();
 
-  // f32 input: a pre-pass finds the range of the finite samples (the output bound) and counts
-  // the non-finite ones. u8/u16 samples are all finite: the kernel reports their range.
+  // f32 input: a pre-pass finds the range of the samples (the output bound; the bad-pixel stage
+  // has replaced non-finite ones). u8/u16: the kernel reports their range.
   float lo = HUGE_VALF, hi = -HUGE_VALF;
-  double sum = 0;
-  long finite = 0, bad = 0;
   if (in.type == PixelType::f32) {
     m.runner->for_bands([&](int y0, int y1, int b) noexcept {
       auto& r = m.ranges[static_cast<std::size_t>(b)];
-      scan(in.as<float>(), y0, y1, r.lo, r.hi, r.sum, r.finite, r.bad);
+      scan(in.as<float>(), y0, y1, r.lo, r.hi);
     });
     for (const auto& r : m.ranges) {
       lo = std::min(lo, r.lo);
       hi = std::max(hi, r.hi);
-      sum += r.sum;
-      finite += r.finite;
-      bad += r.bad;
     }
-    if (finite == 0) lo = hi = 0.0f;
   }
 
-  // Non-finite f32 samples: the window sums read a copy in which they are replaced by the
-  // model's value at the pixel's last accepted local mean (the frame's mean on frame 0); the
-  // kernel reads Y from the original and neither updates nor outputs them.
+  // Non-finite samples never reach here: the Corrector's bad-pixel stage replaced them.
   AnyConstView src = in;
-  ConstView<float> obs;
-  if (bad > 0) {
-    const float fill0 = finite ? static_cast<float>(sum / static_cast<double>(finite)) : 0.0f;
-    const bool first = !m.initialised;
-    const ConstView<float> fin = in.as<float>();
-    m.runner->for_bands([&](int y0, int y1, int) noexcept {
-      for (int yy = y0; yy < y1; ++yy) {
-        const float* row = fin.row(yy);
-        const std::size_t base = static_cast<std::size_t>(yy) * w;
-        float* o = m.y.data() + base;
-        for (int x = 0; x < w; ++x) {
-          const std::size_t i = base + static_cast<std::size_t>(x);
-          const float model = first ? fill0 : m.a.data()[i] * m.tref.data()[i] + m.b.data()[i];
-          o[x] = std::isfinite(row[x]) ? row[x] : (std::isfinite(model) ? model : fill0);
-        }
-      }
-    });
-    src = m.y.view();
-    obs = fin;
-  } else if (m.initialised && frames() == 1) {
+  const ConstView<float> obs;
+  if (m.initialised && frames() == 1) {
     to_float(in, m.y.view());
   }
 
@@ -341,6 +299,12 @@ void KalmanRobustCorrector::step(AnyConstView in, FrameView<float> out) {
 CorrectorState KalmanRobustCorrector::state() const {
   const auto& m = *impl_;
   return {m.a.view(), m.b.view(), m.paa.view(), m.pab.view(), m.pbb.view()};
+}
+
+void KalmanRobustCorrector::learnt_planes(LearntPlanes& planes) {
+  auto& m = *impl_;
+  for (Frame<float>* f : {&m.a, &m.b, &m.paa, &m.pab, &m.pbb, &m.yref, &m.tref})
+    planes.add(f->data());
 }
 
 ParamMap KalmanRobustCorrector::effective_params() const {

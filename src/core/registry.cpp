@@ -2,6 +2,7 @@
 #include <cmath>
 #include <limits>
 
+#include "bad_pixels.hpp"
 #include "irnuc/corrector.hpp"
 #include "irnuc/error.hpp"
 #include "methods_internal.hpp"
@@ -13,6 +14,8 @@ Corrector::Corrector(int width, int height) : width_(width), height_(height) {
     throw InvalidArgument("frame shape " + std::to_string(width) + "x" + std::to_string(height) +
                           " is empty");
 }
+
+Corrector::~Corrector() = default;
 
 Diagnostics Corrector::diagnostics() const {
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -28,9 +31,29 @@ void Corrector::process(AnyConstView in, FrameView<float> out) {
   if (out.width != width_ || out.height != height_)
     throw InvalidArgument(name() + ": output frame shape differs from the input's", {"", frames_});
   if (!in.data || !out.data) throw InvalidArgument(name() + ": null frame data", {"", frames_});
-  step(in, out);
+  // The fast path: no map and finite samples (always so for u8/u16) go straight to the method.
+  if ((bad_ && bad_->mapped() > 0) ||
+      (in.type == PixelType::f32 && detail::any_nonfinite(in.as<float>()))) {
+    if (!bad_) bad_ = std::make_unique<detail::BadPixelStage>(width_, height_);
+    last_bad_ = bad_->run(*this, in, out);
+  } else {
+    last_bad_ = 0;
+    step(in, out);
+  }
   ++frames_;
 }
+
+void Corrector::set_bad_pixels(ConstView<std::uint8_t> map) {
+  if (map.empty() && !bad_) return;
+  if (!map.empty() && (map.width != width_ || map.height != height_))
+    throw InvalidArgument(name() + ": bad-pixel map is " + std::to_string(map.width) + "x" +
+                          std::to_string(map.height) + ", frames are " + std::to_string(width_) +
+                          "x" + std::to_string(height_));
+  if (!bad_) bad_ = std::make_unique<detail::BadPixelStage>(width_, height_);
+  bad_->set_map(map);
+}
+
+long long Corrector::static_bad_pixels() const noexcept { return bad_ ? bad_->mapped() : 0; }
 
 const std::vector<MethodInfo>& methods() {
   // Display order: the default, the paper's filter and its other variants, calibration, then

@@ -119,6 +119,13 @@ CorrectorState CsCorrector::state() const {
   return {impl_->gain.view(), impl_->bias.view(), {}, {}, {}};
 }
 
+void CsCorrector::learnt_planes(LearntPlanes& planes) {
+  planes.add(impl_->m.data());
+  planes.add(impl_->s.data());
+  planes.add(impl_->gain.data());
+  planes.add(impl_->bias.data());
+}
+
 ParamMap CsCorrector::effective_params() const { return CsParams::table().write(p_); }
 
 }  // namespace irnuc

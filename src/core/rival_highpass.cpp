@@ -96,6 +96,12 @@ CorrectorState HighpassCorrector::state() const {
   return {impl_->gain.view(), impl_->bias.view(), {}, {}, {}};
 }
 
+void HighpassCorrector::learnt_planes(LearntPlanes& planes) {
+  planes.add(impl_->f.data());
+  planes.add(impl_->gain.data());
+  planes.add(impl_->bias.data());
+}
+
 ParamMap HighpassCorrector::effective_params() const { return HighpassParams::table().write(p_); }
 
 }  // namespace irnuc

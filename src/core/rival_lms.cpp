@@ -369,6 +369,10 @@ CorrectorState LmsCorrector::state() const {
   return {e_->gain.view(), e_->bias.view(), {}, {}, {}};
 }
 
+void LmsCorrector::learnt_planes(LearntPlanes& planes) {
+  for (Frame<float>* f : {&e_->g, &e_->o, &e_->z, &e_->gain, &e_->bias}) planes.add(f->data());
+}
+
 ParamMap LmsCorrector::effective_params() const {
   ParamMap m = LmsParams::table().write(p_);
   common_effective(*e_, m);
@@ -404,6 +408,10 @@ CorrectorState GatedLmsCorrector::state() const {
 }
 
 double GatedLmsCorrector::updated_fraction() const noexcept { return e_->updated_fraction; }
+
+void GatedLmsCorrector::learnt_planes(LearntPlanes& planes) {
+  for (Frame<float>* f : {&e_->g, &e_->o, &e_->z, &e_->gain, &e_->bias}) planes.add(f->data());
+}
 
 ParamMap GatedLmsCorrector::effective_params() const {
   ParamMap m = GatedLmsParams::table().write(p_);

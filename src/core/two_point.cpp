@@ -1,6 +1,8 @@
 // Two-point blackbody calibration and the `two-point` corrector.
 #include "irnuc/two_point.hpp"
 
+#include <cmath>
+
 #include "irnuc/error.hpp"
 #include "methods_internal.hpp"
 
@@ -98,6 +100,14 @@ TwoPointCorrector::TwoPointCorrector(int width, int height, const Calibration& c
     throw InvalidArgument("two-point: the calibration is " + std::to_string(cal.gain.width()) +
                           "x" + std::to_string(cal.gain.height()) + " but frames are " +
                           std::to_string(width) + "x" + std::to_string(height));
+  for (const Frame<float>* f : {&gain_, &offset_})
+    for (int y = 0; y < height; ++y)
+      for (int x = 0; x < width; ++x)
+        if (!std::isfinite((*f)(x, y)))
+          throw InvalidArgument(std::string("two-point: the calibration's ") +
+                                (f == &gain_ ? "gain" : "offset") + " at pixel (" +
+                                std::to_string(x) + "," + std::to_string(y) + ") is " +
+                                std::to_string((*f)(x, y)) + ", not a finite number");
 }
 
 template <class In>

@@ -127,16 +127,17 @@ class DictParser {
     const std::string code = d.size() >= 2 ? d.substr(d.size() - 2) : d;
     const bool known_order = order == '<' || order == '>' || order == '=' || order == '|';
     const bool native_big = !kLittleHost;
-    if (known_order && code == "u1") {
+    if (known_order && (code == "u1" || code == "b1")) {  // bool masks: bytes 0 or 1
       h.type = PixelType::u8;
     } else if (known_order && order != '|' && (code == "u2" || code == "f4")) {
       h.type = code == "u2" ? PixelType::u16 : PixelType::f32;
       h.big_endian = order == '>' || (order == '=' && native_big);
     } else {
-      throw DataError("unsupported dtype '" + d +
-                          "': irnuc reads uint8 ('|u1'), uint16 ('<u2', '>u2') and float32 "
-                          "('<f4', '>f4')",
-                      {path_});
+      throw DataError(
+          "unsupported dtype '" + d +
+              "': irnuc reads uint8 ('|u1'), bool ('|b1'), uint16 ('<u2', '>u2') and float32 "
+              "('<f4', '>f4')",
+          {path_});
     }
   }
 

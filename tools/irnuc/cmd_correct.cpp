@@ -14,6 +14,7 @@ namespace {
 
 struct CorrectArgs {
   std::string in, out, method = default_method_name(), calibration, stats, meta, probe, out_dtype;
+  std::string bad_pixels;
   RawOptions raw;
   EncodeOptions encode;
   MethodOptions params;
@@ -28,6 +29,7 @@ void run(const CorrectArgs& a) {
   job.hints = a.raw.hints();
   a.encode.apply(job.hints);
   job.calibration_path = a.calibration;
+  job.bad_pixels_path = a.bad_pixels;
   job.stats_path = a.stats;
   job.meta_path = a.meta;
   job.out_dtype = a.out_dtype;
@@ -57,6 +59,10 @@ void add(CLI::App& app) {
   c->add_option("--method", a->method, methods_help())->capture_default_str();
   c->add_option("--calibration", a->calibration,
                 "calibration file from `irnuc calibrate` (two-point)");
+  c->add_option("--bad-pixels", a->bad_pixels,
+                "static bad-pixel map (from `irnuc badpixels`: PNG/PGM/TIFF or npy, nonzero = "
+                "bad): those pixels, like NaN/Inf samples, are filled from their neighbours "
+                "before the method, learn nothing and output their neighbours' mean");
   c->add_option("--stats", a->stats,
                 "per-frame CSV: frame, mean_p_gain, mean_p_bias, mean_k_gain, mean_k_bias "
                 "[, probe_p_gain, probe_p_bias, probe_k_gain, probe_k_bias]");

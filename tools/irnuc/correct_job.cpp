@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bad_pixel_io.hpp"
 #include "cli_common.hpp"
 #include "irnuc/error.hpp"
 #include "irnuc/two_point.hpp"
@@ -35,6 +36,9 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
   ctx.probe_x = job.probe_x;
   ctx.probe_y = job.probe_y;
   auto corrector = make_corrector(job.method, info.width, info.height, job.params, ctx);
+  if (!job.bad_pixels_path.empty())
+    corrector->set_bad_pixels(
+        load_bad_pixel_map(job.bad_pixels_path, info.width, info.height).view());
 
   std::unique_ptr<SequenceWriter> writer;
   if (!job.output.empty()) {
@@ -109,6 +113,8 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
     j["correct_seconds"] = r.correct_seconds;
     j["mpix_per_s"] = s.mpix_per_s;
     if (job.probe_x >= 0) j["probe"] = {job.probe_x, job.probe_y};
+    if (!job.bad_pixels_path.empty())
+      j["bad_pixels"] = {{"map", job.bad_pixels_path}, {"pixels", corrector->static_bad_pixels()}};
     meta = std::make_unique<AtomicTextFile>(job.meta_path);
     meta->out() << j.dump(2) << "\n";
   }

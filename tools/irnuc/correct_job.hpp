@@ -15,6 +15,7 @@ struct CorrectJob {
   ParamMap params;
   RawHints hints;
   std::string calibration_path;
+  std::string bad_pixels_path;  ///< static bad-pixel map (bad_pixel_io.hpp), or empty
   std::string stats_path, meta_path;
   std::string out_dtype;  ///< "" = f32 where the output format allows, else u16
   int probe_x = -1, probe_y = -1;

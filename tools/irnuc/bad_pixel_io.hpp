@@ -1,0 +1,21 @@
+// Reading and writing static bad-pixel maps (PNG/PGM/TIFF images or npy masks; nonzero = bad).
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "irnuc/frame.hpp"
+
+namespace irnuc::cli {
+
+/// Reads a map for width×height frames: any image read_image reads (PNG, PGM, TIFF, npy
+/// bool/uint8/uint16/float32, first frame); nonzero (or NaN) samples are bad (1), others 0.
+/// Throws InvalidArgument naming the file when its shape differs, IoError/DataError otherwise.
+Frame<std::uint8_t> load_bad_pixel_map(const std::string& path, int width, int height);
+
+/// Writes a map of BadPixelKind codes: .npy as uint8 codes (0 good, 1 dead, 2 hot, 3 blinking),
+/// .png/.pgm/.tif as 8-bit images with the codes times 85 (visible: 85, 170, 255). Through a
+/// temporary and rename. InvalidArgument for another extension.
+void save_bad_pixel_map(const std::string& path, ConstView<std::uint8_t> map);
+
+}  // namespace irnuc::cli
