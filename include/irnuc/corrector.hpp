@@ -48,7 +48,7 @@ struct CorrectorState {
 /// frame, so it does not pollute local means; the method's per-pixel state at bad pixels is
 /// restored after the step (they learn nothing); and their output is the mean of the valid
 /// outputs around them. Other pixels are untouched. Frames without bad samples cost one
-/// finite-check pass (f32 only); the stage's scratch (about 21 bytes per pixel plus one copy of
+/// finite-check pass (f32 only); the stage's scratch (about 22 bytes per pixel plus one copy of
 /// the per-pixel state) is allocated once, by set_bad_pixels or the first frame with a bad
 /// sample.
 class Corrector {

@@ -79,7 +79,6 @@ struct KalmanCorrector::Impl {
 KalmanCorrector::KalmanCorrector(int width, int height, const KalmanParams& params)
     : Corrector(width, height), p_(params), impl_(std::make_unique<Impl>()) {
   KalmanParams::table().validate("kalman", p_);
-  detail::check_window("kalman", "mask", p_.mask, width, height);
   auto& m = *impl_;
   m.a = Frame<float>(width, height);
   m.b = Frame<float>(width, height);

@@ -82,8 +82,8 @@ void load_t(ConstView<T> in, float* y, const float* yref, int w, int y0, int y1)
     const float* ref = yref + static_cast<std::size_t>(yy) * w;
     for (int x = 0; x < w; ++x) {
       const float v = static_cast<float>(row[x]);
-      // A NaN/Inf sample (f32 input) would poison every window sum: the pixel's last accepted
-      // value stands in for it.
+      // The Corrector's bad-pixel stage has already replaced NaN/Inf samples; this guard only
+      // keeps the kernel safe should it ever be called without it.
       o[x] = std::isfinite(v) ? v : ref[x];
     }
   }
@@ -101,7 +101,6 @@ float median(float* v, std::size_t n) noexcept {
 KalmanDgCorrector::KalmanDgCorrector(int width, int height, const KalmanDgParams& params)
     : Corrector(width, height), p_(params), impl_(std::make_unique<Impl>()) {
   KalmanDgParams::table().validate("kalman-dg", p_);
-  detail::check_window("kalman-dg", "mask", p_.mask, width, height);
   auto& m = *impl_;
   for (Frame<float>* f : {&m.a, &m.b, &m.paa, &m.pab, &m.pbb, &m.yref, &m.tref, &m.y, &m.tmp})
     *f = Frame<float>(width, height);

@@ -1,5 +1,5 @@
 // Internal: the parameters `kalman` and `kalman-dg` share, declared once for any struct with
-// the KalmanParams field names, and the checks of parameters against the frame.
+// the KalmanParams field names.
 #pragma once
 
 #include <algorithm>
@@ -65,18 +65,6 @@ inline bool check_probe(const std::string& method, int x, int y, int width, int 
                           ") is outside the " + std::to_string(width) + "x" +
                           std::to_string(height) + " frame");
   return true;
-}
-
-/// Refuses a window of side `side` pixels (parameter `param` of `method`) that does not fit in
-/// the width×height frame: its local statistics would be the frame's own, and the paper's
-/// filter then diverges (InvalidArgument naming both).
-inline void check_window(const std::string& method, const std::string& param, int side, int width,
-                         int height) {
-  if (side > width || side > height)
-    throw InvalidArgument(method + ": " + param + " " + std::to_string(side) +
-                          " is wider than the " + std::to_string(width) + "x" +
-                          std::to_string(height) + " frame (at most " +
-                          std::to_string(std::min(width, height)) + " for it)");
 }
 
 /// The kalman family's derived defaults: from s (1.4826·MAD of Y − T on frame 0, DN, already

@@ -118,7 +118,6 @@ KalmanRobustCorrector::KalmanRobustCorrector(int width, int height,
                                              const KalmanRobustParams& params)
     : Corrector(width, height), p_(params), impl_(std::make_unique<Impl>()) {
   KalmanRobustParams::table().validate("kalman-robust", p_);
-  detail::check_window("kalman-robust", "mask", p_.mask, width, height);
   auto& m = *impl_;
   for (Frame<float>* f : {&m.a, &m.b, &m.paa, &m.pab, &m.pbb, &m.yref, &m.tref, &m.y, &m.tmp})
     *f = Frame<float>(width, height);

@@ -239,17 +239,24 @@ TEST(BadPixelStage, CalibrationWithNonFiniteValuesIsRefused) {
     }
 }
 
-TEST(BadPixelStage, WindowWiderThanTheFrameIsRefused) {
+TEST(BadPixelStage, GivenWindowWiderThanTheFrameIsRefused) {
   for (const char* name : {"kalman", "kalman-dg", "kalman-robust"}) {
     SCOPED_TRACE(name);
     EXPECT_THROW(make_corrector(name, 64, 64, {{"mask", 127}}), InvalidArgument);
     EXPECT_THROW(make_corrector(name, 64, 20, {{"mask", 21}}), InvalidArgument);
     EXPECT_NO_THROW(make_corrector(name, 64, 21, {{"mask", 21}}));
+    // A default window wider than a tiny frame is clipped, as the paper's window is.
+    EXPECT_NO_THROW(make_corrector(name, 8, 6));
     try {
       make_corrector(name, 64, 64, {{"mask", 127}});
     } catch (const InvalidArgument& e) {
-      EXPECT_NE(std::string(e.what()).find("wider than the 64x64 frame"), std::string::npos)
+      EXPECT_NE(std::string(e.what()).find("mask 127 is wider than the 64x64 frame"),
+                std::string::npos)
           << e.what();
     }
   }
+  EXPECT_THROW(make_corrector("lms", 16, 12, {{"mask", 15}, {"four-neighbor", 0}}),
+               InvalidArgument);
+  EXPECT_THROW(make_corrector("gated-lms", 16, 12, {{"var-mask", 13}}), InvalidArgument);
+  EXPECT_NO_THROW(make_corrector("gated-lms", 16, 12, {{"var-mask", 11}}));
 }

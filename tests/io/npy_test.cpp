@@ -120,7 +120,21 @@ TEST(Npy, RejectsUnsupportedAndCorruptFiles) {
   const std::string fortran =
       file("f.npy", npy_bytes("{'descr': '<u2', 'fortran_order': True, 'shape': (7, 13), }", data));
   expect_error<DataError>([&] { open_sequence(fortran); }, {fortran, "fortran_order"});
-  for (const char* d : {"<f8", "<i2", "<u4", "|b1", "<c8", "|u2"}) {
+  // A bool mask (bad-pixel maps from NumPy) reads as uint8 0/1.
+  {
+    const std::string b =
+        file("b.npy", npy_bytes("{'descr': '|b1', 'fortran_order': False, 'shape': (2, 3), }",
+                                {0, 1, 0, 1, 1, 0}));
+    auto r = open_sequence(b);
+    AnyConstView v;
+    ASSERT_TRUE(r->next(v));
+    ASSERT_EQ(v.type, PixelType::u8);
+    const auto u = v.as<std::uint8_t>();
+    EXPECT_EQ(u(1, 0), 1);
+    EXPECT_EQ(u(2, 0), 0);
+    EXPECT_EQ(u(0, 1), 1);
+  }
+  for (const char* d : {"<f8", "<i2", "<u4", "|i1", "<c8", "|u2"}) {
     const std::string p = file(
         "d.npy",
         npy_bytes(std::string("{'descr': '") + d + "', 'fortran_order': False, 'shape': (7, 13), }",
