@@ -252,24 +252,24 @@ TEST(KalmanDg, DeadSaturatedAndNonFinitePixelsStayFinite) {
 }
 
 TEST(KalmanDg, BadParametersThrow) {
-  EXPECT_THROW(make_corrector("kalman-dg", 32, 32, {{"mask", 4}}), InvalidArgument);
-  EXPECT_THROW(make_corrector("kalman-dg", 32, 32, {{"gate", -1}}), InvalidArgument);
-  EXPECT_THROW(make_corrector("kalman-dg", 32, 32, {{"border-radius", 64}}), InvalidArgument);
-  EXPECT_THROW(make_corrector("kalman-dg", 32, 32, {{"mean-revert", 0.5}}), InvalidArgument);
-  EXPECT_THROW(make_corrector("kalman-dg", 32, 32, {{"alpha", 1.5}}), InvalidArgument);
-  EXPECT_THROW(make_corrector("kalman-dg", 32, 32, {{"destripe", -0.1}}), InvalidArgument);
-  EXPECT_THROW(make_corrector("kalman-dg", 32, 32, {{"destripe", 1.5}}), InvalidArgument);
-  EXPECT_THROW(make_corrector("kalman-dg", 32, 32, {{"threads", 1}}), InvalidArgument);
+  EXPECT_THROW(make_corrector("kalman-dg", 16, 16, {{"mask", 4}}), InvalidArgument);
+  EXPECT_THROW(make_corrector("kalman-dg", 16, 16, {{"gate", -1}}), InvalidArgument);
+  EXPECT_THROW(make_corrector("kalman-dg", 16, 16, {{"border-radius", 64}}), InvalidArgument);
+  EXPECT_THROW(make_corrector("kalman-dg", 16, 16, {{"mean-revert", 0.5}}), InvalidArgument);
+  EXPECT_THROW(make_corrector("kalman-dg", 16, 16, {{"alpha", 1.5}}), InvalidArgument);
+  EXPECT_THROW(make_corrector("kalman-dg", 16, 16, {{"destripe", -0.1}}), InvalidArgument);
+  EXPECT_THROW(make_corrector("kalman-dg", 16, 16, {{"destripe", 1.5}}), InvalidArgument);
+  EXPECT_THROW(make_corrector("kalman-dg", 16, 16, {{"threads", 1}}), InvalidArgument);
   KalmanDgParams p;
   p.edge_weight = -1;
-  EXPECT_THROW(KalmanDgCorrector(32, 32, p), InvalidArgument);
+  EXPECT_THROW(KalmanDgCorrector(16, 16, p), InvalidArgument);
   p = {};
-  p.probe_x = 40;
+  p.probe_x = 20;
   p.probe_y = 1;
-  EXPECT_THROW(KalmanDgCorrector(32, 32, p), InvalidArgument);
-  auto c = make_corrector("kalman-dg", 32, 32);
+  EXPECT_THROW(KalmanDgCorrector(16, 16, p), InvalidArgument);
+  auto c = make_corrector("kalman-dg", 16, 16);
   Frame<std::uint16_t> wrong(8, 8);
-  Frame<float> out(32, 32);
+  Frame<float> out(16, 16);
   EXPECT_THROW(c->process(wrong.view(), out.view()), InvalidArgument);
 }
 
