@@ -70,6 +70,7 @@ class KalmanDgCorrector final : public Corrector {
   void step(AnyConstView in, FrameView<float> out) override;
   void visit_state(StateVisitor& v) override;
   void state_loaded() override;
+  void learnt_planes(LearntPlanes& planes) override;
   struct Impl;
   void destripe(FrameView<float> out) noexcept;
   KalmanDgParams p_;

@@ -74,6 +74,7 @@ class KalmanRobustCorrector final : public Corrector {
   void step(AnyConstView in, FrameView<float> out) override;
   void visit_state(StateVisitor& v) override;
   void state_loaded() override;
+  void learnt_planes(LearntPlanes& planes) override;
   struct Impl;
   KalmanRobustParams p_;
   std::unique_ptr<Impl> impl_;

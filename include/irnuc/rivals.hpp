@@ -44,6 +44,7 @@ class CsCorrector final : public Corrector {
  private:
   void step(AnyConstView in, FrameView<float> out) override;
   void visit_state(StateVisitor& v) override;
+  void learnt_planes(LearntPlanes& planes) override;
   struct Impl;
   CsParams p_;
   std::unique_ptr<Impl> impl_;
@@ -102,6 +103,7 @@ class LmsCorrector final : public Corrector {
  private:
   void step(AnyConstView in, FrameView<float> out) override;
   void visit_state(StateVisitor& v) override;
+  void learnt_planes(LearntPlanes& planes) override;
   LmsParams p_;
   std::unique_ptr<detail::LmsEngine> e_;
 };
@@ -122,6 +124,7 @@ class GatedLmsCorrector final : public Corrector {
  private:
   void step(AnyConstView in, FrameView<float> out) override;
   void visit_state(StateVisitor& v) override;
+  void learnt_planes(LearntPlanes& planes) override;
   GatedLmsParams p_;
   std::unique_ptr<detail::LmsEngine> e_;
 };
@@ -152,6 +155,7 @@ class HighpassCorrector final : public Corrector {
  private:
   void step(AnyConstView in, FrameView<float> out) override;
   void visit_state(StateVisitor& v) override;
+  void learnt_planes(LearntPlanes& planes) override;
   struct Impl;
   HighpassParams p_;
   std::unique_ptr<Impl> impl_;

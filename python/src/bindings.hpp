@@ -51,6 +51,10 @@ class PyCorrector {
   void save(py::handle path) const;
   /// A corrector continuing from a saved state; `kw` may change shared parameters (threads).
   static std::unique_ptr<PyCorrector> load(py::handle path, const py::kwargs& kw);
+  /// Sets (a 2-D array or a map file; nonzero = bad) or clears (None) the static bad-pixel map.
+  void set_bad_pixels(py::handle mask);
+  /// Bad samples (non-finite or mapped) in the last frame.
+  long long bad_samples() const;
 
   bool has_probe() const noexcept { return ctx_.probe_x >= 0; }
   /// Builds the corrector on first use and corrects one frame; caller holds mutex(), no GIL.
@@ -66,6 +70,7 @@ class PyCorrector {
   MethodContext ctx_;
   std::optional<Calibration> cal_;
   std::optional<std::pair<int, int>> shape_;  // (h, w)
+  std::optional<Frame<std::uint8_t>> bad_;    // static bad-pixel map, applied at build
   std::unique_ptr<Corrector> c_;
   mutable std::mutex mu_;
 };

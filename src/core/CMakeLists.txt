@@ -5,6 +5,8 @@ add_library(irnuc_core
   boxmean.cpp
   registry.cpp
   state.cpp
+  bad_pixels.cpp
+  bad_pixel_map.cpp
   kalman.cpp
   kalman_kernel.cpp
   kalman_staged.cpp

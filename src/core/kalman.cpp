@@ -200,6 +200,11 @@ CorrectorState KalmanCorrector::state() const {
   return {m.a.view(), m.b.view(), m.paa.view(), m.pab.view(), m.pbb.view()};
 }
 
+void KalmanCorrector::learnt_planes(LearntPlanes& planes) {
+  auto& m = *impl_;
+  for (Frame<float>* f : {&m.a, &m.b, &m.paa, &m.pab, &m.pbb}) planes.add(f->data());
+}
+
 ParamMap KalmanCorrector::effective_params() const { return KalmanParams::table().write(p_); }
 
 void KalmanCorrector::visit_state(StateVisitor& v) {

@@ -89,8 +89,8 @@ void load_t(ConstView<T> in, float* y, const float* yref, int w, int y0, int y1)
     const float* ref = yref + static_cast<std::size_t>(yy) * w;
     for (int x = 0; x < w; ++x) {
       const float v = static_cast<float>(row[x]);
-      // A NaN/Inf sample (f32 input) would poison every window sum: the pixel's last accepted
-      // value stands in for it.
+      // The Corrector's bad-pixel stage has already replaced NaN/Inf samples; this guard only
+      // keeps the kernel safe should it ever be called without it.
       o[x] = std::isfinite(v) ? v : ref[x];
     }
   }
@@ -280,6 +280,12 @@ void KalmanDgCorrector::destripe(FrameView<float> out) noexcept {
 CorrectorState KalmanDgCorrector::state() const {
   const auto& m = *impl_;
   return {m.a.view(), m.b.view(), m.paa.view(), m.pab.view(), m.pbb.view()};
+}
+
+void KalmanDgCorrector::learnt_planes(LearntPlanes& planes) {
+  auto& m = *impl_;
+  for (Frame<float>* f : {&m.a, &m.b, &m.paa, &m.pab, &m.pbb, &m.yref, &m.tref})
+    planes.add(f->data());
 }
 
 ParamMap KalmanDgCorrector::effective_params() const { return KalmanDgParams::table().write(p_); }

@@ -24,6 +24,10 @@ void add_correct_options(CLI::App* c, CorrectArgs& a, bool io) {
       ->each([&a](const std::string&) { a.method_given = true; });
   c->add_option("--calibration", a.calibration,
                 "calibration file from `irnuc calibrate` (two-point)");
+  c->add_option("--bad-pixels", a.bad_pixels,
+                "static bad-pixel map (from `irnuc badpixels`: PNG/PGM/TIFF or npy, nonzero = "
+                "bad): those pixels, like NaN/Inf samples, are filled from their neighbours "
+                "before the method, learn nothing and output their neighbours' mean");
   if (io) {
     c->add_option("--stats", a.stats,
                   "per-frame CSV: frame, mean_p_gain, mean_p_bias, mean_k_gain, mean_k_bias "
@@ -63,6 +67,7 @@ CorrectJob make_correct_job(const CorrectArgs& a) {
   job.hints = a.raw.hints();
   a.encode.apply(job.hints);
   job.calibration_path = a.calibration;
+  job.bad_pixels_path = a.bad_pixels;
   job.stats_path = a.stats;
   job.meta_path = a.meta;
   job.out_dtype = a.out_dtype;

@@ -18,7 +18,7 @@ struct CorrectArgs {
   EncodeOptions encode;
   FramesOption frames;
   MethodOptions params;
-  std::string state_in, state_out;
+  std::string state_in, state_out, bad_pixels;
   bool method_given = false;  ///< --method was on the command line
 };
 

@@ -7,6 +7,7 @@ find_package(fmt REQUIRED)
 find_package(nlohmann_json REQUIRED)
 set(_irnuc_job_dir ${CMAKE_CURRENT_LIST_DIR})
 add_library(irnuc_correct_job STATIC
+  ${_irnuc_job_dir}/bad_pixel_io.cpp
   ${_irnuc_job_dir}/cli_common.cpp
   ${_irnuc_job_dir}/correct_args.cpp
   ${_irnuc_job_dir}/correct_job.cpp
