@@ -31,6 +31,11 @@ struct DisplayStretch {
 /// Parses "auto", "none" or "fixed:LO:HI" (LO < HI, finite). Throws InvalidArgument otherwise.
 DisplayStretch parse_display(const std::string& text);
 
+/// The default frame-size ceiling of readers (RawHints::max_pixels): 2^28 pixels (1 GiB of
+/// float32), far above any infrared sensor, low enough that a crafted header cannot ask for
+/// tens of gigabytes.
+inline constexpr std::int64_t kDefaultMaxPixels = std::int64_t{1} << 28;
+
 /// How to interpret headerless raw data (raw files, and "-"), and how writers encode (codec,
 /// display). The raw fields are ignored for self-describing formats (npy, TIFF, PNG, PGM, video).
 struct RawHints {
@@ -40,6 +45,12 @@ struct RawHints {
   bool big_endian = false;         ///< byte order of u16/f32 samples; u8 ignores it
   std::uint64_t file_header = 0;   ///< bytes skipped once at the start of the file (written as 0s)
   std::uint64_t frame_header = 0;  ///< bytes skipped before every frame (written as 0s)
+  /// Readers only: the largest frame (width × height, in pixels, > 0) a reader allocates for
+  /// when the file cannot prove its size: compressed or tiled images (PNG, TIFF, video) and raw
+  /// streams. A larger declared frame is refused (DataError) before anything is allocated.
+  /// Uncompressed files (npy, raw, PGM, uncompressed TIFF) are also bounded by their size: a
+  /// header declaring more data than the file holds is refused whatever this is.
+  std::int64_t max_pixels = kDefaultMaxPixels;
   /// Writers of video only: "" (default: "h264", 8-bit), "h264" (libx264, or another H.264
   /// encoder, else MPEG-4 part 2 when the FFmpeg build has none), "mpeg4", or "ffv1" (lossless,
   /// 8/16-bit gray, .mkv only).
@@ -109,8 +120,13 @@ class SequenceReader {
 /// first image), checks the size of raw and npy files against the frame count (so a truncated
 /// raw or npy file fails here, naming the frame), O(1) memory. A raw path that is not a regular
 /// file (FIFO, /dev/stdin) is read as a stream (frames = -1).
+/// A folder entry named like a frame (*.png, *.pgm) that is not a readable regular file (a
+/// dangling symlink, a sub-folder) is refused (DataError naming it), never skipped.
+/// Frames above hints.max_pixels (compressed/tiled/streamed) or declaring more data than the
+/// file holds are refused before any allocation; an allocation that fails anyway (std::bad_alloc,
+/// at open or in next()) is rethrown as DataError naming the path and the frame.
 /// Throws InvalidArgument (raw without width/height, bad hints), IoError (cannot open), DataError
-/// (bad header, truncated raw/npy data, unsupported pixel format).
+/// (bad header, truncated raw/npy data, unsupported pixel format, frame too large).
 std::unique_ptr<SequenceReader> open_sequence(const std::string& path, const RawHints& hints = {});
 
 /// Reads raw frames described by `hints` from an open stream (a pipe, stdin, a file), e.g. for
@@ -162,6 +178,39 @@ class SequenceWriter {
 /// destination folder, video not available) or IoError (cannot create the temporary).
 std::unique_ptr<SequenceWriter> create_sequence(const std::string& path, int width, int height,
                                                 PixelType type, const RawHints& hints = {});
+
+/// Removes the temporaries of this process's unfinished writers that have a name (folders, and
+/// files where O_TMPFILE is unavailable; an O_TMPFILE file vanishes with the process by
+/// itself). Async-signal-safe: for a program's own SIGINT/SIGTERM handler. A writer whose
+/// temporary was removed fails at commit().
+void remove_unfinished_temporaries() noexcept;
+
+/// Installs SIGINT, SIGTERM, SIGHUP and SIGPIPE handlers (not over an ignored signal) that call
+/// remove_unfinished_temporaries() and then let the signal take its default action, so the
+/// process still dies of it. For programs (the irnuc CLI calls it); the library itself never
+/// touches signal handling. What a SIGKILL leaves is removed by the next writer into the same
+/// folder (see TempPath in the sources: leftovers of dead processes are swept).
+void remove_temporaries_on_signals();
+
+/// A regular file written under a temporary (unnamed where the file system allows) and put in
+/// place by commit(); never half-written at `path`. Not thread-safe.
+class OutputFile {
+ public:
+  /// Creates the temporary beside `path`. Throws IoError.
+  explicit OutputFile(const std::string& path);
+  /// Discards the temporary unless commit() succeeded.
+  ~OutputFile();
+  OutputFile(const OutputFile&) = delete;
+  OutputFile& operator=(const OutputFile&) = delete;
+  /// Appends n bytes (buffered). Throws IoError naming the path.
+  void write(const void* data, std::size_t n);
+  /// Flushes and renames/links into place; a second call does nothing. Throws IoError.
+  void commit();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 /// Writes raw frames to an open stream (not closed; commit() flushes it), as for "-".
 std::unique_ptr<SequenceWriter> create_raw_stream(std::FILE* out, int width, int height,

@@ -18,10 +18,12 @@ void enable_video();
 /// each frame converted to gray by libswscale: u16 (GRAY16) when the source has more than 8 bits
 /// per sample, else u8 (GRAY8); colour becomes its luma. info().frames is the container's count
 /// (nb_frames) or -1 when it has none (Matroska...); format "video:NAME" (NAME: FFmpeg's
-/// demuxer). Reads headers only; memory about two frames plus the decoder's own.
+/// demuxer). Reads headers only; memory about two frames plus the decoder's own. A frame above
+/// `max_pixels` (width × height) is refused (DataError) before the decoder allocates for it.
 /// Throws IoError (cannot open), DataError (not a video, no video stream, no decoder; and from
 /// next(): a decode error or a stream shorter than its frame count, naming path and frame).
-std::unique_ptr<SequenceReader> open_video(const std::string& path);
+std::unique_ptr<SequenceReader> open_video(const std::string& path,
+                                           std::int64_t max_pixels = kDefaultMaxPixels);
 
 /// Creates a video writer at `path` (.mp4 or .mkv, by extension), written to a temporary and
 /// renamed by commit(); 30 frames/s. hints.codec: "" or "h264" (libx264 CRF 18 when available,

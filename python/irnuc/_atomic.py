@@ -1,9 +1,53 @@
 """Output written under a temporary name beside its destination and renamed into place."""
 
 import contextlib
+import errno
 import os
+import re
 import shutil
 import tempfile
+
+# ".BASE.tmp.PID.REST": the names of temporaries, here and in the C++ writers (src/io), so that
+# either side removes what a killed run of the other left.
+_TEMP_NAME = re.compile(r"^\..*\.tmp\.(\d{1,10})\.[^/]+$")
+
+
+def _alive(pid):
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError as e:  # EPERM: someone else's live process
+        return e.errno != errno.ESRCH
+    return True
+
+
+def remove_stale_temporaries(folder):
+    """Removes the temporaries (".BASE.tmp.PID.*") that processes which no longer exist left in
+    `folder` (a killed run); a previous output folder moved aside (".BASE.tmp.PID.*.old") is put
+    back when nothing took its place. Never raises."""
+    try:
+        names = os.listdir(folder or ".")
+    except OSError:
+        return
+    for name in names:
+        m = _TEMP_NAME.match(name)
+        if not m or int(m.group(1)) == os.getpid() or _alive(int(m.group(1))):
+            continue
+        path = os.path.join(folder, name)
+        with contextlib.suppress(OSError):
+            if os.path.isdir(path) and not os.path.islink(path):
+                base = os.path.join(folder, name[1:name.rindex(".tmp.")])
+                if name.endswith(".old") and not os.path.lexists(base):
+                    os.rename(path, base)
+                else:
+                    shutil.rmtree(path, ignore_errors=True)
+            elif os.path.isfile(path) and not os.path.islink(path):
+                os.unlink(path)
+
+
+def _prefix(path):
+    return "." + os.path.basename(path) + ".tmp." + str(os.getpid()) + "."
 
 
 def _umask():
@@ -17,8 +61,9 @@ def replacing_file(path, mode="w", **open_kw):
     """Opens a temporary file beside `path` for writing (open()'s `mode` and keywords) and
     renames it over `path` when the block ends; on an exception the temporary is removed and
     `path` is left as it was."""
-    fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".tmp-",
-                               dir=os.path.dirname(path) or ".")
+    folder = os.path.dirname(path) or "."
+    remove_stale_temporaries(folder)
+    fd, tmp = tempfile.mkstemp(prefix=_prefix(path), dir=folder)
     try:
         with os.fdopen(fd, mode, **open_kw) as f:
             yield f
@@ -45,7 +90,7 @@ def _replace_dir(tmp, out, marker):
         if os.listdir(out) and not os.path.exists(os.path.join(out, marker)):
             raise FileExistsError(f"{out} exists and is not an irnuc report (no {marker}); "
                                   "choose another output folder")
-        old = tempfile.mkdtemp(prefix="." + os.path.basename(out) + ".old-",
+        old = tempfile.mkdtemp(prefix=_prefix(out), suffix=".old",
                                dir=os.path.dirname(out) or ".")
         os.rmdir(old)
         os.rename(out, old)
@@ -67,7 +112,8 @@ def replacing_folder(out_dir, marker):
     temporary folder is removed and `out_dir` is left as it was."""
     parent = os.path.dirname(out_dir)
     os.makedirs(parent, exist_ok=True)
-    tmp = tempfile.mkdtemp(prefix="." + os.path.basename(out_dir) + ".tmp-", dir=parent)
+    remove_stale_temporaries(parent)
+    tmp = tempfile.mkdtemp(prefix=_prefix(out_dir), dir=parent)
     try:
         yield tmp
         # mkdtemp makes the folder private (0700); give it the permissions a plain mkdir would.

@@ -4,7 +4,10 @@
 #include <fcntl.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
+#include <sys/syscall.h>
 #include <unistd.h>
+
+#include <csignal>
 
 #include <algorithm>
 #include <atomic>
@@ -91,6 +94,20 @@ bool natural_less(const std::string& a, const std::string& b) {
 bool shape_ok(std::int64_t w, std::int64_t h) {
   constexpr std::int64_t kMax = std::int64_t{1} << 20;
   return w > 0 && h > 0 && w <= kMax && h <= kMax && w * h < (std::int64_t{1} << 31);
+}
+
+void check_ceiling(std::int64_t w, std::int64_t h, std::int64_t max_pixels, const std::string& what,
+                   const std::string& path, std::int64_t frame) {
+  if (max_pixels < 1)
+    throw InvalidArgument(
+        "the frame-size ceiling (max_pixels) must be at least 1, got " + std::to_string(max_pixels),
+        {path});
+  if (w > 0 && h > 0 && w > max_pixels / h)
+    throw DataError(what + " " + std::to_string(w) + "x" + std::to_string(h) + " = " +
+                        std::to_string(w * h) + " pixels is above the frame-size ceiling of " +
+                        std::to_string(max_pixels) +
+                        " pixels (raise it with --max-pixels if the file is genuine)",
+                    {path, frame});
 }
 
 void copy_samples(const void* src, void* dst, std::size_t n, std::size_t size, bool swap) {
@@ -242,6 +259,67 @@ std::string strip_slashes(std::string p) {
   return p;
 }
 
+std::string parent_of(const std::string& dest) {
+  const auto slash = dest.find_last_of('/');
+  if (slash == std::string::npos) return ".";
+  return slash == 0 ? "/" : dest.substr(0, slash);
+}
+
+// The signal-time cleanup table: fixed storage, lock-free, read by an async signal handler.
+// state: 0 free, 1 being filled, 2 live.
+struct TempSlot {
+  std::atomic<int> state{0};
+  bool dir = false;
+  char path[4096] = {};
+};
+constexpr int kSlots = 64;
+TempSlot g_slots[kSlots];
+
+// Empties and removes a flat folder with system calls only (async-signal-safe).
+void remove_flat_dir_raw(const char* path) noexcept {
+  const int dfd = ::open(path, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+  if (dfd >= 0) {
+    alignas(8) char buf[4096];
+    for (;;) {
+      const long n = ::syscall(SYS_getdents64, dfd, buf, sizeof buf);
+      if (n <= 0) break;
+      for (long off = 0; off < n;) {
+        struct Ent {
+          std::uint64_t ino;
+          std::int64_t off;
+          unsigned short reclen;
+          unsigned char type;
+          char name[1];
+        };
+        const auto* e = reinterpret_cast<const Ent*>(buf + off);
+        const char* nm = e->name;
+        if (!(nm[0] == '.' && (nm[1] == 0 || (nm[1] == '.' && nm[2] == 0)))) ::unlinkat(dfd, nm, 0);
+        off += e->reclen;
+      }
+    }
+    ::close(dfd);
+  }
+  ::rmdir(path);
+}
+
+// The PID in a temporary name ".BASE.tmp.PID.REST", or -1 when `name` is not one.
+long temp_owner(const char* name) {
+  if (name[0] != '.') return -1;
+  const char* p = std::strstr(name, ".tmp.");
+  long pid = -1;
+  while (p) {
+    const char* q = p + 5;
+    long v = 0;
+    int digits = 0;
+    while (*q >= '0' && *q <= '9' && digits < 10) v = v * 10 + (*q++ - '0'), ++digits;
+    if (digits > 0 && *q == '.' && q[1] != 0) pid = v;
+    p = std::strstr(p + 1, ".tmp.");
+  }
+  return pid;
+}
+
+}  // namespace
+
 std::string temp_name(const std::string& dest) {
   const auto slash = dest.find_last_of('/');
   const std::string dir = slash == std::string::npos ? "" : dest.substr(0, slash + 1);
@@ -250,7 +328,58 @@ std::string temp_name(const std::string& dest) {
          std::to_string(g_temp_counter.fetch_add(1));
 }
 
-}  // namespace
+int register_temp(const std::string& path, bool dir) noexcept {
+  if (path.size() >= sizeof(TempSlot::path)) return -1;
+  for (int i = 0; i < kSlots; ++i) {
+    int expected = 0;
+    if (!g_slots[i].state.compare_exchange_strong(expected, 1)) continue;
+    std::memcpy(g_slots[i].path, path.c_str(), path.size() + 1);
+    g_slots[i].dir = dir;
+    g_slots[i].state.store(2);
+    return i;
+  }
+  return -1;
+}
+
+void unregister_temp(int slot) noexcept {
+  if (slot >= 0 && slot < kSlots) g_slots[slot].state.store(0);
+}
+
+void remove_stale_temporaries(const std::string& dest) noexcept {
+  const std::string dir = parent_of(dest);
+  DIR* d = ::opendir(dir.c_str());
+  if (!d) return;
+  const long self = ::getpid();
+  std::vector<std::string> stale;
+  try {
+    while (const dirent* e = ::readdir(d)) {
+      const long pid = temp_owner(e->d_name);
+      if (pid <= 0 || pid == self) continue;
+      if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;  // alive (or EPERM)
+      stale.push_back(dir + "/" + e->d_name);
+    }
+  } catch (...) {  // out of memory: skip the sweep, it is only housekeeping
+  }
+  ::closedir(d);
+  for (const auto& p : stale) {
+    struct stat st {};
+    if (::lstat(p.c_str(), &st) != 0) continue;
+    // ".BASE.tmp.PID.N.old" is a previous output folder moved aside by a commit that died
+    // before it finished: put it back when nothing took its place, else it is the stale copy.
+    const std::string name = p.substr(dir.size() + 1);
+    if (S_ISDIR(st.st_mode) && name.size() > 4 && name.compare(name.size() - 4, 4, ".old") == 0) {
+      const std::string base = dir + "/" + name.substr(1, name.rfind(".tmp.") - 1);
+      struct stat bst {};
+      if (::lstat(base.c_str(), &bst) != 0 && errno == ENOENT &&
+          ::rename(p.c_str(), base.c_str()) == 0)
+        continue;
+    }
+    if (S_ISDIR(st.st_mode))
+      remove_flat_dir(p);
+    else if (S_ISREG(st.st_mode))
+      ::unlink(p.c_str());
+  }
+}
 
 TempPath TempPath::file(const std::string& dest_in, int& fd) {
   const std::string dest = strip_slashes(dest_in);
@@ -264,10 +393,30 @@ TempPath TempPath::file(const std::string& dest_in, int& fd) {
     t.direct_ = true;
     return t;
   }
+  remove_stale_temporaries(dest);
+#ifdef O_TMPFILE
+  // An unnamed file in the destination's folder: nothing to clean up whatever kills us. It is
+  // linked in at commit through /proc/self/fd, so both must work here.
+  const int own = ::open(parent_of(dest).c_str(), O_TMPFILE | O_RDWR | O_CLOEXEC, 0666);
+  if (own >= 0) {
+    const std::string proc = "/proc/self/fd/" + std::to_string(own);
+    fd = ::open(proc.c_str(), O_RDWR | O_CLOEXEC);
+    if (fd >= 0) {
+      TempPath t(dest, proc, false);
+      t.unnamed_fd_ = own;
+      return t;
+    }
+    ::close(own);
+  }
+#endif
   for (int attempt = 0;; ++attempt) {
     std::string tmp = temp_name(dest);
     fd = ::open(tmp.c_str(), O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-    if (fd >= 0) return TempPath(dest, std::move(tmp), false);
+    if (fd >= 0) {
+      TempPath t(dest, std::move(tmp), false);
+      t.slot_ = register_temp(t.tmp_, false);
+      return t;
+    }
     if (errno != EEXIST || attempt > 100)
       throw_os(dest, "cannot create temporary file '" + tmp + "'", errno);
   }
@@ -283,9 +432,14 @@ TempPath TempPath::directory(const std::string& dest_in) {
       std::free(real);
     }
   }
+  remove_stale_temporaries(dest);
   for (int attempt = 0;; ++attempt) {
     std::string tmp = temp_name(dest);
-    if (::mkdir(tmp.c_str(), 0777) == 0) return TempPath(dest, std::move(tmp), true);
+    if (::mkdir(tmp.c_str(), 0777) == 0) {
+      TempPath t(dest, std::move(tmp), true);
+      t.slot_ = register_temp(t.tmp_, true);
+      return t;
+    }
     if (errno != EEXIST || attempt > 100)
       throw_os(dest, "cannot create temporary folder '" + tmp + "'", errno);
   }
@@ -296,8 +450,12 @@ TempPath::TempPath(TempPath&& o) noexcept
       tmp_(std::move(o.tmp_)),
       dir_(o.dir_),
       direct_(o.direct_),
-      live_(o.live_) {
+      live_(o.live_),
+      unnamed_fd_(o.unnamed_fd_),
+      slot_(o.slot_) {
   o.live_ = false;
+  o.unnamed_fd_ = -1;
+  o.slot_ = -1;
 }
 
 TempPath::~TempPath() { discard(); }
@@ -306,10 +464,17 @@ void TempPath::discard() noexcept {
   if (!live_) return;
   live_ = false;
   if (direct_) return;  // written in place: nothing of ours to remove
+  if (unnamed_fd_ >= 0) {
+    ::close(unnamed_fd_);  // the kernel frees the unnamed file
+    unnamed_fd_ = -1;
+    return;
+  }
   if (dir_)
     remove_flat_dir(tmp_);
   else
     ::unlink(tmp_.c_str());
+  unregister_temp(slot_);
+  slot_ = -1;
 }
 
 void TempPath::commit() {
@@ -318,10 +483,35 @@ void TempPath::commit() {
     live_ = false;
     return;
   }
+  if (unnamed_fd_ >= 0) {
+    // linkat cannot replace a file: link under a temporary name, then rename over the
+    // destination (atomic). Only the instant between the two leaves a name to clean up.
+    std::string named;
+    for (int attempt = 0;; ++attempt) {
+      named = temp_name(dest_);
+      if (::linkat(AT_FDCWD, tmp_.c_str(), AT_FDCWD, named.c_str(), AT_SYMLINK_FOLLOW) == 0) break;
+      if (errno != EEXIST || attempt > 100)
+        throw_os(dest_, "cannot link the finished temporary into its folder", errno);
+    }
+    const int slot = register_temp(named, false);
+    if (::rename(named.c_str(), dest_.c_str()) != 0) {
+      const int e = errno;
+      ::unlink(named.c_str());
+      unregister_temp(slot);
+      throw_os(dest_, "cannot rename '" + named + "'", e);
+    }
+    unregister_temp(slot);
+    ::close(unnamed_fd_);
+    unnamed_fd_ = -1;
+    live_ = false;
+    return;
+  }
   if (!dir_) {
     if (::rename(tmp_.c_str(), dest_.c_str()) != 0)
       throw_os(dest_, "cannot rename '" + tmp_ + "'", errno);
     live_ = false;
+    unregister_temp(slot_);
+    slot_ = -1;
     return;
   }
   // A folder cannot be renamed over a non-empty one: move the old folder aside, put the new one
@@ -338,6 +528,8 @@ void TempPath::commit() {
     throw_os(dest_, "cannot rename '" + tmp_ + "'", e);
   }
   live_ = false;
+  unregister_temp(slot_);
+  slot_ = -1;
   if (!old.empty()) remove_flat_dir(old);
 }
 
@@ -443,3 +635,81 @@ void WriterBase::commit() {
 }
 
 }  // namespace irnuc::io_detail
+
+namespace irnuc {
+
+namespace {
+
+void on_fatal_signal(int sig) {
+  const int e = errno;
+  remove_unfinished_temporaries();
+  // SA_RESETHAND restored the default action and SA_NODEFER lets it act now: die of the signal.
+  ::raise(sig);
+  errno = e;
+}
+
+}  // namespace
+
+void remove_unfinished_temporaries() noexcept {
+  for (auto& slot : io_detail::g_slots) {
+    if (slot.state.load() != 2) continue;
+    if (slot.dir)
+      io_detail::remove_flat_dir_raw(slot.path);
+    else
+      ::unlink(slot.path);
+    slot.state.store(0);
+  }
+}
+
+void remove_temporaries_on_signals() {
+  struct sigaction sa {};
+  sa.sa_handler = on_fatal_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESETHAND | SA_NODEFER;
+  for (const int sig : {SIGINT, SIGTERM, SIGHUP, SIGPIPE}) {
+    struct sigaction old {};
+    if (::sigaction(sig, nullptr, &old) != 0 || old.sa_handler == SIG_IGN) continue;  // nohup
+    ::sigaction(sig, &sa, nullptr);
+  }
+}
+
+}  // namespace irnuc
+
+namespace irnuc {
+
+using io_detail::TempPath;
+
+struct OutputFile::Impl {
+  std::string path;
+  int fd = -1;
+  TempPath tmp;
+  std::FILE* f = nullptr;
+  bool committed = false;
+  Impl(const std::string& p) : path(p), tmp(TempPath::file(p, fd)) {
+    f = ::fdopen(fd, "wb");
+    if (!f) {
+      const int e = errno;
+      ::close(fd);
+      io_detail::throw_os(path, "cannot open temporary file", e);
+    }
+  }
+};
+
+OutputFile::OutputFile(const std::string& path) : impl_(std::make_unique<Impl>(path)) {}
+
+OutputFile::~OutputFile() {
+  if (impl_ && !impl_->committed) io_detail::close_and_discard(impl_->f, impl_->tmp);
+}
+
+void OutputFile::write(const void* data, std::size_t n) {
+  if (impl_->committed || !impl_->f) throw InvalidArgument("write() after commit()", {impl_->path});
+  io_detail::write_all(impl_->f, data, n, impl_->path, -1);
+}
+
+void OutputFile::commit() {
+  if (impl_->committed) return;
+  io_detail::close_and_commit(impl_->f, impl_->tmp, impl_->path);
+  impl_->committed = true;
+}
+
+}  // namespace irnuc

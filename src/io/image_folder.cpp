@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstring>
 #include <optional>
 
 #include "io_internal.hpp"
@@ -25,8 +26,9 @@ bool is_frame_file_name(const std::string& name) {
 
 class ImageFilesReader final : public SequenceReader {
  public:
-  ImageFilesReader(std::vector<std::string> files, bool pgm, std::string format)
-      : files_(std::move(files)), pgm_(pgm) {
+  ImageFilesReader(std::vector<std::string> files, bool pgm, std::string format,
+                   std::int64_t max_pixels)
+      : files_(std::move(files)), pgm_(pgm), max_pixels_(max_pixels) {
     decode(0);
     info_ = {img_.width, img_.height, img_.type, static_cast<std::int64_t>(files_.size()),
              std::move(format)};
@@ -55,10 +57,11 @@ class ImageFilesReader final : public SequenceReader {
     if (pgm_)
       decode_pgm(f, img_, k);
     else
-      decode_png(f, img_, k);
+      decode_png(f, img_, k, max_pixels_);
   }
   std::vector<std::string> files_;
   bool pgm_;
+  std::int64_t max_pixels_;
   ImageBuffer img_;
   SequenceInfo info_;
   bool have_first_ = false;
@@ -154,7 +157,20 @@ class ImageFilesWriter final : public WriterBase {
 
 }  // namespace
 
-std::unique_ptr<SequenceReader> open_image_folder(const std::string& path) {
+// Why a folder entry named like a frame cannot be read as one ("" when it is a regular file).
+std::string not_a_frame_file(const std::string& full) {
+  struct stat st {};
+  if (::stat(full.c_str(), &st) == 0) {
+    if (S_ISREG(st.st_mode)) return "";
+    return S_ISDIR(st.st_mode) ? "is a folder, not an image" : "is not a regular file";
+  }
+  const int e = errno;
+  if (::lstat(full.c_str(), &st) == 0 && S_ISLNK(st.st_mode)) return "is a dangling symbolic link";
+  return std::string("cannot be read: ") + std::strerror(e);
+}
+
+std::unique_ptr<SequenceReader> open_image_folder(const std::string& path,
+                                                  std::int64_t max_pixels) {
   DIR* d = ::opendir(path.c_str());
   if (!d) throw_os(path, "cannot list folder", errno);
   std::vector<std::string> png, pgm;
@@ -166,7 +182,14 @@ std::unique_ptr<SequenceReader> open_image_folder(const std::string& path) {
     std::string full = path;
     if (full.back() != '/') full += '/';
     full += name;
-    if (!is_regular_file(full)) continue;
+    // A frame that silently goes missing would shift every later frame: refuse instead.
+    if (const std::string why = not_a_frame_file(full); !why.empty()) {
+      ::closedir(d);
+      throw DataError("'" + name + "' " + why +
+                          ": a frame folder must hold only readable image files named *.png, "
+                          "*.pgm or *.pnm",
+                      {path});
+    }
     (ext == ".png" ? png : pgm).push_back(std::move(full));
   }
   ::closedir(d);
@@ -179,13 +202,14 @@ std::unique_ptr<SequenceReader> open_image_folder(const std::string& path) {
   auto& files = is_pgm ? pgm : png;
   std::sort(files.begin(), files.end(), natural_less);
   return std::make_unique<ImageFilesReader>(std::move(files), is_pgm,
-                                            is_pgm ? "pgm-dir" : "png-dir");
+                                            is_pgm ? "pgm-dir" : "png-dir", max_pixels);
 }
 
-std::unique_ptr<SequenceReader> open_single_image(const std::string& path) {
+std::unique_ptr<SequenceReader> open_single_image(const std::string& path,
+                                                  std::int64_t max_pixels) {
   const bool pgm = lower_ext(path) != ".png";
   return std::make_unique<ImageFilesReader>(std::vector<std::string>{path}, pgm,
-                                            pgm ? "pgm" : "png");
+                                            pgm ? "pgm" : "png", max_pixels);
 }
 
 std::unique_ptr<SequenceWriter> create_image_folder(const std::string& path, int w, int h,

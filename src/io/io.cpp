@@ -22,26 +22,55 @@ std::string joined(const std::vector<std::string>& list) {
   return s;
 }
 
-}  // namespace
+std::string out_of_memory(const SequenceInfo& info) {
+  return "out of memory reading a " + shape_str(info.width, info.height, info.type) +
+         " frame (std::bad_alloc)";
+}
 
-std::unique_ptr<SequenceReader> open_sequence(const std::string& path, const RawHints& hints) {
-  if (path.empty()) throw InvalidArgument("empty input path");
+// Turns an allocation failure while decoding into a DataError naming the file and the frame.
+class GuardedReader final : public SequenceReader {
+ public:
+  GuardedReader(std::unique_ptr<SequenceReader> r, std::string path)
+      : r_(std::move(r)), path_(std::move(path)) {}
+  const SequenceInfo& info() const override { return r_->info(); }
+  bool next(AnyConstView& frame) override {
+    try {
+      return r_->next(frame);
+    } catch (const std::bad_alloc&) {
+      throw DataError(out_of_memory(r_->info()), {path_, r_->index()});
+    }
+  }
+  std::int64_t index() const override { return r_->index(); }
+  bool views_persist() const override { return r_->views_persist(); }
+
+ private:
+  std::unique_ptr<SequenceReader> r_;
+  std::string path_;
+};
+
+std::unique_ptr<SequenceReader> open_unguarded(const std::string& path, const RawHints& hints) {
+  if (hints.max_pixels < 1)
+    throw InvalidArgument(
+        "the frame-size ceiling must be at least 1 pixel, got " + std::to_string(hints.max_pixels),
+        {path});
   if (path == "-") {
     check_raw_hints(hints, "-");
     return make_stream_reader(stdin, false, hints, "-", "stdin");
   }
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) throw_os(path, "cannot open", errno);
-  if (S_ISDIR(st.st_mode)) return open_image_folder(path);
+  if (S_ISDIR(st.st_mode)) return open_image_folder(path, hints.max_pixels);
   const std::string ext = lower_ext(path);
   if (ext == ".npy") return open_npy(path);
-  if (ext == ".tif" || ext == ".tiff") return open_tiff(path);
-  if (ext == ".png" || ext == ".pgm" || ext == ".pnm") return open_single_image(path);
+  if (ext == ".tif" || ext == ".tiff") return open_tiff(path, hints.max_pixels);
+  if (ext == ".png" || ext == ".pgm" || ext == ".pnm")
+    return open_single_image(path, hints.max_pixels);
   if (listed(video_read_extensions(), ext)) {
     const VideoBackend* v = video_backend();
     if (!v) throw_no_video(path);
-    return v->open(path);
+    return v->open(path, hints.max_pixels);
   }
+  if (hints.width < 0 || hints.height < 0) check_raw_hints(hints, path);  // says what is wrong
   if (hints.width <= 0 || hints.height <= 0)
     throw InvalidArgument(
         "not a known format (.npy, .tif/.tiff, .png, .pgm, a folder of them, or a video: " +
@@ -49,6 +78,17 @@ std::unique_ptr<SequenceReader> open_sequence(const std::string& path, const Raw
             "): to read it as headerless raw give its width and height",
         {path});
   return open_raw_file(path, hints);
+}
+
+}  // namespace
+
+std::unique_ptr<SequenceReader> open_sequence(const std::string& path, const RawHints& hints) {
+  if (path.empty()) throw InvalidArgument("empty input path");
+  try {
+    return std::make_unique<GuardedReader>(open_unguarded(path, hints), path);
+  } catch (const std::bad_alloc&) {
+    throw DataError("out of memory opening the sequence (std::bad_alloc)", {path});
+  }
 }
 
 std::unique_ptr<SequenceWriter> create_sequence(const std::string& path, int width, int height,

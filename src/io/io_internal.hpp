@@ -28,6 +28,10 @@ bool is_directory(const std::string& path);
 bool natural_less(const std::string& a, const std::string& b);
 /// Width/height validation shared by readers and writers (1..1<<20, pixels < 2^31).
 bool shape_ok(std::int64_t w, std::int64_t h);
+/// DataError "WHAT WxH = N pixels is above the frame-size ceiling of M pixels (--max-pixels)"
+/// when w·h > max_pixels; InvalidArgument when max_pixels < 1.
+void check_ceiling(std::int64_t w, std::int64_t h, std::int64_t max_pixels, const std::string& what,
+                   const std::string& path, std::int64_t frame);
 
 constexpr bool kLittleHost = std::endian::native == std::endian::little;
 
@@ -79,24 +83,33 @@ using FilePtr = std::unique_ptr<std::FILE, FileCloser>;
 /// fopen(path, "rb") or IoError "PATH: [frame N: ]cannot open: strerror".
 FilePtr open_read(const std::string& path, std::int64_t frame);
 
-/// A temporary ".NAME.tmp.PID.N" beside a destination: a file (whose descriptor is handed to the
-/// caller) or a directory. Removed on destruction unless commit() renamed it into place.
+/// A temporary beside a destination: a file (whose descriptor is handed to the caller) or a
+/// directory. Removed on destruction unless commit() put it into place.
+///
+/// Kills leave nothing behind: a file is created unnamed (O_TMPFILE) where the file system
+/// allows, so the kernel drops it if the process dies, and is linked in only at commit();
+/// otherwise (and for folders) it is named ".NAME.tmp.PID.N" and registered for removal by
+/// remove_unfinished_temporaries() (the CLI's SIGINT/SIGTERM handlers); and creating any
+/// temporary first removes the ".*.tmp.PID.*" leftovers of dead processes (kill(PID, 0) fails
+/// with ESRCH) in the same folder. O(entries of that folder).
 class TempPath {
  public:
-  /// Creates the file with O_EXCL; `fd` receives its descriptor (the caller closes it). An
-  /// existing destination that is neither a regular file nor a folder (a device such as
-  /// /dev/null, a FIFO) is opened and written in place instead: commit and discard then do
-  /// nothing to it.
+  /// `fd` receives a descriptor of the new file (the caller closes it; the temporary keeps its
+  /// own until commit). An existing destination that is neither a regular file nor a folder (a
+  /// device such as /dev/null, a FIFO) is opened and written in place instead: commit and
+  /// discard then do nothing to it.
   static TempPath file(const std::string& dest, int& fd);
   static TempPath directory(const std::string& dest);
   TempPath(TempPath&& o) noexcept;
   TempPath& operator=(TempPath&&) = delete;
   TempPath(const TempPath&) = delete;
   ~TempPath();
+  /// A path that opens the temporary (for an unnamed file: "/proc/self/fd/N", valid until
+  /// commit or discard).
   const std::string& path() const noexcept { return tmp_; }
   const std::string& dest() const noexcept { return dest_; }
-  /// Renames the temporary over the destination (a directory destination that exists is
-  /// swapped out and deleted). Throws IoError.
+  /// Renames (or links) the temporary over the destination (a directory destination that
+  /// exists is swapped out and deleted). Throws IoError.
   void commit();
   /// Removes the temporary now (idempotent, never throws).
   void discard() noexcept;
@@ -108,7 +121,19 @@ class TempPath {
   bool dir_ = false;
   bool direct_ = false;
   bool live_ = true;
+  int unnamed_fd_ = -1;  ///< the O_TMPFILE file's own descriptor (-1: a named temporary)
+  int slot_ = -1;        ///< its entry for the signal-time cleanup (-1: none)
 };
+
+/// The temporary name ".BASE.tmp.PID.N" beside `dest` (N counts up within the process).
+std::string temp_name(const std::string& dest);
+/// Registers a named temporary for remove_unfinished_temporaries(); returns its slot, or -1
+/// when the table is full or the path too long (it is then only removed by the stale sweep).
+int register_temp(const std::string& path, bool dir) noexcept;
+void unregister_temp(int slot) noexcept;
+/// Removes, in the folder of `dest`, the temporaries (".*.tmp.PID.*") of processes that no
+/// longer exist. Never throws.
+void remove_stale_temporaries(const std::string& dest) noexcept;
 
 /// Flushes and closes `f` (set to null), then renames `tmp` into place; IoError naming `path`
 /// when any of it fails (the temporary is then discarded by its destructor).
@@ -192,7 +217,10 @@ struct ImageBuffer {
 };
 
 /// Decode into `img` (buffers reused); errors are DataError/IoError naming `path` and `frame`.
-void decode_png(const std::string& path, ImageBuffer& img, std::int64_t frame);
+/// PNG: refused before allocating when above `max_pixels` or when the declared image needs more
+/// than deflate's 1032:1 ceiling lets the file hold. PGM: refused when the file is too short.
+void decode_png(const std::string& path, ImageBuffer& img, std::int64_t frame,
+                std::int64_t max_pixels = kDefaultMaxPixels);
 void decode_pgm(const std::string& path, ImageBuffer& img, std::int64_t frame);
 /// Encode u8/u16 contiguous native samples (gray) to an open stream; errors name path/frame.
 void encode_png(std::FILE* f, const std::string& path, std::int64_t frame, PixelType t,
@@ -221,9 +249,12 @@ std::size_t npy_reserved_header(PixelType t, bool big_endian, int h, int w);
 
 std::unique_ptr<SequenceReader> open_raw_file(const std::string& path, const RawHints& hints);
 std::unique_ptr<SequenceReader> open_npy(const std::string& path);
-std::unique_ptr<SequenceReader> open_tiff(const std::string& path);
-std::unique_ptr<SequenceReader> open_image_folder(const std::string& path);
-std::unique_ptr<SequenceReader> open_single_image(const std::string& path);
+std::unique_ptr<SequenceReader> open_tiff(const std::string& path,
+                                          std::int64_t max_pixels = kDefaultMaxPixels);
+std::unique_ptr<SequenceReader> open_image_folder(const std::string& path,
+                                                  std::int64_t max_pixels = kDefaultMaxPixels);
+std::unique_ptr<SequenceReader> open_single_image(const std::string& path,
+                                                  std::int64_t max_pixels = kDefaultMaxPixels);
 /// Frames at `first` + k·`step` bytes in a mapped file: views into the mapping when the byte
 /// order is native and the samples aligned, else copied (and swapped) into one buffer.
 std::unique_ptr<SequenceReader> make_mapped_reader(std::unique_ptr<MappedFile> map,
@@ -240,7 +271,7 @@ void check_no_display(const RawHints& hints, const std::string& path, const char
 // ---- video (the optional irnuc::video installs these) ----
 
 struct VideoBackend {
-  std::unique_ptr<SequenceReader> (*open)(const std::string& path);
+  std::unique_ptr<SequenceReader> (*open)(const std::string& path, std::int64_t max_pixels);
   std::unique_ptr<SequenceWriter> (*create)(const std::string& path, int w, int h, PixelType t,
                                             const RawHints& hints);
 };

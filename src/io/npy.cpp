@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 
 #include "io_internal.hpp"
@@ -354,6 +355,18 @@ Calibration load_calibration(const std::string& path) {
   const bool swap = o.hdr.big_endian == kLittleHost;
   copy_samples(p, cal.gain.data(), n, 4, swap);
   copy_samples(p + n * 4, cal.offset.data(), n, 4, swap);
+  // A NaN or infinite coefficient would spread into every corrected frame: refuse the file.
+  for (const Frame<float>* plane : {&cal.gain, &cal.offset}) {
+    const float* v = plane->data();
+    for (std::size_t i = 0; i < n; ++i)
+      if (!std::isfinite(v[i]))
+        throw DataError(std::string("the ") + (plane == &cal.gain ? "gain" : "offset") +
+                            " plane holds " + (std::isnan(v[i]) ? "NaN" : "an infinity") +
+                            " at pixel (" + std::to_string(i % o.width) + ", " +
+                            std::to_string(i / o.width) +
+                            "): a calibration must be finite everywhere",
+                        {path});
+  }
   return cal;
 }
 

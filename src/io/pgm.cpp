@@ -1,4 +1,5 @@
 // PGM still images: parsing P5 (binary) and P2 (ASCII) gray Netpbm files, and P5 encoding.
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
 
@@ -88,6 +89,18 @@ void decode_pgm(const std::string& path, ImageBuffer& img, std::int64_t frame) {
   img.type = maxval < 256 ? PixelType::u8 : PixelType::u16;
   const std::size_t n = static_cast<std::size_t>(w) * h;
   const std::size_t ps = pixel_size(img.type);
+  // The raster is uncompressed: check that the file holds it before allocating for it.
+  const std::size_t rest = d.size() - std::min(d.size(), cur.pos());
+  if (ascii && n > rest)  // each ASCII sample takes at least a digit
+    throw DataError("truncated: the header declares " + std::to_string(w) + "x" +
+                        std::to_string(h) + " = " + std::to_string(n) + " samples but only " +
+                        std::to_string(rest) + " bytes follow it",
+                    {path, frame});
+  if (!ascii && n * ps > rest)
+    throw DataError("truncated: expected " + std::to_string(n * ps) + " bytes of pixels, got " +
+                        std::to_string(rest > 0 ? rest - 1 : 0) + " (the header declares " +
+                        std::to_string(w) + "x" + std::to_string(h) + ")",
+                    {path, frame});
   img.pixels.resize(n * ps);
   if (!ascii) {
     // Exactly one whitespace byte separates maxval from the raster.

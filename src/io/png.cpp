@@ -1,5 +1,6 @@
 // PNG still images through libpng: decoding (gray; RGB/palette reduced to gray) and encoding.
 #include <png.h>
+#include <sys/stat.h>
 
 #include <cerrno>
 #include <csetjmp>
@@ -22,6 +23,7 @@ struct PngRead {
   png_uint_32 width = 0, height = 0;
   int depth = 0, channels = 0;
   std::size_t row_bytes = 0;
+  std::uint64_t stored_bytes = 0;  // the inflated size of the image data (filter bytes included)
   std::vector<unsigned char>* gray = nullptr;    // gray images decode straight into this
   std::vector<unsigned char>* colour = nullptr;  // others are staged here, then reduced
   std::vector<unsigned char>* buf = nullptr;     // the one used
@@ -36,14 +38,19 @@ void png_error_cb(png_structp png, png_const_charp m) {
 }
 void png_warning_cb(png_structp, png_const_charp) {}
 
-// Returns false with c.msg set on a libpng error or an unsupported image size.
-bool png_decode_steps(PngRead& c, std::FILE* f) {
+// Returns false with c.msg set on a libpng error. Reads the header and sets up the gray
+// transformations; nothing of the image's size is allocated yet.
+bool png_read_header(PngRead& c, std::FILE* f) {
   if (setjmp(png_jmpbuf(c.png))) return false;
   png_init_io(c.png, f);
   png_set_user_limits(c.png, 1u << 20, 1u << 20);
   png_read_info(c.png, c.info);
   int bit_depth = 0, color = 0;
   png_get_IHDR(c.png, c.info, &c.width, &c.height, &bit_depth, &color, nullptr, nullptr, nullptr);
+  // The zlib stream inflates to one filter byte plus the packed samples of each row.
+  c.stored_bytes =
+      static_cast<std::uint64_t>(c.height) *
+      (1 + (std::uint64_t{c.width} * png_get_channels(c.png, c.info) * bit_depth + 7) / 8);
   if (color == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(c.png);
   if (color == PNG_COLOR_TYPE_GRAY && bit_depth < 8) png_set_expand_gray_1_2_4_to_8(c.png);
   if (bit_depth == 16 && kLittleHost) png_set_swap(c.png);
@@ -52,15 +59,12 @@ bool png_decode_steps(PngRead& c, std::FILE* f) {
   c.depth = png_get_bit_depth(c.png, c.info);
   c.channels = png_get_channels(c.png, c.info);
   c.row_bytes = png_get_rowbytes(c.png, c.info);
-  if (!shape_ok(c.width, c.height)) {
-    std::snprintf(c.msg, sizeof c.msg, "unsupported image size %ux%u",
-                  static_cast<unsigned>(c.width), static_cast<unsigned>(c.height));
-    return false;
-  }
-  c.buf = c.channels == 1 ? c.gray : c.colour;
-  c.buf->resize(c.row_bytes * c.height);
-  c.rows.resize(c.height);
-  for (png_uint_32 y = 0; y < c.height; ++y) c.rows[y] = c.buf->data() + y * c.row_bytes;
+  return true;
+}
+
+// Returns false with c.msg set on a libpng error (the buffers are sized by the caller).
+bool png_read_pixels(PngRead& c) {
+  if (setjmp(png_jmpbuf(c.png))) return false;
   png_read_image(c.png, c.rows.data());
   png_read_end(c.png, nullptr);
   return true;
@@ -85,12 +89,16 @@ void to_gray(const PngRead& c, unsigned char* out) {
 
 }  // namespace
 
-void decode_png(const std::string& path, ImageBuffer& img, std::int64_t frame) {
+void decode_png(const std::string& path, ImageBuffer& img, std::int64_t frame,
+                std::int64_t max_pixels) {
   FilePtr f = open_read(path, frame);
   unsigned char sig[8] = {};
   const std::size_t got = std::fread(sig, 1, 8, f.get());
   if (got < 8 || png_sig_cmp(sig, 0, 8) != 0)
     throw DataError("not a PNG file (bad signature)", {path, frame});
+  struct stat st {};
+  const std::uint64_t file_size =
+      ::fstat(::fileno(f.get()), &st) == 0 ? static_cast<std::uint64_t>(st.st_size) : 0;
   std::rewind(f.get());
   PngRead c;
   c.png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &c, png_error_cb, png_warning_cb);
@@ -98,13 +106,34 @@ void decode_png(const std::string& path, ImageBuffer& img, std::int64_t frame) {
   if (!c.png || !c.info) throw std::bad_alloc();
   c.gray = &img.pixels;
   c.colour = &img.scratch;
-  if (!png_decode_steps(c, f.get())) {
+  auto fail = [&] {
     std::string m = c.msg;
     if (m.find("Read Error") != std::string::npos || m.find("Not enough") != std::string::npos ||
         std::feof(f.get()))
       m = "truncated or unreadable PNG (" + m + ")";
     throw DataError(m, {path, frame});
-  }
+  };
+  if (!png_read_header(c, f.get())) fail();
+  if (!shape_ok(c.width, c.height))
+    throw DataError(
+        "unsupported image size " + std::to_string(c.width) + "x" + std::to_string(c.height),
+        {path, frame});
+  check_ceiling(c.width, c.height, max_pixels, "PNG image", path, frame);
+  // Deflate cannot expand data more than 1032:1 (a 258-byte match per two bits), so a file of
+  // S bytes never holds more than about 1032·S bytes of image: refuse a header that claims more
+  // before allocating for it (file_size 0: unknown, e.g. a pipe, left to libpng).
+  constexpr std::uint64_t kDeflateMaxRatio = 1032;
+  if (file_size > 0 && c.stored_bytes > kDeflateMaxRatio * file_size + 4096)
+    throw DataError("PNG header declares " + std::to_string(c.width) + "x" +
+                        std::to_string(c.height) + " (" + std::to_string(c.stored_bytes) +
+                        " bytes of image data), more than a " + std::to_string(file_size) +
+                        "-byte file can hold even at deflate's maximum ratio 1032:1",
+                    {path, frame});
+  c.buf = c.channels == 1 ? c.gray : c.colour;
+  c.buf->resize(c.row_bytes * c.height);
+  c.rows.resize(c.height);
+  for (png_uint_32 y = 0; y < c.height; ++y) c.rows[y] = c.buf->data() + y * c.row_bytes;
+  if (!png_read_pixels(c)) fail();
   img.width = static_cast<int>(c.width);
   img.height = static_cast<int>(c.height);
   img.type = c.depth == 16 ? PixelType::u16 : PixelType::u8;

@@ -10,7 +10,11 @@
 namespace irnuc::io_detail {
 
 void check_raw_hints(const RawHints& h, const std::string& path) {
-  if (h.width <= 0 || h.height <= 0)
+  if (h.width < 0 || h.height < 0)
+    throw InvalidArgument("raw width and height must be positive; got " + std::to_string(h.width) +
+                              "x" + std::to_string(h.height),
+                          {path});
+  if (h.width == 0 || h.height == 0)
     throw InvalidArgument(
         "headerless raw data needs its width and height (RawHints, e.g. "
         "--width/--height); got " +
@@ -78,6 +82,8 @@ class StreamReader final : public SequenceReader {
  public:
   StreamReader(std::FILE* f, bool owned, const RawHints& h, std::string name, std::string format)
       : f_(f), owned_(owned), hints_(h), name_(std::move(name)) {
+    // A stream has no size to check the frame against: only the ceiling bounds its buffer.
+    check_ceiling(h.width, h.height, h.max_pixels, "raw stream frame", name_, -1);
     info_ = {h.width, h.height, h.type, -1, std::move(format)};
     frame_bytes_ = static_cast<std::size_t>(h.width) * h.height * pixel_size(h.type);
     buf_.resize(frame_bytes_);

@@ -77,10 +77,13 @@ struct ActiveScope {
   ~ActiveScope() { t_active = prev; }
 };
 
-TIFF* open_with_handlers(const std::string& name, const char* mode, int fd, TiffErrors* errors) {
+// max_alloc > 0 caps any single allocation libtiff makes for this file (bytes).
+TIFF* open_with_handlers(const std::string& name, const char* mode, int fd, TiffErrors* errors,
+                         std::int64_t max_alloc = 0) {
   install_global_handlers();
   ActiveScope scope(errors);
   TIFFOpenOptions* opts = TIFFOpenOptionsAlloc();
+  if (max_alloc > 0) TIFFOpenOptionsSetMaxSingleMemAlloc(opts, static_cast<tmsize_t>(max_alloc));
   TIFFOpenOptionsSetErrorHandlerExtR(opts, tiff_error_cb, errors);
   TIFFOpenOptionsSetWarningHandlerExtR(opts, tiff_warning_cb, nullptr);
   TIFF* t =
@@ -96,12 +99,17 @@ struct PageFormat {
 
 class TiffReader final : public SequenceReader {
  public:
-  explicit TiffReader(const std::string& path) : path_(path) {
+  TiffReader(const std::string& path, std::int64_t max_pixels)
+      : path_(path), max_pixels_(max_pixels) {
+    check_ceiling(1, 1, max_pixels, "", path, -1);
     struct stat st {};
     if (::stat(path.c_str(), &st) != 0) throw_os(path, "cannot open", errno);
+    file_size_ = static_cast<std::uint64_t>(st.st_size);
     errors_.file = path;
-    // "m": no memory-mapping, so a long file does not accumulate resident pages.
-    tif_ = open_with_handlers(path, "rm", -1, &errors_);
+    // "m": no memory-mapping, so a long file does not accumulate resident pages. libtiff's own
+    // buffers (a strip, a tile, the offset arrays) are capped at two float frames of the ceiling.
+    const std::int64_t cap = max_pixels > (std::int64_t{1} << 40) ? 0 : max_pixels * 8 + (1 << 20);
+    tif_ = open_with_handlers(path, "rm", -1, &errors_, cap);
     if (!tif_) {
       if (::access(path.c_str(), R_OK) != 0) throw_os(path, "cannot open", errno);
       throw DataError("not a readable TIFF: " + errors_.take("unknown error"), {path});
@@ -177,7 +185,34 @@ class TiffReader final : public SequenceReader {
                           std::to_string(fmt) + ", photometric " + std::to_string(photo) +
                           " (irnuc reads 8/16-bit unsigned and 32-bit float gray)",
                       {path_, page});
+    check_bounds(f, w, h, page);
     return f;
+  }
+
+  // Refuses, before anything is allocated for it, a page larger than the frame-size ceiling,
+  // uncompressed data larger than the file, or a tile out of proportion with the page.
+  void check_bounds(const PageFormat& f, std::uint32_t w, std::uint32_t h, std::int64_t page) {
+    check_ceiling(w, h, max_pixels_, "page", path_, page);
+    const std::uint64_t bytes = std::uint64_t{w} * h * pixel_size(f.type);
+    std::uint16_t comp = COMPRESSION_NONE;
+    TIFFGetFieldDefaulted(tif_, TIFFTAG_COMPRESSION, &comp);
+    if (comp == COMPRESSION_NONE && bytes > file_size_)
+      throw DataError("uncompressed page of " + shape_str(f.width, f.height, f.type) + " needs " +
+                          std::to_string(bytes) + " bytes but the file has only " +
+                          std::to_string(file_size_),
+                      {path_, page});
+    if (!TIFFIsTiled(tif_)) return;
+    std::uint32_t tw = 0, th = 0;
+    TIFFGetField(tif_, TIFFTAG_TILEWIDTH, &tw);
+    TIFFGetField(tif_, TIFFTAG_TILELENGTH, &th);
+    // Tiles are multiples of 16 and may overhang the page, but not by more than the page itself.
+    if (tw == 0 || th == 0 || tw > std::max<std::uint32_t>(2 * w, 256) ||
+        th > std::max<std::uint32_t>(2 * h, 256))
+      throw DataError("tile " + std::to_string(tw) + "x" + std::to_string(th) +
+                          " is out of proportion with the page " + std::to_string(w) + "x" +
+                          std::to_string(h) + " (at most twice each side, or 256)",
+                      {path_, page});
+    check_ceiling(tw, th, max_pixels_, "tile", path_, page);
   }
 
   void decode() {
@@ -221,6 +256,8 @@ class TiffReader final : public SequenceReader {
   }
 
   std::string path_;
+  std::int64_t max_pixels_;
+  std::uint64_t file_size_ = 0;
   TiffErrors errors_;  // before tif_: its address is registered with the handle
   TIFF* tif_ = nullptr;
   SequenceInfo info_;
@@ -325,8 +362,8 @@ class TiffWriter final : public WriterBase {
 
 }  // namespace
 
-std::unique_ptr<SequenceReader> open_tiff(const std::string& path) {
-  return std::make_unique<TiffReader>(path);
+std::unique_ptr<SequenceReader> open_tiff(const std::string& path, std::int64_t max_pixels) {
+  return std::make_unique<TiffReader>(path, max_pixels);
 }
 
 std::unique_ptr<SequenceWriter> create_tiff(const std::string& path, int w, int h, PixelType t,

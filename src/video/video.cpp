@@ -51,13 +51,13 @@ std::string av_message(const std::string& what, int err) {
 namespace irnuc {
 
 namespace video_detail {
-std::unique_ptr<SequenceReader> open_video_impl(const std::string& path);
+std::unique_ptr<SequenceReader> open_video_impl(const std::string& path, std::int64_t max_pixels);
 std::unique_ptr<SequenceWriter> create_video_impl(const std::string& path, int w, int h,
                                                   PixelType t, const RawHints& hints);
 }  // namespace video_detail
 
-std::unique_ptr<SequenceReader> open_video(const std::string& path) {
-  return video_detail::open_video_impl(path);
+std::unique_ptr<SequenceReader> open_video(const std::string& path, std::int64_t max_pixels) {
+  return video_detail::open_video_impl(path, max_pixels);
 }
 
 std::unique_ptr<SequenceWriter> create_video(const std::string& path, int width, int height,

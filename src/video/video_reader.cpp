@@ -24,7 +24,8 @@ namespace {
 
 class VideoReader final : public SequenceReader {
  public:
-  explicit VideoReader(const std::string& path) : path_(path) {
+  VideoReader(const std::string& path, std::int64_t max_pixels)
+      : path_(path), max_pixels_(max_pixels) {
     try {
       open();
     } catch (...) {
@@ -124,6 +125,9 @@ class VideoReader final : public SequenceReader {
     // One decoding thread: FFmpeg 5.1 aborts in frame-threaded decoding after an AV_EF_EXPLODE
     // error, and one thread decodes 640x480 MPEG-4 at about 800 frames/s.
     dec_->thread_count = 1;
+    // The container's size is only a claim: bound it, and the decoder's buffers with it.
+    io_detail::check_ceiling(par->width, par->height, max_pixels_, "video frame", path_, -1);
+    dec_->max_pixels = max_pixels_;
     dec_->err_recognition = AV_EF_CRCCHECK | AV_EF_BITSTREAM | AV_EF_EXPLODE;
     r = avcodec_open2(dec_, codec, nullptr);
     if (r < 0) throw DataError(av_message("cannot open the decoder", r), {path_});
@@ -243,13 +247,14 @@ class VideoReader final : public SequenceReader {
   int stream_ = -1;
   bool flushed_ = false, done_ = false;
   std::int64_t last_pts_ = AV_NOPTS_VALUE;
+  std::int64_t max_pixels_;
   std::vector<unsigned char> buf_;
 };
 
 }  // namespace
 
-std::unique_ptr<SequenceReader> open_video_impl(const std::string& path) {
-  return std::make_unique<VideoReader>(path);
+std::unique_ptr<SequenceReader> open_video_impl(const std::string& path, std::int64_t max_pixels) {
+  return std::make_unique<VideoReader>(path, max_pixels);
 }
 
 }  // namespace irnuc::video_detail

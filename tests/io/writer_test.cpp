@@ -103,9 +103,12 @@ TEST(Writer, AbandonedWritesLeaveNothing) {
     const auto v = pattern<std::uint8_t>(W, H, 0);
     out->write(view_of(v, W, H));
     if (std::string(name) != "one.png") out->write(view_of(v, W, H));
-    // Temporaries exist beside the destination while writing ...
-    EXPECT_FALSE(list_dir(dir).empty()) << name;
-    out.reset();  // ... and vanish when the writer is dropped without commit().
+    // Folders are written under a hidden temporary name (files unnamed where O_TMPFILE works) ...
+    const bool folder = std::string(name).back() == '/';
+    if (folder) {
+      EXPECT_FALSE(list_dir(dir).empty()) << name;
+    }
+    out.reset();  // ... which vanishes when the writer is dropped without commit().
     EXPECT_TRUE(list_dir(dir).empty()) << name << ": left " << list_dir(dir).front();
   }
 }

@@ -16,8 +16,12 @@
 namespace irnuc::cli {
 
 void RawOptions::add(CLI::App* cmd, const std::string& group) {
-  cmd->add_option("--width", width, "raw frame width in pixels")->group(group);
-  cmd->add_option("--height", height, "raw frame height in pixels")->group(group);
+  cmd->add_option("--width", width, "raw frame width in pixels")
+      ->check(CLI::Range(1, 1 << 20))
+      ->group(group);
+  cmd->add_option("--height", height, "raw frame height in pixels")
+      ->check(CLI::Range(1, 1 << 20))
+      ->group(group);
   cmd->add_option("--dtype", dtype, "raw sample type")
       ->check(CLI::IsMember({"u8", "u16", "f32"}))
       ->capture_default_str()
@@ -26,10 +30,20 @@ void RawOptions::add(CLI::App* cmd, const std::string& group) {
       ->check(CLI::IsMember({"little", "big"}))
       ->capture_default_str()
       ->group(group);
+  // Checked as text before conversion: an unsigned option would take "-1" as 2^64 - 1.
   cmd->add_option("--file-header", file_header, "bytes to skip at the start of a raw file")
+      ->check(CLI::Range(std::uint64_t{0}, std::uint64_t{1} << 40))
       ->group(group);
   cmd->add_option("--frame-header", frame_header, "bytes to skip before each raw frame")
+      ->check(CLI::Range(std::uint64_t{0}, std::uint64_t{1} << 40))
       ->group(group);
+  cmd->add_option("--max-pixels", max_pixels,
+                  "largest frame (width x height) read from a compressed, tiled or streamed "
+                  "input (PNG, TIFF, video, raw on stdin): a larger header is refused before "
+                  "allocating")
+      ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 40))
+      ->capture_default_str()
+      ->group("Input");
 }
 
 RawHints RawOptions::hints() const {
@@ -40,6 +54,7 @@ RawHints RawOptions::hints() const {
   h.big_endian = endian == "big";
   h.file_header = file_header;
   h.frame_header = frame_header;
+  h.max_pixels = max_pixels;
   return h;
 }
 
@@ -215,6 +230,18 @@ std::string methods_help() {
   return s;
 }
 
+void check_single_stdin(const std::vector<std::pair<std::string, std::string>>& inputs) {
+  std::string first;
+  for (const auto& [option, path] : inputs) {
+    if (path != "-") continue;
+    if (!first.empty())
+      throw InvalidArgument(first + " and " + option +
+                            " both read stdin ('-'): it can feed only one sequence; give one of "
+                            "them as a file");
+    first = option;
+  }
+}
+
 std::pair<int, int> parse_size(const std::string& s) {
   int w = 0, h = 0;
   char x = 0, extra = 0;
@@ -251,27 +278,36 @@ void Progress::finish() {
   printed_ = false;
 }
 
-AtomicTextFile::AtomicTextFile(std::string path)
-    : path_(std::move(path)), tmp_(path_ + ".tmp." + std::to_string(getpid())) {
-  os_.open(tmp_, std::ios::out | std::ios::trunc);
-  if (!os_) throw IoError(std::string("cannot create: ") + std::strerror(errno), {path_, -1});
+int AtomicTextFile::Buf::sync() {
+  const auto n = static_cast<std::size_t>(pptr() - pbase());
+  try {
+    f_.write(pbase(), n);
+  } catch (const std::exception&) {
+    return -1;  // the stream's badbit; commit() reports it
+  }
+  setp(buf_, buf_ + sizeof buf_);
+  return 0;
 }
 
-AtomicTextFile::~AtomicTextFile() {
-  if (!done_) {
-    os_.close();
-    std::error_code ec;
-    std::filesystem::remove(tmp_, ec);
+AtomicTextFile::Buf::int_type AtomicTextFile::Buf::overflow(int_type c) {
+  if (sync() != 0) return traits_type::eof();
+  if (!traits_type::eq_int_type(c, traits_type::eof())) {
+    *pptr() = traits_type::to_char_type(c);
+    pbump(1);
   }
+  return traits_type::not_eof(c);
 }
+
+AtomicTextFile::AtomicTextFile(std::string path)
+    : path_(std::move(path)), file_(path_), buf_(file_), os_(&buf_) {}
+
+AtomicTextFile::~AtomicTextFile() = default;  // file_ discards an uncommitted temporary
 
 void AtomicTextFile::commit() {
+  if (done_) return;
   os_.flush();
   if (!os_) throw IoError("write failed", {path_, -1});
-  os_.close();
-  std::error_code ec;
-  std::filesystem::rename(tmp_, path_, ec);
-  if (ec) throw IoError("cannot rename into place: " + ec.message(), {path_, -1});
+  file_.commit();
   done_ = true;
 }
 

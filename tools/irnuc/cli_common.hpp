@@ -7,6 +7,8 @@
 #include <fstream>
 #include <map>
 #include <optional>
+#include <ostream>
+#include <streambuf>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -16,11 +18,13 @@
 
 namespace irnuc::cli {
 
-/// --width --height --dtype --endian --file-header --frame-header, for raw files and "-".
+/// --width --height --dtype --endian --file-header --frame-header, for raw files and "-"; and
+/// --max-pixels, the frame-size ceiling of every reader.
 struct RawOptions {
   int width = 0, height = 0;
   std::string dtype = "u16", endian = "little";
   std::uint64_t file_header = 0, frame_header = 0;
+  std::int64_t max_pixels = kDefaultMaxPixels;  ///< --max-pixels (RawHints::max_pixels)
   void add(CLI::App* cmd, const std::string& group = "Raw input");
   RawHints hints() const;
 };
@@ -83,6 +87,10 @@ ScopedMethod parse_scoped_method(const std::string& item);
 /// when a calibration is given, comma-separated in registry order.
 std::string default_method_list(bool with_calibration);
 
+/// InvalidArgument when more than one of the (option, path) inputs is "-": stdin can feed only
+/// one sequence (two readers would take alternate frames).
+void check_single_stdin(const std::vector<std::pair<std::string, std::string>>& inputs);
+
 /// "WxH" → (w, h); InvalidArgument otherwise.
 std::pair<int, int> parse_size(const std::string& s);
 
@@ -102,8 +110,10 @@ class Progress {
   bool printed_ = false;
 };
 
-/// A text file written to PATH.tmp.PID and renamed over PATH by commit(); removed if never
-/// committed. Throws IoError naming the path when it cannot be opened or written.
+/// A text file written through an irnuc::OutputFile (an unnamed temporary where the file
+/// system allows, else ".PATH.tmp.PID.N") and put over PATH by commit(); removed if never
+/// committed, also when the process is killed. Throws IoError naming the path when it cannot
+/// be created or written.
 class AtomicTextFile {
  public:
   explicit AtomicTextFile(std::string path);
@@ -114,8 +124,21 @@ class AtomicTextFile {
   AtomicTextFile& operator=(const AtomicTextFile&) = delete;
 
  private:
-  std::string path_, tmp_;
-  std::ofstream os_;
+  // Buffers the stream's text and hands it to the OutputFile in blocks.
+  class Buf : public std::streambuf {
+   public:
+    explicit Buf(OutputFile& f) : f_(f) { setp(buf_, buf_ + sizeof buf_); }
+    int sync() override;
+    int_type overflow(int_type c) override;
+
+   private:
+    OutputFile& f_;
+    char buf_[1 << 14];
+  };
+  std::string path_;
+  OutputFile file_;
+  Buf buf_;
+  std::ostream os_;
   bool done_ = false;
 };
 

@@ -27,6 +27,7 @@ Frame<double> temporal_mean(const std::string& path, const RawHints& hints) {
 }
 
 void run(const CalibrateArgs& a) {
+  check_single_stdin({{"--cold", a.cold}, {"--hot", a.hot}});
   const Frame<double> cold = temporal_mean(a.cold, a.raw.hints());
   const Frame<double> hot = temporal_mean(a.hot, a.raw.hints());
   if (cold.width() != hot.width() || cold.height() != hot.height())

@@ -37,6 +37,7 @@ std::string cell(double v, int decimals) {
 }
 
 void run(const CompareArgs& a) {
+  check_single_stdin({{"IN", a.in}, {"--truth", a.truth}});
   CompareJob job;
   job.input = a.in;
   job.truth = a.truth;

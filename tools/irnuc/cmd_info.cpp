@@ -50,7 +50,8 @@ void run(const InfoArgs& a) {
   fmt::print("format:  {}\n", info.format);
   fmt::print("shape:   {} x {} (width x height)\n", info.width, info.height);
   fmt::print("dtype:   {}\n", pixel_type_name(info.type));
-  fmt::print("frames:  {}\n", n);
+  fmt::print("frames:  {}{}\n", n,
+             n == 0 ? " (empty: correct, evaluate and convert refuse it)" : "");
   if (n > 0) {
     fmt::print("range:   {} .. {}\n", num(lo), num(hi));
     fmt::print("mean:    {}\n", num(sum / (static_cast<double>(n) * info.width * info.height)));

@@ -56,6 +56,7 @@ void MetricsTable::write_csv(const std::string& path) const {
 
 MetricsTable evaluate_sequences(const std::string& truth_path, const std::string& test_path,
                                 const RawHints& hints, std::optional<double> peak) {
+  check_single_stdin({{"--truth", truth_path}, {"--test", test_path}});
   auto test = open_sequence(test_path, hints);
   std::unique_ptr<SequenceReader> truth;
   if (!truth_path.empty()) {
@@ -95,7 +96,7 @@ MetricsTable evaluate_sequences(const std::string& truth_path, const std::string
     prog.update(i + 1);
   }
   prog.finish();
-  if (table.rows.empty()) throw DataError("the sequence holds no frames", {test_path, -1});
+  if (table.rows.empty()) throw DataError("the input holds no frames", {test_path, -1});
   return table;
 }
 

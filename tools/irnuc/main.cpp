@@ -1,12 +1,18 @@
 // irnuc command-line entry point: subcommands, and exceptions mapped to exit statuses.
+#include <fcntl.h>
 #include <fmt/core.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <exception>
+#include <new>
 #include <utility>
 #include <vector>
 
 #include "commands.hpp"
 #include "irnuc/error.hpp"
+#include "irnuc/io.hpp"
 #ifdef IRNUC_HAVE_VIDEO
 #include "irnuc/video.hpp"
 #endif
@@ -22,10 +28,26 @@ CommandRegistrar::CommandRegistrar(int order, AddCommand add) {
   registry().emplace_back(order, add);
 }
 
+// A descriptor 0, 1 or 2 closed by the parent would be handed to the first file irnuc opens
+// (an output temporary then read back as stdin, or diagnostics written into it): hold each
+// closed one open on /dev/null instead.
+static void hold_standard_descriptors() {
+  for (int fd = 0; fd < 3; ++fd) {
+    if (::fcntl(fd, F_GETFD) != -1 || errno != EBADF) continue;
+    const int n = ::open("/dev/null", fd == 0 ? O_RDONLY : O_WRONLY);
+    if (n >= 0 && n != fd) {
+      ::dup2(n, fd);
+      ::close(n);
+    }
+  }
+}
+
 }  // namespace irnuc::cli
 
 int main(int argc, char** argv) {
   using namespace irnuc::cli;
+  hold_standard_descriptors();
+  irnuc::remove_temporaries_on_signals();  // an interrupted run leaves no temporary behind
 #ifdef IRNUC_HAVE_VIDEO
   irnuc::enable_video();
 #endif
@@ -50,6 +72,9 @@ int main(int argc, char** argv) {
     return kExitUsage;
   } catch (const irnuc::DataError& e) {
     fmt::print(stderr, "irnuc: error: {}\n", e.what());
+    return kExitData;
+  } catch (const std::bad_alloc&) {
+    fmt::print(stderr, "irnuc: error: out of memory (std::bad_alloc)\n");
     return kExitData;
   } catch (const std::exception& e) {
     fmt::print(stderr, "irnuc: error: {}\n", e.what());
