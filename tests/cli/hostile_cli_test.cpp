@@ -1,0 +1,213 @@
+// The CLI under faults: killed runs leave no temporary and keep the previous output; option and
+// input mistakes get precise messages; empty inputs are handled alike by every command.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "cli_fixture.hpp"
+#include "irnuc/io.hpp"
+
+namespace fs = std::filesystem;
+using namespace irnuc;
+using irnuc::test::CliRun;
+using irnuc::test::slurp;
+
+namespace {
+
+class HostileCli : public irnuc::test::CliFixture {
+ protected:
+  HostileCli() : CliFixture("hostile") {}
+
+  std::vector<std::string> listing() {
+    std::vector<std::string> v;
+    for (auto& e : fs::directory_iterator(dir)) v.push_back(e.path().filename().string());
+    std::sort(v.begin(), v.end());
+    return v;
+  }
+
+  // Starts `irnuc correct - --width 32 --height 32 ARGS` in dir reading a pipe, feeds it
+  // `frames` frames, waits until they are processed (the stats file would be written at the
+  // end only), sends `sig` and returns the wait status.
+  int correct_then_kill(const std::string& args, int sig, int frames = 40) {
+    int p[2];
+    if (::pipe(p) != 0) return -1;
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      ::dup2(p[0], 0);
+      ::close(p[0]);
+      ::close(p[1]);
+      if (::chdir(dir.c_str()) != 0) ::_exit(99);
+      const std::string cmd = std::string("exec '") + IRNUC_CLI +
+                              "' correct - --width 32 --height 32 --dtype u16 " + args +
+                              " 2>stderr.txt";
+      ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+      ::_exit(98);
+    }
+    ::close(p[0]);
+    const std::vector<unsigned char> frame(32 * 32 * 2, 7);
+    for (int k = 0; k < frames; ++k)
+      if (::write(p[1], frame.data(), frame.size()) != static_cast<ssize_t>(frame.size())) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(400));  // it now waits for frame 40
+    ::kill(pid, sig);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    ::close(p[1]);
+    return status;
+  }
+};
+
+}  // namespace
+
+TEST_F(HostileCli, KilledCorrectLeavesNoTemporaryAndKeepsThePreviousOutput) {
+  for (const int sig : {SIGKILL, SIGTERM, SIGINT}) {
+    SCOPED_TRACE(sig);
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    {
+      std::ofstream(dir / "out.npy") << "previous";
+      std::ofstream(dir / "stats.csv") << "previous stats";
+    }
+    fs::create_directories(dir / "frames");
+    std::ofstream(dir / "frames" / "frame_000000.png") << "previous frame";
+    const int s1 = correct_then_kill("-o out.npy --stats stats.csv", sig);
+    EXPECT_TRUE(WIFSIGNALED(s1) && WTERMSIG(s1) == sig) << s1 << " " << slurp(dir / "stderr.txt");
+    const int s2 = correct_then_kill("-o frames/", sig);
+    EXPECT_TRUE(WIFSIGNALED(s2) && WTERMSIG(s2) == sig) << s2;
+    std::vector<std::string> left = listing();
+    if (sig == SIGKILL) {
+      // Nothing can run at SIGKILL: the unnamed files are gone with the process; the named
+      // folder temporary is swept by the next run writing into this folder.
+      CliRun r = run("simulate --size 8x8 --frames 2 -o small.npy --truth small_truth.npy");
+      ASSERT_EQ(r.status, 0) << r.err;
+      fs::remove(dir / "small.npy");
+      fs::remove(dir / "small_truth.npy");
+      fs::remove(dir / "small_truth.npy.json");
+      fs::remove(dir / "stdout.txt");
+      left = listing();
+    }
+    EXPECT_EQ(left, (std::vector<std::string>{"frames", "out.npy", "stats.csv", "stderr.txt"}));
+    EXPECT_EQ(slurp(dir / "out.npy"), "previous");
+    EXPECT_EQ(slurp(dir / "stats.csv"), "previous stats");
+    EXPECT_EQ(slurp(dir / "frames" / "frame_000000.png"), "previous frame");
+  }
+}
+
+TEST_F(HostileCli, UncompletedStdinRunCommitsNothingThenACompleteOneDoes) {
+  // The same feeding, but stdin closes: the run finishes and its outputs appear.
+  int p[2];
+  ASSERT_EQ(::pipe(p), 0);
+  const std::vector<unsigned char> frame(32 * 32 * 2, 7);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::dup2(p[0], 0);
+    ::close(p[0]);
+    ::close(p[1]);
+    if (::chdir(dir.c_str()) != 0) ::_exit(99);
+    ::execl(IRNUC_CLI, IRNUC_CLI, "correct", "-", "--width", "32", "--height", "32", "-o",
+            "out.npy", "--stats", "stats.csv", static_cast<char*>(nullptr));
+    ::_exit(98);
+  }
+  ::close(p[0]);
+  for (int k = 0; k < 5; ++k) ASSERT_EQ(::write(p[1], frame.data(), frame.size()), 2048);
+  ::close(p[1]);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << status;
+  EXPECT_EQ(open_sequence((dir / "out.npy").string())->info().frames, 5);
+  EXPECT_EQ(lines(dir / "stats.csv"), 6u);
+}
+
+TEST_F(HostileCli, NegativeShapeAndHeaderOptionsSayWhatIsWrong) {
+  std::ofstream(dir / "x.bin") << std::string(64, '\0');
+  CliRun r = run("info x.bin --width -32 --height 2");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("--width"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("not a known format"), std::string::npos) << r.err;
+  r = run("info x.bin --width 4 --height 2 --file-header -1");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("--file-header"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("implausibly large"), std::string::npos) << r.err;
+  r = run("info x.bin --width 4 --height 2 --max-pixels 0");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("--max-pixels"), std::string::npos) << r.err;
+}
+
+TEST_F(HostileCli, MaxPixelsIsTheReadersCeiling) {
+  ASSERT_EQ(run("simulate --size 16x8 --frames 3 -o a.npy --truth t.npy").status, 0);
+  ASSERT_EQ(run("convert a.npy -o a.tif").status, 0);
+  CliRun r = run("info a.tif --max-pixels 100");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("a.tif"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("16x8 = 128 pixels"), std::string::npos) << r.err;
+  EXPECT_EQ(run("info a.tif --max-pixels 128").status, 0);
+}
+
+TEST_F(HostileCli, TwoInputsCannotBothBeStdin) {
+  CliRun r = run("evaluate --truth - --test - --width 4 --height 4");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("both read stdin"), std::string::npos) << r.err;
+  r = run("calibrate --cold - --hot - --width 4 --height 4 -o cal.npy");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("both read stdin"), std::string::npos) << r.err;
+}
+
+TEST_F(HostileCli, ClosedStdinIsAnEmptyInputNotTheOutputTemporary) {
+  // With fd 0 closed the first file opened would be fd 0: it must be /dev/null, never the
+  // output's temporary read back as input.
+  const std::string cmd = "cd '" + dir.string() +
+                          "' && '" IRNUC_CLI
+                          "' correct - --width 4 --height 4 -o out.raw <&- 2>stderr.txt";
+  const int rc = std::system(cmd.c_str());
+  EXPECT_EQ(WEXITSTATUS(rc), 2);
+  const std::string err = slurp(dir / "stderr.txt");
+  EXPECT_NE(err.find("holds no frames"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(dir / "out.raw"));
+  // And a run with stdout closed still writes a correct file (nothing lands in it).
+  ASSERT_EQ(run("simulate --size 8x8 --frames 4 -o a.npy --truth t.npy").status, 0);
+  const std::string cmd2 = "cd '" + dir.string() +
+                           "' && '" IRNUC_CLI
+                           "' correct a.npy -o b.npy --stats s.csv >&- 2>stderr.txt";
+  EXPECT_EQ(WEXITSTATUS(std::system(cmd2.c_str())), 0) << slurp(dir / "stderr.txt");
+  EXPECT_EQ(open_sequence((dir / "b.npy").string())->info().frames, 4);
+  EXPECT_EQ(lines(dir / "s.csv"), 5u);
+}
+
+TEST_F(HostileCli, EmptySequencesAreDescribedByInfoAndRefusedByTheOthers) {
+  {
+    auto w = create_sequence((dir / "empty.npy").string(), 8, 8, PixelType::u16);
+    w->commit();
+  }
+  CliRun r = run("info empty.npy");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("frames:  0"), std::string::npos) << r.out;
+  r = run("correct empty.npy -o out.npy");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("holds no frames"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out.npy"));
+  r = run("evaluate --test empty.npy");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("holds no frames"), std::string::npos) << r.err;
+  r = run("evaluate --test empty.npy --truth empty.npy");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("holds no frames"), std::string::npos) << r.err;
+}
+
+TEST_F(HostileCli, CraftedHugeHeaderIsAQuickDataErrorNamingTheFile) {
+  // 21 bytes declaring 30000x30000: refused from the header, within a 300 MB address space.
+  std::ofstream(dir / "big.pgm") << "P5\n30000 30000\n255\n\x01\x02";
+  const std::string cmd =
+      "cd '" + dir.string() + "' && ulimit -v 300000 && '" IRNUC_CLI "' info big.pgm 2>stderr.txt";
+  const int rc = std::system(cmd.c_str());
+  EXPECT_EQ(WEXITSTATUS(rc), 2);
+  const std::string err = slurp(dir / "stderr.txt");
+  EXPECT_NE(err.find("big.pgm"), std::string::npos) << err;
+  EXPECT_NE(err.find("truncated"), std::string::npos) << err;
+  EXPECT_EQ(err.find("bad_alloc"), std::string::npos) << err;
+}
