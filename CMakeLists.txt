@@ -8,6 +8,7 @@ option(IRNUC_BUILD_TESTS "Build the irnuc tests" ${IRNUC_TOP})
 option(IRNUC_BUILD_TOOLS "Build the irnuc command-line tool" ${IRNUC_TOP})
 option(IRNUC_BUILD_PYTHON "Build the irnuc Python module" ${IRNUC_TOP})
 option(IRNUC_BUILD_BENCH "Build the irnuc benchmarks" ${IRNUC_TOP})
+option(IRNUC_FUZZ "Build the libFuzzer targets in fuzz/ (clang; ASan+UBSan on all code)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -25,6 +26,16 @@ target_compile_options(irnuc_warnings INTERFACE
   $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion>)
 
 find_package(Threads REQUIRED)
+
+if(IRNUC_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "irnuc: IRNUC_FUZZ=ON needs clang (libFuzzer), e.g. -DCMAKE_CXX_COMPILER=clang++-14")
+  endif()
+  # Every library the fuzzers link is instrumented for coverage and checked by the sanitizers.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # Video through FFmpeg's libraries: optional, because Debian builds them with GPL parts
 # (libx264...). ON by default when pkg-config finds them.
@@ -59,6 +70,9 @@ if(IRNUC_BUILD_BENCH)
 endif()
 if(IRNUC_BUILD_PYTHON)
   add_subdirectory(python)
+endif()
+if(IRNUC_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 # Install the libraries, headers and a CMake package (find_package(irnuc)).

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages irnuc needs to build, test and run (idempotent; run as root).
 set -euo pipefail
-pkgs=(build-essential cmake ninja-build pkg-config git clang-format
+pkgs=(build-essential cmake ninja-build pkg-config git clang-format clang-14 libclang-rt-14-dev
       libtiff-dev libpng-dev libcli11-dev libfmt-dev nlohmann-json3-dev
       libgtest-dev libgmock-dev libbenchmark-dev libhwy-dev
       pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib

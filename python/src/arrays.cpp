@@ -240,7 +240,7 @@ bool FrameSource::next(AnyConstView& v) {
 
 RawHints hints_from(const py::kwargs& kw, const char* fn) {
   int width = 0, height = 0;
-  long long fh = 0, frh = 0;
+  long long fh = 0, frh = 0, max_pixels = kDefaultMaxPixels;
   std::string endian = "little";
   py::object dtype = py::none();
   for (auto [k, v] : kw) {
@@ -257,12 +257,17 @@ RawHints hints_from(const py::kwargs& kw, const char* fn) {
       fh = v.cast<long long>();
     else if (key == "frame_header")
       frh = v.cast<long long>();
+    else if (key == "max_pixels")
+      max_pixels = v.cast<long long>();
     else
-      throw py::value_error(
-          std::string(fn) + ": unknown keyword '" + key +
-          "' (raw hints: width, height, dtype, endian, file_header, frame_header)");
+      throw py::value_error(std::string(fn) + ": unknown keyword '" + key +
+                            "' (raw hints: width, height, dtype, endian, file_header, "
+                            "frame_header; max_pixels)");
   }
-  return make_hints(width, height, dtype, endian, fh, frh);
+  if (max_pixels < 1) throw py::value_error("max_pixels must be at least 1");
+  RawHints h = make_hints(width, height, dtype, endian, fh, frh);
+  h.max_pixels = max_pixels;
+  return h;
 }
 
 }  // namespace irnuc::python

@@ -209,7 +209,8 @@ Reads a sequence into an (n, h, w) array of the file's dtype (uint8, uint16 or f
 Formats as `irnuc correct` reads them: .npy, multi-page .tif/.tiff, a folder of PNG or PGM
 frames, a single .png/.pgm, a video (.avi .mp4 .mkv .mov ..., when irnuc.has_video: gray
 uint8, or uint16 above 8 bits per sample), or headerless raw (any other name) described by the keywords
-width, height, dtype ("u16"), endian ("little"/"big"), file_header and frame_header (bytes).
+width, height, dtype ("u16"), endian ("little"/"big"), file_header and frame_header (bytes);
+max_pixels (default 2**28): the largest frame read from PNG, TIFF, video or a raw stream.
 start/count select frames [start, start+count). Raises OSError (irnuc.IoError) when the file
 cannot be opened or read, ValueError (irnuc.DataError) for corrupt or truncated data and for
 bad hints.)doc");
