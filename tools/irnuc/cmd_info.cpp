@@ -95,7 +95,8 @@ void run(const InfoArgs& a) {
   fmt::print("shape:   {} x {} (width x height)\n", info.width, info.height);
   fmt::print("dtype:   {}\n", pixel_type_name(info.type));
   if (fr.whole())
-    fmt::print("frames:  {}\n", n);
+    fmt::print("frames:  {}{}\n", n,
+               n == 0 ? " (empty: correct, evaluate and convert refuse it)" : "");
   else
     fmt::print("frames:  {} (frames {}..{})\n", n, fr.first, fr.first + n - 1);
   if (n > 0) {

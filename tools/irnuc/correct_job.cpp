@@ -64,6 +64,7 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
   const FrameRange read = job.start_at_range || fr.first == 0 ? fr : FrameRange{0, fr.last};
   auto base = open_sequence(job.input, job.hints);
   const std::int64_t all_frames = base->info().frames;
+  if (all_frames == 0) throw DataError("the input holds no frames", {job.input, -1});
   if (all_frames >= 0 && fr.first >= all_frames)
     throw DataError("--frames " + fr.text() + " selects no frame: the sequence holds " +
                         std::to_string(all_frames) + " frames",

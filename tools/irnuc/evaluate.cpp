@@ -71,6 +71,7 @@ MetricsTable evaluate_sequences(const std::string& truth_path, const std::string
                                 const RawHints& hints, std::optional<double> peak,
                                 FrameRange frames, const std::string& raw_path,
                                 MetricsTable* raw_table) {
+  check_single_stdin({{"--truth", truth_path}, {"--test", test_path}, {"--raw", raw_path}});
   // The frame before the range is read too (and not scored): the first frame's sharpness and
   // scene leak need its predecessor, so a range scores as the same frames of a whole run do.
   const FrameRange read = frames.first > 0 ? FrameRange{frames.first - 1, frames.last} : frames;
@@ -146,7 +147,7 @@ MetricsTable evaluate_sequences(const std::string& truth_path, const std::string
   }
   prog.finish();
   if (table.rows.empty())
-    throw DataError(frames.whole() ? "the sequence holds no frames"
+    throw DataError(frames.whole() ? "the input holds no frames"
                                    : "--frames " + frames.text() + " selects no frame",
                     {test_path, -1});
   return table;
