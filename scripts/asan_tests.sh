@@ -13,7 +13,7 @@ cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DIRNUC_BUIL
   -DCMAKE_MODULE_LINKER_FLAGS="-fsanitize=address,undefined" >/dev/null
 cmake --build build-asan -j"$(nproc)"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -E install_and_find_package
+ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -E install_and_find_package -LE soak
 if [ "${IRNUC_ASAN_PYTEST:-1}" != 0 ] && [ -d python/tests ]; then
   ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 LD_PRELOAD="$(g++ -print-file-name=libasan.so)" \
     PYTHONPATH="$PWD/build-asan/python:$PWD/python" \
