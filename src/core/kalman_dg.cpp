@@ -291,22 +291,10 @@ void KalmanDgCorrector::learnt_planes(LearntPlanes& planes) {
 ParamMap KalmanDgCorrector::effective_params() const { return KalmanDgParams::table().write(p_); }
 
 void KalmanDgCorrector::visit_state(StateVisitor& v) {
-  auto& m = *impl_;
-  v.scalar("initialised", m.initialised);
-  detail::visit_kalman_auto(v, p_);
-  v.scalar("gate", p_.gate);
-  detail::visit_kalman_planes(v, m.a, m.b, m.paa, m.pab, m.pbb);
-  v.plane("y-ref", m.yref);
-  v.plane("t-ref", m.tref);
-  detail::visit_staged_consts(v, m.consts);
-  v.scalar("updated-fraction", updated_fraction_);
-  m.destriper->visit_state(v);
+  detail::visit_staged_method(v, *impl_, p_, updated_fraction_);
 }
 
-void KalmanDgCorrector::state_loaded() {
-  // The kernel's window pointer is set with the constants on the first frame.
-  if (impl_->initialised) impl_->consts.win = &impl_->win;
-}
+void KalmanDgCorrector::state_loaded() { detail::staged_state_loaded(*impl_); }
 
 void KalmanDgCorrector::warm_start(const Calibration& cal) {
   detail::check_warm_start("kalman-dg", frames(), width_, height_, cal);

@@ -50,6 +50,27 @@ inline void visit_staged_consts(StateVisitor& v, StagedConsts& c) {
   v.scalar("c-clamp", c.clamp);
 }
 
+/// The whole state of a staged-kernel method (kalman-dg, kalman-robust): `m` is its Impl (with
+/// initialised, a, b, paa, pab, pbb, yref, tref, consts and destriper), `p` its parameters.
+template <class Impl, class P>
+void visit_staged_method(StateVisitor& v, Impl& m, P& p, double& updated_fraction) {
+  v.scalar("initialised", m.initialised);
+  visit_kalman_auto(v, p);
+  v.scalar("gate", p.gate);
+  visit_kalman_planes(v, m.a, m.b, m.paa, m.pab, m.pbb);
+  v.plane("y-ref", m.yref);
+  v.plane("t-ref", m.tref);
+  visit_staged_consts(v, m.consts);
+  v.scalar("updated-fraction", updated_fraction);
+  m.destriper->visit_state(v);
+}
+
+/// After a load: the kernel's window pointer is set with the constants on the first frame.
+template <class Impl>
+void staged_state_loaded(Impl& m) noexcept {
+  if (m.initialised) m.consts.win = &m.win;
+}
+
 /// Refuses a warm start on a started corrector or of another shape.
 inline void check_warm_start(const std::string& method, long long frames, int w, int h,
                              const Calibration& cal) {
