@@ -52,6 +52,7 @@ class KalmanCorrector final : public Corrector {
  private:
   void step(AnyConstView in, FrameView<float> out) override;
   void visit_state(StateVisitor& v) override;
+  void state_loaded() override;
   void learnt_planes(LearntPlanes& planes) override;
   struct Impl;
   KalmanParams p_;

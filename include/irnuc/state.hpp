@@ -4,8 +4,10 @@
 #pragma once
 
 #include <cstddef>
+#include <limits>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "irnuc/frame.hpp"
@@ -46,14 +48,28 @@ class StateVisitor {
   virtual ~StateVisitor() = default;
   virtual void f32(const char* name, float* data, std::size_t n) = 0;
   virtual void f64(const char* name, double* data, std::size_t n) = 0;
+  /// One float64 that must be a whole number in [lo, hi] (a counter, flag or size): a loading
+  /// visitor refuses any other stored value before anything changes. Default: f64(name, v, 1).
+  virtual void f64_whole(const char* name, double* v, double lo, double hi) {
+    (void)lo;
+    (void)hi;
+    f64(name, v, 1);
+  }
   void plane(const char* name, Frame<float>& f) { f32(name, f.data(), f.pixels()); }
   void plane(const char* name, std::vector<double>& v) { f64(name, v.data(), v.size()); }
   void plane(const char* name, std::vector<float>& v) { f32(name, v.data(), v.size()); }
-  /// A scalar (number, counter or flag) kept as one float64.
+  /// A scalar (number, counter or flag) kept as one float64. Integers and flags are refused
+  /// on load unless whole and within their type's range.
   template <class T>
   void scalar(const char* name, T& v) {
     double t = static_cast<double>(v);
-    f64(name, &t, 1);
+    if constexpr (std::is_same_v<T, bool>)
+      f64_whole(name, &t, 0, 1);
+    else if constexpr (std::is_integral_v<T>)
+      f64_whole(name, &t, static_cast<double>(std::numeric_limits<T>::min()),
+                static_cast<double>(std::numeric_limits<T>::max()));
+    else
+      f64(name, &t, 1);
     v = static_cast<T>(t);
   }
   void scalar(const char* name, float& v) { f32(name, &v, 1); }

@@ -220,6 +220,10 @@ void KalmanCorrector::visit_state(StateVisitor& v) {
   v.scalar("c-radius", m.consts.radius);
 }
 
+// The window radius sizes the kernel's workspaces (built from the trusted mask at
+// construction): it is derived again, never taken from the file.
+void KalmanCorrector::state_loaded() { impl_->consts.radius = p_.mask / 2; }
+
 void KalmanCorrector::warm_start(const Calibration& cal) {
   detail::check_warm_start("kalman", frames(), width_, height_, cal);
   impl_->warm = std::make_unique<Calibration>(Calibration{cal.gain.clone(), cal.offset.clone()});

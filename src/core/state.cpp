@@ -71,6 +71,14 @@ class Importer final : public StateVisitor {
                         std::to_string(i));
     if (write_) std::copy(p.f64.begin(), p.f64.end(), data);
   }
+  void f64_whole(const char* name, double* v, double lo, double hi) override {
+    const StatePlane& p = next(name, true, 1);
+    const double x = p.f64[0];
+    if (!(x >= lo && x <= hi) || std::floor(x) != x)
+      throw DataError("state block '" + p.name + "' holds " + num(x) +
+                      ", which is not a whole number in [" + num(lo) + ", " + num(hi) + "]");
+    if (write_) *v = x;
+  }
   void finish() const {
     if (i_ != s_.planes.size())
       throw DataError("state has " + std::to_string(s_.planes.size() - i_) +

@@ -177,6 +177,48 @@ TEST(StateLoad, RefusesDamagedBlocksAndChangesNothing) {
   EXPECT_TRUE(same_bits(out, o2));
 }
 
+// Issue 21, item 1: the kalman kernel's workspaces are sized from the mask; a state's
+// c-radius (-3, 500, 736, 10^6, ±10^12 overflowed the heap) must not reach the kernel.
+TEST(StateLoad, KernelRadiusIsDerivedFromTheMaskNeverRead) {
+  auto k = make_corrector("kalman", kW, kH, {{"threads", 2}});
+  Frame<float> out(kW, kH), expect(kW, kH);
+  for (int i = 0; i < 5; ++i) k->process(frames()[static_cast<std::size_t>(i)].view(), out.view());
+  const SavedState good = k->save_state();
+  k->process(frames()[5].view(), expect.view());
+  for (double r : {-3.0, 500.0, 736.0, 1e6, 1e12, -1e12}) {
+    SavedState bad = good;
+    for (auto& p : bad.planes)
+      if (p.name == "c-radius") p.f64[0] = r;
+    auto fresh = make_corrector("kalman", kW, kH, {{"threads", 2}});
+    try {
+      fresh->load_state(bad);
+    } catch (const DataError&) {
+      continue;  // refusing the value is as good as ignoring it
+    }
+    fresh->process(frames()[5].view(), out.view());
+    EXPECT_TRUE(same_bits(out, expect)) << "c-radius " << r;
+  }
+}
+
+// A counter or flag stored as a value its type cannot hold is refused (no float-to-int UB).
+TEST(StateLoad, RefusesCountersAndFlagsOutsideTheirType) {
+  for (const std::string name : {"kalman", "kalman-robust", "gated-lms"}) {
+    auto k = make_corrector(name, kW, kH);
+    Frame<float> out(kW, kH);
+    for (int i = 0; i < 3; ++i)
+      k->process(frames()[static_cast<std::size_t>(i)].view(), out.view());
+    const SavedState good = k->save_state();
+    for (double v : {2.0, 0.5, -1.0, 1e300}) {
+      SavedState bad = good;
+      for (auto& p : bad.planes)
+        if (p.name == "initialised") p.f64[0] = v;
+      auto fresh = make_corrector(name, kW, kH);
+      EXPECT_THROW(fresh->load_state(bad), DataError) << name << " initialised = " << v;
+      EXPECT_EQ(fresh->frames(), 0);
+    }
+  }
+}
+
 TEST(WarmStart, KalmanStartsAtTheCalibrationWithSmallP) {
   const Calibration cal = test_calibration();
   for (const char* name : {"kalman", "kalman-dg", "kalman-robust"}) {
