@@ -80,16 +80,6 @@ std::string num(double v) {
   return b;
 }
 
-// The rounding and clamping of `irnuc correct --out-dtype u8/u16`: round half away from zero,
-// NaN and negatives to 0, values at or above the maximum to it.
-template <class D>
-inline D to_int(float v) noexcept {
-  constexpr float kMax = static_cast<float>(std::numeric_limits<D>::max());
-  if (!(v > 0.0f)) return 0;
-  if (v >= kMax) return std::numeric_limits<D>::max();
-  return static_cast<D>(std::round(v));
-}
-
 // The parameters given for `method`: the explicitly set properties the method takes. Another
 // method's parameter set explicitly is refused, as the CLI refuses a flag the method lacks.
 irnuc::ParamMap params_for(const Private& p, const irnuc::MethodInfo& m) {
@@ -263,7 +253,7 @@ static void write_out(const irnuc::Frame<float>& f, GstVideoFrame* out) {
   for (int y = 0; y < f.height(); ++y) {
     T* o = reinterpret_cast<T*>(base + static_cast<std::ptrdiff_t>(y) * stride);
     const float* r = f.data() + static_cast<std::size_t>(y) * f.width();
-    for (int x = 0; x < f.width(); ++x) o[x] = to_int<T>(r[x]);
+    for (int x = 0; x < f.width(); ++x) o[x] = irnuc::round_sample<T>(r[x]);
   }
 }
 

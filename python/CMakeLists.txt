@@ -29,11 +29,8 @@ pybind11_add_module(_irnuc MODULE NO_EXTRAS  # no LTO: the core is linked as pla
   src/params.cpp
   src/metrics.cpp
   src/correct_file.cpp)
-# irnuc._correct_file runs the CLI's own correct job: the same library as `irnuc correct`.
-if(NOT TARGET irnuc_correct_job)
-  include(${PROJECT_SOURCE_DIR}/tools/irnuc/correct_job.cmake)
-endif()
-target_link_libraries(_irnuc PRIVATE irnuc_correct_job irnuc::io irnuc::core irnuc_warnings)
+# irnuc._correct_file runs the same correct job as `irnuc correct` (irnuc::pipeline).
+target_link_libraries(_irnuc PRIVATE irnuc::pipeline irnuc::io irnuc::core irnuc_warnings)
 if(TARGET irnuc_video)
   target_link_libraries(_irnuc PRIVATE irnuc::video)
 endif()
@@ -48,12 +45,6 @@ foreach(f ${IRNUC_PY_SOURCES})
   configure_file(${f} ${IRNUC_PY_OUT}/${n} COPYONLY)
 endforeach()
 
-# `irnuc report` and `irnuc demo` run the package from the build tree: building the CLI builds
-# the extension too, so the report never finds the .py files without the module.
-if(TARGET irnuc_cli)
-  add_dependencies(irnuc_cli _irnuc)
-endif()
-
 # Install into the site directory Debian's /usr/bin/python3 searches for the prefix:
 # /usr/lib/python3/dist-packages for /usr, else PREFIX/lib/python3.X/dist-packages (on sys.path
 # for /usr/local; any other prefix needs PYTHONPATH).
@@ -66,3 +57,18 @@ set(IRNUC_PYTHON_INSTALL_DIR ${_irnuc_site} CACHE STRING
     "Where the irnuc Python package is installed, relative to the install prefix")
 install(TARGETS _irnuc LIBRARY DESTINATION ${IRNUC_PYTHON_INSTALL_DIR}/irnuc COMPONENT python)
 install(FILES ${IRNUC_PY_SOURCES} DESTINATION ${IRNUC_PYTHON_INSTALL_DIR}/irnuc COMPONENT python)
+
+# `irnuc report` and `irnuc demo` run the package: from the install next to the executable
+# (IRNUC_PYTHON_INSTALL_DIR, relative to bin/ when it is relative) or else from this build tree.
+# Building the CLI builds the extension too, so the report never finds the .py files without it.
+if(TARGET irnuc_cli)
+  add_dependencies(irnuc_cli _irnuc)
+  if(IS_ABSOLUTE "${IRNUC_PYTHON_INSTALL_DIR}")
+    set(_irnuc_py_installed "${IRNUC_PYTHON_INSTALL_DIR}")
+  else()
+    file(RELATIVE_PATH _irnuc_py_installed ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}
+         ${CMAKE_INSTALL_PREFIX}/${IRNUC_PYTHON_INSTALL_DIR})
+  endif()
+  target_compile_definitions(irnuc_cli PRIVATE IRNUC_PYTHON_BUILD_DIR="${PROJECT_BINARY_DIR}/python"
+                             IRNUC_PYTHON_INSTALLED="${_irnuc_py_installed}")
+endif()

@@ -4,8 +4,10 @@
 // two-point calibration files.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <limits>
 #include <memory>
 #include <span>
 #include <string>
@@ -71,6 +73,38 @@ const std::vector<std::string>& video_write_extensions();
 /// The extensions create_sequence writes as headerless raw (".raw", ".bin", ".dat", ".u8",
 /// ".u16", ".f32").
 const std::vector<std::string>& raw_write_extensions();
+/// One file format of irnuc::io's catalogue (each format is declared once, in src/io/formats.cpp;
+/// help text, error messages and the format choice of open_sequence/create_sequence read it).
+struct FileFormat {
+  std::string name;                    ///< "npy", "tiff", "png", "pgm", "video", "raw"
+  std::string label;                   ///< as help and errors list it: ".tif/.tiff"
+  std::vector<std::string> read_ext;   ///< extensions open_sequence reads (lower-case, dot)
+  std::vector<std::string> write_ext;  ///< extensions create_sequence writes
+  bool floats = false;                 ///< stores f32 samples (else u8/u16 only)
+  bool single_frame = false;           ///< a file holds one frame (a still image)
+};
+/// The catalogue, in the order help and errors list the formats.
+const std::vector<FileFormat>& file_formats();
+/// The format that reads (writing = false) or writes `path`, chosen by its extension; null for
+/// a path no format claims (folders, "-", raw input without a raw extension).
+const FileFormat* file_format(const std::string& path, bool writing);
+/// "FORMAT, FORMAT, ..." of every format irnuc reads (writing = false) or writes, with folders,
+/// raw and stdin/stdout, for help text and error messages.
+std::string formats_text(bool writing);
+/// The extension of `path`, lower-case, with the dot ("" if none).
+std::string file_extension(const std::string& path);
+
+/// A float sample as an integer output sample, as every writer (and the GStreamer element)
+/// stores u8/u16: round half away from zero, NaN and negatives to 0, values at or above the
+/// type's maximum to it.
+template <class D>
+inline D round_sample(float v) noexcept {
+  constexpr float kMax = static_cast<float>(std::numeric_limits<D>::max());
+  if (!(v > 0.0f)) return 0;  // also NaN
+  if (v >= kMax) return std::numeric_limits<D>::max();
+  return static_cast<D>(std::round(v));
+}
+
 /// True when this build of irnuc has video support (IRNUC_WITH_VIDEO) and it is enabled in this
 /// process (irnuc::enable_video() from irnuc/video.hpp, which the CLI and Python module call).
 bool video_enabled();

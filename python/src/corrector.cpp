@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "arrays.hpp"
+#include "bad_pixel_io.hpp"
 #include "bindings.hpp"
 #include "irnuc/error.hpp"
 #include "irnuc/io.hpp"
@@ -39,13 +40,7 @@ Calibration calibration_from(py::handle obj) {
 // formats: PNG, PGM, TIFF, npy).
 Frame<std::uint8_t> mask_from(py::handle obj) {
   py::object arr;
-  if (is_path(obj)) {
-    const Frame<float> img = read_image(path_str(obj));
-    Frame<std::uint8_t> m(img.width(), img.height());
-    for (std::size_t i = 0; i < m.pixels(); ++i)
-      m.data()[i] = img.data()[i] != 0.0f || std::isnan(img.data()[i]) ? 1 : 0;
-    return m;
-  }
+  if (is_path(obj)) return read_bad_pixel_map(path_str(obj));
   arr = py::module_::import("numpy").attr("asarray")(obj);
   if (arr.attr("ndim").cast<int>() != 2)
     throw py::value_error("bad_pixels must be a 2-D (height, width) mask, got shape " +

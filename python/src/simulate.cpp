@@ -2,25 +2,42 @@
 // irnuc.simulate(): the C++ simulator (scene, gain/bias nonuniformity, drift, noise) into arrays.
 #include "irnuc/simulate.hpp"
 
-#include <algorithm>
-#include <cctype>
 #include <cstring>
-#include <filesystem>
 
 #include "arrays.hpp"
 #include "bindings.hpp"
 #include "irnuc/error.hpp"
 #include "irnuc/io.hpp"
+#include "simulate_job.hpp"
 
 namespace irnuc::python {
 
 namespace {
 
-std::string lower_ext(const std::string& p) {
-  std::string e = std::filesystem::path(p).extension().string();
-  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return std::tolower(c); });
-  return e;
-}
+// A (n, h, w) array as a sequence, for the scene choice `irnuc simulate` makes
+// (scene_from_sequence). Frames are views into the array, which this object keeps alive.
+class StackReader final : public SequenceReader {
+ public:
+  explicit StackReader(py::handle obj) : s_(obj, "scene", false, true) {
+    info_.width = s_.width();
+    info_.height = s_.height();
+    info_.type = s_.type();
+    info_.frames = s_.count();
+    info_.format = "array";
+  }
+  const SequenceInfo& info() const override { return info_; }
+  bool next(AnyConstView& frame) override {
+    if (i_ >= s_.count()) return false;
+    frame = s_.frame(i_++);
+    return true;
+  }
+  bool views_persist() const override { return true; }
+
+ private:
+  FrameStack s_;
+  SequenceInfo info_;
+  std::int64_t i_ = 0;
+};
 
 // A 2-D float copy of frame 0 of `obj` (an array or an image path), for scenes and templates.
 Frame<float> still_image(py::handle obj, const char* what) {
@@ -104,44 +121,32 @@ py::tuple simulate(const py::kwargs& kw) {
   if (!width.is_none()) p.width = width.cast<int>();
   if (!height.is_none()) p.height = height.cast<int>();
 
-  // Scene: synthetic, a still image (panned), or a clean sequence used as the truth (the same
-  // choice `irnuc simulate --scene` makes).
-  SceneSource source = SceneSource::synthetic;
-  Frame<float> image;
-  std::unique_ptr<FrameSource> clean;
+  // Scene: synthetic, a still image (panned), or a clean sequence used as the truth, chosen as
+  // `irnuc simulate --scene` chooses it.
+  SimulationScene chosen;
   const bool is_str = py::isinstance<py::str>(scene);
   if (!scene.is_none() && !(is_str && scene.cast<std::string>() == "synthetic")) {
-    const bool still_path = is_path(scene) && (lower_ext(path_str(scene)) == ".png" ||
-                                               lower_ext(path_str(scene)) == ".pgm");
-    const bool still_array =
-        py::isinstance<py::array>(scene) && py::reinterpret_borrow<py::array>(scene).ndim() == 2;
-    if (still_path || still_array) {
-      source = SceneSource::image;
-      image = still_image(scene, "scene");
+    if (is_path(scene))
+      chosen = open_simulation_scene(path_str(scene), RawHints{});
+    else if (py::isinstance<py::array>(scene) &&
+             py::reinterpret_borrow<py::array>(scene).ndim() == 2) {
+      chosen.source = SceneSource::image;
+      chosen.image = still_image(scene, "scene");
     } else {
-      clean = std::make_unique<FrameSource>(scene, "scene", RawHints{});
-      std::int64_t n = -1;
-      if (is_path(scene))
-        n = open_sequence(path_str(scene))->info().frames;
-      else
-        n = FrameStack(scene, "scene", false, true).count();
-      if (n == 1) {
-        source = SceneSource::image;
-        AnyConstView v;
-        clean->next(v);
-        image = Frame<float>(v.width, v.height);
-        to_float(v, image.view());
-        clean.reset();
-      } else {
-        source = SceneSource::external;
-        if (n < 0 && frames.is_none())
-          throw py::value_error("simulate: the scene's length is unknown; give frames=");
-        if (n == 0) throw py::value_error("simulate: the scene holds no frames");
-        p.width = clean->width();
-        p.height = clean->height();
-        if (frames.is_none() || (n > 0 && n < p.frames)) p.frames = n;
-      }
+      chosen = scene_from_sequence(std::make_unique<StackReader>(scene));
     }
+  }
+  const SceneSource source = chosen.source;
+  const Frame<float>& image = chosen.image;
+  std::unique_ptr<SequenceReader>& clean = chosen.clean;
+  if (source == SceneSource::external) {
+    const std::int64_t n = clean->info().frames;
+    if (n < 0 && frames.is_none())
+      throw py::value_error("simulate: the scene's length is unknown; give frames=");
+    if (n == 0) throw py::value_error("simulate: the scene holds no frames");
+    p.width = clean->info().width;
+    p.height = clean->info().height;
+    if (frames.is_none() || (n > 0 && n < p.frames)) p.frames = n;
   }
   Frame<float> tmpl;
   if (!fpn_template.is_none()) {

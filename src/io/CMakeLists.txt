@@ -17,6 +17,7 @@ add_library(irnuc_io
   image_folder.cpp
   display.cpp
   io.cpp
+  formats.cpp
   frame_range.cpp
   state_file.cpp
 )

@@ -137,14 +137,6 @@ void copy_samples(const void* src, void* dst, std::size_t n, std::size_t size, b
 
 namespace {
 
-template <class D>
-D float_to_int(float v) {
-  constexpr float kMax = static_cast<float>(std::numeric_limits<D>::max());
-  if (!(v > 0.0f)) return 0;  // also NaN
-  if (v >= kMax) return std::numeric_limits<D>::max();
-  return static_cast<D>(std::round(v));
-}
-
 template <class S, class D>
 D convert_sample(S s) {
   if constexpr (std::is_same_v<S, D>)
@@ -152,7 +144,7 @@ D convert_sample(S s) {
   else if constexpr (std::is_same_v<D, float>)
     return static_cast<float>(s);
   else if constexpr (std::is_same_v<S, float>)
-    return float_to_int<D>(s);
+    return round_sample<D>(s);
   else if constexpr (sizeof(S) > sizeof(D))
     return static_cast<D>(std::min<S>(s, std::numeric_limits<D>::max()));
   else

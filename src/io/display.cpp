@@ -33,23 +33,6 @@ DisplayStretch parse_display(const std::string& text) {
                         "' is not auto, none or fixed:LO:HI (finite DN values, LO < HI)");
 }
 
-const std::vector<std::string>& video_read_extensions() {
-  static const std::vector<std::string> e = {".avi",  ".mp4", ".mkv", ".mov",  ".webm", ".mpg",
-                                             ".mpeg", ".m4v", ".ts",  ".m2ts", ".wmv",  ".flv",
-                                             ".ogv",  ".3gp", ".mxf", ".nut",  ".y4m"};
-  return e;
-}
-
-const std::vector<std::string>& video_write_extensions() {
-  static const std::vector<std::string> e = {".mp4", ".mkv"};
-  return e;
-}
-
-const std::vector<std::string>& raw_write_extensions() {
-  static const std::vector<std::string> e = {".raw", ".bin", ".dat", ".u8", ".u16", ".f32"};
-  return e;
-}
-
 bool video_enabled() { return io_detail::video_backend() != nullptr; }
 
 }  // namespace irnuc

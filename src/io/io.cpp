@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// Entry points of irnuc::io: choosing the format from a path, and still images as float.
+// Entry points of irnuc::io: choosing the format of a path from the catalogue (formats.cpp).
 #include <sys/stat.h>
 
 #include <algorithm>
@@ -62,23 +62,12 @@ std::unique_ptr<SequenceReader> open_unguarded(const std::string& path, const Ra
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) throw_os(path, "cannot open", errno);
   if (S_ISDIR(st.st_mode)) return open_image_folder(path, hints.max_pixels);
-  const std::string ext = lower_ext(path);
-  if (ext == ".npy") return open_npy(path);
-  if (ext == ".tif" || ext == ".tiff") return open_tiff(path, hints.max_pixels);
-  if (ext == ".png" || ext == ".pgm" || ext == ".pnm")
-    return open_single_image(path, hints.max_pixels);
-  if (listed(video_read_extensions(), ext)) {
-    const VideoBackend* v = video_backend();
-    if (!v) throw_no_video(path);
-    return v->open(path, hints.max_pixels);
-  }
+  if (const Format* f = format_for(lower_ext(path), false)) return f->open(path, hints);
   if (hints.width < 0 || hints.height < 0) check_raw_hints(hints, path);  // says what is wrong
   if (hints.width <= 0 || hints.height <= 0)
-    throw InvalidArgument(
-        "not a known format (.npy, .tif/.tiff, .png, .pgm, a folder of them, or a video: " +
-            joined(video_read_extensions()) +
-            "): to read it as headerless raw give its width and height",
-        {path});
+    throw InvalidArgument("not a known format (" + formats_text(false) +
+                              "): to read it as headerless raw give its width and height",
+                          {path});
   return open_raw_file(path, hints);
 }
 
@@ -115,31 +104,15 @@ std::unique_ptr<SequenceWriter> create_sequence(const std::string& path, int wid
     while (name.size() > 1 && name.back() == '/') name.pop_back();
     return create_image_folder(path, width, height, type, lower_ext(name) == ".pgm", hints.display);
   }
-  if (ext == ".npy") {
-    check_no_display(hints, path, "npy");
-    return create_npy(path, width, height, type, hints.big_endian);
+  const Format* f = format_for(ext, true);
+  if (!f) {  // an existing device or FIFO takes headerless raw whatever its name
+    struct stat st {};
+    if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) f = format_for(".raw", true);
   }
-  if (ext == ".tif" || ext == ".tiff")
-    return create_tiff(path, width, height, type, hints.big_endian, hints.display);
-  if (ext == ".png" || ext == ".pgm")
-    return create_single_image(path, width, height, type, ext == ".pgm", hints.display);
-  if (video) {
-    const VideoBackend* v = video_backend();
-    if (!v) throw_no_video(path);
-    return v->create(path, width, height, type, hints);
-  }
-  struct stat st {};
-  const bool device = ::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode);
-  if (listed(raw_write_extensions(), ext) || device) {
-    check_no_display(hints, path, "raw");
-    return create_raw_file(path, width, height, type, hints);
-  }
+  if (f) return f->create(path, width, height, type, hints);
   throw InvalidArgument(
       (ext.empty() ? std::string("has no extension") : "unknown output extension '" + ext + "'") +
-          ": irnuc writes .npy, .tif/.tiff, .png/.pgm (one frame), a folder ending in '/', " +
-          (video_enabled() ? "video " + joined(video_write_extensions()) + ", "
-                           : std::string("video .mp4/.mkv (when built with IRNUC_WITH_VIDEO), ")) +
-          "headerless raw " + joined(raw_write_extensions()) + ", or - (stdout)",
+          ": irnuc writes " + formats_text(true),
       {path});
 }
 
@@ -147,26 +120,14 @@ Frame<float> read_image(const std::string& path) {
   if (is_directory(path))
     throw InvalidArgument("is a folder: read_image needs one image file", {path});
   const std::string ext = lower_ext(path);
-  ImageBuffer img;
-  AnyConstView v;
-  std::unique_ptr<SequenceReader> reader;
-  if (ext == ".png") {
-    decode_png(path, img, -1);
-    v = img.view();
-  } else if (ext == ".pgm" || ext == ".pnm") {
-    decode_pgm(path, img, -1);
-    v = img.view();
-  } else if (ext == ".tif" || ext == ".tiff" || ext == ".npy") {
-    reader = ext == ".npy" ? open_npy(path) : open_tiff(path);
-    if (!reader->next(v)) throw DataError("holds no frame", {path});
-  } else {
-    throw InvalidArgument(
-        "unsupported image format '" + ext + "' (expected .png, .pgm, .tif, .tiff or .npy)",
-        {path});
+  const Format* f = format_for(ext, false);
+  if (!f || !f->image) {
+    std::string list;
+    for (const auto& e : formats())
+      if (e.image) list += (list.empty() ? "" : ", ") + e.about.label;
+    throw InvalidArgument("unsupported image format '" + ext + "' (expected " + list + ")", {path});
   }
-  Frame<float> out(v.width, v.height);
-  convert_frame(v, PixelType::f32, !kLittleHost, out.data());
-  return out;
+  return f->image(path);
 }
 
 }  // namespace irnuc

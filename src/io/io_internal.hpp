@@ -297,3 +297,26 @@ std::unique_ptr<SequenceWriter> create_single_image(const std::string& path, int
                                                     const DisplayStretch& display = {});
 
 }  // namespace irnuc::io_detail
+
+namespace irnuc::io_detail {
+
+// ---- the format catalogue (formats.cpp) ----
+
+/// One file format chosen by its extension: what it is called in help and errors, its
+/// extensions, its reader, writer and still-image reader (null: not read or written that way).
+/// Folders, stdin/stdout and headerless raw input (no extension of its own) are not extension
+/// formats: open_sequence and create_sequence handle them around the table.
+struct Format {
+  FileFormat about;  ///< name, extensions and what the files hold (public, file_formats())
+  std::unique_ptr<SequenceReader> (*open)(const std::string& path, const RawHints& hints);
+  std::unique_ptr<SequenceWriter> (*create)(const std::string& path, int w, int h, PixelType t,
+                                            const RawHints& hints);
+  Frame<float> (*image)(const std::string& path);
+};
+/// Every format, in the order help and errors list them.
+const std::vector<Format>& formats();
+/// The format that reads (writing = false) or writes files with extension `ext` (lower-case,
+/// with the dot), or null.
+const Format* format_for(const std::string& ext, bool writing);
+
+}  // namespace irnuc::io_detail

@@ -4,19 +4,14 @@
 
 #include <cmath>
 
-#include "cli_common.hpp"
 #include "irnuc/error.hpp"
 #include "irnuc/io.hpp"
 
-namespace irnuc::cli {
+namespace irnuc {
 
-Frame<std::uint8_t> load_bad_pixel_map(const std::string& path, int width, int height) {
+Frame<std::uint8_t> read_bad_pixel_map(const std::string& path) {
   const Frame<float> img = read_image(path);
-  if (img.width() != width || img.height() != height)
-    throw InvalidArgument("bad-pixel map " + path + " is " + std::to_string(img.width()) + "x" +
-                          std::to_string(img.height()) + " but the frames are " +
-                          std::to_string(width) + "x" + std::to_string(height));
-  Frame<std::uint8_t> m(width, height);
+  Frame<std::uint8_t> m(img.width(), img.height());
   for (std::size_t i = 0; i < m.pixels(); ++i) {
     const float v = img.data()[i];
     m.data()[i] = (v != 0.0f || std::isnan(v)) ? 1 : 0;
@@ -24,8 +19,17 @@ Frame<std::uint8_t> load_bad_pixel_map(const std::string& path, int width, int h
   return m;
 }
 
+Frame<std::uint8_t> load_bad_pixel_map(const std::string& path, int width, int height) {
+  Frame<std::uint8_t> m = read_bad_pixel_map(path);
+  if (m.width() != width || m.height() != height)
+    throw InvalidArgument("bad-pixel map " + path + " is " + std::to_string(m.width()) + "x" +
+                          std::to_string(m.height()) + " but the frames are " +
+                          std::to_string(width) + "x" + std::to_string(height));
+  return m;
+}
+
 void save_bad_pixel_map(const std::string& path, ConstView<std::uint8_t> map) {
-  const std::string e = extension(path);
+  const std::string e = file_extension(path);
   const bool image = e == ".png" || e == ".pgm" || e == ".tif" || e == ".tiff";
   if (!image && e != ".npy")
     throw InvalidArgument("bad-pixel map " + path +
@@ -39,4 +43,4 @@ void save_bad_pixel_map(const std::string& path, ConstView<std::uint8_t> map) {
   w->commit();
 }
 
-}  // namespace irnuc::cli
+}  // namespace irnuc

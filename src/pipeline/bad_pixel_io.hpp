@@ -7,11 +7,15 @@
 
 #include "irnuc/frame.hpp"
 
-namespace irnuc::cli {
+namespace irnuc {
 
-/// Reads a map for width×height frames: any image read_image reads (PNG, PGM, TIFF, npy
-/// bool/uint8/uint16/float32, first frame); nonzero (or NaN) samples are bad (1), others 0.
-/// Throws InvalidArgument naming the file when its shape differs, IoError/DataError otherwise.
+/// Reads a map: any image read_image reads (PNG, PGM, TIFF, npy bool/uint8/uint16/float32,
+/// first frame); nonzero (or NaN) samples are bad (1), others 0. IoError/DataError naming the
+/// file when it cannot be read.
+Frame<std::uint8_t> read_bad_pixel_map(const std::string& path);
+
+/// read_bad_pixel_map for width×height frames: InvalidArgument naming the file when its shape
+/// differs.
 Frame<std::uint8_t> load_bad_pixel_map(const std::string& path, int width, int height);
 
 /// Writes a map of BadPixelKind codes: .npy as uint8 codes (0 good, 1 dead, 2 hot, 3 blinking),
@@ -19,4 +23,4 @@ Frame<std::uint8_t> load_bad_pixel_map(const std::string& path, int width, int h
 /// temporary and rename. InvalidArgument for another extension.
 void save_bad_pixel_map(const std::string& path, ConstView<std::uint8_t> map);
 
-}  // namespace irnuc::cli
+}  // namespace irnuc

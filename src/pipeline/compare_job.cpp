@@ -11,15 +11,15 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cli_common.hpp"
 #include "evaluate.hpp"
 #include "irnuc/error.hpp"
 #include "irnuc/simulate.hpp"
 #include "irnuc/two_point.hpp"
+#include "job_output.hpp"
 #include "pipeline.hpp"
 #include "simulate_job.hpp"
 
-namespace irnuc::cli {
+namespace irnuc {
 
 namespace {
 
@@ -381,4 +381,4 @@ void write_compare_json(const CompareResult& r, const CompareJob& job, const std
   f.commit();
 }
 
-}  // namespace irnuc::cli
+}  // namespace irnuc

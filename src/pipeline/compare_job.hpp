@@ -13,7 +13,7 @@
 #include "irnuc/io.hpp"
 #include "irnuc/metrics.hpp"
 
-namespace irnuc::cli {
+namespace irnuc {
 
 struct CompareJob {
   std::string input, truth;                ///< truth may be empty (real data)
@@ -88,4 +88,4 @@ void write_compare_csv(const CompareResult& r, const std::string& path);
 /// sharpness) and the shown frames.
 void write_compare_json(const CompareResult& r, const CompareJob& job, const std::string& path);
 
-}  // namespace irnuc::cli
+}  // namespace irnuc

@@ -10,21 +10,20 @@
 #include <nlohmann/json.hpp>
 
 #include "bad_pixel_io.hpp"
-#include "cli_common.hpp"
 #include "irnuc/error.hpp"
 #include "irnuc/two_point.hpp"
+#include "job_output.hpp"
 #include "pipeline.hpp"
 
-namespace irnuc::cli {
+namespace irnuc {
 
 PixelType default_output_type(const std::string& path, const RawHints& hints) {
-  const std::string e = extension(path);
-  const bool folder = !path.empty() && (path.back() == '/' || e == ".png" || e == ".pgm");
-  const auto& v = video_write_extensions();
-  const bool video = std::find(v.begin(), v.end(), e) != v.end();
+  // Folders hold PNG/PGM frames; "NAME.png" and "NAME.pgm" without a slash are folders too.
+  const FileFormat* f = file_format(path, /*writing=*/true);
+  const bool folder = !path.empty() && (path.back() == '/' || (f && f->single_frame));
   const bool stretch = hints.display.mode == DisplayStretch::Mode::fixed ||
                        hints.display.mode == DisplayStretch::Mode::agc;
-  return folder || video || stretch ? PixelType::u16 : PixelType::f32;
+  return folder || (f && !f->floats) || stretch ? PixelType::u16 : PixelType::f32;
 }
 
 std::unique_ptr<Corrector> make_job_corrector(const CorrectJob& job, int width, int height,
@@ -178,4 +177,4 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
   return s;
 }
 
-}  // namespace irnuc::cli
+}  // namespace irnuc

@@ -9,7 +9,7 @@
 #include "irnuc/frame_range.hpp"
 #include "irnuc/io.hpp"
 
-namespace irnuc::cli {
+namespace irnuc {
 
 struct CorrectJob {
   std::string input, output;  ///< output may be empty: no corrected sequence written
@@ -51,4 +51,4 @@ std::unique_ptr<Corrector> make_job_corrector(const CorrectJob& job, int width, 
 /// and folders of them, video) or a display stretch is asked for (then u16).
 PixelType default_output_type(const std::string& path, const RawHints& hints = {});
 
-}  // namespace irnuc::cli
+}  // namespace irnuc

@@ -6,10 +6,10 @@
 #include <cmath>
 #include <limits>
 
-#include "cli_common.hpp"
 #include "irnuc/error.hpp"
+#include "job_output.hpp"
 
-namespace irnuc::cli {
+namespace irnuc {
 
 double default_peak(PixelType t, double max_value) {
   if (t == PixelType::u8) return 255;
@@ -153,4 +153,4 @@ MetricsTable evaluate_sequences(const std::string& truth_path, const std::string
   return table;
 }
 
-}  // namespace irnuc::cli
+}  // namespace irnuc

@@ -12,7 +12,7 @@
 #include "irnuc/io.hpp"
 #include "irnuc/metrics.hpp"
 
-namespace irnuc::cli {
+namespace irnuc {
 
 /// The default PSNR peak for data of this type and observed maximum: 255 for u8, 65535 for
 /// u16, and for f32 the smallest 2^b − 1 (b = 8, 10, 12, 14, 16) at or above the maximum.
@@ -46,4 +46,4 @@ MetricsTable evaluate_sequences(const std::string& truth, const std::string& tes
                                 FrameRange frames = {}, const std::string& raw = "",
                                 MetricsTable* raw_table = nullptr);
 
-}  // namespace irnuc::cli
+}  // namespace irnuc

@@ -13,7 +13,7 @@
 
 #include "irnuc/error.hpp"
 
-namespace irnuc::cli {
+namespace irnuc {
 namespace {
 
 // A bounded queue of slot indices; close() wakes every waiter so a failed stage ends the others.
@@ -201,4 +201,4 @@ PipelineResult run_pipeline(SequenceReader& reader, Corrector& corrector, Sequen
   return res;
 }
 
-}  // namespace irnuc::cli
+}  // namespace irnuc

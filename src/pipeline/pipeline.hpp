@@ -8,7 +8,7 @@
 #include "irnuc/corrector.hpp"
 #include "irnuc/io.hpp"
 
-namespace irnuc::cli {
+namespace irnuc {
 
 /// Called on the correcting thread after each frame: its index, the raw input, the corrected
 /// output (views valid only during the call) and the corrector (for diagnostics/state).
@@ -39,4 +39,4 @@ PipelineResult run_pipeline(SequenceReader& reader, Corrector& corrector, Sequen
                             const FrameCallback& on_frame, const std::string& input_path,
                             int depth = 4, PipelineFrames frames = {});
 
-}  // namespace irnuc::cli
+}  // namespace irnuc

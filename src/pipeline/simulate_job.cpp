@@ -12,14 +12,36 @@
 #include "correct_job.hpp"
 #include "evaluate.hpp"
 #include "irnuc/error.hpp"
+#include "job_output.hpp"
 
-namespace irnuc::cli {
+namespace irnuc {
 
 namespace fs = std::filesystem;
 
-static bool is_still_image(const std::string& path) {
-  const std::string e = extension(path);
-  return fs::is_regular_file(path) && (e == ".png" || e == ".pgm");
+SimulationScene scene_from_sequence(std::unique_ptr<SequenceReader> scene) {
+  SimulationScene s;
+  if (scene->info().frames == 1) {
+    s.source = SceneSource::image;
+    AnyConstView v;
+    scene->next(v);
+    s.image = Frame<float>(v.width, v.height);
+    to_float(v, s.image.view());
+  } else {
+    s.source = SceneSource::external;
+    s.clean = std::move(scene);
+  }
+  return s;
+}
+
+SimulationScene open_simulation_scene(const std::string& path, const RawHints& hints) {
+  const FileFormat* f = file_format(path, /*writing=*/false);
+  if (f && f->single_frame && fs::is_regular_file(path)) {
+    SimulationScene s;
+    s.source = SceneSource::image;
+    s.image = read_image(path);
+    return s;
+  }
+  return scene_from_sequence(open_sequence(path, hints));
 }
 
 SimulateSummary run_simulate_job(const SimulateJob& job, bool progress) {
@@ -27,39 +49,25 @@ SimulateSummary run_simulate_job(const SimulateJob& job, bool progress) {
   base.scenario = parse_scenario(job.scenario);
   base.motion = parse_motion(job.motion);
   SimulationParams p = SimulationParams::table().read("simulate", job.given, base);
-  const auto [w, h] = parse_size(job.size);
-  SceneSource source = SceneSource::synthetic;
-  Frame<float> image, tmpl;
-  std::unique_ptr<SequenceReader> clean;
+  SimulationScene scene;
   if (job.scene != "synthetic") {
     if (!fs::exists(job.scene) && job.scene != "-")
       throw InvalidArgument("--scene: '" + job.scene +
                             "' is neither 'synthetic' nor an existing file");
-    if (is_still_image(job.scene)) {
-      source = SceneSource::image;
-      image = read_image(job.scene);
-    } else {
-      clean = open_sequence(job.scene, job.raw.hints());
-      if (clean->info().frames == 1) {
-        source = SceneSource::image;
-        AnyConstView v;
-        clean->next(v);
-        image = Frame<float>(v.width, v.height);
-        to_float(v, image.view());
-        clean.reset();
-      } else {
-        source = SceneSource::external;
-      }
-    }
+    scene = open_simulation_scene(job.scene, job.scene_hints);
   }
+  const SceneSource source = scene.source;
+  const Frame<float>& image = scene.image;
+  std::unique_ptr<SequenceReader>& clean = scene.clean;
+  Frame<float> tmpl;
   if (source == SceneSource::external) {
     p.width = clean->info().width;
     p.height = clean->info().height;
     if (clean->info().frames > 0 && clean->info().frames < p.frames)
       p.frames = clean->info().frames;
   } else {
-    p.width = w;
-    p.height = h;
+    p.width = job.width;
+    p.height = job.height;
   }
   if (!job.fpn_template.empty()) {
     Frame<float> t = read_image(job.fpn_template);
@@ -188,4 +196,4 @@ GhostSidecar read_ghost_sidecar(const std::string& truth_path) {
   return g;
 }
 
-}  // namespace irnuc::cli
+}  // namespace irnuc

@@ -2,21 +2,37 @@
 // A whole simulation run, file to file, shared by `simulate`, `demo` and `compare`.
 #pragma once
 
+#include <memory>
 #include <string>
 
-#include "cli_common.hpp"
+#include "irnuc/io.hpp"
 #include "irnuc/simulate.hpp"
 
-namespace irnuc::cli {
+namespace irnuc {
 
 struct SimulateJob {
   SimulationParams p;  ///< the starting values (scenario and motion come from the names below)
   ParamMap given;      ///< parameters set by name (SimulationParams::table()), validated on top
-  std::string scene = "synthetic", scenario = "pan", motion = "pan", size = "128x128";
+  std::string scene = "synthetic", scenario = "pan", motion = "pan";
+  int width = 128, height = 128;  ///< frame size of a synthetic or IMAGE scene, pixels (>= 1)
   std::string fpn_template;
   std::string raw_out, truth_out;
-  RawOptions raw;  ///< hints for a raw clean SEQUENCE scene
+  RawHints scene_hints;  ///< hints for a raw clean SEQUENCE scene
 };
+
+/// The truth source of a simulation, chosen once for `irnuc simulate --scene` and
+/// irnuc.simulate(scene=): a sequence of one frame is a still image (panned); a longer one, or
+/// one of unknown length, is the truth as is.
+struct SimulationScene {
+  SceneSource source = SceneSource::synthetic;
+  Frame<float> image;                     ///< SceneSource::image
+  std::unique_ptr<SequenceReader> clean;  ///< SceneSource::external, before its first frame
+};
+/// The scene `scene` gives (reads its first frame when it holds exactly one).
+SimulationScene scene_from_sequence(std::unique_ptr<SequenceReader> scene);
+/// The scene in the file `path`: a single-frame image format (PNG, PGM) is a still image, any
+/// other sequence goes through scene_from_sequence. IoError/DataError naming the file.
+SimulationScene open_simulation_scene(const std::string& path, const RawHints& hints);
 
 struct SimulateSummary {
   std::int64_t frames = 0;
@@ -37,4 +53,4 @@ struct GhostSidecar {
 };
 GhostSidecar read_ghost_sidecar(const std::string& truth_path);
 
-}  // namespace irnuc::cli
+}  // namespace irnuc

@@ -49,9 +49,7 @@ void add(CLI::App& app) {
   auto* c = app.add_subcommand(
       "convert", "copy a sequence, or a range of its frames, to another format or type");
   c->add_option("IN", a->in, "input sequence (any format irnuc reads, video included)")->required();
-  c->add_option("-o,--output", a->out,
-                "output sequence (.npy, .tif, .mp4/.mkv, .png/.pgm or folder/, raw "
-                ".raw/.bin/.dat/.u8/.u16/.f32, -)")
+  c->add_option("-o,--output", a->out, "output sequence: " + formats_text(/*writing=*/true))
       ->required();
   a->frames.add(c, "only these are copied");
   c->add_option("--out-dtype", a->out_dtype, "output sample type (default: the input's)")

@@ -29,7 +29,6 @@ void run(const DemoArgs& a) {
   SimulateJob sj;
   sj.p.frames = a.frames;
   sj.p.bits = 16;
-  sj.size = "128x128";
   sj.raw_out = d + "raw.npy";
   sj.truth_out = d + "truth.npy";
   std::fprintf(stderr, "irnuc demo: simulating %lld frames of the built-in 128x128 16-bit scene\n",

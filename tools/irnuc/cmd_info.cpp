@@ -111,8 +111,9 @@ void add(CLI::App& app) {
       "info",
       "print a sequence's shape, sample type, frame count and value range, or describe a "
       "filter state (.irnuc)");
-  c->add_option("IN", a->in,
-                "input sequence (.npy, .tif, raw, folder, or -), or a state file (.irnuc)")
+  c->add_option(
+       "IN", a->in,
+       "input sequence (" + formats_text(/*writing=*/false) + "), or a state file (.irnuc)")
       ->required();
   a->frames.add(c, "the frame count, range and mean are over these frames");
   a->raw.add(c);

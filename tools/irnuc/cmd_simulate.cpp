@@ -2,6 +2,7 @@
 // `irnuc simulate`: a raw sequence with known truth (scene + gain/bias nonuniformity + drift).
 #include <filesystem>
 #include <memory>
+#include <tuple>
 #include <vector>
 
 #include <fmt/core.h>
@@ -20,6 +21,8 @@ namespace {
 
 void add(CLI::App& app) {
   auto a = std::make_shared<SimulateJob>();
+  auto size = std::make_shared<std::string>("128x128");
+  auto raw = std::make_shared<RawOptions>();
   auto* c = app.add_subcommand(
       "simulate",
       "simulate a raw sequence with a known truth: scene, per-pixel gain and bias, "
@@ -43,19 +46,22 @@ void add(CLI::App& app) {
                     "camera, moving --objects)")
       ->check(CLI::IsMember(motion_names()))
       ->capture_default_str();
-  c->add_option("--size", a->size, "frame size WxH")->capture_default_str();
+  c->add_option("--size", *size, "frame size WxH")->capture_default_str();
   c->add_option("--fpn-template", a->fpn_template,
                 "a real flat-field frame whose pattern is added to the bias (e.g. a Seek ffc PNG)");
   auto params = std::make_shared<TableOptions>();
   params->add(c, SimulationParams::table().specs(), "Simulation parameters");
-  c->add_option("-o,--output", a->raw_out, "raw sequence to write (u16: .npy, .tif, raw, folder/)")
+  c->add_option("-o,--output", a->raw_out,
+                "raw sequence to write (u16): " + formats_text(/*writing=*/true))
       ->required();
   c->add_option("--truth", a->truth_out,
                 "truth sequence to write (float32 where the format allows)")
       ->required();
-  a->raw.add(c, "Raw scene input");
-  c->callback([a, params] {
+  raw->add(c, "Raw scene input");
+  c->callback([a, params, size, raw] {
     a->given = params->given();
+    std::tie(a->width, a->height) = parse_size(*size);
+    a->scene_hints = raw->hints();
     const SimulateSummary s = run_simulate_job(*a, true);
     fmt::print(stderr, "irnuc simulate: {} frames {}x{}, {} bits -> {} (truth {})\n", s.frames,
                s.width, s.height, s.bits, a->raw_out, a->truth_out);

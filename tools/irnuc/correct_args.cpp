@@ -10,13 +10,8 @@ namespace irnuc::cli {
 
 void add_correct_options(CLI::App* c, CorrectArgs& a, bool io) {
   if (io) {
-    c->add_option("IN", a.in,
-                  "input sequence: .npy, .tif, a video (.avi .mp4 .mkv ...), raw file, PNG/PGM "
-                  "folder, or - (stdin)")
-        ->required();
-    c->add_option("-o,--output", a.out,
-                  "output sequence (.npy, .tif, .mp4/.mkv video, raw .raw/.bin/.dat/.u8/.u16/"
-                  ".f32, folder/, or - for stdout)")
+    c->add_option("IN", a.in, "input sequence: " + formats_text(/*writing=*/false))->required();
+    c->add_option("-o,--output", a.out, "output sequence: " + formats_text(/*writing=*/true))
         ->required();
   }
   c->add_option("--method", a.method, methods_help())

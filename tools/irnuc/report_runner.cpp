@@ -21,22 +21,28 @@ namespace irnuc::cli {
 
 namespace fs = std::filesystem;
 
-/// Where the irnuc Python package is: $IRNUC_PYTHONPATH, else the build tree's python folder,
-/// else an install next to this executable (PREFIX/bin/irnuc with the package in
-/// PREFIX/lib/python3*/dist-packages), else wherever /usr/bin/python3 finds an installed one
-/// ("" = rely on sys.path).
+// The two places CMake configures (python/CMakeLists.txt): the package installed with this
+// executable (relative to its folder, or absolute) and the build tree's python/. Absent when
+// the Python module is not built.
+#ifndef IRNUC_PYTHON_INSTALLED
+#define IRNUC_PYTHON_INSTALLED ""
+#endif
+#ifndef IRNUC_PYTHON_BUILD_DIR
+#define IRNUC_PYTHON_BUILD_DIR ""
+#endif
+
 std::string python_dir() {
   if (const char* e = std::getenv("IRNUC_PYTHONPATH")) return e;
-  if (fs::exists(fs::path(IRNUC_PYTHON_DIR) / "irnuc" / "report.py")) return IRNUC_PYTHON_DIR;
   std::error_code ec;
-  const fs::path lib = fs::canonical("/proc/self/exe", ec).parent_path().parent_path() / "lib";
-  if (!ec && fs::is_directory(lib, ec))
-    for (const auto& d : fs::directory_iterator(lib, ec)) {
-      const fs::path site = d.path() / "dist-packages";
-      if (d.path().filename().string().rfind("python3", 0) == 0 &&
-          fs::exists(site / "irnuc" / "__init__.py", ec))
-        return site.string();
-    }
+  const fs::path installed = std::string(IRNUC_PYTHON_INSTALLED);
+  if (!installed.empty()) {
+    const fs::path exe_dir = fs::canonical("/proc/self/exe", ec).parent_path();
+    const fs::path site = installed.is_absolute() ? installed : exe_dir / installed;
+    if (!ec && fs::exists(site / "irnuc" / "report.py", ec))
+      return site.lexically_normal().string();
+  }
+  const fs::path build = std::string(IRNUC_PYTHON_BUILD_DIR);
+  if (!build.empty() && fs::exists(build / "irnuc" / "report.py", ec)) return build.string();
   return "";
 }
 

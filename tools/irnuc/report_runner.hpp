@@ -14,8 +14,9 @@ namespace irnuc::cli {
 /// Runs `/usr/bin/python3 -m MODULE ARGS...` the same way; returns false (after a note on
 /// stderr) when Python or the package is missing and `quiet`; throws DataError naming
 /// `context` when the module fails.
-/// The folder put first on PYTHONPATH for the irnuc package: $IRNUC_PYTHONPATH, else the build
-/// tree's python/, else PREFIX/lib/python3*/dist-packages next to this executable, else "".
+/// The folder put first on PYTHONPATH for the irnuc package: $IRNUC_PYTHONPATH, else the
+/// configured install location next to this executable (IRNUC_PYTHON_INSTALL_DIR), else the
+/// build tree's python/, else "" (whatever sys.path finds).
 std::string python_dir();
 
 /// Runs `/usr/bin/python3 -m MODULE ARGS...` with python_dir() on PYTHONPATH, stdin/stdout/
