@@ -8,7 +8,12 @@ pkg_check_modules(IRNUC_PNG REQUIRED IMPORTED_TARGET libpng)
 find_package(nlohmann_json REQUIRED)
 
 add_library(irnuc_io
-  common.cpp
+  errors.cpp
+  natural_sort.cpp
+  pixels.cpp
+  mapped_file.cpp
+  temporaries.cpp
+  writer.cpp
   raw.cpp
   npy.cpp
   tiff.cpp

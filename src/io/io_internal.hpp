@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
-// Pieces shared by the irnuc::io format modules: errors, paths, mapped files, temporaries,
-// pixel conversion and the per-format factories.
+// Pieces shared by the irnuc::io format modules: errors and paths (errors.cpp), natural sort,
+// pixel conversion, mapped files, temporaries, the writer skeleton, the per-format factories
+// and the format catalogue (formats.cpp).
 #pragma once
 
 #include <bit>

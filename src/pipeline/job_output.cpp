@@ -24,7 +24,6 @@ void check_single_stdin(const std::vector<std::pair<std::string, std::string>>& 
   }
 }
 
-
 Progress::Progress(std::string label, std::int64_t total)
     : label_(std::move(label)),
       total_(total),
