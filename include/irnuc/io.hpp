@@ -39,6 +39,20 @@ DisplayStretch parse_display(const std::string& text);
 /// tens of gigabytes.
 inline constexpr std::int64_t kDefaultMaxPixels = std::int64_t{1} << 28;
 
+/// A frame rate (frames per second) or a time base (seconds per tick) as a fraction num/den;
+/// {0, 1} (num = 0) stands for "unknown" (formats that carry no timing: raw, npy, images).
+struct Rational {
+  int num = 0;
+  int den = 1;  ///< > 0
+  bool known() const { return num > 0 && den > 0; }
+  double value() const { return known() ? static_cast<double>(num) / den : 0.0; }
+  friend bool operator==(const Rational&, const Rational&) = default;
+};
+
+/// Parses a frame rate: "30", "29.97" (to 1/1000) or "30000/1001"; > 0 and ≤ 10^6 frames/s.
+/// Throws InvalidArgument otherwise.
+Rational parse_frame_rate(const std::string& text);
+
 /// How to interpret headerless raw data (raw files, and "-"), and how writers encode (codec,
 /// display). The raw fields are ignored for self-describing formats (npy, TIFF, PNG, PGM, video).
 struct RawHints {
@@ -62,6 +76,11 @@ struct RawHints {
   /// Writers of video, PNG, PGM and TIFF (8/16-bit): the display stretch. Anything but preset
   /// is refused by the data formats (npy, raw, float TIFF).
   DisplayStretch display = {};
+  /// Writers of video only: frames per second (unknown: 30) and the stream's time base
+  /// (unknown: 1 / frame_rate). The container may refine the time base (MP4 multiplies a
+  /// coarse one up to ≥ 10000 ticks/s, Matroska keeps 1/1000), as FFmpeg's own muxing does.
+  Rational frame_rate = {};
+  Rational time_base = {};
 };
 
 /// The extensions (lower-case, with the dot) open_sequence reads as video through irnuc::video.
@@ -84,6 +103,10 @@ struct SequenceInfo {
   /// "npy", "tiff", "raw", "png-dir", "pgm-dir", "stdin"; also "png"/"pgm" for a single image
   /// file and "stream" for a raw FIFO or a FILE* given to open_raw_stream.
   std::string format;
+  /// Video only: the stream's average frame rate and time base as the container states them
+  /// (unknown, num = 0, for every other format and for a video that states none).
+  Rational frame_rate = {};
+  Rational time_base = {};
 };
 
 /// Reads a sequence frame by frame. Memory stays bounded by about one frame whatever the length.

@@ -19,21 +19,24 @@ void enable_video();
 /// each frame converted to gray by libswscale: u16 (GRAY16) when the source has more than 8 bits
 /// per sample, else u8 (GRAY8); colour becomes its luma. info().frames is the container's count
 /// (nb_frames) or -1 when it has none (Matroska...); format "video:NAME" (NAME: FFmpeg's
-/// demuxer). Reads headers only; memory about two frames plus the decoder's own. A frame above
-/// `max_pixels` (width × height) is refused (DataError) before the decoder allocates for it.
-/// Throws IoError (cannot open), DataError (not a video, no video stream, no decoder; and from
-/// next(): a decode error or a stream shorter than its frame count, naming path and frame).
+/// demuxer); frame_rate the stream's average rate and time_base its time base. Reads headers only;
+/// memory about two frames plus the decoder's own. A frame above `max_pixels` (width × height) is
+/// refused (DataError) before the decoder allocates for it. Throws IoError (cannot open), DataError
+/// (not a video, no video stream, no decoder; and from next(): a decode error or a stream shorter
+/// than its frame count, naming path and frame).
 std::unique_ptr<SequenceReader> open_video(const std::string& path,
                                            std::int64_t max_pixels = kDefaultMaxPixels);
 
 /// Creates a video writer at `path` (.mp4 or .mkv, by extension), written to a temporary and
-/// renamed by commit(); 30 frames/s. hints.codec: "" or "h264" (libx264 CRF 18 when available,
-/// else MPEG-4 part 2 at high quality), "mpeg4", or "ffv1" (lossless, .mkv only: GRAY8 for u8
-/// `type`, GRAY16 for u16/f32). The 8-bit codecs store YUV 4:2:0 (4:4:4 for odd sizes with
-/// H.264; MPEG-4 needs even sizes) with the gray in luma; hints.display (preset: auto for 8-bit
-/// codecs, none for FFV1) maps values to 0..255, or 0..65535 for 16-bit FFV1. Cost per frame
-/// O(W·H) plus the encoder's. Throws InvalidArgument (bad codec or extension, ffv1 in .mp4,
-/// odd size for MPEG-4, codec not in this FFmpeg) or IoError.
+/// renamed by commit(), at hints.frame_rate (30 frames/s when unknown) with frame i at i / rate,
+/// in the stream time base hints.time_base (refined by the container, as in FFmpeg; unknown:
+/// 1 / rate): pass a reader's info().frame_rate and time_base to keep its timing. hints.codec: ""
+/// or "h264" (libx264 CRF 18 when available, else MPEG-4 part 2 at high quality), "mpeg4", or
+/// "ffv1" (lossless, .mkv only: GRAY8 for u8 `type`, GRAY16 for u16/f32). The 8-bit codecs store
+/// YUV 4:2:0 (4:4:4 for odd sizes with H.264; MPEG-4 needs even sizes) with the gray in luma;
+/// hints.display (preset: auto for 8-bit codecs, none for FFV1) maps values to 0..255, or 0..65535
+/// for 16-bit FFV1. Cost per frame O(W·H) plus the encoder's. Throws InvalidArgument (bad codec or
+/// extension, ffv1 in .mp4, odd size for MPEG-4, codec not in this FFmpeg) or IoError.
 std::unique_ptr<SequenceWriter> create_video(const std::string& path, int width, int height,
                                              PixelType type, const RawHints& hints = {});
 

@@ -133,19 +133,13 @@ py::array read(py::handle path, long long start, py::object count, const py::kwa
 }
 
 void write(py::handle path, py::object frames, py::handle dtype, py::object codec,
-           py::object display, const py::kwargs& kw) {
+           py::object display, py::object fps, const py::kwargs& kw) {
   RawHints h = hints_from(kw, "write");
+  if (!fps.is_none()) h.frame_rate = parse_frame_rate(py::str(fps).cast<std::string>());
   if (!codec.is_none()) h.codec = codec.cast<std::string>();
   if (!display.is_none()) h.display = parse_display(display.cast<std::string>());
-  if (!py::isinstance<py::array>(frames))
-    frames = py::module_::import("numpy").attr("asarray")(frames);
-  auto arr = py::reinterpret_borrow<py::array>(frames);
-  const char k = arr.dtype().kind();
-  const auto size = arr.dtype().itemsize();
-  // Other numeric types (float64, int32, bool...) are converted to float32 first, then to the
+  // Other real types (float64, int32, bool...) become float32 first (FrameStack), then the
   // file's type by the writer (rounded and clamped for integers).
-  if (k == 'b' || k == 'i' || (k == 'u' && size > 2) || (k == 'f' && size != 4))
-    frames = py::module_::import("numpy").attr("asarray")(frames, py::dtype::of<float>());
   FrameStack s(frames, "frames", true, true);
   const bool stretch =
       h.display.mode == DisplayStretch::Mode::agc || h.display.mode == DisplayStretch::Mode::fixed;
@@ -217,7 +211,8 @@ cannot be opened or read, ValueError (irnuc.DataError) for corrupt or truncated 
 bad hints.)doc");
 
   m.def("write", &write, py::arg("path"), py::arg("frames"), py::arg("dtype") = py::none(),
-        py::arg("codec") = py::none(), py::arg("display") = py::none(), R"doc(
+        py::arg("codec") = py::none(), py::arg("display") = py::none(), py::arg("fps") = py::none(),
+        R"doc(
 Writes an (n, h, w) or (h, w) array as a sequence; the format comes from the path as for
 `irnuc correct -o`: .npy, .tif/.tiff, a folder ("dir/", PNG frames; "dir.pgm/", PGM), a
 single .png/.pgm, video .mp4/.mkv (when irnuc.has_video), or raw (.raw .bin .dat .u8 .u16
@@ -226,8 +221,9 @@ dtype (default: the array's) is "u8"/"u16"/"f32" or a NumPy dtype; integer outpu
 and clamp. codec (video only): "h264" (default, 8-bit), "mpeg4" or "ffv1" (lossless 8/16-bit
 gray, .mkv). display: "auto" (percentile AGC, 0.5 %..99.5 % smoothed over ~30 frames),
 "fixed:LO:HI" or "none" maps values to 0..255 (0..65535 for 16-bit) for video, PNG, PGM and
-TIFF; default auto for 8-bit video, none otherwise (float frames then default to u16). The
-file appears only when complete (temporary + rename).)doc");
+TIFF; default auto for 8-bit video, none otherwise (float frames then default to u16). fps
+(video only): frames per second, a number or "30000/1001" (default 30). The file appears
+only when complete (temporary + rename).)doc");
 
   m.def(
       "read_image",

@@ -126,3 +126,94 @@ def test_cli_corrects_the_lynred_video(tmp_path, cli):
     out = irnuc.read(tmp_path / "c.mp4")
     assert out.shape == (40, 480, 640)
     assert os.path.getsize(tmp_path / "c.mp4") > 0
+
+
+def ffprobe(path):
+    """(r_frame_rate, avg_frame_rate, time_base, duration s, frames) of the first video stream."""
+    out = subprocess.run(
+        ["ffprobe", "-v", "error", "-select_streams", "v:0", "-count_frames", "-show_entries",
+         "stream=r_frame_rate,avg_frame_rate,time_base,duration,nb_read_frames",
+         "-of", "default=noprint_wrappers=1", str(path)],
+        capture_output=True, text=True, check=True).stdout
+    d = dict(line.split("=", 1) for line in out.split())
+    dur = float(d["duration"]) if d.get("duration", "N/A") != "N/A" else None
+    return d["r_frame_rate"], d["avg_frame_rate"], d["time_base"], dur, int(d["nb_read_frames"])
+
+
+needs_ffprobe = pytest.mark.skipif(not shutil.which("ffprobe") or not shutil.which("ffmpeg"),
+                                   reason="ffmpeg/ffprobe not installed")
+
+
+@video
+@needs_ffprobe
+@pytest.mark.parametrize("ext, rate", [(".mp4", "60"), (".mkv", "60"), (".mp4", "30000/1001"),
+                                       (".avi", "25")])
+def test_correct_keeps_the_frame_rate_and_time_base(tmp_path, cli, ext, rate):
+    src = tmp_path / f"in{ext}"
+    # A 60 fps clip of 24 frames lasts 0.4 s; at a forced 30 fps it would last 0.8 s.
+    subprocess.run(["ffmpeg", "-v", "error", "-f", "lavfi", "-i",
+                    f"testsrc=size=64x48:rate={rate}", "-frames:v", "24", "-pix_fmt", "yuv420p",
+                    *(["-c:v", "mpeg4"] if ext == ".avi" else []), str(src)], check=True)
+    r_in, avg_in, tb_in, dur_in, n_in = ffprobe(src)
+    for out_ext in (".mp4", ".mkv"):
+        out = tmp_path / f"out{out_ext}"
+        p = subprocess.run([cli, "correct", str(src), "--mask", "3", "-o", str(out)],
+                           capture_output=True, text=True, check=True)
+        assert "the input's" in p.stderr and f"{out.name}" in p.stderr
+        r, avg, tb, dur, n = ffprobe(out)
+        assert n == n_in == 24
+        assert r == avg == avg_in, (r, avg, avg_in)
+        if out_ext == ext:  # same container: same time base as the input
+            assert tb == tb_in
+        if dur is not None and dur_in is not None:
+            assert abs(dur - dur_in) < 1e-3, (dur, dur_in)
+    # convert keeps it too
+    conv = tmp_path / "conv.mkv"
+    subprocess.run([cli, "convert", str(src), "-o", str(conv), "--codec", "ffv1"],
+                   check=True, capture_output=True)
+    assert ffprobe(conv)[1] == avg_in
+
+
+@video
+@needs_ffprobe
+def test_fps_for_inputs_without_a_rate(tmp_path, cli):
+    npy = tmp_path / "in.npy"
+    np.save(npy, smooth(n=20))
+    out = tmp_path / "a.mp4"
+    p = subprocess.run([cli, "correct", str(npy), "--mask", "3", "-o", str(out)],
+                       capture_output=True, text=True, check=True)
+    assert "30 fps (default: the input states no frame rate; set one with --fps)" in p.stderr
+    assert ffprobe(out)[:2] == ("30/1", "30/1")
+    p = subprocess.run([cli, "correct", str(npy), "--mask", "3", "--fps", "12.5", "-o", str(out)],
+                       capture_output=True, text=True, check=True)
+    assert "12.5 (25/2) fps (--fps)" in p.stderr
+    r, avg, _, dur, n = ffprobe(out)
+    assert (r, avg, n) == ("25/2", "25/2", 20) and abs(dur - 20 / 12.5) < 1e-3
+    raw = tmp_path / "in.u8"
+    raw.write_bytes(smooth(n=6).tobytes())
+    p = subprocess.run([cli, "correct", str(raw), "--width", "64", "--height", "48", "--dtype",
+                        "u8", "--fps", "30000/1001", "-o", str(tmp_path / "b.mkv")],
+                       capture_output=True, text=True, check=True)
+    assert ffprobe(tmp_path / "b.mkv")[1] == "30000/1001"
+    for bad in ("0", "-5", "abc", "30/0", "1e9"):
+        p = subprocess.run([cli, "correct", str(npy), "--fps", bad, "-o", str(tmp_path / "c.mp4")],
+                           capture_output=True, text=True)
+        assert p.returncode != 0 and "frame rate" in p.stderr, (bad, p.stderr)
+    assert not (tmp_path / "c.mp4").exists()
+    # A non-video output says nothing about a rate.
+    p = subprocess.run([cli, "correct", str(npy), "--mask", "3", "-o", str(tmp_path / "o.npy")],
+                       capture_output=True, text=True, check=True)
+    assert " fps (" not in p.stderr
+
+
+@video
+@needs_ffprobe
+def test_write_fps(tmp_path):
+    irnuc.write(tmp_path / "a.mp4", smooth(n=10), fps=50)
+    assert ffprobe(tmp_path / "a.mp4")[1] == "50/1"
+    irnuc.write(tmp_path / "b.mkv", smooth(n=10), codec="ffv1", fps="24000/1001")
+    assert ffprobe(tmp_path / "b.mkv")[1] == "24000/1001"
+    irnuc.write(tmp_path / "c.mp4", smooth(n=10))
+    assert ffprobe(tmp_path / "c.mp4")[1] == "30/1"
+    with pytest.raises(ValueError, match="frame rate"):
+        irnuc.write(tmp_path / "d.mp4", smooth(n=2), fps=0)

@@ -33,6 +33,36 @@ DisplayStretch parse_display(const std::string& text) {
                         "' is not auto, none or fixed:LO:HI (finite DN values, LO < HI)");
 }
 
+Rational parse_frame_rate(const std::string& text) {
+  const auto bad = [&] {
+    return InvalidArgument("frame rate '" + text +
+                           "' is not a number of frames per second in (0, 1e6] such as 30, "
+                           "29.97 or 30000/1001");
+  };
+  std::istringstream s(text);
+  long long num = 0, den = 1;
+  char c = 0;
+  double v = 0;
+  if (text.find('/') != std::string::npos) {
+    if (!(s >> num >> c >> den) || c != '/' || (s >> c) || num <= 0 || den <= 0 ||
+        num > 1000000LL * den || num > 2147483647 || den > 2147483647)
+      throw bad();
+    return {static_cast<int>(num), static_cast<int>(den)};
+  }
+  if (!(s >> v) || (s >> c) || !std::isfinite(v) || v <= 0 || v > 1e6) throw bad();
+  // Millis of a frame per second are plenty (29.97 → 29970/1000); whole rates stay n/1.
+  const double milli = std::round(v * 1000.0);
+  if (milli < 1) throw bad();
+  long long n = static_cast<long long>(milli), d = 1000;
+  for (const int f : {2, 5}) {
+    while (d % f == 0 && n % f == 0) {
+      n /= f;
+      d /= f;
+    }
+  }
+  return {static_cast<int>(n), static_cast<int>(d)};
+}
+
 const std::vector<std::string>& video_read_extensions() {
   static const std::vector<std::string> e = {".avi",  ".mp4", ".mkv", ".mov",  ".webm", ".mpg",
                                              ".mpeg", ".m4v", ".ts",  ".m2ts", ".wmv",  ".flv",

@@ -143,6 +143,13 @@ class VideoReader final : public SequenceReader {
     info_.type = deep ? PixelType::u16 : PixelType::u8;
     info_.frames = st->nb_frames > 0 ? st->nb_frames : -1;
     info_.format = std::string("video:") + fmt_->iformat->name;
+    // The rate and time base a writer keeps (avg_frame_rate: what ffprobe reports as the
+    // stream's rate; r_frame_rate as a fallback for containers that state only that).
+    AVRational rate = st->avg_frame_rate;
+    if (rate.num <= 0 || rate.den <= 0) rate = st->r_frame_rate;
+    if (rate.num > 0 && rate.den > 0) info_.frame_rate = {rate.num, rate.den};
+    if (st->time_base.num > 0 && st->time_base.den > 0)
+      info_.time_base = {st->time_base.num, st->time_base.den};
     gray_ = deep ? AV_PIX_FMT_GRAY16 : AV_PIX_FMT_GRAY8;
     buf_.resize(static_cast<std::size_t>(info_.width) * info_.height * pixel_size(info_.type));
     pkt_ = av_packet_alloc();

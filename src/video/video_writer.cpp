@@ -9,6 +9,8 @@ extern "C" {
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <optional>
 
@@ -23,7 +25,8 @@ using io_detail::WriterBase;
 
 namespace {
 
-constexpr int kFps = 30;
+// The rate of a sequence whose input states none (raw, npy, images) and no --fps was given.
+constexpr Rational kDefaultRate{30, 1};
 
 struct Choice {
   const AVCodec* codec = nullptr;
@@ -63,11 +66,13 @@ Choice choose(const std::string& path, const std::string& ext, const std::string
 
 class VideoWriter final : public WriterBase {
  public:
-  VideoWriter(const std::string& path, int w, int h, const Choice& c, const DisplayStretch& display)
+  VideoWriter(const std::string& path, int w, int h, const Choice& c, const RawHints& hints)
       : WriterBase(path, w, h, c.eight_bit ? PixelType::u8 : PixelType::u16,
                    !io_detail::kLittleHost),
-        choice_(c) {
-    DisplayStretch d = display;
+        choice_(c),
+        rate_(hints.frame_rate.known() ? hints.frame_rate : kDefaultRate),
+        time_base_(hints.time_base) {
+    DisplayStretch d = hints.display;
     if (d.mode == DisplayStretch::Mode::preset)
       d.mode =
           c.codec->id == AV_CODEC_ID_FFV1 ? DisplayStretch::Mode::none : DisplayStretch::Mode::agc;
@@ -131,13 +136,14 @@ class VideoWriter final : public WriterBase {
     enc_->width = width_;
     enc_->height = height_;
     enc_->pix_fmt = choice_.pix;
-    enc_->time_base = AVRational{1, kFps};
-    enc_->framerate = AVRational{kFps, 1};
+    // Frame i is at i / rate: the encoder counts frames, the stream keeps the input's ticks.
+    enc_->framerate = AVRational{rate_.num, rate_.den};
+    enc_->time_base = av_inv_q(enc_->framerate);
     enc_->thread_count = 0;
     const bool ffv1 = choice_.codec->id == AV_CODEC_ID_FFV1;
     if (!ffv1) enc_->color_range = AVCOL_RANGE_JPEG;  // gray 0..255 in luma, full range
     if (choice_.codec->id == AV_CODEC_ID_MPEG4) {
-      enc_->gop_size = 30;
+      enc_->gop_size = std::max(1, static_cast<int>(std::lround(rate_.value())));
       enc_->qmin = enc_->qmax = 2;  // near transparent
     }
     if (oc_->oformat->flags & AVFMT_GLOBALHEADER) enc_->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
@@ -155,7 +161,8 @@ class VideoWriter final : public WriterBase {
     if (r < 0) throw InvalidArgument(av_message("cannot open the encoder", r), {path_});
     st_ = avformat_new_stream(oc_, nullptr);
     if (!st_) throw std::bad_alloc();
-    st_->time_base = enc_->time_base;
+    st_->time_base =
+        time_base_.known() ? AVRational{time_base_.num, time_base_.den} : enc_->time_base;
     st_->avg_frame_rate = enc_->framerate;
     r = avcodec_parameters_from_context(st_->codecpar, enc_);
     if (r < 0) throw IoError(av_message("cannot set the stream parameters", r), {path_});
@@ -204,6 +211,8 @@ class VideoWriter final : public WriterBase {
   }
 
   Choice choice_;
+  Rational rate_;
+  Rational time_base_;
   std::optional<TempPath> tmp_;
   AVFormatContext* oc_ = nullptr;
   AVCodecContext* enc_ = nullptr;
@@ -223,7 +232,7 @@ std::unique_ptr<SequenceWriter> create_video_impl(const std::string& path, int w
     throw InvalidArgument("invalid frame shape " + std::to_string(w) + "x" + std::to_string(h),
                           {path});
   const Choice c = choose(path, ext, hints.codec, w, h, t);
-  return std::make_unique<VideoWriter>(path, w, h, c, hints.display);
+  return std::make_unique<VideoWriter>(path, w, h, c, hints);
 }
 
 }  // namespace irnuc::video_detail

@@ -92,11 +92,49 @@ void EncodeOptions::add(CLI::App* cmd, const std::string& group) {
                   "(default: auto for 8-bit video, none otherwise)")
       ->type_name("auto|fixed:LO:HI|none")
       ->group(group);
+  cmd->add_option("--fps", fps,
+                  "frame rate of .mp4/.mkv output, for inputs that state none (raw, npy, "
+                  "images); default: a video input's own rate and time base, else 30")
+      ->type_name("RATE")
+      ->check([](const std::string& t) {
+        try {
+          parse_frame_rate(t);
+        } catch (const std::exception& e) {
+          return std::string(e.what());
+        }
+        return std::string();
+      })
+      ->group(group);
 }
 
 void EncodeOptions::apply(RawHints& hints) const {
   hints.codec = codec;
   if (!display.empty()) hints.display = parse_display(display);
+  if (!fps.empty()) hints.frame_rate = parse_frame_rate(fps);
+}
+
+std::string choose_output_rate(RawHints& hints, const SequenceInfo& input,
+                               const std::string& out_path) {
+  const auto& v = video_write_extensions();
+  if (std::find(v.begin(), v.end(), extension(out_path)) == v.end()) return "";
+  const auto fps = [](Rational r) {
+    return r.den == 1
+               ? std::to_string(r.num)
+               : num(r.value()) + " (" + std::to_string(r.num) + "/" + std::to_string(r.den) + ")";
+  };
+  const std::string head = out_path + " at ";
+  if (hints.frame_rate.known()) {
+    hints.time_base = {};
+    const Rational in = input.frame_rate;
+    return head + fps(hints.frame_rate) + " fps (--fps" +
+           (in.known() && !(in == hints.frame_rate) ? "; the input states " + fps(in) : "") + ")";
+  }
+  if (input.frame_rate.known()) {
+    hints.frame_rate = input.frame_rate;
+    hints.time_base = input.time_base;
+    return head + fps(input.frame_rate) + " fps (the input's)";
+  }
+  return head + "30 fps (default: the input states no frame rate; set one with --fps)";
 }
 
 bool EncodeOptions::stretches() const { return !display.empty() && display != "none"; }

@@ -44,15 +44,22 @@ struct FramesOption {
   FrameRange range() const { return parse_frame_range(text); }
 };
 
-/// --codec and --display, for writing video and 8/16-bit images.
+/// --codec, --display and --fps, for writing video and 8/16-bit images.
 struct EncodeOptions {
-  std::string codec, display;
+  std::string codec, display, fps;
   void add(CLI::App* cmd, const std::string& group = "Output encoding");
-  /// Sets hints.codec and hints.display (InvalidArgument for a malformed --display).
+  /// Sets hints.codec, hints.display and hints.frame_rate (InvalidArgument for a malformed
+  /// --display or --fps).
   void apply(RawHints& hints) const;
   /// True when --display asks for a stretch (auto or fixed).
   bool stretches() const;
 };
+
+/// For a video output at `out_path`: keeps the input's frame rate and time base unless --fps set
+/// a rate in `hints` (then its time base is 1/rate); without either, the writer's 30 frames/s.
+/// Returns what was chosen, e.g. "OUT at 60 fps (the input's)", or "" for a non-video output.
+std::string choose_output_rate(RawHints& hints, const SequenceInfo& input,
+                               const std::string& out_path);
 
 /// One --NAME flag for every parameter of every registered method (help from the parameter
 /// tables); after parsing, `params(method)` gives the ones the user set, checked to belong.

@@ -25,6 +25,7 @@ void run(const ConvertArgs& a) {
   const SequenceInfo& info = reader->info();
   RawHints out_hints = a.raw.hints();
   a.encode.apply(out_hints);
+  const std::string rate_note = choose_output_rate(out_hints, info, a.out);
   // A stretch needs integer output: float input then defaults to u16.
   const PixelType t = !a.out_dtype.empty() ? parse_pixel_type(a.out_dtype)
                       : info.type == PixelType::f32 && a.encode.stretches() ? PixelType::u16
@@ -42,6 +43,7 @@ void run(const ConvertArgs& a) {
   if (written == 0) throw DataError("no frames in the requested range", {a.in, fr.first});
   writer->commit();
   fmt::print(stderr, "irnuc convert: {} frames -> {} ({})\n", written, a.out, pixel_type_name(t));
+  if (!rate_note.empty()) fmt::print(stderr, "irnuc convert: {}\n", rate_note);
 }
 
 void add(CLI::App& app) {

@@ -15,6 +15,7 @@ void run(const CorrectArgs& a) {
   std::fprintf(stderr, "irnuc correct: %lld frames %dx%d with %s in %.2f s (%.1f Mpix/s) -> %s\n",
                static_cast<long long>(s.frames), s.width, s.height, a.method.c_str(), s.seconds,
                s.mpix_per_s, a.out.c_str());
+  if (!s.rate_note.empty()) std::fprintf(stderr, "irnuc correct: %s\n", s.rate_note.c_str());
 }
 
 void add(CLI::App& app) {

@@ -83,10 +83,13 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
         load_bad_pixel_map(job.bad_pixels_path, info.width, info.height).view());
 
   std::unique_ptr<SequenceWriter> writer;
+  std::string rate_note;
   if (!job.output.empty()) {
     const PixelType t = job.out_dtype.empty() ? default_output_type(job.output, job.hints)
                                               : parse_pixel_type(job.out_dtype);
-    writer = create_sequence(job.output, info.width, info.height, t, job.hints);
+    RawHints out_hints = job.hints;
+    rate_note = choose_output_rate(out_hints, info, job.output);
+    writer = create_sequence(job.output, info.width, info.height, t, out_hints);
   }
   std::unique_ptr<AtomicTextFile> stats;
   const bool probe = job.probe_x >= 0;
@@ -128,6 +131,7 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
   s.correct_seconds = r.correct_seconds;
   s.mpix_per_s = static_cast<double>(r.frames) * info.width * info.height / r.seconds / 1e6;
   s.effective_params = corrector->effective_params();
+  s.rate_note = rate_note;
 
   std::unique_ptr<AtomicTextFile> meta;
   if (!job.meta_path.empty()) {

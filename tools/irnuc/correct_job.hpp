@@ -36,6 +36,7 @@ struct CorrectSummary {
   int width = 0, height = 0;
   double seconds = 0, correct_seconds = 0, mpix_per_s = 0;
   ParamMap effective_params;
+  std::string rate_note;  ///< the output video's frame rate and its source ("" if no video)
 };
 
 /// Runs the job; every output (sequence, stats, meta) appears only when the whole run succeeded.
