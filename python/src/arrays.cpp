@@ -29,6 +29,43 @@ PixelType pixel_type_of_dtype(const py::dtype& dt, const std::string& what) {
                         " (convert it with .astype(numpy.float32))");
 }
 
+// Any real array or sequence of frames as an array of a pixel type: uint8/uint16/float32 arrays
+// as they are (viewed in place), every other real dtype converted once to float32, anything
+// else array-like through numpy.asarray first.
+py::array pixel_array(py::handle obj, const std::string& what) {
+  py::object o = py::reinterpret_borrow<py::object>(obj);
+  if (!py::isinstance<py::array>(o)) {
+    if (is_path(o) || o.is_none())
+      throw py::value_error(what + " must be a NumPy array or a sequence of 2-D frames, got " +
+                            py::str(py::type::of(o).attr("__name__")).cast<std::string>());
+    // A generator or other one-pass iterable: numpy.asarray would make a 0-D object array.
+    if (!py::isinstance<py::sequence>(o) && !py::hasattr(o, "__array__") &&
+        !py::hasattr(o, "__array_interface__") && py::hasattr(o, "__iter__"))
+      o = py::list(o);
+    try {
+      o = numpy().attr("asarray")(o);
+    } catch (py::error_already_set& e) {
+      if (!e.matches(PyExc_ValueError) && !e.matches(PyExc_TypeError)) throw;
+      throw py::value_error(what +
+                            " is not a regular stack of frames (every frame must have "
+                            "the same (h, w) shape): " +
+                            std::string(e.what()));
+    }
+  }
+  auto a = py::reinterpret_borrow<py::array>(o);
+  const py::dtype dt = a.dtype();
+  const char k = dt.kind();
+  const auto size = dt.itemsize();
+  if ((k == 'u' && (size == 1 || size == 2)) || (k == 'f' && size == 4)) return a;
+  if (k == 'b' || k == 'i' || k == 'u' || k == 'f')
+    return numpy().attr("asarray")(a, py::dtype::of<float>());
+  if (k == 'c')
+    throw py::value_error(what + " is complex (" + dtype_name(dt) +
+                          "): pass its real part or magnitude (numpy.abs)");
+  throw py::value_error(what + " must hold real numbers (bool, integers or floats), got " +
+                        dtype_name(dt));
+}
+
 bool aligned(const py::array& a) { return a.attr("flags").attr("aligned").cast<bool>(); }
 
 // [lo, hi) of the bytes an array's elements occupy, whatever the signs of its strides.
@@ -89,10 +126,7 @@ PixelType parse_dtype(py::handle dt) {
 }
 
 FrameStack::FrameStack(py::handle obj, const std::string& what, bool allow2, bool allow3) {
-  if (!py::isinstance<py::array>(obj))
-    throw py::value_error(what + " must be a NumPy array, got " +
-                          py::str(py::type::of(obj).attr("__name__")).cast<std::string>());
-  arr_ = py::reinterpret_borrow<py::array>(obj);
+  arr_ = pixel_array(obj, what);
   ndim_ = static_cast<int>(arr_.ndim());
   if (!((allow2 && ndim_ == 2) || (allow3 && ndim_ == 3))) {
     const std::string want = allow2 && allow3 ? "2-D (h, w) or 3-D (n, h, w)"

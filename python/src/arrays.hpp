@@ -21,7 +21,12 @@ py::dtype dtype_of(PixelType t);
 /// ("uint16", "u2", numpy.float32, "u16", "f32"); ValueError otherwise.
 PixelType parse_dtype(py::handle dt);
 
-/// A read-only stack of frames over a 2-D (h, w) or 3-D (n, h, w) uint8/uint16/float32 array.
+/// A read-only stack of frames over a 2-D (h, w) or 3-D (n, h, w) array, or anything
+/// numpy.asarray makes one of (a list or other iterable of equal-shape 2-D frames).
+/// uint8/uint16/float32 arrays are read in place; every other real dtype (bool, int8..int64,
+/// uint32/uint64, float16, float64, longdouble) is converted once to float32 (integers of
+/// magnitude ≤ 2^24 exactly, the rest rounded to nearest, relative error ≤ 2^-24; beyond
+/// ±3.4e38 → ±inf, a bad sample); complex, text and object arrays are a ValueError.
 /// Frames are handed out as strided views into the array's own memory (no copy) whenever the
 /// last axis is contiguous and rows are a positive whole number of samples apart; other layouts
 /// (and a non-native byte order) are copied once into a C-contiguous native array, because the

@@ -380,7 +380,11 @@ ValueError.)doc")
       .def("process", &PyCorrector::process, py::arg("frame"), py::arg("out") = py::none(),
            R"doc(Corrects one frame and returns it as float32 (h, w).
 
-frame: 2-D uint8, uint16 or float32 array, any row stride (read in place, not copied).
+frame: 2-D array of any real dtype, or a nested sequence numpy.asarray accepts.
+uint8, uint16 and float32 are read in place (any row stride, not copied); every other real
+dtype (bool, int8..int64, uint32/64, float16/64) is converted once to float32: integers up to
+2^24 in magnitude exactly, the rest rounded to the nearest float32 (relative error <= 2^-24),
+which is the precision the methods compute in anyway.
 out: optional float32 (h, w) array to write into (returned); must not overlap frame.
 Frames must come in order; the GIL is released while correcting.)doc")
       .def_property_readonly(
@@ -422,6 +426,10 @@ bad checksum, non-finite values or parameters that differ from the state's.)doc"
   m.def("correct", &correct, py::arg("frames"), py::arg("method") = default_method_name(),
         py::arg("out") = py::none(), R"doc(
 Corrects a whole (n, h, w) sequence: returns (corrected float32 (n, h, w), stats).
+
+frames: a 3-D array of any real dtype, or any sequence (list, tuple, generator) of
+equal-shape 2-D frames, stacked once by numpy.asarray. uint8/uint16/float32 arrays are read in
+place; other real dtypes are converted once to float32 as in Corrector.process.
 
 stats is a dict of 1-D arrays with the columns of `irnuc correct --stats`: frame,
 mean_p_gain, mean_p_bias, mean_k_gain, mean_k_bias [, probe_p_gain, probe_p_bias,

@@ -162,12 +162,14 @@ def test_none_means_default():
 
 
 @pytest.mark.parametrize("frame, words", [
-    (np.zeros((8, 8), np.float64), ["uint8, uint16 or float32", "float64"]),
-    (np.zeros((8, 8), np.int16), ["int16"]),
+    (np.zeros((8, 8), np.complex64), ["complex", "complex64"]),
+    (np.full((8, 8), "a"), ["real numbers", "<U1"]),
     (np.zeros((2, 8, 8), np.uint16), ["2-D", "(2, 8, 8)"]),
     (np.zeros(8, np.uint16), ["2-D"]),
     (np.zeros((0, 8), np.uint16), ["empty"]),
-    ([[1, 2], [3, 4]], ["NumPy array", "list"]),
+    ([[1, 2], [3]], ["same (h, w) shape"]),
+    ("frame.npy", ["NumPy array or a sequence", "str"]),
+    (None, ["NumPy array or a sequence", "NoneType"]),
 ])
 def test_frame_dtype_and_shape_errors(frame, words):
     with pytest.raises(ValueError) as e:
@@ -193,6 +195,43 @@ def test_every_dtype_accepted(seq):
     a8, _ = irnuc.correct(small, mask=3)
     a32, _ = irnuc.correct(small.astype(np.float32), mask=3)
     assert np.array_equal(a8, a32)
+
+
+@pytest.mark.parametrize("dtype", [np.float64, np.int16, np.int32, np.int64, np.uint32,
+                                   np.int8, np.float16, np.longdouble])
+def test_any_real_dtype_converted_once_to_float32(seq, dtype):
+    raw, _ = seq
+    small = (raw[:4] // 512).astype(np.uint8)  # 0..127: exact in every dtype above
+    ref, _ = irnuc.correct(small.astype(np.float32), mask=3)
+    got, _ = irnuc.correct(small.astype(dtype), mask=3)
+    assert got.dtype == np.float32 and np.array_equal(got, ref)
+    c = irnuc.Corrector(mask=3)
+    one = np.stack([c.process(f.astype(dtype)) for f in small])
+    assert np.array_equal(one, ref)
+
+
+def test_float64_and_bool_round_like_astype_float32(seq):
+    raw, _ = seq
+    x = raw[:4].astype(np.float64) + 1 / 3  # not representable in float32
+    a, _ = irnuc.correct(x, mask=3)
+    b, _ = irnuc.correct(x.astype(np.float32), mask=3)
+    assert np.array_equal(a, b)
+    m = raw[:4] > np.median(raw)
+    a, _ = irnuc.correct(m, mask=3)
+    b, _ = irnuc.correct(m.astype(np.float32), mask=3)
+    assert np.array_equal(a, b)
+
+
+def test_any_sequence_of_frames(seq):
+    raw, _ = seq
+    ref, _ = irnuc.correct(raw[:5], mask=3)
+    frames = [f for f in raw[:5]]
+    for s in (frames, tuple(frames), (f for f in frames), [f.astype(np.float64) for f in frames]):
+        got, _ = irnuc.correct(s, mask=3)
+        assert np.array_equal(got, ref)
+    assert np.array_equal(irnuc.Corrector(mask=3).process(raw[0].tolist()), ref[0])
+    with pytest.raises(ValueError, match="same"):
+        irnuc.correct([raw[0], raw[1][:, :-1]], mask=3)
 
 
 def test_strided_input_same_as_contiguous(seq):
