@@ -17,3 +17,13 @@ endif()
 set(IRNUC_GST_PLUGIN_DIR "${IRNUC_GST_REL}" CACHE STRING
     "Install folder of libgstirnuc.so (relative to the install prefix, or absolute)")
 install(TARGETS gstirnuc LIBRARY DESTINATION ${IRNUC_GST_PLUGIN_DIR})
+# GStreamer searches only its own folder (and ~/.local/share/gstreamer-1.0/plugins): say what to
+# export when the plugin went elsewhere, e.g. under the default prefix /usr/local.
+install(CODE "
+  set(dir \"${IRNUC_GST_PLUGIN_DIR}\")
+  if(NOT IS_ABSOLUTE \"\${dir}\")
+    set(dir \"\${CMAKE_INSTALL_PREFIX}/\${dir}\")
+  endif()
+  if(NOT dir STREQUAL \"${IRNUC_GST_PLUGINSDIR}\")
+    message(STATUS \"irnuc: GStreamer does not search \${dir}; for gst-inspect-1.0 irnuc: export GST_PLUGIN_PATH=\${dir}\")
+  endif()")

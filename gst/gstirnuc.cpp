@@ -24,6 +24,26 @@
 GST_DEBUG_CATEGORY_STATIC(irnuc_debug);
 #define GST_CAT_DEFAULT irnuc_debug
 
+/**
+ * SECTION:element-irnuc
+ * @title: irnuc
+ *
+ * Scene-based nonuniformity correction of an infrared video, frame by frame, with any method of
+ * the irnuc library (`method`, default the Kalman filter of Sobarzo & Torres with the robust
+ * gate) and each method parameter as a property. GRAY8 and GRAY16_LE in and out: the corrected
+ * values are rounded and clamped to the input's range. `state-location` keeps the learnt
+ * filter across runs; the `save-state` action signal writes it at any time; `stats-interval`
+ * posts `irnuc-stats` element messages.
+ *
+ * ## Example pipeline
+ * |[
+ * gst-launch-1.0 filesrc location=car.avi ! decodebin ! videoconvert ! \
+ *     video/x-raw,format=GRAY8 ! irnuc method=kalman ! videoconvert ! \
+ *     avenc_mpeg4 pass=quant quantizer=2 ! matroskamux ! filesink location=car-nuc.mkv
+ * ]| decodes a video (gstreamer1.0-plugins-good demuxes AVI and MP4, gstreamer1.0-libav
+ * decodes and encodes), corrects its luma and encodes it again.
+ */
+
 namespace {
 
 // One GObject property per distinct parameter name over all methods.
@@ -36,6 +56,33 @@ struct ParamProp {
 std::vector<ParamProp>& param_props() {
   static std::vector<ParamProp> v;
   return v;
+}
+
+// The `method` property's enum type, one value per registered method in registry order (value
+// = index, nick = the method's name, name = its summary), so gst-inspect lists the methods and
+// a misspelt one is refused when the property is set. GLib keeps the table for the process.
+GType method_enum_type() {
+  static const GType type = [] {
+    static std::vector<std::string> texts;
+    static std::vector<GEnumValue> values;
+    const auto& ms = irnuc::methods();
+    for (const auto& m : ms) {
+      texts.push_back(m.summary.empty() ? m.name : m.summary);
+      texts.push_back(m.name);
+    }
+    for (std::size_t i = 0; i < ms.size(); ++i)
+      values.push_back({static_cast<gint>(i), texts[2 * i].c_str(), texts[2 * i + 1].c_str()});
+    values.push_back({0, nullptr, nullptr});
+    return g_enum_register_static("GstIrnucMethod", values.data());
+  }();
+  return type;
+}
+
+gint method_index(const std::string& name) {
+  const auto& ms = irnuc::methods();
+  for (std::size_t i = 0; i < ms.size(); ++i)
+    if (ms[i].name == name) return static_cast<gint>(i);
+  return 0;
 }
 
 enum : guint { PROP_0, PROP_METHOD, PROP_STATE_LOCATION, PROP_STATS_INTERVAL, PROP_FIRST_PARAM };
@@ -150,8 +197,10 @@ static void gst_irnuc_set_property(GObject* obj, guint id, const GValue* value, 
   std::lock_guard<std::mutex> l(p.mu);
   switch (id) {
     case PROP_METHOD: {
-      const char* s = g_value_get_string(value);
-      p.method = s ? s : irnuc::default_method_name();
+      const auto& ms = irnuc::methods();
+      const gint i = g_value_get_enum(value);
+      p.method = i >= 0 && static_cast<std::size_t>(i) < ms.size() ? ms[i].name
+                                                                   : irnuc::default_method_name();
       return;
     }
     case PROP_STATE_LOCATION: {
@@ -182,7 +231,7 @@ static void gst_irnuc_get_property(GObject* obj, guint id, GValue* value, GParam
   Private& p = *self->p;
   std::lock_guard<std::mutex> l(p.mu);
   switch (id) {
-    case PROP_METHOD: g_value_set_string(value, p.method.c_str()); return;
+    case PROP_METHOD: g_value_set_enum(value, method_index(p.method)); return;
     case PROP_STATE_LOCATION: g_value_set_string(value, p.state_location.c_str()); return;
     case PROP_STATS_INTERVAL: g_value_set_uint(value, p.stats_interval); return;
     default: break;
@@ -360,18 +409,16 @@ static void gst_irnuc_class_init(GstIrnucClass* klass) {
   GstElementClass* element = GST_ELEMENT_CLASS(klass);
   GstBaseTransformClass* trans = GST_BASE_TRANSFORM_CLASS(klass);
   GstVideoFilterClass* video = GST_VIDEO_FILTER_CLASS(klass);
-  gobject->set_property = gst_irnuc_set_property;
-  gobject->get_property = gst_irnuc_get_property;
-  gobject->finalize = gst_irnuc_finalize;
+  gobject->set_property = GST_DEBUG_FUNCPTR(gst_irnuc_set_property);
+  gobject->get_property = GST_DEBUG_FUNCPTR(gst_irnuc_get_property);
+  gobject->finalize = GST_DEBUG_FUNCPTR(gst_irnuc_finalize);
 
-  std::string names;
-  for (const auto& m : irnuc::methods()) names += (names.empty() ? "" : ", ") + m.name;
-  const std::string method_help = "NUC method: " + names;
   g_object_class_install_property(
       gobject, PROP_METHOD,
-      g_param_spec_string("method", "Method", method_help.c_str(),
-                          irnuc::default_method_name().c_str(),
-                          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
+      g_param_spec_enum("method", "Method", "NUC method (irnuc methods describes each)",
+                        method_enum_type(), method_index(irnuc::default_method_name()),
+                        static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
+  gst_type_mark_as_plugin_api(method_enum_type(), static_cast<GstPluginAPIFlags>(0));
   g_object_class_install_property(
       gobject, PROP_STATE_LOCATION,
       g_param_spec_string(
@@ -448,10 +495,11 @@ static void gst_irnuc_class_init(GstIrnucClass* klass) {
     param_props().push_back({s.name, s.kind, e.has_auto});
   }
 
-  irnuc_signals[SIGNAL_SAVE_STATE] = g_signal_new_class_handler(
-      "save-state", G_TYPE_FROM_CLASS(klass),
-      static_cast<GSignalFlags>(G_SIGNAL_RUN_LAST | G_SIGNAL_ACTION),
-      G_CALLBACK(gst_irnuc_save_state), nullptr, nullptr, nullptr, G_TYPE_NONE, 0);
+  irnuc_signals[SIGNAL_SAVE_STATE] =
+      g_signal_new_class_handler("save-state", G_TYPE_FROM_CLASS(klass),
+                                 static_cast<GSignalFlags>(G_SIGNAL_RUN_LAST | G_SIGNAL_ACTION),
+                                 G_CALLBACK(GST_DEBUG_FUNCPTR(gst_irnuc_save_state)), nullptr,
+                                 nullptr, nullptr, G_TYPE_NONE, 0);
 
   gst_element_class_set_static_metadata(
       element, "Infrared nonuniformity correction", "Filter/Effect/Video",
@@ -467,11 +515,11 @@ static void gst_irnuc_class_init(GstIrnucClass* klass) {
   gst_element_class_add_pad_template(
       element, gst_pad_template_new("src", GST_PAD_SRC, GST_PAD_ALWAYS, caps));
   gst_caps_unref(caps);
-  trans->sink_event = gst_irnuc_sink_event;
-  trans->start = gst_irnuc_start;
-  trans->stop = gst_irnuc_stop;
-  video->set_info = gst_irnuc_set_info;
-  video->transform_frame = gst_irnuc_transform_frame;
+  trans->sink_event = GST_DEBUG_FUNCPTR(gst_irnuc_sink_event);
+  trans->start = GST_DEBUG_FUNCPTR(gst_irnuc_start);
+  trans->stop = GST_DEBUG_FUNCPTR(gst_irnuc_stop);
+  video->set_info = GST_DEBUG_FUNCPTR(gst_irnuc_set_info);
+  video->transform_frame = GST_DEBUG_FUNCPTR(gst_irnuc_transform_frame);
 }
 
 static gboolean plugin_init(GstPlugin* plugin) {

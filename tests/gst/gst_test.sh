@@ -28,6 +28,15 @@ done
 # first that has it), and the help lists each method's default.
 grep -A2 '^  mask ' inspect.txt | grep -q 'Range: 1 - 127 Default: 17' || fail "mask default"
 grep '^  mask ' inspect.txt | grep -q 'kalman 21' || fail "mask per-method defaults"
+# `method` is an enum of the registered methods, default kalman-robust.
+grep -A2 '^  method ' inspect.txt | grep -q 'Enum "GstIrnucMethod" Default: [0-9]*, "kalman-robust"' ||
+  fail "method is not an enum defaulting to kalman-robust: $(grep -A3 '^  method ' inspect.txt)"
+n=0
+for m in $("$cli" methods | awk -F: '/^[a-z][a-z0-9-]*:/ {print $1}'); do
+  grep -Eq "\([0-9]+\): $m +- " inspect.txt || fail "the method enum lacks $m"
+  n=$((n + 1))
+done
+[ "$n" -ge 8 ] || fail "irnuc methods listed $n methods"
 
 W=64 H=48 N=60
 "$cli" simulate --size ${W}x${H} --frames $N -o in.u16 --truth t.npy 2>/dev/null
@@ -64,7 +73,7 @@ grep -q "resolution changed from 64x48 to 32x24" size.txt || fail "no size-chang
 
 # Bad properties fail at negotiation, naming what is wrong.
 if gst-launch-1.0 $src ! irnuc method=nope ! fakesink >bad.txt 2>&1; then fail "method=nope ran"; fi
-grep -q "unknown method 'nope'" bad.txt || fail "bad method message: $(cat bad.txt)"
+grep -q 'could not set property "method"' bad.txt || fail "bad method message: $(cat bad.txt)"
 if gst-launch-1.0 $src ! irnuc method=kalman window=5 ! fakesink >bad2.txt 2>&1; then
   fail "kalman window=5 ran"
 fi
@@ -82,4 +91,19 @@ grep -q "cut.irnuc: truncated" bad4.txt || fail "truncated state: $(cat bad4.txt
 gst-launch-1.0 -m $src ! irnuc method=kalman-robust stats-interval=10 ! fakesink >stats.txt 2>&1
 [ "$(grep -c 'irnuc-stats' stats.txt)" -eq $((N / 10)) ] || fail "stats messages: $(grep -c irnuc-stats stats.txt)"
 grep -q 'updated-fraction' stats.txt || fail "no updated-fraction in the stats"
+# A video file through decodebin, as the README shows (gstreamer1.0-plugins-good demuxes,
+# gstreamer1.0-libav decodes and encodes; scripts/install-deps.sh installs both).
+if command -v ffmpeg >/dev/null && command -v ffprobe >/dev/null &&
+   gst-inspect-1.0 avidemux >/dev/null 2>&1 && gst-inspect-1.0 avdec_mpeg4 >/dev/null 2>&1; then
+  ffmpeg -v error -f lavfi -i testsrc=size=64x48:rate=60 -frames:v 30 -c:v mpeg4 -q:v 2 clip.avi
+  gst-launch-1.0 -q filesrc location=clip.avi ! decodebin ! videoconvert ! \
+    video/x-raw,format=GRAY8 ! irnuc method=kalman mask=3 ! videoconvert ! \
+    avenc_mpeg4 pass=quant quantizer=2 ! matroskamux ! filesink location=clip-nuc.mkv \
+    >decode.txt 2>&1 || fail "decodebin pipeline: $(cat decode.txt)"
+  got=$(ffprobe -v error -count_frames -show_entries stream=avg_frame_rate,nb_read_frames \
+        -of csv=p=0 clip-nuc.mkv)
+  [ "$got" = "60/1,30" ] || fail "decodebin pipeline wrote '$got', not 30 frames at 60/1"
+else
+  echo "decodebin part skipped: needs ffmpeg, gstreamer1.0-plugins-good, gstreamer1.0-libav"
+fi
 echo "gst tests passed"
