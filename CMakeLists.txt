@@ -10,6 +10,9 @@ option(IRNUC_BUILD_TOOLS "Build the irnuc command-line tool" ${IRNUC_TOP})
 option(IRNUC_BUILD_PYTHON "Build the irnuc Python module" ${IRNUC_TOP})
 option(IRNUC_BUILD_BENCH "Build the irnuc benchmarks" ${IRNUC_TOP})
 option(IRNUC_FUZZ "Build the libFuzzer targets in fuzz/ (clang; ASan+UBSan on all code)" OFF)
+# Static by default (the CLI, the Python module and the GStreamer element are then
+# self-contained); ON builds libirnuc.so, libirnuc_io.so and libirnuc_video.so with a SONAME.
+option(BUILD_SHARED_LIBS "Build irnuc's libraries as shared libraries" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -27,6 +30,22 @@ target_compile_options(irnuc_warnings INTERFACE
   $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion>)
 
 find_package(Threads REQUIRED)
+
+# A shared library's ABI is fixed per minor version while the major version is 0 (as the CMake
+# package's SameMinorVersion compatibility says): libirnuc.so.0.1 -> libirnuc.so.0.1.0.
+# Only the namespace irnuc is exported (cmake/irnuc.map); Highway, fmt and the standard
+# library's instantiations stay local, so they cannot clash with a consumer's own copies.
+function(irnuc_library_properties target)
+  set_target_properties(${target} PROPERTIES VERSION ${PROJECT_VERSION}
+                        SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+  get_target_property(type ${target} TYPE)
+  if(type STREQUAL "SHARED_LIBRARY")
+    set_target_properties(${target} PROPERTIES VISIBILITY_INLINES_HIDDEN ON)
+    target_link_options(${target} PRIVATE
+      "LINKER:--version-script=${PROJECT_SOURCE_DIR}/cmake/irnuc.map" "LINKER:--no-undefined")
+    set_property(TARGET ${target} APPEND PROPERTY LINK_DEPENDS ${PROJECT_SOURCE_DIR}/cmake/irnuc.map)
+  endif()
+endfunction()
 
 if(IRNUC_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
@@ -67,6 +86,11 @@ add_subdirectory(src/io)
 if(IRNUC_WITH_VIDEO)
   add_subdirectory(src/video)
 endif()
+foreach(t irnuc_core irnuc_io irnuc_video)
+  if(TARGET ${t})
+    irnuc_library_properties(${t})
+  endif()
+endforeach()
 
 if(IRNUC_BUILD_TOOLS)
   add_subdirectory(tools/irnuc)
@@ -99,3 +123,26 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/irnucConfigVersion.
   COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/irnucConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/irnucConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/irnuc)
+
+# pkg-config files: irnuc (core + io) and, with video, irnuc-video. Static archives carry no
+# dependencies of their own, so theirs are public (Requires/Libs); a shared build keeps them
+# private (needed only for `pkg-config --static`).
+set(IRNUC_PC_CORE_DEPS "libtiff-4 libpng libhwy")
+set(IRNUC_PC_VIDEO_DEPS "libavformat libavcodec libswscale libavutil")
+if(BUILD_SHARED_LIBS)
+  set(IRNUC_PC_CORE "Requires.private: ${IRNUC_PC_CORE_DEPS}\nLibs: -L\${libdir} -lirnuc_io -lirnuc\nLibs.private: -pthread")
+  set(IRNUC_PC_VIDEO "Requires: irnuc = ${PROJECT_VERSION}\nRequires.private: ${IRNUC_PC_VIDEO_DEPS}")
+else()
+  set(IRNUC_PC_CORE "Requires: ${IRNUC_PC_CORE_DEPS}\nLibs: -L\${libdir} -lirnuc_io -lirnuc -pthread")
+  set(IRNUC_PC_VIDEO "Requires: irnuc = ${PROJECT_VERSION} ${IRNUC_PC_VIDEO_DEPS}")
+endif()
+# Relocatable: the prefix is found from the .pc file's own folder (cmake --install --prefix).
+file(RELATIVE_PATH IRNUC_PC_TO_PREFIX "${CMAKE_INSTALL_FULL_LIBDIR}/pkgconfig" "${CMAKE_INSTALL_PREFIX}")
+string(REGEX REPLACE "/$" "" IRNUC_PC_TO_PREFIX "${IRNUC_PC_TO_PREFIX}")
+foreach(pc irnuc irnuc-video)
+  if(pc STREQUAL "irnuc-video" AND NOT IRNUC_WITH_VIDEO)
+    continue()
+  endif()
+  configure_file(cmake/${pc}.pc.in ${CMAKE_CURRENT_BINARY_DIR}/${pc}.pc @ONLY)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/${pc}.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+endforeach()

@@ -3,9 +3,12 @@
 # assembled in ${PROJECT_BINARY_DIR}/python/irnuc so the build tree is importable as is
 # (PYTHONPATH=build/python) and the CLI's report runner finds it there.
 
-# The package is for Debian's interpreter, whatever python3 comes first on PATH (a bare pyenv
-# build may shadow it and lacks numpy/matplotlib).
-set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter for the irnuc module" FORCE)
+# The interpreter the extension is built for: -DPython3_EXECUTABLE=... (pip passes the one it
+# runs under, see setup.py); without one, Debian's /usr/bin/python3 rather than whatever python3
+# comes first on PATH (a bare pyenv build may shadow it and lack NumPy).
+if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter for the irnuc module")
+endif()
 find_package(Python3 COMPONENTS Interpreter Development)
 if(NOT Python3_FOUND)
   message(WARNING "irnuc: Python 3 development files not found; the Python module is not built")

@@ -9,7 +9,9 @@ pkgs=(build-essential cmake ninja-build pkg-config git clang-format clang-14 lib
       python3-dask python3-distributed python3-zarr
       ffmpeg libavformat-dev libavcodec-dev libswscale-dev libavutil-dev
       libgstreamer1.0-dev libgstreamer-plugins-base1.0-dev gstreamer1.0-tools
-      gstreamer1.0-plugins-base python3-gi gir1.2-gstreamer-1.0)
+      gstreamer1.0-plugins-base gstreamer1.0-plugins-good gstreamer1.0-libav
+      python3-gi gir1.2-gstreamer-1.0
+      python3-venv python3-pip python3-setuptools python3-wheel)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")

@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: Apache-2.0
-# Installs the built irnuc into a scratch prefix, then configures, builds and runs the consumer.
+# Installs the built irnuc into a scratch prefix, then builds and runs the consumer twice: through
+# find_package (CMake) and through pkg-config (irnuc.pc, irnuc-video.pc with video).
 file(REMOVE_RECURSE ${WORK})
 execute_process(COMMAND ${CMAKE_COMMAND} --install ${BUILD} --prefix ${WORK}/prefix
                 RESULT_VARIABLE r OUTPUT_QUIET)
@@ -18,4 +19,38 @@ endif()
 execute_process(COMMAND ${WORK}/build/consumer RESULT_VARIABLE r)
 if(r)
   message(FATAL_ERROR "consumer run failed: ${r}")
+endif()
+
+# pkg-config: the installed .pc files are found by PKG_CONFIG_PATH alone (relocatable prefix).
+file(GLOB_RECURSE pcs ${WORK}/prefix/*/irnuc.pc)
+list(LENGTH pcs n)
+if(NOT n EQUAL 1)
+  message(FATAL_ERROR "pkg-config: expected one installed irnuc.pc, found '${pcs}'")
+endif()
+get_filename_component(pcdir ${pcs} DIRECTORY)
+set(ENV{PKG_CONFIG_PATH} ${pcdir})
+set(mods irnuc)
+if(EXISTS ${pcdir}/irnuc-video.pc)
+  list(APPEND mods irnuc-video)
+endif()
+find_program(PKG_CONFIG pkg-config REQUIRED)
+execute_process(COMMAND ${PKG_CONFIG} --cflags --libs ${mods} OUTPUT_VARIABLE flags
+                RESULT_VARIABLE r OUTPUT_STRIP_TRAILING_WHITESPACE)
+if(r)
+  message(FATAL_ERROR "pkg-config --cflags --libs ${mods} failed: ${r}")
+endif()
+if(NOT flags MATCHES "-I${WORK}/prefix/[^ ]*include")
+  message(FATAL_ERROR "pkg-config's flags do not point into the install prefix: ${flags}")
+endif()
+separate_arguments(flags UNIX_COMMAND "${flags}")
+find_program(CXX NAMES c++ g++ clang++ REQUIRED)
+execute_process(COMMAND ${CXX} ${SRC}/main.cpp ${flags} -o ${WORK}/consumer_pc RESULT_VARIABLE r)
+if(r)
+  message(FATAL_ERROR "pkg-config consumer build failed: ${CXX} main.cpp ${flags}")
+endif()
+get_filename_component(libdir ${pcdir} DIRECTORY)
+set(ENV{LD_LIBRARY_PATH} "${libdir}:$ENV{LD_LIBRARY_PATH}")  # a BUILD_SHARED_LIBS=ON install
+execute_process(COMMAND ${WORK}/consumer_pc RESULT_VARIABLE r)
+if(r)
+  message(FATAL_ERROR "pkg-config consumer run failed: ${r}")
 endif()
