@@ -130,5 +130,4 @@ std::string default_method_list(bool with_calibration);
 /// "WxH" → (w, h); InvalidArgument otherwise.
 std::pair<int, int> parse_size(const std::string& s);
 
-
 }  // namespace irnuc::cli
