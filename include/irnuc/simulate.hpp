@@ -124,6 +124,23 @@ struct SimulationParams {
   /// hot lower band, 15–30 % of the frame width, 0.8–2.5 px/frame), opaque, anti-aliased,
   /// crossing horizontally and re-entering periodically.
   std::optional<int> objects;
+  /// Low-frequency offset pattern (optics shading, narcissus), added to the bias and fixed in
+  /// time: std of a smooth random shading, DN ≥ 0 (at most 2^bits), 0 = none. It is a cubic
+  /// B-spline through independent normals on a grid of shading_cell-pixel cells, scaled to a
+  /// frame std of exactly this value; its autocorrelation is ≈ 1/2 at a lag of one cell.
+  double shading_sigma = 0;
+  /// Knot spacing of the shading, pixels, [2, 4096].
+  double shading_cell = 64;
+  /// Wide column bands of std bands_sigma and row bands of std bands_sigma/2, DN ≥ 0 (at most
+  /// 2^bits), fixed in time, added to the bias; 0 = none. Each is a 1-D cubic B-spline profile
+  /// through normals bands_width pixels apart, scaled to exactly that std over the frame.
+  double bands_sigma = 0;
+  /// Knot spacing of the bands, pixels, [2, 4096].
+  double bands_width = 25;
+  /// The null test: a perfect camera. Gain 1 and bias 0 everywhere (no per-pixel pattern,
+  /// stripes, drift, ramp, shading or bands, whatever those fields say); raw is the truth plus
+  /// the temporal noise, quantised. Refuses an fpn template.
+  bool no_pattern = false;
 
   /// The numeric parameters by name (kebab-case, as `irnuc simulate --NAME` and the keywords of
   /// `irnuc.simulate`): each bound to its field with its per-field range; width, height,

@@ -128,3 +128,33 @@ def test_cli_flags_and_keywords_are_one_table():
         irnuc.simulate(**{"frames": 2, "size": (8, 8), k: None})
     with pytest.raises(ValueError, match="unknown keyword 'stripe_sigma'"):
         irnuc.simulate(frames=2, size=(8, 8), stripe_sigma=3.0)
+
+
+def test_low_frequency_pattern_and_null_test_keywords():
+    kw = dict(frames=2, size=(96, 64), bits=14, gain_sigma=0, bias_sigma=0, noise_sigma=0, seed=4)
+    flat, truth = irnuc.simulate(**kw)
+    lf, _ = irnuc.simulate(**kw, shading_sigma=150, shading_cell=32, bands_sigma=60)
+    d = lf[0].astype(float) - flat[0]
+    assert 120 < d.std() < 190  # 150 DN shading + 60/30 DN bands, independent, rounded
+    raw, t = irnuc.simulate(frames=3, size=(64, 48), no_pattern=True, noise_sigma=0, seed=4)
+    assert np.array_equal(raw, np.floor(t + 0.5).astype(np.uint16))
+    with pytest.raises(ValueError, match="shading-sigma"):
+        irnuc.simulate(frames=2, size=(16, 16), no_pattern=True, shading_sigma=5)
+
+
+def test_cli_shading_and_bands_spellings(tmp_path):
+    import subprocess
+    cli = os.environ.get("IRNUC_CLI")
+    if not cli:
+        pytest.skip("IRNUC_CLI is not set")
+    common = ["simulate", "--size", "48x32", "--frames", "2"]
+    a, b = tmp_path / "a.npy", tmp_path / "b.npy"
+    subprocess.run([cli, *common, "--shading", "150:32", "--bands", "60:20", "-o", str(a),
+                    "--truth", str(tmp_path / "at.npy")], check=True, capture_output=True)
+    subprocess.run([cli, *common, "--shading-sigma", "150", "--shading-cell", "32",
+                    "--bands-sigma", "60", "--bands-width", "20", "-o", str(b),
+                    "--truth", str(tmp_path / "bt.npy")], check=True, capture_output=True)
+    assert np.array_equal(np.load(a), np.load(b))
+    r = subprocess.run([cli, *common, "--shading", "150:x", "-o", str(a), "--truth",
+                        str(tmp_path / "at.npy")], capture_output=True, text=True)
+    assert r.returncode != 0 and "--shading '150:x'" in r.stderr

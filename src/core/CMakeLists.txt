@@ -19,6 +19,7 @@ add_library(irnuc_core
   rival_highpass.cpp
   metrics.cpp
   simulate.cpp
+  sim_lowfreq.cpp
   sim_random.cpp
   sim_motion.cpp
   sim_scene.cpp

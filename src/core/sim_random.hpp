@@ -17,7 +17,9 @@ enum Stream : std::uint64_t {
   kDrift = 4,
   kNoise = 5,
   kObjects = 6,
-  kShake = 7
+  kShake = 7,
+  kShading = 8,
+  kBands = 9
 };
 
 // SplitMix64-finalised seed of random stream `stream` under the user's seed.

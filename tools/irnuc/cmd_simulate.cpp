@@ -2,6 +2,7 @@
 // `irnuc simulate`: a raw sequence with known truth (scene + gain/bias nonuniformity + drift).
 #include <filesystem>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include <fmt/core.h>
@@ -17,6 +18,31 @@
 
 namespace irnuc::cli {
 namespace {
+
+// "SIGMA[:SIZE]" into the table names `sigma` and `size`; giving both spellings is refused.
+void set_pair_option(ParamMap& given, const char* flag, const std::string& v, const char* sigma,
+                     const char* size) {
+  if (v.empty()) return;
+  if (given.count(sigma) || given.count(size))
+    throw InvalidArgument(std::string(flag) + " and --" + sigma + "/--" + size +
+                          " are two spellings of the same parameters: give one");
+  const auto colon = v.find(':');
+  const auto number = [&](const std::string& s, const char* what) {
+    std::size_t used = 0;
+    double d = 0;
+    try {
+      d = std::stod(s, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (s.empty() || used != s.size())
+      throw InvalidArgument(std::string(flag) + " '" + v + "': " + what +
+                            " is not a number (expected SIGMA[:SIZE], e.g. 150:64)");
+    return d;
+  };
+  given[sigma] = number(v.substr(0, colon), "SIGMA");
+  if (colon != std::string::npos) given[size] = number(v.substr(colon + 1), "SIZE");
+}
 
 void add(CLI::App& app) {
   auto a = std::make_shared<SimulateJob>();
@@ -48,14 +74,23 @@ void add(CLI::App& app) {
                 "a real flat-field frame whose pattern is added to the bias (e.g. a Seek ffc PNG)");
   auto params = std::make_shared<TableOptions>();
   params->add(c, SimulationParams::table().specs(), "Simulation parameters");
+  auto shading = std::make_shared<std::string>(), bands = std::make_shared<std::string>();
+  c->add_option("--shading", *shading,
+                "SIGMA[:CELL]: smooth offset shading of std SIGMA DN over ~CELL-px cells "
+                "(default 64); the same as --shading-sigma SIGMA --shading-cell CELL");
+  c->add_option("--bands", *bands,
+                "SIGMA[:WIDTH]: column bands of std SIGMA DN and row bands of SIGMA/2, ~WIDTH px "
+                "wide (default 25); the same as --bands-sigma SIGMA --bands-width WIDTH");
   c->add_option("-o,--output", a->raw_out, "raw sequence to write (u16: .npy, .tif, raw, folder/)")
       ->required();
   c->add_option("--truth", a->truth_out,
                 "truth sequence to write (float32 where the format allows)")
       ->required();
   a->raw.add(c, "Raw scene input");
-  c->callback([a, params] {
+  c->callback([a, params, shading, bands] {
     a->given = params->given();
+    set_pair_option(a->given, "--shading", *shading, "shading-sigma", "shading-cell");
+    set_pair_option(a->given, "--bands", *bands, "bands-sigma", "bands-width");
     const SimulateSummary s = run_simulate_job(*a, true);
     fmt::print(stderr, "irnuc simulate: {} frames {}x{}, {} bits -> {} (truth {})\n", s.frames,
                s.width, s.height, s.bits, a->raw_out, a->truth_out);

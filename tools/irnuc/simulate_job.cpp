@@ -125,6 +125,11 @@ SimulateSummary run_simulate_job(const SimulateJob& job, bool progress) {
   if (rp.motion == Motion::zoom) j["zoom_rate"] = rp.zoom_rate;
   if (rp.motion == Motion::still) j["objects"] = rp.objects.value_or(0);
   j["seed"] = rp.seed;
+  j["no_pattern"] = rp.no_pattern;
+  j["shading_sigma"] = rp.shading_sigma;
+  if (rp.shading_sigma > 0) j["shading_cell"] = rp.shading_cell;
+  j["bands_sigma"] = rp.bands_sigma;
+  if (rp.bands_sigma > 0) j["bands_width"] = rp.bands_width;
   // The fixed pattern's provenance: a measured template, or null for the Gaussian gain/bias.
   if (job.fpn_template.empty())
     j["fpn_template"] = nullptr;
