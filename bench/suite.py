@@ -5,12 +5,18 @@
 videos without truth; per-sequence tables, a CSV, a Markdown summary and an HTML page.
 
     PYTHONPATH=build/python /usr/bin/python3 bench/suite.py [--out DIR] [--methods a,b,c]
-        [--quick] [--data DIR]
+        [--quick] [--data DIR] [--sets main,lf,null] [--size WxH] [--frames N]
+        [--images 101,104,108] [--no-real]
 
 Simulated sequences: 320x240 windows of infrared100 images 101, 104 and 108 (the built-in
 synthetic scene when the data folder is absent), 14-bit, sigma_A 0.08, sigma_B 250 DN, sigma_V
 8 DN, 600 frames, motions pan, slow, stopgo, jitter, zoom and still (4 objects), seed fixed per
 sequence; plus image 101 in the ghost scenario (stare 200, object leaves 400, pan from 450).
+Set "lf": pan, slow and jitter with a low-frequency pattern on top (offset shading of std 150 DN
+over 64-px cells, column bands of 60 DN and row bands of 30 DN about 25 px wide), motions
+"pan+lf", "slow+lf", "jitter+lf". Set "null": the null test, every motion profile on a perfect
+camera (no pattern: gain 1, bias 0; raw = truth + 8 DN noise), reported with the RMSE of frame 0
+and of the last 10 % beside the input's.
 Metrics against the truth: RMSE (mean of the last 10 % of frames, DN), Q (paper eq. 9, same
 frames), ghost excess (DN, ghost scenario only), the fraction of pixels with |error| > 2000 DN
 and the max |error| over the last 10 %, frames to settle (first frame after which the per-frame
@@ -45,6 +51,10 @@ from irnuc.frame_figures import bin2, strip_png
 REPO = pathlib.Path(__file__).resolve().parents[1]
 DEFAULT_DATA = REPO.parent / "shared" / "data"
 MOTIONS = ("pan", "slow", "stopgo", "jitter", "zoom", "still")
+LF_MOTIONS = ("pan", "slow", "jitter")
+LF_PATTERN = dict(shading_sigma=150.0, shading_cell=64.0, bands_sigma=60.0, bands_width=25.0)
+PROFILES = MOTIONS + tuple(f"{m}+lf" for m in LF_MOTIONS)
+SETS = ("main", "lf", "null")
 BIG_ERROR = 2000.0  # DN: "blunder" threshold of the error fraction
 SETTLE = 1.25       # frames to settle: RMSE stays within SETTLE x its final value
 
@@ -63,39 +73,61 @@ def atomic_write_text(path, text):
 # ---------------------------------------------------------------------------------------------
 # The fixed set
 
-def sim_specs(quick, data):
-    """The simulated sequences: dicts of name, scene (path or None), simulate() keywords."""
+def sim_specs(quick, data, sets=SETS, size=None, frames=None, images=None):
+    """The simulated sequences: dicts of name, kind (sim or null), scene (path or None),
+    simulate() keywords. Seeds: 1-19 for the main set as before, 101+ for lf, 201+ for null."""
     img_dir = data / "infrared100" if data else None
     have_images = img_dir is not None and img_dir.is_dir()
     if not have_images:
         log(f"suite: {img_dir or 'the data folder'} is absent: simulated sequences use the "
             "built-in synthetic scene instead of the infrared100 images")
-    images = ["101", "104", "108"] if not quick else ["101"]
-    size = (96, 72) if quick else (320, 240)
-    frames = 160 if quick else 600
+    images = images or (["101", "104", "108"] if not quick else ["101"])
+    size = size or ((96, 72) if quick else (320, 240))
+    frames = frames or (160 if quick else 600)
     common = dict(size=size, frames=frames, bits=14, gain_sigma=0.08, bias_sigma=250.0,
                   noise_sigma=8.0)
+
+    def motion_kw(motion):
+        kw = {}
+        if motion == "stopgo" and quick:
+            kw.update(stop_frames=50, go_frames=30)
+        if motion == "zoom" and quick:
+            kw.update(zoom_rate=0.004)
+        return kw
+
     specs = []
-    seed = 1
-    for im in images:
+    for im_i, im in enumerate(images):
         scene = (img_dir / f"{im}.png") if have_images else None
+        seed = 1 + im_i * len(MOTIONS)
         label = im if have_images else f"synthetic{seed}"
-        for motion in MOTIONS:
-            kw = dict(common, motion=motion, seed=seed)
-            if motion == "stopgo" and quick:
-                kw.update(stop_frames=50, go_frames=30)
-            if motion == "zoom" and quick:
-                kw.update(zoom_rate=0.004)
-            specs.append(dict(name=f"{label}-{motion}", image=label, motion=motion, scene=scene,
-                              kw=kw))
-            seed += 1
+        for m_i, motion in enumerate(MOTIONS):
+            if "main" in sets:
+                kw = dict(common, motion=motion, seed=seed + m_i, **motion_kw(motion))
+                specs.append(dict(name=f"{label}-{motion}", kind="sim", image=label,
+                                  motion=motion, scene=scene, kw=kw))
+            if "lf" in sets and motion in LF_MOTIONS:
+                kw = dict(common, motion=motion, seed=101 + im_i * len(MOTIONS) + m_i,
+                          **motion_kw(motion), **LF_PATTERN)
+                specs.append(dict(name=f"{label}-{motion}+lf", kind="sim", image=label,
+                                  motion=f"{motion}+lf", scene=scene, kw=kw))
+            if "null" in sets:
+                kw = dict(common, motion=motion, seed=201 + im_i * len(MOTIONS) + m_i,
+                          no_pattern=True, **motion_kw(motion))
+                specs.append(dict(name=f"{label}-{motion}-null", kind="null", image=label,
+                                  motion=motion, scene=scene, kw=kw))
+    if "main" not in sets:
+        return specs
+    seed = 1 + len(images) * len(MOTIONS)
     im = images[0]
     scene = (img_dir / f"{im}.png") if have_images else None
     label = im if have_images else "synthetic1"
     g = (dict(ghost_stare_start=50, ghost_leave=100, ghost_resume=115) if quick else
          dict(ghost_stare_start=200, ghost_leave=400, ghost_resume=450))
-    specs.append(dict(name=f"{label}-ghost", image=label, motion="ghost", scene=scene,
-                      kw=dict(common, scenario="ghost", seed=seed, **g)))
+    if frames < 600 and not quick:
+        g = dict(ghost_stare_start=frames // 3, ghost_leave=frames * 2 // 3,
+                 ghost_resume=frames * 3 // 4)
+    specs.append(dict(name=f"{label}-ghost", kind="sim", image=label, motion="ghost",
+                      scene=scene, kw=dict(common, scenario="ghost", seed=seed, **g)))
     return specs
 
 
@@ -147,7 +179,7 @@ def sim_row(truth, test, ghost, seconds):
     rm = M.rmse(truth, test)
     final = float(np.mean(rm[-k:]))
     err = np.abs(test[-k:].astype(np.float32) - truth[-k:])
-    row = dict(rmse=final, q=float(np.mean(M.q(truth[-k:], test[-k:]))),
+    row = dict(rmse=final, rmse0=float(rm[0]), q=float(np.mean(M.q(truth[-k:], test[-k:]))),
                ghost_excess=float("nan"), frac_gt_2000=float(np.mean(err > BIG_ERROR)),
                max_abs_error=float(err.max()), settle_frames=settle_frames(rm, final),
                mpix_s=(truth.size / seconds / 1e6) if seconds else float("nan"))
@@ -174,7 +206,7 @@ def real_row(frames, rng, seconds, nframes):
 # ---------------------------------------------------------------------------------------------
 # Tables
 
-SIM_COLS = [("rmse", "RMSE", "{:.1f}"), ("q", "Q", "{:.4f}"), ("ghost_excess", "ghost", "{:.1f}"),
+SIM_COLS = [("rmse", "RMSE", "{:.1f}"), ("rmse0", "RMSE f0", "{:.1f}"), ("q", "Q", "{:.4f}"), ("ghost_excess", "ghost", "{:.1f}"),
             ("frac_gt_2000", ">2000", "{:.5f}"), ("max_abs_error", "max|e|", "{:.0f}"),
             ("settle_frames", "settle", "{:d}"), ("mpix_s", "Mpix/s", "{:.1f}")]
 REAL_COLS = [("roughness", "roughness", "{:.5f}"), ("colnoise", "col noise", "{:.2f}"),
@@ -206,14 +238,15 @@ def md_table(rows, cols):
 def summary_rows(results, methods):
     """Per method: mean final RMSE per motion over the images, ghost excess, Lynred column
     noise, worst error fraction, median throughput."""
-    cols = [m for m in MOTIONS if any(r["motion"] == m for r in results)]
+    cols = [m for m in PROFILES if any(r["motion"] == m and r["kind"] == "sim" for r in results)]
     has_ghost = any(r["motion"] == "ghost" for r in results)
     reals = sorted({r["sequence"] for r in results if r["kind"] == "real"})
     out = []
     for meth in ["raw"] + methods:
         row = {"method": meth}
         for m in cols:
-            v = [r["rmse"] for r in results if r["method"] == meth and r["motion"] == m]
+            v = [r["rmse"] for r in results
+                 if r["method"] == meth and r["motion"] == m and r["kind"] == "sim"]
             row[m] = float(np.mean(v)) if v else float("nan")
         if has_ghost:
             v = [r["ghost_excess"] for r in results if r["method"] == meth and r["motion"] == "ghost"]
@@ -233,6 +266,22 @@ def summary_rows(results, methods):
     spec += [(s, f"{s} col noise", "{:.2f}") for s in reals]
     spec.append(("mpix_s", "Mpix/s", "{:.1f}"))
     return out, spec
+
+
+def null_rows(results, methods):
+    """The null test: per method (the input first) and motion profile, the mean over the
+    images of the RMSE of frame 0 and of the last 10 %, as "f0 / last"."""
+    cols = [m for m in MOTIONS if any(r["motion"] == m and r["kind"] == "null" for r in results)]
+    out = []
+    for meth in ["raw"] + methods:
+        row = {"method": "input" if meth == "raw" else meth}
+        for m in cols:
+            v = [r for r in results if r["method"] == meth and r["motion"] == m
+                 and r["kind"] == "null"]
+            row[m] = (f"{np.mean([r['rmse0'] for r in v]):.1f} / "
+                      f"{np.mean([r['rmse'] for r in v]):.1f}") if v else "-"
+        out.append(row)
+    return out, [(m, f"{m} f0 / last", "{}") for m in cols]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -269,7 +318,21 @@ def main(argv=None):
     ap.add_argument("--data", default=os.environ.get("IRNUC_DATA", str(DEFAULT_DATA)),
                     help="the shared data folder (default ../shared/data beside the repository)")
     ap.add_argument("--no-images", action="store_true", help="skip the PNGs and the HTML page")
+    ap.add_argument("--sets", default=",".join(SETS),
+                    help="simulated sets: main (every motion + ghost), lf (pan, slow, jitter with "
+                         "shading and bands), null (no pattern, every motion); default all")
+    ap.add_argument("--size", default=None, help="simulated frame size WxH (default 320x240)")
+    ap.add_argument("--frames", type=int, default=None,
+                    help="simulated frames (default 600; below 600 the ghost timing scales "
+                         "with it: stare at 1/3, leave at 2/3, resume at 3/4)")
+    ap.add_argument("--images", default=None, help="infrared100 images (default 101,104,108)")
+    ap.add_argument("--no-real", action="store_true", help="skip the Lynred videos")
     args = ap.parse_args(argv)
+    sets = [x.strip() for x in args.sets.split(",") if x.strip()]
+    if any(x not in SETS for x in sets):
+        ap.error(f"--sets: expected some of {', '.join(SETS)}")
+    size = tuple(int(v) for v in args.size.lower().split("x")) if args.size else None
+    images = [x.strip() for x in args.images.split(",")] if args.images else None
 
     known = [m["name"] for m in irnuc.methods()]
     if args.methods:
@@ -289,7 +352,7 @@ def main(argv=None):
     results = []          # one dict per (sequence, method), raw included
     tables_txt, tables_md, pictures = [], [], []
 
-    for spec in sim_specs(args.quick, data):
+    for spec in sim_specs(args.quick, data, sets, size, args.frames, images):
         t0 = time.time()
         kw = dict(spec["kw"])
         if spec["scene"] is not None:
@@ -312,7 +375,7 @@ def main(argv=None):
         title = (f"{spec['name']}: {spec['motion']} over {spec['image']}, {n} frames {w}x{h}, "
                  f"14-bit, seed {kw['seed']}")
         for r in rows:
-            results.append(dict(sequence=spec["name"], kind="sim", image=spec["image"],
+            results.append(dict(sequence=spec["name"], kind=spec["kind"], image=spec["image"],
                                 motion=spec["motion"], frames=n, width=w, height=h, **r,
                                 roughness=float("nan"), colnoise=float("nan"),
                                 rownoise=float("nan")))
@@ -328,7 +391,7 @@ def main(argv=None):
         pictures.append((title, pics))
         log(f"suite: {spec['name']} done in {time.time() - t0:.1f} s")
 
-    for spec in real_specs(args.quick, data):
+    for spec in ([] if args.no_real else real_specs(args.quick, data)):
         t0 = time.time()
         raw = decode(spec["path"], spec["frames"])
         n, h, w = raw.shape
@@ -354,7 +417,7 @@ def main(argv=None):
                                 motion="real", frames=n, width=w, height=h, rmse=float("nan"),
                                 q=float("nan"), ghost_excess=float("nan"),
                                 frac_gt_2000=float("nan"), max_abs_error=float("nan"),
-                                settle_frames=float("nan"), **r))
+                                settle_frames=float("nan"), rmse0=float("nan"), **r))
         tables_txt.append(text_table(title, rows, REAL_COLS))
         tables_md.append(f"**{title}**\n\n" + md_table(rows, REAL_COLS))
         print(tables_txt[-1] + "\n", flush=True)
@@ -369,7 +432,7 @@ def main(argv=None):
 
     # CSV of every row
     fields = ["sequence", "kind", "image", "motion", "frames", "width", "height", "method",
-              "rmse", "q", "ghost_excess", "frac_gt_2000", "max_abs_error", "settle_frames",
+              "rmse", "rmse0", "q", "ghost_excess", "frac_gt_2000", "max_abs_error", "settle_frames",
               "mpix_s", "roughness", "colnoise", "rownoise"]
     tmp = out / "suite.csv.tmp"
     with open(tmp, "w", newline="") as f:
@@ -384,6 +447,11 @@ def main(argv=None):
     date = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     srows, sspec = summary_rows(results, methods)
     summary = md_table(srows, sspec)
+    nrows, nspec = null_rows(results, methods)
+    if len(nspec):
+        summary += ("\n\nNull test (no pattern: raw = truth + 8 DN noise), RMSE in DN of frame 0 / "
+                    "of the last 10 %, mean over the images; 'input' is the raw sequence:\n\n"
+                    + md_table(nrows, nspec))
     md = (f"# irnuc quality suite\n\n`{cmd.strip()}`, {date}, {time.time() - started:.0f} s.\n\n"
           "RMSE: DN against the truth, mean of the last 10 % of frames, averaged over the "
           "images for each motion profile; ghost excess in DN; '>2000 frac': the largest "
@@ -407,7 +475,7 @@ def main(argv=None):
             row_by_seq.setdefault(r["sequence"], []).append(r)
         for (title, pics), spec_name in zip(pictures, list(dict.fromkeys(
                 r["sequence"] for r in results))):
-            cols = SIM_COLS if row_by_seq[spec_name][0]["kind"] == "sim" else REAL_COLS
+            cols = SIM_COLS if row_by_seq[spec_name][0]["kind"] != "real" else REAL_COLS
             parts.append(f"<h2>{html.escape(title)}</h2>")
             parts.append(html_table(row_by_seq[spec_name], cols))
             for p in pics:

@@ -17,6 +17,7 @@ irnuc = pytest.importorskip(
 REPO = pathlib.Path(__file__).resolve().parents[2]
 DATA = REPO.parent / "shared" / "data"
 MOTIONS = ["pan", "slow", "stopgo", "jitter", "zoom", "still", "ghost"]
+LF = ["pan+lf", "slow+lf", "jitter+lf"]
 
 
 def test_quick_suite(tmp_path):
@@ -31,12 +32,22 @@ def test_quick_suite(tmp_path):
     with open(out / "suite.csv") as f:
         rows = list(csv.DictReader(f))
     sims = [row for row in rows if row["kind"] == "sim"]
+    nulls = [row for row in rows if row["kind"] == "null"]
     reals = [row for row in rows if row["kind"] == "real"]
-    # One sequence per motion profile plus the ghost case, each with raw and every method.
-    assert sorted({row["motion"] for row in sims}) == sorted(MOTIONS)
-    assert len(sims) == len(MOTIONS) * (1 + len(methods))
+    # One sequence per motion profile plus the ghost case and the +lf variants, each with raw
+    # and every method; the null test on every motion profile.
+    assert sorted({row["motion"] for row in sims}) == sorted(MOTIONS + LF)
+    assert len(sims) == len(MOTIONS + LF) * (1 + len(methods))
+    assert sorted({row["motion"] for row in nulls}) == sorted(m for m in MOTIONS if m != "ghost")
+    assert len(nulls) == (len(MOTIONS) - 1) * (1 + len(methods))
+    for row in nulls:
+        assert math.isfinite(float(row["rmse0"])) and math.isfinite(float(row["rmse"]))
+        if row["method"] == "raw":
+            assert 7 < float(row["rmse"]) < 9  # the input is truth + 8 DN of noise
+    summary = (out / "summary.md").read_text()
+    assert "Null test" in summary and "pan+lf" in summary
     for row in sims:
-        for col in ("rmse", "q", "frac_gt_2000", "max_abs_error", "settle_frames"):
+        for col in ("rmse", "rmse0", "q", "frac_gt_2000", "max_abs_error", "settle_frames"):
             assert math.isfinite(float(row[col])), (row["sequence"], row["method"], col)
         assert 0 <= float(row["frac_gt_2000"]) <= 1 and -1 <= float(row["q"]) <= 1
         if row["method"] != "raw":
