@@ -11,6 +11,7 @@ add_library(irnuc_core
   kalman_kernel.cpp
   kalman_staged.cpp
   kalman_dg.cpp
+  kalman_mr.cpp
   kalman_robust.cpp
   two_point.cpp
   rival_filters.cpp
@@ -19,6 +20,8 @@ add_library(irnuc_core
   rival_highpass.cpp
   metrics.cpp
   simulate.cpp
+  mr_register.cpp
+  mr_update.cpp
   sim_lowfreq.cpp
   sim_random.cpp
   sim_motion.cpp

@@ -14,5 +14,6 @@ MethodInfo cs_method();             // rival_cs.cpp
 MethodInfo lms_method();            // rival_lms.cpp
 MethodInfo gated_lms_method();      // rival_lms.cpp
 MethodInfo highpass_method();       // rival_highpass.cpp
+MethodInfo kalman_mr_method();      // kalman_mr.cpp
 
 }  // namespace irnuc::detail

@@ -62,7 +62,7 @@ const std::vector<MethodInfo>& methods() {
   static const std::vector<MethodInfo> all = {
       detail::kalman_robust_method(), detail::kalman_method(),   detail::kalman_dg_method(),
       detail::two_point_method(),     detail::cs_method(),       detail::lms_method(),
-      detail::gated_lms_method(),     detail::highpass_method(),
+      detail::gated_lms_method(),     detail::highpass_method(), detail::kalman_mr_method(),
   };
   return all;
 }

@@ -1,0 +1,312 @@
+// SPDX-License-Identifier: Apache-2.0
+// The `kalman-mr` method: parameters, registry entry and the thin corrector around the
+// registration (mr_register) and the registered-pair Kalman step (mr_update).
+#include "irnuc/kalman_mr.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "irnuc/error.hpp"
+#include "method_def.hpp"
+#include "mr_register.hpp"
+#include "mr_update.hpp"
+#include "rival_filters.hpp"
+
+namespace irnuc {
+
+const ParamTable<KalmanMrParams>& KalmanMrParams::table() {
+  using P = KalmanMrParams;
+  static const ParamTable<P> t = [] {
+    ParamTable<P> tab;
+    tab.add("gain-sigma", &P::gain_sigma, 1e-6, 10.0,
+            "prior std of the gain g of x = c + g (y - c) + o (unitless)",
+            "s / abs(c), clamped to [0.001, 1]; s: robust std of frame 0 around its "
+            "4-neighbour mean, c: its mean");
+    tab.add("bias-sigma", &P::bias_sigma, 1e-6, 1e7, "prior std of the offset o (DN)", "s");
+    tab.add("noise-var", &P::noise_var, 1e-6, 1e14,
+            "one frame's readout noise variance (DN^2); a registered pair's is about twice it",
+            "(1.4826 * MAD(horizontal differences of Y1 - Y0) / 2)^2, at least 0.25");
+    tab.add("beta", &P::beta, 0.9, 1.0,
+            "Gauss-Markov memory: (1 - beta^2) sigma^2 is added to the covariance on every "
+            "learning frame; closer to 1 averages longer, lower follows drift faster");
+    tab.add("edge-weight", &P::edge_weight, 0, 1e4,
+            "R grows by this times the squared gradient of the corrected frame (px^2): "
+            "interpolation and registration errors scale with it");
+    tab.add("outlier", &P::outlier, 0.5, 100,
+            "residual test: a registered pair off by more than this many predicted std is left "
+            "out (moving objects, occlusions)");
+    tab.add("min-shift", &P::min_shift, 0, 100,
+            "motion gate (pixels): a frame whose registered shift is smaller teaches nothing, so "
+            "a still scene never becomes pattern");
+    tab.add("max-shift-error", &P::max_shift_error, 1e-6, 100,
+            "registration confidence (pixels): a frame whose shift has a larger standard error "
+            "teaches nothing");
+    tab.add("key-shift", &P::key_shift, 0, 1024,
+            "long baselines (pixels): each moving frame is also paired with a key frame until "
+            "the camera moved this far from it; wide shading is learnt from such pairs; 0 "
+            "disables");
+    tab.add("key-frames", &P::key_frames, 2, 1e6, "largest age of the key frame, frames")
+        .used_if([](const P& p) { return p.key_shift > 0; }, "with key-shift 0");
+    tab.add("margin", &P::margin, 1, 64, "pixels at the border left out of the pairs");
+    tab.add("register-level", &P::register_level, 0, 5,
+            "finest pyramid level of the registration: 0 full resolution, 1 half (the "
+            "uncorrected pixel pattern biases a full-resolution shift toward zero)");
+    return tab;
+  }();
+  return t;
+}
+
+namespace detail {
+MethodInfo kalman_mr_method() {
+  MethodInfo m = define_method<KalmanMrParams, KalmanMrCorrector>(
+      "kalman-mr",
+      "motion-registered Kalman: each frame registered to the previous one (global sub-pixel "
+      "shift); the two detectors that saw one scene point are updated together so they agree; "
+      "a still scene and frame 0 teach nothing",
+      "R. C. Hardie, M. M. Hayat, E. Armstrong, B. Yasuda, Scene-based nonuniformity "
+      "correction with video sequences and registration, Appl. Opt. 39(8), 2000; C. Zuo, "
+      "Q. Chen, G. Gu, W. Qian, New temporal high-pass filter nonuniformity correction based "
+      "on bilateral filter / IRLMS, Opt. Rev. 2011");
+  m.whole_frame_stage = "the global registration of each frame to the previous one";
+  return m;
+}
+}  // namespace detail
+
+struct KalmanMrCorrector::Impl {
+  int w = 0, h = 0;
+  std::size_t n = 0;
+  std::vector<float> y_prev, y_cur, x_prev, x_cur, g, o, pgg, pgo, poo, nu, ivf;
+  mutable Frame<float> gain, bias;
+  detail::Pyramid pyr_prev, pyr_cur, pyr_key;
+  std::vector<float> y_key, x_key;
+  double key_dx = 0, key_dy = 0;  // cur(x) ≈ key(x + key_d)
+  long long key_age = -1;         // frames since the key; < 0: no key
+  int levels = 1;
+  double c = 0;
+  double guess_dx = 0, guess_dy = 0;
+  KalmanMrFrameInfo info;
+
+  detail::PairState st() { return {g.data(), o.data(), pgg.data(), pgo.data(), poo.data(), c}; }
+
+  void make_key() {
+    y_key = y_cur;
+    pyr_key.build(x_cur.data(), w, h, levels);
+    key_dx = key_dy = 0;
+    key_age = 0;
+  }
+
+  // The long-baseline pair of a frame whose lag-1 shift is d: registered directly to the key
+  // frame (guess: the key shift plus d), learnt from when the camera moved this frame, the
+  // key renewed when it is far, old or lost.
+  void key_step(const KalmanMrParams& p, bool tracked, bool moving, double dx, double dy,
+                const detail::PairParams& pp) {
+    if (key_age < 0 || !tracked) {
+      make_key();
+      return;
+    }
+    ++key_age;
+    const int finest = std::min(p.register_level, levels - 1);
+    const detail::Shift ks =
+        detail::register_translation(pyr_key, pyr_cur, key_dx + dx, key_dy + dy, finest, p.margin);
+    const bool ok = ks.valid && ks.se <= p.max_shift_error && std::fabs(ks.dx) < w / 3.0 &&
+                    std::fabs(ks.dy) < h / 3.0;
+    if (!ok) {
+      make_key();
+      return;
+    }
+    key_dx = ks.dx;
+    key_dy = ks.dy;
+    info.key_dx = ks.dx;
+    info.key_dy = ks.dy;
+    // Lag 1 already is the previous frame; a key one frame old adds nothing.
+    if (moving && key_age >= 2 && std::hypot(ks.dx, ks.dy) >= p.min_shift) {
+      detail::PairState s = st();
+      detail::pair_correct(y_key.data(), s, x_key.data(), n);
+      // x_cur holds the frame corrected before the lag-1 update; recompute with the state now.
+      detail::pair_correct(y_cur.data(), s, x_cur.data(), n);
+      const detail::PairStats ps =
+          detail::pair_update(y_key.data(), y_cur.data(), x_key.data(), x_cur.data(), s, w, h,
+                              ks.dx, ks.dy, pp, nu.data(), ivf.data());
+      info.key_learnt = ps.used > 0;
+    }
+    if (std::hypot(key_dx, key_dy) >= p.key_shift || key_age >= p.key_frames) make_key();
+  }
+};
+
+KalmanMrCorrector::KalmanMrCorrector(int width, int height, const KalmanMrParams& params)
+    : Corrector(width, height), p_(params), impl_(std::make_unique<Impl>()) {
+  KalmanMrParams::table().validate("kalman-mr", p_);
+  Impl& m = *impl_;
+  m.w = width;
+  m.h = height;
+  m.n = static_cast<std::size_t>(width) * height;
+  for (auto* v : {&m.y_prev, &m.y_cur, &m.x_prev, &m.x_cur, &m.g, &m.o, &m.pgg, &m.pgo, &m.poo,
+                  &m.nu, &m.ivf, &m.y_key, &m.x_key})
+    v->assign(m.n, 0.0f);
+  std::fill(m.g.begin(), m.g.end(), 1.0f);
+  m.gain = Frame<float>(width, height);
+  m.bias = Frame<float>(width, height);
+  m.levels = detail::pyramid_levels(width, height);
+  // Build once so that the pyramids own their memory before the first frame.
+  m.pyr_prev.build(m.x_prev.data(), width, height, m.levels);
+  m.pyr_cur.build(m.x_cur.data(), width, height, m.levels);
+  m.pyr_key.build(m.x_key.data(), width, height, m.levels);
+}
+
+KalmanMrCorrector::~KalmanMrCorrector() = default;
+
+const KalmanMrFrameInfo& KalmanMrCorrector::frame_info() const noexcept { return impl_->info; }
+
+namespace {
+
+// 1.4826 · MAD of v[0..n) (reorders v).
+double robust_std(float* v, std::size_t n) {
+  if (n == 0) return 0;
+  const float med = detail::median_inplace(v, n);
+  for (std::size_t i = 0; i < n; ++i) v[i] = std::fabs(v[i] - med);
+  return 1.4826 * detail::median_inplace(v, n);
+}
+
+}  // namespace
+
+void KalmanMrCorrector::step(AnyConstView in, FrameView<float> out) {
+  Impl& m = *impl_;
+  const int w = m.w, h = m.h;
+  float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+  detail::with_input(in, [&](auto v) {
+    for (int y = 0; y < h; ++y) {
+      const auto* r = v.row(y);
+      float* d = m.y_cur.data() + static_cast<std::size_t>(y) * w;
+      for (int x = 0; x < w; ++x) {
+        d[x] = static_cast<float>(r[x]);
+        lo = std::min(lo, d[x]);
+        hi = std::max(hi, d[x]);
+      }
+    }
+  });
+  const bool first = frames() == 0;
+  m.info = KalmanMrFrameInfo{};
+  if (first) {
+    double sum = 0;
+    for (float v : m.y_cur) sum += v;
+    m.c = sum / static_cast<double>(m.n);
+    // Deviation from the 4-neighbour mean: a white pattern of std s gives std 1.118·s.
+    std::size_t k = 0;
+    for (int y = 1; y + 1 < h; ++y)
+      for (int x = 1; x + 1 < w; ++x) {
+        const std::size_t i = static_cast<std::size_t>(y) * w + x;
+        m.nu[k++] = m.y_cur[i] -
+                    0.25f * (m.y_cur[i - 1] + m.y_cur[i + 1] + m.y_cur[i - w] + m.y_cur[i + w]);
+      }
+    const double s = std::max(0.5, robust_std(m.nu.data(), k) / 1.118);
+    if (!p_.bias_sigma) p_.bias_sigma = s;
+    if (!p_.gain_sigma) p_.gain_sigma = std::clamp(s / std::max(std::fabs(m.c), 1e-9), 1e-3, 1.0);
+    const float vg = static_cast<float>(*p_.gain_sigma * *p_.gain_sigma);
+    const float vo = static_cast<float>(*p_.bias_sigma * *p_.bias_sigma);
+    std::fill(m.g.begin(), m.g.end(), 1.0f);
+    std::fill(m.o.begin(), m.o.end(), 0.0f);
+    std::fill(m.pgg.begin(), m.pgg.end(), vg);
+    std::fill(m.pgo.begin(), m.pgo.end(), 0.0f);
+    std::fill(m.poo.begin(), m.poo.end(), vo);
+    std::copy(m.y_cur.begin(), m.y_cur.end(), m.x_cur.begin());
+  } else {
+    if (!p_.noise_var) {
+      std::size_t k = 0;
+      for (int y = 0; y < h; ++y)
+        for (int x = 0; x + 1 < w; ++x) {
+          const std::size_t i = static_cast<std::size_t>(y) * w + x;
+          m.nu[k++] = (m.y_cur[i + 1] - m.y_prev[i + 1]) - (m.y_cur[i] - m.y_prev[i]);
+        }
+      const double st = std::max(0.5, robust_std(m.nu.data(), k) / 2);
+      p_.noise_var = st * st;
+    }
+    detail::PairState s = m.st();
+    detail::pair_correct(m.y_cur.data(), s, m.x_cur.data(), m.n);
+    m.pyr_cur.build(m.x_cur.data(), w, h, m.levels);
+    const int finest = std::min(p_.register_level, m.levels - 1);
+    const detail::Shift sh = detail::register_translation(m.pyr_prev, m.pyr_cur, m.guess_dx,
+                                                          m.guess_dy, finest, p_.margin);
+    m.info.dx = sh.dx;
+    m.info.dy = sh.dy;
+    m.info.shift_error = sh.valid ? sh.se : std::numeric_limits<double>::infinity();
+    const bool moved = std::hypot(sh.dx, sh.dy) >= p_.min_shift;
+    const bool inside = std::fabs(sh.dx) < w / 3.0 && std::fabs(sh.dy) < h / 3.0;
+    const double b2 = 1 - p_.beta * p_.beta;
+    detail::PairParams pp{*p_.noise_var,
+                          p_.edge_weight,
+                          p_.outlier,
+                          b2 * *p_.gain_sigma * *p_.gain_sigma,
+                          b2 * *p_.bias_sigma * *p_.bias_sigma,
+                          p_.margin};
+    const bool learn = sh.valid && sh.se <= p_.max_shift_error && moved && inside;
+    if (learn) {
+      detail::pair_correct(m.y_prev.data(), s, m.x_prev.data(), m.n);
+      const detail::PairStats ps =
+          detail::pair_update(m.y_prev.data(), m.y_cur.data(), m.x_prev.data(), m.x_cur.data(), s,
+                              w, h, sh.dx, sh.dy, pp, m.nu.data(), m.ivf.data());
+      m.info.learnt = ps.used > 0;
+      m.info.used_fraction = static_cast<double>(ps.used) / static_cast<double>(m.n);
+    }
+    m.guess_dx = sh.valid && inside ? sh.dx : 0.0;
+    m.guess_dy = sh.valid && inside ? sh.dy : 0.0;
+    if (p_.key_shift > 0) m.key_step(p_, sh.valid && inside, learn, sh.dx, sh.dy, pp);
+    std::swap(m.pyr_prev, m.pyr_cur);
+  }
+  if (first) m.pyr_prev.build(m.x_cur.data(), w, h, m.levels);
+  // Output with the updated state, bounded like the other methods: [min − range, max + range].
+  const float range = hi - lo, blo = lo - range, bhi = hi + range;
+  const float c = static_cast<float>(m.c);
+  for (int y = 0; y < h; ++y) {
+    const std::size_t b = static_cast<std::size_t>(y) * w;
+    float* o = out.row(y);
+    for (int x = 0; x < w; ++x) {
+      const std::size_t i = b + x;
+      o[x] = std::clamp(c + m.g[i] * (m.y_cur[i] - c) + m.o[i], blo, bhi);
+    }
+  }
+  std::swap(m.y_prev, m.y_cur);
+}
+
+CorrectorState KalmanMrCorrector::state() const {
+  // y = A·x + B with x = c + g (y − c) + o: A = 1/g, B = c − (c + o)/g.
+  const Impl& m = *impl_;
+  for (std::size_t i = 0; i < m.n; ++i) {
+    const double g = std::max(static_cast<double>(m.g[i]), 1e-3);
+    m.gain.data()[i] = static_cast<float>(1 / g);
+    m.bias.data()[i] = static_cast<float>(m.c - (m.c + m.o[i]) / g);
+  }
+  return {m.gain.view(), m.bias.view(), {}, {}, {}};
+}
+
+ParamMap KalmanMrCorrector::effective_params() const { return KalmanMrParams::table().write(p_); }
+
+void KalmanMrCorrector::learnt_planes(LearntPlanes& planes) {
+  Impl& m = *impl_;
+  for (auto* v : {&m.g, &m.o, &m.pgg, &m.pgo, &m.poo}) planes.add(v->data());
+}
+
+void KalmanMrCorrector::visit_state(StateVisitor& v) {
+  Impl& m = *impl_;
+  v.scalar("gain-sigma", p_.gain_sigma);
+  v.scalar("bias-sigma", p_.bias_sigma);
+  v.scalar("noise-var", p_.noise_var);
+  v.scalar("c", m.c);
+  v.scalar("guess-dx", m.guess_dx);
+  v.scalar("guess-dy", m.guess_dy);
+  v.plane("y-prev", m.y_prev);
+  v.plane("g", m.g);
+  v.plane("o", m.o);
+  v.plane("p-gg", m.pgg);
+  v.plane("p-go", m.pgo);
+  v.plane("p-oo", m.poo);
+  v.scalar("key-age", m.key_age);
+  v.scalar("key-dx", m.key_dx);
+  v.scalar("key-dy", m.key_dy);
+  v.plane("y-key", m.y_key);
+  for (int l = 0; l < m.levels; ++l) v.plane("key-pyramid", m.pyr_key.plane(l));
+  for (int l = 0; l < m.levels; ++l) v.plane("registration-pyramid", m.pyr_prev.plane(l));
+}
+
+}  // namespace irnuc
