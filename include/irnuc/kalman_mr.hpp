@@ -29,7 +29,7 @@ struct KalmanMrParams {
   double beta = 0.999;
   /// px²: R grows by this times the squared gradient of the corrected frame at the pixel
   /// (bilinear interpolation and registration error are proportional to it). ≥ 0.
-  double edge_weight = 1;
+  double edge_weight = 20;
   /// Residual test: a pair whose |e| exceeds this many std of its predicted spread is left
   /// out (moving objects, occlusions). > 0.
   double outlier = 3;
@@ -44,9 +44,9 @@ struct KalmanMrParams {
   /// moved this many pixels from it or key_frames frames passed; then the frame becomes the
   /// key. Pairs a few tens of pixels apart reveal wide shading that neighbouring pairs only
   /// diffuse slowly. 0 disables. [0, 1024].
-  double key_shift = 24;
+  double key_shift = 48;
   /// Largest age of the key frame, frames. [2, 10^6].
-  int key_frames = 60;
+  int key_frames = 120;
   /// Pixels within this distance of the border are left out of the pairs. [1, 64].
   int margin = 2;
   /// Finest pyramid level of the registration (0 = full resolution, 1 = half): the
