@@ -66,9 +66,9 @@ MethodInfo kalman_mr_method() {
       "shift); the two detectors that saw one scene point are updated together so they agree; "
       "a still scene and frame 0 teach nothing",
       "R. C. Hardie, M. M. Hayat, E. Armstrong, B. Yasuda, Scene-based nonuniformity "
-      "correction with video sequences and registration, Appl. Opt. 39(8), 2000; C. Zuo, "
-      "Q. Chen, G. Gu, W. Qian, New temporal high-pass filter nonuniformity correction based "
-      "on bilateral filter / IRLMS, Opt. Rev. 2011");
+      "correction with video sequences and registration, Appl. Opt. 39(8), pp. 1241-1250, "
+      "2000; C. Zuo, Q. Chen, G. Gu, X. Sui, Scene-based nonuniformity correction algorithm "
+      "based on interframe registration, J. Opt. Soc. Am. A 28(6), pp. 1164-1176, 2011");
   m.whole_frame_stage = "the global registration of each frame to the previous one";
   return m;
 }
