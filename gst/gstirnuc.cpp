@@ -19,6 +19,7 @@
 #include "irnuc/io.hpp"
 #include "irnuc/kalman_dg.hpp"
 #include "irnuc/kalman_robust.hpp"
+#include "irnuc/number_text.hpp"
 #include "irnuc/rivals.hpp"
 
 GST_DEBUG_CATEGORY_STATIC(irnuc_debug);
@@ -73,12 +74,6 @@ enum { SIGNAL_SAVE_STATE, N_SIGNALS };
 static guint irnuc_signals[N_SIGNALS];
 
 namespace {
-
-std::string num(double v) {
-  char b[64];
-  g_snprintf(b, sizeof b, "%.10g", v);
-  return b;
-}
 
 // The rounding and clamping of `irnuc correct --out-dtype u8/u16`: round half away from zero,
 // NaN and negatives to 0, values at or above the maximum to it.
@@ -402,7 +397,7 @@ static void gst_irnuc_class_init(GstIrnucClass* klass) {
       Merged* e = nullptr;
       for (auto& x : merged)
         if (x.spec.name == s.name) e = &x;
-      const std::string d = s.default_value ? num(*s.default_value) : "auto";
+      const std::string d = s.default_value ? format_number(*s.default_value) : "auto";
       if (!e) {
         merged.push_back({s, {}, {}, false, false});
         e = &merged.back();

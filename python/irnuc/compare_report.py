@@ -2,7 +2,7 @@
 """Figures and an HTML page for an `irnuc compare --report DIR` run (reads DIR/metrics.csv,
 DIR/summary.json and the captured frames DIR/frames/*.npy; writes DIR/compare_*.png,
 DIR/side_*.png (raw | each method at the shown frames), DIR/correction_maps.png and
-DIR/index.html, each under a temporary name renamed into place).
+DIR/index.html with the verdict of DIR/verdict.json, each under a temporary name renamed into place).
 
 Usage: /usr/bin/python3 -m irnuc.compare_report DIR
 """
@@ -59,11 +59,15 @@ def _frames_section(dir_, summary, methods, figures_out):
     if maps:
         a, b = summary.get("summary_frames", [0, 0])
         title = f"correction maps: mean of corrected - raw over frames {a}..{b - 1}"
-        amp = correction_png(os.path.join(dir_, "correction_maps.png"), maps, title)
+        amps = correction_png(os.path.join(dir_, "correction_maps.png"), maps, title)
         figures_out.append("correction_maps.png")
+        scales = ", ".join(f"{m} ±{a:.3g}" for (m, _), a in zip(maps, amps))
         parts.append('<figure><img src="correction_maps.png" alt="correction maps"><figcaption>'
-                     f"{html.escape(title)}, colour scale ±{amp:.4g} DN. What each method "
-                     "learned: the fixed pattern (stripes, pixel noise) is what it should "
+                     f"{html.escape(title)}. Each map has its own colour scale, symmetric about 0 "
+                     f"at the 99.5th percentile of its |map| (DN: {html.escape(scales)}), so a "
+                     "method that corrects gently is not drawn blank beside one that corrects "
+                     "hard: compare the patterns, and the scales for their strength. What each "
+                     "method learned: the fixed pattern (stripes, pixel noise) is what it should "
                      "remove; scene outlines here mean the scene was burned into the estimate."
                      "</figcaption></figure>")
     return "".join(parts)
@@ -74,7 +78,34 @@ def _load(dir_):
         summary = json.load(f)
     table = np.genfromtxt(os.path.join(dir_, "metrics.csv"), delimiter=",", names=True,
                           dtype=None, encoding="utf-8")
-    return summary, table
+    verdict = None
+    path = os.path.join(dir_, "verdict.json")
+    if os.path.exists(path):
+        with open(path, encoding="utf-8") as f:
+            verdict = json.load(f)
+    return summary, table, verdict
+
+
+#: summary.json's column of each column `irnuc compare` names a winner for (verdict.json).
+WINNER_COLUMNS = {"rmse": "rmse", "q": "q", "roughness": "roughness", "colnoise": "colnoise",
+                  "sharp": "sharpness_ratio", "leak": "scene_leak",
+                  "converge": "frames_to_converge", "ghost": "ghost_excess",
+                  "mpix_per_s": "mpix_per_s"}
+
+
+def _verdict_html(verdict):
+    """The recommendation of `irnuc compare` (verdict.json) as HTML, or ""."""
+    if not verdict:
+        return ""
+    esc = html.escape
+    if verdict.get("method"):
+        head = (f"<p><b>Verdict: use {esc(verdict['method'])}</b>: "
+                f"{esc(verdict.get('reason', ''))}.</p>")
+    else:
+        head = f"<p><b>Verdict: none of these methods</b>: {esc(verdict.get('reason', ''))}.</p>"
+    others = "".join(f"<li>not {esc(o['method'])}: {esc(o['why'])}</li>"
+                     for o in verdict.get("others", []))
+    return head + (f"<ul>{others}</ul>" if others else "")
 
 
 def compare_report(dir_):
@@ -83,7 +114,7 @@ def compare_report(dir_):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    summary, table = _load(dir_)
+    summary, table, verdict = _load(dir_)
     methods = list(dict.fromkeys(table["method"].tolist()))
     panels = [("rmse", "RMSE against the truth (DN)"), ("q", "Q (eq. 9)"),
               ("roughness", "roughness"), ("colnoise", "column noise (DN)"),
@@ -122,7 +153,14 @@ def compare_report(dir_):
             return f"{v:.4g}"
         return html.escape(str(v))
 
-    rows_html = "".join("<tr>" + "".join(f"<td>{cell(r.get(c))}</td>" for c in cols) + "</tr>"
+    won = {WINNER_COLUMNS[k]: m for k, m in ((verdict or {}).get("winners") or {}).items()
+           if k in WINNER_COLUMNS}
+
+    def td(r, c):
+        text = cell(r.get(c))
+        return f"<td><b>{text}</b></td>" if won.get(c) == r.get("method") else f"<td>{text}</td>"
+
+    rows_html = "".join("<tr>" + "".join(td(r, c) for c in cols) + "</tr>"
                         for r in summary.get("rows", []))
     side_files = []
     frames_html = _frames_section(dir_, summary, [m for m in methods if m != "raw"], side_files)
@@ -138,7 +176,11 @@ figure img{{max-width:100%}}.note{{color:#555;max-width:60em}}</style>
 <p>Input {html.escape(str(summary.get('input', '')))}: {summary.get('frames')} frames
 {summary.get('width')}×{summary.get('height')}. Final values are means over the summary frames;
 "converge" is the first frame after which Q stays ≥ {summary.get('q_converged', 0.95)}.</p>
+{_verdict_html(verdict)}
 <table><tr>{''.join(f'<th>{c}</th>' for c in cols)}</tr>{rows_html}</table>
+<p class="note">Bold: the best of each column. Roughness and column noise count only the
+methods that keep the scene (they also fall when a method burns the scene in), the scene leak
+only those that correct (a method that hardly corrects leaks nothing).</p>
 <p class="note">{html.escape(JUDGING_NOTE)}</p>
 {frames_html}
 {figs_html}

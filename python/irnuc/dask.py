@@ -38,7 +38,8 @@ from .files import flags_from_params
 __all__ = ["correct_files", "correct_array", "COLUMNS", "flags_from_params"]
 
 #: Columns of the table correct_files returns and writes as CSV. roughness, colnoise and
-#: rownoise are the means over the last 10 % of the frames (at least one) of the output.
+#: rownoise are the means over the last 10 % of the corrected frames (at least one), measured on
+#: the corrected float values also when the output is an integer or AGC-stretched video.
 COLUMNS = ("path", "output", "status", "frames", "width", "height", "seconds", "mpix_per_s",
            "roughness", "colnoise", "rownoise")
 
@@ -105,17 +106,62 @@ def _write_atomic(path, text):
             os.remove(tmp)
 
 
-def _tail_metrics(path, frames, width, height, flags):
-    """Means of roughness, column and row noise over the last 10 % of the output's frames."""
+def _stores_floats(path, flags):
+    """Whether `irnuc correct` writes the corrected values themselves to `path` with `flags`:
+    float32 samples, no display stretch (video and PNG/PGM frames are integers, and 8-bit video
+    is AGC-stretched by default)."""
+    display = flags.get("--display", [None])[-1]
+    if display not in (None, "none"):
+        return False
+    dtype = flags.get("--out-dtype", [None])[-1]
+    if dtype is not None:
+        return dtype == "f32"
+    ext = os.path.splitext(path)[1].lower()
+    if ext in _RAW_EXT:
+        return (_RAW_EXT[ext] or "f32") == "f32"
+    return ext in (".npy", ".tif", ".tiff")
+
+
+def _tail_metrics(src, path, frames, width, height, flags, out_dir, tag):
+    """Means of roughness, column and row noise over the last 10 % of the corrected frames.
+
+    They are measured on the corrected values: from the output when it stores them, else
+    (integer or display-stretched output such as an AGC mp4) from a second float32 run of the
+    same correction that writes only those frames."""
     from . import metrics
 
-    ext = os.path.splitext(path)[1].lower()
-    hints = {}
-    if ext in _RAW_EXT:  # headerless: the shape and sample type the job wrote
-        dtype = flags.get("--out-dtype", [None])[-1] or _RAW_EXT[ext] or "f32"
-        hints = {"width": width, "height": height, "dtype": dtype}
     k = max(1, frames // 10)
-    tail = _irnuc.read(path, start=frames - k, count=k, **hints)
+    pairs = _pairs(flags)
+    if _stores_floats(path, pairs):
+        ext = os.path.splitext(path)[1].lower()
+        hints = {}
+        if ext in _RAW_EXT:  # headerless: the shape and sample type the job wrote
+            hints = {"width": width, "height": height, "dtype": "f32"}
+        tail = _irnuc.read(path, start=frames - k, count=k, **hints)
+    else:
+        keep = []
+        first = None
+        for name, values in pairs.items():
+            if name in ("--out-dtype", "--display", "--codec", "--state-out"):
+                continue
+            if name == "--frames":
+                first = values[-1].partition(":")[0].strip() or "0"
+                continue
+            for v in values:
+                keep += [name, v]
+        start = int(first or 0) + frames - k
+        if "--start-at-range" in pairs:
+            # The filter starts at the range's first frame: run the whole range again.
+            keep += ["--frames", pairs["--frames"][-1]]
+        else:  # the filter learns from frame 0 on, only the tail is written
+            keep += ["--frames", f"{start}:{start + k}"]
+        tmp = os.path.join(out_dir, tag + "tail.npy")
+        try:
+            _irnuc._correct_file([src, "-o", tmp, "--out-dtype", "f32"] + keep)
+            tail = np.array(np.load(tmp, mmap_mode="r")[-k:])
+        finally:
+            if os.path.exists(tmp):
+                os.remove(tmp)
     return {name: float(np.mean(getattr(metrics, name)(tail)))
             for name in ("roughness", "colnoise", "rownoise")}
 
@@ -159,7 +205,8 @@ def _correct_one(job, hook=None):
     try:
         try:
             s = _irnuc._correct_file([src, "-o", tmp, "--meta", meta] + job["flags"])
-            m = _tail_metrics(tmp, s["frames"], s["width"], s["height"], _pairs(job["flags"]))
+            m = _tail_metrics(src, tmp, s["frames"], s["width"], s["height"], job["flags"],
+                              out_dir, tag)
         except (_irnuc.DataError, ValueError) as e:
             if isinstance(e, _irnuc.IoError):
                 raise
@@ -185,7 +232,8 @@ def _correct_one(job, hook=None):
             "seconds": seconds, "correct_seconds": s["correct_seconds"],
             "mpix_per_s": s["mpix_per_s"],
             "metrics": m,
-            "metrics_note": "means over the last 10 % of the frames of the output",
+            "metrics_note": "means over the last 10 % of the corrected frames (float32 values, "
+                            "not the output's integer or display-stretched samples)",
         }
         _write_atomic(sidecar, json.dumps(side, indent=2) + "\n")
         return _row(job, side, "done")

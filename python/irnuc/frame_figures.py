@@ -3,7 +3,7 @@
 ``irnuc report``, ``irnuc compare --report`` and bench/suite.py.
 
     strip_png(path, panels, title)       one row (or rows) of frames, one display stretch
-    correction_png(path, maps, title)    corrected - raw maps, one symmetric colour scale
+    correction_png(path, maps, title)    corrected - raw maps, each on its own symmetric scale
     pick_frames(sharpness, given)        the frames to show: given ones, a still and a moving one
     bin2(frame)                          2x2 binning for large frames
 
@@ -106,34 +106,40 @@ def strip_png(path, panels, title, stretch_from=None):
     return float(lo), float(hi)
 
 
+def correction_amplitude(m):
+    """The half-range of a correction map's colour scale: the 99.5th percentile of |map| (DN),
+    1 for a map that is 0 or not finite everywhere."""
+    v = np.abs(np.asarray(m, dtype=np.float64))
+    v = v[np.isfinite(v)]
+    amp = float(np.percentile(v, 99.5)) if v.size else 1.0
+    return amp if amp > 0 else 1.0
+
+
 def correction_png(path, maps, title):
-    """Writes maps [(label, 2-D corrected - raw)] side by side on one diverging colour scale,
-    symmetric about 0 at the 99.5th percentile of |map| over all of them. A method that learned
-    the fixed pattern shows stripes and pixel noise; one that burned the scene in shows the
-    scene's outlines (negated). Returns the scale's half-range in DN."""
-    vals = np.concatenate([np.abs(np.asarray(m, dtype=np.float64)).ravel() for _, m in maps])
-    vals = vals[np.isfinite(vals)]
-    amp = float(np.percentile(vals, 99.5)) if vals.size else 1.0
-    if not amp > 0:
-        amp = 1.0
+    """Writes maps [(label, 2-D corrected - raw)] side by side, each on its own diverging colour
+    scale symmetric about 0 (±correction_amplitude() of that map, in its title and on its own
+    colour bar): one scale for all would be set by the method that corrects the most, and the
+    pattern a gentler method learned would look blank. A method that learned the fixed pattern
+    shows stripes and pixel noise; one that burned the scene in shows the scene's outlines
+    (negated). Returns the half-ranges in DN, one per map."""
+    amps = [correction_amplitude(m) for _, m in maps]
     h, w = maps[0][1].shape
     rows, cols = _grid(len(maps))
     ph = PANEL_IN * h / w
     head = 0.45
+    bar = 0.45  # each panel's colour bar, inches
     total = rows * (ph + 0.3) + head
-    fig = _figure((PANEL_IN * cols + 0.6, total))
-    im = None
-    for i, (label, m) in enumerate(maps):
+    width = (PANEL_IN + bar) * cols
+    fig = _figure((width, total))
+    for i, ((label, m), amp) in enumerate(zip(maps, amps)):
         ax = fig.add_subplot(rows, cols, i + 1)
         im = ax.imshow(m, cmap="RdBu_r", vmin=-amp, vmax=amp, interpolation="nearest")
-        ax.set_title(label, fontsize=10)
+        ax.set_title(f"{label}  (±{amp:.3g} DN)", fontsize=9)
         ax.set_xticks([])
         ax.set_yticks([])
+        fig.colorbar(im, ax=ax, fraction=0.05, pad=0.01).ax.tick_params(labelsize=7)
     fig.suptitle(title, fontsize=10, x=0.005, ha="left")
-    right = 1 - 0.6 / (PANEL_IN * cols + 0.6)
-    fig.subplots_adjust(left=0.002, right=right - 0.01, bottom=0.01, top=1 - head / total,
-                        wspace=0.02, hspace=0.3 / (ph + 0.3))
-    cax = fig.add_axes([right + 0.005, 0.1, 0.015, 0.75])
-    fig.colorbar(im, cax=cax).set_label("DN", fontsize=8)
+    fig.subplots_adjust(left=0.002, right=0.97, bottom=0.01, top=1 - head / total,
+                        wspace=0.3, hspace=0.3 / (ph + 0.3))
     save_figure(fig, path)
-    return amp
+    return amps

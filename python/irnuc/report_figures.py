@@ -411,13 +411,14 @@ def _judging_figures(rs, cs, ev_raw, ev_cor, show_frames, xm, out, figures, firs
     raw_sharp = np.asarray(ev_raw["sharpness"], dtype=np.float64)[n - len(leaks):]
     leak = (float(np.mean(leaks) / np.mean(raw_sharp))
             if leaks and np.isfinite(raw_sharp).all() and np.mean(raw_sharp) > 0 else float("nan"))
-    amp = correction_png(os.path.join(out, "correction_map.png"), [("corrected - raw", view(cmap))],
+    amp, = correction_png(os.path.join(out, "correction_map.png"), [("corrected - raw", view(cmap))],
                          f"mean of corrected - raw over frames {first + i0}..{first + n - 1}")
     w, h = _png_size(os.path.join(out, "correction_map.png"))
     figures.append({"file": "correction_map.png", "title": "Correction map",
                     "caption": f"Mean of corrected - raw over frames {first + i0}..{first + n - 1} "
                                "(0-based), "
-                               f"colour scale ±{amp:.4g} DN: what the method learned. The fixed "
+                               f"symmetric colour scale ±{amp:.4g} DN (the 99.5th percentile of "
+                               "|map|): what the method learned. The fixed "
                                "pattern (stripes, pixel offsets) belongs here; scene outlines "
                                "mean the scene was burned into the estimate.",
                     "width": w, "height": h})
@@ -459,8 +460,32 @@ def _state_figure(path, out, figures):
           f"({os.path.basename(os.fsdecode(path))}), 1-99 % range.", figures)
 
 
-def report(raw, corrected, stats, truth=None, out_dir="irnuc-report", meta=None, frames=None,
-           show=None, state=None):
+class _Stages:
+    """"irnuc report: [k/N] STAGE (T s)" on stderr, overwriting itself, when `enabled` (the CLI
+    enables it when stderr is a terminal and -q is not given)."""
+
+    def __init__(self, enabled, total):
+        import time
+
+        self.enabled, self.total, self.k = enabled, total, 0
+        self._time = time.monotonic
+        self.t0 = self._time()
+
+    def __call__(self, what):
+        self.k += 1
+        if self.enabled:
+            sys.stderr.write(f"\rirnuc report: [{self.k}/{self.total}] {what} "
+                             f"({self._time() - self.t0:.0f} s)\033[K")
+            sys.stderr.flush()
+
+    def done(self):
+        if self.enabled and self.k:
+            sys.stderr.write("\n")
+            sys.stderr.flush()
+
+
+def report(raw, corrected, stats=None, truth=None, out_dir="irnuc-report", meta=None,
+           frames=None, show=None, state=None, progress=False):
     """Writes the figures and out_dir/index.html for one run; returns the page's path.
 
     raw, corrected, truth: (n, h, w) arrays or sequence paths (npy memory-mapped, other
@@ -474,6 +499,8 @@ def report(raw, corrected, stats, truth=None, out_dir="irnuc-report", meta=None,
     its last one); the same frames are also drawn raw | corrected side by side, besides
     an automatically picked still and moving frame.
     state: path of a saved filter state (.irnuc) whose gain and offset maps are added.
+    stats may be None: the page then has no P_k and K_k figures. progress: print the stage
+    being worked on to stderr.
     Raises ValueError for inconsistent inputs and OSError for unreadable files; nothing is
     left in out_dir then.
     """
@@ -495,7 +522,11 @@ def report(raw, corrected, stats, truth=None, out_dir="irnuc-report", meta=None,
     elif len(cs) != n:
         raise ValueError(f"raw has {n_all} frames ({n} in the range {first}:"
                          f"{'' if last is None else last}) but corrected has {len(cs)}")
-    st = stats_in_range(read_stats(stats), first, last, n)
+    if stats is None:  # no diagnostics: every column NaN, numbered as the range
+        st = read_stats({"frame": np.arange(first, first + n, dtype=np.int64)})
+    else:
+        st = stats_in_range(read_stats(stats), first, last, n)
+    stage = _Stages(progress, 6)
     md = read_meta(meta)
     sim = None
     if ts is not None and ts.path and os.path.exists(ts.path + ".json"):
@@ -504,13 +535,17 @@ def report(raw, corrected, stats, truth=None, out_dir="irnuc-report", meta=None,
 
     # Metrics per frame, computed in C++ while streaming (bounded memory for long sequences).
     t_src = ts.source if ts is not None else None
+    stage("measuring the raw frames")
     ev_raw = metrics.evaluate(rs.source, t_src)
+    stage("measuring the corrected frames")
     ev_cor = metrics.evaluate(cs.source, t_src)
     shape = rs.frame_shape
 
     with replacing_folder(out_dir, marker="index.html") as tmp:
         figures, notes = [], []
+        stage("drawing the frames")
         _frame_figures(rs, cs, ts, selected, first, tmp, figures)
+        stage("drawing the curves")
         x = np.asarray(st["frame"], dtype=np.float64)  # 0-based input numbers, as the panels
         if _has_values(st["mean_p_gain"], st["mean_p_bias"]):
             _series_figure(x, st, ["mean_p_gain", "mean_p_bias"],
@@ -554,14 +589,17 @@ def report(raw, corrected, stats, truth=None, out_dir="irnuc-report", meta=None,
                            "Row noise (no truth)", "rownoise.png",
                            "Standard deviation of the row means about their 9-row moving "
                            "average: residual horizontal stripes.", tmp, figures)
+        stage("side-by-side frames and the correction map")
         judge = _judging_figures(rs, cs, ev_raw, ev_cor,
                                  [f - first for f in show] if show else (), xm, tmp,
                                  figures, first)
         if state is not None:
             _state_figure(state, tmp, figures)
+        stage("writing the page")
         rows, diag = _summaries(ev_raw, ev_cor, st, ts is not None)
         inputs = [("raw", rs.path or "array"), ("corrected", cs.path or "array"),
-                  ("stats", "dict" if isinstance(stats, dict) else os.fsdecode(stats))]
+                  ("stats", "none" if stats is None else
+                   "dict" if isinstance(stats, dict) else os.fsdecode(stats))]
         if ts is not None:
             inputs.append(("truth", ts.path or "array"))
         if first > 0 or last is not None:
@@ -578,6 +616,7 @@ def report(raw, corrected, stats, truth=None, out_dir="irnuc-report", meta=None,
         with replacing_file(os.path.join(tmp, "summary.json"), "w", encoding="utf-8") as f:
             json.dump(summary, f, indent=2, allow_nan=True)
             f.write("\n")
+    stage.done()
     return os.path.join(out_dir, "index.html")
 
 
@@ -589,7 +628,8 @@ def main(argv=None):
                                             "correction run")
     p.add_argument("--raw", required=True, help="raw sequence")
     p.add_argument("--corrected", required=True, help="corrected sequence")
-    p.add_argument("--stats", required=True, help="per-frame CSV from `irnuc correct --stats`")
+    p.add_argument("--stats", help="per-frame CSV from `irnuc correct --stats` (without it: no "
+                                   "P_k and K_k figures)")
     p.add_argument("--truth", help="truth sequence (adds the RMSE and Q figures)")
     p.add_argument("--meta", help="run metadata JSON from `irnuc correct --meta`")
     p.add_argument("--frames", metavar="A:B",
@@ -600,6 +640,8 @@ def main(argv=None):
                         "frames 9, 99, 999... and its last); they are also drawn raw | corrected side by side")
     p.add_argument("--state", help="saved filter state (.irnuc): adds its gain and offset maps")
     p.add_argument("-o", "--output", default="irnuc-report", help="output folder")
+    p.add_argument("--progress", action="store_true",
+                   help="print the stage being worked on to stderr (when it is a terminal)")
     try:
         a = p.parse_args(argv)
     except SystemExit as e:
@@ -618,7 +660,8 @@ def main(argv=None):
         return 1
     try:
         report(a.raw, a.corrected, a.stats, truth=a.truth, out_dir=a.output, meta=a.meta,
-               frames=a.frames, show=show, state=a.state)
+               frames=a.frames, show=show, state=a.state,
+               progress=a.progress and sys.stderr.isatty())
     except (OSError, ValueError) as e:
         print(f"irnuc report: error: {e}", file=sys.stderr)
         return 2

@@ -26,8 +26,9 @@ def read_csv(path):
 
 
 def as_cli_text(v):
-    """What the CLI's num() prints (%.9g), read back: the CSV's precision."""
-    return np.array([float(f"{x:.9g}") for x in v])
+    """What the CLI's CSV holds, read back: irnuc::format_number() prints the shortest text
+    that reads back as the same double, so the values themselves."""
+    return np.array([float(repr(float(x))) for x in v])
 
 
 @pytest.fixture(scope="module")

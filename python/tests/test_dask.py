@@ -90,6 +90,24 @@ def test_correct_files_equal_cli(cli, client, inputs, tmp_path, method, kw, flag
     assert lines[0].split(",") == list(idask.COLUMNS) and len(lines) == 5
 
 
+@pytest.mark.parametrize("fmt, flags", [(".mp4", []), (".tif", ["--out-dtype", "u16"])])
+def test_table_metrics_are_of_the_corrected_values(cli, client, inputs, tmp_path, fmt, flags):
+    # An AGC-stretched 8-bit video or a rounded u16 output does not hold the corrected values:
+    # the table's metrics are still those of the float32 correction.
+    if fmt == ".mp4" and not irnuc.has_video:
+        pytest.skip("built without video")
+    out = tmp_path / "out"
+    rows = idask.correct_files(inputs[:2], out, method="kalman", client=client, format=fmt,
+                               flags=flags)
+    assert all(r["status"] == "done" for r in rows), rows
+    for r, src in zip(rows, inputs[:2]):
+        ref = cli_correct(cli, src, tmp_path / "ref.npy", ["--method", "kalman"])
+        k = max(1, ref.shape[0] // 10)
+        for name in ("roughness", "colnoise", "rownoise"):
+            want = np.mean(getattr(irnuc.metrics, name)(ref[-k:]))
+            assert r[name] == pytest.approx(want, rel=1e-6), (fmt, name)
+
+
 def test_rerun_does_nothing_and_changes_redo(client, inputs, tmp_path):
     out = tmp_path / "out"
     idask.correct_files(inputs, out, method="kalman", client=client, mask=5)

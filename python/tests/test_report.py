@@ -278,3 +278,37 @@ def test_report_is_a_function_and_the_module_only_its_command_line(tmp_path, run
     assert inspect.isfunction(irnuc.report)
     irnuc.report(raw[:15], cor[:15], {k: v[:15] for k, v in stats.items()}, out_dir=tmp_path / "r")
     assert (tmp_path / "r" / "index.html").exists()
+
+
+def test_cli_report_on_a_raw_dump_computes_what_is_missing(cli, tmp_path):
+    # Issue 20 item 7: the input flags of `irnuc correct` (a raw dump with a header before each
+    # frame), no --corrected and no --stats: the report corrects the sequence itself.
+    import numpy as np
+
+    raw, _ = irnuc.simulate(frames=40, size=(32, 24), seed=4)
+    with open(tmp_path / "dump.dat", "wb") as f:
+        for k, frame in enumerate(raw):
+            f.write(bytes([k % 256]) * 8)  # an 8-byte frame header
+            f.write(frame.astype("<u2").tobytes())
+    r = subprocess.run([cli, "report", "--raw", "dump.dat", "--width", "32", "--height", "24",
+                        "--frame-header", "8", "--method", "kalman", "--mask", "7", "-o", "rep"],
+                       cwd=tmp_path, env=py_env(), capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    page, summary = check_report(tmp_path / "rep", 40, False)
+    assert summary["method"] == "kalman"
+    assert "covariance.png" in os.listdir(tmp_path / "rep")  # the stats were computed
+    # The same figures as from `irnuc correct` outputs of the same run.
+    np.save(tmp_path / "raw.npy", raw)
+    subprocess.run([cli, "correct", "raw.npy", "-o", "cor.npy", "--method", "kalman", "--mask",
+                    "7"], cwd=tmp_path, check=True, capture_output=True)
+    ref = json.load(open(tmp_path / "rep" / "summary.json"))
+    r = subprocess.run([cli, "report", "--raw", "raw.npy", "--corrected", "cor.npy", "-o", "rep2"],
+                       cwd=tmp_path, env=py_env(), capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr  # --stats is not required
+    other = json.load(open(tmp_path / "rep2" / "summary.json"))
+    assert json.dumps(other["metrics"]) == json.dumps(ref["metrics"])  # NaN-safe
+    assert "covariance.png" not in os.listdir(tmp_path / "rep2")  # no stats: no P figure
+    # Bad usage is still refused before any work: an unknown flag names itself.
+    r = subprocess.run([cli, "report", "--raw", "dump.dat", "--widht", "32"], cwd=tmp_path,
+                       capture_output=True, text=True)
+    assert r.returncode == 1 and "did you mean --width" in r.stderr

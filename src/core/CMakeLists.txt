@@ -2,6 +2,7 @@
 # irnuc::core — the NUC methods, metrics and simulation; no file I/O.
 add_library(irnuc_core
   common.cpp
+  number_text.cpp
   boxmean.cpp
   registry.cpp
   state.cpp

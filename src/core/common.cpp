@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: Apache-2.0
 // Small shared pieces of the core: pixel type names, error formatting, parameter resolution.
 #include <cmath>
-#include <sstream>
 
 #include "irnuc/error.hpp"
 #include "irnuc/frame.hpp"
+#include "irnuc/number_text.hpp"
 #include "irnuc/params.hpp"
 
 namespace irnuc {
@@ -67,12 +67,6 @@ std::string to_kebab(const std::string& snake) {
 
 void throw_param_error(const std::string& message) { throw InvalidArgument(message); }
 
-static std::string fmt_num(double v) {
-  std::ostringstream o;
-  o << v;
-  return o.str();
-}
-
 ParamMap resolve_params(const std::string& method, const std::vector<ParamSpec>& specs,
                         const ParamMap& given) {
   ParamMap out;
@@ -87,12 +81,13 @@ ParamMap resolve_params(const std::string& method, const std::vector<ParamSpec>&
                             (known.empty() ? " (it takes none)" : " (known: " + known + ")"));
     }
     if (!std::isfinite(value) || value < spec->min || value > spec->max)
-      throw InvalidArgument(method + ": " + name + " = " + fmt_num(value) + " is outside [" +
-                            fmt_num(spec->min) + ", " + fmt_num(spec->max) + "]");
+      throw InvalidArgument(method + ": " + name + " = " + format_number(value) + " is outside [" +
+                            format_number(spec->min) + ", " + format_number(spec->max) + "]");
     if (spec->kind != ParamSpec::Kind::real && value != std::floor(value))
-      throw InvalidArgument(method + ": " + name + " must be an integer, got " + fmt_num(value));
+      throw InvalidArgument(method + ": " + name + " must be an integer, got " +
+                            format_number(value));
     if (spec->odd && static_cast<long long>(value) % 2 == 0)
-      throw InvalidArgument(method + ": " + name + " must be odd, got " + fmt_num(value));
+      throw InvalidArgument(method + ": " + name + " must be odd, got " + format_number(value));
     out[name] = value;
   }
   for (const auto& s : specs)

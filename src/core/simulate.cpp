@@ -5,9 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <sstream>
 
 #include "irnuc/error.hpp"
+#include "irnuc/number_text.hpp"
 #include "sim_motion.hpp"
 #include "sim_random.hpp"
 #include "sim_scene.hpp"
@@ -38,17 +38,11 @@ using detail::stream_seed;
 
 namespace {
 
-std::string num(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
-
 // Limits that depend on other fields (the table holds each field's own range).
 void check_range(const char* name, double v, double lo, double hi) {
   if (!(v >= lo && v <= hi))
-    throw InvalidArgument(std::string("simulate: ") + name + " = " + num(v) + " is outside [" +
-                          num(lo) + ", " + num(hi) + "]");
+    throw InvalidArgument(std::string("simulate: ") + name + " = " + format_number(v) +
+                          " is outside [" + format_number(lo) + ", " + format_number(hi) + "]");
 }
 
 void check_range_ll(const char* name, long long v, long long lo, long long hi) {
@@ -214,15 +208,27 @@ void SimulationParams::validate() const {
         "simulate: objects = " + std::to_string(*r.objects) +
         " needs motion = still (objects cross a fixed view), not motion = " + motion_name(motion));
   if (motion == Motion::zoom && zoom_rate * static_cast<double>(frames - 1) > 15)
-    throw InvalidArgument("simulate: zoom-rate = " + num(zoom_rate) + " magnifies the last of " +
-                          std::to_string(frames) + " frames " +
-                          num(1 + zoom_rate * static_cast<double>(frames - 1)) +
+    throw InvalidArgument("simulate: zoom-rate = " + format_number(zoom_rate) +
+                          " magnifies the last of " + std::to_string(frames) + " frames " +
+                          format_number(1 + zoom_rate * static_cast<double>(frames - 1)) +
                           " times; it must stay <= 16 (zoom-rate * (frames - 1) <= 15)");
   if (scenario == Scenario::ghost && motion != Motion::pan)
     throw InvalidArgument(std::string("simulate: motion = ") + motion_name(motion) +
                           " does not apply to the ghost scenario (it has its own pan, stare, "
                           "pan path); use motion = pan");
   if (scenario == Scenario::ghost) {
+    // The timeline (stare, leave, resume) must fit the sequence: say so in those terms, not as
+    // an empty range of one parameter.
+    if (ghost_leave > frames - 1 || ghost_stare_start + 1 > frames - 1)
+      throw InvalidArgument(
+          "simulate: the ghost scenario's object leaves at frame " + std::to_string(ghost_leave) +
+          " (ghost-leave), after a stare from frame " + std::to_string(ghost_stare_start) +
+          " (ghost-stare-start), but there are only " + std::to_string(frames) +
+          " frames: give at least " +
+          std::to_string(std::max(ghost_leave, ghost_stare_start + 1) + 1) +
+          " frames, or a ghost-stare-start < ghost-leave < frames (e.g. --ghost-stare-start " +
+          std::to_string(std::max(1LL, frames / 4)) + " --ghost-leave " +
+          std::to_string(frames / 2) + " --ghost-resume " + std::to_string(frames * 3 / 4) + ")");
     check_range_ll("ghost-leave", ghost_leave, ghost_stare_start + 1, frames - 1);
     check_range_ll("ghost-resume", ghost_resume, ghost_leave,
                    std::numeric_limits<long long>::max());

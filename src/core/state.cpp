@@ -4,10 +4,10 @@
 #include "irnuc/state.hpp"
 
 #include <cmath>
-#include <sstream>
 
 #include "irnuc/corrector.hpp"
 #include "irnuc/error.hpp"
+#include "irnuc/number_text.hpp"
 #include "irnuc/two_point.hpp"
 
 namespace irnuc {
@@ -19,13 +19,6 @@ const StatePlane* SavedState::find(const std::string& name) const noexcept {
 }
 
 namespace {
-
-std::string num(double v) {
-  std::ostringstream o;
-  o.precision(17);
-  o << v;
-  return o.str();
-}
 
 // Copies the visited memory out into blocks.
 class Exporter final : public StateVisitor {
@@ -75,8 +68,9 @@ class Importer final : public StateVisitor {
     const StatePlane& p = next(name, true, 1);
     const double x = p.f64[0];
     if (!(x >= lo && x <= hi) || std::floor(x) != x)
-      throw DataError("state block '" + p.name + "' holds " + num(x) +
-                      ", which is not a whole number in [" + num(lo) + ", " + num(hi) + "]");
+      throw DataError("state block '" + p.name + "' holds " + format_number(x) +
+                      ", which is not a whole number in [" + format_number(lo) + ", " +
+                      format_number(hi) + "]");
     if (write_) *v = x;
   }
   void finish() const {
@@ -144,7 +138,8 @@ void Corrector::load_state(const SavedState& s) {
     if (!a) continue;
     if (!b || *a != *b)
       throw DataError("the state was saved with " + spec.name + " = " +
-                      (b ? num(*b) : std::string("auto")) + ", this corrector has " + num(*a));
+                      (b ? format_number(*b) : std::string("auto")) + ", this corrector has " +
+                      format_number(*a));
   }
   Importer check(s, false);
   visit_state(check);

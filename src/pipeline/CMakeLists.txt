@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: Apache-2.0
 # irnuc::pipeline — the streaming pipeline and the correct, compare and simulate jobs, shared by
-# the CLI and the Python module so both run the same code.
+# the CLI and the Python module so both run the same code. For now it also builds the CLI's
+# option structs (cli_options: simulate_job takes RawOptions, evaluate check_single_stdin).
 find_package(CLI11 CONFIG REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json REQUIRED)
@@ -11,7 +12,10 @@ add_library(irnuc_pipeline STATIC
   evaluate.cpp
   pipeline.cpp
   simulate_job.cpp
-  ${PROJECT_SOURCE_DIR}/tools/irnuc/cli_common.cpp)
+  ${PROJECT_SOURCE_DIR}/tools/irnuc/atomic_text_file.cpp
+  ${PROJECT_SOURCE_DIR}/tools/irnuc/cli_options.cpp
+  ${PROJECT_SOURCE_DIR}/tools/irnuc/paths.cpp
+  ${PROJECT_SOURCE_DIR}/tools/irnuc/progress.cpp)
 add_library(irnuc::pipeline ALIAS irnuc_pipeline)
 set_target_properties(irnuc_pipeline PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(irnuc_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}

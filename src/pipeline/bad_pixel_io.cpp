@@ -4,9 +4,9 @@
 
 #include <cmath>
 
-#include "cli_common.hpp"
 #include "irnuc/error.hpp"
 #include "irnuc/io.hpp"
+#include "paths.hpp"
 
 namespace irnuc::cli {
 
@@ -34,6 +34,23 @@ void save_bad_pixel_map(const std::string& path, ConstView<std::uint8_t> map) {
   for (int y = 0; y < map.height; ++y)
     for (int x = 0; x < map.width; ++x)
       out(x, y) = static_cast<std::uint8_t>(image ? map(x, y) * 85 : map(x, y));
+  if (!image) {
+    // One map is one (H, W) array, as NumPy users index it, not a sequence of one frame.
+    std::string hdr = "{'descr': '|u1', 'fortran_order': False, 'shape': (" +
+                      std::to_string(map.height) + ", " + std::to_string(map.width) + "), }";
+    hdr.append(63 - (10 + hdr.size()) % 64, ' ');  // the data starts 64-byte aligned
+    hdr += '\n';
+    const char magic[8] = {'\x93', 'N', 'U', 'M', 'P', 'Y', 1, 0};
+    const unsigned char len[2] = {static_cast<unsigned char>(hdr.size() & 0xff),
+                                  static_cast<unsigned char>(hdr.size() >> 8)};
+    OutputFile f(path);
+    f.write(magic, sizeof magic);
+    f.write(len, sizeof len);
+    f.write(hdr.data(), hdr.size());
+    f.write(out.data(), out.pixels());
+    f.commit();
+    return;
+  }
   auto w = create_sequence(path, map.width, map.height, PixelType::u8);
   w->write(out.view());
   w->commit();

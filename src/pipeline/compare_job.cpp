@@ -11,12 +11,14 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cli_common.hpp"
+#include "atomic_text_file.hpp"
 #include "evaluate.hpp"
 #include "irnuc/error.hpp"
+#include "irnuc/number_text.hpp"
 #include "irnuc/simulate.hpp"
 #include "irnuc/two_point.hpp"
 #include "pipeline.hpp"
+#include "progress.hpp"
 #include "simulate_job.hpp"
 
 namespace irnuc::cli {
@@ -325,10 +327,11 @@ void write_compare_csv(const CompareResult& r, const std::string& path) {
     for (std::size_t i = 0; i < row.frames.size(); ++i) {
       const FrameMetrics& m = row.frames[i];
       const double g = i < row.ghost_region.size() ? row.ghost_region[i] : kNaN;
-      o << row.method << ',' << r.range0 + static_cast<std::int64_t>(i) << ',' << num(m.rmse) << ','
-        << num(m.q) << ',' << num(m.uqi) << ',' << num(m.psnr) << ',' << num(m.roughness) << ','
-        << num(m.colnoise) << ',' << num(m.rownoise) << ',' << num(g) << ',' << num(m.sharpness)
-        << ',' << num(m.scene_leak) << '\n';
+      o << row.method << ',' << r.range0 + static_cast<std::int64_t>(i) << ','
+        << format_number(m.rmse) << ',' << format_number(m.q) << ',' << format_number(m.uqi) << ','
+        << format_number(m.psnr) << ',' << format_number(m.roughness) << ','
+        << format_number(m.colnoise) << ',' << format_number(m.rownoise) << ',' << format_number(g)
+        << ',' << format_number(m.sharpness) << ',' << format_number(m.scene_leak) << '\n';
     }
   f.commit();
 }

@@ -2,6 +2,7 @@
 // File-to-file correction run (see correct_job.hpp).
 #include "correct_job.hpp"
 
+#include <fmt/core.h>
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -9,22 +10,50 @@
 
 #include <nlohmann/json.hpp>
 
+#include "atomic_text_file.hpp"
 #include "bad_pixel_io.hpp"
-#include "cli_common.hpp"
 #include "irnuc/error.hpp"
+#include "irnuc/number_text.hpp"
 #include "irnuc/two_point.hpp"
+#include "paths.hpp"
 #include "pipeline.hpp"
+#include "progress.hpp"
 
 namespace irnuc::cli {
 
-PixelType default_output_type(const std::string& path, const RawHints& hints) {
+// PNG/PGM images or a folder of them.
+static bool image_output(const std::string& path) {
   const std::string e = extension(path);
-  const bool folder = !path.empty() && (path.back() == '/' || e == ".png" || e == ".pgm");
+  return !path.empty() && (path.back() == '/' || e == ".png" || e == ".pgm");
+}
+
+PixelType default_output_type(const std::string& path, const RawHints& hints, PixelType input) {
   const auto& v = video_write_extensions();
-  const bool video = std::find(v.begin(), v.end(), e) != v.end();
+  const bool video = std::find(v.begin(), v.end(), extension(path)) != v.end();
   const bool stretch = hints.display.mode == DisplayStretch::Mode::fixed ||
                        hints.display.mode == DisplayStretch::Mode::agc;
-  return folder || video || stretch ? PixelType::u16 : PixelType::f32;
+  // An image viewer shows 8-bit values 28..219 in a 16-bit PNG as black: keep the input's depth.
+  if (image_output(path)) return input == PixelType::u8 ? PixelType::u8 : PixelType::u16;
+  return video || stretch ? PixelType::u16 : PixelType::f32;
+}
+
+// The note for an output type the user did not ask for, or "".
+static std::string output_type_note(const std::string& path, PixelType t, PixelType input,
+                                    bool stretch, const SequenceInfo& info, std::int64_t frames) {
+  if (image_output(path))
+    return "-o " + path + " writes " + (t == PixelType::u8 ? "8" : "16") + "-bit images" +
+           (stretch ? ", display-stretched" : "") +
+           (t == input ? ", the input's sample type" : "") +
+           (stretch ? "" : ": the corrected values rounded and clamped, not stretched") +
+           " (--display auto stretches them for viewing; --out-dtype u8/u16 sets the depth)";
+  if (t != PixelType::f32 || input == PixelType::f32) return "";
+  std::string size;
+  if (frames > 0)
+    size = fmt::format(": {:.0f} MB for {} frames",
+                       4.0 * static_cast<double>(frames) * info.width * info.height / 1e6, frames);
+  return "-o " + path + " writes float32 (4 bytes a sample, the input has " +
+         std::to_string(pixel_size(input)) + size + "); --out-dtype " + pixel_type_name(input) +
+         " rounds to the input's type";
 }
 
 std::unique_ptr<Corrector> make_job_corrector(const CorrectJob& job, int width, int height,
@@ -61,7 +90,21 @@ std::unique_ptr<Corrector> make_job_corrector(const CorrectJob& job, int width, 
 CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
   const FrameRange& fr = job.frames;
   // From frame 0 the filter learns from the frames before the range; only the range is output.
-  const FrameRange read = job.start_at_range || fr.first == 0 ? fr : FrameRange{0, fr.last};
+  FrameRange read = job.start_at_range || fr.first == 0 ? fr : FrameRange{0, fr.last};
+  // A saved state of this sequence has seen its first N frames: a range from N on resumes
+  // there (the frames before are not fed again, so the run equals one long run); a range that
+  // starts inside them would feed them twice.
+  if (!fr.whole() && !job.start_at_range && !job.state_in.empty() && is_state_file(job.state_in)) {
+    const long long seen = load_state_file(job.state_in).frames;
+    if (fr.first < seen)
+      throw InvalidArgument("--frames " + fr.text() + " starts at frame " +
+                            std::to_string(fr.first) + ", but the state " + job.state_in +
+                            " has already seen frames 0.." + std::to_string(seen - 1) +
+                            ": resume with --frames " + std::to_string(seen) +
+                            ": (or a later start), or give --start-at-range to feed frames " +
+                            std::to_string(fr.first) + ".. into the state again");
+    read = FrameRange{seen, fr.last};
+  }
   auto base = open_sequence(job.input, job.hints);
   const std::int64_t all_frames = base->info().frames;
   if (all_frames == 0) throw DataError("the input holds no frames", {job.input, -1});
@@ -82,10 +125,18 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
     corrector->set_bad_pixels(
         load_bad_pixel_map(job.bad_pixels_path, info.width, info.height).view());
 
+  std::vector<std::string> notes;
   std::unique_ptr<SequenceWriter> writer;
   if (!job.output.empty()) {
-    const PixelType t = job.out_dtype.empty() ? default_output_type(job.output, job.hints)
-                                              : parse_pixel_type(job.out_dtype);
+    const PixelType t = job.out_dtype.empty()
+                            ? default_output_type(job.output, job.hints, info.type)
+                            : parse_pixel_type(job.out_dtype);
+    if (job.out_dtype.empty() && job.output != "-")
+      notes.push_back(
+          output_type_note(job.output, t, info.type,
+                           job.hints.display.mode != DisplayStretch::Mode::preset &&
+                               job.hints.display.mode != DisplayStretch::Mode::none,
+                           info, info.frames < 0 ? -1 : info.frames - (fr.first - read.first)));
     writer = create_sequence(job.output, info.width, info.height, t, job.hints);
   }
   std::unique_ptr<AtomicTextFile> stats;
@@ -103,11 +154,11 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
         if (stats) {
           const Diagnostics d = c.diagnostics();
           auto& o = stats->out();
-          o << i << ',' << num(d.mean_p_gain) << ',' << num(d.mean_p_bias) << ','
-            << num(d.mean_k_gain) << ',' << num(d.mean_k_bias);
+          o << i << ',' << format_number(d.mean_p_gain) << ',' << format_number(d.mean_p_bias)
+            << ',' << format_number(d.mean_k_gain) << ',' << format_number(d.mean_k_bias);
           if (probe)
-            o << ',' << num(d.probe_p_gain) << ',' << num(d.probe_p_bias) << ','
-              << num(d.probe_k_gain) << ',' << num(d.probe_k_bias);
+            o << ',' << format_number(d.probe_p_gain) << ',' << format_number(d.probe_p_bias) << ','
+              << format_number(d.probe_k_gain) << ',' << format_number(d.probe_k_bias);
           o << '\n';
         }
         if (progress) prog.update(i + 1);
@@ -122,6 +173,9 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
 
   CorrectSummary s;
   s.frames = r.emitted;
+  s.corrected = r.frames;
+  for (auto& n : notes)
+    if (!n.empty()) s.notes.push_back(std::move(n));
   s.width = info.width;
   s.height = info.height;
   s.seconds = r.seconds;

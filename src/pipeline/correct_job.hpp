@@ -32,10 +32,14 @@ struct CorrectJob {
 };
 
 struct CorrectSummary {
-  std::int64_t frames = 0;
+  std::int64_t frames = 0;     ///< frames written (the range)
+  std::int64_t corrected = 0;  ///< frames the filter ran over (the range and the ones before)
   int width = 0, height = 0;
   double seconds = 0, correct_seconds = 0, mpix_per_s = 0;
   ParamMap effective_params;
+  /// What the user may not expect, said once (e.g. the output's sample type when it was not
+  /// asked for); the CLI prints them.
+  std::vector<std::string> notes;
 };
 
 /// Runs the job; every output (sequence, stats, meta) appears only when the whole run succeeded.
@@ -47,8 +51,10 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress);
 std::unique_ptr<Corrector> make_job_corrector(const CorrectJob& job, int width, int height,
                                               const MethodContext& ctx);
 
-/// The sample type an output path gets by default: f32 unless the format cannot hold it (PNG/PGM
-/// and folders of them, video) or a display stretch is asked for (then u16).
-PixelType default_output_type(const std::string& path, const RawHints& hints = {});
+/// The sample type an output path gets by default: f32 unless the format cannot hold it or a
+/// display stretch is asked for. PNG/PGM images (and folders of them) then keep the input's
+/// sample type (u8 or u16; u16 for a float input), video and stretched TIFF get u16.
+PixelType default_output_type(const std::string& path, const RawHints& hints = {},
+                              PixelType input = PixelType::f32);
 
 }  // namespace irnuc::cli

@@ -6,8 +6,11 @@
 #include <cmath>
 #include <limits>
 
-#include "cli_common.hpp"
+#include "atomic_text_file.hpp"
+#include "cli_options.hpp"
 #include "irnuc/error.hpp"
+#include "irnuc/number_text.hpp"
+#include "progress.hpp"
 
 namespace irnuc::cli {
 
@@ -52,15 +55,17 @@ void MetricsTable::write_csv(const std::string& path, const MetricsTable* raw) c
   o << '\n';
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const FrameMetrics& r = rows[i];
-    o << first_frame + static_cast<std::int64_t>(i) << ',' << num(r.rmse) << ','
-      << num(r.rmse_paper) << ',' << num(r.q) << ',' << num(r.uqi) << ',' << num(r.psnr) << ','
-      << num(r.roughness) << ',' << num(r.colnoise) << ',' << num(r.rownoise) << ','
-      << num(r.sharpness);
+    o << first_frame + static_cast<std::int64_t>(i) << ',' << format_number(r.rmse) << ','
+      << format_number(r.rmse_paper) << ',' << format_number(r.q) << ',' << format_number(r.uqi)
+      << ',' << format_number(r.psnr) << ',' << format_number(r.roughness) << ','
+      << format_number(r.colnoise) << ',' << format_number(r.rownoise) << ','
+      << format_number(r.sharpness);
     if (raw) {
       const FrameMetrics& b = raw->rows[i];
-      o << ',' << num(b.roughness) << ',' << num(b.colnoise) << ',' << num(b.rownoise) << ','
-        << num(b.sharpness) << ',' << num(sharpness_ratio(r.sharpness, b.sharpness)) << ','
-        << num(r.scene_leak);
+      o << ',' << format_number(b.roughness) << ',' << format_number(b.colnoise) << ','
+        << format_number(b.rownoise) << ',' << format_number(b.sharpness) << ','
+        << format_number(sharpness_ratio(r.sharpness, b.sharpness)) << ','
+        << format_number(r.scene_leak);
     }
     o << '\n';
   }

@@ -9,9 +9,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include "atomic_text_file.hpp"
 #include "correct_job.hpp"
 #include "evaluate.hpp"
 #include "irnuc/error.hpp"
+#include "paths.hpp"
+#include "progress.hpp"
 
 namespace irnuc::cli {
 

@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "cli_common.hpp"
+#include "cli_options.hpp"
 #include "irnuc/simulate.hpp"
 
 namespace irnuc::cli {

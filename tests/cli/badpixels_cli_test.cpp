@@ -81,6 +81,12 @@ TEST_F(BadPixelsCli, FindsPlantedDefectsAndCorrectReplacesThem) {
   ASSERT_EQ(run("badpixels seq.npy -o map.npy").status, 0);
   const Frame<float> mnpy = read_image((dir / "map.npy").string());
   EXPECT_EQ(mnpy(kHot[0].first, kHot[0].second), 2.0f);
+  // An (H, W) array, as NumPy indexes a map, not a (1, H, W) sequence (issue 20 item 9).
+  const std::string npy = irnuc::test::slurp(dir / "map.npy");
+  EXPECT_NE(npy.find("'shape': (48, 64), }"), std::string::npos) << npy.substr(0, 128);
+  EXPECT_EQ((npy.find('\n') + 1) % 64, 0u) << "data 64-byte aligned";
+  EXPECT_EQ(npy.size(), npy.find('\n') + 1 + 48u * 64u);
+  ASSERT_EQ(run("correct seq.npy -o m2.npy --bad-pixels map.npy").status, 0);  // read back
 
   // The methods learn a steady hot pixel's offset as pattern, but not a blinking one: without
   // the map it stands out of the last frame (where it is on). With the map every mapped pixel

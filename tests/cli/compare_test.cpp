@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 // `irnuc compare` end to end on a tiny simulated ghost sequence: table rows, CSV size, ghost
 // excess, shared method flags, report files and usage errors.
+#include <cmath>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -116,4 +118,59 @@ TEST_F(Compare, MethodParametersAreScopedPerMethod) {
   ASSERT_EQ(all.status, 0) << all.err;
   for (const auto& m : irnuc::methods())
     EXPECT_EQ(row(all.out, m.name).empty(), m.needs_calibration) << m.name << "\n" << all.out;
+}
+
+TEST_F(Compare, VerdictAndTheRightWinners) {
+  // Issue 20 item 3: without a truth, the table's best roughness and column noise go only to
+  // methods that keep the scene, and the verdict names one of them, with why the others lose.
+  ASSERT_EQ(run("simulate --size 64x48 --frames 300 --seed 4 -o raw.npy --truth truth.npy").status,
+            0);
+  CliRun c =
+      run("compare raw.npy --methods kalman,kalman-robust,highpass,lms,cs --threads 1 "
+          "--report rep");
+  ASSERT_EQ(c.status, 0) << c.err;
+  const std::vector<std::string> methods = {"kalman", "kalman-robust", "highpass", "lms", "cs"};
+  auto value = [](const std::string& cell) { return std::stod(cell); };  // stops at '*'
+  auto won = [](const std::string& cell) { return !cell.empty() && cell.back() == '*'; };
+  // Columns: method rmse q roughness colnoise converge ghost Mpix/s sharp leak.
+  std::map<int, int> stars;
+  for (const auto& m : methods) {
+    const auto cells = row(c.out, m);
+    ASSERT_EQ(cells.size(), 10u) << m << "\n" << c.out;
+    for (int col : {3, 4, 8}) stars[col] += won(cells[col]);
+    const bool keeps = value(cells[9]) <= 0.05 && std::abs(value(cells[8]) - 1) <= 0.05;
+    if (won(cells[3]) || won(cells[4])) {
+      EXPECT_TRUE(keeps) << m << " wins roughness or colnoise but follows the scene\n" << c.out;
+    }
+  }
+  EXPECT_EQ(stars[8], 1) << c.out;  // the sharpness closest to 1
+  EXPECT_LE(stars[3], 1);
+  EXPECT_LE(stars[4], 1);
+  for (const auto& cell : row(c.out, "raw")) EXPECT_FALSE(won(cell)) << "the raw never wins";
+  // The verdict: a method that keeps the scene, and a reason for each of the others.
+  const auto at = c.out.find("verdict: use ");
+  ASSERT_NE(at, std::string::npos) << c.out;
+  const std::string chosen = c.out.substr(at + 13, c.out.find(':', at + 13) - at - 13);
+  const auto cells = row(c.out, chosen);
+  ASSERT_EQ(cells.size(), 10u) << chosen << "\n" << c.out;
+  EXPECT_LE(value(cells[9]), 0.05) << c.out;
+  // It leaves the least pattern (roughness + column noise, each over the raw's) of the methods
+  // kept, or about as little (5 %) with less leak.
+  const auto raw = row(c.out, "raw");
+  auto residual = [&](const std::vector<std::string>& r) {
+    return value(r[3]) / value(raw[3]) + value(r[4]) / value(raw[4]);
+  };
+  double best = 1e300;
+  for (const auto& m : methods) {
+    const auto r = row(c.out, m);
+    if (value(r[9]) <= 0.05 && std::abs(value(r[8]) - 1) <= 0.05 &&
+        value(r[3]) <= 0.8 * value(raw[3]))
+      best = std::min(best, residual(r));
+  }
+  EXPECT_LE(residual(cells), 1.05 * best + 1e-3) << c.out;  // + the table's rounding
+  for (const auto& m : methods)
+    if (m != chosen) EXPECT_NE(c.out.find("  not " + m + ": "), std::string::npos) << c.out;
+  const std::string js = slurp(dir / "rep" / "verdict.json");
+  EXPECT_NE(js.find("\"method\": \"" + chosen + "\""), std::string::npos) << js;
+  EXPECT_NE(js.find("\"winners\""), std::string::npos) << js;
 }

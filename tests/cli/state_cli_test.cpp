@@ -67,6 +67,47 @@ TEST_F(StateCli, SplitRunEqualsOneRun) {
   }
 }
 
+TEST_F(StateCli, ResumeWithFramesEqualsOneRun) {
+  // Issue 20 item 2: the same file, resumed with --frames A: --state-in, is one long run.
+  ASSERT_EQ(run("simulate --size 32x24 --frames 600 -o all.npy --truth t.npy").status, 0);
+  for (const std::string m : {"kalman-robust", "kalman"}) {
+    SCOPED_TRACE(m);
+    const std::string meth = " --method " + m + " --out-dtype f32";
+    ASSERT_EQ(run("correct all.npy -o whole.npy" + meth).status, 0);
+    CliRun r = run("correct all.npy --frames 0:300 -o a.npy --state-out s.irnuc" + meth);
+    ASSERT_EQ(r.status, 0) << r.err;
+    r = run("correct all.npy --frames 300: -o b.npy --state-in s.irnuc --state-out s2.irnuc" +
+            meth);
+    ASSERT_EQ(r.status, 0) << r.err;
+    const auto whole = frames("whole.npy"), b = frames("b.npy");
+    ASSERT_EQ(b.size(), 300u);
+    for (std::size_t i = 0; i < 300; ++i)
+      ASSERT_EQ(std::memcmp(b[i].data(), whole[300 + i].data(), b[i].size() * 4), 0)
+          << "frame " << 300 + i;
+    r = run("info s2.irnuc");
+    EXPECT_NE(r.out.find("frames:  600 seen"), std::string::npos) << r.out;
+    // A range after the state's end: frames 300..399 are learned (not output), 0..299 are not
+    // fed again.
+    r = run("correct all.npy --frames 400: -o c.npy --state-in s.irnuc" + meth);
+    ASSERT_EQ(r.status, 0) << r.err;
+    const auto c = frames("c.npy");
+    ASSERT_EQ(c.size(), 200u);
+    for (std::size_t i = 0; i < 200; ++i)
+      ASSERT_EQ(std::memcmp(c[i].data(), whole[400 + i].data(), c[i].size() * 4), 0)
+          << "frame " << 400 + i;
+  }
+  // A range that overlaps the frames the state has seen: a usage error saying so, nothing out.
+  CliRun r = run("correct all.npy --frames 200: -o o.npy --state-in s.irnuc");
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_NE(r.err.find("s.irnuc"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("300"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--frames 300:"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "o.npy"));
+  // --start-at-range feeds the range into the state whatever it has seen (e.g. another file).
+  r = run("correct all.npy --frames 200:250 --start-at-range -o o.npy --state-in s.irnuc");
+  EXPECT_EQ(r.status, 0) << r.err;
+}
+
 TEST_F(StateCli, RefusedStatesLeaveNothingBehind) {
   ASSERT_EQ(run("simulate --size 32x24 --frames 20 -o a.npy --truth t.npy").status, 0);
   ASSERT_EQ(run("simulate --size 16x24 --frames 5 -o small.npy --truth ts.npy").status, 0);

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// Temporal-difference sharpness: a hand-worked impulse, identity and static-pattern invariance,
-// a blurred sequence, the streaming class and SequenceMetrics.
+// Temporal-difference sharpness: a hand-worked impulse, panned white noise against its closed
+// form, static-pattern invariance, a blurred sequence, the streaming class and SequenceMetrics.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -79,11 +79,29 @@ TEST(Sharpness, GlobalChangesAreRemoved) {
   EXPECT_NEAR(temporal_sharpness(a.view(), b.view()), 0.0, 1e-5);
 }
 
-TEST(Sharpness, IdentityAndStaticPatternGiveOne) {
+TEST(Sharpness, PannedWhiteNoiseKnownAnswer) {
+  // White noise of σ = 100 DN panned by 2 pixels a frame: the difference of two frames is
+  // f(x+2, y) − f(x, y), so the band-pass h = box3 − box17 sees the noise through
+  // g(p) = h(p + (2, 0)) − h(p), and the RMS is σ·sqrt(Σ g²) = σ·sqrt(2 Σh² − 2 Σ h(p)h(p+(2,0))).
+  // Σh² = 1/9 − 1/289; the lag-2 sum is 3/81 (box3 with itself: 3 of 9 cells overlap)
+  // − 2/289 (box3 inside box17, both ways) + 255/289² (box17 with itself: 15·17 cells).
+  const double sum_h2 = 1.0 / 9 - 1.0 / 289;
+  const double lag2 = 3.0 / 81 - 2.0 / 289 + 255.0 / (289.0 * 289.0);
+  const double expect = 100.0 * std::sqrt(2 * sum_h2 - 2 * lag2);  // 38.60 DN
+  // 11 differences of 240 × 176 interior pixels (the frames share the panned columns, so
+  // they are not independent): the estimate is within ~2 % of the expectation.
+  EXPECT_NEAR(mean_sharpness(panned(256, 192, 12, 2, 7)), expect, 0.05 * expect);
+  // Panning by one pixel instead: the lag-1 sum is 6/81 − 2/289 + 272/289².
+  const double lag1 = 6.0 / 81 - 2.0 / 289 + 272.0 / (289.0 * 289.0);
+  const double expect1 = 100.0 * std::sqrt(2 * sum_h2 - 2 * lag1);
+  EXPECT_NEAR(mean_sharpness(panned(256, 192, 12, 1, 8)), expect1, 0.05 * expect1);
+  EXPECT_LT(expect1, expect);  // a slower pan changes the scene less from frame to frame
+}
+
+TEST(Sharpness, StaticPatternGivesOne) {
   const auto raw = panned(64, 48, 12, 2, 7);
   const double r = mean_sharpness(raw);
   EXPECT_GT(r, 10.0);  // a moving textured scene
-  EXPECT_EQ(sharpness_ratio(mean_sharpness(raw), r), 1.0);
 
   // A static fixed pattern (column stripes plus per-pixel offsets, ±hundreds of DN) added
   // or removed cancels in the differences.

@@ -2,7 +2,7 @@
 # The irnuc command-line tool.
 include(${CMAKE_CURRENT_SOURCE_DIR}/correct_job.cmake)
 file(GLOB IRNUC_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-foreach(f cli_common.cpp correct_args.cpp)
+foreach(f atomic_text_file.cpp cli_options.cpp correct_args.cpp paths.cpp progress.cpp)
   list(REMOVE_ITEM IRNUC_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/${f})
 endforeach()
 add_executable(irnuc_cli ${IRNUC_CLI_SOURCES})

@@ -5,10 +5,11 @@
 #include <memory>
 
 #include "bad_pixel_io.hpp"
-#include "cli_common.hpp"
+#include "cli_options.hpp"
 #include "commands.hpp"
 #include "irnuc/bad_pixels.hpp"
 #include "irnuc/error.hpp"
+#include "progress.hpp"
 
 namespace irnuc::cli {
 namespace {
@@ -40,12 +41,13 @@ void run(const BadPixelsArgs& a) {
   for (std::size_t i = 0; i < map.pixels(); ++i) ++count[map.data()[i] & 3];
   save_bad_pixel_map(a.out, map.view());
   const long long bad = count[1] + count[2] + count[3];
-  fmt::print(stderr,
-             "irnuc badpixels: {} frames {}x{} ({}): {} bad pixels ({:.3f} %): {} dead, {} hot, "
-             "{} blinking -> {}\n",
-             det.frames(), info.width, info.height, a.from, bad,
-             100.0 * static_cast<double>(bad) / static_cast<double>(map.pixels()), count[1],
-             count[2], count[3], a.out);
+  if (!quiet())
+    fmt::print(stderr,
+               "irnuc badpixels: {} frames {}x{} ({}): {} bad pixels ({:.3f} %): {} dead, {} hot, "
+               "{} blinking -> {}\n",
+               det.frames(), info.width, info.height, a.from, bad,
+               100.0 * static_cast<double>(bad) / static_cast<double>(map.pixels()), count[1],
+               count[2], count[3], a.out);
 }
 
 void add(CLI::App& app) {

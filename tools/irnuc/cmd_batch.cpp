@@ -30,8 +30,9 @@ void run(const BatchArgs& a, CLI::App* cmd) {
   // correct's flags are validated here (unknown method, a flag the method does not take, a
   // value out of range: exit 1 before any cluster starts), then passed through verbatim.
   make_correct_job(a.correct);
-  static const std::set<std::string> own = {"IN",       "--output",  "--scheduler", "--workers",
-                                            "--format", "--retries", "--table",     "--help"};
+  static const std::set<std::string> own = {"IN",        "--output", "--scheduler",
+                                            "--workers", "--format", "--retries",
+                                            "--table",   "--help",   "--quiet"};
   std::vector<std::string> pass;
   for (const CLI::Option* o : cmd->get_options()) {
     if (o->count() == 0 || o->get_lnames().empty()) continue;

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <memory>
 #include <new>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -16,11 +17,12 @@
 #include <stdlib.h>  // getloadavg
 #include <unistd.h>
 
-#include "cli_common.hpp"
+#include "cli_options.hpp"
 #include "commands.hpp"
 #include "irnuc/corrector.hpp"
 #include "irnuc/error.hpp"
 #include "irnuc/kalman.hpp"
+#include "irnuc/number_text.hpp"
 #include "irnuc/simd.hpp"
 
 namespace irnuc::cli {
@@ -35,8 +37,9 @@ struct BenchArgs {
   std::string size = "640x512";
   int frames = 200;
   int threads = 0;
-  int mask = 21;
+  std::optional<int> mask;  ///< unset: the method's own default
   std::string method = "kalman";
+  bool roofline = true;  ///< --no-roofline: the kernel only, no memory-bandwidth pass
 };
 
 using Clock = std::chrono::steady_clock;
@@ -94,6 +97,7 @@ std::vector<std::vector<std::uint16_t>> synthetic_sequence(int w, int h, int cou
 
 struct KernelResult {
   double mpix_median, mpix_min, mpix_max, lat_median_ms, lat_p99_ms;
+  ParamMap effective;  ///< the parameters the corrector ran with (defaults and derived ones)
 };
 
 KernelResult bench_kernel(const BenchArgs& a, int w, int h) {
@@ -103,7 +107,7 @@ KernelResult bench_kernel(const BenchArgs& a, int w, int h) {
   const MethodInfo& info = method(a.method);
   ParamMap p;
   for (const auto& spec : info.params) {
-    if (spec.name == "mask") p["mask"] = a.mask;
+    if (spec.name == "mask" && a.mask) p["mask"] = *a.mask;
     if (spec.name == "threads") p["threads"] = a.threads;
   }
   const auto corrector = make_corrector(a.method, w, h, p);
@@ -128,8 +132,12 @@ KernelResult bench_kernel(const BenchArgs& a, int w, int h) {
     }
     mpix.push_back(pixels * a.frames / seconds(t0, prev) / 1e6);
   }
-  return {median(mpix), *std::min_element(mpix.begin(), mpix.end()),
-          *std::max_element(mpix.begin(), mpix.end()), median(lat), quantile(lat, 0.99)};
+  return {median(mpix),
+          *std::min_element(mpix.begin(), mpix.end()),
+          *std::max_element(mpix.begin(), mpix.end()),
+          median(lat),
+          quantile(lat, 0.99),
+          k.effective_params()};
 }
 
 struct TriadResult {
@@ -203,17 +211,12 @@ void run(const BenchArgs& a) {
   double load[1] = {-1.0};
   if (getloadavg(load, 1) != 1) load[0] = -1.0;
   const KernelResult kr = bench_kernel(a, w, h);
-  const TriadResult tr = bench_triad(threads);
-  // The roofline divides the bytes the memory system really moved per second (the triad's
-  // write-allocate read included: its store target is read before being overwritten) by the
-  // bytes the filter must move. The STREAM convention (24 B/elem) under-counts the triad's traffic
-  // by a quarter, while the kernel's writes are mostly in-place updates of lines it already read.
-  const double roof = tr.gbs_with_wa * 1e9 / kBytesPerPixel / 1e6;
-  const double roof_stream = tr.gbs_stream * 1e9 / kBytesPerPixel / 1e6;
-  const double pct = 100.0 * kr.mpix_median / roof;
   const double pixels = static_cast<double>(w) * h;
-  fmt::print("irnuc bench: {} {}x{}, mask {}, u16 input, {} thread{}, SIMD target {}\n", a.method,
-             w, h, a.mask, threads, threads == 1 ? "" : "s", simd_target());
+  const auto mask = kr.effective.find("mask");
+  fmt::print("irnuc bench: {} {}x{}, {}u16 input, {} thread{}, SIMD target {}\n", a.method, w, h,
+             mask == kr.effective.end() ? std::string()
+                                        : fmt::format("mask {}, ", format_number(mask->second)),
+             threads, threads == 1 ? "" : "s", simd_target());
   fmt::print(
       "  {} frames x {} repeats (median; min..max over repeats); load average {:.2f} on {} CPUs\n",
       a.frames, kRepeats, load[0], std::thread::hardware_concurrency());
@@ -225,6 +228,18 @@ void run(const BenchArgs& a) {
              "  at the median frame time [Mpix/s]", pixels / (kr.lat_median_ms * 1e-3) / 1e6);
   fmt::print("  {:<50} {:>10.3f}\n", "process() latency, median [ms]", kr.lat_median_ms);
   fmt::print("  {:<50} {:>10.3f}\n", "process() latency, p99 [ms]", kr.lat_p99_ms);
+  if (!a.roofline) {
+    fmt::print("{} {}x{}: {:.1f} Mpix/s\n", a.method, w, h, kr.mpix_median);
+    return;
+  }
+  const TriadResult tr = bench_triad(threads);
+  // The roofline divides the bytes the memory system really moved per second (the triad's
+  // write-allocate read included: its store target is read before being overwritten) by the
+  // bytes the filter must move. The STREAM convention (24 B/elem) under-counts the triad's traffic
+  // by a quarter, while the kernel's writes are mostly in-place updates of lines it already read.
+  const double roof = tr.gbs_with_wa * 1e9 / kBytesPerPixel / 1e6;
+  const double roof_stream = tr.gbs_stream * 1e9 / kBytesPerPixel / 1e6;
+  const double pct = 100.0 * kr.mpix_median / roof;
   fmt::print("  {:<50} {:>10.1f}   (3 x {:.0f} MiB arrays, {} thread{})\n",
              "triad bandwidth, 24 B/elem (STREAM) [GB/s]", tr.gbs_stream, tr.mib_per_array, threads,
              threads == 1 ? "" : "s");
@@ -256,11 +271,14 @@ static void add_bench(CLI::App& app) {
   c->add_option("--frames", a->frames, "frames per timed repeat")->capture_default_str();
   c->add_option("--threads", a->threads, "worker threads, 0 = all hardware threads")
       ->capture_default_str();
-  c->add_option("--mask", a->mask, "local-mean window side (odd)")->capture_default_str();
+  c->add_option("--mask", a->mask,
+                "local-mean window side (odd; default: the method's own, as `irnuc correct`)");
   c->add_option(
        "--method", a->method,
        "the method to time (any of `irnuc methods`; the roofline counts kalman's 46 B/pixel)")
       ->capture_default_str();
+  c->add_flag("!--no-roofline", a->roofline,
+              "time the kernel only: skip the memory-bandwidth (triad) pass and the roofline");
   c->callback([a] { run(*a); });
 }
 

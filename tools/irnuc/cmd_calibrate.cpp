@@ -4,10 +4,11 @@
 
 #include <fmt/core.h>
 
-#include "cli_common.hpp"
+#include "cli_options.hpp"
 #include "commands.hpp"
 #include "irnuc/error.hpp"
 #include "irnuc/two_point.hpp"
+#include "progress.hpp"
 
 namespace irnuc::cli {
 namespace {
@@ -43,8 +44,9 @@ void run(const CalibrateArgs& a) {
     throw DataError(e.message(), {a.hot, -1});
   }
   save_calibration(a.out, cal);
-  fmt::print(stderr, "irnuc calibrate: {}x{} calibration -> {}\n", cold.width(), cold.height(),
-             a.out);
+  if (!quiet())
+    fmt::print(stderr, "irnuc calibrate: {}x{} calibration -> {}\n", cold.width(), cold.height(),
+               a.out);
 }
 
 void add(CLI::App& app) {

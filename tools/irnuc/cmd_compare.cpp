@@ -6,9 +6,11 @@
 #include <memory>
 #include <sstream>
 
-#include "cli_common.hpp"
+#include "atomic_text_file.hpp"
+#include "cli_options.hpp"
 #include "commands.hpp"
 #include "compare_job.hpp"
+#include "compare_verdict.hpp"
 #include "irnuc/error.hpp"
 #include "report_runner.hpp"
 
@@ -99,6 +101,12 @@ void run(const CompareArgs& a) {
                  ? fmt::format(" (frames {}..{})", r.range0, r.range0 + r.frames - 1)
                  : std::string(),
              r.first, r.last - 1, r.with_truth ? "" : " (no truth: RMSE, Q, convergence n/a)");
+  const Verdict verdict = compare_verdict(r);
+  // A winner's cell is marked with '*'.
+  auto mark = [&](const char* column, const std::string& method, std::string text) {
+    auto it = verdict.winners.find(column);
+    return it != verdict.winners.end() && it->second == method && text != "-" ? text + "*" : text;
+  };
   fmt::print("{:<12} {:>10} {:>8} {:>10} {:>9} {:>9} {:>10} {:>9} {:>9} {:>9}\n", "method", "rmse",
              "q", "roughness", "colnoise", "converge", "ghost", "Mpix/s", "sharp", "leak");
   for (const auto& row : r.rows) {
@@ -106,23 +114,37 @@ void run(const CompareArgs& a) {
     if (row.converged) conv = *row.converged < 0 ? "never" : std::to_string(*row.converged);
     const double sharp = sharpness_ratio(row.summary.sharpness, r.rows.front().summary.sharpness);
     const double leak = sharpness_ratio(row.summary.scene_leak, r.rows.front().summary.sharpness);
-    fmt::print("{:<12} {:>10} {:>8} {:>10} {:>9} {:>9} {:>10} {:>9} {:>9} {:>9}\n", row.method,
-               cell(row.summary.rmse, 2), cell(row.summary.q, 4), cell(row.summary.roughness, 5),
-               cell(row.summary.colnoise, 2), conv, cell(row.ghost_excess, 2),
-               cell(row.mpix_per_s, 1), cell(sharp, 3), cell(leak, 3));
+    const std::string& m = row.method;
+    fmt::print("{:<12} {:>10} {:>8} {:>10} {:>9} {:>9} {:>10} {:>9} {:>9} {:>9}\n", m,
+               mark("rmse", m, cell(row.summary.rmse, 2)), mark("q", m, cell(row.summary.q, 4)),
+               mark("roughness", m, cell(row.summary.roughness, 5)),
+               mark("colnoise", m, cell(row.summary.colnoise, 2)), mark("converge", m, conv),
+               mark("ghost", m, cell(row.ghost_excess, 2)),
+               mark("mpix_per_s", m, cell(row.mpix_per_s, 1)), mark("sharp", m, cell(sharp, 3)),
+               mark("leak", m, cell(leak, 3)));
   }
   fmt::print(
-      "sharp: band-pass energy of frame-to-frame differences relative to the raw's (static "
-      "fixed\npattern cancels): ~1 scene detail kept, < 1 blurred or burned in, > 1 flicker. "
-      "leak: the same\nband-pass of the correction's own frame-to-frame change over the raw's: "
-      "~0 = learned only the\nstatic pattern, larger = follows the scene. Roughness and colnoise "
-      "also fall when the scene\nis blurred away.\n");
+      "* best of its column; roughness and colnoise count only the methods that keep the scene "
+      "(they\nalso fall when a method burns the scene in), leak only those that correct (one "
+      "that hardly\ncorrects leaks nothing). sharp: band-pass energy of frame-to-frame "
+      "differences relative to the\nraw's (static fixed pattern cancels): ~1 scene detail "
+      "kept, < 1 blurred or burned in, > 1\nflicker. leak: the same band-pass of the "
+      "correction's own frame-to-frame change over the raw's:\n~0 = learned only the static "
+      "pattern, larger = follows the scene (docs/metrics.md).\n");
+  if (verdict.method.empty())
+    fmt::print("verdict: none of these methods: {}.\n", verdict.reason);
+  else
+    fmt::print("verdict: use {}: {}.\n", verdict.method, verdict.reason);
+  for (const auto& [m, why] : verdict.others) fmt::print("  not {}: {}.\n", m, why);
   if (!a.csv.empty()) write_compare_csv(r, a.csv);
   if (!a.report.empty()) {
     namespace fs = std::filesystem;
     fs::create_directories(a.report);
     write_compare_csv(r, (fs::path(a.report) / "metrics.csv").string());
     write_compare_json(r, job, (fs::path(a.report) / "summary.json").string());
+    AtomicTextFile vj((fs::path(a.report) / "verdict.json").string());
+    vj.out() << verdict_json(verdict);
+    vj.commit();
     if (run_python_module("irnuc.compare_report", {a.report}, a.report, /*quiet=*/true))
       fmt::print("report: {}/index.html\n", a.report);
     else

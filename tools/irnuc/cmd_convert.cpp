@@ -4,10 +4,11 @@
 #include <memory>
 #include <sstream>
 
-#include "cli_common.hpp"
+#include "cli_options.hpp"
 #include "commands.hpp"
 #include "correct_job.hpp"
 #include "irnuc/error.hpp"
+#include "progress.hpp"
 
 namespace irnuc::cli {
 namespace {
@@ -41,7 +42,8 @@ void run(const ConvertArgs& a) {
   prog.finish();
   if (written == 0) throw DataError("no frames in the requested range", {a.in, fr.first});
   writer->commit();
-  fmt::print(stderr, "irnuc convert: {} frames -> {} ({})\n", written, a.out, pixel_type_name(t));
+  if (!quiet())
+    fmt::print(stderr, "irnuc convert: {} frames -> {} ({})\n", written, a.out, pixel_type_name(t));
 }
 
 void add(CLI::App& app) {

@@ -1,20 +1,28 @@
 // SPDX-License-Identifier: Apache-2.0
 // `irnuc correct`: run a NUC method over a sequence, file to file, with per-frame diagnostics.
-#include <cstdio>
+#include <fmt/core.h>
 #include <memory>
 
 #include "commands.hpp"
 #include "correct_args.hpp"
 #include "correct_job.hpp"
+#include "progress.hpp"
 
 namespace irnuc::cli {
 namespace {
 
 void run(const CorrectArgs& a) {
-  const CorrectSummary s = run_correct_job(make_correct_job(a), /*progress=*/true);
-  std::fprintf(stderr, "irnuc correct: %lld frames %dx%d with %s in %.2f s (%.1f Mpix/s) -> %s\n",
-               static_cast<long long>(s.frames), s.width, s.height, a.method.c_str(), s.seconds,
-               s.mpix_per_s, a.out.c_str());
+  const CorrectJob job = make_correct_job(a);  // its method: a state's when none is given
+  const CorrectSummary s = run_correct_job(job, /*progress=*/true);
+  if (quiet()) return;
+  for (const auto& n : s.notes) fmt::print(stderr, "irnuc correct: note: {}\n", n);
+  // With --frames A:B the filter also runs over the frames before A: Mpix/s counts them.
+  const std::string corrected =
+      s.corrected != s.frames
+          ? fmt::format(" ({} corrected: the range and the frames learned before it)", s.corrected)
+          : "";
+  fmt::print(stderr, "irnuc correct: {} frames{} {}x{} with {} in {:.2f} s ({:.1f} Mpix/s) -> {}\n",
+             s.frames, corrected, s.width, s.height, job.method, s.seconds, s.mpix_per_s, a.out);
 }
 
 void add(CLI::App& app) {

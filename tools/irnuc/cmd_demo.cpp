@@ -5,10 +5,11 @@
 #include <filesystem>
 #include <memory>
 
-#include "cli_common.hpp"
+#include "cli_options.hpp"
 #include "commands.hpp"
 #include "correct_job.hpp"
 #include "evaluate.hpp"
+#include "progress.hpp"
 #include "report_runner.hpp"
 #include "simulate_job.hpp"
 
@@ -32,8 +33,10 @@ void run(const DemoArgs& a) {
   sj.size = "128x128";
   sj.raw_out = d + "raw.npy";
   sj.truth_out = d + "truth.npy";
-  std::fprintf(stderr, "irnuc demo: simulating %lld frames of the built-in 128x128 16-bit scene\n",
-               a.frames);
+  if (!quiet())
+    std::fprintf(stderr,
+                 "irnuc demo: simulating %lld frames of the built-in 128x128 16-bit scene\n",
+                 a.frames);
   run_simulate_job(sj, true);
 
   CorrectJob cj;

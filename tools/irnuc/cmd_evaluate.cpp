@@ -7,7 +7,7 @@
 
 #include <fmt/core.h>
 
-#include "cli_common.hpp"
+#include "cli_options.hpp"
 #include "commands.hpp"
 #include "evaluate.hpp"
 
@@ -57,15 +57,18 @@ void print_raw_beside(const MetricsTable& raw, const MetricsTable& cor, const st
   line("colnoise", &FrameMetrics::colnoise, 3);
   line("rownoise", &FrameMetrics::rownoise, 3);
   line("sharpness", &FrameMetrics::sharpness, 3);
+  // The leak is already relative (the correction's change over the raw's sharpness, as
+  // compare's leak column): it belongs under "corr last", and has no raw value to divide by.
   const double leak = sharpness_ratio(cl.scene_leak, rl.sharpness);
   fmt::print("{:<12} {:>11} {:>11} {:>11} {:>11} {:>9}\n", "scene leak", "-", "-", "-",
-             cell(cl.scene_leak, 3), cell(leak, 3));
+             cell(leak, 3), "-");
   fmt::print(
       "roughness and column/row noise also fall when a correction blurs the scene or burns it "
       "in;\nthe sharpness ratio does not: about 1 = scene detail kept, below 1 = blurred or "
       "burned in,\nabove 1 = flicker added (band-pass of frame-to-frame differences, where the "
       "static\nfixed pattern cancels).\nScene leak: the same band-pass of the correction's "
-      "(corrected - raw) frame-to-frame change,\nover the raw's sharpness: about 0 = the "
+      "(corrected - raw) frame-to-frame change,\nover the raw's sharpness (as compare's leak): "
+      "about 0 = the "
       "correction learned only the static pattern, larger =\nit follows the scene (blur, burn-in "
       "while the scene moves).\n");
 }

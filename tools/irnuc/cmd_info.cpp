@@ -7,9 +7,11 @@
 #include <limits>
 #include <memory>
 
-#include "cli_common.hpp"
+#include "cli_options.hpp"
 #include "commands.hpp"
 #include "irnuc/error.hpp"
+#include "irnuc/number_text.hpp"
+#include "progress.hpp"
 
 namespace irnuc::cli {
 namespace {
@@ -42,7 +44,7 @@ void describe_state(const std::string& path) {
   fmt::print("shape:   {} x {} (width x height)\n", s.width, s.height);
   fmt::print("frames:  {} seen\n", s.frames);
   fmt::print("params: ");
-  for (const auto& [k, v] : s.params) fmt::print(" {}={}", k, num(v));
+  for (const auto& [k, v] : s.params) fmt::print(" {}={}", k, format_number(v));
   fmt::print("\n");
   fmt::print("blocks:\n");
   for (const StatePlane& p : s.planes) {
@@ -59,12 +61,14 @@ void describe_state(const std::string& path) {
       // Scalars, and data-derived parameters as [present, value].
       std::string vals;
       for (std::size_t i = 0; i < p.size(); ++i)
-        vals += (i ? ", " : "") + num(p.is_f64 ? p.f64[i] : static_cast<double>(p.f32[i]));
+        vals +=
+            (i ? ", " : "") + format_number(p.is_f64 ? p.f64[i] : static_cast<double>(p.f32[i]));
       fmt::print("  {:<18} {} = {}\n", p.name, p.is_f64 ? "f64" : "f32",
                  p.size() == 1 ? vals : "[" + vals + "]");
     } else {
       fmt::print("  {:<18} {} x {:<8} range {} .. {}, mean {}\n", p.name, p.is_f64 ? "f64" : "f32",
-                 p.size(), num(lo), num(hi), num(sum / static_cast<double>(p.size())));
+                 p.size(), format_number(lo), format_number(hi),
+                 format_number(sum / static_cast<double>(p.size())));
     }
   }
 }
@@ -100,8 +104,9 @@ void run(const InfoArgs& a) {
   else
     fmt::print("frames:  {} (frames {}..{})\n", n, fr.first, fr.first + n - 1);
   if (n > 0) {
-    fmt::print("range:   {} .. {}\n", num(lo), num(hi));
-    fmt::print("mean:    {}\n", num(sum / (static_cast<double>(n) * info.width * info.height)));
+    fmt::print("range:   {} .. {}\n", format_number(lo), format_number(hi));
+    fmt::print("mean:    {}\n",
+               format_number(sum / (static_cast<double>(n) * info.width * info.height)));
   }
 }
 

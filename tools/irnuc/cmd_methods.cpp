@@ -4,8 +4,9 @@
 
 #include <fmt/core.h>
 
-#include "cli_common.hpp"
+#include "cli_options.hpp"
 #include "commands.hpp"
+#include "irnuc/number_text.hpp"
 
 namespace irnuc::cli {
 namespace {
@@ -18,7 +19,7 @@ struct MethodsArgs {
 // "0 or 1" for switches, "MIN .. MAX" (", odd" for window sides) otherwise.
 std::string range_of(const ParamSpec& p) {
   if (p.kind == ParamSpec::Kind::boolean) return "0 or 1";
-  return num(p.min) + " .. " + num(p.max) + (p.odd ? ", odd" : "");
+  return format_number(p.min) + " .. " + format_number(p.max) + (p.odd ? ", odd" : "");
 }
 
 // A Markdown table cell: pipes escaped.
@@ -43,15 +44,15 @@ void run(const MethodsArgs& a) {
       fmt::print("| flag | default | range | meaning |\n|---|---|---|---|\n");
       for (const auto& p : m.params)
         fmt::print("| `--{}` | {} | {} | {} |\n", p.name,
-                   cell(p.default_value ? num(*p.default_value) : "auto: " + p.auto_rule),
+                   cell(p.default_value ? format_number(*p.default_value) : "auto: " + p.auto_rule),
                    range_of(p), cell(p.help));
       fmt::print("\n");
     } else {
       fmt::print("{}: {}\n  {}\n", m.name, m.summary, m.citation);
       for (const auto& p : m.params)
         fmt::print("  --{:<20} {:<10} [{}, {}]{}  {}\n", p.name,
-                   p.default_value ? num(*p.default_value) : "auto", num(p.min), num(p.max),
-                   p.odd ? " odd" : "", p.help);
+                   p.default_value ? format_number(*p.default_value) : "auto", format_number(p.min),
+                   format_number(p.max), p.odd ? " odd" : "", p.help);
       fmt::print("\n");
     }
   }

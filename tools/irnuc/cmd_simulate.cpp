@@ -8,11 +8,12 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cli_common.hpp"
+#include "cli_options.hpp"
 #include "commands.hpp"
 #include "evaluate.hpp"
 #include "irnuc/error.hpp"
 #include "irnuc/simulate.hpp"
+#include "progress.hpp"
 #include "simulate_job.hpp"
 
 namespace irnuc::cli {
@@ -57,8 +58,9 @@ void add(CLI::App& app) {
   c->callback([a, params] {
     a->given = params->given();
     const SimulateSummary s = run_simulate_job(*a, true);
-    fmt::print(stderr, "irnuc simulate: {} frames {}x{}, {} bits -> {} (truth {})\n", s.frames,
-               s.width, s.height, s.bits, a->raw_out, a->truth_out);
+    if (!quiet())
+      fmt::print(stderr, "irnuc simulate: {} frames {}x{}, {} bits -> {} (truth {})\n", s.frames,
+                 s.width, s.height, s.bits, a->raw_out, a->truth_out);
   });
 }
 

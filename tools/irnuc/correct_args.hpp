@@ -6,7 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "cli_common.hpp"
+#include "cli_options.hpp"
 #include "correct_job.hpp"
 
 namespace irnuc::cli {

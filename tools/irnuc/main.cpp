@@ -6,15 +6,19 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdint>
 #include <exception>
 #include <new>
+#include <string>
 #include <utility>
 #include <vector>
 
-#include "cli_common.hpp"
+#include "cli_options.hpp"
 #include "commands.hpp"
 #include "irnuc/error.hpp"
 #include "irnuc/io.hpp"
+#include "progress.hpp"
+#include "typo_hints.hpp"
 #ifdef IRNUC_HAVE_VIDEO
 #include "irnuc/video.hpp"
 #endif
@@ -59,6 +63,27 @@ int main(int argc, char** argv) {
   auto& r = registry();
   std::stable_sort(r.begin(), r.end(), [](auto& a, auto& b) { return a.first < b.first; });
   for (auto& [order, add] : r) add(app);
+  // -q anywhere: before the subcommand or among its own flags.
+  const auto be_quiet = [](std::int64_t) { set_quiet(true); };
+  app.add_flag_function("-q,--quiet", be_quiet,
+                        "no progress line, summary or note on stderr (errors still are)");
+  for (CLI::App* sub : app.get_subcommands({}))
+    sub->add_flag_function("-q,--quiet", be_quiet,
+                           "no progress line, summary or note on stderr (errors still are)")
+        ->group("Output");
+  if (argc < 2) {  // a bare `irnuc`: what it can do, not "a subcommand is required"
+    app.name("irnuc");
+    fmt::print("{}", app.help());
+    return kExitUsage;
+  }
+  const std::string first = argv[1];
+  const auto subs = app.get_subcommands({});
+  const bool known = std::any_of(subs.begin(), subs.end(),
+                                 [&](const CLI::App* c) { return c->check_name(first); });
+  if (!first.empty() && first[0] != '-' && !known) {
+    fmt::print(stderr, "{}\n", suggest_command(app, first));
+    return kExitUsage;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::RuntimeError& e) {

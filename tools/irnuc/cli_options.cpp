@@ -1,18 +1,14 @@
 // SPDX-License-Identifier: Apache-2.0
-// Shared CLI options and helpers (see cli_common.hpp).
-#include "cli_common.hpp"
+// The flags shared by the irnuc subcommands (see cli_options.hpp).
+#include "cli_options.hpp"
 
-#include <unistd.h>
-
-#include <fmt/core.h>
 #include <algorithm>
-#include <cerrno>
-#include <cmath>
-#include <cstring>
+#include <cctype>
 #include <filesystem>
 #include <sstream>
 
 #include "irnuc/error.hpp"
+#include "irnuc/number_text.hpp"
 
 namespace irnuc::cli {
 
@@ -112,9 +108,10 @@ static const char* type_name(const ParamSpec& s) {
 }
 
 std::string range_text(const ParamSpec& s) {
-  std::string d = s.default_value ? num(*s.default_value) : "auto";
+  std::string d = s.default_value ? format_number(*s.default_value) : "auto";
   if (s.kind == ParamSpec::Kind::boolean) return "default " + d + "; 0 = off, 1 = on";
-  return "default " + d + ", range " + num(s.min) + ".." + num(s.max) + (s.odd ? ", odd" : "");
+  return "default " + d + ", range " + format_number(s.min) + ".." + format_number(s.max) +
+         (s.odd ? ", odd" : "");
 }
 
 static std::vector<std::pair<CLI::App*, std::function<void()>>>& help_hooks() {
@@ -129,47 +126,6 @@ void on_help(CLI::App* cmd, std::function<void()> prepare) {
 void prepare_help(CLI::App& app) {
   for (auto& [cmd, fn] : help_hooks())
     if (cmd->parsed()) fn();
-}
-
-// Optimal string alignment distance: insertions, deletions, substitutions and transpositions
-// of neighbours ("widht" is one step from "width").
-static std::size_t edit_distance(const std::string& a, const std::string& b) {
-  const std::size_t n = a.size(), m = b.size();
-  std::vector<std::vector<std::size_t>> d(n + 1, std::vector<std::size_t>(m + 1));
-  for (std::size_t i = 0; i <= n; ++i) d[i][0] = i;
-  for (std::size_t j = 0; j <= m; ++j) d[0][j] = j;
-  for (std::size_t i = 1; i <= n; ++i)
-    for (std::size_t j = 1; j <= m; ++j) {
-      const std::size_t cost = a[i - 1] == b[j - 1] ? 0 : 1;
-      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + cost});
-      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1])
-        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
-    }
-  return d[n][m];
-}
-
-std::string suggest_flag(CLI::App& app) {
-  CLI::App* cmd = &app;
-  for (CLI::App* sub : app.get_subcommands()) cmd = sub;
-  for (const std::string& arg : cmd->remaining()) {
-    if (arg.size() < 3 || arg.compare(0, 2, "--") != 0) continue;
-    const std::string name = arg.substr(2, arg.find('=') - 2);
-    std::string best;
-    std::size_t best_d = std::string::npos;
-    for (const CLI::Option* o : cmd->get_options())
-      for (const std::string& l : o->get_lnames()) {
-        const std::size_t dist = edit_distance(name, l);
-        if (dist < best_d) {
-          best_d = dist;
-          best = l;
-        }
-      }
-    const std::string where = cmd == &app ? "irnuc" : "irnuc " + cmd->get_name();
-    if (!best.empty() && best_d <= std::max<std::size_t>(2, name.size() / 3))
-      return where + ": unknown option --" + name + "; did you mean --" + best + "?";
-    return where + ": unknown option --" + name + " (see " + where + " --help)";
-  }
-  return "";
 }
 
 void TableOptions::add(CLI::App* cmd, const std::vector<ParamSpec>& specs,
@@ -298,7 +254,7 @@ ParamMap MethodOptions::params_among(const std::string& method_name,
       throw InvalidArgument("--" + name + " would apply to " + std::to_string(takers.size()) +
                             " methods with a different meaning for each: give it per method, "
                             "e.g. --methods " +
-                            takers[0] + ":" + name + "=" + num(*v) + "," + takers[1]);
+                            takers[0] + ":" + name + "=" + format_number(*v) + "," + takers[1]);
     if (std::find(takers.begin(), takers.end(), method_name) != takers.end()) out[name] = *v;
   }
   return out;
@@ -367,78 +323,6 @@ std::pair<int, int> parse_size(const std::string& s) {
   if (!(in >> w >> x >> h) || (x != 'x' && x != 'X') || (in >> extra) || w < 1 || h < 1)
     throw InvalidArgument("size '" + s + "' is not WIDTHxHEIGHT (e.g. 640x512)");
   return {w, h};
-}
-
-Progress::Progress(std::string label, std::int64_t total)
-    : label_(std::move(label)),
-      total_(total),
-      tty_(isatty(2) != 0),
-      start_(std::chrono::steady_clock::now()),
-      last_(start_) {}
-
-void Progress::update(std::int64_t done) {
-  if (!tty_) return;
-  const auto now = std::chrono::steady_clock::now();
-  if (now - last_ < std::chrono::milliseconds(200)) return;
-  last_ = now;
-  const double s = std::chrono::duration<double>(now - start_).count();
-  if (total_ > 0)
-    fmt::print(stderr, "\r{}: {}/{} frames, {:.0f} fps   ", label_, done, total_,
-               static_cast<double>(done) / std::max(s, 1e-9));
-  else
-    fmt::print(stderr, "\r{}: {} frames, {:.0f} fps   ", label_, done,
-               static_cast<double>(done) / std::max(s, 1e-9));
-  printed_ = true;
-}
-
-void Progress::finish() {
-  if (tty_ && printed_) fmt::print(stderr, "\n");
-  printed_ = false;
-}
-
-int AtomicTextFile::Buf::sync() {
-  const auto n = static_cast<std::size_t>(pptr() - pbase());
-  try {
-    f_.write(pbase(), n);
-  } catch (const std::exception&) {
-    return -1;  // the stream's badbit; commit() reports it
-  }
-  setp(buf_, buf_ + sizeof buf_);
-  return 0;
-}
-
-AtomicTextFile::Buf::int_type AtomicTextFile::Buf::overflow(int_type c) {
-  if (sync() != 0) return traits_type::eof();
-  if (!traits_type::eq_int_type(c, traits_type::eof())) {
-    *pptr() = traits_type::to_char_type(c);
-    pbump(1);
-  }
-  return traits_type::not_eof(c);
-}
-
-AtomicTextFile::AtomicTextFile(std::string path)
-    : path_(std::move(path)), file_(path_), buf_(file_), os_(&buf_) {}
-
-AtomicTextFile::~AtomicTextFile() = default;  // file_ discards an uncommitted temporary
-
-void AtomicTextFile::commit() {
-  if (done_) return;
-  os_.flush();
-  if (!os_) throw IoError("write failed", {path_, -1});
-  file_.commit();
-  done_ = true;
-}
-
-std::string num(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  return fmt::format("{:.9g}", v);
-}
-
-std::string extension(const std::string& path) {
-  std::string e = std::filesystem::path(path).extension().string();
-  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return std::tolower(c); });
-  return e;
 }
 
 }  // namespace irnuc::cli

@@ -1,16 +1,11 @@
 // SPDX-License-Identifier: Apache-2.0
-// Options and helpers shared by the irnuc subcommands: raw-input hints, method parameters from
-// the registry's tables, progress lines and atomically written text outputs.
+// The flags shared by the irnuc subcommands: raw-input hints, frame ranges, output encoding, and
+// method parameters from the registry's tables.
 #pragma once
 
-#include <chrono>
-#include <cstdio>
-#include <fstream>
 #include <functional>
 #include <map>
 #include <optional>
-#include <ostream>
-#include <streambuf>
 #include <string>
 #include <vector>
 
@@ -85,11 +80,6 @@ void on_help(CLI::App* cmd, std::function<void()> prepare);
 /// Runs the on_help hooks of the subcommands that were parsed.
 void prepare_help(CLI::App& app);
 
-/// For a CLI11 "arguments were not expected" error: "unknown option --widht; did you mean
-/// --width?" (the nearest flag of the subcommand given, by edit distance), or "" when no
-/// unexpected argument is a flag.
-std::string suggest_flag(CLI::App& app);
-
 /// One --NAME flag per parameter of a table (help, default and range from it); after parsing,
 /// given() holds the ones the user set.
 class TableOptions {
@@ -125,59 +115,5 @@ void check_single_stdin(const std::vector<std::pair<std::string, std::string>>& 
 
 /// "WxH" → (w, h); InvalidArgument otherwise.
 std::pair<int, int> parse_size(const std::string& s);
-
-/// Prints "\rLABEL: N/M frames, X fps" on stderr at most 5 times a second, only when stderr is a
-/// terminal; finish() ends the line.
-class Progress {
- public:
-  explicit Progress(std::string label, std::int64_t total = -1);
-  void update(std::int64_t done);
-  void finish();
-
- private:
-  std::string label_;
-  std::int64_t total_;
-  bool tty_;
-  std::chrono::steady_clock::time_point start_, last_;
-  bool printed_ = false;
-};
-
-/// A text file written through an irnuc::OutputFile (an unnamed temporary where the file
-/// system allows, else ".PATH.tmp.PID.N") and put over PATH by commit(); removed if never
-/// committed, also when the process is killed. Throws IoError naming the path when it cannot
-/// be created or written.
-class AtomicTextFile {
- public:
-  explicit AtomicTextFile(std::string path);
-  ~AtomicTextFile();
-  std::ostream& out() { return os_; }
-  void commit();
-  AtomicTextFile(const AtomicTextFile&) = delete;
-  AtomicTextFile& operator=(const AtomicTextFile&) = delete;
-
- private:
-  // Buffers the stream's text and hands it to the OutputFile in blocks.
-  class Buf : public std::streambuf {
-   public:
-    explicit Buf(OutputFile& f) : f_(f) { setp(buf_, buf_ + sizeof buf_); }
-    int sync() override;
-    int_type overflow(int_type c) override;
-
-   private:
-    OutputFile& f_;
-    char buf_[1 << 14];
-  };
-  std::string path_;
-  OutputFile file_;
-  Buf buf_;
-  std::ostream os_;
-  bool done_ = false;
-};
-
-/// Shortest round-trip text of a double ("nan" for NaN).
-std::string num(double v);
-
-/// The file extension of `path`, lower-case, with the dot ("" if none).
-std::string extension(const std::string& path);
 
 }  // namespace irnuc::cli

@@ -1,0 +1,50 @@
+// SPDX-License-Identifier: Apache-2.0
+// Which method `irnuc compare` recommends and why, and the best value of each table column,
+// following docs/metrics.md: a smoother picture is only better if the scene was kept.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "compare_job.hpp"
+
+namespace irnuc::cli {
+
+/// The rules of the verdict (docs/metrics.md, "Choosing a method").
+struct VerdictRules {
+  /// Scene leak above this: the correction follows the scene (burn-in or blur).
+  double max_leak = 0.05;
+  /// Sharpness ratio further than this from 1: detail lost (below) or flicker added (above).
+  double sharp_tolerance = 0.05;
+  /// A method corrects when its column noise is at most this share of the raw's, or its
+  /// roughness at most `min_roughness_drop` of the raw's (column noise also holds the scene's
+  /// own column structure, roughness its texture: either falling far enough shows it).
+  double max_colnoise_share = 0.5;
+  double min_roughness_drop = 0.8;
+  /// Raw column noise below this (DN): the sequence has almost no stripes, column noise is not
+  /// read.
+  double few_stripes_dn = 0.1;
+};
+
+struct Verdict {
+  std::string method;  ///< the method to use ("" when none qualifies)
+  std::string reason;  ///< one sentence: why
+  /// Per method that was not chosen: why not (e.g. "scene leak 0.110 > 0.05: ...").
+  std::vector<std::pair<std::string, std::string>> others;
+  /// Column → the method with its best value (rmse, q, roughness, colnoise, converge, ghost,
+  /// mpix_per_s, sharp, leak). roughness and colnoise are won only by methods that keep the
+  /// scene (they reward burn-in), leak only by methods that correct (not correcting leaks
+  /// nothing).
+  std::map<std::string, std::string> winners;
+};
+
+/// The verdict on a comparison; with a truth the lowest RMSE decides, without one the least
+/// residual pattern (roughness plus column noise, each over the raw's) among the methods that
+/// correct and keep the scene.
+Verdict compare_verdict(const CompareResult& r, const VerdictRules& rules = {});
+
+/// The verdict as JSON text (method, reason, others, winners, rules), for the report page.
+std::string verdict_json(const Verdict& v, const VerdictRules& rules = {});
+
+}  // namespace irnuc::cli
