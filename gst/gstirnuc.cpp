@@ -397,7 +397,7 @@ static void gst_irnuc_class_init(GstIrnucClass* klass) {
       Merged* e = nullptr;
       for (auto& x : merged)
         if (x.spec.name == s.name) e = &x;
-      const std::string d = s.default_value ? format_number(*s.default_value) : "auto";
+      const std::string d = s.default_value ? irnuc::format_number(*s.default_value) : "auto";
       if (!e) {
         merged.push_back({s, {}, {}, false, false});
         e = &merged.back();
