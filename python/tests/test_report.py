@@ -312,3 +312,13 @@ def test_cli_report_on_a_raw_dump_computes_what_is_missing(cli, tmp_path):
     r = subprocess.run([cli, "report", "--raw", "dump.dat", "--widht", "32"], cwd=tmp_path,
                        capture_output=True, text=True)
     assert r.returncode == 1 and "did you mean --width" in r.stderr
+
+
+def test_progress_names_each_stage(run, tmp_path, capsys):
+    # Issue 20 item 7: the report says what it is doing (the CLI asks for it on a terminal).
+    raw, _, cor, stats = run
+    rep.report(raw, cor, stats, out_dir=tmp_path / "r", progress=True)
+    err = capsys.readouterr().err
+    assert "[1/6] measuring the raw frames" in err and "[6/6] writing the page" in err
+    rep.report(raw, cor, stats, out_dir=tmp_path / "r2")
+    assert capsys.readouterr().err == ""
