@@ -97,13 +97,14 @@ def test_evaluate_raw_beside_corrected(cli, tmp_path):
     assert header[-7:] == ["sharpness", "raw_roughness", "raw_colnoise", "raw_rownoise",
                            "raw_sharpness", "sharpness_ratio", "scene_leak"]
     leak = next(x for x in r.stdout.splitlines() if x.startswith("scene leak"))
-    assert leak.split()[-1] == "0.000"
+    # The leak is relative already: under "corr last", no ratio (as compare's leak column).
+    assert leak.split()[-2:] == ["0.000", "-"]
     r = run("evaluate", "--test", "blur.npy", "--raw", "raw.npy")
     assert r.returncode == 0, r.stderr
     line = next(x for x in r.stdout.splitlines() if x.startswith("sharpness "))
     assert float(line.split()[-1]) < 0.5
     leak = next(x for x in r.stdout.splitlines() if x.startswith("scene leak"))
-    assert float(leak.split()[-1]) > 0.5
+    assert float(leak.split()[-2]) > 0.5
     rough = next(x for x in r.stdout.splitlines() if x.startswith("roughness "))
     assert float(rough.split()[-1]) < 1  # blur "improves" roughness: hence the note
     assert "burned in" in r.stdout
