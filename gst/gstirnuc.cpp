@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "irnuc/number_text.hpp"
 #include "irnuc/corrector.hpp"
 #include "irnuc/error.hpp"
 #include "irnuc/io.hpp"
@@ -120,12 +121,6 @@ enum { SIGNAL_SAVE_STATE, N_SIGNALS };
 static guint irnuc_signals[N_SIGNALS];
 
 namespace {
-
-std::string num(double v) {
-  char b[64];
-  g_snprintf(b, sizeof b, "%.10g", v);
-  return b;
-}
 
 // The parameters given for `method`: the explicitly set properties the method takes. Another
 // method's parameter set explicitly is refused, as the CLI refuses a flag the method lacks.
@@ -439,7 +434,7 @@ static void gst_irnuc_class_init(GstIrnucClass* klass) {
       Merged* e = nullptr;
       for (auto& x : merged)
         if (x.spec.name == s.name) e = &x;
-      const std::string d = s.default_value ? num(*s.default_value) : "auto";
+      const std::string d = s.default_value ? irnuc::format_number(*s.default_value) : "auto";
       if (!e) {
         merged.push_back({s, {}, {}, false, false});
         e = &merged.back();

@@ -11,6 +11,7 @@ add_library(irnuc_pipeline STATIC
   evaluate.cpp
   job_output.cpp
   pipeline.cpp
+  progress.cpp
   simulate_job.cpp)
 add_library(irnuc::pipeline ALIAS irnuc_pipeline)
 set_target_properties(irnuc_pipeline PROPERTIES POSITION_INDEPENDENT_CODE ON)

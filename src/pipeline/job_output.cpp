@@ -1,8 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// The jobs' progress line, text files and number text (see job_output.hpp).
+// The jobs' atomically written text files and the one-stdin check (see job_output.hpp).
 #include "job_output.hpp"
-
-#include <unistd.h>
 
 #include <fmt/core.h>
 #include <algorithm>
@@ -22,33 +20,6 @@ void check_single_stdin(const std::vector<std::pair<std::string, std::string>>& 
                             "them as a file");
     first = option;
   }
-}
-
-Progress::Progress(std::string label, std::int64_t total)
-    : label_(std::move(label)),
-      total_(total),
-      tty_(isatty(2) != 0),
-      start_(std::chrono::steady_clock::now()),
-      last_(start_) {}
-
-void Progress::update(std::int64_t done) {
-  if (!tty_) return;
-  const auto now = std::chrono::steady_clock::now();
-  if (now - last_ < std::chrono::milliseconds(200)) return;
-  last_ = now;
-  const double s = std::chrono::duration<double>(now - start_).count();
-  if (total_ > 0)
-    fmt::print(stderr, "\r{}: {}/{} frames, {:.0f} fps   ", label_, done, total_,
-               static_cast<double>(done) / std::max(s, 1e-9));
-  else
-    fmt::print(stderr, "\r{}: {} frames, {:.0f} fps   ", label_, done,
-               static_cast<double>(done) / std::max(s, 1e-9));
-  printed_ = true;
-}
-
-void Progress::finish() {
-  if (tty_ && printed_) fmt::print(stderr, "\n");
-  printed_ = false;
 }
 
 int AtomicTextFile::Buf::sync() {
@@ -84,10 +55,28 @@ void AtomicTextFile::commit() {
   done_ = true;
 }
 
-std::string num(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  return fmt::format("{:.9g}", v);
+std::string choose_output_rate(RawHints& hints, const SequenceInfo& input,
+                               const std::string& out_path) {
+  const auto& v = video_write_extensions();
+  if (std::find(v.begin(), v.end(), file_extension(out_path)) == v.end()) return "";
+  const auto fps = [](Rational r) {
+    return r.den == 1
+               ? std::to_string(r.num)
+               : format_number(r.value()) + " (" + std::to_string(r.num) + "/" + std::to_string(r.den) + ")";
+  };
+  const std::string head = out_path + " at ";
+  if (hints.frame_rate.known()) {
+    hints.time_base = {};
+    const Rational in = input.frame_rate;
+    return head + fps(hints.frame_rate) + " fps (--fps" +
+           (in.known() && !(in == hints.frame_rate) ? "; the input states " + fps(in) : "") + ")";
+  }
+  if (input.frame_rate.known()) {
+    hints.frame_rate = input.frame_rate;
+    hints.time_base = input.time_base;
+    return head + fps(input.frame_rate) + " fps (the input's)";
+  }
+  return head + "30 fps (default: the input states no frame rate; set one with --fps)";
 }
 
 }  // namespace irnuc

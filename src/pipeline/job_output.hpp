@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// What the jobs share with the apps: the progress line, atomically written text files, the
-// number text of every CSV and the one-stdin check.
+// What the jobs share with the apps: the progress line (progress.hpp), atomically written text
+// files, the number text of every CSV (irnuc/number_text.hpp) and the one-stdin check.
 #pragma once
 
 #include <chrono>
@@ -12,28 +12,14 @@
 #include <vector>
 
 #include "irnuc/io.hpp"
+#include "irnuc/number_text.hpp"
+#include "progress.hpp"
 
 namespace irnuc {
 
 /// InvalidArgument when more than one of the (option, path) inputs is "-": stdin can feed only
 /// one sequence (two readers would take alternate frames).
 void check_single_stdin(const std::vector<std::pair<std::string, std::string>>& inputs);
-
-/// Prints "\rLABEL: N/M frames, X fps" on stderr at most 5 times a second, only when stderr is a
-/// terminal; finish() ends the line.
-class Progress {
- public:
-  explicit Progress(std::string label, std::int64_t total = -1);
-  void update(std::int64_t done);
-  void finish();
-
- private:
-  std::string label_;
-  std::int64_t total_;
-  bool tty_;
-  std::chrono::steady_clock::time_point start_, last_;
-  bool printed_ = false;
-};
 
 /// A text file written through an irnuc::OutputFile (an unnamed temporary where the file
 /// system allows, else ".PATH.tmp.PID.N") and put over PATH by commit(); removed if never
@@ -67,7 +53,10 @@ class AtomicTextFile {
   bool done_ = false;
 };
 
-/// Shortest round-trip text of a double ("nan" for NaN).
-std::string num(double v);
+/// For a video output at `out_path`: keeps the input's frame rate and time base unless --fps set
+/// a rate in `hints` (then its time base is 1/rate); without either, the writer's 30 frames/s.
+/// Returns what was chosen, e.g. "OUT at 60 fps (the input's)", or "" for a non-video output.
+std::string choose_output_rate(RawHints& hints, const SequenceInfo& input,
+                               const std::string& out_path);
 
 }  // namespace irnuc

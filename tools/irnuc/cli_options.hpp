@@ -1,16 +1,11 @@
 // SPDX-License-Identifier: Apache-2.0
-// Options and helpers shared by the irnuc subcommands: raw-input hints, method parameters from
-// the registry's tables and typo hints (progress line and text outputs: job_output.hpp).
+// The flags shared by the irnuc subcommands: raw-input hints, frame ranges, output encoding, and
+// method parameters from the registry's tables.
 #pragma once
 
-#include <chrono>
-#include <cstdio>
-#include <fstream>
 #include <functional>
 #include <map>
 #include <optional>
-#include <ostream>
-#include <streambuf>
 #include <string>
 #include <vector>
 
@@ -56,12 +51,6 @@ struct EncodeOptions {
   bool stretches() const;
 };
 
-/// For a video output at `out_path`: keeps the input's frame rate and time base unless --fps set
-/// a rate in `hints` (then its time base is 1/rate); without either, the writer's 30 frames/s.
-/// Returns what was chosen, e.g. "OUT at 60 fps (the input's)", or "" for a non-video output.
-std::string choose_output_rate(RawHints& hints, const SequenceInfo& input,
-                               const std::string& out_path);
-
 /// One --NAME flag for every parameter of every registered method (help from the parameter
 /// tables); after parsing, `params(method)` gives the ones the user set, checked to belong.
 class MethodOptions {
@@ -92,11 +81,6 @@ class MethodOptions {
 void on_help(CLI::App* cmd, std::function<void()> prepare);
 /// Runs the on_help hooks of the subcommands that were parsed.
 void prepare_help(CLI::App& app);
-
-/// For a CLI11 "arguments were not expected" error: "unknown option --widht; did you mean
-/// --width?" (the nearest flag of the subcommand given, by edit distance), or "" when no
-/// unexpected argument is a flag.
-std::string suggest_flag(CLI::App& app);
 
 /// One --NAME flag per parameter of a table (help, default and range from it); after parsing,
 /// given() holds the ones the user set.

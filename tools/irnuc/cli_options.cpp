@@ -1,18 +1,14 @@
 // SPDX-License-Identifier: Apache-2.0
-// Shared CLI options and helpers (see cli_common.hpp).
-#include "cli_common.hpp"
+// The flags shared by the irnuc subcommands (see cli_options.hpp).
+#include "cli_options.hpp"
 
-#include <unistd.h>
-
-#include <fmt/core.h>
 #include <algorithm>
-#include <cerrno>
-#include <cmath>
-#include <cstring>
+#include <cctype>
 #include <filesystem>
 #include <sstream>
 
 #include "irnuc/error.hpp"
+#include "irnuc/number_text.hpp"
 
 namespace irnuc::cli {
 
@@ -113,30 +109,6 @@ void EncodeOptions::apply(RawHints& hints) const {
   if (!fps.empty()) hints.frame_rate = parse_frame_rate(fps);
 }
 
-std::string choose_output_rate(RawHints& hints, const SequenceInfo& input,
-                               const std::string& out_path) {
-  const auto& v = video_write_extensions();
-  if (std::find(v.begin(), v.end(), file_extension(out_path)) == v.end()) return "";
-  const auto fps = [](Rational r) {
-    return r.den == 1
-               ? std::to_string(r.num)
-               : num(r.value()) + " (" + std::to_string(r.num) + "/" + std::to_string(r.den) + ")";
-  };
-  const std::string head = out_path + " at ";
-  if (hints.frame_rate.known()) {
-    hints.time_base = {};
-    const Rational in = input.frame_rate;
-    return head + fps(hints.frame_rate) + " fps (--fps" +
-           (in.known() && !(in == hints.frame_rate) ? "; the input states " + fps(in) : "") + ")";
-  }
-  if (input.frame_rate.known()) {
-    hints.frame_rate = input.frame_rate;
-    hints.time_base = input.time_base;
-    return head + fps(input.frame_rate) + " fps (the input's)";
-  }
-  return head + "30 fps (default: the input states no frame rate; set one with --fps)";
-}
-
 bool EncodeOptions::stretches() const { return !display.empty() && display != "none"; }
 
 // CLI11 shows every flag as FLOAT (they all parse into a double): name the parameter's kind.
@@ -150,9 +122,10 @@ static const char* type_name(const ParamSpec& s) {
 }
 
 std::string range_text(const ParamSpec& s) {
-  std::string d = s.default_value ? num(*s.default_value) : "auto";
+  std::string d = s.default_value ? format_number(*s.default_value) : "auto";
   if (s.kind == ParamSpec::Kind::boolean) return "default " + d + "; 0 = off, 1 = on";
-  return "default " + d + ", range " + num(s.min) + ".." + num(s.max) + (s.odd ? ", odd" : "");
+  return "default " + d + ", range " + format_number(s.min) + ".." + format_number(s.max) +
+         (s.odd ? ", odd" : "");
 }
 
 static std::vector<std::pair<CLI::App*, std::function<void()>>>& help_hooks() {
@@ -167,47 +140,6 @@ void on_help(CLI::App* cmd, std::function<void()> prepare) {
 void prepare_help(CLI::App& app) {
   for (auto& [cmd, fn] : help_hooks())
     if (cmd->parsed()) fn();
-}
-
-// Optimal string alignment distance: insertions, deletions, substitutions and transpositions
-// of neighbours ("widht" is one step from "width").
-static std::size_t edit_distance(const std::string& a, const std::string& b) {
-  const std::size_t n = a.size(), m = b.size();
-  std::vector<std::vector<std::size_t>> d(n + 1, std::vector<std::size_t>(m + 1));
-  for (std::size_t i = 0; i <= n; ++i) d[i][0] = i;
-  for (std::size_t j = 0; j <= m; ++j) d[0][j] = j;
-  for (std::size_t i = 1; i <= n; ++i)
-    for (std::size_t j = 1; j <= m; ++j) {
-      const std::size_t cost = a[i - 1] == b[j - 1] ? 0 : 1;
-      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + cost});
-      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1])
-        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
-    }
-  return d[n][m];
-}
-
-std::string suggest_flag(CLI::App& app) {
-  CLI::App* cmd = &app;
-  for (CLI::App* sub : app.get_subcommands()) cmd = sub;
-  for (const std::string& arg : cmd->remaining()) {
-    if (arg.size() < 3 || arg.compare(0, 2, "--") != 0) continue;
-    const std::string name = arg.substr(2, arg.find('=') - 2);
-    std::string best;
-    std::size_t best_d = std::string::npos;
-    for (const CLI::Option* o : cmd->get_options())
-      for (const std::string& l : o->get_lnames()) {
-        const std::size_t dist = edit_distance(name, l);
-        if (dist < best_d) {
-          best_d = dist;
-          best = l;
-        }
-      }
-    const std::string where = cmd == &app ? "irnuc" : "irnuc " + cmd->get_name();
-    if (!best.empty() && best_d <= std::max<std::size_t>(2, name.size() / 3))
-      return where + ": unknown option --" + name + "; did you mean --" + best + "?";
-    return where + ": unknown option --" + name + " (see " + where + " --help)";
-  }
-  return "";
 }
 
 void TableOptions::add(CLI::App* cmd, const std::vector<ParamSpec>& specs,
@@ -336,7 +268,7 @@ ParamMap MethodOptions::params_among(const std::string& method_name,
       throw InvalidArgument("--" + name + " would apply to " + std::to_string(takers.size()) +
                             " methods with a different meaning for each: give it per method, "
                             "e.g. --methods " +
-                            takers[0] + ":" + name + "=" + num(*v) + "," + takers[1]);
+                            takers[0] + ":" + name + "=" + format_number(*v) + "," + takers[1]);
     if (std::find(takers.begin(), takers.end(), method_name) != takers.end()) out[name] = *v;
   }
   return out;
