@@ -54,11 +54,12 @@ KalmanParams params(int threads) {
   return p;
 }
 
-// KalmanCorrector::process(): range(0)×range(1) pixels, range(2) threads (0 = all).
+// process() of the `kalman` method: range(0)×range(1) pixels, range(2) threads (0 = all).
 void BM_KalmanProcess(benchmark::State& st) {
   const int w = static_cast<int>(st.range(0)), h = static_cast<int>(st.range(1));
   const auto seq = frames(w, h);
-  KalmanCorrector k(w, h, params(static_cast<int>(st.range(2))));
+  auto owner = make_corrector("kalman", w, h, params(static_cast<int>(st.range(2))));
+  Corrector& k = *owner;
   Frame<float> out(w, h);
   int i = 0;
   for (auto _ : st) {

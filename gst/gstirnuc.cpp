@@ -17,9 +17,6 @@
 #include "irnuc/corrector.hpp"
 #include "irnuc/error.hpp"
 #include "irnuc/io.hpp"
-#include "irnuc/kalman_dg.hpp"
-#include "irnuc/kalman_robust.hpp"
-#include "irnuc/rivals.hpp"
 
 GST_DEBUG_CATEGORY_STATIC(irnuc_debug);
 #define GST_CAT_DEFAULT irnuc_debug
@@ -119,21 +116,16 @@ void save_state_locked(GstIrnuc* self, Private& p) {
 
 void post_stats(GstIrnuc* self, const irnuc::Corrector& c) {
   const irnuc::Diagnostics d = c.diagnostics();
-  GstStructure* s = gst_structure_new(
-      "irnuc-stats", "frame", G_TYPE_INT64, static_cast<gint64>(c.frames()), "method",
-      G_TYPE_STRING, c.name().c_str(), "mean-p-gain", G_TYPE_DOUBLE, d.mean_p_gain, "mean-p-bias",
-      G_TYPE_DOUBLE, d.mean_p_bias, "mean-k-gain", G_TYPE_DOUBLE, d.mean_k_gain, "mean-k-bias",
-      G_TYPE_DOUBLE, d.mean_k_bias, nullptr);
-  // The method's own diagnostics: the share of pixels its gate let update.
-  double updated = std::numeric_limits<double>::quiet_NaN();
-  if (auto* r = dynamic_cast<const irnuc::KalmanRobustCorrector*>(&c))
-    updated = r->updated_fraction();
-  else if (auto* g = dynamic_cast<const irnuc::KalmanDgCorrector*>(&c))
-    updated = g->updated_fraction();
-  else if (auto* l = dynamic_cast<const irnuc::GatedLmsCorrector*>(&c))
-    updated = l->updated_fraction();
-  if (!std::isnan(updated))
-    gst_structure_set(s, "updated-fraction", G_TYPE_DOUBLE, updated, nullptr);
+  GstStructure* s =
+      gst_structure_new("irnuc-stats", "frame", G_TYPE_INT64, static_cast<gint64>(c.frames()),
+                        "method", G_TYPE_STRING, c.name().c_str(), nullptr);
+  // The filter's means always (NaN for a method without them), then every other value the
+  // method reports (e.g. updated-fraction, the share of pixels its gate let update).
+  for (const char* name : {"mean-p-gain", "mean-p-bias", "mean-k-gain", "mean-k-bias"})
+    gst_structure_set(s, name, G_TYPE_DOUBLE, d.get(name), nullptr);
+  for (const auto& v : d)
+    if (!gst_structure_has_field(s, v.name))
+      gst_structure_set(s, v.name, G_TYPE_DOUBLE, v.value, nullptr);
   gst_element_post_message(GST_ELEMENT(self), gst_message_new_element(GST_OBJECT(self), s));
 }
 

@@ -1,12 +1,13 @@
 // SPDX-License-Identifier: Apache-2.0
-// The one streaming interface every NUC method implements, and the registry that makes methods
-// by name.
+// The one streaming interface of every NUC method, and the registry that makes methods by name.
 #pragma once
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "irnuc/frame.hpp"
@@ -15,18 +16,50 @@
 
 namespace irnuc {
 
-namespace detail {
-class BadPixelStage;
-}
+/// Per-frame diagnostics of the last processed frame (the paper's Figs 3, 6, 9) as named values:
+/// each method sets the ones it has, get() of any other name is NaN. Names in use (kebab-case):
+///   mean-p-gain   mean over pixels of P_AA (gain variance, gain units²)
+///   mean-p-bias   mean of P_BB (bias variance, DN²)
+///   mean-k-gain   mean of K_A (gain update per DN of innovation)
+///   mean-k-bias   mean of K_B (dimensionless)
+///   probe-p-gain, probe-p-bias, probe-k-gain, probe-k-bias   the same at the probe pixel
+///   updated-fraction   share of pixels the method's update gate let learn, in [0, 1]
+/// Fixed capacity (kMax values), no allocation; copying is O(kMax).
+class Diagnostics {
+ public:
+  static constexpr int kMax = 16;
+  struct Value {
+    const char* name = nullptr;  ///< a string with static storage (a literal)
+    double value = 0;
+  };
+  /// Sets `name` (static storage) to `v`, replacing a value of that name; beyond kMax names the
+  /// value is dropped.
+  void set(const char* name, double v) noexcept {
+    for (int i = 0; i < n_; ++i)
+      if (std::string_view(v_[i].name) == name) {
+        v_[i].value = v;
+        return;
+      }
+    if (n_ < kMax) v_[n_++] = {name, v};
+  }
+  /// The value called `name`, NaN when the method does not report it.
+  double get(std::string_view name) const noexcept {
+    for (int i = 0; i < n_; ++i)
+      if (name == v_[i].name) return v_[i].value;
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+  bool has(std::string_view name) const noexcept {
+    for (int i = 0; i < n_; ++i)
+      if (name == v_[i].name) return true;
+    return false;
+  }
+  const Value* begin() const noexcept { return v_; }
+  const Value* end() const noexcept { return v_ + n_; }
+  int size() const noexcept { return n_; }
 
-/// Per-frame diagnostics of the last processed frame (the paper's Figs 3, 6, 9). Values a method
-/// does not have are NaN. Means are over all pixels.
-struct Diagnostics {
-  double mean_p_gain;  ///< mean over pixels of P_AA (gain variance, gain units²)
-  double mean_p_bias;  ///< mean of P_BB (bias variance, DN²)
-  double mean_k_gain;  ///< mean of K_A (gain update per DN of innovation)
-  double mean_k_bias;  ///< mean of K_B (dimensionless)
-  double probe_p_gain, probe_p_bias, probe_k_gain, probe_k_bias;  ///< at the probe pixel
+ private:
+  Value v_[kMax];
+  int n_ = 0;
 };
 
 /// The readable state of a corrector, as views into its own memory (valid until the next
@@ -41,9 +74,9 @@ struct CorrectorState {
 
 struct Calibration;
 
-/// A scene-based NUC method for a fixed frame shape. Built once (parameters validated in the
-/// constructor, all memory allocated there); then process() per frame, in order, allocating
-/// nothing.
+/// A scene-based NUC method for a fixed frame shape, made by make_corrector() or
+/// restore_corrector(). Built once (parameters validated, all memory allocated); then process()
+/// per frame, in order, allocating nothing.
 ///
 /// Bad pixels (docs/methods.md, "Bad pixels"): every method shares one stage in process(). A
 /// sample is bad when it is not finite (NaN, ±Inf in f32 input) or its pixel is marked in the
@@ -63,80 +96,47 @@ class Corrector {
   /// anything changes). Non-finite samples and mapped pixels go through the bad-pixel stage;
   /// the output is finite wherever the method's is on finite data. Cost: the method's step,
   /// O(W·H) for every method here, plus O(W·H) for a frame with bad samples.
-  void process(AnyConstView in, FrameView<float> out);
+  virtual void process(AnyConstView in, FrameView<float> out) = 0;
   /// Static bad-pixel map of the corrector's shape: nonzero marks a bad pixel (dead, hot,
   /// blinking), treated on every later frame as a non-finite sample is. An empty view clears
   /// the map. Throws InvalidArgument on a shape mismatch. O(W·H); allocates the stage once.
-  void set_bad_pixels(ConstView<std::uint8_t> map);
+  virtual void set_bad_pixels(ConstView<std::uint8_t> map) = 0;
   /// Number of pixels in the static map (0 when none is set).
-  long long static_bad_pixels() const noexcept;
+  virtual long long static_bad_pixels() const noexcept = 0;
   /// Bad samples (non-finite or mapped) in the last processed frame.
-  long long last_bad_samples() const noexcept { return last_bad_; }
-  /// Diagnostics of the last processed frame.
-  virtual Diagnostics diagnostics() const;
+  virtual long long last_bad_samples() const noexcept = 0;
+  /// Diagnostics of the last processed frame (none before the first).
+  virtual Diagnostics diagnostics() const = 0;
   /// The current state.
-  virtual CorrectorState state() const { return {}; }
+  virtual CorrectorState state() const = 0;
   /// Method name as registered.
   virtual std::string name() const = 0;
   /// The parameters actually in use (defaults and derived "auto" values resolved; derived values
   /// appear after the first frame).
   virtual ParamMap effective_params() const = 0;
-  int width() const noexcept { return width_; }
-  int height() const noexcept { return height_; }
+  virtual int width() const noexcept = 0;
+  virtual int height() const noexcept = 0;
   /// Frames processed so far.
-  long long frames() const noexcept { return frames_; }
+  virtual long long frames() const noexcept = 0;
   /// A copy of the complete mutable state (everything the next frames depend on), so that a
   /// corrector given it by load_state() continues bit for bit. Cost O(W·H) copies.
-  SavedState save_state() const;
+  virtual SavedState save_state() const = 0;
   /// Continues from `s` (from save_state() of a corrector of the same method, shape and
   /// parameters; data-derived parameters are taken from `s`, shared ones such as threads may
   /// differ). Throws DataError naming what differs (method, shape, a parameter, a block's name
   /// or size, a non-finite value) before anything changes.
-  void load_state(const SavedState& s);
+  virtual void load_state(const SavedState& s) = 0;
   /// Warm start from a two-point calibration (corrected = gain·Y + offset), Kalman methods
   /// only: the filter starts at A = 1/gain, B = −offset/gain with P = kWarmStartVariance × the
   /// prior variances (σ_A², σ_B², derived from the first frame as usual) instead of x0 = [1, 0];
   /// pixels with gain ≤ 0 (dead) keep the cold start. Call before the first frame. Throws
   /// InvalidArgument for another method, a started corrector or another shape.
-  virtual void warm_start(const Calibration& cal);
+  virtual void warm_start(const Calibration& cal) = 0;
 
  protected:
-  /// Throws InvalidArgument for an empty shape.
-  Corrector(int width, int height);
-  /// One frame of the method, shapes already checked; frames() counts the frames before it.
-  /// `in` holds finite samples only (the bad-pixel stage replaced the others).
-  virtual void step(AnyConstView in, FrameView<float> out) = 0;
-  /// Lists every block of the mutable state to `v`, in a fixed order (save and load share it).
-  /// The default refuses (InvalidArgument): a method without it cannot be saved.
-  virtual void visit_state(StateVisitor& v);
-  /// Called after load_state() wrote the blocks (rebuilds pointers or values derived from them).
-  virtual void state_loaded() {}
-
-  /// The per-pixel planes of what the method learns (width×height, contiguous, row-major):
-  /// the bad-pixel stage saves them at bad pixels before step() and restores them after.
-  struct LearntPlanes {
-    static constexpr int kMax = 12;
-    float* f[kMax] = {};
-    double* d[kMax] = {};
-    int nf = 0, nd = 0;
-    void add(float* p) noexcept {
-      if (p && nf < kMax) f[nf++] = p;
-    }
-    void add(double* p) noexcept {
-      if (p && nd < kMax) d[nd++] = p;
-    }
-  };
-  /// Lists the method's learnt per-pixel planes (default: none, a stateless method). Called by
-  /// the bad-pixel stage once per frame with bad samples; the pointers must stay valid for the
-  /// corrector's life.
-  virtual void learnt_planes(LearntPlanes& planes) { (void)planes; }
-  int width_, height_;
-
- private:
-  friend class detail::BadPixelStage;
-  std::unique_ptr<detail::BadPixelStage> bad_;
-  long long frames_ = 0;
-  long long last_bad_ = 0;
+  Corrector() = default;
+  Corrector(const Corrector&) = delete;
+  Corrector& operator=(const Corrector&) = delete;
 };
 
 /// Extra inputs some methods need that are not numbers (the core does no file I/O).
@@ -198,5 +198,21 @@ inline constexpr double kWarmStartVariance = 0.01;
 std::unique_ptr<Corrector> make_corrector(const std::string& name, int width, int height,
                                           const ParamMap& params = {},
                                           const MethodContext& ctx = {});
+
+/// make_corrector() from a method's parameter struct P (KalmanParams, CsParams, …): the fields
+/// that differ from a default-constructed P are given; P's probe_x/probe_y, when it has them
+/// and they are set, become the context's probe pixel.
+template <class P>
+requires requires { P::table(); }
+std::unique_ptr<Corrector> make_corrector(const std::string& name, int width, int height,
+                                          const P& params, MethodContext ctx = {}) {
+  if constexpr (requires { params.probe_x; }) {
+    if (params.probe_x >= 0 || params.probe_y >= 0) {
+      ctx.probe_x = params.probe_x;
+      ctx.probe_y = params.probe_y;
+    }
+  }
+  return make_corrector(name, width, height, P::table().changed(params), ctx);
+}
 
 }  // namespace irnuc

@@ -3,9 +3,7 @@
 // drift, edge-aware observation noise and a border-symmetric local mean (docs/methods.md).
 #pragma once
 
-#include <memory>
 #include <optional>
-#include <vector>
 
 #include "irnuc/corrector.hpp"
 
@@ -46,37 +44,11 @@ struct KalmanDgParams {
   int probe_x = -1, probe_y = -1;  ///< probe pixel for diagnostics, -1 = none
 
   /// The parameter table of `kalman-dg` (kalman's parameters but threads, then its own).
+  /// make_corrector("kalman-dg", …) builds it: 7 float planes (A, B, P_AA, P_AB, P_BB, Y_ref,
+  /// T_ref), two float scratch planes and the destriping stage's line vectors, all allocated
+  /// then. process() is O(W·H) per frame, independent of the mask, allocation-free, SIMD, on
+  /// row bands over every hardware thread (the method has no `threads` parameter).
   static const ParamTable<KalmanDgParams>& table();
-};
-
-/// The `kalman-dg` corrector. Memory: 7 float planes (A, B, P_AA, P_AB, P_BB, Y_ref, T_ref), two
-/// double integral images, two float scratch planes and the destriping stage's line vectors, all
-/// allocated in the constructor. process() is
-/// O(W·H) per frame, independent of the mask, allocation-free, single-threaded.
-class KalmanDgCorrector final : public Corrector {
- public:
-  KalmanDgCorrector(int width, int height, const KalmanDgParams& params);
-  ~KalmanDgCorrector() override;
-  Diagnostics diagnostics() const override { return diag_; }
-  CorrectorState state() const override;
-  std::string name() const override { return "kalman-dg"; }
-  ParamMap effective_params() const override;
-  const KalmanDgParams& params() const noexcept { return p_; }
-  void warm_start(const Calibration& cal) override;
-  /// Fraction of pixels updated (gate open) in the last frame, in [0, 1].
-  double updated_fraction() const noexcept { return updated_fraction_; }
-
- private:
-  void step(AnyConstView in, FrameView<float> out) override;
-  void visit_state(StateVisitor& v) override;
-  void state_loaded() override;
-  void learnt_planes(LearntPlanes& planes) override;
-  struct Impl;
-  void destripe(FrameView<float> out) noexcept;
-  KalmanDgParams p_;
-  std::unique_ptr<Impl> impl_;
-  Diagnostics diag_;
-  double updated_fraction_ = 0;
 };
 
 }  // namespace irnuc

@@ -5,9 +5,7 @@
 // (docs/methods.md).
 #pragma once
 
-#include <memory>
 #include <optional>
-#include <vector>
 
 #include "irnuc/corrector.hpp"
 
@@ -50,36 +48,12 @@ struct KalmanRobustParams {
   int probe_x = -1, probe_y = -1;  ///< probe pixel for diagnostics, -1 = none
 
   /// The parameter table of `kalman-robust` (kalman's parameters, then its own).
+  /// make_corrector("kalman-robust", …) builds it: 7 float planes (A, B, P_AA, P_AB, P_BB, Y_ref,
+  /// T_ref), two float scratch planes, per-thread row scratch and the destriping stage's line
+  /// vectors, all allocated then (plus one plane for the first frame, released after it).
+  /// process() is O(W·H) per frame, independent of the mask, allocation-free, SIMD and threaded
+  /// over row bands.
   static const ParamTable<KalmanRobustParams>& table();
-};
-
-/// The `kalman-robust` corrector. Memory: 7 float planes (A, B, P_AA, P_AB, P_BB, Y_ref, T_ref),
-/// two float scratch planes, per-thread row scratch and the destriping stage's line vectors,
-/// all allocated in the constructor. process() is O(W·H) per frame, independent of the mask,
-/// allocation-free, SIMD and threaded over row bands.
-class KalmanRobustCorrector final : public Corrector {
- public:
-  KalmanRobustCorrector(int width, int height, const KalmanRobustParams& params);
-  ~KalmanRobustCorrector() override;
-  Diagnostics diagnostics() const override { return diag_; }
-  CorrectorState state() const override;
-  std::string name() const override { return "kalman-robust"; }
-  ParamMap effective_params() const override;
-  const KalmanRobustParams& params() const noexcept { return p_; }
-  void warm_start(const Calibration& cal) override;
-  /// Fraction of pixels updated (gate open) in the last frame, in [0, 1].
-  double updated_fraction() const noexcept { return updated_fraction_; }
-
- private:
-  void step(AnyConstView in, FrameView<float> out) override;
-  void visit_state(StateVisitor& v) override;
-  void state_loaded() override;
-  void learnt_planes(LearntPlanes& planes) override;
-  struct Impl;
-  KalmanRobustParams p_;
-  std::unique_ptr<Impl> impl_;
-  Diagnostics diag_;
-  double updated_fraction_ = 0;
 };
 
 }  // namespace irnuc

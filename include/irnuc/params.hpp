@@ -149,6 +149,20 @@ class ParamTable {
     return m;
   }
 
+  /// The values of `p` that differ from a default-constructed P's (what a caller set), by name.
+  ParamMap changed(const P& p) const {
+    ParamMap m = write(p);
+    const ParamMap d = write(P());
+    for (auto it = m.begin(); it != m.end();) {
+      const auto j = d.find(it->first);
+      if (j != d.end() && j->second == it->second)
+        it = m.erase(it);
+      else
+        ++it;
+    }
+    return m;
+  }
+
   /// Throws irnuc::InvalidArgument naming `method` if a value of `p` is out of its range.
   void validate(const std::string& method, const P& p) const {
     resolve_params(method, specs_, write(p));

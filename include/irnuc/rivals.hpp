@@ -4,18 +4,21 @@
 // high-pass. Equations, parameters and citations: docs/methods.md, "Rival methods".
 #pragma once
 
-#include <memory>
 #include <optional>
-#include <string>
-#include <vector>
 
 #include "irnuc/corrector.hpp"
 
 namespace irnuc {
 
-// All four correctors report state() in the sensor-model convention of CorrectorState:
-// out = (Y − bias)/gain for the frame that comes next (for cs and highpass: the frame just
-// processed), so one consumer can compare every method's planes against a true gain and bias.
+// The parameters of the four methods, built by make_corrector() (irnuc/corrector.hpp). Memory
+// and cost: cs 2 double + 2 float planes, two O(W·H) passes; lms 6 float planes (+1 for the
+// adaptive rate, +1 scratch when an "auto" parameter is derived), O(W·H) per frame; gated-lms as
+// lms plus the Gaussian scratch and the gate reference, O(W·H·mask) per frame (separable
+// Gaussian); highpass 1 double + 2 float planes, two O(W·H) passes. All allocate everything when
+// built and nothing per frame. All four report state() in the sensor-model convention of
+// CorrectorState: out = (Y − bias)/gain for the frame that comes next (for cs and highpass: the
+// frame just processed), so one consumer can compare every method's planes against a true gain
+// and bias; gated-lms reports the diagnostic "updated-fraction".
 
 // ---------------------------------------------------------------------------------------------
 // cs — constant statistics (Harris & Chiang 1997)
@@ -29,25 +32,6 @@ struct CsParams {
 
   /// The parameter table (drives the registry, CLI and Python).
   static const ParamTable<CsParams>& table();
-};
-
-/// The `cs` corrector. Memory: 2 double + 2 float planes. process() is two O(W·H) passes,
-/// allocation-free.
-class CsCorrector final : public Corrector {
- public:
-  CsCorrector(int width, int height, const CsParams& params);
-  ~CsCorrector() override;
-  CorrectorState state() const override;
-  std::string name() const override { return "cs"; }
-  ParamMap effective_params() const override;
-
- private:
-  void step(AnyConstView in, FrameView<float> out) override;
-  void visit_state(StateVisitor& v) override;
-  void learnt_planes(LearntPlanes& planes) override;
-  struct Impl;
-  CsParams p_;
-  std::unique_ptr<Impl> impl_;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -84,51 +68,6 @@ struct GatedLmsParams {
   static const ParamTable<GatedLmsParams>& table();
 };
 
-namespace detail {
-struct LmsEngine;
-}
-
-/// The `lms` corrector. Memory: 6 float planes (+1 for the adaptive rate, +1 scratch when an
-/// "auto" parameter is derived). process() is O(W·H) per frame (4-neighbour or running-sum box
-/// mean and local variance), allocation-free: everything, including the scratch the first
-/// frame's derived parameters need, is allocated in the constructor.
-class LmsCorrector final : public Corrector {
- public:
-  LmsCorrector(int width, int height, const LmsParams& params);
-  ~LmsCorrector() override;
-  CorrectorState state() const override;
-  std::string name() const override { return "lms"; }
-  ParamMap effective_params() const override;
-
- private:
-  void step(AnyConstView in, FrameView<float> out) override;
-  void visit_state(StateVisitor& v) override;
-  void learnt_planes(LearntPlanes& planes) override;
-  LmsParams p_;
-  std::unique_ptr<detail::LmsEngine> e_;
-};
-
-/// The `gated-lms` corrector. Memory as `lms` plus the Gaussian scratch and the gate reference
-/// planes. process() is O(W·H·mask) per frame (separable Gaussian, 2·mask taps per pixel),
-/// allocation-free.
-class GatedLmsCorrector final : public Corrector {
- public:
-  GatedLmsCorrector(int width, int height, const GatedLmsParams& params);
-  ~GatedLmsCorrector() override;
-  CorrectorState state() const override;
-  std::string name() const override { return "gated-lms"; }
-  ParamMap effective_params() const override;
-  /// Fraction of pixels whose gate was open (updated) in the last frame, in [0, 1].
-  double updated_fraction() const noexcept;
-
- private:
-  void step(AnyConstView in, FrameView<float> out) override;
-  void visit_state(StateVisitor& v) override;
-  void learnt_planes(LearntPlanes& planes) override;
-  GatedLmsParams p_;
-  std::unique_ptr<detail::LmsEngine> e_;
-};
-
 // ---------------------------------------------------------------------------------------------
 // highpass — temporal high-pass (Scribner et al. 1990)
 
@@ -140,25 +79,6 @@ struct HighpassParams {
 
   /// The parameter table (drives the registry, CLI and Python).
   static const ParamTable<HighpassParams>& table();
-};
-
-/// The `highpass` corrector. Memory: 1 double + 2 float planes. process() is two O(W·H)
-/// passes, allocation-free.
-class HighpassCorrector final : public Corrector {
- public:
-  HighpassCorrector(int width, int height, const HighpassParams& params);
-  ~HighpassCorrector() override;
-  CorrectorState state() const override;
-  std::string name() const override { return "highpass"; }
-  ParamMap effective_params() const override;
-
- private:
-  void step(AnyConstView in, FrameView<float> out) override;
-  void visit_state(StateVisitor& v) override;
-  void learnt_planes(LearntPlanes& planes) override;
-  struct Impl;
-  HighpassParams p_;
-  std::unique_ptr<Impl> impl_;
 };
 
 }  // namespace irnuc

@@ -40,7 +40,7 @@ struct SavedState {
   const StatePlane* find(const std::string& name) const noexcept;
 };
 
-/// What a method's Corrector::visit_state() calls for each part of its mutable state. The same
+/// What a method's state visit calls for each part of its mutable state. The same
 /// calls serve saving (the visitor reads the memory) and loading (it writes it), so the two
 /// directions cannot drift apart.
 class StateVisitor {
@@ -55,6 +55,14 @@ class StateVisitor {
     (void)hi;
     f64(name, v, 1);
   }
+  /// A per-pixel plane of what the method learns (width×height, row-major): saved and loaded
+  /// as f32/f64, and kept unchanged at bad pixels by the bad-pixel stage (Corrector). Default:
+  /// f32 / f64.
+  virtual void learnt_f32(const char* name, float* data, std::size_t n) { f32(name, data, n); }
+  virtual void learnt_f64(const char* name, double* data, std::size_t n) { f64(name, data, n); }
+  void learnt(const char* name, Frame<float>& f) { learnt_f32(name, f.data(), f.pixels()); }
+  void learnt(const char* name, std::vector<double>& v) { learnt_f64(name, v.data(), v.size()); }
+  /// Other blocks: line profiles, fixed planes (not restored at bad pixels).
   void plane(const char* name, Frame<float>& f) { f32(name, f.data(), f.pixels()); }
   void plane(const char* name, std::vector<double>& v) { f64(name, v.data(), v.size()); }
   void plane(const char* name, std::vector<float>& v) { f32(name, v.data(), v.size()); }

@@ -35,18 +35,7 @@ class TemporalMean {
 /// Throws InvalidArgument when shapes differ or the hot mean is not above the cold mean.
 Calibration two_point_calibration(const Frame<double>& cold_mean, const Frame<double>& hot_mean);
 
-/// The `two-point` corrector: applies a Calibration (MethodContext::calibration).
-class TwoPointCorrector final : public Corrector {
- public:
-  TwoPointCorrector(int width, int height, const Calibration& cal);
-  CorrectorState state() const override;
-  std::string name() const override { return "two-point"; }
-  ParamMap effective_params() const override { return {}; }
-
- private:
-  void step(AnyConstView in, FrameView<float> out) override;
-  void visit_state(StateVisitor& v) override;
-  Frame<float> gain_, offset_;
-};
+// The `two-point` method applies a Calibration: make_corrector("two-point", w, h, {}, ctx) with
+// ctx.calibration set.
 
 }  // namespace irnuc

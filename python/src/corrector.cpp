@@ -17,6 +17,11 @@ namespace irnuc::python {
 
 namespace {
 
+// The diagnostics every correction reports as columns (NaN where the method has none).
+constexpr const char* kMeanNames[] = {"mean-p-gain", "mean-p-bias", "mean-k-gain", "mean-k-bias"};
+constexpr const char* kProbeNames[] = {"probe-p-gain", "probe-p-bias", "probe-k-gain",
+                                       "probe-k-bias"};
+
 Calibration calibration_from(py::handle obj) {
   if (is_path(obj)) return load_calibration(path_str(obj));
   py::sequence seq;
@@ -223,19 +228,17 @@ py::object PyCorrector::covariance() const {
 
 py::dict PyCorrector::diagnostics() const {
   std::lock_guard<std::mutex> lock(mu_);
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  Diagnostics g{nan, nan, nan, nan, nan, nan, nan, nan};
+  Diagnostics g;
   if (c_ && c_->frames() > 0) g = c_->diagnostics();
+  // The four means always (NaN when the method has none), the probe's with a probe, then any
+  // other value the method reports (e.g. updated_fraction), in snake_case.
   py::dict d;
-  d["mean_p_gain"] = g.mean_p_gain;
-  d["mean_p_bias"] = g.mean_p_bias;
-  d["mean_k_gain"] = g.mean_k_gain;
-  d["mean_k_bias"] = g.mean_k_bias;
-  if (has_probe()) {
-    d["probe_p_gain"] = g.probe_p_gain;
-    d["probe_p_bias"] = g.probe_p_bias;
-    d["probe_k_gain"] = g.probe_k_gain;
-    d["probe_k_bias"] = g.probe_k_bias;
+  for (const char* name : kMeanNames) d[to_snake(name).c_str()] = g.get(name);
+  if (has_probe())
+    for (const char* name : kProbeNames) d[to_snake(name).c_str()] = g.get(name);
+  for (const auto& v : g) {
+    const std::string key = to_snake(v.name);
+    if (!d.contains(key)) d[key.c_str()] = v.value;
   }
   return d;
 }
@@ -306,23 +309,14 @@ py::tuple correct(py::handle frames, const std::string& method_name, py::handle 
       }
       const Diagnostics d = c.corrector().diagnostics();
       ip[i] = i;
-      col[0][i] = d.mean_p_gain;
-      col[1][i] = d.mean_p_bias;
-      col[2][i] = d.mean_k_gain;
-      col[3][i] = d.mean_k_bias;
-      if (probe) {
-        col[4][i] = d.probe_p_gain;
-        col[5][i] = d.probe_p_bias;
-        col[6][i] = d.probe_k_gain;
-        col[7][i] = d.probe_k_bias;
-      }
+      for (std::size_t k = 0; k < col.size(); ++k)
+        col[k][i] = d.get(k < 4 ? kMeanNames[k] : kProbeNames[k - 4]);
     }
   }
-  static const char* names[] = {"mean_p_gain",  "mean_p_bias",  "mean_k_gain",  "mean_k_bias",
-                                "probe_p_gain", "probe_p_bias", "probe_k_gain", "probe_k_bias"};
   py::dict stats;
   stats["frame"] = idx;
-  for (std::size_t k = 0; k < cols.size(); ++k) stats[names[k]] = cols[k];
+  for (std::size_t k = 0; k < cols.size(); ++k)
+    stats[to_snake(k < 4 ? kMeanNames[k] : kProbeNames[k - 4]).c_str()] = cols[k];
   return py::make_tuple(dst->array(), stats);
 }
 

@@ -8,6 +8,7 @@ add_library(irnuc_core
   bad_pixels.cpp
   bad_pixel_map.cpp
   kalman.cpp
+  kalman_rules.cpp
   kalman_kernel.cpp
   kalman_staged.cpp
   kalman_dg.cpp

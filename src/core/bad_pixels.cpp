@@ -78,8 +78,11 @@ double fill_from_neighbours(float* v, std::ptrdiff_t stride, int w, int h, const
   return mean;
 }
 
-BadPixelStage::BadPixelStage(int width, int height) : w_(width), h_(height) {
+BadPixelStage::BadPixelStage(int width, int height, const LearntPlanes& planes)
+    : w_(width), h_(height) {
   const std::size_t n = static_cast<std::size_t>(width) * height;
+  save_f_.assign(static_cast<std::size_t>(planes.nf) * n, 0.0f);
+  save_d_.assign(static_cast<std::size_t>(planes.nd) * n, 0.0);
   const std::size_t ni =
       (static_cast<std::size_t>(width) + 1) * (static_cast<std::size_t>(height) + 1);
   map_.assign(n, 0);
@@ -111,7 +114,7 @@ long long BadPixelStage::set_map(ConstView<std::uint8_t> map) {
   return n;
 }
 
-long long BadPixelStage::run(Corrector& c, AnyConstView in, FrameView<float> out) {
+long long BadPixelStage::run(CorrectorBase& c, AnyConstView in, FrameView<float> out) {
   const int w = w_, h = h_;
   const std::size_t npx = static_cast<std::size_t>(w) * h;
   // The bad set: mapped pixels and non-finite samples.
@@ -138,12 +141,9 @@ long long BadPixelStage::run(Corrector& c, AnyConstView in, FrameView<float> out
       y_.data(), w, w, h, bad_.data(), list_.data(), n, last_mean_, isum_.data(), icnt_.data()));
 
   // What the method learns at bad pixels is put back after its step.
-  Corrector::LearntPlanes lp;
+  // The same planes as when the stage was built: its save buffers are sized for them.
+  LearntPlanes lp;
   c.learnt_planes(lp);
-  if (save_f_.size() < static_cast<std::size_t>(lp.nf) * npx)
-    save_f_.resize(static_cast<std::size_t>(lp.nf) * npx);
-  if (save_d_.size() < static_cast<std::size_t>(lp.nd) * npx)
-    save_d_.resize(static_cast<std::size_t>(lp.nd) * npx);
   // Before the first frame a method may not have started its state: nothing to keep then, and
   // the first frame's start (x0, P0, the derived parameters) is what the pixels keep.
   const bool keep = c.frames() > 0;

@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "irnuc/corrector.hpp"
+#include "corrector_base.hpp"
 #include "irnuc/frame.hpp"
 
 namespace irnuc::detail {
@@ -24,15 +24,15 @@ double fill_from_neighbours(float* v, std::ptrdiff_t stride, int width, int heig
                             const std::uint8_t* bad, const std::int32_t* list, std::size_t n,
                             float fallback, double* isum, std::int32_t* icnt) noexcept;
 
-/// The stage's state and scratch, allocated once per corrector.
+/// The stage's state and scratch, allocated once per corrector (with room to keep `planes`).
 class BadPixelStage {
  public:
-  BadPixelStage(int width, int height);
+  BadPixelStage(int width, int height, const LearntPlanes& planes);
   /// Sets (or clears, with an empty view) the static map; returns the number of mapped pixels.
   long long set_map(ConstView<std::uint8_t> map);
   long long mapped() const noexcept { return mapped_; }
   /// One frame through the stage and `c`'s step; returns the number of bad samples.
-  long long run(Corrector& c, AnyConstView in, FrameView<float> out);
+  long long run(CorrectorBase& c, AnyConstView in, FrameView<float> out);
 
  private:
   int w_, h_;

@@ -57,17 +57,6 @@ void add_border_and_destripe(ParamTable<P>& t) {
       .used_if([](const P& p) { return p.destripe > 0; }, "when destripe = 0");
 }
 
-/// Refuses a probe pixel outside the width×height frame (InvalidArgument naming `method`);
-/// (-1, -1) means no probe. Returns whether there is one.
-inline bool check_probe(const std::string& method, int x, int y, int width, int height) {
-  if (x < 0 && y < 0) return false;
-  if (x < 0 || x >= width || y < 0 || y >= height)
-    throw InvalidArgument(method + ": probe pixel (" + std::to_string(x) + "," + std::to_string(y) +
-                          ") is outside the " + std::to_string(width) + "x" +
-                          std::to_string(height) + " frame");
-  return true;
-}
-
 /// The kalman family's derived defaults: from s (1.4826·MAD of Y − T on frame 0, DN, already
 /// floored at 0.5) and the frame's mean local mean, fills the unset gain-sigma (s/|mean T|,
 /// clamped to [1e-3, 1]), bias-sigma (s), noise-var (s²), q-gain ((1 − α²)σ_A²) and q-bias

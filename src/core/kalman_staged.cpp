@@ -4,21 +4,27 @@
 
 #include <algorithm>
 #include <cmath>
-#include <thread>
+
+#include "kalman_rules.hpp"
 
 namespace irnuc::detail {
+
+void StagedState::allocate(int width, int height) {
+  for (Frame<float>* f : {&a, &b, &paa, &pab, &pbb, &yref, &tref}) *f = Frame<float>(width, height);
+  destriper = std::make_unique<Destriper>(width, height);
+}
 
 StagedRunner::StagedRunner(int width, int height, int radius, bool squares, int threads,
                            bool column_sums)
     : width_(width), height_(height) {
-  const int n =
-      threads > 0 ? threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  // As in the kalman corrector: a few bands per thread, none shorter than the window.
-  const int min_rows = std::max(16, 2 * radius + 1);
-  bands_ = n == 1 ? 1 : std::clamp(height / min_rows, std::min(n, height), 4 * n);
-  if (column_sums) bands_ = std::clamp(height / min_rows, 1, 8);  // independent of the threads
-  bands_ = std::max(1, std::min(bands_, height));
-  if (column_sums) cols_.assign(static_cast<std::size_t>(bands_) * width, 0.0);
+  const int n = worker_threads(threads);
+  bands_ = row_bands(height, n, radius);
+  if (column_sums) {
+    // Independent of the threads, so that sums over the bands are reproducible.
+    const int min_rows = std::max(16, 2 * radius + 1);
+    bands_ = std::max(1, std::min(std::clamp(height / min_rows, 1, 8), height));
+    cols_.assign(static_cast<std::size_t>(bands_) * width, 0.0);
+  }
   for (int i = 0; i < n; ++i) ws_.emplace_back(width, radius, squares);
   rows_.assign(static_cast<std::size_t>(height), {});
   if (n > 1) pool_ = std::make_unique<ThreadPool>(n);

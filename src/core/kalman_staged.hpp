@@ -1,14 +1,20 @@
 // SPDX-License-Identifier: Apache-2.0
 // Internal: what the staged Kalman methods (kalman-dg, kalman-robust) share around the kernel:
-// the banded, threaded run of staged_band and the destriping post stage.
+// their state, its start on frame 0, the banded, threaded run of staged_band and the destriping
+// post stage.
 #pragma once
 
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <vector>
 
+#include "irnuc/corrector.hpp"
 #include "irnuc/state.hpp"
+#include "irnuc/two_point.hpp"
 #include "kalman_kernel.hpp"
+#include "kalman_params_common.hpp"
+#include "kalman_state.hpp"
 #include "thread_pool.hpp"
 
 namespace irnuc::detail {
@@ -98,6 +104,65 @@ class Destriper {
  private:
   std::vector<double> scol_, srow_, mcol_, mrow_, pre_;
   std::vector<float> scol_f_;  // S of the columns as float, for the subtraction pass
+};
+
+/// The complete mutable state of a staged method.
+struct StagedState {
+  bool initialised = false;
+  Frame<float> a, b, paa, pab, pbb;  // the filter: x = [A, B] and P
+  Frame<float> yref, tref;           // Y and T at each pixel's last update (the gate's references)
+  StagedConsts consts{};
+  double updated_fraction = 0;  // share of pixels updated in the last frame
+  std::unique_ptr<Destriper> destriper;
+
+  /// Allocates the planes and the destriping stage for width×height.
+  void allocate(int width, int height);
+  /// The blocks, in the saved-state order; P is the method's parameters (derived values and
+  /// the gate are state).
+  template <class P>
+  void visit(StateVisitor& v, P& p) {
+    v.scalar("initialised", initialised);
+    visit_kalman_auto(v, p);
+    v.scalar("gate", p.gate);
+    visit_kalman_planes(v, a, b, paa, pab, pbb);
+    v.learnt("y-ref", yref);
+    v.learnt("t-ref", tref);
+    visit_staged_consts(v, consts);
+    v.scalar("updated-fraction", updated_fraction);
+    destriper->visit_state(v);
+  }
+  /// Frame 0: the kalman auto rules from s and mean T (frame0_scale), the cold start, the
+  /// constants both methods take from their parameters (α, β, R, Q, edge weight) and the window;
+  /// then the warm start, when given.
+  template <class P>
+  void start(P& p, double s, double mean_t, const WindowBounds& win, const Calibration* warm) {
+    resolve_kalman_auto(p, s, mean_t);
+    const std::size_t n = a.pixels();
+    reset_kalman_state(a.data(), b.data(), paa.data(), pab.data(), pbb.data(), n, *p.gain_sigma,
+                       *p.bias_sigma);
+    consts.alpha = static_cast<float>(p.alpha);
+    consts.beta = static_cast<float>(p.beta);
+    consts.r = static_cast<float>(*p.noise_var);
+    consts.q_a = static_cast<float>(*p.q_gain);
+    consts.q_b = static_cast<float>(*p.q_bias);
+    consts.edge = static_cast<float>(p.edge_weight);
+    consts.win = &win;
+    initialised = true;
+    if (warm) apply_warm_start(*warm, a.data(), b.data(), paa.data(), pbb.data(), n);
+  }
+  /// The gate of this frame: frame 0 always updates (no reference yet); later frames use the
+  /// (given or derived) gate, 0 disabling it.
+  void set_gate(const std::optional<double>& gate, long long frame) noexcept {
+    consts.gate = frame > 0 && gate.value_or(0.0) > 0 ? static_cast<float>(*gate) : 0.0f;
+  }
+  /// The planes of the kernel.
+  StagedPlanes planes(int width, int height) noexcept {
+    return {{a.data(), b.data(), paa.data(), pab.data(), pbb.data(), width, height},
+            yref.data(),
+            tref.data(),
+            nullptr};
+  }
+  CorrectorState view() const { return {a.view(), b.view(), paa.view(), pab.view(), pbb.view()}; }
 };
 
 }  // namespace irnuc::detail

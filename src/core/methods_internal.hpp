@@ -1,18 +1,26 @@
 // SPDX-License-Identifier: Apache-2.0
-// Internal: each method's registry entry, defined in the method's own source file.
+// Internal: the list of registered methods. Each method's file ends with IRNUC_REGISTER_METHOD
+// (method_def.hpp), which defines detail::ID_method(); registering it is one X(ID) line here.
 #pragma once
 
 #include "irnuc/corrector.hpp"
 
+// Display order of methods(): the default, the paper's filter and its other variants,
+// calibration, then the rivals.
+#define IRNUC_METHODS(X) \
+  X(kalman_robust)       \
+  X(kalman)              \
+  X(kalman_dg)           \
+  X(two_point)           \
+  X(cs)                  \
+  X(lms)                 \
+  X(gated_lms)           \
+  X(highpass)
+
 namespace irnuc::detail {
 
-MethodInfo kalman_robust_method();  // kalman_robust.cpp
-MethodInfo kalman_method();         // kalman.cpp
-MethodInfo kalman_dg_method();      // kalman_dg.cpp
-MethodInfo two_point_method();      // two_point.cpp
-MethodInfo cs_method();             // rival_cs.cpp
-MethodInfo lms_method();            // rival_lms.cpp
-MethodInfo gated_lms_method();      // rival_lms.cpp
-MethodInfo highpass_method();       // rival_highpass.cpp
+#define IRNUC_METHOD_DECLARE(id) MethodInfo id##_method();
+IRNUC_METHODS(IRNUC_METHOD_DECLARE)
+#undef IRNUC_METHOD_DECLARE
 
 }  // namespace irnuc::detail

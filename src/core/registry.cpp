@@ -1,29 +1,32 @@
 // SPDX-License-Identifier: Apache-2.0
-// The method registry (the list of every method's entry) and the Corrector base class.
-#include <cmath>
-#include <limits>
-
+// The method registry (the list of every method's entry) and the shared part of every corrector.
 #include "bad_pixels.hpp"
+#include "corrector_base.hpp"
 #include "irnuc/corrector.hpp"
 #include "irnuc/error.hpp"
 #include "methods_internal.hpp"
 
 namespace irnuc {
 
-Corrector::Corrector(int width, int height) : width_(width), height_(height) {
+Corrector::~Corrector() = default;
+
+namespace detail {
+
+CorrectorBase::CorrectorBase(int width, int height) : width_(width), height_(height) {
   if (width < 1 || height < 1)
     throw InvalidArgument("frame shape " + std::to_string(width) + "x" + std::to_string(height) +
                           " is empty");
 }
 
-Corrector::~Corrector() = default;
+CorrectorBase::~CorrectorBase() = default;
 
-Diagnostics Corrector::diagnostics() const {
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  return {nan, nan, nan, nan, nan, nan, nan, nan};
+void CorrectorBase::make_stage() {
+  LearntPlanes lp;
+  learnt_planes(lp);
+  bad_ = std::make_unique<BadPixelStage>(width_, height_, lp);
 }
 
-void Corrector::process(AnyConstView in, FrameView<float> out) {
+void CorrectorBase::process(AnyConstView in, FrameView<float> out) {
   if (in.width != width_ || in.height != height_)
     throw InvalidArgument(name() + ": frame is " + std::to_string(in.width) + "x" +
                               std::to_string(in.height) + ", the corrector was built for " +
@@ -34,8 +37,8 @@ void Corrector::process(AnyConstView in, FrameView<float> out) {
   if (!in.data || !out.data) throw InvalidArgument(name() + ": null frame data", {"", frames_});
   // The fast path: no map and finite samples (always so for u8/u16) go straight to the method.
   if ((bad_ && bad_->mapped() > 0) ||
-      (in.type == PixelType::f32 && detail::any_nonfinite(in.as<float>()))) {
-    if (!bad_) bad_ = std::make_unique<detail::BadPixelStage>(width_, height_);
+      (in.type == PixelType::f32 && any_nonfinite(in.as<float>()))) {
+    if (!bad_) make_stage();
     last_bad_ = bad_->run(*this, in, out);
   } else {
     last_bad_ = 0;
@@ -44,26 +47,26 @@ void Corrector::process(AnyConstView in, FrameView<float> out) {
   ++frames_;
 }
 
-void Corrector::set_bad_pixels(ConstView<std::uint8_t> map) {
+void CorrectorBase::set_bad_pixels(ConstView<std::uint8_t> map) {
   if (map.empty() && !bad_) return;
   if (!map.empty() && (map.width != width_ || map.height != height_))
     throw InvalidArgument(name() + ": bad-pixel map is " + std::to_string(map.width) + "x" +
                           std::to_string(map.height) + ", frames are " + std::to_string(width_) +
                           "x" + std::to_string(height_));
-  if (!bad_) bad_ = std::make_unique<detail::BadPixelStage>(width_, height_);
+  if (!bad_) make_stage();
   bad_->set_map(map);
 }
 
-long long Corrector::static_bad_pixels() const noexcept { return bad_ ? bad_->mapped() : 0; }
+long long CorrectorBase::static_bad_pixels() const noexcept { return bad_ ? bad_->mapped() : 0; }
+
+}  // namespace detail
 
 const std::vector<MethodInfo>& methods() {
   // Display order: the default, the paper's filter and its other variants, calibration, then
   // the rivals.
-  static const std::vector<MethodInfo> all = {
-      detail::kalman_robust_method(), detail::kalman_method(),   detail::kalman_dg_method(),
-      detail::two_point_method(),     detail::cs_method(),       detail::lms_method(),
-      detail::gated_lms_method(),     detail::highpass_method(),
-  };
+#define IRNUC_METHOD_ENTRY(id) detail::id##_method(),
+  static const std::vector<MethodInfo> all = {IRNUC_METHODS(IRNUC_METHOD_ENTRY)};
+#undef IRNUC_METHOD_ENTRY
   return all;
 }
 

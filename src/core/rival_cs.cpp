@@ -27,23 +27,6 @@ const ParamTable<CsParams>& CsParams::table() {
 }
 
 namespace detail {
-MethodInfo cs_method() {
-  MethodInfo m = define_method<CsParams, CsCorrector>(
-      "cs",
-      "constant statistics: per-pixel recursive temporal mean and mean absolute deviation, "
-      "out = mean(m) + (Y - m) mean(s)/s",
-      "J. G. Harris, Y.-M. Chiang, Nonuniformity Correction Using the Constant-Statistics "
-      "Constraint: Analog and Digital Implementations, Proc. SPIE 3061, pp. 895-905, 1997");
-  m.whole_frame_stage = "the array averages mean(m) and mean(s) of every frame";
-  return m;
-}
-}  // namespace detail
-
-struct CsCorrector::Impl {
-  std::vector<double> m, s;  // per-pixel temporal mean and mean absolute deviation (DN)
-  Frame<float> gain, bias;   // sensor-model state: out = (Y − bias)/gain
-};
-
 namespace {
 
 // Pass 1: recursive statistics; returns the sums of m and s for the array averages.
@@ -88,54 +71,58 @@ void cs_output(ConstView<T> in, const double* m, const double* s, double mbar, d
   }
 }
 
+struct Cs {
+  static constexpr MethodMeta meta{
+      "cs",
+      "constant statistics: per-pixel recursive temporal mean and mean absolute deviation, "
+      "out = mean(m) + (Y - m) mean(s)/s",
+      "J. G. Harris, Y.-M. Chiang, Nonuniformity Correction Using the Constant-Statistics "
+      "Constraint: Analog and Digital Implementations, Proc. SPIE 3061, pp. 895-905, 1997",
+      "the array averages mean(m) and mean(s) of every frame"};
+  using Params = CsParams;
+  struct State {
+    std::vector<double> m, s;  // per-pixel temporal mean and mean absolute deviation (DN)
+    Frame<float> gain, bias;   // sensor-model state: out = (Y − bias)/gain
+    void visit(StateVisitor& v, Params&) {
+      v.learnt("mean", m);
+      v.learnt("deviation", s);
+      v.learnt("gain", gain);
+      v.learnt("offset", bias);
+    }
+  };
+  State state;
+
+  void init(const MethodSetup<Params>& su) {
+    const std::size_t n = static_cast<std::size_t>(su.width) * su.height;
+    state.m.assign(n, 0.0);
+    state.s.assign(n, 0.0);
+    state.gain = Frame<float>(su.width, su.height);
+    state.bias = Frame<float>(su.width, su.height);
+  }
+
+  void step(MethodStep<Params>& st) {
+    auto& im = state;
+    const double k = static_cast<double>(st.frame + 1);
+    const double a = 1.0 / std::min(k, st.params.window);
+    double sum_m = 0, sum_s = 0;
+    with_input(st.in, [&](auto v) { cs_update(v, a, im.m.data(), im.s.data(), sum_m, sum_s); });
+    const double n = static_cast<double>(im.m.size());
+    const double mbar = sum_m / n, sbar = sum_s / n;
+    // A dead or saturated pixel has s = 0: flooring s at 1e-3·s̄ keeps its output finite (it
+    // then sits at m̄ + 1000·(Y − m), and Y = m for a truly constant pixel).
+    const double s_min = std::max(1e-3 * sbar, std::numeric_limits<double>::min());
+    with_input(st.in, [&](auto v) {
+      cs_output(v, im.m.data(), im.s.data(), mbar, sbar, s_min, st.out, im.gain.data(),
+                im.bias.data());
+    });
+  }
+
+  CorrectorState view() const { return {state.gain.view(), state.bias.view(), {}, {}, {}}; }
+};
+
 }  // namespace
 
-CsCorrector::CsCorrector(int width, int height, const CsParams& params)
-    : Corrector(width, height), p_(params), impl_(std::make_unique<Impl>()) {
-  CsParams::table().validate("cs", p_);
-  const std::size_t n = static_cast<std::size_t>(width) * height;
-  impl_->m.assign(n, 0.0);
-  impl_->s.assign(n, 0.0);
-  impl_->gain = Frame<float>(width, height);
-  impl_->bias = Frame<float>(width, height);
-}
+IRNUC_REGISTER_METHOD(Cs, cs)
 
-CsCorrector::~CsCorrector() = default;
-
-void CsCorrector::step(AnyConstView in, FrameView<float> out) {
-  auto& im = *impl_;
-  const double k = static_cast<double>(frames() + 1);
-  const double a = 1.0 / std::min(k, p_.window);
-  double sum_m = 0, sum_s = 0;
-  detail::with_input(in, [&](auto v) { cs_update(v, a, im.m.data(), im.s.data(), sum_m, sum_s); });
-  const double n = static_cast<double>(im.m.size());
-  const double mbar = sum_m / n, sbar = sum_s / n;
-  // A dead or saturated pixel has s = 0: flooring s at 1e-3·s̄ keeps its output finite (it
-  // then sits at m̄ + 1000·(Y − m), and Y = m for a truly constant pixel).
-  const double s_min = std::max(1e-3 * sbar, std::numeric_limits<double>::min());
-  detail::with_input(in, [&](auto v) {
-    cs_output(v, im.m.data(), im.s.data(), mbar, sbar, s_min, out, im.gain.data(), im.bias.data());
-  });
-}
-
-CorrectorState CsCorrector::state() const {
-  return {impl_->gain.view(), impl_->bias.view(), {}, {}, {}};
-}
-
-void CsCorrector::learnt_planes(LearntPlanes& planes) {
-  planes.add(impl_->m.data());
-  planes.add(impl_->s.data());
-  planes.add(impl_->gain.data());
-  planes.add(impl_->bias.data());
-}
-
-ParamMap CsCorrector::effective_params() const { return CsParams::table().write(p_); }
-
-void CsCorrector::visit_state(StateVisitor& v) {
-  v.plane("mean", impl_->m);
-  v.plane("deviation", impl_->s);
-  v.plane("gain", impl_->gain);
-  v.plane("offset", impl_->bias);
-}
-
+}  // namespace detail
 }  // namespace irnuc

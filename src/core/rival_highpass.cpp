@@ -24,24 +24,6 @@ const ParamTable<HighpassParams>& HighpassParams::table() {
 }
 
 namespace detail {
-MethodInfo highpass_method() {
-  MethodInfo m = define_method<HighpassParams, HighpassCorrector>(
-      "highpass",
-      "temporal high-pass: per-pixel recursive low-pass f subtracted, out = Y - f + mean(f)",
-      "D. A. Scribner, K. A. Sarkady, J. T. Caulfield, M. R. Kruer, G. Katz, C. J. Gridley, "
-      "Nonuniformity correction for staring IR focal plane arrays using scene-based "
-      "techniques, Proc. SPIE 1308, pp. 224-233, 1990");
-  m.whole_frame_stage = "the spatial mean of the low-pass plane, mean(f), of every frame";
-  return m;
-}
-}  // namespace detail
-
-struct HighpassCorrector::Impl {
-  std::vector<double> f;    // per-pixel temporal low-pass (DN); double: 1/M increments of
-                            // 1e-6 of the level would vanish in float for long windows
-  Frame<float> gain, bias;  // sensor-model state: gain 1, bias f − f̄
-};
-
 namespace {
 
 template <class T>
@@ -73,44 +55,49 @@ void hp_output(ConstView<T> in, const double* f, double fbar, FrameView<float> o
   }
 }
 
+struct Highpass {
+  static constexpr MethodMeta meta{
+      "highpass",
+      "temporal high-pass: per-pixel recursive low-pass f subtracted, out = Y - f + mean(f)",
+      "D. A. Scribner, K. A. Sarkady, J. T. Caulfield, M. R. Kruer, G. Katz, C. J. Gridley, "
+      "Nonuniformity correction for staring IR focal plane arrays using scene-based "
+      "techniques, Proc. SPIE 1308, pp. 224-233, 1990",
+      "the spatial mean of the low-pass plane, mean(f), of every frame"};
+  using Params = HighpassParams;
+  struct State {
+    std::vector<double> f;    // per-pixel temporal low-pass (DN); double: 1/M increments of
+                              // 1e-6 of the level would vanish in float for long windows
+    Frame<float> gain, bias;  // sensor-model state: gain 1, bias f − f̄
+    void visit(StateVisitor& v, Params&) {
+      v.learnt("low-pass", f);
+      v.learnt("gain", gain);
+      v.learnt("offset", bias);
+    }
+  };
+  State state;
+
+  void init(const MethodSetup<Params>& s) {
+    state.f.assign(static_cast<std::size_t>(s.width) * s.height, 0.0);
+    state.gain = Frame<float>(s.width, s.height);
+    state.bias = Frame<float>(s.width, s.height);
+    std::fill(state.gain.data(), state.gain.data() + state.gain.pixels(), 1.0f);
+  }
+
+  void step(MethodStep<Params>& s) {
+    auto& im = state;
+    const double a = 1.0 / std::min(static_cast<double>(s.frame + 1), s.params.time_constant);
+    double sum = 0;
+    with_input(s.in, [&](auto v) { sum = hp_update(v, a, im.f.data()); });
+    const double fbar = sum / static_cast<double>(im.f.size());
+    with_input(s.in, [&](auto v) { hp_output(v, im.f.data(), fbar, s.out, im.bias.data()); });
+  }
+
+  CorrectorState view() const { return {state.gain.view(), state.bias.view(), {}, {}, {}}; }
+};
+
 }  // namespace
 
-HighpassCorrector::HighpassCorrector(int width, int height, const HighpassParams& params)
-    : Corrector(width, height), p_(params), impl_(std::make_unique<Impl>()) {
-  HighpassParams::table().validate("highpass", p_);
-  impl_->f.assign(static_cast<std::size_t>(width) * height, 0.0);
-  impl_->gain = Frame<float>(width, height);
-  impl_->bias = Frame<float>(width, height);
-  std::fill(impl_->gain.data(), impl_->gain.data() + impl_->gain.pixels(), 1.0f);
-}
+IRNUC_REGISTER_METHOD(Highpass, highpass)
 
-HighpassCorrector::~HighpassCorrector() = default;
-
-void HighpassCorrector::step(AnyConstView in, FrameView<float> out) {
-  auto& im = *impl_;
-  const double a = 1.0 / std::min(static_cast<double>(frames() + 1), p_.time_constant);
-  double sum = 0;
-  detail::with_input(in, [&](auto v) { sum = hp_update(v, a, im.f.data()); });
-  const double fbar = sum / static_cast<double>(im.f.size());
-  detail::with_input(in, [&](auto v) { hp_output(v, im.f.data(), fbar, out, im.bias.data()); });
-}
-
-CorrectorState HighpassCorrector::state() const {
-  return {impl_->gain.view(), impl_->bias.view(), {}, {}, {}};
-}
-
-void HighpassCorrector::learnt_planes(LearntPlanes& planes) {
-  planes.add(impl_->f.data());
-  planes.add(impl_->gain.data());
-  planes.add(impl_->bias.data());
-}
-
-ParamMap HighpassCorrector::effective_params() const { return HighpassParams::table().write(p_); }
-
-void HighpassCorrector::visit_state(StateVisitor& v) {
-  v.plane("low-pass", impl_->f);
-  v.plane("gain", impl_->gain);
-  v.plane("offset", impl_->bias);
-}
-
+}  // namespace detail
 }  // namespace irnuc

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <vector>
 
 #include "irnuc/error.hpp"
@@ -92,43 +93,6 @@ const ParamTable<GatedLmsParams>& GatedLmsParams::table() {
   }();
   return t;
 }
-
-namespace detail {
-
-MethodInfo lms_method() {
-  MethodInfo m = define_method<LmsParams, LmsCorrector>(
-      "lms",
-      "Scribner's neural-network LMS: per-pixel gain and offset learned towards the local "
-      "spatial mean of the corrected frame (optional Torres adaptive rate)",
-      "D. A. Scribner, K. A. Sarkady, M. R. Kruer, J. T. Caulfield, J. D. Hunt, C. Herman, "
-      "Adaptive nonuniformity correction for IR focal-plane arrays using neural networks, Proc. "
-      "SPIE 1541, pp. 100-109, 1991; D. A. Scribner et al., Adaptive retina-like preprocessing "
-      "for imaging detector arrays, IEEE ICNN 1993, vol. 3, pp. 1955-1960; adaptive rate: S. N. "
-      "Torres, E. M. Vera, R. A. Reeves, S. K. Sobarzo, Adaptive scene-based nonuniformity "
-      "correction method for infrared focal plane arrays, Proc. SPIE 5076, 2003");
-  m.whole_frame_stage =
-      "the desired image is the local mean of the corrected frame, so each frame's error spreads "
-      "mask/2 (or 1) pixels further through the learnt state, and the auto data scale S is mean "
-      "|Y| of the whole first frame";
-  return m;
-}
-
-MethodInfo gated_lms_method() {
-  MethodInfo m = define_method<GatedLmsParams, GatedLmsCorrector>(
-      "gated-lms",
-      "Hardie's gated LMS: LMS towards a Gaussian-filtered desired image, updates halted where "
-      "the desired image has not changed by more than a threshold (reduced ghosting)",
-      "R. C. Hardie, F. Baxley, B. Brys, P. Hytla, Scene-based nonuniformity correction with "
-      "reduced ghosting using a gated LMS algorithm, Optics Express 17(17), pp. 14918-14933, "
-      "2009");
-  m.whole_frame_stage =
-      "the desired image is a Gaussian of the corrected frame, so each frame's error spreads "
-      "further through the learnt state, and the auto data scale S is mean |Y| of the whole first "
-      "frame";
-  return m;
-}
-
-}  // namespace detail
 
 // ----------------------------------------------------------------------------- the engine
 
@@ -349,109 +313,111 @@ void LmsEngine::process(AnyConstView in, FrameView<float> out) {
 
 }  // namespace detail
 
-// ----------------------------------------------------------------------------- the correctors
-
-namespace {
-void common_effective(const detail::LmsEngine& e, ParamMap& m) {
-  if (e.c.scale) m["scale"] = *e.c.scale;
-  if (e.c.var_ref) m["var-ref"] = *e.c.var_ref;
-}
-}  // namespace
-
-LmsCorrector::LmsCorrector(int width, int height, const LmsParams& params)
-    : Corrector(width, height), p_(params) {
-  LmsParams::table().validate("lms", p_);
-  detail::LmsConfig c;
-  c.rate = p_.rate;
-  c.desired = p_.four_neighbor ? detail::Desired::four_neighbor : detail::Desired::box;
-  c.radius = p_.mask / 2;
-  c.adaptive = p_.adaptive;
-  c.var_radius = p_.var_mask / 2;
-  c.var_ref = p_.var_ref;
-  c.scale = p_.scale;
-  e_ = std::make_unique<detail::LmsEngine>(width, height, c);
-}
-
-LmsCorrector::~LmsCorrector() = default;
-
-void LmsCorrector::step(AnyConstView in, FrameView<float> out) { e_->process(in, out); }
-
-CorrectorState LmsCorrector::state() const {
-  return {e_->gain.view(), e_->bias.view(), {}, {}, {}};
-}
-
-void LmsCorrector::learnt_planes(LearntPlanes& planes) {
-  for (Frame<float>* f : {&e_->g, &e_->o, &e_->z, &e_->gain, &e_->bias}) planes.add(f->data());
-}
-
-ParamMap LmsCorrector::effective_params() const {
-  ParamMap m = LmsParams::table().write(p_);
-  common_effective(*e_, m);
-  // V is only meaningful (and only derived) when the adaptive rate is on.
-  if (!p_.adaptive && !p_.var_ref) m.erase("var-ref");
-  return m;
-}
-
-GatedLmsCorrector::GatedLmsCorrector(int width, int height, const GatedLmsParams& params)
-    : Corrector(width, height), p_(params) {
-  GatedLmsParams::table().validate("gated-lms", p_);
-  detail::LmsConfig c;
-  c.rate = p_.rate;
-  c.desired = detail::Desired::gaussian;
-  c.radius = p_.mask / 2;
-  c.sigma = p_.sigma;
-  c.adaptive = p_.adaptive;
-  c.var_radius = p_.var_mask / 2;
-  c.var_ref = p_.var_ref;
-  c.scale = p_.scale;
-  c.gated = true;
-  c.threshold = p_.threshold;
-  c.gate_since_update = p_.gate_since_update;
-  e_ = std::make_unique<detail::LmsEngine>(width, height, c);
-}
-
-GatedLmsCorrector::~GatedLmsCorrector() = default;
-
-void GatedLmsCorrector::step(AnyConstView in, FrameView<float> out) { e_->process(in, out); }
-
-CorrectorState GatedLmsCorrector::state() const {
-  return {e_->gain.view(), e_->bias.view(), {}, {}, {}};
-}
-
-double GatedLmsCorrector::updated_fraction() const noexcept { return e_->updated_fraction; }
-
-void GatedLmsCorrector::learnt_planes(LearntPlanes& planes) {
-  for (Frame<float>* f : {&e_->g, &e_->o, &e_->z, &e_->gain, &e_->bias}) planes.add(f->data());
-}
-
-ParamMap GatedLmsCorrector::effective_params() const {
-  ParamMap m = GatedLmsParams::table().write(p_);
-  if (e_->c.threshold) m["threshold"] = *e_->c.threshold;
-  common_effective(*e_, m);
-  if (!p_.adaptive && !p_.var_ref) m.erase("var-ref");
-  return m;
-}
+// ----------------------------------------------------------------------------- the methods
 
 namespace detail {
+namespace {
+
 // The learnt correction, the gate's reference and the values fixed on the first frame; the
 // desired image, the rate plane and the sums are rebuilt every frame.
-void visit_lms(StateVisitor& v, LmsEngine& e) {
-  v.scalar("initialised", e.initialised);
-  v.scalar("scale", e.c.scale);
-  v.scalar("var-ref", e.c.var_ref);
-  v.scalar("threshold", e.c.threshold);
-  v.scalar("s", e.S);
-  v.scalar("v", e.V);
-  v.scalar("t", e.T);
-  v.plane("correction-gain", e.g);
-  v.plane("correction-offset", e.o);
-  if (e.c.gated) v.plane("gate-reference", e.z);
-  v.plane("gain", e.gain);
-  v.plane("offset", e.bias);
-}
+struct LmsState {
+  std::unique_ptr<LmsEngine> e;
+  template <class P>
+  void visit(StateVisitor& v, P&) {
+    v.scalar("initialised", e->initialised);
+    v.scalar("scale", e->c.scale);
+    v.scalar("var-ref", e->c.var_ref);
+    v.scalar("threshold", e->c.threshold);
+    v.scalar("s", e->S);
+    v.scalar("v", e->V);
+    v.scalar("t", e->T);
+    v.learnt("correction-gain", e->g);
+    v.learnt("correction-offset", e->o);
+    if (e->c.gated) v.learnt("gate-reference", e->z);
+    v.learnt("gain", e->gain);
+    v.learnt("offset", e->bias);
+  }
+};
+
+// What lms and gated-lms share around the engine: P is their parameter struct.
+template <class P>
+struct LmsCommon {
+  using Params = P;
+  using State = LmsState;
+  State state;
+  LmsConfig config(const P& p) const {
+    LmsConfig c;
+    c.rate = p.rate;
+    c.radius = p.mask / 2;
+    c.adaptive = p.adaptive;
+    c.var_radius = p.var_mask / 2;
+    c.var_ref = p.var_ref;
+    c.scale = p.scale;
+    return c;
+  }
+  CorrectorState view() const { return {state.e->gain.view(), state.e->bias.view(), {}, {}, {}}; }
+  void effective(const P& p, ParamMap& m) const {
+    const LmsEngine& e = *state.e;
+    if (e.c.gated && e.c.threshold) m["threshold"] = *e.c.threshold;
+    if (e.c.scale) m["scale"] = *e.c.scale;
+    if (e.c.var_ref) m["var-ref"] = *e.c.var_ref;
+    // V is only meaningful (and only derived) when the adaptive rate is on.
+    if (!p.adaptive && !p.var_ref) m.erase("var-ref");
+  }
+};
+
+struct Lms : LmsCommon<LmsParams> {
+  static constexpr MethodMeta meta{
+      "lms",
+      "Scribner's neural-network LMS: per-pixel gain and offset learned towards the local "
+      "spatial mean of the corrected frame (optional Torres adaptive rate)",
+      "D. A. Scribner, K. A. Sarkady, M. R. Kruer, J. T. Caulfield, J. D. Hunt, C. Herman, "
+      "Adaptive nonuniformity correction for IR focal-plane arrays using neural networks, Proc. "
+      "SPIE 1541, pp. 100-109, 1991; D. A. Scribner et al., Adaptive retina-like preprocessing "
+      "for imaging detector arrays, IEEE ICNN 1993, vol. 3, pp. 1955-1960; adaptive rate: S. N. "
+      "Torres, E. M. Vera, R. A. Reeves, S. K. Sobarzo, Adaptive scene-based nonuniformity "
+      "correction method for infrared focal plane arrays, Proc. SPIE 5076, 2003",
+      "the desired image is the local mean of the corrected frame, so each frame's error spreads "
+      "mask/2 (or 1) pixels further through the learnt state, and the auto data scale S is mean "
+      "|Y| of the whole first frame"};
+  void init(const MethodSetup<Params>& s) {
+    LmsConfig c = config(s.params);
+    c.desired = s.params.four_neighbor ? Desired::four_neighbor : Desired::box;
+    state.e = std::make_unique<LmsEngine>(s.width, s.height, c);
+  }
+  void step(MethodStep<Params>& s) { state.e->process(s.in, s.out); }
+};
+
+struct GatedLms : LmsCommon<GatedLmsParams> {
+  static constexpr MethodMeta meta{
+      "gated-lms",
+      "Hardie's gated LMS: LMS towards a Gaussian-filtered desired image, updates halted where "
+      "the desired image has not changed by more than a threshold (reduced ghosting)",
+      "R. C. Hardie, F. Baxley, B. Brys, P. Hytla, Scene-based nonuniformity correction with "
+      "reduced ghosting using a gated LMS algorithm, Optics Express 17(17), pp. 14918-14933, "
+      "2009",
+      "the desired image is a Gaussian of the corrected frame, so each frame's error spreads "
+      "further through the learnt state, and the auto data scale S is mean |Y| of the whole "
+      "first frame"};
+  void init(const MethodSetup<Params>& s) {
+    LmsConfig c = config(s.params);
+    c.desired = Desired::gaussian;
+    c.sigma = s.params.sigma;
+    c.gated = true;
+    c.threshold = s.params.threshold;
+    c.gate_since_update = s.params.gate_since_update;
+    state.e = std::make_unique<LmsEngine>(s.width, s.height, c);
+  }
+  void step(MethodStep<Params>& s) {
+    state.e->process(s.in, s.out);
+    s.diag.set("updated-fraction", state.e->updated_fraction);
+  }
+};
+
+}  // namespace
+
+IRNUC_REGISTER_METHOD(Lms, lms)
+IRNUC_REGISTER_METHOD(GatedLms, gated_lms)
+
 }  // namespace detail
-
-void LmsCorrector::visit_state(StateVisitor& v) { detail::visit_lms(v, *e_); }
-void GatedLmsCorrector::visit_state(StateVisitor& v) { detail::visit_lms(v, *e_); }
-
 }  // namespace irnuc

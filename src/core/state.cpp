@@ -1,12 +1,12 @@
 // SPDX-License-Identifier: Apache-2.0
-// Saving and restoring a corrector's state: the visitors over Corrector::visit_state(), the
+// Saving and restoring a corrector's state: the visitors over the method's state visit, the
 // checks that make a load all-or-nothing, and restore_corrector().
 #include "irnuc/state.hpp"
 
 #include <cmath>
 #include <sstream>
 
-#include "irnuc/corrector.hpp"
+#include "corrector_base.hpp"
 #include "irnuc/error.hpp"
 #include "irnuc/two_point.hpp"
 
@@ -106,17 +106,13 @@ class Importer final : public StateVisitor {
 
 }  // namespace
 
-void Corrector::visit_state(StateVisitor&) {
+namespace detail {
+
+void CorrectorBase::visit_state(StateVisitor&) {
   throw InvalidArgument(name() + ": this method cannot save or load its state");
 }
 
-void Corrector::warm_start(const Calibration&) {
-  throw InvalidArgument(name() +
-                        ": a calibration warm start is for the Kalman methods (kalman, "
-                        "kalman-dg, kalman-robust)");
-}
-
-SavedState Corrector::save_state() const {
+SavedState CorrectorBase::save_state() const {
   SavedState s;
   s.method = name();
   s.params = effective_params();
@@ -125,11 +121,11 @@ SavedState Corrector::save_state() const {
   s.frames = frames_;
   Exporter ex(s.planes);
   // The visitor only reads: the const_cast lets one visit_state() serve both directions.
-  const_cast<Corrector*>(this)->visit_state(ex);
+  const_cast<CorrectorBase*>(this)->visit_state(ex);
   return s;
 }
 
-void Corrector::load_state(const SavedState& s) {
+void CorrectorBase::load_state(const SavedState& s) {
   if (s.method != name()) throw DataError("the state is of method " + s.method + ", not " + name());
   if (s.width != width_ || s.height != height_)
     throw DataError("the state is for " + std::to_string(s.width) + "x" + std::to_string(s.height) +
@@ -154,6 +150,8 @@ void Corrector::load_state(const SavedState& s) {
   frames_ = s.frames;
   state_loaded();
 }
+
+}  // namespace detail
 
 std::unique_ptr<Corrector> restore_corrector(const SavedState& s, const ParamMap& overrides,
                                              const MethodContext& ctx) {

@@ -5,33 +5,9 @@
 #include <cmath>
 
 #include "irnuc/error.hpp"
-#include "methods_internal.hpp"
+#include "method_def.hpp"
 
 namespace irnuc {
-
-namespace detail {
-MethodInfo two_point_method() {
-  MethodInfo m;
-  m.name = "two-point";
-  m.summary =
-      "two-point blackbody calibration: per-pixel gain and offset from cold and hot "
-      "uniform sequences (needs a calibration file)";
-  m.citation = "G. Holst, CCD Arrays, Cameras and Displays, SPIE Press 1996 (two-point correction)";
-  m.needs_calibration = true;
-  m.halo = [](const ParamMap&) { return 0; };  // out = (Y - offset) / gain, pixel by pixel
-  m.resolve = [](const ParamMap& given) { return resolve_params("two-point", {}, given); };
-  m.make = [](int w, int h, const ParamMap& given,
-              const MethodContext& ctx) -> std::unique_ptr<Corrector> {
-    resolve_params("two-point", {}, given);
-    if (!ctx.calibration)
-      throw InvalidArgument(
-          "two-point: a calibration is required (irnuc calibrate, then "
-          "--calibration FILE)");
-    return std::make_unique<TwoPointCorrector>(w, h, *ctx.calibration);
-  };
-  return m;
-}
-}  // namespace detail
 
 TemporalMean::TemporalMean(int width, int height)
     : w_(width), h_(height), sum_(static_cast<std::size_t>(width) * height, 0.0) {
@@ -95,25 +71,11 @@ Calibration two_point_calibration(const Frame<double>& cold, const Frame<double>
   return cal;
 }
 
-TwoPointCorrector::TwoPointCorrector(int width, int height, const Calibration& cal)
-    : Corrector(width, height), gain_(cal.gain.clone()), offset_(cal.offset.clone()) {
-  if (cal.gain.width() != width || cal.gain.height() != height || cal.offset.width() != width ||
-      cal.offset.height() != height)
-    throw InvalidArgument("two-point: the calibration is " + std::to_string(cal.gain.width()) +
-                          "x" + std::to_string(cal.gain.height()) + " but frames are " +
-                          std::to_string(width) + "x" + std::to_string(height));
-  for (const Frame<float>* f : {&gain_, &offset_})
-    for (int y = 0; y < height; ++y)
-      for (int x = 0; x < width; ++x)
-        if (!std::isfinite((*f)(x, y)))
-          throw InvalidArgument(std::string("two-point: the calibration's ") +
-                                (f == &gain_ ? "gain" : "offset") + " at pixel (" +
-                                std::to_string(x) + "," + std::to_string(y) + ") is " +
-                                std::to_string((*f)(x, y)) + ", not a finite number");
-}
+namespace detail {
+namespace {
 
 template <class In>
-static void apply(ConstView<In> in, FrameView<float> out, const float* g, const float* o) noexcept {
+void apply(ConstView<In> in, FrameView<float> out, const float* g, const float* o) noexcept {
   for (int y = 0; y < in.height; ++y) {
     const In* r = in.row(y);
     float* w = out.row(y);
@@ -122,24 +84,78 @@ static void apply(ConstView<In> in, FrameView<float> out, const float* g, const 
   }
 }
 
-void TwoPointCorrector::step(AnyConstView in, FrameView<float> out) {
-  switch (in.type) {
-    case PixelType::u8: apply(in.as<std::uint8_t>(), out, gain_.data(), offset_.data()); break;
-    case PixelType::u16: apply(in.as<std::uint16_t>(), out, gain_.data(), offset_.data()); break;
-    case PixelType::f32: apply(in.as<float>(), out, gain_.data(), offset_.data()); break;
+// The method has no parameters.
+struct TwoPointParams {
+  static const ParamTable<TwoPointParams>& table() {
+    static const ParamTable<TwoPointParams> t;
+    return t;
   }
-}
+};
 
-CorrectorState TwoPointCorrector::state() const {
-  CorrectorState s;
-  s.gain = gain_.view();
-  s.bias = offset_.view();
-  return s;
-}
+struct TwoPoint {
+  static constexpr MethodMeta meta{
+      "two-point",
+      "two-point blackbody calibration: per-pixel gain and offset from cold and hot "
+      "uniform sequences (needs a calibration file)",
+      "G. Holst, CCD Arrays, Cameras and Displays, SPIE Press 1996 (two-point correction)",
+      nullptr,
+      /*warm_start=*/false,
+      /*needs_calibration=*/true};
+  using Params = TwoPointParams;
+  static int halo(const ParamMap&) { return 0; }  // out = gain·Y + offset, pixel by pixel
+  struct State {
+    Frame<float> gain, offset;  // the calibration: fixed, not learnt
+    void visit(StateVisitor& v, Params&) {
+      v.plane("gain", gain);
+      v.plane("offset", offset);
+    }
+  };
+  State state;
 
-void TwoPointCorrector::visit_state(StateVisitor& v) {
-  v.plane("gain", gain_);
-  v.plane("offset", offset_);
-}
+  void init(const MethodSetup<Params>& s) {
+    if (!s.ctx.calibration)
+      throw InvalidArgument(
+          "two-point: a calibration is required (irnuc calibrate, then "
+          "--calibration FILE)");
+    const Calibration& cal = *s.ctx.calibration;
+    const int width = s.width, height = s.height;
+    if (cal.gain.width() != width || cal.gain.height() != height || cal.offset.width() != width ||
+        cal.offset.height() != height)
+      throw InvalidArgument("two-point: the calibration is " + std::to_string(cal.gain.width()) +
+                            "x" + std::to_string(cal.gain.height()) + " but frames are " +
+                            std::to_string(width) + "x" + std::to_string(height));
+    for (const Frame<float>* f : {&cal.gain, &cal.offset})
+      for (int y = 0; y < height; ++y)
+        for (int x = 0; x < width; ++x)
+          if (!std::isfinite((*f)(x, y)))
+            throw InvalidArgument(std::string("two-point: the calibration's ") +
+                                  (f == &cal.gain ? "gain" : "offset") + " at pixel (" +
+                                  std::to_string(x) + "," + std::to_string(y) + ") is " +
+                                  std::to_string((*f)(x, y)) + ", not a finite number");
+    state.gain = cal.gain.clone();
+    state.offset = cal.offset.clone();
+  }
 
+  void step(MethodStep<Params>& s) {
+    const float *g = state.gain.data(), *o = state.offset.data();
+    switch (s.in.type) {
+      case PixelType::u8: apply(s.in.as<std::uint8_t>(), s.out, g, o); break;
+      case PixelType::u16: apply(s.in.as<std::uint16_t>(), s.out, g, o); break;
+      case PixelType::f32: apply(s.in.as<float>(), s.out, g, o); break;
+    }
+  }
+
+  CorrectorState view() const {
+    CorrectorState c;
+    c.gain = state.gain.view();
+    c.bias = state.offset.view();
+    return c;
+  }
+};
+
+}  // namespace
+
+IRNUC_REGISTER_METHOD(TwoPoint, two_point)
+
+}  // namespace detail
 }  // namespace irnuc

@@ -58,7 +58,8 @@ TEST(KalmanConvergence, BuiltInSceneWithin1000Frames) {
   Simulator sim(sp);
   KalmanParams kp0;
   kp0.threads = 1;
-  KalmanCorrector k(sim.width(), sim.height(), kp0);
+  auto k_owner = make_corrector("kalman", sim.width(), sim.height(), kp0);
+  Corrector& k = *k_owner;
   Frame<float> truth(128, 128), out(128, 128);
   Frame<std::uint16_t> raw(128, 128);
   double q_end = 0, rough_raw = 0, rough_cor = 0, q_first = 0;
@@ -92,7 +93,8 @@ TEST(KalmanConvergence, TracksGainAndBiasDrift) {
   KalmanParams kp;
   kp.alpha = kp.beta = 0.999;
   kp.threads = 1;
-  KalmanCorrector k(sim.width(), sim.height(), kp);
+  auto k_owner = make_corrector("kalman", sim.width(), sim.height(), kp);
+  Corrector& k = *k_owner;
   Frame<float> truth(128, 128), out(128, 128);
   Frame<std::uint16_t> raw(128, 128);
   std::vector<double> est_a500, true_a500, est_b500, true_b500;
@@ -158,7 +160,9 @@ TEST(KalmanConvergence, DeadAndSaturatedPixelsStayFiniteAndLocal) {
   kp.gain_sigma = 0.08;
   kp.bias_sigma = 1000;
   kp.noise_var = 1e6;
-  KalmanCorrector clean(64, 48, kp), broken(64, 48, kp);
+  auto clean_owner = make_corrector("kalman", 64, 48, kp);
+  auto broken_owner = make_corrector("kalman", 64, 48, kp);
+  Corrector &clean = *clean_owner, &broken = *broken_owner;
   Frame<float> truth(64, 48), out_c(64, 48), out_b(64, 48);
   Frame<std::uint16_t> raw(64, 48), bad(64, 48);
   const int dead_x = 20, dead_y = 20, sat_x = 40, sat_y = 30;

@@ -78,7 +78,7 @@ TEST(KalmanDg, StillSceneStopsLearning) {
     dg->process(f.view(), out.view());
     plain->process(f.view(), out.view());
     if (k >= 2) {
-      const double fr = static_cast<const KalmanDgCorrector&>(*dg).updated_fraction();
+      const double fr = dg->diagnostics().get("updated-fraction");
       max_frac = std::max(max_frac, fr);
       sum_frac += fr;
     }
@@ -247,8 +247,8 @@ TEST(KalmanDg, DeadSaturatedAndNonFinitePixelsStayFinite) {
       ASSERT_TRUE(std::isfinite(outf.data()[i])) << "f32 frame " << k << " pixel " << i;
     }
     const Diagnostics dd = du->diagnostics();
-    ASSERT_TRUE(std::isfinite(dd.mean_p_gain) && std::isfinite(dd.mean_p_bias) &&
-                std::isfinite(dd.mean_k_gain) && std::isfinite(dd.mean_k_bias));
+    ASSERT_TRUE(std::isfinite(dd.get("mean-p-gain")) && std::isfinite(dd.get("mean-p-bias")) &&
+                std::isfinite(dd.get("mean-k-gain")) && std::isfinite(dd.get("mean-k-bias")));
   }
 }
 
@@ -263,11 +263,11 @@ TEST(KalmanDg, BadParametersThrow) {
   EXPECT_THROW(make_corrector("kalman-dg", 16, 16, {{"threads", 1}}), InvalidArgument);
   KalmanDgParams p;
   p.edge_weight = -1;
-  EXPECT_THROW(KalmanDgCorrector(16, 16, p), InvalidArgument);
+  EXPECT_THROW(make_corrector("kalman-dg", 16, 16, p), InvalidArgument);
   p = {};
   p.probe_x = 20;
   p.probe_y = 1;
-  EXPECT_THROW(KalmanDgCorrector(16, 16, p), InvalidArgument);
+  EXPECT_THROW(make_corrector("kalman-dg", 16, 16, p), InvalidArgument);
   auto c = make_corrector("kalman-dg", 16, 16);
   Frame<std::uint16_t> wrong(8, 8);
   Frame<float> out(16, 16);
@@ -278,18 +278,38 @@ TEST(KalmanDg, DiagnosticsAndProbe) {
   KalmanDgParams p;
   p.probe_x = 3;
   p.probe_y = 4;
-  KalmanDgCorrector c(16, 12, p);
+  auto c_owner = make_corrector("kalman-dg", 16, 12, p);
+  Corrector& c = *c_owner;
   Frame<std::uint16_t> f(16, 12);
   Frame<float> out(16, 12);
   for (int y = 0; y < 12; ++y)
     for (int x = 0; x < 16; ++x) f(x, y) = static_cast<std::uint16_t>(1000 + 37 * x + 11 * y);
   c.process(f.view(), out.view());
   const Diagnostics d = c.diagnostics();
-  EXPECT_GT(d.mean_p_gain, 0);
-  EXPECT_GT(d.mean_k_bias, 0);
-  EXPECT_EQ(d.probe_p_bias, c.state().p_bias(3, 4));
-  EXPECT_DOUBLE_EQ(c.updated_fraction(), 1.0);        // frame 0 always updates
-  EXPECT_EQ(c.effective_params().count("gate"), 0u);  // derived from frame 1
+  EXPECT_GT(d.get("mean-p-gain"), 0);
+  EXPECT_GT(d.get("mean-k-bias"), 0);
+  EXPECT_EQ(d.get("probe-p-bias"), c.state().p_bias(3, 4));
+  EXPECT_DOUBLE_EQ(c.diagnostics().get("updated-fraction"), 1.0);  // frame 0 always updates
+  EXPECT_EQ(c.effective_params().count("gate"), 0u);               // derived from frame 1
   c.process(f.view(), out.view());
   EXPECT_GT(c.effective_params().at("gate"), 0);
+}
+
+TEST(KalmanDg, TemporalNoiseLeavesOutNonFiniteDifferences) {
+  // f32 frames at ±3e38: the differences of Y_1 − Y_0 overflow to ±Inf. They carry no noise
+  // estimate and are left out of σ_t (as kalman-robust always did); with none left σ_t is its
+  // floor 0.5 and the derived gate 4σ_t = 2, not Inf.
+  const int w = 8, h = 4;
+  std::vector<float> y0(static_cast<std::size_t>(w) * h), y1(y0.size());
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * w + x;
+      y0[i] = (x % 2 ? -3e38f : 3e38f);
+      y1[i] = -y0[i];
+    }
+  auto c = make_corrector("kalman-dg", w, h, {{"mask", 3}});
+  Frame<float> out(w, h);
+  c->process(ConstView<float>(y0.data(), w, h), out.view());
+  c->process(ConstView<float>(y1.data(), w, h), out.view());
+  EXPECT_EQ(c->effective_params().at("gate"), 2.0);
 }

@@ -19,6 +19,7 @@
 #include "irnuc/boxmean.hpp"
 #include "irnuc/corrector.hpp"
 #include "irnuc/kalman.hpp"
+#include "irnuc/two_point.hpp"
 #include "kalman_kernel.hpp"
 #include "naive_reference.hpp"
 #include "thread_pool.hpp"
@@ -101,7 +102,7 @@ FilterSetup setup_for() {
     return {0.05, 30.0, 2.0};
 }
 
-// The scalar reference kernel driving its own state, initialised as KalmanCorrector does.
+// The scalar reference kernel driving its own state, initialised as the `kalman` method does.
 struct ScalarRef {
   int w, h;
   Frame<float> a, b, paa, pab, pbb;
@@ -194,10 +195,11 @@ struct RefRun {
     }
   }
 
-  // Runs the sequence through KalmanCorrector(threads); returns the worst output difference,
-  // failing the test at the first violation.
+  // Runs the sequence through make_corrector("kalman", threads); returns the worst output
+  // difference, failing the test at the first violation.
   double check(int threads, const std::string& what) const {
-    KalmanCorrector k(w, h, params_for(mask, threads, s));
+    auto k_owner = make_corrector("kalman", w, h, params_for(mask, threads, s));
+    Corrector& k = *k_owner;
     Frame<float> out(w, h);
     double worst = 0;
     for (std::size_t f = 0; f < frames.size(); ++f) {
@@ -215,7 +217,8 @@ struct RefRun {
       // Row sums are float: the SIMD lanes and the scalar loop round differently, by at most
       // ~width·2⁻²⁴ of the sum of magnitudes.
       const Diagnostics dg = k.diagnostics();
-      const double got[4] = {dg.mean_p_gain, dg.mean_p_bias, dg.mean_k_gain, dg.mean_k_bias};
+      const double got[4] = {dg.get("mean-p-gain"), dg.get("mean-p-bias"), dg.get("mean-k-gain"),
+                             dg.get("mean-k-bias")};
       const double tol = kExact<T> ? 2e-5 : 1e-4;
       for (int q = 0; q < 4; ++q)
         if (!(std::fabs(got[q] - diag[f][q]) <= tol * diag_scale[f][q])) {
@@ -310,7 +313,8 @@ TEST(KalmanSimd, MatchesNaiveDoubleReference) {
   const int w = 67, h = 45, mask = 7;
   const FilterSetup s = setup_for<std::uint16_t>();
   Scene<std::uint16_t> scene(w, h, 0, 16383, 99);
-  KalmanCorrector k(w, h, params_for(mask, 3, s));
+  auto k_owner = make_corrector("kalman", w, h, params_for(mask, 3, s));
+  Corrector& k = *k_owner;
   test::NaiveKalman ref(w, h, mask, s.alpha, s.beta, s.sa, s.sb, s.r, s.qa(), s.qb());
   Frame<float> out(w, h);
   double worst = 0;
@@ -329,9 +333,8 @@ TEST(KalmanSimd, DiagnosticsIndependentOfThreads) {
   const int w = 97, h = 61;
   const FilterSetup s = setup_for<std::uint16_t>();
   Scene<std::uint16_t> scene(w, h, 0, 65535, 5);
-  std::vector<std::unique_ptr<KalmanCorrector>> ks;
-  for (int t : {1, 2, 3, 7})
-    ks.push_back(std::make_unique<KalmanCorrector>(w, h, params_for(9, t, s)));
+  std::vector<std::unique_ptr<Corrector>> ks;
+  for (int t : {1, 2, 3, 7}) ks.push_back(make_corrector("kalman", w, h, params_for(9, t, s)));
   Frame<float> out(w, h);
   for (int f = 0; f < 20; ++f) {
     const auto y = scene.frame(f);
@@ -339,62 +342,54 @@ TEST(KalmanSimd, DiagnosticsIndependentOfThreads) {
     const Diagnostics d0 = ks[0]->diagnostics();
     for (const auto& k : ks) {
       const Diagnostics d = k->diagnostics();
-      EXPECT_EQ(d.mean_p_gain, d0.mean_p_gain);
-      EXPECT_EQ(d.mean_p_bias, d0.mean_p_bias);
-      EXPECT_EQ(d.mean_k_gain, d0.mean_k_gain);
-      EXPECT_EQ(d.mean_k_bias, d0.mean_k_bias);
+      EXPECT_EQ(d.get("mean-p-gain"), d0.get("mean-p-gain"));
+      EXPECT_EQ(d.get("mean-p-bias"), d0.get("mean-p-bias"));
+      EXPECT_EQ(d.get("mean-k-gain"), d0.get("mean-k-gain"));
+      EXPECT_EQ(d.get("mean-k-bias"), d0.get("mean-k-bias"));
     }
   }
 }
 
-TEST(KalmanSimd, ProcessAllocatesNothingPerFrame) {
-  const int w = 200, h = 150;
-  const FilterSetup s = setup_for<std::uint16_t>();
-  Scene<std::uint16_t> scene(w, h, 0, 65535, 8);
-  const auto y0 = scene.frame(0), y1 = scene.frame(1);
-  for (int threads : {1, 2}) {
-    KalmanParams p = params_for(11, threads, s);
-    p.gain_sigma.reset();  // the auto defaults are derived (and may allocate) on the first frame
-    p.bias_sigma.reset();
-    p.noise_var.reset();
-    KalmanCorrector k(w, h, p);
-    Frame<float> out(w, h);
-    k.process(ConstView<std::uint16_t>(y0.data(), w, h), out.view());
-    g_allocs = 0;
-    g_count_allocs = true;
-    for (int f = 0; f < 50; ++f)
-      k.process(ConstView<std::uint16_t>((f & 1 ? y1 : y0).data(), w, h), out.view());
-    g_count_allocs = false;
-    EXPECT_EQ(g_allocs.load(), 0) << "threads " << threads;
-  }
-}
-
-TEST(KalmanSimd, StagedMethodsAllocateNothingPerFrame) {
-  // kalman-dg and kalman-robust on the staged kernel: frames 0 and 1 derive their parameters,
-  // every later frame (u16, and f32 with non-finite samples for the sanitising path) allocates
-  // nothing.
+TEST(KalmanSimd, EveryMethodAllocatesNothingInAnyFrame) {
+  // From frame 0 on (the frames that derive the "auto" parameters included): u16 input, and f32
+  // input with non-finite samples for the bad-pixel stage, whose scratch is allocated once by
+  // set_bad_pixels (here an empty map) before the first frame.
   const int w = 160, h = 96;
   Scene<std::uint16_t> scene(w, h, 0, 65535, 9);
   const auto y0 = scene.frame(0), y1 = scene.frame(1);
   std::vector<float> f0(y0.begin(), y0.end()), f1(y1.begin(), y1.end());
   f1[17] = std::numeric_limits<float>::quiet_NaN();
-  for (const char* name : {"kalman-dg", "kalman-robust"}) {
+  Calibration cal{Frame<float>(w, h), Frame<float>(w, h)};
+  std::fill(cal.gain.data(), cal.gain.data() + cal.gain.pixels(), 1.0f);
+  MethodContext ctx;
+  ctx.calibration = &cal;
+  const std::vector<std::uint8_t> no_bad(static_cast<std::size_t>(w) * h, 0);
+  struct Case {
+    std::string method;
+    ParamMap params;
+  };
+  std::vector<Case> cases;
+  for (const MethodInfo& m : methods()) cases.push_back({m.name, {}});
+  cases.push_back({"kalman", {{"threads", 1}}});
+  cases.push_back({"kalman", {{"threads", 2}}});
+  cases.push_back({"kalman-robust", {{"threads", 2}}});
+  cases.push_back({"lms", {{"adaptive", 1}, {"four-neighbor", 0}}});
+  for (const Case& k : cases) {
     for (bool f32 : {false, true}) {
-      auto c = make_corrector(name, w, h, {});
+      auto c = make_corrector(k.method, w, h, k.params, ctx);
+      if (f32) c->set_bad_pixels(ConstView<std::uint8_t>(no_bad.data(), w, h));
       Frame<float> out(w, h);
-      auto run = [&](int f) {
+      g_allocs = 0;
+      g_count_allocs = true;
+      for (int f = 0; f < 12; ++f) {
         if (f32)
           c->process(ConstView<float>((f & 1 ? f1 : f0).data(), w, h), out.view());
         else
           c->process(ConstView<std::uint16_t>((f & 1 ? y1 : y0).data(), w, h), out.view());
-      };
-      run(0);
-      run(1);
-      g_allocs = 0;
-      g_count_allocs = true;
-      for (int f = 2; f < 40; ++f) run(f);
+      }
       g_count_allocs = false;
-      EXPECT_EQ(g_allocs.load(), 0) << name << (f32 ? " f32" : " u16");
+      EXPECT_EQ(g_allocs.load(), 0)
+          << k.method << (k.params.empty() ? "" : " (variant)") << (f32 ? " f32" : " u16");
     }
   }
 }
@@ -460,7 +455,8 @@ TEST(KalmanSimd, StableOver1e5FramesWithDeadAndSaturatedPixels) {
     p.bias_sigma = 500;
     p.noise_var = rvar;
     p.threads = 1;
-    KalmanCorrector k(w, h, p);
+    auto k_owner = make_corrector("kalman", w, h, p);
+    Corrector& k = *k_owner;
     std::mt19937 rng(11);
     std::normal_distribution<double> g(1.0, 0.05), b(0.0, 500.0);
     std::vector<double> gain(n), bias(n);

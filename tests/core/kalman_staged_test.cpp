@@ -351,9 +351,8 @@ TEST(KalmanRobust, StillSceneNeverLearns) {
     const auto st = c->state();
     if (k == 1) b1.assign(st.bias.data, st.bias.data + f.size());
     if (k > 1) {
-      auto* kr = dynamic_cast<KalmanRobustCorrector*>(c.get());
-      ASSERT_NE(kr, nullptr);
-      EXPECT_LT(kr->updated_fraction(), 0.01) << "frame " << k;
+      ASSERT_TRUE(c->diagnostics().has("updated-fraction"));
+      EXPECT_LT(c->diagnostics().get("updated-fraction"), 0.01) << "frame " << k;
     }
   }
   const auto st = c->state();

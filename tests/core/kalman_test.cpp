@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <random>
+#include <string>
+#include <utility>
 
 #include "irnuc/boxmean.hpp"
 #include "irnuc/error.hpp"
@@ -85,7 +87,8 @@ TEST(Kalman, MatchesNaiveDoubleReferenceOver1500Frames) {
   p.noise_var = 2.5e5;
   const double qa = (1 - p.alpha * p.alpha) * 0.05 * 0.05, qb = (1 - p.beta * p.beta) * 300 * 300;
   p.threads = 1;
-  KalmanCorrector k(w, h, p);
+  auto k_owner = make_corrector("kalman", w, h, p);
+  Corrector& k = *k_owner;
   test::NaiveKalman ref(w, h, p.mask, p.alpha, p.beta, 0.05, 300, 2.5e5, qa, qb);
   Frame<float> out(w, h);
   double worst = 0;
@@ -118,7 +121,8 @@ TEST(Kalman, FirstStepKnownAnswer) {
   p.gain_sigma = 1;
   p.bias_sigma = 2;
   p.noise_var = 1;
-  KalmanCorrector k(1, 1, p);
+  auto k_owner = make_corrector("kalman", 1, 1, p);
+  Corrector& k = *k_owner;
   float y = 2, out = 0;
   k.process(ConstView<float>(&y, 1, 1), FrameView<float>(&out, 1, 1));
   EXPECT_FLOAT_EQ(out, 2.0f);
@@ -126,22 +130,59 @@ TEST(Kalman, FirstStepKnownAnswer) {
   EXPECT_NEAR(s.p_gain.data[0], 5.0 / 9, 1e-6);
   EXPECT_NEAR(s.p_cross.data[0], -8.0 / 9, 1e-6);
   EXPECT_NEAR(s.p_bias.data[0], 20.0 / 9, 1e-6);
-  EXPECT_NEAR(k.diagnostics().mean_k_gain, 2.0 / 9, 1e-6);
-  EXPECT_NEAR(k.diagnostics().mean_k_bias, 4.0 / 9, 1e-6);
+  EXPECT_NEAR(k.diagnostics().get("mean-k-gain"), 2.0 / 9, 1e-6);
+  EXPECT_NEAR(k.diagnostics().get("mean-k-bias"), 4.0 / 9, 1e-6);
 }
 
 TEST(Kalman, RejectsBadParameters) {
   KalmanParams p;
   p.mask = 4;
-  EXPECT_THROW(KalmanCorrector(8, 8, p), InvalidArgument);
+  EXPECT_THROW(make_corrector("kalman", 8, 8, p), InvalidArgument);
   p.mask = 3;
   p.alpha = 1.5;
-  EXPECT_THROW(KalmanCorrector(8, 8, p), InvalidArgument);
+  EXPECT_THROW(make_corrector("kalman", 8, 8, p), InvalidArgument);
   p.alpha = 0.999;
   p.noise_var = -1;
-  EXPECT_THROW(KalmanCorrector(8, 8, p), InvalidArgument);
+  EXPECT_THROW(make_corrector("kalman", 8, 8, p), InvalidArgument);
   p.noise_var.reset();
-  KalmanCorrector k(8, 8, p);
+  auto k_owner = make_corrector("kalman", 8, 8, p);
+  Corrector& k = *k_owner;
   Frame<float> in(9, 8), out(9, 8);
   EXPECT_THROW(k.process(in.view(), out.view()), InvalidArgument);
+}
+
+TEST(Kalman, ProbeGainGuardsAnIndefiniteCovariance) {
+  // A covariance that rounding made indefinite (here P = [[1, −10], [−10, 1]], loaded from a
+  // state) gives f = H P Hᵀ + R below R: the probe's gain divides by max(f, R) in every Kalman
+  // method. One pixel, mask 1, T = Y = 2, R = 1, α = β = 1: u = 2·1 − 10 = −8, v = 2·(−10) + 1 =
+  // −19, f = 2u + v + 1 = −34, so K = [−8, −19] / 1.
+  for (const char* name : {"kalman", "kalman-dg", "kalman-robust"}) {
+    ParamMap p{{"mask", 1},       {"alpha", 1},      {"beta", 1},
+               {"gain-sigma", 1}, {"bias-sigma", 2}, {"noise-var", 1}};
+    if (std::string(name) != "kalman") {
+      p["gate"] = 0;
+      p["edge-weight"] = 0;
+    }
+    MethodContext ctx;
+    ctx.probe_x = ctx.probe_y = 0;
+    auto c = make_corrector(name, 1, 1, p, ctx);
+    float y = 2, out = 0;
+    c->process(ConstView<float>(&y, 1, 1), FrameView<float>(&out, 1, 1));
+    SavedState s = c->save_state();
+    const std::pair<const char*, float> blocks[] = {
+        {"p-gain", 1.0f}, {"p-cross", -10.0f}, {"p-bias", 1.0f}};
+    for (const auto& [block, v] : blocks) {
+      bool found = false;
+      for (auto& pl : s.planes)
+        if (pl.name == block) {
+          pl.f32.assign(1, v);
+          found = true;
+        }
+      ASSERT_TRUE(found) << name << " " << block;
+    }
+    c->load_state(s);
+    c->process(ConstView<float>(&y, 1, 1), FrameView<float>(&out, 1, 1));
+    EXPECT_NEAR(c->diagnostics().get("probe-k-gain"), -8.0, 1e-9) << name;
+    EXPECT_NEAR(c->diagnostics().get("probe-k-bias"), -19.0, 1e-9) << name;
+  }
 }

@@ -116,7 +116,8 @@ TEST(Cs, KnownAnswerThreeFrames) {
   // 2×1 image, N = 2: weights 1, 1/2, 1/2.
   CsParams p;
   p.window = 2;
-  CsCorrector c(2, 1, p);
+  auto c_owner = make_corrector("cs", 2, 1, p);
+  Corrector& c = *c_owner;
   Frame<float> out(2, 1);
   const std::uint16_t f1[] = {100, 300}, f2[] = {140, 240}, f3[] = {100, 300};
   // k=1: m = Y, s = 0, m̄ = 200, s̄ = 0 → every pixel at m̄.
@@ -145,7 +146,8 @@ TEST(Cs, KnownAnswerThreeFrames) {
 
 TEST(Cs, ConvergesOnSynthetic14Bit) {
   Seq14 seq(64, 48);
-  CsCorrector c(64, 48, CsParams{});
+  auto c_owner = make_corrector("cs", 64, 48, CsParams{});
+  Corrector& c = *c_owner;
   const auto [raw, cor] = converge(c, 1200, seq);
   EXPECT_GT(raw, 300);
   EXPECT_LT(cor, 0.4 * raw) << "raw " << raw << " corrected " << cor;
@@ -156,7 +158,8 @@ TEST(Cs, ConvergesOnSynthetic14Bit) {
 TEST(Highpass, KnownAnswerThreeFrames) {
   HighpassParams p;
   p.time_constant = 2;
-  HighpassCorrector c(2, 1, p);
+  auto c_owner = make_corrector("highpass", 2, 1, p);
+  Corrector& c = *c_owner;
   Frame<float> out(2, 1);
   const std::uint16_t f1[] = {100, 300}, f2[] = {140, 240}, f3[] = {100, 300};
   // k=1: f = Y, f̄ = 200, out = Y − f + f̄ = (200, 200).
@@ -179,7 +182,8 @@ TEST(Highpass, KnownAnswerThreeFrames) {
 TEST(Highpass, OutputKeepsTheFrameMean) {
   // out = Y − f + f̄ has the spatial mean of Y whatever f is: the output stays in DN.
   Seq14 seq(32, 24);
-  HighpassCorrector c(32, 24, HighpassParams{});
+  auto c_owner = make_corrector("highpass", 32, 24, HighpassParams{});
+  Corrector& c = *c_owner;
   Frame<float> out(32, 24);
   for (int k = 0; k < 20; ++k) {
     const auto f = seq.frame(k);
@@ -196,7 +200,8 @@ TEST(Highpass, OutputKeepsTheFrameMean) {
 
 TEST(Highpass, ConvergesOnSynthetic14Bit) {
   Seq14 seq(64, 48);
-  HighpassCorrector c(64, 48, HighpassParams{});
+  auto c_owner = make_corrector("highpass", 64, 48, HighpassParams{});
+  Corrector& c = *c_owner;
   const auto [raw, cor] = converge(c, 1200, seq);
   EXPECT_LT(cor, 0.4 * raw) << "raw " << raw << " corrected " << cor;
 }
@@ -211,7 +216,8 @@ TEST(Lms, KnownAnswerFourNeighbour) {
   LmsParams p;
   p.rate = 0.1;
   p.scale = 100;
-  LmsCorrector c(3, 1, p);
+  auto c_owner = make_corrector("lms", 3, 1, p);
+  Corrector& c = *c_owner;
   Frame<float> out(3, 1);
   const std::uint16_t f[] = {100, 200, 300};
   c.process(ConstView<std::uint16_t>(f, 3, 1), out.view());
@@ -240,7 +246,8 @@ TEST(Lms, KnownAnswerBoxMean) {
   p.scale = 100;
   p.four_neighbor = false;
   p.mask = 3;
-  LmsCorrector c(3, 1, p);
+  auto c_owner = make_corrector("lms", 3, 1, p);
+  Corrector& c = *c_owner;
   Frame<float> out(3, 1);
   const std::uint16_t f[] = {100, 200, 300};
   c.process(ConstView<std::uint16_t>(f, 3, 1), out.view());
@@ -258,7 +265,8 @@ TEST(Lms, KnownAnswerAdaptiveRate) {
   p.rate = 0.1;
   p.scale = 100;
   p.adaptive = true;
-  LmsCorrector c(3, 1, p);
+  auto c_owner = make_corrector("lms", 3, 1, p);
+  Corrector& c = *c_owner;
   Frame<float> out(3, 1);
   const std::uint16_t f[] = {100, 200, 300};
   c.process(ConstView<std::uint16_t>(f, 3, 1), out.view());
@@ -270,7 +278,8 @@ TEST(Lms, KnownAnswerAdaptiveRate) {
 }
 
 TEST(Lms, AutoScaleIsTheFirstFrameMean) {
-  LmsCorrector c(3, 1, LmsParams{});
+  auto c_owner = make_corrector("lms", 3, 1, LmsParams{});
+  Corrector& c = *c_owner;
   Frame<float> out(3, 1);
   const std::uint16_t f[] = {100, 200, 600};
   EXPECT_EQ(c.effective_params().count("scale"), 0u);  // derived values appear after frame 1
@@ -280,7 +289,8 @@ TEST(Lms, AutoScaleIsTheFirstFrameMean) {
 
 TEST(Lms, StateIsTheCorrectionOfTheNextFrame) {
   Seq14 seq(24, 16);
-  LmsCorrector c(24, 16, LmsParams{});
+  auto c_owner = make_corrector("lms", 24, 16, LmsParams{});
+  Corrector& c = *c_owner;
   Frame<float> out(24, 16);
   for (int k = 0; k < 30; ++k) {
     const auto f = seq.frame(k);
@@ -298,7 +308,8 @@ TEST(Lms, StateIsTheCorrectionOfTheNextFrame) {
 
 TEST(Lms, ConvergesOnSynthetic14Bit) {
   Seq14 seq(64, 48);
-  LmsCorrector c(64, 48, LmsParams{});
+  auto c_owner = make_corrector("lms", 64, 48, LmsParams{});
+  Corrector& c = *c_owner;
   const auto [raw, cor] = converge(c, 800, seq);
   EXPECT_LT(cor, 0.3 * raw) << "raw " << raw << " corrected " << cor;
 }
@@ -307,7 +318,8 @@ TEST(Lms, AdaptiveConvergesOnSynthetic14Bit) {
   Seq14 seq(64, 48);
   LmsParams p;
   p.adaptive = true;
-  LmsCorrector c(64, 48, p);
+  auto c_owner = make_corrector("lms", 64, 48, p);
+  Corrector& c = *c_owner;
   const auto [raw, cor] = converge(c, 800, seq);
   EXPECT_LT(cor, 0.3 * raw) << "raw " << raw << " corrected " << cor;
 }
@@ -327,12 +339,13 @@ TEST(GatedLms, KnownAnswerGaussianAndGate) {
   p.sigma = 1;
   p.threshold = 5;
   p.adaptive = false;
-  GatedLmsCorrector c(3, 1, p);
+  auto c_owner = make_corrector("gated-lms", 3, 1, p);
+  Corrector& c = *c_owner;
   Frame<float> out(3, 1);
   const std::uint16_t f[] = {100, 200, 300};
   const double q = std::exp(-0.5), r = q / (1 + q);
   c.process(ConstView<std::uint16_t>(f, 3, 1), out.view());
-  EXPECT_DOUBLE_EQ(c.updated_fraction(), 1.0);  // gate open on the first frame
+  EXPECT_DOUBLE_EQ(c.diagnostics().get("updated-fraction"), 1.0);  // gate open on the first frame
   c.process(ConstView<std::uint16_t>(f, 3, 1), out.view());
   EXPECT_NEAR(out(0, 0), 100 * (1 + 0.2 * r), 1e-3);
   EXPECT_NEAR(out(1, 0), 200, 1e-3);
@@ -341,7 +354,7 @@ TEST(GatedLms, KnownAnswerGaussianAndGate) {
   //  pixel 0: ΔD = 0.2r/(1 + q) = 0.047 → 4.7 DN ≤ T: closed;
   //  pixel 1: D' = 2 − 0.8qr/(1 + 2q), ΔD = 8.3 DN: open, e1 = 0.8qr/(1 + 2q);
   //  pixel 2: ΔD = r/(1 + q) = 23.5 DN: open, e2 = (3 − r) − (3 − r + 2q)/(1 + q) = r(1 − r).
-  EXPECT_NEAR(c.updated_fraction(), 2.0 / 3.0, 1e-12);
+  EXPECT_NEAR(c.diagnostics().get("updated-fraction"), 2.0 / 3.0, 1e-12);
   const double e1 = 0.8 * q * r / (1 + 2 * q), e2 = r * (1 - r);
   const double g1 = 1 - 2 * 0.05 * e1 * 2, o1 = -2 * 0.05 * e1;
   const double g2 = 1 - 0.3 * r - 2 * 0.05 * e2 * 3, o2 = -0.1 * r - 2 * 0.05 * e2;
@@ -360,13 +373,14 @@ TEST(GatedLms, GateReferenceIsTheLastUpdateOrThePreviousFrame) {
     p.scale = 1000;
     p.threshold = 2.5;
     p.gate_since_update = since_update;
-    GatedLmsCorrector c(8, 6, p);
+    auto c_owner = make_corrector("gated-lms", 8, 6, p);
+    Corrector& c = *c_owner;
     Frame<float> out(8, 6);
     std::vector<double> upd;
     for (int k = 0; k < 8; ++k) {
       std::vector<std::uint16_t> f(48, static_cast<std::uint16_t>(1000 + k));
       c.process(view16(f, 8, 6), out.view());
-      upd.push_back(c.updated_fraction());
+      upd.push_back(c.diagnostics().get("updated-fraction"));
     }
     const std::vector<double> want = since_update ? std::vector<double>{1, 0, 0, 1, 0, 0, 1, 0}
                                                   : std::vector<double>{1, 0, 0, 0, 0, 0, 0, 0};
@@ -382,14 +396,16 @@ TEST(GatedLms, StaticSceneStopsLearning) {
   const auto f = seq.frame(0);
   GatedLmsParams open;
   open.threshold = 0;
-  GatedLmsCorrector g(32, 24, GatedLmsParams{}), o(32, 24, open);
+  auto g_owner = make_corrector("gated-lms", 32, 24, GatedLmsParams{});
+  auto o_owner = make_corrector("gated-lms", 32, 24, open);
+  Corrector &g = *g_owner, &o = *o_owner;
   Frame<float> g2(32, 24), gk(32, 24), o2(32, 24), ok(32, 24);
   for (int k = 0; k < 200; ++k) {
     g.process(view16(f, 32, 24), k == 1 ? g2.view() : gk.view());
     o.process(view16(f, 32, 24), k == 1 ? o2.view() : ok.view());
   }
-  EXPECT_EQ(g.updated_fraction(), 0.0);
-  EXPECT_GT(o.updated_fraction(), 0.5);
+  EXPECT_EQ(g.diagnostics().get("updated-fraction"), 0.0);
+  EXPECT_GT(o.diagnostics().get("updated-fraction"), 0.5);
   double dg = 0, dopen = 0;
   for (std::size_t i = 0; i < f.size(); ++i) {
     dg = std::max(dg, static_cast<double>(std::fabs(gk.data()[i] - g2.data()[i])));
@@ -401,11 +417,12 @@ TEST(GatedLms, StaticSceneStopsLearning) {
 
 TEST(GatedLms, ConvergesOnSynthetic14Bit) {
   Seq14 seq(64, 48);
-  GatedLmsCorrector c(64, 48, GatedLmsParams{});
+  auto c_owner = make_corrector("gated-lms", 64, 48, GatedLmsParams{});
+  Corrector& c = *c_owner;
   const auto [raw, cor] = converge(c, 1000, seq);
   EXPECT_LT(cor, 0.3 * raw) << "raw " << raw << " corrected " << cor;
-  EXPECT_GT(c.updated_fraction(), 0.0);
-  EXPECT_LT(c.updated_fraction(), 1.0);
+  EXPECT_GT(c.diagnostics().get("updated-fraction"), 0.0);
+  EXPECT_LT(c.diagnostics().get("updated-fraction"), 1.0);
 }
 
 // ------------------------------------------------------------------------------------ all four
@@ -510,17 +527,17 @@ TEST(Rivals, BadParametersThrow) {
   // The constructors validate the structs too.
   CsParams cs;
   cs.window = 0;
-  EXPECT_THROW(CsCorrector(4, 4, cs), InvalidArgument);
+  EXPECT_THROW(make_corrector("cs", 4, 4, cs), InvalidArgument);
   LmsParams lms;
   lms.var_mask = 2;
-  EXPECT_THROW(LmsCorrector(4, 4, lms), InvalidArgument);
+  EXPECT_THROW(make_corrector("lms", 4, 4, lms), InvalidArgument);
   GatedLmsParams g;
   g.rate = -1;
-  EXPECT_THROW(GatedLmsCorrector(4, 4, g), InvalidArgument);
+  EXPECT_THROW(make_corrector("gated-lms", 4, 4, g), InvalidArgument);
   HighpassParams hp;
   hp.time_constant = -2;
-  EXPECT_THROW(HighpassCorrector(4, 4, hp), InvalidArgument);
-  EXPECT_THROW(HighpassCorrector(0, 4, HighpassParams{}), InvalidArgument);
+  EXPECT_THROW(make_corrector("highpass", 4, 4, hp), InvalidArgument);
+  EXPECT_THROW(make_corrector("highpass", 0, 4, HighpassParams{}), InvalidArgument);
 }
 
 TEST(Rivals, RegistryMakesEachByNameInOrder) {

@@ -103,11 +103,13 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
         if (stats) {
           const Diagnostics d = c.diagnostics();
           auto& o = stats->out();
-          o << i << ',' << num(d.mean_p_gain) << ',' << num(d.mean_p_bias) << ','
-            << num(d.mean_k_gain) << ',' << num(d.mean_k_bias);
+          o << i;
+          for (const char* name : {"mean-p-gain", "mean-p-bias", "mean-k-gain", "mean-k-bias"})
+            o << ',' << num(d.get(name));
           if (probe)
-            o << ',' << num(d.probe_p_gain) << ',' << num(d.probe_p_bias) << ','
-              << num(d.probe_k_gain) << ',' << num(d.probe_k_bias);
+            for (const char* name :
+                 {"probe-p-gain", "probe-p-bias", "probe-k-gain", "probe-k-bias"})
+              o << ',' << num(d.get(name));
           o << '\n';
         }
         if (progress) prog.update(i + 1);
