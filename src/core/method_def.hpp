@@ -168,6 +168,24 @@ class MethodCorrector final : public CorrectorBase {
   std::unique_ptr<Calibration> warm_;
 };
 
+/// Method M for w×h from the parameters a caller gave (validated by its table); with
+/// `check_windows`, window sides given wider than the frame are refused (check_window).
+template <class M>
+std::unique_ptr<Corrector> make_method(int w, int h, const ParamMap& given,
+                                       const MethodContext& ctx, bool check_windows) {
+  using P = typename M::Params;
+  P p = P::table().read(M::meta.name, given);
+  if (check_windows)
+    for (const char* win : {"mask", "var-mask"})
+      if (auto it = given.find(win); it != given.end())
+        check_window(M::meta.name, win, it->second, w, h);
+  if constexpr (requires { p.probe_x; }) {
+    p.probe_x = ctx.probe_x;
+    p.probe_y = ctx.probe_y;
+  }
+  return std::make_unique<MethodCorrector<M>>(w, h, p, ctx);
+}
+
 /// The registry entry of method M. Params' probe_x/probe_y, when present, take the context's
 /// probe pixel, and the entry then reports probe diagnostics.
 template <class M>
@@ -187,16 +205,8 @@ MethodInfo define_method() {
     P::table().read(n, given);
     return resolve_params(n, P::table().specs(), given);
   };
-  m.make = [n = m.name](int w, int h, const ParamMap& given,
-                        const MethodContext& ctx) -> std::unique_ptr<Corrector> {
-    P p = P::table().read(n, given);
-    for (const char* win : {"mask", "var-mask"})
-      if (auto it = given.find(win); it != given.end()) check_window(n, win, it->second, w, h);
-    if constexpr (requires { p.probe_x; }) {
-      p.probe_x = ctx.probe_x;
-      p.probe_y = ctx.probe_y;
-    }
-    return std::make_unique<MethodCorrector<M>>(w, h, p, ctx);
+  m.make = [](int w, int h, const ParamMap& given, const MethodContext& ctx) {
+    return make_method<M>(w, h, given, ctx, true);
   };
   return m;
 }
@@ -205,5 +215,9 @@ MethodInfo define_method() {
 
 /// Registers method type M under `id` (listed as X(id) in methods_internal.hpp): one line at the
 /// end of the method's file, inside namespace irnuc::detail.
-#define IRNUC_REGISTER_METHOD(M, id) \
-  MethodInfo id##_method() { return define_method<M>(); }
+#define IRNUC_REGISTER_METHOD(M, id)                                                  \
+  MethodInfo id##_method() { return define_method<M>(); }                              \
+  std::unique_ptr<Corrector> id##_any_window(int w, int h, const ParamMap& given,      \
+                                             const MethodContext& ctx) {               \
+    return make_method<M>(w, h, given, ctx, false);                                    \
+  }

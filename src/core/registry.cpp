@@ -81,14 +81,32 @@ const MethodInfo& method(const std::string& name) {
   throw InvalidArgument("unknown method '" + name + "' (known: " + known + ")");
 }
 
-std::unique_ptr<Corrector> make_corrector(const std::string& name, int width, int height,
-                                          const ParamMap& params, const MethodContext& ctx) {
-  const MethodInfo& m = method(name);
+namespace {
+void check_probe_support(const MethodInfo& m, const MethodContext& ctx) {
   if (!m.probe && (ctx.probe_x >= 0 || ctx.probe_y >= 0))
     throw InvalidArgument(m.name +
                           ": has no probe diagnostics (a probe pixel is for the Kalman "
                           "methods)");
+}
+}  // namespace
+
+std::unique_ptr<Corrector> make_corrector(const std::string& name, int width, int height,
+                                          const ParamMap& params, const MethodContext& ctx) {
+  const MethodInfo& m = method(name);
+  check_probe_support(m, ctx);
   return m.make(width, height, params, ctx);
+}
+
+std::unique_ptr<Corrector> detail::make_corrector_any_window(const std::string& name, int width,
+                                                             int height, const ParamMap& params,
+                                                             const MethodContext& ctx) {
+  using Make = std::unique_ptr<Corrector> (*)(int, int, const ParamMap&, const MethodContext&);
+#define IRNUC_METHOD_MAKER(id) &detail::id##_any_window,
+  static const Make makers[] = {IRNUC_METHODS(IRNUC_METHOD_MAKER)};
+#undef IRNUC_METHOD_MAKER
+  const MethodInfo& m = method(name);
+  check_probe_support(m, ctx);
+  return makers[&m - methods().data()](width, height, params, ctx);
 }
 
 }  // namespace irnuc

@@ -21,6 +21,7 @@
 #include "irnuc/kalman.hpp"
 #include "irnuc/two_point.hpp"
 #include "kalman_kernel.hpp"
+#include "methods_internal.hpp"
 #include "naive_reference.hpp"
 #include "thread_pool.hpp"
 
@@ -198,7 +199,7 @@ struct RefRun {
   // Runs the sequence through make_corrector("kalman", threads); returns the worst output
   // difference, failing the test at the first violation.
   double check(int threads, const std::string& what) const {
-    auto k_owner = make_corrector("kalman", w, h, params_for(mask, threads, s));
+    auto k_owner = detail::make_corrector_any_window("kalman", w, h, params_for(mask, threads, s));
     Corrector& k = *k_owner;
     Frame<float> out(w, h);
     double worst = 0;

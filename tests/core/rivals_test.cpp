@@ -12,6 +12,7 @@
 
 #include "irnuc/error.hpp"
 #include "irnuc/rivals.hpp"
+#include "methods_internal.hpp"
 
 using namespace irnuc;
 
@@ -339,7 +340,7 @@ TEST(GatedLms, KnownAnswerGaussianAndGate) {
   p.sigma = 1;
   p.threshold = 5;
   p.adaptive = false;
-  auto c_owner = make_corrector("gated-lms", 3, 1, p);
+  auto c_owner = detail::make_corrector_any_window("gated-lms", 3, 1, p);
   Corrector& c = *c_owner;
   Frame<float> out(3, 1);
   const std::uint16_t f[] = {100, 200, 300};
