@@ -215,9 +215,9 @@ MethodInfo define_method() {
 
 /// Registers method type M under `id` (listed as X(id) in methods_internal.hpp): one line at the
 /// end of the method's file, inside namespace irnuc::detail.
-#define IRNUC_REGISTER_METHOD(M, id)                                                  \
-  MethodInfo id##_method() { return define_method<M>(); }                              \
-  std::unique_ptr<Corrector> id##_any_window(int w, int h, const ParamMap& given,      \
-                                             const MethodContext& ctx) {               \
-    return make_method<M>(w, h, given, ctx, false);                                    \
+#define IRNUC_REGISTER_METHOD(M, id)                                              \
+  MethodInfo id##_method() { return define_method<M>(); }                         \
+  std::unique_ptr<Corrector> id##_any_window(int w, int h, const ParamMap& given, \
+                                             const MethodContext& ctx) {          \
+    return make_method<M>(w, h, given, ctx, false);                               \
   }

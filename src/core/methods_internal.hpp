@@ -22,8 +22,8 @@
 
 namespace irnuc::detail {
 
-#define IRNUC_METHOD_DECLARE(id)                                                 \
-  MethodInfo id##_method();                                                      \
+#define IRNUC_METHOD_DECLARE(id)                                                  \
+  MethodInfo id##_method();                                                       \
   std::unique_ptr<Corrector> id##_any_window(int w, int h, const ParamMap& given, \
                                              const MethodContext& ctx);
 IRNUC_METHODS(IRNUC_METHOD_DECLARE)
@@ -31,14 +31,13 @@ IRNUC_METHODS(IRNUC_METHOD_DECLARE)
 
 /// make_corrector() without refusing window sides wider than the frame: for tests of the
 /// clipped window on frames smaller than it.
-std::unique_ptr<Corrector> make_corrector_any_window(const std::string& name, int width,
-                                                     int height, const ParamMap& params,
+std::unique_ptr<Corrector> make_corrector_any_window(const std::string& name, int width, int height,
+                                                     const ParamMap& params,
                                                      const MethodContext& ctx = {});
 template <class P>
-  requires requires { P::table(); }
-std::unique_ptr<Corrector> make_corrector_any_window(const std::string& name, int width,
-                                                     int height, const P& params,
-                                                     MethodContext ctx = {}) {
+requires requires { P::table(); }
+std::unique_ptr<Corrector> make_corrector_any_window(const std::string& name, int width, int height,
+                                                     const P& params, MethodContext ctx = {}) {
   if constexpr (requires { params.probe_x; }) {
     ctx.probe_x = params.probe_x;
     ctx.probe_y = params.probe_y;
