@@ -49,11 +49,7 @@ struct Kalman {
       v.scalar("initialised", initialised);
       visit_kalman_auto(v, p);
       visit_kalman_planes(v, a, b, paa, pab, pbb);
-      v.scalar("c-alpha", consts.alpha);
-      v.scalar("c-beta", consts.beta);
-      v.scalar("c-r", consts.r);
-      v.scalar("c-q-gain", consts.q_a);
-      v.scalar("c-q-bias", consts.q_b);
+      visit_filter_consts(v, consts);
       v.scalar("c-radius", consts.radius);
     }
   };
@@ -140,12 +136,7 @@ struct Kalman {
       pool->run(nb, band);
     }
     KalmanRowSums sums;
-    for (int y = 0; y < h; ++y) {
-      sums.p_a += rs[y].p_a;
-      sums.p_b += rs[y].p_b;
-      sums.k_a += rs[y].k_a;
-      sums.k_b += rs[y].k_b;
-    }
+    for (int y = 0; y < h; ++y) add_filter_sums(sums, rs[y]);
     set_kalman_means(s.diag, sums, static_cast<double>(w) * h);
     if (px >= 0) set_probe(s.diag, st.paa(px, py), st.pbb(px, py), probe_k);
   }

@@ -52,7 +52,7 @@ const ParamTable<KalmanDgParams>& KalmanDgParams::table() {
 namespace detail {
 namespace {
 
-struct KalmanDg {
+struct KalmanDg : StagedMethodBase {
   static constexpr MethodMeta meta{
       "kalman-dg",
       "the paper's Kalman filter with de-ghosting: temporal update gate, gain reverting to 1, "
@@ -62,23 +62,11 @@ struct KalmanDg {
       "destriping stage (column means over the whole frame)",
       /*warm_start=*/true};
   using Params = KalmanDgParams;
-  using State = StagedState;
-  State state;
-  Frame<float> y;    // frames 0 and 1 as float
-  Frame<float> tmp;  // scratch for the medians of the first two frames
-  std::vector<double> colsum;
-  WindowBounds win;  // kalman-dg's border-symmetric window
-  std::unique_ptr<StagedRunner> runner;
 
   void init(const MethodSetup<Params>& s) {
-    const int w = s.width, h = s.height, r = s.params.mask / 2;
-    state.allocate(w, h);
-    y = Frame<float>(w, h);
-    tmp = Frame<float>(w, h);
-    colsum.assign(static_cast<std::size_t>(w), 0.0);
-    win = WindowBounds(w, h, r, s.params.border_radius);
     // No `threads` parameter: the bands run on every hardware thread.
-    runner = std::make_unique<StagedRunner>(w, h, r, s.params.edge_weight > 0, 0);
+    allocate(s.width, s.height, s.params.mask / 2, s.params.border_radius, s.params.edge_weight > 0,
+             0, false);
   }
 
   void step(MethodStep<Params>& s) {
@@ -87,18 +75,14 @@ struct KalmanDg {
     const int w = s.width, h = s.height;
     if (!st.initialised) {
       // The kalman auto rules, on the paper's clipped window.
-      to_float(s.in, y.view());
-      const Frame0Scale f0 =
-          frame0_scale(y.data(), tmp.data(), tmp.data(), colsum.data(), w, h, p.mask / 2);
+      const Frame0Scale f0 = frame0(s.in, p.mask / 2);
       st.start(p, f0.s, f0.mean_t, win, s.warm);
       st.consts.revert = p.mean_revert;
       st.consts.gate_on_mean = p.gate_on_mean;
       st.consts.predict = p.gate_predict;
       st.consts.s2 = static_cast<float>(f0.s * f0.s);
     } else if (s.frame == 1 && !p.gate) {
-      to_float(s.in, y.view());
-      // Noise alone opens a 4σ gate on 0.5% of pixel-frames.
-      p.gate = 4.0 * temporal_sigma(y.data(), st.yref.data(), w, h, tmp.data());
+      p.gate = 4.0 * sigma_t(s.in);  // noise alone opens a 4σ gate on 0.5% of pixel-frames
     }
     st.set_gate(p.gate, s.frame);
 
@@ -145,12 +129,6 @@ struct KalmanDg {
     if (p.destripe > 0)
       st.destriper->apply(s.out, st.updated_fraction, s.frame > 0, p.destripe, p.destripe_rows,
                           *runner);
-  }
-
-  CorrectorState view() const { return state.view(); }
-  // The kernel's window pointer is set with the constants on the first frame.
-  void loaded(Params&) noexcept {
-    if (state.initialised) state.consts.win = &win;
   }
 };
 

@@ -82,7 +82,7 @@ void scan(ConstView<float> in, int y0, int y1, float& lo, float& hi) noexcept {
   hi = h;
 }
 
-struct KalmanRobust {
+struct KalmanRobust : StagedMethodBase {
   static constexpr MethodMeta meta{
       "kalman-robust",
       "the default: the paper's Kalman filter with a structure-aware motion gate, gain "
@@ -93,27 +93,17 @@ struct KalmanRobust {
       "the destriping stage (column and row means)",
       /*warm_start=*/true};
   using Params = KalmanRobustParams;
-  using State = StagedState;
-  State state;
-  Frame<float> y;    // frames 0 and 1 as float
-  Frame<float> tmp;  // scratch for the medians of the first two frames
-  Frame<float> t0;   // frame 0's window means (allocated with the corrector, released after)
-  std::vector<double> colsum;
-  WindowBounds win;
-  std::unique_ptr<StagedRunner> runner;
+  Frame<float> t0;  // frame 0's window means (allocated with the corrector, released after)
   struct Range {
     float lo, hi;
   };
   std::vector<Range> ranges;  // per band of the pre-pass
 
   void init(const MethodSetup<Params>& s) {
-    const int w = s.width, h = s.height, r = s.params.mask / 2;
-    state.allocate(w, h);
-    for (Frame<float>* f : {&y, &tmp, &t0}) *f = Frame<float>(w, h);
-    colsum.assign(static_cast<std::size_t>(w), 0.0);
-    win = WindowBounds(w, h, r, s.params.border_radius);
-    runner = std::make_unique<StagedRunner>(w, h, r, s.params.edge_weight > 0, s.params.threads,
-                                            s.params.destripe > 0);
+    const Params& p = s.params;
+    allocate(s.width, s.height, p.mask / 2, p.border_radius, p.edge_weight > 0, p.threads,
+             p.destripe > 0);
+    t0 = Frame<float>(s.width, s.height);
     ranges.resize(static_cast<std::size_t>(runner->bands()));
   }
 
@@ -127,8 +117,7 @@ struct KalmanRobust {
     auto& st = state;
     const int w = s.width, h = s.height, r = p.mask / 2;
     const std::size_t npx = static_cast<std::size_t>(w) * h;
-    to_float(s.in, y.view());
-    const Frame0Scale f0 = frame0_scale(y.data(), tmp.data(), tmp.data(), colsum.data(), w, h, r);
+    const Frame0Scale f0 = frame0(s.in, r);
     st.start(p, f0.s, f0.mean_t, win, s.warm);
     auto& c = st.consts;
     c.revert = true;
@@ -171,9 +160,8 @@ struct KalmanRobust {
     if (!st.initialised) {
       start(s);
     } else if (s.frame == 1 && !p.gate) {
-      to_float(s.in, y.view());
       // T − T_ref holds the noise of both: 6σ/√N is a 4.2σ event of noise alone.
-      p.gate = 6.0 * temporal_sigma(y.data(), st.yref.data(), w, h, tmp.data());
+      p.gate = 6.0 * sigma_t(s.in);
     }
     auto& c = st.consts;
     st.set_gate(p.gate, s.frame);
@@ -225,13 +213,9 @@ struct KalmanRobust {
     }
   }
 
-  CorrectorState view() const { return state.view(); }
-  // The kernel's window pointer is set with the constants on the first frame.
-  void loaded(Params&) noexcept {
-    if (state.initialised) {
-      state.consts.win = &win;
-      t0 = Frame<float>();
-    }
+  void loaded(Params& p) noexcept {
+    StagedMethodBase::loaded(p);
+    if (state.initialised) t0 = Frame<float>();
   }
 };
 

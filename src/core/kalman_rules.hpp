@@ -55,6 +55,15 @@ int worker_threads(int threads) noexcept;
 /// shorter than the window would spend more on their halo (2r rows of column sums) than on work.
 int row_bands(int height, int threads, int radius) noexcept;
 
+/// Adds one row's sums of the filter (p_a, p_b, k_a, k_b) to `t`.
+template <class Sums, class Row>
+void add_filter_sums(Sums& t, const Row& r) noexcept {
+  t.p_a += r.p_a;
+  t.p_b += r.p_b;
+  t.k_a += r.k_a;
+  t.k_b += r.k_b;
+}
+
 /// Sets the frame means of the filter (mean-p-gain, mean-p-bias, mean-k-gain, mean-k-bias) from
 /// per-frame sums over `pixels` pixels.
 template <class Sums>

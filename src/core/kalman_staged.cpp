@@ -14,6 +14,26 @@ void StagedState::allocate(int width, int height) {
   destriper = std::make_unique<Destriper>(width, height);
 }
 
+void StagedMethodBase::allocate(int width, int height, int radius, int border_radius, bool squares,
+                                int threads, bool column_sums) {
+  state.allocate(width, height);
+  y = Frame<float>(width, height);
+  tmp = Frame<float>(width, height);
+  colsum.assign(static_cast<std::size_t>(width), 0.0);
+  win = WindowBounds(width, height, radius, border_radius);
+  runner = std::make_unique<StagedRunner>(width, height, radius, squares, threads, column_sums);
+}
+
+Frame0Scale StagedMethodBase::frame0(AnyConstView in, int r) noexcept {
+  to_float(in, y.view());
+  return frame0_scale(y.data(), tmp.data(), tmp.data(), colsum.data(), in.width, in.height, r);
+}
+
+double StagedMethodBase::sigma_t(AnyConstView in) noexcept {
+  to_float(in, y.view());
+  return temporal_sigma(y.data(), state.yref.data(), in.width, in.height, tmp.data());
+}
+
 StagedRunner::StagedRunner(int width, int height, int radius, bool squares, int threads,
                            bool column_sums)
     : width_(width), height_(height) {
@@ -54,10 +74,7 @@ StagedTotals StagedRunner::run(AnyConstView in, ConstView<float> obs, FrameView<
   }
   StagedTotals t;
   for (int y = 0; y < height_; ++y) {
-    t.p_a += rs[y].p_a;
-    t.p_b += rs[y].p_b;
-    t.k_a += rs[y].k_a;
-    t.k_b += rs[y].k_b;
+    add_filter_sums(t, rs[y]);
     t.updated += rs[y].updated;
     t.y_lo = std::min(t.y_lo, rs[y].y_lo);
     t.y_hi = std::max(t.y_hi, rs[y].y_hi);

@@ -14,6 +14,7 @@
 #include "irnuc/two_point.hpp"
 #include "kalman_kernel.hpp"
 #include "kalman_params_common.hpp"
+#include "kalman_rules.hpp"
 #include "kalman_state.hpp"
 #include "thread_pool.hpp"
 
@@ -163,6 +164,33 @@ struct StagedState {
             nullptr};
   }
   CorrectorState view() const { return {a.view(), b.view(), paa.view(), pab.view(), pbb.view()}; }
+};
+
+/// What kalman-dg and kalman-robust hold around their state: the first frames as float and the
+/// scratch of their medians, the window and the banded runner.
+struct StagedMethodBase {
+  using State = StagedState;
+  State state;
+  Frame<float> y;    // frames 0 and 1 as float
+  Frame<float> tmp;  // scratch for the medians of the first two frames
+  std::vector<double> colsum;
+  WindowBounds win;
+  std::unique_ptr<StagedRunner> runner;
+
+  /// Allocates everything for width×height (the runner as StagedRunner's constructor).
+  void allocate(int width, int height, int radius, int border_radius, bool squares, int threads,
+                bool column_sums);
+  /// Frame 0's scale (frame0_scale over `in` on the clipped window of half-width r); leaves Y₀
+  /// as float in `y`.
+  Frame0Scale frame0(AnyConstView in, int r) noexcept;
+  /// σ_t from frame 1 `in` and the references of frame 0 (temporal_sigma).
+  double sigma_t(AnyConstView in) noexcept;
+  CorrectorState view() const { return state.view(); }
+  /// After a load: the kernel's window pointer is set with the constants on the first frame.
+  template <class P>
+  void loaded(P&) noexcept {
+    if (state.initialised) state.consts.win = &win;
+  }
 };
 
 }  // namespace irnuc::detail

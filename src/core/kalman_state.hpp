@@ -33,14 +33,20 @@ inline void visit_kalman_planes(StateVisitor& v, Frame<float>& a, Frame<float>& 
   v.learnt("p-bias", pbb);
 }
 
-/// The constants of the staged kernel fixed on the first frame (those set per frame and the
-/// window pointer are not state).
-inline void visit_staged_consts(StateVisitor& v, StagedConsts& c) {
+/// The filter constants every Kalman kernel takes (KalmanConsts, StagedConsts): Φ, R, Q.
+template <class C>
+void visit_filter_consts(StateVisitor& v, C& c) {
   v.scalar("c-alpha", c.alpha);
   v.scalar("c-beta", c.beta);
   v.scalar("c-r", c.r);
   v.scalar("c-q-gain", c.q_a);
   v.scalar("c-q-bias", c.q_b);
+}
+
+/// The constants of the staged kernel fixed on the first frame (those set per frame and the
+/// window pointer are not state).
+inline void visit_staged_consts(StateVisitor& v, StagedConsts& c) {
+  visit_filter_consts(v, c);
   v.scalar("c-revert", c.revert);
   v.scalar("c-gate-on-mean", c.gate_on_mean);
   v.scalar("c-predict", c.predict);
