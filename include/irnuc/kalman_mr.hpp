@@ -6,11 +6,10 @@
 // and frame 0 teach nothing. Equations and measurements: docs/methods.md, "kalman-mr".
 #pragma once
 
-#include <memory>
 #include <optional>
 #include <string>
 
-#include "irnuc/corrector.hpp"
+#include "irnuc/params.hpp"
 
 namespace irnuc {
 
@@ -56,35 +55,13 @@ struct KalmanMrParams {
   static const ParamTable<KalmanMrParams>& table();
 };
 
-/// The last frame's registration and learning.
-struct KalmanMrFrameInfo {
-  double dx = 0, dy = 0;          ///< shift, pixels: cur(x) ≈ prev(x + d) (the camera's motion)
-  double shift_error = 0;         ///< standard error of the shift, pixels
-  bool learnt = false;            ///< the frame passed the motion gate and the confidence test
-  double used_fraction = 0;       ///< share of the pixels whose pair was kept
-  double key_dx = 0, key_dy = 0;  ///< shift from the key frame, pixels
-  bool key_learnt = false;        ///< the key-frame pair was used
-};
-
-/// The `kalman-mr` corrector. Memory: about 14 float planes plus two pyramids. process() is
-/// O(W·H): the registration (about 6 passes over a half-resolution pyramid), the pair update
-/// (two passes), the output (one); allocation-free after the first frame.
-class KalmanMrCorrector final : public Corrector {
- public:
-  KalmanMrCorrector(int width, int height, const KalmanMrParams& params);
-  ~KalmanMrCorrector() override;
-  CorrectorState state() const override;
-  std::string name() const override { return "kalman-mr"; }
-  ParamMap effective_params() const override;
-  const KalmanMrFrameInfo& frame_info() const noexcept;
-
- private:
-  void step(AnyConstView in, FrameView<float> out) override;
-  void visit_state(StateVisitor& v) override;
-  void learnt_planes(LearntPlanes& planes) override;
-  struct Impl;
-  KalmanMrParams p_;
-  std::unique_ptr<Impl> impl_;
-};
+/// The diagnostics kalman-mr reports for the last frame (Corrector::diagnostics(), by name):
+/// "shift-dx", "shift-dy" (pixels, cur(x) ≈ prev(x + d), the camera's motion), "shift-error"
+/// (its standard error, pixels; inf when not registered), "learnt" (1 when the frame passed the
+/// motion gate and the confidence test), "used-fraction" (share of the pixels whose pair was
+/// kept), "key-dx", "key-dy" (shift from the key frame) and "key-learnt".
+/// Memory: about 14 float planes plus two pyramids. process() is O(W·H): the registration
+/// (about 6 passes over a half-resolution pyramid), the pair update (two passes), the output
+/// (one).
 
 }  // namespace irnuc

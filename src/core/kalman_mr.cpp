@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// The `kalman-mr` method: parameters, registry entry and the thin corrector around the
-// registration (mr_register) and the registered-pair Kalman step (mr_update).
+// The `kalman-mr` method: parameters and its declaration around the registration (mr_register)
+// and the registered-pair Kalman step (mr_update).
 #include "irnuc/kalman_mr.hpp"
 
 #include <algorithm>
@@ -59,8 +59,28 @@ const ParamTable<KalmanMrParams>& KalmanMrParams::table() {
 }
 
 namespace detail {
-MethodInfo kalman_mr_method() {
-  MethodInfo m = define_method<KalmanMrParams, KalmanMrCorrector>(
+namespace {
+
+// The last frame's registration and learning.
+struct KalmanMrFrameInfo {
+  double dx = 0, dy = 0;          // shift, pixels: cur(x) ≈ prev(x + d) (the camera's motion)
+  double shift_error = 0;         // standard error of the shift, pixels
+  bool learnt = false;            // the frame passed the motion gate and the confidence test
+  double used_fraction = 0;       // share of the pixels whose pair was kept
+  double key_dx = 0, key_dy = 0;  // shift from the key frame, pixels
+  bool key_learnt = false;        // the key-frame pair was used
+};
+
+// 1.4826 · MAD of v[0..n) (reorders v).
+double robust_std(float* v, std::size_t n) {
+  if (n == 0) return 0;
+  const float med = median_inplace(v, n);
+  for (std::size_t i = 0; i < n; ++i) v[i] = std::fabs(v[i] - med);
+  return 1.4826 * median_inplace(v, n);
+}
+
+struct KalmanMr {
+  static constexpr MethodMeta meta{
       "kalman-mr",
       "motion-registered Kalman: each frame registered to the previous one (global sub-pixel "
       "shift); the two detectors that saw one scene point are updated together so they agree; "
@@ -68,245 +88,239 @@ MethodInfo kalman_mr_method() {
       "R. C. Hardie, M. M. Hayat, E. Armstrong, B. Yasuda, Scene-based nonuniformity "
       "correction with video sequences and registration, Appl. Opt. 39(8), pp. 1241-1250, "
       "2000; C. Zuo, Q. Chen, G. Gu, X. Sui, Scene-based nonuniformity correction algorithm "
-      "based on interframe registration, J. Opt. Soc. Am. A 28(6), pp. 1164-1176, 2011");
-  m.whole_frame_stage = "the global registration of each frame to the previous one";
-  return m;
-}
-}  // namespace detail
+      "based on interframe registration, J. Opt. Soc. Am. A 28(6), pp. 1164-1176, 2011",
+      "the global registration of each frame to the previous one"};
+  using Params = KalmanMrParams;
+  struct State {
+    int w = 0, h = 0;
+    std::size_t n = 0;
+    std::vector<float> y_prev, y_cur, x_prev, x_cur, g, o, pgg, pgo, poo, nu, ivf;
+    mutable Frame<float> gain, bias;
+    Pyramid pyr_prev, pyr_cur, pyr_key;
+    std::vector<float> y_key, x_key;
+    double key_dx = 0, key_dy = 0;  // cur(x) ≈ key(x + key_d)
+    long long key_age = -1;         // frames since the key; < 0: no key
+    int levels = 1;
+    double c = 0;
+    double guess_dx = 0, guess_dy = 0;
+    KalmanMrFrameInfo info;
 
-struct KalmanMrCorrector::Impl {
-  int w = 0, h = 0;
-  std::size_t n = 0;
-  std::vector<float> y_prev, y_cur, x_prev, x_cur, g, o, pgg, pgo, poo, nu, ivf;
-  mutable Frame<float> gain, bias;
-  detail::Pyramid pyr_prev, pyr_cur, pyr_key;
-  std::vector<float> y_key, x_key;
-  double key_dx = 0, key_dy = 0;  // cur(x) ≈ key(x + key_d)
-  long long key_age = -1;         // frames since the key; < 0: no key
-  int levels = 1;
-  double c = 0;
-  double guess_dx = 0, guess_dy = 0;
-  KalmanMrFrameInfo info;
+    void visit(StateVisitor& v, KalmanMrParams& p) {
+      State& m = *this;
+      v.scalar("gain-sigma", p.gain_sigma);
+      v.scalar("bias-sigma", p.bias_sigma);
+      v.scalar("noise-var", p.noise_var);
+      v.scalar("c", m.c);
+      v.scalar("guess-dx", m.guess_dx);
+      v.scalar("guess-dy", m.guess_dy);
+      v.plane("y-prev", m.y_prev);
+      v.learnt("g", m.g);
+      v.learnt("o", m.o);
+      v.learnt("p-gg", m.pgg);
+      v.learnt("p-go", m.pgo);
+      v.learnt("p-oo", m.poo);
+      v.scalar("key-age", m.key_age);
+      v.scalar("key-dx", m.key_dx);
+      v.scalar("key-dy", m.key_dy);
+      v.plane("y-key", m.y_key);
+      for (int l = 0; l < m.levels; ++l) v.plane("key-pyramid", m.pyr_key.plane(l));
+      for (int l = 0; l < m.levels; ++l) v.plane("registration-pyramid", m.pyr_prev.plane(l));
+    }
 
-  detail::PairState st() { return {g.data(), o.data(), pgg.data(), pgo.data(), poo.data(), c}; }
+    PairState st() { return {g.data(), o.data(), pgg.data(), pgo.data(), poo.data(), c}; }
 
-  void make_key() {
-    y_key = y_cur;
-    pyr_key.build(x_cur.data(), w, h, levels);
-    key_dx = key_dy = 0;
-    key_age = 0;
+    void make_key() {
+      y_key = y_cur;
+      pyr_key.build(x_cur.data(), w, h, levels);
+      key_dx = key_dy = 0;
+      key_age = 0;
+    }
+
+    // The long-baseline pair of a frame whose lag-1 shift is d: registered directly to the key
+    // frame (guess: the key shift plus d), learnt from when the camera moved this frame, the
+    // key renewed when it is far, old or lost.
+    void key_step(const KalmanMrParams& p, bool tracked, bool moving, double dx, double dy,
+                  const PairParams& pp) {
+      if (key_age < 0 || !tracked) {
+        make_key();
+        return;
+      }
+      ++key_age;
+      const int finest = std::min(p.register_level, levels - 1);
+      const Shift ks =
+          register_translation(pyr_key, pyr_cur, key_dx + dx, key_dy + dy, finest, p.margin);
+      const bool ok = ks.valid && ks.se <= p.max_shift_error && std::fabs(ks.dx) < w / 3.0 &&
+                      std::fabs(ks.dy) < h / 3.0;
+      if (!ok) {
+        make_key();
+        return;
+      }
+      key_dx = ks.dx;
+      key_dy = ks.dy;
+      info.key_dx = ks.dx;
+      info.key_dy = ks.dy;
+      // Lag 1 already is the previous frame; a key one frame old adds nothing.
+      if (moving && key_age >= 2 && std::hypot(ks.dx, ks.dy) >= p.min_shift) {
+        PairState s = st();
+        pair_correct(y_key.data(), s, x_key.data(), n);
+        // x_cur holds the frame corrected before the lag-1 update; recompute with the state now.
+        pair_correct(y_cur.data(), s, x_cur.data(), n);
+        const PairStats ps =
+            pair_update(y_key.data(), y_cur.data(), x_key.data(), x_cur.data(), s, w, h,
+                                ks.dx, ks.dy, pp, nu.data(), ivf.data());
+        info.key_learnt = ps.used > 0;
+      }
+      if (std::hypot(key_dx, key_dy) >= p.key_shift || key_age >= p.key_frames) make_key();
+    }
+  };
+  State state;
+
+  void init(const MethodSetup<Params>& su) {
+    State& m = state;
+    m.w = su.width;
+    m.h = su.height;
+    m.n = static_cast<std::size_t>(su.width) * su.height;
+    for (auto* v : {&m.y_prev, &m.y_cur, &m.x_prev, &m.x_cur, &m.g, &m.o, &m.pgg, &m.pgo, &m.poo,
+                    &m.nu, &m.ivf, &m.y_key, &m.x_key})
+      v->assign(m.n, 0.0f);
+    std::fill(m.g.begin(), m.g.end(), 1.0f);
+    m.gain = Frame<float>(su.width, su.height);
+    m.bias = Frame<float>(su.width, su.height);
+    m.levels = detail::pyramid_levels(su.width, su.height);
+    // Build once so that the pyramids own their memory before the first frame.
+    m.pyr_prev.build(m.x_prev.data(), su.width, su.height, m.levels);
+    m.pyr_cur.build(m.x_cur.data(), su.width, su.height, m.levels);
+    m.pyr_key.build(m.x_key.data(), su.width, su.height, m.levels);
   }
 
-  // The long-baseline pair of a frame whose lag-1 shift is d: registered directly to the key
-  // frame (guess: the key shift plus d), learnt from when the camera moved this frame, the
-  // key renewed when it is far, old or lost.
-  void key_step(const KalmanMrParams& p, bool tracked, bool moving, double dx, double dy,
-                const detail::PairParams& pp) {
-    if (key_age < 0 || !tracked) {
-      make_key();
-      return;
+  // The last frame's registration and learning, as named diagnostics.
+  void set_diagnostics(Diagnostics& d) const noexcept {
+    const KalmanMrFrameInfo& i = state.info;
+    d.set("shift-dx", i.dx);
+    d.set("shift-dy", i.dy);
+    d.set("shift-error", i.shift_error);
+    d.set("learnt", i.learnt ? 1 : 0);
+    d.set("used-fraction", i.used_fraction);
+    d.set("key-dx", i.key_dx);
+    d.set("key-dy", i.key_dy);
+    d.set("key-learnt", i.key_learnt ? 1 : 0);
+  }
+
+  void step(MethodStep<Params>& io) {
+    State& m = state;
+    Params& p_ = io.params;
+    const int w = m.w, h = m.h;
+    float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+    with_input(io.in, [&](auto v) {
+      for (int y = 0; y < h; ++y) {
+        const auto* r = v.row(y);
+        float* d = m.y_cur.data() + static_cast<std::size_t>(y) * w;
+        for (int x = 0; x < w; ++x) {
+          d[x] = static_cast<float>(r[x]);
+          lo = std::min(lo, d[x]);
+          hi = std::max(hi, d[x]);
+        }
+      }
+    });
+    const bool first = io.frame == 0;
+    m.info = KalmanMrFrameInfo{};
+    if (first) {
+      double sum = 0;
+      for (float v : m.y_cur) sum += v;
+      m.c = sum / static_cast<double>(m.n);
+      // Deviation from the 4-neighbour mean: a white pattern of std s gives std 1.118·s.
+      std::size_t k = 0;
+      for (int y = 1; y + 1 < h; ++y)
+        for (int x = 1; x + 1 < w; ++x) {
+          const std::size_t i = static_cast<std::size_t>(y) * w + x;
+          m.nu[k++] = m.y_cur[i] -
+                      0.25f * (m.y_cur[i - 1] + m.y_cur[i + 1] + m.y_cur[i - w] + m.y_cur[i + w]);
+        }
+      const double s = std::max(0.5, robust_std(m.nu.data(), k) / 1.118);
+      if (!p_.bias_sigma) p_.bias_sigma = s;
+      if (!p_.gain_sigma) p_.gain_sigma = std::clamp(s / std::max(std::fabs(m.c), 1e-9), 1e-3, 1.0);
+      const float vg = static_cast<float>(*p_.gain_sigma * *p_.gain_sigma);
+      const float vo = static_cast<float>(*p_.bias_sigma * *p_.bias_sigma);
+      std::fill(m.g.begin(), m.g.end(), 1.0f);
+      std::fill(m.o.begin(), m.o.end(), 0.0f);
+      std::fill(m.pgg.begin(), m.pgg.end(), vg);
+      std::fill(m.pgo.begin(), m.pgo.end(), 0.0f);
+      std::fill(m.poo.begin(), m.poo.end(), vo);
+      std::copy(m.y_cur.begin(), m.y_cur.end(), m.x_cur.begin());
+    } else {
+      if (!p_.noise_var) {
+        std::size_t k = 0;
+        for (int y = 0; y < h; ++y)
+          for (int x = 0; x + 1 < w; ++x) {
+            const std::size_t i = static_cast<std::size_t>(y) * w + x;
+            m.nu[k++] = (m.y_cur[i + 1] - m.y_prev[i + 1]) - (m.y_cur[i] - m.y_prev[i]);
+          }
+        const double st = std::max(0.5, robust_std(m.nu.data(), k) / 2);
+        p_.noise_var = st * st;
+      }
+      PairState s = m.st();
+      pair_correct(m.y_cur.data(), s, m.x_cur.data(), m.n);
+      m.pyr_cur.build(m.x_cur.data(), w, h, m.levels);
+      const int finest = std::min(p_.register_level, m.levels - 1);
+      const Shift sh = register_translation(m.pyr_prev, m.pyr_cur, m.guess_dx,
+                                                            m.guess_dy, finest, p_.margin);
+      m.info.dx = sh.dx;
+      m.info.dy = sh.dy;
+      m.info.shift_error = sh.valid ? sh.se : std::numeric_limits<double>::infinity();
+      const bool moved = std::hypot(sh.dx, sh.dy) >= p_.min_shift;
+      const bool inside = std::fabs(sh.dx) < w / 3.0 && std::fabs(sh.dy) < h / 3.0;
+      const double b2 = 1 - p_.beta * p_.beta;
+      PairParams pp{*p_.noise_var,
+                            p_.edge_weight,
+                            p_.outlier,
+                            b2 * *p_.gain_sigma * *p_.gain_sigma,
+                            b2 * *p_.bias_sigma * *p_.bias_sigma,
+                            p_.margin};
+      const bool learn = sh.valid && sh.se <= p_.max_shift_error && moved && inside;
+      if (learn) {
+        pair_correct(m.y_prev.data(), s, m.x_prev.data(), m.n);
+        const PairStats ps =
+            pair_update(m.y_prev.data(), m.y_cur.data(), m.x_prev.data(), m.x_cur.data(), s,
+                                w, h, sh.dx, sh.dy, pp, m.nu.data(), m.ivf.data());
+        m.info.learnt = ps.used > 0;
+        m.info.used_fraction = static_cast<double>(ps.used) / static_cast<double>(m.n);
+      }
+      m.guess_dx = sh.valid && inside ? sh.dx : 0.0;
+      m.guess_dy = sh.valid && inside ? sh.dy : 0.0;
+      if (p_.key_shift > 0) m.key_step(p_, sh.valid && inside, learn, sh.dx, sh.dy, pp);
+      std::swap(m.pyr_prev, m.pyr_cur);
     }
-    ++key_age;
-    const int finest = std::min(p.register_level, levels - 1);
-    const detail::Shift ks =
-        detail::register_translation(pyr_key, pyr_cur, key_dx + dx, key_dy + dy, finest, p.margin);
-    const bool ok = ks.valid && ks.se <= p.max_shift_error && std::fabs(ks.dx) < w / 3.0 &&
-                    std::fabs(ks.dy) < h / 3.0;
-    if (!ok) {
-      make_key();
-      return;
+    if (first) m.pyr_prev.build(m.x_cur.data(), w, h, m.levels);
+    // Output with the updated state, bounded like the other methods: [min − range, max + range].
+    const float range = hi - lo, blo = lo - range, bhi = hi + range;
+    const float c = static_cast<float>(m.c);
+    set_diagnostics(io.diag);
+    for (int y = 0; y < h; ++y) {
+      const std::size_t b = static_cast<std::size_t>(y) * w;
+      float* o = io.out.row(y);
+      for (int x = 0; x < w; ++x) {
+        const std::size_t i = b + x;
+        o[x] = std::clamp(c + m.g[i] * (m.y_cur[i] - c) + m.o[i], blo, bhi);
+      }
     }
-    key_dx = ks.dx;
-    key_dy = ks.dy;
-    info.key_dx = ks.dx;
-    info.key_dy = ks.dy;
-    // Lag 1 already is the previous frame; a key one frame old adds nothing.
-    if (moving && key_age >= 2 && std::hypot(ks.dx, ks.dy) >= p.min_shift) {
-      detail::PairState s = st();
-      detail::pair_correct(y_key.data(), s, x_key.data(), n);
-      // x_cur holds the frame corrected before the lag-1 update; recompute with the state now.
-      detail::pair_correct(y_cur.data(), s, x_cur.data(), n);
-      const detail::PairStats ps =
-          detail::pair_update(y_key.data(), y_cur.data(), x_key.data(), x_cur.data(), s, w, h,
-                              ks.dx, ks.dy, pp, nu.data(), ivf.data());
-      info.key_learnt = ps.used > 0;
+    std::swap(m.y_prev, m.y_cur);
+  }
+
+  CorrectorState view() const {
+    // y = A·x + B with x = c + g (y − c) + o: A = 1/g, B = c − (c + o)/g.
+    const State& m = state;
+    for (std::size_t i = 0; i < m.n; ++i) {
+      const double g = std::max(static_cast<double>(m.g[i]), 1e-3);
+      m.gain.data()[i] = static_cast<float>(1 / g);
+      m.bias.data()[i] = static_cast<float>(m.c - (m.c + m.o[i]) / g);
     }
-    if (std::hypot(key_dx, key_dy) >= p.key_shift || key_age >= p.key_frames) make_key();
+    return {m.gain.view(), m.bias.view(), {}, {}, {}};
   }
 };
 
-KalmanMrCorrector::KalmanMrCorrector(int width, int height, const KalmanMrParams& params)
-    : Corrector(width, height), p_(params), impl_(std::make_unique<Impl>()) {
-  KalmanMrParams::table().validate("kalman-mr", p_);
-  Impl& m = *impl_;
-  m.w = width;
-  m.h = height;
-  m.n = static_cast<std::size_t>(width) * height;
-  for (auto* v : {&m.y_prev, &m.y_cur, &m.x_prev, &m.x_cur, &m.g, &m.o, &m.pgg, &m.pgo, &m.poo,
-                  &m.nu, &m.ivf, &m.y_key, &m.x_key})
-    v->assign(m.n, 0.0f);
-  std::fill(m.g.begin(), m.g.end(), 1.0f);
-  m.gain = Frame<float>(width, height);
-  m.bias = Frame<float>(width, height);
-  m.levels = detail::pyramid_levels(width, height);
-  // Build once so that the pyramids own their memory before the first frame.
-  m.pyr_prev.build(m.x_prev.data(), width, height, m.levels);
-  m.pyr_cur.build(m.x_cur.data(), width, height, m.levels);
-  m.pyr_key.build(m.x_key.data(), width, height, m.levels);
-}
-
-KalmanMrCorrector::~KalmanMrCorrector() = default;
-
-const KalmanMrFrameInfo& KalmanMrCorrector::frame_info() const noexcept { return impl_->info; }
-
-namespace {
-
-// 1.4826 · MAD of v[0..n) (reorders v).
-double robust_std(float* v, std::size_t n) {
-  if (n == 0) return 0;
-  const float med = detail::median_inplace(v, n);
-  for (std::size_t i = 0; i < n; ++i) v[i] = std::fabs(v[i] - med);
-  return 1.4826 * detail::median_inplace(v, n);
-}
-
 }  // namespace
 
-void KalmanMrCorrector::step(AnyConstView in, FrameView<float> out) {
-  Impl& m = *impl_;
-  const int w = m.w, h = m.h;
-  float lo = std::numeric_limits<float>::infinity(), hi = -lo;
-  detail::with_input(in, [&](auto v) {
-    for (int y = 0; y < h; ++y) {
-      const auto* r = v.row(y);
-      float* d = m.y_cur.data() + static_cast<std::size_t>(y) * w;
-      for (int x = 0; x < w; ++x) {
-        d[x] = static_cast<float>(r[x]);
-        lo = std::min(lo, d[x]);
-        hi = std::max(hi, d[x]);
-      }
-    }
-  });
-  const bool first = frames() == 0;
-  m.info = KalmanMrFrameInfo{};
-  if (first) {
-    double sum = 0;
-    for (float v : m.y_cur) sum += v;
-    m.c = sum / static_cast<double>(m.n);
-    // Deviation from the 4-neighbour mean: a white pattern of std s gives std 1.118·s.
-    std::size_t k = 0;
-    for (int y = 1; y + 1 < h; ++y)
-      for (int x = 1; x + 1 < w; ++x) {
-        const std::size_t i = static_cast<std::size_t>(y) * w + x;
-        m.nu[k++] = m.y_cur[i] -
-                    0.25f * (m.y_cur[i - 1] + m.y_cur[i + 1] + m.y_cur[i - w] + m.y_cur[i + w]);
-      }
-    const double s = std::max(0.5, robust_std(m.nu.data(), k) / 1.118);
-    if (!p_.bias_sigma) p_.bias_sigma = s;
-    if (!p_.gain_sigma) p_.gain_sigma = std::clamp(s / std::max(std::fabs(m.c), 1e-9), 1e-3, 1.0);
-    const float vg = static_cast<float>(*p_.gain_sigma * *p_.gain_sigma);
-    const float vo = static_cast<float>(*p_.bias_sigma * *p_.bias_sigma);
-    std::fill(m.g.begin(), m.g.end(), 1.0f);
-    std::fill(m.o.begin(), m.o.end(), 0.0f);
-    std::fill(m.pgg.begin(), m.pgg.end(), vg);
-    std::fill(m.pgo.begin(), m.pgo.end(), 0.0f);
-    std::fill(m.poo.begin(), m.poo.end(), vo);
-    std::copy(m.y_cur.begin(), m.y_cur.end(), m.x_cur.begin());
-  } else {
-    if (!p_.noise_var) {
-      std::size_t k = 0;
-      for (int y = 0; y < h; ++y)
-        for (int x = 0; x + 1 < w; ++x) {
-          const std::size_t i = static_cast<std::size_t>(y) * w + x;
-          m.nu[k++] = (m.y_cur[i + 1] - m.y_prev[i + 1]) - (m.y_cur[i] - m.y_prev[i]);
-        }
-      const double st = std::max(0.5, robust_std(m.nu.data(), k) / 2);
-      p_.noise_var = st * st;
-    }
-    detail::PairState s = m.st();
-    detail::pair_correct(m.y_cur.data(), s, m.x_cur.data(), m.n);
-    m.pyr_cur.build(m.x_cur.data(), w, h, m.levels);
-    const int finest = std::min(p_.register_level, m.levels - 1);
-    const detail::Shift sh = detail::register_translation(m.pyr_prev, m.pyr_cur, m.guess_dx,
-                                                          m.guess_dy, finest, p_.margin);
-    m.info.dx = sh.dx;
-    m.info.dy = sh.dy;
-    m.info.shift_error = sh.valid ? sh.se : std::numeric_limits<double>::infinity();
-    const bool moved = std::hypot(sh.dx, sh.dy) >= p_.min_shift;
-    const bool inside = std::fabs(sh.dx) < w / 3.0 && std::fabs(sh.dy) < h / 3.0;
-    const double b2 = 1 - p_.beta * p_.beta;
-    detail::PairParams pp{*p_.noise_var,
-                          p_.edge_weight,
-                          p_.outlier,
-                          b2 * *p_.gain_sigma * *p_.gain_sigma,
-                          b2 * *p_.bias_sigma * *p_.bias_sigma,
-                          p_.margin};
-    const bool learn = sh.valid && sh.se <= p_.max_shift_error && moved && inside;
-    if (learn) {
-      detail::pair_correct(m.y_prev.data(), s, m.x_prev.data(), m.n);
-      const detail::PairStats ps =
-          detail::pair_update(m.y_prev.data(), m.y_cur.data(), m.x_prev.data(), m.x_cur.data(), s,
-                              w, h, sh.dx, sh.dy, pp, m.nu.data(), m.ivf.data());
-      m.info.learnt = ps.used > 0;
-      m.info.used_fraction = static_cast<double>(ps.used) / static_cast<double>(m.n);
-    }
-    m.guess_dx = sh.valid && inside ? sh.dx : 0.0;
-    m.guess_dy = sh.valid && inside ? sh.dy : 0.0;
-    if (p_.key_shift > 0) m.key_step(p_, sh.valid && inside, learn, sh.dx, sh.dy, pp);
-    std::swap(m.pyr_prev, m.pyr_cur);
-  }
-  if (first) m.pyr_prev.build(m.x_cur.data(), w, h, m.levels);
-  // Output with the updated state, bounded like the other methods: [min − range, max + range].
-  const float range = hi - lo, blo = lo - range, bhi = hi + range;
-  const float c = static_cast<float>(m.c);
-  for (int y = 0; y < h; ++y) {
-    const std::size_t b = static_cast<std::size_t>(y) * w;
-    float* o = out.row(y);
-    for (int x = 0; x < w; ++x) {
-      const std::size_t i = b + x;
-      o[x] = std::clamp(c + m.g[i] * (m.y_cur[i] - c) + m.o[i], blo, bhi);
-    }
-  }
-  std::swap(m.y_prev, m.y_cur);
-}
+IRNUC_REGISTER_METHOD(KalmanMr, kalman_mr)
 
-CorrectorState KalmanMrCorrector::state() const {
-  // y = A·x + B with x = c + g (y − c) + o: A = 1/g, B = c − (c + o)/g.
-  const Impl& m = *impl_;
-  for (std::size_t i = 0; i < m.n; ++i) {
-    const double g = std::max(static_cast<double>(m.g[i]), 1e-3);
-    m.gain.data()[i] = static_cast<float>(1 / g);
-    m.bias.data()[i] = static_cast<float>(m.c - (m.c + m.o[i]) / g);
-  }
-  return {m.gain.view(), m.bias.view(), {}, {}, {}};
-}
-
-ParamMap KalmanMrCorrector::effective_params() const { return KalmanMrParams::table().write(p_); }
-
-void KalmanMrCorrector::learnt_planes(LearntPlanes& planes) {
-  Impl& m = *impl_;
-  for (auto* v : {&m.g, &m.o, &m.pgg, &m.pgo, &m.poo}) planes.add(v->data());
-}
-
-void KalmanMrCorrector::visit_state(StateVisitor& v) {
-  Impl& m = *impl_;
-  v.scalar("gain-sigma", p_.gain_sigma);
-  v.scalar("bias-sigma", p_.bias_sigma);
-  v.scalar("noise-var", p_.noise_var);
-  v.scalar("c", m.c);
-  v.scalar("guess-dx", m.guess_dx);
-  v.scalar("guess-dy", m.guess_dy);
-  v.plane("y-prev", m.y_prev);
-  v.plane("g", m.g);
-  v.plane("o", m.o);
-  v.plane("p-gg", m.pgg);
-  v.plane("p-go", m.pgo);
-  v.plane("p-oo", m.poo);
-  v.scalar("key-age", m.key_age);
-  v.scalar("key-dx", m.key_dx);
-  v.scalar("key-dy", m.key_dy);
-  v.plane("y-key", m.y_key);
-  for (int l = 0; l < m.levels; ++l) v.plane("key-pyramid", m.pyr_key.plane(l));
-  for (int l = 0; l < m.levels; ++l) v.plane("registration-pyramid", m.pyr_prev.plane(l));
-}
-
+}  // namespace detail
 }  // namespace irnuc

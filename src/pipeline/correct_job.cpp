@@ -154,11 +154,13 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
         if (stats) {
           const Diagnostics d = c.diagnostics();
           auto& o = stats->out();
-          o << i << ',' << format_number(d.mean_p_gain) << ',' << format_number(d.mean_p_bias)
-            << ',' << format_number(d.mean_k_gain) << ',' << format_number(d.mean_k_bias);
+          o << i;
+          for (const char* name : {"mean-p-gain", "mean-p-bias", "mean-k-gain", "mean-k-bias"})
+            o << ',' << format_number(d.get(name));
           if (probe)
-            o << ',' << format_number(d.probe_p_gain) << ',' << format_number(d.probe_p_bias) << ','
-              << format_number(d.probe_k_gain) << ',' << format_number(d.probe_k_bias);
+            for (const char* name :
+                 {"probe-p-gain", "probe-p-bias", "probe-k-gain", "probe-k-bias"})
+              o << ',' << format_number(d.get(name));
           o << '\n';
         }
         if (progress) prog.update(i + 1);

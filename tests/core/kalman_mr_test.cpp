@@ -8,6 +8,7 @@
 #include <cmath>
 #include <vector>
 
+#include "irnuc/corrector.hpp"
 #include "irnuc/kalman_mr.hpp"
 #include "irnuc/simulate.hpp"
 
@@ -45,13 +46,13 @@ struct MrRun {
 
 MrRun run(const SimulationParams& p, KalmanMrParams mp = {}) {
   Simulator sim(p);
-  KalmanMrCorrector c(p.width, p.height, mp);
+  auto c = make_corrector("kalman-mr", p.width, p.height, mp);
   Frame<float> t(p.width, p.height), out(p.width, p.height), rawf(p.width, p.height);
   Frame<std::uint16_t> raw(p.width, p.height);
   MrRun r;
   double px = 0, py = 0;
   while (sim.next(t.view(), raw.view())) {
-    c.process(AnyConstView(ConstView<std::uint16_t>(raw.view())), out.view());
+    c->process(AnyConstView(ConstView<std::uint16_t>(raw.view())), out.view());
     for (int y = 0; y < p.height; ++y)
       for (int x = 0; x < p.width; ++x) {
         rawf(x, y) = raw(x, y);
@@ -60,11 +61,11 @@ MrRun run(const SimulationParams& p, KalmanMrParams mp = {}) {
       }
     r.in_rmse.push_back(rmse(t.view(), rawf));
     r.out_rmse.push_back(rmse(t.view(), out));
-    const KalmanMrFrameInfo& fi = c.frame_info();
+    const Diagnostics d = c->diagnostics();
     if (sim.frame_index() > 1)
-      r.shift_err.push_back(
-          std::hypot(fi.dx - (sim.camera_x() - px), fi.dy - (sim.camera_y() - py)));
-    r.learnt += fi.learnt;
+      r.shift_err.push_back(std::hypot(d.get("shift-dx") - (sim.camera_x() - px),
+                                       d.get("shift-dy") - (sim.camera_y() - py)));
+    r.learnt += d.get("learnt") == 1;
     px = sim.camera_x();
     py = sim.camera_y();
   }
