@@ -8,8 +8,8 @@ namespace irnuc {
 
 /// out(x,y) = mean of in over the window [x−r, x+r]×[y−r, y+r] intersected with the image,
 /// divided by the number of pixels inside it. radius r ≥ 0; `out` has `in`'s shape.
-/// Exact integer sums for u8/u16 (radius ≤ 63), double sums for f32. Cost O(width·height),
-/// independent of r; allocates one row of sums.
+/// Exact integer sums for u8/u16 (radius ≤ 63; SIMD), double running sums for f32. Cost
+/// O(width·height), independent of r; allocates O(width + r) scratch.
 void box_mean(AnyConstView in, FrameView<float> out, int radius);
 
 }  // namespace irnuc

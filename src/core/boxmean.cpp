@@ -1,43 +1,18 @@
 // SPDX-License-Identifier: Apache-2.0
-// Clipped-window local mean by running sums (eq. 4).
+// Clipped-window local mean (eq. 4) on the window-sum engine: the Kalman kernel's SIMD local
+// mean for u8/u16, the engine's running order for f32.
 #include "irnuc/boxmean.hpp"
 
-#include <algorithm>
 #include <cstdint>
 #include <vector>
 
+#include <hwy/highway.h>
+
 #include "irnuc/error.hpp"
+#include "kalman_kernel.hpp"
+#include "window_sums-inl.hpp"
 
 namespace irnuc {
-namespace {
-
-template <class In, class Acc>
-void box_mean_t(ConstView<In> in, FrameView<float> out, int r) {
-  const int w = in.width, h = in.height;
-  std::vector<Acc> col(static_cast<std::size_t>(w), Acc{0});
-  for (int yy = 0; yy <= std::min(h - 1, r); ++yy)
-    for (int x = 0; x < w; ++x) col[x] += static_cast<Acc>(in(x, yy));
-  for (int y = 0; y < h; ++y) {
-    if (y > 0) {
-      if (y + r < h)
-        for (int x = 0; x < w; ++x) col[x] += static_cast<Acc>(in(x, y + r));
-      if (y - r - 1 >= 0)
-        for (int x = 0; x < w; ++x) col[x] -= static_cast<Acc>(in(x, y - r - 1));
-    }
-    const int rows = std::min(h - 1, y + r) - std::max(0, y - r) + 1;
-    Acc run{0};
-    for (int x = 0; x <= std::min(w - 1, r); ++x) run += col[x];
-    float* o = out.row(y);
-    for (int x = 0; x < w; ++x) {
-      const int cols = std::min(w - 1, x + r) - std::max(0, x - r) + 1;
-      o[x] = static_cast<float>(static_cast<double>(run) / (rows * cols));
-      if (x + r + 1 < w) run += col[x + r + 1];
-      if (x - r >= 0) run -= col[x - r];
-    }
-  }
-}
-
-}  // namespace
 
 void box_mean(AnyConstView in, FrameView<float> out, int radius) {
   if (radius < 0) throw InvalidArgument("box_mean: radius must be >= 0");
@@ -45,15 +20,22 @@ void box_mean(AnyConstView in, FrameView<float> out, int radius) {
     throw InvalidArgument("box_mean: input and output shapes differ");
   if (in.type != PixelType::f32 && radius > 63)
     throw InvalidArgument("box_mean: radius above 63 would overflow integer sums");
-  switch (in.type) {
-    case PixelType::u8:
-      box_mean_t<std::uint8_t, std::int32_t>(in.as<std::uint8_t>(), out, radius);
-      break;
-    case PixelType::u16:
-      box_mean_t<std::uint16_t, std::int32_t>(in.as<std::uint16_t>(), out, radius);
-      break;
-    case PixelType::f32: box_mean_t<float, double>(in.as<float>(), out, radius); break;
+  if (in.type != PixelType::f32) {
+    // Exact integer sums: any order gives the same window sums, and the kernel's quotient is
+    // the correctly rounded float of sum/count, as double(sum)/count rounded to float is.
+    detail::KalmanWorkspace ws(in.width, radius);
+    detail::kalman_local_mean(in, out, radius, 0, in.height, ws);
+    return;
   }
+  namespace wsum = detail::HWY_NAMESPACE::wsum;
+  std::vector<double> col(static_cast<std::size_t>(in.width));
+  wsum::RunningFrame(in.as<float>(), radius, col.data(), nullptr,
+                     [&](int y, int rows, auto&& sums) {
+                       float* o = out.row(y);
+                       sums([&](int x, double s, double, int cols) {
+                         o[x] = static_cast<float>(s / (rows * cols));
+                       });
+                     });
 }
 
 }  // namespace irnuc

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// Scalar reference kernel of the `kalman` method (running-sum local mean, eqs 5–7, output) and
-// the per-worker scratch shared with the SIMD kernel.
+// Scalar reference kernels of the Kalman family (the window-sum engine at one lane, eqs 5–7,
+// output) and the per-worker scratch shared with the SIMD kernels.
 #include "kalman_kernel.hpp"
 
 #include <algorithm>
@@ -11,6 +11,8 @@
 #include <hwy/highway.h>
 
 #include "kalman_update-inl.hpp"
+#include "window_sums-inl.hpp"
+#include "window_sums.hpp"
 
 namespace irnuc::detail {
 
@@ -92,70 +94,97 @@ KalmanWorkspace::KalmanWorkspace(int width, int radius, bool squares)
 
 namespace {
 
-// Running column sums over the rows of a WindowBounds window: add the rows entering, subtract the
-// rows leaving (all adds first, as the clipped kernel does).
-template <class In, class Acc>
-void add_rows(ConstView<In> in, Acc* col, int from, int to, bool square, bool sub) noexcept {
+namespace hn = hwy::HWY_NAMESPACE;
+namespace wsum = HWY_NAMESPACE::wsum;
+
+// The scalar reference runs the window-sum engine of the SIMD kernels at one lane: the same
+// column sums, and a sequential prefix.
+template <class In>
+struct OneLane {
+  using TA = typename wsum::AccOf<In>::type;
+  using D = hn::CappedTag<TA, 1>;
+  D d;
+  wsum::PrefixTables<D> tab{d};
+  TA* col;
+  TA* prefix;
+  int r;
+  OneLane(KalmanWorkspace& ws, int radius) : r(radius) {
+    if constexpr (std::is_same_v<TA, double>) {
+      col = ws.colsum_d();
+      prefix = ws.prefix_d();
+    } else {
+      col = reinterpret_cast<TA*>(ws.colsum_i());
+      prefix = ws.prefix_i();
+    }
+    std::fill(prefix, prefix + r + 1, TA{0});  // left of the image: empty window part
+  }
+  template <class Rows>
+  void advance(ConstView<In> in, const Rows& rows, int y, int y0) {
+    wsum::AdvanceWindow<true>(d, in, rows, r, y, y0, col, prefix, tab);
+  }
+  double sum(int lo, int hi) const { return wsum::WindowSum(prefix, lo, hi, r); }
+};
+
+}  // namespace
+
+// The engine alone over rows [y0, y1), at one lane.
+template <class In>
+void window_sums_t(ConstView<In> in, int r, int y0, int y1, KalmanWorkspace& ws, double* sum,
+                   double* sq) noexcept {
+  OneLane<In> e(ws, r);
+  const hn::CappedTag<double, 1> d1;
+  const wsum::PrefixTables<hn::CappedTag<double, 1> > tab2(d1);
+  const wsum::ClippedRows rows{r, in.height};
   const int w = in.width;
-  for (int yy = from; yy <= to; ++yy) {
-    const In* row = in.row(yy);
+  if (sq) std::fill(ws.prefix_sq(), ws.prefix_sq() + r + 1, 0.0);
+  for (int y = y0; y < y1; ++y) {
+    e.advance(in, rows, y, y0);
+    if (sq)
+      wsum::AdvanceSquares<true>(d1, in, rows, r, y, y0, ws.colsum_sq(), ws.prefix_sq(), tab2);
     for (int x = 0; x < w; ++x) {
-      Acc v = static_cast<Acc>(row[x]);
-      if (square) v *= v;
-      col[x] = sub ? col[x] - v : col[x] + v;
+      const int lo = std::max(0, x - r), hi = std::min(w - 1, x + r);
+      const std::size_t i = static_cast<std::size_t>(y) * w + x;
+      sum[i] = e.sum(lo, hi);
+      if (sq) sq[i] = wsum::WindowSum(ws.prefix_sq(), lo, hi, r);
     }
   }
 }
 
-// The rows of the window of row y: the paper's clipped window, or a WindowBounds table.
-struct ClippedRows {
-  int r, h;
-  int lo(int y) const { return std::max(0, y - r); }
-  int hi(int y) const { return std::min(h - 1, y + r); }
-};
-struct TableRows {
-  const WindowBounds* win;
-  int lo(int y) const { return win->ylo[y]; }
-  int hi(int y) const { return win->yhi[y]; }
-};
-
-// The running column sums of every Kalman variant: at the band's first row the window's rows
-// are summed; then the rows entering are added and the rows leaving subtracted.
-template <class In, class Acc, class Rows>
-void advance_window(ConstView<In> in, const Rows& rows, int y, int y0, Acc* col,
-                    bool square) noexcept {
-  const int w = in.width;
-  if (y == y0) {
-    std::fill(col, col + w, Acc{0});
-    add_rows(in, col, rows.lo(y0), rows.hi(y0), square, false);
-  } else {
-    add_rows(in, col, rows.hi(y - 1) + 1, rows.hi(y), square, false);
-    add_rows(in, col, rows.lo(y - 1), rows.lo(y) - 1, square, true);
+void window_sums_scalar(AnyConstView in, int r, int y0, int y1, KalmanWorkspace& ws, double* sum,
+                        double* sq) noexcept {
+  switch (in.type) {
+    case PixelType::u8: window_sums_t(in.as<std::uint8_t>(), r, y0, y1, ws, sum, sq); break;
+    case PixelType::u16: window_sums_t(in.as<std::uint16_t>(), r, y0, y1, ws, sum, sq); break;
+    case PixelType::f32: window_sums_t(in.as<float>(), r, y0, y1, ws, sum, sq); break;
   }
 }
 
+namespace {
+
+// T of row y over the paper's clipped window: float(sum / count), count = rows · columns.
+template <class In>
+void clipped_mean_row(const OneLane<In>& e, int w, int rows, const double* cols, float* t) {
+  const int r = e.r;
+  for (int x = 0; x < w; ++x)
+    t[x] = static_cast<float>(e.sum(std::max(0, x - r), std::min(w - 1, x + r)) / (rows * cols[x]));
+}
+
 // Running vertical sums make T independent of the mask size; integer sums keep it exact.
-template <class In, class Acc>
+template <class In>
 void kalman_band_t(ConstView<In> in, FrameView<float> out, const KalmanPlanes& s,
-                   const KalmanConsts& c, int y0, int y1, Acc* colsum, float* t_row,
+                   const KalmanConsts& c, int y0, int y1, KalmanWorkspace& ws,
                    KalmanRowSums* row_sums) noexcept {
   if (y0 >= y1) return;
   const int w = in.width, h = in.height, r = c.radius;
-  const ClippedRows clipped{r, h};
+  const wsum::ClippedRows clipped{r, h};
+  OneLane<In> e(ws, r);
+  float* t_row = ws.t_row();
   const float rr = c.r;
   const auto k = kernel::MakeStepConsts<float>([](float v) { return v; }, c.alpha, c.beta, c.q_a,
                                                c.q_b, false);
   for (int y = y0; y < y1; ++y) {
-    advance_window(in, clipped, y, y0, colsum, false);
-    const int rows = std::min(h - 1, y + r) - std::max(0, y - r) + 1;
-    Acc run{0};
-    for (int x = 0; x <= std::min(w - 1, r); ++x) run += colsum[x];
-    for (int x = 0; x < w; ++x) {
-      const int cols = std::min(w - 1, x + r) - std::max(0, x - r) + 1;
-      t_row[x] = static_cast<float>(static_cast<double>(run) / (rows * cols));
-      if (x + r + 1 < w) run += colsum[x + r + 1];
-      if (x - r >= 0) run -= colsum[x - r];
-    }
+    e.advance(in, clipped, y, y0);
+    clipped_mean_row(e, w, clipped.hi(y) - clipped.lo(y) + 1, ws.cols(), t_row);
     const In* yrow = in.row(y);
     float* orow = out.row(y);
     const std::size_t base = static_cast<std::size_t>(y) * w;
@@ -185,24 +214,15 @@ void kalman_band_t(ConstView<In> in, FrameView<float> out, const KalmanPlanes& s
   }
 }
 
-template <class In, class Acc>
+template <class In>
 void local_mean_t(ConstView<In> in, FrameView<float> out, int r, int y0, int y1,
-                  Acc* colsum) noexcept {
+                  KalmanWorkspace& ws) noexcept {
   if (y0 >= y1) return;
-  const int w = in.width, h = in.height;
-  const ClippedRows clipped{r, h};
+  const wsum::ClippedRows clipped{r, in.height};
+  OneLane<In> e(ws, r);
   for (int y = y0; y < y1; ++y) {
-    advance_window(in, clipped, y, y0, colsum, false);
-    const int rows = std::min(h - 1, y + r) - std::max(0, y - r) + 1;
-    Acc run{0};
-    for (int x = 0; x <= std::min(w - 1, r); ++x) run += colsum[x];
-    float* o = out.row(y);
-    for (int x = 0; x < w; ++x) {
-      const int cols = std::min(w - 1, x + r) - std::max(0, x - r) + 1;
-      o[x] = static_cast<float>(static_cast<double>(run) / (rows * cols));
-      if (x + r + 1 < w) run += colsum[x + r + 1];
-      if (x - r >= 0) run -= colsum[x - r];
-    }
+    e.advance(in, clipped, y, y0);
+    clipped_mean_row(e, in.width, clipped.hi(y) - clipped.lo(y) + 1, ws.cols(), out.row(y));
   }
 }
 
@@ -211,23 +231,16 @@ void staged_band_t(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
                    const StagedPlanes& s, const StagedConsts& c, int y0, int y1,
                    KalmanWorkspace& ws, StagedRowSums* row_sums) noexcept {
   if (y0 >= y1) return;
-  constexpr bool kFloat = std::is_same_v<In, float>;
-  using Acc = std::conditional_t<kFloat, double, std::int32_t>;
-  using Pre = std::conditional_t<kFloat, double, std::uint32_t>;
   const WindowBounds& win = *c.win;
-  const int w = in.width;
-  Acc* col;
-  Pre* pre;
-  if constexpr (kFloat) {
-    col = ws.colsum_d();
-    pre = ws.prefix_d();
-  } else {
-    col = ws.colsum_i();
-    pre = ws.prefix_i();
-  }
+  const int w = in.width, r_win = win.radius;
+  const wsum::TableRows rows_of{win.ylo.data(), win.yhi.data()};
+  OneLane<In> e(ws, r_win);
   const bool edge = c.edge > 0, ext = s.t_ext != nullptr, sums = !ext || edge;
+  const hn::CappedTag<double, 1> d1;
+  const wsum::PrefixTables<hn::CappedTag<double, 1> > tab2(d1);
   double* col2 = ws.colsum_sq();
   double* pre2 = ws.prefix_sq();
+  if (edge) std::fill(pre2, pre2 + r_win + 1, 0.0);
   float* t_row = ws.t_row();
   float* r_row = ws.r_row();
   const auto k = kernel::MakeStepConsts<float>([](float v) { return v; }, c.alpha, c.beta, c.q_a,
@@ -240,29 +253,19 @@ void staged_band_t(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
   for (int y = y0; y < y1; ++y) {
     const std::size_t base = static_cast<std::size_t>(y) * w;
     if (sums) {
-      advance_window(in, TableRows{&win}, y, y0, col, false);
-      if (edge) advance_window(in, TableRows{&win}, y, y0, col2, true);
+      e.advance(in, rows_of, y, y0);
+      if (edge) wsum::AdvanceSquares<true>(d1, in, rows_of, r_win, y, y0, col2, pre2, tab2);
       const double rows = win.yhi[y] - win.ylo[y] + 1;
-      pre[0] = 0;
-      for (int x = 0; x < w; ++x) pre[x + 1] = static_cast<Pre>(pre[x] + static_cast<Pre>(col[x]));
-      if (edge) {
-        pre2[0] = 0;
-        for (int x = 0; x < w; ++x) pre2[x + 1] = pre2[x] + col2[x];
-      }
       for (int x = 0; x < w; ++x) {
         const int xa = win.xlo[x], xb = win.xhi[x];
-        double sum;
-        if constexpr (kFloat)
-          sum = pre[xb + 1] - pre[xa];
-        else
-          sum = static_cast<std::int32_t>(pre[xb + 1] - pre[xa]);
+        const double sum = e.sum(xa, xb);
         const double cnt = win.cols[x] * rows;
         t_row[x] = static_cast<float>(sum / cnt);
         if (edge) {
           // Scene structure inside the window is error of T as an irradiance estimate: it
           // enters as observation noise on top of the pattern's own spread s².
           // var = (cnt·Σy² − (Σy)²)/cnt²: the numerator is exact for integer samples.
-          const double num = cnt * (pre2[xb + 1] - pre2[xa]) - sum * sum;
+          const double num = cnt * wsum::WindowSum(pre2, xa, xb, r_win) - sum * sum;
           const double excess = num * (1.0 / (cnt * cnt)) - static_cast<double>(c.s2);
           r_row[x] = excess > 0 ? static_cast<float>(rr + c.edge * excess) : rr;
         }
@@ -331,13 +334,9 @@ void staged_band_t(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
 void kalman_local_mean_scalar(AnyConstView in, FrameView<float> out, int radius, int y0, int y1,
                               KalmanWorkspace& ws) noexcept {
   switch (in.type) {
-    case PixelType::u8:
-      local_mean_t(in.as<std::uint8_t>(), out, radius, y0, y1, ws.colsum_i());
-      break;
-    case PixelType::u16:
-      local_mean_t(in.as<std::uint16_t>(), out, radius, y0, y1, ws.colsum_i());
-      break;
-    case PixelType::f32: local_mean_t(in.as<float>(), out, radius, y0, y1, ws.colsum_d()); break;
+    case PixelType::u8: local_mean_t(in.as<std::uint8_t>(), out, radius, y0, y1, ws); break;
+    case PixelType::u16: local_mean_t(in.as<std::uint16_t>(), out, radius, y0, y1, ws); break;
+    case PixelType::f32: local_mean_t(in.as<float>(), out, radius, y0, y1, ws); break;
   }
 }
 
@@ -346,14 +345,12 @@ void kalman_band_scalar(AnyConstView in, FrameView<float> out, const KalmanPlane
                         KalmanRowSums* row_sums) noexcept {
   switch (in.type) {
     case PixelType::u8:
-      kalman_band_t(in.as<std::uint8_t>(), out, s, c, y0, y1, ws.colsum_i(), ws.t_row(), row_sums);
+      kalman_band_t(in.as<std::uint8_t>(), out, s, c, y0, y1, ws, row_sums);
       break;
     case PixelType::u16:
-      kalman_band_t(in.as<std::uint16_t>(), out, s, c, y0, y1, ws.colsum_i(), ws.t_row(), row_sums);
+      kalman_band_t(in.as<std::uint16_t>(), out, s, c, y0, y1, ws, row_sums);
       break;
-    case PixelType::f32:
-      kalman_band_t(in.as<float>(), out, s, c, y0, y1, ws.colsum_d(), ws.t_row(), row_sums);
-      break;
+    case PixelType::f32: kalman_band_t(in.as<float>(), out, s, c, y0, y1, ws, row_sums); break;
   }
 }
 

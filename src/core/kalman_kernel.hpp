@@ -112,9 +112,10 @@ void kalman_band(AnyConstView in, FrameView<float> out, const KalmanPlanes& s,
                  const KalmanConsts& c, int y0, int y1, KalmanWorkspace& ws,
                  KalmanRowSums* row_sums) noexcept;
 
-/// The scalar reference of kalman_band: the same formulas one pixel at a time. For u8/u16 input
-/// kalman_band reproduces it bit for bit (output and state); for f32 input the window sums are
-/// rounded in a different order (differences of the order of 1e-16 relative before rounding T).
+/// The scalar reference of kalman_band: the same formulas one pixel at a time (the window-sum
+/// engine at one lane). For u8/u16 input kalman_band reproduces it bit for bit (output and
+/// state); for f32 input the double prefix sums are grouped by lanes there and sequential here
+/// (differences of the order of 1e-16 relative before rounding T).
 /// Row sums agree to float rounding (the SIMD path sums in lanes).
 void kalman_band_scalar(AnyConstView in, FrameView<float> out, const KalmanPlanes& s,
                         const KalmanConsts& c, int y0, int y1, KalmanWorkspace& ws,
@@ -125,7 +126,7 @@ void kalman_band_scalar(AnyConstView in, FrameView<float> out, const KalmanPlane
 void kalman_local_mean(AnyConstView in, FrameView<float> out, int radius, int y0, int y1,
                        KalmanWorkspace& ws) noexcept;
 
-/// Scalar reference of kalman_local_mean (the running sums of kalman_band_scalar).
+/// Scalar reference of kalman_local_mean (the window sums of kalman_band_scalar).
 void kalman_local_mean_scalar(AnyConstView in, FrameView<float> out, int radius, int y0, int y1,
                               KalmanWorkspace& ws) noexcept;
 

@@ -12,6 +12,7 @@
 
 #include "irnuc/simd.hpp"
 #include "kalman_kernel.hpp"
+#include "window_sums.hpp"
 
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "kalman_kernel_simd.cpp"
@@ -19,11 +20,13 @@
 #include <hwy/highway.h>
 
 #include "kalman_update-inl.hpp"
+#include "window_sums-inl.hpp"
 
 HWY_BEFORE_NAMESPACE();
 namespace irnuc::detail {
 namespace HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
+using namespace wsum;  // NOLINT: the window-sum engine of this target
 
 #if HWY_TARGET == HWY_SCALAR
 // Single-lane vectors have no halves to widen into: this target is the scalar reference itself.
@@ -41,143 +44,11 @@ void StagedBandSimd(AnyConstView in, ConstView<float> obs, FrameView<float> out,
                     KalmanWorkspace& ws, StagedRowSums* row_sums) {
   staged_band_scalar(in, obs, out, s, c, y0, y1, ws, row_sums);
 }
+void WindowSumsSimd(AnyConstView in, int r, int y0, int y1, KalmanWorkspace& ws, double* sum,
+                    double* sq) {
+  window_sums_scalar(in, r, y0, y1, ws, sum, sq);
+}
 #else
-
-// Permutation tables of an inclusive in-register prefix sum (log2(N) shift-and-add steps) and
-// the broadcast of the last lane that carries the running total into the next vector.
-template <class D>
-struct PrefixTables {
-  using T = hn::TFromD<D>;
-  using TI = hwy::MakeSigned<T>;
-  using Idx = decltype(hn::SetTableIndices(D(), static_cast<const TI*>(nullptr)));
-  static constexpr std::size_t kMax = HWY_MAX_BYTES / sizeof(T);
-  Idx shift[8];
-  hn::Mask<D> low[8];
-  Idx last;
-  int steps = 0;
-
-  explicit PrefixTables(D d) {
-    const std::size_t n = hn::Lanes(d);
-    HWY_ALIGN TI idx[kMax];
-    for (std::size_t k = 1; k < n; k *= 2, ++steps) {
-      for (std::size_t i = 0; i < n; ++i) idx[i] = static_cast<TI>(i >= k ? i - k : 0);
-      shift[steps] = hn::SetTableIndices(d, idx);
-      low[steps] = hn::FirstN(d, k);
-    }
-    for (std::size_t i = 0; i < n; ++i) idx[i] = static_cast<TI>(n - 1);
-    last = hn::SetTableIndices(d, idx);
-  }
-};
-
-template <class D, class V>
-HWY_INLINE V InclusivePrefix(D /*d*/, V v, const PrefixTables<D>& tab) {
-  for (int s = 0; s < tab.steps; ++s)
-    v = hn::Add(v, hn::IfThenZeroElse(tab.low[s], hn::TableLookupLanes(v, tab.shift[s])));
-  return v;
-}
-
-// One step of the vertical running sums (col += row[y+r], col −= row[y−r−1], in that order as
-// in the scalar code) fused with the horizontal prefix over the updated sums. `pre` points at
-// prefix[r+1], so pre[x] = Σ col[0..x]. Integer sums wrap mod 2³² (exact differences); double
-// sums are added in vector order.
-template <bool kAdd, bool kSub, class DA, class In>
-HWY_INLINE void ColumnsAndPrefix(DA da, const In* HWY_RESTRICT add, const In* HWY_RESTRICT sub,
-                                 hn::TFromD<DA>* HWY_RESTRICT col, hn::TFromD<DA>* HWY_RESTRICT pre,
-                                 int w, const PrefixTables<DA>& tab) {
-  using TA = hn::TFromD<DA>;
-  const hn::Rebind<In, DA> din;
-  const int n = static_cast<int>(hn::Lanes(da));
-  auto carry = hn::Zero(da);
-  int x = 0;
-  for (; x + n <= w; x += n) {
-    auto c = hn::LoadU(da, col + x);
-    if constexpr (kAdd) c = hn::Add(c, hn::PromoteTo(da, hn::LoadU(din, add + x)));
-    if constexpr (kSub) c = hn::Sub(c, hn::PromoteTo(da, hn::LoadU(din, sub + x)));
-    if constexpr (kAdd || kSub) hn::StoreU(c, da, col + x);
-    const auto p = hn::Add(InclusivePrefix(da, c, tab), carry);
-    hn::StoreU(p, da, pre + x);
-    carry = hn::TableLookupLanes(p, tab.last);
-  }
-  TA run = hn::GetLane(carry);
-  for (; x < w; ++x) {
-    TA c = col[x];
-    if constexpr (kAdd) c += static_cast<TA>(add[x]);
-    if constexpr (kSub) c -= static_cast<TA>(sub[x]);
-    col[x] = c;
-    run += c;
-    pre[x] = run;
-  }
-}
-
-// Adds (or subtracts) rows [from, to] of the input to the column sums, optionally squared into
-// double sums (the edge-aware stage's window variance; exact for integer samples).
-template <class DA, class In>
-HWY_INLINE void AddRows(DA da, ConstView<In> in, int from, int to, bool sub,
-                        hn::TFromD<DA>* HWY_RESTRICT col) {
-  using TA = hn::TFromD<DA>;
-  const hn::Rebind<In, DA> din;
-  const int n = static_cast<int>(hn::Lanes(da)), w = in.width;
-  for (int yy = from; yy <= to; ++yy) {
-    const In* HWY_RESTRICT row = in.row(yy);
-    int x = 0;
-    for (; x + n <= w; x += n) {
-      const auto c = hn::LoadU(da, col + x), v = hn::PromoteTo(da, hn::LoadU(din, row + x));
-      hn::StoreU(sub ? hn::Sub(c, v) : hn::Add(c, v), da, col + x);
-    }
-    for (; x < w; ++x)
-      col[x] = sub ? col[x] - static_cast<TA>(row[x]) : col[x] + static_cast<TA>(row[x]);
-  }
-}
-
-// The one running-sum routine of every Kalman variant: moves the column sums to the window of
-// row y (rows lo(y) .. hi(y); y == y0 starts the band from its halo) and rebuilds the padded
-// prefix. Both bounds are non-decreasing in y, so the rows entering are added and the rows
-// leaving subtracted (one each inside the image for the clipped window, several near the border
-// for kalman-dg's); the last of each is fused with the prefix pass.
-struct ClippedRows {  // the paper's clipped window
-  int r, h;
-  int lo(int y) const { return std::max(0, y - r); }
-  int hi(int y) const { return std::min(h - 1, y + r); }
-};
-struct TableRows {  // WindowBounds
-  const int* l;
-  const int* u;
-  int lo(int y) const { return l[y]; }
-  int hi(int y) const { return u[y]; }
-};
-
-template <class DA, class In, class Rows>
-HWY_INLINE void AdvanceWindow(DA da, ConstView<In> in, const Rows& rows, int r, int y, int y0,
-                              hn::TFromD<DA>* col, hn::TFromD<DA>* prefix,
-                              const PrefixTables<DA>& tab) {
-  using TA = hn::TFromD<DA>;
-  const int w = in.width;
-  TA* pre = prefix + r + 1;
-  if (y == y0) {
-    std::fill(col, col + w, TA{0});
-    AddRows(da, in, rows.lo(y0), rows.hi(y0), false, col);
-    ColumnsAndPrefix<false, false>(da, static_cast<const In*>(nullptr),
-                                   static_cast<const In*>(nullptr), col, pre, w, tab);
-  } else {
-    const int add_to = rows.hi(y), sub_to = rows.lo(y) - 1;
-    const bool add = add_to > rows.hi(y - 1), sub = sub_to >= rows.lo(y - 1);
-    if (add) AddRows(da, in, rows.hi(y - 1) + 1, add_to - 1, false, col);
-    if (sub) AddRows(da, in, rows.lo(y - 1), sub_to - 1, true, col);
-    const In* ar = add ? in.row(add_to) : nullptr;
-    const In* sr = sub ? in.row(sub_to) : nullptr;
-    if (add && sub)
-      ColumnsAndPrefix<true, true>(da, ar, sr, col, pre, w, tab);
-    else if (add)
-      ColumnsAndPrefix<true, false>(da, ar, sr, col, pre, w, tab);
-    else if (sub)
-      ColumnsAndPrefix<false, true>(da, ar, sr, col, pre, w, tab);
-    else
-      ColumnsAndPrefix<false, false>(da, ar, sr, col, pre, w, tab);
-  }
-  // Right of the image the clipped window ends: the prefix stays at the row total.
-  const TA total = pre[w - 1];
-  for (int k = 0; k < r; ++k) pre[w + k] = total;
-}
 
 // Local mean of N pixels at x: window sum = one prefix difference, divided by the clipped
 // pixel count c. It must be the float the scalar code gets from static_cast<float>(double(s)/c),
@@ -389,16 +260,6 @@ HWY_INLINE void MeanRow(DF df, float* HWY_RESTRICT orow, const TP* prefix, const
   }
 }
 
-// Integer inputs accumulate in u32 lanes (as many as the float lanes), f32 inputs in f64 lanes.
-template <class In>
-struct AccOf {
-  using type = std::uint32_t;
-};
-template <>
-struct AccOf<float> {
-  using type = double;
-};
-
 template <bool kMeanOnly, class In>
 void BandT(ConstView<In> in, FrameView<float> out, const KalmanPlanes* s, const KalmanConsts& c,
            int y0, int y1, KalmanWorkspace& ws, KalmanRowSums* row_sums) noexcept {
@@ -426,7 +287,7 @@ void BandT(ConstView<In> in, FrameView<float> out, const KalmanPlanes* s, const 
   const double cols_interior = 2.0 * r + 1;
   const UpdateConsts<DF> k(df, c);
   for (int y = y0; y < y1; ++y) {
-    AdvanceWindow(da, in, clipped, r, y, y0, col, prefix, tab);
+    AdvanceWindow<true>(da, in, clipped, r, y, y0, col, prefix, tab);
     const int rows = std::min(h - 1, y + r) - std::max(0, y - r) + 1;
     m.rows = rows;
     m.cnt_interior = rows * cols_interior;
@@ -466,34 +327,6 @@ void LocalMeanSimd(AnyConstView in, FrameView<float> out, int radius, int y0, in
   Dispatch<true>(in, out, nullptr, c, y0, y1, ws, nullptr);
 }
 // ---- The staged kernel (kalman-dg, kalman-robust) ----
-
-template <class In>
-HWY_INLINE void AddSquares(ConstView<In> in, int from, int to, bool sub, double* HWY_RESTRICT col) {
-  const int w = in.width;
-  for (int yy = from; yy <= to; ++yy) {
-    const In* HWY_RESTRICT row = in.row(yy);
-    if (sub) {
-      for (int x = 0; x < w; ++x) {
-        const double v = static_cast<double>(row[x]);
-        col[x] -= v * v;
-      }
-    } else {
-      for (int x = 0; x < w; ++x) {
-        const double v = static_cast<double>(row[x]);
-        col[x] += v * v;
-      }
-    }
-  }
-}
-
-// Window sum at column x from the padded prefix (prefix[j + r] = Σ col[0 .. j−1]).
-template <class TP>
-HWY_INLINE double WindowSum(const TP* prefix, int lo, int hi, int r) {
-  if constexpr (std::is_same_v<TP, double>)
-    return prefix[hi + 1 + r] - prefix[lo + r];
-  else
-    return static_cast<std::int32_t>(prefix[hi + 1 + r] - prefix[lo + r]);
-}
 
 // T = float(sum / count) of every column of row y, and with `edge` R_eff from the window
 // variance, var = (count·Σy² − (Σy)²)/count² (exact numerator for integer samples, so no
@@ -783,19 +616,11 @@ void StagedBandT(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
   for (int y = y0; y < y1; ++y) {
     const std::size_t base = static_cast<std::size_t>(y) * w;
     if (sums) {
-      AdvanceWindow(da, in, TableRows{win.ylo.data(), win.yhi.data()}, r, y, y0, col, prefix, tab);
-      if (edge) {
-        if (y == y0) {
-          std::fill(col2, col2 + w, 0.0);
-          AddSquares(in, win.ylo[y0], win.yhi[y0], false, col2);
-        } else {
-          AddSquares(in, win.yhi[y - 1] + 1, win.yhi[y], false, col2);
-          AddSquares(in, win.ylo[y - 1], win.ylo[y] - 1, true, col2);
-        }
-        ColumnsAndPrefix<false, false>(dd, static_cast<const In*>(nullptr),
-                                       static_cast<const In*>(nullptr), col2, pre2 + r + 1, w,
-                                       tab_d);
-      }
+      AdvanceWindow<true>(da, in, TableRows{win.ylo.data(), win.yhi.data()}, r, y, y0, col, prefix,
+                          tab);
+      if (edge)
+        AdvanceSquares<true>(dd, in, TableRows{win.ylo.data(), win.yhi.data()}, r, y, y0, col2,
+                             pre2, tab_d);
       MeanAndNoiseRow(prefix, pre2, win, y, w, edge, !ext, c, ws.t_row(), ws.r_row());
     }
     if (ext) std::copy_n(s.t_ext + base, w, ws.t_row());
@@ -831,6 +656,52 @@ void StagedBandSimd(AnyConstView in, ConstView<float> obs, FrameView<float> out,
     case PixelType::f32: StagedBandT(in.as<float>(), obs, out, s, c, y0, y1, ws, row_sums); break;
   }
 }
+// The engine alone (window_sums): the column sums and prefixes of the kernels, read back.
+template <class In>
+void WindowSumsT(ConstView<In> in, int r, int y0, int y1, KalmanWorkspace& ws, double* sum,
+                 double* sq) noexcept {
+  if (y0 >= y1) return;
+  using TA = typename AccOf<In>::type;
+  using DF = hn::ScalableTag<float>;
+  using DA = std::conditional_t<std::is_same_v<TA, double>, hn::Repartition<double, DF>,
+                                hn::RebindToUnsigned<DF> >;
+  const DA da;
+  const hn::Repartition<double, DF> dd;
+  const PrefixTables<DA> tab(da);
+  const PrefixTables<hn::Repartition<double, DF> > tab_d(dd);
+  TA* col;
+  TA* prefix;
+  if constexpr (std::is_same_v<TA, double>) {
+    col = ws.colsum_d();
+    prefix = ws.prefix_d();
+  } else {
+    col = reinterpret_cast<std::uint32_t*>(ws.colsum_i());
+    prefix = ws.prefix_i();
+  }
+  std::fill(prefix, prefix + r + 1, TA{0});
+  if (sq) std::fill(ws.prefix_sq(), ws.prefix_sq() + r + 1, 0.0);
+  const ClippedRows rows{r, in.height};
+  const int w = in.width;
+  for (int y = y0; y < y1; ++y) {
+    AdvanceWindow<true>(da, in, rows, r, y, y0, col, prefix, tab);
+    if (sq) AdvanceSquares<true>(dd, in, rows, r, y, y0, ws.colsum_sq(), ws.prefix_sq(), tab_d);
+    for (int x = 0; x < w; ++x) {
+      const int lo = std::max(0, x - r), hi = std::min(w - 1, x + r);
+      const std::size_t i = static_cast<std::size_t>(y) * w + x;
+      sum[i] = WindowSum(prefix, lo, hi, r);
+      if (sq) sq[i] = WindowSum(ws.prefix_sq(), lo, hi, r);
+    }
+  }
+}
+
+void WindowSumsSimd(AnyConstView in, int r, int y0, int y1, KalmanWorkspace& ws, double* sum,
+                    double* sq) {
+  switch (in.type) {
+    case PixelType::u8: WindowSumsT(in.as<std::uint8_t>(), r, y0, y1, ws, sum, sq); break;
+    case PixelType::u16: WindowSumsT(in.as<std::uint16_t>(), r, y0, y1, ws, sum, sq); break;
+    case PixelType::f32: WindowSumsT(in.as<float>(), r, y0, y1, ws, sum, sq); break;
+  }
+}
 #endif  // HWY_TARGET == HWY_SCALAR
 
 const char* TargetNameSimd() { return hwy::TargetName(HWY_TARGET); }
@@ -846,6 +717,7 @@ HWY_EXPORT(KalmanBandSimd);
 HWY_EXPORT(LocalMeanSimd);
 HWY_EXPORT(StagedBandSimd);
 HWY_EXPORT(TargetNameSimd);
+HWY_EXPORT(WindowSumsSimd);
 
 void kalman_band(AnyConstView in, FrameView<float> out, const KalmanPlanes& s,
                  const KalmanConsts& c, int y0, int y1, KalmanWorkspace& ws,
@@ -862,6 +734,11 @@ void staged_band(AnyConstView in, ConstView<float> obs, FrameView<float> out, co
                  const StagedConsts& c, int y0, int y1, KalmanWorkspace& ws,
                  StagedRowSums* row_sums) noexcept {
   HWY_DYNAMIC_DISPATCH(StagedBandSimd)(in, obs, out, s, c, y0, y1, ws, row_sums);
+}
+
+void window_sums(AnyConstView in, int r, int y0, int y1, KalmanWorkspace& ws, double* sum,
+                 double* sq) noexcept {
+  HWY_DYNAMIC_DISPATCH(WindowSumsSimd)(in, r, y0, y1, ws, sum, sq);
 }
 
 std::string kalman_simd_target() { return HWY_DYNAMIC_DISPATCH(TargetNameSimd)(); }

@@ -1,11 +1,18 @@
 // SPDX-License-Identifier: Apache-2.0
-// Spatial filters of the rival methods: 4-neighbour mean, box mean, Gaussian, local variance.
+// Spatial filters of the rival methods: 4-neighbour mean, box mean and local variance (on the
+// window-sum engine), Gaussian.
 #include "rival_filters.hpp"
 
 #include <algorithm>
 #include <cmath>
 
+#include <hwy/highway.h>
+
+#include "window_sums-inl.hpp"
+
 namespace irnuc::detail {
+
+namespace wsum = HWY_NAMESPACE::wsum;
 
 void four_neighbor_mean(const float* in, float* out, int w, int h) noexcept {
   for (int y = 0; y < h; ++y) {
@@ -39,33 +46,13 @@ void four_neighbor_mean(const float* in, float* out, int w, int h) noexcept {
 }
 
 void box_mean_plane(const float* in, float* out, int w, int h, int r, double* colsum) noexcept {
-  std::fill(colsum, colsum + w, 0.0);
-  for (int yy = 0; yy <= std::min(h - 1, r); ++yy) {
-    const float* row = in + static_cast<std::ptrdiff_t>(yy) * w;
-    for (int x = 0; x < w; ++x) colsum[x] += row[x];
-  }
-  for (int y = 0; y < h; ++y) {
-    if (y > 0) {
-      if (y + r < h) {
-        const float* add = in + static_cast<std::ptrdiff_t>(y + r) * w;
-        for (int x = 0; x < w; ++x) colsum[x] += add[x];
-      }
-      if (y - r - 1 >= 0) {
-        const float* sub = in + static_cast<std::ptrdiff_t>(y - r - 1) * w;
-        for (int x = 0; x < w; ++x) colsum[x] -= sub[x];
-      }
-    }
-    const int rows = std::min(h - 1, y + r) - std::max(0, y - r) + 1;
-    double run = 0;
-    for (int x = 0; x <= std::min(w - 1, r); ++x) run += colsum[x];
-    float* o = out + static_cast<std::ptrdiff_t>(y) * w;
-    for (int x = 0; x < w; ++x) {
-      const int cols = std::min(w - 1, x + r) - std::max(0, x - r) + 1;
-      o[x] = static_cast<float>(run / (rows * cols));
-      if (x + r + 1 < w) run += colsum[x + r + 1];
-      if (x - r >= 0) run -= colsum[x - r];
-    }
-  }
+  wsum::RunningFrame(ConstView<float>(in, w, h), r, colsum, nullptr,
+                     [&](int y, int rows, auto&& sums) {
+                       float* o = out + static_cast<std::ptrdiff_t>(y) * w;
+                       sums([&](int x, double s, double, int cols) {
+                         o[x] = static_cast<float>(s / (rows * cols));
+                       });
+                     });
 }
 
 std::vector<float> gaussian_taps(double sigma, int r) {
@@ -113,56 +100,18 @@ void gaussian_plane(const float* in, float* out, float* tmp, int w, int h, const
   }
 }
 
-namespace {
-
-template <class T>
-void local_variance_t(ConstView<T> in, float* var, int r, double* cs, double* cq) noexcept {
-  const int w = in.width, h = in.height;
-  std::fill(cs, cs + w, 0.0);
-  std::fill(cq, cq + w, 0.0);
-  auto add_row = [&](int yy, double sign) {
-    const T* row = in.row(yy);
-    for (int x = 0; x < w; ++x) {
-      const double v = static_cast<double>(row[x]);
-      cs[x] += sign * v;
-      cq[x] += sign * v * v;
-    }
-  };
-  for (int yy = 0; yy <= std::min(h - 1, r); ++yy) add_row(yy, 1.0);
-  for (int y = 0; y < h; ++y) {
-    if (y > 0) {
-      if (y + r < h) add_row(y + r, 1.0);
-      if (y - r - 1 >= 0) add_row(y - r - 1, -1.0);
-    }
-    const int rows = std::min(h - 1, y + r) - std::max(0, y - r) + 1;
-    double s = 0, q = 0;
-    for (int x = 0; x <= std::min(w - 1, r); ++x) {
-      s += cs[x];
-      q += cq[x];
-    }
-    float* o = var + static_cast<std::ptrdiff_t>(y) * w;
-    for (int x = 0; x < w; ++x) {
-      const double n =
-          static_cast<double>(rows) * (std::min(w - 1, x + r) - std::max(0, x - r) + 1);
-      const double mean = s / n;
-      o[x] = static_cast<float>(std::max(q / n - mean * mean, 0.0));
-      if (x + r + 1 < w) {
-        s += cs[x + r + 1];
-        q += cq[x + r + 1];
-      }
-      if (x - r >= 0) {
-        s -= cs[x - r];
-        q -= cq[x - r];
-      }
-    }
-  }
-}
-
-}  // namespace
-
 void local_variance(const AnyConstView& in, float* var, int r, double* colsum,
                     double* colsq) noexcept {
-  with_input(in, [&](auto v) { local_variance_t(v, var, r, colsum, colsq); });
+  with_input(in, [&](auto v) {
+    wsum::RunningFrame(v, r, colsum, colsq, [&](int y, int rows, auto&& sums) {
+      float* o = var + static_cast<std::ptrdiff_t>(y) * v.width;
+      sums([&](int x, double s, double q, int cols) {
+        const double n = static_cast<double>(rows) * cols;
+        const double mean = s / n;
+        o[x] = static_cast<float>(std::max(q / n - mean * mean, 0.0));
+      });
+    });
+  });
 }
 
 float median_inplace(float* v, std::size_t n) noexcept {
