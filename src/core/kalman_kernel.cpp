@@ -10,13 +10,13 @@
 
 #include <hwy/highway.h>
 
-#include "kalman_update-inl.hpp"
+#include "kalman_rows-inl.hpp"
 #include "window_sums-inl.hpp"
 #include "window_sums.hpp"
 
 namespace irnuc::detail {
 
-namespace kernel = HWY_NAMESPACE::kernel;
+namespace rowloop = HWY_NAMESPACE::rowloop;
 
 namespace {
 
@@ -179,38 +179,13 @@ void kalman_band_t(ConstView<In> in, FrameView<float> out, const KalmanPlanes& s
   const wsum::ClippedRows clipped{r, h};
   OneLane<In> e(ws, r);
   float* t_row = ws.t_row();
-  const float rr = c.r;
-  const auto k = kernel::MakeStepConsts<float>([](float v) { return v; }, c.alpha, c.beta, c.q_a,
-                                               c.q_b, false);
+  const hn::CappedTag<float, 1> d1;
+  rowloop::PlainStage<hn::CappedTag<float, 1>, rowloop::TFromPlane> stage(d1, c, {});
   for (int y = y0; y < y1; ++y) {
     e.advance(in, clipped, y, y0);
     clipped_mean_row(e, w, clipped.hi(y) - clipped.lo(y) + 1, ws.cols(), t_row);
-    const In* yrow = in.row(y);
-    float* orow = out.row(y);
-    const std::size_t base = static_cast<std::size_t>(y) * w;
-    float* A = s.a + base;
-    float* B = s.b + base;
-    float* Paa = s.paa + base;
-    float* Pab = s.pab + base;
-    float* Pbb = s.pbb + base;
-    float rp_a = 0, rp_b = 0, rk_a = 0, rk_b = 0;
-    for (int x = 0; x < w; ++x) {
-      const float yv = static_cast<float>(yrow[x]);
-      kernel::StepState<float> st{A[x], B[x], Paa[x], Pab[x], Pbb[x]};
-      float ka, kb;
-      kernel::KalmanStep<false, false>(yv, t_row[x], rr, 0.0f, k, st, ka, kb);
-      Paa[x] = st.paa;
-      Pab[x] = st.pab;
-      Pbb[x] = st.pbb;
-      A[x] = st.a;
-      B[x] = st.b;
-      orow[x] = kernel::CorrectedOut(yv, st, k);
-      rp_a += Paa[x];
-      rp_b += Pbb[x];
-      rk_a += ka;
-      rk_b += kb;
-    }
-    row_sums[y] = {rp_a, rp_b, rk_a, rk_b};
+    rowloop::PlainRow(d1, in.row(y), out.row(y), s, static_cast<std::size_t>(y) * w, w, t_row,
+                      stage, row_sums[y]);
   }
 }
 
@@ -236,25 +211,21 @@ void staged_band_t(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
   const wsum::TableRows rows_of{win.ylo.data(), win.yhi.data()};
   OneLane<In> e(ws, r_win);
   const bool edge = c.edge > 0, ext = s.t_ext != nullptr, sums = !ext || edge;
-  const hn::CappedTag<double, 1> d1;
-  const wsum::PrefixTables<hn::CappedTag<double, 1> > tab2(d1);
+  const hn::CappedTag<double, 1> dd1;
+  const wsum::PrefixTables<hn::CappedTag<double, 1> > tab2(dd1);
   double* col2 = ws.colsum_sq();
   double* pre2 = ws.prefix_sq();
   if (edge) std::fill(pre2, pre2 + r_win + 1, 0.0);
   float* t_row = ws.t_row();
   float* r_row = ws.r_row();
-  const auto k = kernel::MakeStepConsts<float>([](float v) { return v; }, c.alpha, c.beta, c.q_a,
-                                               c.q_b, c.revert);
-  const float rr = c.r, g = c.gate, lo = c.out_lo, hi = c.out_hi;
-  const float climit = c.clamp > 0 ? c.clamp : HUGE_VALF;
-  const bool gating = g > 0, on_mean = c.gate_on_mean, predict = c.predict;
-  const float gs = c.edge > 0 ? c.gate_structure / std::sqrt(c.edge) : 0.0f;
-  const bool flat = c.flat_open && edge;
+  const float rr = c.r;
+  const hn::CappedTag<float, 1> d1;
+  rowloop::StagedRows<hn::CappedTag<float, 1> > stage(d1, c);
   for (int y = y0; y < y1; ++y) {
     const std::size_t base = static_cast<std::size_t>(y) * w;
     if (sums) {
       e.advance(in, rows_of, y, y0);
-      if (edge) wsum::AdvanceSquares<true>(d1, in, rows_of, r_win, y, y0, col2, pre2, tab2);
+      if (edge) wsum::AdvanceSquares<true>(dd1, in, rows_of, r_win, y, y0, col2, pre2, tab2);
       const double rows = win.yhi[y] - win.ylo[y] + 1;
       for (int x = 0; x < w; ++x) {
         const int xa = win.xlo[x], xb = win.xhi[x];
@@ -272,55 +243,9 @@ void staged_band_t(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
       }
     }
     if (ext) std::copy_n(s.t_ext + base, w, t_row);
-    const In* yrow = in.row(y);
-    const float* orow_obs = obs.data ? obs.row(y) : nullptr;
-    float* orow = out.row(y);
-    float* A = s.k.a + base;
-    float* B = s.k.b + base;
-    float* Paa = s.k.paa + base;
-    float* Pab = s.k.pab + base;
-    float* Pbb = s.k.pbb + base;
-    float* Yr = s.yref + base;
-    float* Tr = s.tref + base;
-    const float giy = win.inv_sqrt_h[y];
-    StagedRowSums rs;
-    for (int x = 0; x < w; ++x) {
-      float yv = static_cast<float>(yrow[x]);
-      bool valid = true;
-      if (orow_obs) {
-        valid = std::isfinite(orow_obs[x]);
-        yv = valid ? orow_obs[x] : yv;
-      }
-      const float t = t_row[x];
-      const float r = edge ? r_row[x] : rr;
-      const float watched = on_mean ? t : yv, ref = on_mean ? Tr[x] : Yr[x];
-      const float thr =
-          (on_mean ? g * win.inv_sqrt_w[x] * giy : g) + gs * std::sqrt(std::max(r - rr, 0.0f));
-      const bool moved = valid && (!gating || std::fabs(watched - ref) > thr);
-      const bool open = moved || (flat && valid && r <= c.flat_r);
-      kernel::StepState<float> st{A[x], B[x], Paa[x], Pab[x], Pbb[x]};
-      float ka, kb;
-      kernel::StagedStep(yv, t, r, climit, open, predict, k, st, ka, kb);
-      A[x] = st.a;
-      B[x] = st.b;
-      Paa[x] = st.paa;
-      Pab[x] = st.pab;
-      Pbb[x] = st.pbb;
-      if (open) {
-        Yr[x] = yv;
-        Tr[x] = t;
-      }
-      orow[x] = std::min(std::max(kernel::CorrectedOut(yv, st, k), lo), hi);
-      rs.out_sum += orow[x];
-      rs.p_a += st.paa;
-      rs.p_b += st.pbb;
-      rs.k_a += ka;
-      rs.k_b += kb;
-      rs.updated += moved;
-      rs.y_lo = std::min(rs.y_lo, yv);
-      rs.y_hi = std::max(rs.y_hi, yv);
-    }
-    row_sums[y] = rs;
+    stage.Row(d1, in.row(y), obs.data ? obs.row(y) : nullptr, out.row(y), s, base, w, t_row,
+              edge ? r_row : nullptr, win.inv_sqrt_w.data(), win.inv_sqrt_h[y], row_sums[y]);
+    const float* orow = out.row(y);
     if (c.column_sums) {
       double* co = ws.col_out();
       if (y == y0) std::fill(co, co + w, 0.0);

@@ -19,6 +19,7 @@
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
 #include <hwy/highway.h>
 
+#include "kalman_rows-inl.hpp"
 #include "kalman_update-inl.hpp"
 #include "window_sums-inl.hpp"
 
@@ -129,122 +130,12 @@ HWY_INLINE hn::Vec<DF> MeanDouble(DF df, const double* HWY_RESTRICT prefix, int 
   return hn::Combine(df, hn::DemoteTo(dfh, q_hi), hn::DemoteTo(dfh, q_lo));
 }
 
-template <class DF, class In>
-HWY_INLINE hn::Vec<DF> LoadPixels(DF df, const In* HWY_RESTRICT p) {
-  if constexpr (std::is_same_v<In, float>) {
-    return hn::LoadU(df, p);
-  } else {
-    const hn::RebindToSigned<DF> di;
-    return hn::ConvertTo(df, hn::PromoteTo(di, hn::LoadU(hn::Rebind<In, DF>(), p)));
-  }
-}
-
-template <class DF>
-struct UpdateConsts {
-  kernel::StepConsts<hn::Vec<DF> > step;
-  hn::Vec<DF> rr;
-  UpdateConsts(DF df, const KalmanConsts& c)
-      : step(kernel::MakeStepConsts<hn::Vec<DF> >([df](float v) { return hn::Set(df, v); }, c.alpha,
-                                                  c.beta, c.q_a, c.q_b, false)),
-        rr(hn::Set(df, c.r)) {}
-};
-
-template <class DF>
-struct RowAcc {
-  hn::Vec<DF> p_a, p_b, k_a, k_b;
-  explicit RowAcc(DF df) : p_a(hn::Zero(df)), p_b(p_a), k_a(p_a), k_b(p_a) {}
-};
-
-// Eqs 5–7 for N pixels, operation for operation the scalar reference (built without FP
-// contraction, so no fused multiply-adds change the rounding).
-template <bool kMasked, class DF>
-HWY_INLINE void Update(DF df, hn::Vec<DF> yv, hn::Vec<DF> t, float* HWY_RESTRICT A,
-                       float* HWY_RESTRICT B, float* HWY_RESTRICT Paa, float* HWY_RESTRICT Pab,
-                       float* HWY_RESTRICT Pbb, float* HWY_RESTRICT out, const UpdateConsts<DF>& k,
-                       hn::Mask<DF> valid, RowAcc<DF>& acc) {
-  using hn::Add;
-  kernel::StepState<hn::Vec<DF> > st{hn::LoadU(df, A), hn::LoadU(df, B), hn::LoadU(df, Paa),
-                                     hn::LoadU(df, Pab), hn::LoadU(df, Pbb)};
-  hn::Vec<DF> ka, kb;
-  kernel::KalmanStep<false, false>(yv, t, k.rr, k.rr, k.step, st, ka, kb);
-  const auto npaa = st.paa, npbb = st.pbb;
-  hn::StoreU(st.paa, df, Paa);
-  hn::StoreU(st.pab, df, Pab);
-  hn::StoreU(st.pbb, df, Pbb);
-  hn::StoreU(st.a, df, A);
-  hn::StoreU(st.b, df, B);
-  hn::StoreU(kernel::CorrectedOut(yv, st, k.step), df, out);
-  if constexpr (kMasked) {
-    acc.p_a = Add(acc.p_a, hn::IfThenElseZero(valid, npaa));
-    acc.p_b = Add(acc.p_b, hn::IfThenElseZero(valid, npbb));
-    acc.k_a = Add(acc.k_a, hn::IfThenElseZero(valid, ka));
-    acc.k_b = Add(acc.k_b, hn::IfThenElseZero(valid, kb));
-  } else {
-    acc.p_a = Add(acc.p_a, npaa);
-    acc.p_b = Add(acc.p_b, npbb);
-    acc.k_a = Add(acc.k_a, ka);
-    acc.k_b = Add(acc.k_b, kb);
-  }
-}
-
 template <class DF, class TP>
 HWY_INLINE hn::Vec<DF> RowMean(DF df, const TP* prefix, int x, const RowMeanCtx& m) {
   if constexpr (std::is_same_v<TP, double>)
     return MeanDouble(df, prefix, x, m);
   else
     return MeanInt(df, prefix, x, m);
-}
-
-// One output row: T, update and output for full vectors, then the row tail through small
-// buffers so the same vector code (and rounding) handles it without touching memory past the row.
-template <class DF, class In, class TP>
-HWY_INLINE void KalmanRow(DF df, const In* HWY_RESTRICT yrow, float* HWY_RESTRICT orow,
-                          const KalmanPlanes& s, std::size_t base, const TP* prefix,
-                          const RowMeanCtx& m, const UpdateConsts<DF>& k, KalmanRowSums& rs) {
-  const int n = static_cast<int>(hn::Lanes(df)), w = m.w;
-  float* A = s.a + base;
-  float* B = s.b + base;
-  float* Paa = s.paa + base;
-  float* Pab = s.pab + base;
-  float* Pbb = s.pbb + base;
-  RowAcc<DF> acc(df);
-  const auto all = hn::FirstN(df, static_cast<std::size_t>(n));
-  int x = 0;
-  for (; x + n <= w; x += n) {
-    const auto t = RowMean(df, prefix, x, m);
-    Update<false>(df, LoadPixels(df, yrow + x), t, A + x, B + x, Paa + x, Pab + x, Pbb + x,
-                  orow + x, k, all, acc);
-  }
-  if (x < w) {
-    constexpr std::size_t kMax = HWY_MAX_BYTES / sizeof(float);
-    const std::size_t len = static_cast<std::size_t>(w - x);
-    // Padding lanes hold a benign state (A = 1, P = I) so they stay finite; they are masked out
-    // of the sums and never copied back.
-    HWY_ALIGN In yb[kMax] = {};
-    HWY_ALIGN float ab[kMax], bb[kMax] = {}, paab[kMax], pabb[kMax] = {}, pbbb[kMax], ob[kMax];
-    std::fill(ab, ab + kMax, 1.0f);
-    std::fill(paab, paab + kMax, 1.0f);
-    std::fill(pbbb, pbbb + kMax, 1.0f);
-    std::copy_n(yrow + x, len, yb);
-    std::copy_n(A + x, len, ab);
-    std::copy_n(B + x, len, bb);
-    std::copy_n(Paa + x, len, paab);
-    std::copy_n(Pab + x, len, pabb);
-    std::copy_n(Pbb + x, len, pbbb);
-    const auto t = RowMean(df, prefix, x, m);
-    Update<true>(df, LoadPixels(df, yb), t, ab, bb, paab, pabb, pbbb, ob, k, hn::FirstN(df, len),
-                 acc);
-    std::copy_n(ab, len, A + x);
-    std::copy_n(bb, len, B + x);
-    std::copy_n(paab, len, Paa + x);
-    std::copy_n(pabb, len, Pab + x);
-    std::copy_n(pbbb, len, Pbb + x);
-    std::copy_n(ob, len, orow + x);
-  }
-  rs.p_a = hn::GetLane(hn::SumOfLanes(df, acc.p_a));
-  rs.p_b = hn::GetLane(hn::SumOfLanes(df, acc.p_b));
-  rs.k_a = hn::GetLane(hn::SumOfLanes(df, acc.k_a));
-  rs.k_b = hn::GetLane(hn::SumOfLanes(df, acc.k_b));
 }
 
 // Only T of a row, for the local-mean benchmark and tests.
@@ -285,7 +176,10 @@ void BandT(ConstView<In> in, FrameView<float> out, const KalmanPlanes* s, const 
   const ClippedRows clipped{r, h};
   RowMeanCtx m{r, w, 0.0, 0.0, 0.0, 0.0f, 0.0f, 0.0f, ws.cols(), ws.cols_f()};
   const double cols_interior = 2.0 * r + 1;
-  const UpdateConsts<DF> k(df, c);
+  const auto t_at = [&m, prefix](DF d, int x, const rowloop::RowPlanes&, int) {
+    return RowMean(d, prefix, x, m);
+  };
+  rowloop::PlainStage<DF, decltype(t_at)> stage(df, c, t_at);
   for (int y = y0; y < y1; ++y) {
     AdvanceWindow<true>(da, in, clipped, r, y, y0, col, prefix, tab);
     const int rows = std::min(h - 1, y + r) - std::max(0, y - r) + 1;
@@ -298,8 +192,8 @@ void BandT(ConstView<In> in, FrameView<float> out, const KalmanPlanes* s, const 
     if constexpr (kMeanOnly) {
       MeanRow(df, out.row(y), prefix, m);
     } else {
-      KalmanRow(df, in.row(y), out.row(y), *s, static_cast<std::size_t>(y) * w, prefix, m, k,
-                row_sums[y]);
+      rowloop::PlainRow(df, in.row(y), out.row(y), *s, static_cast<std::size_t>(y) * w, w, nullptr,
+                        stage, row_sums[y]);
     }
   }
 }
@@ -414,161 +308,6 @@ HWY_INLINE void MeanAndNoiseRow(const TP* HWY_RESTRICT prefix, const double* HWY
   for (int x = xi1; x < w; ++x) one(x, win.xlo[x], win.xhi[x], win.cols[x] * rows);
 }
 
-template <class DF>
-struct StagedVecConsts {
-  kernel::StepConsts<hn::Vec<DF> > step;
-  hn::Vec<DF> rr, g, climit, lo, hi, gs;  // gs = gate_structure/√edge
-  hn::Vec<DF> flat_r;
-  hn::Mask<DF> predict, gate_off, flat_on;
-  bool on_mean;
-};
-
-template <class DF>
-struct StagedAcc {
-  hn::Vec<DF> p_a, p_b, k_a, k_b, o_sum, y_lo, y_hi;
-  std::size_t updated = 0;
-  explicit StagedAcc(DF df)
-      : p_a(hn::Zero(df)),
-        p_b(p_a),
-        k_a(p_a),
-        k_b(p_a),
-        o_sum(p_a),
-        y_lo(hn::Set(df, HUGE_VALF)),
-        y_hi(hn::Set(df, -HUGE_VALF)) {}
-};
-
-template <bool kMasked, bool kMayPredict, class DF>
-HWY_INLINE void StagedVec(DF df, hn::Vec<DF> yv, hn::Mask<DF> valid, hn::Vec<DF> t, hn::Vec<DF> r,
-                          hn::Vec<DF> ix, hn::Vec<DF> giy, float* HWY_RESTRICT A,
-                          float* HWY_RESTRICT B, float* HWY_RESTRICT Paa, float* HWY_RESTRICT Pab,
-                          float* HWY_RESTRICT Pbb, float* HWY_RESTRICT Yr, float* HWY_RESTRICT Tr,
-                          float* HWY_RESTRICT out, const StagedVecConsts<DF>& k, hn::Mask<DF> lanes,
-                          StagedAcc<DF>& acc) {
-  const auto yr = hn::LoadU(df, Yr), tr = hn::LoadU(df, Tr);
-  const auto watched = k.on_mean ? t : yv;
-  const auto ref = k.on_mean ? tr : yr;
-  // (g·ix)·giy in this order, as kalman-dg always computed it.
-  auto thr = k.on_mean ? hn::Mul(hn::Mul(k.g, ix), giy) : k.g;
-  thr = hn::Add(thr, hn::Mul(k.gs, hn::Sqrt(hn::Max(hn::Sub(r, k.rr), k.step.zero))));
-  auto open = hn::Or(hn::Gt(hn::Abs(hn::Sub(watched, ref)), thr), k.gate_off);
-  open = hn::And(open, valid);
-  const auto moved = open;
-  open = hn::Or(open, hn::And(hn::And(k.flat_on, hn::Le(r, k.flat_r)), valid));
-  kernel::StepState<hn::Vec<DF> > st{hn::LoadU(df, A), hn::LoadU(df, B), hn::LoadU(df, Paa),
-                                     hn::LoadU(df, Pab), hn::LoadU(df, Pbb)};
-  hn::Vec<DF> ka, kb;
-  kernel::StagedStep<kMayPredict>(yv, t, r, k.climit, open, k.predict, k.step, st, ka, kb);
-  hn::StoreU(st.a, df, A);
-  hn::StoreU(st.b, df, B);
-  hn::StoreU(st.paa, df, Paa);
-  hn::StoreU(st.pab, df, Pab);
-  hn::StoreU(st.pbb, df, Pbb);
-  hn::StoreU(hn::IfThenElse(open, yv, yr), df, Yr);
-  hn::StoreU(hn::IfThenElse(open, t, tr), df, Tr);
-  const auto o = hn::Min(hn::Max(kernel::CorrectedOut(yv, st, k.step), k.lo), k.hi);
-  hn::StoreU(o, df, out);
-  if constexpr (kMasked) {
-    acc.updated += hn::CountTrue(df, hn::And(moved, lanes));
-    acc.o_sum = hn::Add(acc.o_sum, hn::IfThenElseZero(lanes, o));
-    acc.y_lo = hn::Min(acc.y_lo, hn::IfThenElse(lanes, yv, acc.y_lo));
-    acc.y_hi = hn::Max(acc.y_hi, hn::IfThenElse(lanes, yv, acc.y_hi));
-    acc.p_a = hn::Add(acc.p_a, hn::IfThenElseZero(lanes, st.paa));
-    acc.p_b = hn::Add(acc.p_b, hn::IfThenElseZero(lanes, st.pbb));
-    acc.k_a = hn::Add(acc.k_a, hn::IfThenElseZero(lanes, ka));
-    acc.k_b = hn::Add(acc.k_b, hn::IfThenElseZero(lanes, kb));
-  } else {
-    (void)lanes;
-    acc.p_a = hn::Add(acc.p_a, st.paa);
-    acc.p_b = hn::Add(acc.p_b, st.pbb);
-    acc.k_a = hn::Add(acc.k_a, ka);
-    acc.k_b = hn::Add(acc.k_b, kb);
-    acc.updated += hn::CountTrue(df, moved);
-    acc.o_sum = hn::Add(acc.o_sum, o);
-    acc.y_lo = hn::Min(acc.y_lo, yv);
-    acc.y_hi = hn::Max(acc.y_hi, yv);
-  }
-}
-
-template <bool kMayPredict, class DF, class In>
-HWY_INLINE void StagedRow(DF df, const In* HWY_RESTRICT yrow, const float* HWY_RESTRICT obs,
-                          float* HWY_RESTRICT orow, const StagedPlanes& s, std::size_t base,
-                          const float* HWY_RESTRICT t_row, const float* HWY_RESTRICT r_row,
-                          const float* HWY_RESTRICT ix, float giy, int w,
-                          const StagedVecConsts<DF>& k, StagedRowSums& rs) {
-  const int n = static_cast<int>(hn::Lanes(df));
-  float* A = s.k.a + base;
-  float* B = s.k.b + base;
-  float* Paa = s.k.paa + base;
-  float* Pab = s.k.pab + base;
-  float* Pbb = s.k.pbb + base;
-  float* Yr = s.yref + base;
-  float* Tr = s.tref + base;
-  StagedAcc<DF> acc(df);
-  const auto giyv = hn::Set(df, giy);
-  const auto all = hn::FirstN(df, static_cast<std::size_t>(n));
-  auto obs_y = [&](const float* o, hn::Vec<DF>& yv, hn::Mask<DF>& valid) {
-    const auto yo = hn::LoadU(df, o);
-    valid = hn::IsFinite(yo);
-    yv = hn::IfThenElse(valid, yo, yv);
-  };
-  int x = 0;
-  for (; x + n <= w; x += n) {
-    auto yv = LoadPixels(df, yrow + x);
-    auto valid = all;
-    if (obs) obs_y(obs + x, yv, valid);
-    const auto r = r_row ? hn::LoadU(df, r_row + x) : k.rr;
-    StagedVec<false, kMayPredict>(df, yv, valid, hn::LoadU(df, t_row + x), r, hn::LoadU(df, ix + x),
-                                  giyv, A + x, B + x, Paa + x, Pab + x, Pbb + x, Yr + x, Tr + x,
-                                  orow + x, k, all, acc);
-  }
-  if (x < w) {
-    constexpr std::size_t kMax = HWY_MAX_BYTES / sizeof(float);
-    const std::size_t len = static_cast<std::size_t>(w - x);
-    HWY_ALIGN In yb[kMax] = {};
-    HWY_ALIGN float ob[kMax] = {}, tb[kMax] = {}, rb[kMax], ixb[kMax] = {}, outb[kMax];
-    HWY_ALIGN float ab[kMax], bb[kMax] = {}, paab[kMax], pabb[kMax] = {}, pbbb[kMax];
-    HWY_ALIGN float yrb[kMax] = {}, trb[kMax] = {};
-    std::fill(ab, ab + kMax, 1.0f);
-    std::fill(paab, paab + kMax, 1.0f);
-    std::fill(pbbb, pbbb + kMax, 1.0f);
-    std::fill(rb, rb + kMax, 1.0f);
-    std::copy_n(yrow + x, len, yb);
-    if (obs) std::copy_n(obs + x, len, ob);
-    std::copy_n(t_row + x, len, tb);
-    if (r_row) std::copy_n(r_row + x, len, rb);
-    std::copy_n(ix + x, len, ixb);
-    std::copy_n(A + x, len, ab);
-    std::copy_n(B + x, len, bb);
-    std::copy_n(Paa + x, len, paab);
-    std::copy_n(Pab + x, len, pabb);
-    std::copy_n(Pbb + x, len, pbbb);
-    std::copy_n(Yr + x, len, yrb);
-    std::copy_n(Tr + x, len, trb);
-    auto yv = LoadPixels(df, yb);
-    auto valid = all;
-    if (obs) obs_y(ob, yv, valid);
-    const auto r = r_row ? hn::Load(df, rb) : k.rr;
-    StagedVec<true, kMayPredict>(df, yv, valid, hn::Load(df, tb), r, hn::Load(df, ixb), giyv, ab,
-                                 bb, paab, pabb, pbbb, yrb, trb, outb, k, hn::FirstN(df, len), acc);
-    std::copy_n(ab, len, A + x);
-    std::copy_n(bb, len, B + x);
-    std::copy_n(paab, len, Paa + x);
-    std::copy_n(pabb, len, Pab + x);
-    std::copy_n(pbbb, len, Pbb + x);
-    std::copy_n(yrb, len, Yr + x);
-    std::copy_n(trb, len, Tr + x);
-    std::copy_n(outb, len, orow + x);
-  }
-  rs.p_a = hn::GetLane(hn::SumOfLanes(df, acc.p_a));
-  rs.p_b = hn::GetLane(hn::SumOfLanes(df, acc.p_b));
-  rs.k_a = hn::GetLane(hn::SumOfLanes(df, acc.k_a));
-  rs.k_b = hn::GetLane(hn::SumOfLanes(df, acc.k_b));
-  rs.updated = static_cast<long>(acc.updated);
-  rs.out_sum = hn::GetLane(hn::SumOfLanes(df, acc.o_sum));
-  rs.y_lo = hn::GetLane(hn::MinOfLanes(df, acc.y_lo));
-  rs.y_hi = hn::GetLane(hn::MaxOfLanes(df, acc.y_hi));
-}
-
 template <class In>
 void StagedBandT(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
                  const StagedPlanes& s, const StagedConsts& c, int y0, int y1, KalmanWorkspace& ws,
@@ -599,20 +338,7 @@ void StagedBandT(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
   const PrefixTables<hn::Repartition<double, DF> > tab_d(dd);
   std::fill(prefix, prefix + r + 1, TA{0});
   if (edge) std::fill(pre2, pre2 + r + 1, 0.0);
-  StagedVecConsts<DF> k{
-      kernel::MakeStepConsts<hn::Vec<DF> >([df](float v) { return hn::Set(df, v); }, c.alpha,
-                                           c.beta, c.q_a, c.q_b, c.revert),
-      hn::Set(df, c.r),
-      hn::Set(df, c.gate),
-      hn::Set(df, c.clamp > 0 ? c.clamp : HUGE_VALF),
-      hn::Set(df, c.out_lo),
-      hn::Set(df, c.out_hi),
-      hn::Set(df, c.edge > 0 ? c.gate_structure / std::sqrt(c.edge) : 0.0f),
-      hn::Set(df, c.flat_r),
-      hn::FirstN(df, c.predict ? hn::Lanes(df) : 0),
-      hn::FirstN(df, c.gate > 0 ? 0 : hn::Lanes(df)),
-      hn::FirstN(df, c.flat_open && c.edge > 0 ? hn::Lanes(df) : 0),
-      c.gate_on_mean};
+  rowloop::StagedRows<DF> stage(df, c);
   for (int y = y0; y < y1; ++y) {
     const std::size_t base = static_cast<std::size_t>(y) * w;
     if (sums) {
@@ -624,16 +350,8 @@ void StagedBandT(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
       MeanAndNoiseRow(prefix, pre2, win, y, w, edge, !ext, c, ws.t_row(), ws.r_row());
     }
     if (ext) std::copy_n(s.t_ext + base, w, ws.t_row());
-    // Without prediction (kalman-robust) closed lanes keep their state: not computed at all.
-    const auto row = [&](auto may_predict) {
-      StagedRow<decltype(may_predict)::value>(
-          df, in.row(y), obs.data ? obs.row(y) : nullptr, out.row(y), s, base, ws.t_row(),
-          edge ? ws.r_row() : nullptr, win.inv_sqrt_w.data(), win.inv_sqrt_h[y], w, k, row_sums[y]);
-    };
-    if (c.predict)
-      row(std::true_type{});
-    else
-      row(std::false_type{});
+    stage.Row(df, in.row(y), obs.data ? obs.row(y) : nullptr, out.row(y), s, base, w, ws.t_row(),
+              edge ? ws.r_row() : nullptr, win.inv_sqrt_w.data(), win.inv_sqrt_h[y], row_sums[y]);
     if (c.column_sums) {
       double* HWY_RESTRICT co = ws.col_out();
       const float* HWY_RESTRICT o = out.row(y);
