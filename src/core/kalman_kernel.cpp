@@ -2,6 +2,7 @@
 // Scalar reference kernels of the Kalman family (the window-sum engine at one lane, eqs 5–7,
 // output) and the per-worker scratch shared with the SIMD kernels.
 #include "kalman_kernel.hpp"
+#include "pixel_dispatch.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -100,30 +101,8 @@ namespace wsum = HWY_NAMESPACE::wsum;
 // The scalar reference runs the window-sum engine of the SIMD kernels at one lane: the same
 // column sums, and a sequential prefix.
 template <class In>
-struct OneLane {
-  using TA = typename wsum::AccOf<In>::type;
-  using D = hn::CappedTag<TA, 1>;
-  D d;
-  wsum::PrefixTables<D> tab{d};
-  TA* col;
-  TA* prefix;
-  int r;
-  OneLane(KalmanWorkspace& ws, int radius) : r(radius) {
-    if constexpr (std::is_same_v<TA, double>) {
-      col = ws.colsum_d();
-      prefix = ws.prefix_d();
-    } else {
-      col = reinterpret_cast<TA*>(ws.colsum_i());
-      prefix = ws.prefix_i();
-    }
-    std::fill(prefix, prefix + r + 1, TA{0});  // left of the image: empty window part
-  }
-  template <class Rows>
-  void advance(ConstView<In> in, const Rows& rows, int y, int y0) {
-    wsum::AdvanceWindow<true>(d, in, rows, r, y, y0, col, prefix, tab);
-  }
-  double sum(int lo, int hi) const { return wsum::WindowSum(prefix, lo, hi, r); }
-};
+using OneLane = wsum::WindowColumns<hn::CappedTag<typename wsum::AccOf<In>::type, 1> >;
+using OneLaneSquares = wsum::SquareColumns<hn::CappedTag<double, 1> >;
 
 }  // namespace
 
@@ -132,41 +111,34 @@ template <class In>
 void window_sums_t(ConstView<In> in, int r, int y0, int y1, KalmanWorkspace& ws, double* sum,
                    double* sq) noexcept {
   OneLane<In> e(ws, r);
-  const hn::CappedTag<double, 1> d1;
-  const wsum::PrefixTables<hn::CappedTag<double, 1> > tab2(d1);
+  OneLaneSquares e2(ws, r);
   const wsum::ClippedRows rows{r, in.height};
   const int w = in.width;
-  if (sq) std::fill(ws.prefix_sq(), ws.prefix_sq() + r + 1, 0.0);
   for (int y = y0; y < y1; ++y) {
-    e.advance(in, rows, y, y0);
-    if (sq)
-      wsum::AdvanceSquares<true>(d1, in, rows, r, y, y0, ws.colsum_sq(), ws.prefix_sq(), tab2);
+    e.Advance(in, rows, y, y0);
+    if (sq) e2.Advance(in, rows, y, y0);
     for (int x = 0; x < w; ++x) {
       const int lo = std::max(0, x - r), hi = std::min(w - 1, x + r);
       const std::size_t i = static_cast<std::size_t>(y) * w + x;
-      sum[i] = e.sum(lo, hi);
-      if (sq) sq[i] = wsum::WindowSum(ws.prefix_sq(), lo, hi, r);
+      sum[i] = e.Sum(lo, hi);
+      if (sq) sq[i] = e2.Sum(lo, hi);
     }
   }
 }
 
 void window_sums_scalar(AnyConstView in, int r, int y0, int y1, KalmanWorkspace& ws, double* sum,
                         double* sq) noexcept {
-  switch (in.type) {
-    case PixelType::u8: window_sums_t(in.as<std::uint8_t>(), r, y0, y1, ws, sum, sq); break;
-    case PixelType::u16: window_sums_t(in.as<std::uint16_t>(), r, y0, y1, ws, sum, sq); break;
-    case PixelType::f32: window_sums_t(in.as<float>(), r, y0, y1, ws, sum, sq); break;
-  }
+  with_input(in, [&](auto v) { window_sums_t(v, r, y0, y1, ws, sum, sq); });
 }
 
 namespace {
 
 // T of row y over the paper's clipped window: float(sum / count), count = rows · columns.
-template <class In>
-void clipped_mean_row(const OneLane<In>& e, int w, int rows, const double* cols, float* t) {
+template <class Columns>
+void clipped_mean_row(const Columns& e, int w, int rows, const double* cols, float* t) {
   const int r = e.r;
   for (int x = 0; x < w; ++x)
-    t[x] = static_cast<float>(e.sum(std::max(0, x - r), std::min(w - 1, x + r)) / (rows * cols[x]));
+    t[x] = static_cast<float>(e.Sum(std::max(0, x - r), std::min(w - 1, x + r)) / (rows * cols[x]));
 }
 
 // Running vertical sums make T independent of the mask size; integer sums keep it exact.
@@ -182,7 +154,7 @@ void kalman_band_t(ConstView<In> in, FrameView<float> out, const KalmanPlanes& s
   const hn::CappedTag<float, 1> d1;
   rowloop::PlainStage<hn::CappedTag<float, 1>, rowloop::TFromPlane> stage(d1, c, {});
   for (int y = y0; y < y1; ++y) {
-    e.advance(in, clipped, y, y0);
+    e.Advance(in, clipped, y, y0);
     clipped_mean_row(e, w, clipped.hi(y) - clipped.lo(y) + 1, ws.cols(), t_row);
     rowloop::PlainRow(d1, in.row(y), out.row(y), s, static_cast<std::size_t>(y) * w, w, t_row,
                       stage, row_sums[y]);
@@ -196,7 +168,7 @@ void local_mean_t(ConstView<In> in, FrameView<float> out, int r, int y0, int y1,
   const wsum::ClippedRows clipped{r, in.height};
   OneLane<In> e(ws, r);
   for (int y = y0; y < y1; ++y) {
-    e.advance(in, clipped, y, y0);
+    e.Advance(in, clipped, y, y0);
     clipped_mean_row(e, in.width, clipped.hi(y) - clipped.lo(y) + 1, ws.cols(), out.row(y));
   }
 }
@@ -211,11 +183,7 @@ void staged_band_t(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
   const wsum::TableRows rows_of{win.ylo.data(), win.yhi.data()};
   OneLane<In> e(ws, r_win);
   const bool edge = c.edge > 0, ext = s.t_ext != nullptr, sums = !ext || edge;
-  const hn::CappedTag<double, 1> dd1;
-  const wsum::PrefixTables<hn::CappedTag<double, 1> > tab2(dd1);
-  double* col2 = ws.colsum_sq();
-  double* pre2 = ws.prefix_sq();
-  if (edge) std::fill(pre2, pre2 + r_win + 1, 0.0);
+  OneLaneSquares e2(ws, r_win);
   float* t_row = ws.t_row();
   float* r_row = ws.r_row();
   const float rr = c.r;
@@ -224,19 +192,19 @@ void staged_band_t(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
   for (int y = y0; y < y1; ++y) {
     const std::size_t base = static_cast<std::size_t>(y) * w;
     if (sums) {
-      e.advance(in, rows_of, y, y0);
-      if (edge) wsum::AdvanceSquares<true>(dd1, in, rows_of, r_win, y, y0, col2, pre2, tab2);
+      e.Advance(in, rows_of, y, y0);
+      if (edge) e2.Advance(in, rows_of, y, y0);
       const double rows = win.yhi[y] - win.ylo[y] + 1;
       for (int x = 0; x < w; ++x) {
         const int xa = win.xlo[x], xb = win.xhi[x];
-        const double sum = e.sum(xa, xb);
+        const double sum = e.Sum(xa, xb);
         const double cnt = win.cols[x] * rows;
         t_row[x] = static_cast<float>(sum / cnt);
         if (edge) {
           // Scene structure inside the window is error of T as an irradiance estimate: it
           // enters as observation noise on top of the pattern's own spread s².
           // var = (cnt·Σy² − (Σy)²)/cnt²: the numerator is exact for integer samples.
-          const double num = cnt * wsum::WindowSum(pre2, xa, xb, r_win) - sum * sum;
+          const double num = cnt * e2.Sum(xa, xb) - sum * sum;
           const double excess = num * (1.0 / (cnt * cnt)) - static_cast<double>(c.s2);
           r_row[x] = excess > 0 ? static_cast<float>(rr + c.edge * excess) : rr;
         }
@@ -258,25 +226,13 @@ void staged_band_t(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
 
 void kalman_local_mean_scalar(AnyConstView in, FrameView<float> out, int radius, int y0, int y1,
                               KalmanWorkspace& ws) noexcept {
-  switch (in.type) {
-    case PixelType::u8: local_mean_t(in.as<std::uint8_t>(), out, radius, y0, y1, ws); break;
-    case PixelType::u16: local_mean_t(in.as<std::uint16_t>(), out, radius, y0, y1, ws); break;
-    case PixelType::f32: local_mean_t(in.as<float>(), out, radius, y0, y1, ws); break;
-  }
+  with_input(in, [&](auto v) { local_mean_t(v, out, radius, y0, y1, ws); });
 }
 
 void kalman_band_scalar(AnyConstView in, FrameView<float> out, const KalmanPlanes& s,
                         const KalmanConsts& c, int y0, int y1, KalmanWorkspace& ws,
                         KalmanRowSums* row_sums) noexcept {
-  switch (in.type) {
-    case PixelType::u8:
-      kalman_band_t(in.as<std::uint8_t>(), out, s, c, y0, y1, ws, row_sums);
-      break;
-    case PixelType::u16:
-      kalman_band_t(in.as<std::uint16_t>(), out, s, c, y0, y1, ws, row_sums);
-      break;
-    case PixelType::f32: kalman_band_t(in.as<float>(), out, s, c, y0, y1, ws, row_sums); break;
-  }
+  with_input(in, [&](auto v) { kalman_band_t(v, out, s, c, y0, y1, ws, row_sums); });
 }
 
 }  // namespace irnuc::detail
@@ -286,15 +242,7 @@ namespace irnuc::detail {
 void staged_band_scalar(AnyConstView in, ConstView<float> obs, FrameView<float> out,
                         const StagedPlanes& s, const StagedConsts& c, int y0, int y1,
                         KalmanWorkspace& ws, StagedRowSums* row_sums) noexcept {
-  switch (in.type) {
-    case PixelType::u8:
-      staged_band_t(in.as<std::uint8_t>(), obs, out, s, c, y0, y1, ws, row_sums);
-      break;
-    case PixelType::u16:
-      staged_band_t(in.as<std::uint16_t>(), obs, out, s, c, y0, y1, ws, row_sums);
-      break;
-    case PixelType::f32: staged_band_t(in.as<float>(), obs, out, s, c, y0, y1, ws, row_sums); break;
-  }
+  with_input(in, [&](auto v) { staged_band_t(v, obs, out, s, c, y0, y1, ws, row_sums); });
 }
 
 }  // namespace irnuc::detail

@@ -12,6 +12,7 @@
 
 #include "irnuc/simd.hpp"
 #include "kalman_kernel.hpp"
+#include "pixel_dispatch.hpp"
 #include "window_sums.hpp"
 
 #undef HWY_TARGET_INCLUDE
@@ -155,24 +156,11 @@ template <bool kMeanOnly, class In>
 void BandT(ConstView<In> in, FrameView<float> out, const KalmanPlanes* s, const KalmanConsts& c,
            int y0, int y1, KalmanWorkspace& ws, KalmanRowSums* row_sums) noexcept {
   if (y0 >= y1) return;
-  using TA = typename AccOf<In>::type;
   using DF = hn::ScalableTag<float>;
-  using DA = std::conditional_t<std::is_same_v<TA, double>, hn::Repartition<double, DF>,
-                                hn::RebindToUnsigned<DF> >;
   const DF df;
-  const DA da;
-  const PrefixTables<DA> tab(da);
   const int w = in.width, h = in.height, r = c.radius;
-  TA* col;
-  TA* prefix;
-  if constexpr (std::is_same_v<TA, double>) {
-    col = ws.colsum_d();
-    prefix = ws.prefix_d();
-  } else {
-    col = reinterpret_cast<std::uint32_t*>(ws.colsum_i());
-    prefix = ws.prefix_i();
-  }
-  std::fill(prefix, prefix + r + 1, TA{0});  // left of the image: empty window part
+  WindowColumns<AccTag<DF, In> > cols(ws, r);
+  const auto* prefix = cols.prefix;
   const ClippedRows clipped{r, h};
   RowMeanCtx m{r, w, 0.0, 0.0, 0.0, 0.0f, 0.0f, 0.0f, ws.cols(), ws.cols_f()};
   const double cols_interior = 2.0 * r + 1;
@@ -181,7 +169,7 @@ void BandT(ConstView<In> in, FrameView<float> out, const KalmanPlanes* s, const 
   };
   rowloop::PlainStage<DF, decltype(t_at)> stage(df, c, t_at);
   for (int y = y0; y < y1; ++y) {
-    AdvanceWindow<true>(da, in, clipped, r, y, y0, col, prefix, tab);
+    cols.Advance(in, clipped, y, y0);
     const int rows = std::min(h - 1, y + r) - std::max(0, y - r) + 1;
     m.rows = rows;
     m.cnt_interior = rows * cols_interior;
@@ -201,11 +189,7 @@ void BandT(ConstView<In> in, FrameView<float> out, const KalmanPlanes* s, const 
 template <bool kMeanOnly>
 void Dispatch(AnyConstView in, FrameView<float> out, const KalmanPlanes* s, const KalmanConsts& c,
               int y0, int y1, KalmanWorkspace& ws, KalmanRowSums* rs) noexcept {
-  switch (in.type) {
-    case PixelType::u8: BandT<kMeanOnly>(in.as<std::uint8_t>(), out, s, c, y0, y1, ws, rs); break;
-    case PixelType::u16: BandT<kMeanOnly>(in.as<std::uint16_t>(), out, s, c, y0, y1, ws, rs); break;
-    case PixelType::f32: BandT<kMeanOnly>(in.as<float>(), out, s, c, y0, y1, ws, rs); break;
-  }
+  with_input(in, [&](auto v) { BandT<kMeanOnly>(v, out, s, c, y0, y1, ws, rs); });
 }
 
 void KalmanBandSimd(AnyConstView in, FrameView<float> out, const KalmanPlanes& s,
@@ -313,41 +297,22 @@ void StagedBandT(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
                  const StagedPlanes& s, const StagedConsts& c, int y0, int y1, KalmanWorkspace& ws,
                  StagedRowSums* row_sums) noexcept {
   if (y0 >= y1) return;
-  using TA = typename AccOf<In>::type;
   using DF = hn::ScalableTag<float>;
-  using DA = std::conditional_t<std::is_same_v<TA, double>, hn::Repartition<double, DF>,
-                                hn::RebindToUnsigned<DF> >;
   const DF df;
-  const DA da;
-  const PrefixTables<DA> tab(da);
   const WindowBounds& win = *c.win;
   const int w = in.width, r = win.radius;
-  TA* col;
-  TA* prefix;
-  if constexpr (std::is_same_v<TA, double>) {
-    col = ws.colsum_d();
-    prefix = ws.prefix_d();
-  } else {
-    col = reinterpret_cast<std::uint32_t*>(ws.colsum_i());
-    prefix = ws.prefix_i();
-  }
+  const TableRows rows_of{win.ylo.data(), win.yhi.data()};
+  WindowColumns<AccTag<DF, In> > cols(ws, r);
+  SquareColumns<hn::Repartition<double, DF> > squares(ws, r);
   const bool edge = c.edge > 0, ext = s.t_ext != nullptr, sums = !ext || edge;
-  double* col2 = ws.colsum_sq();
-  double* pre2 = ws.prefix_sq();
-  const hn::Repartition<double, DF> dd;
-  const PrefixTables<hn::Repartition<double, DF> > tab_d(dd);
-  std::fill(prefix, prefix + r + 1, TA{0});
-  if (edge) std::fill(pre2, pre2 + r + 1, 0.0);
   rowloop::StagedRows<DF> stage(df, c);
   for (int y = y0; y < y1; ++y) {
     const std::size_t base = static_cast<std::size_t>(y) * w;
     if (sums) {
-      AdvanceWindow<true>(da, in, TableRows{win.ylo.data(), win.yhi.data()}, r, y, y0, col, prefix,
-                          tab);
-      if (edge)
-        AdvanceSquares<true>(dd, in, TableRows{win.ylo.data(), win.yhi.data()}, r, y, y0, col2,
-                             pre2, tab_d);
-      MeanAndNoiseRow(prefix, pre2, win, y, w, edge, !ext, c, ws.t_row(), ws.r_row());
+      cols.Advance(in, rows_of, y, y0);
+      if (edge) squares.Advance(in, rows_of, y, y0);
+      MeanAndNoiseRow(cols.prefix, squares.prefix, win, y, w, edge, !ext, c, ws.t_row(),
+                      ws.r_row());
     }
     if (ext) std::copy_n(s.t_ext + base, w, ws.t_row());
     stage.Row(df, in.row(y), obs.data ? obs.row(y) : nullptr, out.row(y), s, base, w, ws.t_row(),
@@ -364,61 +329,33 @@ void StagedBandT(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
 void StagedBandSimd(AnyConstView in, ConstView<float> obs, FrameView<float> out,
                     const StagedPlanes& s, const StagedConsts& c, int y0, int y1,
                     KalmanWorkspace& ws, StagedRowSums* row_sums) {
-  switch (in.type) {
-    case PixelType::u8:
-      StagedBandT(in.as<std::uint8_t>(), obs, out, s, c, y0, y1, ws, row_sums);
-      break;
-    case PixelType::u16:
-      StagedBandT(in.as<std::uint16_t>(), obs, out, s, c, y0, y1, ws, row_sums);
-      break;
-    case PixelType::f32: StagedBandT(in.as<float>(), obs, out, s, c, y0, y1, ws, row_sums); break;
-  }
+  with_input(in, [&](auto v) { StagedBandT(v, obs, out, s, c, y0, y1, ws, row_sums); });
 }
 // The engine alone (window_sums): the column sums and prefixes of the kernels, read back.
 template <class In>
 void WindowSumsT(ConstView<In> in, int r, int y0, int y1, KalmanWorkspace& ws, double* sum,
                  double* sq) noexcept {
   if (y0 >= y1) return;
-  using TA = typename AccOf<In>::type;
   using DF = hn::ScalableTag<float>;
-  using DA = std::conditional_t<std::is_same_v<TA, double>, hn::Repartition<double, DF>,
-                                hn::RebindToUnsigned<DF> >;
-  const DA da;
-  const hn::Repartition<double, DF> dd;
-  const PrefixTables<DA> tab(da);
-  const PrefixTables<hn::Repartition<double, DF> > tab_d(dd);
-  TA* col;
-  TA* prefix;
-  if constexpr (std::is_same_v<TA, double>) {
-    col = ws.colsum_d();
-    prefix = ws.prefix_d();
-  } else {
-    col = reinterpret_cast<std::uint32_t*>(ws.colsum_i());
-    prefix = ws.prefix_i();
-  }
-  std::fill(prefix, prefix + r + 1, TA{0});
-  if (sq) std::fill(ws.prefix_sq(), ws.prefix_sq() + r + 1, 0.0);
+  WindowColumns<AccTag<DF, In> > cols(ws, r);
+  SquareColumns<hn::Repartition<double, DF> > squares(ws, r);
   const ClippedRows rows{r, in.height};
   const int w = in.width;
   for (int y = y0; y < y1; ++y) {
-    AdvanceWindow<true>(da, in, rows, r, y, y0, col, prefix, tab);
-    if (sq) AdvanceSquares<true>(dd, in, rows, r, y, y0, ws.colsum_sq(), ws.prefix_sq(), tab_d);
+    cols.Advance(in, rows, y, y0);
+    if (sq) squares.Advance(in, rows, y, y0);
     for (int x = 0; x < w; ++x) {
       const int lo = std::max(0, x - r), hi = std::min(w - 1, x + r);
       const std::size_t i = static_cast<std::size_t>(y) * w + x;
-      sum[i] = WindowSum(prefix, lo, hi, r);
-      if (sq) sq[i] = WindowSum(ws.prefix_sq(), lo, hi, r);
+      sum[i] = cols.Sum(lo, hi);
+      if (sq) sq[i] = squares.Sum(lo, hi);
     }
   }
 }
 
 void WindowSumsSimd(AnyConstView in, int r, int y0, int y1, KalmanWorkspace& ws, double* sum,
                     double* sq) {
-  switch (in.type) {
-    case PixelType::u8: WindowSumsT(in.as<std::uint8_t>(), r, y0, y1, ws, sum, sq); break;
-    case PixelType::u16: WindowSumsT(in.as<std::uint16_t>(), r, y0, y1, ws, sum, sq); break;
-    case PixelType::f32: WindowSumsT(in.as<float>(), r, y0, y1, ws, sum, sq); break;
-  }
+  with_input(in, [&](auto v) { WindowSumsT(v, r, y0, y1, ws, sum, sq); });
 }
 #endif  // HWY_TARGET == HWY_SCALAR
 

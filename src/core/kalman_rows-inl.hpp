@@ -100,6 +100,52 @@ HWY_INLINE void RowLoop(DF df, const In* HWY_RESTRICT yrow, const float* HWY_RES
   }
 }
 
+/// The filter state of the pixels whose planes start at p[i] + o.
+template <class DF>
+HWY_INLINE kernel::StepState<hn::Vec<DF> > LoadState(DF df, const RowPlanes& p, int o) {
+  return {hn::LoadU(df, p[kA] + o), hn::LoadU(df, p[kB] + o), hn::LoadU(df, p[kPaa] + o),
+          hn::LoadU(df, p[kPab] + o), hn::LoadU(df, p[kPbb] + o)};
+}
+template <class DF>
+HWY_INLINE void StoreState(DF df, const kernel::StepState<hn::Vec<DF> >& st, const RowPlanes& p,
+                           int o) {
+  hn::StoreU(st.a, df, p[kA] + o);
+  hn::StoreU(st.b, df, p[kB] + o);
+  hn::StoreU(st.paa, df, p[kPaa] + o);
+  hn::StoreU(st.pab, df, p[kPab] + o);
+  hn::StoreU(st.pbb, df, p[kPbb] + o);
+}
+
+/// Lane sums of P_AA, P_BB, K_A and K_B over a row (padding lanes masked out).
+template <class DF>
+struct StepSums {
+  hn::Vec<DF> p_a, p_b, k_a, k_b;
+  explicit StepSums(DF df) : p_a(hn::Zero(df)), p_b(p_a), k_a(p_a), k_b(p_a) {}
+  template <bool kMasked>
+  HWY_INLINE void Add(hn::Mask<DF> lanes, const kernel::StepState<hn::Vec<DF> >& st, hn::Vec<DF> ka,
+                      hn::Vec<DF> kb) {
+    if constexpr (kMasked) {
+      p_a = hn::Add(p_a, hn::IfThenElseZero(lanes, st.paa));
+      p_b = hn::Add(p_b, hn::IfThenElseZero(lanes, st.pbb));
+      k_a = hn::Add(k_a, hn::IfThenElseZero(lanes, ka));
+      k_b = hn::Add(k_b, hn::IfThenElseZero(lanes, kb));
+    } else {
+      (void)lanes;
+      p_a = hn::Add(p_a, st.paa);
+      p_b = hn::Add(p_b, st.pbb);
+      k_a = hn::Add(k_a, ka);
+      k_b = hn::Add(k_b, kb);
+    }
+  }
+  template <class RowSums>
+  HWY_INLINE void Finish(DF df, RowSums& rs) const {
+    rs.p_a = hn::GetLane(hn::SumOfLanes(df, p_a));
+    rs.p_b = hn::GetLane(hn::SumOfLanes(df, p_b));
+    rs.k_a = hn::GetLane(hn::SumOfLanes(df, k_a));
+    rs.k_b = hn::GetLane(hn::SumOfLanes(df, k_b));
+  }
+};
+
 /// T of the plain stage from the row's kT plane (the scalar reference's precomputed row).
 struct TFromPlane {
   template <class DF>
@@ -113,68 +159,47 @@ struct TFromPlane {
 template <class DF, class TFn>
 struct PlainStage {
   kernel::StepConsts<hn::Vec<DF> > step;
-  hn::Vec<DF> rr, p_a, p_b, k_a, k_b;
+  hn::Vec<DF> rr;
+  StepSums<DF> sums;
   TFn t_at;
 
   PlainStage(DF df, const KalmanConsts& c, TFn t)
       : step(kernel::MakeStepConsts<hn::Vec<DF> >([df](float v) { return hn::Set(df, v); }, c.alpha,
                                                   c.beta, c.q_a, c.q_b, false)),
         rr(hn::Set(df, c.r)),
-        p_a(hn::Zero(df)),
-        p_b(p_a),
-        k_a(p_a),
-        k_b(p_a),
+        sums(df),
         t_at(t) {}
 
-  HWY_INLINE void StartRow(DF df) { p_a = p_b = k_a = k_b = hn::Zero(df); }
+  HWY_INLINE void StartRow(DF df) { sums = StepSums<DF>(df); }
 
   template <bool kMasked>
   HWY_INLINE void Vec(DF df, int x, hn::Vec<DF> yv, hn::Mask<DF> /*valid*/, const RowPlanes& p,
                       int o, hn::Mask<DF> lanes) {
-    using hn::Add;
     const auto t = t_at(df, x, p, o);
-    kernel::StepState<hn::Vec<DF> > st{hn::LoadU(df, p[kA] + o), hn::LoadU(df, p[kB] + o),
-                                       hn::LoadU(df, p[kPaa] + o), hn::LoadU(df, p[kPab] + o),
-                                       hn::LoadU(df, p[kPbb] + o)};
+    auto st = LoadState(df, p, o);
     hn::Vec<DF> ka, kb;
     kernel::KalmanStep<false, false>(yv, t, rr, rr, step, st, ka, kb);
-    hn::StoreU(st.paa, df, p[kPaa] + o);
-    hn::StoreU(st.pab, df, p[kPab] + o);
-    hn::StoreU(st.pbb, df, p[kPbb] + o);
-    hn::StoreU(st.a, df, p[kA] + o);
-    hn::StoreU(st.b, df, p[kB] + o);
+    StoreState(df, st, p, o);
     hn::StoreU(kernel::CorrectedOut(yv, st, step), df, p[kOut] + o);
-    if constexpr (kMasked) {
-      p_a = Add(p_a, hn::IfThenElseZero(lanes, st.paa));
-      p_b = Add(p_b, hn::IfThenElseZero(lanes, st.pbb));
-      k_a = Add(k_a, hn::IfThenElseZero(lanes, ka));
-      k_b = Add(k_b, hn::IfThenElseZero(lanes, kb));
-    } else {
-      p_a = Add(p_a, st.paa);
-      p_b = Add(p_b, st.pbb);
-      k_a = Add(k_a, ka);
-      k_b = Add(k_b, kb);
-    }
+    sums.template Add<kMasked>(lanes, st, ka, kb);
   }
 
-  HWY_INLINE void Finish(DF df, KalmanRowSums& rs) const {
-    rs.p_a = hn::GetLane(hn::SumOfLanes(df, p_a));
-    rs.p_b = hn::GetLane(hn::SumOfLanes(df, p_b));
-    rs.k_a = hn::GetLane(hn::SumOfLanes(df, k_a));
-    rs.k_b = hn::GetLane(hn::SumOfLanes(df, k_b));
-  }
+  HWY_INLINE void Finish(DF df, KalmanRowSums& rs) const { sums.Finish(df, rs); }
 };
 
 /// The plain `kalman` row y: planes of the state at `base`, T from t_at.
 template <class DF, class In, class TFn>
 HWY_INLINE void PlainRow(DF df, const In* HWY_RESTRICT yrow, float* orow, const KalmanPlanes& s,
-                         std::size_t base, int w, float* t_row, PlainStage<DF, TFn>& stage,
+                         std::size_t base, int w, float* t_row, const PlainStage<DF, TFn>& stage,
                          KalmanRowSums& rs) {
   const RowPlanes planes = {s.a + base, s.b + base, s.paa + base, s.pab + base, s.pbb + base, orow,
                             t_row,      nullptr,    nullptr,      nullptr,      nullptr};
-  stage.StartRow(df);
-  RowLoop(df, yrow, static_cast<const float*>(nullptr), w, planes, stage);
-  stage.Finish(df, rs);
+  // A local copy: its constants and sums stay in registers across the row (stores through the
+  // planes' float pointers may alias vectors in memory).
+  PlainStage<DF, TFn> st = stage;
+  st.StartRow(df);
+  RowLoop(df, yrow, static_cast<const float*>(nullptr), w, planes, st);
+  st.Finish(df, rs);
 }
 
 /// The staged stage (kalman-dg, kalman-robust): the gate on T (or Y) with its structure term,
@@ -187,7 +212,8 @@ struct StagedStage {
   hn::Vec<DF> flat_r, giy;
   hn::Mask<DF> predict, gate_off, flat_on;
   bool on_mean;
-  hn::Vec<DF> p_a, p_b, k_a, k_b, o_sum, y_lo, y_hi;
+  StepSums<DF> sums;
+  hn::Vec<DF> o_sum, y_lo, y_hi;
   std::size_t updated = 0;
 
   StagedStage(DF df, const StagedConsts& c)
@@ -205,18 +231,16 @@ struct StagedStage {
         gate_off(hn::FirstN(df, c.gate > 0 ? 0 : hn::Lanes(df))),
         flat_on(hn::FirstN(df, c.flat_open && c.edge > 0 ? hn::Lanes(df) : 0)),
         on_mean(c.gate_on_mean),
-        p_a(hn::Zero(df)),
-        p_b(p_a),
-        k_a(p_a),
-        k_b(p_a),
-        o_sum(p_a),
-        y_lo(p_a),
-        y_hi(p_a) {}
+        sums(df),
+        o_sum(hn::Zero(df)),
+        y_lo(o_sum),
+        y_hi(o_sum) {}
 
   /// giy = 1/√(window height) of the row.
   HWY_INLINE void StartRow(DF df, float giy_row) {
     giy = hn::Set(df, giy_row);
-    p_a = p_b = k_a = k_b = o_sum = hn::Zero(df);
+    sums = StepSums<DF>(df);
+    o_sum = hn::Zero(df);
     y_lo = hn::Set(df, HUGE_VALF);
     y_hi = hn::Set(df, -HUGE_VALF);
     updated = 0;
@@ -237,16 +261,10 @@ struct StagedStage {
     open = hn::And(open, valid);
     const auto moved = open;
     open = hn::Or(open, hn::And(hn::And(flat_on, hn::Le(r, flat_r)), valid));
-    kernel::StepState<hn::Vec<DF> > st{hn::LoadU(df, p[kA] + o), hn::LoadU(df, p[kB] + o),
-                                       hn::LoadU(df, p[kPaa] + o), hn::LoadU(df, p[kPab] + o),
-                                       hn::LoadU(df, p[kPbb] + o)};
+    auto st = LoadState(df, p, o);
     hn::Vec<DF> ka, kb;
     kernel::StagedStep<kMayPredict>(yv, t, r, climit, open, predict, step, st, ka, kb);
-    hn::StoreU(st.a, df, p[kA] + o);
-    hn::StoreU(st.b, df, p[kB] + o);
-    hn::StoreU(st.paa, df, p[kPaa] + o);
-    hn::StoreU(st.pab, df, p[kPab] + o);
-    hn::StoreU(st.pbb, df, p[kPbb] + o);
+    StoreState(df, st, p, o);
     hn::StoreU(hn::IfThenElse(open, yv, yr), df, p[kYref] + o);
     hn::StoreU(hn::IfThenElse(open, t, tr), df, p[kTref] + o);
     const auto out = hn::Min(hn::Max(kernel::CorrectedOut(yv, st, step), lo), hi);
@@ -256,27 +274,17 @@ struct StagedStage {
       o_sum = hn::Add(o_sum, hn::IfThenElseZero(lanes, out));
       y_lo = hn::Min(y_lo, hn::IfThenElse(lanes, yv, y_lo));
       y_hi = hn::Max(y_hi, hn::IfThenElse(lanes, yv, y_hi));
-      p_a = hn::Add(p_a, hn::IfThenElseZero(lanes, st.paa));
-      p_b = hn::Add(p_b, hn::IfThenElseZero(lanes, st.pbb));
-      k_a = hn::Add(k_a, hn::IfThenElseZero(lanes, ka));
-      k_b = hn::Add(k_b, hn::IfThenElseZero(lanes, kb));
     } else {
-      p_a = hn::Add(p_a, st.paa);
-      p_b = hn::Add(p_b, st.pbb);
-      k_a = hn::Add(k_a, ka);
-      k_b = hn::Add(k_b, kb);
       updated += hn::CountTrue(df, moved);
       o_sum = hn::Add(o_sum, out);
       y_lo = hn::Min(y_lo, yv);
       y_hi = hn::Max(y_hi, yv);
     }
+    sums.template Add<kMasked>(lanes, st, ka, kb);
   }
 
   HWY_INLINE void Finish(DF df, StagedRowSums& rs) const {
-    rs.p_a = hn::GetLane(hn::SumOfLanes(df, p_a));
-    rs.p_b = hn::GetLane(hn::SumOfLanes(df, p_b));
-    rs.k_a = hn::GetLane(hn::SumOfLanes(df, k_a));
-    rs.k_b = hn::GetLane(hn::SumOfLanes(df, k_b));
+    sums.Finish(df, rs);
     rs.updated = static_cast<long>(updated);
     rs.out_sum = hn::GetLane(hn::SumOfLanes(df, o_sum));
     rs.y_lo = hn::GetLane(hn::MinOfLanes(df, y_lo));
@@ -303,7 +311,7 @@ struct StagedRows {
     const RowPlanes planes = {
         s.k.a + base, s.k.b + base,  s.k.paa + base, s.k.pab + base, s.k.pbb + base,        orow,
         t_row,        s.yref + base, s.tref + base,  r_row,          const_cast<float*>(ix)};
-    const auto run = [&](auto& stage) {
+    const auto run = [&](auto stage) {  // a local copy, as in PlainRow
       stage.StartRow(df, giy);
       RowLoop(df, yrow, obs, w, planes, stage);
       stage.Finish(df, rs);

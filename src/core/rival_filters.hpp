@@ -4,23 +4,12 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <utility>
 #include <vector>
 
 #include "irnuc/frame.hpp"
+#include "pixel_dispatch.hpp"
 
 namespace irnuc::detail {
-
-/// Calls fn(ConstView<T>) with the input viewed as its real sample type; returns fn's result.
-template <class Fn>
-decltype(auto) with_input(const AnyConstView& in, Fn&& fn) {
-  switch (in.type) {
-    case PixelType::u8: return std::forward<Fn>(fn)(in.as<std::uint8_t>());
-    case PixelType::u16: return std::forward<Fn>(fn)(in.as<std::uint16_t>());
-    case PixelType::f32: break;
-  }
-  return std::forward<Fn>(fn)(in.as<float>());
-}
 
 /// Mean of the 4 nearest neighbours (left, right, up, down) of each pixel of a dense w×h plane;
 /// at borders the mean of the neighbours that exist; a 1×1 plane copies itself. O(w·h).

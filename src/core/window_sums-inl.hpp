@@ -30,6 +30,7 @@
 #include <hwy/highway.h>
 
 #include "irnuc/frame.hpp"
+#include "kalman_kernel.hpp"
 
 HWY_BEFORE_NAMESPACE();
 namespace irnuc::detail {
@@ -258,6 +259,57 @@ HWY_INLINE double WindowSum(const TA* prefix, int lo, int hi, int r) {
   else
     return static_cast<std::int32_t>(prefix[hi + 1 + r] - prefix[lo + r]);
 }
+
+/// Accumulator lanes next to float lanes DF: u32 as many as the floats, or f64 half as many.
+template <class DF, class In>
+using AccTag = std::conditional_t<std::is_same_v<typename AccOf<In>::type, double>,
+                                  hn::Repartition<double, DF>, hn::RebindToUnsigned<DF> >;
+
+/// The column sums and padded prefix of a worker's KalmanWorkspace, on lanes DA (AccTag of the
+/// kernel's float lanes, or one lane for the scalar reference).
+template <class DA>
+struct WindowColumns {
+  using TA = hn::TFromD<DA>;
+  DA da;
+  PrefixTables<DA> tab{da};
+  TA* col;
+  TA* prefix;
+  int r;
+  WindowColumns(KalmanWorkspace& ws, int radius) : r(radius) {
+    if constexpr (std::is_same_v<TA, double>) {
+      col = ws.colsum_d();
+      prefix = ws.prefix_d();
+    } else {
+      col = reinterpret_cast<TA*>(ws.colsum_i());
+      prefix = ws.prefix_i();
+    }
+    std::fill(prefix, prefix + r + 1, TA{0});  // left of the image: empty window part
+  }
+  template <class In, class Rows>
+  HWY_INLINE void Advance(ConstView<In> in, const Rows& rows, int y, int y0) {
+    AdvanceWindow<true>(da, in, rows, r, y, y0, col, prefix, tab);
+  }
+  HWY_INLINE double Sum(int lo, int hi) const { return WindowSum(prefix, lo, hi, r); }
+};
+
+/// The same for the squared samples (double lanes DD; the workspace needs `squares`).
+template <class DD>
+struct SquareColumns {
+  DD dd;
+  PrefixTables<DD> tab{dd};
+  double* col;
+  double* prefix;
+  int r;
+  SquareColumns(KalmanWorkspace& ws, int radius)
+      : col(ws.colsum_sq()), prefix(ws.prefix_sq()), r(radius) {
+    if (prefix) std::fill(prefix, prefix + r + 1, 0.0);
+  }
+  template <class In, class Rows>
+  HWY_INLINE void Advance(ConstView<In> in, const Rows& rows, int y, int y0) {
+    AdvanceSquares<true>(dd, in, rows, r, y, y0, col, prefix, tab);
+  }
+  HWY_INLINE double Sum(int lo, int hi) const { return WindowSum(prefix, lo, hi, r); }
+};
 
 /// The running horizontal order: calls emit(x, s, q, cols) for x = 0 .. w−1 with s (q) the sum
 /// of col (col2, if not null) over the clipped columns [x−r, x+r] and cols their number.
