@@ -164,7 +164,7 @@ void BandT(ConstView<In> in, FrameView<float> out, const KalmanPlanes* s, const 
   const ClippedRows clipped{r, h};
   RowMeanCtx m{r, w, 0.0, 0.0, 0.0, 0.0f, 0.0f, 0.0f, ws.cols(), ws.cols_f()};
   const double cols_interior = 2.0 * r + 1;
-  const auto t_at = [&m, prefix](DF d, int x, const rowloop::RowPlanes&, int) {
+  const auto t_at = [&m, prefix](DF d, int x, const rowloop::RowPlanes, int) {
     return RowMean(d, prefix, x, m);
   };
   rowloop::PlainStage<DF, decltype(t_at)> stage(df, c, t_at);

@@ -41,7 +41,13 @@ HWY_INLINE hn::Vec<DF> LoadPixels(DF df, const In* HWY_RESTRICT p) {
 
 /// The float planes of one row a stage reads and writes (null: not used by this stage).
 enum Plane : int { kA, kB, kPaa, kPab, kPbb, kOut, kT, kYref, kTref, kR, kIx, kPlanes };
-using RowPlanes = float* [kPlanes];
+/// Passed by value, so that once inlined its pointers live in registers: stores through float
+/// pointers may alias memory, and would force a reload of every pointer per vector.
+struct RowPlanes {
+  float* p[kPlanes];
+  float* operator[](int i) const { return p[i]; }
+  float*& operator[](int i) { return p[i]; }
+};
 // Padding lanes of the row tail hold a benign state (A = 1, P = I, R = 1) so they stay finite;
 // they are masked out of the sums and never copied back.
 inline constexpr float kPad[kPlanes] = {1, 0, 1, 0, 1, 0, 0, 0, 0, 1, 0};
@@ -57,7 +63,7 @@ inline constexpr bool kWritten[kPlanes] = {true,  true, true, true,  true, true,
 /// row.
 template <class DF, class In, class Stage>
 HWY_INLINE void RowLoop(DF df, const In* HWY_RESTRICT yrow, const float* HWY_RESTRICT obs, int w,
-                        const RowPlanes& planes, Stage& stage) {
+                        const RowPlanes planes, Stage& stage) {
   const int n = static_cast<int>(hn::Lanes(df));
   const auto all = hn::FirstN(df, static_cast<std::size_t>(n));
   const auto observe = [&](const In* y, const float* o, hn::Vec<DF>& yv, hn::Mask<DF>& valid) {
@@ -102,12 +108,12 @@ HWY_INLINE void RowLoop(DF df, const In* HWY_RESTRICT yrow, const float* HWY_RES
 
 /// The filter state of the pixels whose planes start at p[i] + o.
 template <class DF>
-HWY_INLINE kernel::StepState<hn::Vec<DF> > LoadState(DF df, const RowPlanes& p, int o) {
+HWY_INLINE kernel::StepState<hn::Vec<DF> > LoadState(DF df, const RowPlanes p, int o) {
   return {hn::LoadU(df, p[kA] + o), hn::LoadU(df, p[kB] + o), hn::LoadU(df, p[kPaa] + o),
           hn::LoadU(df, p[kPab] + o), hn::LoadU(df, p[kPbb] + o)};
 }
 template <class DF>
-HWY_INLINE void StoreState(DF df, const kernel::StepState<hn::Vec<DF> >& st, const RowPlanes& p,
+HWY_INLINE void StoreState(DF df, const kernel::StepState<hn::Vec<DF> >& st, const RowPlanes p,
                            int o) {
   hn::StoreU(st.a, df, p[kA] + o);
   hn::StoreU(st.b, df, p[kB] + o);
@@ -149,7 +155,7 @@ struct StepSums {
 /// T of the plain stage from the row's kT plane (the scalar reference's precomputed row).
 struct TFromPlane {
   template <class DF>
-  HWY_INLINE hn::Vec<DF> operator()(DF df, int /*x*/, const RowPlanes& p, int o) const {
+  HWY_INLINE hn::Vec<DF> operator()(DF df, int /*x*/, const RowPlanes p, int o) const {
     return hn::LoadU(df, p[kT] + o);
   }
 };
@@ -173,7 +179,7 @@ struct PlainStage {
   HWY_INLINE void StartRow(DF df) { sums = StepSums<DF>(df); }
 
   template <bool kMasked>
-  HWY_INLINE void Vec(DF df, int x, hn::Vec<DF> yv, hn::Mask<DF> /*valid*/, const RowPlanes& p,
+  HWY_INLINE void Vec(DF df, int x, hn::Vec<DF> yv, hn::Mask<DF> /*valid*/, const RowPlanes p,
                       int o, hn::Mask<DF> lanes) {
     const auto t = t_at(df, x, p, o);
     auto st = LoadState(df, p, o);
@@ -192,8 +198,8 @@ template <class DF, class In, class TFn>
 HWY_INLINE void PlainRow(DF df, const In* HWY_RESTRICT yrow, float* orow, const KalmanPlanes& s,
                          std::size_t base, int w, float* t_row, const PlainStage<DF, TFn>& stage,
                          KalmanRowSums& rs) {
-  const RowPlanes planes = {s.a + base, s.b + base, s.paa + base, s.pab + base, s.pbb + base, orow,
-                            t_row,      nullptr,    nullptr,      nullptr,      nullptr};
+  const RowPlanes planes = {{s.a + base, s.b + base, s.paa + base, s.pab + base, s.pbb + base, orow,
+                             t_row, nullptr, nullptr, nullptr, nullptr}};
   // A local copy: its constants and sums stay in registers across the row (stores through the
   // planes' float pointers may alias vectors in memory).
   PlainStage<DF, TFn> st = stage;
@@ -247,7 +253,7 @@ struct StagedStage {
   }
 
   template <bool kMasked>
-  HWY_INLINE void Vec(DF df, int /*x*/, hn::Vec<DF> yv, hn::Mask<DF> valid, const RowPlanes& p,
+  HWY_INLINE void Vec(DF df, int /*x*/, hn::Vec<DF> yv, hn::Mask<DF> valid, const RowPlanes p,
                       int o, hn::Mask<DF> lanes) {
     const auto t = hn::LoadU(df, p[kT] + o);
     const auto r = p[kR] ? hn::LoadU(df, p[kR] + o) : rr;
@@ -308,9 +314,9 @@ struct StagedRows {
                       float* orow, const StagedPlanes& s, std::size_t base, int w, float* t_row,
                       float* r_row, const float* ix, float giy, StagedRowSums& rs) {
     // ix is only read (kWritten[kIx] is false).
-    const RowPlanes planes = {
-        s.k.a + base, s.k.b + base,  s.k.paa + base, s.k.pab + base, s.k.pbb + base,        orow,
-        t_row,        s.yref + base, s.tref + base,  r_row,          const_cast<float*>(ix)};
+    const RowPlanes planes = {{s.k.a + base, s.k.b + base, s.k.paa + base, s.k.pab + base,
+                               s.k.pbb + base, orow, t_row, s.yref + base, s.tref + base, r_row,
+                               const_cast<float*>(ix)}};
     const auto run = [&](auto stage) {  // a local copy, as in PlainRow
       stage.StartRow(df, giy);
       RowLoop(df, yrow, obs, w, planes, stage);
