@@ -101,34 +101,19 @@ namespace wsum = HWY_NAMESPACE::wsum;
 // The scalar reference runs the window-sum engine of the SIMD kernels at one lane: the same
 // column sums, and a sequential prefix.
 template <class In>
-using OneLane = wsum::WindowColumns<hn::CappedTag<typename wsum::AccOf<In>::type, 1> >;
-using OneLaneSquares = wsum::SquareColumns<hn::CappedTag<double, 1> >;
+using OneLane = wsum::WindowColumns<hn::CappedTag<typename wsum::AccOf<In>::type, 1>>;
+using OneLaneSquares = wsum::SquareColumns<hn::CappedTag<double, 1>>;
 
 }  // namespace
 
-// The engine alone over rows [y0, y1), at one lane.
-template <class In>
-void window_sums_t(ConstView<In> in, int r, int y0, int y1, KalmanWorkspace& ws, double* sum,
-                   double* sq) noexcept {
-  OneLane<In> e(ws, r);
-  OneLaneSquares e2(ws, r);
-  const wsum::ClippedRows rows{r, in.height};
-  const int w = in.width;
-  for (int y = y0; y < y1; ++y) {
-    e.Advance(in, rows, y, y0);
-    if (sq) e2.Advance(in, rows, y, y0);
-    for (int x = 0; x < w; ++x) {
-      const int lo = std::max(0, x - r), hi = std::min(w - 1, x + r);
-      const std::size_t i = static_cast<std::size_t>(y) * w + x;
-      sum[i] = e.Sum(lo, hi);
-      if (sq) sq[i] = e2.Sum(lo, hi);
-    }
-  }
-}
-
 void window_sums_scalar(AnyConstView in, int r, int y0, int y1, KalmanWorkspace& ws, double* sum,
                         double* sq) noexcept {
-  with_input(in, [&](auto v) { window_sums_t(v, r, y0, y1, ws, sum, sq); });
+  with_input(in, [&](auto v) {
+    using D = hn::CappedTag<
+        typename wsum::AccOf<std::remove_const_t<std::remove_pointer_t<decltype(v.data)>>>::type,
+        1>;
+    wsum::ClippedSums<D, hn::CappedTag<double, 1>>(v, r, y0, y1, ws, sum, sq);
+  });
 }
 
 namespace {
@@ -188,7 +173,7 @@ void staged_band_t(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
   float* r_row = ws.r_row();
   const float rr = c.r;
   const hn::CappedTag<float, 1> d1;
-  rowloop::StagedRows<hn::CappedTag<float, 1> > stage(d1, c);
+  rowloop::StagedRows<hn::CappedTag<float, 1>> stage(d1, c);
   for (int y = y0; y < y1; ++y) {
     const std::size_t base = static_cast<std::size_t>(y) * w;
     if (sums) {

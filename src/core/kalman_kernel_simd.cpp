@@ -331,31 +331,13 @@ void StagedBandSimd(AnyConstView in, ConstView<float> obs, FrameView<float> out,
                     KalmanWorkspace& ws, StagedRowSums* row_sums) {
   with_input(in, [&](auto v) { StagedBandT(v, obs, out, s, c, y0, y1, ws, row_sums); });
 }
-// The engine alone (window_sums): the column sums and prefixes of the kernels, read back.
-template <class In>
-void WindowSumsT(ConstView<In> in, int r, int y0, int y1, KalmanWorkspace& ws, double* sum,
-                 double* sq) noexcept {
-  if (y0 >= y1) return;
-  using DF = hn::ScalableTag<float>;
-  WindowColumns<AccTag<DF, In> > cols(ws, r);
-  SquareColumns<hn::Repartition<double, DF> > squares(ws, r);
-  const ClippedRows rows{r, in.height};
-  const int w = in.width;
-  for (int y = y0; y < y1; ++y) {
-    cols.Advance(in, rows, y, y0);
-    if (sq) squares.Advance(in, rows, y, y0);
-    for (int x = 0; x < w; ++x) {
-      const int lo = std::max(0, x - r), hi = std::min(w - 1, x + r);
-      const std::size_t i = static_cast<std::size_t>(y) * w + x;
-      sum[i] = cols.Sum(lo, hi);
-      if (sq) sq[i] = squares.Sum(lo, hi);
-    }
-  }
-}
-
 void WindowSumsSimd(AnyConstView in, int r, int y0, int y1, KalmanWorkspace& ws, double* sum,
                     double* sq) {
-  with_input(in, [&](auto v) { WindowSumsT(v, r, y0, y1, ws, sum, sq); });
+  using DF = hn::ScalableTag<float>;
+  with_input(in, [&](auto v) {
+    using In = std::remove_const_t<std::remove_pointer_t<decltype(v.data)> >;
+    ClippedSums<AccTag<DF, In>, hn::Repartition<double, DF> >(v, r, y0, y1, ws, sum, sq);
+  });
 }
 #endif  // HWY_TARGET == HWY_SCALAR
 

@@ -311,6 +311,28 @@ struct SquareColumns {
   HWY_INLINE double Sum(int lo, int hi) const { return WindowSum(prefix, lo, hi, r); }
 };
 
+/// The engine alone over rows [y0, y1) (window_sums): sum[i] (and sq[i] unless null) of the
+/// clipped window of pixel i = y·width + x, on lanes DA (sums) and DD (squares).
+template <class DA, class DD, class In>
+HWY_INLINE void ClippedSums(ConstView<In> in, int r, int y0, int y1, KalmanWorkspace& ws,
+                            double* sum, double* sq) {
+  if (y0 >= y1) return;
+  WindowColumns<DA> cols(ws, r);
+  SquareColumns<DD> squares(ws, r);
+  const ClippedRows rows{r, in.height};
+  const int w = in.width;
+  for (int y = y0; y < y1; ++y) {
+    cols.Advance(in, rows, y, y0);
+    if (sq) squares.Advance(in, rows, y, y0);
+    for (int x = 0; x < w; ++x) {
+      const int lo = std::max(0, x - r), hi = std::min(w - 1, x + r);
+      const std::size_t i = static_cast<std::size_t>(y) * w + x;
+      sum[i] = cols.Sum(lo, hi);
+      if (sq) sq[i] = squares.Sum(lo, hi);
+    }
+  }
+}
+
 /// The running horizontal order: calls emit(x, s, q, cols) for x = 0 .. w−1 with s (q) the sum
 /// of col (col2, if not null) over the clipped columns [x−r, x+r] and cols their number.
 template <class TA, class Emit>
