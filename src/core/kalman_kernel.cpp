@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
-// Scalar reference kernel of the `kalman` method (running-sum local mean, eqs 5–7, output) and
-// the per-worker scratch shared with the SIMD kernel.
+// Scalar reference kernels of the Kalman family (the window-sum engine at one lane, eqs 5–7,
+// output) and the per-worker scratch shared with the SIMD kernels.
 #include "kalman_kernel.hpp"
+#include "pixel_dispatch.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,11 +11,13 @@
 
 #include <hwy/highway.h>
 
-#include "kalman_update-inl.hpp"
+#include "kalman_rows-inl.hpp"
+#include "window_sums-inl.hpp"
+#include "window_sums.hpp"
 
 namespace irnuc::detail {
 
-namespace kernel = HWY_NAMESPACE::kernel;
+namespace rowloop = HWY_NAMESPACE::rowloop;
 
 namespace {
 
@@ -92,117 +95,66 @@ KalmanWorkspace::KalmanWorkspace(int width, int radius, bool squares)
 
 namespace {
 
-// Running column sums over the rows of a WindowBounds window: add the rows entering, subtract the
-// rows leaving (all adds first, as the clipped kernel does).
-template <class In, class Acc>
-void add_rows(ConstView<In> in, Acc* col, int from, int to, bool square, bool sub) noexcept {
-  const int w = in.width;
-  for (int yy = from; yy <= to; ++yy) {
-    const In* row = in.row(yy);
-    for (int x = 0; x < w; ++x) {
-      Acc v = static_cast<Acc>(row[x]);
-      if (square) v *= v;
-      col[x] = sub ? col[x] - v : col[x] + v;
-    }
-  }
+namespace hn = hwy::HWY_NAMESPACE;
+namespace wsum = HWY_NAMESPACE::wsum;
+
+// The scalar reference runs the window-sum engine of the SIMD kernels at one lane: the same
+// column sums, and a sequential prefix.
+template <class In>
+using OneLane = wsum::WindowColumns<hn::CappedTag<typename wsum::AccOf<In>::type, 1>>;
+using OneLaneSquares = wsum::SquareColumns<hn::CappedTag<double, 1>>;
+
+}  // namespace
+
+void window_sums_scalar(AnyConstView in, int r, int y0, int y1, KalmanWorkspace& ws, double* sum,
+                        double* sq) noexcept {
+  with_input(in, [&](auto v) {
+    using D = hn::CappedTag<
+        typename wsum::AccOf<std::remove_const_t<std::remove_pointer_t<decltype(v.data)>>>::type,
+        1>;
+    wsum::ClippedSums<D, hn::CappedTag<double, 1>>(v, r, y0, y1, ws, sum, sq);
+  });
 }
 
-// The rows of the window of row y: the paper's clipped window, or a WindowBounds table.
-struct ClippedRows {
-  int r, h;
-  int lo(int y) const { return std::max(0, y - r); }
-  int hi(int y) const { return std::min(h - 1, y + r); }
-};
-struct TableRows {
-  const WindowBounds* win;
-  int lo(int y) const { return win->ylo[y]; }
-  int hi(int y) const { return win->yhi[y]; }
-};
+namespace {
 
-// The running column sums of every Kalman variant: at the band's first row the window's rows
-// are summed; then the rows entering are added and the rows leaving subtracted.
-template <class In, class Acc, class Rows>
-void advance_window(ConstView<In> in, const Rows& rows, int y, int y0, Acc* col,
-                    bool square) noexcept {
-  const int w = in.width;
-  if (y == y0) {
-    std::fill(col, col + w, Acc{0});
-    add_rows(in, col, rows.lo(y0), rows.hi(y0), square, false);
-  } else {
-    add_rows(in, col, rows.hi(y - 1) + 1, rows.hi(y), square, false);
-    add_rows(in, col, rows.lo(y - 1), rows.lo(y) - 1, square, true);
-  }
+// T of row y over the paper's clipped window: float(sum / count), count = rows · columns.
+template <class Columns>
+void clipped_mean_row(const Columns& e, int w, int rows, const double* cols, float* t) {
+  const int r = e.r;
+  for (int x = 0; x < w; ++x)
+    t[x] = static_cast<float>(e.Sum(std::max(0, x - r), std::min(w - 1, x + r)) / (rows * cols[x]));
 }
 
 // Running vertical sums make T independent of the mask size; integer sums keep it exact.
-template <class In, class Acc>
+template <class In>
 void kalman_band_t(ConstView<In> in, FrameView<float> out, const KalmanPlanes& s,
-                   const KalmanConsts& c, int y0, int y1, Acc* colsum, float* t_row,
+                   const KalmanConsts& c, int y0, int y1, KalmanWorkspace& ws,
                    KalmanRowSums* row_sums) noexcept {
   if (y0 >= y1) return;
   const int w = in.width, h = in.height, r = c.radius;
-  const ClippedRows clipped{r, h};
-  const float rr = c.r;
-  const auto k = kernel::MakeStepConsts<float>([](float v) { return v; }, c.alpha, c.beta, c.q_a,
-                                               c.q_b, false);
+  const wsum::ClippedRows clipped{r, h};
+  OneLane<In> e(ws, r);
+  float* t_row = ws.t_row();
+  const hn::CappedTag<float, 1> d1;
+  rowloop::PlainStage<hn::CappedTag<float, 1>, rowloop::TFromPlane> stage(d1, c, {});
   for (int y = y0; y < y1; ++y) {
-    advance_window(in, clipped, y, y0, colsum, false);
-    const int rows = std::min(h - 1, y + r) - std::max(0, y - r) + 1;
-    Acc run{0};
-    for (int x = 0; x <= std::min(w - 1, r); ++x) run += colsum[x];
-    for (int x = 0; x < w; ++x) {
-      const int cols = std::min(w - 1, x + r) - std::max(0, x - r) + 1;
-      t_row[x] = static_cast<float>(static_cast<double>(run) / (rows * cols));
-      if (x + r + 1 < w) run += colsum[x + r + 1];
-      if (x - r >= 0) run -= colsum[x - r];
-    }
-    const In* yrow = in.row(y);
-    float* orow = out.row(y);
-    const std::size_t base = static_cast<std::size_t>(y) * w;
-    float* A = s.a + base;
-    float* B = s.b + base;
-    float* Paa = s.paa + base;
-    float* Pab = s.pab + base;
-    float* Pbb = s.pbb + base;
-    float rp_a = 0, rp_b = 0, rk_a = 0, rk_b = 0;
-    for (int x = 0; x < w; ++x) {
-      const float yv = static_cast<float>(yrow[x]);
-      kernel::StepState<float> st{A[x], B[x], Paa[x], Pab[x], Pbb[x]};
-      float ka, kb;
-      kernel::KalmanStep<false, false>(yv, t_row[x], rr, 0.0f, k, st, ka, kb);
-      Paa[x] = st.paa;
-      Pab[x] = st.pab;
-      Pbb[x] = st.pbb;
-      A[x] = st.a;
-      B[x] = st.b;
-      orow[x] = kernel::CorrectedOut(yv, st, k);
-      rp_a += Paa[x];
-      rp_b += Pbb[x];
-      rk_a += ka;
-      rk_b += kb;
-    }
-    row_sums[y] = {rp_a, rp_b, rk_a, rk_b};
+    e.Advance(in, clipped, y, y0);
+    clipped_mean_row(e, w, clipped.hi(y) - clipped.lo(y) + 1, ws.cols(), t_row);
+    rowloop::PlainRow(d1, in.row(y), out.row(y), s, static_cast<std::size_t>(y) * w, w, t_row,
+                      stage, row_sums[y]);
   }
 }
 
-template <class In, class Acc>
+template <class In>
 void local_mean_t(ConstView<In> in, FrameView<float> out, int r, int y0, int y1,
-                  Acc* colsum) noexcept {
+                  KalmanWorkspace& ws) noexcept {
   if (y0 >= y1) return;
-  const int w = in.width, h = in.height;
-  const ClippedRows clipped{r, h};
+  const wsum::ClippedRows clipped{r, in.height};
+  OneLane<In> e(ws, r);
   for (int y = y0; y < y1; ++y) {
-    advance_window(in, clipped, y, y0, colsum, false);
-    const int rows = std::min(h - 1, y + r) - std::max(0, y - r) + 1;
-    Acc run{0};
-    for (int x = 0; x <= std::min(w - 1, r); ++x) run += colsum[x];
-    float* o = out.row(y);
-    for (int x = 0; x < w; ++x) {
-      const int cols = std::min(w - 1, x + r) - std::max(0, x - r) + 1;
-      o[x] = static_cast<float>(static_cast<double>(run) / (rows * cols));
-      if (x + r + 1 < w) run += colsum[x + r + 1];
-      if (x - r >= 0) run -= colsum[x - r];
-    }
+    e.Advance(in, clipped, y, y0);
+    clipped_mean_row(e, in.width, clipped.hi(y) - clipped.lo(y) + 1, ws.cols(), out.row(y));
   }
 }
 
@@ -211,113 +163,42 @@ void staged_band_t(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
                    const StagedPlanes& s, const StagedConsts& c, int y0, int y1,
                    KalmanWorkspace& ws, StagedRowSums* row_sums) noexcept {
   if (y0 >= y1) return;
-  constexpr bool kFloat = std::is_same_v<In, float>;
-  using Acc = std::conditional_t<kFloat, double, std::int32_t>;
-  using Pre = std::conditional_t<kFloat, double, std::uint32_t>;
   const WindowBounds& win = *c.win;
-  const int w = in.width;
-  Acc* col;
-  Pre* pre;
-  if constexpr (kFloat) {
-    col = ws.colsum_d();
-    pre = ws.prefix_d();
-  } else {
-    col = ws.colsum_i();
-    pre = ws.prefix_i();
-  }
+  const int w = in.width, r_win = win.radius;
+  const wsum::TableRows rows_of{win.ylo.data(), win.yhi.data()};
+  OneLane<In> e(ws, r_win);
   const bool edge = c.edge > 0, ext = s.t_ext != nullptr, sums = !ext || edge;
-  double* col2 = ws.colsum_sq();
-  double* pre2 = ws.prefix_sq();
+  OneLaneSquares e2(ws, r_win);
   float* t_row = ws.t_row();
   float* r_row = ws.r_row();
-  const auto k = kernel::MakeStepConsts<float>([](float v) { return v; }, c.alpha, c.beta, c.q_a,
-                                               c.q_b, c.revert);
-  const float rr = c.r, g = c.gate, lo = c.out_lo, hi = c.out_hi;
-  const float climit = c.clamp > 0 ? c.clamp : HUGE_VALF;
-  const bool gating = g > 0, on_mean = c.gate_on_mean, predict = c.predict;
-  const float gs = c.edge > 0 ? c.gate_structure / std::sqrt(c.edge) : 0.0f;
-  const bool flat = c.flat_open && edge;
+  const float rr = c.r;
+  const hn::CappedTag<float, 1> d1;
+  rowloop::StagedRows<hn::CappedTag<float, 1>> stage(d1, c);
   for (int y = y0; y < y1; ++y) {
     const std::size_t base = static_cast<std::size_t>(y) * w;
     if (sums) {
-      advance_window(in, TableRows{&win}, y, y0, col, false);
-      if (edge) advance_window(in, TableRows{&win}, y, y0, col2, true);
+      e.Advance(in, rows_of, y, y0);
+      if (edge) e2.Advance(in, rows_of, y, y0);
       const double rows = win.yhi[y] - win.ylo[y] + 1;
-      pre[0] = 0;
-      for (int x = 0; x < w; ++x) pre[x + 1] = static_cast<Pre>(pre[x] + static_cast<Pre>(col[x]));
-      if (edge) {
-        pre2[0] = 0;
-        for (int x = 0; x < w; ++x) pre2[x + 1] = pre2[x] + col2[x];
-      }
       for (int x = 0; x < w; ++x) {
         const int xa = win.xlo[x], xb = win.xhi[x];
-        double sum;
-        if constexpr (kFloat)
-          sum = pre[xb + 1] - pre[xa];
-        else
-          sum = static_cast<std::int32_t>(pre[xb + 1] - pre[xa]);
+        const double sum = e.Sum(xa, xb);
         const double cnt = win.cols[x] * rows;
         t_row[x] = static_cast<float>(sum / cnt);
         if (edge) {
           // Scene structure inside the window is error of T as an irradiance estimate: it
           // enters as observation noise on top of the pattern's own spread s².
           // var = (cnt·Σy² − (Σy)²)/cnt²: the numerator is exact for integer samples.
-          const double num = cnt * (pre2[xb + 1] - pre2[xa]) - sum * sum;
+          const double num = cnt * e2.Sum(xa, xb) - sum * sum;
           const double excess = num * (1.0 / (cnt * cnt)) - static_cast<double>(c.s2);
           r_row[x] = excess > 0 ? static_cast<float>(rr + c.edge * excess) : rr;
         }
       }
     }
     if (ext) std::copy_n(s.t_ext + base, w, t_row);
-    const In* yrow = in.row(y);
-    const float* orow_obs = obs.data ? obs.row(y) : nullptr;
-    float* orow = out.row(y);
-    float* A = s.k.a + base;
-    float* B = s.k.b + base;
-    float* Paa = s.k.paa + base;
-    float* Pab = s.k.pab + base;
-    float* Pbb = s.k.pbb + base;
-    float* Yr = s.yref + base;
-    float* Tr = s.tref + base;
-    const float giy = win.inv_sqrt_h[y];
-    StagedRowSums rs;
-    for (int x = 0; x < w; ++x) {
-      float yv = static_cast<float>(yrow[x]);
-      bool valid = true;
-      if (orow_obs) {
-        valid = std::isfinite(orow_obs[x]);
-        yv = valid ? orow_obs[x] : yv;
-      }
-      const float t = t_row[x];
-      const float r = edge ? r_row[x] : rr;
-      const float watched = on_mean ? t : yv, ref = on_mean ? Tr[x] : Yr[x];
-      const float thr =
-          (on_mean ? g * win.inv_sqrt_w[x] * giy : g) + gs * std::sqrt(std::max(r - rr, 0.0f));
-      const bool moved = valid && (!gating || std::fabs(watched - ref) > thr);
-      const bool open = moved || (flat && valid && r <= c.flat_r);
-      kernel::StepState<float> st{A[x], B[x], Paa[x], Pab[x], Pbb[x]};
-      float ka, kb;
-      kernel::StagedStep(yv, t, r, climit, open, predict, k, st, ka, kb);
-      A[x] = st.a;
-      B[x] = st.b;
-      Paa[x] = st.paa;
-      Pab[x] = st.pab;
-      Pbb[x] = st.pbb;
-      if (open) {
-        Yr[x] = yv;
-        Tr[x] = t;
-      }
-      orow[x] = std::min(std::max(kernel::CorrectedOut(yv, st, k), lo), hi);
-      rs.out_sum += orow[x];
-      rs.p_a += st.paa;
-      rs.p_b += st.pbb;
-      rs.k_a += ka;
-      rs.k_b += kb;
-      rs.updated += moved;
-      rs.y_lo = std::min(rs.y_lo, yv);
-      rs.y_hi = std::max(rs.y_hi, yv);
-    }
-    row_sums[y] = rs;
+    stage.Row(d1, in.row(y), obs.data ? obs.row(y) : nullptr, out.row(y), s, base, w, t_row,
+              edge ? r_row : nullptr, win.inv_sqrt_w.data(), win.inv_sqrt_h[y], row_sums[y]);
+    const float* orow = out.row(y);
     if (c.column_sums) {
       double* co = ws.col_out();
       if (y == y0) std::fill(co, co + w, 0.0);
@@ -330,31 +211,13 @@ void staged_band_t(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
 
 void kalman_local_mean_scalar(AnyConstView in, FrameView<float> out, int radius, int y0, int y1,
                               KalmanWorkspace& ws) noexcept {
-  switch (in.type) {
-    case PixelType::u8:
-      local_mean_t(in.as<std::uint8_t>(), out, radius, y0, y1, ws.colsum_i());
-      break;
-    case PixelType::u16:
-      local_mean_t(in.as<std::uint16_t>(), out, radius, y0, y1, ws.colsum_i());
-      break;
-    case PixelType::f32: local_mean_t(in.as<float>(), out, radius, y0, y1, ws.colsum_d()); break;
-  }
+  with_input(in, [&](auto v) { local_mean_t(v, out, radius, y0, y1, ws); });
 }
 
 void kalman_band_scalar(AnyConstView in, FrameView<float> out, const KalmanPlanes& s,
                         const KalmanConsts& c, int y0, int y1, KalmanWorkspace& ws,
                         KalmanRowSums* row_sums) noexcept {
-  switch (in.type) {
-    case PixelType::u8:
-      kalman_band_t(in.as<std::uint8_t>(), out, s, c, y0, y1, ws.colsum_i(), ws.t_row(), row_sums);
-      break;
-    case PixelType::u16:
-      kalman_band_t(in.as<std::uint16_t>(), out, s, c, y0, y1, ws.colsum_i(), ws.t_row(), row_sums);
-      break;
-    case PixelType::f32:
-      kalman_band_t(in.as<float>(), out, s, c, y0, y1, ws.colsum_d(), ws.t_row(), row_sums);
-      break;
-  }
+  with_input(in, [&](auto v) { kalman_band_t(v, out, s, c, y0, y1, ws, row_sums); });
 }
 
 }  // namespace irnuc::detail
@@ -364,15 +227,7 @@ namespace irnuc::detail {
 void staged_band_scalar(AnyConstView in, ConstView<float> obs, FrameView<float> out,
                         const StagedPlanes& s, const StagedConsts& c, int y0, int y1,
                         KalmanWorkspace& ws, StagedRowSums* row_sums) noexcept {
-  switch (in.type) {
-    case PixelType::u8:
-      staged_band_t(in.as<std::uint8_t>(), obs, out, s, c, y0, y1, ws, row_sums);
-      break;
-    case PixelType::u16:
-      staged_band_t(in.as<std::uint16_t>(), obs, out, s, c, y0, y1, ws, row_sums);
-      break;
-    case PixelType::f32: staged_band_t(in.as<float>(), obs, out, s, c, y0, y1, ws, row_sums); break;
-  }
+  with_input(in, [&](auto v) { staged_band_t(v, obs, out, s, c, y0, y1, ws, row_sums); });
 }
 
 }  // namespace irnuc::detail

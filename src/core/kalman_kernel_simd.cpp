@@ -12,18 +12,23 @@
 
 #include "irnuc/simd.hpp"
 #include "kalman_kernel.hpp"
+#include "pixel_dispatch.hpp"
+#include "window_sums.hpp"
 
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "kalman_kernel_simd.cpp"
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
 #include <hwy/highway.h>
 
+#include "kalman_rows-inl.hpp"
 #include "kalman_update-inl.hpp"
+#include "window_sums-inl.hpp"
 
 HWY_BEFORE_NAMESPACE();
 namespace irnuc::detail {
 namespace HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
+using namespace wsum;  // NOLINT: the window-sum engine of this target
 
 #if HWY_TARGET == HWY_SCALAR
 // Single-lane vectors have no halves to widen into: this target is the scalar reference itself.
@@ -41,143 +46,11 @@ void StagedBandSimd(AnyConstView in, ConstView<float> obs, FrameView<float> out,
                     KalmanWorkspace& ws, StagedRowSums* row_sums) {
   staged_band_scalar(in, obs, out, s, c, y0, y1, ws, row_sums);
 }
+void WindowSumsSimd(AnyConstView in, int r, int y0, int y1, KalmanWorkspace& ws, double* sum,
+                    double* sq) {
+  window_sums_scalar(in, r, y0, y1, ws, sum, sq);
+}
 #else
-
-// Permutation tables of an inclusive in-register prefix sum (log2(N) shift-and-add steps) and
-// the broadcast of the last lane that carries the running total into the next vector.
-template <class D>
-struct PrefixTables {
-  using T = hn::TFromD<D>;
-  using TI = hwy::MakeSigned<T>;
-  using Idx = decltype(hn::SetTableIndices(D(), static_cast<const TI*>(nullptr)));
-  static constexpr std::size_t kMax = HWY_MAX_BYTES / sizeof(T);
-  Idx shift[8];
-  hn::Mask<D> low[8];
-  Idx last;
-  int steps = 0;
-
-  explicit PrefixTables(D d) {
-    const std::size_t n = hn::Lanes(d);
-    HWY_ALIGN TI idx[kMax];
-    for (std::size_t k = 1; k < n; k *= 2, ++steps) {
-      for (std::size_t i = 0; i < n; ++i) idx[i] = static_cast<TI>(i >= k ? i - k : 0);
-      shift[steps] = hn::SetTableIndices(d, idx);
-      low[steps] = hn::FirstN(d, k);
-    }
-    for (std::size_t i = 0; i < n; ++i) idx[i] = static_cast<TI>(n - 1);
-    last = hn::SetTableIndices(d, idx);
-  }
-};
-
-template <class D, class V>
-HWY_INLINE V InclusivePrefix(D /*d*/, V v, const PrefixTables<D>& tab) {
-  for (int s = 0; s < tab.steps; ++s)
-    v = hn::Add(v, hn::IfThenZeroElse(tab.low[s], hn::TableLookupLanes(v, tab.shift[s])));
-  return v;
-}
-
-// One step of the vertical running sums (col += row[y+r], col −= row[y−r−1], in that order as
-// in the scalar code) fused with the horizontal prefix over the updated sums. `pre` points at
-// prefix[r+1], so pre[x] = Σ col[0..x]. Integer sums wrap mod 2³² (exact differences); double
-// sums are added in vector order.
-template <bool kAdd, bool kSub, class DA, class In>
-HWY_INLINE void ColumnsAndPrefix(DA da, const In* HWY_RESTRICT add, const In* HWY_RESTRICT sub,
-                                 hn::TFromD<DA>* HWY_RESTRICT col, hn::TFromD<DA>* HWY_RESTRICT pre,
-                                 int w, const PrefixTables<DA>& tab) {
-  using TA = hn::TFromD<DA>;
-  const hn::Rebind<In, DA> din;
-  const int n = static_cast<int>(hn::Lanes(da));
-  auto carry = hn::Zero(da);
-  int x = 0;
-  for (; x + n <= w; x += n) {
-    auto c = hn::LoadU(da, col + x);
-    if constexpr (kAdd) c = hn::Add(c, hn::PromoteTo(da, hn::LoadU(din, add + x)));
-    if constexpr (kSub) c = hn::Sub(c, hn::PromoteTo(da, hn::LoadU(din, sub + x)));
-    if constexpr (kAdd || kSub) hn::StoreU(c, da, col + x);
-    const auto p = hn::Add(InclusivePrefix(da, c, tab), carry);
-    hn::StoreU(p, da, pre + x);
-    carry = hn::TableLookupLanes(p, tab.last);
-  }
-  TA run = hn::GetLane(carry);
-  for (; x < w; ++x) {
-    TA c = col[x];
-    if constexpr (kAdd) c += static_cast<TA>(add[x]);
-    if constexpr (kSub) c -= static_cast<TA>(sub[x]);
-    col[x] = c;
-    run += c;
-    pre[x] = run;
-  }
-}
-
-// Adds (or subtracts) rows [from, to] of the input to the column sums, optionally squared into
-// double sums (the edge-aware stage's window variance; exact for integer samples).
-template <class DA, class In>
-HWY_INLINE void AddRows(DA da, ConstView<In> in, int from, int to, bool sub,
-                        hn::TFromD<DA>* HWY_RESTRICT col) {
-  using TA = hn::TFromD<DA>;
-  const hn::Rebind<In, DA> din;
-  const int n = static_cast<int>(hn::Lanes(da)), w = in.width;
-  for (int yy = from; yy <= to; ++yy) {
-    const In* HWY_RESTRICT row = in.row(yy);
-    int x = 0;
-    for (; x + n <= w; x += n) {
-      const auto c = hn::LoadU(da, col + x), v = hn::PromoteTo(da, hn::LoadU(din, row + x));
-      hn::StoreU(sub ? hn::Sub(c, v) : hn::Add(c, v), da, col + x);
-    }
-    for (; x < w; ++x)
-      col[x] = sub ? col[x] - static_cast<TA>(row[x]) : col[x] + static_cast<TA>(row[x]);
-  }
-}
-
-// The one running-sum routine of every Kalman variant: moves the column sums to the window of
-// row y (rows lo(y) .. hi(y); y == y0 starts the band from its halo) and rebuilds the padded
-// prefix. Both bounds are non-decreasing in y, so the rows entering are added and the rows
-// leaving subtracted (one each inside the image for the clipped window, several near the border
-// for kalman-dg's); the last of each is fused with the prefix pass.
-struct ClippedRows {  // the paper's clipped window
-  int r, h;
-  int lo(int y) const { return std::max(0, y - r); }
-  int hi(int y) const { return std::min(h - 1, y + r); }
-};
-struct TableRows {  // WindowBounds
-  const int* l;
-  const int* u;
-  int lo(int y) const { return l[y]; }
-  int hi(int y) const { return u[y]; }
-};
-
-template <class DA, class In, class Rows>
-HWY_INLINE void AdvanceWindow(DA da, ConstView<In> in, const Rows& rows, int r, int y, int y0,
-                              hn::TFromD<DA>* col, hn::TFromD<DA>* prefix,
-                              const PrefixTables<DA>& tab) {
-  using TA = hn::TFromD<DA>;
-  const int w = in.width;
-  TA* pre = prefix + r + 1;
-  if (y == y0) {
-    std::fill(col, col + w, TA{0});
-    AddRows(da, in, rows.lo(y0), rows.hi(y0), false, col);
-    ColumnsAndPrefix<false, false>(da, static_cast<const In*>(nullptr),
-                                   static_cast<const In*>(nullptr), col, pre, w, tab);
-  } else {
-    const int add_to = rows.hi(y), sub_to = rows.lo(y) - 1;
-    const bool add = add_to > rows.hi(y - 1), sub = sub_to >= rows.lo(y - 1);
-    if (add) AddRows(da, in, rows.hi(y - 1) + 1, add_to - 1, false, col);
-    if (sub) AddRows(da, in, rows.lo(y - 1), sub_to - 1, true, col);
-    const In* ar = add ? in.row(add_to) : nullptr;
-    const In* sr = sub ? in.row(sub_to) : nullptr;
-    if (add && sub)
-      ColumnsAndPrefix<true, true>(da, ar, sr, col, pre, w, tab);
-    else if (add)
-      ColumnsAndPrefix<true, false>(da, ar, sr, col, pre, w, tab);
-    else if (sub)
-      ColumnsAndPrefix<false, true>(da, ar, sr, col, pre, w, tab);
-    else
-      ColumnsAndPrefix<false, false>(da, ar, sr, col, pre, w, tab);
-  }
-  // Right of the image the clipped window ends: the prefix stays at the row total.
-  const TA total = pre[w - 1];
-  for (int k = 0; k < r; ++k) pre[w + k] = total;
-}
 
 // Local mean of N pixels at x: window sum = one prefix difference, divided by the clipped
 // pixel count c. It must be the float the scalar code gets from static_cast<float>(double(s)/c),
@@ -258,122 +131,12 @@ HWY_INLINE hn::Vec<DF> MeanDouble(DF df, const double* HWY_RESTRICT prefix, int 
   return hn::Combine(df, hn::DemoteTo(dfh, q_hi), hn::DemoteTo(dfh, q_lo));
 }
 
-template <class DF, class In>
-HWY_INLINE hn::Vec<DF> LoadPixels(DF df, const In* HWY_RESTRICT p) {
-  if constexpr (std::is_same_v<In, float>) {
-    return hn::LoadU(df, p);
-  } else {
-    const hn::RebindToSigned<DF> di;
-    return hn::ConvertTo(df, hn::PromoteTo(di, hn::LoadU(hn::Rebind<In, DF>(), p)));
-  }
-}
-
-template <class DF>
-struct UpdateConsts {
-  kernel::StepConsts<hn::Vec<DF> > step;
-  hn::Vec<DF> rr;
-  UpdateConsts(DF df, const KalmanConsts& c)
-      : step(kernel::MakeStepConsts<hn::Vec<DF> >([df](float v) { return hn::Set(df, v); }, c.alpha,
-                                                  c.beta, c.q_a, c.q_b, false)),
-        rr(hn::Set(df, c.r)) {}
-};
-
-template <class DF>
-struct RowAcc {
-  hn::Vec<DF> p_a, p_b, k_a, k_b;
-  explicit RowAcc(DF df) : p_a(hn::Zero(df)), p_b(p_a), k_a(p_a), k_b(p_a) {}
-};
-
-// Eqs 5–7 for N pixels, operation for operation the scalar reference (built without FP
-// contraction, so no fused multiply-adds change the rounding).
-template <bool kMasked, class DF>
-HWY_INLINE void Update(DF df, hn::Vec<DF> yv, hn::Vec<DF> t, float* HWY_RESTRICT A,
-                       float* HWY_RESTRICT B, float* HWY_RESTRICT Paa, float* HWY_RESTRICT Pab,
-                       float* HWY_RESTRICT Pbb, float* HWY_RESTRICT out, const UpdateConsts<DF>& k,
-                       hn::Mask<DF> valid, RowAcc<DF>& acc) {
-  using hn::Add;
-  kernel::StepState<hn::Vec<DF> > st{hn::LoadU(df, A), hn::LoadU(df, B), hn::LoadU(df, Paa),
-                                     hn::LoadU(df, Pab), hn::LoadU(df, Pbb)};
-  hn::Vec<DF> ka, kb;
-  kernel::KalmanStep<false, false>(yv, t, k.rr, k.rr, k.step, st, ka, kb);
-  const auto npaa = st.paa, npbb = st.pbb;
-  hn::StoreU(st.paa, df, Paa);
-  hn::StoreU(st.pab, df, Pab);
-  hn::StoreU(st.pbb, df, Pbb);
-  hn::StoreU(st.a, df, A);
-  hn::StoreU(st.b, df, B);
-  hn::StoreU(kernel::CorrectedOut(yv, st, k.step), df, out);
-  if constexpr (kMasked) {
-    acc.p_a = Add(acc.p_a, hn::IfThenElseZero(valid, npaa));
-    acc.p_b = Add(acc.p_b, hn::IfThenElseZero(valid, npbb));
-    acc.k_a = Add(acc.k_a, hn::IfThenElseZero(valid, ka));
-    acc.k_b = Add(acc.k_b, hn::IfThenElseZero(valid, kb));
-  } else {
-    acc.p_a = Add(acc.p_a, npaa);
-    acc.p_b = Add(acc.p_b, npbb);
-    acc.k_a = Add(acc.k_a, ka);
-    acc.k_b = Add(acc.k_b, kb);
-  }
-}
-
 template <class DF, class TP>
 HWY_INLINE hn::Vec<DF> RowMean(DF df, const TP* prefix, int x, const RowMeanCtx& m) {
   if constexpr (std::is_same_v<TP, double>)
     return MeanDouble(df, prefix, x, m);
   else
     return MeanInt(df, prefix, x, m);
-}
-
-// One output row: T, update and output for full vectors, then the row tail through small
-// buffers so the same vector code (and rounding) handles it without touching memory past the row.
-template <class DF, class In, class TP>
-HWY_INLINE void KalmanRow(DF df, const In* HWY_RESTRICT yrow, float* HWY_RESTRICT orow,
-                          const KalmanPlanes& s, std::size_t base, const TP* prefix,
-                          const RowMeanCtx& m, const UpdateConsts<DF>& k, KalmanRowSums& rs) {
-  const int n = static_cast<int>(hn::Lanes(df)), w = m.w;
-  float* A = s.a + base;
-  float* B = s.b + base;
-  float* Paa = s.paa + base;
-  float* Pab = s.pab + base;
-  float* Pbb = s.pbb + base;
-  RowAcc<DF> acc(df);
-  const auto all = hn::FirstN(df, static_cast<std::size_t>(n));
-  int x = 0;
-  for (; x + n <= w; x += n) {
-    const auto t = RowMean(df, prefix, x, m);
-    Update<false>(df, LoadPixels(df, yrow + x), t, A + x, B + x, Paa + x, Pab + x, Pbb + x,
-                  orow + x, k, all, acc);
-  }
-  if (x < w) {
-    constexpr std::size_t kMax = HWY_MAX_BYTES / sizeof(float);
-    const std::size_t len = static_cast<std::size_t>(w - x);
-    // Padding lanes hold a benign state (A = 1, P = I) so they stay finite; they are masked out
-    // of the sums and never copied back.
-    HWY_ALIGN In yb[kMax] = {};
-    HWY_ALIGN float ab[kMax], bb[kMax] = {}, paab[kMax], pabb[kMax] = {}, pbbb[kMax], ob[kMax];
-    std::fill(ab, ab + kMax, 1.0f);
-    std::fill(paab, paab + kMax, 1.0f);
-    std::fill(pbbb, pbbb + kMax, 1.0f);
-    std::copy_n(yrow + x, len, yb);
-    std::copy_n(A + x, len, ab);
-    std::copy_n(B + x, len, bb);
-    std::copy_n(Paa + x, len, paab);
-    std::copy_n(Pab + x, len, pabb);
-    std::copy_n(Pbb + x, len, pbbb);
-    const auto t = RowMean(df, prefix, x, m);
-    Update<true>(df, LoadPixels(df, yb), t, ab, bb, paab, pabb, pbbb, ob, k, hn::FirstN(df, len),
-                 acc);
-    std::copy_n(ab, len, A + x);
-    std::copy_n(bb, len, B + x);
-    std::copy_n(paab, len, Paa + x);
-    std::copy_n(pabb, len, Pab + x);
-    std::copy_n(pbbb, len, Pbb + x);
-    std::copy_n(ob, len, orow + x);
-  }
-  rs.p_a = hn::GetLane(hn::SumOfLanes(df, acc.p_a));
-  rs.p_b = hn::GetLane(hn::SumOfLanes(df, acc.p_b));
-  rs.k_a = hn::GetLane(hn::SumOfLanes(df, acc.k_a));
-  rs.k_b = hn::GetLane(hn::SumOfLanes(df, acc.k_b));
 }
 
 // Only T of a row, for the local-mean benchmark and tests.
@@ -389,44 +152,24 @@ HWY_INLINE void MeanRow(DF df, float* HWY_RESTRICT orow, const TP* prefix, const
   }
 }
 
-// Integer inputs accumulate in u32 lanes (as many as the float lanes), f32 inputs in f64 lanes.
-template <class In>
-struct AccOf {
-  using type = std::uint32_t;
-};
-template <>
-struct AccOf<float> {
-  using type = double;
-};
-
 template <bool kMeanOnly, class In>
 void BandT(ConstView<In> in, FrameView<float> out, const KalmanPlanes* s, const KalmanConsts& c,
            int y0, int y1, KalmanWorkspace& ws, KalmanRowSums* row_sums) noexcept {
   if (y0 >= y1) return;
-  using TA = typename AccOf<In>::type;
   using DF = hn::ScalableTag<float>;
-  using DA = std::conditional_t<std::is_same_v<TA, double>, hn::Repartition<double, DF>,
-                                hn::RebindToUnsigned<DF> >;
   const DF df;
-  const DA da;
-  const PrefixTables<DA> tab(da);
   const int w = in.width, h = in.height, r = c.radius;
-  TA* col;
-  TA* prefix;
-  if constexpr (std::is_same_v<TA, double>) {
-    col = ws.colsum_d();
-    prefix = ws.prefix_d();
-  } else {
-    col = reinterpret_cast<std::uint32_t*>(ws.colsum_i());
-    prefix = ws.prefix_i();
-  }
-  std::fill(prefix, prefix + r + 1, TA{0});  // left of the image: empty window part
+  WindowColumns<AccTag<DF, In> > cols(ws, r);
+  const auto* prefix = cols.prefix;
   const ClippedRows clipped{r, h};
   RowMeanCtx m{r, w, 0.0, 0.0, 0.0, 0.0f, 0.0f, 0.0f, ws.cols(), ws.cols_f()};
   const double cols_interior = 2.0 * r + 1;
-  const UpdateConsts<DF> k(df, c);
+  const auto t_at = [&m, prefix](DF d, int x, const rowloop::RowPlanes, int) {
+    return RowMean(d, prefix, x, m);
+  };
+  rowloop::PlainStage<DF, decltype(t_at)> stage(df, c, t_at);
   for (int y = y0; y < y1; ++y) {
-    AdvanceWindow(da, in, clipped, r, y, y0, col, prefix, tab);
+    cols.Advance(in, clipped, y, y0);
     const int rows = std::min(h - 1, y + r) - std::max(0, y - r) + 1;
     m.rows = rows;
     m.cnt_interior = rows * cols_interior;
@@ -437,8 +180,8 @@ void BandT(ConstView<In> in, FrameView<float> out, const KalmanPlanes* s, const 
     if constexpr (kMeanOnly) {
       MeanRow(df, out.row(y), prefix, m);
     } else {
-      KalmanRow(df, in.row(y), out.row(y), *s, static_cast<std::size_t>(y) * w, prefix, m, k,
-                row_sums[y]);
+      rowloop::PlainRow(df, in.row(y), out.row(y), *s, static_cast<std::size_t>(y) * w, w, nullptr,
+                        stage, row_sums[y]);
     }
   }
 }
@@ -446,11 +189,7 @@ void BandT(ConstView<In> in, FrameView<float> out, const KalmanPlanes* s, const 
 template <bool kMeanOnly>
 void Dispatch(AnyConstView in, FrameView<float> out, const KalmanPlanes* s, const KalmanConsts& c,
               int y0, int y1, KalmanWorkspace& ws, KalmanRowSums* rs) noexcept {
-  switch (in.type) {
-    case PixelType::u8: BandT<kMeanOnly>(in.as<std::uint8_t>(), out, s, c, y0, y1, ws, rs); break;
-    case PixelType::u16: BandT<kMeanOnly>(in.as<std::uint16_t>(), out, s, c, y0, y1, ws, rs); break;
-    case PixelType::f32: BandT<kMeanOnly>(in.as<float>(), out, s, c, y0, y1, ws, rs); break;
-  }
+  with_input(in, [&](auto v) { BandT<kMeanOnly>(v, out, s, c, y0, y1, ws, rs); });
 }
 
 void KalmanBandSimd(AnyConstView in, FrameView<float> out, const KalmanPlanes& s,
@@ -466,34 +205,6 @@ void LocalMeanSimd(AnyConstView in, FrameView<float> out, int radius, int y0, in
   Dispatch<true>(in, out, nullptr, c, y0, y1, ws, nullptr);
 }
 // ---- The staged kernel (kalman-dg, kalman-robust) ----
-
-template <class In>
-HWY_INLINE void AddSquares(ConstView<In> in, int from, int to, bool sub, double* HWY_RESTRICT col) {
-  const int w = in.width;
-  for (int yy = from; yy <= to; ++yy) {
-    const In* HWY_RESTRICT row = in.row(yy);
-    if (sub) {
-      for (int x = 0; x < w; ++x) {
-        const double v = static_cast<double>(row[x]);
-        col[x] -= v * v;
-      }
-    } else {
-      for (int x = 0; x < w; ++x) {
-        const double v = static_cast<double>(row[x]);
-        col[x] += v * v;
-      }
-    }
-  }
-}
-
-// Window sum at column x from the padded prefix (prefix[j + r] = Σ col[0 .. j−1]).
-template <class TP>
-HWY_INLINE double WindowSum(const TP* prefix, int lo, int hi, int r) {
-  if constexpr (std::is_same_v<TP, double>)
-    return prefix[hi + 1 + r] - prefix[lo + r];
-  else
-    return static_cast<std::int32_t>(prefix[hi + 1 + r] - prefix[lo + r]);
-}
 
 // T = float(sum / count) of every column of row y, and with `edge` R_eff from the window
 // variance, var = (count·Σy² − (Σy)²)/count² (exact numerator for integer samples, so no
@@ -581,234 +292,31 @@ HWY_INLINE void MeanAndNoiseRow(const TP* HWY_RESTRICT prefix, const double* HWY
   for (int x = xi1; x < w; ++x) one(x, win.xlo[x], win.xhi[x], win.cols[x] * rows);
 }
 
-template <class DF>
-struct StagedVecConsts {
-  kernel::StepConsts<hn::Vec<DF> > step;
-  hn::Vec<DF> rr, g, climit, lo, hi, gs;  // gs = gate_structure/√edge
-  hn::Vec<DF> flat_r;
-  hn::Mask<DF> predict, gate_off, flat_on;
-  bool on_mean;
-};
-
-template <class DF>
-struct StagedAcc {
-  hn::Vec<DF> p_a, p_b, k_a, k_b, o_sum, y_lo, y_hi;
-  std::size_t updated = 0;
-  explicit StagedAcc(DF df)
-      : p_a(hn::Zero(df)),
-        p_b(p_a),
-        k_a(p_a),
-        k_b(p_a),
-        o_sum(p_a),
-        y_lo(hn::Set(df, HUGE_VALF)),
-        y_hi(hn::Set(df, -HUGE_VALF)) {}
-};
-
-template <bool kMasked, bool kMayPredict, class DF>
-HWY_INLINE void StagedVec(DF df, hn::Vec<DF> yv, hn::Mask<DF> valid, hn::Vec<DF> t, hn::Vec<DF> r,
-                          hn::Vec<DF> ix, hn::Vec<DF> giy, float* HWY_RESTRICT A,
-                          float* HWY_RESTRICT B, float* HWY_RESTRICT Paa, float* HWY_RESTRICT Pab,
-                          float* HWY_RESTRICT Pbb, float* HWY_RESTRICT Yr, float* HWY_RESTRICT Tr,
-                          float* HWY_RESTRICT out, const StagedVecConsts<DF>& k, hn::Mask<DF> lanes,
-                          StagedAcc<DF>& acc) {
-  const auto yr = hn::LoadU(df, Yr), tr = hn::LoadU(df, Tr);
-  const auto watched = k.on_mean ? t : yv;
-  const auto ref = k.on_mean ? tr : yr;
-  // (g·ix)·giy in this order, as kalman-dg always computed it.
-  auto thr = k.on_mean ? hn::Mul(hn::Mul(k.g, ix), giy) : k.g;
-  thr = hn::Add(thr, hn::Mul(k.gs, hn::Sqrt(hn::Max(hn::Sub(r, k.rr), k.step.zero))));
-  auto open = hn::Or(hn::Gt(hn::Abs(hn::Sub(watched, ref)), thr), k.gate_off);
-  open = hn::And(open, valid);
-  const auto moved = open;
-  open = hn::Or(open, hn::And(hn::And(k.flat_on, hn::Le(r, k.flat_r)), valid));
-  kernel::StepState<hn::Vec<DF> > st{hn::LoadU(df, A), hn::LoadU(df, B), hn::LoadU(df, Paa),
-                                     hn::LoadU(df, Pab), hn::LoadU(df, Pbb)};
-  hn::Vec<DF> ka, kb;
-  kernel::StagedStep<kMayPredict>(yv, t, r, k.climit, open, k.predict, k.step, st, ka, kb);
-  hn::StoreU(st.a, df, A);
-  hn::StoreU(st.b, df, B);
-  hn::StoreU(st.paa, df, Paa);
-  hn::StoreU(st.pab, df, Pab);
-  hn::StoreU(st.pbb, df, Pbb);
-  hn::StoreU(hn::IfThenElse(open, yv, yr), df, Yr);
-  hn::StoreU(hn::IfThenElse(open, t, tr), df, Tr);
-  const auto o = hn::Min(hn::Max(kernel::CorrectedOut(yv, st, k.step), k.lo), k.hi);
-  hn::StoreU(o, df, out);
-  if constexpr (kMasked) {
-    acc.updated += hn::CountTrue(df, hn::And(moved, lanes));
-    acc.o_sum = hn::Add(acc.o_sum, hn::IfThenElseZero(lanes, o));
-    acc.y_lo = hn::Min(acc.y_lo, hn::IfThenElse(lanes, yv, acc.y_lo));
-    acc.y_hi = hn::Max(acc.y_hi, hn::IfThenElse(lanes, yv, acc.y_hi));
-    acc.p_a = hn::Add(acc.p_a, hn::IfThenElseZero(lanes, st.paa));
-    acc.p_b = hn::Add(acc.p_b, hn::IfThenElseZero(lanes, st.pbb));
-    acc.k_a = hn::Add(acc.k_a, hn::IfThenElseZero(lanes, ka));
-    acc.k_b = hn::Add(acc.k_b, hn::IfThenElseZero(lanes, kb));
-  } else {
-    (void)lanes;
-    acc.p_a = hn::Add(acc.p_a, st.paa);
-    acc.p_b = hn::Add(acc.p_b, st.pbb);
-    acc.k_a = hn::Add(acc.k_a, ka);
-    acc.k_b = hn::Add(acc.k_b, kb);
-    acc.updated += hn::CountTrue(df, moved);
-    acc.o_sum = hn::Add(acc.o_sum, o);
-    acc.y_lo = hn::Min(acc.y_lo, yv);
-    acc.y_hi = hn::Max(acc.y_hi, yv);
-  }
-}
-
-template <bool kMayPredict, class DF, class In>
-HWY_INLINE void StagedRow(DF df, const In* HWY_RESTRICT yrow, const float* HWY_RESTRICT obs,
-                          float* HWY_RESTRICT orow, const StagedPlanes& s, std::size_t base,
-                          const float* HWY_RESTRICT t_row, const float* HWY_RESTRICT r_row,
-                          const float* HWY_RESTRICT ix, float giy, int w,
-                          const StagedVecConsts<DF>& k, StagedRowSums& rs) {
-  const int n = static_cast<int>(hn::Lanes(df));
-  float* A = s.k.a + base;
-  float* B = s.k.b + base;
-  float* Paa = s.k.paa + base;
-  float* Pab = s.k.pab + base;
-  float* Pbb = s.k.pbb + base;
-  float* Yr = s.yref + base;
-  float* Tr = s.tref + base;
-  StagedAcc<DF> acc(df);
-  const auto giyv = hn::Set(df, giy);
-  const auto all = hn::FirstN(df, static_cast<std::size_t>(n));
-  auto obs_y = [&](const float* o, hn::Vec<DF>& yv, hn::Mask<DF>& valid) {
-    const auto yo = hn::LoadU(df, o);
-    valid = hn::IsFinite(yo);
-    yv = hn::IfThenElse(valid, yo, yv);
-  };
-  int x = 0;
-  for (; x + n <= w; x += n) {
-    auto yv = LoadPixels(df, yrow + x);
-    auto valid = all;
-    if (obs) obs_y(obs + x, yv, valid);
-    const auto r = r_row ? hn::LoadU(df, r_row + x) : k.rr;
-    StagedVec<false, kMayPredict>(df, yv, valid, hn::LoadU(df, t_row + x), r, hn::LoadU(df, ix + x),
-                                  giyv, A + x, B + x, Paa + x, Pab + x, Pbb + x, Yr + x, Tr + x,
-                                  orow + x, k, all, acc);
-  }
-  if (x < w) {
-    constexpr std::size_t kMax = HWY_MAX_BYTES / sizeof(float);
-    const std::size_t len = static_cast<std::size_t>(w - x);
-    HWY_ALIGN In yb[kMax] = {};
-    HWY_ALIGN float ob[kMax] = {}, tb[kMax] = {}, rb[kMax], ixb[kMax] = {}, outb[kMax];
-    HWY_ALIGN float ab[kMax], bb[kMax] = {}, paab[kMax], pabb[kMax] = {}, pbbb[kMax];
-    HWY_ALIGN float yrb[kMax] = {}, trb[kMax] = {};
-    std::fill(ab, ab + kMax, 1.0f);
-    std::fill(paab, paab + kMax, 1.0f);
-    std::fill(pbbb, pbbb + kMax, 1.0f);
-    std::fill(rb, rb + kMax, 1.0f);
-    std::copy_n(yrow + x, len, yb);
-    if (obs) std::copy_n(obs + x, len, ob);
-    std::copy_n(t_row + x, len, tb);
-    if (r_row) std::copy_n(r_row + x, len, rb);
-    std::copy_n(ix + x, len, ixb);
-    std::copy_n(A + x, len, ab);
-    std::copy_n(B + x, len, bb);
-    std::copy_n(Paa + x, len, paab);
-    std::copy_n(Pab + x, len, pabb);
-    std::copy_n(Pbb + x, len, pbbb);
-    std::copy_n(Yr + x, len, yrb);
-    std::copy_n(Tr + x, len, trb);
-    auto yv = LoadPixels(df, yb);
-    auto valid = all;
-    if (obs) obs_y(ob, yv, valid);
-    const auto r = r_row ? hn::Load(df, rb) : k.rr;
-    StagedVec<true, kMayPredict>(df, yv, valid, hn::Load(df, tb), r, hn::Load(df, ixb), giyv, ab,
-                                 bb, paab, pabb, pbbb, yrb, trb, outb, k, hn::FirstN(df, len), acc);
-    std::copy_n(ab, len, A + x);
-    std::copy_n(bb, len, B + x);
-    std::copy_n(paab, len, Paa + x);
-    std::copy_n(pabb, len, Pab + x);
-    std::copy_n(pbbb, len, Pbb + x);
-    std::copy_n(yrb, len, Yr + x);
-    std::copy_n(trb, len, Tr + x);
-    std::copy_n(outb, len, orow + x);
-  }
-  rs.p_a = hn::GetLane(hn::SumOfLanes(df, acc.p_a));
-  rs.p_b = hn::GetLane(hn::SumOfLanes(df, acc.p_b));
-  rs.k_a = hn::GetLane(hn::SumOfLanes(df, acc.k_a));
-  rs.k_b = hn::GetLane(hn::SumOfLanes(df, acc.k_b));
-  rs.updated = static_cast<long>(acc.updated);
-  rs.out_sum = hn::GetLane(hn::SumOfLanes(df, acc.o_sum));
-  rs.y_lo = hn::GetLane(hn::MinOfLanes(df, acc.y_lo));
-  rs.y_hi = hn::GetLane(hn::MaxOfLanes(df, acc.y_hi));
-}
-
 template <class In>
 void StagedBandT(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
                  const StagedPlanes& s, const StagedConsts& c, int y0, int y1, KalmanWorkspace& ws,
                  StagedRowSums* row_sums) noexcept {
   if (y0 >= y1) return;
-  using TA = typename AccOf<In>::type;
   using DF = hn::ScalableTag<float>;
-  using DA = std::conditional_t<std::is_same_v<TA, double>, hn::Repartition<double, DF>,
-                                hn::RebindToUnsigned<DF> >;
   const DF df;
-  const DA da;
-  const PrefixTables<DA> tab(da);
   const WindowBounds& win = *c.win;
   const int w = in.width, r = win.radius;
-  TA* col;
-  TA* prefix;
-  if constexpr (std::is_same_v<TA, double>) {
-    col = ws.colsum_d();
-    prefix = ws.prefix_d();
-  } else {
-    col = reinterpret_cast<std::uint32_t*>(ws.colsum_i());
-    prefix = ws.prefix_i();
-  }
+  const TableRows rows_of{win.ylo.data(), win.yhi.data()};
+  WindowColumns<AccTag<DF, In> > cols(ws, r);
+  SquareColumns<hn::Repartition<double, DF> > squares(ws, r);
   const bool edge = c.edge > 0, ext = s.t_ext != nullptr, sums = !ext || edge;
-  double* col2 = ws.colsum_sq();
-  double* pre2 = ws.prefix_sq();
-  const hn::Repartition<double, DF> dd;
-  const PrefixTables<hn::Repartition<double, DF> > tab_d(dd);
-  std::fill(prefix, prefix + r + 1, TA{0});
-  if (edge) std::fill(pre2, pre2 + r + 1, 0.0);
-  StagedVecConsts<DF> k{
-      kernel::MakeStepConsts<hn::Vec<DF> >([df](float v) { return hn::Set(df, v); }, c.alpha,
-                                           c.beta, c.q_a, c.q_b, c.revert),
-      hn::Set(df, c.r),
-      hn::Set(df, c.gate),
-      hn::Set(df, c.clamp > 0 ? c.clamp : HUGE_VALF),
-      hn::Set(df, c.out_lo),
-      hn::Set(df, c.out_hi),
-      hn::Set(df, c.edge > 0 ? c.gate_structure / std::sqrt(c.edge) : 0.0f),
-      hn::Set(df, c.flat_r),
-      hn::FirstN(df, c.predict ? hn::Lanes(df) : 0),
-      hn::FirstN(df, c.gate > 0 ? 0 : hn::Lanes(df)),
-      hn::FirstN(df, c.flat_open && c.edge > 0 ? hn::Lanes(df) : 0),
-      c.gate_on_mean};
+  rowloop::StagedRows<DF> stage(df, c);
   for (int y = y0; y < y1; ++y) {
     const std::size_t base = static_cast<std::size_t>(y) * w;
     if (sums) {
-      AdvanceWindow(da, in, TableRows{win.ylo.data(), win.yhi.data()}, r, y, y0, col, prefix, tab);
-      if (edge) {
-        if (y == y0) {
-          std::fill(col2, col2 + w, 0.0);
-          AddSquares(in, win.ylo[y0], win.yhi[y0], false, col2);
-        } else {
-          AddSquares(in, win.yhi[y - 1] + 1, win.yhi[y], false, col2);
-          AddSquares(in, win.ylo[y - 1], win.ylo[y] - 1, true, col2);
-        }
-        ColumnsAndPrefix<false, false>(dd, static_cast<const In*>(nullptr),
-                                       static_cast<const In*>(nullptr), col2, pre2 + r + 1, w,
-                                       tab_d);
-      }
-      MeanAndNoiseRow(prefix, pre2, win, y, w, edge, !ext, c, ws.t_row(), ws.r_row());
+      cols.Advance(in, rows_of, y, y0);
+      if (edge) squares.Advance(in, rows_of, y, y0);
+      MeanAndNoiseRow(cols.prefix, squares.prefix, win, y, w, edge, !ext, c, ws.t_row(),
+                      ws.r_row());
     }
     if (ext) std::copy_n(s.t_ext + base, w, ws.t_row());
-    // Without prediction (kalman-robust) closed lanes keep their state: not computed at all.
-    const auto row = [&](auto may_predict) {
-      StagedRow<decltype(may_predict)::value>(
-          df, in.row(y), obs.data ? obs.row(y) : nullptr, out.row(y), s, base, ws.t_row(),
-          edge ? ws.r_row() : nullptr, win.inv_sqrt_w.data(), win.inv_sqrt_h[y], w, k, row_sums[y]);
-    };
-    if (c.predict)
-      row(std::true_type{});
-    else
-      row(std::false_type{});
+    stage.Row(df, in.row(y), obs.data ? obs.row(y) : nullptr, out.row(y), s, base, w, ws.t_row(),
+              edge ? ws.r_row() : nullptr, win.inv_sqrt_w.data(), win.inv_sqrt_h[y], row_sums[y]);
     if (c.column_sums) {
       double* HWY_RESTRICT co = ws.col_out();
       const float* HWY_RESTRICT o = out.row(y);
@@ -821,15 +329,15 @@ void StagedBandT(ConstView<In> in, ConstView<float> obs, FrameView<float> out,
 void StagedBandSimd(AnyConstView in, ConstView<float> obs, FrameView<float> out,
                     const StagedPlanes& s, const StagedConsts& c, int y0, int y1,
                     KalmanWorkspace& ws, StagedRowSums* row_sums) {
-  switch (in.type) {
-    case PixelType::u8:
-      StagedBandT(in.as<std::uint8_t>(), obs, out, s, c, y0, y1, ws, row_sums);
-      break;
-    case PixelType::u16:
-      StagedBandT(in.as<std::uint16_t>(), obs, out, s, c, y0, y1, ws, row_sums);
-      break;
-    case PixelType::f32: StagedBandT(in.as<float>(), obs, out, s, c, y0, y1, ws, row_sums); break;
-  }
+  with_input(in, [&](auto v) { StagedBandT(v, obs, out, s, c, y0, y1, ws, row_sums); });
+}
+void WindowSumsSimd(AnyConstView in, int r, int y0, int y1, KalmanWorkspace& ws, double* sum,
+                    double* sq) {
+  using DF = hn::ScalableTag<float>;
+  with_input(in, [&](auto v) {
+    using In = std::remove_const_t<std::remove_pointer_t<decltype(v.data)> >;
+    ClippedSums<AccTag<DF, In>, hn::Repartition<double, DF> >(v, r, y0, y1, ws, sum, sq);
+  });
 }
 #endif  // HWY_TARGET == HWY_SCALAR
 
@@ -846,6 +354,7 @@ HWY_EXPORT(KalmanBandSimd);
 HWY_EXPORT(LocalMeanSimd);
 HWY_EXPORT(StagedBandSimd);
 HWY_EXPORT(TargetNameSimd);
+HWY_EXPORT(WindowSumsSimd);
 
 void kalman_band(AnyConstView in, FrameView<float> out, const KalmanPlanes& s,
                  const KalmanConsts& c, int y0, int y1, KalmanWorkspace& ws,
@@ -862,6 +371,11 @@ void staged_band(AnyConstView in, ConstView<float> obs, FrameView<float> out, co
                  const StagedConsts& c, int y0, int y1, KalmanWorkspace& ws,
                  StagedRowSums* row_sums) noexcept {
   HWY_DYNAMIC_DISPATCH(StagedBandSimd)(in, obs, out, s, c, y0, y1, ws, row_sums);
+}
+
+void window_sums(AnyConstView in, int r, int y0, int y1, KalmanWorkspace& ws, double* sum,
+                 double* sq) noexcept {
+  HWY_DYNAMIC_DISPATCH(WindowSumsSimd)(in, r, y0, y1, ws, sum, sq);
 }
 
 std::string kalman_simd_target() { return HWY_DYNAMIC_DISPATCH(TargetNameSimd)(); }
