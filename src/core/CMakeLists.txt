@@ -4,6 +4,7 @@ add_library(irnuc_core
   common.cpp
   boxmean.cpp
   registry.cpp
+  input_guard.cpp
   state.cpp
   bad_pixels.cpp
   bad_pixel_map.cpp

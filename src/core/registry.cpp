@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "bad_pixels.hpp"
+#include "input_guard.hpp"
 #include "irnuc/corrector.hpp"
 #include "irnuc/error.hpp"
 #include "methods_internal.hpp"
@@ -32,6 +33,7 @@ void Corrector::process(AnyConstView in, FrameView<float> out) {
   if (out.width != width_ || out.height != height_)
     throw InvalidArgument(name() + ": output frame shape differs from the input's", {"", frames_});
   if (!in.data || !out.data) throw InvalidArgument(name() + ": null frame data", {"", frames_});
+  if (in.type == PixelType::f32) detail::check_input_magnitude(in.as<float>(), name(), frames_);
   // The fast path: no map and finite samples (always so for u8/u16) go straight to the method.
   if ((bad_ && bad_->mapped() > 0) ||
       (in.type == PixelType::f32 && detail::any_nonfinite(in.as<float>()))) {

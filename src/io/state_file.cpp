@@ -24,7 +24,9 @@ constexpr char kMagic[8] = {'I', 'R', 'N', 'U', 'C', 'S', 'T', '\n'};
 constexpr std::uint32_t kVersion = 1;
 // magic, version, width, height, frames, JSON length.
 constexpr std::size_t kFixed = 8 + 4 + 4 + 4 + 8 + 4;
-constexpr std::size_t kMaxJson = std::size_t{1} << 24;
+constexpr std::size_t kMaxJson = std::size_t{1} << 20;
+// Frame counts are kept exactly in a double (JSON, Python) and can never overflow when counted on.
+constexpr long long kMaxStateFrames = 1LL << 53;
 
 // CRC-32 (IEEE 802.3, reflected polynomial 0xEDB88320), the checksum of zip and PNG.
 std::uint32_t crc32(const unsigned char* p, std::size_t n, std::uint32_t crc = 0) noexcept {
@@ -112,14 +114,14 @@ bool is_state_file(const std::string& path) {
   return std::fread(m, 1, 8, f.get()) == 8 && std::memcmp(m, kMagic, 8) == 0;
 }
 
-SavedState load_state_file(const std::string& path) {
-  if (!is_regular_file(path)) {
-    FilePtr f = open_read(path, -1);  // IoError naming the reason when it cannot be opened
-    throw DataError("not a regular file (a state file is read whole)", {path});
-  }
-  MappedFile map(path);
-  const unsigned char* d = map.data();
-  const std::uint64_t size = map.size();
+namespace {
+
+// A real header is a few kilobytes (one method, its parameters, a few dozen blocks); these caps
+// keep a crafted one from costing more than a few megabytes to parse.
+constexpr std::size_t kMaxBlocks = 4096;
+constexpr int kMaxJsonDepth = 4;
+
+SavedState parse_state(const std::string& path, const unsigned char* d, std::uint64_t size) {
   auto fail = [&](const std::string& what) -> DataError { return DataError(what, {path}); };
   if (size < 8 || std::memcmp(d, kMagic, 8) != 0)
     throw fail("not an irnuc state file (no IRNUCST magic)");
@@ -135,15 +137,25 @@ SavedState load_state_file(const std::string& path) {
   if (!shape_ok(w, h))
     throw fail("state file has an invalid frame shape " + std::to_string(w) + "x" +
                std::to_string(h));
-  if (frames > static_cast<std::uint64_t>(INT64_MAX))
-    throw fail("state file has an invalid frame count");
+  if (frames > static_cast<std::uint64_t>(kMaxStateFrames))
+    throw fail("state file has an invalid frame count " + std::to_string(frames) +
+               " (at most 2^53)");
   if (jlen > kMaxJson)
-    throw fail("state file header is implausibly long (" + std::to_string(jlen) + " bytes)");
+    throw fail("state file header is implausibly long (" + std::to_string(jlen) +
+               " bytes, at most " + std::to_string(kMaxJson) + ")");
   if (size < kFixed + jlen) throw fail("truncated state file: the header is cut short");
   nlohmann::json j;
   try {
+    // Nesting beyond what the format uses is refused while parsing, before it costs memory.
+    const nlohmann::json::parser_callback_t depth_cap =
+        [&](int depth, nlohmann::json::parse_event_t, nlohmann::json&) {
+          if (depth > kMaxJsonDepth)
+            throw fail("state file header nests deeper than " + std::to_string(kMaxJsonDepth) +
+                       " levels");
+          return true;
+        };
     j = nlohmann::json::parse(reinterpret_cast<const char*>(d + kFixed),
-                              reinterpret_cast<const char*>(d + kFixed + jlen));
+                              reinterpret_cast<const char*>(d + kFixed + jlen), depth_cap);
     s.method = j.at("method").get<std::string>();
     for (const auto& [k, v] : j.at("params").items()) s.params[k] = v.get<double>();
   } catch (const nlohmann::json::exception& e) {
@@ -152,29 +164,42 @@ SavedState load_state_file(const std::string& path) {
   s.width = static_cast<int>(w);
   s.height = static_cast<int>(h);
   s.frames = static_cast<long long>(frames);
-  std::uint64_t need = kFixed + jlen;
+  // The sizes the blocks declare are summed and checked against the file before any block is
+  // allocated: a small file cannot ask for more memory than it holds.
+  const std::uint64_t body = size - kFixed - jlen;
+  std::uint64_t need = 0;
+  struct Decl {
+    std::string name;
+    bool f64;
+    std::uint64_t count;
+  };
+  std::vector<Decl> decls;
   try {
-    for (const auto& b : j.at("blocks")) {
-      StatePlane p;
+    const auto& blocks = j.at("blocks");
+    if (!blocks.is_array()) throw fail("state file header: 'blocks' is not a list");
+    if (blocks.size() > kMaxBlocks)
+      throw fail("state file declares " + std::to_string(blocks.size()) + " blocks (at most " +
+                 std::to_string(kMaxBlocks) + ")");
+    for (const auto& b : blocks) {
+      Decl p;
       p.name = b.at("name").get<std::string>();
       const std::string type = b.at("type").get<std::string>();
       if (type != "f32" && type != "f64")
         throw fail("state block '" + p.name + "' has unknown type '" + type + "'");
-      p.is_f64 = type == "f64";
-      const std::uint64_t count = b.at("count").get<std::uint64_t>();
-      if (count > (std::uint64_t{1} << 40))
-        throw fail("state block '" + p.name + "' is implausibly large");
-      if (p.is_f64)
-        p.f64.resize(count);
-      else
-        p.f32.resize(count);
-      need += count * (p.is_f64 ? 8 : 4);
-      s.planes.push_back(std::move(p));
+      p.f64 = type == "f64";
+      p.count = b.at("count").get<std::uint64_t>();
+      const std::uint64_t bytes_each = p.f64 ? 8 : 4;
+      if (p.count > body / bytes_each || p.count * bytes_each > body - need)
+        throw fail("truncated state file: block '" + p.name + "' declares " +
+                   std::to_string(p.count) + " values, more than the " + std::to_string(size) +
+                   "-byte file holds");
+      need += p.count * bytes_each;
+      decls.push_back(std::move(p));
     }
   } catch (const nlohmann::json::exception& e) {
     throw fail(std::string("state file header is not valid: ") + e.what());
   }
-  need += 4;
+  need += kFixed + jlen + 4;
   if (size < need)
     throw fail("truncated state file: " + std::to_string(size) + " bytes, the header describes " +
                std::to_string(need));
@@ -184,12 +209,16 @@ SavedState load_state_file(const std::string& path) {
   const std::uint32_t actual = crc32(d, need - 4);
   if (stored != actual) throw fail("state file checksum mismatch (CRC-32): the file is corrupt");
   std::uint64_t off = kFixed + jlen;
-  for (auto& p : s.planes) {
-    const std::size_t n = p.size() * (p.is_f64 ? 8 : 4);
+  for (auto& decl : decls) {
+    StatePlane p;
+    p.name = std::move(decl.name);
+    p.is_f64 = decl.f64;
+    const std::size_t n = decl.count * (p.is_f64 ? 8 : 4);
     if (p.is_f64)
-      std::memcpy(p.f64.data(), d + off, n);
+      p.f64.resize(decl.count);
     else
-      std::memcpy(p.f32.data(), d + off, n);
+      p.f32.resize(decl.count);
+    if (n > 0) std::memcpy(p.is_f64 ? static_cast<void*>(p.f64.data()) : p.f32.data(), d + off, n);
     off += n;
     for (std::size_t i = 0; i < p.size(); ++i) {
       const double v = p.is_f64 ? p.f64[i] : p.f32[i];
@@ -197,8 +226,26 @@ SavedState load_state_file(const std::string& path) {
         throw fail("state block '" + p.name + "' holds a non-finite value at index " +
                    std::to_string(i));
     }
+    s.planes.push_back(std::move(p));
   }
   return s;
+}
+
+}  // namespace
+
+SavedState load_state_file(const std::string& path) {
+  if (!is_regular_file(path)) {
+    FilePtr f = open_read(path, -1);  // IoError naming the reason when it cannot be opened
+    throw DataError("not a regular file (a state file is read whole)", {path});
+  }
+  MappedFile map(path);
+  try {
+    return parse_state(path, map.data(), map.size());
+  } catch (const std::bad_alloc&) {
+    throw DataError(
+        "not enough memory to load the state file (" + std::to_string(map.size()) + " bytes)",
+        {path});
+  }
 }
 
 }  // namespace irnuc

@@ -219,6 +219,153 @@ TEST(StateLoad, RefusesCountersAndFlagsOutsideTheirType) {
   }
 }
 
+SavedState state_after(const std::string& name, int n, const ParamMap& params = {}) {
+  const Calibration cal = test_calibration();
+  MethodContext ctx;
+  if (method(name).needs_calibration) ctx.calibration = &cal;
+  auto c = make_corrector(name, kW, kH, params, ctx);
+  Frame<float> out(kW, kH);
+  for (int i = 0; i < n; ++i) c->process(frames()[static_cast<std::size_t>(i)].view(), out.view());
+  return c->save_state();
+}
+
+void set_block(SavedState& s, const std::string& name, std::size_t i, double v) {
+  for (auto& p : s.planes)
+    if (p.name == name) {
+      if (p.is_f64)
+        p.f64.at(i) = v;
+      else
+        p.f32.at(i) = static_cast<float>(v);
+      return;
+    }
+  FAIL() << "no block " << name;
+}
+
+// The load must refuse `bad`, saying why with `what`, and leave the corrector as new.
+void expect_refused(const SavedState& bad, const std::string& what, const std::string& why) {
+  try {
+    auto r = restore_corrector(bad, {}, {});
+    FAIL() << why << ": the state was accepted";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << why << ": " << e.what();
+  }
+}
+
+// Issue 21, item 4: finite but absurd values from a CRC-valid state gave NaN output.
+TEST(StateLoad, RefusesValuesNoRunCanProduce) {
+  const SavedState k = state_after("kalman", 5);
+  for (double v : {3e38, -3e38, 0.0, -1.0, 11.0}) {
+    SavedState bad = k;
+    set_block(bad, "gain", 7, v);
+    expect_refused(bad, "'gain'", "gain " + std::to_string(v));
+  }
+  for (double v : {3e38, -1e12}) {
+    SavedState bad = k;
+    set_block(bad, "offset", 3, v);
+    expect_refused(bad, "'offset'", "offset");
+  }
+  for (const char* p : {"p-gain", "p-bias"}) {
+    SavedState bad = k;
+    set_block(bad, p, 0, -1e-3);
+    expect_refused(bad, p, p);
+  }
+  SavedState cross = k;
+  set_block(cross, "p-cross", 5, 3e38);
+  expect_refused(cross, "'p-cross'", "cross covariance 3e38");
+  SavedState cross2 = k;
+  set_block(cross2, "p-cross", 5, 1e4);  // far beyond sqrt(P_AA·P_BB) ~ 150 after 5 frames
+  expect_refused(cross2, "'p-cross'", "cross covariance beyond Cauchy-Schwarz");
+  SavedState alpha = k;
+  set_block(alpha, "c-alpha", 0, 0.5);
+  expect_refused(alpha, "c-alpha", "kernel constant unlike the parameters");
+  SavedState r = k;
+  set_block(r, "c-r", 0, 0.0);
+  expect_refused(r, "c-r", "R = 0");
+  SavedState sigma = k;
+  set_block(sigma, "noise-var", 1, -5.0);
+  expect_refused(sigma, "noise-var", "a data-derived parameter out of its range");
+
+  const SavedState lms = state_after("gated-lms", 5);
+  for (double v : {0.0, -2.0, 3e38}) {
+    SavedState bad = lms;
+    set_block(bad, "s", 0, v);
+    expect_refused(bad, "'s'", "LMS data scale " + std::to_string(v));
+  }
+  SavedState o = lms;
+  set_block(o, "correction-offset", 2, 3e38);
+  expect_refused(o, "correction-offset", "LMS offset");
+
+  const SavedState rob = state_after("kalman-robust", 5);
+  SavedState clamp = rob;
+  set_block(clamp, "c-clamp", 0, 3e38);
+  expect_refused(clamp, "c-clamp", "innovation clamp");
+  SavedState s2 = rob;
+  set_block(s2, "c-s2", 0, 0.0);
+  expect_refused(s2, "c-s2", "structure reference 0");
+
+  const SavedState cs = state_after("cs", 5);
+  SavedState dev = cs;
+  set_block(dev, "deviation", 1, -1.0);
+  expect_refused(dev, "deviation", "negative deviation");
+}
+
+// The header's parameters are checked against the method's table, and frame counts cannot
+// overflow when counted on.
+TEST(StateLoad, HeaderParametersAndFrameCountAreChecked) {
+  const SavedState k = state_after("kalman", 3);
+  SavedState alpha = k;
+  alpha.params["alpha"] = 7;
+  auto fresh = make_corrector("kalman", kW, kH);
+  EXPECT_THROW(fresh->load_state(alpha), DataError);
+  SavedState unknown = k;
+  unknown.params["no-such-parameter"] = 1;
+  EXPECT_THROW(fresh->load_state(unknown), DataError);
+  for (long long f : {std::numeric_limits<long long>::max(), (1LL << 53) + 1}) {
+    SavedState frames_bad = k;
+    frames_bad.frames = f;
+    EXPECT_THROW(fresh->load_state(frames_bad), DataError) << f;
+  }
+  EXPECT_EQ(fresh->frames(), 0);
+}
+
+// Every method's real state loads (the bounds hold for what the methods produce), also after a
+// long run.
+TEST(StateLoad, RealStatesOfEveryMethodPassTheBounds) {
+  for (const auto& m : methods()) {
+    for (int n : {0, 1, 2, 200}) {
+      const SavedState s = state_after(m.name, n);
+      EXPECT_NO_THROW(restore_corrector(s, {}, {})) << m.name << " after " << n << " frames";
+    }
+  }
+}
+
+// Issue 21, item 4: finite float32 input near the float range gave NaN output. Each method
+// either corrects it to finite values or refuses it with a DataError that says so.
+TEST(InputRange, AbsurdFiniteInputNeverGivesNaN) {
+  for (const auto& m : methods()) {
+    for (double scale : {1e34, 1e30, 1e7, 1e5, 1e-15, 1e-25, 1e-40}) {
+      const Calibration cal = test_calibration();
+      MethodContext ctx;
+      if (m.needs_calibration) ctx.calibration = &cal;
+      auto c = make_corrector(m.name, kW, kH, {}, ctx);
+      Frame<float> in(kW, kH), out(kW, kH);
+      try {
+        for (int f = 0; f < 4; ++f) {
+          const auto& raw = frames()[static_cast<std::size_t>(f)];
+          for (std::size_t i = 0; i < in.pixels(); ++i)
+            in.data()[i] = static_cast<float>(raw.data()[i] * scale);
+          c->process(in.view(), out.view());
+          for (std::size_t i = 0; i < out.pixels(); ++i)
+            ASSERT_TRUE(std::isfinite(out.data()[i]))
+                << m.name << " scale " << scale << " frame " << f << " pixel " << i;
+        }
+      } catch (const DataError& e) {
+        EXPECT_NE(std::string(e.what()).find("scale the input"), std::string::npos) << e.what();
+      }
+    }
+  }
+}
+
 TEST(WarmStart, KalmanStartsAtTheCalibrationWithSmallP) {
   const Calibration cal = test_calibration();
   for (const char* name : {"kalman", "kalman-dg", "kalman-robust"}) {

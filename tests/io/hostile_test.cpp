@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "io_test_util.hpp"
+#include "irnuc/corrector.hpp"
 #include "irnuc/io.hpp"
 
 using namespace irnuc;
@@ -326,4 +327,85 @@ TEST(Hostile, KilledWriterLeavesNoFileAndThePreviousOutput) {
   }
   EXPECT_EQ(left, std::vector<std::string>{"out.npy"});
   EXPECT_EQ(read_bytes(dir + "/out.npy"), std::vector<unsigned char>{42});
+}
+
+namespace {
+
+// A state file by hand: header fields, JSON text and body, the CRC made valid.
+std::vector<unsigned char> state_bytes(const std::string& json, std::size_t body_bytes,
+                                       std::uint32_t w = 4, std::uint32_t h = 4) {
+  std::vector<unsigned char> b = {'I', 'R', 'N', 'U', 'C', 'S', 'T', '\n'};
+  put(b, 1, 4, false);
+  put(b, w, 4, false);
+  put(b, h, 4, false);
+  put(b, 1, 8, false);
+  put(b, json.size(), 4, false);
+  append(b, json);
+  b.resize(b.size() + body_bytes, 0);
+  const std::uint32_t crc = crc32(b.data(), b.size());
+  put(b, crc, 4, false);
+  return b;
+}
+
+}  // namespace
+
+// Issue 21, item 3: block counts were allocated before the size check (a 6 KB state reached
+// 2.1 GB; eight declared 1 GiB blocks ended in a bad_alloc naming no file), and a deeply nested
+// header cost 645 MB to parse. All are now quick refusals naming the file.
+TEST(Hostile, StateFileDeclaringHugeBlocksIsRefusedBeforeAllocating) {
+  const std::string dir = scratch();
+  std::string blocks;
+  for (int k = 0; k < 8; ++k)
+    blocks += std::string(k ? "," : "") + R"({"name":"b)" + std::to_string(k) +
+              R"(","type":"f64","count":134217728})";
+  const std::string json = R"({"method":"kalman","params":{},"blocks":[)" + blocks + "]}";
+  write_bytes(dir + "/big.irnuc", state_bytes(json, 6000));
+  std::string m = in_small_address_space([&] { load_state_file(dir + "/big.irnuc"); });
+  EXPECT_EQ(m.rfind("DataError: ", 0), 0u) << m;
+  EXPECT_NE(m.find("big.irnuc"), std::string::npos) << m;
+  EXPECT_NE(m.find("truncated"), std::string::npos) << m;
+  // One block of 2^40 values in a 6 KB file.
+  write_bytes(dir + "/one.irnuc",
+              state_bytes(R"({"method":"kalman","params":{},"blocks":[{"name":"gain","type":)"
+                          R"("f32","count":1099511627776}]})",
+                          6000));
+  m = in_small_address_space([&] { load_state_file(dir + "/one.irnuc"); });
+  EXPECT_EQ(m.rfind("DataError: ", 0), 0u) << m;
+  EXPECT_NE(m.find("one.irnuc"), std::string::npos) << m;
+}
+
+TEST(Hostile, StateFileNestedHeaderIsRefusedBeforeAllocating) {
+  const std::string dir = scratch();
+  // 1 MiB of '[' (the header cap): refused at the 5th level, well within 256 MB.
+  const std::string deep(std::size_t{1} << 20, '[');
+  write_bytes(dir + "/deep.irnuc", state_bytes(deep, 0));
+  std::string m = in_small_address_space([&] { load_state_file(dir + "/deep.irnuc"); });
+  EXPECT_EQ(m.rfind("DataError: ", 0), 0u) << m;
+  EXPECT_NE(m.find("nests deeper"), std::string::npos) << m;
+  // Beyond the cap: refused from the length alone.
+  write_bytes(dir + "/long.irnuc", state_bytes(std::string((std::size_t{1} << 20) + 1, ' '), 0));
+  m = in_small_address_space([&] { load_state_file(dir + "/long.irnuc"); });
+  EXPECT_EQ(m.rfind("DataError: ", 0), 0u) << m;
+  EXPECT_NE(m.find("implausibly long"), std::string::npos) << m;
+}
+
+// A zero-count block (memcpy from a null pointer before) loads as an empty block, and a state
+// declaring a huge shape without a plane of it is refused before a corrector is allocated.
+TEST(Hostile, StateFileZeroBlocksAndShapesWithoutPlanes) {
+  const std::string dir = scratch();
+  write_bytes(dir + "/zero.irnuc",
+              state_bytes(R"({"method":"cs","params":{},"blocks":[{"name":"mean","type":"f64",)"
+                          R"("count":0}]})",
+                          0));
+  const SavedState s = load_state_file(dir + "/zero.irnuc");
+  ASSERT_EQ(s.planes.size(), 1u);
+  EXPECT_EQ(s.planes[0].size(), 0u);
+  write_bytes(dir + "/wide.irnuc",
+              state_bytes(R"({"method":"kalman-robust","params":{},"blocks":[{"name":"gain",)"
+                          R"("type":"f32","count":16}]})",
+                          64, 40000, 40000));
+  const std::string m = in_small_address_space(
+      [&] { restore_corrector(load_state_file(dir + "/wide.irnuc"), {}, {}); });
+  EXPECT_EQ(m.rfind("DataError: ", 0), 0u) << m;
+  EXPECT_NE(m.find("no plane of its 40000x40000"), std::string::npos) << m;
 }
