@@ -219,8 +219,9 @@ def _jobs(paths, out_dir, fmt, flags):
         if p in seen:
             raise ValueError(f"{p} is listed twice")
         out = _output_path(p, out_dir, fmt)
-        if out == p:
-            raise ValueError(f"{p} would be overwritten by its own output: choose another "
+        # The same file through a symlinked or aliased folder counts too (device and inode).
+        if out == p or (os.path.exists(out) and os.path.samefile(out, p)):
+            raise ValueError(f"{p} would be overwritten by its own output {out}: choose another "
                              "out_dir or format")
         if out in seen.values():
             other = next(k for k, v in seen.items() if v == out)

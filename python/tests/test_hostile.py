@@ -59,3 +59,16 @@ def test_max_pixels_keyword(tmp_path):
     assert ir.read(p, max_pixels=128).shape == (2, 8, 16)
     with pytest.raises(ValueError, match="max_pixels"):
         ir.read(p, max_pixels=0)
+
+
+def test_batch_refuses_an_output_that_is_its_input_through_an_aliased_folder(tmp_path):
+    """Issue 21, item 2: `irnuc batch in/a.npy -o alias` with alias -> in replaced the input."""
+    import irnuc.dask
+    (tmp_path / "in").mkdir()
+    a = tmp_path / "in" / "a.npy"
+    np.save(a, np.full((3, 8, 8), 1000, np.uint16))
+    before = a.read_bytes()
+    os.symlink("in", tmp_path / "alias")
+    with pytest.raises(ValueError, match="overwritten by its own output"):
+        irnuc.dask.correct_files([str(a)], str(tmp_path / "alias"), method="kalman")
+    assert a.read_bytes() == before

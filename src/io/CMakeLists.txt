@@ -19,6 +19,7 @@ add_library(irnuc_io
   io.cpp
   frame_range.cpp
   state_file.cpp
+  output_guard.cpp
 )
 add_library(irnuc::io ALIAS irnuc_io)
 set_target_properties(irnuc_io PROPERTIES OUTPUT_NAME irnuc_io EXPORT_NAME io)

@@ -21,6 +21,7 @@
 #include <type_traits>
 
 #include "io_internal.hpp"
+#include "irnuc/output_guard.hpp"
 
 namespace irnuc {
 
@@ -383,7 +384,8 @@ void remove_stale_temporaries(const std::string& dest) noexcept {
 }
 
 TempPath TempPath::file(const std::string& dest_in, int& fd) {
-  const std::string dest = strip_slashes(dest_in);
+  // A symlinked output is written to its target; the link stays.
+  const std::string dest = follow_output_link(strip_slashes(dest_in));
   // A device or pipe (/dev/null, a FIFO) cannot be replaced by renaming a file over it — that
   // would destroy the device node: write to it directly instead.
   struct stat st {};

@@ -12,6 +12,7 @@
 #include "bad_pixel_io.hpp"
 #include "cli_common.hpp"
 #include "irnuc/error.hpp"
+#include "irnuc/output_guard.hpp"
 #include "irnuc/two_point.hpp"
 #include "pipeline.hpp"
 
@@ -59,6 +60,13 @@ std::unique_ptr<Corrector> make_job_corrector(const CorrectJob& job, int width, 
 }
 
 CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
+  // No output may replace an input; resuming a state in place (--state-in S --state-out S) is
+  // the one exception, the state being read whole first.
+  const std::vector<std::string> inputs = {job.input, job.calibration_path, job.bad_pixels_path};
+  for (const std::string* out : {&job.output, &job.stats_path, &job.meta_path, &job.state_out}) {
+    check_output_is_not_input(*out, inputs);
+    if (out != &job.state_out) check_output_is_not_input(*out, {job.state_in});
+  }
   const FrameRange& fr = job.frames;
   // From frame 0 the filter learns from the frames before the range; only the range is output.
   const FrameRange read = job.start_at_range || fr.first == 0 ? fr : FrameRange{0, fr.last};

@@ -212,3 +212,57 @@ TEST_F(HostileCli, CraftedHugeHeaderIsAQuickDataErrorNamingTheFile) {
   EXPECT_NE(err.find("truncated"), std::string::npos) << err;
   EXPECT_EQ(err.find("bad_alloc"), std::string::npos) << err;
 }
+
+// Issue 21, item 2: an output that is an input (the same path, through a symlinked folder, a
+// hard link) replaced the input with exit 0.
+TEST_F(HostileCli, AnOutputThatIsAnInputIsRefused) {
+  {
+    auto w = create_sequence((dir / "x.npy").string(), 8, 8, PixelType::u16);
+    const std::vector<std::uint16_t> px(64, 1000);
+    for (int k = 0; k < 3; ++k) w->write(ConstView<std::uint16_t>{px.data(), 8, 8, 8});
+    w->commit();
+  }
+  const std::string before = slurp(dir / "x.npy");
+  fs::create_directories(dir / "in");
+  fs::copy_file(dir / "x.npy", dir / "in" / "a.npy");
+  fs::create_directory_symlink("in", dir / "alias");
+  fs::create_hard_link(dir / "x.npy", dir / "hard.npy");
+  for (const std::string args :
+       {"correct x.npy -o x.npy", "correct x.npy -o ./x.npy", "correct in/a.npy -o alias/a.npy",
+        "correct x.npy -o hard.npy", "correct x.npy -o out.npy --stats x.npy",
+        "correct in/a.npy -o alias", "convert x.npy -o hard.npy"}) {
+    const CliRun r = run(args);
+    EXPECT_EQ(r.status, 1) << args << ": " << r.err;
+    EXPECT_NE(r.err.find("choose another output"), std::string::npos) << args << ": " << r.err;
+  }
+  EXPECT_EQ(slurp(dir / "x.npy"), before);
+  EXPECT_EQ(slurp(dir / "in" / "a.npy"), before);
+  EXPECT_TRUE(fs::is_symlink(dir / "alias"));
+  // Resuming a state in place is allowed: the state is read whole before it is replaced.
+  CliRun r = run("correct x.npy -o y.npy --method kalman --state-out s.irnuc");
+  ASSERT_EQ(r.status, 0) << r.err;
+  r = run("correct x.npy -o y.npy --method kalman --state-in s.irnuc --state-out s.irnuc");
+  EXPECT_EQ(r.status, 0) << r.err;
+}
+
+// Issue 21, item 2: a file output given as a symlink replaced the link, not its target.
+TEST_F(HostileCli, ASymlinkedFileOutputWritesToItsTarget) {
+  {
+    auto w = create_sequence((dir / "x.npy").string(), 8, 8, PixelType::u16);
+    const std::vector<std::uint16_t> px(64, 1000);
+    for (int k = 0; k < 3; ++k) w->write(ConstView<std::uint16_t>{px.data(), 8, 8, 8});
+    w->commit();
+  }
+  fs::create_directories(dir / "store");
+  std::ofstream(dir / "store" / "old.npy") << "old";
+  fs::create_symlink("store/old.npy", dir / "link.npy");
+  fs::create_symlink("store/new.npy", dir / "dangling.npy");
+  CliRun r = run("correct x.npy -o link.npy");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(fs::is_symlink(dir / "link.npy"));
+  EXPECT_GT(fs::file_size(dir / "store" / "old.npy"), 100u);
+  r = run("correct x.npy -o dangling.npy");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(fs::is_symlink(dir / "dangling.npy"));
+  EXPECT_GT(fs::file_size(dir / "store" / "new.npy"), 100u);
+}

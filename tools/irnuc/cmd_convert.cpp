@@ -8,6 +8,7 @@
 #include "commands.hpp"
 #include "correct_job.hpp"
 #include "irnuc/error.hpp"
+#include "irnuc/output_guard.hpp"
 
 namespace irnuc::cli {
 namespace {
@@ -20,6 +21,7 @@ struct ConvertArgs {
 };
 
 void run(const ConvertArgs& a) {
+  check_output_is_not_input(a.out, {a.in});
   const FrameRange fr = a.frames.range();
   auto reader = restrict_frames(open_sequence(a.in, a.raw.hints()), fr, a.in);
   const SequenceInfo& info = reader->info();

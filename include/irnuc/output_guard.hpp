@@ -1,0 +1,23 @@
+// SPDX-License-Identifier: Apache-2.0
+// Outputs that must never replace an input: the same file reached through another path (a
+// symlink, an aliased folder, a hard link) is recognised by device and inode.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace irnuc {
+
+/// Throws InvalidArgument naming both paths when `output` is the same file or folder as one of
+/// `inputs` (same st_dev and st_ino, following symlinks), or when `output` is an existing
+/// folder that holds one of them (a folder output replaces the whole folder). Empty paths and
+/// "-" (stdin/stdout) are skipped; an output that does not exist yet is no input. O(#inputs)
+/// stat calls.
+void check_output_is_not_input(const std::string& output, const std::vector<std::string>& inputs);
+
+/// The file a write to `path` must replace: `path` itself, or, when `path` is a symbolic link
+/// (even a dangling one), the file it finally points to, so that the link survives. At most 40
+/// links are followed (then `path` is returned as is). No I/O beyond lstat/readlink.
+std::string follow_output_link(const std::string& path);
+
+}  // namespace irnuc
