@@ -20,6 +20,7 @@ add_library(irnuc_io
   frame_range.cpp
   state_file.cpp
   output_guard.cpp
+  first_frame.cpp
 )
 add_library(irnuc::io ALIAS irnuc_io)
 set_target_properties(irnuc_io PROPERTIES OUTPUT_NAME irnuc_io EXPORT_NAME io)

@@ -92,7 +92,6 @@ class StreamReader final : public SequenceReader {
     check_ceiling(h.width, h.height, h.max_pixels, "raw stream frame", name_, -1);
     info_ = {h.width, h.height, h.type, -1, std::move(format)};
     frame_bytes_ = static_cast<std::size_t>(h.width) * h.height * pixel_size(h.type);
-    buf_.resize(frame_bytes_);
   }
   ~StreamReader() override {
     if (owned_) std::fclose(f_);
@@ -118,7 +117,7 @@ class StreamReader final : public SequenceReader {
         keep ? read_full(header_.data(), header_.size()) : skip(hints_.frame_header);
     if (hgot == 0 && hints_.frame_header > 0) return end();
     std::size_t got = 0;
-    if (hgot == hints_.frame_header) got = read_full(buf_.data(), frame_bytes_);
+    if (hgot == hints_.frame_header) got = read_frame();
     if (hgot + got == 0) return end();
     if (got < frame_bytes_)
       throw DataError("truncated: expected " + std::to_string(hints_.frame_header + frame_bytes_) +
@@ -140,6 +139,19 @@ class StreamReader final : public SequenceReader {
   bool end() {
     done_ = true;
     return false;
+  }
+  // Reads one frame's samples into buf_, which grows with what arrives (doubling from 1 MiB):
+  // a stream declaring a huge frame and holding little costs what it holds.
+  std::size_t read_frame() {
+    std::size_t got = 0;
+    while (got < frame_bytes_) {
+      const std::size_t want = std::min(frame_bytes_, std::max(2 * got, std::size_t{1} << 20));
+      if (buf_.size() < want) buf_.resize(want);
+      const std::size_t k = read_full(buf_.data() + got, want - got);
+      got += k;
+      if (got < want) break;
+    }
+    return got;
   }
   std::size_t read_full(unsigned char* dst, std::size_t n) {
     std::size_t got = 0;

@@ -12,6 +12,7 @@
 #include "bad_pixel_io.hpp"
 #include "cli_common.hpp"
 #include "irnuc/error.hpp"
+#include "irnuc/first_frame.hpp"
 #include "irnuc/output_guard.hpp"
 #include "irnuc/two_point.hpp"
 #include "pipeline.hpp"
@@ -77,7 +78,9 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
     throw DataError("--frames " + fr.text() + " selects no frame: the sequence holds " +
                         std::to_string(all_frames) + " frames",
                     {job.input, -1});
-  auto reader = restrict_frames(std::move(base), read, job.input);
+  // The first frame is read before the corrector and the pipeline allocate anything of the
+  // declared frame size: a tiny file declaring a huge frame ends here.
+  auto reader = read_first_frame(restrict_frames(std::move(base), read, job.input), job.input);
   const SequenceInfo info = reader->info();
   std::optional<Calibration> cal;
   if (!job.calibration_path.empty()) cal = load_calibration(job.calibration_path);

@@ -144,7 +144,6 @@ class VideoReader final : public SequenceReader {
     info_.frames = st->nb_frames > 0 ? st->nb_frames : -1;
     info_.format = std::string("video:") + fmt_->iformat->name;
     gray_ = deep ? AV_PIX_FMT_GRAY16 : AV_PIX_FMT_GRAY8;
-    buf_.resize(static_cast<std::size_t>(info_.width) * info_.height * pixel_size(info_.type));
     pkt_ = av_packet_alloc();
     frm_ = av_frame_alloc();
     if (!pkt_ || !frm_) throw std::bad_alloc();
@@ -188,6 +187,10 @@ class VideoReader final : public SequenceReader {
                           std::to_string(frm_->height) + " (it starts " +
                           std::to_string(info_.width) + "x" + std::to_string(info_.height) + ")",
                       {path_, index_});
+    // Allocated on the first decoded frame: a header declaring a huge size costs nothing until
+    // the file holds such a frame.
+    if (buf_.empty())
+      buf_.resize(static_cast<std::size_t>(info_.width) * info_.height * pixel_size(info_.type));
     const auto fmt = static_cast<AVPixelFormat>(frm_->format);
     if (luma_is_gray(fmt)) {
       // Planar YUV or gray in native order: the luma plane is the gray image, values as stored

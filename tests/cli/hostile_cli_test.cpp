@@ -266,3 +266,30 @@ TEST_F(HostileCli, ASymlinkedFileOutputWritesToItsTarget) {
   EXPECT_TRUE(fs::is_symlink(dir / "dangling.npy"));
   EXPECT_GT(fs::file_size(dir / "store" / "new.npy"), 100u);
 }
+
+// Issue 21, item 3: the pipeline was allocated from the declared size before any frame arrived
+// (3.7 GB from an empty stdin, 4.45 GB from a 2 KB y4m). Within 700 MB of address space both are
+// now a plain "no frames" / truncation error naming the input.
+TEST_F(HostileCli, AHugeDeclaredFrameCostsNothingUntilAFrameArrives) {
+  auto limited = [&](const std::string& args) {
+    const std::string cmd = "cd '" + dir.string() + "' && ulimit -v 700000 && '" IRNUC_CLI "' " +
+                            args + " </dev/null >stdout.txt 2>stderr.txt";
+    const int rc = std::system(cmd.c_str());
+    return CliRun{WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, "", slurp(dir / "stderr.txt")};
+  };
+  CliRun r = limited("correct - --width 8192 --height 8192 --dtype u16 -o out.npy");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("holds no frames"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("memory"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out.npy"));
+  std::string y4m = "YUV4MPEG2 W8192 H8192 F25:1 Ip A1:1 Cmono\nFRAME\n";
+  y4m += std::string(2000, '\x40');
+  std::ofstream(dir / "big.y4m", std::ios::binary) << y4m;
+  r = limited("correct big.y4m -o out.npy");
+  if (r.status == 1 && r.err.find("video") != std::string::npos)
+    GTEST_SKIP() << "built without video support: " << r.err;
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("big.y4m"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("memory"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("bad_alloc"), std::string::npos) << r.err;
+}
