@@ -2,61 +2,25 @@
 // libFuzzer target: arbitrary bytes read as one sequence format (IRNUC_FUZZ_EXT), every frame.
 // Only irnuc's own errors are an accepted outcome; a crash, a sanitizer report, another
 // exception type or an allocation beyond libFuzzer's limit is a finding.
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <stdexcept>
 #include <string>
 
+#include "fuzz_util.hpp"
 #include "irnuc/io.hpp"
 
 namespace {
 
-// One scratch file per fuzzing process, named with the format's extension.
 const std::string& scratch_path() {
-  static const std::string p = [] {
-    const char* dir = std::getenv("TMPDIR");
-    return std::string(dir && *dir ? dir : "/tmp") + "/irnuc-fuzz-" + std::to_string(::getpid()) +
-           IRNUC_FUZZ_EXT;
-  }();
+  static const std::string p = fuzz::scratch(IRNUC_FUZZ_EXT);
   return p;
 }
 
-bool put_file(const std::string& path, const std::uint8_t* data, std::size_t size) {
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
-  if (fd < 0) return false;
-  std::size_t done = 0;
-  while (done < size) {
-    const ssize_t k = ::write(fd, data + done, size - done);
-    if (k <= 0) break;
-    done += static_cast<std::size_t>(k);
-  }
-  ::close(fd);
-  return done == size;
-}
-
-// Touches every sample so the sanitizers see any view that points outside its buffer.
-double drain(irnuc::SequenceReader& r) {
-  double sum = 0;
-  irnuc::AnyConstView v;
-  for (int k = 0; k < 64 && r.next(v); ++k) {
-    const std::size_t row = static_cast<std::size_t>(v.width) * irnuc::pixel_size(v.type);
-    const std::size_t stride = static_cast<std::size_t>(v.stride) * irnuc::pixel_size(v.type);
-    const auto* p = static_cast<const unsigned char*>(v.data);
-    for (int y = 0; y < v.height; ++y)
-      for (std::size_t x = 0; x < row; ++x) sum += p[static_cast<std::size_t>(y) * stride + x];
-  }
-  return sum;
-}
-
-irnuc::RawHints fuzz_hints() {
-  irnuc::RawHints h;
-  h.max_pixels = std::int64_t{1} << 22;  // keeps libFuzzer's 2 GB limit for real findings
-  return h;
-}
+using fuzz::drain;
+using fuzz::put_file;
+irnuc::RawHints fuzz_hints() { return fuzz::hints(); }
 
 }  // namespace
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <memory>
+#include <span>
 #include <string>
 
 #include "irnuc/io.hpp"
@@ -25,6 +26,13 @@ void enable_video();
 /// next(): a decode error or a stream shorter than its frame count, naming path and frame).
 std::unique_ptr<SequenceReader> open_video(const std::string& path,
                                            std::int64_t max_pixels = kDefaultMaxPixels);
+
+/// As open_video, from the bytes of a video file in memory (read through a custom AVIO; the
+/// container is probed from the content). `data` must outlive the reader; `name` is used in
+/// error messages. For fuzzing and embedding.
+std::unique_ptr<SequenceReader> open_video_memory(std::span<const unsigned char> data,
+                                                  const std::string& name,
+                                                  std::int64_t max_pixels = kDefaultMaxPixels);
 
 /// Creates a video writer at `path` (.mp4 or .mkv, by extension), written to a temporary and
 /// renamed by commit(); 30 frames/s. hints.codec: "" or "h264" (libx264 CRF 18 when available,

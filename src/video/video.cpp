@@ -53,12 +53,21 @@ namespace irnuc {
 
 namespace video_detail {
 std::unique_ptr<SequenceReader> open_video_impl(const std::string& path, std::int64_t max_pixels);
+std::unique_ptr<SequenceReader> open_video_memory_impl(std::span<const unsigned char> data,
+                                                       const std::string& name,
+                                                       std::int64_t max_pixels);
 std::unique_ptr<SequenceWriter> create_video_impl(const std::string& path, int w, int h,
                                                   PixelType t, const RawHints& hints);
 }  // namespace video_detail
 
 std::unique_ptr<SequenceReader> open_video(const std::string& path, std::int64_t max_pixels) {
   return video_detail::open_video_impl(path, max_pixels);
+}
+
+std::unique_ptr<SequenceReader> open_video_memory(std::span<const unsigned char> data,
+                                                  const std::string& name,
+                                                  std::int64_t max_pixels) {
+  return video_detail::open_video_memory_impl(data, name, max_pixels);
 }
 
 std::unique_ptr<SequenceWriter> create_video(const std::string& path, int width, int height,

@@ -11,6 +11,7 @@ extern "C" {
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <span>
 #include <vector>
 
 #include "io_internal.hpp"
@@ -25,8 +26,9 @@ namespace {
 
 class VideoReader final : public SequenceReader {
  public:
-  VideoReader(const std::string& path, std::int64_t max_pixels)
-      : path_(path), max_pixels_(max_pixels) {
+  VideoReader(const std::string& path, std::int64_t max_pixels,
+              std::span<const unsigned char> memory = {}, bool from_memory = false)
+      : path_(path), max_pixels_(max_pixels), mem_(memory), from_memory_(from_memory) {
     try {
       open();
     } catch (...) {
@@ -99,8 +101,51 @@ class VideoReader final : public SequenceReader {
                       {path_, index_});
   }
 
+  // libavformat reads a memory buffer through these (custom AVIO).
+  static int mem_read(void* opaque, uint8_t* dst, int n) {
+    auto* self = static_cast<VideoReader*>(opaque);
+    const std::size_t left = self->mem_.size() - self->mem_pos_;
+    const std::size_t k = std::min(left, static_cast<std::size_t>(std::max(n, 0)));
+    if (k == 0) return AVERROR_EOF;
+    std::memcpy(dst, self->mem_.data() + self->mem_pos_, k);
+    self->mem_pos_ += k;
+    return static_cast<int>(k);
+  }
+  static int64_t mem_seek(void* opaque, int64_t off, int whence) {
+    auto* self = static_cast<VideoReader*>(opaque);
+    const auto size = static_cast<int64_t>(self->mem_.size());
+    if (whence & AVSEEK_SIZE) return size;
+    int64_t base = 0;
+    switch (whence & ~AVSEEK_FORCE) {
+      case SEEK_SET: base = 0; break;
+      case SEEK_CUR: base = static_cast<int64_t>(self->mem_pos_); break;
+      case SEEK_END: base = size; break;
+      default: return AVERROR(EINVAL);
+    }
+    if (off > size || off < -size) return AVERROR(EINVAL);
+    const int64_t to = base + off;
+    if (to < 0 || to > size) return AVERROR(EINVAL);
+    self->mem_pos_ = static_cast<std::size_t>(to);
+    return to;
+  }
+
   void open() {
     clear_av_log();
+    if (from_memory_) {
+      constexpr int kChunk = 1 << 16;
+      auto* chunk = static_cast<unsigned char*>(av_malloc(kChunk));
+      if (!chunk) throw std::bad_alloc();
+      avio_ = avio_alloc_context(chunk, kChunk, 0, this, &mem_read, nullptr, &mem_seek);
+      if (!avio_) {
+        av_free(chunk);
+        throw std::bad_alloc();
+      }
+      fmt_ = avformat_alloc_context();
+      if (!fmt_) throw std::bad_alloc();
+      fmt_->pb = avio_;
+      fmt_->flags |= AVFMT_FLAG_CUSTOM_IO;
+    }
+    // On failure avformat_open_input frees fmt_ (not a custom avio_, released below).
     int r = avformat_open_input(&fmt_, path_.c_str(), nullptr, nullptr);
     if (r < 0) {
       if (r == AVERROR(ENOENT) || r == AVERROR(EACCES) || r == AVERROR(EISDIR))
@@ -238,6 +283,10 @@ class VideoReader final : public SequenceReader {
     av_packet_free(&pkt_);
     avcodec_free_context(&dec_);
     avformat_close_input(&fmt_);
+    if (avio_) {
+      av_freep(&avio_->buffer);
+      avio_context_free(&avio_);
+    }
   }
 
   std::string path_;
@@ -253,12 +302,22 @@ class VideoReader final : public SequenceReader {
   std::int64_t last_pts_ = AV_NOPTS_VALUE;
   std::int64_t max_pixels_;
   std::vector<unsigned char> buf_;
+  std::span<const unsigned char> mem_;
+  bool from_memory_ = false;
+  std::size_t mem_pos_ = 0;
+  AVIOContext* avio_ = nullptr;
 };
 
 }  // namespace
 
 std::unique_ptr<SequenceReader> open_video_impl(const std::string& path, std::int64_t max_pixels) {
   return std::make_unique<VideoReader>(path, max_pixels);
+}
+
+std::unique_ptr<SequenceReader> open_video_memory_impl(std::span<const unsigned char> data,
+                                                       const std::string& name,
+                                                       std::int64_t max_pixels) {
+  return std::make_unique<VideoReader>(name, max_pixels, data, true);
 }
 
 }  // namespace irnuc::video_detail
