@@ -277,33 +277,36 @@ TEST(Hostile, StaleTemporariesOfDeadProcessesAreSweptOnTheNextWrite) {
   EXPECT_EQ(read_bytes(dir + "/prev/frame_000000.png"), std::vector<unsigned char>{9});
 }
 
+// SIGXFSZ and SIGXCPU (a file-size or CPU limit hit) clean up too (issue 21, item 7).
 TEST(Hostile, SignalCleanupRemovesNamedTemporaries) {
-  const std::string dir = scratch();
-  // A child writes a frame folder (always a named temporary), then is sent SIGTERM.
-  int ready[2];
-  ASSERT_EQ(::pipe(ready), 0);
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    remove_temporaries_on_signals();
-    auto w = create_sequence(dir + "/frames/", 2, 2, PixelType::u8);
-    const std::vector<unsigned char> px{1, 2, 3, 4};
-    w->write(make_view_u8(px, 2, 2));
-    auto f = create_sequence(dir + "/one.npy", 2, 2, PixelType::u8);
-    f->write(make_view_u8(px, 2, 2));
-    ssize_t k = ::write(ready[1], "x", 1);
-    (void)k;
-    for (;;) ::pause();
+  for (const int sig : {SIGTERM, SIGXFSZ, SIGXCPU}) {
+    const std::string dir = scratch();
+    // A child writes a frame folder (always a named temporary), then is sent `sig`.
+    int ready[2];
+    ASSERT_EQ(::pipe(ready), 0);
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      remove_temporaries_on_signals();
+      auto w = create_sequence(dir + "/frames/", 2, 2, PixelType::u8);
+      const std::vector<unsigned char> px{1, 2, 3, 4};
+      w->write(make_view_u8(px, 2, 2));
+      auto f = create_sequence(dir + "/one.npy", 2, 2, PixelType::u8);
+      f->write(make_view_u8(px, 2, 2));
+      ssize_t k = ::write(ready[1], "x", 1);
+      (void)k;
+      for (;;) ::pause();
+    }
+    ::close(ready[1]);
+    char c;
+    ASSERT_EQ(::read(ready[0], &c, 1), 1);
+    ::close(ready[0]);
+    EXPECT_EQ(list_dir(dir).size(), 1u);  // the folder's temporary (the npy is unnamed)
+    ::kill(pid, sig);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == sig) << sig << ": " << status;
+    EXPECT_TRUE(list_dir(dir).empty()) << sig << ": " << list_dir(dir).front();
   }
-  ::close(ready[1]);
-  char c;
-  ASSERT_EQ(::read(ready[0], &c, 1), 1);
-  ::close(ready[0]);
-  EXPECT_EQ(list_dir(dir).size(), 1u);  // the folder's temporary (the npy is unnamed)
-  ::kill(pid, SIGTERM);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM) << status;
-  EXPECT_TRUE(list_dir(dir).empty()) << list_dir(dir).front();
 }
 
 TEST(Hostile, KilledWriterLeavesNoFileAndThePreviousOutput) {
