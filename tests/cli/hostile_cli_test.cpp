@@ -293,3 +293,26 @@ TEST_F(HostileCli, AHugeDeclaredFrameCostsNothingUntilAFrameArrives) {
   EXPECT_EQ(r.err.find("memory"), std::string::npos) << r.err;
   EXPECT_EQ(r.err.find("bad_alloc"), std::string::npos) << r.err;
 }
+
+// Issue 21, item 7: with --state-in and no --method the summary named the default method, and a
+// state of an unknown method was an exit 1 naming no file.
+TEST_F(HostileCli, StateInWithoutMethodNamesTheStatesMethodAndFileErrors) {
+  {
+    auto w = create_sequence((dir / "x.npy").string(), 8, 8, PixelType::u16);
+    const std::vector<std::uint16_t> px(64, 1000);
+    for (int k = 0; k < 3; ++k) w->write(ConstView<std::uint16_t>{px.data(), 8, 8, 8});
+    w->commit();
+  }
+  CliRun r = run("correct x.npy -o y.npy --method highpass --state-out s.irnuc");
+  ASSERT_EQ(r.status, 0) << r.err;
+  r = run("correct x.npy -o z.npy --state-in s.irnuc");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("with highpass"), std::string::npos) << r.err;
+  SavedState s = load_state_file((dir / "s.irnuc").string());
+  s.method = "no-such-method";
+  save_state_file((dir / "u.irnuc").string(), s);
+  r = run("correct x.npy -o z2.npy --state-in u.irnuc");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("u.irnuc"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("unknown method"), std::string::npos) << r.err;
+}

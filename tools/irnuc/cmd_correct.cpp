@@ -11,9 +11,11 @@ namespace irnuc::cli {
 namespace {
 
 void run(const CorrectArgs& a) {
-  const CorrectSummary s = run_correct_job(make_correct_job(a), /*progress=*/true);
+  // The job's method: with --state-in and no --method it is the state's.
+  const CorrectJob job = make_correct_job(a);
+  const CorrectSummary s = run_correct_job(job, /*progress=*/true);
   std::fprintf(stderr, "irnuc correct: %lld frames %dx%d with %s in %.2f s (%.1f Mpix/s) -> %s\n",
-               static_cast<long long>(s.frames), s.width, s.height, a.method.c_str(), s.seconds,
+               static_cast<long long>(s.frames), s.width, s.height, job.method.c_str(), s.seconds,
                s.mpix_per_s, a.out.c_str());
 }
 

@@ -79,6 +79,10 @@ CorrectJob make_correct_job(const CorrectArgs& a) {
   // With a saved state and no --method, the state's method runs.
   if (!a.state_in.empty() && !a.method_given && is_state_file(a.state_in)) {
     job.method = load_state_file(a.state_in).method;
+    bool known = false;
+    for (const auto& m : methods()) known = known || m.name == job.method;
+    if (!known)
+      throw DataError("the state is of an unknown method '" + job.method + "'", {a.state_in});
     job.params = a.params.params(job.method);
   }
   if (!a.probe.empty()) {
