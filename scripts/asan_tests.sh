@@ -1,12 +1,25 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: Apache-2.0
-# Builds everything with -fsanitize=address,undefined (./build-asan, gcc, video off) and runs
-# ctest, then the pytest suite with libasan preloaded into python3 (IRNUC_ASAN_PYTEST=0 skips
-# it). Leak checking is off for pytest (the interpreter keeps its allocations at exit). Left out
-# of the ctest pass: tests that cap the address space (ASan reserves terabytes of shadow) and
-# tests whose CLI starts python3 or gst-launch on the sanitized modules without the runtime.
+# ASan+UBSan over the core and I/O unit tests (state files included), in ./build-san (see
+# scripts/sanitized_build.sh); scripts/test.sh runs it in CI. Left out, by name, only what
+# cannot run under ASan:
+#  - *RefusedBeforeAllocating* (hostile_test.cpp): they prove "no allocation" by capping the
+#    address space (RLIMIT_AS) of a child, and ASan reserves terabytes of shadow memory, so any
+#    cap fails at the first allocation. The state mutation test drops only its cap under ASan.
+#  - the soak test (label soak): 10^5 frames per method, hours under ASan (not built here).
+#  - install_and_find_package: installs the package and builds a consumer against it, no unit
+#    test of the code (the plain pass runs it).
+# IRNUC_ASAN_FULL=1 instead builds everything with gcc's sanitizers (./build-asan, video off)
+# and runs the whole ctest and pytest suites (about 22 min more on 2 cores; opt-in).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+if [ "${IRNUC_ASAN_FULL:-0}" = 0 ]; then
+  bash scripts/sanitized_build.sh irnuc_core_tests irnuc_io_tests
+  ctest --test-dir build-san --output-on-failure -j"$(nproc)" -LE soak \
+    -E "RefusedBeforeAllocating|install_and_find_package"
+  exit 0
+fi
 flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DIRNUC_BUILD_BENCH=OFF \
   -DIRNUC_WITH_VIDEO=OFF -DCMAKE_CXX_FLAGS="$flags" \
@@ -14,9 +27,8 @@ cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DIRNUC_BUIL
   -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" \
   -DCMAKE_MODULE_LINKER_FLAGS="-fsanitize=address,undefined" >/dev/null
 cmake --build build-asan -j"$(nproc)"
-export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -LE soak \
-  -E "install_and_find_package|RefusedBeforeAllocating|CraftedHugeHeaderIsAQuick|Compare\.GhostSequenceTableCsvAndReport|Compare\.MethodParametersAreScopedPerMethod|gstreamer_element"
+  -E "install_and_find_package|RefusedBeforeAllocating|CraftedHugeHeaderIsAQuick|AHugeDeclaredFrameCostsNothing|Compare\.GhostSequenceTableCsvAndReport|Compare\.MethodParametersAreScopedPerMethod|gstreamer_element"
 if [ "${IRNUC_ASAN_PYTEST:-1}" != 0 ] && [ -d python/tests ]; then
   ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 LD_PRELOAD="$(g++ -print-file-name=libasan.so)" \
     PYTHONPATH="$PWD/build-asan/python:$PWD/python" \

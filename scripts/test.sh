@@ -1,21 +1,28 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: Apache-2.0
-# Quick start: installs what is missing, builds irnuc and runs the whole test suite (C++ and Python).
-# IRNUC_SANITIZE=1 adds the suite once more under ASan+UBSan (about 22 min more on 2 cores) and
-# IRNUC_FUZZ_SECONDS=N each libFuzzer target for N seconds (a second sanitized build).
+# Quick start and CI (.ci/run): installs what is missing, builds irnuc and runs the whole test
+# suite (C++ and Python). IRNUC_SANITIZE=1 adds ASan+UBSan over the core and I/O unit tests and
+# every libFuzzer target for IRNUC_FUZZ_SECONDS (default 20) each, both from one sanitized clang
+# build (./build-san; scripts/asan_tests.sh, scripts/fuzz.sh); IRNUC_ASAN_FULL=1 makes the
+# sanitizer pass the full gcc one over everything (./build-asan, about 22 min more on 2 cores).
+# Each stage prints its wall time.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/install-deps.sh
-bash scripts/check_format.sh
-bash scripts/build.sh
-ctest --test-dir build --output-on-failure -j"$(nproc)"
+stage() {
+  local t0=$SECONDS
+  "$@"
+  echo "test.sh: '$*' took $((SECONDS - t0)) s"
+}
+stage bash scripts/install-deps.sh
+stage bash scripts/check_format.sh
+stage bash scripts/build.sh
+stage ctest --test-dir build --output-on-failure -j"$(nproc)"
 if [ -d python/tests ]; then
   PYTHONPATH="$PWD/build/python:$PWD/python" IRNUC_CLI="$PWD/build/tools/irnuc/irnuc" \
-    /usr/bin/python3 -m pytest -q python/tests
+    stage /usr/bin/python3 -m pytest -q python/tests
 fi
 if [ "${IRNUC_SANITIZE:-0}" != 0 ]; then
-  time bash scripts/asan_tests.sh
+  stage bash scripts/asan_tests.sh
+  IRNUC_FUZZ_SECONDS="${IRNUC_FUZZ_SECONDS:-20}" stage bash scripts/fuzz.sh
 fi
-if [ "${IRNUC_FUZZ_SECONDS:-0}" != 0 ]; then
-  time bash scripts/fuzz.sh
-fi
+echo "test.sh: all passed in $SECONDS s"
