@@ -5,6 +5,7 @@ add_library(irnuc_core
   number_text.cpp
   boxmean.cpp
   registry.cpp
+  input_guard.cpp
   state.cpp
   bad_pixels.cpp
   bad_pixel_map.cpp

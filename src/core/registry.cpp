@@ -2,6 +2,7 @@
 // The method registry (the list of every method's entry) and the shared part of every corrector.
 #include "bad_pixels.hpp"
 #include "corrector_base.hpp"
+#include "input_guard.hpp"
 #include "irnuc/corrector.hpp"
 #include "irnuc/error.hpp"
 #include "methods_internal.hpp"
@@ -35,6 +36,7 @@ void CorrectorBase::process(AnyConstView in, FrameView<float> out) {
   if (out.width != width_ || out.height != height_)
     throw InvalidArgument(name() + ": output frame shape differs from the input's", {"", frames_});
   if (!in.data || !out.data) throw InvalidArgument(name() + ": null frame data", {"", frames_});
+  if (in.type == PixelType::f32) detail::check_input_magnitude(in.as<float>(), name(), frames_);
   // The fast path: no map and finite samples (always so for u8/u16) go straight to the method.
   if ((bad_ && bad_->mapped() > 0) ||
       (in.type == PixelType::f32 && any_nonfinite(in.as<float>()))) {

@@ -15,6 +15,7 @@
 #include <cstring>
 
 #include "io_internal.hpp"
+#include "irnuc/output_guard.hpp"
 
 namespace irnuc::io_detail {
 
@@ -167,7 +168,8 @@ void remove_stale_temporaries(const std::string& dest) noexcept {
 }
 
 TempPath TempPath::file(const std::string& dest_in, int& fd) {
-  const std::string dest = strip_slashes(dest_in);
+  // A symlinked output is written to its target; the link stays.
+  const std::string dest = follow_output_link(strip_slashes(dest_in));
   // A device or pipe (/dev/null, a FIFO) cannot be replaced by renaming a file over it — that
   // would destroy the device node: write to it directly instead.
   struct stat st {};
@@ -363,7 +365,7 @@ void remove_temporaries_on_signals() {
   sa.sa_handler = on_fatal_signal;
   sigemptyset(&sa.sa_mask);
   sa.sa_flags = SA_RESETHAND | SA_NODEFER;
-  for (const int sig : {SIGINT, SIGTERM, SIGHUP, SIGPIPE}) {
+  for (const int sig : {SIGINT, SIGTERM, SIGHUP, SIGPIPE, SIGXFSZ, SIGXCPU}) {
     struct sigaction old {};
     if (::sigaction(sig, nullptr, &old) != 0 || old.sa_handler == SIG_IGN) continue;  // nohup
     ::sigaction(sig, &sa, nullptr);

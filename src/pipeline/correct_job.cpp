@@ -12,6 +12,8 @@
 
 #include "bad_pixel_io.hpp"
 #include "irnuc/error.hpp"
+#include "irnuc/first_frame.hpp"
+#include "irnuc/output_guard.hpp"
 #include "irnuc/number_text.hpp"
 #include "irnuc/two_point.hpp"
 #include "job_output.hpp"
@@ -85,6 +87,13 @@ std::unique_ptr<Corrector> make_job_corrector(const CorrectJob& job, int width, 
 }
 
 CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
+  // No output may replace an input; resuming a state in place (--state-in S --state-out S) is
+  // the one exception, the state being read whole first.
+  const std::vector<std::string> inputs = {job.input, job.calibration_path, job.bad_pixels_path};
+  for (const std::string* out : {&job.output, &job.stats_path, &job.meta_path, &job.state_out}) {
+    check_output_is_not_input(*out, inputs);
+    if (out != &job.state_out) check_output_is_not_input(*out, {job.state_in});
+  }
   const FrameRange& fr = job.frames;
   // From frame 0 the filter learns from the frames before the range; only the range is output.
   FrameRange read = job.start_at_range || fr.first == 0 ? fr : FrameRange{0, fr.last};
@@ -109,7 +118,9 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
     throw DataError("--frames " + fr.text() + " selects no frame: the sequence holds " +
                         std::to_string(all_frames) + " frames",
                     {job.input, -1});
-  auto reader = restrict_frames(std::move(base), read, job.input);
+  // The first frame is read before the corrector and the pipeline allocate anything of the
+  // declared frame size: a tiny file declaring a huge frame ends here.
+  auto reader = read_first_frame(restrict_frames(std::move(base), read, job.input), job.input);
   const SequenceInfo info = reader->info();
   std::optional<Calibration> cal;
   if (!job.calibration_path.empty()) cal = load_calibration(job.calibration_path);
