@@ -8,6 +8,7 @@
 
 #include "irnuc/error.hpp"
 #include "irnuc/number_text.hpp"
+#include "sim_lowfreq.hpp"
 #include "sim_motion.hpp"
 #include "sim_random.hpp"
 #include "sim_scene.hpp"
@@ -15,11 +16,13 @@
 namespace irnuc {
 
 using detail::CameraPath;
+using detail::kBands;
 using detail::kDrift;
 using detail::kFpn;
 using detail::kNoise;
 using detail::kObjects;
 using detail::kPath;
+using detail::kShading;
 using detail::kShake;
 using detail::kShakeFastPeriod;
 using detail::kShakeFastShare;
@@ -119,6 +122,13 @@ SimulationParams SimulationParams::resolved() const {
   if (!r.drift_beta) r.drift_beta = drift ? 0.998 : 1.0;
   if (!r.bias_ramp) r.bias_ramp = drift ? 0.5 * s : 0.0;
   if (!r.objects) r.objects = motion == Motion::still ? 4 : 0;
+  if (r.no_pattern) {
+    r.gain_sigma = 0;
+    r.bias_sigma = r.col_stripe_sigma = r.row_stripe_sigma = 0.0;
+    r.drift_alpha = r.drift_beta = 1.0;
+    r.bias_ramp = 0.0;
+    r.shading_sigma = r.bands_sigma = 0;
+  }
   return r;
 }
 
@@ -187,6 +197,25 @@ const ParamTable<SimulationParams>& SimulationParams::table() {
             "motion still: number of people and vehicles crossing the fixed view",
             "4 with motion = still, else 0")
         .used_if(is(Motion::still), "unless motion = still");
+    const auto patterned = [](const P& p) { return !p.no_pattern; };
+    tab.add("shading-sigma", &P::shading_sigma, 0, 65536,
+            "std of a smooth low-frequency offset shading added to the bias, DN (at most 2^bits; "
+            "0 = none)")
+        .used_if(patterned, "with no-pattern");
+    tab.add("shading-cell", &P::shading_cell, 2, 4096,
+            "knot spacing of the shading, pixels (its autocorrelation is about 1/2 at one cell)")
+        .used_if([](const P& p) { return !p.no_pattern && p.shading_sigma > 0; },
+                 "without shading-sigma");
+    tab.add("bands-sigma", &P::bands_sigma, 0, 65536,
+            "std of wide column bands (rows: half of it) added to the bias, DN (at most 2^bits; "
+            "0 = none)")
+        .used_if(patterned, "with no-pattern");
+    tab.add("bands-width", &P::bands_width, 2, 4096, "knot spacing of the bands, pixels")
+        .used_if([](const P& p) { return !p.no_pattern && p.bands_sigma > 0; },
+                 "without bands-sigma");
+    tab.flag("no-pattern", &P::no_pattern,
+             "the null test: gain 1, bias 0, no stripes, drift, ramp, shading or bands; raw = "
+             "truth + temporal noise, quantised");
     return tab;
   }();
   return t;
@@ -203,6 +232,8 @@ void SimulationParams::validate() const {
   check_range("row-stripe-sigma", *r.row_stripe_sigma, 0, full);
   check_range("noise-sigma", *r.noise_sigma, 0, full);
   check_range("bias-ramp", *r.bias_ramp, -full, full);
+  check_range("shading-sigma", r.shading_sigma, 0, full);
+  check_range("bands-sigma", r.bands_sigma, 0, full);
   if (*r.objects > 0 && motion != Motion::still)
     throw InvalidArgument(
         "simulate: objects = " + std::to_string(*r.objects) +
@@ -267,6 +298,7 @@ struct Simulator::Impl {
   // column and row stripes, template.
   Frame<float> gain, bias;
   std::vector<float> bpix, col, row, tmpl;
+  std::vector<float> lowfreq;             // shading + bands (fixed), empty when both are 0
   double qa = 0, qb = 0, qc = 0, qr = 0;  // driving-noise stds
   Rng fpn_rng, drift_rng, noise_rng;
 
@@ -398,6 +430,7 @@ struct Simulator::Impl {
         const std::size_t i = static_cast<std::size_t>(y) * p.width + x;
         double b = static_cast<double>(bpix[i]) + col[x] + row[y] + ramp;
         if (!tmpl.empty()) b += tmpl[i];
+        if (!lowfreq.empty()) b += lowfreq[i];
         bias.data()[i] = static_cast<float>(b);
       }
   }
@@ -464,6 +497,8 @@ Simulator::Simulator(const SimulationParams& params, SceneSource source, ConstVi
     throw InvalidArgument(std::string("Simulator: motion = ") + motion_name(p.motion) +
                           " needs a synthetic or image scene source (an external truth sequence "
                           "brings its own motion)");
+  if (p.no_pattern && !fpn_template.empty())
+    throw InvalidArgument("Simulator: no-pattern (the null test) takes no fpn template");
   if (!fpn_template.empty() && (fpn_template.width != w || fpn_template.height != h))
     throw InvalidArgument("Simulator: fpn template is " + std::to_string(fpn_template.width) + "x" +
                           std::to_string(fpn_template.height) + " but frames are " +
@@ -564,6 +599,24 @@ Simulator::Simulator(const SimulationParams& params, SceneSource source, ConstVi
       for (int x = 0; x < w; ++x)
         m.tmpl[static_cast<std::size_t>(y) * w + x] =
             static_cast<float>((fpn_template(x, y) - mean) * p.fpn_template_scale);
+  }
+  if (p.shading_sigma > 0 || p.bands_sigma > 0) {
+    std::vector<double> lf(m.gain.pixels(), 0.0);
+    if (p.shading_sigma > 0) {
+      Rng r(stream_seed(p.seed, kShading));
+      lf = detail::smooth_plane(w, h, p.shading_cell, p.shading_sigma, r);
+    }
+    if (p.bands_sigma > 0) {
+      Rng r(stream_seed(p.seed, kBands));
+      const std::vector<double> cb = detail::smooth_profile(w, p.bands_width, p.bands_sigma, r);
+      const std::vector<double> rb =
+          detail::smooth_profile(h, p.bands_width, 0.5 * p.bands_sigma, r);
+      for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+          lf[static_cast<std::size_t>(y) * w + x] +=
+              cb[static_cast<std::size_t>(x)] + rb[static_cast<std::size_t>(y)];
+    }
+    m.lowfreq.assign(lf.begin(), lf.end());
   }
   m.update_bias(0);
 

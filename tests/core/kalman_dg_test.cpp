@@ -8,6 +8,7 @@
 #include <random>
 #include <vector>
 
+#include "kalman_rules.hpp"
 #include "irnuc/error.hpp"
 #include "irnuc/kalman.hpp"
 #include "irnuc/kalman_dg.hpp"
@@ -295,21 +296,24 @@ TEST(KalmanDg, DiagnosticsAndProbe) {
   EXPECT_GT(c.effective_params().at("gate"), 0);
 }
 
-TEST(KalmanDg, TemporalNoiseLeavesOutNonFiniteDifferences) {
-  // f32 frames at ±3e38: the differences of Y_1 − Y_0 overflow to ±Inf. They carry no noise
-  // estimate and are left out of σ_t (as kalman-robust always did); with none left σ_t is its
-  // floor 0.5 and the derived gate 4σ_t = 2, not Inf.
+TEST(KalmanRules, TemporalNoiseLeavesOutNonFiniteDifferences) {
+  // Differences of Y_1 − Y_0 that overflow to ±Inf (frames at ±3e38) carry no noise estimate:
+  // σ_t leaves them out, and with none left it is its floor 0.5, not Inf (kalman-dg's derived
+  // gate would be Inf). process() now refuses such frames (beyond ±2^32, InputRange tests), so
+  // the rule is checked on the shared helper itself.
   const int w = 8, h = 4;
-  std::vector<float> y0(static_cast<std::size_t>(w) * h), y1(y0.size());
+  std::vector<float> y0(static_cast<std::size_t>(w) * h), y1(y0.size()), d(y0.size());
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       const std::size_t i = static_cast<std::size_t>(y) * w + x;
       y0[i] = (x % 2 ? -3e38f : 3e38f);
       y1[i] = -y0[i];
     }
-  auto c = make_corrector("kalman-dg", w, h, {{"mask", 3}});
-  Frame<float> out(w, h);
-  c->process(ConstView<float>(y0.data(), w, h), out.view());
-  c->process(ConstView<float>(y1.data(), w, h), out.view());
-  EXPECT_EQ(c->effective_params().at("gate"), 2.0);
+  EXPECT_EQ(detail::temporal_sigma(y1.data(), y0.data(), w, h, d.data()), 0.5);
+  // One finite row of differences still counts: 2 DN steps give 1.4826·2/2.
+  for (int x = 0; x < w; ++x) {
+    y0[static_cast<std::size_t>(x)] = 100;
+    y1[static_cast<std::size_t>(x)] = 100 + 2.0f * static_cast<float>(x % 2);
+  }
+  EXPECT_NEAR(detail::temporal_sigma(y1.data(), y0.data(), w, h, d.data()), 1.4826, 1e-6);
 }

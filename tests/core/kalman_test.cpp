@@ -7,6 +7,7 @@
 #include <string>
 #include <utility>
 
+#include "kalman_rules.hpp"
 #include "irnuc/boxmean.hpp"
 #include "irnuc/error.hpp"
 #include "irnuc/kalman.hpp"
@@ -151,38 +152,16 @@ TEST(Kalman, RejectsBadParameters) {
   EXPECT_THROW(k.process(in.view(), out.view()), InvalidArgument);
 }
 
-TEST(Kalman, ProbeGainGuardsAnIndefiniteCovariance) {
-  // A covariance that rounding made indefinite (here P = [[1, −10], [−10, 1]], loaded from a
-  // state) gives f = H P Hᵀ + R below R: the probe's gain divides by max(f, R) in every Kalman
-  // method. One pixel, mask 1, T = Y = 2, R = 1, α = β = 1: u = 2·1 − 10 = −8, v = 2·(−10) + 1 =
-  // −19, f = 2u + v + 1 = −34, so K = [−8, −19] / 1.
-  for (const char* name : {"kalman", "kalman-dg", "kalman-robust"}) {
-    ParamMap p{{"mask", 1},       {"alpha", 1},      {"beta", 1},
-               {"gain-sigma", 1}, {"bias-sigma", 2}, {"noise-var", 1}};
-    if (std::string(name) != "kalman") {
-      p["gate"] = 0;
-      p["edge-weight"] = 0;
-    }
-    MethodContext ctx;
-    ctx.probe_x = ctx.probe_y = 0;
-    auto c = make_corrector(name, 1, 1, p, ctx);
-    float y = 2, out = 0;
-    c->process(ConstView<float>(&y, 1, 1), FrameView<float>(&out, 1, 1));
-    SavedState s = c->save_state();
-    const std::pair<const char*, float> blocks[] = {
-        {"p-gain", 1.0f}, {"p-cross", -10.0f}, {"p-bias", 1.0f}};
-    for (const auto& [block, v] : blocks) {
-      bool found = false;
-      for (auto& pl : s.planes)
-        if (pl.name == block) {
-          pl.f32.assign(1, v);
-          found = true;
-        }
-      ASSERT_TRUE(found) << name << " " << block;
-    }
-    c->load_state(s);
-    c->process(ConstView<float>(&y, 1, 1), FrameView<float>(&out, 1, 1));
-    EXPECT_NEAR(c->diagnostics().get("probe-k-gain"), -8.0, 1e-9) << name;
-    EXPECT_NEAR(c->diagnostics().get("probe-k-bias"), -19.0, 1e-9) << name;
-  }
+TEST(KalmanRules, ProbeGainGuardsAnIndefiniteCovariance) {
+  // A covariance that rounding made indefinite (P = [[1, −10], [−10, 1]]) gives f = H P Hᵀ + R
+  // below R: the probe's gain, shared by every Kalman method, divides by max(f, R). T = 2,
+  // R = 1, α = β = 1: u = 2·1 − 10 = −8, v = 2·(−10) + 1 = −19, f = 2u + v + 1 = −34 < R, so
+  // K = [−8, −19] / 1. (Saved states holding such a P are refused on load, StateLoad tests.)
+  const detail::ProbeGain k = detail::probe_gain(1, -10, 1, 2, 1, 1, 1);
+  EXPECT_DOUBLE_EQ(k.k_a, -8.0);
+  EXPECT_DOUBLE_EQ(k.k_b, -19.0);
+  // A definite P is the plain eq. 6: P = I, T = 2, R = 1: u = 2, v = 1, f = 6.
+  const detail::ProbeGain g = detail::probe_gain(1, 0, 1, 2, 1, 0.5, 1);
+  EXPECT_DOUBLE_EQ(g.k_a, 0.5 * 2 / 6);
+  EXPECT_DOUBLE_EQ(g.k_b, 1.0 / 6);
 }
