@@ -14,10 +14,10 @@
 #include <string>
 #include <vector>
 
-#include "irnuc/number_text.hpp"
 #include "irnuc/corrector.hpp"
 #include "irnuc/error.hpp"
 #include "irnuc/io.hpp"
+#include "irnuc/number_text.hpp"
 
 GST_DEBUG_CATEGORY_STATIC(irnuc_debug);
 #define GST_CAT_DEFAULT irnuc_debug

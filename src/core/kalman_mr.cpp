@@ -165,9 +165,8 @@ struct KalmanMr {
         pair_correct(y_key.data(), s, x_key.data(), n);
         // x_cur holds the frame corrected before the lag-1 update; recompute with the state now.
         pair_correct(y_cur.data(), s, x_cur.data(), n);
-        const PairStats ps =
-            pair_update(y_key.data(), y_cur.data(), x_key.data(), x_cur.data(), s, w, h,
-                                ks.dx, ks.dy, pp, nu.data(), ivf.data());
+        const PairStats ps = pair_update(y_key.data(), y_cur.data(), x_key.data(), x_cur.data(), s,
+                                         w, h, ks.dx, ks.dy, pp, nu.data(), ivf.data());
         info.key_learnt = ps.used > 0;
       }
       if (std::hypot(key_dx, key_dy) >= p.key_shift || key_age >= p.key_frames) make_key();
@@ -262,8 +261,8 @@ struct KalmanMr {
       pair_correct(m.y_cur.data(), s, m.x_cur.data(), m.n);
       m.pyr_cur.build(m.x_cur.data(), w, h, m.levels);
       const int finest = std::min(p_.register_level, m.levels - 1);
-      const Shift sh = register_translation(m.pyr_prev, m.pyr_cur, m.guess_dx,
-                                                            m.guess_dy, finest, p_.margin);
+      const Shift sh =
+          register_translation(m.pyr_prev, m.pyr_cur, m.guess_dx, m.guess_dy, finest, p_.margin);
       m.info.dx = sh.dx;
       m.info.dy = sh.dy;
       m.info.shift_error = sh.valid ? sh.se : std::numeric_limits<double>::infinity();
@@ -271,17 +270,17 @@ struct KalmanMr {
       const bool inside = std::fabs(sh.dx) < w / 3.0 && std::fabs(sh.dy) < h / 3.0;
       const double b2 = 1 - p_.beta * p_.beta;
       PairParams pp{*p_.noise_var,
-                            p_.edge_weight,
-                            p_.outlier,
-                            b2 * *p_.gain_sigma * *p_.gain_sigma,
-                            b2 * *p_.bias_sigma * *p_.bias_sigma,
-                            p_.margin};
+                    p_.edge_weight,
+                    p_.outlier,
+                    b2 * *p_.gain_sigma * *p_.gain_sigma,
+                    b2 * *p_.bias_sigma * *p_.bias_sigma,
+                    p_.margin};
       const bool learn = sh.valid && sh.se <= p_.max_shift_error && moved && inside;
       if (learn) {
         pair_correct(m.y_prev.data(), s, m.x_prev.data(), m.n);
         const PairStats ps =
-            pair_update(m.y_prev.data(), m.y_cur.data(), m.x_prev.data(), m.x_cur.data(), s,
-                                w, h, sh.dx, sh.dy, pp, m.nu.data(), m.ivf.data());
+            pair_update(m.y_prev.data(), m.y_cur.data(), m.x_prev.data(), m.x_cur.data(), s, w, h,
+                        sh.dx, sh.dy, pp, m.nu.data(), m.ivf.data());
         m.info.learnt = ps.used > 0;
         m.info.used_fraction = static_cast<double>(ps.used) / static_cast<double>(m.n);
       }

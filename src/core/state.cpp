@@ -212,7 +212,8 @@ class Importer final : public StateVisitor {
     if (live && p.name == "correction-offset")
       for (std::size_t i = 0; i < n; ++i)
         if (!(std::fabs(get(i)) * scale_ <= kLevel))
-          refuse(p, i, get(i), "which times the data scale S = " + format_number(scale_) + " exceeds 2^36");
+          refuse(p, i, get(i),
+                 "which times the data scale S = " + format_number(scale_) + " exceeds 2^36");
     if (live && p.name == "p-bias") check_covariance();
     if (initialised_ && n == 1) check_derived(p, get(0));
   }
@@ -228,7 +229,8 @@ class Importer final : public StateVisitor {
   void check_param_value(const StatePlane& p, std::size_t i, double x, const ParamSpec& spec) {
     if (!(x >= spec.min && x <= spec.max))
       refuse(p, i, x,
-             "outside the range [" + format_number(spec.min) + ", " + format_number(spec.max) + "] of " + spec.name);
+             "outside the range [" + format_number(spec.min) + ", " + format_number(spec.max) +
+                 "] of " + spec.name);
     const auto h = find_param(s_.params, spec.name);
     if (h && *h != x)
       refuse(p, i, x, "while the state's header has " + spec.name + " = " + format_number(*h));
@@ -252,8 +254,8 @@ class Importer final : public StateVisitor {
       const double paa = a->f32[i], pbb = b->f32[i], pab = c->f32[i];
       if (!(std::fabs(pab) <= 2 * std::sqrt(paa * pbb) + 1e-30))
         refuse(*c, i, pab,
-               "which no covariance with P_AA = " + format_number(paa) + " and P_BB = " + format_number(pbb) +
-                   " can hold");
+               "which no covariance with P_AA = " + format_number(paa) +
+                   " and P_BB = " + format_number(pbb) + " can hold");
     }
   }
 
@@ -279,7 +281,8 @@ class Importer final : public StateVisitor {
                                                    std::sqrt(param_or("noise-var", kInf)))
                               : 0.0;
       if (x != want)
-        refuse(p, 0, x, "while innovation-limit·sqrt(noise-var) of the state is " + format_number(want));
+        refuse(p, 0, x,
+               "while innovation-limit·sqrt(noise-var) of the state is " + format_number(want));
     }
     for (const auto& l : kLmsScalars) {
       if (p.name != l.name) continue;

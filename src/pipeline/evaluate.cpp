@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // Sequence evaluation against a truth (see evaluate.hpp).
-#include "irnuc/number_text.hpp"
 #include "evaluate.hpp"
+#include "irnuc/number_text.hpp"
 
 #include <algorithm>
 #include <cmath>

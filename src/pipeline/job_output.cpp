@@ -60,9 +60,9 @@ std::string choose_output_rate(RawHints& hints, const SequenceInfo& input,
   const auto& v = video_write_extensions();
   if (std::find(v.begin(), v.end(), file_extension(out_path)) == v.end()) return "";
   const auto fps = [](Rational r) {
-    return r.den == 1
-               ? std::to_string(r.num)
-               : format_number(r.value()) + " (" + std::to_string(r.num) + "/" + std::to_string(r.den) + ")";
+    return r.den == 1 ? std::to_string(r.num)
+                      : format_number(r.value()) + " (" + std::to_string(r.num) + "/" +
+                            std::to_string(r.den) + ")";
   };
   const std::string head = out_path + " at ";
   if (hints.frame_rate.known()) {

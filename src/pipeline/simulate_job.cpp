@@ -9,7 +9,6 @@
 
 #include <nlohmann/json.hpp>
 
-#include "job_output.hpp"
 #include "correct_job.hpp"
 #include "evaluate.hpp"
 #include "irnuc/error.hpp"

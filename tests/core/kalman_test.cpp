@@ -7,10 +7,10 @@
 #include <string>
 #include <utility>
 
-#include "kalman_rules.hpp"
 #include "irnuc/boxmean.hpp"
 #include "irnuc/error.hpp"
 #include "irnuc/kalman.hpp"
+#include "kalman_rules.hpp"
 #include "naive_reference.hpp"
 
 using namespace irnuc;

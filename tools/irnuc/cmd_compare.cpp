@@ -6,12 +6,12 @@
 #include <memory>
 #include <sstream>
 
-#include "job_output.hpp"
 #include "cli_options.hpp"
 #include "commands.hpp"
 #include "compare_job.hpp"
 #include "compare_verdict.hpp"
 #include "irnuc/error.hpp"
+#include "job_output.hpp"
 #include "report_runner.hpp"
 
 namespace irnuc::cli {
