@@ -307,6 +307,21 @@ def show_frames(truth, ghost):
     return out
 
 
+def method_rows(raw, methods, row, shown, ks, view):
+    """One timed row per method (row(corrected, seconds) gives its metrics); appends each
+    method's view of frames ks to shown. Frees each corrected sequence before the next."""
+    rows = []
+    for meth in methods:
+        c0 = time.perf_counter()
+        corrected, _ = irnuc.correct(raw, meth)
+        dt = time.perf_counter() - c0
+        rows.append(dict(method=meth, **row(corrected, dt)))
+        for k in ks:
+            shown[k].append((meth, view(corrected[k])))
+        del corrected
+    return rows
+
+
 # ---------------------------------------------------------------------------------------------
 
 def main(argv=None):
@@ -363,14 +378,8 @@ def main(argv=None):
         frames_shown = show_frames(truth, ghost)
         shown = {k: [("raw", raw[k]), ("truth", truth[k])] for _, k in frames_shown}
         rows = [dict(method="raw", **sim_row(truth, raw, ghost, None))]
-        for meth in methods:
-            c0 = time.perf_counter()
-            corrected, _ = irnuc.correct(raw, meth)
-            dt = time.perf_counter() - c0
-            rows.append(dict(method=meth, **sim_row(truth, corrected, ghost, dt)))
-            for _, k in frames_shown:
-                shown[k].append((meth, corrected[k].copy()))
-            del corrected
+        rows += method_rows(raw, methods, lambda c, dt: sim_row(truth, c, ghost, dt), shown,
+                            [k for _, k in frames_shown], lambda f: f.copy())
         n, h, w = raw.shape
         title = (f"{spec['name']}: {spec['motion']} over {spec['image']}, {n} frames {w}x{h}, "
                  f"14-bit, seed {kw['seed']}")
@@ -402,14 +411,7 @@ def main(argv=None):
         ks = [100, 500] if n > 500 else [a + (b - a) // 2, b - 1]
         shown = {k: [("raw", bin2(raw[k]))] for k in ks}
         rows = [dict(method="raw", **real_row(raw, rng, None, n))]
-        for meth in methods:
-            c0 = time.perf_counter()
-            corrected, _ = irnuc.correct(raw, meth)
-            dt = time.perf_counter() - c0
-            rows.append(dict(method=meth, **real_row(corrected, rng, dt, n)))
-            for k in ks:
-                shown[k].append((meth, bin2(corrected[k])))
-            del corrected
+        rows += method_rows(raw, methods, lambda c, dt: real_row(c, rng, dt, n), shown, ks, bin2)
         title = (f"{spec['name']} (Lynred, no truth): {n} frames {w}x{h}, metrics over frames "
                  f"{a}-{b - 1}")
         for r in rows:

@@ -164,23 +164,24 @@ def _sim(cli, tmp_path, *extra):
     return json.load(open(tmp_path / "truth.npy.json"))
 
 
-def test_simulation_provenance_names_the_fpn_template(cli, tmp_path):
-    assert _sim(cli, tmp_path)["fpn_template"] is None
+def _report_of_sim(tmp_path, out_name):
+    """Corrects the last simulation with cs and returns its report page."""
     raw = np.load(tmp_path / "raw.npy")
     cor, stats = irnuc.correct(raw, "cs")
     irnuc.report(tmp_path / "raw.npy", cor, stats, truth=tmp_path / "truth.npy",
-                 out_dir=tmp_path / "r1")
-    page = open(tmp_path / "r1" / "index.html", encoding="utf-8").read()
+                 out_dir=tmp_path / out_name)
+    return open(tmp_path / out_name / "index.html", encoding="utf-8").read()
+
+
+def test_simulation_provenance_names_the_fpn_template(cli, tmp_path):
+    assert _sim(cli, tmp_path)["fpn_template"] is None
+    page = _report_of_sim(tmp_path, "r1")
     assert "<td>fpn_template</td><td>none (Gaussian gain and bias)</td>" in page
 
     tmpl = 15000 + 50 * np.random.default_rng(4).standard_normal((24, 32))
     np.save(tmp_path / "fpn.npy", tmpl.astype(np.float32))
     assert _sim(cli, tmp_path, "--fpn-template", "fpn.npy")["fpn_template"] == "fpn.npy"
-    raw = np.load(tmp_path / "raw.npy")
-    cor, stats = irnuc.correct(raw, "cs")
-    irnuc.report(tmp_path / "raw.npy", cor, stats, truth=tmp_path / "truth.npy",
-                 out_dir=tmp_path / "r2")
-    page = open(tmp_path / "r2" / "index.html", encoding="utf-8").read()
+    page = _report_of_sim(tmp_path, "r2")
     assert "<td>fpn_template</td><td>fpn.npy</td>" in page
 
 
