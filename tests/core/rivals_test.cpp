@@ -4,8 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <random>
 #include <string>
 #include <vector>
@@ -100,6 +102,15 @@ std::pair<double, double> converge(Corrector& c, int frames, Seq14& seq) {
   return {raw / n, cor / n};
 }
 
+// converge() over a fresh 64×48 Seq14, the sequence of every convergence test.
+std::pair<double, double> converge_64x48(Corrector& c, int frames) {
+  Seq14 seq(64, 48);
+  return converge(c, frames, seq);
+}
+std::pair<double, double> converge_64x48(std::unique_ptr<Corrector> c, int frames) {
+  return converge_64x48(*c, frames);
+}
+
 bool all_finite(ConstView<float> v) {
   for (int y = 0; y < v.height; ++y)
     for (int x = 0; x < v.width; ++x)
@@ -109,6 +120,37 @@ bool all_finite(ConstView<float> v) {
 
 const char* const kRivals[] = {"cs", "lms", "gated-lms", "highpass"};
 
+// A one-row corrector of w pixels, the shape of the hand-worked answers.
+struct Tiny {
+  std::unique_ptr<Corrector> owner;
+  Corrector& c;
+  int w;
+  Frame<float> out;
+  Tiny(std::unique_ptr<Corrector> made, int w_)
+      : owner(std::move(made)), c(*owner), w(w_), out(w_, 1) {}
+  void step(const std::uint16_t* f) { c.process(ConstView<std::uint16_t>(f, w, 1), out.view()); }
+};
+
+// The 3×1 input of the LMS answers: Y = (100, 200, 300) DN.
+const std::uint16_t kRamp[] = {100, 200, 300};
+
+// The 3×1 output against the hand-worked values, within 1e-3 DN each.
+::testing::AssertionResult row_near(const Frame<float>& out, std::array<double, 3> want) {
+  for (int x = 0; x < 3; ++x)
+    if (!(std::fabs(out(x, 0) - want[x]) <= 1e-3))
+      return ::testing::AssertionFailure()
+             << "pixel " << x << ": " << out(x, 0) << ", want " << want[x] << " (±1e-3)";
+  return ::testing::AssertionSuccess();
+}
+
+// The LMS settings of the hand-worked answers: rate 0.1, data scale S = 100.
+LmsParams hand_lms() {
+  LmsParams p;
+  p.rate = 0.1;
+  p.scale = 100;
+  return p;
+}
+
 }  // namespace
 
 // ------------------------------------------------------------------------------------ cs
@@ -117,39 +159,34 @@ TEST(Cs, KnownAnswerThreeFrames) {
   // 2×1 image, N = 2: weights 1, 1/2, 1/2.
   CsParams p;
   p.window = 2;
-  auto c_owner = make_corrector("cs", 2, 1, p);
-  Corrector& c = *c_owner;
-  Frame<float> out(2, 1);
+  Tiny r(make_corrector("cs", 2, 1, p), 2);
   const std::uint16_t f1[] = {100, 300}, f2[] = {140, 240}, f3[] = {100, 300};
   // k=1: m = Y, s = 0, m̄ = 200, s̄ = 0 → every pixel at m̄.
-  c.process(ConstView<std::uint16_t>(f1, 2, 1), out.view());
-  EXPECT_FLOAT_EQ(out(0, 0), 200);
-  EXPECT_FLOAT_EQ(out(1, 0), 200);
-  EXPECT_FLOAT_EQ(c.state().gain(0, 0), 1);
-  EXPECT_FLOAT_EQ(c.state().bias(0, 0), -100);
-  EXPECT_FLOAT_EQ(c.state().bias(1, 0), 100);
+  r.step(f1);
+  EXPECT_FLOAT_EQ(r.out(0, 0), 200);
+  EXPECT_FLOAT_EQ(r.out(1, 0), 200);
+  EXPECT_FLOAT_EQ(r.c.state().gain(0, 0), 1);
+  EXPECT_FLOAT_EQ(r.c.state().bias(0, 0), -100);
+  EXPECT_FLOAT_EQ(r.c.state().bias(1, 0), 100);
   // k=2: m = (120, 270), |Y − m| = (20, 30), s = (10, 15), m̄ = 195, s̄ = 12.5;
   // out = 195 + (20·1.25, −30·12.5/15) = (220, 170); A = s/s̄ = (0.8, 1.2), B = m − A·m̄.
-  c.process(ConstView<std::uint16_t>(f2, 2, 1), out.view());
-  EXPECT_NEAR(out(0, 0), 220, 1e-4);
-  EXPECT_NEAR(out(1, 0), 170, 1e-4);
-  EXPECT_NEAR(c.state().gain(0, 0), 0.8, 1e-6);
-  EXPECT_NEAR(c.state().gain(1, 0), 1.2, 1e-6);
-  EXPECT_NEAR(c.state().bias(0, 0), -36, 1e-4);
-  EXPECT_NEAR(c.state().bias(1, 0), 36, 1e-4);
+  r.step(f2);
+  EXPECT_NEAR(r.out(0, 0), 220, 1e-4);
+  EXPECT_NEAR(r.out(1, 0), 170, 1e-4);
+  EXPECT_NEAR(r.c.state().gain(0, 0), 0.8, 1e-6);
+  EXPECT_NEAR(r.c.state().gain(1, 0), 1.2, 1e-6);
+  EXPECT_NEAR(r.c.state().bias(0, 0), -36, 1e-4);
+  EXPECT_NEAR(r.c.state().bias(1, 0), 36, 1e-4);
   // k=3 (exponential regime, weight 1/N): m = (110, 285), |Y − m| = (10, 15), s unchanged,
   // m̄ = 197.5: out = 197.5 + (−10·1.25, 15·12.5/15) = (185, 210).
-  c.process(ConstView<std::uint16_t>(f3, 2, 1), out.view());
-  EXPECT_NEAR(out(0, 0), 185, 1e-4);
-  EXPECT_NEAR(out(1, 0), 210, 1e-4);
-  EXPECT_EQ(c.frames(), 3);
+  r.step(f3);
+  EXPECT_NEAR(r.out(0, 0), 185, 1e-4);
+  EXPECT_NEAR(r.out(1, 0), 210, 1e-4);
+  EXPECT_EQ(r.c.frames(), 3);
 }
 
 TEST(Cs, ConvergesOnSynthetic14Bit) {
-  Seq14 seq(64, 48);
-  auto c_owner = make_corrector("cs", 64, 48, CsParams{});
-  Corrector& c = *c_owner;
-  const auto [raw, cor] = converge(c, 1200, seq);
+  const auto [raw, cor] = converge_64x48(make_corrector("cs", 64, 48, CsParams{}), 1200);
   EXPECT_GT(raw, 300);
   EXPECT_LT(cor, 0.4 * raw) << "raw " << raw << " corrected " << cor;
 }
@@ -159,25 +196,23 @@ TEST(Cs, ConvergesOnSynthetic14Bit) {
 TEST(Highpass, KnownAnswerThreeFrames) {
   HighpassParams p;
   p.time_constant = 2;
-  auto c_owner = make_corrector("highpass", 2, 1, p);
-  Corrector& c = *c_owner;
-  Frame<float> out(2, 1);
+  Tiny r(make_corrector("highpass", 2, 1, p), 2);
   const std::uint16_t f1[] = {100, 300}, f2[] = {140, 240}, f3[] = {100, 300};
   // k=1: f = Y, f̄ = 200, out = Y − f + f̄ = (200, 200).
-  c.process(ConstView<std::uint16_t>(f1, 2, 1), out.view());
-  EXPECT_FLOAT_EQ(out(0, 0), 200);
-  EXPECT_FLOAT_EQ(out(1, 0), 200);
+  r.step(f1);
+  EXPECT_FLOAT_EQ(r.out(0, 0), 200);
+  EXPECT_FLOAT_EQ(r.out(1, 0), 200);
   // k=2: f = (120, 270), f̄ = 195: out = (140 − 120 + 195, 240 − 270 + 195) = (215, 165).
-  c.process(ConstView<std::uint16_t>(f2, 2, 1), out.view());
-  EXPECT_NEAR(out(0, 0), 215, 1e-4);
-  EXPECT_NEAR(out(1, 0), 165, 1e-4);
-  EXPECT_FLOAT_EQ(c.state().gain(1, 0), 1);
-  EXPECT_NEAR(c.state().bias(0, 0), -75, 1e-4);
-  EXPECT_NEAR(c.state().bias(1, 0), 75, 1e-4);
+  r.step(f2);
+  EXPECT_NEAR(r.out(0, 0), 215, 1e-4);
+  EXPECT_NEAR(r.out(1, 0), 165, 1e-4);
+  EXPECT_FLOAT_EQ(r.c.state().gain(1, 0), 1);
+  EXPECT_NEAR(r.c.state().bias(0, 0), -75, 1e-4);
+  EXPECT_NEAR(r.c.state().bias(1, 0), 75, 1e-4);
   // k=3 (weight 1/M): f = (110, 285), f̄ = 197.5: out = (187.5, 212.5).
-  c.process(ConstView<std::uint16_t>(f3, 2, 1), out.view());
-  EXPECT_NEAR(out(0, 0), 187.5, 1e-4);
-  EXPECT_NEAR(out(1, 0), 212.5, 1e-4);
+  r.step(f3);
+  EXPECT_NEAR(r.out(0, 0), 187.5, 1e-4);
+  EXPECT_NEAR(r.out(1, 0), 212.5, 1e-4);
 }
 
 TEST(Highpass, OutputKeepsTheFrameMean) {
@@ -200,10 +235,8 @@ TEST(Highpass, OutputKeepsTheFrameMean) {
 }
 
 TEST(Highpass, ConvergesOnSynthetic14Bit) {
-  Seq14 seq(64, 48);
-  auto c_owner = make_corrector("highpass", 64, 48, HighpassParams{});
-  Corrector& c = *c_owner;
-  const auto [raw, cor] = converge(c, 1200, seq);
+  const auto [raw, cor] =
+      converge_64x48(make_corrector("highpass", 64, 48, HighpassParams{}), 1200);
   EXPECT_LT(cor, 0.4 * raw) << "raw " << raw << " corrected " << cor;
 }
 
@@ -214,17 +247,12 @@ TEST(Lms, KnownAnswerFourNeighbour) {
   // D (left/right neighbours) = (2, 2, 2), e = (−1, 0, 1). Step caps 0.5/(1 + (Y/S)²) =
   // (0.25, 0.1, 0.05) → steps (0.1, 0.1, 0.05).
   // G0 = 1 − 2·0.1·(−1)·1 = 1.2, O0 = 0.2; G2 = 1 − 2·0.05·1·3 = 0.7, O2 = −0.1.
-  LmsParams p;
-  p.rate = 0.1;
-  p.scale = 100;
-  auto c_owner = make_corrector("lms", 3, 1, p);
-  Corrector& c = *c_owner;
-  Frame<float> out(3, 1);
-  const std::uint16_t f[] = {100, 200, 300};
-  c.process(ConstView<std::uint16_t>(f, 3, 1), out.view());
-  EXPECT_FLOAT_EQ(out(0, 0), 100);  // output uses the weights before the update
-  EXPECT_FLOAT_EQ(out(2, 0), 300);
-  const auto st = c.state();  // sensor model A = 1/G, B = −S·O/G
+  LmsParams p = hand_lms();
+  Tiny r(make_corrector("lms", 3, 1, p), 3);
+  r.step(kRamp);
+  EXPECT_FLOAT_EQ(r.out(0, 0), 100);  // output uses the weights before the update
+  EXPECT_FLOAT_EQ(r.out(2, 0), 300);
+  const auto st = r.c.state();  // sensor model A = 1/G, B = −S·O/G
   EXPECT_NEAR(st.gain(0, 0), 1 / 1.2, 1e-6);
   EXPECT_NEAR(st.bias(0, 0), -100 * 0.2 / 1.2, 1e-4);
   EXPECT_NEAR(st.gain(1, 0), 1, 1e-6);
@@ -232,60 +260,42 @@ TEST(Lms, KnownAnswerFourNeighbour) {
   EXPECT_NEAR(st.gain(2, 0), 1 / 0.7, 1e-5);
   EXPECT_NEAR(st.bias(2, 0), 100 * 0.1 / 0.7, 1e-4);
   // Frame 2 (same Y): X/S = (1.2 + 0.2, 2, 0.7·3 − 0.1) = (1.4, 2, 2).
-  c.process(ConstView<std::uint16_t>(f, 3, 1), out.view());
-  EXPECT_NEAR(out(0, 0), 140, 1e-3);
-  EXPECT_NEAR(out(1, 0), 200, 1e-3);
-  EXPECT_NEAR(out(2, 0), 200, 1e-3);
+  r.step(kRamp);
+  EXPECT_TRUE(row_near(r.out, {140, 200, 200}));
 }
 
 TEST(Lms, KnownAnswerBoxMean) {
   // Box 3 clipped: D = (1.5, 2, 2.5), e = (−0.5, 0, 0.5).
   // G0 = 1 + 2·0.1·0.5 = 1.1, O0 = 0.1 → X0 = 1.2; G2 = 1 − 2·0.05·0.5·3 = 0.85,
   // O2 = −0.05 → X2 = 2.5.
-  LmsParams p;
-  p.rate = 0.1;
-  p.scale = 100;
+  LmsParams p = hand_lms();
   p.four_neighbor = false;
   p.mask = 3;
-  auto c_owner = make_corrector("lms", 3, 1, p);
-  Corrector& c = *c_owner;
-  Frame<float> out(3, 1);
-  const std::uint16_t f[] = {100, 200, 300};
-  c.process(ConstView<std::uint16_t>(f, 3, 1), out.view());
-  c.process(ConstView<std::uint16_t>(f, 3, 1), out.view());
-  EXPECT_NEAR(out(0, 0), 120, 1e-3);
-  EXPECT_NEAR(out(1, 0), 200, 1e-3);
-  EXPECT_NEAR(out(2, 0), 250, 1e-3);
+  Tiny r(make_corrector("lms", 3, 1, p), 3);
+  r.step(kRamp);
+  r.step(kRamp);
+  EXPECT_TRUE(row_near(r.out, {120, 200, 250}));
 }
 
 TEST(Lms, KnownAnswerAdaptiveRate) {
   // Local variance over the clipped 3-window: (2500, 20000/3, 2500) DN². Auto V = median =
   // 2500. η = 0.1/(1 + σ²/V) = (0.05, 0.1/(1 + 8/3), 0.05); caps (0.25, 0.1, 0.05).
   // G0 = 1 + 2·0.05·1 = 1.1, O0 = 0.1 → X0 = 1.2; pixel 1 has e = 0; G2 = 0.7, O2 = −0.1.
-  LmsParams p;
-  p.rate = 0.1;
-  p.scale = 100;
+  LmsParams p = hand_lms();
   p.adaptive = true;
-  auto c_owner = make_corrector("lms", 3, 1, p);
-  Corrector& c = *c_owner;
-  Frame<float> out(3, 1);
-  const std::uint16_t f[] = {100, 200, 300};
-  c.process(ConstView<std::uint16_t>(f, 3, 1), out.view());
-  EXPECT_NEAR(c.effective_params().at("var-ref"), 2500, 1e-3);
-  c.process(ConstView<std::uint16_t>(f, 3, 1), out.view());
-  EXPECT_NEAR(out(0, 0), 120, 1e-3);
-  EXPECT_NEAR(out(1, 0), 200, 1e-3);
-  EXPECT_NEAR(out(2, 0), 200, 1e-3);
+  Tiny r(make_corrector("lms", 3, 1, p), 3);
+  r.step(kRamp);
+  EXPECT_NEAR(r.c.effective_params().at("var-ref"), 2500, 1e-3);
+  r.step(kRamp);
+  EXPECT_TRUE(row_near(r.out, {120, 200, 200}));
 }
 
 TEST(Lms, AutoScaleIsTheFirstFrameMean) {
-  auto c_owner = make_corrector("lms", 3, 1, LmsParams{});
-  Corrector& c = *c_owner;
-  Frame<float> out(3, 1);
+  Tiny r(make_corrector("lms", 3, 1, LmsParams{}), 3);
   const std::uint16_t f[] = {100, 200, 600};
-  EXPECT_EQ(c.effective_params().count("scale"), 0u);  // derived values appear after frame 1
-  c.process(ConstView<std::uint16_t>(f, 3, 1), out.view());
-  EXPECT_NEAR(c.effective_params().at("scale"), 300, 1e-9);
+  EXPECT_EQ(r.c.effective_params().count("scale"), 0u);  // derived values appear after frame 1
+  r.step(f);
+  EXPECT_NEAR(r.c.effective_params().at("scale"), 300, 1e-9);
 }
 
 TEST(Lms, StateIsTheCorrectionOfTheNextFrame) {
@@ -308,20 +318,14 @@ TEST(Lms, StateIsTheCorrectionOfTheNextFrame) {
 }
 
 TEST(Lms, ConvergesOnSynthetic14Bit) {
-  Seq14 seq(64, 48);
-  auto c_owner = make_corrector("lms", 64, 48, LmsParams{});
-  Corrector& c = *c_owner;
-  const auto [raw, cor] = converge(c, 800, seq);
+  const auto [raw, cor] = converge_64x48(make_corrector("lms", 64, 48, LmsParams{}), 800);
   EXPECT_LT(cor, 0.3 * raw) << "raw " << raw << " corrected " << cor;
 }
 
 TEST(Lms, AdaptiveConvergesOnSynthetic14Bit) {
-  Seq14 seq(64, 48);
   LmsParams p;
   p.adaptive = true;
-  auto c_owner = make_corrector("lms", 64, 48, p);
-  Corrector& c = *c_owner;
-  const auto [raw, cor] = converge(c, 800, seq);
+  const auto [raw, cor] = converge_64x48(make_corrector("lms", 64, 48, p), 800);
   EXPECT_LT(cor, 0.3 * raw) << "raw " << raw << " corrected " << cor;
 }
 
@@ -340,29 +344,23 @@ TEST(GatedLms, KnownAnswerGaussianAndGate) {
   p.sigma = 1;
   p.threshold = 5;
   p.adaptive = false;
-  auto c_owner = detail::make_corrector_any_window("gated-lms", 3, 1, p);
-  Corrector& c = *c_owner;
-  Frame<float> out(3, 1);
-  const std::uint16_t f[] = {100, 200, 300};
+  Tiny run(detail::make_corrector_any_window("gated-lms", 3, 1, p), 3);
   const double q = std::exp(-0.5), r = q / (1 + q);
-  c.process(ConstView<std::uint16_t>(f, 3, 1), out.view());
-  EXPECT_DOUBLE_EQ(c.diagnostics().get("updated-fraction"), 1.0);  // gate open on the first frame
-  c.process(ConstView<std::uint16_t>(f, 3, 1), out.view());
-  EXPECT_NEAR(out(0, 0), 100 * (1 + 0.2 * r), 1e-3);
-  EXPECT_NEAR(out(1, 0), 200, 1e-3);
-  EXPECT_NEAR(out(2, 0), 100 * (3 - r), 1e-3);
+  run.step(kRamp);
+  // The gate is open on the first frame.
+  EXPECT_DOUBLE_EQ(run.c.diagnostics().get("updated-fraction"), 1.0);
+  run.step(kRamp);
+  EXPECT_TRUE(row_near(run.out, {100 * (1 + 0.2 * r), 200, 100 * (3 - r)}));
   // Gate at frame 2, against the frame-1 desired values:
   //  pixel 0: ΔD = 0.2r/(1 + q) = 0.047 → 4.7 DN ≤ T: closed;
   //  pixel 1: D' = 2 − 0.8qr/(1 + 2q), ΔD = 8.3 DN: open, e1 = 0.8qr/(1 + 2q);
   //  pixel 2: ΔD = r/(1 + q) = 23.5 DN: open, e2 = (3 − r) − (3 − r + 2q)/(1 + q) = r(1 − r).
-  EXPECT_NEAR(c.diagnostics().get("updated-fraction"), 2.0 / 3.0, 1e-12);
+  EXPECT_NEAR(run.c.diagnostics().get("updated-fraction"), 2.0 / 3.0, 1e-12);
   const double e1 = 0.8 * q * r / (1 + 2 * q), e2 = r * (1 - r);
   const double g1 = 1 - 2 * 0.05 * e1 * 2, o1 = -2 * 0.05 * e1;
   const double g2 = 1 - 0.3 * r - 2 * 0.05 * e2 * 3, o2 = -0.1 * r - 2 * 0.05 * e2;
-  c.process(ConstView<std::uint16_t>(f, 3, 1), out.view());
-  EXPECT_NEAR(out(0, 0), 100 * (1 + 0.2 * r), 1e-3);  // not updated at frame 2
-  EXPECT_NEAR(out(1, 0), 100 * (2 * g1 + o1), 1e-3);
-  EXPECT_NEAR(out(2, 0), 100 * (3 * g2 + o2), 1e-3);
+  run.step(kRamp);  // pixel 0 was not updated at frame 2
+  EXPECT_TRUE(row_near(run.out, {100 * (1 + 0.2 * r), 100 * (2 * g1 + o1), 100 * (3 * g2 + o2)}));
 }
 
 TEST(GatedLms, GateReferenceIsTheLastUpdateOrThePreviousFrame) {
@@ -417,13 +415,11 @@ TEST(GatedLms, StaticSceneStopsLearning) {
 }
 
 TEST(GatedLms, ConvergesOnSynthetic14Bit) {
-  Seq14 seq(64, 48);
-  auto c_owner = make_corrector("gated-lms", 64, 48, GatedLmsParams{});
-  Corrector& c = *c_owner;
-  const auto [raw, cor] = converge(c, 1000, seq);
+  auto c = make_corrector("gated-lms", 64, 48, GatedLmsParams{});
+  const auto [raw, cor] = converge_64x48(*c, 1000);
   EXPECT_LT(cor, 0.3 * raw) << "raw " << raw << " corrected " << cor;
-  EXPECT_GT(c.diagnostics().get("updated-fraction"), 0.0);
-  EXPECT_LT(c.diagnostics().get("updated-fraction"), 1.0);
+  EXPECT_GT(c->diagnostics().get("updated-fraction"), 0.0);
+  EXPECT_LT(c->diagnostics().get("updated-fraction"), 1.0);
 }
 
 // ------------------------------------------------------------------------------------ all four

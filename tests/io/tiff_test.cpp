@@ -32,6 +32,20 @@ TiffPage page_of(int w, int h, int k) {
   return p;
 }
 
+// Reads every frame of path; a DataError's message goes to err. Returns what landed on stderr.
+std::string read_all_capturing(const std::string& dir, const std::string& path, std::string& err) {
+  return capture_stderr(dir + "/stderr.txt", [&] {
+    try {
+      auto in = open_sequence(path);
+      AnyConstView f;
+      while (in->next(f)) {
+      }
+    } catch (const DataError& e) {
+      err = e.what();
+    }
+  });
+}
+
 }  // namespace
 
 TEST(Tiff, RoundTripEveryTypeLittleEndian) {
@@ -148,16 +162,7 @@ TEST(Tiff, TruncatedPixelDataNamesFrame) {
   const std::string path = dir + "/cut.tif";
   write_bytes(path, bytes);
   std::string err;
-  const std::string spam = capture_stderr(dir + "/stderr.txt", [&] {
-    try {
-      auto in = open_sequence(path);
-      AnyConstView f;
-      while (in->next(f)) {
-      }
-    } catch (const DataError& e) {
-      err = e.what();
-    }
-  });
+  const std::string spam = read_all_capturing(dir, path, err);
   EXPECT_NE(err.find(path), std::string::npos) << err;
   EXPECT_NE(err.find("frame 2"), std::string::npos) << err;
   EXPECT_EQ(spam, "") << "libtiff wrote to stderr";
@@ -171,16 +176,7 @@ TEST(Tiff, TruncatedWrittenFileIsRejected) {
   bytes.resize(bytes.size() * 2 / 3);
   write_bytes(path, bytes);
   std::string err;
-  const std::string spam = capture_stderr(dir + "/stderr.txt", [&] {
-    try {
-      auto in = open_sequence(path);
-      AnyConstView f;
-      while (in->next(f)) {
-      }
-    } catch (const DataError& e) {
-      err = e.what();
-    }
-  });
+  const std::string spam = read_all_capturing(dir, path, err);
   EXPECT_NE(err.find(path + ": frame "), std::string::npos) << err;
   EXPECT_EQ(spam, "");
 }
