@@ -116,31 +116,25 @@ TEST(Simulate, ValidationNamesTheParameter) {
       EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
     }
   };
-  SimulationParams p = small();
-  p.width = 4;
-  expect_bad(p, "width");
-  p = small();
-  p.frames = 0;
-  expect_bad(p, "frames");
-  p = small();
-  p.bits = 17;
-  expect_bad(p, "bits");
-  p = small();
-  p.gain_sigma = -0.1;
-  expect_bad(p, "gain-sigma");
-  p = small();
-  p.bias_sigma = std::numeric_limits<double>::quiet_NaN();
-  expect_bad(p, "bias-sigma");
-  p = small();
-  p.drift_alpha = 1.5;
-  expect_bad(p, "drift-alpha");
-  p = small();
-  p.noise_sigma = -1;
-  expect_bad(p, "noise-sigma");
-  p = small();
-  p.pan_speed = 100;
-  expect_bad(p, "pan-speed");
-  p = small(32, 32, 500);
+  // One bad value each, on top of small().
+  using Edit = void (*)(SimulationParams&);
+  const std::pair<const char*, Edit> one_bad[] = {
+      {"width", [](SimulationParams& q) { q.width = 4; }},
+      {"frames", [](SimulationParams& q) { q.frames = 0; }},
+      {"bits", [](SimulationParams& q) { q.bits = 17; }},
+      {"gain-sigma", [](SimulationParams& q) { q.gain_sigma = -0.1; }},
+      {"bias-sigma",
+       [](SimulationParams& q) { q.bias_sigma = std::numeric_limits<double>::quiet_NaN(); }},
+      {"drift-alpha", [](SimulationParams& q) { q.drift_alpha = 1.5; }},
+      {"noise-sigma", [](SimulationParams& q) { q.noise_sigma = -1; }},
+      {"pan-speed", [](SimulationParams& q) { q.pan_speed = 100; }},
+  };
+  for (const auto& [name, edit] : one_bad) {
+    SimulationParams q = small();
+    edit(q);
+    expect_bad(q, name);
+  }
+  SimulationParams p = small(32, 32, 500);
   p.scenario = Scenario::ghost;  // leave (700) is past the last frame
   expect_bad(p, "ghost-leave");
   p.ghost_stare_start = 100;

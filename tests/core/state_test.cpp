@@ -251,62 +251,46 @@ void expect_refused(const SavedState& bad, const std::string& what, const std::s
   }
 }
 
+// expect_refused() of `base` with element i of block `name` set to v.
+void expect_refused_with(const SavedState& base, const std::string& name, std::size_t i, double v,
+                         const std::string& what, const std::string& why) {
+  SavedState bad = base;
+  set_block(bad, name, i, v);
+  expect_refused(bad, what, why);
+}
+
 // Issue 21, item 4: finite but absurd values from a CRC-valid state gave NaN output.
 TEST(StateLoad, RefusesValuesNoRunCanProduce) {
   const SavedState k = state_after("kalman", 5);
   for (double v : {3e38, -3e38, 0.0, -1.0, 11.0}) {
-    SavedState bad = k;
-    set_block(bad, "gain", 7, v);
-    expect_refused(bad, "'gain'", "gain " + std::to_string(v));
+    expect_refused_with(k, "gain", 7, v, "'gain'", "gain " + std::to_string(v));
   }
   for (double v : {3e38, -1e12}) {
-    SavedState bad = k;
-    set_block(bad, "offset", 3, v);
-    expect_refused(bad, "'offset'", "offset");
+    expect_refused_with(k, "offset", 3, v, "'offset'", "offset");
   }
   for (const char* p : {"p-gain", "p-bias"}) {
-    SavedState bad = k;
-    set_block(bad, p, 0, -1e-3);
-    expect_refused(bad, p, p);
+    expect_refused_with(k, p, 0, -1e-3, p, p);
   }
-  SavedState cross = k;
-  set_block(cross, "p-cross", 5, 3e38);
-  expect_refused(cross, "'p-cross'", "cross covariance 3e38");
-  SavedState cross2 = k;
-  set_block(cross2, "p-cross", 5, 1e4);  // far beyond sqrt(P_AA·P_BB) ~ 150 after 5 frames
-  expect_refused(cross2, "'p-cross'", "cross covariance beyond Cauchy-Schwarz");
-  SavedState alpha = k;
-  set_block(alpha, "c-alpha", 0, 0.5);
-  expect_refused(alpha, "c-alpha", "kernel constant unlike the parameters");
-  SavedState r = k;
-  set_block(r, "c-r", 0, 0.0);
-  expect_refused(r, "c-r", "R = 0");
-  SavedState sigma = k;
-  set_block(sigma, "noise-var", 1, -5.0);
-  expect_refused(sigma, "noise-var", "a data-derived parameter out of its range");
+  expect_refused_with(k, "p-cross", 5, 3e38, "'p-cross'", "cross covariance 3e38");
+  // Far beyond sqrt(P_AA·P_BB) ~ 150 after 5 frames.
+  expect_refused_with(k, "p-cross", 5, 1e4, "'p-cross'", "cross covariance beyond Cauchy-Schwarz");
+  expect_refused_with(k, "c-alpha", 0, 0.5, "c-alpha", "kernel constant unlike the parameters");
+  expect_refused_with(k, "c-r", 0, 0.0, "c-r", "R = 0");
+  expect_refused_with(k, "noise-var", 1, -5.0, "noise-var",
+                      "a data-derived parameter out of its range");
 
   const SavedState lms = state_after("gated-lms", 5);
   for (double v : {0.0, -2.0, 3e38}) {
-    SavedState bad = lms;
-    set_block(bad, "s", 0, v);
-    expect_refused(bad, "'s'", "LMS data scale " + std::to_string(v));
+    expect_refused_with(lms, "s", 0, v, "'s'", "LMS data scale " + std::to_string(v));
   }
-  SavedState o = lms;
-  set_block(o, "correction-offset", 2, 3e38);
-  expect_refused(o, "correction-offset", "LMS offset");
+  expect_refused_with(lms, "correction-offset", 2, 3e38, "correction-offset", "LMS offset");
 
   const SavedState rob = state_after("kalman-robust", 5);
-  SavedState clamp = rob;
-  set_block(clamp, "c-clamp", 0, 3e38);
-  expect_refused(clamp, "c-clamp", "innovation clamp");
-  SavedState s2 = rob;
-  set_block(s2, "c-s2", 0, 0.0);
-  expect_refused(s2, "c-s2", "structure reference 0");
+  expect_refused_with(rob, "c-clamp", 0, 3e38, "c-clamp", "innovation clamp");
+  expect_refused_with(rob, "c-s2", 0, 0.0, "c-s2", "structure reference 0");
 
   const SavedState cs = state_after("cs", 5);
-  SavedState dev = cs;
-  set_block(dev, "deviation", 1, -1.0);
-  expect_refused(dev, "deviation", "negative deviation");
+  expect_refused_with(cs, "deviation", 1, -1.0, "deviation", "negative deviation");
 }
 
 // The header's parameters are checked against the method's table, and frame counts cannot
