@@ -26,6 +26,16 @@ class HostileCli : public irnuc::test::CliFixture {
  protected:
   HostileCli() : CliFixture("hostile") {}
 
+  // Runs ARGS; holds when it exits with `status` and its stderr contains `says`.
+  ::testing::AssertionResult fails_saying(const std::string& args, int status,
+                                          const std::string& says) {
+    const CliRun r = run(args);
+    if (r.status == status && r.err.find(says) != std::string::npos)
+      return ::testing::AssertionSuccess();
+    return ::testing::AssertionFailure() << args << ": exit " << r.status << " (want " << status
+                                         << "), stderr without \"" << says << "\": " << r.err;
+  }
+
   std::vector<std::string> listing() {
     std::vector<std::string> v;
     for (auto& e : fs::directory_iterator(dir)) v.push_back(e.path().filename().string());
@@ -135,9 +145,7 @@ TEST_F(HostileCli, NegativeShapeAndHeaderOptionsSayWhatIsWrong) {
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.err.find("--file-header"), std::string::npos) << r.err;
   EXPECT_EQ(r.err.find("implausibly large"), std::string::npos) << r.err;
-  r = run("info x.bin --width 4 --height 2 --max-pixels 0");
-  EXPECT_EQ(r.status, 1);
-  EXPECT_NE(r.err.find("--max-pixels"), std::string::npos) << r.err;
+  EXPECT_TRUE(fails_saying("info x.bin --width 4 --height 2 --max-pixels 0", 1, "--max-pixels"));
 }
 
 TEST_F(HostileCli, MaxPixelsIsTheReadersCeiling) {
@@ -151,12 +159,10 @@ TEST_F(HostileCli, MaxPixelsIsTheReadersCeiling) {
 }
 
 TEST_F(HostileCli, TwoInputsCannotBothBeStdin) {
-  CliRun r = run("evaluate --truth - --test - --width 4 --height 4");
-  EXPECT_EQ(r.status, 1);
-  EXPECT_NE(r.err.find("both read stdin"), std::string::npos) << r.err;
-  r = run("calibrate --cold - --hot - --width 4 --height 4 -o cal.npy");
-  EXPECT_EQ(r.status, 1);
-  EXPECT_NE(r.err.find("both read stdin"), std::string::npos) << r.err;
+  EXPECT_TRUE(
+      fails_saying("evaluate --truth - --test - --width 4 --height 4", 1, "both read stdin"));
+  EXPECT_TRUE(fails_saying("calibrate --cold - --hot - --width 4 --height 4 -o cal.npy", 1,
+                           "both read stdin"));
 }
 
 TEST_F(HostileCli, ClosedStdinIsAnEmptyInputNotTheOutputTemporary) {
@@ -188,16 +194,10 @@ TEST_F(HostileCli, EmptySequencesAreDescribedByInfoAndRefusedByTheOthers) {
   CliRun r = run("info empty.npy");
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.out.find("frames:  0"), std::string::npos) << r.out;
-  r = run("correct empty.npy -o out.npy");
-  EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.err.find("holds no frames"), std::string::npos) << r.err;
+  EXPECT_TRUE(fails_saying("correct empty.npy -o out.npy", 2, "holds no frames"));
   EXPECT_FALSE(fs::exists(dir / "out.npy"));
-  r = run("evaluate --test empty.npy");
-  EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.err.find("holds no frames"), std::string::npos) << r.err;
-  r = run("evaluate --test empty.npy --truth empty.npy");
-  EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.err.find("holds no frames"), std::string::npos) << r.err;
+  EXPECT_TRUE(fails_saying("evaluate --test empty.npy", 2, "holds no frames"));
+  EXPECT_TRUE(fails_saying("evaluate --test empty.npy --truth empty.npy", 2, "holds no frames"));
 }
 
 TEST_F(HostileCli, CraftedHugeHeaderIsAQuickDataErrorNamingTheFile) {
