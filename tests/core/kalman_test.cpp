@@ -11,36 +11,15 @@
 #include "irnuc/error.hpp"
 #include "irnuc/kalman.hpp"
 #include "naive_reference.hpp"
+#include "test_sequences.hpp"
 
 using namespace irnuc;
 
 namespace {
 
-// A 14-bit sequence: a smooth scene moving one pixel every few frames, with per-pixel gain
-// and bias and temporal noise.
-struct Seq14 {
-  int w, h;
-  std::vector<double> gain, bias;
-  std::mt19937 rng{1234};
-  Seq14(int w_, int h_) : w(w_), h(h_), gain(static_cast<std::size_t>(w_) * h_), bias(gain.size()) {
-    std::normal_distribution<double> g(1.0, 0.05), b(0.0, 300.0);
-    for (auto& v : gain) v = g(rng);
-    for (auto& v : bias) v = b(rng);
-  }
-  std::vector<std::uint16_t> frame(int k) {
-    std::normal_distribution<double> noise(0.0, 3.0);
-    std::vector<std::uint16_t> f(gain.size());
-    const double dx = 0.37 * k, dy = 0.21 * k;
-    for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x) {
-        const double t = 8000 + 2500 * std::sin(0.11 * (x + dx)) * std::cos(0.07 * (y + dy)) +
-                         800 * std::sin(0.031 * (x + y + dx));
-        const std::size_t i = static_cast<std::size_t>(y) * w + x;
-        const double v = gain[i] * t + bias[i] + noise(rng);
-        f[i] = static_cast<std::uint16_t>(std::clamp(std::round(v), 0.0, 16383.0));
-      }
-    return f;
-  }
+// A 14-bit sequence: a smooth scene moving one pixel every few frames (seed 1234, no fine term).
+struct Seq14 : test::Seq14 {
+  Seq14(int w_, int h_) : test::Seq14(w_, h_, 1234, 0.37, 0.21, 0) {}
 };
 
 // The filter's model parameters: window side, drifts α and β, priors σ_A and σ_B (DN), R (DN²).

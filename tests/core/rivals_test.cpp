@@ -15,47 +15,16 @@
 #include "irnuc/error.hpp"
 #include "irnuc/rivals.hpp"
 #include "methods_internal.hpp"
+#include "test_sequences.hpp"
 
 using namespace irnuc;
 
 namespace {
 
-// A 14-bit sequence: a smooth scene translating at (vx, vy) pixels per frame, seen through
-// per-pixel gain (σ 5%) and bias (σ 300 DN), with 3 DN temporal noise. `truth` is the scene
-// of the last generated frame.
-struct Seq14 {
-  int w, h;
-  double vx, vy;
-  std::vector<double> gain, bias, truth;
-  std::mt19937 rng{99};
+// The rivals' sequence: seed 99, (0.9, 0.55) pixels per frame unless told, fine term 400 DN.
+struct Seq14 : test::Seq14 {
   Seq14(int w_, int h_, double vx_ = 0.9, double vy_ = 0.55)
-      : w(w_),
-        h(h_),
-        vx(vx_),
-        vy(vy_),
-        gain(static_cast<std::size_t>(w_) * h_),
-        bias(gain.size()),
-        truth(gain.size()) {
-    std::normal_distribution<double> g(1.0, 0.05), b(0.0, 300.0);
-    for (auto& v : gain) v = g(rng);
-    for (auto& v : bias) v = b(rng);
-  }
-  std::vector<std::uint16_t> frame(int k) {
-    std::normal_distribution<double> noise(0.0, 3.0);
-    std::vector<std::uint16_t> f(gain.size());
-    const double dx = vx * k, dy = vy * k;
-    for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x) {
-        const double t = 8000 + 2500 * std::sin(0.11 * (x + dx)) * std::cos(0.07 * (y + dy)) +
-                         800 * std::sin(0.031 * (x + y + dx)) +
-                         400 * std::cos(0.05 * (x - 0.6 * y - dy));
-        const std::size_t i = static_cast<std::size_t>(y) * w + x;
-        truth[i] = t;
-        f[i] = static_cast<std::uint16_t>(
-            std::clamp(std::round(gain[i] * t + bias[i] + noise(rng)), 0.0, 16383.0));
-      }
-    return f;
-  }
+      : test::Seq14(w_, h_, 99, vx_, vy_, 400) {}
 };
 
 // RMSE between the truth and the best global linear map a·v + b of v: these methods fix only

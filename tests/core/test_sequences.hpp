@@ -1,0 +1,55 @@
+// SPDX-License-Identifier: Apache-2.0
+// Test-only synthetic 14-bit sequences: a smooth translating scene through per-pixel gain and bias.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <random>
+#include <vector>
+
+namespace irnuc::test {
+
+// A smooth scene translating at (vx, vy) pixels per frame, seen through per-pixel gain (σ 5%)
+// and bias (σ 300 DN), with 3 DN temporal noise, rounded and clipped to 14 bits. `fine` is the
+// amplitude (DN) of a third, finer scene term (0: none). `truth` is the scene of the last
+// generated frame. The random draws depend only on the seed and the call order.
+struct Seq14 {
+  int w, h;
+  double vx, vy, fine;
+  std::vector<double> gain, bias, truth;
+  std::mt19937 rng;
+  Seq14(int w_, int h_, unsigned seed, double vx_, double vy_, double fine_)
+      : w(w_),
+        h(h_),
+        vx(vx_),
+        vy(vy_),
+        fine(fine_),
+        gain(static_cast<std::size_t>(w_) * h_),
+        bias(gain.size()),
+        truth(gain.size()),
+        rng(seed) {
+    std::normal_distribution<double> g(1.0, 0.05), b(0.0, 300.0);
+    for (auto& v : gain) v = g(rng);
+    for (auto& v : bias) v = b(rng);
+  }
+  std::vector<std::uint16_t> frame(int k) {
+    std::normal_distribution<double> noise(0.0, 3.0);
+    std::vector<std::uint16_t> f(gain.size());
+    const double dx = vx * k, dy = vy * k;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        // With fine = 0 the last term adds ±0.0, which leaves t bit-for-bit unchanged.
+        const double t = 8000 + 2500 * std::sin(0.11 * (x + dx)) * std::cos(0.07 * (y + dy)) +
+                         800 * std::sin(0.031 * (x + y + dx)) +
+                         fine * std::cos(0.05 * (x - 0.6 * y - dy));
+        const std::size_t i = static_cast<std::size_t>(y) * w + x;
+        truth[i] = t;
+        f[i] = static_cast<std::uint16_t>(
+            std::clamp(std::round(gain[i] * t + bias[i] + noise(rng)), 0.0, 16383.0));
+      }
+    return f;
+  }
+};
+
+}  // namespace irnuc::test
