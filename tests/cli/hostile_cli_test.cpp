@@ -43,6 +43,15 @@ class HostileCli : public irnuc::test::CliFixture {
     return v;
   }
 
+  // In a forked child: stdin becomes the read end of pipe p, the working folder becomes dir
+  // (exit 99 if it cannot).
+  void child_reads_pipe(const int p[2]) {
+    ::dup2(p[0], 0);
+    ::close(p[0]);
+    ::close(p[1]);
+    if (::chdir(dir.c_str()) != 0) ::_exit(99);
+  }
+
   // Starts `irnuc correct - --width 32 --height 32 ARGS` in dir reading a pipe, feeds it
   // `frames` frames, waits until they are processed (the stats file would be written at the
   // end only), sends `sig` and returns the wait status.
@@ -51,10 +60,7 @@ class HostileCli : public irnuc::test::CliFixture {
     if (::pipe(p) != 0) return -1;
     const pid_t pid = ::fork();
     if (pid == 0) {
-      ::dup2(p[0], 0);
-      ::close(p[0]);
-      ::close(p[1]);
-      if (::chdir(dir.c_str()) != 0) ::_exit(99);
+      child_reads_pipe(p);
       const std::string cmd = std::string("exec '") + IRNUC_CLI +
                               "' correct - --width 32 --height 32 --dtype u16 " + args +
                               " 2>stderr.txt";
@@ -117,10 +123,7 @@ TEST_F(HostileCli, UncompletedStdinRunCommitsNothingThenACompleteOneDoes) {
   const std::vector<unsigned char> frame(32 * 32 * 2, 7);
   const pid_t pid = ::fork();
   if (pid == 0) {
-    ::dup2(p[0], 0);
-    ::close(p[0]);
-    ::close(p[1]);
-    if (::chdir(dir.c_str()) != 0) ::_exit(99);
+    child_reads_pipe(p);
     ::execl(IRNUC_CLI, IRNUC_CLI, "correct", "-", "--width", "32", "--height", "32", "-o",
             "out.npy", "--stats", "stats.csv", static_cast<char*>(nullptr));
     ::_exit(98);
