@@ -108,18 +108,20 @@ std::vector<T> frame_values(const irnuc::AnyConstView& f) {
   return v;
 }
 
+/// The bits of one sample as an integer (a float's IEEE-754 pattern), for put().
+template <class T>
+std::uint64_t sample_bits(T s) {
+  if constexpr (std::is_same_v<T, float>)
+    return float_bits(s);
+  else
+    return s;
+}
+
 /// Samples as little-endian bytes (the input format of the encoders below).
 template <class T>
 std::vector<unsigned char> le_bytes(const std::vector<T>& v) {
   std::vector<unsigned char> out;
-  for (T s : v) {
-    std::uint64_t u;
-    if constexpr (std::is_same_v<T, float>)
-      u = float_bits(s);
-    else
-      u = s;
-    put(out, u, sizeof(T), false);
-  }
+  for (T s : v) put(out, sample_bits(s), sizeof(T), false);
   return out;
 }
 

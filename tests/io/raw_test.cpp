@@ -25,13 +25,7 @@ void raw_round_trip(bool big) {
   ASSERT_EQ(bytes.size(), std::size_t{N} * W * H * sizeof(T));
   // The first sample in the requested byte order.
   std::vector<unsigned char> first;
-  const T v0 = pattern_value<T>(0, 0, 0);
-  std::uint64_t u;
-  if constexpr (std::is_same_v<T, float>)
-    u = float_bits(v0);
-  else
-    u = v0;
-  put(first, u, sizeof(T), big);
+  put(first, sample_bits(pattern_value<T>(0, 0, 0)), sizeof(T), big);
   EXPECT_TRUE(std::equal(first.begin(), first.end(), bytes.begin()));
   expect_pattern<T>(path, W, H, N, hints, "raw");
   EXPECT_EQ(list_dir(dir), std::vector<std::string>{"seq.raw"});  // no temporaries left
