@@ -11,20 +11,14 @@
 #include "irnuc/corrector.hpp"
 #include "irnuc/kalman_mr.hpp"
 #include "irnuc/simulate.hpp"
+#include "test_sequences.hpp"
 
 using namespace irnuc;
 
 namespace {
 
 SimulationParams sim_params(Motion mo, bool null, long long frames = 240) {
-  SimulationParams p;
-  p.width = 320;
-  p.height = 240;
-  p.frames = frames;
-  p.bits = 14;
-  p.gain_sigma = 0.08;
-  p.bias_sigma = 250;
-  p.noise_sigma = 8;
+  SimulationParams p = test::sim14(320, 240, frames, 0.08, 250, 8);
   p.motion = mo;
   p.no_pattern = null;
   p.seed = 3;

@@ -8,23 +8,14 @@
 
 #include "irnuc/error.hpp"
 #include "irnuc/simulate.hpp"
+#include "test_sequences.hpp"
 
 using namespace irnuc;
 
 namespace {
 
 // Only the low-frequency pattern: no per-pixel gain/bias, stripes or noise.
-SimulationParams lf_only(int w, int h) {
-  SimulationParams p;
-  p.width = w;
-  p.height = h;
-  p.frames = 3;
-  p.bits = 14;
-  p.gain_sigma = 0;
-  p.bias_sigma = 0;
-  p.noise_sigma = 0;
-  return p;
-}
+SimulationParams lf_only(int w, int h) { return test::sim14(w, h, 3, 0, 0, 0); }
 
 std::vector<double> plane(ConstView<float> v) {
   std::vector<double> out;
@@ -164,16 +155,9 @@ TEST(SimulateLowFreq, SeedReproducesAndOtherStreamsStay) {
 
 TEST(SimulateLowFreq, NullTestIsTruthPlusNoise) {
   for (Motion mo : {Motion::pan, Motion::jitter, Motion::still}) {
-    SimulationParams p;
-    p.width = 64;
-    p.height = 48;
-    p.frames = 30;
-    p.bits = 14;
-    p.gain_sigma = 0.08;  // overridden by no_pattern
-    p.bias_sigma = 250;
+    SimulationParams p = test::sim14(64, 48, 30, 0.08, 250, 0);  // gain/bias: see no_pattern
     p.col_stripe_sigma = 50;
     p.drift_beta = 0.99;
-    p.noise_sigma = 0;
     p.no_pattern = true;
     p.motion = mo;
     Simulator sim(p);

@@ -8,6 +8,8 @@
 #include <random>
 #include <vector>
 
+#include "irnuc/simulate.hpp"
+
 namespace irnuc::test {
 
 // A smooth scene translating at (vx, vy) pixels per frame, seen through per-pixel gain (σ 5%)
@@ -51,5 +53,20 @@ struct Seq14 {
     return f;
   }
 };
+
+// A 14-bit simulation of w×h pixels and `frames` frames with the given per-pixel gain σ,
+// bias σ (DN) and temporal noise σ (DN); everything else at the simulator's defaults.
+inline SimulationParams sim14(int w, int h, long long frames, double gain_sigma, double bias_sigma,
+                              double noise_sigma) {
+  SimulationParams p;
+  p.width = w;
+  p.height = h;
+  p.frames = frames;
+  p.bits = 14;
+  p.gain_sigma = gain_sigma;
+  p.bias_sigma = bias_sigma;
+  p.noise_sigma = noise_sigma;
+  return p;
+}
 
 }  // namespace irnuc::test
