@@ -115,11 +115,7 @@ TEST(SimulateLowFreq, BandsAreColumnsPlusHalfAsStrongRows) {
 }
 
 TEST(SimulateLowFreq, SeedReproducesAndOtherStreamsStay) {
-  SimulationParams p;
-  p.width = 96;
-  p.height = 64;
-  p.frames = 4;
-  p.bits = 14;
+  SimulationParams p = test::sim_shape(96, 64, 4, 14);
   p.seed = 5;
   SimulationParams q = p;
   q.shading_sigma = 100;

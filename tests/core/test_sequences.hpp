@@ -54,15 +54,21 @@ struct Seq14 {
   }
 };
 
-// A 14-bit simulation of w×h pixels and `frames` frames with the given per-pixel gain σ,
-// bias σ (DN) and temporal noise σ (DN); everything else at the simulator's defaults.
-inline SimulationParams sim14(int w, int h, long long frames, double gain_sigma, double bias_sigma,
-                              double noise_sigma) {
+// A simulation of w×h pixels, `frames` frames and `bits` bits; everything else at the defaults.
+inline SimulationParams sim_shape(int w, int h, long long frames, int bits) {
   SimulationParams p;
   p.width = w;
   p.height = h;
   p.frames = frames;
-  p.bits = 14;
+  p.bits = bits;
+  return p;
+}
+
+// A 14-bit simulation of w×h pixels and `frames` frames with the given per-pixel gain σ,
+// bias σ (DN) and temporal noise σ (DN); everything else at the simulator's defaults.
+inline SimulationParams sim14(int w, int h, long long frames, double gain_sigma, double bias_sigma,
+                              double noise_sigma) {
+  SimulationParams p = sim_shape(w, h, frames, 14);
   p.gain_sigma = gain_sigma;
   p.bias_sigma = bias_sigma;
   p.noise_sigma = noise_sigma;
