@@ -168,11 +168,7 @@ TEST(SimulateLowFreq, NullTestIsTruthPlusNoise) {
         }
   }
   // With noise: raw − truth has mean 0 and the noise's std.
-  SimulationParams p;
-  p.width = 128;
-  p.height = 96;
-  p.frames = 10;
-  p.bits = 14;
+  SimulationParams p = test::sim_shape(128, 96, 10, 14);
   p.noise_sigma = 8;
   p.no_pattern = true;
   Simulator sim(p);
