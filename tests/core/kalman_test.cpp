@@ -12,37 +12,29 @@
 #include "irnuc/kalman.hpp"
 #include "kalman_rules.hpp"
 #include "naive_reference.hpp"
+#include "test_sequences.hpp"
 
 using namespace irnuc;
 
 namespace {
 
-// A 14-bit sequence: a smooth scene moving one pixel every few frames, with per-pixel gain
-// and bias and temporal noise.
-struct Seq14 {
-  int w, h;
-  std::vector<double> gain, bias;
-  std::mt19937 rng{1234};
-  Seq14(int w_, int h_) : w(w_), h(h_), gain(static_cast<std::size_t>(w_) * h_), bias(gain.size()) {
-    std::normal_distribution<double> g(1.0, 0.05), b(0.0, 300.0);
-    for (auto& v : gain) v = g(rng);
-    for (auto& v : bias) v = b(rng);
-  }
-  std::vector<std::uint16_t> frame(int k) {
-    std::normal_distribution<double> noise(0.0, 3.0);
-    std::vector<std::uint16_t> f(gain.size());
-    const double dx = 0.37 * k, dy = 0.21 * k;
-    for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x) {
-        const double t = 8000 + 2500 * std::sin(0.11 * (x + dx)) * std::cos(0.07 * (y + dy)) +
-                         800 * std::sin(0.031 * (x + y + dx));
-        const std::size_t i = static_cast<std::size_t>(y) * w + x;
-        const double v = gain[i] * t + bias[i] + noise(rng);
-        f[i] = static_cast<std::uint16_t>(std::clamp(std::round(v), 0.0, 16383.0));
-      }
-    return f;
-  }
+// A 14-bit sequence: a smooth scene moving one pixel every few frames (seed 1234, no fine term).
+struct Seq14 : test::Seq14 {
+  Seq14(int w_, int h_) : test::Seq14(w_, h_, 1234, 0.37, 0.21, 0) {}
 };
+
+// The filter's model parameters: window side, drifts α and β, priors σ_A and σ_B (DN), R (DN²).
+KalmanParams kalman_params(int mask, double alpha, double beta, double gain_sigma,
+                           double bias_sigma, double noise_var) {
+  KalmanParams p;
+  p.mask = mask;
+  p.alpha = alpha;
+  p.beta = beta;
+  p.gain_sigma = gain_sigma;
+  p.bias_sigma = bias_sigma;
+  p.noise_var = noise_var;
+  return p;
+}
 
 }  // namespace
 
@@ -79,13 +71,7 @@ TEST(BoxMean, FloatInputAndStride) {
 TEST(Kalman, MatchesNaiveDoubleReferenceOver1500Frames) {
   const int w = 41, h = 23;
   Seq14 seq(w, h);
-  KalmanParams p;
-  p.mask = 7;
-  p.alpha = 0.9995;
-  p.beta = 0.999;
-  p.gain_sigma = 0.05;
-  p.bias_sigma = 300;
-  p.noise_var = 2.5e5;
+  KalmanParams p = kalman_params(7, 0.9995, 0.999, 0.05, 300, 2.5e5);
   const double qa = (1 - p.alpha * p.alpha) * 0.05 * 0.05, qb = (1 - p.beta * p.beta) * 300 * 300;
   p.threads = 1;
   auto k_owner = make_corrector("kalman", w, h, p);
@@ -115,13 +101,7 @@ TEST(Kalman, FirstStepKnownAnswer) {
   // H = [Y, 1]; for Y = 2: PHᵀ = [2, 4], F = 2·2 + 4 + 1 = 9, K = [2/9, 4/9];
   // innovation = 2 − (1·2 + 0) = 0, so x stays [1, 0] and the output is (2 − 0)/1 = 2;
   // P ← P − PHᵀHP/F = [[1 − 4/9, −8/9], [−8/9, 4 − 16/9]] = [[5/9, −8/9], [−8/9, 20/9]].
-  KalmanParams p;
-  p.mask = 1;
-  p.alpha = 1;
-  p.beta = 1;
-  p.gain_sigma = 1;
-  p.bias_sigma = 2;
-  p.noise_var = 1;
+  const KalmanParams p = kalman_params(1, 1, 1, 1, 2, 1);
   auto k_owner = make_corrector("kalman", 1, 1, p);
   Corrector& k = *k_owner;
   float y = 2, out = 0;

@@ -8,23 +8,14 @@
 
 #include "irnuc/error.hpp"
 #include "irnuc/simulate.hpp"
+#include "test_sequences.hpp"
 
 using namespace irnuc;
 
 namespace {
 
 // Only the low-frequency pattern: no per-pixel gain/bias, stripes or noise.
-SimulationParams lf_only(int w, int h) {
-  SimulationParams p;
-  p.width = w;
-  p.height = h;
-  p.frames = 3;
-  p.bits = 14;
-  p.gain_sigma = 0;
-  p.bias_sigma = 0;
-  p.noise_sigma = 0;
-  return p;
-}
+SimulationParams lf_only(int w, int h) { return test::sim14(w, h, 3, 0, 0, 0); }
 
 std::vector<double> plane(ConstView<float> v) {
   std::vector<double> out;
@@ -124,11 +115,7 @@ TEST(SimulateLowFreq, BandsAreColumnsPlusHalfAsStrongRows) {
 }
 
 TEST(SimulateLowFreq, SeedReproducesAndOtherStreamsStay) {
-  SimulationParams p;
-  p.width = 96;
-  p.height = 64;
-  p.frames = 4;
-  p.bits = 14;
+  SimulationParams p = test::sim_shape(96, 64, 4, 14);
   p.seed = 5;
   SimulationParams q = p;
   q.shading_sigma = 100;
@@ -164,16 +151,9 @@ TEST(SimulateLowFreq, SeedReproducesAndOtherStreamsStay) {
 
 TEST(SimulateLowFreq, NullTestIsTruthPlusNoise) {
   for (Motion mo : {Motion::pan, Motion::jitter, Motion::still}) {
-    SimulationParams p;
-    p.width = 64;
-    p.height = 48;
-    p.frames = 30;
-    p.bits = 14;
-    p.gain_sigma = 0.08;  // overridden by no_pattern
-    p.bias_sigma = 250;
+    SimulationParams p = test::sim14(64, 48, 30, 0.08, 250, 0);  // gain/bias: see no_pattern
     p.col_stripe_sigma = 50;
     p.drift_beta = 0.99;
-    p.noise_sigma = 0;
     p.no_pattern = true;
     p.motion = mo;
     Simulator sim(p);
@@ -188,11 +168,7 @@ TEST(SimulateLowFreq, NullTestIsTruthPlusNoise) {
         }
   }
   // With noise: raw − truth has mean 0 and the noise's std.
-  SimulationParams p;
-  p.width = 128;
-  p.height = 96;
-  p.frames = 10;
-  p.bits = 14;
+  SimulationParams p = test::sim_shape(128, 96, 10, 14);
   p.noise_sigma = 8;
   p.no_pattern = true;
   Simulator sim(p);
