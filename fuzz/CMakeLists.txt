@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: Apache-2.0
 # libFuzzer targets (IRNUC_FUZZ=ON, clang; scripts/fuzz.sh builds and runs them, seed corpora in
-# fuzz/corpus/<name>; seed files carry no data extension, each target writes its input under its own): the sequence readers fuzz_npy (and calibration files), fuzz_tiff,
+# fuzz/corpus/<name>, named without data extensions: each target names its own scratch file):
+# the sequence readers fuzz_npy (and calibration files), fuzz_tiff,
 # fuzz_png, fuzz_pgm and fuzz_raw (layout from the first 8 bytes; file and stream); fuzz_folder
 # (image folders), fuzz_badpixels (--bad-pixels maps, set on a corrector and run), fuzz_state
 # (.irnuc state files, restored and run for one frame) and fuzz_video (libav through a memory
