@@ -136,13 +136,23 @@ irnuc::ParamMap params_for(const Private& p, const irnuc::MethodInfo& m) {
   return given;
 }
 
-void save_state_locked(GstIrnuc* self, Private& p) {
-  if (p.state_location.empty() || !p.corrector) return;
+// At end of stream a state that cannot be saved is an error (gst-launch exits non-zero: the
+// learnt pattern would be lost without notice); the save-state signal mid-stream only warns,
+// as the stream goes on and the next save may succeed. Returns false when the save failed.
+bool save_state_locked(GstIrnuc* self, Private& p, bool at_eos) {
+  if (p.state_location.empty() || !p.corrector) return true;
   try {
     irnuc::save_state_file(p.state_location, p.corrector->save_state());
     GST_INFO_OBJECT(self, "saved the filter state to %s", p.state_location.c_str());
+    return true;
   } catch (const std::exception& e) {
-    GST_ELEMENT_WARNING(self, RESOURCE, WRITE, ("cannot save the irnuc state"), ("%s", e.what()));
+    if (at_eos)
+      GST_ELEMENT_ERROR(self, RESOURCE, WRITE, ("irnuc: cannot save the state at end of stream"),
+                        ("%s", e.what()));
+    else
+      GST_ELEMENT_WARNING(self, RESOURCE, WRITE, ("irnuc: cannot save the state"),
+                          ("%s", e.what()));
+    return false;
   }
 }
 
@@ -165,7 +175,7 @@ void post_stats(GstIrnuc* self, const irnuc::Corrector& c) {
 
 static void gst_irnuc_save_state(GstIrnuc* self) {
   std::lock_guard<std::mutex> l(self->p->mu);
-  save_state_locked(self, *self->p);
+  save_state_locked(self, *self->p, false);
 }
 
 static void gst_irnuc_set_property(GObject* obj, guint id, const GValue* value, GParamSpec* ps) {
@@ -326,7 +336,14 @@ static GstFlowReturn gst_irnuc_transform_frame(GstVideoFilter* filter, GstVideoF
 }
 
 static gboolean gst_irnuc_sink_event(GstBaseTransform* trans, GstEvent* event) {
-  if (GST_EVENT_TYPE(event) == GST_EVENT_EOS) gst_irnuc_save_state(GST_IRNUC(trans));
+  if (GST_EVENT_TYPE(event) == GST_EVENT_EOS) {
+    GstIrnuc* self = GST_IRNUC(trans);
+    std::lock_guard<std::mutex> l(self->p->mu);
+    if (!save_state_locked(self, *self->p, true)) {
+      gst_event_unref(event);
+      return FALSE;
+    }
+  }
   return GST_BASE_TRANSFORM_CLASS(gst_irnuc_parent_class)->sink_event(trans, event);
 }
 
@@ -449,6 +466,11 @@ static void gst_irnuc_class_init(GstIrnucClass* klass) {
     for (const auto& n : e.methods) ms += (ms.empty() ? "" : ", ") + n;
     help += " [" + ms + "]";
     if (e.differ) help += " (defaults: " + e.defaults + ")";
+    // GLib drops an out-of-range value with a warning and the pipeline would run on the
+    // default: the spec takes any value and the table's range, in the help, is checked when
+    // the element starts, which then fails naming the parameter.
+    if (s.kind != irnuc::ParamSpec::Kind::boolean)
+      help += "; valid " + irnuc::format_number(s.min) + " .. " + irnuc::format_number(s.max);
     const auto flags = static_cast<GParamFlags>(G_PARAM_READWRITE);
     const double def = s.default_value.value_or(-1);
     GParamSpec* ps = nullptr;
@@ -457,14 +479,12 @@ static void gst_irnuc_class_init(GstIrnucClass* klass) {
         ps = g_param_spec_boolean(s.name.c_str(), s.name.c_str(), help.c_str(), def != 0, flags);
         break;
       case irnuc::ParamSpec::Kind::integer:
-        ps = g_param_spec_int(
-            s.name.c_str(), s.name.c_str(), help.c_str(),
-            e.has_auto ? std::min(-1, static_cast<int>(s.min)) : static_cast<int>(s.min),
-            static_cast<int>(std::min(s.max, 2147483647.0)), static_cast<int>(def), flags);
+        ps = g_param_spec_int(s.name.c_str(), s.name.c_str(), help.c_str(), G_MININT, G_MAXINT,
+                              static_cast<int>(def), flags);
         break;
       case irnuc::ParamSpec::Kind::real:
-        ps = g_param_spec_double(s.name.c_str(), s.name.c_str(), help.c_str(),
-                                 e.has_auto ? std::min(-1.0, s.min) : s.min, s.max, def, flags);
+        ps = g_param_spec_double(s.name.c_str(), s.name.c_str(), help.c_str(), -G_MAXDOUBLE,
+                                 G_MAXDOUBLE, def, flags);
         break;
     }
     // GLib copies nothing without G_PARAM_STATIC_STRINGS: the strings may go.

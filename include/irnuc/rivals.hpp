@@ -29,6 +29,10 @@ struct CsParams {
   /// weight 1/min(k, N) for frame k, i.e. a running mean for the first N frames, then an
   /// exponential window. 1 ≤ N ≤ 1e9.
   double window = 1000;
+  /// Largest correction gain s̄/s: a detector whose deviation s is below s̄/max_gain (nearly
+  /// stuck, dead, saturated) is corrected with gain max_gain, so a blip on it is amplified at
+  /// most that much. 1 ≤ max_gain ≤ 1000.
+  double max_gain = 4;
 
   /// The parameter table (drives the registry, CLI and Python).
   static const ParamTable<CsParams>& table();

@@ -55,6 +55,16 @@ void CorrectorBase::set_bad_pixels(ConstView<std::uint8_t> map) {
     throw InvalidArgument(name() + ": bad-pixel map is " + std::to_string(map.width) + "x" +
                           std::to_string(map.height) + ", frames are " + std::to_string(width_) +
                           "x" + std::to_string(height_));
+  if (!map.empty()) {
+    long long bad = 0;
+    for (int y = 0; y < map.height; ++y)
+      for (int x = 0; x < map.width; ++x) bad += map(x, y) != 0;
+    // Every sample would be replaced from no valid neighbour: the output would be all zero.
+    if (bad == static_cast<long long>(map.width) * map.height)
+      throw InvalidArgument(name() +
+                            ": the bad-pixel map marks every pixel bad (nonzero = bad), so no "
+                            "valid sample is left to correct from; is the map inverted?");
+  }
   if (!bad_) make_stage();
   bad_->set_map(map);
 }

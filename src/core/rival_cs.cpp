@@ -21,6 +21,10 @@ const ParamTable<CsParams>& CsParams::table() {
         "s: frame k has weight 1/min(k, N) (running mean for k <= N, exponential window after); "
         "longer windows make the constant-statistics assumption hold better but follow drift "
         "more slowly");
+    tab.add("max-gain", &CsParams::max_gain, 1.0, 1000.0,
+            "largest correction gain mean(s)/s: a detector whose deviation s is below "
+            "mean(s)/max-gain (nearly stuck, dead, saturated) is corrected with this gain, so a "
+            "blip on it is amplified at most max-gain times");
     return tab;
   }();
   return t;
@@ -108,9 +112,9 @@ struct Cs {
     with_input(st.in, [&](auto v) { cs_update(v, a, im.m.data(), im.s.data(), sum_m, sum_s); });
     const double n = static_cast<double>(im.m.size());
     const double mbar = sum_m / n, sbar = sum_s / n;
-    // A dead or saturated pixel has s = 0: flooring s at 1e-3·s̄ keeps its output finite (it
-    // then sits at m̄ + 1000·(Y − m), and Y = m for a truly constant pixel).
-    const double s_min = std::max(1e-3 * sbar, std::numeric_limits<double>::min());
+    // A nearly stuck pixel has s ≈ 0, and s̄/s would turn a 3 DN blip on it into thousands:
+    // the floor s̄/max-gain bounds the gain (and keeps a truly constant pixel, Y = m, at m̄).
+    const double s_min = std::max(sbar / st.params.max_gain, std::numeric_limits<double>::min());
     with_input(st.in, [&](auto v) {
       cs_output(v, im.m.data(), im.s.data(), mbar, sbar, s_min, st.out, im.gain.data(),
                 im.bias.data());

@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include <fmt/format.h>
+
 #include "irnuc/error.hpp"
 #include "irnuc/io.hpp"
 #include "job_output.hpp"
@@ -12,6 +14,13 @@ namespace irnuc {
 
 Frame<std::uint8_t> read_bad_pixel_map(const std::string& path) {
   const Frame<float> img = read_image(path);
+  // read_image takes the first page of a TIFF or frame of an npy: a stack given as a map is
+  // refused rather than cut to its first frame without a word.
+  const std::int64_t frames = open_sequence(path)->info().frames;
+  if (frames > 1)
+    throw InvalidArgument(
+        "a bad-pixel map is one image, but this file holds " + std::to_string(frames) + " frames",
+        {path});
   Frame<std::uint8_t> m(img.width(), img.height());
   for (std::size_t i = 0; i < m.pixels(); ++i) {
     const float v = img.data()[i];
@@ -27,6 +36,17 @@ Frame<std::uint8_t> load_bad_pixel_map(const std::string& path, int width, int h
                           std::to_string(m.height()) + " but the frames are " +
                           std::to_string(width) + "x" + std::to_string(height));
   return m;
+}
+
+std::string bad_pixel_map_note(const std::string& path, ConstView<std::uint8_t> map) {
+  long long bad = 0;
+  for (int y = 0; y < map.height; ++y)
+    for (int x = 0; x < map.width; ++x) bad += map(x, y) != 0;
+  const double share = static_cast<double>(bad) / (static_cast<double>(map.width) * map.height);
+  if (share <= 0.5) return {};
+  return fmt::format(
+      "the bad-pixel map {} marks {:.1f} % of the pixels bad (nonzero = bad): is it inverted?",
+      path, 100.0 * share);
 }
 
 void save_bad_pixel_map(const std::string& path, ConstView<std::uint8_t> map) {

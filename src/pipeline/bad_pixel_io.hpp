@@ -9,14 +9,18 @@
 
 namespace irnuc {
 
-/// Reads a map: any image read_image reads (PNG, PGM, TIFF, npy bool/uint8/uint16/float32,
-/// first frame); nonzero (or NaN) samples are bad (1), others 0. IoError/DataError naming the
-/// file when it cannot be read.
+/// Reads a map: any one-frame image read_image reads (PNG, PGM, TIFF, npy bool/uint8/uint16/
+/// float32); nonzero (or NaN) samples are bad (1), others 0. IoError/DataError naming the file
+/// when it cannot be read, InvalidArgument when it holds more than one frame.
 Frame<std::uint8_t> read_bad_pixel_map(const std::string& path);
 
 /// read_bad_pixel_map for width×height frames: InvalidArgument naming the file when its shape
 /// differs.
 Frame<std::uint8_t> load_bad_pixel_map(const std::string& path, int width, int height);
+
+/// A note for a map that marks more than half of the pixels bad (likely inverted), else empty.
+/// O(W·H).
+std::string bad_pixel_map_note(const std::string& path, ConstView<std::uint8_t> map);
 
 /// Writes a map of BadPixelKind codes: .npy as uint8 codes (0 good, 1 dead, 2 hot, 3 blinking),
 /// .png/.pgm/.tif as 8-bit images with the codes times 85 (visible: 85, 170, 255). Through a

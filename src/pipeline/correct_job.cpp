@@ -129,11 +129,18 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
   ctx.probe_x = job.probe_x;
   ctx.probe_y = job.probe_y;
   auto corrector = make_job_corrector(job, info.width, info.height, ctx);
-  if (!job.bad_pixels_path.empty())
-    corrector->set_bad_pixels(
-        load_bad_pixel_map(job.bad_pixels_path, info.width, info.height).view());
-
   std::vector<std::string> notes;
+  if (!job.bad_pixels_path.empty()) {
+    const auto map = load_bad_pixel_map(job.bad_pixels_path, info.width, info.height);
+    try {
+      corrector->set_bad_pixels(map.view());
+    } catch (const InvalidArgument& e) {
+      throw InvalidArgument(e.message(), {job.bad_pixels_path});
+    }
+    if (auto n = bad_pixel_map_note(job.bad_pixels_path, map.view()); !n.empty())
+      notes.push_back(std::move(n));
+  }
+
   std::unique_ptr<SequenceWriter> writer;
   std::string rate_note;
   if (!job.output.empty()) {

@@ -144,6 +144,46 @@ TEST_F(BadPixelsCli, FlatFieldAndErrors) {
   EXPECT_EQ(fm(50, 40), 1.0f);
 }
 
+TEST_F(BadPixelsCli, AllBadMultiFrameAndInvertedMaps) {
+  write_sequence("seq.npy");
+  auto map_file = [&](const std::string& name, int frames, auto bad) {
+    auto w = create_sequence((dir / name).string(), kW, kH, PixelType::u8);
+    Frame<std::uint8_t> m(kW, kH);
+    for (int y = 0; y < kH; ++y)
+      for (int x = 0; x < kW; ++x) m(x, y) = bad(x, y) ? 1 : 0;
+    for (int k = 0; k < frames; ++k) w->write(m.view());
+    w->commit();
+  };
+  // Every pixel bad: no valid sample is left (the output would be all zero); refused.
+  map_file("all.npy", 1, [](int, int) { return true; });
+  CliRun r = run("correct seq.npy -o out.npy --bad-pixels all.npy");
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_NE(r.err.find("all.npy: kalman-robust: the bad-pixel map marks every pixel bad"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out.npy"));
+  // A stack of maps is refused, not cut to its first frame.
+  map_file("stack.npy", 3, [](int x, int y) { return x == 1 && y == 1; });
+  r = run("correct seq.npy -o out.npy --bad-pixels stack.npy");
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_NE(r.err.find("stack.npy: a bad-pixel map is one image, but this file holds 3 frames"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out.npy"));
+  // More than half bad: corrected, with a note that the map may be inverted.
+  map_file("inv.npy", 1, [](int x, int y) { return !(x == 5 && y == 5); });
+  r = run("correct seq.npy -o out.npy --bad-pixels inv.npy");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("inv.npy marks 100.0 % of the pixels bad (nonzero = bad): is it inverted?"),
+            std::string::npos)
+      << r.err;
+  // A few bad pixels: no note.
+  map_file("one.npy", 1, [](int x, int y) { return x == 1 && y == 1; });
+  r = run("correct seq.npy -o out2.npy --bad-pixels one.npy");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.err.find("inverted"), std::string::npos) << r.err;
+}
+
 TEST_F(BadPixelsCli, LeptonDump) {
   const fs::path raw =
       fs::path(IRNUC_SHARED_DATA) / "lepton3" / "lepton3_hand_2be2555_100x120x160_u16le.raw";

@@ -154,6 +154,45 @@ TEST(Cs, KnownAnswerThreeFrames) {
   EXPECT_EQ(r.c.frames(), 3);
 }
 
+TEST(Cs, NearlyStuckPixelIsNotAmplified) {
+  // u8 noise 0..255 over a 16×12 array; one detector stuck at 100 but for a 3 DN blip every
+  // 50th frame. Its deviation s is tiny, so the gain s̄/s would be ~1000: the blip must move its
+  // output by at most 3·max-gain DN, and the output of the whole array stay within 200 DN of
+  // 0..255.
+  const int w = 16, h = 12, stuck = 5 * w + 7;
+  for (const double max_gain : {4.0, 1000.0}) {
+    CsParams p;
+    p.max_gain = max_gain;
+    auto c = make_corrector("cs", w, h, p);
+    std::mt19937 rng(7);
+    std::uniform_int_distribution<int> u(0, 255);
+    std::vector<std::uint8_t> f(static_cast<std::size_t>(w) * h);
+    Frame<float> out(w, h);
+    double swing = 0, lo = 1e9, hi = -1e9, before = 0;
+    for (int k = 0; k < 400; ++k) {
+      for (auto& v : f) v = static_cast<std::uint8_t>(u(rng));
+      const bool blip = k > 0 && k % 50 == 0;
+      f[stuck] = blip ? 103 : 100;
+      c->process(ConstView<std::uint8_t>(f.data(), w, h, w), out.view());
+      const double o = out.data()[stuck];
+      if (blip) swing = std::max(swing, std::fabs(o - before));
+      before = o;
+      if (k >= 10)
+        for (std::size_t i = 0; i < out.pixels(); ++i) {
+          lo = std::min(lo, static_cast<double>(out.data()[i]));
+          hi = std::max(hi, static_cast<double>(out.data()[i]));
+        }
+    }
+    if (max_gain == 4.0) {
+      EXPECT_LE(swing, 3 * 4.0 + 0.5) << "a 3 DN blip on a stuck detector";
+      EXPECT_GT(lo, -200.0);
+      EXPECT_LT(hi, 455.0);
+    } else {
+      EXPECT_GT(swing, 300.0) << "without the bound the blip is amplified (test sensitivity)";
+    }
+  }
+}
+
 TEST(Cs, ConvergesOnSynthetic14Bit) {
   const auto [raw, cor] = converge_64x48(make_corrector("cs", 64, 48, CsParams{}), 1200);
   EXPECT_GT(raw, 300);

@@ -24,9 +24,11 @@ gst-inspect-1.0 irnuc >inspect.txt || fail "gst-inspect-1.0 irnuc"
 for p in method state-location stats-interval threads gain-sigma mask gate window save-state; do
   grep -q "$p" inspect.txt || fail "gst-inspect lacks $p"
 done
-# Same defaults and ranges as the tables: mask is 1..127, 17 for the default method (the
+# Same defaults and ranges as the tables: mask is 1..127 (in the help: the property takes any
+# value so that the element, not GLib, refuses one outside), 17 for the default method (the
 # first that has it), and the help lists each method's default.
-grep -A2 '^  mask ' inspect.txt | grep -q 'Range: 1 - 127 Default: 17' || fail "mask default"
+grep -A2 '^  mask ' inspect.txt | grep -q 'Default: 17' || fail "mask default"
+grep '^  mask ' inspect.txt | grep -q 'valid 1 \.\. 127' || fail "mask range in the help"
 grep '^  mask ' inspect.txt | grep -q 'kalman 21' || fail "mask per-method defaults"
 # `method` is an enum of the registered methods, default kalman-robust.
 grep -A2 '^  method ' inspect.txt | grep -q 'Enum "GstIrnucMethod" Default: [0-9]*, "kalman-robust"' ||
@@ -78,6 +80,18 @@ if gst-launch-1.0 $src ! irnuc method=kalman window=5 ! fakesink >bad2.txt 2>&1;
   fail "kalman window=5 ran"
 fi
 grep -q "kalman: unknown parameter 'window'" bad2.txt || fail "bad parameter: $(cat bad2.txt)"
+# A value outside the table's range fails the pipeline (GLib alone would only warn and run on
+# the default).
+if gst-launch-1.0 $src ! irnuc method=kalman mask=500 ! fakesink >bad5.txt 2>&1; then
+  fail "mask=500 ran"
+fi
+grep -q "kalman: mask = 500 is outside \[1, 127\]" bad5.txt || fail "mask=500: $(cat bad5.txt)"
+# A state that cannot be saved at end of stream fails the pipeline: the learnt pattern is lost.
+if gst-launch-1.0 $src ! irnuc method=kalman state-location=no-such-dir/s.irnuc ! fakesink \
+  >bad6.txt 2>&1; then
+  fail "a failed state save at EOS exited 0"
+fi
+grep -q "cannot save the state at end of stream" bad6.txt || fail "EOS save: $(cat bad6.txt)"
 # A state of another method or a damaged one is refused.
 if gst-launch-1.0 $src ! irnuc method=kalman-dg state-location=s.irnuc ! fakesink >bad3.txt 2>&1
 then fail "a kalman state loaded into kalman-dg"; fi
