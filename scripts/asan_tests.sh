@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: Apache-2.0
 # ASan+UBSan over the core and I/O unit tests (state files included), in ./build-san (see
-# scripts/sanitized_build.sh); scripts/test.sh runs it in CI. Left out, by name, only what
-# cannot run under ASan:
-#  - *RefusedBeforeAllocating* (hostile_test.cpp): they prove "no allocation" by capping the
-#    address space (RLIMIT_AS) of a child, and ASan reserves terabytes of shadow memory, so any
-#    cap fails at the first allocation. The state mutation test drops only its cap under ASan.
-#  - the soak test (label soak): 10^5 frames per method, hours under ASan (not built here).
+# scripts/sanitized_build.sh); scripts/test.sh runs it in CI. The tests that prove "no large
+# allocation" by capping a child's address space (RLIMIT_AS) run without the cap here (ASan
+# reserves terabytes of shadow memory): their refusals and messages are still checked. Left
+# out, by name, only what cannot run under ASan:
+#  - the soak test (label soak; irnuc_soak_tests_NOT_BUILT): 10^5 frames per method, hours
+#    under ASan (not built here).
 #  - install_and_find_package: installs the package and builds a consumer against it, no unit
 #    test of the code (the plain pass runs it).
 # IRNUC_ASAN_FULL=1 instead builds everything with gcc's sanitizers (./build-asan, video off)
@@ -17,7 +17,7 @@ export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktra
 if [ "${IRNUC_ASAN_FULL:-0}" = 0 ]; then
   bash scripts/sanitized_build.sh irnuc_core_tests irnuc_io_tests
   ctest --test-dir build-san --output-on-failure -j"$(nproc)" -LE soak \
-    -E "RefusedBeforeAllocating|install_and_find_package"
+    -E "_NOT_BUILT$|install_and_find_package"
   exit 0
 fi
 flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"

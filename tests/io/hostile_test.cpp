@@ -81,7 +81,15 @@ std::string in_small_address_space(Fn&& fn, std::size_t mb = 256) {
     ::getrlimit(RLIMIT_AS, &lim);
     rlimit small{mb << 20, lim.rlim_max};
     std::string msg = "no exception";
-    if (::setrlimit(RLIMIT_AS, &small) == 0) {
+    bool ready = true;
+#ifdef IRNUC_TEST_ASAN
+    // No cap under ASan (see io_test_util.hpp): the refusal and its message are still checked
+    // there; the plain build checks that it comes before any large allocation.
+    (void)small;
+#else
+    ready = ::setrlimit(RLIMIT_AS, &small) == 0;
+#endif
+    if (ready) {
       try {
         fn();
       } catch (const DataError& e) {

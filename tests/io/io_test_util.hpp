@@ -15,6 +15,16 @@
 #include <string>
 #include <vector>
 
+// IRNUC_TEST_ASAN: built with AddressSanitizer (gcc or clang), which reserves terabytes of
+// shadow memory, so a test cannot cap a child's address space (RLIMIT_AS) there.
+#if defined(__SANITIZE_ADDRESS__)
+#define IRNUC_TEST_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define IRNUC_TEST_ASAN 1
+#endif
+#endif
+
 #include "irnuc/error.hpp"
 #include "irnuc/frame.hpp"
 #include "irnuc/io.hpp"

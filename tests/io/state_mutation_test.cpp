@@ -21,14 +21,6 @@
 #include "irnuc/simulate.hpp"
 #include "irnuc/state.hpp"
 
-#if defined(__SANITIZE_ADDRESS__)
-#define IRNUC_TEST_ASAN 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define IRNUC_TEST_ASAN 1
-#endif
-#endif
-
 using namespace irnuc;
 using namespace iotest;
 
