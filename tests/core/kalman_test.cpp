@@ -2,10 +2,12 @@
 // The `kalman` corrector against the naive double-precision equations, plus robustness cases.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "irnuc/boxmean.hpp"
 #include "irnuc/error.hpp"
@@ -113,6 +115,36 @@ TEST(Kalman, FirstStepKnownAnswer) {
   EXPECT_NEAR(s.p_bias.data[0], 20.0 / 9, 1e-6);
   EXPECT_NEAR(k.diagnostics().get("mean-k-gain"), 2.0 / 9, 1e-6);
   EXPECT_NEAR(k.diagnostics().get("mean-k-bias"), 4.0 / 9, 1e-6);
+}
+
+// A constant scene: every method but the paper's filter returns it unchanged on every frame;
+// kalman's zero-mean Gauss–Markov model shifts the level by up to (1 − α)/K_A (docs/methods.md,
+// "A constant input drifts"), 1234 → 1237.4 DN, the same at every pixel.
+TEST(Kalman, ConstantInputKeepsItsLevel) {
+  const int w = 20, h = 16;
+  std::vector<std::uint16_t> f(static_cast<std::size_t>(w) * h, 1234);
+  const ConstView<std::uint16_t> in(f.data(), w, h, w);
+  Frame<float> out(w, h);
+  for (const auto& m : methods()) {
+    if (m.needs_calibration) continue;
+    auto c = make_corrector(m.name, w, h);
+    float lo = 1e30f, hi = -1e30f;
+    for (int k = 0; k < 300; ++k) {
+      c->process(in, out.view());
+      for (std::size_t i = 0; i < out.pixels(); ++i) {
+        lo = std::min(lo, out.data()[i]);
+        hi = std::max(hi, out.data()[i]);
+      }
+      if (m.name == "kalman") EXPECT_FLOAT_EQ(out.data()[0], out.data()[out.pixels() - 1]);
+    }
+    if (m.name == "kalman") {
+      EXPECT_GE(lo, 1234.0f);
+      EXPECT_LT(hi, 1234.0f * 1.003f);
+    } else {
+      EXPECT_EQ(lo, 1234.0f) << m.name;
+      EXPECT_EQ(hi, 1234.0f) << m.name;
+    }
+  }
 }
 
 TEST(Kalman, RejectsBadParameters) {
