@@ -11,6 +11,7 @@
 
 #include "irnuc/boxmean.hpp"
 #include "irnuc/kalman.hpp"
+#include "kalman_driver.hpp"
 #include "kalman_kernel.hpp"
 
 using namespace irnuc;
@@ -69,31 +70,11 @@ void BM_KalmanProcess(benchmark::State& st) {
   set_pixels(st, w, h);
 }
 
-// Filter state for driving the raw kernels without a corrector.
-struct RawState {
-  int w, h;
-  Frame<float> a, b, paa, pab, pbb, out;
-  detail::KalmanWorkspace ws;
-  std::vector<detail::KalmanRowSums> rows;
+// Filter state for driving the raw kernels without a corrector: σ_A = 0.05, σ_B = 300 DN.
+struct RawState : detail::KalmanDriver {
+  Frame<float> out;
   detail::KalmanConsts c{0.9999f, 0.9999f, 100.0f, 5e-7f, 18.0f, kMask / 2};
-  RawState(int w_, int h_)
-      : w(w_),
-        h(h_),
-        a(w_, h_),
-        b(w_, h_),
-        paa(w_, h_),
-        pab(w_, h_),
-        pbb(w_, h_),
-        out(w_, h_),
-        ws(w_, kMask / 2),
-        rows(static_cast<std::size_t>(h_)) {
-    std::fill(a.data(), a.data() + a.pixels(), 1.0f);
-    std::fill(paa.data(), paa.data() + a.pixels(), 0.0025f);
-    std::fill(pbb.data(), pbb.data() + a.pixels(), 9e4f);
-  }
-  detail::KalmanPlanes planes() {
-    return {a.data(), b.data(), paa.data(), pab.data(), pbb.data(), w, h};
-  }
+  RawState(int w_, int h_) : KalmanDriver(w_, h_, kMask / 2, 0.05, 300.0), out(w_, h_) {}
 };
 
 template <bool kScalar>

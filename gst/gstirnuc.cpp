@@ -226,6 +226,22 @@ static void gst_irnuc_get_property(GObject* obj, guint id, GValue* value, GParam
   G_OBJECT_WARN_INVALID_PROPERTY_ID(obj, id, ps);
 }
 
+// Runs a configuration step: a bad state file or stream (DataError) fails as a read error, any
+// other refusal (method, parameter) as a settings error, both naming the cause.
+template <class F>
+static gboolean configure(GstIrnuc* self, F&& f) {
+  try {
+    f();
+  } catch (const irnuc::DataError& e) {
+    GST_ELEMENT_ERROR(self, RESOURCE, READ, ("irnuc: %s", e.what()), (nullptr));
+    return FALSE;
+  } catch (const std::exception& e) {
+    GST_ELEMENT_ERROR(self, LIBRARY, SETTINGS, ("irnuc: %s", e.what()), (nullptr));
+    return FALSE;
+  }
+  return TRUE;
+}
+
 // Builds (or keeps) the corrector for the negotiated shape: a resolution change restarts the
 // filter with a warning; an unknown method, a bad parameter or a refused state fails here.
 static gboolean gst_irnuc_set_info(GstVideoFilter* filter, GstCaps*, GstVideoInfo* in_info,
@@ -244,7 +260,7 @@ static gboolean gst_irnuc_set_info(GstVideoFilter* filter, GstCaps*, GstVideoInf
     GST_ELEMENT_WARNING(self, STREAM, FORMAT, ("%s", msg.c_str()), (nullptr));
     p.corrector.reset();
   }
-  try {
+  return configure(self, [&] {
     const irnuc::MethodInfo& m = irnuc::method(p.method);
     const irnuc::ParamMap given = params_for(p, m);
     if (m.needs_calibration)
@@ -272,14 +288,7 @@ static gboolean gst_irnuc_set_info(GstVideoFilter* filter, GstCaps*, GstVideoInf
     }
     p.corrector = std::move(c);
     p.out = irnuc::Frame<float>(w, h);
-  } catch (const irnuc::DataError& e) {
-    GST_ELEMENT_ERROR(self, RESOURCE, READ, ("irnuc: %s", e.what()), (nullptr));
-    return FALSE;
-  } catch (const std::exception& e) {
-    GST_ELEMENT_ERROR(self, LIBRARY, SETTINGS, ("irnuc: %s", e.what()), (nullptr));
-    return FALSE;
-  }
-  return TRUE;
+  });
 }
 
 template <class T>
@@ -336,7 +345,7 @@ static gboolean gst_irnuc_start(GstBaseTransform* trans) {
   GstIrnuc* self = GST_IRNUC(trans);
   Private& p = *self->p;
   std::lock_guard<std::mutex> l(p.mu);
-  try {
+  return configure(self, [&] {
     const irnuc::MethodInfo& m = irnuc::method(p.method);
     m.resolve(params_for(p, m));
     if (m.needs_calibration)
@@ -350,14 +359,7 @@ static gboolean gst_irnuc_start(GstBaseTransform* trans) {
             "the state is of method " + st->method + ", the element runs " + m.name, {path});
       p.pending = std::move(st);
     }
-  } catch (const irnuc::DataError& e) {
-    GST_ELEMENT_ERROR(self, RESOURCE, READ, ("irnuc: %s", e.what()), (nullptr));
-    return FALSE;
-  } catch (const std::exception& e) {
-    GST_ELEMENT_ERROR(self, LIBRARY, SETTINGS, ("irnuc: %s", e.what()), (nullptr));
-    return FALSE;
-  }
-  return TRUE;
+  });
 }
 
 static gboolean gst_irnuc_stop(GstBaseTransform* trans) {

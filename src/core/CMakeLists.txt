@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: Apache-2.0
 # irnuc::core — the NUC methods, metrics and simulation; no file I/O.
-add_library(irnuc_core
+irnuc_add_library(irnuc_core core irnuc
   common.cpp
   number_text.cpp
   boxmean.cpp
@@ -31,13 +31,8 @@ add_library(irnuc_core
   sim_scene.cpp
   ghost_metrics.cpp
 )
-add_library(irnuc::core ALIAS irnuc_core)
-set_target_properties(irnuc_core PROPERTIES OUTPUT_NAME irnuc EXPORT_NAME core)
-target_include_directories(irnuc_core PUBLIC
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(irnuc_core PUBLIC cxx_std_20)
-target_link_libraries(irnuc_core PUBLIC Threads::Threads PRIVATE $<BUILD_INTERFACE:irnuc_warnings>)
-install(TARGETS irnuc_core EXPORT irnucTargets)
+target_link_libraries(irnuc_core PUBLIC Threads::Threads)
 
 # The `kalman` kernel: Highway SIMD with runtime dispatch over the x86 targets, and its workers.
 find_package(hwy REQUIRED)

@@ -19,9 +19,7 @@ const ParamTable<KalmanParams>& KalmanParams::table() {
   static const ParamTable<KalmanParams> t = [] {
     ParamTable<KalmanParams> tab;
     detail::add_kalman_common(tab);
-    tab.add("threads", &KalmanParams::threads, 0, 256,
-            "worker threads; 0 uses every hardware thread")
-        .shared();
+    detail::add_threads(tab);
     return tab;
   }();
   return t;

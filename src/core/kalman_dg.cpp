@@ -19,10 +19,8 @@ namespace irnuc {
 
 const ParamTable<KalmanDgParams>& KalmanDgParams::table() {
   using P = KalmanDgParams;
-  static const ParamTable<P> t = [] {
+  static const ParamTable<P> t = detail::staged_kalman_table<P>([](ParamTable<P>& tab) {
     const auto gated = [](const P& p) { return !p.gate || *p.gate > 0; };
-    ParamTable<P> tab;
-    detail::add_kalman_common(tab);  // all of kalman's but `threads`
     tab.add(
         "gate", &P::gate, 0.0, 1e7,
         "temporal gate g (DN of pixel noise): a pixel updates only when its watched value "
@@ -43,9 +41,7 @@ const ParamTable<KalmanDgParams>& KalmanDgParams::table() {
     tab.add("edge-weight", &P::edge_weight, 0.0, 1e3,
             "c in R_eff = R + c * max(0, var_w(Y) - s^2): less trust in the local mean where "
             "the window holds scene structure; 0 disables");
-    detail::add_border_and_destripe(tab);
-    return tab;
-  }();
+  });
   return t;
 }
 
@@ -72,7 +68,7 @@ struct KalmanDg : StagedMethodBase {
   void step(MethodStep<Params>& s) {
     Params& p = s.params;
     auto& st = state;
-    const int w = s.width, h = s.height;
+    const int w = s.width;
     if (!st.initialised) {
       // The kalman auto rules, on the paper's clipped window.
       const Frame0Scale f0 = frame0(s.in, p.mask / 2);
@@ -117,12 +113,7 @@ struct KalmanDg : StagedMethodBase {
       }
     }
 
-    const StagedTotals tot = runner->run(s.in, {}, s.out, st.planes(w, h), st.consts);
-    const double n = static_cast<double>(w) * h;
-    set_kalman_means(s.diag, tot, n);
-    if (px >= 0) set_probe(s.diag, st.paa(px, py), st.pbb(px, py), probe_k);
-    st.updated_fraction = static_cast<double>(tot.updated) / n;
-    s.diag.set("updated-fraction", st.updated_fraction);
+    run_frame(s, st.consts, probe_k);
     // The stage learns from frames where the gate let pixels through, i.e. the scene moved:
     // scene columns then pass over different sensor columns and average out of S, while the
     // fixed column pattern does not. Frame 0 (always "updated") teaches nothing.

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// Internal: the parameters `kalman` and `kalman-dg` share, declared once for any struct with
-// the KalmanParams field names.
+// Internal: the parameters the Kalman methods share, declared once for any struct with the
+// KalmanParams field names, and their derived defaults.
 #pragma once
 
 #include <algorithm>
@@ -41,6 +41,12 @@ void add_kalman_common(ParamTable<P>& t) {
         "(1 - beta^2) * sigma_B^2");
 }
 
+/// Adds `threads`, bound to P::threads (shared by the methods that take it).
+template <class P>
+void add_threads(ParamTable<P>& t) {
+  t.add("threads", &P::threads, 0, 256, "worker threads; 0 uses every hardware thread").shared();
+}
+
 /// Adds kalman-dg's border-symmetric window and destriping stage parameters (border-radius,
 /// destripe, destripe-rows), bound to the fields of the same names in P.
 template <class P>
@@ -55,6 +61,19 @@ void add_border_and_destripe(ParamTable<P>& t) {
   t.flag("destripe-rows", &P::destripe_rows,
          "1: the destriping stage also removes row stripes; 0: columns only")
       .used_if([](const P& p) { return p.destripe > 0; }, "when destripe = 0");
+}
+
+/// The table of a staged Kalman method (kalman-dg, kalman-robust): kalman's parameters (with
+/// `threads` when P has it), the method's own ones added by own(table), then the window and
+/// destriping ones.
+template <class P, class F>
+ParamTable<P> staged_kalman_table(F&& own) {
+  ParamTable<P> t;
+  add_kalman_common(t);
+  if constexpr (requires { &P::threads; }) add_threads(t);
+  own(t);
+  add_border_and_destripe(t);
+  return t;
 }
 
 /// The kalman family's derived defaults: from s (1.4826·MAD of Y − T on frame 0, DN, already

@@ -20,12 +20,8 @@ namespace irnuc {
 
 const ParamTable<KalmanRobustParams>& KalmanRobustParams::table() {
   using P = KalmanRobustParams;
-  static const ParamTable<P> t = [] {
+  static const ParamTable<P> t = detail::staged_kalman_table<P>([](ParamTable<P>& tab) {
     const auto gated = [](const P& p) { return !p.gate || *p.gate > 0; };
-    ParamTable<P> tab;
-    detail::add_kalman_common(tab);
-    tab.add("threads", &P::threads, 0, 256, "worker threads; 0 uses every hardware thread")
-        .shared();
     tab.add(
         "gate", &P::gate, 0.0, 1e7,
         "temporal gate g (DN of pixel noise): a pixel updates only when its local mean T "
@@ -60,9 +56,7 @@ const ParamTable<KalmanRobustParams>& KalmanRobustParams::table() {
     tab.add("innovation-limit", &P::innovation_limit, 0.0, 1e3,
             "the innovation Y - (A T + B) is clamped to +-limit * sqrt(R) before the update, "
             "so moving edges and outliers teach little; 0 disables");
-    detail::add_border_and_destripe(tab);
-    return tab;
-  }();
+  });
   return t;
 }
 
@@ -140,8 +134,7 @@ struct KalmanRobust : StagedMethodBase {
   void step(MethodStep<Params>& s) {
     Params& p = s.params;
     auto& st = state;
-    const int w = s.width, h = s.height;
-    const std::size_t npx = static_cast<std::size_t>(w) * h;
+    const int w = s.width;
 
     // f32 input: a pre-pass finds the range of the samples (the output bound; the bad-pixel
     // stage has replaced non-finite ones). u8/u16: the kernel reports their range.
@@ -187,12 +180,7 @@ struct KalmanRobust : StagedMethodBase {
       fc.r *= static_cast<float>(p.first_noise_scale);
       fc.edge *= static_cast<float>(p.first_edge_scale);
     }
-    const StagedTotals tot = runner->run(s.in, {}, s.out, st.planes(w, h), fc);
-    const double n = static_cast<double>(npx);
-    set_kalman_means(s.diag, tot, n);
-    if (px >= 0) set_probe(s.diag, st.paa(px, py), st.pbb(px, py), probe_k);
-    st.updated_fraction = static_cast<double>(tot.updated) / n;
-    s.diag.set("updated-fraction", st.updated_fraction);
+    const StagedTotals tot = run_frame(s, fc, probe_k);
     // The output bound [min − range, max + range] of the frame's (finite) samples.
     if (!bounded) {
       lo = tot.y_lo;

@@ -185,6 +185,20 @@ struct StagedMethodBase {
   Frame0Scale frame0(AnyConstView in, int r) noexcept;
   /// σ_t from frame 1 `in` and the references of frame 0 (temporal_sigma).
   double sigma_t(AnyConstView in) noexcept;
+  /// Runs the kernel over the frame of step `s` with constants `c` and reports the filter means,
+  /// the probe's post-update P with its pre-update gains `probe_k` (when the method has a probe)
+  /// and the share of pixels updated, which the state keeps for the next frame's tests.
+  template <class Step>
+  StagedTotals run_frame(Step& s, const StagedConsts& c, ProbeGain probe_k) noexcept {
+    const int w = s.width, h = s.height, px = s.params.probe_x, py = s.params.probe_y;
+    const StagedTotals tot = runner->run(s.in, {}, s.out, state.planes(w, h), c);
+    const double n = static_cast<double>(w) * h;
+    set_kalman_means(s.diag, tot, n);
+    if (px >= 0) set_probe(s.diag, state.paa(px, py), state.pbb(px, py), probe_k);
+    state.updated_fraction = static_cast<double>(tot.updated) / n;
+    s.diag.set("updated-fraction", state.updated_fraction);
+    return tot;
+  }
   CorrectorState view() const { return state.view(); }
   /// After a load: the kernel's window pointer is set with the constants on the first frame.
   template <class P>

@@ -137,6 +137,15 @@ double uqi(ConstView<float> truth, ConstView<float> test, int window) {
 
   const double N = static_cast<double>(window) * window;
   const double n1 = std::max(N - 1, 1.0);
+  // One image's window mean and variance; a constant window (no sample differs from its
+  // neighbour) is exact, as the shifted sums' rounding would give it a tiny variance.
+  struct Moments {
+    double mean, var;
+  };
+  const auto moments = [&](bool constant, float first, double shift, double sum, double sum_sq) {
+    if (constant) return Moments{first, 0.0};
+    return Moments{shift + sum / N, std::max(0.0, (sum_sq - sum * sum / N) / n1)};
+  };
   double qsum = 0;
   for (int r = 1; r <= h; ++r) {
     const std::size_t cur = static_cast<std::size_t>(r % R) * W1;
@@ -187,23 +196,10 @@ double uqi(ConstView<float> truth, ConstView<float> test, int window) {
       const bool const_t = rect(ht, top, x1 + 1, x2) == 0 && rect(vt, top1, x1, x2) == 0;
       const bool const_c = rect(hc, top, x1 + 1, x2) == 0 && rect(vc, top1, x1, x2) == 0;
       const double Sa = rect(sa, top, x1, x2), Sb = rect(sb, top, x1, x2);
-      double mt, mc, var_t, var_c, cov;
-      if (const_t) {
-        mt = truth(x0, y0);
-        var_t = 0;
-      } else {
-        mt = st + Sa / N;
-        var_t = std::max(0.0, (rect(saa, top, x1, x2) - Sa * Sa / N) / n1);
-      }
-      if (const_c) {
-        mc = test(x0, y0);
-        var_c = 0;
-      } else {
-        mc = sc + Sb / N;
-        var_c = std::max(0.0, (rect(sbb, top, x1, x2) - Sb * Sb / N) / n1);
-      }
-      cov = (const_t || const_c) ? 0.0 : (rect(sab, top, x1, x2) - Sa * Sb / N) / n1;
-      qsum += q_from_stats(mt, mc, var_t, var_c, cov);
+      const Moments t = moments(const_t, truth(x0, y0), st, Sa, rect(saa, top, x1, x2));
+      const Moments c = moments(const_c, test(x0, y0), sc, Sb, rect(sbb, top, x1, x2));
+      const double cov = (const_t || const_c) ? 0.0 : (rect(sab, top, x1, x2) - Sa * Sb / N) / n1;
+      qsum += q_from_stats(t.mean, c.mean, t.var, c.var, cov);
     }
   }
   const double windows = static_cast<double>(w - window + 1) * (h - window + 1);

@@ -7,7 +7,7 @@ pkg_check_modules(IRNUC_PNG REQUIRED IMPORTED_TARGET libpng)
 # Header-only, for the state file's JSON header.
 find_package(nlohmann_json REQUIRED)
 
-add_library(irnuc_io
+irnuc_add_library(irnuc_io io irnuc_io
   errors.cpp
   natural_sort.cpp
   pixels.cpp
@@ -28,14 +28,8 @@ add_library(irnuc_io
   output_guard.cpp
   first_frame.cpp
 )
-add_library(irnuc::io ALIAS irnuc_io)
-set_target_properties(irnuc_io PROPERTIES OUTPUT_NAME irnuc_io EXPORT_NAME io)
-target_include_directories(irnuc_io PUBLIC
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(irnuc_io PUBLIC irnuc_core
-  PRIVATE PkgConfig::IRNUC_TIFF PkgConfig::IRNUC_PNG $<BUILD_INTERFACE:irnuc_warnings>
-          $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
-install(TARGETS irnuc_io EXPORT irnucTargets)
+  PRIVATE PkgConfig::IRNUC_TIFF PkgConfig::IRNUC_PNG $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 # Only a flag for the error text ("built without video support" or "not enabled"): the io
 # library never links FFmpeg.
 if(IRNUC_WITH_VIDEO)

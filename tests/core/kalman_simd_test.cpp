@@ -20,6 +20,7 @@
 #include "irnuc/corrector.hpp"
 #include "irnuc/kalman.hpp"
 #include "irnuc/two_point.hpp"
+#include "kalman_driver.hpp"
 #include "kalman_kernel.hpp"
 #include "methods_internal.hpp"
 #include "naive_reference.hpp"
@@ -104,25 +105,10 @@ FilterSetup setup_for() {
 }
 
 // The scalar reference kernel driving its own state, initialised as the `kalman` method does.
-struct ScalarRef {
-  int w, h;
-  Frame<float> a, b, paa, pab, pbb;
-  detail::KalmanWorkspace ws;
-  std::vector<detail::KalmanRowSums> rows;
+struct ScalarRef : detail::KalmanDriver {
   detail::KalmanConsts c;
   ScalarRef(int w_, int h_, int mask, const FilterSetup& s)
-      : w(w_),
-        h(h_),
-        a(w_, h_),
-        b(w_, h_),
-        paa(w_, h_),
-        pab(w_, h_),
-        pbb(w_, h_),
-        ws(w_, mask / 2),
-        rows(static_cast<std::size_t>(h_)) {
-    std::fill(a.data(), a.data() + a.pixels(), 1.0f);
-    std::fill(paa.data(), paa.data() + a.pixels(), static_cast<float>(s.sa * s.sa));
-    std::fill(pbb.data(), pbb.data() + a.pixels(), static_cast<float>(s.sb * s.sb));
+      : KalmanDriver(w_, h_, mask / 2, s.sa, s.sb) {
     c = {static_cast<float>(s.alpha), static_cast<float>(s.beta), static_cast<float>(s.r),
          static_cast<float>(s.qa()),  static_cast<float>(s.qb()), mask / 2};
   }
@@ -137,8 +123,7 @@ struct ScalarRef {
       abs_k_a += std::fabs(c.alpha * u / f) / static_cast<double>(t.pixels());
       abs_k_b += std::fabs(c.beta * v / f) / static_cast<double>(t.pixels());
     }
-    detail::KalmanPlanes p{a.data(), b.data(), paa.data(), pab.data(), pbb.data(), w, h};
-    detail::kalman_band_scalar(in, out, p, c, 0, h, ws, rows.data());
+    detail::kalman_band_scalar(in, out, planes(), c, 0, h, ws, rows.data());
   }
   double mean(double detail::KalmanRowSums::*m) const {
     double s = 0;
