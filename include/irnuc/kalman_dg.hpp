@@ -5,17 +5,14 @@
 
 #include <optional>
 
-#include "irnuc/corrector.hpp"
+#include "irnuc/kalman.hpp"
 
 namespace irnuc {
 
-/// Parameters of `kalman-dg`. The first eight mean exactly what they mean for `kalman`; unset
+/// Parameters of `kalman-dg`: the filter's and `mask` as for `kalman`, then its own; unset
 /// optionals are derived from the first frames (see table() and docs/methods.md).
-struct KalmanDgParams {
-  int mask = 21;
-  double alpha = 0.9999;
-  double beta = 0.9999;
-  std::optional<double> gain_sigma, bias_sigma, noise_var, q_gain, q_bias;
+struct KalmanDgParams : KalmanFilterParams {
+  int mask = 21;  ///< local-mean window side 2r+1, odd, 1..127 pixels
   /// Temporal gate g (DN, on the scale of the pixel's temporal noise): a pixel updates only when
   /// |Y − Y_ref| > g (gate_on_mean false) or |T − T_ref| > g/√(window pixels) (true), the refs
   /// being the values at its last update. 0 disables. Default 4·σ_t, σ_t the temporal noise
@@ -41,7 +38,6 @@ struct KalmanDgParams {
   double destripe = 0.005;
   /// The destriping stage also removes row stripes (per-row offsets, same rule).
   bool destripe_rows = false;
-  int probe_x = -1, probe_y = -1;  ///< probe pixel for diagnostics, -1 = none
 
   /// The parameter table of `kalman-dg` (kalman's parameters but threads, then its own).
   /// make_corrector("kalman-dg", …) builds it: 7 float planes (A, B, P_AA, P_AB, P_BB, Y_ref,

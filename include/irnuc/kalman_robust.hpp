@@ -7,17 +7,14 @@
 
 #include <optional>
 
-#include "irnuc/corrector.hpp"
+#include "irnuc/kalman.hpp"
 
 namespace irnuc {
 
-/// Parameters of `kalman-robust`. The first eight and `threads` mean exactly what they mean for
-/// `kalman`; unset optionals are derived from the first frames (see table() and docs/methods.md).
-struct KalmanRobustParams {
-  int mask = 17;
-  double alpha = 0.9999;
-  double beta = 0.9999;
-  std::optional<double> gain_sigma, bias_sigma, noise_var, q_gain, q_bias;
+/// Parameters of `kalman-robust`: the filter's, `mask` and `threads` as for `kalman`, then its
+/// own; unset optionals are derived from the first frames (see table() and docs/methods.md).
+struct KalmanRobustParams : KalmanFilterParams {
+  int mask = 17;  ///< local-mean window side 2r+1, odd, 1..127 pixels
   /// Temporal gate g (DN of pixel noise): a pixel updates only when its local mean T moved by
   /// more than g/√(window pixels) since its last update. 0 disables. Default 4·σ_t (kalman-dg's
   /// rule).
@@ -44,8 +41,7 @@ struct KalmanRobustParams {
   double destripe = 0.05;
   /// The destriping stage also removes row stripes.
   bool destripe_rows = true;
-  int threads = 0;                 ///< worker threads, 0 = all hardware threads
-  int probe_x = -1, probe_y = -1;  ///< probe pixel for diagnostics, -1 = none
+  int threads = 0;  ///< worker threads, 0 = all hardware threads
 
   /// The parameter table of `kalman-robust` (kalman's parameters, then its own).
   /// make_corrector("kalman-robust", …) builds it: 7 float planes (A, B, P_AA, P_AB, P_BB, Y_ref,

@@ -63,11 +63,13 @@ ParamMap resolve_params(const std::string& method, const std::vector<ParamSpec>&
 template <class P>
 class ParamTable {
  public:
-  /// Adds a parameter bound to `field` (of a type listed above), valid in [min, max]. Returns
-  /// *this for chaining. Cost: one default-constructed P.
-  template <class T>
-  ParamTable& add(std::string name, T P::*field, double min, double max, std::string help,
+  /// Adds a parameter bound to `member` (of a type listed above, declared in P or in a base of
+  /// P), valid in [min, max]. Returns *this for chaining. Cost: one default-constructed P.
+  template <class T, class C>
+  ParamTable& add(std::string name, T C::*member, double min, double max, std::string help,
                   std::string auto_rule = {}) {
+    static_assert(std::is_base_of_v<C, P>, "ParamTable: the field is not a member of P");
+    T P::*const field = member;
     static_assert(std::is_same_v<T, int> || std::is_same_v<T, bool> || std::is_same_v<T, double> ||
                       std::is_same_v<T, std::optional<double>> ||
                       std::is_same_v<T, std::optional<int>> || std::is_same_v<T, long long> ||

@@ -25,7 +25,6 @@ const std::pair<int, int> kDead = {20, 30}, kBlink = {30, 8};
 
 class BadPixelsCli : public irnuc::test::CliFixture {
  protected:
-  BadPixelsCli() : CliFixture("badpixels") {}
   // 200 frames of a panning scene through a fixed pattern, with the planted defects.
   void write_sequence(const std::string& name) {
     std::mt19937 rng(4);

@@ -27,16 +27,21 @@ inline std::string slurp(const fs::path& p) {
   return s.str();
 }
 
-/// Each test gets IRNUC_TEST_TMP/PREFIX_TESTNAME, emptied first; run() executes the CLI there.
+/// Each test gets IRNUC_TEST_TMP/SUITE_TESTNAME, emptied first; run() executes the CLI there.
 class CliFixture : public ::testing::Test {
  protected:
-  explicit CliFixture(std::string prefix) : prefix_(std::move(prefix)) {}
   fs::path dir;
   void SetUp() override {
-    dir = fs::path(IRNUC_TEST_TMP) /
-          (prefix_ + "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    const auto* t = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir = fs::path(IRNUC_TEST_TMP) / (std::string(t->test_suite_name()) + "_" + t->name());
     fs::remove_all(dir);
     fs::create_directories(dir);
+  }
+  /// Simulates a 32×24 sequence of `frames` frames into raw.npy and truth.npy in dir.
+  void simulate(int frames, int seed = 3) {
+    CliRun r = run("simulate --size 32x24 --frames " + std::to_string(frames) + " --seed " +
+                   std::to_string(seed) + " -o raw.npy --truth truth.npy");
+    ASSERT_EQ(r.status, 0) << r.err;
   }
   /// Runs `irnuc ARGS` in dir with stdin from `stdin_file` (default /dev/null).
   CliRun run(const std::string& args, const std::string& stdin_file = "") {
@@ -54,9 +59,6 @@ class CliFixture : public ::testing::Test {
     while (std::getline(in, l)) ++n;
     return n;
   }
-
- private:
-  std::string prefix_;
 };
 
 }  // namespace irnuc::test

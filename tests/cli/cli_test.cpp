@@ -22,12 +22,6 @@ namespace {
 
 class Cli : public irnuc::test::CliFixture {
  protected:
-  Cli() : CliFixture("cli") {}
-  void simulate(int frames = 60) {
-    CliRun r = run("simulate --size 32x24 --frames " + std::to_string(frames) +
-                   " --seed 3 -o raw.npy --truth truth.npy");
-    ASSERT_EQ(r.status, 0) << r.err;
-  }
   std::vector<std::string> leftovers() {
     std::vector<std::string> v;
     for (auto& e : fs::directory_iterator(dir)) {
@@ -51,7 +45,7 @@ TEST_F(Cli, HelpAndUsageErrors) {
 }
 
 TEST_F(Cli, SimulateInfoCorrectEvaluate) {
-  simulate();
+  simulate(60);
   CliRun info = run("info raw.npy");
   ASSERT_EQ(info.status, 0) << info.err;
   EXPECT_NE(info.out.find("32 x 24"), std::string::npos) << info.out;

@@ -18,7 +18,6 @@ namespace {
 
 class Compare : public irnuc::test::CliFixture {
  protected:
-  Compare() : CliFixture("compare") {}
   // The table line of `method`, split into cells.
   static std::vector<std::string> row(const std::string& out, const std::string& method) {
     std::istringstream in(out);

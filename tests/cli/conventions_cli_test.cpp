@@ -20,7 +20,6 @@ namespace {
 
 class Conventions : public irnuc::test::CliFixture {
  protected:
-  Conventions() : CliFixture("conventions") {}
   // Runs `irnuc ARGS` with stderr on a pseudo-terminal (util-linux `script`); returns what the
   // terminal showed, or nullopt-like "" with skipped = true when `script` is missing.
   std::string on_terminal(const std::string& args, bool& skipped) {

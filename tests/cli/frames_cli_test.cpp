@@ -22,12 +22,6 @@ namespace {
 
 class Frames : public irnuc::test::CliFixture {
  protected:
-  Frames() : CliFixture("frames") {}
-  void simulate(int frames = 40) {
-    CliRun r = run("simulate --size 32x24 --frames " + std::to_string(frames) +
-                   " --seed 4 -o raw.npy --truth truth.npy");
-    ASSERT_EQ(r.status, 0) << r.err;
-  }
   // Every frame of a sequence as float samples.
   std::vector<std::vector<float>> frames_of(const std::string& name) {
     auto r = open_sequence((dir / name).string());
@@ -90,7 +84,7 @@ std::vector<unsigned char> header(const std::vector<unsigned char>& d, int k) {
 }  // namespace
 
 TEST_F(Frames, CorrectRunsTheFilterFromFrameZeroUnlessStartAtRange) {
-  simulate();
+  simulate(40, 4);
   const std::string m = " --method kalman --mask 7 --threads 1";
   ASSERT_EQ(run("correct raw.npy -o full.npy" + m).status, 0);
   CliRun c = run("correct raw.npy --frames 10:25 -o part.npy --stats s.csv" + m);
@@ -126,7 +120,7 @@ TEST_F(Frames, CorrectRunsTheFilterFromFrameZeroUnlessStartAtRange) {
 }
 
 TEST_F(Frames, EvaluateInfoAndCompareTakeTheSameRange) {
-  simulate();
+  simulate(40, 4);
   ASSERT_EQ(run("correct raw.npy -o cor.npy --method kalman --mask 7").status, 0);
   ASSERT_EQ(run("evaluate --truth truth.npy --test cor.npy --csv all.csv").status, 0);
   CliRun e = run("evaluate --truth truth.npy --test cor.npy --frames 5:15 --csv part.csv");

@@ -24,8 +24,6 @@ namespace {
 
 class HostileCli : public irnuc::test::CliFixture {
  protected:
-  HostileCli() : CliFixture("hostile") {}
-
   // Runs ARGS; holds when it exits with `status` and its stderr contains `says`.
   ::testing::AssertionResult fails_saying(const std::string& args, int status,
                                           const std::string& says) {

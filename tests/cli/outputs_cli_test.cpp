@@ -17,7 +17,6 @@ namespace {
 
 class Outputs : public irnuc::test::CliFixture {
  protected:
-  Outputs() : CliFixture("outputs") {}
   // An 8-bit sequence with a column pattern over a moving ramp, values 28..219.
   void eight_bit(const std::string& name, int frames) {
     auto w = create_sequence((dir / name).string(), 40, 30, PixelType::u8);

@@ -14,7 +14,6 @@ namespace {
 
 class StateCli : public CliFixture {
  protected:
-  StateCli() : CliFixture("statecli") {}
   // Writes frames [a, b) of `src` to `dst` (npy, u16).
   void slice(const std::string& src, const std::string& dst, long long a, long long b) {
     auto r = open_sequence((dir / src).string());

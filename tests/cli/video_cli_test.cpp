@@ -23,11 +23,6 @@ namespace {
 
 class VideoCli : public irnuc::test::CliFixture {
  protected:
-  VideoCli() : CliFixture("video_cli") {}
-  void simulate() {
-    CliRun r = run("simulate --size 32x24 --frames 20 --seed 3 -o raw.npy --truth truth.npy");
-    ASSERT_EQ(r.status, 0) << r.err;
-  }
   std::vector<std::string> files() {
     std::vector<std::string> v;
     for (auto& e : fs::directory_iterator(dir)) {
@@ -42,7 +37,7 @@ class VideoCli : public irnuc::test::CliFixture {
 }  // namespace
 
 TEST_F(VideoCli, UnknownOutputExtensionExitsOneAndWritesNothing) {
-  simulate();
+  simulate(20);
   for (const char* out : {"out.xyz", "out.avi", "out.jpg", "out"}) {
     CliRun r = run(std::string("correct raw.npy --mask 5 -o ") + out);
     EXPECT_EQ(r.status, 1) << out << ": " << r.err;
@@ -62,7 +57,7 @@ TEST_F(VideoCli, UnknownOutputExtensionExitsOneAndWritesNothing) {
 }
 
 TEST_F(VideoCli, DisplayStretchOnPngFrames) {
-  simulate();
+  simulate(20);
   ASSERT_EQ(run("correct raw.npy --mask 5 -o plain/").status, 0);
   ASSERT_EQ(run("correct raw.npy --mask 5 --out-dtype u8 --display auto -o agc/").status, 0);
   auto r = open_sequence((dir / "agc").string());
@@ -84,7 +79,7 @@ TEST_F(VideoCli, DisplayStretchOnPngFrames) {
 
 TEST_F(VideoCli, Ffv1RoundTripThroughConvert) {
   enable_video();
-  simulate();
+  simulate(20);
   CliRun w = run("convert raw.npy --codec ffv1 -o raw.mkv");
   ASSERT_EQ(w.status, 0) << w.err;
   ASSERT_EQ(run("convert raw.mkv -o back.npy").status, 0);

@@ -103,12 +103,20 @@ struct Tiny {
 // The 3×1 input of the LMS answers: Y = (100, 200, 300) DN.
 const std::uint16_t kRamp[] = {100, 200, 300};
 
-// The 3×1 output against the hand-worked values, within 1e-3 DN each.
-::testing::AssertionResult row_near(const Frame<float>& out, std::array<double, 3> want) {
-  for (int x = 0; x < 3; ++x)
-    if (!(std::fabs(out(x, 0) - want[x]) <= 1e-3))
+// The 2×1 input of the cs and highpass answers: two pixels 200 DN apart, then a change of
+// both, then the first frame again.
+const std::uint16_t kPair[3][2] = {{100, 300}, {140, 240}, {100, 300}};
+
+// An N×1 output against the hand-worked values, within `tol` DN each.
+template <std::size_t N>
+::testing::AssertionResult row_near(const Frame<float>& out, const double (&want)[N],
+                                    double tol = 1e-3) {
+  for (std::size_t x = 0; x < N; ++x) {
+    const float v = out(static_cast<int>(x), 0);
+    if (!(std::fabs(v - want[x]) <= tol))
       return ::testing::AssertionFailure()
-             << "pixel " << x << ": " << out(x, 0) << ", want " << want[x] << " (±1e-3)";
+             << "pixel " << x << ": " << v << ", want " << want[x] << " (±" << tol << ")";
+  }
   return ::testing::AssertionSuccess();
 }
 
@@ -129,28 +137,24 @@ TEST(Cs, KnownAnswerThreeFrames) {
   CsParams p;
   p.window = 2;
   Tiny r(make_corrector("cs", 2, 1, p), 2);
-  const std::uint16_t f1[] = {100, 300}, f2[] = {140, 240}, f3[] = {100, 300};
   // k=1: m = Y, s = 0, m̄ = 200, s̄ = 0 → every pixel at m̄.
-  r.step(f1);
-  EXPECT_FLOAT_EQ(r.out(0, 0), 200);
-  EXPECT_FLOAT_EQ(r.out(1, 0), 200);
+  r.step(kPair[0]);
+  EXPECT_TRUE(row_near(r.out, {200, 200}, 0));
   EXPECT_FLOAT_EQ(r.c.state().gain(0, 0), 1);
   EXPECT_FLOAT_EQ(r.c.state().bias(0, 0), -100);
   EXPECT_FLOAT_EQ(r.c.state().bias(1, 0), 100);
   // k=2: m = (120, 270), |Y − m| = (20, 30), s = (10, 15), m̄ = 195, s̄ = 12.5;
   // out = 195 + (20·1.25, −30·12.5/15) = (220, 170); A = s/s̄ = (0.8, 1.2), B = m − A·m̄.
-  r.step(f2);
-  EXPECT_NEAR(r.out(0, 0), 220, 1e-4);
-  EXPECT_NEAR(r.out(1, 0), 170, 1e-4);
+  r.step(kPair[1]);
+  EXPECT_TRUE(row_near(r.out, {220, 170}, 1e-4));
   EXPECT_NEAR(r.c.state().gain(0, 0), 0.8, 1e-6);
   EXPECT_NEAR(r.c.state().gain(1, 0), 1.2, 1e-6);
   EXPECT_NEAR(r.c.state().bias(0, 0), -36, 1e-4);
   EXPECT_NEAR(r.c.state().bias(1, 0), 36, 1e-4);
   // k=3 (exponential regime, weight 1/N): m = (110, 285), |Y − m| = (10, 15), s unchanged,
   // m̄ = 197.5: out = 197.5 + (−10·1.25, 15·12.5/15) = (185, 210).
-  r.step(f3);
-  EXPECT_NEAR(r.out(0, 0), 185, 1e-4);
-  EXPECT_NEAR(r.out(1, 0), 210, 1e-4);
+  r.step(kPair[2]);
+  EXPECT_TRUE(row_near(r.out, {185, 210}, 1e-4));
   EXPECT_EQ(r.c.frames(), 3);
 }
 
@@ -166,22 +170,18 @@ TEST(Highpass, KnownAnswerThreeFrames) {
   HighpassParams p;
   p.time_constant = 2;
   Tiny r(make_corrector("highpass", 2, 1, p), 2);
-  const std::uint16_t f1[] = {100, 300}, f2[] = {140, 240}, f3[] = {100, 300};
   // k=1: f = Y, f̄ = 200, out = Y − f + f̄ = (200, 200).
-  r.step(f1);
-  EXPECT_FLOAT_EQ(r.out(0, 0), 200);
-  EXPECT_FLOAT_EQ(r.out(1, 0), 200);
+  r.step(kPair[0]);
+  EXPECT_TRUE(row_near(r.out, {200, 200}, 0));
   // k=2: f = (120, 270), f̄ = 195: out = (140 − 120 + 195, 240 − 270 + 195) = (215, 165).
-  r.step(f2);
-  EXPECT_NEAR(r.out(0, 0), 215, 1e-4);
-  EXPECT_NEAR(r.out(1, 0), 165, 1e-4);
+  r.step(kPair[1]);
+  EXPECT_TRUE(row_near(r.out, {215, 165}, 1e-4));
   EXPECT_FLOAT_EQ(r.c.state().gain(1, 0), 1);
   EXPECT_NEAR(r.c.state().bias(0, 0), -75, 1e-4);
   EXPECT_NEAR(r.c.state().bias(1, 0), 75, 1e-4);
   // k=3 (weight 1/M): f = (110, 285), f̄ = 197.5: out = (187.5, 212.5).
-  r.step(f3);
-  EXPECT_NEAR(r.out(0, 0), 187.5, 1e-4);
-  EXPECT_NEAR(r.out(1, 0), 212.5, 1e-4);
+  r.step(kPair[2]);
+  EXPECT_TRUE(row_near(r.out, {187.5, 212.5}, 1e-4));
 }
 
 TEST(Highpass, OutputKeepsTheFrameMean) {
