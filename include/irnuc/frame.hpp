@@ -73,6 +73,10 @@ struct AnyConstView {
   std::ptrdiff_t stride = 0;  ///< in elements of `type`
 
   AnyConstView() = default;
+  /// A view of `width`×`height` samples of `type` at `data`, rows `stride` elements apart.
+  AnyConstView(PixelType type_, const void* data_, int width_, int height_,
+               std::ptrdiff_t stride_) noexcept
+      : type(type_), data(data_), width(width_), height(height_), stride(stride_) {}
   template <class T>
   AnyConstView(FrameView<T> v) noexcept  // NOLINT(google-explicit-constructor)
       : type(pixel_type_of<T>()),

@@ -150,13 +150,7 @@ FrameStack::FrameStack(py::handle obj, const std::string& what, bool allow2, boo
 }
 
 AnyConstView FrameStack::frame(std::int64_t i) const noexcept {
-  AnyConstView v;
-  v.type = type_;
-  v.data = base_ + i * frame_stride_;
-  v.width = w_;
-  v.height = h_;
-  v.stride = row_stride_;
-  return v;
+  return {type_, base_ + i * frame_stride_, w_, h_, row_stride_};
 }
 
 std::pair<const char*, const char*> FrameStack::byte_bounds() const noexcept {

@@ -141,17 +141,18 @@ const ParamTable<SimulationParams>& SimulationParams::table() {
     tab.add("frames", &P::frames, 1, 1e12, "sequence length, frames");
     tab.add("bits", &P::bits, 8, 16, "raw bit depth; raw values are clipped to [0, 2^bits - 1]");
     tab.add("gain-sigma", &P::gain_sigma, 0, 0.5, "std of the per-pixel gain around 1");
-    tab.add("bias-sigma", &P::bias_sigma, 0, 65536,
-            "std of the per-pixel bias, DN (at most 2^bits)",
-            "1000 * s, s = 2^bits / 65536 (1000 DN at 16 bits)");
-    tab.add("col-stripe-sigma", &P::col_stripe_sigma, 0, 65536,
-            "std of a per-column bias, DN (at most 2^bits)",
-            "250 * s for the stripes scenario, else 0");
-    tab.add("row-stripe-sigma", &P::row_stripe_sigma, 0, 65536,
-            "std of a per-row bias, DN (at most 2^bits)",
-            "150 * s for the stripes scenario, else 0");
-    tab.add("noise-sigma", &P::noise_sigma, 0, 65536,
-            "std of the temporal (readout) noise, DN (at most 2^bits)", "4 * s");
+    // A std in DN, checked against 2^bits once the bit depth is known.
+    const auto dn_sigma = [&tab](const char* name, std::optional<double> P::*field,
+                                 const std::string& of, const char* auto_rule) {
+      tab.add(name, field, 0, 65536, "std of " + of + ", DN (at most 2^bits)", auto_rule);
+    };
+    dn_sigma("bias-sigma", &P::bias_sigma, "the per-pixel bias",
+             "1000 * s, s = 2^bits / 65536 (1000 DN at 16 bits)");
+    dn_sigma("col-stripe-sigma", &P::col_stripe_sigma, "a per-column bias",
+             "250 * s for the stripes scenario, else 0");
+    dn_sigma("row-stripe-sigma", &P::row_stripe_sigma, "a per-row bias",
+             "150 * s for the stripes scenario, else 0");
+    dn_sigma("noise-sigma", &P::noise_sigma, "the temporal (readout) noise", "4 * s");
     tab.add("drift-alpha", &P::drift_alpha, 0, 1,
             "Gauss-Markov gain drift parameter (1 = no drift; the stationary std stays gain-sigma)",
             "0.998 for the drift scenario, else 1");
@@ -171,15 +172,15 @@ const ParamTable<SimulationParams>& SimulationParams::table() {
                      p.motion == Motion::stopgo;
             },
             "unless motion is pan, slow or stopgo");
-    tab.add("ghost-stare-start", &P::ghost_stare_start, 1, 1e12,
-            "ghost scenario: first frame of the stare at the hot object")
-        .used_if(ghost, "unless scenario = ghost");
-    tab.add("ghost-leave", &P::ghost_leave, 1, 1e12,
-            "ghost scenario: first frame without the object (camera still staring)")
-        .used_if(ghost, "unless scenario = ghost");
-    tab.add("ghost-resume", &P::ghost_resume, 1, 1e12,
-            "ghost scenario: first frame of renewed panning")
-        .used_if(ghost, "unless scenario = ghost");
+    // The ghost scenario's timeline, frame numbers.
+    const auto ghost_frame = [&tab, ghost](const char* name, long long P::*field,
+                                           const char* what) {
+      tab.add(name, field, 1, 1e12, std::string("ghost scenario: first frame ") + what)
+          .used_if(ghost, "unless scenario = ghost");
+    };
+    ghost_frame("ghost-stare-start", &P::ghost_stare_start, "of the stare at the hot object");
+    ghost_frame("ghost-leave", &P::ghost_leave, "without the object (camera still staring)");
+    ghost_frame("ghost-resume", &P::ghost_resume, "of renewed panning");
     tab.add("seed", &P::seed, 0, 9007199254740992.0,
             "random seed (every random stream derives from it)");
     tab.add("stop-frames", &P::stop_frames, 1, 1e9,

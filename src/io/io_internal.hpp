@@ -38,13 +38,7 @@ void check_ceiling(std::int64_t w, std::int64_t h, std::int64_t max_pixels, cons
 constexpr bool kLittleHost = std::endian::native == std::endian::little;
 
 inline AnyConstView make_view(PixelType t, const void* data, int w, int h) {
-  AnyConstView v;
-  v.type = t;
-  v.data = data;
-  v.width = w;
-  v.height = h;
-  v.stride = w;
-  return v;
+  return {t, data, w, h, w};
 }
 
 /// Copies n samples of `size` bytes, reversing the bytes of each when `swap`.

@@ -125,11 +125,7 @@ PipelineResult run_pipeline(SequenceReader& reader, Corrector& corrector, Sequen
           const std::size_t row = static_cast<std::size_t>(w) * psize;
           for (int y = 0; y < h; ++y)
             std::memcpy(dst + y * row, src + static_cast<std::size_t>(y) * v.stride * psize, row);
-          slot.view.type = info.type;
-          slot.view.data = dst;
-          slot.view.width = w;
-          slot.view.height = h;
-          slot.view.stride = w;
+          slot.view = AnyConstView(info.type, dst, w, h, w);
         }
         in_full.push(s);
         if (!ok) return;

@@ -54,20 +54,28 @@ ConstView<std::uint16_t> view16(const std::vector<std::uint16_t>& f, int w, int 
   return {f.data(), w, h};
 }
 
+// Runs frames 0 .. frames−1 of `seq` through `c` into `out`, calling each(k, frame) after
+// each one.
+template <class F>
+void run_frames(Corrector& c, Seq14& seq, int frames, Frame<float>& out, F&& each) {
+  for (int k = 0; k < frames; ++k) {
+    const auto f = seq.frame(k);
+    c.process(view16(f, seq.w, seq.h), out.view());
+    each(k, f);
+  }
+}
+
 // Runs `frames` frames; returns (mean raw RMSE, mean corrected RMSE) over the last 50.
 std::pair<double, double> converge(Corrector& c, int frames, Seq14& seq) {
   Frame<float> out(seq.w, seq.h);
   double raw = 0, cor = 0;
   int n = 0;
-  for (int k = 0; k < frames; ++k) {
-    const auto f = seq.frame(k);
-    c.process(view16(f, seq.w, seq.h), out.view());
-    if (k >= frames - 50) {
-      raw += fit_rmse(f.data(), seq.truth);
-      cor += fit_rmse(out.data(), seq.truth);
-      ++n;
-    }
-  }
+  run_frames(c, seq, frames, out, [&](int k, const std::vector<std::uint16_t>& f) {
+    if (k < frames - 50) return;
+    raw += fit_rmse(f.data(), seq.truth);
+    cor += fit_rmse(out.data(), seq.truth);
+    ++n;
+  });
   return {raw / n, cor / n};
 }
 
@@ -187,20 +195,17 @@ TEST(Highpass, KnownAnswerThreeFrames) {
 TEST(Highpass, OutputKeepsTheFrameMean) {
   // out = Y − f + f̄ has the spatial mean of Y whatever f is: the output stays in DN.
   Seq14 seq(32, 24);
-  auto c_owner = make_corrector("highpass", 32, 24, HighpassParams{});
-  Corrector& c = *c_owner;
+  auto c = make_corrector("highpass", 32, 24, HighpassParams{});
   Frame<float> out(32, 24);
-  for (int k = 0; k < 20; ++k) {
-    const auto f = seq.frame(k);
-    c.process(view16(f, 32, 24), out.view());
+  run_frames(*c, seq, 20, out, [&](int k, const std::vector<std::uint16_t>& f) {
     double mi = 0, mo = 0;
     for (std::size_t i = 0; i < f.size(); ++i) {
       mi += f[i];
       mo += out.data()[i];
     }
     const double n = static_cast<double>(f.size());
-    EXPECT_NEAR(mo / n, mi / n, 1e-2);
-  }
+    EXPECT_NEAR(mo / n, mi / n, 1e-2) << "frame " << k;
+  });
 }
 
 TEST(Highpass, ConvergesOnSynthetic14Bit) {
@@ -272,10 +277,7 @@ TEST(Lms, StateIsTheCorrectionOfTheNextFrame) {
   auto c_owner = make_corrector("lms", 24, 16, LmsParams{});
   Corrector& c = *c_owner;
   Frame<float> out(24, 16);
-  for (int k = 0; k < 30; ++k) {
-    const auto f = seq.frame(k);
-    c.process(view16(f, 24, 16), out.view());
-  }
+  run_frames(c, seq, 30, out, [](int, const std::vector<std::uint16_t>&) {});
   // Copy the state, process one more frame, check out = (Y − B)/A with the copied planes.
   const auto st = c.state();
   std::vector<float> A(st.gain.data, st.gain.data + st.gain.pixels());

@@ -30,13 +30,7 @@ std::vector<unsigned char> pgm_bytes(const std::string& header,
 }
 
 AnyConstView make_view_u8(const std::vector<unsigned char>& px, int w, int h) {
-  AnyConstView v;
-  v.type = PixelType::u8;
-  v.data = px.data();
-  v.width = w;
-  v.height = h;
-  v.stride = w;
-  return v;
+  return {PixelType::u8, px.data(), w, h, w};
 }
 
 // Sets a one-value entry (SHORT or LONG, stored inline) of the first IFD of a little-endian
