@@ -10,6 +10,7 @@
 #include "irnuc/kalman.hpp"
 #include "irnuc/metrics.hpp"
 #include "irnuc/simulate.hpp"
+#include "test_sequences.hpp"
 
 using namespace irnuc;
 
@@ -153,13 +154,9 @@ TEST(KalmanConvergence, DeadAndSaturatedPixelsStayFiniteAndLocal) {
   sp.width = 64;
   sp.height = 48;
   Simulator sim(sp);
-  KalmanParams kp;
-  kp.mask = 7;
-  kp.threads = 1;
   // Explicit parameters: the derived ones would see the broken pixels in the first frame.
-  kp.gain_sigma = 0.08;
-  kp.bias_sigma = 1000;
-  kp.noise_var = 1e6;
+  KalmanParams kp = test::kalman_model(7, 0.9999, 0.9999, 0.08, 1000, 1e6);
+  kp.threads = 1;
   auto clean_owner = make_corrector("kalman", 64, 48, kp);
   auto broken_owner = make_corrector("kalman", 64, 48, kp);
   Corrector &clean = *clean_owner, &broken = *broken_owner;

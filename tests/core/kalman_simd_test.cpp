@@ -24,6 +24,7 @@
 #include "kalman_kernel.hpp"
 #include "methods_internal.hpp"
 #include "naive_reference.hpp"
+#include "test_sequences.hpp"
 #include "thread_pool.hpp"
 
 // Counts plain operator new calls while armed: process() must not allocate. The replacement
@@ -133,13 +134,7 @@ struct ScalarRef : detail::KalmanDriver {
 };
 
 KalmanParams params_for(int mask, int threads, const FilterSetup& s) {
-  KalmanParams p;
-  p.mask = mask;
-  p.alpha = s.alpha;
-  p.beta = s.beta;
-  p.gain_sigma = s.sa;
-  p.bias_sigma = s.sb;
-  p.noise_var = s.r;
+  KalmanParams p = test::kalman_model(mask, s.alpha, s.beta, s.sa, s.sb, s.r);
   p.q_gain = s.qa();
   p.q_bias = s.qb();
   p.threads = threads;

@@ -23,18 +23,7 @@ struct Seq14 : test::Seq14 {
   Seq14(int w_, int h_) : test::Seq14(w_, h_, 1234, 0.37, 0.21, 0) {}
 };
 
-// The filter's model parameters: window side, drifts α and β, priors σ_A and σ_B (DN), R (DN²).
-KalmanParams kalman_params(int mask, double alpha, double beta, double gain_sigma,
-                           double bias_sigma, double noise_var) {
-  KalmanParams p;
-  p.mask = mask;
-  p.alpha = alpha;
-  p.beta = beta;
-  p.gain_sigma = gain_sigma;
-  p.bias_sigma = bias_sigma;
-  p.noise_var = noise_var;
-  return p;
-}
+using test::kalman_model;
 
 }  // namespace
 
@@ -71,7 +60,7 @@ TEST(BoxMean, FloatInputAndStride) {
 TEST(Kalman, MatchesNaiveDoubleReferenceOver1500Frames) {
   const int w = 41, h = 23;
   Seq14 seq(w, h);
-  KalmanParams p = kalman_params(7, 0.9995, 0.999, 0.05, 300, 2.5e5);
+  KalmanParams p = kalman_model(7, 0.9995, 0.999, 0.05, 300, 2.5e5);
   const double qa = (1 - p.alpha * p.alpha) * 0.05 * 0.05, qb = (1 - p.beta * p.beta) * 300 * 300;
   p.threads = 1;
   auto k_owner = make_corrector("kalman", w, h, p);
@@ -101,7 +90,7 @@ TEST(Kalman, FirstStepKnownAnswer) {
   // H = [Y, 1]; for Y = 2: PHᵀ = [2, 4], F = 2·2 + 4 + 1 = 9, K = [2/9, 4/9];
   // innovation = 2 − (1·2 + 0) = 0, so x stays [1, 0] and the output is (2 − 0)/1 = 2;
   // P ← P − PHᵀHP/F = [[1 − 4/9, −8/9], [−8/9, 4 − 16/9]] = [[5/9, −8/9], [−8/9, 20/9]].
-  const KalmanParams p = kalman_params(1, 1, 1, 1, 2, 1);
+  const KalmanParams p = kalman_model(1, 1, 1, 1, 2, 1);
   auto k_owner = make_corrector("kalman", 1, 1, p);
   Corrector& k = *k_owner;
   float y = 2, out = 0;

@@ -8,6 +8,7 @@
 #include <random>
 #include <vector>
 
+#include "irnuc/kalman.hpp"
 #include "irnuc/simulate.hpp"
 
 namespace irnuc::test {
@@ -72,6 +73,20 @@ inline SimulationParams sim14(int w, int h, long long frames, double gain_sigma,
   p.gain_sigma = gain_sigma;
   p.bias_sigma = bias_sigma;
   p.noise_sigma = noise_sigma;
+  return p;
+}
+
+/// `kalman` with its model given: window side, drifts α and β, priors σ_A (unitless) and σ_B
+/// (DN), R (DN²); Q derived, threads at their defaults.
+inline KalmanParams kalman_model(int mask, double alpha, double beta, double gain_sigma,
+                                 double bias_sigma, double noise_var) {
+  KalmanParams p;
+  p.mask = mask;
+  p.alpha = alpha;
+  p.beta = beta;
+  p.gain_sigma = gain_sigma;
+  p.bias_sigma = bias_sigma;
+  p.noise_var = noise_var;
   return p;
 }
 
