@@ -129,7 +129,15 @@ endif()
 
 # Install the libraries, headers and a CMake package (find_package(irnuc)).
 include(CMakePackageConfigHelpers)
-install(DIRECTORY include/irnuc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# irnuc::pipeline (and its headers) exists only with the tools or the Python module.
+if(TARGET irnuc_pipeline)
+  set(IRNUC_CONFIG_WITH_PIPELINE ON)
+  install(DIRECTORY include/irnuc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+else()
+  set(IRNUC_CONFIG_WITH_PIPELINE OFF)
+  install(DIRECTORY include/irnuc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+          PATTERN pipeline EXCLUDE PATTERN pipeline.hpp EXCLUDE)
+endif()
 install(EXPORT irnucTargets NAMESPACE irnuc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/irnuc)
 set(IRNUC_CONFIG_WITH_VIDEO ${IRNUC_WITH_VIDEO})
 configure_package_config_file(cmake/irnucConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/irnucConfig.cmake

@@ -10,8 +10,8 @@
 #include <pybind11/stl.h>
 
 #include "bindings.hpp"
-#include "correct_job.hpp"
 #include "irnuc/error.hpp"
+#include "irnuc/pipeline.hpp"
 #include "irnuc/state.hpp"
 
 namespace irnuc::python {

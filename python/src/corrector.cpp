@@ -8,10 +8,10 @@
 #include <optional>
 
 #include "arrays.hpp"
-#include "bad_pixel_io.hpp"
 #include "bindings.hpp"
 #include "irnuc/error.hpp"
 #include "irnuc/io.hpp"
+#include "irnuc/pipeline.hpp"
 #include "irnuc/two_point.hpp"
 
 namespace irnuc::python {

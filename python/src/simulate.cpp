@@ -8,7 +8,7 @@
 #include "bindings.hpp"
 #include "irnuc/error.hpp"
 #include "irnuc/io.hpp"
-#include "simulate_job.hpp"
+#include "irnuc/pipeline.hpp"
 
 namespace irnuc::python {
 

@@ -1,10 +1,11 @@
 # SPDX-License-Identifier: Apache-2.0
-# irnuc::pipeline — the streaming pipeline and the correct, compare and simulate jobs as plain
-# structs (correct_job.hpp, compare_job.hpp, simulate_job.hpp...), shared by the CLI and the
-# Python module so both run the same code. No flag parsing: the front ends build the structs.
+# irnuc::pipeline — the streaming pipeline and the correct, compare, simulate and evaluate jobs as
+# plain structs (public: include/irnuc/pipeline.hpp), shared by the CLI and the Python module so
+# both run the same code. No flag parsing: the front ends build the structs. The headers here
+# (progress line, atomic text files) are the in-tree front ends' only and are not installed.
 find_package(fmt REQUIRED)
 find_package(nlohmann_json REQUIRED)
-add_library(irnuc_pipeline STATIC
+irnuc_add_library(irnuc_pipeline pipeline irnuc_pipeline
   bad_pixel_io.cpp
   compare_job.cpp
   correct_job.cpp
@@ -13,8 +14,6 @@ add_library(irnuc_pipeline STATIC
   pipeline.cpp
   progress.cpp
   simulate_job.cpp)
-add_library(irnuc::pipeline ALIAS irnuc_pipeline)
-set_target_properties(irnuc_pipeline PROPERTIES POSITION_INDEPENDENT_CODE ON)
-target_include_directories(irnuc_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(irnuc_pipeline PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
 target_link_libraries(irnuc_pipeline PUBLIC irnuc::io irnuc::core Threads::Threads
-                      PRIVATE fmt::fmt nlohmann_json::nlohmann_json irnuc_warnings)
+                      PRIVATE fmt::fmt $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)

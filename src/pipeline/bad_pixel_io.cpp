@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // Reading and writing static bad-pixel maps (see bad_pixel_io.hpp).
-#include "bad_pixel_io.hpp"
+#include "irnuc/pipeline/bad_pixel_io.hpp"
 
 #include <cmath>
 

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // Streaming multi-method comparison (see compare_job.hpp).
-#include "compare_job.hpp"
+#include "irnuc/pipeline/compare_job.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -11,15 +11,15 @@
 
 #include <nlohmann/json.hpp>
 
-#include "evaluate.hpp"
 #include "irnuc/error.hpp"
 #include "irnuc/number_text.hpp"
+#include "irnuc/pipeline/evaluate.hpp"
+#include "irnuc/pipeline/simulate_job.hpp"
+#include "irnuc/pipeline/streaming.hpp"
 #include "irnuc/simulate.hpp"
 #include "irnuc/two_point.hpp"
 #include "job_output.hpp"
-#include "pipeline.hpp"
 #include "progress.hpp"
-#include "simulate_job.hpp"
 
 namespace irnuc {
 

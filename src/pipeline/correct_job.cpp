@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // File-to-file correction run (see correct_job.hpp).
-#include "correct_job.hpp"
+#include "irnuc/pipeline/correct_job.hpp"
 
 #include <fmt/core.h>
 #include <algorithm>
@@ -10,14 +10,14 @@
 
 #include <nlohmann/json.hpp>
 
-#include "bad_pixel_io.hpp"
 #include "irnuc/error.hpp"
 #include "irnuc/first_frame.hpp"
 #include "irnuc/number_text.hpp"
 #include "irnuc/output_guard.hpp"
+#include "irnuc/pipeline/bad_pixel_io.hpp"
+#include "irnuc/pipeline/streaming.hpp"
 #include "irnuc/two_point.hpp"
 #include "job_output.hpp"
-#include "pipeline.hpp"
 
 namespace irnuc {
 

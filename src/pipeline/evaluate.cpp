@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // Sequence evaluation against a truth (see evaluate.hpp).
-#include "evaluate.hpp"
+#include "irnuc/pipeline/evaluate.hpp"
 #include "irnuc/number_text.hpp"
 
 #include <algorithm>

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // Reader → corrector → writer pipeline with bounded rings (see pipeline.hpp).
-#include "pipeline.hpp"
+#include "irnuc/pipeline/streaming.hpp"
 
 #include <chrono>
 #include <condition_variable>

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // File-to-file simulation run and its sidecars (see simulate_job.hpp).
-#include "simulate_job.hpp"
+#include "irnuc/pipeline/simulate_job.hpp"
 
 #include <filesystem>
 #include <fstream>
@@ -9,9 +9,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "correct_job.hpp"
-#include "evaluate.hpp"
 #include "irnuc/error.hpp"
+#include "irnuc/pipeline/correct_job.hpp"
+#include "irnuc/pipeline/evaluate.hpp"
 #include "job_output.hpp"
 
 namespace irnuc {

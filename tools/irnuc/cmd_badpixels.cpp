@@ -4,11 +4,11 @@
 #include <fmt/core.h>
 #include <memory>
 
-#include "bad_pixel_io.hpp"
 #include "cli_options.hpp"
 #include "commands.hpp"
 #include "irnuc/bad_pixels.hpp"
 #include "irnuc/error.hpp"
+#include "irnuc/pipeline.hpp"
 #include "progress.hpp"
 
 namespace irnuc::cli {

@@ -8,9 +8,9 @@
 
 #include "cli_options.hpp"
 #include "commands.hpp"
-#include "compare_job.hpp"
 #include "compare_verdict.hpp"
 #include "irnuc/error.hpp"
+#include "irnuc/pipeline.hpp"
 #include "job_output.hpp"
 #include "report_runner.hpp"
 

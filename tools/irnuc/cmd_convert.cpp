@@ -6,9 +6,9 @@
 
 #include "cli_options.hpp"
 #include "commands.hpp"
-#include "correct_job.hpp"
 #include "irnuc/error.hpp"
 #include "irnuc/output_guard.hpp"
+#include "irnuc/pipeline.hpp"
 #include "progress.hpp"
 
 namespace irnuc::cli {

@@ -5,7 +5,7 @@
 
 #include "commands.hpp"
 #include "correct_args.hpp"
-#include "correct_job.hpp"
+#include "irnuc/pipeline.hpp"
 #include "progress.hpp"
 
 namespace irnuc::cli {

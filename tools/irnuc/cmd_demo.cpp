@@ -7,11 +7,9 @@
 
 #include "cli_options.hpp"
 #include "commands.hpp"
-#include "correct_job.hpp"
-#include "evaluate.hpp"
+#include "irnuc/pipeline.hpp"
 #include "progress.hpp"
 #include "report_runner.hpp"
-#include "simulate_job.hpp"
 
 namespace irnuc::cli {
 namespace {

@@ -9,7 +9,7 @@
 
 #include "cli_options.hpp"
 #include "commands.hpp"
-#include "evaluate.hpp"
+#include "irnuc/pipeline.hpp"
 
 namespace irnuc::cli {
 namespace {

@@ -12,9 +12,9 @@
 
 #include "cli_options.hpp"
 #include "commands.hpp"
-#include "correct_job.hpp"
 #include "irnuc/error.hpp"
 #include "irnuc/io.hpp"
+#include "irnuc/pipeline.hpp"
 #include "progress.hpp"
 #include "report_runner.hpp"
 

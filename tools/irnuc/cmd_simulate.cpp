@@ -12,11 +12,10 @@
 
 #include "cli_options.hpp"
 #include "commands.hpp"
-#include "evaluate.hpp"
 #include "irnuc/error.hpp"
+#include "irnuc/pipeline.hpp"
 #include "irnuc/simulate.hpp"
 #include "progress.hpp"
-#include "simulate_job.hpp"
 
 namespace irnuc::cli {
 namespace {

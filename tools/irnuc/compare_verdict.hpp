@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "compare_job.hpp"
+#include "irnuc/pipeline.hpp"
 
 namespace irnuc::cli {
 

@@ -7,7 +7,7 @@
 #include <CLI/CLI.hpp>
 
 #include "cli_options.hpp"
-#include "correct_job.hpp"
+#include "irnuc/pipeline.hpp"
 
 namespace irnuc::cli {
 

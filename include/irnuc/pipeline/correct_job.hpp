@@ -11,16 +11,18 @@
 
 namespace irnuc {
 
+/// What `irnuc correct` runs: every field has the meaning of the flag of the same name.
 struct CorrectJob {
   std::string input, output;  ///< output may be empty: no corrected sequence written
-  std::string method = default_method_name();
-  ParamMap params;
-  RawHints hints;
-  std::string calibration_path;
-  std::string bad_pixels_path;  ///< static bad-pixel map (bad_pixel_io.hpp), or empty
+  std::string method = default_method_name();  ///< a registry name (irnuc::methods())
+  ParamMap params;  ///< the method's parameters by name, each in its table's range
+  RawHints hints;   ///< shape and type of headerless input, video rate, display stretch
+  std::string calibration_path;  ///< two-point calibration (.npy) for methods that need one
+  std::string bad_pixels_path;   ///< static bad-pixel map (bad_pixel_io.hpp), or empty
+  /// Per-frame diagnostics CSV and the run's JSON record (parameters, input, timing), or empty.
   std::string stats_path, meta_path;
-  std::string out_dtype;  ///< "" = f32 where the output format allows, else u16
-  int probe_x = -1, probe_y = -1;
+  std::string out_dtype;           ///< "" = default_output_type(), else parse_pixel_type()'s names
+  int probe_x = -1, probe_y = -1;  ///< probe pixel (0-based, inside the frame), -1 = none
   /// The frames output (and in --stats, numbered as in the input); the filter runs from frame 0
   /// and learns from the frames before the range unless start_at_range.
   FrameRange frames;
@@ -31,19 +33,25 @@ struct CorrectJob {
   bool method_given = false;  ///< `method` was asked for (a state of another one is refused)
 };
 
+/// What a correction run did.
 struct CorrectSummary {
   std::int64_t frames = 0;     ///< frames written (the range)
   std::int64_t corrected = 0;  ///< frames the filter ran over (the range and the ones before)
   int width = 0, height = 0;
+  /// Wall time of the run and the time inside Corrector::process, s; corrected megapixels per
+  /// second of the latter.
   double seconds = 0, correct_seconds = 0, mpix_per_s = 0;
-  ParamMap effective_params;
-  std::string rate_note;  ///< the output video's frame rate and its source ("" if no video)
+  ParamMap effective_params;  ///< every parameter as used (derived ones resolved)
+  std::string rate_note;      ///< the output video's frame rate and its source ("" if no video)
   /// What the user may not expect, said once (e.g. the output's sample type when it was not
   /// asked for); the CLI prints them.
   std::vector<std::string> notes;
 };
 
 /// Runs the job; every output (sequence, stats, meta) appears only when the whole run succeeded.
+/// `progress`: a progress line on stderr. Streams through run_pipeline: memory O(a few frames
+/// plus the method's state), time O(frames · W · H). DataError/IoError naming the file and
+/// frame for bad input, InvalidArgument for a bad job.
 CorrectSummary run_correct_job(const CorrectJob& job, bool progress);
 
 /// The corrector of a job: from its --state-in (a saved state, checked against the input's

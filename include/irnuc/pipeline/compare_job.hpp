@@ -15,6 +15,7 @@
 
 namespace irnuc {
 
+/// What `irnuc compare` runs: every field has the meaning of the flag of the same name.
 struct CompareJob {
   std::string input, truth;                ///< truth may be empty (real data)
   std::vector<std::string> methods;        ///< registry names, in table order
@@ -29,7 +30,7 @@ struct CompareJob {
   /// the scored frames (at least one).
   std::optional<std::int64_t> first, last;
   std::optional<double> peak;  ///< PSNR peak; default as `irnuc evaluate`
-  double q_converged = 0.95;   ///< Q level that defines convergence
+  double q_converged = 0.95;   ///< Q level that defines convergence (Q is at most 1)
   /// Frames (0-based) to capture for side-by-side pictures, besides the automatically picked
   /// still and moving ones; used only with frames_dir.
   std::vector<std::int64_t> show_frames;
@@ -77,7 +78,7 @@ std::vector<std::pair<std::int64_t, std::string>> pick_shown_frames(
 /// Runs every method over the input, computing the metrics frame by frame inside the pipeline
 /// callback with the truth read in lockstep: memory is a few frames plus one metrics row per
 /// frame and method. Throws InvalidArgument for bad methods/parameters/ranges and DataError for
-/// mismatched sequences.
+/// mismatched sequences. Time O(methods · frames · W · H): the input is read once per method.
 CompareResult run_compare_job(const CompareJob& job, bool progress);
 
 /// Long-format per-frame CSV: method, frame, rmse, q, uqi, psnr, roughness, colnoise, rownoise,

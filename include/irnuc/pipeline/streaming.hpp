@@ -15,6 +15,7 @@ namespace irnuc {
 using FrameCallback = std::function<void(std::int64_t index, AnyConstView raw,
                                          ConstView<float> corrected, const Corrector& c)>;
 
+/// What run_pipeline did; times in seconds.
 struct PipelineResult {
   std::int64_t frames = 0;     ///< frames corrected
   std::int64_t emitted = 0;    ///< frames written / passed to on_frame (from frames.emit_from on)
@@ -35,6 +36,7 @@ struct PipelineFrames {
 /// `on_frame` (may be empty) with the frame's input number (frames.first_index + k). Memory is
 /// O(depth · frame), independent of the sequence length. Exceptions from any stage stop all
 /// stages and are rethrown here, with the frame number added when the stage did not give one.
+/// `depth` (≥ 1) frames are in flight per ring; `input_path` names the input in errors.
 PipelineResult run_pipeline(SequenceReader& reader, Corrector& corrector, SequenceWriter* writer,
                             const FrameCallback& on_frame, const std::string& input_path,
                             int depth = 4, PipelineFrames frames = {});

@@ -10,14 +10,17 @@
 
 namespace irnuc {
 
+/// What `irnuc simulate` runs: every field has the meaning of the flag of the same name.
 struct SimulateJob {
   SimulationParams p;  ///< the starting values (scenario and motion come from the names below)
   ParamMap given;      ///< parameters set by name (SimulationParams::table()), validated on top
+  /// "synthetic", or a path: an image (panned) or a clean sequence (the truth as is); the
+  /// scenario and motion by their names (`irnuc simulate --help`).
   std::string scene = "synthetic", scenario = "pan", motion = "pan";
-  int width = 128, height = 128;  ///< frame size of a synthetic or IMAGE scene, pixels (>= 1)
-  std::string fpn_template;
-  std::string raw_out, truth_out;
-  RawHints scene_hints;  ///< hints for a raw clean SEQUENCE scene
+  int width = 128, height = 128;   ///< frame size of a synthetic or IMAGE scene, pixels (>= 1)
+  std::string fpn_template;        ///< a measured fixed pattern (image path), or empty
+  std::string raw_out, truth_out;  ///< the two sequences written (any writable format)
+  RawHints scene_hints;            ///< hints for a raw clean SEQUENCE scene
 };
 
 /// The truth source of a simulation, chosen once for `irnuc simulate --scene` and
@@ -34,6 +37,7 @@ SimulationScene scene_from_sequence(std::unique_ptr<SequenceReader> scene);
 /// other sequence goes through scene_from_sequence. IoError/DataError naming the file.
 SimulationScene open_simulation_scene(const std::string& path, const RawHints& hints);
 
+/// What a simulation run wrote: frames of width×height samples of `bits` bits.
 struct SimulateSummary {
   std::int64_t frames = 0;
   int width = 0, height = 0, bits = 0;
@@ -42,7 +46,8 @@ struct SimulateSummary {
 
 /// Runs the simulation. Besides RAW and TRUTH it writes TRUTH.json (parameters and, for the
 /// ghost scenario, the object's timing and rectangle) and, for ghost, TRUTH.ghost.npy (the
-/// object's mask, u8 0/1). Every output appears only when the whole run succeeded.
+/// object's mask, u8 0/1). Every output appears only when the whole run succeeded. Memory
+/// O(frame) plus the scene's world, time O(frames · W · H).
 SimulateSummary run_simulate_job(const SimulateJob& job, bool progress);
 
 /// The ghost sidecar of a truth file, if `irnuc simulate --scenario ghost` wrote one.
