@@ -5,7 +5,9 @@
 A parameter table is the block between `<!-- irnuc methods NAME -->` and
 `<!-- end irnuc methods -->` (`irnuc methods NAME --markdown`); the command table is the block
 between `<!-- irnuc commands -->` and `<!-- end irnuc commands -->` (every subcommand of
-`irnuc --help` with its description).
+`irnuc --help` with its description); the format table is the block between
+`<!-- irnuc formats -->` and `<!-- end irnuc formats -->` (`irnuc formats --markdown`, the
+io library's format catalogue).
 Usage: docs_tables.py [--check] [--cli PATH]  (default: rewrite the blocks; --check: exit 1 and
 list the blocks that differ).
 """
@@ -17,9 +19,10 @@ import sys
 import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-FILES = ["README.md", "docs/methods.md"]
+FILES = ["README.md", "docs/methods.md", "docs/python.md"]
 BLOCK = re.compile(r"(<!-- irnuc methods ([a-z0-9-]+) -->\n)(.*?)(<!-- end irnuc methods -->)", re.S)
 COMMANDS = re.compile(r"(<!-- irnuc commands -->\n)(.*?)(<!-- end irnuc commands -->)", re.S)
+FORMATS = re.compile(r"(<!-- irnuc formats -->\n)(.*?)(<!-- end irnuc formats -->)", re.S)
 
 
 def table(cli, name):
@@ -45,6 +48,16 @@ def commands(cli):
     if not rows:
         raise SystemExit(f"{cli} --help lists no subcommands")
     return "| command | what it does |\n|---|---|\n" + "\n".join(rows) + "\n"
+
+
+def formats(cli):
+    """The markdown table of the format catalogue."""
+    out = subprocess.run([cli, "formats", "--markdown"], check=True, capture_output=True,
+                         text=True).stdout
+    rows = [l for l in out.splitlines() if l.startswith("|")]
+    if len(rows) < 3:
+        raise SystemExit(f"{cli} formats --markdown lists no format")
+    return "\n".join(rows) + "\n"
 
 
 def main():
@@ -75,14 +88,23 @@ def main():
                 stale.append(f"{rel}: commands")
             return m.group(1) + want + m.group(3)
 
-        new = COMMANDS.sub(fill_commands, BLOCK.sub(fill, text))
+        def fill_formats(m):
+            nonlocal blocks
+            blocks += 1
+            want = formats(a.cli)
+            if m.group(2) != want:
+                stale.append(f"{rel}: formats")
+            return m.group(1) + want + m.group(3)
+
+        new = FORMATS.sub(fill_formats, COMMANDS.sub(fill_commands, BLOCK.sub(fill, text)))
         if not a.check and new != text:
             fd, tmp = tempfile.mkstemp(dir=os.path.dirname(path), prefix=".docs_tables.")
             with os.fdopen(fd, "w", encoding="utf-8") as f:
                 f.write(new)
             os.replace(tmp, path)
     if a.check and stale:
-        print("tables differ from `irnuc methods NAME --markdown` / `irnuc --help` (run "
+        print("tables differ from `irnuc methods NAME --markdown` / `irnuc --help` / "
+              "`irnuc formats --markdown` (run "
               "scripts/docs_tables.py):\n  " + "\n  ".join(stale), file=sys.stderr)
         return 1
     print(f"{blocks} tables {'checked' if a.check else 'written'}")

@@ -198,32 +198,37 @@ A sequence opened with irnuc.open(): iterate for 2-D frames (copies), or read(co
       py::arg("path"), R"doc(
 Opens a sequence for reading frame by frame (see irnuc.read for the formats and hints).)doc");
 
-  m.def("read", &read, py::arg("path"), py::arg("start") = 0, py::arg("count") = py::none(), R"doc(
+  // The format lists come from the io library's catalogue (irnuc::formats_text), as the CLI's.
+  static const std::string read_doc = R"doc(
 Reads a sequence into an (n, h, w) array of the file's dtype (uint8, uint16 or float32).
 
-Formats as `irnuc correct` reads them: .npy, multi-page .tif/.tiff, a folder of PNG or PGM
-frames, a single .png/.pgm, a video (.avi .mp4 .mkv .mov ..., when irnuc.has_video: gray
-uint8, or uint16 above 8 bits per sample), or headerless raw (any other name) described by the keywords
-width, height, dtype ("u16"), endian ("little"/"big"), file_header and frame_header (bytes);
-max_pixels (default 2**28): the largest frame read from PNG, TIFF, video or a raw stream.
-start/count select frames [start, start+count). Raises OSError (irnuc.IoError) when the file
-cannot be opened or read, ValueError (irnuc.DataError) for corrupt or truncated data and for
-bad hints.)doc");
+Formats as `irnuc correct` reads them: )doc" +
+                                      formats_text(false) +
+                                      R"doc(. Video needs irnuc.has_video
+and gives gray uint8, or uint16 above 8 bits per sample; headerless raw (any other name) is
+described by the keywords width, height, dtype ("u16"), endian ("little"/"big"), file_header
+and frame_header (bytes); max_pixels (default 2**28): the largest frame read from PNG, TIFF,
+video or a raw stream. start/count select frames [start, start+count). Raises OSError
+(irnuc.IoError) when the file cannot be opened or read, ValueError (irnuc.DataError) for corrupt
+or truncated data and for bad hints.)doc";
+  m.def("read", &read, py::arg("path"), py::arg("start") = 0, py::arg("count") = py::none(),
+        read_doc.c_str());
 
-  m.def("write", &write, py::arg("path"), py::arg("frames"), py::arg("dtype") = py::none(),
-        py::arg("codec") = py::none(), py::arg("display") = py::none(), py::arg("fps") = py::none(),
-        R"doc(
+  static const std::string write_doc = R"doc(
 Writes an (n, h, w) or (h, w) array as a sequence; the format comes from the path as for
-`irnuc correct -o`: .npy, .tif/.tiff, a folder ("dir/", PNG frames; "dir.pgm/", PGM), a
-single .png/.pgm, video .mp4/.mkv (when irnuc.has_video), or raw (.raw .bin .dat .u8 .u16
-.f32; keywords endian, file_header, frame_header). Any other extension raises ValueError.
+`irnuc correct -o`: )doc" + formats_text(true) +
+                                       R"doc(; raw takes the keywords endian,
+file_header, frame_header, video needs irnuc.has_video. Any other extension raises ValueError.
 dtype (default: the array's) is "u8"/"u16"/"f32" or a NumPy dtype; integer outputs round
 and clamp. codec (video only): "h264" (default, 8-bit), "mpeg4" or "ffv1" (lossless 8/16-bit
 gray, .mkv). display: "auto" (percentile AGC, 0.5 %..99.5 % smoothed over ~30 frames),
 "fixed:LO:HI" or "none" maps values to 0..255 (0..65535 for 16-bit) for video, PNG, PGM and
 TIFF; default auto for 8-bit video, none otherwise (float frames then default to u16). fps
 (video only): frames per second, a number or "30000/1001" (default 30). The file appears
-only when complete (temporary + rename).)doc");
+only when complete (temporary + rename).)doc";
+  m.def("write", &write, py::arg("path"), py::arg("frames"), py::arg("dtype") = py::none(),
+        py::arg("codec") = py::none(), py::arg("display") = py::none(), py::arg("fps") = py::none(),
+        write_doc.c_str());
 
   m.def(
       "read_image",

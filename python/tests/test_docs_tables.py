@@ -1,7 +1,9 @@
 # SPDX-License-Identifier: Apache-2.0
-"""The tables in README.md and docs/methods.md are the CLI's: the parameter tables
-(`irnuc methods --markdown`) and the command table (`irnuc --help`)."""
+"""The tables in README.md and docs/*.md are the CLI's: the parameter tables
+(`irnuc methods --markdown`), the command table (`irnuc --help`) and the format tables
+(`irnuc formats --markdown`, the io library's catalogue, which the Python docstrings read too)."""
 import os
+import re
 import subprocess
 import sys
 
@@ -32,3 +34,25 @@ def test_readme_command_table_lists_every_command():
     assert {"convert", "methods", "correct", "report"} <= set(names)
     for n in names:
         assert f"| `irnuc {n}` |" in block, n
+
+
+def test_format_tables_and_docstrings_are_the_catalogue():
+    cli = os.environ.get("IRNUC_CLI")
+    if not cli:
+        pytest.skip("IRNUC_CLI is not set (the irnuc binary to ask)")
+    out = subprocess.run([cli, "formats", "--markdown"], capture_output=True, text=True,
+                         check=True).stdout
+    rows = [l for l in out.splitlines() if l.startswith("|")]
+    names = [r.split("|")[1].strip() for r in rows[2:]]
+    assert {"npy", "tiff", "png", "pgm", "video", "raw"} <= set(names), rows
+    for rel in ("README.md", os.path.join("docs", "python.md")):
+        text = open(os.path.join(ROOT, rel), encoding="utf-8").read()
+        block = text.split("<!-- irnuc formats -->\n")[1].split("<!-- end irnuc formats -->")[0]
+        assert block.splitlines() == rows, rel
+    import irnuc
+    for r in rows[2:]:
+        cells = [c.strip() for c in r.split("|")[1:-1]]
+        for ext in re.findall(r"`([^`]+)`", cells[1]):
+            assert ext in irnuc.read.__doc__, ext
+        for ext in re.findall(r"`([^`]+)`", cells[2]):
+            assert ext in irnuc.write.__doc__, ext

@@ -163,9 +163,14 @@ std::string formats_text(bool writing) {
                  : "video " + joined(ext);
     else if (a.name == "raw")
       item = writing ? "headerless raw " + joined(ext) : "headerless raw (given its frame size)";
-    else if (!ext.empty())
+    else if (!ext.empty()) {
       item = a.label + (a.single_frame && writing ? " (one frame)" : "");
-    else
+      // Extensions read as this format that its label does not show (.pnm as PGM).
+      std::vector<std::string> more;
+      for (const auto& e : ext)
+        if (a.label.find(e) == std::string::npos) more.push_back(e);
+      if (!more.empty()) item += " (also " + joined(more) + ")";
+    } else
       continue;
     s += item + ", ";
     if (a.name == "pgm")
