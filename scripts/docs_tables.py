@@ -80,23 +80,20 @@ def main():
                 stale.append(f"{rel}: {m.group(2)}")
             return m.group(1) + want + m.group(4)
 
-        def fill_commands(m):
-            nonlocal blocks
-            blocks += 1
-            want = commands(a.cli)
-            if m.group(2) != want:
-                stale.append(f"{rel}: commands")
-            return m.group(1) + want + m.group(3)
+        def whole_table(label, make):
+            """The filler of a block that holds one table, make(cli), named `label`."""
+            def fill_block(m):
+                nonlocal blocks
+                blocks += 1
+                want = make(a.cli)
+                if m.group(2) != want:
+                    stale.append(f"{rel}: {label}")
+                return m.group(1) + want + m.group(3)
+            return fill_block
 
-        def fill_formats(m):
-            nonlocal blocks
-            blocks += 1
-            want = formats(a.cli)
-            if m.group(2) != want:
-                stale.append(f"{rel}: formats")
-            return m.group(1) + want + m.group(3)
-
-        new = FORMATS.sub(fill_formats, COMMANDS.sub(fill_commands, BLOCK.sub(fill, text)))
+        new = BLOCK.sub(fill, text)
+        for block, label, make in ((COMMANDS, "commands", commands), (FORMATS, "formats", formats)):
+            new = block.sub(whole_table(label, make), new)
         if not a.check and new != text:
             fd, tmp = tempfile.mkstemp(dir=os.path.dirname(path), prefix=".docs_tables.")
             with os.fdopen(fd, "w", encoding="utf-8") as f:
