@@ -169,6 +169,19 @@ struct GhostInfo {
   ConstView<std::uint8_t> mask;  ///< frame-sized, 1 on the object's pixels, 0 elsewhere
 };
 
+/// Calls f(name, value) on the ghost's timeline and rectangle, in the order above: the keys of
+/// the simulation's JSON sidecar and of the Python ghost dict ("stare_start" ... "height").
+template <class F>
+void for_each_ghost_number(const GhostInfo& g, F&& f) {
+  f("stare_start", g.stare_start);
+  f("leave", g.leave);
+  f("resume", g.resume);
+  f("x", g.x);
+  f("y", g.y);
+  f("width", g.width);
+  f("height", g.height);
+}
+
 /// Generates a simulated sequence frame by frame (each frame O(width·height); the objects of
 /// `still` add O(their bounding boxes)). Construction validates the parameters and
 /// draws the initial gain/bias in O(width·height); for `synthetic` it also builds the world,

@@ -50,13 +50,7 @@ Frame<float> still_image(py::handle obj, const char* what) {
 
 py::object ghost_dict(const GhostInfo& g) {
   py::dict d;
-  d["stare_start"] = g.stare_start;
-  d["leave"] = g.leave;
-  d["resume"] = g.resume;
-  d["x"] = g.x;
-  d["y"] = g.y;
-  d["width"] = g.width;
-  d["height"] = g.height;
+  for_each_ghost_number(g, [&d](const char* name, auto v) { d[name] = v; });
   d["value"] = g.value;
   py::array_t<std::uint8_t> mask(
       {static_cast<py::ssize_t>(g.mask.height), static_cast<py::ssize_t>(g.mask.width)});

@@ -147,14 +147,9 @@ SimulateSummary run_simulate_job(const SimulateJob& job, bool progress) {
   std::unique_ptr<SequenceWriter> mask_w;
   const std::string mask_path = job.truth_out + ".ghost.npy";
   if (const GhostInfo* g = sim.ghost()) {
-    j["ghost"] = {{"stare_start", g->stare_start},
-                  {"leave", g->leave},
-                  {"resume", g->resume},
-                  {"x", g->x},
-                  {"y", g->y},
-                  {"width", g->width},
-                  {"height", g->height},
-                  {"mask", fs::path(mask_path).filename().string()}};
+    nlohmann::json& gj = j["ghost"];
+    for_each_ghost_number(*g, [&gj](const char* name, auto v) { gj[name] = v; });
+    gj["mask"] = fs::path(mask_path).filename().string();
     mask_w = create_sequence(mask_path, p.width, p.height, PixelType::u8, {});
     mask_w->write(g->mask);
   }
