@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
 
 namespace irnuc::test {
 
@@ -27,13 +28,17 @@ inline std::string slurp(const fs::path& p) {
   return s.str();
 }
 
-/// Each test gets IRNUC_TEST_TMP/SUITE_TESTNAME, emptied first; run() executes the CLI there.
+/// Each test gets IRNUC_TEST_TMP/PREFIX_TESTNAME (PREFIX: the test suite's name unless given),
+/// emptied first; run() executes the CLI there.
 class CliFixture : public ::testing::Test {
  protected:
+  CliFixture() = default;
+  explicit CliFixture(std::string prefix) : prefix_(std::move(prefix)) {}
   fs::path dir;
   void SetUp() override {
     const auto* t = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir = fs::path(IRNUC_TEST_TMP) / (std::string(t->test_suite_name()) + "_" + t->name());
+    const std::string prefix = prefix_.empty() ? t->test_suite_name() : prefix_;
+    dir = fs::path(IRNUC_TEST_TMP) / (prefix + "_" + t->name());
     fs::remove_all(dir);
     fs::create_directories(dir);
   }
@@ -59,6 +64,9 @@ class CliFixture : public ::testing::Test {
     while (std::getline(in, l)) ++n;
     return n;
   }
+
+ private:
+  std::string prefix_;
 };
 
 }  // namespace irnuc::test
