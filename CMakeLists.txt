@@ -47,6 +47,20 @@ function(irnuc_library_properties target)
   endif()
 endfunction()
 
+# An installed irnuc library: TARGET, used as irnuc::NAME (its export name) and built as
+# libOUTPUT from the sources that follow, with the public headers of include/ and irnuc's own
+# warnings, in the irnucTargets export, versioned as above.
+function(irnuc_add_library target name output)
+  add_library(${target} ${ARGN})
+  add_library(irnuc::${name} ALIAS ${target})
+  set_target_properties(${target} PROPERTIES OUTPUT_NAME ${output} EXPORT_NAME ${name})
+  target_include_directories(${target} PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(${target} PRIVATE $<BUILD_INTERFACE:irnuc_warnings>)
+  irnuc_library_properties(${target})
+  install(TARGETS ${target} EXPORT irnucTargets)
+endfunction()
+
 if(IRNUC_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "irnuc: IRNUC_FUZZ=ON needs clang (libFuzzer), e.g. -DCMAKE_CXX_COMPILER=clang++-14")
@@ -86,11 +100,9 @@ add_subdirectory(src/io)
 if(IRNUC_WITH_VIDEO)
   add_subdirectory(src/video)
 endif()
-foreach(t irnuc_core irnuc_io irnuc_video)
-  if(TARGET ${t})
-    irnuc_library_properties(${t})
-  endif()
-endforeach()
+if(TARGET irnuc_video)
+  irnuc_library_properties(irnuc_video)
+endif()
 if(IRNUC_BUILD_TOOLS OR IRNUC_BUILD_PYTHON)
   add_subdirectory(src/pipeline)
 endif()
@@ -117,7 +129,15 @@ endif()
 
 # Install the libraries, headers and a CMake package (find_package(irnuc)).
 include(CMakePackageConfigHelpers)
-install(DIRECTORY include/irnuc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# irnuc::pipeline (and its headers) exists only with the tools or the Python module.
+if(TARGET irnuc_pipeline)
+  set(IRNUC_CONFIG_WITH_PIPELINE ON)
+  install(DIRECTORY include/irnuc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+else()
+  set(IRNUC_CONFIG_WITH_PIPELINE OFF)
+  install(DIRECTORY include/irnuc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+          PATTERN pipeline EXCLUDE PATTERN pipeline.hpp EXCLUDE)
+endif()
 install(EXPORT irnucTargets NAMESPACE irnuc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/irnuc)
 set(IRNUC_CONFIG_WITH_VIDEO ${IRNUC_WITH_VIDEO})
 configure_package_config_file(cmake/irnucConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/irnucConfig.cmake

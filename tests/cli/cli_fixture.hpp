@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
 
 namespace irnuc::test {
 
@@ -27,16 +28,25 @@ inline std::string slurp(const fs::path& p) {
   return s.str();
 }
 
-/// Each test gets IRNUC_TEST_TMP/PREFIX_TESTNAME, emptied first; run() executes the CLI there.
+/// Each test gets IRNUC_TEST_TMP/PREFIX_TESTNAME (PREFIX: the test suite's name unless given),
+/// emptied first; run() executes the CLI there.
 class CliFixture : public ::testing::Test {
  protected:
+  CliFixture() = default;
   explicit CliFixture(std::string prefix) : prefix_(std::move(prefix)) {}
   fs::path dir;
   void SetUp() override {
-    dir = fs::path(IRNUC_TEST_TMP) /
-          (prefix_ + "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    const auto* t = ::testing::UnitTest::GetInstance()->current_test_info();
+    const std::string prefix = prefix_.empty() ? t->test_suite_name() : prefix_;
+    dir = fs::path(IRNUC_TEST_TMP) / (prefix + "_" + t->name());
     fs::remove_all(dir);
     fs::create_directories(dir);
+  }
+  /// Simulates a 32×24 sequence of `frames` frames into raw.npy and truth.npy in dir.
+  void simulate(int frames, int seed = 3) {
+    CliRun r = run("simulate --size 32x24 --frames " + std::to_string(frames) + " --seed " +
+                   std::to_string(seed) + " -o raw.npy --truth truth.npy");
+    ASSERT_EQ(r.status, 0) << r.err;
   }
   /// Runs `irnuc ARGS` in dir with stdin from `stdin_file` (default /dev/null).
   CliRun run(const std::string& args, const std::string& stdin_file = "") {
