@@ -3,6 +3,7 @@
 // mean and mean absolute deviation, rescaled to the array-average detector.
 #include <algorithm>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include "irnuc/error.hpp"
@@ -13,20 +14,18 @@
 namespace irnuc {
 
 const ParamTable<CsParams>& CsParams::table() {
-  static const ParamTable<CsParams> t = [] {
-    ParamTable<CsParams> tab;
-    tab.add(
-        "window", &CsParams::window, 1.0, 1e9,
-        "time constant N in frames of the recursive temporal mean m and mean absolute deviation "
-        "s: frame k has weight 1/min(k, N) (running mean for k <= N, exponential window after); "
-        "longer windows make the constant-statistics assumption hold better but follow drift "
-        "more slowly");
-    tab.add("max-gain", &CsParams::max_gain, 1.0, 1000.0,
-            "largest correction gain mean(s)/s: a detector whose deviation s is below "
-            "mean(s)/max-gain (nearly stuck, dead, saturated) is corrected with this gain, so a "
-            "blip on it is amplified at most max-gain times");
-    return tab;
-  }();
+  // add() returns the table, so the chain builds it in one expression.
+  static const ParamTable<CsParams> t = std::move(
+      ParamTable<CsParams>()
+          .add("window", &CsParams::window, 1.0, 1e9,
+               "time constant N in frames of the recursive temporal mean m and mean absolute "
+               "deviation s: frame k has weight 1/min(k, N) (running mean for k <= N, "
+               "exponential window after); longer windows make the constant-statistics "
+               "assumption hold better but follow drift more slowly")
+          .add("max-gain", &CsParams::max_gain, 1.0, 1000.0,
+               "largest correction gain mean(s)/s: a detector whose deviation s is below "
+               "mean(s)/max-gain (nearly stuck, dead, saturated) is corrected with this gain, so a "
+               "blip on it is amplified at most max-gain times"));
   return t;
 }
 

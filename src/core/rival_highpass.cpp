@@ -2,6 +2,7 @@
 // The `highpass` method: per-pixel temporal high-pass NUC (Scribner et al. 1990), output kept
 // in DN by adding back the spatial mean of the low-pass plane.
 #include <algorithm>
+#include <utility>
 #include <vector>
 
 #include "irnuc/error.hpp"
@@ -12,14 +13,12 @@
 namespace irnuc {
 
 const ParamTable<HighpassParams>& HighpassParams::table() {
-  static const ParamTable<HighpassParams> t = [] {
-    ParamTable<HighpassParams> tab;
-    tab.add("time-constant", &HighpassParams::time_constant, 1.0, 1e9,
-            "low-pass time constant M in frames: f_k = Y_k/M + (1 - 1/M) f_(k-1) (weight 1/k while "
-            "k < M); scene content that stays on a pixel for about M frames is removed with the "
-            "nonuniformity");
-    return tab;
-  }();
+  // add() returns the table, so the chain builds it in one expression.
+  static const ParamTable<HighpassParams> t = std::move(ParamTable<HighpassParams>().add(
+      "time-constant", &HighpassParams::time_constant, 1.0, 1e9,
+      "low-pass time constant M in frames: f_k = Y_k/M + (1 - 1/M) f_(k-1) (weight 1/k while "
+      "k < M); scene content that stays on a pixel for about M frames is removed with the "
+      "nonuniformity"));
   return t;
 }
 
