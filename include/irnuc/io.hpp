@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <span>
@@ -71,6 +72,17 @@ struct RawHints {
   /// Uncompressed files (npy, raw, PGM, uncompressed TIFF) are also bounded by their size: a
   /// header declaring more data than the file holds is refused whatever this is.
   std::int64_t max_pixels = kDefaultMaxPixels;
+  /// Readers of video only: a step between two consecutive frames' timestamps of more than 1.5
+  /// times the frame's duration (as the container states it, else one period of the stream's
+  /// average rate) means frames are missing, e.g. a damaged Matroska cluster the demuxer skipped.
+  /// By default that is a DataError naming the file, the frame after the gap and the time
+  /// missing; with allow_gaps the reader reads on and reports every gap in one warning.
+  /// Variable-rate video without stated frame durations may need allow_gaps.
+  bool allow_gaps = false;
+  /// Readers: receives what a reader read past because the hints allowed it (the gaps of
+  /// allow_gaps: their count and total time), once per reader, from the thread calling next(),
+  /// when the sequence ends or the reader is destroyed. Null: nothing is reported.
+  std::function<void(const std::string& message)> warn = {};
   /// Writers of video only: "" (default: "h264", 8-bit), "h264" (libx264, or another H.264
   /// encoder, else MPEG-4 part 2 when the FFmpeg build has none), "mpeg4", or "ffv1" (lossless,
   /// 8/16-bit gray, .mkv only).

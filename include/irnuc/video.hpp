@@ -23,10 +23,14 @@ void enable_video();
 /// demuxer); frame_rate the stream's average rate and time_base its time base. Reads headers only;
 /// memory about two frames plus the decoder's own. A frame above `max_pixels` (width × height) is
 /// refused (DataError) before the decoder allocates for it. Throws IoError (cannot open), DataError
-/// (not a video, no video stream, no decoder; and from next(): a decode error or a stream shorter
-/// than its frame count, naming path and frame).
+/// (not a video, no video stream, no decoder; and from next(): a decode error, a stream shorter
+/// than its frame count or frames missing between two timestamps, naming path and frame).
 std::unique_ptr<SequenceReader> open_video(const std::string& path,
                                            std::int64_t max_pixels = kDefaultMaxPixels);
+/// As above with the reader's hints: max_pixels, and allow_gaps and warn for frames missing
+/// between two timestamps (RawHints::allow_gaps: a DataError from next() naming the frame after
+/// the gap, or one warning at the end). The raw fields are ignored.
+std::unique_ptr<SequenceReader> open_video(const std::string& path, const RawHints& hints);
 
 /// As open_video, from the bytes of a video file in memory (read through a custom AVIO; the
 /// container is probed from the content). `data` must outlive the reader; `name` is used in

@@ -29,14 +29,18 @@ def flags_from_params(method=None, **params):
     """``irnuc correct`` flags for a method and keyword arguments (snake_case, as Corrector).
 
     mask=21 gives ["--mask", "21"], destripe_rows=True ["--destripe-rows", "1"], probe=(3, 4)
-    ["--probe", "3,4"]; calibration, out_dtype, width, height, dtype, endian, file_header,
-    frame_header, codec and display are correct's other flags. None values are left out.
+    ["--probe", "3,4"], allow_gaps=True ["--allow-gaps=1"]; calibration, out_dtype, width,
+    height, dtype, endian, file_header, frame_header, codec, display, allow_gaps and
+    start_at_range are correct's other flags. None values are left out.
     """
     out = []
     if method is not None:
         out += ["--method", str(method)]
     for k, v in params.items():
         if v is None:
+            continue
+        if k in ("allow_gaps", "start_at_range"):  # switches: no separate value
+            out.append("--" + k.replace("_", "-") + "=" + _flag_value(bool(v)))
             continue
         out += ["--" + k.replace("_", "-"), _flag_value(v)]
     return out
@@ -48,11 +52,13 @@ def correct_file(input, output, method=None, *, stats=None, meta=None, flags=(),
     input, output: paths in any format the CLI reads / writes ("-" for stdin/stdout too).
     method, **params: as irnuc.Corrector (snake_case), plus correct's other flags as keywords
         (calibration, probe=(x, y), out_dtype, width/height/dtype/endian/file_header/
-        frame_header for raw input, codec, display); flags: more of correct's flags as a list.
+        frame_header for raw input, codec, display, allow_gaps=True to read a video on past
+        missing frames with a RuntimeWarning); flags: more of correct's flags as a list.
     stats, meta: paths of the per-frame CSV and the JSON of the run (--stats, --meta).
-    Returns {frames, width, height, seconds, correct_seconds, mpix_per_s, params} (params:
-    the effective ones, kebab-case). Raises ValueError for bad flags or parameters,
-    irnuc.DataError / IoError for bad data; no output appears unless the whole run succeeded.
+    Returns {frames, width, height, seconds, correct_seconds, mpix_per_s, params, warnings}
+    (params: the effective ones, kebab-case; warnings: what allow_gaps read past). Raises
+    ValueError for bad flags or parameters, irnuc.DataError / IoError for bad data; no output
+    appears unless the whole run succeeded.
     """
     args = [os.fspath(input), "-o", os.fspath(output)]
     if stats is not None:

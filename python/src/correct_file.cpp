@@ -3,6 +3,8 @@
 // CorrectJob, then its job) and the methods' spatial reach for tiling (irnuc._method_halo).
 #include <cstdlib>
 #include <map>
+#include <memory>
+#include <mutex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -87,7 +89,7 @@ CorrectJob job_from_args(const std::vector<std::string>& args) {
     if (const auto eq = a.find('='); eq != std::string::npos) {
       value = a.substr(eq + 1);
       a = a.substr(0, eq);
-    } else if (a == "start-at-range") {
+    } else if (a == "start-at-range" || a == "allow-gaps") {
       value = "1";  // a flag without a value
     } else {
       if (i + 1 >= args.size()) usage("--" + a + " needs a value");
@@ -136,6 +138,8 @@ CorrectJob job_from_args(const std::vector<std::string>& args) {
       job.hints.frame_header = whole<std::uint64_t>(a, value);
     else if (a == "max-pixels")
       job.hints.max_pixels = whole<std::int64_t>(a, value);
+    else if (a == "allow-gaps")
+      job.hints.allow_gaps = number(a, value) != 0;
     else if (a == "codec")
       job.hints.codec = value;
     else if (a == "display")
@@ -171,12 +175,27 @@ py::object correct_file(const std::vector<std::string>& args, bool dry_run) {
     throw py::value_error(std::string("irnuc correct: ") + e.what());
   }
   if (dry_run) return py::none();
+  // The readers' warnings (gaps read past with --allow-gaps) come from the pipeline's threads
+  // without the GIL: kept here, then given to Python's warnings and the summary.
+  auto said = std::make_shared<std::vector<std::string>>();
+  auto lock = std::make_shared<std::mutex>();
+  job.hints.warn = [said, lock](const std::string& m) {
+    const std::lock_guard<std::mutex> g(*lock);
+    said->push_back(m);
+  };
   CorrectSummary s;
   {
     py::gil_scoped_release nogil;
     s = run_correct_job(job, /*progress=*/false);
   }
-  return summary_dict(s);
+  py::dict d = summary_dict(s);
+  py::list w;
+  for (const auto& m : *said) {
+    if (PyErr_WarnEx(PyExc_RuntimeWarning, m.c_str(), 1) != 0) throw py::error_already_set();
+    w.append(m);
+  }
+  d["warnings"] = w;
+  return d;
 }
 
 int method_halo(const std::string& name, const py::dict& params) {
@@ -201,7 +220,8 @@ void bind_correct_file(py::module_& m) {
 Runs `irnuc correct ARGS...` in this process (the CLI's job and streaming pipeline from the
 pipeline library, GIL released): ARGS are correct's command-line arguments without the command name,
 e.g. ["in.npy", "-o", "out.npy", "--method", "kalman", "--mask", "21"]. Returns a dict
-frames, width, height, seconds, correct_seconds, mpix_per_s and params (effective, kebab-case).
+frames, width, height, seconds, correct_seconds, mpix_per_s, params (effective, kebab-case) and
+warnings (what --allow-gaps read past, each also issued as a RuntimeWarning).
 Raises ValueError for bad flags (exit status 1 of the CLI), irnuc.DataError / IoError for bad
 data. Every output appears only when the whole run succeeded. dry_run: only parse and check
 the flags (no file is touched), return None.)doc");

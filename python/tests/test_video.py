@@ -104,6 +104,30 @@ def test_cut_video_is_a_data_error(tmp_path):
         irnuc.read(tmp_path / "junk.mp4")
 
 
+def _gap_video(path):
+    """30 FFV1 frames at 30 frames/s whose last 20 are 18 periods (0.6 s) late."""
+    subprocess.run(["ffmpeg", "-v", "error", "-f", "lavfi", "-i", "testsrc=size=32x24:rate=30",
+                    "-frames:v", "30", "-vf", "setpts=(N+18*gte(N\\,10))/(30*TB)",
+                    "-fps_mode", "passthrough", "-c:v", "ffv1", "-pix_fmt", "gray", str(path)],
+                   check=True)
+
+
+@video
+@pytest.mark.skipif(shutil.which("ffmpeg") is None, reason="ffmpeg is not installed")
+def test_correct_file_refuses_missing_frames_unless_allowed(tmp_path):
+    _gap_video(tmp_path / "gap.mkv")
+    out = tmp_path / "out.npy"
+    with pytest.raises(irnuc.DataError, match=r"gap\.mkv: frame 10: frames are missing.*0\.600 s"):
+        irnuc.correct_file(tmp_path / "gap.mkv", out)
+    assert not out.exists()
+    with pytest.warns(RuntimeWarning, match=r"gap\.mkv: 1 gap .*0\.600 s"):
+        s = irnuc.correct_file(tmp_path / "gap.mkv", out, allow_gaps=True)
+    assert s["frames"] == 30 and len(s["warnings"]) == 1
+    assert np.load(out).shape == (30, 24, 32)
+    with pytest.warns(RuntimeWarning, match="1 gap"):
+        assert irnuc.correct_file(tmp_path / "gap.mkv", out, flags=["--allow-gaps"])["frames"] == 30
+
+
 @pytest.mark.skipif(irnuc.has_video, reason="video support is built in")
 def test_without_video_says_so(tmp_path):
     with pytest.raises(ValueError, match=r"built without video support \(IRNUC_WITH_VIDEO\)"):

@@ -35,7 +35,7 @@ void decode_png_default(const std::string& path, ImageBuffer& img, std::int64_t 
 std::unique_ptr<SequenceReader> open_video(const std::string& path, const RawHints& hints) {
   const VideoBackend* v = video_backend();
   if (!v) throw_no_video(path);
-  return v->open(path, hints.max_pixels);
+  return v->open(path, hints);
 }
 
 std::unique_ptr<SequenceWriter> create_video(const std::string& path, int w, int h, PixelType t,

@@ -274,7 +274,7 @@ void check_no_display(const RawHints& hints, const std::string& path, const char
 // ---- video (the optional irnuc::video installs these) ----
 
 struct VideoBackend {
-  std::unique_ptr<SequenceReader> (*open)(const std::string& path, std::int64_t max_pixels);
+  std::unique_ptr<SequenceReader> (*open)(const std::string& path, const RawHints& hints);
   std::unique_ptr<SequenceWriter> (*create)(const std::string& path, int w, int h, PixelType t,
                                             const RawHints& hints);
 };

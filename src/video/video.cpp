@@ -52,7 +52,7 @@ std::string av_message(const std::string& what, int err) {
 namespace irnuc {
 
 namespace video_detail {
-std::unique_ptr<SequenceReader> open_video_impl(const std::string& path, std::int64_t max_pixels);
+std::unique_ptr<SequenceReader> open_video_impl(const std::string& path, const RawHints& hints);
 std::unique_ptr<SequenceReader> open_video_memory_impl(std::span<const unsigned char> data,
                                                        const std::string& name,
                                                        std::int64_t max_pixels);
@@ -61,7 +61,13 @@ std::unique_ptr<SequenceWriter> create_video_impl(const std::string& path, int w
 }  // namespace video_detail
 
 std::unique_ptr<SequenceReader> open_video(const std::string& path, std::int64_t max_pixels) {
-  return video_detail::open_video_impl(path, max_pixels);
+  RawHints hints;
+  hints.max_pixels = max_pixels;
+  return video_detail::open_video_impl(path, hints);
+}
+
+std::unique_ptr<SequenceReader> open_video(const std::string& path, const RawHints& hints) {
+  return video_detail::open_video_impl(path, hints);
 }
 
 std::unique_ptr<SequenceReader> open_video_memory(std::span<const unsigned char> data,
@@ -77,7 +83,10 @@ std::unique_ptr<SequenceWriter> create_video(const std::string& path, int width,
 
 void enable_video() {
   static std::once_flag once;
-  static const io_detail::VideoBackend backend{&open_video, &create_video};
+  static const io_detail::VideoBackend backend{
+      static_cast<std::unique_ptr<SequenceReader> (*)(const std::string&, const RawHints&)>(
+          &open_video),
+      &create_video};
   std::call_once(once, [] {
     av_log_set_callback(video_detail::log_cb);
     io_detail::set_video_backend(&backend);

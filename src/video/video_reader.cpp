@@ -10,7 +10,10 @@ extern "C" {
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -26,9 +29,14 @@ namespace {
 
 class VideoReader final : public SequenceReader {
  public:
-  VideoReader(const std::string& path, std::int64_t max_pixels,
+  VideoReader(const std::string& path, const RawHints& hints,
               std::span<const unsigned char> memory = {}, bool from_memory = false)
-      : path_(path), max_pixels_(max_pixels), mem_(memory), from_memory_(from_memory) {
+      : path_(path),
+        max_pixels_(hints.max_pixels),
+        allow_gaps_(hints.allow_gaps),
+        warn_(hints.warn),
+        mem_(memory),
+        from_memory_(from_memory) {
     try {
       open();
     } catch (...) {
@@ -36,7 +44,10 @@ class VideoReader final : public SequenceReader {
       throw;
     }
   }
-  ~VideoReader() override { release(); }
+  ~VideoReader() override {
+    report_gaps();
+    release();
+  }
   VideoReader(const VideoReader&) = delete;
   VideoReader& operator=(const VideoReader&) = delete;
 
@@ -50,6 +61,7 @@ class VideoReader final : public SequenceReader {
       if (r == 0) {
         if (frm_->decode_error_flags || (frm_->flags & AV_FRAME_FLAG_CORRUPT))
           throw DataError("corrupt video frame (decode error)" + log_suffix(), {path_, index_});
+        check_gap(frm_->best_effort_timestamp, frame_duration());
         convert();
         if (frm_->best_effort_timestamp != AV_NOPTS_VALUE)
           last_pts_ = std::max(last_pts_, frm_->best_effort_timestamp);
@@ -65,6 +77,7 @@ class VideoReader final : public SequenceReader {
                               " of " + std::to_string(info_.frames) + " frames",
                           {path_, index_});
         check_duration();
+        report_gaps();
         return false;
       }
       if (r != AVERROR(EAGAIN)) throw DataError(av_message("cannot decode", r), {path_, index_});
@@ -99,6 +112,66 @@ class VideoReader final : public SequenceReader {
       throw DataError("truncated video: its frames end at " + std::to_string(got) +
                           " s, the container states " + std::to_string(stated) + " s",
                       {path_, index_});
+  }
+
+  std::int64_t frame_duration() const {
+#if LIBAVUTIL_VERSION_INT >= AV_VERSION_INT(57, 30, 100)
+    return frm_->duration;
+#else
+    return frm_->pkt_duration;
+#endif
+  }
+
+  // The decoder returns frames in presentation order (B-frames reordered), so consecutive
+  // timestamps step by one frame's duration; a clearly longer step (1.5 durations: a coarse
+  // time base rounds them) means frames between the two are missing, which is what a demuxer
+  // resyncing past a damaged Matroska cluster does without a word. The duration is the
+  // container's for that frame when it states one (variable-rate MP4/MOV: a long frame is not a
+  // gap), else one period of the average rate. Steps backwards and unknown timestamps prove
+  // nothing here.
+  void check_gap(std::int64_t ts, std::int64_t duration) {
+    const std::int64_t prev = prev_ts_, prev_duration = prev_duration_;
+    prev_ts_ = ts;
+    prev_duration_ = duration;
+    if (ts == AV_NOPTS_VALUE || prev == AV_NOPTS_VALUE || ts <= prev) return;
+    const double tb = av_q2d(fmt_->streams[stream_]->time_base);
+    if (!(tb > 0) || (prev_duration <= 0 && !info_.frame_rate.known())) return;
+    const double expected = prev_duration > 0 ? static_cast<double>(prev_duration) * tb
+                                              : 1.0 / info_.frame_rate.value();
+    const double step = (static_cast<double>(ts) - static_cast<double>(prev)) * tb;
+    if (!(step > 1.5 * expected)) return;
+    const double missing = step - expected;
+    if (!allow_gaps_)
+      throw DataError("frames are missing before this one: its timestamp " +
+                          seconds(static_cast<double>(ts) * tb) + " is " + seconds(step) +
+                          " after the previous frame's, which lasts " + seconds(expected) + " (" +
+                          seconds(missing) + ", about " +
+                          std::to_string(std::llround(missing / expected)) +
+                          " frames, missing: a damaged file the demuxer read past; "
+                          "--allow-gaps reads on)",
+                      {path_, index_});
+    if (gaps_ == 0) first_gap_ = index_;
+    ++gaps_;
+    gap_seconds_ += missing;
+  }
+
+  static std::string seconds(double s) {
+    char b[48];
+    std::snprintf(b, sizeof b, "%.3f s", s);
+    return b;
+  }
+
+  // The gaps allow_gaps read past, said once (at the end, or when reading stops early).
+  void report_gaps() noexcept {
+    if (gaps_ == 0 || reported_ || !warn_) return;
+    reported_ = true;
+    try {
+      warn_(path_ + ": " + std::to_string(gaps_) + (gaps_ == 1 ? " gap" : " gaps") +
+            " in the frame timestamps, " + seconds(gap_seconds_) +
+            " missing in all (the first before frame " + std::to_string(first_gap_) +
+            "): read on as --allow-gaps asks");
+    } catch (...) {  // a warning must not turn into a failure (or escape a destructor)
+    }
   }
 
   // libavformat reads a memory buffer through these (custom AVIO).
@@ -308,6 +381,12 @@ class VideoReader final : public SequenceReader {
   bool flushed_ = false, done_ = false;
   std::int64_t last_pts_ = AV_NOPTS_VALUE;
   std::int64_t max_pixels_;
+  bool allow_gaps_ = false;
+  std::function<void(const std::string&)> warn_;
+  std::int64_t prev_ts_ = AV_NOPTS_VALUE, prev_duration_ = 0;
+  std::int64_t gaps_ = 0, first_gap_ = -1;
+  double gap_seconds_ = 0;
+  bool reported_ = false;
   std::vector<unsigned char> buf_;
   std::span<const unsigned char> mem_;
   bool from_memory_ = false;
@@ -317,14 +396,16 @@ class VideoReader final : public SequenceReader {
 
 }  // namespace
 
-std::unique_ptr<SequenceReader> open_video_impl(const std::string& path, std::int64_t max_pixels) {
-  return std::make_unique<VideoReader>(path, max_pixels);
+std::unique_ptr<SequenceReader> open_video_impl(const std::string& path, const RawHints& hints) {
+  return std::make_unique<VideoReader>(path, hints);
 }
 
 std::unique_ptr<SequenceReader> open_video_memory_impl(std::span<const unsigned char> data,
                                                        const std::string& name,
                                                        std::int64_t max_pixels) {
-  return std::make_unique<VideoReader>(name, max_pixels, data, true);
+  RawHints hints;
+  hints.max_pixels = max_pixels;
+  return std::make_unique<VideoReader>(name, hints, data, true);
 }
 
 }  // namespace irnuc::video_detail

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdio>
 #include <filesystem>
 #include <sstream>
 
@@ -41,6 +42,12 @@ void RawOptions::add(CLI::App* cmd, const std::string& group) {
       ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 40))
       ->capture_default_str()
       ->group("Input");
+  cmd->add_flag("--allow-gaps", allow_gaps,
+                "read on past frames missing from a video (a step between two frames' "
+                "timestamps above 1.5 frame durations, e.g. a damaged file the demuxer skipped "
+                "over), with one warning giving their count and time; without it that is an "
+                "error (exit 2)")
+      ->group("Input");
 }
 
 RawHints RawOptions::hints() const {
@@ -52,6 +59,8 @@ RawHints RawOptions::hints() const {
   h.file_header = file_header;
   h.frame_header = frame_header;
   h.max_pixels = max_pixels;
+  h.allow_gaps = allow_gaps;
+  h.warn = [](const std::string& m) { std::fprintf(stderr, "irnuc: warning: %s\n", m.c_str()); };
   return h;
 }
 
