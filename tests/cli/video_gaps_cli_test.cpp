@@ -28,8 +28,7 @@ class GapsCli : public irnuc::test::CliFixture {
     CliFixture::SetUp();
     enable_video();
     // 30 frames, the last 20 shifted by 18 periods: 0.6 s missing before frame 10.
-    avtest::write_ffv1_mkv((dir / "gap.mkv").string(), 32, 24, 30,
-                           avtest::timestamps(30, 10, 18));
+    avtest::write_ffv1_mkv((dir / "gap.mkv").string(), 32, 24, 30, avtest::timestamps(30, 10, 18));
   }
   // The files in dir besides the input and the captured streams.
   std::vector<std::string> outputs() {
@@ -64,8 +63,8 @@ TEST_F(GapsCli, EveryReadingCommandRefusesAGapWithExitTwoAndNoOutput) {
     CliRun r = run(cmd);
     EXPECT_EQ(r.status, 2) << cmd << "\n" << r.err;
     for (const char* part : {"gap.mkv", "frame 10", "0.600 s", "missing", "--allow-gaps"})
-      EXPECT_NE(r.err.find(part), std::string::npos) << cmd << ": '" << part << "' not in "
-                                                      << r.err;
+      EXPECT_NE(r.err.find(part), std::string::npos)
+          << cmd << ": '" << part << "' not in " << r.err;
     EXPECT_TRUE(outputs().empty()) << cmd << " left " << outputs().front();
   }
 }
@@ -85,8 +84,8 @@ TEST_F(GapsCli, AllowGapsWarnsOnceAndKeepsEveryFrame) {
   r = run("info gap.mkv --allow-gaps");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.out.find("frames:  30"), std::string::npos) << r.out;
-  for (const std::string cmd : {"evaluate --test gap.mkv --allow-gaps",
-                                "compare gap.mkv --methods kalman --allow-gaps"}) {
+  for (const std::string cmd :
+       {"evaluate --test gap.mkv --allow-gaps", "compare gap.mkv --methods kalman --allow-gaps"}) {
     r = run(cmd);
     EXPECT_EQ(r.status, 0) << cmd << "\n" << r.err;
     EXPECT_NE(r.err.find("1 gap"), std::string::npos) << cmd << "\n" << r.err;

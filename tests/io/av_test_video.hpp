@@ -26,8 +26,7 @@ inline std::uint8_t sample(int x, int y, int k) {
 /// stated as 1 / rate long; cluster_ms > 0 starts a new cluster every cluster_ms milliseconds
 /// (ffmpeg's default is 5 s).
 inline void write_ffv1_mkv(const std::string& path, int w, int h, int rate,
-                           const std::vector<std::int64_t>& pts, int cluster_ms = 0,
-                           int tick = 0) {
+                           const std::vector<std::int64_t>& pts, int cluster_ms = 0, int tick = 0) {
   if (tick <= 0) tick = rate;
   auto check = [&](int r, const char* what) {
     if (r < 0) throw std::runtime_error(path + ": " + what + " failed (" + std::to_string(r) + ")");
