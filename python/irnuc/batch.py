@@ -2,12 +2,14 @@
 """`irnuc batch` (python3 -m irnuc.batch): correct many sequences on Dask, see irnuc.dask.
 
     python3 -m irnuc.batch IN... -o DIR [--scheduler ADDRESS | --workers N] [--format .npy]
-                           [--retries 3] [--table CSV] [-- CORRECT_FLAGS...]
+                           [--retries 3] [--table CSV] [--task-timeout S] [-- CORRECT_FLAGS...]
 
 Everything after "--" is passed to each sequence's ``irnuc correct`` run unchanged (--method,
 method parameters, raw hints, --out-dtype ...). The C++ ``irnuc batch`` command parses and checks
-the same flags and runs this module. Exit status: 0 when every sequence is done or skipped, 1 for
-bad usage or parameters, 2 when a sequence failed (the others are still corrected).
+the same flags and runs this module. A sequence whose workers die, or that runs longer than
+--task-timeout, fails alone; the summary at the end lists every failure with its reason. Exit
+status: 0 when every sequence is done or skipped, 1 for bad usage or parameters, 2 when a sequence
+failed (the others are still corrected).
 """
 
 import argparse
@@ -29,6 +31,9 @@ def main(argv=None):
     ap.add_argument("--format", default=".npy", help="output extension (default .npy)")
     ap.add_argument("--retries", type=int, default=3)
     ap.add_argument("--table", help="summary CSV (default DIR/batch.csv)")
+    ap.add_argument("--task-timeout", type=float, default=0, metavar="S",
+                    help="seconds one try of a sequence may take before its worker is killed "
+                         "and the sequence fails (default 0: no limit)")
     a = ap.parse_args(argv)
 
     import irnuc
@@ -42,7 +47,7 @@ def main(argv=None):
             client = Client(a.scheduler)
         rows = idask.correct_files(a.inputs, a.output, client=client, format=a.format,
                                    table=a.table, flags=correct_flags, workers=a.workers,
-                                   retries=a.retries)
+                                   retries=a.retries, task_timeout=a.task_timeout)
     except (irnuc.IoError, irnuc.DataError) as e:
         print(f"irnuc batch: error: {e}", file=sys.stderr)
         return 2
@@ -57,6 +62,8 @@ def main(argv=None):
             client.close()
     failed = 0
     for r in rows:
+        for w in r.get("warnings", []):
+            print(f"irnuc batch: warning: {w}", file=sys.stderr)
         if r["status"].startswith("failed"):
             failed += 1
             print(f"irnuc batch: {r['path']}: {r['status']}", file=sys.stderr)

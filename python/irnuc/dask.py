@@ -27,12 +27,17 @@ import csv
 import hashlib
 import json
 import os
+import re
+import signal
+import socket
+import threading
 import time
 import uuid
 
 import numpy as np
 
 from . import _irnuc
+from ._atomic import _alive
 from .files import flags_from_params
 
 __all__ = ["correct_files", "correct_array", "COLUMNS", "flags_from_params"]
@@ -44,21 +49,43 @@ COLUMNS = ("path", "output", "status", "frames", "width", "height", "seconds", "
            "roughness", "colnoise", "rownoise")
 
 _TMP_PREFIX = ".irnuc-tmp-"
+# A run's temporaries are named _TMP_PREFIX + "HOST.PID.RANDOM-" + ...: a run removes its own,
+# and those of runs on this host whose process is gone, never another live run's.
+_RUN_NAME = re.compile(r"^\.irnuc-tmp-(.+)\.(\d{1,10})\.[0-9a-f]{8}-")
 _RAW_EXT = {".raw": None, ".bin": None, ".dat": None, ".u8": "u8", ".u16": "u16", ".f32": "f32"}
 _SIDECAR_VERSION = 1
+#: correct's flags that take no value (``--allow-gaps``, or ``--allow-gaps=0/1``).
+_SWITCHES = ("--allow-gaps", "--start-at-range")
 
 
 def _pairs(flags):
-    """{flag: [values]} of a flat `--name value` list (every correct flag takes a value)."""
+    """{flag: [values]} of a flat `--name value` list (every correct flag takes a value, but
+    the switches, given alone or as --switch=0/1)."""
     flags = [str(f) for f in flags]
-    if len(flags) % 2 or any(not f.startswith("--") for f in flags[::2]):
-        raise ValueError(f"correct's flags must be --NAME VALUE pairs, got {flags!r}")
     d = {}
-    for name, value in zip(flags[::2], flags[1::2]):
+    i = 0
+    while i < len(flags):
+        name, eq, value = flags[i].partition("=")
+        if name in _SWITCHES:
+            d.setdefault(name, []).append(value if eq else "1")
+            i += 1
+            continue
+        if not name.startswith("--") or eq or i + 1 >= len(flags):
+            raise ValueError(f"correct's flags must be --NAME VALUE pairs, got {flags!r}")
         if name in ("--output", "--stats", "--meta"):
             raise ValueError(f"{name} names one file: correct_files writes into out_dir")
-        d.setdefault(name, []).append(value)
+        d.setdefault(name, []).append(flags[i + 1])
+        i += 2
     return d
+
+
+def _tokens(name, value):
+    """The command-line words of one flag of _pairs."""
+    return [f"{name}={value}"] if name in _SWITCHES else [name, value]
+
+
+def _on(pairs, switch):
+    return pairs.get(switch, ["0"])[-1] not in ("0", "false")
 
 
 def _fingerprint(path):
@@ -92,9 +119,31 @@ def _read_json(path):
         return None
 
 
-def _write_atomic(path, text):
+def _run_prefix():
+    """The temporary-name prefix of a new run: host, pid and a random part."""
+    return f"{_TMP_PREFIX}{socket.gethostname()}.{os.getpid()}.{uuid.uuid4().hex[:8]}-"
+
+
+def _remove_temporaries(out_dir, run):
+    """Removes `run`'s temporaries in out_dir (what its killed workers left) and those of
+    earlier runs on this host whose process has ended; another live run's stay."""
+    host = socket.gethostname()
+    for n in os.listdir(out_dir):
+        m = _RUN_NAME.match(n)
+        ours = n.startswith(run)
+        if not ours and (not m or m.group(1) != host or _alive(int(m.group(2)))):
+            continue
+        p = os.path.join(out_dir, n)
+        if os.path.isfile(p) and not os.path.islink(p):
+            try:
+                os.remove(p)
+            except FileNotFoundError:
+                pass
+
+
+def _write_atomic(path, text, run):
     tmp = os.path.join(os.path.dirname(path) or ".",
-                       f"{_TMP_PREFIX}{uuid.uuid4().hex}-{os.path.basename(path)}")
+                       f"{run}{uuid.uuid4().hex}-{os.path.basename(path)}")
     try:
         with open(tmp, "w") as f:
             f.write(text)
@@ -148,9 +197,9 @@ def _tail_metrics(src, path, frames, width, height, flags, out_dir, tag):
                 first = values[-1].partition(":")[0].strip() or "0"
                 continue
             for v in values:
-                keep += [name, v]
+                keep += _tokens(name, v)
         start = int(first or 0) + frames - k
-        if "--start-at-range" in pairs:
+        if _on(pairs, "--start-at-range"):
             # The filter starts at the range's first frame: run the whole range again.
             keep += ["--frames", pairs["--frames"][-1]]
         else:  # the filter learns from frame 0 on, only the tail is written
@@ -166,10 +215,11 @@ def _tail_metrics(src, path, frames, width, height, flags, out_dir, tag):
             for name in ("roughness", "colnoise", "rownoise")}
 
 
-def _row(job, side, status):
+def _row(job, side, status, warnings=()):
     r = {"path": job["input"], "output": job["output"], "status": status}
     for c in COLUMNS[3:]:
         r[c] = side.get(c, side.get("metrics", {}).get(c)) if side else None
+    r["warnings"] = list(warnings)
     return r
 
 
@@ -182,13 +232,54 @@ def _matches(side, job, fp):
             and os.path.getsize(job["output"]) == side.get("output_size"))
 
 
+def _timeout_marker(job):
+    return os.path.join(os.path.dirname(job["output"]), job["run"] + job["id"] + ".timeout")
+
+
+def _start_watchdog(job):
+    """With a task timeout: a timer that, when it expires, records the timeout beside the output
+    and kills this worker process (the one way to stop a job stuck in C++ or in storage); the
+    nanny restarts the worker and the scheduler reruns the task, which then reports the timeout
+    instead of running again. Returns the timer (None without a timeout)."""
+    limit = job.get("timeout")
+    if not limit:
+        return None
+
+    def expire():
+        with open(_timeout_marker(job), "w") as f:
+            f.write(f"{limit}\n")
+        os.kill(os.getpid(), signal.SIGKILL)
+
+    t = threading.Timer(limit, expire)
+    t.daemon = True
+    t.start()
+    return t
+
+
+def _named(e, tmp, dst):
+    """The message of `e` with the temporary's name replaced by the output's it stands for."""
+    return str(e).replace(tmp, dst)
+
+
+def _renamed_os_error(e, tmp, dst):
+    """OSError `e` naming the output instead of its temporary (errno kept)."""
+    if e.errno is None or not e.strerror:
+        return OSError(_named(e, tmp, dst))
+    name = e.filename.replace(tmp, dst) if isinstance(e.filename, str) else e.filename
+    return OSError(e.errno, e.strerror, name) if name else OSError(e.errno, e.strerror)
+
+
 def _correct_one(job, hook=None):
     """One sequence, on a worker: skip when done, else correct to a temporary name and rename.
 
     Deterministic failures (bad data, bad parameters) come back as a "failed: ..." row instead
     of an exception, so Dask does not retry them; OSError (storage) propagates and is retried.
+    Messages name the output, not the temporary written in its place.
     """
     src, dst = job["input"], job["output"]
+    if job.get("timeout") and os.path.exists(_timeout_marker(job)):
+        return _row(job, None, f"failed: timed out after {job['timeout']:g} s (--task-timeout): "
+                    "its worker was killed")
     sidecar = dst + ".json"
     try:
         fp = _fingerprint(src)
@@ -198,19 +289,22 @@ def _correct_one(job, hook=None):
     if _matches(side, job, fp):
         return _row(job, side, "skipped")
     out_dir, name = os.path.split(dst)
-    tag = f"{_TMP_PREFIX}{uuid.uuid4().hex}-"
+    tag = f"{job['run']}{uuid.uuid4().hex}-"
     tmp = os.path.join(out_dir, tag + name)  # same extension: the same output format
     meta = os.path.join(out_dir, tag + name + ".meta.json")
     t0 = time.perf_counter()
+    watchdog = _start_watchdog(job)
     try:
         try:
             s = _irnuc._correct_file([src, "-o", tmp, "--meta", meta] + job["flags"])
             m = _tail_metrics(src, tmp, s["frames"], s["width"], s["height"], job["flags"],
                               out_dir, tag)
+        except _irnuc.IoError as e:
+            raise _irnuc.IoError(_named(e, tmp, dst)) from None
+        except OSError as e:
+            raise _renamed_os_error(e, tmp, dst) from None
         except (_irnuc.DataError, ValueError) as e:
-            if isinstance(e, _irnuc.IoError):
-                raise
-            return _row(job, None, f"failed: {e}")
+            return _row(job, None, f"failed: {_named(e, tmp, dst)}")
         if hook is not None:
             hook(tmp)
         run_meta = _read_json(meta) or {}
@@ -235,9 +329,14 @@ def _correct_one(job, hook=None):
             "metrics_note": "means over the last 10 % of the corrected frames (float32 values, "
                             "not the output's integer or display-stretched samples)",
         }
-        _write_atomic(sidecar, json.dumps(side, indent=2) + "\n")
-        return _row(job, side, "done")
+        try:
+            _write_atomic(sidecar, json.dumps(side, indent=2) + "\n", job["run"])
+        except OSError as e:  # the output is in place: without its sidecar a rerun redoes it
+            raise OSError(e.errno, e.strerror, sidecar) from None
+        return _row(job, side, "done", s.get("warnings", []))
     finally:
+        if watchdog is not None:
+            watchdog.cancel()
         for p in (tmp, meta):
             if os.path.exists(p):
                 os.remove(p)
@@ -280,9 +379,9 @@ def _jobs(paths, out_dir, fmt, flags):
     return jobs
 
 
-def _write_csv(rows, path):
+def _write_csv(rows, path, run):
     tmp = os.path.join(os.path.dirname(path) or ".",
-                       f"{_TMP_PREFIX}{uuid.uuid4().hex}-{os.path.basename(path)}")
+                       f"{run}{uuid.uuid4().hex}-{os.path.basename(path)}")
     try:
         with open(tmp, "w", newline="") as f:
             w = csv.DictWriter(f, fieldnames=COLUMNS)
@@ -290,13 +389,69 @@ def _write_csv(rows, path):
             for r in rows:
                 w.writerow({k: ("" if r.get(k) is None else r.get(k)) for k in COLUMNS})
         os.replace(tmp, path)
+    except OSError as e:  # name the table, not its temporary
+        raise OSError(e.errno, e.strerror, path) from None
     finally:
         if os.path.exists(tmp):
             os.remove(tmp)
 
 
+def _failure(e):
+    """The "failed: ..." status of a task that ended in an exception on the cluster."""
+    from distributed.scheduler import KilledWorker
+
+    if isinstance(e, KilledWorker):
+        return ("failed: every worker that ran it died (killed, or crashed: see the worker "
+                "logs)")
+    return f"failed: {type(e).__name__}: {e}" if not str(e) else f"failed: {e}"
+
+
+def _gather(client, futures, jobs, startup):
+    """The row of every task: its result, or a "failed: ..." row when it raised or its workers
+    died. Never waits on a cluster without workers for more than `startup` seconds."""
+    import asyncio
+
+    from distributed import wait
+
+    rows = {}
+    pending = dict(enumerate(futures))
+    no_worker_since = None
+    while pending:
+        for i, f in list(pending.items()):
+            # Each result is fetched as soon as it is there: a worker lost later takes nothing
+            # with it. ("lost" and "pending" are waited on: the scheduler reruns them.)
+            if f.status == "finished":
+                try:
+                    rows[i] = f.result()
+                except Exception as e:  # noqa: BLE001 - lost on the way: that task fails
+                    rows[i] = _row(jobs[i], None, _failure(e))
+            elif f.status == "error":
+                rows[i] = _row(jobs[i], None, _failure(f.exception()))
+            elif f.status == "cancelled":
+                rows[i] = _row(jobs[i], None, "failed: cancelled on the cluster")
+            else:
+                continue
+            del pending[i]
+        if not pending:
+            break
+        try:
+            wait(list(pending.values()), timeout=2, return_when="FIRST_COMPLETED")
+        except (TimeoutError, asyncio.TimeoutError):
+            pass
+        if client.scheduler_info().get("workers"):
+            no_worker_since = None
+        elif no_worker_since is None:
+            no_worker_since = time.monotonic()
+        elif time.monotonic() - no_worker_since > startup:
+            for i, f in pending.items():
+                f.cancel()
+                rows[i] = _row(jobs[i], None, f"failed: no Dask worker for {startup} s")
+            break
+    return [rows[i] for i in range(len(futures))]
+
+
 def correct_files(paths, out_dir, method=None, client=None, *, format=".npy", table=None,
-                  flags=(), workers=None, retries=3, _hook=None, **params):
+                  flags=(), workers=None, retries=3, task_timeout=None, _hook=None, **params):
     """Corrects every sequence of `paths` into `out_dir`, one Dask task per sequence.
 
     paths: sequence files or folders any format ``irnuc correct`` reads (not "-"), on storage
@@ -310,11 +465,18 @@ def correct_files(paths, out_dir, method=None, client=None, *, format=".npy", ta
     format: the output extension (.npy, .tif, .f32, .mkv ...; not a folder).
     table: the CSV written (default out_dir/batch.csv).
     retries: reruns of a task that raised OSError (a lost worker's tasks are rerun by the
-        scheduler in any case); bad data or parameters fail that sequence only.
+        scheduler in any case, until it has killed 3 workers); bad data or parameters fail
+        that sequence only, and so does a task whose workers all died or that outlived
+        task_timeout.
+    task_timeout: seconds one try of a sequence may take (its correction and metrics) before
+        its worker kills itself and the sequence fails; None or 0: no limit.
 
-    Returns one dict per path, in order, with COLUMNS: status "done", "skipped" (output and
-    sidecar already match: nothing is recomputed) or "failed: MESSAGE". Each output has a
-    sidecar OUTPUT.json. Raises ValueError for bad arguments before any task runs.
+    Returns one dict per path, in order, with COLUMNS (and "warnings": what --allow-gaps read
+    past): status "done", "skipped" (output and sidecar already match: nothing is recomputed)
+    or "failed: MESSAGE", messages naming the output, not its temporary. Each output has a
+    sidecar OUTPUT.json. Temporaries are named after this run (host, pid, random part); at the
+    end the run removes its own and those of ended runs on this host, never another live
+    run's in the same out_dir. Raises ValueError for bad arguments before any task runs.
     Cost: one pass of the method over each sequence plus reading its last 10 % for the metrics.
     """
     from dask.distributed import Client, LocalCluster  # the real dask: absolute import
@@ -325,28 +487,45 @@ def correct_files(paths, out_dir, method=None, client=None, *, format=".npy", ta
     # correct's own parser and checks, here and not on a worker: ValueError before any task.
     _irnuc._correct_file(["IN", "-o", "OUT"] + jobs[0]["flags"], dry_run=True)
     os.makedirs(out_dir, exist_ok=True)
+    if task_timeout is not None and not task_timeout >= 0:
+        raise ValueError(f"task_timeout must be a number of seconds >= 0, got {task_timeout!r}")
+    run = _run_prefix()
+    for j in jobs:
+        j.update(run=run, id=uuid.uuid4().hex, timeout=task_timeout or None)
     own = client is None
     cluster = None
-    if own:
-        cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
-                               processes=True, dashboard_address=":0")  # any free port
-        client = Client(cluster)
+    startup = 120  # seconds a cluster may go without any worker
     try:
-        futures = [client.submit(_correct_one, j, _hook, key=f"irnuc-correct-{uuid.uuid4().hex}",
+        if own:
+            # Workers started after the cluster: one killed while starting up would otherwise
+            # hang LocalCluster() itself (its nanny waits for the dead process forever).
+            cluster = LocalCluster(n_workers=0, threads_per_worker=1, processes=True,
+                                   dashboard_address=":0")  # any free port
+            client = Client(cluster)
+            cluster.scale(workers or os.cpu_count() or 1)
+        futures = [client.submit(_correct_one, j, _hook, key=f"irnuc-correct-{j['id']}",
                                  retries=retries, pure=False) for j in jobs]
-        rows = client.gather(futures)
+        rows = _gather(client, futures, jobs, startup)
     finally:
         if own:
-            client.close()
-            cluster.close()
-    # Every task has ended: temporaries left by killed workers are garbage now.
-    for n in os.listdir(out_dir):
-        if n.startswith(_TMP_PREFIX):
-            p = os.path.join(out_dir, n)
-            if os.path.isfile(p):
-                os.remove(p)
-    _write_csv(rows, table or os.path.join(out_dir, "batch.csv"))
+            _close(client, cluster)
+        # Every task of this run has ended: what its killed workers left is garbage now.
+        _remove_temporaries(out_dir, run)
+    _write_csv(rows, table or os.path.join(out_dir, "batch.csv"), run)
     return rows
+
+
+def _close(client, cluster):
+    """Closes our own cluster; its worker processes are killed when it cannot close (a nanny
+    stuck on a worker that died while starting)."""
+    import multiprocessing
+
+    try:
+        client.close(timeout=10)
+        cluster.close(timeout=5)
+    except Exception:  # noqa: BLE001 - whatever went wrong, no worker may outlive the run
+        for p in multiprocessing.active_children():
+            p.kill()
 
 
 def _tile_block(block, method, params, calibration=None, block_info=None):

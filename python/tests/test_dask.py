@@ -1,7 +1,8 @@
 # SPDX-License-Identifier: Apache-2.0
 """irnuc.dask on a two-worker LocalCluster of processes: correct_files equals `irnuc correct` bit
 for bit, survives a worker killed mid-task, and a rerun does nothing; correct_array on 4x4 tiles
-equals the whole-frame correction; `irnuc batch` runs the same."""
+equals the whole-frame correction; `irnuc batch` runs the same. Dying and stuck workers, two runs
+in one folder and a full disk fail one sequence each, never hang, and leave no temporary."""
 
 import json
 import os
@@ -258,3 +259,162 @@ def test_batch_cli(cli, client, inputs, tmp_path):
     assert r.returncode == 0 and "0 corrected, 2 skipped" in r.stderr, r.stderr
     bad = subprocess.run(cmd[:-4] + ["--mask", "8"], capture_output=True, text=True, timeout=60)
     assert bad.returncode == 1 and "mask" in bad.stderr
+
+
+def _batch_killing_first_worker(cmd, delay, limit=120):
+    """Runs `irnuc batch` CMD and SIGKILLs its first worker process `delay` s after it appears
+    (while the cluster starts); returns (returncode or None if it hung past `limit`, stderr)."""
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         start_new_session=True)
+    t0 = time.time()
+    while p.poll() is None and time.time() - t0 < 60:
+        ps = subprocess.run(["ps", "-eo", "pid,pgid,args"], capture_output=True, text=True)
+        workers = [int(line.split()[0]) for line in ps.stdout.splitlines()[1:]
+                   if line.split()[1] == str(p.pid) and "spawn_main" in line]
+        if workers:
+            time.sleep(delay)
+            os.kill(workers[0], signal.SIGKILL)
+            break
+        time.sleep(0.01)
+    try:
+        _, err = p.communicate(timeout=limit)
+        return p.returncode, err
+    except subprocess.TimeoutExpired:
+        os.killpg(p.pid, signal.SIGKILL)
+        _, err = p.communicate()
+        return None, err
+
+
+@pytest.mark.parametrize("delay", [0, 0.3])
+def test_batch_never_hangs_when_a_worker_dies_starting(cli, inputs, tmp_path, delay):
+    out = tmp_path / "b"
+    rc, err = _batch_killing_first_worker(
+        [cli, "batch", *inputs, "-o", str(out), "--workers", "2", "--method", "kalman",
+         "--mask", "7"], delay)
+    assert rc is not None, "irnuc batch hung after its worker was killed:\n" + err[-3000:]
+    assert rc == 0, err[-3000:]
+    assert "4 corrected, 0 skipped, 0 failed" in err
+    assert listing(out) == expected_listing(inputs)
+
+
+class KillSelf:
+    """Hook that kills the worker running the sequence named `stem`, every time."""
+
+    def __init__(self, stem):
+        self.stem = stem
+
+    def __call__(self, tmp):
+        if os.path.basename(tmp).endswith("-" + self.stem + ".npy"):
+            os.kill(os.getpid(), signal.SIGKILL)
+
+
+class PauseFirst:
+    """Hook that holds the first task reaching it until `release` exists (at most 120 s), then
+    records in `marker` whether its temporary output is still there."""
+
+    def __init__(self, marker, release):
+        self.marker, self.release = marker, release
+
+    def __call__(self, tmp):
+        try:
+            fd = os.open(self.marker, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+        except FileExistsError:
+            return
+        os.close(fd)
+        t0 = time.time()
+        while not os.path.exists(self.release) and time.time() - t0 < 120:
+            time.sleep(0.05)
+        with open(self.marker, "w") as f:
+            f.write("kept" if os.path.exists(tmp) else "deleted")
+
+
+def test_a_sequence_killing_its_workers_fails_alone(client, inputs, tmp_path):
+    import cloudpickle
+
+    cloudpickle.register_pickle_by_value(sys.modules[__name__])  # workers cannot import tests
+    out = tmp_path / "o"
+    rows = idask.correct_files(inputs[:3], out, method="kalman", client=client, mask=7,
+                               _hook=KillSelf("seq1"))
+    assert [r["status"] for r in rows][0::2] == ["done", "done"], rows
+    assert rows[1]["status"].startswith("failed: every worker that ran it died"), rows[1]
+    assert listing(out) == ["batch.csv", "seq0.npy", "seq0.npy.json", "seq2.npy",
+                            "seq2.npy.json"]
+    client.wait_for_workers(2, timeout=60)
+
+
+def test_task_timeout_kills_a_stuck_worker_and_fails_that_sequence(cli, client, inputs,
+                                                                    tmp_path):
+    import cloudpickle
+
+    cloudpickle.register_pickle_by_value(sys.modules[__name__])
+    out = tmp_path / "o"
+    t0 = time.time()
+    rows = idask.correct_files(inputs[:3], out, method="kalman", client=client, mask=7,
+                               task_timeout=5, _hook=PauseOnce(str(tmp_path / "paused")))
+    assert time.time() - t0 < 100
+    failed = [r for r in rows if r["status"].startswith("failed")]
+    assert len(failed) == 1, rows
+    assert "timed out after 5 s" in failed[0]["status"]
+    assert sum(r["status"] == "done" for r in rows) == 2
+    assert not [n for n in listing(out) if n.startswith(".")]  # no temporary, no marker
+    client.wait_for_workers(2, timeout=60)
+    r = subprocess.run([cli, "batch", "--help"], capture_output=True, text=True)
+    assert "--task-timeout" in r.stdout
+
+
+def test_two_runs_in_one_folder_keep_each_others_temporaries(client, inputs, tmp_path):
+    import socket
+    import threading
+
+    import cloudpickle
+
+    cloudpickle.register_pickle_by_value(sys.modules[__name__])
+    out = tmp_path / "o"
+    out.mkdir()
+    host = socket.gethostname()
+    gone = subprocess.Popen(["true"])
+    gone.wait()
+    dead = out / f".irnuc-tmp-{host}.{gone.pid}.0badcafe-1234-x.npy"  # an ended run's
+    foreign = out / ".irnuc-tmp-elsewhere.1.12345678-1234-x.npy"  # another host's: unknown
+    for p in (dead, foreign):
+        p.write_bytes(b"x")
+    marker, release = tmp_path / "held", tmp_path / "release"
+    result = {}
+    a = threading.Thread(target=lambda: result.setdefault("a", idask.correct_files(
+        inputs[:1], out, method="kalman", client=client, mask=7,
+        _hook=PauseFirst(str(marker), str(release)))))
+    a.start()
+    deadline = time.time() + 120
+    while not marker.exists():  # run A holds its temporary output
+        assert time.time() < deadline, "run A never reached its hook"
+        time.sleep(0.05)
+    rows_b = idask.correct_files(inputs[1:2], out, method="kalman", client=client, mask=7)
+    release.write_text("")
+    a.join(120)
+    assert not a.is_alive()
+    assert marker.read_text() == "kept", "run B deleted run A's temporary output"
+    assert result["a"][0]["status"] == "done" and rows_b[0]["status"] == "done"
+    assert not dead.exists() and foreign.exists()
+    names = set(listing(out))
+    assert {"seq0.npy", "seq0.npy.json", "seq1.npy", "seq1.npy.json"} <= names
+    assert names - {"seq0.npy", "seq0.npy.json", "seq1.npy", "seq1.npy.json", "batch.csv"} == {
+        foreign.name}
+
+
+def test_full_disk_message_names_the_output(cli, inputs, tmp_path):
+    import resource
+
+    def small_files():  # a full disk: EFBIG past 64 KiB (SIGXFSZ ignored)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (64 << 10, 64 << 10))
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+
+    out = tmp_path / "o"
+    r = subprocess.run([cli, "batch", *inputs[:2], "-o", str(out), "--workers", "1",
+                        "--retries", "0", "--method", "kalman", "--mask", "7"],
+                       capture_output=True, text=True, timeout=300, preexec_fn=small_files)
+    assert r.returncode == 2, r.stderr[-3000:]
+    assert "0 corrected, 0 skipped, 2 failed" in r.stderr, r.stderr[-3000:]
+    for stem in ("seq0", "seq1"):
+        line = next(ln for ln in r.stderr.splitlines() if f"{stem}.npy: failed" in ln)
+        assert str(out / f"{stem}.npy") + ":" in line and ".irnuc-tmp" not in line, line
+    assert not [n for n in listing(out) if n.startswith(".")]

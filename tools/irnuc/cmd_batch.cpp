@@ -19,6 +19,7 @@ struct BatchArgs {
   std::vector<std::string> inputs;
   std::string out_dir, scheduler, format = ".npy", table;
   int workers = 0, retries = 3;
+  double task_timeout = 0;
   CorrectArgs correct;
 };
 
@@ -30,15 +31,18 @@ void run(const BatchArgs& a, CLI::App* cmd) {
   // correct's flags are validated here (unknown method, a flag the method does not take, a
   // value out of range: exit 1 before any cluster starts), then passed through verbatim.
   make_correct_job(a.correct);
-  static const std::set<std::string> own = {"IN",        "--output", "--scheduler",
-                                            "--workers", "--format", "--retries",
-                                            "--table",   "--help",   "--quiet"};
+  static const std::set<std::string> own = {"IN",       "--output",      "--scheduler", "--workers",
+                                            "--format", "--retries",     "--table",     "--help",
+                                            "--quiet",  "--task-timeout"};
   std::vector<std::string> pass;
   for (const CLI::Option* o : cmd->get_options()) {
     if (o->count() == 0 || o->get_lnames().empty()) continue;
     const std::string name = "--" + o->get_lnames().front();
     if (own.count(name)) continue;
-    for (const auto& v : o->results()) pass.insert(pass.end(), {name, v});
+    if (o->get_type_size() == 0)  // a switch (--allow-gaps): no value of its own
+      pass.push_back(name);
+    else
+      for (const auto& v : o->results()) pass.insert(pass.end(), {name, v});
   }
   std::vector<std::string> args = a.inputs;
   args.insert(args.end(),
@@ -46,6 +50,8 @@ void run(const BatchArgs& a, CLI::App* cmd) {
   if (!a.scheduler.empty()) args.insert(args.end(), {"--scheduler", a.scheduler});
   if (a.workers > 0) args.insert(args.end(), {"--workers", std::to_string(a.workers)});
   if (!a.table.empty()) args.insert(args.end(), {"--table", a.table});
+  if (a.task_timeout > 0)
+    args.insert(args.end(), {"--task-timeout", std::to_string(a.task_timeout)});
   args.push_back("--");
   args.insert(args.end(), pass.begin(), pass.end());
   if (access("/usr/bin/python3", X_OK) != 0)
@@ -78,6 +84,10 @@ void add(CLI::App& app) {
       ->check(CLI::Range(0, 100))
       ->capture_default_str();
   c->add_option("--table", a->table, "the summary CSV (default DIR/batch.csv)");
+  c->add_option("--task-timeout", a->task_timeout,
+                "seconds one sequence may take (its correction and metrics, on one try) before "
+                "its worker is killed and the sequence counted as failed (default 0: no limit)")
+      ->check(CLI::Range(0.0, 1e7));
   add_correct_options(c, a->correct, /*io=*/false);
   c->callback([a, c] { run(*a, c); });
 }
