@@ -418,3 +418,15 @@ def test_full_disk_message_names_the_output(cli, inputs, tmp_path):
         line = next(ln for ln in r.stderr.splitlines() if f"{stem}.npy: failed" in ln)
         assert str(out / f"{stem}.npy") + ":" in line and ".irnuc-tmp" not in line, line
     assert not [n for n in listing(out) if n.startswith(".")]
+
+
+def test_batch_passes_switches_through(cli, inputs, tmp_path):
+    # --start-at-range and --allow-gaps take no value: batch used to pass "true" after them,
+    # which correct then read as a second input.
+    out = tmp_path / "s"
+    r = subprocess.run([cli, "batch", inputs[0], "-o", str(out), "--workers", "1", "--method",
+                        "kalman", "--mask", "7", "--frames", "5:", "--start-at-range",
+                        "--allow-gaps"], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert "1 corrected" in r.stderr and "(25 frames" in r.stderr, r.stderr[-3000:]
+    assert irnuc.read(out / "seq0.npy").shape[0] == 25

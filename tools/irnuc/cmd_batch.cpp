@@ -39,7 +39,7 @@ void run(const BatchArgs& a, CLI::App* cmd) {
     if (o->count() == 0 || o->get_lnames().empty()) continue;
     const std::string name = "--" + o->get_lnames().front();
     if (own.count(name)) continue;
-    if (o->get_type_size() == 0)  // a switch (--allow-gaps): no value of its own
+    if (o->get_items_expected_max() == 0)  // a switch (--allow-gaps): no value of its own
       pass.push_back(name);
     else
       for (const auto& v : o->results()) pass.insert(pass.end(), {name, v});
