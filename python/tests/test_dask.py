@@ -328,36 +328,47 @@ class PauseFirst:
             f.write("kept" if os.path.exists(tmp) else "deleted")
 
 
-def test_a_sequence_killing_its_workers_fails_alone(client, inputs, tmp_path):
+@pytest.fixture
+def own_client():
+    """A cluster of its own for a test that kills workers (a nanny may not recover from it)."""
+    from dask.distributed import Client, LocalCluster
+
+    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                           dashboard_address=":0")
+    c = Client(cluster)
+    yield c
+    idask._close(c, cluster)
+
+
+def test_a_sequence_killing_its_workers_fails_alone(own_client, inputs, tmp_path):
     import cloudpickle
 
     cloudpickle.register_pickle_by_value(sys.modules[__name__])  # workers cannot import tests
     out = tmp_path / "o"
-    rows = idask.correct_files(inputs[:3], out, method="kalman", client=client, mask=7,
+    rows = idask.correct_files(inputs[:3], out, method="kalman", client=own_client, mask=7,
                                _hook=KillSelf("seq1"))
-    assert [r["status"] for r in rows][0::2] == ["done", "done"], rows
+    # "skipped": finished, its result lost with a killed worker, rerun (as in the test above).
+    assert all(r["status"] in ("done", "skipped") for r in rows[0::2]), rows
     assert rows[1]["status"].startswith("failed: every worker that ran it died"), rows[1]
     assert listing(out) == ["batch.csv", "seq0.npy", "seq0.npy.json", "seq2.npy",
                             "seq2.npy.json"]
-    client.wait_for_workers(2, timeout=60)
 
 
-def test_task_timeout_kills_a_stuck_worker_and_fails_that_sequence(cli, client, inputs,
+def test_task_timeout_kills_a_stuck_worker_and_fails_that_sequence(cli, own_client, inputs,
                                                                     tmp_path):
     import cloudpickle
 
     cloudpickle.register_pickle_by_value(sys.modules[__name__])
     out = tmp_path / "o"
     t0 = time.time()
-    rows = idask.correct_files(inputs[:3], out, method="kalman", client=client, mask=7,
+    rows = idask.correct_files(inputs[:3], out, method="kalman", client=own_client, mask=7,
                                task_timeout=5, _hook=PauseOnce(str(tmp_path / "paused")))
     assert time.time() - t0 < 100
     failed = [r for r in rows if r["status"].startswith("failed")]
     assert len(failed) == 1, rows
     assert "timed out after 5 s" in failed[0]["status"]
-    assert sum(r["status"] == "done" for r in rows) == 2
+    assert sum(r["status"] in ("done", "skipped") for r in rows) == 2
     assert not [n for n in listing(out) if n.startswith(".")]  # no temporary, no marker
-    client.wait_for_workers(2, timeout=60)
     r = subprocess.run([cli, "batch", "--help"], capture_output=True, text=True)
     assert "--task-timeout" in r.stdout
 
