@@ -38,11 +38,8 @@ Frame<std::uint8_t> load_bad_pixel_map(const std::string& path, int width, int h
   return m;
 }
 
-std::string bad_pixel_map_note(const std::string& path, ConstView<std::uint8_t> map) {
-  long long bad = 0;
-  for (int y = 0; y < map.height; ++y)
-    for (int x = 0; x < map.width; ++x) bad += map(x, y) != 0;
-  const double share = static_cast<double>(bad) / (static_cast<double>(map.width) * map.height);
+std::string bad_pixel_map_note(const std::string& path, long long bad, long long pixels) {
+  const double share = static_cast<double>(bad) / static_cast<double>(pixels);
   if (share <= 0.5) return {};
   return fmt::format(
       "the bad-pixel map {} marks {:.1f} % of the pixels bad (nonzero = bad): is it inverted?",

@@ -137,7 +137,9 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
     } catch (const InvalidArgument& e) {
       throw InvalidArgument(e.message(), {job.bad_pixels_path});
     }
-    if (auto n = bad_pixel_map_note(job.bad_pixels_path, map.view()); !n.empty())
+    if (auto n = bad_pixel_map_note(job.bad_pixels_path, corrector->static_bad_pixels(),
+                                    static_cast<long long>(map.pixels()));
+        !n.empty())
       notes.push_back(std::move(n));
   }
 

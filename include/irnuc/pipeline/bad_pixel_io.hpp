@@ -18,9 +18,9 @@ Frame<std::uint8_t> read_bad_pixel_map(const std::string& path);
 /// differs.
 Frame<std::uint8_t> load_bad_pixel_map(const std::string& path, int width, int height);
 
-/// A note for a map that marks more than half of the pixels bad (likely inverted), else empty.
-/// O(W·H).
-std::string bad_pixel_map_note(const std::string& path, ConstView<std::uint8_t> map);
+/// A note when `bad` of the map's `pixels` (Corrector::static_bad_pixels() once the map is set)
+/// are more than half (the map is likely inverted), else empty. O(1).
+std::string bad_pixel_map_note(const std::string& path, long long bad, long long pixels);
 
 /// Writes a map of BadPixelKind codes: .npy as uint8 codes (0 good, 1 dead, 2 hot, 3 blinking),
 /// .png/.pgm/.tif as 8-bit images with the codes times 85 (visible: 85, 170, 255). Through a
