@@ -69,6 +69,7 @@ py::tuple simulate(const py::kwargs& kw) {
   ParamMap given;
   py::handle size = py::none(), width = py::none(), height = py::none(), frames = py::none();
   py::handle scene = py::none(), fpn_template = py::none();
+  bool want_trajectory = false;
   const auto& specs = SimulationParams::table().specs();
   for (auto [k, v] : kw) {
     const std::string key = k.cast<std::string>();
@@ -82,6 +83,8 @@ py::tuple simulate(const py::kwargs& kw) {
       scene = v;
     else if (key == "fpn_template")
       fpn_template = v;
+    else if (key == "trajectory")
+      want_trajectory = v.cast<bool>();
     else if (key == "scenario")
       base.scenario = parse_scenario(v.cast<std::string>());
     else if (key == "motion")
@@ -168,6 +171,12 @@ py::tuple simulate(const py::kwargs& kw) {
   float* td = truth.mutable_data();
   const std::size_t px = static_cast<std::size_t>(rp.width) * rp.height;
   py::ssize_t produced = 0;
+  std::vector<double> cam_x, cam_y, cam_s;
+  if (want_trajectory) {
+    cam_x.reserve(static_cast<std::size_t>(n));
+    cam_y.reserve(static_cast<std::size_t>(n));
+    cam_s.reserve(static_cast<std::size_t>(n));
+  }
   {
     py::gil_scoped_release nogil;
     for (; produced < n; ++produced) {
@@ -183,6 +192,11 @@ py::tuple simulate(const py::kwargs& kw) {
         ok = sim.next(t, r);
       }
       if (!ok) break;
+      if (want_trajectory) {
+        cam_x.push_back(sim.camera_x());
+        cam_y.push_back(sim.camera_y());
+        cam_s.push_back(sim.camera_scale());
+      }
     }
   }
   py::object raw_o = raw, truth_o = truth;
@@ -190,8 +204,18 @@ py::tuple simulate(const py::kwargs& kw) {
     raw_o = raw[py::slice(0, produced, 1)];
     truth_o = truth[py::slice(0, produced, 1)];
   }
-  if (const GhostInfo* g = sim.ghost()) return py::make_tuple(raw_o, truth_o, ghost_dict(*g));
-  return py::make_tuple(raw_o, truth_o);
+  py::list out;
+  out.append(raw_o);
+  out.append(truth_o);
+  if (const GhostInfo* g = sim.ghost()) out.append(ghost_dict(*g));
+  if (want_trajectory) {
+    py::dict t;
+    t["x"] = py::array_t<double>(static_cast<py::ssize_t>(cam_x.size()), cam_x.data());
+    t["y"] = py::array_t<double>(static_cast<py::ssize_t>(cam_y.size()), cam_y.data());
+    t["scale"] = py::array_t<double>(static_cast<py::ssize_t>(cam_s.size()), cam_s.data());
+    out.append(t);
+  }
+  return py::tuple(out);
 }
 
 }  // namespace
@@ -202,7 +226,9 @@ void bind_simulate(py::module_& m) {
 Simulates a raw sequence with a known truth, as `irnuc simulate` (same seed and parameters
 give the same frames). Keyword arguments only. Returns (raw uint16 (n, h, w), truth float32
 (n, h, w)); with scenario="ghost" a third value, a dict {stare_start, leave, resume, x, y,
-width, height, value, mask (uint8 (h, w))} describing the hot object.
+width, height, value, mask (uint8 (h, w))} describing the hot object. trajectory=True appends
+a dict {x, y, scale} of float64 arrays (n,): each frame's camera window corner in scene pixels
+and its magnification (the true motion, to measure a registration against).
 
 size=(width, height) or width=/height=, default 128x128. scenario: one of )doc";
   for (const auto& n : scenario_names()) doc += "\"" + n + "\" ";

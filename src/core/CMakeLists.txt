@@ -15,6 +15,7 @@ irnuc_add_library(irnuc_core core irnuc
   kalman_staged.cpp
   kalman_dg.cpp
   kalman_mr.cpp
+  structured.cpp
   kalman_robust.cpp
   two_point.cpp
   rival_filters.cpp

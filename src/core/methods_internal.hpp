@@ -19,7 +19,8 @@
   X(lms)                 \
   X(gated_lms)           \
   X(highpass)            \
-  X(kalman_mr)
+  X(kalman_mr)           \
+  X(structured)
 
 namespace irnuc::detail {
 

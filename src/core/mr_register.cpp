@@ -173,4 +173,61 @@ Shift register_translation(const Pyramid& prev, const Pyramid& cur, double guess
   return s;
 }
 
+double translation_spread(const Pyramid& prev, const Pyramid& cur, double dx, double dy, int level,
+                          int margin) {
+  level = std::clamp(level, 0, prev.levels() - 1);
+  const double scale = std::ldexp(1.0, level);
+  const int w = prev.width(level), h = prev.height(level);
+  const float* p = prev.data(level);
+  const float* c = cur.data(level);
+  const double ldx = dx / scale, ldy = dy / scale;
+  const double fx0 = std::floor(ldx), fy0 = std::floor(ldy);
+  const int nx = static_cast<int>(fx0), ny = static_cast<int>(fy0);
+  const double fx = ldx - fx0, fy = ldy - fy0;
+  const double w00 = (1 - fx) * (1 - fy), w10 = fx * (1 - fy), w01 = (1 - fx) * fy, w11 = fx * fy;
+  const int m = std::max(1, static_cast<int>(std::ceil(margin / scale)));
+  const int x0 = std::max({m, 1, 1 - nx}), x1 = std::min({w - m, w - 1, w - 1 - nx});
+  const int y0 = std::max({m, 1, 1 - ny}), y1 = std::min({h - m, h - 1, h - 1 - ny});
+  if (x1 - x0 < 8 || y1 - y0 < 8) return std::numeric_limits<double>::infinity();
+  const int xm = (x0 + x1) / 2, ym = (y0 + y1) / 2;
+  double hxx[4] = {}, hxy[4] = {}, hyy[4] = {}, bx[4] = {}, by[4] = {};
+  for (int y = y0; y < y1; ++y) {
+    const float* cr = c + static_cast<std::size_t>(y) * w;
+    const float* pr = p + static_cast<std::size_t>(y + ny) * w + nx;
+    for (int x = x0; x < x1; ++x) {
+      const int q = (y >= ym ? 2 : 0) + (x >= xm ? 1 : 0);
+      const double pw = w00 * pr[x] + w10 * pr[x + 1] + w01 * pr[x + w] + w11 * pr[x + w + 1];
+      const double res = static_cast<double>(cr[x]) - pw;
+      const double gx = 0.5 * (static_cast<double>(cr[x + 1]) - cr[x - 1]);
+      const double gy = 0.5 * (static_cast<double>(cr[x + w]) - cr[x - w]);
+      hxx[q] += gx * gx;
+      hxy[q] += gx * gy;
+      hyy[q] += gy * gy;
+      bx[q] += gx * res;
+      by[q] += gy * res;
+    }
+  }
+  // A quadrant without texture in both directions tells nothing; two must remain.
+  double sx[4], sy[4], mx = 0, my = 0;
+  bool ok[4];
+  int used = 0;
+  for (int q = 0; q < 4; ++q) {
+    const double det = hxx[q] * hyy[q] - hxy[q] * hxy[q];
+    ok[q] = det > 1e-12 * (hxx[q] + hyy[q]) * (hxx[q] + hyy[q]) && det > 0;
+    if (!ok[q]) continue;
+    sx[q] = (hyy[q] * bx[q] - hxy[q] * by[q]) / det;
+    sy[q] = (hxx[q] * by[q] - hxy[q] * bx[q]) / det;
+    mx += sx[q];
+    my += sy[q];
+    ++used;
+  }
+  if (used < 2) return std::numeric_limits<double>::infinity();
+  mx /= used;
+  my /= used;
+  double spread = 0;
+  for (int q = 0; q < 4; ++q)
+    if (ok[q]) spread = std::max(spread, std::hypot(sx[q] - mx, sy[q] - my));
+  return spread * scale;
+}
+
 }  // namespace irnuc::detail

@@ -46,4 +46,13 @@ struct Shift {
 Shift register_translation(const Pyramid& prev, const Pyramid& cur, double guess_dx,
                            double guess_dy, int finest, int margin);
 
+/// How far the frame is from one translation at the shift (dx, dy) (level-0 pixels): one
+/// Gauss-Newton step of the registration solved on each quadrant of level `level` alone, and
+/// the largest distance between a quadrant's step and their mean. A translation gives about
+/// the registration's own error in every quadrant; a zoom or rotation gives steps of opposite
+/// sign in opposite quadrants. Infinite when a quadrant has no texture. Cost: O(pixels of the
+/// level).
+double translation_spread(const Pyramid& prev, const Pyramid& cur, double dx, double dy, int level,
+                          int margin);
+
 }  // namespace irnuc::detail

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -88,6 +89,8 @@ SimulateSummary run_simulate_job(const SimulateJob& job, bool progress) {
   Frame<std::uint16_t> raw(p.width, p.height);
   Progress prog("irnuc simulate", rp.frames);
   std::int64_t n = 0;
+  // The true camera path, for the sidecar: registrations are measured against it.
+  std::vector<double> cam_x, cam_y, cam_s;
   for (;;) {
     bool ok;
     if (source == SceneSource::external) {
@@ -99,6 +102,9 @@ SimulateSummary run_simulate_job(const SimulateJob& job, bool progress) {
       ok = sim.next(truth.view(), raw.view());
     }
     if (!ok) break;
+    cam_x.push_back(sim.camera_x());
+    cam_y.push_back(sim.camera_y());
+    cam_s.push_back(sim.camera_scale());
     raw_w->write(ConstView<std::uint16_t>(raw.view()));
     truth_w->write(ConstView<float>(truth.view()));
     if (progress)
@@ -144,6 +150,7 @@ SimulateSummary run_simulate_job(const SimulateJob& job, bool progress) {
   else
     j["fpn_template"] = job.fpn_template;
   j["raw"] = job.raw_out;
+  j["trajectory"] = {{"x", cam_x}, {"y", cam_y}, {"scale", cam_s}};
   std::unique_ptr<SequenceWriter> mask_w;
   const std::string mask_path = job.truth_out + ".ghost.npy";
   if (const GhostInfo* g = sim.ghost()) {

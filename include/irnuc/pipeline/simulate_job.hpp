@@ -44,10 +44,12 @@ struct SimulateSummary {
   std::string meta_path;  ///< the JSON sidecar written beside the truth
 };
 
-/// Runs the simulation. Besides RAW and TRUTH it writes TRUTH.json (parameters and, for the
-/// ghost scenario, the object's timing and rectangle) and, for ghost, TRUTH.ghost.npy (the
-/// object's mask, u8 0/1). Every output appears only when the whole run succeeded. Memory
-/// O(frame) plus the scene's world, time O(frames · W · H).
+/// Runs the simulation. Besides RAW and TRUTH it writes TRUTH.json (the parameters; the true
+/// camera path `trajectory` {x, y, scale}, per frame the window corner in scene pixels and the
+/// magnification; for the ghost scenario the object's timing and rectangle) and, for ghost,
+/// TRUTH.ghost.npy (the object's mask, u8 0/1). Every output appears only when the whole run
+/// succeeded. Memory O(frame) plus the scene's world and 24 bytes a frame, time
+/// O(frames · W · H).
 SimulateSummary run_simulate_job(const SimulateJob& job, bool progress);
 
 /// The ghost sidecar of a truth file, if `irnuc simulate --scenario ghost` wrote one.

@@ -1,0 +1,135 @@
+// SPDX-License-Identifier: Apache-2.0
+// structured against known answers: a perfect camera is left alone under every motion, a still
+// camera and frame 0 get no correction, a pan learns the pattern, a column pattern is learnt as
+// columns, and a saved state continues bit for bit.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "irnuc/corrector.hpp"
+#include "irnuc/simulate.hpp"
+#include "irnuc/state.hpp"
+#include "test_sequences.hpp"
+
+using namespace irnuc;
+
+namespace {
+
+SimulationParams sim_params(Motion mo, bool null, long long frames) {
+  SimulationParams p = test::sim14(160, 120, frames, 0.08, 250, 8);
+  p.motion = mo;
+  p.no_pattern = null;
+  p.seed = 5;
+  return p;
+}
+
+double rmse(ConstView<float> a, ConstView<float> b) {
+  double s = 0;
+  for (int y = 0; y < a.height; ++y)
+    for (int x = 0; x < a.width; ++x) s += (a(x, y) - b(x, y)) * (a(x, y) - b(x, y));
+  return std::sqrt(s / static_cast<double>(a.pixels()));
+}
+
+struct StRun {
+  std::vector<double> in_rmse, out_rmse;
+  double max_change = 0;  // largest |out − raw| over the run, DN
+  int paired = 0;
+  double weight_columns = 0;
+};
+
+StRun run(const SimulationParams& p, const ParamMap& mp = {}) {
+  Simulator sim(p);
+  auto c = make_corrector("structured", p.width, p.height, mp);
+  Frame<float> t(p.width, p.height), out(p.width, p.height), rawf(p.width, p.height);
+  Frame<std::uint16_t> raw(p.width, p.height);
+  StRun r;
+  while (sim.next(t.view(), raw.view())) {
+    c->process(AnyConstView(ConstView<std::uint16_t>(raw.view())), out.view());
+    for (int y = 0; y < p.height; ++y)
+      for (int x = 0; x < p.width; ++x) {
+        rawf(x, y) = raw(x, y);
+        r.max_change =
+            std::max(r.max_change, static_cast<double>(std::fabs(out(x, y) - rawf(x, y))));
+      }
+    r.in_rmse.push_back(rmse(t.view(), rawf.view()));
+    r.out_rmse.push_back(rmse(t.view(), out.view()));
+    const Diagnostics d = c->diagnostics();
+    r.paired += d.get("paired") == 1;
+    r.weight_columns = d.get("weight-columns");
+  }
+  return r;
+}
+
+double last10(const std::vector<double>& v) {
+  const std::size_t k = std::max<std::size_t>(1, v.size() / 10);
+  double s = 0;
+  for (std::size_t i = v.size() - k; i < v.size(); ++i) s += v[i];
+  return s / static_cast<double>(k);
+}
+
+}  // namespace
+
+TEST(Structured, NullTestStaysAtTheNoiseUnderEveryMotion) {
+  for (Motion mo :
+       {Motion::pan, Motion::slow, Motion::stopgo, Motion::jitter, Motion::zoom, Motion::still}) {
+    const StRun r = run(sim_params(mo, true, 240));
+    EXPECT_LE(r.out_rmse[0], r.in_rmse[0] + 1e-3) << motion_name(mo);
+    EXPECT_LE(last10(r.out_rmse), 1.25 * last10(r.in_rmse)) << motion_name(mo);
+    for (std::size_t k = 0; k < r.out_rmse.size(); ++k)
+      ASSERT_LE(r.out_rmse[k], 1.5 * r.in_rmse[k]) << motion_name(mo) << " frame " << k;
+  }
+}
+
+TEST(Structured, StillCameraAndFrameZeroGetNoCorrection) {
+  SimulationParams p = sim_params(Motion::still, false, 80);
+  p.objects = 0;
+  const StRun r = run(p);
+  EXPECT_EQ(r.paired, 0);
+  EXPECT_EQ(r.max_change, 0.0);  // output = raw exactly
+  const StRun one = run(sim_params(Motion::pan, false, 1));
+  EXPECT_EQ(one.max_change, 0.0);
+}
+
+TEST(Structured, PanRemovesMostOfThePattern) {
+  const StRun r = run(sim_params(Motion::pan, false, 300));
+  EXPECT_GT(r.paired, 50);
+  EXPECT_LT(last10(r.out_rmse), 0.25 * last10(r.in_rmse));
+}
+
+TEST(Structured, ColumnPatternIsLearntAsColumns) {
+  // Only column stripes (no grain, no gain pattern): the column part carries the correction.
+  SimulationParams p = sim_params(Motion::pan, false, 240);
+  p.gain_sigma = 0;
+  p.bias_sigma = 0;
+  p.col_stripe_sigma = 200;
+  const StRun cols = run(p, {{"grain", 0}, {"rows", 0}});
+  EXPECT_GT(cols.weight_columns, 0.9);
+  EXPECT_LT(last10(cols.out_rmse), 0.25 * last10(cols.in_rmse));
+  // With the column part switched off, nothing else may take it for scene.
+  const StRun none = run(p, {{"grain", 0}, {"rows", 0}, {"columns", 0}});
+  EXPECT_EQ(none.max_change, 0.0);
+}
+
+TEST(Structured, SavedStateContinuesBitForBit) {
+  const SimulationParams p = sim_params(Motion::pan, false, 160);
+  Simulator sim(p);
+  auto a = make_corrector("structured", p.width, p.height, ParamMap{});
+  Frame<float> t(p.width, p.height), oa(p.width, p.height), ob(p.width, p.height);
+  Frame<std::uint16_t> raw(p.width, p.height);
+  std::unique_ptr<Corrector> b;
+  long long k = 0;
+  while (sim.next(t.view(), raw.view())) {
+    const AnyConstView in(ConstView<std::uint16_t>(raw.view()));
+    a->process(in, oa.view());
+    if (k == 100) b = restore_corrector(a->save_state());
+    if (b && k > 100) {
+      b->process(in, ob.view());
+      for (int y = 0; y < p.height; ++y)
+        for (int x = 0; x < p.width; ++x) ASSERT_EQ(oa(x, y), ob(x, y)) << "frame " << k;
+    }
+    ++k;
+  }
+  ASSERT_TRUE(b);
+}
