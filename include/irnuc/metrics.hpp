@@ -128,6 +128,42 @@ class SceneLeak {
 /// the raw's is 0 (a sequence without any change).
 double sharpness_ratio(double corrected_sharpness, double raw_sharpness);
 
+/// Radius of the box mean of static_scene(): a (2·kStaticRadius+1)² mean. A temporal mean keeps
+/// the fixed pattern's pixel grain (a frame difference cancels it), and the grain would pass for
+/// scene detail: a 9×9 mean cuts its RMS by 9, while objects, outlines and shading a few pixels
+/// across and larger pass. Measured (docs/metrics.md): on simulated sequences with 1000 DN grain
+/// the share lost read from the raw agrees with the one read from the truth within 0.05; with a
+/// 5×5 band-pass instead it read up to 0.45 for a method that lost none.
+inline constexpr int kStaticRadius = 4;
+
+/// What a correction did to the still part of a scene, from two temporal means over the same
+/// frames: of the raw input and of the corrected output. Both are smoothed (a box mean, see
+/// kStaticRadius) and then destriped (each column's and each row's mean is removed, the overall
+/// mean put back), because a fixed pattern of columns and rows is what a correction should
+/// remove; the smoothed, destriped raw mean is then mostly the scene itself. Pixels within
+/// kStaticRadius of a border are left out (all pixels when the frame is smaller than
+/// 2·kStaticRadius+1 in either direction).
+struct StaticScene {
+  /// RMS of the corrected mean's (smoothed, destriped) over the raw mean's: ≈ 1 the still scene
+  /// was kept, well below 1 the correction subtracted the still scene (burn-in), NaN when the
+  /// raw mean is flat.
+  double kept;
+  /// Correlation of the correction map (corrected mean − raw mean, smoothed, destriped) with
+  /// minus the raw mean: how scene-shaped the map is. ≈ 0 for a map of columns, rows and grain that
+  /// does not line up with the scene; near 1 for a map that is a negative copy of the scene
+  /// (burn-in); negative for a map that adds the scene (sharpening). NaN when either is flat.
+  double map_scene;
+  /// The share of the raw mean that the map subtracts: its projection on the raw mean, −⟨map,
+  /// raw⟩/⟨raw, raw⟩. map_scene says the map is shaped like the scene, this says how much of the
+  /// scene it takes away: a correction of a small fixed pattern can be scene-shaped and still take
+  /// almost nothing. ≈ 0 kept, 1 the still scene fully removed. NaN when the raw mean is flat.
+  double scene_loss;
+};
+
+/// static_scene() of the two temporal means (same shape, not empty, else InvalidArgument).
+/// Cost O(width·height); allocates a few frames.
+StaticScene static_scene(ConstView<float> raw_mean, ConstView<float> corrected_mean);
+
 /// All the metrics of one frame.
 struct FrameMetrics {
   double rmse;        ///< rmse(), DN

@@ -13,6 +13,7 @@
 
 #include "irnuc/pipeline/bad_pixel_io.hpp"
 #include "irnuc/pipeline/compare_job.hpp"
+#include "irnuc/pipeline/compare_verdict.hpp"
 #include "irnuc/pipeline/correct_job.hpp"
 #include "irnuc/pipeline/evaluate.hpp"
 #include "irnuc/pipeline/simulate_job.hpp"

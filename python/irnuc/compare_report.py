@@ -144,7 +144,8 @@ def compare_report(dir_):
         figures.append((name, title))
 
     cols = ["method", "rmse", "q", "roughness", "colnoise", "rownoise", "sharpness_ratio",
-            "scene_leak", "frames_to_converge", "ghost_excess", "mpix_per_s"]
+            "scene_leak", "static_kept", "map_scene", "scene_loss", "frames_to_converge",
+            "ghost_excess", "mpix_per_s"]
 
     def cell(v):
         if v is None:

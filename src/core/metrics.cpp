@@ -327,6 +327,67 @@ double temporal_sharpness(ConstView<float> prev, ConstView<float> cur) {
   return t.next(cur);
 }
 
+namespace {
+
+// The smoothed, destriped frame of static_scene(), over its interior, row-major into `out`.
+void static_smooth(ConstView<float> img, std::vector<double>& out, int& w_out, int& h_out) {
+  const int w = img.width, h = img.height;
+  Frame<float> box(w, h);
+  box_mean(img, box.view(), kStaticRadius);
+  // Clipped windows near the border average fewer pixels: leave them out.
+  const bool interior = w >= 2 * kStaticRadius + 1 && h >= 2 * kStaticRadius + 1;
+  const int m = interior ? kStaticRadius : 0;
+  w_out = w - 2 * m;
+  h_out = h - 2 * m;
+  out.assign(static_cast<std::size_t>(w_out) * h_out, 0.0);
+  std::vector<double> col(static_cast<std::size_t>(w_out), 0.0),
+      row(static_cast<std::size_t>(h_out), 0.0);
+  double all = 0;
+  for (int y = 0; y < h_out; ++y) {
+    const float* a = box.view().row(y + m);
+    for (int x = 0; x < w_out; ++x) {
+      const double v = a[x + m];
+      out[static_cast<std::size_t>(y) * w_out + x] = v;
+      col[static_cast<std::size_t>(x)] += v;
+      row[static_cast<std::size_t>(y)] += v;
+      all += v;
+    }
+  }
+  // Column and row stripes are fixed pattern, not scene: remove each line's mean.
+  for (auto& c : col) c /= h_out;
+  for (auto& r : row) r /= w_out;
+  all /= static_cast<double>(w_out) * h_out;
+  for (int y = 0; y < h_out; ++y)
+    for (int x = 0; x < w_out; ++x)
+      out[static_cast<std::size_t>(y) * w_out + x] +=
+          all - col[static_cast<std::size_t>(x)] - row[static_cast<std::size_t>(y)];
+}
+
+}  // namespace
+
+StaticScene static_scene(ConstView<float> raw_mean, ConstView<float> corrected_mean) {
+  check_pair("static_scene", raw_mean, corrected_mean);
+  std::vector<double> r, c;
+  int w = 0, h = 0;
+  static_smooth(raw_mean, r, w, h);
+  static_smooth(corrected_mean, c, w, h);
+  // Smoothing and destriping are linear, so the map's is the difference of the two.
+  double rr = 0, cc = 0, dd = 0, dr = 0;
+  for (std::size_t k = 0; k < r.size(); ++k) {
+    const double d = c[k] - r[k];
+    rr += r[k] * r[k];
+    cc += c[k] * c[k];
+    dd += d * d;
+    dr += d * r[k];
+  }
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  StaticScene s{kNaN, kNaN, kNaN};
+  if (rr > 0) s.kept = std::sqrt(cc / rr);
+  if (rr > 0) s.scene_loss = -dr / rr;
+  if (rr > 0 && dd > 0) s.map_scene = -dr / std::sqrt(dd * rr);
+  return s;
+}
+
 double sharpness_ratio(double corrected_sharpness, double raw_sharpness) {
   if (!std::isfinite(corrected_sharpness) || !std::isfinite(raw_sharpness) || raw_sharpness == 0)
     return std::numeric_limits<double>::quiet_NaN();

@@ -8,6 +8,7 @@ find_package(nlohmann_json REQUIRED)
 irnuc_add_library(irnuc_pipeline pipeline irnuc_pipeline
   bad_pixel_io.cpp
   compare_job.cpp
+  compare_verdict.cpp
   correct_job.cpp
   evaluate.cpp
   job_output.cpp

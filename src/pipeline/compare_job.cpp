@@ -176,6 +176,33 @@ void summarise(CompareRow& row, const CompareResult& res, const CompareJob& job,
   }
 }
 
+void add_frame(std::vector<double>& raw_sum, std::vector<double>& cor_sum, ConstView<float> raw,
+               ConstView<float> corrected) {
+  const int w = raw.width;
+  for (int y = 0; y < raw.height; ++y) {
+    const float* r = raw.row(y);
+    const float* c = corrected.row(y);
+    double* rs = raw_sum.data() + static_cast<std::size_t>(y) * w;
+    double* cs = cor_sum.data() + static_cast<std::size_t>(y) * w;
+    for (int x = 0; x < w; ++x) {
+      rs[x] += r[x];
+      cs[x] += c[x];
+    }
+  }
+}
+
+// static_scene() of the temporal means the sums make.
+StaticScene static_of(const std::vector<double>& raw_sum, const std::vector<double>& cor_sum,
+                      const CompareResult& res) {
+  Frame<float> rm(res.width, res.height), cm(res.width, res.height);
+  const double n = static_cast<double>(res.range0 + res.frames - res.still_first);
+  for (std::size_t k = 0; k < raw_sum.size(); ++k) {
+    rm.data()[k] = static_cast<float>(raw_sum[k] / n);
+    cm.data()[k] = static_cast<float>(cor_sum[k] / n);
+  }
+  return static_scene(rm.view(), cm.view());
+}
+
 }  // namespace
 
 std::vector<std::pair<std::int64_t, std::string>> pick_shown_frames(
@@ -260,6 +287,7 @@ CompareResult run_compare_job(const CompareJob& job, bool progress) {
                           std::to_string(n) + " scored (frames " + std::to_string(r0) + ".." +
                           std::to_string(r0 + n - 1) + ")");
   summarise(res.rows.front(), res, job, gp);
+  res.still_first = n > 1 ? r0 + std::max<std::int64_t>(1, n / 4) : r0;
   if (!job.frames_dir.empty())
     res.shown = pick_shown_frames(res.rows.front().frames, job.show_frames, r0);
   Capture cap(job, res);
@@ -288,12 +316,16 @@ CompareResult run_compare_job(const CompareJob& job, bool progress) {
     }
     Frame<float> raw_f(res.width, res.height);
     SceneLeak leak(res.width, res.height);
+    // Temporal sums of the raw and corrected summary frames, for static_scene().
+    const std::size_t npix = static_cast<std::size_t>(res.width) * res.height;
+    std::vector<double> raw_sum(npix, 0.0), cor_sum(npix, 0.0);
     const PipelineResult pr = run_pipeline(
         *reader, *corrector, nullptr,
         [&](std::int64_t i, AnyConstView raw, ConstView<float> corrected, const Corrector&) {
           sc.score(i, corrected, row);
           to_float(raw, raw_f.view());
           row.frames.back().scene_leak = leak.next(raw_f.view(), corrected);
+          if (i >= res.still_first) add_frame(raw_sum, cor_sum, raw_f.view(), corrected);
           if (cap.active()) cap.frame(i, corrected, raw);
           if (raw_cap) raw_cap->frame(i, raw_f.view(), raw);
           if (progress) prog.update(i + 1 - r0);
@@ -312,6 +344,7 @@ CompareResult run_compare_job(const CompareJob& job, bool progress) {
     row.mpix_per_s = static_cast<double>(pr.frames) * res.width * res.height /
                      std::max(pr.correct_seconds, 1e-12) / 1e6;
     row.effective_params = corrector->effective_params();
+    row.still = static_of(raw_sum, cor_sum, res);
     summarise(row, res, job, gp);
     res.rows.push_back(std::move(row));
   }
@@ -350,6 +383,7 @@ void write_compare_json(const CompareResult& r, const CompareJob& job, const std
   j["frame_range"] = {r.range0, r.range0 + r.frames};
   j["start_at_range"] = job.start_at_range;
   j["summary_frames"] = {r.first, r.last};
+  j["still_frames"] = {r.still_first, r.range0 + r.frames};
   j["q_converged"] = job.q_converged;
   j["ghost_window"] = job.ghost_window;
   j["shown_frames"] = nlohmann::json::array();
@@ -376,6 +410,9 @@ void write_compare_json(const CompareResult& r, const CompareJob& job, const std
     o["ghost_excess"] = val(row.ghost_excess);
     o["correct_seconds"] = row.correct_seconds;
     o["mpix_per_s"] = val(row.mpix_per_s);
+    o["static_kept"] = val(row.still.kept);
+    o["map_scene"] = val(row.still.map_scene);
+    o["scene_loss"] = val(row.still.scene_loss);
     for (const auto& [k, v] : row.effective_params) o["params"][k] = v;
     j["rows"].push_back(o);
   }

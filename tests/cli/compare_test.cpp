@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // `irnuc compare` end to end on a tiny simulated ghost sequence: table rows, CSV size, ghost
 // excess, shared method flags, report files and usage errors.
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <sstream>
@@ -47,8 +48,8 @@ TEST_F(Compare, GhostSequenceTableCsvAndReport) {
   ASSERT_EQ(c.status, 0) << c.err;
   for (const char* m : {"raw", "kalman", "kalman-dg", "cs"}) {
     const auto cells = row(c.out, m);
-    ASSERT_EQ(cells.size(), 10u) << m << "\n" << c.out;
-    // method rmse q roughness colnoise converge ghost Mpix/s sharp leak
+    ASSERT_EQ(cells.size(), 13u) << m << "\n" << c.out;
+    // method rmse q roughness colnoise converge ghost Mpix/s sharp leak kept map loss
     EXPECT_NO_THROW(std::stod(cells[1])) << m;
     EXPECT_NO_THROW(std::stod(cells[6])) << "ghost excess of " << m << ": " << cells[6];
     if (std::string(m) != "raw") {
@@ -85,7 +86,7 @@ TEST_F(Compare, WithoutTruthAndUsageErrors) {
   CliRun c = run("compare raw.npy --methods kalman-dg,highpass --summary-frames 20:40");
   ASSERT_EQ(c.status, 0) << c.err;
   EXPECT_NE(c.out.find("frames 20..39"), std::string::npos) << c.out;
-  EXPECT_EQ(row(c.out, "highpass").size(), 10u) << c.out;
+  EXPECT_EQ(row(c.out, "highpass").size(), 13u) << c.out;
   EXPECT_EQ(row(c.out, "highpass")[5], "-");  // no truth: no convergence
   EXPECT_EQ(run("compare raw.npy --methods kalman,no-such").status, 1);
   EXPECT_EQ(run("compare raw.npy --summary-frames 50:60").status, 1);
@@ -131,11 +132,11 @@ TEST_F(Compare, VerdictAndTheRightWinners) {
   const std::vector<std::string> methods = {"kalman", "kalman-robust", "highpass", "lms", "cs"};
   auto value = [](const std::string& cell) { return std::stod(cell); };  // stops at '*'
   auto won = [](const std::string& cell) { return !cell.empty() && cell.back() == '*'; };
-  // Columns: method rmse q roughness colnoise converge ghost Mpix/s sharp leak.
+  // Columns: method rmse q roughness colnoise converge ghost Mpix/s sharp leak kept map loss.
   std::map<int, int> stars;
   for (const auto& m : methods) {
     const auto cells = row(c.out, m);
-    ASSERT_EQ(cells.size(), 10u) << m << "\n" << c.out;
+    ASSERT_EQ(cells.size(), 13u) << m << "\n" << c.out;
     for (int col : {3, 4, 8}) stars[col] += won(cells[col]);
     const bool keeps = value(cells[9]) <= 0.05 && std::abs(value(cells[8]) - 1) <= 0.05;
     if (won(cells[3]) || won(cells[4])) {
@@ -151,7 +152,7 @@ TEST_F(Compare, VerdictAndTheRightWinners) {
   ASSERT_NE(at, std::string::npos) << c.out;
   const std::string chosen = c.out.substr(at + 13, c.out.find(':', at + 13) - at - 13);
   const auto cells = row(c.out, chosen);
-  ASSERT_EQ(cells.size(), 10u) << chosen << "\n" << c.out;
+  ASSERT_EQ(cells.size(), 13u) << chosen << "\n" << c.out;
   EXPECT_LE(value(cells[9]), 0.05) << c.out;
   // It leaves the least pattern (roughness + column noise, each over the raw's) of the methods
   // kept, or about as little (5 %) with less leak.
@@ -172,4 +173,60 @@ TEST_F(Compare, VerdictAndTheRightWinners) {
   const std::string js = slurp(dir / "rep" / "verdict.json");
   EXPECT_NE(js.find("\"method\": \"" + chosen + "\""), std::string::npos) << js;
   EXPECT_NE(js.find("\"winners\""), std::string::npos) << js;
+}
+
+TEST_F(Compare, WithATruthTheVerdictIsWithinFivePercentOfTheLowestRmse) {
+  // Issue "a verdict a user can trust": the lowest RMSE, or one within 5 % of it that keeps the
+  // still scene, on a pan, a shaking and a still camera (with objects crossing).
+  for (const char* motion : {"pan", "jitter", "still"}) {
+    ASSERT_EQ(run(std::string("simulate --motion ") + motion +
+                  " --size 64x48 --frames 240 --seed 5 -o raw.npy --truth truth.npy")
+                  .status,
+              0)
+        << motion;
+    CliRun c = run("compare raw.npy --truth truth.npy --threads 1");
+    ASSERT_EQ(c.status, 0) << c.err;
+    const auto at = c.out.find("verdict: use ");
+    ASSERT_NE(at, std::string::npos) << motion << "\n" << c.out;
+    const std::string chosen = c.out.substr(at + 13, c.out.find(':', at + 13) - at - 13);
+    double lowest = 1e300;
+    for (const auto& m : irnuc::methods()) {
+      if (m.needs_calibration) continue;
+      const auto r = row(c.out, m.name);
+      ASSERT_EQ(r.size(), 13u) << m.name << "\n" << c.out;
+      lowest = std::min(lowest, std::stod(r[1]));
+    }
+    const auto r = row(c.out, chosen);
+    ASSERT_EQ(r.size(), 13u) << chosen << "\n" << c.out;
+    EXPECT_LE(std::stod(r[1]), 1.05 * lowest) << motion << "\n" << c.out;
+  }
+}
+
+TEST_F(Compare, AMethodThatBurnsAStillSceneInIsRuledOut) {
+  // A fixed camera with people and vehicles crossing: highpass subtracts its own temporal
+  // mean, so the still scene goes with the pattern. Its frame-to-frame measures cannot see it
+  // (the still scene cancels in a difference); the still-scene measures must, without a truth.
+  ASSERT_EQ(run("simulate --motion still --size 64x48 --frames 240 --seed 5 -o raw.npy --truth "
+                "truth.npy")
+                .status,
+            0);
+  CliRun c = run("compare raw.npy --methods kalman-robust,highpass --threads 1 --report rep");
+  ASSERT_EQ(c.status, 0) << c.err;
+  const auto hp = row(c.out, "highpass"), kr = row(c.out, "kalman-robust");
+  ASSERT_EQ(hp.size(), 13u) << c.out;
+  ASSERT_EQ(kr.size(), 13u) << c.out;
+  // Columns 10..12: kept, map, loss. highpass's map is a negative copy of the scene.
+  EXPECT_GT(std::stod(hp[11]), 0.5) << c.out;
+  EXPECT_GT(std::stod(hp[12]), 0.25) << c.out;
+  EXPECT_LT(std::stod(hp[10]), std::stod(kr[10])) << c.out;
+  EXPECT_EQ(c.out.find("verdict: use highpass"), std::string::npos) << c.out;
+  EXPECT_NE(c.out.find("  not highpass: its correction map is shaped like the still scene"),
+            std::string::npos)
+      << c.out;
+  const std::string js = slurp(dir / "rep" / "summary.json");
+  EXPECT_NE(js.find("\"scene_loss\""), std::string::npos) << js;
+  EXPECT_NE(js.find("\"map_scene\""), std::string::npos) << js;
+  EXPECT_NE(js.find("\"static_kept\""), std::string::npos) << js;
+  EXPECT_NE(js.find("\"still_frames\""), std::string::npos) << js;
+  EXPECT_NE(slurp(dir / "rep" / "verdict.json").find("\"max_scene_loss\""), std::string::npos);
 }

@@ -8,7 +8,6 @@
 
 #include "cli_options.hpp"
 #include "commands.hpp"
-#include "compare_verdict.hpp"
 #include "irnuc/error.hpp"
 #include "irnuc/pipeline.hpp"
 #include "job_output.hpp"
@@ -107,21 +106,23 @@ void run(const CompareArgs& a) {
     auto it = verdict.winners.find(column);
     return it != verdict.winners.end() && it->second == method && text != "-" ? text + "*" : text;
   };
-  fmt::print("{:<12} {:>10} {:>8} {:>10} {:>9} {:>9} {:>10} {:>9} {:>9} {:>9}\n", "method", "rmse",
-             "q", "roughness", "colnoise", "converge", "ghost", "Mpix/s", "sharp", "leak");
+  fmt::print("{:<12} {:>10} {:>8} {:>10} {:>9} {:>9} {:>10} {:>9} {:>9} {:>9} {:>6} {:>6} {:>6}\n",
+             "method", "rmse", "q", "roughness", "colnoise", "converge", "ghost", "Mpix/s", "sharp",
+             "leak", "kept", "map", "loss");
   for (const auto& row : r.rows) {
     std::string conv = "-";
     if (row.converged) conv = *row.converged < 0 ? "never" : std::to_string(*row.converged);
     const double sharp = sharpness_ratio(row.summary.sharpness, r.rows.front().summary.sharpness);
     const double leak = sharpness_ratio(row.summary.scene_leak, r.rows.front().summary.sharpness);
     const std::string& m = row.method;
-    fmt::print("{:<12} {:>10} {:>8} {:>10} {:>9} {:>9} {:>10} {:>9} {:>9} {:>9}\n", m,
-               mark("rmse", m, cell(row.summary.rmse, 2)), mark("q", m, cell(row.summary.q, 4)),
-               mark("roughness", m, cell(row.summary.roughness, 5)),
-               mark("colnoise", m, cell(row.summary.colnoise, 2)), mark("converge", m, conv),
-               mark("ghost", m, cell(row.ghost_excess, 2)),
-               mark("mpix_per_s", m, cell(row.mpix_per_s, 1)), mark("sharp", m, cell(sharp, 3)),
-               mark("leak", m, cell(leak, 3)));
+    fmt::print(
+        "{:<12} {:>10} {:>8} {:>10} {:>9} {:>9} {:>10} {:>9} {:>9} {:>9} {:>6} {:>6} {:>6}\n", m,
+        mark("rmse", m, cell(row.summary.rmse, 2)), mark("q", m, cell(row.summary.q, 4)),
+        mark("roughness", m, cell(row.summary.roughness, 5)),
+        mark("colnoise", m, cell(row.summary.colnoise, 2)), mark("converge", m, conv),
+        mark("ghost", m, cell(row.ghost_excess, 2)), mark("mpix_per_s", m, cell(row.mpix_per_s, 1)),
+        mark("sharp", m, cell(sharp, 3)), mark("leak", m, cell(leak, 3)), cell(row.still.kept, 2),
+        cell(row.still.map_scene, 2), cell(row.still.scene_loss, 2));
   }
   fmt::print(
       "* best of its column; roughness and colnoise count only the methods that keep the scene "
@@ -130,7 +131,15 @@ void run(const CompareArgs& a) {
       "differences relative to the\nraw's (static fixed pattern cancels): ~1 scene detail "
       "kept, < 1 blurred or burned in, > 1\nflicker. leak: the same band-pass of the "
       "correction's own frame-to-frame change over the raw's:\n~0 = learned only the static "
-      "pattern, larger = follows the scene (docs/metrics.md).\n");
+      "pattern, larger = follows the scene. kept, map, loss: the still scene, from the temporal\n"
+      "means over frames {}..{}, 9x9-smoothed and destriped: detail kept (corrected over raw), "
+      "how\n"
+      "scene-shaped the mean correction map is (its correlation with minus the raw's) and the "
+      "share\n"
+      "of the scene it takes away; map > {:g} with loss > {:g} burns the still scene in "
+      "(docs/metrics.md).\n",
+      r.still_first, r.range0 + r.frames - 1, VerdictRules{}.max_map_scene,
+      VerdictRules{}.max_scene_loss);
   if (verdict.method.empty())
     fmt::print("verdict: none of these methods: {}.\n", verdict.reason);
   else

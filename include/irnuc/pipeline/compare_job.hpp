@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <optional>
 #include <string>
@@ -52,6 +53,11 @@ struct CompareRow {
   std::optional<std::int64_t> converged;
   double ghost_excess;                     ///< DN, NaN without a ghost sidecar
   double correct_seconds = 0, mpix_per_s;  ///< NaN for the raw row
+  /// static_scene() of the temporal means of the raw and the corrected frames over the settled
+  /// frames (CompareResult::still_first to the last scored): what the still scene kept (1 for
+  /// the raw row), how scene-shaped the mean correction map is and how much of the still scene
+  /// it takes away (NaN and 0 for the raw row).
+  StaticScene still{1.0, std::numeric_limits<double>::quiet_NaN(), 0.0};
   ParamMap effective_params;
 };
 
@@ -60,6 +66,11 @@ struct CompareResult {
   std::int64_t range0 = 0;                       ///< input number of the first scored frame
   std::int64_t frames = 0, first = 0, last = 0;  ///< frames scored; summary [first, last) (input
                                                  ///< numbering)
+  /// First frame (input numbering) of the temporal means of CompareRow::still: a quarter into
+  /// the scored frames (at least one in), so that the methods have learnt the pattern, as for
+  /// pick_shown_frames(). Longer than the summary frames: a still scene burnt in over time
+  /// shows in the mean of many frames, and the scene's own temporal noise averages out.
+  std::int64_t still_first = 0;
   bool with_truth = false, with_ghost = false;
   std::vector<CompareRow> rows;  ///< raw first, then the methods in order
   /// The captured frames (only with CompareJob::frames_dir): index and why ("chosen", "still":

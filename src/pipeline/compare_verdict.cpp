@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: Apache-2.0
 // The recommendation of `irnuc compare` (see compare_verdict.hpp).
-#include "compare_verdict.hpp"
+#include "irnuc/pipeline/compare_verdict.hpp"
 
 #include <fmt/core.h>
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -11,7 +12,7 @@
 
 #include "irnuc/metrics.hpp"
 
-namespace irnuc::cli {
+namespace irnuc {
 namespace {
 
 // One method's summary, as the verdict reads it.
@@ -19,6 +20,7 @@ struct Judged {
   const CompareRow* row;
   double sharp, leak;
   bool corrects, keeps;
+  bool burns;  ///< burns the still scene in (VerdictRules::max_map_scene, max_scene_loss)
   /// Roughness and column noise over the raw's, summed: what is left of the pattern (both
   /// also hold the scene, the same for every method that keeps it).
   double residual;
@@ -57,6 +59,7 @@ Verdict compare_verdict(const CompareResult& r, const VerdictRules& rules) {
              sharpness_ratio(row.summary.scene_leak, raw.sharpness),
              false,
              false,
+             false,
              row.summary.roughness / raw.roughness +
                  (stripes ? row.summary.colnoise / raw.colnoise : 0.0)};
     // Column noise also holds the scene's own column structure: either measure falling far
@@ -64,8 +67,12 @@ Verdict compare_verdict(const CompareResult& r, const VerdictRules& rules) {
     j.corrects = (stripes && row.summary.colnoise <= rules.max_colnoise_share * raw.colnoise) ||
                  row.summary.roughness <= rules.min_roughness_drop * raw.roughness;
     // Without a second frame there is no leak or sharpness to read: nothing rules it out.
+    // NaN (a flat mean, one frame) rules nothing out, as above.
+    j.burns =
+        row.still.map_scene > rules.max_map_scene && row.still.scene_loss > rules.max_scene_loss;
     j.keeps = (!std::isfinite(j.leak) || j.leak <= rules.max_leak) &&
-              (!std::isfinite(j.sharp) || std::abs(j.sharp - 1) <= rules.sharp_tolerance);
+              (!std::isfinite(j.sharp) || std::abs(j.sharp - 1) <= rules.sharp_tolerance) &&
+              !j.burns;
     js.push_back(j);
   }
   const auto any = [](const Judged&) { return true; };
@@ -106,8 +113,24 @@ Verdict compare_verdict(const CompareResult& r, const VerdictRules& rules) {
     v.method = v.winners.count("rmse") ? v.winners["rmse"] : "";
     for (const auto& j : js)
       if (j.row->method == v.method) chosen = &j;
+    // The truth's RMSE sees burn-in too, but a frame mean weighs a faint still scene little:
+    // one within 5 % of the lowest that keeps the still scene is the safer.
+    if (chosen && chosen->burns) {
+      const double best = chosen->row->summary.rmse;
+      const std::string safer = argmin(
+          js, [](const Judged& j) { return j.row->summary.rmse; },
+          [&](const Judged& j) { return !j.burns && j.row->summary.rmse <= 1.05 * best; });
+      if (!safer.empty()) {
+        v.method = safer;
+        for (const auto& j : js)
+          if (j.row->method == safer) chosen = &j;
+      }
+    }
     if (chosen)
-      v.reason = fmt::format("its RMSE against the truth is the lowest ({}, raw {}){}",
+      v.reason = fmt::format("its RMSE against the truth is {} ({}, raw {}){}",
+                             v.method == v.winners["rmse"]
+                                 ? "the lowest"
+                                 : "within 5 % of the lowest and it keeps the still scene",
                              dn(chosen->row->summary.rmse), dn(raw.rmse),
                              std::isfinite(chosen->row->ghost_excess)
                                  ? fmt::format("; ghost excess {}", dn(chosen->row->ghost_excess))
@@ -133,20 +156,27 @@ Verdict compare_verdict(const CompareResult& r, const VerdictRules& rules) {
       v.reason = fmt::format(
           "it leaves {} pattern (roughness {:.4g}, raw {:.4g}; column noise {}, raw {}) "
           "of the methods that correct and keep the scene (scene leak <= {:g}, sharpness "
-          "within 1 +- {:g}){}",
+          "within 1 +- {:g}, correction map not shaped like the still scene){}",
           tie.empty() ? "the least" : "nearly the least", chosen->row->summary.roughness,
           raw.roughness, dn(chosen->row->summary.colnoise), dn(raw.colnoise), rules.max_leak,
           rules.sharp_tolerance,
           tie.empty() ? std::string()
                       : fmt::format("; {} leaves about as little but leaks more", tie));
-    } else if (!(m = argmin(js, leak, corrects)).empty()) {
+    } else if (!(m = argmin(js, leak, [](const Judged& j) {
+                   return j.corrects && !j.burns;
+                 })).empty()) {
       v.method = m;
       for (const auto& j : js)
         if (j.row->method == m) chosen = &j;
       v.reason = fmt::format(
           "no method both corrects and keeps the scene; it leaks least ({:.3f}) of those that "
-          "correct: check its correction map for a burned-in scene",
-          chosen->leak);
+          "correct: check its correction map for a burned-in scene (still detail kept {:.2f})",
+          chosen->leak, chosen->row->still.kept);
+    } else if (std::any_of(js.begin(), js.end(), corrects)) {
+      // Naming the least bad of them would recommend a method that wipes still objects out.
+      v.reason =
+          "every method that removes the pattern also burns the still scene in (its correction "
+          "map is shaped like the scene): the raw may have too little fixed pattern to correct";
     } else {
       v.reason =
           "no method removed the fixed pattern (roughness at most 80 % of the raw's, or column "
@@ -161,11 +191,23 @@ Verdict compare_verdict(const CompareResult& r, const VerdictRules& rules) {
       why = fmt::format("RMSE {}", dn(s.rmse));
       if (!j.keeps && std::isfinite(j.leak))
         why += fmt::format(", scene leak {:.3f}, sharpness {:.3f}", j.leak, j.sharp);
+      if (j.burns)
+        why += fmt::format(
+            ", its correction map is shaped like the still scene (correlation "
+            "{:.2f}, {:.0f} % of the scene's detail taken away)",
+            j.row->still.map_scene, 100 * j.row->still.scene_loss);
     } else if (!j.corrects) {
       why = fmt::format(
           "roughness {:.4g} and column noise {} are hardly below the raw's: it "
           "hardly corrects (its low scene leak means nothing)",
           s.roughness, dn(s.colnoise));
+    } else if (j.burns) {
+      why = fmt::format(
+          "its correction map is shaped like the still scene (correlation {:.2f} > {:g}) and "
+          "takes {:.0f} % of the scene's detail away (> {:g} %; still detail kept {:.2f}): it "
+          "burns the still scene in",
+          j.row->still.map_scene, rules.max_map_scene, 100 * j.row->still.scene_loss,
+          100 * rules.max_scene_loss, j.row->still.kept);
     } else if (std::isfinite(j.leak) && j.leak > rules.max_leak) {
       why = fmt::format("scene leak {:.3f} > {:g}: its estimate follows the scene (burn-in)",
                         j.leak, rules.max_leak);
@@ -200,8 +242,10 @@ std::string verdict_json(const Verdict& v, const VerdictRules& rules) {
                 {"sharp_tolerance", rules.sharp_tolerance},
                 {"max_colnoise_share", rules.max_colnoise_share},
                 {"min_roughness_drop", rules.min_roughness_drop},
-                {"few_stripes_dn", rules.few_stripes_dn}};
+                {"few_stripes_dn", rules.few_stripes_dn},
+                {"max_map_scene", rules.max_map_scene},
+                {"max_scene_loss", rules.max_scene_loss}};
   return j.dump(2) + "\n";
 }
 
-}  // namespace irnuc::cli
+}  // namespace irnuc

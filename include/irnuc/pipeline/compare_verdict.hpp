@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "irnuc/pipeline.hpp"
+#include "irnuc/pipeline/compare_job.hpp"
 
-namespace irnuc::cli {
+namespace irnuc {
 
 /// The rules of the verdict (docs/metrics.md, "Choosing a method").
 struct VerdictRules {
@@ -25,6 +25,12 @@ struct VerdictRules {
   /// Raw column noise below this (DN): the sequence has almost no stripes, column noise is not
   /// read.
   double few_stripes_dn = 0.1;
+  /// A method burns the still scene in when its mean correction map is shaped like the scene
+  /// (StaticScene::map_scene above max_map_scene) and takes a real share of it away
+  /// (StaticScene::scene_loss above max_scene_loss). Sharpness and leak cannot see this: they
+  /// read frame-to-frame changes, in which a still scene, like the fixed pattern, cancels.
+  double max_map_scene = 0.5;
+  double max_scene_loss = 0.25;
 };
 
 struct Verdict {
@@ -39,12 +45,14 @@ struct Verdict {
   std::map<std::string, std::string> winners;
 };
 
-/// The verdict on a comparison; with a truth the lowest RMSE decides, without one the least
+/// The verdict on a comparison; with a truth the lowest RMSE decides (one within 5 % of it
+/// that does not burn the still scene in is preferred to one that does), without one the least
 /// residual pattern (roughness plus column noise, each over the raw's) among the methods that
-/// correct and keep the scene.
+/// correct and keep the scene, moving and still. Generic over the rows: any method the
+/// registry holds is judged by the same measures.
 Verdict compare_verdict(const CompareResult& r, const VerdictRules& rules = {});
 
 /// The verdict as JSON text (method, reason, others, winners, rules), for the report page.
 std::string verdict_json(const Verdict& v, const VerdictRules& rules = {});
 
-}  // namespace irnuc::cli
+}  // namespace irnuc
