@@ -30,10 +30,10 @@ struct StructuredParams {
   bool grain = true;
   int margin = 4;
   int register_level = 2;
-  int block = 16;
+  int block = 8;
   double evidence = 0.95;
   double max_spread = 1.0;
-  double key_shift = 8;
+  double key_shift = 0;
   int min_pairs = 8;
 
   static const ParamTable<StructuredParams>& table() {
@@ -68,9 +68,10 @@ struct StructuredParams {
             .add("margin", &P::margin, 1, 64, "pixels at the border left out of registration")
             .add("register-level", &P::register_level, 0, 5,
                  "finest pyramid level of the registration (0 full resolution, 1 half)")
-            .add("block", &P::block, 1, 100000,
-                 "frames in a row that teach the same one of the two independent estimates "
-                 "whose agreement measures each part's amplitude")
+            .add("block", &P::block, 0, 100000,
+                 "cell of the camera-position checkerboard (pixels) that decides which of the two "
+                 "independent estimates a frame teaches: their agreement measures each part's "
+                 "amplitude, so they must see different views; 0 alternates frames")
             .add("evidence", &P::evidence, 0.01, 1,
                  "a pair teaches only when its registered residual is below this fraction of "
                  "its residual at zero shift: the displacement explains the frames' difference "
@@ -81,7 +82,8 @@ struct StructuredParams {
             .add("key-shift", &P::key_shift, 0, 1000,
                  "long baselines (pixels): a frame at least this far from the key frame (the "
                  "registration reference, renewed every W/8 or H/8 pixels) is also paired with "
-                 "it, which teaches wide bands and shading; 0 disables")
+                 "it, which teaches wide bands and shading faster but leaks more scene (null test, "
+                 "stopgo: 13.4 DN at 8 against 8.5 DN off); 0 disables")
             .add("min-pairs", &P::min_pairs, 1, 100000,
                  "pairs each estimate must have learnt from before any correction is applied"));
     return t;
@@ -566,6 +568,16 @@ struct Structured {
     m.info.pair_lag = static_cast<double>(frame) - m.ring_frame[best];
   }
 
+  // Which of the two estimates this frame teaches: by the camera's position on a checkerboard
+  // of `block`-pixel cells, so that the two learn from different views and their agreement
+  // is the pattern's, not the scene's that both saw (block 0: alternate frames).
+  std::size_t learner_of(const Params& p, long long frame) const {
+    if (p.block <= 0) return static_cast<std::size_t>(frame % 2);
+    const auto cx = static_cast<long long>(std::floor(state.pos_x / p.block));
+    const auto cy = static_cast<long long>(std::floor(state.pos_y / p.block));
+    return static_cast<std::size_t>(((cx + cy) % 2 + 2) % 2);
+  }
+
   // Learns from the pair of this frame (pyramid pyr_cur) and a past raw frame yj (pyramid pj)
   // registered at sh, when the registration passes every test: confident, explaining the
   // frames' difference better than no shift, one translation over the frame, long enough and
@@ -586,7 +598,7 @@ struct Structured {
         std::fabs(rx) > w / 4.0 || std::fabs(ry) > h / 4.0)
       return false;
     const int dx = static_cast<int>(rx), dy = static_cast<int>(ry);
-    Learner& L = m.l[static_cast<std::size_t>((frame / p.block) % 2)];
+    Learner& L = m.l[learner_of(p, frame)];
     subpixel_term(yj, sh.dx - rx, sh.dy - ry);
     const double scale = pair_residual(L, yj, dx, dy, m.sub.data());
     learn_pair(L, p, dx, dy, scale);
