@@ -84,10 +84,12 @@ FilePtr open_read(const std::string& path, std::int64_t frame);
 ///
 /// Kills leave nothing behind: a file is created unnamed (O_TMPFILE) where the file system
 /// allows, so the kernel drops it if the process dies, and is linked in only at commit();
-/// otherwise (and for folders) it is named ".NAME.tmp.PID.N" and registered for removal by
+/// otherwise (and for folders) it lives in a folder ".NAME.irnuc-tmp.HEX" (HEX: 128 random
+/// bits) whose marker file we hold flock'ed, registered for removal by
 /// remove_unfinished_temporaries() (the CLI's SIGINT/SIGTERM handlers); and creating any
-/// temporary first removes the ".*.tmp.PID.*" leftovers of dead processes (kill(PID, 0) fails
-/// with ESRCH) in the same folder. O(entries of that folder).
+/// temporary first removes such folders left by dead processes in the same folder: only those
+/// whose marker can be locked and reads as ours, never a file by its name or a PID.
+/// O(entries of that folder).
 class TempPath {
  public:
   /// `fd` receives a descriptor of the new file (the caller closes it; the temporary keeps its
@@ -114,21 +116,24 @@ class TempPath {
   TempPath(std::string dest, std::string tmp, bool dir)
       : dest_(std::move(dest)), tmp_(std::move(tmp)), dir_(dir) {}
   std::string dest_, tmp_;
+  std::string box_;  ///< the marked folder holding (or being) the temporary ("": unnamed, direct)
   bool dir_ = false;
   bool direct_ = false;
   bool live_ = true;
   int unnamed_fd_ = -1;  ///< the O_TMPFILE file's own descriptor (-1: a named temporary)
+  int lock_fd_ = -1;     ///< box_'s marker, flock'ed while the temporary lives
   int slot_ = -1;        ///< its entry for the signal-time cleanup (-1: none)
 };
 
-/// The temporary name ".BASE.tmp.PID.N" beside `dest` (N counts up within the process).
+/// A new temporary name ".BASE.irnuc-tmp.HEX" beside `dest` (HEX: 128 random bits).
 std::string temp_name(const std::string& dest);
 /// Registers a named temporary for remove_unfinished_temporaries(); returns its slot, or -1
 /// when the table is full or the path too long (it is then only removed by the stale sweep).
 int register_temp(const std::string& path, bool dir) noexcept;
 void unregister_temp(int slot) noexcept;
-/// Removes, in the folder of `dest`, the temporaries (".*.tmp.PID.*") of processes that no
-/// longer exist. Never throws.
+/// Removes, in the folder of `dest`, the temporary folders that provably a dead irnuc made
+/// (their marker locks and reads as ours); a destination such a folder holds moved aside is put
+/// back when nothing took its place. Never throws.
 void remove_stale_temporaries(const std::string& dest) noexcept;
 
 /// Flushes and closes `f` (set to null), then renames `tmp` into place; IoError naming `path`

@@ -3,16 +3,19 @@
 // after crashes.
 #include <dirent.h>
 #include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <sys/syscall.h>
 #include <unistd.h>
 
 #include <csignal>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 
 #include "io_internal.hpp"
 #include "irnuc/output_guard.hpp"
@@ -88,20 +91,132 @@ void remove_flat_dir_raw(const char* path) noexcept {
   ::rmdir(path);
 }
 
-// The PID in a temporary name ".BASE.tmp.PID.REST", or -1 when `name` is not one.
-long temp_owner(const char* name) {
-  if (name[0] != '.') return -1;
-  const char* p = std::strstr(name, ".tmp.");
-  long pid = -1;
-  while (p) {
-    const char* q = p + 5;
-    long v = 0;
-    int digits = 0;
-    while (*q >= '0' && *q <= '9' && digits < 10) v = v * 10 + (*q++ - '0'), ++digits;
-    if (digits > 0 && *q == '.' && q[1] != 0) pid = v;
-    p = std::strstr(p + 1, ".tmp.");
+// Every named temporary is a folder ".BASE.irnuc-tmp.HEX" (HEX: 128 random bits) holding
+// kMarker, which names the folder and is flock'ed by its creator for the folder's whole life.
+// A folder is ours to remove only when its marker can be locked (its creator is gone: the
+// kernel drops a dead process's locks, in any PID namespace) and says what we wrote into it;
+// a name pattern or a PID alone proves nothing (a user's ".notes.tmp.12.txt", another
+// container's live run). Any file temporary that needs a name lives inside such a folder.
+constexpr const char* kMarker = ".irnuc-temporary";
+constexpr const char* kInfix = ".irnuc-tmp.";
+constexpr std::size_t kHex = 32;
+// What the marker of the folder NAME holds; a folder holding a destination moved aside at
+// commit adds "aside BASE\n" (the destination's name in the same parent).
+std::string marker_text(const std::string& name) { return "irnuc temporary\n" + name + "\n"; }
+
+std::string random_hex() {
+  unsigned char b[kHex / 2] = {};
+  std::size_t got = 0;
+  while (got < sizeof b) {
+    const long n = ::syscall(SYS_getrandom, b + got, sizeof b - got, 0);
+    if (n > 0) {
+      got += static_cast<std::size_t>(n);
+    } else if (n < 0 && errno == EINTR) {
+      continue;
+    } else {
+      break;
+    }
   }
-  return pid;
+  if (got < sizeof b) {  // no getrandom (old kernel, seccomp): urandom, else the clock and pid
+    const int fd = ::open("/dev/urandom", O_RDONLY | O_CLOEXEC);
+    if (fd >= 0) {
+      got = std::max<long>(0, ::read(fd, b, sizeof b));
+      ::close(fd);
+    }
+    if (got < sizeof b) {
+      struct timespec ts {};
+      ::clock_gettime(CLOCK_REALTIME, &ts);
+      std::uint64_t x = static_cast<std::uint64_t>(ts.tv_nsec) ^
+                        (static_cast<std::uint64_t>(ts.tv_sec) << 30) ^
+                        (static_cast<std::uint64_t>(::getpid()) << 48) ^ g_temp_counter.load();
+      for (auto& c : b) {
+        x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+        c ^= static_cast<unsigned char>(x);
+      }
+    }
+  }
+  static const char digits[] = "0123456789abcdef";
+  std::string s;
+  for (const unsigned char c : b) s += digits[c >> 4], s += digits[c & 15];
+  return s;
+}
+
+// Whether `name` has the shape of our temporary folders (necessary, never sufficient).
+bool temp_shaped(const std::string& name) {
+  if (name.size() < 1 + std::strlen(kInfix) + kHex || name[0] != '.') return false;
+  const std::size_t at = name.size() - kHex - std::strlen(kInfix);
+  if (name.compare(at, std::strlen(kInfix), kInfix) != 0) return false;
+  for (std::size_t i = name.size() - kHex; i < name.size(); ++i)
+    if (!((name[i] >= '0' && name[i] <= '9') || (name[i] >= 'a' && name[i] <= 'f'))) return false;
+  return true;
+}
+
+std::string base_of(const std::string& dest) {
+  const auto slash = dest.find_last_of('/');
+  return slash == std::string::npos ? dest : dest.substr(slash + 1);
+}
+
+// Creates the marked folder beside `dest` and locks its marker (lock_fd: the lock's descriptor,
+// held until the folder is gone or committed). `aside` names a destination it will hold.
+std::string make_marked_dir(const std::string& dest, int& lock_fd, const std::string& aside = {}) {
+  for (int attempt = 0;; ++attempt) {
+    std::string tmp = temp_name(dest);
+    if (::mkdir(tmp.c_str(), 0777) != 0) {
+      if (errno == EEXIST && attempt < 100) continue;
+      throw_os(dest, "cannot create a temporary folder beside it", errno);
+    }
+    const int fd = ::open((tmp + "/" + kMarker).c_str(),
+                          O_RDWR | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
+    int e = errno;
+    // Locked before it says anything: a sweep that sees the text sees a held lock.
+    if (fd >= 0 && ::flock(fd, LOCK_EX) == 0) {
+      std::string text = marker_text(base_of(tmp));
+      if (!aside.empty()) text += "aside " + aside + "\n";
+      if (::write(fd, text.data(), text.size()) == static_cast<ssize_t>(text.size())) {
+        lock_fd = fd;
+        return tmp;
+      }
+      e = errno ? errno : ENOSPC;
+    } else if (fd >= 0) {
+      e = errno;
+    }
+    if (fd >= 0) ::close(fd);
+    ::unlink((tmp + "/" + kMarker).c_str());
+    ::rmdir(tmp.c_str());
+    throw_os(dest, "cannot create a temporary folder beside it", e);
+  }
+}
+
+// Removes a marked folder we hold (its marker last, then the folder) and drops the lock.
+void remove_marked_dir(const std::string& tmp, int& lock_fd) noexcept {
+  remove_flat_dir(tmp);
+  if (lock_fd >= 0) ::close(lock_fd);
+  lock_fd = -1;
+}
+
+// Whether the marked folder `dfd` (named `name`) is a dead irnuc's: its marker locks now (kept
+// in `lock_fd` while the caller removes it) and holds our text. `aside` receives the name of a
+// destination it holds. A FIFO or anything else in the marker's place is not opened blocking.
+bool provably_stale(int dfd, const std::string& name, int& lock_fd, std::string& aside) {
+  const int fd = ::openat(dfd, kMarker, O_RDWR | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) return false;
+  struct stat st {};
+  char buf[512];
+  const std::string want = marker_text(name);
+  if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size < static_cast<off_t>(sizeof buf) &&
+      ::flock(fd, LOCK_EX | LOCK_NB) == 0) {
+    const ssize_t n = ::pread(fd, buf, sizeof buf, 0);
+    if (n >= static_cast<ssize_t>(want.size()) && std::memcmp(buf, want.data(), want.size()) == 0) {
+      const std::string rest(buf + want.size(), static_cast<std::size_t>(n) - want.size());
+      if (rest.rfind("aside ", 0) == 0 && rest.back() == '\n' &&
+          rest.find('/') == std::string::npos)
+        aside = rest.substr(6, rest.size() - 7);
+      lock_fd = fd;
+      return true;
+    }
+  }
+  ::close(fd);
+  return false;
 }
 
 }  // namespace
@@ -110,8 +225,8 @@ std::string temp_name(const std::string& dest) {
   const auto slash = dest.find_last_of('/');
   const std::string dir = slash == std::string::npos ? "" : dest.substr(0, slash + 1);
   const std::string base = slash == std::string::npos ? dest : dest.substr(slash + 1);
-  return dir + "." + base + ".tmp." + std::to_string(::getpid()) + "." +
-         std::to_string(g_temp_counter.fetch_add(1));
+  g_temp_counter.fetch_add(1);
+  return dir + "." + base + kInfix + random_hex();
 }
 
 int register_temp(const std::string& path, bool dir) noexcept {
@@ -135,35 +250,45 @@ void remove_stale_temporaries(const std::string& dest) noexcept {
   const std::string dir = parent_of(dest);
   DIR* d = ::opendir(dir.c_str());
   if (!d) return;
-  const long self = ::getpid();
-  std::vector<std::string> stale;
+  std::vector<std::string> candidates;
   try {
-    while (const dirent* e = ::readdir(d)) {
-      const long pid = temp_owner(e->d_name);
-      if (pid <= 0 || pid == self) continue;
-      if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;  // alive (or EPERM)
-      stale.push_back(dir + "/" + e->d_name);
-    }
+    while (const dirent* e = ::readdir(d))
+      if (temp_shaped(e->d_name)) candidates.emplace_back(e->d_name);
   } catch (...) {  // out of memory: skip the sweep, it is only housekeeping
   }
   ::closedir(d);
-  for (const auto& p : stale) {
-    struct stat st {};
-    if (::lstat(p.c_str(), &st) != 0) continue;
-    // ".BASE.tmp.PID.N.old" is a previous output folder moved aside by a commit that died
-    // before it finished: put it back when nothing took its place, else it is the stale copy.
-    const std::string name = p.substr(dir.size() + 1);
-    if (S_ISDIR(st.st_mode) && name.size() > 4 && name.compare(name.size() - 4, 4, ".old") == 0) {
-      const std::string base = dir + "/" + name.substr(1, name.rfind(".tmp.") - 1);
-      struct stat bst {};
-      if (::lstat(base.c_str(), &bst) != 0 && errno == ENOENT &&
-          ::rename(p.c_str(), base.c_str()) == 0)
-        continue;
-    }
-    if (S_ISDIR(st.st_mode))
+  for (const auto& name : candidates) {
+    const std::string p = dir + "/" + name;
+    const int dfd = ::open(p.c_str(), O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+    if (dfd < 0) continue;
+    int lock_fd = -1;
+    std::string aside;
+    const bool stale = provably_stale(dfd, name, lock_fd, aside);
+    ::close(dfd);
+    if (!stale) continue;
+    try {
+      if (!aside.empty()) {
+        // A commit died between moving the destination aside and putting the new one in its
+        // place: the aside copy is the user's previous output. Put it back when nothing took
+        // its place; else it is the stale copy of an output since replaced.
+        const std::string old = p + "/old", back = dir + "/" + aside;
+        struct stat st {
+        }, bst{};
+        if (::lstat(old.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) {
+          if (::lstat(back.c_str(), &bst) != 0 && errno == ENOENT)
+            ::rename(old.c_str(), back.c_str());
+          else
+            remove_flat_dir(old);
+        }
+        if (::lstat(old.c_str(), &st) == 0) {  // it held more than frames: leave it marked
+          ::close(lock_fd);
+          continue;
+        }
+      }
       remove_flat_dir(p);
-    else if (S_ISREG(st.st_mode))
-      ::unlink(p.c_str());
+    } catch (...) {
+    }
+    ::close(lock_fd);
   }
 }
 
@@ -196,17 +321,20 @@ TempPath TempPath::file(const std::string& dest_in, int& fd) {
     ::close(own);
   }
 #endif
-  for (int attempt = 0;; ++attempt) {
-    std::string tmp = temp_name(dest);
-    fd = ::open(tmp.c_str(), O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-    if (fd >= 0) {
-      TempPath t(dest, std::move(tmp), false);
-      t.slot_ = register_temp(t.tmp_, false);
-      return t;
-    }
-    if (errno != EEXIST || attempt > 100)
-      throw_os(dest, "cannot create temporary file '" + tmp + "'", errno);
+  int lock_fd = -1;
+  std::string box = make_marked_dir(dest, lock_fd);
+  const std::string tmp = box + "/" + base_of(dest);
+  fd = ::open(tmp.c_str(), O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+  if (fd < 0) {
+    const int e = errno;
+    remove_marked_dir(box, lock_fd);
+    throw_os(dest, "cannot create temporary file '" + tmp + "'", e);
   }
+  TempPath t(dest, tmp, false);
+  t.box_ = std::move(box);
+  t.lock_fd_ = lock_fd;
+  t.slot_ = register_temp(t.box_, true);
+  return t;
 }
 
 TempPath TempPath::directory(const std::string& dest_in) {
@@ -220,28 +348,28 @@ TempPath TempPath::directory(const std::string& dest_in) {
     }
   }
   remove_stale_temporaries(dest);
-  for (int attempt = 0;; ++attempt) {
-    std::string tmp = temp_name(dest);
-    if (::mkdir(tmp.c_str(), 0777) == 0) {
-      TempPath t(dest, std::move(tmp), true);
-      t.slot_ = register_temp(t.tmp_, true);
-      return t;
-    }
-    if (errno != EEXIST || attempt > 100)
-      throw_os(dest, "cannot create temporary folder '" + tmp + "'", errno);
-  }
+  int lock_fd = -1;
+  std::string tmp = make_marked_dir(dest, lock_fd);
+  TempPath t(dest, tmp, true);
+  t.box_ = std::move(tmp);
+  t.lock_fd_ = lock_fd;
+  t.slot_ = register_temp(t.box_, true);
+  return t;
 }
 
 TempPath::TempPath(TempPath&& o) noexcept
     : dest_(std::move(o.dest_)),
       tmp_(std::move(o.tmp_)),
+      box_(std::move(o.box_)),
       dir_(o.dir_),
       direct_(o.direct_),
       live_(o.live_),
       unnamed_fd_(o.unnamed_fd_),
+      lock_fd_(o.lock_fd_),
       slot_(o.slot_) {
   o.live_ = false;
   o.unnamed_fd_ = -1;
+  o.lock_fd_ = -1;
   o.slot_ = -1;
 }
 
@@ -256,10 +384,7 @@ void TempPath::discard() noexcept {
     unnamed_fd_ = -1;
     return;
   }
-  if (dir_)
-    remove_flat_dir(tmp_);
-  else
-    ::unlink(tmp_.c_str());
+  remove_marked_dir(box_, lock_fd_);
   unregister_temp(slot_);
   slot_ = -1;
 }
@@ -271,23 +396,20 @@ void TempPath::commit() {
     return;
   }
   if (unnamed_fd_ >= 0) {
-    // linkat cannot replace a file: link under a temporary name, then rename over the
-    // destination (atomic). Only the instant between the two leaves a name to clean up.
-    std::string named;
-    for (int attempt = 0;; ++attempt) {
-      named = temp_name(dest_);
-      if (::linkat(AT_FDCWD, tmp_.c_str(), AT_FDCWD, named.c_str(), AT_SYMLINK_FOLLOW) == 0) break;
-      if (errno != EEXIST || attempt > 100)
-        throw_os(dest_, "cannot link the finished temporary into its folder", errno);
-    }
-    const int slot = register_temp(named, false);
-    if (::rename(named.c_str(), dest_.c_str()) != 0) {
-      const int e = errno;
-      ::unlink(named.c_str());
-      unregister_temp(slot);
-      throw_os(dest_, "cannot rename '" + named + "'", e);
-    }
+    // linkat cannot replace a file: link under a name inside a marked folder of ours, then
+    // rename over the destination (atomic). Only the instant between the two leaves a name.
+    int lock_fd = -1;
+    std::string box = make_marked_dir(dest_, lock_fd);
+    const int slot = register_temp(box, true);
+    const std::string named = box + "/" + base_of(dest_);
+    int e = 0;
+    if (::linkat(AT_FDCWD, tmp_.c_str(), AT_FDCWD, named.c_str(), AT_SYMLINK_FOLLOW) != 0)
+      e = errno;
+    else if (::rename(named.c_str(), dest_.c_str()) != 0)
+      e = errno;
+    remove_marked_dir(box, lock_fd);
     unregister_temp(slot);
+    if (e) throw_os(dest_, "cannot put the finished temporary in place", e);
     ::close(unnamed_fd_);
     unnamed_fd_ = -1;
     live_ = false;
@@ -297,27 +419,48 @@ void TempPath::commit() {
     if (::rename(tmp_.c_str(), dest_.c_str()) != 0)
       throw_os(dest_, "cannot rename '" + tmp_ + "'", errno);
     live_ = false;
+    remove_marked_dir(box_, lock_fd_);
     unregister_temp(slot_);
     slot_ = -1;
     return;
   }
-  // A folder cannot be renamed over a non-empty one: move the old folder aside, put the new one
-  // in its place, then delete the old one.
-  std::string old;
+  // A folder cannot be renamed over a non-empty one: move the old folder aside into a marked
+  // folder of ours that names it (so a sweep after a crash here can put it back), put the new
+  // one in its place, then delete the old one.
+  std::string aside;
+  int aside_lock = -1;
   if (is_directory(dest_)) {
-    old = tmp_ + ".old";
-    if (::rename(dest_.c_str(), old.c_str()) != 0)
-      throw_os(dest_, "cannot move the existing folder aside", errno);
+    aside = make_marked_dir(dest_, aside_lock, base_of(dest_));
+    if (::rename(dest_.c_str(), (aside + "/old").c_str()) != 0) {
+      const int e = errno;
+      remove_marked_dir(aside, aside_lock);
+      throw_os(dest_, "cannot move the existing folder aside", e);
+    }
   }
+  // The marker must not end up in the output; from here until the rename the folder is not
+  // provably ours, so a crash in between leaves it (never someone else's) behind.
+  ::unlink((tmp_ + "/" + kMarker).c_str());
   if (::rename(tmp_.c_str(), dest_.c_str()) != 0) {
     const int e = errno;
-    if (!old.empty()) ::rename(old.c_str(), dest_.c_str());
+    if (!aside.empty() && ::rename((aside + "/old").c_str(), dest_.c_str()) == 0)
+      remove_marked_dir(aside, aside_lock);
+    else if (aside_lock >= 0)
+      ::close(aside_lock);  // still marked: a later sweep puts it back
     throw_os(dest_, "cannot rename '" + tmp_ + "'", e);
   }
   live_ = false;
+  if (lock_fd_ >= 0) ::close(lock_fd_);
+  lock_fd_ = -1;
   unregister_temp(slot_);
   slot_ = -1;
-  if (!old.empty()) remove_flat_dir(old);
+  if (!aside.empty()) {
+    remove_flat_dir(aside + "/old");
+    struct stat st {};
+    if (::lstat((aside + "/old").c_str(), &st) == 0)
+      ::close(aside_lock);  // it held more than plain files: leave it marked, never half-deleted
+    else
+      remove_marked_dir(aside, aside_lock);
+  }
 }
 
 void remove_flat_dir(const std::string& path) noexcept {

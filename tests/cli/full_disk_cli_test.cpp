@@ -52,7 +52,7 @@ TEST_F(FullDiskCli, WriteErrorNamesTheOutputAndLeavesNothing) {
         "correct raw.npy --method kalman -o " + out + " --stats s.csv --state-out s.irnuc", 64);
     EXPECT_EQ(r.status, 2) << out << "\n" << r.err;
     EXPECT_NE(r.err.find(out + ": "), std::string::npos) << out << ": " << r.err;
-    EXPECT_EQ(r.err.find(".tmp."), std::string::npos) << out << ": " << r.err;
+    EXPECT_EQ(r.err.find(".irnuc-tmp."), std::string::npos) << out << ": " << r.err;
     EXPECT_NE(r.err.find("File too large"), std::string::npos) << out << ": " << r.err;
     EXPECT_TRUE(listing(inputs).empty()) << out << " left " << listing(inputs).front();
   }

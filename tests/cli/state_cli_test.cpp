@@ -138,7 +138,7 @@ TEST_F(StateCli, RefusedStatesLeaveNothingBehind) {
     EXPECT_EQ(slurp(dir / "s.irnuc"), good) << c.args << ": the state was overwritten";
   }
   for (const auto& e : fs::directory_iterator(dir))
-    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
+    EXPECT_EQ(e.path().filename().string().find(".irnuc-tmp."), std::string::npos) << e.path();
 }
 
 TEST_F(StateCli, CalibrationWarmStart) {

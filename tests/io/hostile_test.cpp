@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: Apache-2.0
 // Hostile input and faults: crafted headers refused before allocating, odd folder entries,
 // non-finite calibrations, and writers' temporaries after kills (stale sweep, signal cleanup).
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -252,31 +254,133 @@ TEST(Hostile, NonFiniteCalibrationIsRefused) {
   }
 }
 
-TEST(Hostile, StaleTemporariesOfDeadProcessesAreSweptOnTheNextWrite) {
+// The frames folder a child was writing when SIGKILL hit it (no handler runs): its name.
+std::string killed_writers_temporary(const std::string& dir) {
+  int ready[2];
+  if (::pipe(ready) != 0) return {};
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    auto w = create_sequence(dir + "/frames/", 2, 2, PixelType::u8);
+    const std::vector<unsigned char> px{1, 2, 3, 4};
+    w->write(make_view_u8(px, 2, 2));
+    ssize_t k = ::write(ready[1], "x", 1);
+    (void)k;
+    for (;;) ::pause();
+  }
+  ::close(ready[1]);
+  char c;
+  const bool ok = ::read(ready[0], &c, 1) == 1;
+  ::close(ready[0]);
+  ::kill(pid, SIGKILL);
+  ::waitpid(pid, nullptr, 0);
+  if (!ok) return {};
+  for (const auto& n : list_dir(dir))
+    if (n.rfind(".frames.", 0) == 0) return n;
+  return {};
+}
+
+void write_text(const std::string& path, const std::string& text) {
+  write_bytes(path, std::vector<unsigned char>(text.begin(), text.end()));
+}
+
+const std::string kHexName = "0123456789abcdef0123456789abcdef";
+
+// Issue "untrusted input, second pass", item 4: the sweep went by name and PID, deleting users'
+// files and renaming their folders.
+TEST(Hostile, StaleSweepRemovesOnlyWhatADeadIrnucProvablyMade) {
   const std::string dir = scratch();
-  // A process that has exited: its pid is free (until reused, which the sweep respects).
-  const pid_t dead = ::fork();
-  if (dead == 0) ::_exit(0);
-  ::waitpid(dead, nullptr, 0);
-  const std::string d = std::to_string(dead), live = std::to_string(::getppid());
-  write_bytes(dir + "/.out.npy.tmp." + d + ".0", {1, 2, 3});
-  write_bytes(dir + "/.stats.csv.tmp." + d + ".4", {1});
-  fs::create_directories(dir + "/.frames.tmp." + d + ".1");
-  write_bytes(dir + "/.frames.tmp." + d + ".1/frame_000000.png", {1});
-  write_bytes(dir + "/.other.npy.tmp." + live + ".0", {1});  // a live process's: kept
-  write_bytes(dir + "/.plain.png", {1});                     // not a temporary: kept
-  write_bytes(dir + "/notes.tmp." + d, {1});                 // not our pattern: kept
-  // A previous output folder moved aside by a commit that died: put back, not deleted.
-  fs::create_directories(dir + "/.prev.tmp." + d + ".2.old");
-  write_bytes(dir + "/.prev.tmp." + d + ".2.old/frame_000000.png", {9});
+  const std::string killed = killed_writers_temporary(dir);
+  ASSERT_NE(killed, "") << "the killed writer left no named temporary";
+  ASSERT_TRUE(fs::exists(dir + "/" + killed + "/frame_000000.png"));
+  // Users' files in the old pattern (dead PIDs, or not PIDs at all): all kept, none renamed.
+  write_bytes(dir + "/.mydata.tmp.2024.txt", {1});
+  write_bytes(dir + "/.vim.tmp.12.swp", {2});
+  fs::create_directories(dir + "/.photos.tmp.31337.x");
+  write_bytes(dir + "/.photos.tmp.31337.x/a.jpg", {3});
+  fs::create_directories(dir + "/.backup.tmp.4242.7.old");
+  write_bytes(dir + "/.backup.tmp.4242.7.old/f", {4});
+  // Our name shape without our marker, or with a marker that is not ours: kept.
+  const std::string bare = ".a.irnuc-tmp." + kHexName, forged = ".b.irnuc-tmp." + kHexName;
+  fs::create_directories(dir + "/" + bare);
+  write_bytes(dir + "/" + bare + "/x", {5});
+  fs::create_directories(dir + "/" + forged);
+  write_text(dir + "/" + forged + "/.irnuc-temporary", "irnuc temporary\nsomething else\n");
+  // A genuine marker whose lock a live process holds (a run in another PID namespace, whose
+  // PID means nothing here): kept.
+  const std::string held = ".c.irnuc-tmp." + kHexName;
+  fs::create_directories(dir + "/" + held);
+  write_text(dir + "/" + held + "/.irnuc-temporary", "irnuc temporary\n" + held + "\n");
+  int locked[2];
+  ASSERT_EQ(::pipe(locked), 0);
+  const pid_t holder = ::fork();
+  if (holder == 0) {
+    const int fd = ::open((dir + "/" + held + "/.irnuc-temporary").c_str(), O_RDWR);
+    if (fd >= 0 && ::flock(fd, LOCK_EX) == 0) {
+      ssize_t k = ::write(locked[1], "x", 1);
+      (void)k;
+    }
+    for (;;) ::pause();
+  }
+  ::close(locked[1]);
+  char c;
+  ASSERT_EQ(::read(locked[0], &c, 1), 1);
+  ::close(locked[0]);
 
   auto w = create_sequence(dir + "/new.raw", 2, 2, PixelType::u8);
   const std::vector<unsigned char> px{1, 2, 3, 4};
   w->write(make_view_u8(px, 2, 2));
   w->commit();
-  EXPECT_EQ(list_dir(dir), (std::vector<std::string>{".other.npy.tmp." + live + ".0", ".plain.png",
-                                                     "new.raw", "notes.tmp." + d, "prev"}));
+  ::kill(holder, SIGKILL);
+  ::waitpid(holder, nullptr, 0);
+  EXPECT_EQ(list_dir(dir),
+            (std::vector<std::string>{".a.irnuc-tmp." + kHexName, ".b.irnuc-tmp." + kHexName,
+                                      ".backup.tmp.4242.7.old", ".c.irnuc-tmp." + kHexName,
+                                      ".mydata.tmp.2024.txt", ".photos.tmp.31337.x",
+                                      ".vim.tmp.12.swp", "new.raw"}));
+  EXPECT_EQ(read_bytes(dir + "/.photos.tmp.31337.x/a.jpg"), std::vector<unsigned char>{3});
+  EXPECT_EQ(read_bytes(dir + "/.backup.tmp.4242.7.old/f"), std::vector<unsigned char>{4});
+  EXPECT_EQ(read_bytes(dir + "/" + bare + "/x"), std::vector<unsigned char>{5});
+
+  // Its holder gone, the held one is a dead irnuc's: the next write removes it.
+  auto w2 = create_sequence(dir + "/new2.raw", 2, 2, PixelType::u8);
+  w2->write(make_view_u8(px, 2, 2));
+  w2->commit();
+  EXPECT_FALSE(fs::exists(dir + "/" + held));
+}
+
+// A commit that died between moving the old output folder aside and renaming the new one in:
+// the aside copy (in a marked folder naming it) is put back, or dropped once replaced.
+TEST(Hostile, StaleSweepPutsBackAnOutputFolderACrashedCommitMovedAside) {
+  const std::string dir = scratch();
+  for (const std::string dest : {"prev", "taken"}) {
+    const std::string box = "." + dest + ".irnuc-tmp." + kHexName;
+    fs::create_directories(dir + "/" + box + "/old");
+    write_text(dir + "/" + box + "/.irnuc-temporary",
+               "irnuc temporary\n" + box + "\naside " + dest + "\n");
+    write_bytes(dir + "/" + box + "/old/frame_000000.png", {9});
+  }
+  fs::create_directories(dir + "/taken");
+  write_bytes(dir + "/taken/frame_000000.png", {7});
+  auto w = create_sequence(dir + "/new.raw", 2, 2, PixelType::u8);
+  const std::vector<unsigned char> px{1, 2, 3, 4};
+  w->write(make_view_u8(px, 2, 2));
+  w->commit();
+  EXPECT_EQ(list_dir(dir), (std::vector<std::string>{"new.raw", "prev", "taken"}));
   EXPECT_EQ(read_bytes(dir + "/prev/frame_000000.png"), std::vector<unsigned char>{9});
+  EXPECT_EQ(read_bytes(dir + "/taken/frame_000000.png"), std::vector<unsigned char>{7});
+}
+
+// Replacing an output folder leaves neither the marker in it nor anything beside it.
+TEST(Hostile, ReplacedOutputFolderHoldsNoMarker) {
+  const std::string dir = scratch();
+  const std::vector<unsigned char> px{1, 2, 3, 4};
+  for (int round = 0; round < 2; ++round) {
+    auto w = create_sequence(dir + "/frames/", 2, 2, PixelType::u8);
+    w->write(make_view_u8(px, 2, 2));
+    w->commit();
+  }
+  EXPECT_EQ(list_dir(dir), std::vector<std::string>{"frames"});
+  EXPECT_EQ(list_dir(dir + "/frames"), std::vector<std::string>{"frame_000000.png"});
 }
 
 // SIGXFSZ and SIGXCPU (a file-size or CPU limit hit) clean up too (issue 21, item 7).
