@@ -15,6 +15,18 @@ namespace irnuc {
 /// stat calls.
 void check_output_is_not_input(const std::string& output, const std::vector<std::string>& inputs);
 
+/// Declares `paths` inputs of this process: from then on every output irnuc's writers create
+/// (sequences, calibrations, maps, state files, CSV tables, sidecars: anything written through a
+/// temporary renamed into place) is first checked with check_output_is_not_input against all
+/// of them, so a command cannot overwrite what it reads whichever of its outputs names it.
+/// Meant for the command line (a library user who means to overwrite an input declares
+/// nothing); thread-safe; empty paths and "-" are ignored.
+void protect_inputs(const std::vector<std::string>& paths);
+
+/// check_output_is_not_input(output, every path given to protect_inputs). Throws
+/// InvalidArgument naming both.
+void check_output_is_not_protected(const std::string& output);
+
 /// The file a write to `path` must replace: `path` itself, or, when `path` is a symbolic link
 /// (even a dangling one), the file it finally points to, so that the link survives. At most 40
 /// links are followed (then `path` is returned as is). No I/O beyond lstat/readlink.

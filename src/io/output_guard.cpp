@@ -7,6 +7,7 @@
 
 #include <climits>
 #include <cstdlib>
+#include <mutex>
 #include <string>
 
 #include "irnuc/error.hpp"
@@ -27,7 +28,28 @@ std::string real_path(const std::string& p) {
   return out;
 }
 
+std::mutex g_protected_mutex;
+std::vector<std::string>& protected_inputs() {
+  static std::vector<std::string> v;
+  return v;
+}
+
 }  // namespace
+
+void protect_inputs(const std::vector<std::string>& paths) {
+  const std::lock_guard<std::mutex> lock(g_protected_mutex);
+  for (const auto& p : paths)
+    if (!p.empty() && p != "-") protected_inputs().push_back(p);
+}
+
+void check_output_is_not_protected(const std::string& output) {
+  std::vector<std::string> inputs;
+  {
+    const std::lock_guard<std::mutex> lock(g_protected_mutex);
+    inputs = protected_inputs();
+  }
+  if (!inputs.empty()) check_output_is_not_input(output, inputs);
+}
 
 void check_output_is_not_input(const std::string& output, const std::vector<std::string>& inputs) {
   if (output.empty() || output == "-") return;

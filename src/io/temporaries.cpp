@@ -295,6 +295,7 @@ void remove_stale_temporaries(const std::string& dest) noexcept {
 TempPath TempPath::file(const std::string& dest_in, int& fd) {
   // A symlinked output is written to its target; the link stays.
   const std::string dest = follow_output_link(strip_slashes(dest_in));
+  check_output_is_not_protected(dest);
   // A device or pipe (/dev/null, a FIFO) cannot be replaced by renaming a file over it — that
   // would destroy the device node: write to it directly instead.
   struct stat st {};
@@ -347,6 +348,7 @@ TempPath TempPath::directory(const std::string& dest_in) {
       std::free(real);
     }
   }
+  check_output_is_not_protected(dest);
   remove_stale_temporaries(dest);
   int lock_fd = -1;
   std::string tmp = make_marked_dir(dest, lock_fd);

@@ -27,6 +27,17 @@ class UntrustedCli : public irnuc::test::CliFixture {
     fs::create_directories(p.parent_path());
     std::ofstream(p) << text;
   }
+  // `args` must fail naming `victim`, which keeps its bytes.
+  void expect_refused(const std::string& args, const std::string& victim) {
+    SCOPED_TRACE(args);
+    const std::string before = slurp(dir / victim);
+    ASSERT_FALSE(before.empty());
+    const CliRun r = run(args);
+    EXPECT_NE(r.status, 0) << r.out << r.err;
+    EXPECT_NE(r.err.find(victim), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("input"), std::string::npos) << r.err;
+    EXPECT_EQ(slurp(dir / victim), before) << victim << " was overwritten";
+  }
 };
 
 TEST_F(UntrustedCli, UsersFilesNamedLikeOldTemporariesSurviveAnOutputIntoTheirFolder) {
@@ -44,6 +55,45 @@ TEST_F(UntrustedCli, UsersFilesNamedLikeOldTemporariesSurviveAnOutputIntoTheirFo
   EXPECT_EQ(slurp(dir / ".photos.tmp.31337.x" / "a.jpg"), "photo");
   EXPECT_EQ(slurp(dir / ".backup.tmp.4242.7.old" / "f"), "backup");
   EXPECT_FALSE(fs::exists(dir / "backup")) << "a user's folder was renamed";
+}
+
+TEST_F(UntrustedCli, CalibrateRefusesToOverwriteTheColdOrHotFile) {
+  simulate(4);  // the truth is the colder of the two here
+  ASSERT_EQ(run("calibrate --cold truth.npy --hot raw.npy -o cal.npy").status, 0);
+  expect_refused("calibrate --cold truth.npy --hot raw.npy -o truth.npy", "truth.npy");
+  expect_refused("calibrate --cold truth.npy --hot raw.npy -o raw.npy", "raw.npy");
+}
+
+TEST_F(UntrustedCli, BadpixelsRefusesToOverwriteItsInput) {
+  simulate(4);
+  expect_refused("badpixels raw.npy -o raw.npy", "raw.npy");
+}
+
+TEST_F(UntrustedCli, EvaluateCsvRefusesToOverwriteTheTestTheTruthOrTheRaw) {
+  simulate(4);
+  fs::copy_file(dir / "raw.npy", dir / "test.npy");
+  expect_refused("evaluate --truth truth.npy --test test.npy --csv test.npy", "test.npy");
+  expect_refused("evaluate --truth truth.npy --test test.npy --csv truth.npy", "truth.npy");
+  expect_refused("evaluate --test test.npy --raw raw.npy --csv raw.npy", "raw.npy");
+}
+
+TEST_F(UntrustedCli, CompareCsvRefusesToOverwriteTheInputOrTheTruth) {
+  simulate(4);
+  expect_refused("compare raw.npy --truth truth.npy --methods highpass --csv raw.npy", "raw.npy");
+  expect_refused("compare raw.npy --truth truth.npy --methods highpass --csv truth.npy",
+                 "truth.npy");
+}
+
+TEST_F(UntrustedCli, SimulateRefusesToOverwriteItsTemplateOrScene) {
+  simulate(4);
+  expect_refused("simulate --size 32x24 --frames 2 --fpn-template raw.npy -o raw.npy --truth t.npy",
+                 "raw.npy");
+  expect_refused("simulate --size 32x24 --frames 2 --fpn-template raw.npy -o x.npy --truth raw.npy",
+                 "raw.npy");
+  expect_refused("simulate --size 32x24 --frames 2 --scene truth.npy -o x.npy --truth truth.npy",
+                 "truth.npy");
+  expect_refused("simulate --size 32x24 --frames 2 --scene truth.npy -o truth.npy --truth t.npy",
+                 "truth.npy");
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include "commands.hpp"
 #include "irnuc/bad_pixels.hpp"
 #include "irnuc/error.hpp"
+#include "irnuc/output_guard.hpp"
 #include "irnuc/pipeline.hpp"
 #include "progress.hpp"
 
@@ -21,6 +22,7 @@ struct BadPixelsArgs {
 };
 
 void run(const BadPixelsArgs& a) {
+  protect_inputs({a.in});
   if (a.from != "flat" && a.from != "sequence")
     throw InvalidArgument("--from must be flat or sequence, got '" + a.from + "'");
   BadPixelOptions opt = a.opt;

@@ -7,6 +7,7 @@
 #include "cli_options.hpp"
 #include "commands.hpp"
 #include "irnuc/error.hpp"
+#include "irnuc/output_guard.hpp"
 #include "irnuc/two_point.hpp"
 #include "progress.hpp"
 
@@ -29,6 +30,7 @@ Frame<double> temporal_mean(const std::string& path, const RawHints& hints) {
 }
 
 void run(const CalibrateArgs& a) {
+  protect_inputs({a.cold, a.hot});
   check_single_stdin({{"--cold", a.cold}, {"--hot", a.hot}});
   const Frame<double> cold = temporal_mean(a.cold, a.raw.hints());
   const Frame<double> hot = temporal_mean(a.hot, a.raw.hints());

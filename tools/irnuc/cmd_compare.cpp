@@ -10,6 +10,7 @@
 #include "commands.hpp"
 #include "compare_verdict.hpp"
 #include "irnuc/error.hpp"
+#include "irnuc/output_guard.hpp"
 #include "irnuc/pipeline.hpp"
 #include "job_output.hpp"
 #include "report_runner.hpp"
@@ -41,6 +42,7 @@ std::string cell(double v, int decimals) {
 }
 
 void run(const CompareArgs& a) {
+  protect_inputs({a.in, a.truth, a.calibration});
   check_single_stdin({{"IN", a.in}, {"--truth", a.truth}});
   CompareJob job;
   job.input = a.in;

@@ -9,6 +9,7 @@
 
 #include "cli_options.hpp"
 #include "commands.hpp"
+#include "irnuc/output_guard.hpp"
 #include "irnuc/pipeline.hpp"
 
 namespace irnuc::cli {
@@ -74,6 +75,7 @@ void print_raw_beside(const MetricsTable& raw, const MetricsTable& cor, const st
 }
 
 void run(const EvaluateArgs& a) {
+  protect_inputs({a.truth, a.test, a.raw_in});
   MetricsTable raw;
   const MetricsTable t =
       evaluate_sequences(a.truth, a.test, a.raw.hints(), a.peak, a.frames.range(), a.raw_in,

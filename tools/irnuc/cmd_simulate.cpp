@@ -13,6 +13,7 @@
 #include "cli_options.hpp"
 #include "commands.hpp"
 #include "irnuc/error.hpp"
+#include "irnuc/output_guard.hpp"
 #include "irnuc/pipeline.hpp"
 #include "irnuc/simulate.hpp"
 #include "progress.hpp"
@@ -97,6 +98,8 @@ void add(CLI::App& app) {
     a->scene_hints = raw->hints();
     set_pair_option(a->given, "--shading", *shading, "shading-sigma", "shading-cell");
     set_pair_option(a->given, "--bands", *bands, "bands-sigma", "bands-width");
+    // "synthetic" names the built-in scene, not a file.
+    protect_inputs({a->scene == "synthetic" ? std::string() : a->scene, a->fpn_template});
     const SimulateSummary s = run_simulate_job(*a, true);
     if (!quiet())
       fmt::print(stderr, "irnuc simulate: {} frames {}x{}, {} bits -> {} (truth {})\n", s.frames,
