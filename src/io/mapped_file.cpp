@@ -15,13 +15,19 @@ namespace irnuc::io_detail {
 // ---- MappedFile ----
 
 MappedFile::MappedFile(const std::string& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  // O_NONBLOCK: a FIFO put in a regular file's place after its caller's stat must not block
+  // the open (it is refused below); it changes nothing for a regular file.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
   if (fd < 0) throw_os(path, "cannot open", errno);
   struct stat st {};
   if (::fstat(fd, &st) != 0) {
     const int e = errno;
     ::close(fd);
     throw_os(path, "cannot stat", e);
+  }
+  if (!S_ISREG(st.st_mode)) {
+    ::close(fd);
+    throw DataError("not a regular file (it is memory-mapped)", {path});
   }
   size_ = static_cast<std::uint64_t>(st.st_size);
   if (size_ > 0) {

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 // The .irnuc state file: a versioned header (magic, version, shape, frames, method and
 // parameters as JSON), the state blocks and a CRC-32, written through a temporary + rename.
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <array>
@@ -108,10 +110,17 @@ void save_state_file(const std::string& path, const SavedState& s) {
 }
 
 bool is_state_file(const std::string& path) {
-  FilePtr f(std::fopen(path.c_str(), "rb"));
-  if (!f) return false;
+  // Only a regular file can be one, and only one is opened: opening a FIFO waits for a writer
+  // that may never come. O_NONBLOCK and fstat cover a FIFO swapped in after the stat.
+  if (!is_regular_file(path)) return false;
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) return false;
+  struct stat st {};
   char m[8];
-  return std::fread(m, 1, 8, f.get()) == 8 && std::memcmp(m, kMagic, 8) == 0;
+  const bool yes = ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && ::pread(fd, m, 8, 0) == 8 &&
+                   std::memcmp(m, kMagic, 8) == 0;
+  ::close(fd);
+  return yes;
 }
 
 namespace {
@@ -234,10 +243,11 @@ SavedState parse_state(const std::string& path, const unsigned char* d, std::uin
 }  // namespace
 
 SavedState load_state_file(const std::string& path) {
-  if (!is_regular_file(path)) {
-    FilePtr f = open_read(path, -1);  // IoError naming the reason when it cannot be opened
+  // stat, not open, decides: opening a FIFO with no writer would wait forever.
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) throw_os(path, "cannot open", errno);
+  if (!S_ISREG(st.st_mode))
     throw DataError("not a regular file (a state file is read whole)", {path});
-  }
   MappedFile map(path);
   try {
     return parse_state(path, map.data(), map.size());

@@ -27,6 +27,13 @@ class UntrustedCli : public irnuc::test::CliFixture {
     fs::create_directories(p.parent_path());
     std::ofstream(p) << text;
   }
+  CliRun run_under_timeout(const std::string& args) {
+    const std::string cmd = "cd '" + dir.string() + "' && timeout 30 '" IRNUC_CLI "' " + args +
+                            " </dev/null >stdout.txt 2>stderr.txt";
+    const int rc = std::system(cmd.c_str());
+    return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, slurp(dir / "stdout.txt"),
+            slurp(dir / "stderr.txt")};
+  }
   // `args` must fail naming `victim`, which keeps its bytes.
   void expect_refused(const std::string& args, const std::string& victim) {
     SCOPED_TRACE(args);
@@ -94,6 +101,29 @@ TEST_F(UntrustedCli, SimulateRefusesToOverwriteItsTemplateOrScene) {
                  "truth.npy");
   expect_refused("simulate --size 32x24 --frames 2 --scene truth.npy -o truth.npy --truth t.npy",
                  "truth.npy");
+}
+
+// Issue item 10: the open came before the "not a regular file" check, and opening a FIFO that
+// no one writes to waits forever.
+TEST_F(UntrustedCli, AFifoWithNoWriterIsRefusedAtOnce) {
+  simulate(3);
+  ASSERT_EQ(::mkfifo((dir / "pipe.irnuc").c_str(), 0600), 0);
+  ASSERT_EQ(::mkfifo((dir / "pipe.npy").c_str(), 0600), 0);
+  for (const std::string args :
+       {"info pipe.irnuc", "info pipe.npy", "correct raw.npy --state-in pipe.irnuc -o o.npy",
+        "correct raw.npy --state-in pipe.npy -o o.npy"}) {
+    SCOPED_TRACE(args);
+    const auto t0 = std::chrono::steady_clock::now();
+    // timeout(1) ends a hang with 124, so a regression fails here instead of hanging the suite.
+    const CliRun r = run_under_timeout(args);
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_NE(r.status, 124) << "hung";
+    EXPECT_NE(r.status, 0) << r.out;
+    EXPECT_LT(s, 20.0);
+    EXPECT_NE(r.err.find("pipe."), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("not a regular file"), std::string::npos) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(dir / "o.npy"));
 }
 
 }  // namespace

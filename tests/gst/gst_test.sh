@@ -96,6 +96,15 @@ grep -q "cannot save the state at end of stream" bad6.txt || fail "EOS save: $(c
 if gst-launch-1.0 $src ! irnuc method=kalman-dg state-location=s.irnuc ! fakesink >bad3.txt 2>&1
 then fail "a kalman state loaded into kalman-dg"; fi
 grep -q "s.irnuc: the state is of method kalman" bad3.txt || fail "other method: $(cat bad3.txt)"
+# A FIFO nobody writes to is refused at once (opening it would wait for a writer forever).
+mkfifo pipe.irnuc
+t0=$(date +%s)
+if timeout 30 "$gst_launch" $src ! irnuc method=kalman state-location=pipe.irnuc ! fakesink \
+  >bad7.txt 2>&1; then
+  fail "a FIFO state-location ran"
+fi
+[ $(($(date +%s) - t0)) -lt 20 ] || fail "a FIFO state-location hung: $(cat bad7.txt)"
+grep -q "pipe.irnuc: not a regular file" bad7.txt || fail "FIFO state: $(cat bad7.txt)"
 cp s.irnuc cut.irnuc && truncate -s -40 cut.irnuc
 if gst-launch-1.0 $src ! irnuc method=kalman state-location=cut.irnuc ! fakesink >bad4.txt 2>&1
 then fail "a truncated state loaded"; fi

@@ -74,7 +74,10 @@ void describe_state(const std::string& path) {
 }
 
 void run(const InfoArgs& a) {
-  if (is_state_file(a.in)) {
+  // A .irnuc name is read as a state even when it is not one, so that what is wrong with it (a
+  // FIFO, a damaged header) is said as a state's problem, not as an unknown sequence format.
+  const std::string& in = a.in;
+  if (is_state_file(in) || (in.size() > 6 && in.compare(in.size() - 6, 6, ".irnuc") == 0)) {
     describe_state(a.in);
     return;
   }
