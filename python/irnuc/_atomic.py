@@ -2,53 +2,17 @@
 """Output written under a temporary name beside its destination and renamed into place."""
 
 import contextlib
-import errno
 import os
-import re
 import shutil
 import tempfile
 
-# ".BASE.tmp.PID.REST": the names of temporaries, here and in the C++ writers (src/io), so that
-# either side removes what a killed run of the other left.
-_TEMP_NAME = re.compile(r"^\..*\.tmp\.(\d{1,10})\.[^/]+$")
-
-
-def _alive(pid):
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except OSError as e:  # EPERM: someone else's live process
-        return e.errno != errno.ESRCH
-    return True
-
-
-def remove_stale_temporaries(folder):
-    """Removes the temporaries (".BASE.tmp.PID.*") that processes which no longer exist left in
-    `folder` (a killed run); a previous output folder moved aside (".BASE.tmp.PID.*.old") is put
-    back when nothing took its place. Never raises."""
-    try:
-        names = os.listdir(folder or ".")
-    except OSError:
-        return
-    for name in names:
-        m = _TEMP_NAME.match(name)
-        if not m or int(m.group(1)) == os.getpid() or _alive(int(m.group(1))):
-            continue
-        path = os.path.join(folder, name)
-        with contextlib.suppress(OSError):
-            if os.path.isdir(path) and not os.path.islink(path):
-                base = os.path.join(folder, name[1:name.rindex(".tmp.")])
-                if name.endswith(".old") and not os.path.lexists(base):
-                    os.rename(path, base)
-                else:
-                    shutil.rmtree(path, ignore_errors=True)
-            elif os.path.isfile(path) and not os.path.islink(path):
-                os.unlink(path)
+# Temporaries get an unguessable name (mkstemp/mkdtemp) and are removed by the process that made
+# them. Nothing here removes files by their name: a name (or a PID in it) proves nothing about
+# who made a file, so a killed run's leftover stays, and being unguessable it never collides.
 
 
 def _prefix(path):
-    return "." + os.path.basename(path) + ".tmp." + str(os.getpid()) + "."
+    return "." + os.path.basename(path) + ".irnuc-tmp-py."
 
 
 def _umask():
@@ -63,7 +27,6 @@ def replacing_file(path, mode="w", **open_kw):
     renames it over `path` when the block ends; on an exception the temporary is removed and
     `path` is left as it was."""
     folder = os.path.dirname(path) or "."
-    remove_stale_temporaries(folder)
     fd, tmp = tempfile.mkstemp(prefix=_prefix(path), dir=folder)
     try:
         with os.fdopen(fd, mode, **open_kw) as f:
@@ -113,7 +76,6 @@ def replacing_folder(out_dir, marker):
     temporary folder is removed and `out_dir` is left as it was."""
     parent = os.path.dirname(out_dir)
     os.makedirs(parent, exist_ok=True)
-    remove_stale_temporaries(parent)
     tmp = tempfile.mkdtemp(prefix=_prefix(out_dir), dir=parent)
     try:
         yield tmp

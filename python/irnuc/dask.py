@@ -23,13 +23,16 @@ Methods with a whole-frame stage are refused. See docs/dask.md.
 The real dask is imported with absolute imports (this module's name does not shadow it).
 """
 
+import contextlib
 import csv
+import fcntl
 import hashlib
 import json
 import os
 import re
 import signal
 import socket
+import stat
 import threading
 import time
 import uuid
@@ -37,7 +40,6 @@ import uuid
 import numpy as np
 
 from . import _irnuc
-from ._atomic import _alive
 from .files import flags_from_params
 
 __all__ = ["correct_files", "correct_array", "COLUMNS", "flags_from_params"]
@@ -49,9 +51,14 @@ COLUMNS = ("path", "output", "status", "frames", "width", "height", "seconds", "
            "roughness", "colnoise", "rownoise")
 
 _TMP_PREFIX = ".irnuc-tmp-"
-# A run's temporaries are named _TMP_PREFIX + "HOST.PID.RANDOM-" + ...: a run removes its own,
-# and those of runs on this host whose process is gone, never another live run's.
-_RUN_NAME = re.compile(r"^\.irnuc-tmp-(.+)\.(\d{1,10})\.[0-9a-f]{8}-")
+# Every temporary of a run lives in its run folder out_dir/_TMP_PREFIX + "HOST.PID.RANDOM"
+# (RANDOM: 128 bits; host and pid only tell a person whose it is), holding _MARKER. The client
+# and every worker running one of its tasks hold a shared flock on the marker; a run removes
+# its own folder, and another's only when it can lock the marker exclusively (no live process
+# of that run, on any host or PID namespace, holds it) and it reads as ours. A name or a PID
+# alone proves nothing: nothing else is ever removed.
+_RUN_NAME = re.compile(r"^\.irnuc-tmp-[^/]*\.[0-9a-f]{32}$")
+_MARKER = ".irnuc-run"
 _RAW_EXT = {".raw": None, ".bin": None, ".dat": None, ".u8": "u8", ".u16": "u16", ".f32": "f32"}
 _SIDECAR_VERSION = 1
 #: correct's flags that take no value (``--allow-gaps``, or ``--allow-gaps=0/1``).
@@ -119,31 +126,80 @@ def _read_json(path):
         return None
 
 
-def _run_prefix():
-    """The temporary-name prefix of a new run: host, pid and a random part."""
-    return f"{_TMP_PREFIX}{socket.gethostname()}.{os.getpid()}.{uuid.uuid4().hex[:8]}-"
+def _marker_text(name):
+    return f"irnuc batch run\n{name}\n"
 
 
-def _remove_temporaries(out_dir, run):
-    """Removes `run`'s temporaries in out_dir (what its killed workers left) and those of
-    earlier runs on this host whose process has ended; another live run's stay."""
-    host = socket.gethostname()
-    for n in os.listdir(out_dir):
-        m = _RUN_NAME.match(n)
-        ours = n.startswith(run)
-        if not ours and (not m or m.group(1) != host or _alive(int(m.group(2)))):
+def _start_run(out_dir):
+    """Creates this run's folder in out_dir; returns its path and the marker's descriptor,
+    flock'ed shared until the run ends."""
+    name = f"{_TMP_PREFIX}{socket.gethostname()}.{os.getpid()}.{uuid.uuid4().hex}"
+    path = os.path.join(out_dir, name)
+    os.mkdir(path)
+    fd = os.open(os.path.join(path, _MARKER), os.O_RDWR | os.O_CREAT | os.O_EXCL, 0o644)
+    # Locked before it says anything: a sweep that reads the text finds the lock held.
+    fcntl.flock(fd, fcntl.LOCK_SH)
+    os.write(fd, _marker_text(name).encode())
+    return path, fd
+
+
+def _hold_run(run):
+    """A worker's shared lock on its run's marker for one task, or None when the run's folder
+    is gone (its client died and a later run removed it)."""
+    try:
+        fd = os.open(os.path.join(run, _MARKER), os.O_RDWR | os.O_NOFOLLOW | os.O_NONBLOCK)
+    except OSError:
+        return None
+    fcntl.flock(fd, fcntl.LOCK_SH)
+    if os.fstat(fd).st_nlink == 0:  # a sweep removed it while we waited for the lock
+        os.close(fd)
+        return None
+    return fd
+
+
+def _remove_run_folder(path):
+    """Empties and removes a run folder (flat: only files of ours), the marker last."""
+    with contextlib.suppress(OSError):
+        for n in os.listdir(path):
+            if n != _MARKER:
+                with contextlib.suppress(OSError):
+                    os.unlink(os.path.join(path, n))
+        os.unlink(os.path.join(path, _MARKER))
+        os.rmdir(path)
+
+
+def _remove_stale_runs(out_dir):
+    """Removes the run folders in out_dir that provably no live run holds: the marker locks
+    exclusively and reads as ours. Never raises."""
+    try:
+        names = os.listdir(out_dir)
+    except OSError:
+        return
+    for n in names:
+        if not _RUN_NAME.match(n):
             continue
-        p = os.path.join(out_dir, n)
-        if os.path.isfile(p) and not os.path.islink(p):
+        path = os.path.join(out_dir, n)
+        try:
+            fd = os.open(os.path.join(path, _MARKER),
+                         os.O_RDWR | os.O_NOFOLLOW | os.O_NONBLOCK)
+        except OSError:
+            continue
+        try:
+            st = os.fstat(fd)
+            if not stat.S_ISREG(st.st_mode) or st.st_size > 4096 or os.path.islink(path):
+                continue
             try:
-                os.remove(p)
-            except FileNotFoundError:
-                pass
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError:
+                continue  # a live run's
+            if os.pread(fd, 4096, 0) == _marker_text(n).encode():
+                _remove_run_folder(path)
+        finally:
+            os.close(fd)
 
 
 def _write_atomic(path, text, run):
-    tmp = os.path.join(os.path.dirname(path) or ".",
-                       f"{run}{uuid.uuid4().hex}-{os.path.basename(path)}")
+    tmp = os.path.join(run, f"{uuid.uuid4().hex}-{os.path.basename(path)}")
     try:
         with open(tmp, "w") as f:
             f.write(text)
@@ -233,7 +289,7 @@ def _matches(side, job, fp):
 
 
 def _timeout_marker(job):
-    return os.path.join(os.path.dirname(job["output"]), job["run"] + job["id"] + ".timeout")
+    return os.path.join(job["run"], job["id"] + ".timeout")
 
 
 def _start_watchdog(job):
@@ -288,17 +344,22 @@ def _correct_one(job, hook=None):
     side = _read_json(sidecar)
     if _matches(side, job, fp):
         return _row(job, side, "skipped")
-    out_dir, name = os.path.split(dst)
-    tag = f"{job['run']}{uuid.uuid4().hex}-"
-    tmp = os.path.join(out_dir, tag + name)  # same extension: the same output format
-    meta = os.path.join(out_dir, tag + name + ".meta.json")
+    name = os.path.basename(dst)
+    run = job["run"]
+    tag = f"{uuid.uuid4().hex}-"
+    tmp = os.path.join(run, tag + name)  # same extension: the same output format
+    meta = os.path.join(run, tag + name + ".meta.json")
+    hold = _hold_run(run)
+    if hold is None:
+        return _row(job, None, f"failed: {dst}: the run's temporary folder {run} is gone (its "
+                    "client ended)")
     t0 = time.perf_counter()
     watchdog = _start_watchdog(job)
     try:
         try:
             s = _irnuc._correct_file([src, "-o", tmp, "--meta", meta] + job["flags"])
             m = _tail_metrics(src, tmp, s["frames"], s["width"], s["height"], job["flags"],
-                              out_dir, tag)
+                              run, tag)
         except _irnuc.IoError as e:
             raise _irnuc.IoError(_named(e, tmp, dst)) from None
         except OSError as e:
@@ -340,6 +401,7 @@ def _correct_one(job, hook=None):
         for p in (tmp, meta):
             if os.path.exists(p):
                 os.remove(p)
+        os.close(hold)
 
 
 def _output_path(src, out_dir, fmt):
@@ -379,9 +441,10 @@ def _jobs(paths, out_dir, fmt, flags):
     return jobs
 
 
-def _write_csv(rows, path, run):
+def _write_csv(rows, path):
+    # Beside the table (which may be outside out_dir) under an unguessable name, removed below.
     tmp = os.path.join(os.path.dirname(path) or ".",
-                       f"{run}{uuid.uuid4().hex}-{os.path.basename(path)}")
+                       f".{os.path.basename(path)}.irnuc-tmp-py.{uuid.uuid4().hex}")
     try:
         with open(tmp, "w", newline="") as f:
             w = csv.DictWriter(f, fieldnames=COLUMNS)
@@ -474,9 +537,11 @@ def correct_files(paths, out_dir, method=None, client=None, *, format=".npy", ta
     Returns one dict per path, in order, with COLUMNS (and "warnings": what --allow-gaps read
     past): status "done", "skipped" (output and sidecar already match: nothing is recomputed)
     or "failed: MESSAGE", messages naming the output, not its temporary. Each output has a
-    sidecar OUTPUT.json. Temporaries are named after this run (host, pid, random part); at the
-    end the run removes its own and those of ended runs on this host, never another live
-    run's in the same out_dir. Raises ValueError for bad arguments before any task runs.
+    sidecar OUTPUT.json. Temporaries are written in this run's folder in out_dir (named after
+    host, pid and 128 random bits, holding a marker the run's processes keep flock'ed); at the
+    end the run removes it, and those of other runs that no live process holds (any host or
+    PID namespace sharing the storage and its locks), never anything else. Raises ValueError
+    for bad arguments (among them a table that is one of the inputs) before any task runs.
     Cost: one pass of the method over each sequence plus reading its last 10 % for the metrics.
     """
     from dask.distributed import Client, LocalCluster  # the real dask: absolute import
@@ -489,7 +554,9 @@ def correct_files(paths, out_dir, method=None, client=None, *, format=".npy", ta
     os.makedirs(out_dir, exist_ok=True)
     if task_timeout is not None and not task_timeout >= 0:
         raise ValueError(f"task_timeout must be a number of seconds >= 0, got {task_timeout!r}")
-    run = _run_prefix()
+    _check_table(table, paths, jobs)
+    _remove_stale_runs(out_dir)
+    run, run_lock = _start_run(out_dir)
     for j in jobs:
         j.update(run=run, id=uuid.uuid4().hex, timeout=task_timeout or None)
     own = client is None
@@ -510,9 +577,34 @@ def correct_files(paths, out_dir, method=None, client=None, *, format=".npy", ta
         if own:
             _close(client, cluster)
         # Every task of this run has ended: what its killed workers left is garbage now.
-        _remove_temporaries(out_dir, run)
-    _write_csv(rows, table or os.path.join(out_dir, "batch.csv"), run)
+        _remove_run_folder(run)
+        os.close(run_lock)
+        _remove_stale_runs(out_dir)
+    _write_csv(rows, table or os.path.join(out_dir, "batch.csv"))
     return rows
+
+
+def _check_table(table, paths, jobs):
+    """ValueError when the table, an output or its sidecar is one of the inputs (the same file
+    by device and inode, whatever the path): it would be overwritten."""
+    inputs = []
+    for p in paths:
+        try:
+            inputs.append((os.fspath(p), os.stat(p)))
+        except (OSError, TypeError):
+            continue
+    outs = [(table, "the table")] if table else []
+    for j in jobs:
+        outs += [(j["output"], "the output"), (j["output"] + ".json", "the sidecar")]
+    for out, what in outs:
+        try:
+            st = os.stat(out)
+        except OSError:
+            continue  # not there yet: it cannot be an input
+        for p, ist in inputs:
+            if (st.st_dev, st.st_ino) == (ist.st_dev, ist.st_ino):
+                raise ValueError(f"{what} {out} is the input {p} (the same file): it would be "
+                                 "overwritten; choose another")
 
 
 def _close(client, cluster):

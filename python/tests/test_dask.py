@@ -405,11 +405,13 @@ def test_two_runs_in_one_folder_keep_each_others_temporaries(client, inputs, tmp
     assert not a.is_alive()
     assert marker.read_text() == "kept", "run B deleted run A's temporary output"
     assert result["a"][0]["status"] == "done" and rows_b[0]["status"] == "done"
-    assert not dead.exists() and foreign.exists()
+    # Named like old temporaries, with a dead PID or another host: a name proves nothing, so
+    # neither is removed (nor was either run's folder left behind).
+    assert dead.exists() and foreign.exists()
     names = set(listing(out))
     assert {"seq0.npy", "seq0.npy.json", "seq1.npy", "seq1.npy.json"} <= names
     assert names - {"seq0.npy", "seq0.npy.json", "seq1.npy", "seq1.npy.json", "batch.csv"} == {
-        foreign.name}
+        dead.name, foreign.name}
 
 
 def test_full_disk_message_names_the_output(cli, inputs, tmp_path):
@@ -441,3 +443,129 @@ def test_batch_passes_switches_through(cli, inputs, tmp_path):
     assert r.returncode == 0, r.stderr[-3000:]
     assert "1 corrected" in r.stderr and "(25 frames" in r.stderr, r.stderr[-3000:]
     assert irnuc.read(out / "seq0.npy").shape[0] == 25
+
+
+def test_table_over_an_input_is_refused(client, inputs, tmp_path):
+    src = tmp_path / "seq9.npy"
+    src.write_bytes(open(inputs[0], "rb").read())
+    before = src.read_bytes()
+    with pytest.raises(ValueError, match="the table .*seq9.npy is the input"):
+        idask.correct_files([str(src)], tmp_path / "o", method="kalman", client=client,
+                            table=str(src))
+    assert src.read_bytes() == before
+
+
+def test_batch_cli_table_over_an_input_fails_naming_it(cli, inputs, tmp_path):
+    src = tmp_path / "seq9.npy"
+    src.write_bytes(open(inputs[0], "rb").read())
+    before = src.read_bytes()
+    r = subprocess.run([cli, "batch", str(src), "-o", str(tmp_path / "o"), "--workers", "1",
+                        "--table", str(src)], capture_output=True, text=True, timeout=300)
+    assert r.returncode != 0
+    assert "seq9.npy is the input" in r.stderr, r.stderr
+    assert src.read_bytes() == before
+
+
+# A process in a PID namespace of its own (as on another host: its PIDs mean nothing here),
+# sharing this network, reachable on 127.0.0.1 only.
+def _in_namespace(args, log, **kw):
+    return subprocess.Popen(["unshare", "--pid", "--fork", "--mount-proc", "--kill-child",
+                             *args], stdout=log, stderr=subprocess.STDOUT, **kw)
+
+
+_CLIENT = """
+import sys, json
+import irnuc.dask as idask
+from dask.distributed import Client
+sf, out, table, *paths = sys.argv[1:]
+with Client(scheduler_file=sf, timeout=60) as c:
+    rows = idask.correct_files(paths, out, method="kalman", client=c, mask=7, table=table)
+print("STATUSES", json.dumps([r["status"] for r in rows]), flush=True)
+"""
+
+_HOLD = """
+import sys, time
+import irnuc.dask as idask
+path, fd = idask._start_run(sys.argv[1])
+print(path, flush=True)
+if sys.argv[2] == "hold":
+    time.sleep(600)
+"""
+
+
+def test_hosts_in_their_own_pid_namespaces_share_one_folder(cli, inputs, tmp_path):
+    """A scheduler, two workers and two concurrent batches, each in its own PID namespace, one
+    shared output folder; a worker is killed mid-batch. Every output is whole, nothing of
+    anyone's is deleted, a dead run's folder is removed and a live one's kept."""
+    if subprocess.run(["unshare", "--pid", "--fork", "--mount-proc", "true"],
+                      capture_output=True).returncode != 0:
+        pytest.skip("unshare --pid is not permitted here")
+    out = tmp_path / "shared"
+    out.mkdir()
+    mine = {".mydata.tmp.2024.txt": "mine", ".vim.tmp.12.swp": "swap",
+            ".irnuc-tmp-elsewhere.1.12345678-1234-x.npy": "old-style name"}
+    for n, t in mine.items():
+        (out / n).write_text(t)
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
+    logs = tmp_path / "logs"
+    logs.mkdir()
+    # A run killed on another "host" (its lock is gone with it), and one still live there.
+    dead = subprocess.run(["unshare", "--pid", "--fork", "--mount-proc", sys.executable, "-c",
+                           _HOLD, str(out), "exit"], capture_output=True, text=True, env=env)
+    dead_run = dead.stdout.strip()
+    live_log = open(logs / "live.txt", "w")
+    live = _in_namespace([sys.executable, "-c", _HOLD, str(out), "hold"], live_log, env=env)
+    sf = tmp_path / "scheduler.json"
+    procs = []
+    try:
+        procs.append(_in_namespace([sys.executable, "-m", "distributed.cli.dask_scheduler",
+                                    "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
+                                    "--scheduler-file", str(sf)],
+                                   open(logs / "scheduler.txt", "w"), env=env))
+        deadline = time.time() + 60
+        while not sf.exists() or not (logs / "live.txt").read_text().strip():
+            assert time.time() < deadline, "the scheduler never started"
+            time.sleep(0.2)
+        live_run = (logs / "live.txt").read_text().strip()
+        workers = [_in_namespace([sys.executable, "-m", "distributed.cli.dask_worker",
+                                  "--scheduler-file", str(sf), "--host", "127.0.0.1",
+                                  "--nthreads", "1", "--no-dashboard", "--no-nanny"],
+                                 open(logs / f"worker{i}.txt", "w"), env=env)
+                   for i in range(2)]
+        procs += workers
+        batches = [[inputs[0], inputs[1]], [inputs[2], inputs[3]]]
+        clients = [_in_namespace([sys.executable, "-c", _CLIENT, str(sf), str(out),
+                                  str(tmp_path / f"table{i}.csv"), *b],
+                                 open(logs / f"client{i}.txt", "w"), env=env)
+                   for i, b in enumerate(batches)]
+        procs += clients
+        deadline = time.time() + 120
+        while not any(n.endswith(".npy.json") for n in os.listdir(out)):
+            assert time.time() < deadline, "no output appeared"
+            time.sleep(0.05)
+        workers[0].kill()  # with --kill-child: the worker in that namespace dies at once
+        for c in clients:
+            c.wait(timeout=300)
+        for i, c in enumerate(clients):
+            text = (logs / f"client{i}.txt").read_text()
+            assert c.returncode == 0, text
+            # Dask may log after it (stderr shares the file): find the line.
+            line = [x for x in text.splitlines() if x.startswith("STATUSES ")]
+            assert line, text
+            statuses = json.loads(line[-1][len("STATUSES "):])
+            assert all(st in ("done", "skipped") for st in statuses), text
+    finally:
+        for p in procs + [live]:
+            p.kill()
+            p.wait()
+    for n, t in mine.items():
+        assert (out / n).read_text() == t, n
+    names = set(listing(out))
+    assert live_run and os.path.basename(live_run) in names, "a live run's folder was removed"
+    assert dead_run and os.path.basename(dead_run) not in names, "a dead run's folder stayed"
+    assert names == set(expected_listing(inputs)) - {"batch.csv"} | set(mine) | {
+        os.path.basename(live_run)}
+    for src in inputs:
+        stem = os.path.splitext(os.path.basename(src))[0]
+        ref = cli_correct(cli, src, tmp_path / "ref.npy", ["--method", "kalman", "--mask", 7])
+        np.testing.assert_array_equal(irnuc.read(out / (stem + ".npy")), ref)

@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: Apache-2.0
-"""Killed runs' temporaries are swept by the next write (C++ and Python names alike), and the
-readers' frame-size ceiling is a keyword."""
+"""Temporaries: no file is removed for its name, each run removes its own; and the readers'
+frame-size ceiling is a keyword."""
 
 import os
 import subprocess
@@ -18,35 +18,41 @@ def dead_pid():
     return p.pid
 
 
-def test_stale_temporaries_of_dead_processes_are_swept(tmp_path):
-    dead, live = dead_pid(), os.getppid()
-    (tmp_path / f".out.npy.tmp.{dead}.0").write_bytes(b"x")          # C++ writer's file
-    (tmp_path / f".report.html.tmp.{dead}.k2j_9").write_text("x")    # Python's mkstemp name
-    folder = tmp_path / f".figs.tmp.{dead}.abc"
+def test_files_named_like_old_temporaries_survive_a_write(tmp_path):
+    """A name (or a dead PID in it) proves nothing about who made a file: nothing is swept."""
+    dead = dead_pid()
+    names = [f".out.npy.tmp.{dead}.0", ".mydata.tmp.2024.txt", ".vim.tmp.12.swp"]
+    for n in names:
+        (tmp_path / n).write_text(n)
+    folder = tmp_path / ".photos.tmp.31337.x"
     folder.mkdir()
-    (folder / "a.png").write_bytes(b"x")
-    moved = tmp_path / f".prev.tmp.{dead}.q1.old"                    # a swap that died midway
+    (folder / "a.jpg").write_text("photo")
+    moved = tmp_path / f".prev.tmp.{dead}.q1.old"
     moved.mkdir()
     (moved / "index.html").write_text("previous")
-    (tmp_path / f".mine.tmp.{live}.0").write_bytes(b"x")             # a live process's: kept
-    (tmp_path / ".hidden.png").write_bytes(b"x")                     # not a temporary: kept
     with _atomic.replacing_file(str(tmp_path / "new.txt")) as f:
         f.write("new")
+    with _atomic.replacing_folder(str(tmp_path / "rep"), "index.html") as d:
+        open(os.path.join(d, "index.html"), "w").close()
     assert sorted(os.listdir(tmp_path)) == sorted(
-        [f".mine.tmp.{live}.0", ".hidden.png", "new.txt", "prev"])
-    assert (tmp_path / "prev" / "index.html").read_text() == "previous"
+        names + [folder.name, moved.name, "new.txt", "rep"])
+    for n in names:
+        assert (tmp_path / n).read_text() == n
+    assert (folder / "a.jpg").read_text() == "photo"
+    assert (moved / "index.html").read_text() == "previous"
 
 
-def test_python_temporaries_carry_the_pid(tmp_path):
+def test_python_temporaries_are_unguessable_and_removed(tmp_path):
     seen = []
     with _atomic.replacing_file(str(tmp_path / "a.txt")) as f:
         seen = os.listdir(tmp_path)
         f.write("a")
-    assert len(seen) == 1 and seen[0].startswith(f".a.txt.tmp.{os.getpid()}.")
+    assert len(seen) == 1 and seen[0].startswith(".a.txt.irnuc-tmp-py.")
     with _atomic.replacing_folder(str(tmp_path / "rep"), "index.html") as d:
         seen = [n for n in os.listdir(tmp_path) if n.startswith(".rep")]
         open(os.path.join(d, "index.html"), "w").close()
-    assert len(seen) == 1 and seen[0].startswith(f".rep.tmp.{os.getpid()}.")
+    assert len(seen) == 1 and seen[0].startswith(".rep.irnuc-tmp-py.")
+    assert sorted(os.listdir(tmp_path)) == ["a.txt", "rep"]
 
 
 def test_max_pixels_keyword(tmp_path):
