@@ -3,6 +3,7 @@
 // symlink, an aliased folder, a hard link) is recognised by device and inode.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,12 @@ void protect_inputs(const std::vector<std::string>& paths);
 /// check_output_is_not_input(output, every path given to protect_inputs). Throws
 /// InvalidArgument naming both.
 void check_output_is_not_protected(const std::string& output);
+
+/// Where writers report what they found beside an output and left alone because it cannot be
+/// proven irnuc's, e.g. a folder an older irnuc moved aside at a commit that died
+/// (".NAME.tmp.PID.N.old"). Default: nowhere (a library stays silent); the CLI prints them.
+/// Set it before writing starts (not synchronised with running writers).
+void set_output_warning_handler(std::function<void(const std::string& message)> handler);
 
 /// The file a write to `path` must replace: `path` itself, or, when `path` is a symbolic link
 /// (even a dangling one), the file it finally points to, so that the link survives. At most 40

@@ -16,6 +16,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
+#include <functional>
 
 #include "io_internal.hpp"
 #include "irnuc/output_guard.hpp"
@@ -246,17 +247,52 @@ void unregister_temp(int slot) noexcept {
   if (slot >= 0 && slot < kSlots) g_slots[slot].state.store(0);
 }
 
+std::function<void(const std::string&)>& warning_handler() {
+  static std::function<void(const std::string&)> h;
+  return h;
+}
+
+// Whether `name` is what irnuc before the locked markers named `dest` moved aside at commit,
+// ".BASE.tmp.PID.N.old". Such a folder may well be the user's previous output, but a name proves
+// nothing, so it is only reported.
+bool legacy_moved_aside(const std::string& name, const std::string& base) {
+  const std::string head = "." + base + ".tmp.";
+  if (name.size() <= head.size() + 4 || name.compare(0, head.size(), head) != 0 ||
+      name.compare(name.size() - 4, 4, ".old") != 0)
+    return false;
+  const std::string mid = name.substr(head.size(), name.size() - head.size() - 4);
+  const auto dot = mid.find('.');
+  if (dot == 0 || dot == std::string::npos || dot + 1 == mid.size()) return false;
+  return mid.find_first_not_of("0123456789.") == std::string::npos &&
+         mid.find('.', dot + 1) == std::string::npos;
+}
+
 void remove_stale_temporaries(const std::string& dest) noexcept {
   const std::string dir = parent_of(dest);
   DIR* d = ::opendir(dir.c_str());
   if (!d) return;
-  std::vector<std::string> candidates;
+  std::vector<std::string> candidates, legacy;
   try {
-    while (const dirent* e = ::readdir(d))
+    const std::string base = base_of(dest);
+    while (const dirent* e = ::readdir(d)) {
       if (temp_shaped(e->d_name)) candidates.emplace_back(e->d_name);
+      if (warning_handler() && legacy_moved_aside(e->d_name, base)) legacy.emplace_back(e->d_name);
+    }
   } catch (...) {  // out of memory: skip the sweep, it is only housekeeping
   }
   ::closedir(d);
+  for (const auto& name : legacy) {
+    struct stat st {
+    }, dst{};
+    if (::lstat((dir + "/" + name).c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) continue;
+    if (::lstat(dest.c_str(), &dst) == 0) continue;  // an output took its place: not news
+    try {
+      warning_handler()(dir + "/" + name + " looks like a previous " + dest +
+                        " moved aside by an older irnuc whose commit died; it cannot be proven "
+                        "irnuc's, so it is left as it is (rename it back yourself if it is)");
+    } catch (...) {
+    }
+  }
   for (const auto& name : candidates) {
     const std::string p = dir + "/" + name;
     const int dfd = ::open(p.c_str(), O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
@@ -481,6 +517,10 @@ void remove_flat_dir(const std::string& path) noexcept {
 }  // namespace irnuc::io_detail
 
 namespace irnuc {
+
+void set_output_warning_handler(std::function<void(const std::string&)> handler) {
+  io_detail::warning_handler() = std::move(handler);
+}
 
 namespace {
 

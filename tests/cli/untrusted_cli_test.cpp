@@ -64,6 +64,22 @@ TEST_F(UntrustedCli, UsersFilesNamedLikeOldTemporariesSurviveAnOutputIntoTheirFo
   EXPECT_FALSE(fs::exists(dir / "backup")) << "a user's folder was renamed";
 }
 
+// An older irnuc's commit that died left ".NAME.tmp.PID.N.old": perhaps the previous output,
+// perhaps not; a name proves nothing, so it is reported, never renamed.
+TEST_F(UntrustedCli, AFolderAnOlderIrnucMovedAsideIsReportedNotRenamed) {
+  simulate(3);
+  put(dir / ".frames.tmp.4242.7.old" / "frame_000000.png", "previous");
+  const CliRun r = run("correct raw.npy -o frames/");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(".frames.tmp.4242.7.old looks like a previous"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(dir / ".frames.tmp.4242.7.old" / "frame_000000.png"), "previous");
+  EXPECT_TRUE(fs::exists(dir / "frames" / "frame_000000.png"));
+  // Once an output took its place there is nothing to say.
+  const CliRun again = run("correct raw.npy -o frames/");
+  EXPECT_EQ(again.err.find("looks like a previous"), std::string::npos) << again.err;
+}
+
 TEST_F(UntrustedCli, CalibrateRefusesToOverwriteTheColdOrHotFile) {
   simulate(4);  // the truth is the colder of the two here
   ASSERT_EQ(run("calibrate --cold truth.npy --hot raw.npy -o cal.npy").status, 0);

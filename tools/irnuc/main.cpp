@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstdint>
+#include <cstdio>
 #include <exception>
 #include <new>
 #include <string>
@@ -17,6 +18,7 @@
 #include "commands.hpp"
 #include "irnuc/error.hpp"
 #include "irnuc/io.hpp"
+#include "irnuc/output_guard.hpp"
 #include "progress.hpp"
 #include "typo_hints.hpp"
 #ifdef IRNUC_HAVE_VIDEO
@@ -54,6 +56,8 @@ int main(int argc, char** argv) {
   using namespace irnuc::cli;
   hold_standard_descriptors();
   irnuc::remove_temporaries_on_signals();  // an interrupted run leaves no temporary behind
+  irnuc::set_output_warning_handler(
+      [](const std::string& m) { std::fprintf(stderr, "irnuc: warning: %s\n", m.c_str()); });
 #ifdef IRNUC_HAVE_VIDEO
   irnuc::enable_video();
 #endif
