@@ -9,6 +9,7 @@
 #include "cli_options.hpp"
 #include "commands.hpp"
 #include "irnuc/error.hpp"
+#include "irnuc/output_guard.hpp"
 #include "irnuc/pipeline.hpp"
 #include "job_output.hpp"
 #include "report_runner.hpp"
@@ -40,6 +41,7 @@ std::string cell(double v, int decimals) {
 }
 
 void run(const CompareArgs& a) {
+  protect_inputs({a.in, a.truth, a.calibration});
   check_single_stdin({{"IN", a.in}, {"--truth", a.truth}});
   CompareJob job;
   job.input = a.in;
