@@ -1,0 +1,86 @@
+#!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
+"""Null test and pattern suite of issue 28 (the `structured` method and its rivals): 320x240
+windows of infrared100 images over every motion profile, 14-bit, sigma_A 0.08, sigma_B 250 DN,
+sigma_V 8 DN, seed 7; the "main" set with the pattern, "+lf" with wide shading and bands on top,
+the "null" set on a perfect camera (raw = truth + 8 DN of noise). Prints one line per sequence:
+the RMSE (DN) against the truth of frame 0 and the mean of the last 10 % of frames, raw and each
+method with its wall time.
+
+    PYTHONPATH=build/python /usr/bin/python3 bench/parts_eval.py \\
+        --methods structured,kalman-robust,kalman-mr,kalman,lms --images 101,104,108
+
+Simulated sequences are cached as .npz in --cache (default /dev/shm/irnuc-parts-eval).
+"""
+import argparse
+import os
+import pathlib
+import sys
+import time
+
+import numpy as np
+
+import irnuc
+import irnuc.metrics as M
+
+REPO = pathlib.Path(__file__).resolve().parents[1]
+LF = dict(shading_sigma=150.0, shading_cell=64.0, bands_sigma=60.0, bands_width=25.0)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--methods", default="structured,kalman-robust")
+    ap.add_argument("--motions", default="pan,slow,stopgo,jitter,zoom,still,pan+lf,slow+lf,jitter+lf")
+    ap.add_argument("--images", default="101,104,108")
+    ap.add_argument("--frames", type=int, default=400)
+    ap.add_argument("--kinds", default="main,null")
+    ap.add_argument("--data", default=str(REPO.parent / "shared" / "data"))
+    ap.add_argument("--cache", default="/dev/shm/irnuc-parts-eval")
+    ap.add_argument("--params", default="", help="k=v,... for the first method (snake_case)")
+    a = ap.parse_args()
+    params = {}
+    for kv in filter(None, a.params.split(",")):
+        k, v = kv.split("=")
+        params[k] = float(v)
+    img_dir = pathlib.Path(a.data) / "infrared100"
+    if not img_dir.is_dir():
+        print(f"parts_eval: {img_dir} is absent: nothing to measure", file=sys.stderr)
+        return 0
+    os.makedirs(a.cache, exist_ok=True)
+    methods = a.methods.split(",")
+    for kind in a.kinds.split(","):
+        for im in a.images.split(","):
+            for mo in a.motions.split(","):
+                lf = mo.endswith("+lf")
+                if lf and kind == "null":
+                    continue
+                f = pathlib.Path(a.cache) / f"{kind}-{im}-{mo}-{a.frames}.npz"
+                if not f.exists():
+                    kw = dict(size=(320, 240), frames=a.frames, bits=14, gain_sigma=0.08,
+                              bias_sigma=250.0, noise_sigma=8.0, motion=mo.replace("+lf", ""),
+                              seed=7, scene=irnuc.read_image(str(img_dir / f"{im}.png")))
+                    if kind == "null":
+                        kw["no_pattern"] = True
+                    if lf:
+                        kw.update(LF)
+                    r = irnuc.simulate(**kw)
+                    tmp = f.with_suffix(".tmp.npz")
+                    np.savez(tmp, raw=r[0], truth=r[1])
+                    os.replace(tmp, f)
+                z = np.load(f)
+                raw, truth = z["raw"], z["truth"]
+                k = max(1, raw.shape[0] // 10)
+                rr = M.rmse(truth, raw)
+                line = f"{kind:5s} {im} {mo:10s} raw {rr[0]:7.1f} {np.mean(rr[-k:]):7.1f} |"
+                for i, meth in enumerate(methods):
+                    t0 = time.time()
+                    c, _ = irnuc.correct(raw, meth, **(params if i == 0 else {}))
+                    dt = time.time() - t0
+                    rm = M.rmse(truth, c)
+                    line += f" {meth} {rm[0]:6.1f} {np.mean(rm[-k:]):6.1f} ({dt:.1f}s) |"
+                print(line, flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
