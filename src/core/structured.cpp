@@ -166,7 +166,8 @@ struct Structured {
     double vel_x = 0, vel_y = 0;         // the last frame-to-frame motion, pixels
     double key_x = 0, key_y = 0;         // the key frame's position
     bool has_key = false;
-    long long slot = 0;  // ring slot of the next frame
+    long long slot = 0;          // ring slot of the next frame
+    long long weight_clock = 0;  // pairs learnt: the grain weight is renewed every 4th
     Learner l[2];
     double weight_col = 0, weight_row = 0, weight_grain = 0;
     double amp_col = 0, amp_row = 0, amp_grain = 0;
@@ -177,6 +178,7 @@ struct Structured {
     std::vector<float> smooth, sub;  // scratch: the paired frame smoothed, its sub-pixel term
     std::vector<float> sample;       // residual subsample for its robust scale
     std::vector<double> csum, ccnt, rsum, rcnt;
+    std::vector<float> csum_f, ccnt_f;  // the column sums as they accumulate
     Pyramid pyr_key, pyr_cur, pyr_pair;
     int levels = 1;
     StructuredFrameInfo info;
@@ -205,6 +207,13 @@ struct Structured {
       v.learnt("grain-b", l[1].grain);
       v.scalar("pairs-b", l[1].pairs);
       v.plane("registration-image", reg_key);
+      v.scalar("weight-clock", weight_clock);
+      v.scalar("weight-columns", weight_col);
+      v.scalar("weight-rows", weight_row);
+      v.scalar("weight-grain", weight_grain);
+      v.scalar("amplitude-columns", amp_col);
+      v.scalar("amplitude-rows", amp_row);
+      v.scalar("amplitude-grain", amp_grain);
       v.plane("key-frame", y_key);
     }
   };
@@ -227,9 +236,11 @@ struct Structured {
     }
     for (auto* v : {&m.reg_key, &m.y_key, &m.y, &m.zj, &m.e, &m.applied, &m.smooth, &m.sub})
       v->assign(m.n, 0);
-    m.sample.reserve(m.n / 7 + 16);
+    m.sample.reserve(m.n / 29 + 16);
     m.csum.assign(static_cast<std::size_t>(m.w), 0);
     m.ccnt.assign(static_cast<std::size_t>(m.w), 0);
+    m.csum_f.assign(static_cast<std::size_t>(m.w), 0);
+    m.ccnt_f.assign(static_cast<std::size_t>(m.w), 0);
     m.rsum.assign(static_cast<std::size_t>(m.h), 0);
     m.rcnt.assign(static_cast<std::size_t>(m.h), 0);
     m.levels = pyramid_levels(m.w, m.h);
@@ -241,11 +252,10 @@ struct Structured {
     std::fill(m.gain.data(), m.gain.data() + m.gain.pixels(), 1.0f);
   }
 
-  // Everything not saved follows from what was: the previous registration pyramid, the weights
-  // and the applied correction.
+  // Everything not saved follows from what was: the key frame's registration pyramid and the
+  // applied correction.
   void loaded(Params& p) {
     state.pyr_key.build(state.reg_key.data(), state.w, state.h, state.levels);
-    update_weights(p);
     update_applied(p);
   }
 
@@ -284,16 +294,18 @@ struct Structured {
       const float* g1 = L.grain.data() + static_cast<std::size_t>(y) * w;
       const float* g2 = L.grain.data() + static_cast<std::size_t>(y2) * w;
       const float dr = L.row[y] - L.row[y2];
-      for (int x = 0; x < w; ++x) {
+      const int x0 = std::max(0, -dx), x1 = std::min(w, w - dx);
+      std::fill(e, e + std::min(x0, w), std::numeric_limits<float>::quiet_NaN());
+      if (x1 < w) std::fill(e + std::max(x1, 0), e + w, std::numeric_limits<float>::quiet_NaN());
+      const float* c1 = L.col.data();
+      for (int x = x0; x < x1; ++x) {
         const int x2 = x + dx;
-        if (x2 < 0 || x2 >= w) {
-          e[x] = std::numeric_limits<float>::quiet_NaN();
-          continue;
-        }
-        e[x] = (yc[x] - yp[x2] - sp[x2]) - (g1[x] - g2[x2]) - (L.col[x] - L.col[x2]) - dr;
-        if ((x + 7 * y) % 7 == 0) m.sample.push_back(e[x]);
+        e[x] = (yc[x] - yp[x2] - sp[x2]) - (g1[x] - g2[x2]) - (c1[x] - c1[x2]) - dr;
       }
     }
+    // Every 29th value (co-prime with usual widths, so no column is favoured).
+    for (std::size_t i = 0; i < m.n; i += 29)
+      if (m.e[i] == m.e[i]) m.sample.push_back(m.e[i]);
     if (m.sample.empty()) return 0;
     const float med = median_inplace(m.sample.data(), m.sample.size());
     for (float& v : m.sample) v = std::fabs(v - med);
@@ -308,8 +320,15 @@ struct Structured {
     const int w = m.w, h = m.h;
     float* z = m.e.data();
     for (std::size_t i = 0; i < m.n; ++i) z[i] = yj[i] - m.applied[i];
-    std::fill(m.smooth.begin(), m.smooth.end(), 0.0f);
-    std::fill(m.sub.begin(), m.sub.end(), 0.0f);
+    // Only the frame's outer two rows and columns stay 0: the interior is written below.
+    for (int y = 0; y < h; ++y) {
+      float* r = m.sub.data() + static_cast<std::size_t>(y) * w;
+      if (y < 2 || y + 2 >= h) {
+        std::fill(r, r + w, 0.0f);
+      } else {
+        for (int x = 0; x < std::min(2, w); ++x) r[x] = r[w - 1 - x] = 0.0f;
+      }
+    }
     for (int y = 1; y + 1 < h; ++y)
       for (int x = 1; x + 1 < w; ++x) {
         const std::size_t i = static_cast<std::size_t>(y) * w + x;
@@ -333,23 +352,46 @@ struct Structured {
     State& m = state;
     const int w = m.w, h = m.h;
     const float lim = static_cast<float>(p.outlier * std::max(scale, 0.5));
-    std::fill(m.csum.begin(), m.csum.end(), 0.0);
-    std::fill(m.ccnt.begin(), m.ccnt.end(), 0.0);
-    std::fill(m.rsum.begin(), m.rsum.end(), 0.0);
-    std::fill(m.rcnt.begin(), m.rcnt.end(), 0.0);
+    std::fill(m.csum_f.begin(), m.csum_f.end(), 0.0f);
+    std::fill(m.ccnt_f.begin(), m.ccnt_f.end(), 0.0f);
+    // Branch-free so that it vectorises: a pixel outside the overlap (NaN) or an outlier adds 0
+    // and is marked NaN for the grain step; the row sums go through 8 partial sums.
     for (int y = 0; y < h; ++y) {
       float* e = m.e.data() + static_cast<std::size_t>(y) * w;
-      for (int x = 0; x < w; ++x) {
-        const float v = e[x];
-        if (!(std::fabs(v) <= lim)) {  // NaN (outside the overlap) or an outlier
-          e[x] = std::numeric_limits<float>::quiet_NaN();
-          continue;
+      float ps[8] = {}, pc[8] = {};
+      int x = 0;
+      for (; x + 8 <= w; x += 8)
+        for (int j = 0; j < 8; ++j) {
+          const float v = e[x + j];
+          const bool ok = std::fabs(v) <= lim;
+          const float vm = ok ? v : 0.0f, c = ok ? 1.0f : 0.0f;
+          m.csum_f[x + j] += vm;
+          m.ccnt_f[x + j] += c;
+          ps[j] += vm;
+          pc[j] += c;
+          e[x + j] = ok ? v : std::numeric_limits<float>::quiet_NaN();
         }
-        m.csum[x] += v;
-        m.ccnt[x] += 1;
-        m.rsum[y] += v;
-        m.rcnt[y] += 1;
+      for (; x < w; ++x) {
+        const float v = e[x];
+        const bool ok = std::fabs(v) <= lim;
+        const float vm = ok ? v : 0.0f, c = ok ? 1.0f : 0.0f;
+        m.csum_f[x] += vm;
+        m.ccnt_f[x] += c;
+        ps[0] += vm;
+        pc[0] += c;
+        e[x] = ok ? v : std::numeric_limits<float>::quiet_NaN();
       }
+      double rs = 0, rc = 0;
+      for (int j = 0; j < 8; ++j) {
+        rs += ps[j];
+        rc += pc[j];
+      }
+      m.rsum[y] = rs;
+      m.rcnt[y] = rc;
+    }
+    for (int x = 0; x < w; ++x) {
+      m.csum[x] = m.csum_f[x];
+      m.ccnt[x] = m.ccnt_f[x];
     }
     const double lr = 0.5 / std::min(L.pairs + 1, static_cast<double>(p.line_memory));
     const double gr = 0.5 / std::min(L.pairs + 1, static_cast<double>(p.grain_memory));
@@ -400,7 +442,7 @@ struct Structured {
     centre(L.grain);
   }
 
-  void update_weights(const Params& p) {
+  void update_weights(const Params& p, bool grain = true) {
     State& m = state;
     if (std::min(m.l[0].pairs, m.l[1].pairs) < p.min_pairs) {
       m.weight_col = m.weight_row = m.weight_grain = 0;
@@ -410,7 +452,9 @@ struct Structured {
         split_half_weight(m.l[0].col.data(), m.l[1].col.data(), m.l[0].col.size(), m.amp_col);
     m.weight_row =
         split_half_weight(m.l[0].row.data(), m.l[1].row.data(), m.l[0].row.size(), m.amp_row);
-    m.weight_grain = split_half_weight(m.l[0].grain.data(), m.l[1].grain.data(), m.n, m.amp_grain);
+    if (grain)
+      m.weight_grain =
+          split_half_weight(m.l[0].grain.data(), m.l[1].grain.data(), m.n, m.amp_grain);
   }
 
   void set_diagnostics(Diagnostics& d) const noexcept {
@@ -441,10 +485,13 @@ struct Structured {
       for (int y = 0; y < h; ++y) {
         const auto* r = v.row(y);
         float* d = m.y.data() + static_cast<std::size_t>(y) * w;
+        // The ternary form is minps/maxps, which the compiler vectorises (std::min's NaN
+        // order keeps it scalar); the input holds no NaN here.
         for (int x = 0; x < w; ++x) {
-          d[x] = static_cast<float>(r[x]);
-          lo = std::min(lo, d[x]);
-          hi = std::max(hi, d[x]);
+          const float v = static_cast<float>(r[x]);
+          d[x] = v;
+          lo = v < lo ? v : lo;
+          hi = v > hi ? v : hi;
         }
       }
     });
@@ -602,7 +649,9 @@ struct Structured {
     subpixel_term(yj, sh.dx - rx, sh.dy - ry);
     const double scale = pair_residual(L, yj, dx, dy, m.sub.data());
     learn_pair(L, p, dx, dy, scale);
-    update_weights(p);
+    // The weights move slowly: the grain's (two passes over both planes) is renewed every 4th
+    // pair, the lines' every pair.
+    update_weights(p, (++m.weight_clock % 4) == 0);
     update_applied(p);
     m.info.paired = true;
     m.info.pair_dx = sh.dx;
