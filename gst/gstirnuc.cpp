@@ -161,13 +161,12 @@ void post_stats(GstIrnuc* self, const irnuc::Corrector& c) {
   GstStructure* s =
       gst_structure_new("irnuc-stats", "frame", G_TYPE_INT64, static_cast<gint64>(c.frames()),
                         "method", G_TYPE_STRING, c.name().c_str(), nullptr);
-  // The filter's means always (NaN for a method without them), then every other value the
-  // method reports (e.g. updated-fraction, the share of pixels its gate let update).
-  for (const char* name : {"mean-p-gain", "mean-p-bias", "mean-k-gain", "mean-k-bias"})
-    gst_structure_set(s, name, G_TYPE_DOUBLE, d.get(name), nullptr);
-  for (const auto& v : d)
-    if (!gst_structure_has_field(s, v.name))
-      gst_structure_set(s, v.name, G_TYPE_DOUBLE, v.value, nullptr);
+  // The diagnostics the method declares (irnuc::MethodInfo::diagnostics), by their kebab-case
+  // names; the element has no probe pixel, so the probe-only ones are left out.
+  for (const auto& spec : irnuc::reported_diagnostics(irnuc::method(c.name()), false)) {
+    const std::string name(spec.name);
+    gst_structure_set(s, name.c_str(), G_TYPE_DOUBLE, d.get(spec.name), nullptr);
+  }
   gst_element_post_message(GST_ELEMENT(self), gst_message_new_element(GST_OBJECT(self), s));
 }
 
@@ -425,8 +424,9 @@ static void gst_irnuc_class_init(GstIrnucClass* klass) {
   g_object_class_install_property(
       gobject, PROP_STATS_INTERVAL,
       g_param_spec_uint("stats-interval", "Stats interval",
-                        "post an irnuc-stats element message (mean P and K, the gate's "
-                        "updated-fraction) every N frames; 0 = never",
+                        "post an irnuc-stats element message (frame, method and the "
+                        "diagnostics the method declares: `irnuc methods`) every N frames; "
+                        "0 = never",
                         0, G_MAXUINT, 0,
                         static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
 

@@ -28,8 +28,17 @@ FORMATS = re.compile(r"(<!-- irnuc formats -->\n)(.*?)(<!-- end irnuc formats --
 def table(cli, name):
     out = subprocess.run([cli, "methods", name, "--markdown"], check=True, capture_output=True,
                          text=True).stdout
-    rows = [l for l in out.splitlines() if l.startswith("|")]
-    return "\n".join(rows) + "\n" if rows else "No parameters.\n"
+    # The parameter table, then the diagnostics table: each a block of "|" lines, kept apart.
+    blocks, cur = [], []
+    for line in out.splitlines() + [""]:
+        if line.startswith("|"):
+            cur.append(line)
+        elif cur:
+            blocks.append("\n".join(cur) + "\n")
+            cur = []
+    if not blocks or not blocks[0].startswith("| flag"):
+        blocks.insert(0, "No parameters.\n")
+    return "\n".join(blocks)
 
 
 def commands(cli):

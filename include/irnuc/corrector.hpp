@@ -17,13 +17,8 @@
 namespace irnuc {
 
 /// Per-frame diagnostics of the last processed frame (the paper's Figs 3, 6, 9) as named values:
-/// each method sets the ones it has, get() of any other name is NaN. Names in use (kebab-case):
-///   mean-p-gain   mean over pixels of P_AA (gain variance, gain units²)
-///   mean-p-bias   mean of P_BB (bias variance, DN²)
-///   mean-k-gain   mean of K_A (gain update per DN of innovation)
-///   mean-k-bias   mean of K_B (dimensionless)
-///   probe-p-gain, probe-p-bias, probe-k-gain, probe-k-bias   the same at the probe pixel
-///   updated-fraction   share of pixels the method's update gate let learn, in [0, 1]
+/// each method sets the ones it declares (MethodInfo::diagnostics, a DiagnosticSpec each, with
+/// unit and meaning), get() of any other name is NaN. Names are kebab-case.
 /// Fixed capacity (kMax values), no allocation; copying is O(kMax).
 class Diagnostics {
  public:
@@ -60,6 +55,41 @@ class Diagnostics {
  private:
   Value v_[kMax];
   int n_ = 0;
+};
+
+/// A rule that turns one diagnostic into a note at the end of a run (DiagnosticNotes): the
+/// frames from `first_frame` on whose value is below `below` are counted, and when they are at
+/// least `share` of those frames the note `text` is given, "{share}" in it replaced by the
+/// share counted in percent ("93 %"). An empty text: no rule.
+struct DiagnosticRule {
+  std::string_view text = {};
+  double below = 0;
+  double share = 1;           ///< in (0, 1]
+  long long first_frame = 0;  ///< frames before it are not counted (e.g. frame 0 learns nothing)
+};
+
+/// One diagnostic a method declares: what its value means, in which unit, and how the report
+/// draws it. Methods declare a static table of these (the strings have static storage).
+struct DiagnosticSpec {
+  std::string_view name = {};     ///< kebab-case, as Diagnostics::get and the GStreamer messages
+  std::string_view unit = {};     ///< e.g. "DN^2", "px", "1" (dimensionless), "0 or 1" (a flag)
+  std::string_view meaning = {};  ///< one line
+  /// The report figure that plots it (its file is "<figure>.png"): the diagnostics of one
+  /// figure are its panels, side by side; empty: a figure of its own named by column().
+  std::string_view figure = {};
+  std::string_view figure_title = {};  ///< the figure's title (the first panel's is used)
+  /// The diagnostic that is the same quantity at the probe pixel, drawn in this one's panel.
+  std::string_view probe = {};
+  /// Reported only when the corrector has a probe pixel (MethodContext::probe_x/y).
+  bool probe_only = false;
+  DiagnosticRule rule{};
+  /// The snake_case name: the column of `irnuc correct --stats` and the key in Python.
+  std::string column() const {
+    std::string s(name);
+    for (char& c : s)
+      if (c == '-') c = '_';
+    return s;
+  }
 };
 
 /// The readable state of a corrector, as views into its own memory (valid until the next
@@ -155,6 +185,9 @@ struct MethodInfo {
   /// The method reports probe-pixel diagnostics (MethodContext::probe_x/y); others refuse a
   /// probe.
   bool probe = false;
+  /// The per-frame diagnostics the method reports, in their column order (probe_only ones
+  /// only with a probe pixel).
+  std::vector<DiagnosticSpec> diagnostics;
   /// The method needs MethodContext::calibration (two-point); lists of methods to try on a
   /// sequence (compare's default) leave it out unless a calibration is given.
   bool needs_calibration = false;
@@ -189,6 +222,31 @@ const MethodInfo& method(const std::string& name);
 /// calibration. Throws DataError (unknown method, inconsistent state) or InvalidArgument.
 std::unique_ptr<Corrector> restore_corrector(const SavedState& s, const ParamMap& overrides = {},
                                              const MethodContext& ctx = {});
+
+/// The diagnostics of `m` a corrector reports, in column order: all declared ones, the
+/// probe_only ones only `with_probe`. These are the columns of `irnuc correct --stats` after
+/// "frame", Python's stats and the GStreamer element's messages.
+std::vector<DiagnosticSpec> reported_diagnostics(const MethodInfo& m, bool with_probe);
+
+/// The end-of-run notes of a method's diagnostic rules (DiagnosticRule): add() every frame's
+/// diagnostics, then notes(). O(number of rules) per frame, no allocation after construction.
+class DiagnosticNotes {
+ public:
+  explicit DiagnosticNotes(const MethodInfo& m);
+  /// Counts the diagnostics `d` of input frame `frame` (0-based, frames processed before it).
+  void add(long long frame, const Diagnostics& d) noexcept;
+  /// One line per rule that fired, "<method>: <text>", e.g. "kalman-mr: no usable shift in 93 %
+  /// of frames: ...".
+  std::vector<std::string> notes() const;
+
+ private:
+  struct Count {
+    DiagnosticSpec spec;
+    long long seen = 0, counted = 0;
+  };
+  std::string method_;
+  std::vector<Count> counts_;
+};
 
 /// The fraction of the prior variance a warm start keeps (P0 = 0.01·diag(σ_A², σ_B²)).
 inline constexpr double kWarmStartVariance = 0.01;

@@ -30,10 +30,14 @@ namespace {
 
 struct Kalman {
   static constexpr MethodMeta meta{
-      "kalman", "per-pixel Kalman filter of gain and bias with a local-mean irradiance (the paper)",
+      "kalman",
+      "per-pixel Kalman filter of gain and bias with a local-mean irradiance (the paper)",
       "S. K. Sobarzo, S. N. Torres, Real-Time Kalman Filtering for Nonuniformity Correction on "
       "Infrared Image Sequences: Performance and Analysis, CIARP 2005, LNCS 3773, eqs 1-7",
-      nullptr, /*warm_start=*/true};
+      nullptr,
+      /*warm_start=*/true,
+      /*needs_calibration=*/false,
+      kKalmanDiagnostics};
   using Params = KalmanParams;
   // T is the mean of the raw input over the (clipped) window: with the derived parameters
   // fixed, an output pixel depends on the input within mask/2 pixels only.

@@ -56,7 +56,9 @@ struct KalmanDg : StagedMethodBase {
       "Sobarzo & Torres, CIARP 2005 (eqs 1-7), extended as in docs/methods.md, kalman-dg",
       "the edge-term reference s^2 (1.4826 MAD of Y - T over the whole first frame) and the "
       "destriping stage (column means over the whole frame)",
-      /*warm_start=*/true};
+      /*warm_start=*/true,
+      /*needs_calibration=*/false,
+      kGatedKalmanDiagnostics};
   using Params = KalmanDgParams;
 
   void init(const MethodSetup<Params>& s) {

@@ -79,6 +79,36 @@ double robust_std(float* v, std::size_t n) {
   return 1.4826 * median_inplace(v, n);
 }
 
+// The diagnostics set_diagnostics reports, in its order. The learnt flag carries the end-of-run
+// note: a camera that hardly moves (or zooms, which no translation registers) gives frames that
+// teach nothing, and the output is then the raw input with the learnt pattern of the few others.
+constexpr DiagnosticSpec kMrDiagnostics[] = {
+    {"shift-dx", "px", "registered shift of the frame to the previous one, x (the camera's motion)",
+     "shift", "Registered shift to the previous frame"},
+    {"shift-dy", "px", "registered shift of the frame to the previous one, y", "shift",
+     "Registered shift to the previous frame"},
+    {"shift-error", "px", "standard error of the registered shift (max-shift-error gates it)"},
+    {"learnt",
+     "0 or 1",
+     "1 when the frame passed the motion gate (min-shift) and the confidence test and was learnt "
+     "from",
+     "learning",
+     "What the frame taught",
+     "",
+     false,
+     {"no usable shift in {share} of frames: the camera hardly moves or zooms, so the pattern is "
+      "learnt from few frames (see min-shift, max-shift-error)",
+      0.5, 0.5, 1}},
+    {"used-fraction", "1", "share of the pixels whose registered pair was kept, in [0, 1]",
+     "learning", "What the frame taught"},
+    {"key-dx", "px", "shift of the frame from the key frame, x (the long baseline)", "key_shift",
+     "Shift from the key frame"},
+    {"key-dy", "px", "shift of the frame from the key frame, y", "key_shift",
+     "Shift from the key frame"},
+    {"key-learnt", "0 or 1", "1 when the key-frame pair was learnt from", "learning",
+     "What the frame taught"},
+};
+
 struct KalmanMr {
   static constexpr MethodMeta meta{
       "kalman-mr",
@@ -89,7 +119,10 @@ struct KalmanMr {
       "correction with video sequences and registration, Appl. Opt. 39(8), pp. 1241-1250, "
       "2000; C. Zuo, Q. Chen, G. Gu, X. Sui, Scene-based nonuniformity correction algorithm "
       "based on interframe registration, J. Opt. Soc. Am. A 28(6), pp. 1164-1176, 2011",
-      "the global registration of each frame to the previous one"};
+      "the global registration of each frame to the previous one",
+      /*warm_start=*/false,
+      /*needs_calibration=*/false,
+      kMrDiagnostics};
   using Params = KalmanMrParams;
   struct State {
     int w = 0, h = 0;

@@ -85,7 +85,9 @@ struct KalmanRobust : StagedMethodBase {
       "per-frame whole-frame statistics: the output bound (frame range), the moving-frame test "
       "(share of pixels updated), the structure reference s2 (median over the first frame) and "
       "the destriping stage (column and row means)",
-      /*warm_start=*/true};
+      /*warm_start=*/true,
+      /*needs_calibration=*/false,
+      kGatedKalmanDiagnostics};
   using Params = KalmanRobustParams;
   Frame<float> t0;  // frame 0's window means (allocated with the corrector, released after)
   struct Range {

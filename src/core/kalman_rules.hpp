@@ -4,7 +4,9 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cstddef>
+#include <iterator>
 
 #include "irnuc/corrector.hpp"
 #include "irnuc/frame.hpp"
@@ -63,6 +65,33 @@ void add_filter_sums(Sums& t, const Row& r) noexcept {
   t.k_a += r.k_a;
   t.k_b += r.k_b;
 }
+
+/// The diagnostics of the per-pixel Kalman filter (kalman): the frame means of the diagonal of
+/// P and of the gain K (the paper's Figs 3, 6, 9), then the same at the probe pixel.
+inline constexpr DiagnosticSpec kKalmanDiagnostics[] = {
+    {"mean-p-gain", "gain^2", "mean over pixels of P_AA, the gain variance", "covariance",
+     "Diagonal of the error covariance P_k (cf. the paper's Figs 3a, 6a, 9a)", "probe-p-gain"},
+    {"mean-p-bias", "DN^2", "mean over pixels of P_BB, the bias variance", "covariance",
+     "Diagonal of the error covariance P_k (cf. the paper's Figs 3a, 6a, 9a)", "probe-p-bias"},
+    {"mean-k-gain", "1/DN", "mean over pixels of K_A, the gain update per DN of innovation",
+     "kalman_gain", "Kalman gain K_k (cf. the paper's Figs 3b, 6b, 9b)", "probe-k-gain"},
+    {"mean-k-bias", "1", "mean over pixels of K_B, the bias update per DN of innovation",
+     "kalman_gain", "Kalman gain K_k (cf. the paper's Figs 3b, 6b, 9b)", "probe-k-bias"},
+    {"probe-p-gain", "gain^2", "P_AA at the probe pixel, after the update", "", "", "", true},
+    {"probe-p-bias", "DN^2", "P_BB at the probe pixel, after the update", "", "", "", true},
+    {"probe-k-gain", "1/DN", "K_A at the probe pixel", "", "", "", true},
+    {"probe-k-bias", "1", "K_B at the probe pixel", "", "", "", true},
+};
+
+/// kKalmanDiagnostics and then the share of pixels the update gate let learn (kalman-dg,
+/// kalman-robust).
+inline constexpr auto kGatedKalmanDiagnostics = [] {
+  std::array<DiagnosticSpec, std::size(kKalmanDiagnostics) + 1> a{};
+  std::copy(std::begin(kKalmanDiagnostics), std::end(kKalmanDiagnostics), a.begin());
+  a.back() = {"updated-fraction", "1",
+              "share of pixels the update gate let learn this frame, in [0, 1]"};
+  return a;
+}();
 
 /// Sets the frame means of the filter (mean-p-gain, mean-p-bias, mean-k-gain, mean-k-bias) from
 /// per-frame sums over `pixels` pixels.

@@ -3,7 +3,7 @@
 // generic code makes from it (docs/methods.md, "Adding a method").
 //
 // A method is a struct M with
-//   static constexpr MethodMeta meta{name, summary, citation, ...};
+//   static constexpr MethodMeta meta{name, summary, citation, ..., diagnostics};
 //   using Params = ...;   // fields with their defaults + static const ParamTable<Params>& table()
 //   struct State { ...; void visit(StateVisitor& v, Params& p); };  // the complete mutable state
 //   State state;
@@ -21,6 +21,7 @@
 
 #include <algorithm>
 #include <memory>
+#include <span>
 #include <string>
 
 #include "corrector_base.hpp"
@@ -43,6 +44,10 @@ struct MethodMeta {
   bool warm_start = false;
   /// Needs MethodContext::calibration (two-point).
   bool needs_calibration = false;
+  /// The per-frame diagnostics step() sets in MethodStep::diag, each declared once (a static
+  /// table of the method's file); the stats columns, Python's stats, the report and the
+  /// GStreamer messages are made from it.
+  std::span<const DiagnosticSpec> diagnostics = {};
 };
 
 /// What M::init gets: the frame shape, the validated parameters (a probe pixel, when Params has
@@ -199,6 +204,7 @@ MethodInfo define_method() {
   m.needs_calibration = M::meta.needs_calibration;
   m.params = P::table().specs();
   m.probe = requires(P p) { p.probe_x; };
+  m.diagnostics.assign(M::meta.diagnostics.begin(), M::meta.diagnostics.end());
   if constexpr (requires(const ParamMap& r) { M::halo(r); })
     m.halo = [](const ParamMap& r) { return M::halo(r); };
   m.resolve = [n = m.name](const ParamMap& given) {

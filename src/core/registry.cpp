@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // The method registry (the list of every method's entry) and the shared part of every corrector.
+#include <cmath>
+
 #include "bad_pixels.hpp"
 #include "corrector_base.hpp"
 #include "input_guard.hpp"
@@ -119,6 +121,43 @@ std::unique_ptr<Corrector> detail::make_corrector_any_window(const std::string& 
   const MethodInfo& m = method(name);
   check_probe_support(m, ctx);
   return makers[&m - methods().data()](width, height, params, ctx);
+}
+
+std::vector<DiagnosticSpec> reported_diagnostics(const MethodInfo& m, bool with_probe) {
+  std::vector<DiagnosticSpec> out;
+  for (const auto& d : m.diagnostics)
+    if (with_probe || !d.probe_only) out.push_back(d);
+  return out;
+}
+
+DiagnosticNotes::DiagnosticNotes(const MethodInfo& m) : method_(m.name) {
+  for (const auto& d : m.diagnostics)
+    if (!d.rule.text.empty()) counts_.push_back({d});
+}
+
+void DiagnosticNotes::add(long long frame, const Diagnostics& d) noexcept {
+  for (auto& c : counts_) {
+    if (frame < c.spec.rule.first_frame || !d.has(c.spec.name)) continue;
+    ++c.seen;
+    // A NaN value is not below the threshold: an unknown value is not evidence.
+    if (d.get(c.spec.name) < c.spec.rule.below) ++c.counted;
+  }
+}
+
+std::vector<std::string> DiagnosticNotes::notes() const {
+  std::vector<std::string> out;
+  for (const auto& c : counts_) {
+    if (c.seen == 0) continue;
+    const double share = static_cast<double>(c.counted) / static_cast<double>(c.seen);
+    if (share < c.spec.rule.share) continue;
+    // Rounded down, so that "100 %" means every frame.
+    const std::string pct =
+        std::to_string(static_cast<int>(std::floor(share * 100.0 + 1e-9))) + " %";
+    std::string text(c.spec.rule.text);
+    if (auto k = text.find("{share}"); k != std::string::npos) text.replace(k, 7, pct);
+    out.push_back(method_ + ": " + text);
+  }
+  return out;
 }
 
 }  // namespace irnuc

@@ -388,6 +388,10 @@ struct Lms : LmsCommon<LmsParams> {
   void step(MethodStep<Params>& s) { state.e->process(s.in, s.out); }
 };
 
+constexpr DiagnosticSpec kGatedLmsDiagnostics[] = {
+    {"updated-fraction", "1", "share of pixels the gate let update this frame, in [0, 1]"},
+};
+
 struct GatedLms : LmsCommon<GatedLmsParams> {
   static constexpr MethodMeta meta{
       "gated-lms",
@@ -398,7 +402,10 @@ struct GatedLms : LmsCommon<GatedLmsParams> {
       "2009",
       "the desired image is a Gaussian of the corrected frame, so each frame's error spreads "
       "further through the learnt state, and the auto data scale S is mean |Y| of the whole "
-      "first frame"};
+      "first frame",
+      /*warm_start=*/false,
+      /*needs_calibration=*/false,
+      kGatedLmsDiagnostics};
   void init(const MethodSetup<Params>& s) {
     LmsConfig c = config(s.params);
     c.desired = Desired::gaussian;

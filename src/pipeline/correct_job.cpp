@@ -161,26 +161,27 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
   }
   std::unique_ptr<AtomicTextFile> stats;
   const bool probe = job.probe_x >= 0;
+  // The columns are the ones the method declares, so a method's own values reach the CSV and
+  // no column is NaN for want of a meaning.
+  const MethodInfo& info_m = method(corrector->name());
+  const std::vector<DiagnosticSpec> columns = reported_diagnostics(info_m, probe);
+  DiagnosticNotes diag_notes(info_m);
   if (!job.stats_path.empty()) {
     stats = std::make_unique<AtomicTextFile>(job.stats_path);
-    stats->out() << "frame,mean_p_gain,mean_p_bias,mean_k_gain,mean_k_bias";
-    if (probe) stats->out() << ",probe_p_gain,probe_p_bias,probe_k_gain,probe_k_bias";
+    stats->out() << "frame";
+    for (const auto& c : columns) stats->out() << ',' << c.column();
     stats->out() << "\n";
   }
   Progress prog("irnuc " + job.method, info.frames < 0 ? -1 : read.first + info.frames);
   const PipelineResult r = run_pipeline(
       *reader, *corrector, writer.get(),
       [&](std::int64_t i, AnyConstView, ConstView<float>, const Corrector& c) {
+        const Diagnostics d = c.diagnostics();
+        diag_notes.add(c.frames() - 1, d);
         if (stats) {
-          const Diagnostics d = c.diagnostics();
           auto& o = stats->out();
           o << i;
-          for (const char* name : {"mean-p-gain", "mean-p-bias", "mean-k-gain", "mean-k-bias"})
-            o << ',' << format_number(d.get(name));
-          if (probe)
-            for (const char* name :
-                 {"probe-p-gain", "probe-p-bias", "probe-k-gain", "probe-k-bias"})
-              o << ',' << format_number(d.get(name));
+          for (const auto& col : columns) o << ',' << format_number(d.get(col.name));
           o << '\n';
         }
         if (progress) prog.update(i + 1);
@@ -198,6 +199,7 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
   s.corrected = r.frames;
   for (auto& n : notes)
     if (!n.empty()) s.notes.push_back(std::move(n));
+  for (auto& n : diag_notes.notes()) s.notes.push_back(std::move(n));
   s.width = info.width;
   s.height = info.height;
   s.seconds = r.seconds;

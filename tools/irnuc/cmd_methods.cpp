@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// `irnuc methods`: the registered NUC methods with their parameter tables (name, default, range).
+// `irnuc methods`: the registered NUC methods with their parameter tables (name, default, range)
+// and the diagnostics they declare (column, unit, meaning).
 #include <memory>
 
 #include <fmt/core.h>
@@ -39,13 +40,23 @@ void run(const MethodsArgs& a) {
       fmt::print("### `{}`\n\n{}.\n\n*{}*\n\n", m.name, m.summary, m.citation);
       if (m.params.empty()) {
         fmt::print("No parameters.\n\n");
+      } else {
+        fmt::print("| flag | default | range | meaning |\n|---|---|---|---|\n");
+        for (const auto& p : m.params)
+          fmt::print(
+              "| `--{}` | {} | {} | {} |\n", p.name,
+              cell(p.default_value ? format_number(*p.default_value) : "auto: " + p.auto_rule),
+              range_of(p), cell(p.help));
+        fmt::print("\n");
+      }
+      if (m.diagnostics.empty()) {
+        fmt::print("No per-frame diagnostics.\n\n");
         continue;
       }
-      fmt::print("| flag | default | range | meaning |\n|---|---|---|---|\n");
-      for (const auto& p : m.params)
-        fmt::print("| `--{}` | {} | {} | {} |\n", p.name,
-                   cell(p.default_value ? format_number(*p.default_value) : "auto: " + p.auto_rule),
-                   range_of(p), cell(p.help));
+      fmt::print("| diagnostic (`--stats` column) | unit | meaning |\n|---|---|---|\n");
+      for (const auto& d : m.diagnostics)
+        fmt::print("| `{}` | {} | {}{} |\n", d.column(), cell(std::string(d.unit)),
+                   cell(std::string(d.meaning)), d.probe_only ? " (with --probe)" : "");
       fmt::print("\n");
     } else {
       fmt::print("{}: {}\n  {}\n", m.name, m.summary, m.citation);
@@ -53,6 +64,10 @@ void run(const MethodsArgs& a) {
         fmt::print("  --{:<20} {:<10} [{}, {}]{}  {}\n", p.name,
                    p.default_value ? format_number(*p.default_value) : "auto", format_number(p.min),
                    format_number(p.max), p.odd ? " odd" : "", p.help);
+      if (!m.diagnostics.empty()) fmt::print("  diagnostics (--stats columns):\n");
+      for (const auto& d : m.diagnostics)
+        fmt::print("    {:<20} {:<10} {}{}\n", d.column(), d.unit, d.meaning,
+                   d.probe_only ? " (with --probe)" : "");
       fmt::print("\n");
     }
   }

@@ -25,11 +25,13 @@ void add_correct_options(CLI::App* c, CorrectArgs& a, bool io) {
                 "before the method, learn nothing and output their neighbours' mean");
   if (io) {
     c->add_option("--stats", a.stats,
-                  "per-frame CSV: frame, mean_p_gain, mean_p_bias, mean_k_gain, mean_k_bias "
-                  "[, probe_p_gain, probe_p_bias, probe_k_gain, probe_k_bias]");
+                  "per-frame CSV: frame, then the diagnostics the method declares (`irnuc "
+                  "methods NAME` lists them with units; the probe ones with --probe)");
     c->add_option("--meta", a.meta, "JSON file with the run's method, parameters and timings");
   }
-  c->add_option("--probe", a.probe, "probe pixel X,Y whose P and K are added to --stats");
+  c->add_option(
+      "--probe", a.probe,
+      "probe pixel X,Y whose diagnostics (P and K of the Kalman methods) are added to --stats");
   c->add_option("--out-dtype", a.out_dtype,
                 "output sample type (default: f32 where the format allows, else u16); integer "
                 "types round and clamp")
