@@ -91,10 +91,10 @@ TEST_F(DiagnosticsCli, EveryMethodWritesItsDeclaredColumns) {
 TEST_F(DiagnosticsCli, KalmanColumnsKeepTheirOrder) {
   simulate(8);
   ASSERT_EQ(run("correct raw.npy -o out.npy --method kalman --stats k.csv --probe 1,1").status, 0);
-  EXPECT_EQ(read_csv("k.csv").header,
-            (std::vector<std::string>{"frame", "mean_p_gain", "mean_p_bias", "mean_k_gain",
-                                      "mean_k_bias", "probe_p_gain", "probe_p_bias",
-                                      "probe_k_gain", "probe_k_bias"}));
+  EXPECT_EQ(
+      read_csv("k.csv").header,
+      (std::vector<std::string>{"frame", "mean_p_gain", "mean_p_bias", "mean_k_gain", "mean_k_bias",
+                                "probe_p_gain", "probe_p_bias", "probe_k_gain", "probe_k_bias"}));
 }
 
 // kalman-mr's own values reach the CSV, every one finite (the four Kalman columns it never had
@@ -113,8 +113,9 @@ TEST_F(DiagnosticsCli, KalmanMrWritesItsOwnDiagnostics) {
 // A still camera: kalman-mr gates every frame, and says so at the end; a panning one learns and
 // gets no such note.
 TEST_F(DiagnosticsCli, KalmanMrSaysWhenItLearnsNothing) {
-  CliRun r = run("simulate --size 64x48 --frames 30 --seed 2 --motion still -o still.npy "
-                 "--truth t.npy");
+  CliRun r =
+      run("simulate --size 64x48 --frames 30 --seed 2 --motion still -o still.npy "
+          "--truth t.npy");
   ASSERT_EQ(r.status, 0) << r.err;
   r = run("correct still.npy --method kalman-mr -o out.npy");
   ASSERT_EQ(r.status, 0) << r.err;

@@ -71,7 +71,13 @@ INSTANTIATE_TEST_SUITE_P(AllMethods, DeclaredDiagnostics, ::testing::ValuesIn([]
 MethodInfo rule_method() {
   MethodInfo m;
   m.name = "test";
-  m.diagnostics.push_back({"learnt", "0 or 1", "learnt from", "", "", "", false,
+  m.diagnostics.push_back({"learnt",
+                           "0 or 1",
+                           "learnt from",
+                           "",
+                           "",
+                           "",
+                           false,
                            {"nothing learnt in {share} of frames", 0.5, 0.5, 1}});
   m.diagnostics.push_back({"other", "1", "no rule"});
   return m;
