@@ -9,8 +9,6 @@ import sys
 
 import numpy as np
 
-STATS_COLUMNS = ("frame", "mean_p_gain", "mean_p_bias", "mean_k_gain", "mean_k_bias")
-PROBE_COLUMNS = ("probe_p_gain", "probe_p_bias", "probe_k_gain", "probe_k_bias")
 
 
 def read_stats(stats):
@@ -35,9 +33,52 @@ def read_stats(stats):
             out[name] = np.asarray(col, dtype=np.int64 if name == "frame" else np.float64)
     if "frame" not in out:
         raise ValueError("stats have no 'frame' column")
-    for name in STATS_COLUMNS:
-        out.setdefault(name, np.full(len(out["frame"]), np.nan))
     return out
+
+
+def diagnostic_specs(columns, method=None):
+    """The declaration (irnuc.methods()' "diagnostics" entry: name, unit, meaning, figure,
+    figure_title, probe, probe_only) of each stats column but "frame", in the order the tables
+    declare them (columns no method declares last): from `method`'s table when it is known,
+    else from the first method declaring that column; a column no method declares gets a bare
+    one (its name as meaning, no unit)."""
+    from ._irnuc import methods
+
+    tables = [m["diagnostics"] for m in methods() if m["name"] == method]
+    tables += [m["diagnostics"] for m in methods() if m["name"] != method]
+    known = {}
+    for t in tables:
+        for d in t:
+            known.setdefault(d["name"], d)
+    rank = {name: k for k, name in enumerate(known)}
+    out = []
+    for c in sorted(columns, key=lambda c: rank.get(c, len(rank))):
+        if c == "frame":
+            continue
+        out.append(known.get(c, {"name": c, "unit": "", "meaning": c, "figure": None,
+                                 "figure_title": None, "probe": None, "probe_only": False,
+                                 "note": None}))
+    return out
+
+
+def diagnostic_figures(stats, method=None):
+    """The report's diagnostic figures for stats `stats` (a dict of columns): a list of
+    (file stem, title, [declarations of its panels]) in the order of their first column; the
+    probe-only columns are drawn in the panel of the diagnostic naming them as its probe, and
+    columns without a finite value are left out."""
+    specs = diagnostic_specs(list(stats), method)
+    drawn_as_probe = {d["probe"] for d in specs if d.get("probe")}
+    groups = {}
+    for d in specs:
+        if d["name"] in drawn_as_probe and d.get("probe_only"):
+            continue
+        v = np.asarray(stats[d["name"]], dtype=np.float64)
+        if not np.isfinite(v).any():
+            continue
+        stem = d.get("figure") or d["name"]
+        title = d.get("figure_title") or d["meaning"]
+        groups.setdefault(stem, (stem, title, []))[2].append(d)
+    return list(groups.values())
 
 
 def read_meta(meta):
@@ -191,3 +232,24 @@ class Sequence:
                     break
                 if i >= i0:
                     yield f.astype(np.float64)
+
+
+def diagnostic_notes(stats, method=None):
+    """The end-of-run notes of the declared rules (a diagnostic's "note", as `irnuc correct`
+    prints them) that the stats `stats` fire, e.g. kalman-mr's "no usable shift in 93 % of
+    frames: ..."; frames are counted by their number in the "frame" column."""
+    out = []
+    frame = np.asarray(stats["frame"])
+    for d in diagnostic_specs(list(stats), method):
+        rule = d.get("note")
+        if not rule:
+            continue
+        v = np.asarray(stats[d["name"]], dtype=np.float64)[frame >= rule["first_frame"]]
+        if v.size == 0:
+            continue
+        with np.errstate(invalid="ignore"):  # NaN is not below (DiagnosticNotes does so too)
+            share = float(np.mean(v < rule["below"]))
+        if share >= rule["share"]:
+            pct = f"{int(np.floor(share * 100 + 1e-9))} %"
+            out.append(rule["text"].replace("{share}", pct))
+    return out

@@ -11,8 +11,9 @@ show=None)`` with arrays or paths; the arguments are those of ``irnuc report``. 
 
     frame_NNNNN.png   frame N raw | corrected [| truth], one display stretch for all panels
                       (the raw frame's 1st-99th percentiles): Figs 1-2, 4-5, 7-8
-    covariance.png    mean diagonal of P_k (P_AA gain, P_BB bias) vs frame, log y: Figs 3a, 6a, 9a
-    kalman_gain.png   mean Kalman gain (K_A, K_B) vs frame, log y: Figs 3b, 6b, 9b
+    FIGURE.png        the per-frame diagnostics the method declares (irnuc.methods()), one
+                      figure per declared figure, e.g. the Kalman methods' covariance.png (mean
+                      diagonal of P_k: Figs 3a, 6a, 9a) and kalman_gain.png (Figs 3b, 6b, 9b)
     rmse.png, q.png   RMSE and Q of raw and corrected against the truth (with a truth): Figs 3c-d
     roughness.png, colnoise.png, rownoise.png   roughness, column and row noise of raw and
                       corrected (no truth)
@@ -42,15 +43,15 @@ import numpy as np
 
 from ._atomic import replacing_file, replacing_folder, save_figure
 from .frame_figures import bin2, correction_png, pick_frames, strip_png
-from .report_data import (PROBE_COLUMNS, STATS_COLUMNS, Sequence, parse_frame_range, read_meta,
-                          read_stats, stats_in_range)
+from .report_data import (Sequence, diagnostic_figures, diagnostic_notes, parse_frame_range,
+                          read_meta, read_stats, stats_in_range)
 
 # Figure geometry. Sizes are whole quarter inches at an integer DPI, so every PNG is exactly
 # size_in * DPI pixels (no rounding); tests check the PNG headers against these numbers.
 DPI = 100
 FRAME_PANEL_IN = 3.25     #: width of one panel of a frame figure (raw / corrected / truth)
 FRAME_HEIGHT_IN = 3.5     #: height of a frame figure
-SERIES_SIZE_IN = (10.0, 4.0)  #: P and K figures: two panels (gain, bias) side by side
+SERIES_SIZE_IN = (10.0, 4.0)  #: a figure of a method's diagnostics, its panels side by side
 METRIC_SIZE_IN = (7.5, 4.0)   #: RMSE, Q, roughness, column noise figures
 
 #: The frames the paper shows (its 10th, 100th, ... frame, 0-based), counted from the start of
@@ -163,16 +164,18 @@ def axis_scale(*series):
     return "symlog", float(max(a.min(), a.max() * 1e-12))
 
 
-def _series_figure(x, stats, cols, labels, ylabels, title, name, caption, out, figures):
+def _series_figure(x, stats, specs, title, name, out, figures):
+    """One figure of the diagnostics `specs` (their declarations), a panel each, with the probe
+    pixel's series dashed in the panel of the diagnostic naming it."""
     fig = _new_figure(SERIES_SIZE_IN)
-    axes = fig.subplots(1, 2)
+    axes = np.atleast_1d(fig.subplots(1, len(specs)))
     scales, nonpositive = [], {}
-    for ax, col, label, ylabel in zip(axes, cols, labels, ylabels):
-        probe = col.replace("mean_", "probe_")
+    for ax, d in zip(axes, specs):
+        col, probe = d["name"], d.get("probe")
         has_probe = probe in stats and _has_values(stats[probe])
         scale, lin = axis_scale(stats[col], *([stats[probe]] if has_probe else []))
         pick = _positive if scale == "log" else (lambda v: np.asarray(v, dtype=np.float64))
-        ax.plot(x, pick(stats[col]), color="C0", lw=1.2, label="mean over pixels")
+        ax.plot(x, pick(stats[col]), color="C0", lw=1.2, label="frame value")
         if has_probe:
             ax.plot(x, pick(stats[probe]), color="C1", lw=1.0, ls="--", label="probe pixel")
             ax.legend(fontsize=8)
@@ -182,13 +185,17 @@ def _series_figure(x, stats, cols, labels, ylabels, title, name, caption, out, f
             ax.set_yscale("symlog", linthresh=lin)
             ax.axhline(0, color="0.5", lw=0.6)
             v = np.asarray(stats[col], dtype=np.float64)
-            nonpositive[label.split(" ")[0]] = int(np.sum(v <= 0))
+            nonpositive[col] = int(np.sum(v <= 0))
         scales.append(scale)
         ax.set_xlabel("frame")
-        ax.set_ylabel(ylabel)
-        ax.set_title(label, fontsize=10)
+        ax.set_ylabel(f"{col} ({d['unit']})" if d["unit"] else col)
+        ax.set_title(col, fontsize=10)
         ax.grid(True, which="both", alpha=0.3)
     fig.suptitle(title, fontsize=11)
+    caption = "Per frame, as the method declares them: " + "; ".join(
+        f"{d['name']}: {d['meaning']}" + (f" ({d['unit']})" if d["unit"] else "")
+        for d in specs) + (". Log scale where every value is positive." if "log" in scales
+                           else ".")
     for what, count in nonpositive.items():
         caption += (f" {what} is zero or negative at {count} frames: that panel's axis is "
                     "symmetric-log (linear near 0) so those frames stay visible.")
@@ -235,8 +242,8 @@ def _summaries(ev_raw, ev_cor, stats, with_truth):
         rows.append({"metric": col, "raw_first": rf, "raw_last10": rl,
                      "corrected_first": cf, "corrected_last10": cl})
     diag = []
-    for col in STATS_COLUMNS[1:] + PROBE_COLUMNS:
-        if col in stats and _has_values(stats[col]):
+    for col in stats:
+        if col != "frame" and _has_values(stats[col]):
             first, last = summary(stats[col])
             diag.append({"stat": col, "first": first, "last10": last})
     return rows, diag
@@ -499,7 +506,7 @@ def report(raw, corrected, stats=None, truth=None, out_dir="irnuc-report", meta=
     its last one); the same frames are also drawn raw | corrected side by side, besides
     an automatically picked still and moving frame.
     state: path of a saved filter state (.irnuc) whose gain and offset maps are added.
-    stats may be None: the page then has no P_k and K_k figures. progress: print the stage
+    stats may be None: the page then has no diagnostic figures. progress: print the stage
     being worked on to stderr.
     Raises ValueError for inconsistent inputs and OSError for unreadable files; nothing is
     left in out_dir then.
@@ -547,24 +554,15 @@ def report(raw, corrected, stats=None, truth=None, out_dir="irnuc-report", meta=
         _frame_figures(rs, cs, ts, selected, first, tmp, figures)
         stage("drawing the curves")
         x = np.asarray(st["frame"], dtype=np.float64)  # 0-based input numbers, as the panels
-        if _has_values(st["mean_p_gain"], st["mean_p_bias"]):
-            _series_figure(x, st, ["mean_p_gain", "mean_p_bias"],
-                           ["P_AA (gain variance)", "P_BB (bias variance)"],
-                           ["mean P_AA (gain²)", "mean P_BB (DN²)"],
-                           "Diagonal of the error covariance P_k", "covariance.png",
-                           "Mean over pixels of the diagonal elements of P_k versus frame, log "
-                           "scale (cf. the paper's Figs 3a, 6a, 9a).", tmp, figures)
-        else:
-            notes.append("The method keeps no error covariance: no P_k figure.")
-        if _has_values(st["mean_k_gain"], st["mean_k_bias"]):
-            _series_figure(x, st, ["mean_k_gain", "mean_k_bias"],
-                           ["K_A (gain update per DN)", "K_B (bias update)"],
-                           ["mean K_A (1/DN)", "mean K_B"],
-                           "Kalman gain K_k", "kalman_gain.png",
-                           "Mean over pixels of the Kalman gain versus frame, log scale (cf. the "
-                           "paper's Figs 3b, 6b, 9b).", tmp, figures)
-        else:
-            notes.append("The method has no Kalman gain: no K_k figure.")
+        # The figures of the diagnostics the method declares (the Kalman methods' P_k and K_k
+        # are the paper's Figs 3, 6, 9 a and b).
+        series = diagnostic_figures(st, (md or {}).get("method"))
+        for stem, title, specs in series:
+            _series_figure(x, st, specs, title, stem + ".png", tmp, figures)
+        if not series:
+            notes.append("The method declares no per-frame diagnostics: no diagnostic figure.")
+        notes.extend(n[0].upper() + n[1:] + "." for n in
+                     diagnostic_notes(st, (md or {}).get("method")))
         xm = np.asarray(ev_raw["frame"], dtype=np.float64) + first
         if ts is not None:
             _metric_figure(xm, ev_raw["rmse"], ev_cor["rmse"], "RMSE (DN)",
@@ -629,7 +627,7 @@ def main(argv=None):
     p.add_argument("--raw", required=True, help="raw sequence")
     p.add_argument("--corrected", required=True, help="corrected sequence")
     p.add_argument("--stats", help="per-frame CSV from `irnuc correct --stats` (without it: no "
-                                   "P_k and K_k figures)")
+                                   "diagnostic figures)")
     p.add_argument("--truth", help="truth sequence (adds the RMSE and Q figures)")
     p.add_argument("--meta", help="run metadata JSON from `irnuc correct --meta`")
     p.add_argument("--frames", metavar="A:B",

@@ -57,6 +57,8 @@ class PyCorrector {
   long long bad_samples() const;
 
   bool has_probe() const noexcept { return ctx_.probe_x >= 0; }
+  /// The method's diagnostics this corrector reports (its columns), in order.
+  std::vector<DiagnosticSpec> reported() const { return reported_diagnostics(*info_, has_probe()); }
   /// Builds the corrector on first use and corrects one frame; caller holds mutex(), no GIL.
   void process_view(AnyConstView in, FrameView<float> out);
   std::mutex& mutex() const noexcept { return mu_; }

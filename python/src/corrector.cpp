@@ -18,11 +18,6 @@ namespace irnuc::python {
 
 namespace {
 
-// The diagnostics every correction reports as columns (NaN where the method has none).
-constexpr const char* kMeanNames[] = {"mean-p-gain", "mean-p-bias", "mean-k-gain", "mean-k-bias"};
-constexpr const char* kProbeNames[] = {"probe-p-gain", "probe-p-bias", "probe-k-gain",
-                                       "probe-k-bias"};
-
 Calibration calibration_from(py::handle obj) {
   if (is_path(obj)) return load_calibration(path_str(obj));
   py::sequence seq;
@@ -225,16 +220,9 @@ py::dict PyCorrector::diagnostics() const {
   std::lock_guard<std::mutex> lock(mu_);
   Diagnostics g;
   if (c_ && c_->frames() > 0) g = c_->diagnostics();
-  // The four means always (NaN when the method has none), the probe's with a probe, then any
-  // other value the method reports (e.g. updated_fraction), in snake_case.
+  // The diagnostics the method declares (NaN before the first frame), in snake_case.
   py::dict d;
-  for (const char* name : kMeanNames) d[to_snake(name).c_str()] = g.get(name);
-  if (has_probe())
-    for (const char* name : kProbeNames) d[to_snake(name).c_str()] = g.get(name);
-  for (const auto& v : g) {
-    const std::string key = to_snake(v.name);
-    if (!d.contains(key)) d[key.c_str()] = v.value;
-  }
+  for (const auto& spec : reported()) d[spec.column().c_str()] = g.get(spec.name);
   return d;
 }
 
@@ -285,10 +273,10 @@ py::tuple correct(py::handle frames, const std::string& method_name, py::handle 
   if (a.first < b.second && b.first < a.second)
     throw py::value_error("out overlaps the input frames; correct into a separate array");
   const auto n = static_cast<py::ssize_t>(in.count());
-  const bool probe = c.has_probe();
+  const std::vector<DiagnosticSpec> specs = c.reported();
   py::array_t<std::int64_t> idx(n);
   std::vector<py::array_t<double>> cols;
-  for (int k = 0; k < (probe ? 8 : 4); ++k) cols.emplace_back(n);
+  for (std::size_t k = 0; k < specs.size(); ++k) cols.emplace_back(n);
   std::vector<double*> col;
   for (auto& a2 : cols) col.push_back(a2.mutable_data());
   std::int64_t* ip = idx.mutable_data();
@@ -304,14 +292,12 @@ py::tuple correct(py::handle frames, const std::string& method_name, py::handle 
       }
       const Diagnostics d = c.corrector().diagnostics();
       ip[i] = i;
-      for (std::size_t k = 0; k < col.size(); ++k)
-        col[k][i] = d.get(k < 4 ? kMeanNames[k] : kProbeNames[k - 4]);
+      for (std::size_t k = 0; k < col.size(); ++k) col[k][i] = d.get(specs[k].name);
     }
   }
   py::dict stats;
   stats["frame"] = idx;
-  for (std::size_t k = 0; k < cols.size(); ++k)
-    stats[to_snake(k < 4 ? kMeanNames[k] : kProbeNames[k - 4]).c_str()] = cols[k];
+  for (std::size_t k = 0; k < cols.size(); ++k) stats[specs[k].column().c_str()] = cols[k];
   return py::make_tuple(dst->array(), stats);
 }
 
@@ -339,6 +325,33 @@ py::list methods_list() {
       ps.append(p);
     }
     d["params"] = ps;
+    py::list ds;
+    auto text = [](std::string_view v) {
+      return v.empty() ? py::object(py::none()) : py::str(std::string(v));
+    };
+    for (const auto& s : m.diagnostics) {
+      py::dict g;
+      g["name"] = s.column();
+      g["unit"] = std::string(s.unit);
+      g["meaning"] = std::string(s.meaning);
+      g["figure"] = text(s.figure);
+      g["figure_title"] = text(s.figure_title);
+      g["probe"] =
+          s.probe.empty() ? py::object(py::none()) : py::str(DiagnosticSpec{s.probe}.column());
+      g["probe_only"] = s.probe_only;
+      if (s.rule.text.empty()) {
+        g["note"] = py::none();
+      } else {
+        py::dict r;
+        r["text"] = std::string(s.rule.text);
+        r["below"] = s.rule.below;
+        r["share"] = s.rule.share;
+        r["first_frame"] = s.rule.first_frame;
+        g["note"] = r;
+      }
+      ds.append(g);
+    }
+    d["diagnostics"] = ds;
     d["spatially_local"] = static_cast<bool>(m.halo);
     d["whole_frame_stage"] =
         m.whole_frame_stage.empty() ? py::object(py::none()) : py::str(m.whole_frame_stage);
@@ -385,8 +398,9 @@ Frames must come in order; the GIL is released while correcting.)doc")
                              "dict of float32 (h, w) copies p_gain, p_cross, p_bias (the methods "
                              "that have them), or None")
       .def_property_readonly("diagnostics", &PyCorrector::diagnostics,
-                             "dict of the last frame's mean_p_gain, mean_p_bias, mean_k_gain, "
-                             "mean_k_bias [, probe_*] (NaN where the method has none)")
+                             "dict of the last frame's diagnostics the method declares "
+                             "(methods()[i]['diagnostics']; the probe ones with probe=), NaN "
+                             "before the first frame")
       .def_property_readonly("params", &PyCorrector::params,
                              "effective parameters (snake_case); data-derived ones appear after "
                              "the first frame, None before")
@@ -420,11 +434,15 @@ frames: a 3-D array of any real dtype, or any sequence (list, tuple, generator) 
 equal-shape 2-D frames, stacked once by numpy.asarray. uint8/uint16/float32 arrays are read in
 place; other real dtypes are converted once to float32 as in Corrector.process.
 
-stats is a dict of 1-D arrays with the columns of `irnuc correct --stats`: frame,
-mean_p_gain, mean_p_bias, mean_k_gain, mean_k_bias [, probe_p_gain, probe_p_bias,
-probe_k_gain, probe_k_bias when probe=(x, y)]. Keyword arguments as for Corrector.)doc");
+stats is a dict of 1-D arrays with the columns of `irnuc correct --stats`: frame, then the
+diagnostics the method declares (methods()[i]["diagnostics"]; the probe ones when
+probe=(x, y)). Keyword arguments as for Corrector.)doc");
   m.def("methods", &methods_list,
-        "The registered methods: list of dicts {name, summary, citation, params}.");
+        "The registered methods: list of dicts {name, summary, citation, params, diagnostics, "
+        "spatially_local, whole_frame_stage}; a diagnostic is {name, unit, meaning, figure, "
+        "figure_title, probe, probe_only, note}; note is None or the end-of-run rule {text, "
+        "below, share, first_frame} (`irnuc correct` prints text, {share} filled in, when at "
+        "least `share` of the frames from first_frame on are below `below`).");
 }
 
 }  // namespace irnuc::python

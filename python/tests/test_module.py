@@ -83,7 +83,28 @@ def test_correct_matches_process_loop(seq):
 def test_correct_with_probe_has_probe_columns(seq):
     raw, _ = seq
     _, stats = irnuc.correct(raw[:6], mask=7, probe=(1, 2))
-    assert list(stats)[5:] == ["probe_p_gain", "probe_p_bias", "probe_k_gain", "probe_k_bias"]
+    assert list(stats)[5:9] == ["probe_p_gain", "probe_p_bias", "probe_k_gain", "probe_k_bias"]
+
+
+@pytest.mark.parametrize("m", irnuc.methods(), ids=lambda m: m["name"])
+def test_stats_are_the_declared_diagnostics(seq, m):
+    raw, _ = seq
+    kw = {"calibration": calibration_for(raw.shape[1:])} if m["name"] == "two-point" else {}
+    declared = [d["name"] for d in m["diagnostics"] if not d["probe_only"]]
+    for d in m["diagnostics"]:
+        assert d["unit"] and d["meaning"] and "-" not in d["name"]
+    _, stats = irnuc.correct(raw[:12], m["name"], **kw)
+    assert list(stats) == ["frame"] + declared
+    for name in declared:  # every declared column carries values, none is there for show
+        assert np.isfinite(stats[name]).any(), name
+    c = irnuc.Corrector(m["name"], **kw)
+    assert list(c.diagnostics) == declared and all(math.isnan(v) for v in c.diagnostics.values())
+    c.process(raw[0])
+    assert list(c.diagnostics) == declared
+    if m["name"] == "kalman-mr":  # its own values, all finite (the Kalman columns were NaN)
+        assert "learnt" in stats and all(np.isfinite(v).all() for v in stats.values())
+        rule = next(d for d in m["diagnostics"] if d["name"] == "learnt")["note"]
+        assert "{share}" in rule["text"] and rule["first_frame"] == 1 and 0 < rule["share"] <= 1
 
 
 @pytest.mark.parametrize("name", [m["name"] for m in irnuc.methods()])

@@ -2,6 +2,7 @@
 """The report: valid PNGs of the sizes report_figures.py sets, an HTML page referencing every one of
 them, the command line the CLI calls, and all-or-nothing output."""
 
+import html
 import importlib
 import inspect
 import json
@@ -20,6 +21,9 @@ irnuc = pytest.importorskip(
 rep = importlib.import_module("irnuc.report_figures")
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+
+#: The figure stems any method's declared diagnostics draw into.
+DECLARED_FIGURES = {d["figure"] or d["name"] for m in irnuc.methods() for d in m["diagnostics"]}
 
 
 def png_size(path):
@@ -46,6 +50,7 @@ def expected_sizes(with_truth):
     frame = px(rep.frame_figure_size_in(3 if with_truth else 2))
     series = px(rep.SERIES_SIZE_IN)
     metric = px(rep.METRIC_SIZE_IN)
+    # The Kalman methods' P_k and K_k figures, which every report here has.
     sizes = {"covariance.png": series, "kalman_gain.png": series}
     names = ["rmse.png", "q.png"] if with_truth else ["roughness.png", "colnoise.png",
                                                       "rownoise.png"]
@@ -68,7 +73,11 @@ def check_report(out, n, with_truth, selected=None):
     # The no-truth judgement (sizes follow the frame shape): side by side and the correction map.
     judge = {f for f in pngs if f.startswith("side_")} | {"correction_map.png"}
     assert len(judge) >= 2
-    assert set(pngs) == set(frames) | set(sizes) | judge
+    # Further figures of declared diagnostics (kalman-robust's updated_fraction), series-sized.
+    diag = {f for f in pngs if f[:-4] in DECLARED_FIGURES} - set(sizes)
+    for f in diag:
+        assert png_size(os.path.join(out, f)) == px(rep.SERIES_SIZE_IN), f
+    assert set(pngs) == set(frames) | set(sizes) | judge | diag
     page = open(os.path.join(out, "index.html"), encoding="utf-8").read()
     assert page.startswith("<!DOCTYPE html>") and page.rstrip().endswith("</html>")
     refs = re.findall(r"<img src='([^']+)'", page)
@@ -180,7 +189,30 @@ def test_method_without_covariance(tmp_path, run):
     irnuc.report(raw, cor, stats, out_dir=tmp_path / "r")
     pngs = os.listdir(tmp_path / "r")
     assert "covariance.png" not in pngs and "kalman_gain.png" not in pngs
-    assert "no error covariance" in open(tmp_path / "r" / "index.html").read()
+    assert "declares no per-frame diagnostics" in open(tmp_path / "r" / "index.html").read()
+
+
+def declared_figures(method):
+    m = next(m for m in irnuc.methods() if m["name"] == method)
+    return {(d["figure"] or d["name"]) + ".png" for d in m["diagnostics"] if not d["probe_only"]}
+
+
+@pytest.mark.parametrize("method", ["kalman-mr", "gated-lms"])
+def test_report_draws_what_the_method_declares(tmp_path, run, method):
+    raw, _, _, _ = run
+    cor, stats = irnuc.correct(raw, method)
+    irnuc.report(raw, cor, stats, out_dir=tmp_path / "r", meta={"method": method})
+    pngs = set(os.listdir(tmp_path / "r"))
+    want = declared_figures(method)
+    assert want and want <= pngs
+    # No figure of another method's diagnostics (the Kalman P_k and K_k).
+    assert not (pngs & (DECLARED_FIGURES_PNG - want))
+    page = open(tmp_path / "r" / "index.html").read()
+    for d in next(m for m in irnuc.methods() if m["name"] == method)["diagnostics"]:
+        assert html.escape(d["meaning"]) in page  # the declared meaning is the caption
+
+
+DECLARED_FIGURES_PNG = {f + ".png" for f in DECLARED_FIGURES}
 
 
 def test_command_line_on_cli_outputs(cli, tmp_path):
@@ -322,3 +354,19 @@ def test_progress_names_each_stage(run, tmp_path, capsys):
     assert "[1/6] measuring the raw frames" in err and "[6/6] writing the page" in err
     rep.report(raw, cor, stats, out_dir=tmp_path / "r2")
     assert capsys.readouterr().err == ""
+
+
+def test_report_tells_when_kalman_mr_learns_nothing(tmp_path):
+    # A still camera: kalman-mr's declared rule on its learnt flag fires, as in `irnuc correct`.
+    import numpy as np
+
+    raw, _ = irnuc.simulate(frames=30, size=(48, 32), seed=4, motion="still")
+    cor, stats = irnuc.correct(raw, "kalman-mr")
+    assert not stats["learnt"][1:].any()
+    irnuc.report(raw, cor, stats, out_dir=tmp_path / "r", meta={"method": "kalman-mr"})
+    page = open(tmp_path / "r" / "index.html").read()
+    assert "No usable shift in 100 % of frames" in page
+    # The same stats with every frame learnt give no such note.
+    irnuc.report(raw, cor, dict(stats, learnt=np.ones(30)), out_dir=tmp_path / "r2",
+                 meta={"method": "kalman-mr"})
+    assert "No usable shift" not in open(tmp_path / "r2" / "index.html").read()
