@@ -145,6 +145,45 @@ double zero_shift_residual(const Pyramid& a, const Pyramid& b, int l, int m) {
   return n > 0 ? 1.2533 * s / static_cast<double>(n) : 0.0;
 }
 
+// The diagnostics set_diagnostics reports, in its order. The pair flag carries the end-of-run
+// note: without whole-pixel pairs nothing is learnt and the output is the input.
+constexpr DiagnosticSpec kStructuredDiagnostics[] = {
+    {"shift-dx", "px", "registered displacement of the frame from the key frame, x", "shift",
+     "Displacement from the key frame"},
+    {"shift-dy", "px", "registered displacement of the frame from the key frame, y", "shift",
+     "Displacement from the key frame"},
+    {"shift-error", "px", "standard error of that registration (max-shift-error gates it)"},
+    {"paired",
+     "0 or 1",
+     "1 when the frame was learnt from (a registered whole-pixel pair passed every test)",
+     "learning",
+     "What the frame taught",
+     "",
+     false,
+     {"no usable whole-pixel pair in {share} of frames: the camera hardly moves, shakes by less "
+      "than min-shift, zooms or moves forward, and the output there is the input",
+      0.5, 0.5, 1}},
+    {"key-paired", "0 or 1", "1 when the key-frame pair (key-shift) was learnt from", "learning",
+     "What the frame taught"},
+    {"pair-lag", "frames", "frames between this frame and its buffered pair", "pair",
+     "The buffered pair"},
+    {"pair-dx", "px", "registered displacement of the pair, x", "pair", "The buffered pair"},
+    {"pair-dy", "px", "registered displacement of the pair, y", "pair", "The buffered pair"},
+    {"pair-residual", "DN", "robust std of the pair's residual after the learnt parts"},
+    {"weight-columns", "1", "weight of the column part, in [0, 1]: its split-half reliability",
+     "weights", "Applied share of each part"},
+    {"weight-rows", "1", "weight of the row part, in [0, 1]", "weights",
+     "Applied share of each part"},
+    {"weight-grain", "1", "weight of the pixel grain, in [0, 1]", "weights",
+     "Applied share of each part"},
+    {"amplitude-columns", "DN", "std of the column pattern the two estimates agree on",
+     "amplitudes", "Measured amplitude of each part"},
+    {"amplitude-rows", "DN", "std of the row pattern the two estimates agree on", "amplitudes",
+     "Measured amplitude of each part"},
+    {"amplitude-grain", "DN", "std of the pixel grain the two estimates agree on", "amplitudes",
+     "Measured amplitude of each part"},
+};
+
 struct Structured {
   static constexpr MethodMeta meta{
       "structured",
@@ -153,7 +192,10 @@ struct Structured {
       "reliability of its estimate; frame 0 and a still camera get no correction",
       "D. A. Scribner et al. (registered pairs: R. C. Hardie et al., Appl. Opt. 39(8), 2000; "
       "C. Zuo et al., JOSA A 28(6), 2011); the part model and reliability weights are irnuc's",
-      "the global registration of each frame and the reliability of each part"};
+      "the global registration of each frame and the reliability of each part",
+      /*warm_start=*/false,
+      /*needs_calibration=*/false,
+      kStructuredDiagnostics};
   using Params = StructuredParams;
 
   struct State {

@@ -161,6 +161,6 @@ TEST_F(Conventions, EvaluateSceneLeakSitsWithCompareLeak) {
   EXPECT_EQ(leak[4], "-") << "the leak is relative already: no ratio";
   // Under "corr last": the number compare's leak column shows for the same frames.
   const auto row = cells(c.out, "kalman ");
-  ASSERT_EQ(row.size(), 9u) << c.out;
+  ASSERT_EQ(row.size(), 12u) << c.out;  // ... leak, kept, map, loss
   EXPECT_EQ(leak[3], row[8].substr(0, row[8].find('*'))) << e.out << c.out;
 }
