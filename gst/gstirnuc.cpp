@@ -29,17 +29,19 @@ GST_DEBUG_CATEGORY_STATIC(irnuc_debug);
  * Scene-based nonuniformity correction of an infrared video, frame by frame, with any method of
  * the irnuc library (`method`, default the Kalman filter of Sobarzo & Torres with the robust
  * gate) and each method parameter as a property. GRAY8 and GRAY16_LE in and out: the corrected
- * values are rounded and clamped to the input's range. `state-location` keeps the learnt
- * filter across runs; the `save-state` action signal writes it at any time; `stats-interval`
- * posts `irnuc-stats` element messages.
+ * values are rounded and clamped to the input's range, after the `display` stretch (the CLI's
+ * --display). `state-location` keeps the learnt filter across runs; the `save-state` action
+ * signal writes it at any time; `stats-interval` posts `irnuc-stats` element messages.
  *
  * ## Example pipeline
  * |[
  * gst-launch-1.0 filesrc location=car.avi ! decodebin ! videoconvert ! \
  *     video/x-raw,format=GRAY8 ! irnuc method=kalman ! videoconvert ! \
- *     avenc_mpeg4 pass=quant quantizer=2 ! matroskamux ! filesink location=car-nuc.mkv
+ *     avenc_mpeg4 pass=quant quantizer=2 ! avimux ! filesink location=car-nuc.avi
  * ]| decodes a video (gstreamer1.0-plugins-good demuxes AVI and MP4, gstreamer1.0-libav
- * decodes and encodes), corrects its luma and encodes it again.
+ * decodes and encodes), corrects its luma, stretches it for display (`display`, unset: auto
+ * for GRAY8) and encodes it again. avimux, or avenc_ffv1 into matroskamux: avenc_mpeg4 into
+ * matroskamux loses the timestamps.
  */
 
 namespace {
@@ -83,7 +85,14 @@ gint method_index(const std::string& name) {
   return 0;
 }
 
-enum : guint { PROP_0, PROP_METHOD, PROP_STATE_LOCATION, PROP_STATS_INTERVAL, PROP_FIRST_PARAM };
+enum : guint {
+  PROP_0,
+  PROP_METHOD,
+  PROP_STATE_LOCATION,
+  PROP_STATS_INTERVAL,
+  PROP_DISPLAY,
+  PROP_FIRST_PARAM
+};
 
 // Everything the element owns; `mu` guards the properties and the corrector against the
 // streaming thread, property setters and the save-state signal.
@@ -92,10 +101,14 @@ struct Private {
   std::string method = irnuc::default_method_name();
   std::string state_location;
   guint stats_interval = 0;
+  std::string display_text;              // "" = the CLI's default for the format (make_mapper)
+  irnuc::DisplayStretch display;         // parsed from display_text when the element starts
   std::map<std::string, double> values;  // every parameter's current property value
   std::set<std::string> given;           // the ones set explicitly (passed to the method)
   std::unique_ptr<irnuc::Corrector> corrector;
   irnuc::Frame<float> out;
+  std::unique_ptr<irnuc::DisplayMapper> mapper;  // null: the values pass unstretched
+  std::vector<float> stretched;
   GstVideoFormat format = GST_VIDEO_FORMAT_UNKNOWN;
   std::unique_ptr<irnuc::SavedState> pending;  // read at start, used by the first negotiation
 };
@@ -134,6 +147,20 @@ irnuc::ParamMap params_for(const Private& p, const irnuc::MethodInfo& m) {
     given[name] = v;
   }
   return given;
+}
+
+// The display stretch for a negotiated format. Unset, it is the CLI's default for the same
+// output: GRAY8 is what `irnuc correct -o x.mp4` encodes as 8-bit video, stretched (auto);
+// GRAY16_LE keeps the numbers, as the CLI's 16-bit outputs do (none).
+std::unique_ptr<irnuc::DisplayMapper> make_mapper(const irnuc::DisplayStretch& s,
+                                                  GstVideoFormat format) {
+  irnuc::DisplayStretch d = s;
+  if (d.mode == irnuc::DisplayStretch::Mode::preset)
+    d.mode = format == GST_VIDEO_FORMAT_GRAY8 ? irnuc::DisplayStretch::Mode::agc
+                                              : irnuc::DisplayStretch::Mode::none;
+  if (d.mode == irnuc::DisplayStretch::Mode::none) return nullptr;
+  return std::make_unique<irnuc::DisplayMapper>(d,
+                                                format == GST_VIDEO_FORMAT_GRAY8 ? 255.0 : 65535.0);
 }
 
 // At end of stream a state that cannot be saved is an error (gst-launch exits non-zero: the
@@ -196,6 +223,11 @@ static void gst_irnuc_set_property(GObject* obj, guint id, const GValue* value, 
       return;
     }
     case PROP_STATS_INTERVAL: p.stats_interval = g_value_get_uint(value); return;
+    case PROP_DISPLAY: {
+      const char* s = g_value_get_string(value);
+      p.display_text = s ? s : "";
+      return;
+    }
     default: break;
   }
   if (id >= PROP_FIRST_PARAM && id - PROP_FIRST_PARAM < param_props().size()) {
@@ -221,6 +253,7 @@ static void gst_irnuc_get_property(GObject* obj, guint id, GValue* value, GParam
     case PROP_METHOD: g_value_set_enum(value, method_index(p.method)); return;
     case PROP_STATE_LOCATION: g_value_set_string(value, p.state_location.c_str()); return;
     case PROP_STATS_INTERVAL: g_value_set_uint(value, p.stats_interval); return;
+    case PROP_DISPLAY: g_value_set_string(value, p.display_text.c_str()); return;
     default: break;
   }
   if (id >= PROP_FIRST_PARAM && id - PROP_FIRST_PARAM < param_props().size()) {
@@ -260,7 +293,11 @@ static gboolean gst_irnuc_set_info(GstVideoFilter* filter, GstCaps*, GstVideoInf
   Private& p = *self->p;
   std::lock_guard<std::mutex> l(p.mu);
   const int w = GST_VIDEO_INFO_WIDTH(in_info), h = GST_VIDEO_INFO_HEIGHT(in_info);
-  p.format = GST_VIDEO_INFO_FORMAT(in_info);
+  const GstVideoFormat format = GST_VIDEO_INFO_FORMAT(in_info);
+  // A new format or size starts the stretch afresh (its AGC limits are of the old frames).
+  if (format != p.format || !p.corrector || p.corrector->width() != w || p.corrector->height() != h)
+    p.mapper = make_mapper(p.display, format);
+  p.format = format;
   if (p.corrector && p.corrector->width() == w && p.corrector->height() == h) return TRUE;
   if (p.corrector) {
     const std::string msg = "resolution changed from " + std::to_string(p.corrector->width()) +
@@ -301,14 +338,23 @@ static gboolean gst_irnuc_set_info(GstVideoFilter* filter, GstCaps*, GstVideoInf
   });
 }
 
+// The corrected frame (stretched first when a display is set), rounded and clamped as the CLI's
+// writers store it.
 template <class T>
-static void write_out(const irnuc::Frame<float>& f, GstVideoFrame* out) {
+static void write_out(Private& p, GstVideoFrame* out) {
+  const int w = p.out.width(), h = p.out.height();
+  const float* data = p.out.data();
+  if (p.mapper) {
+    const irnuc::AnyConstView v =
+        p.mapper->apply(irnuc::AnyConstView(irnuc::PixelType::f32, data, w, h, w), p.stretched);
+    data = static_cast<const float*>(v.data);
+  }
   auto* base = static_cast<guint8*>(GST_VIDEO_FRAME_PLANE_DATA(out, 0));
   const int stride = GST_VIDEO_FRAME_PLANE_STRIDE(out, 0);
-  for (int y = 0; y < f.height(); ++y) {
+  for (int y = 0; y < h; ++y) {
     T* o = reinterpret_cast<T*>(base + static_cast<std::ptrdiff_t>(y) * stride);
-    const float* r = f.data() + static_cast<std::size_t>(y) * f.width();
-    for (int x = 0; x < f.width(); ++x) o[x] = irnuc::round_sample<T>(r[x]);
+    const float* r = data + static_cast<std::size_t>(y) * w;
+    for (int x = 0; x < w; ++x) o[x] = irnuc::round_sample<T>(r[x]);
   }
 }
 
@@ -326,14 +372,14 @@ static GstFlowReturn gst_irnuc_transform_frame(GstVideoFilter* filter, GstVideoF
       p.corrector->process(
           irnuc::ConstView<std::uint8_t>(static_cast<const std::uint8_t*>(data), w, h, stride),
           p.out.view());
-      write_out<std::uint8_t>(p.out, out);
+      write_out<std::uint8_t>(p, out);
     } else {
       if (stride % 2)
         throw irnuc::DataError("GRAY16_LE rows at an odd stride of " + std::to_string(stride));
       p.corrector->process(irnuc::ConstView<std::uint16_t>(static_cast<const std::uint16_t*>(data),
                                                            w, h, stride / 2),
                            p.out.view());
-      write_out<std::uint16_t>(p.out, out);
+      write_out<std::uint16_t>(p, out);
     }
   } catch (const std::exception& e) {
     GST_ELEMENT_ERROR(self, STREAM, FAILED, ("irnuc: %s", e.what()), (nullptr));
@@ -367,6 +413,8 @@ static gboolean gst_irnuc_start(GstBaseTransform* trans) {
     m.resolve(params_for(p, m));
     if (m.needs_calibration)
       throw irnuc::InvalidArgument(m.name + ": needs a calibration, which the element cannot take");
+    p.display =
+        p.display_text.empty() ? irnuc::DisplayStretch{} : irnuc::parse_display(p.display_text);
     p.pending.reset();
     const std::string& path = p.state_location;
     if (!path.empty() && g_file_test(path.c_str(), G_FILE_TEST_EXISTS)) {
@@ -383,6 +431,8 @@ static gboolean gst_irnuc_stop(GstBaseTransform* trans) {
   GstIrnuc* self = GST_IRNUC(trans);
   std::lock_guard<std::mutex> l(self->p->mu);
   self->p->corrector.reset();
+  self->p->mapper.reset();
+  self->p->format = GST_VIDEO_FORMAT_UNKNOWN;
   self->p->pending.reset();
   return TRUE;
 }
@@ -421,6 +471,14 @@ static void gst_irnuc_class_init(GstIrnucClass* klass) {
           "state-location", "State location",
           "filter state file (.irnuc): loaded when the stream starts if it exists (same method, "
           "shape and parameters), saved at end of stream and on the save-state signal",
+          nullptr, static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
+  g_object_class_install_property(
+      gobject, PROP_DISPLAY,
+      g_param_spec_string(
+          "display", "Display stretch",
+          "display stretch of the output, as irnuc correct --display: auto (percentile AGC: "
+          "0.5 %..99.5 % smoothed over ~30 frames), fixed:LO:HI (DN), or none; unset: auto for "
+          "GRAY8 (as the CLI's 8-bit video), none for GRAY16_LE",
           nullptr, static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
   g_object_class_install_property(
       gobject, PROP_STATS_INTERVAL,

@@ -37,6 +37,25 @@ struct DisplayStretch {
 /// Parses "auto", "none" or "fixed:LO:HI" (LO < HI, finite). Throws InvalidArgument otherwise.
 DisplayStretch parse_display(const std::string& text);
 
+/// A fixed or agc display stretch applied frame by frame, as the 8/16-bit writers and the
+/// GStreamer element apply it: agc keeps its smoothed percentiles from one frame to the next, so
+/// one mapper serves one sequence. Not for none or preset (those map nothing: have no mapper).
+class DisplayMapper {
+ public:
+  DisplayMapper(const DisplayStretch& s, double out_max);
+  /// Maps `in` to floats in about [0, out_max] (clamped later by the conversion) into `out`,
+  /// returning a contiguous f32 view of it.
+  AnyConstView apply(const AnyConstView& in, std::vector<float>& out);
+
+ private:
+  void percentiles(const AnyConstView& in, double& lo, double& hi);
+  DisplayStretch s_;
+  double out_max_;
+  bool started_ = false;
+  double lo_ = 0, hi_ = 0;
+  std::vector<float> sample_;
+};
+
 /// The default frame-size ceiling of readers (RawHints::max_pixels): 2^28 pixels (1 GiB of
 /// float32), far above any infrared sensor, low enough that a crafted header cannot ask for
 /// tens of gigabytes.

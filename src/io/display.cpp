@@ -88,6 +88,10 @@ const VideoBackend* video_backend() { return g_video.load(); }
 #endif
 }
 
+}  // namespace irnuc::io_detail
+
+namespace irnuc {
+
 DisplayMapper::DisplayMapper(const DisplayStretch& s, double out_max) : s_(s), out_max_(out_max) {}
 
 void DisplayMapper::percentiles(const AnyConstView& in, double& lo, double& hi) {
@@ -162,7 +166,7 @@ AnyConstView DisplayMapper::apply(const AnyConstView& in, std::vector<float>& ou
       }
     }
   }
-  return make_view(PixelType::f32, out.data(), in.width, in.height);
+  return io_detail::make_view(PixelType::f32, out.data(), in.width, in.height);
 }
 
-}  // namespace irnuc::io_detail
+}  // namespace irnuc

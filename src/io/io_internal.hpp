@@ -148,23 +148,8 @@ void write_zeros(std::FILE* f, std::uint64_t n, const std::string& path, std::in
 
 // ---- display stretch ----
 
-/// Applies a DisplayStretch (fixed or agc; none and preset are handled by not having one) to
-/// frames in order, keeping the AGC's smoothed limits between frames. O(W·H) per frame.
-class DisplayMapper {
- public:
-  DisplayMapper(const DisplayStretch& s, double out_max);
-  /// Maps `in` to floats in about [0, out_max] (clamped later by the conversion) into `out`,
-  /// returning a contiguous f32 view of it.
-  AnyConstView apply(const AnyConstView& in, std::vector<float>& out);
-
- private:
-  void percentiles(const AnyConstView& in, double& lo, double& hi);
-  DisplayStretch s_;
-  double out_max_;
-  bool started_ = false;
-  double lo_ = 0, hi_ = 0;
-  std::vector<float> sample_;
-};
+// Public (irnuc/io.hpp) since the GStreamer element stretches as the writers do.
+using irnuc::DisplayMapper;
 
 // ---- writer skeleton ----
 

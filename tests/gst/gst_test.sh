@@ -52,6 +52,33 @@ for m in kalman kalman-robust; do
   cmp gst-$m.u16 cli-$m.u16 || fail "$m: element and CLI differ"
 done
 
+# display: the CLI's --display, same names; unset, GRAY8 is stretched (auto, as the CLI's 8-bit
+# video) and GRAY16_LE keeps the numbers (the bit-for-bit runs above). Each equals the CLI's
+# output of the same stretch (written as TIFF, the raw formats take no stretch, then read back).
+"$cli" convert in.u16 $raw --out-dtype u8 --display auto -o in8.tif 2>/dev/null
+"$cli" convert in8.tif -o in.u8 2>/dev/null
+src8="filesrc location=in.u8 ! rawvideoparse width=$W height=$H format=gray8 framerate=30/1"
+raw8="--width $W --height $H --dtype u8 --method kalman --out-dtype u8"
+gst-launch-1.0 -q $src8 ! irnuc method=kalman threads=1 ! filesink location=gst8-unset.u8 || fail "gray8"
+gst-launch-1.0 -q $src8 ! irnuc method=kalman threads=1 display=none ! filesink location=gst8-none.u8 ||
+  fail "gray8 display=none"
+"$cli" correct in.u8 $raw8 --display auto -o cli8-auto.tif 2>/dev/null
+"$cli" convert cli8-auto.tif -o cli8-auto.u8 2>/dev/null
+"$cli" correct in.u8 $raw8 -o cli8-none.u8 2>/dev/null
+cmp gst8-unset.u8 cli8-auto.u8 || fail "GRAY8 with display unset is not the CLI's --display auto"
+cmp gst8-none.u8 cli8-none.u8 || fail "GRAY8 display=none is not the CLI's unstretched u8"
+cmp -s gst8-unset.u8 gst8-none.u8 && fail "GRAY8: the auto stretch changed nothing"
+gst-launch-1.0 -q $src ! irnuc method=kalman threads=1 display=fixed:2000:9000 ! \
+  filesink location=gst-fixed.u16 || fail "display=fixed"
+"$cli" correct in.u16 $raw --method kalman --out-dtype u16 --display fixed:2000:9000 \
+  -o cli-fixed.tif 2>/dev/null
+"$cli" convert cli-fixed.tif -o cli-fixed.u16 2>/dev/null
+cmp gst-fixed.u16 cli-fixed.u16 || fail "display=fixed:2000:9000 differs from the CLI's"
+if gst-launch-1.0 $src ! irnuc display=bright ! fakesink >bad7.txt 2>&1; then
+  fail "display=bright ran"
+fi
+grep -q "display 'bright' is not auto, none or fixed" bad7.txt || fail "display: $(cat bad7.txt)"
+
 # Resume: frames 0-29 save the state at EOS, frames 30-59 load it; equal to the one run.
 fb=$((W * H * 2))
 head -c $((30 * fb)) in.u16 >a.u16
@@ -106,17 +133,26 @@ gst-launch-1.0 -m $src ! irnuc method=kalman-robust stats-interval=10 ! fakesink
 [ "$(grep -c 'irnuc-stats' stats.txt)" -eq $((N / 10)) ] || fail "stats messages: $(grep -c irnuc-stats stats.txt)"
 grep -q 'updated-fraction' stats.txt || fail "no updated-fraction in the stats"
 # A video file through decodebin, as the README shows (gstreamer1.0-plugins-good demuxes,
-# gstreamer1.0-libav decodes and encodes; scripts/install-deps.sh installs both).
+# gstreamer1.0-libav decodes and encodes; scripts/install-deps.sh installs both). The written
+# file must keep every frame and its time: avenc_mpeg4 into matroskamux (GStreamer 1.22) gives
+# frames without timestamps, a 0.017 s file; avimux and FFV1 in Matroska keep them.
 if command -v ffmpeg >/dev/null && command -v ffprobe >/dev/null &&
    gst-inspect-1.0 avidemux >/dev/null 2>&1 && gst-inspect-1.0 avdec_mpeg4 >/dev/null 2>&1; then
   ffmpeg -v error -f lavfi -i testsrc=size=64x48:rate=60 -frames:v 30 -c:v mpeg4 -q:v 2 clip.avi
-  gst-launch-1.0 -q filesrc location=clip.avi ! decodebin ! videoconvert ! \
-    video/x-raw,format=GRAY8 ! irnuc method=kalman mask=3 ! videoconvert ! \
-    avenc_mpeg4 pass=quant quantizer=2 ! matroskamux ! filesink location=clip-nuc.mkv \
-    >decode.txt 2>&1 || fail "decodebin pipeline: $(cat decode.txt)"
-  got=$(ffprobe -v error -count_frames -show_entries stream=avg_frame_rate,nb_read_frames \
-        -of csv=p=0 clip-nuc.mkv)
-  [ "$got" = "60/1,30" ] || fail "decodebin pipeline wrote '$got', not 30 frames at 60/1"
+  for out in "avenc_mpeg4 pass=quant quantizer=2 ! avimux:clip-nuc.avi" \
+             "avenc_ffv1 ! matroskamux:clip-nuc.mkv"; do
+    file=${out##*:}
+    gst-launch-1.0 -q filesrc location=clip.avi ! decodebin ! videoconvert ! \
+      video/x-raw,format=GRAY8 ! irnuc method=kalman mask=3 ! videoconvert ! \
+      ${out%:*} ! filesink location=$file >decode.txt 2>&1 ||
+      fail "decodebin pipeline: $(cat decode.txt)"
+    got=$(ffprobe -v error -count_frames -show_entries stream=avg_frame_rate,nb_read_frames \
+          -of csv=p=0 $file)
+    [ "$got" = "60/1,30" ] || fail "$file: wrote '$got', not 30 frames at 60/1"
+    dur=$(ffprobe -v error -show_entries format=duration -of csv=p=0 $file)
+    awk -v d="$dur" 'BEGIN { exit !(d > 0.49 && d < 0.51) }' ||
+      fail "$file lasts '$dur' s, not the clip's 0.5 s"
+  done
 else
   echo "decodebin part skipped: needs ffmpeg, gstreamer1.0-plugins-good, gstreamer1.0-libav"
 fi
