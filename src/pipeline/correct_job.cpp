@@ -36,16 +36,43 @@ PixelType default_output_type(const std::string& path, const RawHints& hints, Pi
   return (f && !f->floats) || stretch ? PixelType::u16 : PixelType::f32;
 }
 
-// The note for an output type the user did not ask for, or "".
+DisplayStretch default_output_display(const std::string& path, const DisplayStretch& given) {
+  if (given.mode != DisplayStretch::Mode::preset || !image_output(path)) return given;
+  DisplayStretch d;
+  d.mode = DisplayStretch::Mode::agc;
+  return d;
+}
+
+// The note for an output type or stretch the user did not ask for, or "". PNG/PGM are for
+// image viewers: the raw DN of a 14-bit camera (about 3000 of 65535) show black, so they are
+// stretched unless --display says otherwise. TIFF stays a data format (float32, the values as
+// they are): ImageJ/Fiji, tifffile and GDAL measure it, and a stretch would silently change the
+// numbers; the note says how to get a viewable one.
 static std::string output_type_note(const std::string& path, PixelType t, PixelType input,
-                                    bool stretch, const SequenceInfo& info, std::int64_t frames) {
-  if (image_output(path))
-    return "-o " + path + " writes " + (t == PixelType::u8 ? "8" : "16") + "-bit images" +
+                                    bool stretch, bool display_given, bool dtype_given,
+                                    const SequenceInfo& info, std::int64_t frames) {
+  if (image_output(path)) {
+    if (display_given && dtype_given) return "";
+    const std::string bits = t == PixelType::u8 ? "8" : "16";
+    if (stretch && !display_given)
+      return "-o " + path + " writes " + bits +
+             "-bit images display-stretched for viewing (--display auto, the default for "
+             "PNG/PGM; --display none writes the corrected values; --out-dtype u8/u16 sets the "
+             "depth)";
+    return "-o " + path + " writes " + bits + "-bit images" +
            (stretch ? ", display-stretched" : "") +
            (t == input ? ", the input's sample type" : "") +
            (stretch ? "" : ": the corrected values rounded and clamped, not stretched") +
            " (--display auto stretches them for viewing; --out-dtype u8/u16 sets the depth)";
-  if (t != PixelType::f32 || input == PixelType::f32) return "";
+  }
+  if (dtype_given || t != PixelType::f32) return "";
+  const FileFormat* f = file_format(path, /*writing=*/true);
+  if (f && f->name == "tiff")
+    return "-o " + path +
+           " writes float32 TIFF, the corrected values as they are (TIFF is kept a data "
+           "format; most image viewers cannot show float32: --out-dtype u16 --display auto "
+           "writes a viewable 16-bit TIFF)";
+  if (input == PixelType::f32) return "";
   std::string size;
   if (frames > 0)
     size = fmt::format(": {:.0f} MB for {} frames",
@@ -146,16 +173,18 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
   std::unique_ptr<SequenceWriter> writer;
   std::string rate_note;
   if (!job.output.empty()) {
-    const PixelType t = job.out_dtype.empty()
-                            ? default_output_type(job.output, job.hints, info.type)
-                            : parse_pixel_type(job.out_dtype);
-    if (job.out_dtype.empty() && job.output != "-")
-      notes.push_back(
-          output_type_note(job.output, t, info.type,
-                           job.hints.display.mode != DisplayStretch::Mode::preset &&
-                               job.hints.display.mode != DisplayStretch::Mode::none,
-                           info, info.frames < 0 ? -1 : info.frames - (fr.first - read.first)));
     RawHints out_hints = job.hints;
+    out_hints.display = default_output_display(job.output, job.hints.display);
+    const PixelType t = job.out_dtype.empty()
+                            ? default_output_type(job.output, out_hints, info.type)
+                            : parse_pixel_type(job.out_dtype);
+    if (job.output != "-")
+      notes.push_back(output_type_note(
+          job.output, t, info.type,
+          out_hints.display.mode != DisplayStretch::Mode::preset &&
+              out_hints.display.mode != DisplayStretch::Mode::none,
+          job.hints.display.mode != DisplayStretch::Mode::preset, !job.out_dtype.empty(), info,
+          info.frames < 0 ? -1 : info.frames - (fr.first - read.first)));
     rate_note = choose_output_rate(out_hints, info, job.output);
     writer = create_sequence(job.output, info.width, info.height, t, out_hints);
   }

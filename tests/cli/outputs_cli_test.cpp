@@ -4,6 +4,7 @@
 // integer input is announced once, with --out-dtype suggested.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <string>
 
@@ -46,8 +47,8 @@ TEST_F(Outputs, ImagesKeepTheInputsBitDepth) {
   EXPECT_EQ(png->info().type, PixelType::u8) << "8-bit input, 8-bit PNGs";
   EXPECT_NE(r.err.find("8-bit"), std::string::npos) << r.err;  // and says so
   EXPECT_NE(r.err.find("--out-dtype"), std::string::npos) << r.err;
-  // Asked for explicitly: no note, the type asked for.
-  r = run("correct in8.npy -o png16/ --out-dtype u16");
+  // Type and stretch asked for explicitly: no note, the type asked for.
+  r = run("correct in8.npy -o png16/ --out-dtype u16 --display none");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(open_sequence((dir / "png16").string() + "/")->info().type, PixelType::u16);
   EXPECT_EQ(r.err.find("note"), std::string::npos) << r.err;
@@ -56,6 +57,63 @@ TEST_F(Outputs, ImagesKeepTheInputsBitDepth) {
   r = run("correct in16.npy -o p16/");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(open_sequence((dir / "p16").string() + "/")->info().type, PixelType::u16);
+}
+
+// A 14-bit camera's DN (about 3000 of 65535) in a 16-bit PNG show black in an image viewer: PNG
+// and PGM are stretched for viewing unless --display says otherwise, and the run says so.
+TEST_F(Outputs, ImagesAreStretchedForViewingByDefault) {
+  ASSERT_EQ(run("simulate --size 32x24 --frames 20 -o in16.npy --truth t.npy").status, 0);
+  CliRun r = run("correct in16.npy -o png/");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(count(r.err,
+                  "display-stretched for viewing (--display auto, the default for "
+                  "PNG/PGM; --display none"),
+            1u)
+      << r.err;
+  auto png = open_sequence((dir / "png").string() + "/");
+  ASSERT_EQ(png->info().type, PixelType::u16);
+  AnyConstView v;
+  std::uint16_t lo = 65535, hi = 0;
+  while (png->next(v))
+    for (int y = 0; y < v.height; ++y)
+      for (int x = 0; x < v.width; ++x) {
+        lo = std::min(lo, v.as<std::uint16_t>()(x, y));
+        hi = std::max(hi, v.as<std::uint16_t>()(x, y));
+      }
+  // The AGC maps its 0.5 %..99.5 % percentiles to 0..65535: the picture spans the range.
+  EXPECT_EQ(lo, 0) << "stretched";
+  EXPECT_EQ(hi, 65535) << "stretched";
+  // --display none keeps the corrected values (the simulated scene's DN, far below 65535).
+  r = run("correct in16.npy -o raw/ --display none");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("not stretched"), std::string::npos) << r.err;
+  png = open_sequence((dir / "raw").string() + "/");
+  lo = 65535;
+  hi = 0;
+  while (png->next(v))
+    for (int y = 0; y < v.height; ++y)
+      for (int x = 0; x < v.width; ++x) {
+        lo = std::min(lo, v.as<std::uint16_t>()(x, y));
+        hi = std::max(hi, v.as<std::uint16_t>()(x, y));
+      }
+  // The simulated scene lies around 23000..33000 DN: a band of the range, not all of it.
+  EXPECT_GT(lo, 10000) << "unstretched";
+  EXPECT_LT(hi, 50000) << "unstretched";
+}
+
+// TIFF stays a data format: float32 with the values as they are, said once with the flags that
+// give a viewable TIFF instead.
+TEST_F(Outputs, TiffKeepsTheNumbersAndSaysHowToView) {
+  ASSERT_EQ(run("simulate --size 32x24 --frames 10 -o in16.npy --truth t.npy").status, 0);
+  CliRun r = run("correct in16.npy -o out.tif");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(open_sequence((dir / "out.tif").string())->info().type, PixelType::f32);
+  EXPECT_EQ(count(r.err, "float32 TIFF, the corrected values as they are"), 1u) << r.err;
+  EXPECT_EQ(count(r.err, "--out-dtype u16 --display auto"), 1u) << r.err;
+  r = run("correct in16.npy -o view.tif --out-dtype u16 --display auto");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.err.find("note"), std::string::npos) << r.err;
+  EXPECT_EQ(open_sequence((dir / "view.tif").string())->info().type, PixelType::u16);
 }
 
 TEST_F(Outputs, FloatOutputOfIntegerInputIsAnnouncedOnce) {

@@ -66,4 +66,9 @@ std::unique_ptr<Corrector> make_job_corrector(const CorrectJob& job, int width, 
 PixelType default_output_type(const std::string& path, const RawHints& hints = {},
                               PixelType input = PixelType::f32);
 
+/// The display stretch an output path gets when none was given (`given` preset): auto for
+/// PNG/PGM images and folders of them (an image viewer shows raw DN as black), else `given`
+/// (video writers choose their own; npy, raw and TIFF keep the values).
+DisplayStretch default_output_display(const std::string& path, const DisplayStretch& given);
+
 }  // namespace irnuc
