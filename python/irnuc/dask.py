@@ -2,8 +2,9 @@
 """Correction at archive and giant-frame scale on Dask: many sequences, or one tiled sequence.
 
     import irnuc.dask
-    rows = irnuc.dask.correct_files(paths, "out/", method="kalman", threads=1)
-    y = irnuc.dask.correct_array(x, method="kalman")   # x: dask array (frames, height, width)
+    if __name__ == "__main__":  # the workers re-run a script: see correct_files
+        rows = irnuc.dask.correct_files(paths, "out/", method="kalman", threads=1)
+        y = irnuc.dask.correct_array(x, method="kalman")   # x: dask array (frames, h, w)
 
 correct_files runs one task per sequence on a dask.distributed client (a LocalCluster of worker
 processes when none is given). Each task runs the C++ file-to-file job of ``irnuc correct``
@@ -461,7 +462,9 @@ def correct_files(paths, out_dir, method=None, client=None, *, format=".npy", ta
         other flags as keywords (calibration, probe, out_dtype, width/height/dtype... for raw).
         flags: correct's flags as a ready list (["--mask", "21"]), e.g. from ``irnuc batch``.
     client: a dask.distributed.Client; None starts a LocalCluster of `workers` (default: one
-        per core) single-threaded worker processes for this call.
+        per core) single-threaded worker processes for this call. Those start by spawn, which
+        runs the main script again in each: a script must call this under
+        ``if __name__ == "__main__":`` (RuntimeError at once when the call is outside it).
     format: the output extension (.npy, .tif, .f32, .mkv ...; not a folder).
     table: the CSV written (default out_dir/batch.csv).
     retries: reruns of a task that raised OSError (a lost worker's tasks are rerun by the
@@ -486,6 +489,8 @@ def correct_files(paths, out_dir, method=None, client=None, *, format=".npy", ta
     jobs = _jobs(paths, out_dir, format, flags)
     # correct's own parser and checks, here and not on a worker: ValueError before any task.
     _irnuc._correct_file(["IN", "-o", "OUT"] + jobs[0]["flags"], dry_run=True)
+    if client is None:
+        _check_main_guard()  # before anything is made: no worker of ours could start
     os.makedirs(out_dir, exist_ok=True)
     if task_timeout is not None and not task_timeout >= 0:
         raise ValueError(f"task_timeout must be a number of seconds >= 0, got {task_timeout!r}")
@@ -513,6 +518,73 @@ def correct_files(paths, out_dir, method=None, client=None, *, format=".npy", ta
         _remove_temporaries(out_dir, run)
     _write_csv(rows, table or os.path.join(out_dir, "batch.csv"), run)
     return rows
+
+
+_GUARD_HELP = (
+    "put the script's top-level code under `if __name__ == \"__main__\":` (see docs/dask.md), "
+    "or pass client= a Client of a cluster started elsewhere")
+
+
+def _guarded_lines(path):
+    """The line spans (first, last) of the `if __name__ == "__main__":` blocks of the file."""
+    import ast
+
+    with open(path, "rb") as f:
+        tree = ast.parse(f.read(), filename=path)
+    spans = []
+    for node in tree.body:
+        t = node.test if isinstance(node, ast.If) else None
+        if (isinstance(t, ast.Compare) and len(t.ops) == 1 and isinstance(t.ops[0], ast.Eq)
+                and {type(t.left), type(t.comparators[0])} == {ast.Name, ast.Constant}):
+            names = {getattr(t.left, "id", None), getattr(t.comparators[0], "id", None)}
+            values = {getattr(t.left, "value", None), getattr(t.comparators[0], "value", None)}
+            if "__name__" in names and "__main__" in values:
+                spans.append((node.lineno, node.end_lineno))
+    return spans
+
+
+def _check_main_guard():
+    """Raises RuntimeError at once when a LocalCluster of ours could not start a worker.
+
+    Its worker processes start by multiprocessing's spawn (Dask's default), which runs the
+    main script again in each of them under the name __mp_main__: a call of correct_files on
+    the script's top level, outside `if __name__ == "__main__":`, then runs again in the
+    worker, whose attempt to start processes while bootstrapping raises RuntimeError there.
+    No worker ever comes up and the parent would wait for one, the real cause only in the
+    log; so the parent looks for that call in the main script before starting anything.
+    """
+    import multiprocessing
+    import sys
+
+    import dask.config
+
+    if multiprocessing.current_process().name != "MainProcess":
+        # The re-run inside a starting worker (the parent has failed already).
+        raise RuntimeError("irnuc.dask.correct_files was called while a worker process was "
+                           "starting: " + _GUARD_HELP)
+    if dask.config.get("distributed.worker.multiprocessing-method", "spawn") == "fork":
+        return  # fork copies the parent: the script does not run again
+    main = sys.modules.get("__main__")
+    path = getattr(main, "__file__", None)
+    if not path or not os.path.isfile(path):
+        return  # interactive, -c, stdin, Jupyter: spawn has no script to re-run
+    frame = sys._getframe(1)
+    while frame is not None and not (frame.f_code.co_name == "<module>"
+                                     and frame.f_globals.get("__name__") == "__main__"):
+        frame = frame.f_back
+    if frame is None:
+        return  # not called from the main script's top level (e.g. a thread of its own)
+    try:
+        spans = _guarded_lines(path)
+    except (OSError, SyntaxError, ValueError):
+        return  # cannot read the script: leave it to the cluster
+    line = frame.f_lineno
+    if not any(a <= line <= b for a, b in spans):
+        raise RuntimeError(
+            f"{path}, line {line}: correct_files starts worker processes, and each of them runs "
+            f"this script again (multiprocessing's spawn): this call is outside "
+            f"`if __name__ == \"__main__\":`, so every worker would call it again and none "
+            f"would start; " + _GUARD_HELP)
 
 
 def _close(client, cluster):

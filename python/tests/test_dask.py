@@ -441,3 +441,27 @@ def test_batch_passes_switches_through(cli, inputs, tmp_path):
     assert r.returncode == 0, r.stderr[-3000:]
     assert "1 corrected" in r.stderr and "(25 frames" in r.stderr, r.stderr[-3000:]
     assert irnuc.read(out / "seq0.npy").shape[0] == 25
+
+
+def test_script_without_main_guard_fails_at_once(inputs, tmp_path):
+    """Without `if __name__ == "__main__":` every spawned worker re-runs the script and none
+    starts: correct_files says so at once instead of waiting 120 s for a worker."""
+    out = tmp_path / "out"
+    call = f"irnuc.dask.correct_files({inputs[:1]!r}, {str(out)!r}, workers=1)"
+    bare = tmp_path / "bare.py"
+    bare.write_text(f"import irnuc.dask\nrows = {call}\nprint(rows[0]['status'])\n")
+    t0 = time.monotonic()
+    r = subprocess.run([sys.executable, str(bare)], capture_output=True, text=True, timeout=60)
+    assert time.monotonic() - t0 < 30, "waited for a worker that cannot start"
+    assert r.returncode != 0
+    assert f"{bare}, line 2: correct_files starts worker processes" in r.stderr, r.stderr
+    assert 'if __name__ == "__main__":' in r.stderr
+    assert not out.exists(), "nothing is made before the refusal"
+    # The same call under the guard (either spelling) runs.
+    guarded = tmp_path / "guarded.py"
+    guarded.write_text(f"import irnuc.dask\nif '__main__' == __name__:\n    rows = {call}\n"
+                       f"    print(rows[0]['status'])\n")
+    r = subprocess.run([sys.executable, str(guarded)], capture_output=True, text=True,
+                       timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() == "done", r.stdout
