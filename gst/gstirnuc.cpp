@@ -1,9 +1,11 @@
 // SPDX-License-Identifier: Apache-2.0
 // The GStreamer element `irnuc`: scene-based NUC of video/x-raw GRAY8/GRAY16_LE frames with any
 // registered method, its parameters as properties, and a filter state that survives a restart.
+#include <glib/gstdio.h>
 #include <gst/gst.h>
 #include <gst/video/gstvideofilter.h>
 #include <gst/video/video.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <limits>
@@ -417,6 +419,21 @@ static gboolean gst_irnuc_start(GstBaseTransform* trans) {
         p.display_text.empty() ? irnuc::DisplayStretch{} : irnuc::parse_display(p.display_text);
     p.pending.reset();
     const std::string& path = p.state_location;
+    if (!path.empty()) {
+      // The state is saved at end of stream, maybe hours later: a folder it cannot be saved
+      // into fails now, not after the whole stream was learnt.
+      gchar* dir = g_path_get_dirname(path.c_str());
+      const std::string folder = dir;
+      g_free(dir);
+      if (!g_file_test(folder.c_str(), G_FILE_TEST_IS_DIR))
+        throw irnuc::InvalidArgument(
+            "cannot save the state there: the folder '" + folder + "' does not exist", {path});
+      if (g_file_test(path.c_str(), G_FILE_TEST_IS_DIR))
+        throw irnuc::InvalidArgument("is a folder, not a state file", {path});
+      if (g_access(folder.c_str(), W_OK) != 0)
+        throw irnuc::InvalidArgument(
+            "cannot save the state there: the folder '" + folder + "' is not writable", {path});
+    }
     if (!path.empty() && g_file_test(path.c_str(), G_FILE_TEST_EXISTS)) {
       auto st = std::make_unique<irnuc::SavedState>(irnuc::load_state_file(path));
       if (st->method != m.name)

@@ -324,9 +324,12 @@ std::unique_ptr<SequenceReader> open_raw_file(const std::string& path, const Raw
         (hints.frame_header ? " after a " + std::to_string(hints.frame_header) + "-byte header"
                             : std::string()) +
         ") + " + std::to_string(rest) + " bytes";
+    // Said so: the frame named is the last, but the size told it before any frame was read.
     throw DataError("truncated: expected " + std::to_string(step) + " bytes, got " +
-                        std::to_string(rest) + " (" + layout +
-                        "; check width, height, type and headers)",
+                        std::to_string(rest) +
+                        ": the file size is no whole number of frames, refused before reading "
+                        "any (" +
+                        layout + "; check width, height, type and headers)",
                     {path, frames});
   }
   SequenceInfo info{hints.width, hints.height, hints.type, frames, "raw"};

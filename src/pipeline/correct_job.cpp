@@ -82,6 +82,37 @@ static std::string output_type_note(const std::string& path, PixelType t, PixelT
          " rounds to the input's type";
 }
 
+void check_output_holds(const std::string& path, std::int64_t frames) {
+  const FileFormat* f = file_format(path, /*writing=*/true);
+  if (!f || !f->single_frame || frames <= 1 || path.back() == '/') return;
+  throw InvalidArgument("a " + file_extension(path) +
+                            " file holds one frame and the run would write " +
+                            std::to_string(frames) + ": give a folder path ending in '/' (e.g. " +
+                            path.substr(0, path.size() - file_extension(path).size()) +
+                            "/) for a sequence, or --frames A:A+1 for one frame",
+                        {path});
+}
+
+void check_raw_shape_hints(const std::string& path, const SequenceInfo& info,
+                           const RawHints& hints) {
+  if (info.format == "raw" || info.format == "stream" || info.format == "stdin") return;
+  // A self-describing file states its own shape and the raw flags cannot change it. One that
+  // contradicts them is refused rather than ignored: whoever typed --width 161 believes the
+  // frames are 161 wide, and a run on 640-wide frames would not be the one they asked for.
+  const bool w = hints.width > 0 && hints.width != info.width;
+  const bool h = hints.height > 0 && hints.height != info.height;
+  if (!w && !h) return;
+  std::string given;
+  if (w) given += "--width " + std::to_string(hints.width);
+  if (h) given += std::string(w ? " " : "") + "--height " + std::to_string(hints.height);
+  throw InvalidArgument(given + " contradicts the file: it is " + info.format + " of " +
+                            std::to_string(info.width) + "x" + std::to_string(info.height) +
+                            " frames, as its own header states (--width/--height describe raw "
+                            "input only: drop them, or give a raw file a raw extension such as "
+                            ".raw)",
+                        {path});
+}
+
 std::unique_ptr<Corrector> make_job_corrector(const CorrectJob& job, int width, int height,
                                               const MethodContext& ctx) {
   if (job.state_in.empty()) return make_corrector(job.method, width, height, job.params, ctx);
@@ -139,6 +170,7 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
     read = FrameRange{seen, fr.last};
   }
   auto base = open_sequence(job.input, job.hints);
+  check_raw_shape_hints(job.input, base->info(), job.hints);
   const std::int64_t all_frames = base->info().frames;
   if (all_frames == 0) throw DataError("the input holds no frames", {job.input, -1});
   if (all_frames >= 0 && fr.first >= all_frames)
@@ -173,6 +205,7 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
   std::unique_ptr<SequenceWriter> writer;
   std::string rate_note;
   if (!job.output.empty()) {
+    check_output_holds(job.output, info.frames < 0 ? -1 : info.frames - (fr.first - read.first));
     RawHints out_hints = job.hints;
     out_hints.display = default_output_display(job.output, job.hints.display);
     const PixelType t = job.out_dtype.empty()

@@ -113,12 +113,25 @@ if gst-launch-1.0 $src ! irnuc method=kalman mask=500 ! fakesink >bad5.txt 2>&1;
   fail "mask=500 ran"
 fi
 grep -q "kalman: mask = 500 is outside \[1, 127\]" bad5.txt || fail "mask=500: $(cat bad5.txt)"
-# A state that cannot be saved at end of stream fails the pipeline: the learnt pattern is lost.
+# A state-location in a folder that does not exist fails when the element starts, before any
+# frame (the save at end of stream would lose what the whole stream taught the filter).
 if gst-launch-1.0 $src ! irnuc method=kalman state-location=no-such-dir/s.irnuc ! fakesink \
   >bad6.txt 2>&1; then
-  fail "a failed state save at EOS exited 0"
+  fail "a state-location in a missing folder ran"
 fi
-grep -q "cannot save the state at end of stream" bad6.txt || fail "EOS save: $(cat bad6.txt)"
+grep -q "no-such-dir/s.irnuc: cannot save the state there: the folder 'no-such-dir' does not exist" \
+  bad6.txt || fail "missing state folder: $(cat bad6.txt)"
+grep -q "PLAYING" bad6.txt && fail "the pipeline reached PLAYING with a missing state folder"
+# A state that cannot be saved at end of stream still fails the pipeline: /proc passes the
+# check at start (a folder, writable for root) but takes no new file.
+# (as root only: for anyone else /proc is not writable and the check at start refuses it).
+if [ "$(id -u)" = 0 ]; then
+  if gst-launch-1.0 $src ! irnuc method=kalman state-location=/proc/irnuc-test.irnuc ! fakesink \
+    >bad8.txt 2>&1; then
+    fail "a failed state save at EOS exited 0"
+  fi
+  grep -q "cannot save the state at end of stream" bad8.txt || fail "EOS save: $(cat bad8.txt)"
+fi
 # A state of another method or a damaged one is refused.
 if gst-launch-1.0 $src ! irnuc method=kalman-dg state-location=s.irnuc ! fakesink >bad3.txt 2>&1
 then fail "a kalman state loaded into kalman-dg"; fi

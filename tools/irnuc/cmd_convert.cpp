@@ -26,6 +26,7 @@ void run(const ConvertArgs& a) {
   const FrameRange fr = a.frames.range();
   auto reader = restrict_frames(open_sequence(a.in, a.raw.hints()), fr, a.in);
   const SequenceInfo& info = reader->info();
+  check_output_holds(a.out, info.frames);
   RawHints out_hints = a.raw.hints();
   a.encode.apply(out_hints);
   const std::string rate_note = choose_output_rate(out_hints, info, a.out);

@@ -71,4 +71,14 @@ PixelType default_output_type(const std::string& path, const RawHints& hints = {
 /// (video writers choose their own; npy, raw and TIFF keep the values).
 DisplayStretch default_output_display(const std::string& path, const DisplayStretch& given);
 
+/// Refuses (InvalidArgument naming `path`) before anything is read or written an output that
+/// cannot hold `frames` frames: a single .png/.pgm file for more than one. frames < 0 (a
+/// stream) is not checked here: the writer refuses the second frame then.
+void check_output_holds(const std::string& path, std::int64_t frames);
+
+/// Refuses (InvalidArgument naming `path`) --width/--height that contradict the shape a
+/// self-describing input (video, TIFF, npy, images) states; raw input takes them as given.
+void check_raw_shape_hints(const std::string& path, const SequenceInfo& info,
+                           const RawHints& hints);
+
 }  // namespace irnuc
