@@ -44,13 +44,21 @@ struct Kalman {
     Frame<float> a, b, paa, pab, pbb;
     KalmanConsts consts{};
     void visit(StateVisitor& v, Params& p) {
-      v.scalar("initialised", initialised);
+      v.started("initialised", initialised);
       visit_kalman_auto(v, p);
       visit_kalman_planes(v, a, b, paa, pab, pbb);
-      visit_filter_consts(v, consts);
-      v.scalar("c-radius", consts.radius);
+      const KalmanConsts want = initialised ? consts_of(p) : KalmanConsts{};
+      visit_filter_consts(v, consts, want);
+      v.derived("c-radius", consts.radius, want.radius, "mask");
     }
   };
+  // The kernel's constants from the resolved parameters.
+  static KalmanConsts consts_of(const Params& p) noexcept {
+    KalmanConsts c{};
+    set_filter_consts(c, p);
+    c.radius = p.mask / 2;
+    return c;
+  }
   State state;
   std::vector<KalmanWorkspace> ws;      // one per participant of the pool
   std::vector<KalmanRowSums> row_sums;  // per row: the diagnostics reduce in row order
@@ -65,6 +73,7 @@ struct Kalman {
     const int w = s.width, h = s.height;
     for (Frame<float>* f : {&state.a, &state.b, &state.paa, &state.pab, &state.pbb})
       *f = Frame<float>(w, h);
+    fill_unstarted_gain(state.a);
     const int threads = worker_threads(s.params.threads);
     bands = row_bands(h, threads, s.params.mask / 2);
     for (int i = 0; i < threads; ++i) ws.emplace_back(w, s.params.mask / 2);
@@ -93,9 +102,7 @@ struct Kalman {
     const std::size_t n = st.a.pixels();
     reset_kalman_state(st.a.data(), st.b.data(), st.paa.data(), st.pab.data(), st.pbb.data(), n,
                        *p.gain_sigma, *p.bias_sigma);
-    st.consts = {static_cast<float>(p.alpha),      static_cast<float>(p.beta),
-                 static_cast<float>(*p.noise_var), static_cast<float>(*p.q_gain),
-                 static_cast<float>(*p.q_bias),    p.mask / 2};
+    st.consts = consts_of(p);
     st.initialised = true;
     if (s.warm)
       apply_warm_start(*s.warm, st.a.data(), st.b.data(), st.paa.data(), st.pbb.data(), n);
@@ -145,8 +152,9 @@ struct Kalman {
   // The window radius sizes the kernel's workspaces (built from the trusted mask at
   // construction): it is derived again, never taken from the file.
   void loaded(Params& p) {
+    if (!state.initialised) return;
     state.consts.radius = p.mask / 2;
-    if (state.initialised) release_scratch();
+    release_scratch();
   }
   void release_scratch() noexcept {
     for (Frame<float>* f : {&y0, &d0}) *f = Frame<float>();

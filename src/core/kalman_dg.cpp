@@ -73,9 +73,6 @@ struct KalmanDg : StagedMethodBase {
       // The kalman auto rules, on the paper's clipped window.
       const Frame0Scale f0 = frame0(s.in, p.mask / 2);
       st.start(p, f0.s, f0.mean_t, win, s.warm);
-      st.consts.revert = p.mean_revert;
-      st.consts.gate_on_mean = p.gate_on_mean;
-      st.consts.predict = p.gate_predict;
       st.consts.s2 = static_cast<float>(f0.s * f0.s);
     } else if (s.frame == 1 && !p.gate) {
       p.gate = 4.0 * sigma_t(s.in);  // noise alone opens a 4σ gate on 0.5% of pixel-frames
@@ -124,6 +121,16 @@ struct KalmanDg : StagedMethodBase {
 };
 
 }  // namespace
+
+StagedConsts staged_consts(const KalmanDgParams& p) noexcept {
+  StagedConsts c{};
+  set_filter_consts(c, p);
+  c.edge = static_cast<float>(p.edge_weight);
+  c.revert = p.mean_revert;
+  c.gate_on_mean = p.gate_on_mean;
+  c.predict = p.gate_predict;
+  return c;
+}
 
 IRNUC_REGISTER_METHOD(KalmanDg, kalman_dg)
 

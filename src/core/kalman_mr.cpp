@@ -13,6 +13,7 @@
 #include "mr_register.hpp"
 #include "mr_update.hpp"
 #include "rival_filters.hpp"
+#include "state_bounds.hpp"
 
 namespace irnuc {
 
@@ -105,26 +106,35 @@ struct KalmanMr {
     double guess_dx = 0, guess_dy = 0;
     KalmanMrFrameInfo info;
 
+    // c and the frames are levels; the correction x = c + g·(y − c) + o has a positive gain g
+    // (its mean pinned to 1) within 10^3 and an offset o in DN, its covariance P positive
+    // semi-definite like the other Kalman filters'; the corrected pyramids may reach 10^3
+    // levels. Shifts are kept only within a third of the frame, the key's age below key-frames.
     void visit(StateVisitor& v, KalmanMrParams& p) {
+      using namespace state_bounds;
       State& m = *this;
+      const Bounds sx{-w / 3.0, w / 3.0}, sy{-h / 3.0, h / 3.0},
+          x_level{-1e3 * kLevel, 1e3 * kLevel};
       v.scalar("gain-sigma", p.gain_sigma);
       v.scalar("bias-sigma", p.bias_sigma);
       v.scalar("noise-var", p.noise_var);
-      v.scalar("c", m.c);
-      v.scalar("guess-dx", m.guess_dx);
-      v.scalar("guess-dy", m.guess_dy);
-      v.plane("y-prev", m.y_prev);
-      v.learnt("g", m.g);
-      v.learnt("o", m.o);
-      v.learnt("p-gg", m.pgg);
-      v.learnt("p-go", m.pgo);
-      v.learnt("p-oo", m.poo);
-      v.scalar("key-age", m.key_age);
-      v.scalar("key-dx", m.key_dx);
-      v.scalar("key-dy", m.key_dy);
-      v.plane("y-key", m.y_key);
-      for (int l = 0; l < m.levels; ++l) v.plane("key-pyramid", m.pyr_key.plane(l));
-      for (int l = 0; l < m.levels; ++l) v.plane("registration-pyramid", m.pyr_prev.plane(l));
+      v.scalar("c", m.c, kLevelBounds);
+      v.scalar("guess-dx", m.guess_dx, sx);
+      v.scalar("guess-dy", m.guess_dy, sy);
+      v.plane("y-prev", m.y_prev, kLevelBounds);
+      v.learnt("g", m.g, Bounds{0, 1e3, true});
+      v.learnt("o", m.o, kLevelBounds);
+      v.learnt("p-gg", m.pgg, kGainVarBounds);
+      v.learnt("p-go", m.pgo, kLevelBounds);
+      v.learnt("p-oo", m.poo, kLevelVarBounds);
+      v.covariance("p-go", m.pgg.data(), m.pgo.data(), m.poo.data(), m.n);
+      v.whole("key-age", m.key_age, -1, std::max(p.key_frames, 0));
+      v.scalar("key-dx", m.key_dx, sx);
+      v.scalar("key-dy", m.key_dy, sy);
+      v.plane("y-key", m.y_key, kLevelBounds);
+      for (int l = 0; l < m.levels; ++l) v.plane("key-pyramid", m.pyr_key.plane(l), x_level);
+      for (int l = 0; l < m.levels; ++l)
+        v.plane("registration-pyramid", m.pyr_prev.plane(l), x_level);
     }
 
     PairState st() { return {g.data(), o.data(), pgg.data(), pgo.data(), poo.data(), c}; }
@@ -246,6 +256,11 @@ struct KalmanMr {
       std::fill(m.pgo.begin(), m.pgo.end(), 0.0f);
       std::fill(m.poo.begin(), m.poo.end(), vo);
       std::copy(m.y_cur.begin(), m.y_cur.end(), m.x_cur.begin());
+      // No registration or key yet, as in a fresh corrector (a loaded state of no frame may
+      // hold others).
+      m.guess_dx = m.guess_dy = 0;
+      m.key_dx = m.key_dy = 0;
+      m.key_age = -1;
     } else {
       if (!p_.noise_var) {
         std::size_t k = 0;

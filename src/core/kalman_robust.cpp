@@ -114,9 +114,6 @@ struct KalmanRobust : StagedMethodBase {
     const Frame0Scale f0 = frame0(s.in, r);
     st.start(p, f0.s, f0.mean_t, win, s.warm);
     auto& c = st.consts;
-    c.revert = true;
-    c.gate_on_mean = true;
-    c.predict = false;
     box_mean_plane(y.data(), t0.data(), w, h, r, colsum.data());  // E_w[Y]
     for (std::size_t i = 0; i < npx; ++i) y.data()[i] *= y.data()[i];
     box_mean_plane(y.data(), tmp.data(), w, h, r, colsum.data());  // E_w[Y²]
@@ -126,8 +123,6 @@ struct KalmanRobust : StagedMethodBase {
     }
     const double v = median_inplace(tmp.data(), npx);
     c.s2 = static_cast<float>(std::max(v, f0.s * f0.s));
-    c.clamp = static_cast<float>(p.innovation_limit * std::sqrt(*p.noise_var));
-    c.gate_structure = static_cast<float>(p.gate_structure);
     t0 = Frame<float>();
   }
 
@@ -208,6 +203,18 @@ struct KalmanRobust : StagedMethodBase {
 };
 
 }  // namespace
+
+StagedConsts staged_consts(const KalmanRobustParams& p) noexcept {
+  StagedConsts c{};
+  set_filter_consts(c, p);
+  c.edge = static_cast<float>(p.edge_weight);
+  c.revert = true;
+  c.gate_on_mean = true;
+  c.predict = false;
+  c.clamp = static_cast<float>(p.innovation_limit * std::sqrt(value_or_nan(p.noise_var)));
+  c.gate_structure = static_cast<float>(p.gate_structure);
+  return c;
+}
 
 IRNUC_REGISTER_METHOD(KalmanRobust, kalman_robust)
 

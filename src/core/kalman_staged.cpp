@@ -11,6 +11,7 @@ namespace irnuc::detail {
 
 void StagedState::allocate(int width, int height) {
   for (Frame<float>* f : {&a, &b, &paa, &pab, &pbb, &yref, &tref}) *f = Frame<float>(width, height);
+  fill_unstarted_gain(a);
   destriper = std::make_unique<Destriper>(width, height);
 }
 
@@ -120,6 +121,11 @@ Destriper::Destriper(int width, int height)
       mrow_(srow_.size(), 0.0),
       pre_(static_cast<std::size_t>(std::max(width, height)) + 1, 0.0),
       scol_f_(scol_.size(), 0.0f) {}
+
+void Destriper::reset() noexcept {
+  std::fill(scol_.begin(), scol_.end(), 0.0);
+  std::fill(srow_.begin(), srow_.end(), 0.0);
+}
 
 void Destriper::apply(FrameView<float> out, double f, bool learn, double rate, bool rows,
                       StagedRunner& runner, float lo, float hi, const StagedRowSums* row_sums,

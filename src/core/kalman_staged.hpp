@@ -4,6 +4,7 @@
 // post stage.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <optional>
@@ -16,9 +17,21 @@
 #include "kalman_params_common.hpp"
 #include "kalman_rules.hpp"
 #include "kalman_state.hpp"
+#include "state_bounds.hpp"
 #include "thread_pool.hpp"
 
+namespace irnuc {
+struct KalmanDgParams;
+struct KalmanRobustParams;
+}  // namespace irnuc
+
 namespace irnuc::detail {
+
+/// The staged kernel's constants that the first frame fixes from the resolved parameters of
+/// kalman-dg or kalman-robust (defined with each method), the others as in StagedConsts{}; s2
+/// (from the first frame's data) is left 0.
+StagedConsts staged_consts(const KalmanDgParams& p) noexcept;
+StagedConsts staged_consts(const KalmanRobustParams& p) noexcept;
 
 /// Totals of one frame of the staged kernel.
 struct StagedTotals {
@@ -96,11 +109,13 @@ class Destriper {
              StagedRunner& runner, float lo = -HUGE_VALF, float hi = HUGE_VALF,
              const StagedRowSums* row_sums = nullptr, const double* col_partials = nullptr,
              int parts = 0) noexcept;
-  /// The learnt column and row offsets S (the rest is scratch).
+  /// The learnt column and row offsets S (the rest is scratch): levels, zero-mean.
   void visit_state(StateVisitor& v) {
-    v.plane("destripe-columns", scol_);
-    v.plane("destripe-rows", srow_);
+    v.plane("destripe-columns", scol_, state_bounds::kLevelBounds);
+    v.plane("destripe-rows", srow_, state_bounds::kLevelBounds);
   }
+  /// S = 0, as allocated.
+  void reset() noexcept;
 
  private:
   std::vector<double> scol_, srow_, mcol_, mrow_, pre_;
@@ -122,31 +137,30 @@ struct StagedState {
   /// the gate are state).
   template <class P>
   void visit(StateVisitor& v, P& p) {
-    v.scalar("initialised", initialised);
+    v.started("initialised", initialised);
     visit_kalman_auto(v, p);
     v.scalar("gate", p.gate);
     visit_kalman_planes(v, a, b, paa, pab, pbb);
-    v.learnt("y-ref", yref);
-    v.learnt("t-ref", tref);
-    visit_staged_consts(v, consts);
-    v.scalar("updated-fraction", updated_fraction);
+    v.learnt("y-ref", yref, state_bounds::kLevelBounds);
+    v.learnt("t-ref", tref, state_bounds::kLevelBounds);
+    visit_staged_consts(v, consts, initialised ? staged_consts(p) : StagedConsts{}, initialised);
+    v.scalar("updated-fraction", updated_fraction, state_bounds::kShareBounds);
     destriper->visit_state(v);
   }
   /// Frame 0: the kalman auto rules from s and mean T (frame0_scale), the cold start, the
-  /// constants both methods take from their parameters (α, β, R, Q, edge weight) and the window;
-  /// then the warm start, when given.
+  /// constants from the parameters (staged_consts) and the window, every other block as
+  /// allocated (a loaded state that had not started behaves like a fresh one); then the warm
+  /// start, when given.
   template <class P>
   void start(P& p, double s, double mean_t, const WindowBounds& win, const Calibration* warm) {
     resolve_kalman_auto(p, s, mean_t);
     const std::size_t n = a.pixels();
     reset_kalman_state(a.data(), b.data(), paa.data(), pab.data(), pbb.data(), n, *p.gain_sigma,
                        *p.bias_sigma);
-    consts.alpha = static_cast<float>(p.alpha);
-    consts.beta = static_cast<float>(p.beta);
-    consts.r = static_cast<float>(*p.noise_var);
-    consts.q_a = static_cast<float>(*p.q_gain);
-    consts.q_b = static_cast<float>(*p.q_bias);
-    consts.edge = static_cast<float>(p.edge_weight);
+    for (Frame<float>* f : {&yref, &tref}) std::fill(f->data(), f->data() + n, 0.0f);
+    destriper->reset();
+    updated_fraction = 0;
+    consts = staged_consts(p);
     consts.win = &win;
     initialised = true;
     if (warm) apply_warm_start(*warm, a.data(), b.data(), paa.data(), pbb.data(), n);

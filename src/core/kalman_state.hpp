@@ -3,13 +3,17 @@
 // constants) and the calibration warm start.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
+#include <optional>
 #include <string>
 
 #include "irnuc/error.hpp"
 #include "irnuc/state.hpp"
 #include "irnuc/two_point.hpp"
 #include "kalman_kernel.hpp"
+#include "state_bounds.hpp"
 
 namespace irnuc::detail {
 
@@ -23,37 +27,69 @@ void visit_kalman_auto(StateVisitor& v, P& p) {
   v.scalar("q-bias", p.q_bias);
 }
 
-/// The filter state x = [A, B] and P.
+/// The filter state x = [A, B] and P: the gain A of the sensor model in (0, 10], the bias B a
+/// level, P positive semi-definite with the gain's variance within 10^6 and the bias's within
+/// 2^72 DN^2, so that the kernel's products stay within float32.
 inline void visit_kalman_planes(StateVisitor& v, Frame<float>& a, Frame<float>& b,
                                 Frame<float>& paa, Frame<float>& pab, Frame<float>& pbb) {
-  v.learnt("gain", a);
-  v.learnt("offset", b);
-  v.learnt("p-gain", paa);
-  v.learnt("p-cross", pab);
-  v.learnt("p-bias", pbb);
+  using namespace state_bounds;
+  v.learnt("gain", a, Bounds{0, 10, true});
+  v.learnt("offset", b, kLevelBounds);
+  v.learnt("p-gain", paa, kGainVarBounds);
+  v.learnt("p-cross", pab, kLevelBounds);
+  v.learnt("p-bias", pbb, kLevelVarBounds);
+  v.covariance("p-cross", paa.data(), pab.data(), pbb.data(), pab.pixels());
 }
 
-/// The filter constants every Kalman kernel takes (KalmanConsts, StagedConsts): Φ, R, Q.
+/// The cold start's gain plane before the first frame: A = 1 (the first frame sets the whole
+/// start, P included), so that a state saved before it holds a gain a real filter can hold.
+inline void fill_unstarted_gain(Frame<float>& a) noexcept {
+  std::fill(a.data(), a.data() + a.pixels(), 1.0f);
+}
+
+/// The filter constants every Kalman kernel takes (KalmanConsts, StagedConsts): Φ, R, Q, each
+/// equal to `want` (what the state's parameters give, or the fresh value before the first
+/// frame).
 template <class C>
-void visit_filter_consts(StateVisitor& v, C& c) {
-  v.scalar("c-alpha", c.alpha);
-  v.scalar("c-beta", c.beta);
-  v.scalar("c-r", c.r);
-  v.scalar("c-q-gain", c.q_a);
-  v.scalar("c-q-bias", c.q_b);
+void visit_filter_consts(StateVisitor& v, C& c, const C& want) {
+  v.derived("c-alpha", c.alpha, want.alpha, "alpha");
+  v.derived("c-beta", c.beta, want.beta, "beta");
+  v.derived("c-r", c.r, want.r, "noise-var");
+  v.derived("c-q-gain", c.q_a, want.q_a, "q-gain");
+  v.derived("c-q-bias", c.q_b, want.q_b, "q-bias");
+}
+
+/// An optional parameter's value, NaN while unset (a constant that needs it then matches no
+/// stored value).
+inline double value_or_nan(const std::optional<double>& v) noexcept {
+  return v.value_or(std::numeric_limits<double>::quiet_NaN());
+}
+
+/// Φ, R and Q of the kernels from the resolved parameters `p` (as float).
+template <class C, class P>
+void set_filter_consts(C& c, const P& p) noexcept {
+  c.alpha = static_cast<float>(p.alpha);
+  c.beta = static_cast<float>(p.beta);
+  c.r = static_cast<float>(value_or_nan(p.noise_var));
+  c.q_a = static_cast<float>(value_or_nan(p.q_gain));
+  c.q_b = static_cast<float>(value_or_nan(p.q_bias));
 }
 
 /// The constants of the staged kernel fixed on the first frame (those set per frame and the
-/// window pointer are not state).
-inline void visit_staged_consts(StateVisitor& v, StagedConsts& c) {
-  visit_filter_consts(v, c);
-  v.scalar("c-revert", c.revert);
-  v.scalar("c-gate-on-mean", c.gate_on_mean);
-  v.scalar("c-predict", c.predict);
-  v.scalar("c-edge", c.edge);
-  v.scalar("c-gate-structure", c.gate_structure);
-  v.scalar("c-s2", c.s2);
-  v.scalar("c-clamp", c.clamp);
+/// window pointer are not state), each equal to `want` but the structure reference s2, a
+/// median of the first frame: at least the square of half a quantisation step once started,
+/// 0 before.
+inline void visit_staged_consts(StateVisitor& v, StagedConsts& c, const StagedConsts& want,
+                                bool started) {
+  visit_filter_consts(v, c, want);
+  v.derived("c-revert", c.revert, want.revert, "mean-revert");
+  v.derived("c-gate-on-mean", c.gate_on_mean, want.gate_on_mean, "gate-source");
+  v.derived("c-predict", c.predict, want.predict, "gate-predict");
+  v.derived("c-edge", c.edge, want.edge, "edge-weight");
+  v.derived("c-gate-structure", c.gate_structure, want.gate_structure, "gate-structure");
+  v.scalar("c-s2", c.s2,
+           started ? Bounds{0.25, state_bounds::kLevelVar} : Bounds::equal(0, "a fresh corrector"));
+  v.derived("c-clamp", c.clamp, want.clamp, "innovation-limit*sqrt(noise-var)");
 }
 
 /// Overwrites the cold start x0 = [1, 0], P0 = diag(σ_A², σ_B²) with the calibration's model

@@ -15,7 +15,9 @@
 //   void loaded(Params& p);                         // after load_state() wrote the blocks
 //   void effective(const Params& p, ParamMap& m) const;  // derived values kept outside Params
 // State::visit lists every block once, in a fixed order: save, load and the bad-pixel stage
-// (which keeps the blocks listed with v.learnt(...) unchanged at bad pixels) all walk it. The
+// (which keeps the blocks listed with v.learnt(...) unchanged at bad pixels) all walk it. Each
+// block is declared with the values a real run can leave in it (Bounds, v.derived(...),
+// v.covariance(...), v.started(...)), which a load checks: a state file is untrusted input. The
 // method's file ends with IRNUC_REGISTER_METHOD(M, id) and methods_internal.hpp lists X(id).
 #pragma once
 
@@ -105,10 +107,10 @@ inline void check_warm_start(const std::string& method, long long frames, int w,
 class LearntCollector final : public StateVisitor {
  public:
   explicit LearntCollector(LearntPlanes& p) : p_(p) {}
-  void f32(const char*, float*, std::size_t) override {}
-  void f64(const char*, double*, std::size_t) override {}
-  void learnt_f32(const char*, float* data, std::size_t) override { p_.add(data); }
-  void learnt_f64(const char*, double* data, std::size_t) override { p_.add(data); }
+  void f32(const char*, float*, std::size_t, const Bounds&) override {}
+  void f64(const char*, double*, std::size_t, const Bounds&) override {}
+  void learnt_f32(const char*, float* data, std::size_t, const Bounds&) override { p_.add(data); }
+  void learnt_f64(const char*, double* data, std::size_t, const Bounds&) override { p_.add(data); }
 
  private:
   LearntPlanes& p_;

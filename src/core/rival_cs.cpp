@@ -10,6 +10,7 @@
 #include "irnuc/rivals.hpp"
 #include "method_def.hpp"
 #include "rival_filters.hpp"
+#include "state_bounds.hpp"
 
 namespace irnuc {
 
@@ -86,11 +87,14 @@ struct Cs {
   struct State {
     std::vector<double> m, s;  // per-pixel temporal mean and mean absolute deviation (DN)
     Frame<float> gain, bias;   // sensor-model state: out = (Y − bias)/gain
+    // The gain A = max(s, s̄/max-gain)/s̄ is positive (1 before s̄ > 0) and the offset finite;
+    // both are rewritten from m and s on every frame.
     void visit(StateVisitor& v, Params&) {
-      v.learnt("mean", m);
-      v.learnt("deviation", s);
-      v.learnt("gain", gain);
-      v.learnt("offset", bias);
+      using namespace state_bounds;
+      v.learnt("mean", m, kLevelBounds);
+      v.learnt("deviation", s, kSpreadBounds);
+      v.learnt("gain", gain, Bounds{0, std::numeric_limits<double>::max(), true});
+      v.learnt("offset", bias, Bounds{});
     }
   };
   State state;
@@ -101,6 +105,8 @@ struct Cs {
     state.s.assign(n, 0.0);
     state.gain = Frame<float>(su.width, su.height);
     state.bias = Frame<float>(su.width, su.height);
+    // A = 1 until the first frame gives s̄ (as cs_output writes while s̄ = 0).
+    std::fill(state.gain.data(), state.gain.data() + state.gain.pixels(), 1.0f);
   }
 
   void step(MethodStep<Params>& st) {

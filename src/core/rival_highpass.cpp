@@ -9,6 +9,7 @@
 #include "irnuc/rivals.hpp"
 #include "method_def.hpp"
 #include "rival_filters.hpp"
+#include "state_bounds.hpp"
 
 namespace irnuc {
 
@@ -67,10 +68,12 @@ struct Highpass {
     std::vector<double> f;    // per-pixel temporal low-pass (DN); double: 1/M increments of
                               // 1e-6 of the level would vanish in float for long windows
     Frame<float> gain, bias;  // sensor-model state: gain 1, bias f − f̄
+    // f is a level, the bias f − f̄ a difference of two, the gain always 1.
     void visit(StateVisitor& v, Params&) {
-      v.learnt("low-pass", f);
-      v.learnt("gain", gain);
-      v.learnt("offset", bias);
+      using namespace state_bounds;
+      v.learnt("low-pass", f, kLevelBounds);
+      v.learnt("gain", gain, Bounds::equal(1, "the method (gain 1)"));
+      v.learnt("offset", bias, Bounds{-2 * kLevel, 2 * kLevel});
     }
   };
   State state;

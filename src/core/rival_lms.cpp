@@ -11,6 +11,7 @@
 #include "irnuc/rivals.hpp"
 #include "method_def.hpp"
 #include "rival_filters.hpp"
+#include "state_bounds.hpp"
 
 namespace irnuc {
 
@@ -240,6 +241,13 @@ long long lms_update(ConstView<T> in, const UpdateArgs& a) noexcept {
 }  // namespace
 
 void LmsEngine::initialise(AnyConstView in) {
+  // The correction starts at the identity whatever a loaded state that had not started held
+  // (a fresh engine holds it already); the gate reference, the rate and the sensor-model planes
+  // are all written by the first frame.
+  std::fill(g.data(), g.data() + g.pixels(), 1.0f);
+  std::fill(o.data(), o.data() + o.pixels(), 0.0f);
+  V = 1;
+  T = 0;
   if (c.scale) {
     S = *c.scale;
   } else {
@@ -320,22 +328,36 @@ namespace {
 
 // The learnt correction, the gate's reference and the values fixed on the first frame; the
 // desired image, the rate plane and the sums are rebuilt every frame.
+//
+// The correction gain G starts at 1 and may leave (0, ∞) on a pathological pixel (hence the
+// floor kMinCorrGain of the sensor model): it is kept within ±10^3, the offset O (in units of
+// S) within ±2^36 DN once multiplied by S, the gate reference like a level. The sensor model
+// A = 1/max(G, 10^-3) is in (0, 10^3].
 struct LmsState {
   std::unique_ptr<LmsEngine> e;
   template <class P>
   void visit(StateVisitor& v, P&) {
-    v.scalar("initialised", e->initialised);
-    v.scalar("scale", e->c.scale);
-    v.scalar("var-ref", e->c.var_ref);
-    v.scalar("threshold", e->c.threshold);
-    v.scalar("s", e->S);
-    v.scalar("v", e->V);
-    v.scalar("t", e->T);
-    v.learnt("correction-gain", e->g);
-    v.learnt("correction-offset", e->o);
-    if (e->c.gated) v.learnt("gate-reference", e->z);
-    v.learnt("gain", e->gain);
-    v.learnt("offset", e->bias);
+    using namespace state_bounds;
+    LmsEngine& m = *e;
+    v.started("initialised", m.initialised);
+    v.scalar("scale", m.c.scale);
+    v.scalar("var-ref", m.c.var_ref);
+    v.scalar("threshold", m.c.threshold);
+    // S, V and T: 1, 1 and 0 until the first frame sets them from the (derived) parameters.
+    const bool on = m.initialised;
+    v.scalar("s", m.S, Bounds::equal(on ? value_or_nan(m.c.scale) : 1.0, "scale"));
+    v.scalar("v", m.V,
+             Bounds::equal(on && m.c.adaptive ? value_or_nan(m.c.var_ref) : 1.0, "var-ref"));
+    v.scalar("t", m.T,
+             Bounds::equal(on && m.c.gated ? value_or_nan(m.c.threshold) : 0.0, "threshold"));
+    v.learnt("correction-gain", m.g, Bounds{-1e3, 1e3});
+    v.learnt("correction-offset", m.o, Bounds{-kLevel / m.S, kLevel / m.S, false, "2^36 DN / S"});
+    if (m.c.gated) v.learnt("gate-reference", m.z, kLevelBounds);
+    v.learnt("gain", m.gain, Bounds{0, 1e3, true});
+    v.learnt("offset", m.bias, kLevelBounds);
+  }
+  static double value_or_nan(const std::optional<double>& x) noexcept {
+    return x.value_or(std::numeric_limits<double>::quiet_NaN());
   }
 };
 

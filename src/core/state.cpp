@@ -28,13 +28,13 @@ constexpr long long kMaxStateFrames = 1LL << 53;
 class Exporter final : public StateVisitor {
  public:
   explicit Exporter(std::vector<StatePlane>& out) : out_(out) {}
-  void f32(const char* name, float* data, std::size_t n) override {
+  void f32(const char* name, float* data, std::size_t n, const Bounds&) override {
     StatePlane p;
     p.name = name;
     p.f32.assign(data, data + n);
     out_.push_back(std::move(p));
   }
-  void f64(const char* name, double* data, std::size_t n) override {
+  void f64(const char* name, double* data, std::size_t n, const Bounds&) override {
     StatePlane p;
     p.name = name;
     p.is_f64 = true;
@@ -46,117 +46,68 @@ class Exporter final : public StateVisitor {
   std::vector<StatePlane>& out_;
 };
 
-// Physical bounds of the state blocks, by name: a state file is untrusted input (its CRC is
-// no authenticity check), so values that no run of the method can produce are refused before
-// they reach a kernel. The bounds are wide enough for any real state: levels (offsets, means,
-// references) within 2^20 times the widest integer input range, gains of the sensor model in
-// (0, 10] (the LMS model gain 1/max(g, 10^-3) and a two-point calibration's gain up to 10^3),
-// variances non-negative and bounded so that the filter's products stay within float32.
-constexpr double kInputRange = 65536;               // DN: the 16-bit input range
-constexpr double kLevel = 1048576.0 * kInputRange;  // 2^36 DN
-constexpr double kLevelVar = kLevel * kLevel;       // 2^72 DN^2
-constexpr double kGainVar = 1e6;                    // a gain's variance
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
-struct Bound {
-  const char* name;
-  double lo, hi;
-  bool lo_open;  // lo itself is refused
-};
-
-constexpr Bound kBounds[] = {
-    {"gain", 0, 10, true},
-    {"offset", -kLevel, kLevel, false},
-    {"p-gain", 0, kGainVar, false},
-    {"p-bias", 0, kLevelVar, false},
-    {"p-cross", -kLevel, kLevel, false},  // and |P_AB| ≤ 2·sqrt(P_AA·P_BB), checked with P_BB
-    {"y-ref", -kLevel, kLevel, false},
-    {"t-ref", -kLevel, kLevel, false},
-    {"low-pass", -kLevel, kLevel, false},
-    {"mean", -kLevel, kLevel, false},
-    {"deviation", 0, kLevel, false},
-    {"destripe-columns", -kLevel, kLevel, false},
-    {"destripe-rows", -kLevel, kLevel, false},
-    {"correction-gain", -1e3, 1e3, false},
-    {"correction-offset", -kLevel, kLevel, false},  // in units of S: also |o|·S ≤ 2^36
-    {"gate-reference", -kLevel, kLevel, false},
-    {"updated-fraction", 0, 1, false},
-    {"c-s2", 0.25, kLevelVar, false},  // at least the square of half a quantisation step
-};
-
-// Per-method exceptions to kBounds (the planes those methods derive differently).
-struct MethodBound {
-  const char* method;
-  Bound b;
-};
-constexpr MethodBound kMethodBounds[] = {
-    {"lms", {"gain", 0, 1e3, true}},
-    {"gated-lms", {"gain", 0, 1e3, true}},
-    {"two-point", {"gain", 0, 1e3, true}},
-    // cs rewrites its gain and offset from the mean and deviation on every frame.
-    {"cs", {"gain", 0, kInf, true}},
-    {"cs", {"offset", -kInf, kInf, false}},
-};
-
-// Kernel constants fixed on the first frame: each must equal what the state's own parameters
-// give, as float (the name of the parameter, or the value it takes when the method has none).
-struct Derived {
-  const char* name;
-  const char* param;
-  double absent;
-};
-constexpr Derived kDerived[] = {
-    {"c-alpha", "alpha", 0},
-    {"c-beta", "beta", 0},
-    {"c-r", "noise-var", 0},
-    {"c-q-gain", "q-gain", 0},
-    {"c-q-bias", "q-bias", 0},
-    {"c-edge", "edge-weight", 0},
-    {"c-gate-structure", "gate-structure", 0},
-    {"c-revert", "mean-revert", 1},
-    {"c-gate-on-mean", "gate-source", 1},
-    {"c-predict", "gate-predict", 0},
-};
-
-// The LMS engine's working scalars and the parameters they take their value from.
-struct LmsScalar {
-  const char* name;
-  const char* param;
-  double absent;
-};
-constexpr LmsScalar kLmsScalars[] = {{"s", "scale", 1}, {"v", "var-ref", 1}, {"t", "threshold", 0}};
-
 const ParamSpec* spec_of(const MethodInfo& info, const std::string& name) {
   for (const auto& p : info.params)
     if (p.name == name) return &p;
   return nullptr;
 }
 
-// Walks the blocks in order: with `write` false it only checks names, types, sizes, finiteness
-// and the bounds above (throwing DataError), with `write` true it copies them into the visited
-// memory. Values handed to a checking pass are left untouched.
+// How an Importer walks the blocks: `check` only compares names, types and sizes with the
+// visit (the memory untouched); `load` checks every value against what the visit declares and
+// copies it into the visited memory; `undo` copies back a state saved from the same corrector,
+// unchecked.
+enum class Pass { check, load, undo };
+
+// The load pass checks each block when the visit reaches it, after the blocks before it were
+// written: a bound may then depend on them (the LMS offset on the data scale S, a kernel
+// constant on a data-derived parameter), and the caller undoes a refused load.
 class Importer final : public StateVisitor {
  public:
-  Importer(const SavedState& s, bool write) : s_(s), write_(write), info_(method(s.method)) {}
-  void f32(const char* name, float* data, std::size_t n) override {
+  Importer(const SavedState& s, Pass pass) : s_(s), pass_(pass), info_(method(s.method)) {}
+  void f32(const char* name, float* data, std::size_t n, const Bounds& b) override {
     const StatePlane& p = next(name, false, n);
-    if (!write_) check(p, [&](std::size_t i) { return static_cast<double>(p.f32[i]); });
-    if (write_) std::copy(p.f32.begin(), p.f32.end(), data);
+    if (pass_ == Pass::load) check(p, b, [&](std::size_t i) { return double{p.f32[i]}; });
+    if (pass_ != Pass::check) std::copy(p.f32.begin(), p.f32.end(), data);
   }
-  void f64(const char* name, double* data, std::size_t n) override {
+  void f64(const char* name, double* data, std::size_t n, const Bounds& b) override {
     const StatePlane& p = next(name, true, n);
-    if (!write_) check(p, [&](std::size_t i) { return p.f64[i]; });
-    if (write_) std::copy(p.f64.begin(), p.f64.end(), data);
+    if (pass_ == Pass::load) check(p, b, [&](std::size_t i) { return p.f64[i]; });
+    if (pass_ != Pass::check) std::copy(p.f64.begin(), p.f64.end(), data);
   }
   void f64_whole(const char* name, double* v, double lo, double hi) override {
     const StatePlane& p = next(name, true, 1);
     const double x = p.f64[0];
-    if (!(x >= lo && x <= hi) || std::floor(x) != x)
+    if (pass_ == Pass::load && (!(x >= lo && x <= hi) || std::floor(x) != x))
       throw DataError("state block '" + p.name + "' holds " + format_number(x) +
                       ", which is not a whole number in [" + format_number(lo) + ", " +
                       format_number(hi) + "]");
-    if (!write_) check(p, [&](std::size_t) { return x; });
-    if (write_) *v = x;
+    if (pass_ != Pass::check) *v = x;
+  }
+  void optional_param(const char* name, double* t) override {
+    const StatePlane& p = next(name, true, 2);
+    if (pass_ == Pass::load) check_optional(p);
+    if (pass_ != Pass::check) std::copy(p.f64.begin(), p.f64.end(), t);
+  }
+  void started_flag(const char* name, double* v) override {
+    f64_whole(name, v, 0, 1);
+    if (pass_ != Pass::load) return;
+    const bool started = *v != 0;
+    if (started != (s_.frames > 0))
+      throw DataError("state block '" + std::string(name) + "' holds " + format_number(*v) +
+                      " while the state has seen " + std::to_string(s_.frames) +
+                      " frames: the first frame sets it");
+  }
+  void covariance(const char* ab_name, const float* aa, const float* ab, const float* bb,
+                  std::size_t n) override {
+    if (pass_ != Pass::load) return;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double paa = aa[i], pbb = bb[i], pab = ab[i];
+      if (!(std::fabs(pab) <= 2 * std::sqrt(paa * pbb) + 1e-30))
+        throw DataError("state block '" + std::string(ab_name) + "' holds " + format_number(pab) +
+                        " at index " + std::to_string(i) + ", which no covariance with " +
+                        format_number(paa) + " and " + format_number(pbb) +
+                        " on its diagonal can hold");
+    }
   }
   void finish() const {
     if (i_ != s_.planes.size())
@@ -186,119 +137,57 @@ class Importer final : public StateVisitor {
   }
 
   template <class Get>
-  void check(const StatePlane& p, Get&& get) {
+  void check(const StatePlane& p, const Bounds& b, Get&& get) const {
     const std::size_t n = p.size();
-    for (std::size_t i = 0; i < n; ++i)
-      if (!std::isfinite(get(i))) refuse(p, i, get(i), "which is not finite");
-    if (p.name == "initialised" && n == 1) {
-      has_init_ = true;
-      initialised_ = get(0) != 0;
-    }
-    // A state that has not started (no frame yet, or not initialised) holds zero planes that the
-    // first frame overwrites: only finiteness applies to them.
-    const bool live = has_init_ ? initialised_ : s_.frames > 0;
-    if (const Bound* b = live ? bound_of(p.name) : nullptr)
-      for (std::size_t i = 0; i < n; ++i) {
-        const double x = get(i);
-        if (!(b->lo_open ? x > b->lo : x >= b->lo) || !(x <= b->hi))
-          refuse(p, i, x,
-                 std::string("outside ") + (b->lo_open ? "(" : "[") + format_number(b->lo) + ", " +
-                     format_number(b->hi) + "]");
-      }
-    const ParamSpec* spec = spec_of(info_, p.name);
-    if (spec && n == 2) check_optional(p, *spec);
-    if (spec && n == 1) check_param_value(p, 0, p.f64.empty() ? p.f32[0] : p.f64[0], *spec);
-    if (p.name == "s" && n == 1) scale_ = get(0);
-    if (live && p.name == "correction-offset")
-      for (std::size_t i = 0; i < n; ++i)
-        if (!(std::fabs(get(i)) * scale_ <= kLevel))
-          refuse(p, i, get(i),
-                 "which times the data scale S = " + format_number(scale_) + " exceeds 2^36");
-    if (live && p.name == "p-bias") check_covariance();
-    if (initialised_ && n == 1) check_derived(p, get(0));
-  }
-
-  const Bound* bound_of(const std::string& name) const {
-    for (const auto& m : kMethodBounds)
-      if (s_.method == m.method && name == m.b.name) return &m.b;
-    for (const auto& b : kBounds)
-      if (name == b.name) return &b;
-    return nullptr;
-  }
-
-  void check_param_value(const StatePlane& p, std::size_t i, double x, const ParamSpec& spec) {
-    if (!(x >= spec.min && x <= spec.max))
+    for (std::size_t i = 0; i < n; ++i) {
+      const double x = get(i);
+      if (!std::isfinite(x)) refuse(p, i, x, "which is not finite");
+      if (b.admits(x)) continue;
+      const std::string from = b.source ? std::string(b.source) : std::string();
+      // A value fixed by a parameter the state does not set: no stored value can match.
+      if (std::isnan(b.lo))
+        refuse(p, i, x,
+               "while " + (from.empty() ? std::string("its source") : from) +
+                   " of the state is not set");
+      if (b.lo == b.hi)
+        refuse(p, i, x,
+               "while " + (from.empty() ? std::string("the state") : from) + " gives " +
+                   format_number(b.lo));
       refuse(p, i, x,
-             "outside the range [" + format_number(spec.min) + ", " + format_number(spec.max) +
-                 "] of " + spec.name);
-    const auto h = find_param(s_.params, spec.name);
-    if (h && *h != x)
-      refuse(p, i, x, "while the state's header has " + spec.name + " = " + format_number(*h));
+             std::string("outside ") + (b.open_lo ? "(" : "[") + format_number(b.lo) + ", " +
+                 format_number(b.hi) + "]" + (from.empty() ? std::string() : " (" + from + ")"));
+    }
   }
 
-  // A data-derived parameter: [present, value].
-  void check_optional(const StatePlane& p, const ParamSpec& spec) {
-    const double present = p.f64[0];
+  // A data-derived parameter: [present, value], present exactly when the header has the
+  // parameter: the corrector was built from the header, so a block that disagrees with it
+  // would leave it unlike a fresh one (scratch sized for a parameter it no longer has).
+  void check_optional(const StatePlane& p) const {
+    const double present = p.f64[0], x = p.f64[1];
+    for (std::size_t i = 0; i < 2; ++i)
+      if (!std::isfinite(p.f64[i])) refuse(p, i, p.f64[i], "which is not finite");
     if (present != 0 && present != 1) refuse(p, 0, present, "which is not a flag (0 or 1)");
-    if (present == 1) check_param_value(p, 1, p.f64[1], spec);
-  }
-
-  // The covariance P = [[P_AA, P_AB], [P_AB, P_BB]] is positive semi-definite in any real run;
-  // a factor of two leaves room for float rounding of a nearly singular P.
-  void check_covariance() const {
-    const StatePlane *a = s_.find("p-gain"), *c = s_.find("p-cross"), *b = s_.find("p-bias");
-    if (!a || !b || !c || a->size() != b->size() || c->size() != b->size() || a->is_f64 ||
-        b->is_f64 || c->is_f64)
+    const auto h = find_param(s_.params, p.name);
+    if (present == 0) {
+      if (h)
+        refuse(p, 0, present,
+               "marking " + p.name + " absent while the state's header has " + p.name + " = " +
+                   format_number(*h));
       return;
-    for (std::size_t i = 0; i < b->size(); ++i) {
-      const double paa = a->f32[i], pbb = b->f32[i], pab = c->f32[i];
-      if (!(std::fabs(pab) <= 2 * std::sqrt(paa * pbb) + 1e-30))
-        refuse(*c, i, pab,
-               "which no covariance with P_AA = " + format_number(paa) +
-                   " and P_BB = " + format_number(pbb) + " can hold");
     }
-  }
-
-  double param_or(const char* name, double absent) const {
-    const auto v = find_param(s_.params, name);
-    if (v) return *v;
-    return absent;
-  }
-
-  void check_derived(const StatePlane& p, double x) const {
-    for (const auto& d : kDerived) {
-      if (p.name != d.name) continue;
-      const bool has = spec_of(info_, d.param) != nullptr;
-      const double want = static_cast<float>(has ? param_or(d.param, kInf) : d.absent);
-      if (x != want)
-        refuse(p, 0, x,
-               std::string("while the state's parameters give ") + format_number(want) +
-                   (has ? std::string(" (") + d.param + ")" : std::string()));
-    }
-    if (p.name == "c-clamp") {
-      const double want = spec_of(info_, "innovation-limit")
-                              ? static_cast<float>(param_or("innovation-limit", kInf) *
-                                                   std::sqrt(param_or("noise-var", kInf)))
-                              : 0.0;
-      if (x != want)
-        refuse(p, 0, x,
-               "while innovation-limit·sqrt(noise-var) of the state is " + format_number(want));
-    }
-    for (const auto& l : kLmsScalars) {
-      if (p.name != l.name) continue;
-      const auto v = find_param(s_.params, l.param);
-      const double want = v ? *v : l.absent;
-      if (x != want)
-        refuse(p, 0, x, std::string("while the state's ") + l.param + " is " + format_number(want));
-    }
+    if (const ParamSpec* spec = spec_of(info_, p.name); spec && !(x >= spec->min && x <= spec->max))
+      refuse(p, 1, x,
+             "outside the range [" + format_number(spec->min) + ", " + format_number(spec->max) +
+                 "] of " + spec->name);
+    if (!h) refuse(p, 1, x, "while the state's header has no " + p.name);
+    if (*h != x)
+      refuse(p, 1, x, "while the state's header has " + p.name + " = " + format_number(*h));
   }
 
   const SavedState& s_;
-  bool write_;
+  Pass pass_;
   const MethodInfo& info_;
   std::size_t i_ = 0;
-  bool has_init_ = false, initialised_ = false;
-  double scale_ = 1;
 };
 
 }  // namespace
@@ -348,11 +237,23 @@ void CorrectorBase::load_state(const SavedState& s) {
                       (b ? format_number(*b) : std::string("auto")) + ", this corrector has " +
                       format_number(*a));
   }
-  Importer check(s, false);
+  Importer check(s, Pass::check);
   visit_state(check);
   check.finish();
-  Importer write(s, true);
-  visit_state(write);
+  // The load pass checks each block as it writes it: the state as it was is kept to undo a
+  // refused load, so a load is all or nothing.
+  SavedState before;
+  before.method = s.method;
+  Exporter keep(before.planes);
+  visit_state(keep);
+  try {
+    Importer load(s, Pass::load);
+    visit_state(load);
+  } catch (...) {
+    Importer undo(before, Pass::undo);
+    visit_state(undo);
+    throw;
+  }
   frames_ = s.frames;
   state_loaded();
 }

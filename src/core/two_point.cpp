@@ -6,6 +6,7 @@
 
 #include "irnuc/error.hpp"
 #include "method_def.hpp"
+#include "state_bounds.hpp"
 
 namespace irnuc {
 
@@ -105,9 +106,12 @@ struct TwoPoint {
   static int halo(const ParamMap&) { return 0; }  // out = gain·Y + offset, pixel by pixel
   struct State {
     Frame<float> gain, offset;  // the calibration: fixed, not learnt
+    // As two_point_calibration() makes them: a gain (H − C)/(h − c) with h − c above 10^-6 of
+    // H − C, or 0 for a pixel that did not respond, and an offset C − gain·c of 16-bit levels.
     void visit(StateVisitor& v, Params&) {
-      v.plane("gain", gain);
-      v.plane("offset", offset);
+      using namespace state_bounds;
+      v.plane("gain", gain, Bounds{0, 1e6});
+      v.plane("offset", offset, Bounds{-1e6 * kInputRange, 1e6 * kInputRange});
     }
   };
   State state;
