@@ -293,6 +293,122 @@ TEST(StateLoad, RefusesValuesNoRunCanProduce) {
   expect_refused_with(cs, "deviation", 1, -1.0, "deviation", "negative deviation");
 }
 
+// kalman-mr's blocks are declared with bounds like kalman's: c = 1e39 is finite as a float64
+// but infinite as the float the kernel takes; gains and variances no run can produce.
+TEST(StateLoad, KalmanMrBlocksAreBounded) {
+  const SavedState mr = state_after("kalman-mr", 5);
+  expect_refused_with(mr, "c", 0, 1e39, "'c'", "kalman-mr c = 1e39");
+  expect_refused_with(mr, "c", 0, -1e39, "'c'", "kalman-mr c = -1e39");
+  for (double v : {3e38, -5.0, 0.0})
+    expect_refused_with(mr, "g", 4, v, "'g'", "kalman-mr g = " + std::to_string(v));
+  expect_refused_with(mr, "o", 4, 3e38, "'o'", "kalman-mr o = 3e38");
+  for (const char* p : {"p-gg", "p-oo"}) expect_refused_with(mr, p, 2, -1.0, p, p);
+  expect_refused_with(mr, "p-go", 2, 1e6, "'p-go'", "cross covariance beyond Cauchy-Schwarz");
+  expect_refused_with(mr, "guess-dx", 0, 1e6, "'guess-dx'", "a shift beyond the frame");
+  expect_refused_with(mr, "key-age", 0, 1e9, "'key-age'", "a key older than key-frames");
+  expect_refused_with(mr, "y-prev", 1, -3e38, "'y-prev'", "a frame beyond any level");
+}
+
+// The flag the first frame sets must agree with the frame count: a state of 5 frames that says
+// it has not started would skip the start while its counters say it has.
+TEST(StateLoad, StartFlagAgreesWithTheFrameCount) {
+  for (const std::string name : {"kalman", "kalman-dg", "kalman-robust", "lms", "gated-lms"}) {
+    const SavedState started = state_after(name, 5);
+    expect_refused_with(started, "initialised", 0, 0.0, "'initialised'", name + " unstarted");
+    SavedState fresh = state_after(name, 0);
+    fresh.frames = 3;
+    expect_refused(fresh, "'initialised'", name + " started at frame 3 without a start");
+  }
+}
+
+// The output of `c` on frames 0..n-1 of the test sequence.
+std::vector<Frame<float>> run(Corrector& c, int n) {
+  std::vector<Frame<float>> out;
+  for (int i = 0; i < n; ++i) {
+    Frame<float> o(kW, kH);
+    c.process(frames()[static_cast<std::size_t>(i)].view(), o.view());
+    out.push_back(std::move(o));
+  }
+  return out;
+}
+
+// A state saved before the first frame holds the fresh corrector's blocks: every block of it is
+// bounded too (with initialised = 0 or no frame the bounds used to be skipped, and lms,
+// gated-lms and kalman-dg then ran on the loaded planes: NaN or -3e38 output with exit 0). Each
+// block set to an absurd value is refused naming it, or the loaded corrector behaves exactly
+// like a fresh one.
+TEST(StateLoad, NotStartedStatesAreBoundedAndLoadLikeFresh) {
+  const Calibration cal = test_calibration();
+  for (const auto& m : methods()) {
+    MethodContext ctx;
+    if (m.needs_calibration) ctx.calibration = &cal;
+    auto ref = make_corrector(m.name, kW, kH, {}, ctx);
+    const std::vector<Frame<float>> want = run(*ref, 3);
+    const SavedState fresh = state_after(m.name, 0);
+    {
+      auto c = restore_corrector(fresh, {}, ctx);
+      const std::vector<Frame<float>> got = run(*c, 3);
+      for (int i = 0; i < 3; ++i)
+        EXPECT_TRUE(same_bits(got[static_cast<std::size_t>(i)], want[static_cast<std::size_t>(i)]))
+            << m.name << ": a loaded fresh state differs from a fresh corrector at frame " << i;
+    }
+    for (const StatePlane& p : fresh.planes) {
+      // two-point's planes are its calibration: a different one is a different corrector.
+      if (m.needs_calibration) break;
+      for (double v : {-3e38, 1e30, 7.0}) {
+        SavedState bad = fresh;
+        set_block(bad, p.name, p.size() - 1, v);
+        std::unique_ptr<Corrector> c;
+        try {
+          c = restore_corrector(bad, {}, ctx);
+        } catch (const DataError& e) {
+          EXPECT_NE(std::string(e.what()).find("'" + p.name + "'"), std::string::npos)
+              << m.name << " " << p.name << " = " << v << ": " << e.what();
+          continue;
+        }
+        const std::vector<Frame<float>> got = run(*c, 3);
+        for (int i = 0; i < 3; ++i)
+          ASSERT_TRUE(
+              same_bits(got[static_cast<std::size_t>(i)], want[static_cast<std::size_t>(i)]))
+              << m.name << ": block " << p.name << " = " << v << " of a state of no frame was "
+              << "accepted and changed frame " << i;
+      }
+    }
+  }
+}
+
+// Issue "Untrusted input, second pass", item 3: a CRC-valid lms or gated-lms state that had not
+// started, its data-derived parameter marked absent while the header gives it, built the
+// corrector from the header (no scratch for the median) and then derived the parameter into a
+// null buffer (exit 139). The block must agree with the header either way.
+TEST(StateLoad, OptionalParameterBlocksAgreeWithTheHeader) {
+  struct Case {
+    const char* method;
+    ParamMap params;
+    const char* block;
+  };
+  const Case cases[] = {{"gated-lms", {}, "threshold"},
+                        {"lms", {{"adaptive", 1}}, "var-ref"},
+                        {"gated-lms", {{"adaptive", 1}}, "var-ref"},
+                        {"lms", {}, "scale"},
+                        {"kalman", {}, "noise-var"},
+                        {"kalman-mr", {}, "gain-sigma"}};
+  for (const Case& k : cases) {
+    const SavedState started = state_after(k.method, 3, k.params);
+    ASSERT_TRUE(find_param(started.params, k.block)) << k.method << " " << k.block;
+    // Not started, the block absent, the header still giving the value.
+    SavedState absent = state_after(k.method, 0, k.params);
+    absent.params[k.block] = *find_param(started.params, k.block);
+    expect_refused(absent, "'" + std::string(k.block) + "'",
+                   std::string(k.method) + ": " + k.block + " absent, header has it");
+    // The block present while the header leaves the parameter to the data.
+    SavedState present = started;
+    present.params.erase(k.block);
+    expect_refused(present, "'" + std::string(k.block) + "'",
+                   std::string(k.method) + ": " + k.block + " present, header has none");
+  }
+}
+
 // The header's parameters are checked against the method's table, and frame counts cannot
 // overflow when counted on.
 TEST(StateLoad, HeaderParametersAndFrameCountAreChecked) {
