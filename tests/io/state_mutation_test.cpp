@@ -234,37 +234,43 @@ TEST(StateMutation, CrcValidMutationsOfRealStatesAreRefusedOrHarmless) {
       for (const auto& m : methods()) {
         MethodContext ctx;
         if (m.needs_calibration) ctx.calibration = &cal;
-        auto c = make_corrector(m.name, src.w, src.h, {}, ctx);
-        Frame<float> out(src.w, src.h);
-        for (int f = 0; f < 30; ++f)
-          c->process(src.frames[static_cast<std::size_t>(f)].view(), out.view());
-        const std::string good = dir + "/" + m.name + ".irnuc";
-        save_state_file(good, c->save_state());
-        const std::vector<unsigned char> bytes = read_bytes(good);
-        // 8 methods x 70 cases per source with the real data, 8 x 130 without: over 1,000.
-        const int per_state = sources.size() > 1 ? 70 : 130;
-        for (int k = 0; k < per_state; ++k, ++cases) {
-          const std::string bad = dir + "/case.irnuc";
-          const int kind = static_cast<int>(rng() % 10);
-          if (kind < 7) {
-            SavedState s = load_state_file(good);
-            mutate(rng, s, kind < 3 ? 0 : kind < 5 ? 1 : kind < 6 ? 2 : 3);
-            save_state_file(bad, s);
-          } else {
-            std::vector<unsigned char> b = bytes;
-            flip_bytes(rng, b);
-            write_bytes(bad, b);
-          }
-          say("case " + std::to_string(cases) + " " + src.name + " " + m.name + "\n");
-          bool no = false;
-          const std::string what = try_case(bad, src, cal, m, no);
-          refused += no;
-          if (!what.empty()) {
-            // Keep the reproducer for the report.
-            const std::string keep = dir + "/failed-" + std::to_string(cases) + ".irnuc";
-            std::rename(bad.c_str(), keep.c_str());
-            say("FAIL " + src.name + " " + m.name + " case " + std::to_string(cases) + ": " + what +
-                " (" + keep + ")\n");
+        // The state after 30 frames, and the state before the first frame (whose blocks a load
+        // once left unchecked).
+        for (const int learn : {30, 0}) {
+          auto c = make_corrector(m.name, src.w, src.h, {}, ctx);
+          Frame<float> out(src.w, src.h);
+          for (int f = 0; f < learn; ++f)
+            c->process(src.frames[static_cast<std::size_t>(f)].view(), out.view());
+          const std::string good = dir + "/" + m.name + ".irnuc";
+          save_state_file(good, c->save_state());
+          const std::vector<unsigned char> bytes = read_bytes(good);
+          // Per method and source, 70 + 30 cases with the real data, 130 + 40 without: over 1,000.
+          const bool real = sources.size() > 1;
+          const int per_state = learn > 0 ? (real ? 70 : 130) : (real ? 30 : 40);
+          for (int k = 0; k < per_state; ++k, ++cases) {
+            const std::string bad = dir + "/case.irnuc";
+            const int kind = static_cast<int>(rng() % 10);
+            if (kind < 7) {
+              SavedState s = load_state_file(good);
+              mutate(rng, s, kind < 3 ? 0 : kind < 5 ? 1 : kind < 6 ? 2 : 3);
+              save_state_file(bad, s);
+            } else {
+              std::vector<unsigned char> b = bytes;
+              flip_bytes(rng, b);
+              write_bytes(bad, b);
+            }
+            say("case " + std::to_string(cases) + " " + src.name + " " + m.name + " after " +
+                std::to_string(learn) + " frames\n");
+            bool no = false;
+            const std::string what = try_case(bad, src, cal, m, no);
+            refused += no;
+            if (!what.empty()) {
+              // Keep the reproducer for the report.
+              const std::string keep = dir + "/failed-" + std::to_string(cases) + ".irnuc";
+              std::rename(bad.c_str(), keep.c_str());
+              say("FAIL " + src.name + " " + m.name + " (" + std::to_string(learn) +
+                  " frames) case " + std::to_string(cases) + ": " + what + " (" + keep + ")\n");
+            }
           }
         }
       }
