@@ -176,6 +176,10 @@ struct MethodInfo {
   std::function<std::unique_ptr<Corrector>(int width, int height, const ParamMap& given,
                                            const MethodContext& ctx)>
       make;
+  /// For a method whose state is its calibration (two-point): fills `cal` from the blocks of
+  /// saved state `s` of it (DataError when it lacks them), so that restore_corrector() needs
+  /// no calibration; empty for the others. O(pixels).
+  std::function<void(const SavedState& s, Calibration& cal)> calibration_of_state;
 };
 
 /// All registered methods, in a stable order; the first is the default.

@@ -210,6 +210,10 @@ MethodInfo define_method() {
   m.make = [](int w, int h, const ParamMap& given, const MethodContext& ctx) {
     return make_method<M>(w, h, given, ctx, true);
   };
+  if constexpr (requires(const SavedState& s, Calibration& c) { M::calibration_of_state(s, c); })
+    m.calibration_of_state = [](const SavedState& s, Calibration& c) {
+      M::calibration_of_state(s, c);
+    };
   return m;
 }
 

@@ -287,15 +287,9 @@ std::unique_ptr<Corrector> restore_corrector(const SavedState& s, const ParamMap
   for (const auto& [k, v] : overrides) given[k] = v;
   MethodContext c = ctx;
   Calibration cal;
-  if (info->needs_calibration && !c.calibration) {
-    // two-point: the state's planes are the calibration.
-    const StatePlane *g = s.find("gain"), *o = s.find("offset");
-    const std::size_t n = static_cast<std::size_t>(s.width) * s.height;
-    if (!g || !o || g->is_f64 || o->is_f64 || g->size() != n || o->size() != n)
-      throw DataError("the two-point state lacks its gain and offset planes");
-    cal = {Frame<float>(s.width, s.height), Frame<float>(s.width, s.height)};
-    std::copy(g->f32.begin(), g->f32.end(), cal.gain.data());
-    std::copy(o->f32.begin(), o->f32.end(), cal.offset.data());
+  if (info->calibration_of_state && !c.calibration) {
+    // The state carries the calibration the method is built from.
+    info->calibration_of_state(s, cal);
     c.calibration = &cal;
   }
   std::unique_ptr<Corrector> out;

@@ -2,7 +2,9 @@
 // Two-point blackbody calibration and the `two-point` corrector.
 #include "irnuc/two_point.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "irnuc/error.hpp"
 #include "method_def.hpp"
@@ -104,6 +106,18 @@ struct TwoPoint {
       /*needs_calibration=*/true};
   using Params = TwoPointParams;
   static int halo(const ParamMap&) { return 0; }  // out = gain·Y + offset, pixel by pixel
+  // The state's planes are the calibration (State::visit); their values are checked when the
+  // state is loaded into the corrector built from it.
+  static void calibration_of_state(const SavedState& s, Calibration& cal) {
+    const StatePlane *g = s.find("gain"), *o = s.find("offset");
+    const std::size_t n = static_cast<std::size_t>(s.width) * static_cast<std::size_t>(s.height);
+    if (!g || !o || g->is_f64 || o->is_f64 || g->size() != n || o->size() != n)
+      throw DataError("the two-point state lacks its float32 gain and offset planes of " +
+                      std::to_string(s.width) + "x" + std::to_string(s.height) + " pixels");
+    cal = {Frame<float>(s.width, s.height), Frame<float>(s.width, s.height)};
+    std::copy(g->f32.begin(), g->f32.end(), cal.gain.data());
+    std::copy(o->f32.begin(), o->f32.end(), cal.offset.data());
+  }
   struct State {
     Frame<float> gain, offset;  // the calibration: fixed, not learnt
     // As two_point_calibration() makes them: a gain (H − C)/(h − c) with h − c above 10^-6 of
