@@ -3,6 +3,7 @@
 // 0–499, save, restore, 500–999 bit for bit; and loads that must be refused.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -407,6 +408,24 @@ TEST(StateLoad, OptionalParameterBlocksAgreeWithTheHeader) {
     expect_refused(present, "'" + std::string(k.block) + "'",
                    std::string(k.method) + ": " + k.block + " present, header has none");
   }
+}
+
+// The LMS correction gain G may leave (0, ∞) in a real run, so its bound admits 0 and negative
+// values: on float input a pixel at Y/S = -2 among neighbours at 1 converges to
+// G = (1 - a)/(1 + a²) = -0.2 (the step along (Y/S, 1) that makes G·Y/S + O the desired 1),
+// with a positive offset; such a state must load.
+TEST(StateLoad, LmsStateWithANegativeCorrectionGainOfARealRunLoads) {
+  auto c = make_corrector("lms", kW, kH);
+  Frame<float> in(kW, kH), out(kW, kH);
+  std::fill(in.data(), in.data() + in.pixels(), 1000.0f);
+  const std::size_t at = static_cast<std::size_t>(10) * kW + 10;
+  in.data()[at] = -2000.0f;
+  for (int i = 0; i < 300; ++i) c->process(in.view(), out.view());
+  const SavedState s = c->save_state();
+  const StatePlane* g = s.find("correction-gain");
+  ASSERT_TRUE(g);
+  EXPECT_LT(g->f32[at], 0.0f);
+  EXPECT_NO_THROW(restore_corrector(s, {}, {}));
 }
 
 // The header's parameters are checked against the method's table, and frame counts cannot
