@@ -11,6 +11,7 @@
 #include "method_def.hpp"
 #include "mr_register.hpp"
 #include "rival_filters.hpp"
+#include "state_bounds.hpp"
 
 namespace irnuc {
 namespace detail {
@@ -226,37 +227,59 @@ struct Structured {
     StructuredFrameInfo info;
     mutable Frame<float> gain, bias;
 
+    // Bounds: positions are a camera path in pixels (each tracked frame moves it less than a
+    // quarter frame), levels and parts within the 2^36 DN of every method, weights shares.
     void visit(StateVisitor& v, Params&) {
-      v.scalar("pos-x", pos_x);
-      v.scalar("pos-y", pos_y);
-      v.scalar("velocity-x", vel_x);
-      v.scalar("velocity-y", vel_y);
-      v.scalar("key-x", key_x);
-      v.scalar("key-y", key_y);
-      v.scalar("has-key", has_key);
-      v.scalar("slot", slot);
-      v.plane("ring", ring);
-      v.plane("ring-x", ring_x);
-      v.plane("ring-y", ring_y);
-      v.plane("ring-frame", ring_frame);
+      using namespace state_bounds;
+      const Bounds path{-1e12, 1e12},
+          step{-static_cast<double>(std::max(w, h)), static_cast<double>(std::max(w, h))};
+      const double frames = 9007199254740992.0;  // 2^53
+      v.scalar("pos-x", pos_x, path);
+      v.scalar("pos-y", pos_y, path);
+      v.scalar("velocity-x", vel_x, step);
+      v.scalar("velocity-y", vel_y, step);
+      v.scalar("key-x", key_x, path);
+      v.scalar("key-y", key_y, path);
+      v.whole("has-key", has_key, 0, 1);
+      v.whole("slot", slot, 0, frames);
+      v.plane("ring", ring, kLevelBounds);
+      v.plane("ring-x", ring_x, path);
+      v.plane("ring-y", ring_y, path);
+      v.plane("ring-frame", ring_frame, Bounds{-1, frames});
       // The two independent estimates, A and B.
-      v.plane("columns-a", l[0].col);
-      v.plane("rows-a", l[0].row);
-      v.learnt("grain-a", l[0].grain);
-      v.scalar("pairs-a", l[0].pairs);
-      v.plane("columns-b", l[1].col);
-      v.plane("rows-b", l[1].row);
-      v.learnt("grain-b", l[1].grain);
-      v.scalar("pairs-b", l[1].pairs);
-      v.plane("registration-image", reg_key);
-      v.scalar("weight-clock", weight_clock);
-      v.scalar("weight-columns", weight_col);
-      v.scalar("weight-rows", weight_row);
-      v.scalar("weight-grain", weight_grain);
-      v.scalar("amplitude-columns", amp_col);
-      v.scalar("amplitude-rows", amp_row);
-      v.scalar("amplitude-grain", amp_grain);
-      v.plane("key-frame", y_key);
+      v.plane("columns-a", l[0].col, kLevelBounds);
+      v.plane("rows-a", l[0].row, kLevelBounds);
+      v.learnt("grain-a", l[0].grain, kLevelBounds);
+      v.scalar("pairs-a", l[0].pairs, Bounds{0, frames});
+      v.plane("columns-b", l[1].col, kLevelBounds);
+      v.plane("rows-b", l[1].row, kLevelBounds);
+      v.learnt("grain-b", l[1].grain, kLevelBounds);
+      v.scalar("pairs-b", l[1].pairs, Bounds{0, frames});
+      v.plane("registration-image", reg_key, kLevelBounds);
+      v.whole("weight-clock", weight_clock, 0, frames);
+      v.scalar("weight-columns", weight_col, kShareBounds);
+      v.scalar("weight-rows", weight_row, kShareBounds);
+      v.scalar("weight-grain", weight_grain, kShareBounds);
+      v.scalar("amplitude-columns", amp_col, kSpreadBounds);
+      v.scalar("amplitude-rows", amp_row, kSpreadBounds);
+      v.scalar("amplitude-grain", amp_grain, kSpreadBounds);
+      v.plane("key-frame", y_key, kLevelBounds);
+    }
+
+    // The first frame starts from nothing learnt, whatever a loaded state of no frame held.
+    void start() {
+      pos_x = pos_y = vel_x = vel_y = key_x = key_y = 0;
+      has_key = false;
+      slot = weight_clock = 0;
+      std::fill(ring_frame.begin(), ring_frame.end(), -1.0);
+      for (Learner& L : l) {
+        std::fill(L.col.begin(), L.col.end(), 0.0f);
+        std::fill(L.row.begin(), L.row.end(), 0.0f);
+        std::fill(L.grain.begin(), L.grain.end(), 0.0f);
+        L.pairs = 0;
+      }
+      weight_col = weight_row = weight_grain = amp_col = amp_row = amp_grain = 0;
+      std::fill(applied.begin(), applied.end(), 0.0f);
     }
   };
   State state;
@@ -538,6 +561,7 @@ struct Structured {
       }
     });
     m.info = StructuredFrameInfo{};
+    if (io.frame == 0) m.start();
     const int finest = std::min(p.register_level, m.levels - 1);
     // Registration runs on the corrected frame: the pattern left in it pulls shifts to zero.
     float* reg = m.zj.data();

@@ -140,7 +140,9 @@ TEST(BadPixelStage, NonFiniteSamplesLearnNothingAndLeaveTheRestAsIs) {
           if (!v->empty()) after.push_back((*v)(x, y));
       EXPECT_EQ(before, after);
       // B learnt at those pixels (else the comparison above proves nothing for stateful ones).
-      if (m.name != "two-point") {
+      // two-point learns nothing; structured learns nothing before min-pairs registered pairs
+      // per estimate (its own test, Structured.BadPixelsKeepTheirGrain, covers this stage).
+      if (m.name != "two-point" && m.name != "structured") {
         const CorrectorState sb2 = b->state();
         bool changed = false;
         std::size_t j = 0;

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "irnuc/corrector.hpp"
@@ -132,4 +133,37 @@ TEST(Structured, SavedStateContinuesBitForBit) {
     ++k;
   }
   ASSERT_TRUE(b);
+}
+
+TEST(Structured, BadPixelsKeepTheirGrain) {
+  // A pan that learns; from frame 150 one pixel is NaN on every frame: both estimates of its
+  // grain stay as they were while the pixels around it keep learning, and the output stays
+  // finite (the bad pixel filled from its neighbours).
+  const SimulationParams p = sim_params(Motion::pan, false, 260);
+  Simulator sim(p);
+  auto c = make_corrector("structured", p.width, p.height, ParamMap{});
+  Frame<float> t(p.width, p.height), in(p.width, p.height), out(p.width, p.height);
+  Frame<std::uint16_t> raw(p.width, p.height);
+  const std::size_t bad = 60 * static_cast<std::size_t>(p.width) + 80, near = bad + 3;
+  auto grain = [&](std::size_t i) {
+    const SavedState s = c->save_state();
+    return std::vector<float>{s.find("grain-a")->f32[i], s.find("grain-b")->f32[i]};
+  };
+  std::vector<float> bad_before, near_before;
+  long long k = 0;
+  while (sim.next(t.view(), raw.view())) {
+    for (int y = 0; y < p.height; ++y)
+      for (int x = 0; x < p.width; ++x) in(x, y) = raw(x, y);
+    if (k >= 150) in.data()[bad] = std::numeric_limits<float>::quiet_NaN();
+    if (k == 150) {
+      bad_before = grain(bad);
+      near_before = grain(near);
+    }
+    c->process(in.view(), out.view());
+    for (int y = 0; y < p.height; ++y)
+      for (int x = 0; x < p.width; ++x) ASSERT_TRUE(std::isfinite(out(x, y))) << "frame " << k;
+    ++k;
+  }
+  EXPECT_EQ(grain(bad), bad_before);
+  EXPECT_NE(grain(near), near_before) << "the neighbour learnt nothing: the test proves nothing";
 }
