@@ -79,18 +79,21 @@ void skip(SequenceReader& r, long long n) {
 class PyReader {
  public:
   PyReader(const std::string& path, const RawHints& h) : path_(path), r_(open_sequence(path, h)) {}
-  const SequenceInfo& info() const {
+  // Every method takes mu_ through lock(): the GIL is released while waiting for the mutex
+  // (a thread holding mu_ may be waiting for the GIL), then taken back with mu_ held.
+  SequenceInfo info() const {
+    auto l = lock();
     check();
     return r_->info();
   }
   py::object next() {
+    auto l = lock();
     check();
     const SequenceInfo& i = r_->info();
     py::array out(dtype_of(i.type), std::vector<py::ssize_t>{i.height, i.width});
     bool ok;
     {
       py::gil_scoped_release nogil;
-      std::lock_guard<std::mutex> lock(mu_);
       AnyConstView v;
       ok = r_->next(v);
       if (ok) copy_frame(v, static_cast<char*>(out.mutable_data()));
@@ -99,27 +102,38 @@ class PyReader {
     return out;
   }
   py::array read(py::object count) {
+    const long long n = count.is_none() ? -1 : count.cast<long long>();
+    auto l = lock();
     check();
-    std::lock_guard<std::mutex> lock(mu_);
-    return read_frames(*r_, count.is_none() ? -1 : count.cast<long long>());
+    return read_frames(*r_, n);
   }
   long long index() const {
+    auto l = lock();
     check();
     return r_->index();
   }
   void close() {
-    std::lock_guard<std::mutex> lock(mu_);
-    r_.reset();
+    std::unique_ptr<SequenceReader> gone;
+    {
+      auto l = lock();
+      gone = std::move(r_);
+    }
+    py::gil_scoped_release nogil;  // closing may flush or join decoder threads
+    gone.reset();
   }
   const std::string& path() const { return path_; }
 
  private:
+  std::unique_lock<std::mutex> lock() const {
+    py::gil_scoped_release nogil;
+    return std::unique_lock<std::mutex>(mu_);
+  }
   void check() const {
     if (!r_) throw py::value_error("I/O operation on a closed irnuc reader (" + path_ + ")");
   }
   std::string path_;
   std::unique_ptr<SequenceReader> r_;
-  std::mutex mu_;
+  mutable std::mutex mu_;
 };
 
 py::array read(py::handle path, long long start, py::object count, const py::kwargs& kw) {

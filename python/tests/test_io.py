@@ -187,3 +187,65 @@ def test_bad_arguments(tmp_path):
     with pytest.raises(ValueError, match="2-D"):
         irnuc.write(tmp_path / "x.npy", np.zeros(5, np.uint16))
     assert not os.path.exists(tmp_path / "pngs")
+
+
+_READER_THREADS = r"""
+import sys, threading
+import numpy as np
+import irnuc
+
+path = sys.argv[1]
+a = np.repeat(np.arange(300, dtype=np.uint16), 16 * 16).reshape(300, 16, 16)
+irnuc.write(path, a)
+
+# Four threads share one reader: every frame comes out exactly once.
+got, errors = [], []
+with irnuc.open(path) as r:
+    def reader():
+        try:
+            while True:
+                c = r.read(1)
+                if c.shape[0] == 0:
+                    return
+                got.append(int(c[0, 0, 0]))
+                _ = r.index, r.shape
+        except Exception as e:
+            errors.append(e)
+    ts = [threading.Thread(target=reader) for _ in range(4)]
+    for t in ts: t.start()
+    for t in ts: t.join()
+assert not errors, errors
+assert sorted(got) == list(range(300)), len(got)
+
+# close() while others read and iterate: they stop with "closed", nothing hangs or crashes.
+for _ in range(20):
+    r = irnuc.open(path)
+    stop = []
+    def worker(use_next):
+        try:
+            while True:
+                if use_next:
+                    next(r)
+                else:
+                    r.read(1)
+        except (ValueError, StopIteration) as e:
+            stop.append(e)
+    ts = [threading.Thread(target=worker, args=(i % 2 == 0,)) for i in range(3)]
+    for t in ts: t.start()
+    r.close()
+    for t in ts: t.join()
+    assert len(stop) == 3
+print("ok")
+"""
+
+
+def test_reader_shared_by_threads_does_not_deadlock(tmp_path):
+    import subprocess
+    import sys
+
+    # A subprocess with a timeout: a deadlock fails the test instead of hanging the run.
+    script = tmp_path / "threads.py"
+    script.write_text(_READER_THREADS)
+    p = subprocess.run([sys.executable, str(script), str(tmp_path / "s.npy")],
+                       capture_output=True, text=True, timeout=60)
+    assert p.returncode == 0 and p.stdout.strip() == "ok", p.stderr
