@@ -43,12 +43,14 @@ struct Kalman {
     bool initialised = false;
     Frame<float> a, b, paa, pab, pbb;
     KalmanConsts consts{};
+    InputLevel level;  // c subtracted from the input (kalman_state.hpp), fixed on frame 0
     void visit(StateVisitor& v, Params& p) {
       v.scalar("initialised", initialised);
       visit_kalman_auto(v, p);
       visit_kalman_planes(v, a, b, paa, pab, pbb);
       visit_filter_consts(v, consts);
       v.scalar("c-radius", consts.radius);
+      v.scalar("input-level", level.c);
     }
   };
   State state;
@@ -97,13 +99,17 @@ struct Kalman {
                  static_cast<float>(*p.noise_var), static_cast<float>(*p.q_gain),
                  static_cast<float>(*p.q_bias),    p.mask / 2};
     st.initialised = true;
-    if (s.warm)
+    if (s.warm) {
       apply_warm_start(*s.warm, st.a.data(), st.b.data(), st.paa.data(), st.pbb.data(), n);
+      st.level.shift_bias(st.a.data(), st.b.data(), n);
+    }
   }
 
   void step(MethodStep<Params>& s) {
     auto& st = state;
     const int w = s.width, h = s.height;
+    if (!st.initialised) st.level.choose(s.in);
+    s.in = st.level.apply(s.in);
     if (!st.initialised) start(s);
     const Params& p = s.params;
     // Probe gains need the pre-update covariance: computed from it before the kernel runs, with
@@ -137,6 +143,7 @@ struct Kalman {
     for (int y = 0; y < h; ++y) add_filter_sums(sums, rs[y]);
     set_kalman_means(s.diag, sums, static_cast<double>(w) * h);
     if (px >= 0) set_probe(s.diag, st.paa(px, py), st.pbb(px, py), probe_k);
+    st.level.restore(s.out);
   }
 
   CorrectorState view() const {
@@ -146,6 +153,7 @@ struct Kalman {
   // construction): it is derived again, never taken from the file.
   void loaded(Params& p) {
     state.consts.radius = p.mask / 2;
+    state.level.check_loaded();
     if (state.initialised) release_scratch();
   }
   void release_scratch() noexcept {

@@ -69,10 +69,13 @@ struct KalmanDg : StagedMethodBase {
     Params& p = s.params;
     auto& st = state;
     const int w = s.width;
+    if (!st.initialised) st.level.choose(s.in);
+    s.in = st.level.apply(s.in);
     if (!st.initialised) {
       // The kalman auto rules, on the paper's clipped window.
       const Frame0Scale f0 = frame0(s.in, p.mask / 2);
       st.start(p, f0.s, f0.mean_t, win, s.warm);
+      if (s.warm) st.level.shift_bias(st.a.data(), st.b.data(), st.a.pixels());
       st.consts.revert = p.mean_revert;
       st.consts.gate_on_mean = p.gate_on_mean;
       st.consts.predict = p.gate_predict;
@@ -120,6 +123,7 @@ struct KalmanDg : StagedMethodBase {
     if (p.destripe > 0)
       st.destriper->apply(s.out, st.updated_fraction, s.frame > 0, p.destripe, p.destripe_rows,
                           *runner);
+    st.level.restore(s.out);
   }
 };
 

@@ -201,7 +201,7 @@ struct KalmanRobust : StagedMethodBase {
     }
   }
 
-  void loaded(Params& p) noexcept {
+  void loaded(Params& p) {
     StagedMethodBase::loaded(p);
     if (state.initialised) t0 = Frame<float>();
   }

@@ -115,6 +115,7 @@ struct StagedState {
   StagedConsts consts{};
   double updated_fraction = 0;  // share of pixels updated in the last frame
   std::unique_ptr<Destriper> destriper;
+  InputLevel level;  // c subtracted from the input (kalman_state.hpp; kalman-dg), fixed on frame 0
 
   /// Allocates the planes and the destriping stage for width×height.
   void allocate(int width, int height);
@@ -131,6 +132,7 @@ struct StagedState {
     visit_staged_consts(v, consts);
     v.scalar("updated-fraction", updated_fraction);
     destriper->visit_state(v);
+    v.scalar("input-level", level.c);
   }
   /// Frame 0: the kalman auto rules from s and mean T (frame0_scale), the cold start, the
   /// constants both methods take from their parameters (α, β, R, Q, edge weight) and the window;
@@ -202,7 +204,8 @@ struct StagedMethodBase {
   CorrectorState view() const { return state.view(); }
   /// After a load: the kernel's window pointer is set with the constants on the first frame.
   template <class P>
-  void loaded(P&) noexcept {
+  void loaded(P&) {
+    state.level.check_loaded();
     if (state.initialised) state.consts.win = &win;
   }
 };

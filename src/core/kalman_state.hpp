@@ -3,6 +3,7 @@
 // constants) and the calibration warm start.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -72,5 +73,79 @@ inline void apply_warm_start(const Calibration& cal, float* a, float* b, float* 
     pbb[i] *= k;
   }
 }
+
+/// The level the kalman filters subtract from float input whose level breaks their float32
+/// numerics, and add back to the output. The paper's model Y = A·T + B holds for Y − c with
+/// T − c and B + c·(A − 1): an input shifted by c is the same scene with a bias pattern c·(A − 1),
+/// which the prior derived from frame 0 (σ_A = s/|mean T|, σ_B = s) cannot describe when mean T
+/// is near 0 (σ_A clamps to 1: A wanders to 0 and the output to 100× the input) or huge (float32
+/// e = Y − (A·T + B) rounds away the signal). The filter therefore runs on the frame moved into
+/// the paper's domain: c = 0 (no change at all) for u8/u16 and for float frames within
+/// [0, 2^20]; otherwise c is the low end (0.1 % quantile) of frame 0, so the filter sees
+/// 0…range as it would the same scene from an unsigned camera.
+struct InputLevel {
+  float c = 0;
+  Frame<float> shifted;  ///< the frame minus c (allocated only when c ≠ 0)
+
+  /// Frame 0: fixes c from `in` (finite samples; the input guard replaced the others). Frames
+  /// within [0, 2^20] allocate nothing; others use `shifted` for the quantiles.
+  void choose(AnyConstView in) {
+    c = 0;
+    if (in.type != PixelType::f32) return;
+    const ConstView<float> v = in.as<float>();
+    float mn = HUGE_VALF, mx = -HUGE_VALF;
+    for (int y = 0; y < in.height; ++y)
+      for (int x = 0; x < in.width; ++x) {
+        const float s = v(x, y);
+        if (!std::isfinite(s)) continue;
+        mn = std::min(mn, s);
+        mx = std::max(mx, s);
+      }
+    if (!(mn < 0.0f || mx > kMaxUnshifted)) return;
+    shifted = Frame<float>(in.width, in.height);
+    float* vals = shifted.data();
+    std::size_t n = 0;
+    for (int y = 0; y < in.height; ++y)
+      for (int x = 0; x < in.width; ++x)
+        if (std::isfinite(v(x, y))) vals[n++] = v(x, y);
+    const std::size_t k = n / 1000;
+    std::nth_element(vals, vals + k, vals + n);
+    const float lo = vals[k];
+    std::nth_element(vals, vals + (n - 1 - k), vals + n);
+    const float hi = vals[n - 1 - k];
+    if (lo < 0.0f || hi > kMaxUnshifted) c = lo;
+  }
+  /// The frame the filter sees: `in` itself, or in − c.
+  AnyConstView apply(AnyConstView in) {
+    if (c == 0.0f) return in;
+    if (shifted.width() != in.width || shifted.height() != in.height)
+      shifted = Frame<float>(in.width, in.height);
+    const ConstView<float> v = in.as<float>();
+    for (int y = 0; y < in.height; ++y) {
+      float* d = shifted.data() + static_cast<std::size_t>(y) * in.width;
+      for (int x = 0; x < in.width; ++x) d[x] = v(x, y) - c;
+    }
+    return shifted.view();
+  }
+  /// Adds c back to the output.
+  void restore(FrameView<float> out) const noexcept {
+    if (c == 0.0f) return;
+    for (int y = 0; y < out.height; ++y)
+      for (int x = 0; x < out.width; ++x) out(x, y) += c;
+  }
+  /// A warm start's bias, calibrated on the raw input, in the shifted frame: B + c·(A − 1).
+  void shift_bias(const float* a, float* b, std::size_t n) const noexcept {
+    if (c == 0.0f) return;
+    for (std::size_t i = 0; i < n; ++i) b[i] += c * (a[i] - 1.0f);
+  }
+  /// After a state load: refuses a level no input could have given (the state loader's bound
+  /// on offsets, 2^36 DN).
+  void check_loaded() const {
+    if (!(std::fabs(c) <= 68719476736.0f))
+      throw DataError("the state's input-level " + std::to_string(c) +
+                      " is not a finite level within +-2^36 DN");
+  }
+  static constexpr float kMaxUnshifted = 1048576.0f;  // 2^20: float32 steps of 1/8 DN
+};
 
 }  // namespace irnuc::detail

@@ -22,6 +22,7 @@
 #include "irnuc/two_point.hpp"
 #include "kalman_driver.hpp"
 #include "kalman_kernel.hpp"
+#include "kalman_state.hpp"
 #include "methods_internal.hpp"
 #include "naive_reference.hpp"
 #include "test_sequences.hpp"
@@ -114,7 +115,13 @@ struct ScalarRef : detail::KalmanDriver {
          static_cast<float>(s.qa()),  static_cast<float>(s.qb()), mask / 2};
   }
   double abs_k_a = 0, abs_k_b = 0;  // mean |K| of the last step: the scale of its sums' rounding
-  void step(AnyConstView in, FrameView<float> out) {
+  // The corrector's input level (signed f32 scenes run shifted): the same on both sides.
+  detail::InputLevel level;
+  bool first = true;
+  void step(AnyConstView in_raw, FrameView<float> out) {
+    if (first) level.choose(in_raw);
+    first = false;
+    const AnyConstView in = level.apply(in_raw);
     Frame<float> t(w, h);
     box_mean(in, t.view(), c.radius);
     abs_k_a = abs_k_b = 0;
@@ -125,6 +132,7 @@ struct ScalarRef : detail::KalmanDriver {
       abs_k_b += std::fabs(c.beta * v / f) / static_cast<double>(t.pixels());
     }
     detail::kalman_band_scalar(in, out, planes(), c, 0, h, ws, rows.data());
+    level.restore(out);
   }
   double mean(double detail::KalmanRowSums::*m) const {
     double s = 0;
