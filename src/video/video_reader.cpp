@@ -56,6 +56,20 @@ class VideoReader final : public SequenceReader {
   bool next(AnyConstView& frame) override {
     if (done_) return false;
     clear_av_log();
+    if (!cut_) return decode(frame);
+    try {
+      return decode(frame);
+    } catch (const DataError& e) {
+      // The file's size shows it was cut: the frame at the cut is partial, not damaged.
+      done_ = true;
+      truncated("the frame at the cut cannot be decoded (" + e.message() + ")");
+      report_gaps();
+      return false;
+    }
+  }
+
+ private:
+  bool decode(AnyConstView& frame) {
     for (;;) {
       int r = avcodec_receive_frame(dec_, frm_);
       if (r == 0) {
@@ -73,10 +87,11 @@ class VideoReader final : public SequenceReader {
       if (r == AVERROR_EOF) {
         done_ = true;
         if (info_.frames >= 0 && index_ < info_.frames)
-          throw DataError("truncated video: the stream ended after " + std::to_string(index_) +
-                              " of " + std::to_string(info_.frames) + " frames",
-                          {path_, index_});
-        check_duration();
+          truncated("the stream ended after " + std::to_string(index_) + " of " +
+                    std::to_string(info_.frames) + " frames");
+        else
+          check_duration();
+        check_size();
         report_gaps();
         return false;
       }
@@ -85,7 +100,6 @@ class VideoReader final : public SequenceReader {
     }
   }
 
- private:
   static std::string log_suffix() {
     const std::string l = take_av_log();
     return l.empty() ? "" : ": " + l;
@@ -93,7 +107,7 @@ class VideoReader final : public SequenceReader {
 
   // Without a frame count (Matroska), a cut file is noticed by its frames ending well before the
   // duration the container's header states (written at the end of a complete file).
-  void check_duration() const {
+  void check_duration() {
     const AVStream* st = fmt_->streams[stream_];
     const AVRational fr = st->avg_frame_rate;
     if (info_.frames >= 0 || fr.num <= 0 || fr.den <= 0 || last_pts_ == AV_NOPTS_VALUE) return;
@@ -108,10 +122,59 @@ class VideoReader final : public SequenceReader {
                              : 0.0;
     const double frame_s = 1.0 / av_q2d(fr);
     const double got = static_cast<double>(last_pts_) * av_q2d(st->time_base) - start + frame_s;
-    if (got < stated - 2.0 * frame_s)
-      throw DataError("truncated video: its frames end at " + std::to_string(got) +
-                          " s, the container states " + std::to_string(stated) + " s",
+    if (got < stated - 0.5 * frame_s)
+      truncated("its frames end at " + std::to_string(got) + " s, the container states " +
+                std::to_string(stated) + " s");
+  }
+
+  // Containers that state neither a frame count nor a duration: a file cut inside a frame shows
+  // in its size. y4m: bytes after the last whole frame (the demuxer drops a partial one
+  // quietly); MPEG-TS: a size that is no whole number of transport packets.
+  void check_size() const {
+    const std::int64_t size = file_size();
+    if (size <= 0) return;
+    const std::string name = fmt_->iformat->name;
+    if (name == "yuv4mpegpipe" && last_end_ >= 0 && size > last_end_)
+      truncated("a partial frame at the end (" + std::to_string(size - last_end_) +
+                " bytes after the last whole frame)");
+    if (cut_)
+      truncated("its size, " + std::to_string(size) +
+                " bytes, is no whole number of transport packets (the file was cut)");
+  }
+  std::int64_t file_size() const {
+    if (!fmt_->pb || !(fmt_->pb->seekable & AVIO_SEEKABLE_NORMAL)) return -1;
+    return avio_size(fmt_->pb);
+  }
+  // MPEG-TS of a size no whole number of 188-, 192- or 204-byte packets: cut.
+  bool ts_cut() const {
+    const std::int64_t size = file_size();
+    return std::string(fmt_->iformat->name) == "mpegts" && size > 0 && size % 188 != 0 &&
+           size % 192 != 0 && size % 204 != 0;
+  }
+
+  // A truncated file: an error naming the frame where the frames stop, or with allow_gaps one
+  // warning and the frames there are.
+  void truncated(const std::string& what) const {
+    if (!allow_gaps_)
+      throw DataError("truncated video: " + what +
+                          " (frames are missing at the end; "
+                          "--allow-gaps reads on)",
                       {path_, index_});
+    if (warn_)
+      warn_(path_ + ": truncated video: " + what + " after frame " + std::to_string(index_) +
+            ": read on as --allow-gaps asks");
+  }
+
+  // Samples an edit list leaves out (MP4 trimmed with ffmpeg -ss ... -c copy: the frames from
+  // the key frame before the cut are stored, marked discard, and never output).
+  static std::int64_t edit_list_discards(const AVStream* st) {
+    const int n = avformat_index_get_entries_count(st);
+    std::int64_t d = 0;
+    for (int i = 0; i < n; ++i) {
+      const AVIndexEntry* e = avformat_index_get_entry(const_cast<AVStream*>(st), i);
+      if (e && (e->flags & AVINDEX_DISCARD_FRAME)) ++d;
+    }
+    return d < st->nb_frames ? d : 0;
   }
 
   std::int64_t frame_duration() const {
@@ -259,7 +322,7 @@ class VideoReader final : public SequenceReader {
     info_.width = par->width;
     info_.height = par->height;
     info_.type = deep ? PixelType::u16 : PixelType::u8;
-    info_.frames = st->nb_frames > 0 ? st->nb_frames : -1;
+    info_.frames = st->nb_frames > 0 ? st->nb_frames - edit_list_discards(st) : -1;
     info_.format = std::string("video:") + fmt_->iformat->name;
     // The rate and time base a writer keeps (avg_frame_rate: what ffprobe reports as the
     // stream's rate; r_frame_rate as a fallback for containers that state only that).
@@ -269,6 +332,7 @@ class VideoReader final : public SequenceReader {
     if (st->time_base.num > 0 && st->time_base.den > 0)
       info_.time_base = {st->time_base.num, st->time_base.den};
     gray_ = deep ? AV_PIX_FMT_GRAY16 : AV_PIX_FMT_GRAY8;
+    cut_ = ts_cut();
     pkt_ = av_packet_alloc();
     frm_ = av_frame_alloc();
     if (!pkt_ || !frm_) throw std::bad_alloc();
@@ -294,6 +358,7 @@ class VideoReader final : public SequenceReader {
         av_packet_unref(pkt_);
         continue;
       }
+      if (pkt_->pos >= 0) last_end_ = pkt_->pos + pkt_->size;
       if (pkt_->flags & AV_PKT_FLAG_CORRUPT) {
         av_packet_unref(pkt_);
         throw DataError("corrupt video packet" + log_suffix(), {path_, index_});
@@ -379,7 +444,9 @@ class VideoReader final : public SequenceReader {
   AVPixelFormat gray_ = AV_PIX_FMT_GRAY8;
   int stream_ = -1;
   bool flushed_ = false, done_ = false;
+  bool cut_ = false;  // the file's size shows it was cut (MPEG-TS)
   std::int64_t last_pts_ = AV_NOPTS_VALUE;
+  std::int64_t last_end_ = -1;  // file offset after the last packet of our stream
   std::int64_t max_pixels_;
   bool allow_gaps_ = false;
   std::function<void(const std::string&)> warn_;
