@@ -29,9 +29,20 @@ class TemporalMean {
   std::vector<double> sum_;
 };
 
+/// The physical bounds of a calibration (those the state loader puts on a correction): a gain is
+/// 0 (a pixel that does not respond) or in (0, kMaxCalibrationGain]; an offset is within
+/// ±kMaxCalibrationOffset DN (2^36).
+inline constexpr double kMaxCalibrationGain = 1000;
+inline constexpr double kMaxCalibrationOffset = 68719476736.0;
+
+/// Refuses a calibration with a coefficient outside those bounds (NaN and infinities included):
+/// DataError naming `source` (the file, or empty) and the first such pixel.
+void check_calibration(const Calibration& cal, const std::string& source);
+
 /// Calibration mapping each pixel's cold mean c and hot mean h to the spatial means C and H of
 /// the two sequences: gain = (H − C)/(h − c), offset = C − gain·c. Pixels that do not respond
-/// (h − c ≤ 1e-6·(H − C), dead or stuck) get gain 0 and offset (C + H)/2: a flat, finite value.
+/// (h − c ≤ (H − C)/kMaxCalibrationGain, dead or stuck) get gain 0 and offset (C + H)/2: a
+/// flat, finite value.
 /// Throws InvalidArgument when shapes differ or the hot mean is not above the cold mean.
 Calibration two_point_calibration(const Frame<double>& cold_mean, const Frame<double>& hot_mean);
 

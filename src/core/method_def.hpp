@@ -98,6 +98,7 @@ inline void check_warm_start(const std::string& method, long long frames, int w,
     throw InvalidArgument(method + ": the calibration is " + std::to_string(cal.gain.width()) +
                           "x" + std::to_string(cal.gain.height()) + ", frames are " +
                           std::to_string(w) + "x" + std::to_string(h));
+  check_calibration(cal, "");
 }
 
 /// Collects the blocks a state visit lists as learnt (the bad-pixel stage's planes); touches

@@ -3,6 +3,7 @@
 #include "irnuc/two_point.hpp"
 
 #include <cmath>
+#include <sstream>
 
 #include "irnuc/error.hpp"
 #include "method_def.hpp"
@@ -38,6 +39,31 @@ Frame<double> TemporalMean::mean() const {
   return m;
 }
 
+void check_calibration(const Calibration& cal, const std::string& source) {
+  const int w = cal.gain.width();
+  for (const Frame<float>* plane : {&cal.gain, &cal.offset}) {
+    const bool gain = plane == &cal.gain;
+    const float* v = plane->data();
+    for (std::size_t i = 0; i < plane->pixels(); ++i) {
+      const double x = v[i];
+      const bool ok =
+          gain ? (x >= 0 && x <= kMaxCalibrationGain) : std::fabs(x) <= kMaxCalibrationOffset;
+      if (ok) continue;
+      std::ostringstream m;
+      m << "the calibration's " << (gain ? "gain" : "offset") << " at pixel ("
+        << i % static_cast<std::size_t>(w) << ", " << i / static_cast<std::size_t>(w) << ") is "
+        << (std::isnan(x)   ? "NaN"
+            : std::isinf(x) ? "an infinity"
+                            : "");
+      if (std::isfinite(x)) m << x;
+      m << ": "
+        << (gain ? "a gain must be 0 (a dead pixel) or in (0, 1000]"
+                 : "an offset must be within +-2^36 DN");
+      throw DataError(m.str(), {source});
+    }
+  }
+}
+
 Calibration two_point_calibration(const Frame<double>& cold, const Frame<double>& hot) {
   if (cold.width() != hot.width() || cold.height() != hot.height())
     throw InvalidArgument("two-point: cold is " + std::to_string(cold.width()) + "x" +
@@ -56,7 +82,7 @@ Calibration two_point_calibration(const Frame<double>& cold, const Frame<double>
                           ") is not warmer than the cold one (mean " + std::to_string(C) + ")");
   Calibration cal{Frame<float>(cold.width(), cold.height()),
                   Frame<float>(cold.width(), cold.height())};
-  const double min_step = 1e-6 * (H - C);
+  const double min_step = (H - C) / kMaxCalibrationGain;
   for (std::size_t i = 0; i < n; ++i) {
     const double c = cold.data()[i], h = hot.data()[i];
     if (h - c > min_step) {
@@ -132,6 +158,7 @@ struct TwoPoint {
                                   (f == &cal.gain ? "gain" : "offset") + " at pixel (" +
                                   std::to_string(x) + "," + std::to_string(y) + ") is " +
                                   std::to_string((*f)(x, y)) + ", not a finite number");
+    check_calibration(cal, "");
     state.gain = cal.gain.clone();
     state.offset = cal.offset.clone();
   }

@@ -369,6 +369,7 @@ Calibration load_calibration(const std::string& path) {
                             "): a calibration must be finite everywhere",
                         {path});
   }
+  check_calibration(cal, path);
   return cal;
 }
 

@@ -233,3 +233,35 @@ TEST(Calibration, RejectsWrongShapeOrType) {
   EXPECT_FALSE(fs::exists(bad));
   EXPECT_EQ(list_dir(dir), (std::vector<std::string>{"cut.npy", "seq.npy", "u16.npy"}));
 }
+
+TEST(Calibration, RefusesCoefficientsOutsideThePhysicalBounds) {
+  // A gain of 3e38 made every sample +inf; as a Kalman warm start the output ran off. Gains are
+  // 0 (dead) or in (0, 1000], offsets within 2^36 DN, as the state loader bounds them.
+  const std::string dir = scratch();
+  auto with = [&](const std::string& name, int x, int y, float gain, float offset) {
+    Calibration cal{Frame<float>(W, H), Frame<float>(W, H)};
+    std::fill(cal.gain.data(), cal.gain.data() + cal.gain.pixels(), 1.0f);
+    cal.gain(x, y) = gain;
+    cal.offset(x, y) = offset;
+    const std::string p = dir + "/" + name;
+    save_calibration(p, cal);
+    return p;
+  };
+  const std::string huge = with("huge.npy", 4, 2, 3e38f, 0);
+  expect_error<DataError>([&] { load_calibration(huge); }, {huge, "gain", "(4, 2)", "1000"});
+  const std::string neg = with("neg.npy", 0, 6, -0.5f, 0);
+  expect_error<DataError>([&] { load_calibration(neg); }, {neg, "gain", "(0, 6)", "-0.5"});
+  const std::string over = with("over.npy", 12, 0, 1000.5f, 0);
+  expect_error<DataError>([&] { load_calibration(over); }, {over, "(12, 0)"});
+  const std::string off = with("off.npy", 3, 3, 1, -1e11f);
+  expect_error<DataError>([&] { load_calibration(off); }, {off, "offset", "(3, 3)", "2^36"});
+  // The bounds themselves and a dead pixel (gain 0, as irnuc calibrate writes) load.
+  EXPECT_NO_THROW(load_calibration(with("edge.npy", 1, 1, 1000.0f, -6.8e10f)));
+  EXPECT_NO_THROW(load_calibration(with("dead.npy", 1, 1, 0.0f, 4000.0f)));
+  // Arrays given directly (no file) are held to the same bounds by the warm start.
+  Calibration cal{Frame<float>(W, H), Frame<float>(W, H)};
+  std::fill(cal.gain.data(), cal.gain.data() + cal.gain.pixels(), 1.0f);
+  cal.gain(5, 5) = 3e38f;
+  auto k = make_corrector("kalman", W, H, {{"mask", 3}});
+  expect_error<DataError>([&] { k->warm_start(cal); }, {"gain", "(5, 5)"});
+}
