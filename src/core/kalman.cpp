@@ -11,6 +11,7 @@
 #include "kalman_rules.hpp"
 #include "kalman_state.hpp"
 #include "method_def.hpp"
+#include "state_bounds.hpp"
 #include "thread_pool.hpp"
 
 namespace irnuc {
@@ -47,6 +48,7 @@ struct Kalman {
     bool initialised = false;
     Frame<float> a, b, paa, pab, pbb;
     KalmanConsts consts{};
+    InputLevel level;  // c subtracted from the input (kalman_state.hpp), fixed on frame 0
     void visit(StateVisitor& v, Params& p) {
       v.started("initialised", initialised);
       visit_kalman_auto(v, p);
@@ -54,6 +56,7 @@ struct Kalman {
       const KalmanConsts want = initialised ? consts_of(p) : KalmanConsts{};
       visit_filter_consts(v, consts, want);
       v.derived("c-radius", consts.radius, want.radius, "mask");
+      v.scalar("input-level", level.c, state_bounds::kLevelBounds);
     }
   };
   // The kernel's constants from the resolved parameters.
@@ -108,13 +111,17 @@ struct Kalman {
                        *p.gain_sigma, *p.bias_sigma);
     st.consts = consts_of(p);
     st.initialised = true;
-    if (s.warm)
+    if (s.warm) {
       apply_warm_start(*s.warm, st.a.data(), st.b.data(), st.paa.data(), st.pbb.data(), n);
+      st.level.shift_bias(st.a.data(), st.b.data(), n);
+    }
   }
 
   void step(MethodStep<Params>& s) {
     auto& st = state;
     const int w = s.width, h = s.height;
+    if (!st.initialised) st.level.choose(s.in);
+    s.in = st.level.apply(s.in);
     if (!st.initialised) start(s);
     const Params& p = s.params;
     // Probe gains need the pre-update covariance: computed from it before the kernel runs, with
@@ -148,6 +155,7 @@ struct Kalman {
     for (int y = 0; y < h; ++y) add_filter_sums(sums, rs[y]);
     set_kalman_means(s.diag, sums, static_cast<double>(w) * h);
     if (px >= 0) set_probe(s.diag, st.paa(px, py), st.pbb(px, py), probe_k);
+    st.level.restore(s.out);
   }
 
   CorrectorState view() const {
@@ -158,6 +166,7 @@ struct Kalman {
   void loaded(Params& p) {
     if (!state.initialised) return;
     state.consts.radius = p.mask / 2;
+    state.level.check_loaded();
     release_scratch();
   }
   void release_scratch() noexcept {

@@ -71,10 +71,13 @@ struct KalmanDg : StagedMethodBase {
     Params& p = s.params;
     auto& st = state;
     const int w = s.width;
+    if (!st.initialised) st.level.choose(s.in);
+    s.in = st.level.apply(s.in);
     if (!st.initialised) {
       // The kalman auto rules, on the paper's clipped window.
       const Frame0Scale f0 = frame0(s.in, p.mask / 2);
       st.start(p, f0.s, f0.mean_t, win, s.warm);
+      if (s.warm) st.level.shift_bias(st.a.data(), st.b.data(), st.a.pixels());
       st.consts.s2 = static_cast<float>(f0.s * f0.s);
     } else if (s.frame == 1 && !p.gate) {
       p.gate = 4.0 * sigma_t(s.in);  // noise alone opens a 4σ gate on 0.5% of pixel-frames
@@ -119,6 +122,7 @@ struct KalmanDg : StagedMethodBase {
     if (p.destripe > 0)
       st.destriper->apply(s.out, st.updated_fraction, s.frame > 0, p.destripe, p.destripe_rows,
                           *runner);
+    st.level.restore(s.out);
   }
 };
 
