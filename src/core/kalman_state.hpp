@@ -151,11 +151,28 @@ struct InputLevel {
     if (lo < 0.0f || hi > kMaxUnshifted) c = lo;
   }
   /// The frame the filter sees: `in` itself, or in − c.
+  /// DataError when a loaded level is no frame-0 level of this input: farther from the
+  /// frame's samples than their span plus 2^20 (a state that does not belong to the input).
   AnyConstView apply(AnyConstView in) {
     if (c == 0.0f) return in;
     if (shifted.width() != in.width || shifted.height() != in.height)
       shifted = Frame<float>(in.width, in.height);
+    if (in.type != PixelType::f32)
+      throw DataError("the state's input-level " + std::to_string(c) +
+                      " is for float input outside [0, 2^20], the input is integer");
     const ConstView<float> v = in.as<float>();
+    float mn = HUGE_VALF, mx = -HUGE_VALF;
+    for (int y = 0; y < in.height; ++y)
+      for (int x = 0; x < in.width; ++x) {
+        const float s = v(x, y);
+        mn = s < mn ? s : mn;
+        mx = s > mx ? s : mx;
+      }
+    const float span = mx - mn;
+    if (!(c >= mn - span - kMaxUnshifted && c <= mx + span + kMaxUnshifted))
+      throw DataError("the state's input-level " + std::to_string(c) +
+                      " is far from this input's samples (" + std::to_string(mn) + " .. " +
+                      std::to_string(mx) + "): the state is not of this input");
     for (int y = 0; y < in.height; ++y) {
       float* d = shifted.data() + static_cast<std::size_t>(y) * in.width;
       for (int x = 0; x < in.width; ++x) d[x] = v(x, y) - c;
