@@ -17,8 +17,8 @@ void check_raw_hints(const RawHints& h, const std::string& path) {
                           {path});
   if (h.width == 0 || h.height == 0)
     throw InvalidArgument(
-        "headerless raw data needs its width and height (RawHints, e.g. "
-        "--width/--height); got " +
+        "headerless raw data needs its width and height (--width and --height; "
+        "width= and height= in Python); got " +
             std::to_string(h.width) + "x" + std::to_string(h.height),
         {path});
   if (!shape_ok(h.width, h.height))

@@ -43,6 +43,20 @@ DisplayStretch default_output_display(const std::string& path, const DisplayStre
   return d;
 }
 
+// "1 frame", "3 frames".
+static std::string frames_text(std::int64_t n) {
+  return std::to_string(n) + (n == 1 ? " frame" : " frames");
+}
+
+// A byte count a user reads at a glance: "320 bytes", "12 kB", "3.1 MB", "410 MB", "2.4 GB".
+static std::string byte_size_text(double bytes) {
+  if (bytes < 1e3) return fmt::format("{:.0f} bytes", bytes);
+  if (bytes < 1e6) return fmt::format("{:.0f} kB", bytes / 1e3);
+  if (bytes < 1e7) return fmt::format("{:.1f} MB", bytes / 1e6);
+  if (bytes < 1e9) return fmt::format("{:.0f} MB", bytes / 1e6);
+  return fmt::format("{:.1f} GB", bytes / 1e9);
+}
+
 // The note for an output type or stretch the user did not ask for, or "". PNG/PGM are for
 // image viewers: the raw DN of a 14-bit camera (about 3000 of 65535) show black, so they are
 // stretched unless --display says otherwise. TIFF stays a data format (float32, the values as
@@ -75,8 +89,8 @@ static std::string output_type_note(const std::string& path, PixelType t, PixelT
   if (input == PixelType::f32) return "";
   std::string size;
   if (frames > 0)
-    size = fmt::format(": {:.0f} MB for {} frames",
-                       4.0 * static_cast<double>(frames) * info.width * info.height / 1e6, frames);
+    size = ": " + byte_size_text(4.0 * static_cast<double>(frames) * info.width * info.height) +
+           " for " + frames_text(frames);
   return "-o " + path + " writes float32 (4 bytes a sample, the input has " +
          std::to_string(pixel_size(input)) + size + "); --out-dtype " + pixel_type_name(input) +
          " rounds to the input's type";
@@ -175,7 +189,7 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
   if (all_frames == 0) throw DataError("the input holds no frames", {job.input, -1});
   if (all_frames >= 0 && fr.first >= all_frames)
     throw DataError("--frames " + fr.text() + " selects no frame: the sequence holds " +
-                        std::to_string(all_frames) + " frames",
+                        frames_text(all_frames),
                     {job.input, -1});
   // The first frame is read before the corrector and the pipeline allocate anything of the
   // declared frame size: a tiny file declaring a huge frame ends here.
@@ -252,9 +266,9 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
   prog.finish();
   if (r.frames == 0) throw DataError("the input holds no frames", {job.input, -1});
   if (r.emitted == 0)
-    throw DataError("--frames " + fr.text() + " selects no frame: the sequence holds " +
-                        std::to_string(r.frames) + " frames",
-                    {job.input, -1});
+    throw DataError(
+        "--frames " + fr.text() + " selects no frame: the sequence holds " + frames_text(r.frames),
+        {job.input, -1});
 
   CorrectSummary s;
   s.frames = r.emitted;

@@ -156,7 +156,9 @@ TEST_F(Frames, EvaluateInfoAndCompareTakeTheSameRange) {
 TEST_F(Frames, HelpShowsOnlyTheChosenMethodsParameters) {
   CliRun plain = run("correct --help");
   ASSERT_EQ(plain.status, 0);
-  EXPECT_EQ(plain.out.find("--noise-var"), std::string::npos) << plain.out;
+  // Without --method: the default method's parameters, and how to see another's.
+  EXPECT_NE(plain.out.find("parameters listed are those of the default method"), std::string::npos)
+      << plain.out;
   EXPECT_NE(plain.out.find("--method NAME --help"), std::string::npos) << plain.out;
   EXPECT_NE(run("compare --help").out.find("--methods NAME[,NAME...] --help"), std::string::npos);
   EXPECT_NE(plain.out.find("--frames"), std::string::npos);

@@ -235,6 +235,11 @@ void MethodOptions::prepare_help(const std::vector<std::string>& chosen) {
                  " --help` lists NAME's (typed, with defaults and ranges), e.g. `" + cmd +
                  " lms --help`; `irnuc methods` lists the methods and `irnuc methods NAME` a "
                  "method's table.");
+  else if (cmd_->count(list ? "--methods" : "--method") == 0)
+    cmd_->footer("The parameters listed are those of the default method, " + ms[0]->name + "; `" +
+                 cmd +
+                 " NAME --help` lists another method's, `irnuc methods` lists "
+                 "the methods.");
   else
     cmd_->footer("Only the parameters of the method" + std::string(ms.size() > 1 ? "s" : "") +
                  " chosen are listed; `irnuc methods` lists the others.");

@@ -49,10 +49,8 @@ void add_correct_options(CLI::App* c, CorrectArgs& a, bool io) {
                /*with_start=*/true);
   a.raw.add(c);
   a.encode.add(c);
-  a.params.add(c, [c, &a]() -> std::vector<std::string> {
-    if (c->count("--method") == 0) return {};
-    return {a.method};
-  });
+  // Without --method, help lists the default method's parameters (the method a run uses).
+  a.params.add(c, [&a]() -> std::vector<std::string> { return {a.method}; });
 }
 
 CorrectJob make_correct_job(const CorrectArgs& a) {

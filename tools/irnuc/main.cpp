@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstddef>
 #include <cstdint>
 #include <cstdio>
 #include <exception>
@@ -79,6 +80,17 @@ int main(int argc, char** argv) {
     app.name("irnuc");
     fmt::print("{}", app.help());
     return kExitUsage;
+  }
+  // `irnuc help [COMMAND]` is `irnuc [COMMAND] --help`.
+  std::vector<char*> args(argv, argv + argc);
+  static char help_flag[] = "--help";
+  if (std::string(argv[1]) == "help") {
+    args.erase(args.begin() + 1);
+    args.insert(
+        args.begin() + std::min<std::ptrdiff_t>(2, static_cast<std::ptrdiff_t>(args.size())),
+        help_flag);
+    argc = static_cast<int>(args.size());
+    argv = args.data();
   }
   const std::string first = argv[1];
   const auto subs = app.get_subcommands({});
