@@ -262,13 +262,13 @@ std::string PyCorrector::repr() const {
 py::tuple correct(py::handle frames, const std::string& method_name, py::handle out,
                   const py::kwargs& kw) {
   PyCorrector c(method_name, kw);
-  FrameStack in(frames, "frames", false, true);
+  FrameStack in(frames, "frames", true, true);  // a 2-D (h, w) array is one frame
   if (in.count() == 0) throw py::value_error("frames holds no frames (shape (0, h, w))");
   std::optional<FloatStack> dst;
   if (out.is_none())
-    dst.emplace(in.count(), in.height(), in.width(), false);
+    dst.emplace(in.count(), in.height(), in.width(), in.is_2d());
   else
-    dst.emplace(out, in.count(), in.height(), in.width(), false);
+    dst.emplace(out, in.count(), in.height(), in.width(), in.is_2d());
   const auto a = in.byte_bounds(), b = dst->byte_bounds();
   if (a.first < b.second && b.first < a.second)
     throw py::value_error("out overlaps the input frames; correct into a separate array");
@@ -431,7 +431,9 @@ bad checksum, non-finite values or parameters that differ from the state's.)doc"
 Corrects a whole (n, h, w) sequence: returns (corrected float32 (n, h, w), stats).
 
 frames: a 3-D array of any real dtype, or any sequence (list, tuple, generator) of
-equal-shape 2-D frames, stacked once by numpy.asarray. uint8/uint16/float32 arrays are read in
+equal-shape 2-D frames, stacked once by numpy.asarray. A single 2-D (h, w) frame is a
+sequence of one frame and returns a corrected (h, w) array (out, if given, is then (h, w) too);
+the stats columns still hold one row. uint8/uint16/float32 arrays are read in
 place; other real dtypes are converted once to float32 as in Corrector.process.
 
 stats is a dict of 1-D arrays with the columns of `irnuc correct --stats`: frame, then the

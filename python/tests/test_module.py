@@ -200,10 +200,34 @@ def test_frame_dtype_and_shape_errors(frame, words):
 
 
 def test_correct_shape_errors():
-    with pytest.raises(ValueError, match="3-D"):
-        irnuc.correct(np.zeros((8, 8), np.uint16))
+    with pytest.raises(ValueError, match=r"2-D \(h, w\) or 3-D \(n, h, w\)"):
+        irnuc.correct(np.zeros(8, np.uint16))
     with pytest.raises(ValueError, match="no frames"):
         irnuc.correct(np.zeros((0, 8, 8), np.uint16))
+
+
+def test_correct_one_2d_frame():
+    rng = np.random.default_rng(5)
+    frame = rng.integers(1000, 3000, size=(12, 16)).astype(np.uint16)
+    one, stats = irnuc.correct(frame, "lms")
+    assert one.shape == (12, 16) and one.dtype == np.float32
+    stacked, _ = irnuc.correct(frame[None], "lms")
+    np.testing.assert_array_equal(one, stacked[0])
+    assert list(stats["frame"]) == [0]
+    out = np.empty((12, 16), np.float32)
+    got, _ = irnuc.correct(frame, "lms", out=out)
+    assert got is out or np.shares_memory(got, out)
+    np.testing.assert_array_equal(out, stacked[0])
+    with pytest.raises(ValueError, match=r"\(12, 16\)"):
+        irnuc.correct(frame, "lms", out=np.empty((1, 12, 16), np.float32))
+
+
+def test_unknown_method_suggests_the_nearest():
+    with pytest.raises(ValueError, match="unknown method 'kalmn'; did you mean kalman\\?"):
+        irnuc.correct(np.zeros((2, 8, 8), np.uint16), "kalmn")
+    with pytest.raises(ValueError) as e:
+        irnuc.Corrector("zzzzzzzz")
+    assert "did you mean" not in str(e.value)
 
 
 def test_every_dtype_accepted(seq):

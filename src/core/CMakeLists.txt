@@ -3,6 +3,7 @@
 irnuc_add_library(irnuc_core core irnuc
   common.cpp
   number_text.cpp
+  nearest_name.cpp
   boxmean.cpp
   registry.cpp
   input_guard.cpp

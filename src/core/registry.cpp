@@ -7,6 +7,7 @@
 #include "input_guard.hpp"
 #include "irnuc/corrector.hpp"
 #include "irnuc/error.hpp"
+#include "irnuc/nearest_name.hpp"
 #include "methods_internal.hpp"
 
 namespace irnuc {
@@ -88,11 +89,16 @@ const std::string& default_method_name() { return methods().front().name; }
 
 const MethodInfo& method(const std::string& name) {
   std::string known;
+  std::vector<std::string> names;
   for (const auto& m : methods()) {
     if (m.name == name) return m;
     known += (known.empty() ? "" : ", ") + m.name;
+    names.push_back(m.name);
   }
-  throw InvalidArgument("unknown method '" + name + "' (known: " + known + ")");
+  const std::string best = nearest_name(name, names);
+  throw InvalidArgument("unknown method '" + name + "'" +
+                        (best.empty() ? "" : "; did you mean " + best + "?") + " (known: " + known +
+                        ")");
 }
 
 namespace {

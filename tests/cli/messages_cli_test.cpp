@@ -77,4 +77,11 @@ TEST_F(MessagesCli, CorrectHelpListsTheDefaultMethodsParameters) {
   }
 }
 
+TEST_F(MessagesCli, UnknownMethodSuggestsTheNearest) {
+  simulate(2);
+  const CliRun r = run("correct raw.npy -o out.npy --method kalmn");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.err.find("unknown method 'kalmn'; did you mean kalman?"), std::string::npos) << r.err;
+}
+
 }  // namespace
