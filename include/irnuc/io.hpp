@@ -307,6 +307,9 @@ class OutputFile {
   OutputFile& operator=(const OutputFile&) = delete;
   /// Appends n bytes (buffered). Throws IoError naming the path.
   void write(const void* data, std::size_t n);
+  /// Hands the buffered bytes to the file (the temporary, or a device written directly) so a
+  /// write error shows before anything is committed. Throws IoError naming the path.
+  void flush();
   /// Flushes and renames/links into place; a second call does nothing. Throws IoError.
   void commit();
 

@@ -590,6 +590,12 @@ void OutputFile::write(const void* data, std::size_t n) {
   io_detail::write_all(impl_->f, data, n, impl_->path, -1);
 }
 
+void OutputFile::flush() {
+  if (impl_->committed || !impl_->f) return;
+  if (std::fflush(impl_->f) != 0 || std::ferror(impl_->f))
+    io_detail::throw_os(impl_->path, "write failed", errno);
+}
+
 void OutputFile::commit() {
   if (impl_->committed) return;
   io_detail::close_and_commit(impl_->f, impl_->tmp, impl_->path);

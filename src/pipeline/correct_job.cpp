@@ -310,6 +310,10 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
     meta = std::make_unique<AtomicTextFile>(job.meta_path);
     meta->out() << j.dump(2) << "\n";
   }
+  // Every sidecar's text reaches its file (a full disk, /dev/full) before any output is
+  // committed: a failing sidecar leaves no output behind.
+  if (stats) stats->flush();
+  if (meta) meta->flush();
   // The state is renamed into place before the other outputs are committed.
   if (!job.state_out.empty()) save_state_file(job.state_out, corrector->save_state());
   // Commit only after every stage succeeded: a failed run leaves none of its outputs behind.

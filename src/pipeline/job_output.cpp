@@ -47,6 +47,13 @@ AtomicTextFile::AtomicTextFile(std::string path)
 
 AtomicTextFile::~AtomicTextFile() = default;  // file_ discards an uncommitted temporary
 
+void AtomicTextFile::flush() {
+  if (done_) return;
+  os_.flush();
+  if (!os_) throw IoError("write failed", {path_, -1});
+  file_.flush();
+}
+
 void AtomicTextFile::commit() {
   if (done_) return;
   os_.flush();

@@ -30,6 +30,9 @@ class AtomicTextFile {
   explicit AtomicTextFile(std::string path);
   ~AtomicTextFile();
   std::ostream& out() { return os_; }
+  /// Writes out the buffered text (to the temporary) and throws IoError on a write error, so a
+  /// failing sidecar is seen before any output is committed.
+  void flush();
   void commit();
   AtomicTextFile(const AtomicTextFile&) = delete;
   AtomicTextFile& operator=(const AtomicTextFile&) = delete;

@@ -57,3 +57,18 @@ TEST_F(FullDiskCli, WriteErrorNamesTheOutputAndLeavesNothing) {
     EXPECT_TRUE(listing(inputs).empty()) << out << " left " << listing(inputs).front();
   }
 }
+
+// A sidecar that cannot be written (/dev/full: ENOSPC on every write) fails the run before any
+// output is committed: exit 2 naming the sidecar, and neither the sequence nor the other
+// sidecars are left.
+TEST_F(FullDiskCli, FailingSidecarLeavesNoOutput) {
+  ASSERT_EQ(run("simulate --size 32x24 --frames 6 --seed 2 -o raw.npy --truth t.npy").status, 0);
+  const auto inputs = listing();
+  for (const std::string side :
+       {"--stats /dev/full --meta m.json", "--meta /dev/full --stats s.csv"}) {
+    CliRun r = run("correct raw.npy --method kalman -o o.npy --state-out s.irnuc " + side);
+    EXPECT_EQ(r.status, 2) << side << "\n" << r.err;
+    EXPECT_NE(r.err.find("/dev/full"), std::string::npos) << side << ": " << r.err;
+    EXPECT_TRUE(listing(inputs).empty()) << side << " left " << listing(inputs).front();
+  }
+}
