@@ -53,8 +53,7 @@ class Scorer {
       if (job_.peak) {
         pk = *job_.peak;
       } else {
-        const float mx = *std::max_element(tf_.data(), tf_.data() + tf_.pixels());
-        pk = default_peak(truth_->info().type, mx);
+        pk = reference_peak(truth_->info().type, tf_, job_.truth, i);
       }
     }
     const ConstView<float> tview = tf_.view();

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <span>
 
 #include "irnuc/error.hpp"
 #include "job_output.hpp"
@@ -18,6 +19,23 @@ double default_peak(PixelType t, double max_value) {
   for (int b : {8, 10, 12, 14, 16})
     if (max_value <= std::ldexp(1.0, b) - 1) return std::ldexp(1.0, b) - 1;
   return std::max(max_value, 1.0);
+}
+
+double reference_peak(PixelType t, const Frame<float>& ref, const std::string& path,
+                      std::int64_t frame) {
+  bool any = false;
+  float mx = 0;
+  for (const float v : std::span<const float>(ref.data(), ref.pixels()))
+    if (std::isfinite(v)) {
+      mx = any ? std::max(mx, v) : v;
+      any = true;
+    }
+  if (!any)
+    throw DataError(
+        "the frame holds no finite value (all NaN or infinite): nothing to score "
+        "against",
+        {path, frame});
+  return default_peak(t, mx);
 }
 
 FrameMetrics mean_metrics(const std::vector<FrameMetrics>& rows, std::size_t i0, std::size_t i1) {
@@ -129,9 +147,8 @@ MetricsTable evaluate_sequences(const std::string& truth_path, const std::string
     if (peak) {
       pk = *peak;
     } else {
-      const Frame<float>& ref = truth ? tf : cf;
-      const float mx = *std::max_element(ref.data(), ref.data() + ref.pixels());
-      pk = default_peak(truth ? truth->info().type : test->info().type, mx);
+      pk = truth ? reference_peak(truth->info().type, tf, truth_path, i)
+                 : reference_peak(test->info().type, cf, test_path, i);
     }
     const ConstView<float> tview = tf.view();
     const FrameMetrics m = seq.next(truth ? &tview : nullptr, cf.view(), pk);

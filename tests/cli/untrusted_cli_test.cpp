@@ -10,10 +10,12 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include "cli_fixture.hpp"
+#include "irnuc/io.hpp"
 
 namespace fs = std::filesystem;
 using irnuc::test::CliRun;
@@ -143,3 +145,28 @@ TEST_F(UntrustedCli, AFifoWithNoWriterIsRefusedAtOnce) {
 }
 
 }  // namespace
+
+// A truth (or a reference-free test) holding no finite value is bad data, not bad usage:
+// exit 2 naming the file and the frame, and no CSV.
+TEST_F(UntrustedCli, EvaluateAndCompareRefuseAnAllNanTruthAsData) {
+  ASSERT_EQ(run("simulate --size 32x24 --frames 4 --seed 1 -o raw.npy --truth truth.npy").status,
+            0);
+  {
+    auto w = irnuc::create_sequence((dir / "nan.npy").string(), 32, 24, irnuc::PixelType::f32);
+    irnuc::Frame<float> f(32, 24);
+    for (int y = 0; y < 24; ++y)
+      for (int x = 0; x < 32; ++x) f(x, y) = std::numeric_limits<float>::quiet_NaN();
+    for (int k = 0; k < 4; ++k) w->write(irnuc::ConstView<float>(f.view()));
+    w->commit();
+  }
+  for (const std::string args :
+       {"evaluate --truth nan.npy --test raw.npy --csv m.csv",
+        "evaluate --test nan.npy --csv m.csv",
+        "compare raw.npy --truth nan.npy --methods highpass --csv m.csv"}) {
+    const CliRun r = run(args);
+    EXPECT_EQ(r.status, 2) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find("nan.npy"), std::string::npos) << args << ": " << r.err;
+    EXPECT_NE(r.err.find("no finite value"), std::string::npos) << args << ": " << r.err;
+    EXPECT_FALSE(fs::exists(dir / "m.csv")) << args;
+  }
+}

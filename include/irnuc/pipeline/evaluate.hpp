@@ -18,6 +18,12 @@ namespace irnuc {
 /// u16, and for f32 the smallest 2^b − 1 (b = 8, 10, 12, 14, 16) at or above the maximum.
 double default_peak(PixelType t, double max_value);
 
+/// default_peak of the reference frame `ref` (frame `frame` of `path`), from the largest of its
+/// finite values (NaN and infinite pixels are skipped). Throws DataError naming the file and
+/// frame when it holds no finite value (an all-NaN truth has no peak to score against).
+double reference_peak(PixelType t, const Frame<float>& ref, const std::string& path,
+                      std::int64_t frame);
+
 /// Mean over rows [i0, i1) of each metric (NaN columns stay NaN). i0 < i1 ≤ rows.size().
 FrameMetrics mean_metrics(const std::vector<FrameMetrics>& rows, std::size_t i0, std::size_t i1);
 
