@@ -23,6 +23,7 @@ def read_stats(stats):
             raise ValueError(f"{path}: not a stats CSV of `irnuc correct --stats` "
                              "(the header must start with 'frame')")
         header = rows[0]
+        lines = [i + 1 for i, r in enumerate(rows) if r and i > 0]
         body = [r for r in rows[1:] if r]
         out = {}
         for j, name in enumerate(header):
@@ -30,10 +31,36 @@ def read_stats(stats):
                 col = [float(r[j]) for r in body]
             except (IndexError, ValueError) as e:
                 raise ValueError(f"{path}: bad value in column {name}: {e}") from None
+            if name == "frame":
+                _check_frame_numbers(col, lambda k: f"{path}: line {lines[k]}")
             out[name] = np.asarray(col, dtype=np.int64 if name == "frame" else np.float64)
     if "frame" not in out:
         raise ValueError("stats have no 'frame' column")
+    if isinstance(stats, dict):
+        _check_frame_numbers([float(v) for v in np.ravel(out["frame"])],
+                             lambda k: f"stats row {k}")
     return out
+
+
+# The largest frame number a stats table may hold: beyond any real recording (2^40 frames are
+# 35 years at 1000 fps), so 1e18 is a corrupt file, not a long run.
+MAX_FRAME = 2 ** 40
+
+
+def _check_frame_numbers(col, where):
+    """Frame numbers must be whole, 0 <= f <= MAX_FRAME and strictly increasing (as `irnuc
+    correct --stats` writes them): ValueError naming where(k) of the first bad row k."""
+    prev = None
+    for k, f in enumerate(col):
+        if not (f == f and 0 <= f <= MAX_FRAME and f == int(f)):
+            raise ValueError(f"{where(k)}: frame number {f:g} is not a whole number in "
+                             f"0..{MAX_FRAME}")
+        if prev is not None and f <= prev:
+            raise ValueError(f"{where(k)}: frame number {int(f)} "
+                             f"{'repeats' if f == prev else 'goes back from'} "
+                             f"{'the previous row' if f == prev else int(prev)}: the frame "
+                             "column must increase")
+        prev = f
 
 
 def diagnostic_specs(columns, method=None):
@@ -85,11 +112,45 @@ def read_meta(meta):
     """The run metadata: None, a dict, or the path of ``irnuc correct --meta`` JSON."""
     if meta is None or isinstance(meta, dict):
         return meta
-    with open(os.fspath(meta)) as f:
+    path = os.fspath(meta)
+    with open(path) as f:
         try:
-            return json.load(f)
-        except json.JSONDecodeError as e:
-            raise ValueError(f"{os.fspath(meta)}: not valid JSON: {e}") from None
+            j = json.load(f)
+        except (json.JSONDecodeError, UnicodeDecodeError) as e:
+            raise ValueError(f"{path}: not valid JSON: {e}") from None
+    if not isinstance(j, dict):
+        raise ValueError(f"{path}: run metadata must be a JSON object, got {type(j).__name__}")
+    return j
+
+
+def check_run_meta(meta, where):
+    """ValueError naming `where` when the keys the report reads from ``irnuc correct --meta``
+    have the wrong types (a missing key is fine: the page leaves it out)."""
+    if meta is None:
+        return meta
+    if not isinstance(meta, dict):
+        raise ValueError(f"{where}: run metadata must be a JSON object, got {type(meta).__name__}")
+    def bad(key, want):
+        raise ValueError(f"{where}: run metadata key {key!r} must be {want}, got "
+                         f"{json.dumps(meta[key])[:60]}")
+    for k in ("method", "citation"):
+        if k in meta and not isinstance(meta[k], str):
+            bad(k, "a string")
+    for k in ("seconds", "correct_seconds", "mpix_per_s"):
+        if k in meta and (isinstance(meta[k], bool) or not isinstance(meta[k], (int, float))):
+            bad(k, "a number")
+    if "probe" in meta and not (isinstance(meta["probe"], list) and len(meta["probe"]) == 2
+                                and all(isinstance(v, int) and not isinstance(v, bool)
+                                        for v in meta["probe"])):
+        bad("probe", "[x, y] (two integers)")
+    if "params" in meta and not isinstance(meta["params"], (dict, type(None))):
+        bad("params", "an object")
+    if "param_table" in meta:
+        t = meta["param_table"]
+        if not isinstance(t, (dict, type(None))) or not all(
+                isinstance(v, dict) for v in (t or {}).values()):
+            bad("param_table", "an object of objects")
+    return meta
 
 
 def parse_frame_range(frames):

@@ -44,7 +44,7 @@ import numpy as np
 from ._atomic import replacing_file, replacing_folder, save_figure
 from .frame_figures import bin2, correction_png, pick_frames, strip_png
 from .report_data import (Sequence, diagnostic_figures, diagnostic_notes, parse_frame_range,
-                          read_meta, read_stats, stats_in_range)
+                          check_run_meta, read_meta, read_stats, stats_in_range)
 
 # Figure geometry. Sizes are whole quarter inches at an integer DPI, so every PNG is exactly
 # size_in * DPI pixels (no rounding); tests check the PNG headers against these numbers.
@@ -534,7 +534,8 @@ def report(raw, corrected, stats=None, truth=None, out_dir="irnuc-report", meta=
     else:
         st = stats_in_range(read_stats(stats), first, last, n)
     stage = _Stages(progress, 6)
-    md = read_meta(meta)
+    md = check_run_meta(read_meta(meta),
+                        os.fspath(meta) if isinstance(meta, (str, os.PathLike)) else "meta")
     sim = None
     if ts is not None and ts.path and os.path.exists(ts.path + ".json"):
         sim = read_meta(ts.path + ".json")  # the sidecar `irnuc simulate` writes

@@ -12,6 +12,7 @@ import struct
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 # Skips the module cleanly when the C++ extension is not built (nothing here runs without it).
@@ -370,3 +371,62 @@ def test_report_tells_when_kalman_mr_learns_nothing(tmp_path):
     irnuc.report(raw, cor, dict(stats, learnt=np.ones(30)), out_dir=tmp_path / "r2",
                  meta={"method": "kalman-mr"})
     assert "No usable shift" not in open(tmp_path / "r2" / "index.html").read()
+
+
+def _stats_csv(path, stats, frames):
+    cols = [k for k in stats if k != "frame"]
+    lines = ["frame," + ",".join(cols)]
+    for i, f in enumerate(frames):
+        lines.append(f"{f}," + ",".join(repr(float(stats[c][i])) for c in cols))
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def test_stats_csv_with_bad_frame_numbers_is_refused(tmp_path, run):
+    raw, _, cor, stats = run
+    n = len(stats["frame"])
+    ok = list(range(n))
+    for frames, line, what in [(ok[:3] + [2] + ok[4:], 5, "repeats"),
+                               (ok[:5] + [1] + ok[6:], 7, "goes back"),
+                               ([-1] + ok[1:], 2, "not a whole number"),
+                               (ok[:7] + ["1e18"] + ok[8:], 9, "not a whole number"),
+                               (ok[:2] + ["2.5"] + ok[3:], 4, "not a whole number")]:
+        bad = _stats_csv(tmp_path / "bad.csv", stats, frames)
+        with pytest.raises(ValueError, match=rf"bad\.csv: line {line}: .*{what}"):
+            irnuc.report(raw, cor, bad, out_dir=tmp_path / "r")
+        assert not (tmp_path / "r").exists()
+    with pytest.raises(ValueError, match="stats row 1: .*repeats"):
+        irnuc.report(raw, cor, dict(stats, frame=[0] * n), out_dir=tmp_path / "r")
+    # The command line: exit 2, the file and line named, no traceback, no folder.
+    np.save(tmp_path / "raw.npy", raw)
+    np.save(tmp_path / "cor.npy", cor)
+    _stats_csv(tmp_path / "bad.csv", stats, ["1e18"] + ok[1:])
+    r = subprocess.run([sys.executable, "-m", "irnuc.report", "--raw", "raw.npy", "--corrected",
+                        "cor.npy", "--stats", "bad.csv", "-o", "rep"], cwd=tmp_path,
+                       env=py_env(), capture_output=True, text=True)
+    assert r.returncode == 2 and "bad.csv: line 2" in r.stderr, r.stderr
+    assert "Traceback" not in r.stderr and not (tmp_path / "rep").exists()
+
+
+def test_hostile_meta_is_refused_naming_the_file(tmp_path, run):
+    raw, _, cor, stats = run
+    np.save(tmp_path / "raw.npy", raw)
+    np.save(tmp_path / "cor.npy", cor)
+    _stats_csv(tmp_path / "s.csv", stats, list(range(len(stats["frame"]))))
+    for text, what in [("[1, 2]", "JSON object"), ('"kalman"', "JSON object"),
+                       ('{"method": 3}', "'method'"), ('{"seconds": "fast"}', "'seconds'"),
+                       ('{"probe": "10,10"}', "'probe'"), ('{"probe": [1]}', "'probe'"),
+                       ('{"params": [1]}', "'params'"), ('{"param_table": {"a": 1}}',
+                                                         "'param_table'"),
+                       ("\xff\xfe", "not valid JSON")]:
+        (tmp_path / "m.json").write_bytes(text.encode("latin-1"))
+        r = subprocess.run([sys.executable, "-m", "irnuc.report", "--raw", "raw.npy",
+                            "--corrected", "cor.npy", "--stats", "s.csv", "--meta", "m.json",
+                            "-o", "rep"], cwd=tmp_path, env=py_env(), capture_output=True,
+                           text=True)
+        assert r.returncode == 2, (text, r.stderr)
+        assert "m.json: " in r.stderr and what in r.stderr, (text, r.stderr)
+        assert "Traceback" not in r.stderr and not (tmp_path / "rep").exists(), text
+    # Missing keys are fine: the page leaves them out.
+    irnuc.report(raw, cor, stats, out_dir=tmp_path / "ok", meta={"params": {"q": 1}})
+    assert (tmp_path / "ok" / "index.html").exists()
