@@ -71,17 +71,29 @@ std::string choose_output_rate(RawHints& hints, const SequenceInfo& input,
                       : format_number(r.value()) + " (" + std::to_string(r.num) + "/" +
                             std::to_string(r.den) + ")";
   };
+  // Matroska's timestamps are milliseconds: a faster rate is stored as 1000 fps.
+  const bool mkv = file_extension(out_path) == ".mkv";
+  const auto capped = [&](std::string note, Rational r) {
+    if (mkv && r.known() && r.value() > 1000)
+      note +=
+          "; warning: .mkv stores at most 1000 fps (millisecond timestamps): the file will "
+          "state 1000 fps, not " +
+          fps(r);
+    return note;
+  };
   const std::string head = out_path + " at ";
   if (hints.frame_rate.known()) {
     hints.time_base = {};
     const Rational in = input.frame_rate;
-    return head + fps(hints.frame_rate) + " fps (--fps" +
-           (in.known() && !(in == hints.frame_rate) ? "; the input states " + fps(in) : "") + ")";
+    return capped(
+        head + fps(hints.frame_rate) + " fps (--fps" +
+            (in.known() && !(in == hints.frame_rate) ? "; the input states " + fps(in) : "") + ")",
+        hints.frame_rate);
   }
   if (input.frame_rate.known()) {
     hints.frame_rate = input.frame_rate;
     hints.time_base = input.time_base;
-    return head + fps(input.frame_rate) + " fps (the input's)";
+    return capped(head + fps(input.frame_rate) + " fps (the input's)", input.frame_rate);
   }
   return head + "30 fps (default: the input states no frame rate; set one with --fps)";
 }

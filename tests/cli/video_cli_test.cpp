@@ -121,3 +121,26 @@ TEST_F(VideoCli, LynredCarVideoDirectly) {
 }
 
 #endif
+
+#ifdef IRNUC_HAVE_VIDEO
+// Matroska keeps millisecond timestamps: a rate above 1000 fps is stored as 1000 fps, which
+// correct and convert say, naming the rate asked for; an .mp4 or a 1000 fps .mkv is not warned.
+TEST_F(VideoCli, MkvWarnsOfTheRateItCannotStore) {
+  simulate(6);
+  for (const std::string cmd : {"correct raw.npy --mask 5", "convert raw.npy"}) {
+    CliRun r = run(cmd + " --fps 5000 -o fast.mkv");
+    ASSERT_EQ(r.status, 0) << cmd << ": " << r.err;
+    EXPECT_NE(r.err.find("warning: .mkv stores at most 1000 fps"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("not 5000"), std::string::npos) << cmd << ": " << r.err;
+    for (const char* ok : {" --fps 5000 -o fast.mp4", " --fps 1000 -o ms.mkv"}) {
+      r = run(cmd + ok);
+      ASSERT_EQ(r.status, 0) << cmd << ok << ": " << r.err;
+      EXPECT_EQ(r.err.find("warning"), std::string::npos) << cmd << ok << ": " << r.err;
+    }
+    // The input's own rate is checked alike.
+    r = run(cmd.substr(0, cmd.find(' ')) + " fast.mp4 -o again.mkv");
+    ASSERT_EQ(r.status, 0) << cmd << ": " << r.err;
+    EXPECT_NE(r.err.find("not 5000"), std::string::npos) << cmd << ": " << r.err;
+  }
+}
+#endif
