@@ -192,7 +192,8 @@ def test_compare_report_frames_and_maps(cli, tmp_path):
     r = run("compare", "raw.npy", "--methods", "kalman,cs", "--threads", "1", "--report", "rep",
             "--show-frames", "10,30", "--csv", "m.csv")
     assert r.returncode == 0, r.stderr
-    assert any(x.startswith("method") and x.split()[-2:] == ["sharp", "leak"]
+    assert any(x.startswith("method")
+               and x.split()[-5:] == ["sharp", "leak", "kept", "map", "loss"]
                for x in r.stdout.splitlines())
     rep = tmp_path / "rep"
     summary = json.load(open(rep / "summary.json"))
