@@ -253,17 +253,7 @@ struct KalmanMr {
     Params& p_ = io.params;
     const int w = m.w, h = m.h;
     float lo = std::numeric_limits<float>::infinity(), hi = -lo;
-    with_input(io.in, [&](auto v) {
-      for (int y = 0; y < h; ++y) {
-        const auto* r = v.row(y);
-        float* d = m.y_cur.data() + static_cast<std::size_t>(y) * w;
-        for (int x = 0; x < w; ++x) {
-          d[x] = static_cast<float>(r[x]);
-          lo = std::min(lo, d[x]);
-          hi = std::max(hi, d[x]);
-        }
-      }
-    });
+    copy_with_range(io.in, m.y_cur.data(), lo, hi);
     const bool first = io.frame == 0;
     m.info = KalmanMrFrameInfo{};
     if (first) {

@@ -546,20 +546,7 @@ struct Structured {
     const Params& p = io.params;
     const int w = m.w, h = m.h;
     float lo = std::numeric_limits<float>::infinity(), hi = -lo;
-    with_input(io.in, [&](auto v) {
-      for (int y = 0; y < h; ++y) {
-        const auto* r = v.row(y);
-        float* d = m.y.data() + static_cast<std::size_t>(y) * w;
-        // The ternary form is minps/maxps, which the compiler vectorises (std::min's NaN
-        // order keeps it scalar); the input holds no NaN here.
-        for (int x = 0; x < w; ++x) {
-          const float v = static_cast<float>(r[x]);
-          d[x] = v;
-          lo = v < lo ? v : lo;
-          hi = v > hi ? v : hi;
-        }
-      }
-    });
+    copy_with_range(io.in, m.y.data(), lo, hi);
     m.info = StructuredFrameInfo{};
     if (io.frame == 0) m.start();
     const int finest = std::min(p.register_level, m.levels - 1);
