@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
+#include "engine/kalman_driver.hpp"
+#include "engine/kalman_kernel.hpp"
 #include "irnuc/boxmean.hpp"
 #include "irnuc/kalman.hpp"
-#include "kalman_driver.hpp"
-#include "kalman_kernel.hpp"
 
 using namespace irnuc;
 

@@ -25,13 +25,13 @@ set(IRNUC_PY_OUT ${PROJECT_BINARY_DIR}/python/irnuc)
 
 pybind11_add_module(_irnuc MODULE NO_EXTRAS  # no LTO: the core is linked as plain static libraries
   src/module.cpp
-  src/arrays.cpp
-  src/corrector.cpp
-  src/io.cpp
-  src/simulate.cpp
-  src/params.cpp
-  src/metrics.cpp
-  src/correct_file.cpp)
+  src/numpy_frames.cpp
+  src/bind_corrector.cpp
+  src/bind_io.cpp
+  src/bind_simulate.cpp
+  src/kwargs_params.cpp
+  src/bind_metrics.cpp
+  src/bind_correct_file.cpp)
 # irnuc._correct_file runs the same correct job as `irnuc correct` (irnuc::pipeline).
 target_link_libraries(_irnuc PRIVATE irnuc::pipeline irnuc::io irnuc::core irnuc_warnings)
 if(TARGET irnuc_video)

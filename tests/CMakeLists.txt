@@ -19,6 +19,9 @@ function(irnuc_test_exe name dir)
 endfunction()
 
 irnuc_test_exe(irnuc_core_tests core irnuc::core)
+# src/core's rooms keep to the layering their CMake targets declare.
+add_test(NAME core_layering COMMAND ${CMAKE_COMMAND} -DCORE=${PROJECT_SOURCE_DIR}/src/core
+         "-DROOMS=${IRNUC_CORE_ROOMS}" -P ${CMAKE_CURRENT_SOURCE_DIR}/layering.cmake)
 irnuc_test_exe(irnuc_io_tests io irnuc::io irnuc::core)
 # The soak test (issue 11): every method over 10^5 frames; `ctest -L soak` runs only it.
 file(GLOB IRNUC_SOAK_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/soak/*.cpp)

@@ -8,11 +8,11 @@
 #include <random>
 #include <vector>
 
+#include "engine/kalman_rules.hpp"
 #include "irnuc/error.hpp"
 #include "irnuc/kalman.hpp"
 #include "irnuc/kalman_dg.hpp"
 #include "irnuc/simulate.hpp"
-#include "kalman_rules.hpp"
 
 using namespace irnuc;
 

@@ -16,17 +16,17 @@
 #include <string>
 #include <vector>
 
+#include "engine/kalman_driver.hpp"
+#include "engine/kalman_kernel.hpp"
+#include "engine/kalman_state.hpp"
+#include "framework/thread_pool.hpp"
 #include "irnuc/boxmean.hpp"
 #include "irnuc/corrector.hpp"
 #include "irnuc/kalman.hpp"
 #include "irnuc/two_point.hpp"
-#include "kalman_driver.hpp"
-#include "kalman_kernel.hpp"
-#include "kalman_state.hpp"
-#include "methods_internal.hpp"
+#include "methods/methods_internal.hpp"
 #include "naive_reference.hpp"
 #include "test_sequences.hpp"
-#include "thread_pool.hpp"
 
 // Counts plain operator new calls while armed: process() must not allocate. The replacement
 // pair is malloc/free (also what sanitizers expect); aligned new/delete keep their defaults.

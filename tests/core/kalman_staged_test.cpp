@@ -13,10 +13,10 @@
 #include <string>
 #include <vector>
 
+#include "engine/kalman_kernel.hpp"
 #include "irnuc/corrector.hpp"
 #include "irnuc/error.hpp"
 #include "irnuc/kalman_robust.hpp"
-#include "kalman_kernel.hpp"
 
 using namespace irnuc;
 

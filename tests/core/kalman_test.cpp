@@ -9,10 +9,10 @@
 #include <utility>
 #include <vector>
 
+#include "engine/kalman_rules.hpp"
 #include "irnuc/boxmean.hpp"
 #include "irnuc/error.hpp"
 #include "irnuc/kalman.hpp"
-#include "kalman_rules.hpp"
 #include "naive_reference.hpp"
 #include "test_sequences.hpp"
 
@@ -124,7 +124,9 @@ TEST(Kalman, ConstantInputKeepsItsLevel) {
         lo = std::min(lo, out.data()[i]);
         hi = std::max(hi, out.data()[i]);
       }
-      if (m.name == "kalman") EXPECT_FLOAT_EQ(out.data()[0], out.data()[out.pixels() - 1]);
+      if (m.name == "kalman") {
+        EXPECT_FLOAT_EQ(out.data()[0], out.data()[out.pixels() - 1]);
+      }
     }
     if (m.name == "kalman") {
       EXPECT_GE(lo, 1234.0f);

@@ -14,7 +14,7 @@
 
 #include "irnuc/error.hpp"
 #include "irnuc/rivals.hpp"
-#include "methods_internal.hpp"
+#include "methods/methods_internal.hpp"
 #include "test_sequences.hpp"
 
 using namespace irnuc;

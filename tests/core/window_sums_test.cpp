@@ -14,10 +14,10 @@
 #include <utility>
 #include <vector>
 
+#include "engine/kalman_kernel.hpp"
+#include "engine/rival_filters.hpp"
+#include "engine/window_sums.hpp"
 #include "irnuc/boxmean.hpp"
-#include "kalman_kernel.hpp"
-#include "rival_filters.hpp"
-#include "window_sums.hpp"
 
 using namespace irnuc;
 

@@ -1,0 +1,124 @@
+// SPDX-License-Identifier: Apache-2.0
+// Spatial filters of the rival methods: 4-neighbour mean, box mean and local variance (on the
+// window-sum engine), Gaussian.
+#include "engine/rival_filters.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <hwy/highway.h>
+
+#include "engine/window_sums-inl.hpp"
+
+namespace irnuc::detail {
+
+namespace wsum = HWY_NAMESPACE::wsum;
+
+void four_neighbor_mean(const float* in, float* out, int w, int h) noexcept {
+  for (int y = 0; y < h; ++y) {
+    const float* row = in + static_cast<std::ptrdiff_t>(y) * w;
+    const float* up = y > 0 ? row - w : nullptr;
+    const float* dn = y + 1 < h ? row + w : nullptr;
+    float* o = out + static_cast<std::ptrdiff_t>(y) * w;
+    for (int x = 0; x < w; ++x) {
+      float s = 0;
+      int n = 0;
+      if (x > 0) {
+        s += row[x - 1];
+        ++n;
+      }
+      if (x + 1 < w) {
+        s += row[x + 1];
+        ++n;
+      }
+      if (up) {
+        s += up[x];
+        ++n;
+      }
+      if (dn) {
+        s += dn[x];
+        ++n;
+      }
+      // A 1×1 frame has no neighbour: the pixel is its own desired value (zero error).
+      o[x] = n ? s / static_cast<float>(n) : row[x];
+    }
+  }
+}
+
+void box_mean_plane(const float* in, float* out, int w, int h, int r, double* colsum) noexcept {
+  wsum::RunningFrame(ConstView<float>(in, w, h), r, colsum, nullptr,
+                     [&](int y, int rows, auto&& sums) {
+                       float* o = out + static_cast<std::ptrdiff_t>(y) * w;
+                       sums([&](int x, double s, double, int cols) {
+                         o[x] = static_cast<float>(s / (rows * cols));
+                       });
+                     });
+}
+
+std::vector<float> gaussian_taps(double sigma, int r) {
+  std::vector<double> g(static_cast<std::size_t>(2 * r + 1));
+  double sum = 0;
+  for (int i = -r; i <= r; ++i) {
+    g[static_cast<std::size_t>(i + r)] = std::exp(-0.5 * i * i / (sigma * sigma));
+    sum += g[static_cast<std::size_t>(i + r)];
+  }
+  std::vector<float> t(g.size());
+  for (std::size_t i = 0; i < g.size(); ++i) t[i] = static_cast<float>(g[i] / sum);
+  return t;
+}
+
+void gaussian_plane(const float* in, float* out, float* tmp, int w, int h, const float* taps,
+                    int r) noexcept {
+  // Horizontal pass into tmp, each output normalised by the taps that fall inside the row.
+  for (int y = 0; y < h; ++y) {
+    const float* row = in + static_cast<std::ptrdiff_t>(y) * w;
+    float* t = tmp + static_cast<std::ptrdiff_t>(y) * w;
+    for (int x = 0; x < w; ++x) {
+      const int lo = std::max(0, x - r), hi = std::min(w - 1, x + r);
+      float s = 0, ws = 0;
+      for (int xx = lo; xx <= hi; ++xx) {
+        const float g = taps[xx - x + r];
+        s += g * row[xx];
+        ws += g;
+      }
+      t[x] = s / ws;
+    }
+  }
+  // Vertical pass: row-major accumulation keeps the inner loop contiguous.
+  for (int y = 0; y < h; ++y) {
+    const int lo = std::max(0, y - r), hi = std::min(h - 1, y + r);
+    float ws = 0;
+    for (int yy = lo; yy <= hi; ++yy) ws += taps[yy - y + r];
+    const float inv = 1.0f / ws;
+    float* o = out + static_cast<std::ptrdiff_t>(y) * w;
+    std::fill(o, o + w, 0.0f);
+    for (int yy = lo; yy <= hi; ++yy) {
+      const float g = taps[yy - y + r] * inv;
+      const float* t = tmp + static_cast<std::ptrdiff_t>(yy) * w;
+      for (int x = 0; x < w; ++x) o[x] += g * t[x];
+    }
+  }
+}
+
+void local_variance(const AnyConstView& in, float* var, int r, double* colsum,
+                    double* colsq) noexcept {
+  with_input(in, [&](auto v) {
+    wsum::RunningFrame(v, r, colsum, colsq, [&](int y, int rows, auto&& sums) {
+      float* o = var + static_cast<std::ptrdiff_t>(y) * v.width;
+      sums([&](int x, double s, double q, int cols) {
+        const double n = static_cast<double>(rows) * cols;
+        const double mean = s / n;
+        o[x] = static_cast<float>(std::max(q / n - mean * mean, 0.0));
+      });
+    });
+  });
+}
+
+float median_inplace(float* v, std::size_t n) noexcept {
+  if (n == 0) return 0.0f;
+  float* mid = v + n / 2;
+  std::nth_element(v, mid, v + n);
+  return *mid;
+}
+
+}  // namespace irnuc::detail

@@ -1,0 +1,39 @@
+// SPDX-License-Identifier: Apache-2.0
+// Internal: allocation-free spatial filters and input access shared by the rival methods.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "framework/pixel_dispatch.hpp"
+#include "irnuc/frame.hpp"
+
+namespace irnuc::detail {
+
+/// Mean of the 4 nearest neighbours (left, right, up, down) of each pixel of a dense w×h plane;
+/// at borders the mean of the neighbours that exist; a 1×1 plane copies itself. O(w·h).
+void four_neighbor_mean(const float* in, float* out, int w, int h) noexcept;
+
+/// Mean over the (2r+1)² window clipped to the image of a dense w×h plane, by running sums in
+/// double. `colsum` holds w doubles. O(w·h), independent of r.
+void box_mean_plane(const float* in, float* out, int w, int h, int r, double* colsum) noexcept;
+
+/// Normalised Gaussian taps g[0..2r] ∝ exp(−(i−r)²/(2σ²)), summing to 1.
+std::vector<float> gaussian_taps(double sigma, int r);
+
+/// Separable Gaussian over the window clipped to the image, renormalised by the weight inside
+/// it (exact for the 2-D clipped window since the weights are separable). `tmp` is a dense w×h
+/// plane, `taps` 2r+1 values from gaussian_taps. O(w·h·r).
+void gaussian_plane(const float* in, float* out, float* tmp, int w, int h, const float* taps,
+                    int r) noexcept;
+
+/// Local spatial variance (DN²) of the input over the clipped (2r+1)² window,
+/// E[Y²] − E[Y]², clamped ≥ 0. `colsum` and `colsq` hold w doubles each. O(w·h), any r.
+void local_variance(const AnyConstView& in, float* var, int r, double* colsum,
+                    double* colsq) noexcept;
+
+/// Median of v[0..n) (upper median for even n); reorders v. O(n) average.
+float median_inplace(float* v, std::size_t n) noexcept;
+
+}  // namespace irnuc::detail

@@ -1,0 +1,728 @@
+// SPDX-License-Identifier: Apache-2.0
+// The `structured` method: the fixed pattern as a sum of column offsets, row offsets and pixel
+// grain, each learnt only from registered whole-pixel frame pairs (where the scene cancels) and
+// applied in proportion to the split-half reliability of its own estimate.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "engine/mr_register.hpp"
+#include "engine/rival_filters.hpp"
+#include "framework/state_bounds.hpp"
+#include "irnuc/error.hpp"
+#include "methods/method_def.hpp"
+
+namespace irnuc {
+namespace detail {
+namespace {
+
+struct StructuredParams {
+  int buffer = 32;
+  double min_shift = 2.5;
+  double store_step = 0.3;
+  double max_fraction = 0.35;
+  double max_shift_error = 0.1;
+  double outlier = 8;
+  int line_memory = 8;
+  int grain_memory = 8;
+  bool columns = true;
+  bool rows = true;
+  bool grain = true;
+  int margin = 4;
+  int register_level = 2;
+  int block = 8;
+  double evidence = 0.95;
+  double max_spread = 1.0;
+  double key_shift = 0;
+  int min_pairs = 8;
+
+  static const ParamTable<StructuredParams>& table() {
+    using P = StructuredParams;
+    static const ParamTable<P> t = std::move(
+        ParamTable<P>()
+            .add("buffer", &P::buffer, 2, 64,
+                 "past frames kept for pairing (frames): the current frame is paired with the "
+                 "one whose registered displacement is closest to a whole-pixel vector")
+            .add("min-shift", &P::min_shift, 1, 1000,
+                 "smallest displacement of a pair (pixels): a short one is pulled toward zero by "
+                 "the pattern left in the frames being registered")
+            .add("store-step", &P::store_step, 0, 1000,
+                 "a frame enters the pairing buffer only when the camera moved this far (pixels) "
+                 "since the last one buffered, so a slow camera's buffer spans a longer path")
+            .add("max-fraction", &P::max_fraction, 0, 0.5,
+                 "largest sub-pixel remainder of a pair's displacement (pixels, per axis): the "
+                 "detectors compared see the same scene point to within it")
+            .add("max-shift-error", &P::max_shift_error, 1e-6, 100,
+                 "registration confidence (pixels): a pair whose shift has a larger standard "
+                 "error teaches nothing")
+            .add("outlier", &P::outlier, 0.5, 100,
+                 "a pixel of a pair off by more than this many robust std of the pair's "
+                 "residual is left out (moving objects, occlusions)")
+            .add("line-memory", &P::line_memory, 1, 100000,
+                 "pairs averaged by the column and row estimates; fewer follow drift faster")
+            .add("grain-memory", &P::grain_memory, 1, 100000,
+                 "pairs averaged by the pixel-grain estimate; fewer follow drift faster")
+            .flag("columns", &P::columns, "learn and remove column offsets (W numbers)")
+            .flag("rows", &P::rows, "learn and remove row offsets (H numbers)")
+            .flag("grain", &P::grain, "learn and remove per-pixel offsets (W x H numbers)")
+            .add("margin", &P::margin, 1, 64, "pixels at the border left out of registration")
+            .add("register-level", &P::register_level, 0, 5,
+                 "finest pyramid level of the registration (0 full resolution, 1 half)")
+            .add("block", &P::block, 0, 100000,
+                 "cell of the camera-position checkerboard (pixels) that decides which of the two "
+                 "independent estimates a frame teaches: their agreement measures each part's "
+                 "amplitude, so they must see different views; 0 alternates frames")
+            .add("evidence", &P::evidence, 0.01, 1,
+                 "a pair teaches only when its registered residual is below this fraction of "
+                 "its residual at zero shift: the displacement explains the frames' difference "
+                 "(a still camera's never does)")
+            .add("max-spread", &P::max_spread, 1e-3, 100,
+                 "a pair teaches only when its four quadrants agree on the shift to within this "
+                 "(pixels): a zoom or rotation is no whole-pixel pair")
+            .add("key-shift", &P::key_shift, 0, 1000,
+                 "long baselines (pixels): a frame at least this far from the key frame (the "
+                 "registration reference, renewed every W/8 or H/8 pixels) is also paired with "
+                 "it, which teaches wide bands and shading faster but leaks more scene (null test, "
+                 "stopgo: 13.4 DN at 8 against 8.5 DN off); 0 disables")
+            .add("min-pairs", &P::min_pairs, 1, 100000,
+                 "pairs each estimate must have learnt from before any correction is applied"));
+    return t;
+  }
+};
+
+// What the last frame did, reported as diagnostics.
+struct StructuredFrameInfo {
+  double dx = 0, dy = 0, shift_error = 0;  // lag-1 registration: cur(x) ≈ prev(x + d)
+  double pair_lag = 0, pair_dx = 0, pair_dy = 0;
+  bool paired = false;      // learnt from a buffered frame or the key frame
+  bool key_paired = false;  // learnt from the key frame
+  double residual = 0;      // robust std of the pair's residual, DN
+};
+
+// One independent estimate of the parts (two learn from alternate pairs).
+struct Learner {
+  std::vector<float> col, row, grain;
+  double pairs = 0;
+};
+
+// Wiener weight of the mean of two independent estimates a, b of one part: the covariance of a
+// and b is the part's variance (their errors are independent), the rest of their variance is
+// error, which the mean halves.
+double split_half_weight(const float* a, const float* b, std::size_t n, double& amplitude) {
+  double sa = 0, sb = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    sa += a[i];
+    sb += b[i];
+  }
+  const double ma = sa / static_cast<double>(n), mb = sb / static_cast<double>(n);
+  double cab = 0, vaa = 0, vbb = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double da = a[i] - ma, db = b[i] - mb;
+    cab += da * db;
+    vaa += da * da;
+    vbb += db * db;
+  }
+  const double cov = std::max(cab / static_cast<double>(n), 0.0);
+  const double err = std::max(0.5 * (vaa + vbb) / static_cast<double>(n) - cov, 0.0);
+  amplitude = std::sqrt(cov);
+  return cov > 0 ? cov / (cov + 0.5 * err) : 0.0;
+}
+
+// The registration's residual statistic (1.2533 · mean |c − p|, the std of a Gaussian) at zero
+// shift, at level l of two pyramids, `m` pixels in from the border.
+double zero_shift_residual(const Pyramid& a, const Pyramid& b, int l, int m) {
+  const int w = a.width(l), h = a.height(l);
+  const float* pa = a.data(l);
+  const float* pb = b.data(l);
+  double s = 0;
+  long long n = 0;
+  for (int y = m; y < h - m; ++y)
+    for (int x = m; x < w - m; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * w + x;
+      s += std::fabs(static_cast<double>(pa[i]) - pb[i]);
+      ++n;
+    }
+  return n > 0 ? 1.2533 * s / static_cast<double>(n) : 0.0;
+}
+
+// The diagnostics set_diagnostics reports, in its order. The pair flag carries the end-of-run
+// note: without whole-pixel pairs nothing is learnt and the output is the input.
+constexpr DiagnosticSpec kStructuredDiagnostics[] = {
+    {"shift-dx", "px", "registered displacement of the frame from the key frame, x", "shift",
+     "Displacement from the key frame"},
+    {"shift-dy", "px", "registered displacement of the frame from the key frame, y", "shift",
+     "Displacement from the key frame"},
+    {"shift-error", "px", "standard error of that registration (max-shift-error gates it)"},
+    {"paired",
+     "0 or 1",
+     "1 when the frame was learnt from (a registered whole-pixel pair passed every test)",
+     "learning",
+     "What the frame taught",
+     "",
+     false,
+     {"no usable whole-pixel pair in {share} of frames: the camera hardly moves, shakes by less "
+      "than min-shift, zooms or moves forward, and the output there is the input",
+      0.5, 0.5, 1}},
+    {"key-paired", "0 or 1", "1 when the key-frame pair (key-shift) was learnt from", "learning",
+     "What the frame taught"},
+    {"pair-lag", "frames", "frames between this frame and its buffered pair", "pair",
+     "The buffered pair"},
+    {"pair-dx", "px", "registered displacement of the pair, x", "pair", "The buffered pair"},
+    {"pair-dy", "px", "registered displacement of the pair, y", "pair", "The buffered pair"},
+    {"pair-residual", "DN", "robust std of the pair's residual after the learnt parts"},
+    {"weight-columns", "1", "weight of the column part, in [0, 1]: its split-half reliability",
+     "weights", "Applied share of each part"},
+    {"weight-rows", "1", "weight of the row part, in [0, 1]", "weights",
+     "Applied share of each part"},
+    {"weight-grain", "1", "weight of the pixel grain, in [0, 1]", "weights",
+     "Applied share of each part"},
+    {"amplitude-columns", "DN", "std of the column pattern the two estimates agree on",
+     "amplitudes", "Measured amplitude of each part"},
+    {"amplitude-rows", "DN", "std of the row pattern the two estimates agree on", "amplitudes",
+     "Measured amplitude of each part"},
+    {"amplitude-grain", "DN", "std of the pixel grain the two estimates agree on", "amplitudes",
+     "Measured amplitude of each part"},
+};
+
+struct Structured {
+  static constexpr MethodMeta meta{
+      "structured",
+      "structured pattern: column offsets, row offsets and pixel grain, each learnt only from "
+      "registered whole-pixel frame pairs (the scene cancels) and applied by the split-half "
+      "reliability of its estimate; frame 0 and a still camera get no correction",
+      "D. A. Scribner et al. (registered pairs: R. C. Hardie et al., Appl. Opt. 39(8), 2000; "
+      "C. Zuo et al., JOSA A 28(6), 2011); the part model and reliability weights are irnuc's",
+      "the global registration of each frame and the reliability of each part",
+      /*warm_start=*/false,
+      /*needs_calibration=*/false,
+      kStructuredDiagnostics};
+  using Params = StructuredParams;
+
+  struct State {
+    int w = 0, h = 0, k = 0;
+    std::size_t n = 0;
+    std::vector<float> ring;             // k past raw frames
+    std::vector<double> ring_x, ring_y;  // their camera positions, pixels
+    std::vector<double> ring_frame;      // their frame numbers (< 0: empty)
+    double pos_x = 0, pos_y = 0;         // this frame's camera position
+    double vel_x = 0, vel_y = 0;         // the last frame-to-frame motion, pixels
+    double key_x = 0, key_y = 0;         // the key frame's position
+    bool has_key = false;
+    long long slot = 0;          // ring slot of the next frame
+    long long weight_clock = 0;  // pairs learnt: the grain weight is renewed every 4th
+    Learner l[2];
+    double weight_col = 0, weight_row = 0, weight_grain = 0;
+    double amp_col = 0, amp_row = 0, amp_grain = 0;
+    std::vector<float> reg_key;      // the key frame's registration image
+    std::vector<float> y_key;        // the key frame, raw
+    std::vector<float> y, zj, e;     // scratch: input, registration image, residual
+    std::vector<float> applied;      // the correction subtracted from the input
+    std::vector<float> smooth, sub;  // scratch: the paired frame smoothed, its sub-pixel term
+    std::vector<float> sample;       // residual subsample for its robust scale
+    std::vector<double> csum, ccnt, rsum, rcnt;
+    std::vector<float> csum_f, ccnt_f;  // the column sums as they accumulate
+    Pyramid pyr_key, pyr_cur, pyr_pair;
+    int levels = 1;
+    StructuredFrameInfo info;
+    mutable Frame<float> gain, bias;
+
+    // Bounds: positions are a camera path in pixels (each tracked frame moves it less than a
+    // quarter frame), levels and parts within the 2^36 DN of every method, weights shares.
+    void visit(StateVisitor& v, Params&) {
+      using namespace state_bounds;
+      const Bounds path{-1e12, 1e12},
+          step{-static_cast<double>(std::max(w, h)), static_cast<double>(std::max(w, h))};
+      const double frames = 9007199254740992.0;  // 2^53
+      v.scalar("pos-x", pos_x, path);
+      v.scalar("pos-y", pos_y, path);
+      v.scalar("velocity-x", vel_x, step);
+      v.scalar("velocity-y", vel_y, step);
+      v.scalar("key-x", key_x, path);
+      v.scalar("key-y", key_y, path);
+      v.whole("has-key", has_key, 0, 1);
+      v.whole("slot", slot, 0, frames);
+      v.plane("ring", ring, kLevelBounds);
+      v.plane("ring-x", ring_x, path);
+      v.plane("ring-y", ring_y, path);
+      v.plane("ring-frame", ring_frame, Bounds{-1, frames});
+      // The two independent estimates, A and B.
+      v.plane("columns-a", l[0].col, kLevelBounds);
+      v.plane("rows-a", l[0].row, kLevelBounds);
+      v.learnt("grain-a", l[0].grain, kLevelBounds);
+      v.scalar("pairs-a", l[0].pairs, Bounds{0, frames});
+      v.plane("columns-b", l[1].col, kLevelBounds);
+      v.plane("rows-b", l[1].row, kLevelBounds);
+      v.learnt("grain-b", l[1].grain, kLevelBounds);
+      v.scalar("pairs-b", l[1].pairs, Bounds{0, frames});
+      v.plane("registration-image", reg_key, kLevelBounds);
+      v.whole("weight-clock", weight_clock, 0, frames);
+      v.scalar("weight-columns", weight_col, kShareBounds);
+      v.scalar("weight-rows", weight_row, kShareBounds);
+      v.scalar("weight-grain", weight_grain, kShareBounds);
+      v.scalar("amplitude-columns", amp_col, kSpreadBounds);
+      v.scalar("amplitude-rows", amp_row, kSpreadBounds);
+      v.scalar("amplitude-grain", amp_grain, kSpreadBounds);
+      v.plane("key-frame", y_key, kLevelBounds);
+    }
+
+    // The first frame starts from nothing learnt, whatever a loaded state of no frame held.
+    void start() {
+      pos_x = pos_y = vel_x = vel_y = key_x = key_y = 0;
+      has_key = false;
+      slot = weight_clock = 0;
+      std::fill(ring_frame.begin(), ring_frame.end(), -1.0);
+      for (Learner& L : l) {
+        std::fill(L.col.begin(), L.col.end(), 0.0f);
+        std::fill(L.row.begin(), L.row.end(), 0.0f);
+        std::fill(L.grain.begin(), L.grain.end(), 0.0f);
+        L.pairs = 0;
+      }
+      weight_col = weight_row = weight_grain = amp_col = amp_row = amp_grain = 0;
+      std::fill(applied.begin(), applied.end(), 0.0f);
+    }
+  };
+  State state;
+
+  void init(const MethodSetup<Params>& s) {
+    State& m = state;
+    m.w = s.width;
+    m.h = s.height;
+    m.n = static_cast<std::size_t>(s.width) * s.height;
+    m.k = s.params.buffer;
+    m.ring.assign(m.n * static_cast<std::size_t>(m.k), 0.0f);
+    m.ring_x.assign(static_cast<std::size_t>(m.k), 0.0);
+    m.ring_y.assign(static_cast<std::size_t>(m.k), 0.0);
+    m.ring_frame.assign(static_cast<std::size_t>(m.k), -1.0);
+    for (Learner& L : m.l) {
+      L.col.assign(static_cast<std::size_t>(m.w), 0.0f);
+      L.row.assign(static_cast<std::size_t>(m.h), 0.0f);
+      L.grain.assign(m.n, 0.0f);
+    }
+    for (auto* v : {&m.reg_key, &m.y_key, &m.y, &m.zj, &m.e, &m.applied, &m.smooth, &m.sub})
+      v->assign(m.n, 0);
+    m.sample.reserve(m.n / 29 + 16);
+    m.csum.assign(static_cast<std::size_t>(m.w), 0);
+    m.ccnt.assign(static_cast<std::size_t>(m.w), 0);
+    m.csum_f.assign(static_cast<std::size_t>(m.w), 0);
+    m.ccnt_f.assign(static_cast<std::size_t>(m.w), 0);
+    m.rsum.assign(static_cast<std::size_t>(m.h), 0);
+    m.rcnt.assign(static_cast<std::size_t>(m.h), 0);
+    m.levels = pyramid_levels(m.w, m.h);
+    m.pyr_key.build(m.reg_key.data(), m.w, m.h, m.levels);
+    m.pyr_cur.build(m.reg_key.data(), m.w, m.h, m.levels);
+    m.pyr_pair.build(m.reg_key.data(), m.w, m.h, m.levels);
+    m.gain = Frame<float>(m.w, m.h);
+    m.bias = Frame<float>(m.w, m.h);
+    std::fill(m.gain.data(), m.gain.data() + m.gain.pixels(), 1.0f);
+  }
+
+  // Everything not saved follows from what was: the key frame's registration pyramid and the
+  // applied correction.
+  void loaded(Params& p) {
+    state.pyr_key.build(state.reg_key.data(), state.w, state.h, state.levels);
+    update_applied(p);
+  }
+
+  // The applied correction: each part's mean of the two learners, times its weight.
+  void update_applied(const Params& p) {
+    State& m = state;
+    const float wc = p.columns ? static_cast<float>(0.5 * m.weight_col) : 0.0f;
+    const float wr = p.rows ? static_cast<float>(0.5 * m.weight_row) : 0.0f;
+    const float wg = p.grain ? static_cast<float>(0.5 * m.weight_grain) : 0.0f;
+    for (int y = 0; y < m.h; ++y) {
+      const float r = wr * (m.l[0].row[y] + m.l[1].row[y]);
+      const std::size_t b = static_cast<std::size_t>(y) * m.w;
+      for (int x = 0; x < m.w; ++x)
+        m.applied[b + x] = r + wc * (m.l[0].col[x] + m.l[1].col[x]) +
+                           wg * (m.l[0].grain[b + x] + m.l[1].grain[b + x]);
+    }
+  }
+
+  // Learner L's residual of the pair (cur = this frame's raw y, past = ring slot j) at the whole
+  // displacement (dx, dy): e(x) = (y − E_L)(x) − (y_j − E_L)(x + d), NaN outside the overlap.
+  // Returns the robust std of e (DN).
+  double pair_residual(const Learner& L, const float* yj, int dx, int dy, const float* sub) {
+    State& m = state;
+    const int w = m.w, h = m.h;
+    m.sample.clear();
+    for (int y = 0; y < h; ++y) {
+      float* e = m.e.data() + static_cast<std::size_t>(y) * w;
+      const int y2 = y + dy;
+      if (y2 < 0 || y2 >= h) {
+        std::fill(e, e + w, std::numeric_limits<float>::quiet_NaN());
+        continue;
+      }
+      const float* yc = m.y.data() + static_cast<std::size_t>(y) * w;
+      const float* yp = yj + static_cast<std::size_t>(y2) * w;
+      const float* sp = sub + static_cast<std::size_t>(y2) * w;
+      const float* g1 = L.grain.data() + static_cast<std::size_t>(y) * w;
+      const float* g2 = L.grain.data() + static_cast<std::size_t>(y2) * w;
+      const float dr = L.row[y] - L.row[y2];
+      const int x0 = std::max(0, -dx), x1 = std::min(w, w - dx);
+      std::fill(e, e + std::min(x0, w), std::numeric_limits<float>::quiet_NaN());
+      if (x1 < w) std::fill(e + std::max(x1, 0), e + w, std::numeric_limits<float>::quiet_NaN());
+      const float* c1 = L.col.data();
+      for (int x = x0; x < x1; ++x) {
+        const int x2 = x + dx;
+        e[x] = (yc[x] - yp[x2] - sp[x2]) - (g1[x] - g2[x2]) - (c1[x] - c1[x2]) - dr;
+      }
+    }
+    // Every 29th value (co-prime with usual widths, so no column is favoured).
+    for (std::size_t i = 0; i < m.n; i += 29)
+      if (m.e[i] == m.e[i]) m.sample.push_back(m.e[i]);
+    if (m.sample.empty()) return 0;
+    const float med = median_inplace(m.sample.data(), m.sample.size());
+    for (float& v : m.sample) v = std::fabs(v - med);
+    return 1.4826 * median_inplace(m.sample.data(), m.sample.size());
+  }
+
+  // The scene's change over the sub-pixel remainder (fx, fy) of a pair, f·∇S, in m.sub: the
+  // gradient of the corrected paired frame after a 3×3 mean, which leaves the scene's slope and
+  // divides the pattern's white grain (whose gradient is no scene) by 3.
+  void subpixel_term(const float* yj, double fx, double fy) {
+    State& m = state;
+    const int w = m.w, h = m.h;
+    float* z = m.e.data();
+    for (std::size_t i = 0; i < m.n; ++i) z[i] = yj[i] - m.applied[i];
+    // Only the frame's outer two rows and columns stay 0: the interior is written below.
+    for (int y = 0; y < h; ++y) {
+      float* r = m.sub.data() + static_cast<std::size_t>(y) * w;
+      if (y < 2 || y + 2 >= h) {
+        std::fill(r, r + w, 0.0f);
+      } else {
+        for (int x = 0; x < std::min(2, w); ++x) r[x] = r[w - 1 - x] = 0.0f;
+      }
+    }
+    for (int y = 1; y + 1 < h; ++y)
+      for (int x = 1; x + 1 < w; ++x) {
+        const std::size_t i = static_cast<std::size_t>(y) * w + x;
+        m.smooth[i] = (z[i - w - 1] + z[i - w] + z[i - w + 1] + z[i - 1] + z[i] + z[i + 1] +
+                       z[i + w - 1] + z[i + w] + z[i + w + 1]) *
+                      (1.0f / 9);
+      }
+    const float hx = static_cast<float>(0.5 * fx), hy = static_cast<float>(0.5 * fy);
+    for (int y = 2; y + 2 < h; ++y)
+      for (int x = 2; x + 2 < w; ++x) {
+        const std::size_t i = static_cast<std::size_t>(y) * w + x;
+        m.sub[i] =
+            hx * (m.smooth[i + 1] - m.smooth[i - 1]) + hy * (m.smooth[i + w] - m.smooth[i - w]);
+      }
+  }
+
+  // One pair's update of learner L: lines first (each column's mean residual over its rows is
+  // its offset difference with the column it was compared with), then the grain from what the
+  // lines leave. Each constraint u(x) − u(x + d) = r is split half to either side.
+  void learn_pair(Learner& L, const Params& p, int dx, int dy, double scale) {
+    State& m = state;
+    const int w = m.w, h = m.h;
+    const float lim = static_cast<float>(p.outlier * std::max(scale, 0.5));
+    std::fill(m.csum_f.begin(), m.csum_f.end(), 0.0f);
+    std::fill(m.ccnt_f.begin(), m.ccnt_f.end(), 0.0f);
+    // Branch-free so that it vectorises: a pixel outside the overlap (NaN) or an outlier adds 0
+    // and is marked NaN for the grain step; the row sums go through 8 partial sums.
+    for (int y = 0; y < h; ++y) {
+      float* e = m.e.data() + static_cast<std::size_t>(y) * w;
+      float ps[8] = {}, pc[8] = {};
+      int x = 0;
+      for (; x + 8 <= w; x += 8)
+        for (int j = 0; j < 8; ++j) {
+          const float v = e[x + j];
+          const bool ok = std::fabs(v) <= lim;
+          const float vm = ok ? v : 0.0f, c = ok ? 1.0f : 0.0f;
+          m.csum_f[x + j] += vm;
+          m.ccnt_f[x + j] += c;
+          ps[j] += vm;
+          pc[j] += c;
+          e[x + j] = ok ? v : std::numeric_limits<float>::quiet_NaN();
+        }
+      for (; x < w; ++x) {
+        const float v = e[x];
+        const bool ok = std::fabs(v) <= lim;
+        const float vm = ok ? v : 0.0f, c = ok ? 1.0f : 0.0f;
+        m.csum_f[x] += vm;
+        m.ccnt_f[x] += c;
+        ps[0] += vm;
+        pc[0] += c;
+        e[x] = ok ? v : std::numeric_limits<float>::quiet_NaN();
+      }
+      double rs = 0, rc = 0;
+      for (int j = 0; j < 8; ++j) {
+        rs += ps[j];
+        rc += pc[j];
+      }
+      m.rsum[y] = rs;
+      m.rcnt[y] = rc;
+    }
+    for (int x = 0; x < w; ++x) {
+      m.csum[x] = m.csum_f[x];
+      m.ccnt[x] = m.ccnt_f[x];
+    }
+    const double lr = 0.5 / std::min(L.pairs + 1, static_cast<double>(p.line_memory));
+    const double gr = 0.5 / std::min(L.pairs + 1, static_cast<double>(p.grain_memory));
+    std::vector<double>& cm = m.csum;  // becomes the column means
+    std::vector<double>& rm = m.rsum;
+    for (int x = 0; x < w; ++x) cm[x] = m.ccnt[x] > 0 ? cm[x] / m.ccnt[x] : 0.0;
+    for (int y = 0; y < h; ++y) rm[y] = m.rcnt[y] > 0 ? rm[y] / m.rcnt[y] : 0.0;
+    const bool cols = p.columns && dx != 0 && h >= 8, rows = p.rows && dy != 0 && w >= 8;
+    if (cols)
+      for (int x = 0; x < w; ++x)
+        if (m.ccnt[x] >= 0.5 * h) {
+          const float d = static_cast<float>(lr * cm[x]);
+          L.col[x] += d;
+          L.col[x + dx] -= d;
+        }
+    if (rows)
+      for (int y = 0; y < h; ++y)
+        if (m.rcnt[y] >= 0.5 * w) {
+          const float d = static_cast<float>(lr * rm[y]);
+          L.row[y] += d;
+          L.row[y + dy] -= d;
+        }
+    if (p.grain) {
+      const float g = static_cast<float>(gr);
+      for (int y = 0; y < h; ++y) {
+        const float* e = m.e.data() + static_cast<std::size_t>(y) * w;
+        float* g1 = L.grain.data() + static_cast<std::size_t>(y) * w;
+        float* g2 = L.grain.data() + static_cast<std::ptrdiff_t>(y + dy) * w + dx;
+        const float r = rows ? static_cast<float>(rm[y]) : 0.0f;
+        for (int x = 0; x < w; ++x) {
+          if (!(e[x] == e[x])) continue;
+          const float d = g * (e[x] - r - (cols ? static_cast<float>(cm[x]) : 0.0f));
+          g1[x] += d;
+          g2[x] -= d;
+        }
+      }
+    }
+    L.pairs += 1;
+    // The parts' means are not observable from differences: keep each at zero.
+    auto centre = [](std::vector<float>& v) {
+      double s = 0;
+      for (float x : v) s += x;
+      const float mu = static_cast<float>(s / static_cast<double>(v.size()));
+      for (float& x : v) x -= mu;
+    };
+    centre(L.col);
+    centre(L.row);
+    centre(L.grain);
+  }
+
+  void update_weights(const Params& p, bool grain = true) {
+    State& m = state;
+    if (std::min(m.l[0].pairs, m.l[1].pairs) < p.min_pairs) {
+      m.weight_col = m.weight_row = m.weight_grain = 0;
+      return;
+    }
+    m.weight_col =
+        split_half_weight(m.l[0].col.data(), m.l[1].col.data(), m.l[0].col.size(), m.amp_col);
+    m.weight_row =
+        split_half_weight(m.l[0].row.data(), m.l[1].row.data(), m.l[0].row.size(), m.amp_row);
+    if (grain)
+      m.weight_grain =
+          split_half_weight(m.l[0].grain.data(), m.l[1].grain.data(), m.n, m.amp_grain);
+  }
+
+  void set_diagnostics(Diagnostics& d) const noexcept {
+    const State& m = state;
+    d.set("shift-dx", m.info.dx);
+    d.set("shift-dy", m.info.dy);
+    d.set("shift-error", m.info.shift_error);
+    d.set("paired", m.info.paired ? 1 : 0);
+    d.set("key-paired", m.info.key_paired ? 1 : 0);
+    d.set("pair-lag", m.info.pair_lag);
+    d.set("pair-dx", m.info.pair_dx);
+    d.set("pair-dy", m.info.pair_dy);
+    d.set("pair-residual", m.info.residual);
+    d.set("weight-columns", m.weight_col);
+    d.set("weight-rows", m.weight_row);
+    d.set("weight-grain", m.weight_grain);
+    d.set("amplitude-columns", m.amp_col);
+    d.set("amplitude-rows", m.amp_row);
+    d.set("amplitude-grain", m.amp_grain);
+  }
+
+  void step(MethodStep<Params>& io) {
+    State& m = state;
+    const Params& p = io.params;
+    const int w = m.w, h = m.h;
+    float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+    copy_with_range(io.in, m.y.data(), lo, hi);
+    m.info = StructuredFrameInfo{};
+    if (io.frame == 0) m.start();
+    const int finest = std::min(p.register_level, m.levels - 1);
+    // Registration runs on the corrected frame: the pattern left in it pulls shifts to zero.
+    float* reg = m.zj.data();
+    for (std::size_t i = 0; i < m.n; ++i) reg[i] = m.y[i] - m.applied[i];
+    m.pyr_cur.build(reg, w, h, m.levels);
+    // The camera's position: this frame registered directly to the key frame (a frame pair
+    // chained frame to frame accumulates the pattern's pull toward zero shift), the guess the
+    // last position plus the last velocity.
+    bool tracked = false;
+    Shift key_shift;
+    if (m.has_key) {
+      const double gx = m.pos_x + m.vel_x - m.key_x, gy = m.pos_y + m.vel_y - m.key_y;
+      const Shift sh = register_translation(m.pyr_key, m.pyr_cur, gx, gy, finest, p.margin);
+      key_shift = sh;
+      m.info.dx = sh.dx;
+      m.info.dy = sh.dy;
+      m.info.shift_error = sh.valid ? sh.se : std::numeric_limits<double>::infinity();
+      tracked = sh.valid && sh.se <= p.max_shift_error && std::fabs(sh.dx) < w / 4.0 &&
+                std::fabs(sh.dy) < h / 4.0;
+      if (tracked) {
+        const double nx = m.key_x + sh.dx, ny = m.key_y + sh.dy;
+        m.vel_x = nx - m.pos_x;
+        m.vel_y = ny - m.pos_y;
+        m.pos_x = nx;
+        m.pos_y = ny;
+      } else {
+        m.vel_x = m.vel_y = 0;
+      }
+    }
+    // A new key when there is none, tracking was lost or the camera is far from the key.
+    const bool renew = !tracked || std::fabs(m.pos_x - m.key_x) > w / 8.0 ||
+                       std::fabs(m.pos_y - m.key_y) > h / 8.0;
+    if (!tracked) {
+      // Lost or first: the buffered positions no longer relate to this frame's.
+      std::fill(m.ring_frame.begin(), m.ring_frame.end(), -1.0);
+    } else {
+      pair_step(p, io.frame);
+      // The long baseline: the key frame, already registered. Wide structure (bands,
+      // shading) differs little between neighbouring frames' positions and much over tens of
+      // pixels.
+      if (p.key_shift > 0 && std::hypot(key_shift.dx, key_shift.dy) >= p.key_shift &&
+          learn_from(p, io.frame, m.y_key.data(), m.pyr_key, key_shift))
+        m.info.key_paired = true;
+    }
+    if (renew) {
+      std::swap(m.pyr_key, m.pyr_cur);
+      std::copy(m.y.begin(), m.y.end(), m.y_key.begin());
+      std::copy(reg, reg + m.n, m.reg_key.begin());
+      m.key_x = m.pos_x;
+      m.key_y = m.pos_y;
+      m.has_key = true;
+    }
+    // Buffer this frame with its position, when the camera moved since the last one buffered.
+    if (m.slot > 0) {
+      const std::size_t last = static_cast<std::size_t>((m.slot - 1) % m.k);
+      if (m.ring_frame[last] >= 0 &&
+          std::hypot(m.pos_x - m.ring_x[last], m.pos_y - m.ring_y[last]) < p.store_step) {
+        set_diagnostics(io.diag);
+        write_output(io, lo, hi);
+        return;
+      }
+    }
+    const std::size_t s = static_cast<std::size_t>(m.slot % m.k);
+    std::copy(m.y.begin(), m.y.end(), m.ring.begin() + static_cast<std::ptrdiff_t>(s * m.n));
+    m.ring_x[s] = m.pos_x;
+    m.ring_y[s] = m.pos_y;
+    m.ring_frame[s] = static_cast<double>(io.frame);
+    ++m.slot;
+    set_diagnostics(io.diag);
+    write_output(io, lo, hi);
+  }
+
+  // out = y − the applied correction, bounded like the other methods: [lo − range, hi + range].
+  void write_output(MethodStep<Params>& io, float lo, float hi) const {
+    const State& m = state;
+    const float range = hi - lo, blo = lo - range, bhi = hi + range;
+    for (int y = 0; y < m.h; ++y) {
+      const std::size_t b = static_cast<std::size_t>(y) * m.w;
+      float* o = io.out.row(y);
+      for (int x = 0; x < m.w; ++x) o[x] = std::clamp(m.y[b + x] - m.applied[b + x], blo, bhi);
+    }
+  }
+
+  // Chooses the buffered frame whose displacement from this one is closest to a non-zero whole
+  // vector, registers the two directly, and learns from the pair when the remainder is small.
+  void pair_step(const Params& p, long long frame) {
+    State& m = state;
+    const int w = m.w, h = m.h;
+    int best = -1;
+    double best_frac = 1e9;
+    for (int j = 0; j < m.k; ++j) {
+      if (m.ring_frame[j] < 0) continue;
+      const double dx = m.pos_x - m.ring_x[j], dy = m.pos_y - m.ring_y[j];
+      const double rx = std::round(dx), ry = std::round(dy);
+      if (std::hypot(dx, dy) < p.min_shift || std::fabs(dx) > w / 4.0 || std::fabs(dy) > h / 4.0)
+        continue;
+      const double frac = std::max(std::fabs(dx - rx), std::fabs(dy - ry));
+      if (frac < best_frac - 1e-3 ||
+          (frac < best_frac + 1e-3 && m.ring_frame[j] < m.ring_frame[best])) {
+        best = j;
+        best_frac = frac;
+      }
+    }
+    if (best < 0 || best_frac > 2 * p.max_fraction + 0.1) return;
+    const float* yj = m.ring.data() + static_cast<std::size_t>(best) * m.n;
+    // The buffered frame corrected with today's estimate, registered directly to this one.
+    float* zj = m.e.data();
+    for (std::size_t i = 0; i < m.n; ++i) zj[i] = yj[i] - m.applied[i];
+    m.pyr_pair.build(zj, w, h, m.levels);
+    const int finest = std::min(p.register_level, m.levels - 1);
+    const double gx = m.pos_x - m.ring_x[best], gy = m.pos_y - m.ring_y[best];
+    const Shift sh = register_translation(m.pyr_pair, m.pyr_cur, gx, gy, finest, p.margin);
+    if (!learn_from(p, frame, yj, m.pyr_pair, sh)) return;
+    // The direct registration is the better position of this frame relative to the pair's.
+    m.pos_x = m.ring_x[best] + sh.dx;
+    m.pos_y = m.ring_y[best] + sh.dy;
+    m.info.pair_lag = static_cast<double>(frame) - m.ring_frame[best];
+  }
+
+  // Which of the two estimates this frame teaches: by the camera's position on a checkerboard
+  // of `block`-pixel cells, so that the two learn from different views and their agreement
+  // is the pattern's, not the scene's that both saw (block 0: alternate frames).
+  std::size_t learner_of(const Params& p, long long frame) const {
+    if (p.block <= 0) return static_cast<std::size_t>(frame % 2);
+    const auto cx = static_cast<long long>(std::floor(state.pos_x / p.block));
+    const auto cy = static_cast<long long>(std::floor(state.pos_y / p.block));
+    return static_cast<std::size_t>(((cx + cy) % 2 + 2) % 2);
+  }
+
+  // Learns from the pair of this frame (pyramid pyr_cur) and a past raw frame yj (pyramid pj)
+  // registered at sh, when the registration passes every test: confident, explaining the
+  // frames' difference better than no shift, one translation over the frame, long enough and
+  // close to a whole-pixel vector. Returns whether it learnt.
+  bool learn_from(const Params& p, long long frame, const float* yj, const Pyramid& pj,
+                  const Shift& sh) {
+    State& m = state;
+    const int w = m.w, h = m.h;
+    const int finest = std::min(p.register_level, m.levels - 1);
+    if (!sh.valid || !(sh.se <= p.max_shift_error)) return false;
+    const int lm = std::max(1, p.margin >> finest);
+    if (!(sh.residual < p.evidence * zero_shift_residual(pj, m.pyr_cur, finest, lm))) return false;
+    if (!(translation_spread(pj, m.pyr_cur, sh.dx, sh.dy, finest, p.margin) <= p.max_spread))
+      return false;
+    const double rx = std::round(sh.dx), ry = std::round(sh.dy);
+    const double frac = std::max(std::fabs(sh.dx - rx), std::fabs(sh.dy - ry));
+    if (std::hypot(rx, ry) < p.min_shift - 0.5 || frac > p.max_fraction ||
+        std::fabs(rx) > w / 4.0 || std::fabs(ry) > h / 4.0)
+      return false;
+    const int dx = static_cast<int>(rx), dy = static_cast<int>(ry);
+    Learner& L = m.l[learner_of(p, frame)];
+    subpixel_term(yj, sh.dx - rx, sh.dy - ry);
+    const double scale = pair_residual(L, yj, dx, dy, m.sub.data());
+    learn_pair(L, p, dx, dy, scale);
+    // The weights move slowly: the grain's (two passes over both planes) is renewed every 4th
+    // pair, the lines' every pair.
+    update_weights(p, (++m.weight_clock % 4) == 0);
+    update_applied(p);
+    m.info.paired = true;
+    m.info.pair_dx = sh.dx;
+    m.info.pair_dy = sh.dy;
+    m.info.residual = scale;
+    return true;
+  }
+
+  CorrectorState view() const {
+    const State& m = state;
+    for (std::size_t i = 0; i < m.n; ++i) m.bias.data()[i] = m.applied[i];
+    return {m.gain.view(), m.bias.view(), {}, {}, {}};
+  }
+};
+
+}  // namespace
+
+IRNUC_REGISTER_METHOD(Structured, structured)
+
+}  // namespace detail
+}  // namespace irnuc
