@@ -32,7 +32,8 @@ irnuc_core_room(framework SOURCES
   framework/input_guard.cpp framework/state.cpp framework/thread_pool.cpp)
 irnuc_core_room(engine USES framework SOURCES
   engine/boxmean.cpp engine/kalman_rules.cpp engine/kalman_kernel.cpp engine/kalman_kernel_simd.cpp
-  engine/kalman_staged.cpp engine/rival_filters.cpp engine/mr_register.cpp engine/mr_update.cpp)
+  engine/kalman_staged.cpp engine/rival_filters.cpp engine/mr_register.cpp engine/mr_update.cpp
+  engine/line_profile.cpp)
 irnuc_core_room(badpix USES framework SOURCES badpix/bad_pixels.cpp badpix/bad_pixel_map.cpp)
 irnuc_core_room(methods USES framework engine badpix SOURCES
   methods/registry.cpp methods/kalman.cpp methods/kalman_dg.cpp methods/kalman_robust.cpp

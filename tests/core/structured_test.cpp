@@ -113,6 +113,28 @@ TEST(Structured, ColumnPatternIsLearntAsColumns) {
   EXPECT_EQ(none.max_change, 0.0);
 }
 
+TEST(Structured, LineProfilesLearnColumnsBeforeAnyPair) {
+  // Pairs never apply (min-pairs beyond the run): what is removed comes from the line profiles,
+  // counted over the views a panning camera gives (every 3 px: the sequence is short).
+  SimulationParams p = sim_params(Motion::pan, false, 240);
+  p.gain_sigma = 0;
+  p.bias_sigma = 0;
+  p.col_stripe_sigma = 200;
+  const ParamMap no_pairs{
+      {"grain", 0}, {"rows", 0}, {"min-pairs", 100000}, {"profile-step", 3}, {"profile-views", 4}};
+  const StRun prof = run(p, no_pairs);
+  EXPECT_EQ(prof.weight_columns, 0.0);
+  EXPECT_LT(last10(prof.out_rmse), 0.5 * last10(prof.in_rmse));
+  ParamMap off = no_pairs;
+  off["profile-columns"] = 0;
+  EXPECT_EQ(run(p, off).max_change, 0.0);
+  // A still camera gives one view of every line: nothing.
+  SimulationParams still = p;
+  still.motion = Motion::still;
+  still.objects = 0;
+  EXPECT_EQ(run(still, no_pairs).max_change, 0.0);
+}
+
 TEST(Structured, SavedStateContinuesBitForBit) {
   const SimulationParams p = sim_params(Motion::pan, false, 160);
   Simulator sim(p);

@@ -199,6 +199,8 @@ std::unique_ptr<Corrector> make_method(int w, int h, const ParamMap& given,
 template <class M>
 MethodInfo define_method() {
   using P = typename M::Params;
+  static_assert(M::meta.diagnostics.size() <= static_cast<std::size_t>(Diagnostics::kMax),
+                "a method declares more diagnostics than a Diagnostics holds");
   MethodInfo m;
   m.name = M::meta.name;
   m.summary = M::meta.summary;

@@ -7,6 +7,7 @@
 #include <limits>
 #include <vector>
 
+#include "engine/line_profile.hpp"
 #include "engine/mr_register.hpp"
 #include "engine/rival_filters.hpp"
 #include "framework/state_bounds.hpp"
@@ -36,6 +37,14 @@ struct StructuredParams {
   double max_spread = 1.0;
   double key_shift = 0;
   int min_pairs = 8;
+  bool profile_columns = true;
+  bool profile_rows = true;
+  int profile_radius = 7;
+  int profile_views = 8;
+  int profile_memory = 64;
+  int profile_every = 4;
+  double profile_distinct = 0;
+  double profile_step = 8;
 
   static const ParamTable<StructuredParams>& table() {
     using P = StructuredParams;
@@ -86,7 +95,34 @@ struct StructuredParams {
                  "it, which teaches wide bands and shading faster but leaks more scene (null test, "
                  "stopgo: 13.4 DN at 8 against 8.5 DN off); 0 disables")
             .add("min-pairs", &P::min_pairs, 1, 100000,
-                 "pairs each estimate must have learnt from before any correction is applied"));
+                 "pairs each estimate must have learnt from before any correction is applied")
+            .flag("profile-columns", &P::profile_columns,
+                  "also learn column offsets without registration: each column's median of the "
+                  "frame's high-pass, counted only over views of the column that differ (a "
+                  "still camera gives one view and no correction); pairs take over as their "
+                  "column weight grows")
+            .flag("profile-rows", &P::profile_rows,
+                  "the same for row offsets (a horizon held in view while the camera pans "
+                  "sideways can be taken for a row offset)")
+            .add("profile-radius", &P::profile_radius, 1, 1000,
+                 "the line profiles' high-pass: the frame minus its mean over 2r+1 neighbouring "
+                 "lines (lines); offsets wider than that are left to the pairs")
+            .add("profile-views", &P::profile_views, 2, 100000,
+                 "differing views of a line needed before its profile offset is applied")
+            .add("profile-memory", &P::profile_memory, 2, 100000,
+                 "views averaged by a line's profile offset; fewer follow drift faster")
+            .add("profile-every", &P::profile_every, 1, 1000,
+                 "frames between line-profile measurements (each costs two medians per line over "
+                 "every "
+                 "second sample of it)")
+            .add("profile-distinct", &P::profile_distinct, 0, 100,
+                 "a line's profile is also a new view when it differs from each remembered one "
+                 "by this many times its standard error, without registration (zoom, forward "
+                 "motion); 0 = off: views along a short path are alike, and a scene edge along "
+                 "a line is learnt (null test, slow pan: 17 DN at 4 against 8.5 DN off)")
+            .add("profile-step", &P::profile_step, 0.5, 1000,
+                 "a new view of every line when the registered camera moved this far across the "
+                 "lines since the last view (pixels; x for the columns, y for the rows)"));
     return t;
   }
 };
@@ -183,6 +219,15 @@ constexpr DiagnosticSpec kStructuredDiagnostics[] = {
      "Measured amplitude of each part"},
     {"amplitude-grain", "DN", "std of the pixel grain the two estimates agree on", "amplitudes",
      "Measured amplitude of each part"},
+    {"profile-columns", "DN", "RMS of the column offsets learnt from line profiles", "amplitudes",
+     "Measured amplitude of each part"},
+    {"profile-rows", "DN", "RMS of the row offsets learnt from line profiles", "amplitudes",
+     "Measured amplitude of each part"},
+    {"profile-columns-ready", "1",
+     "share of columns seen in profile-views differing views (their profile offset applies)",
+     "profiles", "Lines seen in enough differing views"},
+    {"profile-rows-ready", "1", "share of rows seen in profile-views differing views", "profiles",
+     "Lines seen in enough differing views"},
 };
 
 struct Structured {
@@ -214,6 +259,12 @@ struct Structured {
     Learner l[2];
     double weight_col = 0, weight_row = 0, weight_grain = 0;
     double amp_col = 0, amp_row = 0, amp_grain = 0;
+    LineProfile prof_col, prof_row;                 // offsets from line profiles
+    double prof_amp_col = 0, prof_amp_row = 0;      // their RMS, DN
+    double prof_ready_col = 0, prof_ready_row = 0;  // shares of lines seen in enough views
+    double prof_view_x = 0, prof_view_y = 0;        // camera position at the last moved view
+    std::vector<float> prof_med, prof_se, prof_tmp;
+    std::vector<double> prof_acc;
     std::vector<float> reg_key;      // the key frame's registration image
     std::vector<float> y_key;        // the key frame, raw
     std::vector<float> y, zj, e;     // scratch: input, registration image, residual
@@ -264,6 +315,19 @@ struct Structured {
       v.scalar("amplitude-rows", amp_row, kSpreadBounds);
       v.scalar("amplitude-grain", amp_grain, kSpreadBounds);
       v.plane("key-frame", y_key, kLevelBounds);
+      const Bounds views{0, 100000};
+      v.plane("profile-column-views", prof_col.views, kLevelBounds);
+      v.plane("profile-column-sum", prof_col.sum, kLevelBounds);
+      v.plane("profile-column-se2", prof_col.se2, kLevelVarBounds);
+      v.plane("profile-column-squares", prof_col.sq, kLevelVarBounds);
+      v.plane("profile-column-count", prof_col.count, views);
+      v.plane("profile-row-views", prof_row.views, kLevelBounds);
+      v.plane("profile-row-sum", prof_row.sum, kLevelBounds);
+      v.plane("profile-row-se2", prof_row.se2, kLevelVarBounds);
+      v.plane("profile-row-squares", prof_row.sq, kLevelVarBounds);
+      v.plane("profile-row-count", prof_row.count, views);
+      v.scalar("profile-view-x", prof_view_x, path);
+      v.scalar("profile-view-y", prof_view_y, path);
     }
 
     // The first frame starts from nothing learnt, whatever a loaded state of no frame held.
@@ -279,6 +343,10 @@ struct Structured {
         L.pairs = 0;
       }
       weight_col = weight_row = weight_grain = amp_col = amp_row = amp_grain = 0;
+      prof_col.clear();
+      prof_row.clear();
+      prof_amp_col = prof_amp_row = prof_ready_col = prof_ready_row = 0;
+      prof_view_x = prof_view_y = 0;
       std::fill(applied.begin(), applied.end(), 0.0f);
     }
   };
@@ -309,6 +377,13 @@ struct Structured {
     m.rsum.assign(static_cast<std::size_t>(m.h), 0);
     m.rcnt.assign(static_cast<std::size_t>(m.h), 0);
     m.levels = pyramid_levels(m.w, m.h);
+    m.prof_col.resize(m.w);
+    m.prof_row.resize(m.h);
+    const auto lines = static_cast<std::size_t>(std::max(m.w, m.h));
+    m.prof_med.assign(lines, 0.0f);
+    m.prof_se.assign(lines, 0.0f);
+    m.prof_tmp.reserve(lines);
+    m.prof_acc.reserve(static_cast<std::size_t>(m.w) + 1);
     m.pyr_key.build(m.reg_key.data(), m.w, m.h, m.levels);
     m.pyr_cur.build(m.reg_key.data(), m.w, m.h, m.levels);
     m.pyr_pair.build(m.reg_key.data(), m.w, m.h, m.levels);
@@ -321,6 +396,8 @@ struct Structured {
   // applied correction.
   void loaded(Params& p) {
     state.pyr_key.build(state.reg_key.data(), state.w, state.h, state.levels);
+    state.prof_amp_col = state.prof_col.estimate(p.profile_views);
+    state.prof_amp_row = state.prof_row.estimate(p.profile_views);
     update_applied(p);
   }
 
@@ -330,12 +407,17 @@ struct Structured {
     const float wc = p.columns ? static_cast<float>(0.5 * m.weight_col) : 0.0f;
     const float wr = p.rows ? static_cast<float>(0.5 * m.weight_row) : 0.0f;
     const float wg = p.grain ? static_cast<float>(0.5 * m.weight_grain) : 0.0f;
+    // The profile offsets fill in what the pairs do not yet know: their share is what the
+    // pairs' weight leaves.
+    const float pc = p.columns && p.profile_columns ? static_cast<float>(1 - m.weight_col) : 0.0f;
+    const float pr = p.rows && p.profile_rows ? static_cast<float>(1 - m.weight_row) : 0.0f;
+    for (int x = 0; x < m.w; ++x)
+      m.prof_med[x] = wc * (m.l[0].col[x] + m.l[1].col[x]) + pc * m.prof_col.value[x];
     for (int y = 0; y < m.h; ++y) {
-      const float r = wr * (m.l[0].row[y] + m.l[1].row[y]);
+      const float r = wr * (m.l[0].row[y] + m.l[1].row[y]) + pr * m.prof_row.value[y];
       const std::size_t b = static_cast<std::size_t>(y) * m.w;
       for (int x = 0; x < m.w; ++x)
-        m.applied[b + x] = r + wc * (m.l[0].col[x] + m.l[1].col[x]) +
-                           wg * (m.l[0].grain[b + x] + m.l[1].grain[b + x]);
+        m.applied[b + x] = r + m.prof_med[x] + wg * (m.l[0].grain[b + x] + m.l[1].grain[b + x]);
     }
   }
 
@@ -539,6 +621,10 @@ struct Structured {
     d.set("amplitude-columns", m.amp_col);
     d.set("amplitude-rows", m.amp_row);
     d.set("amplitude-grain", m.amp_grain);
+    d.set("profile-columns", m.prof_amp_col);
+    d.set("profile-rows", m.prof_amp_row);
+    d.set("profile-columns-ready", m.prof_ready_col);
+    d.set("profile-rows-ready", m.prof_ready_row);
   }
 
   void step(MethodStep<Params>& io) {
@@ -593,6 +679,7 @@ struct Structured {
           learn_from(p, io.frame, m.y_key.data(), m.pyr_key, key_shift))
         m.info.key_paired = true;
     }
+    if (io.frame % p.profile_every == 0) profile_step(p, tracked);
     if (renew) {
       std::swap(m.pyr_key, m.pyr_cur);
       std::copy(m.y.begin(), m.y.end(), m.y_key.begin());
@@ -619,6 +706,35 @@ struct Structured {
     ++m.slot;
     set_diagnostics(io.diag);
     write_output(io, lo, hi);
+  }
+
+  // Measures this frame's column and row profiles and counts their new views.
+  void profile_step(const Params& p, bool tracked) {
+    State& m = state;
+    bool changed = false;
+    for (int family = 0; family < 2; ++family) {
+      const bool columns = family == 0;
+      if (!(columns ? p.columns && p.profile_columns : p.rows && p.profile_rows)) continue;
+      if ((columns ? m.h : m.w) < 8) continue;
+      measure_line_profile(m.y.data(), m.w, m.h, columns, p.profile_radius, 2, m.sub.data(),
+                           m.prof_tmp, m.prof_acc, m.prof_med.data(), m.prof_se.data());
+      LineProfile& L = columns ? m.prof_col : m.prof_row;
+      // The camera's registered position tells a new view of every line at once: across the
+      // columns it is x, across the rows y (a horizon seen while panning sideways stays one
+      // view of its rows).
+      const double pos = columns ? m.pos_x : m.pos_y;
+      double& last = columns ? m.prof_view_x : m.prof_view_y;
+      const bool moved = tracked && std::fabs(pos - last) >= p.profile_step;
+      if (moved || !tracked) last = pos;
+      L.count_views(m.prof_med.data(), m.prof_se.data(), p.profile_memory,
+                    static_cast<float>(p.profile_distinct), moved);
+      (columns ? m.prof_amp_col : m.prof_amp_row) = L.estimate(p.profile_views);
+      double ready = 0;
+      for (float c : L.count) ready += c >= static_cast<float>(p.profile_views) ? 1 : 0;
+      (columns ? m.prof_ready_col : m.prof_ready_row) = ready / L.lines;
+      changed = true;
+    }
+    if (changed) update_applied(p);
   }
 
   // out = y − the applied correction, bounded like the other methods: [lo − range, hi + range].
