@@ -143,3 +143,40 @@ TEST_F(Outputs, SummaryCountsTheFramesWrittenAndCorrected) {
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(r.err.find("corrected"), std::string::npos) << r.err;  // 10 of 10: nothing to add
 }
+
+// `irnuc convert` to PNG/PGM stretches for viewing as `irnuc correct` does, says so once, and
+// --display none copies the values; a data format (npy) keeps the values and the type.
+TEST_F(Outputs, ConvertStretchesImagesLikeCorrect) {
+  ASSERT_EQ(run("simulate --size 32x24 --frames 6 -o in16.npy --truth t.npy").status, 0);
+  auto range = [&](const std::string& path) {
+    auto s = open_sequence((dir / path).string());
+    EXPECT_EQ(s->info().type, PixelType::u16) << path;
+    AnyConstView v;
+    std::uint16_t lo = 65535, hi = 0;
+    while (s->next(v))
+      for (int y = 0; y < v.height; ++y)
+        for (int x = 0; x < v.width; ++x) {
+          lo = std::min(lo, v.as<std::uint16_t>()(x, y));
+          hi = std::max(hi, v.as<std::uint16_t>()(x, y));
+        }
+    return std::make_pair(lo, hi);
+  };
+  CliRun r = run("convert in16.npy --frames 2:3 -o one.png");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(count(r.err, "display-stretched for viewing (--display auto, the default for PNG/PGM"),
+            1u)
+      << r.err;
+  EXPECT_NE(r.err.find("1 frame -> one.png (u16, display-stretched)"), std::string::npos) << r.err;
+  EXPECT_EQ(range("one.png"), std::make_pair(std::uint16_t{0}, std::uint16_t{65535}));
+  r = run("convert in16.npy -o pgm/ --display none");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.err.find("stretched"), std::string::npos) << r.err;
+  // The simulated scene lies around 23000..33000 DN: copied, not stretched.
+  const auto [lo, hi] = range("pgm/");
+  EXPECT_GT(lo, 10000);
+  EXPECT_LT(hi, 50000);
+  r = run("convert in16.npy -o copy.npy");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.err.find("stretched"), std::string::npos) << r.err;
+  EXPECT_EQ(range("copy.npy"), range("in16.npy"));
+}

@@ -94,7 +94,7 @@ void EncodeOptions::add(CLI::App* cmd, const std::string& group) {
   cmd->add_option("--display", display,
                   "display stretch of 8/16-bit video, PNG, PGM and TIFF output: auto (percentile "
                   "AGC: 0.5 %..99.5 % smoothed over ~30 frames), fixed:LO:HI (DN), or none "
-                  "(default: auto for 8-bit video, none otherwise)")
+                  "(default: auto for 8-bit video and PNG/PGM, none otherwise)")
       ->type_name("auto|fixed:LO:HI|none")
       ->group(group);
   cmd->add_option("--fps", fps,

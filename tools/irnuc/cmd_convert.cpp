@@ -21,6 +21,15 @@ struct ConvertArgs {
   EncodeOptions encode;
 };
 
+// "1 frame", "3 frames".
+std::string frames_text(long long n) { return std::to_string(n) + (n == 1 ? " frame" : " frames"); }
+
+// PNG/PGM images or a folder of them ("NAME.png" without a slash is a folder too).
+bool single_frame_output(const std::string& path) {
+  const FileFormat* f = file_format(path, /*writing=*/true);
+  return !path.empty() && (path.back() == '/' || (f && f->single_frame));
+}
+
 void run(const ConvertArgs& a) {
   check_output_is_not_input(a.out, {a.in});
   const FrameRange fr = a.frames.range();
@@ -29,11 +38,19 @@ void run(const ConvertArgs& a) {
   check_output_holds(a.out, info.frames);
   RawHints out_hints = a.raw.hints();
   a.encode.apply(out_hints);
+  // PNG/PGM are for image viewers, as in `irnuc correct`: stretched for viewing unless
+  // --display says otherwise, 8 bits for an 8-bit input, else 16.
+  const bool given_display = !a.encode.display.empty();
+  out_hints.display = default_output_display(a.out, out_hints.display);
+  const bool image = single_frame_output(a.out);
+  const bool stretch = out_hints.display.mode == DisplayStretch::Mode::agc ||
+                       out_hints.display.mode == DisplayStretch::Mode::fixed;
   const std::string rate_note = choose_output_rate(out_hints, info, a.out);
   // A stretch needs integer output: float input then defaults to u16.
   const PixelType t = !a.out_dtype.empty() ? parse_pixel_type(a.out_dtype)
-                      : info.type == PixelType::f32 && a.encode.stretches() ? PixelType::u16
-                                                                            : info.type;
+                      : image              ? default_output_type(a.out, out_hints, info.type)
+                      : info.type == PixelType::f32 && stretch ? PixelType::u16
+                                                               : info.type;
   auto writer = create_sequence(a.out, info.width, info.height, t, out_hints);
   AnyConstView v;
   long long written = 0;
@@ -46,8 +63,16 @@ void run(const ConvertArgs& a) {
   prog.finish();
   if (written == 0) throw DataError("no frames in the requested range", {a.in, fr.first});
   writer->commit();
-  if (!quiet())
-    fmt::print(stderr, "irnuc convert: {} frames -> {} ({})\n", written, a.out, pixel_type_name(t));
+  if (!quiet()) {
+    fmt::print(stderr, "irnuc convert: {} -> {} ({}{})\n", frames_text(written), a.out,
+               pixel_type_name(t), stretch ? ", display-stretched" : "");
+    if (image && stretch && !given_display)
+      fmt::print(stderr,
+                 "irnuc convert: -o {} writes {}-bit images display-stretched for viewing "
+                 "(--display auto, the default for PNG/PGM, as in irnuc correct; --display none "
+                 "copies the values)\n",
+                 a.out, t == PixelType::u8 ? 8 : 16);
+  }
   if (!rate_note.empty() && !quiet()) fmt::print(stderr, "irnuc convert: {}\n", rate_note);
 }
 
