@@ -113,13 +113,27 @@ Verdict compare_verdict(const CompareResult& r, const VerdictRules& rules) {
     v.method = v.winners.count("rmse") ? v.winners["rmse"] : "";
     for (const auto& j : js)
       if (j.row->method == v.method) chosen = &j;
+    // No method nearer the truth than the raw: every one of them makes it worse (a camera
+    // with no fixed pattern to remove, say), so none is named.
+    if (chosen && !(chosen->row->summary.rmse < raw.rmse)) {
+      v.reason = fmt::format(
+          "the lowest RMSE against the truth, {} ({}), is not below the raw's ({}): no "
+          "method brings the frames nearer the truth, the raw has no fixed pattern they "
+          "remove; keep it uncorrected",
+          dn(chosen->row->summary.rmse), chosen->row->method, dn(raw.rmse));
+      v.method.clear();
+      chosen = nullptr;
+    }
     // The truth's RMSE sees burn-in too, but a frame mean weighs a faint still scene little:
-    // one within 5 % of the lowest that keeps the still scene is the safer.
+    // one within 5 % of the lowest that keeps the still scene (and is below the raw's) is the
+    // safer.
     if (chosen && chosen->burns) {
       const double best = chosen->row->summary.rmse;
       const std::string safer = argmin(
           js, [](const Judged& j) { return j.row->summary.rmse; },
-          [&](const Judged& j) { return !j.burns && j.row->summary.rmse <= 1.05 * best; });
+          [&](const Judged& j) {
+            return !j.burns && j.row->summary.rmse <= 1.05 * best && j.row->summary.rmse < raw.rmse;
+          });
       if (!safer.empty()) {
         v.method = safer;
         for (const auto& j : js)
@@ -162,8 +176,12 @@ Verdict compare_verdict(const CompareResult& r, const VerdictRules& rules) {
           rules.sharp_tolerance,
           tie.empty() ? std::string()
                       : fmt::format("; {} leaves about as little but leaks more", tie));
-    } else if (!(m = argmin(js, leak, [](const Judged& j) {
-                   return j.corrects && !j.burns;
+    } else if (!(m = argmin(js, leak, [&](const Judged& j) {
+                   // A method whose frames lost detail or gained flicker too lowers roughness
+                   // by changing the scene (a camera with no pattern to remove, say): not named.
+                   return j.corrects && !j.burns &&
+                          (!std::isfinite(j.sharp) ||
+                           std::abs(j.sharp - 1) <= rules.sharp_tolerance);
                  })).empty()) {
       v.method = m;
       for (const auto& j : js)
@@ -172,6 +190,14 @@ Verdict compare_verdict(const CompareResult& r, const VerdictRules& rules) {
           "no method both corrects and keeps the scene; it leaks least ({:.3f}) of those that "
           "correct: check its correction map for a burned-in scene (still detail kept {:.2f})",
           chosen->leak, chosen->row->still.kept);
+    } else if (std::any_of(js.begin(), js.end(),
+                           [](const Judged& j) { return j.corrects && !j.burns; })) {
+      v.reason = fmt::format(
+          "every method that lowers the roughness or column noise does it by changing the "
+          "scene (scene leak above {:g} and sharpness further than {:g} from 1, or a correction "
+          "map shaped like the still scene): the raw may have too little fixed pattern to "
+          "correct",
+          rules.max_leak, rules.sharp_tolerance);
     } else if (std::any_of(js.begin(), js.end(), corrects)) {
       // Naming the least bad of them would recommend a method that wipes still objects out.
       v.reason =

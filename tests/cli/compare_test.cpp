@@ -230,3 +230,40 @@ TEST_F(Compare, AMethodThatBurnsAStillSceneInIsRuledOut) {
   EXPECT_NE(js.find("\"still_frames\""), std::string::npos) << js;
   EXPECT_NE(slurp(dir / "rep" / "verdict.json").find("\"max_scene_loss\""), std::string::npos);
 }
+
+TEST_F(Compare, OnACameraWithoutPatternNoMethodWorseThanTheRawIsNamed) {
+  // The null test: gain 1, bias 0, only temporal noise. Every method can only move the frames
+  // away from the truth; the verdict, with or without the truth, must not name one whose RMSE
+  // is above the raw's, on a panning and on a still camera (objects crossing).
+  for (const char* motion : {"pan", "still"}) {
+    ASSERT_EQ(run(std::string("simulate --no-pattern 1 --motion ") + motion +
+                  " --size 64x48 --frames 240 --seed 5 -o raw.npy --truth truth.npy")
+                  .status,
+              0)
+        << motion;
+    CliRun t = run("compare raw.npy --truth truth.npy --threads 1");
+    ASSERT_EQ(t.status, 0) << t.err;
+    const auto raw = row(t.out, "raw");
+    ASSERT_EQ(raw.size(), 13u) << t.out;
+    const double raw_rmse = std::stod(raw[1]);
+    CliRun n = run("compare raw.npy --threads 1");
+    ASSERT_EQ(n.status, 0) << n.err;
+    for (const std::string& out : {t.out, n.out}) {
+      const auto at = out.find("verdict: ");
+      ASSERT_NE(at, std::string::npos) << motion << "\n" << out;
+      if (out.compare(at, 13, "verdict: use ") != 0) continue;
+      const std::string chosen = out.substr(at + 13, out.find(':', at + 13) - at - 13);
+      const auto r = row(t.out, chosen);
+      ASSERT_EQ(r.size(), 13u) << chosen << "\n" << t.out;
+      EXPECT_LT(std::stod(r[1].substr(0, r[1].find('*'))), raw_rmse)
+          << motion << ": the verdict names " << chosen << ", worse than the raw\n"
+          << out << "\n"
+          << t.out;
+    }
+    // With the truth the verdict says why none is named.
+    EXPECT_NE(t.out.find("verdict: none of these methods: the lowest RMSE against the truth"),
+              std::string::npos)
+        << motion << "\n"
+        << t.out;
+  }
+}
