@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <regex>
 #include <string>
 
 #include "cli_fixture.hpp"
@@ -76,6 +77,26 @@ TEST_F(VideoCli, DisplayStretchOnPngFrames) {
 }
 
 #ifdef IRNUC_HAVE_VIDEO
+
+// The Mpix/s of a run to an encoded video holds the encoder's time: the summary says it is over
+// the whole run, and gives the correcting part apart from reading and encoding.
+TEST_F(VideoCli, CorrectSummarySplitsCorrectingFromEncoding) {
+  enable_video();
+  simulate(20);
+  CliRun r = run("correct raw.npy -o out.mp4");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::regex line(
+      "irnuc correct: 20 frames 32x24 with kalman-robust in [0-9.]+ s \\([0-9.]+ Mpix/s over the "
+      "whole run; correcting [0-9.]+ s of it, [0-9.]+ Mpix/s; the rest reading the input and "
+      "encoding the video\\) -> out.mp4\n");
+  EXPECT_TRUE(std::regex_search(r.err, line)) << r.err;
+  r = run("correct raw.npy -o out.npy");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("Mpix/s over the whole run; correcting "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("the rest reading the input and writing the output) -> out.npy"),
+            std::string::npos)
+      << r.err;
+}
 
 TEST_F(VideoCli, Ffv1RoundTripThroughConvert) {
   enable_video();

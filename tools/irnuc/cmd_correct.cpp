@@ -21,8 +21,22 @@ void run(const CorrectArgs& a) {
       s.corrected != s.frames
           ? fmt::format(" ({} corrected: the range and the frames learned before it)", s.corrected)
           : "";
-  fmt::print(stderr, "irnuc correct: {} frames{} {}x{} with {} in {:.2f} s ({:.1f} Mpix/s) -> {}\n",
-             s.frames, corrected, s.width, s.height, job.method, s.seconds, s.mpix_per_s, a.out);
+  // The wall time holds reading (decoding) the input and writing the output too: an encoded
+  // video's encoder can take longer than the correction. Say so, and give the correcting part.
+  const FileFormat* f = a.out == "-" ? nullptr : file_format(a.out, /*writing=*/true);
+  const bool encodes = f && f->name == "video";
+  std::string split;
+  if (s.correct_seconds > 0)
+    split =
+        fmt::format("; correcting {:.2f} s of it, {:.1f} Mpix/s; the rest reading the input and {}",
+                    s.correct_seconds,
+                    static_cast<double>(s.corrected) * s.width * s.height / s.correct_seconds / 1e6,
+                    encodes ? "encoding the video" : "writing the output");
+  fmt::print(stderr,
+             "irnuc correct: {} frames{} {}x{} with {} in {:.2f} s ({:.1f} Mpix/s over the "
+             "whole run{}) -> {}\n",
+             s.frames, corrected, s.width, s.height, job.method, s.seconds, s.mpix_per_s, split,
+             a.out);
   if (!s.rate_note.empty()) fmt::print(stderr, "irnuc correct: {}\n", s.rate_note);
 }
 
