@@ -10,6 +10,7 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -352,5 +353,16 @@ SavedState load_state_file(const std::string& path);
 
 /// True when `path` starts with the state file magic (never throws).
 bool is_state_file(const std::string& path);
+
+/// What a run's starting file holds: a saved state, or else a two-point calibration (a Kalman
+/// method's warm start); exactly one is set.
+struct StartFile {
+  std::optional<SavedState> state;
+  std::optional<Calibration> calibration;
+};
+
+/// Reads `path` with one open (its first bytes tell a state file from a calibration): errors as
+/// load_state_file() for a file with the state magic, else as load_calibration(). O(file size).
+StartFile load_start_file(const std::string& path);
 
 }  // namespace irnuc

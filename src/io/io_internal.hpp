@@ -241,6 +241,9 @@ std::unique_ptr<SequenceReader> open_image_folder(const std::string& path,
                                                   std::int64_t max_pixels = kDefaultMaxPixels);
 std::unique_ptr<SequenceReader> open_single_image(const std::string& path,
                                                   std::int64_t max_pixels = kDefaultMaxPixels);
+/// load_calibration() of the already mapped `map` of `path` (one open for a file whose kind is
+/// told from its bytes, see load_start_file()).
+Calibration load_calibration(std::unique_ptr<MappedFile> map, const std::string& path);
 /// Frames at `first` + k·`step` bytes in a mapped file: views into the mapping when the byte
 /// order is native and the samples aligned, else copied (and swapped) into one buffer.
 std::unique_ptr<SequenceReader> make_mapped_reader(std::unique_ptr<MappedFile> map,

@@ -181,13 +181,10 @@ struct OpenedNpy {
   int width = 0, height = 0;
 };
 
-OpenedNpy open_checked(const std::string& path, bool calibration) {
-  if (!is_regular_file(path)) {
-    if (::access(path.c_str(), F_OK) != 0) throw_os(path, "cannot open", errno);
-    throw DataError("not a regular file (npy files are memory-mapped)", {path});
-  }
+// The npy file `map` of `path`, its header parsed and its data size checked.
+OpenedNpy checked_npy(std::unique_ptr<MappedFile> map, const std::string& path, bool calibration) {
   OpenedNpy o;
-  o.map = std::make_unique<MappedFile>(path);
+  o.map = std::move(map);
   o.hdr = parse_npy_header(o.map->data(), o.map->size(), path);
   const auto& s = o.hdr.shape;
   if (calibration) {
@@ -220,6 +217,14 @@ OpenedNpy open_checked(const std::string& path, bool calibration) {
                     {path, k});
   }
   return o;
+}
+
+OpenedNpy open_checked(const std::string& path, bool calibration) {
+  if (!is_regular_file(path)) {
+    if (::access(path.c_str(), F_OK) != 0) throw_os(path, "cannot open", errno);
+    throw DataError("not a regular file (npy files are memory-mapped)", {path});
+  }
+  return checked_npy(std::make_unique<MappedFile>(path), path, calibration);
 }
 
 class NpyWriter final : public WriterBase {
@@ -350,7 +355,19 @@ void save_calibration(const std::string& path, const Calibration& cal) {
 }
 
 Calibration load_calibration(const std::string& path) {
-  OpenedNpy o = open_checked(path, true);
+  if (!is_regular_file(path)) {
+    if (::access(path.c_str(), F_OK) != 0) throw_os(path, "cannot open", errno);
+    throw DataError("not a regular file (npy files are memory-mapped)", {path});
+  }
+  return io_detail::load_calibration(std::make_unique<MappedFile>(path), path);
+}
+
+}  // namespace irnuc
+
+namespace irnuc::io_detail {
+
+Calibration load_calibration(std::unique_ptr<MappedFile> map, const std::string& path) {
+  OpenedNpy o = checked_npy(std::move(map), path, true);
   Calibration cal{Frame<float>(o.width, o.height), Frame<float>(o.width, o.height)};
   const std::size_t n = cal.gain.pixels();
   const unsigned char* p = o.map->data() + o.hdr.data_offset;
@@ -373,4 +390,4 @@ Calibration load_calibration(const std::string& path) {
   return cal;
 }
 
-}  // namespace irnuc
+}  // namespace irnuc::io_detail

@@ -242,6 +242,29 @@ SavedState parse_state(const std::string& path, const unsigned char* d, std::uin
 
 }  // namespace
 
+StartFile load_start_file(const std::string& path) {
+  StartFile f;
+  // What is not a regular file cannot be a state: load_calibration says what it is (and never
+  // opens a FIFO).
+  if (!is_regular_file(path)) {
+    f.calibration = load_calibration(path);
+    return f;
+  }
+  auto map = std::make_unique<MappedFile>(path);
+  if (map->size() < 8 || std::memcmp(map->data(), kMagic, 8) != 0) {
+    f.calibration = io_detail::load_calibration(std::move(map), path);
+    return f;
+  }
+  try {
+    f.state = parse_state(path, map->data(), map->size());
+  } catch (const std::bad_alloc&) {
+    throw DataError(
+        "not enough memory to load the state file (" + std::to_string(map->size()) + " bytes)",
+        {path});
+  }
+  return f;
+}
+
 SavedState load_state_file(const std::string& path) {
   // stat, not open, decides: opening a FIFO with no writer would wait forever.
   struct stat st {};
