@@ -16,5 +16,6 @@
 #include "irnuc/pipeline/compare_verdict.hpp"
 #include "irnuc/pipeline/correct_job.hpp"
 #include "irnuc/pipeline/evaluate.hpp"
+#include "irnuc/pipeline/run_request.hpp"
 #include "irnuc/pipeline/simulate_job.hpp"
 #include "irnuc/pipeline/streaming.hpp"

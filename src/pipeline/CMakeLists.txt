@@ -14,6 +14,7 @@ irnuc_add_library(irnuc_pipeline pipeline irnuc_pipeline
   job_output.cpp
   pipeline.cpp
   progress.cpp
+  run_request.cpp
   simulate_job.cpp)
 target_include_directories(irnuc_pipeline PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
 target_link_libraries(irnuc_pipeline PUBLIC irnuc::io irnuc::core Threads::Threads

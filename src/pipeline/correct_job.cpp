@@ -127,37 +127,6 @@ void check_raw_shape_hints(const std::string& path, const SequenceInfo& info,
                         {path});
 }
 
-std::unique_ptr<Corrector> make_job_corrector(const CorrectJob& job, int width, int height,
-                                              const MethodContext& ctx) {
-  if (job.state_in.empty()) return make_corrector(job.method, width, height, job.params, ctx);
-  const std::string& path = job.state_in;
-  const std::string shape = std::to_string(width) + "x" + std::to_string(height);
-  if (!is_state_file(path)) {
-    // A two-point calibration: the Kalman methods' warm start.
-    Calibration cal = load_calibration(path);
-    if (cal.gain.width() != width || cal.gain.height() != height)
-      throw DataError("the calibration is " + std::to_string(cal.gain.width()) + "x" +
-                          std::to_string(cal.gain.height()) + ", the input is " + shape,
-                      {path});
-    auto c = make_corrector(job.method, width, height, job.params, ctx);
-    c->warm_start(cal);
-    return c;
-  }
-  const SavedState s = load_state_file(path);
-  if (job.method_given && s.method != job.method)
-    throw DataError("the state is of method " + s.method + ", --method asks for " + job.method,
-                    {path});
-  if (s.width != width || s.height != height)
-    throw DataError("the state is for " + std::to_string(s.width) + "x" + std::to_string(s.height) +
-                        " frames, the input is " + shape,
-                    {path});
-  try {
-    return restore_corrector(s, job.params, ctx);
-  } catch (const DataError& e) {
-    throw DataError(e.message(), {path});
-  }
-}
-
 CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
   // No output may replace an input; resuming a state in place (--state-in S --state-out S) is
   // the one exception, the state being read whole first.
@@ -166,14 +135,17 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
     check_output_is_not_input(*out, inputs);
     if (out != &job.state_out) check_output_is_not_input(*out, {job.state_in});
   }
+  // The method, its parameters and the state: resolved here, the state file read once.
+  ResolvedRun run = resolve_run(job);
+  const MethodInfo& mi = *run.method;
   const FrameRange& fr = job.frames;
   // From frame 0 the filter learns from the frames before the range; only the range is output.
   FrameRange read = job.start_at_range || fr.first == 0 ? fr : FrameRange{0, fr.last};
   // A saved state of this sequence has seen its first N frames: a range from N on resumes
   // there (the frames before are not fed again, so the run equals one long run); a range that
   // starts inside them would feed them twice.
-  if (!fr.whole() && !job.start_at_range && !job.state_in.empty() && is_state_file(job.state_in)) {
-    const long long seen = load_state_file(job.state_in).frames;
+  if (!fr.whole() && !job.start_at_range && run.state) {
+    const long long seen = run.frames_seen();
     if (fr.first < seen)
       throw InvalidArgument("--frames " + fr.text() + " starts at frame " +
                             std::to_string(fr.first) + ", but the state " + job.state_in +
@@ -201,7 +173,9 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
   ctx.calibration = cal ? &*cal : nullptr;
   ctx.probe_x = job.probe_x;
   ctx.probe_y = job.probe_y;
-  auto corrector = make_job_corrector(job, info.width, info.height, ctx);
+  auto corrector = run.make_corrector(info.width, info.height, ctx);
+  run.state.reset();  // the corrector holds its own copy: not kept twice for the whole run
+  run.warm_start.reset();
   std::vector<std::string> notes;
   if (!job.bad_pixels_path.empty()) {
     const auto map = load_bad_pixel_map(job.bad_pixels_path, info.width, info.height);
@@ -248,7 +222,7 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
     for (const auto& c : columns) stats->out() << ',' << c.column();
     stats->out() << "\n";
   }
-  Progress prog("irnuc " + job.method, info.frames < 0 ? -1 : read.first + info.frames);
+  Progress prog("irnuc " + mi.name, info.frames < 0 ? -1 : read.first + info.frames);
   const PipelineResult r = run_pipeline(
       *reader, *corrector, writer.get(),
       [&](std::int64_t i, AnyConstView, ConstView<float>, const Corrector& c) {
@@ -271,6 +245,7 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
         {job.input, -1});
 
   CorrectSummary s;
+  s.method = mi.name;
   s.frames = r.emitted;
   s.corrected = r.frames;
   for (auto& n : notes)
@@ -287,8 +262,7 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
   std::unique_ptr<AtomicTextFile> meta;
   if (!job.meta_path.empty()) {
     nlohmann::json j;
-    j["method"] = job.method;
-    const MethodInfo& mi = method(job.method);
+    j["method"] = mi.name;
     j["citation"] = mi.citation;
     for (const auto& [k, v] : s.effective_params) j["params"][k] = v;
     for (const auto& p : mi.params) {
@@ -300,7 +274,7 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
         d["default"] = *p.default_value;
       else
         d["default"] = "auto: " + p.auto_rule;
-      d["given"] = job.params.count(p.name) > 0;
+      d["given"] = run.params.count(p.name) > 0;
       j["param_table"][p.name] = d;
     }
     j["input"] = {{"path", job.input},

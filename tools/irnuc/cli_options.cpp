@@ -10,6 +10,7 @@
 
 #include "irnuc/error.hpp"
 #include "irnuc/number_text.hpp"
+#include "irnuc/pipeline/run_request.hpp"
 
 namespace irnuc::cli {
 
@@ -245,20 +246,19 @@ void MethodOptions::prepare_help(const std::vector<std::string>& chosen) {
                  " chosen are listed; `irnuc methods` lists the others.");
 }
 
-ParamMap MethodOptions::params(const std::string& method_name) const {
-  const MethodInfo& m = method(method_name);
+ParamMap MethodOptions::given() const {
   ParamMap out;
-  for (const auto& [name, v] : values_) {
-    if (!v) continue;
-    const bool own = std::any_of(m.params.begin(), m.params.end(),
-                                 [&](const ParamSpec& p) { return p.name == name; });
-    if (!own)
-      throw InvalidArgument("--" + name + " does not apply to method " + m.name + " (it is a " +
-                            owners_.at(name) + " parameter)");
-    out[name] = *v;
-  }
-  m.resolve(out);
+  for (const auto& [name, v] : values_)
+    if (v) out[name] = *v;
   return out;
+}
+
+ParamMap MethodOptions::params(const std::string& method_name) const {
+  RunRequest r;
+  r.method = method_name;
+  r.method_given = true;
+  r.params = given();
+  return resolve_run(r).params;
 }
 
 ParamMap MethodOptions::params_among(const std::string& method_name,

@@ -64,6 +64,8 @@ class MethodOptions {
   /// The flags given on the command line, validated for `method`: a flag the method does not
   /// take, or that its configuration ignores, is a usage error (InvalidArgument).
   ParamMap params(const std::string& method) const;
+  /// Every flag given on the command line, whichever methods take it (for a RunRequest).
+  ParamMap given() const;
   /// For one of several methods run on the same sequence (compare): the flags given that
   /// `method` takes. A flag that no method of `all` takes, or (unless it is a shared parameter
   /// such as threads) that more than one of them takes, is a usage error: it would mean

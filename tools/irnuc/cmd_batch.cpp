@@ -30,7 +30,7 @@ void run(const BatchArgs& a, CLI::App* cmd) {
         "local cluster)");
   // correct's flags are validated here (unknown method, a flag the method does not take, a
   // value out of range: exit 1 before any cluster starts), then passed through verbatim.
-  make_correct_job(a.correct);
+  resolve_run(make_correct_job(a.correct));
   static const std::set<std::string> own = {"IN",       "--output",      "--scheduler", "--workers",
                                             "--format", "--retries",     "--table",     "--help",
                                             "--quiet",  "--task-timeout"};

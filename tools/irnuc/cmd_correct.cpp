@@ -12,7 +12,7 @@ namespace irnuc::cli {
 namespace {
 
 void run(const CorrectArgs& a) {
-  const CorrectJob job = make_correct_job(a);  // its method: a state's when none is given
+  const CorrectJob job = make_correct_job(a);
   const CorrectSummary s = run_correct_job(job, /*progress=*/true);
   if (quiet()) return;
   for (const auto& n : s.notes) fmt::print(stderr, "irnuc correct: note: {}\n", n);
@@ -22,7 +22,7 @@ void run(const CorrectArgs& a) {
           ? fmt::format(" ({} corrected: the range and the frames learned before it)", s.corrected)
           : "";
   fmt::print(stderr, "irnuc correct: {} frames{} {}x{} with {} in {:.2f} s ({:.1f} Mpix/s) -> {}\n",
-             s.frames, corrected, s.width, s.height, job.method, s.seconds, s.mpix_per_s, a.out);
+             s.frames, corrected, s.width, s.height, s.method, s.seconds, s.mpix_per_s, a.out);
   if (!s.rate_note.empty()) fmt::print(stderr, "irnuc correct: {}\n", s.rate_note);
 }
 

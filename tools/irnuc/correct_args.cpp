@@ -58,7 +58,9 @@ CorrectJob make_correct_job(const CorrectArgs& a) {
   job.input = a.in;
   job.output = a.out;
   job.method = a.method;
-  job.params = a.params.params(a.method);
+  job.method_given = a.method_given;
+  job.params = a.params.given();  // every method's flags: the resolver keeps the run method's
+  job.state_in = a.state_in;
   job.hints = a.raw.hints();
   a.encode.apply(job.hints);
   job.calibration_path = a.calibration;
@@ -68,18 +70,7 @@ CorrectJob make_correct_job(const CorrectArgs& a) {
   job.out_dtype = a.out_dtype;
   job.frames = a.frames.range();
   job.start_at_range = a.frames.start_at_range;
-  job.state_in = a.state_in;
   job.state_out = a.state_out;
-  job.method_given = a.method_given;
-  // With a saved state and no --method, the state's method runs.
-  if (!a.state_in.empty() && !a.method_given && is_state_file(a.state_in)) {
-    job.method = load_state_file(a.state_in).method;
-    bool known = false;
-    for (const auto& m : methods()) known = known || m.name == job.method;
-    if (!known)
-      throw DataError("the state is of an unknown method '" + job.method + "'", {a.state_in});
-    job.params = a.params.params(job.method);
-  }
   if (!a.probe.empty()) {
     char comma = 0;
     std::istringstream ps(a.probe);

@@ -27,7 +27,8 @@ struct CorrectArgs {
 /// which name one file).
 void add_correct_options(CLI::App* cmd, CorrectArgs& a, bool io = true);
 
-/// The job the parsed `a` describes (parameters validated for the method: InvalidArgument).
+/// The job the parsed `a` describes: its method, parameters and --state-in are resolved (and
+/// checked) by resolve_run(), which run_correct_job calls. InvalidArgument for a bad --probe.
 CorrectJob make_correct_job(const CorrectArgs& a);
 
 }  // namespace irnuc::cli

@@ -8,15 +8,15 @@
 #include "irnuc/corrector.hpp"
 #include "irnuc/frame_range.hpp"
 #include "irnuc/io.hpp"
+#include "irnuc/pipeline/run_request.hpp"
 
 namespace irnuc {
 
-/// What `irnuc correct` runs: every field has the meaning of the flag of the same name.
-struct CorrectJob {
+/// What `irnuc correct` runs: every field has the meaning of the flag of the same name. The
+/// method, parameters and --state-in are the RunRequest, resolved once by run_correct_job.
+struct CorrectJob : RunRequest {
   std::string input, output;  ///< output may be empty: no corrected sequence written
-  std::string method = default_method_name();  ///< a registry name (irnuc::methods())
-  ParamMap params;  ///< the method's parameters by name, each in its table's range
-  RawHints hints;   ///< shape and type of headerless input, video rate, display stretch
+  RawHints hints;             ///< shape and type of headerless input, video rate, display stretch
   std::string calibration_path;  ///< two-point calibration (.npy) for methods that need one
   std::string bad_pixels_path;   ///< static bad-pixel map (bad_pixel_io.hpp), or empty
   /// Per-frame diagnostics CSV and the run's JSON record (parameters, input, timing), or empty.
@@ -27,14 +27,12 @@ struct CorrectJob {
   /// and learns from the frames before the range unless start_at_range.
   FrameRange frames;
   bool start_at_range = false;
-  /// A .irnuc state to continue from, or a calibration (.npy) to warm-start a Kalman method.
-  std::string state_in;
-  std::string state_out;      ///< where to save the state after the run ("" = not saved)
-  bool method_given = false;  ///< `method` was asked for (a state of another one is refused)
+  std::string state_out;  ///< where to save the state after the run ("" = not saved)
 };
 
 /// What a correction run did.
 struct CorrectSummary {
+  std::string method;          ///< the method that ran (a state's, when none was asked for)
   std::int64_t frames = 0;     ///< frames written (the range)
   std::int64_t corrected = 0;  ///< frames the filter ran over (the range and the ones before)
   int width = 0, height = 0;
@@ -53,12 +51,6 @@ struct CorrectSummary {
 /// plus the method's state), time O(frames · W · H). DataError/IoError naming the file and
 /// frame for bad input, InvalidArgument for a bad job.
 CorrectSummary run_correct_job(const CorrectJob& job, bool progress);
-
-/// The corrector of a job: from its --state-in (a saved state, checked against the input's
-/// shape and the job's method and parameters, or a calibration warm start) or fresh. DataError
-/// naming the state file when it does not fit.
-std::unique_ptr<Corrector> make_job_corrector(const CorrectJob& job, int width, int height,
-                                              const MethodContext& ctx);
 
 /// The sample type an output path gets by default: f32 unless the format cannot hold it or a
 /// display stretch is asked for. PNG/PGM images (and folders of them) then keep the input's
