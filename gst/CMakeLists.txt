@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: Apache-2.0
 # libgstirnuc.so: the GStreamer element `irnuc` (see gstirnuc.cpp).
 add_library(gstirnuc MODULE gstirnuc.cpp)
-target_link_libraries(gstirnuc PRIVATE irnuc::io irnuc::core PkgConfig::IRNUC_GST irnuc_warnings)
+target_link_libraries(gstirnuc PRIVATE irnuc::pipeline irnuc::io irnuc::core PkgConfig::IRNUC_GST irnuc_warnings)
 target_compile_definitions(gstirnuc PRIVATE IRNUC_VERSION="${PROJECT_VERSION}")
 # In the build tree every plugin of the project sits in build/gst (GST_PLUGIN_PATH for tests).
 set_target_properties(gstirnuc PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/gst)

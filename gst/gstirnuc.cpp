@@ -20,6 +20,7 @@
 #include "irnuc/error.hpp"
 #include "irnuc/io.hpp"
 #include "irnuc/number_text.hpp"
+#include "irnuc/pipeline/run_request.hpp"
 
 GST_DEBUG_CATEGORY_STATIC(irnuc_debug);
 #define GST_CAT_DEFAULT irnuc_debug
@@ -112,7 +113,7 @@ struct Private {
   std::unique_ptr<irnuc::DisplayMapper> mapper;  // null: the values pass unstretched
   std::vector<float> stretched;
   GstVideoFormat format = GST_VIDEO_FORMAT_UNKNOWN;
-  std::unique_ptr<irnuc::SavedState> pending;  // read at start, used by the first negotiation
+  std::unique_ptr<irnuc::ResolvedRun> pending;  // resolved at start, used by the first negotiation
 };
 
 }  // namespace
@@ -134,21 +135,26 @@ static guint irnuc_signals[N_SIGNALS];
 
 namespace {
 
-// The parameters given for `method`: the explicitly set properties the method takes. Another
-// method's parameter set explicitly is refused, as the CLI refuses a flag the method lacks.
-irnuc::ParamMap params_for(const Private& p, const irnuc::MethodInfo& m) {
-  irnuc::ParamMap given;
+// What the properties ask for: the method, the parameters set explicitly (one set to "auto" is
+// named but not passed) and the state file `state` ("" = none). The resolver refuses another
+// method's parameter set explicitly, as the CLI refuses a flag the method lacks.
+irnuc::RunRequest request_for(const Private& p, const std::string& state = "") {
+  irnuc::RunRequest r;
+  r.method = p.method;
+  r.method_given = true;
   for (const auto& name : p.given) {
-    bool takes = false;
-    for (const auto& s : m.params) takes = takes || s.name == name;
-    if (!takes)
-      throw irnuc::InvalidArgument(m.name + ": unknown parameter '" + name +
-                                   "' (set as a property)");
     const double v = p.values.at(name);
-    if (v == -1.0) continue;  // "auto"
-    given[name] = v;
+    if (v == -1.0)
+      r.defaulted.push_back(name);  // "auto"
+    else
+      r.params[name] = v;
   }
-  return given;
+  r.state_in = state;
+  r.calibration_start = false;
+  r.wording.param = [](const std::string& n) { return "property '" + n + "'"; };
+  r.wording.method = "the element runs";
+  r.wording.input = "the stream";
+  return r;
 }
 
 // The display stretch for a negotiated format. Unset, it is the CLI's default for the same
@@ -309,32 +315,17 @@ static gboolean gst_irnuc_set_info(GstVideoFilter* filter, GstCaps*, GstVideoInf
     p.corrector.reset();
   }
   return configure(self, [&] {
-    const irnuc::MethodInfo& m = irnuc::method(p.method);
-    const irnuc::ParamMap given = params_for(p, m);
-    if (m.needs_calibration)
-      throw irnuc::InvalidArgument(m.name + ": needs a calibration, which the element cannot take");
-    std::unique_ptr<irnuc::Corrector> c;
-    if (p.pending) {
-      // The state read at start, on the first negotiation only (a later size change starts
-      // afresh).
-      const std::unique_ptr<irnuc::SavedState> st = std::move(p.pending);
-      const irnuc::SavedState& s = *st;
-      const std::string& path = p.state_location;
-      if (s.width != w || s.height != h)
-        throw irnuc::DataError("the state is for " + std::to_string(s.width) + "x" +
-                                   std::to_string(s.height) + " frames, the stream is " +
-                                   std::to_string(w) + "x" + std::to_string(h),
-                               {path});
-      try {
-        c = irnuc::restore_corrector(s, given);
-      } catch (const irnuc::DataError& e) {
-        throw irnuc::DataError(e.message(), {path});
-      }
-      GST_INFO_OBJECT(self, "continuing from %s (%lld frames seen)", path.c_str(), s.frames);
-    } else {
-      c = irnuc::make_corrector(m.name, w, h, given);
-    }
-    p.corrector = std::move(c);
+    // The run resolved at start, on the first negotiation only (a later size change starts
+    // afresh).
+    std::unique_ptr<irnuc::ResolvedRun> run = std::move(p.pending);
+    if (!run) run = std::make_unique<irnuc::ResolvedRun>(irnuc::resolve_run(request_for(p)));
+    if (run->method->needs_calibration)
+      throw irnuc::InvalidArgument(run->method->name +
+                                   ": needs a calibration, which the element cannot take");
+    p.corrector = run->make_corrector(w, h);
+    if (run->state)
+      GST_INFO_OBJECT(self, "continuing from %s (%lld frames seen)", run->state_path.c_str(),
+                      run->frames_seen());
     p.out = irnuc::Frame<float>(w, h);
   });
 }
@@ -410,10 +401,6 @@ static gboolean gst_irnuc_start(GstBaseTransform* trans) {
   Private& p = *self->p;
   std::lock_guard<std::mutex> l(p.mu);
   return configure(self, [&] {
-    const irnuc::MethodInfo& m = irnuc::method(p.method);
-    m.resolve(params_for(p, m));
-    if (m.needs_calibration)
-      throw irnuc::InvalidArgument(m.name + ": needs a calibration, which the element cannot take");
     p.display =
         p.display_text.empty() ? irnuc::DisplayStretch{} : irnuc::parse_display(p.display_text);
     p.pending.reset();
@@ -433,13 +420,13 @@ static gboolean gst_irnuc_start(GstBaseTransform* trans) {
         throw irnuc::InvalidArgument(
             "cannot save the state there: the folder '" + folder + "' is not writable", {path});
     }
-    if (!path.empty() && g_file_test(path.c_str(), G_FILE_TEST_EXISTS)) {
-      auto st = std::make_unique<irnuc::SavedState>(irnuc::load_state_file(path));
-      if (st->method != m.name)
-        throw irnuc::DataError(
-            "the state is of method " + st->method + ", the element runs " + m.name, {path});
-      p.pending = std::move(st);
-    }
+    const bool load = !path.empty() && g_file_test(path.c_str(), G_FILE_TEST_EXISTS);
+    auto run = std::make_unique<irnuc::ResolvedRun>(
+        irnuc::resolve_run(request_for(p, load ? path : std::string())));
+    if (run->method->needs_calibration)
+      throw irnuc::InvalidArgument(run->method->name +
+                                   ": needs a calibration, which the element cannot take");
+    if (run->state) p.pending = std::move(run);
   });
 }
 

@@ -106,7 +106,8 @@ grep -q 'could not set property "method"' bad.txt || fail "bad method message: $
 if gst-launch-1.0 $src ! irnuc method=kalman window=5 ! fakesink >bad2.txt 2>&1; then
   fail "kalman window=5 ran"
 fi
-grep -q "kalman: unknown parameter 'window'" bad2.txt || fail "bad parameter: $(cat bad2.txt)"
+grep -q "property 'window' does not apply to method kalman (it is a cs parameter)" bad2.txt \
+  || fail "bad parameter: $(cat bad2.txt)"
 # A value outside the table's range fails the pipeline (GLib alone would only warn and run on
 # the default).
 if gst-launch-1.0 $src ! irnuc method=kalman mask=500 ! fakesink >bad5.txt 2>&1; then
