@@ -8,7 +8,7 @@
 
 correct_files runs one task per sequence on a dask.distributed client (a LocalCluster of worker
 processes when none is given). Each task runs the C++ file-to-file job of ``irnuc correct``
-(irnuc._irnuc._correct_file: the CLI's own flag parser and streaming pipeline, GIL released),
+(irnuc._irnuc._correct_file: the CLI's job, resolver and streaming pipeline, GIL released),
 so its output equals ``irnuc correct`` bit for bit. The output is written under a temporary name
 and renamed into place, then a sidecar NAME.EXT.json records the method, the flags, the effective
 parameters and a fingerprint of the input; a rerun skips every sequence whose sidecar matches.
@@ -41,7 +41,7 @@ import uuid
 import numpy as np
 
 from . import _irnuc
-from .files import flags_from_params
+from .files import flags_from_params, keywords_from_flags
 
 __all__ = ["correct_files", "correct_array", "COLUMNS", "flags_from_params"]
 
@@ -263,7 +263,7 @@ def _tail_metrics(src, path, frames, width, height, flags, out_dir, tag):
             keep += ["--frames", f"{start}:{start + k}"]
         tmp = os.path.join(out_dir, tag + "tail.npy")
         try:
-            _irnuc._correct_file([src, "-o", tmp, "--out-dtype", "f32"] + keep)
+            _irnuc._correct_file(src, tmp, **keywords_from_flags(keep + ["--out-dtype", "f32"]))
             tail = np.array(np.load(tmp, mmap_mode="r")[-k:])
         finally:
             if os.path.exists(tmp):
@@ -358,7 +358,8 @@ def _correct_one(job, hook=None):
     watchdog = _start_watchdog(job)
     try:
         try:
-            s = _irnuc._correct_file([src, "-o", tmp, "--meta", meta] + job["flags"])
+            kw = keywords_from_flags(job["flags"] + ["--meta", meta])
+            s = _irnuc._correct_file(src, tmp, **kw)
             m = _tail_metrics(src, tmp, s["frames"], s["width"], s["height"], job["flags"],
                               run, tag)
         except _irnuc.IoError as e:
@@ -553,7 +554,7 @@ def correct_files(paths, out_dir, method=None, client=None, *, format=".npy", ta
     out_dir = os.path.abspath(os.fspath(out_dir))
     jobs = _jobs(paths, out_dir, format, flags)
     # correct's own parser and checks, here and not on a worker: ValueError before any task.
-    _irnuc._correct_file(["IN", "-o", "OUT"] + jobs[0]["flags"], dry_run=True)
+    _irnuc._correct_file("IN", "OUT", dry_run=True, **keywords_from_flags(jobs[0]["flags"]))
     if client is None:
         _check_main_guard()  # before anything is made: no worker of ours could start
     os.makedirs(out_dir, exist_ok=True)

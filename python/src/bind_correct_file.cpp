@@ -1,8 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// irnuc._correct_file (the `irnuc correct` run: correct's arguments into the pipeline library's
-// CorrectJob, then its job) and the methods' spatial reach for tiling (irnuc._method_halo).
-#include <cstdlib>
-#include <map>
+// irnuc._correct_file (the `irnuc correct` run: keywords into the pipeline library's CorrectJob,
+// then its job) and the methods' spatial reach for tiling (irnuc._method_halo).
 #include <memory>
 #include <mutex>
 #include <sstream>
@@ -14,7 +12,7 @@
 #include "bindings.hpp"
 #include "irnuc/error.hpp"
 #include "irnuc/pipeline.hpp"
-#include "irnuc/state.hpp"
+#include "numpy_frames.hpp"
 
 namespace irnuc::python {
 
@@ -23,6 +21,7 @@ namespace {
 py::dict summary_dict(const CorrectSummary& s) {
   py::dict d;
   d["frames"] = s.frames;
+  d["method"] = s.method;
   d["width"] = s.width;
   d["height"] = s.height;
   d["seconds"] = s.seconds;
@@ -38,144 +37,117 @@ py::dict summary_dict(const CorrectSummary& s) {
   throw py::value_error("irnuc correct: " + what);
 }
 
-double number(const std::string& flag, const std::string& text) {
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (text.empty() || *end != '\0') usage("--" + flag + ": '" + text + "' is not a number");
-  return v;
+double number(const std::string& key, py::handle v) {
+  return param_number("irnuc correct", key, v);
 }
 
 template <class T>
-T whole(const std::string& flag, const std::string& text) {
-  const double v = number(flag, text);
-  if (v != static_cast<double>(static_cast<long long>(v)) || v < 0)
-    usage("--" + flag + ": '" + text + "' is not a non-negative integer");
-  return static_cast<T>(v);
+T whole(const std::string& key, py::handle v) {
+  const double d = number(key, v);
+  if (d != static_cast<double>(static_cast<long long>(d)) || d < 0)
+    usage(key + ": " + py::repr(v).cast<std::string>() + " is not a non-negative integer");
+  return static_cast<T>(d);
 }
 
-// The given method flags that `name` takes, checked and resolved as `irnuc correct` does.
-ParamMap method_params(const std::string& name, const std::map<std::string, double>& flags) {
-  const MethodInfo& m = method(name);
-  ParamMap out;
-  for (const auto& [k, v] : flags) {
-    if (!find_spec(m.params, k)) usage("--" + k + " does not apply to method " + m.name);
-    out[k] = v;
+std::string text(py::handle v) { return py::str(v).cast<std::string>(); }
+
+// probe: an (x, y) pair or its text "X,Y".
+void set_probe(CorrectJob& job, py::handle v) {
+  if (py::isinstance<py::str>(v)) {
+    const std::string t = text(v);
+    char comma = 0;
+    std::istringstream ps(t);
+    if (!(ps >> job.probe_x >> comma >> job.probe_y) || comma != ',' || !ps.eof())
+      usage("probe expects X,Y (pixel column,row), got '" + t + "'");
+    return;
   }
-  m.resolve(out);
-  return out;
+  if (!py::isinstance<py::sequence>(v) || py::len(v) != 2)
+    usage("probe must be an (x, y) pixel pair, got " + py::repr(v).cast<std::string>());
+  auto s = py::reinterpret_borrow<py::sequence>(v);
+  job.probe_x = whole<int>("probe", s[0]);
+  job.probe_y = whole<int>("probe", s[1]);
 }
 
-bool any_method_takes(const std::string& flag) {
-  for (const auto& m : methods())
-    if (find_spec(m.params, flag)) return true;
-  return false;
-}
-
-// correct's arguments (IN -o OUT --flag value ..., or --flag=value) as the job they describe.
-CorrectJob job_from_args(const std::vector<std::string>& args) {
+// correct's options as keywords (snake_case; None = not given) into the job; a keyword that is
+// none of them is a method parameter, which resolve_run checks against the run's method.
+CorrectJob job_from_keywords(const std::string& input, const std::string& output,
+                             const py::kwargs& kw) {
   CorrectJob job;
-  std::map<std::string, double> flags;
-  std::string probe, dtype = "u16", endian = "little", display;
-  bool have_in = false;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    std::string a = args[i], value;
-    if (a.size() < 2 || a[0] != '-' || a == "-") {
-      if (have_in) usage("more than one input: '" + job.input + "' and '" + a + "'");
-      job.input = a;
-      have_in = true;
-      continue;
-    }
-    a = a == "-o" ? "output" : a.substr(a.rfind("--", 0) == 0 ? 2 : 1);
-    if (const auto eq = a.find('='); eq != std::string::npos) {
-      value = a.substr(eq + 1);
-      a = a.substr(0, eq);
-    } else if (a == "start-at-range" || a == "allow-gaps") {
-      value = "1";  // a flag without a value
-    } else {
-      if (i + 1 >= args.size()) usage("--" + a + " needs a value");
-      value = args[++i];
-    }
-    if (a == "output")
-      job.output = value;
-    else if (a == "method") {
-      job.method = value;
+  job.input = input;
+  job.output = output;
+  job.wording.param = [](const std::string& n) { return "'" + to_snake(n) + "'"; };
+  job.wording.method = "the method keyword asks for";
+  std::string dtype = "u16", endian = "little", display;
+  for (auto [k, v] : kw) {
+    const std::string key = k.cast<std::string>();
+    const bool none = v.is_none();
+    if (key == "method") {
+      if (none) continue;
+      job.method = text(v);
       job.method_given = true;
-    } else if (a == "calibration")
-      job.calibration_path = value;
-    else if (a == "bad-pixels")
-      job.bad_pixels_path = value;
-    else if (a == "stats")
-      job.stats_path = value;
-    else if (a == "meta")
-      job.meta_path = value;
-    else if (a == "probe")
-      probe = value;
-    else if (a == "out-dtype") {
-      if (value != "u8" && value != "u16" && value != "f32")
-        usage("--out-dtype: '" + value + "' is not one of u8, u16, f32");
-      job.out_dtype = value;
-    } else if (a == "frames")
-      job.frames = parse_frame_range(value);
-    else if (a == "start-at-range")
-      job.start_at_range = number(a, value) != 0;
-    else if (a == "state-in")
-      job.state_in = value;
-    else if (a == "state-out")
-      job.state_out = value;
-    else if (a == "width")
-      job.hints.width = whole<int>(a, value);
-    else if (a == "height")
-      job.hints.height = whole<int>(a, value);
-    else if (a == "dtype")
-      dtype = value;
-    else if (a == "endian") {
-      if (value != "little" && value != "big")
-        usage("--endian: 'little' or 'big', got '" + value + "'");
-      endian = value;
-    } else if (a == "file-header")
-      job.hints.file_header = whole<std::uint64_t>(a, value);
-    else if (a == "frame-header")
-      job.hints.frame_header = whole<std::uint64_t>(a, value);
-    else if (a == "max-pixels")
-      job.hints.max_pixels = whole<std::int64_t>(a, value);
-    else if (a == "allow-gaps")
-      job.hints.allow_gaps = number(a, value) != 0;
-    else if (a == "codec")
-      job.hints.codec = value;
-    else if (a == "display")
-      display = value;
-    else if (any_method_takes(a))
-      flags[a] = number(a, value);
-    else
-      usage("unknown option --" + a);
+    } else if (key == "stats" || key == "meta" || key == "calibration" || key == "bad_pixels" ||
+               key == "state_in" || key == "state_out" || key == "codec" || key == "display" ||
+               key == "frames" || key == "out_dtype" || key == "dtype" || key == "endian") {
+      if (none) continue;
+      const std::string t = is_path(v) ? path_str(v) : text(v);
+      if (key == "stats") job.stats_path = t;
+      if (key == "meta") job.meta_path = t;
+      if (key == "calibration") job.calibration_path = t;
+      if (key == "bad_pixels") job.bad_pixels_path = t;
+      if (key == "state_in") job.state_in = t;
+      if (key == "state_out") job.state_out = t;
+      if (key == "codec") job.hints.codec = t;
+      if (key == "display") display = t;
+      if (key == "frames") job.frames = parse_frame_range(t);
+      if (key == "out_dtype") {
+        if (t != "u8" && t != "u16" && t != "f32")
+          usage("out_dtype: '" + t + "' is not one of u8, u16, f32");
+        job.out_dtype = t;
+      }
+      if (key == "dtype") dtype = t;
+      if (key == "endian") {
+        if (t != "little" && t != "big") usage("endian: 'little' or 'big', got '" + t + "'");
+        endian = t;
+      }
+    } else if (key == "probe") {
+      if (!none) set_probe(job, v);
+    } else if (key == "start_at_range" || key == "allow_gaps") {
+      const bool on = !none && number(key, v) != 0;
+      (key == "allow_gaps" ? job.hints.allow_gaps : job.start_at_range) = on;
+    } else if (key == "width" || key == "height") {
+      if (!none) (key == "width" ? job.hints.width : job.hints.height) = whole<int>(key, v);
+    } else if (key == "file_header" || key == "frame_header") {
+      if (!none)
+        (key == "file_header" ? job.hints.file_header : job.hints.frame_header) =
+            whole<std::uint64_t>(key, v);
+    } else if (key == "max_pixels") {
+      if (!none) job.hints.max_pixels = whole<std::int64_t>(key, v);
+    } else if (none) {
+      job.defaulted.push_back(to_kebab(key));  // asks for the default / the data-derived value
+    } else {
+      job.params[to_kebab(key)] = number(key, v);
+    }
   }
-  if (!have_in) usage("IN is required");
-  if (job.output.empty()) usage("--output is required");
   job.hints.type = parse_pixel_type(dtype);
   job.hints.big_endian = endian == "big";
   if (!display.empty()) job.hints.display = parse_display(display);
-  // With a saved state and no --method, the state's method runs.
-  if (!job.state_in.empty() && !job.method_given && is_state_file(job.state_in))
-    job.method = load_state_file(job.state_in).method;
-  job.params = method_params(job.method, flags);
-  if (!probe.empty()) {
-    char comma = 0;
-    std::istringstream ps(probe);
-    if (!(ps >> job.probe_x >> comma >> job.probe_y) || comma != ',')
-      usage("--probe expects X,Y (pixel column,row), got '" + probe + "'");
-  }
   return job;
 }
 
-py::object correct_file(const std::vector<std::string>& args, bool dry_run) {
+py::object correct_file(py::handle input, py::handle output, bool dry_run, const py::kwargs& kw) {
   CorrectJob job;
   try {
-    job = job_from_args(args);
+    job = job_from_keywords(is_path(input) ? path_str(input) : text(input),
+                            is_path(output) ? path_str(output) : text(output), kw);
+    // Only checked: the method, its parameters and a state are resolved by the run itself.
+    if (dry_run) {
+      resolve_run(job);
+      return py::none();
+    }
   } catch (const InvalidArgument& e) {
     throw py::value_error(std::string("irnuc correct: ") + e.what());
   }
-  if (dry_run) return py::none();
-  // The readers' warnings (gaps read past with --allow-gaps) come from the pipeline's threads
+  // The readers' warnings (gaps read past with allow_gaps) come from the pipeline's threads
   // without the GIL: kept here, then given to Python's warnings and the summary.
   auto said = std::make_shared<std::vector<std::string>>();
   auto lock = std::make_shared<std::mutex>();
@@ -216,15 +188,18 @@ int method_halo(const std::string& name, const py::dict& params) {
 }  // namespace
 
 void bind_correct_file(py::module_& m) {
-  m.def("_correct_file", &correct_file, py::arg("args"), py::arg("dry_run") = false, R"doc(
-Runs `irnuc correct ARGS...` in this process (the CLI's job and streaming pipeline from the
-pipeline library, GIL released): ARGS are correct's command-line arguments without the command name,
-e.g. ["in.npy", "-o", "out.npy", "--method", "kalman", "--mask", "21"]. Returns a dict
-frames, width, height, seconds, correct_seconds, mpix_per_s, params (effective, kebab-case) and
-warnings (what --allow-gaps read past, each also issued as a RuntimeWarning).
-Raises ValueError for bad flags (exit status 1 of the CLI), irnuc.DataError / IoError for bad
-data. Every output appears only when the whole run succeeded. dry_run: only parse and check
-the flags (no file is touched), return None.)doc");
+  m.def("_correct_file", &correct_file, py::arg("input"), py::arg("output"),
+        py::arg("dry_run") = false, R"doc(
+Runs `irnuc correct INPUT -o OUTPUT` in this process (the CLI's job and streaming pipeline from
+the pipeline library, GIL released), correct's options given as keywords in snake_case (method,
+stats, meta, calibration, bad_pixels, probe=(x, y), out_dtype, frames="A:B", start_at_range,
+state_in, state_out, width, height, dtype, endian, file_header, frame_header, max_pixels,
+allow_gaps, codec, display) and the method's parameters (mask=21); None = not given. Returns
+a dict frames, width, height, seconds, correct_seconds, mpix_per_s, method, params (effective,
+kebab-case) and warnings (what allow_gaps read past, each also issued as a RuntimeWarning).
+Raises ValueError for bad options (exit status 1 of the CLI), irnuc.DataError / IoError for bad
+data. Every output appears only when the whole run succeeded. dry_run: only check the options,
+method and parameters (reading a state_in), write nothing, return None.)doc");
   m.def("_method_halo", &method_halo, py::arg("method"), py::arg("params"), R"doc(
 The halo in pixels a spatial tile needs for `method` with `params` (snake_case, None = default):
 ValueError naming the whole-frame stage for methods that cannot be tiled.)doc");

@@ -125,24 +125,23 @@ void PyCorrector::save(py::handle path) const {
 }
 
 std::unique_ptr<PyCorrector> PyCorrector::load(py::handle path, const py::kwargs& kw) {
-  const std::string p = path_str(path);
-  SavedState s;
-  {
-    py::gil_scoped_release nogil;
-    s = load_state_file(p);
-  }
   for (auto [k, v] : kw) {
     const std::string key = k.cast<std::string>();
     if (key == "shape" || key == "calibration")
       throw py::value_error("Corrector.load: " + key + " comes from the state file");
   }
-  auto c = std::make_unique<PyCorrector>(s.method, kw);
-  c->shape_ = {s.height, s.width};
-  try {
-    c->c_ = restore_corrector(s, c->given_, c->ctx_);
-  } catch (const DataError& e) {
-    throw DataError(e.message(), {p});
+  RunRequest r;
+  r.state_in = path_str(path);
+  r.calibration_start = false;
+  ResolvedRun run;
+  {
+    py::gil_scoped_release nogil;
+    run = resolve_run(r);  // the state's method: the keywords are checked against it below
   }
+  auto c = std::make_unique<PyCorrector>(run.method->name, kw);
+  c->shape_ = {run.state->height, run.state->width};
+  run.params = c->given_;
+  c->c_ = run.make_corrector(run.state->width, run.state->height, c->ctx_);
   return c;
 }
 

@@ -10,6 +10,7 @@
 
 #include "bindings.hpp"
 #include "irnuc/error.hpp"
+#include "irnuc/pipeline/evaluate.hpp"
 #include "numpy_frames.hpp"
 
 namespace irnuc::python {
@@ -25,19 +26,15 @@ ConstView<float> as_float(const AnyConstView& v, Frame<float>& scratch) {
   return scratch.view();
 }
 
-// The CLI's default PSNR peak (tools/irnuc/evaluate.cpp, default_peak): 255 for u8, 65535 for
-// u16, else the smallest 2^b - 1 (b = 8, 10, 12, 14, 16) at or above the reference's maximum.
+// The pipeline's default PSNR peak (irnuc::default_peak, as `irnuc evaluate`) of the largest
+// value of `ref` (NaN skipped).
 double default_peak(PixelType t, ConstView<float> ref) {
-  if (t == PixelType::u8) return 255;
-  if (t == PixelType::u16) return 65535;
   float mx = -std::numeric_limits<float>::infinity();
   for (int y = 0; y < ref.height; ++y) {
     const float* r = ref.row(y);
     for (int x = 0; x < ref.width; ++x) mx = std::max(mx, r[x]);
   }
-  for (int b : {8, 10, 12, 14, 16})
-    if (mx <= std::ldexp(1.0, b) - 1) return std::ldexp(1.0, b) - 1;
-  return std::max(static_cast<double>(mx), 1.0);
+  return irnuc::default_peak(t, mx);
 }
 
 enum class Metric { rmse, rmse_paper, q, uqi, psnr, roughness, colnoise, rownoise, sharpness };
