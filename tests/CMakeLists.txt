@@ -58,3 +58,24 @@ add_test(NAME install_and_find_package
                  -DBUILD=${PROJECT_BINARY_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/consumer-work
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
 set_tests_properties(install_and_find_package PROPERTIES TIMEOUT 300)
+
+# A run opens its --state-in file once (CLI, Python module, GStreamer element), counted by an
+# LD_PRELOAD shim; Linux/glibc only.
+if(IRNUC_BUILD_TOOLS AND TARGET irnuc_cli AND CMAKE_SYSTEM_NAME STREQUAL "Linux")
+  add_library(irnuc_count_opens MODULE open_count/count_opens.cpp)
+  set_target_properties(irnuc_count_opens PROPERTIES PREFIX "" OUTPUT_NAME count_opens)
+  target_link_libraries(irnuc_count_opens PRIVATE ${CMAKE_DL_LIBS})
+  set(_py_dir "")
+  if(IRNUC_BUILD_PYTHON)  # python/ is configured after tests/: no target to ask yet
+    set(_py_dir "${PROJECT_BINARY_DIR}/python")
+  endif()
+  set(_gst_dir "")
+  if(TARGET gstirnuc)
+    set(_gst_dir "${PROJECT_BINARY_DIR}/gst")
+  endif()
+  add_test(NAME state_opened_once
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/open_count/state_opened_once.sh
+                   $<TARGET_FILE:irnuc_cli> $<TARGET_FILE:irnuc_count_opens>
+                   ${CMAKE_CURRENT_BINARY_DIR}/open-count-work "${_py_dir}" "${_gst_dir}")
+  set_tests_properties(state_opened_once PROPERTIES TIMEOUT 300)
+endif()
