@@ -132,3 +132,31 @@ def test_correct_file_is_the_cli_job(cli, sim, tmp_path):
     with pytest.raises(irnuc.DataError, match="bad.npy"):
         irnuc.correct_file(tmp_path / "bad.npy", tmp_path / "q.npy", "kalman")
     assert not (tmp_path / "q.npy").exists()
+
+
+def test_correct_file_resolves_as_the_cli(cli, sim, tmp_path):
+    """Keywords and flags=[...] reach the same resolver as the CLI: a state's method runs when
+    none is given, a parameter of another method is refused naming the methods that take it."""
+    run(cli, "correct", "raw.npy", "-o", str(tmp_path / "a.npy"), "--method", "lms",
+        "--frames", "0:10", "--state-out", str(tmp_path / "s.irnuc"), cwd=sim)
+    run(cli, "correct", "raw.npy", "-o", str(tmp_path / "c.npy"), "--state-in",
+        str(tmp_path / "s.irnuc"), "--frames", "10:", cwd=sim)
+    s = irnuc.correct_file(sim / "raw.npy", tmp_path / "p.npy", state_in=tmp_path / "s.irnuc",
+                           frames="10:")
+    assert s["method"] == "lms"
+    assert np.array_equal(np.load(tmp_path / "p.npy"), np.load(tmp_path / "c.npy"))
+    f = irnuc.correct_file(sim / "raw.npy", tmp_path / "q.npy",
+                           flags=["--state-in", str(tmp_path / "s.irnuc"), "--frames=10:"])
+    assert f["method"] == "lms"
+    assert np.array_equal(np.load(tmp_path / "q.npy"), np.load(tmp_path / "c.npy"))
+    with pytest.raises(ValueError, match="'window' does not apply to method lms .*cs"):
+        irnuc.correct_file(sim / "raw.npy", tmp_path / "r.npy", state_in=tmp_path / "s.irnuc",
+                           frames="10:", window=5)
+    with pytest.raises(irnuc.DataError, match="the state is of method lms.*kalman"):
+        irnuc.correct_file(sim / "raw.npy", tmp_path / "r.npy", "kalman",
+                           state_in=tmp_path / "s.irnuc", frames="10:")
+    with pytest.raises(ValueError, match="'maks' is not a parameter of any method"):
+        irnuc.correct_file(sim / "raw.npy", tmp_path / "r.npy", maks=5)
+    with pytest.raises(ValueError, match="mask must be a number, got 'abc'"):
+        irnuc.correct_file(sim / "raw.npy", tmp_path / "r.npy", "kalman", flags=["--mask", "abc"])
+    assert not (tmp_path / "r.npy").exists()
