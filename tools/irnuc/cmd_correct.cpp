@@ -12,7 +12,7 @@ namespace irnuc::cli {
 namespace {
 
 void run(const CorrectArgs& a) {
-  const CorrectJob job = make_correct_job(a);  // its method: a state's when none is given
+  const CorrectJob job = make_correct_job(a);
   const CorrectSummary s = run_correct_job(job, /*progress=*/true);
   if (quiet()) return;
   for (const auto& n : s.notes) fmt::print(stderr, "irnuc correct: note: {}\n", n);
@@ -35,7 +35,7 @@ void run(const CorrectArgs& a) {
   fmt::print(stderr,
              "irnuc correct: {} frames{} {}x{} with {} in {:.2f} s ({:.1f} Mpix/s over the "
              "whole run{}) -> {}\n",
-             s.frames, corrected, s.width, s.height, job.method, s.seconds, s.mpix_per_s, split,
+             s.frames, corrected, s.width, s.height, s.method, s.seconds, s.mpix_per_s, split,
              a.out);
   if (!s.rate_note.empty()) fmt::print(stderr, "irnuc correct: {}\n", s.rate_note);
 }
