@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: Apache-2.0
 # libgstirnuc.so: the GStreamer element `irnuc` (see gstirnuc.cpp).
-add_library(gstirnuc MODULE gstirnuc.cpp)
+add_library(gstirnuc MODULE gstirnuc.cpp method_properties.cpp)
 target_link_libraries(gstirnuc PRIVATE irnuc::io irnuc::core PkgConfig::IRNUC_GST irnuc_warnings)
 target_compile_definitions(gstirnuc PRIVATE IRNUC_VERSION="${PROJECT_VERSION}")
 # In the build tree every plugin of the project sits in build/gst (GST_PLUGIN_PATH for tests).

@@ -7,6 +7,7 @@
 #include <gst/video/video.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -20,6 +21,7 @@
 #include "irnuc/error.hpp"
 #include "irnuc/io.hpp"
 #include "irnuc/number_text.hpp"
+#include "method_properties.hpp"
 
 GST_DEBUG_CATEGORY_STATIC(irnuc_debug);
 #define GST_CAT_DEFAULT irnuc_debug
@@ -48,15 +50,9 @@ GST_DEBUG_CATEGORY_STATIC(irnuc_debug);
 
 namespace {
 
-// One GObject property per distinct parameter name over all methods.
-struct ParamProp {
-  std::string name;
-  irnuc::ParamSpec::Kind kind;
-  bool has_auto = false;  // some method derives it from the data: the value -1 asks for that
-};
-
-std::vector<ParamProp>& param_props() {
-  static std::vector<ParamProp> v;
+// The parameter properties, in id order from PROP_FIRST_PARAM (method_properties.hpp).
+std::vector<irnuc_gst::ParamProp>& param_props() {
+  static std::vector<irnuc_gst::ParamProp> v;
   return v;
 }
 
@@ -107,6 +103,7 @@ struct Private {
   irnuc::DisplayStretch display;         // parsed from display_text when the element starts
   std::map<std::string, double> values;  // every parameter's current property value
   std::set<std::string> given;           // the ones set explicitly (passed to the method)
+  std::set<std::string> live_changed;    // live parameters set while running, for the next frame
   std::unique_ptr<irnuc::Corrector> corrector;
   irnuc::Frame<float> out;
   std::unique_ptr<irnuc::DisplayMapper> mapper;  // null: the values pass unstretched
@@ -232,13 +229,10 @@ static void gst_irnuc_set_property(GObject* obj, guint id, const GValue* value, 
     default: break;
   }
   if (id >= PROP_FIRST_PARAM && id - PROP_FIRST_PARAM < param_props().size()) {
-    const ParamProp& pp = param_props()[id - PROP_FIRST_PARAM];
-    double v = 0;
-    switch (pp.kind) {
-      case irnuc::ParamSpec::Kind::boolean: v = g_value_get_boolean(value) ? 1 : 0; break;
-      case irnuc::ParamSpec::Kind::integer: v = g_value_get_int(value); break;
-      case irnuc::ParamSpec::Kind::real: v = g_value_get_double(value); break;
-    }
+    const irnuc_gst::ParamProp& pp = param_props()[id - PROP_FIRST_PARAM];
+    const double v = irnuc_gst::param_value(pp, value);
+    if (pp.live && p.corrector && (!p.given.count(pp.name) || p.values[pp.name] != v))
+      p.live_changed.insert(pp.name);
     p.values[pp.name] = v;
     p.given.insert(pp.name);
     return;
@@ -258,13 +252,8 @@ static void gst_irnuc_get_property(GObject* obj, guint id, GValue* value, GParam
     default: break;
   }
   if (id >= PROP_FIRST_PARAM && id - PROP_FIRST_PARAM < param_props().size()) {
-    const ParamProp& pp = param_props()[id - PROP_FIRST_PARAM];
-    const double v = p.values[pp.name];
-    switch (pp.kind) {
-      case irnuc::ParamSpec::Kind::boolean: g_value_set_boolean(value, v != 0); break;
-      case irnuc::ParamSpec::Kind::integer: g_value_set_int(value, static_cast<int>(v)); break;
-      case irnuc::ParamSpec::Kind::real: g_value_set_double(value, v); break;
-    }
+    const irnuc_gst::ParamProp& pp = param_props()[id - PROP_FIRST_PARAM];
+    irnuc_gst::set_param_value(pp, p.values[pp.name], value);
     return;
   }
   G_OBJECT_WARN_INVALID_PROPERTY_ID(obj, id, ps);
@@ -335,6 +324,7 @@ static gboolean gst_irnuc_set_info(GstVideoFilter* filter, GstCaps*, GstVideoInf
       c = irnuc::make_corrector(m.name, w, h, given);
     }
     p.corrector = std::move(c);
+    p.live_changed.clear();  // the new corrector was made with the current values
     p.out = irnuc::Frame<float>(w, h);
   });
 }
@@ -359,12 +349,56 @@ static void write_out(Private& p, GstVideoFrame* out) {
   }
 }
 
+// Live parameters (threads) set while running: the corrector continues from its own state with
+// the new values (restore_corrector lets the shared parameters differ), so the next frame runs
+// with them and the output continues as it would have. A value the method refuses, or a
+// parameter it does not take, is a warning and changes nothing. O(W·H) copies, once per change.
+// (Only the shared parameters are live: a restore keeps every other one from the state.)
+static void apply_live_params(GstIrnuc* self, Private& p) {
+  const irnuc::MethodInfo& m = irnuc::method(p.corrector->name());
+  irnuc::ParamMap changes;
+  for (const auto& name : p.live_changed) {
+    const bool takes = std::any_of(m.params.begin(), m.params.end(),
+                                   [&](const irnuc::ParamSpec& s) { return s.name == name; });
+    if (takes) {
+      changes[name] = p.values.at(name);
+    } else {
+      const std::string msg = m.name + " has no parameter " + name + ": the change is ignored";
+      GST_ELEMENT_WARNING(self, LIBRARY, SETTINGS, ("irnuc: %s", msg.c_str()), (nullptr));
+    }
+  }
+  p.live_changed.clear();
+  if (changes.empty()) return;
+  try {
+    m.resolve(changes);
+    p.corrector = irnuc::restore_corrector(p.corrector->save_state(), changes);
+    GST_INFO_OBJECT(self, "live parameters applied from frame %lld", p.corrector->frames());
+  } catch (const std::exception& e) {
+    GST_ELEMENT_WARNING(self, LIBRARY, SETTINGS,
+                        ("irnuc: a parameter change while playing was refused: %s", e.what()),
+                        (nullptr));
+    // The properties read back what the corrector runs with.
+    const irnuc::ParamMap in_use = p.corrector->effective_params();
+    for (const auto& kv : changes)
+      if (auto v = irnuc::find_param(in_use, kv.first)) p.values[kv.first] = *v;
+  }
+}
+
+// Controlled properties (GST_PARAM_CONTROLLABLE: the live parameters, stats-interval) take
+// their control sources' values at the buffer's stream time, before the frame is corrected.
+static void gst_irnuc_before_transform(GstBaseTransform* trans, GstBuffer* buf) {
+  const GstClockTime t =
+      gst_segment_to_stream_time(&trans->segment, GST_FORMAT_TIME, GST_BUFFER_PTS(buf));
+  if (GST_CLOCK_TIME_IS_VALID(t)) gst_object_sync_values(GST_OBJECT(trans), t);
+}
+
 static GstFlowReturn gst_irnuc_transform_frame(GstVideoFilter* filter, GstVideoFrame* in,
                                                GstVideoFrame* out) {
   GstIrnuc* self = GST_IRNUC(filter);
   Private& p = *self->p;
   std::lock_guard<std::mutex> l(p.mu);
   if (!p.corrector) return GST_FLOW_NOT_NEGOTIATED;
+  if (!p.live_changed.empty()) apply_live_params(self, p);
   const int w = GST_VIDEO_FRAME_WIDTH(in), h = GST_VIDEO_FRAME_HEIGHT(in);
   const int stride = GST_VIDEO_FRAME_PLANE_STRIDE(in, 0);
   const void* data = GST_VIDEO_FRAME_PLANE_DATA(in, 0);
@@ -450,6 +484,7 @@ static gboolean gst_irnuc_stop(GstBaseTransform* trans) {
   self->p->mapper.reset();
   self->p->format = GST_VIDEO_FORMAT_UNKNOWN;
   self->p->pending.reset();
+  self->p->live_changed.clear();
   return TRUE;
 }
 
@@ -461,9 +496,7 @@ static void gst_irnuc_finalize(GObject* obj) {
 static void gst_irnuc_init(GstIrnuc* self) {
   self->p = new Private();
   // Every parameter property starts at its default (the first method's, in registry order).
-  for (const auto& m : irnuc::methods())
-    for (const auto& s : m.params)
-      if (!self->p->values.count(s.name)) self->p->values[s.name] = s.default_value.value_or(-1);
+  for (const auto& pp : param_props()) self->p->values[pp.name] = pp.default_value;
 }
 
 static void gst_irnuc_class_init(GstIrnucClass* klass) {
@@ -498,76 +531,18 @@ static void gst_irnuc_class_init(GstIrnucClass* klass) {
           nullptr, static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
   g_object_class_install_property(
       gobject, PROP_STATS_INTERVAL,
-      g_param_spec_uint("stats-interval", "Stats interval",
-                        "post an irnuc-stats element message (frame, method and the "
-                        "diagnostics the method declares: `irnuc methods`) every N frames; "
-                        "0 = never",
-                        0, G_MAXUINT, 0,
-                        static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
+      g_param_spec_uint(
+          "stats-interval", "Stats interval",
+          "post an irnuc-stats element message (frame, method and the "
+          "diagnostics the method declares: `irnuc methods`) every N frames; "
+          "0 = never",
+          0, G_MAXUINT, 0,
+          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
+                                   GST_PARAM_MUTABLE_PLAYING | GST_PARAM_CONTROLLABLE)));
 
   // One property per parameter name, generated from the methods' tables: same names, ranges
-  // and help as `irnuc methods`. A name several methods share is one property; its help lists
-  // the methods and their defaults when those differ.
-  struct Merged {
-    irnuc::ParamSpec spec;
-    std::vector<std::string> methods;
-    std::string defaults;
-    bool differ = false, has_auto = false;
-  };
-  std::vector<Merged> merged;
-  for (const auto& m : irnuc::methods())
-    for (const auto& s : m.params) {
-      Merged* e = nullptr;
-      for (auto& x : merged)
-        if (x.spec.name == s.name) e = &x;
-      const std::string d = s.default_value ? irnuc::format_number(*s.default_value) : "auto";
-      if (!e) {
-        merged.push_back({s, {}, {}, false, false});
-        e = &merged.back();
-      } else {
-        e->spec.min = std::min(e->spec.min, s.min);
-        e->spec.max = std::max(e->spec.max, s.max);
-        if (e->spec.default_value != s.default_value) e->differ = true;
-      }
-      e->methods.push_back(m.name);
-      e->defaults += (e->defaults.empty() ? "" : ", ") + m.name + " " + d;
-      e->has_auto = e->has_auto || !s.default_value;
-    }
-  guint id = PROP_FIRST_PARAM;
-  for (const auto& e : merged) {
-    const irnuc::ParamSpec& s = e.spec;
-    std::string help = s.help;
-    if (e.has_auto) help += "; -1 = auto (derived from the data)";
-    if (!s.auto_rule.empty()) help += ": " + s.auto_rule;
-    std::string ms;
-    for (const auto& n : e.methods) ms += (ms.empty() ? "" : ", ") + n;
-    help += " [" + ms + "]";
-    if (e.differ) help += " (defaults: " + e.defaults + ")";
-    // GLib drops an out-of-range value with a warning and the pipeline would run on the
-    // default: the spec takes any value and the table's range, in the help, is checked when
-    // the element starts, which then fails naming the parameter.
-    if (s.kind != irnuc::ParamSpec::Kind::boolean)
-      help += "; valid " + irnuc::format_number(s.min) + " .. " + irnuc::format_number(s.max);
-    const auto flags = static_cast<GParamFlags>(G_PARAM_READWRITE);
-    const double def = s.default_value.value_or(-1);
-    GParamSpec* ps = nullptr;
-    switch (s.kind) {
-      case irnuc::ParamSpec::Kind::boolean:
-        ps = g_param_spec_boolean(s.name.c_str(), s.name.c_str(), help.c_str(), def != 0, flags);
-        break;
-      case irnuc::ParamSpec::Kind::integer:
-        ps = g_param_spec_int(s.name.c_str(), s.name.c_str(), help.c_str(), G_MININT, G_MAXINT,
-                              static_cast<int>(def), flags);
-        break;
-      case irnuc::ParamSpec::Kind::real:
-        ps = g_param_spec_double(s.name.c_str(), s.name.c_str(), help.c_str(), -G_MAXDOUBLE,
-                                 G_MAXDOUBLE, def, flags);
-        break;
-    }
-    // GLib copies nothing without G_PARAM_STATIC_STRINGS: the strings may go.
-    g_object_class_install_property(gobject, id++, ps);
-    param_props().push_back({s.name, s.kind, e.has_auto});
-  }
+  // and help as `irnuc methods`, per method where methods that share a name differ.
+  param_props() = irnuc_gst::install_param_properties(gobject, PROP_FIRST_PARAM);
 
   irnuc_signals[SIGNAL_SAVE_STATE] =
       g_signal_new_class_handler("save-state", G_TYPE_FROM_CLASS(klass),
@@ -590,6 +565,7 @@ static void gst_irnuc_class_init(GstIrnucClass* klass) {
       element, gst_pad_template_new("src", GST_PAD_SRC, GST_PAD_ALWAYS, caps));
   gst_caps_unref(caps);
   trans->sink_event = GST_DEBUG_FUNCPTR(gst_irnuc_sink_event);
+  trans->before_transform = GST_DEBUG_FUNCPTR(gst_irnuc_before_transform);
   trans->start = GST_DEBUG_FUNCPTR(gst_irnuc_start);
   trans->stop = GST_DEBUG_FUNCPTR(gst_irnuc_stop);
   video->set_info = GST_DEBUG_FUNCPTR(gst_irnuc_set_info);

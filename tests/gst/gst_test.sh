@@ -24,12 +24,33 @@ gst-inspect-1.0 irnuc >inspect.txt || fail "gst-inspect-1.0 irnuc"
 for p in method state-location stats-interval threads gain-sigma mask gate window save-state; do
   grep -q "$p" inspect.txt || fail "gst-inspect lacks $p"
 done
-# Same defaults and ranges as the tables: mask is 1..127 (in the help: the property takes any
-# value so that the element, not GLib, refuses one outside), 17 for the default method (the
-# first that has it), and the help lists each method's default.
-grep -A2 '^  mask ' inspect.txt | grep -q 'Default: 17' || fail "mask default"
-grep '^  mask ' inspect.txt | grep -q 'valid 1 \.\. 127' || fail "mask range in the help"
-grep '^  mask ' inspect.txt | grep -q 'kalman 21' || fail "mask per-method defaults"
+# Same defaults and ranges as the tables: a property's range is the union of the ranges of the
+# methods that have it (mask 1..127; -1 added where one derives it from the data, gain-sigma),
+# its default the first method's (mask: 17, the default method's), and its help gives each
+# method's help, range and default: where methods mean different things by one name (beta of
+# the Kalman filters and of kalman-mr), each method's own.
+prop() { awk -v p="  $1 " 'index($0, p) == 1 {on = 1; print; next} on && /^  [a-z]/ {exit} on' inspect.txt; }
+prop mask | grep -q 'Integer. Range: 1 - 127 Default: 17' || fail "mask range/default: $(prop mask)"
+prop mask | grep -q 'kalman 21' || fail "mask per-method defaults"
+prop mask | grep -q 'gated-lms: support side in pixels of the Gaussian filter' || fail "mask per-method help"
+prop gain-sigma | grep -Eq 'Double. Range: +-1 - +10 Default: +-1' || fail "gain-sigma range: $(prop gain-sigma)"
+prop edge-weight | grep -Eq 'Double. Range: +0 - +10000 ' || fail "edge-weight range: $(prop edge-weight)"
+prop edge-weight | grep -q 'kalman-dg: .*valid 0 \.\. 1000;' || fail "edge-weight: kalman-dg's range"
+prop beta | grep -q 'kalman-robust, kalman, kalman-dg: bias drift parameter' || fail "beta: kalman's help"
+prop beta | grep -q 'kalman-mr: Gauss-Markov memory' || fail "beta: kalman-mr's help"
+prop window | grep -Eq 'Double. Range: +1 - +1e\+09 ' || fail "window range: $(prop window)"
+# Controllable exactly where the element applies a change mid-stream: threads (from the next
+# frame) and stats-interval (read on every frame); the other parameters are read at start.
+for p in threads stats-interval; do
+  prop $p | grep -q 'controllable, changeable in NULL, READY, PAUSED or PLAYING state' ||
+    fail "$p is not controllable: $(prop $p)"
+done
+for p in mask beta gain-sigma window adaptive; do
+  prop $p | grep -q 'changeable only in NULL or READY state' || fail "$p flags: $(prop $p)"
+  prop $p | grep -q controllable && fail "$p is marked controllable"
+done
+n_controllable=$(grep -c 'flags: .*controllable' inspect.txt)
+[ "$n_controllable" -eq 2 ] || fail "$n_controllable controllable properties, not 2"
 # `method` is an enum of the registered methods, default kalman-robust.
 grep -A2 '^  method ' inspect.txt | grep -q 'Enum "GstIrnucMethod" Default: [0-9]*, "kalman-robust"' ||
   fail "method is not an enum defaulting to kalman-robust: $(grep -A3 '^  method ' inspect.txt)"
@@ -107,12 +128,15 @@ if gst-launch-1.0 $src ! irnuc method=kalman window=5 ! fakesink >bad2.txt 2>&1;
   fail "kalman window=5 ran"
 fi
 grep -q "kalman: unknown parameter 'window'" bad2.txt || fail "bad parameter: $(cat bad2.txt)"
-# A value outside the table's range fails the pipeline (GLib alone would only warn and run on
-# the default).
-if gst-launch-1.0 $src ! irnuc method=kalman mask=500 ! fakesink >bad5.txt 2>&1; then
-  fail "mask=500 ran"
+# A value outside the property's range is GLib's to refuse: a warning, the property keeps its
+# value. One inside it but outside the method's own range fails the pipeline, naming it.
+gst-launch-1.0 $src ! irnuc method=kalman mask=500 ! fakesink >bad5.txt 2>&1 || fail "mask=500: $(cat bad5.txt)"
+grep -q "out of range for property 'mask'" bad5.txt || fail "mask=500: no GLib warning: $(cat bad5.txt)"
+if gst-launch-1.0 $src ! irnuc method=kalman-dg edge-weight=5000 ! fakesink >bad5.txt 2>&1; then
+  fail "kalman-dg edge-weight=5000 ran"
 fi
-grep -q "kalman: mask = 500 is outside \[1, 127\]" bad5.txt || fail "mask=500: $(cat bad5.txt)"
+grep -q "kalman-dg: edge-weight = 5000 is outside \[0, 1000\]" bad5.txt ||
+  fail "edge-weight=5000: $(cat bad5.txt)"
 # A state-location in a folder that does not exist fails when the element starts, before any
 # frame (the save at end of stream would lose what the whole stream taught the filter).
 if gst-launch-1.0 $src ! irnuc method=kalman state-location=no-such-dir/s.irnuc ! fakesink \
