@@ -9,9 +9,12 @@ option(IRNUC_BUILD_TESTS "Build the irnuc tests" ${IRNUC_TOP})
 option(IRNUC_BUILD_TOOLS "Build the irnuc command-line tool" ${IRNUC_TOP})
 option(IRNUC_BUILD_PYTHON "Build the irnuc Python module" ${IRNUC_TOP})
 option(IRNUC_BUILD_BENCH "Build the irnuc benchmarks" ${IRNUC_TOP})
+# The job layer is built whenever the CLI or the Python module is (they run on it).
+option(IRNUC_BUILD_PIPELINE "Build and install irnuc::pipeline, the job layer, without the CLI and Python" OFF)
 option(IRNUC_FUZZ "Build the libFuzzer targets in fuzz/ (clang; ASan+UBSan on all code)" OFF)
 # Static by default (the CLI, the Python module and the GStreamer element are then
-# self-contained); ON builds libirnuc.so, libirnuc_io.so and libirnuc_video.so with a SONAME.
+# self-contained); ON builds libirnuc.so, libirnuc_io.so, libirnuc_video.so and
+# libirnuc_pipeline.so with a SONAME.
 option(BUILD_SHARED_LIBS "Build irnuc's libraries as shared libraries" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -103,7 +106,7 @@ endif()
 if(TARGET irnuc_video)
   irnuc_library_properties(irnuc_video)
 endif()
-if(IRNUC_BUILD_TOOLS OR IRNUC_BUILD_PYTHON)
+if(IRNUC_BUILD_TOOLS OR IRNUC_BUILD_PYTHON OR IRNUC_BUILD_PIPELINE)
   add_subdirectory(src/pipeline)
 endif()
 
@@ -147,23 +150,27 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/irnucConfigVersion.
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/irnucConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/irnucConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/irnuc)
 
-# pkg-config files: irnuc (core + io) and, with video, irnuc-video. Static archives carry no
-# dependencies of their own, so theirs are public (Requires/Libs); a shared build keeps them
-# private (needed only for `pkg-config --static`).
+# pkg-config files: irnuc (core + io), with video irnuc-video, with the job layer
+# irnuc-pipeline. Static archives carry no dependencies of their own, so theirs are public
+# (Requires/Libs); a shared build keeps them private (needed only for `pkg-config --static`).
 set(IRNUC_PC_CORE_DEPS "libtiff-4 libpng libhwy")
 set(IRNUC_PC_VIDEO_DEPS "libavformat libavcodec libswscale libavutil")
+set(IRNUC_PC_PIPELINE_DEPS "fmt")  # nlohmann_json is header-only and used by no public header
 if(BUILD_SHARED_LIBS)
   set(IRNUC_PC_CORE "Requires.private: ${IRNUC_PC_CORE_DEPS}\nLibs: -L\${libdir} -lirnuc_io -lirnuc\nLibs.private: -pthread")
   set(IRNUC_PC_VIDEO "Requires: irnuc = ${PROJECT_VERSION}\nRequires.private: ${IRNUC_PC_VIDEO_DEPS}")
+  set(IRNUC_PC_PIPELINE "Requires: irnuc = ${PROJECT_VERSION}\nRequires.private: ${IRNUC_PC_PIPELINE_DEPS}")
 else()
   set(IRNUC_PC_CORE "Requires: ${IRNUC_PC_CORE_DEPS}\nLibs: -L\${libdir} -lirnuc_io -lirnuc -pthread")
   set(IRNUC_PC_VIDEO "Requires: irnuc = ${PROJECT_VERSION} ${IRNUC_PC_VIDEO_DEPS}")
+  set(IRNUC_PC_PIPELINE "Requires: irnuc = ${PROJECT_VERSION} ${IRNUC_PC_PIPELINE_DEPS}")
 endif()
 # Relocatable: the prefix is found from the .pc file's own folder (cmake --install --prefix).
 file(RELATIVE_PATH IRNUC_PC_TO_PREFIX "${CMAKE_INSTALL_FULL_LIBDIR}/pkgconfig" "${CMAKE_INSTALL_PREFIX}")
 string(REGEX REPLACE "/$" "" IRNUC_PC_TO_PREFIX "${IRNUC_PC_TO_PREFIX}")
-foreach(pc irnuc irnuc-video)
-  if(pc STREQUAL "irnuc-video" AND NOT IRNUC_WITH_VIDEO)
+foreach(pc irnuc irnuc-video irnuc-pipeline)
+  if((pc STREQUAL "irnuc-video" AND NOT IRNUC_WITH_VIDEO) OR
+     (pc STREQUAL "irnuc-pipeline" AND NOT TARGET irnuc_pipeline))
     continue()
   endif()
   configure_file(cmake/${pc}.pc.in ${CMAKE_CURRENT_BINARY_DIR}/${pc}.pc @ONLY)

@@ -58,3 +58,12 @@ add_test(NAME install_and_find_package
                  -DBUILD=${PROJECT_BINARY_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/consumer-work
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
 set_tests_properties(install_and_find_package PROPERTIES TIMEOUT 300)
+# The same consumer against a BUILD_SHARED_LIBS=ON build of the libraries alone (built from this
+# source with this build's compiler and launcher, e.g. ccache), installed to a scratch prefix.
+add_test(NAME install_shared_and_find_package
+         COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+                 -DSHARED_FROM=${PROJECT_SOURCE_DIR} -DBUILD_TYPE=${CMAKE_BUILD_TYPE}
+                 -DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER} -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/consumer-shared-work
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
+set_tests_properties(install_shared_and_find_package PROPERTIES TIMEOUT 1200)

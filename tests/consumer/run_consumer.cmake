@@ -1,7 +1,39 @@
 # SPDX-License-Identifier: Apache-2.0
 # Installs the built irnuc into a scratch prefix, then builds and runs the consumer twice: through
-# find_package (CMake) and through pkg-config (irnuc.pc, irnuc-video.pc with video).
+# find_package (CMake) and through pkg-config (irnuc.pc, irnuc-pipeline.pc, irnuc-video.pc with
+# video), and checks which irnuc libraries each links: the .so files of a BUILD_SHARED_LIBS=ON
+# install (from the prefix), none of a static one. With -DSHARED_FROM=<irnuc source> it first
+# builds that source's libraries alone (no tools, tests, Python or element) with
+# BUILD_SHARED_LIBS=ON into WORK/shared-build and installs that instead of BUILD; LAUNCHER,
+# CXX_COMPILER and BUILD_TYPE pass the outer build's compiler launcher (ccache), compiler and type.
 file(REMOVE_RECURSE ${WORK})
+if(SHARED_FROM)
+  set(BUILD ${WORK}/shared-build)
+  set(args -DBUILD_SHARED_LIBS=ON -DIRNUC_BUILD_PIPELINE=ON -DIRNUC_BUILD_TOOLS=OFF
+      -DIRNUC_BUILD_TESTS=OFF -DIRNUC_BUILD_PYTHON=OFF -DIRNUC_BUILD_BENCH=OFF
+      -DIRNUC_WITH_GSTREAMER=OFF -DCMAKE_BUILD_TYPE=${BUILD_TYPE})
+  if(LAUNCHER)
+    list(APPEND args -DCMAKE_CXX_COMPILER_LAUNCHER=${LAUNCHER})
+  endif()
+  if(CXX_COMPILER)
+    list(APPEND args -DCMAKE_CXX_COMPILER=${CXX_COMPILER})
+  endif()
+  execute_process(COMMAND ${CMAKE_COMMAND} -S ${SHARED_FROM} -B ${BUILD} -G Ninja ${args}
+                  RESULT_VARIABLE r OUTPUT_QUIET)
+  if(r)
+    message(FATAL_ERROR "shared build: configure failed: ${r}")
+  endif()
+  cmake_host_system_information(RESULT cores QUERY NUMBER_OF_LOGICAL_CORES)
+  string(TIMESTAMP t0 "%s")
+  execute_process(COMMAND ${CMAKE_COMMAND} --build ${BUILD} -j${cores} RESULT_VARIABLE r
+                  OUTPUT_VARIABLE out ERROR_VARIABLE out)
+  if(r)
+    message(FATAL_ERROR "shared build failed: ${r}\n${out}")
+  endif()
+  string(TIMESTAMP t1 "%s")
+  math(EXPR dt "${t1} - ${t0}")
+  message(STATUS "shared build of the libraries: ${dt} s")
+endif()
 execute_process(COMMAND ${CMAKE_COMMAND} --install ${BUILD} --prefix ${WORK}/prefix
                 RESULT_VARIABLE r OUTPUT_QUIET)
 if(r)
@@ -30,8 +62,13 @@ endif()
 get_filename_component(pcdir ${pcs} DIRECTORY)
 set(ENV{PKG_CONFIG_PATH} ${pcdir})
 set(mods irnuc)
+set(defs)
 if(EXISTS ${pcdir}/irnuc-video.pc)
   list(APPEND mods irnuc-video)
+endif()
+if(EXISTS ${pcdir}/irnuc-pipeline.pc)
+  list(APPEND mods irnuc-pipeline)
+  set(defs -DIRNUC_CONSUMER_PIPELINE=1)
 endif()
 find_program(PKG_CONFIG pkg-config REQUIRED)
 execute_process(COMMAND ${PKG_CONFIG} --cflags --libs ${mods} OUTPUT_VARIABLE flags
@@ -44,7 +81,8 @@ if(NOT flags MATCHES "-I${WORK}/prefix/[^ ]*include")
 endif()
 separate_arguments(flags UNIX_COMMAND "${flags}")
 find_program(CXX NAMES c++ g++ clang++ REQUIRED)
-execute_process(COMMAND ${CXX} ${SRC}/main.cpp ${flags} -o ${WORK}/consumer_pc RESULT_VARIABLE r)
+execute_process(COMMAND ${CXX} ${defs} ${SRC}/main.cpp ${flags} -o ${WORK}/consumer_pc
+                RESULT_VARIABLE r)
 if(r)
   message(FATAL_ERROR "pkg-config consumer build failed: ${CXX} main.cpp ${flags}")
 endif()
@@ -54,3 +92,37 @@ execute_process(COMMAND ${WORK}/consumer_pc RESULT_VARIABLE r)
 if(r)
   message(FATAL_ERROR "pkg-config consumer run failed: ${r}")
 endif()
+
+# Which irnuc libraries each consumer needs at run time: with a shared install, the .so of
+# every irnuc library it uses, each resolved from the prefix; with a static one, none.
+get_filename_component(libdir_real ${libdir} REALPATH)
+file(GLOB shared_libs ${libdir}/libirnuc.so)
+set(want libirnuc libirnuc_io)
+if(EXISTS ${pcdir}/irnuc-pipeline.pc)
+  list(APPEND want libirnuc_pipeline)
+endif()
+if(EXISTS ${pcdir}/irnuc-video.pc)
+  list(APPEND want libirnuc_video)
+endif()
+find_program(LDD ldd REQUIRED)
+foreach(exe ${WORK}/build/consumer ${WORK}/consumer_pc)
+  execute_process(COMMAND ${LDD} ${exe} OUTPUT_VARIABLE deps RESULT_VARIABLE r)
+  if(r)
+    message(FATAL_ERROR "ldd ${exe} failed: ${r}")
+  endif()
+  if(shared_libs)
+    foreach(lib ${want})
+      if(NOT deps MATCHES "${lib}\\.so[.0-9]* => ([^ ]+)")
+        message(FATAL_ERROR "${exe} does not link ${lib}.so:\n${deps}")
+      endif()
+      get_filename_component(found ${CMAKE_MATCH_1} REALPATH)
+      get_filename_component(found_dir ${found} DIRECTORY)
+      if(NOT found_dir STREQUAL libdir_real)
+        message(FATAL_ERROR "${exe} takes ${lib}.so from ${found}, not from the prefix ${libdir}")
+      endif()
+    endforeach()
+    message(STATUS "${exe} links the installed ${want} shared libraries")
+  elseif(deps MATCHES "libirnuc")
+    message(FATAL_ERROR "${exe} of a static install needs an irnuc shared library:\n${deps}")
+  endif()
+endforeach()
