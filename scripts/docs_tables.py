@@ -7,7 +7,8 @@ A parameter table is the block between `<!-- irnuc methods NAME -->` and
 between `<!-- irnuc commands -->` and `<!-- end irnuc commands -->` (every subcommand of
 `irnuc --help` with its description); the format table is the block between
 `<!-- irnuc formats -->` and `<!-- end irnuc formats -->` (`irnuc formats --markdown`, the
-io library's format catalogue).
+io library's format catalogue); the metric table is the block between `<!-- irnuc metrics -->`
+and `<!-- end irnuc metrics -->` (`irnuc metrics --markdown`, the core's metric table).
 Usage: docs_tables.py [--check] [--cli PATH]  (default: rewrite the blocks; --check: exit 1 and
 list the blocks that differ).
 """
@@ -19,10 +20,11 @@ import sys
 import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-FILES = ["README.md", "docs/methods.md", "docs/python.md"]
+FILES = ["README.md", "docs/methods.md", "docs/python.md", "docs/metrics.md"]
 BLOCK = re.compile(r"(<!-- irnuc methods ([a-z0-9-]+) -->\n)(.*?)(<!-- end irnuc methods -->)", re.S)
 COMMANDS = re.compile(r"(<!-- irnuc commands -->\n)(.*?)(<!-- end irnuc commands -->)", re.S)
 FORMATS = re.compile(r"(<!-- irnuc formats -->\n)(.*?)(<!-- end irnuc formats -->)", re.S)
+METRICS = re.compile(r"(<!-- irnuc metrics -->\n)(.*?)(<!-- end irnuc metrics -->)", re.S)
 
 
 def table(cli, name):
@@ -69,6 +71,16 @@ def formats(cli):
     return "\n".join(rows) + "\n"
 
 
+def metrics(cli):
+    """The markdown table of the metric table."""
+    out = subprocess.run([cli, "metrics", "--markdown"], check=True, capture_output=True,
+                         text=True).stdout
+    rows = [l for l in out.splitlines() if l.startswith("|")]
+    if len(rows) < 3:
+        raise SystemExit(f"{cli} metrics --markdown lists no metric")
+    return "\n".join(rows) + "\n"
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--check", action="store_true", help="report differences, change nothing")
@@ -101,7 +113,8 @@ def main():
             return fill_block
 
         new = BLOCK.sub(fill, text)
-        for block, label, make in ((COMMANDS, "commands", commands), (FORMATS, "formats", formats)):
+        for block, label, make in ((COMMANDS, "commands", commands), (FORMATS, "formats", formats),
+                                    (METRICS, "metrics", metrics)):
             new = block.sub(whole_table(label, make), new)
         if not a.check and new != text:
             fd, tmp = tempfile.mkstemp(dir=os.path.dirname(path), prefix=".docs_tables.")
@@ -110,7 +123,7 @@ def main():
             os.replace(tmp, path)
     if a.check and stale:
         print("tables differ from `irnuc methods NAME --markdown` / `irnuc --help` / "
-              "`irnuc formats --markdown` (run "
+              "`irnuc formats --markdown` / `irnuc metrics --markdown` (run "
               "scripts/docs_tables.py):\n  " + "\n  ".join(stale), file=sys.stderr)
         return 1
     print(f"{blocks} tables {'checked' if a.check else 'written'}")

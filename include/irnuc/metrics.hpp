@@ -4,6 +4,9 @@
 #pragma once
 
 #include <limits>
+#include <optional>
+#include <span>
+#include <string_view>
 
 #include "irnuc/frame.hpp"
 
@@ -128,6 +131,10 @@ class SceneLeak {
 /// the raw's is 0 (a sequence without any change).
 double sharpness_ratio(double corrected_sharpness, double raw_sharpness);
 
+/// A value over the raw's value of a metric (MetricBetter::near_raw, MetricSpec::over): NaN
+/// when either is not finite or the raw's is 0. sharpness_ratio() is this for sharpness.
+inline double ratio_to_raw(double value, double raw) { return sharpness_ratio(value, raw); }
+
 /// Radius of the box mean of static_scene(): a (2·kStaticRadius+1)² mean. A temporal mean keeps
 /// the fixed pattern's pixel grain (a frame difference cancels it), and the grain would pass for
 /// scene detail: a 9×9 mean cuts its RMS by 9, while objects, outlines and shading a few pixels
@@ -164,7 +171,8 @@ struct StaticScene {
 /// Cost O(width·height); allocates a few frames.
 StaticScene static_scene(ConstView<float> raw_mean, ConstView<float> corrected_mean);
 
-/// All the metrics of one frame.
+/// All the metrics of one frame; metric_table() describes each field (and addresses it by
+/// MetricSpec::field), in this order.
 struct FrameMetrics {
   double rmse;        ///< rmse(), DN
   double rmse_paper;  ///< rmse_paper() (eq. 8), DN
@@ -177,30 +185,101 @@ struct FrameMetrics {
   /// temporal_sharpness(previous test frame, test), DN; NaN for the first frame and from
   /// frame_metrics() (which sees one frame: SequenceMetrics fills it).
   double sharpness = std::numeric_limits<double>::quiet_NaN();
-  /// SceneLeak of this frame's correction, DN; NaN unless the raw frame was known (evaluate
-  /// --raw, compare) and for the first frame.
+  /// SceneLeak of this frame's correction, DN; NaN unless SequenceMetrics was given the raw
+  /// frame (evaluate --raw, compare) and for the first frame.
   double scene_leak = std::numeric_limits<double>::quiet_NaN();
 };
 
-/// Computes every metric of `test`. `truth` may be null (real data without a reference):
-/// then rmse, rmse_paper, q, uqi and psnr are NaN and `peak` is not used. Throws
-/// InvalidArgument on a shape mismatch, an empty frame, or (with a truth) a bad peak.
+/// What a metric needs besides the frame it scores.
+enum class MetricNeeds {
+  truth,  ///< a reference frame (simulated truth, blackbody-corrected data)
+  none,   ///< nothing: a truth-free measure of the frame (or of its sequence)
+  raw,    ///< the raw frame the scored one was corrected from
+};
+
+/// Which way a metric is better.
+enum class MetricBetter {
+  lower,
+  higher,
+  near_raw,  ///< closest to the raw's value: compared as the ratio to the raw's, best at 1
+};
+
+/// Options of MetricSpec::with_truth.
+struct MetricArgs {
+  double peak = 1;      ///< PSNR peak, finite and > 0 (read only by MetricSpec::uses_peak)
+  int window = 8;       ///< UQI window, ≥ 1
+  bool strict = false;  ///< a window larger than the frame throws instead of giving NaN
+};
+
+/// One metric: what it is, how it is computed and how the front ends show it. Every consumer
+/// (evaluate, compare and its verdict, the CLI tables and help, Python, the reports, batch.csv)
+/// reads these entries, so a metric is its function, its FrameMetrics field and one entry.
+struct MetricSpec {
+  const char* name;  ///< CSV column, Python key, summary.json key: [a-z_]+
+  const char* unit;  ///< "DN", "dB" or "" (dimensionless)
+  MetricBetter better;
+  MetricNeeds needs;
+  /// Needs the previous frame too (NaN for the first): SequenceMetrics streams it, there is
+  /// no single-frame function.
+  bool temporal = false;
+  const char* meaning;   ///< one line: what a value says
+  const char* computed;  ///< one line: how it is computed
+  double FrameMetrics::*field;
+  /// needs truth: the per-frame function (truth, test); throws as the function it calls.
+  double (*with_truth)(ConstView<float> truth, ConstView<float> test,
+                       const MetricArgs& a) = nullptr;
+  /// needs none and not temporal: the per-frame function of the test frame alone.
+  double (*alone)(ConstView<float> test) = nullptr;
+  bool uses_peak = false;  ///< with_truth reads MetricArgs::peak
+  /// Reports: the axis label (with unit), the title of its per-frame figure ("" for none), the
+  /// figure's caption, and whether the axis is logarithmic.
+  const char* label;
+  const char* figure = "";
+  const char* caption = "";
+  bool log_axis = false;
+  int width, decimals;  ///< `irnuc evaluate`'s table: column width, decimals
+  /// `irnuc compare`: carried in its CSV and summary.json; its table column and the verdict's
+  /// winner key ("" for none), with width and decimals there.
+  bool in_compare = true;
+  const char* compare = "";
+  int compare_width = 0, compare_decimals = 0;
+  /// needs raw: the metric is shown over the raw's value of this metric (a name), not in DN.
+  const char* over = nullptr;
+};
+
+/// Every metric, in FrameMetrics order (the order of the CSV columns).
+std::span<const MetricSpec> metric_table();
+
+/// The entry called `name`, or null.
+const MetricSpec* find_metric(std::string_view name);
+
+/// The value of metric `s` in `m` (FrameMetrics by entry).
+inline double metric_value(const FrameMetrics& m, const MetricSpec& s) { return m.*s.field; }
+
+/// Computes every metric of `test` that needs no previous frame. `truth` may be null (real
+/// data without a reference): then the metrics that need a truth are NaN and `peak` is not
+/// used. Throws InvalidArgument on a shape mismatch, an empty frame, or (with a truth) a bad
+/// peak.
 FrameMetrics frame_metrics(const ConstView<float>* truth, ConstView<float> test, double peak);
 
-/// frame_metrics() of consecutive frames of one sequence, with FrameMetrics::sharpness filled in
-/// from the previous frame. Buffers are allocated once (width, height ≥ 1).
+/// frame_metrics() of consecutive frames of one sequence, with the temporal metrics filled in
+/// from the previous frame (and, given the raw frames, the scene leak). Buffers are allocated
+/// once (width, height ≥ 1; the scene leak's on the first frame given a raw).
 class SequenceMetrics {
  public:
-  SequenceMetrics(int width, int height) : sharp_(width, height) {}
-  /// The metrics of the sequence's next frame (arguments as frame_metrics()).
-  FrameMetrics next(const ConstView<float>* truth, ConstView<float> test, double peak) {
-    FrameMetrics m = frame_metrics(truth, test, peak);
-    m.sharpness = sharp_.next(test);
-    return m;
-  }
+  SequenceMetrics(int width, int height) : w_(width), h_(height), sharp_(width, height) {}
+  /// The metrics of the sequence's next frame (arguments as frame_metrics()); `raw`, when
+  /// given, is the raw frame `test` was corrected from (same shape), for MetricNeeds::raw.
+  FrameMetrics next(const ConstView<float>* truth, ConstView<float> test, double peak,
+                    const ConstView<float>* raw = nullptr);
+  /// Only the temporal metrics that need nothing else (the others NaN), for a caller that
+  /// wants those alone.
+  FrameMetrics next_temporal(ConstView<float> test);
 
  private:
+  int w_, h_;
   TemporalSharpness sharp_;
+  std::optional<SceneLeak> leak_;
 };
 
 }  // namespace irnuc

@@ -40,6 +40,7 @@ from ._irnuc import (  # noqa: F401  (re-exported API)
     write,
 )
 from . import metrics  # noqa: F401
+from .metrics import metric_table  # noqa: F401
 from .files import correct_file  # noqa: F401
 from .report_figures import report  # noqa: F401  (matplotlib is imported at the first call)
 
@@ -51,7 +52,7 @@ del _cls
 
 __all__ = [
     "Corrector", "DataError", "IoError", "Reader", "calibrate", "correct", "correct_file",
-    "has_video", "load_calibration", "methods", "metrics", "open", "read", "read_image", "report", "save_calibration", "simulate",
+    "has_video", "load_calibration", "metric_table", "methods", "metrics", "open", "read", "read_image", "report", "save_calibration", "simulate",
     "write",
 ]
 

@@ -40,61 +40,35 @@ double default_peak(PixelType t, ConstView<float> ref) {
   return std::max(static_cast<double>(mx), 1.0);
 }
 
-enum class Metric { rmse, rmse_paper, q, uqi, psnr, roughness, colnoise, rownoise, sharpness };
-
-Metric parse_metric(const std::string& s) {
-  static const std::pair<const char*, Metric> names[] = {{"rmse", Metric::rmse},
-                                                         {"rmse_paper", Metric::rmse_paper},
-                                                         {"q", Metric::q},
-                                                         {"uqi", Metric::uqi},
-                                                         {"psnr", Metric::psnr},
-                                                         {"roughness", Metric::roughness},
-                                                         {"colnoise", Metric::colnoise},
-                                                         {"rownoise", Metric::rownoise},
-                                                         {"sharpness", Metric::sharpness}};
-  for (const auto& [n, m] : names)
-    if (s == n) return m;
-  throw py::value_error("unknown metric '" + s + "'");
-}
-
-bool paired(Metric m) { return m <= Metric::psnr; }
-
-double one(Metric m, const ConstView<float>* truth, PixelType truth_type, ConstView<float> test,
-           std::optional<double> peak, int window) {
-  switch (m) {
-    case Metric::rmse: return rmse(*truth, test);
-    case Metric::rmse_paper: return rmse_paper(*truth, test);
-    case Metric::q: return q_index(*truth, test);
-    case Metric::uqi: return uqi(*truth, test, window);
-    case Metric::psnr: return psnr(*truth, test, peak ? *peak : default_peak(truth_type, *truth));
-    case Metric::roughness: return roughness(test);
-    case Metric::colnoise: return column_noise(test);
-    case Metric::rownoise: return row_noise(test);
-    case Metric::sharpness: break;  // needs the previous frame: computed by the caller
-  }
-  return std::numeric_limits<double>::quiet_NaN();
+// The table entry `name` that a frame or sequence alone can give (no raw), else ValueError.
+const MetricSpec& parse_metric(const std::string& s) {
+  const MetricSpec* m = find_metric(s);
+  if (!m) throw py::value_error("unknown metric '" + s + "'");
+  if (m->needs == MetricNeeds::raw)
+    throw py::value_error(s + " needs the raw frames: use irnuc.metrics." + s + "(raw, corrected)");
+  return *m;
 }
 
 // metric(name, a, b, peak, window): with a pair, a is the truth and b the test. Either may be
 // 2-D (one frame, reused for every frame of the other) or 3-D; 2-D with 2-D gives a float.
 py::object metric(const std::string& name, py::handle a, py::handle b, py::handle peak_o,
                   int window) {
-  const Metric m = parse_metric(name);
+  const MetricSpec& m = parse_metric(name);
+  const bool paired = m.needs == MetricNeeds::truth;
   std::optional<double> peak;
   if (!peak_o.is_none()) peak = peak_o.cast<double>();
   std::optional<FrameStack> truth;
-  if (paired(m)) {
+  if (paired) {
     if (b.is_none()) throw py::value_error(name + " needs a truth and a test frame");
     truth.emplace(a, "truth", true, true);
   }
-  FrameStack test(paired(m) ? b : a, "test", true, true);
+  FrameStack test(paired ? b : a, "test", true, true);
   if (truth && (truth->width() != test.width() || truth->height() != test.height()))
     throw py::value_error(name + ": truth frames are " + std::to_string(truth->width()) + "x" +
                           std::to_string(truth->height()) + " but the test frames " +
                           std::to_string(test.width()) + "x" + std::to_string(test.height()));
-  if (m == Metric::sharpness && test.is_2d())
-    throw py::value_error(
-        "sharpness needs a sequence (n, h, w): it measures frame-to-frame change");
+  if (m.temporal && test.is_2d())
+    throw py::value_error(name + " needs a sequence (n, h, w): it measures frame-to-frame change");
   const bool scalar = test.is_2d() && (!truth || truth->is_2d());
   std::int64_t n = test.count();
   if (truth && !truth->is_2d()) {
@@ -107,17 +81,18 @@ py::object metric(const std::string& name, py::handle a, py::handle b, py::handl
   {
     py::gil_scoped_release nogil;
     Frame<float> ts, cs;
-    std::optional<TemporalSharpness> sharp;
-    if (m == Metric::sharpness) sharp.emplace(test.width(), test.height());
+    std::optional<SequenceMetrics> seq;
+    if (m.temporal) seq.emplace(test.width(), test.height());
     for (std::int64_t i = 0; i < n; ++i) {
       const ConstView<float> c = as_float(test.frame(test.is_2d() ? 0 : i), cs);
-      if (sharp) {
-        out[i] = sharp->next(c);
+      if (seq) {
+        out[i] = seq->next_temporal(c).*m.field;
       } else if (truth) {
         const ConstView<float> t = as_float(truth->frame(truth->is_2d() ? 0 : i), ts);
-        out[i] = one(m, &t, truth->type(), c, peak, window);
+        const double pk = !m.uses_peak ? 1 : peak ? *peak : default_peak(truth->type(), t);
+        out[i] = m.with_truth(t, c, MetricArgs{pk, window, true});
       } else {
-        out[i] = one(m, nullptr, test.type(), c, peak, window);
+        out[i] = m.alone(c);
       }
     }
   }
@@ -173,26 +148,49 @@ py::dict evaluate(py::handle test_o, py::handle truth_o, py::handle peak_o, cons
   for (py::ssize_t i = 0; i < n; ++i) frame.mutable_data()[i] = i;
   py::dict d;
   d["frame"] = frame;
-  auto col = [&](const char* key, double FrameMetrics::*f) {
+  for (const MetricSpec& s : metric_table()) {
+    if (s.needs == MetricNeeds::raw) continue;
     py::array_t<double> a(n);
-    for (py::ssize_t i = 0; i < n; ++i) a.mutable_data()[i] = rows[i].*f;
-    d[key] = a;
-  };
-  col("rmse", &FrameMetrics::rmse);
-  col("rmse_paper", &FrameMetrics::rmse_paper);
-  col("q", &FrameMetrics::q);
-  col("uqi", &FrameMetrics::uqi);
-  col("psnr", &FrameMetrics::psnr);
-  col("roughness", &FrameMetrics::roughness);
-  col("colnoise", &FrameMetrics::colnoise);
-  col("rownoise", &FrameMetrics::rownoise);
-  col("sharpness", &FrameMetrics::sharpness);
+    for (py::ssize_t i = 0; i < n; ++i) a.mutable_data()[i] = rows[i].*s.field;
+    d[s.name] = a;
+  }
   return d;
+}
+
+// The metric table as a list of dicts (keys as the MetricSpec fields, enums as their names).
+py::list table() {
+  static const char* const needs[] = {"truth", "none", "raw"};
+  static const char* const better[] = {"lower", "higher", "near_raw"};
+  py::list l;
+  for (const MetricSpec& s : metric_table()) {
+    py::dict d;
+    d["name"] = s.name;
+    d["unit"] = s.unit;
+    d["better"] = better[static_cast<int>(s.better)];
+    d["needs"] = needs[static_cast<int>(s.needs)];
+    d["temporal"] = s.temporal;
+    d["meaning"] = s.meaning;
+    d["computed"] = s.computed;
+    d["uses_peak"] = s.uses_peak;
+    d["label"] = s.label;
+    d["figure"] = s.figure;
+    d["caption"] = s.caption;
+    d["log_axis"] = s.log_axis;
+    d["in_compare"] = s.in_compare;
+    d["compare"] = s.compare;
+    d["over"] = s.over ? py::object(py::str(s.over)) : py::object(py::none());
+    l.append(d);
+  }
+  return l;
 }
 
 }  // namespace
 
 void bind_metrics(py::module_& m) {
+  m.def("metric_table", &table,
+        "Every metric, in the order of the CSV columns: a list of dicts (name, unit, better "
+        "'lower'/'higher'/'near_raw', needs 'truth'/'none'/'raw', temporal, meaning, computed, "
+        "uses_peak, label, figure, caption, log_axis, in_compare, compare, over).");
   m.def("_metric", &metric, py::arg("name"), py::arg("a"), py::arg("b") = py::none(),
         py::arg("peak") = py::none(), py::arg("window") = 8,
         "One metric per frame (used by irnuc.metrics; see there).");

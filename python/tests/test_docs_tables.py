@@ -56,3 +56,26 @@ def test_format_tables_and_docstrings_are_the_catalogue():
             assert ext in irnuc.read.__doc__, ext
         for ext in re.findall(r"`([^`]+)`", cells[2]):
             assert ext in irnuc.write.__doc__, ext
+
+
+def test_metric_table_in_docs_is_the_core_table():
+    """docs/metrics.md's metric table is `irnuc metrics --markdown`, one row per entry of the
+    core's table as Python sees it (irnuc.metric_table()), with its unit and direction."""
+    cli = os.environ.get("IRNUC_CLI")
+    if not cli:
+        pytest.skip("IRNUC_CLI is not set (the irnuc binary to ask)")
+    out = subprocess.run([cli, "metrics", "--markdown"], capture_output=True, text=True,
+                         check=True).stdout
+    rows = [l for l in out.splitlines() if l.startswith("|")]
+    text = open(os.path.join(ROOT, "docs", "metrics.md"), encoding="utf-8").read()
+    block = text.split("<!-- irnuc metrics -->\n")[1].split("<!-- end irnuc metrics -->")[0]
+    assert block.splitlines() == rows
+    import irnuc
+    table = irnuc.metric_table()
+    assert [r.split("|")[1].strip().strip("`") for r in rows[2:]] == [m["name"] for m in table]
+    for r, m in zip(rows[2:], table):
+        cells = [c.strip() for c in r.split("|")[1:-1]]
+        assert cells[1] == (m["unit"] or "—"), r
+        assert cells[2].startswith({"lower": "lower", "higher": "higher",
+                                    "near_raw": "near"}[m["better"]]), r
+        assert m["meaning"] in cells[4], r

@@ -42,7 +42,9 @@ class Scorer {
                         {job.truth, -1});
     }
   }
-  void score(std::int64_t i, ConstView<float> test, CompareRow& row) {
+  // `raw`: the raw frame `test` was corrected from (null for the raw row itself).
+  void score(std::int64_t i, ConstView<float> test, CompareRow& row,
+             const ConstView<float>* raw = nullptr) {
     double pk = 1;
     if (truth_) {
       AnyConstView tv;
@@ -57,7 +59,7 @@ class Scorer {
       }
     }
     const ConstView<float> tview = tf_.view();
-    row.frames.push_back(seq_.next(truth_ ? &tview : nullptr, test, pk));
+    row.frames.push_back(seq_.next(truth_ ? &tview : nullptr, test, pk, raw));
     if (ghost_ && truth_)
       row.ghost_region.push_back(region_abs_error(tview, test, ghost_->mask.view()));
   }
@@ -314,16 +316,15 @@ CompareResult run_compare_job(const CompareJob& job, bool progress) {
       }
     }
     Frame<float> raw_f(res.width, res.height);
-    SceneLeak leak(res.width, res.height);
     // Temporal sums of the raw and corrected summary frames, for static_scene().
     const std::size_t npix = static_cast<std::size_t>(res.width) * res.height;
     std::vector<double> raw_sum(npix, 0.0), cor_sum(npix, 0.0);
     const PipelineResult pr = run_pipeline(
         *reader, *corrector, nullptr,
         [&](std::int64_t i, AnyConstView raw, ConstView<float> corrected, const Corrector&) {
-          sc.score(i, corrected, row);
           to_float(raw, raw_f.view());
-          row.frames.back().scene_leak = leak.next(raw_f.view(), corrected);
+          const ConstView<float> raw_v = raw_f.view();
+          sc.score(i, corrected, row, &raw_v);
           if (i >= res.still_first) add_frame(raw_sum, cor_sum, raw_f.view(), corrected);
           if (cap.active()) cap.frame(i, corrected, raw);
           if (raw_cap) raw_cap->frame(i, raw_f.view(), raw);
@@ -350,20 +351,41 @@ CompareResult run_compare_job(const CompareJob& job, bool progress) {
   return res;
 }
 
+double compared_value(const MetricSpec& s, const FrameMetrics& m, const FrameMetrics& raw) {
+  if (s.over) return ratio_to_raw(m.*s.field, raw.*find_metric(s.over)->field);
+  if (s.better == MetricBetter::near_raw) return ratio_to_raw(m.*s.field, raw.*s.field);
+  return m.*s.field;
+}
+
+std::vector<std::string> compare_csv_columns() {
+  // The single-frame metrics, the ghost's region error (also per frame), the temporal ones.
+  std::vector<std::string> c{"method", "frame"};
+  for (const MetricSpec& s : metric_table())
+    if (s.in_compare && !s.temporal) c.emplace_back(s.name);
+  c.emplace_back("ghost_region_error");
+  for (const MetricSpec& s : metric_table())
+    if (s.in_compare && s.temporal) c.emplace_back(s.name);
+  return c;
+}
+
 void write_compare_csv(const CompareResult& r, const std::string& path) {
   AtomicTextFile f(path);
   auto& o = f.out();
-  o << "method,frame,rmse,q,uqi,psnr,roughness,colnoise,rownoise,ghost_region_error,sharpness,"
-       "scene_leak\n";
+  const auto columns = compare_csv_columns();
+  for (std::size_t k = 0; k < columns.size(); ++k) o << (k ? "," : "") << columns[k];
+  o << '\n';
+  const auto table = metric_table();
   for (const auto& row : r.rows)
     for (std::size_t i = 0; i < row.frames.size(); ++i) {
       const FrameMetrics& m = row.frames[i];
       const double g = i < row.ghost_region.size() ? row.ghost_region[i] : kNaN;
-      o << row.method << ',' << r.range0 + static_cast<std::int64_t>(i) << ','
-        << format_number(m.rmse) << ',' << format_number(m.q) << ',' << format_number(m.uqi) << ','
-        << format_number(m.psnr) << ',' << format_number(m.roughness) << ','
-        << format_number(m.colnoise) << ',' << format_number(m.rownoise) << ',' << format_number(g)
-        << ',' << format_number(m.sharpness) << ',' << format_number(m.scene_leak) << '\n';
+      o << row.method << ',' << r.range0 + static_cast<std::int64_t>(i);
+      for (const MetricSpec& s : table)
+        if (s.in_compare && !s.temporal) o << ',' << format_number(m.*s.field);
+      o << ',' << format_number(g);
+      for (const MetricSpec& s : table)
+        if (s.in_compare && s.temporal) o << ',' << format_number(m.*s.field);
+      o << '\n';
     }
   f.commit();
 }
@@ -392,16 +414,14 @@ void write_compare_json(const CompareResult& r, const CompareJob& job, const std
     nlohmann::json o;
     o["method"] = row.method;
     const FrameMetrics& m = row.summary;
-    o["rmse"] = val(m.rmse);
-    o["q"] = val(m.q);
-    o["uqi"] = val(m.uqi);
-    o["psnr"] = val(m.psnr);
-    o["roughness"] = val(m.roughness);
-    o["colnoise"] = val(m.colnoise);
-    o["rownoise"] = val(m.rownoise);
-    o["sharpness"] = val(m.sharpness);
-    o["sharpness_ratio"] = val(sharpness_ratio(m.sharpness, r.rows.front().summary.sharpness));
-    o["scene_leak"] = val(sharpness_ratio(m.scene_leak, r.rows.front().summary.sharpness));
+    const FrameMetrics& raw = r.rows.front().summary;
+    for (const MetricSpec& s : metric_table()) {
+      if (!s.in_compare) continue;
+      // Metrics over a raw measure are reported so; near-raw ones in DN and over the raw's.
+      o[s.name] = val(s.over ? compared_value(s, m, raw) : m.*s.field);
+      if (s.better == MetricBetter::near_raw)
+        o[std::string(s.name) + "_ratio"] = val(compared_value(s, m, raw));
+    }
     if (row.converged && *row.converged >= 0)
       o["frames_to_converge"] = *row.converged;
     else

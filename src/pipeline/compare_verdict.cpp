@@ -84,12 +84,24 @@ Verdict compare_verdict(const CompareResult& r, const VerdictRules& rules) {
   auto put = [&](const char* column, const std::string& m) {
     if (!m.empty()) v.winners[column] = m;
   };
-  put("rmse", argmin(
-                  js, [](const Judged& j) { return j.row->summary.rmse; }, any));
-  put("q", argmin(
-               js, [](const Judged& j) { return -j.row->summary.q; }, any));
-  put("roughness", argmin(js, rough, keeps));
-  put("colnoise", argmin(js, col, keeps));
+  // Each metric's column: a truth-free measure that rewards a lower value (pattern) is won only
+  // by methods that keep the scene (burn-in and blur lower it too); one read against the raw
+  // only by methods that correct (not correcting leaks nothing).
+  for (const MetricSpec& s : metric_table()) {
+    if (!*s.compare) continue;
+    const auto key = [&s, &raw](const Judged& j) {
+      const double x = compared_value(s, j.row->summary, raw);
+      return s.better == MetricBetter::higher     ? -x
+             : s.better == MetricBetter::near_raw ? std::abs(x - 1)
+                                                  : x;
+    };
+    const bool pattern = s.needs == MetricNeeds::none && s.better == MetricBetter::lower;
+    put(s.compare,
+        argmin(js, key,
+               pattern                       ? std::function<bool(const Judged&)>(keeps)
+               : s.needs == MetricNeeds::raw ? std::function<bool(const Judged&)>(corrects)
+                                             : std::function<bool(const Judged&)>(any)));
+  }
   put("converge", argmin(
                       js,
                       [](const Judged& j) -> double {
@@ -102,9 +114,6 @@ Verdict compare_verdict(const CompareResult& r, const VerdictRules& rules) {
                    js, [](const Judged& j) { return j.row->ghost_excess; }, any));
   put("mpix_per_s", argmin(
                         js, [](const Judged& j) { return -j.row->mpix_per_s; }, any));
-  put("sharp", argmin(
-                   js, [](const Judged& j) { return std::abs(j.sharp - 1); }, any));
-  put("leak", argmin(js, leak, corrects));
 
   const std::string lowest_rough = argmin(js, rough, any), lowest_col = argmin(js, col, any);
   const Judged* chosen = nullptr;

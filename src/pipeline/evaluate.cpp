@@ -39,20 +39,12 @@ double reference_peak(PixelType t, const Frame<float>& ref, const std::string& p
 }
 
 FrameMetrics mean_metrics(const std::vector<FrameMetrics>& rows, std::size_t i0, std::size_t i1) {
-  FrameMetrics m{0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+  FrameMetrics m{};
   const double n = static_cast<double>(i1 - i0);
-  for (std::size_t i = i0; i < i1; ++i) {
-    const FrameMetrics& r = rows[i];
-    m.rmse += r.rmse / n;
-    m.rmse_paper += r.rmse_paper / n;
-    m.q += r.q / n;
-    m.uqi += r.uqi / n;
-    m.psnr += r.psnr / n;
-    m.roughness += r.roughness / n;
-    m.colnoise += r.colnoise / n;
-    m.rownoise += r.rownoise / n;
-    m.sharpness += r.sharpness / n;
-    m.scene_leak += r.scene_leak / n;
+  for (const MetricSpec& s : metric_table()) {
+    double& v = m.*s.field;
+    v = 0;
+    for (std::size_t i = i0; i < i1; ++i) v += rows[i].*s.field / n;
   }
   return m;
 }
@@ -63,25 +55,41 @@ FrameMetrics MetricsTable::last_tenth() const {
   return mean(n - k, n);
 }
 
+std::vector<std::string> evaluate_columns(bool with_raw) {
+  std::vector<std::string> c{"frame"};
+  for (const MetricSpec& s : metric_table())
+    if (s.needs != MetricNeeds::raw) c.emplace_back(s.name);
+  if (!with_raw) return c;
+  for (const MetricSpec& s : metric_table())
+    if (s.needs == MetricNeeds::none) c.push_back(std::string("raw_") + s.name);
+  for (const MetricSpec& s : metric_table())
+    if (s.better == MetricBetter::near_raw) c.push_back(std::string(s.name) + "_ratio");
+  for (const MetricSpec& s : metric_table())
+    if (s.needs == MetricNeeds::raw) c.emplace_back(s.name);
+  return c;
+}
+
 void MetricsTable::write_csv(const std::string& path, const MetricsTable* raw) const {
   AtomicTextFile f(path);
   auto& o = f.out();
-  o << "frame,rmse,rmse_paper,q,uqi,psnr,roughness,colnoise,rownoise,sharpness";
-  if (raw) o << ",raw_roughness,raw_colnoise,raw_rownoise,raw_sharpness,sharpness_ratio,scene_leak";
+  const auto columns = evaluate_columns(raw != nullptr);
+  for (std::size_t k = 0; k < columns.size(); ++k) o << (k ? "," : "") << columns[k];
   o << '\n';
+  const auto table = metric_table();
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const FrameMetrics& r = rows[i];
-    o << first_frame + static_cast<std::int64_t>(i) << ',' << format_number(r.rmse) << ','
-      << format_number(r.rmse_paper) << ',' << format_number(r.q) << ',' << format_number(r.uqi)
-      << ',' << format_number(r.psnr) << ',' << format_number(r.roughness) << ','
-      << format_number(r.colnoise) << ',' << format_number(r.rownoise) << ','
-      << format_number(r.sharpness);
+    o << first_frame + static_cast<std::int64_t>(i);
+    for (const MetricSpec& s : table)
+      if (s.needs != MetricNeeds::raw) o << ',' << format_number(r.*s.field);
     if (raw) {
       const FrameMetrics& b = raw->rows[i];
-      o << ',' << format_number(b.roughness) << ',' << format_number(b.colnoise) << ','
-        << format_number(b.rownoise) << ',' << format_number(b.sharpness) << ','
-        << format_number(sharpness_ratio(r.sharpness, b.sharpness)) << ','
-        << format_number(r.scene_leak);
+      for (const MetricSpec& s : table)
+        if (s.needs == MetricNeeds::none) o << ',' << format_number(b.*s.field);
+      for (const MetricSpec& s : table)
+        if (s.better == MetricBetter::near_raw)
+          o << ',' << format_number(ratio_to_raw(r.*s.field, b.*s.field));
+      for (const MetricSpec& s : table)
+        if (s.needs == MetricNeeds::raw) o << ',' << format_number(r.*s.field);
     }
     o << '\n';
   }
@@ -124,7 +132,6 @@ MetricsTable evaluate_sequences(const std::string& truth_path, const std::string
   Frame<float> tf(w, h), cf(w, h), rf(w, h);
   MetricsTable table;
   SequenceMetrics seq(w, h), raw_seq(w, h);
-  SceneLeak leak(w, h);
   table.first_frame = frames.first;
   AnyConstView tv, cv, rv;
   Progress prog("irnuc evaluate", test->info().frames);
@@ -151,17 +158,15 @@ MetricsTable evaluate_sequences(const std::string& truth_path, const std::string
                  : reference_peak(test->info().type, cf, test_path, i);
     }
     const ConstView<float> tview = tf.view();
-    const FrameMetrics m = seq.next(truth ? &tview : nullptr, cf.view(), pk);
     const bool scored = i >= frames.first;
+    if (raw) to_float(rv, rf.view());
+    const ConstView<float> rview = rf.view();
+    const FrameMetrics m =
+        seq.next(truth ? &tview : nullptr, cf.view(), pk, raw ? &rview : nullptr);
     if (scored) table.rows.push_back(m);
     if (raw) {
-      to_float(rv, rf.view());
-      const FrameMetrics rm = raw_seq.next(truth ? &tview : nullptr, rf.view(), pk);
-      const double sl = leak.next(rf.view(), cf.view());
-      if (scored) {
-        raw_table->rows.push_back(rm);
-        table.rows.back().scene_leak = sl;
-      }
+      const FrameMetrics rm = raw_seq.next(truth ? &tview : nullptr, rview, pk);
+      if (scored) raw_table->rows.push_back(rm);
     }
     prog.update(i + 1 - read.first);
   }

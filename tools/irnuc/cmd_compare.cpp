@@ -34,6 +34,13 @@ std::vector<std::string> split(const std::string& s) {
   return v;
 }
 
+// "a, b, c".
+std::string join(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
 // A number with `decimals` places, "-" when it is not finite (no truth, never converged).
 std::string cell(double v, int decimals) {
   if (!std::isfinite(v)) return "-";
@@ -108,23 +115,33 @@ void run(const CompareArgs& a) {
     auto it = verdict.winners.find(column);
     return it != verdict.winners.end() && it->second == method && text != "-" ? text + "*" : text;
   };
-  fmt::print("{:<12} {:>10} {:>8} {:>10} {:>9} {:>9} {:>10} {:>9} {:>9} {:>9} {:>6} {:>6} {:>6}\n",
-             "method", "rmse", "q", "roughness", "colnoise", "converge", "ghost", "Mpix/s", "sharp",
-             "leak", "kept", "map", "loss");
+  // The metrics with a column: the single-frame ones, then converge, ghost and speed, then the
+  // temporal ones (as the CSV).
+  auto metric_cells = [&](bool temporal, const CompareRow* row) {
+    std::string line;
+    for (const MetricSpec& s : metric_table()) {
+      if (!*s.compare || s.temporal != temporal) continue;
+      const std::string text =
+          row ? mark(s.compare, row->method,
+                     cell(compared_value(s, row->summary, r.rows.front().summary),
+                          s.compare_decimals))
+              : std::string(s.compare);
+      line += fmt::format(" {:>{}}", text, s.compare_width);
+    }
+    return line;
+  };
+  fmt::print("{:<12}{} {:>9} {:>10} {:>9}{} {:>6} {:>6} {:>6}\n", "method",
+             metric_cells(false, nullptr), "converge", "ghost", "Mpix/s",
+             metric_cells(true, nullptr), "kept", "map", "loss");
   for (const auto& row : r.rows) {
     std::string conv = "-";
     if (row.converged) conv = *row.converged < 0 ? "never" : std::to_string(*row.converged);
-    const double sharp = sharpness_ratio(row.summary.sharpness, r.rows.front().summary.sharpness);
-    const double leak = sharpness_ratio(row.summary.scene_leak, r.rows.front().summary.sharpness);
     const std::string& m = row.method;
-    fmt::print(
-        "{:<12} {:>10} {:>8} {:>10} {:>9} {:>9} {:>10} {:>9} {:>9} {:>9} {:>6} {:>6} {:>6}\n", m,
-        mark("rmse", m, cell(row.summary.rmse, 2)), mark("q", m, cell(row.summary.q, 4)),
-        mark("roughness", m, cell(row.summary.roughness, 5)),
-        mark("colnoise", m, cell(row.summary.colnoise, 2)), mark("converge", m, conv),
-        mark("ghost", m, cell(row.ghost_excess, 2)), mark("mpix_per_s", m, cell(row.mpix_per_s, 1)),
-        mark("sharp", m, cell(sharp, 3)), mark("leak", m, cell(leak, 3)), cell(row.still.kept, 2),
-        cell(row.still.map_scene, 2), cell(row.still.scene_loss, 2));
+    fmt::print("{:<12}{} {:>9} {:>10} {:>9}{} {:>6} {:>6} {:>6}\n", m, metric_cells(false, &row),
+               mark("converge", m, conv), mark("ghost", m, cell(row.ghost_excess, 2)),
+               mark("mpix_per_s", m, cell(row.mpix_per_s, 1)), metric_cells(true, &row),
+               cell(row.still.kept, 2), cell(row.still.map_scene, 2),
+               cell(row.still.scene_loss, 2));
   }
   fmt::print(
       "* best of its column; roughness and colnoise count only the methods that keep the scene "
@@ -178,8 +195,7 @@ void add(CLI::App& app) {
                 "kalman:mask=15,lms:rate=0.05); default: every method that needs no calibration (" +
                     default_method_list(false) + ")");
   c->add_option("--csv", a->csv,
-                "per-frame long CSV: method, frame, rmse, q, uqi, psnr, roughness, colnoise, "
-                "rownoise, ghost_region_error, sharpness, scene_leak (raw rows included)");
+                "per-frame long CSV: " + join(compare_csv_columns()) + " (raw rows included)");
   c->add_option("--report", a->report,
                 "folder for metrics.csv, summary.json, comparison figures, side-by-side frames "
                 "(raw | each method) with the correction maps, and index.html");

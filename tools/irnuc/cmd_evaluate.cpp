@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// `irnuc evaluate`: per-frame RMSE, Q, UQI, PSNR, roughness, row/column noise and sharpness of a
-// sequence, beside the raw input's when given.
+// `irnuc evaluate`: the per-frame metrics of metric_table() of a sequence, beside the raw input's
+// when given.
 #include <cmath>
 #include <memory>
 #include <optional>
@@ -28,16 +28,29 @@ std::string cell(double v, int decimals) {
   return fmt::format("{:.{}f}", v, decimals);
 }
 
+// The metrics of evaluate's table: all that need no raw with a truth, else the truth-free ones.
+bool shown(const MetricSpec& s, bool with_truth) {
+  return s.needs == MetricNeeds::none || (with_truth && s.needs == MetricNeeds::truth);
+}
+
+// One cell of evaluate's table; a temporal metric (NaN for the first frame) shows "-".
+std::string value_cell(const MetricSpec& s, double v) {
+  if (s.temporal) return fmt::format("{:>{}}", cell(v, s.decimals), s.width);
+  return fmt::format("{:>{}.{}f}", v, s.width, s.decimals);
+}
+
+void print_header(bool with_truth) {
+  std::string line = fmt::format("{:<22}", "frames");
+  for (const MetricSpec& s : metric_table())
+    if (shown(s, with_truth)) line += fmt::format(" {:>{}}", s.name, s.width);
+  fmt::print("{}\n", line);
+}
+
 void print_row(const std::string& label, const FrameMetrics& m, bool with_truth) {
-  if (with_truth)
-    fmt::print(
-        "{:<22} {:>10.3f} {:>10.5f} {:>8.5f} {:>8.5f} {:>8.2f} {:>10.5f} {:>9.3f} {:>9.3f} "
-        "{:>9}\n",
-        label, m.rmse, m.rmse_paper, m.q, m.uqi, m.psnr, m.roughness, m.colnoise, m.rownoise,
-        cell(m.sharpness, 3));
-  else
-    fmt::print("{:<22} {:>10.5f} {:>9.3f} {:>9.3f} {:>9}\n", label, m.roughness, m.colnoise,
-               m.rownoise, cell(m.sharpness, 3));
+  std::string line = fmt::format("{:<22}", label);
+  for (const MetricSpec& s : metric_table())
+    if (shown(s, with_truth)) line += " " + value_cell(s, m.*s.field);
+  fmt::print("{}\n", line);
 }
 
 // The no-reference measures of raw and corrected side by side, with their ratio.
@@ -49,20 +62,20 @@ void print_raw_beside(const MetricsTable& raw, const MetricsTable& cor, const st
       label);
   fmt::print("{:<12} {:>11} {:>11} {:>11} {:>11} {:>9}\n", "metric", "raw first", "corr first",
              "raw last", "corr last", "ratio");
-  auto line = [&](const char* name, double FrameMetrics::*f, int d) {
-    const double ratio = rl.*f != 0 ? cl.*f / (rl.*f) : std::nan("");
-    fmt::print("{:<12} {:>11} {:>11} {:>11} {:>11} {:>9}\n", name, cell(r0.*f, d), cell(c0.*f, d),
-               cell(rl.*f, d), cell(cl.*f, d), cell(ratio, 3));
-  };
-  line("roughness", &FrameMetrics::roughness, 5);
-  line("colnoise", &FrameMetrics::colnoise, 3);
-  line("rownoise", &FrameMetrics::rownoise, 3);
-  line("sharpness", &FrameMetrics::sharpness, 3);
-  // The leak is already relative (the correction's change over the raw's sharpness, as
-  // compare's leak column): it belongs under "corr last", and has no raw value to divide by.
-  const double leak = sharpness_ratio(cl.scene_leak, rl.sharpness);
-  fmt::print("{:<12} {:>11} {:>11} {:>11} {:>11} {:>9}\n", "scene leak", "-", "-", "-",
-             cell(leak, 3), "-");
+  for (const MetricSpec& s : metric_table()) {
+    const int d = s.decimals;
+    if (s.needs == MetricNeeds::none) {
+      const double ratio = rl.*s.field != 0 ? cl.*s.field / (rl.*s.field) : std::nan("");
+      fmt::print("{:<12} {:>11} {:>11} {:>11} {:>11} {:>9}\n", s.name, cell(r0.*s.field, d),
+                 cell(c0.*s.field, d), cell(rl.*s.field, d), cell(cl.*s.field, d), cell(ratio, 3));
+    } else if (s.needs == MetricNeeds::raw) {
+      // Already relative (over the raw's MetricSpec::over, as compare's column): it belongs
+      // under "corr last", and has no raw value to divide by.
+      const double v = ratio_to_raw(cl.*s.field, rl.*find_metric(s.over)->field);
+      fmt::print("{:<12} {:>11} {:>11} {:>11} {:>11} {:>9}\n", s.label, "-", "-", "-", cell(v, d),
+                 "-");
+    }
+  }
   fmt::print(
       "roughness and column/row noise also fall when a correction blurs the scene or burns it "
       "in;\nthe sharpness ratio does not: about 1 = scene detail kept, below 1 = blurred or "
@@ -81,13 +94,7 @@ void run(const EvaluateArgs& a) {
       evaluate_sequences(a.truth, a.test, a.raw.hints(), a.peak, a.frames.range(), a.raw_in,
                          a.raw_in.empty() ? nullptr : &raw);
   const bool wt = !a.truth.empty();
-  if (wt)
-    fmt::print("{:<22} {:>10} {:>10} {:>8} {:>8} {:>8} {:>10} {:>9} {:>9} {:>9}\n", "frames",
-               "rmse", "rmse_paper", "q", "uqi", "psnr", "roughness", "colnoise", "rownoise",
-               "sharpness");
-  else
-    fmt::print("{:<22} {:>10} {:>9} {:>9} {:>9}\n", "frames", "roughness", "colnoise", "rownoise",
-               "sharpness");
+  print_header(wt);
   print_row("frame " + std::to_string(t.first_frame), t.first(), wt);
   const std::size_t k = std::max<std::size_t>(1, t.rows.size() / 10);
   const std::string label = "last 10% (" + std::to_string(k) + ")";
@@ -95,6 +102,13 @@ void run(const EvaluateArgs& a) {
   if (!a.raw_in.empty())
     print_raw_beside(raw, t, "last 10% of the frames (" + std::to_string(k) + ")");
   if (!a.csv.empty()) t.write_csv(a.csv, a.raw_in.empty() ? nullptr : &raw);
+}
+
+// "a, b, c" of the columns, from the second (the first is the frame).
+std::string column_list(const std::vector<std::string>& c, std::size_t from) {
+  std::string s;
+  for (std::size_t k = from; k < c.size(); ++k) s += (s.empty() ? "" : ", ") + c[k];
+  return s;
 }
 
 void add(CLI::App& app) {
@@ -106,10 +120,10 @@ void add(CLI::App& app) {
   c->add_option("--raw", a->raw_in,
                 "the raw input the test was corrected from: prints its no-reference measures "
                 "beside the test's, with the ratios (sharpness ratio < 1: blurred or burned in)");
+  const auto plain = evaluate_columns(false), with_raw = evaluate_columns(true);
   c->add_option("--csv", a->csv,
-                "per-frame CSV: frame, rmse, rmse_paper, q, uqi, psnr, roughness, colnoise, "
-                "rownoise, sharpness (+ raw_roughness, raw_colnoise, raw_rownoise, "
-                "raw_sharpness, sharpness_ratio with --raw)");
+                "per-frame CSV: " + column_list(plain, 0) + " (+ " +
+                    column_list(with_raw, plain.size()) + " with --raw)");
   c->add_option("--peak", a->peak, "PSNR peak (default: 2^bits - 1 of the reference's data type)");
   a->frames.add(c, "of the test and of the truth alike (the CSV numbers them as in the input)");
   a->raw.add(c);

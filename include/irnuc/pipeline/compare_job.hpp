@@ -92,12 +92,21 @@ std::vector<std::pair<std::int64_t, std::string>> pick_shown_frames(
 /// mismatched sequences. Time O(methods · frames · W · H): the input is read once per method.
 CompareResult run_compare_job(const CompareJob& job, bool progress);
 
-/// Long-format per-frame CSV: method, frame, rmse, q, uqi, psnr, roughness, colnoise, rownoise,
-/// ghost_region_error, sharpness, scene_leak (one line per frame and row, raw included).
+/// A row's value of metric `s` as compare sets methods side by side (its table, summary.json,
+/// the verdict's winners): over the raw row's MetricSpec::over metric when the entry names
+/// one, over the raw's own value for MetricBetter::near_raw, else the value itself.
+double compared_value(const MetricSpec& s, const FrameMetrics& m, const FrameMetrics& raw);
+
+/// The columns of write_compare_csv(): method, frame, the MetricSpec::in_compare metrics that
+/// are not temporal, ghost_region_error, the temporal ones.
+std::vector<std::string> compare_csv_columns();
+
+/// Long-format per-frame CSV of compare_csv_columns() (one line per frame and row, raw
+/// included).
 void write_compare_csv(const CompareResult& r, const std::string& path);
-/// JSON summary of every row (NaN and "never" as null), with each row's sharpness_ratio (its
-/// summary sharpness over the raw row's), scene_leak (its summary SceneLeak over the raw row's
-/// sharpness) and the shown frames.
+/// JSON summary of every row (NaN and "never" as null): each MetricSpec::in_compare metric
+/// (compared_value() for one shown over another, plus NAME_ratio for a near-raw one), and the
+/// shown frames.
 void write_compare_json(const CompareResult& r, const CompareJob& job, const std::string& path);
 
 }  // namespace irnuc

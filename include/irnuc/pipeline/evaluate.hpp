@@ -27,8 +27,12 @@ double reference_peak(PixelType t, const Frame<float>& ref, const std::string& p
 /// Mean over rows [i0, i1) of each metric (NaN columns stay NaN). i0 < i1 ≤ rows.size().
 FrameMetrics mean_metrics(const std::vector<FrameMetrics>& rows, std::size_t i0, std::size_t i1);
 
-/// Accumulates per-frame metrics and writes the CSV (frame, rmse, rmse_paper, q, uqi, psnr,
-/// roughness, colnoise, rownoise, sharpness).
+/// The CSV columns of MetricsTable::write_csv: frame, then every metric of metric_table() that
+/// needs no raw; with the raw input, raw_NAME of each truth-free metric, NAME_ratio (corrected
+/// over raw, per frame) of each MetricBetter::near_raw one, then the metrics that need the raw.
+std::vector<std::string> evaluate_columns(bool with_raw);
+
+/// Accumulates per-frame metrics and writes the CSV (evaluate_columns()).
 struct MetricsTable {
   std::vector<FrameMetrics> rows;
   std::int64_t first_frame = 0;  ///< input frame number of rows[0] (the CSV's frame column)
@@ -37,8 +41,8 @@ struct MetricsTable {
   /// The first frame's row and the mean of the last 10% of frames (at least one frame).
   FrameMetrics first() const { return rows.front(); }
   FrameMetrics last_tenth() const;
-  /// With `raw` (the raw input's table, same length) the CSV adds raw_roughness,
-  /// raw_colnoise, raw_rownoise, raw_sharpness and sharpness_ratio (corrected/raw per frame).
+  /// With `raw` (the raw input's table, same length) the CSV adds the raw's columns
+  /// (evaluate_columns(true)).
   void write_csv(const std::string& path, const MetricsTable* raw = nullptr) const;
 };
 

@@ -394,22 +394,217 @@ double sharpness_ratio(double corrected_sharpness, double raw_sharpness) {
   return corrected_sharpness / raw_sharpness;
 }
 
+namespace {
+
+using B = MetricBetter;
+using N = MetricNeeds;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// The metric table: one entry per FrameMetrics field, in its order.
+const MetricSpec kMetrics[] = {
+    {.name = "rmse",
+     .unit = "DN",
+     .better = B::lower,
+     .needs = N::truth,
+     .meaning = "the error against the truth; 0 when identical",
+     .computed = "sqrt((1/n) sum (t - c)^2) over the n pixels",
+     .field = &FrameMetrics::rmse,
+     .with_truth = [](ConstView<float> t, ConstView<float> c,
+                      const MetricArgs&) { return rmse(t, c); },
+     .label = "RMSE (DN)",
+     .figure = "RMSE against the truth",
+     .caption = "Root mean squared error of the raw and corrected frames against the truth, log "
+                "scale (cf. the paper's Figs 3c, 6c).",
+     .log_axis = true,
+     .width = 10,
+     .decimals = 3,
+     .compare = "rmse",
+     .compare_width = 10,
+     .compare_decimals = 2},
+    {.name = "rmse_paper",
+     .unit = "DN",
+     .better = B::lower,
+     .needs = N::truth,
+     .meaning = "the paper's eq. 8 as printed; shrinks with the pixel count, so it compares "
+                "only runs of one frame size",
+     .computed = "(1/n) sqrt(sum (t - c)^2) = rmse / sqrt(n)",
+     .field = &FrameMetrics::rmse_paper,
+     .with_truth = [](ConstView<float> t, ConstView<float> c,
+                      const MetricArgs&) { return rmse_paper(t, c); },
+     .label = "RMSE eq. 8 (DN)",
+     .log_axis = true,
+     .width = 10,
+     .decimals = 5,
+     .in_compare = false},
+    {.name = "q",
+     .unit = "",
+     .better = B::higher,
+     .needs = N::truth,
+     .meaning = "the paper's eq. 9, in [-1, 1]; 1 iff identical to the truth",
+     .computed = "Wang-Bovik Q with the whole frame's means, variances and covariance",
+     .field = &FrameMetrics::q,
+     .with_truth = [](ConstView<float> t, ConstView<float> c,
+                      const MetricArgs&) { return q_index(t, c); },
+     .label = "Q (eq. 9)",
+     .figure = "Q index against the truth",
+     .caption = "The paper's Q factor (eq. 9) of the raw and corrected frames against the "
+                "truth; 1 is a perfect match (cf. Figs 3d, 6d).",
+     .width = 8,
+     .decimals = 5,
+     .compare = "q",
+     .compare_width = 8,
+     .compare_decimals = 4},
+    {.name = "uqi",
+     .unit = "",
+     .better = B::higher,
+     .needs = N::truth,
+     .meaning = "Wang & Bovik's universal quality index, in [-1, 1]; 1 iff identical",
+     .computed = "Q on every 8x8 sliding window, averaged (NaN for a frame smaller than 8x8)",
+     .field = &FrameMetrics::uqi,
+     .with_truth =
+         [](ConstView<float> t, ConstView<float> c, const MetricArgs& a) {
+           return a.strict || std::min(c.width, c.height) >= a.window ? uqi(t, c, a.window) : kNaN;
+         },
+     .label = "UQI",
+     .width = 8,
+     .decimals = 5},
+    {.name = "psnr",
+     .unit = "dB",
+     .better = B::higher,
+     .needs = N::truth,
+     .meaning = "peak signal-to-noise ratio; +inf when identical",
+     .computed = "10 log10(peak^2 / MSE), peak 2^bits - 1 of the reference's type by default",
+     .field = &FrameMetrics::psnr,
+     .with_truth = [](ConstView<float> t, ConstView<float> c,
+                      const MetricArgs& a) { return psnr(t, c, a.peak); },
+     .uses_peak = true,
+     .label = "PSNR (dB)",
+     .width = 8,
+     .decimals = 2},
+    {.name = "roughness",
+     .unit = "",
+     .better = B::lower,
+     .needs = N::none,
+     .meaning = "residual pattern and scene texture; 0 for a constant frame (falls with blur too)",
+     .computed =
+         "(‖h ∗ f‖₁ + ‖hᵀ ∗ f‖₁) / ‖f‖₁ with h = [1, −1]: first differences over the L1 norm",
+     .field = &FrameMetrics::roughness,
+     .alone = roughness,
+     .label = "roughness",
+     .figure = "Roughness (no truth)",
+     .caption = "Roughness |h*f|_1 + |h^T*f|_1 over |f|_1 of the raw and corrected frames: "
+                "lower is smoother (a truth-free measure).",
+     .width = 10,
+     .decimals = 5,
+     .compare = "roughness",
+     .compare_width = 10,
+     .compare_decimals = 5},
+    {.name = "colnoise",
+     .unit = "DN",
+     .better = B::lower,
+     .needs = N::none,
+     .meaning = "residual vertical stripes (and the scene's own column structure)",
+     .computed = "N-1 std of the column means minus their 9-column moving average",
+     .field = &FrameMetrics::colnoise,
+     .alone = column_noise,
+     .label = "column noise (DN)",
+     .figure = "Column noise (no truth)",
+     .caption = "Standard deviation of the column means about their 9-column moving average: "
+                "residual vertical stripes.",
+     .log_axis = true,
+     .width = 9,
+     .decimals = 3,
+     .compare = "colnoise",
+     .compare_width = 9,
+     .compare_decimals = 2},
+    {.name = "rownoise",
+     .unit = "DN",
+     .better = B::lower,
+     .needs = N::none,
+     .meaning = "residual horizontal stripes (and the scene's own row structure)",
+     .computed = "N-1 std of the row means minus their 9-row moving average",
+     .field = &FrameMetrics::rownoise,
+     .alone = row_noise,
+     .label = "row noise (DN)",
+     .figure = "Row noise (no truth)",
+     .caption = "Standard deviation of the row means about their 9-row moving average: "
+                "residual horizontal stripes.",
+     .width = 9,
+     .decimals = 3},
+    {.name = "sharpness",
+     .unit = "DN",
+     .better = B::near_raw,
+     .needs = N::none,
+     .temporal = true,
+     .meaning = "frame-to-frame scene detail (the static pattern cancels); over the raw's: ~1 "
+                "kept, < 1 blurred or burned in, > 1 flicker",
+     .computed = "RMS of the 3x3-minus-17x17 box band-pass of the frame's difference from the "
+                 "previous one",
+     .field = &FrameMetrics::sharpness,
+     .label = "sharpness (DN)",
+     .figure = "sharpness: band-pass RMS of frame-to-frame differences (DN); below the raw's = "
+               "blurred or burned in",
+     .width = 9,
+     .decimals = 3,
+     .compare = "sharp",
+     .compare_width = 9,
+     .compare_decimals = 3},
+    {.name = "scene_leak",
+     .unit = "DN",
+     .better = B::lower,
+     .needs = N::raw,
+     .temporal = true,
+     .meaning = "how much the correction follows the scene; over the raw's sharpness: ~0 it "
+                "learned only the static pattern, larger = blur or burn-in",
+     .computed = "sharpness of the correction (corrected - raw)",
+     .field = &FrameMetrics::scene_leak,
+     .label = "scene leak",
+     .width = 9,
+     .decimals = 3,
+     .compare = "leak",
+     .compare_width = 9,
+     .compare_decimals = 3,
+     .over = "sharpness"},
+};
+
+}  // namespace
+
+std::span<const MetricSpec> metric_table() { return kMetrics; }
+
+const MetricSpec* find_metric(std::string_view name) {
+  for (const MetricSpec& s : kMetrics)
+    if (name == s.name) return &s;
+  return nullptr;
+}
+
 FrameMetrics frame_metrics(const ConstView<float>* truth, ConstView<float> test, double peak) {
-  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
-  FrameMetrics m{nan, nan, nan, nan, nan, 0, 0, 0};
-  if (truth) {
+  FrameMetrics m{kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN};
+  if (truth)
     check_pair("frame_metrics", *truth, test);
-    m.rmse = rmse(*truth, test);
-    m.rmse_paper = rmse_paper(*truth, test);
-    m.q = q_index(*truth, test);
-    m.uqi = std::min(test.width, test.height) >= 8 ? uqi(*truth, test, 8) : nan;
-    m.psnr = psnr(*truth, test, peak);
-  } else {
+  else
     check_one("frame_metrics", test);
+  const MetricArgs args{peak, 8, false};
+  for (const MetricSpec& s : kMetrics) {
+    if (s.with_truth && truth) m.*s.field = s.with_truth(*truth, test, args);
+    if (s.alone) m.*s.field = s.alone(test);
   }
-  m.roughness = roughness(test);
-  m.colnoise = column_noise(test);
-  m.rownoise = row_noise(test);
+  return m;
+}
+
+FrameMetrics SequenceMetrics::next(const ConstView<float>* truth, ConstView<float> test,
+                                   double peak, const ConstView<float>* raw) {
+  FrameMetrics m = frame_metrics(truth, test, peak);
+  m.sharpness = sharp_.next(test);
+  if (raw) {
+    if (!leak_) leak_.emplace(w_, h_);
+    m.scene_leak = leak_->next(*raw, test);
+  }
+  return m;
+}
+
+FrameMetrics SequenceMetrics::next_temporal(ConstView<float> test) {
+  FrameMetrics m{kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN};
+  m.sharpness = sharp_.next(test);
   return m;
 }
 
