@@ -21,7 +21,7 @@ Metrics against the truth: RMSE (mean of the last 10 % of frames, DN), Q (paper 
 frames), ghost excess (DN, ghost scenario only), the fraction of pixels with |error| > 2000 DN
 and the max |error| over the last 10 %, frames to settle (first frame after which the per-frame
 RMSE stays within 1.25x its final value) and throughput (Mpix/s of irnuc.correct).
-Real sequences (no truth): roughness, column noise and row noise, means over frames 100-599
+Real sequences (no truth): the metric table's truth-free measures, means over frames 100-599
 (car_origin_1) and 100-399 (scene1), decoded with ffmpeg to gray16le.
 --quick: a small set (one image or the synthetic scene, 96x72, 160 frames; 60 frames of each
 Lynred video, metrics over frames 30-59) for tests.
@@ -194,13 +194,17 @@ def sim_row(truth, test, ghost, seconds):
     return row
 
 
+#: The measures of the real sequences: the metric table's truth-free single-frame metrics.
+REAL_METRICS = [m for m in M.metric_table() if m["needs"] == "none" and not m["temporal"]]
+
+
 def real_row(frames, rng, seconds, nframes):
     a, b = rng
     f = frames[a:b]
-    return dict(roughness=float(np.mean(M.roughness(f))), colnoise=float(np.mean(M.colnoise(f))),
-                rownoise=float(np.mean(M.rownoise(f))),
-                mpix_s=(nframes * f.shape[1] * f.shape[2] / seconds / 1e6) if seconds
-                else float("nan"))
+    row = {m["name"]: float(np.mean(getattr(M, m["name"])(f))) for m in REAL_METRICS}
+    row["mpix_s"] = (nframes * f.shape[1] * f.shape[2] / seconds / 1e6) if seconds \
+        else float("nan")
+    return row
 
 
 # ---------------------------------------------------------------------------------------------
@@ -209,8 +213,8 @@ def real_row(frames, rng, seconds, nframes):
 SIM_COLS = [("rmse", "RMSE", "{:.1f}"), ("rmse0", "RMSE f0", "{:.1f}"), ("q", "Q", "{:.4f}"), ("ghost_excess", "ghost", "{:.1f}"),
             ("frac_gt_2000", ">2000", "{:.5f}"), ("max_abs_error", "max|e|", "{:.0f}"),
             ("settle_frames", "settle", "{:d}"), ("mpix_s", "Mpix/s", "{:.1f}")]
-REAL_COLS = [("roughness", "roughness", "{:.5f}"), ("colnoise", "col noise", "{:.2f}"),
-             ("rownoise", "row noise", "{:.2f}"), ("mpix_s", "Mpix/s", "{:.1f}")]
+REAL_COLS = [(m["name"], m["label"].replace(" (DN)", ""), "{:.%df}" % (5 if not m["unit"] else 2))
+             for m in REAL_METRICS] + [("mpix_s", "Mpix/s", "{:.1f}")]
 
 
 def fmt(v, f):
@@ -386,8 +390,7 @@ def main(argv=None):
         for r in rows:
             results.append(dict(sequence=spec["name"], kind=spec["kind"], image=spec["image"],
                                 motion=spec["motion"], frames=n, width=w, height=h, **r,
-                                roughness=float("nan"), colnoise=float("nan"),
-                                rownoise=float("nan")))
+                                **{m["name"]: float("nan") for m in REAL_METRICS}))
         tables_txt.append(text_table(title, rows, SIM_COLS))
         tables_md.append(f"**{title}**\n\n" + md_table(rows, SIM_COLS))
         print(tables_txt[-1] + "\n", flush=True)
@@ -435,7 +438,7 @@ def main(argv=None):
     # CSV of every row
     fields = ["sequence", "kind", "image", "motion", "frames", "width", "height", "method",
               "rmse", "rmse0", "q", "ghost_excess", "frac_gt_2000", "max_abs_error", "settle_frames",
-              "mpix_s", "roughness", "colnoise", "rownoise"]
+              "mpix_s"] + [m["name"] for m in REAL_METRICS]
     tmp = out / "suite.csv.tmp"
     with open(tmp, "w", newline="") as f:
         wr = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")

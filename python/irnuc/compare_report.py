@@ -15,6 +15,7 @@ import numpy as np
 
 from ._atomic import replacing_file, save_figure
 from .frame_figures import bin2, correction_png, strip_png
+from .metrics import metric_table
 
 #: What each figure and column rewards, shown on the page (see docs/metrics.md).
 JUDGING_NOTE = (
@@ -86,9 +87,13 @@ def _load(dir_):
     return summary, table, verdict
 
 
+def _compared(m):
+    """summary.json's key of metric `m` as compare sets the methods side by side."""
+    return m["name"] + "_ratio" if m["better"] == "near_raw" else m["name"]
+
+
 #: summary.json's column of each column `irnuc compare` names a winner for (verdict.json).
-WINNER_COLUMNS = {"rmse": "rmse", "q": "q", "roughness": "roughness", "colnoise": "colnoise",
-                  "sharp": "sharpness_ratio", "leak": "scene_leak",
+WINNER_COLUMNS = {**{m["compare"]: _compared(m) for m in metric_table() if m["compare"]},
                   "converge": "frames_to_converge", "ghost": "ghost_excess",
                   "mpix_per_s": "mpix_per_s"}
 
@@ -116,14 +121,13 @@ def compare_report(dir_):
 
     summary, table, verdict = _load(dir_)
     methods = list(dict.fromkeys(table["method"].tolist()))
-    panels = [("rmse", "RMSE against the truth (DN)"), ("q", "Q (eq. 9)"),
-              ("roughness", "roughness"), ("colnoise", "column noise (DN)"),
-              ("rownoise", "row noise (DN)"),
-              ("sharpness", "sharpness: band-pass RMS of frame-to-frame differences (DN); "
-                            "below the raw's = blurred or burned in"),
-              ("ghost_region_error", "mean |error| in the ghost object's region (DN)")]
+    # The metric table's figures (by its axis label; the temporal ones by their title), then
+    # the ghost object's error.
+    panels = [(m["name"], m["figure"] if m["temporal"] else m["label"], m["log_axis"])
+              for m in metric_table() if m["figure"] and m["in_compare"]]
+    panels.append(("ghost_region_error", "mean |error| in the ghost object's region (DN)", True))
     figures = []
-    for col, title in panels:
+    for col, title, log in panels:
         if col not in table.dtype.names or not np.isfinite(table[col].astype(float)).any():
             continue
         fig, ax = plt.subplots(figsize=(7.5, 4.0))
@@ -131,7 +135,7 @@ def compare_report(dir_):
             rows = table[table["method"] == m]
             ax.plot(rows["frame"], rows[col].astype(float), lw=1.0 if m != "raw" else 0.8,
                     ls="--" if m == "raw" else "-", label=m)
-        if col in ("rmse", "colnoise", "ghost_region_error"):
+        if log:
             ax.set_yscale("log")
         ax.set_xlabel("frame")
         ax.set_title(title)
@@ -143,9 +147,11 @@ def compare_report(dir_):
         plt.close(fig)
         figures.append((name, title))
 
-    cols = ["method", "rmse", "q", "roughness", "colnoise", "rownoise", "sharpness_ratio",
-            "scene_leak", "static_kept", "map_scene", "scene_loss", "frames_to_converge",
-            "ghost_excess", "mpix_per_s"]
+    # The metrics compare tabulates (a compare column, or a figure), as summary.json has them.
+    cols = ["method"] + [_compared(m) for m in metric_table()
+                         if m["in_compare"] and (m["compare"] or m["figure"])] + \
+        ["static_kept", "map_scene", "scene_loss", "frames_to_converge", "ghost_excess",
+         "mpix_per_s"]
 
     def cell(v):
         if v is None:

@@ -45,11 +45,15 @@ from .files import flags_from_params
 
 __all__ = ["correct_files", "correct_array", "COLUMNS", "flags_from_params"]
 
-#: Columns of the table correct_files returns and writes as CSV. roughness, colnoise and
-#: rownoise are the means over the last 10 % of the corrected frames (at least one), measured on
-#: the corrected float values also when the output is an integer or AGC-stretched video.
-COLUMNS = ("path", "output", "status", "frames", "width", "height", "seconds", "mpix_per_s",
-           "roughness", "colnoise", "rownoise")
+#: The metrics of batch.csv: the truth-free single-frame ones of the metric table.
+TAIL_METRICS = tuple(m["name"] for m in _irnuc.metric_table()
+                     if m["needs"] == "none" and not m["temporal"])
+
+#: Columns of the table correct_files returns and writes as CSV. The TAIL_METRICS columns are
+#: the means over the last 10 % of the corrected frames (at least one), measured on the
+#: corrected float values also when the output is an integer or AGC-stretched video.
+COLUMNS = ("path", "output", "status", "frames", "width", "height", "seconds",
+           "mpix_per_s") + TAIL_METRICS
 
 _TMP_PREFIX = ".irnuc-tmp-"
 # Every temporary of a run lives in its run folder out_dir/_TMP_PREFIX + "HOST.PID.RANDOM"
@@ -229,7 +233,7 @@ def _stores_floats(path, flags):
 
 
 def _tail_metrics(src, path, frames, width, height, flags, out_dir, tag):
-    """Means of roughness, column and row noise over the last 10 % of the corrected frames.
+    """Means of the TAIL_METRICS over the last 10 % of the corrected frames.
 
     They are measured on the corrected values: from the output when it stores them, else
     (integer or display-stretched output such as an AGC mp4) from a second float32 run of the
@@ -268,8 +272,7 @@ def _tail_metrics(src, path, frames, width, height, flags, out_dir, tag):
         finally:
             if os.path.exists(tmp):
                 os.remove(tmp)
-    return {name: float(np.mean(getattr(metrics, name)(tail)))
-            for name in ("roughness", "colnoise", "rownoise")}
+    return {name: float(np.mean(getattr(metrics, name)(tail))) for name in TAIL_METRICS}
 
 
 def _row(job, side, status, warnings=()):

@@ -4,84 +4,66 @@
 Every function takes frames as uint8, uint16 or float32 arrays. A 2-D frame (pair) gives a
 float; an (n, h, w) sequence gives a 1-D float64 array with one value per frame. A 2-D truth
 paired with a 3-D test (or the reverse) is reused for every frame. Sums are in double
-precision; the definitions are those of include/irnuc/metrics.hpp.
+precision; the definitions are those of include/irnuc/metrics.hpp, and the functions, like
+``METRICS`` and evaluate()'s keys, come from its metric table (``irnuc.metric_table()``):
 
-Reference metrics, (truth, test):
-    rmse        sqrt(mean((t - c)^2)), DN; 0 when identical
-    rmse_paper  the paper's eq. 8 as printed, rmse / sqrt(pixels)
-    q           the paper's eq. 9 (Wang-Bovik Q with global statistics); 1 when identical
-    uqi         Wang-Bovik universal quality index over window x window windows
-    psnr        10 log10(peak^2 / MSE), dB; peak defaults as `irnuc evaluate` (255 for
-                uint8, 65535 for uint16, else the smallest 2^b - 1 above the truth's maximum)
-No-reference metrics, (frame):
-    roughness   (|h * f|_1 + |h^T * f|_1) / |f|_1, h = [1, -1]
-    colnoise    std of the column means minus their 9-column moving average, DN
-    rownoise    the same over rows
-Sequence measure, (frames):
-    sharpness   per frame, the RMS of the spatial band-pass (3x3 minus 17x17 box mean) of the
-                difference from the previous frame, DN (NaN for frame 0). The static fixed
-                pattern cancels in the difference, so sharpness_ratio(raw, corrected) tells
-                whether a correction kept the scene detail (about 1), blurred it or burned
-                the scene in (< 1) or added flicker (> 1). Roughness and column noise reward
-                blur; this penalises it. scene_leak(raw, corrected) applies the same band-pass
-                to the correction's own change (corrected - raw): about 0 when the correction
-                learned only the static pattern, larger when it follows the scene.
-evaluate(test, truth=None, peak=None) gives all of them per frame, like ``irnuc evaluate``.
+    NAME(truth, test, peak=None, window=8)   a metric that needs a truth (psnr reads `peak`,
+                                             default as ``irnuc evaluate``; uqi `window`)
+    NAME(frame)                              a truth-free metric of one frame
+    NAME(frames)                             a temporal one of an (n, h, w) sequence, per
+                                             frame (NaN for frame 0)
+
+sharpness_ratio(raw, corrected) and scene_leak(raw, corrected) read a correction against its
+raw input; evaluate(test, truth=None, peak=None) gives every metric per frame, like
+``irnuc evaluate``. The metrics (generated from the table):
 """
 
 from . import _irnuc
 
-__all__ = ["rmse", "rmse_paper", "q", "uqi", "psnr", "roughness", "colnoise", "rownoise",
-           "sharpness", "sharpness_ratio", "scene_leak", "COLUMNS", "evaluate", "summary"]
+
+def metric_table():
+    """Every metric of the C++ table, in CSV column order: a list of dicts (name, unit, better
+    'lower'/'higher'/'near_raw', needs 'truth'/'none'/'raw', temporal, meaning, computed, label,
+    figure, caption, log_axis, in_compare, compare, over)."""
+    return _irnuc.metric_table()
+
+
+#: name -> the metric's table entry (a dict, see metric_table()).
+METRICS = {m["name"]: m for m in metric_table()}
 
 #: The columns of evaluate() and of ``irnuc evaluate --csv``, in order.
-COLUMNS = ("frame", "rmse", "rmse_paper", "q", "uqi", "psnr", "roughness", "colnoise", "rownoise",
-           "sharpness")
+COLUMNS = ("frame",) + tuple(n for n, m in METRICS.items() if m["needs"] != "raw")
 
 
-def rmse(truth, test):
-    """Root mean squared error, DN."""
-    return _irnuc._metric("rmse", truth, test)
+def _describe(m):
+    unit = f", {m['unit']}" if m["unit"] else ""
+    return f"{m['meaning'][0].upper()}{m['meaning'][1:]}{unit}: {m['computed']}."
 
 
-def rmse_paper(truth, test):
-    """The paper's eq. 8 exactly as printed: (1/n) sqrt(sum (t - c)^2)."""
-    return _irnuc._metric("rmse_paper", truth, test)
+def _metric_function(m):
+    name = m["name"]
+    if m["needs"] == "truth":
+        def f(truth, test, peak=None, window=8):
+            return _irnuc._metric(name, truth, test, peak=peak, window=int(window))
+    elif m["temporal"]:
+        def f(frames):
+            return _irnuc._metric(name, frames)
+    else:
+        def f(frame):
+            return _irnuc._metric(name, frame)
+    f.__name__ = f.__qualname__ = name
+    f.__doc__ = _describe(m)
+    return f
 
 
-def q(truth, test):
-    """The paper's eq. 9: Q index over the whole frame, in [-1, 1], 1 iff identical."""
-    return _irnuc._metric("q", truth, test)
+_GENERATED = [n for n, m in METRICS.items() if m["needs"] != "raw"]
+for _n in _GENERATED:
+    globals()[_n] = _metric_function(METRICS[_n])
+del _n
+__doc__ += "".join(f"    {n:<11} {_describe(m)}\n" for n, m in METRICS.items())
 
-
-def uqi(truth, test, window=8):
-    """Wang & Bovik's universal quality index averaged over window x window windows."""
-    return _irnuc._metric("uqi", truth, test, window=int(window))
-
-
-def psnr(truth, test, peak=None):
-    """Peak signal-to-noise ratio, dB (+inf when identical)."""
-    return _irnuc._metric("psnr", truth, test, peak=peak)
-
-
-def roughness(frame):
-    """Roughness of a frame (dimensionless, 0 for a constant image)."""
-    return _irnuc._metric("roughness", frame)
-
-
-def colnoise(frame):
-    """Column (vertical stripe) noise, DN."""
-    return _irnuc._metric("colnoise", frame)
-
-
-def rownoise(frame):
-    """Row (horizontal stripe) noise, DN."""
-    return _irnuc._metric("rownoise", frame)
-
-
-def sharpness(frames):
-    """Temporal-difference sharpness per frame of an (n, h, w) sequence, DN; NaN for frame 0."""
-    return _irnuc._metric("sharpness", frames)
+__all__ = _GENERATED + ["sharpness_ratio", "scene_leak", "COLUMNS", "METRICS", "metric_table",
+                        "evaluate", "summary"]
 
 
 def sharpness_ratio(raw, corrected, frames=None):
@@ -128,8 +110,8 @@ def evaluate(test, truth=None, peak=None, **hints):
 
     test, truth: (n, h, w) or (h, w) arrays, or sequence paths (read frame by frame; raw files
     take the irnuc.read hints). Returns a dict of 1-D arrays with the COLUMNS of
-    ``irnuc evaluate --csv``: frame, rmse, rmse_paper, q, uqi, psnr (NaN without a truth),
-    roughness, colnoise, rownoise, sharpness (NaN for frame 0). Raises ValueError
+    ``irnuc evaluate --csv``: frame and every metric that needs no raw input (those that
+    need a truth NaN without one, the temporal ones NaN for frame 0). Raises ValueError
     (irnuc.DataError) when the shapes or lengths differ.
     """
     return _irnuc._evaluate(test, truth, peak, **hints)

@@ -14,9 +14,9 @@ show=None)`` with arrays or paths; the arguments are those of ``irnuc report``. 
     FIGURE.png        the per-frame diagnostics the method declares (irnuc.methods()), one
                       figure per declared figure, e.g. the Kalman methods' covariance.png (mean
                       diagonal of P_k: Figs 3a, 6a, 9a) and kalman_gain.png (Figs 3b, 6b, 9b)
-    rmse.png, q.png   RMSE and Q of raw and corrected against the truth (with a truth): Figs 3c-d
-    roughness.png, colnoise.png, rownoise.png   roughness, column and row noise of raw and
-                      corrected (no truth)
+    METRIC.png        each metric of irnuc.metric_table() with a figure, raw and corrected:
+                      with a truth those against it (rmse.png, q.png: Figs 3c-d), without
+                      one the truth-free ones (roughness.png, colnoise.png, ...)
     sharpness.png     band-pass RMS of the frame-to-frame differences, raw and corrected: the
                       corrected below the raw = scene blurred or burned in (irnuc.metrics)
     side_NNNNN.png    raw | corrected at the --show-frames (0-based) and at an automatically
@@ -42,6 +42,7 @@ import sys
 import numpy as np
 
 from ._atomic import replacing_file, replacing_folder, save_figure
+from .metrics import metric_table
 from .frame_figures import bin2, correction_png, pick_frames, strip_png
 from .report_data import (Sequence, diagnostic_figures, diagnostic_notes, parse_frame_range,
                           check_run_meta, read_meta, read_stats, stats_in_range)
@@ -233,8 +234,8 @@ def _fmt(v):
 def _summaries(ev_raw, ev_cor, stats, with_truth):
     from .metrics import summary
 
-    cols = (["rmse", "rmse_paper", "q", "uqi", "psnr"] if with_truth else []) + \
-        ["roughness", "colnoise", "rownoise", "sharpness"]
+    cols = [m["name"] for m in metric_table()
+            if m["needs"] == "none" or (with_truth and m["needs"] == "truth")]
     rows = []
     for col in cols:
         rf, rl = summary(ev_raw[col])
@@ -565,29 +566,14 @@ def report(raw, corrected, stats=None, truth=None, out_dir="irnuc-report", meta=
         notes.extend(n[0].upper() + n[1:] + "." for n in
                      diagnostic_notes(st, (md or {}).get("method")))
         xm = np.asarray(ev_raw["frame"], dtype=np.float64) + first
-        if ts is not None:
-            _metric_figure(xm, ev_raw["rmse"], ev_cor["rmse"], "RMSE (DN)",
-                           "RMSE against the truth", "rmse.png",
-                           "Root mean squared error of the raw and corrected frames against the "
-                           "truth, log scale (cf. the paper's Figs 3c, 6c).", tmp, figures,
-                           log=True)
-            _metric_figure(xm, ev_raw["q"], ev_cor["q"], "Q (eq. 9)", "Q index against the truth",
-                           "q.png", "The paper's Q factor (eq. 9) of the raw and corrected frames "
-                           "against the truth; 1 is a perfect match (cf. Figs 3d, 6d).", tmp,
-                           figures)
-        else:
-            _metric_figure(xm, ev_raw["roughness"], ev_cor["roughness"], "roughness",
-                           "Roughness (no truth)", "roughness.png",
-                           "Roughness |h*f|_1 + |h^T*f|_1 over |f|_1 of the raw and corrected "
-                           "frames: lower is smoother (a truth-free measure).", tmp, figures)
-            _metric_figure(xm, ev_raw["colnoise"], ev_cor["colnoise"], "column noise (DN)",
-                           "Column noise (no truth)", "colnoise.png",
-                           "Standard deviation of the column means about their 9-column moving "
-                           "average: residual vertical stripes.", tmp, figures)
-            _metric_figure(xm, ev_raw["rownoise"], ev_cor["rownoise"], "row noise (DN)",
-                           "Row noise (no truth)", "rownoise.png",
-                           "Standard deviation of the row means about their 9-row moving "
-                           "average: residual horizontal stripes.", tmp, figures)
+        # The metric table's figures: against the truth with one, else the truth-free ones
+        # (the temporal sharpness is drawn with the judgement below).
+        for m in metric_table():
+            if m["figure"] and not m["temporal"] and \
+                    m["needs"] == ("truth" if ts is not None else "none"):
+                _metric_figure(xm, ev_raw[m["name"]], ev_cor[m["name"]], m["label"], m["figure"],
+                               m["name"] + ".png", m["caption"], tmp, figures,
+                               log=m["log_axis"])
         stage("side-by-side frames and the correction map")
         judge = _judging_figures(rs, cs, ev_raw, ev_cor,
                                  [f - first for f in show] if show else (), xm, tmp,
