@@ -15,8 +15,8 @@ show=None)`` with arrays or paths; the arguments are those of ``irnuc report``. 
                       figure per declared figure, e.g. the Kalman methods' covariance.png (mean
                       diagonal of P_k: Figs 3a, 6a, 9a) and kalman_gain.png (Figs 3b, 6b, 9b)
     METRIC.png        each metric of irnuc.metric_table() with a figure, raw and corrected:
-                      with a truth those against it (rmse.png, q.png: Figs 3c-d), without
-                      one the truth-free ones (roughness.png, colnoise.png, ...)
+                      with a truth those against it (the paper's Figs 3c-d), without one the
+                      truth-free ones
     sharpness.png     band-pass RMS of the frame-to-frame differences, raw and corrected: the
                       corrected below the raw = scene blurred or burned in (irnuc.metrics)
     side_NNNNN.png    raw | corrected at the --show-frames (0-based) and at an automatically
@@ -53,7 +53,7 @@ DPI = 100
 FRAME_PANEL_IN = 3.25     #: width of one panel of a frame figure (raw / corrected / truth)
 FRAME_HEIGHT_IN = 3.5     #: height of a frame figure
 SERIES_SIZE_IN = (10.0, 4.0)  #: a figure of a method's diagnostics, its panels side by side
-METRIC_SIZE_IN = (7.5, 4.0)   #: RMSE, Q, roughness, column noise figures
+METRIC_SIZE_IN = (7.5, 4.0)   #: the metric table's figures
 
 #: The frames the paper shows (its 10th, 100th, ... frame, 0-based), counted from the start of
 #: the range; those beyond it are dropped and the last frame is added, as the paper's Fig. 7
