@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "irnuc/error.hpp"
@@ -316,5 +317,53 @@ TEST(Metrics, BadArguments) {
     rmse(a.view(), b.view());
   } catch (const InvalidArgument& e) {
     EXPECT_NE(std::string(e.what()).find("3x2"), std::string::npos) << e.what();
+  }
+}
+
+// The metric table addresses every FrameMetrics field once, with the function its needs call
+// for, and frame_metrics() computes each entry with it.
+TEST(Metrics, TableCoversEveryFieldOnce) {
+  const auto table = metric_table();
+  ASSERT_EQ(table.size(), sizeof(FrameMetrics) / sizeof(double));
+  std::vector<std::string> names;
+  FrameMetrics probe{};
+  for (std::size_t k = 0; k < table.size(); ++k) {
+    const MetricSpec& s = table[k];
+    const std::string name = s.name;
+    ASSERT_FALSE(name.empty());
+    for (const char ch : name) EXPECT_TRUE((ch >= 'a' && ch <= 'z') || ch == '_') << name;
+    for (const auto& n : names) EXPECT_NE(n, name);
+    names.push_back(name);
+    EXPECT_EQ(find_metric(name), &s);
+    // Entries in field order: the k-th entry writes the k-th double of the struct.
+    probe.*s.field = static_cast<double>(k + 1);
+    EXPECT_EQ(reinterpret_cast<const double*>(&probe)[k], static_cast<double>(k + 1)) << name;
+    const bool wants_truth = s.needs == MetricNeeds::truth && !s.temporal;
+    const bool alone = s.needs == MetricNeeds::none && !s.temporal;
+    EXPECT_EQ(s.with_truth != nullptr, wants_truth) << name;
+    EXPECT_EQ(s.alone != nullptr, alone) << name;
+    if (s.over) {
+      EXPECT_NE(find_metric(s.over), nullptr) << name;
+    }
+    if (*s.compare) {
+      EXPECT_TRUE(s.in_compare) << name;
+    }
+  }
+  EXPECT_EQ(find_metric("no such metric"), nullptr);
+
+  const Img t = random_img(12, 10, 41), c = random_img(12, 10, 42);
+  const ConstView<float> tv = t.view();
+  const FrameMetrics m = frame_metrics(&tv, c.view(), 4095);
+  const FrameMetrics n = frame_metrics(nullptr, c.view(), 4095);
+  for (const MetricSpec& s : table) {
+    if (s.with_truth) {
+      EXPECT_EQ(metric_value(m, s), s.with_truth(tv, c.view(), MetricArgs{4095, 8, true}));
+      EXPECT_TRUE(std::isnan(metric_value(n, s))) << s.name;
+    } else if (s.alone) {
+      EXPECT_EQ(metric_value(m, s), s.alone(c.view())) << s.name;
+      EXPECT_EQ(metric_value(n, s), s.alone(c.view())) << s.name;
+    } else {
+      EXPECT_TRUE(std::isnan(metric_value(m, s))) << s.name;  // streamed, not per frame
+    }
   }
 }

@@ -567,6 +567,13 @@ const MetricSpec kMetrics[] = {
      .over = "sharpness"},
 };
 
+// Every metric NaN: what is not computed stays so.
+FrameMetrics no_metrics() {
+  FrameMetrics m{};
+  for (const MetricSpec& s : kMetrics) m.*s.field = kNaN;
+  return m;
+}
+
 }  // namespace
 
 std::span<const MetricSpec> metric_table() { return kMetrics; }
@@ -578,7 +585,7 @@ const MetricSpec* find_metric(std::string_view name) {
 }
 
 FrameMetrics frame_metrics(const ConstView<float>* truth, ConstView<float> test, double peak) {
-  FrameMetrics m{kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN};
+  FrameMetrics m = no_metrics();
   if (truth)
     check_pair("frame_metrics", *truth, test);
   else
@@ -603,7 +610,7 @@ FrameMetrics SequenceMetrics::next(const ConstView<float>* truth, ConstView<floa
 }
 
 FrameMetrics SequenceMetrics::next_temporal(ConstView<float> test) {
-  FrameMetrics m{kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN};
+  FrameMetrics m = no_metrics();
   m.sharpness = sharp_.next(test);
   return m;
 }
