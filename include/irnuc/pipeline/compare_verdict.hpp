@@ -38,10 +38,11 @@ struct Verdict {
   std::string reason;  ///< one sentence: why
   /// Per method that was not chosen: why not (e.g. "scene leak 0.110 > 0.05: ...").
   std::vector<std::pair<std::string, std::string>> others;
-  /// Column → the method with its best value (rmse, q, roughness, colnoise, converge, ghost,
-  /// mpix_per_s, sharp, leak). roughness and colnoise are won only by methods that keep the
-  /// scene (they reward burn-in), leak only by methods that correct (not correcting leaks
-  /// nothing).
+  /// Column → the method with its best value: each metric with a MetricSpec::compare column
+  /// (by its compared_value() and MetricBetter), then converge, ghost and mpix_per_s. A
+  /// truth-free metric where lower is better is won only by methods that keep the scene (it
+  /// rewards burn-in), one read against the raw only by methods that correct (not correcting
+  /// leaks nothing).
   std::map<std::string, std::string> winners;
 };
 
