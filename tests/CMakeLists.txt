@@ -28,6 +28,12 @@ file(GLOB IRNUC_SOAK_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/soak/
 add_executable(irnuc_soak_tests ${IRNUC_SOAK_SOURCES})
 target_link_libraries(irnuc_soak_tests PRIVATE irnuc::core GTest::gtest GTest::gtest_main irnuc_warnings)
 gtest_discover_tests(irnuc_soak_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 LABELS soak)
+# Every method's declared working bytes against what it allocates, counted by the executable's own
+# operator new (so in an executable of its own).
+add_executable(irnuc_memory_tests ${CMAKE_CURRENT_SOURCE_DIR}/memory/method_memory_test.cpp)
+target_link_libraries(irnuc_memory_tests PRIVATE irnuc::core GTest::gtest GTest::gtest_main irnuc_warnings)
+target_include_directories(irnuc_memory_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+gtest_discover_tests(irnuc_memory_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 if(TARGET irnuc_video AND TARGET irnuc_io_tests)
   # libav itself too: tests write videos with timestamps irnuc's writer never makes.
   target_link_libraries(irnuc_io_tests PRIVATE irnuc::video PkgConfig::IRNUC_AV)

@@ -204,6 +204,12 @@ struct MethodInfo {
   /// With an empty halo: the stage that needs the whole frame (one phrase, for error messages
   /// and docs); empty otherwise.
   std::string whole_frame_stage;
+  /// An upper bound of the bytes a corrector of the method allocates for width×height frames
+  /// with the parameters a caller gave (validated as by resolve): its construction, the peak of
+  /// any frame (the first one's scratch included) and the bad-pixel stage (built on the first
+  /// bad sample). Declared by the method itself; within a small factor of the real allocation
+  /// (tests/memory checks both). Lets a front end refuse a frame size before allocating. O(1).
+  std::function<std::uint64_t(int width, int height, const ParamMap& given)> working_bytes;
   /// Builds the method for width×height from the parameters a caller gave (validated as by
   /// resolve).
   std::function<std::unique_ptr<Corrector>(int width, int height, const ParamMap& given,

@@ -28,6 +28,14 @@ double fill_from_neighbours(float* v, std::ptrdiff_t stride, int width, int heig
 class BadPixelStage {
  public:
   BadPixelStage(int width, int height, const LearntPlanes& planes);
+  /// What the stage allocates for width×height frames whose learnt planes take `learnt` bytes
+  /// (its map, lists, integral images and the copy of those planes).
+  static std::uint64_t working_bytes(int width, int height, std::uint64_t learnt) noexcept {
+    const std::uint64_t n = static_cast<std::uint64_t>(width) * static_cast<std::uint64_t>(height);
+    const std::uint64_t ni = (static_cast<std::uint64_t>(width) + 1) * (height + 1u);
+    return learnt + n * (2 * sizeof(std::uint8_t) + sizeof(std::int32_t) + sizeof(float)) +
+           ni * (sizeof(double) + sizeof(std::int32_t)) + sizeof(BadPixelStage);
+  }
   /// Sets (or clears, with an empty view) the static map; returns the number of mapped pixels.
   long long set_map(ConstView<std::uint8_t> map);
   long long mapped() const noexcept { return mapped_; }

@@ -40,6 +40,14 @@ struct Kalman {
       /*needs_calibration=*/false,
       kKalmanDiagnostics};
   using Params = KalmanParams;
+  // A, B and the three covariances (learnt), frame 0's Y₀ and Y₀ − T while a default is derived,
+  // the workspaces of the bands.
+  static WorkingBytes working_bytes(int w, int h, const Params& p) {
+    const bool derive = !p.gain_sigma || !p.bias_sigma || !p.noise_var;
+    return {plane_bytes(w, h, (5 + (derive ? 2 : 0)) * sizeof(float)) + 8u * w +
+                row_buffer_bytes(w, h, worker_threads(p.threads), p.mask / 2),
+            plane_bytes(w, h, 5 * sizeof(float))};
+  }
   // T is the mean of the raw input over the (clipped) window: with the derived parameters
   // fixed, an output pixel depends on the input within mask/2 pixels only.
   static int halo(const ParamMap& p) { return static_cast<int>(p.at("mask")) / 2; }

@@ -60,6 +60,12 @@ struct KalmanDg : StagedMethodBase {
       /*needs_calibration=*/false,
       kGatedKalmanDiagnostics};
   using Params = KalmanDgParams;
+  // As kalman-robust's staged filter without t0 (no threads parameter: every hardware thread).
+  static WorkingBytes working_bytes(int w, int h, const Params& p) {
+    return {plane_bytes(w, h, 9 * sizeof(float)) + 64u * (static_cast<std::uint64_t>(w) + h) +
+                row_buffer_bytes(w, h, worker_threads(0), p.mask / 2 + p.border_radius),
+            plane_bytes(w, h, 7 * sizeof(float))};
+  }
 
   void init(const MethodSetup<Params>& s) {
     // No `threads` parameter: the bands run on every hardware thread.

@@ -125,6 +125,14 @@ struct KalmanMr {
       /*needs_calibration=*/false,
       kMrDiagnostics};
   using Params = KalmanMrParams;
+  // The multi-resolution filter's per-pixel vectors (previous and current frames raw and
+  // registered, g, o and their three covariances, the innovation and its variance: learnt are
+  // g, o and the covariances), the gain and bias views, the key frame raw and registered, and
+  // the registration pyramids and shift search (about 16 bytes a pixel).
+  static WorkingBytes working_bytes(int w, int h, const Params&) {
+    return {plane_bytes(w, h, 80) + 64u * (static_cast<std::uint64_t>(w) + h) + 65536u,
+            plane_bytes(w, h, 5 * sizeof(float))};
+  }
   struct State {
     int w = 0, h = 0;
     std::size_t n = 0;

@@ -89,6 +89,14 @@ struct KalmanRobust : StagedMethodBase {
       /*needs_calibration=*/false,
       kGatedKalmanDiagnostics};
   using Params = KalmanRobustParams;
+  // The staged filter: A, B, the three covariances and the gate's Y and T references (learnt),
+  // frames 0 and 1 as float and their median scratch, frame 0's window means t0, the bands'
+  // workspaces and the destriping sums.
+  static WorkingBytes working_bytes(int w, int h, const Params& p) {
+    return {plane_bytes(w, h, 10 * sizeof(float)) + 64u * (static_cast<std::uint64_t>(w) + h) +
+                row_buffer_bytes(w, h, worker_threads(p.threads), p.mask / 2 + p.border_radius),
+            plane_bytes(w, h, 7 * sizeof(float))};
+  }
   Frame<float> t0;  // frame 0's window means (allocated with the corrector, released after)
   struct Range {
     float lo, hi;

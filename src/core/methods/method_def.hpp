@@ -9,6 +9,8 @@
 //   State state;
 //   void init(const MethodSetup<Params>& s);   // allocates everything, once
 //   void step(MethodStep<Params>& s);          // one frame, allocation-free
+//   static WorkingBytes working_bytes(int width, int height, const Params& p);  // what init and
+//                                              // the steps allocate (an upper bound)
 // and optionally
 //   static int halo(const ParamMap& resolved);      // spatial reach (else meta.whole_frame_stage)
 //   CorrectorState view() const;                    // the readable state
@@ -22,10 +24,13 @@
 #pragma once
 
 #include <algorithm>
+#include <concepts>
+#include <cstdint>
 #include <memory>
 #include <span>
 #include <string>
 
+#include "badpix/bad_pixels.hpp"
 #include "framework/corrector_base.hpp"
 #include "irnuc/corrector.hpp"
 #include "irnuc/error.hpp"
@@ -51,6 +56,32 @@ struct MethodMeta {
   /// GStreamer messages are made from it.
   std::span<const DiagnosticSpec> diagnostics = {};
 };
+
+/// What a method allocates for width×height frames, in bytes (M::working_bytes): `total` is its
+/// peak over construction, the first frame (with the scratch of data-derived defaults) and every
+/// later frame; `learnt` is the part of it in the planes State::visit lists as learnt, of which
+/// the bad-pixel stage keeps a copy. An upper bound of the real allocation within a small factor
+/// (tests/memory checks both for every registered method), so a run can be refused before it
+/// allocates; O(1) to compute.
+struct WorkingBytes {
+  std::uint64_t total = 0;
+  std::uint64_t learnt = 0;
+};
+
+/// Bytes of `per_pixel`-byte samples over a width×height frame.
+constexpr std::uint64_t plane_bytes(int width, int height, std::uint64_t per_pixel) noexcept {
+  return static_cast<std::uint64_t>(width) * static_cast<std::uint64_t>(height) * per_pixel;
+}
+
+/// A bound of what a method allocates besides its frame-sized planes: per worker thread a row
+/// workspace of 128 bytes a column of the frame and its halo (window, prefix and row sums), 128
+/// bytes a row (per-row sums) and 64 KiB for the pool and small tables.
+constexpr std::uint64_t row_buffer_bytes(int width, int height, int threads, int halo) noexcept {
+  const std::uint64_t t = threads > 1 ? static_cast<std::uint64_t>(threads) : 1;
+  return t * (static_cast<std::uint64_t>(width) + 2u * static_cast<std::uint64_t>(halo) + 64u) *
+             128u +
+         static_cast<std::uint64_t>(height) * 128u + 65536u;
+}
 
 /// What M::init gets: the frame shape, the validated parameters (a probe pixel, when Params has
 /// one, already checked against the shape) and the caller's context.
@@ -199,6 +230,11 @@ std::unique_ptr<Corrector> make_method(int w, int h, const ParamMap& given,
 template <class M>
 MethodInfo define_method() {
   using P = typename M::Params;
+  static_assert(
+      requires(const P& p) {
+        { M::working_bytes(1, 1, p) } -> std::same_as<WorkingBytes>;
+      },
+      "a method declares static WorkingBytes working_bytes(int width, int height, const Params&)");
   MethodInfo m;
   m.name = M::meta.name;
   m.summary = M::meta.summary;
@@ -213,6 +249,10 @@ MethodInfo define_method() {
   m.resolve = [n = m.name](const ParamMap& given) {
     P::table().read(n, given);
     return resolve_params(n, P::table().specs(), given);
+  };
+  m.working_bytes = [n = m.name](int w, int h, const ParamMap& given) {
+    const WorkingBytes b = M::working_bytes(w, h, P::table().read(n, given));
+    return b.total + BadPixelStage::working_bytes(w, h, b.learnt);
   };
   m.make = [](int w, int h, const ParamMap& given, const MethodContext& ctx) {
     return make_method<M>(w, h, given, ctx, true);

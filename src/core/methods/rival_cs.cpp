@@ -84,6 +84,11 @@ struct Cs {
       "Constraint: Analog and Digital Implementations, Proc. SPIE 3061, pp. 895-905, 1997",
       "the array averages mean(m) and mean(s) of every frame"};
   using Params = CsParams;
+  // The temporal mean and deviation (double) and the gain and bias planes, all learnt.
+  static WorkingBytes working_bytes(int w, int h, const Params&) {
+    const std::uint64_t planes = plane_bytes(w, h, 2 * sizeof(double) + 2 * sizeof(float));
+    return {planes + 4096u, planes};
+  }
   struct State {
     std::vector<double> m, s;  // per-pixel temporal mean and mean absolute deviation (DN)
     Frame<float> gain, bias;   // sensor-model state: out = (Y − bias)/gain

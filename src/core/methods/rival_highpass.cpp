@@ -64,6 +64,11 @@ struct Highpass {
       "techniques, Proc. SPIE 1308, pp. 224-233, 1990",
       "the spatial mean of the low-pass plane, mean(f), of every frame"};
   using Params = HighpassParams;
+  // The temporal low-pass (double) and the gain and bias planes, all learnt.
+  static WorkingBytes working_bytes(int w, int h, const Params&) {
+    const std::uint64_t planes = plane_bytes(w, h, sizeof(double) + 2 * sizeof(float));
+    return {planes + 4096u, planes};
+  }
   struct State {
     std::vector<double> f;    // per-pixel temporal low-pass (DN); double: 1/M increments of
                               // 1e-6 of the level would vanish in float for long windows

@@ -365,6 +365,20 @@ struct LmsState {
 template <class P>
 struct LmsCommon {
   using Params = P;
+  // The engine's planes: g and o, the corrected and desired frames, gain and bias, plus the
+  // Gaussian scratch (gated-lms), the adaptive rate, the gate reference (gated-lms) and the
+  // first frame's median scratch of a derived var-ref or threshold. Learnt: g, o, gain, bias
+  // and the gate reference.
+  static WorkingBytes working_bytes(int w, int h, const Params& p) {
+    constexpr bool gated = requires { p.threshold; };
+    bool adaptive = false, derive = false;
+    if constexpr (requires { p.adaptive; }) adaptive = p.adaptive;
+    if constexpr (requires { p.var_ref; }) derive = adaptive && !p.var_ref;
+    if constexpr (gated) derive = derive || !p.threshold;
+    const std::uint64_t planes = 6u + (gated ? 2u : 0u) + (adaptive ? 1u : 0u) + (derive ? 1u : 0u);
+    return {plane_bytes(w, h, planes * sizeof(float)) + 16u * w + 65536u,
+            plane_bytes(w, h, (gated ? 5u : 4u) * sizeof(float))};
+  }
   using State = LmsState;
   State state;
   LmsConfig config(const P& p) const {

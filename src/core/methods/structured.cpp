@@ -198,6 +198,16 @@ struct Structured {
       /*needs_calibration=*/false,
       kStructuredDiagnostics};
   using Params = StructuredParams;
+  // The ring of `buffer` past frames, the two learners' grains (learnt) and their column and
+  // row offsets, eight frame-sized scratch planes (registration image, key frame, input,
+  // residual, correction, smoothing), three registration pyramids (4/3 of a plane each), the
+  // gain and bias views and the residual subsample.
+  static WorkingBytes working_bytes(int w, int h, const Params& p) {
+    const std::uint64_t planes = static_cast<std::uint64_t>(p.buffer) + 2u + 8u + 4u + 2u;
+    return {plane_bytes(w, h, planes * sizeof(float)) + plane_bytes(w, h, 1) / 4 +
+                64u * (static_cast<std::uint64_t>(w) + h) + 65536u,
+            plane_bytes(w, h, 2 * sizeof(float))};
+  }
 
   struct State {
     int w = 0, h = 0, k = 0;

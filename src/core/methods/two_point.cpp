@@ -131,6 +131,10 @@ struct TwoPoint {
       /*warm_start=*/false,
       /*needs_calibration=*/true};
   using Params = TwoPointParams;
+  // The calibration's gain and offset planes (fixed, not learnt).
+  static WorkingBytes working_bytes(int w, int h, const Params&) {
+    return {plane_bytes(w, h, 2 * sizeof(float)) + 4096u, 0};
+  }
   static int halo(const ParamMap&) { return 0; }  // out = gain·Y + offset, pixel by pixel
   // The state's planes are the calibration (State::visit); their values are checked when the
   // state is loaded into the corrector built from it.
