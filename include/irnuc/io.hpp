@@ -91,6 +91,11 @@ struct RawHints {
   /// Uncompressed files (npy, raw, PGM, uncompressed TIFF) are also bounded by their size: a
   /// header declaring more data than the file holds is refused whatever this is.
   std::int64_t max_pixels = kDefaultMaxPixels;
+  /// Readers and the runs built on them: the memory budget in bytes (irnuc/memory_budget.hpp),
+  /// 0 for the default, half the memory the machine has available. A sequence whose reader
+  /// alone needs more is refused by open_sequence (DataError), a run whose readers, rings,
+  /// writer and method need more by the job before its first frame.
+  std::uint64_t max_memory = 0;
   /// Readers of video only: a step between two consecutive frames' timestamps of more than 1.5
   /// times the frame's duration (as the container states it, else one period of the stream's
   /// average rate) means frames are missing, e.g. a damaged Matroska cluster the demuxer skipped.

@@ -13,6 +13,7 @@
 
 #include "bindings.hpp"
 #include "irnuc/error.hpp"
+#include "irnuc/memory_budget.hpp"
 #include "irnuc/pipeline.hpp"
 #include "irnuc/state.hpp"
 
@@ -138,6 +139,8 @@ CorrectJob job_from_args(const std::vector<std::string>& args) {
       job.hints.frame_header = whole<std::uint64_t>(a, value);
     else if (a == "max-pixels")
       job.hints.max_pixels = whole<std::int64_t>(a, value);
+    else if (a == "max-memory")
+      job.hints.max_memory = parse_byte_size(value);
     else if (a == "allow-gaps")
       job.hints.allow_gaps = number(a, value) != 0;
     else if (a == "codec")

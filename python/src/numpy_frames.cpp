@@ -7,6 +7,7 @@
 #include <cstring>
 
 #include "irnuc/error.hpp"
+#include "irnuc/memory_budget.hpp"
 
 namespace irnuc::python {
 
@@ -270,6 +271,7 @@ bool FrameSource::next(AnyConstView& v) {
 RawHints hints_from(const py::kwargs& kw, const char* fn) {
   int width = 0, height = 0;
   long long fh = 0, frh = 0, max_pixels = kDefaultMaxPixels;
+  std::uint64_t max_memory = 0;
   std::string endian = "little";
   py::object dtype = py::none();
   for (auto [k, v] : kw) {
@@ -288,14 +290,17 @@ RawHints hints_from(const py::kwargs& kw, const char* fn) {
       frh = v.cast<long long>();
     else if (key == "max_pixels")
       max_pixels = v.cast<long long>();
+    else if (key == "max_memory")
+      max_memory = parse_byte_size(py::str(v).cast<std::string>());
     else
       throw py::value_error(std::string(fn) + ": unknown keyword '" + key +
                             "' (raw hints: width, height, dtype, endian, file_header, "
-                            "frame_header; max_pixels)");
+                            "frame_header; max_pixels, max_memory)");
   }
   if (max_pixels < 1) throw py::value_error("max_pixels must be at least 1");
   RawHints h = make_hints(width, height, dtype, endian, fh, frh);
   h.max_pixels = max_pixels;
+  h.max_memory = max_memory;
   return h;
 }
 

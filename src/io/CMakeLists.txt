@@ -27,6 +27,7 @@ irnuc_add_library(irnuc_io io irnuc_io
   state_file.cpp
   output_guard.cpp
   first_frame.cpp
+  memory_budget.cpp
 )
 target_link_libraries(irnuc_io PUBLIC irnuc_core
   PRIVATE PkgConfig::IRNUC_TIFF PkgConfig::IRNUC_PNG $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)

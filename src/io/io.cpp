@@ -6,6 +6,7 @@
 #include <cerrno>
 
 #include "io_internal.hpp"
+#include "irnuc/memory_budget.hpp"
 
 namespace irnuc {
 
@@ -76,7 +77,16 @@ std::unique_ptr<SequenceReader> open_unguarded(const std::string& path, const Ra
 std::unique_ptr<SequenceReader> open_sequence(const std::string& path, const RawHints& hints) {
   if (path.empty()) throw InvalidArgument("empty input path");
   try {
-    return std::make_unique<GuardedReader>(open_unguarded(path, hints), path);
+    auto r = open_unguarded(path, hints);
+    // Before the first frame is decoded: a small file declaring a huge frame stops here, even
+    // for a caller that only reads (a run checks its whole need again).
+    const SequenceInfo& info = r->info();
+    MemoryNeed need;
+    need.add("reader", reader_buffer_bytes(info));
+    need.add("a float frame for the caller",
+             static_cast<std::uint64_t>(info.width) * static_cast<std::uint64_t>(info.height) * 4);
+    check_memory_budget(need, hints.max_memory, path, info.width, info.height);
+    return std::make_unique<GuardedReader>(std::move(r), path);
   } catch (const std::bad_alloc&) {
     throw DataError("out of memory opening the sequence (std::bad_alloc)", {path});
   }

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // Streaming multi-method comparison (see compare_job.hpp).
 #include "irnuc/pipeline/compare_job.hpp"
+#include "irnuc/memory_budget.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -235,6 +236,27 @@ std::vector<std::pair<std::int64_t, std::string>> pick_shown_frames(
   return out;
 }
 
+// What a method's run of compare allocates at most: the largest method, the pipeline's rings,
+// the reader, and the scoring planes (sums of the raw and corrected frames in double, a float
+// copy of the raw frame, the scene-leak and metric planes: 64 bytes a pixel).
+static MemoryNeed compare_need(const CompareJob& job, const SequenceInfo& info, bool persist) {
+  const int w = info.width, h = info.height;
+  std::uint64_t most = 0;
+  std::string largest;
+  for (const auto& name : job.methods) {
+    auto it = job.params.find(name);
+    const std::uint64_t b =
+        method(name).working_bytes(w, h, it == job.params.end() ? ParamMap{} : it->second);
+    if (b > most) most = b, largest = name;
+  }
+  MemoryNeed need;
+  need.add("method " + largest, most);
+  need.add("pipeline rings", pipeline_ring_bytes(w, h, 4, persist));
+  need.add("reader", reader_buffer_bytes(info));
+  need.add("scoring", static_cast<std::uint64_t>(w) * static_cast<std::uint64_t>(h) * 64);
+  return need;
+}
+
 CompareResult run_compare_job(const CompareJob& job, bool progress) {
   if (job.input == "-")
     throw InvalidArgument("compare reads its input once per method: stdin ('-') cannot be used");
@@ -261,6 +283,8 @@ CompareResult run_compare_job(const CompareJob& job, bool progress) {
     if (gp && (ghost.mask.width() != res.width || ghost.mask.height() != res.height))
       throw DataError("the ghost mask's shape differs from the input's",
                       {job.truth + ".ghost.npy", -1});
+    check_memory_budget(compare_need(job, reader->info(), reader->views_persist()),
+                        job.hints.max_memory, job.input, res.width, res.height);
     Scorer sc(job, res.width, res.height, gp);
     CompareRow row;
     row.method = "raw";

@@ -12,6 +12,7 @@
 
 #include "irnuc/error.hpp"
 #include "irnuc/first_frame.hpp"
+#include "irnuc/memory_budget.hpp"
 #include "irnuc/number_text.hpp"
 #include "irnuc/output_guard.hpp"
 #include "irnuc/pipeline/bad_pixel_io.hpp"
@@ -20,6 +21,9 @@
 #include "job_output.hpp"
 
 namespace irnuc {
+
+// Frames in flight per ring of the correction pipeline.
+constexpr int kCorrectDepth = 4;
 
 // PNG/PGM images or a folder of them ("NAME.png" without a slash is a folder too).
 static bool image_output(const std::string& path) {
@@ -46,15 +50,6 @@ DisplayStretch default_output_display(const std::string& path, const DisplayStre
 // "1 frame", "3 frames".
 static std::string frames_text(std::int64_t n) {
   return std::to_string(n) + (n == 1 ? " frame" : " frames");
-}
-
-// A byte count a user reads at a glance: "320 bytes", "12 kB", "3.1 MB", "410 MB", "2.4 GB".
-static std::string byte_size_text(double bytes) {
-  if (bytes < 1e3) return fmt::format("{:.0f} bytes", bytes);
-  if (bytes < 1e6) return fmt::format("{:.0f} kB", bytes / 1e3);
-  if (bytes < 1e7) return fmt::format("{:.1f} MB", bytes / 1e6);
-  if (bytes < 1e9) return fmt::format("{:.0f} MB", bytes / 1e6);
-  return fmt::format("{:.1f} GB", bytes / 1e9);
 }
 
 // The note for an output type or stretch the user did not ask for, or "". PNG/PGM are for
@@ -158,6 +153,20 @@ std::unique_ptr<Corrector> make_job_corrector(const CorrectJob& job, int width, 
   }
 }
 
+MemoryNeed correct_job_need(const CorrectJob& job, const SequenceInfo& info, bool views_persist) {
+  const int w = info.width, h = info.height;
+  const std::uint64_t n = static_cast<std::uint64_t>(w) * static_cast<std::uint64_t>(h);
+  MemoryNeed need;
+  need.add("method " + job.method, method(job.method).working_bytes(w, h, job.params));
+  need.add("pipeline rings", pipeline_ring_bytes(w, h, kCorrectDepth, views_persist));
+  need.add("reader", reader_buffer_bytes(info));
+  if (!job.output.empty())
+    need.add("writer", writer_buffer_bytes(job.output, w, h, PixelType::f32, job.hints));
+  if (!job.calibration_path.empty()) need.add("calibration", n * 2 * sizeof(float));
+  if (!job.bad_pixels_path.empty()) need.add("bad-pixel map", n * 2);
+  return need;
+}
+
 CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
   // No output may replace an input; resuming a state in place (--state-in S --state-out S) is
   // the one exception, the state being read whole first.
@@ -191,6 +200,8 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
     throw DataError("--frames " + fr.text() + " selects no frame: the sequence holds " +
                         frames_text(all_frames),
                     {job.input, -1});
+  check_memory_budget(correct_job_need(job, base->info(), base->views_persist()),
+                      job.hints.max_memory, job.input, base->info().width, base->info().height);
   // The first frame is read before the corrector and the pipeline allocate anything of the
   // declared frame size: a tiny file declaring a huge frame ends here.
   auto reader = read_first_frame(restrict_frames(std::move(base), read, job.input), job.input);
@@ -262,7 +273,7 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
         }
         if (progress) prog.update(i + 1);
       },
-      job.input, 4, PipelineFrames{read.first, fr.first});
+      job.input, kCorrectDepth, PipelineFrames{read.first, fr.first});
   prog.finish();
   if (r.frames == 0) throw DataError("the input holds no frames", {job.input, -1});
   if (r.emitted == 0)

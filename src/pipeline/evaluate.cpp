@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // Sequence evaluation against a truth (see evaluate.hpp).
 #include "irnuc/pipeline/evaluate.hpp"
+#include "irnuc/memory_budget.hpp"
 #include "irnuc/number_text.hpp"
 
 #include <algorithm>
@@ -121,6 +122,15 @@ MetricsTable evaluate_sequences(const std::string& truth_path, const std::string
                       {test_path, -1});
   }
   const int w = test->info().width, h = test->info().height;
+  {
+    // Three float frames, the sequence metrics of the test and the raw and the scene leak's
+    // planes (64 bytes a pixel together), and each reader's buffers.
+    MemoryNeed need;
+    need.add("metrics", static_cast<std::uint64_t>(w) * static_cast<std::uint64_t>(h) * 64);
+    for (const auto* r : {test.get(), raw.get(), truth.get()})
+      if (r) need.add("reader", reader_buffer_bytes(r->info()));
+    check_memory_budget(need, hints.max_memory, test_path, w, h);
+  }
   Frame<float> tf(w, h), cf(w, h), rf(w, h);
   MetricsTable table;
   SequenceMetrics seq(w, h), raw_seq(w, h);

@@ -67,6 +67,11 @@ struct OutSlot {
 
 }  // namespace
 
+std::uint64_t pipeline_ring_bytes(int width, int height, int depth, bool views_persist) {
+  const std::uint64_t frame = static_cast<std::uint64_t>(width) * height * sizeof(float);
+  return static_cast<std::uint64_t>(depth) * frame * (views_persist ? 1 : 2);
+}
+
 PipelineResult run_pipeline(SequenceReader& reader, Corrector& corrector, SequenceWriter* writer,
                             const FrameCallback& on_frame, const std::string& input_path, int depth,
                             PipelineFrames frames) {

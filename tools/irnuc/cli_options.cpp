@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "irnuc/error.hpp"
+#include "irnuc/memory_budget.hpp"
 #include "irnuc/number_text.hpp"
 
 namespace irnuc::cli {
@@ -42,6 +43,22 @@ void RawOptions::add(CLI::App* cmd, const std::string& group) {
       ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 40))
       ->capture_default_str()
       ->group("Input");
+  cmd->add_option("--max-memory", max_memory,
+                  "memory budget of the run (e.g. 4G, 512M): a run whose reader, writer, "
+                  "pipeline and method would need more for the input's frame size is refused "
+                  "before its first frame (exit 2); auto: half the memory available (the "
+                  "smaller of MemAvailable and the cgroup's limit)")
+      ->type_name("SIZE")
+      ->check([](const std::string& t) {
+        try {
+          parse_byte_size(t);
+        } catch (const std::exception& e) {
+          return std::string(e.what());
+        }
+        return std::string();
+      })
+      ->capture_default_str()
+      ->group("Input");
   cmd->add_flag("--allow-gaps", allow_gaps,
                 "read on past frames missing from a video (a step between two frames' "
                 "timestamps above 1.5 frame durations, e.g. a damaged file the demuxer skipped "
@@ -60,6 +77,7 @@ RawHints RawOptions::hints() const {
   h.frame_header = frame_header;
   h.max_pixels = max_pixels;
   h.allow_gaps = allow_gaps;
+  h.max_memory = max_memory.empty() ? 0 : parse_byte_size(max_memory);
   h.warn = [](const std::string& m) { std::fprintf(stderr, "irnuc: warning: %s\n", m.c_str()); };
   return h;
 }

@@ -19,13 +19,15 @@
 namespace irnuc::cli {
 
 /// --width --height --dtype --endian --file-header --frame-header, for raw files and "-"; and
-/// for every reader --max-pixels, the frame-size ceiling, and --allow-gaps (video).
+/// for every reader --max-pixels, the frame-size ceiling, --max-memory, the run's memory budget,
+/// and --allow-gaps (video).
 struct RawOptions {
   int width = 0, height = 0;
   std::string dtype = "u16", endian = "little";
   std::uint64_t file_header = 0, frame_header = 0;
   std::int64_t max_pixels = kDefaultMaxPixels;  ///< --max-pixels (RawHints::max_pixels)
   bool allow_gaps = false;                      ///< --allow-gaps (RawHints::allow_gaps)
+  std::string max_memory = "auto";              ///< --max-memory (RawHints::max_memory)
   /// The hints; their warn prints "irnuc: warning: ..." on stderr (also with --quiet).
   void add(CLI::App* cmd, const std::string& group = "Raw input");
   RawHints hints() const;

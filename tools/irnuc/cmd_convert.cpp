@@ -7,6 +7,7 @@
 #include "cli_options.hpp"
 #include "commands.hpp"
 #include "irnuc/error.hpp"
+#include "irnuc/memory_budget.hpp"
 #include "irnuc/output_guard.hpp"
 #include "irnuc/pipeline.hpp"
 #include "progress.hpp"
@@ -34,6 +35,10 @@ void run(const ConvertArgs& a) {
   const PixelType t = !a.out_dtype.empty() ? parse_pixel_type(a.out_dtype)
                       : info.type == PixelType::f32 && a.encode.stretches() ? PixelType::u16
                                                                             : info.type;
+  MemoryNeed need;
+  need.add("reader", reader_buffer_bytes(info));
+  need.add("writer", writer_buffer_bytes(a.out, info.width, info.height, t, out_hints));
+  check_memory_budget(need, out_hints.max_memory, a.in, info.width, info.height);
   auto writer = create_sequence(a.out, info.width, info.height, t, out_hints);
   AnyConstView v;
   long long written = 0;

@@ -91,6 +91,7 @@ void run(const ReportArgs& a) {
     job.params = a.params.params(a.method);
     job.hints = needs_npy_copy(a.raw, a.input) ? RawHints{} : hints;
     job.hints.max_pixels = a.input.max_pixels;
+    job.hints.max_memory = hints.max_memory;
     job.calibration_path = a.calibration;
     job.bad_pixels_path = a.bad_pixels;
     if (stats.empty()) job.stats_path = stats = scratch->file("stats.csv");

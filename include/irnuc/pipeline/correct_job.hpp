@@ -8,6 +8,7 @@
 #include "irnuc/corrector.hpp"
 #include "irnuc/frame_range.hpp"
 #include "irnuc/io.hpp"
+#include "irnuc/memory_budget.hpp"
 
 namespace irnuc {
 
@@ -53,6 +54,12 @@ struct CorrectSummary {
 /// plus the method's state), time O(frames · W · H). DataError/IoError naming the file and
 /// frame for bad input, InvalidArgument for a bad job.
 CorrectSummary run_correct_job(const CorrectJob& job, bool progress);
+
+/// What the job allocates for a sequence of `info` (its reader's views persisting or not), part
+/// by part: the method's declared working bytes, the pipeline's rings, the reader's and writer's
+/// buffers, a calibration and a bad-pixel map. run_correct_job checks it against
+/// job.hints.max_memory before the first frame.
+MemoryNeed correct_job_need(const CorrectJob& job, const SequenceInfo& info, bool views_persist);
 
 /// The corrector of a job: from its --state-in (a saved state, checked against the input's
 /// shape and the job's method and parameters, or a calibration warm start) or fresh. DataError

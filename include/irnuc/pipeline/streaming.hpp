@@ -37,6 +37,11 @@ struct PipelineFrames {
 /// O(depth · frame), independent of the sequence length. Exceptions from any stage stop all
 /// stages and are rethrown here, with the frame number added when the stage did not give one.
 /// `depth` (≥ 1) frames are in flight per ring; `input_path` names the input in errors.
+/// The bytes run_pipeline's rings hold for width×height frames: `depth` output frames of f32
+/// and, unless the reader's views persist (a mapped file), `depth` input frames of 4 bytes a
+/// sample.
+std::uint64_t pipeline_ring_bytes(int width, int height, int depth, bool views_persist);
+
 PipelineResult run_pipeline(SequenceReader& reader, Corrector& corrector, SequenceWriter* writer,
                             const FrameCallback& on_frame, const std::string& input_path,
                             int depth = 4, PipelineFrames frames = {});
