@@ -19,6 +19,7 @@
 #include "irnuc/corrector.hpp"
 #include "irnuc/error.hpp"
 #include "irnuc/io.hpp"
+#include "irnuc/memory_budget.hpp"
 #include "irnuc/number_text.hpp"
 
 GST_DEBUG_CATEGORY_STATIC(irnuc_debug);
@@ -93,6 +94,7 @@ enum : guint {
   PROP_STATE_LOCATION,
   PROP_STATS_INTERVAL,
   PROP_DISPLAY,
+  PROP_MAX_MEMORY,
   PROP_FIRST_PARAM
 };
 
@@ -104,6 +106,7 @@ struct Private {
   std::string state_location;
   guint stats_interval = 0;
   std::string display_text;              // "" = the CLI's default for the format (make_mapper)
+  std::string max_memory_text = "auto";  // the memory budget (irnuc/memory_budget.hpp)
   irnuc::DisplayStretch display;         // parsed from display_text when the element starts
   std::map<std::string, double> values;  // every parameter's current property value
   std::set<std::string> given;           // the ones set explicitly (passed to the method)
@@ -229,6 +232,11 @@ static void gst_irnuc_set_property(GObject* obj, guint id, const GValue* value, 
       p.display_text = s ? s : "";
       return;
     }
+    case PROP_MAX_MEMORY: {
+      const char* s = g_value_get_string(value);
+      p.max_memory_text = s && *s ? s : "auto";
+      return;
+    }
     default: break;
   }
   if (id >= PROP_FIRST_PARAM && id - PROP_FIRST_PARAM < param_props().size()) {
@@ -255,6 +263,7 @@ static void gst_irnuc_get_property(GObject* obj, guint id, GValue* value, GParam
     case PROP_STATE_LOCATION: g_value_set_string(value, p.state_location.c_str()); return;
     case PROP_STATS_INTERVAL: g_value_set_uint(value, p.stats_interval); return;
     case PROP_DISPLAY: g_value_set_string(value, p.display_text.c_str()); return;
+    case PROP_MAX_MEMORY: g_value_set_string(value, p.max_memory_text.c_str()); return;
     default: break;
   }
   if (id >= PROP_FIRST_PARAM && id - PROP_FIRST_PARAM < param_props().size()) {
@@ -313,6 +322,12 @@ static gboolean gst_irnuc_set_info(GstVideoFilter* filter, GstCaps*, GstVideoInf
     const irnuc::ParamMap given = params_for(p, m);
     if (m.needs_calibration)
       throw irnuc::InvalidArgument(m.name + ": needs a calibration, which the element cannot take");
+    // Before anything of the negotiated size is allocated: the method's declared bytes, the
+    // float output frame and the display stretch's.
+    irnuc::MemoryNeed need;
+    need.add("method " + m.name, m.working_bytes(w, h, given));
+    need.add("output frames", static_cast<std::uint64_t>(w) * static_cast<std::uint64_t>(h) * 8);
+    check_memory_budget(need, irnuc::parse_byte_size(p.max_memory_text), "the stream", w, h);
     std::unique_ptr<irnuc::Corrector> c;
     if (p.pending) {
       // The state read at start, on the first negotiation only (a later size change starts
@@ -416,6 +431,7 @@ static gboolean gst_irnuc_start(GstBaseTransform* trans) {
       throw irnuc::InvalidArgument(m.name + ": needs a calibration, which the element cannot take");
     p.display =
         p.display_text.empty() ? irnuc::DisplayStretch{} : irnuc::parse_display(p.display_text);
+    irnuc::parse_byte_size(p.max_memory_text);
     p.pending.reset();
     const std::string& path = p.state_location;
     if (!path.empty()) {
@@ -497,6 +513,14 @@ static void gst_irnuc_class_init(GstIrnucClass* klass) {
           "GRAY8 (as the CLI's 8-bit video), none for GRAY16_LE",
           nullptr, static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
   g_object_class_install_property(
+      gobject, PROP_MAX_MEMORY,
+      g_param_spec_string(
+          "max-memory", "Memory budget",
+          "memory budget, as irnuc correct --max-memory (e.g. 4G, 512M): caps whose frame size "
+          "would make the method and the element need more fail negotiation with a message "
+          "saying what they need; auto: half the memory available",
+          "auto", static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
+  g_object_class_install_property(
       gobject, PROP_STATS_INTERVAL,
       g_param_spec_uint("stats-interval", "Stats interval",
                         "post an irnuc-stats element message (frame, method and the "
@@ -548,7 +572,14 @@ static void gst_irnuc_class_init(GstIrnucClass* klass) {
     // the element starts, which then fails naming the parameter.
     if (s.kind != irnuc::ParamSpec::Kind::boolean)
       help += "; valid " + irnuc::format_number(s.min) + " .. " + irnuc::format_number(s.max);
-    const auto flags = static_cast<GParamFlags>(G_PARAM_READWRITE);
+    // A double that GLib's validation calls invalid is dropped with only a g_warning (its
+    // object_set_property: param_double_validate reports NaN as changed, NaN != NaN), and a
+    // pipeline would then run on the default: with G_PARAM_LAX_VALIDATION the value reaches
+    // set_property as given (±inf clamped to ±G_MAXDOUBLE, outside every table's range) and
+    // the start refuses it naming the parameter. Lax is sound only with the full-double range
+    // below: a narrower range would clamp silently.
+    const auto flags = static_cast<GParamFlags>(
+        G_PARAM_READWRITE | (s.kind == irnuc::ParamSpec::Kind::real ? G_PARAM_LAX_VALIDATION : 0));
     const double def = s.default_value.value_or(-1);
     GParamSpec* ps = nullptr;
     switch (s.kind) {

@@ -167,7 +167,7 @@ std::uint64_t MemoryNeed::total() const {
 
 void check_memory_budget(const MemoryNeed& need, std::uint64_t max_memory, const std::string& path,
                          int width, int height) {
-  std::string from = "--max-memory";
+  std::string from = "as set";
   std::uint64_t budget = max_memory;
   if (budget == 0) {
     const MachineMemory m = machine_memory();

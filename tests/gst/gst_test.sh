@@ -113,6 +113,27 @@ if gst-launch-1.0 $src ! irnuc method=kalman mask=500 ! fakesink >bad5.txt 2>&1;
   fail "mask=500 ran"
 fi
 grep -q "kalman: mask = 500 is outside \[1, 127\]" bad5.txt || fail "mask=500: $(cat bad5.txt)"
+# A double GLib calls invalid (NaN: its validation reports NaN as changed) would be dropped with
+# a g_warning and the run would go on with the default: the element takes it (lax validation)
+# and refuses it by name, as it does an infinite one and one outside the table's range.
+for v in nan inf -inf 5; do
+  if gst-launch-1.0 $src ! irnuc method=kalman alpha=$v ! fakesink >bad9.txt 2>&1; then
+    fail "alpha=$v ran"
+  fi
+  grep -q "kalman: alpha = .* is outside \[0.9, 1\]" bad9.txt || fail "alpha=$v: $(cat bad9.txt)"
+done
+# The memory budget: caps whose frames would need more than max-memory fail negotiation saying
+# what they need; a budget that holds them runs.
+if gst-launch-1.0 $src ! irnuc max-memory=100k ! fakesink >bad10.txt 2>&1; then
+  fail "max-memory=100k ran"
+fi
+grep -q "64x48 frames need .* above the memory budget of 102 kB" bad10.txt ||
+  fail "max-memory: $(cat bad10.txt)"
+gst-launch-1.0 -q $src ! irnuc max-memory=64M ! fakesink || fail "max-memory=64M"
+if gst-launch-1.0 $src ! irnuc max-memory=lots ! fakesink >bad11.txt 2>&1; then
+  fail "max-memory=lots ran"
+fi
+grep -q "memory size 'lots' is not a byte count" bad11.txt || fail "max-memory=lots: $(cat bad11.txt)"
 # A state-location in a folder that does not exist fails when the element starts, before any
 # frame (the save at end of stream would lose what the whole stream taught the filter).
 if gst-launch-1.0 $src ! irnuc method=kalman state-location=no-such-dir/s.irnuc ! fakesink \
