@@ -17,8 +17,11 @@ def read_stats(stats):
         out = {k: np.asarray(v) for k, v in stats.items()}
     else:
         path = os.fspath(stats)
-        with open(path, newline="") as f:
-            rows = list(csv.reader(f))
+        try:
+            with open(path, newline="", encoding="utf-8") as f:
+                rows = list(csv.reader(f))
+        except (UnicodeDecodeError, csv.Error) as e:  # binary bytes, NUL, a field past csv's limit
+            raise ValueError(f"{path}: not a stats CSV of `irnuc correct --stats` ({e})") from None
         if not rows or rows[0][:1] != ["frame"]:
             raise ValueError(f"{path}: not a stats CSV of `irnuc correct --stats` "
                              "(the header must start with 'frame')")
