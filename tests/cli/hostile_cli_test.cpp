@@ -278,7 +278,10 @@ TEST_F(HostileCli, AHugeDeclaredFrameCostsNothingUntilAFrameArrives) {
     const int rc = std::system(cmd.c_str());
     return CliRun{WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, "", slurp(dir / "stderr.txt")};
   };
-  CliRun r = limited("correct - --width 8192 --height 8192 --dtype u16 -o out.npy");
+  // A budget that admits the declared size (the default budget refuses it before this point,
+  // saying what it needs): what is tested is that nothing is allocated before a frame arrives.
+  CliRun r =
+      limited("correct - --width 8192 --height 8192 --dtype u16 -o out.npy --max-memory 64G");
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_NE(r.err.find("holds no frames"), std::string::npos) << r.err;
   EXPECT_EQ(r.err.find("memory"), std::string::npos) << r.err;
@@ -286,7 +289,7 @@ TEST_F(HostileCli, AHugeDeclaredFrameCostsNothingUntilAFrameArrives) {
   std::string y4m = "YUV4MPEG2 W8192 H8192 F25:1 Ip A1:1 Cmono\nFRAME\n";
   y4m += std::string(2000, '\x40');
   std::ofstream(dir / "big.y4m", std::ios::binary) << y4m;
-  r = limited("correct big.y4m -o out.npy");
+  r = limited("correct big.y4m -o out.npy --max-memory 64G");
   if (r.status == 1 && r.err.find("video") != std::string::npos)
     GTEST_SKIP() << "built without video support: " << r.err;
   EXPECT_EQ(r.status, 2) << r.err;

@@ -49,14 +49,6 @@ void RawOptions::add(CLI::App* cmd, const std::string& group) {
                   "before its first frame (exit 2); auto: half the memory available (the "
                   "smaller of MemAvailable and the cgroup's limit)")
       ->type_name("SIZE")
-      ->check([](const std::string& t) {
-        try {
-          parse_byte_size(t);
-        } catch (const std::exception& e) {
-          return std::string(e.what());
-        }
-        return std::string();
-      })
       ->capture_default_str()
       ->group("Input");
   cmd->add_flag("--allow-gaps", allow_gaps,
