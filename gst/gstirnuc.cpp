@@ -20,6 +20,7 @@
 #include "irnuc/corrector.hpp"
 #include "irnuc/error.hpp"
 #include "irnuc/io.hpp"
+#include "irnuc/memory_budget.hpp"
 #include "irnuc/number_text.hpp"
 #include "irnuc/pipeline/run_request.hpp"
 #include "method_properties.hpp"
@@ -90,6 +91,7 @@ enum : guint {
   PROP_STATE_LOCATION,
   PROP_STATS_INTERVAL,
   PROP_DISPLAY,
+  PROP_MAX_MEMORY,
   PROP_FIRST_PARAM
 };
 
@@ -101,6 +103,7 @@ struct Private {
   std::string state_location;
   guint stats_interval = 0;
   std::string display_text;              // "" = the CLI's default for the format (make_mapper)
+  std::string max_memory_text = "auto";  // the memory budget (irnuc/memory_budget.hpp)
   irnuc::DisplayStretch display;         // parsed from display_text when the element starts
   std::map<std::string, double> values;  // every parameter's current property value
   std::set<std::string> given;           // the ones set explicitly (passed to the method)
@@ -232,6 +235,11 @@ static void gst_irnuc_set_property(GObject* obj, guint id, const GValue* value, 
       p.display_text = s ? s : "";
       return;
     }
+    case PROP_MAX_MEMORY: {
+      const char* s = g_value_get_string(value);
+      p.max_memory_text = s && *s ? s : "auto";
+      return;
+    }
     default: break;
   }
   if (id >= PROP_FIRST_PARAM && id - PROP_FIRST_PARAM < param_props().size()) {
@@ -255,6 +263,7 @@ static void gst_irnuc_get_property(GObject* obj, guint id, GValue* value, GParam
     case PROP_STATE_LOCATION: g_value_set_string(value, p.state_location.c_str()); return;
     case PROP_STATS_INTERVAL: g_value_set_uint(value, p.stats_interval); return;
     case PROP_DISPLAY: g_value_set_string(value, p.display_text.c_str()); return;
+    case PROP_MAX_MEMORY: g_value_set_string(value, p.max_memory_text.c_str()); return;
     default: break;
   }
   if (id >= PROP_FIRST_PARAM && id - PROP_FIRST_PARAM < param_props().size()) {
@@ -311,6 +320,12 @@ static gboolean gst_irnuc_set_info(GstVideoFilter* filter, GstCaps*, GstVideoInf
     if (run->method->needs_calibration)
       throw irnuc::InvalidArgument(run->method->name +
                                    ": needs a calibration, which the element cannot take");
+    // Before anything of the negotiated size is allocated: the method's declared bytes, the
+    // float output frame and the display stretch's.
+    irnuc::MemoryNeed need;
+    need.add("method " + run->method->name, run->method->working_bytes(w, h, run->params));
+    need.add("output frames", static_cast<std::uint64_t>(w) * static_cast<std::uint64_t>(h) * 8);
+    check_memory_budget(need, irnuc::parse_byte_size(p.max_memory_text), "the stream", w, h);
     p.corrector = run->make_corrector(w, h);
     if (run->state)
       GST_INFO_OBJECT(self, "continuing from %s (%lld frames seen)", run->state_path.c_str(),
@@ -437,6 +452,7 @@ static gboolean gst_irnuc_start(GstBaseTransform* trans) {
   return configure(self, [&] {
     p.display =
         p.display_text.empty() ? irnuc::DisplayStretch{} : irnuc::parse_display(p.display_text);
+    irnuc::parse_byte_size(p.max_memory_text);
     p.pending.reset();
     const std::string& path = p.state_location;
     if (!path.empty()) {
@@ -516,6 +532,14 @@ static void gst_irnuc_class_init(GstIrnucClass* klass) {
           "0.5 %..99.5 % smoothed over ~30 frames), fixed:LO:HI (DN), or none; unset: auto for "
           "GRAY8 (as the CLI's 8-bit video), none for GRAY16_LE",
           nullptr, static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
+  g_object_class_install_property(
+      gobject, PROP_MAX_MEMORY,
+      g_param_spec_string(
+          "max-memory", "Memory budget",
+          "memory budget, as irnuc correct --max-memory (e.g. 4G, 512M): caps whose frame size "
+          "would make the method and the element need more fail negotiation with a message "
+          "saying what they need; auto: half the memory available",
+          "auto", static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
   g_object_class_install_property(
       gobject, PROP_STATS_INTERVAL,
       g_param_spec_uint(

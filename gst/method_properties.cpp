@@ -13,6 +13,35 @@
 namespace irnuc_gst {
 namespace {
 
+// GLib validates a value before the element sees it: one outside the spec's range is clamped
+// and refused with a g_warning (the property keeps its old value), and NaN always is
+// (param_double_validate reports it changed: NaN != NaN), so a pipeline would run on with a
+// value other than the one asked for. These subclasses of GLib's int, int64 and double specs
+// keep the range gst-inspect shows but accept every value as given: the element then refuses
+// an out-of-range or non-finite one when the stream starts, naming the method and its range.
+gboolean accept_as_given(GParamSpec*, GValue*) { return FALSE; }
+
+void as_given_class_init(gpointer klass, gpointer) {
+  G_PARAM_SPEC_CLASS(klass)->value_validate = accept_as_given;
+}
+
+GType as_given_type(GType parent, const char* name) {
+  if (const GType t = g_type_from_name(name)) return t;
+  GTypeQuery q;
+  g_type_query(parent, &q);
+  GTypeInfo info{};
+  info.class_size = static_cast<guint16>(q.class_size);
+  info.instance_size = static_cast<guint16>(q.instance_size);
+  info.class_init = as_given_class_init;
+  return g_type_register_static(parent, name, &info, static_cast<GTypeFlags>(0));
+}
+
+GParamSpec* as_given_spec(GType parent, const char* type_name, const char* name, const char* blurb,
+                          GParamFlags f) {
+  return static_cast<GParamSpec*>(
+      g_param_spec_internal(as_given_type(parent, type_name), name, name, blurb, f));
+}
+
 // The methods that declare a name with the same help, auto rule and range: one part of the
 // blurb. Their defaults may still differ (mask: 17 for most, 21 for kalman).
 struct Group {
@@ -124,18 +153,29 @@ std::vector<ParamProp> install_param_properties(GObjectClass* klass, guint first
       case irnuc::ParamSpec::Kind::integer: {
         const double lo = std::ceil(n.min), hi = std::floor(n.max);
         pp.wide = lo < G_MININT || hi > G_MAXINT;
-        if (pp.wide)
-          ps =
-              g_param_spec_int64(name, name, blurb.c_str(), static_cast<gint64>(lo),
-                                 static_cast<gint64>(hi), static_cast<gint64>(pp.default_value), f);
-        else
-          ps = g_param_spec_int(name, name, blurb.c_str(), static_cast<gint>(lo),
-                                static_cast<gint>(hi), static_cast<gint>(pp.default_value), f);
+        if (pp.wide) {
+          ps = as_given_spec(G_TYPE_PARAM_INT64, "IrnucParamInt64", name, blurb.c_str(), f);
+          GParamSpecInt64* q = G_PARAM_SPEC_INT64(ps);
+          q->minimum = static_cast<gint64>(lo);
+          q->maximum = static_cast<gint64>(hi);
+          q->default_value = static_cast<gint64>(pp.default_value);
+        } else {
+          ps = as_given_spec(G_TYPE_PARAM_INT, "IrnucParamInt", name, blurb.c_str(), f);
+          GParamSpecInt* q = G_PARAM_SPEC_INT(ps);
+          q->minimum = static_cast<gint>(lo);
+          q->maximum = static_cast<gint>(hi);
+          q->default_value = static_cast<gint>(pp.default_value);
+        }
         break;
       }
-      case irnuc::ParamSpec::Kind::real:
-        ps = g_param_spec_double(name, name, blurb.c_str(), n.min, n.max, pp.default_value, f);
+      case irnuc::ParamSpec::Kind::real: {
+        ps = as_given_spec(G_TYPE_PARAM_DOUBLE, "IrnucParamDouble", name, blurb.c_str(), f);
+        GParamSpecDouble* q = G_PARAM_SPEC_DOUBLE(ps);
+        q->minimum = n.min;
+        q->maximum = n.max;
+        q->default_value = pp.default_value;
         break;
+      }
     }
     // Without G_PARAM_STATIC_STRINGS GLib copies the strings, which may go.
     g_object_class_install_property(klass, id++, ps);

@@ -11,6 +11,7 @@
 
 #include "bindings.hpp"
 #include "irnuc/error.hpp"
+#include "irnuc/memory_budget.hpp"
 #include "irnuc/pipeline.hpp"
 #include "numpy_frames.hpp"
 
@@ -122,6 +123,8 @@ CorrectJob job_from_keywords(const std::string& input, const std::string& output
             whole<std::uint64_t>(key, v);
     } else if (key == "max_pixels") {
       if (!none) job.hints.max_pixels = whole<std::int64_t>(key, v);
+    } else if (key == "max_memory") {
+      if (!none) job.hints.max_memory = parse_byte_size(is_path(v) ? path_str(v) : text(v));
     } else if (none) {
       job.defaulted.push_back(to_kebab(key));  // asks for the default / the data-derived value
     } else {

@@ -129,15 +129,40 @@ if gst-launch-1.0 $src ! irnuc method=kalman window=5 ! fakesink >bad2.txt 2>&1;
 fi
 grep -q "property 'window' does not apply to method kalman (it is a cs parameter)" bad2.txt \
   || fail "bad parameter: $(cat bad2.txt)"
-# A value outside the property's range is GLib's to refuse: a warning, the property keeps its
-# value. One inside it but outside the method's own range fails the pipeline, naming it.
-gst-launch-1.0 $src ! irnuc method=kalman mask=500 ! fakesink >bad5.txt 2>&1 || fail "mask=500: $(cat bad5.txt)"
-grep -q "out of range for property 'mask'" bad5.txt || fail "mask=500: no GLib warning: $(cat bad5.txt)"
+# A value outside the property's range reaches the element (GLib alone would warn and keep the
+# old value) and fails the pipeline, naming the method's range; so does one inside the
+# property's range (the union over the methods) but outside the method's own.
+if gst-launch-1.0 $src ! irnuc method=kalman mask=500 ! fakesink >bad5.txt 2>&1; then
+  fail "mask=500 ran"
+fi
+grep -q "kalman: mask = 500 is outside \[1, 127\]" bad5.txt || fail "mask=500: $(cat bad5.txt)"
+grep -q "out of range for property" bad5.txt && fail "mask=500: GLib refused it: $(cat bad5.txt)"
 if gst-launch-1.0 $src ! irnuc method=kalman-dg edge-weight=5000 ! fakesink >bad5.txt 2>&1; then
   fail "kalman-dg edge-weight=5000 ran"
 fi
 grep -q "kalman-dg: edge-weight = 5000 is outside \[0, 1000\]" bad5.txt ||
   fail "edge-weight=5000: $(cat bad5.txt)"
+# A double GLib calls invalid (NaN: its validation reports NaN as changed) would be dropped with
+# a g_warning and the run would go on with the default: the element takes it (lax validation)
+# and refuses it by name, as it does an infinite one and one outside the table's range.
+for v in nan inf -inf 5; do
+  if gst-launch-1.0 $src ! irnuc method=kalman alpha=$v ! fakesink >bad9.txt 2>&1; then
+    fail "alpha=$v ran"
+  fi
+  grep -q "kalman: alpha = .* is outside \[0.9, 1\]" bad9.txt || fail "alpha=$v: $(cat bad9.txt)"
+done
+# The memory budget: caps whose frames would need more than max-memory fail negotiation saying
+# what they need; a budget that holds them runs.
+if gst-launch-1.0 $src ! irnuc max-memory=100k ! fakesink >bad10.txt 2>&1; then
+  fail "max-memory=100k ran"
+fi
+grep -q "64x48 frames need .* above the memory budget of 102 kB" bad10.txt ||
+  fail "max-memory: $(cat bad10.txt)"
+gst-launch-1.0 -q $src ! irnuc max-memory=64M ! fakesink || fail "max-memory=64M"
+if gst-launch-1.0 $src ! irnuc max-memory=lots ! fakesink >bad11.txt 2>&1; then
+  fail "max-memory=lots ran"
+fi
+grep -q "memory size 'lots' is not a byte count" bad11.txt || fail "max-memory=lots: $(cat bad11.txt)"
 # A state-location in a folder that does not exist fails when the element starts, before any
 # frame (the save at end of stream would lose what the whole stream taught the filter).
 if gst-launch-1.0 $src ! irnuc method=kalman state-location=no-such-dir/s.irnuc ! fakesink \

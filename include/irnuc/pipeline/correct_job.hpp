@@ -9,6 +9,7 @@
 #include "irnuc/frame_range.hpp"
 #include "irnuc/io.hpp"
 #include "irnuc/pipeline/run_request.hpp"
+#include "irnuc/memory_budget.hpp"
 
 namespace irnuc {
 
@@ -51,6 +52,13 @@ struct CorrectSummary {
 /// plus the method's state), time O(frames · W · H). DataError/IoError naming the file and
 /// frame for bad input, InvalidArgument for a bad job.
 CorrectSummary run_correct_job(const CorrectJob& job, bool progress);
+
+/// What the job allocates for a sequence of `info` (its reader's views persisting or not), part
+/// by part: the resolved method's declared working bytes, the pipeline's rings, the reader's and writer's
+/// buffers, a calibration and a bad-pixel map. run_correct_job checks it against
+/// job.hints.max_memory before the first frame.
+MemoryNeed correct_job_need(const CorrectJob& job, const ResolvedRun& run, const SequenceInfo& info,
+                            bool views_persist);
 
 /// The sample type an output path gets by default: f32 unless the format cannot hold it or a
 /// display stretch is asked for. PNG/PGM images (and folders of them) then keep the input's
