@@ -8,8 +8,8 @@
 #include "irnuc/corrector.hpp"
 #include "irnuc/frame_range.hpp"
 #include "irnuc/io.hpp"
-#include "irnuc/pipeline/run_request.hpp"
 #include "irnuc/memory_budget.hpp"
+#include "irnuc/pipeline/run_request.hpp"
 
 namespace irnuc {
 
@@ -54,8 +54,8 @@ struct CorrectSummary {
 CorrectSummary run_correct_job(const CorrectJob& job, bool progress);
 
 /// What the job allocates for a sequence of `info` (its reader's views persisting or not), part
-/// by part: the resolved method's declared working bytes, the pipeline's rings, the reader's and writer's
-/// buffers, a calibration and a bad-pixel map. run_correct_job checks it against
+/// by part: the resolved method's declared working bytes, the pipeline's rings, the reader's and
+/// writer's buffers, a calibration and a bad-pixel map. run_correct_job checks it against
 /// job.hints.max_memory before the first frame.
 MemoryNeed correct_job_need(const CorrectJob& job, const ResolvedRun& run, const SequenceInfo& info,
                             bool views_persist);

@@ -32,8 +32,8 @@ struct LineProfile {
   void resize(int n);
   void clear();
   /// Counts this frame's profile (med, se: one per line) where it differs from every remembered
-/// view by more than `distinct` times its error, or everywhere when the camera `moved` across
-/// the lines since the last view. Cost O(lines).
+  /// view by more than `distinct` times its error, or everywhere when the camera `moved` across
+  /// the lines since the last view. Cost O(lines).
   void count_views(const float* med, const float* se, double memory, float distinct, bool moved);
   /// Recomputes `value` from the counted views; returns its RMS (DN). Cost O(lines).
   double estimate(int min_views);
@@ -45,7 +45,6 @@ struct LineProfile {
 /// tmp and acc are scratch (reserved by the caller: w + 1 and max(w, h) elements allocate
 /// nothing). Cost O(w·h / step) plus O(w·h) for the box means.
 void measure_line_profile(const float* y, int w, int h, bool columns, int r, int step, float* hp,
-                          std::vector<float>& tmp, std::vector<double>& acc, float* med,
-                          float* se);
+                          std::vector<float>& tmp, std::vector<double>& acc, float* med, float* se);
 
 }  // namespace irnuc::detail
