@@ -120,8 +120,8 @@ TEST(Structured, LineProfilesLearnColumnsBeforeAnyPair) {
   p.gain_sigma = 0;
   p.bias_sigma = 0;
   p.col_stripe_sigma = 200;
-  const ParamMap no_pairs{
-      {"grain", 0}, {"rows", 0}, {"min-pairs", 100000}, {"profile-step", 3}, {"profile-views", 4}};
+  const ParamMap no_pairs{{"grain", 0},           {"rows", 0},         {"min-pairs", 100000},
+                          {"profile-columns", 1}, {"profile-step", 3}, {"profile-views", 4}};
   const StRun prof = run(p, no_pairs);
   EXPECT_EQ(prof.weight_columns, 0.0);
   EXPECT_LT(last10(prof.out_rmse), 0.5 * last10(prof.in_rmse));

@@ -37,8 +37,8 @@ struct StructuredParams {
   double max_spread = 1.0;
   double key_shift = 0;
   int min_pairs = 8;
-  bool profile_columns = true;
-  bool profile_rows = true;
+  bool profile_columns = false;
+  bool profile_rows = false;
   int profile_radius = 7;
   int profile_views = 8;
   int profile_memory = 64;
@@ -97,10 +97,11 @@ struct StructuredParams {
             .add("min-pairs", &P::min_pairs, 1, 100000,
                  "pairs each estimate must have learnt from before any correction is applied")
             .flag("profile-columns", &P::profile_columns,
-                  "also learn column offsets without registration: each column's median of the "
+                  "also learn column offsets from line profiles: each column's median of the "
                   "frame's high-pass, counted only over views of the column that differ (a "
                   "still camera gives one view and no correction); pairs take over as their "
-                  "column weight grows")
+                  "column weight grows. Off by default: on the suite it changed nothing the "
+                  "pairs did not already learn")
             .flag("profile-rows", &P::profile_rows,
                   "the same for row offsets (a horizon held in view while the camera pans "
                   "sideways can be taken for a row offset)")
