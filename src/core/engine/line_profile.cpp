@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "engine/rival_filters.hpp"
+
 namespace irnuc::detail {
 
 void LineProfile::resize(int n) {
@@ -76,13 +78,11 @@ namespace {
 
 // Median and its standard error (1.2533 · 1.4826 · MAD / √n) of t, reordered.
 void median_se(std::vector<float>& t, float& med, float& se) {
-  const std::size_t n = t.size(), h = n / 2;
-  std::nth_element(t.begin(), t.begin() + static_cast<std::ptrdiff_t>(h), t.end());
-  med = t[h];
+  const std::size_t n = t.size();
+  med = median_inplace(t.data(), n);
   for (float& v : t) v = std::fabs(v - med);
-  std::nth_element(t.begin(), t.begin() + static_cast<std::ptrdiff_t>(h), t.end());
   // Floored so that a constant line is no new view at every rounding difference.
-  se = std::max(1.8582f * t[h] / std::sqrt(static_cast<float>(n)), 1e-3f);
+  se = std::max(1.8582f * median_inplace(t.data(), n) / std::sqrt(static_cast<float>(n)), 1e-3f);
 }
 
 }  // namespace

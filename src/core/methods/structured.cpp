@@ -422,6 +422,7 @@ struct Structured {
     // pairs' weight leaves.
     const float pc = p.columns && p.profile_columns ? static_cast<float>(1 - m.weight_col) : 0.0f;
     const float pr = p.rows && p.profile_rows ? static_cast<float>(1 - m.weight_row) : 0.0f;
+    // Each column's whole offset once, into prof_med (free between profile measurements).
     for (int x = 0; x < m.w; ++x)
       m.prof_med[x] = wc * (m.l[0].col[x] + m.l[1].col[x]) + pc * m.prof_col.value[x];
     for (int y = 0; y < m.h; ++y) {
