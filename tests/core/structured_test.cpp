@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <vector>
 
 #include "irnuc/corrector.hpp"
@@ -188,4 +189,30 @@ TEST(Structured, BadPixelsKeepTheirGrain) {
   }
   EXPECT_EQ(grain(bad), bad_before);
   EXPECT_NE(grain(near), near_before) << "the neighbour learnt nothing: the test proves nothing";
+}
+
+TEST(Structured, OutputIsTheSameForAnyNumberOfThreads) {
+  // The per-pixel passes run over row bands fixed by the height and their sums combine in band
+  // order: 1, 2 and 3 threads give the same output bit for bit, while the pan learns.
+  const SimulationParams p = sim_params(Motion::pan, false, 140);
+  Simulator sim(p);
+  std::vector<std::unique_ptr<Corrector>> cs;
+  for (int threads : {1, 2, 3})
+    cs.push_back(make_corrector("structured", p.width, p.height, {{"threads", threads}}));
+  Frame<float> t(p.width, p.height);
+  std::vector<Frame<float>> out;
+  for (int i = 0; i < 3; ++i) out.emplace_back(p.width, p.height);
+  Frame<std::uint16_t> raw(p.width, p.height);
+  long long k = 0, paired = 0;
+  while (sim.next(t.view(), raw.view())) {
+    const AnyConstView in(ConstView<std::uint16_t>(raw.view()));
+    for (std::size_t i = 0; i < cs.size(); ++i) cs[i]->process(in, out[i].view());
+    paired += cs[0]->diagnostics().get("paired") == 1;
+    for (std::size_t i = 1; i < cs.size(); ++i)
+      for (int y = 0; y < p.height; ++y)
+        for (int x = 0; x < p.width; ++x)
+          ASSERT_EQ(out[0](x, y), out[i](x, y)) << "frame " << k << ", " << i + 1 << " threads";
+    ++k;
+  }
+  EXPECT_GT(paired, 20) << "nothing was learnt: the test proves nothing";
 }

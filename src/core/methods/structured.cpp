@@ -5,12 +5,17 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <vector>
 
+#include "engine/kalman_params_common.hpp"
+#include "engine/kalman_rules.hpp"
 #include "engine/line_profile.hpp"
 #include "engine/mr_register.hpp"
 #include "engine/rival_filters.hpp"
+#include "framework/pixel_dispatch.hpp"
 #include "framework/state_bounds.hpp"
+#include "framework/thread_pool.hpp"
 #include "irnuc/error.hpp"
 #include "methods/method_def.hpp"
 
@@ -45,85 +50,92 @@ struct StructuredParams {
   int profile_every = 4;
   double profile_distinct = 0;
   double profile_step = 8;
+  int threads = 0;
 
   static const ParamTable<StructuredParams>& table() {
     using P = StructuredParams;
-    static const ParamTable<P> t = std::move(
-        ParamTable<P>()
-            .add("buffer", &P::buffer, 2, 64,
-                 "past frames kept for pairing (frames): the current frame is paired with the "
-                 "one whose registered displacement is closest to a whole-pixel vector")
-            .add("min-shift", &P::min_shift, 1, 1000,
-                 "smallest displacement of a pair (pixels): a short one is pulled toward zero by "
-                 "the pattern left in the frames being registered")
-            .add("store-step", &P::store_step, 0, 1000,
-                 "a frame enters the pairing buffer only when the camera moved this far (pixels) "
-                 "since the last one buffered, so a slow camera's buffer spans a longer path")
-            .add("max-fraction", &P::max_fraction, 0, 0.5,
-                 "largest sub-pixel remainder of a pair's displacement (pixels, per axis): the "
-                 "detectors compared see the same scene point to within it")
-            .add("max-shift-error", &P::max_shift_error, 1e-6, 100,
-                 "registration confidence (pixels): a pair whose shift has a larger standard "
-                 "error teaches nothing")
-            .add("outlier", &P::outlier, 0.5, 100,
-                 "a pixel of a pair off by more than this many robust std of the pair's "
-                 "residual is left out (moving objects, occlusions)")
-            .add("line-memory", &P::line_memory, 1, 100000,
-                 "pairs averaged by the column and row estimates; fewer follow drift faster")
-            .add("grain-memory", &P::grain_memory, 1, 100000,
-                 "pairs averaged by the pixel-grain estimate; fewer follow drift faster")
-            .flag("columns", &P::columns, "learn and remove column offsets (W numbers)")
-            .flag("rows", &P::rows, "learn and remove row offsets (H numbers)")
-            .flag("grain", &P::grain, "learn and remove per-pixel offsets (W x H numbers)")
-            .add("margin", &P::margin, 1, 64, "pixels at the border left out of registration")
-            .add("register-level", &P::register_level, 0, 5,
-                 "finest pyramid level of the registration (0 full resolution, 1 half)")
-            .add("block", &P::block, 0, 100000,
-                 "cell of the camera-position checkerboard (pixels) that decides which of the two "
-                 "independent estimates a frame teaches: their agreement measures each part's "
-                 "amplitude, so they must see different views; 0 alternates frames")
-            .add("evidence", &P::evidence, 0.01, 1,
-                 "a pair teaches only when its registered residual is below this fraction of "
-                 "its residual at zero shift: the displacement explains the frames' difference "
-                 "(a still camera's never does)")
-            .add("max-spread", &P::max_spread, 1e-3, 100,
-                 "a pair teaches only when its four quadrants agree on the shift to within this "
-                 "(pixels): a zoom or rotation is no whole-pixel pair")
-            .add("key-shift", &P::key_shift, 0, 1000,
-                 "long baselines (pixels): a frame at least this far from the key frame (the "
-                 "registration reference, renewed every W/8 or H/8 pixels) is also paired with "
-                 "it, which teaches wide bands and shading faster but leaks more scene (null test, "
-                 "stopgo: 13.4 DN at 8 against 8.5 DN off); 0 disables")
-            .add("min-pairs", &P::min_pairs, 1, 100000,
-                 "pairs each estimate must have learnt from before any correction is applied")
-            .flag("profile-columns", &P::profile_columns,
-                  "also learn column offsets from line profiles: each column's median of the "
-                  "frame's high-pass, counted only over views of the column that differ (a "
-                  "still camera gives one view and no correction); pairs take over as their "
-                  "column weight grows. Off by default: on the suite it changed nothing the "
-                  "pairs did not already learn")
-            .flag("profile-rows", &P::profile_rows,
-                  "the same for row offsets (a horizon held in view while the camera pans "
-                  "sideways can be taken for a row offset)")
-            .add("profile-radius", &P::profile_radius, 1, 1000,
-                 "the line profiles' high-pass: the frame minus its mean over 2r+1 neighbouring "
-                 "lines (lines); offsets wider than that are left to the pairs")
-            .add("profile-views", &P::profile_views, 2, 100000,
-                 "differing views of a line needed before its profile offset is applied")
-            .add("profile-memory", &P::profile_memory, 2, 100000,
-                 "views averaged by a line's profile offset; fewer follow drift faster")
-            .add("profile-every", &P::profile_every, 1, 1000,
-                 "frames between line-profile measurements (each costs two medians per line over "
-                 "every "
-                 "second sample of it)")
-            .add("profile-distinct", &P::profile_distinct, 0, 100,
-                 "a line's profile is also a new view when it differs from each remembered one "
-                 "by this many times its standard error, without registration (zoom, forward "
-                 "motion); 0 = off: views along a short path are alike, and a scene edge along "
-                 "a line is learnt (null test, slow pan: 17 DN at 4 against 8.5 DN off)")
-            .add("profile-step", &P::profile_step, 0.5, 1000,
-                 "a new view of every line when the registered camera moved this far across the "
-                 "lines since the last view (pixels; x for the columns, y for the rows)"));
+    static const ParamTable<P> t = [] {
+      ParamTable<P> tab = std::move(
+          ParamTable<P>()
+              .add("buffer", &P::buffer, 2, 64,
+                   "past frames kept for pairing (frames): the current frame is paired with the "
+                   "one whose registered displacement is closest to a whole-pixel vector")
+              .add("min-shift", &P::min_shift, 1, 1000,
+                   "smallest displacement of a pair (pixels): a short one is pulled toward zero by "
+                   "the pattern left in the frames being registered")
+              .add("store-step", &P::store_step, 0, 1000,
+                   "a frame enters the pairing buffer only when the camera moved this far (pixels) "
+                   "since the last one buffered, so a slow camera's buffer spans a longer path")
+              .add("max-fraction", &P::max_fraction, 0, 0.5,
+                   "largest sub-pixel remainder of a pair's displacement (pixels, per axis): the "
+                   "detectors compared see the same scene point to within it")
+              .add("max-shift-error", &P::max_shift_error, 1e-6, 100,
+                   "registration confidence (pixels): a pair whose shift has a larger standard "
+                   "error teaches nothing")
+              .add("outlier", &P::outlier, 0.5, 100,
+                   "a pixel of a pair off by more than this many robust std of the pair's "
+                   "residual is left out (moving objects, occlusions)")
+              .add("line-memory", &P::line_memory, 1, 100000,
+                   "pairs averaged by the column and row estimates; fewer follow drift faster")
+              .add("grain-memory", &P::grain_memory, 1, 100000,
+                   "pairs averaged by the pixel-grain estimate; fewer follow drift faster")
+              .flag("columns", &P::columns, "learn and remove column offsets (W numbers)")
+              .flag("rows", &P::rows, "learn and remove row offsets (H numbers)")
+              .flag("grain", &P::grain, "learn and remove per-pixel offsets (W x H numbers)")
+              .add("margin", &P::margin, 1, 64, "pixels at the border left out of registration")
+              .add("register-level", &P::register_level, 0, 5,
+                   "finest pyramid level of the registration (0 full resolution, 1 half)")
+              .add(
+                  "block", &P::block, 0, 100000,
+                  "cell of the camera-position checkerboard (pixels) that decides which of the two "
+                  "independent estimates a frame teaches: their agreement measures each part's "
+                  "amplitude, so they must see different views; 0 alternates frames")
+              .add("evidence", &P::evidence, 0.01, 1,
+                   "a pair teaches only when its registered residual is below this fraction of "
+                   "its residual at zero shift: the displacement explains the frames' difference "
+                   "(a still camera's never does)")
+              .add("max-spread", &P::max_spread, 1e-3, 100,
+                   "a pair teaches only when its four quadrants agree on the shift to within this "
+                   "(pixels): a zoom or rotation is no whole-pixel pair")
+              .add("key-shift", &P::key_shift, 0, 1000,
+                   "long baselines (pixels): a frame at least this far from the key frame (the "
+                   "registration reference, renewed every W/8 or H/8 pixels) is also paired with "
+                   "it, which teaches wide bands and shading faster but leaks more scene (null "
+                   "test, "
+                   "stopgo: 13.4 DN at 8 against 8.5 DN off); 0 disables")
+              .add("min-pairs", &P::min_pairs, 1, 100000,
+                   "pairs each estimate must have learnt from before any correction is applied")
+              .flag("profile-columns", &P::profile_columns,
+                    "also learn column offsets from line profiles: each column's median of the "
+                    "frame's high-pass, counted only over views of the column that differ (a "
+                    "still camera gives one view and no correction); pairs take over as their "
+                    "column weight grows. Off by default: on the suite it changed nothing the "
+                    "pairs did not already learn")
+              .flag("profile-rows", &P::profile_rows,
+                    "the same for row offsets (a horizon held in view while the camera pans "
+                    "sideways can be taken for a row offset)")
+              .add("profile-radius", &P::profile_radius, 1, 1000,
+                   "the line profiles' high-pass: the frame minus its mean over 2r+1 neighbouring "
+                   "lines (lines); offsets wider than that are left to the pairs")
+              .add("profile-views", &P::profile_views, 2, 100000,
+                   "differing views of a line needed before its profile offset is applied")
+              .add("profile-memory", &P::profile_memory, 2, 100000,
+                   "views averaged by a line's profile offset; fewer follow drift faster")
+              .add("profile-every", &P::profile_every, 1, 1000,
+                   "frames between line-profile measurements (each costs two medians per line over "
+                   "every "
+                   "second sample of it)")
+              .add("profile-distinct", &P::profile_distinct, 0, 100,
+                   "a line's profile is also a new view when it differs from each remembered one "
+                   "by this many times its standard error, without registration (zoom, forward "
+                   "motion); 0 = off: views along a short path are alike, and a scene edge along "
+                   "a line is learnt (null test, slow pan: 17 DN at 4 against 8.5 DN off)")
+              .add("profile-step", &P::profile_step, 0.5, 1000,
+                   "a new view of every line when the registered camera moved this far across the "
+                   "lines since the last view (pixels; x for the columns, y for the rows)"));
+      add_threads(tab);
+      return tab;
+    }();
     return t;
   }
 };
@@ -146,6 +158,25 @@ struct Learner {
 // Wiener weight of the mean of two independent estimates a, b of one part: the covariance of a
 // and b is the part's variance (their errors are independent), the rest of their variance is
 // error, which the mean halves.
+// Sum of n floats in double, through four partial sums (one chain of dependent additions would
+// bound the loop at one addition per 4 cycles).
+double sum_floats(const float* v, std::size_t n) noexcept {
+  double s[4] = {};
+  std::size_t i = 0;
+  for (; i + 4 <= n; i += 4)
+    for (int j = 0; j < 4; ++j) s[j] += v[i + j];
+  for (; i < n; ++i) s[0] += v[i];
+  return (s[0] + s[1]) + (s[2] + s[3]);
+}
+
+// The weight from the moments: the covariance cab and variances vaa, vbb of a and b.
+double split_half_from_moments(double cab, double vaa, double vbb, double& amplitude) {
+  const double cov = std::max(cab, 0.0);
+  const double err = std::max(0.5 * (vaa + vbb) - cov, 0.0);
+  amplitude = std::sqrt(cov);
+  return cov > 0 ? cov / (cov + 0.5 * err) : 0.0;
+}
+
 double split_half_weight(const float* a, const float* b, std::size_t n, double& amplitude) {
   double sa = 0, sb = 0;
   for (std::size_t i = 0; i < n; ++i) {
@@ -160,10 +191,8 @@ double split_half_weight(const float* a, const float* b, std::size_t n, double& 
     vaa += da * da;
     vbb += db * db;
   }
-  const double cov = std::max(cab / static_cast<double>(n), 0.0);
-  const double err = std::max(0.5 * (vaa + vbb) / static_cast<double>(n) - cov, 0.0);
-  amplitude = std::sqrt(cov);
-  return cov > 0 ? cov / (cov + 0.5 * err) : 0.0;
+  const double nd = static_cast<double>(n);
+  return split_half_from_moments(cab / nd, vaa / nd, vbb / nd, amplitude);
 }
 
 // The registration's residual statistic (1.2533 · mean |c − p|, the std of a Gaussian) at zero
@@ -250,8 +279,10 @@ struct Structured {
   // gain and bias views and the residual subsample.
   static WorkingBytes working_bytes(int w, int h, const Params& p) {
     const std::uint64_t planes = static_cast<std::uint64_t>(p.buffer) + 2u + 8u + 4u + 2u;
+    const int bands = (h + kBandRows - 1) / kBandRows;
     return {plane_bytes(w, h, planes * sizeof(float)) + plane_bytes(w, h, 1) / 4 +
-                64u * (static_cast<std::uint64_t>(w) + h) + 65536u,
+                64u * (static_cast<std::uint64_t>(w) + h) + plane_bytes(w, bands, 8) +
+                32u * static_cast<std::uint64_t>(bands) + 65536u,
             plane_bytes(w, h, 2 * sizeof(float))};
   }
 
@@ -363,6 +394,30 @@ struct Structured {
   };
   State state;
 
+  // The per-pixel passes run over bands of kBandRows rows, on the pool when there is one. The
+  // bands are fixed by the height, not by the thread count, and per-band sums combine in band
+  // order, so the output is the same for any number of threads.
+  static constexpr int kBandRows = 16;
+  std::unique_ptr<ThreadPool> pool;  // null when running on the caller's thread only
+  int nbands = 1;
+  std::vector<float> band_csum, band_ccnt;  // per band and column: the pair's column sums
+  std::vector<double> band_sum;             // per band: partial sums (3 each)
+  std::vector<float> band_lo, band_hi;      // per band: the input's range
+
+  // Calls f(y0, y1, band) for every band [y0, y1) of the frame's rows.
+  template <class F>
+  void over_bands(F&& f) const noexcept {
+    auto job = [&](int b, int) noexcept {
+      const int y0 = b * kBandRows;
+      f(y0, std::min(state.h, y0 + kBandRows), b);
+    };
+    if (pool) {
+      pool->run(nbands, job);
+    } else {
+      for (int b = 0; b < nbands; ++b) job(b, 0);
+    }
+  }
+
   void init(const MethodSetup<Params>& s) {
     State& m = state;
     m.w = s.width;
@@ -395,6 +450,14 @@ struct Structured {
     m.prof_se.assign(lines, 0.0f);
     m.prof_tmp.reserve(lines);
     m.prof_acc.reserve(static_cast<std::size_t>(m.w) + 1);
+    nbands = (m.h + kBandRows - 1) / kBandRows;
+    band_csum.assign(static_cast<std::size_t>(nbands) * m.w, 0.0f);
+    band_ccnt.assign(static_cast<std::size_t>(nbands) * m.w, 0.0f);
+    band_sum.assign(3 * static_cast<std::size_t>(nbands), 0.0);
+    band_lo.assign(static_cast<std::size_t>(nbands), 0.0f);
+    band_hi.assign(static_cast<std::size_t>(nbands), 0.0f);
+    const int threads = worker_threads(s.params.threads);
+    if (threads > 1 && nbands > 1) pool = std::make_unique<ThreadPool>(threads);
     m.pyr_key.build(m.reg_key.data(), m.w, m.h, m.levels);
     m.pyr_cur.build(m.reg_key.data(), m.w, m.h, m.levels);
     m.pyr_pair.build(m.reg_key.data(), m.w, m.h, m.levels);
@@ -425,12 +488,16 @@ struct Structured {
     // Each column's whole offset once, into prof_med (free between profile measurements).
     for (int x = 0; x < m.w; ++x)
       m.prof_med[x] = wc * (m.l[0].col[x] + m.l[1].col[x]) + pc * m.prof_col.value[x];
-    for (int y = 0; y < m.h; ++y) {
-      const float r = wr * (m.l[0].row[y] + m.l[1].row[y]) + pr * m.prof_row.value[y];
-      const std::size_t b = static_cast<std::size_t>(y) * m.w;
-      for (int x = 0; x < m.w; ++x)
-        m.applied[b + x] = r + m.prof_med[x] + wg * (m.l[0].grain[b + x] + m.l[1].grain[b + x]);
-    }
+    const float* cx = m.prof_med.data();
+    const float *ga = m.l[0].grain.data(), *gb = m.l[1].grain.data();
+    float* a = m.applied.data();
+    over_bands([&](int y0, int y1, int) noexcept {
+      for (int y = y0; y < y1; ++y) {
+        const float r = wr * (m.l[0].row[y] + m.l[1].row[y]) + pr * m.prof_row.value[y];
+        const std::size_t b = static_cast<std::size_t>(y) * m.w;
+        for (int x = 0; x < m.w; ++x) a[b + x] = r + cx[x] + wg * (ga[b + x] + gb[b + x]);
+      }
+    });
   }
 
   // Learner L's residual of the pair (cur = this frame's raw y, past = ring slot j) at the whole
@@ -440,28 +507,30 @@ struct Structured {
     State& m = state;
     const int w = m.w, h = m.h;
     m.sample.clear();
-    for (int y = 0; y < h; ++y) {
-      float* e = m.e.data() + static_cast<std::size_t>(y) * w;
-      const int y2 = y + dy;
-      if (y2 < 0 || y2 >= h) {
-        std::fill(e, e + w, std::numeric_limits<float>::quiet_NaN());
-        continue;
+    over_bands([&](int ya, int yb, int) noexcept {
+      for (int y = ya; y < yb; ++y) {
+        float* e = m.e.data() + static_cast<std::size_t>(y) * w;
+        const int y2 = y + dy;
+        if (y2 < 0 || y2 >= h) {
+          std::fill(e, e + w, std::numeric_limits<float>::quiet_NaN());
+          continue;
+        }
+        const float* yc = m.y.data() + static_cast<std::size_t>(y) * w;
+        const float* yp = yj + static_cast<std::size_t>(y2) * w;
+        const float* sp = sub + static_cast<std::size_t>(y2) * w;
+        const float* g1 = L.grain.data() + static_cast<std::size_t>(y) * w;
+        const float* g2 = L.grain.data() + static_cast<std::size_t>(y2) * w;
+        const float dr = L.row[y] - L.row[y2];
+        const int x0 = std::max(0, -dx), x1 = std::min(w, w - dx);
+        std::fill(e, e + std::min(x0, w), std::numeric_limits<float>::quiet_NaN());
+        if (x1 < w) std::fill(e + std::max(x1, 0), e + w, std::numeric_limits<float>::quiet_NaN());
+        const float* c1 = L.col.data();
+        for (int x = x0; x < x1; ++x) {
+          const int x2 = x + dx;
+          e[x] = (yc[x] - yp[x2] - sp[x2]) - (g1[x] - g2[x2]) - (c1[x] - c1[x2]) - dr;
+        }
       }
-      const float* yc = m.y.data() + static_cast<std::size_t>(y) * w;
-      const float* yp = yj + static_cast<std::size_t>(y2) * w;
-      const float* sp = sub + static_cast<std::size_t>(y2) * w;
-      const float* g1 = L.grain.data() + static_cast<std::size_t>(y) * w;
-      const float* g2 = L.grain.data() + static_cast<std::size_t>(y2) * w;
-      const float dr = L.row[y] - L.row[y2];
-      const int x0 = std::max(0, -dx), x1 = std::min(w, w - dx);
-      std::fill(e, e + std::min(x0, w), std::numeric_limits<float>::quiet_NaN());
-      if (x1 < w) std::fill(e + std::max(x1, 0), e + w, std::numeric_limits<float>::quiet_NaN());
-      const float* c1 = L.col.data();
-      for (int x = x0; x < x1; ++x) {
-        const int x2 = x + dx;
-        e[x] = (yc[x] - yp[x2] - sp[x2]) - (g1[x] - g2[x2]) - (c1[x] - c1[x2]) - dr;
-      }
-    }
+    });
     // Every 29th value (co-prime with usual widths, so no column is favoured).
     for (std::size_t i = 0; i < m.n; i += 29)
       if (m.e[i] == m.e[i]) m.sample.push_back(m.e[i]);
@@ -474,34 +543,50 @@ struct Structured {
   // The scene's change over the sub-pixel remainder (fx, fy) of a pair, f·∇S, in m.sub: the
   // gradient of the corrected paired frame after a 3×3 mean, which leaves the scene's slope and
   // divides the pattern's white grain (whose gradient is no scene) by 3.
-  void subpixel_term(const float* yj, double fx, double fy) {
+  // z_ready: m.e already holds yj − applied (the pair step registered it).
+  void subpixel_term(const float* yj, double fx, double fy, bool z_ready) {
     State& m = state;
     const int w = m.w, h = m.h;
     float* z = m.e.data();
-    for (std::size_t i = 0; i < m.n; ++i) z[i] = yj[i] - m.applied[i];
-    // Only the frame's outer two rows and columns stay 0: the interior is written below.
-    for (int y = 0; y < h; ++y) {
-      float* r = m.sub.data() + static_cast<std::size_t>(y) * w;
-      if (y < 2 || y + 2 >= h) {
-        std::fill(r, r + w, 0.0f);
-      } else {
-        for (int x = 0; x < std::min(2, w); ++x) r[x] = r[w - 1 - x] = 0.0f;
+    const float* ap = m.applied.data();
+    if (!z_ready)
+      over_bands([&](int y0, int y1, int) noexcept {
+        const std::size_t i1 = static_cast<std::size_t>(y1) * w;
+        for (std::size_t i = static_cast<std::size_t>(y0) * w; i < i1; ++i) z[i] = yj[i] - ap[i];
+      });
+    float* sm = m.smooth.data();
+    float* sb = m.sub.data();
+    // The 3×3 mean as a sum of three rows' 3-sums (held in sub until the gradient replaces them).
+    over_bands([&](int y0, int y1, int) noexcept {
+      for (int y = y0; y < y1; ++y) {
+        const std::size_t b = static_cast<std::size_t>(y) * w;
+        for (int x = 1; x + 1 < w; ++x) sb[b + x] = z[b + x - 1] + z[b + x] + z[b + x + 1];
       }
-    }
-    for (int y = 1; y + 1 < h; ++y)
-      for (int x = 1; x + 1 < w; ++x) {
-        const std::size_t i = static_cast<std::size_t>(y) * w + x;
-        m.smooth[i] = (z[i - w - 1] + z[i - w] + z[i - w + 1] + z[i - 1] + z[i] + z[i + 1] +
-                       z[i + w - 1] + z[i + w] + z[i + w + 1]) *
-                      (1.0f / 9);
+    });
+    over_bands([&](int y0, int y1, int) noexcept {
+      for (int y = std::max(y0, 1); y < std::min(y1, h - 1); ++y) {
+        const std::size_t b = static_cast<std::size_t>(y) * w;
+        for (int x = 1; x + 1 < w; ++x)
+          sm[b + x] = (sb[b + x - w] + sb[b + x] + sb[b + x + w]) * (1.0f / 9);
       }
+    });
     const float hx = static_cast<float>(0.5 * fx), hy = static_cast<float>(0.5 * fy);
-    for (int y = 2; y + 2 < h; ++y)
-      for (int x = 2; x + 2 < w; ++x) {
-        const std::size_t i = static_cast<std::size_t>(y) * w + x;
-        m.sub[i] =
-            hx * (m.smooth[i + 1] - m.smooth[i - 1]) + hy * (m.smooth[i + w] - m.smooth[i - w]);
+    over_bands([&](int y0, int y1, int) noexcept {
+      for (int y = y0; y < y1; ++y) {
+        // Only the frame's outer two rows and columns stay 0.
+        float* r = sb + static_cast<std::size_t>(y) * w;
+        if (y < 2 || y + 2 >= h) {
+          std::fill(r, r + w, 0.0f);
+          continue;
+        }
+        for (int x = 0; x < std::min(2, w); ++x) r[x] = r[w - 1 - x] = 0.0f;
+        const std::size_t b = static_cast<std::size_t>(y) * w;
+        for (int x = 2; x + 2 < w; ++x) {
+          const std::size_t i = b + x;
+          sb[i] = hx * (sm[i + 1] - sm[i - 1]) + hy * (sm[i + w] - sm[i - w]);
+        }
       }
+    });
   }
 
   // One pair's update of learner L: lines first (each column's mean residual over its rows is
@@ -511,46 +596,57 @@ struct Structured {
     State& m = state;
     const int w = m.w, h = m.h;
     const float lim = static_cast<float>(p.outlier * std::max(scale, 0.5));
-    std::fill(m.csum_f.begin(), m.csum_f.end(), 0.0f);
-    std::fill(m.ccnt_f.begin(), m.ccnt_f.end(), 0.0f);
     // Branch-free so that it vectorises: a pixel outside the overlap (NaN) or an outlier adds 0
-    // and is marked NaN for the grain step; the row sums go through 8 partial sums.
-    for (int y = 0; y < h; ++y) {
-      float* e = m.e.data() + static_cast<std::size_t>(y) * w;
-      float ps[8] = {}, pc[8] = {};
-      int x = 0;
-      for (; x + 8 <= w; x += 8)
-        for (int j = 0; j < 8; ++j) {
-          const float v = e[x + j];
+    // and is marked NaN for the grain step; the row sums go through 8 partial sums, the column
+    // sums through one row of partial sums per band.
+    over_bands([&](int y0, int y1, int band) noexcept {
+      float* cs = band_csum.data() + static_cast<std::size_t>(band) * w;
+      float* cc = band_ccnt.data() + static_cast<std::size_t>(band) * w;
+      std::fill(cs, cs + w, 0.0f);
+      std::fill(cc, cc + w, 0.0f);
+      for (int y = y0; y < y1; ++y) {
+        float* e = m.e.data() + static_cast<std::size_t>(y) * w;
+        float ps[8] = {}, pc[8] = {};
+        int x = 0;
+        for (; x + 8 <= w; x += 8)
+          for (int j = 0; j < 8; ++j) {
+            const float v = e[x + j];
+            const bool ok = std::fabs(v) <= lim;
+            const float vm = ok ? v : 0.0f, c = ok ? 1.0f : 0.0f;
+            cs[x + j] += vm;
+            cc[x + j] += c;
+            ps[j] += vm;
+            pc[j] += c;
+            e[x + j] = ok ? v : std::numeric_limits<float>::quiet_NaN();
+          }
+        for (; x < w; ++x) {
+          const float v = e[x];
           const bool ok = std::fabs(v) <= lim;
           const float vm = ok ? v : 0.0f, c = ok ? 1.0f : 0.0f;
-          m.csum_f[x + j] += vm;
-          m.ccnt_f[x + j] += c;
-          ps[j] += vm;
-          pc[j] += c;
-          e[x + j] = ok ? v : std::numeric_limits<float>::quiet_NaN();
+          cs[x] += vm;
+          cc[x] += c;
+          ps[0] += vm;
+          pc[0] += c;
+          e[x] = ok ? v : std::numeric_limits<float>::quiet_NaN();
         }
-      for (; x < w; ++x) {
-        const float v = e[x];
-        const bool ok = std::fabs(v) <= lim;
-        const float vm = ok ? v : 0.0f, c = ok ? 1.0f : 0.0f;
-        m.csum_f[x] += vm;
-        m.ccnt_f[x] += c;
-        ps[0] += vm;
-        pc[0] += c;
-        e[x] = ok ? v : std::numeric_limits<float>::quiet_NaN();
+        double rs = 0, rc = 0;
+        for (int j = 0; j < 8; ++j) {
+          rs += ps[j];
+          rc += pc[j];
+        }
+        m.rsum[y] = rs;
+        m.rcnt[y] = rc;
       }
-      double rs = 0, rc = 0;
-      for (int j = 0; j < 8; ++j) {
-        rs += ps[j];
-        rc += pc[j];
+    });
+    std::fill(m.csum.begin(), m.csum.end(), 0.0);
+    std::fill(m.ccnt.begin(), m.ccnt.end(), 0.0);
+    for (int band = 0; band < nbands; ++band) {
+      const float* cs = band_csum.data() + static_cast<std::size_t>(band) * w;
+      const float* cc = band_ccnt.data() + static_cast<std::size_t>(band) * w;
+      for (int x = 0; x < w; ++x) {
+        m.csum[x] += cs[x];
+        m.ccnt[x] += cc[x];
       }
-      m.rsum[y] = rs;
-      m.rcnt[y] = rc;
-    }
-    for (int x = 0; x < w; ++x) {
-      m.csum[x] = m.csum_f[x];
-      m.ccnt[x] = m.ccnt_f[x];
     }
     const double lr = 0.5 / std::min(L.pairs + 1, static_cast<double>(p.line_memory));
     const double gr = 0.5 / std::min(L.pairs + 1, static_cast<double>(p.grain_memory));
@@ -573,22 +669,6 @@ struct Structured {
           L.row[y] += d;
           L.row[y + dy] -= d;
         }
-    if (p.grain) {
-      const float g = static_cast<float>(gr);
-      for (int y = 0; y < h; ++y) {
-        const float* e = m.e.data() + static_cast<std::size_t>(y) * w;
-        float* g1 = L.grain.data() + static_cast<std::size_t>(y) * w;
-        float* g2 = L.grain.data() + static_cast<std::ptrdiff_t>(y + dy) * w + dx;
-        const float r = rows ? static_cast<float>(rm[y]) : 0.0f;
-        for (int x = 0; x < w; ++x) {
-          if (!(e[x] == e[x])) continue;
-          const float d = g * (e[x] - r - (cols ? static_cast<float>(cm[x]) : 0.0f));
-          g1[x] += d;
-          g2[x] -= d;
-        }
-      }
-    }
-    L.pairs += 1;
     // The parts' means are not observable from differences: keep each at zero.
     auto centre = [](std::vector<float>& v) {
       double s = 0;
@@ -596,9 +676,59 @@ struct Structured {
       const float mu = static_cast<float>(s / static_cast<double>(v.size()));
       for (float& x : v) x -= mu;
     };
+    if (p.grain) learn_grain(L, static_cast<float>(gr), dx, dy, cols, rows);
+    L.pairs += 1;
     centre(L.col);
     centre(L.row);
-    centre(L.grain);
+  }
+
+  // The grain's share of one pair: each valid residual e(x), less its row and column means, is
+  // added at x and subtracted at x + d (scaled by g), then the grain is centred. Computed per
+  // pixel from the two residuals that reach it, in the order a row-major sweep applies them
+  // (the subtraction first when its source x − d comes earlier), so bands are independent.
+  void learn_grain(Learner& L, float g, int dx, int dy, bool cols, bool rows) {
+    State& m = state;
+    const int w = m.w, h = m.h;
+    float* d = m.smooth.data();  // free once the sub-pixel term is in the residual
+    const float* ep = m.e.data();
+    float* cf = m.csum_f.data();  // the column means as floats, once
+    for (int x = 0; x < w; ++x) cf[x] = cols ? static_cast<float>(m.csum[x]) : 0.0f;
+    over_bands([&](int y0, int y1, int) noexcept {
+      for (int y = y0; y < y1; ++y) {
+        const float* e = ep + static_cast<std::size_t>(y) * w;
+        float* o = d + static_cast<std::size_t>(y) * w;
+        const float r = rows ? static_cast<float>(m.rsum[y]) : 0.0f;
+        for (int x = 0; x < w; ++x) o[x] = e[x] == e[x] ? g * (e[x] - r - cf[x]) : 0.0f;
+      }
+    });
+    const bool sub_first = dy > 0 || (dy == 0 && dx > 0);
+    const int xa = std::max(0, dx), xb = std::min(w, w + dx);  // x − dx inside the row
+    float* gp = L.grain.data();
+    over_bands([&](int y0, int y1, int band) noexcept {
+      double sum = 0;
+      for (int y = y0; y < y1; ++y) {
+        float* gr = gp + static_cast<std::size_t>(y) * w;
+        const float* a = d + static_cast<std::size_t>(y) * w;
+        const int ys = y - dy;
+        const float* bs = ys >= 0 && ys < h ? d + static_cast<std::size_t>(ys) * w : nullptr;
+        const int lo = bs ? xa : w, hi = bs ? xb : w;
+        auto apply = [&](int x, float b) {
+          gr[x] = sub_first ? (gr[x] - b) + a[x] : (gr[x] + a[x]) - b;
+        };
+        for (int x = 0; x < std::min(lo, w); ++x) apply(x, 0.0f);
+        for (int x = lo; x < hi; ++x) apply(x, bs[x - dx]);
+        for (int x = std::max(hi, lo); x < w; ++x) apply(x, 0.0f);
+        sum += sum_floats(gr, static_cast<std::size_t>(w));
+      }
+      band_sum[static_cast<std::size_t>(band)] = sum;
+    });
+    double s = 0;
+    for (int band = 0; band < nbands; ++band) s += band_sum[static_cast<std::size_t>(band)];
+    const float mu = static_cast<float>(s / static_cast<double>(m.n));
+    over_bands([&](int y0, int y1, int) noexcept {
+      const std::size_t i1 = static_cast<std::size_t>(y1) * w;
+      for (std::size_t i = static_cast<std::size_t>(y0) * w; i < i1; ++i) gp[i] -= mu;
+    });
   }
 
   void update_weights(const Params& p, bool grain = true) {
@@ -611,9 +741,51 @@ struct Structured {
         split_half_weight(m.l[0].col.data(), m.l[1].col.data(), m.l[0].col.size(), m.amp_col);
     m.weight_row =
         split_half_weight(m.l[0].row.data(), m.l[1].row.data(), m.l[0].row.size(), m.amp_row);
-    if (grain)
-      m.weight_grain =
-          split_half_weight(m.l[0].grain.data(), m.l[1].grain.data(), m.n, m.amp_grain);
+    if (grain) m.weight_grain = grain_split_half_weight(m.amp_grain);
+  }
+
+  // split_half_weight of the two grains, with its sums per band (combined in band order).
+  double grain_split_half_weight(double& amplitude) {
+    State& m = state;
+    const float *a = m.l[0].grain.data(), *b = m.l[1].grain.data();
+    const int w = m.w;
+    auto combine = [&](int k) {
+      double t = 0;
+      for (int band = 0; band < nbands; ++band)
+        t += band_sum[3 * static_cast<std::size_t>(band) + k];
+      return t;
+    };
+    over_bands([&](int y0, int y1, int band) noexcept {
+      const std::size_t i0 = static_cast<std::size_t>(y0) * w,
+                        len = static_cast<std::size_t>(y1 - y0) * w;
+      band_sum[3 * static_cast<std::size_t>(band)] = sum_floats(a + i0, len);
+      band_sum[3 * static_cast<std::size_t>(band) + 1] = sum_floats(b + i0, len);
+    });
+    const double nd = static_cast<double>(m.n);
+    const double ma = combine(0) / nd, mb = combine(1) / nd;
+    over_bands([&](int y0, int y1, int band) noexcept {
+      // Four partial sums each: one chain of dependent additions would bound the loop.
+      double cab[4] = {}, vaa[4] = {}, vbb[4] = {};
+      const std::size_t i1 = static_cast<std::size_t>(y1) * w;
+      std::size_t i = static_cast<std::size_t>(y0) * w;
+      for (; i + 4 <= i1; i += 4)
+        for (int j = 0; j < 4; ++j) {
+          const double da = a[i + j] - ma, db = b[i + j] - mb;
+          cab[j] += da * db;
+          vaa[j] += da * da;
+          vbb[j] += db * db;
+        }
+      for (; i < i1; ++i) {
+        const double da = a[i] - ma, db = b[i] - mb;
+        cab[0] += da * db;
+        vaa[0] += da * da;
+        vbb[0] += db * db;
+      }
+      band_sum[3 * static_cast<std::size_t>(band)] = (cab[0] + cab[1]) + (cab[2] + cab[3]);
+      band_sum[3 * static_cast<std::size_t>(band) + 1] = (vaa[0] + vaa[1]) + (vaa[2] + vaa[3]);
+      band_sum[3 * static_cast<std::size_t>(band) + 2] = (vbb[0] + vbb[1]) + (vbb[2] + vbb[3]);
+    });
+    return split_half_from_moments(combine(0) / nd, combine(1) / nd, combine(2) / nd, amplitude);
   }
 
   void set_diagnostics(Diagnostics& d) const noexcept {
@@ -643,14 +815,28 @@ struct Structured {
     State& m = state;
     const Params& p = io.params;
     const int w = m.w, h = m.h;
-    float lo = std::numeric_limits<float>::infinity(), hi = -lo;
-    copy_with_range(io.in, m.y.data(), lo, hi);
     m.info = StructuredFrameInfo{};
     if (io.frame == 0) m.start();
     const int finest = std::min(p.register_level, m.levels - 1);
     // Registration runs on the corrected frame: the pattern left in it pulls shifts to zero.
     float* reg = m.zj.data();
-    for (std::size_t i = 0; i < m.n; ++i) reg[i] = m.y[i] - m.applied[i];
+    float* yp = m.y.data();
+    const float* ap = m.applied.data();
+    over_bands([&](int y0, int y1, int band) noexcept {
+      float l = std::numeric_limits<float>::infinity(), u = -l;
+      copy_rows_with_range(io.in, yp, y0, y1, l, u);
+      const std::size_t i1 = static_cast<std::size_t>(y1) * w;
+      for (std::size_t i = static_cast<std::size_t>(y0) * w; i < i1; ++i) reg[i] = yp[i] - ap[i];
+      band_lo[static_cast<std::size_t>(band)] = l;
+      band_hi[static_cast<std::size_t>(band)] = u;
+    });
+    float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+    for (int band = 0; band < nbands; ++band) {
+      const float l = band_lo[static_cast<std::size_t>(band)],
+                  u = band_hi[static_cast<std::size_t>(band)];
+      lo = l < lo ? l : lo;
+      hi = u > hi ? u : hi;
+    }
     m.pyr_cur.build(reg, w, h, m.levels);
     // The camera's position: this frame registered directly to the key frame (a frame pair
     // chained frame to frame accumulates the pattern's pull toward zero shift), the guess the
@@ -753,11 +939,14 @@ struct Structured {
   void write_output(MethodStep<Params>& io, float lo, float hi) const {
     const State& m = state;
     const float range = hi - lo, blo = lo - range, bhi = hi + range;
-    for (int y = 0; y < m.h; ++y) {
-      const std::size_t b = static_cast<std::size_t>(y) * m.w;
-      float* o = io.out.row(y);
-      for (int x = 0; x < m.w; ++x) o[x] = std::clamp(m.y[b + x] - m.applied[b + x], blo, bhi);
-    }
+    const float *yp = m.y.data(), *ap = m.applied.data();
+    over_bands([&](int y0, int y1, int) noexcept {
+      for (int y = y0; y < y1; ++y) {
+        const std::size_t b = static_cast<std::size_t>(y) * m.w;
+        float* o = io.out.row(y);
+        for (int x = 0; x < m.w; ++x) o[x] = std::clamp(yp[b + x] - ap[b + x], blo, bhi);
+      }
+    });
   }
 
   // Chooses the buffered frame whose displacement from this one is closest to a non-zero whole
@@ -784,12 +973,16 @@ struct Structured {
     const float* yj = m.ring.data() + static_cast<std::size_t>(best) * m.n;
     // The buffered frame corrected with today's estimate, registered directly to this one.
     float* zj = m.e.data();
-    for (std::size_t i = 0; i < m.n; ++i) zj[i] = yj[i] - m.applied[i];
+    const float* ap = m.applied.data();
+    over_bands([&](int y0, int y1, int) noexcept {
+      const std::size_t i1 = static_cast<std::size_t>(y1) * w;
+      for (std::size_t i = static_cast<std::size_t>(y0) * w; i < i1; ++i) zj[i] = yj[i] - ap[i];
+    });
     m.pyr_pair.build(zj, w, h, m.levels);
     const int finest = std::min(p.register_level, m.levels - 1);
     const double gx = m.pos_x - m.ring_x[best], gy = m.pos_y - m.ring_y[best];
     const Shift sh = register_translation(m.pyr_pair, m.pyr_cur, gx, gy, finest, p.margin);
-    if (!learn_from(p, frame, yj, m.pyr_pair, sh)) return;
+    if (!learn_from(p, frame, yj, m.pyr_pair, sh, /*z_ready=*/true)) return;
     // The direct registration is the better position of this frame relative to the pair's.
     m.pos_x = m.ring_x[best] + sh.dx;
     m.pos_y = m.ring_y[best] + sh.dy;
@@ -810,8 +1003,9 @@ struct Structured {
   // registered at sh, when the registration passes every test: confident, explaining the
   // frames' difference better than no shift, one translation over the frame, long enough and
   // close to a whole-pixel vector. Returns whether it learnt.
+  // z_ready: m.e holds yj − applied already.
   bool learn_from(const Params& p, long long frame, const float* yj, const Pyramid& pj,
-                  const Shift& sh) {
+                  const Shift& sh, bool z_ready = false) {
     State& m = state;
     const int w = m.w, h = m.h;
     const int finest = std::min(p.register_level, m.levels - 1);
@@ -827,7 +1021,7 @@ struct Structured {
       return false;
     const int dx = static_cast<int>(rx), dy = static_cast<int>(ry);
     Learner& L = m.l[learner_of(p, frame)];
-    subpixel_term(yj, sh.dx - rx, sh.dy - ry);
+    subpixel_term(yj, sh.dx - rx, sh.dy - ry, z_ready);
     const double scale = pair_residual(L, yj, dx, dy, m.sub.data());
     learn_pair(L, p, dx, dy, scale);
     // The weights move slowly: the grain's (two passes over both planes) is renewed every 4th
