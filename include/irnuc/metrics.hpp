@@ -204,6 +204,19 @@ enum class MetricBetter {
   near_raw,  ///< closest to the raw's value: compared as the ratio to the raw's, best at 1
 };
 
+/// What a consumer asks the table for when it needs a metric for a job rather than a column:
+/// the verdict of `irnuc compare`, its convergence and frame picks, the demo. Each role but
+/// none is held by exactly one metric (metric_of_role()).
+enum class MetricRole {
+  none,
+  truth_error,  ///< the error against a truth: with one, the lowest decides the verdict
+  truth_match,  ///< the match with a truth: a run has converged once it stays above a level
+  texture,      ///< truth-free residual pattern and texture: falls when the pattern is removed
+  stripes,      ///< truth-free residual stripes (DN), read only when the raw has stripes
+  detail,       ///< frame-to-frame scene detail, read over the raw's: ≈ 1 the scene was kept
+  leak,         ///< how much the correction follows the scene, over the raw's detail: ≈ 0 kept
+};
+
 /// Options of MetricSpec::with_truth.
 struct MetricArgs {
   double peak = 1;      ///< PSNR peak, finite and > 0 (read only by MetricSpec::uses_peak)
@@ -222,6 +235,10 @@ struct MetricSpec {
   /// Needs the previous frame too (NaN for the first): SequenceMetrics streams it, there is
   /// no single-frame function.
   bool temporal = false;
+  /// What the metric is called in a sentence ("column noise"), in messages such as the
+  /// verdict's.
+  const char* term;
+  MetricRole role = MetricRole::none;
   const char* meaning;   ///< one line: what a value says
   const char* computed;  ///< one line: how it is computed
   double FrameMetrics::*field;
@@ -245,6 +262,11 @@ struct MetricSpec {
   int compare_width = 0, compare_decimals = 0;
   /// needs raw: the metric is shown over the raw's value of this metric (a name), not in DN.
   const char* over = nullptr;
+  /// `irnuc demo`'s table: the column heading's word ("" for not shown; "WORD first" and
+  /// "WORD final"), its width and decimals. A truth-free metric shown there is also printed
+  /// for the truth.
+  const char* demo = "";
+  int demo_width = 0, demo_decimals = 0;
 };
 
 /// Every metric, in FrameMetrics order (the order of the CSV columns).
@@ -252,6 +274,9 @@ std::span<const MetricSpec> metric_table();
 
 /// The entry called `name`, or null.
 const MetricSpec* find_metric(std::string_view name);
+
+/// The entry with role `r` (not MetricRole::none). Cost: a scan of the table.
+const MetricSpec& metric_of_role(MetricRole r);
 
 /// The value of metric `s` in `m` (FrameMetrics by entry).
 inline double metric_value(const FrameMetrics& m, const MetricSpec& s) { return m.*s.field; }

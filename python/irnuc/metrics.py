@@ -23,13 +23,22 @@ from . import _irnuc
 
 def metric_table():
     """Every metric of the C++ table, in CSV column order: a list of dicts (name, unit, better
-    'lower'/'higher'/'near_raw', needs 'truth'/'none'/'raw', temporal, meaning, computed, label,
-    figure, caption, log_axis, in_compare, compare, over)."""
+    'lower'/'higher'/'near_raw', needs 'truth'/'none'/'raw', temporal, term, role, meaning,
+    computed, label, figure, caption, log_axis, in_compare, compare, over, demo)."""
     return _irnuc.metric_table()
 
 
 #: name -> the metric's table entry (a dict, see metric_table()).
 METRICS = {m["name"]: m for m in metric_table()}
+
+
+def of_role(role):
+    """The table entry holding `role` ('truth_error', 'truth_match', 'texture', 'stripes',
+    'detail' or 'leak'; see MetricRole in include/irnuc/metrics.hpp). KeyError for another."""
+    for m in METRICS.values():
+        if role != "none" and m["role"] == role:
+            return m
+    raise KeyError(f"no metric has the role {role!r}")
 
 #: The columns of evaluate() and of ``irnuc evaluate --csv``, in order.
 COLUMNS = ("frame",) + tuple(n for n, m in METRICS.items() if m["needs"] != "raw")
@@ -63,7 +72,7 @@ del _n
 __doc__ += "".join(f"    {n:<11} {_describe(m)}\n" for n, m in METRICS.items())
 
 __all__ = _GENERATED + ["sharpness_ratio", "scene_leak", "COLUMNS", "METRICS", "metric_table",
-                        "evaluate", "summary"]
+                        "of_role", "evaluate", "summary"]
 
 
 def sharpness_ratio(raw, corrected, frames=None):

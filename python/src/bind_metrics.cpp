@@ -158,6 +158,8 @@ py::dict evaluate(py::handle test_o, py::handle truth_o, py::handle peak_o, cons
 py::list table() {
   static const char* const needs[] = {"truth", "none", "raw"};
   static const char* const better[] = {"lower", "higher", "near_raw"};
+  static const char* const role[] = {"none",    "truth_error", "truth_match", "texture",
+                                     "stripes", "detail",      "leak"};
   py::list l;
   for (const MetricSpec& s : metric_table()) {
     py::dict d;
@@ -166,6 +168,8 @@ py::list table() {
     d["better"] = better[static_cast<int>(s.better)];
     d["needs"] = needs[static_cast<int>(s.needs)];
     d["temporal"] = s.temporal;
+    d["term"] = s.term;
+    d["role"] = role[static_cast<int>(s.role)];
     d["meaning"] = s.meaning;
     d["computed"] = s.computed;
     d["uses_peak"] = s.uses_peak;
@@ -176,6 +180,7 @@ py::list table() {
     d["in_compare"] = s.in_compare;
     d["compare"] = s.compare;
     d["over"] = s.over ? py::object(py::str(s.over)) : py::object(py::none());
+    d["demo"] = s.demo;
     l.append(d);
   }
   return l;
@@ -186,8 +191,10 @@ py::list table() {
 void bind_metrics(py::module_& m) {
   m.def("metric_table", &table,
         "Every metric, in the order of the CSV columns: a list of dicts (name, unit, better "
-        "'lower'/'higher'/'near_raw', needs 'truth'/'none'/'raw', temporal, meaning, computed, "
-        "uses_peak, label, figure, caption, log_axis, in_compare, compare, over).");
+        "'lower'/'higher'/'near_raw', needs 'truth'/'none'/'raw', temporal, term, role "
+        "'none'/'truth_error'/'truth_match'/'texture'/'stripes'/'detail'/'leak', meaning, "
+        "computed, uses_peak, label, figure, caption, log_axis, in_compare, compare, over, "
+        "demo).");
   m.def("_metric", &metric, py::arg("name"), py::arg("a"), py::arg("b") = py::none(),
         py::arg("peak") = py::none(), py::arg("window") = 8,
         "One metric per frame (used by irnuc.metrics; see there).");

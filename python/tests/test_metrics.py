@@ -97,3 +97,18 @@ def test_summary():
     first, last = metrics.summary(np.arange(20.0))
     assert first == 0 and last == 18.5
     assert metrics.summary([4.0]) == (4.0, 4.0)
+
+
+def test_of_role_finds_each_role_in_the_table():
+    roles = ["truth_error", "truth_match", "texture", "stripes", "detail", "leak"]
+    table = metrics.metric_table()
+    for role in roles:
+        holders = [m for m in table if m["role"] == role]
+        assert len(holders) == 1, role
+        assert metrics.of_role(role) == holders[0]
+    assert {m["role"] for m in table} <= set(roles) | {"none"}
+    assert all(m["term"] for m in table)
+    assert metrics.of_role("leak")["over"] == metrics.of_role("detail")["name"]
+    for bad in ("none", "no such role"):
+        with pytest.raises(KeyError):
+            metrics.of_role(bad)

@@ -367,3 +367,48 @@ TEST(Metrics, TableCoversEveryFieldOnce) {
     }
   }
 }
+
+// Each role is held by exactly one metric, of the kind the role's consumers (the verdict, the
+// convergence of compare, its frame picks) read it as, and every metric has a term for prose.
+TEST(Metrics, EveryRoleIsHeldOnceByAMetricOfItsKind) {
+  const MetricRole roles[] = {MetricRole::truth_error, MetricRole::truth_match,
+                              MetricRole::texture,     MetricRole::stripes,
+                              MetricRole::detail,      MetricRole::leak};
+  for (const MetricRole r : roles) {
+    int holders = 0;
+    for (const MetricSpec& s : metric_table()) holders += s.role == r;
+    EXPECT_EQ(holders, 1) << static_cast<int>(r);
+    EXPECT_EQ(metric_of_role(r).role, r);
+  }
+  EXPECT_THROW(metric_of_role(MetricRole::none), InvalidArgument);
+  const MetricSpec& err = metric_of_role(MetricRole::truth_error);
+  EXPECT_EQ(err.needs, MetricNeeds::truth);
+  EXPECT_EQ(err.better, MetricBetter::lower);
+  EXPECT_NE(*err.compare, '\0');  // the verdict's winner key
+  const MetricSpec& match = metric_of_role(MetricRole::truth_match);
+  EXPECT_EQ(match.needs, MetricNeeds::truth);
+  EXPECT_EQ(match.better, MetricBetter::higher);
+  for (const MetricRole r : {MetricRole::texture, MetricRole::stripes}) {
+    EXPECT_EQ(metric_of_role(r).needs, MetricNeeds::none);
+    EXPECT_EQ(metric_of_role(r).better, MetricBetter::lower);
+    EXPECT_FALSE(metric_of_role(r).temporal);
+  }
+  EXPECT_STREQ(metric_of_role(MetricRole::stripes).unit, "DN");  // VerdictRules::few_stripes_dn
+  const MetricSpec& detail = metric_of_role(MetricRole::detail);
+  EXPECT_EQ(detail.better, MetricBetter::near_raw);
+  EXPECT_TRUE(detail.temporal);
+  const MetricSpec& leak = metric_of_role(MetricRole::leak);
+  EXPECT_EQ(leak.needs, MetricNeeds::raw);
+  ASSERT_NE(leak.over, nullptr);
+  EXPECT_STREQ(leak.over, detail.name);  // the verdict reads it over the raw's detail
+  for (const MetricSpec* s : {&detail, &leak}) EXPECT_NE(*s->compare, '\0') << s->name;
+  for (const MetricSpec& s : metric_table()) {
+    ASSERT_NE(s.term, nullptr) << s.name;
+    EXPECT_NE(*s.term, '\0') << s.name;
+    if (*s.demo) {
+      // "WORD first" fits the column.
+      EXPECT_GE(s.demo_width, static_cast<int>(std::string(s.demo).size()) + 6) << s.name;
+      EXPECT_GE(s.demo_decimals, 0) << s.name;
+    }
+  }
+}

@@ -398,6 +398,7 @@ namespace {
 
 using B = MetricBetter;
 using N = MetricNeeds;
+using R = MetricRole;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // The metric table: one entry per FrameMetrics field, in its order.
@@ -406,6 +407,8 @@ const MetricSpec kMetrics[] = {
      .unit = "DN",
      .better = B::lower,
      .needs = N::truth,
+     .term = "RMSE",
+     .role = R::truth_error,
      .meaning = "the error against the truth; 0 when identical",
      .computed = "sqrt((1/n) sum (t - c)^2) over the n pixels",
      .field = &FrameMetrics::rmse,
@@ -420,11 +423,15 @@ const MetricSpec kMetrics[] = {
      .decimals = 3,
      .compare = "rmse",
      .compare_width = 10,
-     .compare_decimals = 2},
+     .compare_decimals = 2,
+     .demo = "RMSE",
+     .demo_width = 12,
+     .demo_decimals = 2},
     {.name = "rmse_paper",
      .unit = "DN",
      .better = B::lower,
      .needs = N::truth,
+     .term = "eq. 8 RMSE",
      .meaning = "the paper's eq. 8 as printed; shrinks with the pixel count, so it compares "
                 "only runs of one frame size",
      .computed = "(1/n) sqrt(sum (t - c)^2) = rmse / sqrt(n)",
@@ -440,6 +447,8 @@ const MetricSpec kMetrics[] = {
      .unit = "",
      .better = B::higher,
      .needs = N::truth,
+     .term = "Q",
+     .role = R::truth_match,
      .meaning = "the paper's eq. 9, in [-1, 1]; 1 iff identical to the truth",
      .computed = "Wang-Bovik Q with the whole frame's means, variances and covariance",
      .field = &FrameMetrics::q,
@@ -453,11 +462,15 @@ const MetricSpec kMetrics[] = {
      .decimals = 5,
      .compare = "q",
      .compare_width = 8,
-     .compare_decimals = 4},
+     .compare_decimals = 4,
+     .demo = "Q",
+     .demo_width = 10,
+     .demo_decimals = 4},
     {.name = "uqi",
      .unit = "",
      .better = B::higher,
      .needs = N::truth,
+     .term = "UQI",
      .meaning = "Wang & Bovik's universal quality index, in [-1, 1]; 1 iff identical",
      .computed = "Q on every 8x8 sliding window, averaged (NaN for a frame smaller than 8x8)",
      .field = &FrameMetrics::uqi,
@@ -472,6 +485,7 @@ const MetricSpec kMetrics[] = {
      .unit = "dB",
      .better = B::higher,
      .needs = N::truth,
+     .term = "PSNR",
      .meaning = "peak signal-to-noise ratio; +inf when identical",
      .computed = "10 log10(peak^2 / MSE), peak 2^bits - 1 of the reference's type by default",
      .field = &FrameMetrics::psnr,
@@ -485,6 +499,8 @@ const MetricSpec kMetrics[] = {
      .unit = "",
      .better = B::lower,
      .needs = N::none,
+     .term = "roughness",
+     .role = R::texture,
      .meaning = "residual pattern and scene texture; 0 for a constant frame (falls with blur too)",
      .computed =
          "(‖h ∗ f‖₁ + ‖hᵀ ∗ f‖₁) / ‖f‖₁ with h = [1, −1]: first differences over the L1 norm",
@@ -498,11 +514,16 @@ const MetricSpec kMetrics[] = {
      .decimals = 5,
      .compare = "roughness",
      .compare_width = 10,
-     .compare_decimals = 5},
+     .compare_decimals = 5,
+     .demo = "rough",
+     .demo_width = 11,
+     .demo_decimals = 5},
     {.name = "colnoise",
      .unit = "DN",
      .better = B::lower,
      .needs = N::none,
+     .term = "column noise",
+     .role = R::stripes,
      .meaning = "residual vertical stripes (and the scene's own column structure)",
      .computed = "N-1 std of the column means minus their 9-column moving average",
      .field = &FrameMetrics::colnoise,
@@ -521,6 +542,7 @@ const MetricSpec kMetrics[] = {
      .unit = "DN",
      .better = B::lower,
      .needs = N::none,
+     .term = "row noise",
      .meaning = "residual horizontal stripes (and the scene's own row structure)",
      .computed = "N-1 std of the row means minus their 9-row moving average",
      .field = &FrameMetrics::rownoise,
@@ -536,6 +558,8 @@ const MetricSpec kMetrics[] = {
      .better = B::near_raw,
      .needs = N::none,
      .temporal = true,
+     .term = "sharpness",
+     .role = R::detail,
      .meaning = "frame-to-frame scene detail (the static pattern cancels); over the raw's: ~1 "
                 "kept, < 1 blurred or burned in, > 1 flicker",
      .computed = "RMS of the 3x3-minus-17x17 box band-pass of the frame's difference from the "
@@ -554,6 +578,8 @@ const MetricSpec kMetrics[] = {
      .better = B::lower,
      .needs = N::raw,
      .temporal = true,
+     .term = "scene leak",
+     .role = R::leak,
      .meaning = "how much the correction follows the scene; over the raw's sharpness: ~0 it "
                 "learned only the static pattern, larger = blur or burn-in",
      .computed = "sharpness of the correction (corrected - raw)",
@@ -577,6 +603,13 @@ FrameMetrics no_metrics() {
 }  // namespace
 
 std::span<const MetricSpec> metric_table() { return kMetrics; }
+
+const MetricSpec& metric_of_role(MetricRole r) {
+  for (const MetricSpec& s : kMetrics)
+    if (r != MetricRole::none && s.role == r) return s;
+  throw InvalidArgument("metric_of_role: no metric has role " +
+                        std::to_string(static_cast<int>(r)));
+}
 
 const MetricSpec* find_metric(std::string_view name) {
   for (const MetricSpec& s : kMetrics)
