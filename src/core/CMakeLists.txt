@@ -8,7 +8,7 @@
 #   badpix     bad-pixel maps and their replacement
 #   methods    one file per method, the method declaration and the registry
 #   sim        the simulator (scenes, motion, fixed pattern, temporal noise)
-#   metrics    RMSE, Q, roughness and the other quality measures
+#   metrics    the quality metrics and their table
 set(IRNUC_CORE_ROOMS "" CACHE INTERNAL "")
 function(irnuc_core_room room)
   cmake_parse_arguments(R "" "" "USES;SOURCES" ${ARGN})

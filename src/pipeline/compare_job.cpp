@@ -156,9 +156,11 @@ void summarise(CompareRow& row, const CompareResult& res, const CompareJob& job,
   row.summary = mean_metrics(row.frames, a, b);
   if (res.with_truth) {
     // Converged at the frame after the last one below the level (NaN counts as below).
+    const MetricSpec& match = metric_of_role(MetricRole::truth_match);
     std::int64_t last_bad = -1;
     for (std::size_t i = 0; i < row.frames.size(); ++i)
-      if (!(row.frames[i].q >= job.q_converged)) last_bad = static_cast<std::int64_t>(i);
+      if (!(metric_value(row.frames[i], match) >= job.q_converged))
+        last_bad = static_cast<std::int64_t>(i);
     const std::int64_t nf = static_cast<std::int64_t>(row.frames.size());
     row.converged = last_bad + 1 >= nf ? -1 : res.range0 + last_bad + 1;
   }
@@ -225,12 +227,17 @@ std::vector<std::pair<std::int64_t, std::string>> pick_shown_frames(
                             " (frame numbers are 0-based, as in the input)");
     add(k, "chosen");
   }
+  // The raw's frame-to-frame change: the detail role.
+  const MetricSpec& detail = metric_of_role(MetricRole::detail);
+  const auto change = [&](std::int64_t k) {
+    return metric_value(raw_frames[static_cast<std::size_t>(k)], detail);
+  };
   std::int64_t still = -1, moving = -1;
   for (std::int64_t k = std::max<std::int64_t>(1, n / 4); k < n; ++k) {
-    const double s = raw_frames[static_cast<std::size_t>(k)].sharpness;
+    const double s = change(k);
     if (!std::isfinite(s)) continue;
-    if (still < 0 || s < raw_frames[static_cast<std::size_t>(still)].sharpness) still = k;
-    if (moving < 0 || s > raw_frames[static_cast<std::size_t>(moving)].sharpness) moving = k;
+    if (still < 0 || s < change(still)) still = k;
+    if (moving < 0 || s > change(moving)) moving = k;
   }
   if (still >= 0) add(still, "still");
   if (moving >= 0) add(moving, "moving");

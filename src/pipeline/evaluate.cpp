@@ -102,8 +102,8 @@ MetricsTable evaluate_sequences(const std::string& truth_path, const std::string
                                 FrameRange frames, const std::string& raw_path,
                                 MetricsTable* raw_table) {
   check_single_stdin({{"--truth", truth_path}, {"--test", test_path}, {"--raw", raw_path}});
-  // The frame before the range is read too (and not scored): the first frame's sharpness and
-  // scene leak need its predecessor, so a range scores as the same frames of a whole run do.
+  // The frame before the range is read too (and not scored): the first frame's temporal metrics
+  // need its predecessor, so a range scores as the same frames of a whole run do.
   const FrameRange read = frames.first > 0 ? FrameRange{frames.first - 1, frames.last} : frames;
   auto test = restrict_frames(open_sequence(test_path, hints), read, test_path);
   std::unique_ptr<SequenceReader> raw;

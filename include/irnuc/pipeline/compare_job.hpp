@@ -31,7 +31,7 @@ struct CompareJob {
   /// the scored frames (at least one).
   std::optional<std::int64_t> first, last;
   std::optional<double> peak;  ///< PSNR peak; default as `irnuc evaluate`
-  double q_converged = 0.95;   ///< Q level that defines convergence (Q is at most 1)
+  double q_converged = 0.95;   ///< MetricRole::truth_match level that defines convergence
   /// Frames (0-based) to capture for side-by-side pictures, besides the automatically picked
   /// still and moving ones; used only with frames_dir.
   std::vector<std::int64_t> show_frames;
@@ -48,8 +48,8 @@ struct CompareRow {
   std::vector<FrameMetrics> frames;  ///< per scored frame: frames[k] is input frame range0 + k
   std::vector<double> ghost_region;  ///< per frame |corrected − truth| in the object (or empty)
   FrameMetrics summary{};            ///< mean over the summary frames
-  /// First frame (input numbering) after which Q stays ≥ q_converged; -1 = never; unset
-  /// without a truth.
+  /// First frame (input numbering) after which the truth_match metric stays ≥ q_converged
+  /// (−1: never); unset without a truth.
   std::optional<std::int64_t> converged;
   double ghost_excess;                     ///< DN, NaN without a ghost sidecar
   double correct_seconds = 0, mpix_per_s;  ///< NaN for the raw row
@@ -80,8 +80,9 @@ struct CompareResult {
 
 /// The frames to show, numbered as in the input (the raw row's frames are first..first+n−1):
 /// the given ones, then the still and the moving frame picked from the raw row's per-frame
-/// sharpness (argmin and argmax over its frames max(1, n/4)..n−1, so the methods have had time
-/// to settle). Duplicates are dropped; a given frame outside the range throws InvalidArgument.
+/// value of the MetricRole::detail metric (argmin and argmax over its frames max(1, n/4)..n−1, so
+/// the methods have had time to settle). Duplicates are dropped; a given frame outside the range
+/// throws InvalidArgument.
 std::vector<std::pair<std::int64_t, std::string>> pick_shown_frames(
     const std::vector<FrameMetrics>& raw_frames, const std::vector<std::int64_t>& given,
     std::int64_t first = 0);
