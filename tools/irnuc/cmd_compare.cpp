@@ -41,6 +41,28 @@ std::string join(const std::vector<std::string>& v) {
   return s;
 }
 
+// "a, b" of the metrics with a compare column (only those that need a truth), by their
+// MetricSpec::term.
+std::string compare_terms(bool truth_only) {
+  std::vector<std::string> t;
+  for (const MetricSpec& s : metric_table())
+    if (*s.compare && (!truth_only || s.needs == MetricNeeds::truth)) t.push_back(s.term);
+  return join(t);
+}
+
+// "a and b" of the compare columns a winner must keep the scene for (truth-free, lower is
+// better: they also fall when a method burns the scene in), as compare_verdict() judges them.
+std::string pattern_columns() {
+  std::vector<std::string> c;
+  for (const MetricSpec& s : metric_table())
+    if (*s.compare && s.needs == MetricNeeds::none && s.better == MetricBetter::lower)
+      c.push_back(s.compare);
+  std::string out;
+  for (std::size_t i = 0; i < c.size(); ++i)
+    out += (i == 0 ? "" : i + 1 == c.size() ? " and " : ", ") + c[i];
+  return out;
+}
+
 // A number with `decimals` places, "-" when it is not finite (no truth, never converged).
 std::string cell(double v, int decimals) {
   if (!std::isfinite(v)) return "-";
@@ -108,7 +130,8 @@ void run(const CompareArgs& a) {
              r.range0 > 0 || !job.frames.whole()
                  ? fmt::format(" (frames {}..{})", r.range0, r.range0 + r.frames - 1)
                  : std::string(),
-             r.first, r.last - 1, r.with_truth ? "" : " (no truth: RMSE, Q, convergence n/a)");
+             r.first, r.last - 1,
+             r.with_truth ? "" : " (no truth: " + compare_terms(true) + ", convergence n/a)");
   const Verdict verdict = compare_verdict(r);
   // A winner's cell is marked with '*'.
   auto mark = [&](const char* column, const std::string& method, std::string text) {
@@ -143,12 +166,15 @@ void run(const CompareArgs& a) {
                cell(row.still.kept, 2), cell(row.still.map_scene, 2),
                cell(row.still.scene_loss, 2));
   }
+  // The columns of the detail and leak roles, explained here by what the role measures.
+  const char* const detail = metric_of_role(MetricRole::detail).compare;
+  const char* const leak = metric_of_role(MetricRole::leak).compare;
   fmt::print(
-      "* best of its column; roughness and colnoise count only the methods that keep the scene "
-      "(they\nalso fall when a method burns the scene in), leak only those that correct (one "
-      "that hardly\ncorrects leaks nothing). sharp: band-pass energy of frame-to-frame "
+      "* best of its column; {} count only the methods that keep the scene "
+      "(they\nalso fall when a method burns the scene in), {} only those that correct (one "
+      "that hardly\ncorrects leaks nothing). {}: band-pass energy of frame-to-frame "
       "differences relative to the\nraw's (static fixed pattern cancels): ~1 scene detail "
-      "kept, < 1 blurred or burned in, > 1\nflicker. leak: the same band-pass of the "
+      "kept, < 1 blurred or burned in, > 1\nflicker. {}: the same band-pass of the "
       "correction's own frame-to-frame change over the raw's:\n~0 = learned only the static "
       "pattern, larger = follows the scene. kept, map, loss: the still scene, from the temporal\n"
       "means over frames {}..{}, 9x9-smoothed and destriped: detail kept (corrected over raw), "
@@ -157,8 +183,8 @@ void run(const CompareArgs& a) {
       "share\n"
       "of the scene it takes away; map > {:g} with loss > {:g} burns the still scene in "
       "(docs/metrics.md).\n",
-      r.still_first, r.range0 + r.frames - 1, VerdictRules{}.max_map_scene,
-      VerdictRules{}.max_scene_loss);
+      pattern_columns(), leak, detail, leak, r.still_first, r.range0 + r.frames - 1,
+      VerdictRules{}.max_map_scene, VerdictRules{}.max_scene_loss);
   if (verdict.method.empty())
     fmt::print("verdict: none of these methods: {}.\n", verdict.reason);
   else
@@ -182,10 +208,9 @@ void run(const CompareArgs& a) {
 
 void add(CLI::App& app) {
   auto a = std::make_shared<CompareArgs>();
-  auto* c = app.add_subcommand(
-      "compare",
-      "run several NUC methods on one sequence and tabulate RMSE, Q, roughness, column "
-      "noise, convergence, ghost excess and speed");
+  auto* c = app.add_subcommand("compare", "run several NUC methods on one sequence and tabulate " +
+                                              compare_terms(false) +
+                                              ", convergence, ghost excess and speed");
   c->add_option("IN", a->in, "input sequence (a file or folder; read once per method)")->required();
   c->add_option("--truth", a->truth,
                 "truth sequence; a TRUTH.json/TRUTH.ghost.npy sidecar from `irnuc simulate "

@@ -1,9 +1,12 @@
 // SPDX-License-Identifier: Apache-2.0
 // `irnuc demo`: simulate the built-in scene, correct it with the default method, evaluate, report.
+#include <fmt/core.h>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "cli_options.hpp"
 #include "commands.hpp"
@@ -51,25 +54,37 @@ void run(const DemoArgs& a) {
   raw.write_csv(d + "metrics_raw.csv");
   cor.write_csv(d + "metrics_corrected.csv");
 
-  const FrameMetrics r0 = raw.first(), rl = raw.last_tenth(), c0 = cor.first(),
-                     cl = cor.last_tenth();
+  // The metrics the table shows in the demo: each as "WORD first" and "WORD final".
+  std::vector<const MetricSpec*> shown;
+  for (const MetricSpec& s : metric_table())
+    if (*s.demo) shown.push_back(&s);
   const std::size_t k = std::max<std::size_t>(1, cor.rows.size() / 10);
   std::printf("irnuc demo: %s on %lld simulated frames (128x128, 16-bit), against the truth\n",
               a.method.c_str(), static_cast<long long>(cs.frames));
-  std::printf("%-28s %12s %12s %10s %10s %11s %11s\n", "", "RMSE first", "RMSE final", "Q first",
-              "Q final", "rough first", "rough final");
-  std::printf("%-28s %12.2f %12.2f %10.4f %10.4f %11.5f %11.5f\n", "raw", r0.rmse, rl.rmse, r0.q,
-              rl.q, r0.roughness, rl.roughness);
-  std::printf("%-28s %12.2f %12.2f %10.4f %10.4f %11.5f %11.5f\n",
-              ("corrected (" + a.method + ")").c_str(), c0.rmse, cl.rmse, c0.q, cl.q, c0.roughness,
-              cl.roughness);
-  std::printf(
-      "(final = mean of the last %zu frames; truth roughness %.5f; %.1f Mpix/s correcting)\n", k,
-      [&] {
-        const MetricsTable t = evaluate_sequences("", sj.truth_out, {}, 65535.0);
-        return t.last_tenth().roughness;
-      }(),
-      cs.mpix_per_s);
+  std::string head = fmt::format("{:<28}", "");
+  for (const MetricSpec* s : shown)
+    head += fmt::format(" {:>{}} {:>{}}", fmt::format("{} first", s->demo), s->demo_width,
+                        fmt::format("{} final", s->demo), s->demo_width);
+  std::printf("%s\n", head.c_str());
+  const auto line = [&](const std::string& label, const MetricsTable& t) {
+    const FrameMetrics first = t.first(), last = t.last_tenth();
+    std::string l = fmt::format("{:<28}", label);
+    for (const MetricSpec* s : shown)
+      l += fmt::format(" {:>{}.{}f} {:>{}.{}f}", metric_value(first, *s), s->demo_width,
+                       s->demo_decimals, metric_value(last, *s), s->demo_width, s->demo_decimals);
+    std::printf("%s\n", l.c_str());
+  };
+  line("raw", raw);
+  line("corrected (" + a.method + ")", cor);
+  // The truth's own value of each truth-free metric shown: what a perfect correction reaches.
+  std::string truth_values;
+  const MetricsTable truth = evaluate_sequences("", sj.truth_out, {}, 65535.0);
+  for (const MetricSpec* s : shown)
+    if (s->needs == MetricNeeds::none)
+      truth_values += fmt::format("truth {} {:.{}f}; ", s->name,
+                                  metric_value(truth.last_tenth(), *s), s->demo_decimals);
+  std::printf("(final = mean of the last %zu frames; %s%.1f Mpix/s correcting)\n", k,
+              truth_values.c_str(), cs.mpix_per_s);
   if (!a.no_report) {
     const std::string rep = run_report(sj.raw_out, cj.output, cj.stats_path, sj.truth_out,
                                        d + "report", cj.meta_path, /*quiet=*/true);

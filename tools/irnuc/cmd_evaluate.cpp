@@ -1,9 +1,12 @@
 // SPDX-License-Identifier: Apache-2.0
 // `irnuc evaluate`: the per-frame metrics of metric_table() of a sequence, beside the raw input's
 // when given.
+#include <cctype>
 #include <cmath>
 #include <memory>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include <fmt/core.h>
 
@@ -22,7 +25,7 @@ struct EvaluateArgs {
   FramesOption frames;
 };
 
-// A number with `decimals` places, "-" when it is not finite (the first frame's sharpness).
+// A number with `decimals` places, "-" when it is not finite (a temporal metric's first frame).
 std::string cell(double v, int decimals) {
   if (!std::isfinite(v)) return "-";
   return fmt::format("{:.{}f}", v, decimals);
@@ -76,15 +79,31 @@ void print_raw_beside(const MetricsTable& raw, const MetricsTable& cor, const st
                  "-");
     }
   }
+  // What the roles say, named by the table: the truth-free metrics where lower is better
+  // reward blur and burn-in, the detail ratio and the leak do not.
+  std::string lower;
+  std::vector<const MetricSpec*> pattern;
+  for (const MetricSpec& s : metric_table())
+    if (s.needs == MetricNeeds::none && s.better == MetricBetter::lower) pattern.push_back(&s);
+  for (std::size_t i = 0; i < pattern.size(); ++i)
+    lower += (i == 0                    ? ""
+              : i + 1 == pattern.size() ? " and "
+                                        : ", ") +
+             std::string(pattern[i]->name);
+  const MetricSpec& detail = metric_of_role(MetricRole::detail);
+  const MetricSpec& leak = metric_of_role(MetricRole::leak);
+  std::string leak_label = leak.label;
+  if (!leak_label.empty()) leak_label[0] = static_cast<char>(std::toupper(leak_label[0]));
   fmt::print(
-      "roughness and column/row noise also fall when a correction blurs the scene or burns it "
-      "in;\nthe sharpness ratio does not: about 1 = scene detail kept, below 1 = blurred or "
+      "{} also fall when a correction blurs the scene or burns it "
+      "in;\nthe {} ratio does not: about 1 = scene detail kept, below 1 = blurred or "
       "burned in,\nabove 1 = flicker added (band-pass of frame-to-frame differences, where the "
-      "static\nfixed pattern cancels).\nScene leak: the same band-pass of the correction's "
-      "(corrected - raw) frame-to-frame change,\nover the raw's sharpness (as compare's leak): "
+      "static\nfixed pattern cancels).\n{}: the same band-pass of the correction's "
+      "(corrected - raw) frame-to-frame change,\nover the raw's {} (as compare's {}): "
       "about 0 = the "
       "correction learned only the static pattern, larger =\nit follows the scene (blur, burn-in "
-      "while the scene moves).\n");
+      "while the scene moves).\n",
+      lower, detail.name, leak_label, leak.over, leak.compare);
 }
 
 void run(const EvaluateArgs& a) {
@@ -118,8 +137,9 @@ void add(CLI::App& app) {
   c->add_option("--truth", a->truth, "reference sequence (blackbody-corrected or simulated truth)");
   c->add_option("--test", a->test, "sequence to evaluate (corrected or raw)")->required();
   c->add_option("--raw", a->raw_in,
-                "the raw input the test was corrected from: prints its no-reference measures "
-                "beside the test's, with the ratios (sharpness ratio < 1: blurred or burned in)");
+                std::string("the raw input the test was corrected from: prints its no-reference "
+                            "measures beside the test's, with the ratios (") +
+                    metric_of_role(MetricRole::detail).name + " ratio < 1: blurred or burned in)");
   const auto plain = evaluate_columns(false), with_raw = evaluate_columns(true);
   c->add_option("--csv", a->csv,
                 "per-frame CSV: " + column_list(plain, 0) + " (+ " +
