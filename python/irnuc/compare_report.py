@@ -15,13 +15,13 @@ import numpy as np
 
 from ._atomic import replacing_file, save_figure
 from .frame_figures import bin2, correction_png, strip_png
-from .metrics import metric_table
+from .metrics import metric_table, of_role
 
 #: What each figure and column rewards, shown on the page (see docs/metrics.md).
 JUDGING_NOTE = (
     "Roughness and column noise fall when the fixed pattern is removed, but they also fall when "
     "a method blurs the scene or burns it into its estimate: a smoother picture is not always a "
-    "better one. The sharpness ratio (band-pass energy of the frame-to-frame differences, "
+    f"better one. The {of_role('detail')['term']} ratio (band-pass energy of the frame-to-frame differences, "
     "corrected over raw; the static fixed pattern cancels there) penalises that: about 1 means "
     "the scene detail was kept, below 1 blurred or burned in, above 1 flicker added. The scene "
     "leak applies the same band-pass to each correction's own change (corrected - raw): about 0 "

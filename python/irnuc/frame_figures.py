@@ -4,7 +4,7 @@
 
     strip_png(path, panels, title)       one row (or rows) of frames, one display stretch
     correction_png(path, maps, title)    corrected - raw maps, each on its own symmetric scale
-    pick_frames(sharpness, given)        the frames to show: given ones, a still and a moving one
+    pick_frames(change, given)           the frames to show: given ones, a still and a moving one
     bin2(frame)                          2x2 binning for large frames
 
 Figures use matplotlib's object-oriented API on the Agg canvas (no pyplot state) and are
@@ -37,14 +37,14 @@ def bin2(f):
     return 0.25 * (f[0::2, 0::2] + f[1::2, 0::2] + f[0::2, 1::2] + f[1::2, 1::2])
 
 
-def pick_frames(sharpness, given=()):
+def pick_frames(change, given=()):
     """[(frame, label)]: the `given` 0-based frames ("chosen"), then the "still" and the "moving"
-    frame: the least and the most raw frame-to-frame change (irnuc.metrics.sharpness of the
-    raw), searched over frames max(1, n // 4) .. n - 1 so that a correction has had time to
+    frame: the least and the most raw frame-to-frame `change` (per frame: the raw's metric of
+    the table's detail role, irnuc.metrics.of_role("detail")), searched over frames max(1, n // 4) .. n - 1 so that a correction has had time to
     settle. Duplicates are dropped. The same rule as ``irnuc compare --report``.
     Raises ValueError for a given frame outside 0..n-1.
     """
-    s = np.asarray(sharpness, dtype=np.float64)
+    s = np.asarray(change, dtype=np.float64)
     n = s.size
     out = []
 

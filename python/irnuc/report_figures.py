@@ -17,8 +17,9 @@ show=None)`` with arrays or paths; the arguments are those of ``irnuc report``. 
     METRIC.png        each metric of irnuc.metric_table() with a figure, raw and corrected:
                       with a truth those against it (the paper's Figs 3c-d), without one the
                       truth-free ones
-    sharpness.png     band-pass RMS of the frame-to-frame differences, raw and corrected: the
-                      corrected below the raw = scene blurred or burned in (irnuc.metrics)
+    DETAIL.png        the metric of the table's detail role (band-pass RMS of the
+                      frame-to-frame differences), raw and corrected: the corrected below the
+                      raw = scene blurred or burned in (irnuc.metrics)
     side_NNNNN.png    raw | corrected at the --show-frames (0-based) and at an automatically
                       picked still and moving frame (least / most raw frame-to-frame change)
     correction_map.png  mean of corrected - raw over the last 10 % of the frames: what the
@@ -42,7 +43,7 @@ import sys
 import numpy as np
 
 from ._atomic import replacing_file, replacing_folder, save_figure
-from .metrics import metric_table
+from .metrics import metric_table, of_role
 from .frame_figures import bin2, correction_png, pick_frames, strip_png
 from .report_data import (Sequence, diagnostic_figures, diagnostic_notes, parse_frame_range,
                           check_run_meta, read_meta, read_stats, stats_in_range)
@@ -274,10 +275,13 @@ figcaption{font-size:.85em;color:#555}.note{color:#666;font-size:.9em}
 """
 
 
+#: The metrics the no-truth judgement reads, by their role in the table.
+DETAIL, LEAK = of_role("detail"), of_role("leak")
+
 #: What each figure rewards (see docs/metrics.md), printed under the summary table.
 JUDGING_NOTE = (
     "Roughness, column and row noise fall when the fixed pattern is removed, but also when the "
-    "scene is blurred or burned into the estimate: they reward blur. The sharpness ratio "
+    f"scene is blurred or burned into the estimate: they reward blur. The {DETAIL['term']} ratio "
     "(band-pass energy of the frame-to-frame differences, where the static fixed pattern "
     "cancels) penalises it: about 1 = scene detail kept, below 1 = blurred or burned in, above "
     "1 = flicker added. The scene leak applies the same band-pass to the correction's own "
@@ -348,10 +352,11 @@ def _html_page(meta, sim, n, shape, rows, diag, figures, with_truth, notes, inpu
         parts.append(_table(["diagnostic", "first", "last 10 %"],
                             [[d["stat"], d["first"], d["last10"]] for d in diag]))
     if judge:
-        parts.append(f"<p>Sharpness ratio (corrected / raw, last 10 % of the frames): "
-                     f"<b>{esc(_fmt(judge['sharpness_ratio']))}</b>; scene leak (the "
-                     f"correction's own frame-to-frame change over the raw's, same frames): "
-                     f"<b>{esc(_fmt(judge['scene_leak']))}</b>. {esc(JUDGING_NOTE)}</p>")
+        parts.append(f"<p>{esc(DETAIL['term'].capitalize())} ratio (corrected / raw, last 10 % "
+                     f"of the frames): <b>{esc(_fmt(judge['sharpness_ratio']))}</b>; "
+                     f"{esc(LEAK['term'])} (the correction's own frame-to-frame change over the "
+                     f"raw's, same frames): <b>{esc(_fmt(judge[LEAK['name']]))}</b>. "
+                     f"{esc(JUDGING_NOTE)}</p>")
     for note in notes:
         parts.append(f"<p class='note'>{esc(note)}</p>")
     parts.append("<h2>Figures</h2>")
@@ -365,7 +370,7 @@ def _html_page(meta, sim, n, shape, rows, diag, figures, with_truth, notes, inpu
 
 
 def _judging_figures(rs, cs, ev_raw, ev_cor, show_frames, xm, out, figures, first=0):
-    """The no-truth judgement: the sharpness figure, raw | corrected at the chosen and the
+    """The no-truth judgement: the detail role's figure, raw | corrected at the chosen and the
     automatically picked frames, and the correction map. Returns the summary entries.
     show_frames index the range (0 = its first frame); names and captions number frames as in
     the raw input (first + index)."""
@@ -374,16 +379,18 @@ def _judging_figures(rs, cs, ev_raw, ev_cor, show_frames, xm, out, figures, firs
     n = len(rs)
     k = max(1, n // 10)
     last = np.arange(max(1, n - k), n) if n > 1 else np.arange(0)
-    ratio = sharpness_ratio(ev_raw["sharpness"], ev_cor["sharpness"], frames=last)
+    detail = DETAIL["name"]
+    ratio = sharpness_ratio(ev_raw[detail], ev_cor[detail], frames=last)
     if n > 1:
-        _metric_figure(xm, ev_raw["sharpness"], ev_cor["sharpness"], "sharpness (DN)",
-                       f"Sharpness: frame-to-frame detail (ratio {ratio:.3g})", "sharpness.png",
+        _metric_figure(xm, ev_raw[detail], ev_cor[detail], DETAIL["label"],
+                       f"{DETAIL['term'].capitalize()}: frame-to-frame detail (ratio {ratio:.3g})",
+                       f"{detail}.png",
                        "RMS of the spatial band-pass (3x3 minus 17x17 box mean) of each frame's "
                        "difference from the previous one. The static fixed pattern cancels "
                        "there, so the corrected curve should lie on the raw one: below it, the "
                        "scene was blurred or burned in; above it, flicker was added.",
                        out, figures)
-    picks = pick_frames(ev_raw["sharpness"], show_frames or ())
+    picks = pick_frames(ev_raw[detail], show_frames or ())
     idx = [p[0] for p in picks]
     r, c = rs.frames_at(idx), cs.frames_at(idx)
     big = rs.frame_shape[1] > 400
@@ -411,12 +418,12 @@ def _judging_figures(rs, cs, ev_raw, ev_cor, show_frames, xm, out, figures, firs
                                    cs.iter_frames(max(0, i0 - 1), n))):
         d = (b - a).astype(np.float32)
         if prev is not None:
-            leaks.append(float(_metric_sharpness(np.stack([prev, d]))[1]))
+            leaks.append(float(_detail(np.stack([prev, d]))[1]))
         prev = d
         if i0 == 0 or j > 0:
             acc = d.astype(np.float64) if acc is None else acc + d
     cmap = acc / (n - i0)
-    raw_sharp = np.asarray(ev_raw["sharpness"], dtype=np.float64)[n - len(leaks):]
+    raw_sharp = np.asarray(ev_raw[detail], dtype=np.float64)[n - len(leaks):]
     leak = (float(np.mean(leaks) / np.mean(raw_sharp))
             if leaks and np.isfinite(raw_sharp).all() and np.mean(raw_sharp) > 0 else float("nan"))
     amp, = correction_png(os.path.join(out, "correction_map.png"), [("corrected - raw", view(cmap))],
@@ -430,14 +437,14 @@ def _judging_figures(rs, cs, ev_raw, ev_cor, show_frames, xm, out, figures, firs
                                "pattern (stripes, pixel offsets) belongs here; scene outlines "
                                "mean the scene was burned into the estimate.",
                     "width": w, "height": h})
-    return {"sharpness_ratio": ratio, "scene_leak": leak,
+    return {"sharpness_ratio": ratio, LEAK["name"]: leak,
             "shown_frames": [{"frame": first + f, "label": lab} for f, lab in picks]}
 
 
-def _metric_sharpness(stack):
-    from .metrics import sharpness
+def _detail(stack):
+    from . import metrics
 
-    return sharpness(stack)
+    return getattr(metrics, DETAIL["name"])(stack)
 
 
 def _png_size(path):
@@ -567,7 +574,7 @@ def report(raw, corrected, stats=None, truth=None, out_dir="irnuc-report", meta=
                      diagnostic_notes(st, (md or {}).get("method")))
         xm = np.asarray(ev_raw["frame"], dtype=np.float64) + first
         # The metric table's figures: against the truth with one, else the truth-free ones
-        # (the temporal sharpness is drawn with the judgement below).
+        # (the temporal detail metric is drawn with the judgement below).
         for m in metric_table():
             if m["figure"] and not m["temporal"] and \
                     m["needs"] == ("truth" if ts is not None else "none"):
