@@ -25,6 +25,8 @@ import irnuc.metrics as M
 
 REPO = pathlib.Path(__file__).resolve().parents[1]
 LF = dict(shading_sigma=150.0, shading_cell=64.0, bands_sigma=60.0, bands_width=25.0)
+#: The error against the truth (RMSE): the metric of the table's truth_error role.
+ERROR = getattr(M, M.of_role("truth_error")["name"])
 
 
 def main():
@@ -70,13 +72,13 @@ def main():
                 z = np.load(f)
                 raw, truth = z["raw"], z["truth"]
                 k = max(1, raw.shape[0] // 10)
-                rr = M.rmse(truth, raw)
+                rr = ERROR(truth, raw)
                 line = f"{kind:5s} {im} {mo:10s} raw {rr[0]:7.1f} {np.mean(rr[-k:]):7.1f} |"
                 for i, meth in enumerate(methods):
                     t0 = time.time()
                     c, _ = irnuc.correct(raw, meth, **(params if i == 0 else {}))
                     dt = time.time() - t0
-                    rm = M.rmse(truth, c)
+                    rm = ERROR(truth, c)
                     line += f" {meth} {rm[0]:6.1f} {np.mean(rm[-k:]):6.1f} ({dt:.1f}s) |"
                 print(line, flush=True)
     return 0

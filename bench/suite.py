@@ -57,6 +57,10 @@ PROFILES = MOTIONS + tuple(f"{m}+lf" for m in LF_MOTIONS)
 SETS = ("main", "lf", "null")
 BIG_ERROR = 2000.0  # DN: "blunder" threshold of the error fraction
 SETTLE = 1.25       # frames to settle: RMSE stays within SETTLE x its final value
+#: The metrics of the simulated tables and of the summary, by their role in the metric table:
+#: the error against the truth (RMSE), the match with it (Q) and the stripes (column noise).
+ERR, MATCH, STRIPES = M.of_role("truth_error"), M.of_role("truth_match"), M.of_role("stripes")
+ERR0 = ERR["name"] + "0"  # the error of frame 0
 
 
 def log(*a):
@@ -163,9 +167,9 @@ def decode(path, frames, w=640, h=480):
 # ---------------------------------------------------------------------------------------------
 # Metrics
 
-def settle_frames(rmse, final):
-    """First frame k after which rmse[j] <= SETTLE * final for every j >= k (len if never)."""
-    bad = np.nonzero(~(rmse <= SETTLE * final))[0]
+def settle_frames(err, final):
+    """First frame k after which err[j] <= SETTLE * final for every j >= k (len if never)."""
+    bad = np.nonzero(~(err <= SETTLE * final))[0]
     return int(bad[-1] + 1) if bad.size else 0
 
 
@@ -176,11 +180,12 @@ def last10(n):
 def sim_row(truth, test, ghost, seconds):
     n = truth.shape[0]
     k = last10(n)
-    rm = M.rmse(truth, test)
+    rm = getattr(M, ERR["name"])(truth, test)
     final = float(np.mean(rm[-k:]))
     err = np.abs(test[-k:].astype(np.float32) - truth[-k:])
-    row = dict(rmse=final, rmse0=float(rm[0]), q=float(np.mean(M.q(truth[-k:], test[-k:]))),
-               ghost_excess=float("nan"), frac_gt_2000=float(np.mean(err > BIG_ERROR)),
+    row = {ERR["name"]: final, ERR0: float(rm[0]),
+           MATCH["name"]: float(np.mean(getattr(M, MATCH["name"])(truth[-k:], test[-k:])))}
+    row.update(ghost_excess=float("nan"), frac_gt_2000=float(np.mean(err > BIG_ERROR)),
                max_abs_error=float(err.max()), settle_frames=settle_frames(rm, final),
                mpix_s=(truth.size / seconds / 1e6) if seconds else float("nan"))
     if ghost is not None:
@@ -210,7 +215,8 @@ def real_row(frames, rng, seconds, nframes):
 # ---------------------------------------------------------------------------------------------
 # Tables
 
-SIM_COLS = [("rmse", "RMSE", "{:.1f}"), ("rmse0", "RMSE f0", "{:.1f}"), ("q", "Q", "{:.4f}"), ("ghost_excess", "ghost", "{:.1f}"),
+SIM_COLS = [(ERR["name"], ERR["term"], "{:.1f}"), (ERR0, f"{ERR['term']} f0", "{:.1f}"),
+            (MATCH["name"], MATCH["term"], "{:.4f}"), ("ghost_excess", "ghost", "{:.1f}"),
             ("frac_gt_2000", ">2000", "{:.5f}"), ("max_abs_error", "max|e|", "{:.0f}"),
             ("settle_frames", "settle", "{:d}"), ("mpix_s", "Mpix/s", "{:.1f}")]
 REAL_COLS = [(m["name"], m["label"].replace(" (DN)", ""), "{:.%df}" % (5 if not m["unit"] else 2))
@@ -249,7 +255,7 @@ def summary_rows(results, methods):
     for meth in ["raw"] + methods:
         row = {"method": meth}
         for m in cols:
-            v = [r["rmse"] for r in results
+            v = [r[ERR["name"]] for r in results
                  if r["method"] == meth and r["motion"] == m and r["kind"] == "sim"]
             row[m] = float(np.mean(v)) if v else float("nan")
         if has_ghost:
@@ -258,12 +264,13 @@ def summary_rows(results, methods):
         sims = [r for r in results if r["method"] == meth and r["kind"] == "sim"]
         row["frac"] = float(max(r["frac_gt_2000"] for r in sims)) if sims else float("nan")
         for s in reals:
-            v = [r["colnoise"] for r in results if r["method"] == meth and r["sequence"] == s]
+            v = [r[STRIPES["name"]] for r in results
+                 if r["method"] == meth and r["sequence"] == s]
             row[s] = v[0] if v else float("nan")
         sp = [r["mpix_s"] for r in results if r["method"] == meth and math.isfinite(r["mpix_s"])]
         row["mpix_s"] = float(np.median(sp)) if sp else float("nan")
         out.append(row)
-    spec = [(m, f"RMSE {m}", "{:.1f}") for m in cols]
+    spec = [(m, f"{ERR['term']} {m}", "{:.1f}") for m in cols]
     if has_ghost:
         spec.append(("ghost", "ghost excess", "{:.1f}"))
     spec.append(("frac", "max >2000 frac", "{:.5f}"))
@@ -282,8 +289,8 @@ def null_rows(results, methods):
         for m in cols:
             v = [r for r in results if r["method"] == meth and r["motion"] == m
                  and r["kind"] == "null"]
-            row[m] = (f"{np.mean([r['rmse0'] for r in v]):.1f} / "
-                      f"{np.mean([r['rmse'] for r in v]):.1f}") if v else "-"
+            row[m] = (f"{np.mean([r[ERR0] for r in v]):.1f} / "
+                      f"{np.mean([r[ERR['name']] for r in v]):.1f}") if v else "-"
         out.append(row)
     return out, [(m, f"{m} f0 / last", "{}") for m in cols]
 
@@ -419,10 +426,9 @@ def main(argv=None):
                  f"{a}-{b - 1}")
         for r in rows:
             results.append(dict(sequence=spec["name"], kind="real", image=spec["name"],
-                                motion="real", frames=n, width=w, height=h, rmse=float("nan"),
-                                q=float("nan"), ghost_excess=float("nan"),
-                                frac_gt_2000=float("nan"), max_abs_error=float("nan"),
-                                settle_frames=float("nan"), rmse0=float("nan"), **r))
+                                motion="real", frames=n, width=w, height=h,
+                                **{c: float("nan") for c, _, _ in SIM_COLS if c != "mpix_s"},
+                                **r))
         tables_txt.append(text_table(title, rows, REAL_COLS))
         tables_md.append(f"**{title}**\n\n" + md_table(rows, REAL_COLS))
         print(tables_txt[-1] + "\n", flush=True)
@@ -437,8 +443,7 @@ def main(argv=None):
 
     # CSV of every row
     fields = ["sequence", "kind", "image", "motion", "frames", "width", "height", "method",
-              "rmse", "rmse0", "q", "ghost_excess", "frac_gt_2000", "max_abs_error", "settle_frames",
-              "mpix_s"] + [m["name"] for m in REAL_METRICS]
+              ] + [c for c, _, _ in SIM_COLS] + [m["name"] for m in REAL_METRICS]
     tmp = out / "suite.csv.tmp"
     with open(tmp, "w", newline="") as f:
         wr = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
