@@ -371,9 +371,8 @@ TEST(Metrics, TableCoversEveryFieldOnce) {
 // Each role is held by exactly one metric, of the kind the role's consumers (the verdict, the
 // convergence of compare, its frame picks) read it as, and every metric has a term for prose.
 TEST(Metrics, EveryRoleIsHeldOnceByAMetricOfItsKind) {
-  const MetricRole roles[] = {MetricRole::truth_error, MetricRole::truth_match,
-                              MetricRole::texture,     MetricRole::stripes,
-                              MetricRole::detail,      MetricRole::leak};
+  const MetricRole roles[] = {MetricRole::truth_error, MetricRole::truth_match, MetricRole::texture,
+                              MetricRole::stripes,     MetricRole::detail,      MetricRole::leak};
   for (const MetricRole r : roles) {
     int holders = 0;
     for (const MetricSpec& s : metric_table()) holders += s.role == r;
