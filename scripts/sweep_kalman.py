@@ -44,15 +44,15 @@ def main():
         print(f"car_origin_1 raw frames 500-600: roughness {cr['roughness'].mean():.5f} colnoise {cr['colnoise'].mean():.2f}")
     print("mask alpha  R/auto | sim@900-1000: rmse      q  rough | sim last10%: rmse      q  rough | car 500-600: rough colnoise")
     for mask in a.masks.split(","):
-        sh(B, "correct", raw, "-o", f"{tmp}/c.npy", "--mask", mask, "--meta", f"{tmp}/m.json")
+        sh(B, "correct", raw, "-o", f"{tmp}/c.npy", "--method", "kalman", "--mask", mask, "--meta", f"{tmp}/m.json")
         r_sim = json.load(open(f"{tmp}/m.json"))["params"]["noise-var"]
         r_car = None
         if car:
-            sh(B, "correct", car, "-o", f"{tmp}/cc.npy", "--mask", mask, "--meta", f"{tmp}/mc.json")
+            sh(B, "correct", car, "-o", f"{tmp}/cc.npy", "--method", "kalman", "--mask", mask, "--meta", f"{tmp}/mc.json")
             r_car = json.load(open(f"{tmp}/mc.json"))["params"]["noise-var"]
         for alpha in a.alphas.split(","):
             for rs in map(float, a.rscales.split(",")):
-                common = ["--mask", mask, "--alpha", alpha, "--beta", alpha]
+                common = ["--method", "kalman", "--mask", mask, "--alpha", alpha, "--beta", alpha]
                 sh(B, "correct", raw, "-o", f"{tmp}/c.npy", *common, "--noise-var", str(r_sim * rs))
                 sh(B, "evaluate", "--truth", truth, "--test", f"{tmp}/c.npy", "--csv", f"{tmp}/e.csv")
                 d = csv(f"{tmp}/e.csv")
