@@ -106,11 +106,12 @@ TEST(Structured, ColumnPatternIsLearntAsColumns) {
   p.gain_sigma = 0;
   p.bias_sigma = 0;
   p.col_stripe_sigma = 200;
-  const StRun cols = run(p, {{"grain", 0}, {"rows", 0}});
+  const StRun cols = run(p, {{"grain", 0}, {"rows", 0}, {"gain", 0}});
   EXPECT_GT(cols.weight_columns, 0.9);
   EXPECT_LT(last10(cols.out_rmse), 0.25 * last10(cols.in_rmse));
-  // With the column part switched off, nothing else may take it for scene.
-  const StRun none = run(p, {{"grain", 0}, {"rows", 0}, {"columns", 0}});
+  // With the column part switched off too, nothing else may take it for scene. (The gain part
+  // alone would take column offsets for gain: it learns after the offsets, not instead of them.)
+  const StRun none = run(p, {{"grain", 0}, {"rows", 0}, {"columns", 0}, {"gain", 0}});
   EXPECT_EQ(none.max_change, 0.0);
 }
 
@@ -215,4 +216,17 @@ TEST(Structured, OutputIsTheSameForAnyNumberOfThreads) {
     ++k;
   }
   EXPECT_GT(paired, 20) << "nothing was learnt: the test proves nothing";
+}
+
+TEST(Structured, GainIsLearntAndTheNullTestHolds) {
+  // A gain-only pattern (no offsets): the offsets alone leave the gain's scene-shaped residue
+  // (what they learn is each pixel's offset at the scene levels it saw), the gain part removes
+  // more of it; on a perfect camera it still corrects nothing beyond the noise.
+  SimulationParams p = sim_params(Motion::pan, false, 300);
+  p.bias_sigma = 0;
+  const StRun off = run(p, {{"gain", 0}}), on = run(p);
+  EXPECT_LT(last10(on.out_rmse), 0.97 * last10(off.out_rmse));
+  const StRun null = run(sim_params(Motion::pan, true, 300));
+  for (std::size_t k = 0; k < null.out_rmse.size(); ++k)
+    ASSERT_LE(null.out_rmse[k], 1.5 * null.in_rmse[k]) << "frame " << k;
 }

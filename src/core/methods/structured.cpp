@@ -50,6 +50,9 @@ struct StructuredParams {
   int profile_every = 4;
   double profile_distinct = 0;
   double profile_step = 8;
+  bool gain = true;
+  int gain_memory = 32;
+  int gain_start = 16;
   int threads = 0;
 
   static const ParamTable<StructuredParams>& table() {
@@ -132,7 +135,17 @@ struct StructuredParams {
                    "a line is learnt (null test, slow pan: 17 DN at 4 against 8.5 DN off)")
               .add("profile-step", &P::profile_step, 0.5, 1000,
                    "a new view of every line when the registered camera moved this far across the "
-                   "lines since the last view (pixels; x for the columns, y for the rows)"));
+                   "lines since the last view (pixels; x for the columns, y for the rows)")
+              .flag("gain", &P::gain,
+                    "learn each pixel's gain too (its response relative to the array's), from the "
+                    "pairs' residual against the scene level: a pixel learns it in proportion to "
+                    "the temperature spread it has seen")
+              .add("gain-memory", &P::gain_memory, 1, 100000,
+                   "pairs over which the gain estimate averages (its learning rate is "
+                   "0.5/min(n + 1, gain-memory), normalised by the scene's spread)")
+              .add("gain-start", &P::gain_start, 0, 100000,
+                   "pairs each estimate learns offsets from before it learns gain (gain is "
+                   "slower and needs the offsets nearly right)"));
       add_threads(tab);
       return tab;
     }();
@@ -152,6 +165,7 @@ struct StructuredFrameInfo {
 // One independent estimate of the parts (two learn from alternate pairs).
 struct Learner {
   std::vector<float> col, row, grain;
+  std::vector<float> alpha;  // relative gain deviation: y = S + alpha·(S − level) + offsets
   double pairs = 0;
 };
 
@@ -214,6 +228,12 @@ double zero_shift_residual(const Pyramid& a, const Pyramid& b, int l, int m) {
 
 // The diagnostics set_diagnostics reports, in its order. The pair flag carries the end-of-run
 // note: without whole-pixel pairs nothing is learnt and the output is the input.
+// A pixel's relative gain deviation: its response between 0.1 and 10 times the array's.
+constexpr Bounds kAlphaBounds{-0.9, 9};
+// The gain's rate relative to the grain's: the gain must learn slower than the offsets, or it
+// takes up the offsets' still unlearnt residue (divided by the scene level, which is noise).
+constexpr double kGainShare = 0.5;
+
 constexpr DiagnosticSpec kStructuredDiagnostics[] = {
     {"shift-dx", "px", "registered displacement of the frame from the key frame, x", "shift",
      "Displacement from the key frame"},
@@ -243,12 +263,15 @@ constexpr DiagnosticSpec kStructuredDiagnostics[] = {
      "Applied share of each part"},
     {"weight-grain", "1", "weight of the pixel grain, in [0, 1]", "weights",
      "Applied share of each part"},
+    {"weight-gain", "1", "weight of the pixel gain, in [0, 1]", "weights",
+     "Applied share of each part"},
     {"amplitude-columns", "DN", "std of the column pattern the two estimates agree on",
      "amplitudes", "Measured amplitude of each part"},
     {"amplitude-rows", "DN", "std of the row pattern the two estimates agree on", "amplitudes",
      "Measured amplitude of each part"},
     {"amplitude-grain", "DN", "std of the pixel grain the two estimates agree on", "amplitudes",
      "Measured amplitude of each part"},
+    {"amplitude-gain", "1", "std of the relative pixel gain the two estimates agree on"},
     {"profile-columns", "DN", "RMS of the column offsets learnt from line profiles", "amplitudes",
      "Measured amplitude of each part"},
     {"profile-rows", "DN", "RMS of the row offsets learnt from line profiles", "amplitudes",
@@ -273,17 +296,17 @@ struct Structured {
       /*needs_calibration=*/false,
       kStructuredDiagnostics};
   using Params = StructuredParams;
-  // The ring of `buffer` past frames, the two learners' grains (learnt) and their column and
-  // row offsets, eight frame-sized scratch planes (registration image, key frame, input,
-  // residual, correction, smoothing), three registration pyramids (4/3 of a plane each), the
-  // gain and bias views and the residual subsample.
+  // The ring of `buffer` past frames, the two learners' grains and gains (learnt) and their
+  // column and row offsets, eight frame-sized scratch planes (registration image, key frame,
+  // input, residual, correction, smoothing), three registration pyramids (4/3 of a plane each),
+  // the gain and bias views and the residual subsample.
   static WorkingBytes working_bytes(int w, int h, const Params& p) {
-    const std::uint64_t planes = static_cast<std::uint64_t>(p.buffer) + 2u + 8u + 4u + 2u;
+    const std::uint64_t planes = static_cast<std::uint64_t>(p.buffer) + 4u + 8u + 4u + 2u;
     const int bands = (h + kBandRows - 1) / kBandRows;
     return {plane_bytes(w, h, planes * sizeof(float)) + plane_bytes(w, h, 1) / 4 +
                 64u * (static_cast<std::uint64_t>(w) + h) + plane_bytes(w, bands, 8) +
                 32u * static_cast<std::uint64_t>(bands) + 65536u,
-            plane_bytes(w, h, 2 * sizeof(float))};
+            plane_bytes(w, h, 4 * sizeof(float))};
   }
 
   struct State {
@@ -299,8 +322,10 @@ struct Structured {
     long long slot = 0;          // ring slot of the next frame
     long long weight_clock = 0;  // pairs learnt: the grain weight is renewed every 4th
     Learner l[2];
-    double weight_col = 0, weight_row = 0, weight_grain = 0;
-    double amp_col = 0, amp_row = 0, amp_grain = 0;
+    double weight_col = 0, weight_row = 0, weight_grain = 0, weight_gain = 0;
+    double amp_col = 0, amp_row = 0, amp_grain = 0, amp_gain = 0;
+    double level = 0;  // the scene level the gain deviations are relative to (frame 0's mean)
+    bool gain_active = false;                       // the applied gain (in `gain`) is not all 1
     LineProfile prof_col, prof_row;                 // offsets from line profiles
     double prof_amp_col = 0, prof_amp_row = 0;      // their RMS, DN
     double prof_ready_col = 0, prof_ready_row = 0;  // shares of lines seen in enough views
@@ -343,10 +368,12 @@ struct Structured {
       v.plane("columns-a", l[0].col, kLevelBounds);
       v.plane("rows-a", l[0].row, kLevelBounds);
       v.learnt("grain-a", l[0].grain, kLevelBounds);
+      v.learnt("gain-a", l[0].alpha, kAlphaBounds);
       v.scalar("pairs-a", l[0].pairs, Bounds{0, frames});
       v.plane("columns-b", l[1].col, kLevelBounds);
       v.plane("rows-b", l[1].row, kLevelBounds);
       v.learnt("grain-b", l[1].grain, kLevelBounds);
+      v.learnt("gain-b", l[1].alpha, kAlphaBounds);
       v.scalar("pairs-b", l[1].pairs, Bounds{0, frames});
       v.plane("registration-image", reg_key, kLevelBounds);
       v.whole("weight-clock", weight_clock, 0, frames);
@@ -356,6 +383,9 @@ struct Structured {
       v.scalar("amplitude-columns", amp_col, kSpreadBounds);
       v.scalar("amplitude-rows", amp_row, kSpreadBounds);
       v.scalar("amplitude-grain", amp_grain, kSpreadBounds);
+      v.scalar("weight-gain", weight_gain, kShareBounds);
+      v.scalar("amplitude-gain", amp_gain, kAlphaBounds);
+      v.scalar("gain-level", level, kLevelBounds);
       v.plane("key-frame", y_key, kLevelBounds);
       const Bounds views{0, 100000};
       v.plane("profile-column-views", prof_col.views, kLevelBounds);
@@ -382,9 +412,13 @@ struct Structured {
         std::fill(L.col.begin(), L.col.end(), 0.0f);
         std::fill(L.row.begin(), L.row.end(), 0.0f);
         std::fill(L.grain.begin(), L.grain.end(), 0.0f);
+        std::fill(L.alpha.begin(), L.alpha.end(), 0.0f);
         L.pairs = 0;
       }
       weight_col = weight_row = weight_grain = amp_col = amp_row = amp_grain = 0;
+      weight_gain = amp_gain = level = 0;
+      gain_active = false;
+      std::fill(gain.data(), gain.data() + gain.pixels(), 1.0f);
       prof_col.clear();
       prof_row.clear();
       prof_amp_col = prof_amp_row = prof_ready_col = prof_ready_row = 0;
@@ -432,6 +466,7 @@ struct Structured {
       L.col.assign(static_cast<std::size_t>(m.w), 0.0f);
       L.row.assign(static_cast<std::size_t>(m.h), 0.0f);
       L.grain.assign(m.n, 0.0f);
+      L.alpha.assign(m.n, 0.0f);
     }
     for (auto* v : {&m.reg_key, &m.y_key, &m.y, &m.zj, &m.e, &m.applied, &m.smooth, &m.sub})
       v->assign(m.n, 0);
@@ -498,14 +533,34 @@ struct Structured {
         for (int x = 0; x < m.w; ++x) a[b + x] = r + cx[x] + wg * (ga[b + x] + gb[b + x]);
       }
     });
+    // The applied gain A = 1 + w·(α_A + α_B)/2, kept within the state's bounds.
+    const float wa = p.gain ? static_cast<float>(0.5 * m.weight_gain) : 0.0f;
+    if (!(wa > 0)) {
+      if (m.gain_active) std::fill(m.gain.data(), m.gain.data() + m.gain.pixels(), 1.0f);
+      m.gain_active = false;
+      return;
+    }
+    m.gain_active = true;
+    const float *aa = m.l[0].alpha.data(), *ab = m.l[1].alpha.data();
+    float* A = m.gain.data();
+    over_bands([&](int y0, int y1, int) noexcept {
+      const std::size_t i1 = static_cast<std::size_t>(y1) * m.w;
+      for (std::size_t i = static_cast<std::size_t>(y0) * m.w; i < i1; ++i)
+        A[i] = 1.0f + std::clamp(wa * (aa[i] + ab[i]), -0.9f, 9.0f);
+    });
   }
 
   // Learner L's residual of the pair (cur = this frame's raw y, past = ring slot j) at the whole
   // displacement (dx, dy): e(x) = (y − E_L)(x) − (y_j − E_L)(x + d), NaN outside the overlap.
   // Returns the robust std of e (DN).
-  double pair_residual(const Learner& L, const float* yj, int dx, int dy, const float* sub) {
+  // With gain (gain_on), the learner's gain deviations are applied to the scene level u of the
+  // corrected current frame (the same scene point in both frames): − (α(x) − α(x + d))·u(x).
+  double pair_residual(const Learner& L, const float* yj, int dx, int dy, const float* sub,
+                       bool gain_on) {
     State& m = state;
     const int w = m.w, h = m.h;
+    const float* sc = m.smooth.data();  // the scene level (subpixel_term), paired frame's place
+    const float lvl = static_cast<float>(m.level);
     m.sample.clear();
     over_bands([&](int ya, int yb, int) noexcept {
       for (int y = ya; y < yb; ++y) {
@@ -529,6 +584,11 @@ struct Structured {
           const int x2 = x + dx;
           e[x] = (yc[x] - yp[x2] - sp[x2]) - (g1[x] - g2[x2]) - (c1[x] - c1[x2]) - dr;
         }
+        if (!gain_on) continue;
+        const float* a1 = L.alpha.data() + static_cast<std::size_t>(y) * w;
+        const float* a2 = L.alpha.data() + static_cast<std::size_t>(y2) * w;
+        const float* u = sc + static_cast<std::size_t>(y2) * w;
+        for (int x = x0; x < x1; ++x) e[x] -= (a1[x] - a2[x + dx]) * (u[x + dx] - lvl);
       }
     });
     // Every 29th value (co-prime with usual widths, so no column is favoured).
@@ -544,7 +604,11 @@ struct Structured {
   // gradient of the corrected paired frame after a 3×3 mean, which leaves the scene's slope and
   // divides the pattern's white grain (whose gradient is no scene) by 3.
   // z_ready: m.e already holds yj − applied (the pair step registered it).
-  void subpixel_term(const float* yj, double fx, double fy, bool z_ready) {
+  // gain_on: m.smooth is left holding the scene level for the gain, the mean of the 8 neighbours
+  // of each pixel of the corrected paired frame (the pixel itself left out, so that its own
+  // offset error, which the residual also holds, does not bias the gain; z itself on the
+  // frame's outer ring).
+  void subpixel_term(const float* yj, double fx, double fy, bool z_ready, bool gain_on) {
     State& m = state;
     const int w = m.w, h = m.h;
     float* z = m.e.data();
@@ -587,12 +651,25 @@ struct Structured {
         }
       }
     });
+    if (!gain_on) return;
+    over_bands([&](int y0, int y1, int) noexcept {
+      for (int y = y0; y < y1; ++y) {
+        const std::size_t b = static_cast<std::size_t>(y) * w;
+        if (y < 1 || y + 1 >= h) {
+          std::copy(z + b, z + b + w, sm + b);
+          continue;
+        }
+        sm[b] = z[b];
+        sm[b + w - 1] = z[b + w - 1];
+        for (int x = 1; x + 1 < w; ++x) sm[b + x] = (9.0f * sm[b + x] - z[b + x]) * 0.125f;
+      }
+    });
   }
 
   // One pair's update of learner L: lines first (each column's mean residual over its rows is
   // its offset difference with the column it was compared with), then the grain from what the
   // lines leave. Each constraint u(x) − u(x + d) = r is split half to either side.
-  void learn_pair(Learner& L, const Params& p, int dx, int dy, double scale) {
+  void learn_pair(Learner& L, const Params& p, int dx, int dy, double scale, bool gain_on) {
     State& m = state;
     const int w = m.w, h = m.h;
     const float lim = static_cast<float>(p.outlier * std::max(scale, 0.5));
@@ -676,6 +753,14 @@ struct Structured {
       const float mu = static_cast<float>(s / static_cast<double>(v.size()));
       for (float& x : v) x -= mu;
     };
+    // The gain before the grain: both read the residual, and the grain's step reuses the plane
+    // the gain's reads (the corrected frame's scene level is in m.zj either way).
+    if (gain_on) {
+      learn_gain(L,
+                 static_cast<float>(kGainShare * 0.5 /
+                                    std::min(L.pairs + 1, static_cast<double>(p.gain_memory))),
+                 dx, dy, cols, rows);
+    }
     if (p.grain) learn_grain(L, static_cast<float>(gr), dx, dy, cols, rows);
     L.pairs += 1;
     centre(L.col);
@@ -688,7 +773,7 @@ struct Structured {
   // (the subtraction first when its source x − d comes earlier), so bands are independent.
   void learn_grain(Learner& L, float g, int dx, int dy, bool cols, bool rows) {
     State& m = state;
-    const int w = m.w, h = m.h;
+    const int w = m.w;
     float* d = m.smooth.data();  // free once the sub-pixel term is in the residual
     const float* ep = m.e.data();
     float* cf = m.csum_f.data();  // the column means as floats, once
@@ -701,9 +786,72 @@ struct Structured {
         for (int x = 0; x < w; ++x) o[x] = e[x] == e[x] ? g * (e[x] - r - cf[x]) : 0.0f;
       }
     });
+    update_plane(L.grain.data(), d, dx, dy);
+  }
+
+  // The gain's share of one pair: the residual left after the lines, times the scene level u
+  // relative to `level` over the frame's mean u² (normalised least squares: a pixel learns in
+  // proportion to the temperature spread it sees), added at x and subtracted at x + d. The
+  // mean square is floored at 1 DN² (a flat frame teaches no gain).
+  void learn_gain(Learner& L, float g, int dx, int dy, bool cols, bool rows) {
+    State& m = state;
+    const int w = m.w, h = m.h;
+    float* d = m.sub.data();  // free once the residual is computed
+    const float* ep = m.e.data();
+    const float* sc = m.smooth.data();  // the scene level, at the paired frame's place x + d
+    const float lvl = static_cast<float>(m.level);
+    float* cf = m.csum_f.data();
+    for (int x = 0; x < w; ++x) cf[x] = cols ? static_cast<float>(m.csum[x]) : 0.0f;
+    const int x0 = std::max(0, -dx), x1 = std::min(w, w - dx);
+    // Rows y whose pair row y + dy is in the frame: the residual is NaN elsewhere.
+    auto in_pair = [&](int y) { return y + dy >= 0 && y + dy < h && x0 < x1; };
+    over_bands([&](int y0, int y1, int band) noexcept {
+      double s2 = 0, cnt = 0;
+      for (int y = y0; y < y1; ++y) {
+        if (!in_pair(y)) continue;
+        const float* e = ep + static_cast<std::size_t>(y) * w;
+        const float* u = sc + static_cast<std::size_t>(y + dy) * w;
+        for (int x = x0; x < x1; ++x) {
+          const float v = u[x + dx] - lvl;
+          const bool ok = e[x] == e[x];
+          s2 += ok ? static_cast<double>(v) * v : 0.0;
+          cnt += ok ? 1.0 : 0.0;
+        }
+      }
+      band_sum[3 * static_cast<std::size_t>(band)] = s2;
+      band_sum[3 * static_cast<std::size_t>(band) + 1] = cnt;
+    });
+    double s2 = 0, cnt = 0;
+    for (int band = 0; band < nbands; ++band) {
+      s2 += band_sum[3 * static_cast<std::size_t>(band)];
+      cnt += band_sum[3 * static_cast<std::size_t>(band) + 1];
+    }
+    if (!(cnt > 0)) return;
+    const float k = static_cast<float>(g / std::max(s2 / cnt, 1.0));
+    over_bands([&](int y0, int y1, int) noexcept {
+      for (int y = y0; y < y1; ++y) {
+        float* o = d + static_cast<std::size_t>(y) * w;
+        std::fill(o, o + w, 0.0f);
+        if (!in_pair(y)) continue;
+        const float* e = ep + static_cast<std::size_t>(y) * w;
+        const float* u = sc + static_cast<std::size_t>(y + dy) * w;
+        const float r = rows ? static_cast<float>(m.rsum[y]) : 0.0f;
+        for (int x = x0; x < x1; ++x)
+          o[x] = e[x] == e[x] ? k * (e[x] - r - cf[x]) * (u[x + dx] - lvl) : 0.0f;
+      }
+    });
+    update_plane(L.alpha.data(), d, dx, dy);
+  }
+
+  // Adds d(x) at x and subtracts it at x + (dx, dy) in `plane`, then centres the plane (its mean
+  // is not observable from differences). Computed per pixel from the two values that reach it,
+  // in the order a row-major sweep applies them (the subtraction first when its source x − d
+  // comes earlier), so bands are independent.
+  void update_plane(float* gp, const float* d, int dx, int dy) {
+    State& m = state;
+    const int w = m.w, h = m.h;
     const bool sub_first = dy > 0 || (dy == 0 && dx > 0);
     const int xa = std::max(0, dx), xb = std::min(w, w + dx);  // x − dx inside the row
-    float* gp = L.grain.data();
     over_bands([&](int y0, int y1, int band) noexcept {
       double sum = 0;
       for (int y = y0; y < y1; ++y) {
@@ -734,20 +882,25 @@ struct Structured {
   void update_weights(const Params& p, bool grain = true) {
     State& m = state;
     if (std::min(m.l[0].pairs, m.l[1].pairs) < p.min_pairs) {
-      m.weight_col = m.weight_row = m.weight_grain = 0;
+      m.weight_col = m.weight_row = m.weight_grain = m.weight_gain = 0;
       return;
     }
     m.weight_col =
         split_half_weight(m.l[0].col.data(), m.l[1].col.data(), m.l[0].col.size(), m.amp_col);
     m.weight_row =
         split_half_weight(m.l[0].row.data(), m.l[1].row.data(), m.l[0].row.size(), m.amp_row);
-    if (grain) m.weight_grain = grain_split_half_weight(m.amp_grain);
+    if (grain) {
+      m.weight_grain =
+          plane_split_half_weight(m.l[0].grain.data(), m.l[1].grain.data(), m.amp_grain);
+      if (p.gain)
+        m.weight_gain =
+            plane_split_half_weight(m.l[0].alpha.data(), m.l[1].alpha.data(), m.amp_gain);
+    }
   }
 
-  // split_half_weight of the two grains, with its sums per band (combined in band order).
-  double grain_split_half_weight(double& amplitude) {
+  // split_half_weight of two planes, with its sums per band (combined in band order).
+  double plane_split_half_weight(const float* a, const float* b, double& amplitude) {
     State& m = state;
-    const float *a = m.l[0].grain.data(), *b = m.l[1].grain.data();
     const int w = m.w;
     auto combine = [&](int k) {
       double t = 0;
@@ -805,6 +958,8 @@ struct Structured {
     d.set("amplitude-columns", m.amp_col);
     d.set("amplitude-rows", m.amp_row);
     d.set("amplitude-grain", m.amp_grain);
+    d.set("weight-gain", m.weight_gain);
+    d.set("amplitude-gain", m.amp_gain);
     d.set("profile-columns", m.prof_amp_col);
     d.set("profile-rows", m.prof_amp_row);
     d.set("profile-columns-ready", m.prof_ready_col);
@@ -830,6 +985,9 @@ struct Structured {
       band_lo[static_cast<std::size_t>(band)] = l;
       band_hi[static_cast<std::size_t>(band)] = u;
     });
+    // The gain's reference level: frame 0's mean, fixed, so that the offsets learnt before the
+    // gain stay the offsets at that level.
+    if (io.frame == 0) m.level = sum_floats(yp, m.n) / static_cast<double>(m.n);
     float lo = std::numeric_limits<float>::infinity(), hi = -lo;
     for (int band = 0; band < nbands; ++band) {
       const float l = band_lo[static_cast<std::size_t>(band)],
@@ -939,12 +1097,20 @@ struct Structured {
   void write_output(MethodStep<Params>& io, float lo, float hi) const {
     const State& m = state;
     const float range = hi - lo, blo = lo - range, bhi = hi + range;
-    const float *yp = m.y.data(), *ap = m.applied.data();
+    const float *yp = m.y.data(), *ap = m.applied.data(), *A = m.gain.data();
+    const float lvl = static_cast<float>(m.level);
+    const bool gain = m.gain_active;
     over_bands([&](int y0, int y1, int) noexcept {
       for (int y = y0; y < y1; ++y) {
         const std::size_t b = static_cast<std::size_t>(y) * m.w;
         float* o = io.out.row(y);
-        for (int x = 0; x < m.w; ++x) o[x] = std::clamp(yp[b + x] - ap[b + x], blo, bhi);
+        if (gain) {
+          // y = A·S + B with B = offsets − (A − 1)·level: S = level + (y − offsets − level)/A.
+          for (int x = 0; x < m.w; ++x)
+            o[x] = std::clamp(lvl + (yp[b + x] - ap[b + x] - lvl) / A[b + x], blo, bhi);
+        } else {
+          for (int x = 0; x < m.w; ++x) o[x] = std::clamp(yp[b + x] - ap[b + x], blo, bhi);
+        }
       }
     });
   }
@@ -1021,9 +1187,10 @@ struct Structured {
       return false;
     const int dx = static_cast<int>(rx), dy = static_cast<int>(ry);
     Learner& L = m.l[learner_of(p, frame)];
-    subpixel_term(yj, sh.dx - rx, sh.dy - ry, z_ready);
-    const double scale = pair_residual(L, yj, dx, dy, m.sub.data());
-    learn_pair(L, p, dx, dy, scale);
+    const bool gain_on = p.gain && L.pairs >= p.gain_start;
+    subpixel_term(yj, sh.dx - rx, sh.dy - ry, z_ready, gain_on);
+    const double scale = pair_residual(L, yj, dx, dy, m.sub.data(), gain_on);
+    learn_pair(L, p, dx, dy, scale, gain_on);
     // The weights move slowly: the grain's (two passes over both planes) is renewed every 4th
     // pair, the lines' every pair.
     update_weights(p, (++m.weight_clock % 4) == 0);
@@ -1037,7 +1204,11 @@ struct Structured {
 
   CorrectorState view() const {
     const State& m = state;
-    for (std::size_t i = 0; i < m.n; ++i) m.bias.data()[i] = m.applied[i];
+    // out = (y − B)/A: B = offsets − (A − 1)·level.
+    const float lvl = static_cast<float>(m.level);
+    for (std::size_t i = 0; i < m.n; ++i)
+      m.bias.data()[i] =
+          m.gain_active ? m.applied[i] - (m.gain.data()[i] - 1.0f) * lvl : m.applied[i];
     return {m.gain.view(), m.bias.view(), {}, {}, {}};
   }
 };
