@@ -158,3 +158,23 @@ def test_cli_shading_and_bands_spellings(tmp_path):
     r = subprocess.run([cli, *common, "--shading", "150:x", "-o", str(a), "--truth",
                         str(tmp_path / "at.npy")], capture_output=True, text=True)
     assert r.returncode != 0 and "--shading '150:x'" in r.stderr
+
+
+def test_cli_trajectory_csv_is_the_python_trajectory(tmp_path):
+    import subprocess
+    cli = os.environ.get("IRNUC_CLI")
+    if not cli:
+        pytest.skip("IRNUC_CLI is not set")
+    csv = tmp_path / "path.csv"
+    subprocess.run([cli, "simulate", "--size", "40x30", "--frames", "9", "--seed", "11",
+                    "--motion", "jitter", "-o", str(tmp_path / "r.npy"), "--truth",
+                    str(tmp_path / "t.npy"), "--trajectory", str(csv)], check=True,
+                   capture_output=True)
+    lines = csv.read_text().splitlines()
+    assert lines[0] == "frame,x,y,scale" and len(lines) == 10
+    got = np.array([[float(v) for v in l.split(",")] for l in lines[1:]])
+    *_, t = irnuc.simulate(size=(40, 30), frames=9, seed=11, motion="jitter", trajectory=True)
+    assert np.array_equal(got[:, 0], np.arange(9))
+    for k, name in enumerate(("x", "y", "scale"), start=1):
+        assert np.array_equal(got[:, k], t[name]), name
+    assert np.ptp(got[:, 1]) > 0

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "irnuc/error.hpp"
+#include "irnuc/output_guard.hpp"
 #include "irnuc/pipeline/correct_job.hpp"
 #include "irnuc/pipeline/evaluate.hpp"
 #include "job_output.hpp"
@@ -45,7 +46,37 @@ SimulationScene open_simulation_scene(const std::string& path, const RawHints& h
   return scene_from_sequence(open_sequence(path, hints));
 }
 
+namespace {
+
+// Whether two output paths name one file: the same path once made absolute and normalised
+// (through the symlinks of the part that exists), or an existing file reached by both.
+bool same_output(const std::string& a, const std::string& b) {
+  if (a.empty() || b.empty()) return false;
+  if (a == b) return true;
+  std::error_code ec;
+  if (fs::exists(a, ec) && fs::exists(b, ec) && fs::equivalent(a, b, ec)) return true;
+  const fs::path ca = fs::weakly_canonical(fs::absolute(a), ec);
+  if (ec) return false;
+  const fs::path cb = fs::weakly_canonical(fs::absolute(b), ec);
+  return !ec && ca == cb;
+}
+
+}  // namespace
+
 SimulateSummary run_simulate_job(const SimulateJob& job, bool progress) {
+  if (!job.trajectory_out.empty()) {
+    const std::pair<const char*, std::string> others[] = {
+        {"-o", job.raw_out},
+        {"--truth", job.truth_out},
+        {"the truth's sidecar", job.truth_out + ".json"},
+        {"the ghost mask", job.truth_out + ".ghost.npy"}};
+    for (const auto& [what, path] : others)
+      if (same_output(job.trajectory_out, path))
+        throw InvalidArgument("--trajectory " + job.trajectory_out + " is the same file as " +
+                              what + " " + path + ": choose another path");
+    // Before the simulation runs rather than when the file is created at the end.
+    check_output_is_not_protected(job.trajectory_out);
+  }
   SimulationParams base = job.p;
   base.scenario = parse_scenario(job.scenario);
   base.motion = parse_motion(job.motion);
@@ -160,6 +191,15 @@ SimulateSummary run_simulate_job(const SimulateJob& job, bool progress) {
     mask_w = create_sequence(mask_path, p.width, p.height, PixelType::u8, {});
     mask_w->write(g->mask);
   }
+  std::unique_ptr<AtomicTextFile> traj;
+  if (!job.trajectory_out.empty()) {
+    traj = std::make_unique<AtomicTextFile>(job.trajectory_out);
+    traj->out() << "frame,x,y,scale\n";
+    for (std::size_t i = 0; i < cam_x.size(); ++i)
+      traj->out() << i << ',' << format_number(cam_x[i]) << ',' << format_number(cam_y[i]) << ','
+                  << format_number(cam_s[i]) << '\n';
+    traj->flush();
+  }
   SimulateSummary s;
   s.frames = n;
   s.width = rp.width;
@@ -172,6 +212,7 @@ SimulateSummary run_simulate_job(const SimulateJob& job, bool progress) {
   truth_w->commit();
   if (mask_w) mask_w->commit();
   meta.commit();
+  if (traj) traj->commit();
   return s;
 }
 

@@ -91,6 +91,10 @@ void add(CLI::App& app) {
   c->add_option("--truth", a->truth_out,
                 "truth sequence to write (float32 where the format allows)")
       ->required();
+  c->add_option("--trajectory", a->trajectory_out,
+                "CSV of the true camera path to write: frame,x,y,scale, one row a frame (the "
+                "camera window's corner in scene pixels and its magnification), to measure a "
+                "registration against");
   raw->add(c, "Raw scene input");
   c->callback([a, params, size, raw, shading, bands] {
     a->given = params->given();

@@ -20,6 +20,9 @@ struct SimulateJob {
   int width = 128, height = 128;   ///< frame size of a synthetic or IMAGE scene, pixels (>= 1)
   std::string fpn_template;        ///< a measured fixed pattern (image path), or empty
   std::string raw_out, truth_out;  ///< the two sequences written (any writable format)
+  /// The true camera path as CSV (frame,x,y,scale; one row a frame: the window corner in scene
+  /// pixels and the magnification, as TRUTH.json's `trajectory`), or empty for none.
+  std::string trajectory_out;
   RawHints scene_hints;            ///< hints for a raw clean SEQUENCE scene
 };
 
@@ -47,8 +50,9 @@ struct SimulateSummary {
 /// Runs the simulation. Besides RAW and TRUTH it writes TRUTH.json (the parameters; the true
 /// camera path `trajectory` {x, y, scale}, per frame the window corner in scene pixels and the
 /// magnification; for the ghost scenario the object's timing and rectangle) and, for ghost,
-/// TRUTH.ghost.npy (the object's mask, u8 0/1). Every output appears only when the whole run
-/// succeeded. Memory O(frame) plus the scene's world and 24 bytes a frame, time
+/// TRUTH.ghost.npy (the object's mask, u8 0/1), and the trajectory CSV when
+/// `trajectory_out` is set (InvalidArgument, before anything is written, when it names another
+/// output). Every output appears only when the whole run succeeded. Memory O(frame) plus the scene's world and 24 bytes a frame, time
 /// O(frames · W · H).
 SimulateSummary run_simulate_job(const SimulateJob& job, bool progress);
 
