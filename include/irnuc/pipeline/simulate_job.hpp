@@ -23,7 +23,7 @@ struct SimulateJob {
   /// The true camera path as CSV (frame,x,y,scale; one row a frame: the window corner in scene
   /// pixels and the magnification, as TRUTH.json's `trajectory`), or empty for none.
   std::string trajectory_out;
-  RawHints scene_hints;            ///< hints for a raw clean SEQUENCE scene
+  RawHints scene_hints;  ///< hints for a raw clean SEQUENCE scene
 };
 
 /// The truth source of a simulation, chosen once for `irnuc simulate --scene` and
@@ -52,8 +52,8 @@ struct SimulateSummary {
 /// magnification; for the ghost scenario the object's timing and rectangle) and, for ghost,
 /// TRUTH.ghost.npy (the object's mask, u8 0/1), and the trajectory CSV when
 /// `trajectory_out` is set (InvalidArgument, before anything is written, when it names another
-/// output). Every output appears only when the whole run succeeded. Memory O(frame) plus the scene's world and 24 bytes a frame, time
-/// O(frames · W · H).
+/// output). Every output appears only when the whole run succeeded. Memory O(frame) plus the
+/// scene's world and 24 bytes a frame, time O(frames · W · H).
 SimulateSummary run_simulate_job(const SimulateJob& job, bool progress);
 
 /// The ghost sidecar of a truth file, if `irnuc simulate --scenario ghost` wrote one.
