@@ -146,4 +146,49 @@ TEST_F(DiagnosticsCli, MethodsListsDiagnostics) {
   EXPECT_NE(r.out.find("| `mean_p_bias` | DN^2 |"), std::string::npos) << r.out;
 }
 
+// structured's registered camera position is the simulator's trajectory minus frame 0's (same
+// sign), on every frame of a pan with no pattern to pull it toward zero; a frame it cannot
+// register (a flat one) reports NaN.
+TEST_F(DiagnosticsCli, StructuredPositionIsTheTrueDisplacementSinceFrameZero) {
+  ASSERT_EQ(run("simulate --size 96x72 --frames 60 --seed 3 --no-pattern 1 -o raw.npy --truth "
+                "t.npy --trajectory path.csv")
+                .status,
+            0);
+  ASSERT_EQ(run("correct raw.npy --method structured --stats s.csv -o out.npy").status, 0);
+  const Csv path = read_csv("path.csv"), c = read_csv("s.csv");
+  const auto col = [](const Csv& t, const std::string& name) {
+    const auto it = std::find(t.header.begin(), t.header.end(), name);
+    EXPECT_NE(it, t.header.end()) << name;
+    return static_cast<std::size_t>(it - t.header.begin());
+  };
+  const std::size_t tx = col(path, "x"), ty = col(path, "y");
+  const std::size_t px = col(c, "position_x"), py = col(c, "position_y");
+  ASSERT_EQ(c.rows.size(), 60u);
+  ASSERT_EQ(path.rows.size(), 60u);
+  double moved = 0;
+  for (std::size_t i = 0; i < c.rows.size(); ++i) {
+    const double dx = std::stod(path.rows[i][tx]) - std::stod(path.rows[0][tx]);
+    const double dy = std::stod(path.rows[i][ty]) - std::stod(path.rows[0][ty]);
+    EXPECT_NEAR(std::stod(c.rows[i][px]), dx, 0.25) << "frame " << i;
+    EXPECT_NEAR(std::stod(c.rows[i][py]), dy, 0.25) << "frame " << i;
+    moved = std::max(moved, std::hypot(dx, dy));
+  }
+  EXPECT_GT(moved, 3.0) << "the camera must move for the test to tell";
+  {
+    auto w = create_sequence((dir / "flat.npy").string(), 32, 24, PixelType::u16);
+    Frame<std::uint16_t> f(32, 24);
+    std::fill(f.data(), f.data() + f.pixels(), std::uint16_t{1000});
+    for (int k = 0; k < 4; ++k) w->write(ConstView<std::uint16_t>(f.view()));
+    w->commit();
+  }
+  ASSERT_EQ(run("correct flat.npy --method structured --stats f.csv -o fo.npy").status, 0);
+  const Csv f = read_csv("f.csv");
+  ASSERT_EQ(f.rows.size(), 4u);
+  EXPECT_EQ(std::stod(f.rows[0][col(f, "position_x")]), 0.0);
+  for (std::size_t i = 1; i < f.rows.size(); ++i) {
+    EXPECT_TRUE(std::isnan(std::stod(f.rows[i][col(f, "position_x")]))) << "frame " << i;
+    EXPECT_TRUE(std::isnan(std::stod(f.rows[i][col(f, "position_y")]))) << "frame " << i;
+  }
+}
+
 }  // namespace

@@ -134,6 +134,7 @@ struct StructuredFrameInfo {
   double pair_lag = 0, pair_dx = 0, pair_dy = 0;
   bool paired = false;      // learnt from a buffered frame or the key frame
   bool key_paired = false;  // learnt from the key frame
+  bool tracked = false;     // registered to the key frame (frame 0: the origin)
   double residual = 0;      // robust std of the pair's residual, DN
 };
 
@@ -208,6 +209,12 @@ constexpr DiagnosticSpec kStructuredDiagnostics[] = {
     {"pair-dx", "px", "registered displacement of the pair, x", "pair", "The buffered pair"},
     {"pair-dy", "px", "registered displacement of the pair, y", "pair", "The buffered pair"},
     {"pair-residual", "DN", "robust std of the pair's residual after the learnt parts"},
+    {"position-x", "px",
+     "the camera's displacement since frame 0 as registered, x, with the sign of the "
+     "simulator's trajectory (its x minus frame 0's: the scene moves by -x in the frame); NaN "
+     "when the frame was not tracked (after a loss it goes on from the last tracked position)",
+     "position", "Registered camera position"},
+    {"position-y", "px", "the same, y", "position", "Registered camera position"},
     {"weight-columns", "1", "weight of the column part, in [0, 1]: its split-half reliability",
      "weights", "Applied share of each part"},
     {"weight-rows", "1", "weight of the row part, in [0, 1]", "weights",
@@ -627,6 +634,9 @@ struct Structured {
     d.set("pair-dx", m.info.pair_dx);
     d.set("pair-dy", m.info.pair_dy);
     d.set("pair-residual", m.info.residual);
+    const double untracked = std::numeric_limits<double>::quiet_NaN();
+    d.set("position-x", m.info.tracked ? m.pos_x : untracked);
+    d.set("position-y", m.info.tracked ? m.pos_y : untracked);
     d.set("weight-columns", m.weight_col);
     d.set("weight-rows", m.weight_row);
     d.set("weight-grain", m.weight_grain);
@@ -691,6 +701,7 @@ struct Structured {
           learn_from(p, io.frame, m.y_key.data(), m.pyr_key, key_shift))
         m.info.key_paired = true;
     }
+    m.info.tracked = tracked || io.frame == 0;
     if (io.frame % p.profile_every == 0) profile_step(p, tracked);
     if (renew) {
       std::swap(m.pyr_key, m.pyr_cur);
