@@ -27,6 +27,19 @@ REPO = pathlib.Path(__file__).resolve().parents[1]
 LF = dict(shading_sigma=150.0, shading_cell=64.0, bands_sigma=60.0, bands_width=25.0)
 
 
+def suite_kwargs(img_dir, kind, im, mo, frames):
+    """irnuc.simulate's keywords for one sequence of the suite: kind "main" or "null", image
+    number `im` of infrared100 in img_dir, motion `mo` (a "+lf" suffix adds LF)."""
+    kw = dict(size=(320, 240), frames=frames, bits=14, gain_sigma=0.08, bias_sigma=250.0,
+              noise_sigma=8.0, motion=mo.replace("+lf", ""), seed=7,
+              scene=irnuc.read_image(str(pathlib.Path(img_dir) / f"{im}.png")))
+    if kind == "null":
+        kw["no_pattern"] = True
+    if mo.endswith("+lf"):
+        kw.update(LF)
+    return kw
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--methods", default="structured,kalman-robust")
@@ -56,14 +69,7 @@ def main():
                     continue
                 f = pathlib.Path(a.cache) / f"{kind}-{im}-{mo}-{a.frames}.npz"
                 if not f.exists():
-                    kw = dict(size=(320, 240), frames=a.frames, bits=14, gain_sigma=0.08,
-                              bias_sigma=250.0, noise_sigma=8.0, motion=mo.replace("+lf", ""),
-                              seed=7, scene=irnuc.read_image(str(img_dir / f"{im}.png")))
-                    if kind == "null":
-                        kw["no_pattern"] = True
-                    if lf:
-                        kw.update(LF)
-                    r = irnuc.simulate(**kw)
+                    r = irnuc.simulate(**suite_kwargs(img_dir, kind, im, mo, a.frames))
                     tmp = f.with_suffix(".tmp.npz")
                     np.savez(tmp, raw=r[0], truth=r[1])
                     os.replace(tmp, f)
