@@ -10,7 +10,8 @@ Prints one line per sequence:
     corner minus frame 0's), over the tracked frames; its mean error (bias) per axis; the
     share of frames tracked;
   * pair: RMS error (px, pooled) of each learnt pair's registered shift (pair-dx/pair-dy)
-    against the true displacement between the frame and frame - pair-lag; the number of pairs.
+    against the true displacement between the frame and frame - pair-lag; the number of pairs;
+    the same RMS over the pairs of the second half of the sequence (the pattern learnt).
 
     PYTHONPATH=build/python /usr/bin/python3 bench/registration_eval.py \\
         --motions pan,slow,stopgo,jitter --images 101,104,108 --kinds main,null
@@ -63,7 +64,9 @@ def measure(raw, tx, ty, params):
     sel = (s["paired"] > 0.5) & (lag > 0)
     i, j = frame[sel], frame[sel] - lag[sel]
     dx, dy = s["pair_dx"][sel] - (tx[i] - tx[j]), s["pair_dy"][sel] - (ty[i] - ty[j])
-    out.update(pair=rms(np.concatenate([dx, dy])), pairs=int(sel.sum()))
+    late = i >= len(frame) // 2
+    out.update(pair=rms(np.concatenate([dx, dy])), pairs=int(sel.sum()),
+               late=rms(np.concatenate([dx[late], dy[late]])))
     return out
 
 
@@ -89,7 +92,7 @@ def main():
         return 0
     os.makedirs(a.cache, exist_ok=True)
     print(f"{'kind':5s} {'img':3s} {'motion':7s} | {'pos px':>7s} {'bias x':>7s} {'bias y':>7s} "
-          f"{'tracked':>7s} | {'pair px':>7s} {'pairs':>5s}")
+          f"{'tracked':>7s} | {'pair px':>7s} {'pairs':>5s} {'2nd half':>8s}")
     for kind in a.kinds.split(","):
         for mo in a.motions.split(","):
             for im in a.images.split(","):
@@ -97,7 +100,7 @@ def main():
                 r = measure(raw, tx, ty, params)
                 print(f"{kind:5s} {im:3s} {mo:7s} | {r['pos']:7.3f} {r['bias_x']:+7.3f} "
                       f"{r['bias_y']:+7.3f} {r['tracked']:7.1%} | {r['pair']:7.3f} "
-                      f"{r['pairs']:5d}", flush=True)
+                      f"{r['pairs']:5d} {r['late']:8.3f}", flush=True)
     return 0
 
 

@@ -189,3 +189,42 @@ TEST(Structured, BadPixelsKeepTheirGrain) {
   EXPECT_EQ(grain(bad), bad_before);
   EXPECT_NE(grain(near), near_before) << "the neighbour learnt nothing: the test proves nothing";
 }
+
+// RMS error (px, x and y pooled) of the learnt pairs' shifts against the simulator's camera
+// path, over the second half of a null pan (no pattern to pull them), with the given params;
+// 320x240, so that the registration's coarsest level is 2 and pair-level 1 is finer.
+double pair_shift_rms(const ParamMap& mp) {
+  SimulationParams p = sim_params(Motion::pan, true, 240);
+  p.width = 320;
+  p.height = 240;
+  Simulator sim(p);
+  auto c = make_corrector("structured", p.width, p.height, mp);
+  Frame<float> t(p.width, p.height), out(p.width, p.height);
+  Frame<std::uint16_t> raw(p.width, p.height);
+  std::vector<double> cx, cy;
+  double s = 0;
+  int n = 0;
+  while (sim.next(t.view(), raw.view())) {
+    c->process(AnyConstView(ConstView<std::uint16_t>(raw.view())), out.view());
+    cx.push_back(sim.camera_x());
+    cy.push_back(sim.camera_y());
+    const Diagnostics d = c->diagnostics();
+    const std::size_t i = cx.size() - 1;
+    const auto lag = static_cast<std::size_t>(d.get("pair-lag"));
+    if (d.get("paired") != 1 || lag == 0 || i < 120) continue;
+    const double ex = d.get("pair-dx") - (cx[i] - cx[i - lag]);
+    const double ey = d.get("pair-dy") - (cy[i] - cy[i - lag]);
+    s += ex * ex + ey * ey;
+    n += 2;
+  }
+  EXPECT_GT(n, 100) << "too few pairs to measure";
+  return std::sqrt(s / std::max(n, 1));
+}
+
+// pair-level refines a learnt pair's shift at half resolution: less of the coarse level's bias.
+TEST(Structured, PairLevelRefinesThePairShifts) {
+  const double coarse = pair_shift_rms({{"pair-level", -1}});
+  const double fine = pair_shift_rms({});
+  EXPECT_LT(fine, 0.06);
+  EXPECT_LT(fine, 0.6 * coarse) << "coarse " << coarse;
+}

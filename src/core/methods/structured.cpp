@@ -32,6 +32,7 @@ struct StructuredParams {
   bool grain = true;
   int margin = 4;
   int register_level = 2;
+  int pair_level = 1;
   int block = 8;
   double evidence = 0.95;
   double max_spread = 1.0;
@@ -78,6 +79,12 @@ struct StructuredParams {
             .add("margin", &P::margin, 1, 64, "pixels at the border left out of registration")
             .add("register-level", &P::register_level, 0, 5,
                  "finest pyramid level of the registration (0 full resolution, 1 half)")
+            .add("pair-level", &P::pair_level, -1, 5,
+                 "finest pyramid level of a learnt pair's shift once corrections apply (-1: "
+                 "register-level): the coarse shift passes the tests, then is refined at this "
+                 "level, which has less of the pyramid's bias (suite pans, pairs of the second "
+                 "half: 0.02-0.04 px RMS against 0.09-0.13 at level 2); a refinement more than "
+                 "half a pixel off is not used")
             .add("block", &P::block, 0, 100000,
                  "cell of the camera-position checkerboard (pixels) that decides which of the two "
                  "independent estimates a frame teaches: their agreement measures each part's "
@@ -799,7 +806,7 @@ struct Structured {
     m.pyr_pair.build(zj, w, h, m.levels);
     const int finest = std::min(p.register_level, m.levels - 1);
     const double gx = m.pos_x - m.ring_x[best], gy = m.pos_y - m.ring_y[best];
-    const Shift sh = register_translation(m.pyr_pair, m.pyr_cur, gx, gy, finest, p.margin);
+    Shift sh = register_translation(m.pyr_pair, m.pyr_cur, gx, gy, finest, p.margin);
     if (!learn_from(p, frame, yj, m.pyr_pair, sh)) return;
     // The direct registration is the better position of this frame relative to the pair's.
     m.pos_x = m.ring_x[best] + sh.dx;
@@ -820,9 +827,9 @@ struct Structured {
   // Learns from the pair of this frame (pyramid pyr_cur) and a past raw frame yj (pyramid pj)
   // registered at sh, when the registration passes every test: confident, explaining the
   // frames' difference better than no shift, one translation over the frame, long enough and
-  // close to a whole-pixel vector. Returns whether it learnt.
-  bool learn_from(const Params& p, long long frame, const float* yj, const Pyramid& pj,
-                  const Shift& sh) {
+  // close to a whole-pixel vector. Returns whether it learnt; sh becomes the shift learnt with
+  // (refined at pair-level).
+  bool learn_from(const Params& p, long long frame, const float* yj, const Pyramid& pj, Shift& sh) {
     State& m = state;
     const int w = m.w, h = m.h;
     const int finest = std::min(p.register_level, m.levels - 1);
@@ -831,6 +838,15 @@ struct Structured {
     if (!(sh.residual < p.evidence * zero_shift_residual(pj, m.pyr_cur, finest, lm))) return false;
     if (!(translation_spread(pj, m.pyr_cur, sh.dx, sh.dy, finest, p.margin) <= p.max_spread))
       return false;
+    // Finer only once corrections apply: before, the pattern left pulls a finer level harder.
+    if (p.pair_level >= 0 && p.pair_level < finest &&
+        std::min(m.l[0].pairs, m.l[1].pairs) >= p.min_pairs) {
+      const Shift f = register_translation(pj, m.pyr_cur, sh.dx, sh.dy, p.pair_level, p.margin);
+      if (f.valid && std::fabs(f.dx - sh.dx) <= 0.5 && std::fabs(f.dy - sh.dy) <= 0.5) {
+        sh.dx = f.dx;
+        sh.dy = f.dy;
+      }
+    }
     const double rx = std::round(sh.dx), ry = std::round(sh.dy);
     const double frac = std::max(std::fabs(sh.dx - rx), std::fabs(sh.dy - ry));
     if (std::hypot(rx, ry) < p.min_shift - 0.5 || frac > p.max_fraction ||
