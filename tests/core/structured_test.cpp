@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // structured against known answers: a perfect camera is left alone under every motion, a still
 // camera and frame 0 get no correction, a pan learns the pattern, a column pattern is learnt as
-// columns, and a saved state continues bit for bit.
+// columns, a saved state continues bit for bit, and the registration follows the camera.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -190,11 +190,15 @@ TEST(Structured, BadPixelsKeepTheirGrain) {
   EXPECT_NE(grain(near), near_before) << "the neighbour learnt nothing: the test proves nothing";
 }
 
-// RMS error (px, x and y pooled) of the learnt pairs' shifts against the simulator's camera
-// path, over the second half of a null pan (no pattern to pull them), with the given params;
-// 320x240, so that the registration's coarsest level is 2 and pair-level 1 is finer.
-double pair_shift_rms(const ParamMap& mp) {
-  SimulationParams p = sim_params(Motion::pan, true, 240);
+// RMS errors (px, x and y pooled) against the simulator's camera path of the learnt pairs'
+// shifts over the second half and of the registered position since frame 0 over every tracked
+// frame, on a pan (null: no pattern to pull the registration) with the given params; 320x240,
+// so that the registration's coarsest level is 2 and pair-level 1 is finer.
+struct RegistrationError {
+  double pairs = 0, position = 0;
+};
+RegistrationError registration_error(bool null, const ParamMap& mp) {
+  SimulationParams p = sim_params(Motion::pan, null, 240);
   p.width = 320;
   p.height = 240;
   Simulator sim(p);
@@ -202,14 +206,20 @@ double pair_shift_rms(const ParamMap& mp) {
   Frame<float> t(p.width, p.height), out(p.width, p.height);
   Frame<std::uint16_t> raw(p.width, p.height);
   std::vector<double> cx, cy;
-  double s = 0;
-  int n = 0;
+  double s = 0, sp = 0;
+  int n = 0, np = 0;
   while (sim.next(t.view(), raw.view())) {
     c->process(AnyConstView(ConstView<std::uint16_t>(raw.view())), out.view());
     cx.push_back(sim.camera_x());
     cy.push_back(sim.camera_y());
     const Diagnostics d = c->diagnostics();
     const std::size_t i = cx.size() - 1;
+    const double px = d.get("position-x") - (cx[i] - cx[0]);
+    const double py = d.get("position-y") - (cy[i] - cy[0]);
+    if (std::isfinite(px) && std::isfinite(py)) {
+      sp += px * px + py * py;
+      np += 2;
+    }
     const auto lag = static_cast<std::size_t>(d.get("pair-lag"));
     if (d.get("paired") != 1 || lag == 0 || i < 120) continue;
     const double ex = d.get("pair-dx") - (cx[i] - cx[i - lag]);
@@ -218,13 +228,28 @@ double pair_shift_rms(const ParamMap& mp) {
     n += 2;
   }
   EXPECT_GT(n, 100) << "too few pairs to measure";
-  return std::sqrt(s / std::max(n, 1));
+  EXPECT_GT(np, static_cast<int>(cx.size())) << "most frames are tracked";
+  return {std::sqrt(s / std::max(n, 1)), std::sqrt(sp / std::max(np, 1))};
 }
 
 // pair-level refines a learnt pair's shift at half resolution: less of the coarse level's bias.
 TEST(Structured, PairLevelRefinesThePairShifts) {
-  const double coarse = pair_shift_rms({{"pair-level", -1}});
-  const double fine = pair_shift_rms({});
+  const double coarse = registration_error(true, {{"pair-level", -1}}).pairs;
+  const double fine = registration_error(true, {}).pairs;
   EXPECT_LT(fine, 0.06);
   EXPECT_LT(fine, 0.6 * coarse) << "coarse " << coarse;
+}
+
+// The registration's band-pass (register-blur, register-highpass) keeps the pattern left in
+// the corrected frames from pulling the registration (on this synthetic scene: pairs 0.019 ->
+// 0.012 px RMS, position 0.25 -> 0.22 px; on the suite's infrared100 pans far more, see
+// bench/registration_eval.py).
+TEST(Structured, RegistrationFilterKeepsThePatternFromPullingTheShifts) {
+  const RegistrationError plain =
+      registration_error(false, {{"register-blur", 0}, {"register-highpass", 0}});
+  const RegistrationError filtered = registration_error(false, {});
+  EXPECT_LT(filtered.pairs, 0.8 * plain.pairs)
+      << "plain " << plain.pairs << ", filtered " << filtered.pairs;
+  EXPECT_LT(filtered.position, plain.position)
+      << "plain " << plain.position << ", filtered " << filtered.position;
 }

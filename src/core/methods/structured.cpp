@@ -33,6 +33,8 @@ struct StructuredParams {
   int margin = 4;
   int register_level = 2;
   int pair_level = 1;
+  double register_blur = 3;
+  int register_highpass = 16;
   int block = 8;
   double evidence = 0.95;
   double max_spread = 1.0;
@@ -85,6 +87,17 @@ struct StructuredParams {
                  "level, which has less of the pyramid's bias (suite pans, pairs of the second "
                  "half: 0.02-0.04 px RMS against 0.09-0.13 at level 2); a refinement more than "
                  "half a pixel off is not used")
+            .add("register-blur", &P::register_blur, 0, 100,
+                 "std of the Gaussian blur of the corrected frames before registration (pixels; "
+                 "0 = none): the pixel grain left pulls an unblurred registration toward zero "
+                 "and half pixels of the coarse level (suite pans, with register-highpass 16: "
+                 "learnt pairs 0.04-0.06 px RMS against 0.07-0.15 without either, the position "
+                 "since frame 0 0.12-0.23 px against 0.33-3.2; costs O(W H blur) a frame)")
+            .add("register-highpass", &P::register_highpass, 0, 1000,
+                 "radius of the box mean subtracted from the blurred registration image "
+                 "(pixels; 0 = none): shading and bands, which the blur leaves dominant, pull "
+                 "the shift toward zero too (pan with bands and shading, image 101: 135 DN "
+                 "against 175 without)")
             .add("block", &P::block, 0, 100000,
                  "cell of the camera-position checkerboard (pixels) that decides which of the two "
                  "independent estimates a frame teaches: their agreement measures each part's "
@@ -290,7 +303,10 @@ struct Structured {
     double prof_view_x = 0, prof_view_y = 0;        // camera position at the last moved view
     std::vector<float> prof_med, prof_se, prof_tmp;
     std::vector<double> prof_acc;
-    std::vector<float> reg_key;      // the key frame's registration image
+    std::vector<float> reg_key;   // the key frame's registration image
+    std::vector<float> reg_taps;  // the registration blur's Gaussian taps
+    int reg_taps_r = 0;
+    std::vector<double> hp_col;      // the registration high-pass's column sums
     std::vector<float> y_key;        // the key frame, raw
     std::vector<float> y, zj, e;     // scratch: input, registration image, residual
     std::vector<float> applied;      // the correction subtracted from the input
@@ -402,6 +418,10 @@ struct Structured {
     m.rsum.assign(static_cast<std::size_t>(m.h), 0);
     m.rcnt.assign(static_cast<std::size_t>(m.h), 0);
     m.levels = pyramid_levels(m.w, m.h);
+    m.reg_taps_r = static_cast<int>(std::ceil(3 * s.params.register_blur));
+    if (s.params.register_blur > 0)
+      m.reg_taps = gaussian_taps(s.params.register_blur, m.reg_taps_r);
+    m.hp_col.assign(static_cast<std::size_t>(m.w), 0);
     m.prof_col.resize(m.w);
     m.prof_row.resize(m.h);
     const auto lines = static_cast<std::size_t>(std::max(m.w, m.h));
@@ -668,6 +688,7 @@ struct Structured {
     // Registration runs on the corrected frame: the pattern left in it pulls shifts to zero.
     float* reg = m.zj.data();
     for (std::size_t i = 0; i < m.n; ++i) reg[i] = m.y[i] - m.applied[i];
+    filter_registration(p, reg);
     m.pyr_cur.build(reg, w, h, m.levels);
     // The camera's position: this frame registered directly to the key frame (a frame pair
     // chained frame to frame accumulates the pattern's pull toward zero shift), the guess the
@@ -738,6 +759,20 @@ struct Structured {
     write_output(io, lo, hi);
   }
 
+  // The band-pass of a registration image, in place (m.smooth is its scratch). The low-pass
+  // takes out the pixel grain left in a corrected frame, which otherwise pulls the shift to
+  // zero and, through the bilinear warp's smoothing of white noise, to half pixels of the
+  // coarse level; the high-pass takes out the shading and bands the blur leaves dominant.
+  void filter_registration(const Params& p, float* img) noexcept {
+    State& m = state;
+    if (p.register_blur > 0)
+      gaussian_plane(img, img, m.smooth.data(), m.w, m.h, m.reg_taps.data(), m.reg_taps_r);
+    if (p.register_highpass > 0) {
+      box_mean_plane(img, m.smooth.data(), m.w, m.h, p.register_highpass, m.hp_col.data());
+      for (std::size_t i = 0; i < m.n; ++i) img[i] -= m.smooth[i];
+    }
+  }
+
   // Measures this frame's column and row profiles and counts their new views.
   void profile_step(const Params& p, bool tracked) {
     State& m = state;
@@ -803,6 +838,7 @@ struct Structured {
     // The buffered frame corrected with today's estimate, registered directly to this one.
     float* zj = m.e.data();
     for (std::size_t i = 0; i < m.n; ++i) zj[i] = yj[i] - m.applied[i];
+    filter_registration(p, zj);
     m.pyr_pair.build(zj, w, h, m.levels);
     const int finest = std::min(p.register_level, m.levels - 1);
     const double gx = m.pos_x - m.ring_x[best], gy = m.pos_y - m.ring_y[best];
