@@ -702,7 +702,9 @@ struct Structured {
       m.info.dx = sh.dx;
       m.info.dy = sh.dy;
       m.info.shift_error = sh.valid ? sh.se : std::numeric_limits<double>::infinity();
-      tracked = sh.valid && sh.se <= p.max_shift_error && std::fabs(sh.dx) < w / 4.0 &&
+      // A constant frame has no texture: its band-passed image is float rounding, which
+      // registers to itself.
+      tracked = hi > lo && sh.valid && sh.se <= p.max_shift_error && std::fabs(sh.dx) < w / 4.0 &&
                 std::fabs(sh.dy) < h / 4.0;
       if (tracked) {
         const double nx = m.key_x + sh.dx, ny = m.key_y + sh.dy;
