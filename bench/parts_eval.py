@@ -40,26 +40,43 @@ def suite_kwargs(img_dir, kind, im, mo, frames):
     return kw
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--methods", default="structured,kalman-robust")
-    ap.add_argument("--motions", default="pan,slow,stopgo,jitter,zoom,still,pan+lf,slow+lf,jitter+lf")
+def add_suite_options(ap, cache, params_help):
+    """The options that choose the suite's sequences, shared with registration_eval.py."""
     ap.add_argument("--images", default="101,104,108")
     ap.add_argument("--frames", type=int, default=400)
     ap.add_argument("--kinds", default="main,null")
-    ap.add_argument("--data", default=str(REPO.parent / "shared" / "data"))
-    ap.add_argument("--cache", default="/dev/shm/irnuc-parts-eval")
-    ap.add_argument("--params", default="", help="k=v,... for the first method (snake_case)")
-    a = ap.parse_args()
+    # The shared data beside the clone, or /work/shared/data from a worktree under /work/wt.
+    data = REPO.parent / "shared" / "data"
+    ap.add_argument("--data", default=str(data if data.is_dir() else "/work/shared/data"))
+    ap.add_argument("--cache", default=cache)
+    ap.add_argument("--params", default="", help=params_help)
+
+
+def suite_setup(a, prog):
+    """(infrared100 folder, parameters of --params) with the cache made, or None when the data
+    is absent (said on stderr)."""
     params = {}
     for kv in filter(None, a.params.split(",")):
         k, v = kv.split("=")
         params[k] = float(v)
     img_dir = pathlib.Path(a.data) / "infrared100"
     if not img_dir.is_dir():
-        print(f"parts_eval: {img_dir} is absent: nothing to measure", file=sys.stderr)
-        return 0
+        print(f"{prog}: {img_dir} is absent: nothing to measure", file=sys.stderr)
+        return None
     os.makedirs(a.cache, exist_ok=True)
+    return img_dir, params
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--methods", default="structured,kalman-robust")
+    ap.add_argument("--motions", default="pan,slow,stopgo,jitter,zoom,still,pan+lf,slow+lf,jitter+lf")
+    add_suite_options(ap, "/dev/shm/irnuc-parts-eval", "k=v,... for the first method (snake_case)")
+    a = ap.parse_args()
+    setup = suite_setup(a, "parts_eval")
+    if setup is None:
+        return 0
+    img_dir, params = setup
     methods = a.methods.split(",")
     for kind in a.kinds.split(","):
         for im in a.images.split(","):

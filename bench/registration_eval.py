@@ -30,7 +30,7 @@ import irnuc
 
 REPO = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "bench"))
-from parts_eval import suite_kwargs  # noqa: E402
+from parts_eval import add_suite_options, suite_kwargs, suite_setup  # noqa: E402
 
 
 def sequence(cache, img_dir, kind, im, mo, frames):
@@ -73,24 +73,12 @@ def measure(raw, tx, ty, params):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--motions", default="pan,slow,stopgo,jitter")
-    ap.add_argument("--images", default="101,104,108")
-    ap.add_argument("--frames", type=int, default=400)
-    ap.add_argument("--kinds", default="main,null")
-    # The shared data beside the clone, or /work/shared/data from a worktree under /work/wt.
-    data = REPO.parent / "shared" / "data"
-    ap.add_argument("--data", default=str(data if data.is_dir() else "/work/shared/data"))
-    ap.add_argument("--cache", default="/dev/shm/irnuc-registration-eval")
-    ap.add_argument("--params", default="", help="k=v,... for structured (snake_case)")
+    add_suite_options(ap, "/dev/shm/irnuc-registration-eval", "k=v,... for structured (snake_case)")
     a = ap.parse_args()
-    params = {}
-    for kv in filter(None, a.params.split(",")):
-        k, v = kv.split("=")
-        params[k] = float(v)
-    img_dir = pathlib.Path(a.data) / "infrared100"
-    if not img_dir.is_dir():
-        print(f"registration_eval: {img_dir} is absent: nothing to measure", file=sys.stderr)
+    setup = suite_setup(a, "registration_eval")
+    if setup is None:
         return 0
-    os.makedirs(a.cache, exist_ok=True)
+    img_dir, params = setup
     print(f"{'kind':5s} {'img':3s} {'motion':7s} | {'pos px':>7s} {'bias x':>7s} {'bias y':>7s} "
           f"{'tracked':>7s} | {'pair px':>7s} {'pairs':>5s} {'2nd half':>8s}")
     for kind in a.kinds.split(","):
