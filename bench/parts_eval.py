@@ -29,26 +29,56 @@ LF = dict(shading_sigma=150.0, shading_cell=64.0, bands_sigma=60.0, bands_width=
 ERROR = getattr(M, M.of_role("truth_error")["name"])
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--methods", default="structured,kalman-robust")
-    ap.add_argument("--motions", default="pan,slow,stopgo,jitter,zoom,still,pan+lf,slow+lf,jitter+lf")
+def suite_kwargs(img_dir, kind, im, mo, frames):
+    """irnuc.simulate's keywords for one sequence of the suite: kind "main" or "null", image
+    number `im` of infrared100 in img_dir, motion `mo` (a "+lf" suffix adds LF)."""
+    kw = dict(size=(320, 240), frames=frames, bits=14, gain_sigma=0.08, bias_sigma=250.0,
+              noise_sigma=8.0, motion=mo.replace("+lf", ""), seed=7,
+              scene=irnuc.read_image(str(pathlib.Path(img_dir) / f"{im}.png")))
+    if kind == "null":
+        kw["no_pattern"] = True
+    if mo.endswith("+lf"):
+        kw.update(LF)
+    return kw
+
+
+def add_suite_options(ap, cache, params_help):
+    """The options that choose the suite's sequences, shared with registration_eval.py."""
     ap.add_argument("--images", default="101,104,108")
     ap.add_argument("--frames", type=int, default=400)
     ap.add_argument("--kinds", default="main,null")
-    ap.add_argument("--data", default=str(REPO.parent / "shared" / "data"))
-    ap.add_argument("--cache", default="/dev/shm/irnuc-parts-eval")
-    ap.add_argument("--params", default="", help="k=v,... for the first method (snake_case)")
-    a = ap.parse_args()
+    # The shared data beside the clone, or /work/shared/data from a worktree under /work/wt.
+    data = REPO.parent / "shared" / "data"
+    ap.add_argument("--data", default=str(data if data.is_dir() else "/work/shared/data"))
+    ap.add_argument("--cache", default=cache)
+    ap.add_argument("--params", default="", help=params_help)
+
+
+def suite_setup(a, prog):
+    """(infrared100 folder, parameters of --params) with the cache made, or None when the data
+    is absent (said on stderr)."""
     params = {}
     for kv in filter(None, a.params.split(",")):
         k, v = kv.split("=")
         params[k] = float(v)
     img_dir = pathlib.Path(a.data) / "infrared100"
     if not img_dir.is_dir():
-        print(f"parts_eval: {img_dir} is absent: nothing to measure", file=sys.stderr)
-        return 0
+        print(f"{prog}: {img_dir} is absent: nothing to measure", file=sys.stderr)
+        return None
     os.makedirs(a.cache, exist_ok=True)
+    return img_dir, params
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--methods", default="structured,kalman-robust")
+    ap.add_argument("--motions", default="pan,slow,stopgo,jitter,zoom,still,pan+lf,slow+lf,jitter+lf")
+    add_suite_options(ap, "/dev/shm/irnuc-parts-eval", "k=v,... for the first method (snake_case)")
+    a = ap.parse_args()
+    setup = suite_setup(a, "parts_eval")
+    if setup is None:
+        return 0
+    img_dir, params = setup
     methods = a.methods.split(",")
     for kind in a.kinds.split(","):
         for im in a.images.split(","):
@@ -58,14 +88,7 @@ def main():
                     continue
                 f = pathlib.Path(a.cache) / f"{kind}-{im}-{mo}-{a.frames}.npz"
                 if not f.exists():
-                    kw = dict(size=(320, 240), frames=a.frames, bits=14, gain_sigma=0.08,
-                              bias_sigma=250.0, noise_sigma=8.0, motion=mo.replace("+lf", ""),
-                              seed=7, scene=irnuc.read_image(str(img_dir / f"{im}.png")))
-                    if kind == "null":
-                        kw["no_pattern"] = True
-                    if lf:
-                        kw.update(LF)
-                    r = irnuc.simulate(**kw)
+                    r = irnuc.simulate(**suite_kwargs(img_dir, kind, im, mo, a.frames))
                     tmp = f.with_suffix(".tmp.npz")
                     np.savez(tmp, raw=r[0], truth=r[1])
                     os.replace(tmp, f)

@@ -37,6 +37,9 @@ struct StructuredParams {
   bool grain = true;
   int margin = 4;
   int register_level = 2;
+  int pair_level = 1;
+  double register_blur = 3;
+  int register_highpass = 16;
   int block = 8;
   double evidence = 0.95;
   double max_spread = 1.0;
@@ -52,7 +55,7 @@ struct StructuredParams {
   double profile_step = 8;
   bool gain = true;
   int gain_memory = 32;
-  int gain_start = 16;
+  int gain_start = 32;
   int threads = 0;
 
   static const ParamTable<StructuredParams>& table() {
@@ -88,6 +91,23 @@ struct StructuredParams {
               .add("margin", &P::margin, 1, 64, "pixels at the border left out of registration")
               .add("register-level", &P::register_level, 0, 5,
                    "finest pyramid level of the registration (0 full resolution, 1 half)")
+              .add("pair-level", &P::pair_level, -1, 5,
+                   "finest pyramid level of a learnt pair's shift once corrections apply (-1: "
+                   "register-level): the coarse shift passes the tests, then is refined at this "
+                   "level, which has less of the pyramid's bias (suite pans, pairs of the second "
+                   "half: 0.02-0.04 px RMS against 0.09-0.13 at level 2); a refinement more than "
+                   "half a pixel off is not used")
+              .add("register-blur", &P::register_blur, 0, 100,
+                   "std of the Gaussian blur of the corrected frames before registration (pixels; "
+                   "0 = none): the pixel grain left pulls an unblurred registration toward zero "
+                   "and half pixels of the coarse level (suite pans, with register-highpass 16: "
+                   "learnt pairs 0.04-0.06 px RMS against 0.07-0.15 without either, the position "
+                   "since frame 0 0.12-0.23 px against 0.33-3.2; costs O(W H blur) a frame)")
+              .add("register-highpass", &P::register_highpass, 0, 1000,
+                   "radius of the box mean subtracted from the blurred registration image "
+                   "(pixels; 0 = none): shading and bands, which the blur leaves dominant, pull "
+                   "the shift toward zero too (pan with bands and shading, image 101: 135 DN "
+                   "against 175 without)")
               .add(
                   "block", &P::block, 0, 100000,
                   "cell of the camera-position checkerboard (pixels) that decides which of the two "
@@ -159,6 +179,7 @@ struct StructuredFrameInfo {
   double pair_lag = 0, pair_dx = 0, pair_dy = 0;
   bool paired = false;      // learnt from a buffered frame or the key frame
   bool key_paired = false;  // learnt from the key frame
+  bool tracked = false;     // registered to the key frame (frame 0: the origin)
   double residual = 0;      // robust std of the pair's residual, DN
 };
 
@@ -257,6 +278,12 @@ constexpr DiagnosticSpec kStructuredDiagnostics[] = {
     {"pair-dx", "px", "registered displacement of the pair, x", "pair", "The buffered pair"},
     {"pair-dy", "px", "registered displacement of the pair, y", "pair", "The buffered pair"},
     {"pair-residual", "DN", "robust std of the pair's residual after the learnt parts"},
+    {"position-x", "px",
+     "the camera's displacement since frame 0 as registered, x, with the sign of the "
+     "simulator's trajectory (its x minus frame 0's: the scene moves by -x in the frame); NaN "
+     "when the frame was not tracked (after a loss it goes on from the last tracked position)",
+     "position", "Registered camera position"},
+    {"position-y", "px", "the same, y", "position", "Registered camera position"},
     {"weight-columns", "1", "weight of the column part, in [0, 1]: its split-half reliability",
      "weights", "Applied share of each part"},
     {"weight-rows", "1", "weight of the row part, in [0, 1]", "weights",
@@ -332,7 +359,10 @@ struct Structured {
     double prof_view_x = 0, prof_view_y = 0;        // camera position at the last moved view
     std::vector<float> prof_med, prof_se, prof_tmp;
     std::vector<double> prof_acc;
-    std::vector<float> reg_key;      // the key frame's registration image
+    std::vector<float> reg_key;   // the key frame's registration image
+    std::vector<float> reg_taps;  // the registration blur's Gaussian taps
+    int reg_taps_r = 0;
+    std::vector<double> hp_col;      // the registration high-pass's column sums
     std::vector<float> y_key;        // the key frame, raw
     std::vector<float> y, zj, e;     // scratch: input, registration image, residual
     std::vector<float> applied;      // the correction subtracted from the input
@@ -478,6 +508,10 @@ struct Structured {
     m.rsum.assign(static_cast<std::size_t>(m.h), 0);
     m.rcnt.assign(static_cast<std::size_t>(m.h), 0);
     m.levels = pyramid_levels(m.w, m.h);
+    m.reg_taps_r = static_cast<int>(std::ceil(3 * s.params.register_blur));
+    if (s.params.register_blur > 0)
+      m.reg_taps = gaussian_taps(s.params.register_blur, m.reg_taps_r);
+    m.hp_col.assign(static_cast<std::size_t>(m.w), 0);
     m.prof_col.resize(m.w);
     m.prof_row.resize(m.h);
     const auto lines = static_cast<std::size_t>(std::max(m.w, m.h));
@@ -603,21 +637,20 @@ struct Structured {
   // The scene's change over the sub-pixel remainder (fx, fy) of a pair, f·∇S, in m.sub: the
   // gradient of the corrected paired frame after a 3×3 mean, which leaves the scene's slope and
   // divides the pattern's white grain (whose gradient is no scene) by 3.
-  // z_ready: m.e already holds yj − applied (the pair step registered it).
   // gain_on: m.smooth is left holding the scene level for the gain, the mean of the 8 neighbours
   // of each pixel of the corrected paired frame (the pixel itself left out, so that its own
   // offset error, which the residual also holds, does not bias the gain; z itself on the
   // frame's outer ring).
-  void subpixel_term(const float* yj, double fx, double fy, bool z_ready, bool gain_on) {
+  void subpixel_term(const float* yj, double fx, double fy, bool gain_on) {
     State& m = state;
     const int w = m.w, h = m.h;
     float* z = m.e.data();
     const float* ap = m.applied.data();
-    if (!z_ready)
-      over_bands([&](int y0, int y1, int) noexcept {
-        const std::size_t i1 = static_cast<std::size_t>(y1) * w;
-        for (std::size_t i = static_cast<std::size_t>(y0) * w; i < i1; ++i) z[i] = yj[i] - ap[i];
-      });
+    // m.e held the pair's band-passed registration image: the corrected frame itself here.
+    over_bands([&](int y0, int y1, int) noexcept {
+      const std::size_t i1 = static_cast<std::size_t>(y1) * w;
+      for (std::size_t i = static_cast<std::size_t>(y0) * w; i < i1; ++i) z[i] = yj[i] - ap[i];
+    });
     float* sm = m.smooth.data();
     float* sb = m.sub.data();
     // The 3×3 mean as a sum of three rows' 3-sums (held in sub until the gradient replaces them).
@@ -753,8 +786,8 @@ struct Structured {
       const float mu = static_cast<float>(s / static_cast<double>(v.size()));
       for (float& x : v) x -= mu;
     };
-    // The gain before the grain: both read the residual, and the grain's step reuses the plane
-    // the gain's reads (the corrected frame's scene level is in m.zj either way).
+    // The gain before the grain: both read the residual, and the grain's step overwrites the
+    // scene level (m.smooth) the gain's reads.
     if (gain_on) {
       learn_gain(L,
                  static_cast<float>(kGainShare * 0.5 /
@@ -952,6 +985,9 @@ struct Structured {
     d.set("pair-dx", m.info.pair_dx);
     d.set("pair-dy", m.info.pair_dy);
     d.set("pair-residual", m.info.residual);
+    const double untracked = std::numeric_limits<double>::quiet_NaN();
+    d.set("position-x", m.info.tracked ? m.pos_x : untracked);
+    d.set("position-y", m.info.tracked ? m.pos_y : untracked);
     d.set("weight-columns", m.weight_col);
     d.set("weight-rows", m.weight_row);
     d.set("weight-grain", m.weight_grain);
@@ -995,6 +1031,7 @@ struct Structured {
       lo = l < lo ? l : lo;
       hi = u > hi ? u : hi;
     }
+    filter_registration(p, reg);
     m.pyr_cur.build(reg, w, h, m.levels);
     // The camera's position: this frame registered directly to the key frame (a frame pair
     // chained frame to frame accumulates the pattern's pull toward zero shift), the guess the
@@ -1008,7 +1045,9 @@ struct Structured {
       m.info.dx = sh.dx;
       m.info.dy = sh.dy;
       m.info.shift_error = sh.valid ? sh.se : std::numeric_limits<double>::infinity();
-      tracked = sh.valid && sh.se <= p.max_shift_error && std::fabs(sh.dx) < w / 4.0 &&
+      // A constant frame has no texture: its band-passed image is float rounding, which
+      // registers to itself.
+      tracked = hi > lo && sh.valid && sh.se <= p.max_shift_error && std::fabs(sh.dx) < w / 4.0 &&
                 std::fabs(sh.dy) < h / 4.0;
       if (tracked) {
         const double nx = m.key_x + sh.dx, ny = m.key_y + sh.dy;
@@ -1035,6 +1074,7 @@ struct Structured {
           learn_from(p, io.frame, m.y_key.data(), m.pyr_key, key_shift))
         m.info.key_paired = true;
     }
+    m.info.tracked = tracked || io.frame == 0;
     if (io.frame % p.profile_every == 0) profile_step(p, tracked);
     if (renew) {
       std::swap(m.pyr_key, m.pyr_cur);
@@ -1062,6 +1102,20 @@ struct Structured {
     ++m.slot;
     set_diagnostics(io.diag);
     write_output(io, lo, hi);
+  }
+
+  // The band-pass of a registration image, in place (m.smooth is its scratch). The low-pass
+  // takes out the pixel grain left in a corrected frame, which otherwise pulls the shift to
+  // zero and, through the bilinear warp's smoothing of white noise, to half pixels of the
+  // coarse level; the high-pass takes out the shading and bands the blur leaves dominant.
+  void filter_registration(const Params& p, float* img) noexcept {
+    State& m = state;
+    if (p.register_blur > 0)
+      gaussian_plane(img, img, m.smooth.data(), m.w, m.h, m.reg_taps.data(), m.reg_taps_r);
+    if (p.register_highpass > 0) {
+      box_mean_plane(img, m.smooth.data(), m.w, m.h, p.register_highpass, m.hp_col.data());
+      for (std::size_t i = 0; i < m.n; ++i) img[i] -= m.smooth[i];
+    }
   }
 
   // Measures this frame's column and row profiles and counts their new views.
@@ -1144,11 +1198,12 @@ struct Structured {
       const std::size_t i1 = static_cast<std::size_t>(y1) * w;
       for (std::size_t i = static_cast<std::size_t>(y0) * w; i < i1; ++i) zj[i] = yj[i] - ap[i];
     });
+    filter_registration(p, zj);
     m.pyr_pair.build(zj, w, h, m.levels);
     const int finest = std::min(p.register_level, m.levels - 1);
     const double gx = m.pos_x - m.ring_x[best], gy = m.pos_y - m.ring_y[best];
-    const Shift sh = register_translation(m.pyr_pair, m.pyr_cur, gx, gy, finest, p.margin);
-    if (!learn_from(p, frame, yj, m.pyr_pair, sh, /*z_ready=*/true)) return;
+    Shift sh = register_translation(m.pyr_pair, m.pyr_cur, gx, gy, finest, p.margin);
+    if (!learn_from(p, frame, yj, m.pyr_pair, sh)) return;
     // The direct registration is the better position of this frame relative to the pair's.
     m.pos_x = m.ring_x[best] + sh.dx;
     m.pos_y = m.ring_y[best] + sh.dy;
@@ -1168,10 +1223,9 @@ struct Structured {
   // Learns from the pair of this frame (pyramid pyr_cur) and a past raw frame yj (pyramid pj)
   // registered at sh, when the registration passes every test: confident, explaining the
   // frames' difference better than no shift, one translation over the frame, long enough and
-  // close to a whole-pixel vector. Returns whether it learnt.
-  // z_ready: m.e holds yj − applied already.
-  bool learn_from(const Params& p, long long frame, const float* yj, const Pyramid& pj,
-                  const Shift& sh, bool z_ready = false) {
+  // close to a whole-pixel vector. Returns whether it learnt; sh becomes the shift learnt with
+  // (refined at pair-level).
+  bool learn_from(const Params& p, long long frame, const float* yj, const Pyramid& pj, Shift& sh) {
     State& m = state;
     const int w = m.w, h = m.h;
     const int finest = std::min(p.register_level, m.levels - 1);
@@ -1180,6 +1234,15 @@ struct Structured {
     if (!(sh.residual < p.evidence * zero_shift_residual(pj, m.pyr_cur, finest, lm))) return false;
     if (!(translation_spread(pj, m.pyr_cur, sh.dx, sh.dy, finest, p.margin) <= p.max_spread))
       return false;
+    // Finer only once corrections apply: before, the pattern left pulls a finer level harder.
+    if (p.pair_level >= 0 && p.pair_level < finest &&
+        std::min(m.l[0].pairs, m.l[1].pairs) >= p.min_pairs) {
+      const Shift f = register_translation(pj, m.pyr_cur, sh.dx, sh.dy, p.pair_level, p.margin);
+      if (f.valid && std::fabs(f.dx - sh.dx) <= 0.5 && std::fabs(f.dy - sh.dy) <= 0.5) {
+        sh.dx = f.dx;
+        sh.dy = f.dy;
+      }
+    }
     const double rx = std::round(sh.dx), ry = std::round(sh.dy);
     const double frac = std::max(std::fabs(sh.dx - rx), std::fabs(sh.dy - ry));
     if (std::hypot(rx, ry) < p.min_shift - 0.5 || frac > p.max_fraction ||
@@ -1188,7 +1251,7 @@ struct Structured {
     const int dx = static_cast<int>(rx), dy = static_cast<int>(ry);
     Learner& L = m.l[learner_of(p, frame)];
     const bool gain_on = p.gain && L.pairs >= p.gain_start;
-    subpixel_term(yj, sh.dx - rx, sh.dy - ry, z_ready, gain_on);
+    subpixel_term(yj, sh.dx - rx, sh.dy - ry, gain_on);
     const double scale = pair_residual(L, yj, dx, dy, m.sub.data(), gain_on);
     learn_pair(L, p, dx, dy, scale, gain_on);
     // The weights move slowly: the grain's (two passes over both planes) is renewed every 4th
