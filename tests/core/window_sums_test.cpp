@@ -212,3 +212,51 @@ TEST(WindowSums, FloatBoxMeansAndLocalVarianceMatchNaive) {
       }
     }
 }
+
+// The clipped, renormalised separable Gaussian against a naive 2-D sum, on odd shapes (narrower
+// and shorter than the window too); every SIMD target gives the one-lane result bit for bit, and
+// bands of rows (gaussian_rows_h then gaussian_rows_v) the whole plane's.
+TEST(Gaussian, MatchesNaiveOnEveryTargetAndInBands) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(-3000.0f, 9000.0f);
+  for (const auto& [w, h] :
+       std::vector<std::pair<int, int>>{{1, 1}, {5, 3}, {17, 9}, {61, 23}, {131, 7}})
+    for (int r : {1, 3, 9}) {
+      std::vector<float> in(static_cast<std::size_t>(w) * h), tmp(in.size()), ref(in.size()),
+          out(in.size());
+      for (float& v : in) v = u(rng);
+      const std::vector<float> taps = detail::gaussian_taps(r / 3.0, r);
+      std::vector<double> naive(in.size());
+      for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+          double s = 0, ws = 0;
+          for (int yy = std::max(0, y - r); yy <= std::min(h - 1, y + r); ++yy)
+            for (int xx = std::max(0, x - r); xx <= std::min(w - 1, x + r); ++xx) {
+              const double g = static_cast<double>(taps[yy - y + r]) * taps[xx - x + r];
+              s += g * in[static_cast<std::size_t>(yy) * w + xx];
+              ws += g;
+            }
+          naive[static_cast<std::size_t>(y) * w + x] = s / ws;
+        }
+      ASSERT_TRUE(detail::kalman_force_simd_target(detail::kalman_simd_targets().back()));
+      detail::gaussian_plane(in.data(), ref.data(), tmp.data(), w, h, taps.data(), r);
+      const std::string at =
+          std::to_string(w) + "x" + std::to_string(h) + " r=" + std::to_string(r);
+      for (std::size_t i = 0; i < in.size(); ++i)
+        ASSERT_NEAR(ref[i], naive[i], 1e-5 * 9000) << at << " i=" << i;
+      for (const auto& target : detail::kalman_simd_targets()) {
+        ASSERT_TRUE(detail::kalman_force_simd_target(target));
+        detail::gaussian_plane(in.data(), out.data(), tmp.data(), w, h, taps.data(), r);
+        ASSERT_EQ(out, ref) << at << " " << target;
+        std::fill(out.begin(), out.end(), 0.0f);
+        for (int y0 = 0; y0 < h; y0 += 4)
+          detail::gaussian_rows_h(in.data(), tmp.data(), w, y0, std::min(h, y0 + 4), taps.data(),
+                                  r);
+        for (int y0 = 0; y0 < h; y0 += 4)
+          detail::gaussian_rows_v(tmp.data(), out.data(), w, h, y0, std::min(h, y0 + 4),
+                                  taps.data(), r);
+        ASSERT_EQ(out, ref) << at << " bands " << target;
+      }
+      detail::kalman_force_simd_target("");
+    }
+}

@@ -8,6 +8,7 @@
 
 #include <hwy/highway.h>
 
+#include "engine/gaussian_simd.hpp"
 #include "engine/window_sums-inl.hpp"
 
 namespace irnuc::detail {
@@ -67,13 +68,18 @@ std::vector<float> gaussian_taps(double sigma, int r) {
   return t;
 }
 
-void gaussian_plane(const float* in, float* out, float* tmp, int w, int h, const float* taps,
-                    int r) noexcept {
-  // Horizontal pass into tmp, each output normalised by the taps that fall inside the row.
-  for (int y = 0; y < h; ++y) {
+void gaussian_rows_h(const float* in, float* tmp, int w, int y0, int y1, const float* taps,
+                     int r) noexcept {
+  // Each output normalised by the taps that fall inside the row. Where the whole window is
+  // inside, lanes of x run side by side (gaussian_simd), every pixel still summing its taps in
+  // the order the clipped loop does (bit for bit the one-pixel loop).
+  float all = 0;
+  for (int k = 0; k <= 2 * r; ++k) all += taps[k];
+  const int ia = std::min(r, w), ib = std::max(ia, w - r);  // interior [ia, ib)
+  for (int y = y0; y < y1; ++y) {
     const float* row = in + static_cast<std::ptrdiff_t>(y) * w;
     float* t = tmp + static_cast<std::ptrdiff_t>(y) * w;
-    for (int x = 0; x < w; ++x) {
+    auto clipped = [&](int x) {
       const int lo = std::max(0, x - r), hi = std::min(w - 1, x + r);
       float s = 0, ws = 0;
       for (int xx = lo; xx <= hi; ++xx) {
@@ -82,10 +88,17 @@ void gaussian_plane(const float* in, float* out, float* tmp, int w, int h, const
         ws += g;
       }
       t[x] = s / ws;
-    }
+    };
+    for (int x = 0; x < ia; ++x) clipped(x);
+    for (int x = ib; x < w; ++x) clipped(x);
+    if (ib > ia) gaussian_row_interior(row, t, ia, ib, taps, r, all);
   }
-  // Vertical pass: row-major accumulation keeps the inner loop contiguous.
-  for (int y = 0; y < h; ++y) {
+}
+
+void gaussian_rows_v(const float* tmp, float* out, int w, int h, int y0, int y1, const float* taps,
+                     int r) noexcept {
+  // Row-major accumulation keeps the inner loop contiguous.
+  for (int y = y0; y < y1; ++y) {
     const int lo = std::max(0, y - r), hi = std::min(h - 1, y + r);
     float ws = 0;
     for (int yy = lo; yy <= hi; ++yy) ws += taps[yy - y + r];
@@ -94,10 +107,15 @@ void gaussian_plane(const float* in, float* out, float* tmp, int w, int h, const
     std::fill(o, o + w, 0.0f);
     for (int yy = lo; yy <= hi; ++yy) {
       const float g = taps[yy - y + r] * inv;
-      const float* t = tmp + static_cast<std::ptrdiff_t>(yy) * w;
-      for (int x = 0; x < w; ++x) o[x] += g * t[x];
+      add_scaled(o, tmp + static_cast<std::ptrdiff_t>(yy) * w, g, w);
     }
   }
+}
+
+void gaussian_plane(const float* in, float* out, float* tmp, int w, int h, const float* taps,
+                    int r) noexcept {
+  gaussian_rows_h(in, tmp, w, 0, h, taps, r);
+  gaussian_rows_v(tmp, out, w, h, 0, h, taps, r);
 }
 
 void local_variance(const AnyConstView& in, float* var, int r, double* colsum,

@@ -28,6 +28,15 @@ std::vector<float> gaussian_taps(double sigma, int r);
 void gaussian_plane(const float* in, float* out, float* tmp, int w, int h, const float* taps,
                     int r) noexcept;
 
+/// gaussian_plane's two passes over rows [y0, y1): horizontal from `in` into `tmp`, vertical
+/// from `tmp` (every row of it that the window reaches) into `out`; the same values as
+/// gaussian_plane, so that bands of rows can run in parallel (all of the horizontal pass
+/// before the vertical one). O(w·(y1 − y0)·r) each.
+void gaussian_rows_h(const float* in, float* tmp, int w, int y0, int y1, const float* taps,
+                     int r) noexcept;
+void gaussian_rows_v(const float* tmp, float* out, int w, int h, int y0, int y1, const float* taps,
+                     int r) noexcept;
+
 /// Local spatial variance (DN²) of the input over the clipped (2r+1)² window,
 /// E[Y²] − E[Y]², clamped ≥ 0. `colsum` and `colsq` hold w doubles each. O(w·h), any r.
 void local_variance(const AnyConstView& in, float* var, int r, double* colsum,

@@ -1110,11 +1110,21 @@ struct Structured {
   // coarse level; the high-pass takes out the shading and bands the blur leaves dominant.
   void filter_registration(const Params& p, float* img) noexcept {
     State& m = state;
-    if (p.register_blur > 0)
-      gaussian_plane(img, img, m.smooth.data(), m.w, m.h, m.reg_taps.data(), m.reg_taps_r);
+    float* tmp = m.smooth.data();
+    const float* taps = m.reg_taps.data();
+    const int r = m.reg_taps_r, w = m.w, h = m.h;
+    if (p.register_blur > 0) {
+      over_bands(
+          [&](int y0, int y1, int) noexcept { gaussian_rows_h(img, tmp, w, y0, y1, taps, r); });
+      over_bands(
+          [&](int y0, int y1, int) noexcept { gaussian_rows_v(tmp, img, w, h, y0, y1, taps, r); });
+    }
     if (p.register_highpass > 0) {
-      box_mean_plane(img, m.smooth.data(), m.w, m.h, p.register_highpass, m.hp_col.data());
-      for (std::size_t i = 0; i < m.n; ++i) img[i] -= m.smooth[i];
+      box_mean_plane(img, tmp, w, h, p.register_highpass, m.hp_col.data());
+      over_bands([&](int y0, int y1, int) noexcept {
+        const std::size_t i1 = static_cast<std::size_t>(y1) * w;
+        for (std::size_t i = static_cast<std::size_t>(y0) * w; i < i1; ++i) img[i] -= tmp[i];
+      });
     }
   }
 

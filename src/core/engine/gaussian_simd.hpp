@@ -1,0 +1,16 @@
+// SPDX-License-Identifier: Apache-2.0
+// Internal: the inner loops of the separable Gaussian (rival_filters), in Highway SIMD.
+#pragma once
+
+namespace irnuc::detail {
+
+/// t[x] = (Σ_k taps[k]·row[x + k − r]) / all for x in [ia, ib), the taps summed in order k =
+/// 0..2r for each x (a multiply then an add, no fused multiply-add), bit for bit the scalar
+/// loop. row[ia − r .. ib + r) must exist. O((ib − ia)·r).
+void gaussian_row_interior(const float* row, float* t, int ia, int ib, const float* taps, int r,
+                           float all) noexcept;
+
+/// o[x] += g·t[x] for x in [0, n) (a multiply then an add). O(n).
+void add_scaled(float* o, const float* t, float g, int n) noexcept;
+
+}  // namespace irnuc::detail
