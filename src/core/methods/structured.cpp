@@ -313,9 +313,9 @@ constexpr DiagnosticSpec kStructuredDiagnostics[] = {
 struct Structured {
   static constexpr MethodMeta meta{
       "structured",
-      "structured pattern: column offsets, row offsets and pixel grain, each learnt only from "
-      "registered whole-pixel frame pairs (the scene cancels) and applied by the split-half "
-      "reliability of its estimate; frame 0 and a still camera get no correction",
+      "structured pattern: column offsets, row offsets, pixel grain and pixel gain, each learnt "
+      "only from registered whole-pixel frame pairs (the scene cancels) and applied by the "
+      "split-half reliability of its estimate; frame 0 and a still camera get no correction",
       "D. A. Scribner et al. (registered pairs: R. C. Hardie et al., Appl. Opt. 39(8), 2000; "
       "C. Zuo et al., JOSA A 28(6), 2011); the part model and reliability weights are irnuc's",
       "the global registration of each frame and the reliability of each part",
