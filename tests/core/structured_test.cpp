@@ -287,10 +287,16 @@ TEST(Structured, PairLevelRefinesThePairShifts) {
 // bench/registration_eval.py).
 TEST(Structured, RegistrationFilterKeepsThePatternFromPullingTheShifts) {
   // Without the gain part, which changes what the corrected frames keep (with it: pairs
-  // 0.018 -> 0.015 px).
-  const RegistrationError plain =
-      registration_error(false, {{"register-blur", 0}, {"register-highpass", 0}, {"gain", 0}});
-  const RegistrationError filtered = registration_error(false, {{"gain", 0}});
+  // 0.018 -> 0.015 px), and with the pairs of at least 2.5 px and 0.35 px remainder this was
+  // measured with: the default 1-px pairs of this smooth synthetic scene gain less from the
+  // band-pass (pairs 0.023 -> 0.020 px, the position 0.19 -> 0.23 px), while on the suite's
+  // infrared100 sequences it takes stop-and-go from 543 to 111 DN and jitter from 485 to 97.
+  const ParamMap base{{"gain", 0}, {"min-shift", 2.5}, {"max-fraction", 0.35}};
+  ParamMap unfiltered = base;
+  unfiltered["register-blur"] = 0;
+  unfiltered["register-highpass"] = 0;
+  const RegistrationError plain = registration_error(false, unfiltered);
+  const RegistrationError filtered = registration_error(false, base);
   EXPECT_LT(filtered.pairs, 0.8 * plain.pairs)
       << "plain " << plain.pairs << ", filtered " << filtered.pairs;
   EXPECT_LT(filtered.position, plain.position)

@@ -25,9 +25,9 @@ namespace {
 
 struct StructuredParams {
   int buffer = 32;
-  double min_shift = 2.5;
+  double min_shift = 1.0;
   double store_step = 0.3;
-  double max_fraction = 0.35;
+  double max_fraction = 0.2;
   double max_shift_error = 0.1;
   double outlier = 8;
   int line_memory = 8;
@@ -68,13 +68,16 @@ struct StructuredParams {
                    "one whose registered displacement is closest to a whole-pixel vector")
               .add("min-shift", &P::min_shift, 1, 1000,
                    "smallest displacement of a pair (pixels): a short one is pulled toward zero by "
-                   "the pattern left in the frames being registered")
+                   "the pattern left in the frames being registered, less so after the "
+                   "registration's band-pass (suite: 1 against 2.5 takes stop-and-go from 157 to "
+                   "111 DN and a 1.5-px jitter from raw to 97)")
               .add("store-step", &P::store_step, 0, 1000,
                    "a frame enters the pairing buffer only when the camera moved this far (pixels) "
                    "since the last one buffered, so a slow camera's buffer spans a longer path")
               .add("max-fraction", &P::max_fraction, 0, 0.5,
                    "largest sub-pixel remainder of a pair's displacement (pixels, per axis): the "
-                   "detectors compared see the same scene point to within it")
+                   "detectors compared see the same scene point to within it (with 1-px pairs, "
+                   "0.35 let a perfect jittering camera learn 14.7 DN of scene; 0.2: 11.7)")
               .add("max-shift-error", &P::max_shift_error, 1e-6, 100,
                    "registration confidence (pixels): a pair whose shift has a larger standard "
                    "error teaches nothing")
