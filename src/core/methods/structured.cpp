@@ -789,15 +789,17 @@ struct Structured {
       const float mu = static_cast<float>(s / static_cast<double>(v.size()));
       for (float& x : v) x -= mu;
     };
+    // The column means as floats, once, for the gain's and the grain's steps.
+    for (int x = 0; x < w; ++x) m.csum_f[x] = cols ? static_cast<float>(m.csum[x]) : 0.0f;
     // The gain before the grain: both read the residual, and the grain's step overwrites the
     // scene level (m.smooth) the gain's reads.
     if (gain_on) {
       learn_gain(L,
                  static_cast<float>(kGainShare * 0.5 /
                                     std::min(L.pairs + 1, static_cast<double>(p.gain_memory))),
-                 dx, dy, cols, rows);
+                 dx, dy, rows);
     }
-    if (p.grain) learn_grain(L, static_cast<float>(gr), dx, dy, cols, rows);
+    if (p.grain) learn_grain(L, static_cast<float>(gr), dx, dy, rows);
     L.pairs += 1;
     centre(L.col);
     centre(L.row);
@@ -807,13 +809,12 @@ struct Structured {
   // added at x and subtracted at x + d (scaled by g), then the grain is centred. Computed per
   // pixel from the two residuals that reach it, in the order a row-major sweep applies them
   // (the subtraction first when its source x − d comes earlier), so bands are independent.
-  void learn_grain(Learner& L, float g, int dx, int dy, bool cols, bool rows) {
+  void learn_grain(Learner& L, float g, int dx, int dy, bool rows) {
     State& m = state;
     const int w = m.w;
     float* d = m.smooth.data();  // free once the sub-pixel term is in the residual
     const float* ep = m.e.data();
-    float* cf = m.csum_f.data();  // the column means as floats, once
-    for (int x = 0; x < w; ++x) cf[x] = cols ? static_cast<float>(m.csum[x]) : 0.0f;
+    const float* cf = m.csum_f.data();  // the column means as floats (learn_pair)
     over_bands([&](int y0, int y1, int) noexcept {
       for (int y = y0; y < y1; ++y) {
         const float* e = ep + static_cast<std::size_t>(y) * w;
@@ -829,15 +830,14 @@ struct Structured {
   // relative to `level` over the frame's mean u² (normalised least squares: a pixel learns in
   // proportion to the temperature spread it sees), added at x and subtracted at x + d. The
   // mean square is floored at 1 DN² (a flat frame teaches no gain).
-  void learn_gain(Learner& L, float g, int dx, int dy, bool cols, bool rows) {
+  void learn_gain(Learner& L, float g, int dx, int dy, bool rows) {
     State& m = state;
     const int w = m.w, h = m.h;
     float* d = m.sub.data();  // free once the residual is computed
     const float* ep = m.e.data();
     const float* sc = m.smooth.data();  // the scene level, at the paired frame's place x + d
     const float lvl = static_cast<float>(m.level);
-    float* cf = m.csum_f.data();
-    for (int x = 0; x < w; ++x) cf[x] = cols ? static_cast<float>(m.csum[x]) : 0.0f;
+    const float* cf = m.csum_f.data();
     const int x0 = std::max(0, -dx), x1 = std::min(w, w - dx);
     // Rows y whose pair row y + dy is in the frame: the residual is NaN elsewhere.
     auto in_pair = [&](int y) { return y + dy >= 0 && y + dy < h && x0 < x1; };
