@@ -22,7 +22,7 @@ namespace irnuc {
 /// Fixed capacity (kMax values), no allocation; copying is O(kMax).
 class Diagnostics {
  public:
-  static constexpr int kMax = 24;
+  static constexpr int kMax = 32;
   struct Value {
     const char* name = nullptr;  ///< a string with static storage (a literal)
     double value = 0;

@@ -39,6 +39,7 @@ struct StRun {
   double max_change = 0;  // largest |out − raw| over the run, DN
   int paired = 0;
   double weight_columns = 0;
+  double amplitude_columns = 0;  // DN
 };
 
 StRun run(const SimulationParams& p, const ParamMap& mp = {}) {
@@ -60,6 +61,7 @@ StRun run(const SimulationParams& p, const ParamMap& mp = {}) {
     const Diagnostics d = c->diagnostics();
     r.paired += d.get("paired") == 1;
     r.weight_columns = d.get("weight-columns");
+    r.amplitude_columns = d.get("amplitude-columns");
   }
   return r;
 }
@@ -107,11 +109,17 @@ TEST(Structured, ColumnPatternIsLearntAsColumns) {
   p.bias_sigma = 0;
   p.col_stripe_sigma = 200;
   const StRun cols = run(p, {{"grain", 0}, {"rows", 0}, {"gain", 0}});
-  EXPECT_GT(cols.weight_columns, 0.9);
+  // The weight: the split-half reliability (near 1 here) times the path's cover of the lines,
+  // span/(span + 6 px) over this pan's 30-odd pixels across the columns (0.85).
+  EXPECT_GT(cols.weight_columns, 0.8);
+  // The measured amplitude is the columns' own: σ 200 DN drawn over 160 columns.
+  EXPECT_NEAR(cols.amplitude_columns, 200, 40);
   EXPECT_LT(last10(cols.out_rmse), 0.25 * last10(cols.in_rmse));
   // With the column part switched off too, nothing else may take it for scene. (The gain part
-  // alone would take column offsets for gain: it learns after the offsets, not instead of them.)
-  const StRun none = run(p, {{"grain", 0}, {"rows", 0}, {"columns", 0}, {"gain", 0}});
+  // alone would take column offsets for gain: it learns after the offsets, not instead of them;
+  // the shading would hold their wide waves.)
+  const StRun none =
+      run(p, {{"grain", 0}, {"rows", 0}, {"columns", 0}, {"gain", 0}, {"shading", 0}});
   EXPECT_EQ(none.max_change, 0.0);
 }
 
@@ -291,7 +299,12 @@ TEST(Structured, RegistrationFilterKeepsThePatternFromPullingTheShifts) {
   // measured with: the default 1-px pairs of this smooth synthetic scene gain less from the
   // band-pass (pairs 0.023 -> 0.020 px, the position 0.19 -> 0.23 px), while on the suite's
   // infrared100 sequences it takes stop-and-go from 543 to 111 DN and jitter from 485 to 97.
-  const ParamMap base{{"gain", 0}, {"min-shift", 2.5}, {"max-fraction", 0.35}};
+  // The parts of after the band-pass off too (the line and shading solves, the key pairs, the
+  // slope weights, the new-view and cover rules): with them the position does not gain here
+  // (0.2257 px unfiltered, 0.2267 filtered), the pattern they leave pulling less.
+  const ParamMap base{{"gain", 0},        {"min-shift", 2.5}, {"max-fraction", 0.35},
+                      {"line-solve", 0},  {"shading", 0},     {"key-shift", 0},
+                      {"shift-sigma", 0}, {"new-view", 0},    {"cover", 0}};
   ParamMap unfiltered = base;
   unfiltered["register-blur"] = 0;
   unfiltered["register-highpass"] = 0;
@@ -301,4 +314,23 @@ TEST(Structured, RegistrationFilterKeepsThePatternFromPullingTheShifts) {
       << "plain " << plain.pairs << ", filtered " << filtered.pairs;
   EXPECT_LT(filtered.position, plain.position)
       << "plain " << plain.position << ", filtered " << filtered.position;
+}
+
+// Wide pattern only (shading over 32-px cells and 20-px bands, no grain or gain): the line and
+// shading solves learn it in a few pairs, where the splitting update of the lines and the grain
+// took hundreds (measured: 199 DN in, 32.6 out; 62.0 without the shading, 151.5 without either).
+TEST(Structured, ShadingAndBandsAreSolvedNotDiffused) {
+  SimulationParams p = sim_params(Motion::pan, false, 240);
+  p.gain_sigma = 0;
+  p.bias_sigma = 0;
+  p.shading_sigma = 150;
+  p.shading_cell = 32;
+  p.bands_sigma = 60;
+  p.bands_width = 20;
+  const StRun both = run(p);
+  const StRun lines = run(p, {{"shading", 0}});
+  const StRun neither = run(p, {{"shading", 0}, {"line-solve", 0}});
+  EXPECT_LT(last10(both.out_rmse), 0.25 * last10(both.in_rmse));
+  EXPECT_LT(last10(both.out_rmse), 0.7 * last10(lines.out_rmse));
+  EXPECT_LT(last10(lines.out_rmse), 0.6 * last10(neither.out_rmse));
 }

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
-// The `structured` method: the fixed pattern as a sum of column offsets, row offsets and pixel
-// grain, each learnt only from registered whole-pixel frame pairs (where the scene cancels) and
-// applied in proportion to the split-half reliability of its own estimate.
+// The `structured` method: the fixed pattern as a sum of column offsets, row offsets, a smooth
+// shading, pixel grain and pixel gain, each learnt only from registered whole-pixel frame pairs
+// (where the scene cancels) and applied in proportion to the split-half reliability of its own
+// estimate.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -11,8 +12,10 @@
 #include "engine/kalman_params_common.hpp"
 #include "engine/kalman_rules.hpp"
 #include "engine/line_profile.hpp"
+#include "engine/line_solve.hpp"
 #include "engine/mr_register.hpp"
 #include "engine/rival_filters.hpp"
+#include "engine/shading_solve.hpp"
 #include "framework/pixel_dispatch.hpp"
 #include "framework/state_bounds.hpp"
 #include "framework/thread_pool.hpp"
@@ -31,6 +34,14 @@ struct StructuredParams {
   double max_shift_error = 0.1;
   double outlier = 8;
   int line_memory = 8;
+  bool line_solve = true;
+  double shift_sigma = 0.1;
+  double new_view = 0.5;
+  double cover = 6;
+  bool shading = true;
+  int shading_cell = 0;
+  int solve_every = 4;
+  double shading_shift = 8;
   int grain_memory = 8;
   bool columns = true;
   bool rows = true;
@@ -43,7 +54,7 @@ struct StructuredParams {
   int block = 8;
   double evidence = 0.95;
   double max_spread = 1.0;
-  double key_shift = 0;
+  double key_shift = 8;
   int min_pairs = 8;
   bool profile_columns = false;
   bool profile_rows = false;
@@ -85,9 +96,50 @@ struct StructuredParams {
                    "a pixel of a pair off by more than this many robust std of the pair's "
                    "residual is left out (moving objects, occlusions)")
               .add("line-memory", &P::line_memory, 1, 100000,
-                   "pairs averaged by the column and row estimates; fewer follow drift faster")
+                   "pairs the line and shading systems remember (their forgetting factor is 1 - "
+                   "1/line-memory a pair; without line-solve, the lines' rate is "
+                   "0.5/min(n + 1, line-memory)); fewer follow drift faster")
+              .flag("line-solve", &P::line_solve,
+                    "column and row offsets as the least-squares solution of the differences "
+                    "their pairs measured (forgotten over line-memory pairs), instead of each "
+                    "difference split half to either side, which learns wide bands and shading "
+                    "only over hundreds of pairs")
+              .add("shift-sigma", &P::shift_sigma, 0, 10,
+                   "registration uncertainty of a pair (pixels): the scene's slope times it is "
+                   "residual the pattern did not cause, so a pixel counts in the line and grain "
+                   "estimates with the weight 1/(1 + (shift-sigma·|slope|/scale)²), scale the "
+                   "pair's robust residual std (scene edges, where a registration error leaks "
+                   "most, count least); 0 weighs every pixel alike")
+              .add("cover", &P::cover, 0, 1000,
+                   "path across the lines (pixels) at which a line part's weight is halved: the "
+                   "weights of the columns, rows and shading are also scaled by span/(span + "
+                   "cover), span the shorter of the two estimates' ranges of camera positions "
+                   "across those lines, since a structure of the scene along a line is told from "
+                   "an offset only once the camera moved across it; 0 = not scaled")
+              .add("new-view", &P::new_view, 0, 1000,
+                   "the line and shading solves learn from a pair only when the camera moved this "
+                   "far (pixels) since the last pair they learnt from, or the pair's displacement "
+                   "changed this much: a camera that stops is paired with the same buffered view "
+                   "frame after frame, which repeats one view's scene residue as if it were new "
+                   "evidence; 0 = every pair")
               .add("grain-memory", &P::grain_memory, 1, 100000,
                    "pairs averaged by the pixel-grain estimate; fewer follow drift faster")
+              .flag("shading", &P::shading,
+                    "learn and remove a smooth offset surface (bilinear over nodes every "
+                    "shading-cell pixels), the least-squares solution of the pairs' block-mean "
+                    "differences, forgotten over line-memory pairs; what the lines leave of "
+                    "shading the grain would learn only over hundreds of pairs")
+              .add("shading-cell", &P::shading_cell, 0, 4096,
+                   "node spacing of the shading surface (pixels; 0: the longer side over 10, at "
+                   "least 16); each solve costs O(K^3/6) with K = (W/cell + 2)(H/cell + 2) nodes")
+              .add("solve-every", &P::solve_every, 1, 1000,
+                   "the line and shading systems take every new pair's differences but are "
+                   "solved every this many of them (each solve costs O(W·64²) for the columns, "
+                   "O(H·64²) for the rows and O(K³/6) for the shading)")
+              .add("shading-shift", &P::shading_shift, 0, 1000,
+                   "shortest pair displacement the shading learns from (pixels): a pair's scene "
+                   "residue over d integrates into the surface times cell/d, so the surface "
+                   "learns from long baselines (key-shift) where the motion spans it")
               .flag("columns", &P::columns, "learn and remove column offsets (W numbers)")
               .flag("rows", &P::rows, "learn and remove row offsets (H numbers)")
               .flag("grain", &P::grain, "learn and remove per-pixel offsets (W x H numbers)")
@@ -126,9 +178,9 @@ struct StructuredParams {
               .add("key-shift", &P::key_shift, 0, 1000,
                    "long baselines (pixels): a frame at least this far from the key frame (the "
                    "registration reference, renewed every W/8 or H/8 pixels) is also paired with "
-                   "it, which teaches wide bands and shading faster but leaks more scene (null "
-                   "test, "
-                   "stopgo: 13.4 DN at 8 against 8.5 DN off); 0 disables")
+                   "it: the shading learns only from such long baselines (shading-shift), and the "
+                   "suite's stop-and-go gains most (image 101: 117 DN against 182 at 0, a perfect "
+                   "camera 8.1 and 8.0 DN); 0 disables")
               .add("min-pairs", &P::min_pairs, 1, 100000,
                    "pairs each estimate must have learnt from before any correction is applied")
               .flag("profile-columns", &P::profile_columns,
@@ -189,6 +241,14 @@ struct StructuredFrameInfo {
 // One independent estimate of the parts (two learn from alternate pairs).
 struct Learner {
   std::vector<float> col, row, grain;
+  LineSystem sys_col, sys_row;  // line-solve: the pairs' column and row differences
+  ShadingSystem sys_shade;      // the pairs' block-mean differences
+  // new-view: the camera's position and the displacement of the last pair the solves learnt
+  // from, for the buffered pairs (0..3) and the key-frame pairs (4..7); then the range of the
+  // camera positions learnt from, x (8, 9) and y (10, 11).
+  std::vector<double> view = std::vector<double>(12, 0.0);
+  double sys_pairs = 0;  // new views the line and shading systems took (solve-every)
+  std::vector<float> shade_nodes, shade;  // the shading's nodes, and rendered (not saved)
   std::vector<float> alpha;  // relative gain deviation: y = S + alpha·(S − level) + offsets
   double pairs = 0;
 };
@@ -254,6 +314,21 @@ double zero_shift_residual(const Pyramid& a, const Pyramid& b, int l, int m) {
 // note: without whole-pixel pairs nothing is learnt and the output is the input.
 // A pixel's relative gain deviation: its response between 0.1 and 10 times the array's.
 constexpr Bounds kAlphaBounds{-0.9, 9};
+// line-solve: the longest pair displacement its systems keep (lines; a longer pair still teaches
+// the grain).
+constexpr int kLineBand = 64;
+// The line and shading solves' ridges, relative to the mean weight of a line or node: they pin
+// the unobservable mean and leave every observed wave.
+constexpr double kLineRidge = 1e-4, kShadeRidge = 1e-4;
+// Its normal equations: weights of at most 2 a pair per line, forgotten over at most 10^5 pairs,
+// times differences within the level bounds.
+constexpr Bounds kLineWeightBounds{-2e5, 2e5};
+constexpr Bounds kLineSumBounds{-2e5 * state_bounds::kLevel, 2e5 * state_bounds::kLevel};
+// The shading's blocks (pixels a side) and its normal equations: a pair adds at most the
+// frame's pixels of weight to a node (2^32, forgotten over at most 10^5 pairs).
+constexpr int kShadeBlock = 8;
+constexpr Bounds kShadeWeightBounds{-4.3e14, 4.3e14};
+constexpr Bounds kShadeSumBounds{-4.3e14 * state_bounds::kLevel, 4.3e14 * state_bounds::kLevel};
 // The gain's rate relative to the grain's: the gain must learn slower than the offsets, or it
 // takes up the offsets' still unlearnt residue (divided by the scene level, which is noise).
 constexpr double kGainShare = 0.5;
@@ -295,6 +370,8 @@ constexpr DiagnosticSpec kStructuredDiagnostics[] = {
      "Applied share of each part"},
     {"weight-gain", "1", "weight of the pixel gain, in [0, 1]", "weights",
      "Applied share of each part"},
+    {"weight-shading", "1", "weight of the smooth shading, in [0, 1]", "weights",
+     "Applied share of each part"},
     {"amplitude-columns", "DN", "std of the column pattern the two estimates agree on",
      "amplitudes", "Measured amplitude of each part"},
     {"amplitude-rows", "DN", "std of the row pattern the two estimates agree on", "amplitudes",
@@ -302,6 +379,8 @@ constexpr DiagnosticSpec kStructuredDiagnostics[] = {
     {"amplitude-grain", "DN", "std of the pixel grain the two estimates agree on", "amplitudes",
      "Measured amplitude of each part"},
     {"amplitude-gain", "1", "std of the relative pixel gain the two estimates agree on"},
+    {"amplitude-shading", "DN", "std of the shading's nodes the two estimates agree on",
+     "amplitudes", "Measured amplitude of each part"},
     {"profile-columns", "DN", "RMS of the column offsets learnt from line profiles", "amplitudes",
      "Measured amplitude of each part"},
     {"profile-rows", "DN", "RMS of the row offsets learnt from line profiles", "amplitudes",
@@ -316,9 +395,10 @@ constexpr DiagnosticSpec kStructuredDiagnostics[] = {
 struct Structured {
   static constexpr MethodMeta meta{
       "structured",
-      "structured pattern: column offsets, row offsets, pixel grain and pixel gain, each learnt "
-      "only from registered whole-pixel frame pairs (the scene cancels) and applied by the "
-      "split-half reliability of its estimate; frame 0 and a still camera get no correction",
+      "structured pattern: column offsets, row offsets, smooth shading, pixel grain and pixel "
+      "gain, each learnt only from registered whole-pixel frame pairs (the scene cancels) and "
+      "applied by the split-half reliability of its estimate; frame 0 and a still camera get no "
+      "correction",
       "D. A. Scribner et al. (registered pairs: R. C. Hardie et al., Appl. Opt. 39(8), 2000; "
       "C. Zuo et al., JOSA A 28(6), 2011); the part model and reliability weights are irnuc's",
       "the global registration of each frame and the reliability of each part",
@@ -326,16 +406,31 @@ struct Structured {
       /*needs_calibration=*/false,
       kStructuredDiagnostics};
   using Params = StructuredParams;
-  // The ring of `buffer` past frames, the two learners' grains and gains (learnt) and their
-  // column and row offsets, eight frame-sized scratch planes (registration image, key frame,
+  // The ring of `buffer` past frames, the two learners' grains, gains (learnt) and rendered
+  // shadings and their column and row offsets with their line and shading systems (and one
+  // factorisation each), eleven frame-sized scratch planes (registration image, key frame,
   // input, residual, correction, smoothing), three registration pyramids (4/3 of a plane each),
   // the gain and bias views and the residual subsample.
+  // The shading's node spacing: `cell`, or for 0 the longer side over 10 (at least 16 pixels),
+  // so that the surface has about 11 × 9 nodes whatever the frame's size.
+  static int shading_cell_of(int w, int h, int cell) {
+    return cell > 0 ? cell : std::max(16, (std::max(w, h) + 9) / 10);
+  }
+  // The two learners' shading systems and one factorisation: 3 (K² + K) doubles.
+  static std::uint64_t shading_bytes(int w, int h, int cell) {
+    const std::uint64_t c = static_cast<std::uint64_t>(std::max(2, cell));
+    const std::uint64_t k = (static_cast<std::uint64_t>(std::max(w, 2)) - 2) / c + 2;
+    const std::uint64_t l = (static_cast<std::uint64_t>(std::max(h, 2)) - 2) / c + 2;
+    return 3u * sizeof(double) * (k * l) * (k * l + 1);
+  }
   static WorkingBytes working_bytes(int w, int h, const Params& p) {
-    const std::uint64_t planes = static_cast<std::uint64_t>(p.buffer) + 4u + 8u + 4u + 2u;
+    const std::uint64_t planes = static_cast<std::uint64_t>(p.buffer) + 6u + 11u + 4u + 2u;
     const int bands = (h + kBandRows - 1) / kBandRows;
     return {plane_bytes(w, h, planes * sizeof(float)) + plane_bytes(w, h, 1) / 4 +
                 64u * (static_cast<std::uint64_t>(w) + h) + plane_bytes(w, bands, 8) +
-                32u * static_cast<std::uint64_t>(bands) + 65536u,
+                32u * static_cast<std::uint64_t>(bands) + 65536u +
+                3u * sizeof(double) * (kLineBand + 2u) * (static_cast<std::uint64_t>(w) + h) +
+                shading_bytes(w, h, shading_cell_of(w, h, p.shading_cell)),
             plane_bytes(w, h, 4 * sizeof(float))};
   }
 
@@ -352,8 +447,8 @@ struct Structured {
     long long slot = 0;          // ring slot of the next frame
     long long weight_clock = 0;  // pairs learnt: the grain weight is renewed every 4th
     Learner l[2];
-    double weight_col = 0, weight_row = 0, weight_grain = 0, weight_gain = 0;
-    double amp_col = 0, amp_row = 0, amp_grain = 0, amp_gain = 0;
+    double weight_col = 0, weight_row = 0, weight_grain = 0, weight_gain = 0, weight_shade = 0;
+    double amp_col = 0, amp_row = 0, amp_grain = 0, amp_gain = 0, amp_shade = 0;
     double level = 0;  // the scene level the gain deviations are relative to (frame 0's mean)
     bool gain_active = false;                       // the applied gain (in `gain`) is not all 1
     LineProfile prof_col, prof_row;                 // offsets from line profiles
@@ -365,14 +460,20 @@ struct Structured {
     std::vector<float> reg_key;   // the key frame's registration image
     std::vector<float> reg_taps;  // the registration blur's Gaussian taps
     int reg_taps_r = 0;
-    std::vector<double> hp_col;      // the registration high-pass's column sums
-    std::vector<float> y_key;        // the key frame, raw
-    std::vector<float> y, zj, e;     // scratch: input, registration image, residual
-    std::vector<float> applied;      // the correction subtracted from the input
-    std::vector<float> smooth, sub;  // scratch: the paired frame smoothed, its sub-pixel term
-    std::vector<float> sample;       // residual subsample for its robust scale
+    std::vector<double> hp_col;           // the registration high-pass's column sums
+    std::vector<float> y_key;             // the key frame, raw
+    std::vector<float> y, zj, e;          // scratch: input, registration image, residual
+    std::vector<float> applied;           // the correction subtracted from the input
+    std::vector<float> smooth, sub;       // scratch: the paired frame smoothed, its sub-pixel term
+    std::vector<float> slope_x, slope_y;  // scratch: the scene's slope at the paired frame's place
+    std::vector<float> wt;                // scratch: each residual pixel's weight (shift-sigma)
+    std::vector<float> sample;            // residual subsample for its robust scale
     std::vector<double> csum, ccnt, rsum, rcnt;
-    std::vector<float> csum_f, ccnt_f;  // the column sums as they accumulate
+    std::vector<float> csum_f, ccnt_f;     // the column sums as they accumulate
+    std::vector<double> line_work;         // line-solve's factorisation
+    std::vector<double> blk_sum, blk_cnt;  // the pair's residual summed over 8x8 blocks
+    std::vector<double> shade_work;        // the shading solve's factorisation
+    std::vector<float> shade_prev;         // the shading's nodes before this pair
     Pyramid pyr_key, pyr_cur, pyr_pair;
     int levels = 1;
     StructuredFrameInfo info;
@@ -400,14 +501,32 @@ struct Structured {
       // The two independent estimates, A and B.
       v.plane("columns-a", l[0].col, kLevelBounds);
       v.plane("rows-a", l[0].row, kLevelBounds);
+      v.plane("column-system-a", l[0].sys_col.a, kLineWeightBounds);
+      v.plane("column-differences-a", l[0].sys_col.b, kLineSumBounds);
+      v.plane("row-system-a", l[0].sys_row.a, kLineWeightBounds);
+      v.plane("row-differences-a", l[0].sys_row.b, kLineSumBounds);
+      v.plane("shading-a", l[0].shade_nodes, kLevelBounds);
+      v.plane("shading-system-a", l[0].sys_shade.a, kShadeWeightBounds);
+      v.plane("shading-differences-a", l[0].sys_shade.b, kShadeSumBounds);
       v.learnt("grain-a", l[0].grain, kLevelBounds);
       v.learnt("gain-a", l[0].alpha, kAlphaBounds);
       v.scalar("pairs-a", l[0].pairs, Bounds{0, frames});
+      v.plane("views-a", l[0].view, path);
+      v.scalar("system-pairs-a", l[0].sys_pairs, Bounds{0, frames});
       v.plane("columns-b", l[1].col, kLevelBounds);
       v.plane("rows-b", l[1].row, kLevelBounds);
+      v.plane("column-system-b", l[1].sys_col.a, kLineWeightBounds);
+      v.plane("column-differences-b", l[1].sys_col.b, kLineSumBounds);
+      v.plane("row-system-b", l[1].sys_row.a, kLineWeightBounds);
+      v.plane("row-differences-b", l[1].sys_row.b, kLineSumBounds);
+      v.plane("shading-b", l[1].shade_nodes, kLevelBounds);
+      v.plane("shading-system-b", l[1].sys_shade.a, kShadeWeightBounds);
+      v.plane("shading-differences-b", l[1].sys_shade.b, kShadeSumBounds);
       v.learnt("grain-b", l[1].grain, kLevelBounds);
       v.learnt("gain-b", l[1].alpha, kAlphaBounds);
       v.scalar("pairs-b", l[1].pairs, Bounds{0, frames});
+      v.plane("views-b", l[1].view, path);
+      v.scalar("system-pairs-b", l[1].sys_pairs, Bounds{0, frames});
       v.plane("registration-image", reg_key, kLevelBounds);
       v.whole("weight-clock", weight_clock, 0, frames);
       v.scalar("weight-columns", weight_col, kShareBounds);
@@ -418,6 +537,8 @@ struct Structured {
       v.scalar("amplitude-grain", amp_grain, kSpreadBounds);
       v.scalar("weight-gain", weight_gain, kShareBounds);
       v.scalar("amplitude-gain", amp_gain, kAlphaBounds);
+      v.scalar("weight-shading", weight_shade, kShareBounds);
+      v.scalar("amplitude-shading", amp_shade, kSpreadBounds);
       v.scalar("gain-level", level, kLevelBounds);
       v.plane("key-frame", y_key, kLevelBounds);
       const Bounds views{0, 100000};
@@ -446,10 +567,18 @@ struct Structured {
         std::fill(L.row.begin(), L.row.end(), 0.0f);
         std::fill(L.grain.begin(), L.grain.end(), 0.0f);
         std::fill(L.alpha.begin(), L.alpha.end(), 0.0f);
+        L.sys_col.clear();
+        L.sys_row.clear();
+        L.sys_shade.clear();
+        std::fill(L.view.begin(), L.view.end(), 0.0);
+        L.sys_pairs = 0;
+        std::fill(L.shade_nodes.begin(), L.shade_nodes.end(), 0.0f);
+        std::fill(L.shade.begin(), L.shade.end(), 0.0f);
         L.pairs = 0;
       }
       weight_col = weight_row = weight_grain = amp_col = amp_row = amp_grain = 0;
       weight_gain = amp_gain = level = 0;
+      weight_shade = amp_shade = 0;
       gain_active = false;
       std::fill(gain.data(), gain.data() + gain.pixels(), 1.0f);
       prof_col.clear();
@@ -500,8 +629,24 @@ struct Structured {
       L.row.assign(static_cast<std::size_t>(m.h), 0.0f);
       L.grain.assign(m.n, 0.0f);
       L.alpha.assign(m.n, 0.0f);
+      L.sys_col.resize(m.w, kLineBand);
+      L.sys_row.resize(m.h, kLineBand);
+      L.sys_shade.resize(m.w, m.h, shading_cell_of(m.w, m.h, s.params.shading_cell));
+      L.shade_nodes.assign(static_cast<std::size_t>(L.sys_shade.k), 0.0f);
+      L.shade.assign(m.n, 0.0f);
     }
-    for (auto* v : {&m.reg_key, &m.y_key, &m.y, &m.zj, &m.e, &m.applied, &m.smooth, &m.sub})
+    {
+      const int bx = (m.w + kShadeBlock - 1) / kShadeBlock,
+                by = (m.h + kShadeBlock - 1) / kShadeBlock;
+      m.blk_sum.assign(static_cast<std::size_t>(bx) * by, 0.0);
+      m.blk_cnt.assign(static_cast<std::size_t>(bx) * by, 0.0);
+      const std::size_t kk = static_cast<std::size_t>(m.l[0].sys_shade.k);
+      m.shade_work.reserve(kk * kk + kk);
+      m.shade_prev.assign(kk, 0.0f);
+    }
+    m.line_work.reserve(static_cast<std::size_t>(std::max(m.w, m.h)) * (kLineBand + 2));
+    for (auto* v : {&m.reg_key, &m.y_key, &m.y, &m.zj, &m.e, &m.applied, &m.smooth, &m.sub,
+                    &m.slope_x, &m.slope_y, &m.wt})
       v->assign(m.n, 0);
     m.sample.reserve(m.n / 29 + 16);
     m.csum.assign(static_cast<std::size_t>(m.w), 0);
@@ -542,6 +687,7 @@ struct Structured {
   // applied correction.
   void loaded(Params& p) {
     state.pyr_key.build(state.reg_key.data(), state.w, state.h, state.levels);
+    for (Learner& L : state.l) render_shading(L);
     state.prof_amp_col = state.prof_col.estimate(p.profile_views);
     state.prof_amp_row = state.prof_row.estimate(p.profile_views);
     update_applied(p);
@@ -562,12 +708,15 @@ struct Structured {
       m.prof_med[x] = wc * (m.l[0].col[x] + m.l[1].col[x]) + pc * m.prof_col.value[x];
     const float* cx = m.prof_med.data();
     const float *ga = m.l[0].grain.data(), *gb = m.l[1].grain.data();
+    const float *sa = m.l[0].shade.data(), *sb = m.l[1].shade.data();
+    const float ws = p.shading ? static_cast<float>(0.5 * m.weight_shade) : 0.0f;
     float* a = m.applied.data();
     over_bands([&](int y0, int y1, int) noexcept {
       for (int y = y0; y < y1; ++y) {
         const float r = wr * (m.l[0].row[y] + m.l[1].row[y]) + pr * m.prof_row.value[y];
         const std::size_t b = static_cast<std::size_t>(y) * m.w;
-        for (int x = 0; x < m.w; ++x) a[b + x] = r + cx[x] + wg * (ga[b + x] + gb[b + x]);
+        for (int x = 0; x < m.w; ++x)
+          a[b + x] = r + cx[x] + wg * (ga[b + x] + gb[b + x]) + ws * (sa[b + x] + sb[b + x]);
       }
     });
     // The applied gain A = 1 + w·(α_A + α_B)/2, kept within the state's bounds.
@@ -612,6 +761,8 @@ struct Structured {
         const float* sp = sub + static_cast<std::size_t>(y2) * w;
         const float* g1 = L.grain.data() + static_cast<std::size_t>(y) * w;
         const float* g2 = L.grain.data() + static_cast<std::size_t>(y2) * w;
+        const float* h1 = L.shade.data() + static_cast<std::size_t>(y) * w;
+        const float* h2 = L.shade.data() + static_cast<std::size_t>(y2) * w;
         const float dr = L.row[y] - L.row[y2];
         const int x0 = std::max(0, -dx), x1 = std::min(w, w - dx);
         std::fill(e, e + std::min(x0, w), std::numeric_limits<float>::quiet_NaN());
@@ -619,8 +770,13 @@ struct Structured {
         const float* c1 = L.col.data();
         for (int x = x0; x < x1; ++x) {
           const int x2 = x + dx;
-          e[x] = (yc[x] - yp[x2] - sp[x2]) - (g1[x] - g2[x2]) - (c1[x] - c1[x2]) - dr;
+          e[x] = (yc[x] - yp[x2] - sp[x2]) - (g1[x] - g2[x2]) - (c1[x] - c1[x2]) - dr -
+                 (h1[x] - h2[x2]);
         }
+        const float* qx = m.slope_x.data() + static_cast<std::size_t>(y2) * w + dx;
+        const float* qy = m.slope_y.data() + static_cast<std::size_t>(y2) * w + dx;
+        float* q = m.wt.data() + static_cast<std::size_t>(y) * w;
+        for (int x = x0; x < x1; ++x) q[x] = qx[x] * qx[x] + qy[x] * qy[x];
         if (!gain_on) continue;
         const float* a1 = L.alpha.data() + static_cast<std::size_t>(y) * w;
         const float* a2 = L.alpha.data() + static_cast<std::size_t>(y2) * w;
@@ -628,7 +784,14 @@ struct Structured {
         for (int x = x0; x < x1; ++x) e[x] -= (a1[x] - a2[x + dx]) * (u[x + dx] - lvl);
       }
     });
-    // Every 29th value (co-prime with usual widths, so no column is favoured).
+    return robust_scale();
+  }
+
+  // The robust std of the residual m.e (1.4826 MAD of every 29th value: co-prime with usual
+  // widths, so no column is favoured), DN; 0 when it has none.
+  double robust_scale() {
+    State& m = state;
+    m.sample.clear();
     for (std::size_t i = 0; i < m.n; i += 29)
       if (m.e[i] == m.e[i]) m.sample.push_back(m.e[i]);
     if (m.sample.empty()) return 0;
@@ -675,15 +838,22 @@ struct Structured {
       for (int y = y0; y < y1; ++y) {
         // Only the frame's outer two rows and columns stay 0.
         float* r = sb + static_cast<std::size_t>(y) * w;
+        float* qx = m.slope_x.data() + static_cast<std::size_t>(y) * w;
+        float* qy = m.slope_y.data() + static_cast<std::size_t>(y) * w;
         if (y < 2 || y + 2 >= h) {
           std::fill(r, r + w, 0.0f);
+          std::fill(qx, qx + w, 0.0f);
+          std::fill(qy, qy + w, 0.0f);
           continue;
         }
-        for (int x = 0; x < std::min(2, w); ++x) r[x] = r[w - 1 - x] = 0.0f;
+        for (int x = 0; x < std::min(2, w); ++x)
+          r[x] = r[w - 1 - x] = qx[x] = qx[w - 1 - x] = qy[x] = qy[w - 1 - x] = 0.0f;
         const std::size_t b = static_cast<std::size_t>(y) * w;
         for (int x = 2; x + 2 < w; ++x) {
           const std::size_t i = b + x;
           sb[i] = hx * (sm[i + 1] - sm[i - 1]) + hy * (sm[i + w] - sm[i - w]);
+          qx[x] = 0.5f * (sm[i + 1] - sm[i - 1]);
+          qy[x] = 0.5f * (sm[i + w] - sm[i - w]);
         }
       }
     });
@@ -705,10 +875,13 @@ struct Structured {
   // One pair's update of learner L: lines first (each column's mean residual over its rows is
   // its offset difference with the column it was compared with), then the grain from what the
   // lines leave. Each constraint u(x) − u(x + d) = r is split half to either side.
-  void learn_pair(Learner& L, const Params& p, int dx, int dy, double scale, bool gain_on) {
+  void learn_pair(Learner& L, const Params& p, int dx, int dy, double scale, bool gain_on,
+                  bool novel) {
     State& m = state;
     const int w = m.w, h = m.h;
     const float lim = static_cast<float>(p.outlier * std::max(scale, 0.5));
+    const float kq = static_cast<float>(p.shift_sigma * p.shift_sigma /
+                                        (std::max(scale, 0.5) * std::max(scale, 0.5)));
     // Branch-free so that it vectorises: a pixel outside the overlap (NaN) or an outlier adds 0
     // and is marked NaN for the grain step; the row sums go through 8 partial sums, the column
     // sums through one row of partial sums per band.
@@ -719,13 +892,16 @@ struct Structured {
       std::fill(cc, cc + w, 0.0f);
       for (int y = y0; y < y1; ++y) {
         float* e = m.e.data() + static_cast<std::size_t>(y) * w;
+        float* wq = m.wt.data() + static_cast<std::size_t>(y) * w;
         float ps[8] = {}, pc[8] = {};
         int x = 0;
         for (; x + 8 <= w; x += 8)
           for (int j = 0; j < 8; ++j) {
             const float v = e[x + j];
             const bool ok = std::fabs(v) <= lim;
-            const float vm = ok ? v : 0.0f, c = ok ? 1.0f : 0.0f;
+            const float wv = 1.0f / (1.0f + kq * wq[x + j]);
+            wq[x + j] = wv;
+            const float vm = ok ? wv * v : 0.0f, c = ok ? wv : 0.0f;
             cs[x + j] += vm;
             cc[x + j] += c;
             ps[j] += vm;
@@ -735,7 +911,9 @@ struct Structured {
         for (; x < w; ++x) {
           const float v = e[x];
           const bool ok = std::fabs(v) <= lim;
-          const float vm = ok ? v : 0.0f, c = ok ? 1.0f : 0.0f;
+          const float wv = 1.0f / (1.0f + kq * wq[x]);
+          wq[x] = wv;
+          const float vm = ok ? wv * v : 0.0f, c = ok ? wv : 0.0f;
           cs[x] += vm;
           cc[x] += c;
           ps[0] += vm;
@@ -765,23 +943,60 @@ struct Structured {
     const double gr = 0.5 / std::min(L.pairs + 1, static_cast<double>(p.grain_memory));
     std::vector<double>& cm = m.csum;  // becomes the column means
     std::vector<double>& rm = m.rsum;
+    // The pair's mean residual is in every column's mean and every row's: explained by both,
+    // it would be explained twice over and the solutions swing. It goes to one part only: the
+    // shading, which holds ramps in both axes (its input keeps it), else the columns, as the
+    // splitting update always did.
+    double tot = 0, wsum = 0;
+    for (int x = 0; x < w; ++x) {
+      tot += cm[x];
+      wsum += m.ccnt[x];
+    }
+    const double pair_mu = wsum > 0 ? tot / wsum : 0.0;
     for (int x = 0; x < w; ++x) cm[x] = m.ccnt[x] > 0 ? cm[x] / m.ccnt[x] : 0.0;
     for (int y = 0; y < h; ++y) rm[y] = m.rcnt[y] > 0 ? rm[y] / m.rcnt[y] : 0.0;
     const bool cols = p.columns && dx != 0 && h >= 8, rows = p.rows && dy != 0 && w >= 8;
-    if (cols)
-      for (int x = 0; x < w; ++x)
-        if (m.ccnt[x] >= 0.5 * h) {
-          const float d = static_cast<float>(lr * cm[x]);
-          L.col[x] += d;
-          L.col[x + dx] -= d;
-        }
-    if (rows)
+    if (p.shading || cols)
       for (int y = 0; y < h; ++y)
-        if (m.rcnt[y] >= 0.5 * w) {
-          const float d = static_cast<float>(lr * rm[y]);
-          L.row[y] += d;
-          L.row[y + dy] -= d;
-        }
+        if (m.rcnt[y] > 0) rm[y] -= pair_mu;
+    if (p.shading)
+      for (int x = 0; x < w; ++x)
+        if (m.ccnt[x] > 0) cm[x] -= pair_mu;
+    // The systems take every new view's pair, and are solved every solve-every-th.
+    const bool solve_now =
+        novel && static_cast<long long>(L.sys_pairs) % std::max(1, p.solve_every) == 0;
+    if (novel) L.sys_pairs += 1;
+    if (p.line_solve) {
+      // The pair's difference of line x with line x + d, with this learner's own estimate (in
+      // the residual) added back, joins the ones kept, weighted by the line's share of valid
+      // pixels; the offsets are the system's solution.
+      const double keep = 1.0 - 1.0 / p.line_memory;
+      auto solve = [&](LineSystem& sys, std::vector<float>& est, const std::vector<double>& mean,
+                       const std::vector<double>& cnt, int d, int len, int across) {
+        if (std::abs(d) > sys.band) return;
+        sys.decay(keep);
+        for (int x = 0; x < len; ++x)
+          if (cnt[x] >= 0.1 * across) sys.add(x, d, mean[x] + est[x] - est[x + d], cnt[x] / across);
+        if (solve_now && !sys.solve(est.data(), kLineRidge, m.line_work)) sys.clear();
+      };
+      if (cols && novel) solve(L.sys_col, L.col, cm, m.ccnt, dx, w, h);
+      if (rows && novel) solve(L.sys_row, L.row, rm, m.rcnt, dy, h, w);
+    } else {
+      if (cols)
+        for (int x = 0; x < w; ++x)
+          if (m.ccnt[x] >= 0.5 * h) {
+            const float d = static_cast<float>(lr * cm[x]);
+            L.col[x] += d;
+            L.col[x + dx] -= d;
+          }
+      if (rows)
+        for (int y = 0; y < h; ++y)
+          if (m.rcnt[y] >= 0.5 * w) {
+            const float d = static_cast<float>(lr * rm[y]);
+            L.row[y] += d;
+            L.row[y + dy] -= d;
+          }
+    }
     // The parts' means are not observable from differences: keep each at zero.
     auto centre = [](std::vector<float>& v) {
       double s = 0;
@@ -789,8 +1004,10 @@ struct Structured {
       const float mu = static_cast<float>(s / static_cast<double>(v.size()));
       for (float& x : v) x -= mu;
     };
-    // The column means as floats, once, for the gain's and the grain's steps.
+    // The column means as floats, once, for the shading's, the gain's and the grain's steps.
     for (int x = 0; x < w; ++x) m.csum_f[x] = cols ? static_cast<float>(m.csum[x]) : 0.0f;
+    if (p.shading && novel && std::hypot(dx, dy) >= p.shading_shift)
+      learn_shading(L, p, dx, dy, rows, solve_now);
     // The gain before the grain: both read the residual, and the grain's step overwrites the
     // scene level (m.smooth) the gain's reads.
     if (gain_on) {
@@ -805,6 +1022,87 @@ struct Structured {
     centre(L.row);
   }
 
+  // Learner L's shading rendered from its nodes.
+  void render_shading(Learner& L) {
+    over_bands([&](int y0, int y1, int) noexcept {
+      L.sys_shade.render(L.shade_nodes.data(), L.shade.data(), y0, y1);
+    });
+  }
+
+  // One pair's update of learner L's shading: the residual less its line means, weighted and
+  // summed over 8×8 blocks, is each block's mean of s(x) − s(x + d) not yet explained; with
+  // the learner's own surface added back it joins the system, whose solution is the new
+  // surface. The residual then loses what the new surface explains of it (its change at x
+  // minus at x + d), so the gain and the grain learn only what the shading leaves.
+  void learn_shading(Learner& L, const Params& p, int dx, int dy, bool rows, bool solve_now) {
+    State& m = state;
+    const int w = m.w, h = m.h;
+    const int nbx = (w + kShadeBlock - 1) / kShadeBlock;
+    const float* cf = m.csum_f.data();
+    over_bands([&](int y0, int y1, int) noexcept {
+      for (int y = y0; y < y1; ++y) {
+        const float* e = m.e.data() + static_cast<std::size_t>(y) * w;
+        const float* wq = m.wt.data() + static_cast<std::size_t>(y) * w;
+        const float r = rows ? static_cast<float>(m.rsum[y]) : 0.0f;
+        double* bs = m.blk_sum.data() + static_cast<std::size_t>(y / kShadeBlock) * nbx;
+        double* bc = m.blk_cnt.data() + static_cast<std::size_t>(y / kShadeBlock) * nbx;
+        if (y % kShadeBlock == 0) {
+          std::fill(bs, bs + nbx, 0.0);
+          std::fill(bc, bc + nbx, 0.0);
+        }
+        for (int bx = 0; bx < nbx; ++bx) {
+          float s = 0, c = 0;
+          for (int x = bx * kShadeBlock; x < std::min(w, (bx + 1) * kShadeBlock); ++x) {
+            const bool ok = e[x] == e[x];
+            s += ok ? wq[x] * (e[x] - r - cf[x]) : 0.0f;
+            c += ok ? wq[x] : 0.0f;
+          }
+          bs[bx] += s;
+          bc[bx] += c;
+        }
+      }
+    });
+    ShadingSystem& sys = L.sys_shade;
+    std::copy(L.shade_nodes.begin(), L.shade_nodes.end(), m.shade_prev.begin());
+    sys.decay(1.0 - 1.0 / p.line_memory);
+    const int nby = (h + kShadeBlock - 1) / kShadeBlock;
+    const float* th = m.shade_prev.data();
+    for (int by = 0; by < nby; ++by) {
+      const int ys = by * kShadeBlock, ye = std::min(h, ys + kShadeBlock);
+      for (int bx = 0; bx < nbx; ++bx) {
+        const int xs = bx * kShadeBlock, xe = std::min(w, xs + kShadeBlock);
+        const std::size_t i = static_cast<std::size_t>(by) * nbx + bx;
+        const double c = m.blk_cnt[i];
+        if (!(c >= 0.25 * (xe - xs) * (ye - ys))) continue;
+        const double px = 0.5 * (xs + xe - 1), py = 0.5 * (ys + ye - 1);
+        const double t = m.blk_sum[i] / c + sys.value(th, px, py) - sys.value(th, px + dx, py + dy);
+        sys.add(px, py, dx, dy, t, c);
+      }
+    }
+    if (!solve_now) return;
+    if (!sys.solve(L.shade_nodes.data(), kShadeRidge, m.shade_work)) {
+      sys.clear();
+      return;
+    }
+    // The change of the surface, rendered into m.sub (free until the gain's step), taken out of
+    // the residual at x and at x + d.
+    for (std::size_t k = 0; k < m.shade_prev.size(); ++k)
+      m.shade_prev[k] = L.shade_nodes[k] - m.shade_prev[k];
+    float* dp = m.sub.data();
+    over_bands([&](int y0, int y1, int) noexcept { sys.render(m.shade_prev.data(), dp, y0, y1); });
+    render_shading(L);
+    const int x0 = std::max(0, -dx), x1 = std::min(w, w - dx);
+    over_bands([&](int y0, int y1, int) noexcept {
+      for (int y = y0; y < y1; ++y) {
+        if (y + dy < 0 || y + dy >= h) continue;
+        float* e = m.e.data() + static_cast<std::size_t>(y) * w;
+        const float* d1 = dp + static_cast<std::size_t>(y) * w;
+        const float* d2 = dp + static_cast<std::size_t>(y + dy) * w + dx;
+        for (int x = x0; x < x1; ++x) e[x] -= d1[x] - d2[x];
+      }
+    });
+  }
+
   // The grain's share of one pair: each valid residual e(x), less its row and column means, is
   // added at x and subtracted at x + d (scaled by g), then the grain is centred. Computed per
   // pixel from the two residuals that reach it, in the order a row-major sweep applies them
@@ -815,12 +1113,14 @@ struct Structured {
     float* d = m.smooth.data();  // free once the sub-pixel term is in the residual
     const float* ep = m.e.data();
     const float* cf = m.csum_f.data();  // the column means as floats (learn_pair)
+    const float* wp = m.wt.data();      // each pixel's weight (learn_pair)
     over_bands([&](int y0, int y1, int) noexcept {
       for (int y = y0; y < y1; ++y) {
         const float* e = ep + static_cast<std::size_t>(y) * w;
+        const float* wq = wp + static_cast<std::size_t>(y) * w;
         float* o = d + static_cast<std::size_t>(y) * w;
         const float r = rows ? static_cast<float>(m.rsum[y]) : 0.0f;
-        for (int x = 0; x < w; ++x) o[x] = e[x] == e[x] ? g * (e[x] - r - cf[x]) : 0.0f;
+        for (int x = 0; x < w; ++x) o[x] = e[x] == e[x] ? g * wq[x] * (e[x] - r - cf[x]) : 0.0f;
       }
     });
     update_plane(L.grain.data(), d, dx, dy);
@@ -871,9 +1171,10 @@ struct Structured {
         if (!in_pair(y)) continue;
         const float* e = ep + static_cast<std::size_t>(y) * w;
         const float* u = sc + static_cast<std::size_t>(y + dy) * w;
+        const float* wq = m.wt.data() + static_cast<std::size_t>(y) * w;
         const float r = rows ? static_cast<float>(m.rsum[y]) : 0.0f;
         for (int x = x0; x < x1; ++x)
-          o[x] = e[x] == e[x] ? k * (e[x] - r - cf[x]) * (u[x + dx] - lvl) : 0.0f;
+          o[x] = e[x] == e[x] ? k * wq[x] * (e[x] - r - cf[x]) * (u[x + dx] - lvl) : 0.0f;
       }
     });
     update_plane(L.alpha.data(), d, dx, dy);
@@ -918,9 +1219,12 @@ struct Structured {
   void update_weights(const Params& p, bool grain = true) {
     State& m = state;
     if (std::min(m.l[0].pairs, m.l[1].pairs) < p.min_pairs) {
-      m.weight_col = m.weight_row = m.weight_grain = m.weight_gain = 0;
+      m.weight_col = m.weight_row = m.weight_grain = m.weight_gain = m.weight_shade = 0;
       return;
     }
+    if (p.shading)
+      m.weight_shade = split_half_weight(m.l[0].shade_nodes.data(), m.l[1].shade_nodes.data(),
+                                         m.l[0].shade_nodes.size(), m.amp_shade);
     m.weight_col =
         split_half_weight(m.l[0].col.data(), m.l[1].col.data(), m.l[0].col.size(), m.amp_col);
     m.weight_row =
@@ -932,6 +1236,17 @@ struct Structured {
         m.weight_gain =
             plane_split_half_weight(m.l[0].alpha.data(), m.l[1].alpha.data(), m.amp_gain);
     }
+    // A line offset and a scene structure along the line look alike until the camera has moved
+    // across the lines: the two estimates then agree on the structure too (they saw it from
+    // nearly the same place). Their weights grow with the path each learnt over, across the
+    // lines: span/(span + cover) for the columns (x), the rows (y), the shading (the shorter).
+    const double sx = std::min(m.l[0].view[9] - m.l[0].view[8], m.l[1].view[9] - m.l[1].view[8]);
+    const double sy =
+        std::min(m.l[0].view[11] - m.l[0].view[10], m.l[1].view[11] - m.l[1].view[10]);
+    auto cover = [&](double span) { return p.cover > 0 ? span / (span + p.cover) : 1.0; };
+    m.weight_col *= cover(sx);
+    m.weight_row *= cover(sy);
+    m.weight_shade *= cover(std::min(sx, sy));
   }
 
   // split_half_weight of two planes, with its sums per band (combined in band order).
@@ -999,6 +1314,8 @@ struct Structured {
     d.set("amplitude-grain", m.amp_grain);
     d.set("weight-gain", m.weight_gain);
     d.set("amplitude-gain", m.amp_gain);
+    d.set("weight-shading", m.weight_shade);
+    d.set("amplitude-shading", m.amp_shade);
     d.set("profile-columns", m.prof_amp_col);
     d.set("profile-rows", m.prof_amp_row);
     d.set("profile-columns-ready", m.prof_ready_col);
@@ -1074,7 +1391,7 @@ struct Structured {
       // shading) differs little between neighbouring frames' positions and much over tens of
       // pixels.
       if (p.key_shift > 0 && std::hypot(key_shift.dx, key_shift.dy) >= p.key_shift &&
-          learn_from(p, io.frame, m.y_key.data(), m.pyr_key, key_shift))
+          learn_from(p, io.frame, m.y_key.data(), m.pyr_key, key_shift, true))
         m.info.key_paired = true;
     }
     m.info.tracked = tracked || io.frame == 0;
@@ -1216,7 +1533,7 @@ struct Structured {
     const int finest = std::min(p.register_level, m.levels - 1);
     const double gx = m.pos_x - m.ring_x[best], gy = m.pos_y - m.ring_y[best];
     Shift sh = register_translation(m.pyr_pair, m.pyr_cur, gx, gy, finest, p.margin);
-    if (!learn_from(p, frame, yj, m.pyr_pair, sh)) return;
+    if (!learn_from(p, frame, yj, m.pyr_pair, sh, false)) return;
     // The direct registration is the better position of this frame relative to the pair's.
     m.pos_x = m.ring_x[best] + sh.dx;
     m.pos_y = m.ring_y[best] + sh.dy;
@@ -1236,9 +1553,11 @@ struct Structured {
   // Learns from the pair of this frame (pyramid pyr_cur) and a past raw frame yj (pyramid pj)
   // registered at sh, when the registration passes every test: confident, explaining the
   // frames' difference better than no shift, one translation over the frame, long enough and
-  // close to a whole-pixel vector. Returns whether it learnt; sh becomes the shift learnt with
+  // close to a whole-pixel vector (key: yj is the key frame, whose pair reports only
+  // key-paired). Returns whether it learnt; sh becomes the shift learnt with
   // (refined at pair-level).
-  bool learn_from(const Params& p, long long frame, const float* yj, const Pyramid& pj, Shift& sh) {
+  bool learn_from(const Params& p, long long frame, const float* yj, const Pyramid& pj, Shift& sh,
+                  bool key) {
     State& m = state;
     const int w = m.w, h = m.h;
     const int finest = std::min(p.register_level, m.levels - 1);
@@ -1263,18 +1582,37 @@ struct Structured {
       return false;
     const int dx = static_cast<int>(rx), dy = static_cast<int>(ry);
     Learner& L = m.l[learner_of(p, frame)];
+    if (L.pairs == 0) {
+      L.view[8] = L.view[9] = m.pos_x;
+      L.view[10] = L.view[11] = m.pos_y;
+    }
+    L.view[8] = std::min(L.view[8], m.pos_x);
+    L.view[9] = std::max(L.view[9], m.pos_x);
+    L.view[10] = std::min(L.view[10], m.pos_y);
+    L.view[11] = std::max(L.view[11], m.pos_y);
+    double* v = L.view.data() + (key ? 4 : 0);
+    const bool novel = L.pairs == 0 || std::hypot(m.pos_x - v[0], m.pos_y - v[1]) >= p.new_view ||
+                       std::hypot(sh.dx - v[2], sh.dy - v[3]) >= p.new_view;
+    if (novel) {
+      v[0] = m.pos_x;
+      v[1] = m.pos_y;
+      v[2] = sh.dx;
+      v[3] = sh.dy;
+    }
     const bool gain_on = p.gain && L.pairs >= p.gain_start;
     subpixel_term(yj, sh.dx - rx, sh.dy - ry, gain_on);
     const double scale = pair_residual(L, yj, dx, dy, m.sub.data(), gain_on);
-    learn_pair(L, p, dx, dy, scale, gain_on);
+    learn_pair(L, p, dx, dy, scale, gain_on, novel);
     // The weights move slowly: the grain's (two passes over both planes) is renewed every 4th
     // pair, the lines' every pair.
     update_weights(p, (++m.weight_clock % 4) == 0);
     update_applied(p);
-    m.info.paired = true;
-    m.info.pair_dx = sh.dx;
-    m.info.pair_dy = sh.dy;
-    m.info.residual = scale;
+    if (!key) {  // the key pair has its own flag (key-paired)
+      m.info.paired = true;
+      m.info.pair_dx = sh.dx;
+      m.info.pair_dy = sh.dy;
+      m.info.residual = scale;
+    }
     return true;
   }
 
