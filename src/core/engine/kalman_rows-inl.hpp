@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstddef>
 #include <type_traits>
+#include <utility>
 
 #include <hwy/highway.h>
 
@@ -56,11 +57,23 @@ inline constexpr bool kRead[kPlanes] = {true, true, true, true, true, false,
 inline constexpr bool kWritten[kPlanes] = {true,  true, true, true,  true, true,
                                            false, true, true, false, false};
 
+/// Calls f(std::integral_constant<int, i>) for every plane i: constant indices, so that a
+/// RowPlanes can live in registers (a runtime index would keep it in memory).
+template <class F, int... I>
+HWY_INLINE void ForEachPlane(F&& f, std::integer_sequence<int, I...>) {
+  (f(std::integral_constant<int, I>{}), ...);
+}
+template <class F>
+HWY_INLINE void ForEachPlane(F&& f) {
+  ForEachPlane(f, std::make_integer_sequence<int, kPlanes>{});
+}
+
 /// The one row loop: stage.Vec<kMasked>(df, x, y, valid, p, o, lanes) runs the pixels x ..
 /// x + N − 1, whose plane i starts at p[i] + o. Y is the input, or with `obs` the finite
-/// observations there (valid = finite). Full vectors work in place; the tail goes through lane
-/// buffers so the same vector code (and rounding) handles it without touching memory past the
-/// row.
+/// observations there (valid = finite). Full vectors work in place, on plane pointers advanced
+/// by N per vector (one register each, no per-plane address arithmetic); the tail goes through
+/// lane buffers so the same vector code (and rounding) handles it without touching memory past
+/// the row.
 template <class DF, class In, class Stage>
 HWY_INLINE void RowLoop(DF df, const In* HWY_RESTRICT yrow, const float* HWY_RESTRICT obs, int w,
                         const RowPlanes planes, Stage& stage) {
@@ -76,11 +89,16 @@ HWY_INLINE void RowLoop(DF df, const In* HWY_RESTRICT yrow, const float* HWY_RES
     }
   };
   int x = 0;
+  RowPlanes cur = planes;
   for (; x + n <= w; x += n) {
     hn::Vec<DF> yv;
     hn::Mask<DF> valid;
     observe(yrow + x, obs ? obs + x : nullptr, yv, valid);
-    stage.template Vec<false>(df, x, yv, valid, planes, x, all);
+    stage.template Vec<false>(df, x, yv, valid, cur, 0, all);
+    ForEachPlane([&](auto plane) {
+      constexpr int i = decltype(plane)::value;
+      if (cur[i]) cur[i] += n;
+    });
   }
   if (x < w) {
     constexpr std::size_t kMax = HWY_MAX_BYTES / sizeof(float);
@@ -89,20 +107,23 @@ HWY_INLINE void RowLoop(DF df, const In* HWY_RESTRICT yrow, const float* HWY_RES
     HWY_ALIGN float ob[kMax] = {};
     HWY_ALIGN float buf[kPlanes][kMax];
     RowPlanes tail;
-    for (int i = 0; i < kPlanes; ++i) {
+    ForEachPlane([&](auto plane) {
+      constexpr int i = decltype(plane)::value;
       tail[i] = planes[i] ? buf[i] : nullptr;
-      if (!planes[i]) continue;
+      if (!planes[i]) return;
       std::fill(buf[i], buf[i] + kMax, kPad[i]);
       if (kRead[i]) std::copy_n(planes[i] + x, len, buf[i]);
-    }
+    });
     std::copy_n(yrow + x, len, yb);
     if (obs) std::copy_n(obs + x, len, ob);
     hn::Vec<DF> yv;
     hn::Mask<DF> valid;
     observe(yb, obs ? ob : nullptr, yv, valid);
     stage.template Vec<true>(df, x, yv, valid, tail, 0, hn::FirstN(df, len));
-    for (int i = 0; i < kPlanes; ++i)
+    ForEachPlane([&](auto plane) {
+      constexpr int i = decltype(plane)::value;
       if (planes[i] && kWritten[i]) std::copy_n(buf[i], len, planes[i] + x);
+    });
   }
 }
 
