@@ -46,6 +46,20 @@ void AddScaledSimd(float* HWY_RESTRICT o, const float* HWY_RESTRICT t, float g, 
   for (; x < n; ++x) o[x] += g * t[x];
 }
 
+void SubtractQuotientsSimd(float* HWY_RESTRICT o, const double* HWY_RESTRICT s,
+                           const double* HWY_RESTRICT cols, double rows, int n) {
+  const hn::ScalableTag<double> dd;
+  const hn::Rebind<float, decltype(dd)> df;
+  const int N = static_cast<int>(hn::Lanes(dd));
+  const auto vr = hn::Set(dd, rows);
+  int x = 0;
+  for (; x + N <= n; x += N) {
+    const auto q = hn::Div(hn::LoadU(dd, s + x), hn::Mul(vr, hn::LoadU(dd, cols + x)));
+    hn::StoreU(hn::Sub(hn::LoadU(df, o + x), hn::DemoteTo(df, q)), df, o + x);
+  }
+  for (; x < n; ++x) o[x] -= static_cast<float>(s[x] / (rows * cols[x]));
+}
+
 }  // namespace HWY_NAMESPACE
 }  // namespace irnuc::detail
 HWY_AFTER_NAMESPACE();
@@ -55,6 +69,7 @@ namespace irnuc::detail {
 
 HWY_EXPORT(GaussianRowInteriorSimd);
 HWY_EXPORT(AddScaledSimd);
+HWY_EXPORT(SubtractQuotientsSimd);
 
 void gaussian_row_interior(const float* row, float* t, int ia, int ib, const float* taps, int r,
                            float all) noexcept {
@@ -63,6 +78,11 @@ void gaussian_row_interior(const float* row, float* t, int ia, int ib, const flo
 
 void add_scaled(float* o, const float* t, float g, int n) noexcept {
   HWY_DYNAMIC_DISPATCH(AddScaledSimd)(o, t, g, n);
+}
+
+void subtract_quotients(float* o, const double* s, const double* cols, double rows,
+                        int n) noexcept {
+  HWY_DYNAMIC_DISPATCH(SubtractQuotientsSimd)(o, s, cols, rows, n);
 }
 
 }  // namespace irnuc::detail

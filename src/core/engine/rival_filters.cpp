@@ -56,6 +56,110 @@ void box_mean_plane(const float* in, float* out, int w, int h, int r, double* co
                      });
 }
 
+void box_mean_columns(const float* in, double* cols, int w, int h, int r, int x0, int x1) noexcept {
+  // The window-sum engine's order per column: from 0, the rows [0, r] added in turn, then each
+  // row the entering one added and the leaving one subtracted.
+  if (h <= 0 || x0 >= x1) return;
+  double* c = cols + x0;
+  std::fill(c, c + (x1 - x0), 0.0);
+  for (int yy = 0; yy <= std::min(r, h - 1); ++yy) {
+    const float* s = in + static_cast<std::ptrdiff_t>(yy) * w + x0;
+    for (int x = 0; x < x1 - x0; ++x) c[x] += static_cast<double>(s[x]);
+  }
+  for (int y = 1; y < h; ++y) {
+    const double* p = cols + static_cast<std::ptrdiff_t>(y - 1) * w + x0;
+    double* o = cols + static_cast<std::ptrdiff_t>(y) * w + x0;
+    const int ya = y + r, ys = y - r - 1;
+    const float* a = ya < h ? in + static_cast<std::ptrdiff_t>(ya) * w + x0 : nullptr;
+    const float* s = ys >= 0 ? in + static_cast<std::ptrdiff_t>(ys) * w + x0 : nullptr;
+    const int n = x1 - x0;
+    if (a && s) {
+      for (int x = 0; x < n; ++x)
+        o[x] = (p[x] + static_cast<double>(a[x])) - static_cast<double>(s[x]);
+    } else if (a) {
+      for (int x = 0; x < n; ++x) o[x] = p[x] + static_cast<double>(a[x]);
+    } else if (s) {
+      for (int x = 0; x < n; ++x) o[x] = p[x] - static_cast<double>(s[x]);
+    } else {
+      std::copy(p, p + n, o);
+    }
+  }
+}
+
+void box_mean_subtract_rows(const double* cols, float* img, int w, int h, int r, int y0, int y1,
+                            double* sums) noexcept {
+  // RunningRow's order for each row: four rows' running sums side by side (independent chains
+  // of additions), then the quotients (gaussian_simd). A row's sum gains column x + r + 1 while
+  // x < w − r − 1 and loses column x − r once x ≥ r: three stretches without a branch.
+  double* cnt = sums + 4 * static_cast<std::ptrdiff_t>(w);
+  for (int x = 0; x < w; ++x)
+    cnt[x] = static_cast<double>(std::min(w - 1, x + r) - std::max(0, x - r) + 1);
+  const int head = std::min(w - 1, r);
+  const int add_end = std::max(0, w - r - 1);  // x < add_end: column x + r + 1 enters
+  const int sub_from = std::min(r, w);         // x ≥ sub_from: column x − r leaves
+  auto quotients = [&](int y, const double* s) {
+    const int rows = std::min(h - 1, y + r) - std::max(0, y - r) + 1;
+    subtract_quotients(img + static_cast<std::ptrdiff_t>(y) * w, s, cnt, static_cast<double>(rows),
+                       w);
+  };
+  int y = y0;
+  for (; y + 4 <= y1; y += 4) {
+    const double* c0 = cols + static_cast<std::ptrdiff_t>(y) * w;
+    const double* c1 = c0 + w;
+    const double* c2 = c1 + w;
+    const double* c3 = c2 + w;
+    double* t0 = sums;
+    double* t1 = t0 + w;
+    double* t2 = t1 + w;
+    double* t3 = t2 + w;
+    double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+    for (int x = 0; x <= head; ++x) {
+      s0 += c0[x];
+      s1 += c1[x];
+      s2 += c2[x];
+      s3 += c3[x];
+    }
+    auto step = [&](int x, bool add, bool sub) {
+      t0[x] = s0;
+      t1[x] = s1;
+      t2[x] = s2;
+      t3[x] = s3;
+      if (add) {
+        s0 += c0[x + r + 1];
+        s1 += c1[x + r + 1];
+        s2 += c2[x + r + 1];
+        s3 += c3[x + r + 1];
+      }
+      if (sub) {
+        s0 -= c0[x - r];
+        s1 -= c1[x - r];
+        s2 -= c2[x - r];
+        s3 -= c3[x - r];
+      }
+    };
+    const int m0 = std::min(add_end, sub_from), m1 = std::max(add_end, sub_from);
+    for (int x = 0; x < m0; ++x) step(x, true, false);
+    if (add_end < sub_from) {
+      for (int x = m0; x < m1; ++x) step(x, false, false);
+    } else {
+      for (int x = m0; x < m1; ++x) step(x, true, true);
+    }
+    for (int x = m1; x < w; ++x) step(x, false, true);
+    for (int j = 0; j < 4; ++j) quotients(y + j, sums + static_cast<std::ptrdiff_t>(j) * w);
+  }
+  for (; y < y1; ++y) {
+    const double* c = cols + static_cast<std::ptrdiff_t>(y) * w;
+    double s = 0;
+    for (int x = 0; x <= head; ++x) s += c[x];
+    for (int x = 0; x < w; ++x) {
+      sums[x] = s;
+      if (x + r + 1 < w) s += c[x + r + 1];
+      if (x - r >= 0) s -= c[x - r];
+    }
+    quotients(y, sums);
+  }
+}
+
 std::vector<float> gaussian_taps(double sigma, int r) {
   std::vector<double> g(static_cast<std::size_t>(2 * r + 1));
   double sum = 0;

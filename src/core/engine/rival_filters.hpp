@@ -19,6 +19,16 @@ void four_neighbor_mean(const float* in, float* out, int w, int h) noexcept;
 /// double. `colsum` holds w doubles. O(w·h), independent of r.
 void box_mean_plane(const float* in, float* out, int w, int h, int r, double* colsum) noexcept;
 
+/// box_mean_plane in two passes that can each run in parallel, bit for bit its values (every
+/// column's running sum and every row's running horizontal sum in box_mean_plane's order).
+/// box_mean_columns: the window's column sums of every row, for the columns [x0, x1), into
+/// `cols` (a dense w×h plane of doubles). O(h·(x1 − x0)).
+void box_mean_columns(const float* in, double* cols, int w, int h, int r, int x0, int x1) noexcept;
+/// box_mean_subtract_rows: then, for rows [y0, y1), img −= the mean (as float), from those
+/// column sums (all of them computed first); `sums` holds 5w doubles of scratch. O(w·(y1 − y0)).
+void box_mean_subtract_rows(const double* cols, float* img, int w, int h, int r, int y0, int y1,
+                            double* sums) noexcept;
+
 /// Normalised Gaussian taps g[0..2r] ∝ exp(−(i−r)²/(2σ²)), summing to 1.
 std::vector<float> gaussian_taps(double sigma, int r);
 

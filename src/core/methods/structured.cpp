@@ -329,13 +329,16 @@ struct Structured {
   // The ring of `buffer` past frames, the two learners' grains and gains (learnt) and their
   // column and row offsets, eight frame-sized scratch planes (registration image, key frame,
   // input, residual, correction, smoothing), three registration pyramids (4/3 of a plane each),
-  // the gain and bias views and the residual subsample.
+  // the gain and bias views, the residual subsample, the high-pass's column sums (a plane of
+  // doubles) and five rows of its running sums per thread.
   static WorkingBytes working_bytes(int w, int h, const Params& p) {
-    const std::uint64_t planes = static_cast<std::uint64_t>(p.buffer) + 4u + 8u + 4u + 2u;
+    const std::uint64_t planes = static_cast<std::uint64_t>(p.buffer) + 4u + 8u + 4u + 2u + 2u;
     const int bands = (h + kBandRows - 1) / kBandRows;
+    const auto threads = static_cast<std::uint64_t>(std::max(1, worker_threads(p.threads)));
     return {plane_bytes(w, h, planes * sizeof(float)) + plane_bytes(w, h, 1) / 4 +
                 64u * (static_cast<std::uint64_t>(w) + h) + plane_bytes(w, bands, 8) +
-                32u * static_cast<std::uint64_t>(bands) + 65536u,
+                32u * static_cast<std::uint64_t>(bands) +
+                40u * static_cast<std::uint64_t>(w) * threads + 65536u,
             plane_bytes(w, h, 4 * sizeof(float))};
   }
 
@@ -365,7 +368,7 @@ struct Structured {
     std::vector<float> reg_key;   // the key frame's registration image
     std::vector<float> reg_taps;  // the registration blur's Gaussian taps
     int reg_taps_r = 0;
-    std::vector<double> hp_col;      // the registration high-pass's column sums
+    std::vector<double> hp_cols;     // the registration high-pass's column sums, every row
     std::vector<float> y_key;        // the key frame, raw
     std::vector<float> y, zj, e;     // scratch: input, registration image, residual
     std::vector<float> applied;      // the correction subtracted from the input
@@ -471,6 +474,21 @@ struct Structured {
   std::vector<double> band_sum;             // per band: partial sums (3 each)
   std::vector<float> band_lo, band_hi;      // per band: the input's range
 
+  // Column strips of kStripCols columns, for the passes down the columns.
+  static constexpr int kStripCols = 64;
+  int nstrips = 1;
+  std::vector<double> row_sums;  // per participant: the box mean's rows of running sums
+
+  // Calls job(i, participant) for i in [0, tasks), on the pool when there is one.
+  template <class F>
+  void over_tasks(int tasks, F& job) const noexcept {
+    if (pool) {
+      pool->run(tasks, job);
+    } else {
+      for (int b = 0; b < tasks; ++b) job(b, 0);
+    }
+  }
+
   // Calls f(y0, y1, band) for every band [y0, y1) of the frame's rows.
   template <class F>
   void over_bands(F&& f) const noexcept {
@@ -478,11 +496,7 @@ struct Structured {
       const int y0 = b * kBandRows;
       f(y0, std::min(state.h, y0 + kBandRows), b);
     };
-    if (pool) {
-      pool->run(nbands, job);
-    } else {
-      for (int b = 0; b < nbands; ++b) job(b, 0);
-    }
+    over_tasks(nbands, job);
   }
 
   void init(const MethodSetup<Params>& s) {
@@ -514,7 +528,7 @@ struct Structured {
     m.reg_taps_r = static_cast<int>(std::ceil(3 * s.params.register_blur));
     if (s.params.register_blur > 0)
       m.reg_taps = gaussian_taps(s.params.register_blur, m.reg_taps_r);
-    m.hp_col.assign(static_cast<std::size_t>(m.w), 0);
+    if (s.params.register_highpass > 0) m.hp_cols.assign(m.n, 0);
     m.prof_col.resize(m.w);
     m.prof_row.resize(m.h);
     const auto lines = static_cast<std::size_t>(std::max(m.w, m.h));
@@ -530,6 +544,8 @@ struct Structured {
     band_hi.assign(static_cast<std::size_t>(nbands), 0.0f);
     const int threads = worker_threads(s.params.threads);
     if (threads > 1 && nbands > 1) pool = std::make_unique<ThreadPool>(threads);
+    nstrips = (m.w + kStripCols - 1) / kStripCols;
+    row_sums.assign(5 * static_cast<std::size_t>(m.w) * (pool ? pool->size() : 1), 0.0);
     m.pyr_key.build(m.reg_key.data(), m.w, m.h, m.levels);
     m.pyr_cur.build(m.reg_key.data(), m.w, m.h, m.levels);
     m.pyr_pair.build(m.reg_key.data(), m.w, m.h, m.levels);
@@ -1123,11 +1139,20 @@ struct Structured {
           [&](int y0, int y1, int) noexcept { gaussian_rows_v(tmp, img, w, h, y0, y1, taps, r); });
     }
     if (p.register_highpass > 0) {
-      box_mean_plane(img, tmp, w, h, p.register_highpass, m.hp_col.data());
-      over_bands([&](int y0, int y1, int) noexcept {
-        const std::size_t i1 = static_cast<std::size_t>(y1) * w;
-        for (std::size_t i = static_cast<std::size_t>(y0) * w; i < i1; ++i) img[i] -= tmp[i];
-      });
+      // The box mean's column sums down column strips, then its rows in bands.
+      const int hr = p.register_highpass;
+      double* cols = m.hp_cols.data();
+      auto down = [&](int strip, int) noexcept {
+        const int x0 = strip * kStripCols;
+        box_mean_columns(img, cols, w, h, hr, x0, std::min(w, x0 + kStripCols));
+      };
+      over_tasks(nstrips, down);
+      auto across = [&](int b, int who) noexcept {
+        const int y0 = b * kBandRows;
+        box_mean_subtract_rows(cols, img, w, h, hr, y0, std::min(h, y0 + kBandRows),
+                               row_sums.data() + 5 * static_cast<std::size_t>(w) * who);
+      };
+      over_tasks(nbands, across);
     }
   }
 
