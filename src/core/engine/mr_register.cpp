@@ -7,6 +7,8 @@
 #include <cstddef>
 #include <limits>
 
+#include "engine/mr_register_simd.hpp"
+
 namespace irnuc::detail {
 
 void Pyramid::build(const float* img, int w, int h, int levels) {
@@ -46,20 +48,6 @@ int pyramid_levels(int w, int h) noexcept {
 
 namespace {
 
-// Mean absolute difference of cur(x) and prev(x + (ix, iy)) over the common interior.
-double integer_cost(const float* p, const float* c, int w, int h, int ix, int iy, int m) {
-  const int x0 = std::max(m, m - ix), x1 = std::min(w - m, w - m - ix);
-  const int y0 = std::max(m, m - iy), y1 = std::min(h - m, h - m - iy);
-  if (x1 - x0 < 4 || y1 - y0 < 4) return std::numeric_limits<double>::infinity();
-  double s = 0;
-  for (int y = y0; y < y1; ++y) {
-    const float* cr = c + static_cast<std::size_t>(y) * w;
-    const float* pr = p + static_cast<std::size_t>(y + iy) * w + ix;
-    for (int x = x0; x < x1; ++x) s += std::fabs(static_cast<double>(cr[x]) - pr[x]);
-  }
-  return s / (static_cast<double>(x1 - x0) * (y1 - y0));
-}
-
 struct LkResult {
   double dx, dy, se, residual, inliers;
   bool ok;
@@ -80,27 +68,13 @@ LkResult lk_level(const float* p, const float* c, int w, int h, double dx, doubl
     const int gx0 = std::max(x0, 1), gx1 = std::min(x1, w - 1);
     const int gy0 = std::max(y0, 1), gy1 = std::min(y1, h - 1);
     if (gx1 - gx0 < 4 || gy1 - gy0 < 4) return r;
-    double hxx = 0, hxy = 0, hyy = 0, bx = 0, by = 0, sabs = 0;
-    long long used = 0, total = 0;
-    for (int y = gy0; y < gy1; ++y) {
-      const float* cr = c + static_cast<std::size_t>(y) * w;
-      const float* pr = p + static_cast<std::size_t>(y + ny) * w + nx;
-      for (int x = gx0; x < gx1; ++x) {
-        const double pw = w00 * pr[x] + w10 * pr[x + 1] + w01 * pr[x + w] + w11 * pr[x + w + 1];
-        const double res = static_cast<double>(cr[x]) - pw;
-        ++total;
-        if (std::fabs(res) > clip) continue;
-        const double gx = 0.5 * (static_cast<double>(cr[x + 1]) - cr[x - 1]);
-        const double gy = 0.5 * (static_cast<double>(cr[x + w]) - cr[x - w]);
-        hxx += gx * gx;
-        hxy += gx * gy;
-        hyy += gy * gy;
-        bx += gx * res;
-        by += gy * res;
-        sabs += std::fabs(res);
-        ++used;
-      }
-    }
+    const double weights[4] = {w00, w10, w01, w11};
+    double sums[6];
+    long long used = 0;
+    lk_sums(p, c, w, gx0, gx1, gy0, gy1, nx, ny, weights, clip, sums, used);
+    const double hxx = sums[0], hxy = sums[1], hyy = sums[2], bx = sums[3], by = sums[4],
+                 sabs = sums[5];
+    const long long total = static_cast<long long>(gx1 - gx0) * (gy1 - gy0);
     if (used < 16) return r;
     const double det = hxx * hyy - hxy * hxy;
     if (!(det > 0)) return r;
@@ -139,15 +113,19 @@ Shift register_translation(const Pyramid& prev, const Pyramid& cur, double guess
             gy = static_cast<int>(std::lround(guess_dy / scale));
   double best = std::numeric_limits<double>::infinity();
   int bx = gx, by = gy;
-  for (int iy = gy - 3; iy <= gy + 3; ++iy)
+  for (int iy = gy - 3; iy <= gy + 3; ++iy) {
+    // The mean absolute difference of cur(x) and prev(x + (ix, iy)) over the common interior.
+    double costs[7];
+    integer_costs(prev.data(top), cur.data(top), tw, th, gx, iy, tm + 3, costs);
     for (int ix = gx - 3; ix <= gx + 3; ++ix) {
-      const double cst = integer_cost(prev.data(top), cur.data(top), tw, th, ix, iy, tm + 3);
+      const double cst = costs[ix - gx + 3];
       if (cst < best) {
         best = cst;
         bx = ix;
         by = iy;
       }
     }
+  }
   if (!std::isfinite(best)) return s;
   double dx = bx, dy = by;
   LkResult r{};
