@@ -16,13 +16,29 @@ namespace HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
 // Lanes of x side by side, the taps outermost within each vector: every lane sums its taps in
-// the scalar loop's order, so the result does not depend on the target.
+// the scalar loop's order, so the result does not depend on the target. Four vectors at a time:
+// their chains of additions are independent.
 void GaussianRowInteriorSimd(const float* HWY_RESTRICT row, float* HWY_RESTRICT t, int ia, int ib,
                              const float* HWY_RESTRICT taps, int r, float all) {
   const hn::ScalableTag<float> d;
   const int N = static_cast<int>(hn::Lanes(d));
   const auto inv_all = hn::Set(d, all);
   int x = ia;
+  for (; x + 4 * N <= ib; x += 4 * N) {
+    auto s0 = hn::Zero(d), s1 = hn::Zero(d), s2 = hn::Zero(d), s3 = hn::Zero(d);
+    for (int k = 0; k <= 2 * r; ++k) {
+      const auto g = hn::Set(d, taps[k]);
+      const float* q = row + x + k - r;
+      s0 = hn::Add(s0, hn::Mul(g, hn::LoadU(d, q)));
+      s1 = hn::Add(s1, hn::Mul(g, hn::LoadU(d, q + N)));
+      s2 = hn::Add(s2, hn::Mul(g, hn::LoadU(d, q + 2 * N)));
+      s3 = hn::Add(s3, hn::Mul(g, hn::LoadU(d, q + 3 * N)));
+    }
+    hn::StoreU(hn::Div(s0, inv_all), d, t + x);
+    hn::StoreU(hn::Div(s1, inv_all), d, t + x + N);
+    hn::StoreU(hn::Div(s2, inv_all), d, t + x + 2 * N);
+    hn::StoreU(hn::Div(s3, inv_all), d, t + x + 3 * N);
+  }
   for (; x + N <= ib; x += N) {
     auto s = hn::Zero(d);
     for (int k = 0; k <= 2 * r; ++k)
@@ -36,14 +52,41 @@ void GaussianRowInteriorSimd(const float* HWY_RESTRICT row, float* HWY_RESTRICT 
   }
 }
 
-void AddScaledSimd(float* HWY_RESTRICT o, const float* HWY_RESTRICT t, float g, int n) {
+// Rows lo..hi of tmp weighted into one output row, each lane summing the rows in order from 0
+// (add_scaled's order) in a register; four vectors at a time.
+void GaussianColumnSimd(const float* HWY_RESTRICT tmp, float* HWY_RESTRICT o, int w, int lo, int hi,
+                        const float* HWY_RESTRICT taps, float inv) {
   const hn::ScalableTag<float> d;
   const int N = static_cast<int>(hn::Lanes(d));
-  const auto vg = hn::Set(d, g);
   int x = 0;
-  for (; x + N <= n; x += N)
-    hn::StoreU(hn::Add(hn::LoadU(d, o + x), hn::Mul(vg, hn::LoadU(d, t + x))), d, o + x);
-  for (; x < n; ++x) o[x] += g * t[x];
+  for (; x + 4 * N <= w; x += 4 * N) {
+    auto s0 = hn::Zero(d), s1 = hn::Zero(d), s2 = hn::Zero(d), s3 = hn::Zero(d);
+    for (int yy = lo; yy <= hi; ++yy) {
+      const auto g = hn::Set(d, taps[yy - lo] * inv);
+      const float* q = tmp + static_cast<std::ptrdiff_t>(yy) * w + x;
+      s0 = hn::Add(s0, hn::Mul(g, hn::LoadU(d, q)));
+      s1 = hn::Add(s1, hn::Mul(g, hn::LoadU(d, q + N)));
+      s2 = hn::Add(s2, hn::Mul(g, hn::LoadU(d, q + 2 * N)));
+      s3 = hn::Add(s3, hn::Mul(g, hn::LoadU(d, q + 3 * N)));
+    }
+    hn::StoreU(s0, d, o + x);
+    hn::StoreU(s1, d, o + x + N);
+    hn::StoreU(s2, d, o + x + 2 * N);
+    hn::StoreU(s3, d, o + x + 3 * N);
+  }
+  for (; x + N <= w; x += N) {
+    auto s = hn::Zero(d);
+    for (int yy = lo; yy <= hi; ++yy)
+      s = hn::Add(s, hn::Mul(hn::Set(d, taps[yy - lo] * inv),
+                             hn::LoadU(d, tmp + static_cast<std::ptrdiff_t>(yy) * w + x)));
+    hn::StoreU(s, d, o + x);
+  }
+  for (; x < w; ++x) {
+    float s = 0;
+    for (int yy = lo; yy <= hi; ++yy)
+      s += taps[yy - lo] * inv * tmp[static_cast<std::ptrdiff_t>(yy) * w + x];
+    o[x] = s;
+  }
 }
 
 void SubtractQuotientsSimd(float* HWY_RESTRICT o, const double* HWY_RESTRICT s,
@@ -68,7 +111,7 @@ HWY_AFTER_NAMESPACE();
 namespace irnuc::detail {
 
 HWY_EXPORT(GaussianRowInteriorSimd);
-HWY_EXPORT(AddScaledSimd);
+HWY_EXPORT(GaussianColumnSimd);
 HWY_EXPORT(SubtractQuotientsSimd);
 
 void gaussian_row_interior(const float* row, float* t, int ia, int ib, const float* taps, int r,
@@ -76,8 +119,9 @@ void gaussian_row_interior(const float* row, float* t, int ia, int ib, const flo
   HWY_DYNAMIC_DISPATCH(GaussianRowInteriorSimd)(row, t, ia, ib, taps, r, all);
 }
 
-void add_scaled(float* o, const float* t, float g, int n) noexcept {
-  HWY_DYNAMIC_DISPATCH(AddScaledSimd)(o, t, g, n);
+void gaussian_column(const float* tmp, float* o, int w, int lo, int hi, const float* taps,
+                     float inv) noexcept {
+  HWY_DYNAMIC_DISPATCH(GaussianColumnSimd)(tmp, o, w, lo, hi, taps, inv);
 }
 
 void subtract_quotients(float* o, const double* s, const double* cols, double rows,

@@ -11,8 +11,11 @@ namespace irnuc::detail {
 void gaussian_row_interior(const float* row, float* t, int ia, int ib, const float* taps, int r,
                            float all) noexcept;
 
-/// o[x] += g·t[x] for x in [0, n) (a multiply then an add). O(n).
-void add_scaled(float* o, const float* t, float g, int n) noexcept;
+/// o[x] = Σ_yy (taps[yy − lo]·inv)·tmp[yy·w + x] over yy = lo..hi, summed in that order
+/// from 0 (a multiply then an add): bit for bit o filled with 0, then o += g·row for each row.
+/// O(w·(hi − lo)).
+void gaussian_column(const float* tmp, float* o, int w, int lo, int hi, const float* taps,
+                     float inv) noexcept;
 
 /// o[x] −= float(s[x] / (rows·cols[x])) for x in [0, n): the division in double, correctly
 /// rounded on every target, then rounded to float. rows·cols[x] must be exact. O(n).

@@ -201,18 +201,15 @@ void gaussian_rows_h(const float* in, float* tmp, int w, int y0, int y1, const f
 
 void gaussian_rows_v(const float* tmp, float* out, int w, int h, int y0, int y1, const float* taps,
                      int r) noexcept {
-  // Row-major accumulation keeps the inner loop contiguous.
+  // Row-major accumulation keeps the inner loop contiguous; each output row's sums stay in
+  // registers (gaussian_simd).
   for (int y = y0; y < y1; ++y) {
     const int lo = std::max(0, y - r), hi = std::min(h - 1, y + r);
     float ws = 0;
     for (int yy = lo; yy <= hi; ++yy) ws += taps[yy - y + r];
     const float inv = 1.0f / ws;
-    float* o = out + static_cast<std::ptrdiff_t>(y) * w;
-    std::fill(o, o + w, 0.0f);
-    for (int yy = lo; yy <= hi; ++yy) {
-      const float g = taps[yy - y + r] * inv;
-      add_scaled(o, tmp + static_cast<std::ptrdiff_t>(yy) * w, g, w);
-    }
+    gaussian_column(tmp, out + static_cast<std::ptrdiff_t>(y) * w, w, lo, hi, taps + (lo - y + r),
+                    inv);
   }
 }
 
