@@ -13,6 +13,7 @@
 #include "engine/line_profile.hpp"
 #include "engine/mr_register.hpp"
 #include "engine/rival_filters.hpp"
+#include "engine/widen_simd.hpp"
 #include "framework/pixel_dispatch.hpp"
 #include "framework/state_bounds.hpp"
 #include "framework/thread_pool.hpp"
@@ -1034,7 +1035,7 @@ struct Structured {
     const float* ap = m.applied.data();
     over_bands([&](int y0, int y1, int band) noexcept {
       float l = std::numeric_limits<float>::infinity(), u = -l;
-      copy_rows_with_range(io.in, yp, y0, y1, l, u);
+      widen_rows_with_range(io.in, yp, y0, y1, l, u);
       const std::size_t i1 = static_cast<std::size_t>(y1) * w;
       for (std::size_t i = static_cast<std::size_t>(y0) * w; i < i1; ++i) reg[i] = yp[i] - ap[i];
       band_lo[static_cast<std::size_t>(band)] = l;
