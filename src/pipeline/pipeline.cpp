@@ -2,6 +2,7 @@
 // Reader → corrector → writer pipeline with bounded rings (see pipeline.hpp).
 #include "irnuc/pipeline/streaming.hpp"
 
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstring>
@@ -49,6 +50,22 @@ class SlotQueue {
   std::deque<int> q_;
   bool closed_ = false;
 };
+
+// Reads one byte of every cache line of a mapped frame, so that its page faults and cache
+// misses fall on the reader thread, ahead of the corrector, which then finds it in memory and in
+// the shared cache.
+void touch(const AnyConstView& v, std::size_t psize) noexcept {
+  const auto* base = static_cast<const unsigned char*>(v.data);
+  const std::size_t row = static_cast<std::size_t>(v.width) * psize;
+  unsigned char acc = 0;
+  for (int y = 0; y < v.height; ++y) {
+    const unsigned char* r = base + static_cast<std::size_t>(y) * v.stride * psize;
+    for (std::size_t i = 0; i < row; i += 64) acc ^= r[i];
+    if (row > 0) acc ^= r[row - 1];
+  }
+  static std::atomic<unsigned char> sink{0};
+  sink.store(acc, std::memory_order_relaxed);
+}
 
 struct InSlot {
   Frame<float> storage;  // 4 bytes per pixel holds any input type
@@ -120,6 +137,7 @@ PipelineResult run_pipeline(SequenceReader& reader, Corrector& corrector, Sequen
           if (v.width != w || v.height != h || v.type != info.type)
             throw DataError("frame shape or type differs from the first frame's", {input_path, i});
           if (zero_copy) {
+            touch(v, psize);
             slot.view = v;  // a mapped file: the view outlives the next read
             in_full.push(s);
             continue;
