@@ -158,7 +158,10 @@ inline D round_sample(float v) noexcept {
   constexpr float kMax = static_cast<float>(std::numeric_limits<D>::max());
   if (!(v > 0.0f)) return 0;  // also NaN
   if (v >= kMax) return std::numeric_limits<D>::max();
-  return static_cast<D>(std::round(v));
+  // std::round, inline: the whole part, plus one when the fraction (v − trunc(v), exact) is at
+  // least a half.
+  const int t = static_cast<int>(v);
+  return static_cast<D>(t + (v - static_cast<float>(t) >= 0.5f ? 1 : 0));
 }
 
 /// True when this build of irnuc has video support (IRNUC_WITH_VIDEO) and it is enabled in this
