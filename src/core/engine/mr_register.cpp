@@ -11,17 +11,20 @@
 
 namespace irnuc::detail {
 
-void Pyramid::build(const float* img, int w, int h, int levels) {
+void Pyramid::build(const float* img, int w, int h, int levels, bool keep_full) {
   lv_.resize(static_cast<std::size_t>(levels));
   w_.resize(static_cast<std::size_t>(levels));
   h_.resize(static_cast<std::size_t>(levels));
-  lv_[0].assign(img, img + static_cast<std::size_t>(w) * h);
+  if (keep_full || levels == 1)
+    lv_[0].assign(img, img + static_cast<std::size_t>(w) * h);
+  else
+    lv_[0].clear();  // the capacity stays for a later full build
   w_[0] = w;
   h_[0] = h;
   for (int l = 1; l < levels; ++l) {
     const int pw = w_[static_cast<std::size_t>(l - 1)], nw = pw / 2,
               nh = h_[static_cast<std::size_t>(l - 1)] / 2;
-    const float* s = lv_[static_cast<std::size_t>(l - 1)].data();
+    const float* s = l == 1 ? img : lv_[static_cast<std::size_t>(l - 1)].data();
     std::vector<float>& d = lv_[static_cast<std::size_t>(l)];
     d.resize(static_cast<std::size_t>(nw) * nh);
     for (int y = 0; y < nh; ++y) {

@@ -11,7 +11,9 @@ namespace irnuc::detail {
 /// level l (odd last rows/columns dropped). O(w·h) to build, about 1/3 of the pixels extra.
 class Pyramid {
  public:
-  void build(const float* img, int w, int h, int levels);
+  /// Without keep_full, level 0 is left empty (data(0) must then not be used): level 1 is
+  /// built from `img` itself, which saves a copy of the plane.
+  void build(const float* img, int w, int h, int levels, bool keep_full = true);
   int levels() const noexcept { return static_cast<int>(lv_.size()); }
   const float* data(int l) const noexcept { return lv_[static_cast<std::size_t>(l)].data(); }
   std::vector<float>& plane(int l) noexcept { return lv_[static_cast<std::size_t>(l)]; }

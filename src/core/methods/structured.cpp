@@ -1052,7 +1052,7 @@ struct Structured {
       hi = u > hi ? u : hi;
     }
     filter_registration(p, reg);
-    m.pyr_cur.build(reg, w, h, m.levels);
+    m.pyr_cur.build(reg, w, h, m.levels, uses_level0(p));
     // The camera's position: this frame registered directly to the key frame (a frame pair
     // chained frame to frame accumulates the pattern's pull toward zero shift), the guess the
     // last position plus the last velocity.
@@ -1122,6 +1122,11 @@ struct Structured {
     ++m.slot;
     set_diagnostics(io.diag);
     write_output(io, lo, hi);
+  }
+
+  // Whether a registration reads the pyramids' full-resolution level (otherwise it is not kept).
+  bool uses_level0(const Params& p) const noexcept {
+    return std::min(p.register_level, state.levels - 1) == 0 || p.pair_level == 0;
   }
 
   // The band-pass of a registration image, in place (m.smooth is its scratch). The low-pass
@@ -1238,7 +1243,7 @@ struct Structured {
       for (std::size_t i = static_cast<std::size_t>(y0) * w; i < i1; ++i) zj[i] = yj[i] - ap[i];
     });
     filter_registration(p, zj);
-    m.pyr_pair.build(zj, w, h, m.levels);
+    m.pyr_pair.build(zj, w, h, m.levels, uses_level0(p));
     const int finest = std::min(p.register_level, m.levels - 1);
     const double gx = m.pos_x - m.ring_x[best], gy = m.pos_y - m.ring_y[best];
     Shift sh = register_translation(m.pyr_pair, m.pyr_cur, gx, gy, finest, p.margin);
