@@ -16,6 +16,7 @@
 #include "engine/mr_register.hpp"
 #include "engine/rival_filters.hpp"
 #include "engine/shading_solve.hpp"
+#include "engine/widen_simd.hpp"
 #include "framework/pixel_dispatch.hpp"
 #include "framework/state_bounds.hpp"
 #include "framework/thread_pool.hpp"
@@ -410,7 +411,8 @@ struct Structured {
   // shadings and their column and row offsets with their line and shading systems (and one
   // factorisation each), eleven frame-sized scratch planes (registration image, key frame,
   // input, residual, correction, smoothing), three registration pyramids (4/3 of a plane each),
-  // the gain and bias views and the residual subsample.
+  // the gain and bias views, the residual subsample, the high-pass's column sums (a plane of
+  // doubles) and five rows of its running sums per thread.
   // The shading's node spacing: `cell`, or for 0 the longer side over 10 (at least 16 pixels),
   // so that the surface has about 11 × 9 nodes whatever the frame's size.
   static int shading_cell_of(int w, int h, int cell) {
@@ -424,11 +426,13 @@ struct Structured {
     return 3u * sizeof(double) * (k * l) * (k * l + 1);
   }
   static WorkingBytes working_bytes(int w, int h, const Params& p) {
-    const std::uint64_t planes = static_cast<std::uint64_t>(p.buffer) + 6u + 11u + 4u + 2u;
+    const std::uint64_t planes = static_cast<std::uint64_t>(p.buffer) + 6u + 11u + 4u + 2u + 2u;
     const int bands = (h + kBandRows - 1) / kBandRows;
+    const auto threads = static_cast<std::uint64_t>(std::max(1, worker_threads(p.threads)));
     return {plane_bytes(w, h, planes * sizeof(float)) + plane_bytes(w, h, 1) / 4 +
                 64u * (static_cast<std::uint64_t>(w) + h) + plane_bytes(w, bands, 8) +
-                32u * static_cast<std::uint64_t>(bands) + 65536u +
+                32u * static_cast<std::uint64_t>(bands) +
+                40u * static_cast<std::uint64_t>(w) * threads + 65536u +
                 3u * sizeof(double) * (kLineBand + 2u) * (static_cast<std::uint64_t>(w) + h) +
                 shading_bytes(w, h, shading_cell_of(w, h, p.shading_cell)),
             plane_bytes(w, h, 4 * sizeof(float))};
@@ -460,7 +464,7 @@ struct Structured {
     std::vector<float> reg_key;   // the key frame's registration image
     std::vector<float> reg_taps;  // the registration blur's Gaussian taps
     int reg_taps_r = 0;
-    std::vector<double> hp_col;           // the registration high-pass's column sums
+    std::vector<double> hp_cols;          // the registration high-pass's column sums, every row
     std::vector<float> y_key;             // the key frame, raw
     std::vector<float> y, zj, e;          // scratch: input, registration image, residual
     std::vector<float> applied;           // the correction subtracted from the input
@@ -600,6 +604,21 @@ struct Structured {
   std::vector<double> band_sum;             // per band: partial sums (3 each)
   std::vector<float> band_lo, band_hi;      // per band: the input's range
 
+  // Column strips of kStripCols columns, for the passes down the columns.
+  static constexpr int kStripCols = 64;
+  int nstrips = 1;
+  std::vector<double> row_sums;  // per participant: the box mean's rows of running sums
+
+  // Calls job(i, participant) for i in [0, tasks), on the pool when there is one.
+  template <class F>
+  void over_tasks(int tasks, F& job) const noexcept {
+    if (pool) {
+      pool->run(tasks, job);
+    } else {
+      for (int b = 0; b < tasks; ++b) job(b, 0);
+    }
+  }
+
   // Calls f(y0, y1, band) for every band [y0, y1) of the frame's rows.
   template <class F>
   void over_bands(F&& f) const noexcept {
@@ -607,11 +626,7 @@ struct Structured {
       const int y0 = b * kBandRows;
       f(y0, std::min(state.h, y0 + kBandRows), b);
     };
-    if (pool) {
-      pool->run(nbands, job);
-    } else {
-      for (int b = 0; b < nbands; ++b) job(b, 0);
-    }
+    over_tasks(nbands, job);
   }
 
   void init(const MethodSetup<Params>& s) {
@@ -659,7 +674,7 @@ struct Structured {
     m.reg_taps_r = static_cast<int>(std::ceil(3 * s.params.register_blur));
     if (s.params.register_blur > 0)
       m.reg_taps = gaussian_taps(s.params.register_blur, m.reg_taps_r);
-    m.hp_col.assign(static_cast<std::size_t>(m.w), 0);
+    if (s.params.register_highpass > 0) m.hp_cols.assign(m.n, 0);
     m.prof_col.resize(m.w);
     m.prof_row.resize(m.h);
     const auto lines = static_cast<std::size_t>(std::max(m.w, m.h));
@@ -675,6 +690,8 @@ struct Structured {
     band_hi.assign(static_cast<std::size_t>(nbands), 0.0f);
     const int threads = worker_threads(s.params.threads);
     if (threads > 1 && nbands > 1) pool = std::make_unique<ThreadPool>(threads);
+    nstrips = (m.w + kStripCols - 1) / kStripCols;
+    row_sums.assign(5 * static_cast<std::size_t>(m.w) * (pool ? pool->size() : 1), 0.0);
     m.pyr_key.build(m.reg_key.data(), m.w, m.h, m.levels);
     m.pyr_cur.build(m.reg_key.data(), m.w, m.h, m.levels);
     m.pyr_pair.build(m.reg_key.data(), m.w, m.h, m.levels);
@@ -1335,7 +1352,7 @@ struct Structured {
     const float* ap = m.applied.data();
     over_bands([&](int y0, int y1, int band) noexcept {
       float l = std::numeric_limits<float>::infinity(), u = -l;
-      copy_rows_with_range(io.in, yp, y0, y1, l, u);
+      widen_rows_with_range(io.in, yp, y0, y1, l, u);
       const std::size_t i1 = static_cast<std::size_t>(y1) * w;
       for (std::size_t i = static_cast<std::size_t>(y0) * w; i < i1; ++i) reg[i] = yp[i] - ap[i];
       band_lo[static_cast<std::size_t>(band)] = l;
@@ -1352,7 +1369,7 @@ struct Structured {
       hi = u > hi ? u : hi;
     }
     filter_registration(p, reg);
-    m.pyr_cur.build(reg, w, h, m.levels);
+    m.pyr_cur.build(reg, w, h, m.levels, uses_level0(p));
     // The camera's position: this frame registered directly to the key frame (a frame pair
     // chained frame to frame accumulates the pattern's pull toward zero shift), the guess the
     // last position plus the last velocity.
@@ -1424,6 +1441,11 @@ struct Structured {
     write_output(io, lo, hi);
   }
 
+  // Whether a registration reads the pyramids' full-resolution level (otherwise it is not kept).
+  bool uses_level0(const Params& p) const noexcept {
+    return std::min(p.register_level, state.levels - 1) == 0 || p.pair_level == 0;
+  }
+
   // The band-pass of a registration image, in place (m.smooth is its scratch). The low-pass
   // takes out the pixel grain left in a corrected frame, which otherwise pulls the shift to
   // zero and, through the bilinear warp's smoothing of white noise, to half pixels of the
@@ -1440,11 +1462,20 @@ struct Structured {
           [&](int y0, int y1, int) noexcept { gaussian_rows_v(tmp, img, w, h, y0, y1, taps, r); });
     }
     if (p.register_highpass > 0) {
-      box_mean_plane(img, tmp, w, h, p.register_highpass, m.hp_col.data());
-      over_bands([&](int y0, int y1, int) noexcept {
-        const std::size_t i1 = static_cast<std::size_t>(y1) * w;
-        for (std::size_t i = static_cast<std::size_t>(y0) * w; i < i1; ++i) img[i] -= tmp[i];
-      });
+      // The box mean's column sums down column strips, then its rows in bands.
+      const int hr = p.register_highpass;
+      double* cols = m.hp_cols.data();
+      auto down = [&](int strip, int) noexcept {
+        const int x0 = strip * kStripCols;
+        box_mean_columns(img, cols, w, h, hr, x0, std::min(w, x0 + kStripCols));
+      };
+      over_tasks(nstrips, down);
+      auto across = [&](int b, int who) noexcept {
+        const int y0 = b * kBandRows;
+        box_mean_subtract_rows(cols, img, w, h, hr, y0, std::min(h, y0 + kBandRows),
+                               row_sums.data() + 5 * static_cast<std::size_t>(w) * who);
+      };
+      over_tasks(nbands, across);
     }
   }
 
@@ -1529,7 +1560,7 @@ struct Structured {
       for (std::size_t i = static_cast<std::size_t>(y0) * w; i < i1; ++i) zj[i] = yj[i] - ap[i];
     });
     filter_registration(p, zj);
-    m.pyr_pair.build(zj, w, h, m.levels);
+    m.pyr_pair.build(zj, w, h, m.levels, uses_level0(p));
     const int finest = std::min(p.register_level, m.levels - 1);
     const double gx = m.pos_x - m.ring_x[best], gy = m.pos_y - m.ring_y[best];
     Shift sh = register_translation(m.pyr_pair, m.pyr_cur, gx, gy, finest, p.margin);
