@@ -137,8 +137,7 @@ TEST(ShadingSystem, BlockDifferencesOfABilinearSurfaceGiveItBack) {
     sys.render(theta.data(), plane.data(), 0, h);
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x)
-        ASSERT_NEAR(plane[static_cast<std::size_t>(y) * w + x], sys.value(theta.data(), x, y),
-                    1e-3)
+        ASSERT_NEAR(plane[static_cast<std::size_t>(y) * w + x], sys.value(theta.data(), x, y), 1e-3)
             << x << "," << y;
   }
 }

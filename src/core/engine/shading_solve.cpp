@@ -44,8 +44,7 @@ int ShadingSystem::basis(double x, double y, int* idx, double* wt) const noexcep
   return 4;
 }
 
-void ShadingSystem::add(double px, double py, double dx, double dy, double t,
-                        double wgt) noexcept {
+void ShadingSystem::add(double px, double py, double dx, double dy, double t, double wgt) noexcept {
   int idx[8];
   double g[8];
   basis(px, py, idx, g);
