@@ -101,6 +101,11 @@ TEST(LineSystem, ForgettingFollowsAChangeAndACraftedSystemIsRefused) {
   std::vector<float> before = c;
   EXPECT_FALSE(sys.solve(c.data(), 1e-3, work));
   EXPECT_EQ(c, before);
+  // Positive definite, but asking for an offset no real pattern has (beyond 2^36 DN).
+  sys.clear();
+  sys.add(0, 1, 1e12, 1.0);
+  EXPECT_FALSE(sys.solve(c.data(), 1e-3, work));
+  EXPECT_EQ(c, before);
 }
 
 TEST(ShadingSystem, BlockDifferencesOfABilinearSurfaceGiveItBack) {

@@ -7,6 +7,10 @@
 
 namespace irnuc::detail {
 
+// A solution beyond the state's level bound (2^36 DN) comes from no real pattern: a crafted
+// system's, refused like one that is not positive definite.
+constexpr double kMaxOffset = 68719476736.0;
+
 void LineSystem::resize(int lines, int max_band) {
   n = lines;
   band = std::max(0, std::min(max_band, lines - 1));
@@ -88,7 +92,7 @@ bool LineSystem::solve(float* c, double ridge, std::vector<double>& work) const 
   for (int i = 0; i < n; ++i) mean += z[static_cast<std::size_t>(i)];
   mean /= n;
   for (int i = 0; i < n; ++i) {
-    if (!std::isfinite(z[static_cast<std::size_t>(i)])) return false;
+    if (!(std::fabs(z[static_cast<std::size_t>(i)]) <= kMaxOffset)) return false;
   }
   for (int i = 0; i < n; ++i) c[i] = static_cast<float>(z[static_cast<std::size_t>(i)] - mean);
   return true;

@@ -31,8 +31,8 @@ struct LineSystem {
   /// Cost O(1).
   void add(int x, int d, double t, double w) noexcept;
   /// The least-squares offsets into c (n values, zero mean); returns false, leaving c as it
-  /// was, when nothing is kept or the system is not positive definite (a crafted state).
-  /// `work` is resized to n·(band + 2) once. Cost O(n·band²).
+  /// was, when nothing is kept or the system is not positive definite or its solution exceeds 2^36
+  /// DN (a crafted state). `work` is resized to n·(band + 2) once. Cost O(n·band²).
   bool solve(float* c, double ridge, std::vector<double>& work) const noexcept;
 };
 

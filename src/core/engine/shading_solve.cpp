@@ -7,6 +7,10 @@
 
 namespace irnuc::detail {
 
+// A solution beyond the state's level bound (2^36 DN) comes from no real pattern: a crafted
+// system's, refused like one that is not positive definite.
+constexpr double kMaxOffset = 68719476736.0;
+
 void ShadingSystem::resize(int width, int height, int cell_px) {
   w = width;
   h = height;
@@ -108,7 +112,7 @@ bool ShadingSystem::solve(float* theta, double ridge, std::vector<double>& work)
   }
   double mean = 0;
   for (std::size_t i = 0; i < kk; ++i) {
-    if (!std::isfinite(z[i])) return false;
+    if (!(std::fabs(z[i]) <= kMaxOffset)) return false;
     mean += z[i];
   }
   mean /= k;

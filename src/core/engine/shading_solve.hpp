@@ -31,7 +31,8 @@ struct ShadingSystem {
   /// The surface's value at (x, y) from nodes θ.
   double value(const float* theta, double x, double y) const noexcept;
   /// The least-squares nodes into theta (K values, zero mean); false, leaving theta, when
-  /// nothing is kept or the system is not positive definite. `work` grows to K² + K once.
+  /// nothing is kept or the system is not positive definite or its solution exceeds
+  /// 2^36 DN (a crafted state). `work` grows to K² + K once.
   /// Cost O(K³/6).
   bool solve(float* theta, double ridge, std::vector<double>& work) const noexcept;
   /// Renders the surface of nodes θ into rows [y0, y1) of a w-wide plane. Cost O(w·(y1 − y0)).
