@@ -76,22 +76,23 @@ TEST_F(Conventions, QuietSilencesSummariesNotErrors) {
 }
 
 TEST_F(Conventions, ProgressShowsPercentAndEtaOnATerminalOnly) {
-  // Long enough (several 200 ms ticks) on a loaded machine, short on an idle one.
-  ASSERT_EQ(run("simulate --size 256x192 --frames 1500 -o raw.npy --truth t.npy -q").status, 0);
+  // The run is held up for a second by a reader of its stdout that starts late, so it lasts
+  // several 200 ms ticks however fast the machine is (a 1500-frame file took 0.17 s in CI).
+  ASSERT_EQ(run("simulate --size 128x96 --frames 300 -o raw.npy --truth t.npy -q").status, 0);
   bool skipped = false;
-  const std::string tty =
-      on_terminal("correct raw.npy -o c.npy --method kalman --threads 1", skipped);
+  const std::string tty = on_terminal(
+      "correct raw.npy -o - --method kalman --threads 1 | (sleep 1; cat >/dev/null)", skipped);
   if (skipped) GTEST_SKIP() << "util-linux script is not installed";
   EXPECT_TRUE(
-      std::regex_search(tty, std::regex(R"(\d+/1500 frames \(\d+ %\), \d+ fps, ETA \d+:\d\d)")))
+      std::regex_search(tty, std::regex(R"(\d+/300 frames \(\d+ %\), \d+ fps, ETA \d+:\d\d)")))
       << tty;
   // Not a terminal: no progress line at all.
   const CliRun r = run("correct raw.npy -o c.npy --method kalman --threads 1");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(r.err.find("ETA"), std::string::npos) << r.err;
-  // Quiet on a terminal: nothing either.
-  const std::string q =
-      on_terminal("correct raw.npy -o c.npy --method kalman --threads 1 -q", skipped);
+  // Quiet on a terminal: nothing either, however long the run.
+  const std::string q = on_terminal(
+      "correct raw.npy -o - --method kalman --threads 1 -q | (sleep 1; cat >/dev/null)", skipped);
   EXPECT_EQ(q.find("ETA"), std::string::npos) << q;
 }
 
