@@ -1,11 +1,12 @@
 // SPDX-License-Identifier: Apache-2.0
-// The line-profile engine against a naive reference on odd shapes and borders, and its view
-// counting against known answers: one view teaches nothing, differing views find the offsets.
+// The line-profile engine against a naive reference on odd shapes and borders, and its estimate
+// against worked answers: a still scene is no evidence, a strong line pattern is.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "engine/line_profile.hpp"
@@ -14,26 +15,65 @@ using namespace irnuc::detail;
 
 namespace {
 
-// Naive: per line, the median along it of y minus its clipped box mean over 2r+1 lines.
-void naive_profile(const std::vector<float>& y, int w, int h, bool columns, int r,
-                   std::vector<float>& med) {
+// Naive: per line, of y minus its clipped box mean over 2r+1 lines, along the line: the median,
+// the robust scale (1.4826 · MAD) and the mean clipped to median ± 2.5·max(scale, floor).
+struct Naive {
+  std::vector<float> med, scale, cmean;
+};
+float naive_median(std::vector<float> v) {
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+Naive naive_profile(const std::vector<float>& y, int w, int h, bool columns, int r) {
   const int lines = columns ? w : h, along = columns ? h : w;
   auto at = [&](int line, int j) {
     return columns ? y[static_cast<std::size_t>(j) * w + line]
                    : y[static_cast<std::size_t>(line) * w + j];
   };
-  med.assign(static_cast<std::size_t>(lines), 0.0f);
+  Naive n;
+  std::vector<std::vector<float>> hp(static_cast<std::size_t>(lines));
   for (int i = 0; i < lines; ++i) {
-    std::vector<float> v;
     for (int j = 0; j < along; ++j) {
       double s = 0;
-      int n = 0;
-      for (int k = std::max(i - r, 0); k <= std::min(i + r, lines - 1); ++k, ++n) s += at(k, j);
-      v.push_back(at(i, j) - static_cast<float>(s / n));
+      int c = 0;
+      for (int k = std::max(i - r, 0); k <= std::min(i + r, lines - 1); ++k, ++c) s += at(k, j);
+      hp[i].push_back(at(i, j) - static_cast<float>(s / c));
     }
-    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-    med[static_cast<std::size_t>(i)] = v[v.size() / 2];
+    const float m = naive_median(hp[i]);
+    std::vector<float> dev;
+    for (float v : hp[i]) dev.push_back(std::fabs(v - m));
+    n.med.push_back(m);
+    n.scale.push_back(1.4826f * naive_median(dev));
   }
+  const float floor = naive_median(n.scale);
+  for (int i = 0; i < lines; ++i) {
+    const float s = std::max(n.scale[i], floor);
+    double t = 0;
+    for (float v : hp[i]) t += std::clamp(v, n.med[i] - 2.5f * s, n.med[i] + 2.5f * s);
+    n.cmean.push_back(static_cast<float>(t / along));
+  }
+  return n;
+}
+
+struct Measured {
+  std::vector<float> med, se, scale, cmean, cse;
+};
+Measured measure(const std::vector<float>& y, int w, int h, bool columns, int r) {
+  const auto lines = static_cast<std::size_t>(columns ? w : h);
+  Measured m{std::vector<float>(lines), std::vector<float>(lines), std::vector<float>(lines),
+             std::vector<float>(lines), std::vector<float>(lines)};
+  std::vector<float> samples(y.size()), tmp;
+  std::vector<double> acc;
+  measure_line_profile(y.data(), w, h, columns, r, 1, samples.data(), tmp, acc, m.med.data(),
+                       m.se.data(), m.scale.data(), m.cmean.data(), m.cse.data());
+  return m;
+}
+
+// Adds the same measurement n times: value v ± e for every line, alternating in sign.
+void add_alternating(LineProfile& L, float v, float e, int n, double memory) {
+  std::vector<float> val(static_cast<std::size_t>(L.lines)), err(val.size(), e);
+  for (int i = 0; i < L.lines; ++i) val[i] = i % 2 ? -v : v;
+  for (int k = 0; k < n; ++k) L.add(val.data(), err.data(), val.data(), err.data(), memory);
 }
 
 }  // namespace
@@ -44,17 +84,22 @@ TEST(LineProfile, MatchesTheNaiveProfileOnOddShapesAndBorders) {
   for (auto [w, h, r] : {std::tuple{13, 7, 2}, std::tuple{5, 11, 3}, std::tuple{17, 9, 20}}) {
     std::vector<float> y(static_cast<std::size_t>(w) * h);
     for (float& v : y) v = 1000.0f + g(rng);
+    // A few outliers, so that the clipping matters.
+    for (std::size_t k = 0; k < y.size(); k += 7) y[k] += 900.0f;
     for (bool columns : {true, false}) {
-      const int lines = columns ? w : h;
-      std::vector<float> hp(y.size()), tmp, med(static_cast<std::size_t>(lines)), se(med.size());
-      std::vector<double> acc;
-      measure_line_profile(y.data(), w, h, columns, r, 1, hp.data(), tmp, acc, med.data(),
-                           se.data());
-      std::vector<float> want;
-      naive_profile(y, w, h, columns, r, want);
+      const int lines = columns ? w : h, along = columns ? h : w;
+      const Measured m = measure(y, w, h, columns, r);
+      const Naive want = naive_profile(y, w, h, columns, r);
       for (int i = 0; i < lines; ++i) {
-        EXPECT_NEAR(med[i], want[i], 1e-3) << w << "x" << h << " r " << r << " line " << i;
-        EXPECT_GT(se[i], 0.0f);
+        const std::string at = std::to_string(w) + "x" + std::to_string(h) + " r " +
+                               std::to_string(r) + " line " + std::to_string(i);
+        EXPECT_NEAR(m.med[i], want.med[i], 1e-3) << at;
+        EXPECT_NEAR(m.scale[i], want.scale[i], 1e-3) << at;
+        EXPECT_NEAR(m.cmean[i], want.cmean[i], 1e-3) << at;
+        EXPECT_NEAR(m.se[i], std::max(1.2533f * want.scale[i] / std::sqrt(along * 1.0f), 1e-3f),
+                    1e-4)
+            << at;
+        EXPECT_GT(m.cse[i], 0.0f);
       }
     }
   }
@@ -68,60 +113,74 @@ TEST(LineProfile, AColumnOffsetPassesAndASmoothSceneDoesNot) {
   for (int yy = 0; yy < h; ++yy)
     for (int x = 0; x < w; ++x)
       y[static_cast<std::size_t>(yy) * w + x] = 500.0f + 2.0f * x + 3.0f * yy + p[x];
-  std::vector<float> hp(y.size()), tmp, med(w), se(w);
-  std::vector<double> acc;
-  measure_line_profile(y.data(), w, h, true, 3, 1, hp.data(), tmp, acc, med.data(), se.data());
+  const Measured m = measure(y, w, h, true, 3);
   // Column 20 keeps its offset less its share of the 7-column mean; a linear ramp has none.
-  EXPECT_NEAR(med[20], 30.0f * 6.0f / 7.0f, 1e-3);
-  EXPECT_NEAR(med[10], 0.0f, 1e-3);
-  EXPECT_NEAR(med[18], -30.0f / 7.0f, 1e-3);
+  EXPECT_NEAR(m.med[20], 30.0f * 6.0f / 7.0f, 1e-3);
+  EXPECT_NEAR(m.med[10], 0.0f, 1e-3);
+  EXPECT_NEAR(m.med[18], -30.0f / 7.0f, 1e-3);
+  // Every sample of a line alike: the clipped mean is the median.
+  EXPECT_NEAR(m.cmean[20], m.med[20], 1e-3);
 }
 
-TEST(LineProfile, OneViewTeachesNothingDifferingViewsFindTheOffsets) {
+TEST(LineProfile, AStillSceneIsNoEvidenceAStrongLinePatternIs) {
   const int lines = 200;
   std::mt19937 rng(11);
   std::normal_distribution<float> g(0.0f, 1.0f);
-  std::vector<float> offset(lines);
+  std::vector<float> offset(lines), scene(lines), val(lines), err(lines);
   for (float& o : offset) o = 20.0f * g(rng);
-  std::vector<float> scene(lines), med(lines), se(lines, 2.0f);
   for (float& s : scene) s = 15.0f * g(rng);
-  LineProfile still, moving;
+  LineProfile still, striped;
   still.resize(lines);
-  moving.resize(lines);
-  for (int t = 0; t < 400; ++t) {
-    // The still camera: the same scene with 0.5 DN of noise on each line's median.
-    for (int i = 0; i < lines; ++i) med[i] = offset[i] + scene[i] + 0.5f * g(rng);
-    still.count_views(med.data(), se.data(), 64, 0, false);
-    // The moving camera: a new, independent scene at each registered view.
-    for (int i = 0; i < lines; ++i) med[i] = offset[i] + 15.0f * g(rng);
-    moving.count_views(med.data(), se.data(), 64, 0, true);
+  striped.resize(lines);
+  for (int t = 0; t < 100; ++t) {
+    // A still camera's scene: its lines' profile as large as the texture's own error along
+    // them, the same at every frame but for 0.5 DN of noise.
+    for (int i = 0; i < lines; ++i) val[i] = scene[i] + 0.5f * g(rng);
+    std::fill(err.begin(), err.end(), 15.0f);
+    still.add(val.data(), err.data(), val.data(), err.data(), 64);
+    // Column offsets ten times their error.
+    for (int i = 0; i < lines; ++i) val[i] = offset[i] + 2.0f * g(rng);
+    std::fill(err.begin(), err.end(), 2.0f);
+    striped.add(val.data(), err.data(), val.data(), err.data(), 64);
   }
-  EXPECT_EQ(still.estimate(8), 0.0);
+  EXPECT_EQ(still.estimate(4, 5), 0.0);
+  EXPECT_LT(still.evidence, 2.0);
   for (float v : still.value) EXPECT_EQ(v, 0.0f);
-  moving.estimate(8);
-  double mo = 0, err = 0;
+  striped.estimate(4, 5);
+  EXPECT_GT(striped.evidence, 7.0);
+  double mo = 0, e = 0;
   for (float o : offset) mo += o;
   mo /= lines;
-  for (int i = 0; i < lines; ++i) err += std::pow(moving.value[i] - (offset[i] - mo), 2);
-  // 64 views of a 15 DN scene: about 15/8 DN of error, against a 20 DN offset.
-  EXPECT_LT(std::sqrt(err / lines), 3.0);
+  for (int i = 0; i < lines; ++i) e += std::pow(striped.value[i] - (offset[i] - mo), 2);
+  // The 2 DN error does not average away (it may be the scene's) and the shrinkage takes the
+  // lines within twice it: a few DN against 20 DN offsets.
+  EXPECT_LT(std::sqrt(e / lines), 3.0);
 }
 
-TEST(LineProfile, ValuesThatDifferByTheirErrorAreNewViewsOnlyWhenAsked) {
+TEST(LineProfile, EvidenceWeightAndShrinkageFollowTheirFormulas) {
+  // Every line ±6 DN with a 1 DN error, never changing: Z = 6 standard errors; the weight is
+  // (6 − 5)/2 = 0.5 and each line is shrunk by 1 − 4·1²/6²: ±6 · 0.5 · 8/9 = ±2.6667.
   LineProfile L;
-  L.resize(1);
-  const float se = 1.0f;
-  for (int t = 0; t < 20; ++t) {
-    const float m = static_cast<float>(10 * t);
-    L.count_views(&m, &se, 64, 0, false);
-  }
-  EXPECT_EQ(L.count[0], 0.0f);
-  for (int t = 0; t < 20; ++t) {
-    const float m = static_cast<float>(10 * t);
-    L.count_views(&m, &se, 64, 4, false);
-  }
-  EXPECT_EQ(L.count[0], 20.0f);
-  const float same = 190.5f;
-  L.count_views(&same, &se, 64, 4, false);
-  EXPECT_EQ(L.count[0], 20.0f);
+  L.resize(10);
+  add_alternating(L, 6, 1, 3, 64);
+  EXPECT_EQ(L.estimate(4, 5), 0.0);  // three frames, four needed
+  add_alternating(L, 6, 1, 1, 64);
+  L.estimate(4, 5);
+  EXPECT_NEAR(L.evidence, 6.0, 1e-4);
+  for (int i = 0; i < 10; ++i) EXPECT_NEAR(L.value[i], i % 2 ? -8.0 / 3.0 : 8.0 / 3.0, 1e-4);
+  EXPECT_NEAR(L.estimate(4, 3.5), 6 * 8.0 / 9.0, 1e-4);  // full weight from Z = 5.5 on
+  EXPECT_EQ(L.estimate(4, 6), 0.0);
+}
+
+TEST(LineProfile, ForgettingFollowsADrift) {
+  // Memory 4: the count stays at 4 and a new value weighs 1/4 against 3/4 of the past.
+  LineProfile L;
+  L.resize(2);
+  add_alternating(L, 10, 0.1f, 100, 4);
+  EXPECT_EQ(L.count, 4.0);
+  add_alternating(L, -10, 0.1f, 1, 4);
+  EXPECT_EQ(L.count, 4.0);
+  // sum 40·3/4 − 10 = 20 over 4 frames: 5 (line 0), and −5 (line 1).
+  EXPECT_NEAR(L.sum[0] / L.count, 5.0, 1e-4);
+  EXPECT_NEAR(L.msum[1] / L.count, -5.0, 1e-4);
 }

@@ -123,26 +123,31 @@ TEST(Structured, ColumnPatternIsLearntAsColumns) {
   EXPECT_EQ(none.max_change, 0.0);
 }
 
-TEST(Structured, LineProfilesLearnColumnsBeforeAnyPair) {
-  // Pairs never apply (min-pairs beyond the run): what is removed comes from the line profiles,
-  // counted over the views a panning camera gives (every 3 px: the sequence is short).
+TEST(Structured, LineProfilesLearnColumnsWithoutAPairAndLeaveACleanStillCameraAlone) {
+  // Pairs never apply (min-pairs beyond the run): what is removed comes from the line profiles.
   SimulationParams p = sim_params(Motion::pan, false, 240);
   p.gain_sigma = 0;
   p.bias_sigma = 0;
   p.col_stripe_sigma = 200;
-  const ParamMap no_pairs{{"grain", 0},           {"rows", 0},         {"min-pairs", 100000},
-                          {"profile-columns", 1}, {"profile-step", 3}, {"profile-views", 4}};
+  const ParamMap no_pairs{{"grain", 0}, {"rows", 0}, {"min-pairs", 100000}};
   const StRun prof = run(p, no_pairs);
   EXPECT_EQ(prof.weight_columns, 0.0);
   EXPECT_LT(last10(prof.out_rmse), 0.5 * last10(prof.in_rmse));
   ParamMap off = no_pairs;
   off["profile-columns"] = 0;
   EXPECT_EQ(run(p, off).max_change, 0.0);
-  // A still camera gives one view of every line: nothing.
+  // A still camera never gives a pair, but its column stripes stand out of the scene along
+  // the columns as much as a moving one's: learnt the same.
   SimulationParams still = p;
   still.motion = Motion::still;
   still.objects = 0;
+  const StRun striped = run(still, no_pairs);
+  EXPECT_LT(last10(striped.out_rmse), 0.5 * last10(striped.in_rmse));
+  // The same still camera without a pattern: its scene's columns are no evidence, nothing is
+  // applied from frame 0 on (with the pairs allowed too: they have nothing to learn from).
+  still.no_pattern = true;
   EXPECT_EQ(run(still, no_pairs).max_change, 0.0);
+  EXPECT_EQ(run(still).max_change, 0.0);
 }
 
 TEST(Structured, SavedStateContinuesBitForBit) {

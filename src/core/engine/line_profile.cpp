@@ -11,104 +11,110 @@ namespace irnuc::detail {
 
 void LineProfile::resize(int n) {
   lines = n;
-  views.assign(static_cast<std::size_t>(n) * kViews, 0.0f);
-  for (auto* v : {&sum, &se2, &sq, &count, &value}) v->assign(static_cast<std::size_t>(n), 0.0f);
+  for (auto* v : {&sum, &se2, &sq, &msum, &mse2, &msq, &value})
+    v->assign(static_cast<std::size_t>(n), 0.0f);
+  count = 0;
+  evidence = 0;
 }
 
 void LineProfile::clear() {
-  for (auto* v : {&views, &sum, &se2, &sq, &count, &value}) std::fill(v->begin(), v->end(), 0.0f);
+  for (auto* v : {&sum, &se2, &sq, &msum, &mse2, &msq, &value})
+    std::fill(v->begin(), v->end(), 0.0f);
+  count = 0;
+  evidence = 0;
 }
 
-void LineProfile::count_views(const float* med, const float* se, double memory, float distinct,
-                              bool moved) {
-  const float keep = static_cast<float>(memory);
-  for (int i = 0; i < lines; ++i) {
-    float* v = views.data() + static_cast<std::size_t>(i) * kViews;
-    const float m = med[i], s = se[i];
-    int seen = static_cast<int>(std::min(count[i], static_cast<float>(kViews)));
-    bool fresh = true;
-    if (moved) seen = 0;
-    if (!moved && !(distinct > 0)) continue;
-    for (int k = 0; k < seen; ++k) fresh = fresh && std::fabs(m - v[k]) > distinct * s;
-    if (!fresh) continue;
-    // The oldest remembered view makes room; the counted sums forget geometrically past
-    // `memory` views, so an offset that drifts is followed.
-    v[static_cast<std::size_t>(std::fmod(count[i], static_cast<float>(kViews)))] = m;
-    if (count[i] >= keep) {
-      const float f = (keep - 1.0f) / keep;
-      sum[i] *= f;
-      se2[i] *= f;
-      sq[i] *= f;
-      count[i] = keep - 1.0f;
-    }
-    sum[i] += m;
-    se2[i] += s * s;
-    sq[i] += m * m;
-    count[i] += 1.0f;
+void LineProfile::add(const float* mean, const float* mean_se, const float* med,
+                      const float* med_se, double memory) {
+  if (count >= memory) {
+    const float f = static_cast<float>((memory - 1.0) / memory);
+    for (auto* v : {&sum, &se2, &sq, &msum, &mse2, &msq})
+      for (float& x : *v) x *= f;
+    count = memory - 1.0;
   }
+  for (int i = 0; i < lines; ++i) {
+    sum[i] += mean[i];
+    se2[i] += mean_se[i] * mean_se[i];
+    sq[i] += mean[i] * mean[i];
+    msum[i] += med[i];
+    mse2[i] += med_se[i] * med_se[i];
+    msq[i] += med[i] * med[i];
+  }
+  count += 1.0;
 }
 
-double LineProfile::estimate(int min_views) {
+namespace {
+
+// A line's mean over n frames and its error: the larger of one frame's error (a scene that
+// never changes) and the frames' spread over their number (what does change).
+void mean_and_error(float s, float e2, float q, float n, float& mu, float& err2) {
+  mu = s / n;
+  const float spread = std::max(q / n - mu * mu, 0.0f) * n / (n - 1.0f);
+  err2 = std::max(e2 / n, spread / n);
+}
+
+}  // namespace
+
+double LineProfile::estimate(int min_count, double threshold) {
+  evidence = 0;
+  const auto n = static_cast<float>(count);
+  if (!(count >= std::max(min_count, 2)) || lines < 2) {
+    std::fill(value.begin(), value.end(), 0.0f);
+    return 0;
+  }
+  // The evidence, from the medians: how far the line profile stands out of its own error.
+  double m1 = 0, m2 = 0, e = 0;
+  for (int i = 0; i < lines; ++i) {
+    float mu, err2;
+    mean_and_error(msum[i], mse2[i], msq[i], n, mu, err2);
+    m1 += mu;
+    m2 += static_cast<double>(mu) * mu;
+    e += err2;
+  }
+  m1 /= lines;
+  const double var = std::max(m2 / lines - m1 * m1, 0.0), err = e / lines;
+  evidence = err > 0 ? std::sqrt(var / err) : 0.0;
+  const float g = static_cast<float>(std::clamp((evidence - threshold) / 2.0, 0.0, 1.0));
   double mean = 0;
   for (int i = 0; i < lines; ++i) {
-    float p = 0;
-    if (count[i] >= static_cast<float>(min_views)) {
-      const float n = count[i], mu = sum[i] / n;
-      // The error of a mean over n views: each view's scene part is at least as uncertain
-      // as its median and as the views' spread about their mean (the scene's own structure
-      // along the line, which the median's error does not see). A positive-part shrinkage:
-      // an estimate within twice its error of zero is no evidence.
-      const float spread = std::max(sq[i] / n - mu * mu, 0.0f) * n / (n - 1.0f);
-      const float err2 = std::max(se2[i] / n, spread) / n;
-      p = mu * mu > 0 ? mu * std::max(0.0f, 1.0f - 4.0f * err2 / (mu * mu)) : 0.0f;
-    }
-    value[static_cast<std::size_t>(i)] = p;
-    mean += p;
+    float mu, err2;
+    mean_and_error(sum[i], se2[i], sq[i], n, mu, err2);
+    // A positive-part shrinkage: an offset within twice its error of zero is no evidence.
+    const float p = mu * mu > 0 ? mu * std::max(0.0f, 1.0f - 4.0f * err2 / (mu * mu)) : 0.0f;
+    value[static_cast<std::size_t>(i)] = g * p;
+    mean += g * p;
   }
-  mean /= std::max(lines, 1);
+  mean /= lines;
   double ss = 0;
   for (float& p : value) {
     p -= static_cast<float>(mean);
     ss += static_cast<double>(p) * p;
   }
-  return std::sqrt(ss / std::max(lines, 1));
+  return std::sqrt(ss / lines);
 }
 
-namespace {
-
-// Median and its standard error (1.2533 · 1.4826 · MAD / √n) of t, reordered.
-void median_se(std::vector<float>& t, float& med, float& se) {
-  const std::size_t n = t.size();
-  med = median_inplace(t.data(), n);
-  for (float& v : t) v = std::fabs(v - med);
-  // Floored so that a constant line is no new view at every rounding difference.
-  se = std::max(1.8582f * median_inplace(t.data(), n) / std::sqrt(static_cast<float>(n)), 1e-3f);
+int line_samples_count(int w, int h, bool columns, int step) {
+  return columns ? (h + step - 1) / step : (w + step - 1) / step;
 }
 
-}  // namespace
-
-void measure_line_profile(const float* y, int w, int h, bool columns, int r, int step, float* hp,
-                          std::vector<float>& tmp, std::vector<double>& acc, float* med,
-                          float* se) {
+void line_samples(const float* y, int w, int h, bool columns, int r, int step, float* out,
+                  std::vector<double>& acc) {
   const std::size_t W = static_cast<std::size_t>(w);
+  const auto count = static_cast<std::size_t>(line_samples_count(w, h, columns, step));
   // Sums in double: a 2^36 DN level over thousands of pixels keeps its precision.
   acc.resize(W + 1);
   if (columns) {
-    // Box mean across columns, along each row, from prefix sums.
-    for (int yy = 0; yy < h; ++yy) {
+    // Only the sampled rows: the box mean across columns from prefix sums along the row,
+    // written column-major so that each column's samples are contiguous for its medians.
+    for (int yy = 0, j = 0; yy < h; yy += step, ++j) {
       const float* row = y + static_cast<std::size_t>(yy) * W;
-      float* out = hp + static_cast<std::size_t>(yy) * W;
       acc[0] = 0;
       for (int x = 0; x < w; ++x) acc[x + 1] = acc[x] + row[x];
       for (int x = 0; x < w; ++x) {
         const int a = std::max(x - r, 0), b = std::min(x + r, w - 1);
-        out[x] = row[x] - static_cast<float>((acc[b + 1] - acc[a]) / (b - a + 1));
+        out[static_cast<std::size_t>(x) * count + j] =
+            row[x] - static_cast<float>((acc[b + 1] - acc[a]) / (b - a + 1));
       }
-    }
-    for (int x = 0; x < w; ++x) {
-      tmp.clear();
-      for (int yy = 0; yy < h; yy += step) tmp.push_back(hp[static_cast<std::size_t>(yy) * W + x]);
-      median_se(tmp, med[x], se[x]);
     }
     return;
   }
@@ -129,15 +135,49 @@ void measure_line_profile(const float* y, int w, int h, bool columns, int r, int
     }
     const double inv = 1.0 / (b - a + 1);
     const float* row = y + static_cast<std::size_t>(yy) * W;
-    float* out = hp + static_cast<std::size_t>(yy) * W;
-    for (int x = 0; x < w; ++x) out[x] = row[x] - static_cast<float>(acc[x] * inv);
+    float* o = out + static_cast<std::size_t>(yy) * count;
+    for (int x = 0, k = 0; x < w; x += step, ++k) o[k] = row[x] - static_cast<float>(acc[x] * inv);
   }
-  for (int yy = 0; yy < h; ++yy) {
-    tmp.clear();
-    const float* row = hp + static_cast<std::size_t>(yy) * W;
-    for (int x = 0; x < w; x += step) tmp.push_back(row[x]);
-    median_se(tmp, med[yy], se[yy]);
+}
+
+void line_medians(const float* samples, int count, int i0, int i1, std::vector<float>& tmp,
+                  float* med, float* scale, float* se) {
+  const auto n = static_cast<std::size_t>(count);
+  for (int i = i0; i < i1; ++i) {
+    const float* v = samples + static_cast<std::size_t>(i) * n;
+    tmp.assign(v, v + n);
+    const float m = median_inplace(tmp.data(), n);
+    for (float& t : tmp) t = std::fabs(t - m);
+    const float s = 1.4826f * median_inplace(tmp.data(), n);
+    med[i] = m;
+    scale[i] = s;
+    // Floored so that a constant line is not infinitely certain.
+    se[i] = std::max(1.2533f * s / std::sqrt(static_cast<float>(n)), 1e-3f);
   }
+}
+
+void line_clipped_means(const float* samples, int count, int i0, int i1, const float* med,
+                        const float* scale, float floor, float* cmean, float* cse) {
+  const auto n = static_cast<std::size_t>(count);
+  for (int i = i0; i < i1; ++i) {
+    const float* v = samples + static_cast<std::size_t>(i) * n;
+    const float s = std::max(scale[i], floor), lo = med[i] - 2.5f * s, hi = med[i] + 2.5f * s;
+    double t = 0;
+    for (std::size_t k = 0; k < n; ++k) t += std::clamp(v[k], lo, hi);
+    cmean[i] = static_cast<float>(t / static_cast<double>(n));
+    cse[i] = std::max(1.2533f * s / std::sqrt(static_cast<float>(n)), 1e-3f);
+  }
+}
+
+void measure_line_profile(const float* y, int w, int h, bool columns, int r, int step,
+                          float* samples, std::vector<float>& tmp, std::vector<double>& acc,
+                          float* med, float* se, float* scale, float* cmean, float* cse) {
+  const int lines = columns ? w : h, count = line_samples_count(w, h, columns, step);
+  line_samples(y, w, h, columns, r, step, samples, acc);
+  line_medians(samples, count, 0, lines, tmp, med, scale, se);
+  tmp.assign(scale, scale + lines);
+  const float floor = median_inplace(tmp.data(), tmp.size());
+  line_clipped_means(samples, count, 0, lines, med, scale, floor, cmean, cse);
 }
 
 }  // namespace irnuc::detail

@@ -57,14 +57,13 @@ struct StructuredParams {
   double max_spread = 1.0;
   double key_shift = 8;
   int min_pairs = 8;
-  bool profile_columns = false;
+  bool profile_columns = true;
   bool profile_rows = false;
   int profile_radius = 7;
-  int profile_views = 8;
+  int profile_start = 4;
   int profile_memory = 64;
-  int profile_every = 4;
-  double profile_distinct = 0;
-  double profile_step = 8;
+  int profile_every = 8;
+  double profile_evidence = 5;
   bool gain = true;
   int gain_memory = 32;
   int gain_start = 32;
@@ -185,33 +184,30 @@ struct StructuredParams {
               .add("min-pairs", &P::min_pairs, 1, 100000,
                    "pairs each estimate must have learnt from before any correction is applied")
               .flag("profile-columns", &P::profile_columns,
-                    "also learn column offsets from line profiles: each column's median of the "
-                    "frame's high-pass, counted only over views of the column that differ (a "
-                    "still camera gives one view and no correction); pairs take over as their "
-                    "column weight grows. Off by default: on the suite it changed nothing the "
-                    "pairs did not already learn")
+                    "also learn column offsets from line profiles, without a pair: each column's "
+                    "clipped mean of the frame's high-pass over the frames, applied only where "
+                    "it stands out of what the scene along the column explains (profile-"
+                    "evidence); pairs take over as their column weight grows. The columns of "
+                    "forward motion and of a still camera, which no pair reaches")
               .flag("profile-rows", &P::profile_rows,
-                    "the same for row offsets (a horizon held in view while the camera pans "
-                    "sideways can be taken for a row offset)")
+                    "the same for row offsets. Off by default: a horizon or a building's "
+                    "floors hold the same row structure across the frame (the suite's image "
+                    "101 reaches 6.2 standard errors of evidence with no pattern at all)")
               .add("profile-radius", &P::profile_radius, 1, 1000,
                    "the line profiles' high-pass: the frame minus its mean over 2r+1 neighbouring "
                    "lines (lines); offsets wider than that are left to the pairs")
-              .add("profile-views", &P::profile_views, 2, 100000,
-                   "differing views of a line needed before its profile offset is applied")
+              .add("profile-start", &P::profile_start, 2, 100000,
+                   "line-profile measurements before their offsets may apply")
               .add("profile-memory", &P::profile_memory, 2, 100000,
-                   "views averaged by a line's profile offset; fewer follow drift faster")
+                   "line-profile measurements averaged; fewer follow drift faster")
               .add("profile-every", &P::profile_every, 1, 1000,
-                   "frames between line-profile measurements (each costs two medians per line over "
-                   "every "
-                   "second sample of it)")
-              .add("profile-distinct", &P::profile_distinct, 0, 100,
-                   "a line's profile is also a new view when it differs from each remembered one "
-                   "by this many times its standard error, without registration (zoom, forward "
-                   "motion); 0 = off: views along a short path are alike, and a scene edge along "
-                   "a line is learnt (null test, slow pan: 17 DN at 4 against 8.5 DN off)")
-              .add("profile-step", &P::profile_step, 0.5, 1000,
-                   "a new view of every line when the registered camera moved this far across the "
-                   "lines since the last view (pixels; x for the columns, y for the rows)")
+                   "frames between line-profile measurements (each costs two medians and a "
+                   "clipped mean per line over every second sample of it)")
+              .add("profile-evidence", &P::profile_evidence, 0, 1000,
+                   "how far the line profile must stand out of what the scene along the lines "
+                   "explains (standard errors, RMS over the lines) before it applies; full "
+                   "weight at 2 more. A perfect camera over infrared100's 12 scenes, still, "
+                   "gives at most 3.6 (640x480), Lynred's videos 10 to 12")
               .flag("gain", &P::gain,
                     "learn each pixel's gain too (its response relative to the array's), from the "
                     "pairs' residual against the scene level: a pixel learns it in proportion to "
@@ -386,11 +382,12 @@ constexpr DiagnosticSpec kStructuredDiagnostics[] = {
      "Measured amplitude of each part"},
     {"profile-rows", "DN", "RMS of the row offsets learnt from line profiles", "amplitudes",
      "Measured amplitude of each part"},
-    {"profile-columns-ready", "1",
-     "share of columns seen in profile-views differing views (their profile offset applies)",
-     "profiles", "Lines seen in enough differing views"},
-    {"profile-rows-ready", "1", "share of rows seen in profile-views differing views", "profiles",
-     "Lines seen in enough differing views"},
+    {"profile-columns-evidence", "1",
+     "how far the column profile stands out of the scene's error along the columns (standard "
+     "errors; applied from profile-evidence on)",
+     "profiles", "Evidence of the line profiles"},
+    {"profile-rows-evidence", "1", "the same for the row profile", "profiles",
+     "Evidence of the line profiles"},
 };
 
 struct Structured {
@@ -409,10 +406,11 @@ struct Structured {
   using Params = StructuredParams;
   // The ring of `buffer` past frames, the two learners' grains, gains (learnt) and rendered
   // shadings and their column and row offsets with their line and shading systems (and one
-  // factorisation each), eleven frame-sized scratch planes (registration image, key frame,
-  // input, residual, correction, smoothing), three registration pyramids (4/3 of a plane each),
-  // the gain and bias views, the residual subsample, the high-pass's column sums (a plane of
-  // doubles) and five rows of its running sums per thread.
+  // factorisation each), twelve frame-sized scratch planes (registration image, key frame,
+  // input, residual, correction, smoothing, line-profile samples), three registration pyramids
+  // (4/3 of a plane each), the gain and bias views, the residual subsample, the high-pass's
+  // column sums (a plane of doubles), five rows of its running sums and a line of the
+  // profiles' medians per thread.
   // The shading's node spacing: `cell`, or for 0 the longer side over 10 (at least 16 pixels),
   // so that the surface has about 11 × 9 nodes whatever the frame's size.
   static int shading_cell_of(int w, int h, int cell) {
@@ -426,13 +424,14 @@ struct Structured {
     return 3u * sizeof(double) * (k * l) * (k * l + 1);
   }
   static WorkingBytes working_bytes(int w, int h, const Params& p) {
-    const std::uint64_t planes = static_cast<std::uint64_t>(p.buffer) + 6u + 11u + 4u + 2u + 2u;
+    const std::uint64_t planes = static_cast<std::uint64_t>(p.buffer) + 6u + 12u + 4u + 2u + 2u;
     const int bands = (h + kBandRows - 1) / kBandRows;
     const auto threads = static_cast<std::uint64_t>(std::max(1, worker_threads(p.threads)));
     return {plane_bytes(w, h, planes * sizeof(float)) + plane_bytes(w, h, 1) / 4 +
                 64u * (static_cast<std::uint64_t>(w) + h) + plane_bytes(w, bands, 8) +
                 32u * static_cast<std::uint64_t>(bands) +
-                40u * static_cast<std::uint64_t>(w) * threads + 65536u +
+                40u * static_cast<std::uint64_t>(w) * threads +
+                4u * (static_cast<std::uint64_t>(w) + h) * threads + 65536u +
                 3u * sizeof(double) * (kLineBand + 2u) * (static_cast<std::uint64_t>(w) + h) +
                 shading_bytes(w, h, shading_cell_of(w, h, p.shading_cell)),
             plane_bytes(w, h, 4 * sizeof(float))};
@@ -454,12 +453,11 @@ struct Structured {
     double weight_col = 0, weight_row = 0, weight_grain = 0, weight_gain = 0, weight_shade = 0;
     double amp_col = 0, amp_row = 0, amp_grain = 0, amp_gain = 0, amp_shade = 0;
     double level = 0;  // the scene level the gain deviations are relative to (frame 0's mean)
-    bool gain_active = false;                       // the applied gain (in `gain`) is not all 1
-    LineProfile prof_col, prof_row;                 // offsets from line profiles
-    double prof_amp_col = 0, prof_amp_row = 0;      // their RMS, DN
-    double prof_ready_col = 0, prof_ready_row = 0;  // shares of lines seen in enough views
-    double prof_view_x = 0, prof_view_y = 0;        // camera position at the last moved view
-    std::vector<float> prof_med, prof_se, prof_tmp;
+    bool gain_active = false;                   // the applied gain (in `gain`) is not all 1
+    LineProfile prof_col, prof_row;             // offsets from line profiles
+    double prof_amp_col = 0, prof_amp_row = 0;  // their RMS, DN
+    std::vector<float> prof_med, prof_se, prof_scale, prof_mean, prof_mean_se, prof_samples;
+    std::vector<std::vector<float>> prof_tmp;  // per worker
     std::vector<double> prof_acc;
     std::vector<float> reg_key;   // the key frame's registration image
     std::vector<float> reg_taps;  // the registration blur's Gaussian taps
@@ -545,19 +543,21 @@ struct Structured {
       v.scalar("amplitude-shading", amp_shade, kSpreadBounds);
       v.scalar("gain-level", level, kLevelBounds);
       v.plane("key-frame", y_key, kLevelBounds);
-      const Bounds views{0, 100000};
-      v.plane("profile-column-views", prof_col.views, kLevelBounds);
+      const Bounds measured{0, 100000};
       v.plane("profile-column-sum", prof_col.sum, kLevelBounds);
       v.plane("profile-column-se2", prof_col.se2, kLevelVarBounds);
       v.plane("profile-column-squares", prof_col.sq, kLevelVarBounds);
-      v.plane("profile-column-count", prof_col.count, views);
-      v.plane("profile-row-views", prof_row.views, kLevelBounds);
+      v.plane("profile-column-median-sum", prof_col.msum, kLevelBounds);
+      v.plane("profile-column-median-se2", prof_col.mse2, kLevelVarBounds);
+      v.plane("profile-column-median-squares", prof_col.msq, kLevelVarBounds);
+      v.scalar("profile-column-count", prof_col.count, measured);
       v.plane("profile-row-sum", prof_row.sum, kLevelBounds);
       v.plane("profile-row-se2", prof_row.se2, kLevelVarBounds);
       v.plane("profile-row-squares", prof_row.sq, kLevelVarBounds);
-      v.plane("profile-row-count", prof_row.count, views);
-      v.scalar("profile-view-x", prof_view_x, path);
-      v.scalar("profile-view-y", prof_view_y, path);
+      v.plane("profile-row-median-sum", prof_row.msum, kLevelBounds);
+      v.plane("profile-row-median-se2", prof_row.mse2, kLevelVarBounds);
+      v.plane("profile-row-median-squares", prof_row.msq, kLevelVarBounds);
+      v.scalar("profile-row-count", prof_row.count, measured);
     }
 
     // The first frame starts from nothing learnt, whatever a loaded state of no frame held.
@@ -587,8 +587,7 @@ struct Structured {
       std::fill(gain.data(), gain.data() + gain.pixels(), 1.0f);
       prof_col.clear();
       prof_row.clear();
-      prof_amp_col = prof_amp_row = prof_ready_col = prof_ready_row = 0;
-      prof_view_x = prof_view_y = 0;
+      prof_amp_col = prof_amp_row = 0;
       std::fill(applied.begin(), applied.end(), 0.0f);
     }
   };
@@ -598,7 +597,8 @@ struct Structured {
   // bands are fixed by the height, not by the thread count, and per-band sums combine in band
   // order, so the output is the same for any number of threads.
   static constexpr int kBandRows = 16;
-  std::unique_ptr<ThreadPool> pool;  // null when running on the caller's thread only
+  static constexpr int kProfileLines = 64;  // lines per task of the line profiles
+  std::unique_ptr<ThreadPool> pool;         // null when running on the caller's thread only
   int nbands = 1;
   std::vector<float> band_csum, band_ccnt;  // per band and column: the pair's column sums
   std::vector<double> band_sum;             // per band: partial sums (3 each)
@@ -680,7 +680,10 @@ struct Structured {
     const auto lines = static_cast<std::size_t>(std::max(m.w, m.h));
     m.prof_med.assign(lines, 0.0f);
     m.prof_se.assign(lines, 0.0f);
-    m.prof_tmp.reserve(lines);
+    m.prof_scale.assign(lines, 0.0f);
+    m.prof_mean.assign(lines, 0.0f);
+    m.prof_mean_se.assign(lines, 0.0f);
+    m.prof_samples.assign(m.n, 0.0f);
     m.prof_acc.reserve(static_cast<std::size_t>(m.w) + 1);
     nbands = (m.h + kBandRows - 1) / kBandRows;
     band_csum.assign(static_cast<std::size_t>(nbands) * m.w, 0.0f);
@@ -692,6 +695,8 @@ struct Structured {
     if (threads > 1 && nbands > 1) pool = std::make_unique<ThreadPool>(threads);
     nstrips = (m.w + kStripCols - 1) / kStripCols;
     row_sums.assign(5 * static_cast<std::size_t>(m.w) * (pool ? pool->size() : 1), 0.0);
+    m.prof_tmp.resize(pool ? pool->size() : 1);
+    for (auto& t : m.prof_tmp) t.reserve(lines);
     m.pyr_key.build(m.reg_key.data(), m.w, m.h, m.levels);
     m.pyr_cur.build(m.reg_key.data(), m.w, m.h, m.levels);
     m.pyr_pair.build(m.reg_key.data(), m.w, m.h, m.levels);
@@ -705,8 +710,8 @@ struct Structured {
   void loaded(Params& p) {
     state.pyr_key.build(state.reg_key.data(), state.w, state.h, state.levels);
     for (Learner& L : state.l) render_shading(L);
-    state.prof_amp_col = state.prof_col.estimate(p.profile_views);
-    state.prof_amp_row = state.prof_row.estimate(p.profile_views);
+    state.prof_amp_col = state.prof_col.estimate(p.profile_start, p.profile_evidence);
+    state.prof_amp_row = state.prof_row.estimate(p.profile_start, p.profile_evidence);
     update_applied(p);
   }
 
@@ -1335,8 +1340,8 @@ struct Structured {
     d.set("amplitude-shading", m.amp_shade);
     d.set("profile-columns", m.prof_amp_col);
     d.set("profile-rows", m.prof_amp_row);
-    d.set("profile-columns-ready", m.prof_ready_col);
-    d.set("profile-rows-ready", m.prof_ready_row);
+    d.set("profile-columns-evidence", m.prof_col.evidence);
+    d.set("profile-rows-evidence", m.prof_row.evidence);
   }
 
   void step(MethodStep<Params>& io) {
@@ -1412,7 +1417,7 @@ struct Structured {
         m.info.key_paired = true;
     }
     m.info.tracked = tracked || io.frame == 0;
-    if (io.frame % p.profile_every == 0) profile_step(p, tracked);
+    if (io.frame % p.profile_every == 0) profile_step(p);
     if (renew) {
       std::swap(m.pyr_key, m.pyr_cur);
       std::copy(m.y.begin(), m.y.end(), m.y_key.begin());
@@ -1479,30 +1484,39 @@ struct Structured {
     }
   }
 
-  // Measures this frame's column and row profiles and counts their new views.
-  void profile_step(const Params& p, bool tracked) {
+  // Measures this frame's column and row profiles and counts them.
+  void profile_step(const Params& p) {
     State& m = state;
     bool changed = false;
     for (int family = 0; family < 2; ++family) {
       const bool columns = family == 0;
       if (!(columns ? p.columns && p.profile_columns : p.rows && p.profile_rows)) continue;
       if ((columns ? m.h : m.w) < 8) continue;
-      measure_line_profile(m.y.data(), m.w, m.h, columns, p.profile_radius, 2, m.sub.data(),
-                           m.prof_tmp, m.prof_acc, m.prof_med.data(), m.prof_se.data());
+      // The samples in one pass, then the lines' statistics in chunks on the pool (each line's
+      // own, so the result does not depend on the thread count).
+      line_samples(m.y.data(), m.w, m.h, columns, p.profile_radius, 2, m.prof_samples.data(),
+                   m.prof_acc);
+      const int lines = columns ? m.w : m.h, count = line_samples_count(m.w, m.h, columns, 2);
+      const int chunks = (lines + kProfileLines - 1) / kProfileLines;
+      auto medians = [&](int c, int who) noexcept {
+        line_medians(m.prof_samples.data(), count, c * kProfileLines,
+                     std::min(lines, (c + 1) * kProfileLines), m.prof_tmp[who], m.prof_med.data(),
+                     m.prof_scale.data(), m.prof_se.data());
+      };
+      over_tasks(chunks, medians);
+      std::vector<float>& t = m.prof_tmp[0];
+      t.assign(m.prof_scale.data(), m.prof_scale.data() + lines);
+      const float floor = median_inplace(t.data(), t.size());
+      auto means = [&](int c, int) noexcept {
+        line_clipped_means(m.prof_samples.data(), count, c * kProfileLines,
+                           std::min(lines, (c + 1) * kProfileLines), m.prof_med.data(),
+                           m.prof_scale.data(), floor, m.prof_mean.data(), m.prof_mean_se.data());
+      };
+      over_tasks(chunks, means);
       LineProfile& L = columns ? m.prof_col : m.prof_row;
-      // The camera's registered position tells a new view of every line at once: across the
-      // columns it is x, across the rows y (a horizon seen while panning sideways stays one
-      // view of its rows).
-      const double pos = columns ? m.pos_x : m.pos_y;
-      double& last = columns ? m.prof_view_x : m.prof_view_y;
-      const bool moved = tracked && std::fabs(pos - last) >= p.profile_step;
-      if (moved || !tracked) last = pos;
-      L.count_views(m.prof_med.data(), m.prof_se.data(), p.profile_memory,
-                    static_cast<float>(p.profile_distinct), moved);
-      (columns ? m.prof_amp_col : m.prof_amp_row) = L.estimate(p.profile_views);
-      double ready = 0;
-      for (float c : L.count) ready += c >= static_cast<float>(p.profile_views) ? 1 : 0;
-      (columns ? m.prof_ready_col : m.prof_ready_row) = ready / L.lines;
+      L.add(m.prof_mean.data(), m.prof_mean_se.data(), m.prof_med.data(), m.prof_se.data(),
+            p.profile_memory);
+      (columns ? m.prof_amp_col : m.prof_amp_row) = L.estimate(p.profile_start, p.profile_evidence);
       changed = true;
     }
     if (changed) update_applied(p);
