@@ -158,18 +158,59 @@ TEST(LineProfile, AStillSceneIsNoEvidenceAStrongLinePatternIs) {
 }
 
 TEST(LineProfile, EvidenceWeightAndShrinkageFollowTheirFormulas) {
-  // Every line ±6 DN with a 1 DN error, never changing: Z = 6 standard errors; the weight is
-  // (6 − 5)/2 = 0.5 and each line is shrunk by 1 − 4·1²/6²: ±6 · 0.5 · 8/9 = ±2.6667.
+  // Eleven lines: five at −6 DN, one at 0, five at +6, each with a 1 DN error, never changing.
+  // The median is 0 and the MAD 6: Z = 1.4826 · 6 / 1 = 8.8956 standard errors. At the
+  // threshold Z − 1 the weight is 0.5, and each line is shrunk by 1 − 4·1²/6²: ±6 · 0.5 · 8/9.
   LineProfile L;
-  L.resize(10);
-  add_alternating(L, 6, 1, 3, 64);
+  L.resize(11);
+  std::vector<float> val(11), err(11, 1.0f);
+  for (int i = 0; i < 11; ++i) val[i] = i < 5 ? -6.0f : i == 5 ? 0.0f : 6.0f;
+  const double z = 1.4826 * 6;
+  for (int k = 0; k < 3; ++k) L.add(val.data(), err.data(), val.data(), err.data(), 64);
   EXPECT_EQ(L.estimate(4, 5), 0.0);  // three frames, four needed
-  add_alternating(L, 6, 1, 1, 64);
-  L.estimate(4, 5);
-  EXPECT_NEAR(L.evidence, 6.0, 1e-4);
-  for (int i = 0; i < 10; ++i) EXPECT_NEAR(L.value[i], i % 2 ? -8.0 / 3.0 : 8.0 / 3.0, 1e-4);
-  EXPECT_NEAR(L.estimate(4, 3.5), 6 * 8.0 / 9.0, 1e-4);  // full weight from Z = 5.5 on
-  EXPECT_EQ(L.estimate(4, 6), 0.0);
+  L.add(val.data(), err.data(), val.data(), err.data(), 64);
+  L.estimate(4, z - 1);
+  EXPECT_NEAR(L.evidence, z, 1e-4);
+  for (int i = 0; i < 11; ++i) EXPECT_NEAR(L.value[i], val[i] * 0.5 * 8.0 / 9.0, 1e-4) << i;
+  EXPECT_NEAR(L.estimate(4, z - 2), std::sqrt(10.0 / 11.0) * 6 * 8.0 / 9.0, 1e-4);  // weight 1
+  EXPECT_EQ(L.estimate(4, z), 0.0);
+}
+
+TEST(LineProfile, AFewSceneLinesFarOutAreNoEvidenceAndNoOffset) {
+  // A still scene with no pattern but three poles spanning the frame (500 DN, errors 10 DN
+  // like every line's): the RMS of the lines stands 11 errors out, their robust spread does
+  // not.
+  const int lines = 200;
+  std::mt19937 rng(5);
+  std::normal_distribution<float> g(0.0f, 1.0f);
+  std::vector<float> val(lines), err(lines, 10.0f);
+  for (float& v : val) v = 10.0f * g(rng);
+  for (int i : {50, 51, 52}) val[i] = 500.0f;
+  LineProfile poles;
+  poles.resize(lines);
+  for (int k = 0; k < 10; ++k) poles.add(val.data(), err.data(), val.data(), err.data(), 64);
+  EXPECT_EQ(poles.estimate(4, 5), 0.0);
+  EXPECT_LT(poles.evidence, 2.0);
+  // The same poles in a camera with a strong line pattern (σ 100 DN): the pattern applies,
+  // the poles (9 of its robust std away) do not.
+  LineProfile both;
+  both.resize(lines);
+  for (int i = 0; i < lines; ++i) val[i] = 100.0f * g(rng);
+  for (int i : {50, 51, 52}) val[i] = 1500.0f;
+  for (int k = 0; k < 10; ++k) both.add(val.data(), err.data(), val.data(), err.data(), 64);
+  both.estimate(4, 5);
+  EXPECT_GT(both.evidence, 7.0);
+  // Expected: every other line shrunk by its 10 DN error (1 − 4·10²/v², at most 6 robust std
+  // out, weight 1), the poles 0, then the mean over the lines taken out.
+  std::vector<double> want(lines, 0.0);
+  double mean = 0;
+  for (int i = 0; i < lines; ++i) {
+    if (i < 50 || i > 52)
+      want[i] = val[i] * std::max(0.0, 1.0 - 4.0 * 100.0 / (double(val[i]) * val[i]));
+    mean += want[i];
+  }
+  mean /= lines;
+  for (int i = 0; i < lines; ++i) EXPECT_NEAR(both.value[i], want[i] - mean, 0.05) << i;
 }
 
 TEST(LineProfile, ForgettingFollowsADrift) {

@@ -11,7 +11,7 @@ namespace irnuc::detail {
 
 void LineProfile::resize(int n) {
   lines = n;
-  for (auto* v : {&sum, &se2, &sq, &msum, &mse2, &msq, &value})
+  for (auto* v : {&sum, &se2, &sq, &msum, &mse2, &msq, &value, &work})
     v->assign(static_cast<std::size_t>(n), 0.0f);
   count = 0;
   evidence = 0;
@@ -53,6 +53,13 @@ void mean_and_error(float s, float e2, float q, float n, float& mu, float& err2)
   err2 = std::max(e2 / n, spread / n);
 }
 
+// 1.4826 · the MAD of v (reordered), the robust std of a normal sample.
+float robust_spread(std::vector<float>& v) {
+  const float m = median_inplace(v.data(), v.size());
+  for (float& x : v) x = std::fabs(x - m);
+  return 1.4826f * median_inplace(v.data(), v.size());
+}
+
 }  // namespace
 
 double LineProfile::estimate(int min_count, double threshold) {
@@ -62,27 +69,32 @@ double LineProfile::estimate(int min_count, double threshold) {
     std::fill(value.begin(), value.end(), 0.0f);
     return 0;
   }
-  // The evidence, from the medians: how far the line profile stands out of its own error.
-  double m1 = 0, m2 = 0, e = 0;
-  for (int i = 0; i < lines; ++i) {
-    float mu, err2;
-    mean_and_error(msum[i], mse2[i], msq[i], n, mu, err2);
-    m1 += mu;
-    m2 += static_cast<double>(mu) * mu;
-    e += err2;
-  }
-  m1 /= lines;
-  const double var = std::max(m2 / lines - m1 * m1, 0.0), err = e / lines;
-  evidence = err > 0 ? std::sqrt(var / err) : 0.0;
+  const auto L = static_cast<std::size_t>(lines);
+  // The evidence, from the medians: how far the lines' profile spreads beyond its own error,
+  // both robustly (1.4826 · MAD over the lines against the median error), so that a few scene
+  // lines far out (a pole spanning the frame, a test card's bar edges) are no evidence.
+  for (std::size_t i = 0; i < L; ++i)
+    mean_and_error(msum[i], mse2[i], msq[i], n, work[i], value[i]);
+  const float err = median_inplace(value.data(), L);
+  const float spread = robust_spread(work);
+  evidence = err > 0 ? spread / std::sqrt(err) : 0.0;
   const float g = static_cast<float>(std::clamp((evidence - threshold) / 2.0, 0.0, 1.0));
-  double mean = 0;
-  for (int i = 0; i < lines; ++i) {
+  for (std::size_t i = 0; i < L; ++i) {
     float mu, err2;
     mean_and_error(sum[i], se2[i], sq[i], n, mu, err2);
     // A positive-part shrinkage: an offset within twice its error of zero is no evidence.
-    const float p = mu * mu > 0 ? mu * std::max(0.0f, 1.0f - 4.0f * err2 / (mu * mu)) : 0.0f;
-    value[static_cast<std::size_t>(i)] = g * p;
-    mean += g * p;
+    value[i] = mu * mu > 0 ? mu * std::max(0.0f, 1.0f - 4.0f * err2 / (mu * mu)) : 0.0f;
+    work[i] = value[i];
+  }
+  // A line far beyond the spread of the others is no offset of the same pattern (a scene line
+  // in a camera that also has one): weight 1 within 6 robust std, 0 beyond 9.
+  const float sd = robust_spread(work);
+  double mean = 0;
+  for (float& p : value) {
+    const float keep =
+        sd > 0 ? std::clamp((9.0f * sd - std::fabs(p)) / (3.0f * sd), 0.0f, 1.0f) : 1.0f;
+    p *= g * keep;
+    mean += p;
   }
   mean /= lines;
   double ss = 0;

@@ -20,11 +20,14 @@ namespace irnuc::detail {
 /// camera gives one view forever. So the error of a line's mean over frames is taken as the
 /// larger of one frame's error (the scene's texture along the line, which may never change)
 /// and the frames' spread over their number (what does change), and the estimate is:
-/// - per line, the clipped mean shrunk by that error: `mean · max(0, 1 − 4·err²/mean²)`;
-/// - for the whole family, times an evidence weight: the lines' medians must stand out of their
-///   own errors by `threshold` in RMS (Z = RMS over lines of the mean median / RMS of its
-///   error); the weight rises from 0 at Z = threshold to 1 at threshold + 2. A scene must hold
-///   the same structure along most of every line, across the frame, to pass.
+/// - per line, the clipped mean shrunk by that error: `mean · max(0, 1 − 4·err²/mean²)`, times
+///   1 within 6 robust std (over the lines) of the shrunk values, 0 beyond 9 (a line far out of
+///   the others' spread is a scene line, not an offset of the same pattern);
+/// - for the whole family, times an evidence weight: the lines' medians must spread beyond their
+///   own errors by `threshold` (Z = 1.4826 · MAD over the lines of the mean median / √ of the
+///   median squared error, robust so that a few scene lines far out do not pass); the weight
+///   rises from 0 at Z = threshold to 1 at threshold + 2. A scene must hold the same structure
+///   along most of every line, and on most lines, to pass.
 /// Zero until `min_count` frames were measured.
 struct LineProfile {
   int lines = 0;
@@ -32,6 +35,7 @@ struct LineProfile {
   std::vector<float> msum, mse2, msq;  // medians: the same
   double count = 0;                    // frames measured (forgetting keeps it below `memory`)
   std::vector<float> value;            // the estimate applied, DN, zero mean over the lines
+  std::vector<float> work;             // scratch of estimate()
   double evidence = 0;                 // Z of the last estimate (standard errors)
 
   void resize(int n);

@@ -190,9 +190,10 @@ struct StructuredParams {
                     "evidence); pairs take over as their column weight grows. The columns of "
                     "forward motion and of a still camera, which no pair reaches")
               .flag("profile-rows", &P::profile_rows,
-                    "the same for row offsets. Off by default: a horizon or a building's "
-                    "floors hold the same row structure across the frame (the suite's image "
-                    "101 reaches 6.2 standard errors of evidence with no pattern at all)")
+                    "the same for row offsets. Off by default: on Lynred car_origin_1 it lowers "
+                    "the row noise (0.655 to 0.534) but the cleaner frames then pass 22 chance "
+                    "pairs of the forward motion instead of 12, enough for the grain to learn "
+                    "the street's edges")
               .add("profile-radius", &P::profile_radius, 1, 1000,
                    "the line profiles' high-pass: the frame minus its mean over 2r+1 neighbouring "
                    "lines (lines); offsets wider than that are left to the pairs")
@@ -205,9 +206,9 @@ struct StructuredParams {
                    "clipped mean per line over every second sample of it)")
               .add("profile-evidence", &P::profile_evidence, 0, 1000,
                    "how far the line profile must stand out of what the scene along the lines "
-                   "explains (standard errors, RMS over the lines) before it applies; full "
-                   "weight at 2 more. A perfect camera over infrared100's 12 scenes, still, "
-                   "gives at most 3.6 (640x480), Lynred's videos 10 to 12")
+                   "explains (standard errors, robust spread over the lines) before it applies; "
+                   "full weight at 2 more. A perfect camera over infrared100's 12 scenes, "
+                   "still, gives at most 3.8 (640x480), Lynred's columns 9.6 to 12.5")
               .flag("gain", &P::gain,
                     "learn each pixel's gain too (its response relative to the array's), from the "
                     "pairs' residual against the scene level: a pixel learns it in proportion to "
