@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <random>
 #include <vector>
 
 #include "irnuc/corrector.hpp"
@@ -148,6 +149,35 @@ TEST(Structured, LineProfilesLearnColumnsWithoutAPairAndLeaveACleanStillCameraAl
   still.no_pattern = true;
   EXPECT_EQ(run(still, no_pairs).max_change, 0.0);
   EXPECT_EQ(run(still).max_change, 0.0);
+}
+
+TEST(Structured, PolesSpanningAStillFrameAreLeftAlone) {
+  // Two 6-px poles and a 2-px wire spanning a still camera's frame over a smooth scene, with
+  // 8 DN of noise: each of their columns holds the same edge in every row and every frame, the
+  // scene no single view can tell from column offsets. They (and the 15-column high-pass's halo
+  // around them) are a third of the columns, far out of the others: no evidence (and no
+  // offset), nothing is applied. (Poles or bars over most columns pass: docs/methods.md.)
+  const int w = 160, h = 120;
+  auto c = make_corrector("structured", w, h, ParamMap{});
+  Frame<float> in(w, h), out(w, h);
+  std::mt19937 rng(7);
+  std::normal_distribution<float> noise(0.0f, 8.0f);
+  double most = 0, evidence = 0;
+  for (int k = 0; k < 80; ++k) {
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const bool pole = x % 80 >= 20 && x % 80 < 26, wire = x == 60 || x == 61;
+        in(x, y) = 2000.0f + 6.0f * x + 4.0f * y + (pole ? 1500.0f : 0.0f) +
+                   (wire ? 400.0f : 0.0f) + noise(rng);
+      }
+    c->process(AnyConstView(in.view()), out.view());
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x)
+        most = std::max(most, static_cast<double>(std::fabs(out(x, y) - in(x, y))));
+    evidence = std::max(evidence, c->diagnostics().get("profile-columns-evidence"));
+  }
+  EXPECT_EQ(most, 0.0);
+  EXPECT_LT(evidence, 5.0);
 }
 
 TEST(Structured, SavedStateContinuesBitForBit) {
