@@ -40,7 +40,8 @@ struct StRun {
   double max_change = 0;  // largest |out − raw| over the run, DN
   int paired = 0;
   double weight_columns = 0;
-  double amplitude_columns = 0;  // DN
+  double amplitude_columns = 0;           // DN
+  double pair_share = 0, want_share = 0;  // the diagnostic, and its sums from the paired flags
 };
 
 StRun run(const SimulationParams& p, const ParamMap& mp = {}) {
@@ -49,6 +50,7 @@ StRun run(const SimulationParams& p, const ParamMap& mp = {}) {
   Frame<float> t(p.width, p.height), out(p.width, p.height), rawf(p.width, p.height);
   Frame<std::uint16_t> raw(p.width, p.height);
   StRun r;
+  double paired_sum = 0, frames_sum = 0;
   while (sim.next(t.view(), raw.view())) {
     c->process(AnyConstView(ConstView<std::uint16_t>(raw.view())), out.view());
     for (int y = 0; y < p.height; ++y)
@@ -63,6 +65,13 @@ StRun run(const SimulationParams& p, const ParamMap& mp = {}) {
     r.paired += d.get("paired") == 1;
     r.weight_columns = d.get("weight-columns");
     r.amplitude_columns = d.get("amplitude-columns");
+    // The share's definition: frames paired (buffered or key pair) over frames, both decayed
+    // by 1 − 1/1024 a frame.
+    const double keep = 1.0 - 1.0 / 1024;
+    paired_sum = keep * paired_sum + (d.get("paired") == 1 || d.get("key-paired") == 1);
+    frames_sum = keep * frames_sum + 1;
+    r.pair_share = d.get("pair-share");
+    r.want_share = paired_sum / frames_sum;
   }
   return r;
 }
@@ -178,6 +187,22 @@ TEST(Structured, PolesSpanningAStillFrameAreLeftAlone) {
   }
   EXPECT_EQ(most, 0.0);
   EXPECT_LT(evidence, 5.0);
+}
+
+TEST(Structured, RarePairsTeachNothing) {
+  // The pair-learnt parts are weighted by the share of frames that learnt from a pair: a pan
+  // pairs most frames (its share is the decayed count of its paired flags), and with the gate
+  // put out of reach (min-pair-share 1: full weight only at a share of 1.5) nothing pair-learnt
+  // is applied; with the line profiles off too, the output is the input.
+  SimulationParams p = sim_params(Motion::pan, false, 160);
+  const StRun pan = run(p);
+  EXPECT_NEAR(pan.pair_share, pan.want_share, 1e-6);
+  EXPECT_GT(pan.pair_share, 0.2);  // 0.38: pairs start once the camera moved min-shift
+  EXPECT_LT(last10(pan.out_rmse), 0.5 * last10(pan.in_rmse));
+  const StRun gated = run(p, {{"min-pair-share", 1}, {"profile-columns", 0}, {"profile-rows", 0}});
+  EXPECT_GT(gated.paired, 20);  // 42: without corrections the pattern holds more back
+  EXPECT_EQ(gated.weight_columns, 0.0);
+  EXPECT_EQ(gated.max_change, 0.0);
 }
 
 TEST(Structured, SavedStateContinuesBitForBit) {

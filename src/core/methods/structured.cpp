@@ -57,8 +57,9 @@ struct StructuredParams {
   double max_spread = 1.0;
   double key_shift = 8;
   int min_pairs = 8;
+  double min_pair_share = 0.04;
   bool profile_columns = true;
-  bool profile_rows = false;
+  bool profile_rows = true;
   int profile_radius = 7;
   int profile_start = 4;
   int profile_memory = 64;
@@ -183,6 +184,13 @@ struct StructuredParams {
                    "camera 8.1 and 8.0 DN); 0 disables")
               .add("min-pairs", &P::min_pairs, 1, 100000,
                    "pairs each estimate must have learnt from before any correction is applied")
+              .add("min-pair-share", &P::min_pair_share, 0, 1,
+                   "the pair-learnt parts apply only while pairs are not rare: their weights are "
+                   "multiplied by (share - this)/(this/2), clamped to [0, 1], with share the "
+                   "frames that learnt from a pair over the last thousand or so. Forward motion "
+                   "passes a few chance pairs (Lynred car_origin_1: at most 0.04 of its frames; "
+                   "the suite at least 0.064 once 16 pairs are learnt), and they teach the grain "
+                   "the street's edges; 0 = off")
               .flag("profile-columns", &P::profile_columns,
                     "also learn column offsets from line profiles, without a pair: each column's "
                     "clipped mean of the frame's high-pass over the frames, applied only where "
@@ -190,10 +198,8 @@ struct StructuredParams {
                     "evidence); pairs take over as their column weight grows. The columns of "
                     "forward motion and of a still camera, which no pair reaches")
               .flag("profile-rows", &P::profile_rows,
-                    "the same for row offsets. Off by default: on Lynred car_origin_1 it lowers "
-                    "the row noise (0.655 to 0.534) but the cleaner frames then pass 22 chance "
-                    "pairs of the forward motion instead of 12, enough for the grain to learn "
-                    "the street's edges")
+                    "the same for row offsets (a horizon or a building's floors are a few rows "
+                    "far out of the others: no evidence, and no offset)")
               .add("profile-radius", &P::profile_radius, 1, 1000,
                    "the line profiles' high-pass: the frame minus its mean over 2r+1 neighbouring "
                    "lines (lines); offsets wider than that are left to the pairs")
@@ -360,7 +366,9 @@ constexpr DiagnosticSpec kStructuredDiagnostics[] = {
      "when the frame was not tracked (after a loss it goes on from the last tracked position)",
      "position", "Registered camera position"},
     {"position-y", "px", "the same, y", "position", "Registered camera position"},
-    {"weight-columns", "1", "weight of the column part, in [0, 1]: its split-half reliability",
+    {"weight-columns", "1",
+     "weight of the column part, in [0, 1]: its split-half reliability times the path's cover and "
+     "the pair-share gate (min-pair-share), as applied",
      "weights", "Applied share of each part"},
     {"weight-rows", "1", "weight of the row part, in [0, 1]", "weights",
      "Applied share of each part"},
@@ -370,6 +378,9 @@ constexpr DiagnosticSpec kStructuredDiagnostics[] = {
      "Applied share of each part"},
     {"weight-shading", "1", "weight of the smooth shading, in [0, 1]", "weights",
      "Applied share of each part"},
+    {"pair-share", "1",
+     "share of the recent frames (about the last thousand) that learnt from a pair; the "
+     "weights above are scaled down while it is below 1.5 min-pair-share"},
     {"amplitude-columns", "DN", "std of the column pattern the two estimates agree on",
      "amplitudes", "Measured amplitude of each part"},
     {"amplitude-rows", "DN", "std of the row pattern the two estimates agree on", "amplitudes",
@@ -452,6 +463,8 @@ struct Structured {
     long long weight_clock = 0;  // pairs learnt: the grain weight is renewed every 4th
     Learner l[2];
     double weight_col = 0, weight_row = 0, weight_grain = 0, weight_gain = 0, weight_shade = 0;
+    double share_paired = 0, share_frames = 0;  // frames paired and frames, decayed (kShareMemory)
+    float gate = 0;                             // pair_gate() as last applied
     double amp_col = 0, amp_row = 0, amp_grain = 0, amp_gain = 0, amp_shade = 0;
     double level = 0;  // the scene level the gain deviations are relative to (frame 0's mean)
     bool gain_active = false;                   // the applied gain (in `gain`) is not all 1
@@ -532,6 +545,8 @@ struct Structured {
       v.scalar("system-pairs-b", l[1].sys_pairs, Bounds{0, frames});
       v.plane("registration-image", reg_key, kLevelBounds);
       v.whole("weight-clock", weight_clock, 0, frames);
+      v.scalar("pair-share-paired", share_paired, Bounds{0, kShareMemory});
+      v.scalar("pair-share-frames", share_frames, Bounds{0, kShareMemory});
       v.scalar("weight-columns", weight_col, kShareBounds);
       v.scalar("weight-rows", weight_row, kShareBounds);
       v.scalar("weight-grain", weight_grain, kShareBounds);
@@ -584,6 +599,8 @@ struct Structured {
       weight_col = weight_row = weight_grain = amp_col = amp_row = amp_grain = 0;
       weight_gain = amp_gain = level = 0;
       weight_shade = amp_shade = 0;
+      share_paired = share_frames = 0;
+      gate = 0;
       gain_active = false;
       std::fill(gain.data(), gain.data() + gain.pixels(), 1.0f);
       prof_col.clear();
@@ -598,8 +615,22 @@ struct Structured {
   // bands are fixed by the height, not by the thread count, and per-band sums combine in band
   // order, so the output is the same for any number of threads.
   static constexpr int kBandRows = 16;
-  static constexpr int kProfileLines = 64;  // lines per task of the line profiles
-  std::unique_ptr<ThreadPool> pool;         // null when running on the caller's thread only
+  static constexpr int kProfileLines = 64;      // lines per task of the line profiles
+  static constexpr double kShareMemory = 1024;  // frames the pair share remembers
+
+  // The share of recent frames that learnt from a pair, and the factor it puts on every
+  // pair-learnt part's weight: 0 up to min-pair-share, 1 from 1.5 times it, in steps of 1/32 so
+  // that the correction is not re-rendered at every frame of a slow change.
+  static double pair_share(const State& m) {
+    return m.share_frames > 0 ? m.share_paired / m.share_frames : 0.0;
+  }
+  static float pair_gate(const Params& p, const State& m) {
+    if (!(p.min_pair_share > 0)) return 1.0f;
+    const double g =
+        std::clamp((pair_share(m) - p.min_pair_share) / (0.5 * p.min_pair_share), 0.0, 1.0);
+    return static_cast<float>(std::floor(g * 32.0) / 32.0);
+  }
+  std::unique_ptr<ThreadPool> pool;  // null when running on the caller's thread only
   int nbands = 1;
   std::vector<float> band_csum, band_ccnt;  // per band and column: the pair's column sums
   std::vector<double> band_sum;             // per band: partial sums (3 each)
@@ -713,26 +744,29 @@ struct Structured {
     for (Learner& L : state.l) render_shading(L);
     state.prof_amp_col = state.prof_col.estimate(p.profile_start, p.profile_evidence);
     state.prof_amp_row = state.prof_row.estimate(p.profile_start, p.profile_evidence);
+    state.gate = pair_gate(p, state);
     update_applied(p);
   }
 
   // The applied correction: each part's mean of the two learners, times its weight.
   void update_applied(const Params& p) {
     State& m = state;
-    const float wc = p.columns ? static_cast<float>(0.5 * m.weight_col) : 0.0f;
-    const float wr = p.rows ? static_cast<float>(0.5 * m.weight_row) : 0.0f;
-    const float wg = p.grain ? static_cast<float>(0.5 * m.weight_grain) : 0.0f;
+    const double gate = m.gate;
+    const float wc = p.columns ? static_cast<float>(0.5 * gate * m.weight_col) : 0.0f;
+    const float wr = p.rows ? static_cast<float>(0.5 * gate * m.weight_row) : 0.0f;
+    const float wg = p.grain ? static_cast<float>(0.5 * gate * m.weight_grain) : 0.0f;
     // The profile offsets fill in what the pairs do not yet know: their share is what the
     // pairs' weight leaves.
-    const float pc = p.columns && p.profile_columns ? static_cast<float>(1 - m.weight_col) : 0.0f;
-    const float pr = p.rows && p.profile_rows ? static_cast<float>(1 - m.weight_row) : 0.0f;
+    const float pc =
+        p.columns && p.profile_columns ? static_cast<float>(1 - gate * m.weight_col) : 0.0f;
+    const float pr = p.rows && p.profile_rows ? static_cast<float>(1 - gate * m.weight_row) : 0.0f;
     // Each column's whole offset once, into prof_med (free between profile measurements).
     for (int x = 0; x < m.w; ++x)
       m.prof_med[x] = wc * (m.l[0].col[x] + m.l[1].col[x]) + pc * m.prof_col.value[x];
     const float* cx = m.prof_med.data();
     const float *ga = m.l[0].grain.data(), *gb = m.l[1].grain.data();
     const float *sa = m.l[0].shade.data(), *sb = m.l[1].shade.data();
-    const float ws = p.shading ? static_cast<float>(0.5 * m.weight_shade) : 0.0f;
+    const float ws = p.shading ? static_cast<float>(0.5 * gate * m.weight_shade) : 0.0f;
     float* a = m.applied.data();
     over_bands([&](int y0, int y1, int) noexcept {
       for (int y = y0; y < y1; ++y) {
@@ -743,7 +777,7 @@ struct Structured {
       }
     });
     // The applied gain A = 1 + w·(α_A + α_B)/2, kept within the state's bounds.
-    const float wa = p.gain ? static_cast<float>(0.5 * m.weight_gain) : 0.0f;
+    const float wa = p.gain ? static_cast<float>(0.5 * gate * m.weight_gain) : 0.0f;
     if (!(wa > 0)) {
       if (m.gain_active) std::fill(m.gain.data(), m.gain.data() + m.gain.pixels(), 1.0f);
       m.gain_active = false;
@@ -1329,15 +1363,16 @@ struct Structured {
     const double untracked = std::numeric_limits<double>::quiet_NaN();
     d.set("position-x", m.info.tracked ? m.pos_x : untracked);
     d.set("position-y", m.info.tracked ? m.pos_y : untracked);
-    d.set("weight-columns", m.weight_col);
-    d.set("weight-rows", m.weight_row);
-    d.set("weight-grain", m.weight_grain);
+    d.set("weight-columns", m.gate * m.weight_col);
+    d.set("weight-rows", m.gate * m.weight_row);
+    d.set("weight-grain", m.gate * m.weight_grain);
+    d.set("pair-share", pair_share(m));
     d.set("amplitude-columns", m.amp_col);
     d.set("amplitude-rows", m.amp_row);
     d.set("amplitude-grain", m.amp_grain);
-    d.set("weight-gain", m.weight_gain);
+    d.set("weight-gain", m.gate * m.weight_gain);
     d.set("amplitude-gain", m.amp_gain);
-    d.set("weight-shading", m.weight_shade);
+    d.set("weight-shading", m.gate * m.weight_shade);
     d.set("amplitude-shading", m.amp_shade);
     d.set("profile-columns", m.prof_amp_col);
     d.set("profile-rows", m.prof_amp_row);
@@ -1418,6 +1453,14 @@ struct Structured {
         m.info.key_paired = true;
     }
     m.info.tracked = tracked || io.frame == 0;
+    // Pairs that are rare are chance matches of a motion that is no translation.
+    const double keep = 1.0 - 1.0 / kShareMemory;
+    m.share_paired = keep * m.share_paired + (m.info.paired || m.info.key_paired ? 1.0 : 0.0);
+    m.share_frames = keep * m.share_frames + 1.0;
+    if (const float g = pair_gate(p, m); g != m.gate) {
+      m.gate = g;
+      update_applied(p);
+    }
     if (io.frame % p.profile_every == 0) profile_step(p);
     if (renew) {
       std::swap(m.pyr_key, m.pyr_cur);
