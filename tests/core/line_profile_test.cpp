@@ -96,7 +96,8 @@ TEST(LineProfile, MatchesTheNaiveProfileOnOddShapesAndBorders) {
         EXPECT_NEAR(m.med[i], want.med[i], 1e-3) << at;
         EXPECT_NEAR(m.scale[i], want.scale[i], 1e-3) << at;
         EXPECT_NEAR(m.cmean[i], want.cmean[i], 1e-3) << at;
-        EXPECT_NEAR(m.se[i], std::max(1.2533f * want.scale[i] / std::sqrt(along * 1.0f), 1e-3f),
+        EXPECT_NEAR(m.se[i],
+                    std::max(1.2533f * want.scale[i] / std::sqrt(static_cast<float>(along)), 1e-3f),
                     1e-4)
             << at;
         EXPECT_GT(m.cse[i], 0.0f);

@@ -181,14 +181,18 @@ void line_clipped_means(const float* samples, int count, int i0, int i1, const f
   }
 }
 
+float line_scale_floor(const float* scale, int lines, std::vector<float>& tmp) {
+  tmp.assign(scale, scale + lines);
+  return median_inplace(tmp.data(), tmp.size());
+}
+
 void measure_line_profile(const float* y, int w, int h, bool columns, int r, int step,
                           float* samples, std::vector<float>& tmp, std::vector<double>& acc,
                           float* med, float* se, float* scale, float* cmean, float* cse) {
   const int lines = columns ? w : h, count = line_samples_count(w, h, columns, step);
   line_samples(y, w, h, columns, r, step, samples, acc);
   line_medians(samples, count, 0, lines, tmp, med, scale, se);
-  tmp.assign(scale, scale + lines);
-  const float floor = median_inplace(tmp.data(), tmp.size());
+  const float floor = line_scale_floor(scale, lines, tmp);
   line_clipped_means(samples, count, 0, lines, med, scale, floor, cmean, cse);
 }
 

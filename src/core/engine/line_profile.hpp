@@ -71,6 +71,10 @@ void line_medians(const float* samples, int count, int i0, int i1, std::vector<f
 void line_clipped_means(const float* samples, int count, int i0, int i1, const float* med,
                         const float* scale, float floor, float* cmean, float* cse);
 
+/// The floor line_clipped_means() takes: the median of the `lines` scales (DN), through tmp
+/// (lines reserved: none allocated). Cost O(lines).
+float line_scale_floor(const float* scale, int lines, std::vector<float>& tmp);
+
 /// The whole profile, in one thread: line_samples, line_medians and line_clipped_means over
 /// every line, with the lines' median scale as the floor. samples holds w·h floats; tmp
 /// max(w, h) and acc w + 1 reserved allocate nothing. scale is the lines' robust standard

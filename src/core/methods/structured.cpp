@@ -1548,9 +1548,7 @@ struct Structured {
                      m.prof_scale.data(), m.prof_se.data());
       };
       over_tasks(chunks, medians);
-      std::vector<float>& t = m.prof_tmp[0];
-      t.assign(m.prof_scale.data(), m.prof_scale.data() + lines);
-      const float floor = median_inplace(t.data(), t.size());
+      const float floor = line_scale_floor(m.prof_scale.data(), lines, m.prof_tmp[0]);
       auto means = [&](int c, int) noexcept {
         line_clipped_means(m.prof_samples.data(), count, c * kProfileLines,
                            std::min(lines, (c + 1) * kProfileLines), m.prof_med.data(),
