@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """Null test and pattern suite of issue 28 (the `structured` method and its rivals): 320x240
 windows of infrared100 images over every motion profile, 14-bit, sigma_A 0.08, sigma_B 250 DN,
-sigma_V 8 DN, seed 7; the "main" set with the pattern, "+lf" with wide shading and bands on top,
+sigma_V 8 DN, seed 7 (--size and --noise change the last two); the "main" set with the pattern, "+lf" with wide shading and bands on top,
 the "null" set on a perfect camera (raw = truth + 8 DN of noise). Prints one line per sequence:
 the RMSE (DN) against the truth of frame 0 and the mean of the last 10 % of frames, raw and each
 method with its wall time.
@@ -29,12 +29,17 @@ LF = dict(shading_sigma=150.0, shading_cell=64.0, bands_sigma=60.0, bands_width=
 ERROR = getattr(M, M.of_role("truth_error")["name"])
 
 
-def suite_kwargs(img_dir, kind, im, mo, frames):
+def suite_kwargs(img_dir, kind, im, mo, frames, size=(320, 240), noise=8.0):
     """irnuc.simulate's keywords for one sequence of the suite: kind "main" or "null", image
-    number `im` of infrared100 in img_dir, motion `mo` (a "+lf" suffix adds LF)."""
-    kw = dict(size=(320, 240), frames=frames, bits=14, gain_sigma=0.08, bias_sigma=250.0,
-              noise_sigma=8.0, motion=mo.replace("+lf", ""), seed=7,
-              scene=irnuc.read_image(str(pathlib.Path(img_dir) / f"{im}.png")))
+    number `im` of infrared100 in img_dir ("sN": the built-in synthetic scene with seed N),
+    motion `mo` (a "+lf" suffix adds LF); the suite's frame size and temporal noise (DN) unless
+    told."""
+    kw = dict(size=size, frames=frames, bits=14, gain_sigma=0.08, bias_sigma=250.0,
+              noise_sigma=noise, motion=mo.replace("+lf", ""), seed=7)
+    if str(im).startswith("s"):  # "sN": the built-in synthetic scene, seed N
+        kw["seed"] = int(str(im)[1:])
+    else:
+        kw["scene"] = irnuc.read_image(str(pathlib.Path(img_dir) / f"{im}.png"))
     if kind == "null":
         kw["no_pattern"] = True
     if mo.endswith("+lf"):
@@ -47,6 +52,9 @@ def add_suite_options(ap, cache, params_help):
     ap.add_argument("--images", default="101,104,108")
     ap.add_argument("--frames", type=int, default=400)
     ap.add_argument("--kinds", default="main,null")
+    ap.add_argument("--size", default="320x240", help="frame size WxH (the suite's: 320x240)")
+    ap.add_argument("--noise", type=float, default=8.0,
+                    help="temporal noise, DN (the suite's: 8)")
     # The shared data beside the clone, or /work/shared/data from a worktree under /work/wt.
     data = REPO.parent / "shared" / "data"
     ap.add_argument("--data", default=str(data if data.is_dir() else "/work/shared/data"))
@@ -86,9 +94,12 @@ def main():
                 lf = mo.endswith("+lf")
                 if lf and kind == "null":
                     continue
-                f = pathlib.Path(a.cache) / f"{kind}-{im}-{mo}-{a.frames}.npz"
+                size = tuple(int(v) for v in a.size.split("x"))
+                tag = "" if (size, a.noise) == ((320, 240), 8.0) else f"-{a.size}-n{a.noise:g}"
+                f = pathlib.Path(a.cache) / f"{kind}-{im}-{mo}-{a.frames}{tag}.npz"
                 if not f.exists():
-                    r = irnuc.simulate(**suite_kwargs(img_dir, kind, im, mo, a.frames))
+                    r = irnuc.simulate(**suite_kwargs(img_dir, kind, im, mo, a.frames, size,
+                                                      a.noise))
                     tmp = f.with_suffix(".tmp.npz")
                     np.savez(tmp, raw=r[0], truth=r[1])
                     os.replace(tmp, f)

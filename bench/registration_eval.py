@@ -33,11 +33,14 @@ sys.path.insert(0, str(REPO / "bench"))
 from parts_eval import add_suite_options, suite_kwargs, suite_setup  # noqa: E402
 
 
-def sequence(cache, img_dir, kind, im, mo, frames):
+def sequence(cache, img_dir, kind, im, mo, frames, size="320x240", noise=8.0):
     """raw (n, h, w) u16 and the true corner x, y (n,) of one suite sequence, cached."""
-    f = pathlib.Path(cache) / f"{kind}-{im}-{mo}-{frames}.npz"
+    wh = tuple(int(v) for v in size.split("x"))
+    tag = "" if (wh, noise) == ((320, 240), 8.0) else f"-{size}-n{noise:g}"
+    f = pathlib.Path(cache) / f"{kind}-{im}-{mo}-{frames}{tag}.npz"
     if not f.exists():
-        r = irnuc.simulate(**suite_kwargs(img_dir, kind, im, mo, frames), trajectory=True)
+        r = irnuc.simulate(**suite_kwargs(img_dir, kind, im, mo, frames, wh, noise),
+                           trajectory=True)
         t = r[-1]
         tmp = f.with_suffix(".tmp.npz")
         np.savez(tmp, raw=r[0], x=t["x"], y=t["y"])
@@ -84,7 +87,7 @@ def main():
     for kind in a.kinds.split(","):
         for mo in a.motions.split(","):
             for im in a.images.split(","):
-                raw, tx, ty = sequence(a.cache, img_dir, kind, im, mo, a.frames)
+                raw, tx, ty = sequence(a.cache, img_dir, kind, im, mo, a.frames, a.size, a.noise)
                 r = measure(raw, tx, ty, params)
                 print(f"{kind:5s} {im:3s} {mo:7s} | {r['pos']:7.3f} {r['bias_x']:+7.3f} "
                       f"{r['bias_y']:+7.3f} {r['tracked']:7.1%} | {r['pair']:7.3f} "

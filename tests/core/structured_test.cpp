@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 // structured against known answers: a perfect camera is left alone under every motion, a still
-// camera and frame 0 get no correction, a pan learns the pattern, a column pattern is learnt as
-// columns, a saved state continues bit for bit, and the registration follows the camera.
+// camera and frame 0 get no correction, the registration's error is not learnt, a pan learns the
+// pattern, a column pattern is learnt as columns, a saved state continues bit for bit, and the
+// registration follows the camera.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -94,6 +95,20 @@ TEST(Structured, NullTestStaysAtTheNoiseUnderEveryMotion) {
     for (std::size_t k = 0; k < r.out_rmse.size(); ++k)
       ASSERT_LE(r.out_rmse[k], 1.5 * r.in_rmse[k]) << motion_name(mo) << " frame " << k;
   }
+}
+
+TEST(Structured, WhatTheRegistrationMissesIsNotLearntAsLines) {
+  // A perfect camera panning the smooth synthetic scene with 4 DN of noise: a pair's residual
+  // holds the scene's slope times the registration's error, over whole edges and alike for both
+  // estimates, which took it for rows and shading (1.9x the noise over the last 10 %).
+  // residual-shift fits that shift to each residual and takes it out.
+  SimulationParams p = test::sim14(160, 120, 400, 0.08, 250, 4);
+  p.motion = Motion::pan;
+  p.no_pattern = true;
+  p.seed = 2;
+  const StRun r = run(p);
+  EXPECT_LE(last10(r.out_rmse), 1.5 * last10(r.in_rmse));
+  EXPECT_LE(r.out_rmse[0], r.in_rmse[0] + 1e-3);
 }
 
 TEST(Structured, StillCameraAndFrameZeroGetNoCorrection) {

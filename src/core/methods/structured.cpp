@@ -58,6 +58,7 @@ struct StructuredParams {
   double key_shift = 8;
   int min_pairs = 8;
   double min_pair_share = 0.04;
+  bool residual_shift = true;
   bool profile_columns = true;
   bool profile_rows = true;
   int profile_radius = 7;
@@ -191,6 +192,13 @@ struct StructuredParams {
                    "passes a few chance pairs (Lynred car_origin_1: at most 0.04 of its frames; "
                    "the suite at least 0.064 once 16 pairs are learnt), and they teach the grain "
                    "the street's edges; 0 = off")
+              .flag("residual-shift", &P::residual_shift,
+                    "take out of each pair's residual the part a shift explains (its least-squares "
+                    "fit on the scene's slopes): what the registration missed is a slope times the "
+                    "error, the same sign over a whole edge, and both estimates learn it alike as "
+                    "rows, columns and shading (a perfect camera panning a 160x120 synthetic "
+                    "scene, 4 DN of noise: up to 1.9x its noise without, 1.4x with). From "
+                    "min-pairs pairs on: before, the frames' own pattern is in the slopes")
               .flag("profile-columns", &P::profile_columns,
                     "also learn column offsets from line profiles, without a pair: each column's "
                     "clipped mean of the frame's high-pass over the frames, applied only where "
@@ -634,6 +642,7 @@ struct Structured {
   int nbands = 1;
   std::vector<float> band_csum, band_ccnt;  // per band and column: the pair's column sums
   std::vector<double> band_sum;             // per band: partial sums (3 each)
+  std::vector<double> shift_sum;            // per band: residual-shift's sums (5 each)
   std::vector<float> band_lo, band_hi;      // per band: the input's range
 
   // Column strips of kStripCols columns, for the passes down the columns.
@@ -721,6 +730,7 @@ struct Structured {
     band_csum.assign(static_cast<std::size_t>(nbands) * m.w, 0.0f);
     band_ccnt.assign(static_cast<std::size_t>(nbands) * m.w, 0.0f);
     band_sum.assign(3 * static_cast<std::size_t>(nbands), 0.0);
+    shift_sum.assign(5 * static_cast<std::size_t>(nbands), 0.0);
     band_lo.assign(static_cast<std::size_t>(nbands), 0.0f);
     band_hi.assign(static_cast<std::size_t>(nbands), 0.0f);
     const int threads = worker_threads(s.params.threads);
@@ -939,6 +949,8 @@ struct Structured {
     const float lim = static_cast<float>(p.outlier * std::max(scale, 0.5));
     const float kq = static_cast<float>(p.shift_sigma * p.shift_sigma /
                                         (std::max(scale, 0.5) * std::max(scale, 0.5)));
+    if (p.residual_shift && std::min(m.l[0].pairs, m.l[1].pairs) >= p.min_pairs)
+      remove_residual_shift(lim, dx, dy);
     // Branch-free so that it vectorises: a pixel outside the overlap (NaN) or an outlier adds 0
     // and is marked NaN for the grain step; the row sums go through 8 partial sums, the column
     // sums through one row of partial sums per band.
@@ -1077,6 +1089,56 @@ struct Structured {
     L.pairs += 1;
     centre(L.col);
     centre(L.row);
+  }
+
+  // residual-shift: fits e(x) ≈ a·∂S/∂x + b·∂S/∂y (the slopes at the paired frame's place
+  // x + d) over the residual's pixels within `lim`, and subtracts it, with a and b clamped to
+  // half a pixel. The pattern's differences are not the scene's slopes once the learnt parts
+  // are out of the frames the slopes come from, so the fit leaves them.
+  // Two passes over the frame; the sums per band in doubles, combined in band order.
+  void remove_residual_shift(float lim, int dx, int dy) {
+    State& m = state;
+    const int w = m.w, h = m.h;
+    const int x0 = std::max(0, -dx), x1 = std::min(w, w - dx);
+    if (x0 >= x1) return;
+    std::vector<double>& bs = shift_sum;
+    over_bands([&](int y0, int y1, int band) noexcept {
+      double t[5] = {};
+      for (int y = y0; y < y1; ++y) {
+        const int y2 = y + dy;
+        if (y2 < 0 || y2 >= h) continue;
+        const float* e = m.e.data() + static_cast<std::size_t>(y) * w;
+        const float* qx = m.slope_x.data() + static_cast<std::size_t>(y2) * w + dx;
+        const float* qy = m.slope_y.data() + static_cast<std::size_t>(y2) * w + dx;
+        for (int x = x0; x < x1; ++x) {
+          const bool ok = std::fabs(e[x]) <= lim;  // false for NaN
+          const double gx = ok ? qx[x] : 0.0, gy = ok ? qy[x] : 0.0, v = ok ? e[x] : 0.0;
+          t[0] += gx * gx;
+          t[1] += gy * gy;
+          t[2] += gx * gy;
+          t[3] += gx * v;
+          t[4] += gy * v;
+        }
+      }
+      for (int k = 0; k < 5; ++k) bs[5 * static_cast<std::size_t>(band) + k] = t[k];
+    });
+    double t[5] = {};
+    for (int band = 0; band < nbands; ++band)
+      for (int k = 0; k < 5; ++k) t[k] += bs[5 * static_cast<std::size_t>(band) + k];
+    const double det = t[0] * t[1] - t[2] * t[2];
+    if (!(det > 1e-9 * (t[0] * t[1] + 1e-30))) return;
+    const float a = static_cast<float>(std::clamp((t[3] * t[1] - t[4] * t[2]) / det, -0.5, 0.5));
+    const float b = static_cast<float>(std::clamp((t[4] * t[0] - t[3] * t[2]) / det, -0.5, 0.5));
+    over_bands([&](int y0, int y1, int) noexcept {
+      for (int y = y0; y < y1; ++y) {
+        const int y2 = y + dy;
+        if (y2 < 0 || y2 >= h) continue;
+        float* e = m.e.data() + static_cast<std::size_t>(y) * w;
+        const float* qx = m.slope_x.data() + static_cast<std::size_t>(y2) * w + dx;
+        const float* qy = m.slope_y.data() + static_cast<std::size_t>(y2) * w + dx;
+        for (int x = x0; x < x1; ++x) e[x] -= a * qx[x] + b * qy[x];
+      }
+    });
   }
 
   // Learner L's shading rendered from its nodes.
