@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 // structured against known answers: a perfect camera is left alone under every motion, a still
-// camera and frame 0 get no correction, the registration's error is not learnt, a pan learns the
-// pattern, a column pattern is learnt as columns, a saved state continues bit for bit, and the
-// registration follows the camera.
+// camera and frame 0 get no correction, the registration's error and a fine texture's change
+// between sub-pixel positions are not learnt, a pan learns the pattern, a column pattern is learnt
+// as columns, a saved state continues bit for bit, and the registration follows the camera.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -45,8 +45,8 @@ struct StRun {
   double pair_share = 0, want_share = 0;  // the diagnostic, and its sums from the paired flags
 };
 
-StRun run(const SimulationParams& p, const ParamMap& mp = {}) {
-  Simulator sim(p);
+StRun run(const SimulationParams& p, const ParamMap& mp = {}, ConstView<float> image = {}) {
+  Simulator sim(p, image.data ? SceneSource::image : SceneSource::synthetic, image);
   auto c = make_corrector("structured", p.width, p.height, mp);
   Frame<float> t(p.width, p.height), out(p.width, p.height), rawf(p.width, p.height);
   Frame<std::uint16_t> raw(p.width, p.height);
@@ -107,6 +107,34 @@ TEST(Structured, WhatTheRegistrationMissesIsNotLearntAsLines) {
   p.no_pattern = true;
   p.seed = 2;
   const StRun r = run(p);
+  EXPECT_LE(last10(r.out_rmse), 1.5 * last10(r.in_rmse));
+  EXPECT_LE(r.out_rmse[0], r.in_rmse[0] + 1e-3);
+}
+
+TEST(Structured, AHoveringCameraDoesNotLearnAFineTextureAsGrain) {
+  // A fine texture (each pixel its own value, then a 3x3 mean) changes between sub-pixel
+  // positions beyond any shift: a hovering camera pairs the same texture again and again,
+  // and what repeats of that change was learnt as grain (at 2 DN of noise). grain-residual
+  // weighs the grain's amplitude against the pairs' unexplained residual.
+  Frame<float> tex(240, 180), img(240, 180);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  for (int y = 0; y < tex.height(); ++y)
+    for (int x = 0; x < tex.width(); ++x) tex(x, y) = u(rng);
+  for (int y = 0; y < img.height(); ++y)
+    for (int x = 0; x < img.width(); ++x) {
+      float s = 0;
+      for (int j = -1; j <= 1; ++j)
+        for (int i = -1; i <= 1; ++i)
+          s += tex(std::clamp(x + i, 0, img.width() - 1), std::clamp(y + j, 0, img.height() - 1));
+      img(x, y) = s / 9 + 0.002f * static_cast<float>(x + y);
+    }
+  SimulationParams p = test::sim14(160, 120, 400, 0.08, 250, 2);
+  p.motion = Motion::jitter;
+  p.no_pattern = true;
+  p.seed = 7;
+  // Measured: 1.06x the noise over the last 10 %; with grain-residual 0, 1.76x.
+  const StRun r = run(p, {}, img.view());
   EXPECT_LE(last10(r.out_rmse), 1.5 * last10(r.in_rmse));
   EXPECT_LE(r.out_rmse[0], r.in_rmse[0] + 1e-3);
 }

@@ -59,6 +59,7 @@ struct StructuredParams {
   int min_pairs = 8;
   double min_pair_share = 0.04;
   bool residual_shift = true;
+  double grain_residual = 0.5;
   bool profile_columns = true;
   bool profile_rows = true;
   int profile_radius = 7;
@@ -199,6 +200,14 @@ struct StructuredParams {
                     "rows, columns and shading (a perfect camera panning a 160x120 synthetic "
                     "scene, 4 DN of noise: up to 1.9x its noise without, 1.4x with). From "
                     "min-pairs pairs on: before, the frames' own pattern is in the slopes")
+              .add("grain-residual", &P::grain_residual, 0, 1000,
+                   "the grain's weight is also multiplied by a²/(a² + this·r²), a the grain's "
+                   "amplitude the two estimates agree on, r the pairs' robust residual (RMS over "
+                   "the last 64 pairs): a grain no larger than what the pairs leave unexplained "
+                   "is not applied. A hovering camera sees the same fine texture, and its change "
+                   "between sub-pixel positions is learnt as grain (a perfect camera over "
+                   "infrared100 at 320x240 with 2 DN of noise: 2.9x the noise on jitter at 0, "
+                   "1.2x at 0.5); 0 = off")
               .flag("profile-columns", &P::profile_columns,
                     "also learn column offsets from line profiles, without a pair: each column's "
                     "clipped mean of the frame's high-pass over the frames, applied only where "
@@ -380,8 +389,8 @@ constexpr DiagnosticSpec kStructuredDiagnostics[] = {
      "weights", "Applied share of each part"},
     {"weight-rows", "1", "weight of the row part, in [0, 1]", "weights",
      "Applied share of each part"},
-    {"weight-grain", "1", "weight of the pixel grain, in [0, 1]", "weights",
-     "Applied share of each part"},
+    {"weight-grain", "1", "weight of the pixel grain, in [0, 1] (grain-residual shrinks it too)",
+     "weights", "Applied share of each part"},
     {"weight-gain", "1", "weight of the pixel gain, in [0, 1]", "weights",
      "Applied share of each part"},
     {"weight-shading", "1", "weight of the smooth shading, in [0, 1]", "weights",
@@ -475,8 +484,9 @@ struct Structured {
     float gate = 0;                             // pair_gate() as last applied
     double amp_col = 0, amp_row = 0, amp_grain = 0, amp_gain = 0, amp_shade = 0;
     double level = 0;  // the scene level the gain deviations are relative to (frame 0's mean)
-    bool gain_active = false;                   // the applied gain (in `gain`) is not all 1
-    LineProfile prof_col, prof_row;             // offsets from line profiles
+    double res_sq = 0, res_count = 0;  // the pairs' squared residual scale and count, decayed
+    bool gain_active = false;          // the applied gain (in `gain`) is not all 1
+    LineProfile prof_col, prof_row;    // offsets from line profiles
     double prof_amp_col = 0, prof_amp_row = 0;  // their RMS, DN
     std::vector<float> prof_med, prof_se, prof_scale, prof_mean, prof_mean_se, prof_samples;
     std::vector<std::vector<float>> prof_tmp;  // per worker
@@ -566,6 +576,8 @@ struct Structured {
       v.scalar("weight-shading", weight_shade, kShareBounds);
       v.scalar("amplitude-shading", amp_shade, kSpreadBounds);
       v.scalar("gain-level", level, kLevelBounds);
+      v.scalar("pair-residual-squares", res_sq, Bounds{0, kResidualMemory * kLevelVar});
+      v.scalar("pair-residual-count", res_count, Bounds{0, kResidualMemory});
       v.plane("key-frame", y_key, kLevelBounds);
       const Bounds measured{0, 100000};
       v.plane("profile-column-sum", prof_col.sum, kLevelBounds);
@@ -608,6 +620,7 @@ struct Structured {
       weight_gain = amp_gain = level = 0;
       weight_shade = amp_shade = 0;
       share_paired = share_frames = 0;
+      res_sq = res_count = 0;
       gate = 0;
       gain_active = false;
       std::fill(gain.data(), gain.data() + gain.pixels(), 1.0f);
@@ -623,8 +636,9 @@ struct Structured {
   // bands are fixed by the height, not by the thread count, and per-band sums combine in band
   // order, so the output is the same for any number of threads.
   static constexpr int kBandRows = 16;
-  static constexpr int kProfileLines = 64;      // lines per task of the line profiles
-  static constexpr double kShareMemory = 1024;  // frames the pair share remembers
+  static constexpr int kProfileLines = 64;       // lines per task of the line profiles
+  static constexpr double kShareMemory = 1024;   // frames the pair share remembers
+  static constexpr double kResidualMemory = 64;  // pairs grain-residual's residual remembers
 
   // The share of recent frames that learnt from a pair, and the factor it puts on every
   // pair-learnt part's weight: 0 up to min-pair-share, 1 from 1.5 times it, in steps of 1/32 so
@@ -1351,6 +1365,10 @@ struct Structured {
     if (grain) {
       m.weight_grain =
           plane_split_half_weight(m.l[0].grain.data(), m.l[1].grain.data(), m.amp_grain);
+      if (p.grain_residual > 0 && m.res_count > 0) {
+        const double a2 = m.amp_grain * m.amp_grain, r2 = m.res_sq / m.res_count;
+        m.weight_grain *= a2 > 0 ? a2 / (a2 + p.grain_residual * r2) : 0.0;
+      }
       if (p.gain)
         m.weight_gain =
             plane_split_half_weight(m.l[0].alpha.data(), m.l[1].alpha.data(), m.amp_gain);
@@ -1751,6 +1769,9 @@ struct Structured {
     const bool gain_on = p.gain && L.pairs >= p.gain_start;
     subpixel_term(yj, sh.dx - rx, sh.dy - ry, gain_on);
     const double scale = pair_residual(L, yj, dx, dy, m.sub.data(), gain_on);
+    const double keep = 1.0 - 1.0 / kResidualMemory;
+    m.res_sq = keep * m.res_sq + scale * scale;
+    m.res_count = keep * m.res_count + 1;
     learn_pair(L, p, dx, dy, scale, gain_on, novel);
     // The weights move slowly: the grain's (two passes over both planes) is renewed every 4th
     // pair, the lines' every pair.
