@@ -34,7 +34,7 @@ struct StructuredParams {
   double max_fraction = 0.2;
   double max_shift_error = 0.1;
   double outlier = 8;
-  int line_memory = 8;
+  int line_memory = 32;
   bool line_solve = true;
   double shift_sigma = 0.1;
   double new_view = 0.5;
@@ -101,7 +101,10 @@ struct StructuredParams {
               .add("line-memory", &P::line_memory, 1, 100000,
                    "pairs the line and shading systems remember (their forgetting factor is 1 - "
                    "1/line-memory a pair; without line-solve, the lines' rate is "
-                   "0.5/min(n + 1, line-memory)); fewer follow drift faster")
+                   "0.5/min(n + 1, line-memory)); fewer follow drift faster, but a few pairs "
+                   "hold the same registration error in both estimates, which the solves then "
+                   "take for lines (a perfect camera over a synthetic 160x120 scene at 2 DN of "
+                   "noise, 24 sequences: at most 2.6x the noise at 8, 1.65x at 32)")
               .flag("line-solve", &P::line_solve,
                     "column and row offsets as the least-squares solution of the differences "
                     "their pairs measured (forgotten over line-memory pairs), instead of each "
