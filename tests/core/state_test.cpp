@@ -132,7 +132,7 @@ INSTANTIATE_TEST_SUITE_P(Registry, StateResume, ::testing::ValuesIn(all_methods(
                            return s;
                          });
 
-TEST(StateLoad, RefusesAnotherMethodShapeOrParameter) {
+TEST(StateLoad, RefusesAnotherMethodShapeOrParameterOrAMissingOne) {
   auto k = make_corrector("kalman", kW, kH);
   Frame<float> out(kW, kH);
   k->process(frames()[0].view(), out.view());
@@ -147,6 +147,15 @@ TEST(StateLoad, RefusesAnotherMethodShapeOrParameter) {
     FAIL() << "a state of mask 21 loaded into mask 15";
   } catch (const DataError& e) {
     EXPECT_NE(std::string(e.what()).find("mask"), std::string::npos) << e.what();
+  }
+  // A state of a version without a parameter this one has: said so, not as a value.
+  SavedState older = s;
+  older.params.erase("mask");
+  try {
+    k->load_state(older);
+    FAIL() << "a state without mask loaded";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("does not record mask"), std::string::npos) << e.what();
   }
 }
 

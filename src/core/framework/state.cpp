@@ -232,10 +232,14 @@ void CorrectorBase::load_state(const SavedState& s) {
     const auto a = find_param(mine, spec.name), b = find_param(s.params, spec.name);
     // A data-derived parameter not derived yet here is taken from the state.
     if (!a) continue;
-    if (!b || *a != *b)
-      throw DataError("the state was saved with " + spec.name + " = " +
-                      (b ? format_number(*b) : std::string("auto")) + ", this corrector has " +
+    if (!b)
+      throw DataError("the state does not record " + spec.name +
+                      " (saved by a version without it, or before it was derived); this "
+                      "corrector has " +
                       format_number(*a));
+    if (*a != *b)
+      throw DataError("the state was saved with " + spec.name + " = " + format_number(*b) +
+                      ", this corrector has " + format_number(*a));
   }
   Importer check(s, Pass::check);
   visit_state(check);
