@@ -329,6 +329,71 @@ TEST(Structured, OutputIsTheSameForAnyNumberOfThreads) {
   EXPECT_GT(paired, 20) << "nothing was learnt: the test proves nothing";
 }
 
+TEST(Structured, LearningBehindAppliesWhatTheFrameBeforeTaught) {
+  // learn-behind learns from a frame after writing its output: frame k's output is the input
+  // less the correction the synchronous run held after frame k − 1, its diagnostics are that
+  // run's of frame k − 1, and the state ends the same bit for bit, with a bad pixel whose
+  // learnt values the bad-pixel stage puts back after the learning (gain off: out = y − bias).
+  const SimulationParams p = sim_params(Motion::pan, false, 160);
+  Simulator sim(p);
+  const ParamMap mp{{"gain", 0}};
+  ParamMap mb = mp;
+  mb["learn-behind"] = 1;
+  auto a = make_corrector("structured", p.width, p.height, mp);
+  auto b = make_corrector("structured", p.width, p.height, mb);
+  Frame<std::uint8_t> map(p.width, p.height);
+  std::fill(map.data(), map.data() + map.pixels(), std::uint8_t{0});
+  map(70, 50) = 1;
+  a->set_bad_pixels(map.view());
+  b->set_bad_pixels(map.view());
+  Frame<float> t(p.width, p.height), oa(p.width, p.height), ob(p.width, p.height);
+  Frame<std::uint16_t> raw(p.width, p.height);
+  std::vector<float> bias_before;
+  Diagnostics diag_before;
+  long long k = 0, paired = 0;
+  while (sim.next(t.view(), raw.view())) {
+    const AnyConstView in(ConstView<std::uint16_t>(raw.view()));
+    a->process(in, oa.view());
+    b->process(in, ob.view());
+    float lo = raw(0, 0), hi = lo;
+    for (int y = 0; y < p.height; ++y)
+      for (int x = 0; x < p.width; ++x) {
+        lo = std::min(lo, static_cast<float>(raw(x, y)));
+        hi = std::max(hi, static_cast<float>(raw(x, y)));
+      }
+    for (int y = 0; y < p.height; ++y)
+      for (int x = 0; x < p.width; ++x) {
+        if (map(x, y)) continue;  // the bad pixel's output is its neighbours'
+        const float c = k ? bias_before[static_cast<std::size_t>(y) * p.width + x] : 0.0f;
+        const float want = std::clamp(static_cast<float>(raw(x, y)) - c, 2 * lo - hi, 2 * hi - lo);
+        ASSERT_EQ(ob(x, y), want) << "frame " << k << " at " << x << "," << y;
+      }
+    if (k > 0)
+      for (const auto& v : diag_before) {
+        const double got = b->diagnostics().get(v.name);
+        if (std::isnan(v.value))
+          ASSERT_TRUE(std::isnan(got)) << v.name << ", frame " << k;
+        else
+          ASSERT_EQ(got, v.value) << v.name << ", frame " << k;
+      }
+    const CorrectorState s = a->state();
+    bias_before.resize(static_cast<std::size_t>(p.width) * p.height);
+    for (int y = 0; y < p.height; ++y)
+      for (int x = 0; x < p.width; ++x)
+        bias_before[static_cast<std::size_t>(y) * p.width + x] = s.bias(x, y);
+    diag_before = a->diagnostics();
+    paired += diag_before.get("paired") == 1;
+    ++k;
+  }
+  EXPECT_GT(paired, 20) << "nothing was learnt: the test proves nothing";
+  const SavedState sa = a->save_state(), sb = b->save_state();
+  ASSERT_EQ(sa.planes.size(), sb.planes.size());
+  for (std::size_t i = 0; i < sa.planes.size(); ++i) {
+    EXPECT_EQ(sa.planes[i].f32, sb.planes[i].f32) << sa.planes[i].name;
+    EXPECT_EQ(sa.planes[i].f64, sb.planes[i].f64) << sa.planes[i].name;
+  }
+}
+
 TEST(Structured, GainIsLearntAndTheNullTestHolds) {
   // A gain-only pattern (no offsets): the offsets alone leave the gain's scene-shaped residue
   // (what they learn is each pixel's offset at the scene levels it saw), the gain part removes

@@ -154,6 +154,7 @@ long long BadPixelStage::run(CorrectorBase& c, AnyConstView in, FrameView<float>
       for (std::size_t k = 0; k < n; ++k) save_d_[p * npx + k] = lp.d[p][list_[k]];
   }
   c.step(ConstView<float>(y_.data(), w, h), out);
+  c.settle();
   if (keep) {
     for (int p = 0; p < lp.nf; ++p)
       for (std::size_t k = 0; k < n; ++k) lp.f[p][list_[k]] = save_f_[p * npx + k];

@@ -58,6 +58,10 @@ class CorrectorBase : public Corrector {
   /// Lists the learnt per-pixel planes (default: none). Called by the bad-pixel stage when it is
   /// built and once per frame with bad samples; the pointers stay valid for the corrector's life.
   virtual void learnt_planes(LearntPlanes& planes) { (void)planes; }
+  /// Returns when the method's state holds everything of the frames stepped so far (a method
+  /// may go on learning from a frame after its step returned; default: nothing runs behind).
+  /// The bad-pixel stage calls it before it puts the bad pixels' learnt values back.
+  virtual void settle() {}
   int width_, height_;
   Diagnostics diag_;
 

@@ -16,6 +16,7 @@
 //   CorrectorState view() const;                    // the readable state
 //   void loaded(Params& p);                         // after load_state() wrote the blocks
 //   void effective(const Params& p, ParamMap& m) const;  // derived values kept outside Params
+//   void settle() const;                            // waits for work a step left running
 // State::visit lists every block once, in a fixed order: save, load and the bad-pixel stage
 // (which keeps the blocks listed with v.learnt(...) unchanged at bad pixels) all walk it. Each
 // block is declared with the values a real run can leave in it (Bounds, v.derived(...),
@@ -172,6 +173,7 @@ class MethodCorrector final : public CorrectorBase {
     return m;
   }
   CorrectorState state() const override {
+    settle_method();
     if constexpr (requires(const M& c) { c.view(); })
       return m_.view();
     else
@@ -194,11 +196,20 @@ class MethodCorrector final : public CorrectorBase {
     m_.step(s);
     warm_.reset();  // used by the first frame only
   }
-  void visit_state(StateVisitor& v) override { m_.state.visit(v, p_); }
+  void settle() override { settle_method(); }
+  void settle_method() const {
+    if constexpr (requires(const M& c) { c.settle(); }) m_.settle();
+  }
+  void visit_state(StateVisitor& v) override {
+    settle_method();
+    m_.state.visit(v, p_);
+  }
   void state_loaded() override {
+    settle_method();
     if constexpr (requires { m_.loaded(p_); }) m_.loaded(p_);
   }
   void learnt_planes(LearntPlanes& planes) override {
+    settle_method();
     LearntCollector c(planes);
     m_.state.visit(c, p_);
   }

@@ -17,6 +17,7 @@
 #include "engine/rival_filters.hpp"
 #include "engine/shading_solve.hpp"
 #include "engine/widen_simd.hpp"
+#include "framework/behind_worker.hpp"
 #include "framework/pixel_dispatch.hpp"
 #include "framework/state_bounds.hpp"
 #include "framework/thread_pool.hpp"
@@ -70,6 +71,7 @@ struct StructuredParams {
   bool gain = true;
   int gain_memory = 32;
   int gain_start = 32;
+  bool learn_behind = false;
   int threads = 0;
 
   static const ParamTable<StructuredParams>& table() {
@@ -244,7 +246,13 @@ struct StructuredParams {
                    "0.5/min(n + 1, gain-memory), normalised by the scene's spread)")
               .add("gain-start", &P::gain_start, 0, 100000,
                    "pairs each estimate learns offsets from before it learns gain (gain is "
-                   "slower and needs the offsets nearly right)"));
+                   "slower and needs the offsets nearly right)")
+              .flag("learn-behind", &P::learn_behind,
+                    "learn from each frame after its output is written, on a thread of its own: "
+                    "a frame's output then uses what was learnt up to the frame before it, and "
+                    "its diagnostics describe the frame before it. A live camera's frame leaves "
+                    "at the cost of the subtraction; one frame of learning must still fit "
+                    "between two frames"));
       add_threads(tab);
       return tab;
     }();
@@ -752,6 +760,7 @@ struct Structured {
     band_hi.assign(static_cast<std::size_t>(nbands), 0.0f);
     const int threads = worker_threads(s.params.threads);
     if (threads > 1 && nbands > 1) pool = std::make_unique<ThreadPool>(threads);
+    if (s.params.learn_behind) behind = std::make_unique<BehindWorker>();
     nstrips = (m.w + kStripCols - 1) / kStripCols;
     row_sums.assign(5 * static_cast<std::size_t>(m.w) * (pool ? pool->size() : 1), 0.0);
     m.prof_tmp.resize(pool ? pool->size() : 1);
@@ -1463,13 +1472,25 @@ struct Structured {
     d.set("profile-rows-evidence", m.prof_row.evidence);
   }
 
+  // learn-behind: the worker that learns from a frame after its output (null without it), and
+  // what its task needs: the frame's number and input range, the parameters.
+  std::unique_ptr<BehindWorker> behind;
+  const Params* behind_params = nullptr;
+  long long behind_frame = 0;
+  float behind_lo = 0, behind_hi = 0;
+
+  // Waits for the learning of the last frame (learn-behind): everything that reads or writes
+  // the state after a step calls it first.
+  void settle() const {
+    if (behind) behind->settle();
+  }
+
   void step(MethodStep<Params>& io) {
     State& m = state;
     const Params& p = io.params;
-    const int w = m.w, h = m.h;
-    m.info = StructuredFrameInfo{};
+    settle();
+    const int w = m.w;
     if (io.frame == 0) m.start();
-    const int finest = std::min(p.register_level, m.levels - 1);
     // Registration runs on the corrected frame: the pattern left in it pulls shifts to zero.
     float* reg = m.zj.data();
     float* yp = m.y.data();
@@ -1492,6 +1513,37 @@ struct Structured {
       lo = l < lo ? l : lo;
       hi = u > hi ? u : hi;
     }
+    if (!behind) {
+      learn(p, io.frame, lo, hi);
+      set_diagnostics(io.diag);
+      write_output(io, lo, hi);
+      return;
+    }
+    // Behind: the output with what the frames before taught, then this frame's learning on the
+    // worker (it reads m.y and m.zj, which the next step rewrites only after settling).
+    write_output(io, lo, hi);
+    set_diagnostics(io.diag);
+    behind_params = &p;
+    behind_frame = io.frame;
+    behind_lo = lo;
+    behind_hi = hi;
+    behind->launch(
+        [](void* self) {
+          Structured& s = *static_cast<Structured*>(self);
+          s.learn(*s.behind_params, s.behind_frame, s.behind_lo, s.behind_hi);
+        },
+        this);
+  }
+
+  // Everything a frame teaches, from its widened input m.y, its corrected registration image
+  // m.zj and its range [lo, hi]: the registrations, the pairs' learning, the line profiles and
+  // the pairing buffer. Leaves what it did in m.info.
+  void learn(const Params& p, long long frame, float lo, float hi) {
+    State& m = state;
+    m.info = StructuredFrameInfo{};
+    const int w = m.w, h = m.h;
+    const int finest = std::min(p.register_level, m.levels - 1);
+    float* reg = m.zj.data();
     filter_registration(p, reg);
     m.pyr_cur.build(reg, w, h, m.levels, uses_level0(p));
     // The camera's position: this frame registered directly to the key frame (a frame pair
@@ -1527,15 +1579,15 @@ struct Structured {
       // Lost or first: the buffered positions no longer relate to this frame's.
       std::fill(m.ring_frame.begin(), m.ring_frame.end(), -1.0);
     } else {
-      pair_step(p, io.frame);
+      pair_step(p, frame);
       // The long baseline: the key frame, already registered. Wide structure (bands,
       // shading) differs little between neighbouring frames' positions and much over tens of
       // pixels.
       if (p.key_shift > 0 && std::hypot(key_shift.dx, key_shift.dy) >= p.key_shift &&
-          learn_from(p, io.frame, m.y_key.data(), m.pyr_key, key_shift, true))
+          learn_from(p, frame, m.y_key.data(), m.pyr_key, key_shift, true))
         m.info.key_paired = true;
     }
-    m.info.tracked = tracked || io.frame == 0;
+    m.info.tracked = tracked || frame == 0;
     // Pairs that are rare are chance matches of a motion that is no translation.
     const double keep = 1.0 - 1.0 / kShareMemory;
     m.share_paired = keep * m.share_paired + (m.info.paired || m.info.key_paired ? 1.0 : 0.0);
@@ -1544,7 +1596,7 @@ struct Structured {
       m.gate = g;
       update_applied(p);
     }
-    if (io.frame % p.profile_every == 0) profile_step(p);
+    if (frame % p.profile_every == 0) profile_step(p);
     if (renew) {
       std::swap(m.pyr_key, m.pyr_cur);
       std::copy(m.y.begin(), m.y.end(), m.y_key.begin());
@@ -1558,8 +1610,6 @@ struct Structured {
       const std::size_t last = static_cast<std::size_t>((m.slot - 1) % m.k);
       if (m.ring_frame[last] >= 0 &&
           std::hypot(m.pos_x - m.ring_x[last], m.pos_y - m.ring_y[last]) < p.store_step) {
-        set_diagnostics(io.diag);
-        write_output(io, lo, hi);
         return;
       }
     }
@@ -1567,10 +1617,8 @@ struct Structured {
     std::copy(m.y.begin(), m.y.end(), m.ring.begin() + static_cast<std::ptrdiff_t>(s * m.n));
     m.ring_x[s] = m.pos_x;
     m.ring_y[s] = m.pos_y;
-    m.ring_frame[s] = static_cast<double>(io.frame);
+    m.ring_frame[s] = static_cast<double>(frame);
     ++m.slot;
-    set_diagnostics(io.diag);
-    write_output(io, lo, hi);
   }
 
   // Whether a registration reads the pyramids' full-resolution level (otherwise it is not kept).
