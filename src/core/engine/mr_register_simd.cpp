@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: Apache-2.0
 // Highway kernels of the translation registration's per-pixel sums, for every x86 target,
-// picked at run time. The terms are computed in lanes side by side; each sum stays one chain of
-// additions in its scalar loop's order (a pixel left out adds +0, which leaves unchanged a sum
-// that starts at +0 and so is never −0), so the results are the scalar loops' on every target.
+// picked at run time. The integer costs' sums stay one chain of additions in their scalar loop's
+// order, the Gauss-Newton sums run in a fixed number of chains whatever the lane count (a pixel
+// left out adds +0, which leaves unchanged a sum that starts at +0 and so is never −0), so the
+// results are the same on every target.
 #include "engine/mr_register_simd.hpp"
 
 #include <algorithm>
@@ -94,70 +95,86 @@ void IntegerCostsSimd(const float* HWY_RESTRICT p, const float* HWY_RESTRICT c, 
   }
 }
 
+// Each sum runs in kChains chains: chain j takes the pixels x − gx0 ≡ j (mod kChains), a group
+// of kChains pixels at a time in vectors of N ≤ kChains lanes (kChains/N of them). A row whose
+// width leaves a remainder first folds the vectors into per-chain totals, then adds its last
+// pixels to their chains one by one; the chains combine in one fixed tree at the end. So every
+// target (the scalar one too) adds the same numbers in the same order, and a target with 8
+// doubles does one vector addition per sum and 8 pixels.
+constexpr int kChains = 8;
+
 void LkSumsSimd(const float* HWY_RESTRICT p, const float* HWY_RESTRICT c, int w, int gx0, int gx1,
                 int gy0, int gy1, int nx, int ny, const double* HWY_RESTRICT wt, double clip,
                 double* HWY_RESTRICT s, long long& used) {
-  const hn::ScalableTag<double> dd;
+  const hn::CappedTag<double, kChains> dd;
   const hn::Rebind<float, decltype(dd)> df;
   const int N = static_cast<int>(hn::Lanes(dd));
-  constexpr int kMax = HWY_MAX_BYTES / sizeof(double);
-  HWY_ALIGN double t[6][kMax];
+  const int V = kChains / N;  // vectors a group
   const double w00 = wt[0], w10 = wt[1], w01 = wt[2], w11 = wt[3];
   const auto v00 = hn::Set(dd, w00), v10 = hn::Set(dd, w10), v01 = hn::Set(dd, w01),
              v11 = hn::Set(dd, w11), half = hn::Set(dd, 0.5), vclip = hn::Set(dd, clip);
-  double hxx = 0, hxy = 0, hyy = 0, bx = 0, by = 0, sabs = 0;
+  using Vec = hn::Vec<decltype(dd)>;
+  Vec acc[6][kChains];  // sum k, chains v·N .. v·N + N − 1 in acc[k][v]
+  for (auto& row : acc)
+    for (int v = 0; v < V; ++v) row[v] = hn::Zero(dd);
+  double total[6][kChains] = {};
+  HWY_ALIGN double lanes[kChains];
+  auto fold = [&] {
+    for (int k = 0; k < 6; ++k)
+      for (int v = 0; v < V; ++v) {
+        hn::Store(acc[k][v], dd, lanes);
+        for (int j = 0; j < N; ++j) total[k][v * N + j] += lanes[j];
+        acc[k][v] = hn::Zero(dd);
+      }
+  };
   long long n = 0;
   auto load = [&](const float* q) { return hn::PromoteTo(dd, hn::LoadU(df, q)); };
   for (int y = gy0; y < gy1; ++y) {
     const float* cr = c + static_cast<std::size_t>(y) * w;
     const float* pr = p + static_cast<std::ptrdiff_t>(y + ny) * w + nx;
     int x = gx0;
-    for (; x + N <= gx1; x += N) {
-      const auto pw =
-          hn::Add(hn::Add(hn::Add(hn::Mul(v00, load(pr + x)), hn::Mul(v10, load(pr + x + 1))),
-                          hn::Mul(v01, load(pr + x + w))),
-                  hn::Mul(v11, load(pr + x + w + 1)));
-      const auto res = hn::Sub(load(cr + x), pw);
-      const auto keep = hn::Not(hn::Gt(hn::Abs(res), vclip));
-      const auto gx = hn::Mul(half, hn::Sub(load(cr + x + 1), load(cr + x - 1)));
-      const auto gy = hn::Mul(half, hn::Sub(load(cr + x + w), load(cr + x - w)));
-      hn::Store(hn::IfThenElseZero(keep, hn::Mul(gx, gx)), dd, t[0]);
-      hn::Store(hn::IfThenElseZero(keep, hn::Mul(gx, gy)), dd, t[1]);
-      hn::Store(hn::IfThenElseZero(keep, hn::Mul(gy, gy)), dd, t[2]);
-      hn::Store(hn::IfThenElseZero(keep, hn::Mul(gx, res)), dd, t[3]);
-      hn::Store(hn::IfThenElseZero(keep, hn::Mul(gy, res)), dd, t[4]);
-      hn::Store(hn::IfThenElseZero(keep, hn::Abs(res)), dd, t[5]);
-      n += static_cast<long long>(hn::CountTrue(dd, keep));
-      for (int j = 0; j < N; ++j) {
-        hxx += t[0][j];
-        hxy += t[1][j];
-        hyy += t[2][j];
-        bx += t[3][j];
-        by += t[4][j];
-        sabs += t[5][j];
+    for (; x + kChains <= gx1; x += kChains) {
+      for (int v = 0; v < V; ++v) {
+        const int xv = x + v * N;
+        const auto pw =
+            hn::Add(hn::Add(hn::Add(hn::Mul(v00, load(pr + xv)), hn::Mul(v10, load(pr + xv + 1))),
+                            hn::Mul(v01, load(pr + xv + w))),
+                    hn::Mul(v11, load(pr + xv + w + 1)));
+        const auto res = hn::Sub(load(cr + xv), pw);
+        const auto keep = hn::Not(hn::Gt(hn::Abs(res), vclip));
+        const auto gx = hn::Mul(half, hn::Sub(load(cr + xv + 1), load(cr + xv - 1)));
+        const auto gy = hn::Mul(half, hn::Sub(load(cr + xv + w), load(cr + xv - w)));
+        acc[0][v] = hn::Add(acc[0][v], hn::IfThenElseZero(keep, hn::Mul(gx, gx)));
+        acc[1][v] = hn::Add(acc[1][v], hn::IfThenElseZero(keep, hn::Mul(gx, gy)));
+        acc[2][v] = hn::Add(acc[2][v], hn::IfThenElseZero(keep, hn::Mul(gy, gy)));
+        acc[3][v] = hn::Add(acc[3][v], hn::IfThenElseZero(keep, hn::Mul(gx, res)));
+        acc[4][v] = hn::Add(acc[4][v], hn::IfThenElseZero(keep, hn::Mul(gy, res)));
+        acc[5][v] = hn::Add(acc[5][v], hn::IfThenElseZero(keep, hn::Abs(res)));
+        n += static_cast<long long>(hn::CountTrue(dd, keep));
       }
     }
+    if (x < gx1) fold();
     for (; x < gx1; ++x) {
+      const int j = (x - gx0) % kChains;
       const double pw = w00 * pr[x] + w10 * pr[x + 1] + w01 * pr[x + w] + w11 * pr[x + w + 1];
       const double res = static_cast<double>(cr[x]) - pw;
       if (std::fabs(res) > clip) continue;
       const double gx = 0.5 * (static_cast<double>(cr[x + 1]) - cr[x - 1]);
       const double gy = 0.5 * (static_cast<double>(cr[x + w]) - cr[x - w]);
-      hxx += gx * gx;
-      hxy += gx * gy;
-      hyy += gy * gy;
-      bx += gx * res;
-      by += gy * res;
-      sabs += std::fabs(res);
+      total[0][j] += gx * gx;
+      total[1][j] += gx * gy;
+      total[2][j] += gy * gy;
+      total[3][j] += gx * res;
+      total[4][j] += gy * res;
+      total[5][j] += std::fabs(res);
       ++n;
     }
   }
-  s[0] = hxx;
-  s[1] = hxy;
-  s[2] = hyy;
-  s[3] = bx;
-  s[4] = by;
-  s[5] = sabs;
+  fold();
+  for (int k = 0; k < 6; ++k) {
+    const double* t = total[k];
+    s[k] = ((t[0] + t[1]) + (t[2] + t[3])) + ((t[4] + t[5]) + (t[6] + t[7]));
+  }
   used = n;
 }
 

@@ -15,8 +15,9 @@ void integer_costs(const float* p, const float* c, int w, int h, int gx, int iy,
 /// The Gauss-Newton sums of one iteration over rows [gy0, gy1) and columns [gx0, gx1): at each
 /// pixel the residual res = c(x) − (bilinear prev at x + (nx, ny) with weights w00, w10, w01,
 /// w11) and the central gradients gx, gy of c; a pixel whose |res| exceeds clip is left out.
-/// s[0..6) = Σ gx², Σ gx·gy, Σ gy², Σ gx·res, Σ gy·res, Σ |res| (each summed in pixel order,
-/// from 0); `used` counts the pixels kept. O(pixels).
+/// s[0..6) = Σ gx², Σ gx·gy, Σ gy², Σ gx·res, Σ gy·res, Σ |res| (each in 8 chains of the
+/// columns x − gx0 mod 8 combined in a fixed tree, the same on every SIMD target); `used`
+/// counts the pixels kept. O(pixels).
 void lk_sums(const float* p, const float* c, int w, int gx0, int gx1, int gy0, int gy1, int nx,
              int ny, const double* weights, double clip, double* s, long long& used) noexcept;
 
