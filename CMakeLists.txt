@@ -153,7 +153,7 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/irnucConfig.cmake ${CMAKE_CURRENT_BINA
 # pkg-config files: irnuc (core + io), with video irnuc-video, with the job layer
 # irnuc-pipeline. Static archives carry no dependencies of their own, so theirs are public
 # (Requires/Libs); a shared build keeps them private (needed only for `pkg-config --static`).
-set(IRNUC_PC_CORE_DEPS "libtiff-4 libpng libhwy")
+set(IRNUC_PC_CORE_DEPS "libtiff-4 libpng libhwy libhwy-contrib")
 set(IRNUC_PC_VIDEO_DEPS "libavformat libavcodec libswscale libavutil")
 set(IRNUC_PC_PIPELINE_DEPS "fmt")  # nlohmann_json is header-only and used by no public header
 if(BUILD_SHARED_LIBS)

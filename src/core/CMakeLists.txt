@@ -48,7 +48,7 @@ irnuc_core_room(metrics SOURCES metrics/metrics.cpp metrics/ghost_metrics.cpp)
 # The Highway kernels dispatch at run time over the x86 targets; foreach_target.h re-includes the
 # SIMD source by its path from src/core, which is on the include path above.
 find_package(hwy REQUIRED)
-target_link_libraries(irnuc_core_engine PRIVATE hwy::hwy)
+target_link_libraries(irnuc_core_engine PRIVATE hwy::hwy hwy::hwy_contrib)
 # SIMD and scalar kernels agree bit for bit only if the compiler fuses no multiply-adds.
 set_source_files_properties(engine/kalman_kernel.cpp engine/kalman_kernel_simd.cpp
   engine/gaussian_simd.cpp engine/rival_filters.cpp engine/mr_register_simd.cpp
@@ -62,4 +62,4 @@ endforeach()
 irnuc_add_library(irnuc_core core irnuc ${objects})
 target_compile_features(irnuc_core PUBLIC cxx_std_20)
 target_link_libraries(irnuc_core PUBLIC Threads::Threads)
-target_link_libraries(irnuc_core PRIVATE hwy::hwy)
+target_link_libraries(irnuc_core PRIVATE hwy::hwy hwy::hwy_contrib)

@@ -69,8 +69,8 @@ TEST(RegistrationSums, MatchTheNaiveLoopAndAreTheSameOnEveryTarget) {
           std::vector<Sums> got(targets.size());
           for (std::size_t t = 0; t < targets.size(); ++t) {
             ASSERT_TRUE(detail::kalman_force_simd_target(targets[t]));
-            detail::lk_sums(p.data(), c.data(), w, gx0, gx1, gy0, gy1, nx, ny, wt, clip,
-                            got[t].s, got[t].used);
+            detail::lk_sums(p.data(), c.data(), w, gx0, gx1, gy0, gy1, nx, ny, wt, clip, got[t].s,
+                            got[t].used);
           }
           detail::kalman_force_simd_target("");
           const std::string at = std::to_string(w) + "x" + std::to_string(h) + " shift " +

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <limits>
 
 #include "engine/rival_filters.hpp"
 
@@ -153,14 +155,36 @@ void line_samples(const float* y, int w, int h, bool columns, int r, int step, f
 }
 
 void line_medians(const float* samples, int count, int i0, int i1, std::vector<float>& tmp,
-                  float* med, float* scale, float* se) {
+                  const hwy::Sorter& sort, float* med, float* scale, float* se) {
   const auto n = static_cast<std::size_t>(count);
   for (int i = i0; i < i1; ++i) {
     const float* v = samples + static_cast<std::size_t>(i) * n;
-    tmp.assign(v, v + n);
-    const float m = median_inplace(tmp.data(), n);
-    for (float& t : tmp) t = std::fabs(t - m);
-    const float s = 1.4826f * median_inplace(tmp.data(), n);
+    float m = 0, mad = 0;
+    if (n > 0) {
+      tmp.assign(v, v + n);
+      sort(tmp.data(), n, hwy::SortAscending());
+      // The median is element n/2 of the sorted line, as median_inplace's. The deviations
+      // |t − m| grow outward from it on both sides (a rounded subtraction is monotone), so
+      // merging the two sides in order reaches the n/2-th smallest deviation, the MAD.
+      const auto k = static_cast<std::ptrdiff_t>(n / 2);
+      m = tmp[static_cast<std::size_t>(k)];
+      std::ptrdiff_t lo = k - 1, hi = k;
+      const auto end = static_cast<std::ptrdiff_t>(n);
+      for (std::ptrdiff_t c = 0; c <= k; ++c) {
+        const float dl = lo >= 0 ? std::fabs(tmp[static_cast<std::size_t>(lo)] - m)
+                                 : std::numeric_limits<float>::infinity();
+        const float dh = hi < end ? std::fabs(tmp[static_cast<std::size_t>(hi)] - m)
+                                  : std::numeric_limits<float>::infinity();
+        if (dl < dh) {
+          mad = dl;
+          --lo;
+        } else {
+          mad = dh;
+          ++hi;
+        }
+      }
+    }
+    const float s = 1.4826f * mad;
     med[i] = m;
     scale[i] = s;
     // Floored so that a constant line is not infinitely certain.
@@ -191,7 +215,8 @@ void measure_line_profile(const float* y, int w, int h, bool columns, int r, int
                           float* med, float* se, float* scale, float* cmean, float* cse) {
   const int lines = columns ? w : h, count = line_samples_count(w, h, columns, step);
   line_samples(y, w, h, columns, r, step, samples, acc);
-  line_medians(samples, count, 0, lines, tmp, med, scale, se);
+  const hwy::Sorter sort;
+  line_medians(samples, count, 0, lines, tmp, sort, med, scale, se);
   const float floor = line_scale_floor(scale, lines, tmp);
   line_clipped_means(samples, count, 0, lines, med, scale, floor, cmean, cse);
 }

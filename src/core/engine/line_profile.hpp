@@ -6,6 +6,8 @@
 #include <cstddef>
 #include <vector>
 
+#include <hwy/contrib/sort/vqsort.h>
+
 namespace irnuc::detail {
 
 /// One family of lines (the columns, or the rows) of a frame and what they have shown.
@@ -60,10 +62,12 @@ void line_samples(const float* y, int w, int h, bool columns, int r, int step, f
 int line_samples_count(int w, int h, bool columns, int step);
 /// Lines [i0, i1) of the samples (`count` per line): the median into med, the robust standard
 /// deviation (1.4826 · MAD) into scale and the median's standard error (1.2533 · scale / √n,
-/// at least 1e-3) into se, DN. tmp is scratch (count reserved: none allocated). Cost
-/// O((i1 − i0)·count).
+/// at least 1e-3) into se, DN. tmp is scratch (count reserved: none allocated); sort is one
+/// thread's sorter (Highway's vectorised quicksort: a line is sorted once, and the MAD is then
+/// read by walking out from the median, the values nth_element would give at half the cost).
+/// Cost O((i1 − i0)·count·log count).
 void line_medians(const float* samples, int count, int i0, int i1, std::vector<float>& tmp,
-                  float* med, float* scale, float* se);
+                  const hwy::Sorter& sort, float* med, float* scale, float* se);
 /// Lines [i0, i1): the mean of the samples clipped to med ± 2.5·s into cmean and its standard
 /// error (1.2533 · s / √n, at least 1e-3) into cse, with s the line's scale but at least
 /// `floor` (the lines' median scale: a line of a flat, quantised scene has a MAD of 0 and would

@@ -501,6 +501,7 @@ struct Structured {
     double prof_amp_col = 0, prof_amp_row = 0;  // their RMS, DN
     std::vector<float> prof_med, prof_se, prof_scale, prof_mean, prof_mean_se, prof_samples;
     std::vector<std::vector<float>> prof_tmp;  // per worker
+    std::vector<hwy::Sorter> prof_sort;        // per worker
     std::vector<double> prof_acc;
     std::vector<float> reg_key;   // the key frame's registration image
     std::vector<float> reg_taps;  // the registration blur's Gaussian taps
@@ -765,6 +766,7 @@ struct Structured {
     row_sums.assign(5 * static_cast<std::size_t>(m.w) * (pool ? pool->size() : 1), 0.0);
     m.prof_tmp.resize(pool ? pool->size() : 1);
     for (auto& t : m.prof_tmp) t.reserve(lines);
+    m.prof_sort.resize(m.prof_tmp.size());
     m.pyr_key.build(m.reg_key.data(), m.w, m.h, m.levels);
     m.pyr_cur.build(m.reg_key.data(), m.w, m.h, m.levels);
     m.pyr_pair.build(m.reg_key.data(), m.w, m.h, m.levels);
@@ -1675,7 +1677,8 @@ struct Structured {
       const int chunks = (lines + kProfileLines - 1) / kProfileLines;
       auto medians = [&](int c, int who) noexcept {
         line_medians(m.prof_samples.data(), count, c * kProfileLines,
-                     std::min(lines, (c + 1) * kProfileLines), m.prof_tmp[who], m.prof_med.data(),
+                     std::min(lines, (c + 1) * kProfileLines), m.prof_tmp[who],
+                     m.prof_sort[static_cast<std::size_t>(who)], m.prof_med.data(),
                      m.prof_scale.data(), m.prof_se.data());
       };
       over_tasks(chunks, medians);
