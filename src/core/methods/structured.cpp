@@ -472,7 +472,7 @@ struct Structured {
                 32u * static_cast<std::uint64_t>(bands) +
                 40u * static_cast<std::uint64_t>(w) * threads +
                 4u * (static_cast<std::uint64_t>(w) + h) * threads + 65536u +
-                3u * sizeof(double) * (kLineBand + 2u) * (static_cast<std::uint64_t>(w) + h) +
+                4u * sizeof(double) * (kLineBand + 2u) * (static_cast<std::uint64_t>(w) + h) +
                 shading_bytes(w, h, shading_cell_of(w, h, p.shading_cell)),
             plane_bytes(w, h, 4 * sizeof(float))};
   }
@@ -516,7 +516,7 @@ struct Structured {
     std::vector<float> sample;            // residual subsample for its robust scale
     std::vector<double> csum, ccnt, rsum, rcnt;
     std::vector<float> csum_f, ccnt_f;     // the column sums as they accumulate
-    std::vector<double> line_work;         // line-solve's factorisation
+    std::vector<double> line_work[2];      // line-solve's factorisations (columns, rows)
     std::vector<double> blk_sum, blk_cnt;  // the pair's residual summed over 8x8 blocks
     std::vector<double> shade_work;        // the shading solve's factorisation
     std::vector<float> shade_prev;         // the shading's nodes before this pair
@@ -726,7 +726,8 @@ struct Structured {
       m.shade_work.reserve(kk * kk + kk);
       m.shade_prev.assign(kk, 0.0f);
     }
-    m.line_work.reserve(static_cast<std::size_t>(std::max(m.w, m.h)) * (kLineBand + 2));
+    for (auto& lw : m.line_work)
+      lw.reserve(static_cast<std::size_t>(std::max(m.w, m.h)) * (kLineBand + 2));
     for (auto* v : {&m.reg_key, &m.y_key, &m.y, &m.zj, &m.e, &m.applied, &m.smooth, &m.sub,
                     &m.slope_x, &m.slope_y, &m.wt})
       v->assign(m.n, 0);
@@ -1069,15 +1070,20 @@ struct Structured {
       // pixels; the offsets are the system's solution.
       const double keep = 1.0 - 1.0 / p.line_memory;
       auto solve = [&](LineSystem& sys, std::vector<float>& est, const std::vector<double>& mean,
-                       const std::vector<double>& cnt, int d, int len, int across) {
+                       const std::vector<double>& cnt, int d, int len, int across,
+                       std::vector<double>& work) noexcept {
         if (std::abs(d) > sys.band) return;
         sys.decay(keep);
         for (int x = 0; x < len; ++x)
           if (cnt[x] >= 0.1 * across) sys.add(x, d, mean[x] + est[x] - est[x + d], cnt[x] / across);
-        if (solve_now && !sys.solve(est.data(), kLineRidge, m.line_work)) sys.clear();
+        if (solve_now && !sys.solve(est.data(), kLineRidge, work)) sys.clear();
       };
-      if (cols && novel) solve(L.sys_col, L.col, cm, m.ccnt, dx, w, h);
-      if (rows && novel) solve(L.sys_row, L.row, rm, m.rcnt, dy, h, w);
+      // The two families' systems are independent: one task each.
+      auto family = [&](int t, int) noexcept {
+        if (t == 0 && cols && novel) solve(L.sys_col, L.col, cm, m.ccnt, dx, w, h, m.line_work[0]);
+        if (t == 1 && rows && novel) solve(L.sys_row, L.row, rm, m.rcnt, dy, h, w, m.line_work[1]);
+      };
+      over_tasks(2, family);
     } else {
       if (cols)
         for (int x = 0; x < w; ++x)
