@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "engine/line_profile.hpp"
+#include "engine/rival_filters.hpp"
 
 using namespace irnuc::detail;
 
@@ -225,4 +226,35 @@ TEST(LineProfile, ForgettingFollowsADrift) {
   // sum 40·3/4 − 10 = 20 over 4 frames: 5 (line 0), and −5 (line 1).
   EXPECT_NEAR(L.sum[0] / L.count, 5.0, 1e-4);
   EXPECT_NEAR(L.msum[1] / L.count, -5.0, 1e-4);
+}
+
+TEST(LineProfile, MediansAndSpreadsAreNthElementsOnesWithTiesAndAnyCount) {
+  // line_medians sorts each line once and reads the MAD outward from the median: the values
+  // must be those of two nth_element medians (median_inplace), also with ties (quantised
+  // samples), -0 and +0, an even or odd count and one sample.
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int> q(-6, 6);
+  std::normal_distribution<float> nd(0.0f, 20.0f);
+  const hwy::Sorter sort;
+  for (int count : {1, 2, 3, 8, 31, 255, 256}) {
+    const int lines = 9;
+    std::vector<float> samples(static_cast<std::size_t>(count) * lines);
+    for (int i = 0; i < lines; ++i)
+      for (int k = 0; k < count; ++k)
+        samples[static_cast<std::size_t>(i) * count + k] =
+            i % 3 == 0 ? static_cast<float>(q(rng))
+                       : (i % 3 == 1 ? nd(rng) : (k % 2 ? -0.0f : 0.0f));
+    std::vector<float> tmp, med(lines), scale(lines), se(lines);
+    tmp.reserve(static_cast<std::size_t>(count));
+    line_medians(samples.data(), count, 0, lines, tmp, sort, med.data(), scale.data(), se.data());
+    for (int i = 0; i < lines; ++i) {
+      std::vector<float> v(samples.begin() + static_cast<std::ptrdiff_t>(i) * count,
+                           samples.begin() + static_cast<std::ptrdiff_t>(i + 1) * count);
+      const float m = median_inplace(v.data(), v.size());
+      for (float& t : v) t = std::fabs(t - m);
+      const float s = 1.4826f * median_inplace(v.data(), v.size());
+      EXPECT_EQ(med[i], m) << "count " << count << ", line " << i;
+      EXPECT_EQ(scale[i], s) << "count " << count << ", line " << i;
+    }
+  }
 }

@@ -4,8 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstddef>
-#include <limits>
 
 #include "engine/rival_filters.hpp"
 
@@ -163,26 +161,7 @@ void line_medians(const float* samples, int count, int i0, int i1, std::vector<f
     if (n > 0) {
       tmp.assign(v, v + n);
       sort(tmp.data(), n, hwy::SortAscending());
-      // The median is element n/2 of the sorted line, as median_inplace's. The deviations
-      // |t − m| grow outward from it on both sides (a rounded subtraction is monotone), so
-      // merging the two sides in order reaches the n/2-th smallest deviation, the MAD.
-      const auto k = static_cast<std::ptrdiff_t>(n / 2);
-      m = tmp[static_cast<std::size_t>(k)];
-      std::ptrdiff_t lo = k - 1, hi = k;
-      const auto end = static_cast<std::ptrdiff_t>(n);
-      for (std::ptrdiff_t c = 0; c <= k; ++c) {
-        const float dl = lo >= 0 ? std::fabs(tmp[static_cast<std::size_t>(lo)] - m)
-                                 : std::numeric_limits<float>::infinity();
-        const float dh = hi < end ? std::fabs(tmp[static_cast<std::size_t>(hi)] - m)
-                                  : std::numeric_limits<float>::infinity();
-        if (dl < dh) {
-          mad = dl;
-          --lo;
-        } else {
-          mad = dh;
-          ++hi;
-        }
-      }
+      sorted_median_mad(tmp.data(), n, m, mad);
     }
     const float s = 1.4826f * mad;
     med[i] = m;

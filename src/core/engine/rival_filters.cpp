@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <limits>
 
 #include <hwy/highway.h>
 
@@ -238,6 +240,28 @@ float median_inplace(float* v, std::size_t n) noexcept {
   float* mid = v + n / 2;
   std::nth_element(v, mid, v + n);
   return *mid;
+}
+
+void sorted_median_mad(const float* s, std::size_t n, float& median, float& mad) noexcept {
+  median = mad = 0.0f;
+  if (n == 0) return;
+  // The deviations grow outward from the median on both sides (a rounded subtraction is
+  // monotone), so merging the two sides in order reaches the n/2-th smallest.
+  const auto k = static_cast<std::ptrdiff_t>(n / 2), end = static_cast<std::ptrdiff_t>(n);
+  const float m = s[k];
+  std::ptrdiff_t lo = k - 1, hi = k;
+  for (std::ptrdiff_t c = 0; c <= k; ++c) {
+    const float dl = lo >= 0 ? std::fabs(s[lo] - m) : std::numeric_limits<float>::infinity();
+    const float dh = hi < end ? std::fabs(s[hi] - m) : std::numeric_limits<float>::infinity();
+    if (dl < dh) {
+      mad = dl;
+      --lo;
+    } else {
+      mad = dh;
+      ++hi;
+    }
+  }
+  median = m;
 }
 
 }  // namespace irnuc::detail

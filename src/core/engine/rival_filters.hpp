@@ -55,4 +55,9 @@ void local_variance(const AnyConstView& in, float* var, int r, double* colsum,
 /// Median of v[0..n) (upper median for even n); reorders v. O(n) average.
 float median_inplace(float* v, std::size_t n) noexcept;
 
+/// The median of ascending s[0..n) (element n/2, as median_inplace's) into `median` and the
+/// median of the deviations |s − median| (the MAD, the n/2-th smallest, as median_inplace of
+/// them would give) into `mad`; both 0 for n = 0. O(n) on the sorted values.
+void sorted_median_mad(const float* s, std::size_t n, float& median, float& mad) noexcept;
+
 }  // namespace irnuc::detail
