@@ -196,7 +196,13 @@ SavedState parse_state(const std::string& path, const unsigned char* d, std::uin
       if (type != "f32" && type != "f64")
         throw fail("state block '" + p.name + "' has unknown type '" + type + "'");
       p.f64 = type == "f64";
-      p.count = b.at("count").get<std::uint64_t>();
+      // Only a whole number is a count: a float (1e300, 2.5) or a negative one is refused here,
+      // before a conversion that would be undefined or wrap.
+      const auto& count = b.at("count");
+      if (!count.is_number_unsigned())
+        throw fail("state block '" + p.name + "' has count " + count.dump() +
+                   ", not a whole number of values");
+      p.count = count.get<std::uint64_t>();
       const std::uint64_t bytes_each = p.f64 ? 8 : 4;
       if (p.count > body / bytes_each || p.count * bytes_each > body - need)
         throw fail("truncated state file: block '" + p.name + "' declares " +

@@ -230,9 +230,16 @@ GhostSidecar read_ghost_sidecar(const std::string& truth_path) {
   if (!j.contains("ghost")) return g;
   const auto& gh = j["ghost"];
   g.present = true;
-  g.stare_start = gh.at("stare_start").get<long long>();
-  g.leave = gh.at("leave").get<long long>();
-  g.resume = gh.at("resume").get<long long>();
+  // Frame indices must be whole numbers: converting a float such as 1e300 would be undefined.
+  auto index = [&](const char* key) -> long long {
+    if (!gh.is_object() || !gh.contains(key) || !gh[key].is_number_integer())
+      throw DataError(std::string("'ghost.") + key + "' is missing or not a whole number",
+                      {meta, -1});
+    return gh[key].get<long long>();
+  };
+  g.stare_start = index("stare_start");
+  g.leave = index("leave");
+  g.resume = index("resume");
   auto r = open_sequence(truth_path + ".ghost.npy");
   AnyConstView v;
   if (!r->next(v) || v.type != PixelType::u8)

@@ -170,3 +170,26 @@ TEST_F(UntrustedCli, EvaluateAndCompareRefuseAnAllNanTruthAsData) {
     EXPECT_FALSE(fs::exists(dir / "m.csv")) << args;
   }
 }
+
+// The ghost sidecar beside a truth names frames; one that is a float (1e300, whose conversion
+// to an integer is undefined), a fraction or text is refused as data naming the sidecar.
+TEST_F(UntrustedCli, CompareRefusesAGhostSidecarWhoseFramesAreNotWholeNumbers) {
+  ASSERT_EQ(run("simulate --scenario ghost --size 24x24 --frames 12 --ghost-stare-start 2 "
+                "--ghost-leave 5 --ghost-resume 8 -o raw.npy --truth truth.npy")
+                .status,
+            0);
+  const std::string good = slurp(dir / "truth.npy.json");
+  const std::string key = "\"leave\": 5";
+  const std::size_t at = good.find(key);
+  ASSERT_NE(at, std::string::npos) << good;
+  for (const std::string bad : {"1e300", "5.5", "\"5\"", "null"}) {
+    std::string text = good;
+    text.replace(at, key.size(), "\"leave\": " + bad);
+    std::ofstream(dir / "truth.npy.json") << text;
+    const CliRun r = run("compare raw.npy --truth truth.npy --methods highpass --csv m.csv");
+    EXPECT_EQ(r.status, 2) << bad << "\n" << r.err;
+    EXPECT_NE(r.err.find("truth.npy.json"), std::string::npos) << bad << ": " << r.err;
+    EXPECT_NE(r.err.find("ghost.leave"), std::string::npos) << bad << ": " << r.err;
+    EXPECT_FALSE(fs::exists(dir / "m.csv")) << bad;
+  }
+}

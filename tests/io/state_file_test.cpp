@@ -112,6 +112,26 @@ TEST(StateFile, RefusesDamagedFiles) {
   tail.push_back(0);
   expect_data_error(variant("tail.irnuc", tail), "trailing");
 
+  // A block count that is not a whole number, in a header that is otherwise valid (its length
+  // and the checksum made right again): refused by name, not converted (1e300 to an integer is
+  // undefined behaviour; the fuzzer found it).
+  const std::string text(bytes.begin(), bytes.end());
+  std::uint32_t jlen = 0;
+  std::memcpy(&jlen, bytes.data() + 28, 4);
+  const std::size_t at = text.find("\"count\":");
+  ASSERT_NE(at, std::string::npos);
+  const std::size_t num = at + 8, num_end = text.find_first_of(",}", num);
+  for (const std::string bad : {"1e300", "-3", "2.5", "18446744073709551616", "\"9\""}) {
+    std::vector<unsigned char> b(bytes.begin(), bytes.begin() + num);
+    b.insert(b.end(), bad.begin(), bad.end());
+    b.insert(b.end(), bytes.begin() + num_end, bytes.end());
+    const auto len = static_cast<std::uint32_t>(jlen + bad.size() - (num_end - num));
+    std::memcpy(b.data() + 28, &len, 4);
+    const std::uint32_t crc = iotest::crc32(b.data(), b.size() - 4);
+    std::memcpy(b.data() + b.size() - 4, &crc, 4);
+    expect_data_error(variant("blocks.irnuc", b), "not a whole number");
+  }
+
   // A NaN written with a valid checksum (a buggy writer, not a damaged disk).
   SavedState s = some_state(3);
   for (auto& p : s.planes)
