@@ -55,7 +55,8 @@ def main():
     data = REPO.parent / "shared" / "data"
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--data", default=str(data if data.is_dir() else "/work/shared/data"))
-    ap.add_argument("--methods", default="structured,kalman-robust")
+    ap.add_argument("--methods", default="structured,kalman-robust",
+                    help="comma-separated; name:k=v:... sets a method's parameters")
     a = ap.parse_args()
     folder = pathlib.Path(a.data) / "lynred"
     if not folder.is_dir() or not irnuc.has_video:
@@ -67,7 +68,10 @@ def main():
         rows = [("raw", raw[first:], 0.0)]
         for method in a.methods.split(","):
             t = time.time()
-            out, _ = irnuc.correct(raw, method)
+            # "name:k=v:k=v" sets parameters (snake_case), as compare's method lists do.
+            name_, *kvs = method.split(":")
+            out, _ = irnuc.correct(raw, name_, **{k: float(v) for k, v in
+                                                  (kv.split("=") for kv in kvs)})
             rows.append((method, out[first:], time.time() - t))
         for method, frames, secs in rows:
             c, b, r = measures(frames)

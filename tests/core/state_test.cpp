@@ -365,6 +365,7 @@ TEST(StateLoad, NotStartedStatesAreBoundedAndLoadLikeFresh) {
     for (const StatePlane& p : fresh.planes) {
       // two-point's planes are its calibration: a different one is a different corrector.
       if (m.needs_calibration) break;
+      if (p.size() == 0) continue;  // a block of what is off (structured's zoom) holds nothing
       for (double v : {-3e38, 1e30, 7.0}) {
         SavedState bad = fresh;
         set_block(bad, p.name, p.size() - 1, v);

@@ -248,26 +248,39 @@ TEST(Structured, RarePairsTeachNothing) {
   EXPECT_EQ(gated.max_change, 0.0);
 }
 
-TEST(Structured, SavedStateContinuesBitForBit) {
-  const SimulationParams p = sim_params(Motion::pan, false, 160);
+// Runs p, saves the state after frame `at`, restores it into a second corrector and checks
+// that both give the same output bit for bit from then on. Returns the frames whose
+// diagnostic `count` was 1 (empty: none counted).
+int resumes_bit_for_bit(const SimulationParams& p, const ParamMap& mp, long long at,
+                        const char* count = "") {
   Simulator sim(p);
-  auto a = make_corrector("structured", p.width, p.height, ParamMap{});
+  auto a = make_corrector("structured", p.width, p.height, mp);
   Frame<float> t(p.width, p.height), oa(p.width, p.height), ob(p.width, p.height);
   Frame<std::uint16_t> raw(p.width, p.height);
   std::unique_ptr<Corrector> b;
   long long k = 0;
+  int counted = 0;
   while (sim.next(t.view(), raw.view())) {
     const AnyConstView in(ConstView<std::uint16_t>(raw.view()));
     a->process(in, oa.view());
-    if (k == 100) b = restore_corrector(a->save_state());
-    if (b && k > 100) {
+    if (*count) counted += a->diagnostics().get(count) == 1;
+    if (k == at) b = restore_corrector(a->save_state());
+    if (b && k > at) {
       b->process(in, ob.view());
       for (int y = 0; y < p.height; ++y)
-        for (int x = 0; x < p.width; ++x) ASSERT_EQ(oa(x, y), ob(x, y)) << "frame " << k;
+        for (int x = 0; x < p.width; ++x) {
+          EXPECT_EQ(oa(x, y), ob(x, y)) << "frame " << k;
+          if (oa(x, y) != ob(x, y)) return counted;
+        }
     }
     ++k;
   }
-  ASSERT_TRUE(b);
+  EXPECT_TRUE(b);
+  return counted;
+}
+
+TEST(Structured, SavedStateContinuesBitForBit) {
+  resumes_bit_for_bit(sim_params(Motion::pan, false, 160), {}, 100);
 }
 
 TEST(Structured, BadPixelsKeepTheirGrain) {
@@ -501,4 +514,37 @@ TEST(Structured, ShadingAndBandsAreSolvedNotDiffused) {
   EXPECT_LT(last10(both.out_rmse), 0.25 * last10(both.in_rmse));
   EXPECT_LT(last10(both.out_rmse), 0.7 * last10(lines.out_rmse));
   EXPECT_LT(last10(lines.out_rmse), 0.6 * last10(neither.out_rmse));
+}
+
+// zoom: on a zoom (magnification changing about the centre) the zoom pairs take out most of
+// the pixel pattern, which the translation pairs cannot touch; a perfect camera under every
+// motion stays at its noise, and a pan's output is what it is without zoom.
+// At 160x120 the synthetic scene's temporal differences are too faint to register a zoom
+// (the zoom evidence stays above 0.75): the zoom runs are 320x240.
+SimulationParams zoom_params(long long frames) {
+  SimulationParams p = test::sim14(320, 240, frames, 0.08, 250, 8);
+  p.motion = Motion::zoom;
+  p.seed = 5;
+  return p;
+}
+
+TEST(Structured, ZoomPairsLearnTheGrainOfAZoomAndNothingElse) {
+  const ParamMap zoom{{"zoom", 1}};
+  const StRun off = run(zoom_params(200));
+  const StRun on = run(zoom_params(200), zoom);
+  EXPECT_GT(last10(off.out_rmse), 0.95 * last10(off.in_rmse));  // translation pairs: none
+  EXPECT_LT(last10(on.out_rmse), 0.8 * last10(on.in_rmse));
+  for (Motion mo :
+       {Motion::pan, Motion::slow, Motion::stopgo, Motion::jitter, Motion::zoom, Motion::still}) {
+    const StRun r = run(sim_params(mo, true, 240), zoom);
+    EXPECT_LE(r.out_rmse[0], r.in_rmse[0] + 1e-3) << motion_name(mo);
+    EXPECT_LE(last10(r.out_rmse), 1.25 * last10(r.in_rmse)) << motion_name(mo);
+  }
+  const StRun pan_off = run(sim_params(Motion::pan, false, 160));
+  const StRun pan_on = run(sim_params(Motion::pan, false, 160), zoom);
+  EXPECT_EQ(pan_off.out_rmse, pan_on.out_rmse);
+}
+
+TEST(Structured, ZoomStateContinuesBitForBit) {
+  EXPECT_GT(resumes_bit_for_bit(zoom_params(100), {{"zoom", 1}}, 50, "zoom-paired"), 40);
 }

@@ -16,6 +16,7 @@
 #include "engine/mr_register.hpp"
 #include "engine/rival_filters.hpp"
 #include "engine/shading_solve.hpp"
+#include "engine/similarity_register.hpp"
 #include "engine/widen_simd.hpp"
 #include "framework/behind_worker.hpp"
 #include "framework/pixel_dispatch.hpp"
@@ -57,6 +58,7 @@ struct StructuredParams {
   double evidence = 0.95;
   double max_spread = 1.0;
   double key_shift = 8;
+  bool zoom = false;
   int min_pairs = 8;
   double min_pair_share = 0.04;
   bool residual_shift = true;
@@ -189,6 +191,11 @@ struct StructuredParams {
                    "it: the shading learns only from such long baselines (shading-shift), and the "
                    "suite's stop-and-go gains most (image 101: 117 DN against 182 at 0, a perfect "
                    "camera 8.1 and 8.0 DN); 0 disables")
+              .flag("zoom", &P::zoom,
+                    "learn the pixel grain also from frame pairs related by a scale about the "
+                    "centre (a zoom, or motion along the optical axis), registered on temporal "
+                    "differences y_k - y_(k-8), in which the fixed pattern cancels: each column "
+                    "and each row gets its own whole-pixel shift; keeps 17 frames")
               .add("min-pairs", &P::min_pairs, 1, 100000,
                    "pairs each estimate must have learnt from before any correction is applied")
               .add("min-pair-share", &P::min_pair_share, 0, 1,
@@ -264,10 +271,13 @@ struct StructuredParams {
 struct StructuredFrameInfo {
   double dx = 0, dy = 0, shift_error = 0;  // lag-1 registration: cur(x) ≈ prev(x + d)
   double pair_lag = 0, pair_dx = 0, pair_dy = 0;
-  bool paired = false;      // learnt from a buffered frame or the key frame
-  bool key_paired = false;  // learnt from the key frame
-  bool tracked = false;     // registered to the key frame (frame 0: the origin)
-  double residual = 0;      // robust std of the pair's residual, DN
+  bool paired = false;       // learnt from a buffered frame or the key frame
+  bool key_paired = false;   // learnt from the key frame
+  bool tracked = false;      // registered to the key frame (frame 0: the origin)
+  bool zoom_paired = false;  // learnt from a zoom pair (zoom)
+  double zoom_scale = 1;     // the zoom pair's scale over its longest gap (1: none)
+  double zoom_evidence = 1;  // its registered residual over the residual unregistered
+  double residual = 0;       // robust std of the pair's residual, DN
 };
 
 // One independent estimate of the parts (two learn from alternate pairs).
@@ -281,8 +291,10 @@ struct Learner {
   std::vector<double> view = std::vector<double>(12, 0.0);
   double sys_pairs = 0;  // new views the line and shading systems took (solve-every)
   std::vector<float> shade_nodes, shade;  // the shading's nodes, and rendered (not saved)
-  std::vector<float> alpha;  // relative gain deviation: y = S + alpha·(S − level) + offsets
+  std::vector<float> alpha;   // relative gain deviation: y = S + alpha·(S − level) + offsets
+  std::vector<float> zcount;  // zoom: the pairs each pixel took part in (its rate's memory)
   double pairs = 0;
+  double zpairs = 0;  // zoom pairs learnt (they teach the grain only)
 };
 
 // Wiener weight of the mean of two independent estimates a, b of one part: the covariance of a
@@ -383,6 +395,15 @@ constexpr DiagnosticSpec kStructuredDiagnostics[] = {
       0.5, 0.5, 1}},
     {"key-paired", "0 or 1", "1 when the key-frame pair (key-shift) was learnt from", "learning",
      "What the frame taught"},
+    {"zoom-paired", "0 or 1", "1 when a zoom pair (zoom) was learnt from", "learning",
+     "What the frame taught"},
+    {"zoom-scale", "1",
+     "scale of this frame over the frame 8 before, registered on temporal differences (zoom; 1 "
+     "when not measured)",
+     "zoom", "Registered zoom"},
+    {"zoom-evidence", "1",
+     "that registration's robust residual over the temporal differences' residual unregistered "
+     "(zoom; a zoom pair teaches below 0.6)"},
     {"pair-lag", "frames", "frames between this frame and its buffered pair", "pair",
      "The buffered pair"},
     {"pair-dx", "px", "registered displacement of the pair, x", "pair", "The buffered pair"},
@@ -464,7 +485,9 @@ struct Structured {
     return 3u * sizeof(double) * (k * l) * (k * l + 1);
   }
   static WorkingBytes working_bytes(int w, int h, const Params& p) {
-    const std::uint64_t planes = static_cast<std::uint64_t>(p.buffer) + 6u + 12u + 4u + 2u + 2u;
+    // zoom: its history, the two learners' counts and two pyramids of differences.
+    const std::uint64_t planes = static_cast<std::uint64_t>(p.buffer) + 6u + 12u + 4u + 2u + 2u +
+                                 (p.zoom ? static_cast<std::uint64_t>(kZoomHist) + 2u + 3u : 0u);
     const int bands = (h + kBandRows - 1) / kBandRows;
     const auto threads = static_cast<std::uint64_t>(std::max(1, worker_threads(p.threads)));
     return {plane_bytes(w, h, planes * sizeof(float)) + plane_bytes(w, h, 1) / 4 +
@@ -493,6 +516,8 @@ struct Structured {
     double weight_col = 0, weight_row = 0, weight_grain = 0, weight_gain = 0, weight_shade = 0;
     double share_paired = 0, share_frames = 0;  // frames paired and frames, decayed (kShareMemory)
     float gate = 0;                             // pair_gate() as last applied
+    double share_zoom = 0;                      // frames zoom-paired, decayed (kShareMemory)
+    float zgate = 0;                            // zoom_gate() as last applied
     double amp_col = 0, amp_row = 0, amp_grain = 0, amp_gain = 0, amp_shade = 0;
     double level = 0;  // the scene level the gain deviations are relative to (frame 0's mean)
     double res_sq = 0, res_count = 0;  // the pairs' squared residual scale and count, decayed
@@ -521,6 +546,14 @@ struct Structured {
     std::vector<double> shade_work;        // the shading solve's factorisation
     std::vector<float> shade_prev;         // the shading's nodes before this pair
     Pyramid pyr_key, pyr_cur, pyr_pair;
+    std::vector<float> zhist;    // zoom: the last kZoomHist frames, widened, slot frame % kZoomHist
+    std::vector<double> zguess;  // zoom: the last similarity (a, bx, by) of each gap
+    double zlast = 1;            // zoom: the last frame's scale over the longest gap
+    Pyramid pyr_zk, pyr_zj;      // zoom: temporal differences of this frame and the paired one
+    std::vector<float> ztaps;    // zoom: the differences' Gaussian taps
+    int ztaps_r = 0;
+    std::vector<int> zn_col, zn_row;    // zoom: each column's and row's whole-pixel shift
+    std::vector<float> zw_col, zw_row;  // zoom: and their remainder's weight
     int levels = 1;
     StructuredFrameInfo info;
     mutable Frame<float> gain, bias;
@@ -606,6 +639,14 @@ struct Structured {
       v.plane("profile-row-median-se2", prof_row.mse2, kLevelVarBounds);
       v.plane("profile-row-median-squares", prof_row.msq, kLevelVarBounds);
       v.scalar("profile-row-count", prof_row.count, measured);
+      v.plane("zoom-history", zhist, kLevelBounds);
+      v.plane("zoom-guesses", zguess, Bounds{-1e6, 1e6});
+      v.plane("zoom-counts-a", l[0].zcount, Bounds{0, frames});
+      v.plane("zoom-counts-b", l[1].zcount, Bounds{0, frames});
+      v.scalar("zoom-pairs-a", l[0].zpairs, Bounds{0, frames});
+      v.scalar("zoom-pairs-b", l[1].zpairs, Bounds{0, frames});
+      v.scalar("pair-share-zoom", share_zoom, Bounds{0, kShareMemory});
+      v.scalar("zoom-last-scale", zlast, Bounds{0, 100});
     }
 
     // The first frame starts from nothing learnt, whatever a loaded state of no frame held.
@@ -619,6 +660,7 @@ struct Structured {
         std::fill(L.row.begin(), L.row.end(), 0.0f);
         std::fill(L.grain.begin(), L.grain.end(), 0.0f);
         std::fill(L.alpha.begin(), L.alpha.end(), 0.0f);
+        std::fill(L.zcount.begin(), L.zcount.end(), 0.0f);
         L.sys_col.clear();
         L.sys_row.clear();
         L.sys_shade.clear();
@@ -627,6 +669,7 @@ struct Structured {
         std::fill(L.shade_nodes.begin(), L.shade_nodes.end(), 0.0f);
         std::fill(L.shade.begin(), L.shade.end(), 0.0f);
         L.pairs = 0;
+        L.zpairs = 0;
       }
       weight_col = weight_row = weight_grain = amp_col = amp_row = amp_grain = 0;
       weight_gain = amp_gain = level = 0;
@@ -634,11 +677,15 @@ struct Structured {
       share_paired = share_frames = 0;
       res_sq = res_count = 0;
       gate = 0;
+      share_zoom = 0;
+      zgate = 0;
+      zlast = 1;
       gain_active = false;
       std::fill(gain.data(), gain.data() + gain.pixels(), 1.0f);
       prof_col.clear();
       prof_row.clear();
       prof_amp_col = prof_amp_row = 0;
+      for (std::size_t i = 0; i < zguess.size(); ++i) zguess[i] = i % 3 == 0 ? 1.0 : 0.0;
       std::fill(applied.begin(), applied.end(), 0.0f);
     }
   };
@@ -651,6 +698,21 @@ struct Structured {
   static constexpr int kProfileLines = 64;       // lines per task of the line profiles
   static constexpr double kShareMemory = 1024;   // frames the pair share remembers
   static constexpr double kResidualMemory = 64;  // pairs grain-residual's residual remembers
+  // zoom: a temporal difference spans kZoomSpan frames and a pair is kZoomGaps frames apart,
+  // even, so that each learner pairs only frames of its own parity and the two stay
+  // independent; the differences are blurred by kZoomBlur px; a pixel's rate is 0.5/min(n + 1,
+  // kZoomMemory) after n pairs; kZoomSlope weighs down the scene's edges.
+  static constexpr int kZoomSpan = 8;
+  static constexpr int kZoomHist = 2 * kZoomSpan + 1;
+  static constexpr int kZoomGaps[3] = {4, 6, 8};
+  static constexpr double kZoomBlur = 1.5;
+  static constexpr double kZoomMemory = 32;
+  static constexpr double kZoomSlope = 2;
+  static constexpr double kZoomSmooth = 0.05;  // px at the corners, frame to frame
+  static constexpr double kZoomAgree = 0.25;   // px at the corners over the longest gap
+  // The registered residual over the unregistered one, robust (the suite's zoom 0.18-0.46, a
+  // still scene, a shake and stop-and-go's 0.4-1.3 at their median).
+  static constexpr double kZoomEvidence = 0.6;
 
   // The share of recent frames that learnt from a pair, and the factor it puts on every
   // pair-learnt part's weight: 0 up to min-pair-share, 1 from 1.5 times it, in steps of 1/32 so
@@ -658,12 +720,21 @@ struct Structured {
   static double pair_share(const State& m) {
     return m.share_frames > 0 ? m.share_paired / m.share_frames : 0.0;
   }
-  static float pair_gate(const Params& p, const State& m) {
+  static float share_gate(const Params& p, double share) {
     if (!(p.min_pair_share > 0)) return 1.0f;
-    const double g =
-        std::clamp((pair_share(m) - p.min_pair_share) / (0.5 * p.min_pair_share), 0.0, 1.0);
+    const double g = std::clamp((share - p.min_pair_share) / (0.5 * p.min_pair_share), 0.0, 1.0);
     return static_cast<float>(std::floor(g * 32.0) / 32.0);
   }
+  static float pair_gate(const Params& p, const State& m) { return share_gate(p, pair_share(m)); }
+  // zoom: the same gate on the share of zoom-paired frames. It opens the grain only: the zoom
+  // pairs teach nothing else, and a zoom's chance translation pairs stay gated by their own
+  // share.
+  static float zoom_gate(const Params& p, const State& m) {
+    if (!p.zoom) return 0.0f;
+    return share_gate(p, m.share_frames > 0 ? m.share_zoom / m.share_frames : 0.0);
+  }
+  // The grain's gate: either kind of pair opens it.
+  static double grain_gate(const State& m) { return std::max(m.gate, m.zgate); }
   std::unique_ptr<ThreadPool> pool;  // null when running on the caller's thread only
   int nbands = 1;
   std::vector<float> band_csum, band_ccnt;  // per band and column: the pair's column sums
@@ -711,6 +782,7 @@ struct Structured {
       L.row.assign(static_cast<std::size_t>(m.h), 0.0f);
       L.grain.assign(m.n, 0.0f);
       L.alpha.assign(m.n, 0.0f);
+      L.zcount.assign(s.params.zoom ? m.n : 0, 0.0f);
       L.sys_col.resize(m.w, kLineBand);
       L.sys_row.resize(m.h, kLineBand);
       L.sys_shade.resize(m.w, m.h, shading_cell_of(m.w, m.h, s.params.shading_cell));
@@ -731,7 +803,7 @@ struct Structured {
     for (auto* v : {&m.reg_key, &m.y_key, &m.y, &m.zj, &m.e, &m.applied, &m.smooth, &m.sub,
                     &m.slope_x, &m.slope_y, &m.wt})
       v->assign(m.n, 0);
-    m.sample.reserve(m.n / 29 + 16);
+    m.sample.reserve(m.n / 29 + static_cast<std::size_t>(m.h) + 16);
     m.csum.assign(static_cast<std::size_t>(m.w), 0);
     m.ccnt.assign(static_cast<std::size_t>(m.w), 0);
     m.csum_f.assign(static_cast<std::size_t>(m.w), 0);
@@ -774,6 +846,19 @@ struct Structured {
     m.gain = Frame<float>(m.w, m.h);
     m.bias = Frame<float>(m.w, m.h);
     std::fill(m.gain.data(), m.gain.data() + m.gain.pixels(), 1.0f);
+    if (s.params.zoom) {
+      m.zhist.assign(m.n * kZoomHist, 0.0f);
+      m.zguess.assign(3 * std::size(kZoomGaps), 0.0);
+      for (std::size_t i = 0; i < m.zguess.size(); i += 3) m.zguess[i] = 1.0;
+      m.ztaps_r = static_cast<int>(std::ceil(3 * kZoomBlur));
+      m.ztaps = gaussian_taps(kZoomBlur, m.ztaps_r);
+      m.zn_col.assign(static_cast<std::size_t>(m.w), 0);
+      m.zn_row.assign(static_cast<std::size_t>(m.h), 0);
+      m.zw_col.assign(static_cast<std::size_t>(m.w), 0.0f);
+      m.zw_row.assign(static_cast<std::size_t>(m.h), 0.0f);
+      m.pyr_zk.build(m.reg_key.data(), m.w, m.h, m.levels);
+      m.pyr_zj.build(m.reg_key.data(), m.w, m.h, m.levels);
+    }
   }
 
   // Everything not saved follows from what was: the key frame's registration pyramid and the
@@ -784,6 +869,7 @@ struct Structured {
     state.prof_amp_col = state.prof_col.estimate(p.profile_start, p.profile_evidence);
     state.prof_amp_row = state.prof_row.estimate(p.profile_start, p.profile_evidence);
     state.gate = pair_gate(p, state);
+    state.zgate = zoom_gate(p, state);
     update_applied(p);
   }
 
@@ -793,7 +879,7 @@ struct Structured {
     const double gate = m.gate;
     const float wc = p.columns ? static_cast<float>(0.5 * gate * m.weight_col) : 0.0f;
     const float wr = p.rows ? static_cast<float>(0.5 * gate * m.weight_row) : 0.0f;
-    const float wg = p.grain ? static_cast<float>(0.5 * gate * m.weight_grain) : 0.0f;
+    const float wg = p.grain ? static_cast<float>(0.5 * grain_gate(m) * m.weight_grain) : 0.0f;
     // The profile offsets fill in what the pairs do not yet know: their share is what the
     // pairs' weight leaves.
     const float pc =
@@ -1371,8 +1457,21 @@ struct Structured {
 
   void update_weights(const Params& p, bool grain = true) {
     State& m = state;
+    auto grain_weight = [&] {
+      m.weight_grain =
+          plane_split_half_weight(m.l[0].grain.data(), m.l[1].grain.data(), m.amp_grain);
+      if (p.grain_residual > 0 && m.res_count > 0) {
+        const double a2 = m.amp_grain * m.amp_grain, r2 = m.res_sq / m.res_count;
+        m.weight_grain *= a2 > 0 ? a2 / (a2 + p.grain_residual * r2) : 0.0;
+      }
+    };
+    // The grain learns from either kind of pair, the other parts from translation pairs only.
     if (std::min(m.l[0].pairs, m.l[1].pairs) < p.min_pairs) {
-      m.weight_col = m.weight_row = m.weight_grain = m.weight_gain = m.weight_shade = 0;
+      m.weight_col = m.weight_row = m.weight_gain = m.weight_shade = 0;
+      if (std::min(m.l[0].pairs + m.l[0].zpairs, m.l[1].pairs + m.l[1].zpairs) < p.min_pairs)
+        m.weight_grain = 0;
+      else if (grain)
+        grain_weight();
       return;
     }
     if (p.shading)
@@ -1383,12 +1482,7 @@ struct Structured {
     m.weight_row =
         split_half_weight(m.l[0].row.data(), m.l[1].row.data(), m.l[0].row.size(), m.amp_row);
     if (grain) {
-      m.weight_grain =
-          plane_split_half_weight(m.l[0].grain.data(), m.l[1].grain.data(), m.amp_grain);
-      if (p.grain_residual > 0 && m.res_count > 0) {
-        const double a2 = m.amp_grain * m.amp_grain, r2 = m.res_sq / m.res_count;
-        m.weight_grain *= a2 > 0 ? a2 / (a2 + p.grain_residual * r2) : 0.0;
-      }
+      grain_weight();
       if (p.gain)
         m.weight_gain =
             plane_split_half_weight(m.l[0].alpha.data(), m.l[1].alpha.data(), m.amp_gain);
@@ -1456,6 +1550,9 @@ struct Structured {
     d.set("shift-error", m.info.shift_error);
     d.set("paired", m.info.paired ? 1 : 0);
     d.set("key-paired", m.info.key_paired ? 1 : 0);
+    d.set("zoom-paired", m.info.zoom_paired ? 1 : 0);
+    d.set("zoom-scale", m.info.zoom_scale);
+    d.set("zoom-evidence", m.info.zoom_evidence);
     d.set("pair-lag", m.info.pair_lag);
     d.set("pair-dx", m.info.pair_dx);
     d.set("pair-dy", m.info.pair_dy);
@@ -1465,7 +1562,7 @@ struct Structured {
     d.set("position-y", m.info.tracked ? m.pos_y : untracked);
     d.set("weight-columns", m.gate * m.weight_col);
     d.set("weight-rows", m.gate * m.weight_row);
-    d.set("weight-grain", m.gate * m.weight_grain);
+    d.set("weight-grain", grain_gate(m) * m.weight_grain);
     d.set("pair-share", pair_share(m));
     d.set("amplitude-columns", m.amp_col);
     d.set("amplitude-rows", m.amp_row);
@@ -1580,13 +1677,20 @@ struct Structured {
         m.vel_x = m.vel_y = 0;
       }
     }
+    // zoom: a frame that zooms teaches from its zoom pairs; its translation pairs would be
+    // chance matches (one displacement for a frame whose displacement grows from the centre).
+    if (p.zoom) {
+      std::copy(m.y.begin(), m.y.end(),
+                m.zhist.begin() + static_cast<std::ptrdiff_t>((frame % kZoomHist) * m.n));
+      m.info.zoom_paired = frame >= 2 * kZoomSpan && zoom_step(p, frame);
+    }
     // A new key when there is none, tracking was lost or the camera is far from the key.
     const bool renew = !tracked || std::fabs(m.pos_x - m.key_x) > w / 8.0 ||
                        std::fabs(m.pos_y - m.key_y) > h / 8.0;
     if (!tracked) {
       // Lost or first: the buffered positions no longer relate to this frame's.
       std::fill(m.ring_frame.begin(), m.ring_frame.end(), -1.0);
-    } else {
+    } else if (!m.info.zoom_paired) {
       pair_step(p, frame);
       // The long baseline: the key frame, already registered. Wide structure (bands,
       // shading) differs little between neighbouring frames' positions and much over tens of
@@ -1600,8 +1704,11 @@ struct Structured {
     const double keep = 1.0 - 1.0 / kShareMemory;
     m.share_paired = keep * m.share_paired + (m.info.paired || m.info.key_paired ? 1.0 : 0.0);
     m.share_frames = keep * m.share_frames + 1.0;
-    if (const float g = pair_gate(p, m); g != m.gate) {
+    m.share_zoom = keep * m.share_zoom + (m.info.zoom_paired ? 1.0 : 0.0);
+    const float g = pair_gate(p, m), zg = zoom_gate(p, m);
+    if (g != m.gate || zg != m.zgate) {
       m.gate = g;
+      m.zgate = zg;
       update_applied(p);
     }
     if (frame % p.profile_every == 0) profile_step(p);
@@ -1627,6 +1734,242 @@ struct Structured {
     m.ring_y[s] = m.pos_y;
     m.ring_frame[s] = static_cast<double>(frame);
     ++m.slot;
+  }
+
+  // zoom: frame f of the history (one of the last kZoomHist).
+  const float* zoom_frame(long long f) const noexcept {
+    return state.zhist.data() + static_cast<std::size_t>(f % kZoomHist) * state.n;
+  }
+
+  // zoom: the temporal difference y_f − y_(f−kZoomSpan), blurred, into `pyr` (m.sub and
+  // m.smooth are its scratch). The fixed pattern cancels in it; the scene's motion remains.
+  void zoom_difference(long long f, Pyramid& pyr) noexcept {
+    State& m = state;
+    const int w = m.w, h = m.h, r = m.ztaps_r;
+    float* d = m.sub.data();
+    float* tmp = m.smooth.data();
+    const float* a = zoom_frame(f);
+    const float* b = zoom_frame(f - kZoomSpan);
+    const float* taps = m.ztaps.data();
+    over_bands([&](int y0, int y1, int) noexcept {
+      const std::size_t i1 = static_cast<std::size_t>(y1) * w;
+      for (std::size_t i = static_cast<std::size_t>(y0) * w; i < i1; ++i) d[i] = a[i] - b[i];
+    });
+    over_bands([&](int y0, int y1, int) noexcept { gaussian_rows_h(d, tmp, w, y0, y1, taps, r); });
+    over_bands(
+        [&](int y0, int y1, int) noexcept { gaussian_rows_v(tmp, d, w, h, y0, y1, taps, r); });
+    pyr.build(d, w, h, m.levels);
+  }
+
+  // zoom: registers this frame's temporal difference to those kZoomGaps frames before, the
+  // longest gap first (it decides whether the frame zooms), and learns the grain from each
+  // pair that passes: a scale that moves the frame's corners by at least half a pixel more
+  // than a translation would, and an alignment that explains the differences' change (the
+  // evidence test of the translation pairs). Returns whether a pair taught.
+  bool zoom_step(const Params& p, long long k) {
+    State& m = state;
+    const int w = m.w, h = m.h;
+    const double reach = 0.5 * std::max(w, h);
+    zoom_difference(k, m.pyr_zk);
+    bool taught = false;
+    double rate = 0;  // the longest gap's (a - 1) per frame
+    for (int gi = static_cast<int>(std::size(kZoomGaps)) - 1; gi >= 0; --gi) {
+      const int g = kZoomGaps[gi];
+      double* guess = m.zguess.data() + 3 * gi;
+      zoom_difference(k - g, m.pyr_zj);
+      Similarity s0;
+      s0.a = guess[0];
+      s0.bx = guess[1];
+      s0.by = guess[2];
+      const Similarity s =
+          register_similarity(m.pyr_zj, m.pyr_zk, s0, m.levels - 1, 0, p.margin + m.ztaps_r, 2);
+      const bool longest = gi + 1 == static_cast<int>(std::size(kZoomGaps));
+      const double r0 = zoom_unregistered(p.margin + m.ztaps_r);
+      const double ev = s.valid && r0 > 0 ? s.residual / r0 : 1.0;
+      if (longest) {
+        m.info.zoom_scale = s.valid ? s.a : 1.0;
+        m.info.zoom_evidence = ev;
+      }
+      // A zoom is smooth: its scale changes little from frame to frame (the suite's zoom by
+      // at most 0.02 px at the corners, a still scene's or a shake's chance fits by 0.1-4 px),
+      // moves the corners by 0.5-8 px over the gap, and the shorter gaps agree with the
+      // longest on its rate.
+      bool ok = s.valid && s.inliers >= 0.5 && ev < kZoomEvidence && std::fabs(s.bx) < w / 8.0 &&
+                std::fabs(s.by) < h / 8.0;
+      if (longest) {
+        const double last = m.zlast;
+        m.zlast = s.valid ? s.a : 1.0;
+        ok = ok && std::fabs(s.a - 1) * reach >= 0.5 && std::fabs(s.a - 1) * reach <= 8 &&
+             std::fabs(s.a - last) * reach <= kZoomSmooth;
+        rate = (s.a - 1) / g;
+      } else {
+        ok = ok && std::fabs((s.a - 1) / g - rate) * kZoomGaps[std::size(kZoomGaps) - 1] * reach <=
+                       kZoomAgree;
+      }
+      if (!ok) {
+        if (longest) return false;
+        continue;
+      }
+      guess[0] = s.a;
+      guess[1] = s.bx;
+      guess[2] = s.by;
+      zoom_pair(m.l[k & 1], p, zoom_frame(k - g), s);
+      taught = true;
+    }
+    if (taught) {
+      update_weights(p, (++m.weight_clock % 4) == 0);
+      update_applied(p);
+    }
+    return taught;
+  }
+
+  // zoom: the robust std (1.4826 MAD about 0, every 29th pixel) of the two temporal
+  // differences' difference, unregistered. Robust, so that it measures the typical pixel: a
+  // still scene's differences are noise but where objects move, and a mean would count the
+  // objects, which a chance fit then explains.
+  double zoom_unregistered(int margin) {
+    State& m = state;
+    const int w = m.w, h = m.h;
+    const float* a = m.pyr_zj.data(0);
+    const float* b = m.pyr_zk.data(0);
+    m.sample.clear();
+    for (int y = margin; y < h - margin; y += 3) {
+      const std::size_t r = static_cast<std::size_t>(y) * w;
+      for (int x = margin + y % 10; x < w - margin; x += 10)
+        m.sample.push_back(std::fabs(a[r + x] - b[r + x]));
+    }
+    if (m.sample.empty()) return 0;
+    return 1.4826 * median_inplace(m.sample.data(), m.sample.size());
+  }
+
+  // zoom: one pair's grain update. Pixel (x, y) of this frame saw what (x + n_x, y + n_y) of
+  // the paired frame yj saw, to the remainders f: the scale makes n a function of x alone along
+  // a row and of y alone down a column. The residual of the two, with this learner's estimate
+  // of both, goes half to each pixel, weighted by (1 − (2f)²) per axis (a half-pixel remainder
+  // teaches nothing) and down at the scene's edges, where a remainder leaves the most scene.
+  void zoom_pair(Learner& L, const Params& p, const float* yj, const Similarity& s) {
+    State& m = state;
+    const int w = m.w, h = m.h;
+    const double cx = (w - 1) / 2.0, cy = (h - 1) / 2.0;
+    constexpr int kOut = std::numeric_limits<int>::min();
+    for (int x = 0; x < w; ++x) {
+      const double t = (s.a - 1) * (x - cx) + s.bx;
+      const double n = std::nearbyint(t), f = t - n;
+      const bool in = x + n >= 0 && x + n < w;
+      m.zn_col[x] = in ? static_cast<int>(n) : kOut;
+      m.zw_col[x] = static_cast<float>(1 - 4 * f * f);
+    }
+    for (int y = 0; y < h; ++y) {
+      const double t = (s.a - 1) * (y - cy) + s.by;
+      const double n = std::nearbyint(t), f = t - n;
+      const bool in = y + n >= 0 && y + n < h;
+      m.zn_row[y] = in ? static_cast<int>(n) : kOut;
+      m.zw_row[y] = static_cast<float>(1 - 4 * f * f);
+    }
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    const float* yk = m.y.data();
+    const float* gr = L.grain.data();
+    const float* sh = L.shade.data();
+    // The scene of the paired frame (its input less the applied correction), 3×3-averaged,
+    // for the slope weight: in m.smooth.
+    float* sc = m.smooth.data();
+    const float* ap = m.applied.data();
+    over_bands([&](int y0, int y1, int) noexcept {
+      for (int y = y0; y < y1; ++y) {
+        const int ya = std::max(0, y - 1), yb = std::min(h - 1, y + 1);
+        for (int x = 0; x < w; ++x) {
+          const int xa = std::max(0, x - 1), xb = std::min(w - 1, x + 1);
+          float t = 0;
+          for (int yy = ya; yy <= yb; ++yy)
+            for (int xx = xa; xx <= xb; ++xx) {
+              const std::size_t i = static_cast<std::size_t>(yy) * w + xx;
+              t += yj[i] - ap[i];
+            }
+          sc[static_cast<std::size_t>(y) * w + x] =
+              t / static_cast<float>((yb - ya + 1) * (xb - xa + 1));
+        }
+      }
+    });
+    over_bands([&](int y0, int y1, int) noexcept {
+      for (int y = y0; y < y1; ++y) {
+        float* e = m.e.data() + static_cast<std::size_t>(y) * w;
+        const int ny = m.zn_row[y];
+        if (ny == kOut) {
+          std::fill(e, e + w, nan);
+          continue;
+        }
+        const int y2 = y + ny;
+        const std::size_t r1 = static_cast<std::size_t>(y) * w,
+                          r2 = static_cast<std::size_t>(y2) * w;
+        const float dr = L.row[y] - L.row[y2];
+        for (int x = 0; x < w; ++x) {
+          const int nx = m.zn_col[x];
+          if (nx == kOut || (nx == 0 && ny == 0)) {
+            e[x] = nan;
+            continue;
+          }
+          const int x2 = x + nx;
+          e[x] = (yk[r1 + x] - yj[r2 + x2]) - (gr[r1 + x] - gr[r2 + x2]) - (L.col[x] - L.col[x2]) -
+                 dr - (sh[r1 + x] - sh[r2 + x2]);
+        }
+      }
+    });
+    const double scale = robust_scale();
+    if (!(scale > 0)) return;
+    const float lim = static_cast<float>(p.outlier * std::max(scale, 0.5));
+    const float ks = static_cast<float>(kZoomSlope / std::max(scale, 0.5));
+    // Each pixel's share, then the two ends' updates: the paired ends can coincide (a scale
+    // below 1 maps two columns to one), so they are summed in one serial pass, in pixel order.
+    float* d = m.sub.data();
+    std::fill(d, d + m.n, 0.0f);
+    float* cnt = L.zcount.data();
+    for (int y = 0; y < h; ++y) {
+      const int ny = m.zn_row[y];
+      if (ny == kOut) continue;
+      const int y2 = y + ny;
+      const float* e = m.e.data() + static_cast<std::size_t>(y) * w;
+      for (int x = 0; x < w; ++x) {
+        const float v = e[x];
+        if (!(std::fabs(v) <= lim)) continue;
+        const int x2 = x + m.zn_col[x];
+        const std::size_t i = static_cast<std::size_t>(y) * w + x,
+                          j = static_cast<std::size_t>(y2) * w + x2;
+        const int xa = std::max(0, x2 - 1), xb = std::min(w - 1, x2 + 1);
+        const int ya = std::max(0, y2 - 1), yb = std::min(h - 1, y2 + 1);
+        const float gx = (sc[static_cast<std::size_t>(y2) * w + xb] -
+                          sc[static_cast<std::size_t>(y2) * w + xa]) /
+                         static_cast<float>(std::max(1, xb - xa));
+        const float gy = (sc[static_cast<std::size_t>(yb) * w + x2] -
+                          sc[static_cast<std::size_t>(ya) * w + x2]) /
+                         static_cast<float>(std::max(1, yb - ya));
+        const float q = ks * std::sqrt(gx * gx + gy * gy);
+        const float wv = m.zw_col[x] * m.zw_row[y] / (1.0f + q * q) * v;
+        d[i] += static_cast<float>(0.5 / std::min(cnt[i] + 1.0, kZoomMemory)) * wv;
+        d[j] -= static_cast<float>(0.5 / std::min(cnt[j] + 1.0, kZoomMemory)) * wv;
+      }
+    }
+    for (int y = 0; y < h; ++y) {
+      const int ny = m.zn_row[y];
+      if (ny == kOut) continue;
+      const float* e = m.e.data() + static_cast<std::size_t>(y) * w;
+      for (int x = 0; x < w; ++x) {
+        if (!(std::fabs(e[x]) <= lim)) continue;
+        cnt[static_cast<std::size_t>(y) * w + x] += 1;
+        cnt[static_cast<std::size_t>(y + ny) * w + x + m.zn_col[x]] += 1;
+      }
+    }
+    // The grain's mean is not observable from differences: kept at zero.
+    double sum = 0;
+    for (std::size_t i = 0; i < m.n; ++i) {
+      L.grain[i] += d[i];
+      sum += L.grain[i];
+    }
+    const float mu = static_cast<float>(sum / static_cast<double>(m.n));
+    for (float& g : L.grain) g -= mu;
+    const double keep = 1.0 - 1.0 / kResidualMemory;
+    m.res_sq = keep * m.res_sq + scale * scale;
+    m.res_count = keep * m.res_count + 1;
+    L.zpairs += 1;
   }
 
   // Whether a registration reads the pyramids' full-resolution level (otherwise it is not kept).
