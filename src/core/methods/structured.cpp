@@ -713,6 +713,9 @@ struct Structured {
   // The registered residual over the unregistered one, robust (the suite's zoom 0.18-0.46, a
   // still scene, a shake and stop-and-go's 0.4-1.3 at their median).
   static constexpr double kZoomEvidence = 0.6;
+  // The same at half resolution, where the noise is halved and the ratio higher (the suite's
+  // zoom 0.36-0.67, a still scene's and a shake's 0.88-1.3 and stop-and-go's 0.41-1.1).
+  static constexpr double kZoomEvidenceHalf = 0.75;
 
   // The share of recent frames that learnt from a pair, and the factor it puts on every
   // pair-learnt part's weight: 0 up to min-pair-share, 1 from 1.5 times it, in steps of 1/32 so
@@ -1781,10 +1784,12 @@ struct Structured {
       s0.a = guess[0];
       s0.bx = guess[1];
       s0.by = guess[2];
-      const Similarity s =
-          register_similarity(m.pyr_zj, m.pyr_zk, s0, m.levels - 1, 0, p.margin + m.ztaps_r, 2);
       const bool longest = gi + 1 == static_cast<int>(std::size(kZoomGaps));
-      const double r0 = zoom_unregistered(p.margin + m.ztaps_r);
+      // The longest gap decides at half resolution, which costs a quarter (the other gaps
+      // run on zooming frames only); a pair that teaches is refined at full resolution.
+      const int margin = p.margin + m.ztaps_r, level = longest ? std::min(1, m.levels - 1) : 0;
+      Similarity s = register_similarity(m.pyr_zj, m.pyr_zk, s0, m.levels - 1, level, margin, 2);
+      const double r0 = zoom_unregistered(level, margin);
       const double ev = s.valid && r0 > 0 ? s.residual / r0 : 1.0;
       if (longest) {
         m.info.zoom_scale = s.valid ? s.a : 1.0;
@@ -1794,22 +1799,31 @@ struct Structured {
       // at most 0.02 px at the corners, a still scene's or a shake's chance fits by 0.1-4 px),
       // moves the corners by 0.5-8 px over the gap, and the shorter gaps agree with the
       // longest on its rate.
-      bool ok = s.valid && s.inliers >= 0.5 && ev < kZoomEvidence && std::fabs(s.bx) < w / 8.0 &&
+      bool ok = s.valid && s.inliers >= 0.5 &&
+                ev < (level > 0 ? kZoomEvidenceHalf : kZoomEvidence) && std::fabs(s.bx) < w / 8.0 &&
                 std::fabs(s.by) < h / 8.0;
       if (longest) {
         const double last = m.zlast;
         m.zlast = s.valid ? s.a : 1.0;
         ok = ok && std::fabs(s.a - 1) * reach >= 0.5 && std::fabs(s.a - 1) * reach <= 8 &&
              std::fabs(s.a - last) * reach <= kZoomSmooth;
-        rate = (s.a - 1) / g;
       } else {
         ok = ok && std::fabs((s.a - 1) / g - rate) * kZoomGaps[std::size(kZoomGaps) - 1] * reach <=
                        kZoomAgree;
+      }
+      // Half resolution only screens: the pair must pass full resolution's evidence and scale
+      // too.
+      if (ok && level > 0) {
+        s = register_similarity(m.pyr_zj, m.pyr_zk, s, 0, 0, margin, 2);
+        const double f0 = zoom_unregistered(0, margin);
+        ok = s.valid && f0 > 0 && s.residual / f0 < kZoomEvidence &&
+             std::fabs(s.a - 1) * reach >= 0.5 && std::fabs(s.a - 1) * reach <= 8;
       }
       if (!ok) {
         if (longest) return false;
         continue;
       }
+      if (longest) rate = (s.a - 1) / g;
       guess[0] = s.a;
       guess[1] = s.bx;
       guess[2] = s.by;
@@ -1823,15 +1837,16 @@ struct Structured {
     return taught;
   }
 
-  // zoom: the robust std (1.4826 MAD about 0, every 29th pixel) of the two temporal
-  // differences' difference, unregistered. Robust, so that it measures the typical pixel: a
-  // still scene's differences are noise but where objects move, and a mean would count the
-  // objects, which a chance fit then explains.
-  double zoom_unregistered(int margin) {
+  // zoom: the robust std (1.4826 MAD about 0, every 30th pixel) of the two temporal
+  // differences' difference at pyramid level `level`, unregistered. Robust, so that it measures the
+  // typical pixel: a still scene's differences are noise but where objects move, and a mean would
+  // count the objects, which a chance fit then explains.
+  double zoom_unregistered(int level, int margin0) {
     State& m = state;
-    const int w = m.w, h = m.h;
-    const float* a = m.pyr_zj.data(0);
-    const float* b = m.pyr_zk.data(0);
+    const int w = m.pyr_zj.width(level), h = m.pyr_zj.height(level);
+    const int margin = static_cast<int>(std::ceil(margin0 / std::ldexp(1.0, level)));
+    const float* a = m.pyr_zj.data(level);
+    const float* b = m.pyr_zk.data(level);
     m.sample.clear();
     for (int y = margin; y < h - margin; y += 3) {
       const std::size_t r = static_cast<std::size_t>(y) * w;
