@@ -149,6 +149,22 @@ TEST(Structured, StillCameraAndFrameZeroGetNoCorrection) {
   EXPECT_EQ(one.max_change, 0.0);
 }
 
+TEST(Structured, AStillCameraWhoseRegistrationFollowsItsObjectsLearnsNothing) {
+  // A perfect still camera, 4 DN of noise, over the synthetic scene's smooth background: its
+  // objects all move left, and the registration follows them (the camera "moves" ~47 px). Its
+  // pairs then taught the background's slope as 125 DN of columns: 11x the noise over the last
+  // 10 % without min-change. The frames differ only where the objects are.
+  SimulationParams p = test::sim14(160, 120, 400, 0.08, 250, 4);
+  p.motion = Motion::still;
+  p.no_pattern = true;
+  p.seed = 5;
+  const StRun off = run(p, {{"min-change", 0}});
+  ASSERT_GT(last10(off.out_rmse), 3 * last10(off.in_rmse)) << "the sequence no longer fools it";
+  const StRun r = run(p);
+  EXPECT_LE(last10(r.out_rmse), 1.1 * last10(r.in_rmse));
+  EXPECT_EQ(r.max_change, 0.0);
+}
+
 TEST(Structured, PanRemovesMostOfThePattern) {
   const StRun r = run(sim_params(Motion::pan, false, 300));
   EXPECT_GT(r.paired, 50);

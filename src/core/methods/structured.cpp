@@ -57,6 +57,7 @@ struct StructuredParams {
   int block = 8;
   double evidence = 0.95;
   double max_spread = 1.0;
+  double min_change = 1.2;
   double key_shift = 8;
   bool zoom = false;
   int min_pairs = 8;
@@ -182,6 +183,16 @@ struct StructuredParams {
                    "a pair teaches only when its registered residual is below this fraction of "
                    "its residual at zero shift: the displacement explains the frames' difference "
                    "(a still camera's never does)")
+              .add("min-change", &P::min_change, 0, 100,
+                   "pairs teach only while the frames show the camera's motion: every 4th frame "
+                   "that the registration puts 4 px or more from the key frame is compared with "
+                   "it, and the robust std of the 5x5 mean of their difference (the pattern "
+                   "cancels) over the noise's (from the difference's pixel-to-pixel steps) must "
+                   "exceed this; the verdict holds until the next such frame (before the first, "
+                   "each pair is tested itself). A still camera's frames differ only where "
+                   "objects move, and a registration that followed them taught the background's "
+                   "slope as columns (synthetic scene, 160x120, 4 DN: 11x the noise at 0); 0 = "
+                   "off")
               .add("max-spread", &P::max_spread, 1e-3, 100,
                    "a pair teaches only when its four quadrants agree on the shift to within this "
                    "(pixels): a zoom or rotation is no whole-pixel pair")
@@ -278,6 +289,7 @@ struct StructuredFrameInfo {
   double zoom_scale = 1;     // the zoom pair's scale over its longest gap (1: none)
   double zoom_evidence = 1;  // its registered residual over the residual unregistered
   double residual = 0;       // robust std of the pair's residual, DN
+  double change = 0;         // the change from the key frame over the noise (0: not measured)
 };
 
 // One independent estimate of the parts (two learn from alternate pairs).
@@ -404,6 +416,12 @@ constexpr DiagnosticSpec kStructuredDiagnostics[] = {
     {"zoom-evidence", "1",
      "that registration's robust residual over the temporal differences' residual unregistered "
      "(zoom; a zoom pair teaches below 0.6)"},
+    {"scene-change", "1",
+     "the frame's change from the key frame over the temporal noise, measured every 4th frame "
+     "that the registration puts at least 4 px from it (0 when not measured): below min-change "
+     "the camera did not move, whatever the registration followed, and no pair teaches until "
+     "a frame says it did",
+     "learning", "What the frame taught"},
     {"pair-lag", "frames", "frames between this frame and its buffered pair", "pair",
      "The buffered pair"},
     {"pair-dx", "px", "registered displacement of the pair, x", "pair", "The buffered pair"},
@@ -512,6 +530,9 @@ struct Structured {
     bool has_key = false;
     long long slot = 0;          // ring slot of the next frame
     long long weight_clock = 0;  // pairs learnt: the grain weight is renewed every 4th
+    // min-change: whether the frames confirmed the registered motion the last time it spanned
+    // kMovedShift from the key (1), denied it (0), or never did (-1)
+    int moved = -1;
     Learner l[2];
     double weight_col = 0, weight_row = 0, weight_grain = 0, weight_gain = 0, weight_shade = 0;
     double share_paired = 0, share_frames = 0;  // frames paired and frames, decayed (kShareMemory)
@@ -608,6 +629,7 @@ struct Structured {
       v.scalar("system-pairs-b", l[1].sys_pairs, Bounds{0, frames});
       v.plane("registration-image", reg_key, kLevelBounds);
       v.whole("weight-clock", weight_clock, 0, frames);
+      v.whole("camera-moved", moved, -1, 1);
       v.scalar("pair-share-paired", share_paired, Bounds{0, kShareMemory});
       v.scalar("pair-share-frames", share_frames, Bounds{0, kShareMemory});
       v.scalar("weight-columns", weight_col, kShareBounds);
@@ -654,6 +676,7 @@ struct Structured {
       pos_x = pos_y = vel_x = vel_y = key_x = key_y = 0;
       has_key = false;
       slot = weight_clock = 0;
+      moved = -1;
       std::fill(ring_frame.begin(), ring_frame.end(), -1.0);
       for (Learner& L : l) {
         std::fill(L.col.begin(), L.col.end(), 0.0f);
@@ -697,6 +720,7 @@ struct Structured {
   static constexpr int kBandRows = 16;
   static constexpr int kProfileLines = 64;       // lines per task of the line profiles
   static constexpr double kShareMemory = 1024;   // frames the pair share remembers
+  static constexpr double kMovedShift = 4;       // px from the key that min-change tests
   static constexpr double kResidualMemory = 64;  // pairs grain-residual's residual remembers
   // zoom: a temporal difference spans kZoomSpan frames and a pair is kZoomGaps frames apart,
   // even, so that each learner pairs only frames of its own parity and the two stay
@@ -979,10 +1003,7 @@ struct Structured {
     m.sample.clear();
     for (std::size_t i = 0; i < m.n; i += 29)
       if (m.e[i] == m.e[i]) m.sample.push_back(m.e[i]);
-    if (m.sample.empty()) return 0;
-    const float med = median_inplace(m.sample.data(), m.sample.size());
-    for (float& v : m.sample) v = std::fabs(v - med);
-    return 1.4826 * median_inplace(m.sample.data(), m.sample.size());
+    return m.sample.empty() ? 0.0 : robust_std(m.sample);
   }
 
   // The scene's change over the sub-pixel remainder (fx, fy) of a pair, f·∇S, in m.sub: the
@@ -1556,6 +1577,7 @@ struct Structured {
     d.set("zoom-paired", m.info.zoom_paired ? 1 : 0);
     d.set("zoom-scale", m.info.zoom_scale);
     d.set("zoom-evidence", m.info.zoom_evidence);
+    d.set("scene-change", m.info.change);
     d.set("pair-lag", m.info.pair_lag);
     d.set("pair-dx", m.info.pair_dx);
     d.set("pair-dy", m.info.pair_dy);
@@ -1670,6 +1692,13 @@ struct Structured {
       // registers to itself.
       tracked = hi > lo && sh.valid && sh.se <= p.max_shift_error && std::fabs(sh.dx) < w / 4.0 &&
                 std::fabs(sh.dy) < h / 4.0;
+      // A registered motion that spans kMovedShift from the key must show in the frames
+      // (every 4th frame once known: the verdict concerns the last many frames).
+      if (tracked && p.min_change > 0 && std::hypot(sh.dx, sh.dy) >= kMovedShift &&
+          (m.moved < 0 || frame % 4 == 0)) {
+        m.info.change = change_over_noise(m.y_key.data());
+        m.moved = m.info.change > p.min_change ? 1 : 0;
+      }
       if (tracked) {
         const double nx = m.key_x + sh.dx, ny = m.key_y + sh.dy;
         m.vel_x = nx - m.pos_x;
@@ -1835,6 +1864,45 @@ struct Structured {
       update_applied(p);
     }
     return taught;
+  }
+
+  // The change between this frame and a raw past frame yj over their temporal noise: the
+  // robust std of the 5×5 mean of y − yj (in which the fixed pattern cancels) over the noise's,
+  // σ/5 with σ the robust std of the difference's steps along the rows over √2 (white noise
+  // changes from pixel to pixel, a moved scene's difference hardly). A still camera's is ≈ 1
+  // but for the objects that move, which the median passes over. On a grid of every 3rd row
+  // and 10th column: O(W·H·5/6).
+  double change_over_noise(const float* yj) {
+    State& m = state;
+    const int w = m.w, h = m.h, r = 2;
+    if (w <= 2 * r + 1 || h <= 2 * r + 1) return 0;
+    const float* yc = m.y.data();
+    auto diff = [&](int x, int y) {
+      const std::size_t i = static_cast<std::size_t>(y) * w + x;
+      return yc[i] - yj[i];
+    };
+    m.sample.clear();
+    for (int y = r; y < h - r; y += 3)
+      for (int x = r + y % 10; x < w - r; x += 10) m.sample.push_back(diff(x + 1, y) - diff(x, y));
+    const double noise = robust_std(m.sample) / std::sqrt(2.0);
+    m.sample.clear();
+    for (int y = r; y < h - r; y += 3)
+      for (int x = r + y % 10; x < w - r; x += 10) {
+        float sum = 0;
+        for (int v = y - r; v <= y + r; ++v)
+          for (int u = x - r; u <= x + r; ++u) sum += diff(u, v);
+        m.sample.push_back(sum);
+      }
+    const double side = 2 * r + 1, change = robust_std(m.sample) / (side * side);
+    return noise > 0 ? change / (noise / side) : std::numeric_limits<double>::infinity();
+  }
+
+  // 1.4826 MAD of v (reordered).
+  static double robust_std(std::vector<float>& v) {
+    if (v.empty()) return 0;
+    const float med = median_inplace(v.data(), v.size());
+    for (float& x : v) x = std::fabs(x - med);
+    return 1.4826 * median_inplace(v.data(), v.size());
   }
 
   // zoom: the robust std (1.4826 MAD about 0, every 30th pixel) of the two temporal
@@ -2147,6 +2215,10 @@ struct Structured {
     const int w = m.w, h = m.h;
     const int finest = std::min(p.register_level, m.levels - 1);
     if (!sh.valid || !(sh.se <= p.max_shift_error)) return false;
+    // The frames must show the motion: a baseline to the key that did last, else this pair.
+    if (p.min_change > 0 && m.moved <= 0 &&
+        (m.moved == 0 || !(change_over_noise(yj) > p.min_change)))
+      return false;
     const int lm = std::max(1, p.margin >> finest);
     if (!(sh.residual < p.evidence * zero_shift_residual(pj, m.pyr_cur, finest, lm))) return false;
     if (!(translation_spread(pj, m.pyr_cur, sh.dx, sh.dy, finest, p.margin) <= p.max_spread))
