@@ -2,6 +2,8 @@
 // A persistent worker pool: one job at a time, tasks claimed from an atomic counter.
 #include "framework/thread_pool.hpp"
 
+#include <algorithm>
+
 #if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
 #endif
@@ -22,7 +24,7 @@ constexpr int kSpins = 4000;
 
 }  // namespace
 
-ThreadPool::ThreadPool(int threads) {
+ThreadPool::ThreadPool(int threads) : shares_(static_cast<std::size_t>(std::max(1, threads))) {
   const int n = threads > 1 ? threads - 1 : 0;
   workers_.reserve(static_cast<std::size_t>(n));
   try {
@@ -42,19 +44,33 @@ void ThreadPool::stop_and_join() noexcept {
   for (auto& t : workers_) t.join();
 }
 
-void ThreadPool::drain(int who) noexcept {
-  std::uint64_t c = claim_.load(std::memory_order_acquire);
+bool ThreadPool::claim(int share, bool owner, int& task) noexcept {
+  std::atomic<std::uint64_t>& w = shares_[static_cast<std::size_t>(share)].word;
+  std::uint64_t c = w.load(std::memory_order_acquire);
   for (;;) {
-    const auto tasks = static_cast<std::uint32_t>((c >> 16) & 0xffff);
+    const auto end = static_cast<std::uint32_t>((c >> 16) & 0xffff);
     const auto next = static_cast<std::uint32_t>(c & 0xffff);
-    if (next >= tasks) return;
-    if (!claim_.compare_exchange_weak(c, c + 1, std::memory_order_acquire,
-                                      std::memory_order_acquire))
-      continue;  // c reloaded: another participant took a task, or a new job began
-    fn_(ctx_, static_cast<int>(next), who);
-    if (done_.fetch_add(1, std::memory_order_acq_rel) + 1 == static_cast<int>(tasks))
-      done_.notify_one();
-    c = claim_.load(std::memory_order_acquire);
+    if (next >= end) return false;
+    const std::uint64_t taken = owner ? c + 1 : c - (std::uint64_t{1} << 16);
+    if (w.compare_exchange_weak(c, taken, std::memory_order_acquire, std::memory_order_acquire)) {
+      task = static_cast<int>(owner ? next : end - 1);
+      return true;
+    }
+    // c reloaded: another participant took a task, or a new job began
+  }
+}
+
+void ThreadPool::drain(int who) noexcept {
+  const int n = static_cast<int>(shares_.size());
+  for (int k = 0; k < n; ++k) {
+    const int share = (who + k) % n;
+    int task = 0;
+    while (claim(share, k == 0, task)) {
+      // Read before this task counts: once all have, the caller may begin the next job.
+      const int total = tasks_;
+      fn_(ctx_, task, who);
+      if (done_.fetch_add(1, std::memory_order_acq_rel) + 1 == total) done_.notify_one();
+    }
   }
 }
 
@@ -62,11 +78,17 @@ void ThreadPool::run_impl(int tasks, Fn fn, void* ctx) noexcept {
   if (tasks <= 0) return;
   fn_ = fn;
   ctx_ = ctx;
+  tasks_ = tasks;
   done_.store(0, std::memory_order_relaxed);
   ++gen_;
-  // The release publishes fn_, ctx_ and done_ to any worker whose claim reads this word.
-  claim_.store(static_cast<std::uint64_t>(gen_) << 32 | static_cast<std::uint64_t>(tasks) << 16,
-               std::memory_order_release);
+  // The release publishes fn_, ctx_, tasks_ and done_ to any participant whose claim reads a
+  // share of this job.
+  const auto n = static_cast<std::uint64_t>(shares_.size());
+  const auto t = static_cast<std::uint64_t>(tasks);
+  for (std::uint64_t i = 0; i < n; ++i)
+    shares_[i].word.store(
+        static_cast<std::uint64_t>(gen_) << 32 | (t * (i + 1) / n) << 16 | t * i / n,
+        std::memory_order_release);
   if (!workers_.empty()) {
     wake_.fetch_add(1, std::memory_order_release);
     wake_.notify_all();
