@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// A persistent worker pool: one job at a time, tasks claimed from an atomic counter.
+// A persistent worker pool: one job at a time, each participant a share of its tasks to claim.
 #include "framework/thread_pool.hpp"
 
 #include <algorithm>
