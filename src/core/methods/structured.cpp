@@ -289,7 +289,6 @@ struct StructuredFrameInfo {
   double zoom_scale = 1;     // the zoom pair's scale over its longest gap (1: none)
   double zoom_evidence = 1;  // its registered residual over the residual unregistered
   double residual = 0;       // robust std of the pair's residual, DN
-  double change = 0;         // the change from the key frame over the noise (0: not measured)
 };
 
 // One independent estimate of the parts (two learn from alternate pairs).
@@ -368,6 +367,8 @@ double zero_shift_residual(const Pyramid& a, const Pyramid& b, int l, int m) {
 
 // The diagnostics set_diagnostics reports, in its order. The pair flag carries the end-of-run
 // note: without whole-pixel pairs nothing is learnt and the output is the input.
+// min-change's measure of frames that differ without noise: beyond any threshold, and finite.
+constexpr double kMaxChange = 1e6;
 // A pixel's relative gain deviation: its response between 0.1 and 10 times the array's.
 constexpr Bounds kAlphaBounds{-0.9, 9};
 // line-solve: the longest pair displacement its systems keep (lines; a longer pair still teaches
@@ -417,11 +418,11 @@ constexpr DiagnosticSpec kStructuredDiagnostics[] = {
      "that registration's robust residual over the temporal differences' residual unregistered "
      "(zoom; a zoom pair teaches below 0.6)"},
     {"scene-change", "1",
-     "the frame's change from the key frame over the temporal noise, measured every 4th frame "
-     "that the registration puts at least 4 px from it (0 when not measured): below min-change "
-     "the camera did not move, whatever the registration followed, and no pair teaches until "
-     "a frame says it did",
-     "learning", "What the frame taught"},
+     "a frame's change from the key frame over the temporal noise, measured every 4th frame "
+     "that the registration puts at least 4 px from it and held until the next (0 before the "
+     "first): below min-change the camera did not move, whatever the registration followed, "
+     "and no pair teaches until a frame says it did",
+     "change", "The frames' change over their noise (min-change)"},
     {"pair-lag", "frames", "frames between this frame and its buffered pair", "pair",
      "The buffered pair"},
     {"pair-dx", "px", "registered displacement of the pair, x", "pair", "The buffered pair"},
@@ -533,6 +534,7 @@ struct Structured {
     // min-change: whether the frames confirmed the registered motion the last time it spanned
     // kMovedShift from the key (1), denied it (0), or never did (-1)
     int moved = -1;
+    double change = 0;  // min-change: the last measurement (0 before the first)
     Learner l[2];
     double weight_col = 0, weight_row = 0, weight_grain = 0, weight_gain = 0, weight_shade = 0;
     double share_paired = 0, share_frames = 0;  // frames paired and frames, decayed (kShareMemory)
@@ -630,6 +632,7 @@ struct Structured {
       v.plane("registration-image", reg_key, kLevelBounds);
       v.whole("weight-clock", weight_clock, 0, frames);
       v.whole("camera-moved", moved, -1, 1);
+      v.scalar("scene-change", change, Bounds{0, kMaxChange});
       v.scalar("pair-share-paired", share_paired, Bounds{0, kShareMemory});
       v.scalar("pair-share-frames", share_frames, Bounds{0, kShareMemory});
       v.scalar("weight-columns", weight_col, kShareBounds);
@@ -677,6 +680,7 @@ struct Structured {
       has_key = false;
       slot = weight_clock = 0;
       moved = -1;
+      change = 0;
       std::fill(ring_frame.begin(), ring_frame.end(), -1.0);
       for (Learner& L : l) {
         std::fill(L.col.begin(), L.col.end(), 0.0f);
@@ -1577,7 +1581,7 @@ struct Structured {
     d.set("zoom-paired", m.info.zoom_paired ? 1 : 0);
     d.set("zoom-scale", m.info.zoom_scale);
     d.set("zoom-evidence", m.info.zoom_evidence);
-    d.set("scene-change", m.info.change);
+    d.set("scene-change", m.change);
     d.set("pair-lag", m.info.pair_lag);
     d.set("pair-dx", m.info.pair_dx);
     d.set("pair-dy", m.info.pair_dy);
@@ -1696,8 +1700,8 @@ struct Structured {
       // (every 4th frame once known: the verdict concerns the last many frames).
       if (tracked && p.min_change > 0 && std::hypot(sh.dx, sh.dy) >= kMovedShift &&
           (m.moved < 0 || frame % 4 == 0)) {
-        m.info.change = change_over_noise(m.y_key.data());
-        m.moved = m.info.change > p.min_change ? 1 : 0;
+        m.change = change_over_noise(m.y_key.data());
+        m.moved = m.change > p.min_change ? 1 : 0;
       }
       if (tracked) {
         const double nx = m.key_x + sh.dx, ny = m.key_y + sh.dy;
@@ -1894,7 +1898,9 @@ struct Structured {
         m.sample.push_back(sum);
       }
     const double side = 2 * r + 1, change = robust_std(m.sample) / (side * side);
-    return noise > 0 ? change / (noise / side) : std::numeric_limits<double>::infinity();
+    // Noise-free frames that differ changed beyond any noise (kMaxChange, finite to be saved).
+    if (!(change > 0)) return 0;
+    return noise > 0 ? std::min(change / (noise / side), kMaxChange) : kMaxChange;
   }
 
   // 1.4826 MAD of v (reordered).
