@@ -68,10 +68,14 @@ TEST(Formats, HelpAndErrorsListTheCatalogue) {
       EXPECT_NE(writes.find(e), std::string::npos) << e << " missing from: " << writes;
       EXPECT_NE(err.find(e), std::string::npos) << e << " missing from: " << err;
     }
-    for (const auto& e : f.read_ext)
-      if (f.name == "video") EXPECT_NE(reads.find(e), std::string::npos) << e;
-    if (!f.read_ext.empty() && f.name != "video")
+    for (const auto& e : f.read_ext) {
+      if (f.name == "video") {
+        EXPECT_NE(reads.find(e), std::string::npos) << e;
+      }
+    }
+    if (!f.read_ext.empty() && f.name != "video") {
       EXPECT_NE(reads.find(f.label), std::string::npos) << f.label << " missing from: " << reads;
+    }
   }
 }
 

@@ -365,10 +365,10 @@ double zero_shift_residual(const Pyramid& a, const Pyramid& b, int l, int m) {
   return n > 0 ? 1.2533 * s / static_cast<double>(n) : 0.0;
 }
 
-// The diagnostics set_diagnostics reports, in its order. The pair flag carries the end-of-run
-// note: without whole-pixel pairs nothing is learnt and the output is the input.
 // min-change's measure of frames that differ without noise: beyond any threshold, and finite.
 constexpr double kMaxChange = 1e6;
+// The diagnostics set_diagnostics reports, in its order. The pair flag carries the end-of-run
+// note: without whole-pixel pairs nothing is learnt and the output is the input.
 // A pixel's relative gain deviation: its response between 0.1 and 10 times the array's.
 constexpr Bounds kAlphaBounds{-0.9, 9};
 // line-solve: the longest pair displacement its systems keep (lines; a longer pair still teaches
@@ -1939,22 +1939,20 @@ struct Structured {
   void zoom_pair(Learner& L, const Params& p, const float* yj, const Similarity& s) {
     State& m = state;
     const int w = m.w, h = m.h;
-    const double cx = (w - 1) / 2.0, cy = (h - 1) / 2.0;
     constexpr int kOut = std::numeric_limits<int>::min();
-    for (int x = 0; x < w; ++x) {
-      const double t = (s.a - 1) * (x - cx) + s.bx;
-      const double n = std::nearbyint(t), f = t - n;
-      const bool in = x + n >= 0 && x + n < w;
-      m.zn_col[x] = in ? static_cast<int>(n) : kOut;
-      m.zw_col[x] = static_cast<float>(1 - 4 * f * f);
-    }
-    for (int y = 0; y < h; ++y) {
-      const double t = (s.a - 1) * (y - cy) + s.by;
-      const double n = std::nearbyint(t), f = t - n;
-      const bool in = y + n >= 0 && y + n < h;
-      m.zn_row[y] = in ? static_cast<int>(n) : kOut;
-      m.zw_row[y] = static_cast<float>(1 - 4 * f * f);
-    }
+    // Each column's (row's) whole-pixel shift n under the similarity, kOut where the shifted
+    // line leaves the frame, and the weight 1 − 4f² of its remainder f.
+    auto lines = [&](int len, double b, std::vector<int>& shift, std::vector<float>& weight) {
+      const double c = (len - 1) / 2.0;
+      for (int i = 0; i < len; ++i) {
+        const double t = (s.a - 1) * (i - c) + b;
+        const double n = std::nearbyint(t), f = t - n;
+        shift[static_cast<std::size_t>(i)] = i + n >= 0 && i + n < len ? static_cast<int>(n) : kOut;
+        weight[static_cast<std::size_t>(i)] = static_cast<float>(1 - 4 * f * f);
+      }
+    };
+    lines(w, s.bx, m.zn_col, m.zw_col);
+    lines(h, s.by, m.zn_row, m.zw_row);
     const float nan = std::numeric_limits<float>::quiet_NaN();
     const float* yk = m.y.data();
     const float* gr = L.grain.data();
