@@ -1885,22 +1885,28 @@ struct Structured {
       const std::size_t i = static_cast<std::size_t>(y) * w + x;
       return yc[i] - yj[i];
     };
-    m.sample.clear();
-    for (int y = r; y < h - r; y += 3)
-      for (int x = r + y % 10; x < w - r; x += 10) m.sample.push_back(diff(x + 1, y) - diff(x, y));
+    sample_grid(w, h, r, [&](int x, int y) { return diff(x + 1, y) - diff(x, y); });
     const double noise = robust_std(m.sample) / std::sqrt(2.0);
-    m.sample.clear();
-    for (int y = r; y < h - r; y += 3)
-      for (int x = r + y % 10; x < w - r; x += 10) {
-        float sum = 0;
-        for (int v = y - r; v <= y + r; ++v)
-          for (int u = x - r; u <= x + r; ++u) sum += diff(u, v);
-        m.sample.push_back(sum);
-      }
+    sample_grid(w, h, r, [&](int x, int y) {
+      float sum = 0;
+      for (int v = y - r; v <= y + r; ++v)
+        for (int u = x - r; u <= x + r; ++u) sum += diff(u, v);
+      return sum;
+    });
     const double side = 2 * r + 1, change = robust_std(m.sample) / (side * side);
     // Noise-free frames that differ changed beyond any noise (kMaxChange, finite to be saved).
     if (!(change > 0)) return 0;
     return noise > 0 ? std::min(change / (noise / side), kMaxChange) : kMaxChange;
+  }
+
+  // m.sample = f(x, y) over every 3rd row and 10th column (shifted by the row, so that no
+  // column is favoured) of the w×h plane `margin` pixels in from its border.
+  template <class F>
+  void sample_grid(int w, int h, int margin, F&& f) {
+    std::vector<float>& v = state.sample;
+    v.clear();
+    for (int y = margin; y < h - margin; y += 3)
+      for (int x = margin + y % 10; x < w - margin; x += 10) v.push_back(f(x, y));
   }
 
   // 1.4826 MAD of v (reordered).
@@ -1921,12 +1927,10 @@ struct Structured {
     const int margin = static_cast<int>(std::ceil(margin0 / std::ldexp(1.0, level)));
     const float* a = m.pyr_zj.data(level);
     const float* b = m.pyr_zk.data(level);
-    m.sample.clear();
-    for (int y = margin; y < h - margin; y += 3) {
-      const std::size_t r = static_cast<std::size_t>(y) * w;
-      for (int x = margin + y % 10; x < w - margin; x += 10)
-        m.sample.push_back(std::fabs(a[r + x] - b[r + x]));
-    }
+    sample_grid(w, h, margin, [&](int x, int y) {
+      const std::size_t i = static_cast<std::size_t>(y) * w + x;
+      return std::fabs(a[i] - b[i]);
+    });
     if (m.sample.empty()) return 0;
     return 1.4826 * median_inplace(m.sample.data(), m.sample.size());
   }
