@@ -504,9 +504,11 @@ struct Structured {
     return 3u * sizeof(double) * (k * l) * (k * l + 1);
   }
   static WorkingBytes working_bytes(int w, int h, const Params& p) {
-    // zoom: its history, the two learners' counts and two pyramids of differences.
-    const std::uint64_t planes = static_cast<std::uint64_t>(p.buffer) + 6u + 12u + 4u + 2u + 2u +
-                                 (p.zoom ? static_cast<std::uint64_t>(kZoomHist) + 2u + 3u : 0u);
+    // zoom: its history, the two learners' counts and the ring of the differences' pyramids
+    // (4/3 of a plane each).
+    const std::uint64_t planes =
+        static_cast<std::uint64_t>(p.buffer) + 6u + 12u + 4u + 2u + 2u +
+        (p.zoom ? static_cast<std::uint64_t>(kZoomHist) + 2u + (4u * kZoomRing + 2u) / 3u : 0u);
     const int bands = (h + kBandRows - 1) / kBandRows;
     const auto threads = static_cast<std::uint64_t>(std::max(1, worker_threads(p.threads)));
     return {plane_bytes(w, h, planes * sizeof(float)) + plane_bytes(w, h, 1) / 4 +
@@ -572,8 +574,11 @@ struct Structured {
     std::vector<float> zhist;    // zoom: the last kZoomHist frames, widened, slot frame % kZoomHist
     std::vector<double> zguess;  // zoom: the last similarity (a, bx, by) of each gap
     double zlast = 1;            // zoom: the last frame's scale over the longest gap
-    Pyramid pyr_zk, pyr_zj;      // zoom: temporal differences of this frame and the paired one
-    std::vector<float> ztaps;    // zoom: the differences' Gaussian taps
+    // zoom: the pyramids of the last kZoomRing temporal differences, slot f % kZoomRing, and
+    // the frame each holds (-1: none; not saved, rebuilt from the history when asked)
+    std::vector<Pyramid> zring;
+    std::vector<long long> zring_frame;
+    std::vector<float> ztaps;  // zoom: the differences' Gaussian taps
     int ztaps_r = 0;
     std::vector<int> zn_col, zn_row;    // zoom: each column's and row's whole-pixel shift
     std::vector<float> zw_col, zw_row;  // zoom: and their remainder's weight
@@ -681,6 +686,7 @@ struct Structured {
       slot = weight_clock = 0;
       moved = -1;
       change = 0;
+      std::fill(zring_frame.begin(), zring_frame.end(), -1LL);
       std::fill(ring_frame.begin(), ring_frame.end(), -1.0);
       for (Learner& L : l) {
         std::fill(L.col.begin(), L.col.end(), 0.0f);
@@ -732,6 +738,7 @@ struct Structured {
   // kZoomMemory) after n pairs; kZoomSlope weighs down the scene's edges.
   static constexpr int kZoomSpan = 8;
   static constexpr int kZoomHist = 2 * kZoomSpan + 1;
+  static constexpr int kZoomRing = kZoomSpan + 1;  // differences the gaps (≤ kZoomSpan) reach
   static constexpr int kZoomGaps[3] = {4, 6, 8};
   static constexpr double kZoomBlur = 1.5;
   static constexpr double kZoomMemory = 32;
@@ -887,8 +894,9 @@ struct Structured {
       m.zn_row.assign(static_cast<std::size_t>(m.h), 0);
       m.zw_col.assign(static_cast<std::size_t>(m.w), 0.0f);
       m.zw_row.assign(static_cast<std::size_t>(m.h), 0.0f);
-      m.pyr_zk.build(m.reg_key.data(), m.w, m.h, m.levels);
-      m.pyr_zj.build(m.reg_key.data(), m.w, m.h, m.levels);
+      m.zring.resize(kZoomRing);
+      m.zring_frame.assign(kZoomRing, -1);
+      for (Pyramid& z : m.zring) z.build(m.reg_key.data(), m.w, m.h, m.levels);
     }
   }
 
@@ -896,6 +904,7 @@ struct Structured {
   // applied correction.
   void loaded(Params& p) {
     state.pyr_key.build(state.reg_key.data(), state.w, state.h, state.levels);
+    forget_zoom_differences();
     for (Learner& L : state.l) render_shading(L);
     state.prof_amp_col = state.prof_col.estimate(p.profile_start, p.profile_evidence);
     state.prof_amp_row = state.prof_row.estimate(p.profile_start, p.profile_evidence);
@@ -1779,6 +1788,23 @@ struct Structured {
 
   // zoom: the temporal difference y_f − y_(f−kZoomSpan), blurred, into `pyr` (m.sub and
   // m.smooth are its scratch). The fixed pattern cancels in it; the scene's motion remains.
+  void forget_zoom_differences() noexcept {
+    std::fill(state.zring_frame.begin(), state.zring_frame.end(), -1LL);
+  }
+
+  // zoom: the pyramid of frame f's temporal difference, from the ring when it holds it (each
+  // difference is built once, for the frame itself, and read again by the frames that pair
+  // with it).
+  const Pyramid& zoom_pyramid(long long f) noexcept {
+    State& m = state;
+    const auto slot = static_cast<std::size_t>(f % kZoomRing);
+    if (m.zring_frame[slot] != f) {
+      zoom_difference(f, m.zring[slot]);
+      m.zring_frame[slot] = f;
+    }
+    return m.zring[slot];
+  }
+
   void zoom_difference(long long f, Pyramid& pyr) noexcept {
     State& m = state;
     const int w = m.w, h = m.h, r = m.ztaps_r;
@@ -1806,13 +1832,13 @@ struct Structured {
     State& m = state;
     const int w = m.w, h = m.h;
     const double reach = 0.5 * std::max(w, h);
-    zoom_difference(k, m.pyr_zk);
+    const Pyramid& zk = zoom_pyramid(k);
     bool taught = false;
     double rate = 0;  // the longest gap's (a - 1) per frame
     for (int gi = static_cast<int>(std::size(kZoomGaps)) - 1; gi >= 0; --gi) {
       const int g = kZoomGaps[gi];
       double* guess = m.zguess.data() + 3 * gi;
-      zoom_difference(k - g, m.pyr_zj);
+      const Pyramid& zj = zoom_pyramid(k - g);
       Similarity s0;
       s0.a = guess[0];
       s0.bx = guess[1];
@@ -1821,8 +1847,8 @@ struct Structured {
       // The longest gap decides at half resolution, which costs a quarter (the other gaps
       // run on zooming frames only); a pair that teaches is refined at full resolution.
       const int margin = p.margin + m.ztaps_r, level = longest ? std::min(1, m.levels - 1) : 0;
-      Similarity s = register_similarity(m.pyr_zj, m.pyr_zk, s0, m.levels - 1, level, margin, 2);
-      const double r0 = zoom_unregistered(level, margin);
+      Similarity s = register_similarity(zj, zk, s0, m.levels - 1, level, margin, 2);
+      const double r0 = zoom_unregistered(zj, zk, level, margin);
       const double ev = s.valid && r0 > 0 ? s.residual / r0 : 1.0;
       if (longest) {
         m.info.zoom_scale = s.valid ? s.a : 1.0;
@@ -1847,8 +1873,8 @@ struct Structured {
       // Half resolution only screens: the pair must pass full resolution's evidence and scale
       // too.
       if (ok && level > 0) {
-        s = register_similarity(m.pyr_zj, m.pyr_zk, s, 0, 0, margin, 2);
-        const double f0 = zoom_unregistered(0, margin);
+        s = register_similarity(zj, zk, s, 0, 0, margin, 2);
+        const double f0 = zoom_unregistered(zj, zk, 0, margin);
         ok = s.valid && f0 > 0 && s.residual / f0 < kZoomEvidence &&
              std::fabs(s.a - 1) * reach >= 0.5 && std::fabs(s.a - 1) * reach <= 8;
       }
@@ -1918,15 +1944,16 @@ struct Structured {
   }
 
   // zoom: the robust std (1.4826 MAD about 0, every 30th pixel) of the two temporal
-  // differences' difference at pyramid level `level`, unregistered. Robust, so that it measures the
+  // differences' difference (the paired frame's zj, this frame's zk) at pyramid level `level`,
+  // unregistered. Robust, so that it measures the
   // typical pixel: a still scene's differences are noise but where objects move, and a mean would
   // count the objects, which a chance fit then explains.
-  double zoom_unregistered(int level, int margin0) {
+  double zoom_unregistered(const Pyramid& zj, const Pyramid& zk, int level, int margin0) {
     State& m = state;
-    const int w = m.pyr_zj.width(level), h = m.pyr_zj.height(level);
+    const int w = zj.width(level), h = zj.height(level);
     const int margin = static_cast<int>(std::ceil(margin0 / std::ldexp(1.0, level)));
-    const float* a = m.pyr_zj.data(level);
-    const float* b = m.pyr_zk.data(level);
+    const float* a = zj.data(level);
+    const float* b = zk.data(level);
     sample_grid(w, h, margin, [&](int x, int y) {
       const std::size_t i = static_cast<std::size_t>(y) * w + x;
       return std::fabs(a[i] - b[i]);
