@@ -545,8 +545,8 @@ SimulationParams zoom_params(long long frames) {
 }
 
 TEST(Structured, ZoomPairsLearnTheGrainOfAZoomAndNothingElse) {
-  const ParamMap zoom{{"zoom", 1}};
-  const StRun off = run(zoom_params(200));
+  const ParamMap zoom{{"zoom", 1}}, no_zoom{{"zoom", 0}};
+  const StRun off = run(zoom_params(200), no_zoom);
   const StRun on = run(zoom_params(200), zoom);
   EXPECT_GT(last10(off.out_rmse), 0.95 * last10(off.in_rmse));  // translation pairs: none
   EXPECT_LT(last10(on.out_rmse), 0.8 * last10(on.in_rmse));
@@ -556,7 +556,7 @@ TEST(Structured, ZoomPairsLearnTheGrainOfAZoomAndNothingElse) {
     EXPECT_LE(r.out_rmse[0], r.in_rmse[0] + 1e-3) << motion_name(mo);
     EXPECT_LE(last10(r.out_rmse), 1.25 * last10(r.in_rmse)) << motion_name(mo);
   }
-  const StRun pan_off = run(sim_params(Motion::pan, false, 160));
+  const StRun pan_off = run(sim_params(Motion::pan, false, 160), no_zoom);
   const StRun pan_on = run(sim_params(Motion::pan, false, 160), zoom);
   EXPECT_EQ(pan_off.out_rmse, pan_on.out_rmse);
 }

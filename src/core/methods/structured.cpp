@@ -59,7 +59,7 @@ struct StructuredParams {
   double max_spread = 1.0;
   double min_change = 1.2;
   double key_shift = 8;
-  bool zoom = false;
+  bool zoom = true;
   int min_pairs = 8;
   double min_pair_share = 0.04;
   bool residual_shift = true;
@@ -206,7 +206,9 @@ struct StructuredParams {
                     "learn the pixel grain also from frame pairs related by a scale about the "
                     "centre (a zoom, or motion along the optical axis), registered on temporal "
                     "differences y_k - y_(k-8), in which the fixed pattern cancels: each column "
-                    "and each row gets its own whole-pixel shift; keeps 17 frames")
+                    "and each row gets its own whole-pixel shift; keeps 17 frames; until a frame "
+                    "looks like a zoom only every 8th is screened, and 0 saves that (about 8 % of "
+                    "a pan's time at 640x512)")
               .add("min-pairs", &P::min_pairs, 1, 100000,
                    "pairs each estimate must have learnt from before any correction is applied")
               .add("min-pair-share", &P::min_pair_share, 0, 1,
@@ -574,6 +576,7 @@ struct Structured {
     std::vector<float> zhist;    // zoom: the last kZoomHist frames, widened, slot frame % kZoomHist
     std::vector<double> zguess;  // zoom: the last similarity (a, bx, by) of each gap
     double zlast = 1;            // zoom: the last frame's scale over the longest gap
+    double zactive = 0;          // zoom: 1 while the last screened frame looked like a zoom
     // zoom: the pyramids of the last kZoomRing temporal differences, slot f % kZoomRing, and
     // the frame each holds (-1: none; not saved, rebuilt from the history when asked)
     std::vector<Pyramid> zring;
@@ -677,6 +680,7 @@ struct Structured {
       v.scalar("zoom-pairs-b", l[1].zpairs, Bounds{0, frames});
       v.scalar("pair-share-zoom", share_zoom, Bounds{0, kShareMemory});
       v.scalar("zoom-last-scale", zlast, Bounds{0, 100});
+      v.scalar("zoom-active", zactive, Bounds{0, 1});
     }
 
     // The first frame starts from nothing learnt, whatever a loaded state of no frame held.
@@ -713,6 +717,7 @@ struct Structured {
       share_zoom = 0;
       zgate = 0;
       zlast = 1;
+      zactive = 0;
       gain_active = false;
       std::fill(gain.data(), gain.data() + gain.pixels(), 1.0f);
       prof_col.clear();
@@ -751,6 +756,10 @@ struct Structured {
   // The same at half resolution, where the noise is halved and the ratio higher (the suite's
   // zoom 0.36-0.67, a still scene's and a shake's 0.88-1.3 and stop-and-go's 0.41-1.1).
   static constexpr double kZoomEvidenceHalf = 0.75;
+  // While no zoom is in sight, every kZoomScreen-th frame is screened (a quarter of the
+  // screen's cost on the sequences that never zoom); a frame that looks like a zoom makes
+  // every frame count until one does not.
+  static constexpr int kZoomScreen = 8;
 
   // The share of recent frames that learnt from a pair, and the factor it puts on every
   // pair-learnt part's weight: 0 up to min-pair-share, 1 from 1.5 times it, in steps of 1/32 so
@@ -1831,6 +1840,10 @@ struct Structured {
   bool zoom_step(const Params& p, long long k) {
     State& m = state;
     const int w = m.w, h = m.h;
+    // A screened frame only decides whether the next ones count: its smoothness test would
+    // compare with a scale kZoomScreen frames old.
+    const bool screen = !(m.zactive > 0);
+    if (screen && k % kZoomScreen != 0) return false;
     const double reach = 0.5 * std::max(w, h);
     const Pyramid& zk = zoom_pyramid(k);
     bool taught = false;
@@ -1864,8 +1877,10 @@ struct Structured {
       if (longest) {
         const double last = m.zlast;
         m.zlast = s.valid ? s.a : 1.0;
-        ok = ok && std::fabs(s.a - 1) * reach >= 0.5 && std::fabs(s.a - 1) * reach <= 8 &&
-             std::fabs(s.a - last) * reach <= kZoomSmooth;
+        ok = ok && std::fabs(s.a - 1) * reach >= 0.5 && std::fabs(s.a - 1) * reach <= 8;
+        m.zactive = ok ? 1 : 0;
+        if (screen) return false;
+        ok = ok && std::fabs(s.a - last) * reach <= kZoomSmooth;
       } else {
         ok = ok && std::fabs((s.a - 1) / g - rate) * kZoomGaps[std::size(kZoomGaps) - 1] * reach <=
                        kZoomAgree;
