@@ -100,7 +100,10 @@ def test_pip_install_from_a_read_only_copy_reusing_a_build_tree(tmp_path):
     finally:
         _writable(src)
     assert f"reusing the CMake tree {BUILD} (IRNUC_CMAKE_BUILD_DIR)" in out, out[-3000:]
-    assert "cmake --build" in out or "ninja" in out, out[-3000:]  # CMake's own output, shown
+    # CMake's own output, shown: Ninja's "no work to do" on a built tree, its progress lines
+    # ("[1/2] Building CXX object ...", "Linking CXX ...") when a source changed since.
+    assert any(s in out for s in ("ninja: no work to do", "Building CXX", "Linking CXX")), \
+        out[-3000:]
     _check_installed(venv, env, tmp_path)
 
 

@@ -206,7 +206,7 @@ struct StructuredParams {
                     "learn the pixel grain also from frame pairs related by a scale about the "
                     "centre (a zoom, or motion along the optical axis), registered on temporal "
                     "differences y_k - y_(k-8), in which the fixed pattern cancels: each column "
-                    "and each row gets its own whole-pixel shift; keeps 17 frames; until a frame "
+                    "and each row gets its own whole-pixel shift; keeps 25 frames; until a frame "
                     "looks like a zoom only every 8th is screened, and 0 saves that (about 8 % of "
                     "a pan's time at 640x512)")
               .add("min-pairs", &P::min_pairs, 1, 100000,
@@ -739,14 +739,20 @@ struct Structured {
   static constexpr double kResidualMemory = 64;  // pairs grain-residual's residual remembers
   // zoom: a temporal difference spans kZoomSpan frames and a pair is kZoomGaps frames apart,
   // even, so that each learner pairs only frames of its own parity and the two stay
-  // independent; the differences are blurred by kZoomBlur px; a pixel's rate is 0.5/min(n + 1,
-  // kZoomMemory) after n pairs; kZoomSlope weighs down the scene's edges.
+  // independent; the last, 8, is the one that decides (its tests were set on it) and the
+  // longer ones reach the centre, where the shorter move no pixel by a whole one (the suite's
+  // zoom 0.27x raw against 0.47x with 4, 6, 8 alone). The differences are blurred by kZoomBlur
+  // px; a pixel's rate is 0.5/min(n + 1, kZoomMemory) after n pairs: the grain diffuses along
+  // the radial chains of pairs, which a fast rate speeds (with 4, 6, 8 alone: 32 0.47x raw, 8
+  // 0.42x; 2 with 16 0.24x, but a perfect camera at 2 DN of noise then 1.5x its noise);
+  // kZoomSlope weighs down the scene's edges.
   static constexpr int kZoomSpan = 8;
-  static constexpr int kZoomHist = 2 * kZoomSpan + 1;
-  static constexpr int kZoomRing = kZoomSpan + 1;  // differences the gaps (≤ kZoomSpan) reach
-  static constexpr int kZoomGaps[3] = {4, 6, 8};
+  static constexpr int kZoomMaxGap = 16;
+  static constexpr int kZoomHist = kZoomMaxGap + kZoomSpan + 1;
+  static constexpr int kZoomRing = kZoomMaxGap + 1;  // the differences the gaps reach
+  static constexpr int kZoomGaps[5] = {4, 6, 12, 16, 8};
   static constexpr double kZoomBlur = 1.5;
-  static constexpr double kZoomMemory = 32;
+  static constexpr double kZoomMemory = 8;
   static constexpr double kZoomSlope = 2;
   static constexpr double kZoomSmooth = 0.05;  // px at the corners, frame to frame
   static constexpr double kZoomAgree = 0.25;   // px at the corners over the longest gap
@@ -793,6 +799,11 @@ struct Structured {
   static constexpr int kStripCols = 64;
   int nstrips = 1;
   std::vector<double> row_sums;  // per participant: the box mean's rows of running sums
+  // zoom: the shorter gaps' registrations of this frame, fitted in parallel, and their
+  // unregistered residuals with a sample buffer each.
+  Similarity zfit[std::size(kZoomGaps)];
+  double zfit_r0[std::size(kZoomGaps)] = {};
+  std::vector<float> zsample[std::size(kZoomGaps)];
 
   // Calls job(i, participant) for i in [0, tasks), on the pool when there is one.
   template <class F>
@@ -903,6 +914,7 @@ struct Structured {
       m.zn_row.assign(static_cast<std::size_t>(m.h), 0);
       m.zw_col.assign(static_cast<std::size_t>(m.w), 0.0f);
       m.zw_row.assign(static_cast<std::size_t>(m.h), 0.0f);
+      for (std::vector<float>& v : zsample) v.reserve(m.sample.capacity());
       m.zring.resize(kZoomRing);
       m.zring_frame.assign(kZoomRing, -1);
       for (Pyramid& z : m.zring) z.build(m.reg_key.data(), m.w, m.h, m.levels);
@@ -1736,7 +1748,7 @@ struct Structured {
     if (p.zoom) {
       std::copy(m.y.begin(), m.y.end(),
                 m.zhist.begin() + static_cast<std::ptrdiff_t>((frame % kZoomHist) * m.n));
-      m.info.zoom_paired = frame >= 2 * kZoomSpan && zoom_step(p, frame);
+      m.info.zoom_paired = frame >= kZoomMaxGap + kZoomSpan && zoom_step(p, frame);
     }
     // A new key when there is none, tracking was lost or the camera is far from the key.
     const bool renew = !tracked || std::fabs(m.pos_x - m.key_x) > w / 8.0 ||
@@ -1860,8 +1872,9 @@ struct Structured {
       // The longest gap decides at half resolution, which costs a quarter (the other gaps
       // run on zooming frames only); a pair that teaches is refined at full resolution.
       const int margin = p.margin + m.ztaps_r, level = longest ? std::min(1, m.levels - 1) : 0;
-      Similarity s = register_similarity(zj, zk, s0, m.levels - 1, level, margin, 2);
-      const double r0 = zoom_unregistered(zj, zk, level, margin);
+      Similarity s =
+          longest ? register_similarity(zj, zk, s0, m.levels - 1, level, margin, 2) : zfit[gi];
+      const double r0 = longest ? zoom_unregistered(zj, zk, level, margin, m.sample) : zfit_r0[gi];
       const double ev = s.valid && r0 > 0 ? s.residual / r0 : 1.0;
       if (longest) {
         m.info.zoom_scale = s.valid ? s.a : 1.0;
@@ -1889,7 +1902,7 @@ struct Structured {
       // too.
       if (ok && level > 0) {
         s = register_similarity(zj, zk, s, 0, 0, margin, 2);
-        const double f0 = zoom_unregistered(zj, zk, 0, margin);
+        const double f0 = zoom_unregistered(zj, zk, 0, margin, m.sample);
         ok = s.valid && f0 > 0 && s.residual / f0 < kZoomEvidence &&
              std::fabs(s.a - 1) * reach >= 0.5 && std::fabs(s.a - 1) * reach <= 8;
       }
@@ -1903,12 +1916,32 @@ struct Structured {
       guess[2] = s.by;
       zoom_pair(m.l[k & 1], p, zoom_frame(k - g), s);
       taught = true;
+      if (longest) fit_shorter_gaps(k, zk, margin);
     }
     if (taught) {
       update_weights(p, (++m.weight_clock % 4) == 0);
       update_applied(p);
     }
     return taught;
+  }
+
+  // zoom: the registrations of the gaps but the longest (zfit, zfit_r0), each from its own last
+  // fit, one task each: they depend on nothing the longest's pair changes.
+  void fit_shorter_gaps(long long k, const Pyramid& zk, int margin) {
+    State& m = state;
+    constexpr int n = static_cast<int>(std::size(kZoomGaps)) - 1;
+    const Pyramid* zj[n];
+    for (int gi = 0; gi < n; ++gi) zj[gi] = &zoom_pyramid(k - kZoomGaps[gi]);
+    auto job = [&](int gi, int) noexcept {
+      const double* guess = m.zguess.data() + 3 * gi;
+      Similarity s0;
+      s0.a = guess[0];
+      s0.bx = guess[1];
+      s0.by = guess[2];
+      zfit[gi] = register_similarity(*zj[gi], zk, s0, m.levels - 1, 0, margin, 2);
+      zfit_r0[gi] = zoom_unregistered(*zj[gi], zk, 0, margin, zsample[gi]);
+    };
+    over_tasks(n, job);
   }
 
   // The change between this frame and a raw past frame yj over their temporal noise: the
@@ -1944,7 +1977,10 @@ struct Structured {
   // column is favoured) of the w×h plane `margin` pixels in from its border.
   template <class F>
   void sample_grid(int w, int h, int margin, F&& f) {
-    std::vector<float>& v = state.sample;
+    sample_grid(state.sample, w, h, margin, f);
+  }
+  template <class F>
+  static void sample_grid(std::vector<float>& v, int w, int h, int margin, F&& f) {
     v.clear();
     for (int y = margin; y < h - margin; y += 3)
       for (int x = margin + y % 10; x < w - margin; x += 10) v.push_back(f(x, y));
@@ -1963,18 +1999,18 @@ struct Structured {
   // unregistered. Robust, so that it measures the
   // typical pixel: a still scene's differences are noise but where objects move, and a mean would
   // count the objects, which a chance fit then explains.
-  double zoom_unregistered(const Pyramid& zj, const Pyramid& zk, int level, int margin0) {
-    State& m = state;
+  double zoom_unregistered(const Pyramid& zj, const Pyramid& zk, int level, int margin0,
+                           std::vector<float>& v) const noexcept {
     const int w = zj.width(level), h = zj.height(level);
     const int margin = static_cast<int>(std::ceil(margin0 / std::ldexp(1.0, level)));
     const float* a = zj.data(level);
     const float* b = zk.data(level);
-    sample_grid(w, h, margin, [&](int x, int y) {
+    sample_grid(v, w, h, margin, [&](int x, int y) {
       const std::size_t i = static_cast<std::size_t>(y) * w + x;
       return std::fabs(a[i] - b[i]);
     });
-    if (m.sample.empty()) return 0;
-    return 1.4826 * median_inplace(m.sample.data(), m.sample.size());
+    if (v.empty()) return 0;
+    return 1.4826 * median_inplace(v.data(), v.size());
   }
 
   // zoom: one pair's grain update. Pixel (x, y) of this frame saw what (x + n_x, y + n_y) of
