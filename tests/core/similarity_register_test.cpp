@@ -111,3 +111,27 @@ TEST(SimilarityRegister, AFlatFrameOrABadGuessIsInvalid) {
   bad.a = std::nan("");
   EXPECT_FALSE(register_similarity(pp, pp, bad, 5, 0, 4).valid);
 }
+
+// The rows are summed in fixed bands: on a pool of any size the fit is the one without a pool,
+// bit for bit (a level of 65536 pixels or more runs on the pool).
+TEST(SimilarityRegister, APoolGivesTheSameFitBitForBit) {
+  const int w = 331, h = 257;
+  const Frames f = make(w, h, 1.013, 0.61, -1.27);
+  const int levels = pyramid_levels(w, h);
+  Pyramid pp, pc;
+  pp.build(f.prev.data(), w, h, levels);
+  pc.build(f.cur.data(), w, h, levels);
+  const Similarity one = register_similarity(pp, pc, Similarity{}, levels - 1, 0, 4, 3);
+  ASSERT_TRUE(one.valid);
+  EXPECT_LT(corner_error(one, w, h, 1.013, 0.61, -1.27), 0.01);
+  for (int threads : {2, 3, 5}) {
+    ThreadPool pool(threads);
+    const Similarity s =
+        register_similarity(pp, pc, Similarity{}, levels - 1, 0, 4, 3, true, &pool);
+    EXPECT_EQ(s.a, one.a) << threads;
+    EXPECT_EQ(s.bx, one.bx) << threads;
+    EXPECT_EQ(s.by, one.by) << threads;
+    EXPECT_EQ(s.residual, one.residual) << threads;
+    EXPECT_EQ(s.inliers, one.inliers) << threads;
+  }
+}

@@ -10,6 +10,15 @@ namespace irnuc::detail {
 
 namespace {
 
+// A level's rows are summed in kFitBands bands, whatever the threads, so that the sums and the
+// fit are the same on any pool.
+constexpr int kFitBands = 8;
+
+struct Sums {
+  double H[3][3] = {}, g[3] = {}, sabs = 0;
+  long long used = 0, total = 0;
+};
+
 struct LevelFit {
   double a, bx, by, residual, inliers;
   bool ok;
@@ -18,16 +27,24 @@ struct LevelFit {
 // Gauss-Newton at one level, (bx, by) and the centre in this level's pixels. The warp is
 // separable (x' depends on x alone, y' on y alone), so each row needs one vertical position.
 LevelFit fit_level(const float* p, const float* c, int w, int h, double cx, double cy, double a,
-                   double bx, double by, int m, int iters, bool with_scale) noexcept {
+                   double bx, double by, int m, int iters, bool with_scale,
+                   ThreadPool* pool) noexcept {
   LevelFit r{a, bx, by, 0, 0, false};
   double clip = std::numeric_limits<double>::infinity();
   const double reach = 0.5 * std::max(w, h);  // a corner's distance from the centre, about
-  for (int it = 0; it < iters; ++it) {
-    // Normal equations of (a, bx, by): J = ∇prev(W(x))·∂W/∂p, with ∇prev(W(x)) ≈ ∇cur(x)/a
-    // (cur(x) = prev(W(x)) makes ∇cur = a·∇prev), so only prev is resampled.
-    double H[3][3] = {}, g[3] = {}, sabs = 0;
-    long long used = 0, total = 0;
-    for (int y = std::max(m, 1); y < std::min(h - m, h - 1); ++y) {
+  const int y_lo = std::max(m, 1), y_hi = std::min(h - m, h - 1);
+  Sums part[kFitBands];
+  // Normal equations of (a, bx, by): J = ∇prev(W(x))·∂W/∂p, with ∇prev(W(x)) ≈ ∇cur(x)/a
+  // (cur(x) = prev(W(x)) makes ∇cur = a·∇prev), so only prev is resampled.
+  auto band = [&](int b, int) noexcept {
+    Sums& q = part[b];
+    q = Sums{};
+    const int span = std::max(0, y_hi - y_lo);
+    const int b0 = y_lo + static_cast<int>(static_cast<long long>(span) * b / kFitBands);
+    const int b1 = y_lo + static_cast<int>(static_cast<long long>(span) * (b + 1) / kFitBands);
+    double(&H)[3][3] = q.H;
+    double(&g)[3] = q.g;
+    for (int y = b0; y < b1; ++y) {
       const double yp = cy + a * (y - cy) + by;
       const double fy0 = std::floor(yp);
       if (!(fy0 >= 0 && fy0 + 1 <= h - 1)) continue;
@@ -41,7 +58,7 @@ LevelFit fit_level(const float* p, const float* c, int w, int h, double cx, doub
         const double xp = cx + a * (x - cx) + bx;
         const double fx0 = std::floor(xp);
         if (!(fx0 >= 0 && fx0 + 1 <= w - 1)) continue;
-        ++total;
+        ++q.total;
         const int ix = static_cast<int>(fx0);
         const double fx = xp - fx0;
         const double top = r0[ix] + fx * (static_cast<double>(r0[ix + 1]) - r0[ix]);
@@ -55,9 +72,29 @@ LevelFit fit_level(const float* p, const float* c, int w, int h, double cx, doub
           g[u] += j[u] * res;
           for (int v = u; v < 3; ++v) H[u][v] += j[u] * j[v];
         }
-        sabs += std::fabs(res);
-        ++used;
+        q.sabs += std::fabs(res);
+        ++q.used;
       }
+    }
+  };
+  // A pool pays where a level has rows enough (a pool's job costs a few microseconds).
+  const bool parallel = pool && static_cast<long long>(w) * (y_hi - y_lo) >= 65536;
+  for (int it = 0; it < iters; ++it) {
+    if (parallel) {
+      pool->run(kFitBands, band);
+    } else {
+      for (int b = 0; b < kFitBands; ++b) band(b, 0);
+    }
+    double H[3][3] = {}, g[3] = {}, sabs = 0;
+    long long used = 0, total = 0;
+    for (const Sums& q : part) {
+      for (int u = 0; u < 3; ++u) {
+        g[u] += q.g[u];
+        for (int v = u; v < 3; ++v) H[u][v] += q.H[u][v];
+      }
+      sabs += q.sabs;
+      used += q.used;
+      total += q.total;
     }
     if (used < 16) return r;
     // Mean absolute residual of a Gaussian is 0.80 std; 3 std cuts moving objects.
@@ -108,7 +145,8 @@ LevelFit fit_level(const float* p, const float* c, int w, int h, double cx, doub
 }  // namespace
 
 Similarity register_similarity(const Pyramid& prev, const Pyramid& cur, const Similarity& guess,
-                               int coarsest, int finest, int margin, int iters, bool scale) {
+                               int coarsest, int finest, int margin, int iters, bool scale,
+                               ThreadPool* pool) {
   Similarity s;
   const int top = prev.levels() - 1;
   coarsest = std::clamp(coarsest, 0, top);
@@ -125,7 +163,7 @@ Similarity register_similarity(const Pyramid& prev, const Pyramid& cur, const Si
     // the centre is w0 / (2k) - 0.5 there and a translation is b / k.
     const int m = std::max(1, static_cast<int>(std::ceil(margin / k)));
     r = fit_level(prev.data(l), cur.data(l), prev.width(l), prev.height(l), w0 / (2 * k) - 0.5,
-                  h0 / (2 * k) - 0.5, a, bx / k, by / k, m, iters, scale);
+                  h0 / (2 * k) - 0.5, a, bx / k, by / k, m, iters, scale, pool);
     if (!r.ok) return s;
     a = r.a;
     bx = r.bx * k;

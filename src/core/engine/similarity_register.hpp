@@ -4,6 +4,7 @@
 #pragma once
 
 #include "engine/mr_register.hpp"
+#include "framework/thread_pool.hpp"
 
 namespace irnuc::detail {
 
@@ -27,9 +28,10 @@ struct Similarity {
 /// the frame, are left out. The guess must be within the basin of the coarsest level (about
 /// 2^coarsest level-0 pixels and a scale error that moves a corner as far). Invalid when a
 /// level has fewer than 16 usable pixels or no texture. Cost: O(pixels of the levels used) per
-/// iteration; allocates nothing.
+/// iteration; allocates nothing. With `pool` (not running a job) the rows of a large level are
+/// summed on it; the result is the same with and without one, on any number of threads.
 Similarity register_similarity(const Pyramid& prev, const Pyramid& cur, const Similarity& guess,
                                int coarsest, int finest, int margin, int iters = 8,
-                               bool scale = true);
+                               bool scale = true, ThreadPool* pool = nullptr);
 
 }  // namespace irnuc::detail

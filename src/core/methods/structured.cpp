@@ -1872,8 +1872,9 @@ struct Structured {
       // The longest gap decides at half resolution, which costs a quarter (the other gaps
       // run on zooming frames only); a pair that teaches is refined at full resolution.
       const int margin = p.margin + m.ztaps_r, level = longest ? std::min(1, m.levels - 1) : 0;
-      Similarity s =
-          longest ? register_similarity(zj, zk, s0, m.levels - 1, level, margin, 2) : zfit[gi];
+      Similarity s = longest ? register_similarity(zj, zk, s0, m.levels - 1, level, margin, 2, true,
+                                                   pool.get())
+                             : zfit[gi];
       const double r0 = longest ? zoom_unregistered(zj, zk, level, margin, m.sample) : zfit_r0[gi];
       const double ev = s.valid && r0 > 0 ? s.residual / r0 : 1.0;
       if (longest) {
@@ -1901,7 +1902,7 @@ struct Structured {
       // Half resolution only screens: the pair must pass full resolution's evidence and scale
       // too.
       if (ok && level > 0) {
-        s = register_similarity(zj, zk, s, 0, 0, margin, 2);
+        s = register_similarity(zj, zk, s, 0, 0, margin, 2, true, pool.get());
         const double f0 = zoom_unregistered(zj, zk, 0, margin, m.sample);
         ok = s.valid && f0 > 0 && s.residual / f0 < kZoomEvidence &&
              std::fabs(s.a - 1) * reach >= 0.5 && std::fabs(s.a - 1) * reach <= 8;
@@ -1938,7 +1939,7 @@ struct Structured {
       s0.a = guess[0];
       s0.bx = guess[1];
       s0.by = guess[2];
-      zfit[gi] = register_similarity(*zj[gi], zk, s0, m.levels - 1, 0, margin, 2);
+      zfit[gi] = register_similarity(*zj[gi], zk, s0, m.levels - 1, 0, margin, 1);
       zfit_r0[gi] = zoom_unregistered(*zj[gi], zk, 0, margin, zsample[gi]);
     };
     over_tasks(n, job);
@@ -2087,44 +2088,57 @@ struct Structured {
     if (!(scale > 0)) return;
     const float lim = static_cast<float>(p.outlier * std::max(scale, 0.5));
     const float ks = static_cast<float>(kZoomSlope / std::max(scale, 0.5));
-    // Each pixel's share, then the two ends' updates: the paired ends can coincide (a scale
-    // below 1 maps two columns to one), so they are summed in one serial pass, in pixel order.
+    // Each pixel's share of its own update into d and of its paired end's into e (NaN where the
+    // pair is left out), in parallel: the rates read the counts as they were before this pair.
+    // The paired ends can coincide (a scale below 1 maps two columns to one), so their updates
+    // and the counts are summed in one serial pass, in pixel order.
     float* d = m.sub.data();
-    std::fill(d, d + m.n, 0.0f);
     float* cnt = L.zcount.data();
-    for (int y = 0; y < h; ++y) {
-      const int ny = m.zn_row[y];
-      if (ny == kOut) continue;
-      const int y2 = y + ny;
-      const float* e = m.e.data() + static_cast<std::size_t>(y) * w;
-      for (int x = 0; x < w; ++x) {
-        const float v = e[x];
-        if (!(std::fabs(v) <= lim)) continue;
-        const int x2 = x + m.zn_col[x];
-        const std::size_t i = static_cast<std::size_t>(y) * w + x,
-                          j = static_cast<std::size_t>(y2) * w + x2;
-        const int xa = std::max(0, x2 - 1), xb = std::min(w - 1, x2 + 1);
+    over_bands([&](int y0, int y1, int) noexcept {
+      for (int y = y0; y < y1; ++y) {
+        float* dr = d + static_cast<std::size_t>(y) * w;
+        const int ny = m.zn_row[y];
+        if (ny == kOut) {
+          std::fill(dr, dr + w, 0.0f);
+          continue;
+        }
+        const int y2 = y + ny;
+        float* e = m.e.data() + static_cast<std::size_t>(y) * w;
         const int ya = std::max(0, y2 - 1), yb = std::min(h - 1, y2 + 1);
-        const float gx = (sc[static_cast<std::size_t>(y2) * w + xb] -
-                          sc[static_cast<std::size_t>(y2) * w + xa]) /
-                         static_cast<float>(std::max(1, xb - xa));
-        const float gy = (sc[static_cast<std::size_t>(yb) * w + x2] -
-                          sc[static_cast<std::size_t>(ya) * w + x2]) /
-                         static_cast<float>(std::max(1, yb - ya));
-        const float q = ks * std::sqrt(gx * gx + gy * gy);
-        const float wv = m.zw_col[x] * m.zw_row[y] / (1.0f + q * q) * v;
-        d[i] += static_cast<float>(0.5 / std::min(cnt[i] + 1.0, kZoomMemory)) * wv;
-        d[j] -= static_cast<float>(0.5 / std::min(cnt[j] + 1.0, kZoomMemory)) * wv;
+        for (int x = 0; x < w; ++x) {
+          const float v = e[x];
+          if (!(std::fabs(v) <= lim)) {
+            dr[x] = 0;
+            e[x] = nan;
+            continue;
+          }
+          const int x2 = x + m.zn_col[x];
+          const std::size_t i = static_cast<std::size_t>(y) * w + x,
+                            j = static_cast<std::size_t>(y2) * w + x2;
+          const int xa = std::max(0, x2 - 1), xb = std::min(w - 1, x2 + 1);
+          const float gx = (sc[static_cast<std::size_t>(y2) * w + xb] -
+                            sc[static_cast<std::size_t>(y2) * w + xa]) /
+                           static_cast<float>(std::max(1, xb - xa));
+          const float gy = (sc[static_cast<std::size_t>(yb) * w + x2] -
+                            sc[static_cast<std::size_t>(ya) * w + x2]) /
+                           static_cast<float>(std::max(1, yb - ya));
+          const float q = ks * std::sqrt(gx * gx + gy * gy);
+          const float wv = m.zw_col[x] * m.zw_row[y] / (1.0f + q * q) * v;
+          dr[x] = static_cast<float>(0.5 / std::min(cnt[i] + 1.0, kZoomMemory)) * wv;
+          e[x] = static_cast<float>(0.5 / std::min(cnt[j] + 1.0, kZoomMemory)) * wv;
+        }
       }
-    }
+    });
     for (int y = 0; y < h; ++y) {
       const int ny = m.zn_row[y];
       if (ny == kOut) continue;
       const float* e = m.e.data() + static_cast<std::size_t>(y) * w;
       for (int x = 0; x < w; ++x) {
-        if (!(std::fabs(e[x]) <= lim)) continue;
+        if (std::isnan(e[x])) continue;
+        const std::size_t j = static_cast<std::size_t>(y + ny) * w + x + m.zn_col[x];
+        d[j] -= e[x];
         cnt[static_cast<std::size_t>(y) * w + x] += 1;
-        cnt[static_cast<std::size_t>(y + ny) * w + x + m.zn_col[x]] += 1;
+        cnt[j] += 1;
       }
     }
     // The grain's mean is not observable from differences: kept at zero.
