@@ -1895,6 +1895,7 @@ struct Structured {
         m.zactive = ok ? 1 : 0;
         if (screen) return false;
         ok = ok && std::fabs(s.a - last) * reach <= kZoomSmooth;
+        m.zactive = ok ? 1 : 0;  // and a frame that is no smooth zoom ends it
       } else {
         ok = ok && std::fabs((s.a - 1) / g - rate) * kZoomGaps[std::size(kZoomGaps) - 1] * reach <=
                        kZoomAgree;
