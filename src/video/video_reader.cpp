@@ -3,6 +3,7 @@
 extern "C" {
 #include <libavcodec/avcodec.h>
 #include <libavformat/avformat.h>
+#include <libavutil/avstring.h>
 #include <libavutil/imgutils.h>
 #include <libavutil/pixdesc.h>
 #include <libswscale/swscale.h>
@@ -15,6 +16,7 @@ extern "C" {
 #include <cstring>
 #include <functional>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "io_internal.hpp"
@@ -26,6 +28,18 @@ namespace irnuc::video_detail {
 using io_detail::make_view;
 
 namespace {
+
+// The demuxers of the extensions formats() lists for video (libavformat's names; one name of a
+// family is enough).
+constexpr const char* kDemuxers =
+    "avi,mov,matroska,mpeg,mpegvideo,mpegts,asf,flv,ogg,mxf,nut,yuv4mpegpipe";
+// Decoders of camera, archive and lossless video (libavcodec's names). Audio is never decoded.
+constexpr const char* kDecoders =
+    "rawvideo,bitpacked,v210,v210x,v308,v408,v410,yuv4,y41p,012v,r210,r10k,ffv1,ffvhuff,"
+    "huffyuv,utvideo,magicyuv,png,tiff,mjpeg,mjpegb,jpegls,jpeg2000,libopenjpeg,mpeg1video,"
+    "mpeg2video,mpegvideo,mpeg4,msmpeg4v1,msmpeg4v2,msmpeg4,h263,h263i,h263p,flv,h264,hevc,vp8,"
+    "vp9,libvpx,libvpx-vp9,av1,libdav1d,libaom-av1,theora,wmv1,wmv2,wmv3,vc1,prores,dnxhd,cfhd,"
+    "qtrle,msrle,msvideo1,cinepak,zlib,zmbv";
 
 class VideoReader final : public SequenceReader {
  public:
@@ -265,6 +279,24 @@ class VideoReader final : public SequenceReader {
     return to;
   }
 
+  // The decoders that avformat_find_stream_info opens for its probe obey the same ceiling and
+  // thread count as ours: without it a header declaring 16384x16384 made the probe allocate
+  // gigabytes before the ceiling was checked.
+  void find_stream_info() {
+    std::vector<AVDictionary*> per_stream(fmt_->nb_streams, nullptr);
+    // A probe decoder refused for its size leaves the stream 0x0: keep the container's claim.
+    declared_.clear();
+    for (unsigned i = 0; i < fmt_->nb_streams; ++i)
+      declared_.emplace_back(fmt_->streams[i]->codecpar->width, fmt_->streams[i]->codecpar->height);
+    for (AVDictionary*& d : per_stream) {
+      av_dict_set_int(&d, "max_pixels", max_pixels_, 0);
+      av_dict_set(&d, "threads", "1", 0);
+    }
+    const int r = avformat_find_stream_info(fmt_, per_stream.empty() ? nullptr : per_stream.data());
+    for (AVDictionary*& d : per_stream) av_dict_free(&d);
+    if (r < 0) throw DataError(av_message("cannot read the stream information", r), {path_});
+  }
+
   void open() {
     clear_av_log();
     if (from_memory_) {
@@ -281,15 +313,22 @@ class VideoReader final : public SequenceReader {
       fmt_->pb = avio_;
       fmt_->flags |= AVFMT_FLAG_CUSTOM_IO;
     }
+    // A file is untrusted: only the containers of the extensions we claim, no protocol but a
+    // local file (an HLS playlist or concat list named .avi would open other files), and the
+    // decoders a camera's video plausibly holds.
+    AVDictionary* opts = nullptr;
+    av_dict_set(&opts, "format_whitelist", kDemuxers, 0);
+    av_dict_set(&opts, "protocol_whitelist", "file", 0);
+    av_dict_set(&opts, "codec_whitelist", kDecoders, 0);
     // On failure avformat_open_input frees fmt_ (not a custom avio_, released below).
-    int r = avformat_open_input(&fmt_, path_.c_str(), nullptr, nullptr);
+    int r = avformat_open_input(&fmt_, path_.c_str(), nullptr, &opts);
+    av_dict_free(&opts);
     if (r < 0) {
       if (r == AVERROR(ENOENT) || r == AVERROR(EACCES) || r == AVERROR(EISDIR))
         throw IoError(av_message("cannot open", r), {path_});
       throw DataError(av_message("not a readable video", r), {path_});
     }
-    r = avformat_find_stream_info(fmt_, nullptr);
-    if (r < 0) throw DataError(av_message("cannot read the stream information", r), {path_});
+    find_stream_info();
     r = av_find_best_stream(fmt_, AVMEDIA_TYPE_VIDEO, -1, -1, nullptr, 0);
     if (r < 0) throw DataError("holds no video stream", {path_});
     stream_ = r;
@@ -300,6 +339,11 @@ class VideoReader final : public SequenceReader {
       throw DataError(std::string("no decoder for its codec '") + avcodec_get_name(par->codec_id) +
                           "' in this FFmpeg",
                       {path_});
+    if (!av_match_list(codec->name, kDecoders, ','))
+      throw DataError(std::string("its codec '") + codec->name +
+                          "' is not among the video decoders irnuc reads (camera, archive and "
+                          "lossless codecs)",
+                      {path_});
     dec_ = avcodec_alloc_context3(codec);
     if (!dec_) throw std::bad_alloc();
     r = avcodec_parameters_to_context(dec_, par);
@@ -308,6 +352,9 @@ class VideoReader final : public SequenceReader {
     // error, and one thread decodes 640x480 MPEG-4 at about 800 frames/s.
     dec_->thread_count = 1;
     // The container's size is only a claim: bound it, and the decoder's buffers with it.
+    if (static_cast<std::size_t>(stream_) < declared_.size())
+      io_detail::check_ceiling(declared_[stream_].first, declared_[stream_].second, max_pixels_,
+                               "video frame", path_, -1);
     io_detail::check_ceiling(par->width, par->height, max_pixels_, "video frame", path_, -1);
     dec_->max_pixels = max_pixels_;
     dec_->err_recognition = AV_EF_CRCCHECK | AV_EF_BITSTREAM | AV_EF_EXPLODE;
@@ -400,9 +447,16 @@ class VideoReader final : public SequenceReader {
                           av_get_pix_fmt_name(static_cast<AVPixelFormat>(frm_->format)) +
                           "' to gray",
                       {path_, index_});
-    uint8_t* dst[4] = {buf_.data(), nullptr, nullptr, nullptr};
-    int dst_stride[4] = {info_.width * static_cast<int>(pixel_size(info_.type)), 0, 0, 0};
-    sws_scale(sws_, frm_->data, frm_->linesize, 0, frm_->height, dst, dst_stride);
+    // swscale stores whole SIMD vectors: given rows packed tight it writes past the end of a
+    // narrow image (a 4-pixel-wide pal8 AVI overran buf_ and broke the heap). It gets its own
+    // image, 64-byte aligned rows with padding, and the rows are copied out.
+    if (!sws_img_[0]) {
+      if (av_image_alloc(sws_img_, sws_stride_, info_.width, info_.height + 1, gray_, 64) < 0)
+        throw std::bad_alloc();
+    }
+    sws_scale(sws_, frm_->data, frm_->linesize, 0, frm_->height, sws_img_, sws_stride_);
+    const int row = info_.width * static_cast<int>(pixel_size(info_.type));
+    av_image_copy_plane(buf_.data(), row, sws_img_[0], sws_stride_[0], row, info_.height);
   }
 
   // True when plane 0 holds the luma (or gray) samples alone, one native sample per pixel, of
@@ -424,6 +478,7 @@ class VideoReader final : public SequenceReader {
   void release() noexcept {
     sws_freeContext(sws_);
     sws_ = nullptr;
+    av_freep(&sws_img_[0]);
     av_frame_free(&frm_);
     av_packet_free(&pkt_);
     avcodec_free_context(&dec_);
@@ -439,6 +494,8 @@ class VideoReader final : public SequenceReader {
   AVFormatContext* fmt_ = nullptr;
   AVCodecContext* dec_ = nullptr;
   SwsContext* sws_ = nullptr;
+  uint8_t* sws_img_[4] = {};  // swscale's output image (av_image_alloc; plane 0 only)
+  int sws_stride_[4] = {};
   AVPacket* pkt_ = nullptr;
   AVFrame* frm_ = nullptr;
   AVPixelFormat gray_ = AV_PIX_FMT_GRAY8;
@@ -448,6 +505,7 @@ class VideoReader final : public SequenceReader {
   std::int64_t last_pts_ = AV_NOPTS_VALUE;
   std::int64_t last_end_ = -1;  // file offset after the last packet of our stream
   std::int64_t max_pixels_;
+  std::vector<std::pair<int, int>> declared_;  // each stream's size as its container states it
   bool allow_gaps_ = false;
   std::function<void(const std::string&)> warn_;
   std::int64_t prev_ts_ = AV_NOPTS_VALUE, prev_duration_ = 0;

@@ -1,14 +1,20 @@
 // SPDX-License-Identifier: Apache-2.0
 // The CLI with video: the Lynred video read directly (info, correct to .mp4), FFV1 round trips
 // through convert, --display on PNG, and output extensions irnuc does not know (exit 1).
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <regex>
 #include <string>
+#include <vector>
 
 #include "cli_fixture.hpp"
 #include "irnuc/io.hpp"
@@ -121,6 +127,120 @@ TEST_F(VideoCli, Ffv1RoundTripThroughConvert) {
   EXPECT_NE(i.out.find("u16"), std::string::npos) << i.out;
   EXPECT_EQ(run("convert raw.npy --codec ffv1 -o raw2.mp4").status, 1);
   EXPECT_FALSE(fs::exists(dir / "raw2.mp4"));
+}
+
+namespace {
+bool have_ffmpeg_cli() { return std::system("command -v ffmpeg >/dev/null 2>&1") == 0; }
+// glibc's checking allocator (Debian's libc6 ships it): aborts on a write past a block's end
+// that code outside the sanitizers' sight (FFmpeg's) made.
+std::string malloc_debug_lib() {
+  for (const char* d : {"/usr/lib/x86_64-linux-gnu", "/lib/x86_64-linux-gnu",
+                        "/usr/lib/aarch64-linux-gnu", "/usr/lib64", "/usr/lib"}) {
+    const fs::path p = fs::path(d) / "libc_malloc_debug.so.0";
+    if (fs::exists(p)) return p.string();
+  }
+  return "";
+}
+}  // namespace
+
+// swscale stores whole vectors: on a 4-pixel-wide paletted AVI it wrote past the end of the
+// reader's frame (glibc's heap check aborted at exit; under ASan the fuzzer found a broken
+// heap). The frames read must also equal ffmpeg's own gray decoding of them.
+TEST_F(VideoCli, NarrowPalettedAndBgrVideoKeepTheHeapWhole) {
+  if (!have_ffmpeg_cli()) GTEST_SKIP() << "ffmpeg is not installed";
+  const std::string dbg = malloc_debug_lib();
+  if (dbg.empty()) GTEST_SKIP() << "glibc's libc_malloc_debug.so.0 is not installed";
+  for (const char* size : {"4x12", "5x7", "33x9"})
+    for (const char* pix : {"pal8", "bgr24"}) {
+      const std::string name = std::string(pix) + size;
+      const std::string ff = "cd '" + dir.string() + "' && ffmpeg -v error -y ";
+      ASSERT_EQ(
+          std::system((ff + "-f lavfi -i testsrc=size=" + size +
+                       ":rate=10 -frames:v 3 -c:v rawvideo -pix_fmt " + pix + " " + name + ".avi")
+                          .c_str()),
+          0);
+      ASSERT_EQ(
+          std::system(
+              (ff + "-i " + name + ".avi -f rawvideo -pix_fmt gray " + name + ".ref").c_str()),
+          0);
+      const std::string cmd = "cd '" + dir.string() + "' && LD_PRELOAD='" + dbg +
+                              "' GLIBC_TUNABLES=glibc.malloc.check=3 '" IRNUC_CLI "' -q convert " +
+                              name + ".avi -o " + name + ".u8 2>err.txt";
+      const int rc = std::system(cmd.c_str());
+      ASSERT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 0)
+          << name << ": " << irnuc::test::slurp(dir / "err.txt");
+      EXPECT_EQ(irnuc::test::slurp(dir / (name + ".u8")), irnuc::test::slurp(dir / (name + ".ref")))
+          << name;
+    }
+}
+
+// The peak resident memory of `irnuc ARGS...` run in `dir` (wait4's rusage of that child alone),
+// in KiB; -1 when it did not exit with `status`.
+long peak_kib(const fs::path& dir, std::vector<std::string> args, int status) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    if (::chdir(dir.c_str()) != 0) ::_exit(127);
+    const int null = ::open("/dev/null", O_WRONLY);
+    ::dup2(null, 1);
+    ::dup2(null, 2);
+    std::vector<char*> argv{const_cast<char*>(IRNUC_CLI)};
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    ::execv(IRNUC_CLI, argv.data());
+    ::_exit(127);
+  }
+  int ws = 0;
+  struct rusage ru {};
+  if (pid < 0 || ::wait4(pid, &ws, 0, &ru) != pid) return -1;
+  return WIFEXITED(ws) && WEXITSTATUS(ws) == status ? ru.ru_maxrss : -1;
+}
+
+// FFmpeg's stream probe decoded a first frame at the container's size before the reader checked
+// it against --max-pixels (an 8192x8192 FFV1 frame of 17 kB: 137 MB resident, where a small
+// video takes 40 MB). The probe's decoders now obey the ceiling, and the claim is refused first.
+TEST_F(VideoCli, AFrameAboveTheCeilingIsRefusedBeforeTheProbeDecodesIt) {
+  if (!have_ffmpeg_cli()) GTEST_SKIP() << "ffmpeg is not installed";
+  const std::string ff = "cd '" + dir.string() + "' && ffmpeg -v error -y -f lavfi -i ";
+  ASSERT_EQ(std::system((ff + "color=black:size=8192x8192 -frames:v 1 -c:v ffv1 huge.mkv").c_str()),
+            0);
+  ASSERT_EQ(std::system((ff + "color=black:size=64x48 -frames:v 1 -c:v ffv1 small.mkv").c_str()),
+            0);
+  CliRun r = run("info huge.mkv --max-pixels 1000000");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("huge.mkv: video frame 8192x8192 = 67108864 pixels is above the "
+                       "frame-size ceiling of 1000000 pixels"),
+            std::string::npos)
+      << r.err;
+  const long small = peak_kib(dir, {"info", "small.mkv"}, 0);
+  const long huge = peak_kib(dir, {"info", "huge.mkv", "--max-pixels", "1000000"}, 2);
+  ASSERT_GT(small, 0);
+  ASSERT_GT(huge, 0);
+  EXPECT_LT(huge, small + 48 * 1024) << "peak " << huge << " KiB against " << small << " KiB";
+}
+
+// A file is untrusted: an HLS playlist named .avi would have irnuc open the files it lists, and
+// a codec no camera writes is refused by name.
+TEST_F(VideoCli, OnlyVideoContainersAndCameraCodecsAreOpened) {
+  if (!have_ffmpeg_cli()) GTEST_SKIP() << "ffmpeg is not installed";
+  const std::string ff = "cd '" + dir.string() + "' && ffmpeg -v error -y ";
+  ASSERT_EQ(std::system((ff + "-f lavfi -i testsrc=size=32x16:rate=10 -frames:v 3 a.ts").c_str()),
+            0);
+  std::ofstream(dir / "list.avi") << "#EXTM3U\n#EXT-X-TARGETDURATION:10\n#EXTINF:10,\nfile://"
+                                  << (dir / "a.ts").string() << "\n#EXT-X-ENDLIST\n";
+  EXPECT_EQ(run("info a.ts").status, 0);
+  CliRun h = run("info list.avi");
+  EXPECT_EQ(h.status, 2) << h.out << h.err;
+  EXPECT_NE(h.err.find("list.avi: not a readable video"), std::string::npos) << h.err;
+  EXPECT_NE(h.err.find("hls"), std::string::npos) << h.err;
+  ASSERT_EQ(std::system((ff + "-f lavfi -i testsrc=size=32x16:rate=10 -frames:v 3 -c:v snow "
+                              "s.nut")
+                            .c_str()),
+            0);
+  CliRun s = run("info s.nut");
+  EXPECT_EQ(s.status, 2) << s.out << s.err;
+  EXPECT_NE(s.err.find("s.nut: its codec 'snow' is not among the video decoders"),
+            std::string::npos)
+      << s.err;
 }
 
 TEST_F(VideoCli, LynredCarVideoDirectly) {
