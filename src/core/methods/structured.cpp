@@ -801,9 +801,10 @@ struct Structured {
   std::vector<double> row_sums;  // per participant: the box mean's rows of running sums
   // zoom: the shorter gaps' registrations of this frame, fitted in parallel, and their
   // unregistered residuals with a sample buffer each.
-  Similarity zfit[std::size(kZoomGaps)];
-  double zfit_r0[std::size(kZoomGaps)] = {};
-  std::vector<float> zsample[std::size(kZoomGaps)];
+  static constexpr std::size_t kShorterGaps = std::size(kZoomGaps) - 1;
+  Similarity zfit[kShorterGaps];
+  double zfit_r0[kShorterGaps] = {};
+  std::vector<float> zsample[kShorterGaps];
 
   // Calls job(i, participant) for i in [0, tasks), on the pool when there is one.
   template <class F>
@@ -1892,10 +1893,10 @@ struct Structured {
         const double last = m.zlast;
         m.zlast = s.valid ? s.a : 1.0;
         ok = ok && std::fabs(s.a - 1) * reach >= 0.5 && std::fabs(s.a - 1) * reach <= 8;
+        // A frame in the full test that is no smooth zoom ends it.
+        if (!screen) ok = ok && std::fabs(s.a - last) * reach <= kZoomSmooth;
         m.zactive = ok ? 1 : 0;
         if (screen) return false;
-        ok = ok && std::fabs(s.a - last) * reach <= kZoomSmooth;
-        m.zactive = ok ? 1 : 0;  // and a frame that is no smooth zoom ends it
       } else {
         ok = ok && std::fabs((s.a - 1) / g - rate) * kZoomGaps[std::size(kZoomGaps) - 1] * reach <=
                        kZoomAgree;
@@ -1931,7 +1932,7 @@ struct Structured {
   // fit, one task each: they depend on nothing the longest's pair changes.
   void fit_shorter_gaps(long long k, const Pyramid& zk, int margin) {
     State& m = state;
-    constexpr int n = static_cast<int>(std::size(kZoomGaps)) - 1;
+    constexpr int n = static_cast<int>(kShorterGaps);
     const Pyramid* zj[n];
     for (int gi = 0; gi < n; ++gi) zj[gi] = &zoom_pyramid(k - kZoomGaps[gi]);
     auto job = [&](int gi, int) noexcept {
