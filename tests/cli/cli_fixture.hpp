@@ -57,6 +57,12 @@ class CliFixture : public ::testing::Test {
     return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, slurp(dir / "stdout.txt"),
             slurp(dir / "stderr.txt")};
   }
+  /// Whether the ffmpeg CLI is on PATH (tests that make their input with it skip without it).
+  static bool have_ffmpeg() { return std::system("command -v ffmpeg >/dev/null 2>&1") == 0; }
+  /// Runs `ffmpeg -v error -y ARGS` in dir; its exit status as std::system gives it.
+  int ffmpeg(const std::string& args) {
+    return std::system(("cd '" + dir.string() + "' && ffmpeg -v error -y " + args).c_str());
+  }
   std::size_t lines(const fs::path& p) {
     std::ifstream in(p);
     std::string l;

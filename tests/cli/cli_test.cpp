@@ -242,8 +242,7 @@ TEST_F(Cli, ConvertRangeAndType) {
 TEST_F(Cli, LynredVideoThroughFfmpegPipe) {
   const fs::path avi = fs::path(IRNUC_SHARED_DATA) / "lynred" / "car_origin_1.avi";
   if (!fs::exists(avi)) GTEST_SKIP() << "no real data at " << avi << " (../shared/data absent)";
-  if (std::system("command -v ffmpeg >/dev/null 2>&1") != 0)
-    GTEST_SKIP() << "ffmpeg is not installed";
+  if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg is not installed";
   // The README's worked example: decode, stream through stdin, correct with the defaults.
   const std::string pipe =
       "cd '" + dir.string() + "' && ffmpeg -v error -i '" + avi.string() +

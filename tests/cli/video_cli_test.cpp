@@ -130,7 +130,6 @@ TEST_F(VideoCli, Ffv1RoundTripThroughConvert) {
 }
 
 namespace {
-bool have_ffmpeg_cli() { return std::system("command -v ffmpeg >/dev/null 2>&1") == 0; }
 // glibc's checking allocator (Debian's libc6 ships it): aborts on a write past a block's end
 // that code outside the sanitizers' sight (FFmpeg's) made.
 std::string malloc_debug_lib() {
@@ -147,22 +146,16 @@ std::string malloc_debug_lib() {
 // reader's frame (glibc's heap check aborted at exit; under ASan the fuzzer found a broken
 // heap). The frames read must also equal ffmpeg's own gray decoding of them.
 TEST_F(VideoCli, NarrowPalettedAndBgrVideoKeepTheHeapWhole) {
-  if (!have_ffmpeg_cli()) GTEST_SKIP() << "ffmpeg is not installed";
+  if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg is not installed";
   const std::string dbg = malloc_debug_lib();
   if (dbg.empty()) GTEST_SKIP() << "glibc's libc_malloc_debug.so.0 is not installed";
   for (const char* size : {"4x12", "5x7", "33x9"})
     for (const char* pix : {"pal8", "bgr24"}) {
       const std::string name = std::string(pix) + size;
-      const std::string ff = "cd '" + dir.string() + "' && ffmpeg -v error -y ";
-      ASSERT_EQ(
-          std::system((ff + "-f lavfi -i testsrc=size=" + size +
-                       ":rate=10 -frames:v 3 -c:v rawvideo -pix_fmt " + pix + " " + name + ".avi")
-                          .c_str()),
-          0);
-      ASSERT_EQ(
-          std::system(
-              (ff + "-i " + name + ".avi -f rawvideo -pix_fmt gray " + name + ".ref").c_str()),
-          0);
+      ASSERT_EQ(ffmpeg(std::string("-f lavfi -i testsrc=size=") + size +
+                       ":rate=10 -frames:v 3 -c:v rawvideo -pix_fmt " + pix + " " + name + ".avi"),
+                0);
+      ASSERT_EQ(ffmpeg("-i " + name + ".avi -f rawvideo -pix_fmt gray " + name + ".ref"), 0);
       const std::string cmd = "cd '" + dir.string() + "' && LD_PRELOAD='" + dbg +
                               "' GLIBC_TUNABLES=glibc.malloc.check=3 '" IRNUC_CLI "' -q convert " +
                               name + ".avi -o " + name + ".u8 2>err.txt";
@@ -199,12 +192,9 @@ long peak_kib(const fs::path& dir, std::vector<std::string> args, int status) {
 // it against --max-pixels (an 8192x8192 FFV1 frame of 17 kB: 137 MB resident, where a small
 // video takes 40 MB). The probe's decoders now obey the ceiling, and the claim is refused first.
 TEST_F(VideoCli, AFrameAboveTheCeilingIsRefusedBeforeTheProbeDecodesIt) {
-  if (!have_ffmpeg_cli()) GTEST_SKIP() << "ffmpeg is not installed";
-  const std::string ff = "cd '" + dir.string() + "' && ffmpeg -v error -y -f lavfi -i ";
-  ASSERT_EQ(std::system((ff + "color=black:size=8192x8192 -frames:v 1 -c:v ffv1 huge.mkv").c_str()),
-            0);
-  ASSERT_EQ(std::system((ff + "color=black:size=64x48 -frames:v 1 -c:v ffv1 small.mkv").c_str()),
-            0);
+  if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg is not installed";
+  ASSERT_EQ(ffmpeg("-f lavfi -i color=black:size=8192x8192 -frames:v 1 -c:v ffv1 huge.mkv"), 0);
+  ASSERT_EQ(ffmpeg("-f lavfi -i color=black:size=64x48 -frames:v 1 -c:v ffv1 small.mkv"), 0);
   CliRun r = run("info huge.mkv --max-pixels 1000000");
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_NE(r.err.find("huge.mkv: video frame 8192x8192 = 67108864 pixels is above the "
@@ -221,10 +211,8 @@ TEST_F(VideoCli, AFrameAboveTheCeilingIsRefusedBeforeTheProbeDecodesIt) {
 // A file is untrusted: an HLS playlist named .avi would have irnuc open the files it lists, and
 // a codec no camera writes is refused by name.
 TEST_F(VideoCli, OnlyVideoContainersAndCameraCodecsAreOpened) {
-  if (!have_ffmpeg_cli()) GTEST_SKIP() << "ffmpeg is not installed";
-  const std::string ff = "cd '" + dir.string() + "' && ffmpeg -v error -y ";
-  ASSERT_EQ(std::system((ff + "-f lavfi -i testsrc=size=32x16:rate=10 -frames:v 3 a.ts").c_str()),
-            0);
+  if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg is not installed";
+  ASSERT_EQ(ffmpeg("-f lavfi -i testsrc=size=32x16:rate=10 -frames:v 3 a.ts"), 0);
   std::ofstream(dir / "list.avi") << "#EXTM3U\n#EXT-X-TARGETDURATION:10\n#EXTINF:10,\nfile://"
                                   << (dir / "a.ts").string() << "\n#EXT-X-ENDLIST\n";
   EXPECT_EQ(run("info a.ts").status, 0);
@@ -232,10 +220,7 @@ TEST_F(VideoCli, OnlyVideoContainersAndCameraCodecsAreOpened) {
   EXPECT_EQ(h.status, 2) << h.out << h.err;
   EXPECT_NE(h.err.find("list.avi: not a readable video"), std::string::npos) << h.err;
   EXPECT_NE(h.err.find("hls"), std::string::npos) << h.err;
-  ASSERT_EQ(std::system((ff + "-f lavfi -i testsrc=size=32x16:rate=10 -frames:v 3 -c:v snow "
-                              "s.nut")
-                            .c_str()),
-            0);
+  ASSERT_EQ(ffmpeg("-f lavfi -i testsrc=size=32x16:rate=10 -frames:v 3 -c:v snow s.nut"), 0);
   CliRun s = run("info s.nut");
   EXPECT_EQ(s.status, 2) << s.out << s.err;
   EXPECT_NE(s.err.find("s.nut: its codec 'snow' is not among the video decoders"),
