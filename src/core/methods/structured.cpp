@@ -55,7 +55,7 @@ struct StructuredParams {
   double register_blur = 3;
   int register_highpass = 16;
   bool register_half = false;
-  int block = 8;
+  int block = 4;
   double evidence = 0.95;
   double max_spread = 1.0;
   double min_change = 1.2;
@@ -187,7 +187,11 @@ struct StructuredParams {
                   "block", &P::block, 0, 100000,
                   "cell of the camera-position checkerboard (pixels) that decides which of the two "
                   "independent estimates a frame teaches: their agreement measures each part's "
-                  "amplitude, so they must see different views; 0 alternates frames")
+                  "amplitude, so they must see different views; 0 alternates frames. Smaller "
+                  "cells feed both sooner where the camera moves little (13 stop-and-go "
+                  "sequences like the suite's: all better at 4 than at 8, up to 3x), larger keep "
+                  "their views apart (0: a clean camera at 2 DN of noise 1.75x its noise, against "
+                  "1.25x at 4 and 8)")
               .add("evidence", &P::evidence, 0.01, 1,
                    "a pair teaches only when its registered residual is below this fraction of "
                    "its residual at zero shift: the displacement explains the frames' difference "
