@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <random>
 #include <vector>
 
 #include "engine/mr_register.hpp"
@@ -94,35 +93,6 @@ TEST(SimilarityRegister, TranslationOnlyAgreesWithRegisterTranslation) {
     ASSERT_TRUE(t.valid);
     EXPECT_NEAR(s.bx, t.dx, 0.01) << b;
     EXPECT_NEAR(s.by, t.dy, 0.01) << b;
-  }
-}
-
-// A level changed in place (a registration image filtered at half resolution) makes the levels
-// above it again: each the 2x2 means of the one below, odd last rows and columns dropped.
-TEST(Pyramid, RebuildAboveHalvesTheChangedLevel) {
-  const int w = 331, h = 247;
-  std::mt19937 rng(3);
-  std::uniform_real_distribution<float> u(0.0f, 1000.0f);
-  std::vector<float> img(static_cast<std::size_t>(w) * h);
-  for (float& v : img) v = u(rng);
-  const int levels = pyramid_levels(w, h);
-  ASSERT_GE(levels, 3);
-  Pyramid p;
-  p.build(img.data(), w, h, levels, false);
-  for (float& v : p.plane(1)) v = u(rng);
-  p.rebuild_above(1);
-  for (int l = 2; l < levels; ++l) {
-    const int bw = p.width(l - 1), nw = bw / 2, nh = p.height(l - 1) / 2;
-    ASSERT_EQ(p.width(l), nw);
-    ASSERT_EQ(p.height(l), nh);
-    const float* b = p.data(l - 1);
-    for (int y = 0; y < nh; ++y)
-      for (int x = 0; x < nw; ++x) {
-        const std::size_t i = static_cast<std::size_t>(2 * y) * bw + 2 * x;
-        const float want = 0.25f * (b[i] + b[i + 1] + b[i + bw] + b[i + bw + 1]);
-        ASSERT_EQ(p.data(l)[static_cast<std::size_t>(y) * nw + x], want)
-            << "level " << l << " at " << x << "," << y;
-      }
   }
 }
 

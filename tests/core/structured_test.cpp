@@ -332,16 +332,14 @@ TEST(Structured, BadPixelsKeepTheirGrain) {
   EXPECT_NE(grain(near), near_before) << "the neighbour learnt nothing: the test proves nothing";
 }
 
-namespace {
-void same_output_for_any_thread_count(const ParamMap& mp) {
+TEST(Structured, OutputIsTheSameForAnyNumberOfThreads) {
+  // The per-pixel passes run over row bands fixed by the height and their sums combine in band
+  // order: 1, 2 and 3 threads give the same output bit for bit, while the pan learns.
   const SimulationParams p = sim_params(Motion::pan, false, 140);
   Simulator sim(p);
   std::vector<std::unique_ptr<Corrector>> cs;
-  for (int threads : {1, 2, 3}) {
-    ParamMap m = mp;
-    m["threads"] = threads;
-    cs.push_back(make_corrector("structured", p.width, p.height, m));
-  }
+  for (int threads : {1, 2, 3})
+    cs.push_back(make_corrector("structured", p.width, p.height, {{"threads", threads}}));
   Frame<float> t(p.width, p.height);
   std::vector<Frame<float>> out;
   for (int i = 0; i < 3; ++i) out.emplace_back(p.width, p.height);
@@ -358,17 +356,6 @@ void same_output_for_any_thread_count(const ParamMap& mp) {
     ++k;
   }
   EXPECT_GT(paired, 20) << "nothing was learnt: the test proves nothing";
-}
-}  // namespace
-
-TEST(Structured, OutputIsTheSameForAnyNumberOfThreads) {
-  // The per-pixel passes run over row bands fixed by the height and their sums combine in band
-  // order: 1, 2 and 3 threads give the same output bit for bit, while the pan learns; with
-  // the registration filtered at full or at half resolution.
-  for (const bool half : {false, true}) {
-    SCOPED_TRACE(half ? "register-half" : "full resolution");
-    same_output_for_any_thread_count({{"register-half", half ? 1 : 0}});
-  }
 }
 
 TEST(Structured, LearningBehindAppliesWhatTheFrameBeforeTaught) {
@@ -497,29 +484,6 @@ TEST(Structured, PairLevelRefinesThePairShifts) {
   const double fine = registration_error(true, {}).pairs;
   EXPECT_LT(fine, 0.06);
   EXPECT_LT(fine, 0.6 * coarse) << "coarse " << coarse;
-}
-
-TEST(Structured, HalfResolutionRegistrationFilterRegistersAsWellAndResumes) {
-  // register-half band-passes the registration images at half resolution (2x2 means, then the
-  // blur and high-pass at half their sizes): the pan's pairs are registered about as well as
-  // at full resolution, with and without the pattern, the pan is learnt, and a saved state,
-  // whose key registration image is then a quarter of the frame, resumes bit for bit.
-  const ParamMap half{{"register-half", 1}};
-  for (const bool null : {true, false}) {
-    const RegistrationError full = registration_error(null, {}), h = registration_error(null, half);
-    EXPECT_LT(h.pairs, 1.25 * full.pairs + 0.003)
-        << (null ? "null" : "main") << ": full " << full.pairs << ", half " << h.pairs;
-    EXPECT_LT(h.position, 1.25 * full.position + 0.01)
-        << (null ? "null" : "main") << ": full " << full.position << ", half " << h.position;
-  }
-  const StRun r = run(sim_params(Motion::pan, false, 300), half);
-  EXPECT_GT(r.paired, 50);
-  EXPECT_LT(last10(r.out_rmse), 0.25 * last10(r.in_rmse));
-  const SimulationParams p = sim_params(Motion::pan, false, 160);
-  EXPECT_GT(resumes_bit_for_bit(p, half, 100, "paired"), 20);
-  auto c = make_corrector("structured", p.width, p.height, half);
-  EXPECT_EQ(c->save_state().find("registration-image")->f32.size(),
-            static_cast<std::size_t>(p.width / 2) * (p.height / 2));
 }
 
 // The registration's band-pass (register-blur, register-highpass) keeps the pattern left in

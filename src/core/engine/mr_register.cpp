@@ -21,28 +21,22 @@ void Pyramid::build(const float* img, int w, int h, int levels, bool keep_full) 
     lv_[0].clear();  // the capacity stays for a later full build
   w_[0] = w;
   h_[0] = h;
-  for (int l = 1; l < levels; ++l)
-    halve(l, l == 1 ? img : lv_[static_cast<std::size_t>(l - 1)].data());
-}
-
-void Pyramid::rebuild_above(int l) {
-  for (int k = l + 1; k < levels(); ++k) halve(k, lv_[static_cast<std::size_t>(k - 1)].data());
-}
-
-void Pyramid::halve(int l, const float* s) {
-  const int pw = w_[static_cast<std::size_t>(l - 1)], nw = pw / 2,
-            nh = h_[static_cast<std::size_t>(l - 1)] / 2;
-  std::vector<float>& d = lv_[static_cast<std::size_t>(l)];
-  d.resize(static_cast<std::size_t>(nw) * nh);
-  for (int y = 0; y < nh; ++y) {
-    const float* r0 = s + static_cast<std::size_t>(2 * y) * pw;
-    const float* r1 = r0 + pw;
-    float* o = d.data() + static_cast<std::size_t>(y) * nw;
-    for (int x = 0; x < nw; ++x)
-      o[x] = 0.25f * (r0[2 * x] + r0[2 * x + 1] + r1[2 * x] + r1[2 * x + 1]);
+  for (int l = 1; l < levels; ++l) {
+    const int pw = w_[static_cast<std::size_t>(l - 1)], nw = pw / 2,
+              nh = h_[static_cast<std::size_t>(l - 1)] / 2;
+    const float* s = l == 1 ? img : lv_[static_cast<std::size_t>(l - 1)].data();
+    std::vector<float>& d = lv_[static_cast<std::size_t>(l)];
+    d.resize(static_cast<std::size_t>(nw) * nh);
+    for (int y = 0; y < nh; ++y) {
+      const float* r0 = s + static_cast<std::size_t>(2 * y) * pw;
+      const float* r1 = r0 + pw;
+      float* o = d.data() + static_cast<std::size_t>(y) * nw;
+      for (int x = 0; x < nw; ++x)
+        o[x] = 0.25f * (r0[2 * x] + r0[2 * x + 1] + r1[2 * x] + r1[2 * x + 1]);
+    }
+    w_[static_cast<std::size_t>(l)] = nw;
+    h_[static_cast<std::size_t>(l)] = nh;
   }
-  w_[static_cast<std::size_t>(l)] = nw;
-  h_[static_cast<std::size_t>(l)] = nh;
 }
 
 int pyramid_levels(int w, int h) noexcept {

@@ -14,9 +14,6 @@ class Pyramid {
   /// Without keep_full, level 0 is left empty (data(0) must then not be used): level 1 is
   /// built from `img` itself, which saves a copy of the plane.
   void build(const float* img, int w, int h, int levels, bool keep_full = true);
-  /// Makes the levels above `l` again from level l, after plane(l) was changed in place (a
-  /// registration filtered at that level). O(pixels of level l / 3).
-  void rebuild_above(int l);
   int levels() const noexcept { return static_cast<int>(lv_.size()); }
   const float* data(int l) const noexcept { return lv_[static_cast<std::size_t>(l)].data(); }
   std::vector<float>& plane(int l) noexcept { return lv_[static_cast<std::size_t>(l)]; }
@@ -24,7 +21,6 @@ class Pyramid {
   int height(int l) const noexcept { return h_[static_cast<std::size_t>(l)]; }
 
  private:
-  void halve(int l, const float* below);  // level l as the 2×2 means of `below` (level l − 1)
   std::vector<std::vector<float>> lv_;
   std::vector<int> w_, h_;
 };

@@ -54,7 +54,6 @@ struct StructuredParams {
   int pair_level = 1;
   double register_blur = 3;
   int register_highpass = 16;
-  bool register_half = false;
   int block = 4;
   double evidence = 0.95;
   double max_spread = 1.0;
@@ -175,14 +174,6 @@ struct StructuredParams {
                    "(pixels; 0 = none): shading and bands, which the blur leaves dominant, pull "
                    "the shift toward zero too (pan with bands and shading, image 101: 135 DN "
                    "against 175 without)")
-              .flag("register-half", &P::register_half,
-                    "band-pass the registration images at half resolution (2x2 means, then blur "
-                    "and high-pass at half their sizes) when no registration reads full "
-                    "resolution: the filter costs a quarter (640x512 file to file 64 Mpix/s "
-                    "against 56); the shifts differ by aliasing, and over 93 sequences like the "
-                    "suite's the last 10 % is 1.05x the full-resolution filter's (geometric "
-                    "mean), stop-and-go the worst (it starts correcting later); see "
-                    "docs/methods.md")
               .add(
                   "block", &P::block, 0, 100000,
                   "cell of the camera-position checkerboard (pixels) that decides which of the two "
@@ -571,11 +562,6 @@ struct Structured {
     std::vector<float> reg_key;   // the key frame's registration image
     std::vector<float> reg_taps;  // the registration blur's Gaussian taps
     int reg_taps_r = 0;
-    // Whether the registration images are filtered at half resolution (pyramid level 1): no
-    // registration reads level 0 then, and the filter costs a quarter. reg_w × reg_h is the
-    // filtered image's size (reg_key's), reg_hp the high-pass radius at that resolution.
-    bool reg_half = false;
-    int reg_w = 0, reg_h = 0, reg_hp = 0;
     std::vector<double> hp_cols;          // the registration high-pass's column sums, every row
     std::vector<float> y_key;             // the key frame, raw
     std::vector<float> y, zj, e;          // scratch: input, registration image, residual
@@ -815,6 +801,7 @@ struct Structured {
 
   // Column strips of kStripCols columns, for the passes down the columns.
   static constexpr int kStripCols = 64;
+  int nstrips = 1;
   std::vector<double> row_sums;  // per participant: the box mean's rows of running sums
   // zoom: the shorter gaps' registrations of this frame, fitted in parallel, and their
   // unregistered residuals with a sample buffer each.
@@ -876,8 +863,8 @@ struct Structured {
     }
     for (auto& lw : m.line_work)
       lw.reserve(static_cast<std::size_t>(std::max(m.w, m.h)) * (kLineBand + 2));
-    for (auto* v : {&m.y_key, &m.y, &m.zj, &m.e, &m.applied, &m.smooth, &m.sub, &m.slope_x,
-                    &m.slope_y, &m.wt})
+    for (auto* v : {&m.reg_key, &m.y_key, &m.y, &m.zj, &m.e, &m.applied, &m.smooth, &m.sub,
+                    &m.slope_x, &m.slope_y, &m.wt})
       v->assign(m.n, 0);
     m.sample.reserve(m.n / 29 + static_cast<std::size_t>(m.h) + 16);
     m.csum.assign(static_cast<std::size_t>(m.w), 0);
@@ -887,17 +874,10 @@ struct Structured {
     m.rsum.assign(static_cast<std::size_t>(m.h), 0);
     m.rcnt.assign(static_cast<std::size_t>(m.h), 0);
     m.levels = pyramid_levels(m.w, m.h);
-    // At half resolution the blur's std and the high-pass radius halve with the pixels.
-    m.reg_half = m.levels > 1 && !uses_level0(s.params) && s.params.register_half;
-    m.reg_w = m.reg_half ? m.w / 2 : m.w;
-    m.reg_h = m.reg_half ? m.h / 2 : m.h;
-    const double blur = m.reg_half ? 0.5 * s.params.register_blur : s.params.register_blur;
-    m.reg_taps_r = static_cast<int>(std::ceil(3 * blur));
-    if (blur > 0) m.reg_taps = gaussian_taps(blur, m.reg_taps_r);
-    const int hr = s.params.register_highpass;
-    m.reg_hp = m.reg_half && hr > 0 ? std::max(1, (hr + 1) / 2) : hr;
-    if (hr > 0) m.hp_cols.assign(static_cast<std::size_t>(m.reg_w) * m.reg_h, 0);
-    m.reg_key.assign(static_cast<std::size_t>(m.reg_w) * m.reg_h, 0);
+    m.reg_taps_r = static_cast<int>(std::ceil(3 * s.params.register_blur));
+    if (s.params.register_blur > 0)
+      m.reg_taps = gaussian_taps(s.params.register_blur, m.reg_taps_r);
+    if (s.params.register_highpass > 0) m.hp_cols.assign(m.n, 0);
     m.prof_col.resize(m.w);
     m.prof_row.resize(m.h);
     const auto lines = static_cast<std::size_t>(std::max(m.w, m.h));
@@ -918,13 +898,14 @@ struct Structured {
     const int threads = worker_threads(s.params.threads);
     if (threads > 1 && nbands > 1) pool = std::make_unique<ThreadPool>(threads);
     if (s.params.learn_behind) behind = std::make_unique<BehindWorker>();
+    nstrips = (m.w + kStripCols - 1) / kStripCols;
     row_sums.assign(5 * static_cast<std::size_t>(m.w) * (pool ? pool->size() : 1), 0.0);
     m.prof_tmp.resize(pool ? pool->size() : 1);
     for (auto& t : m.prof_tmp) t.reserve(lines);
     m.prof_sort.resize(m.prof_tmp.size());
-    key_pyramid();
-    m.pyr_cur.build(m.y.data(), m.w, m.h, m.levels);
-    m.pyr_pair.build(m.y.data(), m.w, m.h, m.levels);
+    m.pyr_key.build(m.reg_key.data(), m.w, m.h, m.levels);
+    m.pyr_cur.build(m.reg_key.data(), m.w, m.h, m.levels);
+    m.pyr_pair.build(m.reg_key.data(), m.w, m.h, m.levels);
     m.gain = Frame<float>(m.w, m.h);
     m.bias = Frame<float>(m.w, m.h);
     std::fill(m.gain.data(), m.gain.data() + m.gain.pixels(), 1.0f);
@@ -941,14 +922,14 @@ struct Structured {
       for (std::vector<float>& v : zsample) v.reserve(m.sample.capacity());
       m.zring.resize(kZoomRing);
       m.zring_frame.assign(kZoomRing, -1);
-      for (Pyramid& z : m.zring) z.build(m.y.data(), m.w, m.h, m.levels);
+      for (Pyramid& z : m.zring) z.build(m.reg_key.data(), m.w, m.h, m.levels);
     }
   }
 
   // Everything not saved follows from what was: the key frame's registration pyramid and the
   // applied correction.
   void loaded(Params& p) {
-    key_pyramid();
+    state.pyr_key.build(state.reg_key.data(), state.w, state.h, state.levels);
     forget_zoom_differences();
     for (Learner& L : state.l) render_shading(L);
     state.prof_amp_col = state.prof_col.estimate(p.profile_start, p.profile_evidence);
@@ -1731,7 +1712,9 @@ struct Structured {
     m.info = StructuredFrameInfo{};
     const int w = m.w, h = m.h;
     const int finest = std::min(p.register_level, m.levels - 1);
-    registration_pyramid(p, m.zj.data(), m.pyr_cur);
+    float* reg = m.zj.data();
+    filter_registration(p, reg);
+    m.pyr_cur.build(reg, w, h, m.levels, uses_level0(p));
     // The camera's position: this frame registered directly to the key frame (a frame pair
     // chained frame to frame accumulates the pattern's pull toward zero shift), the guess the
     // last position plus the last velocity.
@@ -1803,8 +1786,7 @@ struct Structured {
     if (renew) {
       std::swap(m.pyr_key, m.pyr_cur);
       std::copy(m.y.begin(), m.y.end(), m.y_key.begin());
-      const float* reg = m.reg_half ? m.pyr_key.data(1) : m.zj.data();
-      std::copy(reg, reg + m.reg_key.size(), m.reg_key.begin());
+      std::copy(reg, reg + m.n, m.reg_key.begin());
       m.key_x = m.pos_x;
       m.key_y = m.pos_y;
       m.has_key = true;
@@ -2188,69 +2170,33 @@ struct Structured {
   // takes out the pixel grain left in a corrected frame, which otherwise pulls the shift to
   // zero and, through the bilinear warp's smoothing of white noise, to half pixels of the
   // coarse level; the high-pass takes out the shading and bands the blur leaves dominant.
-  // The image is m.reg_w × m.reg_h: the frame, or its 2×2 means (reg_half).
   void filter_registration(const Params& p, float* img) noexcept {
     State& m = state;
     float* tmp = m.smooth.data();
     const float* taps = m.reg_taps.data();
-    const int r = m.reg_taps_r, w = m.reg_w, h = m.reg_h;
-    const int bands = (h + kBandRows - 1) / kBandRows;
+    const int r = m.reg_taps_r, w = m.w, h = m.h;
     if (p.register_blur > 0) {
-      auto across = [&](int b, int) noexcept {
-        const int y0 = b * kBandRows;
-        gaussian_rows_h(img, tmp, w, y0, std::min(h, y0 + kBandRows), taps, r);
-      };
-      over_tasks(bands, across);
-      auto down = [&](int b, int) noexcept {
-        const int y0 = b * kBandRows;
-        gaussian_rows_v(tmp, img, w, h, y0, std::min(h, y0 + kBandRows), taps, r);
-      };
-      over_tasks(bands, down);
+      over_bands(
+          [&](int y0, int y1, int) noexcept { gaussian_rows_h(img, tmp, w, y0, y1, taps, r); });
+      over_bands(
+          [&](int y0, int y1, int) noexcept { gaussian_rows_v(tmp, img, w, h, y0, y1, taps, r); });
     }
-    if (m.reg_hp > 0) {
+    if (p.register_highpass > 0) {
       // The box mean's column sums down column strips, then its rows in bands.
-      const int hr = m.reg_hp;
+      const int hr = p.register_highpass;
       double* cols = m.hp_cols.data();
       auto down = [&](int strip, int) noexcept {
         const int x0 = strip * kStripCols;
         box_mean_columns(img, cols, w, h, hr, x0, std::min(w, x0 + kStripCols));
       };
-      over_tasks((w + kStripCols - 1) / kStripCols, down);
+      over_tasks(nstrips, down);
       auto across = [&](int b, int who) noexcept {
         const int y0 = b * kBandRows;
         box_mean_subtract_rows(cols, img, w, h, hr, y0, std::min(h, y0 + kBandRows),
                                row_sums.data() + 5 * static_cast<std::size_t>(w) * who);
       };
-      over_tasks(bands, across);
+      over_tasks(nbands, across);
     }
-  }
-
-  // The registration pyramid of a corrected frame img (w × h, overwritten when filtered at
-  // full resolution): filtered, then halved level by level. At half resolution the filter
-  // runs on level 1 and the levels above are made again from it.
-  void registration_pyramid(const Params& p, float* img, Pyramid& pyr) {
-    State& m = state;
-    if (!m.reg_half) {
-      filter_registration(p, img);
-      pyr.build(img, m.w, m.h, m.levels, uses_level0(p));
-      return;
-    }
-    pyr.build(img, m.w, m.h, m.levels, false);
-    filter_registration(p, pyr.plane(1).data());
-    pyr.rebuild_above(1);
-  }
-
-  // The key frame's pyramid from its saved registration image (reg_key).
-  void key_pyramid() {
-    State& m = state;
-    if (!m.reg_half) {
-      m.pyr_key.build(m.reg_key.data(), m.w, m.h, m.levels);
-      return;
-    }
-    // Level 0 is never read: a plane of the key's size at level 1, the rest halved from it.
-    m.pyr_key.build(m.y.data(), m.w, m.h, m.levels, false);
-    std::copy(m.reg_key.begin(), m.reg_key.end(), m.pyr_key.plane(1).begin());
-    m.pyr_key.rebuild_above(1);
   }
 
   // Measures this frame's column and row profiles and counts them.
@@ -2341,7 +2287,8 @@ struct Structured {
       const std::size_t i1 = static_cast<std::size_t>(y1) * w;
       for (std::size_t i = static_cast<std::size_t>(y0) * w; i < i1; ++i) zj[i] = yj[i] - ap[i];
     });
-    registration_pyramid(p, zj, m.pyr_pair);
+    filter_registration(p, zj);
+    m.pyr_pair.build(zj, w, h, m.levels, uses_level0(p));
     const int finest = std::min(p.register_level, m.levels - 1);
     const double gx = m.pos_x - m.ring_x[best], gy = m.pos_y - m.ring_y[best];
     Shift sh = register_translation(m.pyr_pair, m.pyr_cur, gx, gy, finest, p.margin);
@@ -2349,7 +2296,6 @@ struct Structured {
     // The direct registration is the better position of this frame relative to the pair's.
     m.pos_x = m.ring_x[best] + sh.dx;
     m.pos_y = m.ring_y[best] + sh.dy;
-
     m.info.pair_lag = static_cast<double>(frame) - m.ring_frame[best];
   }
 
