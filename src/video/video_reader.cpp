@@ -281,13 +281,13 @@ class VideoReader final : public SequenceReader {
 
   // The decoders that avformat_find_stream_info opens for its probe obey the same ceiling and
   // thread count as ours: without it a header declaring 16384x16384 made the probe allocate
-  // gigabytes before the ceiling was checked.
-  void find_stream_info() {
+  // gigabytes before the ceiling was checked. Returns each stream's size as its container
+  // claimed it before the probe: a probe decoder refused for its size leaves the stream 0x0.
+  std::vector<std::pair<int, int>> find_stream_info() {
     std::vector<AVDictionary*> per_stream(fmt_->nb_streams, nullptr);
-    // A probe decoder refused for its size leaves the stream 0x0: keep the container's claim.
-    declared_.clear();
+    std::vector<std::pair<int, int>> declared;
     for (unsigned i = 0; i < fmt_->nb_streams; ++i)
-      declared_.emplace_back(fmt_->streams[i]->codecpar->width, fmt_->streams[i]->codecpar->height);
+      declared.emplace_back(fmt_->streams[i]->codecpar->width, fmt_->streams[i]->codecpar->height);
     for (AVDictionary*& d : per_stream) {
       av_dict_set_int(&d, "max_pixels", max_pixels_, 0);
       av_dict_set(&d, "threads", "1", 0);
@@ -295,6 +295,7 @@ class VideoReader final : public SequenceReader {
     const int r = avformat_find_stream_info(fmt_, per_stream.empty() ? nullptr : per_stream.data());
     for (AVDictionary*& d : per_stream) av_dict_free(&d);
     if (r < 0) throw DataError(av_message("cannot read the stream information", r), {path_});
+    return declared;
   }
 
   void open() {
@@ -328,7 +329,7 @@ class VideoReader final : public SequenceReader {
         throw IoError(av_message("cannot open", r), {path_});
       throw DataError(av_message("not a readable video", r), {path_});
     }
-    find_stream_info();
+    const std::vector<std::pair<int, int>> declared = find_stream_info();
     r = av_find_best_stream(fmt_, AVMEDIA_TYPE_VIDEO, -1, -1, nullptr, 0);
     if (r < 0) throw DataError("holds no video stream", {path_});
     stream_ = r;
@@ -352,8 +353,9 @@ class VideoReader final : public SequenceReader {
     // error, and one thread decodes 640x480 MPEG-4 at about 800 frames/s.
     dec_->thread_count = 1;
     // The container's size is only a claim: bound it, and the decoder's buffers with it.
-    if (static_cast<std::size_t>(stream_) < declared_.size())
-      io_detail::check_ceiling(declared_[stream_].first, declared_[stream_].second, max_pixels_,
+    if (static_cast<std::size_t>(stream_) < declared.size())
+      io_detail::check_ceiling(declared[static_cast<std::size_t>(stream_)].first,
+                               declared[static_cast<std::size_t>(stream_)].second, max_pixels_,
                                "video frame", path_, -1);
     io_detail::check_ceiling(par->width, par->height, max_pixels_, "video frame", path_, -1);
     dec_->max_pixels = max_pixels_;
@@ -505,7 +507,6 @@ class VideoReader final : public SequenceReader {
   std::int64_t last_pts_ = AV_NOPTS_VALUE;
   std::int64_t last_end_ = -1;  // file offset after the last packet of our stream
   std::int64_t max_pixels_;
-  std::vector<std::pair<int, int>> declared_;  // each stream's size as its container states it
   bool allow_gaps_ = false;
   std::function<void(const std::string&)> warn_;
   std::int64_t prev_ts_ = AV_NOPTS_VALUE, prev_duration_ = 0;
