@@ -30,7 +30,7 @@ endfunction()
 irnuc_core_room(framework SOURCES
   framework/common.cpp framework/number_text.cpp framework/nearest_name.cpp
   framework/input_guard.cpp framework/state.cpp framework/thread_pool.cpp
-  framework/behind_worker.cpp)
+  framework/behind_worker.cpp framework/large_plane.cpp)
 irnuc_core_room(engine USES framework SOURCES
   engine/boxmean.cpp engine/kalman_rules.cpp engine/kalman_kernel.cpp engine/kalman_kernel_simd.cpp
   engine/kalman_staged.cpp engine/rival_filters.cpp engine/mr_register.cpp engine/mr_update.cpp

@@ -19,6 +19,7 @@
 #include "engine/similarity_register.hpp"
 #include "engine/widen_simd.hpp"
 #include "framework/behind_worker.hpp"
+#include "framework/large_plane.hpp"
 #include "framework/pixel_dispatch.hpp"
 #include "framework/state_bounds.hpp"
 #include "framework/thread_pool.hpp"
@@ -836,7 +837,7 @@ struct Structured {
     m.h = s.height;
     m.n = static_cast<std::size_t>(s.width) * s.height;
     m.k = s.params.buffer;
-    m.ring.assign(m.n * static_cast<std::size_t>(m.k), 0.0f);
+    assign_zeros_large(m.ring, m.n * static_cast<std::size_t>(m.k));
     m.ring_x.assign(static_cast<std::size_t>(m.k), 0.0);
     m.ring_y.assign(static_cast<std::size_t>(m.k), 0.0);
     m.ring_frame.assign(static_cast<std::size_t>(m.k), -1.0);
@@ -877,7 +878,7 @@ struct Structured {
     m.reg_taps_r = static_cast<int>(std::ceil(3 * s.params.register_blur));
     if (s.params.register_blur > 0)
       m.reg_taps = gaussian_taps(s.params.register_blur, m.reg_taps_r);
-    if (s.params.register_highpass > 0) m.hp_cols.assign(m.n, 0);
+    if (s.params.register_highpass > 0) assign_zeros_large(m.hp_cols, m.n);
     m.prof_col.resize(m.w);
     m.prof_row.resize(m.h);
     const auto lines = static_cast<std::size_t>(std::max(m.w, m.h));
@@ -910,7 +911,7 @@ struct Structured {
     m.bias = Frame<float>(m.w, m.h);
     std::fill(m.gain.data(), m.gain.data() + m.gain.pixels(), 1.0f);
     if (s.params.zoom) {
-      m.zhist.assign(m.n * kZoomHist, 0.0f);
+      assign_zeros_large(m.zhist, m.n * kZoomHist);
       m.zguess.assign(3 * std::size(kZoomGaps), 0.0);
       for (std::size_t i = 0; i < m.zguess.size(); i += 3) m.zguess[i] = 1.0;
       m.ztaps_r = static_cast<int>(std::ceil(3 * kZoomBlur));
