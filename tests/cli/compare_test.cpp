@@ -168,8 +168,11 @@ TEST_F(Compare, VerdictAndTheRightWinners) {
       best = std::min(best, residual(r));
   }
   EXPECT_LE(residual(cells), 1.05 * best + 1e-3) << c.out;  // + the table's rounding
-  for (const auto& m : methods)
-    if (m != chosen) EXPECT_NE(c.out.find("  not " + m + ": "), std::string::npos) << c.out;
+  for (const auto& m : methods) {
+    if (m != chosen) {
+      EXPECT_NE(c.out.find("  not " + m + ": "), std::string::npos) << c.out;
+    }
+  }
   const std::string js = slurp(dir / "rep" / "verdict.json");
   EXPECT_NE(js.find("\"method\": \"" + chosen + "\""), std::string::npos) << js;
   EXPECT_NE(js.find("\"winners\""), std::string::npos) << js;

@@ -61,8 +61,8 @@ INSTANTIATE_TEST_SUITE_P(AllMethods, DeclaredDiagnostics, ::testing::ValuesIn([]
                            for (const auto& m : methods()) v.push_back(m.name);
                            return v;
                          }()),
-                         [](const auto& info) {
-                           std::string s = info.param;
+                         [](const auto& param_info) {
+                           std::string s = param_info.param;
                            std::replace(s.begin(), s.end(), '-', '_');
                            return s;
                          });

@@ -114,7 +114,8 @@ TEST(LineProfile, AColumnOffsetPassesAndASmoothSceneDoesNot) {
   p[20] = 30.0f;
   for (int yy = 0; yy < h; ++yy)
     for (int x = 0; x < w; ++x)
-      y[static_cast<std::size_t>(yy) * w + x] = 500.0f + 2.0f * x + 3.0f * yy + p[x];
+      y[static_cast<std::size_t>(yy) * w + x] =
+          500.0f + 2.0f * static_cast<float>(x) + 3.0f * static_cast<float>(yy) + p[x];
   const Measured m = measure(y, w, h, true, 3);
   // Column 20 keeps its offset less its share of the 7-column mean; a linear ramp has none.
   EXPECT_NEAR(m.med[20], 30.0f * 6.0f / 7.0f, 1e-3);

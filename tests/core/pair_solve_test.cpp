@@ -35,7 +35,8 @@ TEST(LineSystem, ExactDifferencesGiveTheProfileBack) {
     std::mt19937 rng(static_cast<unsigned>(n));
     std::normal_distribution<double> g(0, 50);
     std::vector<double> truth(static_cast<std::size_t>(n));
-    for (double& v : truth) v = g(rng) + 30 * std::sin(0.05 * (&v - truth.data()));
+    for (double& v : truth)
+      v = g(rng) + 30 * std::sin(0.05 * static_cast<double>(&v - truth.data()));
     LineSystem sys;
     sys.resize(n, 16);
     std::vector<double> work;

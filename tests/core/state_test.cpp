@@ -125,8 +125,8 @@ std::vector<std::string> all_methods() {
 }
 
 INSTANTIATE_TEST_SUITE_P(Registry, StateResume, ::testing::ValuesIn(all_methods()),
-                         [](const auto& info) {
-                           std::string s = info.param;
+                         [](const auto& param_info) {
+                           std::string s = param_info.param;
                            for (char& c : s)
                              if (c == '-') c = '_';
                            return s;
