@@ -35,7 +35,8 @@ irnuc_core_room(engine USES framework SOURCES
   engine/boxmean.cpp engine/kalman_rules.cpp engine/kalman_kernel.cpp engine/kalman_kernel_simd.cpp
   engine/kalman_staged.cpp engine/rival_filters.cpp engine/mr_register.cpp engine/mr_update.cpp
   engine/line_profile.cpp engine/line_solve.cpp engine/shading_solve.cpp engine/gaussian_simd.cpp
-  engine/mr_register_simd.cpp engine/widen_simd.cpp engine/similarity_register.cpp)
+  engine/mr_register_simd.cpp engine/widen_simd.cpp engine/similarity_register.cpp
+  engine/pair_rows_simd.cpp)
 irnuc_core_room(badpix USES framework SOURCES badpix/bad_pixels.cpp badpix/bad_pixel_map.cpp)
 irnuc_core_room(methods USES framework engine badpix SOURCES
   methods/registry.cpp methods/kalman.cpp methods/kalman_dg.cpp methods/kalman_robust.cpp
@@ -52,7 +53,7 @@ target_link_libraries(irnuc_core_engine PRIVATE hwy::hwy hwy::hwy_contrib)
 # SIMD and scalar kernels agree bit for bit only if the compiler fuses no multiply-adds.
 set_source_files_properties(engine/kalman_kernel.cpp engine/kalman_kernel_simd.cpp
   engine/gaussian_simd.cpp engine/rival_filters.cpp engine/mr_register_simd.cpp
-  PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+  engine/pair_rows_simd.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 
 set(objects)
 foreach(entry IN LISTS IRNUC_CORE_ROOMS)

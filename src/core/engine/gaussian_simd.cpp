@@ -89,7 +89,7 @@ void GaussianColumnSimd(const float* HWY_RESTRICT tmp, float* HWY_RESTRICT o, in
   }
 }
 
-void SubtractQuotientsSimd(float* HWY_RESTRICT o, const double* HWY_RESTRICT s,
+void SubtractQuotientsSimd(float* o, const float* in, const double* HWY_RESTRICT s,
                            const double* HWY_RESTRICT cols, double rows, int n) {
   const hn::ScalableTag<double> dd;
   const hn::Rebind<float, decltype(dd)> df;
@@ -98,9 +98,34 @@ void SubtractQuotientsSimd(float* HWY_RESTRICT o, const double* HWY_RESTRICT s,
   int x = 0;
   for (; x + N <= n; x += N) {
     const auto q = hn::Div(hn::LoadU(dd, s + x), hn::Mul(vr, hn::LoadU(dd, cols + x)));
-    hn::StoreU(hn::Sub(hn::LoadU(df, o + x), hn::DemoteTo(df, q)), df, o + x);
+    hn::StoreU(hn::Sub(hn::LoadU(df, in + x), hn::DemoteTo(df, q)), df, o + x);
   }
-  for (; x < n; ++x) o[x] -= static_cast<float>(s[x] / (rows * cols[x]));
+  for (; x < n; ++x) o[x] = in[x] - static_cast<float>(s[x] / (rows * cols[x]));
+}
+
+void ColumnSumStepSimd(const double* p, const float* HWY_RESTRICT a, const float* HWY_RESTRICT s,
+                       double* o, int n) {
+  const hn::ScalableTag<double> dd;
+  const hn::Rebind<float, decltype(dd)> df;
+  const int N = static_cast<int>(hn::Lanes(dd));
+  int x = 0;
+  if (a && s) {
+    for (; x + N <= n; x += N)
+      hn::StoreU(hn::Sub(hn::Add(hn::LoadU(dd, p + x), hn::PromoteTo(dd, hn::LoadU(df, a + x))),
+                         hn::PromoteTo(dd, hn::LoadU(df, s + x))),
+                 dd, o + x);
+    for (; x < n; ++x) o[x] = (p[x] + static_cast<double>(a[x])) - static_cast<double>(s[x]);
+  } else if (a) {
+    for (; x + N <= n; x += N)
+      hn::StoreU(hn::Add(hn::LoadU(dd, p + x), hn::PromoteTo(dd, hn::LoadU(df, a + x))), dd, o + x);
+    for (; x < n; ++x) o[x] = p[x] + static_cast<double>(a[x]);
+  } else if (s) {
+    for (; x + N <= n; x += N)
+      hn::StoreU(hn::Sub(hn::LoadU(dd, p + x), hn::PromoteTo(dd, hn::LoadU(df, s + x))), dd, o + x);
+    for (; x < n; ++x) o[x] = p[x] - static_cast<double>(s[x]);
+  } else if (o != p) {
+    for (; x < n; ++x) o[x] = p[x];
+  }
 }
 
 }  // namespace HWY_NAMESPACE
@@ -113,6 +138,7 @@ namespace irnuc::detail {
 HWY_EXPORT(GaussianRowInteriorSimd);
 HWY_EXPORT(GaussianColumnSimd);
 HWY_EXPORT(SubtractQuotientsSimd);
+HWY_EXPORT(ColumnSumStepSimd);
 
 void gaussian_row_interior(const float* row, float* t, int ia, int ib, const float* taps, int r,
                            float all) noexcept {
@@ -124,9 +150,13 @@ void gaussian_column(const float* tmp, float* o, int w, int lo, int hi, const fl
   HWY_DYNAMIC_DISPATCH(GaussianColumnSimd)(tmp, o, w, lo, hi, taps, inv);
 }
 
-void subtract_quotients(float* o, const double* s, const double* cols, double rows,
+void subtract_quotients(float* o, const float* in, const double* s, const double* cols, double rows,
                         int n) noexcept {
-  HWY_DYNAMIC_DISPATCH(SubtractQuotientsSimd)(o, s, cols, rows, n);
+  HWY_DYNAMIC_DISPATCH(SubtractQuotientsSimd)(o, in, s, cols, rows, n);
+}
+
+void column_sum_step(const double* p, const float* a, const float* s, double* o, int n) noexcept {
+  HWY_DYNAMIC_DISPATCH(ColumnSumStepSimd)(p, a, s, o, n);
 }
 
 }  // namespace irnuc::detail

@@ -58,38 +58,52 @@ void box_mean_plane(const float* in, float* out, int w, int h, int r, double* co
                      });
 }
 
-void box_mean_columns(const float* in, double* cols, int w, int h, int r, int x0, int x1) noexcept {
+namespace {
+
+// One row's step of the columns' running sums, [0, n) from x0: the window of row y from that of
+// row y − 1 (p; o may be p), the entering row added and the leaving one subtracted.
+void column_step(const float* in, const double* p, double* o, int w, int h, int r, int y, int x0,
+                 int n) noexcept {
+  const int ya = y + r, ys = y - r - 1;
+  const float* a = ya < h ? in + static_cast<std::ptrdiff_t>(ya) * w + x0 : nullptr;
+  const float* s = ys >= 0 ? in + static_cast<std::ptrdiff_t>(ys) * w + x0 : nullptr;
+  column_sum_step(p, a, s, o, n);
+}
+
+}  // namespace
+
+void box_mean_column_seeds(const float* in, double* seeds, int w, int h, int r, int every, int x0,
+                           int x1) noexcept {
   // The window-sum engine's order per column: from 0, the rows [0, r] added in turn, then each
-  // row the entering one added and the leaving one subtracted.
-  if (h <= 0 || x0 >= x1) return;
-  double* c = cols + x0;
-  std::fill(c, c + (x1 - x0), 0.0);
-  for (int yy = 0; yy <= std::min(r, h - 1); ++yy) {
-    const float* s = in + static_cast<std::ptrdiff_t>(yy) * w + x0;
-    for (int x = 0; x < x1 - x0; ++x) c[x] += static_cast<double>(s[x]);
-  }
-  for (int y = 1; y < h; ++y) {
-    const double* p = cols + static_cast<std::ptrdiff_t>(y - 1) * w + x0;
-    double* o = cols + static_cast<std::ptrdiff_t>(y) * w + x0;
-    const int ya = y + r, ys = y - r - 1;
-    const float* a = ya < h ? in + static_cast<std::ptrdiff_t>(ya) * w + x0 : nullptr;
-    const float* s = ys >= 0 ? in + static_cast<std::ptrdiff_t>(ys) * w + x0 : nullptr;
-    const int n = x1 - x0;
-    if (a && s) {
-      for (int x = 0; x < n; ++x)
-        o[x] = (p[x] + static_cast<double>(a[x])) - static_cast<double>(s[x]);
-    } else if (a) {
-      for (int x = 0; x < n; ++x) o[x] = p[x] + static_cast<double>(a[x]);
-    } else if (s) {
-      for (int x = 0; x < n; ++x) o[x] = p[x] - static_cast<double>(s[x]);
-    } else {
-      std::copy(p, p + n, o);
+  // row the entering one added and the leaving one subtracted. The running sums of a chunk of
+  // columns stay in a small buffer (in L1 with the rows they read); only every `every`-th row is
+  // stored.
+  if (h <= 0 || x0 >= x1 || every <= 0) return;
+  constexpr int kChunk = 256;
+  double run[kChunk];
+  for (int c0 = x0; c0 < x1; c0 += kChunk) {
+    const int n = std::min(kChunk, x1 - c0);
+    std::fill(run, run + n, 0.0);
+    for (int yy = 0; yy <= std::min(r, h - 1); ++yy) {
+      const float* s = in + static_cast<std::ptrdiff_t>(yy) * w + c0;
+      for (int x = 0; x < n; ++x) run[x] += static_cast<double>(s[x]);
+    }
+    std::copy(run, run + n, seeds + c0);
+    for (int y = 1; y < h; ++y) {
+      column_step(in, run, run, w, h, r, y, c0, n);
+      if (y % every == 0)
+        std::copy(run, run + n, seeds + static_cast<std::ptrdiff_t>(y / every) * w + c0);
     }
   }
 }
 
-void box_mean_subtract_rows(const double* cols, float* img, int w, int h, int r, int y0, int y1,
-                            double* sums) noexcept {
+void box_mean_subtract_band(const float* in, const double* seed, float* out, int w, int h, int r,
+                            int y0, int y1, double* cols, double* sums) noexcept {
+  if (y0 >= y1) return;
+  std::copy(seed, seed + w, cols);
+  for (int y = y0 + 1; y < y1; ++y)
+    column_step(in, cols + static_cast<std::ptrdiff_t>(y - 1 - y0) * w,
+                cols + static_cast<std::ptrdiff_t>(y - y0) * w, w, h, r, y, 0, w);
   // RunningRow's order for each row: four rows' running sums side by side (independent chains
   // of additions), then the quotients (gaussian_simd). A row's sum gains column x + r + 1 while
   // x < w − r − 1 and loses column x − r once x ≥ r: three stretches without a branch.
@@ -101,12 +115,12 @@ void box_mean_subtract_rows(const double* cols, float* img, int w, int h, int r,
   const int sub_from = std::min(r, w);         // x ≥ sub_from: column x − r leaves
   auto quotients = [&](int y, const double* s) {
     const int rows = std::min(h - 1, y + r) - std::max(0, y - r) + 1;
-    subtract_quotients(img + static_cast<std::ptrdiff_t>(y) * w, s, cnt, static_cast<double>(rows),
-                       w);
+    const std::ptrdiff_t o = static_cast<std::ptrdiff_t>(y) * w;
+    subtract_quotients(out + o, in + o, s, cnt, static_cast<double>(rows), w);
   };
   int y = y0;
   for (; y + 4 <= y1; y += 4) {
-    const double* c0 = cols + static_cast<std::ptrdiff_t>(y) * w;
+    const double* c0 = cols + static_cast<std::ptrdiff_t>(y - y0) * w;
     const double* c1 = c0 + w;
     const double* c2 = c1 + w;
     const double* c3 = c2 + w;
@@ -150,7 +164,7 @@ void box_mean_subtract_rows(const double* cols, float* img, int w, int h, int r,
     for (int j = 0; j < 4; ++j) quotients(y + j, sums + static_cast<std::ptrdiff_t>(j) * w);
   }
   for (; y < y1; ++y) {
-    const double* c = cols + static_cast<std::ptrdiff_t>(y) * w;
+    const double* c = cols + static_cast<std::ptrdiff_t>(y - y0) * w;
     double s = 0;
     for (int x = 0; x <= head; ++x) s += c[x];
     for (int x = 0; x < w; ++x) {

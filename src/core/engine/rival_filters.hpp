@@ -19,15 +19,19 @@ void four_neighbor_mean(const float* in, float* out, int w, int h) noexcept;
 /// double. `colsum` holds w doubles. O(w·h), independent of r.
 void box_mean_plane(const float* in, float* out, int w, int h, int r, double* colsum) noexcept;
 
-/// box_mean_plane in two passes that can each run in parallel, bit for bit its values (every
-/// column's running sum and every row's running horizontal sum in box_mean_plane's order).
-/// box_mean_columns: the window's column sums of every row, for the columns [x0, x1), into
-/// `cols` (a dense w×h plane of doubles). O(h·(x1 − x0)).
-void box_mean_columns(const float* in, double* cols, int w, int h, int r, int x0, int x1) noexcept;
-/// box_mean_subtract_rows: then, for rows [y0, y1), img −= the mean (as float), from those
-/// column sums (all of them computed first); `sums` holds 5w doubles of scratch. O(w·(y1 − y0)).
-void box_mean_subtract_rows(const double* cols, float* img, int w, int h, int r, int y0, int y1,
-                            double* sums) noexcept;
+/// box_mean_plane's high-pass in two passes that can each run in parallel, bit for bit its
+/// values (every column's running sum and every row's running horizontal sum in
+/// box_mean_plane's order), without a plane of column sums.
+/// box_mean_column_seeds: the window's column sums of the rows 0, every, 2·every, … for the
+/// columns [x0, x1), into `seeds` (row k at seeds + k·w, ⌈h/every⌉ rows). O(h·(x1 − x0)).
+void box_mean_column_seeds(const float* in, double* seeds, int w, int h, int r, int every, int x0,
+                           int x1) noexcept;
+/// box_mean_subtract_band: then, for the rows [y0, y1) of one band (y0 a seeded row, y1 − y0 ≤
+/// every), out = in − the mean (as float): the column sums go on from the seed of row y0 in
+/// `cols` ((y1 − y0)·w doubles of scratch), `sums` holds 5w doubles of scratch. `out` must not
+/// overlap `in` (a band reads the rows of its neighbours). O(w·(y1 − y0)).
+void box_mean_subtract_band(const float* in, const double* seed, float* out, int w, int h, int r,
+                            int y0, int y1, double* cols, double* sums) noexcept;
 
 /// Normalised Gaussian taps g[0..2r] ∝ exp(−(i−r)²/(2σ²)), summing to 1.
 std::vector<float> gaussian_taps(double sigma, int r);

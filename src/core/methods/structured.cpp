@@ -14,6 +14,7 @@
 #include "engine/line_profile.hpp"
 #include "engine/line_solve.hpp"
 #include "engine/mr_register.hpp"
+#include "engine/pair_rows_simd.hpp"
 #include "engine/rival_filters.hpp"
 #include "engine/shading_solve.hpp"
 #include "engine/similarity_register.hpp"
@@ -496,8 +497,8 @@ struct Structured {
   // factorisation each), twelve frame-sized scratch planes (registration image, key frame,
   // input, residual, correction, smoothing, line-profile samples), three registration pyramids
   // (4/3 of a plane each), the gain and bias views, the residual subsample, the high-pass's
-  // column sums (a plane of doubles), five rows of its running sums and a line of the
-  // profiles' medians per thread.
+  // input plane and its column sums at every band's first row, a band of column sums and five
+  // rows of running sums and a line of the profiles' medians per thread.
   // The shading's node spacing: `cell`, or for 0 the longer side over 10 (at least 16 pixels),
   // so that the surface has about 11 × 9 nodes whatever the frame's size.
   static int shading_cell_of(int w, int h, int cell) {
@@ -514,14 +515,14 @@ struct Structured {
     // zoom: its history, the two learners' counts and the ring of the differences' pyramids
     // (4/3 of a plane each).
     const std::uint64_t planes =
-        static_cast<std::uint64_t>(p.buffer) + 6u + 12u + 4u + 2u + 2u +
+        static_cast<std::uint64_t>(p.buffer) + 6u + 12u + 4u + 2u + 1u +
         (p.zoom ? static_cast<std::uint64_t>(kZoomHist) + 2u + (4u * kZoomRing + 2u) / 3u : 0u);
     const int bands = (h + kBandRows - 1) / kBandRows;
     const auto threads = static_cast<std::uint64_t>(std::max(1, worker_threads(p.threads)));
     return {plane_bytes(w, h, planes * sizeof(float)) + plane_bytes(w, h, 1) / 4 +
-                64u * (static_cast<std::uint64_t>(w) + h) + plane_bytes(w, bands, 8) +
+                64u * (static_cast<std::uint64_t>(w) + h) + 2u * plane_bytes(w, bands, 8) +
                 32u * static_cast<std::uint64_t>(bands) +
-                40u * static_cast<std::uint64_t>(w) * threads +
+                (40u + 8u * kBandRows) * static_cast<std::uint64_t>(w) * threads +
                 4u * (static_cast<std::uint64_t>(w) + h) * threads + 65536u +
                 4u * sizeof(double) * (kLineBand + 2u) * (static_cast<std::uint64_t>(w) + h) +
                 shading_bytes(w, h, shading_cell_of(w, h, p.shading_cell)),
@@ -563,7 +564,8 @@ struct Structured {
     std::vector<float> reg_key;   // the key frame's registration image
     std::vector<float> reg_taps;  // the registration blur's Gaussian taps
     int reg_taps_r = 0;
-    std::vector<double> hp_cols;          // the registration high-pass's column sums, every row
+    std::vector<float> hp_src;            // the registration high-pass's input (the blurred image)
+    std::vector<double> hp_seeds;         // its column sums at every band's first row
     std::vector<float> y_key;             // the key frame, raw
     std::vector<float> y, zj, e;          // scratch: input, registration image, residual
     std::vector<float> applied;           // the correction subtracted from the input
@@ -804,6 +806,7 @@ struct Structured {
   static constexpr int kStripCols = 64;
   int nstrips = 1;
   std::vector<double> row_sums;  // per participant: the box mean's rows of running sums
+  std::vector<double> hp_band;   // per participant: the box mean's column sums of a band
   // zoom: the shorter gaps' registrations of this frame, fitted in parallel, and their
   // unregistered residuals with a sample buffer each.
   static constexpr std::size_t kShorterGaps = std::size(kZoomGaps) - 1;
@@ -878,7 +881,10 @@ struct Structured {
     m.reg_taps_r = static_cast<int>(std::ceil(3 * s.params.register_blur));
     if (s.params.register_blur > 0)
       m.reg_taps = gaussian_taps(s.params.register_blur, m.reg_taps_r);
-    if (s.params.register_highpass > 0) assign_zeros_large(m.hp_cols, m.n);
+    if (s.params.register_highpass > 0) {
+      m.hp_src.assign(m.n, 0.0f);
+      m.hp_seeds.assign(static_cast<std::size_t>((m.h + kBandRows - 1) / kBandRows) * m.w, 0.0);
+    }
     m.prof_col.resize(m.w);
     m.prof_row.resize(m.h);
     const auto lines = static_cast<std::size_t>(std::max(m.w, m.h));
@@ -901,6 +907,8 @@ struct Structured {
     if (s.params.learn_behind) behind = std::make_unique<BehindWorker>();
     nstrips = (m.w + kStripCols - 1) / kStripCols;
     row_sums.assign(5 * static_cast<std::size_t>(m.w) * (pool ? pool->size() : 1), 0.0);
+    if (s.params.register_highpass > 0)
+      hp_band.assign(kBandRows * static_cast<std::size_t>(m.w) * (pool ? pool->size() : 1), 0.0);
     m.prof_tmp.resize(pool ? pool->size() : 1);
     for (auto& t : m.prof_tmp) t.reserve(lines);
     m.prof_sort.resize(m.prof_tmp.size());
@@ -964,8 +972,7 @@ struct Structured {
       for (int y = y0; y < y1; ++y) {
         const float r = wr * (m.l[0].row[y] + m.l[1].row[y]) + pr * m.prof_row.value[y];
         const std::size_t b = static_cast<std::size_t>(y) * m.w;
-        for (int x = 0; x < m.w; ++x)
-          a[b + x] = r + cx[x] + wg * (ga[b + x] + gb[b + x]) + ws * (sa[b + x] + sb[b + x]);
+        applied_row(r, cx, wg, ga + b, gb + b, ws, sa + b, sb + b, a + b, m.w);
       }
     });
     // The applied gain A = 1 + w·(α_A + α_B)/2, kept within the state's bounds.
@@ -979,9 +986,9 @@ struct Structured {
     const float *aa = m.l[0].alpha.data(), *ab = m.l[1].alpha.data();
     float* A = m.gain.data();
     over_bands([&](int y0, int y1, int) noexcept {
-      const std::size_t i1 = static_cast<std::size_t>(y1) * m.w;
-      for (std::size_t i = static_cast<std::size_t>(y0) * m.w; i < i1; ++i)
-        A[i] = 1.0f + std::clamp(wa * (aa[i] + ab[i]), -0.9f, 9.0f);
+      const std::size_t i0 = static_cast<std::size_t>(y0) * m.w,
+                        i1 = static_cast<std::size_t>(y1) * m.w;
+      applied_gain(wa, aa + i0, ab + i0, -0.9f, 9.0f, A + i0, i1 - i0);
     });
   }
 
@@ -1017,20 +1024,15 @@ struct Structured {
         std::fill(e, e + std::min(x0, w), std::numeric_limits<float>::quiet_NaN());
         if (x1 < w) std::fill(e + std::max(x1, 0), e + w, std::numeric_limits<float>::quiet_NaN());
         const float* c1 = L.col.data();
-        for (int x = x0; x < x1; ++x) {
-          const int x2 = x + dx;
-          e[x] = (yc[x] - yp[x2] - sp[x2]) - (g1[x] - g2[x2]) - (c1[x] - c1[x2]) - dr -
-                 (h1[x] - h2[x2]);
-        }
         const float* qx = m.slope_x.data() + static_cast<std::size_t>(y2) * w + dx;
         const float* qy = m.slope_y.data() + static_cast<std::size_t>(y2) * w + dx;
         float* q = m.wt.data() + static_cast<std::size_t>(y) * w;
-        for (int x = x0; x < x1; ++x) q[x] = qx[x] * qx[x] + qy[x] * qy[x];
-        if (!gain_on) continue;
-        const float* a1 = L.alpha.data() + static_cast<std::size_t>(y) * w;
-        const float* a2 = L.alpha.data() + static_cast<std::size_t>(y2) * w;
-        const float* u = sc + static_cast<std::size_t>(y2) * w;
-        for (int x = x0; x < x1; ++x) e[x] -= (a1[x] - a2[x + dx]) * (u[x + dx] - lvl);
+        const float* a1 = gain_on ? L.alpha.data() + static_cast<std::size_t>(y) * w : nullptr;
+        const float* a2 =
+            gain_on ? L.alpha.data() + static_cast<std::size_t>(y2) * w + dx : nullptr;
+        const float* u = gain_on ? sc + static_cast<std::size_t>(y2) * w + dx : nullptr;
+        pair_residual_row(yc, yp + dx, sp + dx, g1, g2 + dx, c1, c1 + dx, dr, h1, h2 + dx, qx, qy,
+                          a1, a2, u, lvl, e, q, x0, x1);
       }
     });
     return robust_scale();
@@ -1094,13 +1096,8 @@ struct Structured {
         }
         for (int x = 0; x < std::min(2, w); ++x)
           r[x] = r[w - 1 - x] = qx[x] = qx[w - 1 - x] = qy[x] = qy[w - 1 - x] = 0.0f;
-        const std::size_t b = static_cast<std::size_t>(y) * w;
-        for (int x = 2; x + 2 < w; ++x) {
-          const std::size_t i = b + x;
-          sb[i] = hx * (sm[i + 1] - sm[i - 1]) + hy * (sm[i + w] - sm[i - w]);
-          qx[x] = 0.5f * (sm[i + 1] - sm[i - 1]);
-          qy[x] = 0.5f * (sm[i + w] - sm[i - w]);
-        }
+        const float* c = sm + static_cast<std::size_t>(y) * w;
+        pair_slopes_row(c - w, c, c + w, hx, hy, r, qx, qy, 2, w - 2);
       }
     });
     if (!gain_on) return;
@@ -1142,32 +1139,7 @@ struct Structured {
         float* e = m.e.data() + static_cast<std::size_t>(y) * w;
         float* wq = m.wt.data() + static_cast<std::size_t>(y) * w;
         float ps[8] = {}, pc[8] = {};
-        int x = 0;
-        for (; x + 8 <= w; x += 8)
-          for (int j = 0; j < 8; ++j) {
-            const float v = e[x + j];
-            const bool ok = std::fabs(v) <= lim;
-            const float wv = 1.0f / (1.0f + kq * wq[x + j]);
-            wq[x + j] = wv;
-            const float vm = ok ? wv * v : 0.0f, c = ok ? wv : 0.0f;
-            cs[x + j] += vm;
-            cc[x + j] += c;
-            ps[j] += vm;
-            pc[j] += c;
-            e[x + j] = ok ? v : std::numeric_limits<float>::quiet_NaN();
-          }
-        for (; x < w; ++x) {
-          const float v = e[x];
-          const bool ok = std::fabs(v) <= lim;
-          const float wv = 1.0f / (1.0f + kq * wq[x]);
-          wq[x] = wv;
-          const float vm = ok ? wv * v : 0.0f, c = ok ? wv : 0.0f;
-          cs[x] += vm;
-          cc[x] += c;
-          ps[0] += vm;
-          pc[0] += c;
-          e[x] = ok ? v : std::numeric_limits<float>::quiet_NaN();
-        }
+        pair_weigh_row(e, wq, lim, kq, cs, cc, ps, pc, w);
         double rs = 0, rc = 0;
         for (int j = 0; j < 8; ++j) {
           rs += ps[j];
@@ -1287,24 +1259,19 @@ struct Structured {
     if (x0 >= x1) return;
     std::vector<double>& bs = shift_sum;
     over_bands([&](int y0, int y1, int band) noexcept {
-      double t[5] = {};
+      double acc[20] = {};  // four partial sums of each of the five
       for (int y = y0; y < y1; ++y) {
         const int y2 = y + dy;
         if (y2 < 0 || y2 >= h) continue;
         const float* e = m.e.data() + static_cast<std::size_t>(y) * w;
         const float* qx = m.slope_x.data() + static_cast<std::size_t>(y2) * w + dx;
         const float* qy = m.slope_y.data() + static_cast<std::size_t>(y2) * w + dx;
-        for (int x = x0; x < x1; ++x) {
-          const bool ok = std::fabs(e[x]) <= lim;  // false for NaN
-          const double gx = ok ? qx[x] : 0.0, gy = ok ? qy[x] : 0.0, v = ok ? e[x] : 0.0;
-          t[0] += gx * gx;
-          t[1] += gy * gy;
-          t[2] += gx * gy;
-          t[3] += gx * v;
-          t[4] += gy * v;
-        }
+        residual_shift_row_sums(e, qx, qy, lim, x0, x1, acc);
       }
-      for (int k = 0; k < 5; ++k) bs[5 * static_cast<std::size_t>(band) + k] = t[k];
+      for (int k = 0; k < 5; ++k) {
+        const double* a = acc + 4 * k;
+        bs[5 * static_cast<std::size_t>(band) + k] = (a[0] + a[1]) + (a[2] + a[3]);
+      }
     });
     double t[5] = {};
     for (int band = 0; band < nbands; ++band)
@@ -1423,7 +1390,7 @@ struct Structured {
         const float* wq = wp + static_cast<std::size_t>(y) * w;
         float* o = d + static_cast<std::size_t>(y) * w;
         const float r = rows ? static_cast<float>(m.rsum[y]) : 0.0f;
-        for (int x = 0; x < w; ++x) o[x] = e[x] == e[x] ? g * wq[x] * (e[x] - r - cf[x]) : 0.0f;
+        pair_update_row(e, wq, cf, r, g, nullptr, 0.0f, o, 0, w);
       }
     });
     update_plane(L.grain.data(), d, dx, dy);
@@ -1476,8 +1443,7 @@ struct Structured {
         const float* u = sc + static_cast<std::size_t>(y + dy) * w;
         const float* wq = m.wt.data() + static_cast<std::size_t>(y) * w;
         const float r = rows ? static_cast<float>(m.rsum[y]) : 0.0f;
-        for (int x = x0; x < x1; ++x)
-          o[x] = e[x] == e[x] ? k * wq[x] * (e[x] - r - cf[x]) * (u[x + dx] - lvl) : 0.0f;
+        pair_update_row(e, wq, cf, r, k, u + dx, lvl, o, x0, x1);
       }
     });
     update_plane(L.alpha.data(), d, dx, dy);
@@ -1500,13 +1466,7 @@ struct Structured {
         const int ys = y - dy;
         const float* bs = ys >= 0 && ys < h ? d + static_cast<std::size_t>(ys) * w : nullptr;
         const int lo = bs ? xa : w, hi = bs ? xb : w;
-        auto apply = [&](int x, float b) {
-          gr[x] = sub_first ? (gr[x] - b) + a[x] : (gr[x] + a[x]) - b;
-        };
-        for (int x = 0; x < std::min(lo, w); ++x) apply(x, 0.0f);
-        for (int x = lo; x < hi; ++x) apply(x, bs[x - dx]);
-        for (int x = std::max(hi, lo); x < w; ++x) apply(x, 0.0f);
-        sum += sum_floats(gr, static_cast<std::size_t>(w));
+        sum += plane_update_row(gr, a, bs ? bs - dx : nullptr, lo, hi, sub_first, w);
       }
       band_sum[static_cast<std::size_t>(band)] = sum;
     });
@@ -2176,28 +2136,36 @@ struct Structured {
     float* tmp = m.smooth.data();
     const float* taps = m.reg_taps.data();
     const int r = m.reg_taps_r, w = m.w, h = m.h;
+    const bool hp = p.register_highpass > 0;
+    // The high-pass reads its input around every band while it writes img: the blur leaves
+    // that input in a plane of its own.
+    float* src = hp ? m.hp_src.data() : img;
     if (p.register_blur > 0) {
       over_bands(
           [&](int y0, int y1, int) noexcept { gaussian_rows_h(img, tmp, w, y0, y1, taps, r); });
       over_bands(
-          [&](int y0, int y1, int) noexcept { gaussian_rows_v(tmp, img, w, h, y0, y1, taps, r); });
+          [&](int y0, int y1, int) noexcept { gaussian_rows_v(tmp, src, w, h, y0, y1, taps, r); });
+    } else if (hp) {
+      std::copy(img, img + m.n, src);
     }
-    if (p.register_highpass > 0) {
-      // The box mean's column sums down column strips, then its rows in bands.
-      const int hr = p.register_highpass;
-      double* cols = m.hp_cols.data();
-      auto down = [&](int strip, int) noexcept {
-        const int x0 = strip * kStripCols;
-        box_mean_columns(img, cols, w, h, hr, x0, std::min(w, x0 + kStripCols));
-      };
-      over_tasks(nstrips, down);
-      auto across = [&](int b, int who) noexcept {
-        const int y0 = b * kBandRows;
-        box_mean_subtract_rows(cols, img, w, h, hr, y0, std::min(h, y0 + kBandRows),
-                               row_sums.data() + 5 * static_cast<std::size_t>(w) * who);
-      };
-      over_tasks(nbands, across);
-    }
+    if (!hp) return;
+    // The box mean's column sums down column strips, kept at every band's first row; then each
+    // band takes them on down its rows (in cache) and subtracts the mean along its rows.
+    const int hr = p.register_highpass;
+    double* seeds = m.hp_seeds.data();
+    auto down = [&](int strip, int) noexcept {
+      const int x0 = strip * kStripCols;
+      box_mean_column_seeds(src, seeds, w, h, hr, kBandRows, x0, std::min(w, x0 + kStripCols));
+    };
+    over_tasks(nstrips, down);
+    auto across = [&](int b, int who) noexcept {
+      const int y0 = b * kBandRows;
+      const auto t = static_cast<std::size_t>(who);
+      box_mean_subtract_band(src, seeds + static_cast<std::size_t>(b) * w, img, w, h, hr, y0,
+                             std::min(h, y0 + kBandRows), hp_band.data() + kBandRows * w * t,
+                             row_sums.data() + 5 * static_cast<std::size_t>(w) * t);
+    };
+    over_tasks(nbands, across);
   }
 
   // Measures this frame's column and row profiles and counts them.
