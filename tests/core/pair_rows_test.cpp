@@ -282,3 +282,20 @@ TEST(PairRows, PlaneUpdateMatchesScalarAndSumsInFourPartialSums) {
           }
   });
 }
+
+TEST(PairRows, SumFloatsIsFourPartialSumsOnEveryTarget) {
+  on_every_target([] {
+    for (int n : {0, 1, 3, 4, 5, 17, 1000, 1001}) {
+      std::mt19937 rng(static_cast<unsigned>(700 + n));
+      const auto v = noise(static_cast<std::size_t>(n), rng, 1000);
+      double s[4] = {};
+      int i = 0;
+      for (; i + 4 <= n; i += 4)
+        for (int j = 0; j < 4; ++j) s[j] += v[i + j];
+      for (; i < n; ++i) s[0] += v[i];
+      EXPECT_EQ(detail::sum_floats(v.data(), static_cast<std::size_t>(n)),
+                (s[0] + s[1]) + (s[2] + s[3]))
+          << "n " << n;
+    }
+  });
+}

@@ -211,6 +211,24 @@ void AppliedGainSimd(float wa, const float* HWY_RESTRICT aa, const float* HWY_RE
   for (; i < n; ++i) g[i] = 1.0f + std::min(std::max(wa * (aa[i] + ab[i]), lo), hi);
 }
 
+// Four partial sums as 4/M vectors of M ≤ 4 lanes (lane j of vector k is partial sum k·M + j).
+double SumFloats(const float* HWY_RESTRICT v, std::size_t n) {
+  const hn::CappedTag<double, 4> dd;
+  const hn::Rebind<float, decltype(dd)> df;
+  using V = hn::Vec<decltype(dd)>;
+  const std::size_t M = hn::Lanes(dd), K = 4 / M;
+  V s[4];
+  for (std::size_t k = 0; k < K; ++k) s[k] = hn::Zero(dd);
+  std::size_t i = 0;
+  for (; i + 4 <= n; i += 4)
+    for (std::size_t k = 0; k < K; ++k)
+      s[k] = hn::Add(s[k], hn::PromoteTo(dd, hn::LoadU(df, v + i + k * M)));
+  double p[4];
+  for (std::size_t k = 0; k < K; ++k) hn::StoreU(s[k], dd, p + k * M);
+  for (; i < n; ++i) p[0] += v[i];
+  return (p[0] + p[1]) + (p[2] + p[3]);
+}
+
 double PlaneUpdateRowSimd(float* HWY_RESTRICT g, const float* HWY_RESTRICT a,
                           const float* HWY_RESTRICT bs, int lo, int hi, bool sub_first, int w) {
   const hn::ScalableTag<float> df;
@@ -232,21 +250,7 @@ double PlaneUpdateRowSimd(float* HWY_RESTRICT g, const float* HWY_RESTRICT a,
   apply(0, l, nullptr);
   apply(l, std::min(h, w), bs);
   apply(std::min(h, w), w, nullptr);
-  // The sum as four partial sums in double, 4/M vectors of M ≤ 4 lanes.
-  const hn::CappedTag<double, 4> dd;
-  const hn::Rebind<float, decltype(dd)> df4;
-  using V = hn::Vec<decltype(dd)>;
-  const int M = static_cast<int>(hn::Lanes(dd)), K = 4 / M;
-  V s[4];
-  for (int k = 0; k < K; ++k) s[k] = hn::Zero(dd);
-  int x = 0;
-  for (; x + 4 <= w; x += 4)
-    for (int k = 0; k < K; ++k)
-      s[k] = hn::Add(s[k], hn::PromoteTo(dd, hn::LoadU(df4, g + x + k * M)));
-  double p[4];
-  for (int k = 0; k < K; ++k) hn::StoreU(s[k], dd, p + k * M);
-  for (; x < w; ++x) p[0] += g[x];
-  return (p[0] + p[1]) + (p[2] + p[3]);
+  return SumFloats(g, static_cast<std::size_t>(w));
 }
 
 }  // namespace HWY_NAMESPACE
@@ -263,6 +267,7 @@ HWY_EXPORT(PairUpdateRowSimd);
 HWY_EXPORT(ResidualShiftRowSumsSimd);
 HWY_EXPORT(AppliedRowSimd);
 HWY_EXPORT(AppliedGainSimd);
+HWY_EXPORT(SumFloats);
 HWY_EXPORT(PlaneUpdateRowSimd);
 
 void pair_slopes_row(const float* u, const float* c, const float* d, float hx, float hy, float* r,
@@ -302,6 +307,10 @@ void applied_row(float r, const float* cx, float wg, const float* ga, const floa
 void applied_gain(float wa, const float* aa, const float* ab, float lo, float hi, float* g,
                   std::size_t n) noexcept {
   HWY_DYNAMIC_DISPATCH(AppliedGainSimd)(wa, aa, ab, lo, hi, g, n);
+}
+
+double sum_floats(const float* v, std::size_t n) noexcept {
+  return HWY_DYNAMIC_DISPATCH(SumFloats)(v, n);
 }
 
 double plane_update_row(float* g, const float* a, const float* bs, int lo, int hi, bool sub_first,

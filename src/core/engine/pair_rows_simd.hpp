@@ -60,11 +60,14 @@ void applied_row(float r, const float* cx, float wg, const float* ga, const floa
 void applied_gain(float wa, const float* aa, const float* ab, float lo, float hi, float* g,
                   std::size_t n) noexcept;
 
+/// Σ v[i] over [0, n) in double through four partial sums (i mod 4, the values past the last
+/// multiple of 4 in the first), combined as (s0 + s1) + (s2 + s3): the same bits on every
+/// target. O(n).
+double sum_floats(const float* v, std::size_t n) noexcept;
+
 /// One row of a plane's pair update: g[x] = (g[x] − b[x]) + a[x] when sub_first, else
 /// (g[x] + a[x]) − b[x], with b[x] = bs[x] for x in [lo, hi) and 0 elsewhere, for x in [0, w);
-/// returns the new row's sum in double through four partial sums (x mod 4, the pixels past the
-/// last multiple of 4 in the first), combined as (s0 + s1) + (s2 + s3). Bit for bit the scalar
-/// loops on every target. O(w).
+/// returns sum_floats of the new row. Bit for bit the scalar loops on every target. O(w).
 double plane_update_row(float* g, const float* a, const float* bs, int lo, int hi, bool sub_first,
                         int w) noexcept;
 

@@ -84,10 +84,8 @@ void box_mean_column_seeds(const float* in, double* seeds, int w, int h, int r, 
   for (int c0 = x0; c0 < x1; c0 += kChunk) {
     const int n = std::min(kChunk, x1 - c0);
     std::fill(run, run + n, 0.0);
-    for (int yy = 0; yy <= std::min(r, h - 1); ++yy) {
-      const float* s = in + static_cast<std::ptrdiff_t>(yy) * w + c0;
-      for (int x = 0; x < n; ++x) run[x] += static_cast<double>(s[x]);
-    }
+    for (int yy = 0; yy <= std::min(r, h - 1); ++yy)
+      column_sum_step(run, in + static_cast<std::ptrdiff_t>(yy) * w + c0, nullptr, run, n);
     std::copy(run, run + n, seeds + c0);
     for (int y = 1; y < h; ++y) {
       column_step(in, run, run, w, h, r, y, c0, n);

@@ -319,16 +319,6 @@ struct Learner {
 // Wiener weight of the mean of two independent estimates a, b of one part: the covariance of a
 // and b is the part's variance (their errors are independent), the rest of their variance is
 // error, which the mean halves.
-// Sum of n floats in double, through four partial sums (one chain of dependent additions would
-// bound the loop at one addition per 4 cycles).
-double sum_floats(const float* v, std::size_t n) noexcept {
-  double s[4] = {};
-  std::size_t i = 0;
-  for (; i + 4 <= n; i += 4)
-    for (int j = 0; j < 4; ++j) s[j] += v[i + j];
-  for (; i < n; ++i) s[0] += v[i];
-  return (s[0] + s[1]) + (s[2] + s[3]);
-}
 
 // The weight from the moments: the covariance cab and variances vaa, vbb of a and b.
 double split_half_from_moments(double cab, double vaa, double vbb, double& amplitude) {
@@ -1127,9 +1117,9 @@ struct Structured {
                                         (std::max(scale, 0.5) * std::max(scale, 0.5)));
     if (p.residual_shift && std::min(m.l[0].pairs, m.l[1].pairs) >= p.min_pairs)
       remove_residual_shift(lim, dx, dy);
-    // Branch-free so that it vectorises: a pixel outside the overlap (NaN) or an outlier adds 0
-    // and is marked NaN for the grain step; the row sums go through 8 partial sums, the column
-    // sums through one row of partial sums per band.
+    // A pixel outside the overlap (NaN) or an outlier adds 0 and is marked NaN for the grain
+    // step (pair_weigh_row); the row sums go through 8 partial sums, the column sums through one
+    // row of partial sums per band.
     over_bands([&](int y0, int y1, int band) noexcept {
       float* cs = band_csum.data() + static_cast<std::size_t>(band) * w;
       float* cc = band_ccnt.data() + static_cast<std::size_t>(band) * w;
