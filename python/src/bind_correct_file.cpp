@@ -26,6 +26,7 @@ py::dict summary_dict(const CorrectSummary& s) {
   d["width"] = s.width;
   d["height"] = s.height;
   d["seconds"] = s.seconds;
+  d["setup_seconds"] = s.setup_seconds;
   d["correct_seconds"] = s.correct_seconds;
   d["mpix_per_s"] = s.mpix_per_s;
   py::dict p;
@@ -198,8 +199,8 @@ the pipeline library, GIL released), correct's options given as keywords in snak
 stats, meta, calibration, bad_pixels, probe=(x, y), out_dtype, frames="A:B", start_at_range,
 state_in, state_out, width, height, dtype, endian, file_header, frame_header, max_pixels,
 allow_gaps, codec, display) and the method's parameters (mask=21); None = not given. Returns
-a dict frames, width, height, seconds, correct_seconds, mpix_per_s, method, params (effective,
-kebab-case) and warnings (what allow_gaps read past, each also issued as a RuntimeWarning).
+a dict frames, width, height, seconds (the whole run, the method's set-up included),
+setup_seconds, correct_seconds, mpix_per_s, method, params (effective, kebab-case) and warnings (what allow_gaps read past, each also issued as a RuntimeWarning).
 Raises ValueError for bad options (exit status 1 of the CLI), irnuc.DataError / IoError for bad
 data. Every output appears only when the whole run succeeded. dry_run: only check the options,
 method and parameters (reading a state_in), write nothing, return None.)doc");

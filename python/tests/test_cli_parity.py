@@ -125,7 +125,14 @@ def test_correct_file_is_the_cli_job(cli, sim, tmp_path):
     assert s["frames"] == 30 and (s["width"], s["height"]) == (32, 24)
     assert s["params"]["mask"] == 5 and s["params"]["bias-sigma"] > 0
     import json
-    assert json.loads((tmp_path / "p.json").read_text())["method"] == "kalman"
+    meta = json.loads((tmp_path / "p.json").read_text())
+    assert meta["method"] == "kalman"
+    # The whole run's time holds the method's set-up and the correcting, and the meta file says
+    # the same times as the summary.
+    assert s["setup_seconds"] > 0 and s["correct_seconds"] > 0
+    assert s["seconds"] >= s["setup_seconds"] + s["correct_seconds"]
+    assert meta["seconds"] == s["seconds"] and meta["setup_seconds"] == s["setup_seconds"]
+    assert s["mpix_per_s"] == pytest.approx(30 * 32 * 24 / s["seconds"] / 1e6)
     with pytest.raises(ValueError, match="mask"):
         irnuc.correct_file(sim / "raw.npy", tmp_path / "q.npy", "kalman", mask=4)
     (tmp_path / "bad.npy").write_bytes(b"\x93NUMPY not an array")

@@ -4,6 +4,7 @@
 
 #include <fmt/core.h>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <memory>
 #include <optional>
@@ -165,6 +166,8 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
                             std::to_string(fr.first) + ".. into the state again");
     read = FrameRange{seen, fr.last};
   }
+  // The whole job's time starts here: a method's set-up is part of what a user waits for.
+  const auto job_start = std::chrono::steady_clock::now();
   auto base = open_sequence(job.input, job.hints);
   check_raw_shape_hints(job.input, base->info(), job.hints);
   const std::int64_t all_frames = base->info().frames;
@@ -185,7 +188,10 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
   ctx.calibration = cal ? &*cal : nullptr;
   ctx.probe_x = job.probe_x;
   ctx.probe_y = job.probe_y;
+  const auto setup_start = std::chrono::steady_clock::now();
   auto corrector = run.make_corrector(info.width, info.height, ctx);
+  const double setup_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - setup_start).count();
   run.state.reset();  // the corrector holds its own copy: not kept twice for the whole run
   run.warm_start.reset();
   std::vector<std::string> notes;
@@ -249,6 +255,8 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
         if (progress) prog.update(i + 1);
       },
       job.input, kCorrectDepth, PipelineFrames{read.first, fr.first});
+  const double job_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - job_start).count();
   prog.finish();
   if (r.frames == 0) throw DataError("the input holds no frames", {job.input, -1});
   if (r.emitted == 0)
@@ -265,9 +273,10 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
   for (auto& n : diag_notes.notes()) s.notes.push_back(std::move(n));
   s.width = info.width;
   s.height = info.height;
-  s.seconds = r.seconds;
+  s.seconds = job_seconds;
+  s.setup_seconds = setup_seconds;
   s.correct_seconds = r.correct_seconds;
-  s.mpix_per_s = static_cast<double>(r.frames) * info.width * info.height / r.seconds / 1e6;
+  s.mpix_per_s = static_cast<double>(r.frames) * info.width * info.height / job_seconds / 1e6;
   s.effective_params = corrector->effective_params();
   s.rate_note = rate_note;
 
@@ -301,7 +310,8 @@ CorrectSummary run_correct_job(const CorrectJob& job, bool progress) {
                    {"corrected", r.frames},
                    {"start_at_range", job.start_at_range}};
     j["output"] = job.output;
-    j["seconds"] = r.seconds;
+    j["seconds"] = s.seconds;
+    j["setup_seconds"] = s.setup_seconds;
     j["correct_seconds"] = r.correct_seconds;
     j["mpix_per_s"] = s.mpix_per_s;
     if (job.probe_x >= 0) j["probe"] = {job.probe_x, job.probe_y};

@@ -93,13 +93,14 @@ TEST_F(VideoCli, CorrectSummarySplitsCorrectingFromEncoding) {
   ASSERT_EQ(r.status, 0) << r.err;
   const std::regex line(
       "irnuc correct: 20 frames 32x24 with kalman-robust in [0-9.]+ s \\([0-9.]+ Mpix/s over the "
-      "whole run; correcting [0-9.]+ s of it, [0-9.]+ Mpix/s; the rest reading the input and "
-      "encoding the video\\) -> out.mp4\n");
+      "whole run; setting up the method [0-9.]+ s of it, correcting [0-9.]+ s, [0-9.]+ Mpix/s; "
+      "the rest opening and reading the input and encoding the video\\) -> out.mp4\n");
   EXPECT_TRUE(std::regex_search(r.err, line)) << r.err;
   r = run("correct raw.npy -o out.npy");
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_NE(r.err.find("Mpix/s over the whole run; correcting "), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("the rest reading the input and writing the output) -> out.npy"),
+  EXPECT_NE(r.err.find("Mpix/s over the whole run; setting up the method "), std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("the rest opening and reading the input and writing the output) -> out.npy"),
             std::string::npos)
       << r.err;
 }

@@ -25,13 +25,15 @@ void run(const CorrectArgs& a) {
   // video's encoder can take longer than the correction. Say so, and give the correcting part.
   const FileFormat* f = a.out == "-" ? nullptr : file_format(a.out, /*writing=*/true);
   const bool encodes = f && f->name == "video";
+  // The method's set-up (its state allocated and filled) is part of the whole run too.
   std::string split;
   if (s.correct_seconds > 0)
-    split =
-        fmt::format("; correcting {:.2f} s of it, {:.1f} Mpix/s; the rest reading the input and {}",
-                    s.correct_seconds,
-                    static_cast<double>(s.corrected) * s.width * s.height / s.correct_seconds / 1e6,
-                    encodes ? "encoding the video" : "writing the output");
+    split = fmt::format(
+        "; setting up the method {:.2f} s of it, correcting {:.2f} s, {:.1f} Mpix/s; the rest "
+        "opening and reading the input and {}",
+        s.setup_seconds, s.correct_seconds,
+        static_cast<double>(s.corrected) * s.width * s.height / s.correct_seconds / 1e6,
+        encodes ? "encoding the video" : "writing the output");
   fmt::print(stderr,
              "irnuc correct: {} frames{} {}x{} with {} in {:.2f} s ({:.1f} Mpix/s over the "
              "whole run{}) -> {}\n",

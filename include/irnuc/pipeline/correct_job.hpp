@@ -37,9 +37,12 @@ struct CorrectSummary {
   std::int64_t frames = 0;     ///< frames written (the range)
   std::int64_t corrected = 0;  ///< frames the filter ran over (the range and the ones before)
   int width = 0, height = 0;
-  /// Wall time of the run and the time inside Corrector::process, s; corrected megapixels per
-  /// second of the latter.
-  double seconds = 0, correct_seconds = 0, mpix_per_s = 0;
+  /// Wall time of the whole job, s: from opening the input to the last frame written (the
+  /// method's set-up, reading and writing included; not the final renames). setup_seconds: the
+  /// method's set-up (its state allocated and filled, a saved state loaded); correct_seconds:
+  /// the time inside Corrector::process. mpix_per_s: corrected megapixels per second of
+  /// `seconds`.
+  double seconds = 0, setup_seconds = 0, correct_seconds = 0, mpix_per_s = 0;
   ParamMap effective_params;  ///< every parameter as used (derived ones resolved)
   std::string rate_note;      ///< the output video's frame rate and its source ("" if no video)
   /// What the user may not expect, said once (e.g. the output's sample type when it was not
