@@ -297,6 +297,42 @@ int resumes_bit_for_bit(const SimulationParams& p, const ParamMap& mp, long long
 
 TEST(Structured, SavedStateContinuesBitForBit) {
   resumes_bit_for_bit(sim_params(Motion::pan, false, 160), {}, 100);
+  // The full-resolution registration images (level 0 read) continue as well.
+  resumes_bit_for_bit(sim_params(Motion::pan, false, 160), {{"pair-level", 0}}, 100);
+}
+
+// A camera that stops keeps learning, from the frames it buffered while it moved: the buffered
+// frame nearest a whole-pixel displacement is chosen by the chained positions, which err by
+// tenths of a pixel, and a still camera would choose the same one, and fail the same test, at
+// every frame of its stop. A registration that passes its tests but not the whole-pixel one
+// puts that frame where it measured it, so the next frame chooses another (without: no pair in
+// the 240 still frames, 109 DN over the last 10 %; with: 120 and 51 DN).
+TEST(Structured, AStoppedCameraGoesOnLearningFromTheFramesItBuffered) {
+  SimulationParams p = sim_params(Motion::stopgo, false, 400);
+  p.width = 320;
+  p.height = 240;
+  Simulator sim(p);
+  auto c = make_corrector("structured", p.width, p.height, {});
+  Frame<float> t(p.width, p.height), out(p.width, p.height), rawf(p.width, p.height);
+  Frame<std::uint16_t> raw(p.width, p.height);
+  int still = 0, still_paired = 0;
+  double last_x = 0, in = 0, err = 0;
+  for (long long k = 0; sim.next(t.view(), raw.view()); ++k) {
+    c->process(AnyConstView(ConstView<std::uint16_t>(raw.view())), out.view());
+    const bool stopped = k > 0 && sim.camera_x() == last_x;
+    last_x = sim.camera_x();
+    still += stopped;
+    still_paired += stopped && c->diagnostics().get("paired") == 1;
+    if (k >= 360) {
+      for (int y = 0; y < p.height; ++y)
+        for (int x = 0; x < p.width; ++x) rawf(x, y) = raw(x, y);
+      in += rmse(t.view(), rawf.view()) / 40;
+      err += rmse(t.view(), out.view()) / 40;
+    }
+  }
+  EXPECT_GT(still, 200);  // two stops of 120 frames, the first from frame 0
+  EXPECT_GT(still_paired, 60);
+  EXPECT_LT(err, 0.15 * in) << "raw " << in;
 }
 
 TEST(Structured, BadPixelsKeepTheirGrain) {

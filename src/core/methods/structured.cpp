@@ -2251,7 +2251,18 @@ struct Structured {
     const int finest = std::min(p.register_level, m.levels - 1);
     const double gx = m.pos_x - m.ring_x[best], gy = m.pos_y - m.ring_y[best];
     Shift sh = register_translation(m.pyr_pair, m.pyr_cur, gx, gy, finest, p.margin);
-    if (!learn_from(p, frame, yj, m.pyr_pair, sh, false)) return;
+    bool registered = false;
+    if (!learn_from(p, frame, yj, m.pyr_pair, sh, false, &registered)) {
+      // A registration that passed its tests, but whose shift is no whole-pixel one, still
+      // measured where the buffered frame is: its position from it, so that the next frame
+      // chooses by it (a still camera otherwise chooses the same frame again at every frame,
+      // its buffered position off by the chained positions' error).
+      if (registered) {
+        m.ring_x[best] = m.pos_x - sh.dx;
+        m.ring_y[best] = m.pos_y - sh.dy;
+      }
+      return;
+    }
     // The direct registration is the better position of this frame relative to the pair's.
     m.pos_x = m.ring_x[best] + sh.dx;
     m.pos_y = m.ring_y[best] + sh.dy;
@@ -2275,7 +2286,7 @@ struct Structured {
   // key-paired). Returns whether it learnt; sh becomes the shift learnt with
   // (refined at pair-level).
   bool learn_from(const Params& p, long long frame, const float* yj, const Pyramid& pj, Shift& sh,
-                  bool key) {
+                  bool key, bool* registered = nullptr) {
     State& m = state;
     const int w = m.w, h = m.h;
     const int finest = std::min(p.register_level, m.levels - 1);
@@ -2297,6 +2308,9 @@ struct Structured {
         sh.dy = f.dy;
       }
     }
+    // The shift passed every test of a registration: what follows asks only whether the pair
+    // is one to learn from.
+    if (registered) *registered = true;
     const double rx = std::round(sh.dx), ry = std::round(sh.dy);
     const double frac = std::max(std::fabs(sh.dx - rx), std::fabs(sh.dy - ry));
     if (std::hypot(rx, ry) < p.min_shift - 0.5 || frac > p.max_fraction ||
