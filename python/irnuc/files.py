@@ -97,8 +97,9 @@ def correct_file(input, output, method=None, *, stats=None, meta=None, flags=(),
         flags as a list (the keywords win where both name one).
     stats, meta: paths of the per-frame CSV and the JSON of the run (--stats, --meta).
     Returns {frames, width, height, seconds, setup_seconds, correct_seconds, mpix_per_s, method,
-    params, warnings} (seconds: the whole run, the method's set-up included; method: the one that ran, a state's when none was given; params: the effective
-    ones, kebab-case; warnings: what allow_gaps read past). Raises ValueError for bad options or
+    params, warnings} (seconds: the whole run, the method's set-up included; method: the one
+    that ran, a state's when none was given; params: the effective ones, kebab-case; warnings:
+    what allow_gaps read past). Raises ValueError for bad options or
     parameters, irnuc.DataError / IoError for bad data; no output appears unless the whole run
     succeeded.
     """

@@ -200,7 +200,8 @@ stats, meta, calibration, bad_pixels, probe=(x, y), out_dtype, frames="A:B", sta
 state_in, state_out, width, height, dtype, endian, file_header, frame_header, max_pixels,
 allow_gaps, codec, display) and the method's parameters (mask=21); None = not given. Returns
 a dict frames, width, height, seconds (the whole run, the method's set-up included),
-setup_seconds, correct_seconds, mpix_per_s, method, params (effective, kebab-case) and warnings (what allow_gaps read past, each also issued as a RuntimeWarning).
+setup_seconds, correct_seconds, mpix_per_s, method, params (effective, kebab-case) and warnings
+(what allow_gaps read past, each also issued as a RuntimeWarning).
 Raises ValueError for bad options (exit status 1 of the CLI), irnuc.DataError / IoError for bad
 data. Every output appears only when the whole run succeeded. dry_run: only check the options,
 method and parameters (reading a state_in), write nothing, return None.)doc");
